@@ -1,0 +1,28 @@
+//! Planar finite-element model of the paper's four-storey frame (Section 2,
+//! Fig. 1; parameters of Section 3.2): assembly, eigen-analysis with
+//! mass-normalised modes, Rayleigh damping and the state-space matrices of
+//! Eqs. (6)-(7).
+//!
+//! This crate does no I/O and knows nothing of the paper's published numbers:
+//! it turns a [`FrameSpec`] into matrices and modes.
+
+pub mod closed_form;
+pub mod damping;
+pub mod element;
+pub mod modal;
+pub mod model;
+pub mod state_space;
+
+pub use damping::Rayleigh;
+pub use modal::{lateral_modes, solve, LateralMode, Modes};
+pub use model::{Assembled, BaseCondition, ColumnMass, ColumnSection, Dof, DofKind, FrameSpec, LevelRestraint};
+pub use state_space::{state_space, StateSpace};
+
+/// What can go wrong when building or solving the frame model.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum FrameError {
+    #[error("invalid frame parameters: {0}")]
+    Invalid(String),
+    #[error("singular matrix: {0}")]
+    Singular(&'static str),
+}

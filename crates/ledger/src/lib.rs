@@ -1,0 +1,424 @@
+//! The published-value ledger (`data/published.toml`).
+//!
+//! Every number the paper prints is an [`Entry`]: where it appears, its unit,
+//! whether the model uses it as an input or it is a result to check, and for
+//! results the tolerance with its reason.  Stages hand in what they
+//! reproduced; [`Ledger::evaluate`] turns both into [`Check`]s.  Nothing here
+//! computes a model result: published values are compared against, never used.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+/// How a published number takes part in the reproduction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Role {
+    /// A parameter the model uses as printed; the check is that our
+    /// parameter files carry exactly this value.
+    Input,
+    /// A result the pipeline recomputes from inputs and checks.
+    Result,
+    /// A number that describes the experiment but that no input of ours
+    /// determines (e.g. the flexural test's modulus); listed, never checked.
+    Context,
+}
+
+/// How the reproduced value is compared with the published one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Comparison {
+    /// |ours - published| within the tolerance.
+    #[default]
+    Within,
+    /// ours >= published - tolerance (claims such as "greater than 50 %").
+    AtLeast,
+    /// ours <= published + tolerance.
+    AtMost,
+}
+
+/// A tolerance and the reason it has this size.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tolerance {
+    /// Absolute tolerance in the entry's unit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub abs: Option<f64>,
+    /// Relative tolerance (fraction of the published value).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rel: Option<f64>,
+    /// Tolerance on |ln(ours / published)|.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub log: Option<f64>,
+    #[serde(default)]
+    pub comparison: Comparison,
+    pub reason: String,
+}
+
+/// One published number.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Entry {
+    pub id: String,
+    /// Where in the paper: "Table 1", "Section 4.1", ...
+    pub source: String,
+    pub quantity: String,
+    pub unit: String,
+    pub published: f64,
+    pub role: Role,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<Tolerance>,
+    /// For a failing check whose cause we found: the cause.  The check still
+    /// shows as failing.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub known_deviation: Option<String>,
+    /// Which stage and issue will reproduce a result not reproduced yet.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pending_until: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub note: Option<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LedgerFile {
+    entry: Vec<Entry>,
+}
+
+/// The whole ledger, in file order.
+#[derive(Debug, Clone)]
+pub struct Ledger {
+    pub entries: Vec<Entry>,
+}
+
+/// A value a stage reproduced for a ledger id.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Reproduced {
+    pub id: String,
+    pub value: f64,
+    /// The figure or table of the report it belongs to (an anchor name).
+    pub section: String,
+    /// The code that computes it (a path and function).
+    pub code: String,
+}
+
+/// The verdict of one check.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Verdict {
+    Pass,
+    Fail,
+    Pending,
+}
+
+/// One row of `report/checks.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Check {
+    pub id: String,
+    pub source: String,
+    pub quantity: String,
+    pub unit: String,
+    pub role: Role,
+    pub published: f64,
+    pub reproduced: Option<f64>,
+    /// The tolerance, in words ("±1.5 % (rel)"), or "exact" for inputs.
+    pub tolerance: String,
+    pub verdict: Verdict,
+    pub known_deviation: bool,
+    /// Why the tolerance is what it is, why the check is pending, or the
+    /// known deviation's cause.
+    pub reason: String,
+    pub section: Option<String>,
+    pub code: Option<String>,
+}
+
+/// What is wrong with the ledger file or with what stages handed in.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum LedgerError {
+    #[error("{origin}: not a valid ledger: {message}")]
+    Toml { origin: String, message: String },
+    #[error("{origin}: entry `{id}`: {reason}")]
+    BadEntry { origin: String, id: String, reason: String },
+    #[error("a stage reproduced `{id}`, which the ledger does not list")]
+    UnknownId { id: String },
+    #[error("`{id}` was reproduced twice (by {first} and {second})")]
+    Duplicate { id: String, first: String, second: String },
+}
+
+impl Ledger {
+    /// Parses the ledger text; `origin` names the file in errors.
+    pub fn parse(text: &str, origin: &str) -> Result<Self, LedgerError> {
+        let file: LedgerFile =
+            toml::from_str(text).map_err(|e| LedgerError::Toml { origin: origin.into(), message: e.to_string() })?;
+        let mut seen = BTreeMap::new();
+        for e in &file.entry {
+            let bad = |reason: &str| LedgerError::BadEntry { origin: origin.into(), id: e.id.clone(), reason: reason.into() };
+            if seen.insert(e.id.clone(), ()).is_some() {
+                return Err(bad("the id appears twice"));
+            }
+            if !e.published.is_finite() {
+                return Err(bad("published value is not finite"));
+            }
+            match (&e.role, &e.tolerance) {
+                (Role::Result, None) => return Err(bad("a result needs a tolerance with its reason")),
+                (Role::Result, Some(t)) => {
+                    if t.reason.trim().is_empty() {
+                        return Err(bad("the tolerance has no reason"));
+                    }
+                    if t.abs.is_none() && t.rel.is_none() && t.log.is_none() {
+                        return Err(bad("the tolerance names no abs, rel or log bound"));
+                    }
+                }
+                (_, Some(_)) => return Err(bad("only results carry a tolerance")),
+                _ => {}
+            }
+            if e.known_deviation.is_some() && e.role != Role::Result {
+                return Err(bad("only a result can be a known deviation"));
+            }
+        }
+        Ok(Ledger { entries: file.entry })
+    }
+
+    pub fn get(&self, id: &str) -> Option<&Entry> {
+        self.entries.iter().find(|e| e.id == id)
+    }
+
+    /// The verdict of every entry, given what the stages reproduced.
+    pub fn evaluate(&self, reproduced: &[Reproduced]) -> Result<Vec<Check>, LedgerError> {
+        let mut by_id: BTreeMap<&str, &Reproduced> = BTreeMap::new();
+        for r in reproduced {
+            if self.get(&r.id).is_none() {
+                return Err(LedgerError::UnknownId { id: r.id.clone() });
+            }
+            if let Some(prev) = by_id.insert(&r.id, r) {
+                return Err(LedgerError::Duplicate { id: r.id.clone(), first: prev.code.clone(), second: r.code.clone() });
+            }
+        }
+        Ok(self.entries.iter().map(|e| evaluate_entry(e, by_id.get(e.id.as_str()).copied())).collect())
+    }
+}
+
+fn evaluate_entry(e: &Entry, r: Option<&Reproduced>) -> Check {
+    let (verdict, tolerance, reason) = match (e.role, r) {
+        (Role::Context, _) => (
+            Verdict::Pending,
+            "—".to_string(),
+            e.note.clone().unwrap_or_else(|| "context: no input of ours determines this number".into()),
+        ),
+        (Role::Input, Some(r)) => {
+            let ok = r.value == e.published;
+            (
+                if ok { Verdict::Pass } else { Verdict::Fail },
+                "exact".to_string(),
+                "an input is used exactly as printed".to_string(),
+            )
+        }
+        (Role::Input, None) => (Verdict::Pending, "exact".into(), "no stage uses this input yet".into()),
+        (Role::Result, None) => {
+            let t = e.tolerance.as_ref().expect("validated at parse time");
+            let why = match &e.pending_until {
+                Some(p) => format!("not reproduced yet ({p}); tolerance: {}", t.reason),
+                None => format!("not reproduced yet; tolerance: {}", t.reason),
+            };
+            (Verdict::Pending, describe(t), why)
+        }
+        (Role::Result, Some(r)) => {
+            let t = e.tolerance.as_ref().expect("validated at parse time");
+            let ok = within(t, e.published, r.value);
+            let reason = match (&e.known_deviation, ok) {
+                (Some(cause), false) => format!("known deviation: {cause}"),
+                _ => t.reason.clone(),
+            };
+            (if ok { Verdict::Pass } else { Verdict::Fail }, describe(t), reason)
+        }
+    };
+    Check {
+        id: e.id.clone(),
+        source: e.source.clone(),
+        quantity: e.quantity.clone(),
+        unit: e.unit.clone(),
+        role: e.role,
+        published: e.published,
+        reproduced: r.map(|r| r.value),
+        tolerance,
+        verdict,
+        known_deviation: e.known_deviation.is_some() && verdict == Verdict::Fail,
+        reason,
+        section: r.map(|r| r.section.clone()),
+        code: r.map(|r| r.code.clone()),
+    }
+}
+
+/// Whether `ours` meets the tolerance around `published`.  With several
+/// bounds given, the check passes when any of them holds (each is stated
+/// with its reason; the loosest governs).
+pub fn within(t: &Tolerance, published: f64, ours: f64) -> bool {
+    if !ours.is_finite() {
+        return false;
+    }
+    let diff = ours - published;
+    let slack = |d: f64| -> bool {
+        let signed = match t.comparison {
+            Comparison::Within => d.abs(),
+            Comparison::AtLeast => -d,
+            Comparison::AtMost => d,
+        };
+        let abs_ok = t.abs.is_some_and(|a| signed <= a);
+        let rel_ok = t.rel.is_some_and(|r| signed <= r * published.abs());
+        let log_ok = t.log.is_some_and(|l| {
+            if published <= 0.0 || ours <= 0.0 {
+                return false;
+            }
+            let ld = (ours / published).ln();
+            let s = match t.comparison {
+                Comparison::Within => ld.abs(),
+                Comparison::AtLeast => -ld,
+                Comparison::AtMost => ld,
+            };
+            s <= l
+        });
+        abs_ok || rel_ok || log_ok
+    };
+    slack(diff)
+}
+
+/// A tolerance in words.
+pub fn describe(t: &Tolerance) -> String {
+    let mut parts = Vec::new();
+    if let Some(a) = t.abs {
+        parts.push(format!("±{a}"));
+    }
+    if let Some(r) = t.rel {
+        parts.push(format!("±{} %", trim(r * 100.0)));
+    }
+    if let Some(l) = t.log {
+        parts.push(format!("|ln ratio| ≤ {l}"));
+    }
+    let body = parts.join(" or ");
+    match t.comparison {
+        Comparison::Within => body,
+        Comparison::AtLeast => format!("≥ published, less {body}"),
+        Comparison::AtMost => format!("≤ published, plus {body}"),
+    }
+}
+
+fn trim(v: f64) -> String {
+    let s = format!("{v:.4}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+/// Score of a reading: the rms over entries of the relative error of `ours`
+/// against `target`, in percent; infinite when `ours` is missing entries.
+pub fn rms_relative_error_pct(ours: &[f64], target: &[f64]) -> f64 {
+    if ours.len() < target.len() || target.is_empty() {
+        return f64::INFINITY;
+    }
+    let s: f64 = ours.iter().zip(target).map(|(a, b)| ((a - b) / b * 100.0).powi(2)).sum();
+    (s / target.len() as f64).sqrt()
+}
+
+/// Counts of each verdict, and how many failures are not known deviations.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct Summary {
+    pub pass: usize,
+    pub fail: usize,
+    pub pending: usize,
+    pub known_deviations: usize,
+    pub unexplained_failures: usize,
+}
+
+pub fn summarise(checks: &[Check]) -> Summary {
+    let mut s = Summary::default();
+    for c in checks {
+        match c.verdict {
+            Verdict::Pass => s.pass += 1,
+            Verdict::Fail if c.known_deviation => {
+                s.fail += 1;
+                s.known_deviations += 1
+            }
+            Verdict::Fail => {
+                s.fail += 1;
+                s.unexplained_failures += 1
+            }
+            Verdict::Pending => s.pending += 1,
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TEXT: &str = r#"
+[[entry]]
+id = "a"
+source = "Table 1"
+quantity = "f"
+unit = "Hz"
+published = 10.0
+role = "result"
+tolerance = { rel = 0.01, reason = "rounding" }
+
+[[entry]]
+id = "b"
+source = "Section 4"
+quantity = "claim"
+unit = "%"
+published = 50.0
+role = "result"
+tolerance = { abs = 0.0, comparison = "at-least", reason = "the text says greater than" }
+known_deviation = "we found why"
+
+[[entry]]
+id = "c"
+source = "Section 3"
+quantity = "E"
+unit = "GPa"
+published = 65.4
+role = "input"
+"#;
+
+    fn rep(id: &str, v: f64) -> Reproduced {
+        Reproduced { id: id.into(), value: v, section: "s".into(), code: "c".into() }
+    }
+
+    #[test]
+    fn verdicts_follow_tolerances() {
+        let l = Ledger::parse(TEXT, "t").unwrap();
+        let c = l.evaluate(&[rep("a", 10.05), rep("b", 49.0), rep("c", 65.4)]).unwrap();
+        assert_eq!(c[0].verdict, Verdict::Pass);
+        assert_eq!(c[1].verdict, Verdict::Fail);
+        assert!(c[1].known_deviation);
+        assert_eq!(c[2].verdict, Verdict::Pass);
+        let c = l.evaluate(&[rep("a", 10.2), rep("b", 51.0)]).unwrap();
+        assert_eq!(c[0].verdict, Verdict::Fail);
+        assert!(!c[0].known_deviation);
+        assert_eq!(c[1].verdict, Verdict::Pass);
+        assert!(!c[1].known_deviation, "a passing check is never a deviation");
+        assert_eq!(c[2].verdict, Verdict::Pending);
+        let s = summarise(&c);
+        assert_eq!((s.pass, s.fail, s.pending, s.unexplained_failures), (1, 1, 1, 1));
+    }
+
+    #[test]
+    fn nan_never_passes() {
+        let t = Tolerance { abs: Some(1e9), rel: None, log: None, comparison: Comparison::Within, reason: "x".into() };
+        assert!(!within(&t, 1.0, f64::NAN));
+    }
+
+    #[test]
+    fn unknown_and_duplicate_ids_are_errors() {
+        let l = Ledger::parse(TEXT, "t").unwrap();
+        assert!(matches!(l.evaluate(&[rep("zzz", 1.0)]), Err(LedgerError::UnknownId { .. })));
+        assert!(matches!(l.evaluate(&[rep("a", 1.0), rep("a", 1.0)]), Err(LedgerError::Duplicate { .. })));
+    }
+
+    #[test]
+    fn a_result_without_a_reasoned_tolerance_is_rejected() {
+        let bad = "[[entry]]\nid='x'\nsource='s'\nquantity='q'\nunit='1'\npublished=1.0\nrole='result'\n";
+        assert!(matches!(Ledger::parse(bad, "t"), Err(LedgerError::BadEntry { .. })));
+        let bad = "[[entry]]\nid='x'\nsource='s'\nquantity='q'\nunit='1'\npublished=1.0\nrole='result'\ntolerance={rel=0.1, reason=' '}\n";
+        assert!(matches!(Ledger::parse(bad, "t"), Err(LedgerError::BadEntry { .. })));
+    }
+}

@@ -1,0 +1,318 @@
+//! `data/building.toml`: the fixed-base frame as the paper prints it
+//! (Sections 3.1-3.2), and the readings that turn the printed numbers into a
+//! [`frame::FrameSpec`].
+
+use frame::{ColumnMass, ColumnSection, FrameSpec, LevelRestraint, Rayleigh};
+use serde::{Deserialize, Serialize};
+
+use crate::quantity::Quantity;
+use crate::ParamError;
+
+/// The whole file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BuildingFile {
+    pub frame: FrameParams,
+    pub damping: DampingParams,
+    pub readings: Readings,
+}
+
+/// Printed frame parameters, as the paper gives them (units as printed).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrameParams {
+    pub storey_heights: Quantity<Vec<f64>>,
+    /// m_1..m_3; the paper prints no m_4.
+    pub floor_masses: Quantity<Vec<f64>>,
+    pub base_mass: Quantity,
+    /// The two added masses on floors 2 and 3 (Section 3.1).
+    pub added_mass: Quantity,
+    pub elasticity_modulus: Quantity,
+    pub moment_of_inertia: Quantity,
+    pub area: Quantity,
+    /// Printed as "rho = 1800 Kg/m"; see [`DensityReading`].
+    pub density: Quantity,
+    pub k_beta: Quantity,
+    /// Number of columns of the physical frame (Section 3.1, Fig. 2).
+    pub column_count: Quantity,
+    /// Frame elements per storey; a discretisation choice, not the paper's.
+    pub elements_per_storey: usize,
+}
+
+/// Damping ratios measured in the modal test (Table 1, zeta_exp), which the
+/// Rayleigh matrix is anchored to.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DampingParams {
+    pub zeta_exp: Quantity<Vec<f64>>,
+    pub f_exp: Quantity<Vec<f64>>,
+}
+
+/// The mass of the fourth floor, which the paper does not print.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TopMassReading {
+    /// m_4 = m_1: the top plate is a bare plate like the first floor.
+    EqualToFirstFloor,
+    /// m_4 = m_3 less the 0.50 kg added mass.
+    ThirdFloorLessAddedMass,
+    /// m_4 = m_2: a plate with an added mass.
+    EqualToSecondFloor,
+    /// No concentrated mass on the fourth level.
+    None,
+}
+
+/// What "rho = 1800 Kg/m" means.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DensityReading {
+    /// A density in kg/m^3 with a misprinted unit; mass per length = rho A.
+    VolumetricKgPerM3,
+    /// Literally a mass per length in kg/m.
+    LinearKgPerM,
+    /// A specific weight in N/m^3 (the text says "specific weight"):
+    /// mass per length = rho A / g.
+    SpecificWeightNPerM3,
+}
+
+/// Whether the printed I and A describe one column or the four together.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SectionReading {
+    /// The printed I and A are the totals of the four columns.
+    TotalOfColumns,
+    /// The printed I and A are per column; the model uses four times them.
+    PerColumn,
+}
+
+/// How k_beta enters the model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum KBetaReading {
+    /// One spring per level from the column rotation to the ground, N m/rad.
+    GroundedPerLevel,
+    /// Rigid floors; every column end joined to its floor by a spring.
+    SemiRigidJoints,
+    /// As `GroundedPerLevel`, but the unit misprinted for N mm/rad.
+    GroundedPerLevelNmm,
+}
+
+/// The column mass model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ColumnMassReading {
+    Consistent,
+    Lumped,
+}
+
+/// Where the Rayleigh damping is anchored.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RayleighReading {
+    /// The two modes (1-based) whose measured damping ratios are matched.
+    pub modes: [usize; 2],
+    /// Anchor at the measured frequencies (true) or the model's own (false).
+    pub at_measured_frequencies: bool,
+}
+
+/// The chosen reading of each ambiguity.  The report scores every
+/// alternative against Table 1; this file only says which one we use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Readings {
+    pub top_mass: TopMassReading,
+    pub density: DensityReading,
+    pub section: SectionReading,
+    pub k_beta: KBetaReading,
+    pub column_mass: ColumnMassReading,
+    pub rayleigh: RayleighReading,
+}
+
+/// Standard gravity, m/s^2, for the specific-weight reading.
+const G: f64 = 9.80665;
+
+impl BuildingFile {
+    /// Parses the file's text; `origin` names it in errors.
+    pub fn parse(text: &str, origin: &str) -> Result<Self, ParamError> {
+        let file: BuildingFile =
+            toml::from_str(text).map_err(|e| ParamError::Toml { origin: origin.to_string(), message: e.to_string() })?;
+        file.validate().map_err(|e| e.in_file(origin))?;
+        Ok(file)
+    }
+
+    fn validate(&self) -> Result<(), ParamError> {
+        let f = &self.frame;
+        let h = f.storey_heights.si_positive("frame.storey_heights", "m")?;
+        let m = f.floor_masses.si_positive("frame.floor_masses", "kg")?;
+        if m.len() + 1 != h.len() {
+            return Err(ParamError::Invalid {
+                field: "frame.floor_masses".into(),
+                reason: format!("expected {} printed floor masses (all but the top floor's) for {} storeys", h.len() - 1, h.len()),
+            });
+        }
+        f.base_mass.si_positive("frame.base_mass", "kg")?;
+        f.added_mass.si_positive("frame.added_mass", "kg")?;
+        f.elasticity_modulus.si_positive("frame.elasticity_modulus", "Pa")?;
+        f.moment_of_inertia.si_positive("frame.moment_of_inertia", "m^4")?;
+        f.area.si_positive("frame.area", "m^2")?;
+        f.density.si_positive("frame.density", "kg/m")?;
+        f.k_beta.si_positive("frame.k_beta", "N m/rad")?;
+        f.column_count.si_positive("frame.column_count", "1")?;
+        if f.elements_per_storey == 0 {
+            return Err(ParamError::Invalid { field: "frame.elements_per_storey".into(), reason: "must be at least 1".into() });
+        }
+        let z = self.damping.zeta_exp.si_positive("damping.zeta_exp", "1")?;
+        let fe = self.damping.f_exp.si_positive("damping.f_exp", "Hz")?;
+        for (i, mode) in self.readings.rayleigh.modes.iter().enumerate() {
+            if *mode == 0 || *mode > z.len().min(fe.len()) {
+                return Err(ParamError::Invalid {
+                    field: format!("readings.rayleigh.modes[{i}]"),
+                    reason: format!("mode {mode} has no measured damping ratio (1..={})", z.len()),
+                });
+            }
+        }
+        if self.readings.rayleigh.modes[0] == self.readings.rayleigh.modes[1] {
+            return Err(ParamError::Invalid { field: "readings.rayleigh.modes".into(), reason: "the two anchor modes must differ".into() });
+        }
+        Ok(())
+    }
+
+    /// The frame model under `readings` (validated at parse time, so the
+    /// conversions below cannot fail on a parsed file).
+    pub fn frame_spec(&self, readings: &Readings) -> Result<FrameSpec, ParamError> {
+        let f = &self.frame;
+        let mut masses = f.floor_masses.si_positive("frame.floor_masses", "kg")?;
+        let added = f.added_mass.si_positive("frame.added_mass", "kg")?;
+        let m4 = match readings.top_mass {
+            TopMassReading::EqualToFirstFloor => masses[0],
+            TopMassReading::ThirdFloorLessAddedMass => masses[masses.len() - 1] - added,
+            TopMassReading::EqualToSecondFloor => masses[1.min(masses.len() - 1)],
+            TopMassReading::None => 0.0,
+        };
+        masses.push(m4);
+        let columns = f.column_count.si_positive("frame.column_count", "1")?;
+        let scale = match readings.section {
+            SectionReading::TotalOfColumns => 1.0,
+            SectionReading::PerColumn => columns,
+        };
+        let a = f.area.si_positive("frame.area", "m^2")? * scale;
+        let rho = f.density.value;
+        let mass_per_length = match readings.density {
+            DensityReading::VolumetricKgPerM3 => rho * a,
+            DensityReading::LinearKgPerM => rho * scale,
+            DensityReading::SpecificWeightNPerM3 => rho * a / G,
+        };
+        let k = f.k_beta.si_positive("frame.k_beta", "N m/rad")?;
+        let restraint = match readings.k_beta {
+            KBetaReading::GroundedPerLevel => LevelRestraint::Grounded { k_nm_per_rad: k },
+            KBetaReading::SemiRigidJoints => LevelRestraint::SemiRigidJoints { k_nm_per_rad: k },
+            KBetaReading::GroundedPerLevelNmm => LevelRestraint::Grounded { k_nm_per_rad: k * 1e-3 },
+        };
+        Ok(FrameSpec {
+            storey_heights_m: f.storey_heights.si_positive("frame.storey_heights", "m")?,
+            floor_masses_kg: masses,
+            base_mass_kg: f.base_mass.si_positive("frame.base_mass", "kg")?,
+            column: ColumnSection {
+                e_pa: f.elasticity_modulus.si_positive("frame.elasticity_modulus", "Pa")?,
+                i_m4: f.moment_of_inertia.si_positive("frame.moment_of_inertia", "m^4")? * scale,
+                a_m2: a,
+                mass_per_length_kg_m: mass_per_length,
+            },
+            restraint,
+            column_mass: match readings.column_mass {
+                ColumnMassReading::Consistent => ColumnMass::Consistent,
+                ColumnMassReading::Lumped => ColumnMass::Lumped,
+            },
+            elements_per_storey: f.elements_per_storey,
+        })
+    }
+
+    /// Rayleigh coefficients from the measured damping of the two anchor
+    /// modes, at the measured frequencies or at `model_omegas_rad_s`.
+    pub fn rayleigh(&self, reading: &RayleighReading, model_omegas_rad_s: &[f64]) -> Result<Rayleigh, ParamError> {
+        let z = self.damping.zeta_exp.si_positive("damping.zeta_exp", "1")?;
+        let fe = self.damping.f_exp.si_positive("damping.f_exp", "Hz")?;
+        let [i, j] = reading.modes.map(|m| m - 1);
+        let omega = |k: usize| -> Result<f64, ParamError> {
+            if reading.at_measured_frequencies {
+                Ok(2.0 * std::f64::consts::PI * fe[k])
+            } else {
+                model_omegas_rad_s.get(k).copied().ok_or_else(|| ParamError::Invalid {
+                    field: "readings.rayleigh.modes".into(),
+                    reason: format!("the model has no lateral mode {}", k + 1),
+                })
+            }
+        };
+        Rayleigh::from_anchors(omega(i)?, z[i], omega(j)?, z[j])
+            .map_err(|e| ParamError::Invalid { field: "readings.rayleigh".into(), reason: e.to_string() })
+    }
+}
+
+impl Readings {
+    /// Every combination of the frequency-relevant readings (all but Rayleigh),
+    /// each paired with this reading's Rayleigh anchors.
+    pub fn frequency_alternatives(&self) -> Vec<Readings> {
+        let mut out = Vec::new();
+        for top_mass in [
+            TopMassReading::EqualToFirstFloor,
+            TopMassReading::ThirdFloorLessAddedMass,
+            TopMassReading::EqualToSecondFloor,
+            TopMassReading::None,
+        ] {
+            for density in [DensityReading::VolumetricKgPerM3, DensityReading::LinearKgPerM, DensityReading::SpecificWeightNPerM3] {
+                for section in [SectionReading::TotalOfColumns, SectionReading::PerColumn] {
+                    for k_beta in [KBetaReading::GroundedPerLevel, KBetaReading::SemiRigidJoints, KBetaReading::GroundedPerLevelNmm] {
+                        for column_mass in [ColumnMassReading::Consistent, ColumnMassReading::Lumped] {
+                            out.push(Readings { top_mass, density, section, k_beta, column_mass, rayleigh: self.rayleigh });
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Every pair of anchor modes among `modes`, at model and measured frequencies.
+    pub fn rayleigh_alternatives(modes: usize) -> Vec<RayleighReading> {
+        let mut out = Vec::new();
+        for i in 1..=modes {
+            for j in i + 1..=modes {
+                for at_measured_frequencies in [false, true] {
+                    out.push(RayleighReading { modes: [i, j], at_measured_frequencies });
+                }
+            }
+        }
+        out
+    }
+
+    /// A short, stable label of the frequency-relevant readings.
+    pub fn label(&self) -> String {
+        format!(
+            "{}|{}|{}|{}|{}",
+            kebab(&self.top_mass),
+            kebab(&self.density),
+            kebab(&self.section),
+            kebab(&self.k_beta),
+            kebab(&self.column_mass)
+        )
+    }
+}
+
+impl RayleighReading {
+    pub fn label(&self) -> String {
+        format!(
+            "modes {} and {} at {} frequencies",
+            self.modes[0],
+            self.modes[1],
+            if self.at_measured_frequencies { "measured" } else { "model" }
+        )
+    }
+}
+
+/// The serde (kebab-case) name of a unit-like enum variant.
+pub fn kebab<T: Serialize>(v: &T) -> String {
+    toml::Value::try_from(v)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_else(|| "?".into())
+}

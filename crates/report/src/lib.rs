@@ -1,0 +1,266 @@
+//! The report: figures (SVG via plotters, data as CSV), the HTML and
+//! Markdown pages (tera templates) and `checks.json`.
+//!
+//! Only this crate knows plotters and tera.  It renders strings; the caller
+//! writes them.
+
+pub mod figure;
+
+use ledger::{Check, Summary, Verdict};
+use serde::Serialize;
+
+pub use figure::{Figure, Origin, Series, Style, Table};
+
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    #[error("figure `{figure}`: {message}")]
+    Plot { figure: String, message: String },
+    #[error("data file `{figure}`: {message}")]
+    Csv { figure: String, message: String },
+    #[error("template: {0}")]
+    Template(String),
+    #[error("checks.json: {0}")]
+    Json(String),
+}
+
+/// A figure as the report refers to it.
+#[derive(Debug, Clone, Serialize)]
+pub struct FigureRef {
+    pub figure: Figure,
+    pub caption: String,
+}
+
+/// One section of the report: a table or figure of the paper, or one of ours.
+#[derive(Debug, Clone, Serialize)]
+pub struct Section {
+    /// HTML anchor and the value of `Check::section` for its checks.
+    pub anchor: String,
+    pub title: String,
+    /// "reproduced", "partly reproduced", or "pending: issue #N ...".
+    pub status: String,
+    /// Plain-text paragraphs (escaped in HTML).
+    pub paragraphs: Vec<String>,
+    pub figures: Vec<FigureRef>,
+    pub tables: Vec<Table>,
+    /// Ledger ids that belong to this section start with one of these.
+    pub check_prefixes: Vec<String>,
+}
+
+/// Everything the report shows.
+#[derive(Debug, Clone)]
+pub struct ReportInput {
+    pub title: String,
+    pub preamble: Vec<String>,
+    pub sections: Vec<Section>,
+    pub checks: Vec<Check>,
+    pub summary: Summary,
+}
+
+/// A file to write, by its path relative to the project root.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct OutputFile {
+    pub path: String,
+    pub contents: String,
+}
+
+#[derive(Serialize)]
+struct CheckRow<'a> {
+    id: &'a str,
+    source: &'a str,
+    quantity: &'a str,
+    unit: &'a str,
+    role: String,
+    published: String,
+    reproduced: String,
+    tolerance: &'a str,
+    verdict: &'static str,
+    known_deviation: bool,
+    reason: &'a str,
+    section: String,
+    code: String,
+}
+
+#[derive(Serialize)]
+struct SectionView<'a> {
+    anchor: &'a str,
+    title: &'a str,
+    status: &'a str,
+    paragraphs: &'a [String],
+    figures: Vec<FigView<'a>>,
+    tables: Vec<TableView<'a>>,
+    checks: Vec<CheckRow<'a>>,
+}
+
+#[derive(Serialize)]
+struct FigView<'a> {
+    name: &'a str,
+    caption: &'a str,
+}
+
+#[derive(Serialize)]
+struct TableView<'a> {
+    name: &'a str,
+    caption: &'a str,
+    header: &'a [String],
+    rows: &'a [Vec<String>],
+    total_rows: usize,
+}
+
+/// Formats a number with `sig` significant digits, without exponent for
+/// ordinary magnitudes.
+pub fn fmt_sig(v: f64, sig: usize) -> String {
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    if v == 0.0 {
+        return "0".into();
+    }
+    let mag = v.abs().log10().floor() as i32;
+    if !(-4..6).contains(&mag) {
+        return format!("{:.*e}", sig.saturating_sub(1), v);
+    }
+    let decimals = (sig as i32 - 1 - mag).max(0) as usize;
+    format!("{v:.decimals$}")
+}
+
+fn verdict_word(v: Verdict, known: bool) -> &'static str {
+    match (v, known) {
+        (Verdict::Pass, _) => "pass",
+        (Verdict::Fail, true) => "fail (known deviation)",
+        (Verdict::Fail, false) => "FAIL",
+        (Verdict::Pending, _) => "pending",
+    }
+}
+
+fn row(c: &Check) -> CheckRow<'_> {
+    CheckRow {
+        id: &c.id,
+        source: &c.source,
+        quantity: &c.quantity,
+        unit: &c.unit,
+        role: format!("{:?}", c.role).to_lowercase(),
+        published: fmt_published(c.published),
+        reproduced: c.reproduced.map(|v| fmt_sig(v, 4)).unwrap_or_else(|| "—".into()),
+        tolerance: &c.tolerance,
+        verdict: verdict_word(c.verdict, c.known_deviation),
+        known_deviation: c.known_deviation,
+        reason: &c.reason,
+        section: c.section.clone().unwrap_or_default(),
+        code: c.code.clone().unwrap_or_default(),
+    }
+}
+
+/// Published values as printed (shortest round-trip form).
+fn fmt_published(v: f64) -> String {
+    let s = format!("{v}");
+    if s.len() > 10 { format!("{v:e}") } else { s }
+}
+
+const HTML: &str = include_str!("../templates/index.html.tera");
+const MARKDOWN: &str = include_str!("../templates/REPORT.md.tera");
+
+/// Renders every output file: figures (SVG + CSV), tables (CSV), the two
+/// pages and `checks.json`.
+pub fn render(input: &ReportInput) -> Result<Vec<OutputFile>, ReportError> {
+    let mut files = Vec::new();
+    for s in &input.sections {
+        for f in &s.figures {
+            files.push(OutputFile { path: format!("figures/{}.svg", f.figure.name), contents: f.figure.to_svg()? });
+            files.push(OutputFile { path: format!("figures/{}.csv", f.figure.name), contents: f.figure.to_csv()? });
+        }
+        for t in &s.tables {
+            files.push(OutputFile { path: format!("figures/{}.csv", t.name), contents: t.to_csv()? });
+        }
+    }
+
+    let sections: Vec<SectionView> = input
+        .sections
+        .iter()
+        .map(|s| SectionView {
+            anchor: &s.anchor,
+            title: &s.title,
+            status: &s.status,
+            paragraphs: &s.paragraphs,
+            figures: s.figures.iter().map(|f| FigView { name: &f.figure.name, caption: &f.caption }).collect(),
+            tables: s
+                .tables
+                .iter()
+                .map(|t| TableView {
+                    name: &t.name,
+                    caption: &t.caption,
+                    header: &t.header,
+                    rows: if t.shown_rows == 0 { &t.rows } else { &t.rows[..t.shown_rows.min(t.rows.len())] },
+                    total_rows: t.rows.len(),
+                })
+                .collect(),
+            checks: input
+                .checks
+                .iter()
+                .filter(|c| s.check_prefixes.iter().any(|p| c.id.starts_with(p.as_str())))
+                .map(row)
+                .collect(),
+        })
+        .collect();
+    let all: Vec<CheckRow> = input.checks.iter().map(row).collect();
+    let failing: Vec<CheckRow> = input.checks.iter().filter(|c| c.verdict == Verdict::Fail).map(row).collect();
+
+    let mut ctx = tera::Context::new();
+    ctx.insert("title", &input.title);
+    ctx.insert("preamble", &input.preamble);
+    ctx.insert("summary", &input.summary);
+    ctx.insert("sections", &sections);
+    ctx.insert("checks", &all);
+    ctx.insert("failing", &failing);
+
+    let mut tera = tera::Tera::default();
+    tera.register_filter("md", md_cell);
+    tera.add_raw_templates([("index.html", HTML), ("REPORT.md", MARKDOWN)])
+        .map_err(|e| ReportError::Template(format!("{e:?}")))?;
+    tera.autoescape_on(vec!["index.html"]);
+    let html = tera.render("index.html", &ctx).map_err(|e| ReportError::Template(format!("{e:?}")))?;
+    let md = tera.render("REPORT.md", &ctx).map_err(|e| ReportError::Template(format!("{e:?}")))?;
+    files.push(OutputFile { path: "report/index.html".into(), contents: html });
+    files.push(OutputFile { path: "report/REPORT.md".into(), contents: md });
+    let mut json = serde_json::to_string_pretty(&input.checks).map_err(|e| ReportError::Json(e.to_string()))?;
+    json.push('\n');
+    files.push(OutputFile { path: "report/checks.json".into(), contents: json });
+    Ok(files)
+}
+
+/// Tera filter: makes a value safe inside a Markdown table cell.
+fn md_cell(value: &tera::Value, _: &std::collections::HashMap<String, tera::Value>) -> tera::Result<tera::Value> {
+    let s = match value {
+        tera::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    };
+    Ok(tera::Value::String(s.replace('|', "\\|").replace('\n', " ")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn significant_digits() {
+        assert_eq!(fmt_sig(6.9134, 4), "6.913");
+        assert_eq!(fmt_sig(20.6712, 4), "20.67");
+        assert_eq!(fmt_sig(0.0059123, 3), "0.00591");
+        assert_eq!(fmt_sig(1.974e-10, 3), "1.97e-10");
+    }
+
+    #[test]
+    fn figure_renders_to_svg_and_csv() {
+        let f = Figure {
+            name: "t".into(),
+            title: "T".into(),
+            x_label: "x (m)".into(),
+            y_label: "y (m)".into(),
+            series: vec![Series { label: "a".into(), origin: Origin::Numerical, style: Style::LineWithMarkers, points: vec![(0.0, 1.0), (1.0, 2.0)] }],
+        };
+        let svg = f.to_svg().unwrap();
+        assert!(svg.starts_with("<svg"));
+        let csv = f.to_csv().unwrap();
+        assert_eq!(csv.lines().count(), 3);
+        assert!(csv.starts_with("series,origin,x (m),y (m)"));
+    }
+}
