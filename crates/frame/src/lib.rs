@@ -11,12 +11,14 @@ pub mod damping;
 pub mod element;
 pub mod modal;
 pub mod model;
+pub mod reduced;
 pub mod state_space;
 
 pub use damping::Rayleigh;
 pub use modal::{lateral_modes, solve, LateralMode, Modes};
 pub use model::{Assembled, BaseCondition, ColumnMass, ColumnSection, Dof, DofKind, FrameSpec, LevelRestraint};
 pub use state_space::{state_space, StateSpace};
+pub use reduced::{level_frequencies_hz, reduce_to_levels, LevelModel};
 
 /// What can go wrong when building or solving the frame model.
 #[derive(Debug, thiserror::Error, PartialEq)]

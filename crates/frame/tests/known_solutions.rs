@@ -136,3 +136,32 @@ fn state_space_eigenvalues_are_the_damped_modes() {
     }
     assert_eq!(ss.a3.rows(2, 2), -gamma);
 }
+
+#[test]
+fn level_model_keeps_the_frequencies() {
+    let spec = FrameSpec {
+        storey_heights_m: vec![0.1923, 0.1946, 0.1949, 0.1942],
+        floor_masses_kg: vec![1.023, 1.5217, 1.5213, 1.023],
+        base_mass_kg: 2.2,
+        column: ColumnSection { e_pa: 65.4e9, i_m4: 19.74e-11, a_m2: 2.54e-4, mass_per_length_kg_m: 1800.0 * 2.54e-4 },
+        restraint: LevelRestraint::Grounded { k_nm_per_rad: 7.5e4 },
+        column_mass: ColumnMass::Lumped,
+        elements_per_storey: 4,
+    };
+    let full = lateral_hz(&spec);
+    let asm = spec.assemble(BaseCondition::Fixed).unwrap();
+    let red = frame::reduce_to_levels(&asm).unwrap();
+    assert_eq!(red.dim(), 4);
+    let f = frame::level_frequencies_hz(&red).unwrap();
+    for i in 0..4 {
+        assert!(((f[i] - full[i]) / full[i]).abs() < 1e-4, "mode {i}: {} vs {}", f[i], full[i]);
+    }
+    // Isolated: the base DOF is free, one rigid-body (zero) frequency.
+    let iso = frame::reduce_to_levels(&spec.assemble(BaseCondition::Isolated).unwrap()).unwrap();
+    assert_eq!(iso.dim(), 5);
+    assert_eq!(iso.base_dof, Some(0));
+    let fi = frame::level_frequencies_hz(&iso).unwrap();
+    assert!(fi[0].abs() < 1e-3, "rigid-body mode {}", fi[0]);
+    let col = 1800.0 * 2.54e-4 * 0.776;
+    assert!((iso.total_mass_kg() - (2.2 + 1.023 * 2.0 + 1.5217 + 1.5213 + col)).abs() < 1e-9);
+}

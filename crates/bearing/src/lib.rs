@@ -1,0 +1,234 @@
+//! The roller bearing of Section 4 (Fig. 6a): restoring force (Eq. 2),
+//! rolling friction (Eq. 3) and sliding friction (Eq. 4), with the sign
+//! function replaced by the saturating function f1 of Eq. (5).
+//!
+//! Pure functions of the bearing's state; no I/O, no integration.
+
+use serde::{Deserialize, Serialize};
+
+/// Standard gravity, m/s^2.
+pub const G: f64 = 9.80665;
+
+/// How Sng(u_b') of the friction laws, Eqs. (3)-(4), is regularised.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FrictionModel {
+    /// Eq. (5) applied to an auxiliary displacement y that follows u_b
+    /// elastically within +-d and stops growing beyond (elastic-perfectly-
+    /// plastic pre-slip of size d): y' = u_b' unless |y| >= d and y u_b' > 0.
+    PreSlip,
+    /// Eq. (5) applied to the velocity, with d / 1 s as the velocity
+    /// threshold: Sng(v) ~ f1(v * 1 s).  No auxiliary variable.
+    VelocityThreshold,
+}
+
+/// Parameters of one bearing (or of the set of bearings under a building,
+/// acting together on the base DOF).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BearingParams {
+    /// Slope of the sloping surfaces, rad.
+    pub theta_rad: f64,
+    /// Rolling friction coefficient mu_r (-).
+    pub mu_r: f64,
+    /// Sliding friction force mu_s N of the energy-dissipation device, N
+    /// (0 when there is none).
+    pub sliding_force_n: f64,
+    /// "Yield" displacement d of Eq. (5), m.
+    pub d_m: f64,
+    /// Mass m_t whose weight the bearing carries, kg.
+    pub carried_mass_kg: f64,
+    pub friction: FrictionModel,
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum BearingError {
+    #[error("bearing parameter `{field}`: {reason}")]
+    Invalid { field: &'static str, reason: String },
+}
+
+/// f1 of Eq. (5) with k_y = 1/d: 1 above d, y/d between, -1 below -d.
+pub fn f1(y: f64, d: f64) -> f64 {
+    (y / d).clamp(-1.0, 1.0)
+}
+
+/// d f1 / d y.
+pub fn f1_slope(y: f64, d: f64) -> f64 {
+    if y.abs() < d { 1.0 / d } else { 0.0 }
+}
+
+impl BearingParams {
+    pub fn validate(&self) -> Result<(), BearingError> {
+        let bad = |field, reason: String| Err(BearingError::Invalid { field, reason });
+        if !(self.theta_rad.is_finite() && self.theta_rad > 0.0 && self.theta_rad < std::f64::consts::FRAC_PI_4) {
+            return bad("theta", format!("must lie in (0, 45) deg, got {} deg", self.theta_rad.to_degrees()));
+        }
+        if !(self.mu_r.is_finite() && (0.0..1.0).contains(&self.mu_r)) {
+            return bad("mu_r", format!("must lie in [0, 1), got {}", self.mu_r));
+        }
+        if !(self.sliding_force_n.is_finite() && self.sliding_force_n >= 0.0) {
+            return bad("sliding_force", format!("must be >= 0 N, got {}", self.sliding_force_n));
+        }
+        if !(self.d_m.is_finite() && self.d_m > 0.0) {
+            return bad("d", format!("must be > 0 m, got {}", self.d_m));
+        }
+        if !(self.carried_mass_kg.is_finite() && self.carried_mass_kg > 0.0) {
+            return bad("carried_mass", format!("must be > 0 kg, got {}", self.carried_mass_kg));
+        }
+        Ok(())
+    }
+
+    /// Plateau of the restoring force, 0.5 m_t g sin(theta), N (Eq. 2).
+    pub fn restoring_force_max_n(&self) -> f64 {
+        0.5 * self.carried_mass_kg * G * self.theta_rad.sin()
+    }
+
+    /// Plateau of the friction force, mu_r m_t g + mu_s N, N (Eqs. 3-4).
+    pub fn friction_force_max_n(&self) -> f64 {
+        self.mu_r * self.carried_mass_kg * G + self.sliding_force_n
+    }
+
+    /// Restoring force f_s(u_b), N (Eq. 2 with Sng -> f1).
+    pub fn restoring_force_n(&self, u_m: f64) -> f64 {
+        self.restoring_force_max_n() * f1(u_m, self.d_m)
+    }
+
+    /// d f_s / d u_b, N/m.
+    pub fn restoring_stiffness_n_per_m(&self, u_m: f64) -> f64 {
+        self.restoring_force_max_n() * f1_slope(u_m, self.d_m)
+    }
+
+    /// Potential energy of the restoring force, integral of f_s du from 0, J.
+    pub fn restoring_potential_j(&self, u_m: f64) -> f64 {
+        let fmax = self.restoring_force_max_n();
+        let d = self.d_m;
+        if u_m.abs() <= d {
+            0.5 * fmax * u_m * u_m / d
+        } else {
+            fmax * (u_m.abs() - 0.5 * d)
+        }
+    }
+
+    /// Friction force f_Dr + f_Ds, N, from the auxiliary variable `y` (pre-slip
+    /// model) or from the velocity `v_m_s` (velocity-threshold model).
+    pub fn friction_force_n(&self, y_m: f64, v_m_s: f64) -> f64 {
+        let s = match self.friction {
+            FrictionModel::PreSlip => f1(y_m, self.d_m),
+            FrictionModel::VelocityThreshold => f1(v_m_s * 1.0, self.d_m),
+        };
+        self.friction_force_max_n() * s
+    }
+
+    /// Partial derivatives of the friction force with respect to y and v.
+    pub fn friction_gradient(&self, y_m: f64, v_m_s: f64) -> (f64, f64) {
+        let f = self.friction_force_max_n();
+        match self.friction {
+            FrictionModel::PreSlip => (f * f1_slope(y_m, self.d_m), 0.0),
+            FrictionModel::VelocityThreshold => (0.0, f * f1_slope(v_m_s, self.d_m)),
+        }
+    }
+
+    /// y' of the pre-slip model: the auxiliary displacement follows u_b' while
+    /// inside +-d or moving back towards zero.  Zero for the velocity model.
+    pub fn aux_rate(&self, y_m: f64, v_m_s: f64) -> f64 {
+        match self.friction {
+            FrictionModel::PreSlip => {
+                if y_m.abs() >= self.d_m && y_m * v_m_s > 0.0 { 0.0 } else { v_m_s }
+            }
+            FrictionModel::VelocityThreshold => 0.0,
+        }
+    }
+
+    /// d y' / d v (the rate does not depend on y except at the switch).
+    pub fn aux_rate_slope(&self, y_m: f64, v_m_s: f64) -> f64 {
+        match self.friction {
+            FrictionModel::PreSlip => {
+                if y_m.abs() >= self.d_m && y_m * v_m_s > 0.0 { 0.0 } else { 1.0 }
+            }
+            FrictionModel::VelocityThreshold => 0.0,
+        }
+    }
+
+    /// Elastic energy held in the pre-slip spring, J (recoverable, so not
+    /// dissipated): F_max y^2 / (2 d) for |y| <= d.
+    pub fn preslip_energy_j(&self, y_m: f64) -> f64 {
+        match self.friction {
+            FrictionModel::PreSlip => {
+                let y = y_m.clamp(-self.d_m, self.d_m);
+                0.5 * self.friction_force_max_n() * y * y / self.d_m
+            }
+            FrictionModel::VelocityThreshold => 0.0,
+        }
+    }
+
+    /// Total bearing force H = f_s + f_D (Eq. 1) and its derivatives with
+    /// respect to (u_b, u_b', y).
+    pub fn force_and_gradient(&self, u_m: f64, v_m_s: f64, y_m: f64) -> (f64, [f64; 3]) {
+        let fs = self.restoring_force_n(u_m);
+        let fd = self.friction_force_n(y_m, v_m_s);
+        let (dfd_dy, dfd_dv) = self.friction_gradient(y_m, v_m_s);
+        (fs + fd, [self.restoring_stiffness_n_per_m(u_m), dfd_dv, dfd_dy])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn p() -> BearingParams {
+        BearingParams {
+            theta_rad: 5f64.to_radians(),
+            mu_r: 0.005,
+            sliding_force_n: 0.0,
+            d_m: 1.2e-3,
+            carried_mass_kg: 7.58,
+            friction: FrictionModel::PreSlip,
+        }
+    }
+
+    #[test]
+    fn f1_is_eq5() {
+        assert_eq!(f1(2.0, 1.0), 1.0);
+        assert_eq!(f1(-2.0, 1.0), -1.0);
+        assert_eq!(f1(0.5, 1.0), 0.5);
+    }
+
+    #[test]
+    fn restoring_force_plateau_is_section_4_value() {
+        // 0.5 * 7.58 kg * g * sin 5 deg = 3.24 N (the text's "3.2 N").
+        let f = p().restoring_force_n(0.03);
+        assert!((f - 0.5 * 7.58 * G * 5f64.to_radians().sin()).abs() < 1e-12);
+        assert!((f - 3.24).abs() < 0.01);
+    }
+
+    #[test]
+    fn potential_is_the_integral_of_the_force() {
+        let b = p();
+        let n = 20000;
+        let u_end = 0.01;
+        let mut w = 0.0;
+        for i in 0..n {
+            let u = (i as f64 + 0.5) / n as f64 * u_end;
+            w += b.restoring_force_n(u) * u_end / n as f64;
+        }
+        assert!((w - b.restoring_potential_j(u_end)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn preslip_stops_at_d_and_releases_on_reversal() {
+        let b = p();
+        assert_eq!(b.aux_rate(1.2e-3, 0.1), 0.0);
+        assert_eq!(b.aux_rate(1.2e-3, -0.1), -0.1);
+        assert_eq!(b.aux_rate(0.0, 0.1), 0.1);
+    }
+
+    #[test]
+    fn bad_parameters_are_rejected() {
+        let mut b = p();
+        b.d_m = 0.0;
+        assert!(b.validate().is_err());
+        let mut b = p();
+        b.theta_rad = 1.0;
+        assert!(b.validate().is_err());
+        assert!(p().validate().is_ok());
+    }
+}

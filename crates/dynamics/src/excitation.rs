@@ -1,0 +1,101 @@
+//! Base excitations u_g''(t) of Eq. (1), m/s^2.
+
+use rand_core::{RngCore, SeedableRng};
+use serde::{Deserialize, Serialize};
+
+/// A ground (or shaking-table) acceleration history.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum GroundMotion {
+    /// Free vibration.
+    None,
+    /// a sin(2 pi f t + phase), m/s^2.
+    Harmonic { amplitude_m_s2: f64, frequency_hz: f64, phase_rad: f64 },
+    /// Samples at a fixed interval, linearly interpolated, zero after the end.
+    Sampled { dt_s: f64, accel_m_s2: Vec<f64> },
+}
+
+impl GroundMotion {
+    /// u_g''(t), m/s^2.
+    pub fn accel(&self, t: f64) -> f64 {
+        match self {
+            GroundMotion::None => 0.0,
+            GroundMotion::Harmonic { amplitude_m_s2, frequency_hz, phase_rad } => {
+                amplitude_m_s2 * (2.0 * std::f64::consts::PI * frequency_hz * t + phase_rad).sin()
+            }
+            GroundMotion::Sampled { dt_s, accel_m_s2 } => {
+                if t < 0.0 || accel_m_s2.is_empty() {
+                    return 0.0;
+                }
+                let s = t / dt_s;
+                let i = s.floor() as usize;
+                if i + 1 >= accel_m_s2.len() {
+                    return if i + 1 == accel_m_s2.len() && (s - i as f64) < 1e-12 { accel_m_s2[i] } else { 0.0 };
+                }
+                let w = s - i as f64;
+                accel_m_s2[i] * (1.0 - w) + accel_m_s2[i + 1] * w
+            }
+        }
+    }
+
+    /// Duration of a sampled record, s (infinite for the others).
+    pub fn duration_s(&self) -> f64 {
+        match self {
+            GroundMotion::Sampled { dt_s, accel_m_s2 } => dt_s * accel_m_s2.len().saturating_sub(1) as f64,
+            _ => f64::INFINITY,
+        }
+    }
+}
+
+/// A seeded band-limited random acceleration: a sum of sinusoids at every
+/// frequency line of the band (resolution 1 / duration) with equal amplitudes
+/// and uniformly random phases (Shinozuka & Deodatis 1991, flat spectrum),
+/// scaled to the requested rms.  Deterministic for a given seed.
+pub fn band_limited_random(seed: u64, duration_s: f64, dt_s: f64, f_lo_hz: f64, f_hi_hz: f64, rms_m_s2: f64) -> Vec<f64> {
+    let n = (duration_s / dt_s).round() as usize + 1;
+    let df = 1.0 / duration_s;
+    let k_lo = (f_lo_hz / df).ceil().max(1.0) as usize;
+    let k_hi = (f_hi_hz / df).floor() as usize;
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+    let phases: Vec<f64> = (k_lo..=k_hi)
+        .map(|_| (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64 * 2.0 * std::f64::consts::PI)
+        .collect();
+    let mut out = vec![0.0; n];
+    for (j, phase) in phases.iter().enumerate() {
+        let w = 2.0 * std::f64::consts::PI * (k_lo + j) as f64 * df;
+        for (i, o) in out.iter_mut().enumerate() {
+            *o += (w * i as f64 * dt_s + phase).cos();
+        }
+    }
+    let rms = (out.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
+    if rms > 0.0 {
+        for o in &mut out {
+            *o *= rms_m_s2 / rms;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sampled_interpolates_and_ends_at_zero() {
+        let g = GroundMotion::Sampled { dt_s: 0.1, accel_m_s2: vec![0.0, 1.0, 3.0] };
+        assert!((g.accel(0.05) - 0.5).abs() < 1e-12);
+        assert!((g.accel(0.15) - 2.0).abs() < 1e-12);
+        assert_eq!(g.accel(0.5), 0.0);
+        assert!((g.duration_s() - 0.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn random_is_seeded_band_limited_and_scaled() {
+        let a = band_limited_random(7, 10.0, 0.01, 0.0, 6.0, 0.5);
+        let b = band_limited_random(7, 10.0, 0.01, 0.0, 6.0, 0.5);
+        let c = band_limited_random(8, 10.0, 0.01, 0.0, 6.0, 0.5);
+        assert_eq!(a, b);
+        assert_ne!(a, c);
+        let rms = (a.iter().map(|v| v * v).sum::<f64>() / a.len() as f64).sqrt();
+        assert!((rms - 0.5).abs() < 1e-12);
+    }
+}

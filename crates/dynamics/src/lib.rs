@@ -1,0 +1,18 @@
+//! Time histories of the frame, fixed or on roller bearings (Eqs. 1, 6-7):
+//! the TR-BDF2 integrator of the paper's ode23tb, explicit Runge-Kutta
+//! methods for comparison, the exact first-order-hold discretisation for
+//! linear systems, base excitations, energy balance and solver statistics.
+//!
+//! Values in, values out: no I/O, no knowledge of the paper's numbers.
+
+pub mod excitation;
+pub mod explicit;
+pub mod linear;
+pub mod ode;
+pub mod structure;
+pub mod trbdf2;
+
+pub use excitation::{band_limited_random, GroundMotion};
+pub use linear::FirstOrderHold;
+pub use ode::{OdeSystem, SolveError, Solution, SolverStats, Tolerances};
+pub use structure::{simulate, EnergyBalance, InitialState, Method, Response, Structure, System};

@@ -1,0 +1,138 @@
+//! What an integrator needs from a problem, what it reports back, and the
+//! errors it stops with.
+
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+
+/// x' = f(t, x), with an analytic Jacobian.
+pub trait OdeSystem {
+    fn dim(&self) -> usize;
+    /// Writes f(t, x) into `dx`.
+    fn rhs(&self, t: f64, x: &DVector<f64>, dx: &mut DVector<f64>);
+    /// Writes df/dx at (t, x) into `jac`.
+    fn jacobian(&self, t: f64, x: &DVector<f64>, jac: &mut DMatrix<f64>);
+    /// Whether component `i` takes part in error control.  Quadratures that
+    /// do not feed back into the dynamics (energy integrals) return false.
+    fn error_controlled(&self, _i: usize) -> bool {
+        true
+    }
+}
+
+/// Tolerances and limits of an adaptive integrator.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Tolerances {
+    pub rtol: f64,
+    pub atol: f64,
+    /// First step, s (0: chosen from the problem's scale).
+    pub h0_s: f64,
+    /// Largest step, s.
+    pub h_max_s: f64,
+    /// Smallest step before the integrator gives up, s.
+    pub h_min_s: f64,
+    pub max_steps: usize,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Tolerances { rtol: 1e-6, atol: 1e-9, h0_s: 0.0, h_max_s: f64::INFINITY, h_min_s: 1e-14, max_steps: 5_000_000 }
+    }
+}
+
+/// Counters of one integration, as diffsol and SUNDIALS report them.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SolverStats {
+    pub steps: usize,
+    pub rejected_steps: usize,
+    pub rhs_evaluations: usize,
+    pub jacobian_evaluations: usize,
+    pub lu_factorisations: usize,
+    pub newton_iterations: usize,
+    pub newton_failures: usize,
+}
+
+/// States at the requested output times, with the solver's statistics.
+#[derive(Debug, Clone)]
+pub struct Solution {
+    pub t: Vec<f64>,
+    pub x: Vec<DVector<f64>>,
+    pub stats: SolverStats,
+    /// Every accepted step size, s (for step-size plots and statistics).
+    pub step_sizes: Vec<f64>,
+}
+
+/// Why an integration stopped early.
+#[derive(Debug, Clone, thiserror::Error, PartialEq)]
+pub enum SolveError {
+    #[error("step size {h_s:.3e} s fell below the minimum at t = {t_s:.6} s (|x| = {state_norm:.3e})")]
+    StepTooSmall { t_s: f64, h_s: f64, state_norm: f64 },
+    #[error("the state became non-finite at t = {t_s:.6} s (step {h_s:.3e} s)")]
+    NonFinite { t_s: f64, h_s: f64 },
+    #[error("more than {max_steps} steps before t = {t_s:.6} s")]
+    TooManySteps { t_s: f64, max_steps: usize },
+    #[error("singular iteration matrix at t = {t_s:.6} s (step {h_s:.3e} s)")]
+    Singular { t_s: f64, h_s: f64 },
+    #[error("invalid request: {0}")]
+    Invalid(String),
+}
+
+/// Weighted RMS norm over the error-controlled components.
+pub fn error_norm<S: OdeSystem + ?Sized>(
+    sys: &S,
+    e: &DVector<f64>,
+    x0: &DVector<f64>,
+    x1: &DVector<f64>,
+    tol: &Tolerances,
+) -> f64 {
+    let mut s = 0.0;
+    let mut n = 0usize;
+    for i in 0..e.len() {
+        if !sys.error_controlled(i) {
+            continue;
+        }
+        let w = tol.atol + tol.rtol * x0[i].abs().max(x1[i].abs());
+        s += (e[i] / w).powi(2);
+        n += 1;
+    }
+    if n == 0 { 0.0 } else { (s / n as f64).sqrt() }
+}
+
+/// Checks the output times: finite, non-decreasing, starting at or after t0.
+pub fn check_times(t0: f64, t_out: &[f64]) -> Result<(), SolveError> {
+    if !t0.is_finite() {
+        return Err(SolveError::Invalid("initial time is not finite".into()));
+    }
+    let mut prev = t0;
+    for (i, t) in t_out.iter().enumerate() {
+        if !t.is_finite() || *t < prev {
+            return Err(SolveError::Invalid(format!("output time {i} ({t}) is not finite or decreases")));
+        }
+        prev = *t;
+    }
+    Ok(())
+}
+
+/// Cubic Hermite interpolation on [t0, t1] from the states and slopes at both ends.
+pub fn hermite(t0: f64, x0: &DVector<f64>, f0: &DVector<f64>, t1: f64, x1: &DVector<f64>, f1: &DVector<f64>, t: f64) -> DVector<f64> {
+    let h = t1 - t0;
+    if h == 0.0 {
+        return x1.clone();
+    }
+    let s = (t - t0) / h;
+    let h00 = 2.0 * s.powi(3) - 3.0 * s * s + 1.0;
+    let h10 = s.powi(3) - 2.0 * s * s + s;
+    let h01 = -2.0 * s.powi(3) + 3.0 * s * s;
+    let h11 = s.powi(3) - s * s;
+    x0 * h00 + f0 * (h10 * h) + x1 * h01 + f1 * (h11 * h)
+}
+
+/// A first step from the problem's scale (Hairer, Norsett & Wanner 1993,
+/// Section II.4, simplified): h = 0.01 |x| / |f|, bounded.
+pub fn initial_step(x0: &DVector<f64>, f0: &DVector<f64>, tol: &Tolerances, span: f64) -> f64 {
+    if tol.h0_s > 0.0 {
+        return tol.h0_s.min(span);
+    }
+    let d0 = x0.amax() + tol.atol;
+    let d1 = f0.amax();
+    let h = if d1 > 0.0 { 0.01 * d0 / d1 } else { 1e-6 };
+    h.clamp(1e-10, span.max(1e-10)).min(tol.h_max_s).min(1e-2)
+}

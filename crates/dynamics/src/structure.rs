@@ -1,0 +1,305 @@
+//! Eq. (1) in the first-order form of Eqs. (6)-(7):
+//! M u'' + C u' + K u + R H(u_b, u_b', y) = -M Gamma u_g'',
+//! with u relative to the ground, H = f_s + f_Dr + f_Ds the bearing force on
+//! the base DOF (Eqs. 2-5), and three energy integrals carried along.
+//!
+//! State layout: [u (n), u' (n), y, E_input, E_viscous, E_bearing], where y is
+//! the auxiliary variable of Eq. (5) (unused without a bearing or with the
+//! velocity-threshold friction model).
+
+use bearing::BearingParams;
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+
+use crate::excitation::GroundMotion;
+use crate::explicit;
+use crate::ode::{OdeSystem, SolveError, SolverStats, Tolerances};
+use crate::trbdf2;
+
+/// The linear structure and, optionally, a bearing acting on one DOF.
+#[derive(Debug, Clone)]
+pub struct Structure {
+    /// kg.
+    pub mass: DMatrix<f64>,
+    /// N s/m.
+    pub damping: DMatrix<f64>,
+    /// N/m.
+    pub stiffness: DMatrix<f64>,
+    /// Influence vector Gamma of Eq. (1).
+    pub gamma: DVector<f64>,
+    /// The DOF the bearing acts on (the vector R of Eq. 1 is its unit vector),
+    /// and the bearing.
+    pub bearing: Option<(usize, BearingParams)>,
+}
+
+/// Initial state: displacements (m) and velocities (m/s) relative to the ground.
+#[derive(Debug, Clone)]
+pub struct InitialState {
+    pub u_m: DVector<f64>,
+    pub v_m_s: DVector<f64>,
+}
+
+/// Which integrator.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub enum Method {
+    /// TR-BDF2, adaptive (the paper's ode23tb).
+    TrBdf2(Tolerances),
+    /// Dormand-Prince 5(4), adaptive (ode45).
+    Dopri5(Tolerances),
+    /// Classical RK4 with a fixed step, s.
+    Rk4 { h_s: f64 },
+}
+
+/// The response at the output times.
+#[derive(Debug, Clone, Serialize)]
+pub struct Response {
+    pub t_s: Vec<f64>,
+    /// Displacement of each DOF relative to the ground, per sample, m.
+    pub u_m: Vec<Vec<f64>>,
+    pub v_m_s: Vec<Vec<f64>>,
+    /// Absolute acceleration u'' + Gamma u_g'' of each DOF, per sample, m/s^2.
+    pub a_abs_m_s2: Vec<Vec<f64>>,
+    /// Acceleration relative to the ground, m/s^2.
+    pub a_rel_m_s2: Vec<Vec<f64>>,
+    /// Bearing force H, N (zero without a bearing).
+    pub bearing_force_n: Vec<f64>,
+    /// Auxiliary variable y, m.
+    pub aux_m: Vec<f64>,
+    pub energy: Vec<EnergyBalance>,
+    pub stats: SolverStats,
+    pub step_sizes_s: Vec<f64>,
+}
+
+/// The energy balance at one instant, J: initial + input = kinetic + strain
+/// + viscous + bearing stored + friction dissipated, all relative to the ground.
+#[derive(Debug, Clone, Copy, Serialize, PartialEq)]
+pub struct EnergyBalance {
+    /// Energy held at the start (kinetic, strain and bearing stored).
+    pub initial_j: f64,
+    /// Work of the effective earthquake force -M Gamma u_g'' on u'.
+    pub input_j: f64,
+    pub kinetic_j: f64,
+    pub strain_j: f64,
+    pub viscous_j: f64,
+    /// Potential of the restoring force plus the pre-slip spring's energy.
+    pub bearing_stored_j: f64,
+    pub friction_dissipated_j: f64,
+    /// initial + input - (all the others).
+    pub residual_j: f64,
+}
+
+/// Eq. (6) for an integrator, with M^-1 applied once.
+pub struct System<'a> {
+    s: &'a Structure,
+    ground: &'a GroundMotion,
+    n: usize,
+    minv_k: DMatrix<f64>,
+    minv_c: DMatrix<f64>,
+    /// M^-1 R (zero without a bearing).
+    minv_r: DVector<f64>,
+    /// M Gamma, for the input energy.
+    m_gamma: DVector<f64>,
+}
+
+impl<'a> System<'a> {
+    pub fn new(s: &'a Structure, ground: &'a GroundMotion) -> Result<Self, SolveError> {
+        let n = s.mass.nrows();
+        if s.damping.shape() != (n, n) || s.stiffness.shape() != (n, n) || s.gamma.len() != n {
+            return Err(SolveError::Invalid("M, C, K and Gamma must have matching sizes".into()));
+        }
+        let lu = s.mass.clone().lu();
+        let minv_k = lu.solve(&s.stiffness).ok_or_else(|| SolveError::Invalid("singular mass matrix".into()))?;
+        let minv_c = lu.solve(&s.damping).ok_or_else(|| SolveError::Invalid("singular mass matrix".into()))?;
+        let mut r = DVector::zeros(n);
+        if let Some((dof, b)) = &s.bearing {
+            if *dof >= n {
+                return Err(SolveError::Invalid(format!("bearing DOF {dof} outside the {n} DOFs")));
+            }
+            b.validate().map_err(|e| SolveError::Invalid(e.to_string()))?;
+            r[*dof] = 1.0;
+        }
+        let minv_r = lu.solve(&r).ok_or_else(|| SolveError::Invalid("singular mass matrix".into()))?;
+        let m_gamma = &s.mass * &s.gamma;
+        Ok(System { s, ground, n, minv_k, minv_c, minv_r, m_gamma })
+    }
+
+    fn bearing_force(&self, x: &DVector<f64>) -> (f64, [f64; 3]) {
+        match &self.s.bearing {
+            Some((dof, b)) => b.force_and_gradient(x[*dof], x[self.n + *dof], x[2 * self.n]),
+            None => (0.0, [0.0; 3]),
+        }
+    }
+
+    /// The state vector for an initial condition (energies zero, y = 0).
+    pub fn initial(&self, init: &InitialState) -> Result<DVector<f64>, SolveError> {
+        if init.u_m.len() != self.n || init.v_m_s.len() != self.n {
+            return Err(SolveError::Invalid(format!("initial state must have {} displacements and velocities", self.n)));
+        }
+        let mut x = DVector::zeros(2 * self.n + 4);
+        x.rows_mut(0, self.n).copy_from(&init.u_m);
+        x.rows_mut(self.n, self.n).copy_from(&init.v_m_s);
+        Ok(x)
+    }
+}
+
+impl OdeSystem for System<'_> {
+    fn dim(&self) -> usize {
+        2 * self.n + 4
+    }
+
+    fn rhs(&self, t: f64, x: &DVector<f64>, dx: &mut DVector<f64>) {
+        let n = self.n;
+        let u = x.rows(0, n);
+        let v = x.rows(n, n);
+        let ag = self.ground.accel(t);
+        let (h, _) = self.bearing_force(x);
+        let acc = -(&self.minv_k * u) - (&self.minv_c * v) - &self.minv_r * h - &self.s.gamma * ag;
+        dx.rows_mut(0, n).copy_from(&v);
+        dx.rows_mut(n, n).copy_from(&acc);
+        dx[2 * n] = match &self.s.bearing {
+            Some((dof, b)) => b.aux_rate(x[2 * n], v[*dof]),
+            None => 0.0,
+        };
+        dx[2 * n + 1] = -ag * v.dot(&self.m_gamma);
+        dx[2 * n + 2] = v.dot(&(&self.s.damping * v));
+        dx[2 * n + 3] = match &self.s.bearing {
+            Some((dof, _)) => h * v[*dof],
+            None => 0.0,
+        };
+    }
+
+    fn jacobian(&self, t: f64, x: &DVector<f64>, jac: &mut DMatrix<f64>) {
+        let n = self.n;
+        jac.fill(0.0);
+        let v = x.rows(n, n);
+        let ag = self.ground.accel(t);
+        jac.view_mut((0, n), (n, n)).fill_with_identity();
+        jac.view_mut((n, 0), (n, n)).copy_from(&(-&self.minv_k));
+        jac.view_mut((n, n), (n, n)).copy_from(&(-&self.minv_c));
+        let cv = &self.s.damping * v;
+        for j in 0..n {
+            jac[(2 * n + 1, n + j)] = -ag * self.m_gamma[j];
+            jac[(2 * n + 2, n + j)] = 2.0 * cv[j];
+        }
+        if let Some((dof, b)) = &self.s.bearing {
+            let (h, [dh_du, dh_dv, dh_dy]) = self.bearing_force(x);
+            let vb = v[*dof];
+            for i in 0..n {
+                jac[(n + i, *dof)] -= self.minv_r[i] * dh_du;
+                jac[(n + i, n + *dof)] -= self.minv_r[i] * dh_dv;
+                jac[(n + i, 2 * n)] -= self.minv_r[i] * dh_dy;
+            }
+            jac[(2 * n, n + *dof)] = b.aux_rate_slope(x[2 * n], vb);
+            jac[(2 * n + 3, *dof)] = dh_du * vb;
+            jac[(2 * n + 3, n + *dof)] = h + dh_dv * vb;
+            jac[(2 * n + 3, 2 * n)] = dh_dy * vb;
+        }
+    }
+
+    fn error_controlled(&self, i: usize) -> bool {
+        // The energy integrals are quadratures: they do not feed back.
+        i <= 2 * self.n
+    }
+}
+
+/// Integrates the structure from `init` and returns the response at `t_out`.
+pub fn simulate(
+    structure: &Structure,
+    ground: &GroundMotion,
+    init: &InitialState,
+    t_out: &[f64],
+    method: Method,
+) -> Result<Response, SolveError> {
+    let sys = System::new(structure, ground)?;
+    let x0 = sys.initial(init)?;
+    let t0 = t_out.first().copied().unwrap_or(0.0);
+    let sol = match method {
+        Method::TrBdf2(tol) => trbdf2::solve(&sys, t0, &x0, t_out, &tol)?,
+        Method::Dopri5(tol) => explicit::dopri5(&sys, t0, &x0, t_out, &tol)?,
+        Method::Rk4 { h_s } => explicit::rk4_fixed(&sys, t0, &x0, t_out, h_s)?,
+    };
+    Ok(response(&sys, &sol.t, &sol.x, sol.stats, sol.step_sizes))
+}
+
+fn response(sys: &System, t: &[f64], xs: &[DVector<f64>], stats: SolverStats, step_sizes_s: Vec<f64>) -> Response {
+    let n = sys.n;
+    let mut r = Response {
+        t_s: t.to_vec(),
+        u_m: Vec::with_capacity(t.len()),
+        v_m_s: Vec::with_capacity(t.len()),
+        a_abs_m_s2: Vec::with_capacity(t.len()),
+        a_rel_m_s2: Vec::with_capacity(t.len()),
+        bearing_force_n: Vec::with_capacity(t.len()),
+        aux_m: Vec::with_capacity(t.len()),
+        energy: Vec::with_capacity(t.len()),
+        stats,
+        step_sizes_s,
+    };
+    let mut dx = DVector::zeros(sys.dim());
+    let stored_of = |x: &DVector<f64>| match &sys.s.bearing {
+        Some((dof, b)) => b.restoring_potential_j(x[*dof]) + b.preslip_energy_j(x[2 * n]),
+        None => 0.0,
+    };
+    let held = |x: &DVector<f64>| {
+        let u = x.rows(0, n);
+        let v = x.rows(n, n);
+        0.5 * v.dot(&(&sys.s.mass * v)) + 0.5 * u.dot(&(&sys.s.stiffness * u)) + stored_of(x)
+    };
+    let (initial, stored0) = xs.first().map_or((0.0, 0.0), |x0| (held(x0), stored_of(x0)));
+    for (ti, x) in t.iter().zip(xs) {
+        sys.rhs(*ti, x, &mut dx);
+        let ag = sys.ground.accel(*ti);
+        let u = x.rows(0, n).into_owned();
+        let v = x.rows(n, n).into_owned();
+        let a_rel = dx.rows(n, n).into_owned();
+        let a_abs = &a_rel + &sys.s.gamma * ag;
+        let (h, _) = sys.bearing_force(x);
+        let y = x[2 * n];
+        let kinetic = 0.5 * v.dot(&(&sys.s.mass * &v));
+        let strain = 0.5 * u.dot(&(&sys.s.stiffness * &u));
+        let stored = stored_of(x);
+        let (input, viscous, bearing_work) = (x[2 * n + 1], x[2 * n + 2], x[2 * n + 3]);
+        // The bearing's work is the change of what it stores plus what friction dissipates.
+        let friction = bearing_work - (stored - stored0);
+        r.energy.push(EnergyBalance {
+            initial_j: initial,
+            input_j: input,
+            kinetic_j: kinetic,
+            strain_j: strain,
+            viscous_j: viscous,
+            bearing_stored_j: stored,
+            friction_dissipated_j: friction,
+            residual_j: initial + input - (kinetic + strain + viscous + stored + friction),
+        });
+        r.u_m.push(u.iter().copied().collect());
+        r.v_m_s.push(v.iter().copied().collect());
+        r.a_rel_m_s2.push(a_rel.iter().copied().collect());
+        r.a_abs_m_s2.push(a_abs.iter().copied().collect());
+        r.bearing_force_n.push(h);
+        r.aux_m.push(y);
+    }
+    r
+}
+
+impl Response {
+    /// The history of one DOF's absolute acceleration, m/s^2.
+    pub fn a_abs_of(&self, dof: usize) -> Vec<f64> {
+        self.a_abs_m_s2.iter().map(|a| a[dof]).collect()
+    }
+
+    pub fn u_of(&self, dof: usize) -> Vec<f64> {
+        self.u_m.iter().map(|u| u[dof]).collect()
+    }
+
+    /// Largest |energy residual| relative to the largest energy put in or
+    /// held at any time (0 when nothing moves).
+    pub fn energy_closure(&self) -> f64 {
+        let scale = self
+            .energy
+            .iter()
+            .map(|e| (e.initial_j + e.input_j.abs()).max(e.kinetic_j + e.strain_j + e.bearing_stored_j))
+            .fold(0.0, f64::max);
+        let worst = self.energy.iter().map(|e| e.residual_j.abs()).fold(0.0, f64::max);
+        if scale > 0.0 { worst / scale } else { worst }
+    }
+}
