@@ -17,6 +17,7 @@ pub struct Options {
 /// The inputs every stage may read, loaded and validated once.
 pub struct Inputs {
     pub building: params::BuildingFile,
+    pub bearing: params::BearingFile,
     pub ledger: Ledger,
 }
 
@@ -24,9 +25,11 @@ impl Inputs {
     pub fn load() -> anyhow::Result<Inputs> {
         let building_path = paths::data("building.toml");
         let building = params::BuildingFile::parse(&paths::read_to_string(&building_path)?, &paths::shown(&building_path))?;
+        let bearing_path = paths::data("bearing.toml");
+        let bearing = params::BearingFile::parse(&paths::read_to_string(&bearing_path)?, &paths::shown(&bearing_path))?;
         let ledger_path = paths::data("published.toml");
         let ledger = Ledger::parse(&paths::read_to_string(&ledger_path)?, &paths::shown(&ledger_path))?;
-        Ok(Inputs { building, ledger })
+        Ok(Inputs { building, bearing, ledger })
     }
 }
 

@@ -5,6 +5,7 @@
 //!
 //! Values in, values out: no I/O, no knowledge of the paper's numbers.
 
+pub mod building;
 pub mod excitation;
 pub mod explicit;
 pub mod linear;

@@ -16,6 +16,12 @@ pub trait OdeSystem {
     fn error_controlled(&self, _i: usize) -> bool {
         true
     }
+    /// How many trailing components are quadratures: f does not depend on
+    /// them and they do not enter f.  Implicit methods then solve only for
+    /// the others and integrate these explicitly from the stage values.
+    fn quadratures(&self) -> usize {
+        0
+    }
 }
 
 /// Tolerances and limits of an adaptive integrator.

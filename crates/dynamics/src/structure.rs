@@ -32,11 +32,22 @@ pub struct Structure {
     pub bearing: Option<(usize, BearingParams)>,
 }
 
-/// Initial state: displacements (m) and velocities (m/s) relative to the ground.
+/// Initial state: displacements (m) and velocities (m/s) relative to the
+/// ground, and the bearing's auxiliary variable y (m).
 #[derive(Debug, Clone)]
 pub struct InitialState {
     pub u_m: DVector<f64>,
     pub v_m_s: DVector<f64>,
+    /// y of Eq. (5): 0 for a bearing at rest since installation; +-d after
+    /// a pull in the + or - direction (the pre-slip spring is loaded).
+    pub aux_m: f64,
+}
+
+impl InitialState {
+    /// At rest, undisplaced.
+    pub fn rest(n: usize) -> Self {
+        InitialState { u_m: DVector::zeros(n), v_m_s: DVector::zeros(n), aux_m: 0.0 }
+    }
 }
 
 /// Which integrator.
@@ -138,6 +149,7 @@ impl<'a> System<'a> {
         let mut x = DVector::zeros(2 * self.n + 4);
         x.rows_mut(0, self.n).copy_from(&init.u_m);
         x.rows_mut(self.n, self.n).copy_from(&init.v_m_s);
+        x[2 * self.n] = init.aux_m;
         Ok(x)
     }
 }
@@ -148,20 +160,32 @@ impl OdeSystem for System<'_> {
     }
 
     fn rhs(&self, t: f64, x: &DVector<f64>, dx: &mut DVector<f64>) {
+        // In place (gemv), without temporaries: this is the integrators' hot path.
         let n = self.n;
         let u = x.rows(0, n);
         let v = x.rows(n, n);
         let ag = self.ground.accel(t);
         let (h, _) = self.bearing_force(x);
-        let acc = -(&self.minv_k * u) - (&self.minv_c * v) - &self.minv_r * h - &self.s.gamma * ag;
         dx.rows_mut(0, n).copy_from(&v);
-        dx.rows_mut(n, n).copy_from(&acc);
+        {
+            let mut acc = dx.rows_mut(n, n);
+            acc.copy_from(&self.s.gamma);
+            acc.scale_mut(-ag);
+            acc.axpy(-h, &self.minv_r, 1.0);
+            acc.gemv(-1.0, &self.minv_k, &u, 1.0);
+            acc.gemv(-1.0, &self.minv_c, &v, 1.0);
+        }
         dx[2 * n] = match &self.s.bearing {
             Some((dof, b)) => b.aux_rate(x[2 * n], v[*dof]),
             None => 0.0,
         };
         dx[2 * n + 1] = -ag * v.dot(&self.m_gamma);
-        dx[2 * n + 2] = v.dot(&(&self.s.damping * v));
+        // v^T C v, without forming C v.
+        let mut vcv = 0.0;
+        for j in 0..n {
+            vcv += v[j] * self.s.damping.column(j).dot(&v);
+        }
+        dx[2 * n + 2] = vcv;
         dx[2 * n + 3] = match &self.s.bearing {
             Some((dof, _)) => h * v[*dof],
             None => 0.0,
@@ -199,6 +223,10 @@ impl OdeSystem for System<'_> {
     fn error_controlled(&self, i: usize) -> bool {
         // The energy integrals are quadratures: they do not feed back.
         i <= 2 * self.n
+    }
+
+    fn quadratures(&self) -> usize {
+        3
     }
 }
 

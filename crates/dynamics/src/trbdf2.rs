@@ -11,6 +11,8 @@
 //! The method is L-stable and stiffly accurate, so the fast, heavily damped
 //! frame modes cost no stability restriction on the step.
 
+use std::ops::AddAssign;
+
 use nalgebra::{DMatrix, DVector};
 
 use crate::ode::{check_times, error_norm, hermite, initial_step, OdeSystem, SolveError, Solution, SolverStats, Tolerances};
@@ -28,8 +30,24 @@ const MAX_NEWTON: usize = 6;
 /// error tolerance (Hairer & Wanner 1996, Section IV.8, kappa).
 const KAPPA: f64 = 0.05;
 
+/// Steps are kept when the controller would grow them by less than this,
+/// so that the factorised iteration matrix can be reused (Shampine &
+/// Reichelt 1997 do the same in Matlab's stiff solvers).
+const HOLD_GROWTH: f64 = 1.25;
+
 struct Newton {
     lu: nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
+    /// Size of the implicit block (all but the quadratures).
+    k: usize,
+}
+
+/// The factorised W = I - d h J of the implicit block, kept while neither h
+/// nor that block of the Jacobian changes (it is piecewise constant for the
+/// piecewise-linear bearing laws).
+struct Cache {
+    h: f64,
+    jac: DMatrix<f64>,
+    newton: Newton,
 }
 
 /// Integrates `sys` from (t0, x0) and returns the states at `t_out`.
@@ -39,6 +57,7 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
     if x0.len() != n {
         return Err(SolveError::Invalid(format!("initial state has {} components, the system {n}", x0.len())));
     }
+    let k = n - sys.quadratures().min(n);
     let mut stats = SolverStats::default();
     let mut out_t = Vec::with_capacity(t_out.len());
     let mut out_x = Vec::with_capacity(t_out.len());
@@ -59,6 +78,7 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
     let mut h = initial_step(&x, &f0, tol, t_end - t0);
     let mut jac = DMatrix::zeros(n, n);
     let mut fz = DVector::zeros(n);
+    let mut cache: Option<Cache> = None;
 
     while t < t_end {
         if stats.steps >= tol.max_steps {
@@ -66,27 +86,31 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
         }
         h = h.min(tol.h_max_s);
         // Land exactly on the end, and do not leave a sliver for a last step.
-        if t + h >= t_end || t + 1.1 * h >= t_end {
+        if t + 1.1 * h >= t_end {
             h = t_end - t;
         }
         sys.jacobian(t, &x, &mut jac);
         stats.jacobian_evaluations += 1;
+        let jkk = jac.view((0, 0), (k, k)).into_owned();
         loop {
             if h < tol.h_min_s {
                 return Err(SolveError::StepTooSmall { t_s: t, h_s: h, state_norm: x.norm() });
             }
-            let wmat = DMatrix::identity(n, n) - &jac * (D * h);
-            let lu = wmat.lu();
-            stats.lu_factorisations += 1;
-            if !lu.is_invertible() {
-                return Err(SolveError::Singular { t_s: t, h_s: h });
+            let reuse = cache.as_ref().is_some_and(|c| c.h == h && c.jac == jkk);
+            if !reuse {
+                let lu = (DMatrix::identity(k, k) - &jkk * (D * h)).lu();
+                stats.lu_factorisations += 1;
+                if !lu.is_invertible() {
+                    return Err(SolveError::Singular { t_s: t, h_s: h });
+                }
+                cache = Some(Cache { h, jac: jkk.clone(), newton: Newton { lu, k } });
             }
-            let newton = Newton { lu };
+            let newton = &cache.as_ref().expect("set above").newton;
 
             // Stage 1 (trapezoidal rule): z1 = x + d h (f0 + f(t + gamma h, z1)).
             let c1 = &x + &f0 * (D * h);
             let guess1 = &x + &f0 * (GAMMA * h);
-            let Some((_z1, f1)) = stage(sys, &newton, t + GAMMA * h, h, &c1, guess1, &x, tol, &mut fz, &mut stats) else {
+            let Some((_z1, f1)) = stage(sys, newton, t + GAMMA * h, h, &c1, guess1, &x, tol, &mut fz, &mut stats) else {
                 stats.newton_failures += 1;
                 h *= 0.25;
                 continue;
@@ -94,14 +118,17 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
             // Stage 2 (BDF2): z2 = x + h (w f0 + w f1 + d f(t + h, z2)).
             let c2 = &x + (&f0 + &f1) * (W * h);
             let guess2 = &x + (&f0 * W + &f1 * (W + D)) * h;
-            let Some((z2, f2)) = stage(sys, &newton, t + h, h, &c2, guess2, &x, tol, &mut fz, &mut stats) else {
+            let Some((z2, f2)) = stage(sys, newton, t + h, h, &c2, guess2, &x, tol, &mut fz, &mut stats) else {
                 stats.newton_failures += 1;
                 h *= 0.25;
                 continue;
             };
 
             let est = (&f0 * E0 + &f1 * E1 + &f2 * E2) * h;
-            let filtered = newton.lu.solve(&est).unwrap_or(est);
+            let mut filtered = est.clone();
+            if let Some(e) = newton.lu.solve(&est.rows(0, k).into_owned()) {
+                filtered.rows_mut(0, k).copy_from(&e);
+            }
             let err = error_norm(sys, &filtered, &x, &z2, tol);
             if !err.is_finite() || z2.iter().any(|v| !v.is_finite()) {
                 h *= 0.25;
@@ -130,7 +157,9 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
             x = z2;
             f0 = f2;
             let factor = if err == 0.0 { 5.0 } else { (0.9 * err.powf(-1.0 / 3.0)).clamp(0.2, 5.0) };
-            h *= factor;
+            if !(1.0..HOLD_GROWTH).contains(&factor) {
+                h *= factor;
+            }
             break;
         }
     }
@@ -142,8 +171,10 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
     Ok(Solution { t: out_t, x: out_x, stats, step_sizes })
 }
 
-/// Solves z = c + d h f(t, z) by simplified Newton with the shared W.
-/// Returns the stage value and f(t, z) recovered from the stage equation.
+/// Solves z = c + d h f(t, z) by simplified Newton with the shared W on the
+/// implicit block; the quadratures follow explicitly from the converged
+/// stage.  Returns the stage value and f(t, z) (from the stage equation on
+/// the implicit block, evaluated for the quadratures).
 #[allow(clippy::too_many_arguments)]
 fn stage<S: OdeSystem>(
     sys: &S,
@@ -157,15 +188,19 @@ fn stage<S: OdeSystem>(
     fz: &mut DVector<f64>,
     stats: &mut SolverStats,
 ) -> Option<(DVector<f64>, DVector<f64>)> {
+    let k = newton.k;
+    let n = z.len();
     let mut prev_norm = f64::INFINITY;
     for iter in 0..MAX_NEWTON {
         sys.rhs(t, &z, fz);
         stats.rhs_evaluations += 1;
         stats.newton_iterations += 1;
-        let residual = &z - c - &*fz * (D * h);
+        let residual = z.rows(0, k) - c.rows(0, k) - fz.rows(0, k) * (D * h);
         let delta = newton.lu.solve(&(-residual))?;
-        z += &delta;
-        let norm = error_norm(sys, &delta, x_ref, &z, tol);
+        z.rows_mut(0, k).add_assign(&delta);
+        let mut full = DVector::zeros(n);
+        full.rows_mut(0, k).copy_from(&delta);
+        let norm = error_norm(sys, &full, x_ref, &z, tol);
         if !norm.is_finite() {
             return None;
         }
@@ -175,8 +210,15 @@ fn stage<S: OdeSystem>(
         }
         let converged = if iter == 0 { norm <= 1e-3 } else { rate / (1.0 - rate) * norm <= KAPPA };
         if converged || norm <= 1e-10 {
-            // f at the converged stage, consistent with the stage equation.
-            let f = (&z - c) / (D * h);
+            let mut f = (&z - c) / (D * h);
+            if k < n {
+                sys.rhs(t, &z, fz);
+                stats.rhs_evaluations += 1;
+                for i in k..n {
+                    z[i] = c[i] + D * h * fz[i];
+                    f[i] = fz[i];
+                }
+            }
             return Some((z, f));
         }
         prev_norm = norm;

@@ -34,7 +34,7 @@ fn damped_oscillator_matches_closed_form() {
     let (m, k, zeta): (f64, f64, f64) = (2.0, 800.0, 0.03);
     let wn = (k / m).sqrt();
     let s = oscillator(m, k, zeta);
-    let init = InitialState { u_m: DVector::from_element(1, 0.01), v_m_s: DVector::zeros(1) };
+    let init = InitialState { u_m: DVector::from_element(1, 0.01), v_m_s: DVector::zeros(1), aux_m: 0.0 };
     let t = times(3.0, 0.01);
     let rtol = 1e-8;
     for method in [Method::TrBdf2(tol(rtol, 1e-12)), Method::Dopri5(tol(rtol, 1e-12))] {
@@ -52,7 +52,7 @@ fn tightening_the_tolerance_converges_at_second_order() {
     let (m, k, zeta): (f64, f64, f64) = (1.0, 400.0, 0.02);
     let wn = (k / m).sqrt();
     let s = oscillator(m, k, zeta);
-    let init = InitialState { u_m: DVector::from_element(1, 0.01), v_m_s: DVector::zeros(1) };
+    let init = InitialState { u_m: DVector::from_element(1, 0.01), v_m_s: DVector::zeros(1), aux_m: 0.0 };
     let t = times(2.0, 0.01);
     let mut errors = Vec::new();
     for rtol in [1e-4, 1e-6, 1e-8] {
@@ -120,7 +120,7 @@ fn coulomb_slope_free_vibration_matches_closed_form() {
     let mu = 0.005;
     let d = 1e-5; // a sharp sign function, to compare with the ideal law
     let s = sliding_mass(mu, d);
-    let init = InitialState { u_m: DVector::from_element(1, 0.035), v_m_s: DVector::zeros(1) };
+    let init = InitialState { u_m: DVector::from_element(1, 0.035), v_m_s: DVector::zeros(1), aux_m: 0.0 };
     let t = times(4.0, 0.0005);
     let r = simulate(&s, &GroundMotion::None, &init, &t, Method::TrBdf2(tol(1e-8, 1e-11))).unwrap();
     let half = 0.5 * 5f64.to_radians().sin();
@@ -146,7 +146,7 @@ fn trbdf2_agrees_with_dormand_prince_on_the_bearing() {
     // The paper's bearing (d = 1.2 mm) under a 3 Hz, 0.11 g base excitation.
     let s = sliding_mass(0.005, 1.2e-3);
     let g = GroundMotion::Harmonic { amplitude_m_s2: 0.11 * G, frequency_hz: 3.0, phase_rad: 0.0 };
-    let init = InitialState { u_m: DVector::zeros(1), v_m_s: DVector::zeros(1) };
+    let init = InitialState { u_m: DVector::zeros(1), v_m_s: DVector::zeros(1), aux_m: 0.0 };
     let t = times(3.0, 0.002);
     let a = simulate(&s, &g, &init, &t, Method::TrBdf2(tol(1e-9, 1e-12))).unwrap();
     let b = simulate(&s, &g, &init, &t, Method::Dopri5(tol(1e-10, 1e-13))).unwrap();
@@ -159,10 +159,35 @@ fn trbdf2_agrees_with_dormand_prince_on_the_bearing() {
 #[test]
 fn step_too_small_is_reported_with_time_and_state() {
     let s = oscillator(1.0, 1e6, 0.0);
-    let init = InitialState { u_m: DVector::from_element(1, 1.0), v_m_s: DVector::zeros(1) };
+    let init = InitialState { u_m: DVector::from_element(1, 1.0), v_m_s: DVector::zeros(1), aux_m: 0.0 };
     let t = times(1.0, 0.1);
     let strict = Tolerances { rtol: 1e-14, atol: 1e-16, h_min_s: 1e-3, ..Tolerances::default() };
     let e = simulate(&s, &GroundMotion::None, &init, &t, Method::Dopri5(strict)).unwrap_err();
     assert!(matches!(e, dynamics::SolveError::StepTooSmall { .. }), "{e}");
     assert!(e.to_string().contains("t = "), "{e}");
+}
+
+#[test]
+fn isolated_stiffness_is_the_fixed_one_on_the_drifts() {
+    use dynamics::building::{fixed_base, on_bearings, Discretisation, IsolatedDamping};
+    let spec = frame::FrameSpec {
+        storey_heights_m: vec![0.1923, 0.1946, 0.1949, 0.1942],
+        floor_masses_kg: vec![1.023, 1.5217, 1.5213, 1.023],
+        base_mass_kg: 2.2,
+        column: frame::ColumnSection { e_pa: 65.4e9, i_m4: 19.74e-11, a_m2: 2.54e-4, mass_per_length_kg_m: 0.457 },
+        restraint: frame::LevelRestraint::Grounded { k_nm_per_rad: 7.5e4 },
+        column_mass: frame::ColumnMass::Lumped,
+        elements_per_storey: 4,
+    };
+    let ray = frame::Rayleigh { alpha_per_s: 0.4, beta_s: 5.6e-5 };
+    let b = BearingParams { theta_rad: 0.087, mu_r: 0.0054, sliding_force_n: 0.0, d_m: 1.2e-3, carried_mass_kg: 7.6, friction: FrictionModel::PreSlip };
+    let fixed = fixed_base(&spec, &ray, Discretisation::Levels).unwrap();
+    let iso = on_bearings(&spec, &ray, IsolatedDamping::SuperstructureRelative, b, Discretisation::Levels).unwrap();
+    // A rigid-body motion of the isolated frame strains and damps nothing.
+    let ones = DVector::from_element(5, 1.0);
+    assert!((&iso.stiffness * &ones).amax() < 1e-6 * iso.stiffness.amax());
+    assert!((&iso.damping * &ones).amax() < 1e-9 * iso.damping.amax().max(1.0));
+    // The drift block is the fixed-base stiffness.
+    let block = iso.stiffness.view((1, 1), (4, 4)).into_owned();
+    assert!((block - &fixed.stiffness).amax() < 1e-6 * fixed.stiffness.amax());
 }

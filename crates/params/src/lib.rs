@@ -4,9 +4,11 @@
 //!
 //! This crate parses text it is handed; it opens no file.
 
+pub mod bearing;
 pub mod building;
 pub mod quantity;
 
+pub use bearing::BearingFile;
 pub use building::{BuildingFile, Readings};
 pub use quantity::Quantity;
 

@@ -2,7 +2,9 @@
 //! the loaded inputs, calls the library crates, and returns report sections
 //! and the values it reproduced for the ledger.
 
+mod bearing;
 mod inputs;
+mod isolated;
 mod pending;
 mod table1;
 
@@ -23,6 +25,8 @@ pub struct Stage {
 
 pub const ALL: &[Stage] = &[
     Stage { name: "table1", run: table1::run },
+    Stage { name: "bearing", run: bearing::run },
+    Stage { name: "isolated", run: isolated::run },
     Stage { name: "pending", run: pending::run },
     Stage { name: "inputs", run: inputs::run },
 ];
@@ -43,4 +47,60 @@ pub fn published(inputs: &Inputs, id: &str) -> anyhow::Result<f64> {
 
 pub fn reproduced(id: impl Into<String>, value: f64, section: &str, code: &str) -> Reproduced {
     Reproduced { id: id.into(), value, section: section.into(), code: code.into() }
+}
+
+/// Output times 0, dt, ..., t_end.
+pub fn sample_times(t_end_s: f64, dt_s: f64) -> Vec<f64> {
+    let n = (t_end_s / dt_s).round() as usize;
+    (0..=n).map(|i| i as f64 * dt_s).collect()
+}
+
+pub const STATS_HEADER: [&str; 9] =
+    ["simulation", "method", "steps", "rejected", "RHS evaluations", "Jacobians", "LU factorisations", "Newton iterations", "energy closure"];
+
+/// One row of a solver-statistics table.
+pub fn stats_row(name: &str, method: &str, r: &dynamics::Response) -> Vec<String> {
+    let s = r.stats;
+    vec![
+        name.into(),
+        method.into(),
+        s.steps.to_string(),
+        s.rejected_steps.to_string(),
+        s.rhs_evaluations.to_string(),
+        s.jacobian_evaluations.to_string(),
+        s.lu_factorisations.to_string(),
+        s.newton_iterations.to_string(),
+        format!("{:.1e}", r.energy_closure()),
+    ]
+}
+
+pub fn stats_table(name: &str, caption: &str, rows: Vec<Vec<String>>) -> report::Table {
+    report::Table {
+        name: name.into(),
+        caption: caption.into(),
+        header: STATS_HEADER.iter().map(|s| s.to_string()).collect(),
+        rows,
+        shown_rows: 0,
+    }
+}
+
+/// Energy balance closure above which a simulation is flagged in the report:
+/// a run at rtol 1e-6 closes to about 1e-6; 1e-3 means something is wrong.
+pub const ENERGY_CLOSURE_LIMIT: f64 = 1e-3;
+
+/// Sentences flagging simulations whose energy balance does not close, or
+/// one saying that all close.
+pub fn energy_flags(runs: &[(&str, &dynamics::Response)]) -> Vec<String> {
+    let bad: Vec<String> = runs
+        .iter()
+        .filter(|(_, r)| !(r.energy_closure() < ENERGY_CLOSURE_LIMIT))
+        .map(|(n, r)| format!("{n} (closure {:.1e})", r.energy_closure()))
+        .collect();
+    if bad.is_empty() {
+        vec![format!(
+            "Energy balance (initial + input = kinetic + strain + viscous + bearing stored + friction dissipated) closes within {ENERGY_CLOSURE_LIMIT:.0e} of the largest energy in every simulation of this section (column 'energy closure')."
+        )]
+    } else {
+        vec![format!("WARNING: the energy balance does not close within {ENERGY_CLOSURE_LIMIT:.0e} in: {}.", bad.join(", "))]
+    }
 }

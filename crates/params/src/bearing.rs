@@ -1,0 +1,222 @@
+//! `data/bearing.toml`: the roller bearing and the tests of Sections 4.1 and
+//! 5.1, and the readings of their ambiguities.
+
+use serde::{Deserialize, Serialize};
+
+use crate::quantity::Quantity;
+use crate::ParamError;
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BearingFile {
+    pub bearing: BearingSection,
+    pub characterisation: Characterisation,
+    pub isolated: Isolated,
+    pub solver: Solver,
+    pub readings: BearingReadings,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BearingSection {
+    pub theta: Quantity,
+    pub d: Quantity,
+    pub capacity: Quantity,
+    pub roller_mass: Quantity,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Characterisation {
+    pub equivalent_mass: Quantity,
+    pub cycle_amplitude: Quantity,
+    pub fv_initial_displacement: Quantity,
+    pub fv_mu_r: Quantity,
+    pub fv_duration: Quantity,
+    pub fov_frequency: Quantity,
+    pub fov_amplitude: Quantity,
+    pub fov_duration: Quantity,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Isolated {
+    pub u0: Quantity,
+    pub mu_r: Quantity,
+    pub d: Quantity,
+    pub theta: Quantity,
+    pub fv_duration: Quantity,
+    pub random_band_max: Quantity,
+    pub random_rms: Quantity,
+    pub random_duration: Quantity,
+    pub random_seed: Quantity,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Solver {
+    pub rtol: Quantity,
+    pub atol: Quantity,
+    pub output_interval: Quantity,
+}
+
+/// The mass m_t of Eqs. (2)-(3) for the bearing with the equivalent mass.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CharacterisationMass {
+    /// The 7.58 kg alone.
+    EquivalentMass,
+    /// The 7.58 kg and the rollers.
+    EquivalentMassAndRollers,
+}
+
+/// The mass m_t of Eqs. (2)-(3) under the building.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IsolatedMass {
+    /// Everything above the rollers: base plate, floors and columns.
+    StructureTotal,
+    /// The frame without the base plate.
+    StructureWithoutBase,
+    /// The 7.58 kg "equivalent mass" of the characterisation tests.
+    EquivalentMass,
+}
+
+/// Which acceleration "the RB responds with" in the forced test (Fig. 10).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FovAcceleration {
+    Absolute,
+    Relative,
+}
+
+/// What "pulling the base" to u0 displaces (Fig. 11).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Pull {
+    /// The whole building moves with the base (a slow pull deforms nothing).
+    WholeBuilding,
+    /// Only the base DOF; the floors start at rest at zero.
+    BaseOnly,
+}
+
+/// The damping matrix of the building on bearings.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IsolatedDamping {
+    /// The fixed-base Rayleigh matrix acting on the storey drifts relative to
+    /// the base: no viscous damping of the isolation DOF.
+    SuperstructureRelative,
+    /// alpha M + beta K of the whole isolated model, the base DOF included.
+    RayleighWhole,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BearingReadings {
+    pub friction: bearing::FrictionModel,
+    pub characterisation_mass: CharacterisationMass,
+    pub isolated_mass: IsolatedMass,
+    pub fov_acceleration: FovAcceleration,
+    pub pull: Pull,
+    pub isolated_damping: IsolatedDamping,
+}
+
+impl BearingFile {
+    pub fn parse(text: &str, origin: &str) -> Result<Self, ParamError> {
+        let file: BearingFile =
+            toml::from_str(text).map_err(|e| ParamError::Toml { origin: origin.to_string(), message: e.to_string() })?;
+        file.validate().map_err(|e| e.in_file(origin))?;
+        Ok(file)
+    }
+
+    fn validate(&self) -> Result<(), ParamError> {
+        let b = &self.bearing;
+        let theta = b.theta.si_positive("bearing.theta", "rad")?;
+        if theta >= std::f64::consts::FRAC_PI_4 {
+            return Err(ParamError::Invalid { field: "bearing.theta".into(), reason: format!("must be below 45 deg, got {} {}", b.theta.value, b.theta.unit) });
+        }
+        b.d.si_positive("bearing.d", "m")?;
+        b.capacity.si_positive("bearing.capacity", "m")?;
+        b.roller_mass.si_positive("bearing.roller_mass", "kg")?;
+        let c = &self.characterisation;
+        c.equivalent_mass.si_positive("characterisation.equivalent_mass", "kg")?;
+        c.cycle_amplitude.si_positive("characterisation.cycle_amplitude", "m")?;
+        c.fv_initial_displacement.si_positive("characterisation.fv_initial_displacement", "m")?;
+        unit_interval(&c.fv_mu_r, "characterisation.fv_mu_r")?;
+        c.fv_duration.si_positive("characterisation.fv_duration", "s")?;
+        c.fov_frequency.si_positive("characterisation.fov_frequency", "Hz")?;
+        c.fov_amplitude.si_positive("characterisation.fov_amplitude", "m/s^2")?;
+        c.fov_duration.si_positive("characterisation.fov_duration", "s")?;
+        let i = &self.isolated;
+        i.u0.si_positive("isolated.u0", "m")?;
+        unit_interval(&i.mu_r, "isolated.mu_r")?;
+        i.d.si_positive("isolated.d", "m")?;
+        i.theta.si_positive("isolated.theta", "rad")?;
+        i.fv_duration.si_positive("isolated.fv_duration", "s")?;
+        i.random_band_max.si_positive("isolated.random_band_max", "Hz")?;
+        i.random_rms.si_positive("isolated.random_rms", "m/s^2")?;
+        i.random_duration.si_positive("isolated.random_duration", "s")?;
+        let seed = i.random_seed.si("isolated.random_seed", "1")?;
+        if seed < 0.0 || seed.fract() != 0.0 || seed > 9.0e15 {
+            return Err(ParamError::Invalid { field: "isolated.random_seed".into(), reason: "must be a whole number >= 0".into() });
+        }
+        self.solver.rtol.si_positive("solver.rtol", "1")?;
+        self.solver.atol.si_positive("solver.atol", "1")?;
+        self.solver.output_interval.si_positive("solver.output_interval", "s")?;
+        Ok(())
+    }
+}
+
+fn unit_interval(q: &Quantity, field: &str) -> Result<f64, ParamError> {
+    let v = q.si(field, "1")?;
+    if (0.0..1.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(ParamError::Invalid { field: field.into(), reason: format!("a friction coefficient must lie in [0, 1), got {v}") })
+    }
+}
+
+impl BearingFile {
+    /// The bearing carrying the equivalent mass (Figs. 8-10), under `readings`.
+    pub fn characterisation_bearing(&self, readings: &BearingReadings) -> Result<bearing::BearingParams, ParamError> {
+        let m = self.characterisation.equivalent_mass.si_positive("characterisation.equivalent_mass", "kg")?;
+        let rollers = self.bearing.roller_mass.si_positive("bearing.roller_mass", "kg")?;
+        let carried = match readings.characterisation_mass {
+            CharacterisationMass::EquivalentMass => m,
+            CharacterisationMass::EquivalentMassAndRollers => m + rollers,
+        };
+        Ok(bearing::BearingParams {
+            theta_rad: self.bearing.theta.si_positive("bearing.theta", "rad")?,
+            mu_r: self.characterisation.fv_mu_r.si("characterisation.fv_mu_r", "1")?,
+            sliding_force_n: 0.0,
+            d_m: self.bearing.d.si_positive("bearing.d", "m")?,
+            carried_mass_kg: carried,
+            friction: readings.friction,
+        })
+    }
+
+    /// The bearings under the building (Figs. 11-12): `total_mass_kg` is the
+    /// mass above the rollers (base plate, floors, columns), `base_mass_kg`
+    /// the base plate's.
+    pub fn isolated_bearing(&self, readings: &BearingReadings, total_mass_kg: f64, base_mass_kg: f64) -> Result<bearing::BearingParams, ParamError> {
+        let carried = match readings.isolated_mass {
+            IsolatedMass::StructureTotal => total_mass_kg,
+            IsolatedMass::StructureWithoutBase => total_mass_kg - base_mass_kg,
+            IsolatedMass::EquivalentMass => self.characterisation.equivalent_mass.si_positive("characterisation.equivalent_mass", "kg")?,
+        };
+        Ok(bearing::BearingParams {
+            theta_rad: self.isolated.theta.si_positive("isolated.theta", "rad")?,
+            mu_r: self.isolated.mu_r.si("isolated.mu_r", "1")?,
+            sliding_force_n: 0.0,
+            d_m: self.isolated.d.si_positive("isolated.d", "m")?,
+            carried_mass_kg: carried,
+            friction: readings.friction,
+        })
+    }
+}
+
+/// The value of a parsed quantity in SI, for fields validated at parse time.
+pub fn si(q: &Quantity, field: &str, unit: &str) -> f64 {
+    q.si(field, unit).unwrap_or_else(|e| unreachable!("validated at parse time: {e}"))
+}

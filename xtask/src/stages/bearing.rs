@@ -1,0 +1,282 @@
+//! Figs. 8-10 (numerical curves): the bearing carrying the 7.58 kg equivalent
+//! mass, its restoring force (Eq. 2), free vibration and forced vibration.
+
+use bearing::{BearingParams, FrictionModel, G};
+use dynamics::{simulate, GroundMotion, InitialState, Method, Response, Structure, Tolerances};
+use nalgebra::{DMatrix, DVector};
+use params::bearing::{si, BearingReadings, CharacterisationMass, FovAcceleration};
+use params::building::kebab;
+use report::{fmt_sig, Figure, FigureRef, Origin, Section, Series, Style, Table};
+
+use super::{published, reproduced, sample_times, stats_row, stats_table, StageOutput};
+use crate::reproduce::Inputs;
+
+const CODE: &str = "xtask/src/stages/bearing.rs";
+
+/// A single bearing carrying `m` (Section 4.1): one DOF, no stiffness, no
+/// viscous damping ("a system with one DOF without energy dissipation").
+pub fn single_bearing(b: BearingParams) -> Structure {
+    Structure {
+        mass: DMatrix::from_element(1, 1, b.carried_mass_kg),
+        damping: DMatrix::zeros(1, 1),
+        stiffness: DMatrix::zeros(1, 1),
+        gamma: DVector::from_element(1, 1.0),
+        bearing: Some((0, b)),
+    }
+}
+
+pub fn tolerances(inputs: &Inputs) -> Tolerances {
+    let s = &inputs.bearing.solver;
+    Tolerances { rtol: si(&s.rtol, "solver.rtol", "1"), atol: si(&s.atol, "solver.atol", "1"), ..Tolerances::default() }
+}
+
+/// Quasi-static force-displacement cycle 0 -> +A -> -A -> +A: the pre-slip
+/// variable follows du within +-d (Eq. 5), the force is f_s + f_D.
+fn quasi_static_cycle(b: &BearingParams, amplitude_m: f64, points_per_leg: usize) -> Vec<(f64, f64)> {
+    let mut path = Vec::new();
+    let legs = [(0.0, amplitude_m), (amplitude_m, -amplitude_m), (-amplitude_m, amplitude_m)];
+    for (from, to) in legs {
+        for i in 0..points_per_leg {
+            path.push(from + (to - from) * i as f64 / points_per_leg as f64);
+        }
+    }
+    path.push(amplitude_m);
+    let mut y: f64 = 0.0;
+    let mut prev = 0.0;
+    let mut out = Vec::with_capacity(path.len());
+    for u in path {
+        let du = u - prev;
+        y = (y + du).clamp(-b.d_m, b.d_m);
+        let v = du.signum() * 1e-3; // direction of motion, for the velocity model
+        out.push((u, b.restoring_force_n(u) + b.friction_force_n(y, v)));
+        prev = u;
+    }
+    out
+}
+
+/// Turning points |u| of a free vibration (where the velocity changes sign).
+fn half_cycle_amplitudes(r: &Response) -> Vec<f64> {
+    let v: Vec<f64> = r.v_m_s.iter().map(|v| v[0]).collect();
+    let u = r.u_of(0);
+    (1..v.len()).filter(|&i| v[i - 1] > 0.0 && v[i] <= 0.0 || v[i - 1] < 0.0 && v[i] >= 0.0).map(|i| u[i].abs()).collect()
+}
+
+pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
+    let bf = &inputs.bearing;
+    let readings = bf.readings;
+    let b = bf.characterisation_bearing(&readings)?;
+    let tol = tolerances(inputs);
+    let dt = si(&bf.solver.output_interval, "solver.output_interval", "s");
+    let mut rep = Vec::new();
+    let mut stats_rows = Vec::new();
+
+    // ---- Fig. 8: restoring force.
+    let amp = si(&bf.characterisation.cycle_amplitude, "characterisation.cycle_amplitude", "m");
+    let eq2: Vec<(f64, f64)> = (0..=700).map(|i| -amp + 2.0 * amp * i as f64 / 700.0).map(|u| (u * 1e3, b.restoring_force_n(u))).collect();
+    let cycle: Vec<(f64, f64)> = quasi_static_cycle(&b, amp, 400).into_iter().map(|(u, f)| (u * 1e3, f)).collect();
+    rep.push(reproduced("text/restoring_force_max", b.restoring_force_max_n(), "fig08", &format!("{CODE}: BearingParams::restoring_force_max_n (Eq. 2)")));
+    let f_pub = published(inputs, "text/restoring_force_max")?;
+    let mass_rows: Vec<Vec<String>> = [CharacterisationMass::EquivalentMass, CharacterisationMass::EquivalentMassAndRollers]
+        .iter()
+        .map(|m| -> anyhow::Result<Vec<String>> {
+            let r = BearingReadings { characterisation_mass: *m, ..readings };
+            let bb = bf.characterisation_bearing(&r)?;
+            Ok(vec![
+                kebab(m),
+                if *m == readings.characterisation_mass { "chosen".into() } else { String::new() },
+                format!("{:.3}", bb.carried_mass_kg),
+                format!("{:.3}", bb.restoring_force_max_n()),
+                format!("{:+.3}", bb.restoring_force_max_n() - f_pub),
+            ])
+        })
+        .collect::<anyhow::Result<_>>()?;
+    let tol8 = inputs.ledger.get("text/restoring_force_max").and_then(|e| e.tolerance.clone()).ok_or_else(|| anyhow::anyhow!("ledger: text/restoring_force_max has no tolerance"))?;
+    let within: Vec<String> = mass_rows
+        .iter()
+        .filter(|r| r[3].parse::<f64>().is_ok_and(|f| ledger::within(&tol8, f_pub, f)))
+        .map(|r| r[0].clone())
+        .collect();
+    let mass_sentence = format!(
+        "Which mass m_t is meant: readings whose plateau lies within the ledger's tolerance ({}) of the text's {} N: {}.",
+        ledger::describe(&tol8),
+        f_pub,
+        if within.is_empty() { "none".to_string() } else { within.join(", ") }
+    );
+    let fig8 = Section {
+        anchor: "fig08".into(),
+        title: "Fig. 8 — restoring force of the bearing".into(),
+        status: "numerical curve reproduced; measured cycles pending (issue #4)".into(),
+        paragraphs: vec![
+            format!(
+                "Eq. (2) with Sng replaced by f1 of Eq. (5): f_s = 0.5 m_t g sin(theta) f1(u_b), linear within +-d = {} mm and constant beyond, for m_t = {:.2} kg and theta = {:.1} deg. The plateau, {:.3} N, is the text's 'maximum restoring force of 3.2 N'. The second curve adds the rolling friction of Eq. (3) (mu_r = {}) on a slow cycle of +-{} mm: the rectangular loop the text attributes to f_Dr.",
+                b.d_m * 1e3, b.carried_mass_kg, b.theta_rad.to_degrees(), b.restoring_force_max_n(), b.mu_r, amp * 1e3
+            ),
+            mass_sentence,
+        ],
+        figures: vec![FigureRef {
+            figure: Figure {
+                name: "fig08-restoring-force".into(),
+                title: "Fig. 8: restoring force of the bearing, 7.58 kg".into(),
+                x_label: "displacement u_b (mm)".into(),
+                y_label: "force (N)".into(),
+                series: vec![
+                    Series { label: "Eq. (2), numerical".into(), origin: Origin::Numerical, style: Style::Line, points: eq2 },
+                    Series { label: "Eqs. (2)+(3), slow cycle, numerical".into(), origin: Origin::Numerical, style: Style::Dashed, points: cycle },
+                ],
+            },
+            caption: "Fig. 8 (numerical): restoring force against displacement; the measured cycles come with issue #4.".into(),
+        }],
+        tables: vec![Table {
+            name: "fig08-mass-readings".into(),
+            caption: "Which mass m_t of Eq. (2): the plateau 0.5 m_t g sin(theta) against the text's 3.2 N".into(),
+            header: vec!["m_t reading".into(), "".into(), "m_t (kg)".into(), "plateau (N)".into(), "minus 3.2 N (N)".into()],
+            rows: mass_rows,
+            shown_rows: 0,
+        }],
+        check_prefixes: vec![
+            "text/restoring_force_max".into(),
+            "text/bearing/d".into(),
+            "text/bearing/theta".into(),
+            "text/bearing/equivalent_mass".into(),
+            "text/bearing/roller".into(),
+            "text/bearing/capacity".into(),
+        ],
+    };
+
+    // ---- Fig. 9: free vibration from 35 mm.
+    let u0 = si(&bf.characterisation.fv_initial_displacement, "characterisation.fv_initial_displacement", "m");
+    let t9 = sample_times(si(&bf.characterisation.fv_duration, "characterisation.fv_duration", "s"), dt);
+    // Pulled to +u0 by hand, so the pre-slip spring is loaded to +d.
+    let init9 = InitialState { u_m: DVector::from_element(1, u0), v_m_s: DVector::zeros(1), aux_m: b.d_m };
+    let fv = simulate(&single_bearing(b), &GroundMotion::None, &init9, &t9, Method::TrBdf2(tol))?;
+    stats_rows.push(stats_row("Fig. 9 free vibration", "TR-BDF2", &fv));
+    let half = 0.5 * b.theta_rad.sin();
+    let ideal_ratio = (half - b.mu_r) / (half + b.mu_r);
+    let mut fm_rows = Vec::new();
+    for fm in [FrictionModel::PreSlip, FrictionModel::VelocityThreshold] {
+        let bb = BearingParams { friction: fm, ..b };
+        let r = simulate(&single_bearing(bb), &GroundMotion::None, &init9, &t9, Method::TrBdf2(tol))?;
+        let amps = half_cycle_amplitudes(&r);
+        let ratios: Vec<f64> = std::iter::once(u0).chain(amps.iter().copied()).collect::<Vec<_>>().windows(2).take(4).map(|w| w[1] / w[0]).collect();
+        let mean_ratio = ratios.iter().sum::<f64>() / ratios.len().max(1) as f64;
+        let peak_acc = r.a_abs_of(0).iter().fold(0.0f64, |m, a| m.max(a.abs())) / G;
+        fm_rows.push(vec![
+            kebab(&fm),
+            if fm == readings.friction { "chosen".into() } else { String::new() },
+            amps.iter().take(4).map(|a| format!("{:.2}", a * 1e3)).collect::<Vec<_>>().join(", "),
+            format!("{mean_ratio:.4}"),
+            format!("{ideal_ratio:.4}"),
+            format!("{:+.2}", (mean_ratio - ideal_ratio) / ideal_ratio * 100.0),
+            format!("{peak_acc:.4}"),
+            r.stats.steps.to_string(),
+        ]);
+    }
+    let a9: Vec<(f64, f64)> = fv.t_s.iter().zip(fv.a_abs_of(0)).map(|(t, a)| (*t, a / G)).collect();
+    let fig9 = Section {
+        anchor: "fig09".into(),
+        title: "Fig. 9 — free vibration of the bearing".into(),
+        status: "numerical curve reproduced; measured curve and the mu_r fit pending (issue #4)".into(),
+        paragraphs: vec![
+            format!(
+                "The bearing carrying {:.2} kg released from {} mm at rest, mu_r = {}, d = {} mm, no viscous damping, integrated with TR-BDF2 (rtol {:.0e}, atol {:.0e}) and sampled every {} s. Between reversals the acceleration is nearly constant, g (0.5 sin(theta) -+ mu_r), so the response is a square wave of about {:.3} g.",
+                b.carried_mass_kg, u0 * 1e3, b.mu_r, b.d_m * 1e3, tol.rtol, tol.atol, dt, (half + b.mu_r)
+            ),
+            format!(
+                "How Sng(u_b') of Eq. (3) is regularised (table below): the pre-slip reading (the auxiliary variable y of Eq. (5) follows u_b within +-d, an elastic-perfectly-plastic friction) against the velocity threshold (f1 applied to u_b' with d read as 1.2 mm/s), each scored against the closed form of ideal Coulomb friction on a constant-force slope, whose amplitude shrinks by (0.5 sin(theta) - mu)/(0.5 sin(theta) + mu) = {ideal_ratio:.4} per half cycle. The pre-slip spring re-loads over 2d at every reversal, so it dissipates a little less than ideal Coulomb friction; the velocity threshold is nearly ideal. No published number separates the two; we keep the pre-slip reading because it is the one the paper's wording describes (d a 'yield' displacement with a 'yield stiffness', y an auxiliary variable), and the identification of issue #4 fits mu_r under it."
+            ),
+        ],
+        figures: vec![FigureRef {
+            figure: Figure {
+                name: "fig09-bearing-free-vibration".into(),
+                title: "Fig. 9: bearing free vibration from 35 mm".into(),
+                x_label: "time (s)".into(),
+                y_label: "acceleration (g)".into(),
+                series: vec![Series { label: "bearing, numerical".into(), origin: Origin::Numerical, style: Style::Line, points: a9 }],
+            },
+            caption: "Fig. 9 (numerical): acceleration of the bearing in free vibration.".into(),
+        }],
+        tables: vec![Table {
+            name: "fig09-friction-readings".into(),
+            caption: "Regularisation of the friction's sign function, scored against the Coulomb closed form".into(),
+            header: vec![
+                "friction reading".into(),
+                "".into(),
+                "first turning amplitudes (mm)".into(),
+                "mean ratio per half cycle".into(),
+                "Coulomb ratio".into(),
+                "difference (%)".into(),
+                "peak |acceleration| (g)".into(),
+                "steps".into(),
+            ],
+            rows: fm_rows,
+            shown_rows: 0,
+        }],
+        check_prefixes: vec!["text/bearing/fv_".into(), "text/bearing/mu_r".into(), "text/bearing/avallone".into()],
+    };
+
+    // ---- Fig. 10: forced vibration, 3 Hz, 0.11 g.
+    let f_hz = si(&bf.characterisation.fov_frequency, "characterisation.fov_frequency", "Hz");
+    let a_g = si(&bf.characterisation.fov_amplitude, "characterisation.fov_amplitude", "m/s^2");
+    let t10 = sample_times(si(&bf.characterisation.fov_duration, "characterisation.fov_duration", "s"), dt);
+    let ground = GroundMotion::Harmonic { amplitude_m_s2: a_g, frequency_hz: f_hz, phase_rad: 0.0 };
+    let init0 = InitialState::rest(1);
+    let fov = simulate(&single_bearing(b), &ground, &init0, &t10, Method::TrBdf2(tol))?;
+    stats_rows.push(stats_row("Fig. 10 forced vibration", "TR-BDF2", &fov));
+    // The first cycle is a transient from rest; the peak is read after it.
+    let steady = |a: &[f64]| fov.t_s.iter().zip(a).filter(|(t, _)| **t >= 1.0 / f_hz).map(|(_, a)| a.abs()).fold(0.0, f64::max) / G;
+    let abs_peak = steady(&fov.a_abs_of(0));
+    let rel: Vec<f64> = fov.a_rel_m_s2.iter().map(|a| a[0]).collect();
+    let rel_peak = steady(&rel);
+    let chosen_peak = match readings.fov_acceleration {
+        FovAcceleration::Absolute => abs_peak,
+        FovAcceleration::Relative => rel_peak,
+    };
+    rep.push(reproduced("text/bearing/fov_max_acceleration", chosen_peak, "fig10", &format!("{CODE}: peak |a| of the Fig. 10 simulation after the first cycle")));
+    let acc_pub = published(inputs, "text/bearing/fov_max_acceleration")?;
+    let fig10_rows = vec![
+        vec!["absolute".into(), if readings.fov_acceleration == FovAcceleration::Absolute { "chosen".into() } else { String::new() }, format!("{abs_peak:.4}"), format!("{:+.4}", abs_peak - acc_pub)],
+        vec!["relative".into(), if readings.fov_acceleration == FovAcceleration::Relative { "chosen".into() } else { String::new() }, format!("{rel_peak:.4}"), format!("{:+.4}", rel_peak - acc_pub)],
+    ];
+    let base10: Vec<(f64, f64)> = t10.iter().map(|t| (*t, ground.accel(*t) / G)).collect();
+    let a10: Vec<(f64, f64)> = fov.t_s.iter().zip(fov.a_abs_of(0)).map(|(t, a)| (*t, a / G)).collect();
+    let fig10 = Section {
+        anchor: "fig10".into(),
+        title: "Fig. 10 — forced vibration of the bearing".into(),
+        status: "numerical curve and the 0.05 g check reproduced; measured curve pending (issue #4)".into(),
+        paragraphs: vec![
+            format!(
+                "The bearing carrying {:.2} kg on a {} Hz, {} g harmonic base acceleration, from rest. The bearing cannot transmit more than its restoring plus friction force, so its absolute acceleration saturates at g (0.5 sin(theta) + mu_r) = {:.4} g: the text's 'maximum acceleration of approximately 0.05 g'.",
+                b.carried_mass_kg, f_hz, fmt_sig(a_g / G, 3), half + b.mu_r
+            ),
+            "Which acceleration 'the RB responds with': the absolute acceleration of the bearing reproduces 0.05 g, the acceleration relative to the shaker does not (table below).".into(),
+        ],
+        figures: vec![FigureRef {
+            figure: Figure {
+                name: "fig10-bearing-forced-vibration".into(),
+                title: "Fig. 10: bearing under 3 Hz, 0.11 g".into(),
+                x_label: "time (s)".into(),
+                y_label: "acceleration (g)".into(),
+                series: vec![
+                    Series { label: "base (shaker) input".into(), origin: Origin::Numerical, style: Style::Dashed, points: base10 },
+                    Series { label: "bearing, absolute, numerical".into(), origin: Origin::Numerical, style: Style::Line, points: a10 },
+                ],
+            },
+            caption: "Fig. 10 (numerical): absolute acceleration of the bearing under harmonic base excitation.".into(),
+        }],
+        tables: vec![
+            Table {
+                name: "fig10-acceleration-readings".into(),
+                caption: "Absolute or relative acceleration: the steady-state peak against the text's 0.05 g".into(),
+                header: vec!["acceleration reading".into(), "".into(), "peak (g)".into(), "minus 0.05 g (g)".into()],
+                rows: fig10_rows,
+                shown_rows: 0,
+            },
+            stats_table("fig08-10-solver-stats", "Solver statistics of the bearing simulations (TR-BDF2)", stats_rows.clone()),
+        ],
+        check_prefixes: vec!["text/bearing/fov_".into()],
+    };
+
+    let mut fig10 = fig10;
+    fig10.paragraphs.extend(super::energy_flags(&[("Fig. 9", &fv), ("Fig. 10", &fov)]));
+    Ok(StageOutput { sections: vec![fig8, fig9, fig10], reproduced: rep })
+}

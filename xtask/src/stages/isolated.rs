@@ -1,0 +1,342 @@
+//! Figs. 11-12 (numerical curves): the building on roller bearings in free
+//! vibration and under a 0-6 Hz random base excitation; and Section 2's
+//! claim that the classical Runge-Kutta method was unstable and costly.
+
+use bearing::G;
+use dynamics::building::{on_bearings, Discretisation, IsolatedDamping};
+use dynamics::{band_limited_random, simulate, GroundMotion, InitialState, Method, OdeSystem, Response, SolveError, Structure, System};
+use frame::{BaseCondition, ColumnMass, FrameSpec, Rayleigh};
+use nalgebra::{Complex, DMatrix, DVector};
+use params::bearing::{si, BearingReadings, IsolatedMass, Pull};
+use params::building::kebab;
+use report::{fmt_sig, Figure, FigureRef, Origin, Section, Series, Style, Table};
+
+use super::bearing::tolerances;
+use super::{sample_times, stats_row, stats_table, StageOutput};
+use crate::reproduce::Inputs;
+
+/// The chosen fixed-base frame and its Rayleigh damping (as in Table 1).
+pub fn frame_and_damping(inputs: &Inputs) -> anyhow::Result<(FrameSpec, Rayleigh)> {
+    let b = &inputs.building;
+    let spec = b.frame_spec(&b.readings)?;
+    let asm = spec.assemble(BaseCondition::Fixed)?;
+    let modes = frame::solve(&asm)?;
+    let omegas: Vec<f64> = frame::lateral_modes(&asm, &modes, spec.storeys())
+        .iter()
+        .map(|m| m.frequency_hz * 2.0 * std::f64::consts::PI)
+        .collect();
+    Ok((spec.clone(), b.rayleigh(&b.readings.rayleigh, &omegas)?))
+}
+
+fn damping_of(r: params::bearing::IsolatedDamping) -> IsolatedDamping {
+    match r {
+        params::bearing::IsolatedDamping::SuperstructureRelative => IsolatedDamping::SuperstructureRelative,
+        params::bearing::IsolatedDamping::RayleighWhole => IsolatedDamping::RayleighWhole,
+    }
+}
+
+/// The building on bearings under `readings`, in the given discretisation.
+pub fn isolated_structure(inputs: &Inputs, readings: &BearingReadings, disc: Discretisation) -> anyhow::Result<Structure> {
+    let (mut spec, ray) = frame_and_damping(inputs)?;
+    if disc == Discretisation::Full {
+        // A plain FE model: every DOF keeps its (consistent) mass.
+        spec.column_mass = ColumnMass::Consistent;
+    }
+    let levels = frame::reduce_to_levels(&spec.assemble(BaseCondition::Isolated)?)?;
+    let bearing = inputs.bearing.isolated_bearing(readings, levels.total_mass_kg(), spec.base_mass_kg)?;
+    Ok(on_bearings(&spec, &ray, damping_of(readings.isolated_damping), bearing, disc)?)
+}
+
+/// The released state after a pull to u0; the pull loaded the pre-slip spring.
+fn initial(s: &Structure, u0: f64, pull: Pull) -> InitialState {
+    let n = s.mass.nrows();
+    let u = match pull {
+        // Rigid-body displacement of the laterally moving DOFs.
+        Pull::WholeBuilding => &s.gamma * u0,
+        Pull::BaseOnly => {
+            let mut u = DVector::zeros(n);
+            u[0] = u0;
+            u
+        }
+    };
+    let d = s.bearing.as_ref().map_or(0.0, |(_, b)| b.d_m);
+    InitialState { u_m: u, v_m_s: DVector::zeros(n), aux_m: d * u0.signum() }
+}
+
+/// Floor DOF indices (level, index) of a level model: index = level.
+fn peak_abs(r: &Response, dof: usize, after_s: f64) -> f64 {
+    r.t_s.iter().zip(r.a_abs_of(dof)).filter(|(t, _)| **t >= after_s).map(|(_, a)| a.abs()).fold(0.0, f64::max)
+}
+
+/// RK4's stability function R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24.
+fn rk4_gain(z: Complex<f64>) -> f64 {
+    let one = Complex::new(1.0, 0.0);
+    (one + z * (one + z * (one / 2.0 + z * (one / 6.0 + z / 24.0)))).norm()
+}
+
+/// Largest fixed step for which RK4 is stable on every eigenvalue, s.
+fn rk4_step_limit(eigs: &[Complex<f64>]) -> f64 {
+    let stable = |h: f64| eigs.iter().all(|l| rk4_gain(l * h) <= 1.0 + 1e-12);
+    let rho = eigs.iter().map(|l| l.norm()).fold(0.0, f64::max);
+    let (mut lo, mut hi) = (0.0, 3.0 / rho.max(1e-300));
+    while !stable(lo + 1e-9 * hi) && hi > 1e-300 {
+        hi *= 0.5;
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if stable(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+/// Eigenvalues of the dynamic block of the Jacobian (u, u', y) at `x`.
+fn jacobian_eigenvalues(sys: &System, x: &DVector<f64>) -> Vec<Complex<f64>> {
+    let n = sys.dim();
+    let mut jac = DMatrix::zeros(n, n);
+    sys.jacobian(0.0, x, &mut jac);
+    let k = n - 3; // drop the three energy quadratures
+    jac.view((0, 0), (k, k)).into_owned().complex_eigenvalues().iter().copied().collect()
+}
+
+struct RkStudy {
+    rows: Vec<Vec<String>>,
+    notes: Vec<String>,
+}
+
+fn explicit_study(inputs: &Inputs, readings: &BearingReadings, t_end: f64, dt: f64) -> anyhow::Result<RkStudy> {
+    let tol = tolerances(inputs);
+    let u0 = si(&inputs.bearing.isolated.u0, "isolated.u0", "m");
+    let mut rows = Vec::new();
+    let mut notes = Vec::new();
+    for (disc, name, budget) in [(Discretisation::Levels, "level DOFs (ours)", 2_000_000usize), (Discretisation::Full, "all FE DOFs, consistent mass", 20_000)] {
+        let s = isolated_structure(inputs, readings, disc)?;
+        let init = initial(&s, u0, readings.pull);
+        let ground = GroundMotion::None;
+        let sys = System::new(&s, &ground)?;
+        let x0 = sys.initial(&init)?;
+        let mut at_rest = DVector::zeros(sys.dim());
+        at_rest[0] = 0.0;
+        let mut eigs = jacobian_eigenvalues(&sys, &x0);
+        eigs.extend(jacobian_eigenvalues(&sys, &at_rest));
+        let critical = eigs.iter().copied().max_by(|a, b| a.norm().total_cmp(&b.norm())).unwrap_or_default();
+        let h_star = rk4_step_limit(&eigs);
+        let t = sample_times(t_end, dt);
+        // TR-BDF2 and Dormand-Prince at the same tolerances.
+        let trb = simulate(&s, &ground, &init, &t, Method::TrBdf2(tol))?;
+        let capped = dynamics::Tolerances { max_steps: budget, ..tol };
+        let dp = simulate(&s, &ground, &init, &t, Method::Dopri5(capped));
+        let dp_cells = match &dp {
+            Ok(r) => (r.stats.steps.to_string(), r.stats.rhs_evaluations.to_string(), "completed".to_string()),
+            Err(SolveError::TooManySteps { t_s, max_steps }) => {
+                (format!("> {max_steps}"), format!("> {}", 7 * max_steps), format!("stopped at t = {t_s:.4} s of {t_end} s after {max_steps} steps"))
+            }
+            Err(e) => ("—".into(), "—".into(), e.to_string()),
+        };
+        // Fixed-step RK4 just below and just above its stability limit, on a
+        // window of at most 5,000 steps.
+        let window = t_end.min(5_000.0 * h_star);
+        let tw = vec![0.0, window];
+        let below = simulate(&s, &ground, &init, &tw, Method::Rk4 { h_s: 0.9 * h_star });
+        let above = simulate(&s, &ground, &init, &tw, Method::Rk4 { h_s: 1.1 * h_star });
+        let fate = |r: &Result<Response, SolveError>| match r {
+            Ok(r) => {
+                let top = r.u_m.last().map_or(0.0, |u| u.iter().fold(0.0f64, |m, v| m.max(v.abs())));
+                if top < 10.0 * u0 { format!("bounded (|u| = {} m at {} s)", fmt_sig(top, 3), fmt_sig(window, 3)) } else { format!("grows to {} m", fmt_sig(top, 3)) }
+            }
+            Err(SolveError::NonFinite { t_s, .. }) => format!("diverges (overflow at t = {} s)", fmt_sig(*t_s, 3)),
+            Err(e) => e.to_string(),
+        };
+        rows.push(vec![
+            name.into(),
+            s.mass.nrows().to_string(),
+            format!("{} {} {}i", fmt_sig(critical.re, 4), if critical.im < 0.0 { "-" } else { "+" }, fmt_sig(critical.im.abs(), 4)),
+            fmt_sig(h_star, 4),
+            fate(&below),
+            fate(&above),
+            trb.stats.steps.to_string(),
+            trb.stats.rhs_evaluations.to_string(),
+            dp_cells.0,
+            dp_cells.1,
+            dp_cells.2,
+        ]);
+        if disc == Discretisation::Full {
+            notes.push(format!(
+                "With every DOF of the frame elements the largest eigenvalue of the Jacobian is {} 1/s in magnitude (the rotations' small rotary inertia and the axial stiffness): classical RK4 is stable only below h = {} s, so an explicit method needs some {} steps for the {} s of Fig. 11, and an adaptive one (Dormand-Prince, ode45) is held at that step by stability, not accuracy. TR-BDF2 is L-stable and takes {} steps.",
+                fmt_sig(critical.norm(), 3), fmt_sig(h_star, 3), fmt_sig(t_end / h_star, 2), t_end, trb.stats.steps
+            ));
+        }
+    }
+    Ok(RkStudy { rows, notes })
+}
+
+pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
+    let bf = &inputs.bearing;
+    let readings = bf.readings;
+    let tol = tolerances(inputs);
+    let dt = si(&bf.solver.output_interval, "solver.output_interval", "s");
+    let u0 = si(&bf.isolated.u0, "isolated.u0", "m");
+    let t_fv = si(&bf.isolated.fv_duration, "isolated.fv_duration", "s");
+    let s = isolated_structure(inputs, &readings, Discretisation::Levels)?;
+    let (_, b) = s.bearing.expect("on_bearings sets the bearing");
+    let n = s.mass.nrows();
+    let t11 = sample_times(t_fv, dt);
+    let fv = simulate(&s, &GroundMotion::None, &initial(&s, u0, readings.pull), &t11, Method::TrBdf2(tol))?;
+    let mut stats_rows = vec![stats_row("Fig. 11 free vibration", "TR-BDF2", &fv)];
+
+    let acc_series = |r: &Response| -> Vec<Series> {
+        (0..n)
+            .rev()
+            .map(|dof| Series {
+                label: if dof == 0 { "base".into() } else { format!("floor {dof}") },
+                origin: Origin::Numerical,
+                style: Style::Line,
+                points: r.t_s.iter().zip(r.a_abs_of(dof)).map(|(t, a)| (*t, a / G)).collect(),
+            })
+            .collect()
+    };
+
+    // Readings of Fig. 11, each changed alone.
+    let mut reading_rows = Vec::new();
+    let mut row_for = |what: &str, value: String, r: &BearingReadings| -> anyhow::Result<()> {
+        let st = isolated_structure(inputs, r, Discretisation::Levels)?;
+        let resp = simulate(&st, &GroundMotion::None, &initial(&st, u0, r.pull), &t11, Method::TrBdf2(tol))?;
+        let (_, bb) = st.bearing.expect("bearing");
+        let ub = resp.u_of(0);
+        let last_amp = resp.t_s.iter().zip(&ub).filter(|(t, _)| **t >= t_fv - 1.0).map(|(_, u)| u.abs()).fold(0.0, f64::max);
+        reading_rows.push(vec![
+            what.into(),
+            value,
+            if *r == readings { "chosen".into() } else { String::new() },
+            format!("{:.3}", bb.carried_mass_kg),
+            format!("{:.4}", peak_abs(&resp, n - 1, 0.0) / G),
+            format!("{:.4}", peak_abs(&resp, n - 1, 0.5) / G),
+            format!("{:.2}", last_amp * 1e3),
+        ]);
+        Ok(())
+    };
+    for pull in [Pull::WholeBuilding, Pull::BaseOnly] {
+        row_for("pull", kebab(&pull), &BearingReadings { pull, ..readings })?;
+    }
+    for d in [params::bearing::IsolatedDamping::SuperstructureRelative, params::bearing::IsolatedDamping::RayleighWhole] {
+        row_for("isolated_damping", kebab(&d), &BearingReadings { isolated_damping: d, ..readings })?;
+    }
+    for m in [IsolatedMass::StructureTotal, IsolatedMass::StructureWithoutBase, IsolatedMass::EquivalentMass] {
+        row_for("isolated_mass", kebab(&m), &BearingReadings { isolated_mass: m, ..readings })?;
+    }
+    let readings_table = Table {
+        name: "fig11-readings".into(),
+        caption: "Readings of the free-vibration test of the building on bearings, each changed alone".into(),
+        header: vec![
+            "ambiguity".into(),
+            "reading".into(),
+            "".into(),
+            "m_t (kg)".into(),
+            "peak |a| floor 4 (g)".into(),
+            "peak |a| floor 4 after 0.5 s (g)".into(),
+            "base amplitude in the last second (mm)".into(),
+        ],
+        rows: reading_rows,
+        shown_rows: 0,
+    };
+
+    // Fig. 12: random base excitation.
+    let seed = si(&bf.isolated.random_seed, "isolated.random_seed", "1") as u64;
+    let t_rand = si(&bf.isolated.random_duration, "isolated.random_duration", "s");
+    let f_hi = si(&bf.isolated.random_band_max, "isolated.random_band_max", "Hz");
+    let rms = si(&bf.isolated.random_rms, "isolated.random_rms", "m/s^2");
+    let ag = band_limited_random(seed, t_rand, dt, 0.0, f_hi, rms);
+    let ground = GroundMotion::Sampled { dt_s: dt, accel_m_s2: ag.clone() };
+    let t12 = sample_times(t_rand, dt);
+    let zero = InitialState::rest(n);
+    let rnd = simulate(&s, &ground, &zero, &t12, Method::TrBdf2(tol))?;
+    stats_rows.push(stats_row("Fig. 12 random excitation", "TR-BDF2", &rnd));
+    let ub_peak = rnd.u_of(0).iter().fold(0.0f64, |m, u| m.max(u.abs()));
+    let mut s12 = vec![Series {
+        label: "ground (shaker) input".into(),
+        origin: Origin::Numerical,
+        style: Style::Dashed,
+        points: t12.iter().zip(&ag).map(|(t, a)| (*t, a / G)).collect(),
+    }];
+    s12.push(Series {
+        label: format!("floor {}, numerical", n - 1),
+        origin: Origin::Numerical,
+        style: Style::Line,
+        points: rnd.t_s.iter().zip(rnd.a_abs_of(n - 1)).map(|(t, a)| (*t, a / G)).collect(),
+    });
+
+    let study = explicit_study(inputs, &readings, t_fv, dt)?;
+    let rk_table = Table {
+        name: "fig11-explicit-vs-trbdf2".into(),
+        caption: format!("Section 2's claim on the Fig. 11 problem ({t_fv} s): explicit Runge-Kutta against TR-BDF2 at rtol {:.0e}, atol {:.0e}", tol.rtol, tol.atol),
+        header: vec![
+            "discretisation".into(),
+            "DOFs".into(),
+            "largest eigenvalue of the Jacobian (1/s)".into(),
+            "RK4 stability limit h* (s)".into(),
+            "RK4 at 0.9 h*".into(),
+            "RK4 at 1.1 h*".into(),
+            "TR-BDF2 steps".into(),
+            "TR-BDF2 RHS evaluations".into(),
+            "Dormand-Prince steps".into(),
+            "Dormand-Prince RHS evaluations".into(),
+            "Dormand-Prince outcome".into(),
+        ],
+        rows: study.rows,
+        shown_rows: 0,
+    };
+
+    let mut p11 = vec![
+        format!(
+            "The chosen frame (Table 1 section) with its base free on the bearings: {} lateral DOFs (base and four floors, Guyan-reduced; see crate `frame::reduced`), base DOF mass {} kg (base plate and its share of the columns), bearing forces of Eqs. (2)-(5) on the base DOF with m_t = {:.3} kg (all the mass above the rollers), mu_r = {}, d = {} mm, theta = {:.1} deg. Released from u0 = {} m at rest and integrated with TR-BDF2 (rtol {:.0e}, atol {:.0e}).",
+            n, fmt_sig(s.mass[(0, 0)], 4), b.carried_mass_kg, b.mu_r, b.d_m * 1e3, b.theta_rad.to_degrees(), u0, tol.rtol, tol.atol
+        ),
+        "Readings (table below). 'Pulling the base': a slow pull moves the whole building as a rigid body, so the chosen initial state displaces every DOF by u0; displacing the base alone would start the frame with a 25 mm drift in its first storey, whose release gives floor accelerations of several g in the first instants, far beyond anything a bearing that transmits at most 0.05 g can produce. Damping: the fixed-base Rayleigh matrix acts on the storey drifts; alpha M + beta K on the whole model would also damp the rigid-body motion of the isolation DOF viscously (alpha M), which no physical device provides. No published number of the paper separates these readings; Table 2 (issue #5) will score the damping reading.".into(),
+    ];
+    p11.extend(study.notes);
+    p11.extend(super::energy_flags(&[("Fig. 11", &fv), ("Fig. 12", &rnd)]));
+
+    let fig11 = Section {
+        anchor: "fig11".into(),
+        title: "Fig. 11 — free vibration of the building on bearings".into(),
+        status: "numerical curves reproduced; measured curves and the mu_r fit pending (issue #4)".into(),
+        paragraphs: p11,
+        figures: vec![FigureRef {
+            figure: Figure {
+                name: "fig11-isolated-free-vibration".into(),
+                title: "Fig. 11: building on bearings released from 25 mm".into(),
+                x_label: "time (s)".into(),
+                y_label: "absolute acceleration (g)".into(),
+                series: acc_series(&fv),
+            },
+            caption: "Fig. 11 (numerical): absolute accelerations of the base and the floors of the building on bearings in free vibration.".into(),
+        }],
+        tables: vec![readings_table, rk_table, stats_table("fig11-12-solver-stats", "Solver statistics of the building-on-bearings simulations (TR-BDF2)", stats_rows)],
+        check_prefixes: vec!["text/isolated/u0".into(), "text/isolated/mu_r".into(), "text/isolated/d".into(), "text/isolated/theta".into()],
+    };
+    let fig12 = Section {
+        anchor: "fig12".into(),
+        title: "Fig. 12 — random base excitation of the building on bearings".into(),
+        status: "numerical curves reproduced; measured curves pending (issue #4)".into(),
+        paragraphs: vec![format!(
+            "A seeded band-limited random base acceleration (flat spectrum 0-{} Hz, rms {} g, {} s, seed {}; the paper prints neither level nor duration), applied to the building on bearings from rest. The base moves up to {:.1} mm, {:.0} times d, as Section 5.1 requires of the test ('base displacements greater than the transition interval defined by d').",
+            f_hi, fmt_sig(rms / G, 3), t_rand, seed, ub_peak * 1e3, ub_peak / b.d_m
+        )],
+        figures: vec![FigureRef {
+            figure: Figure {
+                name: "fig12-isolated-random".into(),
+                title: "Fig. 12: building on bearings, 0-6 Hz random base excitation".into(),
+                x_label: "time (s)".into(),
+                y_label: "absolute acceleration (g)".into(),
+                series: s12,
+            },
+            caption: "Fig. 12 (numerical): ground input and absolute acceleration of the top floor of the building on bearings.".into(),
+        }],
+        tables: vec![],
+        check_prefixes: vec!["text/isolated/random".into()],
+    };
+    Ok(StageOutput { sections: vec![fig11, fig12], reproduced: vec![] })
+}
