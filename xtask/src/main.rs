@@ -1,6 +1,7 @@
 //! `cargo xtask <task>`: the project's tasks, one module each.  Paths are
 //! taken from the project root, wherever the command is run from.
 
+mod bench;
 mod output;
 mod paths;
 mod reproduce;
@@ -28,12 +29,19 @@ enum Task {
         #[arg(long)]
         quiet: bool,
     },
+    /// Time the hot paths (eigen-analysis, the Fig. 11 simulation).
+    Bench {
+        /// Repetitions of each benchmark.
+        #[arg(long, default_value_t = 11)]
+        runs: usize,
+    },
 }
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.task {
         Task::Reproduce { check, quiet } => reproduce::run(&reproduce::Options { check, quiet }),
+        Task::Bench { runs } => bench::run(runs).map(|()| std::process::ExitCode::SUCCESS),
     };
     match result {
         Ok(code) => code,

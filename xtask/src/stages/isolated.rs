@@ -48,7 +48,7 @@ pub fn isolated_structure(inputs: &Inputs, readings: &BearingReadings, disc: Dis
 }
 
 /// The released state after a pull to u0; the pull loaded the pre-slip spring.
-fn initial(s: &Structure, u0: f64, pull: Pull) -> InitialState {
+pub fn initial(s: &Structure, u0: f64, pull: Pull) -> InitialState {
     let n = s.mass.nrows();
     let u = match pull {
         // Rigid-body displacement of the laterally moving DOFs.

@@ -2,9 +2,9 @@
 //! the loaded inputs, calls the library crates, and returns report sections
 //! and the values it reproduced for the ledger.
 
-mod bearing;
+pub mod bearing;
 mod inputs;
-mod isolated;
+pub mod isolated;
 mod pending;
 mod table1;
 
