@@ -18,6 +18,9 @@ pub struct Options {
 pub struct Inputs {
     pub building: params::BuildingFile,
     pub bearing: params::BearingFile,
+    pub study: params::StudyFile,
+    /// The records of the study, per record entry, per component, parsed.
+    pub records: Vec<Vec<motion::Record>>,
     pub ledger: Ledger,
 }
 
@@ -27,9 +30,32 @@ impl Inputs {
         let building = params::BuildingFile::parse(&paths::read_to_string(&building_path)?, &paths::shown(&building_path))?;
         let bearing_path = paths::data("bearing.toml");
         let bearing = params::BearingFile::parse(&paths::read_to_string(&bearing_path)?, &paths::shown(&bearing_path))?;
+        let study_path = paths::data("study.toml");
+        let study = params::StudyFile::parse(&paths::read_to_string(&study_path)?, &paths::shown(&study_path))?;
+        anyhow::ensure!(
+            study.readings.damping == bearing.readings.isolated_damping,
+            "{}: readings.damping ({:?}) differs from {} readings.isolated_damping ({:?}); one damping reading serves both",
+            paths::shown(&study_path),
+            study.readings.damping,
+            paths::shown(&bearing_path),
+            bearing.readings.isolated_damping
+        );
+        let records = study
+            .record
+            .iter()
+            .map(|r| {
+                r.components
+                    .iter()
+                    .map(|c| {
+                        let p = paths::data(c);
+                        Ok(motion::parse_at2(&paths::read_to_string(&p)?, &paths::shown(&p))?)
+                    })
+                    .collect::<anyhow::Result<Vec<_>>>()
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?;
         let ledger_path = paths::data("published.toml");
         let ledger = Ledger::parse(&paths::read_to_string(&ledger_path)?, &paths::shown(&ledger_path))?;
-        Ok(Inputs { building, bearing, ledger })
+        Ok(Inputs { building, bearing, study, records, ledger })
     }
 }
 

@@ -7,10 +7,12 @@
 pub mod bearing;
 pub mod building;
 pub mod quantity;
+pub mod study;
 
 pub use bearing::BearingFile;
 pub use building::{BuildingFile, Readings};
 pub use quantity::Quantity;
+pub use study::StudyFile;
 
 /// A parameter file that cannot be used, with what a user needs to fix it.
 #[derive(Debug, thiserror::Error, PartialEq)]

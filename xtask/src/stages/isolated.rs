@@ -294,7 +294,11 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             "The chosen frame (Table 1 section) with its base free on the bearings: {} lateral DOFs (base and four floors, Guyan-reduced; see crate `frame::reduced`), base DOF mass {} kg (base plate and its share of the columns), bearing forces of Eqs. (2)-(5) on the base DOF with m_t = {:.3} kg (all the mass above the rollers), mu_r = {}, d = {} mm, theta = {:.1} deg. Released from u0 = {} m at rest and integrated with TR-BDF2 (rtol {:.0e}, atol {:.0e}).",
             n, fmt_sig(s.mass[(0, 0)], 4), b.carried_mass_kg, b.mu_r, b.d_m * 1e3, b.theta_rad.to_degrees(), u0, tol.rtol, tol.atol
         ),
-        "Readings (table below). 'Pulling the base': a slow pull moves the whole building as a rigid body, so the chosen initial state displaces every DOF by u0; displacing the base alone would start the frame with a 25 mm drift in its first storey, whose release gives floor accelerations of several g in the first instants, far beyond anything a bearing that transmits at most 0.05 g can produce. Damping: the fixed-base Rayleigh matrix acts on the storey drifts; alpha M + beta K on the whole model would also damp the rigid-body motion of the isolation DOF viscously (alpha M), which no physical device provides. No published number of the paper separates these readings; Table 2 (issue #5) will score the damping reading.".into(),
+        format!(
+            "Readings (table below). 'Pulling the base': a slow pull moves the whole building as a rigid body, so the chosen initial state displaces every DOF by u0 (reading `{}`); displacing the base alone would start the frame with a 25 mm first-storey drift, and its release gives the floor accelerations in the 'base-only' row, far beyond what a bearing transmitting at most about 0.05 g can produce. Damping of the isolated building (reading `{}`): the fixed-base Rayleigh matrix on the storey drifts (no viscous damping of the isolation DOF) or alpha M + beta K on the whole model (the mass term also damps the rigid-body motion on the bearings). No number of Section 5.1 separates the two; Table 2 does, and the reading is chosen there (see the Table 2 section's scores).",
+            kebab(&readings.pull),
+            kebab(&readings.isolated_damping)
+        ),
     ];
     p11.extend(study.notes);
     p11.extend(super::energy_flags(&[("Fig. 11", &fv), ("Fig. 12", &rnd)]));

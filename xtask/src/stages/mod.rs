@@ -5,6 +5,7 @@
 pub mod bearing;
 mod inputs;
 pub mod isolated;
+mod table2;
 mod pending;
 mod table1;
 
@@ -27,6 +28,7 @@ pub const ALL: &[Stage] = &[
     Stage { name: "table1", run: table1::run },
     Stage { name: "bearing", run: bearing::run },
     Stage { name: "isolated", run: isolated::run },
+    Stage { name: "table2", run: table2::run },
     Stage { name: "pending", run: pending::run },
     Stage { name: "inputs", run: inputs::run },
 ];

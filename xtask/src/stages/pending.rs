@@ -23,7 +23,6 @@ pub fn run(_: &Inputs) -> anyhow::Result<StageOutput> {
     let sections = vec![
         pending("fig04", "Fig. 4 — FRFs of the fourth floor", "issue #4", "H1 FRF of the fourth floor from hammer force and acceleration (Hamming window, 65 % overlap, more than 100 averages), measured (emulated) against numerical.", &["text/modal_test/", "text/frf/"]),
         pending("fig05", "Fig. 5 — acceleration response of the second storey", "issue #4", "Second-storey acceleration under random base excitation of the fixed-base frame, measured (emulated) against numerical.", &["fig5/"]),
-        pending("table2", "Table 2 — seismic response of the building on roller bearings", "issue #5", "Peak base displacement, floor accelerations and storey shears of the building on bearings divided by those of the fixed-base building, for three bearing designs and six earthquake inputs.", &["table2/", "text/study/"]),
     ];
     Ok(StageOutput { sections, reproduced: vec![] })
 }

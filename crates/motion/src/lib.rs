@@ -1,0 +1,12 @@
+//! Ground motions for the parametric study (Section 5.2): the PEER `.AT2`
+//! format (NGA-West2 and the older PEER header), peak ground acceleration,
+//! velocity and displacement, the 5 %-damped pseudo-acceleration response
+//! spectrum, and the time-step reduction of the "expanded spectra" records.
+//!
+//! Parses text it is handed; opens no file.
+
+pub mod at2;
+pub mod measures;
+
+pub use at2::{parse_at2, MotionError, Record};
+pub use measures::{peak_ground_motion, response_spectrum, PeakGroundMotion, SpectrumPoint};

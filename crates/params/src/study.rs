@@ -1,0 +1,137 @@
+//! `data/study.toml`: the parametric study of Section 5.2.
+
+use serde::{Deserialize, Serialize};
+
+use crate::quantity::Quantity;
+use crate::ParamError;
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudyFile {
+    pub record: Vec<RecordEntry>,
+    pub design: Vec<DesignEntry>,
+    pub solver: StudySolver,
+    pub readings: StudyReadings,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RecordEntry {
+    pub key: String,
+    /// The paper's earthquake numbers: [as recorded, expanded spectrum].
+    pub earthquakes: [usize; 2],
+    pub name: String,
+    /// Paths under data/ of the two horizontal components.
+    pub components: Vec<String>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DesignEntry {
+    pub key: String,
+    pub label: String,
+    pub theta: Quantity,
+    pub mu_r: Quantity,
+    pub sliding_force: Quantity,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudySolver {
+    pub rtol: Quantity,
+    pub atol: Quantity,
+}
+
+/// What Table 2's base-displacement row divides u_b by.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, PartialOrd, Ord)]
+#[serde(rename_all = "kebab-case")]
+pub enum UbDivisor {
+    /// The fixed-base building's peak top-floor displacement relative to the ground.
+    FixedTopFloorDisplacement,
+    /// The fixed-base building's peak first-floor displacement.
+    FixedFirstFloorDisplacement,
+    /// The record's peak ground displacement (the fixed base moves with the ground).
+    PeakGroundDisplacement,
+    /// The absolute base displacement |u_b + u_g| over the peak ground displacement.
+    AbsoluteOverPeakGroundDisplacement,
+    /// u_b over the PGD of the record as recorded (also for the expanded
+    /// spectra, whose own PGD is smaller by the square of the reduction).
+    PeakGroundDisplacementAsRecorded,
+    /// |u_b + u_g| over the PGD of the record as recorded.
+    AbsoluteOverPeakGroundDisplacementAsRecorded,
+    /// Not a ratio: u_b in centimetres.
+    Centimetres,
+}
+
+/// Which storey shear Table 2 means.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, PartialOrd, Ord)]
+#[serde(rename_all = "kebab-case")]
+pub enum ShearReading {
+    /// Sum of the inertia forces above the storey.
+    Inertial,
+    /// Sum of the elastic forces above the storey.
+    Elastic,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudyReadings {
+    pub components: Vec<usize>,
+    pub compression_factor: f64,
+    pub compression_candidates: Vec<f64>,
+    pub ub_divisor: UbDivisor,
+    pub shear: ShearReading,
+    pub damping: crate::bearing::IsolatedDamping,
+}
+
+impl StudyFile {
+    pub fn parse(text: &str, origin: &str) -> Result<Self, ParamError> {
+        let f: StudyFile = toml::from_str(text).map_err(|e| ParamError::Toml { origin: origin.into(), message: e.to_string() })?;
+        f.validate().map_err(|e| e.in_file(origin))?;
+        Ok(f)
+    }
+
+    fn validate(&self) -> Result<(), ParamError> {
+        let bad = |field: String, reason: String| Err(ParamError::Invalid { field, reason });
+        if self.record.is_empty() {
+            return bad("record".into(), "at least one record is needed".into());
+        }
+        for (i, r) in self.record.iter().enumerate() {
+            if r.components.is_empty() {
+                return bad(format!("record[{i}].components"), "no component file".into());
+            }
+        }
+        if self.readings.components.len() != self.record.len() {
+            return bad("readings.components".into(), format!("needs one entry per record ({})", self.record.len()));
+        }
+        for (i, (c, r)) in self.readings.components.iter().zip(&self.record).enumerate() {
+            if *c == 0 || *c > r.components.len() {
+                return bad(format!("readings.components[{i}]"), format!("{c} is not a component of record `{}` (1..={})", r.key, r.components.len()));
+            }
+        }
+        let f = self.readings.compression_factor;
+        if !(f.is_finite() && f >= 1.0) {
+            return bad("readings.compression_factor".into(), format!("must be >= 1, got {f}"));
+        }
+        if !self.readings.compression_candidates.iter().any(|c| *c == f) {
+            return bad("readings.compression_factor".into(), "must be one of compression_candidates".into());
+        }
+        for (i, d) in self.design.iter().enumerate() {
+            let theta = d.theta.si_positive(&format!("design[{i}].theta"), "rad")?;
+            if theta >= std::f64::consts::FRAC_PI_4 {
+                return bad(format!("design[{i}].theta"), "must be below 45 deg".into());
+            }
+            let mu = d.mu_r.si(&format!("design[{i}].mu_r"), "1")?;
+            if !(0.0..1.0).contains(&mu) {
+                return bad(format!("design[{i}].mu_r"), format!("must lie in [0, 1), got {mu}"));
+            }
+            let fs = d.sliding_force.si(&format!("design[{i}].sliding_force"), "N")?;
+            if fs < 0.0 {
+                return bad(format!("design[{i}].sliding_force"), format!("must be >= 0 N, got {fs}"));
+            }
+        }
+        self.solver.rtol.si_positive("solver.rtol", "1")?;
+        self.solver.atol.si_positive("solver.atol", "1")?;
+        Ok(())
+    }
+}

@@ -1,0 +1,201 @@
+//! The parametric study of Section 5.2 (Table 2): the building fixed at its
+//! base and on roller bearings under the same ground motion; peak base
+//! displacement, peak absolute floor accelerations and peak storey shears.
+//!
+//! Values in, values out; runs in parallel with rayon, each run
+//! independent, results in input order (so the output does not depend on
+//! the number of threads).
+
+use dynamics::{simulate, FirstOrderHold, GroundMotion, InitialState, Method, SolveError, SolverStats, Structure, Tolerances};
+use nalgebra::{DMatrix, DVector};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// Peak responses of one run.  Floors and storeys are numbered 1..n; index
+/// 0 of each vector is floor or storey 1.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Peaks {
+    /// Peak |u_b| relative to the ground, m (0 for the fixed base).
+    pub base_displacement_m: f64,
+    /// Peak |u_b + u_g| (absolute base displacement, with u_g integrated
+    /// from the record by the trapezoidal rule), m; PGD for the fixed base.
+    pub base_absolute_displacement_m: f64,
+    /// Peak |u_i| of each floor relative to the ground, m.
+    pub floor_displacement_m: Vec<f64>,
+    /// Peak absolute acceleration of each floor, m/s^2.
+    pub floor_acceleration_m_s2: Vec<f64>,
+    /// Peak storey shear from the inertia forces above the storey,
+    /// Q_i = sum_{j >= i} (M a_abs)_j, N.
+    pub shear_inertial_n: Vec<f64>,
+    /// Peak storey shear from the elastic forces above the storey,
+    /// Q_i = sum_{j >= i} (K u)_j, N.
+    pub shear_elastic_n: Vec<f64>,
+    /// Solver statistics (None for the exact linear solution).
+    pub stats: Option<SolverStats>,
+}
+
+/// Running maxima over the samples of a response.
+struct Tracker {
+    floors: usize,
+    /// Index of floor 1 among the DOFs (1 when DOF 0 is the base).
+    offset: usize,
+    peaks: Peaks,
+}
+
+impl Tracker {
+    fn new(floors: usize, offset: usize) -> Self {
+        Tracker {
+            floors,
+            offset,
+            peaks: Peaks {
+                base_displacement_m: 0.0,
+                base_absolute_displacement_m: 0.0,
+                floor_displacement_m: vec![0.0; floors],
+                floor_acceleration_m_s2: vec![0.0; floors],
+                shear_inertial_n: vec![0.0; floors],
+                shear_elastic_n: vec![0.0; floors],
+                stats: None,
+            },
+        }
+    }
+
+    fn sample(&mut self, s: &Structure, u: &DVector<f64>, a_abs: &DVector<f64>, ug: f64) {
+        let p = &mut self.peaks;
+        if self.offset == 1 {
+            p.base_displacement_m = p.base_displacement_m.max(u[0].abs());
+            p.base_absolute_displacement_m = p.base_absolute_displacement_m.max((u[0] + ug).abs());
+        } else {
+            p.base_absolute_displacement_m = p.base_absolute_displacement_m.max(ug.abs());
+        }
+        let fi = &s.mass * a_abs;
+        let fs = &s.stiffness * u;
+        let (mut qi, mut qs) = (0.0, 0.0);
+        for floor in (0..self.floors).rev() {
+            let d = floor + self.offset;
+            p.floor_displacement_m[floor] = p.floor_displacement_m[floor].max(u[d].abs());
+            p.floor_acceleration_m_s2[floor] = p.floor_acceleration_m_s2[floor].max(a_abs[d].abs());
+            qi += fi[d];
+            qs += fs[d];
+            p.shear_inertial_n[floor] = p.shear_inertial_n[floor].max(qi.abs());
+            p.shear_elastic_n[floor] = p.shear_elastic_n[floor].max(qs.abs());
+        }
+    }
+}
+
+/// Ground displacement at every sample: trapezoidal double integration.
+fn ground_displacement(dt_s: f64, accel_m_s2: &[f64]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(accel_m_s2.len());
+    let (mut v, mut d) = (0.0, 0.0);
+    out.push(0.0);
+    for w in accel_m_s2.windows(2) {
+        let v1 = v + 0.5 * (w[0] + w[1]) * dt_s;
+        d += 0.5 * (v + v1) * dt_s;
+        v = v1;
+        out.push(d);
+    }
+    out
+}
+
+/// Peaks of a linear structure (no bearing) under a sampled ground motion,
+/// by the exact first-order-hold discretisation at the record's step.
+pub fn linear_peaks(s: &Structure, dt_s: f64, accel_m_s2: &[f64]) -> Result<Peaks, SolveError> {
+    let n = s.mass.nrows();
+    let lu = s.mass.clone().lu();
+    let minv_k = lu.solve(&s.stiffness).ok_or_else(|| SolveError::Invalid("singular mass matrix".into()))?;
+    let minv_c = lu.solve(&s.damping).ok_or_else(|| SolveError::Invalid("singular mass matrix".into()))?;
+    let mut a = DMatrix::zeros(2 * n, 2 * n);
+    a.view_mut((0, n), (n, n)).fill_with_identity();
+    a.view_mut((n, 0), (n, n)).copy_from(&(-&minv_k));
+    a.view_mut((n, n), (n, n)).copy_from(&(-&minv_c));
+    let mut b = DVector::zeros(2 * n);
+    b.rows_mut(n, n).copy_from(&(-&s.gamma));
+    let foh = FirstOrderHold::new(&a, &b, dt_s);
+    let mut t = Tracker::new(n, 0);
+    let ug = ground_displacement(dt_s, accel_m_s2);
+    for (x, ug) in foh.run(&DVector::zeros(2 * n), accel_m_s2).into_iter().zip(ug) {
+        let u = x.rows(0, n).into_owned();
+        let v = x.rows(n, n).into_owned();
+        // u'' + Gamma u_g'' = -M^-1 (K u + C v).
+        let a_abs = -(&minv_k * &u) - (&minv_c * &v);
+        t.sample(s, &u, &a_abs, ug);
+    }
+    Ok(t.peaks)
+}
+
+/// Peaks of the structure on bearings (DOF 0 the base) under a sampled
+/// ground motion, integrated with TR-BDF2 and sampled at the record's step.
+pub fn isolated_peaks(s: &Structure, dt_s: f64, accel_m_s2: &[f64], tol: &Tolerances) -> Result<Peaks, SolveError> {
+    let n = s.mass.nrows();
+    let ground = GroundMotion::Sampled { dt_s, accel_m_s2: accel_m_s2.to_vec() };
+    let times: Vec<f64> = (0..accel_m_s2.len()).map(|i| i as f64 * dt_s).collect();
+    let r = simulate(s, &ground, &InitialState::rest(n), &times, Method::TrBdf2(*tol))?;
+    let mut t = Tracker::new(n - 1, 1);
+    let ug = ground_displacement(dt_s, accel_m_s2);
+    for ((u, a), ug) in r.u_m.iter().zip(&r.a_abs_m_s2).zip(ug) {
+        t.sample(s, &DVector::from_column_slice(u), &DVector::from_column_slice(a), ug);
+    }
+    t.peaks.stats = Some(r.stats);
+    Ok(t.peaks)
+}
+
+/// One run of a study: a structure (fixed if it has no bearing) and a
+/// sampled ground motion.
+pub struct Job<'a> {
+    pub structure: &'a Structure,
+    pub dt_s: f64,
+    pub accel_m_s2: &'a [f64],
+}
+
+/// Runs every job, in parallel, returning the results in job order.
+pub fn run_all(jobs: &[Job], tol: &Tolerances) -> Vec<Result<Peaks, SolveError>> {
+    jobs.par_iter()
+        .map(|j| match j.structure.bearing {
+            None => linear_peaks(j.structure, j.dt_s, j.accel_m_s2),
+            Some(_) => isolated_peaks(j.structure, j.dt_s, j.accel_m_s2, tol),
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sdof() -> Structure {
+        let (m, k, c) = (2.0, 800.0, 1.2);
+        Structure {
+            mass: DMatrix::from_element(1, 1, m),
+            damping: DMatrix::from_element(1, 1, c),
+            stiffness: DMatrix::from_element(1, 1, k),
+            gamma: DVector::from_element(1, 1.0),
+            bearing: None,
+        }
+    }
+
+    #[test]
+    fn linear_peaks_match_the_integrator() {
+        // The exact discretisation and TR-BDF2 agree on a linear oscillator.
+        let s = sdof();
+        let dt = 0.01;
+        let a: Vec<f64> = (0..500).map(|i| ((i as f64) * dt * 9.0).sin() * 2.0).collect();
+        let exact = linear_peaks(&s, dt, &a).unwrap();
+        let ground = GroundMotion::Sampled { dt_s: dt, accel_m_s2: a.clone() };
+        let times: Vec<f64> = (0..a.len()).map(|i| i as f64 * dt).collect();
+        let tol = Tolerances { rtol: 1e-9, atol: 1e-12, ..Tolerances::default() };
+        let r = simulate(&s, &ground, &InitialState::rest(1), &times, Method::TrBdf2(tol)).unwrap();
+        let peak_u = r.u_m.iter().map(|u| u[0].abs()).fold(0.0, f64::max);
+        assert!((exact.floor_displacement_m[0] - peak_u).abs() < 1e-6 * peak_u, "{} vs {peak_u}", exact.floor_displacement_m[0]);
+        // For one storey the inertial shear is m |a_abs|.
+        assert!((exact.shear_inertial_n[0] - 2.0 * exact.floor_acceleration_m_s2[0]).abs() < 1e-9);
+    }
+
+    #[test]
+    fn results_do_not_depend_on_the_thread_count() {
+        let s = sdof();
+        let a: Vec<f64> = (0..300).map(|i| ((i as f64) * 0.37).sin()).collect();
+        let jobs: Vec<Job> = (0..8).map(|_| Job { structure: &s, dt_s: 0.01, accel_m_s2: &a }).collect();
+        let tol = Tolerances::default();
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(|| run_all(&jobs, &tol));
+        let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap().install(|| run_all(&jobs, &tol));
+        assert_eq!(one, two);
+    }
+}

@@ -1,0 +1,489 @@
+//! Table 2 and the claims of Sections 5.2 and 6: the parametric study of the
+//! building on roller bearings under six earthquake inputs, every reading of
+//! what the paper leaves open scored against the 162 published cells.
+
+use std::collections::BTreeMap;
+
+use bearing::{BearingParams, G};
+use dynamics::building::{fixed_base, on_bearings, Discretisation, IsolatedDamping};
+use dynamics::{Structure, Tolerances};
+use frame::BaseCondition;
+use params::bearing::{si, IsolatedDamping as DampingReading};
+use params::building::kebab;
+use params::study::{ShearReading, StudyReadings, UbDivisor};
+use report::{fmt_sig, Figure, FigureRef, Origin, Section, Series, Style, Table};
+use study::{run_all, Job, Peaks};
+
+use super::isolated::frame_and_damping;
+use super::{reproduced, StageOutput};
+use crate::reproduce::Inputs;
+
+const CODE: &str = "xtask/src/stages/table2.rs (study::isolated_peaks / study::linear_peaks)";
+const SECTION: &str = "table2";
+const UB_DIVISORS: [UbDivisor; 7] = [
+    UbDivisor::FixedTopFloorDisplacement,
+    UbDivisor::FixedFirstFloorDisplacement,
+    UbDivisor::PeakGroundDisplacement,
+    UbDivisor::AbsoluteOverPeakGroundDisplacement,
+    UbDivisor::PeakGroundDisplacementAsRecorded,
+    UbDivisor::AbsoluteOverPeakGroundDisplacementAsRecorded,
+    UbDivisor::Centimetres,
+];
+pub const RESPONSES: [&str; 9] = ["ub", "acc1", "acc2", "acc3", "acc4", "shear1", "shear2", "shear3", "shear4"];
+
+/// A ground-motion variant: record entry, component (0-based), compression.
+#[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
+struct Variant {
+    record: usize,
+    component: usize,
+    factor: f64,
+}
+
+struct Results {
+    variants: Vec<Variant>,
+    fixed: Vec<Peaks>,
+    /// [design][damping reading][variant]
+    isolated: Vec<Vec<Vec<Peaks>>>,
+    pgd_m: Vec<f64>,
+    dampings: Vec<DampingReading>,
+}
+
+fn damping_of(r: DampingReading) -> IsolatedDamping {
+    match r {
+        DampingReading::SuperstructureRelative => IsolatedDamping::SuperstructureRelative,
+        DampingReading::RayleighWhole => IsolatedDamping::RayleighWhole,
+    }
+}
+
+/// The bearing of each design, with m_t and the friction model of data/bearing.toml.
+pub fn design_bearings(inputs: &Inputs) -> anyhow::Result<Vec<(String, String, BearingParams)>> {
+    let (spec, _) = frame_and_damping(inputs)?;
+    let levels = frame::reduce_to_levels(&spec.assemble(BaseCondition::Isolated)?)?;
+    let base = inputs.bearing.isolated_bearing(&inputs.bearing.readings, levels.total_mass_kg(), spec.base_mass_kg)?;
+    inputs
+        .study
+        .design
+        .iter()
+        .enumerate()
+        .map(|(i, d)| {
+            Ok((
+                d.key.clone(),
+                d.label.clone(),
+                BearingParams {
+                    theta_rad: d.theta.si(&format!("design[{i}].theta"), "rad")?,
+                    mu_r: d.mu_r.si(&format!("design[{i}].mu_r"), "1")?,
+                    sliding_force_n: d.sliding_force.si(&format!("design[{i}].sliding_force"), "N")?,
+                    ..base
+                },
+            ))
+        })
+        .collect()
+}
+
+pub fn study_tolerances(inputs: &Inputs) -> Tolerances {
+    let s = &inputs.study.solver;
+    Tolerances { rtol: si(&s.rtol, "solver.rtol", "1"), atol: si(&s.atol, "solver.atol", "1"), ..Tolerances::default() }
+}
+
+fn compute(inputs: &Inputs) -> anyhow::Result<Results> {
+    let r = &inputs.study.readings;
+    let mut variants = Vec::new();
+    for (ri, comps) in inputs.records.iter().enumerate() {
+        for ci in 0..comps.len() {
+            variants.push(Variant { record: ri, component: ci, factor: 1.0 });
+            for f in &r.compression_candidates {
+                if *f != 1.0 {
+                    variants.push(Variant { record: ri, component: ci, factor: *f });
+                }
+            }
+        }
+    }
+    let (spec, ray) = frame_and_damping(inputs)?;
+    let fixed_s = fixed_base(&spec, &ray, Discretisation::Levels)?;
+    let dampings = vec![DampingReading::SuperstructureRelative, DampingReading::RayleighWhole];
+    let designs = design_bearings(inputs)?;
+    let iso_s: Vec<Vec<Structure>> = designs
+        .iter()
+        .map(|(_, _, b)| dampings.iter().map(|d| on_bearings(&spec, &ray, damping_of(*d), *b, Discretisation::Levels)).collect::<Result<Vec<_>, _>>())
+        .collect::<Result<_, _>>()?;
+    let records: Vec<&motion::Record> = variants.iter().map(|v| &inputs.records[v.record][v.component]).collect();
+    let mut jobs = Vec::new();
+    for (v, rec) in variants.iter().zip(&records) {
+        jobs.push(Job { structure: &fixed_s, dt_s: rec.dt_s / v.factor, accel_m_s2: &rec.accel_m_s2 });
+    }
+    for per_design in &iso_s {
+        for s in per_design {
+            for (v, rec) in variants.iter().zip(&records) {
+                jobs.push(Job { structure: s, dt_s: rec.dt_s / v.factor, accel_m_s2: &rec.accel_m_s2 });
+            }
+        }
+    }
+    let tol = study_tolerances(inputs);
+    let mut results = run_all(&jobs, &tol).into_iter();
+    let nv = variants.len();
+    let mut take = |n: usize| -> anyhow::Result<Vec<Peaks>> { (0..n).map(|_| Ok(results.next().expect("one result per job")?)).collect() };
+    let fixed = take(nv)?;
+    let mut isolated = Vec::new();
+    for _ in &designs {
+        let mut per = Vec::new();
+        for _ in &dampings {
+            per.push(take(nv)?);
+        }
+        isolated.push(per);
+    }
+    let pgd_m = fixed.iter().map(|f| f.base_absolute_displacement_m).collect();
+    Ok(Results { variants, fixed, isolated, pgd_m, dampings })
+}
+
+/// The 162 cells of Table 2 under one combination of readings, by ledger id.
+fn cells(inputs: &Inputs, res: &Results, readings: &StudyReadings) -> BTreeMap<String, f64> {
+    let mut out = BTreeMap::new();
+    let di = res.dampings.iter().position(|d| *d == readings.damping).expect("every damping reading is computed");
+    for (ri, rec) in inputs.study.record.iter().enumerate() {
+        for (k, eq) in rec.earthquakes.iter().enumerate() {
+            let factor = if k == 0 { 1.0 } else { readings.compression_factor };
+            let comp = readings.components[ri] - 1;
+            let vi = res
+                .variants
+                .iter()
+                .position(|v| v.record == ri && v.component == comp && v.factor == factor)
+                .expect("every variant is computed");
+            let f = &res.fixed[vi];
+            let v0 = res
+                .variants
+                .iter()
+                .position(|v| v.record == ri && v.component == comp && v.factor == 1.0)
+                .expect("every record is computed as recorded");
+            for (d, design) in inputs.study.design.iter().enumerate() {
+                let p = &res.isolated[d][di][vi];
+                let divisor = match readings.ub_divisor {
+                    UbDivisor::FixedTopFloorDisplacement => *f.floor_displacement_m.last().expect("floors"),
+                    UbDivisor::FixedFirstFloorDisplacement => f.floor_displacement_m[0],
+                    UbDivisor::PeakGroundDisplacement | UbDivisor::AbsoluteOverPeakGroundDisplacement => res.pgd_m[vi],
+                    UbDivisor::PeakGroundDisplacementAsRecorded | UbDivisor::AbsoluteOverPeakGroundDisplacementAsRecorded => res.pgd_m[v0],
+                    UbDivisor::Centimetres => 0.01,
+                };
+                let ub = match readings.ub_divisor {
+                    UbDivisor::AbsoluteOverPeakGroundDisplacement | UbDivisor::AbsoluteOverPeakGroundDisplacementAsRecorded => p.base_absolute_displacement_m,
+                    _ => p.base_displacement_m,
+                };
+                let id = |r: &str| format!("table2/{}/eq{eq}/{r}", design.key);
+                out.insert(id("ub"), ub / divisor);
+                for l in 0..4 {
+                    out.insert(id(&format!("acc{}", l + 1)), p.floor_acceleration_m_s2[l] / f.floor_acceleration_m_s2[l]);
+                    let (pi, fi) = match readings.shear {
+                        ShearReading::Inertial => (p.shear_inertial_n[l], f.shear_inertial_n[l]),
+                        ShearReading::Elastic => (p.shear_elastic_n[l], f.shear_elastic_n[l]),
+                    };
+                    out.insert(id(&format!("shear{}", l + 1)), pi / fi);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// rms of ln(ours / published) over the cells whose id passes `filter`.
+fn rms_log(inputs: &Inputs, c: &BTreeMap<String, f64>, filter: &dyn Fn(&str) -> bool) -> f64 {
+    let mut s = 0.0;
+    let mut n = 0;
+    for (id, v) in c.iter().filter(|(id, _)| filter(id)) {
+        let p = inputs.ledger.get(id).map_or(f64::NAN, |e| e.published);
+        s += (v / p).ln().powi(2);
+        n += 1;
+    }
+    (s / n.max(1) as f64).sqrt()
+}
+
+fn all_combinations(base: &StudyReadings, n_records: usize) -> Vec<StudyReadings> {
+    let mut comps: Vec<Vec<usize>> = vec![vec![]];
+    for _ in 0..n_records {
+        comps = comps.into_iter().flat_map(|c| (1..=2).map(move |k| [c.clone(), vec![k]].concat())).collect();
+    }
+    let mut out = Vec::new();
+    for c in &comps {
+        for f in &base.compression_candidates {
+            for ub in UB_DIVISORS {
+                for shear in [ShearReading::Inertial, ShearReading::Elastic] {
+                    for damping in [DampingReading::SuperstructureRelative, DampingReading::RayleighWhole] {
+                        out.push(StudyReadings { components: c.clone(), compression_factor: *f, ub_divisor: ub, shear, damping, ..base.clone() });
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+fn label(r: &StudyReadings) -> String {
+    format!(
+        "components {:?}, time step / {}, u_b / {}, {} shear, {} damping",
+        r.components,
+        r.compression_factor,
+        kebab(&r.ub_divisor),
+        kebab(&r.shear),
+        kebab(&r.damping)
+    )
+}
+
+pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
+    let res = compute(inputs)?;
+    let chosen = inputs.study.readings.clone();
+    let ours = cells(inputs, &res, &chosen);
+    let is_ub = |id: &str| id.ends_with("/ub");
+    let not_ub = |id: &str| !id.ends_with("/ub");
+    let any = |_: &str| true;
+
+    // Every combination, scored over all 162 cells.
+    let combos = all_combinations(&chosen, inputs.study.record.len());
+    let mut scored: Vec<(f64, StudyReadings)> = combos.iter().map(|r| (rms_log(inputs, &cells(inputs, &res, r), &any), r.clone())).collect();
+    scored.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| label(&a.1).cmp(&label(&b.1))));
+    let rank = scored.iter().position(|(_, r)| *r == chosen).map_or(0, |p| p + 1);
+    let chosen_score = rms_log(inputs, &ours, &any);
+    anyhow::ensure!(
+        rank == 1,
+        "the readings of data/study.toml rank {rank} of {} (rms ln {chosen_score:.4}); the best is `{}` ({:.4}): update data/study.toml (and data/bearing.toml readings.isolated_damping)",
+        scored.len(),
+        label(&scored[0].1),
+        scored[0].0
+    );
+
+    // One ambiguity at a time, the others at the chosen readings.
+    let mut oat_rows = Vec::new();
+    let mut row = |name: &str, value: String, r: &StudyReadings| {
+        let c = cells(inputs, &res, r);
+        oat_rows.push(vec![
+            name.to_string(),
+            value,
+            if *r == chosen { "chosen".into() } else { String::new() },
+            format!("{:.3}", rms_log(inputs, &c, &any)),
+            format!("{:.3}", rms_log(inputs, &c, &is_ub)),
+            format!("{:.3}", rms_log(inputs, &c, &not_ub)),
+        ]);
+    };
+    for (ri, rec) in inputs.study.record.iter().enumerate() {
+        for k in 1..=rec.components.len() {
+            let mut r = chosen.clone();
+            r.components[ri] = k;
+            let file = rec.components[k - 1].rsplit('/').next().unwrap_or("").to_string();
+            row(&format!("component of {}", rec.key), file, &r);
+        }
+    }
+    for f in &chosen.compression_candidates {
+        row("time-step reduction (eq. 2, 4, 6)", format!("dt / {f}"), &StudyReadings { compression_factor: *f, ..chosen.clone() });
+    }
+    for ub in UB_DIVISORS {
+        row("u_b divided by", kebab(&ub), &StudyReadings { ub_divisor: ub, ..chosen.clone() });
+    }
+    for sh in [ShearReading::Inertial, ShearReading::Elastic] {
+        row("storey shear", kebab(&sh), &StudyReadings { shear: sh, ..chosen.clone() });
+    }
+    for d in [DampingReading::SuperstructureRelative, DampingReading::RayleighWhole] {
+        row("damping of the isolated building", kebab(&d), &StudyReadings { damping: d, ..chosen.clone() });
+    }
+    let oat = Table {
+        name: "table2-readings".into(),
+        caption: "Readings of the parametric study, one at a time (the others at the chosen readings), scored by the rms of ln(ours / published) over Table 2".into(),
+        header: vec!["ambiguity".into(), "reading".into(), "".into(), "rms ln, all 162 cells".into(), "rms ln, u_b row (18)".into(), "rms ln, acceleration and shear (144)".into()],
+        rows: oat_rows,
+        shown_rows: 0,
+    };
+    let top = Table {
+        name: "table2-readings-all".into(),
+        caption: format!("All {} combinations of the study readings, best first (first 10 shown)", scored.len()),
+        header: vec!["rank".into(), "readings".into(), "rms ln, all cells".into()],
+        rows: scored.iter().enumerate().map(|(i, (s, r))| vec![(i + 1).to_string(), label(r), format!("{s:.4}")]).collect(),
+        shown_rows: 10,
+    };
+
+    // Table 2 as ours / published.
+    let mut t2_rows = Vec::new();
+    let designs = &inputs.study.design;
+    for resp in RESPONSES {
+        let mut row = vec![resp.to_string()];
+        for d in designs {
+            for eq in 1..=6 {
+                let id = format!("table2/{}/eq{eq}/{resp}", d.key);
+                let e = inputs.ledger.get(&id).ok_or_else(|| anyhow::anyhow!("ledger has no {id}"))?;
+                let v = ours[&id];
+                let ok = e.tolerance.as_ref().is_some_and(|t| ledger::within(t, e.published, v));
+                row.push(format!("{:.2} / {}{}", v, e.published, if ok { "" } else { " ✗" }));
+            }
+        }
+        t2_rows.push(row);
+    }
+    let mut t2_header = vec!["response".to_string()];
+    for d in designs {
+        for eq in 1..=6 {
+            t2_header.push(format!("{} eq {eq}", d.key));
+        }
+    }
+    let t2 = Table {
+        name: "table2-reproduced".into(),
+        caption: "Table 2, ours / published (✗: outside the cell's tolerance)".into(),
+        header: t2_header,
+        rows: t2_rows,
+        shown_rows: 0,
+    };
+
+    // Capacity flags.
+    let cap = si(&inputs.bearing.bearing.capacity, "bearing.capacity", "m");
+    let di = res.dampings.iter().position(|d| *d == chosen.damping).expect("computed");
+    let mut flags = Vec::new();
+    for (ri, rec) in inputs.study.record.iter().enumerate() {
+        for (k, eq) in rec.earthquakes.iter().enumerate() {
+            let factor = if k == 0 { 1.0 } else { chosen.compression_factor };
+            let vi = res.variants.iter().position(|v| v.record == ri && v.component == chosen.components[ri] - 1 && v.factor == factor).expect("computed");
+            for (d, design) in designs.iter().enumerate() {
+                let ub = res.isolated[d][di][vi].base_displacement_m;
+                if ub > cap {
+                    flags.push(format!("{} eq {eq}: {:.0} mm", design.key, ub * 1e3));
+                }
+            }
+        }
+    }
+
+    // Ours against published.
+    let scatter: Vec<(f64, f64)> = ours.iter().map(|(id, v)| (inputs.ledger.get(id).map_or(f64::NAN, |e| e.published), *v)).collect();
+    let max = scatter.iter().fold(0.0f64, |m, (a, b)| m.max(*a).max(*b));
+    let fig = Figure {
+        name: "table2-ours-vs-published".into(),
+        title: "Table 2: reproduced against published ratios".into(),
+        x_label: "published ratio (-)".into(),
+        y_label: "reproduced ratio (-)".into(),
+        series: vec![
+            Series { label: "the 162 cells".into(), origin: Origin::Numerical, style: Style::Markers, points: scatter },
+            Series { label: "ours = published".into(), origin: Origin::Numerical, style: Style::Dashed, points: vec![(0.0, 0.0), (max, max)] },
+        ],
+    };
+
+    // Response spectra of the six inputs.
+    let periods: Vec<f64> = (0..80).map(|i| 0.02 * (100.0f64).powf(i as f64 / 79.0)).collect();
+    let mut spectra = Vec::new();
+    for (ri, rec) in inputs.study.record.iter().enumerate() {
+        let r = &inputs.records[ri][chosen.components[ri] - 1];
+        for (k, eq) in rec.earthquakes.iter().enumerate() {
+            let rr = if k == 0 { r.clone() } else { r.compressed(chosen.compression_factor) };
+            let sp = motion::response_spectrum(&rr, &periods, 0.05);
+            spectra.push(Series {
+                label: format!("earthquake {eq}"),
+                origin: Origin::Numerical,
+                style: if k == 0 { Style::Line } else { Style::Dashed },
+                points: sp.iter().map(|p| (p.period_s, p.psa_m_s2 / G)).collect(),
+            });
+        }
+    }
+    let (spec, _) = frame_and_damping(inputs)?;
+    let asm = spec.assemble(BaseCondition::Fixed)?;
+    let modes = frame::lateral_modes(&asm, &frame::solve(&asm)?, spec.storeys());
+    let t1 = 1.0 / modes[0].frequency_hz;
+    let peak = spectra.iter().flat_map(|s| s.points.iter().map(|p| p.1)).fold(0.0f64, f64::max);
+    spectra.push(Series { label: format!("fixed-base T1 = {t1:.3} s"), origin: Origin::Numerical, style: Style::Dashed, points: vec![(t1, 0.0), (t1, peak)] });
+    let half = 0.5 * designs.first().map_or(5f64.to_radians(), |d| si(&d.theta, "design.theta", "rad")).sin();
+    let t_iso = 4.0 * (2.0 * 0.02 / (G * half)).sqrt();
+    spectra.push(Series { label: format!("isolated, theta 5 deg, 20 mm: T = {t_iso:.2} s"), origin: Origin::Numerical, style: Style::Dashed, points: vec![(t_iso, 0.0), (t_iso, peak)] });
+    let spectra_fig = Figure {
+        name: "table2-input-spectra".into(),
+        title: "Inputs of the study: 5 %-damped pseudo-acceleration spectra".into(),
+        x_label: "period (s)".into(),
+        y_label: "pseudo-acceleration (g)".into(),
+        series: spectra,
+    };
+
+    // Ledger values: the cells and the text's claims.
+    let mut rep: Vec<ledger::Reproduced> = ours.iter().map(|(id, v)| reproduced(id.clone(), *v, SECTION, CODE)).collect();
+    let max_ratio = |design: &str, prefix: &str| ours.iter().filter(|(id, _)| id.starts_with(&format!("table2/{design}/")) && id.rsplit('/').next().is_some_and(|r| r.starts_with(prefix))).map(|(_, v)| *v).fold(0.0, f64::max);
+    rep.push(reproduced("text/study/reduction_theta5_acc", (1.0 - max_ratio("theta5", "acc")) * 100.0, SECTION, "xtask/src/stages/table2.rs: 1 - largest acceleration ratio at theta = 5 deg"));
+    rep.push(reproduced("text/study/reduction_theta5_shear", (1.0 - max_ratio("theta5", "shear")) * 100.0, SECTION, "xtask/src/stages/table2.rs: 1 - largest shear ratio at theta = 5 deg"));
+    let best_acc = max_ratio("theta2", "acc").max(max_ratio("theta2_fds", "acc"));
+    let best_shear = max_ratio("theta2", "shear").max(max_ratio("theta2_fds", "shear"));
+    rep.push(reproduced("text/study/reduction_best_acc", (1.0 - best_acc) * 100.0, SECTION, "xtask/src/stages/table2.rs: 1 - largest acceleration ratio of the two variations"));
+    rep.push(reproduced("text/study/reduction_best_shear", (1.0 - best_shear) * 100.0, SECTION, "xtask/src/stages/table2.rs: 1 - largest shear ratio of the two variations"));
+    // Qualitative findings: the fraction of cells where they hold.
+    let frac = |pairs: Vec<(f64, f64)>| pairs.iter().filter(|(a, b)| a < b).count() as f64 / pairs.len().max(1) as f64;
+    let mut below = Vec::new();
+    let mut fds = Vec::new();
+    for eq in 1..=6 {
+        for resp in &RESPONSES[1..] {
+            below.push((ours[&format!("table2/theta2/eq{eq}/{resp}")], ours[&format!("table2/theta5/eq{eq}/{resp}")]));
+        }
+        fds.push((ours[&format!("table2/theta2_fds/eq{eq}/ub")], ours[&format!("table2/theta2/eq{eq}/ub")]));
+    }
+    rep.push(reproduced("claim/theta2_below_theta5", frac(below), SECTION, "xtask/src/stages/table2.rs: share of acceleration and shear cells where theta = 2 deg < theta = 5 deg"));
+    rep.push(reproduced("claim/sliding_lowers_ub", frac(fds), SECTION, "xtask/src/stages/table2.rs: share of earthquakes where the sliding device lowers u_b"));
+    rep.push(reproduced("claim/table2_rms_log", chosen_score, SECTION, "xtask/src/stages/table2.rs: rms of ln(ours / published) over the 162 cells"));
+    let within_ub = ours
+        .iter()
+        .filter(|(id, _)| is_ub(id))
+        .filter(|(id, v)| inputs.ledger.get(id).and_then(|e| e.tolerance.as_ref().map(|t| ledger::within(t, e.published, **v))).unwrap_or(false))
+        .count();
+    rep.push(reproduced("claim/table2_ub_within_20pct", within_ub as f64 / 18.0, SECTION, "xtask/src/stages/table2.rs: share of u_b cells within 20 %"));
+
+    let mut paragraphs = vec![
+        format!(
+            "The frame of Table 1 fixed at its base (exact first-order-hold solution at the record's step) and on roller bearings (TR-BDF2, rtol {:.0e}, atol {:.0e}, sampled at the record's step), under six inputs: three recorded horizontal components and the same records with the time step reduced ('expanded spectra'). Each cell is the peak response of the building on bearings divided by that of the fixed-base building. The bearing designs: {}. The bearings carry m_t = {:.3} kg with the friction model of data/bearing.toml.",
+            study_tolerances(inputs).rtol,
+            study_tolerances(inputs).atol,
+            designs.iter().map(|d| format!("{} (mu_r {}, sliding force {} N)", d.label, d.mu_r.value, d.sliding_force.value)).collect::<Vec<_>>().join("; "),
+            design_bearings(inputs)?.first().map_or(0.0, |d| d.2.carried_mass_kg)
+        ),
+        format!(
+            "What the paper leaves open is resolved by scoring every combination of readings ({} in all) by the rms of ln(ours / published) over all 162 cells; one combination is chosen for all cells, never cell by cell. The chosen readings ({}) score {:.3} and rank {} of {}; the best combination scores {:.3} ({}).",
+            scored.len(),
+            label(&chosen),
+            chosen_score,
+            rank,
+            scored.len(),
+            scored[0].0,
+            label(&scored[0].1)
+        ),
+    ];
+    paragraphs.push(if flags.is_empty() {
+        format!("No base displacement exceeds the bearing's {:.0} mm capacity.", cap * 1e3)
+    } else {
+        format!("Base displacements beyond the bearing's {:.0} mm capacity (flagged): {}.", cap * 1e3, flags.join(", "))
+    });
+    paragraphs.push(format!(
+        "The isolated period marked on the spectra is that of a roller on a {:.0}-degree slope oscillating with 20 mm amplitude, T = 4 sqrt(2 A / (g 0.5 sin theta)); the bearing has no fixed period.",
+        designs.first().map_or(5.0, |d| d.theta.value)
+    ));
+
+    // Tolerance check: earthquakes 1 and 2 of the first design at rtol / 100.
+    let tol = study_tolerances(inputs);
+    let tight = Tolerances { rtol: tol.rtol / 100.0, atol: tol.atol / 100.0, ..tol };
+    let (spec, ray) = frame_and_damping(inputs)?;
+    let b0 = design_bearings(inputs)?[0].2;
+    let s0 = on_bearings(&spec, &ray, damping_of(chosen.damping), b0, Discretisation::Levels)?;
+    let r0 = &inputs.records[0][chosen.components[0] - 1];
+    let mut worst: f64 = 0.0;
+    for factor in [1.0, chosen.compression_factor] {
+        let a = study::isolated_peaks(&s0, r0.dt_s / factor, &r0.accel_m_s2, &tol)?;
+        let b = study::isolated_peaks(&s0, r0.dt_s / factor, &r0.accel_m_s2, &tight)?;
+        let pairs = std::iter::once((a.base_displacement_m, b.base_displacement_m))
+            .chain(a.floor_acceleration_m_s2.iter().copied().zip(b.floor_acceleration_m_s2.iter().copied()))
+            .chain(a.shear_elastic_n.iter().copied().zip(b.shear_elastic_n.iter().copied()))
+            .chain(a.shear_inertial_n.iter().copied().zip(b.shear_inertial_n.iter().copied()));
+        for (x, y) in pairs {
+            worst = worst.max(((x - y) / y).abs());
+        }
+    }
+    paragraphs.push(format!(
+        "Solver tolerance: re-running earthquakes 1 and 2 of the first design at rtol {:.0e} moves no peak by more than {:.1e} (relative), far below the 0.005 printing precision of the ratios.",
+        tight.rtol, worst
+    ));
+
+    let section = Section {
+        anchor: SECTION.into(),
+        title: "Table 2 — seismic response of the building on roller bearings".into(),
+        status: format!("reproduced (rms ln(ours/published) = {chosen_score:.3} over 162 cells)"),
+        paragraphs,
+        figures: vec![
+            FigureRef { figure: fig, caption: "Table 2: each of the 162 reproduced ratios against the published one.".into() },
+            FigureRef { figure: spectra_fig, caption: "The six inputs (chosen components; dashed: expanded spectra) with the fixed-base first period and an isolated period marked.".into() },
+        ],
+        tables: vec![t2, oat, top],
+        check_prefixes: vec!["table2/".into(), "text/study/".into(), "claim/".into()],
+    };
+    let _ = fmt_sig;
+    Ok(StageOutput { sections: vec![section], reproduced: rep })
+}
