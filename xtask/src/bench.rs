@@ -26,7 +26,7 @@ fn median_ms(runs: usize, mut f: impl FnMut() -> anyhow::Result<()>) -> anyhow::
 pub fn run(runs: usize) -> anyhow::Result<()> {
     let inputs = Inputs::load()?;
     let runs = runs.max(1);
-    println!("benchmark (median and best of {runs} runs, one thread, profile: dev opt-level 3)");
+    println!("benchmark (median and best of {runs} runs, profile: dev opt-level 3)");
 
     let b = &inputs.building;
     let spec = b.frame_spec(&b.readings)?;
@@ -56,5 +56,15 @@ pub fn run(runs: usize) -> anyhow::Result<()> {
         "  Fig. 11 free vibration, {t_end} s, TR-BDF2 rtol {:.0e} atol {:.0e}: {m:9.3} ms  (best {best:.3}; {steps} steps, {rhs} RHS evaluations)",
         tol.rtol, tol.atol
     );
+    let mut n = 0;
+    let (m, best) = median_ms(runs.min(3), || {
+        n = crate::stages::table2::chosen_runs(&inputs)?;
+        Ok(())
+    })?;
+    println!("  the whole Table 2 ({n} runs, rayon on {} threads):            {m:9.1} ms  (best {best:.1})", rayon_threads());
     Ok(())
+}
+
+fn rayon_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
 }

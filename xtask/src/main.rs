@@ -6,6 +6,7 @@ mod output;
 mod paths;
 mod reproduce;
 mod stages;
+mod study_cli;
 
 use clap::{Parser, Subcommand};
 
@@ -29,6 +30,28 @@ enum Task {
         #[arg(long)]
         quiet: bool,
     },
+    /// Run the parametric study of Section 5.2 on your own records and
+    /// bearing parameters; prints the ratio table and writes it as CSV.
+    Study {
+        /// A PEER .AT2 record (repeat for several).
+        #[arg(long = "record", required = true)]
+        records: Vec<std::path::PathBuf>,
+        /// Slope of the bearing, degrees (repeat for several).
+        #[arg(long = "theta-deg")]
+        theta_deg: Vec<f64>,
+        /// Rolling friction coefficient (repeat for several).
+        #[arg(long = "mu-r")]
+        mu_r: Vec<f64>,
+        /// Sliding friction force of a dissipation device, N (repeat for several).
+        #[arg(long = "sliding-force-n")]
+        sliding_force_n: Vec<f64>,
+        /// Reduce the records' time step by this factor.
+        #[arg(long, default_value_t = 1.0)]
+        compression: f64,
+        /// Write the table as CSV here.
+        #[arg(long)]
+        csv: Option<std::path::PathBuf>,
+    },
     /// Time the hot paths (eigen-analysis, the Fig. 11 simulation).
     Bench {
         /// Repetitions of each benchmark.
@@ -41,6 +64,9 @@ fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.task {
         Task::Reproduce { check, quiet } => reproduce::run(&reproduce::Options { check, quiet }),
+        Task::Study { records, theta_deg, mu_r, sliding_force_n, compression, csv } => {
+            study_cli::run(&study_cli::StudyArgs { records, theta_deg, mu_r, sliding_force_n, compression, csv }).map(|()| std::process::ExitCode::SUCCESS)
+        }
         Task::Bench { runs } => bench::run(runs).map(|()| std::process::ExitCode::SUCCESS),
     };
     match result {

@@ -5,7 +5,7 @@
 pub mod bearing;
 mod inputs;
 pub mod isolated;
-mod table2;
+pub mod table2;
 mod pending;
 mod table1;
 

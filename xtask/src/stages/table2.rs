@@ -48,7 +48,7 @@ struct Results {
     dampings: Vec<DampingReading>,
 }
 
-fn damping_of(r: DampingReading) -> IsolatedDamping {
+pub fn damping_of(r: DampingReading) -> IsolatedDamping {
     match r {
         DampingReading::SuperstructureRelative => IsolatedDamping::SuperstructureRelative,
         DampingReading::RayleighWhole => IsolatedDamping::RayleighWhole,
@@ -135,6 +135,35 @@ fn compute(inputs: &Inputs) -> anyhow::Result<Results> {
     Ok(Results { variants, fixed, isolated, pgd_m, dampings })
 }
 
+/// One column of Table 2: the nine ratios of an isolated run `p` to the
+/// fixed-base run `f` under the same ground motion, whose PGD is `pgd_m`
+/// (and `pgd_as_recorded_m` before any time-step reduction).
+pub fn ratio_row(f: &Peaks, p: &Peaks, pgd_m: f64, pgd_as_recorded_m: f64, readings: &StudyReadings) -> Vec<(&'static str, f64)> {
+    let divisor = match readings.ub_divisor {
+        UbDivisor::FixedTopFloorDisplacement => *f.floor_displacement_m.last().expect("floors"),
+        UbDivisor::FixedFirstFloorDisplacement => f.floor_displacement_m[0],
+        UbDivisor::PeakGroundDisplacement | UbDivisor::AbsoluteOverPeakGroundDisplacement => pgd_m,
+        UbDivisor::PeakGroundDisplacementAsRecorded | UbDivisor::AbsoluteOverPeakGroundDisplacementAsRecorded => pgd_as_recorded_m,
+        UbDivisor::Centimetres => 0.01,
+    };
+    let ub = match readings.ub_divisor {
+        UbDivisor::AbsoluteOverPeakGroundDisplacement | UbDivisor::AbsoluteOverPeakGroundDisplacementAsRecorded => p.base_absolute_displacement_m,
+        _ => p.base_displacement_m,
+    };
+    let mut out = vec![("ub", ub / divisor)];
+    for l in 0..4 {
+        out.push((RESPONSES[1 + l], p.floor_acceleration_m_s2[l] / f.floor_acceleration_m_s2[l]));
+    }
+    for l in 0..4 {
+        let (pi, fi) = match readings.shear {
+            ShearReading::Inertial => (p.shear_inertial_n[l], f.shear_inertial_n[l]),
+            ShearReading::Elastic => (p.shear_elastic_n[l], f.shear_elastic_n[l]),
+        };
+        out.push((RESPONSES[5 + l], pi / fi));
+    }
+    out
+}
+
 /// The 162 cells of Table 2 under one combination of readings, by ledger id.
 fn cells(inputs: &Inputs, res: &Results, readings: &StudyReadings) -> BTreeMap<String, f64> {
     let mut out = BTreeMap::new();
@@ -156,26 +185,8 @@ fn cells(inputs: &Inputs, res: &Results, readings: &StudyReadings) -> BTreeMap<S
                 .expect("every record is computed as recorded");
             for (d, design) in inputs.study.design.iter().enumerate() {
                 let p = &res.isolated[d][di][vi];
-                let divisor = match readings.ub_divisor {
-                    UbDivisor::FixedTopFloorDisplacement => *f.floor_displacement_m.last().expect("floors"),
-                    UbDivisor::FixedFirstFloorDisplacement => f.floor_displacement_m[0],
-                    UbDivisor::PeakGroundDisplacement | UbDivisor::AbsoluteOverPeakGroundDisplacement => res.pgd_m[vi],
-                    UbDivisor::PeakGroundDisplacementAsRecorded | UbDivisor::AbsoluteOverPeakGroundDisplacementAsRecorded => res.pgd_m[v0],
-                    UbDivisor::Centimetres => 0.01,
-                };
-                let ub = match readings.ub_divisor {
-                    UbDivisor::AbsoluteOverPeakGroundDisplacement | UbDivisor::AbsoluteOverPeakGroundDisplacementAsRecorded => p.base_absolute_displacement_m,
-                    _ => p.base_displacement_m,
-                };
-                let id = |r: &str| format!("table2/{}/eq{eq}/{r}", design.key);
-                out.insert(id("ub"), ub / divisor);
-                for l in 0..4 {
-                    out.insert(id(&format!("acc{}", l + 1)), p.floor_acceleration_m_s2[l] / f.floor_acceleration_m_s2[l]);
-                    let (pi, fi) = match readings.shear {
-                        ShearReading::Inertial => (p.shear_inertial_n[l], f.shear_inertial_n[l]),
-                        ShearReading::Elastic => (p.shear_elastic_n[l], f.shear_elastic_n[l]),
-                    };
-                    out.insert(id(&format!("shear{}", l + 1)), pi / fi);
+                for (resp, v) in ratio_row(f, p, res.pgd_m[vi], res.pgd_m[v0], readings) {
+                    out.insert(format!("table2/{}/eq{eq}/{resp}", design.key), v);
                 }
             }
         }
@@ -472,6 +483,9 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         tight.rtol, worst
     ));
 
+    let (chart, chart_note) = design_chart(inputs, &res, &chosen)?;
+    paragraphs.push(chart_note);
+
     let section = Section {
         anchor: SECTION.into(),
         title: "Table 2 — seismic response of the building on roller bearings".into(),
@@ -479,6 +493,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         paragraphs,
         figures: vec![
             FigureRef { figure: fig, caption: "Table 2: each of the 162 reproduced ratios against the published one.".into() },
+            FigureRef { figure: chart, caption: "Design chart beyond the paper: each bearing design's worst floor-acceleration ratio against its worst base displacement over the six inputs; the paper's three designs marked.".into() },
             FigureRef { figure: spectra_fig, caption: "The six inputs (chosen components; dashed: expanded spectra) with the fixed-base first period and an isolated period marked.".into() },
         ],
         tables: vec![t2, oat, top],
@@ -486,4 +501,113 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     };
     let _ = fmt_sig;
     Ok(StageOutput { sections: vec![section], reproduced: rep })
+}
+
+/// The sweep of bearing designs beyond the paper (slope x sliding force at
+/// the study's mu_r), over the six chosen inputs, in parallel.
+fn design_chart(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyhow::Result<(Figure, String)> {
+    const THETAS_DEG: [f64; 4] = [1.0, 2.0, 3.0, 5.0];
+    const SLIDING_N: [f64; 4] = [0.0, 0.4, 0.8, 1.6];
+    let (spec, ray) = frame_and_damping(inputs)?;
+    let base = design_bearings(inputs)?.first().map(|d| d.2).ok_or_else(|| anyhow::anyhow!("no design"))?;
+    let mut inputs6 = Vec::new();
+    for (ri, rec) in inputs.study.record.iter().enumerate() {
+        for k in 0..rec.earthquakes.len() {
+            let factor = if k == 0 { 1.0 } else { chosen.compression_factor };
+            let comp = chosen.components[ri] - 1;
+            let vi = res.variants.iter().position(|v| v.record == ri && v.component == comp && v.factor == factor).expect("computed");
+            let r = &inputs.records[ri][comp];
+            inputs6.push((vi, r.dt_s / factor, &r.accel_m_s2));
+        }
+    }
+    let mut structures = Vec::new();
+    for f in SLIDING_N {
+        for t in THETAS_DEG {
+            let b = BearingParams { theta_rad: t.to_radians(), sliding_force_n: f, ..base };
+            structures.push(((t, f), on_bearings(&spec, &ray, damping_of(chosen.damping), b, Discretisation::Levels)?));
+        }
+    }
+    let jobs: Vec<Job> = structures
+        .iter()
+        .flat_map(|(_, s)| inputs6.iter().map(move |(_, dt, a)| Job { structure: s, dt_s: *dt, accel_m_s2: a }))
+        .collect();
+    let results = run_all(&jobs, &study_tolerances(inputs));
+    let mut points = Vec::new();
+    for (di, ((t, f), _)) in structures.iter().enumerate() {
+        let (mut ub, mut acc) = (0.0f64, 0.0f64);
+        for (k, (vi, _, _)) in inputs6.iter().enumerate() {
+            let p = results[di * inputs6.len() + k].as_ref().map_err(|e| anyhow::anyhow!("design chart, theta {t} deg, F_ds {f} N: {e}"))?;
+            let fx = &res.fixed[*vi];
+            ub = ub.max(p.base_displacement_m);
+            for l in 0..p.floor_acceleration_m_s2.len() {
+                acc = acc.max(p.floor_acceleration_m_s2[l] / fx.floor_acceleration_m_s2[l]);
+            }
+        }
+        points.push(((*t, *f), (ub * 1e3, acc)));
+    }
+    let mut series: Vec<Series> = SLIDING_N
+        .iter()
+        .map(|f| Series {
+            label: format!("F_ds = {f} N, theta 1-5 deg"),
+            origin: Origin::Numerical,
+            style: Style::LineWithMarkers,
+            points: points.iter().filter(|((_, ff), _)| ff == f).map(|(_, p)| *p).collect(),
+        })
+        .collect();
+    let paper: Vec<(f64, f64)> = inputs
+        .study
+        .design
+        .iter()
+        .filter_map(|d| {
+            let t = d.theta.value;
+            let f = d.sliding_force.value;
+            points.iter().find(|((tt, ff), _)| (tt - t).abs() < 1e-9 && (ff - f).abs() < 1e-9).map(|(_, p)| *p)
+        })
+        .collect();
+    series.push(Series { label: "the paper's three designs".into(), origin: Origin::Numerical, style: Style::Markers, points: paper });
+    let cap = si(&inputs.bearing.bearing.capacity, "bearing.capacity", "m") * 1e3;
+    let within: Vec<String> = points.iter().filter(|(_, (ub, _))| *ub <= cap).map(|((t, f), (_, a))| format!("theta {t} deg, F_ds {f} N (acc ratio {a:.2})")).collect();
+    let note = format!(
+        "Design chart ({} designs x 6 inputs, mu_r = {}): designs that keep every base displacement within the {cap:.0} mm capacity: {}.",
+        structures.len(),
+        base.mu_r,
+        if within.is_empty() { "none".to_string() } else { within.join("; ") }
+    );
+    Ok((
+        Figure {
+            name: "table2-design-chart".into(),
+            title: "Design chart: worst acceleration ratio against worst base displacement".into(),
+            x_label: "largest peak base displacement over the six inputs (mm)".into(),
+            y_label: "largest floor acceleration ratio (-)".into(),
+            series,
+        },
+        note,
+    ))
+}
+
+/// The runs behind Table 2 under the chosen readings only (6 fixed-base and
+/// 18 isolated), for the benchmark; returns the number of runs.
+pub fn chosen_runs(inputs: &Inputs) -> anyhow::Result<usize> {
+    let chosen = &inputs.study.readings;
+    let (spec, ray) = frame_and_damping(inputs)?;
+    let fixed = fixed_base(&spec, &ray, Discretisation::Levels)?;
+    let iso: Vec<Structure> = design_bearings(inputs)?
+        .iter()
+        .map(|(_, _, b)| on_bearings(&spec, &ray, damping_of(chosen.damping), *b, Discretisation::Levels))
+        .collect::<Result<_, _>>()?;
+    let mut jobs = Vec::new();
+    for (ri, rec) in inputs.study.record.iter().enumerate() {
+        let r = &inputs.records[ri][chosen.components[ri] - 1];
+        for k in 0..rec.earthquakes.len() {
+            let dt = if k == 0 { r.dt_s } else { r.dt_s / chosen.compression_factor };
+            jobs.push(Job { structure: &fixed, dt_s: dt, accel_m_s2: &r.accel_m_s2 });
+            for s in &iso {
+                jobs.push(Job { structure: s, dt_s: dt, accel_m_s2: &r.accel_m_s2 });
+            }
+        }
+    }
+    for r in run_all(&jobs, &study_tolerances(inputs)) {
+        r?;
+    }
+    Ok(jobs.len())
 }
