@@ -1,0 +1,436 @@
+//! Raw experimental series: one recording per test, one channel per
+//! sensor, in MCAP (what the pipeline reads) or CSV (what acquisition
+//! software often writes).  The format is documented in `data/lab/FORMAT.md`.
+//!
+//! Takes and returns bytes and text; opens no file.
+
+use std::collections::BTreeMap;
+use std::io::Cursor;
+
+use serde::{Deserialize, Serialize};
+
+/// What a test was, and how it was recorded.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TestMeta {
+    /// `impact`, `random-base`, `bearing-cycles`, `bearing-free`, `bearing-forced`,
+    /// `isolated-free`, `isolated-random`, or anything a user names.
+    pub kind: String,
+    /// Free text: the set-up (which structure, which base condition).
+    pub setup: String,
+    pub sample_rate_hz: f64,
+    /// True for a recording produced by the emulator, not by sensors.
+    pub emulated: bool,
+    /// For an emulated recording: the generator and its parameters (JSON).
+    pub generator: Option<String>,
+    pub seed: Option<u64>,
+}
+
+/// One sensor's series.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Channel {
+    /// `floor1_accel`, `hammer_force`, `base_accel`, `lvdt`, `load_cell`, ...
+    pub name: String,
+    /// Where: `floor 1`, `base plate`, `hammer`, ...
+    pub location: String,
+    /// `x` (the paper's direction of the modal tests) or other.
+    pub direction: String,
+    /// SI unit of the samples: `m/s^2`, `N`, `m`.
+    pub unit: String,
+    /// Sensor calibration: physical units per ADC count (the resolution).
+    pub calibration: f64,
+    pub samples: Vec<f64>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Recording {
+    pub meta: TestMeta,
+    pub channels: Vec<Channel>,
+}
+
+/// A recording that cannot be used, with what a user needs to fix it.
+#[derive(Debug, Clone, thiserror::Error, PartialEq)]
+pub enum RecordingError {
+    #[error("{origin}: not a readable MCAP file (truncated or damaged?): {message}")]
+    Mcap { origin: String, message: String },
+    #[error("{origin}: no `test` metadata record (kind, setup, sample rate)")]
+    NoMetadata { origin: String },
+    #[error("{origin}: metadata `{key}`: {reason}")]
+    BadMetadata { origin: String, key: String, reason: String },
+    #[error("{origin}: channel `{channel}` is missing (channels present: {present})")]
+    MissingChannel { origin: String, channel: String, present: String },
+    #[error("{origin}: channel `{channel}` appears twice")]
+    DuplicateChannel { origin: String, channel: String },
+    #[error("{origin}: channel `{channel}` has unit `{unit}`, expected `{expected}`")]
+    WrongUnit { origin: String, channel: String, unit: String, expected: String },
+    #[error("{origin}: channel `{channel}`, sample {index} (t = {time_s} s): {value} is not a finite number")]
+    NotFinite { origin: String, channel: String, index: usize, time_s: f64, value: String },
+    #[error("{origin}: channel `{channel}`, sample {index}: time {time_s} s does not follow {previous_s} s")]
+    NonMonotonic { origin: String, channel: String, index: usize, time_s: f64, previous_s: f64 },
+    #[error("{origin}: channel `{channel}`: the timestamps give {found_hz} Hz, the metadata says {expected_hz} Hz")]
+    RateMismatch { origin: String, channel: String, expected_hz: f64, found_hz: f64 },
+    #[error("{origin}: channel `{channel}` has {found} samples, the others {expected}")]
+    LengthMismatch { origin: String, channel: String, expected: usize, found: usize },
+    #[error("{origin}, line {line}: {reason}")]
+    Csv { origin: String, line: usize, reason: String },
+    #[error("{origin}, channel `{channel}`, message {index}: {reason}")]
+    BadMessage { origin: String, channel: String, index: usize, reason: String },
+}
+
+const SCHEMA: &str = r#"{"type":"object","title":"roller_isolation.Sample","properties":{"value":{"type":"number","description":"sample in the channel's unit (channel metadata `unit`)"}},"required":["value"]}"#;
+
+impl Recording {
+    pub fn channel(&self, name: &str, origin: &str) -> Result<&Channel, RecordingError> {
+        self.channels.iter().find(|c| c.name == name).ok_or_else(|| RecordingError::MissingChannel {
+            origin: origin.into(),
+            channel: name.into(),
+            present: self.channels.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", "),
+        })
+    }
+
+    /// A channel that must be in `unit`.
+    pub fn channel_in(&self, name: &str, unit: &str, origin: &str) -> Result<&Channel, RecordingError> {
+        let c = self.channel(name, origin)?;
+        if c.unit != unit {
+            return Err(RecordingError::WrongUnit { origin: origin.into(), channel: name.into(), unit: c.unit.clone(), expected: unit.into() });
+        }
+        Ok(c)
+    }
+
+    /// Sample times, s.
+    pub fn time_s(&self, i: usize) -> f64 {
+        i as f64 / self.meta.sample_rate_hz
+    }
+
+    pub fn len(&self) -> usize {
+        self.channels.first().map_or(0, |c| c.samples.len())
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Checks what every reader relies on: a positive rate, unique channel
+    /// names, equal lengths, finite samples.
+    pub fn validate(&self, origin: &str) -> Result<(), RecordingError> {
+        if !(self.meta.sample_rate_hz.is_finite() && self.meta.sample_rate_hz > 0.0) {
+            return Err(RecordingError::BadMetadata { origin: origin.into(), key: "sample_rate_hz".into(), reason: format!("must be positive, got {}", self.meta.sample_rate_hz) });
+        }
+        let n = self.len();
+        for (k, c) in self.channels.iter().enumerate() {
+            if self.channels[..k].iter().any(|o| o.name == c.name) {
+                return Err(RecordingError::DuplicateChannel { origin: origin.into(), channel: c.name.clone() });
+            }
+            if c.samples.len() != n {
+                return Err(RecordingError::LengthMismatch { origin: origin.into(), channel: c.name.clone(), expected: n, found: c.samples.len() });
+            }
+            if let Some(i) = c.samples.iter().position(|v| !v.is_finite()) {
+                return Err(RecordingError::NotFinite { origin: origin.into(), channel: c.name.clone(), index: i, time_s: self.time_s(i), value: c.samples[i].to_string() });
+            }
+        }
+        Ok(())
+    }
+
+    /// The recording as MCAP: a `test` metadata record, one JSON-encoded
+    /// channel per sensor (topic `/sensor/<name>`, metadata: location,
+    /// direction, unit, calibration), one message `{"value": x}` per sample
+    /// with log time = sample time; chunks compressed with zstd.
+    pub fn to_mcap(&self) -> Result<Vec<u8>, RecordingError> {
+        self.validate("(in memory)")?;
+        let err = |e: mcap::McapError| RecordingError::Mcap { origin: "(writing)".into(), message: e.to_string() };
+        let mut buf = Cursor::new(Vec::new());
+        {
+            let mut w = mcap::WriteOptions::new()
+                .compression(Some(mcap::Compression::Zstd))
+                .profile("")
+                .library("roller-isolation recording")
+                .create(&mut buf)
+                .map_err(err)?;
+            let mut meta = BTreeMap::new();
+            meta.insert("kind".to_string(), self.meta.kind.clone());
+            meta.insert("setup".to_string(), self.meta.setup.clone());
+            meta.insert("sample_rate_hz".to_string(), format!("{}", self.meta.sample_rate_hz));
+            meta.insert("emulated".to_string(), self.meta.emulated.to_string());
+            if let Some(g) = &self.meta.generator {
+                meta.insert("generator".to_string(), g.clone());
+            }
+            if let Some(s) = self.meta.seed {
+                meta.insert("seed".to_string(), s.to_string());
+            }
+            w.write_metadata(&mcap::records::Metadata { name: "test".into(), metadata: meta }).map_err(err)?;
+            let schema = w.add_schema("roller_isolation.Sample", "jsonschema", SCHEMA.as_bytes()).map_err(err)?;
+            let mut ids = Vec::new();
+            for c in &self.channels {
+                let mut m = BTreeMap::new();
+                m.insert("location".to_string(), c.location.clone());
+                m.insert("direction".to_string(), c.direction.clone());
+                m.insert("unit".to_string(), c.unit.clone());
+                m.insert("calibration".to_string(), format!("{:e}", c.calibration));
+                ids.push(w.add_channel(schema, &format!("/sensor/{}", c.name), "json", &m).map_err(err)?);
+            }
+            // Interleaved in time, as an acquisition system writes them.
+            let decimals = |cal: f64| ((-cal.log10()).ceil().max(0.0) as usize).min(12);
+            let dec: Vec<usize> = self.channels.iter().map(|c| decimals(c.calibration)).collect();
+            for i in 0..self.len() {
+                let t_ns = (i as f64 * 1e9 / self.meta.sample_rate_hz).round() as u64;
+                for (k, c) in self.channels.iter().enumerate() {
+                    let data = format!("{{\"value\":{:.*}}}", dec[k], c.samples[i]);
+                    let header = mcap::records::MessageHeader { channel_id: ids[k], sequence: i as u32, log_time: t_ns, publish_time: t_ns };
+                    w.write_to_known_channel(&header, data.as_bytes()).map_err(err)?;
+                }
+            }
+            w.finish().map_err(err)?;
+        }
+        Ok(buf.into_inner())
+    }
+
+    /// Reads an MCAP recording written by [`Recording::to_mcap`] or converted
+    /// from real recordings the same way.
+    pub fn from_mcap(bytes: &[u8], origin: &str) -> Result<Recording, RecordingError> {
+        let merr = |e: mcap::McapError| RecordingError::Mcap { origin: origin.into(), message: e.to_string() };
+        let mut meta: Option<BTreeMap<String, String>> = None;
+        for rec in mcap::read::LinearReader::new(bytes).map_err(merr)? {
+            if let mcap::records::Record::Metadata(m) = rec.map_err(merr)? {
+                if m.name == "test" {
+                    meta = Some(m.metadata);
+                }
+            }
+        }
+        let meta = meta.ok_or_else(|| RecordingError::NoMetadata { origin: origin.into() })?;
+        let get = |k: &str| meta.get(k).cloned().ok_or_else(|| RecordingError::BadMetadata { origin: origin.into(), key: k.into(), reason: "missing".into() });
+        let rate: f64 = get("sample_rate_hz")?
+            .parse()
+            .map_err(|_| RecordingError::BadMetadata { origin: origin.into(), key: "sample_rate_hz".into(), reason: "not a number".into() })?;
+        let test = TestMeta {
+            kind: get("kind")?,
+            setup: get("setup")?,
+            sample_rate_hz: rate,
+            emulated: get("emulated")? == "true",
+            generator: meta.get("generator").cloned(),
+            seed: meta.get("seed").and_then(|s| s.parse().ok()),
+        };
+        #[derive(Deserialize)]
+        struct Sample {
+            value: f64,
+        }
+        let mut channels: Vec<Channel> = Vec::new();
+        let mut by_id: BTreeMap<u16, usize> = BTreeMap::new();
+        let mut last_t: BTreeMap<u16, u64> = BTreeMap::new();
+        for msg in mcap::MessageStream::new(bytes).map_err(merr)? {
+            let msg = msg.map_err(merr)?;
+            let ch = &msg.channel;
+            let name = ch.topic.strip_prefix("/sensor/").unwrap_or(&ch.topic).to_string();
+            let idx = match by_id.get(&ch.id) {
+                Some(i) => *i,
+                None => {
+                    if channels.iter().any(|c| c.name == name) {
+                        return Err(RecordingError::DuplicateChannel { origin: origin.into(), channel: name });
+                    }
+                    let md = |k: &str| ch.metadata.get(k).cloned().unwrap_or_default();
+                    let cal = md("calibration").parse().unwrap_or(f64::NAN);
+                    channels.push(Channel { name: name.clone(), location: md("location"), direction: md("direction"), unit: md("unit"), calibration: cal, samples: Vec::new() });
+                    by_id.insert(ch.id, channels.len() - 1);
+                    channels.len() - 1
+                }
+            };
+            let n = channels[idx].samples.len();
+            if let Some(prev) = last_t.get(&ch.id) {
+                if msg.log_time <= *prev {
+                    return Err(RecordingError::NonMonotonic { origin: origin.into(), channel: name, index: n, time_s: msg.log_time as f64 * 1e-9, previous_s: *prev as f64 * 1e-9 });
+                }
+                if n == 1 {
+                    let found = 1e9 / (msg.log_time - prev) as f64;
+                    if ((found - rate) / rate).abs() > 1e-3 {
+                        return Err(RecordingError::RateMismatch { origin: origin.into(), channel: name, expected_hz: rate, found_hz: found });
+                    }
+                }
+            }
+            // Every timestamp must sit on the sampling grid.
+            let expected_ns = n as f64 * 1e9 / rate;
+            if (msg.log_time as f64 - expected_ns).abs() > 0.5e9 / rate {
+                return Err(RecordingError::RateMismatch { origin: origin.into(), channel: name, expected_hz: rate, found_hz: n as f64 / (msg.log_time as f64 * 1e-9) });
+            }
+            last_t.insert(ch.id, msg.log_time);
+            let s: Sample = serde_json::from_slice(&msg.data).map_err(|e| RecordingError::BadMessage { origin: origin.into(), channel: name.clone(), index: n, reason: e.to_string() })?;
+            channels[idx].samples.push(s.value);
+        }
+        let r = Recording { meta: test, channels };
+        r.validate(origin)?;
+        Ok(r)
+    }
+
+    /// CSV: `# key: value` metadata lines, then a header
+    /// `time_s,<channel> [unit],...` and one row per sample.
+    pub fn to_csv(&self) -> String {
+        let mut s = String::new();
+        s.push_str(&format!("# kind: {}\n# setup: {}\n# sample_rate_hz: {}\n# emulated: {}\n", self.meta.kind, self.meta.setup, self.meta.sample_rate_hz, self.meta.emulated));
+        if let Some(seed) = self.meta.seed {
+            s.push_str(&format!("# seed: {seed}\n"));
+        }
+        for c in &self.channels {
+            s.push_str(&format!("# channel {}: location={}; direction={}; calibration={:e}\n", c.name, c.location, c.direction, c.calibration));
+        }
+        s.push_str("time_s");
+        for c in &self.channels {
+            s.push_str(&format!(",{} [{}]", c.name, c.unit));
+        }
+        s.push('\n');
+        for i in 0..self.len() {
+            s.push_str(&format!("{:.6}", self.time_s(i)));
+            for c in &self.channels {
+                s.push_str(&format!(",{:e}", c.samples[i]));
+            }
+            s.push('\n');
+        }
+        s
+    }
+
+    /// Reads CSV: optional `# key: value` lines, a header `time_s,<channel>,...`
+    /// (a unit may follow a name in brackets), one row per sample.  The
+    /// sample rate comes from the timestamps, which must be uniform.
+    pub fn from_csv(text: &str, origin: &str) -> Result<Recording, RecordingError> {
+        let mut meta: BTreeMap<String, String> = BTreeMap::new();
+        let mut body_start = 0;
+        let mut offset = 0;
+        for (i, line) in text.lines().enumerate() {
+            if let Some(rest) = line.strip_prefix('#') {
+                if let Some((k, v)) = rest.split_once(':') {
+                    meta.insert(k.trim().to_string(), v.trim().to_string());
+                }
+                offset += line.len() + 1;
+                body_start = i + 1;
+            } else {
+                break;
+            }
+        }
+        let mut rdr = csv::ReaderBuilder::new().has_headers(true).from_reader(text[offset.min(text.len())..].as_bytes());
+        let headers = rdr.headers().map_err(|e| RecordingError::Csv { origin: origin.into(), line: body_start + 1, reason: e.to_string() })?.clone();
+        if headers.get(0).map(str::trim) != Some("time_s") {
+            return Err(RecordingError::Csv { origin: origin.into(), line: body_start + 1, reason: "the first column must be `time_s`".into() });
+        }
+        let mut channels: Vec<Channel> = headers
+            .iter()
+            .skip(1)
+            .map(|h| {
+                let (name, unit) = match h.split_once('[') {
+                    Some((n, u)) => (n.trim().to_string(), u.trim_end_matches(']').trim().to_string()),
+                    None => (h.trim().to_string(), String::new()),
+                };
+                let info = meta.get(&format!("channel {name}")).cloned().unwrap_or_default();
+                let field = |k: &str| info.split(';').find_map(|p| p.trim().strip_prefix(&format!("{k}=")).map(str::to_string)).unwrap_or_default();
+                Channel { name, location: field("location"), direction: field("direction"), unit, calibration: field("calibration").parse().unwrap_or(f64::NAN), samples: Vec::new() }
+            })
+            .collect();
+        let mut times = Vec::new();
+        for (r, row) in rdr.records().enumerate() {
+            let line = body_start + 2 + r;
+            let row = row.map_err(|e| RecordingError::Csv { origin: origin.into(), line, reason: e.to_string() })?;
+            if row.len() != channels.len() + 1 {
+                return Err(RecordingError::Csv { origin: origin.into(), line, reason: format!("{} fields, the header has {}", row.len(), channels.len() + 1) });
+            }
+            let num = |k: usize| -> Result<f64, RecordingError> {
+                row[k].trim().parse::<f64>().map_err(|_| RecordingError::Csv { origin: origin.into(), line, reason: format!("field {} (`{}`) is not a number", k + 1, &row[k]) })
+            };
+            let t = num(0)?;
+            if let Some(prev) = times.last() {
+                if t <= *prev {
+                    return Err(RecordingError::NonMonotonic { origin: origin.into(), channel: "time_s".into(), index: times.len(), time_s: t, previous_s: *prev });
+                }
+            }
+            times.push(t);
+            for (k, c) in channels.iter_mut().enumerate() {
+                c.samples.push(num(k + 1)?);
+            }
+        }
+        if times.len() < 2 {
+            return Err(RecordingError::Csv { origin: origin.into(), line: body_start + 2, reason: "fewer than two samples".into() });
+        }
+        let dt = (times[times.len() - 1] - times[0]) / (times.len() - 1) as f64;
+        for (i, w) in times.windows(2).enumerate() {
+            if ((w[1] - w[0]) - dt).abs() > 1e-3 * dt + 1e-9 {
+                return Err(RecordingError::Csv { origin: origin.into(), line: body_start + 3 + i, reason: format!("time step {} s differs from the mean step {dt} s: the sampling is not uniform", w[1] - w[0]) });
+            }
+        }
+        let rate = 1.0 / dt;
+        if let Some(stated) = meta.get("sample_rate_hz").and_then(|s| s.parse::<f64>().ok()) {
+            if ((stated - rate) / stated).abs() > 1e-3 {
+                return Err(RecordingError::RateMismatch { origin: origin.into(), channel: "time_s".into(), expected_hz: stated, found_hz: rate });
+            }
+        }
+        let r = Recording {
+            meta: TestMeta {
+                kind: meta.get("kind").cloned().unwrap_or_else(|| "unknown".into()),
+                setup: meta.get("setup").cloned().unwrap_or_default(),
+                sample_rate_hz: meta.get("sample_rate_hz").and_then(|s| s.parse().ok()).unwrap_or(rate),
+                emulated: meta.get("emulated").is_some_and(|v| v == "true"),
+                generator: None,
+                seed: meta.get("seed").and_then(|s| s.parse().ok()),
+            },
+            channels,
+        };
+        r.validate(origin)?;
+        Ok(r)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> Recording {
+        Recording {
+            meta: TestMeta { kind: "impact".into(), setup: "fixed base".into(), sample_rate_hz: 500.0, emulated: true, generator: Some("{\"a\":1}".into()), seed: Some(7) },
+            channels: vec![
+                Channel { name: "floor1_accel".into(), location: "floor 1".into(), direction: "x".into(), unit: "m/s^2".into(), calibration: 1e-4, samples: vec![0.0, 0.0012, -0.0305, 0.0001] },
+                Channel { name: "hammer_force".into(), location: "floor 1".into(), direction: "x".into(), unit: "N".into(), calibration: 1e-3, samples: vec![0.0, 12.5, 3.25, 0.0] },
+            ],
+        }
+    }
+
+    #[test]
+    fn mcap_round_trip() {
+        let r = sample();
+        let bytes = r.to_mcap().unwrap();
+        let back = Recording::from_mcap(&bytes, "t.mcap").unwrap();
+        assert_eq!(back, r);
+        // Deterministic bytes.
+        assert_eq!(bytes, r.to_mcap().unwrap());
+    }
+
+    #[test]
+    fn csv_round_trip() {
+        let r = sample();
+        let mut back = Recording::from_csv(&r.to_csv(), "t.csv").unwrap();
+        back.meta.generator = r.meta.generator.clone();
+        assert_eq!(back, r);
+    }
+
+    #[test]
+    fn truncated_mcap_is_an_error_not_a_panic() {
+        let bytes = sample().to_mcap().unwrap();
+        for cut in [0, 8, bytes.len() / 2, bytes.len() - 10] {
+            let e = Recording::from_mcap(&bytes[..cut], "t.mcap").unwrap_err();
+            assert!(e.to_string().contains("t.mcap"), "{e}");
+        }
+    }
+
+    #[test]
+    fn bad_inputs_are_named() {
+        let r = sample();
+        assert!(matches!(r.channel("floor9_accel", "t").unwrap_err(), RecordingError::MissingChannel { .. }));
+        assert!(matches!(r.channel_in("hammer_force", "m/s^2", "t").unwrap_err(), RecordingError::WrongUnit { .. }));
+        let nan = r.to_csv().replacen("1.2e-3", "NaN", 1);
+        assert!(matches!(Recording::from_csv(&nan, "t.csv").unwrap_err(), RecordingError::NotFinite { index: 1, .. }));
+        let bad_rate = r.to_csv().replace("0.004000,", "0.005000,");
+        assert!(matches!(Recording::from_csv(&bad_rate, "t.csv").unwrap_err(), RecordingError::Csv { .. }));
+        let stated = r.to_csv().replace("# sample_rate_hz: 500", "# sample_rate_hz: 1000");
+        assert!(matches!(Recording::from_csv(&stated, "t.csv").unwrap_err(), RecordingError::RateMismatch { .. }));
+        let non_mono = r.to_csv().replace("0.004000,", "0.001000,");
+        assert!(matches!(Recording::from_csv(&non_mono, "t.csv").unwrap_err(), RecordingError::NonMonotonic { .. }));
+        let text = r.to_csv().replace("-3.05e-2", "abc");
+        let e = Recording::from_csv(&text, "t.csv").unwrap_err();
+        assert!(e.to_string().contains("t.csv, line"), "{e}");
+        let mut dup = r.clone();
+        dup.channels[1].name = "floor1_accel".into();
+        assert!(matches!(dup.validate("t").unwrap_err(), RecordingError::DuplicateChannel { .. }));
+    }
+}
