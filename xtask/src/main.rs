@@ -2,6 +2,7 @@
 //! taken from the project root, wherever the command is run from.
 
 mod bench;
+mod emulate;
 mod output;
 mod paths;
 mod reproduce;
@@ -52,6 +53,12 @@ enum Task {
         #[arg(long)]
         csv: Option<std::path::PathBuf>,
     },
+    /// Regenerate the emulated laboratory recordings in data/lab/.
+    Emulate {
+        /// Write nothing; fail if data/lab/*.mcap differ from a fresh run.
+        #[arg(long)]
+        check: bool,
+    },
     /// Time the hot paths (eigen-analysis, the Fig. 11 simulation).
     Bench {
         /// Repetitions of each benchmark.
@@ -67,6 +74,7 @@ fn main() -> std::process::ExitCode {
         Task::Study { records, theta_deg, mu_r, sliding_force_n, compression, csv } => {
             study_cli::run(&study_cli::StudyArgs { records, theta_deg, mu_r, sliding_force_n, compression, csv }).map(|()| std::process::ExitCode::SUCCESS)
         }
+        Task::Emulate { check } => emulate::run(check).map(|()| std::process::ExitCode::SUCCESS),
         Task::Bench { runs } => bench::run(runs).map(|()| std::process::ExitCode::SUCCESS),
     };
     match result {

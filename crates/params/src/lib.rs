@@ -6,6 +6,7 @@
 
 pub mod bearing;
 pub mod building;
+pub mod lab;
 pub mod quantity;
 pub mod study;
 

@@ -143,6 +143,10 @@ impl Recording {
                 .compression(Some(mcap::Compression::Zstd))
                 .profile("")
                 .library("roller-isolation recording")
+                .compression_level(9)
+                // Message indexes cost 16 uncompressed bytes per sample; linear
+                // readers (ours, `mcap cat`) do not need them.
+                .emit_message_indexes(false)
                 .create(&mut buf)
                 .map_err(err)?;
             let mut meta = BTreeMap::new();

@@ -3,10 +3,10 @@
 //! and the values it reproduced for the ledger.
 
 pub mod bearing;
+mod identify;
 mod inputs;
 pub mod isolated;
 pub mod table2;
-mod pending;
 mod table1;
 
 use ledger::Reproduced;
@@ -26,10 +26,10 @@ pub struct Stage {
 
 pub const ALL: &[Stage] = &[
     Stage { name: "table1", run: table1::run },
+    Stage { name: "identify", run: identify::run },
     Stage { name: "bearing", run: bearing::run },
     Stage { name: "isolated", run: isolated::run },
     Stage { name: "table2", run: table2::run },
-    Stage { name: "pending", run: pending::run },
     Stage { name: "inputs", run: inputs::run },
 ];
 

@@ -6,13 +6,12 @@ use anyhow::Context;
 use frame::{BaseCondition, FrameSpec, LateralMode};
 use params::building::{kebab, RayleighReading};
 use params::{BuildingFile, Readings};
-use report::{fmt_sig, Figure, FigureRef, Origin, Section, Series, Style, Table};
+use report::{fmt_sig, Section, Table};
 
 use super::{published, reproduced, StageOutput};
 use crate::reproduce::Inputs;
 
 const SECTION: &str = "table1";
-const FIG3: &str = "fig03";
 const CODE: &str = "xtask/src/stages/table1.rs (frame::solve, frame::lateral_modes, frame::Rayleigh)";
 const MODES: usize = 4;
 
@@ -251,62 +250,20 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             best_ray_err,
             chosen.rayleigh.label()
         ),
-        "The experimental columns (f_exp, zeta_exp and their spreads) are identified from the impact recordings in issue #4 and stay pending until then.".into(),
+        "The experimental columns (f_exp, zeta_exp and their spreads) are identified from the impact recording in the next section.".into(),
     ];
 
     let table1 = Section {
         anchor: SECTION.into(),
         title: "Table 1 — modal parameters of the fixed-base building".into(),
-        status: "numerical columns reproduced; experimental columns pending (issue #4)".into(),
+        status: "numerical columns reproduced; experimental columns in the next section".into(),
         paragraphs,
         figures: vec![],
         tables: vec![readings_table, all_table, rayleigh_table, mesh_table],
         check_prefixes: vec!["table1/".into(), "text/frame/".into(), "text/flexural/".into()],
     };
 
-    // Fig. 3: the first three mode shapes, normalised to a unit maximum.
-    let mut heights = vec![0.0];
-    for hh in &spec.storey_heights_m {
-        heights.push(heights.last().unwrap() + hh);
-    }
-    let series = modes
-        .iter()
-        .take(3)
-        .enumerate()
-        .map(|(i, m)| {
-            let peak = m.floor_shape.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
-            let mut pts = vec![(0.0, 0.0)];
-            pts.extend(m.floor_shape.iter().zip(&heights[1..]).map(|(v, z)| (v / peak, *z)));
-            Series {
-                label: format!("mode {} numerical, {:.2} Hz", i + 1, m.frequency_hz),
-                origin: Origin::Numerical,
-                style: Style::LineWithMarkers,
-                points: pts,
-            }
-        })
-        .collect();
-    let fig3 = Section {
-        anchor: FIG3.into(),
-        title: "Fig. 3 — vibration modes".into(),
-        status: "numerical mode shapes reproduced; experimental shapes and MAC pending (issue #4)".into(),
-        paragraphs: vec![
-            "The first three lateral mode shapes of the fixed-base model (chosen reading), each scaled to a unit maximum floor displacement; the base (height 0) is locked. The experimental shapes come from the phases and spectra of the impact responses (issue #4), compared by MAC.".into(),
-        ],
-        figures: vec![FigureRef {
-            figure: Figure {
-                name: "fig03-mode-shapes".into(),
-                title: "Fig. 3: lateral mode shapes, fixed base".into(),
-                x_label: "normalised lateral displacement (-)".into(),
-                y_label: "height above base (m)".into(),
-                series,
-            },
-            caption: "Fig. 3 (numerical): first three mode shapes of the fixed-base frame.".into(),
-        }],
-        tables: vec![],
-        check_prefixes: vec!["fig3/".into()],
-    };
-
-    Ok(StageOutput { sections: vec![table1, fig3], reproduced: rep })
+    Ok(StageOutput { sections: vec![table1], reproduced: rep })
 }
 
 fn fmt_score(s: f64) -> String {

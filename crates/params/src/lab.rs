@@ -1,0 +1,95 @@
+//! `data/lab/emulator.toml`: the emulated laboratory.
+
+use serde::Deserialize;
+
+use crate::quantity::Quantity;
+use crate::ParamError;
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EmulatorFile {
+    pub frame: EmulatedFrame,
+    pub sensors: Sensors,
+    pub impact: Impact,
+    pub random_base: RandomBase,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EmulatedFrame {
+    pub frequency: Quantity<Vec<f64>>,
+    pub frequency_sd: Quantity<Vec<f64>>,
+    pub damping: Quantity<Vec<f64>>,
+    pub damping_sd: Quantity<Vec<f64>>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sensors {
+    pub accel_noise: Quantity,
+    pub accel_resolution: Quantity,
+    pub force_noise: Quantity,
+    pub force_resolution: Quantity,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Impact {
+    pub duration: Quantity,
+    pub sample_rate: Quantity,
+    pub impact_floor: usize,
+    pub interval: Quantity,
+    pub jitter: Quantity,
+    pub pulse_duration: Quantity,
+    pub pulse_peak: Quantity,
+    pub pulse_peak_sd: Quantity,
+    pub seed: u64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RandomBase {
+    pub duration: Quantity,
+    pub band_max: Quantity,
+    pub rms: Quantity,
+    pub seed: u64,
+}
+
+impl EmulatorFile {
+    pub fn parse(text: &str, origin: &str) -> Result<Self, ParamError> {
+        let f: EmulatorFile = toml::from_str(text).map_err(|e| ParamError::Toml { origin: origin.into(), message: e.to_string() })?;
+        let check = || -> Result<(), ParamError> {
+            let n = f.frame.frequency.si_positive("frame.frequency", "Hz")?.len();
+            for (name, q) in [("frame.frequency_sd", &f.frame.frequency_sd), ("frame.damping", &f.frame.damping), ("frame.damping_sd", &f.frame.damping_sd)] {
+                let unit = if name.contains("frequency") { "Hz" } else { "1" };
+                if q.si_positive(name, unit)?.len() != n {
+                    return Err(ParamError::Invalid { field: name.into(), reason: format!("needs {n} values, one per mode") });
+                }
+            }
+            f.sensors.accel_noise.si_positive("sensors.accel_noise", "m/s^2")?;
+            f.sensors.accel_resolution.si_positive("sensors.accel_resolution", "m/s^2")?;
+            f.sensors.force_noise.si_positive("sensors.force_noise", "N")?;
+            f.sensors.force_resolution.si_positive("sensors.force_resolution", "N")?;
+            for (name, q, u) in [
+                ("impact.duration", &f.impact.duration, "s"),
+                ("impact.sample_rate", &f.impact.sample_rate, "Hz"),
+                ("impact.interval", &f.impact.interval, "s"),
+                ("impact.jitter", &f.impact.jitter, "s"),
+                ("impact.pulse_duration", &f.impact.pulse_duration, "s"),
+                ("impact.pulse_peak", &f.impact.pulse_peak, "N"),
+                ("impact.pulse_peak_sd", &f.impact.pulse_peak_sd, "N"),
+                ("random_base.duration", &f.random_base.duration, "s"),
+                ("random_base.band_max", &f.random_base.band_max, "Hz"),
+                ("random_base.rms", &f.random_base.rms, "m/s^2"),
+            ] {
+                q.si_positive(name, u)?;
+            }
+            if f.impact.impact_floor == 0 || f.impact.impact_floor > 4 {
+                return Err(ParamError::Invalid { field: "impact.impact_floor".into(), reason: "must be a floor, 1..=4".into() });
+            }
+            Ok(())
+        };
+        check().map_err(|e| e.in_file(origin))?;
+        Ok(f)
+    }
+}

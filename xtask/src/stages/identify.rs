@@ -1,0 +1,337 @@
+//! Table 1's experimental columns and Figs. 3-5, identified from the
+//! (emulated) recordings in data/lab/: STFT free-decay identification impact
+//! by impact, H1 FRFs, mode shapes from the FRFs, and the time-domain check
+//! of the random base test.
+
+use frame::BaseCondition;
+use recording::Recording;
+use report::{Figure, FigureRef, Origin, Section, Series, Style, Table};
+use signal::{identify_decay, mac, mean_std, welch_frf, WelchOptions};
+
+use super::isolated::frame_and_damping;
+use super::{reproduced, StageOutput};
+use crate::paths;
+use crate::reproduce::Inputs;
+
+const CODE: &str = "xtask/src/stages/identify.rs (signal::identify_decay over impacts)";
+const FLOORS: usize = 4;
+
+pub fn load(name: &str) -> anyhow::Result<Recording> {
+    let p = paths::data(&format!("lab/{name}"));
+    let bytes = std::fs::read(&p).map_err(|e| anyhow::anyhow!("cannot read {}: {e} (run `cargo xtask emulate`)", paths::shown(&p)))?;
+    Ok(Recording::from_mcap(&bytes, &paths::shown(&p))?)
+}
+
+/// Sample indices where the force first exceeds `threshold`, at least
+/// `refractory` samples apart.
+pub fn impacts(force: &[f64], threshold: f64, refractory: usize) -> Vec<usize> {
+    let mut out: Vec<usize> = Vec::new();
+    for i in 1..force.len() {
+        if force[i] >= threshold && force[i - 1] < threshold && out.last().is_none_or(|l| i - l > refractory) {
+            out.push(i);
+        }
+    }
+    out
+}
+
+/// The `count` largest local maxima of `mag` over `freq` in [f_lo, f_hi],
+/// at least `min_sep_hz` apart, ascending in frequency.
+pub fn peaks(freq: &[f64], mag: &[f64], f_lo: f64, f_hi: f64, count: usize, min_sep_hz: f64) -> Vec<f64> {
+    let mut cands: Vec<(f64, f64)> = (1..freq.len() - 1)
+        .filter(|&k| freq[k] >= f_lo && freq[k] <= f_hi && mag[k] > mag[k - 1] && mag[k] >= mag[k + 1])
+        .map(|k| (mag[k], freq[k]))
+        .collect();
+    cands.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let mut chosen: Vec<f64> = Vec::new();
+    for (_, f) in cands {
+        if chosen.iter().all(|c| (c - f).abs() >= min_sep_hz) {
+            chosen.push(f);
+        }
+        if chosen.len() == count {
+            break;
+        }
+    }
+    chosen.sort_by(f64::total_cmp);
+    chosen
+}
+
+/// Modal table identified from an impact recording.
+pub struct Identified {
+    pub guesses_hz: Vec<f64>,
+    /// Per mode: (frequency Hz, damping ratio) of every impact.
+    pub per_impact: Vec<Vec<(f64, f64)>>,
+    pub impacts: usize,
+    /// H1 of each floor over the force.
+    pub frf: Vec<signal::FrfEstimate>,
+}
+
+/// The whole identification of an impact recording: FRFs, peaks, and the
+/// STFT fit of every mode at every impact.
+pub fn identify_impacts(rec: &Recording, origin: &str, force_channel: &str, response_channels: &[String], modes: usize) -> anyhow::Result<Identified> {
+    let fs = rec.meta.sample_rate_hz;
+    let force = &rec.channel_in(force_channel, "N", origin)?.samples;
+    let resp: Vec<&Vec<f64>> = response_channels.iter().map(|c| rec.channel_in(c, "m/s^2", origin).map(|c| &c.samples)).collect::<Result<_, _>>()?;
+    // Welch H1 with a Hamming window and 65 % overlap (Section 3.2).
+    let segment = 4096.min(force.len() / 4).max(64);
+    let opts = WelchOptions { segment, overlap: 0.65 };
+    let frf: Vec<_> = resp.iter().map(|r| welch_frf(force, r, fs, &opts)).collect::<Result<_, _>>()?;
+    let sum: Vec<f64> = (0..frf[0].freq_hz.len()).map(|k| frf.iter().map(|h| h.h1[k].norm()).sum()).collect();
+    let guesses = peaks(&frf[0].freq_hz, &sum, 2.0, 0.4 * fs, modes, 2.0);
+    anyhow::ensure!(guesses.len() == modes, "{origin}: found only {} resonance peaks", guesses.len());
+    let fmax = force.iter().fold(0.0f64, |m, v| m.max(*v));
+    let hits = impacts(force, 0.2 * fmax, (0.5 * fs) as usize);
+    anyhow::ensure!(hits.len() >= 2, "{origin}: fewer than two impacts found in `{force_channel}`");
+    let mut per_impact = vec![Vec::new(); modes];
+    for (k, &i0) in hits.iter().enumerate() {
+        let start = i0 + (0.1 * fs) as usize;
+        let end = hits.get(k + 1).map_or(force.len(), |n| n.saturating_sub((0.1 * fs) as usize));
+        if end <= start + (3.0 * fs) as usize {
+            continue;
+        }
+        for (m, g) in guesses.iter().enumerate() {
+            // The floor that responds most at this mode gives the cleanest decay.
+            let kline = frf[0].freq_hz.iter().position(|f| f >= g).unwrap_or(0);
+            let best = (0..resp.len()).max_by(|a, b| frf[*a].h1[kline].norm().total_cmp(&frf[*b].h1[kline].norm())).unwrap_or(0);
+            if let Ok(fit) = identify_decay(&resp[best][start..end], fs, *g, 1.5, 1.0, 0.1, 0.05) {
+                per_impact[m].push((fit.frequency_hz, fit.damping_ratio));
+            }
+        }
+    }
+    Ok(Identified { guesses_hz: guesses, per_impact, impacts: hits.len(), frf })
+}
+
+pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
+    let origin = "data/lab/impact.mcap";
+    let rec = load("impact.mcap")?;
+    let floors: Vec<String> = (1..=FLOORS).map(|i| format!("floor{i}_accel")).collect();
+    let id = identify_impacts(&rec, origin, "hammer_force", &floors, 4)?;
+    let mut rep = Vec::new();
+    let mut rows = Vec::new();
+    let mut mean_f = Vec::new();
+    for (m, fits) in id.per_impact.iter().enumerate() {
+        let f: Vec<f64> = fits.iter().map(|x| x.0).collect();
+        let z: Vec<f64> = fits.iter().map(|x| x.1 * 100.0).collect();
+        let (fm, fs) = mean_std(&f);
+        let (zm, zs) = mean_std(&z);
+        mean_f.push(fm);
+        let n = m + 1;
+        rep.push(reproduced(format!("table1/mode{n}/f_exp"), fm, "table1", CODE));
+        rep.push(reproduced(format!("table1/mode{n}/f_exp_sd"), fs, "table1", CODE));
+        rep.push(reproduced(format!("table1/mode{n}/zeta_exp"), zm, "table1", CODE));
+        rep.push(reproduced(format!("table1/mode{n}/zeta_exp_sd"), zs, "table1", CODE));
+        rows.push(vec![n.to_string(), format!("{:.2}", id.guesses_hz[m]), fits.len().to_string(), format!("{fm:.3} ± {fs:.3}"), format!("{zm:.3} ± {zs:.3}")]);
+    }
+    let id_table = Table {
+        name: "table1-identified".into(),
+        caption: format!("STFT identification of the EMULATED impact recording ({} impacts found): mean ± standard deviation over impacts", id.impacts),
+        header: vec!["mode".into(), "FRF peak (Hz)".into(), "impacts fitted".into(), "f (Hz)".into(), "zeta (%)".into()],
+        rows,
+        shown_rows: 0,
+    };
+
+    // Numerical model: modes, FRF, shapes.
+    let (spec, ray) = frame_and_damping(inputs)?;
+    let asm = spec.assemble(BaseCondition::Fixed)?;
+    let modes = frame::lateral_modes(&asm, &frame::solve(&asm)?, spec.storeys());
+    let frf4 = &id.frf[FLOORS - 1];
+    let lines: Vec<usize> = (1..frf4.freq_hz.len()).filter(|&k| frf4.freq_hz[k] <= 50.0).collect();
+    let db = |v: f64| 20.0 * v.max(1e-12).log10();
+    let measured: Vec<(f64, f64)> = lines.iter().map(|&k| (frf4.freq_hz[k], db(frf4.h1[k].norm()))).collect();
+    let numerical: Vec<(f64, f64)> = lines
+        .iter()
+        .map(|&k| {
+            let w = 2.0 * std::f64::consts::PI * frf4.freq_hz[k];
+            // Accelerance of floor 4 to a force on floor 1: sum of -w^2 phi4 phi1 / (wr^2 - w^2 + 2 i zr wr w).
+            let mut h = rustfft_complex(0.0, 0.0);
+            for m in &modes {
+                let wr = 2.0 * std::f64::consts::PI * m.frequency_hz;
+                let zr = ray.ratio_at(wr);
+                let num = -w * w * m.floor_shape[FLOORS - 1] * m.floor_shape[0];
+                h += rustfft_complex(num, 0.0) / rustfft_complex(wr * wr - w * w, 2.0 * zr * wr * w);
+            }
+            (frf4.freq_hz[k], db(h.norm()))
+        })
+        .collect();
+    let fig4 = Section {
+        anchor: "fig04".into(),
+        title: "Fig. 4 — FRFs of the fourth floor".into(),
+        status: "reproduced from the EMULATED impact recording".into(),
+        paragraphs: vec![format!(
+            "H1 = G_fa / G_ff of the fourth-floor acceleration over the hammer force, from the EMULATED impact recording: Hamming window of {} samples ({:.1} s), 65 % overlap, {} averages (the paper: 'always higher than 100'); against the numerical accelerance of the chosen model with its Rayleigh damping. The resonances of the first three modes (and the fourth) stand at the frequencies of Table 1.",
+            frf4.freq_hz.len() * 2 - 2,
+            (frf4.freq_hz.len() * 2 - 2) as f64 / rec.meta.sample_rate_hz,
+            frf4.averages
+        )],
+        figures: vec![FigureRef {
+            figure: Figure {
+                name: "fig04-frf-floor4".into(),
+                title: "Fig. 4: FRF of the fourth floor, force on the first floor".into(),
+                x_label: "frequency (Hz)".into(),
+                y_label: "|H| (dB re 1 (m/s^2)/N)".into(),
+                series: vec![
+                    Series { label: "H1 measured".into(), origin: Origin::EmulatedMeasurement, style: Style::Line, points: measured },
+                    Series { label: "numerical".into(), origin: Origin::Numerical, style: Style::Dashed, points: numerical },
+                ],
+            },
+            caption: "Fig. 4: FRF of the fourth floor, measured (EMULATED recording) against numerical.".into(),
+        }],
+        tables: vec![],
+        check_prefixes: vec!["text/frf/".into(), "text/modal_test/".into()],
+    };
+
+    // Fig. 3: shapes from the quadrature part of the FRFs at the identified frequencies.
+    let mut series = Vec::new();
+    let mut mac_rows = Vec::new();
+    let mut heights = vec![0.0];
+    for h in &spec.storey_heights_m {
+        heights.push(heights.last().copied().unwrap_or(0.0) + h);
+    }
+    for (m, f) in mean_f.iter().enumerate().take(4) {
+        let k = frf4.freq_hz.iter().position(|x| x >= f).unwrap_or(0);
+        let k = if k > 0 && (frf4.freq_hz[k] - f).abs() > (frf4.freq_hz[k - 1] - f).abs() { k - 1 } else { k };
+        let mut exp: Vec<f64> = id.frf.iter().map(|h| h.h1[k].im).collect();
+        let num = &modes[m].floor_shape;
+        // Same sign convention as the numerical shape (its top floor positive).
+        if exp[FLOORS - 1] * num[FLOORS - 1] < 0.0 {
+            exp.iter_mut().for_each(|v| *v = -*v);
+        }
+        let scale = |v: &[f64]| v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        let (se, sn) = (scale(&exp), scale(num));
+        let value = mac(&exp, num);
+        mac_rows.push(vec![(m + 1).to_string(), format!("{f:.2}"), format!("{value:.4}")]);
+        if m < 3 {
+            let mut pn = vec![(0.0, 0.0)];
+            pn.extend(num.iter().zip(&heights[1..]).map(|(v, z)| (v / sn, *z)));
+            let mut pe = vec![(0.0, 0.0)];
+            pe.extend(exp.iter().zip(&heights[1..]).map(|(v, z)| (v / se, *z)));
+            series.push(Series { label: format!("mode {} numerical", m + 1), origin: Origin::Numerical, style: Style::LineWithMarkers, points: pn });
+            series.push(Series { label: format!("mode {} identified", m + 1), origin: Origin::EmulatedMeasurement, style: Style::Markers, points: pe });
+        }
+    }
+    let fig3 = Section {
+        anchor: "fig03".into(),
+        title: "Fig. 3 — vibration modes".into(),
+        status: "numerical and identified (EMULATED recording) mode shapes reproduced".into(),
+        paragraphs: vec![
+            "Numerical shapes: the first three lateral modes of the chosen fixed-base model, scaled to a unit maximum. Identified shapes: the quadrature (imaginary) part of the H1 FRF of each floor at the identified natural frequency, from the EMULATED impact recording, scaled the same way; the base (height 0) is locked. The MAC compares them.".into(),
+            "The emulated frame's shapes are those of our numerical model (data/lab/emulator.toml), so a MAC near 1 verifies the shape extraction from raw FRFs, not the paper's measured shapes.".into(),
+        ],
+        figures: vec![FigureRef {
+            figure: Figure {
+                name: "fig03-mode-shapes".into(),
+                title: "Fig. 3: lateral mode shapes, fixed base".into(),
+                x_label: "normalised lateral displacement (-)".into(),
+                y_label: "height above base (m)".into(),
+                series,
+            },
+            caption: "Fig. 3: first three mode shapes, numerical and identified from the EMULATED impact recording.".into(),
+        }],
+        tables: vec![Table {
+            name: "fig03-mac".into(),
+            caption: "MAC of the identified shapes against the numerical ones".into(),
+            header: vec!["mode".into(), "identified f (Hz)".into(), "MAC".into()],
+            rows: mac_rows,
+            shown_rows: 0,
+        }],
+        check_prefixes: vec![],
+    };
+
+    // Fig. 5: random base excitation, time domain.
+    let rb = load("random-base.mcap")?;
+    let ro = "data/lab/random-base.mcap";
+    let ag = &rb.channel_in("base_accel", "m/s^2", ro)?.samples;
+    let meas2 = &rb.channel_in("floor2_accel", "m/s^2", ro)?.samples;
+    let fixed = dynamics::building::fixed_base(&spec, &ray, dynamics::building::Discretisation::Levels)?;
+    let sim = numerical_absolute_accel(&fixed, 1.0 / rb.meta.sample_rate_hz, ag)?;
+    let num2: Vec<f64> = sim.iter().map(|a| a[1]).collect();
+    let corr = correlation(meas2, &num2);
+    let nrmse = (meas2.iter().zip(&num2).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / meas2.iter().map(|a| a * a).sum::<f64>()).sqrt();
+    let (t0, t1) = (10.0, 12.0);
+    let window = |v: &[f64]| -> Vec<(f64, f64)> {
+        v.iter().enumerate().map(|(i, a)| (i as f64 / rb.meta.sample_rate_hz, *a)).filter(|(t, _)| *t >= t0 && *t <= t1).collect()
+    };
+    let fig5 = Section {
+        anchor: "fig05".into(),
+        title: "Fig. 5 — acceleration response of the second storey".into(),
+        status: "reproduced against the EMULATED random base recording".into(),
+        paragraphs: vec![format!(
+            "The recorded (EMULATED) base acceleration drives the numerical fixed-base model (exact first-order-hold solution); its second-storey absolute acceleration against the recorded one. Over the whole {:.0} s record: correlation coefficient {corr:.4}, normalised rms difference {nrmse:.3}. The difference is what separates the emulated frame (experimental frequencies and damping of Table 1) from the numerical model (its own frequencies, Rayleigh damping), plus sensor noise.",
+            rb.len() as f64 / rb.meta.sample_rate_hz
+        )],
+        figures: vec![FigureRef {
+            figure: Figure {
+                name: "fig05-second-storey".into(),
+                title: "Fig. 5: second-storey acceleration, random base excitation".into(),
+                x_label: "time (s)".into(),
+                y_label: "absolute acceleration (m/s^2)".into(),
+                series: vec![
+                    Series { label: "floor 2 measured".into(), origin: Origin::EmulatedMeasurement, style: Style::Line, points: window(meas2) },
+                    Series { label: "floor 2 numerical".into(), origin: Origin::Numerical, style: Style::Dashed, points: window(&num2) },
+                ],
+            },
+            caption: format!("Fig. 5: second-storey acceleration between {t0} and {t1} s, measured (EMULATED recording) against numerical."),
+        }],
+        tables: vec![],
+        check_prefixes: vec![],
+    };
+
+    Ok(StageOutput { sections: vec![table1_extra(vec![id_table]), fig3, fig4, fig5], reproduced: rep })
+}
+
+/// The section of Table 1's experimental columns.
+fn table1_extra(tables: Vec<Table>) -> Section {
+    Section {
+        anchor: "table1-identification".into(),
+        title: "Table 1 (experimental columns) — identification from the impact recording".into(),
+        status: "reproduced from the EMULATED impact recording".into(),
+        paragraphs: vec![
+            "The experimental columns of Table 1, identified from data/lab/impact.mcap: impacts found on the hammer channel, resonances from the peaks of the summed H1 FRFs, then at every impact and for every mode the STFT free-decay fit (1 s Hann frames every 0.1 s at the mode's line, ln-magnitude fitted while above 5 % of its first value; Bucher 2001) on the floor that responds most. Mean and standard deviation over impacts.".into(),
+            "The emulated frame has Table 1's experimental frequencies and damping ratios, with impact-to-impact spreads of the ± columns (data/lab/emulator.toml). These checks therefore verify that the identification recovers the properties of the structure that produced the recording, within the scatter the paper reports; they do not re-measure the paper's frame.".into(),
+        ],
+        figures: vec![],
+        tables,
+        check_prefixes: vec!["table1/mode1/f_exp".into(), "table1/mode2/f_exp".into(), "table1/mode3/f_exp".into(), "table1/mode4/f_exp".into(), "table1/mode1/zeta_exp".into(), "table1/mode2/zeta_exp".into(), "table1/mode3/zeta_exp".into(), "table1/mode4/zeta_exp".into()],
+    }
+}
+
+fn rustfft_complex(re: f64, im: f64) -> nalgebra::Complex<f64> {
+    nalgebra::Complex::new(re, im)
+}
+
+/// Absolute floor accelerations of a linear structure under a sampled base
+/// acceleration, exact first-order hold.
+fn numerical_absolute_accel(s: &dynamics::Structure, dt: f64, ag: &[f64]) -> anyhow::Result<Vec<Vec<f64>>> {
+    use nalgebra::{DMatrix, DVector};
+    let n = s.mass.nrows();
+    let lu = s.mass.clone().lu();
+    let mk = lu.solve(&s.stiffness).ok_or_else(|| anyhow::anyhow!("singular mass"))?;
+    let mc = lu.solve(&s.damping).ok_or_else(|| anyhow::anyhow!("singular mass"))?;
+    let mut a = DMatrix::zeros(2 * n, 2 * n);
+    a.view_mut((0, n), (n, n)).fill_with_identity();
+    a.view_mut((n, 0), (n, n)).copy_from(&(-&mk));
+    a.view_mut((n, n), (n, n)).copy_from(&(-&mc));
+    let mut b = DVector::zeros(2 * n);
+    b.rows_mut(n, n).copy_from(&(-&s.gamma));
+    let foh = dynamics::FirstOrderHold::new(&a, &b, dt);
+    Ok(foh
+        .run(&DVector::zeros(2 * n), ag)
+        .iter()
+        .map(|x| {
+            let acc = -(&mk * x.rows(0, n)) - (&mc * x.rows(n, n));
+            acc.iter().copied().collect()
+        })
+        .collect())
+}
+
+fn correlation(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len()) as f64;
+    let ma = a.iter().sum::<f64>() / n;
+    let mb = b.iter().sum::<f64>() / n;
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        sab += (x - ma) * (y - mb);
+        saa += (x - ma).powi(2);
+        sbb += (y - mb).powi(2);
+    }
+    sab / (saa * sbb).sqrt()
+}
