@@ -3,6 +3,7 @@
 
 mod bench;
 mod emulate;
+mod identify_cli;
 mod output;
 mod paths;
 mod reproduce;
@@ -53,6 +54,24 @@ enum Task {
         #[arg(long)]
         csv: Option<std::path::PathBuf>,
     },
+    /// Identify modal parameters from a recording (MCAP or CSV time series,
+    /// or a CSV of FRFs `freq_hz,<ch>_re,<ch>_im,...`).
+    Identify {
+        /// The recording or FRF file.
+        file: std::path::PathBuf,
+        /// The force (input) channel of a time-series recording.
+        #[arg(long)]
+        force: Option<String>,
+        /// How many modes to identify.
+        #[arg(long, default_value_t = 4)]
+        modes: usize,
+        /// Also convert the recording to CSV here (time series only).
+        #[arg(long = "export-csv")]
+        export_csv: Option<std::path::PathBuf>,
+        /// Write the modal table as JSON here.
+        #[arg(long)]
+        json: Option<std::path::PathBuf>,
+    },
     /// Regenerate the emulated laboratory recordings in data/lab/.
     Emulate {
         /// Write nothing; fail if data/lab/*.mcap differ from a fresh run.
@@ -74,6 +93,16 @@ fn main() -> std::process::ExitCode {
         Task::Study { records, theta_deg, mu_r, sliding_force_n, compression, csv } => {
             study_cli::run(&study_cli::StudyArgs { records, theta_deg, mu_r, sliding_force_n, compression, csv }).map(|()| std::process::ExitCode::SUCCESS)
         }
+        Task::Identify { file, force, modes, export_csv, json } => (|| {
+            if let Some(out) = &export_csv {
+                let bytes = std::fs::read(&file).map_err(|e| anyhow::anyhow!("cannot read {}: {e}", file.display()))?;
+                let rec = recording::Recording::from_mcap(&bytes, &file.display().to_string())?;
+                output::write_atomic(out, rec.to_csv().as_bytes())?;
+                eprintln!("wrote {}", out.display());
+            }
+            identify_cli::run(&identify_cli::IdentifyArgs { file, force, modes, json })
+        })()
+        .map(|()| std::process::ExitCode::SUCCESS),
         Task::Emulate { check } => emulate::run(check).map(|()| std::process::ExitCode::SUCCESS),
         Task::Bench { runs } => bench::run(runs).map(|()| std::process::ExitCode::SUCCESS),
     };

@@ -3,7 +3,7 @@
 //! and the values it reproduced for the ledger.
 
 pub mod bearing;
-mod identify;
+pub mod identify;
 mod inputs;
 pub mod isolated;
 pub mod table2;
