@@ -4,6 +4,8 @@
 //!
 //! Pure functions of the bearing's state; no I/O, no integration.
 
+pub mod fit;
+
 use serde::{Deserialize, Serialize};
 
 /// Standard gravity, m/s^2.

@@ -9,5 +9,6 @@
 
 pub mod impact;
 pub mod noise;
+pub mod tests_of_bearing;
 
 pub use impact::{impact_test, random_base_test, EmulatedMode, ImpactSpec, RandomBaseSpec, SensorSpec};

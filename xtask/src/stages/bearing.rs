@@ -102,16 +102,28 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         f_pub,
         if within.is_empty() { "none".to_string() } else { within.join(", ") }
     );
+    let cyc = super::identify::load("bearing-cycles.mcap")?;
+    let co = "data/lab/bearing-cycles.mcap";
+    let (um, fm) = (&cyc.channel_in("lvdt", "m", co)?.samples, &cyc.channel_in("load_cell", "N", co)?.samples);
+    let grid: Vec<f64> = (10..=300).map(|i| i as f64 * 1e-5).collect();
+    let fit = bearing::fit::fit_cycles(um, fm, &grid).ok_or_else(|| anyhow::anyhow!("{co}: no d fits the cycles"))?;
+    rep.push(reproduced("text/bearing/d", fit.d_m * 1e3, "fig08", &format!("{CODE}: bearing::fit::fit_cycles on {co}")));
+    let measured8: Vec<(f64, f64)> = um.iter().zip(fm).map(|(u, f)| (u * 1e3, *f)).collect();
+    let fit_sentence = format!(
+        "Identified from the EMULATED force-displacement cycles ({co}): least squares of F = F_s f1(u, d) + F_f f1(y, d) over d on a 0.01 mm grid gives d = {:.2} mm, restoring plateau F_s = {:.3} N, friction F_f = {:.3} N (mu_r = F_f / (m g) = {:.4}), rms residual {:.3} N.",
+        fit.d_m * 1e3, fit.restoring_max_n, fit.friction_n, fit.friction_n / (b.carried_mass_kg * G), fit.rms_residual_n
+    );
     let fig8 = Section {
         anchor: "fig08".into(),
         title: "Fig. 8 — restoring force of the bearing".into(),
-        status: "numerical curve reproduced; measured cycles pending (issue #4)".into(),
+        status: "numerical curve and the EMULATED measured cycles reproduced; d identified".into(),
         paragraphs: vec![
             format!(
                 "Eq. (2) with Sng replaced by f1 of Eq. (5): f_s = 0.5 m_t g sin(theta) f1(u_b), linear within +-d = {} mm and constant beyond, for m_t = {:.2} kg and theta = {:.1} deg. The plateau, {:.3} N, is the text's 'maximum restoring force of 3.2 N'. The second curve adds the rolling friction of Eq. (3) (mu_r = {}) on a slow cycle of +-{} mm: the rectangular loop the text attributes to f_Dr.",
                 b.d_m * 1e3, b.carried_mass_kg, b.theta_rad.to_degrees(), b.restoring_force_max_n(), b.mu_r, amp * 1e3
             ),
             mass_sentence,
+            fit_sentence,
         ],
         figures: vec![FigureRef {
             figure: Figure {
@@ -122,9 +134,10 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                 series: vec![
                     Series { label: "Eq. (2), numerical".into(), origin: Origin::Numerical, style: Style::Line, points: eq2 },
                     Series { label: "Eqs. (2)+(3), slow cycle, numerical".into(), origin: Origin::Numerical, style: Style::Dashed, points: cycle },
+                    Series { label: "load cell against LVDT".into(), origin: Origin::EmulatedMeasurement, style: Style::Line, points: measured8 },
                 ],
             },
-            caption: "Fig. 8 (numerical): restoring force against displacement; the measured cycles come with issue #4.".into(),
+            caption: "Fig. 8: restoring force against displacement, numerical and measured (EMULATED recording).".into(),
         }],
         tables: vec![Table {
             name: "fig08-mass-readings".into(),
@@ -172,11 +185,28 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         ]);
     }
     let a9: Vec<(f64, f64)> = fv.t_s.iter().zip(fv.a_abs_of(0)).map(|(t, a)| (*t, a / G)).collect();
+    let fvr = super::identify::load("bearing-free.mcap")?;
+    let fo = "data/lab/bearing-free.mcap";
+    let meas9 = fvr.channel_in("bearing_accel", "m/s^2", fo)?.samples.clone();
+    anyhow::ensure!(meas9.len() == t9.len(), "{fo}: {} samples, expected {}", meas9.len(), t9.len());
+    let ssr = |mu: f64| -> f64 {
+        let bb = BearingParams { mu_r: mu, ..b };
+        match simulate(&single_bearing(bb), &GroundMotion::None, &init9, &t9, Method::TrBdf2(tol)) {
+            Ok(r) => r.a_abs_of(0).iter().zip(&meas9).map(|(a, m)| (a - m).powi(2)).sum(),
+            Err(_) => f64::INFINITY,
+        }
+    };
+    let (mu_fit, mu_half, _) = signal::fit_one_parameter(ssr, meas9.len(), 0.001, 0.02, 2e-6, 39);
+    rep.push(reproduced("text/bearing/mu_r_fv", mu_fit, "fig09", &format!("{CODE}: signal::fit_one_parameter, least squares on {fo}")));
+    let m9: Vec<(f64, f64)> = t9.iter().zip(&meas9).map(|(t, a)| (*t, a / G)).collect();
     let fig9 = Section {
         anchor: "fig09".into(),
         title: "Fig. 9 — free vibration of the bearing".into(),
-        status: "numerical curve reproduced; measured curve and the mu_r fit pending (issue #4)".into(),
+        status: "numerical and EMULATED measured curves reproduced; mu_r fitted".into(),
         paragraphs: vec![
+            format!(
+                "mu_r by least squares on the EMULATED recording ({fo}; the paper matched by trial and error): mu_r = {mu_fit:.6} +- {mu_half:.1e} (95 % confidence, from the curvature of the sum of squares), against the paper's 0.005."
+            ),
             format!(
                 "The bearing carrying {:.2} kg released from {} mm at rest, mu_r = {}, d = {} mm, no viscous damping, integrated with TR-BDF2 (rtol {:.0e}, atol {:.0e}) and sampled every {} s. Between reversals the acceleration is nearly constant, g (0.5 sin(theta) -+ mu_r), so the response is a square wave of about {:.3} g.",
                 b.carried_mass_kg, u0 * 1e3, b.mu_r, b.d_m * 1e3, tol.rtol, tol.atol, dt, (half + b.mu_r)
@@ -191,9 +221,12 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                 title: "Fig. 9: bearing free vibration from 35 mm".into(),
                 x_label: "time (s)".into(),
                 y_label: "acceleration (g)".into(),
-                series: vec![Series { label: "bearing, numerical".into(), origin: Origin::Numerical, style: Style::Line, points: a9 }],
+                series: vec![
+                    Series { label: "bearing".into(), origin: Origin::EmulatedMeasurement, style: Style::Line, points: m9 },
+                    Series { label: "bearing, numerical".into(), origin: Origin::Numerical, style: Style::Dashed, points: a9 },
+                ],
             },
-            caption: "Fig. 9 (numerical): acceleration of the bearing in free vibration.".into(),
+            caption: "Fig. 9: acceleration of the bearing in free vibration, measured (EMULATED recording) and numerical.".into(),
         }],
         tables: vec![Table {
             name: "fig09-friction-readings".into(),
@@ -233,6 +266,8 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     };
     rep.push(reproduced("text/bearing/fov_max_acceleration", chosen_peak, "fig10", &format!("{CODE}: peak |a| of the Fig. 10 simulation after the first cycle")));
     let acc_pub = published(inputs, "text/bearing/fov_max_acceleration")?;
+    let fr = super::identify::load("bearing-forced.mcap")?;
+    let m10: Vec<(f64, f64)> = fr.channel_in("bearing_accel", "m/s^2", "data/lab/bearing-forced.mcap")?.samples.iter().enumerate().map(|(i, a)| (i as f64 / fr.meta.sample_rate_hz, a / G)).collect();
     let fig10_rows = vec![
         vec!["absolute".into(), if readings.fov_acceleration == FovAcceleration::Absolute { "chosen".into() } else { String::new() }, format!("{abs_peak:.4}"), format!("{:+.4}", abs_peak - acc_pub)],
         vec!["relative".into(), if readings.fov_acceleration == FovAcceleration::Relative { "chosen".into() } else { String::new() }, format!("{rel_peak:.4}"), format!("{:+.4}", rel_peak - acc_pub)],
@@ -242,7 +277,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let fig10 = Section {
         anchor: "fig10".into(),
         title: "Fig. 10 — forced vibration of the bearing".into(),
-        status: "numerical curve and the 0.05 g check reproduced; measured curve pending (issue #4)".into(),
+        status: "numerical and EMULATED measured curves and the 0.05 g check reproduced".into(),
         paragraphs: vec![
             format!(
                 "The bearing carrying {:.2} kg on a {} Hz, {} g harmonic base acceleration, from rest. The bearing cannot transmit more than its restoring plus friction force, so its absolute acceleration saturates at g (0.5 sin(theta) + mu_r) = {:.4} g: the text's 'maximum acceleration of approximately 0.05 g'.",
@@ -258,10 +293,11 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                 y_label: "acceleration (g)".into(),
                 series: vec![
                     Series { label: "base (shaker) input".into(), origin: Origin::Numerical, style: Style::Dashed, points: base10 },
-                    Series { label: "bearing, absolute, numerical".into(), origin: Origin::Numerical, style: Style::Line, points: a10 },
+                    Series { label: "bearing, absolute".into(), origin: Origin::EmulatedMeasurement, style: Style::Line, points: m10 },
+                    Series { label: "bearing, absolute, numerical".into(), origin: Origin::Numerical, style: Style::Dashed, points: a10 },
                 ],
             },
-            caption: "Fig. 10 (numerical): absolute acceleration of the bearing under harmonic base excitation.".into(),
+            caption: "Fig. 10: absolute acceleration of the bearing under harmonic base excitation, measured (EMULATED recording) and numerical.".into(),
         }],
         tables: vec![
             Table {

@@ -15,6 +15,8 @@ use crate::reproduce::Inputs;
 
 const CODE: &str = "xtask/src/stages/identify.rs (signal::identify_decay over impacts)";
 const FLOORS: usize = 4;
+/// Overlap of the Hamming-windowed Welch segments (Section 3.2: "65% series overlapping").
+pub const FRF_OVERLAP: f64 = 0.65;
 
 pub fn load(name: &str) -> anyhow::Result<Recording> {
     let p = paths::data(&format!("lab/{name}"));
@@ -73,7 +75,7 @@ pub fn identify_impacts(rec: &Recording, origin: &str, force_channel: &str, resp
     let resp: Vec<&Vec<f64>> = response_channels.iter().map(|c| rec.channel_in(c, "m/s^2", origin).map(|c| &c.samples)).collect::<Result<_, _>>()?;
     // Welch H1 with a Hamming window and 65 % overlap (Section 3.2).
     let segment = 4096.min(force.len() / 4).max(64);
-    let opts = WelchOptions { segment, overlap: 0.65 };
+    let opts = WelchOptions { segment, overlap: FRF_OVERLAP };
     let frf: Vec<_> = resp.iter().map(|r| welch_frf(force, r, fs, &opts)).collect::<Result<_, _>>()?;
     let sum: Vec<f64> = (0..frf[0].freq_hz.len()).map(|k| frf.iter().map(|h| h.h1[k].norm()).sum()).collect();
     let guesses = peaks(&frf[0].freq_hz, &sum, 2.0, 0.4 * fs, modes, 2.0);
@@ -152,6 +154,8 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             (frf4.freq_hz[k], db(h.norm()))
         })
         .collect();
+    rep.push(reproduced("text/frf/overlap", FRF_OVERLAP * 100.0, "fig04", "xtask/src/stages/identify.rs: FRF_OVERLAP"));
+    rep.push(reproduced("text/frf/min_averages", frf4.averages as f64, "fig04", "xtask/src/stages/identify.rs: signal::welch_frf averages"));
     let fig4 = Section {
         anchor: "fig04".into(),
         title: "Fig. 4 — FRFs of the fourth floor".into(),

@@ -12,7 +12,9 @@ const CODE: &str = "xtask/src/stages/inputs.rs";
 
 /// The value of `q` expressed in `unit` (both must be units of one quantity).
 fn in_unit(field: &str, q: &Quantity, value: f64, unit: &str) -> anyhow::Result<f64> {
-    if q.unit == unit {
+    // The ledger writes accelerations in g as the paper does; the parameter
+    // files call standard gravity `g0` (`g` is the gram there).
+    if q.unit == unit || (unit == "g" && q.unit == "g0") {
         return Ok(value);
     }
     // Convert through SI: both units must name the same SI unit.
@@ -36,7 +38,33 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         ("text/frame/added_mass", "frame.added_mass", &f.added_mass),
         ("text/frame/column_count", "frame.column_count", &f.column_count),
     ];
+    let bf = &inputs.bearing;
+    let e = crate::emulate::load()?;
+    let design = |key: &str| inputs.study.design.iter().find(|d| d.key == key).ok_or_else(|| anyhow::anyhow!("data/study.toml has no design `{key}`"));
+    let others: Vec<(&str, &str, &str, &Quantity)> = vec![
+        ("text/bearing/roller_mass", "data/bearing.toml bearing.roller_mass", "fig08", &bf.bearing.roller_mass),
+        ("text/bearing/theta", "data/bearing.toml bearing.theta", "fig08", &bf.bearing.theta),
+        ("text/bearing/capacity", "data/bearing.toml bearing.capacity", "table2", &bf.bearing.capacity),
+        ("text/bearing/equivalent_mass", "data/bearing.toml characterisation.equivalent_mass", "fig08", &bf.characterisation.equivalent_mass),
+        ("text/bearing/fv_initial_displacement", "data/bearing.toml characterisation.fv_initial_displacement", "fig09", &bf.characterisation.fv_initial_displacement),
+        ("text/bearing/fov_frequency", "data/bearing.toml characterisation.fov_frequency", "fig10", &bf.characterisation.fov_frequency),
+        ("text/bearing/fov_amplitude", "data/bearing.toml characterisation.fov_amplitude", "fig10", &bf.characterisation.fov_amplitude),
+        ("text/isolated/u0", "data/bearing.toml isolated.u0", "fig11", &bf.isolated.u0),
+        ("text/isolated/d", "data/bearing.toml isolated.d", "fig11", &bf.isolated.d),
+        ("text/isolated/theta", "data/bearing.toml isolated.theta", "fig11", &bf.isolated.theta),
+        ("text/isolated/random_band_max", "data/bearing.toml isolated.random_band_max", "fig12", &bf.isolated.random_band_max),
+        ("text/modal_test/record_length", "data/lab/emulator.toml impact.duration", "table1-identification", &e.impact.duration),
+        ("text/modal_test/sampling_rate", "data/lab/emulator.toml impact.sample_rate", "table1-identification", &e.impact.sample_rate),
+        ("text/study/theta_variant", "data/study.toml design theta2 theta", "table2", &design("theta2")?.theta),
+        ("text/study/sliding_force", "data/study.toml design theta2_fds sliding_force", "table2", &design("theta2_fds")?.sliding_force),
+    ];
     let mut rep = Vec::new();
+    for (id, field, section, q) in others {
+        let unit = &inputs.ledger.get(id).ok_or_else(|| anyhow::anyhow!("the ledger has no `{id}`"))?.unit;
+        rep.push(reproduced(id, in_unit(field, q, q.value, unit)?, section, &format!("{CODE}: {field}")));
+    }
+    let rate = &e.impact.sample_rate;
+    rep.push(reproduced("text/modal_test/sample_interval", 1.0 / rate.value, "table1-identification", &format!("{CODE}: 1 / data/lab/emulator.toml impact.sample_rate")));
     let section = "table1";
     for (id, field, q) in scalar {
         let unit = &inputs.ledger.get(id).ok_or_else(|| anyhow::anyhow!("the ledger has no `{id}`"))?.unit;

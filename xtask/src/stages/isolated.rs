@@ -186,17 +186,36 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let t11 = sample_times(t_fv, dt);
     let fv = simulate(&s, &GroundMotion::None, &initial(&s, u0, readings.pull), &t11, Method::TrBdf2(tol))?;
     let mut stats_rows = vec![stats_row("Fig. 11 free vibration", "TR-BDF2", &fv)];
+    // mu_r of the building on bearings by least squares on the EMULATED recording.
+    let fo = "data/lab/isolated-free.mcap";
+    let fr = super::identify::load("isolated-free.mcap")?;
+    let mut names = vec!["base_accel".to_string()];
+    names.extend((1..n).map(|f| format!("floor{f}_accel")));
+    let meas: Vec<Vec<f64>> = names.iter().map(|c| fr.channel_in(c, "m/s^2", fo).map(|c| c.samples.clone())).collect::<Result<_, _>>()?;
+    anyhow::ensure!(meas[0].len() == t11.len(), "{fo}: {} samples, expected {}", meas[0].len(), t11.len());
+    let init11 = initial(&s, u0, readings.pull);
+    let ssr = |mu: f64| -> f64 {
+        let mut st = s.clone();
+        if let Some((_, bb)) = st.bearing.as_mut() {
+            bb.mu_r = mu;
+        }
+        match simulate(&st, &GroundMotion::None, &init11, &t11, Method::TrBdf2(tol)) {
+            Ok(r) => (0..n).map(|d| r.a_abs_of(d).iter().zip(&meas[d]).map(|(a, m)| (a - m).powi(2)).sum::<f64>()).sum(),
+            Err(_) => f64::INFINITY,
+        }
+    };
+    let (mu_fit, mu_half, _) = signal::fit_one_parameter(ssr, n * meas[0].len(), 0.001, 0.02, 2e-6, 39);
+    let rep = vec![super::reproduced("text/isolated/mu_r", mu_fit, "fig11", &format!("xtask/src/stages/isolated.rs: signal::fit_one_parameter, least squares on {fo}"))];
 
+    // The top floor and the base, measured and numerical (all floors in the data file of Fig. 12's test).
     let acc_series = |r: &Response| -> Vec<Series> {
-        (0..n)
-            .rev()
-            .map(|dof| Series {
-                label: if dof == 0 { "base".into() } else { format!("floor {dof}") },
-                origin: Origin::Numerical,
-                style: Style::Line,
-                points: r.t_s.iter().zip(r.a_abs_of(dof)).map(|(t, a)| (*t, a / G)).collect(),
-            })
-            .collect()
+        let mut v = Vec::new();
+        for dof in [n - 1, 0] {
+            let label = if dof == 0 { "base".to_string() } else { format!("floor {dof}") };
+            v.push(Series { label: label.clone(), origin: Origin::EmulatedMeasurement, style: Style::Line, points: t11.iter().zip(&meas[dof]).map(|(t, a)| (*t, a / G)).collect() });
+            v.push(Series { label: format!("{label}, numerical"), origin: Origin::Numerical, style: Style::Dashed, points: r.t_s.iter().zip(r.a_abs_of(dof)).map(|(t, a)| (*t, a / G)).collect() });
+        }
+        v
     };
 
     // Readings of Fig. 11, each changed alone.
@@ -261,10 +280,18 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         style: Style::Dashed,
         points: t12.iter().zip(&ag).map(|(t, a)| (*t, a / G)).collect(),
     }];
+    let rr = super::identify::load("isolated-random.mcap")?;
+    let top = rr.channel_in(&format!("floor{}_accel", n - 1), "m/s^2", "data/lab/isolated-random.mcap")?;
+    s12.push(Series {
+        label: format!("floor {}", n - 1),
+        origin: Origin::EmulatedMeasurement,
+        style: Style::Line,
+        points: top.samples.iter().enumerate().map(|(i, a)| (i as f64 / rr.meta.sample_rate_hz, a / G)).collect(),
+    });
     s12.push(Series {
         label: format!("floor {}, numerical", n - 1),
         origin: Origin::Numerical,
-        style: Style::Line,
+        style: Style::Dashed,
         points: rnd.t_s.iter().zip(rnd.a_abs_of(n - 1)).map(|(t, a)| (*t, a / G)).collect(),
     });
 
@@ -290,6 +317,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     };
 
     let mut p11 = vec![
+        format!("mu_r by least squares over the five accelerations of the EMULATED recording ({fo}): mu_r = {mu_fit:.6} +- {mu_half:.1e} (95 % confidence), against the paper's 0.0054."),
         format!(
             "The chosen frame (Table 1 section) with its base free on the bearings: {} lateral DOFs (base and four floors, Guyan-reduced; see crate `frame::reduced`), base DOF mass {} kg (base plate and its share of the columns), bearing forces of Eqs. (2)-(5) on the base DOF with m_t = {:.3} kg (all the mass above the rollers), mu_r = {}, d = {} mm, theta = {:.1} deg. Released from u0 = {} m at rest and integrated with TR-BDF2 (rtol {:.0e}, atol {:.0e}).",
             n, fmt_sig(s.mass[(0, 0)], 4), b.carried_mass_kg, b.mu_r, b.d_m * 1e3, b.theta_rad.to_degrees(), u0, tol.rtol, tol.atol
@@ -306,7 +334,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let fig11 = Section {
         anchor: "fig11".into(),
         title: "Fig. 11 — free vibration of the building on bearings".into(),
-        status: "numerical curves reproduced; measured curves and the mu_r fit pending (issue #4)".into(),
+        status: "numerical and EMULATED measured curves reproduced; mu_r fitted".into(),
         paragraphs: p11,
         figures: vec![FigureRef {
             figure: Figure {
@@ -316,7 +344,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                 y_label: "absolute acceleration (g)".into(),
                 series: acc_series(&fv),
             },
-            caption: "Fig. 11 (numerical): absolute accelerations of the base and the floors of the building on bearings in free vibration.".into(),
+            caption: "Fig. 11: absolute accelerations of the base and the top floor of the building on bearings in free vibration, measured (EMULATED recording) and numerical.".into(),
         }],
         tables: vec![readings_table, rk_table, stats_table("fig11-12-solver-stats", "Solver statistics of the building-on-bearings simulations (TR-BDF2)", stats_rows)],
         check_prefixes: vec!["text/isolated/u0".into(), "text/isolated/mu_r".into(), "text/isolated/d".into(), "text/isolated/theta".into()],
@@ -324,7 +352,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let fig12 = Section {
         anchor: "fig12".into(),
         title: "Fig. 12 — random base excitation of the building on bearings".into(),
-        status: "numerical curves reproduced; measured curves pending (issue #4)".into(),
+        status: "numerical and EMULATED measured curves reproduced".into(),
         paragraphs: vec![format!(
             "A seeded band-limited random base acceleration (flat spectrum 0-{} Hz, rms {} g, {} s, seed {}; the paper prints neither level nor duration), applied to the building on bearings from rest. The base moves up to {:.1} mm, {:.0} times d, as Section 5.1 requires of the test ('base displacements greater than the transition interval defined by d').",
             f_hi, fmt_sig(rms / G, 3), t_rand, seed, ub_peak * 1e3, ub_peak / b.d_m
@@ -337,10 +365,10 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                 y_label: "absolute acceleration (g)".into(),
                 series: s12,
             },
-            caption: "Fig. 12 (numerical): ground input and absolute acceleration of the top floor of the building on bearings.".into(),
+            caption: "Fig. 12: ground input and absolute acceleration of the top floor of the building on bearings, measured (EMULATED recording) and numerical.".into(),
         }],
         tables: vec![],
         check_prefixes: vec!["text/isolated/random".into()],
     };
-    Ok(StageOutput { sections: vec![fig11, fig12], reproduced: vec![] })
+    Ok(StageOutput { sections: vec![fig11, fig12], reproduced: rep })
 }
