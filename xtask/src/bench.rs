@@ -56,6 +56,20 @@ pub fn run(runs: usize) -> anyhow::Result<()> {
         "  Fig. 11 free vibration, {t_end} s, TR-BDF2 rtol {:.0e} atol {:.0e}: {m:9.3} ms  (best {best:.3}; {steps} steps, {rhs} RHS evaluations)",
         tol.rtol, tol.atol
     );
+    let mut dp_steps = 0;
+    let (m, best) = median_ms(runs, || {
+        let r = simulate(&s, &GroundMotion::None, &init, &t, Method::Dopri5(tol))?;
+        dp_steps = r.stats.steps;
+        Ok(())
+    })?;
+    println!("  Fig. 11 free vibration, Dormand-Prince (explicit), same tolerances: {m:9.3} ms  (best {best:.3}; {dp_steps} steps)");
+    let full = isolated::isolated_structure(&inputs, &inputs.bearing.readings, Discretisation::Full)?;
+    let init_full = isolated::initial(&full, u0, inputs.bearing.readings.pull);
+    let (m, best) = median_ms(runs.min(3), || {
+        simulate(&full, &GroundMotion::None, &init_full, &t, Method::TrBdf2(tol))?;
+        Ok(())
+    })?;
+    println!("  Fig. 11 on all FE DOFs (stiff), TR-BDF2:                          {m:9.1} ms  (best {best:.1}; Dormand-Prince is held below h = 1.8e-7 s by stability there)");
     let mut n = 0;
     let (m, best) = median_ms(runs.min(3), || {
         n = crate::stages::table2::chosen_runs(&inputs)?;

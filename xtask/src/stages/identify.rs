@@ -166,6 +166,20 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             (frf4.freq_hz.len() * 2 - 2) as f64 / rec.meta.sample_rate_hz,
             frf4.averages
         )],
+        tables: vec![Table {
+            name: "fig04-estimators".into(),
+            caption: "H1, H2 and coherence of the fourth floor at the identified natural frequencies".into(),
+            header: vec!["mode".into(), "f (Hz)".into(), "|H1| ((m/s^2)/N)".into(), "|H2| ((m/s^2)/N)".into(), "coherence".into()],
+            rows: mean_f
+                .iter()
+                .enumerate()
+                .map(|(m, f)| {
+                    let k = frf4.freq_hz.iter().position(|x| x >= f).unwrap_or(0);
+                    vec![(m + 1).to_string(), format!("{f:.2}"), format!("{:.3}", frf4.h1[k].norm()), format!("{:.3}", frf4.h2[k].norm()), format!("{:.4}", frf4.coherence[k])]
+                })
+                .collect(),
+            shown_rows: 0,
+        }],
         figures: vec![FigureRef {
             figure: Figure {
                 name: "fig04-frf-floor4".into(),
@@ -179,7 +193,6 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             },
             caption: "Fig. 4: FRF of the fourth floor, measured (EMULATED recording) against numerical.".into(),
         }],
-        tables: vec![],
         check_prefixes: vec!["text/frf/".into(), "text/modal_test/".into()],
     };
 
