@@ -7,7 +7,7 @@
 //! the number of threads).
 
 use dynamics::{simulate, FirstOrderHold, GroundMotion, InitialState, Method, SolveError, SolverStats, Structure, Tolerances};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -100,23 +100,16 @@ fn ground_displacement(dt_s: f64, accel_m_s2: &[f64]) -> Vec<f64> {
 /// by the exact first-order-hold discretisation at the record's step.
 pub fn linear_peaks(s: &Structure, dt_s: f64, accel_m_s2: &[f64]) -> Result<Peaks, SolveError> {
     let n = s.mass.nrows();
-    let lu = s.mass.clone().lu();
-    let minv_k = lu.solve(&s.stiffness).ok_or_else(|| SolveError::Invalid("singular mass matrix".into()))?;
-    let minv_c = lu.solve(&s.damping).ok_or_else(|| SolveError::Invalid("singular mass matrix".into()))?;
-    let mut a = DMatrix::zeros(2 * n, 2 * n);
-    a.view_mut((0, n), (n, n)).fill_with_identity();
-    a.view_mut((n, 0), (n, n)).copy_from(&(-&minv_k));
-    a.view_mut((n, n), (n, n)).copy_from(&(-&minv_c));
-    let mut b = DVector::zeros(2 * n);
-    b.rows_mut(n, n).copy_from(&(-&s.gamma));
-    let foh = FirstOrderHold::new(&a, &b, dt_s);
+    // Eq. (7), without bearing forces.
+    let ss = frame::state_space(&s.mass, &s.damping, &s.stiffness, &s.gamma, &DVector::zeros(n))
+        .map_err(|e| SolveError::Invalid(e.to_string()))?;
+    let foh = FirstOrderHold::new(&ss.a1, &ss.a3, dt_s);
     let mut t = Tracker::new(n, 0);
     let ug = ground_displacement(dt_s, accel_m_s2);
     for (x, ug) in foh.run(&DVector::zeros(2 * n), accel_m_s2).into_iter().zip(ug) {
         let u = x.rows(0, n).into_owned();
-        let v = x.rows(n, n).into_owned();
-        // u'' + Gamma u_g'' = -M^-1 (K u + C v).
-        let a_abs = -(&minv_k * &u) - (&minv_c * &v);
+        // u'' + Gamma u_g'' = (A1 x) on the velocity rows (A3 = -Gamma cancels Gamma u_g'').
+        let a_abs = (&ss.a1 * &x).rows(n, n).into_owned();
         t.sample(s, &u, &a_abs, ug);
     }
     Ok(t.peaks)
@@ -159,6 +152,7 @@ pub fn run_all(jobs: &[Job], tol: &Tolerances) -> Vec<Result<Peaks, SolveError>>
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::DMatrix;
 
     fn sdof() -> Structure {
         let (m, k, c) = (2.0, 800.0, 1.2);

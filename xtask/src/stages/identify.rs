@@ -316,26 +316,17 @@ fn rustfft_complex(re: f64, im: f64) -> nalgebra::Complex<f64> {
 }
 
 /// Absolute floor accelerations of a linear structure under a sampled base
-/// acceleration, exact first-order hold.
+/// acceleration: Eq. (7) (`frame::state_space`), exact first-order hold.
 fn numerical_absolute_accel(s: &dynamics::Structure, dt: f64, ag: &[f64]) -> anyhow::Result<Vec<Vec<f64>>> {
-    use nalgebra::{DMatrix, DVector};
     let n = s.mass.nrows();
-    let lu = s.mass.clone().lu();
-    let mk = lu.solve(&s.stiffness).ok_or_else(|| anyhow::anyhow!("singular mass"))?;
-    let mc = lu.solve(&s.damping).ok_or_else(|| anyhow::anyhow!("singular mass"))?;
-    let mut a = DMatrix::zeros(2 * n, 2 * n);
-    a.view_mut((0, n), (n, n)).fill_with_identity();
-    a.view_mut((n, 0), (n, n)).copy_from(&(-&mk));
-    a.view_mut((n, n), (n, n)).copy_from(&(-&mc));
-    let mut b = DVector::zeros(2 * n);
-    b.rows_mut(n, n).copy_from(&(-&s.gamma));
-    let foh = dynamics::FirstOrderHold::new(&a, &b, dt);
+    let ss = frame::state_space(&s.mass, &s.damping, &s.stiffness, &s.gamma, &nalgebra::DVector::zeros(n))?;
+    let foh = dynamics::FirstOrderHold::new(&ss.a1, &ss.a3, dt);
     Ok(foh
-        .run(&DVector::zeros(2 * n), ag)
+        .run(&nalgebra::DVector::zeros(2 * n), ag)
         .iter()
         .map(|x| {
-            let acc = -(&mk * x.rows(0, n)) - (&mc * x.rows(n, n));
-            acc.iter().copied().collect()
+            // u'' + Gamma u_g'' = (A1 x) on the velocity rows (A3 = -Gamma cancels Gamma u_g'').
+            (&ss.a1 * x).rows(n, n).iter().copied().collect()
         })
         .collect())
 }
