@@ -6,6 +6,7 @@ mod emulate;
 mod identify_cli;
 mod output;
 mod paths;
+mod provenance;
 mod reproduce;
 mod stages;
 mod study_cli;

@@ -7,7 +7,7 @@ use std::time::Instant;
 use anyhow::Context;
 use ledger::{Ledger, Verdict};
 
-use crate::{output, paths, stages};
+use crate::{output, paths, provenance, stages};
 
 pub struct Options {
     pub check: bool,
@@ -61,11 +61,33 @@ impl Inputs {
 
 pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
     let inputs = Inputs::load()?;
+    let code = provenance::code_version()?;
     let mut sections = Vec::new();
     let mut reproduced = Vec::new();
+    let mut manifest = provenance::Manifest { code_version: code.clone(), stages: Vec::new() };
     for stage in stages::ALL {
         let t0 = Instant::now();
-        let out = (stage.run)(&inputs).with_context(|| format!("stage `{}`", stage.name))?;
+        let mut out = (stage.run)(&inputs).with_context(|| format!("stage `{}`", stage.name))?;
+        let files: Vec<provenance::InputFile> = (stage.inputs)(&inputs)
+            .into_iter()
+            .map(|p| Ok(provenance::InputFile { sha256: provenance::file_sha256(&p)?, path: p }))
+            .collect::<anyhow::Result<_>>()?;
+        let line = format!(
+            "Provenance: stage `{}` (xtask/src/stages/{}.rs), code version {code}; inputs: {}. Machine-readable: report/manifest.json.",
+            stage.name,
+            stage.name,
+            files.iter().map(|f| format!("{} (sha256 {})", f.path, &f.sha256[..12])).collect::<Vec<_>>().join(", ")
+        );
+        for s in &mut out.sections {
+            s.paragraphs.push(line.clone());
+        }
+        manifest.stages.push(provenance::StageProvenance {
+            stage: stage.name.into(),
+            code: format!("xtask/src/stages/{}.rs", stage.name),
+            inputs: files,
+            sections: out.sections.iter().map(|s| s.anchor.clone()).collect(),
+            figures: out.sections.iter().flat_map(|s| s.figures.iter().map(|f| format!("figures/{}.svg", f.figure.name))).collect(),
+        });
         if !opts.quiet {
             eprintln!(
                 "stage {:<10} {:>4} values, {} section(s), {:.0} ms",
@@ -87,7 +109,10 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
         checks: checks.clone(),
         summary,
     };
-    let files = report::render(&report_input)?;
+    let mut files = report::render(&report_input)?;
+    let mut json = serde_json::to_string_pretty(&manifest)?;
+    json.push('\n');
+    files.push(report::OutputFile { path: "report/manifest.json".into(), contents: json });
     let root = paths::root();
 
     if opts.check {
