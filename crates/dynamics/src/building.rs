@@ -2,7 +2,7 @@
 //! bearing forces on the base DOF through R (Eq. 1).
 
 use bearing::BearingParams;
-use frame::{Assembled, BaseCondition, DofKind, FrameSpec, LevelModel, Rayleigh};
+use frame::{Assembled, BaseCondition, FrameSpec, LevelModel, Rayleigh};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
@@ -87,10 +87,4 @@ pub fn on_bearings(
         IsolatedDamping::RayleighWhole => rayleigh.matrix(&m, &k),
     };
     Ok(Structure { mass: m, damping: c, stiffness: k, gamma, bearing: Some((0, bearing)) })
-}
-
-/// Whether DOF `i` of a full model is lateral (for picking floor responses).
-pub fn lateral_dofs_of_full(spec: &FrameSpec, base: BaseCondition) -> Result<Vec<(usize, Option<usize>)>, SolveError> {
-    let asm = spec.assemble(base).map_err(err)?;
-    Ok(asm.dofs.iter().enumerate().filter(|(_, d)| d.kind == DofKind::Lateral).map(|(i, d)| (i, d.level)).collect())
 }

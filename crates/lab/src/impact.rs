@@ -98,6 +98,23 @@ fn modal_pulse_accel(w: f64, z: f64, g0: f64, pulse_s: f64, times: &[f64]) -> Ve
         .collect()
 }
 
+/// The floor accelerometers `floor1_accel`, ... reading the true
+/// accelerations `accel[floor][sample]`, m/s^2.
+fn floor_channels(accel: &[Vec<f64>], s: &SensorSpec, rng: &mut Noise) -> Vec<Channel> {
+    accel
+        .iter()
+        .enumerate()
+        .map(|(fl, a)| Channel {
+            name: format!("floor{}_accel", fl + 1),
+            location: format!("floor {}", fl + 1),
+            direction: "x".into(),
+            unit: "m/s^2".into(),
+            calibration: s.accel_resolution_m_s2,
+            samples: a.iter().map(|v| read(*v, s.accel_noise_m_s2, s.accel_resolution_m_s2, rng)).collect(),
+        })
+        .collect()
+}
+
 /// The impact test: a record of `duration_s` with hammer impacts on one
 /// floor, four floor accelerometers and the hammer's force.
 pub fn impact_test(spec: &ImpactSpec) -> Recording {
@@ -135,18 +152,7 @@ pub fn impact_test(spec: &ImpactSpec) -> Recording {
         t_imp += spec.impact_interval_s + spec.impact_jitter_s * (2.0 * rng.uniform() - 1.0);
     }
     let s = spec.sensors;
-    let mut channels: Vec<Channel> = accel
-        .into_iter()
-        .enumerate()
-        .map(|(fl, a)| Channel {
-            name: format!("floor{}_accel", fl + 1),
-            location: format!("floor {}", fl + 1),
-            direction: "x".into(),
-            unit: "m/s^2".into(),
-            calibration: s.accel_resolution_m_s2,
-            samples: a.iter().map(|v| read(*v, s.accel_noise_m_s2, s.accel_resolution_m_s2, &mut rng)).collect(),
-        })
-        .collect();
+    let mut channels = floor_channels(&accel, &s, &mut rng);
     channels.push(Channel {
         name: "hammer_force".into(),
         location: format!("floor {}", spec.impact_floor),
@@ -213,16 +219,7 @@ pub fn random_base_test(spec: &RandomBaseSpec) -> Recording {
         calibration: s.input_resolution,
         samples: ag.iter().map(|v| read(*v, s.input_noise, s.input_resolution, &mut rng)).collect(),
     }];
-    for (fl, a) in abs_acc.iter().enumerate() {
-        channels.push(Channel {
-            name: format!("floor{}_accel", fl + 1),
-            location: format!("floor {}", fl + 1),
-            direction: "x".into(),
-            unit: "m/s^2".into(),
-            calibration: s.accel_resolution_m_s2,
-            samples: a.iter().map(|v| read(*v, s.accel_noise_m_s2, s.accel_resolution_m_s2, &mut rng)).collect(),
-        });
-    }
+    channels.extend(floor_channels(&abs_acc, &s, &mut rng));
     Recording {
         meta: TestMeta {
             kind: "random-base".into(),

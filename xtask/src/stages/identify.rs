@@ -144,12 +144,12 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         .map(|&k| {
             let w = 2.0 * std::f64::consts::PI * frf4.freq_hz[k];
             // Accelerance of floor 4 to a force on floor 1: sum of -w^2 phi4 phi1 / (wr^2 - w^2 + 2 i zr wr w).
-            let mut h = rustfft_complex(0.0, 0.0);
+            let mut h = nalgebra::Complex::new(0.0, 0.0);
             for m in &modes {
                 let wr = 2.0 * std::f64::consts::PI * m.frequency_hz;
                 let zr = ray.ratio_at(wr);
                 let num = -w * w * m.floor_shape[FLOORS - 1] * m.floor_shape[0];
-                h += rustfft_complex(num, 0.0) / rustfft_complex(wr * wr - w * w, 2.0 * zr * wr * w);
+                h += nalgebra::Complex::new(num, 0.0) / nalgebra::Complex::new(wr * wr - w * w, 2.0 * zr * wr * w);
             }
             (frf4.freq_hz[k], db(h.norm()))
         })
@@ -309,10 +309,6 @@ fn table1_extra(tables: Vec<Table>) -> Section {
         tables,
         check_prefixes: vec!["table1/mode1/f_exp".into(), "table1/mode2/f_exp".into(), "table1/mode3/f_exp".into(), "table1/mode4/f_exp".into(), "table1/mode1/zeta_exp".into(), "table1/mode2/zeta_exp".into(), "table1/mode3/zeta_exp".into(), "table1/mode4/zeta_exp".into()],
     }
-}
-
-fn rustfft_complex(re: f64, im: f64) -> nalgebra::Complex<f64> {
-    nalgebra::Complex::new(re, im)
 }
 
 /// Absolute floor accelerations of a linear structure under a sampled base

@@ -27,21 +27,19 @@ fn in_unit(field: &str, q: &Quantity, value: f64, unit: &str) -> anyhow::Result<
 }
 
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
-    let f = &inputs.building.frame;
-    let scalar: Vec<(&str, &str, &Quantity)> = vec![
-        ("text/frame/E", "frame.elasticity_modulus", &f.elasticity_modulus),
-        ("text/frame/I", "frame.moment_of_inertia", &f.moment_of_inertia),
-        ("text/frame/A", "frame.area", &f.area),
-        ("text/frame/rho", "frame.density", &f.density),
-        ("text/frame/k_beta", "frame.k_beta", &f.k_beta),
-        ("text/frame/m_b", "frame.base_mass", &f.base_mass),
-        ("text/frame/added_mass", "frame.added_mass", &f.added_mass),
-        ("text/frame/column_count", "frame.column_count", &f.column_count),
-    ];
     let bf = &inputs.bearing;
     let e = crate::emulate::load()?;
     let design = |key: &str| inputs.study.design.iter().find(|d| d.key == key).ok_or_else(|| anyhow::anyhow!("data/study.toml has no design `{key}`"));
-    let others: Vec<(&str, &str, &str, &Quantity)> = vec![
+    let f = &inputs.building.frame;
+    let scalars: Vec<(&str, &str, &str, &Quantity)> = vec![
+        ("text/frame/E", "data/building.toml frame.elasticity_modulus", "table1", &f.elasticity_modulus),
+        ("text/frame/I", "data/building.toml frame.moment_of_inertia", "table1", &f.moment_of_inertia),
+        ("text/frame/A", "data/building.toml frame.area", "table1", &f.area),
+        ("text/frame/rho", "data/building.toml frame.density", "table1", &f.density),
+        ("text/frame/k_beta", "data/building.toml frame.k_beta", "table1", &f.k_beta),
+        ("text/frame/m_b", "data/building.toml frame.base_mass", "table1", &f.base_mass),
+        ("text/frame/added_mass", "data/building.toml frame.added_mass", "table1", &f.added_mass),
+        ("text/frame/column_count", "data/building.toml frame.column_count", "table1", &f.column_count),
         ("text/bearing/roller_mass", "data/bearing.toml bearing.roller_mass", "fig08", &bf.bearing.roller_mass),
         ("text/bearing/theta", "data/bearing.toml bearing.theta", "fig08", &bf.bearing.theta),
         ("text/bearing/capacity", "data/bearing.toml bearing.capacity", "table2", &bf.bearing.capacity),
@@ -59,17 +57,13 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         ("text/study/sliding_force", "data/study.toml design theta2_fds sliding_force", "table2", &design("theta2_fds")?.sliding_force),
     ];
     let mut rep = Vec::new();
-    for (id, field, section, q) in others {
+    for (id, field, section, q) in scalars {
         let unit = &inputs.ledger.get(id).ok_or_else(|| anyhow::anyhow!("the ledger has no `{id}`"))?.unit;
         rep.push(reproduced(id, in_unit(field, q, q.value, unit)?, section, &format!("{CODE}: {field}")));
     }
     let rate = &e.impact.sample_rate;
     rep.push(reproduced("text/modal_test/sample_interval", 1.0 / rate.value, "table1-identification", &format!("{CODE}: 1 / data/lab/emulator.toml impact.sample_rate")));
     let section = "table1";
-    for (id, field, q) in scalar {
-        let unit = &inputs.ledger.get(id).ok_or_else(|| anyhow::anyhow!("the ledger has no `{id}`"))?.unit;
-        rep.push(reproduced(id, in_unit(field, q, q.value, unit)?, section, &format!("{CODE}: data/building.toml {field}")));
-    }
     let lists: [(&str, &str, &Quantity<Vec<f64>>); 2] =
         [("text/frame/m", "frame.floor_masses", &f.floor_masses), ("text/frame/h", "frame.storey_heights", &f.storey_heights)];
     for (prefix, field, q) in lists {

@@ -118,8 +118,7 @@ fn explicit_study(inputs: &Inputs, readings: &BearingReadings, t_end: f64, dt: f
         let ground = GroundMotion::None;
         let sys = System::new(&s, &ground)?;
         let x0 = sys.initial(&init)?;
-        let mut at_rest = DVector::zeros(sys.dim());
-        at_rest[0] = 0.0;
+        let at_rest = DVector::zeros(sys.dim());
         let mut eigs = jacobian_eigenvalues(&sys, &x0);
         eigs.extend(jacobian_eigenvalues(&sys, &at_rest));
         let critical = eigs.iter().copied().max_by(|a, b| a.norm().total_cmp(&b.norm())).unwrap_or_default();

@@ -11,7 +11,7 @@ use frame::BaseCondition;
 use params::bearing::{si, IsolatedDamping as DampingReading};
 use params::building::kebab;
 use params::study::{ShearReading, StudyReadings, UbDivisor};
-use report::{fmt_sig, Figure, FigureRef, Origin, Section, Series, Style, Table};
+use report::{Figure, FigureRef, Origin, Section, Series, Style, Table};
 use study::{run_all, Job, Peaks};
 
 use super::isolated::frame_and_damping;
@@ -499,7 +499,6 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         tables: vec![t2, oat, top],
         check_prefixes: vec!["table2/".into(), "text/study/".into(), "claim/".into()],
     };
-    let _ = fmt_sig;
     Ok(StageOutput { sections: vec![section], reproduced: rep })
 }
 
