@@ -1,16 +1,51 @@
 //! `cargo xtask bench`: wall-clock timings of the hot paths, median of
-//! repeated runs.  Speed is measured here, never asserted in tests; the
-//! numbers depend on the machine and are printed, not written into the
-//! deterministic report.
+//! repeated runs.  Speed is measured here, never asserted in tests.
+//!
+//! Timings depend on the machine and on what else it is doing, so they are
+//! not computed during `cargo xtask reproduce` (whose outputs must be the
+//! same bytes on every run).  `--record` writes them, with a description of
+//! the machine and the code version they were measured on, to
+//! `data/performance.json`; the report's Performance section shows that
+//! file and says when it was measured on other code than the report's.
 
 use std::time::Instant;
 
 use dynamics::building::Discretisation;
 use dynamics::{simulate, GroundMotion, Method};
 use params::bearing::si;
+use serde::{Deserialize, Serialize};
 
 use crate::reproduce::Inputs;
-use crate::stages::{bearing::tolerances, isolated, sample_times};
+use crate::stages::{bearing::tolerances, identify, isolated, sample_times, table2};
+use crate::{output, paths, provenance};
+
+/// One benchmark's result.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Timing {
+    pub name: String,
+    pub what: String,
+    pub runs: usize,
+    pub median_ms: f64,
+    pub best_ms: f64,
+    /// Solver statistics or sizes that explain the time.
+    pub detail: String,
+    /// The target, if it sets one, ms.
+    pub target_ms: Option<f64>,
+}
+
+/// What `data/performance.json` holds.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Performance {
+    pub machine: String,
+    pub cores: usize,
+    pub rustc: String,
+    pub profile: String,
+    /// The code version (provenance::code_version) the timings were taken on.
+    pub code_version: String,
+    pub timings: Vec<Timing>,
+}
+
+pub const PERFORMANCE_FILE: &str = "performance.json";
 
 fn median_ms(runs: usize, mut f: impl FnMut() -> anyhow::Result<()>) -> anyhow::Result<(f64, f64)> {
     let mut t = Vec::with_capacity(runs);
@@ -23,20 +58,65 @@ fn median_ms(runs: usize, mut f: impl FnMut() -> anyhow::Result<()>) -> anyhow::
     Ok((t[t.len() / 2], t[0]))
 }
 
-pub fn run(runs: usize) -> anyhow::Result<()> {
+fn stats_detail(st: &dynamics::SolverStats) -> String {
+    format!(
+        "{} steps, {} rejected, {} RHS, {} Jacobians, {} LU, {} Newton iterations",
+        st.steps, st.rejected_steps, st.rhs_evaluations, st.jacobian_evaluations, st.lu_factorisations, st.newton_iterations
+    )
+}
+
+pub struct Options<'a> {
+    pub runs: usize,
+    pub only: Option<&'a str>,
+    pub record: bool,
+}
+
+pub fn run(opts: &Options) -> anyhow::Result<()> {
+    let want = |name: &str| opts.only.is_none_or(|o| o.split(',').any(|x| x == name));
     let inputs = Inputs::load()?;
-    let runs = runs.max(1);
-    println!("benchmark (median and best of {runs} runs, profile: dev opt-level 3)");
+    let runs = opts.runs.max(1);
+    let few = runs.min(3);
+    println!("benchmark (median and best of up to {runs} runs, profile: dev opt-level 3)");
+    let mut timings = Vec::new();
+    let mut push = |t: Timing| {
+        println!("  {:<14} {:>10.3} ms (best {:.3}; {} runs)  {}  [{}]", t.name, t.median_ms, t.best_ms, t.runs, t.what, t.detail);
+        timings.push(t);
+    };
 
     let b = &inputs.building;
     let spec = b.frame_spec(&b.readings)?;
-    let (m, best) = median_ms(runs, || {
-        let asm = spec.assemble(frame::BaseCondition::Fixed)?;
-        let modes = frame::solve(&asm)?;
-        std::hint::black_box(frame::lateral_modes(&asm, &modes, spec.storeys()));
-        Ok(())
-    })?;
-    println!("  eigen-analysis of the fixed-base frame ({} DOFs):  {m:9.3} ms  (best {best:.3})", spec.assemble(frame::BaseCondition::Fixed)?.dofs.len());
+    if want("eigen") {
+        let dofs = spec.assemble(frame::BaseCondition::Fixed)?.dofs.len();
+        let (m, best) = median_ms(runs, || {
+            let asm = spec.assemble(frame::BaseCondition::Fixed)?;
+            let modes = frame::solve(&asm)?;
+            std::hint::black_box(frame::lateral_modes(&asm, &modes, spec.storeys()));
+            Ok(())
+        })?;
+        push(Timing { name: "eigen".into(), what: "assembly and eigen-analysis of the fixed-base frame".into(), runs, median_ms: m, best_ms: best, detail: format!("{dofs} DOFs"), target_ms: None });
+    }
+
+    if want("frf") {
+        let rec = identify::load("impact.mcap")?;
+        let force = &rec.channel_in("hammer_force", "N", "data/lab/impact.mcap")?.samples;
+        let resp = &rec.channel_in("floor4_accel", "m/s^2", "data/lab/impact.mcap")?.samples;
+        let fs = rec.meta.sample_rate_hz;
+        let wopts = signal::WelchOptions { segment: 4096, overlap: identify::FRF_OVERLAP };
+        let mut averages = 0;
+        let (m, best) = median_ms(runs, || {
+            averages = signal::welch_frf(force, resp, fs, &wopts)?.averages;
+            Ok(())
+        })?;
+        push(Timing {
+            name: "frf".into(),
+            what: format!("H1/H2/coherence of one channel of the {:.0} s impact recording", force.len() as f64 / fs),
+            runs,
+            median_ms: m,
+            best_ms: best,
+            detail: format!("{} samples, segment 4096, 65 % overlap, {averages} averages", force.len()),
+            target_ms: None,
+        });
+    }
 
     let s = isolated::isolated_structure(&inputs, &inputs.bearing.readings, Discretisation::Levels)?;
     let u0 = si(&inputs.bearing.isolated.u0, "isolated.u0", "m");
@@ -44,41 +124,106 @@ pub fn run(runs: usize) -> anyhow::Result<()> {
     let t_end = si(&inputs.bearing.isolated.fv_duration, "isolated.fv_duration", "s");
     let t = sample_times(t_end, si(&inputs.bearing.solver.output_interval, "solver.output_interval", "s"));
     let tol = tolerances(&inputs);
-    let mut steps = 0;
-    let mut rhs = 0;
-    let (m, best) = median_ms(runs, || {
-        let r = simulate(&s, &GroundMotion::None, &init, &t, Method::TrBdf2(tol))?;
-        steps = r.stats.steps;
-        rhs = r.stats.rhs_evaluations;
-        Ok(())
-    })?;
-    println!(
-        "  Fig. 11 free vibration, {t_end} s, TR-BDF2 rtol {:.0e} atol {:.0e}: {m:9.3} ms  (best {best:.3}; {steps} steps, {rhs} RHS evaluations)",
-        tol.rtol, tol.atol
-    );
-    let mut dp_steps = 0;
-    let (m, best) = median_ms(runs, || {
-        let r = simulate(&s, &GroundMotion::None, &init, &t, Method::Dopri5(tol))?;
-        dp_steps = r.stats.steps;
-        Ok(())
-    })?;
-    println!("  Fig. 11 free vibration, Dormand-Prince (explicit), same tolerances: {m:9.3} ms  (best {best:.3}; {dp_steps} steps)");
-    let full = isolated::isolated_structure(&inputs, &inputs.bearing.readings, Discretisation::Full)?;
-    let init_full = isolated::initial(&full, u0, inputs.bearing.readings.pull);
-    let (m, best) = median_ms(runs.min(3), || {
-        simulate(&full, &GroundMotion::None, &init_full, &t, Method::TrBdf2(tol))?;
-        Ok(())
-    })?;
-    println!("  Fig. 11 on all FE DOFs (stiff), TR-BDF2:                          {m:9.1} ms  (best {best:.1}; Dormand-Prince is held below h = 1.8e-7 s by stability there)");
-    let mut n = 0;
-    let (m, best) = median_ms(runs.min(3), || {
-        n = crate::stages::table2::chosen_runs(&inputs)?;
-        Ok(())
-    })?;
-    println!("  the whole Table 2 ({n} runs, rayon on {} threads):            {m:9.1} ms  (best {best:.1})", rayon_threads());
+    for (name, method, what, target) in [
+        ("fig11", Method::TrBdf2(tol), "Fig. 11 free vibration on bearings, TR-BDF2", Some(10.0)),
+        ("fig11-dopri5", Method::Dopri5(tol), "the same with Dormand-Prince 5(4) (explicit)", None),
+    ] {
+        if !want(name) {
+            continue;
+        }
+        let mut st = dynamics::SolverStats::default();
+        let (m, best) = median_ms(runs, || {
+            st = simulate(&s, &GroundMotion::None, &init, &t, method)?.stats;
+            Ok(())
+        })?;
+        push(Timing {
+            name: name.into(),
+            what: format!("{what}, {t_end} s, rtol {:.0e}, atol {:.0e}, level model", tol.rtol, tol.atol),
+            runs,
+            median_ms: m,
+            best_ms: best,
+            detail: stats_detail(&st),
+            target_ms: target,
+        });
+    }
+    if want("fig11-full") {
+        let full = isolated::isolated_structure(&inputs, &inputs.bearing.readings, Discretisation::Full)?;
+        let init_full = isolated::initial(&full, u0, inputs.bearing.readings.pull);
+        let mut st = dynamics::SolverStats::default();
+        let (m, best) = median_ms(few, || {
+            st = simulate(&full, &GroundMotion::None, &init_full, &t, Method::TrBdf2(tol))?.stats;
+            Ok(())
+        })?;
+        push(Timing {
+            name: "fig11-full".into(),
+            what: format!("Fig. 11 on all {} FE DOFs (stiff), TR-BDF2", full.mass.nrows()),
+            runs: few,
+            median_ms: m,
+            best_ms: best,
+            detail: stats_detail(&st),
+            target_ms: None,
+        });
+    }
+    if want("quake") {
+        let mut name = String::new();
+        let mut st_run = dynamics::SolverStats::default();
+        let (m, best) = median_ms(few, || {
+            (name, st_run) = table2::one_isolated_run(&inputs)?;
+            Ok(())
+        })?;
+        push(Timing { name: "quake".into(), what: format!("one isolated earthquake run ({name}), TR-BDF2"), runs: few, median_ms: m, best_ms: best, detail: stats_detail(&st_run), target_ms: None });
+    }
+    if want("table2") {
+        let mut n = 0;
+        let (m, best) = median_ms(few, || {
+            n = table2::chosen_runs(&inputs)?;
+            Ok(())
+        })?;
+        push(Timing {
+            name: "table2".into(),
+            what: format!("the whole Table 2: {n} runs (fixed base by first-order hold, isolated by TR-BDF2), rayon"),
+            runs: few,
+            median_ms: m,
+            best_ms: best,
+            detail: format!("{} threads", std::thread::available_parallelism().map_or(1, |n| n.get())),
+            target_ms: Some(1000.0),
+        });
+    }
+    if want("reproduce") {
+        // A full `cargo xtask reproduce --check` from a warm build, as a user runs it.
+        let exe = std::env::current_exe()?;
+        let (m, best) = median_ms(few, || {
+            let st = std::process::Command::new(&exe).args(["reproduce", "--check", "--quiet"]).current_dir(paths::root()).status()?;
+            anyhow::ensure!(st.success(), "`cargo xtask reproduce --check` failed");
+            Ok(())
+        })?;
+        push(Timing { name: "reproduce".into(), what: "a full `cargo xtask reproduce --check` from a warm build".into(), runs: few, median_ms: m, best_ms: best, detail: "every stage recomputed".into(), target_ms: None });
+    }
+
+    if opts.record {
+        anyhow::ensure!(opts.only.is_none(), "--record writes every benchmark; drop --only");
+        let perf = Performance { machine: machine(), cores: std::thread::available_parallelism().map_or(1, |n| n.get()), rustc: rustc_version(), profile: "dev, opt-level 3 (the profile tests and xtask share)".into(), code_version: provenance::code_version()?, timings };
+        let p = paths::data(PERFORMANCE_FILE);
+        output::write_atomic(&p, (serde_json::to_string_pretty(&perf)? + "\n").as_bytes())?;
+        println!("wrote {} (rerun `cargo xtask reproduce` to show it in the report)", paths::shown(&p));
+    }
     Ok(())
 }
 
-fn rayon_threads() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get())
+/// The CPU model, from /proc/cpuinfo where there is one.
+fn machine() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| s.lines().find(|l| l.starts_with("model name")).and_then(|l| l.split(':').nth(1)).map(|s| s.trim().to_string()))
+        .unwrap_or_else(|| std::env::consts::ARCH.to_string())
+}
+
+fn rustc_version() -> String {
+    std::process::Command::new("rustc")
+        .arg("--version")
+        .output()
+        .ok()
+        .and_then(|o| String::from_utf8(o.stdout).ok())
+        .map(|s| s.trim().to_string())
+        .unwrap_or_else(|| "unknown".into())
 }

@@ -2,6 +2,7 @@
 //! taken from the project root, wherever the command is run from.
 
 mod bench;
+mod cache;
 mod emulate;
 mod identify_cli;
 mod output;
@@ -32,6 +33,14 @@ enum Task {
         /// Print only warnings, errors and the summary line.
         #[arg(long)]
         quiet: bool,
+        /// Rerun every stage; without it a stage whose inputs and code are
+        /// unchanged takes its output from target/xtask-cache/.
+        #[arg(long)]
+        force: bool,
+        /// List the checks whose value or verdict moved against the
+        /// committed report/checks.json.
+        #[arg(long)]
+        diff: bool,
     },
     /// Run the parametric study of Section 5.2 on your own records and
     /// bearing parameters; prints the ratio table and writes it as CSV.
@@ -84,13 +93,21 @@ enum Task {
         /// Repetitions of each benchmark.
         #[arg(long, default_value_t = 11)]
         runs: usize,
+        /// Run only these benchmarks, comma-separated (eigen, fig11,
+        /// fig11-dopri5, fig11-full, frf, quake, table2, reproduce).
+        #[arg(long)]
+        only: Option<String>,
+        /// Write the timings and the machine to data/performance.json, for
+        /// the report's Performance section.
+        #[arg(long)]
+        record: bool,
     },
 }
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.task {
-        Task::Reproduce { check, quiet } => reproduce::run(&reproduce::Options { check, quiet }),
+        Task::Reproduce { check, quiet, force, diff } => reproduce::run(&reproduce::Options { check, quiet, force, diff }),
         Task::Study { records, theta_deg, mu_r, sliding_force_n, compression, csv } => {
             study_cli::run(&study_cli::StudyArgs { records, theta_deg, mu_r, sliding_force_n, compression, csv }).map(|()| std::process::ExitCode::SUCCESS)
         }
@@ -105,7 +122,7 @@ fn main() -> std::process::ExitCode {
         })()
         .map(|()| std::process::ExitCode::SUCCESS),
         Task::Emulate { check } => emulate::run(check).map(|()| std::process::ExitCode::SUCCESS),
-        Task::Bench { runs } => bench::run(runs).map(|()| std::process::ExitCode::SUCCESS),
+        Task::Bench { runs, only, record } => bench::run(&bench::Options { runs, only: only.as_deref(), record }).map(|()| std::process::ExitCode::SUCCESS),
     };
     match result {
         Ok(code) => code,

@@ -7,11 +7,15 @@ use std::time::Instant;
 use anyhow::Context;
 use ledger::{Ledger, Verdict};
 
-use crate::{output, paths, provenance, stages};
+use crate::{cache, output, paths, provenance, stages};
 
 pub struct Options {
     pub check: bool,
     pub quiet: bool,
+    /// Rerun every stage, whatever the cache holds.
+    pub force: bool,
+    /// List the checks whose value or verdict differs from the committed report/checks.json.
+    pub diff: bool,
 }
 
 /// The inputs every stage may read, loaded and validated once.
@@ -65,13 +69,24 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
     let mut sections = Vec::new();
     let mut reproduced = Vec::new();
     let mut manifest = provenance::Manifest { code_version: code.clone(), stages: Vec::new() };
+    let bar = progress_bar(stages::ALL.len(), opts.quiet);
     for stage in stages::ALL {
+        bar.set_message(format!("stage {}", stage.name));
         let t0 = Instant::now();
-        let mut out = (stage.run)(&inputs).with_context(|| format!("stage `{}`", stage.name))?;
         let files: Vec<provenance::InputFile> = (stage.inputs)(&inputs)
             .into_iter()
             .map(|p| Ok(provenance::InputFile { sha256: provenance::file_sha256(&p)?, path: p }))
             .collect::<anyhow::Result<_>>()?;
+        let key = cache::StageKey::new(stage.name, &code, &files);
+        let decision = if opts.force { cache::Decision::Run("--force".into()) } else { cache::lookup(&key) };
+        let (mut out, what) = match decision {
+            cache::Decision::Cached(out) => (*out, "skipped: inputs and code unchanged, output from target/xtask-cache/".to_string()),
+            cache::Decision::Run(why) => {
+                let out = (stage.run)(&inputs).with_context(|| format!("stage `{}`", stage.name))?;
+                let note = cache::store(&key, &out)?;
+                (out, format!("ran: {why}{}", note.map_or(String::new(), |n| format!(" ({n})"))))
+            }
+        };
         let line = format!(
             "Provenance: stage `{}` (xtask/src/stages/{}.rs), code version {code}; inputs: {}. Machine-readable: report/manifest.json.",
             stage.name,
@@ -89,17 +104,19 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
             figures: out.sections.iter().flat_map(|s| s.figures.iter().map(|f| format!("figures/{}.svg", f.figure.name))).collect(),
         });
         if !opts.quiet {
-            eprintln!(
-                "stage {:<10} {:>4} values, {} section(s), {:.0} ms",
+            bar.suspend(|| eprintln!(
+                "stage {:<10} {:>7.0} ms  {:>4} values, {} section(s)  {what}",
                 stage.name,
+                t0.elapsed().as_secs_f64() * 1e3,
                 out.reproduced.len(),
                 out.sections.len(),
-                t0.elapsed().as_secs_f64() * 1e3
-            );
+            ));
         }
+        bar.inc(1);
         sections.extend(out.sections);
         reproduced.extend(out.reproduced);
     }
+    bar.finish_and_clear();
     let checks = inputs.ledger.evaluate(&reproduced)?;
     let summary = ledger::summarise(&checks);
     let report_input = report::ReportInput {
@@ -114,6 +131,9 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
     json.push('\n');
     files.push(report::OutputFile { path: "report/manifest.json".into(), contents: json });
     let root = paths::root();
+    if opts.diff {
+        print_diff(&root.join("report/checks.json"), &checks)?;
+    }
 
     if opts.check {
         let stale = output::stale(&root, &files)?;
@@ -154,4 +174,59 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::FAILURE);
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// A bar over the stages on an interactive terminal; nothing with `--quiet`
+/// or when stderr is not a terminal (indicatif hides itself there).
+fn progress_bar(stages: usize, quiet: bool) -> indicatif::ProgressBar {
+    if quiet {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(stages as u64);
+    bar.set_style(indicatif::ProgressStyle::with_template("{spinner} [{pos}/{len}] {msg} ({elapsed})").expect("a valid template"));
+    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    bar
+}
+
+/// Prints the checks whose reproduced value or verdict differs from the
+/// committed `report/checks.json`, and those added or removed.
+fn print_diff(committed: &std::path::Path, now: &[ledger::Check]) -> anyhow::Result<()> {
+    let text = paths::read_to_string(committed)?;
+    let old: Vec<ledger::Check> = serde_json::from_str(&text).with_context(|| format!("{} is not a checks file", paths::shown(committed)))?;
+    let lines = diff_lines(&old, now);
+    if lines.is_empty() {
+        println!("no check changed against {}", paths::shown(committed));
+    } else {
+        println!("{} check(s) changed against {}:", lines.len(), paths::shown(committed));
+        for l in lines {
+            println!("  {l}");
+        }
+    }
+    Ok(())
+}
+
+fn shown_value(v: Option<f64>) -> String {
+    v.map_or("-".into(), |v| report::fmt_sig(v, 6))
+}
+
+/// One line per check that moved, in the order of the current checks.
+pub fn diff_lines(old: &[ledger::Check], now: &[ledger::Check]) -> Vec<String> {
+    let mut out = Vec::new();
+    for c in now {
+        match old.iter().find(|o| o.id == c.id) {
+            None => out.push(format!("{}: new check, {} {}", c.id, shown_value(c.reproduced), c.verdict)),
+            Some(o) if o.reproduced != c.reproduced || o.verdict != c.verdict => {
+                let unit = if matches!(c.unit.as_str(), "1" | "-" | "") { String::new() } else { format!(" {}", c.unit) };
+                let verdict = if o.verdict == c.verdict { format!("still {}", c.verdict) } else { format!("VERDICT {} -> {}", o.verdict, c.verdict) };
+                out.push(format!("{}: {} -> {}{unit}, {verdict}", c.id, shown_value(o.reproduced), shown_value(c.reproduced)))
+            }
+            Some(_) => {}
+        }
+    }
+    for o in old {
+        if !now.iter().any(|c| c.id == o.id) {
+            out.push(format!("{}: removed (was {} {})", o.id, shown_value(o.reproduced), o.verdict));
+        }
+    }
+    out
 }

@@ -162,13 +162,35 @@ impl BearingParams {
         }
     }
 
+    /// Which piece of the piecewise-affine laws (u_b, u_b', y) lies on: a
+    /// number that is the same for two states exactly when the force H and
+    /// the pre-slip rate y' are the same affine function of the state at
+    /// both (each piece is convex: a slab of |u_b| against d, of |y| or
+    /// |u_b'| against d, and for a saturated y the sign of y u_b').
+    /// Integrators use it to know when a Newton step with the current
+    /// Jacobian is exact.
+    pub fn affine_piece(&self, u_m: f64, v_m_s: f64, y_m: f64) -> u8 {
+        // 0 below -d, 1 strictly inside, 2 at or above +d (f1_slope's test).
+        let class = |x: f64| if x.abs() < self.d_m { 1 } else if x > 0.0 { 2 } else { 0 };
+        let friction = match self.friction {
+            FrictionModel::PreSlip => {
+                let c = class(y_m);
+                // Saturated: y' = 0 while pushed further out, y' = u_b' otherwise.
+                if c == 1 { 1 } else { c + 3 * u8::from(y_m * v_m_s > 0.0) }
+            }
+            FrictionModel::VelocityThreshold => class(v_m_s),
+        };
+        class(u_m) * 6 + friction
+    }
+
     /// Total bearing force H = f_s + f_D (Eq. 1) and its derivatives with
     /// respect to (u_b, u_b', y).
     pub fn force_and_gradient(&self, u_m: f64, v_m_s: f64, y_m: f64) -> (f64, [f64; 3]) {
-        let fs = self.restoring_force_n(u_m);
+        // The hot path of every simulation: one sine, not two.
+        let fs_max = self.restoring_force_max_n();
         let fd = self.friction_force_n(y_m, v_m_s);
         let (dfd_dy, dfd_dv) = self.friction_gradient(y_m, v_m_s);
-        (fs + fd, [self.restoring_stiffness_n_per_m(u_m), dfd_dv, dfd_dy])
+        (fs_max * f1(u_m, self.d_m) + fd, [fs_max * f1_slope(u_m, self.d_m), dfd_dv, dfd_dy])
     }
 }
 

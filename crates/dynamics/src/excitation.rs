@@ -37,6 +37,21 @@ impl GroundMotion {
         }
     }
 
+    /// The first time after `t_s` where u_g'' has a kink (a sample of a
+    /// sampled record), s; `None` for smooth motions and after the record.
+    /// Integrators end a step there rather than step across it.
+    pub fn next_kink_s(&self, t_s: f64) -> Option<f64> {
+        match self {
+            GroundMotion::Sampled { dt_s, accel_m_s2 } => {
+                // The sample index after t, robust to t being a rounded multiple of dt.
+                let i = ((t_s / dt_s) * (1.0 + 1e-12) + 1e-9).floor().max(-1.0) as i64 + 1;
+                let i = i.max(0) as usize;
+                (i < accel_m_s2.len()).then(|| i as f64 * dt_s)
+            }
+            _ => None,
+        }
+    }
+
     /// Duration of a sampled record, s (infinite for the others).
     pub fn duration_s(&self) -> f64 {
         match self {

@@ -8,7 +8,7 @@
 
 use nalgebra::DVector;
 
-use crate::ode::{check_times, error_norm, hermite, initial_step, OdeSystem, SolveError, Solution, SolverStats, Tolerances};
+use crate::ode::{check_times, error_mask, error_norm, hermite, initial_step, OdeSystem, SolveError, Solution, SolverStats, Tolerances};
 
 /// Classical RK4 with step `h_s`; outputs at multiples of the step nearest
 /// each requested time (linear interpolation between steps).  Stops with
@@ -84,6 +84,7 @@ const E: [f64; 7] = [
 pub fn dopri5<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], tol: &Tolerances) -> Result<Solution, SolveError> {
     check_times(t0, t_out)?;
     let n = sys.dim();
+    let mask = error_mask(sys);
     let mut stats = SolverStats::default();
     let t_end = t_out.last().copied().unwrap_or(t0);
     let mut k: Vec<DVector<f64>> = (0..7).map(|_| DVector::zeros(n)).collect();
@@ -133,7 +134,7 @@ pub fn dopri5<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], 
         for (j, ej) in E.iter().enumerate() {
             e += &k[j] * (ej * h);
         }
-        let err = error_norm(sys, &e, &x, &x1, tol);
+        let err = error_norm(&mask, &e, &x, &x1, tol);
         if !err.is_finite() {
             stats.rejected_steps += 1;
             h *= 0.2;

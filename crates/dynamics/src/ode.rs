@@ -22,6 +22,21 @@ pub trait OdeSystem {
     fn quadratures(&self) -> usize {
         0
     }
+    /// For a piecewise-affine f: a key of the piece x lies on, equal for two
+    /// states exactly when f(t, .) is the same affine function at both, so
+    /// that the Jacobian's implicit block is the same too.  `None` (the
+    /// default) when f is not known to be piecewise affine.  With a key, an
+    /// implicit method reuses the Jacobian while the piece stays, and takes a
+    /// Newton step that starts and ends on the Jacobian's piece as exact.
+    fn affine_piece(&self, _x: &DVector<f64>) -> Option<u64> {
+        None
+    }
+    /// The first time after `t` where f is not smooth in t (a sample of a
+    /// sampled excitation); adaptive integrators end a step there instead
+    /// of rejecting steps across it.  `None` (the default): f is smooth in t.
+    fn next_breakpoint(&self, _t: f64) -> Option<f64> {
+        None
+    }
 }
 
 /// Tolerances and limits of an adaptive integrator.
@@ -81,23 +96,23 @@ pub enum SolveError {
     Invalid(String),
 }
 
-/// Weighted RMS norm over the error-controlled components.
-pub fn error_norm<S: OdeSystem + ?Sized>(
-    sys: &S,
-    e: &DVector<f64>,
-    x0: &DVector<f64>,
-    x1: &DVector<f64>,
-    tol: &Tolerances,
-) -> f64 {
+/// Which components of `sys` take part in error control, looked up once
+/// per solve (the norm below runs several times per step).
+pub fn error_mask<S: OdeSystem + ?Sized>(sys: &S) -> Vec<bool> {
+    (0..sys.dim()).map(|i| sys.error_controlled(i)).collect()
+}
+
+/// Weighted RMS norm of `e` over the components `mask` selects, with the
+/// weights atol + rtol max(|x0|, |x1|).
+pub fn error_norm(mask: &[bool], e: &DVector<f64>, x0: &DVector<f64>, x1: &DVector<f64>, tol: &Tolerances) -> f64 {
     let mut s = 0.0;
     let mut n = 0usize;
-    for i in 0..e.len() {
-        if !sys.error_controlled(i) {
-            continue;
+    for (((c, e), a), b) in mask.iter().zip(e.as_slice()).zip(x0.as_slice()).zip(x1.as_slice()) {
+        if *c {
+            let w = tol.atol + tol.rtol * a.abs().max(b.abs());
+            s += (e / w) * (e / w);
+            n += 1;
         }
-        let w = tol.atol + tol.rtol * x0[i].abs().max(x1[i].abs());
-        s += (e[i] / w).powi(2);
-        n += 1;
     }
     if n == 0 { 0.0 } else { (s / n as f64).sqrt() }
 }

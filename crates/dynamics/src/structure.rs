@@ -106,6 +106,8 @@ pub struct System<'a> {
     n: usize,
     minv_k: DMatrix<f64>,
     minv_c: DMatrix<f64>,
+    /// [M^-1 K, M^-1 C] (n x 2n), applied to [u; v] by one product.
+    minv_kc: DMatrix<f64>,
     /// M^-1 R (zero without a bearing).
     minv_r: DVector<f64>,
     /// M Gamma, for the input energy.
@@ -131,7 +133,10 @@ impl<'a> System<'a> {
         }
         let minv_r = lu.solve(&r).ok_or_else(|| SolveError::Invalid("singular mass matrix".into()))?;
         let m_gamma = &s.mass * &s.gamma;
-        Ok(System { s, ground, n, minv_k, minv_c, minv_r, m_gamma })
+        let mut minv_kc = DMatrix::zeros(n, 2 * n);
+        minv_kc.view_mut((0, 0), (n, n)).copy_from(&minv_k);
+        minv_kc.view_mut((0, n), (n, n)).copy_from(&minv_c);
+        Ok(System { s, ground, n, minv_k, minv_c, minv_kc, minv_r, m_gamma })
     }
 
     fn bearing_force(&self, x: &DVector<f64>) -> (f64, [f64; 3]) {
@@ -160,31 +165,27 @@ impl OdeSystem for System<'_> {
     }
 
     fn rhs(&self, t: f64, x: &DVector<f64>, dx: &mut DVector<f64>) {
-        // In place (gemv), without temporaries: this is the integrators' hot path.
+        // In place, without temporaries: this is the integrators' hot path.
         let n = self.n;
-        let u = x.rows(0, n);
-        let v = x.rows(n, n);
         let ag = self.ground.accel(t);
         let (h, _) = self.bearing_force(x);
-        dx.rows_mut(0, n).copy_from(&v);
+        // C v, for the viscous dissipation v^T C v, parked in dx's first rows.
+        dx.rows_mut(0, n).gemv(1.0, &self.s.damping, &x.rows(n, n), 0.0);
+        let vcv = dx.rows(0, n).dot(&x.rows(n, n));
         {
             let mut acc = dx.rows_mut(n, n);
             acc.copy_from(&self.s.gamma);
             acc.scale_mut(-ag);
             acc.axpy(-h, &self.minv_r, 1.0);
-            acc.gemv(-1.0, &self.minv_k, &u, 1.0);
-            acc.gemv(-1.0, &self.minv_c, &v, 1.0);
+            acc.gemv(-1.0, &self.minv_kc, &x.rows(0, 2 * n), 1.0);
         }
+        let v = x.rows(n, n);
+        dx.rows_mut(0, n).copy_from(&v);
         dx[2 * n] = match &self.s.bearing {
             Some((dof, b)) => b.aux_rate(x[2 * n], v[*dof]),
             None => 0.0,
         };
         dx[2 * n + 1] = -ag * v.dot(&self.m_gamma);
-        // v^T C v, without forming C v.
-        let mut vcv = 0.0;
-        for j in 0..n {
-            vcv += v[j] * self.s.damping.column(j).dot(&v);
-        }
         dx[2 * n + 2] = vcv;
         dx[2 * n + 3] = match &self.s.bearing {
             Some((dof, _)) => h * v[*dof],
@@ -198,12 +199,18 @@ impl OdeSystem for System<'_> {
         let v = x.rows(n, n);
         let ag = self.ground.accel(t);
         jac.view_mut((0, n), (n, n)).fill_with_identity();
-        jac.view_mut((n, 0), (n, n)).copy_from(&(-&self.minv_k));
-        jac.view_mut((n, n), (n, n)).copy_from(&(-&self.minv_c));
-        let cv = &self.s.damping * v;
+        // -M^-1 K and -M^-1 C, copied without temporaries (hot path).
         for j in 0..n {
+            for i in 0..n {
+                jac[(n + i, j)] = -self.minv_k[(i, j)];
+                jac[(n + i, n + j)] = -self.minv_c[(i, j)];
+            }
+        }
+        for j in 0..n {
+            // d(v^T C v)/dv = 2 C v (C symmetric).
+            let cv_j = self.s.damping.row(j).iter().zip(v.iter()).map(|(a, b)| a * b).sum::<f64>();
             jac[(2 * n + 1, n + j)] = -ag * self.m_gamma[j];
-            jac[(2 * n + 2, n + j)] = 2.0 * cv[j];
+            jac[(2 * n + 2, n + j)] = 2.0 * cv_j;
         }
         if let Some((dof, b)) = &self.s.bearing {
             let (h, [dh_du, dh_dv, dh_dy]) = self.bearing_force(x);
@@ -227,6 +234,19 @@ impl OdeSystem for System<'_> {
 
     fn quadratures(&self) -> usize {
         3
+    }
+
+    fn next_breakpoint(&self, t: f64) -> Option<f64> {
+        self.ground.next_kink_s(t)
+    }
+
+    fn affine_piece(&self, x: &DVector<f64>) -> Option<u64> {
+        // M, C, K are constant and the ground motion enters additively, so
+        // only the bearing's laws make f piecewise affine.
+        Some(match &self.s.bearing {
+            Some((dof, b)) => u64::from(b.affine_piece(x[*dof], x[self.n + *dof], x[2 * self.n])),
+            None => 0,
+        })
     }
 }
 

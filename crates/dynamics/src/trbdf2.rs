@@ -10,12 +10,16 @@
 //!
 //! The method is L-stable and stiffly accurate, so the fast, heavily damped
 //! frame modes cost no stability restriction on the step.
-
-use std::ops::AddAssign;
+//!
+//! The step loop allocates nothing: every vector and matrix it touches lives
+//! in a [`Work`] set up once per solve, and the LU factors of W are kept
+//! while neither h nor the implicit block of the Jacobian changes.  A
+//! factorisation allocates its own storage, which is rare (see
+//! `SolverStats::lu_factorisations`).
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::ode::{check_times, error_norm, hermite, initial_step, OdeSystem, SolveError, Solution, SolverStats, Tolerances};
+use crate::ode::{check_times, error_mask, error_norm, initial_step, OdeSystem, SolveError, Solution, SolverStats, Tolerances};
 
 const GAMMA: f64 = 2.0 - std::f64::consts::SQRT_2;
 const D: f64 = GAMMA / 2.0;
@@ -34,20 +38,171 @@ const KAPPA: f64 = 0.05;
 /// so that the factorised iteration matrix can be reused (Shampine &
 /// Reichelt 1997 do the same in Matlab's stiff solvers).
 const HOLD_GROWTH: f64 = 1.25;
+/// An accepted step whose error was close to the tolerance (the controller
+/// would shrink h by less than 10 %) keeps h as well: on the Fig. 11 problem
+/// this cuts the factorisations from 7,314 to 1,950 for 791 more rejected
+/// steps, which cost less than the factorisations saved.
+const HOLD_SHRINK: f64 = 0.9;
 
-struct Newton {
-    lu: nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
-    /// Size of the implicit block (all but the quadratures).
+/// LU factors of W with partial pivoting (Golub & Van Loan 2013,
+/// Algorithm 3.4.1), row-major in one buffer.  Written out rather than taken
+/// from nalgebra because W is small (11 x 11 on the level models) and is
+/// solved with three times per step: nalgebra's generic dynamic-size LU and
+/// substitutions cost several times these loops there (measured with
+/// callgrind on the Table 2 runs), and allocate per factorisation.
+struct Factors {
     k: usize,
+    /// Row-major: L below the diagonal (unit diagonal implied), U on and above.
+    a: Vec<f64>,
+    /// Row i of the factored matrix is row perm[i] of W.
+    perm: Vec<usize>,
+    inv_diag: Vec<f64>,
+    scratch: Vec<f64>,
 }
 
-/// The factorised W = I - d h J of the implicit block, kept while neither h
-/// nor that block of the Jacobian changes (it is piecewise constant for the
-/// piecewise-linear bearing laws).
-struct Cache {
-    h: f64,
+impl Factors {
+    fn new(k: usize) -> Self {
+        Factors { k, a: vec![0.0; k * k], perm: (0..k).collect(), inv_diag: vec![0.0; k], scratch: vec![0.0; k] }
+    }
+
+    /// Factorises I - d h J from the column-major block `j`.  Returns false
+    /// when a pivot vanishes (W singular).
+    fn factorise(&mut self, j: &DMatrix<f64>, dh: f64) -> bool {
+        let k = self.k;
+        let a = &mut self.a;
+        for r in 0..k {
+            for c in 0..k {
+                a[r * k + c] = -dh * j[(r, c)] + if r == c { 1.0 } else { 0.0 };
+            }
+        }
+        for (i, p) in self.perm.iter_mut().enumerate() {
+            *p = i;
+        }
+        for col in 0..k {
+            let (mut piv, mut big) = (col, a[col * k + col].abs());
+            for r in col + 1..k {
+                let v = a[r * k + col].abs();
+                if v > big {
+                    (piv, big) = (r, v);
+                }
+            }
+            if !(big > 0.0 && big.is_finite()) {
+                return false;
+            }
+            if piv != col {
+                for c in 0..k {
+                    a.swap(col * k + c, piv * k + c);
+                }
+                self.perm.swap(col, piv);
+            }
+            let inv = 1.0 / a[col * k + col];
+            self.inv_diag[col] = inv;
+            for r in col + 1..k {
+                let l = a[r * k + col] * inv;
+                a[r * k + col] = l;
+                if l != 0.0 {
+                    for c in col + 1..k {
+                        a[r * k + c] -= l * a[col * k + c];
+                    }
+                }
+            }
+        }
+        true
+    }
+
+    /// b <- W^-1 b.
+    fn solve(&mut self, b: &mut [f64]) {
+        let k = self.k;
+        let x = &mut self.scratch;
+        for (xi, p) in x.iter_mut().zip(&self.perm) {
+            *xi = b[*p];
+        }
+        for i in 1..k {
+            let s: f64 = self.a[i * k..i * k + i].iter().zip(&x[..i]).map(|(l, x)| l * x).sum();
+            x[i] -= s;
+        }
+        for i in (0..k).rev() {
+            let s: f64 = self.a[i * k + i + 1..(i + 1) * k].iter().zip(&x[i + 1..]).map(|(u, x)| u * x).sum();
+            x[i] = (x[i] - s) * self.inv_diag[i];
+        }
+        b[..k].copy_from_slice(x);
+    }
+}
+
+/// Everything the step loop writes, allocated once.
+struct Work {
+    /// Size of the implicit block (all but the quadratures).
+    k: usize,
     jac: DMatrix<f64>,
-    newton: Newton,
+    /// The affine piece `jac` was evaluated on (OdeSystem::affine_piece).
+    jac_piece: Option<u64>,
+    /// Whether `jac` was evaluated since W was last factorised.
+    jac_fresh: bool,
+    /// The implicit block of the Jacobian W was factorised with, and its h.
+    jkk: DMatrix<f64>,
+    lu_h: f64,
+    /// The factors of W, valid when `lu_h` is not NaN.
+    lu: Factors,
+    /// Which components take part in error control (OdeSystem::error_controlled).
+    controlled: Vec<bool>,
+    /// Stage constant c, Newton iterate z and f(t, z).
+    c: DVector<f64>,
+    fz: DVector<f64>,
+    delta_n: DVector<f64>,
+    z1: DVector<f64>,
+    f1: DVector<f64>,
+    z2: DVector<f64>,
+    f2: DVector<f64>,
+    est: DVector<f64>,
+    out: DVector<f64>,
+}
+
+impl Work {
+    fn new(n: usize, k: usize) -> Self {
+        let v = || DVector::zeros(n);
+        Work {
+            k,
+            jac: DMatrix::zeros(n, n),
+            jac_piece: None,
+            jac_fresh: true,
+            jkk: DMatrix::zeros(k, k),
+            lu_h: f64::NAN,
+            lu: Factors::new(k),
+            controlled: Vec::new(),
+            c: v(),
+            fz: v(),
+            delta_n: v(),
+            z1: v(),
+            f1: v(),
+            z2: v(),
+            f2: v(),
+            est: v(),
+            out: v(),
+        }
+    }
+
+    /// Factorises W = I - d h J_kk unless the factors of the same h and the
+    /// same block are at hand.  Returns whether it factorised.
+    fn factorise(&mut self, h: f64, t: f64) -> Result<bool, SolveError> {
+        let k = self.k;
+        if self.lu_h == h {
+            // An unevaluated Jacobian is the one W was built from; a fresh one
+            // may still be the same (piecewise-linear laws).
+            let same_block = !self.jac_fresh || self.jac.view((0, 0), (k, k)).iter().zip(self.jkk.iter()).all(|(a, b)| a == b);
+            self.jac_fresh = false;
+            if same_block {
+                return Ok(false);
+            }
+        }
+        self.jac_fresh = false;
+        self.jkk.copy_from(&self.jac.view((0, 0), (k, k)));
+        if !self.lu.factorise(&self.jkk, D * h) {
+            self.lu_h = f64::NAN;
+            return Err(SolveError::Singular { t_s: t, h_s: h });
+        }
+        self.lu_h = h;
+        Ok(true)
+    }
 }
 
 /// Integrates `sys` from (t0, x0) and returns the states at `t_out`.
@@ -63,6 +218,8 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
     let mut out_x = Vec::with_capacity(t_out.len());
     let mut step_sizes = Vec::new();
     let t_end = t_out.last().copied().unwrap_or(t0);
+    let mut wk = Work::new(n, k);
+    wk.controlled = error_mask(sys);
 
     let mut t = t0;
     let mut x = x0.clone();
@@ -76,9 +233,6 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
         next_out += 1;
     }
     let mut h = initial_step(&x, &f0, tol, t_end - t0);
-    let mut jac = DMatrix::zeros(n, n);
-    let mut fz = DVector::zeros(n);
-    let mut cache: Option<Cache> = None;
 
     while t < t_end {
         if stats.steps >= tol.max_steps {
@@ -89,48 +243,70 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
         if t + 1.1 * h >= t_end {
             h = t_end - t;
         }
-        sys.jacobian(t, &x, &mut jac);
-        stats.jacobian_evaluations += 1;
-        let jkk = jac.view((0, 0), (k, k)).into_owned();
+        // Likewise on the excitation's kinks (the samples of a record): a
+        // step across one would be rejected, since the error estimate
+        // assumes a smooth f.  The interval to the next kink is split into
+        // equal steps no longer than h, so that on a record sampled every dt
+        // the step is dt / m for whole stretches and W is reused.
+        let mut landing = None;
+        if let Some(tb) = sys.next_breakpoint(t).filter(|tb| *tb < t_end && *tb > t) {
+            let interval = tb - t;
+            // (The 1e-9 keeps an h of exactly interval / m from rounding up to m + 1.)
+            let m = (interval / h * (1.0 - 1e-9)).ceil().max(1.0);
+            h = interval / m;
+            // The same step as the factorised W up to the rounding of tb - t.
+            if (h - wk.lu_h).abs() <= 1e-9 * h {
+                h = wk.lu_h;
+            }
+            if m == 1.0 {
+                landing = Some(tb);
+            }
+        }
+        // On a piecewise-affine system the implicit block of J is the same
+        // on the whole piece: evaluate it only when the piece changes.
+        let piece = sys.affine_piece(&x);
+        if piece.is_none() || piece != wk.jac_piece {
+            sys.jacobian(t, &x, &mut wk.jac);
+            stats.jacobian_evaluations += 1;
+            wk.jac_piece = piece;
+            wk.jac_fresh = true;
+        }
         loop {
             if h < tol.h_min_s {
                 return Err(SolveError::StepTooSmall { t_s: t, h_s: h, state_norm: x.norm() });
             }
-            let reuse = cache.as_ref().is_some_and(|c| c.h == h && c.jac == jkk);
-            if !reuse {
-                let lu = (DMatrix::identity(k, k) - &jkk * (D * h)).lu();
+            if wk.factorise(h, t)? {
                 stats.lu_factorisations += 1;
-                if !lu.is_invertible() {
-                    return Err(SolveError::Singular { t_s: t, h_s: h });
-                }
-                cache = Some(Cache { h, jac: jkk.clone(), newton: Newton { lu, k } });
             }
-            let newton = &cache.as_ref().expect("set above").newton;
 
             // Stage 1 (trapezoidal rule): z1 = x + d h (f0 + f(t + gamma h, z1)).
-            let c1 = &x + &f0 * (D * h);
-            let guess1 = &x + &f0 * (GAMMA * h);
-            let Some((_z1, f1)) = stage(sys, newton, t + GAMMA * h, h, &c1, guess1, &x, tol, &mut fz, &mut stats) else {
-                stats.newton_failures += 1;
-                h *= 0.25;
-                continue;
-            };
-            // Stage 2 (BDF2): z2 = x + h (w f0 + w f1 + d f(t + h, z2)).
-            let c2 = &x + (&f0 + &f1) * (W * h);
-            let guess2 = &x + (&f0 * W + &f1 * (W + D)) * h;
-            let Some((z2, f2)) = stage(sys, newton, t + h, h, &c2, guess2, &x, tol, &mut fz, &mut stats) else {
-                stats.newton_failures += 1;
-                h *= 0.25;
-                continue;
-            };
-
-            let est = (&f0 * E0 + &f1 * E1 + &f2 * E2) * h;
-            let mut filtered = est.clone();
-            if let Some(e) = newton.lu.solve(&est.rows(0, k).into_owned()) {
-                filtered.rows_mut(0, k).copy_from(&e);
+            for i in 0..n {
+                wk.c[i] = x[i] + D * h * f0[i];
+                wk.z1[i] = x[i] + GAMMA * h * f0[i];
             }
-            let err = error_norm(sys, &filtered, &x, &z2, tol);
-            if !err.is_finite() || z2.iter().any(|v| !v.is_finite()) {
+            if !stage(sys, &mut wk, Stage::One, t + GAMMA * h, h, &x, tol, &mut stats) {
+                stats.newton_failures += 1;
+                h *= 0.25;
+                continue;
+            }
+            // Stage 2 (BDF2): z2 = x + h (w f0 + w f1 + d f(t + h, z2)).
+            for i in 0..n {
+                wk.c[i] = x[i] + W * h * (f0[i] + wk.f1[i]);
+                wk.z2[i] = x[i] + h * (W * f0[i] + (W + D) * wk.f1[i]);
+            }
+            if !stage(sys, &mut wk, Stage::Two, t + h, h, &x, tol, &mut stats) {
+                stats.newton_failures += 1;
+                h *= 0.25;
+                continue;
+            }
+
+            for i in 0..n {
+                wk.est[i] = h * (E0 * f0[i] + E1 * wk.f1[i] + E2 * wk.f2[i]);
+            }
+            // Filter the implicit block through W^-1 (the quadratures keep the raw estimate).
+            wk.lu.solve(&mut wk.est.as_mut_slice()[..k]);
+            let err = error_norm(&wk.controlled, &wk.est, &x, &wk.z2, tol);
+            if !err.is_finite() || wk.z2.iter().any(|v| !v.is_finite()) {
                 h *= 0.25;
                 stats.rejected_steps += 1;
                 if h < tol.h_min_s {
@@ -145,19 +321,23 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
             }
 
             // Accepted: emit outputs inside (t, t + h] by Hermite interpolation.
-            let t1 = t + h;
+            let t1 = match landing {
+                Some(tb) if t + h >= tb - 1e-12 * h.max(tb.abs()) => tb,
+                _ => t + h,
+            };
             while next_out < t_out.len() && t_out[next_out] <= t1 {
+                hermite_into(t, &x, &f0, t1, &wk.z2, &wk.f2, t_out[next_out], &mut wk.out);
                 out_t.push(t_out[next_out]);
-                out_x.push(hermite(t, &x, &f0, t1, &z2, &f2, t_out[next_out]));
+                out_x.push(wk.out.clone());
                 next_out += 1;
             }
             stats.steps += 1;
             step_sizes.push(h);
             t = t1;
-            x = z2;
-            f0 = f2;
+            std::mem::swap(&mut x, &mut wk.z2);
+            std::mem::swap(&mut f0, &mut wk.f2);
             let factor = if err == 0.0 { 5.0 } else { (0.9 * err.powf(-1.0 / 3.0)).clamp(0.2, 5.0) };
-            if !(1.0..HOLD_GROWTH).contains(&factor) {
+            if !(HOLD_SHRINK..HOLD_GROWTH).contains(&factor) {
                 h *= factor;
             }
             break;
@@ -171,57 +351,117 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
     Ok(Solution { t: out_t, x: out_x, stats, step_sizes })
 }
 
+#[derive(Clone, Copy)]
+enum Stage {
+    One,
+    Two,
+}
+
 /// Solves z = c + d h f(t, z) by simplified Newton with the shared W on the
-/// implicit block; the quadratures follow explicitly from the converged
-/// stage.  Returns the stage value and f(t, z) (from the stage equation on
-/// the implicit block, evaluated for the quadratures).
+/// implicit block, starting from the guess in `wk.z1` or `wk.z2`; the
+/// quadratures follow explicitly from the converged stage.  On success the
+/// stage's z and f(t, z) are in (`z1`, `f1`) or (`z2`, `f2`); f on the
+/// implicit block comes from the stage equation, (z - c) / (d h), which
+/// saves an evaluation (Hosea & Shampine 1996, Section 3).
 #[allow(clippy::too_many_arguments)]
-fn stage<S: OdeSystem>(
-    sys: &S,
-    newton: &Newton,
-    t: f64,
-    h: f64,
-    c: &DVector<f64>,
-    mut z: DVector<f64>,
-    x_ref: &DVector<f64>,
-    tol: &Tolerances,
-    fz: &mut DVector<f64>,
-    stats: &mut SolverStats,
-) -> Option<(DVector<f64>, DVector<f64>)> {
-    let k = newton.k;
+fn stage<S: OdeSystem>(sys: &S, wk: &mut Work, which: Stage, t: f64, h: f64, x_ref: &DVector<f64>, tol: &Tolerances, stats: &mut SolverStats) -> bool {
+    let Work { k, jac_piece, lu, controlled, c, fz, delta_n, z1, f1, z2, f2, .. } = wk;
+    let (z, f) = match which {
+        Stage::One => (z1, f1),
+        Stage::Two => (z2, f2),
+    };
+    let k = *k;
     let n = z.len();
+    let dh = D * h;
     let mut prev_norm = f64::INFINITY;
+    // The Jacobian (and W) belong to the piece of the step's start; a first
+    // Newton step that starts and ends on that piece solves the affine stage
+    // equation exactly, so it needs no second iteration to confirm it.
+    let piece = *jac_piece;
+    let start_on_piece = piece.is_some() && sys.affine_piece(z) == piece;
     for iter in 0..MAX_NEWTON {
-        sys.rhs(t, &z, fz);
+        sys.rhs(t, z, fz);
         stats.rhs_evaluations += 1;
         stats.newton_iterations += 1;
-        let residual = z.rows(0, k) - c.rows(0, k) - fz.rows(0, k) * (D * h);
-        let delta = newton.lu.solve(&(-residual))?;
-        z.rows_mut(0, k).add_assign(&delta);
-        let mut full = DVector::zeros(n);
-        full.rows_mut(0, k).copy_from(&delta);
-        let norm = error_norm(sys, &full, x_ref, &z, tol);
+        // delta = W^-1 (c + d h f(z) - z) on the implicit block.
+        for (((d, c), f), z) in delta_n.as_mut_slice()[..k].iter_mut().zip(&c.as_slice()[..k]).zip(&fz.as_slice()[..k]).zip(&z.as_slice()[..k]) {
+            *d = c + dh * f - z;
+        }
+        lu.solve(&mut delta_n.as_mut_slice()[..k]);
+        for (z, d) in z.as_mut_slice()[..k].iter_mut().zip(&delta_n.as_slice()[..k]) {
+            *z += d;
+        }
+        let norm = error_norm(controlled, delta_n, x_ref, z, tol);
         if !norm.is_finite() {
-            return None;
+            return false;
         }
         let rate = if iter == 0 { 0.0 } else { norm / prev_norm };
         if rate >= 1.0 {
-            return None; // diverging
+            return false; // diverging
         }
-        let converged = if iter == 0 { norm <= 1e-3 } else { rate / (1.0 - rate) * norm <= KAPPA };
+        let exact = iter == 0 && start_on_piece && sys.affine_piece(z) == piece;
+        let converged = exact || if iter == 0 { norm <= 1e-3 } else { rate / (1.0 - rate) * norm <= KAPPA };
         if converged || norm <= 1e-10 {
-            let mut f = (&z - c) / (D * h);
+            for i in 0..k {
+                f[i] = (z[i] - c[i]) / dh;
+            }
             if k < n {
-                sys.rhs(t, &z, fz);
+                sys.rhs(t, z, fz);
                 stats.rhs_evaluations += 1;
                 for i in k..n {
-                    z[i] = c[i] + D * h * fz[i];
+                    z[i] = c[i] + dh * fz[i];
                     f[i] = fz[i];
                 }
             }
-            return Some((z, f));
+            return true;
         }
         prev_norm = norm;
     }
-    None
+    false
+}
+
+/// Cubic Hermite interpolation on [t0, t1] into `out`.
+#[allow(clippy::too_many_arguments)]
+fn hermite_into(t0: f64, x0: &DVector<f64>, f0: &DVector<f64>, t1: f64, x1: &DVector<f64>, f1: &DVector<f64>, t: f64, out: &mut DVector<f64>) {
+    let h = t1 - t0;
+    if h == 0.0 {
+        out.copy_from(x1);
+        return;
+    }
+    let s = (t - t0) / h;
+    let h00 = 2.0 * s.powi(3) - 3.0 * s * s + 1.0;
+    let h10 = (s.powi(3) - 2.0 * s * s + s) * h;
+    let h01 = -2.0 * s.powi(3) + 3.0 * s * s;
+    let h11 = (s.powi(3) - s * s) * h;
+    for i in 0..out.len() {
+        out[i] = x0[i] * h00 + f0[i] * h10 + x1[i] * h01 + f1[i] * h11;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn factors_solve_like_nalgebra_with_pivoting() {
+        // A block whose first pivot is small, so that rows must be swapped.
+        let j = DMatrix::from_fn(6, 6, |r, c| ((r * 7 + c * 3) % 11) as f64 - 5.0 + if r == c { 0.3 } else { 0.0 });
+        let dh = 0.7;
+        let mut f = Factors::new(6);
+        assert!(f.factorise(&j, dh));
+        let w = DMatrix::identity(6, 6) - &j * dh;
+        let b = DVector::from_fn(6, |i, _| (i as f64 * 1.3).sin());
+        let expected = w.clone().lu().solve(&b).unwrap();
+        let mut x = b.clone();
+        f.solve(x.as_mut_slice());
+        assert!((&x - &expected).amax() < 1e-12, "{x} vs {expected}");
+        assert!((&w * &x - &b).amax() < 1e-12);
+    }
+
+    #[test]
+    fn singular_w_is_reported() {
+        // I - dh J = 0 for J = I / dh.
+        let j = DMatrix::identity(3, 3) * 2.0;
+        assert!(!Factors::new(3).factorise(&j, 0.5));
+    }
 }

@@ -3,12 +3,12 @@
 //! two cannot disagree.
 
 use plotters::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::ReportError;
 
 /// How a series is drawn.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Style {
     Line,
     LineWithMarkers,
@@ -18,14 +18,14 @@ pub enum Style {
 
 /// Whether a series is computed by our model, identified from a recording,
 /// or drawn from an emulated recording.  Shown in the legend.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Origin {
     Numerical,
     EmulatedMeasurement,
     Measured,
 }
 
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Series {
     pub label: String,
     pub origin: Origin,
@@ -34,7 +34,7 @@ pub struct Series {
 }
 
 /// One figure of the paper (or of our own), with axis labels carrying units.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Figure {
     /// File stem, named after the paper's figure: `fig03-mode-shapes`.
     pub name: String,
@@ -151,7 +151,7 @@ impl Figure {
 
 /// A table of our own (not a ledger check) that the report shows and also
 /// writes as CSV: readings scored, mesh convergence, and so on.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Table {
     pub name: String,
     pub caption: String,

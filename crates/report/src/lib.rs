@@ -7,7 +7,7 @@
 pub mod figure;
 
 use ledger::{Check, Summary, Verdict};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 pub use figure::{Figure, Origin, Series, Style, Table};
 
@@ -24,14 +24,14 @@ pub enum ReportError {
 }
 
 /// A figure as the report refers to it.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FigureRef {
     pub figure: Figure,
     pub caption: String,
 }
 
 /// One section of the report: a table or figure of the paper, or one of ours.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Section {
     /// HTML anchor and the value of `Check::section` for its checks.
     pub anchor: String,

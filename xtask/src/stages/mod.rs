@@ -14,6 +14,7 @@ use report::Section;
 
 use crate::reproduce::Inputs;
 
+#[derive(serde::Serialize, serde::Deserialize)]
 pub struct StageOutput {
     pub sections: Vec<Section>,
     pub reproduced: Vec<Reproduced>,

@@ -610,3 +610,17 @@ pub fn chosen_runs(inputs: &Inputs) -> anyhow::Result<usize> {
     }
     Ok(jobs.len())
 }
+
+/// The first record's first earthquake on the first design's bearings, as
+/// Table 2 runs it: for the "one isolated earthquake run" benchmark.
+pub fn one_isolated_run(inputs: &Inputs) -> anyhow::Result<(String, dynamics::SolverStats)> {
+    let chosen = &inputs.study.readings;
+    let (spec, ray) = frame_and_damping(inputs)?;
+    let (_, design, b) = design_bearings(inputs)?.into_iter().next().ok_or_else(|| anyhow::anyhow!("data/study.toml names no design"))?;
+    let s = on_bearings(&spec, &ray, damping_of(chosen.damping), b, Discretisation::Levels)?;
+    let rec = inputs.study.record.first().ok_or_else(|| anyhow::anyhow!("data/study.toml names no record"))?;
+    let r = &inputs.records[0][chosen.components[0] - 1];
+    let p = study::isolated_peaks(&s, r.dt_s, &r.accel_m_s2, &study_tolerances(inputs))?;
+    let name = format!("earthquake {} ({}), {design}, {} samples", rec.earthquakes[0], rec.name, r.accel_m_s2.len());
+    Ok((name, p.stats.unwrap_or_default()))
+}

@@ -1,0 +1,135 @@
+//! The stage cache of `cargo xtask reproduce`: a stage's output is kept
+//! under `target/xtask-cache/<stage>.json` with the key it was computed
+//! for, a hash of the stage's name, the code version and the SHA-256 of
+//! every input file it reads.  A stage whose key matches is not rerun.
+//!
+//! A cache file that does not parse, whose key is not its own, or whose
+//! payload does not match the checksum written beside it is reported as
+//! damaged and the stage reruns; a damaged cache is never used.  The cache
+//! is outside the committed outputs: deleting it only costs time.
+
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+use crate::provenance::InputFile;
+use crate::stages::StageOutput;
+use crate::{output, paths};
+
+/// What a stage's result is keyed on.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct StageKey {
+    pub stage: String,
+    pub code_version: String,
+    pub inputs: Vec<(String, String)>,
+}
+
+impl StageKey {
+    pub fn new(stage: &str, code_version: &str, inputs: &[InputFile]) -> Self {
+        StageKey { stage: stage.into(), code_version: code_version.into(), inputs: inputs.iter().map(|f| (f.path.clone(), f.sha256.clone())).collect() }
+    }
+
+    pub fn digest(&self) -> String {
+        let mut h = Sha256::new();
+        h.update(serde_json::to_vec(self).expect("a key serialises"));
+        hex(&h.finalize())
+    }
+}
+
+#[derive(Serialize, Deserialize)]
+struct Entry {
+    key: StageKey,
+    key_digest: String,
+    /// SHA-256 of `payload`.
+    payload_sha256: String,
+    /// The stage output as JSON text, so that its checksum is over the exact bytes.
+    payload: String,
+}
+
+/// Whether a stage runs, and why.
+pub enum Decision {
+    Cached(Box<StageOutput>),
+    Run(String),
+}
+
+fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+pub fn dir() -> PathBuf {
+    paths::root().join("target").join("xtask-cache")
+}
+
+fn file(stage: &str) -> PathBuf {
+    dir().join(format!("{stage}.json"))
+}
+
+/// Looks the stage up: its cached output when the key matches and the
+/// entry is intact, otherwise the reason it must run.
+pub fn lookup(key: &StageKey) -> Decision {
+    let p = file(&key.stage);
+    let text = match std::fs::read_to_string(&p) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Decision::Run("no cached result".into()),
+        Err(e) => return Decision::Run(format!("cache unreadable ({e}); rebuilding it")),
+    };
+    let damaged = |why: &str| Decision::Run(format!("cache damaged ({}: {why}); rebuilding it", paths::shown(&p)));
+    let Ok(entry) = serde_json::from_str::<Entry>(&text) else {
+        return damaged("not a cache entry");
+    };
+    if entry.key_digest != entry.key.digest() {
+        return damaged("its key does not match its digest");
+    }
+    if hex(&Sha256::digest(entry.payload.as_bytes())) != entry.payload_sha256 {
+        return damaged("payload checksum mismatch");
+    }
+    if entry.key != *key {
+        return Decision::Run(what_changed(&entry.key, key));
+    }
+    match serde_json::from_str::<StageOutput>(&entry.payload) {
+        Ok(out) => Decision::Cached(Box::new(out)),
+        Err(e) => damaged(&format!("payload does not parse: {e}")),
+    }
+}
+
+/// Names what differs between the cached key and the current one.
+fn what_changed(old: &StageKey, new: &StageKey) -> String {
+    let mut why = Vec::new();
+    if old.code_version != new.code_version {
+        why.push(format!("code changed ({} -> {})", old.code_version, new.code_version));
+    }
+    for (path, sha) in &new.inputs {
+        match old.inputs.iter().find(|(p, _)| p == path) {
+            None => why.push(format!("new input {path}")),
+            Some((_, s)) if s != sha => why.push(format!("{path} changed")),
+            Some(_) => {}
+        }
+    }
+    for (path, _) in &old.inputs {
+        if !new.inputs.iter().any(|(p, _)| p == path) {
+            why.push(format!("input {path} no longer read"));
+        }
+    }
+    if why.is_empty() {
+        "key changed".into()
+    } else {
+        why.join(", ")
+    }
+}
+
+/// Stores a stage's output.  Returns a note when the output cannot be
+/// cached faithfully (it does not parse back to the same JSON, for
+/// instance because it holds a non-finite number); the stage then simply
+/// reruns next time.
+pub fn store(key: &StageKey, out: &StageOutput) -> anyhow::Result<Option<String>> {
+    let payload = serde_json::to_string(out)?;
+    match serde_json::from_str::<StageOutput>(&payload).map(|back| serde_json::to_string(&back)) {
+        Ok(Ok(again)) if again == payload => {}
+        _ => return Ok(Some("its output does not round-trip through JSON; not cached".into())),
+    }
+    let entry = Entry { key: key.clone(), key_digest: key.digest(), payload_sha256: hex(&Sha256::digest(payload.as_bytes())), payload };
+    std::fs::create_dir_all(dir())?;
+    output::write_atomic(&file(&key.stage), serde_json::to_string(&entry)?.as_bytes())?;
+    Ok(None)
+}
