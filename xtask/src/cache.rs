@@ -1,5 +1,5 @@
 //! The stage cache of `cargo xtask reproduce`: a stage's output is kept
-//! under `target/xtask-cache/<stage>.json` with the key it was computed
+//! under `target/xtask-cache/<stage>.json` (or `--cache DIR`) with the key it was computed
 //! for, a hash of the stage's name, the code version and the SHA-256 of
 //! every input file it reads.  A stage whose key matches is not rerun.
 //!
@@ -8,7 +8,7 @@
 //! damaged and the stage reruns; a damaged cache is never used.  The cache
 //! is outside the committed outputs: deleting it only costs time.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
@@ -57,18 +57,19 @@ fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
-pub fn dir() -> PathBuf {
+/// Where the cache lives unless `--cache DIR` says otherwise.
+pub fn default_dir() -> PathBuf {
     paths::root().join("target").join("xtask-cache")
 }
 
-fn file(stage: &str) -> PathBuf {
-    dir().join(format!("{stage}.json"))
+fn file(dir: &Path, stage: &str) -> PathBuf {
+    dir.join(format!("{stage}.json"))
 }
 
 /// Looks the stage up: its cached output when the key matches and the
 /// entry is intact, otherwise the reason it must run.
-pub fn lookup(key: &StageKey) -> Decision {
-    let p = file(&key.stage);
+pub fn lookup(dir: &Path, key: &StageKey) -> Decision {
+    let p = file(dir, &key.stage);
     let text = match std::fs::read_to_string(&p) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Decision::Run("no cached result".into()),
@@ -122,14 +123,13 @@ fn what_changed(old: &StageKey, new: &StageKey) -> String {
 /// cached faithfully (it does not parse back to the same JSON, for
 /// instance because it holds a non-finite number); the stage then simply
 /// reruns next time.
-pub fn store(key: &StageKey, out: &StageOutput) -> anyhow::Result<Option<String>> {
+pub fn store(dir: &Path, key: &StageKey, out: &StageOutput) -> anyhow::Result<Option<String>> {
     let payload = serde_json::to_string(out)?;
     match serde_json::from_str::<StageOutput>(&payload).map(|back| serde_json::to_string(&back)) {
         Ok(Ok(again)) if again == payload => {}
         _ => return Ok(Some("its output does not round-trip through JSON; not cached".into())),
     }
     let entry = Entry { key: key.clone(), key_digest: key.digest(), payload_sha256: hex(&Sha256::digest(payload.as_bytes())), payload };
-    std::fs::create_dir_all(dir())?;
-    output::write_atomic(&file(&key.stage), serde_json::to_string(&entry)?.as_bytes())?;
+    output::write_atomic(&file(dir, &key.stage), serde_json::to_string(&entry)?.as_bytes())?;
     Ok(None)
 }

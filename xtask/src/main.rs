@@ -41,6 +41,13 @@ enum Task {
         /// committed report/checks.json.
         #[arg(long)]
         diff: bool,
+        /// Write (or, with --check, compare) figures/ and report/ under DIR
+        /// instead of the project root.
+        #[arg(long, value_name = "DIR")]
+        out: Option<std::path::PathBuf>,
+        /// Keep the stage cache in DIR instead of target/xtask-cache/.
+        #[arg(long, value_name = "DIR")]
+        cache: Option<std::path::PathBuf>,
     },
     /// Run the parametric study of Section 5.2 on your own records and
     /// bearing parameters; prints the ratio table and writes it as CSV.
@@ -107,7 +114,7 @@ enum Task {
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.task {
-        Task::Reproduce { check, quiet, force, diff } => reproduce::run(&reproduce::Options { check, quiet, force, diff }),
+        Task::Reproduce { check, quiet, force, diff, out, cache } => reproduce::run(&reproduce::Options { check, quiet, force, diff, out_root: out, cache_dir: cache }),
         Task::Study { records, theta_deg, mu_r, sliding_force_n, compression, csv } => {
             study_cli::run(&study_cli::StudyArgs { records, theta_deg, mu_r, sliding_force_n, compression, csv }).map(|()| std::process::ExitCode::SUCCESS)
         }

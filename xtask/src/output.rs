@@ -2,7 +2,12 @@
 //!
 //! Every file is written to a temporary sibling and renamed into place, so a
 //! run stopped at any point leaves each file either old or new, never half
-//! written.
+//! written.  A whole set is written in two phases: every temporary first,
+//! then the renames, so that a run stopped while computing or writing
+//! leaves the previous set whole; only a stop inside the burst of renames
+//! (about a millisecond) leaves some files new and some old, which the next
+//! run repairs and `--check` detects.  Temporaries a stopped run left behind
+//! are removed by the next complete one.
 
 use std::collections::BTreeSet;
 use std::path::Path;
@@ -13,26 +18,51 @@ use report::OutputFile;
 /// Directories whose whole content is generated.
 pub const GENERATED_DIRS: [&str; 2] = ["figures", "report"];
 
-/// Writes `contents` to `path` atomically (temporary file + rename).
-pub fn write_atomic(path: &Path, contents: &[u8]) -> anyhow::Result<()> {
+fn temporary(path: &Path) -> anyhow::Result<std::path::PathBuf> {
+    let dir = path.parent().context("output path has no parent")?;
+    let name = path.file_name().context("output path has no file name")?.to_string_lossy();
+    Ok(dir.join(format!(".{name}.{}.tmp", std::process::id())))
+}
+
+fn write_temporary(path: &Path, contents: &[u8]) -> anyhow::Result<std::path::PathBuf> {
     let dir = path.parent().context("output path has no parent")?;
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let name = path.file_name().context("output path has no file name")?.to_string_lossy();
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let tmp = temporary(path)?;
     std::fs::write(&tmp, contents).with_context(|| format!("cannot write {}", tmp.display()))?;
+    Ok(tmp)
+}
+
+/// Writes `contents` to `path` atomically (temporary file + rename).
+pub fn write_atomic(path: &Path, contents: &[u8]) -> anyhow::Result<()> {
+    let tmp = write_temporary(path, contents)?;
     std::fs::rename(&tmp, path).with_context(|| format!("cannot move {} into place", path.display()))?;
     Ok(())
 }
 
-/// Writes all files, then removes generated files that this run no longer
-/// produces (so `figures/` never holds a stale figure).
+/// Writes all files (temporaries first, then the renames), then removes
+/// generated files that this run no longer produces (so `figures/` never
+/// holds a stale figure) and temporaries of interrupted runs.
 pub fn write_all(root: &Path, files: &[OutputFile]) -> anyhow::Result<()> {
+    let mut staged = Vec::with_capacity(files.len());
     for f in files {
-        write_atomic(&root.join(&f.path), f.contents.as_bytes())?;
+        let path = root.join(&f.path);
+        staged.push((write_temporary(&path, f.contents.as_bytes())?, path));
+    }
+    for (tmp, path) in &staged {
+        std::fs::rename(tmp, path).with_context(|| format!("cannot move {} into place", path.display()))?;
     }
     let wanted: BTreeSet<&str> = files.iter().map(|f| f.path.as_str()).collect();
     for stale in existing(root)?.into_iter().filter(|p| !wanted.contains(p.as_str())) {
         std::fs::remove_file(root.join(&stale)).with_context(|| format!("cannot remove stale {stale}"))?;
+    }
+    for d in GENERATED_DIRS {
+        let Ok(entries) = std::fs::read_dir(root.join(d)) else { continue };
+        for entry in entries.flatten() {
+            let name = entry.file_name().to_string_lossy().to_string();
+            if name.starts_with('.') && name.ends_with(".tmp") {
+                std::fs::remove_file(entry.path()).with_context(|| format!("cannot remove leftover {d}/{name}"))?;
+            }
+        }
     }
     Ok(())
 }

@@ -16,6 +16,10 @@ pub struct Options {
     pub force: bool,
     /// List the checks whose value or verdict differs from the committed report/checks.json.
     pub diff: bool,
+    /// Where figures/ and report/ are written (or compared, with `check`): the project root by default.
+    pub out_root: Option<std::path::PathBuf>,
+    /// The stage cache's directory: target/xtask-cache/ by default.
+    pub cache_dir: Option<std::path::PathBuf>,
 }
 
 /// The inputs every stage may read, loaded and validated once.
@@ -69,6 +73,7 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
     let mut sections = Vec::new();
     let mut reproduced = Vec::new();
     let mut manifest = provenance::Manifest { code_version: code.clone(), stages: Vec::new() };
+    let cache_dir = opts.cache_dir.clone().unwrap_or_else(cache::default_dir);
     let bar = progress_bar(stages::ALL.len(), opts.quiet);
     for stage in stages::ALL {
         bar.set_message(format!("stage {}", stage.name));
@@ -78,12 +83,12 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
             .map(|p| Ok(provenance::InputFile { sha256: provenance::file_sha256(&p)?, path: p }))
             .collect::<anyhow::Result<_>>()?;
         let key = cache::StageKey::new(stage.name, &code, &files);
-        let decision = if opts.force { cache::Decision::Run("--force".into()) } else { cache::lookup(&key) };
+        let decision = if opts.force { cache::Decision::Run("--force".into()) } else { cache::lookup(&cache_dir, &key) };
         let (mut out, what) = match decision {
-            cache::Decision::Cached(out) => (*out, "skipped: inputs and code unchanged, output from target/xtask-cache/".to_string()),
+            cache::Decision::Cached(out) => (*out, format!("skipped: inputs and code unchanged, output from {}", paths::shown(&cache_dir))),
             cache::Decision::Run(why) => {
                 let out = (stage.run)(&inputs).with_context(|| format!("stage `{}`", stage.name))?;
-                let note = cache::store(&key, &out)?;
+                let note = cache::store(&cache_dir, &key, &out)?;
                 (out, format!("ran: {why}{}", note.map_or(String::new(), |n| format!(" ({n})"))))
             }
         };
@@ -130,9 +135,9 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
     let mut json = serde_json::to_string_pretty(&manifest)?;
     json.push('\n');
     files.push(report::OutputFile { path: "report/manifest.json".into(), contents: json });
-    let root = paths::root();
+    let root = opts.out_root.clone().unwrap_or_else(paths::root);
     if opts.diff {
-        print_diff(&root.join("report/checks.json"), &checks)?;
+        print_diff(&paths::root().join("report/checks.json"), &checks)?;
     }
 
     if opts.check {
