@@ -17,6 +17,10 @@ use clap::{Parser, Subcommand};
 #[derive(Parser)]
 #[command(name = "cargo xtask", about = "Tasks of the roller-isolation reproduction")]
 struct Cli {
+    /// Read the inputs (parameter files, records, recordings, ledger) from
+    /// DIR instead of the project's data/; DIR has the layout of data/.
+    #[arg(long, global = true, value_name = "DIR")]
+    data: Option<std::path::PathBuf>,
     #[command(subcommand)]
     task: Task,
 }
@@ -113,6 +117,9 @@ enum Task {
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
+    if let Some(d) = &cli.data {
+        paths::set_data_dir(d.clone());
+    }
     let result = match cli.task {
         Task::Reproduce { check, quiet, force, diff, out, cache } => reproduce::run(&reproduce::Options { check, quiet, force, diff, out_root: out, cache_dir: cache }),
         Task::Study { records, theta_deg, mu_r, sliding_force_n, compression, csv } => {

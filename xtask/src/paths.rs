@@ -7,8 +7,29 @@ pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask lives one level below the root").to_path_buf()
 }
 
+static DATA_DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+
+/// Points every input at `dir` instead of data/ (the global `--data` option).
+pub fn set_data_dir(dir: PathBuf) {
+    let _ = DATA_DIR.set(dir);
+}
+
+/// Where the inputs are: data/ unless `--data` says otherwise.
+pub fn data_dir() -> PathBuf {
+    DATA_DIR.get().cloned().unwrap_or_else(|| root().join("data"))
+}
+
 pub fn data(file: &str) -> PathBuf {
-    root().join("data").join(file)
+    data_dir().join(file)
+}
+
+/// A path as the stages name their inputs ("data/..." or relative to the
+/// root), resolved on disk.
+pub fn resolve(rel: &str) -> PathBuf {
+    match rel.strip_prefix("data/") {
+        Some(r) => data(r),
+        None => root().join(rel),
+    }
 }
 
 /// Reads a file under the root, naming it in the error.

@@ -16,7 +16,7 @@ fn hex(bytes: &[u8]) -> String {
 
 /// SHA-256 of a file under the project root.
 pub fn file_sha256(rel: &str) -> anyhow::Result<String> {
-    let p = paths::root().join(rel);
+    let p = paths::resolve(rel);
     let bytes = std::fs::read(&p).map_err(|e| anyhow::anyhow!("cannot read {rel}: {e}"))?;
     Ok(hex(&Sha256::digest(&bytes)))
 }

@@ -158,3 +158,46 @@ fn runs_are_deterministic_cached_safely_and_survive_being_killed() {
         let _ = std::fs::remove_dir_all(p);
     }
 }
+
+/// The walk-through: change one bearing parameter in a copy of
+/// data/, rerun, and see that only the stages that read that file ran, and
+/// which checks moved.
+#[test]
+fn changing_one_input_reruns_only_the_stages_that_read_it() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+    let (data, out, cache) = (temp("data"), temp("out"), temp("cache"));
+    copy_dir(&root.join("data"), &data);
+    let run = |extra: &[&str]| {
+        let o = xtask()
+            .arg("--data")
+            .arg(&data)
+            .args(["reproduce", "--out"])
+            .arg(&out)
+            .arg("--cache")
+            .arg(&cache)
+            .args(extra)
+            .output()
+            .expect("xtask runs");
+        let (stdout, stderr) = (String::from_utf8_lossy(&o.stdout).to_string(), String::from_utf8_lossy(&o.stderr).to_string());
+        assert!(o.status.success(), "{stderr}");
+        (stdout, stderr)
+    };
+    run(&[]);
+    let toml = data.join("bearing.toml");
+    let text = std::fs::read_to_string(&toml).unwrap();
+    // The solver's tolerance: no check compares it with the paper, so the
+    // run still passes, yet every simulation of the bearing stages moves.
+    let changed = text.replace("rtol = { value = 1e-6,", "rtol = { value = 2e-6,");
+    assert_ne!(text, changed, "data/bearing.toml no longer has the line this test edits");
+    std::fs::write(&toml, changed).unwrap();
+    let (stdout, stderr) = run(&["--diff"]);
+    let line = |stage: &str| stderr.lines().find(|l| l.starts_with(&format!("stage {stage} "))).unwrap_or_else(|| panic!("no line for {stage}:\n{stderr}")).to_string();
+    assert!(line("table1").contains("skipped"), "{stderr}");
+    for stage in ["bearing", "isolated", "table2"] {
+        assert!(line(stage).contains(&format!("ran: {} changed", data.join("bearing.toml").display())) || line(stage).contains("ran: data/bearing.toml changed"), "{}", line(stage));
+    }
+    assert!(stdout.contains("changed against report/checks.json:") && stdout.contains("text/isolated/mu_r"), "the fitted mu_r of Fig. 11 should move:\n{stdout}");
+    for p in [data, out, cache] {
+        let _ = std::fs::remove_dir_all(p);
+    }
+}
