@@ -3,10 +3,27 @@
 //!
 //! - [`frame`]: the planar FE model of the frame (Section 2), eigen-analysis,
 //!   Rayleigh damping, state-space matrices (Eqs. 6-7);
+//! - [`bearing`]: the roller bearing's force laws (Eqs. 2-5) and the fit of
+//!   measured force-displacement cycles;
+//! - [`dynamics`]: time integration of a structure on bearings (TR-BDF2,
+//!   explicit Runge-Kutta, exact linear discretisation), excitations and the
+//!   energy balance;
+//! - [`motion`]: PEER `.AT2` records, ground-motion measures and spectra;
+//! - [`study`]: the parametric study of Section 5.2 (peaks and ratios);
+//! - [`recording`]: raw test recordings (MCAP, CSV) and measured FRFs (CSV);
+//! - [`signal`]: FRFs, STFT free-decay identification, MAC, fits;
+//! - [`lab`]: the emulator of the laboratory tests;
 //! - [`params`]: the parameter files of `data/` and the readings of the
 //!   paper's ambiguous parameters;
 //! - [`ledger`]: published values, tolerances and verdicts.
 
+pub use bearing;
+pub use dynamics;
 pub use frame;
+pub use lab;
 pub use ledger;
+pub use motion;
 pub use params;
+pub use recording;
+pub use signal;
+pub use study;

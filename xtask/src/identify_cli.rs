@@ -54,8 +54,11 @@ pub fn run(args: &IdentifyArgs) -> anyhow::Result<()> {
         time_series(&Recording::from_mcap(&bytes, &origin)?, &origin, args)?
     } else {
         let text = std::fs::read_to_string(&args.file).with_context(|| format!("cannot read {origin}"))?;
-        let header = text.lines().find(|l| !l.starts_with('#')).unwrap_or("");
-        if header.starts_with("freq_hz") { frf_table(&text, &origin, args.modes)? } else { time_series(&Recording::from_csv(&text, &origin)?, &origin, args)? }
+        if recording::frf::is_frf_csv(&text) {
+            frf_table(&recording::frf::parse_frf_csv(&text, &origin)?, &origin, args.modes)?
+        } else {
+            time_series(&Recording::from_csv(&text, &origin)?, &origin, args)?
+        }
     };
     println!("{} ({}){}", table.file, table.method, if table.emulated { " — EMULATED recording" } else { "" });
     println!("{:>4} {:>12} {:>10} {:>10} {:>10}  shape", "mode", "f (Hz)", "sd", "zeta (%)", "sd");
@@ -99,33 +102,8 @@ fn time_series(rec: &Recording, origin: &str, args: &IdentifyArgs) -> anyhow::Re
     Ok(ModalTable { file: origin.into(), method: format!("STFT free decay over {} impacts, H1 shapes", id.impacts), emulated: rec.meta.emulated, modes })
 }
 
-fn frf_table(text: &str, origin: &str, count: usize) -> anyhow::Result<ModalTable> {
-    let lines: Vec<&str> = text.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty()).collect();
-    let header: Vec<&str> = lines.first().context("empty FRF file")?.split(',').map(str::trim).collect();
-    anyhow::ensure!(header.len() >= 3 && (header.len() - 1) % 2 == 0, "{origin}, line 1: expected `freq_hz,<ch>_re,<ch>_im,...`");
-    let mut names = Vec::new();
-    for pair in header[1..].chunks(2) {
-        let (re, im) = (pair[0], pair[1]);
-        let name = re.strip_suffix("_re").with_context(|| format!("{origin}, line 1: column `{re}` should end in _re"))?;
-        anyhow::ensure!(im == format!("{name}_im"), "{origin}, line 1: column `{im}` should be `{name}_im`");
-        names.push(name.to_string());
-    }
-    let mut f = Vec::new();
-    let mut h: Vec<Vec<(f64, f64)>> = vec![Vec::new(); names.len()];
-    for (i, l) in lines.iter().enumerate().skip(1) {
-        let v: Vec<f64> = l
-            .split(',')
-            .map(|x| x.trim().parse::<f64>())
-            .collect::<Result<_, _>>()
-            .map_err(|_| anyhow::anyhow!("{origin}, line {}: not a number", i + 1))?;
-        anyhow::ensure!(v.len() == header.len(), "{origin}, line {}: {} fields, the header has {}", i + 1, v.len(), header.len());
-        anyhow::ensure!(v.iter().all(|x| x.is_finite()), "{origin}, line {}: a value is not finite", i + 1);
-        f.push(v[0]);
-        for c in 0..names.len() {
-            h[c].push((v[1 + 2 * c], v[2 + 2 * c]));
-        }
-    }
-    anyhow::ensure!(f.len() > 8, "{origin}: fewer than 8 frequency lines");
+fn frf_table(frf: &recording::frf::MeasuredFrf, origin: &str, count: usize) -> anyhow::Result<ModalTable> {
+    let (f, h, names) = (&frf.freq_hz, &frf.h, &frf.channels);
     let mag: Vec<f64> = (0..f.len()).map(|k| h.iter().map(|c| (c[k].0.powi(2) + c[k].1.powi(2)).sqrt()).sum()).collect();
     let fr = peaks(&f, &mag, f[1], f[f.len() - 2], count, 3.0 * (f[1] - f[0]));
     let mut modes = Vec::new();

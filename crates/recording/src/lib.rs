@@ -1,8 +1,11 @@
 //! Raw experimental series: one recording per test, one channel per
 //! sensor, in MCAP (what the pipeline reads) or CSV (what acquisition
-//! software often writes).  The format is documented in `data/lab/FORMAT.md`.
+//! software often writes), and measured FRFs as CSV ([`frf`]).  The format
+//! is documented in `data/lab/FORMAT.md`.
 //!
 //! Takes and returns bytes and text; opens no file.
+
+pub mod frf;
 
 use std::collections::BTreeMap;
 use std::io::Cursor;
@@ -75,6 +78,45 @@ pub enum RecordingError {
     #[error("{origin}, channel `{channel}`, message {index}: {reason}")]
     BadMessage { origin: String, channel: String, index: usize, reason: String },
 }
+
+/// What one pass over an MCAP file gathers: the test metadata, the channel
+/// records, and every sample as (channel id, log time ns, value).
+#[derive(Default)]
+struct Collected {
+    meta: Option<BTreeMap<String, String>>,
+    channels: BTreeMap<u16, mcap::records::Channel>,
+    samples: Vec<(u16, u64, f64)>,
+}
+
+impl Collected {
+    fn take(&mut self, rec: mcap::records::Record, origin: &str) -> Result<(), RecordingError> {
+        #[derive(Deserialize)]
+        struct Sample {
+            value: f64,
+        }
+        match rec {
+            mcap::records::Record::Metadata(m) if m.name == "test" => self.meta = Some(m.metadata),
+            mcap::records::Record::Channel(c) => {
+                self.channels.insert(c.id, c);
+            }
+            mcap::records::Record::Message { header, data } => {
+                let index = self.samples.len();
+                let Some(ch) = self.channels.get(&header.channel_id) else {
+                    return Err(RecordingError::BadMessage { origin: origin.into(), channel: format!("id {}", header.channel_id), index, reason: "no channel record precedes it".into() });
+                };
+                let s: Sample = serde_json::from_slice(&data).map_err(|e| RecordingError::BadMessage { origin: origin.into(), channel: ch.topic.clone(), index, reason: e.to_string() })?;
+                self.samples.push((header.channel_id, header.log_time, s.value));
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+}
+
+/// Largest uncompressed chunk accepted, bytes, and largest ratio of
+/// uncompressed to compressed size (zstd on per-sample JSON stays near 10).
+const MAX_CHUNK_BYTES: u64 = 1 << 30;
+const MAX_CHUNK_RATIO: u64 = 1000;
 
 const SCHEMA: &str = r#"{"type":"object","title":"roller_isolation.Sample","properties":{"value":{"type":"number","description":"sample in the channel's unit (channel metadata `unit`)"}},"required":["value"]}"#;
 
@@ -191,19 +233,60 @@ impl Recording {
     /// from real recordings the same way.
     pub fn from_mcap(bytes: &[u8], origin: &str) -> Result<Recording, RecordingError> {
         let merr = |e: mcap::McapError| RecordingError::Mcap { origin: origin.into(), message: e.to_string() };
-        let mut meta: Option<BTreeMap<String, String>> = None;
+        let damaged = |message: String| RecordingError::Mcap { origin: origin.into(), message };
+        // Chunks are decompressed and walked here rather than by the mcap
+        // crate's message stream, whose buffers follow whatever sizes a
+        // damaged file declares (a flipped bit in a length field aborted the
+        // process with a multi-terabyte allocation; see tests/fuzz_parsers.rs).
+        let mut seen = Collected::default();
         for rec in mcap::read::LinearReader::new(bytes).map_err(merr)? {
-            if let mcap::records::Record::Metadata(m) = rec.map_err(merr)? {
-                if m.name == "test" {
-                    meta = Some(m.metadata);
+            match rec.map_err(merr)? {
+                mcap::records::Record::Chunk { header, data } => {
+                    let limit = (data.len() as u64).saturating_mul(MAX_CHUNK_RATIO).max(1 << 20).min(MAX_CHUNK_BYTES);
+                    if header.uncompressed_size > limit {
+                        return Err(damaged(format!(
+                            "a chunk declares {} bytes uncompressed from {} compressed (at most {limit} accepted)",
+                            header.uncompressed_size,
+                            data.len()
+                        )));
+                    }
+                    let content = match header.compression.as_str() {
+                        "zstd" => zstd::bulk::decompress(&data, header.uncompressed_size as usize).map_err(|e| damaged(format!("a chunk does not decompress: {e}")))?,
+                        "" => data.to_vec(),
+                        other => return Err(damaged(format!("chunk compression `{other}` is not supported (zstd or none)"))),
+                    };
+                    if content.len() as u64 != header.uncompressed_size {
+                        return Err(damaged(format!("a chunk holds {} bytes, its header says {}", content.len(), header.uncompressed_size)));
+                    }
+                    if header.uncompressed_crc != 0 && crc32fast::hash(&content) != header.uncompressed_crc {
+                        return Err(damaged("a chunk fails its CRC".into()));
+                    }
+                    let mut rest = &content[..];
+                    while !rest.is_empty() {
+                        if rest.len() < 9 {
+                            return Err(damaged(format!("a chunk ends inside a record header ({} bytes left)", rest.len())));
+                        }
+                        let op = rest[0];
+                        let len = u64::from_le_bytes(rest[1..9].try_into().expect("8 bytes"));
+                        if len > (rest.len() - 9) as u64 {
+                            return Err(damaged(format!("a record in a chunk claims {len} bytes, {} are left", rest.len() - 9)));
+                        }
+                        let (body, next) = rest[9..].split_at(len as usize);
+                        seen.take(mcap::read::parse_record(op, body).map_err(merr)?, origin)?;
+                        rest = next;
+                    }
                 }
+                other => seen.take(other, origin)?,
             }
         }
-        let meta = meta.ok_or_else(|| RecordingError::NoMetadata { origin: origin.into() })?;
+        let meta = seen.meta.ok_or_else(|| RecordingError::NoMetadata { origin: origin.into() })?;
         let get = |k: &str| meta.get(k).cloned().ok_or_else(|| RecordingError::BadMetadata { origin: origin.into(), key: k.into(), reason: "missing".into() });
         let rate: f64 = get("sample_rate_hz")?
             .parse()
             .map_err(|_| RecordingError::BadMetadata { origin: origin.into(), key: "sample_rate_hz".into(), reason: "not a number".into() })?;
+        if !(rate.is_finite() && rate > 0.0) {
+            return Err(RecordingError::BadMetadata { origin: origin.into(), key: "sample_rate_hz".into(), reason: format!("must be a positive number of Hz, got {rate}") });
+        }
         let test = TestMeta {
             kind: get("kind")?,
             setup: get("setup")?,
@@ -212,18 +295,13 @@ impl Recording {
             generator: meta.get("generator").cloned(),
             seed: meta.get("seed").and_then(|s| s.parse().ok()),
         };
-        #[derive(Deserialize)]
-        struct Sample {
-            value: f64,
-        }
         let mut channels: Vec<Channel> = Vec::new();
         let mut by_id: BTreeMap<u16, usize> = BTreeMap::new();
         let mut last_t: BTreeMap<u16, u64> = BTreeMap::new();
-        for msg in mcap::MessageStream::new(bytes).map_err(merr)? {
-            let msg = msg.map_err(merr)?;
-            let ch = &msg.channel;
+        for (id, log_time, value) in seen.samples {
+            let ch = &seen.channels[&id];
             let name = ch.topic.strip_prefix("/sensor/").unwrap_or(&ch.topic).to_string();
-            let idx = match by_id.get(&ch.id) {
+            let idx = match by_id.get(&id) {
                 Some(i) => *i,
                 None => {
                     if channels.iter().any(|c| c.name == name) {
@@ -232,17 +310,17 @@ impl Recording {
                     let md = |k: &str| ch.metadata.get(k).cloned().unwrap_or_default();
                     let cal = md("calibration").parse().unwrap_or(f64::NAN);
                     channels.push(Channel { name: name.clone(), location: md("location"), direction: md("direction"), unit: md("unit"), calibration: cal, samples: Vec::new() });
-                    by_id.insert(ch.id, channels.len() - 1);
+                    by_id.insert(id, channels.len() - 1);
                     channels.len() - 1
                 }
             };
             let n = channels[idx].samples.len();
-            if let Some(prev) = last_t.get(&ch.id) {
-                if msg.log_time <= *prev {
-                    return Err(RecordingError::NonMonotonic { origin: origin.into(), channel: name, index: n, time_s: msg.log_time as f64 * 1e-9, previous_s: *prev as f64 * 1e-9 });
+            if let Some(prev) = last_t.get(&id) {
+                if log_time <= *prev {
+                    return Err(RecordingError::NonMonotonic { origin: origin.into(), channel: name, index: n, time_s: log_time as f64 * 1e-9, previous_s: *prev as f64 * 1e-9 });
                 }
                 if n == 1 {
-                    let found = 1e9 / (msg.log_time - prev) as f64;
+                    let found = 1e9 / (log_time - prev) as f64;
                     if ((found - rate) / rate).abs() > 1e-3 {
                         return Err(RecordingError::RateMismatch { origin: origin.into(), channel: name, expected_hz: rate, found_hz: found });
                     }
@@ -250,12 +328,11 @@ impl Recording {
             }
             // Every timestamp must sit on the sampling grid.
             let expected_ns = n as f64 * 1e9 / rate;
-            if (msg.log_time as f64 - expected_ns).abs() > 0.5e9 / rate {
-                return Err(RecordingError::RateMismatch { origin: origin.into(), channel: name, expected_hz: rate, found_hz: n as f64 / (msg.log_time as f64 * 1e-9) });
+            if (log_time as f64 - expected_ns).abs() > 0.5e9 / rate {
+                return Err(RecordingError::RateMismatch { origin: origin.into(), channel: name, expected_hz: rate, found_hz: n as f64 / (log_time as f64 * 1e-9) });
             }
-            last_t.insert(ch.id, msg.log_time);
-            let s: Sample = serde_json::from_slice(&msg.data).map_err(|e| RecordingError::BadMessage { origin: origin.into(), channel: name.clone(), index: n, reason: e.to_string() })?;
-            channels[idx].samples.push(s.value);
+            last_t.insert(id, log_time);
+            channels[idx].samples.push(value);
         }
         let r = Recording { meta: test, channels };
         r.validate(origin)?;
@@ -388,6 +465,34 @@ mod tests {
                 Channel { name: "hammer_force".into(), location: "floor 1".into(), direction: "x".into(), unit: "N".into(), calibration: 1e-3, samples: vec![0.0, 12.5, 3.25, 0.0] },
             ],
         }
+    }
+
+    /// Byte offset of the first chunk record's body in an MCAP file.
+    fn chunk_body(bytes: &[u8]) -> usize {
+        let mut pos = 8;
+        loop {
+            let len = u64::from_le_bytes(bytes[pos + 1..pos + 9].try_into().unwrap()) as usize;
+            if bytes[pos] == 0x06 {
+                return pos + 9;
+            }
+            pos += 9 + len;
+        }
+    }
+
+    /// Regression (found by tests/fuzz_parsers.rs): a damaged size field made
+    /// the mcap crate's reader allocate terabytes and abort the process.
+    #[test]
+    fn damaged_chunk_sizes_are_errors_not_aborts() {
+        let bytes = sample().to_mcap().unwrap();
+        let body = chunk_body(&bytes);
+        let mut huge = bytes.clone();
+        huge[body + 16..body + 24].copy_from_slice(&(1u64 << 44).to_le_bytes());
+        let e = Recording::from_mcap(&huge, "t.mcap").unwrap_err();
+        assert!(e.to_string().contains("t.mcap: not a readable MCAP file") && e.to_string().contains("declares 17592186044416 bytes uncompressed"), "{e}");
+        let mut crc = bytes.clone();
+        crc[body + 24] ^= 0xFF;
+        let e = Recording::from_mcap(&crc, "t.mcap").unwrap_err();
+        assert!(e.to_string().contains("CRC"), "{e}");
     }
 
     #[test]

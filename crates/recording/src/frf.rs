@@ -1,0 +1,118 @@
+//! Measured FRFs as CSV, for users whose analyser exports them: a header
+//! `freq_hz,<ch>_re,<ch>_im,...`, then one line per frequency; lines
+//! starting with `#` are comments.
+
+use crate::RecordingError;
+
+/// FRFs of several channels on one frequency axis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeasuredFrf {
+    /// Strictly increasing, Hz.
+    pub freq_hz: Vec<f64>,
+    /// Channel names, from the header.
+    pub channels: Vec<String>,
+    /// Per channel, per frequency line: (real, imaginary), in the unit of
+    /// the export (accelerance: m/s^2 per N).
+    pub h: Vec<Vec<(f64, f64)>>,
+}
+
+/// Fewer lines than this give no resonance to speak of.
+pub const MIN_LINES: usize = 8;
+
+/// Whether `text` looks like an FRF export (its header starts with `freq_hz`).
+pub fn is_frf_csv(text: &str) -> bool {
+    text.lines().find(|l| !l.starts_with('#')).is_some_and(|h| h.trim_start().starts_with("freq_hz"))
+}
+
+fn err(origin: &str, line: usize, reason: impl Into<String>) -> RecordingError {
+    RecordingError::Csv { origin: origin.into(), line, reason: reason.into() }
+}
+
+/// Reads an FRF export, naming the line of whatever is wrong.
+pub fn parse_frf_csv(text: &str, origin: &str) -> Result<MeasuredFrf, RecordingError> {
+    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.starts_with('#') && !l.trim().is_empty());
+    let (hl, header) = lines.next().ok_or_else(|| err(origin, 1, "empty file: expected a header `freq_hz,<ch>_re,<ch>_im,...`"))?;
+    let header: Vec<&str> = header.split(',').map(str::trim).collect();
+    if header.first() != Some(&"freq_hz") || header.len() < 3 || (header.len() - 1) % 2 != 0 {
+        return Err(err(origin, hl + 1, "expected a header `freq_hz,<ch>_re,<ch>_im,...`"));
+    }
+    let mut channels = Vec::new();
+    for pair in header[1..].chunks(2) {
+        let (re, im) = (pair[0], pair[1]);
+        let name = re.strip_suffix("_re").filter(|n| !n.is_empty()).ok_or_else(|| err(origin, hl + 1, format!("column `{re}` should be `<channel>_re`")))?;
+        if im != format!("{name}_im") {
+            return Err(err(origin, hl + 1, format!("column `{im}` should be `{name}_im`")));
+        }
+        if channels.iter().any(|c| c == name) {
+            return Err(err(origin, hl + 1, format!("channel `{name}` appears twice")));
+        }
+        channels.push(name.to_string());
+    }
+    let mut freq_hz = Vec::new();
+    let mut h: Vec<Vec<(f64, f64)>> = vec![Vec::new(); channels.len()];
+    for (i, l) in lines {
+        let line = i + 1;
+        let fields: Vec<&str> = l.split(',').map(str::trim).collect();
+        if fields.len() != header.len() {
+            return Err(err(origin, line, format!("{} fields, the header has {}", fields.len(), header.len())));
+        }
+        let mut v = Vec::with_capacity(fields.len());
+        for (col, x) in fields.iter().enumerate() {
+            let value = x.parse::<f64>().map_err(|_| err(origin, line, format!("column `{}`: `{x}` is not a number", header[col])))?;
+            if !value.is_finite() {
+                return Err(err(origin, line, format!("column `{}`: `{x}` is not finite", header[col])));
+            }
+            v.push(value);
+        }
+        if let Some(prev) = freq_hz.last() {
+            if v[0] <= *prev {
+                return Err(err(origin, line, format!("frequency {} Hz does not follow {prev} Hz (must increase)", v[0])));
+            }
+        } else if v[0] < 0.0 {
+            return Err(err(origin, line, format!("frequency {} Hz is negative", v[0])));
+        }
+        freq_hz.push(v[0]);
+        for (c, hc) in h.iter_mut().enumerate() {
+            hc.push((v[1 + 2 * c], v[2 + 2 * c]));
+        }
+    }
+    if freq_hz.len() < MIN_LINES {
+        return Err(err(origin, text.lines().count(), format!("{} frequency lines, at least {MIN_LINES} needed", freq_hz.len())));
+    }
+    Ok(MeasuredFrf { freq_hz, channels, h })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> String {
+        let mut s = String::from("# exported\nfreq_hz,f1_re,f1_im\n");
+        for k in 0..10 {
+            s.push_str(&format!("{},{},{}\n", k as f64 * 0.5, 0.1 * k as f64, -0.2));
+        }
+        s
+    }
+
+    #[test]
+    fn reads_an_export() {
+        let f = parse_frf_csv(&sample(), "t.csv").unwrap();
+        assert_eq!(f.channels, vec!["f1"]);
+        assert_eq!(f.freq_hz.len(), 10);
+        assert_eq!(f.h[0][2], (0.2, -0.2));
+        assert!(is_frf_csv(&sample()));
+    }
+
+    #[test]
+    fn errors_name_the_line() {
+        let e = parse_frf_csv(&sample().replace("1.5,", "abc,"), "t.csv").unwrap_err();
+        assert_eq!(e.to_string(), "t.csv, line 6: column `freq_hz`: `abc` is not a number");
+        let e = parse_frf_csv(&sample().replace("2,0.4", "0.2,0.4"), "t.csv").unwrap_err();
+        assert!(e.to_string().contains("line 7: frequency 0.2 Hz does not follow 1.5 Hz"), "{e}");
+        let e = parse_frf_csv(&sample().replace("f1_im", "f2_im"), "t.csv").unwrap_err();
+        assert!(e.to_string().contains("line 2: column `f2_im` should be `f1_im`"), "{e}");
+        let e = parse_frf_csv(&sample().replace(",-0.2\n4.5", ",NaN\n4.5"), "t.csv").unwrap_err();
+        assert!(e.to_string().contains("not finite"), "{e}");
+        assert!(parse_frf_csv("", "t.csv").unwrap_err().to_string().contains("empty file"));
+    }
+}
