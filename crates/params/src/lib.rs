@@ -24,8 +24,10 @@ pub enum ParamError {
     WrongUnit { field: String, unit: String, expected: String },
     #[error("field `{field}`: {reason}")]
     Invalid { field: String, reason: String },
-    #[error("{origin}: {source}")]
-    InFile { origin: String, source: Box<ParamError> },
+    /// (`error`, not `source`: the message already holds the inner one, and
+    /// a `source` would print it twice in an error chain.)
+    #[error("{origin}: {error}")]
+    InFile { origin: String, error: Box<ParamError> },
 }
 
 impl ParamError {
@@ -33,7 +35,7 @@ impl ParamError {
     pub fn in_file(self, origin: &str) -> ParamError {
         match self {
             e @ (ParamError::Toml { .. } | ParamError::InFile { .. }) => e,
-            e => ParamError::InFile { origin: origin.to_string(), source: Box::new(e) },
+            e => ParamError::InFile { origin: origin.to_string(), error: Box::new(e) },
         }
     }
 }

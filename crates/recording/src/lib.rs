@@ -63,6 +63,8 @@ pub enum RecordingError {
     MissingChannel { origin: String, channel: String, present: String },
     #[error("{origin}: channel `{channel}` appears twice")]
     DuplicateChannel { origin: String, channel: String },
+    #[error("{origin}: channel `{channel}` has unit `{unit}`, which is not one of {accepted} (SI; convert g to m/s^2 by x 9.80665)")]
+    UnknownUnit { origin: String, channel: String, unit: String, accepted: String },
     #[error("{origin}: channel `{channel}` has unit `{unit}`, expected `{expected}`")]
     WrongUnit { origin: String, channel: String, unit: String, expected: String },
     #[error("{origin}: channel `{channel}`, sample {index} (t = {time_s} s): {value} is not a finite number")]
@@ -78,6 +80,9 @@ pub enum RecordingError {
     #[error("{origin}, channel `{channel}`, message {index}: {reason}")]
     BadMessage { origin: String, channel: String, index: usize, reason: String },
 }
+
+/// The units a channel may have: SI, as the pipeline computes in them.
+pub const UNITS: [&str; 5] = ["m/s^2", "m/s", "m", "N", "V"];
 
 /// What one pass over an MCAP file gathers: the test metadata, the channel
 /// records, and every sample as (channel id, log time ns, value).
@@ -164,6 +169,9 @@ impl Recording {
             }
             if c.samples.len() != n {
                 return Err(RecordingError::LengthMismatch { origin: origin.into(), channel: c.name.clone(), expected: n, found: c.samples.len() });
+            }
+            if !UNITS.contains(&c.unit.as_str()) {
+                return Err(RecordingError::UnknownUnit { origin: origin.into(), channel: c.name.clone(), unit: c.unit.clone(), accepted: UNITS.map(|u| format!("`{u}`")).join(", ") });
             }
             if let Some(i) = c.samples.iter().position(|v| !v.is_finite()) {
                 return Err(RecordingError::NotFinite { origin: origin.into(), channel: c.name.clone(), index: i, time_s: self.time_s(i), value: c.samples[i].to_string() });
@@ -414,7 +422,7 @@ impl Recording {
             let t = num(0)?;
             if let Some(prev) = times.last() {
                 if t <= *prev {
-                    return Err(RecordingError::NonMonotonic { origin: origin.into(), channel: "time_s".into(), index: times.len(), time_s: t, previous_s: *prev });
+                    return Err(RecordingError::Csv { origin: origin.into(), line, reason: format!("time_s = {t} s does not follow {prev} s (times must increase)") });
                 }
             }
             times.push(t);
@@ -534,10 +542,14 @@ mod tests {
         let stated = r.to_csv().replace("# sample_rate_hz: 500", "# sample_rate_hz: 1000");
         assert!(matches!(Recording::from_csv(&stated, "t.csv").unwrap_err(), RecordingError::RateMismatch { .. }));
         let non_mono = r.to_csv().replace("0.004000,", "0.001000,");
-        assert!(matches!(Recording::from_csv(&non_mono, "t.csv").unwrap_err(), RecordingError::NonMonotonic { .. }));
+        let e = Recording::from_csv(&non_mono, "t.csv").unwrap_err();
+        assert!(matches!(e, RecordingError::Csv { .. }) && e.to_string().contains("does not follow"), "{e}");
         let text = r.to_csv().replace("-3.05e-2", "abc");
         let e = Recording::from_csv(&text, "t.csv").unwrap_err();
         assert!(e.to_string().contains("t.csv, line"), "{e}");
+        let g = r.to_csv().replace("hammer_force [N]", "hammer_force [lbf]");
+        let e = Recording::from_csv(&g, "t.csv").unwrap_err();
+        assert!(matches!(e, RecordingError::UnknownUnit { .. }) && e.to_string().contains("`lbf`"), "{e}");
         let mut dup = r.clone();
         dup.channels[1].name = "floor1_accel".into();
         assert!(matches!(dup.validate("t").unwrap_err(), RecordingError::DuplicateChannel { .. }));
