@@ -190,14 +190,22 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
         });
     }
     if want("reproduce") {
-        // A full `cargo xtask reproduce --check` from a warm build, as a user runs it.
+        // A full `cargo xtask reproduce --force` from a warm build, into a
+        // scratch directory so that the committed outputs are untouched.
         let exe = std::env::current_exe()?;
+        let scratch = std::env::temp_dir().join(format!("roller-bench-{}", std::process::id()));
         let (m, best) = median_ms(few, || {
-            let st = std::process::Command::new(&exe).args(["reproduce", "--check", "--quiet"]).current_dir(paths::root()).status()?;
-            anyhow::ensure!(st.success(), "`cargo xtask reproduce --check` failed");
+            let st = std::process::Command::new(&exe)
+                .args(["reproduce", "--quiet", "--force", "--out"])
+                .arg(scratch.join("out"))
+                .arg("--cache")
+                .arg(scratch.join("cache"))
+                .status()?;
+            anyhow::ensure!(st.success(), "`cargo xtask reproduce --force` failed");
             Ok(())
         })?;
-        push(Timing { name: "reproduce".into(), what: "a full `cargo xtask reproduce --check` from a warm build".into(), runs: few, median_ms: m, best_ms: best, detail: "every stage recomputed".into(), target_ms: None });
+        let _ = std::fs::remove_dir_all(&scratch);
+        push(Timing { name: "reproduce".into(), what: "a full `cargo xtask reproduce --force` (every stage recomputed, figures and report rendered) from a warm build".into(), runs: few, median_ms: m, best_ms: best, detail: "7 stages".into(), target_ms: None });
     }
 
     if opts.record {

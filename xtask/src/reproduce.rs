@@ -96,7 +96,7 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
             "Provenance: stage `{}` (xtask/src/stages/{}.rs), code version {code}; inputs: {}. Machine-readable: report/manifest.json.",
             stage.name,
             stage.name,
-            files.iter().map(|f| format!("{} (sha256 {})", f.path, &f.sha256[..12])).collect::<Vec<_>>().join(", ")
+            if files.is_empty() { "none".to_string() } else { files.iter().map(|f| format!("{} (sha256 {})", f.path, &f.sha256[..12])).collect::<Vec<_>>().join(", ") }
         );
         for s in &mut out.sections {
             s.paragraphs.push(line.clone());

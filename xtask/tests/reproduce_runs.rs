@@ -16,6 +16,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+/// Stages of a reproduce run (xtask/src/stages/mod.rs, ALL).
+const STAGES: usize = 7;
+
 fn xtask() -> Command {
     Command::new(env!("CARGO_BIN_EXE_xtask"))
 }
@@ -87,7 +90,7 @@ fn runs_are_deterministic_cached_safely_and_survive_being_killed() {
     // Determinism: one thread against two, both from a clean state.
     let (a, cache_a) = (temp("a"), temp("cache-a"));
     let run_a = reproduce(&a, &cache_a, 1, &[]);
-    assert_eq!(run_a.stderr.matches("ran: no cached result").count(), 6, "{}", run_a.stderr);
+    assert_eq!(run_a.stderr.matches("ran: no cached result").count(), STAGES, "{}", run_a.stderr);
     let out_a = tree(&a);
     assert!(out_a.contains_key("report/index.html") && out_a.contains_key("report/checks.json"));
     let (b, cache_b) = (temp("b"), temp("cache-b"));
@@ -97,7 +100,7 @@ fn runs_are_deterministic_cached_safely_and_survive_being_killed() {
     // A run served wholly from the cache gives the same bytes.
     let c = temp("c");
     let run_c = reproduce(&c, &cache_a, 2, &[]);
-    assert_eq!(run_c.stderr.matches("skipped: inputs and code unchanged").count(), 6, "{}", run_c.stderr);
+    assert_eq!(run_c.stderr.matches("skipped: inputs and code unchanged").count(), STAGES, "{}", run_c.stderr);
     assert_same(&out_a, &tree(&c), "cached against computed");
 
     // A damaged cache: a flipped byte in one entry, another truncated.
@@ -117,7 +120,7 @@ fn runs_are_deterministic_cached_safely_and_survive_being_killed() {
     assert_same(&out_a, &tree(&d), "after rebuilding a damaged cache");
     let d2 = temp("d2");
     let again = reproduce(&d2, &cache_d, 2, &[]);
-    assert_eq!(again.stderr.matches("skipped").count(), 6, "the rebuilt cache is used: {}", again.stderr);
+    assert_eq!(again.stderr.matches("skipped").count(), STAGES, "the rebuilt cache is used: {}", again.stderr);
 
     // Killed runs: start from the previous outputs, kill at points spread
     // over a cached run (rendering and writing, where a kill could tear a

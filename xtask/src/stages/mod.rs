@@ -6,6 +6,7 @@ pub mod bearing;
 pub mod identify;
 mod inputs;
 pub mod isolated;
+mod performance;
 pub mod table2;
 mod table1;
 
@@ -56,6 +57,12 @@ pub const ALL: &[Stage] = &[
             v.extend(i.study.record.iter().flat_map(|r| r.components.iter().map(|c| format!("data/{c}"))));
             v
         },
+    },
+    Stage {
+        name: "performance",
+        run: performance::run,
+        // Optional: without the file the section says how to make it.
+        inputs: |_| if crate::paths::data("performance.json").exists() { files(&["data/performance.json"]) } else { Vec::new() },
     },
     Stage {
         name: "inputs",

@@ -1,0 +1,86 @@
+//! The report's Performance section: the timings `cargo xtask bench
+//! --record` measured and wrote to data/performance.json, with the machine
+//! they ran on.  Timings are an input here, never computed during a
+//! reproduce run, so the report stays the same bytes on every run; the
+//! section says when they were measured on other code than the report's.
+
+use report::{Section, Table};
+
+use super::StageOutput;
+use crate::bench::{Performance, PERFORMANCE_FILE};
+use crate::reproduce::Inputs;
+use crate::{paths, provenance};
+
+fn ms(v: f64) -> String {
+    if v >= 100.0 { format!("{v:.0}") } else { format!("{v:.2}") }
+}
+
+pub fn run(_inputs: &Inputs) -> anyhow::Result<StageOutput> {
+    let p = paths::data(PERFORMANCE_FILE);
+    let origin = paths::shown(&p);
+    let perf: Option<Performance> = match std::fs::read_to_string(&p) {
+        Ok(text) => Some(serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{origin}: not a performance record ({e}); rerun `cargo xtask bench --record`"))?),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+        Err(e) => anyhow::bail!("cannot read {origin}: {e}"),
+    };
+    let Some(perf) = perf else {
+        return Ok(StageOutput {
+            sections: vec![Section {
+                anchor: "performance".into(),
+                title: "Performance".into(),
+                status: "not measured".into(),
+                paragraphs: vec![format!("{origin} does not exist: run `cargo xtask bench --record` to measure and record the benchmarks.")],
+                figures: vec![],
+                tables: vec![],
+                check_prefixes: vec![],
+            }],
+            reproduced: vec![],
+        });
+    };
+    let current = provenance::code_version()?;
+    let rows = perf
+        .timings
+        .iter()
+        .map(|t| {
+            let verdict = match t.target_ms {
+                Some(target) if t.median_ms < target => format!("under {} ms: met", ms(target)),
+                Some(target) => format!("under {} ms: NOT met ({:.1} x the target)", ms(target), t.median_ms / target),
+                None => "-".into(),
+            };
+            vec![t.name.clone(), t.what.clone(), ms(t.median_ms), ms(t.best_ms), t.runs.to_string(), verdict, t.detail.clone()]
+        })
+        .collect();
+    let mut paragraphs = vec![
+        format!(
+            "Wall-clock timings of the hot paths, measured by `cargo xtask bench --record` (xtask/src/bench.rs) and read from {origin}: machine {}, {} cores, {}, profile {}. Median and best of the runs; the machine is shared, so timings scatter by tens of per cent from run to run.",
+            perf.machine, perf.cores, perf.rustc, perf.profile
+        ),
+        "For scale (the issues): a SciPy BDF solver with an analytic Jacobian needs about 18,000 RHS evaluations and about 1 s for the Fig. 11 problem, and a SciPy implementation 3 to 9 s per isolated earthquake run.".into(),
+    ];
+    if perf.code_version != current {
+        paragraphs.push(format!(
+            "These timings were measured on code version {}, not on the report's {current}: rerun `cargo xtask bench --record` and `cargo xtask reproduce`.",
+            perf.code_version
+        ));
+    } else {
+        paragraphs.push(format!("Measured on the report's code version, {current}."));
+    }
+    Ok(StageOutput {
+        sections: vec![Section {
+            anchor: "performance".into(),
+            title: "Performance".into(),
+            status: format!("measured on {}", perf.machine),
+            paragraphs,
+            figures: vec![],
+            tables: vec![Table {
+                name: "performance".into(),
+                caption: "Benchmarks (ms)".into(),
+                header: ["benchmark", "what", "median (ms)", "best (ms)", "runs", "target", "solver statistics / sizes"].iter().map(|s| s.to_string()).collect(),
+                rows,
+                shown_rows: 0,
+            }],
+            check_prefixes: vec![],
+        }],
+        reproduced: vec![],
+    })
+}
