@@ -193,7 +193,11 @@ impl Recording {
                 .compression(Some(mcap::Compression::Zstd))
                 .profile("")
                 .library("roller-isolation recording")
-                .compression_level(9)
+                // zstd level 19 rather than 9, and sequence 0 below (the MCAP
+                // spec's "no counter"; gaps show in the sample grid instead):
+                // the 516 s impact recording shrinks from 8.1 MB to 6.2 MB, its
+                // write from 2 s to 32 s (measured 2026-12-13).
+                .compression_level(19)
                 // Message indexes cost 16 uncompressed bytes per sample; linear
                 // readers (ours, `mcap cat`) do not need them.
                 .emit_message_indexes(false)
@@ -228,7 +232,7 @@ impl Recording {
                 let t_ns = (i as f64 * 1e9 / self.meta.sample_rate_hz).round() as u64;
                 for (k, c) in self.channels.iter().enumerate() {
                     let data = format!("{{\"value\":{:.*}}}", dec[k], c.samples[i]);
-                    let header = mcap::records::MessageHeader { channel_id: ids[k], sequence: i as u32, log_time: t_ns, publish_time: t_ns };
+                    let header = mcap::records::MessageHeader { channel_id: ids[k], sequence: 0, log_time: t_ns, publish_time: t_ns };
                     w.write_to_known_channel(&header, data.as_bytes()).map_err(err)?;
                 }
             }
