@@ -66,7 +66,32 @@ pub fn code_version() -> anyhow::Result<String> {
 pub struct InputFile {
     pub path: String,
     pub sha256: String,
+    /// For a recording: whether it is emulated, and the seed it was generated from.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub emulated: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
 }
+
+impl InputFile {
+    /// Hashes the file and, for an MCAP recording, reads its test metadata.
+    pub fn of(rel: &str) -> anyhow::Result<InputFile> {
+        let sha256 = file_sha256(rel)?;
+        let (mut emulated, mut seed) = (None, None);
+        if rel.ends_with(".mcap") {
+            let bytes = std::fs::read(paths::resolve(rel)).map_err(|e| anyhow::anyhow!("cannot read {rel}: {e}"))?;
+            let meta = recording::Recording::mcap_test_metadata(&bytes, rel)?;
+            emulated = Some(meta.get("emulated").is_some_and(|v| v == "true"));
+            seed = meta.get("seed").and_then(|s| s.parse().ok());
+        }
+        Ok(InputFile { path: rel.into(), sha256, emulated, seed })
+    }
+}
+
+/// One simulation behind a stage's figures, with its solver statistics (the
+/// rows of the stage's solver-statistics tables).
+#[derive(Serialize)]
+pub struct Simulation(pub std::collections::BTreeMap<String, String>);
 
 #[derive(Serialize)]
 pub struct StageProvenance {
@@ -75,10 +100,13 @@ pub struct StageProvenance {
     pub inputs: Vec<InputFile>,
     pub sections: Vec<String>,
     pub figures: Vec<String>,
+    pub simulations: Vec<Simulation>,
 }
 
 #[derive(Serialize)]
 pub struct Manifest {
     pub code_version: String,
+    /// The readings chosen for the paper's ambiguities (data/*.toml `[readings]`).
+    pub readings: serde_json::Value,
     pub stages: Vec<StageProvenance>,
 }

@@ -72,7 +72,12 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
     let code = provenance::code_version()?;
     let mut sections = Vec::new();
     let mut reproduced = Vec::new();
-    let mut manifest = provenance::Manifest { code_version: code.clone(), stages: Vec::new() };
+    let readings = serde_json::json!({
+        "data/building.toml": inputs.building.readings,
+        "data/bearing.toml": inputs.bearing.readings,
+        "data/study.toml": inputs.study.readings,
+    });
+    let mut manifest = provenance::Manifest { code_version: code.clone(), readings, stages: Vec::new() };
     let cache_dir = opts.cache_dir.clone().unwrap_or_else(cache::default_dir);
     let bar = progress_bar(stages::ALL.len(), opts.quiet);
     for stage in stages::ALL {
@@ -80,7 +85,7 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
         let t0 = Instant::now();
         let files: Vec<provenance::InputFile> = (stage.inputs)(&inputs)
             .into_iter()
-            .map(|p| Ok(provenance::InputFile { sha256: provenance::file_sha256(&p)?, path: p }))
+            .map(|p| provenance::InputFile::of(&p))
             .collect::<anyhow::Result<_>>()?;
         let key = cache::StageKey::new(stage.name, &code, &files);
         let decision = if opts.force { cache::Decision::Run("--force".into()) } else { cache::lookup(&cache_dir, &key) };
@@ -93,10 +98,17 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
             }
         };
         let line = format!(
-            "Provenance: stage `{}` (xtask/src/stages/{}.rs), code version {code}; inputs: {}. Machine-readable: report/manifest.json.",
+            "Provenance: stage `{}` (xtask/src/stages/{}.rs), code version {code}; inputs: {}. Machine-readable, with the chosen readings and the solver statistics of each simulation: report/manifest.json.",
             stage.name,
             stage.name,
-            if files.is_empty() { "none".to_string() } else { files.iter().map(|f| format!("{} (sha256 {})", f.path, &f.sha256[..12])).collect::<Vec<_>>().join(", ") }
+            if files.is_empty() { "none".to_string() } else { files
+                    .iter()
+                    .map(|f| match (f.emulated, f.seed) {
+                        (Some(true), Some(seed)) => format!("{} (sha256 {}, EMULATED, seed {seed})", f.path, &f.sha256[..12]),
+                        _ => format!("{} (sha256 {})", f.path, &f.sha256[..12]),
+                    })
+                    .collect::<Vec<_>>()
+                    .join(", ") }
         );
         for s in &mut out.sections {
             s.paragraphs.push(line.clone());
@@ -107,6 +119,13 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
             inputs: files,
             sections: out.sections.iter().map(|s| s.anchor.clone()).collect(),
             figures: out.sections.iter().flat_map(|s| s.figures.iter().map(|f| format!("figures/{}.svg", f.figure.name))).collect(),
+            simulations: out
+                .sections
+                .iter()
+                .flat_map(|s| s.tables.iter())
+                .filter(|t| t.header.iter().map(String::as_str).eq(stages::STATS_HEADER.iter().copied()))
+                .flat_map(|t| t.rows.iter().map(|r| provenance::Simulation(t.header.iter().cloned().zip(r.iter().cloned()).collect())))
+                .collect(),
         });
         if !opts.quiet {
             bar.suspend(|| eprintln!(

@@ -22,6 +22,12 @@ pub trait OdeSystem {
     fn quadratures(&self) -> usize {
         0
     }
+    /// Writes the trailing `quadratures()` components of f(t, x) into `dx`
+    /// (the others may be overwritten).  Implicit methods call it once per
+    /// converged stage; the default evaluates the whole f.
+    fn quadrature_rates(&self, t: f64, x: &DVector<f64>, dx: &mut DVector<f64>) {
+        self.rhs(t, x, dx);
+    }
     /// For a piecewise-affine f: a key of the piece x lies on, equal for two
     /// states exactly when f(t, .) is the same affine function at both, so
     /// that the Jacobian's implicit block is the same too.  `None` (the

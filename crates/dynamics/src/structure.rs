@@ -193,6 +193,20 @@ impl OdeSystem for System<'_> {
         };
     }
 
+    fn quadrature_rates(&self, t: f64, x: &DVector<f64>, dx: &mut DVector<f64>) {
+        // The energy integrals only: no M^-1 (K u + C v) product.
+        let n = self.n;
+        let ag = self.ground.accel(t);
+        let v = x.rows(n, n);
+        dx.rows_mut(0, n).gemv(1.0, &self.s.damping, &v, 0.0);
+        dx[2 * n + 2] = dx.rows(0, n).dot(&v);
+        dx[2 * n + 1] = -ag * v.dot(&self.m_gamma);
+        dx[2 * n + 3] = match &self.s.bearing {
+            Some((dof, _)) => self.bearing_force(x).0 * v[*dof],
+            None => 0.0,
+        };
+    }
+
     fn jacobian(&self, t: f64, x: &DVector<f64>, jac: &mut DMatrix<f64>) {
         let n = self.n;
         jac.fill(0.0);

@@ -391,31 +391,36 @@ fn stage<S: OdeSystem>(sys: &S, wk: &mut Work, which: Stage, t: f64, h: f64, x_r
         for (z, d) in z.as_mut_slice()[..k].iter_mut().zip(&delta_n.as_slice()[..k]) {
             *z += d;
         }
-        let norm = error_norm(controlled, delta_n, x_ref, z, tol);
-        if !norm.is_finite() {
-            return false;
-        }
-        let rate = if iter == 0 { 0.0 } else { norm / prev_norm };
-        if rate >= 1.0 {
-            return false; // diverging
-        }
+        // A non-finite exact step is caught with the step's error estimate.
         let exact = iter == 0 && start_on_piece && sys.affine_piece(z) == piece;
-        let converged = exact || if iter == 0 { norm <= 1e-3 } else { rate / (1.0 - rate) * norm <= KAPPA };
-        if converged || norm <= 1e-10 {
-            for i in 0..k {
-                f[i] = (z[i] - c[i]) / dh;
+        if !exact {
+            let norm = error_norm(controlled, delta_n, x_ref, z, tol);
+            if !norm.is_finite() {
+                return false;
             }
-            if k < n {
-                sys.rhs(t, z, fz);
-                stats.rhs_evaluations += 1;
-                for i in k..n {
-                    z[i] = c[i] + dh * fz[i];
-                    f[i] = fz[i];
-                }
+            let rate = if iter == 0 { 0.0 } else { norm / prev_norm };
+            if rate >= 1.0 {
+                return false; // diverging
             }
-            return true;
+            let converged = if iter == 0 { norm <= 1e-3 } else { rate / (1.0 - rate) * norm <= KAPPA };
+            if !(converged || norm <= 1e-10) {
+                prev_norm = norm;
+                continue;
+            }
         }
-        prev_norm = norm;
+        for i in 0..k {
+            f[i] = (z[i] - c[i]) / dh;
+        }
+        if k < n {
+            // Counted with the RHS evaluations: it is the quadratures' part of f.
+            sys.quadrature_rates(t, z, fz);
+            stats.rhs_evaluations += 1;
+            for i in k..n {
+                z[i] = c[i] + dh * fz[i];
+                f[i] = fz[i];
+            }
+        }
+        return true;
     }
     false
 }

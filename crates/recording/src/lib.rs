@@ -351,6 +351,21 @@ impl Recording {
         Ok(r)
     }
 
+    /// The `test` metadata of an MCAP recording (kind, setup, rate, whether
+    /// emulated, generator and seed), without reading its samples: the
+    /// writer puts it before the first chunk, so this stops early.
+    pub fn mcap_test_metadata(bytes: &[u8], origin: &str) -> Result<BTreeMap<String, String>, RecordingError> {
+        let merr = |e: mcap::McapError| RecordingError::Mcap { origin: origin.into(), message: e.to_string() };
+        for rec in mcap::read::LinearReader::new(bytes).map_err(merr)? {
+            if let mcap::records::Record::Metadata(m) = rec.map_err(merr)? {
+                if m.name == "test" {
+                    return Ok(m.metadata);
+                }
+            }
+        }
+        Err(RecordingError::NoMetadata { origin: origin.into() })
+    }
+
     /// CSV: `# key: value` metadata lines, then a header
     /// `time_s,<channel> [unit],...` and one row per sample.
     pub fn to_csv(&self) -> String {

@@ -341,18 +341,37 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let cap = si(&inputs.bearing.bearing.capacity, "bearing.capacity", "m");
     let di = res.dampings.iter().position(|d| *d == chosen.damping).expect("computed");
     let mut flags = Vec::new();
+    let mut stats_rows = Vec::new();
     for (ri, rec) in inputs.study.record.iter().enumerate() {
         for (k, eq) in rec.earthquakes.iter().enumerate() {
             let factor = if k == 0 { 1.0 } else { chosen.compression_factor };
             let vi = res.variants.iter().position(|v| v.record == ri && v.component == chosen.components[ri] - 1 && v.factor == factor).expect("computed");
             for (d, design) in designs.iter().enumerate() {
-                let ub = res.isolated[d][di][vi].base_displacement_m;
+                let p = &res.isolated[d][di][vi];
+                let ub = p.base_displacement_m;
                 if ub > cap {
                     flags.push(format!("{} eq {eq}: {:.0} mm", design.key, ub * 1e3));
                 }
+                let st = p.stats.unwrap_or_default();
+                stats_rows.push(vec![
+                    format!("{} eq {eq}", design.key),
+                    "TR-BDF2".into(),
+                    st.steps.to_string(),
+                    st.rejected_steps.to_string(),
+                    st.rhs_evaluations.to_string(),
+                    st.jacobian_evaluations.to_string(),
+                    st.lu_factorisations.to_string(),
+                    st.newton_iterations.to_string(),
+                    "-".into(),
+                ]);
             }
         }
     }
+    let stats = super::stats_table(
+        "table2-solver-stats",
+        "Solver statistics of the 18 isolated runs behind Table 2 (chosen readings; the fixed-base runs are exact first-order-hold solutions); the energy balance is not tracked by the peak study",
+        stats_rows,
+    );
 
     // Ours against published.
     let scatter: Vec<(f64, f64)> = ours.iter().map(|(id, v)| (inputs.ledger.get(id).map_or(f64::NAN, |e| e.published), *v)).collect();
@@ -496,7 +515,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             FigureRef { figure: chart, caption: "Design chart beyond the paper: each bearing design's worst floor-acceleration ratio against its worst base displacement over the six inputs; the paper's three designs marked.".into() },
             FigureRef { figure: spectra_fig, caption: "The six inputs (chosen components; dashed: expanded spectra) with the fixed-base first period and an isolated period marked.".into() },
         ],
-        tables: vec![t2, oat, top],
+        tables: vec![t2, oat, top, stats],
         check_prefixes: vec!["table2/".into(), "text/study/".into(), "claim/".into()],
     };
     Ok(StageOutput { sections: vec![section], reproduced: rep })
