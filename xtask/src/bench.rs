@@ -76,7 +76,7 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
     let inputs = Inputs::load()?;
     let runs = opts.runs.max(1);
     let few = runs.min(3);
-    println!("benchmark (median and best of up to {runs} runs, profile: dev opt-level 3)");
+    println!("benchmark (median and best of up to {runs} runs, dev profile)");
     let mut timings = Vec::new();
     let mut push = |t: Timing| {
         println!("  {:<14} {:>10.3} ms (best {:.3}; {} runs)  {}  [{}]", t.name, t.median_ms, t.best_ms, t.runs, t.what, t.detail);
@@ -195,13 +195,13 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
         let exe = std::env::current_exe()?;
         let scratch = std::env::temp_dir().join(format!("roller-bench-{}", std::process::id()));
         let (m, best) = median_ms(few, || {
-            let st = std::process::Command::new(&exe)
+            let o = std::process::Command::new(&exe)
                 .args(["reproduce", "--quiet", "--force", "--out"])
                 .arg(scratch.join("out"))
                 .arg("--cache")
                 .arg(scratch.join("cache"))
-                .status()?;
-            anyhow::ensure!(st.success(), "`cargo xtask reproduce --force` failed");
+                .output()?;
+            anyhow::ensure!(o.status.success(), "`cargo xtask reproduce --force` failed:\n{}", String::from_utf8_lossy(&o.stderr));
             Ok(())
         })?;
         let _ = std::fs::remove_dir_all(&scratch);
@@ -210,7 +210,7 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
 
     if opts.record {
         anyhow::ensure!(opts.only.is_none(), "--record writes every benchmark; drop --only");
-        let perf = Performance { machine: machine(), cores: std::thread::available_parallelism().map_or(1, |n| n.get()), rustc: rustc_version(), profile: "dev, opt-level 3 (the profile tests and xtask share)".into(), code_version: provenance::code_version()?, timings };
+        let perf = Performance { machine: machine(), cores: std::thread::available_parallelism().map_or(1, |n| n.get()), rustc: rustc_version(), profile: "dev (opt-level 3, no debug assertions, overflow checks on: the profile tests and xtask share)".into(), code_version: provenance::code_version()?, timings };
         let p = paths::data(PERFORMANCE_FILE);
         output::write_atomic(&p, (serde_json::to_string_pretty(&perf)? + "\n").as_bytes())?;
         println!("wrote {} (rerun `cargo xtask reproduce` to show it in the report)", paths::shown(&p));
