@@ -100,7 +100,11 @@ pub const STATS_HEADER: [&str; 9] =
 
 /// One row of a solver-statistics table.
 pub fn stats_row(name: &str, method: &str, r: &dynamics::Response) -> Vec<String> {
-    let s = r.stats;
+    solver_stats_row(name, method, &r.stats, Some(r.energy_closure()))
+}
+
+/// The same from bare statistics, with the energy closure where it was tracked.
+pub fn solver_stats_row(name: &str, method: &str, s: &dynamics::SolverStats, energy_closure: Option<f64>) -> Vec<String> {
     vec![
         name.into(),
         method.into(),
@@ -110,7 +114,7 @@ pub fn stats_row(name: &str, method: &str, r: &dynamics::Response) -> Vec<String
         s.jacobian_evaluations.to_string(),
         s.lu_factorisations.to_string(),
         s.newton_iterations.to_string(),
-        format!("{:.1e}", r.energy_closure()),
+        energy_closure.map_or("-".into(), |c| format!("{c:.1e}")),
     ]
 }
 

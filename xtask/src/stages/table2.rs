@@ -352,18 +352,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                 if ub > cap {
                     flags.push(format!("{} eq {eq}: {:.0} mm", design.key, ub * 1e3));
                 }
-                let st = p.stats.unwrap_or_default();
-                stats_rows.push(vec![
-                    format!("{} eq {eq}", design.key),
-                    "TR-BDF2".into(),
-                    st.steps.to_string(),
-                    st.rejected_steps.to_string(),
-                    st.rhs_evaluations.to_string(),
-                    st.jacobian_evaluations.to_string(),
-                    st.lu_factorisations.to_string(),
-                    st.newton_iterations.to_string(),
-                    "-".into(),
-                ]);
+                stats_rows.push(super::solver_stats_row(&format!("{} eq {eq}", design.key), "TR-BDF2", &p.stats.unwrap_or_default(), None));
             }
         }
     }
