@@ -14,13 +14,6 @@ fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
-/// SHA-256 of a file under the project root.
-pub fn file_sha256(rel: &str) -> anyhow::Result<String> {
-    let p = paths::resolve(rel);
-    let bytes = std::fs::read(&p).map_err(|e| anyhow::anyhow!("cannot read {rel}: {e}"))?;
-    Ok(hex(&Sha256::digest(&bytes)))
-}
-
 fn collect(dir: &Path, out: &mut Vec<std::path::PathBuf>) -> anyhow::Result<()> {
     if !dir.exists() {
         return Ok(());
@@ -76,10 +69,10 @@ pub struct InputFile {
 impl InputFile {
     /// Hashes the file and, for an MCAP recording, reads its test metadata.
     pub fn of(rel: &str) -> anyhow::Result<InputFile> {
-        let sha256 = file_sha256(rel)?;
+        let bytes = std::fs::read(paths::resolve(rel)).map_err(|e| anyhow::anyhow!("cannot read {rel}: {e}"))?;
+        let sha256 = hex(&Sha256::digest(&bytes));
         let (mut emulated, mut seed) = (None, None);
         if rel.ends_with(".mcap") {
-            let bytes = std::fs::read(paths::resolve(rel)).map_err(|e| anyhow::anyhow!("cannot read {rel}: {e}"))?;
             let meta = recording::Recording::mcap_test_metadata(&bytes, rel)?;
             emulated = Some(meta.get("emulated").is_some_and(|v| v == "true"));
             seed = meta.get("seed").and_then(|s| s.parse().ok());

@@ -158,7 +158,7 @@ struct Work {
 }
 
 impl Work {
-    fn new(n: usize, k: usize) -> Self {
+    fn new(n: usize, k: usize, controlled: Vec<bool>) -> Self {
         let v = || DVector::zeros(n);
         Work {
             k,
@@ -168,7 +168,7 @@ impl Work {
             jkk: DMatrix::zeros(k, k),
             lu_h: f64::NAN,
             lu: Factors::new(k),
-            controlled: Vec::new(),
+            controlled,
             c: v(),
             fz: v(),
             delta_n: v(),
@@ -218,8 +218,7 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
     let mut out_x = Vec::with_capacity(t_out.len());
     let mut step_sizes = Vec::new();
     let t_end = t_out.last().copied().unwrap_or(t0);
-    let mut wk = Work::new(n, k);
-    wk.controlled = error_mask(sys);
+    let mut wk = Work::new(n, k, error_mask(sys));
 
     let mut t = t0;
     let mut x = x0.clone();
