@@ -32,6 +32,22 @@ pub struct Structure {
     pub bearing: Option<(usize, BearingParams)>,
 }
 
+impl Structure {
+    /// One DOF: mass (kg), viscous damping (N s/m) and stiffness (N/m), the
+    /// ground acting on it, and optionally a bearing under it.  The test
+    /// problems with known solutions (a damped oscillator, a mass on a
+    /// sloping surface with Coulomb friction) are built from it.
+    pub fn single_dof(mass_kg: f64, damping_n_s_m: f64, stiffness_n_m: f64, bearing: Option<BearingParams>) -> Structure {
+        Structure {
+            mass: DMatrix::from_element(1, 1, mass_kg),
+            damping: DMatrix::from_element(1, 1, damping_n_s_m),
+            stiffness: DMatrix::from_element(1, 1, stiffness_n_m),
+            gamma: DVector::from_element(1, 1.0),
+            bearing: bearing.map(|b| (0, b)),
+        }
+    }
+}
+
 /// Initial state: displacements (m) and velocities (m/s) relative to the
 /// ground, and the bearing's auxiliary variable y (m).
 #[derive(Debug, Clone)]

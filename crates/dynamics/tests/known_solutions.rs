@@ -5,14 +5,7 @@ use dynamics::{simulate, FirstOrderHold, GroundMotion, InitialState, Method, Str
 use nalgebra::{DMatrix, DVector};
 
 fn oscillator(m: f64, k: f64, zeta: f64) -> Structure {
-    let c = 2.0 * zeta * (k * m).sqrt();
-    Structure {
-        mass: DMatrix::from_element(1, 1, m),
-        damping: DMatrix::from_element(1, 1, c),
-        stiffness: DMatrix::from_element(1, 1, k),
-        gamma: DVector::from_element(1, 1.0),
-        bearing: None,
-    }
+    Structure::single_dof(m, 2.0 * zeta * (k * m).sqrt(), k, None)
 }
 
 fn times(t_end: f64, dt: f64) -> Vec<f64> {
@@ -93,16 +86,8 @@ fn first_order_hold_is_exact_for_a_ramp() {
 
 fn sliding_mass(mu: f64, d: f64) -> Structure {
     let m = 7.58;
-    Structure {
-        mass: DMatrix::from_element(1, 1, m),
-        damping: DMatrix::zeros(1, 1),
-        stiffness: DMatrix::zeros(1, 1),
-        gamma: DVector::from_element(1, 1.0),
-        bearing: Some((
-            0,
-            BearingParams { theta_rad: 5f64.to_radians(), mu_r: mu, sliding_force_n: 0.0, d_m: d, carried_mass_kg: m, friction: FrictionModel::PreSlip },
-        )),
-    }
+    let b = BearingParams { theta_rad: 5f64.to_radians(), mu_r: mu, sliding_force_n: 0.0, d_m: d, carried_mass_kg: m, friction: FrictionModel::PreSlip };
+    Structure::single_dof(m, 0.0, 0.0, Some(b))
 }
 
 /// Turning points (t, u) of a free vibration: where u' changes sign.

@@ -152,17 +152,9 @@ pub fn run_all(jobs: &[Job], tol: &Tolerances) -> Vec<Result<Peaks, SolveError>>
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::DMatrix;
 
     fn sdof() -> Structure {
-        let (m, k, c) = (2.0, 800.0, 1.2);
-        Structure {
-            mass: DMatrix::from_element(1, 1, m),
-            damping: DMatrix::from_element(1, 1, c),
-            stiffness: DMatrix::from_element(1, 1, k),
-            gamma: DVector::from_element(1, 1.0),
-            bearing: None,
-        }
+        Structure::single_dof(2.0, 1.2, 800.0, None)
     }
 
     #[test]
