@@ -183,6 +183,11 @@ impl BearingParams {
         class(u_m) * 6 + friction
     }
 
+    /// Total bearing force H = f_s + f_D (Eq. 1), N.
+    pub fn force_n(&self, u_m: f64, v_m_s: f64, y_m: f64) -> f64 {
+        self.restoring_force_n(u_m) + self.friction_force_n(y_m, v_m_s)
+    }
+
     /// Total bearing force H = f_s + f_D (Eq. 1) and its derivatives with
     /// respect to (u_b, u_b', y).
     pub fn force_and_gradient(&self, u_m: f64, v_m_s: f64, y_m: f64) -> (f64, [f64; 3]) {

@@ -10,6 +10,7 @@ pub mod excitation;
 pub mod explicit;
 pub mod linear;
 pub mod ode;
+pub mod small;
 pub mod structure;
 pub mod trbdf2;
 

@@ -22,6 +22,13 @@ pub trait OdeSystem {
     fn quadratures(&self) -> usize {
         0
     }
+    /// Writes the leading `dim() - quadratures()` components of f(t, x) into
+    /// `dx` (the quadratures' rows may be left as they were, or used as
+    /// scratch).  Implicit methods call it in their Newton iterations; the
+    /// default evaluates the whole f.
+    fn state_rates(&self, t: f64, x: &DVector<f64>, dx: &mut DVector<f64>) {
+        self.rhs(t, x, dx);
+    }
     /// Writes the trailing `quadratures()` components of f(t, x) into `dx`
     /// (the others may be overwritten).  Implicit methods call it once per
     /// converged stage; the default evaluates the whole f.

@@ -14,6 +14,7 @@ use serde::Serialize;
 use crate::excitation::GroundMotion;
 use crate::explicit;
 use crate::ode::{OdeSystem, SolveError, SolverStats, Tolerances};
+use crate::small;
 use crate::trbdf2;
 
 /// The linear structure and, optionally, a bearing acting on one DOF.
@@ -122,8 +123,6 @@ pub struct System<'a> {
     n: usize,
     minv_k: DMatrix<f64>,
     minv_c: DMatrix<f64>,
-    /// [M^-1 K, M^-1 C] (n x 2n), applied to [u; v] by one product.
-    minv_kc: DMatrix<f64>,
     /// M^-1 R (zero without a bearing).
     minv_r: DVector<f64>,
     /// M Gamma, for the input energy.
@@ -149,10 +148,18 @@ impl<'a> System<'a> {
         }
         let minv_r = lu.solve(&r).ok_or_else(|| SolveError::Invalid("singular mass matrix".into()))?;
         let m_gamma = &s.mass * &s.gamma;
-        let mut minv_kc = DMatrix::zeros(n, 2 * n);
-        minv_kc.view_mut((0, 0), (n, n)).copy_from(&minv_k);
-        minv_kc.view_mut((0, n), (n, n)).copy_from(&minv_c);
-        Ok(System { s, ground, n, minv_k, minv_c, minv_kc, minv_r, m_gamma })
+        Ok(System { s, ground, n, minv_k, minv_c, minv_r, m_gamma })
+    }
+
+    /// y += alpha A x for an n x n matrix: the fixed-size kernel on the
+    /// level models, nalgebra's product on the all-DOF one.
+    fn product(&self, a: &DMatrix<f64>, x: &[f64], alpha: f64, y: &mut [f64]) {
+        if self.n <= small::MAX {
+            small::mul_acc(self.n, a.as_slice(), x, alpha, y);
+        } else {
+            let x = nalgebra::DVectorView::from_slice(x, x.len());
+            nalgebra::DVectorViewMut::from_slice(y, self.n).gemv(alpha, a, &x, 1.0);
+        }
     }
 
     fn bearing_force(&self, x: &DVector<f64>) -> (f64, [f64; 3]) {
@@ -181,44 +188,52 @@ impl OdeSystem for System<'_> {
     }
 
     fn rhs(&self, t: f64, x: &DVector<f64>, dx: &mut DVector<f64>) {
-        // In place, without temporaries: this is the integrators' hot path.
+        // The quadratures first: they use dx's first rows as scratch.
+        self.quadrature_rates(t, x, dx);
+        self.state_rates(t, x, dx);
+    }
+
+    fn state_rates(&self, t: f64, x: &DVector<f64>, dx: &mut DVector<f64>) {
+        // The integrators' hot path: slices and column updates, without
+        // nalgebra's dynamic-size products, whose set-up costs more than the
+        // arithmetic at n = 5 (callgrind).
         let n = self.n;
+        let (x, dx) = (x.as_slice(), dx.as_mut_slice());
         let ag = self.ground.accel(t);
-        let (h, _) = self.bearing_force(x);
-        // C v, for the viscous dissipation v^T C v, parked in dx's first rows.
-        dx.rows_mut(0, n).gemv(1.0, &self.s.damping, &x.rows(n, n), 0.0);
-        let vcv = dx.rows(0, n).dot(&x.rows(n, n));
-        {
-            let mut acc = dx.rows_mut(n, n);
-            acc.copy_from(&self.s.gamma);
-            acc.scale_mut(-ag);
-            acc.axpy(-h, &self.minv_r, 1.0);
-            acc.gemv(-1.0, &self.minv_kc, &x.rows(0, 2 * n), 1.0);
-        }
-        let v = x.rows(n, n);
-        dx.rows_mut(0, n).copy_from(&v);
-        dx[2 * n] = match &self.s.bearing {
-            Some((dof, b)) => b.aux_rate(x[2 * n], v[*dof]),
+        let (du, rest) = dx.split_at_mut(n);
+        du.copy_from_slice(&x[n..2 * n]);
+        let acc = &mut rest[..n];
+        let h = match &self.s.bearing {
+            Some((dof, b)) => b.force_n(x[*dof], x[n + *dof], x[2 * n]),
             None => 0.0,
         };
-        dx[2 * n + 1] = -ag * v.dot(&self.m_gamma);
-        dx[2 * n + 2] = vcv;
-        dx[2 * n + 3] = match &self.s.bearing {
-            Some((dof, _)) => h * v[*dof],
+        for ((a, g), r) in acc.iter_mut().zip(self.s.gamma.as_slice()).zip(self.minv_r.as_slice()) {
+            *a = -g * ag - h * r;
+        }
+        // - M^-1 (K u + C v).
+        self.product(&self.minv_k, &x[..n], -1.0, acc);
+        self.product(&self.minv_c, &x[n..2 * n], -1.0, acc);
+        dx[2 * n] = match &self.s.bearing {
+            Some((dof, b)) => b.aux_rate(x[2 * n], x[n + *dof]),
             None => 0.0,
         };
     }
 
     fn quadrature_rates(&self, t: f64, x: &DVector<f64>, dx: &mut DVector<f64>) {
-        // The energy integrals only: no M^-1 (K u + C v) product.
+        // The energy integrals only; C v is parked in dx's first rows.
         let n = self.n;
+        let (x, dx) = (x.as_slice(), dx.as_mut_slice());
         let ag = self.ground.accel(t);
-        let v = x.rows(n, n);
-        dx.rows_mut(0, n).gemv(1.0, &self.s.damping, &v, 0.0);
-        dx[2 * n + 2] = dx.rows(0, n).dot(&v);
-        dx[2 * n + 1] = -ag * v.dot(&self.m_gamma);
+        let v = &x[n..2 * n];
+        let cv = &mut dx[..n];
+        cv.fill(0.0);
+        self.product(&self.s.damping, v, 1.0, cv);
+        let vcv: f64 = cv.iter().zip(v).map(|(c, v)| c * v).sum();
+        let v_m_gamma: f64 = v.iter().zip(self.m_gamma.as_slice()).map(|(v, m)| v * m).sum();
+        dx[2 * n + 1] = -ag * v_m_gamma;
+        dx[2 * n + 2] = vcv;
         dx[2 * n + 3] = match &self.s.bearing {
-            Some((dof, _)) => self.bearing_force(x).0 * v[*dof],
+            Some((dof, b)) => b.force_n(x[*dof], v[*dof], x[2 * n]) * v[*dof],
             None => 0.0,
         };
     }
@@ -314,28 +329,30 @@ fn response(sys: &System, t: &[f64], xs: &[DVector<f64>], stats: SolverStats, st
         step_sizes_s,
     };
     let mut dx = DVector::zeros(sys.dim());
-    let stored_of = |x: &DVector<f64>| match &sys.s.bearing {
+    let mut scratch = vec![0.0; n];
+    // 0.5 z^T A z, without temporaries (this runs at every output sample).
+    let mut half_quadratic = |a: &DMatrix<f64>, z: &[f64]| {
+        scratch.fill(0.0);
+        sys.product(a, z, 1.0, &mut scratch);
+        0.5 * scratch.iter().zip(z).map(|(a, z)| a * z).sum::<f64>()
+    };
+    let stored_of = |x: &[f64]| match &sys.s.bearing {
         Some((dof, b)) => b.restoring_potential_j(x[*dof]) + b.preslip_energy_j(x[2 * n]),
         None => 0.0,
     };
-    let held = |x: &DVector<f64>| {
-        let u = x.rows(0, n);
-        let v = x.rows(n, n);
-        0.5 * v.dot(&(&sys.s.mass * v)) + 0.5 * u.dot(&(&sys.s.stiffness * u)) + stored_of(x)
-    };
-    let (initial, stored0) = xs.first().map_or((0.0, 0.0), |x0| (held(x0), stored_of(x0)));
-    for (ti, x) in t.iter().zip(xs) {
+    let (mut initial, mut stored0) = (0.0, 0.0);
+    for (i, (ti, x)) in t.iter().zip(xs).enumerate() {
         sys.rhs(*ti, x, &mut dx);
         let ag = sys.ground.accel(*ti);
-        let u = x.rows(0, n).into_owned();
-        let v = x.rows(n, n).into_owned();
-        let a_rel = dx.rows(n, n).into_owned();
-        let a_abs = &a_rel + &sys.s.gamma * ag;
-        let (h, _) = sys.bearing_force(x);
-        let y = x[2 * n];
-        let kinetic = 0.5 * v.dot(&(&sys.s.mass * &v));
-        let strain = 0.5 * u.dot(&(&sys.s.stiffness * &u));
+        let x = x.as_slice();
+        let (u, v) = (&x[..n], &x[n..2 * n]);
+        let a_rel = &dx.as_slice()[n..2 * n];
+        let kinetic = half_quadratic(&sys.s.mass, v);
+        let strain = half_quadratic(&sys.s.stiffness, u);
         let stored = stored_of(x);
+        if i == 0 {
+            (initial, stored0) = (kinetic + strain + stored, stored);
+        }
         let (input, viscous, bearing_work) = (x[2 * n + 1], x[2 * n + 2], x[2 * n + 3]);
         // The bearing's work is the change of what it stores plus what friction dissipates.
         let friction = bearing_work - (stored - stored0);
@@ -349,12 +366,15 @@ fn response(sys: &System, t: &[f64], xs: &[DVector<f64>], stats: SolverStats, st
             friction_dissipated_j: friction,
             residual_j: initial + input - (kinetic + strain + viscous + stored + friction),
         });
-        r.u_m.push(u.iter().copied().collect());
-        r.v_m_s.push(v.iter().copied().collect());
-        r.a_rel_m_s2.push(a_rel.iter().copied().collect());
-        r.a_abs_m_s2.push(a_abs.iter().copied().collect());
-        r.bearing_force_n.push(h);
-        r.aux_m.push(y);
+        r.u_m.push(u.to_vec());
+        r.v_m_s.push(v.to_vec());
+        r.a_rel_m_s2.push(a_rel.to_vec());
+        r.a_abs_m_s2.push(a_rel.iter().zip(sys.s.gamma.as_slice()).map(|(a, g)| a + g * ag).collect());
+        r.bearing_force_n.push(match &sys.s.bearing {
+            Some((dof, b)) => b.force_n(u[*dof], v[*dof], x[2 * n]),
+            None => 0.0,
+        });
+        r.aux_m.push(x[2 * n]);
     }
     r
 }

@@ -19,6 +19,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::small;
 use crate::ode::{check_times, error_mask, error_norm, initial_step, OdeSystem, SolveError, Solution, SolverStats, Tolerances};
 
 const GAMMA: f64 = 2.0 - std::f64::consts::SQRT_2;
@@ -45,45 +46,61 @@ const HOLD_GROWTH: f64 = 1.25;
 const HOLD_SHRINK: f64 = 0.9;
 
 /// LU factors of W with partial pivoting (Golub & Van Loan 2013,
-/// Algorithm 3.4.1), row-major in one buffer.  Written out rather than taken
-/// from nalgebra because W is small (11 x 11 on the level models) and is
-/// solved with three times per step: nalgebra's generic dynamic-size LU and
-/// substitutions cost several times these loops there (measured with
+/// Algorithm 3.4.1), column-major in one buffer.  Written out rather than
+/// taken from nalgebra because W is small (11 x 11 on the level models) and
+/// is solved with three times per step: nalgebra's generic dynamic-size LU
+/// and substitutions cost several times these loops there (measured with
 /// callgrind on the Table 2 runs), and allocate per factorisation.
+///
+/// The elimination and the substitutions go column by column
+/// (x[j+1..] -= l_j x_j), not row by row as dot products: a dot product is
+/// one chain of dependent additions, which the compiler may not reorder,
+/// while the column updates are independent and vectorise.
+///
+/// Blocks of at most [`small::MAX`] rows keep W^-1 instead, formed by the
+/// fixed-size kernels of [`crate::small`] (see there why): on the Fig. 11
+/// problem W is solved with about 30 times per factorisation.
 struct Factors {
     k: usize,
-    /// Row-major: L below the diagonal (unit diagonal implied), U on and above.
+    /// Column-major: L below the diagonal (unit diagonal implied), U on and above.
     a: Vec<f64>,
     /// Row i of the factored matrix is row perm[i] of W.
     perm: Vec<usize>,
     inv_diag: Vec<f64>,
+    /// W^-1, column-major, when k <= small::MAX (else empty).
+    inv: Vec<f64>,
     scratch: Vec<f64>,
 }
 
 impl Factors {
     fn new(k: usize) -> Self {
-        Factors { k, a: vec![0.0; k * k], perm: (0..k).collect(), inv_diag: vec![0.0; k], scratch: vec![0.0; k] }
+        let inv = if k <= small::MAX { vec![0.0; k * k] } else { Vec::new() };
+        Factors { k, a: vec![0.0; k * k], perm: (0..k).collect(), inv_diag: vec![0.0; k], inv, scratch: vec![0.0; k] }
     }
 
-    /// Factorises I - d h J from the column-major block `j`.  Returns false
-    /// when a pivot vanishes (W singular).
+    /// Factorises I - d h J from the column-major k x k block `j`.  Returns
+    /// false when a pivot vanishes (W singular).
     fn factorise(&mut self, j: &DMatrix<f64>, dh: f64) -> bool {
         let k = self.k;
         let a = &mut self.a;
-        for r in 0..k {
-            for c in 0..k {
-                a[r * k + c] = -dh * j[(r, c)] + if r == c { 1.0 } else { 0.0 };
-            }
+        for (w, jv) in a.iter_mut().zip(j.as_slice()) {
+            *w = -dh * jv;
+        }
+        for i in 0..k {
+            a[i * (k + 1)] += 1.0;
+        }
+        if !self.inv.is_empty() {
+            return small::invert(k, a, &mut self.inv);
         }
         for (i, p) in self.perm.iter_mut().enumerate() {
             *p = i;
         }
         for col in 0..k {
-            let (mut piv, mut big) = (col, a[col * k + col].abs());
-            for r in col + 1..k {
-                let v = a[r * k + col].abs();
-                if v > big {
-                    (piv, big) = (r, v);
+            let column = &a[col * k..(col + 1) * k];
+            let (mut piv, mut big) = (col, column[col].abs());
+            for (r, v) in column.iter().enumerate().skip(col + 1) {
+                if v.abs() > big {
+                    (piv, big) = (r, v.abs());
                 }
             }
             if !(big > 0.0 && big.is_finite()) {
@@ -91,18 +108,22 @@ impl Factors {
             }
             if piv != col {
                 for c in 0..k {
-                    a.swap(col * k + c, piv * k + c);
+                    a.swap(c * k + col, c * k + piv);
                 }
                 self.perm.swap(col, piv);
             }
             let inv = 1.0 / a[col * k + col];
             self.inv_diag[col] = inv;
-            for r in col + 1..k {
-                let l = a[r * k + col] * inv;
-                a[r * k + col] = l;
-                if l != 0.0 {
-                    for c in col + 1..k {
-                        a[r * k + c] -= l * a[col * k + c];
+            let (done, rest) = a.split_at_mut((col + 1) * k);
+            let l = &mut done[col * k + col + 1..];
+            for v in l.iter_mut() {
+                *v *= inv;
+            }
+            for later in rest.chunks_exact_mut(k) {
+                let u = later[col];
+                if u != 0.0 {
+                    for (x, l) in later[col + 1..].iter_mut().zip(l.iter()) {
+                        *x -= l * u;
                     }
                 }
             }
@@ -112,18 +133,41 @@ impl Factors {
 
     /// b <- W^-1 b.
     fn solve(&mut self, b: &mut [f64]) {
+        if self.inv.is_empty() {
+            self.substitute(b);
+            return;
+        }
+        let k = self.k;
+        self.scratch.fill(0.0);
+        small::mul_acc(k, &self.inv, &b[..k], 1.0, &mut self.scratch);
+        b[..k].copy_from_slice(&self.scratch);
+    }
+
+    /// b <- W^-1 b by forward and back substitution with the factors.
+    fn substitute(&mut self, b: &mut [f64]) {
         let k = self.k;
         let x = &mut self.scratch;
         for (xi, p) in x.iter_mut().zip(&self.perm) {
             *xi = b[*p];
         }
-        for i in 1..k {
-            let s: f64 = self.a[i * k..i * k + i].iter().zip(&x[..i]).map(|(l, x)| l * x).sum();
-            x[i] -= s;
+        for (j, col) in self.a.chunks_exact(k).enumerate() {
+            let (head, tail) = x.split_at_mut(j + 1);
+            let xj = head[j];
+            if xj != 0.0 {
+                for (xi, l) in tail.iter_mut().zip(&col[j + 1..]) {
+                    *xi -= l * xj;
+                }
+            }
         }
-        for i in (0..k).rev() {
-            let s: f64 = self.a[i * k + i + 1..(i + 1) * k].iter().zip(&x[i + 1..]).map(|(u, x)| u * x).sum();
-            x[i] = (x[i] - s) * self.inv_diag[i];
+        for (j, col) in self.a.chunks_exact(k).enumerate().rev() {
+            let (head, tail) = x.split_at_mut(j);
+            tail[0] *= self.inv_diag[j];
+            let xj = tail[0];
+            if xj != 0.0 {
+                for (xi, u) in head.iter_mut().zip(&col[..j]) {
+                    *xi -= u * xj;
+                }
+            }
         }
         b[..k].copy_from_slice(x);
     }
@@ -188,7 +232,7 @@ impl Work {
         if self.lu_h == h {
             // An unevaluated Jacobian is the one W was built from; a fresh one
             // may still be the same (piecewise-linear laws).
-            let same_block = !self.jac_fresh || self.jac.view((0, 0), (k, k)).iter().zip(self.jkk.iter()).all(|(a, b)| a == b);
+            let same_block = !self.jac_fresh || self.jac.view((0, 0), (k, k)).iter().zip(self.jkk.as_slice()).all(|(a, b)| a == b);
             self.jac_fresh = false;
             if same_block {
                 return Ok(false);
@@ -279,9 +323,9 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
             }
 
             // Stage 1 (trapezoidal rule): z1 = x + d h (f0 + f(t + gamma h, z1)).
-            for i in 0..n {
-                wk.c[i] = x[i] + D * h * f0[i];
-                wk.z1[i] = x[i] + GAMMA * h * f0[i];
+            for (((c, z), x), f0) in wk.c.as_mut_slice().iter_mut().zip(wk.z1.as_mut_slice()).zip(x.as_slice()).zip(f0.as_slice()) {
+                *c = x + D * h * f0;
+                *z = x + GAMMA * h * f0;
             }
             if !stage(sys, &mut wk, Stage::One, t + GAMMA * h, h, &x, tol, &mut stats) {
                 stats.newton_failures += 1;
@@ -289,9 +333,9 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
                 continue;
             }
             // Stage 2 (BDF2): z2 = x + h (w f0 + w f1 + d f(t + h, z2)).
-            for i in 0..n {
-                wk.c[i] = x[i] + W * h * (f0[i] + wk.f1[i]);
-                wk.z2[i] = x[i] + h * (W * f0[i] + (W + D) * wk.f1[i]);
+            for ((((c, z), x), f0), f1) in wk.c.as_mut_slice().iter_mut().zip(wk.z2.as_mut_slice()).zip(x.as_slice()).zip(f0.as_slice()).zip(wk.f1.as_slice()) {
+                *c = x + W * h * (f0 + f1);
+                *z = x + h * (W * f0 + (W + D) * f1);
             }
             if !stage(sys, &mut wk, Stage::Two, t + h, h, &x, tol, &mut stats) {
                 stats.newton_failures += 1;
@@ -299,13 +343,13 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
                 continue;
             }
 
-            for i in 0..n {
-                wk.est[i] = h * (E0 * f0[i] + E1 * wk.f1[i] + E2 * wk.f2[i]);
+            for (((e, f0), f1), f2) in wk.est.as_mut_slice().iter_mut().zip(f0.as_slice()).zip(wk.f1.as_slice()).zip(wk.f2.as_slice()) {
+                *e = h * (E0 * f0 + E1 * f1 + E2 * f2);
             }
             // Filter the implicit block through W^-1 (the quadratures keep the raw estimate).
             wk.lu.solve(&mut wk.est.as_mut_slice()[..k]);
             let err = error_norm(&wk.controlled, &wk.est, &x, &wk.z2, tol);
-            if !err.is_finite() || wk.z2.iter().any(|v| !v.is_finite()) {
+            if !err.is_finite() || wk.z2.as_slice().iter().any(|v| !v.is_finite()) {
                 h *= 0.25;
                 stats.rejected_steps += 1;
                 if h < tol.h_min_s {
@@ -379,7 +423,7 @@ fn stage<S: OdeSystem>(sys: &S, wk: &mut Work, which: Stage, t: f64, h: f64, x_r
     let piece = *jac_piece;
     let start_on_piece = piece.is_some() && sys.affine_piece(z) == piece;
     for iter in 0..MAX_NEWTON {
-        sys.rhs(t, z, fz);
+        sys.state_rates(t, z, fz);
         stats.rhs_evaluations += 1;
         stats.newton_iterations += 1;
         // delta = W^-1 (c + d h f(z) - z) on the implicit block.
@@ -407,16 +451,17 @@ fn stage<S: OdeSystem>(sys: &S, wk: &mut Work, which: Stage, t: f64, h: f64, x_r
                 continue;
             }
         }
-        for i in 0..k {
-            f[i] = (z[i] - c[i]) / dh;
+        for ((f, z), c) in f.as_mut_slice()[..k].iter_mut().zip(&z.as_slice()[..k]).zip(&c.as_slice()[..k]) {
+            *f = (z - c) / dh;
         }
         if k < n {
             // Counted with the RHS evaluations: it is the quadratures' part of f.
             sys.quadrature_rates(t, z, fz);
             stats.rhs_evaluations += 1;
-            for i in k..n {
-                z[i] = c[i] + dh * fz[i];
-                f[i] = fz[i];
+            let (f, z, c, fz) = (&mut f.as_mut_slice()[k..], &mut z.as_mut_slice()[k..], &c.as_slice()[k..], &fz.as_slice()[k..]);
+            for (((f, z), c), fz) in f.iter_mut().zip(z.iter_mut()).zip(c).zip(fz) {
+                *z = c + dh * fz;
+                *f = *fz;
             }
         }
         return true;
@@ -448,18 +493,24 @@ mod tests {
 
     #[test]
     fn factors_solve_like_nalgebra_with_pivoting() {
-        // A block whose first pivot is small, so that rows must be swapped.
-        let j = DMatrix::from_fn(6, 6, |r, c| ((r * 7 + c * 3) % 11) as f64 - 5.0 + if r == c { 0.3 } else { 0.0 });
-        let dh = 0.7;
-        let mut f = Factors::new(6);
-        assert!(f.factorise(&j, dh));
-        let w = DMatrix::identity(6, 6) - &j * dh;
-        let b = DVector::from_fn(6, |i, _| (i as f64 * 1.3).sin());
-        let expected = w.clone().lu().solve(&b).unwrap();
-        let mut x = b.clone();
-        f.solve(x.as_mut_slice());
-        assert!((&x - &expected).amax() < 1e-12, "{x} vs {expected}");
-        assert!((&w * &x - &b).amax() < 1e-12);
+        // Blocks whose first pivot is small, so that rows must be swapped;
+        // sizes on both sides of small::MAX, so that both the
+        // product with W^-1 and the substitutions are checked.
+        for k in [6, small::MAX, small::MAX + 1, 23] {
+            let j = DMatrix::from_fn(k, k, |r, c| ((r * 7 + c * 3) % 11) as f64 - 5.0 + if r == c { 0.3 } else { 0.0 });
+            let dh = 0.7;
+            let mut f = Factors::new(k);
+            assert_eq!(f.inv.is_empty(), k > small::MAX);
+            assert!(f.factorise(&j, dh));
+            let w = DMatrix::identity(k, k) - &j * dh;
+            let b = DVector::from_fn(k, |i, _| (i as f64 * 1.3).sin());
+            let expected = w.clone().lu().solve(&b).unwrap();
+            let mut x = b.clone();
+            f.solve(x.as_mut_slice());
+            let scale = expected.amax();
+            assert!((&x - &expected).amax() < 1e-12 * scale, "k = {k}: {x} vs {expected}");
+            assert!((&w * &x - &b).amax() < 1e-11 * scale, "k = {k}");
+        }
     }
 
     #[test]

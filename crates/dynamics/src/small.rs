@@ -1,0 +1,159 @@
+//! Dense kernels for the small square matrices of the level models (the
+//! 11 x 11 iteration matrix of the frame's four floors and base on a
+//! bearing, the 5 x 5 M^-1 K, M^-1 C and C), with the size a compile-time
+//! constant.
+//!
+//! Why not dynamic loops: at k = 11 a dynamic-size loop spends more
+//! instructions on its set-up and remainder than on the arithmetic (about
+//! 900 instructions for an 11 x 11 matrix-vector product, callgrind), while
+//! with K known the loops unroll into straight vector code.  TR-BDF2 solves
+//! with W three times per step and factorises it rarely, so on these sizes
+//! it keeps W^-1 (formed here by Gauss-Jordan elimination) rather than LU
+//! factors: a solve is then one product.  W = I - d h J is close to the
+//! identity at the step sizes accuracy asks for, so the explicit inverse is
+//! as accurate as the substitutions here (tests against nalgebra's LU below
+//! and in `trbdf2`).
+
+/// The largest size the kernels are instantiated for.
+pub const MAX: usize = 16;
+
+/// Calls `$f::<K>($args)` for the runtime size `$k` in 1..=MAX.
+macro_rules! by_size {
+    ($k:expr, $f:ident($($arg:expr),*)) => {
+        match $k {
+            1 => $f::<1>($($arg),*),
+            2 => $f::<2>($($arg),*),
+            3 => $f::<3>($($arg),*),
+            4 => $f::<4>($($arg),*),
+            5 => $f::<5>($($arg),*),
+            6 => $f::<6>($($arg),*),
+            7 => $f::<7>($($arg),*),
+            8 => $f::<8>($($arg),*),
+            9 => $f::<9>($($arg),*),
+            10 => $f::<10>($($arg),*),
+            11 => $f::<11>($($arg),*),
+            12 => $f::<12>($($arg),*),
+            13 => $f::<13>($($arg),*),
+            14 => $f::<14>($($arg),*),
+            15 => $f::<15>($($arg),*),
+            16 => $f::<16>($($arg),*),
+            k => panic!("small-matrix kernel called with k = {k} (at most {MAX})"),
+        }
+    };
+}
+
+/// Inverts the column-major k x k matrix `a` into `inv`
+/// (column-major) by Gauss-Jordan elimination with partial pivoting
+/// (Golub & Van Loan 2013, Section 3.4).  Returns false when a pivot
+/// vanishes.  `a` and `inv` hold exactly k * k values, k <= [`MAX`].
+pub fn invert(k: usize, a: &[f64], inv: &mut [f64]) -> bool {
+    assert!(a.len() == k * k && inv.len() == k * k, "invert: {k} x {k} needs {} values", k * k);
+    by_size!(k, invert_fixed(a, inv))
+}
+
+/// y += alpha A x for the column-major k x k matrix `a`; `x` and `y` hold
+/// k values, k <= [`MAX`].
+pub fn mul_acc(k: usize, a: &[f64], x: &[f64], alpha: f64, y: &mut [f64]) {
+    assert!(a.len() == k * k && x.len() == k && y.len() == k, "mul_acc: sizes do not match k = {k}");
+    by_size!(k, mul_acc_fixed(a, x, alpha, y))
+}
+
+fn invert_fixed<const K: usize>(a: &[f64], inv: &mut [f64]) -> bool {
+    // Row-major copies: the eliminations below work on whole rows.
+    let mut m = [[0.0f64; K]; K];
+    let mut r = [[0.0f64; K]; K];
+    for c in 0..K {
+        for i in 0..K {
+            m[i][c] = a[c * K + i];
+        }
+        r[c][c] = 1.0;
+    }
+    for col in 0..K {
+        let mut piv = col;
+        for i in col + 1..K {
+            if m[i][col].abs() > m[piv][col].abs() {
+                piv = i;
+            }
+        }
+        let p = m[piv][col];
+        if !(p != 0.0 && p.is_finite()) {
+            return false;
+        }
+        m.swap(col, piv);
+        r.swap(col, piv);
+        let inv_p = 1.0 / p;
+        let (mrow, rrow) = (m[col], r[col]);
+        for i in 0..K {
+            if i != col {
+                let l = m[i][col] * inv_p;
+                if l != 0.0 {
+                    for c in 0..K {
+                        m[i][c] -= l * mrow[c];
+                        r[i][c] -= l * rrow[c];
+                    }
+                }
+            }
+        }
+        for c in 0..K {
+            m[col][c] *= inv_p;
+            r[col][c] *= inv_p;
+        }
+    }
+    for c in 0..K {
+        for i in 0..K {
+            inv[c * K + i] = r[i][c];
+        }
+    }
+    true
+}
+
+fn mul_acc_fixed<const K: usize>(a: &[f64], x: &[f64], alpha: f64, y: &mut [f64]) {
+    // With both sizes known the loops unroll into straight vector code (a
+    // dynamic column count costs about 1.7 times the instructions at k = 11),
+    // and the sums stay in registers.
+    let (a, x, y) = (&a[..K * K], &x[..K], &mut y[..K]);
+    for j in 0..K {
+        let xj = alpha * x[j];
+        for i in 0..K {
+            y[i] += a[j * K + i] * xj;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{DMatrix, DVector};
+
+    #[test]
+    fn inverse_and_product_match_nalgebra_on_every_size() {
+        for k in 1..=MAX {
+            // A first pivot of zero forces a row swap.
+            let w = DMatrix::from_fn(k, k, |r, c| if r == c && r > 0 { 3.0 } else { ((r * 7 + c * 3) % 11) as f64 / 5.0 - 1.0 + if r == 0 && c == 0 { 0.2 } else { 0.0 } });
+            let w = if k > 1 { let mut w = w; w[(0, 0)] = 0.0; w } else { w };
+            let mut inv = vec![0.0; k * k];
+            assert!(invert(k, w.as_slice(), &mut inv), "k = {k}");
+            let b = DVector::from_fn(k, |i, _| (i as f64 * 1.3).sin() + 0.5);
+            let mut x = vec![0.0; k];
+            mul_acc(k, &inv, b.as_slice(), 1.0, &mut x);
+            let expected = w.clone().lu().solve(&b).unwrap();
+            let err = (DVector::from_vec(x) - &expected).amax();
+            assert!(err < 1e-12 * expected.amax().max(1.0), "k = {k}: error {err:e}");
+        }
+    }
+
+    #[test]
+    fn product_accumulates() {
+        let a = DMatrix::from_fn(5, 5, |r, c| (r as f64 - 2.0) * 0.3 + c as f64 * 0.1);
+        let x = DVector::from_fn(5, |i, _| (i as f64).cos());
+        let mut y = vec![1.0; 5];
+        mul_acc(5, a.as_slice(), x.as_slice(), -2.0, &mut y);
+        let expected = DVector::from_element(5, 1.0) - 2.0 * &a * &x;
+        assert!((DVector::from_vec(y) - expected).amax() < 1e-13);
+    }
+
+    #[test]
+    fn singular_matrix_is_reported() {
+        assert!(!invert(2, &[1.0, 2.0, 2.0, 4.0], &mut [0.0; 4]));
+    }
+}
