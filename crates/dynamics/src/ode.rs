@@ -22,6 +22,14 @@ pub trait OdeSystem {
     fn quadratures(&self) -> usize {
         0
     }
+    /// For a second-order system in first-order form, x = [u, v, ...] with
+    /// u' = v: the length n of u, so that f's first n components are
+    /// x[n..2n] and J's first n rows are [0 I 0].  Implicit methods then
+    /// solve with an iteration matrix of the trailing components only
+    /// (see `trbdf2`).  0 (the default): no such structure.
+    fn second_order(&self) -> usize {
+        0
+    }
     /// Writes the leading `dim() - quadratures()` components of f(t, x) into
     /// `dx` (the quadratures' rows may be left as they were, or used as
     /// scratch).  Implicit methods call it in their Newton iterations; the

@@ -37,10 +37,11 @@ macro_rules! by_size {
             14 => $f::<14>($($arg),*),
             15 => $f::<15>($($arg),*),
             16 => $f::<16>($($arg),*),
-            k => panic!("small-matrix kernel called with k = {k} (at most {MAX})"),
+            k => panic!("small-matrix kernel called with k = {k} (at most {})", $crate::small::MAX),
         }
     };
 }
+pub(crate) use by_size;
 
 /// Inverts the column-major k x k matrix `a` into `inv`
 /// (column-major) by Gauss-Jordan elimination with partial pivoting
@@ -49,6 +50,12 @@ macro_rules! by_size {
 pub fn invert(k: usize, a: &[f64], inv: &mut [f64]) -> bool {
     assert!(a.len() == k * k && inv.len() == k * k, "invert: {k} x {k} needs {} values", k * k);
     by_size!(k, invert_fixed(a, inv))
+}
+
+/// x <- A x for the column-major k x k matrix `a`; `x` holds k values.
+pub fn mul_in_place(k: usize, a: &[f64], x: &mut [f64]) {
+    assert!(a.len() == k * k && x.len() == k, "mul_in_place: sizes do not match k = {k}");
+    by_size!(k, mul_in_place_fixed(a, x))
 }
 
 /// y += alpha A x for the column-major k x k matrix `a`; `x` and `y` hold
@@ -107,6 +114,20 @@ fn invert_fixed<const K: usize>(a: &[f64], inv: &mut [f64]) -> bool {
     true
 }
 
+fn mul_in_place_fixed<const K: usize>(a: &[f64], x: &mut [f64]) {
+    // Fixed-size copies compile to register moves, not memcpy calls.
+    let (a, x) = (&a[..K * K], &mut x[..K]);
+    let mut b = [0.0f64; K];
+    b.copy_from_slice(x);
+    let mut y = [0.0f64; K];
+    for j in 0..K {
+        for i in 0..K {
+            y[i] += a[j * K + i] * b[j];
+        }
+    }
+    x.copy_from_slice(&y);
+}
+
 fn mul_acc_fixed<const K: usize>(a: &[f64], x: &[f64], alpha: f64, y: &mut [f64]) {
     // With both sizes known the loops unroll into straight vector code (a
     // dynamic column count costs about 1.7 times the instructions at k = 11),
@@ -134,8 +155,8 @@ mod tests {
             let mut inv = vec![0.0; k * k];
             assert!(invert(k, w.as_slice(), &mut inv), "k = {k}");
             let b = DVector::from_fn(k, |i, _| (i as f64 * 1.3).sin() + 0.5);
-            let mut x = vec![0.0; k];
-            mul_acc(k, &inv, b.as_slice(), 1.0, &mut x);
+            let mut x = b.as_slice().to_vec();
+            mul_in_place(k, &inv, &mut x);
             let expected = w.clone().lu().solve(&b).unwrap();
             let err = (DVector::from_vec(x) - &expected).amax();
             assert!(err < 1e-12 * expected.amax().max(1.0), "k = {k}: error {err:e}");

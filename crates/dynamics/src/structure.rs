@@ -281,6 +281,11 @@ impl OdeSystem for System<'_> {
         3
     }
 
+    fn second_order(&self) -> usize {
+        // x = [u, u', y, ...]: Eq. (6)'s first block row is u' = u'.
+        self.n
+    }
+
     fn next_breakpoint(&self, t: f64) -> Option<f64> {
         self.ground.next_kink_s(t)
     }

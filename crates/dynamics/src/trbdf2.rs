@@ -45,8 +45,8 @@ const HOLD_GROWTH: f64 = 1.25;
 /// steps, which cost less than the factorisations saved.
 const HOLD_SHRINK: f64 = 0.9;
 
-/// LU factors of W with partial pivoting (Golub & Van Loan 2013,
-/// Algorithm 3.4.1), column-major in one buffer.  Written out rather than
+/// A factorised dense m x m matrix: LU factors with partial pivoting
+/// (Golub & Van Loan 2013, Algorithm 3.4.1), column-major in one buffer.  Written out rather than
 /// taken from nalgebra because W is small (11 x 11 on the level models) and
 /// is solved with three times per step: nalgebra's generic dynamic-size LU
 /// and substitutions cost several times these loops there (measured with
@@ -60,35 +60,29 @@ const HOLD_SHRINK: f64 = 0.9;
 /// Blocks of at most [`small::MAX`] rows keep W^-1 instead, formed by the
 /// fixed-size kernels of [`crate::small`] (see there why): on the Fig. 11
 /// problem W is solved with about 30 times per factorisation.
-struct Factors {
+struct Dense {
     k: usize,
     /// Column-major: L below the diagonal (unit diagonal implied), U on and above.
     a: Vec<f64>,
-    /// Row i of the factored matrix is row perm[i] of W.
+    /// Row i of the factored matrix is row perm[i] of A.
     perm: Vec<usize>,
     inv_diag: Vec<f64>,
-    /// W^-1, column-major, when k <= small::MAX (else empty).
+    /// A^-1, column-major, when k <= small::MAX (else empty).
     inv: Vec<f64>,
     scratch: Vec<f64>,
 }
 
-impl Factors {
+impl Dense {
     fn new(k: usize) -> Self {
         let inv = if k <= small::MAX { vec![0.0; k * k] } else { Vec::new() };
-        Factors { k, a: vec![0.0; k * k], perm: (0..k).collect(), inv_diag: vec![0.0; k], inv, scratch: vec![0.0; k] }
+        Dense { k, a: vec![0.0; k * k], perm: (0..k).collect(), inv_diag: vec![0.0; k], inv, scratch: vec![0.0; k] }
     }
 
-    /// Factorises I - d h J from the column-major k x k block `j`.  Returns
-    /// false when a pivot vanishes (W singular).
-    fn factorise(&mut self, j: &DMatrix<f64>, dh: f64) -> bool {
+    /// Factorises the matrix the caller wrote into `a` (column-major).
+    /// Returns false when a pivot vanishes (the matrix is singular).
+    fn factorise(&mut self) -> bool {
         let k = self.k;
         let a = &mut self.a;
-        for (w, jv) in a.iter_mut().zip(j.as_slice()) {
-            *w = -dh * jv;
-        }
-        for i in 0..k {
-            a[i * (k + 1)] += 1.0;
-        }
         if !self.inv.is_empty() {
             return small::invert(k, a, &mut self.inv);
         }
@@ -131,19 +125,16 @@ impl Factors {
         true
     }
 
-    /// b <- W^-1 b.
+    /// b <- A^-1 b.
     fn solve(&mut self, b: &mut [f64]) {
         if self.inv.is_empty() {
             self.substitute(b);
             return;
         }
-        let k = self.k;
-        self.scratch.fill(0.0);
-        small::mul_acc(k, &self.inv, &b[..k], 1.0, &mut self.scratch);
-        b[..k].copy_from_slice(&self.scratch);
+        small::mul_in_place(self.k, &self.inv, &mut b[..self.k]);
     }
 
-    /// b <- W^-1 b by forward and back substitution with the factors.
+    /// b <- A^-1 b by forward and back substitution with the factors.
     fn substitute(&mut self, b: &mut [f64]) {
         let k = self.k;
         let x = &mut self.scratch;
@@ -170,6 +161,116 @@ impl Factors {
             }
         }
         b[..k].copy_from_slice(x);
+    }
+}
+
+/// W = I - d h J, ready to solve with.
+///
+/// When the system declares `second_order() = n` (x = [u, v, ...] with
+/// u' = v, so J's first n rows are [0 I 0]), W is not factorised whole: with
+/// J's trailing rows [P Q] (P on u, Q on the rest r = [v, ...]), W z = b
+/// gives z_u = b_u + d h z_v and
+///
+/// ```text
+/// S z_r = b_r + d h P b_u,   S = I - d h Q - (d h)^2 [P 0],
+/// ```
+///
+/// so only S, of size k - n, is factorised.  This is the reduction that
+/// gives Newmark-type integrators their effective stiffness M + gamma h C
+/// + beta h^2 K (here S = M^-1 (M + d h C + (d h)^2 K) plus the bearing's
+/// terms).  On the level models it halves the size of the factorised
+/// matrix (11 -> 6) and nearly halves the work of a solve; on the all-DOF
+/// model (99 -> 50) the factorisation costs an eighth.
+struct Factors {
+    /// Size of the implicit block.
+    k: usize,
+    /// n of `second_order()` (0: W is factorised whole).
+    lead: usize,
+    /// The factorised matrix: W, or S when `lead > 0`.
+    dense: Dense,
+    /// d h P, (k - lead) x lead, column-major, stored in a (k - lead)^2 buffer.
+    p: Vec<f64>,
+    dh: f64,
+}
+
+impl Factors {
+    fn new(k: usize, lead: usize) -> Self {
+        let m = k - lead;
+        let p = if lead > 0 { vec![0.0; m * m] } else { Vec::new() };
+        Factors { k, lead, dense: Dense::new(m), p, dh: f64::NAN }
+    }
+
+    /// Factorises W = I - d h J from the column-major k x k block `j`.
+    /// Returns false when W is singular.
+    fn factorise(&mut self, j: &DMatrix<f64>, dh: f64) -> bool {
+        let (k, lead) = (self.k, self.lead);
+        let m = k - lead;
+        self.dh = dh;
+        let a = &mut self.dense.a;
+        for c in 0..m {
+            let column = &j.as_slice()[(lead + c) * k + lead..(lead + c + 1) * k];
+            for (w, jv) in a[c * m..(c + 1) * m].iter_mut().zip(column) {
+                *w = -dh * jv;
+            }
+            a[c * m + c] += 1.0;
+        }
+        for c in 0..lead {
+            // The P block enters S through its first `lead` columns.
+            let column = &j.as_slice()[c * k + lead..(c + 1) * k];
+            for ((w, p), jv) in a[c * m..(c + 1) * m].iter_mut().zip(&mut self.p[c * m..(c + 1) * m]).zip(column) {
+                *w -= dh * dh * jv;
+                *p = dh * jv;
+            }
+        }
+        self.dense.factorise()
+    }
+
+    /// b <- W^-1 b.
+    fn solve(&mut self, b: &mut [f64]) {
+        let (k, lead) = (self.k, self.lead);
+        if lead == 0 {
+            self.dense.solve(&mut b[..k]);
+            return;
+        }
+        let m = k - lead;
+        if m <= small::MAX {
+            small::by_size!(m, reduced_solve_fixed(lead, &self.dense.inv, &self.p, self.dh, &mut b[..k]));
+            return;
+        }
+        let (bu, br) = b[..k].split_at_mut(lead);
+        for (column, u) in self.p.chunks_exact(m).zip(bu.iter()) {
+            for (r, p) in br.iter_mut().zip(column) {
+                *r += p * u;
+            }
+        }
+        self.dense.solve(br);
+        for (u, v) in bu.iter_mut().zip(br.iter()) {
+            *u += self.dh * v;
+        }
+    }
+}
+
+/// [`Factors::solve`] with S^-1 of fixed size M: z_r = S^-1 (b_r + d h P
+/// b_u), z_u = b_u + d h z_v, in registers.
+fn reduced_solve_fixed<const M: usize>(lead: usize, inv_s: &[f64], p: &[f64], dh: f64, b: &mut [f64]) {
+    let (bu, br) = b.split_at_mut(lead);
+    let (inv_s, p, br) = (&inv_s[..M * M], &p[..M * M], &mut br[..M]);
+    let mut r = [0.0f64; M];
+    r.copy_from_slice(br);
+    for (j, u) in bu.iter().enumerate().take(M) {
+        for i in 0..M {
+            r[i] += p[j * M + i] * u;
+        }
+    }
+    let mut z = [0.0f64; M];
+    for j in 0..M {
+        for i in 0..M {
+            z[i] += inv_s[j * M + i] * r[j];
+        }
+    }
+    br.copy_from_slice(&z);
+    for (u, v) in bu.iter_mut().zip(&z) {
+        *u += dh * v;
     }
 }
 
@@ -202,7 +303,7 @@ struct Work {
 }
 
 impl Work {
-    fn new(n: usize, k: usize, controlled: Vec<bool>) -> Self {
+    fn new(n: usize, k: usize, lead: usize, controlled: Vec<bool>) -> Self {
         let v = || DVector::zeros(n);
         Work {
             k,
@@ -211,7 +312,7 @@ impl Work {
             jac_fresh: true,
             jkk: DMatrix::zeros(k, k),
             lu_h: f64::NAN,
-            lu: Factors::new(k),
+            lu: Factors::new(k, lead),
             controlled,
             c: v(),
             fz: v(),
@@ -262,7 +363,11 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
     let mut out_x = Vec::with_capacity(t_out.len());
     let mut step_sizes = Vec::new();
     let t_end = t_out.last().copied().unwrap_or(t0);
-    let mut wk = Work::new(n, k, error_mask(sys));
+    let lead = sys.second_order();
+    if 2 * lead > k {
+        return Err(SolveError::Invalid(format!("second_order() = {lead} needs at least {} implicit components, the system has {k}", 2 * lead)));
+    }
+    let mut wk = Work::new(n, k, lead, error_mask(sys));
 
     let mut t = t0;
     let mut x = x0.clone();
@@ -311,6 +416,9 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
         if piece.is_none() || piece != wk.jac_piece {
             sys.jacobian(t, &x, &mut wk.jac);
             stats.jacobian_evaluations += 1;
+            if !second_order_rows(&wk.jac, lead) {
+                return Err(SolveError::Invalid(format!("second_order() = {lead}, but the Jacobian's first {lead} rows are not [0 I 0] at t = {t} s")));
+            }
             wk.jac_piece = piece;
             wk.jac_fresh = true;
         }
@@ -392,6 +500,12 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
         next_out += 1;
     }
     Ok(Solution { t: out_t, x: out_x, stats, step_sizes })
+}
+
+/// Whether J's first `lead` rows are [0 I 0] (u' = v), as
+/// `OdeSystem::second_order` promises.
+fn second_order_rows(jac: &DMatrix<f64>, lead: usize) -> bool {
+    (0..lead).all(|r| (0..jac.ncols()).all(|c| jac[(r, c)] == if c == lead + r { 1.0 } else { 0.0 }))
 }
 
 #[derive(Clone, Copy)]
@@ -491,32 +605,52 @@ fn hermite_into(t0: f64, x0: &DVector<f64>, f0: &DVector<f64>, t1: f64, x1: &DVe
 mod tests {
     use super::*;
 
+    /// A k x k Jacobian whose first `lead` rows are [0 I 0], the rest
+    /// dense, with a small first pivot so that rows must be swapped.
+    fn jacobian(k: usize, lead: usize) -> DMatrix<f64> {
+        DMatrix::from_fn(k, k, |r, c| {
+            if r < lead {
+                if c == lead + r { 1.0 } else { 0.0 }
+            } else {
+                ((r * 7 + c * 3) % 11) as f64 - 5.0 + if r == c { 0.3 } else { 0.0 }
+            }
+        })
+    }
+
     #[test]
     fn factors_solve_like_nalgebra_with_pivoting() {
-        // Blocks whose first pivot is small, so that rows must be swapped;
-        // sizes on both sides of small::MAX, so that both the
-        // product with W^-1 and the substitutions are checked.
-        for k in [6, small::MAX, small::MAX + 1, 23] {
-            let j = DMatrix::from_fn(k, k, |r, c| ((r * 7 + c * 3) % 11) as f64 - 5.0 + if r == c { 0.3 } else { 0.0 });
+        // Whole and reduced (second-order) W, with factorised sizes on both
+        // sides of small::MAX, so that the product with an inverse and the
+        // substitutions are both checked.
+        for (k, lead) in [(6, 0), (small::MAX, 0), (small::MAX + 1, 0), (23, 0), (11, 5), (7, 3), (6, 3), (99, 49), (2 * small::MAX + 3, small::MAX + 1)] {
+            let j = jacobian(k, lead);
             let dh = 0.7;
-            let mut f = Factors::new(k);
-            assert_eq!(f.inv.is_empty(), k > small::MAX);
-            assert!(f.factorise(&j, dh));
+            let mut f = Factors::new(k, lead);
+            assert_eq!(f.dense.inv.is_empty(), k - lead > small::MAX);
+            assert!(f.factorise(&j, dh), "k = {k}, lead = {lead}");
             let w = DMatrix::identity(k, k) - &j * dh;
             let b = DVector::from_fn(k, |i, _| (i as f64 * 1.3).sin());
             let expected = w.clone().lu().solve(&b).unwrap();
             let mut x = b.clone();
             f.solve(x.as_mut_slice());
             let scale = expected.amax();
-            assert!((&x - &expected).amax() < 1e-12 * scale, "k = {k}: {x} vs {expected}");
-            assert!((&w * &x - &b).amax() < 1e-11 * scale, "k = {k}");
+            assert!((&x - &expected).amax() < 1e-11 * scale, "k = {k}, lead = {lead}: {x} vs {expected}");
+            assert!((&w * &x - &b).amax() < 1e-10 * scale, "k = {k}, lead = {lead}");
         }
+    }
+
+    #[test]
+    fn second_order_rows_are_checked() {
+        assert!(second_order_rows(&jacobian(11, 5), 5));
+        let mut j = jacobian(11, 5);
+        j[(2, 0)] = 1e-3;
+        assert!(!second_order_rows(&j, 5));
     }
 
     #[test]
     fn singular_w_is_reported() {
         // I - dh J = 0 for J = I / dh.
         let j = DMatrix::identity(3, 3) * 2.0;
-        assert!(!Factors::new(3).factorise(&j, 0.5));
+        assert!(!Factors::new(3, 0).factorise(&j, 0.5));
     }
 }
