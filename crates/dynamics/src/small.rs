@@ -52,17 +52,31 @@ pub fn invert(k: usize, a: &[f64], inv: &mut [f64]) -> bool {
     by_size!(k, invert_fixed(a, inv))
 }
 
-/// x <- A x for the column-major k x k matrix `a`; `x` holds k values.
-pub fn mul_in_place(k: usize, a: &[f64], x: &mut [f64]) {
-    assert!(a.len() == k * k && x.len() == k, "mul_in_place: sizes do not match k = {k}");
-    by_size!(k, mul_in_place_fixed(a, x))
+/// x <- A x for a column-major K x K matrix A (the first argument).
+pub type MulInPlace = fn(&[f64], &mut [f64]);
+
+/// y += alpha A x for a column-major K x K matrix A: (A, x, alpha, y).
+pub type MulAcc = fn(&[f64], &[f64], f64, &mut [f64]);
+
+/// The x <- A x kernel for k x k matrices, k in 1..=[`MAX`].  Callers keep
+/// the function for the life of their matrices: the choice of size is made
+/// once, not at every product (a `match` per call cost a quarter of a
+/// 5 x 5 product).
+pub fn mul_in_place_for(k: usize) -> MulInPlace {
+    by_size!(k, pick_mul_in_place())
 }
 
-/// y += alpha A x for the column-major k x k matrix `a`; `x` and `y` hold
-/// k values, k <= [`MAX`].
-pub fn mul_acc(k: usize, a: &[f64], x: &[f64], alpha: f64, y: &mut [f64]) {
-    assert!(a.len() == k * k && x.len() == k && y.len() == k, "mul_acc: sizes do not match k = {k}");
-    by_size!(k, mul_acc_fixed(a, x, alpha, y))
+/// The y += alpha A x kernel for k x k matrices, k in 1..=[`MAX`].
+pub fn mul_acc_for(k: usize) -> MulAcc {
+    by_size!(k, pick_mul_acc())
+}
+
+fn pick_mul_in_place<const K: usize>() -> MulInPlace {
+    mul_in_place_fixed::<K>
+}
+
+fn pick_mul_acc<const K: usize>() -> MulAcc {
+    mul_acc_fixed::<K>
 }
 
 fn invert_fixed<const K: usize>(a: &[f64], inv: &mut [f64]) -> bool {
@@ -156,7 +170,7 @@ mod tests {
             assert!(invert(k, w.as_slice(), &mut inv), "k = {k}");
             let b = DVector::from_fn(k, |i, _| (i as f64 * 1.3).sin() + 0.5);
             let mut x = b.as_slice().to_vec();
-            mul_in_place(k, &inv, &mut x);
+            mul_in_place_for(k)(&inv, &mut x);
             let expected = w.clone().lu().solve(&b).unwrap();
             let err = (DVector::from_vec(x) - &expected).amax();
             assert!(err < 1e-12 * expected.amax().max(1.0), "k = {k}: error {err:e}");
@@ -168,9 +182,21 @@ mod tests {
         let a = DMatrix::from_fn(5, 5, |r, c| (r as f64 - 2.0) * 0.3 + c as f64 * 0.1);
         let x = DVector::from_fn(5, |i, _| (i as f64).cos());
         let mut y = vec![1.0; 5];
-        mul_acc(5, a.as_slice(), x.as_slice(), -2.0, &mut y);
+        mul_acc_for(5)(a.as_slice(), x.as_slice(), -2.0, &mut y);
         let expected = DVector::from_element(5, 1.0) - 2.0 * &a * &x;
         assert!((DVector::from_vec(y) - expected).amax() < 1e-13);
+    }
+
+    #[test]
+    #[should_panic(expected = "at most 16")]
+    fn sizes_beyond_the_kernels_are_refused() {
+        let _ = mul_acc_for(MAX + 1);
+    }
+
+    #[test]
+    #[should_panic]
+    fn short_matrices_are_refused() {
+        mul_acc_for(3)(&[1.0; 8], &[1.0; 3], 1.0, &mut [0.0; 3]);
     }
 
     #[test]

@@ -127,6 +127,8 @@ pub struct System<'a> {
     minv_r: DVector<f64>,
     /// M Gamma, for the input energy.
     m_gamma: DVector<f64>,
+    /// The fixed-size n x n product when n <= small::MAX.
+    mul: Option<small::MulAcc>,
 }
 
 impl<'a> System<'a> {
@@ -148,17 +150,19 @@ impl<'a> System<'a> {
         }
         let minv_r = lu.solve(&r).ok_or_else(|| SolveError::Invalid("singular mass matrix".into()))?;
         let m_gamma = &s.mass * &s.gamma;
-        Ok(System { s, ground, n, minv_k, minv_c, minv_r, m_gamma })
+        let mul = (n <= small::MAX).then(|| small::mul_acc_for(n));
+        Ok(System { s, ground, n, minv_k, minv_c, minv_r, m_gamma, mul })
     }
 
     /// y += alpha A x for an n x n matrix: the fixed-size kernel on the
     /// level models, nalgebra's product on the all-DOF one.
     fn product(&self, a: &DMatrix<f64>, x: &[f64], alpha: f64, y: &mut [f64]) {
-        if self.n <= small::MAX {
-            small::mul_acc(self.n, a.as_slice(), x, alpha, y);
-        } else {
-            let x = nalgebra::DVectorView::from_slice(x, x.len());
-            nalgebra::DVectorViewMut::from_slice(y, self.n).gemv(alpha, a, &x, 1.0);
+        match self.mul {
+            Some(mul) => mul(a.as_slice(), x, alpha, y),
+            None => {
+                let x = nalgebra::DVectorView::from_slice(x, x.len());
+                nalgebra::DVectorViewMut::from_slice(y, self.n).gemv(alpha, a, &x, 1.0);
+            }
         }
     }
 

@@ -67,15 +67,17 @@ struct Dense {
     /// Row i of the factored matrix is row perm[i] of A.
     perm: Vec<usize>,
     inv_diag: Vec<f64>,
-    /// A^-1, column-major, when k <= small::MAX (else empty).
+    /// A^-1, column-major, when k <= small::MAX (else empty), and its product.
     inv: Vec<f64>,
+    mul_inv: Option<small::MulInPlace>,
     scratch: Vec<f64>,
 }
 
 impl Dense {
     fn new(k: usize) -> Self {
         let inv = if k <= small::MAX { vec![0.0; k * k] } else { Vec::new() };
-        Dense { k, a: vec![0.0; k * k], perm: (0..k).collect(), inv_diag: vec![0.0; k], inv, scratch: vec![0.0; k] }
+        let mul_inv = (k <= small::MAX).then(|| small::mul_in_place_for(k));
+        Dense { k, a: vec![0.0; k * k], perm: (0..k).collect(), inv_diag: vec![0.0; k], inv, mul_inv, scratch: vec![0.0; k] }
     }
 
     /// Factorises the matrix the caller wrote into `a` (column-major).
@@ -127,11 +129,10 @@ impl Dense {
 
     /// b <- A^-1 b.
     fn solve(&mut self, b: &mut [f64]) {
-        if self.inv.is_empty() {
-            self.substitute(b);
-            return;
+        match self.mul_inv {
+            Some(mul) => mul(&self.inv, &mut b[..self.k]),
+            None => self.substitute(b),
         }
-        small::mul_in_place(self.k, &self.inv, &mut b[..self.k]);
     }
 
     /// b <- A^-1 b by forward and back substitution with the factors.
@@ -191,13 +192,23 @@ struct Factors {
     /// d h P, (k - lead) x lead, column-major, stored in a (k - lead)^2 buffer.
     p: Vec<f64>,
     dh: f64,
+    /// The fixed-size reduced solve, when lead > 0 and k - lead <= small::MAX.
+    reduced: Option<ReducedSolve>,
+}
+
+/// (lead, S^-1, d h P, d h, b): see [`reduced_solve_fixed`].
+type ReducedSolve = fn(usize, &[f64], &[f64], f64, &mut [f64]);
+
+fn pick_reduced<const M: usize>() -> ReducedSolve {
+    reduced_solve_fixed::<M>
 }
 
 impl Factors {
     fn new(k: usize, lead: usize) -> Self {
         let m = k - lead;
         let p = if lead > 0 { vec![0.0; m * m] } else { Vec::new() };
-        Factors { k, lead, dense: Dense::new(m), p, dh: f64::NAN }
+        let reduced = (lead > 0 && m <= small::MAX).then(|| small::by_size!(m, pick_reduced()));
+        Factors { k, lead, dense: Dense::new(m), p, dh: f64::NAN, reduced }
     }
 
     /// Factorises W = I - d h J from the column-major k x k block `j`.
@@ -232,11 +243,11 @@ impl Factors {
             self.dense.solve(&mut b[..k]);
             return;
         }
-        let m = k - lead;
-        if m <= small::MAX {
-            small::by_size!(m, reduced_solve_fixed(lead, &self.dense.inv, &self.p, self.dh, &mut b[..k]));
+        if let Some(reduced) = self.reduced {
+            reduced(lead, &self.dense.inv, &self.p, self.dh, &mut b[..k]);
             return;
         }
+        let m = k - lead;
         let (bu, br) = b[..k].split_at_mut(lead);
         for (column, u) in self.p.chunks_exact(m).zip(bu.iter()) {
             for (r, p) in br.iter_mut().zip(column) {
