@@ -22,6 +22,11 @@ pub trait OdeSystem {
     fn quadratures(&self) -> usize {
         0
     }
+    /// Whether f does not depend on t (free vibration).  False (the
+    /// default) is always safe.
+    fn autonomous(&self) -> bool {
+        false
+    }
     /// For a second-order system in first-order form, x = [u, v, ...] with
     /// u' = v: the length n of u, so that f's first n components are
     /// x[n..2n] and J's first n rows are [0 I 0].  Implicit methods then

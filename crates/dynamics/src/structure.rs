@@ -285,6 +285,10 @@ impl OdeSystem for System<'_> {
         3
     }
 
+    fn autonomous(&self) -> bool {
+        matches!(self.ground, GroundMotion::None)
+    }
+
     fn second_order(&self) -> usize {
         // x = [u, u', y, ...]: Eq. (6)'s first block row is u' = u'.
         self.n

@@ -379,6 +379,7 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
         return Err(SolveError::Invalid(format!("second_order() = {lead} needs at least {} implicit components, the system has {k}", 2 * lead)));
     }
     let mut wk = Work::new(n, k, lead, error_mask(sys));
+    let autonomous = sys.autonomous();
 
     let mut t = t0;
     let mut x = x0.clone();
@@ -424,6 +425,13 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
         // On a piecewise-affine system the implicit block of J is the same
         // on the whole piece: evaluate it only when the piece changes.
         let piece = sys.affine_piece(&x);
+        // On an autonomous piecewise-affine system, one Newton step from any
+        // point of the Jacobian's piece solves a stage exactly.  The step's
+        // start x is such a point and f(x) = f0 is known, so both stages
+        // start there: no evaluation of f for a step that stays on its piece
+        // (the explicit predictors would cost one per stage).  With f
+        // depending on t, f(t + gamma h, x) is not f0, and the predictors stay.
+        let from_start = piece.is_some() && autonomous;
         if piece.is_none() || piece != wk.jac_piece {
             sys.jacobian(t, &x, &mut wk.jac);
             stats.jacobian_evaluations += 1;
@@ -444,9 +452,9 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
             // Stage 1 (trapezoidal rule): z1 = x + d h (f0 + f(t + gamma h, z1)).
             for (((c, z), x), f0) in wk.c.as_mut_slice().iter_mut().zip(wk.z1.as_mut_slice()).zip(x.as_slice()).zip(f0.as_slice()) {
                 *c = x + D * h * f0;
-                *z = x + GAMMA * h * f0;
+                *z = if from_start { *x } else { x + GAMMA * h * f0 };
             }
-            if !stage(sys, &mut wk, Stage::One, t + GAMMA * h, h, &x, tol, &mut stats) {
+            if !stage(sys, &mut wk, Stage::One, t + GAMMA * h, h, &x, from_start.then_some(&f0), tol, &mut stats) {
                 stats.newton_failures += 1;
                 h *= 0.25;
                 continue;
@@ -454,9 +462,9 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
             // Stage 2 (BDF2): z2 = x + h (w f0 + w f1 + d f(t + h, z2)).
             for ((((c, z), x), f0), f1) in wk.c.as_mut_slice().iter_mut().zip(wk.z2.as_mut_slice()).zip(x.as_slice()).zip(f0.as_slice()).zip(wk.f1.as_slice()) {
                 *c = x + W * h * (f0 + f1);
-                *z = x + h * (W * f0 + (W + D) * f1);
+                *z = if from_start { *x } else { x + h * (W * f0 + (W + D) * f1) };
             }
-            if !stage(sys, &mut wk, Stage::Two, t + h, h, &x, tol, &mut stats) {
+            if !stage(sys, &mut wk, Stage::Two, t + h, h, &x, from_start.then_some(&f0), tol, &mut stats) {
                 stats.newton_failures += 1;
                 h *= 0.25;
                 continue;
@@ -532,7 +540,7 @@ enum Stage {
 /// implicit block comes from the stage equation, (z - c) / (d h), which
 /// saves an evaluation (Hosea & Shampine 1996, Section 3).
 #[allow(clippy::too_many_arguments)]
-fn stage<S: OdeSystem>(sys: &S, wk: &mut Work, which: Stage, t: f64, h: f64, x_ref: &DVector<f64>, tol: &Tolerances, stats: &mut SolverStats) -> bool {
+fn stage<S: OdeSystem>(sys: &S, wk: &mut Work, which: Stage, t: f64, h: f64, x_ref: &DVector<f64>, f_ref: Option<&DVector<f64>>, tol: &Tolerances, stats: &mut SolverStats) -> bool {
     let Work { k, jac_piece, lu, controlled, c, fz, delta_n, z1, f1, z2, f2, .. } = wk;
     let (z, f) = match which {
         Stage::One => (z1, f1),
@@ -545,14 +553,22 @@ fn stage<S: OdeSystem>(sys: &S, wk: &mut Work, which: Stage, t: f64, h: f64, x_r
     // The Jacobian (and W) belong to the piece of the step's start; a first
     // Newton step that starts and ends on that piece solves the affine stage
     // equation exactly, so it needs no second iteration to confirm it.
+    // With `f_ref` the iteration starts at the step's start x_ref, where f
+    // is known (see `solve`), and its first step needs no evaluation of f.
     let piece = *jac_piece;
-    let start_on_piece = piece.is_some() && sys.affine_piece(z) == piece;
+    let start_on_piece = piece.is_some() && (f_ref.is_some() || sys.affine_piece(z) == piece);
     for iter in 0..MAX_NEWTON {
-        sys.state_rates(t, z, fz);
-        stats.rhs_evaluations += 1;
         stats.newton_iterations += 1;
+        let f_now = match f_ref {
+            Some(f) if iter == 0 => f,
+            _ => {
+                sys.state_rates(t, z, fz);
+                stats.rhs_evaluations += 1;
+                &*fz
+            }
+        };
         // delta = W^-1 (c + d h f(z) - z) on the implicit block.
-        for (((d, c), f), z) in delta_n.as_mut_slice()[..k].iter_mut().zip(&c.as_slice()[..k]).zip(&fz.as_slice()[..k]).zip(&z.as_slice()[..k]) {
+        for (((d, c), f), z) in delta_n.as_mut_slice()[..k].iter_mut().zip(&c.as_slice()[..k]).zip(&f_now.as_slice()[..k]).zip(&z.as_slice()[..k]) {
             *d = c + dh * f - z;
         }
         lu.solve(&mut delta_n.as_mut_slice()[..k]);
@@ -576,8 +592,11 @@ fn stage<S: OdeSystem>(sys: &S, wk: &mut Work, which: Stage, t: f64, h: f64, x_r
                 continue;
             }
         }
+        // A product with 1 / (d h) rather than k divisions (each several
+        // times the latency of a product, on the step's critical path).
+        let inv_dh = 1.0 / dh;
         for ((f, z), c) in f.as_mut_slice()[..k].iter_mut().zip(&z.as_slice()[..k]).zip(&c.as_slice()[..k]) {
-            *f = (z - c) / dh;
+            *f = (z - c) * inv_dh;
         }
         if k < n {
             // Counted with the RHS evaluations: it is the quadratures' part of f.
