@@ -341,17 +341,16 @@ impl Work {
     /// same block are at hand.  Returns whether it factorised.
     fn factorise(&mut self, h: f64, t: f64) -> Result<bool, SolveError> {
         let k = self.k;
-        if self.lu_h == h {
-            // An unevaluated Jacobian is the one W was built from; a fresh one
-            // may still be the same (piecewise-linear laws).
-            let same_block = !self.jac_fresh || self.jac.view((0, 0), (k, k)).iter().zip(self.jkk.as_slice()).all(|(a, b)| a == b);
-            self.jac_fresh = false;
-            if same_block {
-                return Ok(false);
-            }
+        // An unevaluated Jacobian is the one W was built from; a fresh one
+        // may still be the same (piecewise-linear laws).
+        let fresh = std::mem::replace(&mut self.jac_fresh, false);
+        let same_block = !fresh || self.jac.view((0, 0), (k, k)).iter().zip(self.jkk.as_slice()).all(|(a, b)| a == b);
+        if same_block && self.lu_h == h {
+            return Ok(false);
         }
-        self.jac_fresh = false;
-        self.jkk.copy_from(&self.jac.view((0, 0), (k, k)));
+        if !same_block {
+            self.jkk.copy_from(&self.jac.view((0, 0), (k, k)));
+        }
         if !self.lu.factorise(&self.jkk, D * h) {
             self.lu_h = f64::NAN;
             return Err(SolveError::Singular { t_s: t, h_s: h });
@@ -486,7 +485,7 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
             }
             if err > 1.0 {
                 stats.rejected_steps += 1;
-                h *= (0.9 * err.powf(-1.0 / 3.0)).clamp(0.2, 0.9);
+                h *= (0.9 / err.cbrt()).clamp(0.2, 0.9);
                 continue;
             }
 
@@ -506,7 +505,7 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
             t = t1;
             std::mem::swap(&mut x, &mut wk.z2);
             std::mem::swap(&mut f0, &mut wk.f2);
-            let factor = if err == 0.0 { 5.0 } else { (0.9 * err.powf(-1.0 / 3.0)).clamp(0.2, 5.0) };
+            let factor = if err == 0.0 { 5.0 } else { (0.9 / err.cbrt()).clamp(0.2, 5.0) };
             if !(HOLD_SHRINK..HOLD_GROWTH).contains(&factor) {
                 h *= factor;
             }
