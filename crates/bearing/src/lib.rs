@@ -89,9 +89,14 @@ impl BearingParams {
         self.mu_r * self.carried_mass_kg * G + self.sliding_force_n
     }
 
+    /// The force laws with their plateaus worked out once (see [`Law`]).
+    pub fn law(&self) -> Law {
+        Law { params: *self, restoring_max_n: self.restoring_force_max_n(), friction_max_n: self.friction_force_max_n() }
+    }
+
     /// Restoring force f_s(u_b), N (Eq. 2 with Sng -> f1).
     pub fn restoring_force_n(&self, u_m: f64) -> f64 {
-        self.restoring_force_max_n() * f1(u_m, self.d_m)
+        self.law().restoring_force_n(u_m)
     }
 
     /// d f_s / d u_b, N/m.
@@ -113,20 +118,12 @@ impl BearingParams {
     /// Friction force f_Dr + f_Ds, N, from the auxiliary variable `y` (pre-slip
     /// model) or from the velocity `v_m_s` (velocity-threshold model).
     pub fn friction_force_n(&self, y_m: f64, v_m_s: f64) -> f64 {
-        let s = match self.friction {
-            FrictionModel::PreSlip => f1(y_m, self.d_m),
-            FrictionModel::VelocityThreshold => f1(v_m_s * 1.0, self.d_m),
-        };
-        self.friction_force_max_n() * s
+        self.law().friction_force_n(y_m, v_m_s)
     }
 
     /// Partial derivatives of the friction force with respect to y and v.
     pub fn friction_gradient(&self, y_m: f64, v_m_s: f64) -> (f64, f64) {
-        let f = self.friction_force_max_n();
-        match self.friction {
-            FrictionModel::PreSlip => (f * f1_slope(y_m, self.d_m), 0.0),
-            FrictionModel::VelocityThreshold => (0.0, f * f1_slope(v_m_s, self.d_m)),
-        }
+        self.law().friction_gradient(y_m, v_m_s)
     }
 
     /// y' of the pre-slip model: the auxiliary displacement follows u_b' while
@@ -185,17 +182,66 @@ impl BearingParams {
 
     /// Total bearing force H = f_s + f_D (Eq. 1), N.
     pub fn force_n(&self, u_m: f64, v_m_s: f64, y_m: f64) -> f64 {
-        self.restoring_force_n(u_m) + self.friction_force_n(y_m, v_m_s)
+        self.law().force_n(u_m, v_m_s, y_m)
     }
 
     /// Total bearing force H = f_s + f_D (Eq. 1) and its derivatives with
     /// respect to (u_b, u_b', y).
     pub fn force_and_gradient(&self, u_m: f64, v_m_s: f64, y_m: f64) -> (f64, [f64; 3]) {
-        // The hot path of every simulation: one sine, not two.
-        let fs_max = self.restoring_force_max_n();
-        let fd = self.friction_force_n(y_m, v_m_s);
+        self.law().force_and_gradient(u_m, v_m_s, y_m)
+    }
+}
+
+/// The bearing's force laws (Eqs. 2-5) with their plateaus worked out once:
+/// what a simulation evaluates at every step, without the sine of theta
+/// that [`BearingParams`] computes per call (a twentieth of a Fig. 11
+/// run's instructions, callgrind).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Law {
+    params: BearingParams,
+    /// 0.5 m_t g sin(theta), N.
+    restoring_max_n: f64,
+    /// mu_r m_t g + mu_s N, N.
+    friction_max_n: f64,
+}
+
+impl Law {
+    pub fn params(&self) -> &BearingParams {
+        &self.params
+    }
+
+    /// Restoring force f_s(u_b), N (Eq. 2 with Sng -> f1).
+    pub fn restoring_force_n(&self, u_m: f64) -> f64 {
+        self.restoring_max_n * f1(u_m, self.params.d_m)
+    }
+
+    /// Friction force f_Dr + f_Ds, N (Eqs. 3-4 with Sng -> f1).
+    pub fn friction_force_n(&self, y_m: f64, v_m_s: f64) -> f64 {
+        let s = match self.params.friction {
+            FrictionModel::PreSlip => f1(y_m, self.params.d_m),
+            FrictionModel::VelocityThreshold => f1(v_m_s * 1.0, self.params.d_m),
+        };
+        self.friction_max_n * s
+    }
+
+    /// Partial derivatives of the friction force with respect to y and v.
+    pub fn friction_gradient(&self, y_m: f64, v_m_s: f64) -> (f64, f64) {
+        let f = self.friction_max_n;
+        match self.params.friction {
+            FrictionModel::PreSlip => (f * f1_slope(y_m, self.params.d_m), 0.0),
+            FrictionModel::VelocityThreshold => (0.0, f * f1_slope(v_m_s, self.params.d_m)),
+        }
+    }
+
+    /// Total bearing force H = f_s + f_D (Eq. 1), N.
+    pub fn force_n(&self, u_m: f64, v_m_s: f64, y_m: f64) -> f64 {
+        self.restoring_force_n(u_m) + self.friction_force_n(y_m, v_m_s)
+    }
+
+    /// H and its derivatives with respect to (u_b, u_b', y).
+    pub fn force_and_gradient(&self, u_m: f64, v_m_s: f64, y_m: f64) -> (f64, [f64; 3]) {
         let (dfd_dy, dfd_dv) = self.friction_gradient(y_m, v_m_s);
-        (fs_max * f1(u_m, self.d_m) + fd, [fs_max * f1_slope(u_m, self.d_m), dfd_dv, dfd_dy])
+        (self.force_n(u_m, v_m_s, y_m), [self.restoring_max_n * f1_slope(u_m, self.params.d_m), dfd_dv, dfd_dy])
     }
 }
 

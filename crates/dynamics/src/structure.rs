@@ -129,6 +129,8 @@ pub struct System<'a> {
     m_gamma: DVector<f64>,
     /// The fixed-size n x n product when n <= small::MAX.
     mul: Option<small::MulAcc>,
+    /// The bearing's laws, with their constants worked out once.
+    law: Option<bearing::Law>,
 }
 
 impl<'a> System<'a> {
@@ -151,7 +153,8 @@ impl<'a> System<'a> {
         let minv_r = lu.solve(&r).ok_or_else(|| SolveError::Invalid("singular mass matrix".into()))?;
         let m_gamma = &s.mass * &s.gamma;
         let mul = (n <= small::MAX).then(|| small::mul_acc_for(n));
-        Ok(System { s, ground, n, minv_k, minv_c, minv_r, m_gamma, mul })
+        let law = s.bearing.as_ref().map(|(_, b)| b.law());
+        Ok(System { s, ground, n, minv_k, minv_c, minv_r, m_gamma, mul, law })
     }
 
     /// y += alpha A x for an n x n matrix: the fixed-size kernel on the
@@ -166,10 +169,20 @@ impl<'a> System<'a> {
         }
     }
 
+    /// The bearing force H (N) and its gradient with respect to (u_b, u_b', y).
     fn bearing_force(&self, x: &DVector<f64>) -> (f64, [f64; 3]) {
-        match &self.s.bearing {
-            Some((dof, b)) => b.force_and_gradient(x[*dof], x[self.n + *dof], x[2 * self.n]),
-            None => (0.0, [0.0; 3]),
+        match (&self.s.bearing, &self.law) {
+            (Some((dof, _)), Some(law)) => law.force_and_gradient(x[*dof], x[self.n + *dof], x[2 * self.n]),
+            _ => (0.0, [0.0; 3]),
+        }
+    }
+
+    /// The bearing force H, N, at the state `x`, and the bearing DOF's velocity (m/s).
+    fn bearing_force_n(&self, x: &[f64]) -> (f64, f64) {
+        let n = self.n;
+        match (&self.s.bearing, &self.law) {
+            (Some((dof, _)), Some(law)) => (law.force_n(x[*dof], x[n + *dof], x[2 * n]), x[n + *dof]),
+            _ => (0.0, 0.0),
         }
     }
 
@@ -207,10 +220,7 @@ impl OdeSystem for System<'_> {
         let (du, rest) = dx.split_at_mut(n);
         du.copy_from_slice(&x[n..2 * n]);
         let acc = &mut rest[..n];
-        let h = match &self.s.bearing {
-            Some((dof, b)) => b.force_n(x[*dof], x[n + *dof], x[2 * n]),
-            None => 0.0,
-        };
+        let (h, _) = self.bearing_force_n(x);
         for ((a, g), r) in acc.iter_mut().zip(self.s.gamma.as_slice()).zip(self.minv_r.as_slice()) {
             *a = -g * ag - h * r;
         }
@@ -236,10 +246,8 @@ impl OdeSystem for System<'_> {
         let v_m_gamma: f64 = v.iter().zip(self.m_gamma.as_slice()).map(|(v, m)| v * m).sum();
         dx[2 * n + 1] = -ag * v_m_gamma;
         dx[2 * n + 2] = vcv;
-        dx[2 * n + 3] = match &self.s.bearing {
-            Some((dof, b)) => b.force_n(x[*dof], v[*dof], x[2 * n]) * v[*dof],
-            None => 0.0,
-        };
+        let (h, vb) = self.bearing_force_n(x);
+        dx[2 * n + 3] = h * vb;
     }
 
     fn jacobian(&self, t: f64, x: &DVector<f64>, jac: &mut DMatrix<f64>) {
@@ -383,10 +391,7 @@ fn response(sys: &System, t: &[f64], xs: &[DVector<f64>], stats: SolverStats, st
         r.v_m_s.push(v.to_vec());
         r.a_rel_m_s2.push(a_rel.to_vec());
         r.a_abs_m_s2.push(a_rel.iter().zip(sys.s.gamma.as_slice()).map(|(a, g)| a + g * ag).collect());
-        r.bearing_force_n.push(match &sys.s.bearing {
-            Some((dof, b)) => b.force_n(u[*dof], v[*dof], x[2 * n]),
-            None => 0.0,
-        });
+        r.bearing_force_n.push(sys.bearing_force_n(x).0);
         r.aux_m.push(x[2 * n]);
     }
     r
