@@ -82,10 +82,12 @@ pub enum Method {
 #[derive(Debug, Clone, Serialize)]
 pub struct Response {
     pub t_s: Vec<f64>,
-    /// Displacement of each DOF relative to the ground, per sample, m.
+    /// Displacement relative to the ground, m: one history per DOF
+    /// (`u_m[dof][sample]`), like the other per-DOF fields.
     pub u_m: Vec<Vec<f64>>,
+    /// Velocity relative to the ground, m/s.
     pub v_m_s: Vec<Vec<f64>>,
-    /// Absolute acceleration u'' + Gamma u_g'' of each DOF, per sample, m/s^2.
+    /// Absolute acceleration u'' + Gamma u_g'', m/s^2.
     pub a_abs_m_s2: Vec<Vec<f64>>,
     /// Acceleration relative to the ground, m/s^2.
     pub a_rel_m_s2: Vec<Vec<f64>>,
@@ -339,10 +341,10 @@ fn response(sys: &System, t: &[f64], xs: &[DVector<f64>], stats: SolverStats, st
     let n = sys.n;
     let mut r = Response {
         t_s: t.to_vec(),
-        u_m: Vec::with_capacity(t.len()),
-        v_m_s: Vec::with_capacity(t.len()),
-        a_abs_m_s2: Vec::with_capacity(t.len()),
-        a_rel_m_s2: Vec::with_capacity(t.len()),
+        u_m: vec![Vec::with_capacity(t.len()); n],
+        v_m_s: vec![Vec::with_capacity(t.len()); n],
+        a_abs_m_s2: vec![Vec::with_capacity(t.len()); n],
+        a_rel_m_s2: vec![Vec::with_capacity(t.len()); n],
         bearing_force_n: Vec::with_capacity(t.len()),
         aux_m: Vec::with_capacity(t.len()),
         energy: Vec::with_capacity(t.len()),
@@ -387,10 +389,12 @@ fn response(sys: &System, t: &[f64], xs: &[DVector<f64>], stats: SolverStats, st
             friction_dissipated_j: friction,
             residual_j: initial + input - (kinetic + strain + viscous + stored + friction),
         });
-        r.u_m.push(u.to_vec());
-        r.v_m_s.push(v.to_vec());
-        r.a_rel_m_s2.push(a_rel.to_vec());
-        r.a_abs_m_s2.push(a_rel.iter().zip(sys.s.gamma.as_slice()).map(|(a, g)| a + g * ag).collect());
+        for d in 0..n {
+            r.u_m[d].push(u[d]);
+            r.v_m_s[d].push(v[d]);
+            r.a_rel_m_s2[d].push(a_rel[d]);
+            r.a_abs_m_s2[d].push(a_rel[d] + sys.s.gamma[d] * ag);
+        }
         r.bearing_force_n.push(sys.bearing_force_n(x).0);
         r.aux_m.push(x[2 * n]);
     }
@@ -399,12 +403,13 @@ fn response(sys: &System, t: &[f64], xs: &[DVector<f64>], stats: SolverStats, st
 
 impl Response {
     /// The history of one DOF's absolute acceleration, m/s^2.
-    pub fn a_abs_of(&self, dof: usize) -> Vec<f64> {
-        self.a_abs_m_s2.iter().map(|a| a[dof]).collect()
+    pub fn a_abs_of(&self, dof: usize) -> &[f64] {
+        &self.a_abs_m_s2[dof]
     }
 
-    pub fn u_of(&self, dof: usize) -> Vec<f64> {
-        self.u_m.iter().map(|u| u[dof]).collect()
+    /// The history of one DOF's displacement relative to the ground, m.
+    pub fn u_of(&self, dof: usize) -> &[f64] {
+        &self.u_m[dof]
     }
 
     /// Largest |energy residual| relative to the largest energy put in or

@@ -92,7 +92,7 @@ fn sliding_mass(mu: f64, d: f64) -> Structure {
 
 /// Turning points (t, u) of a free vibration: where u' changes sign.
 fn turning_points(r: &dynamics::Response) -> Vec<(f64, f64)> {
-    let v: Vec<f64> = r.v_m_s.iter().map(|v| v[0]).collect();
+    let v = &r.v_m_s[0];
     let u = r.u_of(0);
     (1..v.len()).filter(|&i| v[i - 1] * v[i] < 0.0 && u[i].abs() > 1e-3).map(|i| (r.t_s[i], u[i])).collect()
 }

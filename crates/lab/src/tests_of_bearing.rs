@@ -59,9 +59,9 @@ pub fn dynamic_test(
             let samples = (0..t.len())
                 .map(|i| {
                     let v = match s.measured {
-                        Measured::AbsoluteAccel(d) => r.a_abs_m_s2[i][d],
+                        Measured::AbsoluteAccel(d) => r.a_abs_m_s2[d][i],
                         Measured::GroundAccel => ground.accel(t[i]),
-                        Measured::Displacement(d) => r.u_m[i][d],
+                        Measured::Displacement(d) => r.u_m[d][i],
                     };
                     read(v, s.noise, s.resolution, &mut rng)
                 })

@@ -124,8 +124,10 @@ pub fn isolated_peaks(s: &Structure, dt_s: f64, accel_m_s2: &[f64], tol: &Tolera
     let r = simulate(s, &ground, &InitialState::rest(n), &times, Method::TrBdf2(*tol))?;
     let mut t = Tracker::new(n - 1, 1);
     let ug = ground_displacement(dt_s, accel_m_s2);
-    for ((u, a), ug) in r.u_m.iter().zip(&r.a_abs_m_s2).zip(ug) {
-        t.sample(s, &DVector::from_column_slice(u), &DVector::from_column_slice(a), ug);
+    for (i, ug) in ug.into_iter().enumerate() {
+        let u = DVector::from_fn(n, |d, _| r.u_m[d][i]);
+        let a = DVector::from_fn(n, |d, _| r.a_abs_m_s2[d][i]);
+        t.sample(s, &u, &a, ug);
     }
     t.peaks.stats = Some(r.stats);
     Ok(t.peaks)
@@ -168,7 +170,7 @@ mod tests {
         let times: Vec<f64> = (0..a.len()).map(|i| i as f64 * dt).collect();
         let tol = Tolerances { rtol: 1e-9, atol: 1e-12, ..Tolerances::default() };
         let r = simulate(&s, &ground, &InitialState::rest(1), &times, Method::TrBdf2(tol)).unwrap();
-        let peak_u = r.u_m.iter().map(|u| u[0].abs()).fold(0.0, f64::max);
+        let peak_u = r.u_m[0].iter().map(|u| u.abs()).fold(0.0, f64::max);
         assert!((exact.floor_displacement_m[0] - peak_u).abs() < 1e-6 * peak_u, "{} vs {peak_u}", exact.floor_displacement_m[0]);
         // For one storey the inertial shear is m |a_abs|.
         assert!((exact.shear_inertial_n[0] - 2.0 * exact.floor_acceleration_m_s2[0]).abs() < 1e-9);

@@ -56,7 +56,7 @@ fn quasi_static_cycle(b: &BearingParams, amplitude_m: f64, points_per_leg: usize
 
 /// Turning points |u| of a free vibration (where the velocity changes sign).
 fn half_cycle_amplitudes(r: &Response) -> Vec<f64> {
-    let v: Vec<f64> = r.v_m_s.iter().map(|v| v[0]).collect();
+    let v = &r.v_m_s[0];
     let u = r.u_of(0);
     (1..v.len()).filter(|&i| v[i - 1] > 0.0 && v[i] <= 0.0 || v[i - 1] < 0.0 && v[i] >= 0.0).map(|i| u[i].abs()).collect()
 }
@@ -258,7 +258,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     // The first cycle is a transient from rest; the peak is read after it.
     let steady = |a: &[f64]| fov.t_s.iter().zip(a).filter(|(t, _)| **t >= 1.0 / f_hz).map(|(_, a)| a.abs()).fold(0.0, f64::max) / G;
     let abs_peak = steady(&fov.a_abs_of(0));
-    let rel: Vec<f64> = fov.a_rel_m_s2.iter().map(|a| a[0]).collect();
+    let rel = &fov.a_rel_m_s2[0];
     let rel_peak = steady(&rel);
     let chosen_peak = match readings.fov_acceleration {
         FovAcceleration::Absolute => abs_peak,

@@ -143,7 +143,7 @@ fn explicit_study(inputs: &Inputs, readings: &BearingReadings, t_end: f64, dt: f
         let above = simulate(&s, &ground, &init, &tw, Method::Rk4 { h_s: 1.1 * h_star });
         let fate = |r: &Result<Response, SolveError>| match r {
             Ok(r) => {
-                let top = r.u_m.last().map_or(0.0, |u| u.iter().fold(0.0f64, |m, v| m.max(v.abs())));
+                let top = r.u_m.iter().filter_map(|u| u.last()).fold(0.0f64, |m, v| m.max(v.abs()));
                 if top < 10.0 * u0 { format!("bounded (|u| = {} m at {} s)", fmt_sig(top, 3), fmt_sig(window, 3)) } else { format!("grows to {} m", fmt_sig(top, 3)) }
             }
             Err(SolveError::NonFinite { t_s, .. }) => format!("diverges (overflow at t = {} s)", fmt_sig(*t_s, 3)),
@@ -224,7 +224,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         let resp = simulate(&st, &GroundMotion::None, &initial(&st, u0, r.pull), &t11, Method::TrBdf2(tol))?;
         let (_, bb) = st.bearing.expect("bearing");
         let ub = resp.u_of(0);
-        let last_amp = resp.t_s.iter().zip(&ub).filter(|(t, _)| **t >= t_fv - 1.0).map(|(_, u)| u.abs()).fold(0.0, f64::max);
+        let last_amp = resp.t_s.iter().zip(ub).filter(|(t, _)| **t >= t_fv - 1.0).map(|(_, u)| u.abs()).fold(0.0, f64::max);
         reading_rows.push(vec![
             what.into(),
             value,
