@@ -16,5 +16,5 @@ pub mod trbdf2;
 
 pub use excitation::{band_limited_random, GroundMotion};
 pub use linear::FirstOrderHold;
-pub use ode::{OdeSystem, SolveError, Solution, SolverStats, Tolerances};
+pub use ode::{ForcingChange, OdeSystem, SolveError, Solution, SolverStats, Tolerances};
 pub use structure::{simulate, EnergyBalance, InitialState, Method, Response, Structure, System};

@@ -22,10 +22,13 @@ pub trait OdeSystem {
     fn quadratures(&self) -> usize {
         0
     }
-    /// Whether f does not depend on t (free vibration).  False (the
-    /// default) is always safe.
-    fn autonomous(&self) -> bool {
-        false
+    /// For f(t, x) = g(x) + q(t), where t enters additively (as a ground
+    /// motion does): how f(t1, x) differs from f(t0, x), so that f at a new
+    /// time is known without evaluating it.  On `Changed`, the leading
+    /// `dim() - quadratures()` components of `dq` hold q(t1) - q(t0).
+    /// `Unknown` (the default) is always safe.
+    fn forcing_change(&self, _t0: f64, _t1: f64, _dq: &mut DVector<f64>) -> ForcingChange {
+        ForcingChange::Unknown
     }
     /// For a second-order system in first-order form, x = [u, v, ...] with
     /// u' = v: the length n of u, so that f's first n components are
@@ -63,6 +66,17 @@ pub trait OdeSystem {
     fn next_breakpoint(&self, _t: f64) -> Option<f64> {
         None
     }
+}
+
+/// The answer of [`OdeSystem::forcing_change`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ForcingChange {
+    /// f's dependence on t is not known to be additive.
+    Unknown,
+    /// f(t1, x) = f(t0, x) for every x (`dq` untouched).
+    Unchanged,
+    /// f(t1, x) = f(t0, x) + dq for every x.
+    Changed,
 }
 
 /// Tolerances and limits of an adaptive integrator.

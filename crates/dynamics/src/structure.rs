@@ -13,7 +13,7 @@ use serde::Serialize;
 
 use crate::excitation::GroundMotion;
 use crate::explicit;
-use crate::ode::{OdeSystem, SolveError, SolverStats, Tolerances};
+use crate::ode::{ForcingChange, OdeSystem, SolveError, SolverStats, Tolerances};
 use crate::small;
 use crate::trbdf2;
 
@@ -295,8 +295,20 @@ impl OdeSystem for System<'_> {
         3
     }
 
-    fn autonomous(&self) -> bool {
-        matches!(self.ground, GroundMotion::None)
+    fn forcing_change(&self, t0: f64, t1: f64, dq: &mut DVector<f64>) -> ForcingChange {
+        // Eq. (6): the ground enters as -Gamma u_g''(t) in the accelerations only.
+        let n = self.n;
+        let dag = self.ground.accel(t1) - self.ground.accel(t0);
+        if dag == 0.0 {
+            return ForcingChange::Unchanged;
+        }
+        let dq = dq.as_mut_slice();
+        dq[..n].fill(0.0);
+        for (d, g) in dq[n..2 * n].iter_mut().zip(self.s.gamma.as_slice()) {
+            *d = -g * dag;
+        }
+        dq[2 * n] = 0.0;
+        ForcingChange::Changed
     }
 
     fn second_order(&self) -> usize {

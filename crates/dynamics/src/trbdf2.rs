@@ -20,7 +20,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::small;
-use crate::ode::{check_times, error_mask, error_norm, initial_step, OdeSystem, SolveError, Solution, SolverStats, Tolerances};
+use crate::ode::{check_times, error_mask, error_norm, initial_step, ForcingChange, OdeSystem, SolveError, Solution, SolverStats, Tolerances};
 
 const GAMMA: f64 = 2.0 - std::f64::consts::SQRT_2;
 const D: f64 = GAMMA / 2.0;
@@ -304,6 +304,8 @@ struct Work {
     /// Stage constant c, Newton iterate z and f(t, z).
     c: DVector<f64>,
     fz: DVector<f64>,
+    /// f at the step's start and a stage's time (see `start_rates`).
+    f_start: DVector<f64>,
     delta_n: DVector<f64>,
     z1: DVector<f64>,
     f1: DVector<f64>,
@@ -327,6 +329,7 @@ impl Work {
             controlled,
             c: v(),
             fz: v(),
+            f_start: v(),
             delta_n: v(),
             z1: v(),
             f1: v(),
@@ -378,7 +381,6 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
         return Err(SolveError::Invalid(format!("second_order() = {lead} needs at least {} implicit components, the system has {k}", 2 * lead)));
     }
     let mut wk = Work::new(n, k, lead, error_mask(sys));
-    let autonomous = sys.autonomous();
 
     let mut t = t0;
     let mut x = x0.clone();
@@ -424,13 +426,13 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
         // On a piecewise-affine system the implicit block of J is the same
         // on the whole piece: evaluate it only when the piece changes.
         let piece = sys.affine_piece(&x);
-        // On an autonomous piecewise-affine system, one Newton step from any
-        // point of the Jacobian's piece solves a stage exactly.  The step's
-        // start x is such a point and f(x) = f0 is known, so both stages
-        // start there: no evaluation of f for a step that stays on its piece
-        // (the explicit predictors would cost one per stage).  With f
-        // depending on t, f(t + gamma h, x) is not f0, and the predictors stay.
-        let from_start = piece.is_some() && autonomous;
+        // On a piecewise-affine system, one Newton step from any point of
+        // the Jacobian's piece solves a stage exactly.  The step's start x
+        // is such a point, and where t enters f additively f(t_stage, x) is
+        // f0 plus the forcing's change: both stages then start at x and a
+        // step that stays on its piece evaluates no f (the explicit
+        // predictors would cost one evaluation per stage).
+        let from_start = piece.is_some();
         if piece.is_none() || piece != wk.jac_piece {
             sys.jacobian(t, &x, &mut wk.jac);
             stats.jacobian_evaluations += 1;
@@ -449,21 +451,23 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
             }
 
             // Stage 1 (trapezoidal rule): z1 = x + d h (f0 + f(t + gamma h, z1)).
+            let start = if from_start { start_rates(sys, t, t + GAMMA * h, &f0, &mut wk) } else { None };
             for (((c, z), x), f0) in wk.c.as_mut_slice().iter_mut().zip(wk.z1.as_mut_slice()).zip(x.as_slice()).zip(f0.as_slice()) {
                 *c = x + D * h * f0;
-                *z = if from_start { *x } else { x + GAMMA * h * f0 };
+                *z = if start.is_some() { *x } else { x + GAMMA * h * f0 };
             }
-            if !stage(sys, &mut wk, Stage::One, t + GAMMA * h, h, &x, from_start.then_some(&f0), tol, &mut stats) {
+            if !stage(sys, &mut wk, Stage::One, t + GAMMA * h, h, &x, &f0, start, tol, &mut stats) {
                 stats.newton_failures += 1;
                 h *= 0.25;
                 continue;
             }
             // Stage 2 (BDF2): z2 = x + h (w f0 + w f1 + d f(t + h, z2)).
+            let start = if from_start { start_rates(sys, t, t + h, &f0, &mut wk) } else { None };
             for ((((c, z), x), f0), f1) in wk.c.as_mut_slice().iter_mut().zip(wk.z2.as_mut_slice()).zip(x.as_slice()).zip(f0.as_slice()).zip(wk.f1.as_slice()) {
                 *c = x + W * h * (f0 + f1);
-                *z = if from_start { *x } else { x + h * (W * f0 + (W + D) * f1) };
+                *z = if start.is_some() { *x } else { x + h * (W * f0 + (W + D) * f1) };
             }
-            if !stage(sys, &mut wk, Stage::Two, t + h, h, &x, from_start.then_some(&f0), tol, &mut stats) {
+            if !stage(sys, &mut wk, Stage::Two, t + h, h, &x, &f0, start, tol, &mut stats) {
                 stats.newton_failures += 1;
                 h *= 0.25;
                 continue;
@@ -539,8 +543,28 @@ enum Stage {
 /// implicit block comes from the stage equation, (z - c) / (d h), which
 /// saves an evaluation (Hosea & Shampine 1996, Section 3).
 #[allow(clippy::too_many_arguments)]
-fn stage<S: OdeSystem>(sys: &S, wk: &mut Work, which: Stage, t: f64, h: f64, x_ref: &DVector<f64>, f_ref: Option<&DVector<f64>>, tol: &Tolerances, stats: &mut SolverStats) -> bool {
-    let Work { k, jac_piece, lu, controlled, c, fz, delta_n, z1, f1, z2, f2, .. } = wk;
+/// Where f(t_stage, x) is known from f0 = f(t, x) (see
+/// `OdeSystem::forcing_change`): `None` when it is not, else whether it is
+/// f0 itself (false) or f0 plus the forcing's change, left in `wk.f_start`.
+fn start_rates<S: OdeSystem>(sys: &S, t: f64, t_stage: f64, f0: &DVector<f64>, wk: &mut Work) -> Option<bool> {
+    match sys.forcing_change(t, t_stage, &mut wk.f_start) {
+        ForcingChange::Unknown => None,
+        ForcingChange::Unchanged => Some(false),
+        ForcingChange::Changed => {
+            for (f, f0) in wk.f_start.as_mut_slice()[..wk.k].iter_mut().zip(f0.as_slice()) {
+                *f += f0;
+            }
+            Some(true)
+        }
+    }
+}
+
+/// `start`: where the iteration starts, as `start_rates` says (with `f0`,
+/// f at the step's start x_ref and the step's start time).
+#[allow(clippy::too_many_arguments)]
+fn stage<S: OdeSystem>(sys: &S, wk: &mut Work, which: Stage, t: f64, h: f64, x_ref: &DVector<f64>, f0: &DVector<f64>, start: Option<bool>, tol: &Tolerances, stats: &mut SolverStats) -> bool {
+    let Work { k, jac_piece, lu, controlled, c, fz, f_start, delta_n, z1, f1, z2, f2, .. } = wk;
+    let f_ref = start.map(|changed| if changed { &*f_start } else { f0 });
     let (z, f) = match which {
         Stage::One => (z1, f1),
         Stage::Two => (z2, f2),
@@ -552,7 +576,7 @@ fn stage<S: OdeSystem>(sys: &S, wk: &mut Work, which: Stage, t: f64, h: f64, x_r
     // The Jacobian (and W) belong to the piece of the step's start; a first
     // Newton step that starts and ends on that piece solves the affine stage
     // equation exactly, so it needs no second iteration to confirm it.
-    // With `f_ref` the iteration starts at the step's start x_ref, where f
+    // With `from_start` the iteration starts at the step's start x_ref, where f
     // is known (see `solve`), and its first step needs no evaluation of f.
     let piece = *jac_piece;
     let start_on_piece = piece.is_some() && (f_ref.is_some() || sys.affine_piece(z) == piece);
