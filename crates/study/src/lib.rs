@@ -135,6 +135,7 @@ pub fn isolated_peaks(s: &Structure, dt_s: f64, accel_m_s2: &[f64], tol: &Tolera
 
 /// One run of a study: a structure (fixed if it has no bearing) and a
 /// sampled ground motion.
+#[derive(Debug, Clone, Copy)]
 pub struct Job<'a> {
     pub structure: &'a Structure,
     pub dt_s: f64,

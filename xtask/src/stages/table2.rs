@@ -467,29 +467,10 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         designs.first().map_or(5.0, |d| d.theta.value)
     ));
 
-    // Tolerance check: earthquakes 1 and 2 of the first design at rtol / 100.
-    let tol = study_tolerances(inputs);
-    let tight = Tolerances { rtol: tol.rtol / 100.0, atol: tol.atol / 100.0, ..tol };
-    let (spec, ray) = frame_and_damping(inputs)?;
-    let b0 = design_bearings(inputs)?[0].2;
-    let s0 = on_bearings(&spec, &ray, damping_of(chosen.damping), b0, Discretisation::Levels)?;
-    let r0 = &inputs.records[0][chosen.components[0] - 1];
-    let mut worst: f64 = 0.0;
-    for factor in [1.0, chosen.compression_factor] {
-        let a = study::isolated_peaks(&s0, r0.dt_s / factor, &r0.accel_m_s2, &tol)?;
-        let b = study::isolated_peaks(&s0, r0.dt_s / factor, &r0.accel_m_s2, &tight)?;
-        let pairs = std::iter::once((a.base_displacement_m, b.base_displacement_m))
-            .chain(a.floor_acceleration_m_s2.iter().copied().zip(b.floor_acceleration_m_s2.iter().copied()))
-            .chain(a.shear_elastic_n.iter().copied().zip(b.shear_elastic_n.iter().copied()))
-            .chain(a.shear_inertial_n.iter().copied().zip(b.shear_inertial_n.iter().copied()));
-        for (x, y) in pairs {
-            worst = worst.max(((x - y) / y).abs());
-        }
-    }
-    paragraphs.push(format!(
-        "Solver tolerance: re-running earthquakes 1 and 2 of the first design at rtol {:.0e} moves no peak by more than {:.1e} (relative), far below the 0.005 printing precision of the ratios.",
-        tight.rtol, worst
-    ));
+    // Solver tolerance: the six earthquakes of the first design again at
+    // rtol / 10 and rtol / 100, to show how much of each peak is numerical.
+    let (sensitivity, sensitivity_note) = tolerance_sensitivity(inputs, &chosen)?;
+    paragraphs.push(sensitivity_note);
 
     let (chart, chart_note) = design_chart(inputs, &res, &chosen)?;
     paragraphs.push(chart_note);
@@ -504,10 +485,112 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             FigureRef { figure: chart, caption: "Design chart beyond the paper: each bearing design's worst floor-acceleration ratio against its worst base displacement over the six inputs; the paper's three designs marked.".into() },
             FigureRef { figure: spectra_fig, caption: "The six inputs (chosen components; dashed: expanded spectra) with the fixed-base first period and an isolated period marked.".into() },
         ],
-        tables: vec![t2, oat, top, stats],
+        tables: vec![t2, oat, top, stats, sensitivity],
         check_prefixes: vec!["table2/".into(), "text/study/".into(), "claim/".into()],
     };
     Ok(StageOutput { sections: vec![section], reproduced: rep })
+}
+
+/// The peaks of the first design's six runs at rtol, rtol / 10 and
+/// rtol / 100 (a table), and what they say (a paragraph): the base
+/// displacement settles, but the superstructure's peaks follow the timing
+/// of the bearing's stick-slip transitions, which any change of the
+/// numerical path shifts.
+fn tolerance_sensitivity(inputs: &Inputs, chosen: &StudyReadings) -> anyhow::Result<(Table, String)> {
+    let tol = study_tolerances(inputs);
+    let levels = [1.0, 10.0, 100.0];
+    let (spec, ray) = frame_and_damping(inputs)?;
+    let b0 = design_bearings(inputs)?.first().ok_or_else(|| anyhow::anyhow!("data/study.toml names no design"))?.2;
+    let s0 = on_bearings(&spec, &ray, damping_of(chosen.damping), b0, Discretisation::Levels)?;
+    let mut runs = Vec::new();
+    for (ri, rec) in inputs.study.record.iter().enumerate() {
+        let r = &inputs.records[ri][chosen.components[ri] - 1];
+        for (k, eq) in rec.earthquakes.iter().enumerate() {
+            let factor = if k == 0 { 1.0 } else { chosen.compression_factor };
+            for l in levels {
+                runs.push((*eq, l, Job { structure: &s0, dt_s: r.dt_s / factor, accel_m_s2: &r.accel_m_s2 }));
+            }
+        }
+    }
+    // One job list per tolerance level, run in parallel like the table.
+    let mut peaks: Vec<Option<Peaks>> = vec![None; runs.len()];
+    for l in levels {
+        let idx: Vec<usize> = (0..runs.len()).filter(|i| runs[*i].1 == l).collect();
+        let jobs: Vec<Job> = idx.iter().map(|i| runs[*i].2.clone()).collect();
+        let t = Tolerances { rtol: tol.rtol / l, atol: tol.atol / l, ..tol };
+        for (i, p) in idx.iter().zip(run_all(&jobs, &t)) {
+            peaks[*i] = Some(p?);
+        }
+    }
+    let shear = |p: &Peaks| match chosen.shear {
+        ShearReading::Elastic => p.shear_elastic_n.clone(),
+        ShearReading::Inertial => p.shear_inertial_n.clone(),
+    };
+    let rel = |a: f64, b: f64| if b == 0.0 { 0.0 } else { ((a - b) / b).abs() };
+    let mut rows = Vec::new();
+    // Largest relative change of (u_b, floor accelerations, shears) from
+    // rtol to rtol / 10 and from rtol / 10 to rtol / 100.
+    let mut moved = [[0.0f64; 3]; 2];
+    for (i, ((eq, l, _), p)) in runs.iter().zip(&peaks).enumerate() {
+        let p = p.as_ref().expect("every run computed");
+        let q = shear(p);
+        let mut row = vec![eq.to_string(), format!("{:.0e}", tol.rtol / l), format!("{:.5}", p.base_displacement_m)];
+        row.extend(p.floor_acceleration_m_s2.iter().map(|a| format!("{a:.4}")));
+        row.extend(q.iter().map(|v| format!("{v:.4}")));
+        rows.push(row);
+        if *l > 1.0 {
+            let prev = peaks[i - 1].as_ref().expect("every run computed");
+            let m = &mut moved[usize::from(*l > 10.0)];
+            m[0] = m[0].max(rel(p.base_displacement_m, prev.base_displacement_m));
+            for (a, b) in p.floor_acceleration_m_s2.iter().zip(&prev.floor_acceleration_m_s2) {
+                m[1] = m[1].max(rel(*a, *b));
+            }
+            for (a, b) in q.iter().zip(&shear(prev)) {
+                m[2] = m[2].max(rel(*a, *b));
+            }
+        }
+    }
+    let floors = peaks.first().and_then(|p| p.as_ref()).map_or(0, |p| p.floor_acceleration_m_s2.len());
+    let mut header = vec!["earthquake".to_string(), "rtol".into(), "u_b (m)".into()];
+    header.extend((1..=floors).map(|f| format!("a{f} (m/s^2)")));
+    header.extend((1..=floors).map(|f| format!("Q{f} (N)")));
+    let table = Table {
+        name: "table2-tolerance-sensitivity".into(),
+        caption: format!("Peaks of the first design's six runs at three solver tolerances (atol scaled alike; storey shear: the chosen {} reading)", kebab(&chosen.shear)),
+        header,
+        rows,
+        shown_rows: 0,
+    };
+    let pct = |x: f64| if x < 1e-4 { "less than 0.01 %".to_string() } else { format!("{:.2} %", 100.0 * x) };
+    let (first, second) = (moved[0], moved[1]);
+    let superstructure = first[1].max(first[2]).max(second[1]).max(second[2]);
+    let settles = second[1].max(second[2]) < first[1].max(first[2]) / 3.0;
+    let verdict = if superstructure <= 0.005 {
+        "All of it is within the half-unit of the last printed digit of the ratios.".to_string()
+    } else if settles {
+        format!("The superstructure's peaks settle as the tolerance tightens, and the table's rtol {:.0e} leaves them uncertain by about {:.0} % on our side.", tol.rtol, 100.0 * superstructure)
+    } else {
+        format!(
+            "The superstructure's peaks do not settle as the tolerance tightens; we believe because they follow the timing of the bearing's stick-slip transitions, which any change of the numerical path shifts (a tighter tolerance, or a change of the integrator's arithmetic). So each floor or shear cell of Table 2 is uncertain by about {:.0} % on our side, more than the paper's printing precision, and a cell whose value lies that close to its tolerance's edge can change verdict with the numerical path; the base displacements are not affected.",
+            100.0 * superstructure
+        )
+    };
+    let note = format!(
+        "Solver tolerance: the first design's six runs again at rtol {:.0e} and {:.0e} (table below). From rtol {:.0e} to {:.0e} the peaks move by up to {} (base displacement), {} (floor accelerations) and {} (storey shears); from {:.0e} to {:.0e} by up to {}, {} and {}. {verdict}",
+        tol.rtol / 10.0,
+        tol.rtol / 100.0,
+        tol.rtol,
+        tol.rtol / 10.0,
+        pct(first[0]),
+        pct(first[1]),
+        pct(first[2]),
+        tol.rtol / 10.0,
+        tol.rtol / 100.0,
+        pct(second[0]),
+        pct(second[1]),
+        pct(second[2]),
+    );
+    Ok((table, note))
 }
 
 /// The sweep of bearing designs beyond the paper (slope x sliding force at
@@ -632,3 +715,4 @@ pub fn one_isolated_run(inputs: &Inputs) -> anyhow::Result<(String, dynamics::So
     let name = format!("earthquake {} ({}), {design}, {} samples", rec.earthquakes[0], rec.name, r.accel_m_s2.len());
     Ok((name, p.stats.unwrap_or_default()))
 }
+
