@@ -1,18 +1,18 @@
 //! Dense kernels for the small square matrices of the level models (the
-//! 11 x 11 iteration matrix of the frame's four floors and base on a
-//! bearing, the 5 x 5 M^-1 K, M^-1 C and C), with the size a compile-time
-//! constant.
+//! 6 x 6 Schur complement of TR-BDF2's iteration matrix for the frame's four
+//! floors and base on a bearing, the 5 x 5 M^-1 K, M^-1 C and C), with the
+//! size a compile-time constant.
 //!
-//! Why not dynamic loops: at k = 11 a dynamic-size loop spends more
+//! Why not dynamic loops: at these sizes a dynamic-size loop spends more
 //! instructions on its set-up and remainder than on the arithmetic (about
 //! 900 instructions for an 11 x 11 matrix-vector product, callgrind), while
 //! with K known the loops unroll into straight vector code.  TR-BDF2 solves
-//! with W three times per step and factorises it rarely, so on these sizes
-//! it keeps W^-1 (formed here by Gauss-Jordan elimination) rather than LU
-//! factors: a solve is then one product.  W = I - d h J is close to the
-//! identity at the step sizes accuracy asks for, so the explicit inverse is
-//! as accurate as the substitutions here (tests against nalgebra's LU below
-//! and in `trbdf2`).
+//! three times per step and factorises rarely, so on these sizes it keeps
+//! the inverse (formed here by Gauss-Jordan elimination) rather than LU
+//! factors: a solve is then one product.  The matrix (I - d h J, or its
+//! Schur complement) is close to the identity at the step sizes accuracy
+//! asks for, so the explicit inverse is as accurate as the substitutions
+//! here (tests against nalgebra's LU below and in `trbdf2`).
 
 /// The largest size the kernels are instantiated for.
 pub const MAX: usize = 16;

@@ -12,10 +12,14 @@
 //! frame modes cost no stability restriction on the step.
 //!
 //! The step loop allocates nothing: every vector and matrix it touches lives
-//! in a [`Work`] set up once per solve, and the LU factors of W are kept
-//! while neither h nor the implicit block of the Jacobian changes.  A
-//! factorisation allocates its own storage, which is rare (see
-//! `SolverStats::lu_factorisations`).
+//! in a [`Work`] set up once per solve, and the factors of W are kept while
+//! neither h nor the implicit block of the Jacobian changes.  What the
+//! system declares shortens the work (see `OdeSystem`): quadratures are
+//! integrated outside the Newton system; a second-order system solves with
+//! the Schur complement of W's identity block ([`Factors`]); on a
+//! piecewise-affine system the Jacobian is re-evaluated only when the piece
+//! changes and both stages start at the step's start, where one Newton step
+//! is exact and f is known.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -45,21 +49,23 @@ const HOLD_GROWTH: f64 = 1.25;
 /// steps, which cost less than the factorisations saved.
 const HOLD_SHRINK: f64 = 0.9;
 
-/// A factorised dense m x m matrix: LU factors with partial pivoting
-/// (Golub & Van Loan 2013, Algorithm 3.4.1), column-major in one buffer.  Written out rather than
-/// taken from nalgebra because W is small (11 x 11 on the level models) and
-/// is solved with three times per step: nalgebra's generic dynamic-size LU
-/// and substitutions cost several times these loops there (measured with
-/// callgrind on the Table 2 runs), and allocate per factorisation.
+/// A factorised dense m x m matrix (W, or its Schur complement S):
+/// LU factors with partial pivoting (Golub & Van Loan 2013, Algorithm
+/// 3.4.1), column-major in one buffer.  Written out rather than taken from
+/// nalgebra because the matrix is solved with three times per step:
+/// nalgebra's generic dynamic-size LU and substitutions cost several times
+/// these loops on the level models (callgrind, the Table 2 runs), and
+/// allocate per factorisation.
 ///
 /// The elimination and the substitutions go column by column
 /// (x[j+1..] -= l_j x_j), not row by row as dot products: a dot product is
 /// one chain of dependent additions, which the compiler may not reorder,
 /// while the column updates are independent and vectorise.
 ///
-/// Blocks of at most [`small::MAX`] rows keep W^-1 instead, formed by the
-/// fixed-size kernels of [`crate::small`] (see there why): on the Fig. 11
-/// problem W is solved with about 30 times per factorisation.
+/// Matrices of at most [`small::MAX`] rows keep their inverse instead,
+/// formed by the fixed-size kernels of [`crate::small`] (see there why): on
+/// the Fig. 11 problem the matrix is solved with about 30 times per
+/// factorisation.
 struct Dense {
     k: usize,
     /// Column-major: L below the diagonal (unit diagonal implied), U on and above.
@@ -304,7 +310,9 @@ struct Work {
     /// Stage constant c, Newton iterate z and f(t, z).
     c: DVector<f64>,
     fz: DVector<f64>,
-    /// f at the step's start and a stage's time (see `start_rates`).
+    /// f evaluated at the step's start (t, x), and at x and a stage's time
+    /// (see `start_rates`).
+    fx: DVector<f64>,
     f_start: DVector<f64>,
     delta_n: DVector<f64>,
     z1: DVector<f64>,
@@ -329,6 +337,7 @@ impl Work {
             controlled,
             c: v(),
             fz: v(),
+            fx: v(),
             f_start: v(),
             delta_n: v(),
             z1: v(),
@@ -433,6 +442,15 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
         // step that stays on its piece evaluates no f (the explicit
         // predictors would cost one evaluation per stage).
         let from_start = piece.is_some();
+        if from_start {
+            // An evaluation, not the previous step's f2 = (z2 - c) / (d h):
+            // that slope is off f(x) by the previous Newton residual and by
+            // rounding amplified by 1 / (d h), and a Newton step taken as
+            // exact would carry the difference on from step to step (the
+            // peaks of Table 2 stopped converging in rtol when f0 was used).
+            sys.state_rates(t, &x, &mut wk.fx);
+            stats.rhs_evaluations += 1;
+        }
         if piece.is_none() || piece != wk.jac_piece {
             sys.jacobian(t, &x, &mut wk.jac);
             stats.jacobian_evaluations += 1;
@@ -451,23 +469,23 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
             }
 
             // Stage 1 (trapezoidal rule): z1 = x + d h (f0 + f(t + gamma h, z1)).
-            let start = if from_start { start_rates(sys, t, t + GAMMA * h, &f0, &mut wk) } else { None };
+            let start = if from_start { start_rates(sys, t, t + GAMMA * h, &mut wk) } else { None };
             for (((c, z), x), f0) in wk.c.as_mut_slice().iter_mut().zip(wk.z1.as_mut_slice()).zip(x.as_slice()).zip(f0.as_slice()) {
                 *c = x + D * h * f0;
                 *z = if start.is_some() { *x } else { x + GAMMA * h * f0 };
             }
-            if !stage(sys, &mut wk, Stage::One, t + GAMMA * h, h, &x, &f0, start, tol, &mut stats) {
+            if !stage(sys, &mut wk, Stage::One, t + GAMMA * h, h, &x, start, tol, &mut stats) {
                 stats.newton_failures += 1;
                 h *= 0.25;
                 continue;
             }
             // Stage 2 (BDF2): z2 = x + h (w f0 + w f1 + d f(t + h, z2)).
-            let start = if from_start { start_rates(sys, t, t + h, &f0, &mut wk) } else { None };
+            let start = if from_start { start_rates(sys, t, t + h, &mut wk) } else { None };
             for ((((c, z), x), f0), f1) in wk.c.as_mut_slice().iter_mut().zip(wk.z2.as_mut_slice()).zip(x.as_slice()).zip(f0.as_slice()).zip(wk.f1.as_slice()) {
                 *c = x + W * h * (f0 + f1);
                 *z = if start.is_some() { *x } else { x + h * (W * f0 + (W + D) * f1) };
             }
-            if !stage(sys, &mut wk, Stage::Two, t + h, h, &x, &f0, start, tol, &mut stats) {
+            if !stage(sys, &mut wk, Stage::Two, t + h, h, &x, start, tol, &mut stats) {
                 stats.newton_failures += 1;
                 h *= 0.25;
                 continue;
@@ -543,28 +561,29 @@ enum Stage {
 /// implicit block comes from the stage equation, (z - c) / (d h), which
 /// saves an evaluation (Hosea & Shampine 1996, Section 3).
 #[allow(clippy::too_many_arguments)]
-/// Where f(t_stage, x) is known from f0 = f(t, x) (see
+/// Where f(t_stage, x) is known from `wk.fx` = f(t, x) (see
 /// `OdeSystem::forcing_change`): `None` when it is not, else whether it is
-/// f0 itself (false) or f0 plus the forcing's change, left in `wk.f_start`.
-fn start_rates<S: OdeSystem>(sys: &S, t: f64, t_stage: f64, f0: &DVector<f64>, wk: &mut Work) -> Option<bool> {
+/// `fx` itself (false) or `fx` plus the forcing's change, left in
+/// `wk.f_start`.
+fn start_rates<S: OdeSystem>(sys: &S, t: f64, t_stage: f64, wk: &mut Work) -> Option<bool> {
     match sys.forcing_change(t, t_stage, &mut wk.f_start) {
         ForcingChange::Unknown => None,
         ForcingChange::Unchanged => Some(false),
         ForcingChange::Changed => {
-            for (f, f0) in wk.f_start.as_mut_slice()[..wk.k].iter_mut().zip(f0.as_slice()) {
-                *f += f0;
+            for (f, fx) in wk.f_start.as_mut_slice()[..wk.k].iter_mut().zip(wk.fx.as_slice()) {
+                *f += fx;
             }
             Some(true)
         }
     }
 }
 
-/// `start`: where the iteration starts, as `start_rates` says (with `f0`,
-/// f at the step's start x_ref and the step's start time).
+/// `start`: whether the iteration starts at the step's start x_ref, with f
+/// there as `start_rates` says.
 #[allow(clippy::too_many_arguments)]
-fn stage<S: OdeSystem>(sys: &S, wk: &mut Work, which: Stage, t: f64, h: f64, x_ref: &DVector<f64>, f0: &DVector<f64>, start: Option<bool>, tol: &Tolerances, stats: &mut SolverStats) -> bool {
-    let Work { k, jac_piece, lu, controlled, c, fz, f_start, delta_n, z1, f1, z2, f2, .. } = wk;
-    let f_ref = start.map(|changed| if changed { &*f_start } else { f0 });
+fn stage<S: OdeSystem>(sys: &S, wk: &mut Work, which: Stage, t: f64, h: f64, x_ref: &DVector<f64>, start: Option<bool>, tol: &Tolerances, stats: &mut SolverStats) -> bool {
+    let Work { k, jac_piece, lu, controlled, c, fz, fx, f_start, delta_n, z1, f1, z2, f2, .. } = wk;
+    let f_ref = start.map(|changed| if changed { &*f_start } else { &*fx });
     let (z, f) = match which {
         Stage::One => (z1, f1),
         Stage::Two => (z2, f2),
@@ -576,7 +595,7 @@ fn stage<S: OdeSystem>(sys: &S, wk: &mut Work, which: Stage, t: f64, h: f64, x_r
     // The Jacobian (and W) belong to the piece of the step's start; a first
     // Newton step that starts and ends on that piece solves the affine stage
     // equation exactly, so it needs no second iteration to confirm it.
-    // With `from_start` the iteration starts at the step's start x_ref, where f
+    // With `start` the iteration starts at the step's start x_ref, where f
     // is known (see `solve`), and its first step needs no evaluation of f.
     let piece = *jac_piece;
     let start_on_piece = piece.is_some() && (f_ref.is_some() || sys.affine_piece(z) == piece);
@@ -601,15 +620,22 @@ fn stage<S: OdeSystem>(sys: &S, wk: &mut Work, which: Stage, t: f64, h: f64, x_r
         // A non-finite exact step is caught with the step's error estimate.
         let exact = iter == 0 && start_on_piece && sys.affine_piece(z) == piece;
         if !exact {
+            // A first step from the step's start that left the piece did
+            // the predictor's work: its increment is the whole stage's, not
+            // a correction, so the convergence test starts after it (a rate
+            // measured against it would declare convergence too early).
+            let Some(it) = iter.checked_sub(usize::from(f_ref.is_some())) else {
+                continue;
+            };
             let norm = error_norm(controlled, delta_n, x_ref, z, tol);
             if !norm.is_finite() {
                 return false;
             }
-            let rate = if iter == 0 { 0.0 } else { norm / prev_norm };
+            let rate = if it == 0 { 0.0 } else { norm / prev_norm };
             if rate >= 1.0 {
                 return false; // diverging
             }
-            let converged = if iter == 0 { norm <= 1e-3 } else { rate / (1.0 - rate) * norm <= KAPPA };
+            let converged = if it == 0 { norm <= 1e-3 } else { rate / (1.0 - rate) * norm <= KAPPA };
             if !(converged || norm <= 1e-10) {
                 prev_norm = norm;
                 continue;
