@@ -3,12 +3,12 @@
 //! names the file, the place (line, channel, field) and what was expected;
 //! never a panic.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
-}
+use common::{copy_tree, root};
 
 fn dir() -> PathBuf {
     let d = std::env::temp_dir().join(format!("roller-bad-input-{}", std::process::id()));
@@ -118,7 +118,7 @@ fn malformed_parameter_files_are_named() {
     ];
     for (i, (file, from, to, parts)) in cases.into_iter().enumerate() {
         let data = dir().join(format!("data-{i}"));
-        copy(&root().join("data"), &data);
+        copy_tree(&root().join("data"), &data, Some("mcap"));
         let p = data.join(file);
         let text = std::fs::read_to_string(&p).unwrap();
         assert!(text.contains(from), "{file} no longer has `{from}`");
@@ -126,17 +126,5 @@ fn malformed_parameter_files_are_named() {
         let err = fails(&["study", "--record", record.to_str().unwrap()], Some(&data));
         assert_has(&err, &parts);
         let _ = std::fs::remove_dir_all(&data);
-    }
-}
-
-fn copy(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap().flatten() {
-        let t = to.join(e.file_name());
-        if e.file_type().unwrap().is_dir() {
-            copy(&e.path(), &t);
-        } else if e.path().extension().is_none_or(|x| x != "mcap") {
-            std::fs::copy(e.path(), &t).unwrap();
-        }
     }
 }

@@ -11,10 +11,14 @@
 //! One test function, because the phases build on each other's outputs and
 //! every full run takes seconds.
 
+mod common;
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
+
+use common::copy_tree;
 
 /// Stages of a reproduce run (xtask/src/stages/mod.rs, ALL).
 const STAGES: usize = 7;
@@ -66,18 +70,6 @@ fn assert_same(a: &BTreeMap<String, Vec<u8>>, b: &BTreeMap<String, Vec<u8>>, wha
     }
 }
 
-fn copy_dir(from: &Path, to: &Path) {
-    for entry in std::fs::read_dir(from).unwrap().flatten() {
-        let target = to.join(entry.file_name());
-        if entry.file_type().unwrap().is_dir() {
-            std::fs::create_dir_all(&target).unwrap();
-            copy_dir(&entry.path(), &target);
-        } else {
-            std::fs::copy(entry.path(), &target).unwrap();
-        }
-    }
-}
-
 fn temp(name: &str) -> PathBuf {
     let p = std::env::temp_dir().join(format!("roller-reproduce-test-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&p);
@@ -105,7 +97,7 @@ fn runs_are_deterministic_cached_safely_and_survive_being_killed() {
 
     // A damaged cache: a flipped byte in one entry, another truncated.
     let (d, cache_d) = (temp("d"), temp("cache-d"));
-    copy_dir(&cache_a, &cache_d);
+    copy_tree(&cache_a, &cache_d, None);
     let t1 = cache_d.join("table1.json");
     let mut bytes = std::fs::read(&t1).unwrap();
     let at = bytes.len() - 40;
@@ -127,7 +119,7 @@ fn runs_are_deterministic_cached_safely_and_survive_being_killed() {
     // file) and over a forced one (computing), and check after each kill
     // that every output is whole.
     let e = temp("e");
-    copy_dir(&a, &e);
+    copy_tree(&a, &e, None);
     let mut kills = 0;
     for (force, delays_ms) in [(false, (0..30).map(|i| i * 15).collect::<Vec<u64>>()), (true, vec![300, 2000, 6000])] {
         for delay in delays_ms {
@@ -167,9 +159,9 @@ fn runs_are_deterministic_cached_safely_and_survive_being_killed() {
 /// which checks moved.
 #[test]
 fn changing_one_input_reruns_only_the_stages_that_read_it() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+    let root = common::root();
     let (data, out, cache) = (temp("data"), temp("out"), temp("cache"));
-    copy_dir(&root.join("data"), &data);
+    copy_tree(&root.join("data"), &data, None);
     let run = |extra: &[&str]| {
         let o = xtask()
             .arg("--data")

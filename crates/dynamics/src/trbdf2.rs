@@ -396,6 +396,8 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
     let mut f0 = DVector::zeros(n);
     sys.rhs(t, &x, &mut f0);
     stats.rhs_evaluations += 1;
+    // Whether f0 is f(t, x) to rounding (see the step loop).
+    let mut f0_exact = true;
     let mut next_out = 0;
     while next_out < t_out.len() && t_out[next_out] <= t {
         out_t.push(t_out[next_out]);
@@ -443,13 +445,17 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
         // predictors would cost one evaluation per stage).
         let from_start = piece.is_some();
         if from_start {
-            // An evaluation, not the previous step's f2 = (z2 - c) / (d h):
-            // that slope is off f(x) by the previous Newton residual and by
-            // rounding amplified by 1 / (d h), and a Newton step taken as
-            // exact would carry the difference on from step to step (the
-            // peaks of Table 2 stopped converging in rtol when f0 was used).
-            sys.state_rates(t, &x, &mut wk.fx);
-            stats.rhs_evaluations += 1;
+            // f0 is the previous step's f2 = (z2 - c) / (d h).  After exact
+            // stages that is f(x); after an iterated one it is off f(x) by
+            // the Newton residual over d h, and a Newton step taken as exact
+            // would carry that on from step to step (Table 2's peaks stopped
+            // converging in rtol when f0 was used regardless): evaluate.
+            if f0_exact {
+                wk.fx.as_mut_slice()[..k].copy_from_slice(&f0.as_slice()[..k]);
+            } else {
+                sys.state_rates(t, &x, &mut wk.fx);
+                stats.rhs_evaluations += 1;
+            }
         }
         if piece.is_none() || piece != wk.jac_piece {
             sys.jacobian(t, &x, &mut wk.jac);
@@ -474,22 +480,22 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
                 *c = x + D * h * f0;
                 *z = if start.is_some() { *x } else { x + GAMMA * h * f0 };
             }
-            if !stage(sys, &mut wk, Stage::One, t + GAMMA * h, h, &x, start, tol, &mut stats) {
+            let Some(exact1) = stage(sys, &mut wk, Stage::One, t + GAMMA * h, h, &x, start, tol, &mut stats) else {
                 stats.newton_failures += 1;
                 h *= 0.25;
                 continue;
-            }
+            };
             // Stage 2 (BDF2): z2 = x + h (w f0 + w f1 + d f(t + h, z2)).
             let start = if from_start { start_rates(sys, t, t + h, &mut wk) } else { None };
             for ((((c, z), x), f0), f1) in wk.c.as_mut_slice().iter_mut().zip(wk.z2.as_mut_slice()).zip(x.as_slice()).zip(f0.as_slice()).zip(wk.f1.as_slice()) {
                 *c = x + W * h * (f0 + f1);
                 *z = if start.is_some() { *x } else { x + h * (W * f0 + (W + D) * f1) };
             }
-            if !stage(sys, &mut wk, Stage::Two, t + h, h, &x, start, tol, &mut stats) {
+            let Some(exact2) = stage(sys, &mut wk, Stage::Two, t + h, h, &x, start, tol, &mut stats) else {
                 stats.newton_failures += 1;
                 h *= 0.25;
                 continue;
-            }
+            };
 
             for (((e, f0), f1), f2) in wk.est.as_mut_slice().iter_mut().zip(f0.as_slice()).zip(wk.f1.as_slice()).zip(wk.f2.as_slice()) {
                 *e = h * (E0 * f0 + E1 * f1 + E2 * f2);
@@ -527,6 +533,7 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
             t = t1;
             std::mem::swap(&mut x, &mut wk.z2);
             std::mem::swap(&mut f0, &mut wk.f2);
+            f0_exact = exact1 && exact2;
             let factor = if err == 0.0 { 5.0 } else { (0.9 / err.cbrt()).clamp(0.2, 5.0) };
             if !(HOLD_SHRINK..HOLD_GROWTH).contains(&factor) {
                 h *= factor;
@@ -581,7 +588,7 @@ fn start_rates<S: OdeSystem>(sys: &S, t: f64, t_stage: f64, wk: &mut Work) -> Op
 /// `start`: whether the iteration starts at the step's start x_ref, with f
 /// there as `start_rates` says.
 #[allow(clippy::too_many_arguments)]
-fn stage<S: OdeSystem>(sys: &S, wk: &mut Work, which: Stage, t: f64, h: f64, x_ref: &DVector<f64>, start: Option<bool>, tol: &Tolerances, stats: &mut SolverStats) -> bool {
+fn stage<S: OdeSystem>(sys: &S, wk: &mut Work, which: Stage, t: f64, h: f64, x_ref: &DVector<f64>, start: Option<bool>, tol: &Tolerances, stats: &mut SolverStats) -> Option<bool> {
     let Work { k, jac_piece, lu, controlled, c, fz, fx, f_start, delta_n, z1, f1, z2, f2, .. } = wk;
     let f_ref = start.map(|changed| if changed { &*f_start } else { &*fx });
     let (z, f) = match which {
@@ -629,11 +636,11 @@ fn stage<S: OdeSystem>(sys: &S, wk: &mut Work, which: Stage, t: f64, h: f64, x_r
             };
             let norm = error_norm(controlled, delta_n, x_ref, z, tol);
             if !norm.is_finite() {
-                return false;
+                return None;
             }
             let rate = if it == 0 { 0.0 } else { norm / prev_norm };
             if rate >= 1.0 {
-                return false; // diverging
+                return None; // diverging
             }
             let converged = if it == 0 { norm <= 1e-3 } else { rate / (1.0 - rate) * norm <= KAPPA };
             if !(converged || norm <= 1e-10) {
@@ -657,9 +664,9 @@ fn stage<S: OdeSystem>(sys: &S, wk: &mut Work, which: Stage, t: f64, h: f64, x_r
                 *f = *fz;
             }
         }
-        return true;
+        return Some(exact);
     }
-    false
+    None
 }
 
 /// Cubic Hermite interpolation on [t0, t1] into `out`.
