@@ -297,6 +297,9 @@ impl OdeSystem for System<'_> {
 
     fn forcing_change(&self, t0: f64, t1: f64, dq: &mut DVector<f64>) -> ForcingChange {
         // Eq. (6): the ground enters as -Gamma u_g''(t) in the accelerations only.
+        if matches!(self.ground, GroundMotion::None) {
+            return ForcingChange::Unchanged;
+        }
         let n = self.n;
         let dag = self.ground.accel(t1) - self.ground.accel(t0);
         if dag == 0.0 {

@@ -534,9 +534,15 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
             std::mem::swap(&mut x, &mut wk.z2);
             std::mem::swap(&mut f0, &mut wk.f2);
             f0_exact = exact1 && exact2;
-            let factor = if err == 0.0 { 5.0 } else { (0.9 / err.cbrt()).clamp(0.2, 5.0) };
-            if !(HOLD_SHRINK..HOLD_GROWTH).contains(&factor) {
-                h *= factor;
+            // 0.9 err^(-1/3) falls in the hold band [HOLD_SHRINK, HOLD_GROWTH)
+            // exactly when err lies in ((0.9 / HOLD_GROWTH)^3, (0.9 / HOLD_SHRINK)^3]:
+            // most steps, which then need no cube root.
+            let held = err <= (0.9 / HOLD_SHRINK).powi(3) && err > (0.9 / HOLD_GROWTH).powi(3);
+            if !held {
+                let factor = if err == 0.0 { 5.0 } else { (0.9 / err.cbrt()).clamp(0.2, 5.0) };
+                if !(HOLD_SHRINK..HOLD_GROWTH).contains(&factor) {
+                    h *= factor;
+                }
             }
             break;
         }
