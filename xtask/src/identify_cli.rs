@@ -105,7 +105,7 @@ fn time_series(rec: &Recording, origin: &str, args: &IdentifyArgs) -> anyhow::Re
 fn frf_table(frf: &recording::frf::MeasuredFrf, origin: &str, count: usize) -> anyhow::Result<ModalTable> {
     let (f, h, names) = (&frf.freq_hz, &frf.h, &frf.channels);
     let mag: Vec<f64> = (0..f.len()).map(|k| h.iter().map(|c| (c[k].0.powi(2) + c[k].1.powi(2)).sqrt()).sum()).collect();
-    let fr = peaks(&f, &mag, f[1], f[f.len() - 2], count, 3.0 * (f[1] - f[0]));
+    let fr = peaks(f, &mag, f[1], f[f.len() - 2], count, 3.0 * (f[1] - f[0]));
     let mut modes = Vec::new();
     for (m, fp) in fr.iter().enumerate() {
         let k = f.iter().position(|x| x >= fp).unwrap_or(0);

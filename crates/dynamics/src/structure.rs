@@ -131,8 +131,8 @@ pub struct System<'a> {
     m_gamma: DVector<f64>,
     /// The fixed-size n x n product when n <= small::MAX.
     mul: Option<small::MulAcc>,
-    /// The bearing's laws, with their constants worked out once.
-    law: Option<bearing::Law>,
+    /// The bearing's DOF and laws, with their constants worked out once.
+    law: Option<(usize, bearing::Law)>,
 }
 
 impl<'a> System<'a> {
@@ -155,7 +155,7 @@ impl<'a> System<'a> {
         let minv_r = lu.solve(&r).ok_or_else(|| SolveError::Invalid("singular mass matrix".into()))?;
         let m_gamma = &s.mass * &s.gamma;
         let mul = (n <= small::MAX).then(|| small::mul_acc_for(n));
-        let law = s.bearing.as_ref().map(|(_, b)| b.law());
+        let law = s.bearing.as_ref().map(|(dof, b)| (*dof, b.law()));
         Ok(System { s, ground, n, minv_k, minv_c, minv_r, m_gamma, mul, law })
     }
 
@@ -173,18 +173,18 @@ impl<'a> System<'a> {
 
     /// The bearing force H (N) and its gradient with respect to (u_b, u_b', y).
     fn bearing_force(&self, x: &DVector<f64>) -> (f64, [f64; 3]) {
-        match (&self.s.bearing, &self.law) {
-            (Some((dof, _)), Some(law)) => law.force_and_gradient(x[*dof], x[self.n + *dof], x[2 * self.n]),
-            _ => (0.0, [0.0; 3]),
+        match &self.law {
+            Some((dof, law)) => law.force_and_gradient(x[*dof], x[self.n + *dof], x[2 * self.n]),
+            None => (0.0, [0.0; 3]),
         }
     }
 
     /// The bearing force H, N, at the state `x`, and the bearing DOF's velocity (m/s).
     fn bearing_force_n(&self, x: &[f64]) -> (f64, f64) {
         let n = self.n;
-        match (&self.s.bearing, &self.law) {
-            (Some((dof, _)), Some(law)) => (law.force_n(x[*dof], x[n + *dof], x[2 * n]), x[n + *dof]),
-            _ => (0.0, 0.0),
+        match &self.law {
+            Some((dof, law)) => (law.force_n(x[*dof], x[n + *dof], x[2 * n]), x[n + *dof]),
+            None => (0.0, 0.0),
         }
     }
 

@@ -183,9 +183,9 @@ impl Dense {
 /// ```
 ///
 /// so only S, of size k - n, is factorised.  This is the reduction that
-/// gives Newmark-type integrators their effective stiffness M + gamma h C
-/// + beta h^2 K (here S = M^-1 (M + d h C + (d h)^2 K) plus the bearing's
-/// terms).  On the level models it halves the size of the factorised
+/// gives Newmark-type integrators their effective stiffness
+/// M + gamma h C + beta h^2 K (here S = M^-1 (M + d h C + (d h)^2 K) plus
+/// the bearing's terms).  On the level models it halves the size of the factorised
 /// matrix (11 -> 6) and nearly halves the work of a solve; on the all-DOF
 /// model (99 -> 50) the factorisation costs an eighth.
 struct Factors {

@@ -113,7 +113,7 @@ impl StudyFile {
         if !(f.is_finite() && f >= 1.0) {
             return bad("readings.compression_factor".into(), format!("must be >= 1, got {f}"));
         }
-        if !self.readings.compression_candidates.iter().any(|c| *c == f) {
+        if !self.readings.compression_candidates.contains(&f) {
             return bad("readings.compression_factor".into(), "must be one of compression_candidates".into());
         }
         for (i, d) in self.design.iter().enumerate() {

@@ -33,7 +33,7 @@ pub fn parse_frf_csv(text: &str, origin: &str) -> Result<MeasuredFrf, RecordingE
     let mut lines = text.lines().enumerate().filter(|(_, l)| !l.starts_with('#') && !l.trim().is_empty());
     let (hl, header) = lines.next().ok_or_else(|| err(origin, 1, "empty file: expected a header `freq_hz,<ch>_re,<ch>_im,...`"))?;
     let header: Vec<&str> = header.split(',').map(str::trim).collect();
-    if header.first() != Some(&"freq_hz") || header.len() < 3 || (header.len() - 1) % 2 != 0 {
+    if header.first() != Some(&"freq_hz") || header.len() < 3 || !(header.len() - 1).is_multiple_of(2) {
         return Err(err(origin, hl + 1, "expected a header `freq_hz,<ch>_re,<ch>_im,...`"));
     }
     let mut channels = Vec::new();

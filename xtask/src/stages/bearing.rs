@@ -257,9 +257,9 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     stats_rows.push(stats_row("Fig. 10 forced vibration", "TR-BDF2", &fov));
     // The first cycle is a transient from rest; the peak is read after it.
     let steady = |a: &[f64]| fov.t_s.iter().zip(a).filter(|(t, _)| **t >= 1.0 / f_hz).map(|(_, a)| a.abs()).fold(0.0, f64::max) / G;
-    let abs_peak = steady(&fov.a_abs_of(0));
+    let abs_peak = steady(fov.a_abs_of(0));
     let rel = &fov.a_rel_m_s2[0];
-    let rel_peak = steady(&rel);
+    let rel_peak = steady(rel);
     let chosen_peak = match readings.fov_acceleration {
         FovAcceleration::Absolute => abs_peak,
         FovAcceleration::Relative => rel_peak,

@@ -516,7 +516,7 @@ fn tolerance_sensitivity(inputs: &Inputs, chosen: &StudyReadings) -> anyhow::Res
     let mut peaks: Vec<Option<Peaks>> = vec![None; runs.len()];
     for l in levels {
         let idx: Vec<usize> = (0..runs.len()).filter(|i| runs[*i].1 == l).collect();
-        let jobs: Vec<Job> = idx.iter().map(|i| runs[*i].2.clone()).collect();
+        let jobs: Vec<Job> = idx.iter().map(|i| runs[*i].2).collect();
         let t = Tolerances { rtol: tol.rtol / l, atol: tol.atol / l, ..tol };
         for (i, p) in idx.iter().zip(run_all(&jobs, &t)) {
             peaks[*i] = Some(p?);
