@@ -174,16 +174,27 @@ pub fn check_times(t0: f64, t_out: &[f64]) -> Result<(), SolveError> {
 
 /// Cubic Hermite interpolation on [t0, t1] from the states and slopes at both ends.
 pub fn hermite(t0: f64, x0: &DVector<f64>, f0: &DVector<f64>, t1: f64, x1: &DVector<f64>, f1: &DVector<f64>, t: f64) -> DVector<f64> {
+    let mut out = DVector::zeros(x0.len());
+    hermite_into(t0, x0, f0, t1, x1, f1, t, &mut out);
+    out
+}
+
+/// [`hermite`] into `out`, without allocating (the implicit step loop's form).
+#[allow(clippy::too_many_arguments)]
+pub fn hermite_into(t0: f64, x0: &DVector<f64>, f0: &DVector<f64>, t1: f64, x1: &DVector<f64>, f1: &DVector<f64>, t: f64, out: &mut DVector<f64>) {
     let h = t1 - t0;
     if h == 0.0 {
-        return x1.clone();
+        out.copy_from(x1);
+        return;
     }
     let s = (t - t0) / h;
     let h00 = 2.0 * s.powi(3) - 3.0 * s * s + 1.0;
-    let h10 = s.powi(3) - 2.0 * s * s + s;
+    let h10 = (s.powi(3) - 2.0 * s * s + s) * h;
     let h01 = -2.0 * s.powi(3) + 3.0 * s * s;
-    let h11 = s.powi(3) - s * s;
-    x0 * h00 + f0 * (h10 * h) + x1 * h01 + f1 * (h11 * h)
+    let h11 = (s.powi(3) - s * s) * h;
+    for i in 0..out.len() {
+        out[i] = x0[i] * h00 + f0[i] * h10 + x1[i] * h01 + f1[i] * h11;
+    }
 }
 
 /// A first step from the problem's scale (Hairer, Norsett & Wanner 1993,

@@ -24,7 +24,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::small;
-use crate::ode::{check_times, error_mask, error_norm, initial_step, ForcingChange, OdeSystem, SolveError, Solution, SolverStats, Tolerances};
+use crate::ode::{check_times, error_mask, error_norm, hermite_into, initial_step, ForcingChange, OdeSystem, SolveError, Solution, SolverStats, Tolerances};
 
 const GAMMA: f64 = 2.0 - std::f64::consts::SQRT_2;
 const D: f64 = GAMMA / 2.0;
@@ -673,24 +673,6 @@ fn stage<S: OdeSystem>(sys: &S, wk: &mut Work, which: Stage, t: f64, h: f64, x_r
         return Some(exact);
     }
     None
-}
-
-/// Cubic Hermite interpolation on [t0, t1] into `out`.
-#[allow(clippy::too_many_arguments)]
-fn hermite_into(t0: f64, x0: &DVector<f64>, f0: &DVector<f64>, t1: f64, x1: &DVector<f64>, f1: &DVector<f64>, t: f64, out: &mut DVector<f64>) {
-    let h = t1 - t0;
-    if h == 0.0 {
-        out.copy_from(x1);
-        return;
-    }
-    let s = (t - t0) / h;
-    let h00 = 2.0 * s.powi(3) - 3.0 * s * s + 1.0;
-    let h10 = (s.powi(3) - 2.0 * s * s + s) * h;
-    let h01 = -2.0 * s.powi(3) + 3.0 * s * s;
-    let h11 = (s.powi(3) - s * s) * h;
-    for i in 0..out.len() {
-        out[i] = x0[i] * h00 + f0[i] * h10 + x1[i] * h01 + f1[i] * h11;
-    }
 }
 
 #[cfg(test)]

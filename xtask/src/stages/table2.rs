@@ -507,50 +507,48 @@ fn tolerance_sensitivity(inputs: &Inputs, chosen: &StudyReadings) -> anyhow::Res
         let r = &inputs.records[ri][chosen.components[ri] - 1];
         for (k, eq) in rec.earthquakes.iter().enumerate() {
             let factor = if k == 0 { 1.0 } else { chosen.compression_factor };
-            for l in levels {
-                runs.push((*eq, l, Job { structure: &s0, dt_s: r.dt_s / factor, accel_m_s2: &r.accel_m_s2 }));
-            }
+            runs.push((*eq, Job { structure: &s0, dt_s: r.dt_s / factor, accel_m_s2: &r.accel_m_s2 }));
         }
     }
-    // One job list per tolerance level, run in parallel like the table.
-    let mut peaks: Vec<Option<Peaks>> = vec![None; runs.len()];
-    for l in levels {
-        let idx: Vec<usize> = (0..runs.len()).filter(|i| runs[*i].1 == l).collect();
-        let jobs: Vec<Job> = idx.iter().map(|i| runs[*i].2).collect();
-        let t = Tolerances { rtol: tol.rtol / l, atol: tol.atol / l, ..tol };
-        for (i, p) in idx.iter().zip(run_all(&jobs, &t)) {
-            peaks[*i] = Some(p?);
+    let jobs: Vec<Job> = runs.iter().map(|(_, j)| *j).collect();
+    // peaks[level][run], each level's runs in parallel like the table's.
+    let peaks: Vec<Vec<Peaks>> = levels
+        .iter()
+        .map(|l| run_all(&jobs, &Tolerances { rtol: tol.rtol / l, atol: tol.atol / l, ..tol }).into_iter().collect::<Result<Vec<_>, _>>())
+        .collect::<Result<_, _>>()?;
+    let shear = |p: &Peaks| -> Vec<f64> {
+        match chosen.shear {
+            ShearReading::Elastic => p.shear_elastic_n.clone(),
+            ShearReading::Inertial => p.shear_inertial_n.clone(),
         }
-    }
-    let shear = |p: &Peaks| match chosen.shear {
-        ShearReading::Elastic => p.shear_elastic_n.clone(),
-        ShearReading::Inertial => p.shear_inertial_n.clone(),
     };
     let rel = |a: f64, b: f64| if b == 0.0 { 0.0 } else { ((a - b) / b).abs() };
     let mut rows = Vec::new();
     // Largest relative change of (u_b, floor accelerations, shears) from
     // rtol to rtol / 10 and from rtol / 10 to rtol / 100.
     let mut moved = [[0.0f64; 3]; 2];
-    for (i, ((eq, l, _), p)) in runs.iter().zip(&peaks).enumerate() {
-        let p = p.as_ref().expect("every run computed");
-        let q = shear(p);
-        let mut row = vec![eq.to_string(), format!("{:.0e}", tol.rtol / l), format!("{:.5}", p.base_displacement_m)];
-        row.extend(p.floor_acceleration_m_s2.iter().map(|a| format!("{a:.4}")));
-        row.extend(q.iter().map(|v| format!("{v:.4}")));
-        rows.push(row);
-        if *l > 1.0 {
-            let prev = peaks[i - 1].as_ref().expect("every run computed");
-            let m = &mut moved[usize::from(*l > 10.0)];
-            m[0] = m[0].max(rel(p.base_displacement_m, prev.base_displacement_m));
-            for (a, b) in p.floor_acceleration_m_s2.iter().zip(&prev.floor_acceleration_m_s2) {
-                m[1] = m[1].max(rel(*a, *b));
-            }
-            for (a, b) in q.iter().zip(&shear(prev)) {
-                m[2] = m[2].max(rel(*a, *b));
+    for (j, (eq, _)) in runs.iter().enumerate() {
+        for (li, l) in levels.iter().enumerate() {
+            let p = &peaks[li][j];
+            let q = shear(p);
+            let mut row = vec![eq.to_string(), format!("{:.0e}", tol.rtol / l), format!("{:.5}", p.base_displacement_m)];
+            row.extend(p.floor_acceleration_m_s2.iter().map(|a| format!("{a:.4}")));
+            row.extend(q.iter().map(|v| format!("{v:.4}")));
+            rows.push(row);
+            if li > 0 {
+                let prev = &peaks[li - 1][j];
+                let m = &mut moved[li - 1];
+                m[0] = m[0].max(rel(p.base_displacement_m, prev.base_displacement_m));
+                for (a, b) in p.floor_acceleration_m_s2.iter().zip(&prev.floor_acceleration_m_s2) {
+                    m[1] = m[1].max(rel(*a, *b));
+                }
+                for (a, b) in q.iter().zip(&shear(prev)) {
+                    m[2] = m[2].max(rel(*a, *b));
+                }
             }
         }
     }
-    let floors = peaks.first().and_then(|p| p.as_ref()).map_or(0, |p| p.floor_acceleration_m_s2.len());
+    let floors = peaks.first().and_then(|p| p.first()).map_or(0, |p| p.floor_acceleration_m_s2.len());
     let mut header = vec!["earthquake".to_string(), "rtol".into(), "u_b (m)".into()];
     header.extend((1..=floors).map(|f| format!("a{f} (m/s^2)")));
     header.extend((1..=floors).map(|f| format!("Q{f} (N)")));
