@@ -8,6 +8,7 @@
 pub mod frf;
 
 use std::collections::BTreeMap;
+use std::fmt::Write as _;
 use std::io::Cursor;
 
 use serde::{Deserialize, Serialize};
@@ -84,20 +85,31 @@ pub enum RecordingError {
 /// The units a channel may have: SI, as the pipeline computes in them.
 pub const UNITS: [&str; 5] = ["m/s^2", "m/s", "m", "N", "V"];
 
+/// One message: a block of consecutive samples of one channel.
+struct Block {
+    channel_id: u16,
+    /// Position of the message in the file, counted over all channels.
+    index: usize,
+    log_time_ns: u64,
+    t_s: Vec<f64>,
+    value: Vec<f64>,
+}
+
 /// What one pass over an MCAP file gathers: the test metadata, the channel
-/// records, and every sample as (channel id, log time ns, value).
+/// records, and every message's block of samples.
 #[derive(Default)]
 struct Collected {
     meta: Option<BTreeMap<String, String>>,
     channels: BTreeMap<u16, mcap::records::Channel>,
-    samples: Vec<(u16, u64, f64)>,
+    blocks: Vec<Block>,
 }
 
 impl Collected {
     fn take(&mut self, rec: mcap::records::Record, origin: &str) -> Result<(), RecordingError> {
         #[derive(Deserialize)]
-        struct Sample {
-            value: f64,
+        struct Message {
+            t_s: Vec<f64>,
+            value: Vec<f64>,
         }
         match rec {
             mcap::records::Record::Metadata(m) if m.name == "test" => self.meta = Some(m.metadata),
@@ -105,12 +117,16 @@ impl Collected {
                 self.channels.insert(c.id, c);
             }
             mcap::records::Record::Message { header, data } => {
-                let index = self.samples.len();
+                let index = self.blocks.len();
                 let Some(ch) = self.channels.get(&header.channel_id) else {
                     return Err(RecordingError::BadMessage { origin: origin.into(), channel: format!("id {}", header.channel_id), index, reason: "no channel record precedes it".into() });
                 };
-                let s: Sample = serde_json::from_slice(&data).map_err(|e| RecordingError::BadMessage { origin: origin.into(), channel: ch.topic.clone(), index, reason: e.to_string() })?;
-                self.samples.push((header.channel_id, header.log_time, s.value));
+                let bad = |reason: String| RecordingError::BadMessage { origin: origin.into(), channel: ch.topic.clone(), index, reason };
+                let m: Message = serde_json::from_slice(&data).map_err(|e| bad(format!("{e} (expected {{\"t_s\": [...], \"value\": [...]}})")))?;
+                if m.value.is_empty() || m.t_s.len() != m.value.len() {
+                    return Err(bad(format!("`t_s` has {} entries and `value` {}: they must be equal and not zero", m.t_s.len(), m.value.len())));
+                }
+                self.blocks.push(Block { channel_id: header.channel_id, index, log_time_ns: header.log_time, t_s: m.t_s, value: m.value });
             }
             _ => {}
         }
@@ -119,11 +135,21 @@ impl Collected {
 }
 
 /// Largest uncompressed chunk accepted, bytes, and largest ratio of
-/// uncompressed to compressed size (zstd on per-sample JSON stays near 10).
+/// uncompressed to compressed size (zstd on our JSON blocks stays near 5).
 const MAX_CHUNK_BYTES: u64 = 1 << 30;
 const MAX_CHUNK_RATIO: u64 = 1000;
 
-const SCHEMA: &str = r#"{"type":"object","title":"roller_isolation.Sample","properties":{"value":{"type":"number","description":"sample in the channel's unit (channel metadata `unit`)"}},"required":["value"]}"#;
+const SCHEMA: &str = r#"{"type":"object","title":"roller_isolation.SampleBlock","properties":{"t_s":{"type":"array","items":{"type":"number"},"description":"sample times, s from the start of the test"},"value":{"type":"array","items":{"type":"number"},"description":"samples in the channel's unit (channel metadata `unit`), one per entry of t_s"}},"required":["t_s","value"]}"#;
+
+/// Samples per message: half a second's worth (250 at 500 Hz).  One message
+/// per sample would cost 4.8 bytes a sample after compression, mostly the
+/// 31-byte MCAP message header; blocks of 250 with their time array cost
+/// 1.9 (the 516 s impact recording: 6.2 MB against 2.5 MB, measured on its
+/// first 100 s, 2026-12-13).  Longer blocks save little more (500: 1.87,
+/// 1000: 1.81) and make playback coarser.
+pub fn samples_per_message(sample_rate_hz: f64) -> usize {
+    ((0.5 * sample_rate_hz).round() as usize).max(1)
+}
 
 impl Recording {
     pub fn channel(&self, name: &str, origin: &str) -> Result<&Channel, RecordingError> {
@@ -182,9 +208,43 @@ impl Recording {
 
     /// The recording as MCAP: a `test` metadata record, one JSON-encoded
     /// channel per sensor (topic `/sensor/<name>`, metadata: location,
-    /// direction, unit, calibration), one message `{"value": x}` per sample
-    /// with log time = sample time; chunks compressed with zstd.
+    /// direction, unit, calibration), and per channel one message
+    /// `{"t_s": [...], "value": [...]}` for each block of
+    /// [`samples_per_message`] samples, with log time = the block's first
+    /// sample time; chunks compressed with zstd.
     pub fn to_mcap(&self) -> Result<Vec<u8>, RecordingError> {
+        self.write_mcap(samples_per_message(self.meta.sample_rate_hz), &|k, range| self.block_json(k, range))
+    }
+
+    /// One message's JSON: channel `k`'s samples in `range` and their times.
+    fn block_json(&self, k: usize, range: std::ops::Range<usize>) -> String {
+        let rate = self.meta.sample_rate_hz;
+        // Printed with the calibration's decimals: the samples are whole
+        // multiples of it, and more digits would only cost bytes.
+        let decimals = ((-self.channels[k].calibration.log10()).ceil().max(0.0) as usize).min(12);
+        let mut m = String::with_capacity(16 * range.len());
+        m.push_str("{\"t_s\":[");
+        for i in range.clone() {
+            if i > range.start {
+                m.push(',');
+            }
+            // Shortest round-trip form: 0.002, 123.456 at 500 Hz.
+            let _ = write!(m, "{}", i as f64 / rate);
+        }
+        m.push_str("],\"value\":[");
+        for i in range.clone() {
+            if i > range.start {
+                m.push(',');
+            }
+            let _ = write!(m, "{:.*}", decimals, self.channels[k].samples[i]);
+        }
+        m.push_str("]}");
+        m
+    }
+
+    /// Writes the recording with `per_message` samples a message, each
+    /// message's JSON made by `payload(channel index, sample range)`.
+    fn write_mcap(&self, per_message: usize, payload: &dyn Fn(usize, std::ops::Range<usize>) -> String) -> Result<Vec<u8>, RecordingError> {
         self.validate("(in memory)")?;
         let err = |e: mcap::McapError| RecordingError::Mcap { origin: "(writing)".into(), message: e.to_string() };
         let mut buf = Cursor::new(Vec::new());
@@ -193,14 +253,9 @@ impl Recording {
                 .compression(Some(mcap::Compression::Zstd))
                 .profile("")
                 .library("roller-isolation recording")
-                // zstd level 19 rather than 9, and sequence 0 below (the MCAP
-                // spec's "no counter"; gaps show in the sample grid instead):
-                // the 516 s impact recording shrinks from 8.1 MB to 6.2 MB, its
-                // write from 2 s to 32 s (measured 2026-12-13).
+                // Level 19 rather than the default: 8 % smaller than level 9
+                // on these files, and the emulator writes them once.
                 .compression_level(19)
-                // Message indexes cost 16 uncompressed bytes per sample; linear
-                // readers (ours, `mcap cat`) do not need them.
-                .emit_message_indexes(false)
                 .create(&mut buf)
                 .map_err(err)?;
             let mut meta = BTreeMap::new();
@@ -215,7 +270,7 @@ impl Recording {
                 meta.insert("seed".to_string(), s.to_string());
             }
             w.write_metadata(&mcap::records::Metadata { name: "test".into(), metadata: meta }).map_err(err)?;
-            let schema = w.add_schema("roller_isolation.Sample", "jsonschema", SCHEMA.as_bytes()).map_err(err)?;
+            let schema = w.add_schema("roller_isolation.SampleBlock", "jsonschema", SCHEMA.as_bytes()).map_err(err)?;
             let mut ids = Vec::new();
             for c in &self.channels {
                 let mut m = BTreeMap::new();
@@ -225,15 +280,15 @@ impl Recording {
                 m.insert("calibration".to_string(), format!("{:e}", c.calibration));
                 ids.push(w.add_channel(schema, &format!("/sensor/{}", c.name), "json", &m).map_err(err)?);
             }
-            // Interleaved in time, as an acquisition system writes them.
-            let decimals = |cal: f64| ((-cal.log10()).ceil().max(0.0) as usize).min(12);
-            let dec: Vec<usize> = self.channels.iter().map(|c| decimals(c.calibration)).collect();
-            for i in 0..self.len() {
-                let t_ns = (i as f64 * 1e9 / self.meta.sample_rate_hz).round() as u64;
-                for (k, c) in self.channels.iter().enumerate() {
-                    let data = format!("{{\"value\":{:.*}}}", dec[k], c.samples[i]);
-                    let header = mcap::records::MessageHeader { channel_id: ids[k], sequence: 0, log_time: t_ns, publish_time: t_ns };
-                    w.write_to_known_channel(&header, data.as_bytes()).map_err(err)?;
+            // Blocks interleaved in time, as an acquisition system writes
+            // them; sequence numbers count each channel's blocks from 1.
+            let n = self.len();
+            for (b, start) in (0..n).step_by(per_message.max(1)).enumerate() {
+                let range = start..(start + per_message.max(1)).min(n);
+                let t_ns = (start as f64 * 1e9 / self.meta.sample_rate_hz).round() as u64;
+                for (k, &channel_id) in ids.iter().enumerate() {
+                    let header = mcap::records::MessageHeader { channel_id, sequence: b as u32 + 1, log_time: t_ns, publish_time: t_ns };
+                    w.write_to_known_channel(&header, payload(k, range.clone()).as_bytes()).map_err(err)?;
                 }
             }
             w.finish().map_err(err)?;
@@ -309,8 +364,10 @@ impl Recording {
         };
         let mut channels: Vec<Channel> = Vec::new();
         let mut by_id: BTreeMap<u16, usize> = BTreeMap::new();
-        let mut last_t: BTreeMap<u16, u64> = BTreeMap::new();
-        for (id, log_time, value) in seen.samples {
+        let mut last_t: BTreeMap<u16, f64> = BTreeMap::new();
+        let half_step_s = 0.5 / rate;
+        for block in seen.blocks {
+            let id = block.channel_id;
             let ch = &seen.channels[&id];
             let name = ch.topic.strip_prefix("/sensor/").unwrap_or(&ch.topic).to_string();
             let idx = match by_id.get(&id) {
@@ -326,25 +383,36 @@ impl Recording {
                     channels.len() - 1
                 }
             };
-            let n = channels[idx].samples.len();
-            if let Some(prev) = last_t.get(&id) {
-                if log_time <= *prev {
-                    return Err(RecordingError::NonMonotonic { origin: origin.into(), channel: name, index: n, time_s: log_time as f64 * 1e-9, previous_s: *prev as f64 * 1e-9 });
-                }
-                if n == 1 {
-                    let found = 1e9 / (log_time - prev) as f64;
-                    if ((found - rate) / rate).abs() > 1e-3 {
-                        return Err(RecordingError::RateMismatch { origin: origin.into(), channel: name, expected_hz: rate, found_hz: found });
+            // The log time is what players order and seek by; it must be
+            // the block's first sample time.
+            if (block.log_time_ns as f64 * 1e-9 - block.t_s[0]).abs() > half_step_s {
+                return Err(RecordingError::BadMessage {
+                    origin: origin.into(),
+                    channel: name,
+                    index: block.index,
+                    reason: format!("log time {} s disagrees with the first sample time t_s[0] = {} s", block.log_time_ns as f64 * 1e-9, block.t_s[0]),
+                });
+            }
+            for (&t, &value) in block.t_s.iter().zip(&block.value) {
+                let n = channels[idx].samples.len();
+                if let Some(&prev) = last_t.get(&id) {
+                    if t <= prev {
+                        return Err(RecordingError::NonMonotonic { origin: origin.into(), channel: name, index: n, time_s: t, previous_s: prev });
+                    }
+                    if n == 1 {
+                        let found = 1.0 / (t - prev);
+                        if ((found - rate) / rate).abs() > 1e-3 {
+                            return Err(RecordingError::RateMismatch { origin: origin.into(), channel: name, expected_hz: rate, found_hz: found });
+                        }
                     }
                 }
+                // Every sample time must sit on the sampling grid.
+                if (t - n as f64 / rate).abs() > half_step_s {
+                    return Err(RecordingError::RateMismatch { origin: origin.into(), channel: name, expected_hz: rate, found_hz: n as f64 / t });
+                }
+                last_t.insert(id, t);
+                channels[idx].samples.push(value);
             }
-            // Every timestamp must sit on the sampling grid.
-            let expected_ns = n as f64 * 1e9 / rate;
-            if (log_time as f64 - expected_ns).abs() > 0.5e9 / rate {
-                return Err(RecordingError::RateMismatch { origin: origin.into(), channel: name, expected_hz: rate, found_hz: n as f64 / (log_time as f64 * 1e-9) });
-            }
-            last_t.insert(id, log_time);
-            channels[idx].samples.push(value);
         }
         let r = Recording { meta: test, channels };
         r.validate(origin)?;
@@ -530,6 +598,36 @@ mod tests {
         assert_eq!(back, r);
         // Deterministic bytes.
         assert_eq!(bytes, r.to_mcap().unwrap());
+    }
+
+    /// Blocks of any length read back the same, down to one sample a
+    /// message (what a converter writing sample by sample produces).
+    #[test]
+    fn any_block_length_reads_back() {
+        let r = sample();
+        for per in [1, 3, 4, 10] {
+            let bytes = r.write_mcap(per, &|k, range| r.block_json(k, range)).unwrap();
+            assert_eq!(Recording::from_mcap(&bytes, "t.mcap").unwrap(), r, "{per} a message");
+        }
+    }
+
+    #[test]
+    fn malformed_blocks_are_named() {
+        let r = sample();
+        let with = |f: &dyn Fn(usize, std::ops::Range<usize>) -> String| Recording::from_mcap(&r.write_mcap(2, f).unwrap(), "t.mcap").unwrap_err();
+        // The layout of one message per sample without arrays.
+        let e = with(&|k, range| format!("{{\"value\":{}}}", r.channels[k].samples[range.start]));
+        assert!(matches!(e, RecordingError::BadMessage { index: 0, .. }) && e.to_string().contains("expected {\"t_s\""), "{e}");
+        let e = with(&|k, range| r.block_json(k, range).replacen("],\"value\":[", ",9],\"value\":[", 1));
+        assert!(e.to_string().contains("`t_s` has 3 entries and `value` 2"), "{e}");
+        // A block whose log time is not its first sample's time.
+        let e = with(&|k, range| if range.start == 2 { r.block_json(k, 0..2) } else { r.block_json(k, range) });
+        assert!(e.to_string().contains("log time 0.004 s disagrees with the first sample time t_s[0] = 0 s"), "{e}");
+        // Times off the 500 Hz grid, and going back.
+        let e = with(&|k, range| r.block_json(k, range).replace("0.006", "0.0075"));
+        assert!(matches!(e, RecordingError::RateMismatch { .. }), "{e}");
+        let e = with(&|k, range| r.block_json(k, range).replace("[0.004,0.006]", "[0.004,0.003]"));
+        assert!(matches!(e, RecordingError::NonMonotonic { index: 3, .. }), "{e}");
     }
 
     #[test]
