@@ -189,14 +189,14 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let fo = "data/lab/bearing-free.mcap";
     let meas9 = fvr.channel_in("bearing_accel", "m/s^2", fo)?.samples.clone();
     anyhow::ensure!(meas9.len() == t9.len(), "{fo}: {} samples, expected {}", meas9.len(), t9.len());
-    let ssr = |mu: f64| -> f64 {
+    let ssr = |mu: f64, tol: &Tolerances| -> f64 {
         let bb = BearingParams { mu_r: mu, ..b };
-        match simulate(&single_bearing(bb), &GroundMotion::None, &init9, &t9, Method::TrBdf2(tol)) {
+        match simulate(&single_bearing(bb), &GroundMotion::None, &init9, &t9, Method::TrBdf2(*tol)) {
             Ok(r) => r.a_abs_of(0).iter().zip(&meas9).map(|(a, m)| (a - m).powi(2)).sum(),
             Err(_) => f64::INFINITY,
         }
     };
-    let (mu_fit, mu_half, _) = signal::fit_one_parameter(ssr, meas9.len(), 0.001, 0.02, 2e-6, 39);
+    let (mu_fit, mu_text) = super::fit_mu_r(ssr, meas9.len(), &tol);
     rep.push(reproduced("text/bearing/mu_r_fv", mu_fit, "fig09", &format!("{CODE}: signal::fit_one_parameter, least squares on {fo}")));
     let m9: Vec<(f64, f64)> = t9.iter().zip(&meas9).map(|(t, a)| (*t, a / G)).collect();
     let fig9 = Section {
@@ -205,7 +205,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         status: "numerical and EMULATED measured curves reproduced; mu_r fitted".into(),
         paragraphs: vec![
             format!(
-                "mu_r by least squares on the EMULATED recording ({fo}; the paper matched by trial and error): mu_r = {mu_fit:.6} +- {mu_half:.1e} (95 % confidence, from the curvature of the sum of squares), against the paper's 0.005."
+                "mu_r by least squares on the EMULATED recording ({fo}; the paper matched by trial and error), against the paper's 0.005: {mu_text}"
             ),
             format!(
                 "The bearing carrying {:.2} kg released from {} mm at rest, mu_r = {}, d = {} mm, no viscous damping, integrated with TR-BDF2 (rtol {:.0e}, atol {:.0e}) and sampled every {} s. Between reversals the acceleration is nearly constant, g (0.5 sin(theta) -+ mu_r), so the response is a square wave of about {:.3} g.",

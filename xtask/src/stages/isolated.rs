@@ -4,7 +4,7 @@
 
 use bearing::G;
 use dynamics::building::{on_bearings, Discretisation, IsolatedDamping};
-use dynamics::{band_limited_random, simulate, GroundMotion, InitialState, Method, OdeSystem, Response, SolveError, Structure, System};
+use dynamics::{band_limited_random, simulate, GroundMotion, InitialState, Method, OdeSystem, Response, SolveError, Structure, System, Tolerances};
 use frame::{BaseCondition, ColumnMass, FrameSpec, Rayleigh};
 use nalgebra::{Complex, DMatrix, DVector};
 use params::bearing::{si, BearingReadings, IsolatedMass, Pull};
@@ -193,17 +193,17 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let meas: Vec<Vec<f64>> = names.iter().map(|c| fr.channel_in(c, "m/s^2", fo).map(|c| c.samples.clone())).collect::<Result<_, _>>()?;
     anyhow::ensure!(meas[0].len() == t11.len(), "{fo}: {} samples, expected {}", meas[0].len(), t11.len());
     let init11 = initial(&s, u0, readings.pull);
-    let ssr = |mu: f64| -> f64 {
+    let ssr = |mu: f64, tol: &Tolerances| -> f64 {
         let mut st = s.clone();
         if let Some((_, bb)) = st.bearing.as_mut() {
             bb.mu_r = mu;
         }
-        match simulate(&st, &GroundMotion::None, &init11, &t11, Method::TrBdf2(tol)) {
+        match simulate(&st, &GroundMotion::None, &init11, &t11, Method::TrBdf2(*tol)) {
             Ok(r) => (0..n).map(|d| r.a_abs_of(d).iter().zip(&meas[d]).map(|(a, m)| (a - m).powi(2)).sum::<f64>()).sum(),
             Err(_) => f64::INFINITY,
         }
     };
-    let (mu_fit, mu_half, _) = signal::fit_one_parameter(ssr, n * meas[0].len(), 0.001, 0.02, 2e-6, 39);
+    let (mu_fit, mu_text) = super::fit_mu_r(ssr, n * meas[0].len(), &tol);
     let rep = vec![super::reproduced("text/isolated/mu_r", mu_fit, "fig11", &format!("xtask/src/stages/isolated.rs: signal::fit_one_parameter, least squares on {fo}"))];
 
     // The top floor and the base, measured and numerical (all floors in the data file of Fig. 12's test).
@@ -316,7 +316,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     };
 
     let mut p11 = vec![
-        format!("mu_r by least squares over the five accelerations of the EMULATED recording ({fo}): mu_r = {mu_fit:.6} +- {mu_half:.1e} (95 % confidence), against the paper's 0.0054."),
+        format!("mu_r by least squares over the five accelerations of the EMULATED recording ({fo}), against the paper's 0.0054: {mu_text}"),
         format!(
             "The chosen frame (Table 1 section) with its base free on the bearings: {} lateral DOFs (base and four floors, Guyan-reduced; see crate `frame::reduced`), base DOF mass {} kg (base plate and its share of the columns), bearing forces of Eqs. (2)-(5) on the base DOF with m_t = {:.3} kg (all the mass above the rollers), mu_r = {}, d = {} mm, theta = {:.1} deg. Released from u0 = {} m at rest and integrated with TR-BDF2 (rtol {:.0e}, atol {:.0e}).",
             n, fmt_sig(s.mass[(0, 0)], 4), b.carried_mass_kg, b.mu_r, b.d_m * 1e3, b.theta_rad.to_degrees(), u0, tol.rtol, tol.atol
