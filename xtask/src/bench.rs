@@ -96,6 +96,26 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
         push(Timing { name: "eigen".into(), what: "assembly and eigen-analysis of the fixed-base frame".into(), runs, median_ms: m, best_ms: best, detail: format!("{dofs} DOFs"), target_ms: None });
     }
 
+    if want("read-mcap") {
+        let path = crate::paths::root().join("data/lab/impact.mcap");
+        let bytes = std::fs::read(&path)?;
+        let mut samples = 0;
+        let (m, best) = median_ms(runs, || {
+            let rec = recording::Recording::from_mcap(&bytes, "data/lab/impact.mcap")?;
+            samples = rec.len() * rec.channels.len();
+            Ok(())
+        })?;
+        push(Timing {
+            name: "read-mcap".into(),
+            what: "decoding the impact recording (zstd chunks, JSON blocks, checks)".into(),
+            runs,
+            median_ms: m,
+            best_ms: best,
+            detail: format!("{:.1} MB, {samples} samples", bytes.len() as f64 / 1e6),
+            target_ms: None,
+        });
+    }
+
     if want("frf") {
         let rec = identify::load("impact.mcap")?;
         let force = &rec.channel_in("hammer_force", "N", "data/lab/impact.mcap")?.samples;
