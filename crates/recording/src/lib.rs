@@ -135,17 +135,19 @@ impl Collected {
 }
 
 /// Largest uncompressed chunk accepted, bytes, and largest ratio of
-/// uncompressed to compressed size (zstd on our JSON blocks stays near 5).
+/// uncompressed to compressed size (zstd on our JSON blocks: 7.2 on impact.mcap).
 const MAX_CHUNK_BYTES: u64 = 1 << 30;
 const MAX_CHUNK_RATIO: u64 = 1000;
 
 const SCHEMA: &str = r#"{"type":"object","title":"roller_isolation.SampleBlock","properties":{"t_s":{"type":"array","items":{"type":"number"},"description":"sample times, s from the start of the test"},"value":{"type":"array","items":{"type":"number"},"description":"samples in the channel's unit (channel metadata `unit`), one per entry of t_s"}},"required":["t_s","value"]}"#;
 
 /// Samples per message: half a second's worth (250 at 500 Hz).  One message
-/// per sample would cost 4.8 bytes a sample after compression, mostly the
-/// 31-byte MCAP message header; blocks of 250 with their time array cost
-/// 1.9 (the 516 s impact recording: 6.2 MB against 2.5 MB, measured on its
-/// first 100 s, 2026-12-13).  Longer blocks save little more (500: 1.87,
+/// per sample would cost 4.8 bytes a sample after compression: 1.5 for the
+/// 31-byte MCAP message header alone (an empty payload), the rest because
+/// the headers break up the runs of similar numbers that zstd matches.
+/// Blocks of 250 with their time array cost
+/// 1.9 (measured on the first 100 s of the 516 s impact recording, 2026-12-13;
+/// the whole file: 6.2 MB against 2.6 MB).  Longer blocks save little more (500: 1.87,
 /// 1000: 1.81) and make playback coarser.
 pub fn samples_per_message(sample_rate_hz: f64) -> usize {
     ((0.5 * sample_rate_hz).round() as usize).max(1)
@@ -253,8 +255,9 @@ impl Recording {
                 .compression(Some(mcap::Compression::Zstd))
                 .profile("")
                 .library("roller-isolation recording")
-                // Level 19 rather than the default: 8 % smaller than level 9
-                // on these files, and the emulator writes them once.
+                // Level 19 rather than 9: impact.mcap 2.62 MB against 2.90 MB,
+                // written in 6.1 s against 0.9 s (measured 2026-12-13); the
+                // emulator writes it once.
                 .compression_level(19)
                 .create(&mut buf)
                 .map_err(err)?;
