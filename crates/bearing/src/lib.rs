@@ -39,7 +39,14 @@ pub struct BearingParams {
     pub d_m: f64,
     /// Mass m_t whose weight the bearing carries, kg.
     pub carried_mass_kg: f64,
+    /// How Sng of the rolling friction, Eq. (3), is regularised.
     pub friction: FrictionModel,
+    /// How Sng of the sliding device's friction, Eq. (4), is regularised.
+    /// The paper's Eq. (5) has one d and one y for both, which is
+    /// `friction`; the alternative is a reading Table 2 scores.  With
+    /// `friction` = velocity threshold no y is tracked, so this must then be
+    /// the velocity threshold too.
+    pub sliding_friction: FrictionModel,
 }
 
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -73,6 +80,9 @@ impl BearingParams {
         if !(self.d_m.is_finite() && self.d_m > 0.0) {
             return bad("d", format!("must be > 0 m, got {}", self.d_m));
         }
+        if self.friction == FrictionModel::VelocityThreshold && self.sliding_friction == FrictionModel::PreSlip {
+            return bad("sliding_friction", "pre-slip needs the auxiliary y, which the velocity-threshold rolling friction does not track".into());
+        }
         if !(self.carried_mass_kg.is_finite() && self.carried_mass_kg > 0.0) {
             return bad("carried_mass", format!("must be > 0 kg, got {}", self.carried_mass_kg));
         }
@@ -91,7 +101,13 @@ impl BearingParams {
 
     /// The force laws with their plateaus worked out once (see [`Law`]).
     pub fn law(&self) -> Law {
-        Law { params: *self, restoring_max_n: self.restoring_force_max_n(), friction_max_n: self.friction_force_max_n() }
+        let rolling = self.mu_r * self.carried_mass_kg * G;
+        let (preslip_max_n, velocity_max_n) = match (self.friction, self.sliding_friction) {
+            (FrictionModel::PreSlip, FrictionModel::PreSlip) => (self.friction_force_max_n(), 0.0),
+            (FrictionModel::PreSlip, FrictionModel::VelocityThreshold) => (rolling, self.sliding_force_n),
+            (FrictionModel::VelocityThreshold, _) => (0.0, self.friction_force_max_n()),
+        };
+        Law { params: *self, restoring_max_n: self.restoring_force_max_n(), preslip_max_n, velocity_max_n }
     }
 
     /// Restoring force f_s(u_b), N (Eq. 2 with Sng -> f1).
@@ -150,13 +166,8 @@ impl BearingParams {
     /// Elastic energy held in the pre-slip spring, J (recoverable, so not
     /// dissipated): F_max y^2 / (2 d) for |y| <= d.
     pub fn preslip_energy_j(&self, y_m: f64) -> f64 {
-        match self.friction {
-            FrictionModel::PreSlip => {
-                let y = y_m.clamp(-self.d_m, self.d_m);
-                0.5 * self.friction_force_max_n() * y * y / self.d_m
-            }
-            FrictionModel::VelocityThreshold => 0.0,
-        }
+        let y = y_m.clamp(-self.d_m, self.d_m);
+        0.5 * self.law().preslip_max_n * y * y / self.d_m
     }
 
     /// Which piece of the piecewise-affine laws (u_b, u_b', y) lies on: a
@@ -169,15 +180,18 @@ impl BearingParams {
     pub fn affine_piece(&self, u_m: f64, v_m_s: f64, y_m: f64) -> u8 {
         // 0 below -d, 1 strictly inside, 2 at or above +d (f1_slope's test).
         let class = |x: f64| if x.abs() < self.d_m { 1 } else if x > 0.0 { 2 } else { 0 };
-        let friction = match self.friction {
-            FrictionModel::PreSlip => {
-                let c = class(y_m);
-                // Saturated: y' = 0 while pushed further out, y' = u_b' otherwise.
-                if c == 1 { 1 } else { c + 3 * u8::from(y_m * v_m_s > 0.0) }
-            }
-            FrictionModel::VelocityThreshold => class(v_m_s),
+        let preslip = || {
+            let c = class(y_m);
+            // Saturated: y' = 0 while pushed further out, y' = u_b' otherwise.
+            if c == 1 { 1 } else { c + 3 * u8::from(y_m * v_m_s > 0.0) }
         };
-        class(u_m) * 6 + friction
+        let friction = match (self.friction, self.sliding_friction) {
+            (FrictionModel::PreSlip, FrictionModel::PreSlip) => preslip(),
+            (FrictionModel::PreSlip, FrictionModel::VelocityThreshold) if self.sliding_force_n > 0.0 => preslip() + 6 * class(v_m_s),
+            (FrictionModel::PreSlip, FrictionModel::VelocityThreshold) => preslip(),
+            (FrictionModel::VelocityThreshold, _) => class(v_m_s),
+        };
+        class(u_m) * 18 + friction
     }
 
     /// Total bearing force H = f_s + f_D (Eq. 1), N.
@@ -201,8 +215,10 @@ pub struct Law {
     params: BearingParams,
     /// 0.5 m_t g sin(theta), N.
     restoring_max_n: f64,
-    /// mu_r m_t g + mu_s N, N.
-    friction_max_n: f64,
+    /// The plateaus of mu_r m_t g + mu_s N regularised by the pre-slip y and
+    /// by the velocity threshold (see `friction` and `sliding_friction`), N.
+    preslip_max_n: f64,
+    velocity_max_n: f64,
 }
 
 impl Law {
@@ -217,20 +233,20 @@ impl Law {
 
     /// Friction force f_Dr + f_Ds, N (Eqs. 3-4 with Sng -> f1).
     pub fn friction_force_n(&self, y_m: f64, v_m_s: f64) -> f64 {
-        let s = match self.params.friction {
-            FrictionModel::PreSlip => f1(y_m, self.params.d_m),
-            FrictionModel::VelocityThreshold => f1(v_m_s * 1.0, self.params.d_m),
-        };
-        self.friction_max_n * s
+        let d = self.params.d_m;
+        // The velocity threshold reads d as d / 1 s.
+        match (self.preslip_max_n > 0.0, self.velocity_max_n > 0.0) {
+            (true, false) => self.preslip_max_n * f1(y_m, d),
+            (false, true) => self.velocity_max_n * f1(v_m_s * 1.0, d),
+            (true, true) => self.preslip_max_n * f1(y_m, d) + self.velocity_max_n * f1(v_m_s * 1.0, d),
+            (false, false) => 0.0,
+        }
     }
 
     /// Partial derivatives of the friction force with respect to y and v.
     pub fn friction_gradient(&self, y_m: f64, v_m_s: f64) -> (f64, f64) {
-        let f = self.friction_max_n;
-        match self.params.friction {
-            FrictionModel::PreSlip => (f * f1_slope(y_m, self.params.d_m), 0.0),
-            FrictionModel::VelocityThreshold => (0.0, f * f1_slope(v_m_s, self.params.d_m)),
-        }
+        let d = self.params.d_m;
+        (self.preslip_max_n * f1_slope(y_m, d), self.velocity_max_n * f1_slope(v_m_s, d))
     }
 
     /// Total bearing force H = f_s + f_D (Eq. 1), N.
@@ -257,7 +273,26 @@ mod tests {
             d_m: 1.2e-3,
             carried_mass_kg: 7.58,
             friction: FrictionModel::PreSlip,
+            sliding_friction: FrictionModel::PreSlip,
         }
+    }
+
+    /// The sliding device regularised by the velocity threshold, the
+    /// rolling friction by the pre-slip y: each plateau follows its own
+    /// variable.
+    #[test]
+    fn mixed_regularisation_splits_the_plateaus() {
+        let b = BearingParams { sliding_force_n: 0.8, sliding_friction: FrictionModel::VelocityThreshold, ..p() };
+        let rolling = b.mu_r * b.carried_mass_kg * G;
+        let (y, v) = (0.3e-3, -0.6e-3);
+        let f = b.friction_force_n(y, v);
+        assert!((f - (rolling * y / b.d_m + 0.8 * v / b.d_m)).abs() < 1e-12, "{f}");
+        let (dy, dv) = b.friction_gradient(y, v);
+        assert!((dy - rolling / b.d_m).abs() < 1e-9 && (dv - 0.8 / b.d_m).abs() < 1e-9);
+        // Only the rolling part loads the pre-slip spring.
+        assert!((b.preslip_energy_j(b.d_m) - 0.5 * rolling * b.d_m).abs() < 1e-15);
+        let bad = BearingParams { friction: FrictionModel::VelocityThreshold, sliding_friction: FrictionModel::PreSlip, ..p() };
+        assert!(matches!(bad.validate(), Err(BearingError::Invalid { field: "sliding_friction", .. })));
     }
 
     #[test]

@@ -1,20 +1,21 @@
 //! `OdeSystem::affine_piece` is a promise the integrator relies on to skip
 //! Jacobian evaluations and Newton iterations: two states with the same key
 //! must see the same affine right-hand side.  Checked on random states of a
-//! two-DOF structure on a bearing, for both friction models.
+//! two-DOF structure on a bearing, for both friction models and for the
+//! pre-slip rolling friction with a velocity-threshold sliding device.
 
 use bearing::{BearingParams, FrictionModel};
 use dynamics::{GroundMotion, OdeSystem, Structure, System};
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 
-fn structure(friction: FrictionModel) -> Structure {
+fn structure(friction: FrictionModel, sliding_friction: FrictionModel) -> Structure {
     Structure {
         mass: DMatrix::from_row_slice(2, 2, &[3.0, 0.0, 0.0, 2.0]),
         damping: DMatrix::from_row_slice(2, 2, &[0.4, -0.1, -0.1, 0.3]),
         stiffness: DMatrix::from_row_slice(2, 2, &[900.0, -400.0, -400.0, 400.0]),
         gamma: DVector::from_element(2, 1.0),
-        bearing: Some((0, BearingParams { theta_rad: 5f64.to_radians(), mu_r: 0.005, sliding_force_n: 0.3, d_m: 1.2e-3, carried_mass_kg: 5.0, friction })),
+        bearing: Some((0, BearingParams { theta_rad: 5f64.to_radians(), mu_r: 0.005, sliding_force_n: 0.3, d_m: 1.2e-3, carried_mass_kg: 5.0, friction, sliding_friction })),
     }
 }
 
@@ -31,8 +32,8 @@ fn step() -> impl Strategy<Value = Vec<f64>> {
     proptest::collection::vec(-4e-4..4e-4f64, 8)
 }
 
-fn check_same_piece_is_affine(friction: FrictionModel, a: Vec<f64>, b: Vec<f64>, w: f64) -> Result<(), TestCaseError> {
-    let s = structure(friction);
+fn check_same_piece_is_affine(friction: FrictionModel, sliding_friction: FrictionModel, a: Vec<f64>, b: Vec<f64>, w: f64) -> Result<(), TestCaseError> {
+    let s = structure(friction, sliding_friction);
     let ground = GroundMotion::None;
     let sys = System::new(&s, &ground).unwrap();
     let (xa, xb) = (DVector::from_vec(a), DVector::from_vec(b));
@@ -65,12 +66,18 @@ proptest! {
     #[test]
     fn preslip_pieces_are_affine(a in state(), step in step(), w in 0.0..1.0f64) {
         let b = a.iter().zip(&step).map(|(x, d)| x + d).collect();
-        check_same_piece_is_affine(FrictionModel::PreSlip, a, b, w)?;
+        check_same_piece_is_affine(FrictionModel::PreSlip, FrictionModel::PreSlip, a, b, w)?;
     }
 
     #[test]
     fn velocity_threshold_pieces_are_affine(a in state(), step in step(), w in 0.0..1.0f64) {
         let b = a.iter().zip(&step).map(|(x, d)| x + d).collect();
-        check_same_piece_is_affine(FrictionModel::VelocityThreshold, a, b, w)?;
+        check_same_piece_is_affine(FrictionModel::VelocityThreshold, FrictionModel::VelocityThreshold, a, b, w)?;
+    }
+
+    #[test]
+    fn mixed_regularisation_pieces_are_affine(a in state(), step in step(), w in 0.0..1.0f64) {
+        let b = a.iter().zip(&step).map(|(x, d)| x + d).collect();
+        check_same_piece_is_affine(FrictionModel::PreSlip, FrictionModel::VelocityThreshold, a, b, w)?;
     }
 }

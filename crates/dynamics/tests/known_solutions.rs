@@ -86,7 +86,7 @@ fn first_order_hold_is_exact_for_a_ramp() {
 
 fn sliding_mass(mu: f64, d: f64) -> Structure {
     let m = 7.58;
-    let b = BearingParams { theta_rad: 5f64.to_radians(), mu_r: mu, sliding_force_n: 0.0, d_m: d, carried_mass_kg: m, friction: FrictionModel::PreSlip };
+    let b = BearingParams { theta_rad: 5f64.to_radians(), mu_r: mu, sliding_force_n: 0.0, d_m: d, carried_mass_kg: m, friction: FrictionModel::PreSlip, sliding_friction: FrictionModel::PreSlip };
     Structure::single_dof(m, 0.0, 0.0, Some(b))
 }
 
@@ -165,7 +165,7 @@ fn isolated_stiffness_is_the_fixed_one_on_the_drifts() {
         elements_per_storey: 4,
     };
     let ray = frame::Rayleigh { alpha_per_s: 0.4, beta_s: 5.6e-5 };
-    let b = BearingParams { theta_rad: 0.087, mu_r: 0.0054, sliding_force_n: 0.0, d_m: 1.2e-3, carried_mass_kg: 7.6, friction: FrictionModel::PreSlip };
+    let b = BearingParams { theta_rad: 0.087, mu_r: 0.0054, sliding_force_n: 0.0, d_m: 1.2e-3, carried_mass_kg: 7.6, friction: FrictionModel::PreSlip, sliding_friction: FrictionModel::PreSlip };
     let fixed = fixed_base(&spec, &ray, Discretisation::Levels).unwrap();
     let iso = on_bearings(&spec, &ray, IsolatedDamping::SuperstructureRelative, b, Discretisation::Levels).unwrap();
     // A rigid-body motion of the isolated frame strains and damps nothing.

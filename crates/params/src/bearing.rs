@@ -115,6 +115,8 @@ pub enum IsolatedDamping {
 #[serde(deny_unknown_fields)]
 pub struct BearingReadings {
     pub friction: bearing::FrictionModel,
+    /// The sliding device's Sng (Eq. 4); see `bearing::BearingParams::sliding_friction`.
+    pub sliding_friction: bearing::FrictionModel,
     pub characterisation_mass: CharacterisationMass,
     pub isolated_mass: IsolatedMass,
     pub fov_acceleration: FovAcceleration,
@@ -193,6 +195,7 @@ impl BearingFile {
             d_m: self.bearing.d.si_positive("bearing.d", "m")?,
             carried_mass_kg: carried,
             friction: readings.friction,
+            sliding_friction: readings.sliding_friction,
         })
     }
 
@@ -212,6 +215,7 @@ impl BearingFile {
             d_m: self.isolated.d.si_positive("isolated.d", "m")?,
             carried_mass_kg: carried,
             friction: readings.friction,
+            sliding_friction: readings.sliding_friction,
         })
     }
 }

@@ -167,7 +167,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let ideal_ratio = (half - b.mu_r) / (half + b.mu_r);
     let mut fm_rows = Vec::new();
     for fm in [FrictionModel::PreSlip, FrictionModel::VelocityThreshold] {
-        let bb = BearingParams { friction: fm, ..b };
+        let bb = BearingParams { friction: fm, sliding_friction: fm, ..b };
         let r = simulate(&single_bearing(bb), &GroundMotion::None, &init9, &t9, Method::TrBdf2(tol))?;
         let amps = half_cycle_amplitudes(&r);
         let ratios: Vec<f64> = std::iter::once(u0).chain(amps.iter().copied()).collect::<Vec<_>>().windows(2).take(4).map(|w| w[1] / w[0]).collect();
