@@ -496,31 +496,23 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
 }
 
 /// How the friction laws' Sng are regularised (data/bearing.toml
-/// `readings.friction` and `readings.sliding_friction`), scored over Table 2
-/// with the study readings at their chosen values: Eq. (5)'s pre-slip y for
-/// both frictions, the velocity threshold (d read as d / 1 s) for the
-/// sliding device only, or for both.  Only the runs a reading changes are
-/// repeated, at the chosen ground motions.
+/// `readings.friction` and `readings.sliding_friction`): Eq. (5)'s pre-slip
+/// y for both frictions, the velocity threshold (d read as d / 1 s) for the
+/// sliding device only, or for both.  Each pair is scored with every
+/// combination of the study readings, so that the chosen pair and study
+/// readings are the best of the joint space; only the runs a pair changes
+/// are repeated.
 fn friction_law_readings(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyhow::Result<(Table, String)> {
     use bearing::FrictionModel::{PreSlip, VelocityThreshold};
     let readings = &inputs.bearing.readings;
     let chosen_pair = (readings.friction, readings.sliding_friction);
     let (spec, ray) = frame_and_damping(inputs)?;
     let designs = design_bearings(inputs)?;
-    let di = res.dampings.iter().position(|d| *d == chosen.damping).expect("every damping reading is computed");
-    // The variants the chosen readings take: component and time step of each earthquake.
-    let mut used = Vec::new();
-    for (ri, rec) in inputs.study.record.iter().enumerate() {
-        for k in 0..rec.earthquakes.len() {
-            let factor = if k == 0 { 1.0 } else { chosen.compression_factor };
-            let comp = chosen.components[ri] - 1;
-            used.push(res.variants.iter().position(|v| v.record == ri && v.component == comp && v.factor == factor).expect("every variant is computed"));
-        }
-    }
     let tol = study_tolerances(inputs);
     let published = |id: &str| inputs.ledger.get(id).map_or(f64::NAN, |e| e.published);
     let device_keys: Vec<&str> = designs.iter().filter(|d| d.2.sliding_force_n > 0.0).map(|d| d.0.as_str()).collect();
     let on_device = |id: &str| device_keys.iter().any(|k| id.starts_with(&format!("table2/{k}/")));
+    let combos = all_combinations(chosen, inputs.study.record.len());
     let mut rows = Vec::new();
     let mut scores = Vec::new();
     for pair in [(PreSlip, PreSlip), (PreSlip, VelocityThreshold), (VelocityThreshold, VelocityThreshold)] {
@@ -530,22 +522,28 @@ fn friction_law_readings(inputs: &Inputs, res: &Results, chosen: &StudyReadings)
         let changed: Vec<usize> = (0..designs.len())
             .filter(|d| pair.0 != chosen_pair.0 || (pair.1 != chosen_pair.1 && designs[*d].2.sliding_force_n > 0.0))
             .collect();
-        let structures: Vec<Structure> = changed
+        let structures: Vec<Vec<Structure>> = changed
             .iter()
-            .map(|d| on_bearings(&spec, &ray, damping_of(chosen.damping), BearingParams { friction: pair.0, sliding_friction: pair.1, ..designs[*d].2 }, Discretisation::Levels))
+            .map(|d| {
+                let b = BearingParams { friction: pair.0, sliding_friction: pair.1, ..designs[*d].2 };
+                res.dampings.iter().map(|r| on_bearings(&spec, &ray, damping_of(*r), b, Discretisation::Levels)).collect::<Result<Vec<_>, _>>()
+            })
             .collect::<Result<_, _>>()?;
         let mut jobs = Vec::new();
-        for s in &structures {
-            for vi in &used {
-                let v = res.variants[*vi];
-                let rec = &inputs.records[v.record][v.component];
-                jobs.push(Job { structure: s, dt_s: rec.dt_s / v.factor, accel_m_s2: &rec.accel_m_s2 });
+        for per_damping in &structures {
+            for s in per_damping {
+                for v in &res.variants {
+                    let rec = &inputs.records[v.record][v.component];
+                    jobs.push(Job { structure: s, dt_s: rec.dt_s / v.factor, accel_m_s2: &rec.accel_m_s2 });
+                }
             }
         }
         let mut peaks = run_all(&jobs, &tol).into_iter();
         for d in &changed {
-            for vi in &used {
-                alt.isolated[*d][di][*vi] = peaks.next().expect("one result per job")?;
+            for di in 0..res.dampings.len() {
+                for vi in 0..res.variants.len() {
+                    alt.isolated[*d][di][vi] = peaks.next().expect("one result per job")?;
+                }
             }
         }
         let c = cells(inputs, &alt, chosen);
@@ -555,7 +553,13 @@ fn friction_law_readings(inputs: &Inputs, res: &Results, chosen: &StudyReadings)
         // Geometric mean of ours / published over the device's accelerations and shears.
         let lns: Vec<f64> = c.iter().filter(|(id, _)| on_device(id) && !id.ends_with("/ub")).map(|(id, v)| (v / published(id)).ln()).collect();
         let gmean = (lns.iter().sum::<f64>() / lns.len().max(1) as f64).exp();
-        scores.push((pair, all, device, gmean, others));
+        // The best study readings with this pair (ties broken by label, as the main ranking does).
+        let (best_score, best_readings) = combos
+            .iter()
+            .map(|r| (rms_log(inputs, &cells(inputs, &alt, r), &|_| true), r))
+            .min_by(|a, b| a.0.total_cmp(&b.0).then_with(|| label(a.1).cmp(&label(b.1))))
+            .expect("at least one combination");
+        scores.push((pair, all, device, others, gmean, best_score, best_readings.clone()));
         rows.push(vec![
             kebab(&pair.0),
             kebab(&pair.1),
@@ -564,55 +568,56 @@ fn friction_law_readings(inputs: &Inputs, res: &Results, chosen: &StudyReadings)
             format!("{device:.3}"),
             format!("{others:.3}"),
             format!("{gmean:.2}"),
+            format!("{best_score:.3}"),
+            label(best_readings),
         ]);
     }
     let keys = device_keys.join(", ");
-    let n_device = device_keys.len() * used.len() * RESPONSES.len();
     let table = Table {
         name: "table2-friction-readings".into(),
-        caption: format!("Readings of the friction laws' Sng (Eqs. 3-5), scored by the rms of ln(ours / published) over Table 2, the study readings at their chosen values; last column: the geometric mean of ours / published over the accelerations and shears of {keys}"),
-        header: ["rolling friction's Sng", "sliding device's Sng", "", "rms ln, all 162 cells", &format!("rms ln, {keys}"), "rms ln, the other designs", "ours / published, accelerations and shears of the device"]
-            .iter()
-            .map(|s| s.to_string())
-            .collect(),
+        caption: format!(
+            "Readings of the friction laws' Sng (Eqs. 3-5), scored by the rms of ln(ours / published) over Table 2 at the chosen study readings, and with the study readings that suit each best ({} combinations each); 'ours / published': the geometric mean over the accelerations and shears of {keys}",
+            combos.len()
+        ),
+        header: [
+            "rolling friction's Sng",
+            "sliding device's Sng",
+            "",
+            "rms ln, all 162 cells",
+            &format!("rms ln, {keys}"),
+            "rms ln, the other designs",
+            "ours / published, accelerations and shears of the device",
+            "rms ln with its best study readings",
+            "its best study readings",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect(),
         rows,
         shown_rows: 0,
     };
-    // Each law is identified where it acts: the rollers' on the designs
-    // without a sliding device, where they are the only friction; the
-    // device's on its own cells, given the rollers' law.  The 162-cell
-    // total mixes the two and is shown beside them.
-    let score = |pair: (bearing::FrictionModel, bearing::FrictionModel)| *scores.iter().find(|s| s.0 == pair).expect("every pair is scored");
-    let (pp, pv, vv) = (score((PreSlip, PreSlip)), score((PreSlip, VelocityThreshold)), score((VelocityThreshold, VelocityThreshold)));
-    let rolling_best = if pp.4 <= vv.4 { PreSlip } else { VelocityThreshold };
-    let sliding_best = match rolling_best {
-        // A pre-slip device needs the y that only the pre-slip rollers track.
-        VelocityThreshold => VelocityThreshold,
-        PreSlip if pp.2 <= pv.2 => PreSlip,
-        PreSlip => VelocityThreshold,
-    };
+    let best = scores.iter().min_by(|a, b| a.5.total_cmp(&b.5)).expect("three pairs");
     anyhow::ensure!(
-        (rolling_best, sliding_best) == chosen_pair,
-        "data/bearing.toml readings friction = `{}`, sliding_friction = `{}`, but Table 2 favours `{}` (on the designs without a sliding device) and `{}` (on the device's cells): update the readings",
+        best.0 == chosen_pair && best.6 == *chosen,
+        "the best of the joint space is rollers `{}`, device `{}` with `{}` ({:.4}), not data/bearing.toml's `{}`, `{}` with data/study.toml's readings: update the readings",
+        kebab(&best.0 .0),
+        kebab(&best.0 .1),
+        label(&best.6),
+        best.5,
         kebab(&chosen_pair.0),
-        kebab(&chosen_pair.1),
-        kebab(&rolling_best),
-        kebab(&sliding_best)
+        kebab(&chosen_pair.1)
     );
+    let describe = |s: &(_, f64, f64, f64, f64, f64, StudyReadings)| {
+        let pair: &(bearing::FrictionModel, bearing::FrictionModel) = &s.0;
+        format!("rollers {} with a {} device: {:.3} at the chosen study readings ({keys} {:.3}, the other designs {:.3}), {:.3} at its own best", kebab(&pair.0), kebab(&pair.1), s.1, s.2, s.3, s.5)
+    };
     let note = format!(
-        "How the friction laws' Sng are regularised (Eqs. 3-5): the paper gives one d and one auxiliary y, and does not say whether its sliding device shares them (table below). Each law is identified where it acts. The rollers', on the designs without a sliding device, where they are the only friction: pre-slip {:.3} against velocity threshold {:.3} (rms ln). The device's, on the {n_device} cells of {keys} with the rollers' law so chosen: pre-slip {:.3} against velocity threshold {:.3}; the accelerations and shears there come out {:.2} times the published on average with the pre-slip device and {:.2} with the velocity-threshold one. Chosen: rollers {}, device {}, {:.3} over all 162 cells. The velocity threshold for both would score {:.3} over all cells: better on {keys} ({:.3}), worse on the other designs ({:.3}).",
-        pp.4,
-        vv.4,
-        pp.2,
-        pv.2,
-        pp.3,
-        pv.3,
+        "How the friction laws' Sng are regularised (Eqs. 3-5): the paper gives one d and one auxiliary y, and does not say whether its sliding device shares them. The three readings, each with all {} combinations of the study readings (table below): {}. Chosen: the best of the joint space, rollers {} with a {} device and the study readings above. With it the device's accelerations and shears come out {:.2} times the published on average.",
+        combos.len(),
+        scores.iter().map(describe).collect::<Vec<_>>().join("; "),
         kebab(&chosen_pair.0),
         kebab(&chosen_pair.1),
-        score(chosen_pair).1,
-        vv.1,
-        vv.2,
-        vv.4,
+        scores.iter().find(|s| s.0 == chosen_pair).map_or(f64::NAN, |s| s.4)
     );
     Ok((table, note))
 }
