@@ -11,6 +11,7 @@ pub mod frf;
 pub mod stft;
 
 pub use frf::{welch_frf, FrfEstimate, WelchOptions};
+pub use rustfft::num_complex::Complex;
 pub use stft::{identify_decay, spectrum_peak_hz, DecayFit};
 
 /// Errors of the estimators, naming what was wrong with the input.
@@ -26,6 +27,58 @@ pub fn hamming(n: usize) -> Vec<f64> {
         return vec![1.0; n];
     }
     (0..n).map(|i| 0.54 - 0.46 * (2.0 * std::f64::consts::PI * i as f64 / (n - 1) as f64).cos()).collect()
+}
+
+/// The discrete Fourier transform of a real series, lines 0..=n/2
+/// (X_k = sum_j x_j exp(-2 pi i j k / n), unscaled), for any length n.
+pub fn rfft(x: &[f64]) -> Vec<Complex<f64>> {
+    let n = x.len();
+    if n == 0 {
+        return Vec::new();
+    }
+    let mut buf: Vec<Complex<f64>> = x.iter().map(|v| Complex::new(*v, 0.0)).collect();
+    rustfft::FftPlanner::new().plan_fft_forward(n).process(&mut buf);
+    buf.truncate(n / 2 + 1);
+    buf
+}
+
+/// The real series of length n whose transform has lines 0..=n/2 equal to
+/// `lines` (the inverse of [`rfft`], scaled by 1/n).
+pub fn irfft(lines: &[Complex<f64>], n: usize) -> Vec<f64> {
+    if n == 0 {
+        return Vec::new();
+    }
+    let mut buf = vec![Complex::new(0.0, 0.0); n];
+    for k in 0..n {
+        let j = if k <= n / 2 { k } else { n - k };
+        let v = lines.get(j).copied().unwrap_or_default();
+        buf[k] = if k <= n / 2 { v } else { v.conj() };
+    }
+    rustfft::FftPlanner::new().plan_fft_inverse(n).process(&mut buf);
+    buf.iter().map(|c| c.re / n as f64).collect()
+}
+
+/// A planned real FFT of one length, for transforming many segments.
+pub struct RealFft {
+    plan: std::sync::Arc<dyn rustfft::Fft<f64>>,
+    buf: Vec<Complex<f64>>,
+}
+
+impl RealFft {
+    /// A plan for series of `n` samples.
+    pub fn new(n: usize) -> RealFft {
+        RealFft { plan: rustfft::FftPlanner::new().plan_fft_forward(n.max(1)), buf: vec![Complex::new(0.0, 0.0); n.max(1)] }
+    }
+
+    /// Lines 0..=n/2 of the transform of `x` (of the planned length).
+    pub fn transform(&mut self, x: &[f64]) -> &[Complex<f64>] {
+        let n = self.buf.len();
+        for (b, v) in self.buf.iter_mut().zip(x.iter().chain(std::iter::repeat(&0.0))) {
+            *b = Complex::new(*v, 0.0);
+        }
+        self.plan.process(&mut self.buf);
+        &self.buf[..n / 2 + 1]
+    }
 }
 
 /// The Hann window of length n (symmetric).

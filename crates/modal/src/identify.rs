@@ -1,0 +1,223 @@
+//! The whole parametric identification of an FRF set: LSCF over the orders,
+//! the stabilisation diagram, the automatic choice of poles, LSFD residues,
+//! and the quality of every mode.
+
+use crate::lscf::{lscf, LscfOptions, Pole};
+use crate::lsfd::{lsfd, LsfdFit};
+use crate::quality::{mpc, mpd_deg, normalised};
+use crate::stabilisation::{select, stabilise, Criteria, StabilisationDiagram};
+use crate::{FrfSet, ModalError, C64};
+
+/// What to identify, and how.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct IdentifyOptions {
+    /// The band, Hz; None: every line above 0 Hz.
+    pub band_hz: Option<(f64, f64)>,
+    /// Highest model order swept; None: 60 for one reference, fewer per
+    /// reference for several (each order then carries Ni poles), capped to
+    /// what the band's lines determine.
+    pub max_order: Option<usize>,
+    /// How many modes; None: every chain that meets the criteria.
+    pub modes: Option<usize>,
+    pub criteria: Criteria,
+    /// Time constant of an exponential window applied to the responses and
+    /// the force, s; its added decay rate 1/tau is taken off every pole.
+    pub exponential_window_tau_s: Option<f64>,
+}
+
+impl Default for IdentifyOptions {
+    fn default() -> Self {
+        IdentifyOptions { band_hz: None, max_order: None, modes: None, criteria: Criteria::default(), exponential_window_tau_s: None }
+    }
+}
+
+/// One identified mode.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Mode {
+    /// Natural frequency, Hz (after the exponential window's correction).
+    pub frequency_hz: f64,
+    /// Damping ratio, fraction of critical (after the correction).
+    pub damping_ratio: f64,
+    /// The pole as fitted to the (windowed) FRFs, rad/s.
+    #[serde(serialize_with = "crate::ser::complex")]
+    pub fitted_pole: C64,
+    /// Model order the pole was taken from, and its chain's stable links.
+    pub order: usize,
+    pub stable_links: usize,
+    /// Spread over the chain's stable poles: frequency (Hz) and damping ratio.
+    pub frequency_spread_hz: f64,
+    pub damping_spread: f64,
+    /// Mode shape over the outputs, from the residues of the reference that
+    /// excites the mode most, rotated and scaled to a unit real largest
+    /// component.
+    #[serde(serialize_with = "crate::ser::complex_vec")]
+    pub shape: Vec<C64>,
+    /// Receptance residue per FRF (the order of `FrfSet::frf_pairs`).
+    #[serde(serialize_with = "crate::ser::complex_vec")]
+    pub residues: Vec<C64>,
+    /// Modal phase collinearity of the shape, 0-1 (1 for a normal mode).
+    pub mpc: f64,
+    /// Mean phase deviation of the shape, degrees (0 for a normal mode).
+    pub mpd_deg: f64,
+    /// Share of the synthesized FRFs' energy that this mode carries.
+    pub contribution: f64,
+}
+
+/// Counts of the estimator's work, reported like a solver's statistics.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct EstimatorStats {
+    /// Frequency lines fitted, FRFs, references.
+    pub lines: usize,
+    pub frfs: usize,
+    pub references: usize,
+    /// Model orders swept (the highest after capping to the lines).
+    pub orders: usize,
+    pub max_order: usize,
+    /// Physical poles over all orders, and those that were fully stable.
+    pub poles: usize,
+    pub stable_poles: usize,
+    /// Stable links a chain needed to be a mode.
+    pub min_stable_links: usize,
+    /// Relative rms synthesis error over all FRFs and the band.
+    pub synthesis_error: f64,
+}
+
+/// The identified modal model.
+#[derive(Debug, Clone)]
+pub struct ModalModel {
+    pub band_hz: (f64, f64),
+    pub modes: Vec<Mode>,
+    pub diagram: StabilisationDiagram,
+    pub fit: LsfdFit,
+    pub frf_names: Vec<String>,
+    pub stats: EstimatorStats,
+    /// Things the user should know (a mode whose damping the window's
+    /// correction made negative, fewer modes than asked).
+    pub warnings: Vec<String>,
+}
+
+/// The default band: every line above 0 Hz.
+pub fn full_band(set: &FrfSet) -> (f64, f64) {
+    let lo = set.freq_hz.iter().copied().find(|f| *f > 0.0).unwrap_or(0.0);
+    (lo, set.freq_hz.last().copied().unwrap_or(0.0))
+}
+
+/// LSCF, stabilisation, selection and LSFD on `set`.
+pub fn identify(set: &FrfSet, opts: &IdentifyOptions) -> Result<ModalModel, ModalError> {
+    set.validate()?;
+    let band = opts.band_hz.unwrap_or_else(|| full_band(set));
+    let lines = set.band_lines(band).len();
+    let ni = set.references.len();
+    let no = set.outputs.len();
+    let cap = (lines * no / (2 * (1 + ni))).saturating_sub(1);
+    let wanted = opts.max_order.unwrap_or(if ni == 1 { 60 } else { (60 / ni).max(12) });
+    let max_order = wanted.min(cap);
+    if max_order < 2 {
+        return Err(ModalError::BandTooNarrow { lo_hz: band.0, hi_hz: band.1, lines, order: wanted, needed: 2 * 3 * (1 + ni) / no.max(1) + 1 });
+    }
+    let mut lo = LscfOptions::new(band, max_order);
+    if ni > 1 {
+        lo.min_order = 1;
+        lo.order_step = 1;
+    }
+    let orders = lscf(set, &lo)?;
+    let diagram = stabilise(orders, opts.criteria);
+    let selected = select(&diagram, band, opts.modes)?;
+    let poles: Vec<C64> = selected.iter().map(|s| s.pole.lambda).collect();
+    let fit = lsfd(set, &poles, band)?;
+    let pairs: Vec<(usize, usize)> = set.frf_pairs().collect();
+    let added = opts.exponential_window_tau_s.map_or(0.0, |tau| 1.0 / tau);
+    let mut warnings = Vec::new();
+    let mut modes = Vec::new();
+    for (r, s) in selected.iter().enumerate() {
+        let residues: Vec<C64> = fit.residues.iter().map(|v| v[r]).collect();
+        // The reference whose column of residues is largest drives the shape.
+        let best_ref = (0..ni)
+            .max_by(|a, b| {
+                let na: f64 = pairs.iter().zip(&residues).filter(|((_, i), _)| i == a).map(|(_, v)| v.norm_sqr()).sum();
+                let nb: f64 = pairs.iter().zip(&residues).filter(|((_, i), _)| i == b).map(|(_, v)| v.norm_sqr()).sum();
+                na.total_cmp(&nb)
+            })
+            .unwrap_or(0);
+        let raw: Vec<C64> = pairs.iter().zip(&residues).filter(|((_, i), _)| *i == best_ref).map(|(_, v)| *v).collect();
+        let corrected = Pole::from_lambda(s.pole.lambda + C64::new(added, 0.0));
+        if added > 0.0 && corrected.damping_ratio <= 0.0 {
+            warnings.push(format!(
+                "mode at {:.4} Hz: the exponential window's added damping ({:.4} %) exceeds the fitted damping ({:.4} %); its damping is not determined by this record",
+                s.pole.frequency_hz,
+                100.0 * added / s.pole.lambda.norm(),
+                100.0 * s.pole.damping_ratio
+            ));
+        }
+        modes.push(Mode {
+            frequency_hz: corrected.frequency_hz,
+            damping_ratio: corrected.damping_ratio,
+            fitted_pole: s.pole.lambda,
+            order: s.order,
+            stable_links: s.stable_links,
+            frequency_spread_hz: s.frequency_spread_hz,
+            damping_spread: s.damping_spread,
+            mpc: mpc(&raw),
+            mpd_deg: mpd_deg(&raw),
+            shape: normalised(&raw),
+            residues,
+            contribution: fit.contribution[r],
+        });
+    }
+    if let Some(n) = opts.modes {
+        if modes.len() < n {
+            warnings.push(format!("{n} modes asked for, {} met the stability criteria", modes.len()));
+        }
+    }
+    let (num, den) = fit.synthesis.iter().zip(&pairs).fold((0.0, 0.0), |(n, d), (syn, &(o, i))| {
+        let h = &set.h[o][i];
+        let e: f64 = fit.lines.iter().zip(syn).map(|(&l, v)| (h[l] - v).norm_sqr()).sum();
+        let t: f64 = fit.lines.iter().map(|&l| h[l].norm_sqr()).sum();
+        (n + e, d + t)
+    });
+    let stats = EstimatorStats {
+        lines,
+        frfs: pairs.len(),
+        references: ni,
+        orders: diagram.orders.len(),
+        max_order,
+        poles: diagram.points.len(),
+        stable_poles: diagram.points.iter().filter(|p| p.stability == crate::Stability::Stable).count(),
+        min_stable_links: diagram.min_stable_links(),
+        synthesis_error: if den > 0.0 { (num / den).sqrt() } else { 0.0 },
+    };
+    Ok(ModalModel { band_hz: band, modes, diagram, fit, frf_names: set.frf_names(), stats, warnings })
+}
+
+/// For each mode, the pole of `set` nearest to it at the mode's own order
+/// (within three times the frequency criterion), after the same window
+/// correction: the per-hit (or per-file) estimates behind a spread. None
+/// where no pole of that order is near.
+pub fn track(set: &FrfSet, modes: &[Mode], band_hz: (f64, f64), criteria: &Criteria, exponential_window_tau_s: Option<f64>) -> Result<Vec<Option<(f64, f64)>>, ModalError> {
+    let mut orders: Vec<usize> = modes.iter().map(|m| m.order).collect();
+    orders.sort_unstable();
+    orders.dedup();
+    let added = exponential_window_tau_s.map_or(0.0, |tau| 1.0 / tau);
+    let mut found: Vec<(usize, Vec<Pole>)> = Vec::new();
+    for &n in &orders {
+        let opts = LscfOptions { band_hz, max_order: n, min_order: n, order_step: 1 };
+        let poles = lscf(set, &opts)?.into_iter().next().map(|o| o.poles).unwrap_or_default();
+        found.push((n, poles));
+    }
+    Ok(modes
+        .iter()
+        .map(|m| {
+            let poles = &found.iter().find(|(n, _)| *n == m.order)?.1;
+            let target = Pole::from_lambda(m.fitted_pole);
+            let p = poles
+                .iter()
+                .filter(|p| p.damping_ratio > 0.0 && p.damping_ratio < criteria.max_damping_ratio)
+                .min_by(|a, b| (a.lambda - m.fitted_pole).norm().total_cmp(&(b.lambda - m.fitted_pole).norm()))?;
+            if ((p.frequency_hz - target.frequency_hz) / target.frequency_hz).abs() > 3.0 * criteria.frequency_rel {
+                return None;
+            }
+            let c = Pole::from_lambda(p.lambda + C64::new(added, 0.0));
+            Some((c.frequency_hz, c.damping_ratio))
+        })
+        .collect())
+}

@@ -1,0 +1,206 @@
+//! Experimental modal analysis that holds up on measurements nobody here
+//! made.
+//!
+//! The chain, each step a module:
+//!
+//! 1. [`testdata`]: time series with a force channel to FRFs. Impact tests
+//!    with any number of hits (either pulse sign, DC offsets, pre-trigger
+//!    from zero samples, records cut before the decay ends), with a force
+//!    window and an exponential window, double hits and clipped channels
+//!    rejected with a reason, every hit's own FRF kept; random, burst and
+//!    swept excitation through Welch H1/H2 and coherence.
+//! 2. [`lscf`]: the poly-reference least-squares complex frequency-domain
+//!    estimator (pLSCF, "PolyMAX": Guillaume et al. 2003, Peeters et al.
+//!    2004) swept over model orders.
+//! 3. [`stabilisation`]: the stabilisation diagram (frequency, damping and
+//!    shape criteria) and the automatic, reproducible choice of stable poles.
+//! 4. [`lsfd`]: least-squares frequency-domain fit of the residues with
+//!    lower and upper residuals, and the synthesized FRFs.
+//! 5. [`quality`]: MPC, MPD and complex MAC, to tell a physical mode from a
+//!    numerical one.
+//!
+//! [`identify`] runs 2-5 on an [`FrfSet`]; [`known`] holds test problems
+//! with known poles and residues, as library code so that users can check
+//! the estimator on their own grids.
+//!
+//! Slices and values in, values out; no I/O. Units are SI: frequencies in
+//! Hz where the name says `_hz`, poles in rad/s, damping ratios as
+//! fractions of critical.
+
+pub mod identify;
+pub mod known;
+pub mod lscf;
+pub mod lsfd;
+pub mod quality;
+pub mod stabilisation;
+pub mod testdata;
+
+pub use identify::{identify, IdentifyOptions, Mode, ModalModel};
+pub use lscf::{lscf, LscfOptions, OrderPoles, Pole};
+pub use lsfd::{lsfd, LsfdFit};
+pub use nalgebra::Complex;
+pub use stabilisation::{select, stabilise, Criteria, Stability, StabilisationDiagram};
+
+/// A complex number of f64, the FRF value type.
+pub type C64 = Complex<f64>;
+
+/// What an FRF measures per unit force: the power of i omega that turns a
+/// receptance into it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FrfKind {
+    /// Displacement over force, m/N.
+    Receptance,
+    /// Velocity over force, (m/s)/N.
+    Mobility,
+    /// Acceleration over force, (m/s^2)/N.
+    Accelerance,
+}
+
+impl FrfKind {
+    /// The power k in H = (i omega)^k x receptance.
+    pub fn power(self) -> i32 {
+        match self {
+            FrfKind::Receptance => 0,
+            FrfKind::Mobility => 1,
+            FrfKind::Accelerance => 2,
+        }
+    }
+
+    /// The kind whose response is measured in `unit` (SI: `m`, `m/s`, `m/s^2`).
+    pub fn of_response_unit(unit: &str) -> Option<FrfKind> {
+        match unit {
+            "m" => Some(FrfKind::Receptance),
+            "m/s" => Some(FrfKind::Mobility),
+            "m/s^2" => Some(FrfKind::Accelerance),
+            _ => None,
+        }
+    }
+
+    /// The kind of an FRF whose unit is `unit`, for example `(m/s^2)/N`.
+    pub fn of_frf_unit(unit: &str) -> Option<FrfKind> {
+        let u: String = unit.chars().filter(|c| !c.is_whitespace() && *c != '(' && *c != ')').collect();
+        let num = u.strip_suffix("/N")?;
+        FrfKind::of_response_unit(num)
+    }
+
+    /// The FRF's unit, SI.
+    pub fn unit(self) -> &'static str {
+        match self {
+            FrfKind::Receptance => "m/N",
+            FrfKind::Mobility => "(m/s)/N",
+            FrfKind::Accelerance => "(m/s^2)/N",
+        }
+    }
+}
+
+/// FRFs of several outputs (responses) to one or more references (inputs)
+/// on one frequency axis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrfSet {
+    /// Strictly increasing, Hz.
+    pub freq_hz: Vec<f64>,
+    /// Names of the outputs (response channels).
+    pub outputs: Vec<String>,
+    /// Names of the references (force channels).
+    pub references: Vec<String>,
+    /// What the FRFs measure.
+    pub kind: FrfKind,
+    /// `h[o][i][k]`: output o over reference i at line k, in `kind.unit()`.
+    pub h: Vec<Vec<Vec<C64>>>,
+}
+
+impl FrfSet {
+    /// A set with one reference: `h[o][k]`.
+    pub fn single_reference(freq_hz: Vec<f64>, outputs: Vec<String>, reference: &str, kind: FrfKind, h: Vec<Vec<C64>>) -> FrfSet {
+        FrfSet { freq_hz, outputs, references: vec![reference.to_string()], kind, h: h.into_iter().map(|v| vec![v]).collect() }
+    }
+
+    /// Checks the shapes and values, naming what is wrong.
+    pub fn validate(&self) -> Result<(), ModalError> {
+        let n = self.freq_hz.len();
+        if self.outputs.is_empty() || self.references.is_empty() {
+            return Err(ModalError::Input("an FRF set needs at least one output and one reference".into()));
+        }
+        if self.h.len() != self.outputs.len() {
+            return Err(ModalError::Input(format!("{} outputs named, {} FRF rows given", self.outputs.len(), self.h.len())));
+        }
+        for (o, row) in self.h.iter().enumerate() {
+            if row.len() != self.references.len() {
+                return Err(ModalError::Input(format!("output `{}` has {} FRFs for {} references", self.outputs[o], row.len(), self.references.len())));
+            }
+            for (i, frf) in row.iter().enumerate() {
+                if frf.len() != n {
+                    return Err(ModalError::Input(format!("FRF {}/{} has {} lines, the frequency axis {n}", self.outputs[o], self.references[i], frf.len())));
+                }
+                if let Some(k) = frf.iter().position(|v| !v.re.is_finite() || !v.im.is_finite()) {
+                    return Err(ModalError::Input(format!("FRF {}/{} is not finite at {} Hz", self.outputs[o], self.references[i], self.freq_hz[k])));
+                }
+            }
+        }
+        if let Some(k) = (1..n).find(|&k| !(self.freq_hz[k] > self.freq_hz[k - 1])) {
+            return Err(ModalError::Input(format!("frequencies must increase: {} Hz follows {} Hz", self.freq_hz[k], self.freq_hz[k - 1])));
+        }
+        if self.freq_hz.iter().any(|f| !f.is_finite() || *f < 0.0) {
+            return Err(ModalError::Input("frequencies must be finite and not negative".into()));
+        }
+        Ok(())
+    }
+
+    /// Indices of the lines inside [lo, hi] Hz, the 0 Hz line excluded (an
+    /// FRF has no meaning there and the residual terms are singular).
+    pub fn band_lines(&self, band_hz: (f64, f64)) -> Vec<usize> {
+        (0..self.freq_hz.len()).filter(|&k| self.freq_hz[k] > 0.0 && self.freq_hz[k] >= band_hz.0 && self.freq_hz[k] <= band_hz.1).collect()
+    }
+
+    /// Names of the FRFs, output/reference, in the order `frf_pairs` gives.
+    pub fn frf_names(&self) -> Vec<String> {
+        self.frf_pairs().map(|(o, i)| if self.references.len() == 1 { self.outputs[o].clone() } else { format!("{}/{}", self.outputs[o], self.references[i]) }).collect()
+    }
+
+    /// Every (output, reference) pair, output-major.
+    pub fn frf_pairs(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        (0..self.outputs.len()).flat_map(move |o| (0..self.references.len()).map(move |i| (o, i)))
+    }
+}
+
+/// What went wrong, in words a user can act on. The callers add the file.
+#[derive(Debug, Clone, thiserror::Error, PartialEq)]
+pub enum ModalError {
+    /// The data given cannot be analysed as it is.
+    #[error("{0}")]
+    Input(String),
+    /// The band asked for holds too few lines for the model.
+    #[error("the band {lo_hz}-{hi_hz} Hz holds {lines} frequency lines; a model of order {order} needs at least {needed}")]
+    BandTooNarrow { lo_hz: f64, hi_hz: f64, lines: usize, order: usize, needed: usize },
+    /// No pole met the stability criteria.
+    #[error("no stable pole in {lo_hz}-{hi_hz} Hz over model orders up to {max_order} (criteria: {criteria}); widen the band, raise --max-order, or check the FRFs' coherence")]
+    NoStablePole { lo_hz: f64, hi_hz: f64, max_order: usize, criteria: String },
+    /// An impact record yields no usable hit.
+    #[error("no usable hit: {0}")]
+    NoUsableHit(String),
+    /// A linear-algebra step failed (a singular or non-convergent system).
+    #[error("numerical failure: {0}")]
+    Numerical(String),
+}
+
+/// Serialises complex numbers as `[re, im]` pairs.
+pub(crate) mod ser {
+    use crate::C64;
+    use serde::ser::{SerializeSeq, Serializer};
+
+    pub fn complex<S: Serializer>(c: &C64, s: S) -> Result<S::Ok, S::Error> {
+        let mut seq = s.serialize_seq(Some(2))?;
+        seq.serialize_element(&c.re)?;
+        seq.serialize_element(&c.im)?;
+        seq.end()
+    }
+
+    pub fn complex_vec<S: Serializer>(v: &[C64], s: S) -> Result<S::Ok, S::Error> {
+        let mut seq = s.serialize_seq(Some(v.len()))?;
+        for c in v {
+            seq.serialize_element(&[c.re, c.im])?;
+        }
+        seq.end()
+    }
+}

@@ -1,0 +1,560 @@
+//! Measured time series with a force channel to FRFs.
+//!
+//! **Impact tests** (Ewins 2000, Sect. 3.7; Brandt 2011, Ch. 13): the hits
+//! are found on the force channel whatever its sign and offset; each hit's
+//! record runs from just before its pulse to the next hit (or the end of the
+//! file); a hit is rejected, with the reason, when a second pulse follows
+//! within the double-hit window or when a channel is clipped (holds its
+//! extreme value for several samples). The force is cut to its pulse by a
+//! force window; an exponential window exp(-t / tau) on force and responses
+//! forces a truncated decay to die out within the record, and its added
+//! decay rate 1 / tau is taken off the poles afterwards (`identify`'s
+//! `exponential_window_tau_s`). Every hit's own FRF is kept, and the average
+//! over hits (and files) gives H1, H2 and the coherence.
+//!
+//! **Random, burst and swept excitation**: Welch averages with a Hamming
+//! window and 65 % overlap by default (Section 3.2 of the paper), H1, H2 and
+//! coherence, summed over files.
+
+use crate::{FrfKind, FrfSet, ModalError, C64};
+use signal::{hamming, RealFft};
+
+/// A time-series record with one force channel and its responses.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Record {
+    /// Where it came from, for messages.
+    pub origin: String,
+    pub sample_rate_hz: f64,
+    /// The force, N.
+    pub force: Vec<f64>,
+    pub force_name: String,
+    /// Responses, all of one unit (`kind` says which).
+    pub responses: Vec<Vec<f64>>,
+    pub response_names: Vec<String>,
+    pub kind: FrfKind,
+}
+
+/// How the force signal looks: one or more short pulses, or a continuous
+/// excitation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Excitation {
+    Impact,
+    Continuous,
+}
+
+/// An impact test, or random/burst/swept excitation, judged from the force:
+/// a crest factor (peak over rms, after the median is removed) above 6 with
+/// under 2 % of the samples above a tenth of the peak is a train of pulses.
+/// (A swept sine has a crest factor near 1.4, Gaussian noise 3-5; a 5 ms
+/// hammer pulse in 1 s of record about 15.)
+pub fn classify(force: &[f64]) -> Excitation {
+    let base = median(force);
+    let peak = force.iter().map(|v| (v - base).abs()).fold(0.0, f64::max);
+    let rms = (force.iter().map(|v| (v - base).powi(2)).sum::<f64>() / force.len().max(1) as f64).sqrt();
+    let above = force.iter().filter(|v| (*v - base).abs() > 0.1 * peak).count() as f64 / force.len().max(1) as f64;
+    if rms > 0.0 && peak / rms > 6.0 && above < 0.02 { Excitation::Impact } else { Excitation::Continuous }
+}
+
+/// The exponential window: none, a given time constant, or the shortest
+/// decay that brings the most truncated response down to 1 % of its start
+/// by the record's end (the usual practice; Brandt 2011, Sect. 13.7).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub enum ExpWindow {
+    None,
+    Auto,
+    TauS(f64),
+}
+
+/// Settings of the impact processing, with the reasons for the defaults.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ImpactOptions {
+    /// A pulse starts where the force exceeds this fraction of the largest
+    /// pulse (and five times the channel's noise): 0.1 catches every
+    /// deliberate hit of a test, whose peaks vary by less than ten times.
+    pub threshold_fraction: f64,
+    /// A second pulse this soon after a hit makes it a double hit, s. Hammer
+    /// rebounds follow within 1-30 ms; deliberate hits are seconds apart.
+    pub double_hit_window_s: f64,
+    /// ... if it exceeds this fraction of the hit's peak.
+    pub double_hit_fraction: f64,
+    /// A channel that holds its extreme value this many samples in a row is
+    /// clipped (an overloaded amplifier or ADC flattens the peak).
+    pub clip_run: usize,
+    /// Longest record per hit, s (None: up to the next hit or the file's end).
+    pub record_s: Option<f64>,
+    pub exponential: ExpWindow,
+}
+
+impl Default for ImpactOptions {
+    fn default() -> Self {
+        ImpactOptions { threshold_fraction: 0.1, double_hit_window_s: 0.1, double_hit_fraction: 0.1, clip_run: 3, record_s: None, exponential: ExpWindow::Auto }
+    }
+}
+
+/// What was found of one hit, accepted or not.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Hit {
+    /// Index of the record (file) and sample where the pulse starts.
+    pub record: usize,
+    pub sample: usize,
+    pub time_s: f64,
+    /// Peak force, N, with its sign as recorded.
+    pub peak_n: f64,
+    /// Width of the pulse above the threshold, s.
+    pub width_s: f64,
+    /// Why it was rejected (None: used).
+    pub rejected: Option<String>,
+}
+
+/// The FRFs of an impact test: averaged and per hit.
+#[derive(Debug, Clone)]
+pub struct ImpactFrfs {
+    /// H1 averaged over the accepted hits.
+    pub h1: FrfSet,
+    /// H2 = sum |X|^2 / sum X conj(F)... per output (None for one hit).
+    pub h2: Option<FrfSet>,
+    /// Ordinary coherence per output and line (None for one hit, where it is
+    /// 1 by construction and says nothing).
+    pub coherence: Option<Vec<Vec<f64>>>,
+    /// Each accepted hit's own FRF, in the order of `hits` (accepted ones).
+    pub per_hit: Vec<FrfSet>,
+    pub hits: Vec<Hit>,
+    /// Samples per hit record, and the time constant of the exponential
+    /// window applied (None: no window).
+    pub record_samples: usize,
+    pub tau_s: Option<f64>,
+    /// The band where the averaged force spectrum stays within 20 dB of its
+    /// maximum (the usual limit of a hammer's useful band), Hz.
+    pub force_band_hz: (f64, f64),
+}
+
+fn median(v: &[f64]) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    s[s.len() / 2]
+}
+
+/// Pulses of one force channel: (start, end, peak index), with the
+/// baseline and polarity removed.
+fn pulses(p: &[f64], threshold: f64) -> Vec<(usize, usize, usize)> {
+    let mut out = Vec::new();
+    let mut k = 0;
+    while k < p.len() {
+        if p[k] >= threshold && (k == 0 || p[k - 1] < threshold) {
+            let start = k;
+            let mut peak = k;
+            while k < p.len() && p[k] >= threshold {
+                if p[k] > p[peak] {
+                    peak = k;
+                }
+                k += 1;
+            }
+            out.push((start, k, peak));
+        } else {
+            k += 1;
+        }
+    }
+    out
+}
+
+/// The run of a channel's extreme value, if at least `run` samples long.
+/// `sign` limits the search to the maximum (+1), the minimum (-1) or both (0):
+/// a force channel rests at its baseline, which may be its minimum.
+fn clipped(x: &[f64], run: usize, sign: f64) -> Option<(f64, usize)> {
+    if run < 2 || x.is_empty() {
+        return None;
+    }
+    let hi = x.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let lo = x.iter().copied().fold(f64::INFINITY, f64::min);
+    if hi == lo {
+        return None;
+    }
+    let ext: Vec<f64> = if sign > 0.0 { vec![hi] } else if sign < 0.0 { vec![lo] } else { vec![hi, lo] };
+    for ext in ext {
+        let mut best = 0;
+        let mut cur = 0;
+        for v in x {
+            cur = if *v == ext { cur + 1 } else { 0 };
+            best = best.max(cur);
+        }
+        if best >= run {
+            return Some((ext, best));
+        }
+    }
+    None
+}
+
+/// Finds the hits of every record and the samples each hit may use.
+fn find_hits(records: &[Record], o: &ImpactOptions) -> Result<(Vec<Hit>, Vec<(usize, usize, usize)>), ModalError> {
+    let mut hits = Vec::new();
+    let mut spans = Vec::new(); // accepted: (record, start, end)
+    for (ri, r) in records.iter().enumerate() {
+        let fs = r.sample_rate_hz;
+        let base = median(&r.force);
+        let centred: Vec<f64> = r.force.iter().map(|v| v - base).collect();
+        let big = centred.iter().copied().max_by(|a, b| a.abs().total_cmp(&b.abs())).unwrap_or(0.0);
+        if big == 0.0 {
+            return Err(ModalError::NoUsableHit(format!("{}: the force channel `{}` is constant", r.origin, r.force_name)));
+        }
+        let sign = big.signum();
+        let p: Vec<f64> = centred.iter().map(|v| v * sign).collect();
+        let mut dev: Vec<f64> = p.iter().map(|v| v.abs()).collect();
+        dev.sort_by(f64::total_cmp);
+        let noise = 1.4826 * dev[dev.len() / 2];
+        let peak = big.abs();
+        if peak < 10.0 * noise {
+            return Err(ModalError::NoUsableHit(format!("{}: no pulse stands out of the noise of `{}` (peak {peak:.3e} N, noise {noise:.3e} N rms)", r.origin, r.force_name)));
+        }
+        let thr = (o.threshold_fraction * peak).max(5.0 * noise);
+        let ps = pulses(&p, thr);
+        let window = (o.double_hit_window_s * fs).round() as usize;
+        let mut k = 0;
+        let mut starts: Vec<(usize, Option<String>, usize, usize)> = Vec::new(); // (start, rejection, end, peak)
+        while k < ps.len() {
+            let (s, e, pk) = ps[k];
+            let mut rejected = None;
+            // Every later pulse inside the window, and any excursion above the
+            // double-hit fraction after this pulse has ended, is a double hit.
+            let width = e - s;
+            let scan_from = (e + width).min(p.len());
+            let scan_to = (s + window).min(p.len());
+            let limit = (o.double_hit_fraction * p[pk]).max(5.0 * noise);
+            if let Some(j) = (scan_from..scan_to).find(|&j| p[j] > limit) {
+                rejected = Some(format!("double hit: a second pulse of {:.0} % of the peak {:.1} ms after the first", 100.0 * p[j] / p[pk], (j - s) as f64 / fs * 1000.0));
+            }
+            let mut next = k + 1;
+            while next < ps.len() && ps[next].0 < s + window {
+                next += 1;
+            }
+            starts.push((s, rejected, e, pk));
+            k = next;
+        }
+        for (h, (s, rejected, e, pk)) in starts.iter().enumerate() {
+            let width = e - s;
+            let prev_end = if h == 0 { 0 } else { starts[h - 1].2 };
+            let pre = (s - prev_end).min((2 * width).max(4));
+            let begin = s - pre;
+            let end = starts.get(h + 1).map_or(r.force.len(), |n| n.0 - (n.0 - starts[h].2).min((2 * (n.2 - n.0)).max(4)));
+            let mut rejected = rejected.clone();
+            if rejected.is_none() {
+                let seg = |x: &[f64]| x[begin..end].to_vec();
+                if let Some((v, n)) = clipped(&seg(&r.force), o.clip_run, sign) {
+                    rejected = Some(format!("force `{}` clipped: {n} samples in a row at {v}", r.force_name));
+                }
+                for (c, x) in r.responses.iter().enumerate() {
+                    if rejected.is_none() {
+                        if let Some((v, n)) = clipped(&seg(x), o.clip_run, 0.0) {
+                            rejected = Some(format!("response `{}` clipped: {n} samples in a row at {v}", r.response_names[c]));
+                        }
+                    }
+                }
+            }
+            if rejected.is_none() {
+                spans.push((ri, begin, end));
+            }
+            hits.push(Hit { record: ri, sample: *s, time_s: *s as f64 / fs, peak_n: centred[*pk], width_s: width as f64 / fs, rejected });
+        }
+    }
+    Ok((hits, spans))
+}
+
+/// FRFs of an impact test over one or more records of the same channels
+/// and sampling; the hits of all records are averaged.
+pub fn impact_frfs(records: &[Record], o: &ImpactOptions) -> Result<ImpactFrfs, ModalError> {
+    let first = records.first().ok_or_else(|| ModalError::Input("no record given".into()))?;
+    check_alike(records)?;
+    let fs = first.sample_rate_hz;
+    let (hits, spans) = find_hits(records, o)?;
+    if spans.is_empty() {
+        let reasons: Vec<String> = hits.iter().map(|h| format!("{} at {:.3} s: {}", records[h.record].origin, h.time_s, h.rejected.clone().unwrap_or_default())).collect();
+        return Err(ModalError::NoUsableHit(if reasons.is_empty() { "no hit found".into() } else { format!("every hit was rejected ({})", reasons.join("; ")) }));
+    }
+    let mut n = spans.iter().map(|(_, b, e)| e - b).min().expect("spans checked non-empty");
+    if let Some(t) = o.record_s {
+        n = n.min((t * fs).round() as usize);
+    }
+    if n < 64 {
+        return Err(ModalError::NoUsableHit(format!("the shortest hit record holds {n} samples ({:.4} s); at least 64 are needed for an FRF", n as f64 / fs)));
+    }
+    // Baselines, per hit: the force's median, the responses' mean.
+    let prepared: Vec<(Vec<f64>, Vec<Vec<f64>>)> = spans
+        .iter()
+        .map(|&(ri, b, _)| {
+            let r = &records[ri];
+            let f = &r.force[b..b + n];
+            let base = median(f);
+            let fc: Vec<f64> = f.iter().map(|v| v - base).collect();
+            let resp: Vec<Vec<f64>> = r.responses.iter().map(|x| {
+                let s = &x[b..b + n];
+                let m = s.iter().sum::<f64>() / n as f64;
+                s.iter().map(|v| v - m).collect()
+            }).collect();
+            (force_window(&fc), resp)
+        })
+        .collect();
+    let tau_s = match o.exponential {
+        ExpWindow::None => None,
+        ExpWindow::TauS(t) if t > 0.0 && t.is_finite() => Some(t),
+        ExpWindow::TauS(t) => return Err(ModalError::Input(format!("exponential window time constant {t} s must be positive"))),
+        ExpWindow::Auto => auto_tau(&prepared, fs),
+    };
+    let w: Vec<f64> = (0..n).map(|k| tau_s.map_or(1.0, |t| (-(k as f64) / fs / t).exp())).collect();
+    let lines = n / 2 + 1;
+    let no = first.responses.len();
+    let mut fft = RealFft::new(n);
+    let mut sff = vec![0.0; lines];
+    let mut sxf = vec![vec![C64::new(0.0, 0.0); lines]; no];
+    let mut sxx = vec![vec![0.0; lines]; no];
+    let freq: Vec<f64> = (0..lines).map(|k| k as f64 * fs / n as f64).collect();
+    let mut per_hit = Vec::new();
+    for (f, resp) in &prepared {
+        let fw: Vec<f64> = f.iter().zip(&w).map(|(a, b)| a * b).collect();
+        let ff: Vec<C64> = fft.transform(&fw).to_vec();
+        let mut hh = Vec::with_capacity(no);
+        for (c, x) in resp.iter().enumerate() {
+            let xw: Vec<f64> = x.iter().zip(&w).map(|(a, b)| a * b).collect();
+            let xf = fft.transform(&xw);
+            hh.push((0..lines).map(|k| if ff[k].norm_sqr() > 0.0 { xf[k] / ff[k] } else { C64::new(0.0, 0.0) }).collect());
+            for k in 0..lines {
+                sxf[c][k] += xf[k] * ff[k].conj();
+                sxx[c][k] += xf[k].norm_sqr();
+            }
+        }
+        for k in 0..lines {
+            sff[k] += ff[k].norm_sqr();
+        }
+        per_hit.push(FrfSet::single_reference(freq.clone(), first.response_names.clone(), &first.force_name, first.kind, hh));
+    }
+    // Lines where the force spectrum is 200 dB below its maximum carry no
+    // information (a pulse's spectral zeros, the Nyquist line): zero there.
+    let floor = 1e-20 * sff.iter().copied().fold(0.0, f64::max);
+    for (k, v) in sff.iter_mut().enumerate() {
+        if *v <= floor {
+            *v = 0.0;
+            for row in sxf.iter_mut() {
+                row[k] = C64::new(0.0, 0.0);
+            }
+        }
+    }
+    let h1: Vec<Vec<C64>> = sxf.iter().map(|row| row.iter().zip(&sff).map(|(x, f)| if *f > 0.0 { x / f } else { C64::new(0.0, 0.0) }).collect()).collect();
+    let several = prepared.len() > 1;
+    let h2 = several.then(|| {
+        let h: Vec<Vec<C64>> = (0..no).map(|c| (0..lines).map(|k| if sxf[c][k].norm_sqr() > 0.0 { C64::new(sxx[c][k], 0.0) / sxf[c][k].conj() } else { C64::new(0.0, 0.0) }).collect()).collect();
+        FrfSet::single_reference(freq.clone(), first.response_names.clone(), &first.force_name, first.kind, h)
+    });
+    let coherence = several.then(|| (0..no).map(|c| (0..lines).map(|k| if sff[k] * sxx[c][k] > 0.0 { sxf[c][k].norm_sqr() / (sff[k] * sxx[c][k]) } else { 0.0 }).collect()).collect());
+    let force_band_hz = force_band(&freq, &sff);
+    Ok(ImpactFrfs {
+        h1: FrfSet::single_reference(freq, first.response_names.clone(), &first.force_name, first.kind, h1),
+        h2,
+        coherence,
+        per_hit,
+        hits,
+        record_samples: n,
+        tau_s,
+        force_band_hz,
+    })
+}
+
+fn check_alike(records: &[Record]) -> Result<(), ModalError> {
+    let first = &records[0];
+    for r in records {
+        if r.responses.is_empty() {
+            return Err(ModalError::Input(format!("{}: no response channel besides the force `{}`", r.origin, r.force_name)));
+        }
+        if r.responses.len() != r.response_names.len() || r.responses.iter().any(|x| x.len() != r.force.len()) {
+            return Err(ModalError::Input(format!("{}: channels of unequal length", r.origin)));
+        }
+        if !(r.sample_rate_hz > 0.0 && r.sample_rate_hz.is_finite()) {
+            return Err(ModalError::Input(format!("{}: sample rate {} Hz", r.origin, r.sample_rate_hz)));
+        }
+        if let Some(k) = r.force.iter().chain(r.responses.iter().flatten()).position(|v| !v.is_finite()) {
+            return Err(ModalError::Input(format!("{}: a sample is not finite (value {k} counted over the channels)", r.origin)));
+        }
+        if ((r.sample_rate_hz - first.sample_rate_hz) / first.sample_rate_hz).abs() > 1e-6 {
+            return Err(ModalError::Input(format!("{} is sampled at {} Hz, {} at {} Hz: records to average must share their sampling", r.origin, r.sample_rate_hz, first.origin, first.sample_rate_hz)));
+        }
+        if r.response_names != first.response_names || r.kind != first.kind {
+            return Err(ModalError::Input(format!("{} has responses {:?}, {} has {:?}: records to average must have the same channels (use --roving for a roving test)", r.origin, r.response_names, first.origin, first.response_names)));
+        }
+    }
+    Ok(())
+}
+
+/// Keeps the force pulse and zeroes the rest of the record (the force
+/// window): after the pulse, the force channel holds only noise, which would
+/// otherwise enter every line of the spectrum. The window ends with a
+/// half-cosine over the pulse's own length.
+fn force_window(f: &[f64]) -> Vec<f64> {
+    let big = f.iter().copied().max_by(|a, b| a.abs().total_cmp(&b.abs())).unwrap_or(0.0);
+    let peak = f.iter().position(|v| *v == big).unwrap_or(0);
+    let thr = 0.02 * big.abs();
+    let mut end = peak;
+    while end < f.len() && f[end].abs() > thr {
+        end += 1;
+    }
+    let width = (end - peak).max(2) * 2;
+    let stop = (end + width).min(f.len());
+    f.iter()
+        .enumerate()
+        .map(|(k, v)| {
+            if k < end {
+                *v
+            } else if k < stop {
+                v * 0.5 * (1.0 + (std::f64::consts::PI * (k - end) as f64 / (stop - end) as f64).cos())
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
+/// The time constant that brings the most truncated response (rms of its
+/// last tenth over the largest rms of a tenth) down to 1 % at the record's
+/// end; None when every response already decays below 1 %.
+fn auto_tau(prepared: &[(Vec<f64>, Vec<Vec<f64>>)], fs: f64) -> Option<f64> {
+    let mut worst: f64 = 0.0;
+    for (_, resp) in prepared {
+        for x in resp {
+            let n = x.len();
+            let part = (n / 10).max(1);
+            let rms = |a: usize| (x[a..(a + part).min(n)].iter().map(|v| v * v).sum::<f64>() / part as f64).sqrt();
+            let top = (0..10).map(|i| rms(i * part)).fold(0.0, f64::max);
+            if top > 0.0 {
+                worst = worst.max(rms(n - part) / top);
+            }
+        }
+    }
+    if worst <= 0.01 {
+        return None;
+    }
+    let t = prepared[0].0.len() as f64 / fs;
+    Some(t / (worst / 0.01).ln())
+}
+
+/// The band from the first line above 0 Hz to the last line before the
+/// force spectrum first falls 20 dB below its maximum.
+fn force_band(freq: &[f64], gff: &[f64]) -> (f64, f64) {
+    let max = gff.iter().skip(1).copied().fold(0.0, f64::max);
+    let mut hi = 1;
+    while hi + 1 < gff.len() && gff[hi + 1] >= 0.01 * max {
+        hi += 1;
+    }
+    (freq[1.min(freq.len() - 1)], freq[hi.min(freq.len() - 1)])
+}
+
+/// Settings of the Welch estimate for continuous excitation.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct WelchSettings {
+    /// Samples per segment (None: the largest power of two that gives at
+    /// least 8 averages at the overlap, and at most 2^16).
+    pub segment: Option<usize>,
+    /// Overlap, fraction (Section 3.2: 0.65).
+    pub overlap: f64,
+}
+
+impl Default for WelchSettings {
+    fn default() -> Self {
+        WelchSettings { segment: None, overlap: 0.65 }
+    }
+}
+
+/// FRFs of random, burst or swept excitation, Hamming-windowed Welch
+/// averages summed over every record.
+#[derive(Debug, Clone)]
+pub struct ContinuousFrfs {
+    pub h1: FrfSet,
+    pub h2: FrfSet,
+    pub coherence: Vec<Vec<f64>>,
+    pub averages: usize,
+    pub segment: usize,
+    /// Where the force autospectrum stays within 20 dB of its maximum, Hz.
+    pub force_band_hz: (f64, f64),
+}
+
+/// Welch H1/H2/coherence over one or more records of the same channels.
+pub fn continuous_frfs(records: &[Record], s: &WelchSettings) -> Result<ContinuousFrfs, ModalError> {
+    let first = records.first().ok_or_else(|| ModalError::Input("no record given".into()))?;
+    check_alike(records)?;
+    let shortest = records.iter().map(|r| r.force.len()).min().unwrap_or(0);
+    if !(0.0..0.95).contains(&s.overlap) {
+        return Err(ModalError::Input(format!("overlap {} outside [0, 0.95)", s.overlap)));
+    }
+    let n = match s.segment {
+        Some(n) => n,
+        None => {
+            let mut n = 1usize << 16;
+            while n > 64 && (shortest as f64) < n as f64 * (1.0 + 7.0 * (1.0 - s.overlap)) {
+                n /= 2;
+            }
+            n
+        }
+    };
+    if n < 64 || n > shortest {
+        return Err(ModalError::Input(format!("a Welch segment of {n} samples does not fit the shortest record ({shortest} samples; at least 64 needed)")));
+    }
+    let hop = ((n as f64) * (1.0 - s.overlap)).round().max(1.0) as usize;
+    let win = hamming(n);
+    let lines = n / 2 + 1;
+    let no = first.responses.len();
+    let mut fft = RealFft::new(n);
+    let mut gff = vec![0.0; lines];
+    let mut gxf = vec![vec![C64::new(0.0, 0.0); lines]; no];
+    let mut gxx = vec![vec![0.0; lines]; no];
+    let mut averages = 0;
+    for r in records {
+        let mut start = 0;
+        while start + n <= r.force.len() {
+            let seg = |x: &[f64]| -> Vec<f64> {
+                let m = x[start..start + n].iter().sum::<f64>() / n as f64;
+                (0..n).map(|i| (x[start + i] - m) * win[i]).collect()
+            };
+            let ff: Vec<C64> = fft.transform(&seg(&r.force)).to_vec();
+            for (c, x) in r.responses.iter().enumerate() {
+                let xf = fft.transform(&seg(x));
+                for k in 0..lines {
+                    gxf[c][k] += xf[k] * ff[k].conj();
+                    gxx[c][k] += xf[k].norm_sqr();
+                }
+            }
+            for k in 0..lines {
+                gff[k] += ff[k].norm_sqr();
+            }
+            averages += 1;
+            start += hop;
+        }
+    }
+    let fs = first.sample_rate_hz;
+    let freq: Vec<f64> = (0..lines).map(|k| k as f64 * fs / n as f64).collect();
+    let h1: Vec<Vec<C64>> = gxf.iter().map(|row| row.iter().zip(&gff).map(|(x, f)| if *f > 0.0 { x / f } else { C64::new(0.0, 0.0) }).collect()).collect();
+    let h2: Vec<Vec<C64>> = (0..no).map(|c| (0..lines).map(|k| if gxf[c][k].norm_sqr() > 0.0 { C64::new(gxx[c][k], 0.0) / gxf[c][k].conj() } else { C64::new(0.0, 0.0) }).collect()).collect();
+    let coherence = (0..no).map(|c| (0..lines).map(|k| if gff[k] * gxx[c][k] > 0.0 { gxf[c][k].norm_sqr() / (gff[k] * gxx[c][k]) } else { 0.0 }).collect()).collect();
+    let force_band_hz = continuous_band(&freq, &gff);
+    Ok(ContinuousFrfs {
+        h1: FrfSet::single_reference(freq.clone(), first.response_names.clone(), &first.force_name, first.kind, h1),
+        h2: FrfSet::single_reference(freq, first.response_names.clone(), &first.force_name, first.kind, h2),
+        coherence,
+        averages,
+        segment: n,
+        force_band_hz,
+    })
+}
+
+/// The contiguous band around the force autospectrum's maximum where it
+/// stays within 20 dB of it (a sweep's or a shaped noise's band).
+fn continuous_band(freq: &[f64], gff: &[f64]) -> (f64, f64) {
+    let (kmax, max) = gff.iter().enumerate().skip(1).fold((1, 0.0), |b, (k, v)| if *v > b.1 { (k, *v) } else { b });
+    let mut lo = kmax;
+    while lo > 1 && gff[lo - 1] >= 0.01 * max {
+        lo -= 1;
+    }
+    let mut hi = kmax;
+    while hi + 1 < gff.len() && gff[hi + 1] >= 0.01 * max {
+        hi += 1;
+    }
+    (freq[lo.min(freq.len() - 1)], freq[hi.min(freq.len() - 1)])
+}
