@@ -1,136 +1,465 @@
-//! `cargo xtask identify FILE`: modal identification of anyone's data.
+//! `cargo xtask identify FILE...`: modal identification of anyone's data, a
+//! thin shell over the `modal` crate. This file reads the files, applies the
+//! unit rule, and prints and writes what `modal` returns.
 //!
-//! - an MCAP or CSV time-series recording with a force channel (`--force`):
-//!   impacts are found on it, the resonances from the H1 FRFs, and every
-//!   mode is fitted at every impact by the STFT free-decay method;
-//! - a CSV of measured FRFs (`freq_hz,<ch>_re,<ch>_im,...`): resonances from
-//!   the peaks, damping from the half-power bandwidth, shape components from
-//!   the quadrature part at each peak.
+//! - Time series (MCAP, or CSV `time_s,<channel> [unit],...`) with a force
+//!   channel: impact tests (any number of hits, in one file or several) or
+//!   random, burst and swept excitation, told apart from the force signal;
+//! - measured FRFs as CSV (`freq_hz,<ch>_re [unit],<ch>_im [unit],...`).
 //!
-//! Prints a modal table and writes it as JSON with `--json PATH`.
+//! Several files are averaged (repeated tests); with `--roving` each file
+//! adds its own FRFs (a roving hammer or roving accelerometer test).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use anyhow::Context;
+use anyhow::{bail, Context};
+use modal::testdata::{classify, continuous_frfs, impact_frfs, Excitation, ExpWindow, Hit, ImpactOptions, Record, WelchSettings};
+use modal::{FrfKind, FrfSet, IdentifyOptions, ModalModel, C64};
 use recording::Recording;
+use report::{Figure, Origin, Series, Style};
 use serde::Serialize;
-use signal::mean_std;
 
 use crate::output;
-use crate::stages::identify::{identify_impacts, peaks};
 
+/// What the command line asks for.
+#[derive(Debug, Clone, Default)]
 pub struct IdentifyArgs {
-    pub file: PathBuf,
+    pub files: Vec<PathBuf>,
     pub force: Option<String>,
-    pub modes: usize,
+    pub band_hz: Option<(f64, f64)>,
+    pub modes: Option<usize>,
+    pub max_order: Option<usize>,
+    /// `(channel, unit)` for CSV channels whose header carries no unit.
+    pub units: Vec<(String, String)>,
+    pub roving: bool,
+    pub excitation: Option<Excitation>,
+    pub exponential: Option<ExpWindow>,
     pub json: Option<PathBuf>,
+    /// Write PREFIX-stabilisation.{svg,csv} and PREFIX-synthesis.{svg,csv}.
+    pub plots: Option<PathBuf>,
 }
 
-#[derive(Serialize)]
-struct ModeRow {
-    mode: usize,
-    frequency_hz: f64,
-    frequency_sd_hz: Option<f64>,
-    damping_percent: f64,
-    damping_sd_percent: Option<f64>,
-    /// Shape component per channel (quadrature part of the FRF, unit maximum).
-    shape: Vec<(String, f64)>,
-    impacts_fitted: Option<usize>,
+/// `LO:HI` in Hz.
+pub fn parse_band(s: &str) -> anyhow::Result<(f64, f64)> {
+    let (a, b) = s.split_once(':').with_context(|| format!("--band `{s}`: expected LO:HI in Hz, for example 2:480"))?;
+    let (lo, hi): (f64, f64) = (a.trim().parse().with_context(|| format!("--band `{s}`: `{a}` is not a number"))?, b.trim().parse().with_context(|| format!("--band `{s}`: `{b}` is not a number"))?);
+    if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi > lo) {
+        bail!("--band `{s}`: expected 0 <= LO < HI");
+    }
+    Ok((lo, hi))
 }
 
-#[derive(Serialize)]
-struct ModalTable {
-    file: String,
+/// `CHANNEL=UNIT` (`*=UNIT` for every channel without a unit).
+pub fn parse_unit(s: &str) -> anyhow::Result<(String, String)> {
+    let (c, u) = s.split_once('=').with_context(|| format!("--unit `{s}`: expected CHANNEL=UNIT, for example force=N"))?;
+    Ok((c.trim().to_string(), u.trim().to_string()))
+}
+
+/// `auto`, `none` or a time constant in seconds.
+pub fn parse_exp_window(s: &str) -> anyhow::Result<ExpWindow> {
+    match s {
+        "auto" => Ok(ExpWindow::Auto),
+        "none" => Ok(ExpWindow::None),
+        t => {
+            let v: f64 = t.parse().with_context(|| format!("--exp-window `{t}`: expected auto, none or a time constant in s"))?;
+            anyhow::ensure!(v > 0.0 && v.is_finite(), "--exp-window {t}: the time constant must be positive");
+            Ok(ExpWindow::TauS(v))
+        }
+    }
+}
+
+/// One mode as the table and the JSON show it.
+#[derive(Debug, Clone, Serialize)]
+pub struct ModeRow {
+    pub mode: usize,
+    pub frequency_hz: f64,
+    pub damping_percent: f64,
+    /// Standard deviation over the hits (impact) or files (averaged FRF or
+    /// continuous tests) where more than one estimate exists.
+    pub frequency_sd_hz: Option<f64>,
+    pub damping_sd_percent: Option<f64>,
+    /// Hits or files whose own FRFs showed this mode, of those analysed.
+    pub estimates: Option<(usize, usize)>,
+    pub mpc: f64,
+    pub mpd_deg: f64,
+    pub contribution: f64,
+    pub stable_links: usize,
+    pub order: usize,
+    /// Shape per output (normalised complex residue): (channel, re, im).
+    pub shape: Vec<(String, f64, f64)>,
+}
+
+/// Everything an identification run produced.
+#[derive(Debug, Clone, Serialize)]
+pub struct Analysis {
+    pub files: Vec<String>,
+    pub emulated: bool,
+    pub method: String,
+    pub excitation: String,
+    pub frf_kind: FrfKind,
+    pub band_hz: (f64, f64),
+    /// Exponential window time constant (s) and its added damping at each
+    /// mode (percent), taken off the results.
+    pub exponential_tau_s: Option<f64>,
+    pub hits: Vec<Hit>,
+    pub estimator: modal::identify::EstimatorStats,
+    pub criteria: String,
+    pub modes: Vec<ModeRow>,
+    pub warnings: Vec<String>,
+    #[serde(skip)]
+    pub model: Option<ModalModel>,
+    #[serde(skip)]
+    pub frfs: Option<FrfSet>,
+}
+
+fn display(p: &Path) -> String {
+    p.display().to_string()
+}
+
+/// A loaded input file.
+enum Loaded {
+    Series(Recording),
+    Frf(FrfSet),
+}
+
+fn load(path: &Path, args: &IdentifyArgs) -> anyhow::Result<Loaded> {
+    let origin = display(path);
+    let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+    if ext == "mcap" {
+        let bytes = std::fs::read(path).with_context(|| format!("cannot read {origin}"))?;
+        return Ok(Loaded::Series(Recording::from_mcap(&bytes, &origin)?));
+    }
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {origin}"))?;
+    if recording::frf::is_frf_csv(&text) {
+        let m = recording::frf::parse_frf_csv(&text, &origin)?;
+        let mut kind = None;
+        for (c, u) in m.channels.iter().zip(&m.units) {
+            let given = args.units.iter().find(|(n, _)| n == c).or_else(|| args.units.iter().find(|(n, _)| n == "*")).map(|(_, u)| u.as_str());
+            let unit = match (u.is_empty(), given) {
+                (false, Some(g)) if g != u && args.units.iter().any(|(n, _)| n == c) => bail!("{origin}: FRF `{c}` has unit `{u}` in the header and `{g}` from --unit: give one"),
+                (false, _) => u.as_str(),
+                (true, Some(g)) => g,
+                (true, None) => bail!("{origin}: FRF `{c}` has no unit: write it in the header as `{c}_re [(m/s^2)/N]` and `{c}_im [(m/s^2)/N]` (or m/N, (m/s)/N), or pass `--unit {c}=(m/s^2)/N` (`--unit '*=(m/s^2)/N'` for every FRF)"),
+            };
+            let k = FrfKind::of_frf_unit(unit).with_context(|| format!("{origin}: FRF `{c}` has unit `{unit}`; accepted: m/N, (m/s)/N, (m/s^2)/N"))?;
+            if kind.is_some_and(|p| p != k) {
+                bail!("{origin}: FRFs of different kinds in one file");
+            }
+            kind = Some(k);
+        }
+        let h = m.h.iter().map(|ch| ch.iter().map(|(re, im)| C64::new(*re, *im)).collect()).collect();
+        return Ok(Loaded::Frf(FrfSet::single_reference(m.freq_hz, m.channels, "reference", kind.expect("an FRF file has a channel"), h)));
+    }
+    Ok(Loaded::Series(Recording::from_csv_with_units(&text, &origin, &args.units)?))
+}
+
+/// The record of a recording: the force channel and every response of one
+/// motion unit.
+fn record_of(rec: &Recording, origin: &str, force: Option<&str>) -> anyhow::Result<Record> {
+    let force_name = match force {
+        Some(f) => f.to_string(),
+        None => {
+            let n: Vec<&str> = rec.channels.iter().filter(|c| c.unit == "N").map(|c| c.name.as_str()).collect();
+            match n.as_slice() {
+                [one] => one.to_string(),
+                [] => bail!("{origin}: no channel in N: name the force channel with --force CHANNEL"),
+                _ => bail!("{origin}: several channels in N ({}): name the force channel with --force CHANNEL", n.join(", ")),
+            }
+        }
+    };
+    let f = rec.channel_in(&force_name, "N", origin)?;
+    let resp: Vec<&recording::Channel> = rec.channels.iter().filter(|c| c.name != force_name && FrfKind::of_response_unit(&c.unit).is_some()).collect();
+    let Some(unit) = resp.first().map(|c| c.unit.clone()) else { bail!("{origin}: no response channel (unit m, m/s or m/s^2) besides the force `{force_name}`") };
+    let kind = FrfKind::of_response_unit(&unit).expect("filtered");
+    let resp: Vec<&recording::Channel> = resp.into_iter().filter(|c| c.unit == unit).collect();
+    Ok(Record {
+        origin: origin.into(),
+        sample_rate_hz: rec.meta.sample_rate_hz,
+        force: f.samples.clone(),
+        force_name,
+        responses: resp.iter().map(|c| c.samples.clone()).collect(),
+        response_names: resp.iter().map(|c| c.name.clone()).collect(),
+        kind,
+    })
+}
+
+/// FRFs from the inputs, with the per-hit (or per-file) FRFs behind the
+/// spreads, the hits, the window and the default band.
+struct Prepared {
+    set: FrfSet,
+    per_source: Vec<FrfSet>,
+    hits: Vec<Hit>,
+    tau_s: Option<f64>,
+    default_band: Option<(f64, f64)>,
     method: String,
-    emulated: bool,
-    modes: Vec<ModeRow>,
+    excitation: String,
+}
+
+fn prepare(loaded: Vec<(String, Loaded)>, args: &IdentifyArgs) -> anyhow::Result<Prepared> {
+    let all_frf = loaded.iter().all(|(_, l)| matches!(l, Loaded::Frf(_)));
+    let any_frf = loaded.iter().any(|(_, l)| matches!(l, Loaded::Frf(_)));
+    if any_frf && !all_frf {
+        bail!("FRF files and time series cannot be identified together");
+    }
+    if all_frf {
+        let sets: Vec<FrfSet> = loaded.into_iter().map(|(_, l)| if let Loaded::Frf(s) = l { s } else { unreachable!() }).collect();
+        let set = combine(&sets, args.roving)?;
+        let per_source = if args.roving || sets.len() < 2 { Vec::new() } else { sets };
+        return Ok(Prepared { set, per_source, hits: Vec::new(), tau_s: None, default_band: None, method: "measured FRFs".into(), excitation: "FRF".into() });
+    }
+    let records: Vec<Record> = loaded
+        .iter()
+        .map(|(o, l)| if let Loaded::Series(r) = l { record_of(r, o, args.force.as_deref()) } else { unreachable!() })
+        .collect::<anyhow::Result<_>>()?;
+    let excitation = args.excitation.unwrap_or_else(|| classify(&records[0].force));
+    let groups: Vec<Vec<Record>> = if args.roving { records.into_iter().map(|r| vec![r]).collect() } else { vec![records] };
+    let mut sets = Vec::new();
+    let mut per_source = Vec::new();
+    let mut hits = Vec::new();
+    let mut tau_s = None;
+    let mut band: Option<(f64, f64)> = None;
+    let mut method = String::new();
+    let exponential = args.exponential.unwrap_or(ExpWindow::Auto);
+    // A roving test needs one exponential window for every file, so that one
+    // correction holds: the strongest the files ask for.
+    let common_tau = if args.roving && exponential == ExpWindow::Auto && excitation == Excitation::Impact {
+        let mut taus = Vec::new();
+        for g in &groups {
+            taus.extend(impact_frfs(g, &ImpactOptions::default()).map_err(|e| anyhow::anyhow!("{}: {e}", g[0].origin))?.tau_s);
+        }
+        taus.into_iter().reduce(f64::min).map_or(ExpWindow::None, ExpWindow::TauS)
+    } else {
+        exponential
+    };
+    for g in &groups {
+        let origin = g.iter().map(|r| r.origin.as_str()).collect::<Vec<_>>().join(", ");
+        match excitation {
+            Excitation::Impact => {
+                let f = impact_frfs(g, &ImpactOptions { exponential: common_tau, ..ImpactOptions::default() }).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
+                let used = f.hits.iter().filter(|h| h.rejected.is_none()).count();
+                method = format!("impact: {used} of {} hits, {} samples a hit ({:.3} s), force window, exponential window {}; H1 averaged over hits", f.hits.len(), f.record_samples, f.record_samples as f64 / g[0].sample_rate_hz, f.tau_s.map_or("none".into(), |t| format!("tau = {t:.4} s")));
+                band = Some(band.map_or(f.force_band_hz, |b| (b.0.max(f.force_band_hz.0), b.1.min(f.force_band_hz.1))));
+                tau_s = f.tau_s;
+                let file_offset = sets.len();
+                hits.extend(f.hits.into_iter().map(|mut h| {
+                    h.record += file_offset;
+                    h
+                }));
+                if !args.roving {
+                    per_source = f.per_hit;
+                }
+                sets.push(f.h1);
+            }
+            Excitation::Continuous => {
+                let f = continuous_frfs(g, &WelchSettings::default()).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
+                method = format!("continuous excitation: Welch H1, Hamming window of {} samples, 65 % overlap, {} averages over {} file(s)", f.segment, f.averages, g.len());
+                band = Some(band.map_or(f.force_band_hz, |b| (b.0.max(f.force_band_hz.0), b.1.min(f.force_band_hz.1))));
+                if !args.roving && g.len() > 1 {
+                    per_source = g.iter().map(|r| continuous_frfs(std::slice::from_ref(r), &WelchSettings { segment: Some(f.segment), ..Default::default() }).map(|c| c.h1)).collect::<Result<_, _>>()?;
+                }
+                sets.push(f.h1);
+            }
+        }
+    }
+    let set = combine(&sets, true)?;
+    Ok(Prepared { set, per_source, hits, tau_s, default_band: band, method, excitation: format!("{excitation:?}").to_lowercase() })
+}
+
+/// Averages FRF sets of the same channels, or (roving) joins their outputs.
+fn combine(sets: &[FrfSet], roving: bool) -> anyhow::Result<FrfSet> {
+    let first = &sets[0];
+    for s in sets {
+        if s.freq_hz.len() != first.freq_hz.len() || s.freq_hz.iter().zip(&first.freq_hz).any(|(a, b)| (a - b).abs() > 1e-9 * b.abs().max(1.0)) {
+            bail!("the files' frequency lines differ ({} lines to {} Hz against {} to {} Hz): sample and cut them alike", s.freq_hz.len(), s.freq_hz.last().unwrap_or(&0.0), first.freq_hz.len(), first.freq_hz.last().unwrap_or(&0.0));
+        }
+        if s.kind != first.kind {
+            bail!("the files' FRFs are of different kinds");
+        }
+    }
+    if sets.len() == 1 {
+        return Ok(first.clone());
+    }
+    if roving {
+        let mut out = first.clone();
+        out.outputs.clear();
+        out.h.clear();
+        for (k, s) in sets.iter().enumerate() {
+            for (o, name) in s.outputs.iter().enumerate() {
+                out.outputs.push(format!("{}#{}", name, k + 1));
+                out.h.push(s.h[o].clone());
+            }
+        }
+        return Ok(out);
+    }
+    if sets.iter().any(|s| s.outputs != first.outputs) {
+        bail!("the files have different channels: pass --roving to join them, or give files of the same channels to average");
+    }
+    let mut out = first.clone();
+    for row in out.h.iter_mut().enumerate() {
+        for (i, frf) in row.1.iter_mut().enumerate() {
+            for (k, v) in frf.iter_mut().enumerate() {
+                *v = sets.iter().map(|s| s.h[row.0][i][k]).sum::<C64>() / sets.len() as f64;
+            }
+        }
+    }
+    Ok(out)
+}
+
+fn mean_sd(v: &[f64]) -> Option<(f64, f64)> {
+    if v.len() < 2 {
+        return None;
+    }
+    let m = v.iter().sum::<f64>() / v.len() as f64;
+    Some((m, (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt()))
+}
+
+/// The whole identification, files to modal table.
+pub fn analyse(args: &IdentifyArgs) -> anyhow::Result<Analysis> {
+    anyhow::ensure!(!args.files.is_empty(), "no file given");
+    let mut loaded = Vec::new();
+    let mut emulated = false;
+    for p in &args.files {
+        let l = load(p, args)?;
+        if let Loaded::Series(r) = &l {
+            emulated |= r.meta.emulated;
+        }
+        loaded.push((display(p), l));
+    }
+    let files: Vec<String> = loaded.iter().map(|(o, _)| o.clone()).collect();
+    let origin = files.join(", ");
+    let prep = prepare(loaded, args)?;
+    let band = args.band_hz.or(prep.default_band).unwrap_or_else(|| modal::identify::full_band(&prep.set));
+    let opts = IdentifyOptions { band_hz: Some(band), max_order: args.max_order, modes: args.modes, exponential_window_tau_s: prep.tau_s, ..IdentifyOptions::default() };
+    let model = modal::identify(&prep.set, &opts).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
+    let mut per: Vec<Vec<(f64, f64)>> = vec![Vec::new(); model.modes.len()];
+    for s in &prep.per_source {
+        // A hit or file whose own FRF cannot be fitted adds no estimate; the
+        // count beside each mode says how many did.
+        if let Ok(t) = modal::identify::track(s, &model.modes, band, &opts.criteria, prep.tau_s) {
+            for (m, e) in t.into_iter().enumerate() {
+                per[m].extend(e);
+            }
+        }
+    }
+    let modes = model
+        .modes
+        .iter()
+        .enumerate()
+        .map(|(m, md)| {
+            let fs: Vec<f64> = per[m].iter().map(|p| p.0).collect();
+            let zs: Vec<f64> = per[m].iter().map(|p| p.1 * 100.0).collect();
+            ModeRow {
+                mode: m + 1,
+                frequency_hz: md.frequency_hz,
+                damping_percent: md.damping_ratio * 100.0,
+                frequency_sd_hz: mean_sd(&fs).map(|x| x.1),
+                damping_sd_percent: mean_sd(&zs).map(|x| x.1),
+                estimates: (!prep.per_source.is_empty()).then_some((per[m].len(), prep.per_source.len())),
+                mpc: md.mpc,
+                mpd_deg: md.mpd_deg,
+                contribution: md.contribution,
+                stable_links: md.stable_links,
+                order: md.order,
+                shape: prep.set.outputs.iter().zip(&md.shape).map(|(c, v)| (c.clone(), v.re, v.im)).collect(),
+            }
+        })
+        .collect();
+    Ok(Analysis {
+        files,
+        emulated,
+        method: format!("{}; poly-reference LSCF over orders up to {}, stabilisation diagram, LSFD with lower and upper residuals", prep.method, model.stats.max_order),
+        excitation: prep.excitation,
+        frf_kind: prep.set.kind,
+        band_hz: band,
+        exponential_tau_s: prep.tau_s,
+        hits: prep.hits,
+        estimator: model.stats.clone(),
+        criteria: model.diagram.criteria.describe(),
+        modes,
+        warnings: model.warnings.clone(),
+        model: Some(model),
+        frfs: Some(prep.set),
+    })
+}
+
+/// The stabilisation diagram: every physical pole of every order, drawn by
+/// its stability class; the chosen poles ringed.
+pub fn stabilisation_figure(name: &str, title: &str, a: &Analysis) -> Figure {
+    let model = a.model.as_ref().expect("analysis holds its model");
+    let classes = [modal::Stability::New, modal::Stability::Frequency, modal::Stability::FrequencyDamping, modal::Stability::FrequencyShape, modal::Stability::Stable];
+    let mut series: Vec<Series> = classes
+        .iter()
+        .map(|c| Series { label: c.label().into(), origin: Origin::Numerical, style: Style::Markers, points: model.diagram.points.iter().filter(|p| p.stability == *c).map(|p| (p.frequency_hz, p.order as f64)).collect() })
+        .filter(|s| !s.points.is_empty())
+        .collect();
+    series.push(Series { label: "chosen pole".into(), origin: Origin::Numerical, style: Style::LineWithMarkers, points: Vec::new() });
+    let chosen = series.last_mut().expect("pushed");
+    chosen.style = Style::Markers;
+    chosen.points = model.modes.iter().map(|m| (m.frequency_hz, m.order as f64)).collect();
+    Figure { name: name.into(), title: title.into(), x_label: "frequency (Hz)".into(), y_label: "model order".into(), series }
+}
+
+/// Measured FRFs against the identified model's synthesis, magnitude in dB,
+/// for up to four FRFs (the strongest).
+pub fn synthesis_figure(name: &str, title: &str, a: &Analysis, measured_origin: Origin) -> Figure {
+    let model = a.model.as_ref().expect("analysis holds its model");
+    let set = a.frfs.as_ref().expect("analysis holds its FRFs");
+    let pairs: Vec<(usize, usize)> = set.frf_pairs().collect();
+    let mut order: Vec<usize> = (0..pairs.len()).collect();
+    let energy = |f: usize| model.fit.lines.iter().map(|&l| set.h[pairs[f].0][pairs[f].1][l].norm_sqr()).sum::<f64>();
+    order.sort_by(|a, b| energy(*b).total_cmp(&energy(*a)).then(a.cmp(b)));
+    order.truncate(4);
+    order.sort_unstable();
+    let unit = set.kind.unit();
+    let db = |v: C64| 20.0 * v.norm().max(1e-300).log10();
+    let mut series = Vec::new();
+    for f in order {
+        let (o, i) = pairs[f];
+        series.push(Series { label: format!("{} measured", model.frf_names[f]), origin: measured_origin, style: Style::Line, points: model.fit.lines.iter().map(|&l| (set.freq_hz[l], db(set.h[o][i][l]))).collect() });
+        series.push(Series { label: format!("{} LSFD synthesis", model.frf_names[f]), origin: Origin::Numerical, style: Style::Dashed, points: model.fit.lines.iter().zip(&model.fit.synthesis[f]).map(|(&l, v)| (set.freq_hz[l], db(*v))).collect() });
+    }
+    Figure { name: name.into(), title: title.into(), x_label: "frequency (Hz)".into(), y_label: format!("|H| (dB re 1 {unit})"), series }
+}
+
+/// Prints the modal table.
+pub fn print(a: &Analysis) {
+    println!("{}{}", a.files.join(", "), if a.emulated { " — EMULATED recording" } else { "" });
+    println!("{}", a.method);
+    println!("band {:.4}-{:.4} Hz, {} lines, {} FRFs; {} orders to {}, {} poles, {} stable; synthesis error {:.2} %", a.band_hz.0, a.band_hz.1, a.estimator.lines, a.estimator.frfs, a.estimator.orders, a.estimator.max_order, a.estimator.poles, a.estimator.stable_poles, 100.0 * a.estimator.synthesis_error);
+    for h in a.hits.iter().filter(|h| h.rejected.is_some()) {
+        println!("rejected hit at {:.4} s (file {}): {}", h.time_s, h.record + 1, h.rejected.as_deref().unwrap_or(""));
+    }
+    println!("{:>4} {:>12} {:>9} {:>9} {:>8} {:>7} {:>7} {:>7} {:>7}", "mode", "f (Hz)", "sd", "zeta (%)", "sd", "n", "MPC", "MPD", "contr.");
+    for m in &a.modes {
+        let sd = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.4}"));
+        let n = m.estimates.map_or("-".to_string(), |(k, n)| format!("{k}/{n}"));
+        println!("{:>4} {:>12.4} {:>9} {:>9.4} {:>8} {:>7} {:>7.3} {:>7.1} {:>7.3}", m.mode, m.frequency_hz, sd(m.frequency_sd_hz), m.damping_percent, sd(m.damping_sd_percent), n, m.mpc, m.mpd_deg, m.contribution);
+    }
+    for w in &a.warnings {
+        println!("warning: {w}");
+    }
 }
 
 pub fn run(args: &IdentifyArgs) -> anyhow::Result<()> {
-    let origin = args.file.display().to_string();
-    let ext = args.file.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
-    let table = if ext == "mcap" {
-        let bytes = std::fs::read(&args.file).with_context(|| format!("cannot read {origin}"))?;
-        time_series(&Recording::from_mcap(&bytes, &origin)?, &origin, args)?
-    } else {
-        let text = std::fs::read_to_string(&args.file).with_context(|| format!("cannot read {origin}"))?;
-        if recording::frf::is_frf_csv(&text) {
-            frf_table(&recording::frf::parse_frf_csv(&text, &origin)?, &origin, args.modes)?
-        } else {
-            time_series(&Recording::from_csv(&text, &origin)?, &origin, args)?
-        }
-    };
-    println!("{} ({}){}", table.file, table.method, if table.emulated { " — EMULATED recording" } else { "" });
-    println!("{:>4} {:>12} {:>10} {:>10} {:>10}  shape", "mode", "f (Hz)", "sd", "zeta (%)", "sd");
-    for m in &table.modes {
-        let sd = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.4}"));
-        let shape = m.shape.iter().map(|(c, v)| format!("{c}={v:+.3}")).collect::<Vec<_>>().join(" ");
-        println!("{:>4} {:>12.4} {:>10} {:>10.4} {:>10}  {shape}", m.mode, m.frequency_hz, sd(m.frequency_sd_hz), m.damping_percent, sd(m.damping_sd_percent));
-    }
+    let a = analyse(args)?;
+    print(&a);
     if let Some(p) = &args.json {
-        let mut s = serde_json::to_string_pretty(&table)?;
+        let mut s = serde_json::to_string_pretty(&a)?;
         s.push('\n');
         output::write_atomic(p, s.as_bytes())?;
         eprintln!("wrote {}", p.display());
     }
+    if let Some(prefix) = &args.plots {
+        let stem = prefix.file_name().map(|s| s.to_string_lossy().to_string()).unwrap_or_else(|| "identify".into());
+        let origin = if a.emulated { Origin::EmulatedMeasurement } else { Origin::Measured };
+        for fig in [stabilisation_figure(&format!("{stem}-stabilisation"), "Stabilisation diagram", &a), synthesis_figure(&format!("{stem}-synthesis"), "Measured FRFs and the identified model", &a, origin)] {
+            let dir = prefix.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+            for (ext, body) in [("svg", fig.to_svg()?), ("csv", fig.to_csv()?)] {
+                let p = dir.join(format!("{}.{ext}", fig.name));
+                output::write_atomic(&p, body.as_bytes())?;
+                eprintln!("wrote {}", p.display());
+            }
+        }
+    }
     Ok(())
-}
-
-fn time_series(rec: &Recording, origin: &str, args: &IdentifyArgs) -> anyhow::Result<ModalTable> {
-    let force = args.force.clone().context("a time-series recording needs --force CHANNEL (the input)")?;
-    rec.channel(&force, origin)?;
-    let resp: Vec<String> = rec.channels.iter().filter(|c| c.name != force && c.unit == "m/s^2").map(|c| c.name.clone()).collect();
-    anyhow::ensure!(!resp.is_empty(), "{origin}: no acceleration channel (unit m/s^2) besides `{force}`");
-    let id = identify_impacts(rec, origin, &force, &resp, args.modes)?;
-    let mut modes = Vec::new();
-    for (m, fits) in id.per_impact.iter().enumerate() {
-        let (fm, fs) = mean_std(&fits.iter().map(|x| x.0).collect::<Vec<_>>());
-        let (zm, zs) = mean_std(&fits.iter().map(|x| x.1 * 100.0).collect::<Vec<_>>());
-        let k = id.frf[0].freq_hz.iter().position(|f| *f >= fm).unwrap_or(0);
-        let raw: Vec<f64> = id.frf.iter().map(|h| h.h1[k].im).collect();
-        let peak = raw.iter().fold(0.0f64, |a, v| if v.abs() > a.abs() { *v } else { a });
-        modes.push(ModeRow {
-            mode: m + 1,
-            frequency_hz: fm,
-            frequency_sd_hz: Some(fs),
-            damping_percent: zm,
-            damping_sd_percent: Some(zs),
-            shape: resp.iter().cloned().zip(raw.iter().map(|v| if peak != 0.0 { v / peak } else { 0.0 })).collect(),
-            impacts_fitted: Some(fits.len()),
-        });
-    }
-    Ok(ModalTable { file: origin.into(), method: format!("STFT free decay over {} impacts, H1 shapes", id.impacts), emulated: rec.meta.emulated, modes })
-}
-
-fn frf_table(frf: &recording::frf::MeasuredFrf, origin: &str, count: usize) -> anyhow::Result<ModalTable> {
-    let (f, h, names) = (&frf.freq_hz, &frf.h, &frf.channels);
-    let mag: Vec<f64> = (0..f.len()).map(|k| h.iter().map(|c| (c[k].0.powi(2) + c[k].1.powi(2)).sqrt()).sum()).collect();
-    let fr = peaks(f, &mag, f[1], f[f.len() - 2], count, 3.0 * (f[1] - f[0]));
-    let mut modes = Vec::new();
-    for (m, fp) in fr.iter().enumerate() {
-        let k = f.iter().position(|x| x >= fp).unwrap_or(0);
-        // Half-power bandwidth: zeta = (f2 - f1) / (2 f_r).
-        let half = mag[k] / std::f64::consts::SQRT_2;
-        let mut lo = k;
-        while lo > 0 && mag[lo] > half {
-            lo -= 1;
-        }
-        let mut hi = k;
-        while hi + 1 < f.len() && mag[hi] > half {
-            hi += 1;
-        }
-        let zeta = (f[hi] - f[lo]) / (2.0 * f[k]) * 100.0;
-        let raw: Vec<f64> = h.iter().map(|c| c[k].1).collect();
-        let peak = raw.iter().fold(0.0f64, |a, v| if v.abs() > a.abs() { *v } else { a });
-        modes.push(ModeRow {
-            mode: m + 1,
-            frequency_hz: f[k],
-            frequency_sd_hz: None,
-            damping_percent: zeta,
-            damping_sd_percent: None,
-            shape: names.iter().cloned().zip(raw.iter().map(|v| if peak != 0.0 { v / peak } else { 0.0 })).collect(),
-            impacts_fitted: None,
-        });
-    }
-    Ok(ModalTable { file: origin.into(), method: "FRF peaks, half-power bandwidth".into(), emulated: false, modes })
 }

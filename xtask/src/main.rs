@@ -75,23 +75,52 @@ enum Task {
         #[arg(long)]
         csv: Option<std::path::PathBuf>,
     },
-    /// Identify modal parameters from a recording (MCAP or CSV time series,
-    /// or a CSV of FRFs `freq_hz,<ch>_re,<ch>_im,...`).
+    /// Identify modal parameters from measurements: time series with a force
+    /// channel (MCAP, or CSV `time_s,<channel> [unit],...`; impact, random,
+    /// burst or swept excitation) or measured FRFs (CSV
+    /// `freq_hz,<ch>_re [unit],<ch>_im [unit],...`). Several files are
+    /// averaged, or joined with --roving.
     Identify {
-        /// The recording or FRF file.
-        file: std::path::PathBuf,
-        /// The force (input) channel of a time-series recording.
+        /// The recordings or FRF files.
+        #[arg(required = true)]
+        files: Vec<std::path::PathBuf>,
+        /// The force (input) channel; default: the one channel in N.
         #[arg(long)]
         force: Option<String>,
-        /// How many modes to identify.
-        #[arg(long, default_value_t = 4)]
-        modes: usize,
-        /// Also convert the recording to CSV here (time series only).
-        #[arg(long = "export-csv")]
-        export_csv: Option<std::path::PathBuf>,
+        /// Frequency band LO:HI in Hz; default: where the force spectrum is
+        /// within 20 dB of its maximum (time series) or every line above 0 Hz.
+        #[arg(long)]
+        band: Option<String>,
+        /// How many modes; default: every pole that meets the stability criteria.
+        #[arg(long)]
+        modes: Option<usize>,
+        /// Highest model order of the stabilisation diagram (default 60).
+        #[arg(long = "max-order")]
+        max_order: Option<usize>,
+        /// Unit of a CSV channel whose header carries none: CHANNEL=UNIT
+        /// (`*=UNIT` for all); repeat for several.
+        #[arg(long = "unit")]
+        units: Vec<String>,
+        /// Each file adds its own FRFs (a roving hammer or roving sensor test)
+        /// instead of being averaged with the others.
+        #[arg(long)]
+        roving: bool,
+        /// impact or continuous; default: judged from the force signal.
+        #[arg(long)]
+        excitation: Option<String>,
+        /// Exponential window on impact records: auto, none, or a time
+        /// constant in s. Its added damping is removed from the results.
+        #[arg(long = "exp-window")]
+        exp_window: Option<String>,
         /// Write the modal table as JSON here.
         #[arg(long)]
         json: Option<std::path::PathBuf>,
+        /// Write PREFIX-stabilisation.svg/.csv and PREFIX-synthesis.svg/.csv.
+        #[arg(long)]
+        plots: Option<std::path::PathBuf>,
+        /// Also convert the (MCAP) recording to CSV here.
+        #[arg(long = "export-csv")]
+        export_csv: Option<std::path::PathBuf>,
     },
     /// Regenerate the emulated laboratory recordings in data/lab/.
     Emulate {
@@ -125,14 +154,34 @@ fn main() -> std::process::ExitCode {
         Task::Study { records, theta_deg, mu_r, sliding_force_n, compression, csv } => {
             study_cli::run(&study_cli::StudyArgs { records, theta_deg, mu_r, sliding_force_n, compression, csv }).map(|()| std::process::ExitCode::SUCCESS)
         }
-        Task::Identify { file, force, modes, export_csv, json } => (|| {
+        Task::Identify { files, force, band, modes, max_order, units, roving, excitation, exp_window, json, plots, export_csv } => (|| {
             if let Some(out) = &export_csv {
-                let bytes = std::fs::read(&file).map_err(|e| anyhow::anyhow!("cannot read {}: {e}", file.display()))?;
+                let file = &files[0];
+                let bytes = std::fs::read(file).map_err(|e| anyhow::anyhow!("cannot read {}: {e}", file.display()))?;
                 let rec = recording::Recording::from_mcap(&bytes, &file.display().to_string())?;
                 output::write_atomic(out, rec.to_csv().as_bytes())?;
                 eprintln!("wrote {}", out.display());
             }
-            identify_cli::run(&identify_cli::IdentifyArgs { file, force, modes, json })
+            let excitation = match excitation.as_deref() {
+                None => None,
+                Some("impact") => Some(modal::testdata::Excitation::Impact),
+                Some("continuous") => Some(modal::testdata::Excitation::Continuous),
+                Some(x) => anyhow::bail!("--excitation `{x}`: expected impact or continuous"),
+            };
+            let args = identify_cli::IdentifyArgs {
+                files,
+                force,
+                band_hz: band.as_deref().map(identify_cli::parse_band).transpose()?,
+                modes,
+                max_order,
+                units: units.iter().map(|u| identify_cli::parse_unit(u)).collect::<anyhow::Result<_>>()?,
+                roving,
+                excitation,
+                exponential: exp_window.as_deref().map(identify_cli::parse_exp_window).transpose()?,
+                json,
+                plots,
+            };
+            identify_cli::run(&args)
         })()
         .map(|()| std::process::ExitCode::SUCCESS),
         Task::Emulate { check } => emulate::run(check).map(|()| std::process::ExitCode::SUCCESS),

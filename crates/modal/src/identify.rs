@@ -13,9 +13,11 @@ use crate::{FrfSet, ModalError, C64};
 pub struct IdentifyOptions {
     /// The band, Hz; None: every line above 0 Hz.
     pub band_hz: Option<(f64, f64)>,
-    /// Highest model order swept; None: 60 for one reference, fewer per
-    /// reference for several (each order then carries Ni poles), capped to
-    /// what the band's lines determine.
+    /// Highest model order swept; None: a thirtieth of the band's lines,
+    /// from 60 to 120 (a longer record resolves more lines, and its noise
+    /// needs more poles beside the physical ones), fewer per reference for
+    /// several (each order then carries Ni poles), capped to what the band's
+    /// lines determine.
     pub max_order: Option<usize>,
     /// How many modes; None: every chain that meets the criteria.
     pub modes: Option<usize>,
@@ -110,7 +112,7 @@ pub fn identify(set: &FrfSet, opts: &IdentifyOptions) -> Result<ModalModel, Moda
     let ni = set.references.len();
     let no = set.outputs.len();
     let cap = (lines * no / (2 * (1 + ni))).saturating_sub(1);
-    let wanted = opts.max_order.unwrap_or(if ni == 1 { 60 } else { (60 / ni).max(12) });
+    let wanted = opts.max_order.unwrap_or_else(|| (lines / 30).clamp(60, 120) / ni).max(if opts.max_order.is_some() { 0 } else { 12 });
     let max_order = wanted.min(cap);
     if max_order < 2 {
         return Err(ModalError::BandTooNarrow { lo_hz: band.0, hi_hz: band.1, lines, order: wanted, needed: 2 * 3 * (1 + ni) / no.max(1) + 1 });

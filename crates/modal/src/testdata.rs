@@ -450,8 +450,10 @@ fn force_band(freq: &[f64], gff: &[f64]) -> (f64, f64) {
 /// Settings of the Welch estimate for continuous excitation.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct WelchSettings {
-    /// Samples per segment (None: the largest power of two that gives at
-    /// least 8 averages at the overlap, and at most 2^16).
+    /// Samples per segment (None: the largest power of two, at most 2^16,
+    /// that gives at least 4 averages at the overlap per record: enough for
+    /// a coherence to mean something, few enough to resolve lightly damped
+    /// modes of a short sweep).
     pub segment: Option<usize>,
     /// Overlap, fraction (Section 3.2: 0.65).
     pub overlap: f64,
@@ -488,7 +490,7 @@ pub fn continuous_frfs(records: &[Record], s: &WelchSettings) -> Result<Continuo
         Some(n) => n,
         None => {
             let mut n = 1usize << 16;
-            while n > 64 && (shortest as f64) < n as f64 * (1.0 + 7.0 * (1.0 - s.overlap)) {
+            while n > 64 && (shortest as f64) < n as f64 * (1.0 + 3.0 * (1.0 - s.overlap)) {
                 n /= 2;
             }
             n
@@ -544,17 +546,14 @@ pub fn continuous_frfs(records: &[Record], s: &WelchSettings) -> Result<Continuo
     })
 }
 
-/// The contiguous band around the force autospectrum's maximum where it
-/// stays within 20 dB of it (a sweep's or a shaped noise's band).
+/// From the lowest to the highest line where the force autospectrum is
+/// within 20 dB of its maximum (a sweep's or a shaped noise's band). Not the
+/// contiguous region around the maximum: a shaker's force drops at the
+/// structure's resonances, inside the band.
 fn continuous_band(freq: &[f64], gff: &[f64]) -> (f64, f64) {
-    let (kmax, max) = gff.iter().enumerate().skip(1).fold((1, 0.0), |b, (k, v)| if *v > b.1 { (k, *v) } else { b });
-    let mut lo = kmax;
-    while lo > 1 && gff[lo - 1] >= 0.01 * max {
-        lo -= 1;
-    }
-    let mut hi = kmax;
-    while hi + 1 < gff.len() && gff[hi + 1] >= 0.01 * max {
-        hi += 1;
-    }
+    let max = gff.iter().skip(1).copied().fold(0.0, f64::max);
+    let inside: Vec<usize> = (1..gff.len()).filter(|&k| gff[k] >= 0.01 * max).collect();
+    let lo = inside.first().copied().unwrap_or(1);
+    let hi = inside.last().copied().unwrap_or(gff.len() - 1);
     (freq[lo.min(freq.len() - 1)], freq[hi.min(freq.len() - 1)])
 }

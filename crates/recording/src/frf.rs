@@ -14,6 +14,17 @@ pub struct MeasuredFrf {
     /// Per channel, per frequency line: (real, imaginary), in the unit of
     /// the export (accelerance: m/s^2 per N).
     pub h: Vec<Vec<(f64, f64)>>,
+    /// Per channel, the unit written in the header (`H_re [(m/s^2)/N]`), or
+    /// empty where none is.
+    pub units: Vec<String>,
+}
+
+/// A column name and the unit in brackets after it, if any.
+fn split_unit(col: &str) -> (&str, &str) {
+    match col.split_once('[') {
+        Some((n, u)) => (n.trim(), u.trim_end_matches(']').trim()),
+        None => (col.trim(), ""),
+    }
 }
 
 /// Fewer lines than this give no resonance to speak of.
@@ -33,12 +44,17 @@ pub fn parse_frf_csv(text: &str, origin: &str) -> Result<MeasuredFrf, RecordingE
     let mut lines = text.lines().enumerate().filter(|(_, l)| !l.starts_with('#') && !l.trim().is_empty());
     let (hl, header) = lines.next().ok_or_else(|| err(origin, 1, "empty file: expected a header `freq_hz,<ch>_re,<ch>_im,...`"))?;
     let header: Vec<&str> = header.split(',').map(str::trim).collect();
-    if header.first() != Some(&"freq_hz") || header.len() < 3 || !(header.len() - 1).is_multiple_of(2) {
+    if header.first().map(|h| split_unit(h).0) != Some("freq_hz") || header.len() < 3 || !(header.len() - 1).is_multiple_of(2) {
         return Err(err(origin, hl + 1, "expected a header `freq_hz,<ch>_re,<ch>_im,...`"));
     }
     let mut channels = Vec::new();
+    let mut units = Vec::new();
     for pair in header[1..].chunks(2) {
-        let (re, im) = (pair[0], pair[1]);
+        let ((re, u_re), (im, u_im)) = (split_unit(pair[0]), split_unit(pair[1]));
+        if !u_im.is_empty() && u_im != u_re {
+            return Err(err(origin, hl + 1, format!("columns `{re}` and `{im}` have different units `{u_re}` and `{u_im}`")));
+        }
+        units.push(u_re.to_string());
         let name = re.strip_suffix("_re").filter(|n| !n.is_empty()).ok_or_else(|| err(origin, hl + 1, format!("column `{re}` should be `<channel>_re`")))?;
         if im != format!("{name}_im") {
             return Err(err(origin, hl + 1, format!("column `{im}` should be `{name}_im`")));
@@ -79,7 +95,7 @@ pub fn parse_frf_csv(text: &str, origin: &str) -> Result<MeasuredFrf, RecordingE
     if freq_hz.len() < MIN_LINES {
         return Err(err(origin, text.lines().count(), format!("{} frequency lines, at least {MIN_LINES} needed", freq_hz.len())));
     }
-    Ok(MeasuredFrf { freq_hz, channels, h })
+    Ok(MeasuredFrf { freq_hz, channels, h, units })
 }
 
 #[cfg(test)]

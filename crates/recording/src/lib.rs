@@ -64,6 +64,10 @@ pub enum RecordingError {
     MissingChannel { origin: String, channel: String, present: String },
     #[error("{origin}: channel `{channel}` appears twice")]
     DuplicateChannel { origin: String, channel: String },
+    #[error("{origin}: channel `{channel}` has no unit: write it in the CSV header as `{channel} [UNIT]` (for example `{channel} [N]` or `{channel} [m/s^2]`) or pass `--unit {channel}=UNIT`; accepted units: {accepted}")]
+    MissingUnit { origin: String, channel: String, accepted: String },
+    #[error("{origin}: channel `{channel}` has unit `{unit}` in the header and `{given}` from --unit: give one")]
+    UnitConflict { origin: String, channel: String, unit: String, given: String },
     #[error("{origin}: channel `{channel}` has unit `{unit}`, which is not one of {accepted} (SI; convert g to m/s^2 by x 9.80665)")]
     UnknownUnit { origin: String, channel: String, unit: String, accepted: String },
     #[error("{origin}: channel `{channel}` has unit `{unit}`, expected `{expected}`")]
@@ -467,6 +471,14 @@ impl Recording {
     /// (a unit may follow a name in brackets), one row per sample.  The
     /// sample rate comes from the timestamps, which must be uniform.
     pub fn from_csv(text: &str, origin: &str) -> Result<Recording, RecordingError> {
+        Recording::from_csv_with_units(text, origin, &[])
+    }
+
+    /// [`Recording::from_csv`] with units given apart for channels whose
+    /// header carries none: `(channel, unit)` pairs, `*` standing for every
+    /// channel without one. One rule: a unit comes from the header or from
+    /// here, never from both, and a channel with neither is an error.
+    pub fn from_csv_with_units(text: &str, origin: &str, units: &[(String, String)]) -> Result<Recording, RecordingError> {
         let mut meta: BTreeMap<String, String> = BTreeMap::new();
         let mut body_start = 0;
         let mut offset = 0;
@@ -499,6 +511,17 @@ impl Recording {
                 Channel { name, location: field("location"), direction: field("direction"), unit, calibration: field("calibration").parse().unwrap_or(f64::NAN), samples: Vec::new() }
             })
             .collect();
+        for c in &mut channels {
+            let given = units.iter().find(|(n, _)| *n == c.name).or_else(|| units.iter().find(|(n, _)| n == "*")).map(|(_, u)| u.clone());
+            match (c.unit.is_empty(), given) {
+                (true, Some(u)) => c.unit = u,
+                (true, None) => return Err(RecordingError::MissingUnit { origin: origin.into(), channel: c.name.clone(), accepted: UNITS.map(|u| format!("`{u}`")).join(", ") }),
+                (false, Some(u)) if u != c.unit && units.iter().any(|(n, _)| *n == c.name) => {
+                    return Err(RecordingError::UnitConflict { origin: origin.into(), channel: c.name.clone(), unit: c.unit.clone(), given: u });
+                }
+                _ => {}
+            }
+        }
         let mut times = Vec::new();
         for (r, row) in rdr.records().enumerate() {
             let line = body_start + 2 + r;
