@@ -6,6 +6,7 @@ pub mod bearing;
 pub mod identify;
 mod inputs;
 pub mod isolated;
+mod measured;
 mod performance;
 pub mod table2;
 mod table1;
@@ -39,6 +40,7 @@ pub const ALL: &[Stage] = &[
         run: identify::run,
         inputs: |_| files(&["data/building.toml", "data/bearing.toml", "data/lab/impact.mcap", "data/lab/random-base.mcap"]),
     },
+    Stage { name: "measured", run: measured::run, inputs: |_| measured::input_files() },
     Stage {
         name: "bearing",
         run: bearing::run,
