@@ -128,3 +128,30 @@ fn malformed_parameter_files_are_named() {
         let _ = std::fs::remove_dir_all(&data);
     }
 }
+
+/// The identification's own failures: each an error naming the file and the
+/// reason, with a non-zero exit, never a table of NaN.
+#[test]
+fn identification_failures_are_named() {
+    // A header without units: the error says exactly that, and how to fix it.
+    let mut s = String::from("time_s,force,response\n");
+    for k in 0..400 {
+        s.push_str(&format!("{},{},{}\n", k as f64 * 0.01, if k == 10 { 5.0 } else { 0.0 }, (k as f64 * 0.3).sin()));
+    }
+    let p = write("no-units.csv", s.as_bytes());
+    assert_has(&fails(&["identify", &p], None), &[&p, "channel `force` has no unit", "`force [UNIT]`", "--unit force=UNIT"]);
+    // Every hit a double hit.
+    let mut s = String::from("time_s,force [N],a [m/s^2]\n");
+    for k in 0..2000 {
+        let f = if k == 100 || k == 104 { 10.0 } else { 0.0 };
+        s.push_str(&format!("{},{f},{}\n", k as f64 / 1000.0, (-(k as f64) / 300.0).exp() * (k as f64 * 0.2).sin()));
+    }
+    let p = write("double.csv", s.as_bytes());
+    let err = fails(&["identify", &p], None);
+    assert_has(&err, &[&p, "no usable hit", "double hit"]);
+    // A band holding too few lines.
+    let frf = format!("{}/../data/measured/ladisk_pyuff_accelerance_frf/frf_accelerance.csv", env!("CARGO_MANIFEST_DIR"));
+    assert_has(&fails(&["identify", &frf, "--unit", "*=(m/s^2)/N", "--band", "50:53"], None), &["frf_accelerance.csv", "the band 50-53 Hz holds 4 frequency lines"]);
+    // An FRF file without units.
+    assert_has(&fails(&["identify", &frf], None), &["frf_accelerance.csv", "FRF `H_r1_e1` has no unit", "--unit"]);
+}

@@ -14,8 +14,10 @@
 //! close modes stay two chains. A chain is a mode when at least
 //! `min_stable_links` of its links meet all three criteria; chains that do
 //! not overlap in order and agree in frequency are one mode broken by a
-//! missing order, and are merged, so no mode is reported twice. The mode's
-//! pole is the chain's stable pole of median frequency.
+//! missing order, and are merged, so no mode is reported twice; chains
+//! closer than half their half-power bandwidth are one resonance split in
+//! two, and only the one with more stable links is kept. The mode's pole is
+//! the chain's stable pole of median frequency.
 
 use crate::lscf::{OrderPoles, Pole};
 use crate::quality::mac_complex;
@@ -274,8 +276,24 @@ pub fn select(diagram: &StabilisationDiagram, band_hz: (f64, f64), count: Option
         let max_order = diagram.orders.last().map_or(0, |o| o.order);
         return Err(ModalError::NoStablePole { lo_hz: band_hz.0, hi_hz: band_hz.1, max_order, criteria: format!("{}, at least {need} stable links", diagram.criteria.describe()) });
     }
+    // Two chains closer than half their mean half-power bandwidth
+    // (|f1 - f2| < (zeta1 f1 + zeta2 f2) / 2) are one resonance split in two,
+    // as a test whose frequency wanders from hit to hit gives in the averaged
+    // FRF: keep the chain with more stable links.
+    merged.sort_by(|a, b| b.1.cmp(&a.1).then(median_frequency(diagram, &a.0).total_cmp(&median_frequency(diagram, &b.0))));
+    let mut kept: Vec<(Vec<(usize, usize)>, usize)> = Vec::new();
+    for m in merged {
+        let p = median_pole(diagram, &m.0);
+        let split = kept.iter().any(|k| {
+            let q = median_pole(diagram, &k.0);
+            (p.frequency_hz - q.frequency_hz).abs() < 0.5 * (p.damping_ratio * p.frequency_hz + q.damping_ratio * q.frequency_hz)
+        });
+        if !split {
+            kept.push(m);
+        }
+    }
+    let mut merged = kept;
     if let Some(c) = count {
-        merged.sort_by(|a, b| b.1.cmp(&a.1).then(median_frequency(diagram, &a.0).total_cmp(&median_frequency(diagram, &b.0))));
         merged.truncate(c);
     }
     let mut out: Vec<SelectedPole> = merged
@@ -291,6 +309,12 @@ pub fn select(diagram: &StabilisationDiagram, band_hz: (f64, f64), count: Option
         .collect();
     out.sort_by(|a, b| a.pole.frequency_hz.total_cmp(&b.pole.frequency_hz));
     Ok(out)
+}
+
+fn median_pole<'a>(d: &'a StabilisationDiagram, members: &[(usize, usize)]) -> &'a Pole {
+    let mut by_f = members.to_vec();
+    by_f.sort_by(|a, b| d.pole(*a).frequency_hz.total_cmp(&d.pole(*b).frequency_hz).then(a.cmp(b)));
+    d.pole(by_f[by_f.len() / 2])
 }
 
 fn median_frequency(d: &StabilisationDiagram, members: &[(usize, usize)]) -> f64 {

@@ -139,6 +139,10 @@ pub fn run(_inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let (t, p) = paper_recording()?;
     tables.push(t);
     paragraphs.push(p);
+    if let Some(t) = sdypy_table()? {
+        paragraphs.push("Agreement with an independent estimator: sdypy-EMA 0.31 (its LSCF poles at its highest order, the one nearest to each of ours, and its LSFD constants) on the same FRFs, run by tests/sdypy/compare.py, which CI runs and which fails on disagreement; its results are recorded in data/measured/sdypy-ema.json with `python3 tests/sdypy/compare.py --record`. Tolerances (in the script, with their reasons): synthetic, noise-free: 1e-4 in f, 2 % in damping, MAC 0.999; pyuff (1 Hz lines, half-power widths under one line): 0.05 % in f, 40 % in damping, MAC 0.95.".into());
+        tables.push(t);
+    }
     let section = Section {
         anchor: "measured".into(),
         title: "Identification on real measurements".into(),
@@ -187,4 +191,28 @@ fn paper_recording() -> anyhow::Result<(Table, String)> {
         100.0 * a.estimator.synthesis_error
     );
     Ok((table, text))
+}
+
+/// sdypy-EMA's results beside ours, from data/measured/sdypy-ema.json.
+fn sdypy_table() -> anyhow::Result<Option<Table>> {
+    let p = paths::data("measured/sdypy-ema.json");
+    if !p.exists() {
+        return Ok(None);
+    }
+    let v: serde_json::Value = serde_json::from_str(&paths::read_to_string(&p)?)?;
+    let mut rows = Vec::new();
+    for (set, modes) in v["sets"].as_object().into_iter().flatten() {
+        for m in modes.as_array().into_iter().flatten() {
+            let g = |k: &str| m[k].as_f64().unwrap_or(f64::NAN);
+            rows.push(vec![set.clone(), format!("{}", m["mode"]), format!("{:.4}", g("ours_hz")), format!("{:.4}", g("sdypy_hz")), format!("{:.5}", 100.0 * g("ours_zeta")), format!("{:.5}", 100.0 * g("sdypy_zeta")), format!("{:.4}", g("mac")), if m["agree"].as_bool() == Some(true) { "agree".into() } else { "DISAGREE".into() }]);
+        }
+    }
+    anyhow::ensure!(rows.iter().flatten().all(|c| !c.contains("NaN")), "{}: a value is missing", paths::shown(&p));
+    Ok(Some(Table {
+        name: "measured-sdypy-agreement".into(),
+        caption: "Our LSCF/LSFD against sdypy-EMA on the same FRFs (synthetic: four known modes, two of them 1.5 % apart; pyuff: the measured accelerances)".into(),
+        header: ["set", "mode", "f ours (Hz)", "f sdypy (Hz)", "zeta ours (%)", "zeta sdypy (%)", "MAC", "verdict"].iter().map(|s| s.to_string()).collect(),
+        rows,
+        shown_rows: 0,
+    }))
 }
