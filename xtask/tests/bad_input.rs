@@ -151,7 +151,7 @@ fn identification_failures_are_named() {
     assert_has(&err, &[&p, "no usable hit", "double hit"]);
     // A band holding too few lines.
     let frf = format!("{}/../data/measured/ladisk_pyuff_accelerance_frf/frf_accelerance.csv", env!("CARGO_MANIFEST_DIR"));
-    assert_has(&fails(&["identify", &frf, "--unit", "*=(m/s^2)/N", "--band", "50:53"], None), &["frf_accelerance.csv", "the band 50-53 Hz holds 4 frequency lines"]);
+    assert_has(&fails(&["identify", &frf, "--unit", "*=(m/s^2)/N", "--band", "50:51"], None), &["frf_accelerance.csv", "the band 50-51 Hz holds 2 frequency lines"]);
     // An FRF file without units.
     assert_has(&fails(&["identify", &frf], None), &["frf_accelerance.csv", "FRF `H_r1_e1` has no unit", "--unit"]);
 }
