@@ -112,12 +112,15 @@ pub struct Analysis {
     pub frfs: Option<FrfSet>,
 }
 
+/// The units an FRF file may carry: receptance, mobility, accelerance.
+const FRF_UNITS: [&str; 3] = ["m/N", "(m/s)/N", "(m/s^2)/N"];
+
 fn display(p: &Path) -> String {
     p.display().to_string()
 }
 
 /// A loaded input file.
-enum Loaded {
+pub enum Loaded {
     Series(Recording),
     Frf(FrfSet),
 }
@@ -134,14 +137,12 @@ fn load(path: &Path, args: &IdentifyArgs) -> anyhow::Result<Loaded> {
         let m = recording::frf::parse_frf_csv(&text, &origin)?;
         let mut kind = None;
         for (c, u) in m.channels.iter().zip(&m.units) {
-            let given = args.units.iter().find(|(n, _)| n == c).or_else(|| args.units.iter().find(|(n, _)| n == "*")).map(|(_, u)| u.as_str());
-            let unit = match (u.is_empty(), given) {
-                (false, Some(g)) if g != u && args.units.iter().any(|(n, _)| n == c) => bail!("{origin}: FRF `{c}` has unit `{u}` in the header and `{g}` from --unit: give one"),
-                (false, _) => u.as_str(),
-                (true, Some(g)) => g,
-                (true, None) => bail!("{origin}: FRF `{c}` has no unit: write it in the header as `{c}_re [(m/s^2)/N]` and `{c}_im [(m/s^2)/N]` (or m/N, (m/s)/N), or pass `--unit {c}=(m/s^2)/N` (`--unit '*=(m/s^2)/N'` for every FRF)"),
-            };
-            let k = FrfKind::of_frf_unit(unit).with_context(|| format!("{origin}: FRF `{c}` has unit `{unit}`; accepted: m/N, (m/s)/N, (m/s^2)/N"))?;
+            let unit = recording::resolve_unit(&origin, c, u, &args.units, &FRF_UNITS).map_err(|e| match e {
+                recording::RecordingError::MissingUnit { .. } => anyhow::anyhow!("{origin}: FRF `{c}` has no unit: write it in the header as `{c}_re [(m/s^2)/N]` and `{c}_im [(m/s^2)/N]` (or m/N, (m/s)/N), or pass `--unit {c}=(m/s^2)/N` (`--unit '*=(m/s^2)/N'` for every FRF)"),
+                e => e.into(),
+            })?;
+            let unit = unit.as_str();
+            let k = FrfKind::of_frf_unit(unit).with_context(|| format!("{origin}: FRF `{c}` has unit `{unit}`; accepted: {}", FRF_UNITS.join(", ")))?;
             if kind.is_some_and(|p| p != k) {
                 bail!("{origin}: FRFs of different kinds in one file");
             }
@@ -295,36 +296,32 @@ fn combine(sets: &[FrfSet], roving: bool) -> anyhow::Result<FrfSet> {
         bail!("the files have different channels: pass --roving to join them, or give files of the same channels to average");
     }
     let mut out = first.clone();
-    for row in out.h.iter_mut().enumerate() {
-        for (i, frf) in row.1.iter_mut().enumerate() {
+    for (o, row) in out.h.iter_mut().enumerate() {
+        for (i, frf) in row.iter_mut().enumerate() {
             for (k, v) in frf.iter_mut().enumerate() {
-                *v = sets.iter().map(|s| s.h[row.0][i][k]).sum::<C64>() / sets.len() as f64;
+                *v = sets.iter().map(|s| s.h[o][i][k]).sum::<C64>() / sets.len() as f64;
             }
         }
     }
     Ok(out)
 }
 
-fn mean_sd(v: &[f64]) -> Option<(f64, f64)> {
-    if v.len() < 2 {
-        return None;
-    }
-    let m = v.iter().sum::<f64>() / v.len() as f64;
-    Some((m, (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt()))
+/// The standard deviation where there are at least two estimates.
+fn spread(v: &[f64]) -> Option<f64> {
+    (v.len() > 1).then(|| signal::mean_std(v).1)
 }
 
 /// The whole identification, files to modal table.
 pub fn analyse(args: &IdentifyArgs) -> anyhow::Result<Analysis> {
     anyhow::ensure!(!args.files.is_empty(), "no file given");
-    let mut loaded = Vec::new();
-    let mut emulated = false;
-    for p in &args.files {
-        let l = load(p, args)?;
-        if let Loaded::Series(r) = &l {
-            emulated |= r.meta.emulated;
-        }
-        loaded.push((display(p), l));
-    }
+    let loaded = args.files.iter().map(|p| Ok((display(p), load(p, args)?))).collect::<anyhow::Result<_>>()?;
+    analyse_loaded(loaded, args)
+}
+
+/// The identification of inputs already loaded, each with the name it is
+/// shown by (`args.files` is not read).
+pub fn analyse_loaded(loaded: Vec<(String, Loaded)>, args: &IdentifyArgs) -> anyhow::Result<Analysis> {
+    let emulated = loaded.iter().any(|(_, l)| matches!(l, Loaded::Series(r) if r.meta.emulated));
     let files: Vec<String> = loaded.iter().map(|(o, _)| o.clone()).collect();
     let origin = files.join(", ");
     let prep = prepare(loaded, args)?;
@@ -352,8 +349,8 @@ pub fn analyse(args: &IdentifyArgs) -> anyhow::Result<Analysis> {
                 mode: m + 1,
                 frequency_hz: md.frequency_hz,
                 damping_percent: md.damping_ratio * 100.0,
-                frequency_sd_hz: mean_sd(&fs).map(|x| x.1),
-                damping_sd_percent: mean_sd(&zs).map(|x| x.1),
+                frequency_sd_hz: spread(&fs),
+                damping_sd_percent: spread(&zs),
                 estimates: (!prep.per_source.is_empty()).then_some((per[m].len(), prep.per_source.len())),
                 mpc: md.mpc,
                 mpd_deg: md.mpd_deg,
@@ -392,10 +389,7 @@ pub fn stabilisation_figure(name: &str, title: &str, a: &Analysis) -> Figure {
         .map(|c| Series { label: c.label().into(), origin: Origin::Numerical, style: Style::Markers, points: model.diagram.points.iter().filter(|p| p.stability == *c).map(|p| (p.frequency_hz, p.order as f64)).collect() })
         .filter(|s| !s.points.is_empty())
         .collect();
-    series.push(Series { label: "chosen pole".into(), origin: Origin::Numerical, style: Style::LineWithMarkers, points: Vec::new() });
-    let chosen = series.last_mut().expect("pushed");
-    chosen.style = Style::Markers;
-    chosen.points = model.modes.iter().map(|m| (m.frequency_hz, m.order as f64)).collect();
+    series.push(Series { label: "chosen pole".into(), origin: Origin::Numerical, style: Style::Markers, points: model.modes.iter().map(|m| (m.frequency_hz, m.order as f64)).collect() });
     Figure { name: name.into(), title: title.into(), x_label: "frequency (Hz)".into(), y_label: "model order".into(), series }
 }
 

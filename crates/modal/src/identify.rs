@@ -111,11 +111,11 @@ pub fn identify(set: &FrfSet, opts: &IdentifyOptions) -> Result<ModalModel, Moda
     let lines = set.band_lines(band).len();
     let ni = set.references.len();
     let no = set.outputs.len();
-    let cap = (lines * no / (2 * (1 + ni))).saturating_sub(1);
+    let cap = crate::lscf::max_order_for(lines, no, ni);
     let wanted = opts.max_order.unwrap_or_else(|| (lines / 30).clamp(60, 120) / ni).max(if opts.max_order.is_some() { 0 } else { 12 });
     let max_order = wanted.min(cap);
     if max_order < 2 {
-        return Err(ModalError::BandTooNarrow { lo_hz: band.0, hi_hz: band.1, lines, order: wanted, needed: 2 * 3 * (1 + ni) / no.max(1) + 1 });
+        return Err(ModalError::BandTooNarrow { lo_hz: band.0, hi_hz: band.1, lines, order: wanted, needed: crate::lscf::lines_needed(2, no, ni) });
     }
     let mut lo = LscfOptions::new(band, max_order);
     if ni > 1 {

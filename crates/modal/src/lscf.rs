@@ -94,6 +94,19 @@ pub struct OrderPoles {
     pub poles: Vec<Pole>,
 }
 
+/// The highest model order that `lines` frequency lines of `no` outputs and
+/// `ni` references determine: the equations (lines x No complex) must be at
+/// least twice the unknowns of numerator and denominator, (p + 1)(1 + Ni),
+/// so that the fit is overdetermined.
+pub fn max_order_for(lines: usize, no: usize, ni: usize) -> usize {
+    (lines * no / (2 * (1 + ni))).saturating_sub(1)
+}
+
+/// The lines a model of order p needs (the inverse of [`max_order_for`]).
+pub fn lines_needed(p: usize, no: usize, ni: usize) -> usize {
+    (2 * (p + 1) * (1 + ni)).div_ceil(no.max(1))
+}
+
 /// Sums over the band that every order's matrices are built from.
 struct Moments {
     /// c[m] = sum_k z_k^m, m = 0..=2p (only 0..=p are used).
@@ -171,12 +184,8 @@ pub fn lscf(set: &FrfSet, opts: &LscfOptions) -> Result<Vec<OrderPoles>, ModalEr
     let ni = set.references.len();
     let no = set.outputs.len();
     let p = opts.max_order;
-    // Unknowns of the reduced problem: (p + 1) Ni x Ni; equations: lines x No x Ni
-    // complex, i.e. twice as many real ones. Ask for at least twice the unknowns
-    // of the full problem (numerator and denominator) so the fit is overdetermined.
-    let needed = 2 * (p + 1) * (1 + ni);
-    if lines.len() * no < needed || p == 0 {
-        return Err(ModalError::BandTooNarrow { lo_hz: lo, hi_hz: hi, lines: lines.len(), order: p, needed: needed.div_ceil(no) });
+    if p == 0 || p > max_order_for(lines.len(), no, ni) {
+        return Err(ModalError::BandTooNarrow { lo_hz: lo, hi_hz: hi, lines: lines.len(), order: p, needed: lines_needed(p.max(1), no, ni) });
     }
     let dt = 1.0 / (2.0 * set.freq_hz[*lines.last().expect("lines checked non-empty")]);
     let weights: Vec<f64> = (0..no)

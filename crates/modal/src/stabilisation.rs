@@ -299,9 +299,7 @@ pub fn select(diagram: &StabilisationDiagram, band_hz: (f64, f64), count: Option
     let mut out: Vec<SelectedPole> = merged
         .into_iter()
         .map(|(members, n)| {
-            let mut by_f = members.clone();
-            by_f.sort_by(|a, b| diagram.pole(*a).frequency_hz.total_cmp(&diagram.pole(*b).frequency_hz).then(a.cmp(b)));
-            let mid = by_f[by_f.len() / 2];
+            let mid = median_member(diagram, &members);
             let fs: Vec<f64> = members.iter().map(|m| diagram.pole(*m).frequency_hz).collect();
             let zs: Vec<f64> = members.iter().map(|m| diagram.pole(*m).damping_ratio).collect();
             SelectedPole { pole: diagram.pole(mid).clone(), order: diagram.orders[mid.0].order, stable_links: n, frequency_spread_hz: sd(&fs), damping_spread: sd(&zs) }
@@ -311,22 +309,22 @@ pub fn select(diagram: &StabilisationDiagram, band_hz: (f64, f64), count: Option
     Ok(out)
 }
 
-fn median_pole<'a>(d: &'a StabilisationDiagram, members: &[(usize, usize)]) -> &'a Pole {
+/// The member whose pole has the median natural frequency (ties by index).
+fn median_member(d: &StabilisationDiagram, members: &[(usize, usize)]) -> (usize, usize) {
     let mut by_f = members.to_vec();
     by_f.sort_by(|a, b| d.pole(*a).frequency_hz.total_cmp(&d.pole(*b).frequency_hz).then(a.cmp(b)));
-    d.pole(by_f[by_f.len() / 2])
+    by_f[by_f.len() / 2]
+}
+
+fn median_pole<'a>(d: &'a StabilisationDiagram, members: &[(usize, usize)]) -> &'a Pole {
+    d.pole(median_member(d, members))
 }
 
 fn median_frequency(d: &StabilisationDiagram, members: &[(usize, usize)]) -> f64 {
-    let mut f: Vec<f64> = members.iter().map(|m| d.pole(*m).frequency_hz).collect();
-    f.sort_by(f64::total_cmp);
-    f[f.len() / 2]
+    median_pole(d, members).frequency_hz
 }
 
+/// Sample standard deviation; 0 for fewer than two values.
 fn sd(v: &[f64]) -> f64 {
-    if v.len() < 2 {
-        return 0.0;
-    }
-    let m = v.iter().sum::<f64>() / v.len() as f64;
-    (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt()
+    if v.len() < 2 { 0.0 } else { signal::mean_std(v).1 }
 }

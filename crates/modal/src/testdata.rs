@@ -233,12 +233,21 @@ fn find_hits(records: &[Record], o: &ImpactOptions) -> Result<(Vec<Hit>, Vec<(us
             starts.push((s, rejected, e, pk));
             k = next;
         }
+        // Each record starts a little before its pulse crosses the threshold
+        // (twice the pulse's width, at least 4 samples, never before the
+        // previous pulse ends) and ends where the next record starts.
+        let begins: Vec<usize> = starts
+            .iter()
+            .enumerate()
+            .map(|(h, (s, _, e, _))| {
+                let prev_end = if h == 0 { 0 } else { starts[h - 1].2 };
+                s - (s - prev_end).min((2 * (e - s)).max(4))
+            })
+            .collect();
         for (h, (s, rejected, e, pk)) in starts.iter().enumerate() {
             let width = e - s;
-            let prev_end = if h == 0 { 0 } else { starts[h - 1].2 };
-            let pre = (s - prev_end).min((2 * width).max(4));
-            let begin = s - pre;
-            let end = starts.get(h + 1).map_or(r.force.len(), |n| n.0 - (n.0 - starts[h].2).min((2 * (n.2 - n.0)).max(4)));
+            let begin = begins[h];
+            let end = begins.get(h + 1).copied().unwrap_or(r.force.len());
             let mut rejected = rejected.clone();
             if rejected.is_none() {
                 let seg = |x: &[f64]| x[begin..end].to_vec();
@@ -340,13 +349,11 @@ pub fn impact_frfs(records: &[Record], o: &ImpactOptions) -> Result<ImpactFrfs, 
             }
         }
     }
-    let h1: Vec<Vec<C64>> = sxf.iter().map(|row| row.iter().zip(&sff).map(|(x, f)| if *f > 0.0 { x / f } else { C64::new(0.0, 0.0) }).collect()).collect();
+    let (h1, h2, coherence) = estimators(&sff, &sxf, &sxx);
+    // One hit's H2 equals its H1 and its coherence is 1: they say nothing.
     let several = prepared.len() > 1;
-    let h2 = several.then(|| {
-        let h: Vec<Vec<C64>> = (0..no).map(|c| (0..lines).map(|k| if sxf[c][k].norm_sqr() > 0.0 { C64::new(sxx[c][k], 0.0) / sxf[c][k].conj() } else { C64::new(0.0, 0.0) }).collect()).collect();
-        FrfSet::single_reference(freq.clone(), first.response_names.clone(), &first.force_name, first.kind, h)
-    });
-    let coherence = several.then(|| (0..no).map(|c| (0..lines).map(|k| if sff[k] * sxx[c][k] > 0.0 { sxf[c][k].norm_sqr() / (sff[k] * sxx[c][k]) } else { 0.0 }).collect()).collect());
+    let h2 = several.then(|| FrfSet::single_reference(freq.clone(), first.response_names.clone(), &first.force_name, first.kind, h2));
+    let coherence = several.then_some(coherence);
     let force_band_hz = force_band(&freq, &sff);
     Ok(ImpactFrfs {
         h1: FrfSet::single_reference(freq, first.response_names.clone(), &first.force_name, first.kind, h1),
@@ -358,6 +365,18 @@ pub fn impact_frfs(records: &[Record], o: &ImpactOptions) -> Result<ImpactFrfs, 
         tau_s,
         force_band_hz,
     })
+}
+
+/// H1 = G_xf / G_ff, H2 = G_xx / conj(G_xf) and the coherence
+/// |G_xf|^2 / (G_ff G_xx) per output from summed spectra (Bendat & Piersol
+/// 2010, Eqs. 9.13-9.15); zero where a denominator is.
+#[allow(clippy::type_complexity)]
+fn estimators(gff: &[f64], gxf: &[Vec<C64>], gxx: &[Vec<f64>]) -> (Vec<Vec<C64>>, Vec<Vec<C64>>, Vec<Vec<f64>>) {
+    let zero = C64::new(0.0, 0.0);
+    let h1 = gxf.iter().map(|row| row.iter().zip(gff).map(|(x, f)| if *f > 0.0 { x / f } else { zero }).collect()).collect();
+    let h2 = gxf.iter().zip(gxx).map(|(row, xx)| row.iter().zip(xx).map(|(x, a)| if x.norm_sqr() > 0.0 { C64::new(*a, 0.0) / x.conj() } else { zero }).collect()).collect();
+    let coh = gxf.iter().zip(gxx).map(|(row, xx)| row.iter().zip(xx).zip(gff).map(|((x, a), f)| if f * a > 0.0 { x.norm_sqr() / (f * a) } else { 0.0 }).collect()).collect();
+    (h1, h2, coh)
 }
 
 fn check_alike(records: &[Record]) -> Result<(), ModalError> {
@@ -532,9 +551,7 @@ pub fn continuous_frfs(records: &[Record], s: &WelchSettings) -> Result<Continuo
     }
     let fs = first.sample_rate_hz;
     let freq: Vec<f64> = (0..lines).map(|k| k as f64 * fs / n as f64).collect();
-    let h1: Vec<Vec<C64>> = gxf.iter().map(|row| row.iter().zip(&gff).map(|(x, f)| if *f > 0.0 { x / f } else { C64::new(0.0, 0.0) }).collect()).collect();
-    let h2: Vec<Vec<C64>> = (0..no).map(|c| (0..lines).map(|k| if gxf[c][k].norm_sqr() > 0.0 { C64::new(gxx[c][k], 0.0) / gxf[c][k].conj() } else { C64::new(0.0, 0.0) }).collect()).collect();
-    let coherence = (0..no).map(|c| (0..lines).map(|k| if gff[k] * gxx[c][k] > 0.0 { gxf[c][k].norm_sqr() / (gff[k] * gxx[c][k]) } else { 0.0 }).collect()).collect();
+    let (h1, h2, coherence) = estimators(&gff, &gxf, &gxx);
     let force_band_hz = continuous_band(&freq, &gff);
     Ok(ContinuousFrfs {
         h1: FrfSet::single_reference(freq.clone(), first.response_names.clone(), &first.force_name, first.kind, h1),

@@ -86,6 +86,24 @@ pub enum RecordingError {
     BadMessage { origin: String, channel: String, index: usize, reason: String },
 }
 
+/// The unit rule of CSV files: a channel's unit comes from its header
+/// (`header_unit`, empty when there is none) or from `given` (`(channel,
+/// unit)` pairs from the command line, `*` standing for every channel
+/// without a unit), never from both; with neither it is an error.
+/// `accepted` is listed in the error.
+pub fn resolve_unit(origin: &str, channel: &str, header_unit: &str, given: &[(String, String)], accepted: &[&str]) -> Result<String, RecordingError> {
+    let named = given.iter().find(|(n, _)| n == channel).map(|(_, u)| u.as_str());
+    let any = given.iter().find(|(n, _)| n == "*").map(|(_, u)| u.as_str());
+    match (header_unit.is_empty(), named.or(any)) {
+        (true, Some(u)) => Ok(u.to_string()),
+        (true, None) => Err(RecordingError::MissingUnit { origin: origin.into(), channel: channel.into(), accepted: accepted.iter().map(|u| format!("`{u}`")).collect::<Vec<_>>().join(", ") }),
+        (false, _) => match named {
+            Some(u) if u != header_unit => Err(RecordingError::UnitConflict { origin: origin.into(), channel: channel.into(), unit: header_unit.into(), given: u.into() }),
+            _ => Ok(header_unit.to_string()),
+        },
+    }
+}
+
 /// The units a channel may have: SI, as the pipeline computes in them.
 pub const UNITS: [&str; 5] = ["m/s^2", "m/s", "m", "N", "V"];
 
@@ -512,15 +530,7 @@ impl Recording {
             })
             .collect();
         for c in &mut channels {
-            let given = units.iter().find(|(n, _)| *n == c.name).or_else(|| units.iter().find(|(n, _)| n == "*")).map(|(_, u)| u.clone());
-            match (c.unit.is_empty(), given) {
-                (true, Some(u)) => c.unit = u,
-                (true, None) => return Err(RecordingError::MissingUnit { origin: origin.into(), channel: c.name.clone(), accepted: UNITS.map(|u| format!("`{u}`")).join(", ") }),
-                (false, Some(u)) if u != c.unit && units.iter().any(|(n, _)| *n == c.name) => {
-                    return Err(RecordingError::UnitConflict { origin: origin.into(), channel: c.name.clone(), unit: c.unit.clone(), given: u });
-                }
-                _ => {}
-            }
+            c.unit = resolve_unit(origin, &c.name, &c.unit, units, &UNITS)?;
         }
         let mut times = Vec::new();
         for (r, row) in rdr.records().enumerate() {

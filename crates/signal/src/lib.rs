@@ -32,14 +32,10 @@ pub fn hamming(n: usize) -> Vec<f64> {
 /// The discrete Fourier transform of a real series, lines 0..=n/2
 /// (X_k = sum_j x_j exp(-2 pi i j k / n), unscaled), for any length n.
 pub fn rfft(x: &[f64]) -> Vec<Complex<f64>> {
-    let n = x.len();
-    if n == 0 {
+    if x.is_empty() {
         return Vec::new();
     }
-    let mut buf: Vec<Complex<f64>> = x.iter().map(|v| Complex::new(*v, 0.0)).collect();
-    rustfft::FftPlanner::new().plan_fft_forward(n).process(&mut buf);
-    buf.truncate(n / 2 + 1);
-    buf
+    RealFft::new(x.len()).transform(x).to_vec()
 }
 
 /// The real series of length n whose transform has lines 0..=n/2 equal to
