@@ -9,7 +9,7 @@ the comparison is of the two estimators' poles and shapes, not of two
 pole-picking rules (sdypy's `select_closest_poles` searches a 50 Hz window
 and takes one pole for two modes 1 Hz apart).
 """
-import json, os, subprocess, sys, tempfile
+import importlib.metadata, json, os, subprocess, sys, tempfile
 import numpy as np
 from sdypy import EMA
 
@@ -97,7 +97,7 @@ def main():
     report["pyuff"] = rows
     if "--record" in sys.argv:
         out = os.path.join(ROOT, "data/measured/sdypy-ema.json")
-        json.dump({"sdypy_ema": EMA.__version__ if hasattr(EMA, "__version__") else "0.31.0", "sets": report}, open(out, "w"), indent=1, sort_keys=True)
+        json.dump({"sdypy_ema": importlib.metadata.version("sdypy-ema"), "sets": report}, open(out, "w"), indent=1, sort_keys=True)
         print("wrote", out)
     print(f"{sum(r['agree'] for v in report.values() for r in v)} passed, {sum(not r['agree'] for v in report.values() for r in v)} failed")
     sys.exit(0 if ok else 1)

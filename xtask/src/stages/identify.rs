@@ -292,11 +292,12 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         check_prefixes: vec![],
     };
 
-    Ok(StageOutput { sections: vec![table1_extra(vec![id_table]), fig3, fig4, fig5], reproduced: rep })
+    let (lscf_table, lscf_text) = lscf_beside_stft(&rec, origin, &id)?;
+    Ok(StageOutput { sections: vec![table1_extra(vec![id_table, lscf_table], lscf_text), fig3, fig4, fig5], reproduced: rep })
 }
 
 /// The section of Table 1's experimental columns.
-fn table1_extra(tables: Vec<Table>) -> Section {
+fn table1_extra(tables: Vec<Table>, lscf_text: String) -> Section {
     Section {
         anchor: "table1-identification".into(),
         title: "Table 1 (experimental columns) — identification from the impact recording".into(),
@@ -304,6 +305,7 @@ fn table1_extra(tables: Vec<Table>) -> Section {
         paragraphs: vec![
             "The experimental columns of Table 1, identified from data/lab/impact.mcap: impacts found on the hammer channel, resonances from the peaks of the summed H1 FRFs, then at every impact and for every mode the STFT free-decay fit (1 s Hann frames every 0.1 s at the mode's line, ln-magnitude fitted while above 5 % of its first value; Bucher 2001) on the floor that responds most. Mean and standard deviation over impacts.".into(),
             "The emulated frame has Table 1's experimental frequencies and damping ratios, with impact-to-impact spreads of the ± columns (data/lab/emulator.toml). These checks therefore verify that the identification recovers the properties of the structure that produced the recording, within the scatter the paper reports; they do not re-measure the paper's frame.".into(),
+            lscf_text,
         ],
         figures: vec![],
         tables,
@@ -338,4 +340,41 @@ fn correlation(a: &[f64], b: &[f64]) -> f64 {
         sbb += (y - mb).powi(2);
     }
     sab / (saa * sbb).sqrt()
+}
+
+/// The paper's (EMULATED) impact recording through both methods: the STFT
+/// free decay of Table 1 (Bucher 2001), as `id` holds it, and LSCF/LSFD on
+/// the H1 averaged over the hits, through `cargo xtask identify`'s path.
+fn lscf_beside_stft(rec: &Recording, origin: &str, id: &Identified) -> anyhow::Result<(Table, String)> {
+    let args = crate::identify_cli::IdentifyArgs { force: Some("hammer_force".into()), band_hz: Some((2.0, 50.0)), ..Default::default() };
+    let a = crate::identify_cli::analyse_loaded(vec![(origin.to_string(), crate::identify_cli::Loaded::Series(rec.clone()))], &args)?;
+    let pm = |v: f64, sd: Option<f64>| format!("{v:.3} ± {}", sd.map_or("-".into(), |s| format!("{s:.3}")));
+    let rows = (0..a.modes.len().max(id.per_impact.len()))
+        .map(|m| {
+            let (sf, sz) = id.per_impact.get(m).map_or(("-".into(), "-".into()), |fits| {
+                let (fm, fsd) = mean_std(&fits.iter().map(|x| x.0).collect::<Vec<_>>());
+                let (zm, zsd) = mean_std(&fits.iter().map(|x| 100.0 * x.1).collect::<Vec<_>>());
+                (pm(fm, Some(fsd)), pm(zm, Some(zsd)))
+            });
+            let (lf, lz, q) = a.modes.get(m).map_or(("-".into(), "-".into(), "-".into()), |md| {
+                (pm(md.frequency_hz, md.frequency_sd_hz), pm(md.damping_percent, md.damping_sd_percent), format!("{:.3} / {:.1}", md.mpc, md.mpd_deg))
+            });
+            vec![(m + 1).to_string(), sf, sz, lf, lz, q]
+        })
+        .collect();
+    let table = Table {
+        name: "table1-stft-and-lscf".into(),
+        caption: format!("The EMULATED impact recording ({origin}) by the paper's STFT free-decay method (the columns checked against Table 1 above) and by LSCF/LSFD on the H1 averaged over the hits (band 2-50 Hz, `cargo xtask identify {origin} --force hammer_force --band 2:50`); mean ± standard deviation over the impacts"),
+        header: ["mode", "STFT f (Hz)", "STFT zeta (%)", "LSCF f (Hz)", "LSCF zeta (%)", "LSCF MPC / MPD (deg)"].iter().map(|s| s.to_string()).collect(),
+        rows,
+        shown_rows: 0,
+    };
+    let text = format!(
+        "The same recording through the parametric estimator of the section 'Identification on real measurements': {} of {} hits used; LSCF chose {} modes in 2-50 Hz, synthesis error {:.2} %. The STFT method stays the one Table 1's experimental columns are checked on.",
+        a.hits.iter().filter(|h| h.rejected.is_none()).count(),
+        a.hits.len(),
+        a.modes.len(),
+        100.0 * a.estimator.synthesis_error
+    );
+    Ok((table, text))
 }

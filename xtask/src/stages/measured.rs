@@ -1,8 +1,9 @@
 //! "Identification on real measurements": the three public test sets in
 //! data/measured/ identified exactly as they are, through the same path as
-//! `cargo xtask identify`, with the paper's impact recording identified by
-//! the new estimator beside the paper's STFT method, and the agreement with
-//! an independent estimator (sdypy-EMA, results in data/measured/sdypy-ema.json).
+//! `cargo xtask identify`, and the agreement with an independent estimator
+//! (sdypy-EMA, results in data/measured/sdypy-ema.json). The paper's own
+//! impact recording through the same estimator is in the `identify` stage,
+//! beside the paper's STFT method.
 
 use report::{FigureRef, Origin, Section, Table};
 
@@ -53,7 +54,6 @@ pub const SETS: &[MeasuredSet] = &[
 
 pub fn input_files() -> Vec<String> {
     let mut v: Vec<String> = SETS.iter().flat_map(|s| s.files.iter().map(|f| format!("data/{f}"))).collect();
-    v.push("data/lab/impact.mcap".into());
     if paths::data("measured/sdypy-ema.json").exists() {
         v.push("data/measured/sdypy-ema.json".into());
     }
@@ -136,9 +136,6 @@ pub fn run(_inputs: &Inputs) -> anyhow::Result<StageOutput> {
         let sy = synthesis_figure(&format!("measured-{}-synthesis", set.key), &format!("Measured FRFs and the identified model: {}", set.key), &a, Origin::Measured);
         figures.push(FigureRef { figure: sy, caption: format!("{}: measured FRFs (solid) against the LSFD synthesis of the identified modes (dashed), over the band fitted.", set.title) });
     }
-    let (t, p) = paper_recording()?;
-    tables.push(t);
-    paragraphs.push(p);
     if let Some(t) = sdypy_table()? {
         paragraphs.push("Agreement with an independent estimator: sdypy-EMA 0.31 (its LSCF poles at its highest order, the one nearest to each of ours, and its LSFD constants) on the same FRFs, run by tests/sdypy/compare.py, which CI runs and which fails on disagreement; its results are recorded in data/measured/sdypy-ema.json with `python3 tests/sdypy/compare.py --record`. Tolerances (in the script, with their reasons): synthetic, noise-free: 1e-4 in f, 2 % in damping, MAC 0.999; pyuff (1 Hz lines, half-power widths under one line): 0.05 % in f, 40 % in damping, MAC 0.95.".into());
         tables.push(t);
@@ -153,44 +150,6 @@ pub fn run(_inputs: &Inputs) -> anyhow::Result<StageOutput> {
         check_prefixes: Vec::new(),
     };
     Ok(StageOutput { sections: vec![section], reproduced: Vec::new() })
-}
-
-/// The paper's (EMULATED) impact recording through both methods: the STFT
-/// free decay of Table 1 (Bucher 2001) and LSCF/LSFD on the averaged H1.
-fn paper_recording() -> anyhow::Result<(Table, String)> {
-    let args = IdentifyArgs { files: vec![paths::data("lab/impact.mcap")], force: Some("hammer_force".into()), band_hz: Some((2.0, 50.0)), ..IdentifyArgs::default() };
-    let a = analyse(&args)?;
-    let rec = super::identify::load("impact.mcap")?;
-    let floors: Vec<String> = (1..=4).map(|i| format!("floor{i}_accel")).collect();
-    let stft = super::identify::identify_impacts(&rec, "data/lab/impact.mcap", "hammer_force", &floors, 4)?;
-    let rows = (0..a.modes.len().max(stft.per_impact.len()))
-        .map(|m| {
-            let (sf, sz) = stft.per_impact.get(m).map_or(("-".into(), "-".into()), |fits| {
-                let (fm, fsd) = signal::mean_std(&fits.iter().map(|x| x.0).collect::<Vec<_>>());
-                let (zm, zsd) = signal::mean_std(&fits.iter().map(|x| 100.0 * x.1).collect::<Vec<_>>());
-                (format!("{fm:.3} ± {fsd:.3}"), format!("{zm:.3} ± {zsd:.3}"))
-            });
-            let (lf, lz, q) = a.modes.get(m).map_or(("-".into(), "-".into(), "-".into()), |md| {
-                (format!("{:.3} ± {}", md.frequency_hz, opt(md.frequency_sd_hz, 3)), format!("{:.3} ± {}", md.damping_percent, opt(md.damping_sd_percent, 3)), format!("{:.3} / {:.1}", md.mpc, md.mpd_deg))
-            });
-            vec![(m + 1).to_string(), sf, sz, lf, lz, q]
-        })
-        .collect();
-    let table = Table {
-        name: "measured-paper-impact-methods".into(),
-        caption: "The EMULATED impact recording of Section 3.2 (data/lab/impact.mcap) by the paper's STFT free-decay method and by LSCF/LSFD on the H1 averaged over the hits (band 2-50 Hz); mean ± standard deviation over the impacts. Table 1's published values and the checks of the STFT columns are in the Table 1 section.".into(),
-        header: ["mode", "STFT f (Hz)", "STFT zeta (%)", "LSCF f (Hz)", "LSCF zeta (%)", "LSCF MPC / MPD (deg)"].iter().map(|s| s.to_string()).collect(),
-        rows,
-        shown_rows: 0,
-    };
-    let text = format!(
-        "The paper's own recording (EMULATED, see the Table 1 section) through both methods: {} hits found, {} used; LSCF chose {} modes in 2-50 Hz with a synthesis error of {:.2} %. The STFT method stays the one Table 1's experimental columns are checked on.",
-        a.hits.len(),
-        a.hits.iter().filter(|h| h.rejected.is_none()).count(),
-        a.modes.len(),
-        100.0 * a.estimator.synthesis_error
-    );
-    Ok((table, text))
 }
 
 /// sdypy-EMA's results beside ours, from data/measured/sdypy-ema.json.
