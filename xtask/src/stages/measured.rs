@@ -115,7 +115,7 @@ pub fn run(_inputs: &Inputs) -> anyhow::Result<StageOutput> {
     for set in SETS {
         let a = analyse(&args_of(set))?;
         paragraphs.push(format!(
-            "{}: {} {} Band {:.2}-{:.2} Hz ({} lines, {} FRFs), {} orders up to {}, {} physical poles of which {} stable, synthesis error {:.1} %.{}",
+            "{}: {} Method: {}. Band {:.2}-{:.2} Hz ({} lines, {} FRFs), {} orders up to {}, {} physical poles of which {} stable, synthesis error {:.1} %.{}",
             set.title,
             set.note,
             a.method,
