@@ -12,6 +12,8 @@
 //! - [`study`]: the parametric study of Section 5.2 (peaks and ratios);
 //! - [`recording`]: raw test recordings (MCAP, CSV) and measured FRFs (CSV);
 //! - [`signal`]: FRFs, STFT free-decay identification, MAC, fits;
+//! - [`modal`]: identification on measurements: impact and continuous
+//!   test data to FRFs, poly-reference LSCF, stabilisation, LSFD;
 //! - [`lab`]: the emulator of the laboratory tests;
 //! - [`params`]: the parameter files of `data/` and the readings of the
 //!   paper's ambiguous parameters;
@@ -22,6 +24,7 @@ pub use dynamics;
 pub use frame;
 pub use lab;
 pub use ledger;
+pub use modal;
 pub use motion;
 pub use params;
 pub use recording;

@@ -15,7 +15,7 @@
 use std::path::Path;
 
 use proptest::prelude::*;
-use roller_isolation::{ledger, motion, params, recording};
+use roller_isolation::{ledger, modal, motion, params, recording};
 
 const DEFAULT_CASES: u32 = 300;
 
@@ -221,8 +221,39 @@ fn frf_base() -> String {
     s
 }
 
+/// The FRF base with units in its header, as an analyser exports it.
+fn frf_base_with_units() -> String {
+    frf_base().replacen("freq_hz,floor1_re,floor1_im,floor2_re,floor2_im", "freq_hz,floor1_re [(m/s^2)/N],floor1_im [(m/s^2)/N],floor2_re [m/N],floor2_im [m/N]", 1)
+}
+
+/// A short impact record of a known two-mode system: two hits, 1 kHz, 4 s.
+fn impact_base() -> modal::testdata::Record {
+    use modal::known::{half_sine_pulse, KnownSystem};
+    let sys = KnownSystem::beam_like(&[(12.0, 0.02), (31.0, 0.02)], 2);
+    let (fs, n) = (1000.0, 4000);
+    let mut force = half_sine_pulse(n, fs, 100, 0.004, 50.0);
+    for (k, v) in half_sine_pulse(n, fs, 2100, 0.004, 40.0).into_iter().enumerate() {
+        force[k] += v;
+    }
+    let responses = (0..2).map(|o| sys.response(o, 0, &force, fs, modal::FrfKind::Accelerance)).collect();
+    modal::testdata::Record { origin: "fuzz".into(), sample_rate_hz: fs, force, force_name: "force".into(), responses, response_names: vec!["a1".into(), "a2".into()], kind: modal::FrfKind::Accelerance }
+}
+
+/// Every number a successful identification returns is finite.
+fn assert_finite_model(m: &modal::ModalModel) -> Result<(), TestCaseError> {
+    for md in m.modes.iter().chain(&m.computational_poles) {
+        prop_assert!(md.frequency_hz.is_finite() && md.damping_ratio.is_finite() && md.mpc.is_finite() && md.mpd_deg.is_finite() && md.local_share.is_finite(), "{md:?}");
+        prop_assert!(md.shape.iter().all(|v| v.re.is_finite() && v.im.is_finite()), "{md:?}");
+    }
+    prop_assert!(m.stats.synthesis_error.is_finite());
+    Ok(())
+}
+
 #[test]
 fn the_bases_are_valid() {
+    recording::frf::parse_frf_csv(&frf_base_with_units(), "base.csv").unwrap();
+    let set = modal::testdata::impact_frfs(&[impact_base()], &modal::testdata::ImpactOptions::default()).unwrap().h1;
+    modal::identify(&set, &modal::IdentifyOptions { band_hz: Some((2.0, 60.0)), ..Default::default() }).unwrap();
     motion::parse_at2(&at2_base(), "base.AT2").unwrap();
     let rec = small_recording();
     recording::Recording::from_csv(&rec.to_csv(), "base.csv").unwrap();
@@ -287,6 +318,61 @@ proptest! {
         if let Ok(f) = recording::frf::parse_frf_csv(&t, "fuzz.csv") {
             prop_assert!(f.freq_hz.windows(2).all(|w| w[1] > w[0]));
             prop_assert!(f.h.iter().all(|c| c.len() == f.freq_hz.len()));
+        }
+    }
+
+    #[test]
+    fn frf_units_never_panic(e in edits(), given in proptest::collection::vec(("[a-z0-9*]{0,8}", "[a-zA-Z0-9/^()*. ]{0,12}"), 0..3)) {
+        let t = apply(&frf_base_with_units(), &e);
+        if let Ok(f) = recording::frf::parse_frf_csv(&t, "fuzz.csv") {
+            prop_assert_eq!(f.units.len(), f.channels.len());
+            for (c, u) in f.channels.iter().zip(&f.units) {
+                if let Ok(unit) = recording::resolve_unit("fuzz.csv", c, u, &given, &["m/N", "(m/s)/N", "(m/s^2)/N"]) {
+                    prop_assert!(!unit.is_empty());
+                }
+            }
+            let back = recording::frf::parse_frf_csv(&f.to_csv(), "back.csv");
+            prop_assert_eq!(back.ok(), Some(f));
+        }
+    }
+
+    #[test]
+    fn estimator_never_panics_on_what_the_reader_accepts(e in edits(), lo in 0.0..20.0f64, width in 0.0..30.0f64, order in proptest::option::of(0usize..200)) {
+        // Whatever FRF file the reader accepts, the estimator returns finite
+        // numbers or an error; the band and order are fuzzed with it.
+        let t = apply(&frf_base(), &e);
+        if let Ok(f) = recording::frf::parse_frf_csv(&t, "fuzz.csv") {
+            let h = f.h.iter().map(|ch| ch.iter().map(|(re, im)| modal::C64::new(*re, *im)).collect()).collect();
+            let set = modal::FrfSet::single_reference(f.freq_hz, f.channels, "force", modal::FrfKind::Accelerance, h);
+            if let Ok(m) = modal::identify(&set, &modal::IdentifyOptions { band_hz: Some((lo, lo + width)), max_order: order, ..Default::default() }) {
+                assert_finite_model(&m)?;
+            }
+        }
+    }
+
+    #[test]
+    fn impact_chain_never_panics(scale in prop_oneof![Just(1.0), -1e3..1e3f64, Just(0.0), Just(1e300)], offset in -1e3..1e3f64, cut in 1usize..4000, spikes in proptest::collection::vec((0usize..4000, -1e6..1e6f64), 0..4), fs in prop_oneof![Just(1000.0), 1e-3..1e6f64]) {
+        // A known record scaled (any sign, zero, huge), offset, cut short,
+        // with spikes, at any sampling rate: FRFs and modes are finite or an
+        // error says why.
+        let mut r = impact_base();
+        r.sample_rate_hz = fs;
+        for v in r.force.iter_mut() {
+            *v = *v * scale + offset;
+        }
+        for (k, v) in &spikes {
+            r.force[*k] += v;
+            r.responses[0][*k] -= v;
+        }
+        r.force.truncate(cut);
+        for resp in &mut r.responses {
+            resp.truncate(cut);
+        }
+        if let Ok(f) = modal::testdata::impact_frfs(&[r], &modal::testdata::ImpactOptions::default()) {
+            prop_assert!(f.h1.h.iter().flatten().flatten().all(|v| v.re.is_finite() && v.im.is_finite()), "non-finite FRF");
+            if let Ok(m) = modal::identify(&f.h1, &modal::IdentifyOptions { band_hz: Some(f.force_band_hz), ..Default::default() }) {
+                assert_finite_model(&m)?;
+            }
         }
     }
 

@@ -31,6 +31,17 @@ pub struct Timing {
     pub detail: String,
     /// The target, if it sets one, ms.
     pub target_ms: Option<f64>,
+    /// A peer tool timed on the same input, where one does the same job.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub peer: Option<PeerTiming>,
+}
+
+/// A peer tool's time on the same input as one of our benchmarks.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct PeerTiming {
+    /// Tool and version, and what of it was timed.
+    pub tool: String,
+    pub median_ms: f64,
 }
 
 /// What `data/performance.json` holds.
@@ -80,6 +91,9 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
     let mut timings = Vec::new();
     let mut push = |t: Timing| {
         println!("  {:<14} {:>10.3} ms (best {:.3}; {} runs)  {}  [{}]", t.name, t.median_ms, t.best_ms, t.runs, t.what, t.detail);
+        if let Some(p) = &t.peer {
+            println!("  {:<14} {:>10.3} ms  {}: {:.1} x ours", "", p.median_ms, p.tool, p.median_ms / t.median_ms);
+        }
         timings.push(t);
     };
 
@@ -93,7 +107,11 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
             std::hint::black_box(frame::lateral_modes(&asm, &modes, spec.storeys()));
             Ok(())
         })?;
-        push(Timing { name: "eigen".into(), what: "assembly and eigen-analysis of the fixed-base frame".into(), runs, median_ms: m, best_ms: best, detail: format!("{dofs} DOFs"), target_ms: None });
+        push(Timing { name: "eigen".into(), what: "assembly and eigen-analysis of the fixed-base frame".into(), runs, median_ms: m, best_ms: best, detail: format!("{dofs} DOFs"), target_ms: None, peer: None });
+    }
+
+    if want("lscf") {
+        push(lscf_benchmark(runs)?);
     }
 
     if want("read-mcap") {
@@ -113,6 +131,7 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
             best_ms: best,
             detail: format!("{:.1} MB, {samples} samples", bytes.len() as f64 / 1e6),
             target_ms: None,
+            peer: None,
         });
     }
 
@@ -135,6 +154,7 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
             best_ms: best,
             detail: format!("{} samples, segment 4096, 65 % overlap, {averages} averages", force.len()),
             target_ms: None,
+            peer: None,
         });
     }
 
@@ -164,6 +184,7 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
             best_ms: best,
             detail: stats_detail(&st),
             target_ms: target,
+            peer: None,
         });
     }
     if want("fig11-full") {
@@ -182,6 +203,7 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
             best_ms: best,
             detail: stats_detail(&st),
             target_ms: None,
+            peer: None,
         });
     }
     if want("quake") {
@@ -191,7 +213,7 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
             (name, st_run) = table2::one_isolated_run(&inputs)?;
             Ok(())
         })?;
-        push(Timing { name: "quake".into(), what: format!("one isolated earthquake run ({name}), TR-BDF2"), runs: few, median_ms: m, best_ms: best, detail: stats_detail(&st_run), target_ms: None });
+        push(Timing { name: "quake".into(), what: format!("one isolated earthquake run ({name}), TR-BDF2"), runs: few, median_ms: m, best_ms: best, detail: stats_detail(&st_run), target_ms: None, peer: None });
     }
     if want("table2") {
         let mut n = 0;
@@ -207,6 +229,7 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
             best_ms: best,
             detail: format!("{} threads", std::thread::available_parallelism().map_or(1, |n| n.get())),
             target_ms: Some(1000.0),
+            peer: None,
         });
     }
     if want("reproduce") {
@@ -225,7 +248,7 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
             Ok(())
         })?;
         let _ = std::fs::remove_dir_all(&scratch);
-        push(Timing { name: "reproduce".into(), what: "a full `cargo xtask reproduce --force` (every stage recomputed, figures and report rendered) from a warm build".into(), runs: few, median_ms: m, best_ms: best, detail: "7 stages".into(), target_ms: None });
+        push(Timing { name: "reproduce".into(), what: "a full `cargo xtask reproduce --force` (every stage recomputed, figures and report rendered) from a warm build".into(), runs: few, median_ms: m, best_ms: best, detail: format!("{} stages", crate::stages::ALL.len()), target_ms: None, peer: None });
     }
 
     if opts.record {
@@ -236,6 +259,71 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
         println!("wrote {} (rerun `cargo xtask reproduce` to show it in the report)", paths::shown(&p));
     }
     Ok(())
+}
+
+/// Nine FRFs of 51,200 lines (0.02 Hz to 1024 Hz), a roving-hammer test
+/// of a known six-mode system with 0.5 % seeded noise, identified with the
+/// defaults (orders up to 120, stabilisation, LSFD): the target is
+/// under 1 s. sdypy-EMA is timed on the same FRFs where it is installed
+/// (tests/sdypy/bench.py: its LSCF to the same top order and its LSFD).
+fn lscf_benchmark(runs: usize) -> anyhow::Result<Timing> {
+    let modes = [(48.3, 0.008), (131.5, 0.006), (257.0, 0.005), (425.2, 0.004), (634.8, 0.004), (887.1, 0.003)];
+    let sys = modal::known::KnownSystem::beam_like(&modes, 9);
+    let freq: Vec<f64> = (1..=51_200).map(|k| k as f64 * 0.02).collect();
+    let mut set = sys.frf_set(&freq, modal::FrfKind::Accelerance);
+    let mut noise = modal::known::Noise::new(7);
+    for v in set.h.iter_mut().flatten().flatten() {
+        let scale = 0.005 * v.norm();
+        *v += modal::C64::new(scale * noise.normal(), scale * noise.normal());
+    }
+    let mut stats = None;
+    let mut found = 0;
+    let few = runs.min(5);
+    let (m, best) = median_ms(few, || {
+        let model = modal::identify(&set, &modal::IdentifyOptions::default())?;
+        found = model.modes.len();
+        stats = Some(model.stats);
+        Ok(())
+    })?;
+    let st = stats.expect("ran at least once");
+    let peer = sdypy_time(&set, st.max_order)?;
+    Ok(Timing {
+        name: "lscf".into(),
+        what: "identification of 9 FRFs x 51,200 lines (a known 6-mode system, 0.5 % noise): pLSCF, stabilisation, LSFD".into(),
+        runs: few,
+        median_ms: m,
+        best_ms: best,
+        detail: format!("{} orders to {}, {} poles, {} stable, {found} of {} modes found, synthesis error {:.2} %", st.orders, st.max_order, st.poles, st.stable_poles, modes.len(), 100.0 * st.synthesis_error),
+        target_ms: Some(1000.0),
+        peer,
+    })
+}
+
+/// sdypy-EMA's time on the same FRFs, or None where Python or sdypy-EMA is
+/// not installed (said on the terminal, so a missing peer is never silent).
+fn sdypy_time(set: &modal::FrfSet, top_order: usize) -> anyhow::Result<Option<PeerTiming>> {
+    let dir = std::env::temp_dir().join(format!("roller-bench-lscf-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    let csv = dir.join("frf.csv");
+    std::fs::write(&csv, crate::identify_cli::frf_export(set).to_csv())?;
+    let out = std::process::Command::new("python3").arg(paths::root().join("tests/sdypy/bench.py")).arg(&csv).arg(top_order.to_string()).output();
+    let _ = std::fs::remove_dir_all(&dir);
+    match out {
+        Ok(o) if o.status.success() => {
+            let v: serde_json::Value = serde_json::from_slice(&o.stdout)?;
+            let tool = v["tool"].as_str().unwrap_or("sdypy-EMA").to_string();
+            let median_ms = v["median_ms"].as_f64().ok_or_else(|| anyhow::anyhow!("tests/sdypy/bench.py printed no median_ms"))?;
+            Ok(Some(PeerTiming { tool, median_ms }))
+        }
+        Ok(o) => {
+            eprintln!("sdypy-EMA not timed: {}", String::from_utf8_lossy(&o.stderr).lines().last().unwrap_or("tests/sdypy/bench.py failed"));
+            Ok(None)
+        }
+        Err(e) => {
+            eprintln!("sdypy-EMA not timed: python3: {e}");
+            Ok(None)
+        }
+    }
 }
 
 /// The CPU model, from /proc/cpuinfo where there is one.

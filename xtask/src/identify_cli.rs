@@ -37,6 +37,8 @@ pub struct IdentifyArgs {
     pub json: Option<PathBuf>,
     /// Write PREFIX-stabilisation.{svg,csv} and PREFIX-synthesis.{svg,csv}.
     pub plots: Option<PathBuf>,
+    /// Write the FRFs the estimator was given (all lines) as an FRF CSV.
+    pub export_frf: Option<PathBuf>,
 }
 
 /// `LO:HI` in Hz.
@@ -83,6 +85,8 @@ pub struct ModeRow {
     pub mpc: f64,
     pub mpd_deg: f64,
     pub contribution: f64,
+    /// Share of the synthesis near the mode's resonance that it carries.
+    pub local_share: f64,
     pub stable_links: usize,
     pub order: usize,
     /// Shape per output (normalised complex residue): (channel, re, im).
@@ -326,6 +330,10 @@ pub fn analyse_loaded(loaded: Vec<(String, Loaded)>, args: &IdentifyArgs) -> any
     let origin = files.join(", ");
     let prep = prepare(loaded, args)?;
     let band = args.band_hz.or(prep.default_band).unwrap_or_else(|| modal::identify::full_band(&prep.set));
+    // The band reported is the one fitted: within the lines that exist.
+    let (first, last) = (prep.set.freq_hz[0], *prep.set.freq_hz.last().expect("an FRF set has lines"));
+    let band = (band.0.max(first), band.1.min(last));
+    anyhow::ensure!(band.1 > band.0, "{origin}: the band asked for lies outside the FRFs' lines ({first:.4}-{last:.4} Hz)");
     let opts = IdentifyOptions { band_hz: Some(band), max_order: args.max_order, modes: args.modes, exponential_window_tau_s: prep.tau_s, ..IdentifyOptions::default() };
     let model = modal::identify(&prep.set, &opts).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
     let mut per: Vec<Vec<(f64, f64)>> = vec![Vec::new(); model.modes.len()];
@@ -355,6 +363,7 @@ pub fn analyse_loaded(loaded: Vec<(String, Loaded)>, args: &IdentifyArgs) -> any
                 mpc: md.mpc,
                 mpd_deg: md.mpd_deg,
                 contribution: md.contribution,
+                local_share: md.local_share,
                 stable_links: md.stable_links,
                 order: md.order,
                 shape: prep.set.outputs.iter().zip(&md.shape).map(|(c, v)| (c.clone(), v.re, v.im)).collect(),
@@ -415,6 +424,18 @@ pub fn synthesis_figure(name: &str, title: &str, a: &Analysis, measured_origin: 
     Figure { name: name.into(), title: title.into(), x_label: "frequency (Hz)".into(), y_label: format!("|H| (dB re 1 {unit})"), series }
 }
 
+/// An FRF set in the layout of `recording::frf`, for other tools (the
+/// sdypy-EMA comparison reads it): one column pair per output/reference.
+pub fn frf_export(set: &FrfSet) -> recording::frf::MeasuredFrf {
+    let pairs: Vec<(usize, usize)> = set.frf_pairs().collect();
+    recording::frf::MeasuredFrf {
+        freq_hz: set.freq_hz.clone(),
+        channels: set.frf_names(),
+        h: pairs.iter().map(|&(o, i)| set.h[o][i].iter().map(|v| (v.re, v.im)).collect()).collect(),
+        units: vec![set.kind.unit().to_string(); pairs.len()],
+    }
+}
+
 /// Prints the modal table.
 pub fn print(a: &Analysis) {
     println!("{}{}", a.files.join(", "), if a.emulated { " — EMULATED recording" } else { "" });
@@ -423,11 +444,11 @@ pub fn print(a: &Analysis) {
     for h in a.hits.iter().filter(|h| h.rejected.is_some()) {
         println!("rejected hit at {:.4} s (file {}): {}", h.time_s, h.record + 1, h.rejected.as_deref().unwrap_or(""));
     }
-    println!("{:>4} {:>12} {:>9} {:>9} {:>8} {:>7} {:>7} {:>7} {:>7}", "mode", "f (Hz)", "sd", "zeta (%)", "sd", "n", "MPC", "MPD", "contr.");
+    println!("{:>4} {:>12} {:>9} {:>9} {:>8} {:>7} {:>7} {:>7} {:>7} {:>7}", "mode", "f (Hz)", "sd", "zeta (%)", "sd", "n", "MPC", "MPD", "contr.", "local");
     for m in &a.modes {
         let sd = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.4}"));
         let n = m.estimates.map_or("-".to_string(), |(k, n)| format!("{k}/{n}"));
-        println!("{:>4} {:>12.4} {:>9} {:>9.4} {:>8} {:>7} {:>7.3} {:>7.1} {:>7.3}", m.mode, m.frequency_hz, sd(m.frequency_sd_hz), m.damping_percent, sd(m.damping_sd_percent), n, m.mpc, m.mpd_deg, m.contribution);
+        println!("{:>4} {:>12.4} {:>9} {:>9.4} {:>8} {:>7} {:>7.3} {:>7.1} {:>7.3} {:>7.3}", m.mode, m.frequency_hz, sd(m.frequency_sd_hz), m.damping_percent, sd(m.damping_sd_percent), n, m.mpc, m.mpd_deg, m.contribution, m.local_share);
     }
     for w in &a.warnings {
         println!("warning: {w}");
@@ -441,6 +462,10 @@ pub fn run(args: &IdentifyArgs) -> anyhow::Result<()> {
         let mut s = serde_json::to_string_pretty(&a)?;
         s.push('\n');
         output::write_atomic(p, s.as_bytes())?;
+        eprintln!("wrote {}", p.display());
+    }
+    if let Some(p) = &args.export_frf {
+        output::write_atomic(p, frf_export(a.frfs.as_ref().expect("analysis holds its FRFs")).to_csv().as_bytes())?;
         eprintln!("wrote {}", p.display());
     }
     if let Some(prefix) = &args.plots {

@@ -118,6 +118,9 @@ enum Task {
         /// Write PREFIX-stabilisation.svg/.csv and PREFIX-synthesis.svg/.csv.
         #[arg(long)]
         plots: Option<std::path::PathBuf>,
+        /// Write the FRFs the estimator was given as an FRF CSV here.
+        #[arg(long = "export-frf")]
+        export_frf: Option<std::path::PathBuf>,
         /// Also convert the (MCAP) recording to CSV here.
         #[arg(long = "export-csv")]
         export_csv: Option<std::path::PathBuf>,
@@ -154,7 +157,7 @@ fn main() -> std::process::ExitCode {
         Task::Study { records, theta_deg, mu_r, sliding_force_n, compression, csv } => {
             study_cli::run(&study_cli::StudyArgs { records, theta_deg, mu_r, sliding_force_n, compression, csv }).map(|()| std::process::ExitCode::SUCCESS)
         }
-        Task::Identify { files, force, band, modes, max_order, units, roving, excitation, exp_window, json, plots, export_csv } => (|| {
+        Task::Identify { files, force, band, modes, max_order, units, roving, excitation, exp_window, json, plots, export_frf, export_csv } => (|| {
             if let Some(out) = &export_csv {
                 let file = &files[0];
                 let bytes = std::fs::read(file).map_err(|e| anyhow::anyhow!("cannot read {}: {e}", file.display()))?;
@@ -180,6 +183,7 @@ fn main() -> std::process::ExitCode {
                 exponential: exp_window.as_deref().map(identify_cli::parse_exp_window).transpose()?,
                 json,
                 plots,
+                export_frf,
             };
             identify_cli::run(&args)
         })()

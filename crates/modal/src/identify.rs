@@ -63,6 +63,9 @@ pub struct Mode {
     pub mpd_deg: f64,
     /// Share of the synthesized FRFs' energy that this mode carries.
     pub contribution: f64,
+    /// Share of the synthesis near the mode's own resonance that it carries
+    /// (`LsfdFit::local_share`).
+    pub local_share: f64,
 }
 
 /// Counts of the estimator's work, reported like a solver's statistics.
@@ -89,7 +92,11 @@ pub struct EstimatorStats {
 pub struct ModalModel {
     pub band_hz: (f64, f64),
     pub modes: Vec<Mode>,
+    /// Stable poles fitted but not reported as modes ([`MIN_LOCAL_SHARE`]).
+    pub computational_poles: Vec<Mode>,
     pub diagram: StabilisationDiagram,
+    /// The LSFD of every mode and computational pole, in frequency order
+    /// (its per-pole vectors are indexed in that joint order).
     pub fit: LsfdFit,
     pub frf_names: Vec<String>,
     pub stats: EstimatorStats,
@@ -127,9 +134,9 @@ pub fn identify(set: &FrfSet, opts: &IdentifyOptions) -> Result<ModalModel, Moda
     let selected = select(&diagram, band, opts.modes)?;
     let poles: Vec<C64> = selected.iter().map(|s| s.pole.lambda).collect();
     let fit = lsfd(set, &poles, band)?;
+    let mut warnings = Vec::new();
     let pairs: Vec<(usize, usize)> = set.frf_pairs().collect();
     let added = opts.exponential_window_tau_s.map_or(0.0, |tau| 1.0 / tau);
-    let mut warnings = Vec::new();
     let mut modes = Vec::new();
     for (r, s) in selected.iter().enumerate() {
         let residues: Vec<C64> = fit.residues.iter().map(|v| v[r]).collect();
@@ -164,8 +171,10 @@ pub fn identify(set: &FrfSet, opts: &IdentifyOptions) -> Result<ModalModel, Moda
             shape: normalised(&raw),
             residues,
             contribution: fit.contribution[r],
+            local_share: fit.local_share[r],
         });
     }
+    let (modes, computational_poles) = if opts.modes.is_none() { split_weak(modes, &mut warnings) } else { (modes, Vec::new()) };
     if let Some(n) = opts.modes {
         if modes.len() < n {
             warnings.push(format!("{n} modes asked for, {} met the stability criteria", modes.len()));
@@ -188,7 +197,43 @@ pub fn identify(set: &FrfSet, opts: &IdentifyOptions) -> Result<ModalModel, Moda
         min_stable_links: diagram.min_stable_links(),
         synthesis_error: if den > 0.0 { (num / den).sqrt() } else { 0.0 },
     };
-    Ok(ModalModel { band_hz: band, modes, diagram, fit, frf_names: set.frf_names(), stats, warnings })
+    Ok(ModalModel { band_hz: band, modes, computational_poles, diagram, fit, frf_names: set.frf_names(), stats, warnings })
+}
+
+/// A stable chain whose mode carries less than this share of the synthesis
+/// within three half-power bandwidths of its own frequency, in every FRF,
+/// is not a mode the data show. On known systems with noise the modes carry
+/// over 0.9 and the chains fitted to noise under 0.001 (the test
+/// `poles_fitted_to_noise_are_not_reported_as_modes`); a mode a tenth as
+/// strong as its neighbours, near a node, still carries most of its own
+/// resonance in the FRF where it is seen best. On the real impact set of
+/// data/measured the shares spread from 0.003 to 1.3 with no clean gap: the
+/// poles between 0.04 and 0.2 are marginal either way, and their MPC and
+/// spread between hits say more. 0.1 is a tenth: a pole that changes the
+/// synthesis at its own resonance by less than a tenth is not reported.
+pub const MIN_LOCAL_SHARE: f64 = 0.10;
+
+/// With the automatic choice, the modes that carry under
+/// [`MIN_LOCAL_SHARE`] near their own frequency are moved out of `modes`
+/// (they stay in the LSFD fit, as the computational poles of PolyMAX do,
+/// where they model what lies beside the modes: a stronger neighbour's
+/// shape, out-of-band modes, the anti-aliasing filter), with a warning that
+/// names them. Nothing moves when every mode is weak: then the shares tell
+/// the user.
+fn split_weak(modes: Vec<Mode>, warnings: &mut Vec<String>) -> (Vec<Mode>, Vec<Mode>) {
+    let weak = modes.iter().filter(|m| m.local_share < MIN_LOCAL_SHARE).count();
+    if weak == 0 || weak == modes.len() {
+        return (modes, Vec::new());
+    }
+    let (kept, moved): (Vec<Mode>, Vec<Mode>) = modes.into_iter().partition(|m| m.local_share >= MIN_LOCAL_SHARE);
+    let named: Vec<String> = moved.iter().map(|m| format!("{:.2} Hz ({:.3})", m.frequency_hz, m.local_share)).collect();
+    warnings.push(format!(
+        "{} stable pole(s) kept in the fit as computational poles, not reported as modes: each carries under {:.0} % of the synthesis near its own frequency ({}); `--modes N` reports the N strongest chains instead",
+        moved.len(),
+        100.0 * MIN_LOCAL_SHARE,
+        named.join(", ")
+    ));
+    (kept, moved)
 }
 
 /// For each mode, the pole of `set` nearest to it at the mode's own order

@@ -36,6 +36,14 @@ pub struct LsfdFit {
     /// Per mode: the share of the model's energy over the band that the mode
     /// carries alone, summed over the FRFs (0 to about 1).
     pub contribution: Vec<f64>,
+    /// Per mode: the same share, but over the lines near the mode alone
+    /// (within three half-power bandwidths, 3 x 2 zeta f, and at least two
+    /// lines), in the FRF where it is largest: how much of the synthesis at
+    /// its own resonance the mode carries where it is seen best. A physical
+    /// mode dominates there (near 1), even when it is weak at most points; a
+    /// pole fitted to noise explains little of any FRF even at its own
+    /// frequency.
+    pub local_share: Vec<f64>,
 }
 
 fn basis(s: C64, k: i32, lambda: C64) -> (C64, C64) {
@@ -90,7 +98,17 @@ pub fn lsfd(set: &FrfSet, poles: &[C64], band_hz: (f64, f64)) -> Result<LsfdFit,
         return Err(ModalError::Numerical("the LSFD basis is rank-deficient: two poles coincide".into()));
     }
     let q = qr.q();
-    let mut fit = LsfdFit { poles: poles.to_vec(), residues: Vec::new(), lower: Vec::new(), upper: Vec::new(), lines: lines.clone(), synthesis: Vec::new(), error: Vec::new(), contribution: vec![0.0; m] };
+    let mut fit = LsfdFit { poles: poles.to_vec(), residues: Vec::new(), lower: Vec::new(), upper: Vec::new(), lines: lines.clone(), synthesis: Vec::new(), error: Vec::new(), contribution: vec![0.0; m], local_share: vec![0.0; m] };
+    let spacing = if nl > 1 { (set.freq_hz[lines[nl - 1]] - set.freq_hz[lines[0]]) / (nl - 1) as f64 } else { 0.0 };
+    let near: Vec<Vec<bool>> = poles
+        .iter()
+        .map(|l| {
+            let f_r = l.norm() / (2.0 * std::f64::consts::PI);
+            let half = (3.0 * 2.0 * (-l.re / l.norm()) * f_r).max(2.0 * spacing);
+            lines.iter().map(|&k| (set.freq_hz[k] - f_r).abs() <= half).collect()
+        })
+        .collect();
+
     let pairs: Vec<(usize, usize)> = set.frf_pairs().collect();
     let mut total_energy = 0.0;
     for &(o, i) in &pairs {
@@ -102,6 +120,7 @@ pub fn lsfd(set: &FrfSet, poles: &[C64], band_hz: (f64, f64)) -> Result<LsfdFit,
         let residues: Vec<C64> = (0..m).map(|r| C64::new(coef[2 * r], coef[2 * r + 1])).collect();
         let mut synth = Vec::with_capacity(nl);
         let (mut num, mut den) = (0.0, 0.0);
+        let (mut local_num, mut local_den) = (vec![0.0; m], vec![0.0; m]);
         for j in 0..nl {
             let v: C64 = (0..cols).map(|c| basis_c[(j, c)] * coef[c]).sum();
             num += (h[lines[j]] - v).norm_sqr();
@@ -109,10 +128,20 @@ pub fn lsfd(set: &FrfSet, poles: &[C64], band_hz: (f64, f64)) -> Result<LsfdFit,
             synth.push(v);
             total_energy += v.norm_sqr();
             for r in 0..m {
-                fit.contribution[r] += (basis_c[(j, 2 * r)] * coef[2 * r] + basis_c[(j, 2 * r + 1)] * coef[2 * r + 1]).norm_sqr();
+                let own = (basis_c[(j, 2 * r)] * coef[2 * r] + basis_c[(j, 2 * r + 1)] * coef[2 * r + 1]).norm_sqr();
+                fit.contribution[r] += own;
+                if near[r][j] {
+                    local_num[r] += own;
+                    local_den[r] += v.norm_sqr();
+                }
             }
         }
         fit.error.push(if den > 0.0 { (num / den).sqrt() } else { 0.0 });
+        for r in 0..m {
+            if local_den[r] > 0.0 {
+                fit.local_share[r] = fit.local_share[r].max(local_num[r] / local_den[r]);
+            }
+        }
         fit.residues.push(residues);
         fit.lower.push(coef[2 * m]);
         fit.upper.push(coef[2 * m + 1]);

@@ -183,3 +183,26 @@ fn every_hit_rejected_is_an_error_with_the_reasons() {
     let e = impact_frfs(&[rec], &ImpactOptions { exponential: ExpWindow::None, ..Default::default() }).unwrap_err();
     assert!(e.to_string().contains("double hit"), "{e}");
 }
+
+#[test]
+fn poles_fitted_to_noise_are_not_reported_as_modes() {
+    // Six modes to 900 Hz on 0.02 Hz lines to 1024 Hz (51,200 lines), with noise of 0.5 % of
+    // each line's value: the stabilisation finds stable chains in the noise
+    // above the last mode, which carry almost nothing at their own
+    // frequency. They stay in the fit as computational poles and are named
+    // in a warning, never listed as modes.
+    let modes = [(48.3, 0.008), (131.5, 0.006), (257.0, 0.005), (425.2, 0.004), (634.8, 0.004), (887.1, 0.003)];
+    let sys = KnownSystem::beam_like(&modes, 9);
+    let mut set = sys.frf_set(&grid(0.02, 1024.0), FrfKind::Accelerance);
+    let mut noise = Noise::new(7);
+    for v in set.h.iter_mut().flatten().flatten() {
+        let scale = 0.005 * v.norm();
+        *v += C64::new(scale * noise.normal(), scale * noise.normal());
+    }
+    let model = identify(&set, &IdentifyOptions::default()).unwrap();
+    check(&sys, &model, 1e-4, 0.01, 0.999);
+    assert!(!model.computational_poles.is_empty(), "this set is expected to show noise chains; if the estimator no longer finds any, the test no longer tests the split");
+    assert!(model.computational_poles.iter().all(|p| p.local_share < modal::identify::MIN_LOCAL_SHARE));
+    assert!(model.modes.iter().all(|m| m.local_share > 0.9), "{:?}", model.modes.iter().map(|m| m.local_share).collect::<Vec<_>>());
+    assert!(model.warnings.iter().any(|w| w.contains("computational poles")), "{:?}", model.warnings);
+}

@@ -98,6 +98,28 @@ pub fn parse_frf_csv(text: &str, origin: &str) -> Result<MeasuredFrf, RecordingE
     Ok(MeasuredFrf { freq_hz, channels, h, units })
 }
 
+impl MeasuredFrf {
+    /// The CSV that [`parse_frf_csv`] reads back: the header with each
+    /// channel's unit, then one line per frequency, every number written in
+    /// Rust's shortest round-trip form (so a written file reads back exactly).
+    pub fn to_csv(&self) -> String {
+        let mut s = String::from("freq_hz");
+        for (c, u) in self.channels.iter().zip(&self.units) {
+            let unit = if u.is_empty() { String::new() } else { format!(" [{u}]") };
+            s.push_str(&format!(",{c}_re{unit},{c}_im{unit}"));
+        }
+        s.push('\n');
+        for (k, f) in self.freq_hz.iter().enumerate() {
+            s.push_str(&f.to_string());
+            for ch in &self.h {
+                s.push_str(&format!(",{},{}", ch[k].0, ch[k].1));
+            }
+            s.push('\n');
+        }
+        s
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -117,6 +139,16 @@ mod tests {
         assert_eq!(f.freq_hz.len(), 10);
         assert_eq!(f.h[0][2], (0.2, -0.2));
         assert!(is_frf_csv(&sample()));
+    }
+
+    #[test]
+    fn writes_what_it_reads() {
+        let mut f = parse_frf_csv(&sample(), "t.csv").unwrap();
+        f.units = vec!["(m/s^2)/N".into()];
+        f.h[0][3] = (1.0 / 3.0, -2e-300);
+        let back = parse_frf_csv(&f.to_csv(), "back.csv").unwrap();
+        assert_eq!(back, f);
+        assert!(f.to_csv().starts_with("freq_hz,f1_re [(m/s^2)/N],f1_im [(m/s^2)/N]\n"));
     }
 
     #[test]

@@ -76,7 +76,7 @@ fn modal_table(name: &str, caption: String, a: &Analysis) -> Table {
     Table {
         name: name.into(),
         caption,
-        header: ["mode", "f (Hz)", "sd f (Hz)", "zeta (%)", "sd zeta (%)", "estimates", "MPC", "MPD (deg)", "contribution", "stable links"].iter().map(|s| s.to_string()).collect(),
+        header: ["mode", "f (Hz)", "sd f (Hz)", "zeta (%)", "sd zeta (%)", "estimates", "MPC", "MPD (deg)", "contribution", "local share", "stable links"].iter().map(|s| s.to_string()).collect(),
         rows: a
             .modes
             .iter()
@@ -91,6 +91,7 @@ fn modal_table(name: &str, caption: String, a: &Analysis) -> Table {
                     format!("{:.3}", m.mpc),
                     format!("{:.1}", m.mpd_deg),
                     format!("{:.3}", m.contribution),
+                    format!("{:.3}", m.local_share),
                     m.stable_links.to_string(),
                 ]
             })
@@ -108,7 +109,7 @@ fn shown_files(set: &MeasuredSet) -> String {
 pub fn run(_inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let mut paragraphs = vec![
         "Each set is identified exactly as it is, with the options a user would give (`cargo xtask identify FILES`): the same code path as the command line. None of the three sources publishes reference modal values, so nothing here can be checked against a truth; what can be checked is the agreement between hits and files (the spreads), the synthesis error of the identified model against the measured FRFs, and the agreement with an independent estimator (sdypy-EMA, below).".to_string(),
-        "Estimator: poly-reference LSCF over model orders (Guillaume et al. 2003; Peeters et al. 2004), a stabilisation diagram with PolyMAX's criteria (frequency 1 %, damping 5 %, shape MAC 0.98), poles chosen automatically as chains of stable poles across orders, and LSFD residues with lower and upper residuals. MPC near 1 and MPD near 0 mark a normal (physical) mode; a mode with a contribution of a few thousandths is weak in these FRFs and may be numerical.".to_string(),
+        "Estimator: poly-reference LSCF over model orders (Guillaume et al. 2003; Peeters et al. 2004), a stabilisation diagram with PolyMAX's criteria (frequency 1 %, damping 5 %, shape MAC 0.98), poles chosen automatically as chains of stable poles across orders, and LSFD residues with lower and upper residuals. MPC near 1 and MPD near 0 mark a normal (physical) mode. The contribution is a mode's share of the synthesis over the whole band (small for low modes of an accelerance); the local share is its share within three half-power bandwidths of its own frequency, in the FRF where it is largest. A stable chain whose local share is under 0.1 is kept in the fit as a computational pole (it models a neighbour's shape, out-of-band modes or the anti-aliasing filter) and named in the set's warnings, not listed as a mode.".to_string(),
     ];
     let mut tables = Vec::new();
     let mut figures = Vec::new();
@@ -137,7 +138,7 @@ pub fn run(_inputs: &Inputs) -> anyhow::Result<StageOutput> {
         figures.push(FigureRef { figure: sy, caption: format!("{}: measured FRFs (solid) against the LSFD synthesis of the identified modes (dashed), over the band fitted.", set.title) });
     }
     if let Some(t) = sdypy_table()? {
-        paragraphs.push("Agreement with an independent estimator: sdypy-EMA 0.31 (its LSCF poles at its highest order, the one nearest to each of ours, and its LSFD constants) on the same FRFs, run by tests/sdypy/compare.py, which CI runs and which fails on disagreement; its results are recorded in data/measured/sdypy-ema.json with `python3 tests/sdypy/compare.py --record`. Tolerances (in the script, with their reasons): synthetic, noise-free: 1e-4 in f, 2 % in damping, MAC 0.999; pyuff (1 Hz lines, half-power widths under one line): 0.05 % in f, 40 % in damping, MAC 0.95.".into());
+        paragraphs.push("Agreement with an independent estimator: sdypy-EMA 0.31 on the same FRFs, run by tests/sdypy/compare.py in CI; its results are recorded in data/measured/sdypy-ema.json with `python3 tests/sdypy/compare.py --record`. On the synthetic set and the pyuff accelerances, where the comparison is well posed, sdypy's LSCF poles are its stable poles nearest each of ours (its own criteria, frequency 0.1 % and damping 5 %), and the script fails CI on disagreement: synthetic, noise-free: 1e-4 in f, 2 % in damping, MAC 0.999; pyuff (1 Hz lines, half-power widths under one line): 0.05 % in f, 40 % in damping, MAC 0.95. On the impact and sweep recordings our chain computes the FRFs (`identify --export-frf`) and both estimators fit those lines; sdypy's estimate of a mode is the median of its stable poles within a half-power bandwidth (2 zeta f, at least two lines) of ours, with the exponential window's decay taken off its poles as off ours. The tolerance there is three times our own standard deviation over hits or files (at least half a line in f, 10 % in damping), the scatter one estimator shows on this data; only modes our quality figures call physical (MPC at least 0.9, contribution at least 1 %) are judged. These rows are reported, not enforced: where they disagree, the estimators' dependence on model order and band exceeds the scatter between two hits (ours gives mode 1 of the impact set 0.377 % damping over the full band and 0.266 % over 15-25 Hz), so the between-hit spread understates the uncertainty of a damping ratio on this record.".into());
         tables.push(t);
     }
     let section = Section {
@@ -163,14 +164,32 @@ fn sdypy_table() -> anyhow::Result<Option<Table>> {
     for (set, modes) in v["sets"].as_object().into_iter().flatten() {
         for m in modes.as_array().into_iter().flatten() {
             let g = |k: &str| m[k].as_f64().unwrap_or(f64::NAN);
-            rows.push(vec![set.clone(), format!("{}", m["mode"]), format!("{:.4}", g("ours_hz")), format!("{:.4}", g("sdypy_hz")), format!("{:.5}", 100.0 * g("ours_zeta")), format!("{:.5}", 100.0 * g("sdypy_zeta")), format!("{:.4}", g("mac")), if m["agree"].as_bool() == Some(true) { "agree".into() } else { "DISAGREE".into() }]);
+            let tol = |k: &str, scale: f64, digits: usize| m[k].as_f64().map_or("-".to_string(), |v| format!("{:.digits$}", v * scale));
+            let verdict = match m["agree"].as_bool() {
+                Some(true) => "agree",
+                Some(false) => "DISAGREE",
+                None => "not judged (MPC < 0.9 or contribution < 1 %)",
+            };
+            rows.push(vec![
+                set.clone(),
+                format!("{}", m["mode"]),
+                format!("{:.4}", g("ours_hz")),
+                format!("{:.4}", g("sdypy_hz")),
+                tol("f_tol_hz", 1.0, 4),
+                format!("{:.4}", 100.0 * g("ours_zeta")),
+                format!("{:.4}", 100.0 * g("sdypy_zeta")),
+                tol("zeta_tol", 100.0, 4),
+                format!("{:.4}", g("mac")),
+                m["sdypy_stable_poles"].as_u64().map_or("-".into(), |n| n.to_string()),
+                verdict.into(),
+            ]);
         }
     }
     anyhow::ensure!(rows.iter().flatten().all(|c| !c.contains("NaN")), "{}: a value is missing", paths::shown(&p));
     Ok(Some(Table {
         name: "measured-sdypy-agreement".into(),
-        caption: "Our LSCF/LSFD against sdypy-EMA on the same FRFs (synthetic: four known modes, two of them 1.5 % apart; pyuff: the measured accelerances)".into(),
-        header: ["set", "mode", "f ours (Hz)", "f sdypy (Hz)", "zeta ours (%)", "zeta sdypy (%)", "MAC", "verdict"].iter().map(|s| s.to_string()).collect(),
+        caption: "Our LSCF/LSFD against sdypy-EMA on the same FRFs (synthetic: four known modes, two of them 1.5 % apart; pyuff: the measured accelerances; impact and sweep: the FRFs our chain computed from those recordings)".into(),
+        header: ["set", "mode", "f ours (Hz)", "f sdypy (Hz)", "tol f (Hz)", "zeta ours (%)", "zeta sdypy (%)", "tol zeta (%)", "MAC", "sdypy stable poles", "verdict"].iter().map(|s| s.to_string()).collect(),
         rows,
         shown_rows: 0,
     }))

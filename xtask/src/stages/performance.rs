@@ -47,7 +47,8 @@ pub fn run(_inputs: &Inputs) -> anyhow::Result<StageOutput> {
                 Some(target) => format!("under {} ms: NOT met ({:.1} x the target)", ms(target), t.median_ms / target),
                 None => "-".into(),
             };
-            vec![t.name.clone(), t.what.clone(), ms(t.median_ms), ms(t.best_ms), t.runs.to_string(), verdict, t.detail.clone()]
+            let peer = t.peer.as_ref().map_or("-".into(), |p| format!("{}: {} ms, {:.1} x ours", p.tool, ms(p.median_ms), p.median_ms / t.median_ms));
+            vec![t.name.clone(), t.what.clone(), ms(t.median_ms), ms(t.best_ms), t.runs.to_string(), verdict, peer, t.detail.clone()]
         })
         .collect();
     let mut paragraphs = vec![
@@ -75,7 +76,7 @@ pub fn run(_inputs: &Inputs) -> anyhow::Result<StageOutput> {
             tables: vec![Table {
                 name: "performance".into(),
                 caption: "Benchmarks (ms)".into(),
-                header: ["benchmark", "what", "median (ms)", "best (ms)", "runs", "target", "solver statistics / sizes"].iter().map(|s| s.to_string()).collect(),
+                header: ["benchmark", "what", "median (ms)", "best (ms)", "runs", "target", "peer tool on the same input", "solver statistics / sizes"].iter().map(|s| s.to_string()).collect(),
                 rows,
                 shown_rows: 0,
             }],
