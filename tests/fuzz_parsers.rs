@@ -41,11 +41,14 @@ enum TextEdit {
     SwapLines(f64, f64),
     Truncate(f64),
     ReplaceNumber(f64, &'static str),
+    /// A number of the first five lines (where headers declare sizes and
+    /// steps) replaced, with large but valid counts among the tokens.
+    ReplaceHeaderNumber(f64, &'static str),
     Insert(f64, char),
     DeleteChars(f64, usize),
 }
 
-const TOKENS: [&str; 14] = ["nan", "NaN", "inf", "-inf", "1e999", "-1", "0", "-0", "", "abc", "1e-320", "99999999999999999999999", "0x10", "1,5"];
+const TOKENS: [&str; 17] = ["nan", "NaN", "inf", "-inf", "1e999", "-1", "0", "-0", "", "abc", "1e-320", "99999999999999999999999", "0x10", "1,5", "999999999999", "4294967296", "18446744073709551615"];
 const CHARS: [char; 14] = [',', '"', '=', '[', ']', '{', '}', '\n', '#', '.', '-', 'e', ' ', '\u{e9}'];
 
 fn text_edit() -> impl Strategy<Value = TextEdit> {
@@ -56,6 +59,7 @@ fn text_edit() -> impl Strategy<Value = TextEdit> {
         (p(), p()).prop_map(|(a, b)| TextEdit::SwapLines(a, b)),
         p().prop_map(TextEdit::Truncate),
         (p(), proptest::sample::select(&TOKENS[..])).prop_map(|(a, t)| TextEdit::ReplaceNumber(a, t)),
+        (p(), proptest::sample::select(&TOKENS[..])).prop_map(|(a, t)| TextEdit::ReplaceHeaderNumber(a, t)),
         (p(), proptest::sample::select(&CHARS[..])).prop_map(|(a, c)| TextEdit::Insert(a, c)),
         (p(), 1..40usize).prop_map(|(a, n)| TextEdit::DeleteChars(a, n)),
     ]
@@ -118,6 +122,14 @@ fn apply(base: &str, edits: &[TextEdit]) -> String {
             }
             TextEdit::ReplaceNumber(p, t) => {
                 let n = numbers(&s);
+                if !n.is_empty() {
+                    let (a, b) = n[at(*p, n.len())];
+                    s.replace_range(a..b, t);
+                }
+            }
+            TextEdit::ReplaceHeaderNumber(p, t) => {
+                let head = s.split('\n').take(5).map(|l| l.len() + 1).sum::<usize>().min(s.len());
+                let n: Vec<(usize, usize)> = numbers(&s).into_iter().filter(|&(_, b)| b <= head).collect();
                 if !n.is_empty() {
                     let (a, b) = n[at(*p, n.len())];
                     s.replace_range(a..b, t);

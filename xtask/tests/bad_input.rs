@@ -53,6 +53,8 @@ fn malformed_records_are_named_by_study() {
     let cases: Vec<(&str, String, Vec<&str>)> = vec![
         ("bad-header.AT2", good.replacen(&header_line, "this is not a count line", 1), vec!["line 4"]),
         ("npts.AT2", good.replacen("NPTS=   7817", "NPTS=   7818", 1), vec!["7818", "7817"]),
+        // Once an abort allocating 8 TB, with a backtrace and no file named.
+        ("huge.AT2", good.replacen("NPTS=   7817", "NPTS= 999999999999", 1), vec!["line 4", "NPTS = 999999999999", "more than a file of"]),
         ("text.AT2", good.replacen(" .", " x.", 1), vec!["line"]),
         ("empty.AT2", String::new(), vec![]),
         ("units.AT2", good.replacen("UNITS OF G", "UNITS OF CM/S/S", 1), vec!["G"]),
@@ -115,6 +117,7 @@ fn malformed_parameter_files_are_named() {
         ("bearing.toml", "theta = { value = 5.0,", "theta = { value = 95.0,", vec!["bearing.toml", "theta"]),
         ("bearing.toml", "d = { value = 1.20,", "d = { value = 0.0,", vec!["bearing.toml", "d"]),
         ("study.toml", "rtol = { value = 1e-6,", "rtol = { value = \"small\",", vec!["study.toml", "rtol"]),
+        ("building.toml", "elements_per_storey = 4", "elements_per_storey = 1000000000", vec!["building.toml", "elements_per_storey", "1 to 64"]),
     ];
     for (i, (file, from, to, parts)) in cases.into_iter().enumerate() {
         let data = dir().join(format!("data-{i}"));

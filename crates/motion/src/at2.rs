@@ -39,6 +39,8 @@ pub enum MotionError {
     NotANumber { origin: String, line: usize, column: usize, text: String },
     #[error("{origin}, line {line}: value {value} is not finite")]
     NotFinite { origin: String, line: usize, value: String },
+    #[error("{origin}, line 4: the header says NPTS = {npts}, more than a file of {bytes} bytes can hold (at most {most} values, each a digit and a separator)")]
+    ImpossibleCount { origin: String, npts: usize, bytes: usize, most: usize },
     #[error("{origin}: the header says NPTS = {npts} but the file holds {found} values")]
     CountMismatch { origin: String, npts: usize, found: usize },
     #[error("{origin}, line 4: DT = {dt} s is not a positive time step")]
@@ -79,6 +81,12 @@ pub fn parse_at2(text: &str, origin: &str) -> Result<Record, MotionError> {
     let (npts, dt) = parse_count_line(lines[3]).ok_or_else(|| MotionError::BadCountLine { origin: origin.into(), found: lines[3].trim().into() })?;
     if !(dt.is_finite() && dt > 0.0) {
         return Err(MotionError::BadStep { origin: origin.into(), dt });
+    }
+    // The declared count is bounded by the file before it sizes anything: a
+    // header claiming 10^12 samples once aborted the process allocating 8 TB.
+    let most = text.len() / 2 + 1;
+    if npts > most {
+        return Err(MotionError::ImpossibleCount { origin: origin.into(), npts, bytes: text.len(), most });
     }
     let mut accel = Vec::with_capacity(npts);
     for (i, line) in lines.iter().enumerate().skip(4) {
@@ -137,6 +145,8 @@ mod tests {
         let e = parse_at2(&NGA.replace("UNITS OF G", "UNITS OF CM/S/S"), "t.AT2").unwrap_err();
         assert!(matches!(e, MotionError::WrongUnit { .. }), "{e}");
         assert!(matches!(parse_at2("", "t.AT2").unwrap_err(), MotionError::TruncatedHeader { .. }));
+        let e = parse_at2(&NGA.replace("NPTS=      3", "NPTS= 999999999999"), "t.AT2").unwrap_err();
+        assert!(e.to_string().starts_with("t.AT2, line 4: the header says NPTS = 999999999999, more than a file of"), "{e}");
         let e = parse_at2(&NGA.replace("NPTS=      3, DT=   .0100 SEC,", "garbage"), "t.AT2").unwrap_err();
         assert!(matches!(e, MotionError::BadCountLine { .. }), "{e}");
         let e = parse_at2(&NGA.replace(".5E-01", "NaN"), "t.AT2").unwrap_err();

@@ -158,8 +158,12 @@ impl BuildingFile {
         f.density.si_positive("frame.density", "kg/m")?;
         f.k_beta.si_positive("frame.k_beta", "N m/rad")?;
         f.column_count.si_positive("frame.column_count", "1")?;
-        if f.elements_per_storey == 0 {
-            return Err(ParamError::Invalid { field: "frame.elements_per_storey".into(), reason: "must be at least 1".into() });
+        // Bounded before the dense matrices are sized from it: 64 elements a
+        // storey puts 190 DOFs in each storey's columns, beyond which the
+        // frequencies no longer move (4 already gives Table 1 to 0.01 %) and
+        // the dense eigen-solution only grows as DOFs^3.
+        if f.elements_per_storey == 0 || f.elements_per_storey > 64 {
+            return Err(ParamError::Invalid { field: "frame.elements_per_storey".into(), reason: format!("{} elements: must be 1 to 64", f.elements_per_storey) });
         }
         let z = self.damping.zeta_exp.si_positive("damping.zeta_exp", "1")?;
         let fe = self.damping.f_exp.si_positive("damping.f_exp", "Hz")?;

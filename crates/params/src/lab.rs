@@ -55,6 +55,9 @@ pub struct RandomBase {
     pub seed: u64,
 }
 
+/// The most samples an emulated channel may hold.
+pub const MAX_SAMPLES: f64 = 2e7;
+
 impl EmulatorFile {
     pub fn parse(text: &str, origin: &str) -> Result<Self, ParamError> {
         let f: EmulatorFile = toml::from_str(text).map_err(|e| ParamError::Toml { origin: origin.into(), message: e.to_string() })?;
@@ -83,6 +86,17 @@ impl EmulatorFile {
                 ("random_base.rms", &f.random_base.rms, "m/s^2"),
             ] {
                 q.si_positive(name, u)?;
+            }
+            // Sizes bounded before anything is allocated from them: 2e7
+            // samples a channel (160 MB) is 80 times the paper's 516 s at
+            // 500 Hz; a mistyped duration or rate gets this error, not an
+            // abort allocating terabytes.
+            let rate = f.impact.sample_rate.si_positive("impact.sample_rate", "Hz")?;
+            for (name, q) in [("impact.duration", &f.impact.duration), ("random_base.duration", &f.random_base.duration)] {
+                let samples = q.si_positive(name, "s")? * rate;
+                if samples > MAX_SAMPLES {
+                    return Err(ParamError::Invalid { field: name.into(), reason: format!("{samples:.3e} samples at impact.sample_rate = {rate} Hz, more than the {MAX_SAMPLES:.0e} a channel may hold") });
+                }
             }
             if f.impact.impact_floor == 0 || f.impact.impact_floor > 4 {
                 return Err(ParamError::Invalid { field: "impact.impact_floor".into(), reason: "must be a floor, 1..=4".into() });

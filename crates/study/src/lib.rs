@@ -179,12 +179,38 @@ mod tests {
 
     #[test]
     fn results_do_not_depend_on_the_thread_count() {
-        let s = sdof();
-        let a: Vec<f64> = (0..300).map(|i| ((i as f64) * 0.37).sin()).collect();
-        let jobs: Vec<Job> = (0..8).map(|_| Job { structure: &s, dt_s: 0.01, accel_m_s2: &a }).collect();
+        // Jobs that differ: bearings (TR-BDF2, nonlinear) and fixed bases,
+        // records of different lengths and amplitudes, so that every result
+        // is different, the jobs take different times, and a result landing
+        // in another job's place would show.
+        use bearing::{BearingParams, FrictionModel};
+        let m = 7.58;
+        let b = BearingParams { theta_rad: 5f64.to_radians(), mu_r: 0.005, sliding_force_n: 0.0, d_m: 1.2e-3, carried_mass_kg: m, friction: FrictionModel::PreSlip, sliding_friction: FrictionModel::PreSlip };
+        let isolated = Structure::single_dof(m, 0.0, 0.0, Some(b));
+        let fixed = sdof();
+        let records: Vec<Vec<f64>> = (0..8).map(|k| (0..(150 + 90 * k)).map(|i| (1.0 + 0.7 * k as f64) * ((i as f64) * (0.21 + 0.03 * k as f64)).sin()).collect()).collect();
+        let jobs: Vec<Job> = records.iter().enumerate().map(|(k, a)| Job { structure: if k % 4 == 3 { &fixed } else { &isolated }, dt_s: 0.01, accel_m_s2: a }).collect();
         let tol = Tolerances::default();
         let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(|| run_all(&jobs, &tol));
         let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap().install(|| run_all(&jobs, &tol));
+        let one: Vec<Peaks> = one.into_iter().map(Result::unwrap).collect();
+        let two: Vec<Peaks> = two.into_iter().map(Result::unwrap).collect();
         assert_eq!(one, two);
+        // Each result is its own job's, run alone.
+        for (k, j) in jobs.iter().enumerate() {
+            let alone = match j.structure.bearing {
+                None => linear_peaks(j.structure, j.dt_s, j.accel_m_s2),
+                Some(_) => isolated_peaks(j.structure, j.dt_s, j.accel_m_s2, &tol),
+            };
+            assert_eq!(alone.unwrap(), two[k], "job {k}");
+        }
+        // The test can fail: the results differ pairwise, so any reordering
+        // would be caught by the comparisons above.
+        for a in 0..one.len() {
+            for b in a + 1..one.len() {
+                assert_ne!(one[a], one[b], "jobs {a} and {b} give the same peaks");
+            }
+        }
+        assert!(one.iter().filter(|p| p.stats.is_some()).all(|p| p.stats.as_ref().unwrap().steps > 0), "the isolated jobs ran TR-BDF2");
     }
 }
