@@ -10,7 +10,7 @@ use dynamics::building::{fixed_base, on_bearings, Discretisation};
 
 use crate::reproduce::Inputs;
 use crate::stages::isolated::frame_and_damping;
-use crate::stages::table2::{damping_of, design_bearings, ratio_row, study_tolerances, RESPONSES};
+use crate::stages::table2::{design_bearings, ratio_row, study_tolerances, RESPONSES};
 use crate::{output, paths};
 
 pub struct StudyArgs {
@@ -52,7 +52,7 @@ pub fn run(args: &StudyArgs) -> anyhow::Result<()> {
     let fixed = fixed_base(&spec, &ray, Discretisation::Levels)?;
     let iso: Vec<_> = designs
         .iter()
-        .map(|(_, b)| on_bearings(&spec, &ray, damping_of(readings.damping), *b, Discretisation::Levels))
+        .map(|(_, b)| on_bearings(&spec, &ray, readings.damping, *b, Discretisation::Levels))
         .collect::<Result<_, _>>()?;
     let tol = study_tolerances(&inputs);
     let mut jobs = Vec::new();

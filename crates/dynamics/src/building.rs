@@ -9,16 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::structure::Structure;
 use crate::SolveError;
 
-/// How viscous damping acts once the base is free.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum IsolatedDamping {
-    /// The fixed-base Rayleigh matrix on the drifts relative to the base:
-    /// C = L^T C_fixed L with L = [-Gamma | I].  The isolation DOF is damped
-    /// only by the bearing's friction.
-    SuperstructureRelative,
-    /// alpha M + beta K of the whole isolated model, the base DOF included.
-    RayleighWhole,
-}
+pub use frame::IsolatedDamping;
 
 /// Which discretisation to integrate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

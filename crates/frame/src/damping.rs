@@ -6,6 +6,20 @@ use serde::{Deserialize, Serialize};
 
 use crate::FrameError;
 
+/// How viscous damping acts once the base is free (the paper's Section 2
+/// leaves it open; `data/bearing.toml` and `data/study.toml` name the
+/// reading, and the report scores both).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IsolatedDamping {
+    /// The fixed-base Rayleigh matrix on the drifts relative to the base:
+    /// C = L^T C_fixed L with L = [-Gamma | I].  The isolation DOF is damped
+    /// only by the bearing's friction.
+    SuperstructureRelative,
+    /// alpha M + beta K of the whole isolated model, the base DOF included.
+    RayleighWhole,
+}
+
 /// Rayleigh coefficients: `alpha_per_s` multiplies M (1/s), `beta_s` K (s).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Rayleigh {

@@ -14,7 +14,7 @@ pub mod model;
 pub mod reduced;
 pub mod state_space;
 
-pub use damping::Rayleigh;
+pub use damping::{IsolatedDamping, Rayleigh};
 pub use modal::{lateral_modes, solve, LateralMode, Modes};
 pub use model::{Assembled, BaseCondition, ColumnMass, ColumnSection, Dof, DofKind, FrameSpec, LevelRestraint};
 pub use state_space::{state_space, StateSpace};

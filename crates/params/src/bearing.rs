@@ -100,16 +100,9 @@ pub enum Pull {
     BaseOnly,
 }
 
-/// The damping matrix of the building on bearings.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum IsolatedDamping {
-    /// The fixed-base Rayleigh matrix acting on the storey drifts relative to
-    /// the base: no viscous damping of the isolation DOF.
-    SuperstructureRelative,
-    /// alpha M + beta K of the whole isolated model, the base DOF included.
-    RayleighWhole,
-}
+/// The damping matrix of the building on bearings (one enum for the files
+/// and the models).
+pub use frame::IsolatedDamping;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

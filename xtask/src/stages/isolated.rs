@@ -3,7 +3,7 @@
 //! claim that the classical Runge-Kutta method was unstable and costly.
 
 use bearing::G;
-use dynamics::building::{on_bearings, Discretisation, IsolatedDamping};
+use dynamics::building::{on_bearings, Discretisation};
 use dynamics::{band_limited_random, simulate, GroundMotion, InitialState, Method, OdeSystem, Response, SolveError, Structure, System, Tolerances};
 use frame::{BaseCondition, ColumnMass, FrameSpec, Rayleigh};
 use nalgebra::{Complex, DMatrix, DVector};
@@ -28,13 +28,6 @@ pub fn frame_and_damping(inputs: &Inputs) -> anyhow::Result<(FrameSpec, Rayleigh
     Ok((spec.clone(), b.rayleigh(&b.readings.rayleigh, &omegas)?))
 }
 
-fn damping_of(r: params::bearing::IsolatedDamping) -> IsolatedDamping {
-    match r {
-        params::bearing::IsolatedDamping::SuperstructureRelative => IsolatedDamping::SuperstructureRelative,
-        params::bearing::IsolatedDamping::RayleighWhole => IsolatedDamping::RayleighWhole,
-    }
-}
-
 /// The building on bearings under `readings`, in the given discretisation.
 pub fn isolated_structure(inputs: &Inputs, readings: &BearingReadings, disc: Discretisation) -> anyhow::Result<Structure> {
     let (mut spec, ray) = frame_and_damping(inputs)?;
@@ -44,7 +37,7 @@ pub fn isolated_structure(inputs: &Inputs, readings: &BearingReadings, disc: Dis
     }
     let levels = frame::reduce_to_levels(&spec.assemble(BaseCondition::Isolated)?)?;
     let bearing = inputs.bearing.isolated_bearing(readings, levels.total_mass_kg(), spec.base_mass_kg)?;
-    Ok(on_bearings(&spec, &ray, damping_of(readings.isolated_damping), bearing, disc)?)
+    Ok(on_bearings(&spec, &ray, readings.isolated_damping, bearing, disc)?)
 }
 
 /// The released state after a pull to u0; the pull loaded the pre-slip spring.

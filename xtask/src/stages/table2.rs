@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 
 use bearing::{BearingParams, G};
-use dynamics::building::{fixed_base, on_bearings, Discretisation, IsolatedDamping};
+use dynamics::building::{fixed_base, on_bearings, Discretisation};
 use dynamics::{Structure, Tolerances};
 use frame::BaseCondition;
 use params::bearing::{si, IsolatedDamping as DampingReading};
@@ -47,13 +47,6 @@ struct Results {
     isolated: Vec<Vec<Vec<Peaks>>>,
     pgd_m: Vec<f64>,
     dampings: Vec<DampingReading>,
-}
-
-pub fn damping_of(r: DampingReading) -> IsolatedDamping {
-    match r {
-        DampingReading::SuperstructureRelative => IsolatedDamping::SuperstructureRelative,
-        DampingReading::RayleighWhole => IsolatedDamping::RayleighWhole,
-    }
 }
 
 /// The bearing of each design, with m_t and the friction model of data/bearing.toml.
@@ -105,7 +98,7 @@ fn compute(inputs: &Inputs) -> anyhow::Result<Results> {
     let designs = design_bearings(inputs)?;
     let iso_s: Vec<Vec<Structure>> = designs
         .iter()
-        .map(|(_, _, b)| dampings.iter().map(|d| on_bearings(&spec, &ray, damping_of(*d), *b, Discretisation::Levels)).collect::<Result<Vec<_>, _>>())
+        .map(|(_, _, b)| dampings.iter().map(|d| on_bearings(&spec, &ray, *d, *b, Discretisation::Levels)).collect::<Result<Vec<_>, _>>())
         .collect::<Result<_, _>>()?;
     let records: Vec<&motion::Record> = variants.iter().map(|v| &inputs.records[v.record][v.component]).collect();
     let mut jobs = Vec::new();
@@ -526,7 +519,7 @@ fn friction_law_readings(inputs: &Inputs, res: &Results, chosen: &StudyReadings)
             .iter()
             .map(|d| {
                 let b = BearingParams { friction: pair.0, sliding_friction: pair.1, ..designs[*d].2 };
-                res.dampings.iter().map(|r| on_bearings(&spec, &ray, damping_of(*r), b, Discretisation::Levels)).collect::<Result<Vec<_>, _>>()
+                res.dampings.iter().map(|r| on_bearings(&spec, &ray, *r, b, Discretisation::Levels)).collect::<Result<Vec<_>, _>>()
             })
             .collect::<Result<_, _>>()?;
         let mut jobs = Vec::new();
@@ -632,7 +625,7 @@ fn tolerance_sensitivity(inputs: &Inputs, chosen: &StudyReadings) -> anyhow::Res
     let levels = [1.0, 10.0, 100.0];
     let (spec, ray) = frame_and_damping(inputs)?;
     let b0 = design_bearings(inputs)?.first().ok_or_else(|| anyhow::anyhow!("data/study.toml names no design"))?.2;
-    let s0 = on_bearings(&spec, &ray, damping_of(chosen.damping), b0, Discretisation::Levels)?;
+    let s0 = on_bearings(&spec, &ray, chosen.damping, b0, Discretisation::Levels)?;
     let mut runs = Vec::new();
     for (ri, rec) in inputs.study.record.iter().enumerate() {
         let r = &inputs.records[ri][chosen.components[ri] - 1];
@@ -738,7 +731,7 @@ fn design_chart(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyho
     for f in SLIDING_N {
         for t in THETAS_DEG {
             let b = BearingParams { theta_rad: t.to_radians(), sliding_force_n: f, ..base };
-            structures.push(((t, f), on_bearings(&spec, &ray, damping_of(chosen.damping), b, Discretisation::Levels)?));
+            structures.push(((t, f), on_bearings(&spec, &ray, chosen.damping, b, Discretisation::Levels)?));
         }
     }
     let jobs: Vec<Job> = structures
@@ -807,7 +800,7 @@ pub fn chosen_runs(inputs: &Inputs) -> anyhow::Result<usize> {
     let fixed = fixed_base(&spec, &ray, Discretisation::Levels)?;
     let iso: Vec<Structure> = design_bearings(inputs)?
         .iter()
-        .map(|(_, _, b)| on_bearings(&spec, &ray, damping_of(chosen.damping), *b, Discretisation::Levels))
+        .map(|(_, _, b)| on_bearings(&spec, &ray, chosen.damping, *b, Discretisation::Levels))
         .collect::<Result<_, _>>()?;
     let mut jobs = Vec::new();
     for (ri, rec) in inputs.study.record.iter().enumerate() {
@@ -832,7 +825,7 @@ pub fn one_isolated_run(inputs: &Inputs) -> anyhow::Result<(String, dynamics::So
     let chosen = &inputs.study.readings;
     let (spec, ray) = frame_and_damping(inputs)?;
     let (_, design, b) = design_bearings(inputs)?.into_iter().next().ok_or_else(|| anyhow::anyhow!("data/study.toml names no design"))?;
-    let s = on_bearings(&spec, &ray, damping_of(chosen.damping), b, Discretisation::Levels)?;
+    let s = on_bearings(&spec, &ray, chosen.damping, b, Discretisation::Levels)?;
     let rec = inputs.study.record.first().ok_or_else(|| anyhow::anyhow!("data/study.toml names no record"))?;
     let r = &inputs.records[0][chosen.components[0] - 1];
     let p = study::isolated_peaks(&s, r.dt_s, &r.accel_m_s2, &study_tolerances(inputs))?;
