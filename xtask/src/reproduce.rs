@@ -30,6 +30,8 @@ pub struct Inputs {
     /// The records of the study, per record entry, per component, parsed.
     pub records: Vec<Vec<motion::Record>>,
     pub ledger: Ledger,
+    /// The building of data/building.toml, its fixed-base modes solved once.
+    pub model: model::Building,
 }
 
 impl Inputs {
@@ -63,7 +65,8 @@ impl Inputs {
             .collect::<anyhow::Result<Vec<_>>>()?;
         let ledger_path = paths::data("published.toml");
         let ledger = Ledger::parse(&paths::read_to_string(&ledger_path)?, &paths::shown(&ledger_path))?;
-        Ok(Inputs { building, bearing, study, records, ledger })
+        let model = model::Building::from_file(&building).map_err(|e| anyhow::anyhow!("{}: {e}", paths::shown(&building_path)))?;
+        Ok(Inputs { building, bearing, study, records, ledger, model })
     }
 }
 

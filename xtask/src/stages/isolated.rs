@@ -3,9 +3,9 @@
 //! claim that the classical Runge-Kutta method was unstable and costly.
 
 use bearing::G;
-use dynamics::building::{on_bearings, Discretisation};
+use dynamics::building::Discretisation;
 use dynamics::{band_limited_random, simulate, GroundMotion, InitialState, Method, OdeSystem, Response, SolveError, Structure, System, Tolerances};
-use frame::{BaseCondition, ColumnMass, FrameSpec, Rayleigh};
+use frame::{FrameSpec, Rayleigh};
 use nalgebra::{Complex, DMatrix, DVector};
 use params::bearing::{si, BearingReadings, IsolatedMass, Pull};
 use params::building::kebab;
@@ -17,43 +17,18 @@ use crate::reproduce::Inputs;
 
 /// The chosen fixed-base frame and its Rayleigh damping (as in Table 1).
 pub fn frame_and_damping(inputs: &Inputs) -> anyhow::Result<(FrameSpec, Rayleigh)> {
-    let b = &inputs.building;
-    let spec = b.frame_spec(&b.readings)?;
-    let asm = spec.assemble(BaseCondition::Fixed)?;
-    let modes = frame::solve(&asm)?;
-    let omegas: Vec<f64> = frame::lateral_modes(&asm, &modes, spec.storeys())
-        .iter()
-        .map(|m| m.frequency_hz * 2.0 * std::f64::consts::PI)
-        .collect();
-    Ok((spec.clone(), b.rayleigh(&b.readings.rayleigh, &omegas)?))
+    Ok((inputs.model.spec.clone(), inputs.model.rayleigh))
 }
 
 /// The building on bearings under `readings`, in the given discretisation.
 pub fn isolated_structure(inputs: &Inputs, readings: &BearingReadings, disc: Discretisation) -> anyhow::Result<Structure> {
-    let (mut spec, ray) = frame_and_damping(inputs)?;
-    if disc == Discretisation::Full {
-        // A plain FE model: every DOF keeps its (consistent) mass.
-        spec.column_mass = ColumnMass::Consistent;
-    }
-    let levels = frame::reduce_to_levels(&spec.assemble(BaseCondition::Isolated)?)?;
-    let bearing = inputs.bearing.isolated_bearing(readings, levels.total_mass_kg(), spec.base_mass_kg)?;
-    Ok(on_bearings(&spec, &ray, readings.isolated_damping, bearing, disc)?)
+    let m = &inputs.model;
+    Ok(m.on_bearings(m.bearing(&inputs.bearing, readings)?, readings.isolated_damping, disc)?)
 }
 
 /// The released state after a pull to u0; the pull loaded the pre-slip spring.
 pub fn initial(s: &Structure, u0: f64, pull: Pull) -> InitialState {
-    let n = s.mass.nrows();
-    let u = match pull {
-        // Rigid-body displacement of the laterally moving DOFs.
-        Pull::WholeBuilding => &s.gamma * u0,
-        Pull::BaseOnly => {
-            let mut u = DVector::zeros(n);
-            u[0] = u0;
-            u
-        }
-    };
-    let d = s.bearing.as_ref().map_or(0.0, |(_, b)| b.d_m);
-    InitialState { u_m: u, v_m_s: DVector::zeros(n), aux_m: d * u0.signum() }
+    model::released(s, u0, pull)
 }
 
 /// Floor DOF indices (level, index) of a level model: index = level.

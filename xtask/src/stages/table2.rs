@@ -51,9 +51,7 @@ struct Results {
 
 /// The bearing of each design, with m_t and the friction model of data/bearing.toml.
 pub fn design_bearings(inputs: &Inputs) -> anyhow::Result<Vec<(String, String, BearingParams)>> {
-    let (spec, _) = frame_and_damping(inputs)?;
-    let levels = frame::reduce_to_levels(&spec.assemble(BaseCondition::Isolated)?)?;
-    let base = inputs.bearing.isolated_bearing(&inputs.bearing.readings, levels.total_mass_kg(), spec.base_mass_kg)?;
+    let base = inputs.model.bearing(&inputs.bearing, &inputs.bearing.readings)?;
     inputs
         .study
         .design
