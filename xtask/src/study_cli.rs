@@ -10,7 +10,8 @@ use dynamics::building::{fixed_base, on_bearings, Discretisation};
 
 use crate::reproduce::Inputs;
 use crate::stages::isolated::frame_and_damping;
-use crate::stages::table2::{design_bearings, ratio_row, study_tolerances, RESPONSES};
+use crate::stages::table2::{design_bearings, study_tolerances};
+use study::{ratio_row, response_names};
 use crate::{output, paths};
 
 pub struct StudyArgs {
@@ -68,12 +69,13 @@ pub fn run(args: &StudyArgs) -> anyhow::Result<()> {
     let per = designs.len() + 1;
 
     let mut csv = String::from("record,design,peak_base_displacement_m");
-    for r in RESPONSES {
+    let names = response_names(inputs.model.storeys());
+    for r in &names {
         csv.push_str(&format!(",{r}"));
     }
     csv.push('\n');
     println!("ratios, isolated over fixed base (u_b over the record's PGD as recorded; {} storey shear):", params::building::kebab(&readings.shear));
-    println!("{:<34} {:<38} {}", "record", "design", RESPONSES.map(|r| format!("{r:>7}")).join(" "));
+    println!("{:<34} {:<38} {}", "record", "design", names.iter().map(|r| format!("{r:>7}")).collect::<Vec<_>>().join(" "));
     for (ri, (name, r)) in records.iter().enumerate() {
         let f = results[ri * per].as_ref().map_err(|e| anyhow::anyhow!("{name}, fixed base: {e}"))?;
         let pgd_own = f.base_absolute_displacement_m;

@@ -8,6 +8,7 @@
 
 use dynamics::{simulate, FirstOrderHold, GroundMotion, InitialState, Method, SolveError, SolverStats, Structure, Tolerances};
 use nalgebra::DVector;
+use params::study::{ShearReading, StudyReadings, UbDivisor};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -131,6 +132,60 @@ pub fn isolated_peaks(s: &Structure, dt_s: f64, accel_m_s2: &[f64], tol: &Tolera
     }
     t.peaks.stats = Some(r.stats);
     Ok(t.peaks)
+}
+
+/// The names of a ratio row of a building of `storeys` storeys, in the
+/// order [`ratio_row`] returns them: `ub`, then `acc1..accN` (peak absolute
+/// floor acceleration) and `shear1..shearN` (peak storey shear).
+pub fn response_names(storeys: usize) -> Vec<String> {
+    let mut v = vec!["ub".to_string()];
+    v.extend((1..=storeys).map(|l| format!("acc{l}")));
+    v.extend((1..=storeys).map(|l| format!("shear{l}")));
+    v
+}
+
+/// One column of Table 2, for any number of storeys: the ratios of an
+/// isolated run `p` to the fixed-base run `f` under the same ground motion,
+/// whose PGD is `pgd_m` (and `pgd_as_recorded_m` before any time-step
+/// reduction); u_b over the divisor the readings name, then each floor's
+/// acceleration and each storey's shear (the shear the readings name).
+///
+/// ```
+/// use study::{ratio_row, Peaks};
+/// use params::study::{ShearReading, StudyReadings, UbDivisor};
+/// let peaks = |a: f64| Peaks { base_displacement_m: 0.02, base_absolute_displacement_m: 0.03, floor_displacement_m: vec![0.01; 2], floor_acceleration_m_s2: vec![a; 2], shear_inertial_n: vec![10.0 * a; 2], shear_elastic_n: vec![9.0 * a; 2], stats: None };
+/// let readings = StudyReadings { components: vec![1], compression_factor: 1.0, compression_candidates: vec![1.0], ub_divisor: UbDivisor::PeakGroundDisplacement, shear: ShearReading::Elastic, damping: frame::IsolatedDamping::RayleighWhole };
+/// let row = ratio_row(&peaks(4.0), &peaks(1.0), 0.1, 0.1, &readings);
+/// assert_eq!(row.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>(), ["ub", "acc1", "acc2", "shear1", "shear2"]);
+/// assert!((row[0].1 - 0.2).abs() < 1e-12); // 0.02 m over a PGD of 0.1 m
+/// assert_eq!(row[1].1, 0.25);
+/// ```
+pub fn ratio_row(f: &Peaks, p: &Peaks, pgd_m: f64, pgd_as_recorded_m: f64, readings: &StudyReadings) -> Vec<(String, f64)> {
+    let divisor = match readings.ub_divisor {
+        UbDivisor::FixedTopFloorDisplacement => f.floor_displacement_m.last().copied().unwrap_or(f64::NAN),
+        UbDivisor::FixedFirstFloorDisplacement => f.floor_displacement_m.first().copied().unwrap_or(f64::NAN),
+        UbDivisor::PeakGroundDisplacement | UbDivisor::AbsoluteOverPeakGroundDisplacement => pgd_m,
+        UbDivisor::PeakGroundDisplacementAsRecorded | UbDivisor::AbsoluteOverPeakGroundDisplacementAsRecorded => pgd_as_recorded_m,
+        UbDivisor::Centimetres => 0.01,
+    };
+    let ub = match readings.ub_divisor {
+        UbDivisor::AbsoluteOverPeakGroundDisplacement | UbDivisor::AbsoluteOverPeakGroundDisplacementAsRecorded => p.base_absolute_displacement_m,
+        _ => p.base_displacement_m,
+    };
+    let storeys = f.floor_acceleration_m_s2.len().min(p.floor_acceleration_m_s2.len());
+    let names = response_names(storeys);
+    let mut out = vec![(names[0].clone(), ub / divisor)];
+    for l in 0..storeys {
+        out.push((names[1 + l].clone(), p.floor_acceleration_m_s2[l] / f.floor_acceleration_m_s2[l]));
+    }
+    for l in 0..storeys {
+        let (pi, fi) = match readings.shear {
+            ShearReading::Inertial => (p.shear_inertial_n[l], f.shear_inertial_n[l]),
+            ShearReading::Elastic => (p.shear_elastic_n[l], f.shear_elastic_n[l]),
+        };
+        out.push((names[1 + storeys + l].clone(), pi / fi));
+    }
+    out
 }
 
 /// One run of a study: a structure (fixed if it has no bearing) and a

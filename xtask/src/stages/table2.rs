@@ -12,7 +12,7 @@ use params::bearing::{si, IsolatedDamping as DampingReading};
 use params::building::kebab;
 use params::study::{ShearReading, StudyReadings, UbDivisor};
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table};
-use study::{run_all, Job, Peaks};
+use study::{ratio_row, run_all, Job, Peaks};
 
 use super::isolated::frame_and_damping;
 use super::{reproduced, StageOutput};
@@ -29,7 +29,6 @@ const UB_DIVISORS: [UbDivisor; 7] = [
     UbDivisor::AbsoluteOverPeakGroundDisplacementAsRecorded,
     UbDivisor::Centimetres,
 ];
-pub const RESPONSES: [&str; 9] = ["ub", "acc1", "acc2", "acc3", "acc4", "shear1", "shear2", "shear3", "shear4"];
 
 /// A ground-motion variant: record entry, component (0-based), compression.
 #[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
@@ -125,35 +124,6 @@ fn compute(inputs: &Inputs) -> anyhow::Result<Results> {
     }
     let pgd_m = fixed.iter().map(|f| f.base_absolute_displacement_m).collect();
     Ok(Results { variants, fixed, isolated, pgd_m, dampings })
-}
-
-/// One column of Table 2: the nine ratios of an isolated run `p` to the
-/// fixed-base run `f` under the same ground motion, whose PGD is `pgd_m`
-/// (and `pgd_as_recorded_m` before any time-step reduction).
-pub fn ratio_row(f: &Peaks, p: &Peaks, pgd_m: f64, pgd_as_recorded_m: f64, readings: &StudyReadings) -> Vec<(&'static str, f64)> {
-    let divisor = match readings.ub_divisor {
-        UbDivisor::FixedTopFloorDisplacement => *f.floor_displacement_m.last().expect("floors"),
-        UbDivisor::FixedFirstFloorDisplacement => f.floor_displacement_m[0],
-        UbDivisor::PeakGroundDisplacement | UbDivisor::AbsoluteOverPeakGroundDisplacement => pgd_m,
-        UbDivisor::PeakGroundDisplacementAsRecorded | UbDivisor::AbsoluteOverPeakGroundDisplacementAsRecorded => pgd_as_recorded_m,
-        UbDivisor::Centimetres => 0.01,
-    };
-    let ub = match readings.ub_divisor {
-        UbDivisor::AbsoluteOverPeakGroundDisplacement | UbDivisor::AbsoluteOverPeakGroundDisplacementAsRecorded => p.base_absolute_displacement_m,
-        _ => p.base_displacement_m,
-    };
-    let mut out = vec![("ub", ub / divisor)];
-    for l in 0..4 {
-        out.push((RESPONSES[1 + l], p.floor_acceleration_m_s2[l] / f.floor_acceleration_m_s2[l]));
-    }
-    for l in 0..4 {
-        let (pi, fi) = match readings.shear {
-            ShearReading::Inertial => (p.shear_inertial_n[l], f.shear_inertial_n[l]),
-            ShearReading::Elastic => (p.shear_elastic_n[l], f.shear_elastic_n[l]),
-        };
-        out.push((RESPONSES[5 + l], pi / fi));
-    }
-    out
 }
 
 /// The 162 cells of Table 2 under one combination of readings, by ledger id.
@@ -302,8 +272,8 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     // Table 2 as ours / published.
     let mut t2_rows = Vec::new();
     let designs = &inputs.study.design;
-    for resp in RESPONSES {
-        let mut row = vec![resp.to_string()];
+    for resp in study::response_names(inputs.model.storeys()) {
+        let mut row = vec![resp.clone()];
         for d in designs {
             for eq in 1..=6 {
                 let id = format!("table2/{}/eq{eq}/{resp}", d.key);
@@ -415,7 +385,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let mut below = Vec::new();
     let mut fds = Vec::new();
     for eq in 1..=6 {
-        for resp in &RESPONSES[1..] {
+        for resp in &study::response_names(inputs.model.storeys())[1..] {
             below.push((ours[&format!("table2/theta2/eq{eq}/{resp}")], ours[&format!("table2/theta5/eq{eq}/{resp}")]));
         }
         fds.push((ours[&format!("table2/theta2_fds/eq{eq}/ub")], ours[&format!("table2/theta2/eq{eq}/ub")]));
