@@ -18,26 +18,8 @@ use report::OutputFile;
 /// Directories whose whole content is generated.
 pub const GENERATED_DIRS: [&str; 2] = ["figures", "report"];
 
-fn temporary(path: &Path) -> anyhow::Result<std::path::PathBuf> {
-    let dir = path.parent().context("output path has no parent")?;
-    let name = path.file_name().context("output path has no file name")?.to_string_lossy();
-    Ok(dir.join(format!(".{name}.{}.tmp", std::process::id())))
-}
-
-fn write_temporary(path: &Path, contents: &[u8]) -> anyhow::Result<std::path::PathBuf> {
-    let dir = path.parent().context("output path has no parent")?;
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let tmp = temporary(path)?;
-    std::fs::write(&tmp, contents).with_context(|| format!("cannot write {}", tmp.display()))?;
-    Ok(tmp)
-}
-
-/// Writes `contents` to `path` atomically (temporary file + rename).
-pub fn write_atomic(path: &Path, contents: &[u8]) -> anyhow::Result<()> {
-    let tmp = write_temporary(path, contents)?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot move {} into place", path.display()))?;
-    Ok(())
-}
+pub use roller_cli::io::write_atomic;
+use roller_cli::io::write_temporary;
 
 /// Writes all files (temporaries first, then the renames), then removes
 /// generated files that this run no longer produces (so `figures/` never

@@ -116,7 +116,7 @@ fn malformed_parameter_files_are_named() {
         ("building.toml", "base_mass = { value = ", "base_mass = { value = -", vec!["building.toml", "base_mass"]),
         ("bearing.toml", "theta = { value = 5.0,", "theta = { value = 95.0,", vec!["bearing.toml", "theta"]),
         ("bearing.toml", "d = { value = 1.20,", "d = { value = 0.0,", vec!["bearing.toml", "d"]),
-        ("study.toml", "rtol = { value = 1e-6,", "rtol = { value = \"small\",", vec!["study.toml", "rtol"]),
+        ("bearing.toml", "rtol = { value = 1e-6,", "rtol = { value = \"small\",", vec!["bearing.toml", "rtol"]),
         ("building.toml", "elements_per_storey = 4", "elements_per_storey = 1000000000", vec!["building.toml", "elements_per_storey", "1 to 64"]),
     ];
     for (i, (file, from, to, parts)) in cases.into_iter().enumerate() {

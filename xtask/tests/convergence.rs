@@ -1,7 +1,8 @@
 //! The isolated building's peaks converge as the solver tolerance tightens:
 //! `cargo xtask study` on earthquake 1 (Imperial Valley, El Centro #6) at
-//! rtol 1e-6, 1e-7 and 1e-8, in copies of data/ that differ in
-//! study.toml's tolerances only.
+//! rtol 1e-6, 1e-7 and 1e-8, in copies of data/ that differ in the
+//! tolerances of bearing.toml's [solver] only (the file the tool reads them
+//! from).
 //!
 //! A regression test: TR-BDF2 once started its stages from the previous
 //! step's stage slope and judged their convergence against that first,
@@ -21,10 +22,10 @@ fn ratios(rtol: f64) -> Vec<f64> {
     let dir = std::env::temp_dir().join(format!("roller-convergence-{}-{rtol:e}", std::process::id()));
     let data = dir.join("data");
     copy_tree(&root().join("data"), &data, Some("mcap"));
-    let study = data.join("study.toml");
+    let study = data.join("bearing.toml");
     let text = std::fs::read_to_string(&study).unwrap();
     let (from_r, from_a) = ("rtol = { value = 1e-6,", "atol = { value = 1e-9,");
-    assert!(text.contains(from_r) && text.contains(from_a), "data/study.toml no longer has `{from_r}` and `{from_a}`");
+    assert!(text.contains(from_r) && text.contains(from_a), "data/bearing.toml no longer has `{from_r}` and `{from_a}`");
     let text = text.replacen(from_r, &format!("rtol = {{ value = {rtol:e},"), 1).replacen(from_a, &format!("atol = {{ value = {:e},", rtol * 1e-3), 1);
     std::fs::write(&study, text).unwrap();
     let record = root().join("data/records/ImperialValley1979_ElCentroArray6_RSN181/RSN181_IMPVALL.H_H-E06140.AT2");

@@ -25,8 +25,10 @@ pub struct FrameParams {
     /// m_1..m_3; the paper prints no m_4.
     pub floor_masses: Quantity<Vec<f64>>,
     pub base_mass: Quantity,
-    /// The two added masses on floors 2 and 3 (Section 3.1).
-    pub added_mass: Quantity,
+    /// The two added masses on floors 2 and 3 (Section 3.1); needed only by
+    /// the `third-floor-less-added-mass` reading of the top mass.
+    #[serde(default)]
+    pub added_mass: Option<Quantity>,
     pub elasticity_modulus: Quantity,
     pub moment_of_inertia: Quantity,
     pub area: Quantity,
@@ -60,6 +62,9 @@ pub enum TopMassReading {
     EqualToSecondFloor,
     /// No concentrated mass on the fourth level.
     None,
+    /// `floor_masses` lists every floor, the top one included (a frame
+    /// whose masses are all known: anyone's own building).
+    Given,
 }
 
 /// What "rho = 1800 Kg/m" means.
@@ -144,14 +149,26 @@ impl BuildingFile {
         let f = &self.frame;
         let h = f.storey_heights.si_positive("frame.storey_heights", "m")?;
         let m = f.floor_masses.si_positive("frame.floor_masses", "kg")?;
-        if m.len() + 1 != h.len() {
+        if self.readings.top_mass == TopMassReading::Given {
+            if m.len() != h.len() {
+                return Err(ParamError::Invalid { field: "frame.floor_masses".into(), reason: format!("readings.top_mass = \"given\": expected {} floor masses, one per storey, got {}", h.len(), m.len()) });
+            }
+        } else if m.len() + 1 != h.len() {
             return Err(ParamError::Invalid {
                 field: "frame.floor_masses".into(),
-                reason: format!("expected {} printed floor masses (all but the top floor's) for {} storeys", h.len() - 1, h.len()),
+                reason: format!("expected {} printed floor masses (all but the top floor's, which readings.top_mass gives; or every floor's with top_mass = \"given\") for {} storeys, got {}", h.len() - 1, h.len(), m.len()),
             });
         }
         f.base_mass.si_positive("frame.base_mass", "kg")?;
-        f.added_mass.si_positive("frame.added_mass", "kg")?;
+        match &f.added_mass {
+            Some(q) => {
+                q.si_positive("frame.added_mass", "kg")?;
+            }
+            None if self.readings.top_mass == TopMassReading::ThirdFloorLessAddedMass => {
+                return Err(ParamError::Invalid { field: "frame.added_mass".into(), reason: "the top-mass reading third-floor-less-added-mass needs it".into() });
+            }
+            None => {}
+        }
         f.elasticity_modulus.si_positive("frame.elasticity_modulus", "Pa")?;
         f.moment_of_inertia.si_positive("frame.moment_of_inertia", "m^4")?;
         f.area.si_positive("frame.area", "m^2")?;
@@ -186,14 +203,20 @@ impl BuildingFile {
     pub fn frame_spec(&self, readings: &Readings) -> Result<FrameSpec, ParamError> {
         let f = &self.frame;
         let mut masses = f.floor_masses.si_positive("frame.floor_masses", "kg")?;
-        let added = f.added_mass.si_positive("frame.added_mass", "kg")?;
-        let m4 = match readings.top_mass {
-            TopMassReading::EqualToFirstFloor => masses[0],
-            TopMassReading::ThirdFloorLessAddedMass => masses[masses.len() - 1] - added,
-            TopMassReading::EqualToSecondFloor => masses[1.min(masses.len() - 1)],
-            TopMassReading::None => 0.0,
+        let storeys = f.storey_heights.value.len();
+        let expected = if readings.top_mass == TopMassReading::Given { storeys } else { storeys - 1 };
+        if masses.len() != expected {
+            return Err(ParamError::Invalid { field: "frame.floor_masses".into(), reason: format!("{} masses for {storeys} storeys under the top-mass reading {}", masses.len(), kebab(&readings.top_mass)) });
+        }
+        let added = || f.added_mass.as_ref().map_or(Ok(0.0), |q| q.si_positive("frame.added_mass", "kg"));
+        let top = match readings.top_mass {
+            TopMassReading::EqualToFirstFloor => Some(masses[0]),
+            TopMassReading::ThirdFloorLessAddedMass => Some(masses[masses.len() - 1] - added()?),
+            TopMassReading::EqualToSecondFloor => Some(masses[1.min(masses.len() - 1)]),
+            TopMassReading::None => Some(0.0),
+            TopMassReading::Given => None,
         };
-        masses.push(m4);
+        masses.extend(top);
         let columns = f.column_count.si_positive("frame.column_count", "1")?;
         let scale = match readings.section {
             SectionReading::TotalOfColumns => 1.0,

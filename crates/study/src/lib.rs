@@ -83,8 +83,9 @@ impl Tracker {
     }
 }
 
-/// Ground displacement at every sample: trapezoidal double integration.
-fn ground_displacement(dt_s: f64, accel_m_s2: &[f64]) -> Vec<f64> {
+/// Ground displacement (m) at every sample of an acceleration sampled at
+/// `dt_s`: trapezoidal double integration from rest.
+pub fn ground_displacement(dt_s: f64, accel_m_s2: &[f64]) -> Vec<f64> {
     let mut out = Vec::with_capacity(accel_m_s2.len());
     let (mut v, mut d) = (0.0, 0.0);
     out.push(0.0);
@@ -123,15 +124,23 @@ pub fn isolated_peaks(s: &Structure, dt_s: f64, accel_m_s2: &[f64], tol: &Tolera
     let ground = GroundMotion::Sampled { dt_s, accel_m_s2: accel_m_s2.to_vec() };
     let times: Vec<f64> = (0..accel_m_s2.len()).map(|i| i as f64 * dt_s).collect();
     let r = simulate(s, &ground, &InitialState::rest(n), &times, Method::TrBdf2(*tol))?;
-    let mut t = Tracker::new(n - 1, 1);
-    let ug = ground_displacement(dt_s, accel_m_s2);
-    for (i, ug) in ug.into_iter().enumerate() {
+    Ok(response_peaks(s, &r, &ground_displacement(dt_s, accel_m_s2)))
+}
+
+/// Peaks of an integrated response `r` of `s` (on bearings when it has one,
+/// DOF 0 the base), with the ground displacement `ug_m` (m) at each of its
+/// samples (zeros for free vibration); the solver statistics attached.
+pub fn response_peaks(s: &Structure, r: &dynamics::Response, ug_m: &[f64]) -> Peaks {
+    let n = s.mass.nrows();
+    let offset = usize::from(s.bearing.is_some());
+    let mut t = Tracker::new(n - offset, offset);
+    for (i, ug) in ug_m.iter().enumerate().take(r.t_s.len()) {
         let u = DVector::from_fn(n, |d, _| r.u_m[d][i]);
         let a = DVector::from_fn(n, |d, _| r.a_abs_m_s2[d][i]);
-        t.sample(s, &u, &a, ug);
+        t.sample(s, &u, &a, *ug);
     }
     t.peaks.stats = Some(r.stats);
-    Ok(t.peaks)
+    t.peaks
 }
 
 /// The names of a ratio row of a building of `storeys` storeys, in the
@@ -205,6 +214,66 @@ pub fn run_all(jobs: &[Job], tol: &Tolerances) -> Vec<Result<Peaks, SolveError>>
             Some(_) => isolated_peaks(j.structure, j.dt_s, j.accel_m_s2, tol),
         })
         .collect()
+}
+
+/// One bearing design of a parametric study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Design {
+    pub label: String,
+    pub bearing: bearing::BearingParams,
+}
+
+/// One row of a parametric study: a record, a design, and its ratios.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StudyRow {
+    pub record: String,
+    pub design: String,
+    /// Peak base displacement relative to the ground, m.
+    pub base_displacement_m: f64,
+    /// The ratios of [`ratio_row`], named by [`response_names`].
+    pub ratios: Vec<(String, f64)>,
+}
+
+/// The parametric study of Section 5.2 on any building: every record
+/// (name, record; its time step divided by `compression`) on the fixed
+/// base and on each design, in parallel, as ratio rows in record-major
+/// order.
+pub fn parametric(building: &model::Building, damping: frame::IsolatedDamping, designs: &[Design], records: &[(String, motion::Record)], compression: f64, readings: &StudyReadings, tol: &Tolerances) -> Result<Vec<StudyRow>, StudyError> {
+    if !(compression.is_finite() && compression >= 1.0) {
+        return Err(StudyError::Input(format!("the compression must be >= 1, got {compression}")));
+    }
+    let disc = dynamics::building::Discretisation::Levels;
+    let fixed = building.fixed(disc)?;
+    let iso: Vec<Structure> = designs.iter().map(|d| building.on_bearings(d.bearing, damping, disc)).collect::<Result<_, _>>()?;
+    let mut jobs = Vec::new();
+    for (_, r) in records {
+        let dt = r.dt_s / compression;
+        jobs.push(Job { structure: &fixed, dt_s: dt, accel_m_s2: &r.accel_m_s2 });
+        jobs.extend(iso.iter().map(|s| Job { structure: s, dt_s: dt, accel_m_s2: &r.accel_m_s2 }));
+    }
+    let results = run_all(&jobs, tol);
+    let per = designs.len() + 1;
+    let mut rows = Vec::new();
+    for (ri, (name, r)) in records.iter().enumerate() {
+        let f = results[ri * per].as_ref().map_err(|e| StudyError::Run { record: name.clone(), design: "fixed base".into(), reason: e.to_string() })?;
+        let pgd_rec = motion::peak_ground_motion(r).pgd_m;
+        for (di, d) in designs.iter().enumerate() {
+            let p = results[ri * per + 1 + di].as_ref().map_err(|e| StudyError::Run { record: name.clone(), design: d.label.clone(), reason: e.to_string() })?;
+            rows.push(StudyRow { record: name.clone(), design: d.label.clone(), base_displacement_m: p.base_displacement_m, ratios: ratio_row(f, p, f.base_absolute_displacement_m, pgd_rec, readings) });
+        }
+    }
+    Ok(rows)
+}
+
+/// Why a study could not be run.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    #[error("{0}")]
+    Input(String),
+    #[error(transparent)]
+    Model(#[from] model::ModelError),
+    #[error("{record}, {design}: {reason}")]
+    Run { record: String, design: String, reason: String },
 }
 
 #[cfg(test)]

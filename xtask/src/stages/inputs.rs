@@ -31,6 +31,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let e = crate::emulate::load()?;
     let design = |key: &str| inputs.study.design.iter().find(|d| d.key == key).ok_or_else(|| anyhow::anyhow!("data/study.toml has no design `{key}`"));
     let f = &inputs.building.frame;
+    let added_mass = f.added_mass.as_ref().ok_or_else(|| anyhow::anyhow!("data/building.toml: frame.added_mass (Section 3.1) is missing"))?;
     let scalars: Vec<(&str, &str, &str, &Quantity)> = vec![
         ("text/frame/E", "data/building.toml frame.elasticity_modulus", "table1", &f.elasticity_modulus),
         ("text/frame/I", "data/building.toml frame.moment_of_inertia", "table1", &f.moment_of_inertia),
@@ -38,7 +39,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         ("text/frame/rho", "data/building.toml frame.density", "table1", &f.density),
         ("text/frame/k_beta", "data/building.toml frame.k_beta", "table1", &f.k_beta),
         ("text/frame/m_b", "data/building.toml frame.base_mass", "table1", &f.base_mass),
-        ("text/frame/added_mass", "data/building.toml frame.added_mass", "table1", &f.added_mass),
+        ("text/frame/added_mass", "data/building.toml frame.added_mass", "table1", added_mass),
         ("text/frame/column_count", "data/building.toml frame.column_count", "table1", &f.column_count),
         ("text/bearing/roller_mass", "data/bearing.toml bearing.roller_mass", "fig08", &bf.bearing.roller_mass),
         ("text/bearing/theta", "data/bearing.toml bearing.theta", "fig08", &bf.bearing.theta),

@@ -8,7 +8,7 @@
 use report::{FigureRef, Origin, Section, Table};
 
 use super::StageOutput;
-use crate::identify_cli::{analyse, stabilisation_figure, synthesis_figure, Analysis, IdentifyArgs};
+use roller_cli::identify::{analyse, stabilisation_figure, synthesis_figure, Analysis, IdentifyArgs};
 use crate::paths;
 use crate::reproduce::Inputs;
 

@@ -1,6 +1,7 @@
-//! `cargo xtask identify FILE...`: modal identification of anyone's data, a
-//! thin shell over the `modal` crate. This file reads the files, applies the
-//! unit rule, and prints and writes what `modal` returns.
+//! `roller-isolation identify FILE...` (and its alias `cargo xtask
+//! identify`): modal identification of anyone's data, a shell over the
+//! `modal` crate. This file reads the files, applies the unit rule, and
+//! prints and writes what `modal` returns.
 //!
 //! - Time series (MCAP, or CSV `time_s,<channel> [unit],...`) with a force
 //!   channel: impact tests (any number of hits, in one file or several) or
@@ -19,7 +20,92 @@ use recording::Recording;
 use report::{Figure, Origin, Series, Style};
 use serde::Serialize;
 
-use crate::output;
+use crate::io;
+
+/// The command line of `identify`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct IdentifyCmd {
+    /// The recordings or FRF files.
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+    /// The force (input) channel; default: the one channel in N.
+    #[arg(long)]
+    pub force: Option<String>,
+    /// Frequency band LO:HI in Hz; default: where the force spectrum is
+    /// within 20 dB of its maximum (time series) or every line above 0 Hz.
+    #[arg(long)]
+    pub band: Option<String>,
+    /// How many modes; default: every stable chain that carries at least a
+    /// tenth of the synthesis near its own frequency.
+    #[arg(long)]
+    pub modes: Option<usize>,
+    /// Highest model order of the stabilisation diagram (default: a
+    /// thirtieth of the lines, from 60 to 120, over the references).
+    #[arg(long = "max-order")]
+    pub max_order: Option<usize>,
+    /// Unit of a CSV channel whose header carries none: CHANNEL=UNIT
+    /// (`*=UNIT` for all); repeat for several.
+    #[arg(long = "unit")]
+    pub units: Vec<String>,
+    /// Each file adds its own FRFs (a roving hammer or roving sensor test)
+    /// instead of being averaged with the others.
+    #[arg(long)]
+    pub roving: bool,
+    /// impact or continuous; default: judged from the force signal.
+    #[arg(long)]
+    pub excitation: Option<String>,
+    /// Exponential window on impact records: auto, none, or a time
+    /// constant in s. Its added damping is removed from the results.
+    #[arg(long = "exp-window")]
+    pub exp_window: Option<String>,
+    /// Write the modal table as JSON here.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Write PREFIX-stabilisation.svg/.csv and PREFIX-synthesis.svg/.csv.
+    #[arg(long)]
+    pub plots: Option<PathBuf>,
+    /// Write the FRFs the estimator was given as an FRF CSV here.
+    #[arg(long = "export-frf")]
+    pub export_frf: Option<PathBuf>,
+    /// Also convert the (MCAP) recording to CSV here.
+    #[arg(long = "export-csv")]
+    pub export_csv: Option<PathBuf>,
+}
+
+impl IdentifyCmd {
+    /// Runs the command: the optional MCAP-to-CSV export, then the
+    /// identification.
+    pub fn run(self) -> anyhow::Result<()> {
+        if let Some(out) = &self.export_csv {
+            let file = &self.files[0];
+            let bytes = std::fs::read(file).with_context(|| format!("cannot read {}", file.display()))?;
+            let rec = Recording::from_mcap(&bytes, &file.display().to_string())?;
+            io::write_atomic(out, rec.to_csv().as_bytes())?;
+            eprintln!("wrote {}", out.display());
+        }
+        let excitation = match self.excitation.as_deref() {
+            None => None,
+            Some("impact") => Some(Excitation::Impact),
+            Some("continuous") => Some(Excitation::Continuous),
+            Some(x) => bail!("--excitation `{x}`: expected impact or continuous"),
+        };
+        let args = IdentifyArgs {
+            files: self.files,
+            force: self.force,
+            band_hz: self.band.as_deref().map(parse_band).transpose()?,
+            modes: self.modes,
+            max_order: self.max_order,
+            units: self.units.iter().map(|u| parse_unit(u)).collect::<anyhow::Result<_>>()?,
+            roving: self.roving,
+            excitation,
+            exponential: self.exp_window.as_deref().map(parse_exp_window).transpose()?,
+            json: self.json,
+            plots: self.plots,
+            export_frf: self.export_frf,
+        };
+        run(&args)
+    }
+}
 
 /// What the command line asks for.
 #[derive(Debug, Clone, Default)]
@@ -461,11 +547,11 @@ pub fn run(args: &IdentifyArgs) -> anyhow::Result<()> {
     if let Some(p) = &args.json {
         let mut s = serde_json::to_string_pretty(&a)?;
         s.push('\n');
-        output::write_atomic(p, s.as_bytes())?;
+        io::write_atomic(p, s.as_bytes())?;
         eprintln!("wrote {}", p.display());
     }
     if let Some(p) = &args.export_frf {
-        output::write_atomic(p, frf_export(a.frfs.as_ref().expect("analysis holds its FRFs")).to_csv().as_bytes())?;
+        io::write_atomic(p, frf_export(a.frfs.as_ref().expect("analysis holds its FRFs")).to_csv().as_bytes())?;
         eprintln!("wrote {}", p.display());
     }
     if let Some(prefix) = &args.plots {
@@ -475,7 +561,7 @@ pub fn run(args: &IdentifyArgs) -> anyhow::Result<()> {
             let dir = prefix.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
             for (ext, body) in [("svg", fig.to_svg()?), ("csv", fig.to_csv()?)] {
                 let p = dir.join(format!("{}.{ext}", fig.name));
-                output::write_atomic(&p, body.as_bytes())?;
+                io::write_atomic(&p, body.as_bytes())?;
                 eprintln!("wrote {}", p.display());
             }
         }

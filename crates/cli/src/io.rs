@@ -1,0 +1,35 @@
+//! The tool's file I/O: the one place it reads and writes.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+
+/// Reads a text file, naming it in the error.
+pub fn read_text(path: &Path) -> anyhow::Result<String> {
+    std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))
+}
+
+/// The temporary sibling a write goes to first: `.NAME.PID.tmp`.
+pub fn temporary_path(path: &Path) -> anyhow::Result<PathBuf> {
+    let name = path.file_name().with_context(|| format!("{}: not a file path", path.display()))?.to_string_lossy();
+    Ok(path.with_file_name(format!(".{name}.{}.tmp", std::process::id())))
+}
+
+/// Writes `contents` to the temporary sibling of `path` (creating its
+/// directory) and returns the temporary's path.
+pub fn write_temporary(path: &Path, contents: &[u8]) -> anyhow::Result<PathBuf> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
+    let tmp = temporary_path(path)?;
+    std::fs::write(&tmp, contents).with_context(|| format!("cannot write {}", tmp.display()))?;
+    Ok(tmp)
+}
+
+/// Writes `contents` to `path` through its temporary sibling and a rename,
+/// so that a reader never sees a half-written file.
+pub fn write_atomic(path: &Path, contents: &[u8]) -> anyhow::Result<()> {
+    let tmp = write_temporary(path, contents)?;
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot move {} into place", path.display()))?;
+    Ok(())
+}

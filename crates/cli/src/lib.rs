@@ -1,0 +1,18 @@
+//! The roller-isolation tool, as a library: each subcommand of the
+//! `roller-isolation` binary is a module here, so that `cargo xtask`
+//! (the reproduction's automation) calls the same code as an engineer.
+//!
+//! - [`identify`]: modal identification of measurements (impact, random,
+//!   swept or measured FRFs), over the `modal` crate;
+//! - [`simulate`]: a frame of any number of storeys on roller bearings (or
+//!   fixed) under free vibration, a harmonic or random base motion, or a
+//!   PEER `.AT2` record, over `model` and `dynamics`;
+//! - [`study`]: the parametric study of Section 5.2 (Table 2) on your own
+//!   frame, bearing and records, over `study`;
+//! - [`io`]: the one place files are read and written (atomically).
+
+pub mod identify;
+pub mod io;
+pub mod setup;
+pub mod simulate;
+pub mod study;

@@ -1,0 +1,42 @@
+//! `roller-isolation`: modal identification, simulation and parametric
+//! studies of your own frame on roller bearings. A thin shell: each
+//! subcommand is a module of the `roller_cli` library.
+
+use clap::{Parser, Subcommand};
+use roller_cli::{identify::IdentifyCmd, simulate::SimulateCmd, study::StudyCmd};
+
+#[derive(Parser)]
+#[command(name = "roller-isolation", version, about = "Roller seismic isolation: identify, simulate, study")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Identify modal parameters from measurements: time series with a force
+    /// channel (MCAP, or CSV `time_s,<channel> [unit],...`; impact, random,
+    /// burst or swept excitation) or measured FRFs (CSV
+    /// `freq_hz,<ch>_re [unit],<ch>_im [unit],...`).
+    Identify(IdentifyCmd),
+    /// Simulate your frame on roller bearings (or fixed) under free
+    /// vibration, a harmonic or random base motion, or an .AT2 record.
+    Simulate(SimulateCmd),
+    /// The parametric study of Section 5.2 on your frame, bearing and records.
+    Study(StudyCmd),
+}
+
+fn main() -> std::process::ExitCode {
+    let result = match Cli::parse().command {
+        Command::Identify(c) => c.run(),
+        Command::Simulate(c) => c.run(),
+        Command::Study(c) => c.run(),
+    };
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}

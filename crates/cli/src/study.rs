@@ -1,0 +1,126 @@
+//! `roller-isolation study` (and its alias `cargo xtask study`): the
+//! parametric study of Section 5.2 on your own frame, bearing and records.
+//! Prints the ratio table (isolated over fixed base) and writes it as CSV
+//! and JSON.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use bearing::BearingParams;
+use params::study::{ShearReading, StudyReadings, UbDivisor};
+use study::{parametric, response_names, Design};
+
+use crate::io;
+use crate::setup::{read_record, Setup};
+
+/// The command line of `study`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct StudyCmd {
+    /// Your frame, in the layout of data/building.toml (any number of storeys).
+    #[arg(long)]
+    pub building: Option<PathBuf>,
+    /// Your bearing, in the layout of data/bearing.toml: its [isolated]
+    /// section is the base design, its [solver] the tolerances.
+    #[arg(long)]
+    pub bearing: Option<PathBuf>,
+    /// A PEER .AT2 record (repeat for several).
+    #[arg(long = "record", required = true)]
+    pub records: Vec<PathBuf>,
+    /// Slope of the bearing, degrees (repeat for several; default: the bearing file's).
+    #[arg(long = "theta-deg")]
+    pub theta_deg: Vec<f64>,
+    /// Rolling friction coefficient (repeat for several; default: the bearing file's).
+    #[arg(long = "mu-r")]
+    pub mu_r: Vec<f64>,
+    /// Sliding friction force of a dissipation device, N (repeat for several; default 0).
+    #[arg(long = "sliding-force-n")]
+    pub sliding_force_n: Vec<f64>,
+    /// Reduce the records' time step by this factor (the paper's expanded spectra: 2).
+    #[arg(long, default_value_t = 1.0)]
+    pub compression: f64,
+    /// What u_b is divided by (the readings of data/study.toml; default the
+    /// one that reproduces Table 2 best).
+    #[arg(long = "ub-divisor", default_value = "peak-ground-displacement-as-recorded")]
+    pub ub_divisor: String,
+    /// The storey shear: elastic (sum of K u above the storey) or inertial.
+    #[arg(long, default_value = "elastic")]
+    pub shear: String,
+    /// Write the table as CSV here.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Write the table as JSON here.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
+
+/// A kebab-case reading name as its enum, naming the option on error.
+pub fn reading<T: serde::de::DeserializeOwned>(option: &str, value: &str) -> anyhow::Result<T> {
+    T::deserialize(toml::Value::String(value.into())).map_err(|e| anyhow::anyhow!("{option} `{value}`: {e}"))
+}
+
+impl StudyCmd {
+    /// Runs the study and prints and writes its table.
+    pub fn run(self) -> anyhow::Result<()> {
+        let building = self.building.as_deref().context("give --building FILE (your frame, in the layout of data/building.toml)")?;
+        let bearing = self.bearing.as_deref().context("give --bearing FILE (your bearing, in the layout of data/bearing.toml)")?;
+        let setup = Setup::load(building, bearing)?;
+        let base = setup.bearing;
+        let designs = designs(&base, &self.theta_deg, &self.mu_r, &self.sliding_force_n)?;
+        let records = self
+            .records
+            .iter()
+            .map(|p| Ok((p.file_name().map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().to_string()), read_record(p)?)))
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        let ub_divisor: UbDivisor = reading("--ub-divisor", &self.ub_divisor)?;
+        let shear: ShearReading = reading("--shear", &self.shear)?;
+        let damping = setup.bearing_file.readings.isolated_damping;
+        let readings = StudyReadings { components: vec![1; records.len()], compression_factor: self.compression, compression_candidates: vec![self.compression], ub_divisor, shear, damping };
+        eprintln!("running {} simulations ({} records x ({} designs + fixed base)) ...", records.len() * (designs.len() + 1), records.len(), designs.len());
+        let rows = parametric(&setup.building, damping, &designs, &records, self.compression, &readings, &setup.tolerances)?;
+        let names = response_names(setup.building.storeys());
+        println!("ratios, isolated over fixed base ({} storeys; u_b over {}; {} storey shear):", setup.building.storeys(), self.ub_divisor, self.shear);
+        println!("{:<34} {:<38} {}", "record", "design", names.iter().map(|r| format!("{r:>7}")).collect::<Vec<_>>().join(" "));
+        let mut csv = format!("record,design,peak_base_displacement_m,{}\n", names.join(","));
+        for r in &rows {
+            println!("{:<34} {:<38} {}", r.record, r.design, r.ratios.iter().map(|(_, v)| format!("{v:7.3}")).collect::<Vec<_>>().join(" "));
+            csv.push_str(&format!("\"{}\",\"{}\",{:.6e}", r.record, r.design, r.base_displacement_m));
+            for (_, v) in &r.ratios {
+                csv.push_str(&format!(",{v:.6e}"));
+            }
+            csv.push('\n');
+        }
+        for r in &rows {
+            if let Some(w) = setup.capacity_warning(r.base_displacement_m, &format!("{}, {}", r.record, r.design)) {
+                println!("{w}");
+            }
+        }
+        if let Some(p) = &self.csv {
+            io::write_atomic(p, csv.as_bytes())?;
+            eprintln!("wrote {}", p.display());
+        }
+        if let Some(p) = &self.json {
+            io::write_atomic(p, (serde_json::to_string_pretty(&rows)? + "\n").as_bytes())?;
+            eprintln!("wrote {}", p.display());
+        }
+        Ok(())
+    }
+}
+
+/// Every combination of the slopes, friction coefficients and device
+/// forces asked for, on the base bearing; an empty list keeps the base's.
+pub fn designs(base: &BearingParams, theta_deg: &[f64], mu_r: &[f64], sliding_force_n: &[f64]) -> anyhow::Result<Vec<Design>> {
+    let thetas = if theta_deg.is_empty() { vec![base.theta_rad.to_degrees()] } else { theta_deg.to_vec() };
+    let mus = if mu_r.is_empty() { vec![base.mu_r] } else { mu_r.to_vec() };
+    let slides = if sliding_force_n.is_empty() { vec![base.sliding_force_n] } else { sliding_force_n.to_vec() };
+    let mut out = Vec::new();
+    for &t in &thetas {
+        for &m in &mus {
+            for &f in &slides {
+                let b = BearingParams { theta_rad: t.to_radians(), mu_r: m, sliding_force_n: f, ..*base };
+                b.validate().with_context(|| format!("design theta = {t} deg, mu_r = {m}, sliding force = {f} N"))?;
+                out.push(Design { label: format!("theta {t} deg, mu_r {m}, F_ds {f} N"), bearing: b });
+            }
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,161 @@
+//! The tool as an engineer uses it: frames of 2, 3 and 6 storeys and a
+//! bearing written as TOML in a temporary directory outside the repository,
+//! the installed binary run there on `.AT2` records copied beside them.
+//! The repository's files serve only as templates compiled into the test
+//! (its bearing file and two of its records); the runs never see `data/`.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const BEARING: &str = include_str!("../../../data/bearing.toml");
+const LOMA: &str = include_str!("../../../data/records/LomaPrieta1989_Corralitos_RSN753/RSN753_LOMAP_CLS000.AT2");
+const IMPERIAL: &str = include_str!("../../../data/records/ImperialValley1979_ElCentroArray6_RSN181/RSN181_IMPVALL.H_H-E06140.AT2");
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("roller-own-building-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A frame TOML of `n` storeys, every floor mass given.
+fn frame_toml(heights_m: &[f64], masses_kg: &[f64], k_beta: f64, density: f64) -> String {
+    let list = |v: &[f64]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(", ");
+    let n = heights_m.len();
+    let zeta: Vec<f64> = (0..n).map(|i| 0.8 - 0.1 * i as f64 / n as f64).collect();
+    let fexp: Vec<f64> = (0..n).map(|i| 8.0 * (1 + 2 * i) as f64).collect();
+    format!(
+        r#"[frame]
+storey_heights = {{ value = [{}], unit = "m", source = "measured" }}
+floor_masses = {{ value = [{}], unit = "kg", source = "weighed" }}
+base_mass = {{ value = 2.0, unit = "kg", source = "weighed" }}
+elasticity_modulus = {{ value = 70.0, unit = "GPa", source = "aluminium" }}
+moment_of_inertia = {{ value = 18.0e-11, unit = "m^4", source = "four columns" }}
+area = {{ value = 2.4e-4, unit = "m^2", source = "four columns" }}
+density = {{ value = {density}, unit = "kg/m", source = "read as kg/m^3" }}
+k_beta = {{ value = {k_beta}, unit = "N m/rad", source = "estimated" }}
+column_count = {{ value = 4.0, unit = "1", source = "four columns" }}
+elements_per_storey = 2
+
+[damping]
+zeta_exp = {{ value = [{}], unit = "%", source = "hammer test" }}
+f_exp = {{ value = [{}], unit = "Hz", source = "hammer test" }}
+
+[readings]
+top_mass = "given"
+density = "volumetric-kg-per-m3"
+section = "total-of-columns"
+k_beta = "grounded-per-level"
+column_mass = "lumped"
+rayleigh = {{ modes = [1, 2], at_measured_frequencies = true }}
+"#,
+        list(heights_m),
+        list(masses_kg),
+        list(&zeta),
+        list(&fexp)
+    )
+}
+
+fn run(dir: &Path, args: &[&str]) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_roller-isolation")).args(args).current_dir(dir).output().unwrap();
+    assert!(out.status.success(), "{args:?} failed:\n{}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn setup(name: &str, frame: &str) -> PathBuf {
+    let d = scratch(name);
+    std::fs::write(d.join("frame.toml"), frame).unwrap();
+    std::fs::write(d.join("bearing.toml"), BEARING).unwrap();
+    std::fs::write(d.join("loma.AT2"), LOMA).unwrap();
+    std::fs::write(d.join("imperial.AT2"), IMPERIAL).unwrap();
+    d
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn all_finite(v: &serde_json::Value) -> bool {
+    match v {
+        serde_json::Value::Number(n) => n.as_f64().is_some_and(f64::is_finite),
+        serde_json::Value::Array(a) => a.iter().all(all_finite),
+        serde_json::Value::Object(o) => o.values().all(all_finite),
+        _ => true,
+    }
+}
+
+#[test]
+fn a_three_storey_frame_is_simulated_and_studied_outside_the_repository() {
+    let d = setup("3", &frame_toml(&[0.2, 0.2, 0.2], &[1.5, 1.5, 1.0], 5e4, 2700.0));
+    let out = run(&d, &["simulate", "--building", "frame.toml", "--bearing", "bearing.toml", "--record", "loma.AT2", "--json", "sim.json", "--csv", "sim.csv", "--plots", "plots/sim"]);
+    assert!(out.starts_with("3 storeys"), "{out}");
+    let s = json(&d.join("sim.json"));
+    assert!(all_finite(&s));
+    assert_eq!(s["peaks"]["floor_acceleration_m_s2"].as_array().unwrap().len(), 3);
+    assert!(s["peaks"]["base_displacement_m"].as_f64().unwrap() > 0.0);
+    let csv = std::fs::read_to_string(d.join("sim.csv")).unwrap();
+    assert!(csv.starts_with("t_s,base_u_m,base_a_abs_m_s2,floor1_u_m"), "{}", &csv[..80]);
+    assert!(d.join("plots/sim-displacement.svg").exists() && d.join("plots/sim-acceleration.csv").exists());
+
+    let out = run(&d, &["study", "--building", "frame.toml", "--bearing", "bearing.toml", "--record", "loma.AT2", "--record", "imperial.AT2", "--theta-deg", "2", "--theta-deg", "5", "--csv", "study.csv", "--json", "study.json"]);
+    assert!(out.contains("shear3") && !out.contains("shear4"), "{out}");
+    let rows = json(&d.join("study.json"));
+    assert!(all_finite(&rows));
+    assert_eq!(rows.as_array().unwrap().len(), 4, "two records x two slopes");
+    // The paper's finding holds on this frame too: the gentler slope gives
+    // lower floor accelerations (Section 5.2).
+    for r in 0..2 {
+        let acc3 = |k: usize| rows[k]["ratios"][3][1].as_f64().unwrap();
+        assert!(acc3(2 * r) < acc3(2 * r + 1), "record {r}: theta 2 deg {} vs 5 deg {}", acc3(2 * r), acc3(2 * r + 1));
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// Equal storeys of fixed-fixed columns (rotations held by stiff springs,
+/// columns nearly massless): a shear building, whose modes are known.
+fn shear_building(n: usize) -> (String, Vec<f64>) {
+    let (h, m, e, i) = (0.2f64, 1.5f64, 70e9f64, 18e-11f64);
+    let k = 12.0 * e * i / h.powi(3);
+    let exact = (0..n).map(|j| 2.0 * (k / m).sqrt() * ((2 * j + 1) as f64 * std::f64::consts::PI / (2.0 * (2 * n + 1) as f64)).sin() / (2.0 * std::f64::consts::PI)).collect();
+    (frame_toml(&vec![h; n], &vec![m; n], 1e9, 1.0), exact)
+}
+
+#[test]
+fn two_and_six_storey_shear_buildings_through_simulate_and_study() {
+    for n in [2usize, 6] {
+        let (toml, exact) = shear_building(n);
+        let d = setup(&format!("shear{n}"), &toml);
+        run(&d, &["simulate", "--building", "frame.toml", "--bearing", "bearing.toml", "--free", "0.02", "--duration-s", "4", "--json", "free.json"]);
+        let s = json(&d.join("free.json"));
+        assert!(all_finite(&s));
+        let f: Vec<f64> = s["fixed_base_frequencies_hz"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+        assert_eq!(f.len(), n);
+        for (j, (f, e)) in f.iter().zip(&exact).enumerate() {
+            // Springs of 1e9 N m/rad against the columns' 4 E I / L = 5e2
+            // N m/rad hold the joints to 5e-7 of a free turn, and the
+            // columns' mass (1 kg/m^3 x 2.4e-4 m^2 x 0.2 m) is 3e-5 of a
+            // floor's, which lowers the frequencies by about half that:
+            // 1e-4 is above both. (Columns a thousand times lighter made
+            // the eigenproblem ill-conditioned: 1.1e-4 off.)
+            assert!((f - e).abs() < 1e-4 * e, "{n} storeys, mode {}: {f} Hz vs {e} Hz", j + 1);
+        }
+        let out = run(&d, &["study", "--building", "frame.toml", "--bearing", "bearing.toml", "--record", "loma.AT2", "--json", "study.json"]);
+        assert!(out.contains(&format!("shear{n}")) && !out.contains(&format!("shear{}", n + 1)), "{out}");
+        let rows = json(&d.join("study.json"));
+        assert!(all_finite(&rows));
+        assert_eq!(rows[0]["ratios"].as_array().unwrap().len(), 1 + 2 * n);
+        let _ = std::fs::remove_dir_all(&d);
+    }
+}
+
+#[test]
+fn a_wrong_file_is_named_with_its_field() {
+    let d = setup("bad", &frame_toml(&[0.2, 0.2, 0.2], &[1.5, 1.5], 5e4, 2700.0));
+    let out = Command::new(env!("CARGO_BIN_EXE_roller-isolation")).args(["simulate", "--building", "frame.toml", "--bearing", "bearing.toml", "--free", "0.01"]).current_dir(&d).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("frame.toml") && err.contains("floor_masses") && err.contains("expected 3 floor masses"), "{err}");
+    let out = Command::new(env!("CARGO_BIN_EXE_roller-isolation")).args(["simulate", "--building", "frame.toml", "--bearing", "bearing.toml"]).current_dir(&d).output().unwrap();
+    assert!(!out.status.success());
+    let _ = std::fs::remove_dir_all(&d);
+}
