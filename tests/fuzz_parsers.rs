@@ -48,7 +48,25 @@ enum TextEdit {
     DeleteChars(f64, usize),
 }
 
-const TOKENS: [&str; 17] = ["nan", "NaN", "inf", "-inf", "1e999", "-1", "0", "-0", "", "abc", "1e-320", "99999999999999999999999", "0x10", "1,5", "999999999999", "4294967296", "18446744073709551615"];
+const TOKENS: [&str; 17] = [
+    "nan",
+    "NaN",
+    "inf",
+    "-inf",
+    "1e999",
+    "-1",
+    "0",
+    "-0",
+    "",
+    "abc",
+    "1e-320",
+    "99999999999999999999999",
+    "0x10",
+    "1,5",
+    "999999999999",
+    "4294967296",
+    "18446744073709551615",
+];
 const CHARS: [char; 14] = [',', '"', '=', '[', ']', '{', '}', '\n', '#', '.', '-', 'e', ' ', '\u{e9}'];
 
 fn text_edit() -> impl Strategy<Value = TextEdit> {
@@ -76,7 +94,9 @@ fn numbers(s: &str) -> Vec<(usize, usize)> {
     let mut i = 0;
     while i < b.len() {
         if b[i].is_ascii_digit() || matches!(b[i], b'.' | b'-' | b'+') {
-            let j = (i..b.len()).find(|&j| !(b[j].is_ascii_digit() || matches!(b[j], b'.' | b'-' | b'+' | b'e' | b'E'))).unwrap_or(b.len());
+            let j = (i..b.len())
+                .find(|&j| !(b[j].is_ascii_digit() || matches!(b[j], b'.' | b'-' | b'+' | b'e' | b'E')))
+                .unwrap_or(b.len());
             if b[i..j].iter().any(u8::is_ascii_digit) {
                 out.push((i, j));
             }
@@ -235,12 +255,16 @@ fn frf_base() -> String {
 
 /// The FRF base with units in its header, as an analyser exports it.
 fn frf_base_with_units() -> String {
-    frf_base().replacen("freq_hz,floor1_re,floor1_im,floor2_re,floor2_im", "freq_hz,floor1_re [(m/s^2)/N],floor1_im [(m/s^2)/N],floor2_re [m/N],floor2_im [m/N]", 1)
+    frf_base().replacen(
+        "freq_hz,floor1_re,floor1_im,floor2_re,floor2_im",
+        "freq_hz,floor1_re [(m/s^2)/N],floor1_im [(m/s^2)/N],floor2_re [m/N],floor2_im [m/N]",
+        1,
+    )
 }
 
 /// A short impact record of a known two-mode system: two hits, 1 kHz, 4 s.
 fn impact_base() -> modal::testdata::Record {
-    use modal::known::{half_sine_pulse, KnownSystem};
+    use modal::known::{KnownSystem, half_sine_pulse};
     let sys = KnownSystem::beam_like(&[(12.0, 0.02), (31.0, 0.02)], 2);
     let (fs, n) = (1000.0, 4000);
     let mut force = half_sine_pulse(n, fs, 100, 0.004, 50.0);
@@ -248,13 +272,28 @@ fn impact_base() -> modal::testdata::Record {
         force[k] += v;
     }
     let responses = (0..2).map(|o| sys.response(o, 0, &force, fs, modal::FrfKind::Accelerance)).collect();
-    modal::testdata::Record { origin: "fuzz".into(), sample_rate_hz: fs, force, force_name: "force".into(), responses, response_names: vec!["a1".into(), "a2".into()], kind: modal::FrfKind::Accelerance }
+    modal::testdata::Record {
+        origin: "fuzz".into(),
+        sample_rate_hz: fs,
+        force,
+        force_name: "force".into(),
+        responses,
+        response_names: vec!["a1".into(), "a2".into()],
+        kind: modal::FrfKind::Accelerance,
+    }
 }
 
 /// Every number a successful identification returns is finite.
 fn assert_finite_model(m: &modal::ModalModel) -> Result<(), TestCaseError> {
     for md in m.modes.iter().chain(&m.computational_poles) {
-        prop_assert!(md.frequency_hz.is_finite() && md.damping_ratio.is_finite() && md.mpc.is_finite() && md.mpd_deg.is_finite() && md.local_share.is_finite(), "{md:?}");
+        prop_assert!(
+            md.frequency_hz.is_finite()
+                && md.damping_ratio.is_finite()
+                && md.mpc.is_finite()
+                && md.mpd_deg.is_finite()
+                && md.local_share.is_finite(),
+            "{md:?}"
+        );
         prop_assert!(md.shape.iter().all(|v| v.re.is_finite() && v.im.is_finite()), "{md:?}");
     }
     prop_assert!(m.stats.synthesis_error.is_finite());
@@ -391,11 +430,10 @@ proptest! {
     #[test]
     fn building_file_never_panics(e in edits()) {
         let t = apply(&text("data/building.toml"), &e);
-        if let Ok(b) = params::BuildingFile::parse(&t, "fuzz.toml") {
-            if let Ok(spec) = b.frame_spec(&b.readings) {
+        if let Ok(b) = params::BuildingFile::parse(&t, "fuzz.toml")
+            && let Ok(spec) = b.frame_spec(&b.readings) {
                 let _ = spec.assemble(roller_isolation::frame::BaseCondition::Fixed);
             }
-        }
     }
 
     #[test]

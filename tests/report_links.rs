@@ -38,7 +38,8 @@ fn markdown_report_links_and_images_resolve() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let md_path = root.join("report/REPORT.md");
     let md = std::fs::read_to_string(&md_path).expect("report/REPORT.md exists (run `cargo xtask reproduce`)");
-    let mut anchors: BTreeSet<String> = md.lines().filter_map(|l| l.strip_prefix('#')).map(|h| slug(h.trim_start_matches('#'))).collect();
+    let mut anchors: BTreeSet<String> =
+        md.lines().filter_map(|l| l.strip_prefix('#')).map(|h| slug(h.trim_start_matches('#'))).collect();
     for part in md.split("<a id=\"").skip(1) {
         anchors.insert(part.split('"').next().unwrap().to_string());
     }

@@ -11,7 +11,7 @@
 use std::time::Instant;
 
 use dynamics::building::Discretisation;
-use dynamics::{simulate, GroundMotion, Method};
+use dynamics::{GroundMotion, Method, simulate};
 use params::bearing::si;
 use serde::{Deserialize, Serialize};
 
@@ -72,7 +72,12 @@ fn median_ms(runs: usize, mut f: impl FnMut() -> anyhow::Result<()>) -> anyhow::
 fn stats_detail(st: &dynamics::SolverStats) -> String {
     format!(
         "{} steps, {} rejected, {} RHS, {} Jacobians, {} LU, {} Newton iterations",
-        st.steps, st.rejected_steps, st.rhs_evaluations, st.jacobian_evaluations, st.lu_factorisations, st.newton_iterations
+        st.steps,
+        st.rejected_steps,
+        st.rhs_evaluations,
+        st.jacobian_evaluations,
+        st.lu_factorisations,
+        st.newton_iterations
     )
 }
 
@@ -90,7 +95,10 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
     println!("benchmark (median and best of up to {runs} runs, dev profile)");
     let mut timings = Vec::new();
     let mut push = |t: Timing| {
-        println!("  {:<14} {:>10.3} ms (best {:.3}; {} runs)  {}  [{}]", t.name, t.median_ms, t.best_ms, t.runs, t.what, t.detail);
+        println!(
+            "  {:<14} {:>10.3} ms (best {:.3}; {} runs)  {}  [{}]",
+            t.name, t.median_ms, t.best_ms, t.runs, t.what, t.detail
+        );
         if let Some(p) = &t.peer {
             println!("  {:<14} {:>10.3} ms  {}: {:.1} x ours", "", p.median_ms, p.tool, p.median_ms / t.median_ms);
         }
@@ -107,7 +115,16 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
             std::hint::black_box(frame::lateral_modes(&asm, &modes, spec.storeys()));
             Ok(())
         })?;
-        push(Timing { name: "eigen".into(), what: "assembly and eigen-analysis of the fixed-base frame".into(), runs, median_ms: m, best_ms: best, detail: format!("{dofs} DOFs"), target_ms: None, peer: None });
+        push(Timing {
+            name: "eigen".into(),
+            what: "assembly and eigen-analysis of the fixed-base frame".into(),
+            runs,
+            median_ms: m,
+            best_ms: best,
+            detail: format!("{dofs} DOFs"),
+            target_ms: None,
+            peer: None,
+        });
     }
 
     if want("lscf") {
@@ -213,7 +230,16 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
             (name, st_run) = table2::one_isolated_run(&inputs)?;
             Ok(())
         })?;
-        push(Timing { name: "quake".into(), what: format!("one isolated earthquake run ({name}), TR-BDF2"), runs: few, median_ms: m, best_ms: best, detail: stats_detail(&st_run), target_ms: None, peer: None });
+        push(Timing {
+            name: "quake".into(),
+            what: format!("one isolated earthquake run ({name}), TR-BDF2"),
+            runs: few,
+            median_ms: m,
+            best_ms: best,
+            detail: stats_detail(&st_run),
+            target_ms: None,
+            peer: None,
+        });
     }
     if want("table2") {
         let mut n = 0;
@@ -244,7 +270,11 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
                 .arg("--cache")
                 .arg(scratch.join("cache"))
                 .output()?;
-            anyhow::ensure!(o.status.success(), "`cargo xtask reproduce --force` failed:\n{}", String::from_utf8_lossy(&o.stderr));
+            anyhow::ensure!(
+                o.status.success(),
+                "`cargo xtask reproduce --force` failed:\n{}",
+                String::from_utf8_lossy(&o.stderr)
+            );
             Ok(())
         })?;
         let _ = std::fs::remove_dir_all(&scratch);
@@ -253,7 +283,15 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
 
     if opts.record {
         anyhow::ensure!(opts.only.is_none(), "--record writes every benchmark; drop --only");
-        let perf = Performance { machine: machine(), cores: std::thread::available_parallelism().map_or(1, |n| n.get()), rustc: rustc_version(), profile: "dev (opt-level 3, no debug assertions, overflow checks on: the profile tests and xtask share)".into(), code_version: provenance::code_version()?, timings };
+        let perf = Performance {
+            machine: machine(),
+            cores: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            rustc: rustc_version(),
+            profile: "dev (opt-level 3, no debug assertions, overflow checks on: the profile tests and xtask share)"
+                .into(),
+            code_version: provenance::code_version()?,
+            timings,
+        };
         let p = paths::data(PERFORMANCE_FILE);
         output::write_atomic(&p, (serde_json::to_string_pretty(&perf)? + "\n").as_bytes())?;
         println!("wrote {} (rerun `cargo xtask reproduce` to show it in the report)", paths::shown(&p));
@@ -289,11 +327,21 @@ fn lscf_benchmark(runs: usize) -> anyhow::Result<Timing> {
     let peer = sdypy_time(&set, st.max_order)?;
     Ok(Timing {
         name: "lscf".into(),
-        what: "identification of 9 FRFs x 51,200 lines (a known 6-mode system, 0.5 % noise): pLSCF, stabilisation, LSFD".into(),
+        what:
+            "identification of 9 FRFs x 51,200 lines (a known 6-mode system, 0.5 % noise): pLSCF, stabilisation, LSFD"
+                .into(),
         runs: few,
         median_ms: m,
         best_ms: best,
-        detail: format!("{} orders to {}, {} poles, {} stable, {found} of {} modes found, synthesis error {:.2} %", st.orders, st.max_order, st.poles, st.stable_poles, modes.len(), 100.0 * st.synthesis_error),
+        detail: format!(
+            "{} orders to {}, {} poles, {} stable, {found} of {} modes found, synthesis error {:.2} %",
+            st.orders,
+            st.max_order,
+            st.poles,
+            st.stable_poles,
+            modes.len(),
+            100.0 * st.synthesis_error
+        ),
         target_ms: Some(1000.0),
         peer,
     })
@@ -306,17 +354,25 @@ fn sdypy_time(set: &modal::FrfSet, top_order: usize) -> anyhow::Result<Option<Pe
     std::fs::create_dir_all(&dir)?;
     let csv = dir.join("frf.csv");
     std::fs::write(&csv, roller_cli::identify::frf_export(set).to_csv())?;
-    let out = std::process::Command::new("python3").arg(paths::root().join("tests/sdypy/bench.py")).arg(&csv).arg(top_order.to_string()).output();
+    let out = std::process::Command::new("python3")
+        .arg(paths::root().join("tests/sdypy/bench.py"))
+        .arg(&csv)
+        .arg(top_order.to_string())
+        .output();
     let _ = std::fs::remove_dir_all(&dir);
     match out {
         Ok(o) if o.status.success() => {
             let v: serde_json::Value = serde_json::from_slice(&o.stdout)?;
             let tool = v["tool"].as_str().unwrap_or("sdypy-EMA").to_string();
-            let median_ms = v["median_ms"].as_f64().ok_or_else(|| anyhow::anyhow!("tests/sdypy/bench.py printed no median_ms"))?;
+            let median_ms =
+                v["median_ms"].as_f64().ok_or_else(|| anyhow::anyhow!("tests/sdypy/bench.py printed no median_ms"))?;
             Ok(Some(PeerTiming { tool, median_ms }))
         }
         Ok(o) => {
-            eprintln!("sdypy-EMA not timed: {}", String::from_utf8_lossy(&o.stderr).lines().last().unwrap_or("tests/sdypy/bench.py failed"));
+            eprintln!(
+                "sdypy-EMA not timed: {}",
+                String::from_utf8_lossy(&o.stderr).lines().last().unwrap_or("tests/sdypy/bench.py failed")
+            );
             Ok(None)
         }
         Err(e) => {
@@ -330,7 +386,12 @@ fn sdypy_time(set: &modal::FrfSet, top_order: usize) -> anyhow::Result<Option<Pe
 fn machine() -> String {
     std::fs::read_to_string("/proc/cpuinfo")
         .ok()
-        .and_then(|s| s.lines().find(|l| l.starts_with("model name")).and_then(|l| l.split(':').nth(1)).map(|s| s.trim().to_string()))
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|s| s.trim().to_string())
+        })
         .unwrap_or_else(|| std::env::consts::ARCH.to_string())
 }
 

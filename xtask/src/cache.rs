@@ -27,7 +27,11 @@ pub struct StageKey {
 
 impl StageKey {
     pub fn new(stage: &str, code_version: &str, inputs: &[InputFile]) -> Self {
-        StageKey { stage: stage.into(), code_version: code_version.into(), inputs: inputs.iter().map(|f| (f.path.clone(), f.sha256.clone())).collect() }
+        StageKey {
+            stage: stage.into(),
+            code_version: code_version.into(),
+            inputs: inputs.iter().map(|f| (f.path.clone(), f.sha256.clone())).collect(),
+        }
     }
 
     pub fn digest(&self) -> String {
@@ -112,11 +116,7 @@ fn what_changed(old: &StageKey, new: &StageKey) -> String {
             why.push(format!("input {path} no longer read"));
         }
     }
-    if why.is_empty() {
-        "key changed".into()
-    } else {
-        why.join(", ")
-    }
+    if why.is_empty() { "key changed".into() } else { why.join(", ") }
 }
 
 /// Stores a stage's output.  Returns a note when the output cannot be
@@ -129,7 +129,12 @@ pub fn store(dir: &Path, key: &StageKey, out: &StageOutput) -> anyhow::Result<Op
         Ok(Ok(again)) if again == payload => {}
         _ => return Ok(Some("its output does not round-trip through JSON; not cached".into())),
     }
-    let entry = Entry { key: key.clone(), key_digest: key.digest(), payload_sha256: hex(&Sha256::digest(payload.as_bytes())), payload };
+    let entry = Entry {
+        key: key.clone(),
+        key_digest: key.digest(),
+        payload_sha256: hex(&Sha256::digest(payload.as_bytes())),
+        payload,
+    };
     output::write_atomic(&file(dir, &key.stage), serde_json::to_string(&entry)?.as_bytes())?;
     Ok(None)
 }

@@ -70,10 +70,15 @@ pub fn recordings(inputs: &Inputs, e: &EmulatorFile) -> anyhow::Result<Vec<(&'st
         modes: emulated,
         base_accel_m_s2: base,
         base_signal: format!("band-limited random base acceleration 0-{band} Hz, rms {rms} m/s^2, seed {}", rb.seed),
-        sensors: SensorSpec { input_noise: sensors.accel_noise_m_s2, input_resolution: sensors.accel_resolution_m_s2, ..sensors },
+        sensors: SensorSpec {
+            input_noise: sensors.accel_noise_m_s2,
+            input_resolution: sensors.accel_resolution_m_s2,
+            ..sensors
+        },
         seed: rb.seed + 1000,
     };
-    let mut out = vec![("impact.mcap", lab::impact_test(&impact)), ("random-base.mcap", lab::random_base_test(&random))];
+    let mut out =
+        vec![("impact.mcap", lab::impact_test(&impact)), ("random-base.mcap", lab::random_base_test(&random))];
     out.extend(bearing_tests(inputs, &sensors)?);
     Ok(out)
 }
@@ -82,31 +87,79 @@ pub fn recordings(inputs: &Inputs, e: &EmulatorFile) -> anyhow::Result<Vec<(&'st
 /// simulated with the parameters of data/bearing.toml (the paper's values)
 /// and read through the emulated sensors.
 fn bearing_tests(inputs: &Inputs, sensors: &SensorSpec) -> anyhow::Result<Vec<(&'static str, Recording)>> {
-    use lab::tests_of_bearing::{dynamic_test, force_displacement_test, Measured, Sensor};
     use crate::stages::{bearing::single_bearing, bearing::tolerances, isolated};
+    use lab::tests_of_bearing::{Measured, Sensor, dynamic_test, force_displacement_test};
     let bf = &inputs.bearing;
     let b = bf.characterisation_bearing(&bf.readings)?;
     let fs = 500.0;
     let tol = dynamics::Tolerances { rtol: 1e-8, atol: 1e-11, ..tolerances(inputs) };
-    let acc = |name: &str, location: &str, m: Measured| Sensor { name: name.into(), location: location.into(), measured: m, noise: sensors.accel_noise_m_s2, resolution: sensors.accel_resolution_m_s2 };
-    let generator = |what: &str| format!("{{\"test\":\"{what}\",\"parameters\":\"data/bearing.toml (paper's values)\",\"solver\":\"TR-BDF2 rtol 1e-8\"}}");
+    let acc = |name: &str, location: &str, m: Measured| Sensor {
+        name: name.into(),
+        location: location.into(),
+        measured: m,
+        noise: sensors.accel_noise_m_s2,
+        resolution: sensors.accel_resolution_m_s2,
+    };
+    let generator = |what: &str| {
+        format!(
+            "{{\"test\":\"{what}\",\"parameters\":\"data/bearing.toml (paper's values)\",\"solver\":\"TR-BDF2 rtol 1e-8\"}}"
+        )
+    };
     let amp = si(&bf.characterisation.cycle_amplitude, "characterisation.cycle_amplitude", "m");
-    let cycles = force_displacement_test(&b, amp, 10.0, 3, 100.0, (1e-5, 1e-6), (0.01, 1e-3), generator("force-displacement cycles"), 41);
+    let cycles = force_displacement_test(
+        &b,
+        amp,
+        10.0,
+        3,
+        100.0,
+        (1e-5, 1e-6),
+        (0.01, 1e-3),
+        generator("force-displacement cycles"),
+        41,
+    );
 
     let u0 = si(&bf.characterisation.fv_initial_displacement, "characterisation.fv_initial_displacement", "m");
     let one = single_bearing(b);
-    let init = dynamics::InitialState { u_m: nalgebra::DVector::from_element(1, u0), v_m_s: nalgebra::DVector::zeros(1), aux_m: b.d_m };
-    let free = dynamic_test("bearing-free", &format!("roller bearing carrying {:.2} kg pulled to {:.0} mm and released", b.carried_mass_kg, u0 * 1e3), &one, &dynamics::GroundMotion::None, &init,
-        si(&bf.characterisation.fv_duration, "characterisation.fv_duration", "s"), fs, &[acc("bearing_accel", "top plate", Measured::AbsoluteAccel(0))], &tol, generator("bearing free vibration"), 42)?;
+    let init = dynamics::InitialState {
+        u_m: nalgebra::DVector::from_element(1, u0),
+        v_m_s: nalgebra::DVector::zeros(1),
+        aux_m: b.d_m,
+    };
+    let free = dynamic_test(
+        "bearing-free",
+        &format!("roller bearing carrying {:.2} kg pulled to {:.0} mm and released", b.carried_mass_kg, u0 * 1e3),
+        &one,
+        &dynamics::GroundMotion::None,
+        &init,
+        si(&bf.characterisation.fv_duration, "characterisation.fv_duration", "s"),
+        fs,
+        &[acc("bearing_accel", "top plate", Measured::AbsoluteAccel(0))],
+        &tol,
+        generator("bearing free vibration"),
+        42,
+    )?;
 
     let ground = dynamics::GroundMotion::Harmonic {
         amplitude_m_s2: si(&bf.characterisation.fov_amplitude, "characterisation.fov_amplitude", "m/s^2"),
         frequency_hz: si(&bf.characterisation.fov_frequency, "characterisation.fov_frequency", "Hz"),
         phase_rad: 0.0,
     };
-    let forced = dynamic_test("bearing-forced", "roller bearing on the shaker, 3 Hz harmonic base acceleration", &one, &ground, &dynamics::InitialState::rest(1),
-        si(&bf.characterisation.fov_duration, "characterisation.fov_duration", "s"), fs,
-        &[acc("shaker_accel", "shaker", Measured::GroundAccel), acc("bearing_accel", "top plate", Measured::AbsoluteAccel(0))], &tol, generator("bearing forced vibration"), 43)?;
+    let forced = dynamic_test(
+        "bearing-forced",
+        "roller bearing on the shaker, 3 Hz harmonic base acceleration",
+        &one,
+        &ground,
+        &dynamics::InitialState::rest(1),
+        si(&bf.characterisation.fov_duration, "characterisation.fov_duration", "s"),
+        fs,
+        &[
+            acc("shaker_accel", "shaker", Measured::GroundAccel),
+            acc("bearing_accel", "top plate", Measured::AbsoluteAccel(0)),
+        ],
+        &tol,
+        generator("bearing forced vibration"),
+        43,
+    )?;
 
     let s = isolated::isolated_structure(inputs, &bf.readings, dynamics::building::Discretisation::Levels)?;
     let n = s.mass.nrows();
@@ -115,8 +168,19 @@ fn bearing_tests(inputs: &Inputs, sensors: &SensorSpec) -> anyhow::Result<Vec<(&
         floor_sensors.push(acc(&format!("floor{f}_accel"), &format!("floor {f}"), Measured::AbsoluteAccel(f)));
     }
     let u0i = si(&bf.isolated.u0, "isolated.u0", "m");
-    let iso_free = dynamic_test("isolated-free", "building on roller bearings pulled to 25 mm and released", &s, &dynamics::GroundMotion::None,
-        &isolated::initial(&s, u0i, bf.readings.pull), si(&bf.isolated.fv_duration, "isolated.fv_duration", "s"), fs, &floor_sensors, &tol, generator("building on bearings, free vibration"), 44)?;
+    let iso_free = dynamic_test(
+        "isolated-free",
+        "building on roller bearings pulled to 25 mm and released",
+        &s,
+        &dynamics::GroundMotion::None,
+        &isolated::initial(&s, u0i, bf.readings.pull),
+        si(&bf.isolated.fv_duration, "isolated.fv_duration", "s"),
+        fs,
+        &floor_sensors,
+        &tol,
+        generator("building on bearings, free vibration"),
+        44,
+    )?;
 
     let dt = 1.0 / fs;
     let ag = dynamics::band_limited_random(
@@ -130,9 +194,26 @@ fn bearing_tests(inputs: &Inputs, sensors: &SensorSpec) -> anyhow::Result<Vec<(&
     let g = dynamics::GroundMotion::Sampled { dt_s: dt, accel_m_s2: ag };
     let mut rs = vec![acc("shaker_accel", "shaker", Measured::GroundAccel)];
     rs.extend(floor_sensors);
-    let iso_rand = dynamic_test("isolated-random", "building on roller bearings, 0-6 Hz random base acceleration", &s, &g, &dynamics::InitialState::rest(n),
-        si(&bf.isolated.random_duration, "isolated.random_duration", "s"), fs, &rs, &tol, generator("building on bearings, random base excitation"), 45)?;
-    Ok(vec![("bearing-cycles.mcap", cycles), ("bearing-free.mcap", free), ("bearing-forced.mcap", forced), ("isolated-free.mcap", iso_free), ("isolated-random.mcap", iso_rand)])
+    let iso_rand = dynamic_test(
+        "isolated-random",
+        "building on roller bearings, 0-6 Hz random base acceleration",
+        &s,
+        &g,
+        &dynamics::InitialState::rest(n),
+        si(&bf.isolated.random_duration, "isolated.random_duration", "s"),
+        fs,
+        &rs,
+        &tol,
+        generator("building on bearings, random base excitation"),
+        45,
+    )?;
+    Ok(vec![
+        ("bearing-cycles.mcap", cycles),
+        ("bearing-free.mcap", free),
+        ("bearing-forced.mcap", forced),
+        ("isolated-free.mcap", iso_free),
+        ("isolated-random.mcap", iso_rand),
+    ])
 }
 
 pub fn run(check: bool) -> anyhow::Result<()> {
@@ -148,11 +229,20 @@ pub fn run(check: bool) -> anyhow::Result<()> {
             }
         } else {
             output::write_atomic(&path, &bytes).with_context(|| format!("writing {}", paths::shown(&path)))?;
-            eprintln!("wrote {} ({} channels x {} samples, {:.1} MB, EMULATED)", paths::shown(&path), rec.channels.len(), rec.len(), bytes.len() as f64 / 1e6);
+            eprintln!(
+                "wrote {} ({} channels x {} samples, {:.1} MB, EMULATED)",
+                paths::shown(&path),
+                rec.channels.len(),
+                rec.len(),
+                bytes.len() as f64 / 1e6
+            );
         }
     }
     if !stale.is_empty() {
-        anyhow::bail!("emulated recordings are stale: {}; run `cargo xtask emulate` and commit data/lab/", stale.join(", "));
+        anyhow::bail!(
+            "emulated recordings are stale: {}; run `cargo xtask emulate` and commit data/lab/",
+            stale.join(", ")
+        );
     }
     Ok(())
 }

@@ -87,17 +87,20 @@ fn main() -> std::process::ExitCode {
         paths::set_data_dir(d.clone());
     }
     let result = match cli.task {
-        Task::Reproduce { check, quiet, force, diff, out, cache } => reproduce::run(&reproduce::Options { check, quiet, force, diff, out_root: out, cache_dir: cache }),
-        Task::Study(mut c) => (|| {
+        Task::Reproduce { check, quiet, force, diff, out, cache } => {
+            reproduce::run(&reproduce::Options { check, quiet, force, diff, out_root: out, cache_dir: cache })
+        }
+        Task::Study(mut c) => {
             c.building.get_or_insert_with(|| paths::data("building.toml"));
             c.bearing.get_or_insert_with(|| paths::data("bearing.toml"));
             c.run()
-        })()
+        }
         .map(|()| std::process::ExitCode::SUCCESS),
         Task::Identify(c) => c.run().map(|()| std::process::ExitCode::SUCCESS),
         Task::Simulate(c) => c.run().map(|()| std::process::ExitCode::SUCCESS),
         Task::Emulate { check } => emulate::run(check).map(|()| std::process::ExitCode::SUCCESS),
-        Task::Bench { runs, only, record } => bench::run(&bench::Options { runs, only: only.as_deref(), record }).map(|()| std::process::ExitCode::SUCCESS),
+        Task::Bench { runs, only, record } => bench::run(&bench::Options { runs, only: only.as_deref(), record })
+            .map(|()| std::process::ExitCode::SUCCESS),
     };
     match result {
         Ok(code) => code,

@@ -37,7 +37,8 @@ pub struct Inputs {
 impl Inputs {
     pub fn load() -> anyhow::Result<Inputs> {
         let building_path = paths::data("building.toml");
-        let building = params::BuildingFile::parse(&paths::read_to_string(&building_path)?, &paths::shown(&building_path))?;
+        let building =
+            params::BuildingFile::parse(&paths::read_to_string(&building_path)?, &paths::shown(&building_path))?;
         let bearing_path = paths::data("bearing.toml");
         let bearing = params::BearingFile::parse(&paths::read_to_string(&bearing_path)?, &paths::shown(&bearing_path))?;
         let study_path = paths::data("study.toml");
@@ -65,7 +66,8 @@ impl Inputs {
             .collect::<anyhow::Result<Vec<_>>>()?;
         let ledger_path = paths::data("published.toml");
         let ledger = Ledger::parse(&paths::read_to_string(&ledger_path)?, &paths::shown(&ledger_path))?;
-        let model = model::Building::from_file(&building).map_err(|e| anyhow::anyhow!("{}: {e}", paths::shown(&building_path)))?;
+        let model = model::Building::from_file(&building)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", paths::shown(&building_path)))?;
         Ok(Inputs { building, bearing, study, records, ledger, model })
     }
 }
@@ -91,9 +93,12 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
             .map(|p| provenance::InputFile::of(&p))
             .collect::<anyhow::Result<_>>()?;
         let key = cache::StageKey::new(stage.name, &code, &files);
-        let decision = if opts.force { cache::Decision::Run("--force".into()) } else { cache::lookup(&cache_dir, &key) };
+        let decision =
+            if opts.force { cache::Decision::Run("--force".into()) } else { cache::lookup(&cache_dir, &key) };
         let (mut out, what) = match decision {
-            cache::Decision::Cached(out) => (*out, format!("skipped: inputs and code unchanged, output from {}", paths::shown(&cache_dir))),
+            cache::Decision::Cached(out) => {
+                (*out, format!("skipped: inputs and code unchanged, output from {}", paths::shown(&cache_dir)))
+            }
             cache::Decision::Run(why) => {
                 let out = (stage.run)(&inputs).with_context(|| format!("stage `{}`", stage.name))?;
                 let note = cache::store(&cache_dir, &key, &out)?;
@@ -104,14 +109,20 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
             "Provenance: stage `{}` (xtask/src/stages/{}.rs), code version {code}; inputs: {}. Machine-readable, with the chosen readings and the solver statistics of each simulation: report/manifest.json.",
             stage.name,
             stage.name,
-            if files.is_empty() { "none".to_string() } else { files
+            if files.is_empty() {
+                "none".to_string()
+            } else {
+                files
                     .iter()
                     .map(|f| match (f.emulated, f.seed) {
-                        (Some(true), Some(seed)) => format!("{} (sha256 {}, EMULATED, seed {seed})", f.path, &f.sha256[..12]),
+                        (Some(true), Some(seed)) => {
+                            format!("{} (sha256 {}, EMULATED, seed {seed})", f.path, &f.sha256[..12])
+                        }
                         _ => format!("{} (sha256 {})", f.path, &f.sha256[..12]),
                     })
                     .collect::<Vec<_>>()
-                    .join(", ") }
+                    .join(", ")
+            }
         );
         for s in &mut out.sections {
             s.paragraphs.push(line.clone());
@@ -121,23 +132,33 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
             code: format!("xtask/src/stages/{}.rs", stage.name),
             inputs: files,
             sections: out.sections.iter().map(|s| s.anchor.clone()).collect(),
-            figures: out.sections.iter().flat_map(|s| s.figures.iter().map(|f| format!("figures/{}.svg", f.figure.name))).collect(),
+            figures: out
+                .sections
+                .iter()
+                .flat_map(|s| s.figures.iter().map(|f| format!("figures/{}.svg", f.figure.name)))
+                .collect(),
             simulations: out
                 .sections
                 .iter()
                 .flat_map(|s| s.tables.iter())
                 .filter(|t| t.header.iter().map(String::as_str).eq(stages::STATS_HEADER.iter().copied()))
-                .flat_map(|t| t.rows.iter().map(|r| provenance::Simulation(t.header.iter().cloned().zip(r.iter().cloned()).collect())))
+                .flat_map(|t| {
+                    t.rows
+                        .iter()
+                        .map(|r| provenance::Simulation(t.header.iter().cloned().zip(r.iter().cloned()).collect()))
+                })
                 .collect(),
         });
         if !opts.quiet {
-            bar.suspend(|| eprintln!(
-                "stage {:<10} {:>7.0} ms  {:>4} values, {} section(s)  {what}",
-                stage.name,
-                t0.elapsed().as_secs_f64() * 1e3,
-                out.reproduced.len(),
-                out.sections.len(),
-            ));
+            bar.suspend(|| {
+                eprintln!(
+                    "stage {:<10} {:>7.0} ms  {:>4} values, {} section(s)  {what}",
+                    stage.name,
+                    t0.elapsed().as_secs_f64() * 1e3,
+                    out.reproduced.len(),
+                    out.sections.len(),
+                )
+            });
         }
         bar.inc(1);
         sections.extend(out.sections);
@@ -210,7 +231,9 @@ fn progress_bar(stages: usize, quiet: bool) -> indicatif::ProgressBar {
         return indicatif::ProgressBar::hidden();
     }
     let bar = indicatif::ProgressBar::new(stages as u64);
-    bar.set_style(indicatif::ProgressStyle::with_template("{spinner} [{pos}/{len}] {msg} ({elapsed})").expect("a valid template"));
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} [{pos}/{len}] {msg} ({elapsed})").expect("a valid template"),
+    );
     bar.enable_steady_tick(std::time::Duration::from_millis(200));
     bar
 }
@@ -219,7 +242,8 @@ fn progress_bar(stages: usize, quiet: bool) -> indicatif::ProgressBar {
 /// committed `report/checks.json`, and those added or removed.
 fn print_diff(committed: &std::path::Path, now: &[ledger::Check]) -> anyhow::Result<()> {
     let text = paths::read_to_string(committed)?;
-    let old: Vec<ledger::Check> = serde_json::from_str(&text).with_context(|| format!("{} is not a checks file", paths::shown(committed)))?;
+    let old: Vec<ledger::Check> =
+        serde_json::from_str(&text).with_context(|| format!("{} is not a checks file", paths::shown(committed)))?;
     let lines = diff_lines(&old, now);
     if lines.is_empty() {
         println!("no check changed against {}", paths::shown(committed));
@@ -243,9 +267,19 @@ pub fn diff_lines(old: &[ledger::Check], now: &[ledger::Check]) -> Vec<String> {
         match old.iter().find(|o| o.id == c.id) {
             None => out.push(format!("{}: new check, {} {}", c.id, shown_value(c.reproduced), c.verdict)),
             Some(o) if o.reproduced != c.reproduced || o.verdict != c.verdict => {
-                let unit = if matches!(c.unit.as_str(), "1" | "-" | "") { String::new() } else { format!(" {}", c.unit) };
-                let verdict = if o.verdict == c.verdict { format!("still {}", c.verdict) } else { format!("VERDICT {} -> {}", o.verdict, c.verdict) };
-                out.push(format!("{}: {} -> {}{unit}, {verdict}", c.id, shown_value(o.reproduced), shown_value(c.reproduced)))
+                let unit =
+                    if matches!(c.unit.as_str(), "1" | "-" | "") { String::new() } else { format!(" {}", c.unit) };
+                let verdict = if o.verdict == c.verdict {
+                    format!("still {}", c.verdict)
+                } else {
+                    format!("VERDICT {} -> {}", o.verdict, c.verdict)
+                };
+                out.push(format!(
+                    "{}: {} -> {}{unit}, {verdict}",
+                    c.id,
+                    shown_value(o.reproduced),
+                    shown_value(c.reproduced)
+                ))
             }
             Some(_) => {}
         }

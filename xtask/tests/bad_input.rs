@@ -43,7 +43,10 @@ fn assert_has(err: &str, parts: &[&str]) {
 }
 
 fn at2() -> String {
-    std::fs::read_to_string(root().join("data/records/ImperialValley1979_ElCentroArray6_RSN181/RSN181_IMPVALL.H_H-E06140.AT2")).unwrap()
+    std::fs::read_to_string(
+        root().join("data/records/ImperialValley1979_ElCentroArray6_RSN181/RSN181_IMPVALL.H_H-E06140.AT2"),
+    )
+    .unwrap()
 }
 
 #[test]
@@ -54,7 +57,11 @@ fn malformed_records_are_named_by_study() {
         ("bad-header.AT2", good.replacen(&header_line, "this is not a count line", 1), vec!["line 4"]),
         ("npts.AT2", good.replacen("NPTS=   7817", "NPTS=   7818", 1), vec!["7818", "7817"]),
         // Once an abort allocating 8 TB, with a backtrace and no file named.
-        ("huge.AT2", good.replacen("NPTS=   7817", "NPTS= 999999999999", 1), vec!["line 4", "NPTS = 999999999999", "more than a file of"]),
+        (
+            "huge.AT2",
+            good.replacen("NPTS=   7817", "NPTS= 999999999999", 1),
+            vec!["line 4", "NPTS = 999999999999", "more than a file of"],
+        ),
         ("text.AT2", good.replacen(" .", " x.", 1), vec!["line"]),
         ("empty.AT2", String::new(), vec![]),
         ("units.AT2", good.replacen("UNITS OF G", "UNITS OF CM/S/S", 1), vec!["G"]),
@@ -77,17 +84,35 @@ fn malformed_recordings_are_named_by_identify() {
     // A CSV export of a good recording, then damaged one way at a time.
     let csv_path = dir().join("good.csv");
     let st = Command::new(env!("CARGO_BIN_EXE_xtask"))
-        .args(["identify", root().join("data/lab/bearing-forced.mcap").to_str().unwrap(), "--force", "shaker_accel", "--export-csv"])
+        .args([
+            "identify",
+            root().join("data/lab/bearing-forced.mcap").to_str().unwrap(),
+            "--force",
+            "shaker_accel",
+            "--export-csv",
+        ])
         .arg(&csv_path)
         .output()
         .unwrap();
     assert!(csv_path.exists(), "export failed: {}", String::from_utf8_lossy(&st.stderr));
     let good = std::fs::read_to_string(&csv_path).unwrap();
     let cases: Vec<(&str, String, Vec<&str>)> = vec![
-        ("nan.csv", good.replacen("\n0.004000,8.3e-2,", "\n0.004000,NaN,", 1), vec!["shaker_accel", "sample 2", "not a finite number"]),
-        ("inf.csv", good.replacen("\n0.004000,8.3e-2,", "\n0.004000,inf,", 1), vec!["shaker_accel", "not a finite number"]),
+        (
+            "nan.csv",
+            good.replacen("\n0.004000,8.3e-2,", "\n0.004000,NaN,", 1),
+            vec!["shaker_accel", "sample 2", "not a finite number"],
+        ),
+        (
+            "inf.csv",
+            good.replacen("\n0.004000,8.3e-2,", "\n0.004000,inf,", 1),
+            vec!["shaker_accel", "not a finite number"],
+        ),
         ("order.csv", good.replacen("\n0.004000,", "\n0.001000,", 1), vec!["line"]),
-        ("unit.csv", good.replacen("bearing_accel [m/s^2]", "bearing_accel [g]", 1), vec!["bearing_accel", "`g`", "m/s^2"]),
+        (
+            "unit.csv",
+            good.replacen("bearing_accel [m/s^2]", "bearing_accel [g]", 1),
+            vec!["bearing_accel", "`g`", "m/s^2"],
+        ),
         ("dup.csv", good.replacen("bearing_accel [m/s^2]", "shaker_accel [m/s^2]", 1), vec!["shaker_accel", "twice"]),
         ("text.csv", good.replacen("\n0.004000,8.3e-2,", "\n0.004000,abc,", 1), vec!["line 11"]),
         ("cut.csv", good[..good.len() - 3].to_string(), vec!["line"]),
@@ -112,12 +137,22 @@ fn malformed_recordings_are_named_by_identify() {
 fn malformed_parameter_files_are_named() {
     let record = root().join("data/records/ImperialValley1979_ElCentroArray6_RSN181/RSN181_IMPVALL.H_H-E06140.AT2");
     let cases: Vec<(&str, &str, &str, Vec<&str>)> = vec![
-        ("building.toml", "elasticity_modulus = {", "elasticity_modulus_x = {", vec!["building.toml", "elasticity_modulus"]),
+        (
+            "building.toml",
+            "elasticity_modulus = {",
+            "elasticity_modulus_x = {",
+            vec!["building.toml", "elasticity_modulus"],
+        ),
         ("building.toml", "base_mass = { value = ", "base_mass = { value = -", vec!["building.toml", "base_mass"]),
         ("bearing.toml", "theta = { value = 5.0,", "theta = { value = 95.0,", vec!["bearing.toml", "theta"]),
         ("bearing.toml", "d = { value = 1.20,", "d = { value = 0.0,", vec!["bearing.toml", "d"]),
         ("bearing.toml", "rtol = { value = 1e-6,", "rtol = { value = \"small\",", vec!["bearing.toml", "rtol"]),
-        ("building.toml", "elements_per_storey = 4", "elements_per_storey = 1000000000", vec!["building.toml", "elements_per_storey", "1 to 64"]),
+        (
+            "building.toml",
+            "elements_per_storey = 4",
+            "elements_per_storey = 1000000000",
+            vec!["building.toml", "elements_per_storey", "1 to 64"],
+        ),
     ];
     for (i, (file, from, to, parts)) in cases.into_iter().enumerate() {
         let data = dir().join(format!("data-{i}"));
@@ -142,7 +177,10 @@ fn identification_failures_are_named() {
         s.push_str(&format!("{},{},{}\n", k as f64 * 0.01, if k == 10 { 5.0 } else { 0.0 }, (k as f64 * 0.3).sin()));
     }
     let p = write("no-units.csv", s.as_bytes());
-    assert_has(&fails(&["identify", &p], None), &[&p, "channel `force` has no unit", "`force [UNIT]`", "--unit force=UNIT"]);
+    assert_has(
+        &fails(&["identify", &p], None),
+        &[&p, "channel `force` has no unit", "`force [UNIT]`", "--unit force=UNIT"],
+    );
     // Every hit a double hit.
     let mut s = String::from("time_s,force [N],a [m/s^2]\n");
     for k in 0..2000 {
@@ -153,8 +191,12 @@ fn identification_failures_are_named() {
     let err = fails(&["identify", &p], None);
     assert_has(&err, &[&p, "no usable hit", "double hit"]);
     // A band holding too few lines.
-    let frf = format!("{}/../data/measured/ladisk_pyuff_accelerance_frf/frf_accelerance.csv", env!("CARGO_MANIFEST_DIR"));
-    assert_has(&fails(&["identify", &frf, "--unit", "*=(m/s^2)/N", "--band", "50:51"], None), &["frf_accelerance.csv", "the band 50-51 Hz holds 2 frequency lines"]);
+    let frf =
+        format!("{}/../data/measured/ladisk_pyuff_accelerance_frf/frf_accelerance.csv", env!("CARGO_MANIFEST_DIR"));
+    assert_has(
+        &fails(&["identify", &frf, "--unit", "*=(m/s^2)/N", "--band", "50:51"], None),
+        &["frf_accelerance.csv", "the band 50-51 Hz holds 2 frequency lines"],
+    );
     // An FRF file without units.
     assert_has(&fails(&["identify", &frf], None), &["frf_accelerance.csv", "FRF `H_r1_e1` has no unit", "--unit"]);
 }

@@ -25,8 +25,15 @@ fn ratios(rtol: f64) -> Vec<f64> {
     let study = data.join("bearing.toml");
     let text = std::fs::read_to_string(&study).unwrap();
     let (from_r, from_a) = ("rtol = { value = 1e-6,", "atol = { value = 1e-9,");
-    assert!(text.contains(from_r) && text.contains(from_a), "data/bearing.toml no longer has `{from_r}` and `{from_a}`");
-    let text = text.replacen(from_r, &format!("rtol = {{ value = {rtol:e},"), 1).replacen(from_a, &format!("atol = {{ value = {:e},", rtol * 1e-3), 1);
+    assert!(
+        text.contains(from_r) && text.contains(from_a),
+        "data/bearing.toml no longer has `{from_r}` and `{from_a}`"
+    );
+    let text = text.replacen(from_r, &format!("rtol = {{ value = {rtol:e},"), 1).replacen(
+        from_a,
+        &format!("atol = {{ value = {:e},", rtol * 1e-3),
+        1,
+    );
     std::fs::write(&study, text).unwrap();
     let record = root().join("data/records/ImperialValley1979_ElCentroArray6_RSN181/RSN181_IMPVALL.H_H-E06140.AT2");
     let csv = dir.join("out.csv");
@@ -54,5 +61,10 @@ fn isolated_peaks_converge_as_the_tolerance_tightens() {
     let (first, second) = (moved(&runs[0], &runs[1]), moved(&runs[1], &runs[2]));
     // Second order: a tenth of the tolerance, about 4.6 times less error.
     // Measured: 0.4 % then 0.03 % (2026-12-13); at least a factor 2 is asked.
-    assert!(second < 0.5 * first, "the peaks move by {:.3} % from rtol 1e-6 to 1e-7 and by {:.3} % from 1e-7 to 1e-8: not converging\n{runs:?}", 100.0 * first, 100.0 * second);
+    assert!(
+        second < 0.5 * first,
+        "the peaks move by {:.3} % from rtol 1e-6 to 1e-7 and by {:.3} % from 1e-7 to 1e-8: not converging\n{runs:?}",
+        100.0 * first,
+        100.0 * second
+    );
 }

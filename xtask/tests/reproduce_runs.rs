@@ -64,7 +64,10 @@ fn tree(root: &Path) -> BTreeMap<String, Vec<u8>> {
 fn assert_same(a: &BTreeMap<String, Vec<u8>>, b: &BTreeMap<String, Vec<u8>>, what: &str) {
     let only_a: Vec<_> = a.keys().filter(|k| !b.contains_key(*k)).collect();
     let only_b: Vec<_> = b.keys().filter(|k| !a.contains_key(*k)).collect();
-    assert!(only_a.is_empty() && only_b.is_empty(), "{what}: files only in the first {only_a:?}, only in the second {only_b:?}");
+    assert!(
+        only_a.is_empty() && only_b.is_empty(),
+        "{what}: files only in the first {only_a:?}, only in the second {only_b:?}"
+    );
     for (k, v) in a {
         assert!(b[k] == *v, "{what}: {k} differs");
     }
@@ -124,7 +127,12 @@ fn runs_are_deterministic_cached_safely_and_survive_being_killed() {
     for (force, delays_ms) in [(false, (0..30).map(|i| i * 15).collect::<Vec<u64>>()), (true, vec![300, 2000, 6000])] {
         for delay in delays_ms {
             let mut cmd = xtask();
-            cmd.args(["reproduce", "--quiet", "--out"]).arg(&e).arg("--cache").arg(&cache_a).stdout(Stdio::null()).stderr(Stdio::null());
+            cmd.args(["reproduce", "--quiet", "--out"])
+                .arg(&e)
+                .arg("--cache")
+                .arg(&cache_a)
+                .stdout(Stdio::null())
+                .stderr(Stdio::null());
             if force {
                 cmd.arg("--force");
             }
@@ -173,7 +181,8 @@ fn changing_one_input_reruns_only_the_stages_that_read_it() {
             .args(extra)
             .output()
             .expect("xtask runs");
-        let (stdout, stderr) = (String::from_utf8_lossy(&o.stdout).to_string(), String::from_utf8_lossy(&o.stderr).to_string());
+        let (stdout, stderr) =
+            (String::from_utf8_lossy(&o.stdout).to_string(), String::from_utf8_lossy(&o.stderr).to_string());
         assert!(o.status.success(), "{stderr}");
         (stdout, stderr)
     };
@@ -186,12 +195,26 @@ fn changing_one_input_reruns_only_the_stages_that_read_it() {
     assert_ne!(text, changed, "data/bearing.toml no longer has the line this test edits");
     std::fs::write(&toml, changed).unwrap();
     let (stdout, stderr) = run(&["--diff"]);
-    let line = |stage: &str| stderr.lines().find(|l| l.starts_with(&format!("stage {stage} "))).unwrap_or_else(|| panic!("no line for {stage}:\n{stderr}")).to_string();
+    let line = |stage: &str| {
+        stderr
+            .lines()
+            .find(|l| l.starts_with(&format!("stage {stage} ")))
+            .unwrap_or_else(|| panic!("no line for {stage}:\n{stderr}"))
+            .to_string()
+    };
     assert!(line("table1").contains("skipped"), "{stderr}");
     for stage in ["bearing", "isolated", "table2"] {
-        assert!(line(stage).contains(&format!("ran: {} changed", data.join("bearing.toml").display())) || line(stage).contains("ran: data/bearing.toml changed"), "{}", line(stage));
+        assert!(
+            line(stage).contains(&format!("ran: {} changed", data.join("bearing.toml").display()))
+                || line(stage).contains("ran: data/bearing.toml changed"),
+            "{}",
+            line(stage)
+        );
     }
-    assert!(stdout.contains("changed against report/checks.json:") && stdout.contains("text/isolated/mu_r"), "the fitted mu_r of Fig. 11 should move:\n{stdout}");
+    assert!(
+        stdout.contains("changed against report/checks.json:") && stdout.contains("text/isolated/mu_r"),
+        "the fitted mu_r of Fig. 11 should move:\n{stdout}"
+    );
     for p in [data, out, cache] {
         let _ = std::fs::remove_dir_all(p);
     }

@@ -81,7 +81,10 @@ impl BearingParams {
             return bad("d", format!("must be > 0 m, got {}", self.d_m));
         }
         if self.friction == FrictionModel::VelocityThreshold && self.sliding_friction == FrictionModel::PreSlip {
-            return bad("sliding_friction", "pre-slip needs the auxiliary y, which the velocity-threshold rolling friction does not track".into());
+            return bad(
+                "sliding_friction",
+                "pre-slip needs the auxiliary y, which the velocity-threshold rolling friction does not track".into(),
+            );
         }
         if !(self.carried_mass_kg.is_finite() && self.carried_mass_kg > 0.0) {
             return bad("carried_mass", format!("must be > 0 kg, got {}", self.carried_mass_kg));
@@ -124,11 +127,7 @@ impl BearingParams {
     pub fn restoring_potential_j(&self, u_m: f64) -> f64 {
         let fmax = self.restoring_force_max_n();
         let d = self.d_m;
-        if u_m.abs() <= d {
-            0.5 * fmax * u_m * u_m / d
-        } else {
-            fmax * (u_m.abs() - 0.5 * d)
-        }
+        if u_m.abs() <= d { 0.5 * fmax * u_m * u_m / d } else { fmax * (u_m.abs() - 0.5 * d) }
     }
 
     /// Friction force f_Dr + f_Ds, N, from the auxiliary variable `y` (pre-slip
@@ -147,7 +146,11 @@ impl BearingParams {
     pub fn aux_rate(&self, y_m: f64, v_m_s: f64) -> f64 {
         match self.friction {
             FrictionModel::PreSlip => {
-                if y_m.abs() >= self.d_m && y_m * v_m_s > 0.0 { 0.0 } else { v_m_s }
+                if y_m.abs() >= self.d_m && y_m * v_m_s > 0.0 {
+                    0.0
+                } else {
+                    v_m_s
+                }
             }
             FrictionModel::VelocityThreshold => 0.0,
         }
@@ -157,7 +160,11 @@ impl BearingParams {
     pub fn aux_rate_slope(&self, y_m: f64, v_m_s: f64) -> f64 {
         match self.friction {
             FrictionModel::PreSlip => {
-                if y_m.abs() >= self.d_m && y_m * v_m_s > 0.0 { 0.0 } else { 1.0 }
+                if y_m.abs() >= self.d_m && y_m * v_m_s > 0.0 {
+                    0.0
+                } else {
+                    1.0
+                }
             }
             FrictionModel::VelocityThreshold => 0.0,
         }
@@ -179,7 +186,15 @@ impl BearingParams {
     /// Jacobian is exact.
     pub fn affine_piece(&self, u_m: f64, v_m_s: f64, y_m: f64) -> u8 {
         // 0 below -d, 1 strictly inside, 2 at or above +d (f1_slope's test).
-        let class = |x: f64| if x.abs() < self.d_m { 1 } else if x > 0.0 { 2 } else { 0 };
+        let class = |x: f64| {
+            if x.abs() < self.d_m {
+                1
+            } else if x > 0.0 {
+                2
+            } else {
+                0
+            }
+        };
         let preslip = || {
             let c = class(y_m);
             // Saturated: y' = 0 while pushed further out, y' = u_b' otherwise.
@@ -187,7 +202,9 @@ impl BearingParams {
         };
         let friction = match (self.friction, self.sliding_friction) {
             (FrictionModel::PreSlip, FrictionModel::PreSlip) => preslip(),
-            (FrictionModel::PreSlip, FrictionModel::VelocityThreshold) if self.sliding_force_n > 0.0 => preslip() + 6 * class(v_m_s),
+            (FrictionModel::PreSlip, FrictionModel::VelocityThreshold) if self.sliding_force_n > 0.0 => {
+                preslip() + 6 * class(v_m_s)
+            }
             (FrictionModel::PreSlip, FrictionModel::VelocityThreshold) => preslip(),
             (FrictionModel::VelocityThreshold, _) => class(v_m_s),
         };
@@ -291,7 +308,11 @@ mod tests {
         assert!((dy - rolling / b.d_m).abs() < 1e-9 && (dv - 0.8 / b.d_m).abs() < 1e-9);
         // Only the rolling part loads the pre-slip spring.
         assert!((b.preslip_energy_j(b.d_m) - 0.5 * rolling * b.d_m).abs() < 1e-15);
-        let bad = BearingParams { friction: FrictionModel::VelocityThreshold, sliding_friction: FrictionModel::PreSlip, ..p() };
+        let bad = BearingParams {
+            friction: FrictionModel::VelocityThreshold,
+            sliding_friction: FrictionModel::PreSlip,
+            ..p()
+        };
         assert!(matches!(bad.validate(), Err(BearingError::Invalid { field: "sliding_friction", .. })));
     }
 

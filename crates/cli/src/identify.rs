@@ -13,9 +13,11 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context};
-use modal::testdata::{classify, continuous_frfs, impact_frfs, Excitation, ExpWindow, Hit, ImpactOptions, Record, WelchSettings};
-use modal::{FrfKind, FrfSet, IdentifyOptions, ModalModel, C64};
+use anyhow::{Context, bail};
+use modal::testdata::{
+    Excitation, ExpWindow, Hit, ImpactOptions, Record, WelchSettings, classify, continuous_frfs, impact_frfs,
+};
+use modal::{C64, FrfKind, FrfSet, IdentifyOptions, ModalModel};
 use recording::Recording;
 use report::{Figure, Origin, Series, Style};
 use serde::Serialize;
@@ -130,7 +132,10 @@ pub struct IdentifyArgs {
 /// `LO:HI` in Hz.
 pub fn parse_band(s: &str) -> anyhow::Result<(f64, f64)> {
     let (a, b) = s.split_once(':').with_context(|| format!("--band `{s}`: expected LO:HI in Hz, for example 2:480"))?;
-    let (lo, hi): (f64, f64) = (a.trim().parse().with_context(|| format!("--band `{s}`: `{a}` is not a number"))?, b.trim().parse().with_context(|| format!("--band `{s}`: `{b}` is not a number"))?);
+    let (lo, hi): (f64, f64) = (
+        a.trim().parse().with_context(|| format!("--band `{s}`: `{a}` is not a number"))?,
+        b.trim().parse().with_context(|| format!("--band `{s}`: `{b}` is not a number"))?,
+    );
     if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi > lo) {
         bail!("--band `{s}`: expected 0 <= LO < HI");
     }
@@ -139,7 +144,8 @@ pub fn parse_band(s: &str) -> anyhow::Result<(f64, f64)> {
 
 /// `CHANNEL=UNIT` (`*=UNIT` for every channel without a unit).
 pub fn parse_unit(s: &str) -> anyhow::Result<(String, String)> {
-    let (c, u) = s.split_once('=').with_context(|| format!("--unit `{s}`: expected CHANNEL=UNIT, for example force=N"))?;
+    let (c, u) =
+        s.split_once('=').with_context(|| format!("--unit `{s}`: expected CHANNEL=UNIT, for example force=N"))?;
     Ok((c.trim().to_string(), u.trim().to_string()))
 }
 
@@ -149,7 +155,9 @@ pub fn parse_exp_window(s: &str) -> anyhow::Result<ExpWindow> {
         "auto" => Ok(ExpWindow::Auto),
         "none" => Ok(ExpWindow::None),
         t => {
-            let v: f64 = t.parse().with_context(|| format!("--exp-window `{t}`: expected auto, none or a time constant in s"))?;
+            let v: f64 = t
+                .parse()
+                .with_context(|| format!("--exp-window `{t}`: expected auto, none or a time constant in s"))?;
             anyhow::ensure!(v > 0.0 && v.is_finite(), "--exp-window {t}: the time constant must be positive");
             Ok(ExpWindow::TauS(v))
         }
@@ -232,14 +240,22 @@ fn load(path: &Path, args: &IdentifyArgs) -> anyhow::Result<Loaded> {
                 e => e.into(),
             })?;
             let unit = unit.as_str();
-            let k = FrfKind::of_frf_unit(unit).with_context(|| format!("{origin}: FRF `{c}` has unit `{unit}`; accepted: {}", FRF_UNITS.join(", ")))?;
+            let k = FrfKind::of_frf_unit(unit).with_context(|| {
+                format!("{origin}: FRF `{c}` has unit `{unit}`; accepted: {}", FRF_UNITS.join(", "))
+            })?;
             if kind.is_some_and(|p| p != k) {
                 bail!("{origin}: FRFs of different kinds in one file");
             }
             kind = Some(k);
         }
         let h = m.h.iter().map(|ch| ch.iter().map(|(re, im)| C64::new(*re, *im)).collect()).collect();
-        return Ok(Loaded::Frf(FrfSet::single_reference(m.freq_hz, m.channels, "reference", kind.expect("an FRF file has a channel"), h)));
+        return Ok(Loaded::Frf(FrfSet::single_reference(
+            m.freq_hz,
+            m.channels,
+            "reference",
+            kind.expect("an FRF file has a channel"),
+            h,
+        )));
     }
     Ok(Loaded::Series(Recording::from_csv_with_units(&text, &origin, &args.units)?))
 }
@@ -254,13 +270,19 @@ fn record_of(rec: &Recording, origin: &str, force: Option<&str>) -> anyhow::Resu
             match n.as_slice() {
                 [one] => one.to_string(),
                 [] => bail!("{origin}: no channel in N: name the force channel with --force CHANNEL"),
-                _ => bail!("{origin}: several channels in N ({}): name the force channel with --force CHANNEL", n.join(", ")),
+                _ => bail!(
+                    "{origin}: several channels in N ({}): name the force channel with --force CHANNEL",
+                    n.join(", ")
+                ),
             }
         }
     };
     let f = rec.channel_in(&force_name, "N", origin)?;
-    let resp: Vec<&recording::Channel> = rec.channels.iter().filter(|c| c.name != force_name && FrfKind::of_response_unit(&c.unit).is_some()).collect();
-    let Some(unit) = resp.first().map(|c| c.unit.clone()) else { bail!("{origin}: no response channel (unit m, m/s or m/s^2) besides the force `{force_name}`") };
+    let resp: Vec<&recording::Channel> =
+        rec.channels.iter().filter(|c| c.name != force_name && FrfKind::of_response_unit(&c.unit).is_some()).collect();
+    let Some(unit) = resp.first().map(|c| c.unit.clone()) else {
+        bail!("{origin}: no response channel (unit m, m/s or m/s^2) besides the force `{force_name}`")
+    };
     let kind = FrfKind::of_response_unit(&unit).expect("filtered");
     let resp: Vec<&recording::Channel> = resp.into_iter().filter(|c| c.unit == unit).collect();
     Ok(Record {
@@ -293,17 +315,27 @@ fn prepare(loaded: Vec<(String, Loaded)>, args: &IdentifyArgs) -> anyhow::Result
         bail!("FRF files and time series cannot be identified together");
     }
     if all_frf {
-        let sets: Vec<FrfSet> = loaded.into_iter().map(|(_, l)| if let Loaded::Frf(s) = l { s } else { unreachable!() }).collect();
+        let sets: Vec<FrfSet> =
+            loaded.into_iter().map(|(_, l)| if let Loaded::Frf(s) = l { s } else { unreachable!() }).collect();
         let set = combine(&sets, args.roving)?;
         let per_source = if args.roving || sets.len() < 2 { Vec::new() } else { sets };
-        return Ok(Prepared { set, per_source, hits: Vec::new(), tau_s: None, default_band: None, method: "measured FRFs".into(), excitation: "FRF".into() });
+        return Ok(Prepared {
+            set,
+            per_source,
+            hits: Vec::new(),
+            tau_s: None,
+            default_band: None,
+            method: "measured FRFs".into(),
+            excitation: "FRF".into(),
+        });
     }
     let records: Vec<Record> = loaded
         .iter()
         .map(|(o, l)| if let Loaded::Series(r) = l { record_of(r, o, args.force.as_deref()) } else { unreachable!() })
         .collect::<anyhow::Result<_>>()?;
     let excitation = args.excitation.unwrap_or_else(|| classify(&records[0].force));
-    let groups: Vec<Vec<Record>> = if args.roving { records.into_iter().map(|r| vec![r]).collect() } else { vec![records] };
+    let groups: Vec<Vec<Record>> =
+        if args.roving { records.into_iter().map(|r| vec![r]).collect() } else { vec![records] };
     let mut sets = Vec::new();
     let mut per_source = Vec::new();
     let mut hits = Vec::new();
@@ -316,7 +348,9 @@ fn prepare(loaded: Vec<(String, Loaded)>, args: &IdentifyArgs) -> anyhow::Result
     let common_tau = if args.roving && exponential == ExpWindow::Auto && excitation == Excitation::Impact {
         let mut taus = Vec::new();
         for g in &groups {
-            taus.extend(impact_frfs(g, &ImpactOptions::default()).map_err(|e| anyhow::anyhow!("{}: {e}", g[0].origin))?.tau_s);
+            taus.extend(
+                impact_frfs(g, &ImpactOptions::default()).map_err(|e| anyhow::anyhow!("{}: {e}", g[0].origin))?.tau_s,
+            );
         }
         taus.into_iter().reduce(f64::min).map_or(ExpWindow::None, ExpWindow::TauS)
     } else {
@@ -326,9 +360,16 @@ fn prepare(loaded: Vec<(String, Loaded)>, args: &IdentifyArgs) -> anyhow::Result
         let origin = g.iter().map(|r| r.origin.as_str()).collect::<Vec<_>>().join(", ");
         match excitation {
             Excitation::Impact => {
-                let f = impact_frfs(g, &ImpactOptions { exponential: common_tau, ..ImpactOptions::default() }).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
+                let f = impact_frfs(g, &ImpactOptions { exponential: common_tau, ..ImpactOptions::default() })
+                    .map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
                 let used = f.hits.iter().filter(|h| h.rejected.is_none()).count();
-                method = format!("impact: {used} of {} hits, {} samples a hit ({:.3} s), force window, exponential window {}; H1 averaged over hits", f.hits.len(), f.record_samples, f.record_samples as f64 / g[0].sample_rate_hz, f.tau_s.map_or("none".into(), |t| format!("tau = {t:.4} s")));
+                method = format!(
+                    "impact: {used} of {} hits, {} samples a hit ({:.3} s), force window, exponential window {}; H1 averaged over hits",
+                    f.hits.len(),
+                    f.record_samples,
+                    f.record_samples as f64 / g[0].sample_rate_hz,
+                    f.tau_s.map_or("none".into(), |t| format!("tau = {t:.4} s"))
+                );
                 band = Some(band.map_or(f.force_band_hz, |b| (b.0.max(f.force_band_hz.0), b.1.min(f.force_band_hz.1))));
                 tau_s = f.tau_s;
                 let file_offset = sets.len();
@@ -343,25 +384,55 @@ fn prepare(loaded: Vec<(String, Loaded)>, args: &IdentifyArgs) -> anyhow::Result
             }
             Excitation::Continuous => {
                 let f = continuous_frfs(g, &WelchSettings::default()).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
-                method = format!("continuous excitation: Welch H1, Hamming window of {} samples, 65 % overlap, {} averages over {} file(s)", f.segment, f.averages, g.len());
+                method = format!(
+                    "continuous excitation: Welch H1, Hamming window of {} samples, 65 % overlap, {} averages over {} file(s)",
+                    f.segment,
+                    f.averages,
+                    g.len()
+                );
                 band = Some(band.map_or(f.force_band_hz, |b| (b.0.max(f.force_band_hz.0), b.1.min(f.force_band_hz.1))));
                 if !args.roving && g.len() > 1 {
-                    per_source = g.iter().map(|r| continuous_frfs(std::slice::from_ref(r), &WelchSettings { segment: Some(f.segment), ..Default::default() }).map(|c| c.h1)).collect::<Result<_, _>>()?;
+                    per_source = g
+                        .iter()
+                        .map(|r| {
+                            continuous_frfs(
+                                std::slice::from_ref(r),
+                                &WelchSettings { segment: Some(f.segment), ..Default::default() },
+                            )
+                            .map(|c| c.h1)
+                        })
+                        .collect::<Result<_, _>>()?;
                 }
                 sets.push(f.h1);
             }
         }
     }
     let set = combine(&sets, true)?;
-    Ok(Prepared { set, per_source, hits, tau_s, default_band: band, method, excitation: format!("{excitation:?}").to_lowercase() })
+    Ok(Prepared {
+        set,
+        per_source,
+        hits,
+        tau_s,
+        default_band: band,
+        method,
+        excitation: format!("{excitation:?}").to_lowercase(),
+    })
 }
 
 /// Averages FRF sets of the same channels, or (roving) joins their outputs.
 fn combine(sets: &[FrfSet], roving: bool) -> anyhow::Result<FrfSet> {
     let first = &sets[0];
     for s in sets {
-        if s.freq_hz.len() != first.freq_hz.len() || s.freq_hz.iter().zip(&first.freq_hz).any(|(a, b)| (a - b).abs() > 1e-9 * b.abs().max(1.0)) {
-            bail!("the files' frequency lines differ ({} lines to {} Hz against {} to {} Hz): sample and cut them alike", s.freq_hz.len(), s.freq_hz.last().unwrap_or(&0.0), first.freq_hz.len(), first.freq_hz.last().unwrap_or(&0.0));
+        if s.freq_hz.len() != first.freq_hz.len()
+            || s.freq_hz.iter().zip(&first.freq_hz).any(|(a, b)| (a - b).abs() > 1e-9 * b.abs().max(1.0))
+        {
+            bail!(
+                "the files' frequency lines differ ({} lines to {} Hz against {} to {} Hz): sample and cut them alike",
+                s.freq_hz.len(),
+                s.freq_hz.last().unwrap_or(&0.0),
+                first.freq_hz.len(),
+                first.freq_hz.last().unwrap_or(&0.0)
+            );
         }
         if s.kind != first.kind {
             bail!("the files' FRFs are of different kinds");
@@ -383,7 +454,9 @@ fn combine(sets: &[FrfSet], roving: bool) -> anyhow::Result<FrfSet> {
         return Ok(out);
     }
     if sets.iter().any(|s| s.outputs != first.outputs) {
-        bail!("the files have different channels: pass --roving to join them, or give files of the same channels to average");
+        bail!(
+            "the files have different channels: pass --roving to join them, or give files of the same channels to average"
+        );
     }
     let mut out = first.clone();
     for (o, row) in out.h.iter_mut().enumerate() {
@@ -419,8 +492,17 @@ pub fn analyse_loaded(loaded: Vec<(String, Loaded)>, args: &IdentifyArgs) -> any
     // The band reported is the one fitted: within the lines that exist.
     let (first, last) = (prep.set.freq_hz[0], *prep.set.freq_hz.last().expect("an FRF set has lines"));
     let band = (band.0.max(first), band.1.min(last));
-    anyhow::ensure!(band.1 > band.0, "{origin}: the band asked for lies outside the FRFs' lines ({first:.4}-{last:.4} Hz)");
-    let opts = IdentifyOptions { band_hz: Some(band), max_order: args.max_order, modes: args.modes, exponential_window_tau_s: prep.tau_s, ..IdentifyOptions::default() };
+    anyhow::ensure!(
+        band.1 > band.0,
+        "{origin}: the band asked for lies outside the FRFs' lines ({first:.4}-{last:.4} Hz)"
+    );
+    let opts = IdentifyOptions {
+        band_hz: Some(band),
+        max_order: args.max_order,
+        modes: args.modes,
+        exponential_window_tau_s: prep.tau_s,
+        ..IdentifyOptions::default()
+    };
     let model = modal::identify(&prep.set, &opts).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
     let mut per: Vec<Vec<(f64, f64)>> = vec![Vec::new(); model.modes.len()];
     for s in &prep.per_source {
@@ -459,7 +541,10 @@ pub fn analyse_loaded(loaded: Vec<(String, Loaded)>, args: &IdentifyArgs) -> any
     Ok(Analysis {
         files,
         emulated,
-        method: format!("{}; poly-reference LSCF over orders up to {}, stabilisation diagram, LSFD with lower and upper residuals", prep.method, model.stats.max_order),
+        method: format!(
+            "{}; poly-reference LSCF over orders up to {}, stabilisation diagram, LSFD with lower and upper residuals",
+            prep.method, model.stats.max_order
+        ),
         excitation: prep.excitation,
         frf_kind: prep.set.kind,
         band_hz: band,
@@ -478,14 +563,42 @@ pub fn analyse_loaded(loaded: Vec<(String, Loaded)>, args: &IdentifyArgs) -> any
 /// its stability class; the chosen poles ringed.
 pub fn stabilisation_figure(name: &str, title: &str, a: &Analysis) -> Figure {
     let model = a.model.as_ref().expect("analysis holds its model");
-    let classes = [modal::Stability::New, modal::Stability::Frequency, modal::Stability::FrequencyDamping, modal::Stability::FrequencyShape, modal::Stability::Stable];
+    let classes = [
+        modal::Stability::New,
+        modal::Stability::Frequency,
+        modal::Stability::FrequencyDamping,
+        modal::Stability::FrequencyShape,
+        modal::Stability::Stable,
+    ];
     let mut series: Vec<Series> = classes
         .iter()
-        .map(|c| Series { label: c.label().into(), origin: Origin::Numerical, style: Style::Markers, points: model.diagram.points.iter().filter(|p| p.stability == *c).map(|p| (p.frequency_hz, p.order as f64)).collect() })
+        .map(|c| Series {
+            label: c.label().into(),
+            origin: Origin::Numerical,
+            style: Style::Markers,
+            points: model
+                .diagram
+                .points
+                .iter()
+                .filter(|p| p.stability == *c)
+                .map(|p| (p.frequency_hz, p.order as f64))
+                .collect(),
+        })
         .filter(|s| !s.points.is_empty())
         .collect();
-    series.push(Series { label: "chosen pole".into(), origin: Origin::Numerical, style: Style::Markers, points: model.modes.iter().map(|m| (m.frequency_hz, m.order as f64)).collect() });
-    Figure { name: name.into(), title: title.into(), x_label: "frequency (Hz)".into(), y_label: "model order".into(), series }
+    series.push(Series {
+        label: "chosen pole".into(),
+        origin: Origin::Numerical,
+        style: Style::Markers,
+        points: model.modes.iter().map(|m| (m.frequency_hz, m.order as f64)).collect(),
+    });
+    Figure {
+        name: name.into(),
+        title: title.into(),
+        x_label: "frequency (Hz)".into(),
+        y_label: "model order".into(),
+        series,
+    }
 }
 
 /// Measured FRFs against the identified model's synthesis, magnitude in dB,
@@ -504,10 +617,32 @@ pub fn synthesis_figure(name: &str, title: &str, a: &Analysis, measured_origin: 
     let mut series = Vec::new();
     for f in order {
         let (o, i) = pairs[f];
-        series.push(Series { label: format!("{} measured", model.frf_names[f]), origin: measured_origin, style: Style::Line, points: model.fit.lines.iter().map(|&l| (set.freq_hz[l], db(set.h[o][i][l]))).collect() });
-        series.push(Series { label: format!("{} LSFD synthesis", model.frf_names[f]), origin: Origin::Numerical, style: Style::Dashed, points: model.fit.lines.iter().zip(&model.fit.synthesis[f]).map(|(&l, v)| (set.freq_hz[l], db(*v))).collect() });
+        series.push(Series {
+            label: format!("{} measured", model.frf_names[f]),
+            origin: measured_origin,
+            style: Style::Line,
+            points: model.fit.lines.iter().map(|&l| (set.freq_hz[l], db(set.h[o][i][l]))).collect(),
+        });
+        series.push(Series {
+            label: format!("{} LSFD synthesis", model.frf_names[f]),
+            origin: Origin::Numerical,
+            style: Style::Dashed,
+            points: model
+                .fit
+                .lines
+                .iter()
+                .zip(&model.fit.synthesis[f])
+                .map(|(&l, v)| (set.freq_hz[l], db(*v)))
+                .collect(),
+        });
     }
-    Figure { name: name.into(), title: title.into(), x_label: "frequency (Hz)".into(), y_label: format!("|H| (dB re 1 {unit})"), series }
+    Figure {
+        name: name.into(),
+        title: title.into(),
+        x_label: "frequency (Hz)".into(),
+        y_label: format!("|H| (dB re 1 {unit})"),
+        series,
+    }
 }
 
 /// An FRF set in the layout of `recording::frf`, for other tools (the
@@ -526,15 +661,41 @@ pub fn frf_export(set: &FrfSet) -> recording::frf::MeasuredFrf {
 pub fn print(a: &Analysis) {
     println!("{}{}", a.files.join(", "), if a.emulated { " — EMULATED recording" } else { "" });
     println!("{}", a.method);
-    println!("band {:.4}-{:.4} Hz, {} lines, {} FRFs; {} orders to {}, {} poles, {} stable; synthesis error {:.2} %", a.band_hz.0, a.band_hz.1, a.estimator.lines, a.estimator.frfs, a.estimator.orders, a.estimator.max_order, a.estimator.poles, a.estimator.stable_poles, 100.0 * a.estimator.synthesis_error);
+    println!(
+        "band {:.4}-{:.4} Hz, {} lines, {} FRFs; {} orders to {}, {} poles, {} stable; synthesis error {:.2} %",
+        a.band_hz.0,
+        a.band_hz.1,
+        a.estimator.lines,
+        a.estimator.frfs,
+        a.estimator.orders,
+        a.estimator.max_order,
+        a.estimator.poles,
+        a.estimator.stable_poles,
+        100.0 * a.estimator.synthesis_error
+    );
     for h in a.hits.iter().filter(|h| h.rejected.is_some()) {
         println!("rejected hit at {:.4} s (file {}): {}", h.time_s, h.record + 1, h.rejected.as_deref().unwrap_or(""));
     }
-    println!("{:>4} {:>12} {:>9} {:>9} {:>8} {:>7} {:>7} {:>7} {:>7} {:>7}", "mode", "f (Hz)", "sd", "zeta (%)", "sd", "n", "MPC", "MPD", "contr.", "local");
+    println!(
+        "{:>4} {:>12} {:>9} {:>9} {:>8} {:>7} {:>7} {:>7} {:>7} {:>7}",
+        "mode", "f (Hz)", "sd", "zeta (%)", "sd", "n", "MPC", "MPD", "contr.", "local"
+    );
     for m in &a.modes {
         let sd = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.4}"));
         let n = m.estimates.map_or("-".to_string(), |(k, n)| format!("{k}/{n}"));
-        println!("{:>4} {:>12.4} {:>9} {:>9.4} {:>8} {:>7} {:>7.3} {:>7.1} {:>7.3} {:>7.3}", m.mode, m.frequency_hz, sd(m.frequency_sd_hz), m.damping_percent, sd(m.damping_sd_percent), n, m.mpc, m.mpd_deg, m.contribution, m.local_share);
+        println!(
+            "{:>4} {:>12.4} {:>9} {:>9.4} {:>8} {:>7} {:>7.3} {:>7.1} {:>7.3} {:>7.3}",
+            m.mode,
+            m.frequency_hz,
+            sd(m.frequency_sd_hz),
+            m.damping_percent,
+            sd(m.damping_sd_percent),
+            n,
+            m.mpc,
+            m.mpd_deg,
+            m.contribution,
+            m.local_share
+        );
     }
     for w in &a.warnings {
         println!("warning: {w}");
@@ -557,7 +718,10 @@ pub fn run(args: &IdentifyArgs) -> anyhow::Result<()> {
     if let Some(prefix) = &args.plots {
         let stem = prefix.file_name().map(|s| s.to_string_lossy().to_string()).unwrap_or_else(|| "identify".into());
         let origin = if a.emulated { Origin::EmulatedMeasurement } else { Origin::Measured };
-        for fig in [stabilisation_figure(&format!("{stem}-stabilisation"), "Stabilisation diagram", &a), synthesis_figure(&format!("{stem}-synthesis"), "Measured FRFs and the identified model", &a, origin)] {
+        for fig in [
+            stabilisation_figure(&format!("{stem}-stabilisation"), "Stabilisation diagram", &a),
+            synthesis_figure(&format!("{stem}-synthesis"), "Measured FRFs and the identified model", &a, origin),
+        ] {
             let dir = prefix.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
             for (ext, body) in [("svg", fig.to_svg()?), ("csv", fig.to_csv()?)] {
                 let p = dir.join(format!("{}.{ext}", fig.name));

@@ -6,14 +6,14 @@
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Context};
+use anyhow::{Context, bail};
 use dynamics::building::Discretisation;
-use dynamics::{band_limited_random, simulate, GroundMotion, InitialState, Method, Response, Structure};
+use dynamics::{GroundMotion, InitialState, Method, Response, Structure, band_limited_random, simulate};
 use report::{Figure, Origin, Series, Style};
 use serde::Serialize;
 
 use crate::io;
-use crate::setup::{read_record, Setup};
+use crate::setup::{Setup, read_record};
 
 /// The command line of `simulate`.
 #[derive(Debug, Clone, clap::Args)]
@@ -75,16 +75,27 @@ pub struct Summary {
 
 fn pair(option: &str, s: &str) -> anyhow::Result<(f64, f64)> {
     let (a, b) = s.split_once(':').with_context(|| format!("{option} `{s}`: expected two numbers A:B"))?;
-    let parse = |x: &str| x.trim().parse::<f64>().ok().filter(|v| v.is_finite() && *v > 0.0).with_context(|| format!("{option} `{s}`: `{x}` is not a positive number"));
+    let parse = |x: &str| {
+        x.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite() && *v > 0.0)
+            .with_context(|| format!("{option} `{s}`: `{x}` is not a positive number"))
+    };
     Ok((parse(a)?, parse(b)?))
 }
 
 /// The ground motion, its name, the output times and the ground
 /// displacement at each (m), from the options.
 fn excitation(cmd: &SimulateCmd, dt_out_s: f64) -> anyhow::Result<(GroundMotion, String, Vec<f64>, Vec<f64>)> {
-    let given = [cmd.free.is_some(), cmd.harmonic.is_some(), cmd.random.is_some(), cmd.record.is_some()].iter().filter(|g| **g).count();
+    let given = [cmd.free.is_some(), cmd.harmonic.is_some(), cmd.random.is_some(), cmd.record.is_some()]
+        .iter()
+        .filter(|g| **g)
+        .count();
     if given != 1 {
-        bail!("give exactly one of --free U0_M, --harmonic FREQ_HZ:AMPLITUDE_M_S2, --random F_MAX_HZ:RMS_M_S2, --record FILE.AT2");
+        bail!(
+            "give exactly one of --free U0_M, --harmonic FREQ_HZ:AMPLITUDE_M_S2, --random F_MAX_HZ:RMS_M_S2, --record FILE.AT2"
+        );
     }
     if !(cmd.compression.is_finite() && cmd.compression >= 1.0) {
         bail!("--compression must be >= 1, got {}", cmd.compression);
@@ -97,7 +108,12 @@ fn excitation(cmd: &SimulateCmd, dt_out_s: f64) -> anyhow::Result<(GroundMotion,
         let t: Vec<f64> = (0..n).map(|i| i as f64 * dt).collect();
         let mut ug = study::ground_displacement(dt, &r.accel_m_s2);
         ug.resize(n, *ug.last().unwrap_or(&0.0));
-        let name = format!("record {} (dt {:.4} s{})", p.display(), dt, if cmd.compression > 1.0 { format!(", reduced {}x", cmd.compression) } else { String::new() });
+        let name = format!(
+            "record {} (dt {:.4} s{})",
+            p.display(),
+            dt,
+            if cmd.compression > 1.0 { format!(", reduced {}x", cmd.compression) } else { String::new() }
+        );
         return Ok((GroundMotion::Sampled { dt_s: dt, accel_m_s2: r.accel_m_s2 }, name, t, ug));
     }
     let end = cmd.duration_s.unwrap_or(10.0);
@@ -108,11 +124,17 @@ fn excitation(cmd: &SimulateCmd, dt_out_s: f64) -> anyhow::Result<(GroundMotion,
     let t: Vec<f64> = (0..n).map(|i| i as f64 * dt_out_s).collect();
     let (g, name) = if let Some(h) = &cmd.harmonic {
         let (f, a) = pair("--harmonic", h)?;
-        (GroundMotion::Harmonic { amplitude_m_s2: a, frequency_hz: f, phase_rad: 0.0 }, format!("harmonic {f} Hz, {a} m/s^2"))
+        (
+            GroundMotion::Harmonic { amplitude_m_s2: a, frequency_hz: f, phase_rad: 0.0 },
+            format!("harmonic {f} Hz, {a} m/s^2"),
+        )
     } else if let Some(r) = &cmd.random {
         let (f, rms) = pair("--random", r)?;
         let a = band_limited_random(cmd.seed, end, dt_out_s, 0.0, f, rms);
-        (GroundMotion::Sampled { dt_s: dt_out_s, accel_m_s2: a }, format!("random 0-{f} Hz, rms {rms} m/s^2, seed {}", cmd.seed))
+        (
+            GroundMotion::Sampled { dt_s: dt_out_s, accel_m_s2: a },
+            format!("random 0-{f} Hz, rms {rms} m/s^2, seed {}", cmd.seed),
+        )
     } else {
         (GroundMotion::None, format!("free vibration from u0 = {} m", cmd.free.unwrap_or(0.0)))
     };
@@ -134,14 +156,19 @@ impl SimulateCmd {
         let setup = Setup::load(&self.building, &self.bearing)?;
         let b = &setup.building;
         let disc = Discretisation::Levels;
-        let s: Structure = if self.fixed { b.fixed(disc)? } else { b.on_bearings(setup.bearing, setup.bearing_file.readings.isolated_damping, disc)? };
+        let s: Structure = if self.fixed {
+            b.fixed(disc)?
+        } else {
+            b.on_bearings(setup.bearing, setup.bearing_file.readings.isolated_damping, disc)?
+        };
         let (ground, name, t, ug) = excitation(&self, setup.output_interval_s)?;
         let init = match self.free {
             Some(u0) if !self.fixed => model::released(&s, u0, setup.bearing_file.readings.pull),
             Some(_) => bail!("--free pulls the base, which --fixed holds: drop one"),
             None => InitialState::rest(s.mass.nrows()),
         };
-        let r = simulate(&s, &ground, &init, &t, Method::TrBdf2(setup.tolerances)).map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
+        let r = simulate(&s, &ground, &init, &t, Method::TrBdf2(setup.tolerances))
+            .map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
         let peaks = study::response_peaks(&s, &r, &ug);
         let summary = Summary {
             storeys: b.storeys(),
@@ -153,10 +180,10 @@ impl SimulateCmd {
             peaks,
         };
         print(&summary);
-        if summary.on_bearings {
-            if let Some(w) = setup.capacity_warning(summary.peaks.base_displacement_m, &summary.excitation) {
-                println!("{w}");
-            }
+        if summary.on_bearings
+            && let Some(w) = setup.capacity_warning(summary.peaks.base_displacement_m, &summary.excitation)
+        {
+            println!("{w}");
         }
         if let Some(p) = &self.csv {
             io::write_atomic(p, histories_csv(&s, &r).as_bytes())?;
@@ -168,7 +195,8 @@ impl SimulateCmd {
         }
         if let Some(prefix) = &self.plots {
             let stem = prefix.file_name().map_or_else(|| "simulate".into(), |s| s.to_string_lossy().to_string());
-            let dir = prefix.parent().filter(|d| !d.as_os_str().is_empty()).map_or_else(|| PathBuf::from("."), PathBuf::from);
+            let dir =
+                prefix.parent().filter(|d| !d.as_os_str().is_empty()).map_or_else(|| PathBuf::from("."), PathBuf::from);
             for fig in figures(&stem, &s, &r) {
                 for (ext, body) in [("svg", fig.to_svg()?), ("csv", fig.to_csv()?)] {
                     let p = dir.join(format!("{}.{ext}", fig.name));
@@ -182,29 +210,63 @@ impl SimulateCmd {
 }
 
 fn print(s: &Summary) {
-    println!("{} storeys, fixed-base sway frequencies {} Hz", s.storeys, s.fixed_base_frequencies_hz.iter().map(|f| format!("{f:.3}")).collect::<Vec<_>>().join(", "));
+    println!(
+        "{} storeys, fixed-base sway frequencies {} Hz",
+        s.storeys,
+        s.fixed_base_frequencies_hz.iter().map(|f| format!("{f:.3}")).collect::<Vec<_>>().join(", ")
+    );
     match &s.bearing {
-        Some(b) => println!("on bearings: theta {:.2} deg, mu_r {}, d {} mm, sliding force {} N, carried mass {:.3} kg", b.theta_rad.to_degrees(), b.mu_r, b.d_m * 1e3, b.sliding_force_n, b.carried_mass_kg),
+        Some(b) => println!(
+            "on bearings: theta {:.2} deg, mu_r {}, d {} mm, sliding force {} N, carried mass {:.3} kg",
+            b.theta_rad.to_degrees(),
+            b.mu_r,
+            b.d_m * 1e3,
+            b.sliding_force_n,
+            b.carried_mass_kg
+        ),
         None => println!("fixed base"),
     }
     println!("{}, {:.3} s", s.excitation, s.duration_s);
     let p = &s.peaks;
     if s.on_bearings {
-        println!("peak base displacement {:.4e} m (relative to the ground), {:.4e} m (absolute)", p.base_displacement_m, p.base_absolute_displacement_m);
+        println!(
+            "peak base displacement {:.4e} m (relative to the ground), {:.4e} m (absolute)",
+            p.base_displacement_m, p.base_absolute_displacement_m
+        );
     }
-    println!("{:>6} {:>14} {:>16} {:>16} {:>16}", "floor", "peak u (m)", "peak a_abs (m/s^2)", "shear K u (N)", "shear M a (N)");
+    println!(
+        "{:>6} {:>14} {:>16} {:>16} {:>16}",
+        "floor", "peak u (m)", "peak a_abs (m/s^2)", "shear K u (N)", "shear M a (N)"
+    );
     for l in 0..p.floor_acceleration_m_s2.len() {
-        println!("{:>6} {:>14.4e} {:>16.4e} {:>16.4e} {:>16.4e}", l + 1, p.floor_displacement_m[l], p.floor_acceleration_m_s2[l], p.shear_elastic_n[l], p.shear_inertial_n[l]);
+        println!(
+            "{:>6} {:>14.4e} {:>16.4e} {:>16.4e} {:>16.4e}",
+            l + 1,
+            p.floor_displacement_m[l],
+            p.floor_acceleration_m_s2[l],
+            p.shear_elastic_n[l],
+            p.shear_inertial_n[l]
+        );
     }
     if let Some(st) = &p.stats {
-        println!("TR-BDF2: {} steps, {} rejected, {} RHS, {} Jacobians, {} LU, {} Newton iterations", st.steps, st.rejected_steps, st.rhs_evaluations, st.jacobian_evaluations, st.lu_factorisations, st.newton_iterations);
+        println!(
+            "TR-BDF2: {} steps, {} rejected, {} RHS, {} Jacobians, {} LU, {} Newton iterations",
+            st.steps,
+            st.rejected_steps,
+            st.rhs_evaluations,
+            st.jacobian_evaluations,
+            st.lu_factorisations,
+            st.newton_iterations
+        );
     }
 }
 
 /// The DOFs' names: `base` (on bearings) then `floor1..floorN`.
 fn dof_names(s: &Structure) -> Vec<String> {
     let offset = usize::from(s.bearing.is_some());
-    (0..s.mass.nrows()).map(|d| if d < offset { "base".to_string() } else { format!("floor{}", d + 1 - offset) }).collect()
+    (0..s.mass.nrows())
+        .map(|d| if d < offset { "base".to_string() } else { format!("floor{}", d + 1 - offset) })
+        .collect()
 }
 
 fn histories_csv(s: &Structure, r: &Response) -> String {
@@ -226,9 +288,32 @@ fn histories_csv(s: &Structure, r: &Response) -> String {
 
 fn figures(stem: &str, s: &Structure, r: &Response) -> [Figure; 2] {
     let names = dof_names(s);
-    let series = |field: &Vec<Vec<f64>>| -> Vec<Series> { names.iter().enumerate().map(|(d, n)| Series { label: n.clone(), origin: Origin::Numerical, style: Style::Line, points: r.t_s.iter().zip(&field[d]).map(|(t, v)| (*t, *v)).collect() }).collect() };
+    let series = |field: &Vec<Vec<f64>>| -> Vec<Series> {
+        names
+            .iter()
+            .enumerate()
+            .map(|(d, n)| Series {
+                label: n.clone(),
+                origin: Origin::Numerical,
+                style: Style::Line,
+                points: r.t_s.iter().zip(&field[d]).map(|(t, v)| (*t, *v)).collect(),
+            })
+            .collect()
+    };
     [
-        Figure { name: format!("{stem}-displacement"), title: "Displacement relative to the ground".into(), x_label: "time (s)".into(), y_label: "u (m)".into(), series: series(&r.u_m) },
-        Figure { name: format!("{stem}-acceleration"), title: "Absolute acceleration".into(), x_label: "time (s)".into(), y_label: "a_abs (m/s^2)".into(), series: series(&r.a_abs_m_s2) },
+        Figure {
+            name: format!("{stem}-displacement"),
+            title: "Displacement relative to the ground".into(),
+            x_label: "time (s)".into(),
+            y_label: "u (m)".into(),
+            series: series(&r.u_m),
+        },
+        Figure {
+            name: format!("{stem}-acceleration"),
+            title: "Absolute acceleration".into(),
+            x_label: "time (s)".into(),
+            y_label: "a_abs (m/s^2)".into(),
+            series: series(&r.a_abs_m_s2),
+        },
     ]
 }

@@ -8,10 +8,10 @@ use std::path::PathBuf;
 use anyhow::Context;
 use bearing::BearingParams;
 use params::study::{ShearReading, StudyReadings, UbDivisor};
-use study::{parametric, response_names, Design};
+use study::{Design, parametric, response_names};
 
 use crate::io;
-use crate::setup::{read_record, Setup};
+use crate::setup::{Setup, read_record};
 
 /// The command line of `study`.
 #[derive(Debug, Clone, clap::Args)]
@@ -61,28 +61,67 @@ pub fn reading<T: serde::de::DeserializeOwned>(option: &str, value: &str) -> any
 impl StudyCmd {
     /// Runs the study and prints and writes its table.
     pub fn run(self) -> anyhow::Result<()> {
-        let building = self.building.as_deref().context("give --building FILE (your frame, in the layout of data/building.toml)")?;
-        let bearing = self.bearing.as_deref().context("give --bearing FILE (your bearing, in the layout of data/bearing.toml)")?;
+        let building = self
+            .building
+            .as_deref()
+            .context("give --building FILE (your frame, in the layout of data/building.toml)")?;
+        let bearing = self
+            .bearing
+            .as_deref()
+            .context("give --bearing FILE (your bearing, in the layout of data/bearing.toml)")?;
         let setup = Setup::load(building, bearing)?;
         let base = setup.bearing;
         let designs = designs(&base, &self.theta_deg, &self.mu_r, &self.sliding_force_n)?;
         let records = self
             .records
             .iter()
-            .map(|p| Ok((p.file_name().map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().to_string()), read_record(p)?)))
+            .map(|p| {
+                Ok((
+                    p.file_name().map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().to_string()),
+                    read_record(p)?,
+                ))
+            })
             .collect::<anyhow::Result<Vec<_>>>()?;
         let ub_divisor: UbDivisor = reading("--ub-divisor", &self.ub_divisor)?;
         let shear: ShearReading = reading("--shear", &self.shear)?;
         let damping = setup.bearing_file.readings.isolated_damping;
-        let readings = StudyReadings { components: vec![1; records.len()], compression_factor: self.compression, compression_candidates: vec![self.compression], ub_divisor, shear, damping };
-        eprintln!("running {} simulations ({} records x ({} designs + fixed base)) ...", records.len() * (designs.len() + 1), records.len(), designs.len());
-        let rows = parametric(&setup.building, damping, &designs, &records, self.compression, &readings, &setup.tolerances)?;
+        let readings = StudyReadings {
+            components: vec![1; records.len()],
+            compression_factor: self.compression,
+            compression_candidates: vec![self.compression],
+            ub_divisor,
+            shear,
+            damping,
+        };
+        eprintln!(
+            "running {} simulations ({} records x ({} designs + fixed base)) ...",
+            records.len() * (designs.len() + 1),
+            records.len(),
+            designs.len()
+        );
+        let rows =
+            parametric(&setup.building, damping, &designs, &records, self.compression, &readings, &setup.tolerances)?;
         let names = response_names(setup.building.storeys());
-        println!("ratios, isolated over fixed base ({} storeys; u_b over {}; {} storey shear):", setup.building.storeys(), self.ub_divisor, self.shear);
-        println!("{:<34} {:<38} {}", "record", "design", names.iter().map(|r| format!("{r:>7}")).collect::<Vec<_>>().join(" "));
+        println!(
+            "ratios, isolated over fixed base ({} storeys; u_b over {}; {} storey shear):",
+            setup.building.storeys(),
+            self.ub_divisor,
+            self.shear
+        );
+        println!(
+            "{:<34} {:<38} {}",
+            "record",
+            "design",
+            names.iter().map(|r| format!("{r:>7}")).collect::<Vec<_>>().join(" ")
+        );
         let mut csv = format!("record,design,peak_base_displacement_m,{}\n", names.join(","));
         for r in &rows {
-            println!("{:<34} {:<38} {}", r.record, r.design, r.ratios.iter().map(|(_, v)| format!("{v:7.3}")).collect::<Vec<_>>().join(" "));
+            println!(
+                "{:<34} {:<38} {}",
+                r.record,
+                r.design,
+                r.ratios.iter().map(|(_, v)| format!("{v:7.3}")).collect::<Vec<_>>().join(" ")
+            );
             csv.push_str(&format!("\"{}\",\"{}\",{:.6e}", r.record, r.design, r.base_displacement_m));
             for (_, v) in &r.ratios {
                 csv.push_str(&format!(",{v:.6e}"));
@@ -108,7 +147,12 @@ impl StudyCmd {
 
 /// Every combination of the slopes, friction coefficients and device
 /// forces asked for, on the base bearing; an empty list keeps the base's.
-pub fn designs(base: &BearingParams, theta_deg: &[f64], mu_r: &[f64], sliding_force_n: &[f64]) -> anyhow::Result<Vec<Design>> {
+pub fn designs(
+    base: &BearingParams,
+    theta_deg: &[f64],
+    mu_r: &[f64],
+    sliding_force_n: &[f64],
+) -> anyhow::Result<Vec<Design>> {
     let thetas = if theta_deg.is_empty() { vec![base.theta_rad.to_degrees()] } else { theta_deg.to_vec() };
     let mus = if mu_r.is_empty() { vec![base.mu_r] } else { mu_r.to_vec() };
     let slides = if sliding_force_n.is_empty() { vec![base.sliding_force_n] } else { sliding_force_n.to_vec() };

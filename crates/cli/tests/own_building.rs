@@ -9,7 +9,8 @@ use std::process::Command;
 
 const BEARING: &str = include_str!("../../../data/bearing.toml");
 const LOMA: &str = include_str!("../../../data/records/LomaPrieta1989_Corralitos_RSN753/RSN753_LOMAP_CLS000.AT2");
-const IMPERIAL: &str = include_str!("../../../data/records/ImperialValley1979_ElCentroArray6_RSN181/RSN181_IMPVALL.H_H-E06140.AT2");
+const IMPERIAL: &str =
+    include_str!("../../../data/records/ImperialValley1979_ElCentroArray6_RSN181/RSN181_IMPVALL.H_H-E06140.AT2");
 
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("roller-own-building-{name}-{}", std::process::id()));
@@ -87,7 +88,24 @@ fn all_finite(v: &serde_json::Value) -> bool {
 #[test]
 fn a_three_storey_frame_is_simulated_and_studied_outside_the_repository() {
     let d = setup("3", &frame_toml(&[0.2, 0.2, 0.2], &[1.5, 1.5, 1.0], 5e4, 2700.0));
-    let out = run(&d, &["simulate", "--building", "frame.toml", "--bearing", "bearing.toml", "--record", "loma.AT2", "--json", "sim.json", "--csv", "sim.csv", "--plots", "plots/sim"]);
+    let out = run(
+        &d,
+        &[
+            "simulate",
+            "--building",
+            "frame.toml",
+            "--bearing",
+            "bearing.toml",
+            "--record",
+            "loma.AT2",
+            "--json",
+            "sim.json",
+            "--csv",
+            "sim.csv",
+            "--plots",
+            "plots/sim",
+        ],
+    );
     assert!(out.starts_with("3 storeys"), "{out}");
     let s = json(&d.join("sim.json"));
     assert!(all_finite(&s));
@@ -97,7 +115,28 @@ fn a_three_storey_frame_is_simulated_and_studied_outside_the_repository() {
     assert!(csv.starts_with("t_s,base_u_m,base_a_abs_m_s2,floor1_u_m"), "{}", &csv[..80]);
     assert!(d.join("plots/sim-displacement.svg").exists() && d.join("plots/sim-acceleration.csv").exists());
 
-    let out = run(&d, &["study", "--building", "frame.toml", "--bearing", "bearing.toml", "--record", "loma.AT2", "--record", "imperial.AT2", "--theta-deg", "2", "--theta-deg", "5", "--csv", "study.csv", "--json", "study.json"]);
+    let out = run(
+        &d,
+        &[
+            "study",
+            "--building",
+            "frame.toml",
+            "--bearing",
+            "bearing.toml",
+            "--record",
+            "loma.AT2",
+            "--record",
+            "imperial.AT2",
+            "--theta-deg",
+            "2",
+            "--theta-deg",
+            "5",
+            "--csv",
+            "study.csv",
+            "--json",
+            "study.json",
+        ],
+    );
     assert!(out.contains("shear3") && !out.contains("shear4"), "{out}");
     let rows = json(&d.join("study.json"));
     assert!(all_finite(&rows));
@@ -116,7 +155,12 @@ fn a_three_storey_frame_is_simulated_and_studied_outside_the_repository() {
 fn shear_building(n: usize) -> (String, Vec<f64>) {
     let (h, m, e, i) = (0.2f64, 1.5f64, 70e9f64, 18e-11f64);
     let k = 12.0 * e * i / h.powi(3);
-    let exact = (0..n).map(|j| 2.0 * (k / m).sqrt() * ((2 * j + 1) as f64 * std::f64::consts::PI / (2.0 * (2 * n + 1) as f64)).sin() / (2.0 * std::f64::consts::PI)).collect();
+    let exact = (0..n)
+        .map(|j| {
+            2.0 * (k / m).sqrt() * ((2 * j + 1) as f64 * std::f64::consts::PI / (2.0 * (2 * n + 1) as f64)).sin()
+                / (2.0 * std::f64::consts::PI)
+        })
+        .collect();
     (frame_toml(&vec![h; n], &vec![m; n], 1e9, 1.0), exact)
 }
 
@@ -125,10 +169,26 @@ fn two_and_six_storey_shear_buildings_through_simulate_and_study() {
     for n in [2usize, 6] {
         let (toml, exact) = shear_building(n);
         let d = setup(&format!("shear{n}"), &toml);
-        run(&d, &["simulate", "--building", "frame.toml", "--bearing", "bearing.toml", "--free", "0.02", "--duration-s", "4", "--json", "free.json"]);
+        run(
+            &d,
+            &[
+                "simulate",
+                "--building",
+                "frame.toml",
+                "--bearing",
+                "bearing.toml",
+                "--free",
+                "0.02",
+                "--duration-s",
+                "4",
+                "--json",
+                "free.json",
+            ],
+        );
         let s = json(&d.join("free.json"));
         assert!(all_finite(&s));
-        let f: Vec<f64> = s["fixed_base_frequencies_hz"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+        let f: Vec<f64> =
+            s["fixed_base_frequencies_hz"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
         assert_eq!(f.len(), n);
         for (j, (f, e)) in f.iter().zip(&exact).enumerate() {
             // Springs of 1e9 N m/rad against the columns' 4 E I / L = 5e2
@@ -139,7 +199,20 @@ fn two_and_six_storey_shear_buildings_through_simulate_and_study() {
             // the eigenproblem ill-conditioned: 1.1e-4 off.)
             assert!((f - e).abs() < 1e-4 * e, "{n} storeys, mode {}: {f} Hz vs {e} Hz", j + 1);
         }
-        let out = run(&d, &["study", "--building", "frame.toml", "--bearing", "bearing.toml", "--record", "loma.AT2", "--json", "study.json"]);
+        let out = run(
+            &d,
+            &[
+                "study",
+                "--building",
+                "frame.toml",
+                "--bearing",
+                "bearing.toml",
+                "--record",
+                "loma.AT2",
+                "--json",
+                "study.json",
+            ],
+        );
         assert!(out.contains(&format!("shear{n}")) && !out.contains(&format!("shear{}", n + 1)), "{out}");
         let rows = json(&d.join("study.json"));
         assert!(all_finite(&rows));
@@ -151,11 +224,22 @@ fn two_and_six_storey_shear_buildings_through_simulate_and_study() {
 #[test]
 fn a_wrong_file_is_named_with_its_field() {
     let d = setup("bad", &frame_toml(&[0.2, 0.2, 0.2], &[1.5, 1.5], 5e4, 2700.0));
-    let out = Command::new(env!("CARGO_BIN_EXE_roller-isolation")).args(["simulate", "--building", "frame.toml", "--bearing", "bearing.toml", "--free", "0.01"]).current_dir(&d).output().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_roller-isolation"))
+        .args(["simulate", "--building", "frame.toml", "--bearing", "bearing.toml", "--free", "0.01"])
+        .current_dir(&d)
+        .output()
+        .unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("frame.toml") && err.contains("floor_masses") && err.contains("expected 3 floor masses"), "{err}");
-    let out = Command::new(env!("CARGO_BIN_EXE_roller-isolation")).args(["simulate", "--building", "frame.toml", "--bearing", "bearing.toml"]).current_dir(&d).output().unwrap();
+    assert!(
+        err.contains("frame.toml") && err.contains("floor_masses") && err.contains("expected 3 floor masses"),
+        "{err}"
+    );
+    let out = Command::new(env!("CARGO_BIN_EXE_roller-isolation"))
+        .args(["simulate", "--building", "frame.toml", "--bearing", "bearing.toml"])
+        .current_dir(&d)
+        .output()
+        .unwrap();
     assert!(!out.status.success());
     let _ = std::fs::remove_dir_all(&d);
 }

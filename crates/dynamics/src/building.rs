@@ -6,8 +6,8 @@ use frame::{Assembled, BaseCondition, FrameSpec, LevelModel, Rayleigh};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use crate::structure::Structure;
 use crate::SolveError;
+use crate::structure::Structure;
 
 pub use frame::IsolatedDamping;
 
@@ -25,8 +25,11 @@ fn err(e: impl std::fmt::Display) -> SolveError {
     SolveError::Invalid(e.to_string())
 }
 
+/// Mass, stiffness and lateral influence vector of one model.
+type Matrices = (DMatrix<f64>, DMatrix<f64>, DVector<f64>);
+
 /// M, K, Gamma of one base condition in the chosen discretisation.
-fn matrices(spec: &FrameSpec, base: BaseCondition, disc: Discretisation) -> Result<(DMatrix<f64>, DMatrix<f64>, DVector<f64>), SolveError> {
+fn matrices(spec: &FrameSpec, base: BaseCondition, disc: Discretisation) -> Result<Matrices, SolveError> {
     let asm: Assembled = spec.assemble(base).map_err(err)?;
     match disc {
         Discretisation::Levels => {

@@ -65,7 +65,14 @@ impl GroundMotion {
 /// frequency line of the band (resolution 1 / duration) with equal amplitudes
 /// and uniformly random phases (Shinozuka & Deodatis 1991, flat spectrum),
 /// scaled to the requested rms.  Deterministic for a given seed.
-pub fn band_limited_random(seed: u64, duration_s: f64, dt_s: f64, f_lo_hz: f64, f_hi_hz: f64, rms_m_s2: f64) -> Vec<f64> {
+pub fn band_limited_random(
+    seed: u64,
+    duration_s: f64,
+    dt_s: f64,
+    f_lo_hz: f64,
+    f_hi_hz: f64,
+    rms_m_s2: f64,
+) -> Vec<f64> {
     let n = (duration_s / dt_s).round() as usize + 1;
     let df = 1.0 / duration_s;
     let k_lo = (f_lo_hz / df).ceil().max(1.0) as usize;

@@ -8,12 +8,21 @@
 
 use nalgebra::DVector;
 
-use crate::ode::{check_times, error_mask, error_norm, hermite, initial_step, OdeSystem, SolveError, Solution, SolverStats, Tolerances};
+use crate::ode::{
+    OdeSystem, Solution, SolveError, SolverStats, Tolerances, check_times, error_mask, error_norm, hermite,
+    initial_step,
+};
 
 /// Classical RK4 with step `h_s`; outputs at multiples of the step nearest
 /// each requested time (linear interpolation between steps).  Stops with
 /// [`SolveError::NonFinite`] when the solution blows up.
-pub fn rk4_fixed<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], h_s: f64) -> Result<Solution, SolveError> {
+pub fn rk4_fixed<S: OdeSystem>(
+    sys: &S,
+    t0: f64,
+    x0: &DVector<f64>,
+    t_out: &[f64],
+    h_s: f64,
+) -> Result<Solution, SolveError> {
     check_times(t0, t_out)?;
     if !(h_s > 0.0 && h_s.is_finite()) {
         return Err(SolveError::Invalid(format!("RK4 step must be positive, got {h_s}")));
@@ -81,7 +90,13 @@ const E: [f64; 7] = [
 ];
 
 /// Dormand-Prince 5(4), adaptive, FSAL, Hermite output.
-pub fn dopri5<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], tol: &Tolerances) -> Result<Solution, SolveError> {
+pub fn dopri5<S: OdeSystem>(
+    sys: &S,
+    t0: f64,
+    x0: &DVector<f64>,
+    t_out: &[f64],
+    tol: &Tolerances,
+) -> Result<Solution, SolveError> {
     check_times(t0, t_out)?;
     let n = sys.dim();
     let mask = error_mask(sys);

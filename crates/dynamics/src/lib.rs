@@ -14,7 +14,7 @@ pub mod small;
 pub mod structure;
 pub mod trbdf2;
 
-pub use excitation::{band_limited_random, GroundMotion};
+pub use excitation::{GroundMotion, band_limited_random};
 pub use linear::FirstOrderHold;
-pub use ode::{ForcingChange, OdeSystem, SolveError, Solution, SolverStats, Tolerances};
-pub use structure::{simulate, EnergyBalance, InitialState, Method, Response, Structure, System};
+pub use ode::{ForcingChange, OdeSystem, Solution, SolveError, SolverStats, Tolerances};
+pub use structure::{EnergyBalance, InitialState, Method, Response, Structure, System, simulate};

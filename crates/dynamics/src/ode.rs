@@ -173,7 +173,15 @@ pub fn check_times(t0: f64, t_out: &[f64]) -> Result<(), SolveError> {
 }
 
 /// Cubic Hermite interpolation on [t0, t1] from the states and slopes at both ends.
-pub fn hermite(t0: f64, x0: &DVector<f64>, f0: &DVector<f64>, t1: f64, x1: &DVector<f64>, f1: &DVector<f64>, t: f64) -> DVector<f64> {
+pub fn hermite(
+    t0: f64,
+    x0: &DVector<f64>,
+    f0: &DVector<f64>,
+    t1: f64,
+    x1: &DVector<f64>,
+    f1: &DVector<f64>,
+    t: f64,
+) -> DVector<f64> {
     let mut out = DVector::zeros(x0.len());
     hermite_into(t0, x0, f0, t1, x1, f1, t, &mut out);
     out
@@ -181,7 +189,16 @@ pub fn hermite(t0: f64, x0: &DVector<f64>, f0: &DVector<f64>, t1: f64, x1: &DVec
 
 /// [`hermite`] into `out`, without allocating (the implicit step loop's form).
 #[allow(clippy::too_many_arguments)]
-pub fn hermite_into(t0: f64, x0: &DVector<f64>, f0: &DVector<f64>, t1: f64, x1: &DVector<f64>, f1: &DVector<f64>, t: f64, out: &mut DVector<f64>) {
+pub fn hermite_into(
+    t0: f64,
+    x0: &DVector<f64>,
+    f0: &DVector<f64>,
+    t1: f64,
+    x1: &DVector<f64>,
+    f1: &DVector<f64>,
+    t: f64,
+    out: &mut DVector<f64>,
+) {
     let h = t1 - t0;
     if h == 0.0 {
         out.copy_from(x1);

@@ -164,8 +164,20 @@ mod tests {
     fn inverse_and_product_match_nalgebra_on_every_size() {
         for k in 1..=MAX {
             // A first pivot of zero forces a row swap.
-            let w = DMatrix::from_fn(k, k, |r, c| if r == c && r > 0 { 3.0 } else { ((r * 7 + c * 3) % 11) as f64 / 5.0 - 1.0 + if r == 0 && c == 0 { 0.2 } else { 0.0 } });
-            let w = if k > 1 { let mut w = w; w[(0, 0)] = 0.0; w } else { w };
+            let w = DMatrix::from_fn(k, k, |r, c| {
+                if r == c && r > 0 {
+                    3.0
+                } else {
+                    ((r * 7 + c * 3) % 11) as f64 / 5.0 - 1.0 + if r == 0 && c == 0 { 0.2 } else { 0.0 }
+                }
+            });
+            let w = if k > 1 {
+                let mut w = w;
+                w[(0, 0)] = 0.0;
+                w
+            } else {
+                w
+            };
             let mut inv = vec![0.0; k * k];
             assert!(invert(k, w.as_slice(), &mut inv), "k = {k}");
             let b = DVector::from_fn(k, |i, _| (i as f64 * 1.3).sin() + 0.5);

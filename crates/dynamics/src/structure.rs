@@ -38,7 +38,12 @@ impl Structure {
     /// ground acting on it, and optionally a bearing under it.  The test
     /// problems with known solutions (a damped oscillator, a mass on a
     /// sloping surface with Coulomb friction) are built from it.
-    pub fn single_dof(mass_kg: f64, damping_n_s_m: f64, stiffness_n_m: f64, bearing: Option<BearingParams>) -> Structure {
+    pub fn single_dof(
+        mass_kg: f64,
+        damping_n_s_m: f64,
+        stiffness_n_m: f64,
+        bearing: Option<BearingParams>,
+    ) -> Structure {
         Structure {
             mass: DMatrix::from_element(1, 1, mass_kg),
             damping: DMatrix::from_element(1, 1, damping_n_s_m),
@@ -191,7 +196,10 @@ impl<'a> System<'a> {
     /// The state vector for an initial condition (energies zero, y = 0).
     pub fn initial(&self, init: &InitialState) -> Result<DVector<f64>, SolveError> {
         if init.u_m.len() != self.n || init.v_m_s.len() != self.n {
-            return Err(SolveError::Invalid(format!("initial state must have {} displacements and velocities", self.n)));
+            return Err(SolveError::Invalid(format!(
+                "initial state must have {} displacements and velocities",
+                self.n
+            )));
         }
         let mut x = DVector::zeros(2 * self.n + 4);
         x.rows_mut(0, self.n).copy_from(&init.u_m);

@@ -23,8 +23,11 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::ode::{
+    ForcingChange, OdeSystem, Solution, SolveError, SolverStats, Tolerances, check_times, error_mask, error_norm,
+    hermite_into, initial_step,
+};
 use crate::small;
-use crate::ode::{check_times, error_mask, error_norm, hermite_into, initial_step, ForcingChange, OdeSystem, SolveError, Solution, SolverStats, Tolerances};
 
 const GAMMA: f64 = 2.0 - std::f64::consts::SQRT_2;
 const D: f64 = GAMMA / 2.0;
@@ -83,7 +86,15 @@ impl Dense {
     fn new(k: usize) -> Self {
         let inv = if k <= small::MAX { vec![0.0; k * k] } else { Vec::new() };
         let mul_inv = (k <= small::MAX).then(|| small::mul_in_place_for(k));
-        Dense { k, a: vec![0.0; k * k], perm: (0..k).collect(), inv_diag: vec![0.0; k], inv, mul_inv, scratch: vec![0.0; k] }
+        Dense {
+            k,
+            a: vec![0.0; k * k],
+            perm: (0..k).collect(),
+            inv_diag: vec![0.0; k],
+            inv,
+            mul_inv,
+            scratch: vec![0.0; k],
+        }
     }
 
     /// Factorises the matrix the caller wrote into `a` (column-major).
@@ -373,7 +384,13 @@ impl Work {
 }
 
 /// Integrates `sys` from (t0, x0) and returns the states at `t_out`.
-pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], tol: &Tolerances) -> Result<Solution, SolveError> {
+pub fn solve<S: OdeSystem>(
+    sys: &S,
+    t0: f64,
+    x0: &DVector<f64>,
+    t_out: &[f64],
+    tol: &Tolerances,
+) -> Result<Solution, SolveError> {
     check_times(t0, t_out)?;
     let n = sys.dim();
     if x0.len() != n {
@@ -387,7 +404,10 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
     let t_end = t_out.last().copied().unwrap_or(t0);
     let lead = sys.second_order();
     if 2 * lead > k {
-        return Err(SolveError::Invalid(format!("second_order() = {lead} needs at least {} implicit components, the system has {k}", 2 * lead)));
+        return Err(SolveError::Invalid(format!(
+            "second_order() = {lead} needs at least {} implicit components, the system has {k}",
+            2 * lead
+        )));
     }
     let mut wk = Work::new(n, k, lead, error_mask(sys));
 
@@ -461,7 +481,9 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
             sys.jacobian(t, &x, &mut wk.jac);
             stats.jacobian_evaluations += 1;
             if !second_order_rows(&wk.jac, lead) {
-                return Err(SolveError::Invalid(format!("second_order() = {lead}, but the Jacobian's first {lead} rows are not [0 I 0] at t = {t} s")));
+                return Err(SolveError::Invalid(format!(
+                    "second_order() = {lead}, but the Jacobian's first {lead} rows are not [0 I 0] at t = {t} s"
+                )));
             }
             wk.jac_piece = piece;
             wk.jac_fresh = true;
@@ -476,7 +498,9 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
 
             // Stage 1 (trapezoidal rule): z1 = x + d h (f0 + f(t + gamma h, z1)).
             let start = if from_start { start_rates(sys, t, t + GAMMA * h, &mut wk) } else { None };
-            for (((c, z), x), f0) in wk.c.as_mut_slice().iter_mut().zip(wk.z1.as_mut_slice()).zip(x.as_slice()).zip(f0.as_slice()) {
+            for (((c, z), x), f0) in
+                wk.c.as_mut_slice().iter_mut().zip(wk.z1.as_mut_slice()).zip(x.as_slice()).zip(f0.as_slice())
+            {
                 *c = x + D * h * f0;
                 *z = if start.is_some() { *x } else { x + GAMMA * h * f0 };
             }
@@ -487,7 +511,14 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
             };
             // Stage 2 (BDF2): z2 = x + h (w f0 + w f1 + d f(t + h, z2)).
             let start = if from_start { start_rates(sys, t, t + h, &mut wk) } else { None };
-            for ((((c, z), x), f0), f1) in wk.c.as_mut_slice().iter_mut().zip(wk.z2.as_mut_slice()).zip(x.as_slice()).zip(f0.as_slice()).zip(wk.f1.as_slice()) {
+            for ((((c, z), x), f0), f1) in
+                wk.c.as_mut_slice()
+                    .iter_mut()
+                    .zip(wk.z2.as_mut_slice())
+                    .zip(x.as_slice())
+                    .zip(f0.as_slice())
+                    .zip(wk.f1.as_slice())
+            {
                 *c = x + W * h * (f0 + f1);
                 *z = if start.is_some() { *x } else { x + h * (W * f0 + (W + D) * f1) };
             }
@@ -497,7 +528,9 @@ pub fn solve<S: OdeSystem>(sys: &S, t0: f64, x0: &DVector<f64>, t_out: &[f64], t
                 continue;
             };
 
-            for (((e, f0), f1), f2) in wk.est.as_mut_slice().iter_mut().zip(f0.as_slice()).zip(wk.f1.as_slice()).zip(wk.f2.as_slice()) {
+            for (((e, f0), f1), f2) in
+                wk.est.as_mut_slice().iter_mut().zip(f0.as_slice()).zip(wk.f1.as_slice()).zip(wk.f2.as_slice())
+            {
                 *e = h * (E0 * f0 + E1 * f1 + E2 * f2);
             }
             // Filter the implicit block through W^-1 (the quadratures keep the raw estimate).
@@ -594,7 +627,17 @@ fn start_rates<S: OdeSystem>(sys: &S, t: f64, t_stage: f64, wk: &mut Work) -> Op
 /// `start`: whether the iteration starts at the step's start x_ref, with f
 /// there as `start_rates` says.
 #[allow(clippy::too_many_arguments)]
-fn stage<S: OdeSystem>(sys: &S, wk: &mut Work, which: Stage, t: f64, h: f64, x_ref: &DVector<f64>, start: Option<bool>, tol: &Tolerances, stats: &mut SolverStats) -> Option<bool> {
+fn stage<S: OdeSystem>(
+    sys: &S,
+    wk: &mut Work,
+    which: Stage,
+    t: f64,
+    h: f64,
+    x_ref: &DVector<f64>,
+    start: Option<bool>,
+    tol: &Tolerances,
+    stats: &mut SolverStats,
+) -> Option<bool> {
     let Work { k, jac_piece, lu, controlled, c, fz, fx, f_start, delta_n, z1, f1, z2, f2, .. } = wk;
     let f_ref = start.map(|changed| if changed { &*f_start } else { &*fx });
     let (z, f) = match which {
@@ -623,7 +666,12 @@ fn stage<S: OdeSystem>(sys: &S, wk: &mut Work, which: Stage, t: f64, h: f64, x_r
             }
         };
         // delta = W^-1 (c + d h f(z) - z) on the implicit block.
-        for (((d, c), f), z) in delta_n.as_mut_slice()[..k].iter_mut().zip(&c.as_slice()[..k]).zip(&f_now.as_slice()[..k]).zip(&z.as_slice()[..k]) {
+        for (((d, c), f), z) in delta_n.as_mut_slice()[..k]
+            .iter_mut()
+            .zip(&c.as_slice()[..k])
+            .zip(&f_now.as_slice()[..k])
+            .zip(&z.as_slice()[..k])
+        {
             *d = c + dh * f - z;
         }
         lu.solve(&mut delta_n.as_mut_slice()[..k]);
@@ -664,7 +712,8 @@ fn stage<S: OdeSystem>(sys: &S, wk: &mut Work, which: Stage, t: f64, h: f64, x_r
             // Counted with the RHS evaluations: it is the quadratures' part of f.
             sys.quadrature_rates(t, z, fz);
             stats.rhs_evaluations += 1;
-            let (f, z, c, fz) = (&mut f.as_mut_slice()[k..], &mut z.as_mut_slice()[k..], &c.as_slice()[k..], &fz.as_slice()[k..]);
+            let (f, z, c, fz) =
+                (&mut f.as_mut_slice()[k..], &mut z.as_mut_slice()[k..], &c.as_slice()[k..], &fz.as_slice()[k..]);
             for (((f, z), c), fz) in f.iter_mut().zip(z.iter_mut()).zip(c).zip(fz) {
                 *z = c + dh * fz;
                 *f = *fz;
@@ -696,7 +745,17 @@ mod tests {
         // Whole and reduced (second-order) W, with factorised sizes on both
         // sides of small::MAX, so that the product with an inverse and the
         // substitutions are both checked.
-        for (k, lead) in [(6, 0), (small::MAX, 0), (small::MAX + 1, 0), (23, 0), (11, 5), (7, 3), (6, 3), (99, 49), (2 * small::MAX + 3, small::MAX + 1)] {
+        for (k, lead) in [
+            (6, 0),
+            (small::MAX, 0),
+            (small::MAX + 1, 0),
+            (23, 0),
+            (11, 5),
+            (7, 3),
+            (6, 3),
+            (99, 49),
+            (2 * small::MAX + 3, small::MAX + 1),
+        ] {
             let j = jacobian(k, lead);
             let dh = 0.7;
             let mut f = Factors::new(k, lead);

@@ -15,7 +15,18 @@ fn structure(friction: FrictionModel, sliding_friction: FrictionModel) -> Struct
         damping: DMatrix::from_row_slice(2, 2, &[0.4, -0.1, -0.1, 0.3]),
         stiffness: DMatrix::from_row_slice(2, 2, &[900.0, -400.0, -400.0, 400.0]),
         gamma: DVector::from_element(2, 1.0),
-        bearing: Some((0, BearingParams { theta_rad: 5f64.to_radians(), mu_r: 0.005, sliding_force_n: 0.3, d_m: 1.2e-3, carried_mass_kg: 5.0, friction, sliding_friction })),
+        bearing: Some((
+            0,
+            BearingParams {
+                theta_rad: 5f64.to_radians(),
+                mu_r: 0.005,
+                sliding_force_n: 0.3,
+                d_m: 1.2e-3,
+                carried_mass_kg: 5.0,
+                friction,
+                sliding_friction,
+            },
+        )),
     }
 }
 
@@ -23,7 +34,8 @@ fn structure(friction: FrictionModel, sliding_friction: FrictionModel) -> Struct
 /// that the pieces on both sides of each threshold are exercised.
 fn state() -> impl Strategy<Value = Vec<f64>> {
     let near = || prop_oneof![-3e-3..3e-3f64, -1.3e-3..-1.1e-3f64, 1.1e-3..1.3e-3f64];
-    (near(), -0.01..0.01f64, near(), -0.05..0.05f64, near()).prop_map(|(u0, u1, v0, v1, y)| vec![u0, u1, v0, v1, y, 0.0, 0.0, 0.0])
+    (near(), -0.01..0.01f64, near(), -0.05..0.05f64, near())
+        .prop_map(|(u0, u1, v0, v1, y)| vec![u0, u1, v0, v1, y, 0.0, 0.0, 0.0])
 }
 
 /// A second state near the first, often on the same piece, sometimes across
@@ -32,7 +44,13 @@ fn step() -> impl Strategy<Value = Vec<f64>> {
     proptest::collection::vec(-4e-4..4e-4f64, 8)
 }
 
-fn check_same_piece_is_affine(friction: FrictionModel, sliding_friction: FrictionModel, a: Vec<f64>, b: Vec<f64>, w: f64) -> Result<(), TestCaseError> {
+fn check_same_piece_is_affine(
+    friction: FrictionModel,
+    sliding_friction: FrictionModel,
+    a: Vec<f64>,
+    b: Vec<f64>,
+    w: f64,
+) -> Result<(), TestCaseError> {
     let s = structure(friction, sliding_friction);
     let ground = GroundMotion::None;
     let sys = System::new(&s, &ground).unwrap();

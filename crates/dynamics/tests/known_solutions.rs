@@ -1,7 +1,7 @@
 //! The integrators against problems with known solutions.
 
 use bearing::{BearingParams, FrictionModel, G};
-use dynamics::{simulate, FirstOrderHold, GroundMotion, InitialState, Method, Structure, Tolerances};
+use dynamics::{FirstOrderHold, GroundMotion, InitialState, Method, Structure, Tolerances, simulate};
 use nalgebra::{DMatrix, DVector};
 
 fn oscillator(m: f64, k: f64, zeta: f64) -> Structure {
@@ -32,7 +32,8 @@ fn damped_oscillator_matches_closed_form() {
     let rtol = 1e-8;
     for method in [Method::TrBdf2(tol(rtol, 1e-12)), Method::Dopri5(tol(rtol, 1e-12))] {
         let r = simulate(&s, &GroundMotion::None, &init, &t, method).unwrap();
-        let err = r.t_s.iter().zip(r.u_of(0)).map(|(t, u)| (u - damped_free(0.01, wn, zeta, *t)).abs()).fold(0.0, f64::max);
+        let err =
+            r.t_s.iter().zip(r.u_of(0)).map(|(t, u)| (u - damped_free(0.01, wn, zeta, *t)).abs()).fold(0.0, f64::max);
         // Local errors of at most rtol |u| add up over the steps at worst linearly.
         let bound = r.stats.steps as f64 * rtol * 0.01;
         assert!(err < bound, "{method:?}: max error {err:e} m above {bound:e} m ({} steps)", r.stats.steps);
@@ -50,7 +51,8 @@ fn tightening_the_tolerance_converges_at_second_order() {
     let mut errors = Vec::new();
     for rtol in [1e-4, 1e-6, 1e-8] {
         let r = simulate(&s, &GroundMotion::None, &init, &t, Method::TrBdf2(tol(rtol, rtol * 1e-3))).unwrap();
-        let e = r.t_s.iter().zip(r.u_of(0)).map(|(t, u)| (u - damped_free(0.01, wn, zeta, *t)).abs()).fold(0.0, f64::max);
+        let e =
+            r.t_s.iter().zip(r.u_of(0)).map(|(t, u)| (u - damped_free(0.01, wn, zeta, *t)).abs()).fold(0.0, f64::max);
         errors.push((rtol, e, r.stats.steps));
     }
     for w in errors.windows(2) {
@@ -86,7 +88,15 @@ fn first_order_hold_is_exact_for_a_ramp() {
 
 fn sliding_mass(mu: f64, d: f64) -> Structure {
     let m = 7.58;
-    let b = BearingParams { theta_rad: 5f64.to_radians(), mu_r: mu, sliding_force_n: 0.0, d_m: d, carried_mass_kg: m, friction: FrictionModel::PreSlip, sliding_friction: FrictionModel::PreSlip };
+    let b = BearingParams {
+        theta_rad: 5f64.to_radians(),
+        mu_r: mu,
+        sliding_force_n: 0.0,
+        d_m: d,
+        carried_mass_kg: m,
+        friction: FrictionModel::PreSlip,
+        sliding_friction: FrictionModel::PreSlip,
+    };
     Structure::single_dof(m, 0.0, 0.0, Some(b))
 }
 
@@ -154,7 +164,7 @@ fn step_too_small_is_reported_with_time_and_state() {
 
 #[test]
 fn isolated_stiffness_is_the_fixed_one_on_the_drifts() {
-    use dynamics::building::{fixed_base, on_bearings, Discretisation, IsolatedDamping};
+    use dynamics::building::{Discretisation, IsolatedDamping, fixed_base, on_bearings};
     let spec = frame::FrameSpec {
         storey_heights_m: vec![0.1923, 0.1946, 0.1949, 0.1942],
         floor_masses_kg: vec![1.023, 1.5217, 1.5213, 1.023],
@@ -165,7 +175,15 @@ fn isolated_stiffness_is_the_fixed_one_on_the_drifts() {
         elements_per_storey: 4,
     };
     let ray = frame::Rayleigh { alpha_per_s: 0.4, beta_s: 5.6e-5 };
-    let b = BearingParams { theta_rad: 0.087, mu_r: 0.0054, sliding_force_n: 0.0, d_m: 1.2e-3, carried_mass_kg: 7.6, friction: FrictionModel::PreSlip, sliding_friction: FrictionModel::PreSlip };
+    let b = BearingParams {
+        theta_rad: 0.087,
+        mu_r: 0.0054,
+        sliding_force_n: 0.0,
+        d_m: 1.2e-3,
+        carried_mass_kg: 7.6,
+        friction: FrictionModel::PreSlip,
+        sliding_friction: FrictionModel::PreSlip,
+    };
     let fixed = fixed_base(&spec, &ray, Discretisation::Levels).unwrap();
     let iso = on_bearings(&spec, &ray, IsolatedDamping::SuperstructureRelative, b, Discretisation::Levels).unwrap();
     // A rigid-body motion of the isolated frame strains and damps nothing.

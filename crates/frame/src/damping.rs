@@ -38,10 +38,7 @@ impl Rayleigh {
             )));
         }
         let a = Matrix2::new(0.5 / omega_a, 0.5 * omega_a, 0.5 / omega_b, 0.5 * omega_b);
-        let x = a
-            .lu()
-            .solve(&Vector2::new(zeta_a, zeta_b))
-            .ok_or(FrameError::Singular("Rayleigh anchor system"))?;
+        let x = a.lu().solve(&Vector2::new(zeta_a, zeta_b)).ok_or(FrameError::Singular("Rayleigh anchor system"))?;
         Ok(Rayleigh { alpha_per_s: x[0], beta_s: x[1] })
     }
 

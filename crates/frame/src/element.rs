@@ -15,10 +15,22 @@ pub fn bending_stiffness(ei_n_m2: f64, length_m: f64) -> Matrix4<f64> {
     let l = length_m;
     let c = ei_n_m2 / l.powi(3);
     Matrix4::new(
-        12.0, 6.0 * l, -12.0, 6.0 * l, //
-        6.0 * l, 4.0 * l * l, -6.0 * l, 2.0 * l * l, //
-        -12.0, -6.0 * l, 12.0, -6.0 * l, //
-        6.0 * l, 2.0 * l * l, -6.0 * l, 4.0 * l * l,
+        12.0,
+        6.0 * l,
+        -12.0,
+        6.0 * l, //
+        6.0 * l,
+        4.0 * l * l,
+        -6.0 * l,
+        2.0 * l * l, //
+        -12.0,
+        -6.0 * l,
+        12.0,
+        -6.0 * l, //
+        6.0 * l,
+        2.0 * l * l,
+        -6.0 * l,
+        4.0 * l * l,
     ) * c
 }
 
@@ -28,10 +40,22 @@ pub fn bending_mass_consistent(mass_per_length_kg_m: f64, length_m: f64) -> Matr
     let l = length_m;
     let c = mass_per_length_kg_m * l / 420.0;
     Matrix4::new(
-        156.0, 22.0 * l, 54.0, -13.0 * l, //
-        22.0 * l, 4.0 * l * l, 13.0 * l, -3.0 * l * l, //
-        54.0, 13.0 * l, 156.0, -22.0 * l, //
-        -13.0 * l, -3.0 * l * l, -22.0 * l, 4.0 * l * l,
+        156.0,
+        22.0 * l,
+        54.0,
+        -13.0 * l, //
+        22.0 * l,
+        4.0 * l * l,
+        13.0 * l,
+        -3.0 * l * l, //
+        54.0,
+        13.0 * l,
+        156.0,
+        -22.0 * l, //
+        -13.0 * l,
+        -3.0 * l * l,
+        -22.0 * l,
+        4.0 * l * l,
     ) * c
 }
 
@@ -51,11 +75,7 @@ pub fn axial_stiffness(ea_n: f64, length_m: f64) -> Matrix2<f64> {
 /// Axial bar mass `[y_i, y_j]`, consistent (linear shape functions) or lumped.
 pub fn axial_mass(mass_per_length_kg_m: f64, length_m: f64, consistent: bool) -> Matrix2<f64> {
     let m = mass_per_length_kg_m * length_m;
-    if consistent {
-        Matrix2::new(2.0, 1.0, 1.0, 2.0) * (m / 6.0)
-    } else {
-        Matrix2::new(0.5 * m, 0.0, 0.0, 0.5 * m)
-    }
+    if consistent { Matrix2::new(2.0, 1.0, 1.0, 2.0) * (m / 6.0) } else { Matrix2::new(0.5 * m, 0.0, 0.0, 0.5 * m) }
 }
 
 #[cfg(test)]

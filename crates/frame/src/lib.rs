@@ -15,10 +15,10 @@ pub mod reduced;
 pub mod state_space;
 
 pub use damping::{IsolatedDamping, Rayleigh};
-pub use modal::{lateral_modes, solve, LateralMode, Modes};
+pub use modal::{LateralMode, Modes, lateral_modes, solve};
 pub use model::{Assembled, BaseCondition, ColumnMass, ColumnSection, Dof, DofKind, FrameSpec, LevelRestraint};
-pub use state_space::{state_space, StateSpace};
-pub use reduced::{level_frequencies_hz, reduce_to_levels, LevelModel};
+pub use reduced::{LevelModel, level_frequencies_hz, reduce_to_levels};
+pub use state_space::{StateSpace, state_space};
 
 /// What can go wrong when building or solving the frame model.
 #[derive(Debug, thiserror::Error, PartialEq)]

@@ -3,8 +3,8 @@
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use serde::{Deserialize, Serialize};
 
-use crate::model::{Assembled, DofKind};
 use crate::FrameError;
+use crate::model::{Assembled, DofKind};
 
 /// Natural modes of an assembled model, sorted by frequency.
 #[derive(Debug, Clone)]
@@ -41,9 +41,7 @@ impl Modes {
 pub fn solve(model: &Assembled) -> Result<Modes, FrameError> {
     let n = model.mass.nrows();
     let scale = model.mass.diagonal().amax().max(f64::MIN_POSITIVE);
-    let massless: Vec<usize> = (0..n)
-        .filter(|&i| model.mass.row(i).iter().all(|v| v.abs() <= 1e-14 * scale))
-        .collect();
+    let massless: Vec<usize> = (0..n).filter(|&i| model.mass.row(i).iter().all(|v| v.abs() <= 1e-14 * scale)).collect();
     let masters: Vec<usize> = (0..n).filter(|i| !massless.contains(i)).collect();
 
     // T maps master DOFs to all DOFs: u = T u_m.
@@ -91,17 +89,14 @@ pub fn solve(model: &Assembled) -> Result<Modes, FrameError> {
         let phi_m = l_inv.transpose() * v;
         let mut phi: DVector<f64> = &t * phi_m;
         // Sign convention: the top lateral component is positive.
-        if let Some(top) = (0..n).rev().find(|&d| model.dofs[d].kind == DofKind::Lateral) {
-            if phi[top] < 0.0 {
-                phi = -phi;
-            }
+        if let Some(top) = (0..n).rev().find(|&d| model.dofs[d].kind == DofKind::Lateral)
+            && phi[top] < 0.0
+        {
+            phi = -phi;
         }
         let mphi = &model.mass * &phi;
         let total: f64 = phi.dot(&mphi);
-        let lat: f64 = (0..n)
-            .filter(|&d| model.dofs[d].kind == DofKind::Lateral)
-            .map(|d| phi[d] * mphi[d])
-            .sum();
+        let lat: f64 = (0..n).filter(|&d| model.dofs[d].kind == DofKind::Lateral).map(|d| phi[d] * mphi[d]).sum();
         lateral_share.push(if total > 0.0 { lat / total } else { 0.0 });
         shapes.set_column(c, &phi);
     }

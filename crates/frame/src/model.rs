@@ -5,8 +5,8 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use crate::element;
 use crate::FrameError;
+use crate::element;
 
 /// Section and material of the equivalent column (the four columns together,
 /// or one column scaled, as the caller decides).
@@ -135,7 +135,9 @@ impl FrameSpec {
             return Err(FrameError::Invalid("column mass per length must be >= 0".into()));
         }
         let k = match self.restraint {
-            LevelRestraint::Grounded { k_nm_per_rad } | LevelRestraint::SemiRigidJoints { k_nm_per_rad } => k_nm_per_rad,
+            LevelRestraint::Grounded { k_nm_per_rad } | LevelRestraint::SemiRigidJoints { k_nm_per_rad } => {
+                k_nm_per_rad
+            }
         };
         if !(k.is_finite() && k >= 0.0) {
             return Err(FrameError::Invalid(format!("k_beta must be >= 0, got {k}")));
@@ -295,11 +297,7 @@ impl Assembled {
     /// Index of the lateral DOF of each level 0..=n (`None` where locked).
     pub fn level_lateral_dofs(&self, storeys: usize) -> Vec<Option<usize>> {
         (0..=storeys)
-            .map(|lvl| {
-                self.dofs
-                    .iter()
-                    .position(|d| d.kind == DofKind::Lateral && d.level == Some(lvl))
-            })
+            .map(|lvl| self.dofs.iter().position(|d| d.kind == DofKind::Lateral && d.level == Some(lvl)))
             .collect()
     }
 

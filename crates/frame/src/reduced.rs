@@ -9,8 +9,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::model::{Assembled, DofKind};
 use crate::FrameError;
+use crate::model::{Assembled, DofKind};
 
 /// M and K on the level lateral DOFs, with their heights (m).
 #[derive(Debug, Clone)]
@@ -46,9 +46,8 @@ impl LevelModel {
 /// Guyan-reduces an assembled model onto its level lateral DOFs.
 pub fn reduce_to_levels(model: &Assembled) -> Result<LevelModel, FrameError> {
     let n = model.dofs.len();
-    let masters: Vec<usize> = (0..n)
-        .filter(|&i| model.dofs[i].kind == DofKind::Lateral && model.dofs[i].level.is_some())
-        .collect();
+    let masters: Vec<usize> =
+        (0..n).filter(|&i| model.dofs[i].kind == DofKind::Lateral && model.dofs[i].level.is_some()).collect();
     let slaves: Vec<usize> = (0..n).filter(|i| !masters.contains(i)).collect();
     let mut t = DMatrix::zeros(n, masters.len());
     for (c, &m) in masters.iter().enumerate() {
@@ -85,7 +84,8 @@ pub fn level_frequencies_hz(model: &LevelModel) -> Result<Vec<f64>, FrameError> 
     let l_inv = chol.l().try_inverse().ok_or(FrameError::Singular("Cholesky factor"))?;
     let a = &l_inv * &model.stiffness * l_inv.transpose();
     let a = (&a + a.transpose()) * 0.5;
-    let mut ev: Vec<f64> = a.symmetric_eigenvalues().iter().map(|l| l.max(0.0).sqrt() / (2.0 * std::f64::consts::PI)).collect();
+    let mut ev: Vec<f64> =
+        a.symmetric_eigenvalues().iter().map(|l| l.max(0.0).sqrt() / (2.0 * std::f64::consts::PI)).collect();
     ev.sort_by(f64::total_cmp);
     Ok(ev)
 }

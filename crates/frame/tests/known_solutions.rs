@@ -111,7 +111,8 @@ fn state_space_eigenvalues_are_the_damped_modes() {
     // Keep only the lateral DOFs (rotations are stiff, axial decoupled).
     let lat: Vec<usize> = (0..asm.dofs.len()).filter(|&i| asm.dofs[i].kind == frame::DofKind::Lateral).collect();
     let modes = frame::solve(&asm).unwrap();
-    let w: Vec<f64> = frame::lateral_modes(&asm, &modes, 2).iter().map(|m| m.frequency_hz * 2.0 * std::f64::consts::PI).collect();
+    let w: Vec<f64> =
+        frame::lateral_modes(&asm, &modes, 2).iter().map(|m| m.frequency_hz * 2.0 * std::f64::consts::PI).collect();
     let ray = frame::Rayleigh::from_anchors(w[0], 0.02, w[1], 0.03).unwrap();
     // Condense statically onto the lateral DOFs (exact here: massless rotations).
     let others: Vec<usize> = (0..asm.dofs.len()).filter(|i| !lat.contains(i)).collect();

@@ -12,7 +12,7 @@ use nalgebra::{DMatrix, DVector};
 use recording::{Channel, Recording, TestMeta};
 use serde::Serialize;
 
-use crate::noise::{read, Noise};
+use crate::noise::{Noise, read};
 
 /// One mode of the emulated structure.
 #[derive(Debug, Clone, Serialize)]
@@ -260,14 +260,26 @@ mod tests {
         let spec = ImpactSpec {
             duration_s: 30.0,
             sample_rate_hz: 500.0,
-            modes: vec![EmulatedMode { frequency_hz: 6.8, frequency_sd_hz: 0.02, damping_ratio: 0.006, damping_sd: 0.0003, shape: vec![0.2, 0.4, 0.5, 0.6], participation: 1.5 }],
+            modes: vec![EmulatedMode {
+                frequency_hz: 6.8,
+                frequency_sd_hz: 0.02,
+                damping_ratio: 0.006,
+                damping_sd: 0.0003,
+                shape: vec![0.2, 0.4, 0.5, 0.6],
+                participation: 1.5,
+            }],
             impact_floor: 1,
             impact_interval_s: 10.0,
             impact_jitter_s: 1.0,
             pulse_duration_s: 0.015,
             pulse_peak_n: 30.0,
             pulse_peak_sd_n: 5.0,
-            sensors: SensorSpec { accel_noise_m_s2: 1e-3, accel_resolution_m_s2: 1e-4, input_noise: 1e-2, input_resolution: 1e-3 },
+            sensors: SensorSpec {
+                accel_noise_m_s2: 1e-3,
+                accel_resolution_m_s2: 1e-4,
+                input_noise: 1e-2,
+                input_resolution: 1e-3,
+            },
             seed: 3,
         };
         let a = impact_test(&spec);

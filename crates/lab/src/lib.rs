@@ -11,4 +11,4 @@ pub mod impact;
 pub mod noise;
 pub mod tests_of_bearing;
 
-pub use impact::{impact_test, random_base_test, EmulatedMode, ImpactSpec, RandomBaseSpec, SensorSpec};
+pub use impact::{EmulatedMode, ImpactSpec, RandomBaseSpec, SensorSpec, impact_test, random_base_test};

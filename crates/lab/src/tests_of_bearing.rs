@@ -3,10 +3,10 @@
 //! emulated sensors.
 
 use bearing::BearingParams;
-use dynamics::{simulate, GroundMotion, InitialState, Method, Structure, Tolerances};
+use dynamics::{GroundMotion, InitialState, Method, Structure, Tolerances, simulate};
 use recording::{Channel, Recording, TestMeta};
 
-use crate::noise::{read, Noise};
+use crate::noise::{Noise, read};
 
 /// What a channel measures.
 #[derive(Debug, Clone, Copy)]
@@ -66,11 +66,25 @@ pub fn dynamic_test(
                     read(v, s.noise, s.resolution, &mut rng)
                 })
                 .collect();
-            Channel { name: s.name.clone(), location: s.location.clone(), direction: "x".into(), unit: unit.into(), calibration: s.resolution, samples }
+            Channel {
+                name: s.name.clone(),
+                location: s.location.clone(),
+                direction: "x".into(),
+                unit: unit.into(),
+                calibration: s.resolution,
+                samples,
+            }
         })
         .collect();
     Ok(Recording {
-        meta: TestMeta { kind: kind.into(), setup: format!("EMULATED: {setup}"), sample_rate_hz: fs_hz, emulated: true, generator: Some(generator), seed: Some(seed) },
+        meta: TestMeta {
+            kind: kind.into(),
+            setup: format!("EMULATED: {setup}"),
+            sample_rate_hz: fs_hz,
+            emulated: true,
+            generator: Some(generator),
+            seed: Some(seed),
+        },
         channels,
     })
 }
@@ -113,15 +127,33 @@ pub fn force_displacement_test(
     Recording {
         meta: TestMeta {
             kind: "bearing-cycles".into(),
-            setup: format!("EMULATED: roller bearing carrying {:.2} kg moved by hand through {cycles} cycles of +-{:.0} mm (Fig. 7a)", b.carried_mass_kg, amplitude_m * 1e3),
+            setup: format!(
+                "EMULATED: roller bearing carrying {:.2} kg moved by hand through {cycles} cycles of +-{:.0} mm (Fig. 7a)",
+                b.carried_mass_kg,
+                amplitude_m * 1e3
+            ),
             sample_rate_hz: fs_hz,
             emulated: true,
             generator: Some(generator),
             seed: Some(seed),
         },
         channels: vec![
-            Channel { name: "lvdt".into(), location: "top plate".into(), direction: "x".into(), unit: "m".into(), calibration: lvdt.1, samples: disp },
-            Channel { name: "load_cell".into(), location: "top plate".into(), direction: "x".into(), unit: "N".into(), calibration: load_cell.1, samples: force },
+            Channel {
+                name: "lvdt".into(),
+                location: "top plate".into(),
+                direction: "x".into(),
+                unit: "m".into(),
+                calibration: lvdt.1,
+                samples: disp,
+            },
+            Channel {
+                name: "load_cell".into(),
+                location: "top plate".into(),
+                direction: "x".into(),
+                unit: "N".into(),
+                calibration: load_cell.1,
+                samples: force,
+            },
         ],
     }
 }

@@ -162,7 +162,8 @@ impl Ledger {
             toml::from_str(text).map_err(|e| LedgerError::Toml { origin: origin.into(), message: e.to_string() })?;
         let mut seen = BTreeMap::new();
         for e in &file.entry {
-            let bad = |reason: &str| LedgerError::BadEntry { origin: origin.into(), id: e.id.clone(), reason: reason.into() };
+            let bad =
+                |reason: &str| LedgerError::BadEntry { origin: origin.into(), id: e.id.clone(), reason: reason.into() };
             if seen.insert(e.id.clone(), ()).is_some() {
                 return Err(bad("the id appears twice"));
             }
@@ -201,7 +202,11 @@ impl Ledger {
                 return Err(LedgerError::UnknownId { id: r.id.clone() });
             }
             if let Some(prev) = by_id.insert(&r.id, r) {
-                return Err(LedgerError::Duplicate { id: r.id.clone(), first: prev.code.clone(), second: r.code.clone() });
+                return Err(LedgerError::Duplicate {
+                    id: r.id.clone(),
+                    first: prev.code.clone(),
+                    second: r.code.clone(),
+                });
             }
         }
         Ok(self.entries.iter().map(|e| evaluate_entry(e, by_id.get(e.id.as_str()).copied())).collect())

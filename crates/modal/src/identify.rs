@@ -2,14 +2,14 @@
 //! the stabilisation diagram, the automatic choice of poles, LSFD residues,
 //! and the quality of every mode.
 
-use crate::lscf::{lscf, LscfOptions, Pole};
-use crate::lsfd::{lsfd, LsfdFit};
+use crate::lscf::{LscfOptions, Pole, lscf};
+use crate::lsfd::{LsfdFit, lsfd};
 use crate::quality::{mpc, mpd_deg, normalised};
-use crate::stabilisation::{select, stabilise, Criteria, StabilisationDiagram};
-use crate::{FrfSet, ModalError, C64};
+use crate::stabilisation::{Criteria, StabilisationDiagram, select, stabilise};
+use crate::{C64, FrfSet, ModalError};
 
 /// What to identify, and how.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, Default)]
 pub struct IdentifyOptions {
     /// The band, Hz; None: every line above 0 Hz.
     pub band_hz: Option<(f64, f64)>,
@@ -25,12 +25,6 @@ pub struct IdentifyOptions {
     /// Time constant of an exponential window applied to the responses and
     /// the force, s; its added decay rate 1/tau is taken off every pole.
     pub exponential_window_tau_s: Option<f64>,
-}
-
-impl Default for IdentifyOptions {
-    fn default() -> Self {
-        IdentifyOptions { band_hz: None, max_order: None, modes: None, criteria: Criteria::default(), exponential_window_tau_s: None }
-    }
 }
 
 /// One identified mode.
@@ -119,10 +113,20 @@ pub fn identify(set: &FrfSet, opts: &IdentifyOptions) -> Result<ModalModel, Moda
     let ni = set.references.len();
     let no = set.outputs.len();
     let cap = crate::lscf::max_order_for(lines, no, ni);
-    let wanted = opts.max_order.unwrap_or_else(|| (lines / 30).clamp(60, 120) / ni).max(if opts.max_order.is_some() { 0 } else { 12 });
+    let wanted = opts.max_order.unwrap_or_else(|| (lines / 30).clamp(60, 120) / ni).max(if opts.max_order.is_some() {
+        0
+    } else {
+        12
+    });
     let max_order = wanted.min(cap);
     if max_order < 2 {
-        return Err(ModalError::BandTooNarrow { lo_hz: band.0, hi_hz: band.1, lines, order: wanted, needed: crate::lscf::lines_needed(2, no, ni) });
+        return Err(ModalError::BandTooNarrow {
+            lo_hz: band.0,
+            hi_hz: band.1,
+            lines,
+            order: wanted,
+            needed: crate::lscf::lines_needed(2, no, ni),
+        });
     }
     let mut lo = LscfOptions::new(band, max_order);
     if ni > 1 {
@@ -174,11 +178,12 @@ pub fn identify(set: &FrfSet, opts: &IdentifyOptions) -> Result<ModalModel, Moda
             local_share: fit.local_share[r],
         });
     }
-    let (modes, computational_poles) = if opts.modes.is_none() { split_weak(modes, &mut warnings) } else { (modes, Vec::new()) };
-    if let Some(n) = opts.modes {
-        if modes.len() < n {
-            warnings.push(format!("{n} modes asked for, {} met the stability criteria", modes.len()));
-        }
+    let (modes, computational_poles) =
+        if opts.modes.is_none() { split_weak(modes, &mut warnings) } else { (modes, Vec::new()) };
+    if let Some(n) = opts.modes
+        && modes.len() < n
+    {
+        warnings.push(format!("{n} modes asked for, {} met the stability criteria", modes.len()));
     }
     let (num, den) = fit.synthesis.iter().zip(&pairs).fold((0.0, 0.0), |(n, d), (syn, &(o, i))| {
         let h = &set.h[o][i];
@@ -197,7 +202,16 @@ pub fn identify(set: &FrfSet, opts: &IdentifyOptions) -> Result<ModalModel, Moda
         min_stable_links: diagram.min_stable_links(),
         synthesis_error: if den > 0.0 { (num / den).sqrt() } else { 0.0 },
     };
-    Ok(ModalModel { band_hz: band, modes, computational_poles, diagram, fit, frf_names: set.frf_names(), stats, warnings })
+    Ok(ModalModel {
+        band_hz: band,
+        modes,
+        computational_poles,
+        diagram,
+        fit,
+        frf_names: set.frf_names(),
+        stats,
+        warnings,
+    })
 }
 
 /// A stable chain whose mode carries less than this share of the synthesis
@@ -240,7 +254,13 @@ fn split_weak(modes: Vec<Mode>, warnings: &mut Vec<String>) -> (Vec<Mode>, Vec<M
 /// (within three times the frequency criterion), after the same window
 /// correction: the per-hit (or per-file) estimates behind a spread. None
 /// where no pole of that order is near.
-pub fn track(set: &FrfSet, modes: &[Mode], band_hz: (f64, f64), criteria: &Criteria, exponential_window_tau_s: Option<f64>) -> Result<Vec<Option<(f64, f64)>>, ModalError> {
+pub fn track(
+    set: &FrfSet,
+    modes: &[Mode],
+    band_hz: (f64, f64),
+    criteria: &Criteria,
+    exponential_window_tau_s: Option<f64>,
+) -> Result<Vec<Option<(f64, f64)>>, ModalError> {
     let mut orders: Vec<usize> = modes.iter().map(|m| m.order).collect();
     orders.sort_unstable();
     orders.dedup();

@@ -4,7 +4,7 @@
 //! poles and real mode shapes, its exact FRFs, and its exact response to a
 //! sampled force.
 
-use crate::{FrfKind, FrfSet, C64};
+use crate::{C64, FrfKind, FrfSet};
 
 /// A proportionally damped system with mass-normalised real modes.
 #[derive(Debug, Clone, PartialEq)]
@@ -23,7 +23,13 @@ impl KnownSystem {
     /// Modes of a pinned beam measured at `points` equally spaced points
     /// (shape sin((r + 1) pi x)), driven at the first point.
     pub fn beam_like(modes: &[(f64, f64)], points: usize) -> KnownSystem {
-        let shapes = (0..modes.len()).map(|r| (0..points).map(|o| ((r + 1) as f64 * std::f64::consts::PI * (o as f64 + 0.37) / (points as f64 + 0.1)).sin()).collect()).collect();
+        let shapes = (0..modes.len())
+            .map(|r| {
+                (0..points)
+                    .map(|o| ((r + 1) as f64 * std::f64::consts::PI * (o as f64 + 0.37) / (points as f64 + 0.1)).sin())
+                    .collect()
+            })
+            .collect();
         KnownSystem { modes: modes.to_vec(), shapes, outputs: (0..points).collect(), references: vec![0] }
     }
 
@@ -48,7 +54,8 @@ impl KnownSystem {
             .map(|r| {
                 let (fr, z) = self.modes[r];
                 let wr = 2.0 * std::f64::consts::PI * fr;
-                C64::new(self.shapes[r][out_dof] * self.shapes[r][ref_dof], 0.0) / C64::new(wr * wr - w * w, 2.0 * z * wr * w)
+                C64::new(self.shapes[r][out_dof] * self.shapes[r][ref_dof], 0.0)
+                    / C64::new(wr * wr - w * w, 2.0 * z * wr * w)
             })
             .sum();
         rec * s.powi(kind.power())
@@ -61,7 +68,16 @@ impl KnownSystem {
             outputs: self.outputs.iter().map(|d| format!("p{d}")).collect(),
             references: self.references.iter().map(|d| format!("r{d}")).collect(),
             kind,
-            h: self.outputs.iter().map(|&o| self.references.iter().map(|&i| freq_hz.iter().map(|&f| self.frf(o, i, f, kind)).collect()).collect()).collect(),
+            h: self
+                .outputs
+                .iter()
+                .map(|&o| {
+                    self.references
+                        .iter()
+                        .map(|&i| freq_hz.iter().map(|&f| self.frf(o, i, f, kind)).collect())
+                        .collect()
+                })
+                .collect(),
         }
     }
 
@@ -76,7 +92,17 @@ impl KnownSystem {
         let mut padded = force.to_vec();
         padded.resize(n, 0.0);
         let f = signal::rfft(&padded);
-        let x: Vec<C64> = f.iter().enumerate().map(|(k, v)| if k == 0 { C64::new(0.0, 0.0) } else { v * self.frf(out_dof, ref_dof, k as f64 * fs_hz / n as f64, kind) }).collect();
+        let x: Vec<C64> = f
+            .iter()
+            .enumerate()
+            .map(|(k, v)| {
+                if k == 0 {
+                    C64::new(0.0, 0.0)
+                } else {
+                    v * self.frf(out_dof, ref_dof, k as f64 * fs_hz / n as f64, kind)
+                }
+            })
+            .collect();
         let mut out = signal::irfft(&x, n);
         out.truncate(force.len());
         out
@@ -138,7 +164,12 @@ mod tests {
         let a = sys.response(1, 0, &f, fs, FrfKind::Accelerance);
         let k = 82; // 10.01 Hz line
         let fk = k as f64 * fs / 8192.0;
-        let dft = |x: &[f64]| -> C64 { x.iter().enumerate().map(|(j, v)| C64::from_polar(*v, -2.0 * std::f64::consts::PI * (k * j) as f64 / 8192.0)).sum() };
+        let dft = |x: &[f64]| -> C64 {
+            x.iter()
+                .enumerate()
+                .map(|(j, v)| C64::from_polar(*v, -2.0 * std::f64::consts::PI * (k * j) as f64 / 8192.0))
+                .sum()
+        };
         let h = dft(&a) / dft(&f);
         let exact = sys.frf(1, 0, fk, FrfKind::Accelerance);
         assert!((h - exact).norm() / exact.norm() < 1e-4, "{h} vs {exact}");

@@ -35,11 +35,11 @@ pub mod quality;
 pub mod stabilisation;
 pub mod testdata;
 
-pub use identify::{identify, IdentifyOptions, Mode, ModalModel};
-pub use lscf::{lscf, LscfOptions, OrderPoles, Pole};
-pub use lsfd::{lsfd, LsfdFit};
+pub use identify::{IdentifyOptions, ModalModel, Mode, identify};
+pub use lscf::{LscfOptions, OrderPoles, Pole, lscf};
+pub use lsfd::{LsfdFit, lsfd};
 pub use nalgebra::Complex;
-pub use stabilisation::{select, stabilise, Criteria, Stability, StabilisationDiagram};
+pub use stabilisation::{Criteria, StabilisationDiagram, Stability, select, stabilise};
 
 /// A complex number of f64, the FRF value type.
 pub type C64 = Complex<f64>;
@@ -112,8 +112,20 @@ pub struct FrfSet {
 
 impl FrfSet {
     /// A set with one reference: `h[o][k]`.
-    pub fn single_reference(freq_hz: Vec<f64>, outputs: Vec<String>, reference: &str, kind: FrfKind, h: Vec<Vec<C64>>) -> FrfSet {
-        FrfSet { freq_hz, outputs, references: vec![reference.to_string()], kind, h: h.into_iter().map(|v| vec![v]).collect() }
+    pub fn single_reference(
+        freq_hz: Vec<f64>,
+        outputs: Vec<String>,
+        reference: &str,
+        kind: FrfKind,
+        h: Vec<Vec<C64>>,
+    ) -> FrfSet {
+        FrfSet {
+            freq_hz,
+            outputs,
+            references: vec![reference.to_string()],
+            kind,
+            h: h.into_iter().map(|v| vec![v]).collect(),
+        }
     }
 
     /// Checks the shapes and values, naming what is wrong.
@@ -123,23 +135,47 @@ impl FrfSet {
             return Err(ModalError::Input("an FRF set needs at least one output and one reference".into()));
         }
         if self.h.len() != self.outputs.len() {
-            return Err(ModalError::Input(format!("{} outputs named, {} FRF rows given", self.outputs.len(), self.h.len())));
+            return Err(ModalError::Input(format!(
+                "{} outputs named, {} FRF rows given",
+                self.outputs.len(),
+                self.h.len()
+            )));
         }
         for (o, row) in self.h.iter().enumerate() {
             if row.len() != self.references.len() {
-                return Err(ModalError::Input(format!("output `{}` has {} FRFs for {} references", self.outputs[o], row.len(), self.references.len())));
+                return Err(ModalError::Input(format!(
+                    "output `{}` has {} FRFs for {} references",
+                    self.outputs[o],
+                    row.len(),
+                    self.references.len()
+                )));
             }
             for (i, frf) in row.iter().enumerate() {
                 if frf.len() != n {
-                    return Err(ModalError::Input(format!("FRF {}/{} has {} lines, the frequency axis {n}", self.outputs[o], self.references[i], frf.len())));
+                    return Err(ModalError::Input(format!(
+                        "FRF {}/{} has {} lines, the frequency axis {n}",
+                        self.outputs[o],
+                        self.references[i],
+                        frf.len()
+                    )));
                 }
                 if let Some(k) = frf.iter().position(|v| !v.re.is_finite() || !v.im.is_finite()) {
-                    return Err(ModalError::Input(format!("FRF {}/{} is not finite at {} Hz", self.outputs[o], self.references[i], self.freq_hz[k])));
+                    return Err(ModalError::Input(format!(
+                        "FRF {}/{} is not finite at {} Hz",
+                        self.outputs[o], self.references[i], self.freq_hz[k]
+                    )));
                 }
             }
         }
-        if let Some(k) = (1..n).find(|&k| !(self.freq_hz[k] > self.freq_hz[k - 1])) {
-            return Err(ModalError::Input(format!("frequencies must increase: {} Hz follows {} Hz", self.freq_hz[k], self.freq_hz[k - 1])));
+        // Not increasing, NaN included.
+        if let Some(k) = (1..n).find(|&k| {
+            self.freq_hz[k] <= self.freq_hz[k - 1] || self.freq_hz[k].is_nan() || self.freq_hz[k - 1].is_nan()
+        }) {
+            return Err(ModalError::Input(format!(
+                "frequencies must increase: {} Hz follows {} Hz",
+                self.freq_hz[k],
+                self.freq_hz[k - 1]
+            )));
         }
         if self.freq_hz.iter().any(|f| !f.is_finite() || *f < 0.0) {
             return Err(ModalError::Input("frequencies must be finite and not negative".into()));
@@ -150,12 +186,22 @@ impl FrfSet {
     /// Indices of the lines inside [lo, hi] Hz, the 0 Hz line excluded (an
     /// FRF has no meaning there and the residual terms are singular).
     pub fn band_lines(&self, band_hz: (f64, f64)) -> Vec<usize> {
-        (0..self.freq_hz.len()).filter(|&k| self.freq_hz[k] > 0.0 && self.freq_hz[k] >= band_hz.0 && self.freq_hz[k] <= band_hz.1).collect()
+        (0..self.freq_hz.len())
+            .filter(|&k| self.freq_hz[k] > 0.0 && self.freq_hz[k] >= band_hz.0 && self.freq_hz[k] <= band_hz.1)
+            .collect()
     }
 
     /// Names of the FRFs, output/reference, in the order `frf_pairs` gives.
     pub fn frf_names(&self) -> Vec<String> {
-        self.frf_pairs().map(|(o, i)| if self.references.len() == 1 { self.outputs[o].clone() } else { format!("{}/{}", self.outputs[o], self.references[i]) }).collect()
+        self.frf_pairs()
+            .map(|(o, i)| {
+                if self.references.len() == 1 {
+                    self.outputs[o].clone()
+                } else {
+                    format!("{}/{}", self.outputs[o], self.references[i])
+                }
+            })
+            .collect()
     }
 
     /// Every (output, reference) pair, output-major.
@@ -171,10 +217,14 @@ pub enum ModalError {
     #[error("{0}")]
     Input(String),
     /// The band asked for holds too few lines for the model.
-    #[error("the band {lo_hz}-{hi_hz} Hz holds {lines} frequency lines; a model of order {order} needs at least {needed}")]
+    #[error(
+        "the band {lo_hz}-{hi_hz} Hz holds {lines} frequency lines; a model of order {order} needs at least {needed}"
+    )]
     BandTooNarrow { lo_hz: f64, hi_hz: f64, lines: usize, order: usize, needed: usize },
     /// No pole met the stability criteria.
-    #[error("no stable pole in {lo_hz}-{hi_hz} Hz over model orders up to {max_order} (criteria: {criteria}); widen the band, raise --max-order, or check the FRFs' coherence")]
+    #[error(
+        "no stable pole in {lo_hz}-{hi_hz} Hz over model orders up to {max_order} (criteria: {criteria}); widen the band, raise --max-order, or check the FRFs' coherence"
+    )]
     NoStablePole { lo_hz: f64, hi_hz: f64, max_order: usize, criteria: String },
     /// An impact record yields no usable hit.
     #[error("no usable hit: {0}")]

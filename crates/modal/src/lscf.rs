@@ -25,7 +25,7 @@
 
 use nalgebra::{DMatrix, DVector, Schur};
 
-use crate::{FrfSet, ModalError, C64};
+use crate::{C64, FrfSet, ModalError};
 
 /// What to sweep.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -76,7 +76,13 @@ impl Pole {
     /// A pole from its continuous-time value.
     pub fn from_lambda(lambda: C64) -> Pole {
         let w = lambda.norm();
-        Pole { lambda, frequency_hz: w / (2.0 * std::f64::consts::PI), damping_ratio: if w > 0.0 { -lambda.re / w } else { 0.0 }, shape: Vec::new(), participation: Vec::new() }
+        Pole {
+            lambda,
+            frequency_hz: w / (2.0 * std::f64::consts::PI),
+            damping_ratio: if w > 0.0 { -lambda.re / w } else { 0.0 },
+            shape: Vec::new(),
+            participation: Vec::new(),
+        }
     }
 
     /// The pole with natural frequency `f_hz` and damping ratio `zeta`.
@@ -121,7 +127,8 @@ struct Moments {
 fn moments(set: &FrfSet, lines: &[usize], dt: f64, p: usize, weights: &[f64]) -> Moments {
     let ni = set.references.len();
     let no = set.outputs.len();
-    let z: Vec<C64> = lines.iter().map(|&k| C64::from_polar(1.0, 2.0 * std::f64::consts::PI * set.freq_hz[k] * dt)).collect();
+    let z: Vec<C64> =
+        lines.iter().map(|&k| C64::from_polar(1.0, 2.0 * std::f64::consts::PI * set.freq_hz[k] * dt)).collect();
     // Powers z^m by repeated multiplication, renormalised to the unit circle
     // each step so that rounding does not grow with m.
     let mut zm: Vec<C64> = vec![C64::new(1.0, 0.0); z.len()];
@@ -129,8 +136,16 @@ fn moments(set: &FrfSet, lines: &[usize], dt: f64, p: usize, weights: &[f64]) ->
     let mut g = vec![vec![vec![C64::new(0.0, 0.0); 2 * p + 1]; ni]; no];
     let mut t = vec![vec![vec![C64::new(0.0, 0.0); p + 1]; ni]; ni];
     // Weighted FRFs, and the products conj(H_oi) H_oj summed over outputs.
-    let hw: Vec<Vec<Vec<C64>>> = (0..no).map(|o| (0..ni).map(|j| lines.iter().map(|&k| set.h[o][j][k] * weights[o]).collect()).collect()).collect();
-    let prod: Vec<Vec<Vec<C64>>> = (0..ni).map(|i| (0..ni).map(|j| (0..lines.len()).map(|k| (0..no).map(|o| hw[o][i][k].conj() * hw[o][j][k]).sum()).collect()).collect()).collect();
+    let hw: Vec<Vec<Vec<C64>>> = (0..no)
+        .map(|o| (0..ni).map(|j| lines.iter().map(|&k| set.h[o][j][k] * weights[o]).collect()).collect())
+        .collect();
+    let prod: Vec<Vec<Vec<C64>>> = (0..ni)
+        .map(|i| {
+            (0..ni)
+                .map(|j| (0..lines.len()).map(|k| (0..no).map(|o| hw[o][i][k].conj() * hw[o][j][k]).sum()).collect())
+                .collect()
+        })
+        .collect();
     for m in 0..=p {
         if m > 0 {
             for (a, b) in zm.iter_mut().zip(&z) {
@@ -185,7 +200,13 @@ pub fn lscf(set: &FrfSet, opts: &LscfOptions) -> Result<Vec<OrderPoles>, ModalEr
     let no = set.outputs.len();
     let p = opts.max_order;
     if p == 0 || p > max_order_for(lines.len(), no, ni) {
-        return Err(ModalError::BandTooNarrow { lo_hz: lo, hi_hz: hi, lines: lines.len(), order: p, needed: lines_needed(p.max(1), no, ni) });
+        return Err(ModalError::BandTooNarrow {
+            lo_hz: lo,
+            hi_hz: hi,
+            lines: lines.len(),
+            order: p,
+            needed: lines_needed(p.max(1), no, ni),
+        });
     }
     let dt = 1.0 / (2.0 * set.freq_hz[*lines.last().expect("lines checked non-empty")]);
     let weights: Vec<f64> = (0..no)
@@ -209,11 +230,20 @@ pub fn lscf(set: &FrfSet, opts: &LscfOptions) -> Result<Vec<OrderPoles>, ModalEr
 }
 
 /// The poles of order n, or None where the order's system is singular.
-fn order_poles(mom: &Moments, n: usize, ni: usize, no: usize, dt: f64, band: (f64, f64), weights: &[f64]) -> Option<Vec<Pole>> {
+fn order_poles(
+    mom: &Moments,
+    n: usize,
+    ni: usize,
+    no: usize,
+    dt: f64,
+    band: (f64, f64),
+    weights: &[f64],
+) -> Option<Vec<Pole>> {
     let q = n + 1;
     let r = DMatrix::from_fn(q, q, |a, b| mom.c_at(b as isize - a as isize).re);
     let chol = r.cholesky()?;
-    let mut m = DMatrix::from_fn(q * ni, q * ni, |a, b| mom.t_at(a % ni, b % ni, (b / ni) as isize - (a / ni) as isize).re);
+    let mut m =
+        DMatrix::from_fn(q * ni, q * ni, |a, b| mom.t_at(a % ni, b % ni, (b / ni) as isize - (a / ni) as isize).re);
     let mut s_all = Vec::with_capacity(no);
     for o in 0..no {
         let s = DMatrix::from_fn(q, q * ni, |a, b| -mom.g_at(o, b % ni, (b / ni) as isize - a as isize).re);
@@ -369,7 +399,11 @@ mod tests {
         let orders = lscf(&set, &LscfOptions::new((1.0, 100.0), 24)).unwrap();
         let last = orders.last().unwrap();
         for (f, z) in [(12.3, 0.01), (40.7, 0.005), (77.1, 0.02)] {
-            let p = last.poles.iter().min_by(|a, b| (a.frequency_hz - f).abs().total_cmp(&(b.frequency_hz - f).abs())).unwrap();
+            let p = last
+                .poles
+                .iter()
+                .min_by(|a, b| (a.frequency_hz - f).abs().total_cmp(&(b.frequency_hz - f).abs()))
+                .unwrap();
             assert!((p.frequency_hz - f).abs() < 1e-5 * f, "{p:?}");
             assert!((p.damping_ratio - z).abs() < 1e-3 * z, "{p:?}");
         }

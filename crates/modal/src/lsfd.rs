@@ -13,7 +13,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::{FrfSet, ModalError, C64};
+use crate::{C64, FrfSet, ModalError};
 
 /// The fitted model of every FRF.
 #[derive(Debug, Clone, PartialEq)]
@@ -61,7 +61,13 @@ pub fn lsfd(set: &FrfSet, poles: &[C64], band_hz: (f64, f64)) -> Result<LsfdFit,
     let m = poles.len();
     let cols = 2 * m + 2;
     if lines.len() * 2 < 2 * cols {
-        return Err(ModalError::BandTooNarrow { lo_hz: band_hz.0, hi_hz: band_hz.1, lines: lines.len(), order: m, needed: cols });
+        return Err(ModalError::BandTooNarrow {
+            lo_hz: band_hz.0,
+            hi_hz: band_hz.1,
+            lines: lines.len(),
+            order: m,
+            needed: cols,
+        });
     }
     let k = set.kind.power();
     let nl = lines.len();
@@ -86,8 +92,10 @@ pub fn lsfd(set: &FrfSet, poles: &[C64], band_hz: (f64, f64)) -> Result<LsfdFit,
     }
     // Columns scaled to unit norm: the residual columns span many decades.
     let scale: Vec<f64> = (0..cols).map(|c| a.column(c).norm()).collect();
-    if scale.iter().any(|s| !(*s > 0.0) || !s.is_finite()) {
-        return Err(ModalError::Numerical("an LSFD basis column is zero or not finite (a pole on the frequency axis?)".into()));
+    if scale.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+        return Err(ModalError::Numerical(
+            "an LSFD basis column is zero or not finite (a pole on the frequency axis?)".into(),
+        ));
     }
     for (c, s) in scale.iter().enumerate() {
         a.column_mut(c).scale_mut(1.0 / s);
@@ -98,7 +106,17 @@ pub fn lsfd(set: &FrfSet, poles: &[C64], band_hz: (f64, f64)) -> Result<LsfdFit,
         return Err(ModalError::Numerical("the LSFD basis is rank-deficient: two poles coincide".into()));
     }
     let q = qr.q();
-    let mut fit = LsfdFit { poles: poles.to_vec(), residues: Vec::new(), lower: Vec::new(), upper: Vec::new(), lines: lines.clone(), synthesis: Vec::new(), error: Vec::new(), contribution: vec![0.0; m], local_share: vec![0.0; m] };
+    let mut fit = LsfdFit {
+        poles: poles.to_vec(),
+        residues: Vec::new(),
+        lower: Vec::new(),
+        upper: Vec::new(),
+        lines: lines.clone(),
+        synthesis: Vec::new(),
+        error: Vec::new(),
+        contribution: vec![0.0; m],
+        local_share: vec![0.0; m],
+    };
     let spacing = if nl > 1 { (set.freq_hz[lines[nl - 1]] - set.freq_hz[lines[0]]) / (nl - 1) as f64 } else { 0.0 };
     let near: Vec<Vec<bool>> = poles
         .iter()
@@ -115,7 +133,10 @@ pub fn lsfd(set: &FrfSet, poles: &[C64], band_hz: (f64, f64)) -> Result<LsfdFit,
         let h = &set.h[o][i];
         let rhs = DVector::from_fn(2 * nl, |row, _| if row < nl { h[lines[row]].re } else { h[lines[row - nl]].im });
         let y = q.transpose() * &rhs;
-        let x = rmat.clone().solve_upper_triangular(&y).ok_or_else(|| ModalError::Numerical("LSFD triangular solve failed".into()))?;
+        let x = rmat
+            .clone()
+            .solve_upper_triangular(&y)
+            .ok_or_else(|| ModalError::Numerical("LSFD triangular solve failed".into()))?;
         let coef: Vec<f64> = (0..cols).map(|c| x[c] / scale[c]).collect();
         let residues: Vec<C64> = (0..m).map(|r| C64::new(coef[2 * r], coef[2 * r + 1])).collect();
         let mut synth = Vec::with_capacity(nl);
@@ -158,8 +179,8 @@ pub fn lsfd(set: &FrfSet, poles: &[C64], band_hz: (f64, f64)) -> Result<LsfdFit,
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::known::KnownSystem;
     use crate::FrfKind;
+    use crate::known::KnownSystem;
 
     #[test]
     fn exact_poles_give_exact_residues() {
@@ -172,7 +193,11 @@ mod tests {
             for o in 0..4 {
                 for r in 0..3 {
                     let exact = sys.residue(r, o, 0);
-                    assert!((fit.residues[o][r] - exact).norm() < 1e-8 * exact.norm().max(1e-6), "{kind:?} o{o} r{r}: {} vs {exact}", fit.residues[o][r]);
+                    assert!(
+                        (fit.residues[o][r] - exact).norm() < 1e-8 * exact.norm().max(1e-6),
+                        "{kind:?} o{o} r{r}: {} vs {exact}",
+                        fit.residues[o][r]
+                    );
                 }
                 assert!(fit.error[o] < 1e-9, "{}", fit.error[o]);
             }

@@ -80,7 +80,12 @@ mod tests {
         let phi: Vec<C64> = [1.0, -0.5, 0.25, 0.8].iter().map(|v| rot * v).collect();
         assert!((mpc(&phi) - 1.0).abs() < 1e-12);
         assert!(mpd_deg(&phi) < 1e-9);
-        assert!((mac_complex(&phi, &[C64::new(2.0, 0.0), C64::new(-1.0, 0.0), C64::new(0.5, 0.0), C64::new(1.6, 0.0)]) - 1.0).abs() < 1e-12);
+        assert!(
+            (mac_complex(&phi, &[C64::new(2.0, 0.0), C64::new(-1.0, 0.0), C64::new(0.5, 0.0), C64::new(1.6, 0.0)])
+                - 1.0)
+                .abs()
+                < 1e-12
+        );
     }
 
     #[test]

@@ -19,9 +19,9 @@
 //! two, and only the one with more stable links is kept. The mode's pole is
 //! the chain's stable pole of median frequency.
 
+use crate::ModalError;
 use crate::lscf::{OrderPoles, Pole};
 use crate::quality::mac_complex;
-use crate::ModalError;
 
 /// Stability criteria and the rule that makes a chain a mode.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -43,7 +43,13 @@ impl Default for Criteria {
     /// 1 % in frequency, 5 % in damping, MAC 0.98: the defaults of PolyMAX's
     /// stabilisation diagram (Peeters et al. 2004), also used by many tools.
     fn default() -> Criteria {
-        Criteria { frequency_rel: 0.01, damping_rel: 0.05, mac_min: 0.98, max_damping_ratio: 0.2, min_stable_links: None }
+        Criteria {
+            frequency_rel: 0.01,
+            damping_rel: 0.05,
+            mac_min: 0.98,
+            max_damping_ratio: 0.2,
+            min_stable_links: None,
+        }
     }
 }
 
@@ -166,9 +172,16 @@ pub fn stabilise(mut orders: Vec<OrderPoles>, criteria: Criteria) -> Stabilisati
                 Stability::New
             } else {
                 let prev = &orders[oi - 1].poles;
-                prev.iter().min_by(|a, b| rel(a.frequency_hz, p.frequency_hz).total_cmp(&rel(b.frequency_hz, p.frequency_hz))).map_or(Stability::New, |q| compare(p, q, &criteria))
+                prev.iter()
+                    .min_by(|a, b| rel(a.frequency_hz, p.frequency_hz).total_cmp(&rel(b.frequency_hz, p.frequency_hz)))
+                    .map_or(Stability::New, |q| compare(p, q, &criteria))
             };
-            points.push(DiagramPoint { order: o.order, frequency_hz: p.frequency_hz, damping_ratio: p.damping_ratio, stability });
+            points.push(DiagramPoint {
+                order: o.order,
+                frequency_hz: p.frequency_hz,
+                damping_ratio: p.damping_ratio,
+                stability,
+            });
         }
     }
     let chains = link(&orders, &criteria);
@@ -248,7 +261,11 @@ impl StabilisationDiagram {
 /// Chooses the modes: every chain with enough stable links (or the `count`
 /// with the most), one pole each, ascending in frequency. Fails when no chain
 /// qualifies.
-pub fn select(diagram: &StabilisationDiagram, band_hz: (f64, f64), count: Option<usize>) -> Result<Vec<SelectedPole>, ModalError> {
+pub fn select(
+    diagram: &StabilisationDiagram,
+    band_hz: (f64, f64),
+    count: Option<usize>,
+) -> Result<Vec<SelectedPole>, ModalError> {
     let need = diagram.min_stable_links();
     let mut modes: Vec<(Vec<(usize, usize)>, usize)> = diagram
         .chains
@@ -262,7 +279,8 @@ pub fn select(diagram: &StabilisationDiagram, band_hz: (f64, f64), count: Option
     'next: for (members, n) in modes {
         let f = median_frequency(diagram, &members);
         for m in merged.iter_mut() {
-            let disjoint = m.0.last().expect("non-empty").0 < members[0].0 || members.last().expect("non-empty").0 < m.0[0].0;
+            let disjoint =
+                m.0.last().expect("non-empty").0 < members[0].0 || members.last().expect("non-empty").0 < m.0[0].0;
             if disjoint && rel(f, median_frequency(diagram, &m.0)) <= diagram.criteria.frequency_rel {
                 m.0.extend(members);
                 m.0.sort();
@@ -274,19 +292,27 @@ pub fn select(diagram: &StabilisationDiagram, band_hz: (f64, f64), count: Option
     }
     if merged.is_empty() {
         let max_order = diagram.orders.last().map_or(0, |o| o.order);
-        return Err(ModalError::NoStablePole { lo_hz: band_hz.0, hi_hz: band_hz.1, max_order, criteria: format!("{}, at least {need} stable links", diagram.criteria.describe()) });
+        return Err(ModalError::NoStablePole {
+            lo_hz: band_hz.0,
+            hi_hz: band_hz.1,
+            max_order,
+            criteria: format!("{}, at least {need} stable links", diagram.criteria.describe()),
+        });
     }
     // Two chains closer than half their mean half-power bandwidth
     // (|f1 - f2| < (zeta1 f1 + zeta2 f2) / 2) are one resonance split in two,
     // as a test whose frequency wanders from hit to hit gives in the averaged
     // FRF: keep the chain with more stable links.
-    merged.sort_by(|a, b| b.1.cmp(&a.1).then(median_frequency(diagram, &a.0).total_cmp(&median_frequency(diagram, &b.0))));
+    merged.sort_by(|a, b| {
+        b.1.cmp(&a.1).then(median_frequency(diagram, &a.0).total_cmp(&median_frequency(diagram, &b.0)))
+    });
     let mut kept: Vec<(Vec<(usize, usize)>, usize)> = Vec::new();
     for m in merged {
         let p = median_pole(diagram, &m.0);
         let split = kept.iter().any(|k| {
             let q = median_pole(diagram, &k.0);
-            (p.frequency_hz - q.frequency_hz).abs() < 0.5 * (p.damping_ratio * p.frequency_hz + q.damping_ratio * q.frequency_hz)
+            (p.frequency_hz - q.frequency_hz).abs()
+                < 0.5 * (p.damping_ratio * p.frequency_hz + q.damping_ratio * q.frequency_hz)
         });
         if !split {
             kept.push(m);
@@ -302,7 +328,13 @@ pub fn select(diagram: &StabilisationDiagram, band_hz: (f64, f64), count: Option
             let mid = median_member(diagram, &members);
             let fs: Vec<f64> = members.iter().map(|m| diagram.pole(*m).frequency_hz).collect();
             let zs: Vec<f64> = members.iter().map(|m| diagram.pole(*m).damping_ratio).collect();
-            SelectedPole { pole: diagram.pole(mid).clone(), order: diagram.orders[mid.0].order, stable_links: n, frequency_spread_hz: sd(&fs), damping_spread: sd(&zs) }
+            SelectedPole {
+                pole: diagram.pole(mid).clone(),
+                order: diagram.orders[mid.0].order,
+                stable_links: n,
+                frequency_spread_hz: sd(&fs),
+                damping_spread: sd(&zs),
+            }
         })
         .collect();
     out.sort_by(|a, b| a.pole.frequency_hz.total_cmp(&b.pole.frequency_hz));

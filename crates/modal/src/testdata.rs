@@ -16,8 +16,8 @@
 //! window and 65 % overlap by default (Section 3.2 of the paper), H1, H2 and
 //! coherence, summed over files.
 
-use crate::{FrfKind, FrfSet, ModalError, C64};
-use signal::{hamming, RealFft};
+use crate::{C64, FrfKind, FrfSet, ModalError};
+use signal::{RealFft, hamming};
 
 /// A time-series record with one force channel and its responses.
 #[derive(Debug, Clone, PartialEq)]
@@ -88,7 +88,14 @@ pub struct ImpactOptions {
 
 impl Default for ImpactOptions {
     fn default() -> Self {
-        ImpactOptions { threshold_fraction: 0.1, double_hit_window_s: 0.1, double_hit_fraction: 0.1, clip_run: 3, record_s: None, exponential: ExpWindow::Auto }
+        ImpactOptions {
+            threshold_fraction: 0.1,
+            double_hit_window_s: 0.1,
+            double_hit_fraction: 0.1,
+            clip_run: 3,
+            record_s: None,
+            exponential: ExpWindow::Auto,
+        }
     }
 }
 
@@ -173,7 +180,13 @@ fn clipped(x: &[f64], run: usize, sign: f64) -> Option<(f64, usize)> {
     if hi == lo {
         return None;
     }
-    let ext: Vec<f64> = if sign > 0.0 { vec![hi] } else if sign < 0.0 { vec![lo] } else { vec![hi, lo] };
+    let ext: Vec<f64> = if sign > 0.0 {
+        vec![hi]
+    } else if sign < 0.0 {
+        vec![lo]
+    } else {
+        vec![hi, lo]
+    };
     for ext in ext {
         let mut best = 0;
         let mut cur = 0;
@@ -188,8 +201,11 @@ fn clipped(x: &[f64], run: usize, sign: f64) -> Option<(f64, usize)> {
     None
 }
 
+/// An accepted hit's samples: (record, start, end).
+type Span = (usize, usize, usize);
+
 /// Finds the hits of every record and the samples each hit may use.
-fn find_hits(records: &[Record], o: &ImpactOptions) -> Result<(Vec<Hit>, Vec<(usize, usize, usize)>), ModalError> {
+fn find_hits(records: &[Record], o: &ImpactOptions) -> Result<(Vec<Hit>, Vec<Span>), ModalError> {
     let mut hits = Vec::new();
     let mut spans = Vec::new(); // accepted: (record, start, end)
     for (ri, r) in records.iter().enumerate() {
@@ -198,7 +214,10 @@ fn find_hits(records: &[Record], o: &ImpactOptions) -> Result<(Vec<Hit>, Vec<(us
         let centred: Vec<f64> = r.force.iter().map(|v| v - base).collect();
         let big = centred.iter().copied().max_by(|a, b| a.abs().total_cmp(&b.abs())).unwrap_or(0.0);
         if big == 0.0 {
-            return Err(ModalError::NoUsableHit(format!("{}: the force channel `{}` is constant", r.origin, r.force_name)));
+            return Err(ModalError::NoUsableHit(format!(
+                "{}: the force channel `{}` is constant",
+                r.origin, r.force_name
+            )));
         }
         let sign = big.signum();
         let p: Vec<f64> = centred.iter().map(|v| v * sign).collect();
@@ -207,7 +226,10 @@ fn find_hits(records: &[Record], o: &ImpactOptions) -> Result<(Vec<Hit>, Vec<(us
         let noise = 1.4826 * dev[dev.len() / 2];
         let peak = big.abs();
         if peak < 10.0 * noise {
-            return Err(ModalError::NoUsableHit(format!("{}: no pulse stands out of the noise of `{}` (peak {peak:.3e} N, noise {noise:.3e} N rms)", r.origin, r.force_name)));
+            return Err(ModalError::NoUsableHit(format!(
+                "{}: no pulse stands out of the noise of `{}` (peak {peak:.3e} N, noise {noise:.3e} N rms)",
+                r.origin, r.force_name
+            )));
         }
         let thr = (o.threshold_fraction * peak).max(5.0 * noise);
         let ps = pulses(&p, thr);
@@ -224,7 +246,11 @@ fn find_hits(records: &[Record], o: &ImpactOptions) -> Result<(Vec<Hit>, Vec<(us
             let scan_to = (s + window).min(p.len());
             let limit = (o.double_hit_fraction * p[pk]).max(5.0 * noise);
             if let Some(j) = (scan_from..scan_to).find(|&j| p[j] > limit) {
-                rejected = Some(format!("double hit: a second pulse of {:.0} % of the peak {:.1} ms after the first", 100.0 * p[j] / p[pk], (j - s) as f64 / fs * 1000.0));
+                rejected = Some(format!(
+                    "double hit: a second pulse of {:.0} % of the peak {:.1} ms after the first",
+                    100.0 * p[j] / p[pk],
+                    (j - s) as f64 / fs * 1000.0
+                ));
             }
             let mut next = k + 1;
             while next < ps.len() && ps[next].0 < s + window {
@@ -255,17 +281,25 @@ fn find_hits(records: &[Record], o: &ImpactOptions) -> Result<(Vec<Hit>, Vec<(us
                     rejected = Some(format!("force `{}` clipped: {n} samples in a row at {v}", r.force_name));
                 }
                 for (c, x) in r.responses.iter().enumerate() {
-                    if rejected.is_none() {
-                        if let Some((v, n)) = clipped(&seg(x), o.clip_run, 0.0) {
-                            rejected = Some(format!("response `{}` clipped: {n} samples in a row at {v}", r.response_names[c]));
-                        }
+                    if rejected.is_none()
+                        && let Some((v, n)) = clipped(&seg(x), o.clip_run, 0.0)
+                    {
+                        rejected =
+                            Some(format!("response `{}` clipped: {n} samples in a row at {v}", r.response_names[c]));
                     }
                 }
             }
             if rejected.is_none() {
                 spans.push((ri, begin, end));
             }
-            hits.push(Hit { record: ri, sample: *s, time_s: *s as f64 / fs, peak_n: centred[*pk], width_s: width as f64 / fs, rejected });
+            hits.push(Hit {
+                record: ri,
+                sample: *s,
+                time_s: *s as f64 / fs,
+                peak_n: centred[*pk],
+                width_s: width as f64 / fs,
+                rejected,
+            });
         }
     }
     Ok((hits, spans))
@@ -279,15 +313,27 @@ pub fn impact_frfs(records: &[Record], o: &ImpactOptions) -> Result<ImpactFrfs, 
     let fs = first.sample_rate_hz;
     let (hits, spans) = find_hits(records, o)?;
     if spans.is_empty() {
-        let reasons: Vec<String> = hits.iter().map(|h| format!("{} at {:.3} s: {}", records[h.record].origin, h.time_s, h.rejected.clone().unwrap_or_default())).collect();
-        return Err(ModalError::NoUsableHit(if reasons.is_empty() { "no hit found".into() } else { format!("every hit was rejected ({})", reasons.join("; ")) }));
+        let reasons: Vec<String> = hits
+            .iter()
+            .map(|h| {
+                format!("{} at {:.3} s: {}", records[h.record].origin, h.time_s, h.rejected.clone().unwrap_or_default())
+            })
+            .collect();
+        return Err(ModalError::NoUsableHit(if reasons.is_empty() {
+            "no hit found".into()
+        } else {
+            format!("every hit was rejected ({})", reasons.join("; "))
+        }));
     }
     let mut n = spans.iter().map(|(_, b, e)| e - b).min().expect("spans checked non-empty");
     if let Some(t) = o.record_s {
         n = n.min((t * fs).round() as usize);
     }
     if n < 64 {
-        return Err(ModalError::NoUsableHit(format!("the shortest hit record holds {n} samples ({:.4} s); at least 64 are needed for an FRF", n as f64 / fs)));
+        return Err(ModalError::NoUsableHit(format!(
+            "the shortest hit record holds {n} samples ({:.4} s); at least 64 are needed for an FRF",
+            n as f64 / fs
+        )));
     }
     // Baselines, per hit: the force's median, the responses' mean.
     let prepared: Vec<(Vec<f64>, Vec<Vec<f64>>)> = spans
@@ -297,18 +343,24 @@ pub fn impact_frfs(records: &[Record], o: &ImpactOptions) -> Result<ImpactFrfs, 
             let f = &r.force[b..b + n];
             let base = median(f);
             let fc: Vec<f64> = f.iter().map(|v| v - base).collect();
-            let resp: Vec<Vec<f64>> = r.responses.iter().map(|x| {
-                let s = &x[b..b + n];
-                let m = s.iter().sum::<f64>() / n as f64;
-                s.iter().map(|v| v - m).collect()
-            }).collect();
+            let resp: Vec<Vec<f64>> = r
+                .responses
+                .iter()
+                .map(|x| {
+                    let s = &x[b..b + n];
+                    let m = s.iter().sum::<f64>() / n as f64;
+                    s.iter().map(|v| v - m).collect()
+                })
+                .collect();
             (force_window(&fc), resp)
         })
         .collect();
     let tau_s = match o.exponential {
         ExpWindow::None => None,
         ExpWindow::TauS(t) if t > 0.0 && t.is_finite() => Some(t),
-        ExpWindow::TauS(t) => return Err(ModalError::Input(format!("exponential window time constant {t} s must be positive"))),
+        ExpWindow::TauS(t) => {
+            return Err(ModalError::Input(format!("exponential window time constant {t} s must be positive")));
+        }
         ExpWindow::Auto => auto_tau(&prepared, fs),
     };
     let w: Vec<f64> = (0..n).map(|k| tau_s.map_or(1.0, |t| (-(k as f64) / fs / t).exp())).collect();
@@ -327,7 +379,9 @@ pub fn impact_frfs(records: &[Record], o: &ImpactOptions) -> Result<ImpactFrfs, 
         for (c, x) in resp.iter().enumerate() {
             let xw: Vec<f64> = x.iter().zip(&w).map(|(a, b)| a * b).collect();
             let xf = fft.transform(&xw);
-            hh.push((0..lines).map(|k| if ff[k].norm_sqr() > 0.0 { xf[k] / ff[k] } else { C64::new(0.0, 0.0) }).collect());
+            hh.push(
+                (0..lines).map(|k| if ff[k].norm_sqr() > 0.0 { xf[k] / ff[k] } else { C64::new(0.0, 0.0) }).collect(),
+            );
             for k in 0..lines {
                 sxf[c][k] += xf[k] * ff[k].conj();
                 sxx[c][k] += xf[k].norm_sqr();
@@ -336,7 +390,13 @@ pub fn impact_frfs(records: &[Record], o: &ImpactOptions) -> Result<ImpactFrfs, 
         for k in 0..lines {
             sff[k] += ff[k].norm_sqr();
         }
-        per_hit.push(FrfSet::single_reference(freq.clone(), first.response_names.clone(), &first.force_name, first.kind, hh));
+        per_hit.push(FrfSet::single_reference(
+            freq.clone(),
+            first.response_names.clone(),
+            &first.force_name,
+            first.kind,
+            hh,
+        ));
     }
     // Lines where the force spectrum is 200 dB below its maximum carry no
     // information (a pulse's spectral zeros, the Nyquist line): zero there.
@@ -352,7 +412,9 @@ pub fn impact_frfs(records: &[Record], o: &ImpactOptions) -> Result<ImpactFrfs, 
     let (h1, h2, coherence) = estimators(&sff, &sxf, &sxx);
     // One hit's H2 equals its H1 and its coherence is 1: they say nothing.
     let several = prepared.len() > 1;
-    let h2 = several.then(|| FrfSet::single_reference(freq.clone(), first.response_names.clone(), &first.force_name, first.kind, h2));
+    let h2 = several.then(|| {
+        FrfSet::single_reference(freq.clone(), first.response_names.clone(), &first.force_name, first.kind, h2)
+    });
     let coherence = several.then_some(coherence);
     let force_band_hz = force_band(&freq, &sff);
     Ok(ImpactFrfs {
@@ -373,9 +435,29 @@ pub fn impact_frfs(records: &[Record], o: &ImpactOptions) -> Result<ImpactFrfs, 
 #[allow(clippy::type_complexity)]
 fn estimators(gff: &[f64], gxf: &[Vec<C64>], gxx: &[Vec<f64>]) -> (Vec<Vec<C64>>, Vec<Vec<C64>>, Vec<Vec<f64>>) {
     let zero = C64::new(0.0, 0.0);
-    let h1 = gxf.iter().map(|row| row.iter().zip(gff).map(|(x, f)| if *f > 0.0 { x / f } else { zero }).collect()).collect();
-    let h2 = gxf.iter().zip(gxx).map(|(row, xx)| row.iter().zip(xx).map(|(x, a)| if x.norm_sqr() > 0.0 { C64::new(*a, 0.0) / x.conj() } else { zero }).collect()).collect();
-    let coh = gxf.iter().zip(gxx).map(|(row, xx)| row.iter().zip(xx).zip(gff).map(|((x, a), f)| if f * a > 0.0 { x.norm_sqr() / (f * a) } else { 0.0 }).collect()).collect();
+    let h1 =
+        gxf.iter().map(|row| row.iter().zip(gff).map(|(x, f)| if *f > 0.0 { x / f } else { zero }).collect()).collect();
+    let h2 = gxf
+        .iter()
+        .zip(gxx)
+        .map(|(row, xx)| {
+            row.iter()
+                .zip(xx)
+                .map(|(x, a)| if x.norm_sqr() > 0.0 { C64::new(*a, 0.0) / x.conj() } else { zero })
+                .collect()
+        })
+        .collect();
+    let coh = gxf
+        .iter()
+        .zip(gxx)
+        .map(|(row, xx)| {
+            row.iter()
+                .zip(xx)
+                .zip(gff)
+                .map(|((x, a), f)| if f * a > 0.0 { x.norm_sqr() / (f * a) } else { 0.0 })
+                .collect()
+        })
+        .collect();
     (h1, h2, coh)
 }
 
@@ -383,7 +465,10 @@ fn check_alike(records: &[Record]) -> Result<(), ModalError> {
     let first = &records[0];
     for r in records {
         if r.responses.is_empty() {
-            return Err(ModalError::Input(format!("{}: no response channel besides the force `{}`", r.origin, r.force_name)));
+            return Err(ModalError::Input(format!(
+                "{}: no response channel besides the force `{}`",
+                r.origin, r.force_name
+            )));
         }
         if r.responses.len() != r.response_names.len() || r.responses.iter().any(|x| x.len() != r.force.len()) {
             return Err(ModalError::Input(format!("{}: channels of unequal length", r.origin)));
@@ -392,13 +477,22 @@ fn check_alike(records: &[Record]) -> Result<(), ModalError> {
             return Err(ModalError::Input(format!("{}: sample rate {} Hz", r.origin, r.sample_rate_hz)));
         }
         if let Some(k) = r.force.iter().chain(r.responses.iter().flatten()).position(|v| !v.is_finite()) {
-            return Err(ModalError::Input(format!("{}: a sample is not finite (value {k} counted over the channels)", r.origin)));
+            return Err(ModalError::Input(format!(
+                "{}: a sample is not finite (value {k} counted over the channels)",
+                r.origin
+            )));
         }
         if ((r.sample_rate_hz - first.sample_rate_hz) / first.sample_rate_hz).abs() > 1e-6 {
-            return Err(ModalError::Input(format!("{} is sampled at {} Hz, {} at {} Hz: records to average must share their sampling", r.origin, r.sample_rate_hz, first.origin, first.sample_rate_hz)));
+            return Err(ModalError::Input(format!(
+                "{} is sampled at {} Hz, {} at {} Hz: records to average must share their sampling",
+                r.origin, r.sample_rate_hz, first.origin, first.sample_rate_hz
+            )));
         }
         if r.response_names != first.response_names || r.kind != first.kind {
-            return Err(ModalError::Input(format!("{} has responses {:?}, {} has {:?}: records to average must have the same channels (use --roving for a roving test)", r.origin, r.response_names, first.origin, first.response_names)));
+            return Err(ModalError::Input(format!(
+                "{} has responses {:?}, {} has {:?}: records to average must have the same channels (use --roving for a roving test)",
+                r.origin, r.response_names, first.origin, first.response_names
+            )));
         }
     }
     Ok(())
@@ -516,7 +610,9 @@ pub fn continuous_frfs(records: &[Record], s: &WelchSettings) -> Result<Continuo
         }
     };
     if n < 64 || n > shortest {
-        return Err(ModalError::Input(format!("a Welch segment of {n} samples does not fit the shortest record ({shortest} samples; at least 64 needed)")));
+        return Err(ModalError::Input(format!(
+            "a Welch segment of {n} samples does not fit the shortest record ({shortest} samples; at least 64 needed)"
+        )));
     }
     let hop = ((n as f64) * (1.0 - s.overlap)).round().max(1.0) as usize;
     let win = hamming(n);

@@ -2,10 +2,10 @@
 //! Tolerances are set from what each case's data can resolve, stated beside
 //! each.
 
-use modal::known::{half_sine_pulse, KnownSystem, Noise};
+use modal::known::{KnownSystem, Noise, half_sine_pulse};
 use modal::quality::mac_complex;
-use modal::testdata::{impact_frfs, ExpWindow, ImpactOptions, Record};
-use modal::{identify, FrfKind, IdentifyOptions, C64};
+use modal::testdata::{ExpWindow, ImpactOptions, Record, impact_frfs};
+use modal::{C64, FrfKind, IdentifyOptions, identify};
 
 fn grid(df: f64, f_max: f64) -> Vec<f64> {
     (1..=(f_max / df).round() as usize).map(|k| k as f64 * df).collect()
@@ -14,7 +14,12 @@ fn grid(df: f64, f_max: f64) -> Vec<f64> {
 /// Each known mode is found once, within `f_tol` (relative) and `z_tol`
 /// (relative), with a shape MAC of at least `mac_min` against the truth.
 fn check(sys: &KnownSystem, model: &modal::ModalModel, f_tol: f64, z_tol: f64, mac_min: f64) {
-    assert_eq!(model.modes.len(), sys.modes.len(), "modes found: {:?}", model.modes.iter().map(|m| (m.frequency_hz, m.damping_ratio)).collect::<Vec<_>>());
+    assert_eq!(
+        model.modes.len(),
+        sys.modes.len(),
+        "modes found: {:?}",
+        model.modes.iter().map(|m| (m.frequency_hz, m.damping_ratio)).collect::<Vec<_>>()
+    );
     for (r, (f, z)) in sys.modes.iter().enumerate() {
         let m = &model.modes[r];
         assert!(((m.frequency_hz - f) / f).abs() < f_tol, "mode {r}: f {} vs {f}", m.frequency_hz);
@@ -22,7 +27,9 @@ fn check(sys: &KnownSystem, model: &modal::ModalModel, f_tol: f64, z_tol: f64, m
         let truth: Vec<C64> = sys.outputs.iter().map(|&o| C64::new(sys.shapes[r][o], 0.0)).collect();
         let mac = mac_complex(&m.shape, &truth);
         assert!(mac > mac_min, "mode {r}: MAC {mac}");
-        assert!(m.frequency_hz.is_finite() && m.damping_ratio.is_finite() && m.mpc.is_finite() && m.mpd_deg.is_finite());
+        assert!(
+            m.frequency_hz.is_finite() && m.damping_ratio.is_finite() && m.mpc.is_finite() && m.mpd_deg.is_finite()
+        );
     }
 }
 
@@ -100,7 +107,11 @@ fn impact_record(sys: &KnownSystem, fs: f64, n: usize, hits: &[(usize, f64)], si
             *a += b;
         }
     }
-    let responses: Vec<Vec<f64>> = sys.outputs.iter().map(|&o| sys.response(o, 0, &force, fs, FrfKind::Accelerance).iter().map(|v| sign * v + offset).collect()).collect();
+    let responses: Vec<Vec<f64>> = sys
+        .outputs
+        .iter()
+        .map(|&o| sys.response(o, 0, &force, fs, FrfKind::Accelerance).iter().map(|v| sign * v + offset).collect())
+        .collect();
     Record {
         origin: "synthetic".into(),
         sample_rate_hz: fs,
@@ -125,7 +136,11 @@ fn one_negative_hit_without_pretrigger_and_a_truncated_decay() {
     assert_eq!(frfs.hits.len(), 1);
     assert!(frfs.hits[0].peak_n < 0.0 && frfs.hits[0].rejected.is_none());
     let tau = frfs.tau_s.expect("a truncated decay gets an exponential window");
-    let opts = IdentifyOptions { band_hz: Some((2.0, 80.0)), exponential_window_tau_s: Some(tau), ..IdentifyOptions::default() };
+    let opts = IdentifyOptions {
+        band_hz: Some((2.0, 80.0)),
+        exponential_window_tau_s: Some(tau),
+        ..IdentifyOptions::default()
+    };
     let model = identify(&frfs.h1, &opts).unwrap();
     // 2 s of record: df = 0.5 Hz; the window's added damping (1 / tau over
     // omega: 2.9 % at 8 Hz) is six times the true one, so the corrected
@@ -139,7 +154,14 @@ fn hits_in_one_file_with_a_double_hit_and_a_clipped_channel() {
     let fs = 256.0;
     let n = 256 * 20;
     // Hits every 4 s; the second with a rebound 20 ms later.
-    let mut rec = impact_record(&sys, fs, n, &[(10, 30.0), (1024 + 10, 30.0), (1024 + 15, 10.0), (2048 + 10, 25.0), (3072 + 10, 28.0), (4096 + 10, 33.0)], 1.0, 0.0);
+    let mut rec = impact_record(
+        &sys,
+        fs,
+        n,
+        &[(10, 30.0), (1024 + 10, 30.0), (1024 + 15, 10.0), (2048 + 10, 25.0), (3072 + 10, 28.0), (4096 + 10, 33.0)],
+        1.0,
+        0.0,
+    );
     // The fourth hit's response is clipped at half its peak.
     let seg = 3072..4096;
     let top = rec.responses[0][seg.clone()].iter().copied().fold(0.0, f64::max) * 0.5;
@@ -154,7 +176,15 @@ fn hits_in_one_file_with_a_double_hit_and_a_clipped_channel() {
     let coh = frfs.coherence.as_ref().unwrap();
     let k = (10.0 * frfs.record_samples as f64 / fs).round() as usize;
     assert!(coh[0][k] > 0.99, "coherence {} at 10 Hz", coh[0][k]);
-    let model = identify(&frfs.h1, &IdentifyOptions { band_hz: Some((2.0, 60.0)), exponential_window_tau_s: frfs.tau_s, ..IdentifyOptions::default() }).unwrap();
+    let model = identify(
+        &frfs.h1,
+        &IdentifyOptions {
+            band_hz: Some((2.0, 60.0)),
+            exponential_window_tau_s: frfs.tau_s,
+            ..IdentifyOptions::default()
+        },
+    )
+    .unwrap();
     check(&sys, &model, 2e-3, 0.05, 0.99);
     // Each hit's own estimate, as the spread is computed.
     for h in &frfs.per_hit {
@@ -170,8 +200,10 @@ fn hits_in_one_file_with_a_double_hit_and_a_clipped_channel() {
 fn noise_alone_has_no_stable_pole() {
     let mut noise = Noise::new(3);
     let f = grid(1.0, 500.0);
-    let h: Vec<Vec<C64>> = (0..3).map(|_| f.iter().map(|_| C64::new(noise.normal(), noise.normal())).collect()).collect();
-    let set = modal::FrfSet::single_reference(f, vec!["a".into(), "b".into(), "c".into()], "f", FrfKind::Accelerance, h);
+    let h: Vec<Vec<C64>> =
+        (0..3).map(|_| f.iter().map(|_| C64::new(noise.normal(), noise.normal())).collect()).collect();
+    let set =
+        modal::FrfSet::single_reference(f, vec!["a".into(), "b".into(), "c".into()], "f", FrfKind::Accelerance, h);
     let e = identify(&set, &IdentifyOptions::default()).unwrap_err();
     assert!(matches!(e, modal::ModalError::NoStablePole { .. }), "{e}");
 }
@@ -201,8 +233,15 @@ fn poles_fitted_to_noise_are_not_reported_as_modes() {
     }
     let model = identify(&set, &IdentifyOptions::default()).unwrap();
     check(&sys, &model, 1e-4, 0.01, 0.999);
-    assert!(!model.computational_poles.is_empty(), "this set is expected to show noise chains; if the estimator no longer finds any, the test no longer tests the split");
+    assert!(
+        !model.computational_poles.is_empty(),
+        "this set is expected to show noise chains; if the estimator no longer finds any, the test no longer tests the split"
+    );
     assert!(model.computational_poles.iter().all(|p| p.local_share < modal::identify::MIN_LOCAL_SHARE));
-    assert!(model.modes.iter().all(|m| m.local_share > 0.9), "{:?}", model.modes.iter().map(|m| m.local_share).collect::<Vec<_>>());
+    assert!(
+        model.modes.iter().all(|m| m.local_share > 0.9),
+        "{:?}",
+        model.modes.iter().map(|m| m.local_share).collect::<Vec<_>>()
+    );
     assert!(model.warnings.iter().any(|w| w.contains("computational poles")), "{:?}", model.warnings);
 }

@@ -29,7 +29,7 @@
 //! ```
 
 use bearing::BearingParams;
-use dynamics::building::{fixed_base, on_bearings, Discretisation};
+use dynamics::building::{Discretisation, fixed_base, on_bearings};
 use dynamics::{InitialState, Structure};
 use frame::{BaseCondition, ColumnMass, FrameSpec, IsolatedDamping, LateralMode, Rayleigh};
 use nalgebra::DVector;
@@ -75,7 +75,10 @@ impl Building {
 
     /// The building of a frame; `rayleigh` receives the fixed-base circular
     /// frequencies (rad/s, lowest first) and returns the damping.
-    pub fn new(spec: FrameSpec, rayleigh: impl FnOnce(&[f64]) -> Result<Rayleigh, ModelError>) -> Result<Building, ModelError> {
+    pub fn new(
+        spec: FrameSpec,
+        rayleigh: impl FnOnce(&[f64]) -> Result<Rayleigh, ModelError>,
+    ) -> Result<Building, ModelError> {
         let asm = spec.assemble(BaseCondition::Fixed)?;
         let solved = frame::solve(&asm)?;
         // The lowest mode per storey: the sway modes. Above them, a column
@@ -99,7 +102,12 @@ impl Building {
     }
 
     /// The frame on `bearing`, its base DOF (index 0) free.
-    pub fn on_bearings(&self, bearing: BearingParams, damping: IsolatedDamping, disc: Discretisation) -> Result<Structure, ModelError> {
+    pub fn on_bearings(
+        &self,
+        bearing: BearingParams,
+        damping: IsolatedDamping,
+        disc: Discretisation,
+    ) -> Result<Structure, ModelError> {
         Ok(on_bearings(&self.spec_for(disc), &self.rayleigh, damping, bearing, disc)?)
     }
 
@@ -170,17 +178,33 @@ mod tests {
             let b = Building::new(spec, |w| Ok(Rayleigh::from_anchors(w[0], 0.02, w[1], 0.02)?)).unwrap();
             assert_eq!(b.modes.len(), n);
             for (j, mode) in b.modes.iter().enumerate() {
-                let exact = 2.0 * (k / m).sqrt() * ((2 * j + 1) as f64 * std::f64::consts::PI / (2.0 * (2 * n + 1) as f64)).sin() / (2.0 * std::f64::consts::PI);
+                let exact = 2.0
+                    * (k / m).sqrt()
+                    * ((2 * j + 1) as f64 * std::f64::consts::PI / (2.0 * (2 * n + 1) as f64)).sin()
+                    / (2.0 * std::f64::consts::PI);
                 // The springs of 1e12 N m/rad against the columns' 4 E I / L
                 // = 5e7 N m/rad leave the joints turning by about 5e-5 of a
                 // free joint, which softens the storeys by as much: 1e-4.
                 // (Stiffer springs make the eigenproblem ill-conditioned:
                 // 1e16 moved mode 1 by 0.7 %.)
-                assert!((mode.frequency_hz - exact).abs() < 1e-4 * exact, "{n} storeys, mode {}: {} Hz vs {exact} Hz", j + 1, mode.frequency_hz);
+                assert!(
+                    (mode.frequency_hz - exact).abs() < 1e-4 * exact,
+                    "{n} storeys, mode {}: {} Hz vs {exact} Hz",
+                    j + 1,
+                    mode.frequency_hz
+                );
             }
             let fixed = b.fixed(Discretisation::Levels).unwrap();
             assert_eq!(fixed.mass.nrows(), n);
-            let bearing = BearingParams { theta_rad: 0.05, mu_r: 0.005, sliding_force_n: 0.0, d_m: 1e-3, carried_mass_kg: b.total_mass_kg, friction: bearing::FrictionModel::PreSlip, sliding_friction: bearing::FrictionModel::PreSlip };
+            let bearing = BearingParams {
+                theta_rad: 0.05,
+                mu_r: 0.005,
+                sliding_force_n: 0.0,
+                d_m: 1e-3,
+                carried_mass_kg: b.total_mass_kg,
+                friction: bearing::FrictionModel::PreSlip,
+                sliding_friction: bearing::FrictionModel::PreSlip,
+            };
             let iso = b.on_bearings(bearing, IsolatedDamping::RayleighWhole, Discretisation::Levels).unwrap();
             assert_eq!(iso.mass.nrows(), n + 1);
             assert!((b.total_mass_kg - (n + 1) as f64 * m).abs() < 1e-3, "{}", b.total_mass_kg);
@@ -191,7 +215,15 @@ mod tests {
     fn a_pull_releases_the_building_at_rest_with_the_spring_loaded() {
         let (spec, _, _) = shear_building(3);
         let b = Building::new(spec, |w| Ok(Rayleigh::from_anchors(w[0], 0.02, w[1], 0.02)?)).unwrap();
-        let bearing = BearingParams { theta_rad: 0.05, mu_r: 0.005, sliding_force_n: 0.0, d_m: 1e-3, carried_mass_kg: b.total_mass_kg, friction: bearing::FrictionModel::PreSlip, sliding_friction: bearing::FrictionModel::PreSlip };
+        let bearing = BearingParams {
+            theta_rad: 0.05,
+            mu_r: 0.005,
+            sliding_force_n: 0.0,
+            d_m: 1e-3,
+            carried_mass_kg: b.total_mass_kg,
+            friction: bearing::FrictionModel::PreSlip,
+            sliding_friction: bearing::FrictionModel::PreSlip,
+        };
         let s = b.on_bearings(bearing, IsolatedDamping::SuperstructureRelative, Discretisation::Levels).unwrap();
         let whole = released(&s, -0.02, Pull::WholeBuilding);
         assert!(whole.u_m.iter().all(|u| (*u + 0.02).abs() < 1e-12));

@@ -33,13 +33,17 @@ pub enum MotionError {
     TruncatedHeader { origin: String },
     #[error("{origin}, line 3: expected 'ACCELERATION TIME SERIES IN UNITS OF G', found `{found}`")]
     WrongUnit { origin: String, found: String },
-    #[error("{origin}, line 4: cannot read NPTS and DT from `{found}` (expected `NPTS= n, DT= s SEC` or `n s NPTS, DT`)")]
+    #[error(
+        "{origin}, line 4: cannot read NPTS and DT from `{found}` (expected `NPTS= n, DT= s SEC` or `n s NPTS, DT`)"
+    )]
     BadCountLine { origin: String, found: String },
     #[error("{origin}, line {line}, value {column}: `{text}` is not a number")]
     NotANumber { origin: String, line: usize, column: usize, text: String },
     #[error("{origin}, line {line}: value {value} is not finite")]
     NotFinite { origin: String, line: usize, value: String },
-    #[error("{origin}, line 4: the header says NPTS = {npts}, more than a file of {bytes} bytes can hold (at most {most} values, each a digit and a separator)")]
+    #[error(
+        "{origin}, line 4: the header says NPTS = {npts}, more than a file of {bytes} bytes can hold (at most {most} values, each a digit and a separator)"
+    )]
     ImpossibleCount { origin: String, npts: usize, bytes: usize, most: usize },
     #[error("{origin}: the header says NPTS = {npts} but the file holds {found} values")]
     CountMismatch { origin: String, npts: usize, found: usize },
@@ -53,7 +57,13 @@ fn parse_count_line(line: &str) -> Option<(usize, f64)> {
         // NGA-West2: "NPTS=   7817, DT=   .0050 SEC,"
         let after = |key: &str| -> Option<String> {
             let i = upper.find(key)? + key.len();
-            Some(upper[i..].trim_start().chars().take_while(|c| c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'E')).collect())
+            Some(
+                upper[i..]
+                    .trim_start()
+                    .chars()
+                    .take_while(|c| c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'E'))
+                    .collect(),
+            )
         };
         let npts = after("NPTS=")?.parse().ok()?;
         let dt = after("DT=")?.trim_end_matches('E').parse().ok()?;
@@ -78,7 +88,8 @@ pub fn parse_at2(text: &str, origin: &str) -> Result<Record, MotionError> {
     if !(u.contains("ACCELERATION") && u.ends_with("UNITS OF G")) {
         return Err(MotionError::WrongUnit { origin: origin.into(), found: unit_line.into() });
     }
-    let (npts, dt) = parse_count_line(lines[3]).ok_or_else(|| MotionError::BadCountLine { origin: origin.into(), found: lines[3].trim().into() })?;
+    let (npts, dt) = parse_count_line(lines[3])
+        .ok_or_else(|| MotionError::BadCountLine { origin: origin.into(), found: lines[3].trim().into() })?;
     if !(dt.is_finite() && dt > 0.0) {
         return Err(MotionError::BadStep { origin: origin.into(), dt });
     }
@@ -91,7 +102,12 @@ pub fn parse_at2(text: &str, origin: &str) -> Result<Record, MotionError> {
     let mut accel = Vec::with_capacity(npts);
     for (i, line) in lines.iter().enumerate().skip(4) {
         for (j, tok) in line.split_whitespace().enumerate() {
-            let v: f64 = tok.parse().map_err(|_| MotionError::NotANumber { origin: origin.into(), line: i + 1, column: j + 1, text: tok.into() })?;
+            let v: f64 = tok.parse().map_err(|_| MotionError::NotANumber {
+                origin: origin.into(),
+                line: i + 1,
+                column: j + 1,
+                text: tok.into(),
+            })?;
             if !v.is_finite() {
                 return Err(MotionError::NotFinite { origin: origin.into(), line: i + 1, value: tok.into() });
             }
@@ -108,7 +124,11 @@ impl Record {
     /// The same samples at a time step reduced by `factor` (the paper's
     /// "expanded spectra": every frequency multiplied by `factor`).
     pub fn compressed(&self, factor: f64) -> Record {
-        Record { description: format!("{} (time step / {factor})", self.description), dt_s: self.dt_s / factor, accel_m_s2: self.accel_m_s2.clone() }
+        Record {
+            description: format!("{} (time step / {factor})", self.description),
+            dt_s: self.dt_s / factor,
+            accel_m_s2: self.accel_m_s2.clone(),
+        }
     }
 
     pub fn duration_s(&self) -> f64 {
@@ -146,7 +166,10 @@ mod tests {
         assert!(matches!(e, MotionError::WrongUnit { .. }), "{e}");
         assert!(matches!(parse_at2("", "t.AT2").unwrap_err(), MotionError::TruncatedHeader { .. }));
         let e = parse_at2(&NGA.replace("NPTS=      3", "NPTS= 999999999999"), "t.AT2").unwrap_err();
-        assert!(e.to_string().starts_with("t.AT2, line 4: the header says NPTS = 999999999999, more than a file of"), "{e}");
+        assert!(
+            e.to_string().starts_with("t.AT2, line 4: the header says NPTS = 999999999999, more than a file of"),
+            "{e}"
+        );
         let e = parse_at2(&NGA.replace("NPTS=      3, DT=   .0100 SEC,", "garbage"), "t.AT2").unwrap_err();
         assert!(matches!(e, MotionError::BadCountLine { .. }), "{e}");
         let e = parse_at2(&NGA.replace(".5E-01", "NaN"), "t.AT2").unwrap_err();

@@ -8,5 +8,5 @@
 pub mod at2;
 pub mod measures;
 
-pub use at2::{parse_at2, MotionError, Record};
-pub use measures::{peak_ground_motion, response_spectrum, PeakGroundMotion, SpectrumPoint};
+pub use at2::{MotionError, Record, parse_at2};
+pub use measures::{PeakGroundMotion, SpectrumPoint, peak_ground_motion, response_spectrum};

@@ -3,8 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::quantity::Quantity;
 use crate::ParamError;
+use crate::quantity::Quantity;
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -119,8 +119,8 @@ pub struct BearingReadings {
 
 impl BearingFile {
     pub fn parse(text: &str, origin: &str) -> Result<Self, ParamError> {
-        let file: BearingFile =
-            toml::from_str(text).map_err(|e| ParamError::Toml { origin: origin.to_string(), message: e.to_string() })?;
+        let file: BearingFile = toml::from_str(text)
+            .map_err(|e| ParamError::Toml { origin: origin.to_string(), message: e.to_string() })?;
         file.validate().map_err(|e| e.in_file(origin))?;
         Ok(file)
     }
@@ -129,7 +129,10 @@ impl BearingFile {
         let b = &self.bearing;
         let theta = b.theta.si_positive("bearing.theta", "rad")?;
         if theta >= std::f64::consts::FRAC_PI_4 {
-            return Err(ParamError::Invalid { field: "bearing.theta".into(), reason: format!("must be below 45 deg, got {} {}", b.theta.value, b.theta.unit) });
+            return Err(ParamError::Invalid {
+                field: "bearing.theta".into(),
+                reason: format!("must be below 45 deg, got {} {}", b.theta.value, b.theta.unit),
+            });
         }
         b.d.si_positive("bearing.d", "m")?;
         b.capacity.si_positive("bearing.capacity", "m")?;
@@ -154,7 +157,10 @@ impl BearingFile {
         i.random_duration.si_positive("isolated.random_duration", "s")?;
         let seed = i.random_seed.si("isolated.random_seed", "1")?;
         if seed < 0.0 || seed.fract() != 0.0 || seed > 9.0e15 {
-            return Err(ParamError::Invalid { field: "isolated.random_seed".into(), reason: "must be a whole number >= 0".into() });
+            return Err(ParamError::Invalid {
+                field: "isolated.random_seed".into(),
+                reason: "must be a whole number >= 0".into(),
+            });
         }
         self.solver.rtol.si_positive("solver.rtol", "1")?;
         self.solver.atol.si_positive("solver.atol", "1")?;
@@ -168,7 +174,10 @@ fn unit_interval(q: &Quantity, field: &str) -> Result<f64, ParamError> {
     if (0.0..1.0).contains(&v) {
         Ok(v)
     } else {
-        Err(ParamError::Invalid { field: field.into(), reason: format!("a friction coefficient must lie in [0, 1), got {v}") })
+        Err(ParamError::Invalid {
+            field: field.into(),
+            reason: format!("a friction coefficient must lie in [0, 1), got {v}"),
+        })
     }
 }
 
@@ -195,11 +204,18 @@ impl BearingFile {
     /// The bearings under the building (Figs. 11-12): `total_mass_kg` is the
     /// mass above the rollers (base plate, floors, columns), `base_mass_kg`
     /// the base plate's.
-    pub fn isolated_bearing(&self, readings: &BearingReadings, total_mass_kg: f64, base_mass_kg: f64) -> Result<bearing::BearingParams, ParamError> {
+    pub fn isolated_bearing(
+        &self,
+        readings: &BearingReadings,
+        total_mass_kg: f64,
+        base_mass_kg: f64,
+    ) -> Result<bearing::BearingParams, ParamError> {
         let carried = match readings.isolated_mass {
             IsolatedMass::StructureTotal => total_mass_kg,
             IsolatedMass::StructureWithoutBase => total_mass_kg - base_mass_kg,
-            IsolatedMass::EquivalentMass => self.characterisation.equivalent_mass.si_positive("characterisation.equivalent_mass", "kg")?,
+            IsolatedMass::EquivalentMass => {
+                self.characterisation.equivalent_mass.si_positive("characterisation.equivalent_mass", "kg")?
+            }
         };
         Ok(bearing::BearingParams {
             theta_rad: self.isolated.theta.si_positive("isolated.theta", "rad")?,

@@ -5,8 +5,8 @@
 use frame::{ColumnMass, ColumnSection, FrameSpec, LevelRestraint, Rayleigh};
 use serde::{Deserialize, Serialize};
 
-use crate::quantity::Quantity;
 use crate::ParamError;
+use crate::quantity::Quantity;
 
 /// The whole file.
 #[derive(Debug, Clone, Deserialize)]
@@ -139,8 +139,8 @@ const G: f64 = 9.80665;
 impl BuildingFile {
     /// Parses the file's text; `origin` names it in errors.
     pub fn parse(text: &str, origin: &str) -> Result<Self, ParamError> {
-        let file: BuildingFile =
-            toml::from_str(text).map_err(|e| ParamError::Toml { origin: origin.to_string(), message: e.to_string() })?;
+        let file: BuildingFile = toml::from_str(text)
+            .map_err(|e| ParamError::Toml { origin: origin.to_string(), message: e.to_string() })?;
         file.validate().map_err(|e| e.in_file(origin))?;
         Ok(file)
     }
@@ -151,12 +151,24 @@ impl BuildingFile {
         let m = f.floor_masses.si_positive("frame.floor_masses", "kg")?;
         if self.readings.top_mass == TopMassReading::Given {
             if m.len() != h.len() {
-                return Err(ParamError::Invalid { field: "frame.floor_masses".into(), reason: format!("readings.top_mass = \"given\": expected {} floor masses, one per storey, got {}", h.len(), m.len()) });
+                return Err(ParamError::Invalid {
+                    field: "frame.floor_masses".into(),
+                    reason: format!(
+                        "readings.top_mass = \"given\": expected {} floor masses, one per storey, got {}",
+                        h.len(),
+                        m.len()
+                    ),
+                });
             }
         } else if m.len() + 1 != h.len() {
             return Err(ParamError::Invalid {
                 field: "frame.floor_masses".into(),
-                reason: format!("expected {} printed floor masses (all but the top floor's, which readings.top_mass gives; or every floor's with top_mass = \"given\") for {} storeys, got {}", h.len() - 1, h.len(), m.len()),
+                reason: format!(
+                    "expected {} printed floor masses (all but the top floor's, which readings.top_mass gives; or every floor's with top_mass = \"given\") for {} storeys, got {}",
+                    h.len() - 1,
+                    h.len(),
+                    m.len()
+                ),
             });
         }
         f.base_mass.si_positive("frame.base_mass", "kg")?;
@@ -165,7 +177,10 @@ impl BuildingFile {
                 q.si_positive("frame.added_mass", "kg")?;
             }
             None if self.readings.top_mass == TopMassReading::ThirdFloorLessAddedMass => {
-                return Err(ParamError::Invalid { field: "frame.added_mass".into(), reason: "the top-mass reading third-floor-less-added-mass needs it".into() });
+                return Err(ParamError::Invalid {
+                    field: "frame.added_mass".into(),
+                    reason: "the top-mass reading third-floor-less-added-mass needs it".into(),
+                });
             }
             None => {}
         }
@@ -180,7 +195,10 @@ impl BuildingFile {
         // frequencies no longer move (4 already gives Table 1 to 0.01 %) and
         // the dense eigen-solution only grows as DOFs^3.
         if f.elements_per_storey == 0 || f.elements_per_storey > 64 {
-            return Err(ParamError::Invalid { field: "frame.elements_per_storey".into(), reason: format!("{} elements: must be 1 to 64", f.elements_per_storey) });
+            return Err(ParamError::Invalid {
+                field: "frame.elements_per_storey".into(),
+                reason: format!("{} elements: must be 1 to 64", f.elements_per_storey),
+            });
         }
         let z = self.damping.zeta_exp.si_positive("damping.zeta_exp", "1")?;
         let fe = self.damping.f_exp.si_positive("damping.f_exp", "Hz")?;
@@ -193,7 +211,10 @@ impl BuildingFile {
             }
         }
         if self.readings.rayleigh.modes[0] == self.readings.rayleigh.modes[1] {
-            return Err(ParamError::Invalid { field: "readings.rayleigh.modes".into(), reason: "the two anchor modes must differ".into() });
+            return Err(ParamError::Invalid {
+                field: "readings.rayleigh.modes".into(),
+                reason: "the two anchor modes must differ".into(),
+            });
         }
         Ok(())
     }
@@ -206,7 +227,14 @@ impl BuildingFile {
         let storeys = f.storey_heights.value.len();
         let expected = if readings.top_mass == TopMassReading::Given { storeys } else { storeys - 1 };
         if masses.len() != expected {
-            return Err(ParamError::Invalid { field: "frame.floor_masses".into(), reason: format!("{} masses for {storeys} storeys under the top-mass reading {}", masses.len(), kebab(&readings.top_mass)) });
+            return Err(ParamError::Invalid {
+                field: "frame.floor_masses".into(),
+                reason: format!(
+                    "{} masses for {storeys} storeys under the top-mass reading {}",
+                    masses.len(),
+                    kebab(&readings.top_mass)
+                ),
+            });
         }
         let added = || f.added_mass.as_ref().map_or(Ok(0.0), |q| q.si_positive("frame.added_mass", "kg"));
         let top = match readings.top_mass {
@@ -286,11 +314,24 @@ impl Readings {
             TopMassReading::EqualToSecondFloor,
             TopMassReading::None,
         ] {
-            for density in [DensityReading::VolumetricKgPerM3, DensityReading::LinearKgPerM, DensityReading::SpecificWeightNPerM3] {
+            for density in
+                [DensityReading::VolumetricKgPerM3, DensityReading::LinearKgPerM, DensityReading::SpecificWeightNPerM3]
+            {
                 for section in [SectionReading::TotalOfColumns, SectionReading::PerColumn] {
-                    for k_beta in [KBetaReading::GroundedPerLevel, KBetaReading::SemiRigidJoints, KBetaReading::GroundedPerLevelNmm] {
+                    for k_beta in [
+                        KBetaReading::GroundedPerLevel,
+                        KBetaReading::SemiRigidJoints,
+                        KBetaReading::GroundedPerLevelNmm,
+                    ] {
                         for column_mass in [ColumnMassReading::Consistent, ColumnMassReading::Lumped] {
-                            out.push(Readings { top_mass, density, section, k_beta, column_mass, rayleigh: self.rayleigh });
+                            out.push(Readings {
+                                top_mass,
+                                density,
+                                section,
+                                k_beta,
+                                column_mass,
+                                rayleigh: self.rayleigh,
+                            });
                         }
                     }
                 }
@@ -338,8 +379,5 @@ impl RayleighReading {
 
 /// The serde (kebab-case) name of a unit-like enum variant.
 pub fn kebab<T: Serialize>(v: &T) -> String {
-    toml::Value::try_from(v)
-        .ok()
-        .and_then(|v| v.as_str().map(str::to_string))
-        .unwrap_or_else(|| "?".into())
+    toml::Value::try_from(v).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_else(|| "?".into())
 }

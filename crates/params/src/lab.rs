@@ -2,8 +2,8 @@
 
 use serde::Deserialize;
 
-use crate::quantity::Quantity;
 use crate::ParamError;
+use crate::quantity::Quantity;
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -60,13 +60,21 @@ pub const MAX_SAMPLES: f64 = 2e7;
 
 impl EmulatorFile {
     pub fn parse(text: &str, origin: &str) -> Result<Self, ParamError> {
-        let f: EmulatorFile = toml::from_str(text).map_err(|e| ParamError::Toml { origin: origin.into(), message: e.to_string() })?;
+        let f: EmulatorFile =
+            toml::from_str(text).map_err(|e| ParamError::Toml { origin: origin.into(), message: e.to_string() })?;
         let check = || -> Result<(), ParamError> {
             let n = f.frame.frequency.si_positive("frame.frequency", "Hz")?.len();
-            for (name, q) in [("frame.frequency_sd", &f.frame.frequency_sd), ("frame.damping", &f.frame.damping), ("frame.damping_sd", &f.frame.damping_sd)] {
+            for (name, q) in [
+                ("frame.frequency_sd", &f.frame.frequency_sd),
+                ("frame.damping", &f.frame.damping),
+                ("frame.damping_sd", &f.frame.damping_sd),
+            ] {
                 let unit = if name.contains("frequency") { "Hz" } else { "1" };
                 if q.si_positive(name, unit)?.len() != n {
-                    return Err(ParamError::Invalid { field: name.into(), reason: format!("needs {n} values, one per mode") });
+                    return Err(ParamError::Invalid {
+                        field: name.into(),
+                        reason: format!("needs {n} values, one per mode"),
+                    });
                 }
             }
             f.sensors.accel_noise.si_positive("sensors.accel_noise", "m/s^2")?;
@@ -92,14 +100,24 @@ impl EmulatorFile {
             // 500 Hz; a mistyped duration or rate gets this error, not an
             // abort allocating terabytes.
             let rate = f.impact.sample_rate.si_positive("impact.sample_rate", "Hz")?;
-            for (name, q) in [("impact.duration", &f.impact.duration), ("random_base.duration", &f.random_base.duration)] {
+            for (name, q) in
+                [("impact.duration", &f.impact.duration), ("random_base.duration", &f.random_base.duration)]
+            {
                 let samples = q.si_positive(name, "s")? * rate;
                 if samples > MAX_SAMPLES {
-                    return Err(ParamError::Invalid { field: name.into(), reason: format!("{samples:.3e} samples at impact.sample_rate = {rate} Hz, more than the {MAX_SAMPLES:.0e} a channel may hold") });
+                    return Err(ParamError::Invalid {
+                        field: name.into(),
+                        reason: format!(
+                            "{samples:.3e} samples at impact.sample_rate = {rate} Hz, more than the {MAX_SAMPLES:.0e} a channel may hold"
+                        ),
+                    });
                 }
             }
             if f.impact.impact_floor == 0 || f.impact.impact_floor > 4 {
-                return Err(ParamError::Invalid { field: "impact.impact_floor".into(), reason: "must be a floor, 1..=4".into() });
+                return Err(ParamError::Invalid {
+                    field: "impact.impact_floor".into(),
+                    reason: "must be a floor, 1..=4".into(),
+                });
             }
             Ok(())
         };

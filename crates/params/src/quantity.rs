@@ -87,7 +87,10 @@ impl Quantity<f64> {
         if v > 0.0 {
             Ok(v)
         } else {
-            Err(ParamError::Invalid { field: field.to_string(), reason: format!("must be positive, got {}", self.value) })
+            Err(ParamError::Invalid {
+                field: field.to_string(),
+                reason: format!("must be positive, got {}", self.value),
+            })
         }
     }
 }

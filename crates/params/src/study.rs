@@ -2,8 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::quantity::Quantity;
 use crate::ParamError;
+use crate::quantity::Quantity;
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -86,7 +86,8 @@ pub struct StudyReadings {
 
 impl StudyFile {
     pub fn parse(text: &str, origin: &str) -> Result<Self, ParamError> {
-        let f: StudyFile = toml::from_str(text).map_err(|e| ParamError::Toml { origin: origin.into(), message: e.to_string() })?;
+        let f: StudyFile =
+            toml::from_str(text).map_err(|e| ParamError::Toml { origin: origin.into(), message: e.to_string() })?;
         f.validate().map_err(|e| e.in_file(origin))?;
         Ok(f)
     }
@@ -106,7 +107,10 @@ impl StudyFile {
         }
         for (i, (c, r)) in self.readings.components.iter().zip(&self.record).enumerate() {
             if *c == 0 || *c > r.components.len() {
-                return bad(format!("readings.components[{i}]"), format!("{c} is not a component of record `{}` (1..={})", r.key, r.components.len()));
+                return bad(
+                    format!("readings.components[{i}]"),
+                    format!("{c} is not a component of record `{}` (1..={})", r.key, r.components.len()),
+                );
             }
         }
         let f = self.readings.compression_factor;

@@ -42,9 +42,13 @@ fn err(origin: &str, line: usize, reason: impl Into<String>) -> RecordingError {
 /// Reads an FRF export, naming the line of whatever is wrong.
 pub fn parse_frf_csv(text: &str, origin: &str) -> Result<MeasuredFrf, RecordingError> {
     let mut lines = text.lines().enumerate().filter(|(_, l)| !l.starts_with('#') && !l.trim().is_empty());
-    let (hl, header) = lines.next().ok_or_else(|| err(origin, 1, "empty file: expected a header `freq_hz,<ch>_re,<ch>_im,...`"))?;
+    let (hl, header) =
+        lines.next().ok_or_else(|| err(origin, 1, "empty file: expected a header `freq_hz,<ch>_re,<ch>_im,...`"))?;
     let header: Vec<&str> = header.split(',').map(str::trim).collect();
-    if header.first().map(|h| split_unit(h).0) != Some("freq_hz") || header.len() < 3 || !(header.len() - 1).is_multiple_of(2) {
+    if header.first().map(|h| split_unit(h).0) != Some("freq_hz")
+        || header.len() < 3
+        || !(header.len() - 1).is_multiple_of(2)
+    {
         return Err(err(origin, hl + 1, "expected a header `freq_hz,<ch>_re,<ch>_im,...`"));
     }
     let mut channels = Vec::new();
@@ -52,10 +56,17 @@ pub fn parse_frf_csv(text: &str, origin: &str) -> Result<MeasuredFrf, RecordingE
     for pair in header[1..].chunks(2) {
         let ((re, u_re), (im, u_im)) = (split_unit(pair[0]), split_unit(pair[1]));
         if !u_im.is_empty() && u_im != u_re {
-            return Err(err(origin, hl + 1, format!("columns `{re}` and `{im}` have different units `{u_re}` and `{u_im}`")));
+            return Err(err(
+                origin,
+                hl + 1,
+                format!("columns `{re}` and `{im}` have different units `{u_re}` and `{u_im}`"),
+            ));
         }
         units.push(u_re.to_string());
-        let name = re.strip_suffix("_re").filter(|n| !n.is_empty()).ok_or_else(|| err(origin, hl + 1, format!("column `{re}` should be `<channel>_re`")))?;
+        let name = re
+            .strip_suffix("_re")
+            .filter(|n| !n.is_empty())
+            .ok_or_else(|| err(origin, hl + 1, format!("column `{re}` should be `<channel>_re`")))?;
         if im != format!("{name}_im") {
             return Err(err(origin, hl + 1, format!("column `{im}` should be `{name}_im`")));
         }
@@ -74,7 +85,9 @@ pub fn parse_frf_csv(text: &str, origin: &str) -> Result<MeasuredFrf, RecordingE
         }
         let mut v = Vec::with_capacity(fields.len());
         for (col, x) in fields.iter().enumerate() {
-            let value = x.parse::<f64>().map_err(|_| err(origin, line, format!("column `{}`: `{x}` is not a number", header[col])))?;
+            let value = x
+                .parse::<f64>()
+                .map_err(|_| err(origin, line, format!("column `{}`: `{x}` is not a number", header[col])))?;
             if !value.is_finite() {
                 return Err(err(origin, line, format!("column `{}`: `{x}` is not finite", header[col])));
             }
@@ -82,7 +95,11 @@ pub fn parse_frf_csv(text: &str, origin: &str) -> Result<MeasuredFrf, RecordingE
         }
         if let Some(prev) = freq_hz.last() {
             if v[0] <= *prev {
-                return Err(err(origin, line, format!("frequency {} Hz does not follow {prev} Hz (must increase)", v[0])));
+                return Err(err(
+                    origin,
+                    line,
+                    format!("frequency {} Hz does not follow {prev} Hz (must increase)", v[0]),
+                ));
             }
         } else if v[0] < 0.0 {
             return Err(err(origin, line, format!("frequency {} Hz is negative", v[0])));
@@ -93,7 +110,11 @@ pub fn parse_frf_csv(text: &str, origin: &str) -> Result<MeasuredFrf, RecordingE
         }
     }
     if freq_hz.len() < MIN_LINES {
-        return Err(err(origin, text.lines().count(), format!("{} frequency lines, at least {MIN_LINES} needed", freq_hz.len())));
+        return Err(err(
+            origin,
+            text.lines().count(),
+            format!("{} frequency lines, at least {MIN_LINES} needed", freq_hz.len()),
+        ));
     }
     Ok(MeasuredFrf { freq_hz, channels, h, units })
 }

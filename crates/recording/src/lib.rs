@@ -64,11 +64,15 @@ pub enum RecordingError {
     MissingChannel { origin: String, channel: String, present: String },
     #[error("{origin}: channel `{channel}` appears twice")]
     DuplicateChannel { origin: String, channel: String },
-    #[error("{origin}: channel `{channel}` has no unit: write it in the CSV header as `{channel} [UNIT]` (for example `{channel} [N]` or `{channel} [m/s^2]`) or pass `--unit {channel}=UNIT`; accepted units: {accepted}")]
+    #[error(
+        "{origin}: channel `{channel}` has no unit: write it in the CSV header as `{channel} [UNIT]` (for example `{channel} [N]` or `{channel} [m/s^2]`) or pass `--unit {channel}=UNIT`; accepted units: {accepted}"
+    )]
     MissingUnit { origin: String, channel: String, accepted: String },
     #[error("{origin}: channel `{channel}` has unit `{unit}` in the header and `{given}` from --unit: give one")]
     UnitConflict { origin: String, channel: String, unit: String, given: String },
-    #[error("{origin}: channel `{channel}` has unit `{unit}`, which is not one of {accepted} (SI; convert g to m/s^2 by x 9.80665)")]
+    #[error(
+        "{origin}: channel `{channel}` has unit `{unit}`, which is not one of {accepted} (SI; convert g to m/s^2 by x 9.80665)"
+    )]
     UnknownUnit { origin: String, channel: String, unit: String, accepted: String },
     #[error("{origin}: channel `{channel}` has unit `{unit}`, expected `{expected}`")]
     WrongUnit { origin: String, channel: String, unit: String, expected: String },
@@ -91,14 +95,29 @@ pub enum RecordingError {
 /// unit)` pairs from the command line, `*` standing for every channel
 /// without a unit), never from both; with neither it is an error.
 /// `accepted` is listed in the error.
-pub fn resolve_unit(origin: &str, channel: &str, header_unit: &str, given: &[(String, String)], accepted: &[&str]) -> Result<String, RecordingError> {
+pub fn resolve_unit(
+    origin: &str,
+    channel: &str,
+    header_unit: &str,
+    given: &[(String, String)],
+    accepted: &[&str],
+) -> Result<String, RecordingError> {
     let named = given.iter().find(|(n, _)| n == channel).map(|(_, u)| u.as_str());
     let any = given.iter().find(|(n, _)| n == "*").map(|(_, u)| u.as_str());
     match (header_unit.is_empty(), named.or(any)) {
         (true, Some(u)) => Ok(u.to_string()),
-        (true, None) => Err(RecordingError::MissingUnit { origin: origin.into(), channel: channel.into(), accepted: accepted.iter().map(|u| format!("`{u}`")).collect::<Vec<_>>().join(", ") }),
+        (true, None) => Err(RecordingError::MissingUnit {
+            origin: origin.into(),
+            channel: channel.into(),
+            accepted: accepted.iter().map(|u| format!("`{u}`")).collect::<Vec<_>>().join(", "),
+        }),
         (false, _) => match named {
-            Some(u) if u != header_unit => Err(RecordingError::UnitConflict { origin: origin.into(), channel: channel.into(), unit: header_unit.into(), given: u.into() }),
+            Some(u) if u != header_unit => Err(RecordingError::UnitConflict {
+                origin: origin.into(),
+                channel: channel.into(),
+                unit: header_unit.into(),
+                given: u.into(),
+            }),
             _ => Ok(header_unit.to_string()),
         },
     }
@@ -141,14 +160,35 @@ impl Collected {
             mcap::records::Record::Message { header, data } => {
                 let index = self.blocks.len();
                 let Some(ch) = self.channels.get(&header.channel_id) else {
-                    return Err(RecordingError::BadMessage { origin: origin.into(), channel: format!("id {}", header.channel_id), index, reason: "no channel record precedes it".into() });
+                    return Err(RecordingError::BadMessage {
+                        origin: origin.into(),
+                        channel: format!("id {}", header.channel_id),
+                        index,
+                        reason: "no channel record precedes it".into(),
+                    });
                 };
-                let bad = |reason: String| RecordingError::BadMessage { origin: origin.into(), channel: ch.topic.clone(), index, reason };
-                let m: Message = serde_json::from_slice(&data).map_err(|e| bad(format!("{e} (expected {{\"t_s\": [...], \"value\": [...]}})")))?;
+                let bad = |reason: String| RecordingError::BadMessage {
+                    origin: origin.into(),
+                    channel: ch.topic.clone(),
+                    index,
+                    reason,
+                };
+                let m: Message = serde_json::from_slice(&data)
+                    .map_err(|e| bad(format!("{e} (expected {{\"t_s\": [...], \"value\": [...]}})")))?;
                 if m.value.is_empty() || m.t_s.len() != m.value.len() {
-                    return Err(bad(format!("`t_s` has {} entries and `value` {}: they must be equal and not zero", m.t_s.len(), m.value.len())));
+                    return Err(bad(format!(
+                        "`t_s` has {} entries and `value` {}: they must be equal and not zero",
+                        m.t_s.len(),
+                        m.value.len()
+                    )));
                 }
-                self.blocks.push(Block { channel_id: header.channel_id, index, log_time_ns: header.log_time, t_s: m.t_s, value: m.value });
+                self.blocks.push(Block {
+                    channel_id: header.channel_id,
+                    index,
+                    log_time_ns: header.log_time,
+                    t_s: m.t_s,
+                    value: m.value,
+                });
             }
             _ => {}
         }
@@ -188,7 +228,12 @@ impl Recording {
     pub fn channel_in(&self, name: &str, unit: &str, origin: &str) -> Result<&Channel, RecordingError> {
         let c = self.channel(name, origin)?;
         if c.unit != unit {
-            return Err(RecordingError::WrongUnit { origin: origin.into(), channel: name.into(), unit: c.unit.clone(), expected: unit.into() });
+            return Err(RecordingError::WrongUnit {
+                origin: origin.into(),
+                channel: name.into(),
+                unit: c.unit.clone(),
+                expected: unit.into(),
+            });
         }
         Ok(c)
     }
@@ -210,7 +255,11 @@ impl Recording {
     /// names, equal lengths, finite samples.
     pub fn validate(&self, origin: &str) -> Result<(), RecordingError> {
         if !(self.meta.sample_rate_hz.is_finite() && self.meta.sample_rate_hz > 0.0) {
-            return Err(RecordingError::BadMetadata { origin: origin.into(), key: "sample_rate_hz".into(), reason: format!("must be positive, got {}", self.meta.sample_rate_hz) });
+            return Err(RecordingError::BadMetadata {
+                origin: origin.into(),
+                key: "sample_rate_hz".into(),
+                reason: format!("must be positive, got {}", self.meta.sample_rate_hz),
+            });
         }
         let n = self.len();
         for (k, c) in self.channels.iter().enumerate() {
@@ -218,13 +267,29 @@ impl Recording {
                 return Err(RecordingError::DuplicateChannel { origin: origin.into(), channel: c.name.clone() });
             }
             if c.samples.len() != n {
-                return Err(RecordingError::LengthMismatch { origin: origin.into(), channel: c.name.clone(), expected: n, found: c.samples.len() });
+                return Err(RecordingError::LengthMismatch {
+                    origin: origin.into(),
+                    channel: c.name.clone(),
+                    expected: n,
+                    found: c.samples.len(),
+                });
             }
             if !UNITS.contains(&c.unit.as_str()) {
-                return Err(RecordingError::UnknownUnit { origin: origin.into(), channel: c.name.clone(), unit: c.unit.clone(), accepted: UNITS.map(|u| format!("`{u}`")).join(", ") });
+                return Err(RecordingError::UnknownUnit {
+                    origin: origin.into(),
+                    channel: c.name.clone(),
+                    unit: c.unit.clone(),
+                    accepted: UNITS.map(|u| format!("`{u}`")).join(", "),
+                });
             }
             if let Some(i) = c.samples.iter().position(|v| !v.is_finite()) {
-                return Err(RecordingError::NotFinite { origin: origin.into(), channel: c.name.clone(), index: i, time_s: self.time_s(i), value: c.samples[i].to_string() });
+                return Err(RecordingError::NotFinite {
+                    origin: origin.into(),
+                    channel: c.name.clone(),
+                    index: i,
+                    time_s: self.time_s(i),
+                    value: c.samples[i].to_string(),
+                });
             }
         }
         Ok(())
@@ -268,7 +333,11 @@ impl Recording {
 
     /// Writes the recording with `per_message` samples a message, each
     /// message's JSON made by `payload(channel index, sample range)`.
-    fn write_mcap(&self, per_message: usize, payload: &dyn Fn(usize, std::ops::Range<usize>) -> String) -> Result<Vec<u8>, RecordingError> {
+    fn write_mcap(
+        &self,
+        per_message: usize,
+        payload: &dyn Fn(usize, std::ops::Range<usize>) -> String,
+    ) -> Result<Vec<u8>, RecordingError> {
         self.validate("(in memory)")?;
         let err = |e: mcap::McapError| RecordingError::Mcap { origin: "(writing)".into(), message: e.to_string() };
         let mut buf = Cursor::new(Vec::new());
@@ -312,7 +381,12 @@ impl Recording {
                 let range = start..(start + per_message.max(1)).min(n);
                 let t_ns = (start as f64 * 1e9 / self.meta.sample_rate_hz).round() as u64;
                 for (k, &channel_id) in ids.iter().enumerate() {
-                    let header = mcap::records::MessageHeader { channel_id, sequence: b as u32 + 1, log_time: t_ns, publish_time: t_ns };
+                    let header = mcap::records::MessageHeader {
+                        channel_id,
+                        sequence: b as u32 + 1,
+                        log_time: t_ns,
+                        publish_time: t_ns,
+                    };
                     w.write_to_known_channel(&header, payload(k, range.clone()).as_bytes()).map_err(err)?;
                 }
             }
@@ -334,7 +408,7 @@ impl Recording {
         for rec in mcap::read::LinearReader::new(bytes).map_err(merr)? {
             match rec.map_err(merr)? {
                 mcap::records::Record::Chunk { header, data } => {
-                    let limit = (data.len() as u64).saturating_mul(MAX_CHUNK_RATIO).max(1 << 20).min(MAX_CHUNK_BYTES);
+                    let limit = (data.len() as u64).saturating_mul(MAX_CHUNK_RATIO).clamp(1 << 20, MAX_CHUNK_BYTES);
                     if header.uncompressed_size > limit {
                         return Err(damaged(format!(
                             "a chunk declares {} bytes uncompressed from {} compressed (at most {limit} accepted)",
@@ -343,12 +417,21 @@ impl Recording {
                         )));
                     }
                     let content = match header.compression.as_str() {
-                        "zstd" => zstd::bulk::decompress(&data, header.uncompressed_size as usize).map_err(|e| damaged(format!("a chunk does not decompress: {e}")))?,
+                        "zstd" => zstd::bulk::decompress(&data, header.uncompressed_size as usize)
+                            .map_err(|e| damaged(format!("a chunk does not decompress: {e}")))?,
                         "" => data.to_vec(),
-                        other => return Err(damaged(format!("chunk compression `{other}` is not supported (zstd or none)"))),
+                        other => {
+                            return Err(damaged(format!(
+                                "chunk compression `{other}` is not supported (zstd or none)"
+                            )));
+                        }
                     };
                     if content.len() as u64 != header.uncompressed_size {
-                        return Err(damaged(format!("a chunk holds {} bytes, its header says {}", content.len(), header.uncompressed_size)));
+                        return Err(damaged(format!(
+                            "a chunk holds {} bytes, its header says {}",
+                            content.len(),
+                            header.uncompressed_size
+                        )));
                     }
                     if header.uncompressed_crc != 0 && crc32fast::hash(&content) != header.uncompressed_crc {
                         return Err(damaged("a chunk fails its CRC".into()));
@@ -356,12 +439,18 @@ impl Recording {
                     let mut rest = &content[..];
                     while !rest.is_empty() {
                         if rest.len() < 9 {
-                            return Err(damaged(format!("a chunk ends inside a record header ({} bytes left)", rest.len())));
+                            return Err(damaged(format!(
+                                "a chunk ends inside a record header ({} bytes left)",
+                                rest.len()
+                            )));
                         }
                         let op = rest[0];
                         let len = u64::from_le_bytes(rest[1..9].try_into().expect("8 bytes"));
                         if len > (rest.len() - 9) as u64 {
-                            return Err(damaged(format!("a record in a chunk claims {len} bytes, {} are left", rest.len() - 9)));
+                            return Err(damaged(format!(
+                                "a record in a chunk claims {len} bytes, {} are left",
+                                rest.len() - 9
+                            )));
                         }
                         let (body, next) = rest[9..].split_at(len as usize);
                         seen.take(mcap::read::parse_record(op, body).map_err(merr)?, origin)?;
@@ -372,12 +461,24 @@ impl Recording {
             }
         }
         let meta = seen.meta.ok_or_else(|| RecordingError::NoMetadata { origin: origin.into() })?;
-        let get = |k: &str| meta.get(k).cloned().ok_or_else(|| RecordingError::BadMetadata { origin: origin.into(), key: k.into(), reason: "missing".into() });
-        let rate: f64 = get("sample_rate_hz")?
-            .parse()
-            .map_err(|_| RecordingError::BadMetadata { origin: origin.into(), key: "sample_rate_hz".into(), reason: "not a number".into() })?;
+        let get = |k: &str| {
+            meta.get(k).cloned().ok_or_else(|| RecordingError::BadMetadata {
+                origin: origin.into(),
+                key: k.into(),
+                reason: "missing".into(),
+            })
+        };
+        let rate: f64 = get("sample_rate_hz")?.parse().map_err(|_| RecordingError::BadMetadata {
+            origin: origin.into(),
+            key: "sample_rate_hz".into(),
+            reason: "not a number".into(),
+        })?;
         if !(rate.is_finite() && rate > 0.0) {
-            return Err(RecordingError::BadMetadata { origin: origin.into(), key: "sample_rate_hz".into(), reason: format!("must be a positive number of Hz, got {rate}") });
+            return Err(RecordingError::BadMetadata {
+                origin: origin.into(),
+                key: "sample_rate_hz".into(),
+                reason: format!("must be a positive number of Hz, got {rate}"),
+            });
         }
         let test = TestMeta {
             kind: get("kind")?,
@@ -403,7 +504,14 @@ impl Recording {
                     }
                     let md = |k: &str| ch.metadata.get(k).cloned().unwrap_or_default();
                     let cal = md("calibration").parse().unwrap_or(f64::NAN);
-                    channels.push(Channel { name: name.clone(), location: md("location"), direction: md("direction"), unit: md("unit"), calibration: cal, samples: Vec::new() });
+                    channels.push(Channel {
+                        name: name.clone(),
+                        location: md("location"),
+                        direction: md("direction"),
+                        unit: md("unit"),
+                        calibration: cal,
+                        samples: Vec::new(),
+                    });
                     by_id.insert(id, channels.len() - 1);
                     channels.len() - 1
                 }
@@ -415,25 +523,45 @@ impl Recording {
                     origin: origin.into(),
                     channel: name,
                     index: block.index,
-                    reason: format!("log time {} s disagrees with the first sample time t_s[0] = {} s", block.log_time_ns as f64 * 1e-9, block.t_s[0]),
+                    reason: format!(
+                        "log time {} s disagrees with the first sample time t_s[0] = {} s",
+                        block.log_time_ns as f64 * 1e-9,
+                        block.t_s[0]
+                    ),
                 });
             }
             for (&t, &value) in block.t_s.iter().zip(&block.value) {
                 let n = channels[idx].samples.len();
                 if let Some(&prev) = last_t.get(&id) {
                     if t <= prev {
-                        return Err(RecordingError::NonMonotonic { origin: origin.into(), channel: name, index: n, time_s: t, previous_s: prev });
+                        return Err(RecordingError::NonMonotonic {
+                            origin: origin.into(),
+                            channel: name,
+                            index: n,
+                            time_s: t,
+                            previous_s: prev,
+                        });
                     }
                     if n == 1 {
                         let found = 1.0 / (t - prev);
                         if ((found - rate) / rate).abs() > 1e-3 {
-                            return Err(RecordingError::RateMismatch { origin: origin.into(), channel: name, expected_hz: rate, found_hz: found });
+                            return Err(RecordingError::RateMismatch {
+                                origin: origin.into(),
+                                channel: name,
+                                expected_hz: rate,
+                                found_hz: found,
+                            });
                         }
                     }
                 }
                 // Every sample time must sit on the sampling grid.
                 if (t - n as f64 / rate).abs() > half_step_s {
-                    return Err(RecordingError::RateMismatch { origin: origin.into(), channel: name, expected_hz: rate, found_hz: n as f64 / t });
+                    return Err(RecordingError::RateMismatch {
+                        origin: origin.into(),
+                        channel: name,
+                        expected_hz: rate,
+                        found_hz: n as f64 / t,
+                    });
                 }
                 last_t.insert(id, t);
                 channels[idx].samples.push(value);
@@ -450,10 +578,10 @@ impl Recording {
     pub fn mcap_test_metadata(bytes: &[u8], origin: &str) -> Result<BTreeMap<String, String>, RecordingError> {
         let merr = |e: mcap::McapError| RecordingError::Mcap { origin: origin.into(), message: e.to_string() };
         for rec in mcap::read::LinearReader::new(bytes).map_err(merr)? {
-            if let mcap::records::Record::Metadata(m) = rec.map_err(merr)? {
-                if m.name == "test" {
-                    return Ok(m.metadata);
-                }
+            if let mcap::records::Record::Metadata(m) = rec.map_err(merr)?
+                && m.name == "test"
+            {
+                return Ok(m.metadata);
             }
         }
         Err(RecordingError::NoMetadata { origin: origin.into() })
@@ -463,12 +591,18 @@ impl Recording {
     /// `time_s,<channel> [unit],...` and one row per sample.
     pub fn to_csv(&self) -> String {
         let mut s = String::new();
-        s.push_str(&format!("# kind: {}\n# setup: {}\n# sample_rate_hz: {}\n# emulated: {}\n", self.meta.kind, self.meta.setup, self.meta.sample_rate_hz, self.meta.emulated));
+        s.push_str(&format!(
+            "# kind: {}\n# setup: {}\n# sample_rate_hz: {}\n# emulated: {}\n",
+            self.meta.kind, self.meta.setup, self.meta.sample_rate_hz, self.meta.emulated
+        ));
         if let Some(seed) = self.meta.seed {
             s.push_str(&format!("# seed: {seed}\n"));
         }
         for c in &self.channels {
-            s.push_str(&format!("# channel {}: location={}; direction={}; calibration={:e}\n", c.name, c.location, c.direction, c.calibration));
+            s.push_str(&format!(
+                "# channel {}: location={}; direction={}; calibration={:e}\n",
+                c.name, c.location, c.direction, c.calibration
+            ));
         }
         s.push_str("time_s");
         for c in &self.channels {
@@ -496,7 +630,11 @@ impl Recording {
     /// header carries none: `(channel, unit)` pairs, `*` standing for every
     /// channel without one. One rule: a unit comes from the header or from
     /// here, never from both, and a channel with neither is an error.
-    pub fn from_csv_with_units(text: &str, origin: &str, units: &[(String, String)]) -> Result<Recording, RecordingError> {
+    pub fn from_csv_with_units(
+        text: &str,
+        origin: &str,
+        units: &[(String, String)],
+    ) -> Result<Recording, RecordingError> {
         let mut meta: BTreeMap<String, String> = BTreeMap::new();
         let mut body_start = 0;
         let mut offset = 0;
@@ -511,10 +649,18 @@ impl Recording {
                 break;
             }
         }
-        let mut rdr = csv::ReaderBuilder::new().has_headers(true).from_reader(text[offset.min(text.len())..].as_bytes());
-        let headers = rdr.headers().map_err(|e| RecordingError::Csv { origin: origin.into(), line: body_start + 1, reason: e.to_string() })?.clone();
+        let mut rdr =
+            csv::ReaderBuilder::new().has_headers(true).from_reader(&text.as_bytes()[offset.min(text.len())..]);
+        let headers = rdr
+            .headers()
+            .map_err(|e| RecordingError::Csv { origin: origin.into(), line: body_start + 1, reason: e.to_string() })?
+            .clone();
         if headers.get(0).map(str::trim) != Some("time_s") {
-            return Err(RecordingError::Csv { origin: origin.into(), line: body_start + 1, reason: "the first column must be `time_s`".into() });
+            return Err(RecordingError::Csv {
+                origin: origin.into(),
+                line: body_start + 1,
+                reason: "the first column must be `time_s`".into(),
+            });
         }
         let mut channels: Vec<Channel> = headers
             .iter()
@@ -525,8 +671,19 @@ impl Recording {
                     None => (h.trim().to_string(), String::new()),
                 };
                 let info = meta.get(&format!("channel {name}")).cloned().unwrap_or_default();
-                let field = |k: &str| info.split(';').find_map(|p| p.trim().strip_prefix(&format!("{k}=")).map(str::to_string)).unwrap_or_default();
-                Channel { name, location: field("location"), direction: field("direction"), unit, calibration: field("calibration").parse().unwrap_or(f64::NAN), samples: Vec::new() }
+                let field = |k: &str| {
+                    info.split(';')
+                        .find_map(|p| p.trim().strip_prefix(&format!("{k}=")).map(str::to_string))
+                        .unwrap_or_default()
+                };
+                Channel {
+                    name,
+                    location: field("location"),
+                    direction: field("direction"),
+                    unit,
+                    calibration: field("calibration").parse().unwrap_or(f64::NAN),
+                    samples: Vec::new(),
+                }
             })
             .collect();
         for c in &mut channels {
@@ -537,16 +694,28 @@ impl Recording {
             let line = body_start + 2 + r;
             let row = row.map_err(|e| RecordingError::Csv { origin: origin.into(), line, reason: e.to_string() })?;
             if row.len() != channels.len() + 1 {
-                return Err(RecordingError::Csv { origin: origin.into(), line, reason: format!("{} fields, the header has {}", row.len(), channels.len() + 1) });
+                return Err(RecordingError::Csv {
+                    origin: origin.into(),
+                    line,
+                    reason: format!("{} fields, the header has {}", row.len(), channels.len() + 1),
+                });
             }
             let num = |k: usize| -> Result<f64, RecordingError> {
-                row[k].trim().parse::<f64>().map_err(|_| RecordingError::Csv { origin: origin.into(), line, reason: format!("field {} (`{}`) is not a number", k + 1, &row[k]) })
+                row[k].trim().parse::<f64>().map_err(|_| RecordingError::Csv {
+                    origin: origin.into(),
+                    line,
+                    reason: format!("field {} (`{}`) is not a number", k + 1, &row[k]),
+                })
             };
             let t = num(0)?;
-            if let Some(prev) = times.last() {
-                if t <= *prev {
-                    return Err(RecordingError::Csv { origin: origin.into(), line, reason: format!("time_s = {t} s does not follow {prev} s (times must increase)") });
-                }
+            if let Some(prev) = times.last()
+                && t <= *prev
+            {
+                return Err(RecordingError::Csv {
+                    origin: origin.into(),
+                    line,
+                    reason: format!("time_s = {t} s does not follow {prev} s (times must increase)"),
+                });
             }
             times.push(t);
             for (k, c) in channels.iter_mut().enumerate() {
@@ -554,19 +723,35 @@ impl Recording {
             }
         }
         if times.len() < 2 {
-            return Err(RecordingError::Csv { origin: origin.into(), line: body_start + 2, reason: "fewer than two samples".into() });
+            return Err(RecordingError::Csv {
+                origin: origin.into(),
+                line: body_start + 2,
+                reason: "fewer than two samples".into(),
+            });
         }
         let dt = (times[times.len() - 1] - times[0]) / (times.len() - 1) as f64;
         for (i, w) in times.windows(2).enumerate() {
             if ((w[1] - w[0]) - dt).abs() > 1e-3 * dt + 1e-9 {
-                return Err(RecordingError::Csv { origin: origin.into(), line: body_start + 3 + i, reason: format!("time step {} s differs from the mean step {dt} s: the sampling is not uniform", w[1] - w[0]) });
+                return Err(RecordingError::Csv {
+                    origin: origin.into(),
+                    line: body_start + 3 + i,
+                    reason: format!(
+                        "time step {} s differs from the mean step {dt} s: the sampling is not uniform",
+                        w[1] - w[0]
+                    ),
+                });
             }
         }
         let rate = 1.0 / dt;
-        if let Some(stated) = meta.get("sample_rate_hz").and_then(|s| s.parse::<f64>().ok()) {
-            if ((stated - rate) / stated).abs() > 1e-3 {
-                return Err(RecordingError::RateMismatch { origin: origin.into(), channel: "time_s".into(), expected_hz: stated, found_hz: rate });
-            }
+        if let Some(stated) = meta.get("sample_rate_hz").and_then(|s| s.parse::<f64>().ok())
+            && ((stated - rate) / stated).abs() > 1e-3
+        {
+            return Err(RecordingError::RateMismatch {
+                origin: origin.into(),
+                channel: "time_s".into(),
+                expected_hz: stated,
+                found_hz: rate,
+            });
         }
         let r = Recording {
             meta: TestMeta {
@@ -590,10 +775,31 @@ mod tests {
 
     fn sample() -> Recording {
         Recording {
-            meta: TestMeta { kind: "impact".into(), setup: "fixed base".into(), sample_rate_hz: 500.0, emulated: true, generator: Some("{\"a\":1}".into()), seed: Some(7) },
+            meta: TestMeta {
+                kind: "impact".into(),
+                setup: "fixed base".into(),
+                sample_rate_hz: 500.0,
+                emulated: true,
+                generator: Some("{\"a\":1}".into()),
+                seed: Some(7),
+            },
             channels: vec![
-                Channel { name: "floor1_accel".into(), location: "floor 1".into(), direction: "x".into(), unit: "m/s^2".into(), calibration: 1e-4, samples: vec![0.0, 0.0012, -0.0305, 0.0001] },
-                Channel { name: "hammer_force".into(), location: "floor 1".into(), direction: "x".into(), unit: "N".into(), calibration: 1e-3, samples: vec![0.0, 12.5, 3.25, 0.0] },
+                Channel {
+                    name: "floor1_accel".into(),
+                    location: "floor 1".into(),
+                    direction: "x".into(),
+                    unit: "m/s^2".into(),
+                    calibration: 1e-4,
+                    samples: vec![0.0, 0.0012, -0.0305, 0.0001],
+                },
+                Channel {
+                    name: "hammer_force".into(),
+                    location: "floor 1".into(),
+                    direction: "x".into(),
+                    unit: "N".into(),
+                    calibration: 1e-3,
+                    samples: vec![0.0, 12.5, 3.25, 0.0],
+                },
             ],
         }
     }
@@ -619,7 +825,11 @@ mod tests {
         let mut huge = bytes.clone();
         huge[body + 16..body + 24].copy_from_slice(&(1u64 << 44).to_le_bytes());
         let e = Recording::from_mcap(&huge, "t.mcap").unwrap_err();
-        assert!(e.to_string().contains("t.mcap: not a readable MCAP file") && e.to_string().contains("declares 17592186044416 bytes uncompressed"), "{e}");
+        assert!(
+            e.to_string().contains("t.mcap: not a readable MCAP file")
+                && e.to_string().contains("declares 17592186044416 bytes uncompressed"),
+            "{e}"
+        );
         let mut crc = bytes.clone();
         crc[body + 24] ^= 0xFF;
         let e = Recording::from_mcap(&crc, "t.mcap").unwrap_err();
@@ -650,10 +860,15 @@ mod tests {
     #[test]
     fn malformed_blocks_are_named() {
         let r = sample();
-        let with = |f: &dyn Fn(usize, std::ops::Range<usize>) -> String| Recording::from_mcap(&r.write_mcap(2, f).unwrap(), "t.mcap").unwrap_err();
+        let with = |f: &dyn Fn(usize, std::ops::Range<usize>) -> String| {
+            Recording::from_mcap(&r.write_mcap(2, f).unwrap(), "t.mcap").unwrap_err()
+        };
         // The layout of one message per sample without arrays.
         let e = with(&|k, range| format!("{{\"value\":{}}}", r.channels[k].samples[range.start]));
-        assert!(matches!(e, RecordingError::BadMessage { index: 0, .. }) && e.to_string().contains("expected {\"t_s\""), "{e}");
+        assert!(
+            matches!(e, RecordingError::BadMessage { index: 0, .. }) && e.to_string().contains("expected {\"t_s\""),
+            "{e}"
+        );
         let e = with(&|k, range| r.block_json(k, range).replacen("],\"value\":[", ",9],\"value\":[", 1));
         assert!(e.to_string().contains("`t_s` has 3 entries and `value` 2"), "{e}");
         // A block whose log time is not its first sample's time.

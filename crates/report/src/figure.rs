@@ -72,7 +72,8 @@ impl Figure {
         let mut svg = String::new();
         {
             let root = SVGBackend::with_string(&mut svg, (720, 480)).into_drawing_area();
-            let err = |e: &dyn std::fmt::Display| ReportError::Plot { figure: self.name.clone(), message: e.to_string() };
+            let err =
+                |e: &dyn std::fmt::Display| ReportError::Plot { figure: self.name.clone(), message: e.to_string() };
             root.fill(&WHITE).map_err(|e| err(&e))?;
             let (x0, x1) = bounds(self.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
             let (y0, y1) = bounds(self.series.iter().flat_map(|s| s.points.iter().map(|p| p.1)));
@@ -99,9 +100,9 @@ impl Figure {
                 };
                 let pts = s.points.clone();
                 let drawn = match s.style {
-                    Style::Line | Style::LineWithMarkers => chart
-                        .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
-                        .map_err(|e| err(&e))?,
+                    Style::Line | Style::LineWithMarkers => {
+                        chart.draw_series(LineSeries::new(pts.clone(), color.stroke_width(2))).map_err(|e| err(&e))?
+                    }
                     Style::Dashed => chart
                         .draw_series(DashedLineSeries::new(pts.clone(), 6, 4, color.stroke_width(2)))
                         .map_err(|e| err(&e))?,
@@ -109,11 +110,11 @@ impl Figure {
                         .draw_series(pts.iter().map(|p| Circle::new(*p, 4, color.filled())))
                         .map_err(|e| err(&e))?,
                 };
-                drawn.label(label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
+                drawn
+                    .label(label)
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
                 if s.style == Style::LineWithMarkers {
-                    chart
-                        .draw_series(pts.iter().map(|p| Circle::new(*p, 3, color.filled())))
-                        .map_err(|e| err(&e))?;
+                    chart.draw_series(pts.iter().map(|p| Circle::new(*p, 3, color.filled()))).map_err(|e| err(&e))?;
                 }
             }
             chart
@@ -144,7 +145,8 @@ impl Figure {
                 w.write_record([s.label.as_str(), origin, &format!("{x:.9e}"), &format!("{y:.9e}")]).map_err(map)?;
             }
         }
-        let bytes = w.into_inner().map_err(|e| ReportError::Csv { figure: self.name.clone(), message: e.to_string() })?;
+        let bytes =
+            w.into_inner().map_err(|e| ReportError::Csv { figure: self.name.clone(), message: e.to_string() })?;
         String::from_utf8(bytes).map_err(|e| ReportError::Csv { figure: self.name.clone(), message: e.to_string() })
     }
 }
@@ -169,7 +171,8 @@ impl Table {
         for r in &self.rows {
             w.write_record(r).map_err(map)?;
         }
-        let bytes = w.into_inner().map_err(|e| ReportError::Csv { figure: self.name.clone(), message: e.to_string() })?;
+        let bytes =
+            w.into_inner().map_err(|e| ReportError::Csv { figure: self.name.clone(), message: e.to_string() })?;
         String::from_utf8(bytes).map_err(|e| ReportError::Csv { figure: self.name.clone(), message: e.to_string() })
     }
 }

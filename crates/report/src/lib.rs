@@ -255,7 +255,12 @@ mod tests {
             title: "T".into(),
             x_label: "x (m)".into(),
             y_label: "y (m)".into(),
-            series: vec![Series { label: "a".into(), origin: Origin::Numerical, style: Style::LineWithMarkers, points: vec![(0.0, 1.0), (1.0, 2.0)] }],
+            series: vec![Series {
+                label: "a".into(),
+                origin: Origin::Numerical,
+                style: Style::LineWithMarkers,
+                points: vec![(0.0, 1.0), (1.0, 2.0)],
+            }],
         };
         let svg = f.to_svg().unwrap();
         assert!(svg.starts_with("<svg"));

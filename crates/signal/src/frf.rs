@@ -1,10 +1,10 @@
 //! Welch-averaged spectra and the H1 / H2 FRF estimators.
 
-use rustfft::num_complex::Complex;
 use rustfft::FftPlanner;
+use rustfft::num_complex::Complex;
 use serde::Serialize;
 
-use crate::{hamming, SignalError};
+use crate::{SignalError, hamming};
 
 /// Segmenting of a Welch estimate.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -70,8 +70,11 @@ pub fn welch_frf(input: &[f64], output: &[f64], fs_hz: f64, opts: &WelchOptions)
     }
     let freq_hz = (0..lines).map(|k| k as f64 * fs_hz / n as f64).collect();
     let h1 = (0..lines).map(|k| if gxx[k] > 0.0 { gxy[k] / gxx[k] } else { Complex::new(0.0, 0.0) }).collect();
-    let h2 = (0..lines).map(|k| if gxy[k].norm() > 0.0 { Complex::new(gyy[k], 0.0) / gxy[k].conj() } else { Complex::new(0.0, 0.0) }).collect();
-    let coherence = (0..lines).map(|k| if gxx[k] * gyy[k] > 0.0 { gxy[k].norm_sqr() / (gxx[k] * gyy[k]) } else { 0.0 }).collect();
+    let h2 = (0..lines)
+        .map(|k| if gxy[k].norm() > 0.0 { Complex::new(gyy[k], 0.0) / gxy[k].conj() } else { Complex::new(0.0, 0.0) })
+        .collect();
+    let coherence =
+        (0..lines).map(|k| if gxx[k] * gyy[k] > 0.0 { gxy[k].norm_sqr() / (gxx[k] * gyy[k]) } else { 0.0 }).collect();
     Ok(FrfEstimate { freq_hz, h1, h2, coherence, averages: count })
 }
 

@@ -10,9 +10,9 @@
 pub mod frf;
 pub mod stft;
 
-pub use frf::{welch_frf, FrfEstimate, WelchOptions};
+pub use frf::{FrfEstimate, WelchOptions, welch_frf};
 pub use rustfft::num_complex::Complex;
-pub use stft::{identify_decay, spectrum_peak_hz, DecayFit};
+pub use stft::{DecayFit, identify_decay, spectrum_peak_hz};
 
 /// Errors of the estimators, naming what was wrong with the input.
 #[derive(Debug, Clone, thiserror::Error, PartialEq)]
@@ -45,10 +45,10 @@ pub fn irfft(lines: &[Complex<f64>], n: usize) -> Vec<f64> {
         return Vec::new();
     }
     let mut buf = vec![Complex::new(0.0, 0.0); n];
-    for k in 0..n {
+    for (k, b) in buf.iter_mut().enumerate() {
         let j = if k <= n / 2 { k } else { n - k };
         let v = lines.get(j).copied().unwrap_or_default();
-        buf[k] = if k <= n / 2 { v } else { v.conj() };
+        *b = if k <= n / 2 { v } else { v.conj() };
     }
     rustfft::FftPlanner::new().plan_fft_inverse(n).process(&mut buf);
     buf.iter().map(|c| c.re / n as f64).collect()
@@ -63,7 +63,10 @@ pub struct RealFft {
 impl RealFft {
     /// A plan for series of `n` samples.
     pub fn new(n: usize) -> RealFft {
-        RealFft { plan: rustfft::FftPlanner::new().plan_fft_forward(n.max(1)), buf: vec![Complex::new(0.0, 0.0); n.max(1)] }
+        RealFft {
+            plan: rustfft::FftPlanner::new().plan_fft_forward(n.max(1)),
+            buf: vec![Complex::new(0.0, 0.0); n.max(1)],
+        }
     }
 
     /// Lines 0..=n/2 of the transform of `x` (of the planned length).
@@ -173,7 +176,14 @@ pub fn golden_section(mut f: impl FnMut(f64) -> f64, lo: f64, hi: f64, tol: f64)
 /// The ssr of an oscillating response is far from unimodal (a wrong
 /// parameter drifts the phase through whole cycles), so a scan of `grid`
 /// points brackets the global minimum before the golden-section search.
-pub fn fit_one_parameter(mut ssr: impl FnMut(f64) -> f64, n_residuals: usize, lo: f64, hi: f64, tol: f64, grid: usize) -> (f64, f64, f64) {
+pub fn fit_one_parameter(
+    mut ssr: impl FnMut(f64) -> f64,
+    n_residuals: usize,
+    lo: f64,
+    hi: f64,
+    tol: f64,
+    grid: usize,
+) -> (f64, f64, f64) {
     let grid = grid.max(3);
     let step = (hi - lo) / (grid - 1) as f64;
     let best = (0..grid).map(|i| (i, ssr(lo + i as f64 * step))).min_by(|a, b| a.1.total_cmp(&b.1)).map_or(0, |b| b.0);
@@ -203,15 +213,19 @@ mod fit_tests {
         // y = p x + noise, sd 0.1: the 95 % half-width is 1.96 * 0.1 / sqrt(sum x^2).
         let x: Vec<f64> = (1..=100).map(|i| i as f64 / 100.0).collect();
         let mut s = 5u64;
-        let noise: Vec<f64> = x.iter().map(|_| {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            let u1 = ((s >> 11) as f64 / (1u64 << 53) as f64).max(1e-12);
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            let u2 = (s >> 11) as f64 / (1u64 << 53) as f64;
-            0.1 * (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
-        }).collect();
+        let noise: Vec<f64> = x
+            .iter()
+            .map(|_| {
+                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                let u1 = ((s >> 11) as f64 / (1u64 << 53) as f64).max(1e-12);
+                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                let u2 = (s >> 11) as f64 / (1u64 << 53) as f64;
+                0.1 * (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+            })
+            .collect();
         let y: Vec<f64> = x.iter().zip(&noise).map(|(x, e)| 2.0 * x + e).collect();
-        let (p, half, _) = fit_one_parameter(|p| x.iter().zip(&y).map(|(x, y)| (y - p * x).powi(2)).sum(), 100, 0.0, 4.0, 1e-10, 9);
+        let (p, half, _) =
+            fit_one_parameter(|p| x.iter().zip(&y).map(|(x, y)| (y - p * x).powi(2)).sum(), 100, 0.0, 4.0, 1e-10, 9);
         let sxx: f64 = x.iter().map(|v| v * v).sum();
         assert!((p - 2.0).abs() < 3.0 * 0.1 / sxx.sqrt(), "{p}");
         assert!((half / (1.96 * 0.1 / sxx.sqrt()) - 1.0).abs() < 0.25, "{half}");

@@ -7,11 +7,11 @@
 //! (Bucher 2001).  The frequency is the peak of the zero-padded spectrum of
 //! the whole decay, refined by parabolic interpolation.
 
-use rustfft::num_complex::Complex;
 use rustfft::FftPlanner;
+use rustfft::num_complex::Complex;
 use serde::Serialize;
 
-use crate::{hann, line_fit, SignalError};
+use crate::{SignalError, hann, line_fit};
 
 /// One mode identified from one free decay.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -31,7 +31,8 @@ pub struct DecayFit {
 pub fn spectrum_peak_hz(x: &[f64], fs_hz: f64, f_lo: f64, f_hi: f64, padded: usize) -> Result<f64, SignalError> {
     let n = padded.max(x.len()).next_power_of_two();
     let w = hann(x.len());
-    let mut buf: Vec<Complex<f64>> = (0..n).map(|i| Complex::new(if i < x.len() { x[i] * w[i] } else { 0.0 }, 0.0)).collect();
+    let mut buf: Vec<Complex<f64>> =
+        (0..n).map(|i| Complex::new(if i < x.len() { x[i] * w[i] } else { 0.0 }, 0.0)).collect();
     FftPlanner::new().plan_fft_forward(n).process(&mut buf);
     let df = fs_hz / n as f64;
     let k_lo = (f_lo / df).ceil().max(1.0) as usize;
@@ -88,7 +89,10 @@ pub fn identify_decay(
         start += hop;
     }
     if times.len() < 5 {
-        return Err(SignalError::Invalid(format!("only {} STFT frames above the noise for the mode near {f:.2} Hz", times.len())));
+        return Err(SignalError::Invalid(format!(
+            "only {} STFT frames above the noise for the mode near {f:.2} Hz",
+            times.len()
+        )));
     }
     let (_, slope, se) = line_fit(&times, &logs);
     let w0 = 2.0 * std::f64::consts::PI * f;
@@ -103,10 +107,13 @@ mod tests {
         (0..(fs * secs) as usize)
             .map(|i| {
                 let t = i as f64 / fs;
-                modes.iter().map(|(f, z, a)| {
-                    let w = 2.0 * std::f64::consts::PI * f;
-                    a * (-z * w * t).exp() * (w * (1.0 - z * z).sqrt() * t).cos()
-                }).sum()
+                modes
+                    .iter()
+                    .map(|(f, z, a)| {
+                        let w = 2.0 * std::f64::consts::PI * f;
+                        a * (-z * w * t).exp() * (w * (1.0 - z * z).sqrt() * t).cos()
+                    })
+                    .sum()
             })
             .collect()
     }

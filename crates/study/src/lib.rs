@@ -6,7 +6,9 @@
 //! independent, results in input order (so the output does not depend on
 //! the number of threads).
 
-use dynamics::{simulate, FirstOrderHold, GroundMotion, InitialState, Method, SolveError, SolverStats, Structure, Tolerances};
+use dynamics::{
+    FirstOrderHold, GroundMotion, InitialState, Method, SolveError, SolverStats, Structure, Tolerances, simulate,
+};
 use nalgebra::DVector;
 use params::study::{ShearReading, StudyReadings, UbDivisor};
 use rayon::prelude::*;
@@ -169,16 +171,26 @@ pub fn response_names(storeys: usize) -> Vec<String> {
 /// assert!((row[0].1 - 0.2).abs() < 1e-12); // 0.02 m over a PGD of 0.1 m
 /// assert_eq!(row[1].1, 0.25);
 /// ```
-pub fn ratio_row(f: &Peaks, p: &Peaks, pgd_m: f64, pgd_as_recorded_m: f64, readings: &StudyReadings) -> Vec<(String, f64)> {
+pub fn ratio_row(
+    f: &Peaks,
+    p: &Peaks,
+    pgd_m: f64,
+    pgd_as_recorded_m: f64,
+    readings: &StudyReadings,
+) -> Vec<(String, f64)> {
     let divisor = match readings.ub_divisor {
         UbDivisor::FixedTopFloorDisplacement => f.floor_displacement_m.last().copied().unwrap_or(f64::NAN),
         UbDivisor::FixedFirstFloorDisplacement => f.floor_displacement_m.first().copied().unwrap_or(f64::NAN),
         UbDivisor::PeakGroundDisplacement | UbDivisor::AbsoluteOverPeakGroundDisplacement => pgd_m,
-        UbDivisor::PeakGroundDisplacementAsRecorded | UbDivisor::AbsoluteOverPeakGroundDisplacementAsRecorded => pgd_as_recorded_m,
+        UbDivisor::PeakGroundDisplacementAsRecorded | UbDivisor::AbsoluteOverPeakGroundDisplacementAsRecorded => {
+            pgd_as_recorded_m
+        }
         UbDivisor::Centimetres => 0.01,
     };
     let ub = match readings.ub_divisor {
-        UbDivisor::AbsoluteOverPeakGroundDisplacement | UbDivisor::AbsoluteOverPeakGroundDisplacementAsRecorded => p.base_absolute_displacement_m,
+        UbDivisor::AbsoluteOverPeakGroundDisplacement | UbDivisor::AbsoluteOverPeakGroundDisplacementAsRecorded => {
+            p.base_absolute_displacement_m
+        }
         _ => p.base_displacement_m,
     };
     let storeys = f.floor_acceleration_m_s2.len().min(p.floor_acceleration_m_s2.len());
@@ -238,13 +250,22 @@ pub struct StudyRow {
 /// (name, record; its time step divided by `compression`) on the fixed
 /// base and on each design, in parallel, as ratio rows in record-major
 /// order.
-pub fn parametric(building: &model::Building, damping: frame::IsolatedDamping, designs: &[Design], records: &[(String, motion::Record)], compression: f64, readings: &StudyReadings, tol: &Tolerances) -> Result<Vec<StudyRow>, StudyError> {
+pub fn parametric(
+    building: &model::Building,
+    damping: frame::IsolatedDamping,
+    designs: &[Design],
+    records: &[(String, motion::Record)],
+    compression: f64,
+    readings: &StudyReadings,
+    tol: &Tolerances,
+) -> Result<Vec<StudyRow>, StudyError> {
     if !(compression.is_finite() && compression >= 1.0) {
         return Err(StudyError::Input(format!("the compression must be >= 1, got {compression}")));
     }
     let disc = dynamics::building::Discretisation::Levels;
     let fixed = building.fixed(disc)?;
-    let iso: Vec<Structure> = designs.iter().map(|d| building.on_bearings(d.bearing, damping, disc)).collect::<Result<_, _>>()?;
+    let iso: Vec<Structure> =
+        designs.iter().map(|d| building.on_bearings(d.bearing, damping, disc)).collect::<Result<_, _>>()?;
     let mut jobs = Vec::new();
     for (_, r) in records {
         let dt = r.dt_s / compression;
@@ -255,11 +276,24 @@ pub fn parametric(building: &model::Building, damping: frame::IsolatedDamping, d
     let per = designs.len() + 1;
     let mut rows = Vec::new();
     for (ri, (name, r)) in records.iter().enumerate() {
-        let f = results[ri * per].as_ref().map_err(|e| StudyError::Run { record: name.clone(), design: "fixed base".into(), reason: e.to_string() })?;
+        let f = results[ri * per].as_ref().map_err(|e| StudyError::Run {
+            record: name.clone(),
+            design: "fixed base".into(),
+            reason: e.to_string(),
+        })?;
         let pgd_rec = motion::peak_ground_motion(r).pgd_m;
         for (di, d) in designs.iter().enumerate() {
-            let p = results[ri * per + 1 + di].as_ref().map_err(|e| StudyError::Run { record: name.clone(), design: d.label.clone(), reason: e.to_string() })?;
-            rows.push(StudyRow { record: name.clone(), design: d.label.clone(), base_displacement_m: p.base_displacement_m, ratios: ratio_row(f, p, f.base_absolute_displacement_m, pgd_rec, readings) });
+            let p = results[ri * per + 1 + di].as_ref().map_err(|e| StudyError::Run {
+                record: name.clone(),
+                design: d.label.clone(),
+                reason: e.to_string(),
+            })?;
+            rows.push(StudyRow {
+                record: name.clone(),
+                design: d.label.clone(),
+                base_displacement_m: p.base_displacement_m,
+                ratios: ratio_row(f, p, f.base_absolute_displacement_m, pgd_rec, readings),
+            });
         }
     }
     Ok(rows)
@@ -296,7 +330,11 @@ mod tests {
         let tol = Tolerances { rtol: 1e-9, atol: 1e-12, ..Tolerances::default() };
         let r = simulate(&s, &ground, &InitialState::rest(1), &times, Method::TrBdf2(tol)).unwrap();
         let peak_u = r.u_m[0].iter().map(|u| u.abs()).fold(0.0, f64::max);
-        assert!((exact.floor_displacement_m[0] - peak_u).abs() < 1e-6 * peak_u, "{} vs {peak_u}", exact.floor_displacement_m[0]);
+        assert!(
+            (exact.floor_displacement_m[0] - peak_u).abs() < 1e-6 * peak_u,
+            "{} vs {peak_u}",
+            exact.floor_displacement_m[0]
+        );
         // For one storey the inertial shear is m |a_abs|.
         assert!((exact.shear_inertial_n[0] - 2.0 * exact.floor_acceleration_m_s2[0]).abs() < 1e-9);
     }
@@ -309,11 +347,29 @@ mod tests {
         // in another job's place would show.
         use bearing::{BearingParams, FrictionModel};
         let m = 7.58;
-        let b = BearingParams { theta_rad: 5f64.to_radians(), mu_r: 0.005, sliding_force_n: 0.0, d_m: 1.2e-3, carried_mass_kg: m, friction: FrictionModel::PreSlip, sliding_friction: FrictionModel::PreSlip };
+        let b = BearingParams {
+            theta_rad: 5f64.to_radians(),
+            mu_r: 0.005,
+            sliding_force_n: 0.0,
+            d_m: 1.2e-3,
+            carried_mass_kg: m,
+            friction: FrictionModel::PreSlip,
+            sliding_friction: FrictionModel::PreSlip,
+        };
         let isolated = Structure::single_dof(m, 0.0, 0.0, Some(b));
         let fixed = sdof();
-        let records: Vec<Vec<f64>> = (0..8).map(|k| (0..(150 + 90 * k)).map(|i| (1.0 + 0.7 * k as f64) * ((i as f64) * (0.21 + 0.03 * k as f64)).sin()).collect()).collect();
-        let jobs: Vec<Job> = records.iter().enumerate().map(|(k, a)| Job { structure: if k % 4 == 3 { &fixed } else { &isolated }, dt_s: 0.01, accel_m_s2: a }).collect();
+        let records: Vec<Vec<f64>> = (0..8)
+            .map(|k| {
+                (0..(150 + 90 * k))
+                    .map(|i| (1.0 + 0.7 * k as f64) * ((i as f64) * (0.21 + 0.03 * k as f64)).sin())
+                    .collect()
+            })
+            .collect();
+        let jobs: Vec<Job> = records
+            .iter()
+            .enumerate()
+            .map(|(k, a)| Job { structure: if k % 4 == 3 { &fixed } else { &isolated }, dt_s: 0.01, accel_m_s2: a })
+            .collect();
         let tol = Tolerances::default();
         let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(|| run_all(&jobs, &tol));
         let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap().install(|| run_all(&jobs, &tol));
@@ -335,6 +391,9 @@ mod tests {
                 assert_ne!(one[a], one[b], "jobs {a} and {b} give the same peaks");
             }
         }
-        assert!(one.iter().filter(|p| p.stats.is_some()).all(|p| p.stats.as_ref().unwrap().steps > 0), "the isolated jobs ran TR-BDF2");
+        assert!(
+            one.iter().filter(|p| p.stats.is_some()).all(|p| p.stats.as_ref().unwrap().steps > 0),
+            "the isolated jobs ran TR-BDF2"
+        );
     }
 }

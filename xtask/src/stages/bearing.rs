@@ -2,13 +2,13 @@
 //! mass, its restoring force (Eq. 2), free vibration and forced vibration.
 
 use bearing::{BearingParams, FrictionModel, G};
-use dynamics::{simulate, GroundMotion, InitialState, Method, Response, Structure, Tolerances};
+use dynamics::{GroundMotion, InitialState, Method, Response, Structure, Tolerances, simulate};
 use nalgebra::{DMatrix, DVector};
-use params::bearing::{si, BearingReadings, CharacterisationMass, FovAcceleration};
+use params::bearing::{BearingReadings, CharacterisationMass, FovAcceleration, si};
 use params::building::kebab;
-use report::{fmt_sig, Figure, FigureRef, Origin, Section, Series, Style, Table};
+use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_sig};
 
-use super::{published, reproduced, sample_times, stats_row, stats_table, StageOutput};
+use super::{StageOutput, published, reproduced, sample_times, stats_row, stats_table};
 use crate::reproduce::Inputs;
 
 const CODE: &str = "xtask/src/stages/bearing.rs";
@@ -58,7 +58,10 @@ fn quasi_static_cycle(b: &BearingParams, amplitude_m: f64, points_per_leg: usize
 fn half_cycle_amplitudes(r: &Response) -> Vec<f64> {
     let v = &r.v_m_s[0];
     let u = r.u_of(0);
-    (1..v.len()).filter(|&i| v[i - 1] > 0.0 && v[i] <= 0.0 || v[i - 1] < 0.0 && v[i] >= 0.0).map(|i| u[i].abs()).collect()
+    (1..v.len())
+        .filter(|&i| v[i - 1] > 0.0 && v[i] <= 0.0 || v[i - 1] < 0.0 && v[i] >= 0.0)
+        .map(|i| u[i].abs())
+        .collect()
 }
 
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
@@ -72,25 +75,36 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
 
     // ---- Fig. 8: restoring force.
     let amp = si(&bf.characterisation.cycle_amplitude, "characterisation.cycle_amplitude", "m");
-    let eq2: Vec<(f64, f64)> = (0..=700).map(|i| -amp + 2.0 * amp * i as f64 / 700.0).map(|u| (u * 1e3, b.restoring_force_n(u))).collect();
+    let eq2: Vec<(f64, f64)> =
+        (0..=700).map(|i| -amp + 2.0 * amp * i as f64 / 700.0).map(|u| (u * 1e3, b.restoring_force_n(u))).collect();
     let cycle: Vec<(f64, f64)> = quasi_static_cycle(&b, amp, 400).into_iter().map(|(u, f)| (u * 1e3, f)).collect();
-    rep.push(reproduced("text/restoring_force_max", b.restoring_force_max_n(), "fig08", &format!("{CODE}: BearingParams::restoring_force_max_n (Eq. 2)")));
+    rep.push(reproduced(
+        "text/restoring_force_max",
+        b.restoring_force_max_n(),
+        "fig08",
+        &format!("{CODE}: BearingParams::restoring_force_max_n (Eq. 2)"),
+    ));
     let f_pub = published(inputs, "text/restoring_force_max")?;
-    let mass_rows: Vec<Vec<String>> = [CharacterisationMass::EquivalentMass, CharacterisationMass::EquivalentMassAndRollers]
-        .iter()
-        .map(|m| -> anyhow::Result<Vec<String>> {
-            let r = BearingReadings { characterisation_mass: *m, ..readings };
-            let bb = bf.characterisation_bearing(&r)?;
-            Ok(vec![
-                kebab(m),
-                if *m == readings.characterisation_mass { "chosen".into() } else { String::new() },
-                format!("{:.3}", bb.carried_mass_kg),
-                format!("{:.3}", bb.restoring_force_max_n()),
-                format!("{:+.3}", bb.restoring_force_max_n() - f_pub),
-            ])
-        })
-        .collect::<anyhow::Result<_>>()?;
-    let tol8 = inputs.ledger.get("text/restoring_force_max").and_then(|e| e.tolerance.clone()).ok_or_else(|| anyhow::anyhow!("ledger: text/restoring_force_max has no tolerance"))?;
+    let mass_rows: Vec<Vec<String>> =
+        [CharacterisationMass::EquivalentMass, CharacterisationMass::EquivalentMassAndRollers]
+            .iter()
+            .map(|m| -> anyhow::Result<Vec<String>> {
+                let r = BearingReadings { characterisation_mass: *m, ..readings };
+                let bb = bf.characterisation_bearing(&r)?;
+                Ok(vec![
+                    kebab(m),
+                    if *m == readings.characterisation_mass { "chosen".into() } else { String::new() },
+                    format!("{:.3}", bb.carried_mass_kg),
+                    format!("{:.3}", bb.restoring_force_max_n()),
+                    format!("{:+.3}", bb.restoring_force_max_n() - f_pub),
+                ])
+            })
+            .collect::<anyhow::Result<_>>()?;
+    let tol8 = inputs
+        .ledger
+        .get("text/restoring_force_max")
+        .and_then(|e| e.tolerance.clone())
+        .ok_or_else(|| anyhow::anyhow!("ledger: text/restoring_force_max has no tolerance"))?;
     let within: Vec<String> = mass_rows
         .iter()
         .filter(|r| r[3].parse::<f64>().is_ok_and(|f| ledger::within(&tol8, f_pub, f)))
@@ -107,11 +121,20 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let (um, fm) = (&cyc.channel_in("lvdt", "m", co)?.samples, &cyc.channel_in("load_cell", "N", co)?.samples);
     let grid: Vec<f64> = (10..=300).map(|i| i as f64 * 1e-5).collect();
     let fit = bearing::fit::fit_cycles(um, fm, &grid).ok_or_else(|| anyhow::anyhow!("{co}: no d fits the cycles"))?;
-    rep.push(reproduced("text/bearing/d", fit.d_m * 1e3, "fig08", &format!("{CODE}: bearing::fit::fit_cycles on {co}")));
+    rep.push(reproduced(
+        "text/bearing/d",
+        fit.d_m * 1e3,
+        "fig08",
+        &format!("{CODE}: bearing::fit::fit_cycles on {co}"),
+    ));
     let measured8: Vec<(f64, f64)> = um.iter().zip(fm).map(|(u, f)| (u * 1e3, *f)).collect();
     let fit_sentence = format!(
         "Identified from the EMULATED force-displacement cycles ({co}): least squares of F = F_s f1(u, d) + F_f f1(y, d) over d on a 0.01 mm grid gives d = {:.2} mm, restoring plateau F_s = {:.3} N, friction F_f = {:.3} N (mu_r = F_f / (m g) = {:.4}), rms residual {:.3} N.",
-        fit.d_m * 1e3, fit.restoring_max_n, fit.friction_n, fit.friction_n / (b.carried_mass_kg * G), fit.rms_residual_n
+        fit.d_m * 1e3,
+        fit.restoring_max_n,
+        fit.friction_n,
+        fit.friction_n / (b.carried_mass_kg * G),
+        fit.rms_residual_n
     );
     let fig8 = Section {
         anchor: "fig08".into(),
@@ -120,7 +143,12 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         paragraphs: vec![
             format!(
                 "Eq. (2) with Sng replaced by f1 of Eq. (5): f_s = 0.5 m_t g sin(theta) f1(u_b), linear within +-d = {} mm and constant beyond, for m_t = {:.2} kg and theta = {:.1} deg. The plateau, {:.3} N, is the text's 'maximum restoring force of 3.2 N'. The second curve adds the rolling friction of Eq. (3) (mu_r = {}) on a slow cycle of +-{} mm: the rectangular loop the text attributes to f_Dr.",
-                b.d_m * 1e3, b.carried_mass_kg, b.theta_rad.to_degrees(), b.restoring_force_max_n(), b.mu_r, amp * 1e3
+                b.d_m * 1e3,
+                b.carried_mass_kg,
+                b.theta_rad.to_degrees(),
+                b.restoring_force_max_n(),
+                b.mu_r,
+                amp * 1e3
             ),
             mass_sentence,
             fit_sentence,
@@ -132,17 +160,39 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                 x_label: "displacement u_b (mm)".into(),
                 y_label: "force (N)".into(),
                 series: vec![
-                    Series { label: "Eq. (2), numerical".into(), origin: Origin::Numerical, style: Style::Line, points: eq2 },
-                    Series { label: "Eqs. (2)+(3), slow cycle, numerical".into(), origin: Origin::Numerical, style: Style::Dashed, points: cycle },
-                    Series { label: "load cell against LVDT".into(), origin: Origin::EmulatedMeasurement, style: Style::Line, points: measured8 },
+                    Series {
+                        label: "Eq. (2), numerical".into(),
+                        origin: Origin::Numerical,
+                        style: Style::Line,
+                        points: eq2,
+                    },
+                    Series {
+                        label: "Eqs. (2)+(3), slow cycle, numerical".into(),
+                        origin: Origin::Numerical,
+                        style: Style::Dashed,
+                        points: cycle,
+                    },
+                    Series {
+                        label: "load cell against LVDT".into(),
+                        origin: Origin::EmulatedMeasurement,
+                        style: Style::Line,
+                        points: measured8,
+                    },
                 ],
             },
-            caption: "Fig. 8: restoring force against displacement, numerical and measured (EMULATED recording).".into(),
+            caption: "Fig. 8: restoring force against displacement, numerical and measured (EMULATED recording)."
+                .into(),
         }],
         tables: vec![Table {
             name: "fig08-mass-readings".into(),
             caption: "Which mass m_t of Eq. (2): the plateau 0.5 m_t g sin(theta) against the text's 3.2 N".into(),
-            header: vec!["m_t reading".into(), "".into(), "m_t (kg)".into(), "plateau (N)".into(), "minus 3.2 N (N)".into()],
+            header: vec![
+                "m_t reading".into(),
+                "".into(),
+                "m_t (kg)".into(),
+                "plateau (N)".into(),
+                "minus 3.2 N (N)".into(),
+            ],
             rows: mass_rows,
             shown_rows: 0,
         }],
@@ -170,7 +220,13 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         let bb = BearingParams { friction: fm, sliding_friction: fm, ..b };
         let r = simulate(&single_bearing(bb), &GroundMotion::None, &init9, &t9, Method::TrBdf2(tol))?;
         let amps = half_cycle_amplitudes(&r);
-        let ratios: Vec<f64> = std::iter::once(u0).chain(amps.iter().copied()).collect::<Vec<_>>().windows(2).take(4).map(|w| w[1] / w[0]).collect();
+        let ratios: Vec<f64> = std::iter::once(u0)
+            .chain(amps.iter().copied())
+            .collect::<Vec<_>>()
+            .windows(2)
+            .take(4)
+            .map(|w| w[1] / w[0])
+            .collect();
         let mean_ratio = ratios.iter().sum::<f64>() / ratios.len().max(1) as f64;
         let peak_acc = r.a_abs_of(0).iter().fold(0.0f64, |m, a| m.max(a.abs())) / G;
         fm_rows.push(vec![
@@ -197,7 +253,12 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         }
     };
     let (mu_fit, mu_text) = super::fit_mu_r(ssr, meas9.len(), &tol);
-    rep.push(reproduced("text/bearing/mu_r_fv", mu_fit, "fig09", &format!("{CODE}: signal::fit_one_parameter, least squares on {fo}")));
+    rep.push(reproduced(
+        "text/bearing/mu_r_fv",
+        mu_fit,
+        "fig09",
+        &format!("{CODE}: signal::fit_one_parameter, least squares on {fo}"),
+    ));
     let m9: Vec<(f64, f64)> = t9.iter().zip(&meas9).map(|(t, a)| (*t, a / G)).collect();
     let fig9 = Section {
         anchor: "fig09".into(),
@@ -209,7 +270,14 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             ),
             format!(
                 "The bearing carrying {:.2} kg released from {} mm at rest, mu_r = {}, d = {} mm, no viscous damping, integrated with TR-BDF2 (rtol {:.0e}, atol {:.0e}) and sampled every {} s. Between reversals the acceleration is nearly constant, g (0.5 sin(theta) -+ mu_r), so the response is a square wave of about {:.3} g.",
-                b.carried_mass_kg, u0 * 1e3, b.mu_r, b.d_m * 1e3, tol.rtol, tol.atol, dt, (half + b.mu_r)
+                b.carried_mass_kg,
+                u0 * 1e3,
+                b.mu_r,
+                b.d_m * 1e3,
+                tol.rtol,
+                tol.atol,
+                dt,
+                (half + b.mu_r)
             ),
             format!(
                 "How Sng(u_b') of Eq. (3) is regularised (table below): the pre-slip reading (the auxiliary variable y of Eq. (5) follows u_b within +-d, an elastic-perfectly-plastic friction) against the velocity threshold (f1 applied to u_b' with d read as 1.2 mm/s), each scored against the closed form of ideal Coulomb friction on a constant-force slope, whose amplitude shrinks by (0.5 sin(theta) - mu)/(0.5 sin(theta) + mu) = {ideal_ratio:.4} per half cycle. The pre-slip spring re-loads over 2d at every reversal, so it dissipates a little less than ideal Coulomb friction; the velocity threshold is nearly ideal. No number of Fig. 9 separates the two; Table 2 does, and favours the pre-slip rollers (the Table 2 section's friction readings, where the sliding device's law is scored apart). The pre-slip reading is also the one the paper's wording describes (d a 'yield' displacement with a 'yield stiffness', y an auxiliary variable), and the identification of issue #4 fits mu_r under it."
@@ -222,11 +290,23 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                 x_label: "time (s)".into(),
                 y_label: "acceleration (g)".into(),
                 series: vec![
-                    Series { label: "bearing".into(), origin: Origin::EmulatedMeasurement, style: Style::Line, points: m9 },
-                    Series { label: "bearing, numerical".into(), origin: Origin::Numerical, style: Style::Dashed, points: a9 },
+                    Series {
+                        label: "bearing".into(),
+                        origin: Origin::EmulatedMeasurement,
+                        style: Style::Line,
+                        points: m9,
+                    },
+                    Series {
+                        label: "bearing, numerical".into(),
+                        origin: Origin::Numerical,
+                        style: Style::Dashed,
+                        points: a9,
+                    },
                 ],
             },
-            caption: "Fig. 9: acceleration of the bearing in free vibration, measured (EMULATED recording) and numerical.".into(),
+            caption:
+                "Fig. 9: acceleration of the bearing in free vibration, measured (EMULATED recording) and numerical."
+                    .into(),
         }],
         tables: vec![Table {
             name: "fig09-friction-readings".into(),
@@ -256,7 +336,9 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let fov = simulate(&single_bearing(b), &ground, &init0, &t10, Method::TrBdf2(tol))?;
     stats_rows.push(stats_row("Fig. 10 forced vibration", "TR-BDF2", &fov));
     // The first cycle is a transient from rest; the peak is read after it.
-    let steady = |a: &[f64]| fov.t_s.iter().zip(a).filter(|(t, _)| **t >= 1.0 / f_hz).map(|(_, a)| a.abs()).fold(0.0, f64::max) / G;
+    let steady = |a: &[f64]| {
+        fov.t_s.iter().zip(a).filter(|(t, _)| **t >= 1.0 / f_hz).map(|(_, a)| a.abs()).fold(0.0, f64::max) / G
+    };
     let abs_peak = steady(fov.a_abs_of(0));
     let rel = &fov.a_rel_m_s2[0];
     let rel_peak = steady(rel);
@@ -264,13 +346,34 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         FovAcceleration::Absolute => abs_peak,
         FovAcceleration::Relative => rel_peak,
     };
-    rep.push(reproduced("text/bearing/fov_max_acceleration", chosen_peak, "fig10", &format!("{CODE}: peak |a| of the Fig. 10 simulation after the first cycle")));
+    rep.push(reproduced(
+        "text/bearing/fov_max_acceleration",
+        chosen_peak,
+        "fig10",
+        &format!("{CODE}: peak |a| of the Fig. 10 simulation after the first cycle"),
+    ));
     let acc_pub = published(inputs, "text/bearing/fov_max_acceleration")?;
     let fr = super::identify::load("bearing-forced.mcap")?;
-    let m10: Vec<(f64, f64)> = fr.channel_in("bearing_accel", "m/s^2", "data/lab/bearing-forced.mcap")?.samples.iter().enumerate().map(|(i, a)| (i as f64 / fr.meta.sample_rate_hz, a / G)).collect();
+    let m10: Vec<(f64, f64)> = fr
+        .channel_in("bearing_accel", "m/s^2", "data/lab/bearing-forced.mcap")?
+        .samples
+        .iter()
+        .enumerate()
+        .map(|(i, a)| (i as f64 / fr.meta.sample_rate_hz, a / G))
+        .collect();
     let fig10_rows = vec![
-        vec!["absolute".into(), if readings.fov_acceleration == FovAcceleration::Absolute { "chosen".into() } else { String::new() }, format!("{abs_peak:.4}"), format!("{:+.4}", abs_peak - acc_pub)],
-        vec!["relative".into(), if readings.fov_acceleration == FovAcceleration::Relative { "chosen".into() } else { String::new() }, format!("{rel_peak:.4}"), format!("{:+.4}", rel_peak - acc_pub)],
+        vec![
+            "absolute".into(),
+            if readings.fov_acceleration == FovAcceleration::Absolute { "chosen".into() } else { String::new() },
+            format!("{abs_peak:.4}"),
+            format!("{:+.4}", abs_peak - acc_pub),
+        ],
+        vec![
+            "relative".into(),
+            if readings.fov_acceleration == FovAcceleration::Relative { "chosen".into() } else { String::new() },
+            format!("{rel_peak:.4}"),
+            format!("{:+.4}", rel_peak - acc_pub),
+        ],
     ];
     let base10: Vec<(f64, f64)> = t10.iter().map(|t| (*t, ground.accel(*t) / G)).collect();
     let a10: Vec<(f64, f64)> = fov.t_s.iter().zip(fov.a_abs_of(0)).map(|(t, a)| (*t, a / G)).collect();

@@ -6,10 +6,10 @@
 use frame::BaseCondition;
 use recording::Recording;
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table};
-use signal::{identify_decay, mac, mean_std, welch_frf, WelchOptions};
+use signal::{WelchOptions, identify_decay, mac, mean_std, welch_frf};
 
 use super::isolated::frame_and_damping;
-use super::{reproduced, StageOutput};
+use super::{StageOutput, reproduced};
 use crate::paths;
 use crate::reproduce::Inputs;
 
@@ -20,7 +20,8 @@ pub const FRF_OVERLAP: f64 = 0.65;
 
 pub fn load(name: &str) -> anyhow::Result<Recording> {
     let p = paths::data(&format!("lab/{name}"));
-    let bytes = std::fs::read(&p).map_err(|e| anyhow::anyhow!("cannot read {}: {e} (run `cargo xtask emulate`)", paths::shown(&p)))?;
+    let bytes = std::fs::read(&p)
+        .map_err(|e| anyhow::anyhow!("cannot read {}: {e} (run `cargo xtask emulate`)", paths::shown(&p)))?;
     Ok(Recording::from_mcap(&bytes, &paths::shown(&p))?)
 }
 
@@ -69,10 +70,19 @@ pub struct Identified {
 
 /// The whole identification of an impact recording: FRFs, peaks, and the
 /// STFT fit of every mode at every impact.
-pub fn identify_impacts(rec: &Recording, origin: &str, force_channel: &str, response_channels: &[String], modes: usize) -> anyhow::Result<Identified> {
+pub fn identify_impacts(
+    rec: &Recording,
+    origin: &str,
+    force_channel: &str,
+    response_channels: &[String],
+    modes: usize,
+) -> anyhow::Result<Identified> {
     let fs = rec.meta.sample_rate_hz;
     let force = &rec.channel_in(force_channel, "N", origin)?.samples;
-    let resp: Vec<&Vec<f64>> = response_channels.iter().map(|c| rec.channel_in(c, "m/s^2", origin).map(|c| &c.samples)).collect::<Result<_, _>>()?;
+    let resp: Vec<&Vec<f64>> = response_channels
+        .iter()
+        .map(|c| rec.channel_in(c, "m/s^2", origin).map(|c| &c.samples))
+        .collect::<Result<_, _>>()?;
     // Welch H1 with a Hamming window and 65 % overlap (Section 3.2).
     let segment = 4096.min(force.len() / 4).max(64);
     let opts = WelchOptions { segment, overlap: FRF_OVERLAP };
@@ -93,7 +103,9 @@ pub fn identify_impacts(rec: &Recording, origin: &str, force_channel: &str, resp
         for (m, g) in guesses.iter().enumerate() {
             // The floor that responds most at this mode gives the cleanest decay.
             let kline = frf[0].freq_hz.iter().position(|f| f >= g).unwrap_or(0);
-            let best = (0..resp.len()).max_by(|a, b| frf[*a].h1[kline].norm().total_cmp(&frf[*b].h1[kline].norm())).unwrap_or(0);
+            let best = (0..resp.len())
+                .max_by(|a, b| frf[*a].h1[kline].norm().total_cmp(&frf[*b].h1[kline].norm()))
+                .unwrap_or(0);
             if let Ok(fit) = identify_decay(&resp[best][start..end], fs, *g, 1.5, 1.0, 0.1, 0.05) {
                 per_impact[m].push((fit.frequency_hz, fit.damping_ratio));
             }
@@ -121,12 +133,27 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         rep.push(reproduced(format!("table1/mode{n}/f_exp_sd"), fs, "table1", CODE));
         rep.push(reproduced(format!("table1/mode{n}/zeta_exp"), zm, "table1", CODE));
         rep.push(reproduced(format!("table1/mode{n}/zeta_exp_sd"), zs, "table1", CODE));
-        rows.push(vec![n.to_string(), format!("{:.2}", id.guesses_hz[m]), fits.len().to_string(), format!("{fm:.3} ± {fs:.3}"), format!("{zm:.3} ± {zs:.3}")]);
+        rows.push(vec![
+            n.to_string(),
+            format!("{:.2}", id.guesses_hz[m]),
+            fits.len().to_string(),
+            format!("{fm:.3} ± {fs:.3}"),
+            format!("{zm:.3} ± {zs:.3}"),
+        ]);
     }
     let id_table = Table {
         name: "table1-identified".into(),
-        caption: format!("STFT identification of the EMULATED impact recording ({} impacts found): mean ± standard deviation over impacts", id.impacts),
-        header: vec!["mode".into(), "FRF peak (Hz)".into(), "impacts fitted".into(), "f (Hz)".into(), "zeta (%)".into()],
+        caption: format!(
+            "STFT identification of the EMULATED impact recording ({} impacts found): mean ± standard deviation over impacts",
+            id.impacts
+        ),
+        header: vec![
+            "mode".into(),
+            "FRF peak (Hz)".into(),
+            "impacts fitted".into(),
+            "f (Hz)".into(),
+            "zeta (%)".into(),
+        ],
         rows,
         shown_rows: 0,
     };
@@ -155,7 +182,12 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         })
         .collect();
     rep.push(reproduced("text/frf/overlap", FRF_OVERLAP * 100.0, "fig04", "xtask/src/stages/identify.rs: FRF_OVERLAP"));
-    rep.push(reproduced("text/frf/min_averages", frf4.averages as f64, "fig04", "xtask/src/stages/identify.rs: signal::welch_frf averages"));
+    rep.push(reproduced(
+        "text/frf/min_averages",
+        frf4.averages as f64,
+        "fig04",
+        "xtask/src/stages/identify.rs: signal::welch_frf averages",
+    ));
     let fig4 = Section {
         anchor: "fig04".into(),
         title: "Fig. 4 — FRFs of the fourth floor".into(),
@@ -169,13 +201,25 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         tables: vec![Table {
             name: "fig04-estimators".into(),
             caption: "H1, H2 and coherence of the fourth floor at the identified natural frequencies".into(),
-            header: vec!["mode".into(), "f (Hz)".into(), "|H1| ((m/s^2)/N)".into(), "|H2| ((m/s^2)/N)".into(), "coherence".into()],
+            header: vec![
+                "mode".into(),
+                "f (Hz)".into(),
+                "|H1| ((m/s^2)/N)".into(),
+                "|H2| ((m/s^2)/N)".into(),
+                "coherence".into(),
+            ],
             rows: mean_f
                 .iter()
                 .enumerate()
                 .map(|(m, f)| {
                     let k = frf4.freq_hz.iter().position(|x| x >= f).unwrap_or(0);
-                    vec![(m + 1).to_string(), format!("{f:.2}"), format!("{:.3}", frf4.h1[k].norm()), format!("{:.3}", frf4.h2[k].norm()), format!("{:.4}", frf4.coherence[k])]
+                    vec![
+                        (m + 1).to_string(),
+                        format!("{f:.2}"),
+                        format!("{:.3}", frf4.h1[k].norm()),
+                        format!("{:.3}", frf4.h2[k].norm()),
+                        format!("{:.4}", frf4.coherence[k]),
+                    ]
                 })
                 .collect(),
             shown_rows: 0,
@@ -187,8 +231,18 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                 x_label: "frequency (Hz)".into(),
                 y_label: "|H| (dB re 1 (m/s^2)/N)".into(),
                 series: vec![
-                    Series { label: "H1 measured".into(), origin: Origin::EmulatedMeasurement, style: Style::Line, points: measured },
-                    Series { label: "numerical".into(), origin: Origin::Numerical, style: Style::Dashed, points: numerical },
+                    Series {
+                        label: "H1 measured".into(),
+                        origin: Origin::EmulatedMeasurement,
+                        style: Style::Line,
+                        points: measured,
+                    },
+                    Series {
+                        label: "numerical".into(),
+                        origin: Origin::Numerical,
+                        style: Style::Dashed,
+                        points: numerical,
+                    },
                 ],
             },
             caption: "Fig. 4: FRF of the fourth floor, measured (EMULATED recording) against numerical.".into(),
@@ -221,8 +275,18 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             pn.extend(num.iter().zip(&heights[1..]).map(|(v, z)| (v / sn, *z)));
             let mut pe = vec![(0.0, 0.0)];
             pe.extend(exp.iter().zip(&heights[1..]).map(|(v, z)| (v / se, *z)));
-            series.push(Series { label: format!("mode {} numerical", m + 1), origin: Origin::Numerical, style: Style::LineWithMarkers, points: pn });
-            series.push(Series { label: format!("mode {} identified", m + 1), origin: Origin::EmulatedMeasurement, style: Style::Markers, points: pe });
+            series.push(Series {
+                label: format!("mode {} numerical", m + 1),
+                origin: Origin::Numerical,
+                style: Style::LineWithMarkers,
+                points: pn,
+            });
+            series.push(Series {
+                label: format!("mode {} identified", m + 1),
+                origin: Origin::EmulatedMeasurement,
+                style: Style::Markers,
+                points: pe,
+            });
         }
     }
     let fig3 = Section {
@@ -262,10 +326,16 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let sim = numerical_absolute_accel(&fixed, 1.0 / rb.meta.sample_rate_hz, ag)?;
     let num2: Vec<f64> = sim.iter().map(|a| a[1]).collect();
     let corr = correlation(meas2, &num2);
-    let nrmse = (meas2.iter().zip(&num2).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / meas2.iter().map(|a| a * a).sum::<f64>()).sqrt();
+    let nrmse = (meas2.iter().zip(&num2).map(|(a, b)| (a - b).powi(2)).sum::<f64>()
+        / meas2.iter().map(|a| a * a).sum::<f64>())
+    .sqrt();
     let (t0, t1) = (10.0, 12.0);
     let window = |v: &[f64]| -> Vec<(f64, f64)> {
-        v.iter().enumerate().map(|(i, a)| (i as f64 / rb.meta.sample_rate_hz, *a)).filter(|(t, _)| *t >= t0 && *t <= t1).collect()
+        v.iter()
+            .enumerate()
+            .map(|(i, a)| (i as f64 / rb.meta.sample_rate_hz, *a))
+            .filter(|(t, _)| *t >= t0 && *t <= t1)
+            .collect()
     };
     let fig5 = Section {
         anchor: "fig05".into(),
@@ -282,18 +352,33 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                 x_label: "time (s)".into(),
                 y_label: "absolute acceleration (m/s^2)".into(),
                 series: vec![
-                    Series { label: "floor 2 measured".into(), origin: Origin::EmulatedMeasurement, style: Style::Line, points: window(meas2) },
-                    Series { label: "floor 2 numerical".into(), origin: Origin::Numerical, style: Style::Dashed, points: window(&num2) },
+                    Series {
+                        label: "floor 2 measured".into(),
+                        origin: Origin::EmulatedMeasurement,
+                        style: Style::Line,
+                        points: window(meas2),
+                    },
+                    Series {
+                        label: "floor 2 numerical".into(),
+                        origin: Origin::Numerical,
+                        style: Style::Dashed,
+                        points: window(&num2),
+                    },
                 ],
             },
-            caption: format!("Fig. 5: second-storey acceleration between {t0} and {t1} s, measured (EMULATED recording) against numerical."),
+            caption: format!(
+                "Fig. 5: second-storey acceleration between {t0} and {t1} s, measured (EMULATED recording) against numerical."
+            ),
         }],
         tables: vec![],
         check_prefixes: vec![],
     };
 
     let (lscf_table, lscf_text) = lscf_beside_stft(&rec, origin, &id)?;
-    Ok(StageOutput { sections: vec![table1_extra(vec![id_table, lscf_table], lscf_text), fig3, fig4, fig5], reproduced: rep })
+    Ok(StageOutput {
+        sections: vec![table1_extra(vec![id_table, lscf_table], lscf_text), fig3, fig4, fig5],
+        reproduced: rep,
+    })
 }
 
 /// The section of Table 1's experimental columns.
@@ -346,8 +431,15 @@ fn correlation(a: &[f64], b: &[f64]) -> f64 {
 /// free decay of Table 1 (Bucher 2001), as `id` holds it, and LSCF/LSFD on
 /// the H1 averaged over the hits, through `cargo xtask identify`'s path.
 fn lscf_beside_stft(rec: &Recording, origin: &str, id: &Identified) -> anyhow::Result<(Table, String)> {
-    let args = roller_cli::identify::IdentifyArgs { force: Some("hammer_force".into()), band_hz: Some((2.0, 50.0)), ..Default::default() };
-    let a = roller_cli::identify::analyse_loaded(vec![(origin.to_string(), roller_cli::identify::Loaded::Series(rec.clone()))], &args)?;
+    let args = roller_cli::identify::IdentifyArgs {
+        force: Some("hammer_force".into()),
+        band_hz: Some((2.0, 50.0)),
+        ..Default::default()
+    };
+    let a = roller_cli::identify::analyse_loaded(
+        vec![(origin.to_string(), roller_cli::identify::Loaded::Series(rec.clone()))],
+        &args,
+    )?;
     let pm = |v: f64, sd: Option<f64>| format!("{v:.3} ± {}", sd.map_or("-".into(), |s| format!("{s:.3}")));
     let rows = (0..a.modes.len().max(id.per_impact.len()))
         .map(|m| {
@@ -357,15 +449,24 @@ fn lscf_beside_stft(rec: &Recording, origin: &str, id: &Identified) -> anyhow::R
                 (pm(fm, Some(fsd)), pm(zm, Some(zsd)))
             });
             let (lf, lz, q) = a.modes.get(m).map_or(("-".into(), "-".into(), "-".into()), |md| {
-                (pm(md.frequency_hz, md.frequency_sd_hz), pm(md.damping_percent, md.damping_sd_percent), format!("{:.3} / {:.1}", md.mpc, md.mpd_deg))
+                (
+                    pm(md.frequency_hz, md.frequency_sd_hz),
+                    pm(md.damping_percent, md.damping_sd_percent),
+                    format!("{:.3} / {:.1}", md.mpc, md.mpd_deg),
+                )
             });
             vec![(m + 1).to_string(), sf, sz, lf, lz, q]
         })
         .collect();
     let table = Table {
         name: "table1-stft-and-lscf".into(),
-        caption: format!("The EMULATED impact recording ({origin}) by the paper's STFT free-decay method (the columns checked against Table 1 above) and by LSCF/LSFD on the H1 averaged over the hits (band 2-50 Hz, `cargo xtask identify {origin} --force hammer_force --band 2:50`); mean ± standard deviation over the impacts"),
-        header: ["mode", "STFT f (Hz)", "STFT zeta (%)", "LSCF f (Hz)", "LSCF zeta (%)", "LSCF MPC / MPD (deg)"].iter().map(|s| s.to_string()).collect(),
+        caption: format!(
+            "The EMULATED impact recording ({origin}) by the paper's STFT free-decay method (the columns checked against Table 1 above) and by LSCF/LSFD on the H1 averaged over the hits (band 2-50 Hz, `cargo xtask identify {origin} --force hammer_force --band 2:50`); mean ± standard deviation over the impacts"
+        ),
+        header: ["mode", "STFT f (Hz)", "STFT zeta (%)", "LSCF f (Hz)", "LSCF zeta (%)", "LSCF MPC / MPD (deg)"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
         rows,
         shown_rows: 0,
     };

@@ -2,10 +2,10 @@
 //! for each ledger input a stage uses, the value in `data/*.toml`, in the
 //! ledger's unit.
 
-use params::quantity::si_factor;
 use params::Quantity;
+use params::quantity::si_factor;
 
-use super::{reproduced, StageOutput};
+use super::{StageOutput, reproduced};
 use crate::reproduce::Inputs;
 
 const CODE: &str = "xtask/src/stages/inputs.rs";
@@ -29,9 +29,19 @@ fn in_unit(field: &str, q: &Quantity, value: f64, unit: &str) -> anyhow::Result<
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let bf = &inputs.bearing;
     let e = crate::emulate::load()?;
-    let design = |key: &str| inputs.study.design.iter().find(|d| d.key == key).ok_or_else(|| anyhow::anyhow!("data/study.toml has no design `{key}`"));
+    let design = |key: &str| {
+        inputs
+            .study
+            .design
+            .iter()
+            .find(|d| d.key == key)
+            .ok_or_else(|| anyhow::anyhow!("data/study.toml has no design `{key}`"))
+    };
     let f = &inputs.building.frame;
-    let added_mass = f.added_mass.as_ref().ok_or_else(|| anyhow::anyhow!("data/building.toml: frame.added_mass (Section 3.1) is missing"))?;
+    let added_mass = f
+        .added_mass
+        .as_ref()
+        .ok_or_else(|| anyhow::anyhow!("data/building.toml: frame.added_mass (Section 3.1) is missing"))?;
     let scalars: Vec<(&str, &str, &str, &Quantity)> = vec![
         ("text/frame/E", "data/building.toml frame.elasticity_modulus", "table1", &f.elasticity_modulus),
         ("text/frame/I", "data/building.toml frame.moment_of_inertia", "table1", &f.moment_of_inertia),
@@ -44,18 +54,58 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         ("text/bearing/roller_mass", "data/bearing.toml bearing.roller_mass", "fig08", &bf.bearing.roller_mass),
         ("text/bearing/theta", "data/bearing.toml bearing.theta", "fig08", &bf.bearing.theta),
         ("text/bearing/capacity", "data/bearing.toml bearing.capacity", "table2", &bf.bearing.capacity),
-        ("text/bearing/equivalent_mass", "data/bearing.toml characterisation.equivalent_mass", "fig08", &bf.characterisation.equivalent_mass),
-        ("text/bearing/fv_initial_displacement", "data/bearing.toml characterisation.fv_initial_displacement", "fig09", &bf.characterisation.fv_initial_displacement),
-        ("text/bearing/fov_frequency", "data/bearing.toml characterisation.fov_frequency", "fig10", &bf.characterisation.fov_frequency),
-        ("text/bearing/fov_amplitude", "data/bearing.toml characterisation.fov_amplitude", "fig10", &bf.characterisation.fov_amplitude),
+        (
+            "text/bearing/equivalent_mass",
+            "data/bearing.toml characterisation.equivalent_mass",
+            "fig08",
+            &bf.characterisation.equivalent_mass,
+        ),
+        (
+            "text/bearing/fv_initial_displacement",
+            "data/bearing.toml characterisation.fv_initial_displacement",
+            "fig09",
+            &bf.characterisation.fv_initial_displacement,
+        ),
+        (
+            "text/bearing/fov_frequency",
+            "data/bearing.toml characterisation.fov_frequency",
+            "fig10",
+            &bf.characterisation.fov_frequency,
+        ),
+        (
+            "text/bearing/fov_amplitude",
+            "data/bearing.toml characterisation.fov_amplitude",
+            "fig10",
+            &bf.characterisation.fov_amplitude,
+        ),
         ("text/isolated/u0", "data/bearing.toml isolated.u0", "fig11", &bf.isolated.u0),
         ("text/isolated/d", "data/bearing.toml isolated.d", "fig11", &bf.isolated.d),
         ("text/isolated/theta", "data/bearing.toml isolated.theta", "fig11", &bf.isolated.theta),
-        ("text/isolated/random_band_max", "data/bearing.toml isolated.random_band_max", "fig12", &bf.isolated.random_band_max),
-        ("text/modal_test/record_length", "data/lab/emulator.toml impact.duration", "table1-identification", &e.impact.duration),
-        ("text/modal_test/sampling_rate", "data/lab/emulator.toml impact.sample_rate", "table1-identification", &e.impact.sample_rate),
+        (
+            "text/isolated/random_band_max",
+            "data/bearing.toml isolated.random_band_max",
+            "fig12",
+            &bf.isolated.random_band_max,
+        ),
+        (
+            "text/modal_test/record_length",
+            "data/lab/emulator.toml impact.duration",
+            "table1-identification",
+            &e.impact.duration,
+        ),
+        (
+            "text/modal_test/sampling_rate",
+            "data/lab/emulator.toml impact.sample_rate",
+            "table1-identification",
+            &e.impact.sample_rate,
+        ),
         ("text/study/theta_variant", "data/study.toml design theta2 theta", "table2", &design("theta2")?.theta),
-        ("text/study/sliding_force", "data/study.toml design theta2_fds sliding_force", "table2", &design("theta2_fds")?.sliding_force),
+        (
+            "text/study/sliding_force",
+            "data/study.toml design theta2_fds sliding_force",
+            "table2",
+            &design("theta2_fds")?.sliding_force,
+        ),
     ];
     let mut rep = Vec::new();
     for (id, field, section, q) in scalars {
@@ -63,16 +113,28 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         rep.push(reproduced(id, in_unit(field, q, q.value, unit)?, section, &format!("{CODE}: {field}")));
     }
     let rate = &e.impact.sample_rate;
-    rep.push(reproduced("text/modal_test/sample_interval", 1.0 / rate.value, "table1-identification", &format!("{CODE}: 1 / data/lab/emulator.toml impact.sample_rate")));
+    rep.push(reproduced(
+        "text/modal_test/sample_interval",
+        1.0 / rate.value,
+        "table1-identification",
+        &format!("{CODE}: 1 / data/lab/emulator.toml impact.sample_rate"),
+    ));
     let section = "table1";
-    let lists: [(&str, &str, &Quantity<Vec<f64>>); 2] =
-        [("text/frame/m", "frame.floor_masses", &f.floor_masses), ("text/frame/h", "frame.storey_heights", &f.storey_heights)];
+    let lists: [(&str, &str, &Quantity<Vec<f64>>); 2] = [
+        ("text/frame/m", "frame.floor_masses", &f.floor_masses),
+        ("text/frame/h", "frame.storey_heights", &f.storey_heights),
+    ];
     for (prefix, field, q) in lists {
         let scalar_view = Quantity { value: 0.0, unit: q.unit.clone(), source: q.source.clone(), note: None };
         for (i, v) in q.value.iter().enumerate() {
             let id = format!("{prefix}{}", i + 1);
             let unit = &inputs.ledger.get(&id).ok_or_else(|| anyhow::anyhow!("the ledger has no `{id}`"))?.unit;
-            rep.push(reproduced(id, in_unit(field, &scalar_view, *v, unit)?, section, &format!("{CODE}: data/building.toml {field}[{i}]")));
+            rep.push(reproduced(
+                id,
+                in_unit(field, &scalar_view, *v, unit)?,
+                section,
+                &format!("{CODE}: data/building.toml {field}[{i}]"),
+            ));
         }
     }
     Ok(StageOutput { sections: vec![], reproduced: rep })

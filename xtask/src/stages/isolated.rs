@@ -4,15 +4,18 @@
 
 use bearing::G;
 use dynamics::building::Discretisation;
-use dynamics::{band_limited_random, simulate, GroundMotion, InitialState, Method, OdeSystem, Response, SolveError, Structure, System, Tolerances};
+use dynamics::{
+    GroundMotion, InitialState, Method, OdeSystem, Response, SolveError, Structure, System, Tolerances,
+    band_limited_random, simulate,
+};
 use frame::{FrameSpec, Rayleigh};
 use nalgebra::{Complex, DMatrix, DVector};
-use params::bearing::{si, BearingReadings, IsolatedMass, Pull};
+use params::bearing::{BearingReadings, IsolatedMass, Pull, si};
 use params::building::kebab;
-use report::{fmt_sig, Figure, FigureRef, Origin, Section, Series, Style, Table};
+use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_sig};
 
 use super::bearing::tolerances;
-use super::{sample_times, stats_row, stats_table, StageOutput};
+use super::{StageOutput, sample_times, stats_row, stats_table};
 use crate::reproduce::Inputs;
 
 /// The chosen fixed-base frame and its Rayleigh damping (as in Table 1).
@@ -21,7 +24,11 @@ pub fn frame_and_damping(inputs: &Inputs) -> anyhow::Result<(FrameSpec, Rayleigh
 }
 
 /// The building on bearings under `readings`, in the given discretisation.
-pub fn isolated_structure(inputs: &Inputs, readings: &BearingReadings, disc: Discretisation) -> anyhow::Result<Structure> {
+pub fn isolated_structure(
+    inputs: &Inputs,
+    readings: &BearingReadings,
+    disc: Discretisation,
+) -> anyhow::Result<Structure> {
     let m = &inputs.model;
     Ok(m.on_bearings(m.bearing(&inputs.bearing, readings)?, readings.isolated_damping, disc)?)
 }
@@ -80,7 +87,10 @@ fn explicit_study(inputs: &Inputs, readings: &BearingReadings, t_end: f64, dt: f
     let u0 = si(&inputs.bearing.isolated.u0, "isolated.u0", "m");
     let mut rows = Vec::new();
     let mut notes = Vec::new();
-    for (disc, name, budget) in [(Discretisation::Levels, "level DOFs (ours)", 2_000_000usize), (Discretisation::Full, "all FE DOFs, consistent mass", 20_000)] {
+    for (disc, name, budget) in [
+        (Discretisation::Levels, "level DOFs (ours)", 2_000_000usize),
+        (Discretisation::Full, "all FE DOFs, consistent mass", 20_000),
+    ] {
         let s = isolated_structure(inputs, readings, disc)?;
         let init = initial(&s, u0, readings.pull);
         let ground = GroundMotion::None;
@@ -98,9 +108,11 @@ fn explicit_study(inputs: &Inputs, readings: &BearingReadings, t_end: f64, dt: f
         let dp = simulate(&s, &ground, &init, &t, Method::Dopri5(capped));
         let dp_cells = match &dp {
             Ok(r) => (r.stats.steps.to_string(), r.stats.rhs_evaluations.to_string(), "completed".to_string()),
-            Err(SolveError::TooManySteps { t_s, max_steps }) => {
-                (format!("> {max_steps}"), format!("> {}", 7 * max_steps), format!("stopped at t = {t_s:.4} s of {t_end} s after {max_steps} steps"))
-            }
+            Err(SolveError::TooManySteps { t_s, max_steps }) => (
+                format!("> {max_steps}"),
+                format!("> {}", 7 * max_steps),
+                format!("stopped at t = {t_s:.4} s of {t_end} s after {max_steps} steps"),
+            ),
             Err(e) => ("—".into(), "—".into(), e.to_string()),
         };
         // Fixed-step RK4 just below and just above its stability limit, on a
@@ -112,7 +124,11 @@ fn explicit_study(inputs: &Inputs, readings: &BearingReadings, t_end: f64, dt: f
         let fate = |r: &Result<Response, SolveError>| match r {
             Ok(r) => {
                 let top = r.u_m.iter().filter_map(|u| u.last()).fold(0.0f64, |m, v| m.max(v.abs()));
-                if top < 10.0 * u0 { format!("bounded (|u| = {} m at {} s)", fmt_sig(top, 3), fmt_sig(window, 3)) } else { format!("grows to {} m", fmt_sig(top, 3)) }
+                if top < 10.0 * u0 {
+                    format!("bounded (|u| = {} m at {} s)", fmt_sig(top, 3), fmt_sig(window, 3))
+                } else {
+                    format!("grows to {} m", fmt_sig(top, 3))
+                }
             }
             Err(SolveError::NonFinite { t_s, .. }) => format!("diverges (overflow at t = {} s)", fmt_sig(*t_s, 3)),
             Err(e) => e.to_string(),
@@ -120,7 +136,12 @@ fn explicit_study(inputs: &Inputs, readings: &BearingReadings, t_end: f64, dt: f
         rows.push(vec![
             name.into(),
             s.mass.nrows().to_string(),
-            format!("{} {} {}i", fmt_sig(critical.re, 4), if critical.im < 0.0 { "-" } else { "+" }, fmt_sig(critical.im.abs(), 4)),
+            format!(
+                "{} {} {}i",
+                fmt_sig(critical.re, 4),
+                if critical.im < 0.0 { "-" } else { "+" },
+                fmt_sig(critical.im.abs(), 4)
+            ),
             fmt_sig(h_star, 4),
             fate(&below),
             fate(&above),
@@ -158,7 +179,8 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let fr = super::identify::load("isolated-free.mcap")?;
     let mut names = vec!["base_accel".to_string()];
     names.extend((1..n).map(|f| format!("floor{f}_accel")));
-    let meas: Vec<Vec<f64>> = names.iter().map(|c| fr.channel_in(c, "m/s^2", fo).map(|c| c.samples.clone())).collect::<Result<_, _>>()?;
+    let meas: Vec<Vec<f64>> =
+        names.iter().map(|c| fr.channel_in(c, "m/s^2", fo).map(|c| c.samples.clone())).collect::<Result<_, _>>()?;
     anyhow::ensure!(meas[0].len() == t11.len(), "{fo}: {} samples, expected {}", meas[0].len(), t11.len());
     let init11 = initial(&s, u0, readings.pull);
     let ssr = |mu: f64, tol: &Tolerances| -> f64 {
@@ -167,20 +189,37 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             bb.mu_r = mu;
         }
         match simulate(&st, &GroundMotion::None, &init11, &t11, Method::TrBdf2(*tol)) {
-            Ok(r) => (0..n).map(|d| r.a_abs_of(d).iter().zip(&meas[d]).map(|(a, m)| (a - m).powi(2)).sum::<f64>()).sum(),
+            Ok(r) => {
+                (0..n).map(|d| r.a_abs_of(d).iter().zip(&meas[d]).map(|(a, m)| (a - m).powi(2)).sum::<f64>()).sum()
+            }
             Err(_) => f64::INFINITY,
         }
     };
     let (mu_fit, mu_text) = super::fit_mu_r(ssr, n * meas[0].len(), &tol);
-    let rep = vec![super::reproduced("text/isolated/mu_r", mu_fit, "fig11", &format!("xtask/src/stages/isolated.rs: signal::fit_one_parameter, least squares on {fo}"))];
+    let rep = vec![super::reproduced(
+        "text/isolated/mu_r",
+        mu_fit,
+        "fig11",
+        &format!("xtask/src/stages/isolated.rs: signal::fit_one_parameter, least squares on {fo}"),
+    )];
 
     // The top floor and the base, measured and numerical (all floors in the data file of Fig. 12's test).
     let acc_series = |r: &Response| -> Vec<Series> {
         let mut v = Vec::new();
         for dof in [n - 1, 0] {
             let label = if dof == 0 { "base".to_string() } else { format!("floor {dof}") };
-            v.push(Series { label: label.clone(), origin: Origin::EmulatedMeasurement, style: Style::Line, points: t11.iter().zip(&meas[dof]).map(|(t, a)| (*t, a / G)).collect() });
-            v.push(Series { label: format!("{label}, numerical"), origin: Origin::Numerical, style: Style::Dashed, points: r.t_s.iter().zip(r.a_abs_of(dof)).map(|(t, a)| (*t, a / G)).collect() });
+            v.push(Series {
+                label: label.clone(),
+                origin: Origin::EmulatedMeasurement,
+                style: Style::Line,
+                points: t11.iter().zip(&meas[dof]).map(|(t, a)| (*t, a / G)).collect(),
+            });
+            v.push(Series {
+                label: format!("{label}, numerical"),
+                origin: Origin::Numerical,
+                style: Style::Dashed,
+                points: r.t_s.iter().zip(r.a_abs_of(dof)).map(|(t, a)| (*t, a / G)).collect(),
+            });
         }
         v
     };
@@ -192,7 +231,8 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         let resp = simulate(&st, &GroundMotion::None, &initial(&st, u0, r.pull), &t11, Method::TrBdf2(tol))?;
         let (_, bb) = st.bearing.expect("bearing");
         let ub = resp.u_of(0);
-        let last_amp = resp.t_s.iter().zip(ub).filter(|(t, _)| **t >= t_fv - 1.0).map(|(_, u)| u.abs()).fold(0.0, f64::max);
+        let last_amp =
+            resp.t_s.iter().zip(ub).filter(|(t, _)| **t >= t_fv - 1.0).map(|(_, u)| u.abs()).fold(0.0, f64::max);
         reading_rows.push(vec![
             what.into(),
             value,
@@ -207,7 +247,8 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     for pull in [Pull::WholeBuilding, Pull::BaseOnly] {
         row_for("pull", kebab(&pull), &BearingReadings { pull, ..readings })?;
     }
-    for d in [params::bearing::IsolatedDamping::SuperstructureRelative, params::bearing::IsolatedDamping::RayleighWhole] {
+    for d in [params::bearing::IsolatedDamping::SuperstructureRelative, params::bearing::IsolatedDamping::RayleighWhole]
+    {
         row_for("isolated_damping", kebab(&d), &BearingReadings { isolated_damping: d, ..readings })?;
     }
     for m in [IsolatedMass::StructureTotal, IsolatedMass::StructureWithoutBase, IsolatedMass::EquivalentMass] {
@@ -265,7 +306,10 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let study = explicit_study(inputs, &readings, t_fv, dt)?;
     let rk_table = Table {
         name: "fig11-explicit-vs-trbdf2".into(),
-        caption: format!("Section 2's claim on the Fig. 11 problem ({t_fv} s): explicit Runge-Kutta against TR-BDF2 at rtol {:.0e}, atol {:.0e}", tol.rtol, tol.atol),
+        caption: format!(
+            "Section 2's claim on the Fig. 11 problem ({t_fv} s): explicit Runge-Kutta against TR-BDF2 at rtol {:.0e}, atol {:.0e}",
+            tol.rtol, tol.atol
+        ),
         header: vec![
             "discretisation".into(),
             "DOFs".into(),
@@ -284,10 +328,20 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     };
 
     let mut p11 = vec![
-        format!("mu_r by least squares over the five accelerations of the EMULATED recording ({fo}), against the paper's 0.0054: {mu_text}"),
+        format!(
+            "mu_r by least squares over the five accelerations of the EMULATED recording ({fo}), against the paper's 0.0054: {mu_text}"
+        ),
         format!(
             "The chosen frame (Table 1 section) with its base free on the bearings: {} lateral DOFs (base and four floors, Guyan-reduced; see crate `frame::reduced`), base DOF mass {} kg (base plate and its share of the columns), bearing forces of Eqs. (2)-(5) on the base DOF with m_t = {:.3} kg (all the mass above the rollers), mu_r = {}, d = {} mm, theta = {:.1} deg. Released from u0 = {} m at rest and integrated with TR-BDF2 (rtol {:.0e}, atol {:.0e}).",
-            n, fmt_sig(s.mass[(0, 0)], 4), b.carried_mass_kg, b.mu_r, b.d_m * 1e3, b.theta_rad.to_degrees(), u0, tol.rtol, tol.atol
+            n,
+            fmt_sig(s.mass[(0, 0)], 4),
+            b.carried_mass_kg,
+            b.mu_r,
+            b.d_m * 1e3,
+            b.theta_rad.to_degrees(),
+            u0,
+            tol.rtol,
+            tol.atol
         ),
         format!(
             "Readings (table below). 'Pulling the base': a slow pull moves the whole building as a rigid body, so the chosen initial state displaces every DOF by u0 (reading `{}`); displacing the base alone would start the frame with a 25 mm first-storey drift, and its release gives the floor accelerations in the 'base-only' row, far beyond what a bearing transmitting at most about 0.05 g can produce. Damping of the isolated building (reading `{}`): the fixed-base Rayleigh matrix on the storey drifts (no viscous damping of the isolation DOF) or alpha M + beta K on the whole model (the mass term also damps the rigid-body motion on the bearings). No number of Section 5.1 separates the two; Table 2 does, and the reading is chosen there (see the Table 2 section's scores).",

@@ -8,9 +8,9 @@
 use report::{FigureRef, Origin, Section, Table};
 
 use super::StageOutput;
-use roller_cli::identify::{analyse, stabilisation_figure, synthesis_figure, Analysis, IdentifyArgs};
 use crate::paths;
 use crate::reproduce::Inputs;
+use roller_cli::identify::{Analysis, IdentifyArgs, analyse, stabilisation_figure, synthesis_figure};
 
 /// One test set: its files, the options a user would give, and its caption.
 pub struct MeasuredSet {
@@ -26,7 +26,10 @@ pub const SETS: &[MeasuredSet] = &[
     MeasuredSet {
         key: "impact",
         title: "LADISK impact test, force + 2 accelerations, 2 hits (lvm_read)",
-        files: &["measured/ladisk_lvm_read_impact_F_2acc/impact_hit1.csv", "measured/ladisk_lvm_read_impact_F_2acc/impact_hit2.csv"],
+        files: &[
+            "measured/ladisk_lvm_read_impact_F_2acc/impact_hit1.csv",
+            "measured/ladisk_lvm_read_impact_F_2acc/impact_hit2.csv",
+        ],
         units: &[],
         note: "Two files of one hit each, averaged. The pulses are negative, the accelerometers carry a DC offset of about 0.23 m/s^2, and the responses have not died out at the end of the 8 s records: the exponential window is chosen automatically and its added damping taken off. Unknown structure; the force unit is inferred by the curation.",
     },
@@ -76,7 +79,22 @@ fn modal_table(name: &str, caption: String, a: &Analysis) -> Table {
     Table {
         name: name.into(),
         caption,
-        header: ["mode", "f (Hz)", "sd f (Hz)", "zeta (%)", "sd zeta (%)", "estimates", "MPC", "MPD (deg)", "contribution", "local share", "stable links"].iter().map(|s| s.to_string()).collect(),
+        header: [
+            "mode",
+            "f (Hz)",
+            "sd f (Hz)",
+            "zeta (%)",
+            "sd zeta (%)",
+            "estimates",
+            "MPC",
+            "MPD (deg)",
+            "contribution",
+            "local share",
+            "stable links",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect(),
         rows: a
             .modes
             .iter()
@@ -131,10 +149,23 @@ pub fn run(_inputs: &Inputs) -> anyhow::Result<StageOutput> {
             100.0 * a.estimator.synthesis_error,
             if a.warnings.is_empty() { String::new() } else { format!(" Warnings: {}", a.warnings.join("; ")) }
         ));
-        tables.push(modal_table(&format!("measured-{}-modes", set.key), format!("{} — identified modes ({})", set.title, shown_files(set)), &a));
-        let st = stabilisation_figure(&format!("measured-{}-stabilisation", set.key), &format!("Stabilisation diagram: {}", set.key), &a);
+        tables.push(modal_table(
+            &format!("measured-{}-modes", set.key),
+            format!("{} — identified modes ({})", set.title, shown_files(set)),
+            &a,
+        ));
+        let st = stabilisation_figure(
+            &format!("measured-{}-stabilisation", set.key),
+            &format!("Stabilisation diagram: {}", set.key),
+            &a,
+        );
         figures.push(FigureRef { figure: st, caption: format!("{}: every physical pole of every model order, by its stability against the previous order; the chosen poles marked.", set.title) });
-        let sy = synthesis_figure(&format!("measured-{}-synthesis", set.key), &format!("Measured FRFs and the identified model: {}", set.key), &a, Origin::Measured);
+        let sy = synthesis_figure(
+            &format!("measured-{}-synthesis", set.key),
+            &format!("Measured FRFs and the identified model: {}", set.key),
+            &a,
+            Origin::Measured,
+        );
         figures.push(FigureRef { figure: sy, caption: format!("{}: measured FRFs (solid) against the LSFD synthesis of the identified modes (dashed), over the band fitted.", set.title) });
     }
     if let Some(t) = sdypy_table()? {
@@ -164,7 +195,9 @@ fn sdypy_table() -> anyhow::Result<Option<Table>> {
     for (set, modes) in v["sets"].as_object().into_iter().flatten() {
         for m in modes.as_array().into_iter().flatten() {
             let g = |k: &str| m[k].as_f64().unwrap_or(f64::NAN);
-            let tol = |k: &str, scale: f64, digits: usize| m[k].as_f64().map_or("-".to_string(), |v| format!("{:.digits$}", v * scale));
+            let tol = |k: &str, scale: f64, digits: usize| {
+                m[k].as_f64().map_or("-".to_string(), |v| format!("{:.digits$}", v * scale))
+            };
             let verdict = match m["agree"].as_bool() {
                 Some(true) => "agree",
                 Some(false) => "DISAGREE",

@@ -8,8 +8,8 @@ mod inputs;
 pub mod isolated;
 mod measured;
 mod performance;
-pub mod table2;
 mod table1;
+pub mod table2;
 
 use ledger::Reproduced;
 use report::Section;
@@ -38,18 +38,35 @@ pub const ALL: &[Stage] = &[
     Stage {
         name: "identify",
         run: identify::run,
-        inputs: |_| files(&["data/building.toml", "data/bearing.toml", "data/lab/impact.mcap", "data/lab/random-base.mcap"]),
+        inputs: |_| {
+            files(&["data/building.toml", "data/bearing.toml", "data/lab/impact.mcap", "data/lab/random-base.mcap"])
+        },
     },
     Stage { name: "measured", run: measured::run, inputs: |_| measured::input_files() },
     Stage {
         name: "bearing",
         run: bearing::run,
-        inputs: |_| files(&["data/bearing.toml", "data/published.toml", "data/lab/bearing-cycles.mcap", "data/lab/bearing-free.mcap", "data/lab/bearing-forced.mcap"]),
+        inputs: |_| {
+            files(&[
+                "data/bearing.toml",
+                "data/published.toml",
+                "data/lab/bearing-cycles.mcap",
+                "data/lab/bearing-free.mcap",
+                "data/lab/bearing-forced.mcap",
+            ])
+        },
     },
     Stage {
         name: "isolated",
         run: isolated::run,
-        inputs: |_| files(&["data/building.toml", "data/bearing.toml", "data/lab/isolated-free.mcap", "data/lab/isolated-random.mcap"]),
+        inputs: |_| {
+            files(&[
+                "data/building.toml",
+                "data/bearing.toml",
+                "data/lab/isolated-free.mcap",
+                "data/lab/isolated-random.mcap",
+            ])
+        },
     },
     Stage {
         name: "table2",
@@ -64,12 +81,22 @@ pub const ALL: &[Stage] = &[
         name: "performance",
         run: performance::run,
         // Optional: without the file the section says how to make it.
-        inputs: |_| if crate::paths::data("performance.json").exists() { files(&["data/performance.json"]) } else { Vec::new() },
+        inputs: |_| {
+            if crate::paths::data("performance.json").exists() { files(&["data/performance.json"]) } else { Vec::new() }
+        },
     },
     Stage {
         name: "inputs",
         run: inputs::run,
-        inputs: |_| files(&["data/building.toml", "data/bearing.toml", "data/study.toml", "data/lab/emulator.toml", "data/published.toml"]),
+        inputs: |_| {
+            files(&[
+                "data/building.toml",
+                "data/bearing.toml",
+                "data/study.toml",
+                "data/lab/emulator.toml",
+                "data/published.toml",
+            ])
+        },
     },
 ];
 
@@ -101,7 +128,11 @@ pub const MU_R_SEARCH_TOL: f64 = 1e-8;
 /// noise-only confidence interval of [`signal::fit_one_parameter`] assumes
 /// an exact model, and the integrator's error is part of the model.
 /// Returns the estimate at `tol` and the sentence that reports it.
-pub fn fit_mu_r(mut ssr: impl FnMut(f64, &dynamics::Tolerances) -> f64, n_residuals: usize, tol: &dynamics::Tolerances) -> (f64, String) {
+pub fn fit_mu_r(
+    mut ssr: impl FnMut(f64, &dynamics::Tolerances) -> f64,
+    n_residuals: usize,
+    tol: &dynamics::Tolerances,
+) -> (f64, String) {
     let tight = dynamics::Tolerances { rtol: tol.rtol / 10.0, atol: tol.atol / 10.0, ..*tol };
     let (fit, half, _) = signal::fit_one_parameter(|mu| ssr(mu, tol), n_residuals, 0.001, 0.02, MU_R_SEARCH_TOL, 39);
     let (refit, _, _) = signal::fit_one_parameter(|mu| ssr(mu, &tight), n_residuals, 0.001, 0.02, MU_R_SEARCH_TOL, 39);
@@ -120,8 +151,17 @@ pub fn sample_times(t_end_s: f64, dt_s: f64) -> Vec<f64> {
     (0..=n).map(|i| i as f64 * dt_s).collect()
 }
 
-pub const STATS_HEADER: [&str; 9] =
-    ["simulation", "method", "steps", "rejected", "RHS evaluations", "Jacobians", "LU factorisations", "Newton iterations", "energy closure"];
+pub const STATS_HEADER: [&str; 9] = [
+    "simulation",
+    "method",
+    "steps",
+    "rejected",
+    "RHS evaluations",
+    "Jacobians",
+    "LU factorisations",
+    "Newton iterations",
+    "energy closure",
+];
 
 /// One row of a solver-statistics table.
 pub fn stats_row(name: &str, method: &str, r: &dynamics::Response) -> Vec<String> {
@@ -129,7 +169,12 @@ pub fn stats_row(name: &str, method: &str, r: &dynamics::Response) -> Vec<String
 }
 
 /// The same from bare statistics, with the energy closure where it was tracked.
-pub fn solver_stats_row(name: &str, method: &str, s: &dynamics::SolverStats, energy_closure: Option<f64>) -> Vec<String> {
+pub fn solver_stats_row(
+    name: &str,
+    method: &str,
+    s: &dynamics::SolverStats,
+    energy_closure: Option<f64>,
+) -> Vec<String> {
     vec![
         name.into(),
         method.into(),
@@ -162,7 +207,7 @@ pub const ENERGY_CLOSURE_LIMIT: f64 = 1e-3;
 pub fn energy_flags(runs: &[(&str, &dynamics::Response)]) -> Vec<String> {
     let bad: Vec<String> = runs
         .iter()
-        .filter(|(_, r)| !(r.energy_closure() < ENERGY_CLOSURE_LIMIT))
+        .filter(|(_, r)| r.energy_closure().is_nan() || r.energy_closure() >= ENERGY_CLOSURE_LIMIT)
         .map(|(n, r)| format!("{n} (closure {:.1e})", r.energy_closure()))
         .collect();
     if bad.is_empty() {
@@ -170,6 +215,9 @@ pub fn energy_flags(runs: &[(&str, &dynamics::Response)]) -> Vec<String> {
             "Energy balance (initial + input = kinetic + strain + viscous + bearing stored + friction dissipated) closes within {ENERGY_CLOSURE_LIMIT:.0e} of the largest energy in every simulation of this section (column 'energy closure')."
         )]
     } else {
-        vec![format!("WARNING: the energy balance does not close within {ENERGY_CLOSURE_LIMIT:.0e} in: {}.", bad.join(", "))]
+        vec![format!(
+            "WARNING: the energy balance does not close within {ENERGY_CLOSURE_LIMIT:.0e} in: {}.",
+            bad.join(", ")
+        )]
     }
 }

@@ -7,7 +7,7 @@
 use report::{Section, Table};
 
 use super::StageOutput;
-use crate::bench::{Performance, PERFORMANCE_FILE};
+use crate::bench::{PERFORMANCE_FILE, Performance};
 use crate::reproduce::Inputs;
 use crate::{paths, provenance};
 
@@ -19,7 +19,9 @@ pub fn run(_inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let p = paths::data(PERFORMANCE_FILE);
     let origin = paths::shown(&p);
     let perf: Option<Performance> = match std::fs::read_to_string(&p) {
-        Ok(text) => Some(serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{origin}: not a performance record ({e}); rerun `cargo xtask bench --record`"))?),
+        Ok(text) => Some(serde_json::from_str(&text).map_err(|e| {
+            anyhow::anyhow!("{origin}: not a performance record ({e}); rerun `cargo xtask bench --record`")
+        })?),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
         Err(e) => anyhow::bail!("cannot read {origin}: {e}"),
     };
@@ -29,7 +31,9 @@ pub fn run(_inputs: &Inputs) -> anyhow::Result<StageOutput> {
                 anchor: "performance".into(),
                 title: "Performance".into(),
                 status: "not measured".into(),
-                paragraphs: vec![format!("{origin} does not exist: run `cargo xtask bench --record` to measure and record the benchmarks.")],
+                paragraphs: vec![format!(
+                    "{origin} does not exist: run `cargo xtask bench --record` to measure and record the benchmarks."
+                )],
                 figures: vec![],
                 tables: vec![],
                 check_prefixes: vec![],
@@ -47,8 +51,19 @@ pub fn run(_inputs: &Inputs) -> anyhow::Result<StageOutput> {
                 Some(target) => format!("under {} ms: NOT met ({:.1} x the target)", ms(target), t.median_ms / target),
                 None => "-".into(),
             };
-            let peer = t.peer.as_ref().map_or("-".into(), |p| format!("{}: {} ms, {:.1} x ours", p.tool, ms(p.median_ms), p.median_ms / t.median_ms));
-            vec![t.name.clone(), t.what.clone(), ms(t.median_ms), ms(t.best_ms), t.runs.to_string(), verdict, peer, t.detail.clone()]
+            let peer = t.peer.as_ref().map_or("-".into(), |p| {
+                format!("{}: {} ms, {:.1} x ours", p.tool, ms(p.median_ms), p.median_ms / t.median_ms)
+            });
+            vec![
+                t.name.clone(),
+                t.what.clone(),
+                ms(t.median_ms),
+                ms(t.best_ms),
+                t.runs.to_string(),
+                verdict,
+                peer,
+                t.detail.clone(),
+            ]
         })
         .collect();
     let mut paragraphs = vec![
@@ -76,7 +91,19 @@ pub fn run(_inputs: &Inputs) -> anyhow::Result<StageOutput> {
             tables: vec![Table {
                 name: "performance".into(),
                 caption: "Benchmarks (ms)".into(),
-                header: ["benchmark", "what", "median (ms)", "best (ms)", "runs", "target", "peer tool on the same input", "solver statistics / sizes"].iter().map(|s| s.to_string()).collect(),
+                header: [
+                    "benchmark",
+                    "what",
+                    "median (ms)",
+                    "best (ms)",
+                    "runs",
+                    "target",
+                    "peer tool on the same input",
+                    "solver statistics / sizes",
+                ]
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
                 rows,
                 shown_rows: 0,
             }],

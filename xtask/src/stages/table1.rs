@@ -4,11 +4,11 @@
 
 use anyhow::Context;
 use frame::{BaseCondition, FrameSpec, LateralMode};
-use params::building::{kebab, RayleighReading};
+use params::building::{RayleighReading, kebab};
 use params::{BuildingFile, Readings};
-use report::{fmt_sig, Section, Table};
+use report::{Section, Table, fmt_sig};
 
-use super::{published, reproduced, StageOutput};
+use super::{StageOutput, published, reproduced};
 use crate::reproduce::Inputs;
 
 const SECTION: &str = "table1";
@@ -21,7 +21,6 @@ fn lateral(spec: &FrameSpec) -> anyhow::Result<Vec<LateralMode>> {
     let modes = frame::solve(&asm)?;
     Ok(frame::lateral_modes(&asm, &modes, spec.storeys()))
 }
-
 
 struct Scored {
     readings: Readings,
@@ -49,12 +48,10 @@ fn freq_cells(f: &[f64]) -> Vec<String> {
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let b = &inputs.building;
     let chosen = b.readings;
-    let target: Vec<f64> = (1..=MODES)
-        .map(|n| published(inputs, &format!("table1/mode{n}/f_num")))
-        .collect::<anyhow::Result<_>>()?;
-    let zeta_target: Vec<f64> = (1..=MODES)
-        .map(|n| published(inputs, &format!("table1/mode{n}/zeta_num")))
-        .collect::<anyhow::Result<_>>()?;
+    let target: Vec<f64> =
+        (1..=MODES).map(|n| published(inputs, &format!("table1/mode{n}/f_num"))).collect::<anyhow::Result<_>>()?;
+    let zeta_target: Vec<f64> =
+        (1..=MODES).map(|n| published(inputs, &format!("table1/mode{n}/zeta_num"))).collect::<anyhow::Result<_>>()?;
 
     // The chosen model.
     let spec = b.frame_spec(&chosen)?;
@@ -66,7 +63,12 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let mut rep = Vec::new();
     for (i, m) in modes.iter().take(MODES).enumerate() {
         rep.push(reproduced(format!("table1/mode{}/f_num", i + 1), m.frequency_hz, SECTION, CODE));
-        rep.push(reproduced(format!("table1/mode{}/zeta_num", i + 1), rayleigh.ratio_at(omegas[i]) * 100.0, SECTION, CODE));
+        rep.push(reproduced(
+            format!("table1/mode{}/zeta_num", i + 1),
+            rayleigh.ratio_at(omegas[i]) * 100.0,
+            SECTION,
+            CODE,
+        ));
     }
     let h = &spec.storey_heights_m;
     rep.push(reproduced(
@@ -87,7 +89,11 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let mut add_rows = |name: &str, alts: Vec<Readings>| {
         for r in alts {
             let s = all.iter().find(|s| s.readings == r).expect("every alternative is scored");
-            let mut row = vec![name.to_string(), reading_value(name, &r), if r == chosen { "chosen".into() } else { String::new() }];
+            let mut row = vec![
+                name.to_string(),
+                reading_value(name, &r),
+                if r == chosen { "chosen".into() } else { String::new() },
+            ];
             row.extend(freq_cells(&s.f_hz));
             row.push(fmt_score(s.score));
             row.push(rank_of(&r).to_string());
@@ -124,7 +130,14 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         shown_rows: 0,
     };
 
-    let mut all_header = vec!["rank".to_string(), "top_mass".into(), "density".into(), "section".into(), "k_beta".into(), "column_mass".into()];
+    let mut all_header = vec![
+        "rank".to_string(),
+        "top_mass".into(),
+        "density".into(),
+        "section".into(),
+        "k_beta".into(),
+        "column_mass".into(),
+    ];
     all_header.extend((1..=MODES).map(|n| format!("f{n} (Hz)")));
     all_header.push("rms error (%)".into());
     let all_rows: Vec<Vec<String>> = all
@@ -147,7 +160,10 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         .collect();
     let all_table = Table {
         name: "table1-readings-all".into(),
-        caption: format!("All {} combinations of the frame readings, best first (first 10 shown; all in the data file)", all.len()),
+        caption: format!(
+            "All {} combinations of the frame readings, best first (first 10 shown; all in the data file)",
+            all.len()
+        ),
         header: all_header,
         rows: all_rows,
         shown_rows: 10,
@@ -174,7 +190,8 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     zrow.extend(zeta_target.iter().map(|v| format!("{v:.2}")));
     zrow.push(String::new());
     ray_rows.insert(0, zrow);
-    let mut ray_header = vec!["anchors (measured zeta_exp of Table 1)".to_string(), "".into(), "alpha (1/s)".into(), "beta (s)".into()];
+    let mut ray_header =
+        vec!["anchors (measured zeta_exp of Table 1)".to_string(), "".into(), "alpha (1/s)".into(), "beta (s)".into()];
     ray_header.extend((1..=MODES).map(|n| format!("zeta{n} (%)")));
     ray_header.push("max |error| vs zeta_num (pp)".into());
     let rayleigh_table = Table {

@@ -5,17 +5,17 @@
 use std::collections::BTreeMap;
 
 use bearing::{BearingParams, G};
-use dynamics::building::{fixed_base, on_bearings, Discretisation};
+use dynamics::building::{Discretisation, fixed_base, on_bearings};
 use dynamics::{Structure, Tolerances};
 use frame::BaseCondition;
-use params::bearing::{si, IsolatedDamping as DampingReading};
+use params::bearing::{IsolatedDamping as DampingReading, si};
 use params::building::kebab;
 use params::study::{ShearReading, StudyReadings, UbDivisor};
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table};
-use study::{ratio_row, run_all, Job, Peaks};
+use study::{Job, Peaks, ratio_row, run_all};
 
 use super::isolated::frame_and_damping;
-use super::{reproduced, StageOutput};
+use super::{StageOutput, reproduced};
 use crate::reproduce::Inputs;
 
 const CODE: &str = "xtask/src/stages/table2.rs (study::isolated_peaks / study::linear_peaks)";
@@ -95,7 +95,12 @@ fn compute(inputs: &Inputs) -> anyhow::Result<Results> {
     let designs = design_bearings(inputs)?;
     let iso_s: Vec<Vec<Structure>> = designs
         .iter()
-        .map(|(_, _, b)| dampings.iter().map(|d| on_bearings(&spec, &ray, *d, *b, Discretisation::Levels)).collect::<Result<Vec<_>, _>>())
+        .map(|(_, _, b)| {
+            dampings
+                .iter()
+                .map(|d| on_bearings(&spec, &ray, *d, *b, Discretisation::Levels))
+                .collect::<Result<Vec<_>, _>>()
+        })
         .collect::<Result<_, _>>()?;
     let records: Vec<&motion::Record> = variants.iter().map(|v| &inputs.records[v.record][v.component]).collect();
     let mut jobs = Vec::new();
@@ -112,7 +117,9 @@ fn compute(inputs: &Inputs) -> anyhow::Result<Results> {
     let tol = study_tolerances(inputs);
     let mut results = run_all(&jobs, &tol).into_iter();
     let nv = variants.len();
-    let mut take = |n: usize| -> anyhow::Result<Vec<Peaks>> { (0..n).map(|_| Ok(results.next().expect("one result per job")?)).collect() };
+    let mut take = |n: usize| -> anyhow::Result<Vec<Peaks>> {
+        (0..n).map(|_| Ok(results.next().expect("one result per job")?)).collect()
+    };
     let fixed = take(nv)?;
     let mut isolated = Vec::new();
     for _ in &designs {
@@ -179,7 +186,14 @@ fn all_combinations(base: &StudyReadings, n_records: usize) -> Vec<StudyReadings
             for ub in UB_DIVISORS {
                 for shear in [ShearReading::Inertial, ShearReading::Elastic] {
                     for damping in [DampingReading::SuperstructureRelative, DampingReading::RayleighWhole] {
-                        out.push(StudyReadings { components: c.clone(), compression_factor: *f, ub_divisor: ub, shear, damping, ..base.clone() });
+                        out.push(StudyReadings {
+                            components: c.clone(),
+                            compression_factor: *f,
+                            ub_divisor: ub,
+                            shear,
+                            damping,
+                            ..base.clone()
+                        });
                     }
                 }
             }
@@ -209,7 +223,8 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
 
     // Every combination, scored over all 162 cells.
     let combos = all_combinations(&chosen, inputs.study.record.len());
-    let mut scored: Vec<(f64, StudyReadings)> = combos.iter().map(|r| (rms_log(inputs, &cells(inputs, &res, r), &any), r.clone())).collect();
+    let mut scored: Vec<(f64, StudyReadings)> =
+        combos.iter().map(|r| (rms_log(inputs, &cells(inputs, &res, r), &any), r.clone())).collect();
     scored.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| label(&a.1).cmp(&label(&b.1))));
     let rank = scored.iter().position(|(_, r)| *r == chosen).map_or(0, |p| p + 1);
     let chosen_score = rms_log(inputs, &ours, &any);
@@ -243,7 +258,11 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         }
     }
     for f in &chosen.compression_candidates {
-        row("time-step reduction (eq. 2, 4, 6)", format!("dt / {f}"), &StudyReadings { compression_factor: *f, ..chosen.clone() });
+        row(
+            "time-step reduction (eq. 2, 4, 6)",
+            format!("dt / {f}"),
+            &StudyReadings { compression_factor: *f, ..chosen.clone() },
+        );
     }
     for ub in UB_DIVISORS {
         row("u_b divided by", kebab(&ub), &StudyReadings { ub_divisor: ub, ..chosen.clone() });
@@ -265,7 +284,11 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         name: "table2-readings-all".into(),
         caption: format!("All {} combinations of the study readings, best first (first 10 shown)", scored.len()),
         header: vec!["rank".into(), "readings".into(), "rms ln, all cells".into()],
-        rows: scored.iter().enumerate().map(|(i, (s, r))| vec![(i + 1).to_string(), label(r), format!("{s:.4}")]).collect(),
+        rows: scored
+            .iter()
+            .enumerate()
+            .map(|(i, (s, r))| vec![(i + 1).to_string(), label(r), format!("{s:.4}")])
+            .collect(),
         shown_rows: 10,
     };
 
@@ -307,14 +330,23 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     for (ri, rec) in inputs.study.record.iter().enumerate() {
         for (k, eq) in rec.earthquakes.iter().enumerate() {
             let factor = if k == 0 { 1.0 } else { chosen.compression_factor };
-            let vi = res.variants.iter().position(|v| v.record == ri && v.component == chosen.components[ri] - 1 && v.factor == factor).expect("computed");
+            let vi = res
+                .variants
+                .iter()
+                .position(|v| v.record == ri && v.component == chosen.components[ri] - 1 && v.factor == factor)
+                .expect("computed");
             for (d, design) in designs.iter().enumerate() {
                 let p = &res.isolated[d][di][vi];
                 let ub = p.base_displacement_m;
                 if ub > cap {
                     flags.push(format!("{} eq {eq}: {:.0} mm", design.key, ub * 1e3));
                 }
-                stats_rows.push(super::solver_stats_row(&format!("{} eq {eq}", design.key), "TR-BDF2", &p.stats.unwrap_or_default(), None));
+                stats_rows.push(super::solver_stats_row(
+                    &format!("{} eq {eq}", design.key),
+                    "TR-BDF2",
+                    &p.stats.unwrap_or_default(),
+                    None,
+                ));
             }
         }
     }
@@ -325,7 +357,8 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     );
 
     // Ours against published.
-    let scatter: Vec<(f64, f64)> = ours.iter().map(|(id, v)| (inputs.ledger.get(id).map_or(f64::NAN, |e| e.published), *v)).collect();
+    let scatter: Vec<(f64, f64)> =
+        ours.iter().map(|(id, v)| (inputs.ledger.get(id).map_or(f64::NAN, |e| e.published), *v)).collect();
     let max = scatter.iter().fold(0.0f64, |m, (a, b)| m.max(*a).max(*b));
     let fig = Figure {
         name: "table2-ours-vs-published".into(),
@@ -334,7 +367,12 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         y_label: "reproduced ratio (-)".into(),
         series: vec![
             Series { label: "the 162 cells".into(), origin: Origin::Numerical, style: Style::Markers, points: scatter },
-            Series { label: "ours = published".into(), origin: Origin::Numerical, style: Style::Dashed, points: vec![(0.0, 0.0), (max, max)] },
+            Series {
+                label: "ours = published".into(),
+                origin: Origin::Numerical,
+                style: Style::Dashed,
+                points: vec![(0.0, 0.0), (max, max)],
+            },
         ],
     };
 
@@ -359,10 +397,20 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let modes = frame::lateral_modes(&asm, &frame::solve(&asm)?, spec.storeys());
     let t1 = 1.0 / modes[0].frequency_hz;
     let peak = spectra.iter().flat_map(|s| s.points.iter().map(|p| p.1)).fold(0.0f64, f64::max);
-    spectra.push(Series { label: format!("fixed-base T1 = {t1:.3} s"), origin: Origin::Numerical, style: Style::Dashed, points: vec![(t1, 0.0), (t1, peak)] });
+    spectra.push(Series {
+        label: format!("fixed-base T1 = {t1:.3} s"),
+        origin: Origin::Numerical,
+        style: Style::Dashed,
+        points: vec![(t1, 0.0), (t1, peak)],
+    });
     let half = 0.5 * designs.first().map_or(5f64.to_radians(), |d| si(&d.theta, "design.theta", "rad")).sin();
     let t_iso = 4.0 * (2.0 * 0.02 / (G * half)).sqrt();
-    spectra.push(Series { label: format!("isolated, theta 5 deg, 20 mm: T = {t_iso:.2} s"), origin: Origin::Numerical, style: Style::Dashed, points: vec![(t_iso, 0.0), (t_iso, peak)] });
+    spectra.push(Series {
+        label: format!("isolated, theta 5 deg, 20 mm: T = {t_iso:.2} s"),
+        origin: Origin::Numerical,
+        style: Style::Dashed,
+        points: vec![(t_iso, 0.0), (t_iso, peak)],
+    });
     let spectra_fig = Figure {
         name: "table2-input-spectra".into(),
         title: "Inputs of the study: 5 %-damped pseudo-acceleration spectra".into(),
@@ -372,14 +420,43 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     };
 
     // Ledger values: the cells and the text's claims.
-    let mut rep: Vec<ledger::Reproduced> = ours.iter().map(|(id, v)| reproduced(id.clone(), *v, SECTION, CODE)).collect();
-    let max_ratio = |design: &str, prefix: &str| ours.iter().filter(|(id, _)| id.starts_with(&format!("table2/{design}/")) && id.rsplit('/').next().is_some_and(|r| r.starts_with(prefix))).map(|(_, v)| *v).fold(0.0, f64::max);
-    rep.push(reproduced("text/study/reduction_theta5_acc", (1.0 - max_ratio("theta5", "acc")) * 100.0, SECTION, "xtask/src/stages/table2.rs: 1 - largest acceleration ratio at theta = 5 deg"));
-    rep.push(reproduced("text/study/reduction_theta5_shear", (1.0 - max_ratio("theta5", "shear")) * 100.0, SECTION, "xtask/src/stages/table2.rs: 1 - largest shear ratio at theta = 5 deg"));
+    let mut rep: Vec<ledger::Reproduced> =
+        ours.iter().map(|(id, v)| reproduced(id.clone(), *v, SECTION, CODE)).collect();
+    let max_ratio = |design: &str, prefix: &str| {
+        ours.iter()
+            .filter(|(id, _)| {
+                id.starts_with(&format!("table2/{design}/"))
+                    && id.rsplit('/').next().is_some_and(|r| r.starts_with(prefix))
+            })
+            .map(|(_, v)| *v)
+            .fold(0.0, f64::max)
+    };
+    rep.push(reproduced(
+        "text/study/reduction_theta5_acc",
+        (1.0 - max_ratio("theta5", "acc")) * 100.0,
+        SECTION,
+        "xtask/src/stages/table2.rs: 1 - largest acceleration ratio at theta = 5 deg",
+    ));
+    rep.push(reproduced(
+        "text/study/reduction_theta5_shear",
+        (1.0 - max_ratio("theta5", "shear")) * 100.0,
+        SECTION,
+        "xtask/src/stages/table2.rs: 1 - largest shear ratio at theta = 5 deg",
+    ));
     let best_acc = max_ratio("theta2", "acc").max(max_ratio("theta2_fds", "acc"));
     let best_shear = max_ratio("theta2", "shear").max(max_ratio("theta2_fds", "shear"));
-    rep.push(reproduced("text/study/reduction_best_acc", (1.0 - best_acc) * 100.0, SECTION, "xtask/src/stages/table2.rs: 1 - largest acceleration ratio of the two variations"));
-    rep.push(reproduced("text/study/reduction_best_shear", (1.0 - best_shear) * 100.0, SECTION, "xtask/src/stages/table2.rs: 1 - largest shear ratio of the two variations"));
+    rep.push(reproduced(
+        "text/study/reduction_best_acc",
+        (1.0 - best_acc) * 100.0,
+        SECTION,
+        "xtask/src/stages/table2.rs: 1 - largest acceleration ratio of the two variations",
+    ));
+    rep.push(reproduced(
+        "text/study/reduction_best_shear",
+        (1.0 - best_shear) * 100.0,
+        SECTION,
+        "xtask/src/stages/table2.rs: 1 - largest shear ratio of the two variations",
+    ));
     // Qualitative findings: the fraction of cells where they hold.
     let frac = |pairs: Vec<(f64, f64)>| pairs.iter().filter(|(a, b)| a < b).count() as f64 / pairs.len().max(1) as f64;
     let mut below = Vec::new();
@@ -390,22 +467,52 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         }
         fds.push((ours[&format!("table2/theta2_fds/eq{eq}/ub")], ours[&format!("table2/theta2/eq{eq}/ub")]));
     }
-    rep.push(reproduced("claim/theta2_below_theta5", frac(below), SECTION, "xtask/src/stages/table2.rs: share of acceleration and shear cells where theta = 2 deg < theta = 5 deg"));
-    rep.push(reproduced("claim/sliding_lowers_ub", frac(fds), SECTION, "xtask/src/stages/table2.rs: share of earthquakes where the sliding device lowers u_b"));
-    rep.push(reproduced("claim/table2_rms_log", chosen_score, SECTION, "xtask/src/stages/table2.rs: rms of ln(ours / published) over the 162 cells"));
+    rep.push(reproduced(
+        "claim/theta2_below_theta5",
+        frac(below),
+        SECTION,
+        "xtask/src/stages/table2.rs: share of acceleration and shear cells where theta = 2 deg < theta = 5 deg",
+    ));
+    rep.push(reproduced(
+        "claim/sliding_lowers_ub",
+        frac(fds),
+        SECTION,
+        "xtask/src/stages/table2.rs: share of earthquakes where the sliding device lowers u_b",
+    ));
+    rep.push(reproduced(
+        "claim/table2_rms_log",
+        chosen_score,
+        SECTION,
+        "xtask/src/stages/table2.rs: rms of ln(ours / published) over the 162 cells",
+    ));
     let within_ub = ours
         .iter()
         .filter(|(id, _)| is_ub(id))
-        .filter(|(id, v)| inputs.ledger.get(id).and_then(|e| e.tolerance.as_ref().map(|t| ledger::within(t, e.published, **v))).unwrap_or(false))
+        .filter(|(id, v)| {
+            inputs
+                .ledger
+                .get(id)
+                .and_then(|e| e.tolerance.as_ref().map(|t| ledger::within(t, e.published, **v)))
+                .unwrap_or(false)
+        })
         .count();
-    rep.push(reproduced("claim/table2_ub_within_20pct", within_ub as f64 / 18.0, SECTION, "xtask/src/stages/table2.rs: share of u_b cells within 20 %"));
+    rep.push(reproduced(
+        "claim/table2_ub_within_20pct",
+        within_ub as f64 / 18.0,
+        SECTION,
+        "xtask/src/stages/table2.rs: share of u_b cells within 20 %",
+    ));
 
     let mut paragraphs = vec![
         format!(
             "The frame of Table 1 fixed at its base (exact first-order-hold solution at the record's step) and on roller bearings (TR-BDF2, rtol {:.0e}, atol {:.0e}, sampled at the record's step), under six inputs: three recorded horizontal components and the same records with the time step reduced ('expanded spectra'). Each cell is the peak response of the building on bearings divided by that of the fixed-base building. The bearing designs: {}. The bearings carry m_t = {:.3} kg with the friction model of data/bearing.toml.",
             study_tolerances(inputs).rtol,
             study_tolerances(inputs).atol,
-            designs.iter().map(|d| format!("{} (mu_r {}, sliding force {} N)", d.label, d.mu_r.value, d.sliding_force.value)).collect::<Vec<_>>().join("; "),
+            designs
+                .iter()
+                .map(|d| format!("{} (mu_r {}, sliding force {} N)", d.label, d.mu_r.value, d.sliding_force.value))
+                .collect::<Vec<_>>()
+                .join("; "),
             design_bearings(inputs)?.first().map_or(0.0, |d| d.2.carried_mass_kg)
         ),
         format!(
@@ -487,7 +594,10 @@ fn friction_law_readings(inputs: &Inputs, res: &Results, chosen: &StudyReadings)
             .iter()
             .map(|d| {
                 let b = BearingParams { friction: pair.0, sliding_friction: pair.1, ..designs[*d].2 };
-                res.dampings.iter().map(|r| on_bearings(&spec, &ray, *r, b, Discretisation::Levels)).collect::<Result<Vec<_>, _>>()
+                res.dampings
+                    .iter()
+                    .map(|r| on_bearings(&spec, &ray, *r, b, Discretisation::Levels))
+                    .collect::<Result<Vec<_>, _>>()
             })
             .collect::<Result<_, _>>()?;
         let mut jobs = Vec::new();
@@ -512,7 +622,11 @@ fn friction_law_readings(inputs: &Inputs, res: &Results, chosen: &StudyReadings)
         let device = rms_log(inputs, &c, &on_device);
         let others = rms_log(inputs, &c, &|id| !on_device(id));
         // Geometric mean of ours / published over the device's accelerations and shears.
-        let lns: Vec<f64> = c.iter().filter(|(id, _)| on_device(id) && !id.ends_with("/ub")).map(|(id, v)| (v / published(id)).ln()).collect();
+        let lns: Vec<f64> = c
+            .iter()
+            .filter(|(id, _)| on_device(id) && !id.ends_with("/ub"))
+            .map(|(id, v)| (v / published(id)).ln())
+            .collect();
         let gmean = (lns.iter().sum::<f64>() / lns.len().max(1) as f64).exp();
         // The best study readings with this pair (ties broken by label, as the main ranking does).
         let (best_score, best_readings) = combos
@@ -561,8 +675,8 @@ fn friction_law_readings(inputs: &Inputs, res: &Results, chosen: &StudyReadings)
     anyhow::ensure!(
         best.0 == chosen_pair && best.6 == *chosen,
         "the best of the joint space is rollers `{}`, device `{}` with `{}` ({:.4}), not data/bearing.toml's `{}`, `{}` with data/study.toml's readings: update the readings",
-        kebab(&best.0 .0),
-        kebab(&best.0 .1),
+        kebab(&best.0.0),
+        kebab(&best.0.1),
         label(&best.6),
         best.5,
         kebab(&chosen_pair.0),
@@ -570,7 +684,15 @@ fn friction_law_readings(inputs: &Inputs, res: &Results, chosen: &StudyReadings)
     );
     let describe = |s: &(_, f64, f64, f64, f64, f64, StudyReadings)| {
         let pair: &(bearing::FrictionModel, bearing::FrictionModel) = &s.0;
-        format!("rollers {} with a {} device: {:.3} at the chosen study readings ({keys} {:.3}, the other designs {:.3}), {:.3} at its own best", kebab(&pair.0), kebab(&pair.1), s.1, s.2, s.3, s.5)
+        format!(
+            "rollers {} with a {} device: {:.3} at the chosen study readings ({keys} {:.3}, the other designs {:.3}), {:.3} at its own best",
+            kebab(&pair.0),
+            kebab(&pair.1),
+            s.1,
+            s.2,
+            s.3,
+            s.5
+        )
     };
     let note = format!(
         "How the friction laws' Sng are regularised (Eqs. 3-5): the paper gives one d and one auxiliary y, and does not say whether its sliding device shares them. The three readings, each with all {} combinations of the study readings (table below): {}. Chosen: the best of the joint space, rollers {} with a {} device and the study readings above. With it the device's accelerations and shears come out {:.2} times the published on average.",
@@ -606,7 +728,11 @@ fn tolerance_sensitivity(inputs: &Inputs, chosen: &StudyReadings) -> anyhow::Res
     // peaks[level][run], each level's runs in parallel like the table's.
     let peaks: Vec<Vec<Peaks>> = levels
         .iter()
-        .map(|l| run_all(&jobs, &Tolerances { rtol: tol.rtol / l, atol: tol.atol / l, ..tol }).into_iter().collect::<Result<Vec<_>, _>>())
+        .map(|l| {
+            run_all(&jobs, &Tolerances { rtol: tol.rtol / l, atol: tol.atol / l, ..tol })
+                .into_iter()
+                .collect::<Result<Vec<_>, _>>()
+        })
         .collect::<Result<_, _>>()?;
     let shear = |p: &Peaks| -> Vec<f64> {
         match chosen.shear {
@@ -623,7 +749,8 @@ fn tolerance_sensitivity(inputs: &Inputs, chosen: &StudyReadings) -> anyhow::Res
         for (li, l) in levels.iter().enumerate() {
             let p = &peaks[li][j];
             let q = shear(p);
-            let mut row = vec![eq.to_string(), format!("{:.0e}", tol.rtol / l), format!("{:.5}", p.base_displacement_m)];
+            let mut row =
+                vec![eq.to_string(), format!("{:.0e}", tol.rtol / l), format!("{:.5}", p.base_displacement_m)];
             row.extend(p.floor_acceleration_m_s2.iter().map(|a| format!("{a:.4}")));
             row.extend(q.iter().map(|v| format!("{v:.4}")));
             rows.push(row);
@@ -646,7 +773,10 @@ fn tolerance_sensitivity(inputs: &Inputs, chosen: &StudyReadings) -> anyhow::Res
     header.extend((1..=floors).map(|f| format!("Q{f} (N)")));
     let table = Table {
         name: "table2-tolerance-sensitivity".into(),
-        caption: format!("Peaks of the first design's six runs at three solver tolerances (atol scaled alike; storey shear: the chosen {} reading)", kebab(&chosen.shear)),
+        caption: format!(
+            "Peaks of the first design's six runs at three solver tolerances (atol scaled alike; storey shear: the chosen {} reading)",
+            kebab(&chosen.shear)
+        ),
         header,
         rows,
         shown_rows: 0,
@@ -690,7 +820,11 @@ fn design_chart(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyho
         for k in 0..rec.earthquakes.len() {
             let factor = if k == 0 { 1.0 } else { chosen.compression_factor };
             let comp = chosen.components[ri] - 1;
-            let vi = res.variants.iter().position(|v| v.record == ri && v.component == comp && v.factor == factor).expect("computed");
+            let vi = res
+                .variants
+                .iter()
+                .position(|v| v.record == ri && v.component == comp && v.factor == factor)
+                .expect("computed");
             let r = &inputs.records[ri][comp];
             inputs6.push((vi, r.dt_s / factor, &r.accel_m_s2));
         }
@@ -711,7 +845,9 @@ fn design_chart(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyho
     for (di, ((t, f), _)) in structures.iter().enumerate() {
         let (mut ub, mut acc) = (0.0f64, 0.0f64);
         for (k, (vi, _, _)) in inputs6.iter().enumerate() {
-            let p = results[di * inputs6.len() + k].as_ref().map_err(|e| anyhow::anyhow!("design chart, theta {t} deg, F_ds {f} N: {e}"))?;
+            let p = results[di * inputs6.len() + k]
+                .as_ref()
+                .map_err(|e| anyhow::anyhow!("design chart, theta {t} deg, F_ds {f} N: {e}"))?;
             let fx = &res.fixed[*vi];
             ub = ub.max(p.base_displacement_m);
             for l in 0..p.floor_acceleration_m_s2.len() {
@@ -739,9 +875,18 @@ fn design_chart(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyho
             points.iter().find(|((tt, ff), _)| (tt - t).abs() < 1e-9 && (ff - f).abs() < 1e-9).map(|(_, p)| *p)
         })
         .collect();
-    series.push(Series { label: "the paper's three designs".into(), origin: Origin::Numerical, style: Style::Markers, points: paper });
+    series.push(Series {
+        label: "the paper's three designs".into(),
+        origin: Origin::Numerical,
+        style: Style::Markers,
+        points: paper,
+    });
     let cap = si(&inputs.bearing.bearing.capacity, "bearing.capacity", "m") * 1e3;
-    let within: Vec<String> = points.iter().filter(|(_, (ub, _))| *ub <= cap).map(|((t, f), (_, a))| format!("theta {t} deg, F_ds {f} N (acc ratio {a:.2})")).collect();
+    let within: Vec<String> = points
+        .iter()
+        .filter(|(_, (ub, _))| *ub <= cap)
+        .map(|((t, f), (_, a))| format!("theta {t} deg, F_ds {f} N (acc ratio {a:.2})"))
+        .collect();
     let note = format!(
         "Design chart ({} designs x 6 inputs, mu_r = {}): designs that keep every base displacement within the {cap:.0} mm capacity: {}.",
         structures.len(),
@@ -792,7 +937,10 @@ pub fn chosen_runs(inputs: &Inputs) -> anyhow::Result<usize> {
 pub fn one_isolated_run(inputs: &Inputs) -> anyhow::Result<(String, dynamics::SolverStats)> {
     let chosen = &inputs.study.readings;
     let (spec, ray) = frame_and_damping(inputs)?;
-    let (_, design, b) = design_bearings(inputs)?.into_iter().next().ok_or_else(|| anyhow::anyhow!("data/study.toml names no design"))?;
+    let (_, design, b) = design_bearings(inputs)?
+        .into_iter()
+        .next()
+        .ok_or_else(|| anyhow::anyhow!("data/study.toml names no design"))?;
     let s = on_bearings(&spec, &ray, chosen.damping, b, Discretisation::Levels)?;
     let rec = inputs.study.record.first().ok_or_else(|| anyhow::anyhow!("data/study.toml names no record"))?;
     let r = &inputs.records[0][chosen.components[0] - 1];
@@ -800,4 +948,3 @@ pub fn one_isolated_run(inputs: &Inputs) -> anyhow::Result<(String, dynamics::So
     let name = format!("earthquake {} ({}), {design}, {} samples", rec.earthquakes[0], rec.name, r.accel_m_s2.len());
     Ok((name, p.stats.unwrap_or_default()))
 }
-
