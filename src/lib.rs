@@ -12,6 +12,8 @@
 //! - [`study`]: the parametric study of Section 5.2 (peaks and ratios);
 //! - [`recording`]: raw test recordings (MCAP, CSV) and measured FRFs (CSV);
 //! - [`signal`]: FRFs, STFT free-decay identification, MAC, fits;
+//! - [`model`]: the building on bearings built from its parameters (any
+//!   number of storeys): sway modes, damping, the structures to integrate;
 //! - [`modal`]: identification on measurements: impact and continuous
 //!   test data to FRFs, poly-reference LSCF, stabilisation, LSFD;
 //! - [`lab`]: the emulator of the laboratory tests;
@@ -25,7 +27,11 @@ pub use frame;
 pub use lab;
 pub use ledger;
 pub use modal;
+pub use model;
 pub use motion;
+/// The linear algebra the crates' types are made of (`DVector` for an
+/// initial state, `DMatrix` for a structure's matrices).
+pub use nalgebra;
 pub use params;
 pub use recording;
 pub use signal;

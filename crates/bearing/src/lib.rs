@@ -4,6 +4,8 @@
 //!
 //! Pure functions of the bearing's state; no I/O, no integration.
 
+#![warn(missing_docs)]
+
 pub mod fit;
 
 use serde::{Deserialize, Serialize};
@@ -49,10 +51,17 @@ pub struct BearingParams {
     pub sliding_friction: FrictionModel,
 }
 
+/// What is wrong with a bearing's parameters.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum BearingError {
+    /// A parameter outside its physical range.
     #[error("bearing parameter `{field}`: {reason}")]
-    Invalid { field: &'static str, reason: String },
+    Invalid {
+        /// The parameter's name.
+        field: &'static str,
+        /// Its value and the range it must lie in.
+        reason: String,
+    },
 }
 
 /// f1 of Eq. (5) with k_y = 1/d: 1 above d, y/d between, -1 below -d.
@@ -66,6 +75,7 @@ pub fn f1_slope(y: f64, d: f64) -> f64 {
 }
 
 impl BearingParams {
+    /// Checks every parameter's range, naming the first one outside it.
     pub fn validate(&self) -> Result<(), BearingError> {
         let bad = |field, reason: String| Err(BearingError::Invalid { field, reason });
         if !(self.theta_rad.is_finite() && self.theta_rad > 0.0 && self.theta_rad < std::f64::consts::FRAC_PI_4) {
@@ -239,6 +249,7 @@ pub struct Law {
 }
 
 impl Law {
+    /// The parameters the law was worked out from.
     pub fn params(&self) -> &BearingParams {
         &self.params
     }

@@ -21,7 +21,7 @@ pub struct SimulateCmd {
     /// Your frame, in the layout of data/building.toml (any number of storeys).
     #[arg(long)]
     pub building: PathBuf,
-    /// Your bearing, in the layout of data/bearing.toml ([isolated] and [solver] are used).
+    /// Your bearing, in the layout of data/bearing.toml (`[isolated]` and `[solver]` are used).
     #[arg(long)]
     pub bearing: PathBuf,
     /// The frame fixed at its base instead of on the bearings.

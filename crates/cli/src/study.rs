@@ -19,8 +19,8 @@ pub struct StudyCmd {
     /// Your frame, in the layout of data/building.toml (any number of storeys).
     #[arg(long)]
     pub building: Option<PathBuf>,
-    /// Your bearing, in the layout of data/bearing.toml: its [isolated]
-    /// section is the base design, its [solver] the tolerances.
+    /// Your bearing, in the layout of data/bearing.toml: its `[isolated]`
+    /// section is the base design, its `[solver]` the tolerances.
     #[arg(long)]
     pub bearing: Option<PathBuf>,
     /// A PEER .AT2 record (repeat for several).

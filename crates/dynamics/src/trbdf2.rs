@@ -12,11 +12,11 @@
 //! frame modes cost no stability restriction on the step.
 //!
 //! The step loop allocates nothing: every vector and matrix it touches lives
-//! in a [`Work`] set up once per solve, and the factors of W are kept while
+//! in a `Work` set up once per solve, and the factors of W are kept while
 //! neither h nor the implicit block of the Jacobian changes.  What the
 //! system declares shortens the work (see `OdeSystem`): quadratures are
 //! integrated outside the Newton system; a second-order system solves with
-//! the Schur complement of W's identity block ([`Factors`]); on a
+//! the Schur complement of W's identity block (`Factors`); on a
 //! piecewise-affine system the Jacobian is re-evaluated only when the piece
 //! changes and both stages start at the step's start, where one Newton step
 //! is exact and f is known.

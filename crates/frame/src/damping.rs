@@ -23,7 +23,9 @@ pub enum IsolatedDamping {
 /// Rayleigh coefficients: `alpha_per_s` multiplies M (1/s), `beta_s` K (s).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Rayleigh {
+    /// Coefficient of the mass matrix, 1/s.
     pub alpha_per_s: f64,
+    /// Coefficient of the stiffness matrix, s.
     pub beta_s: f64,
 }
 

@@ -6,6 +6,8 @@
 //! This crate does no I/O and knows nothing of the paper's published numbers:
 //! it turns a [`FrameSpec`] into matrices and modes.
 
+#![warn(missing_docs)]
+
 pub mod closed_form;
 pub mod damping;
 pub mod element;
@@ -23,8 +25,10 @@ pub use state_space::{StateSpace, state_space};
 /// What can go wrong when building or solving the frame model.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum FrameError {
+    /// The parameters describe no frame that can be built (the reason says which).
     #[error("invalid frame parameters: {0}")]
     Invalid(String),
+    /// A matrix that must be invertible is not (the name says which).
     #[error("singular matrix: {0}")]
     Singular(&'static str),
 }

@@ -21,6 +21,7 @@ pub struct Modes {
 /// One lateral (x-direction) mode, in the terms of Table 1 and Fig. 3.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct LateralMode {
+    /// Natural frequency, Hz.
     pub frequency_hz: f64,
     /// Lateral displacement of levels 1..n in the mass-normalised shape.
     pub floor_shape: Vec<f64>,
@@ -30,6 +31,7 @@ pub struct LateralMode {
 }
 
 impl Modes {
+    /// The natural frequency of mode `mode` (0-based, as `omega_rad_s`), Hz.
     pub fn frequency_hz(&self, mode: usize) -> f64 {
         self.omega_rad_s[mode] / (2.0 * std::f64::consts::PI)
     }

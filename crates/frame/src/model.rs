@@ -27,10 +27,18 @@ pub struct ColumnSection {
 pub enum LevelRestraint {
     /// A spring from the level's (continuous) column rotation to the ground,
     /// N m/rad, at every level above the base.
-    Grounded { k_nm_per_rad: f64 },
+    /// Rotational spring to the ground at every level above the base.
+    Grounded {
+        /// The spring, N m/rad.
+        k_nm_per_rad: f64,
+    },
     /// Rigid floors that do not rotate; every column end is joined to its
     /// floor (and to the base plate) through a spring, N m/rad.
-    SemiRigidJoints { k_nm_per_rad: f64 },
+    /// Rotational spring between each column end and its floor.
+    SemiRigidJoints {
+        /// The spring, N m/rad.
+        k_nm_per_rad: f64,
+    },
 }
 
 /// Column mass model.
@@ -62,8 +70,11 @@ pub struct FrameSpec {
     pub floor_masses_kg: Vec<f64>,
     /// Base plate mass m_b, kg (used only with [`BaseCondition::Isolated`]).
     pub base_mass_kg: f64,
+    /// The columns' section and material, the totals of all columns.
     pub column: ColumnSection,
+    /// How the levels' rotations are held (k_beta).
     pub restraint: LevelRestraint,
+    /// Consistent or lumped column mass.
     pub column_mass: ColumnMass,
     /// Frame elements per storey (mesh refinement).
     pub elements_per_storey: usize,
@@ -84,8 +95,11 @@ pub enum DofKind {
 /// (m) and, for level nodes, the level (0 = base, 1..n = floors).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Dof {
+    /// Lateral, vertical or rotation.
     pub kind: DofKind,
+    /// Height of the node above the base, m.
     pub height_m: f64,
+    /// The level (0 = base, 1..n = floors) for a level node, None inside a column.
     pub level: Option<usize>,
 }
 
@@ -93,9 +107,13 @@ pub struct Dof {
 /// every row.
 #[derive(Debug, Clone)]
 pub struct Assembled {
+    /// Mass matrix, kg (kg m^2 on rotations).
     pub mass: DMatrix<f64>,
+    /// Stiffness matrix, N/m (N m/rad on rotations).
     pub stiffness: DMatrix<f64>,
+    /// The meaning of every row.
     pub dofs: Vec<Dof>,
+    /// The base condition the matrices were assembled for.
     pub base: BaseCondition,
 }
 

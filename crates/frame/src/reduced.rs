@@ -15,7 +15,9 @@ use crate::model::{Assembled, DofKind};
 /// M and K on the level lateral DOFs, with their heights (m).
 #[derive(Debug, Clone)]
 pub struct LevelModel {
+    /// Mass matrix on the level lateral DOFs, kg.
     pub mass: DMatrix<f64>,
+    /// Stiffness matrix on the level lateral DOFs (Guyan-reduced), N/m.
     pub stiffness: DMatrix<f64>,
     /// Height above the base of each DOF, m.
     pub heights_m: Vec<f64>,

@@ -12,8 +12,11 @@ use crate::FrameError;
 /// H = f_s + f_Dr + f_Ds is the force the bearing exerts against u_b.
 #[derive(Debug, Clone)]
 pub struct StateSpace {
+    /// The state matrix [0 I; -M^-1 K  -M^-1 C].
     pub a1: DMatrix<f64>,
+    /// The bearing force's column [0; -M^-1 R].
     pub a2: DVector<f64>,
+    /// The ground acceleration's column [0; -Gamma].
     pub a3: DVector<f64>,
 }
 

@@ -17,11 +17,13 @@ use crate::noise::{Noise, read};
 /// One mode of the emulated structure.
 #[derive(Debug, Clone, Serialize)]
 pub struct EmulatedMode {
+    /// Natural frequency, Hz.
     pub frequency_hz: f64,
     /// Impact-to-impact standard deviation of the frequency, Hz.
     pub frequency_sd_hz: f64,
     /// Fraction of critical.
     pub damping_ratio: f64,
+    /// Impact-to-impact standard deviation of the damping ratio.
     pub damping_sd: f64,
     /// Mass-normalised shape at floors 1..4, 1/sqrt(kg).
     pub shape: Vec<f64>,
@@ -38,24 +40,34 @@ pub struct SensorSpec {
     pub accel_resolution_m_s2: f64,
     /// Force (or base accelerometer) noise rms, in its unit.
     pub input_noise: f64,
+    /// Force (or base accelerometer) ADC resolution, in its unit per count.
     pub input_resolution: f64,
 }
 
+/// An emulated hammer test of the frame (Section 3.2).
 #[derive(Debug, Clone, Serialize)]
 pub struct ImpactSpec {
+    /// Length of the recording, s.
     pub duration_s: f64,
+    /// Sampling rate, Hz.
     pub sample_rate_hz: f64,
+    /// The frame's modes the recording is made of.
     pub modes: Vec<EmulatedMode>,
     /// Floor hit by the hammer (1-based).
     pub impact_floor: usize,
     /// Mean time between impacts, s, and its jitter (uniform +-), s.
     pub impact_interval_s: f64,
+    /// Jitter of the time between impacts (uniform +-), s.
     pub impact_jitter_s: f64,
     /// Half-sine hammer pulse: duration, s; peak force mean and sd, N.
     pub pulse_duration_s: f64,
+    /// Mean peak force of a hit, N.
     pub pulse_peak_n: f64,
+    /// Hit-to-hit standard deviation of the peak force, N.
     pub pulse_peak_sd_n: f64,
+    /// The sensors' noise and resolution.
     pub sensors: SensorSpec,
+    /// Seed of every random draw of the recording.
     pub seed: u64,
 }
 
@@ -174,17 +186,23 @@ pub fn impact_test(spec: &ImpactSpec) -> Recording {
     }
 }
 
+/// An emulated random base-excitation test of the frame on a shaking table.
 #[derive(Debug, Clone, Serialize)]
 pub struct RandomBaseSpec {
+    /// Length of the recording, s.
     pub duration_s: f64,
+    /// Sampling rate, Hz.
     pub sample_rate_hz: f64,
+    /// The frame's modes the response is made of.
     pub modes: Vec<EmulatedMode>,
     /// The base (shaking-table) acceleration, m/s^2, at the sample rate.
     #[serde(skip)]
     pub base_accel_m_s2: Vec<f64>,
     /// Description of the base signal (band, rms, seed), for the metadata.
     pub base_signal: String,
+    /// The sensors' noise and resolution.
     pub sensors: SensorSpec,
+    /// Seed of the sensor noise.
     pub seed: u64,
 }
 

@@ -7,6 +7,8 @@
 //! the excitation (hammer pulses, shaker signals), and the sensors (noise,
 //! ADC resolution).  No I/O.
 
+#![warn(missing_docs)]
+
 pub mod impact;
 pub mod noise;
 pub mod tests_of_bearing;

@@ -6,6 +6,7 @@ use rand_core::{RngCore, SeedableRng};
 pub struct Noise(rand_pcg::Pcg64);
 
 impl Noise {
+    /// A source seeded with `seed`: the same numbers on every run.
     pub fn new(seed: u64) -> Self {
         Noise(rand_pcg::Pcg64::seed_from_u64(seed))
     }

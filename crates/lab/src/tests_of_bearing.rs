@@ -22,10 +22,15 @@ pub enum Measured {
 /// An emulated sensor.
 #[derive(Debug, Clone)]
 pub struct Sensor {
+    /// Channel name in the recording.
     pub name: String,
+    /// Where the sensor sits.
     pub location: String,
+    /// What it measures.
     pub measured: Measured,
+    /// Noise rms, in the measured quantity's unit.
     pub noise: f64,
+    /// ADC resolution, in the measured quantity's unit per count.
     pub resolution: f64,
 }
 

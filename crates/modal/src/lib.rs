@@ -9,17 +9,17 @@
 //!    window and an exponential window, double hits and clipped channels
 //!    rejected with a reason, every hit's own FRF kept; random, burst and
 //!    swept excitation through Welch H1/H2 and coherence.
-//! 2. [`lscf`]: the poly-reference least-squares complex frequency-domain
+//! 2. [`lscf`](mod@lscf): the poly-reference least-squares complex frequency-domain
 //!    estimator (pLSCF, "PolyMAX": Guillaume et al. 2003, Peeters et al.
 //!    2004) swept over model orders.
 //! 3. [`stabilisation`]: the stabilisation diagram (frequency, damping and
 //!    shape criteria) and the automatic, reproducible choice of stable poles.
-//! 4. [`lsfd`]: least-squares frequency-domain fit of the residues with
+//! 4. [`lsfd`](mod@lsfd): least-squares frequency-domain fit of the residues with
 //!    lower and upper residuals, and the synthesized FRFs.
 //! 5. [`quality`]: MPC, MPD and complex MAC, to tell a physical mode from a
 //!    numerical one.
 //!
-//! [`identify`] runs 2-5 on an [`FrfSet`]; [`known`] holds test problems
+//! [`identify()`](fn@identify) runs 2-5 on an [`FrfSet`]; [`known`] holds test problems
 //! with known poles and residues, as library code so that users can check
 //! the estimator on their own grids.
 //!

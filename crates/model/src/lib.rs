@@ -28,6 +28,8 @@
 //! assert!(b.modes[0].frequency_hz < b.modes[1].frequency_hz);
 //! ```
 
+#![warn(missing_docs)]
+
 use bearing::BearingParams;
 use dynamics::building::{Discretisation, fixed_base, on_bearings};
 use dynamics::{InitialState, Structure};
@@ -39,10 +41,13 @@ use params::building::{BuildingFile, Readings};
 /// What can go wrong building the model, with the part that failed.
 #[derive(Debug, thiserror::Error)]
 pub enum ModelError {
+    /// A parameter file's value.
     #[error(transparent)]
     Param(#[from] params::ParamError),
+    /// The frame's assembly or eigen-analysis.
     #[error("the frame: {0}")]
     Frame(#[from] frame::FrameError),
+    /// The structure built from the frame.
     #[error("the structure: {0}")]
     Structure(#[from] dynamics::SolveError),
 }
@@ -50,6 +55,7 @@ pub enum ModelError {
 /// The frame, its fixed-base modes and its damping.
 #[derive(Debug, Clone)]
 pub struct Building {
+    /// The frame as the readings make it.
     pub spec: FrameSpec,
     /// Rayleigh damping of the fixed-base frame.
     pub rayleigh: Rayleigh,

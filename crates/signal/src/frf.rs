@@ -18,6 +18,7 @@ pub struct WelchOptions {
 /// An FRF estimate output / input at each frequency line.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrfEstimate {
+    /// The frequency lines, Hz.
     pub freq_hz: Vec<f64>,
     /// H1 = G_xy / G_xx (x the input): unbiased by output noise.
     pub h1: Vec<Complex<f64>>,

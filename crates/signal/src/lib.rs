@@ -7,6 +7,8 @@
 //!
 //! Slices in, values out; no I/O.
 
+#![warn(missing_docs)]
+
 pub mod frf;
 pub mod stft;
 
@@ -17,6 +19,7 @@ pub use stft::{DecayFit, identify_decay, spectrum_peak_hz};
 /// Errors of the estimators, naming what was wrong with the input.
 #[derive(Debug, Clone, thiserror::Error, PartialEq)]
 pub enum SignalError {
+    /// An input that cannot be analysed (the message says why).
     #[error("{0}")]
     Invalid(String),
 }

@@ -16,6 +16,7 @@ use crate::{SignalError, hann, line_fit};
 /// One mode identified from one free decay.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct DecayFit {
+    /// Damped natural frequency of the decay, Hz.
     pub frequency_hz: f64,
     /// Fraction of critical.
     pub damping_ratio: f64,

@@ -6,6 +6,8 @@
 //! independent, results in input order (so the output does not depend on
 //! the number of threads).
 
+#![warn(missing_docs)]
+
 use dynamics::{
     FirstOrderHold, GroundMotion, InitialState, Method, SolveError, SolverStats, Structure, Tolerances, simulate,
 };
@@ -213,8 +215,11 @@ pub fn ratio_row(
 /// sampled ground motion.
 #[derive(Debug, Clone, Copy)]
 pub struct Job<'a> {
+    /// The structure: fixed if it has no bearing.
     pub structure: &'a Structure,
+    /// Time step of the record, s.
     pub dt_s: f64,
+    /// Ground acceleration samples, m/s^2.
     pub accel_m_s2: &'a [f64],
 }
 
@@ -231,14 +236,18 @@ pub fn run_all(jobs: &[Job], tol: &Tolerances) -> Vec<Result<Peaks, SolveError>>
 /// One bearing design of a parametric study.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Design {
+    /// How the design is named in the tables.
     pub label: String,
+    /// The bearing of the design.
     pub bearing: bearing::BearingParams,
 }
 
 /// One row of a parametric study: a record, a design, and its ratios.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StudyRow {
+    /// The record's name.
     pub record: String,
+    /// The design's label.
     pub design: String,
     /// Peak base displacement relative to the ground, m.
     pub base_displacement_m: f64,
@@ -302,12 +311,22 @@ pub fn parametric(
 /// Why a study could not be run.
 #[derive(Debug, thiserror::Error)]
 pub enum StudyError {
+    /// An input outside its range.
     #[error("{0}")]
     Input(String),
+    /// The building could not be made into a structure.
     #[error(transparent)]
     Model(#[from] model::ModelError),
+    /// A simulation failed: which record, which design, and why.
     #[error("{record}, {design}: {reason}")]
-    Run { record: String, design: String, reason: String },
+    Run {
+        /// The record's name.
+        record: String,
+        /// The design's label (or "fixed base").
+        design: String,
+        /// The solver's error.
+        reason: String,
+    },
 }
 
 #[cfg(test)]

@@ -42,7 +42,7 @@ struct Variant {
 struct Results {
     variants: Vec<Variant>,
     fixed: Vec<Peaks>,
-    /// [design][damping reading][variant]
+    /// Indexed `[design][damping reading][variant]`.
     isolated: Vec<Vec<Vec<Peaks>>>,
     pgd_m: Vec<f64>,
     dampings: Vec<DampingReading>,
