@@ -49,11 +49,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             (fr - ff) / (fr + ff)
         );
     }
-    let st = r.stats;
-    println!(
-        "TR-BDF2: {} steps, {} rejected, {} RHS, {} Jacobians, {} LU",
-        st.steps, st.rejected_steps, st.rhs_evaluations, st.jacobian_evaluations, st.lu_factorisations
-    );
+    println!("TR-BDF2: {}", r.stats);
     let e = r.energy.last().expect("one sample at least");
     println!(
         "energy at 10 s: initial {:.4} J, dissipated by friction {:.4} J, left {:.2e} J (closure {:.1e})",

@@ -69,18 +69,6 @@ fn median_ms(runs: usize, mut f: impl FnMut() -> anyhow::Result<()>) -> anyhow::
     Ok((t[t.len() / 2], t[0]))
 }
 
-fn stats_detail(st: &dynamics::SolverStats) -> String {
-    format!(
-        "{} steps, {} rejected, {} RHS, {} Jacobians, {} LU, {} Newton iterations",
-        st.steps,
-        st.rejected_steps,
-        st.rhs_evaluations,
-        st.jacobian_evaluations,
-        st.lu_factorisations,
-        st.newton_iterations
-    )
-}
-
 pub struct Options<'a> {
     pub runs: usize,
     pub only: Option<&'a str>,
@@ -199,7 +187,7 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
             runs,
             median_ms: m,
             best_ms: best,
-            detail: stats_detail(&st),
+            detail: st.to_string(),
             target_ms: target,
             peer: None,
         });
@@ -218,7 +206,7 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
             runs: few,
             median_ms: m,
             best_ms: best,
-            detail: stats_detail(&st),
+            detail: st.to_string(),
             target_ms: None,
             peer: None,
         });
@@ -236,7 +224,7 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
             runs: few,
             median_ms: m,
             best_ms: best,
-            detail: stats_detail(&st_run),
+            detail: st_run.to_string(),
             target_ms: None,
             peer: None,
         });

@@ -249,15 +249,7 @@ fn print(s: &Summary) {
         );
     }
     if let Some(st) = &p.stats {
-        println!(
-            "TR-BDF2: {} steps, {} rejected, {} RHS, {} Jacobians, {} LU, {} Newton iterations",
-            st.steps,
-            st.rejected_steps,
-            st.rhs_evaluations,
-            st.jacobian_evaluations,
-            st.lu_factorisations,
-            st.newton_iterations
-        );
+        println!("TR-BDF2: {st}");
     }
 }
 

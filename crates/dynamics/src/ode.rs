@@ -111,6 +111,23 @@ pub struct SolverStats {
     pub newton_failures: usize,
 }
 
+/// `12 steps, 1 rejected, 30 RHS, 2 Jacobians, 5 LU, 31 Newton iterations`:
+/// the one way the statistics are written for a reader.
+impl std::fmt::Display for SolverStats {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} steps, {} rejected, {} RHS, {} Jacobians, {} LU, {} Newton iterations",
+            self.steps,
+            self.rejected_steps,
+            self.rhs_evaluations,
+            self.jacobian_evaluations,
+            self.lu_factorisations,
+            self.newton_iterations
+        )
+    }
+}
+
 /// States at the requested output times, with the solver's statistics.
 #[derive(Debug, Clone)]
 pub struct Solution {

@@ -30,6 +30,8 @@
 
 #![warn(missing_docs)]
 
+pub mod fit;
+
 use bearing::BearingParams;
 use dynamics::building::{Discretisation, fixed_base, on_bearings};
 use dynamics::{InitialState, Structure};

@@ -3,7 +3,7 @@
 
 use bearing::{BearingParams, FrictionModel, G};
 use dynamics::{GroundMotion, InitialState, Method, Response, Structure, Tolerances, simulate};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 use params::bearing::{BearingReadings, CharacterisationMass, FovAcceleration, si};
 use params::building::kebab;
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_sig};
@@ -15,14 +15,9 @@ const CODE: &str = "xtask/src/stages/bearing.rs";
 
 /// A single bearing carrying `m` (Section 4.1): one DOF, no stiffness, no
 /// viscous damping ("a system with one DOF without energy dissipation").
+/// The mass on one bearing of the characterisation tests (Figs. 8-10).
 pub fn single_bearing(b: BearingParams) -> Structure {
-    Structure {
-        mass: DMatrix::from_element(1, 1, b.carried_mass_kg),
-        damping: DMatrix::zeros(1, 1),
-        stiffness: DMatrix::zeros(1, 1),
-        gamma: DVector::from_element(1, 1.0),
-        bearing: Some((0, b)),
-    }
+    Structure::single_dof(b.carried_mass_kg, 0.0, 0.0, Some(b))
 }
 
 pub fn tolerances(inputs: &Inputs) -> Tolerances {
