@@ -13,50 +13,12 @@ use std::time::Instant;
 use dynamics::building::Discretisation;
 use dynamics::{GroundMotion, Method, simulate};
 use params::bearing::si;
-use serde::{Deserialize, Serialize};
 
-use crate::reproduce::Inputs;
-use crate::stages::{bearing::tolerances, identify, isolated, sample_times, table2};
+use crate::inputs::Inputs;
+use crate::stages::{bearing::tolerances, common::sample_times, identify, isolated, table2};
 use crate::{output, paths, provenance};
 
-/// One benchmark's result.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
-pub struct Timing {
-    pub name: String,
-    pub what: String,
-    pub runs: usize,
-    pub median_ms: f64,
-    pub best_ms: f64,
-    /// Solver statistics or sizes that explain the time.
-    pub detail: String,
-    /// The target, if it sets one, ms.
-    pub target_ms: Option<f64>,
-    /// A peer tool timed on the same input, where one does the same job.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub peer: Option<PeerTiming>,
-}
-
-/// A peer tool's time on the same input as one of our benchmarks.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
-pub struct PeerTiming {
-    /// Tool and version, and what of it was timed.
-    pub tool: String,
-    pub median_ms: f64,
-}
-
-/// What `data/performance.json` holds.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
-pub struct Performance {
-    pub machine: String,
-    pub cores: usize,
-    pub rustc: String,
-    pub profile: String,
-    /// The code version (provenance::code_version) the timings were taken on.
-    pub code_version: String,
-    pub timings: Vec<Timing>,
-}
-
-pub const PERFORMANCE_FILE: &str = "performance.json";
+pub use crate::stages::performance::{PERFORMANCE_FILE, PeerTiming, Performance, Timing};
 
 fn median_ms(runs: usize, mut f: impl FnMut() -> anyhow::Result<()>) -> anyhow::Result<(f64, f64)> {
     let mut t = Vec::with_capacity(runs);
@@ -141,7 +103,7 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
     }
 
     if want("frf") {
-        let rec = identify::load("impact.mcap")?;
+        let rec = crate::inputs::load_recording("impact.mcap")?;
         let force = &rec.channel_in("hammer_force", "N", "data/lab/impact.mcap")?.samples;
         let resp = &rec.channel_in("floor4_accel", "m/s^2", "data/lab/impact.mcap")?.samples;
         let fs = rec.meta.sample_rate_hz;

@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use crate::provenance::InputFile;
-use crate::stages::StageOutput;
+use crate::stages::common::StageOutput;
 use crate::{output, paths};
 
 /// What a stage's result is keyed on.

@@ -8,13 +8,8 @@ use params::bearing::si;
 use params::lab::EmulatorFile;
 use recording::Recording;
 
-use crate::reproduce::Inputs;
+use crate::inputs::Inputs;
 use crate::{output, paths};
-
-pub fn load() -> anyhow::Result<EmulatorFile> {
-    let p = paths::data("lab/emulator.toml");
-    Ok(EmulatorFile::parse(&paths::read_to_string(&p)?, &paths::shown(&p))?)
-}
 
 /// Every emulated recording, by its file name under data/lab/.
 pub fn recordings(inputs: &Inputs, e: &EmulatorFile) -> anyhow::Result<Vec<(&'static str, Recording)>> {
@@ -218,7 +213,7 @@ fn bearing_tests(inputs: &Inputs, sensors: &SensorSpec) -> anyhow::Result<Vec<(&
 
 pub fn run(check: bool) -> anyhow::Result<()> {
     let inputs = Inputs::load()?;
-    let e = load()?;
+    let e = crate::inputs::load_emulator()?;
     let mut stale = Vec::new();
     for (name, rec) in recordings(&inputs, &e)? {
         let bytes = rec.to_mcap()?;

@@ -4,6 +4,7 @@
 mod bench;
 mod cache;
 mod emulate;
+mod inputs;
 mod output;
 mod paths;
 mod provenance;

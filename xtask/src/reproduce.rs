@@ -5,8 +5,9 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::Context;
-use ledger::{Ledger, Verdict};
+use ledger::Verdict;
 
+use crate::inputs::Inputs;
 use crate::{cache, output, paths, provenance, stages};
 
 pub struct Options {
@@ -20,56 +21,6 @@ pub struct Options {
     pub out_root: Option<std::path::PathBuf>,
     /// The stage cache's directory: target/xtask-cache/ by default.
     pub cache_dir: Option<std::path::PathBuf>,
-}
-
-/// The inputs every stage may read, loaded and validated once.
-pub struct Inputs {
-    pub building: params::BuildingFile,
-    pub bearing: params::BearingFile,
-    pub study: params::StudyFile,
-    /// The records of the study, per record entry, per component, parsed.
-    pub records: Vec<Vec<motion::Record>>,
-    pub ledger: Ledger,
-    /// The building of data/building.toml, its fixed-base modes solved once.
-    pub model: model::Building,
-}
-
-impl Inputs {
-    pub fn load() -> anyhow::Result<Inputs> {
-        let building_path = paths::data("building.toml");
-        let building =
-            params::BuildingFile::parse(&paths::read_to_string(&building_path)?, &paths::shown(&building_path))?;
-        let bearing_path = paths::data("bearing.toml");
-        let bearing = params::BearingFile::parse(&paths::read_to_string(&bearing_path)?, &paths::shown(&bearing_path))?;
-        let study_path = paths::data("study.toml");
-        let study = params::StudyFile::parse(&paths::read_to_string(&study_path)?, &paths::shown(&study_path))?;
-        anyhow::ensure!(
-            study.readings.damping == bearing.readings.isolated_damping,
-            "{}: readings.damping ({:?}) differs from {} readings.isolated_damping ({:?}); one damping reading serves both",
-            paths::shown(&study_path),
-            study.readings.damping,
-            paths::shown(&bearing_path),
-            bearing.readings.isolated_damping
-        );
-        let records = study
-            .record
-            .iter()
-            .map(|r| {
-                r.components
-                    .iter()
-                    .map(|c| {
-                        let p = paths::data(c);
-                        Ok(motion::parse_at2(&paths::read_to_string(&p)?, &paths::shown(&p))?)
-                    })
-                    .collect::<anyhow::Result<Vec<_>>>()
-            })
-            .collect::<anyhow::Result<Vec<_>>>()?;
-        let ledger_path = paths::data("published.toml");
-        let ledger = Ledger::parse(&paths::read_to_string(&ledger_path)?, &paths::shown(&ledger_path))?;
-        let model = model::Building::from_file(&building)
-            .map_err(|e| anyhow::anyhow!("{}: {e}", paths::shown(&building_path)))?;
-        Ok(Inputs { building, bearing, study, records, ledger, model })
-    }
 }
 
 pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
@@ -141,7 +92,7 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
                 .sections
                 .iter()
                 .flat_map(|s| s.tables.iter())
-                .filter(|t| t.header.iter().map(String::as_str).eq(stages::STATS_HEADER.iter().copied()))
+                .filter(|t| t.header.iter().map(String::as_str).eq(stages::common::STATS_HEADER.iter().copied()))
                 .flat_map(|t| {
                     t.rows
                         .iter()
@@ -169,7 +120,7 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
     let summary = ledger::summarise(&checks);
     let report_input = report::ReportInput {
         title: "Roller seismic isolation bearings: reproduction report".into(),
-        preamble: stages::preamble(),
+        preamble: stages::common::preamble(),
         sections,
         checks: checks.clone(),
         summary,

@@ -8,8 +8,8 @@ use params::bearing::{BearingReadings, CharacterisationMass, FovAcceleration, si
 use params::building::kebab;
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_sig};
 
-use super::{StageOutput, published, reproduced, sample_times, stats_row, stats_table};
-use crate::reproduce::Inputs;
+use super::common::{StageOutput, published, reproduced, sample_times, stats_row, stats_table};
+use crate::inputs::Inputs;
 
 const CODE: &str = "xtask/src/stages/bearing.rs";
 
@@ -111,7 +111,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         f_pub,
         if within.is_empty() { "none".to_string() } else { within.join(", ") }
     );
-    let cyc = super::identify::load("bearing-cycles.mcap")?;
+    let cyc = crate::inputs::load_recording("bearing-cycles.mcap")?;
     let co = "data/lab/bearing-cycles.mcap";
     let (um, fm) = (&cyc.channel_in("lvdt", "m", co)?.samples, &cyc.channel_in("load_cell", "N", co)?.samples);
     let grid: Vec<f64> = (10..=300).map(|i| i as f64 * 1e-5).collect();
@@ -236,7 +236,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         ]);
     }
     let a9: Vec<(f64, f64)> = fv.t_s.iter().zip(fv.a_abs_of(0)).map(|(t, a)| (*t, a / G)).collect();
-    let fvr = super::identify::load("bearing-free.mcap")?;
+    let fvr = crate::inputs::load_recording("bearing-free.mcap")?;
     let fo = "data/lab/bearing-free.mcap";
     let meas9 = fvr.channel_in("bearing_accel", "m/s^2", fo)?.samples.clone();
     anyhow::ensure!(meas9.len() == t9.len(), "{fo}: {} samples, expected {}", meas9.len(), t9.len());
@@ -247,7 +247,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             Err(_) => f64::INFINITY,
         }
     };
-    let (mu_fit, mu_text) = super::fit_mu_r(ssr, meas9.len(), &tol);
+    let (mu_fit, mu_text) = super::common::fit_mu_r(ssr, meas9.len(), &tol);
     rep.push(reproduced(
         "text/bearing/mu_r_fv",
         mu_fit,
@@ -348,7 +348,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         &format!("{CODE}: peak |a| of the Fig. 10 simulation after the first cycle"),
     ));
     let acc_pub = published(inputs, "text/bearing/fov_max_acceleration")?;
-    let fr = super::identify::load("bearing-forced.mcap")?;
+    let fr = crate::inputs::load_recording("bearing-forced.mcap")?;
     let m10: Vec<(f64, f64)> = fr
         .channel_in("bearing_accel", "m/s^2", "data/lab/bearing-forced.mcap")?
         .samples
@@ -411,6 +411,6 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     };
 
     let mut fig10 = fig10;
-    fig10.paragraphs.extend(super::energy_flags(&[("Fig. 9", &fv), ("Fig. 10", &fov)]));
+    fig10.paragraphs.extend(super::common::energy_flags(&[("Fig. 9", &fv), ("Fig. 10", &fov)]));
     Ok(StageOutput { sections: vec![fig8, fig9, fig10], reproduced: rep })
 }

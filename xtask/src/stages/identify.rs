@@ -8,22 +8,14 @@ use recording::Recording;
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table};
 use signal::{WelchOptions, identify_decay, mac, mean_std, welch_frf};
 
+use super::common::{StageOutput, reproduced};
 use super::isolated::frame_and_damping;
-use super::{StageOutput, reproduced};
-use crate::paths;
-use crate::reproduce::Inputs;
+use crate::inputs::Inputs;
 
 const CODE: &str = "xtask/src/stages/identify.rs (signal::identify_decay over impacts)";
 const FLOORS: usize = 4;
 /// Overlap of the Hamming-windowed Welch segments (Section 3.2: "65% series overlapping").
 pub const FRF_OVERLAP: f64 = 0.65;
-
-pub fn load(name: &str) -> anyhow::Result<Recording> {
-    let p = paths::data(&format!("lab/{name}"));
-    let bytes = std::fs::read(&p)
-        .map_err(|e| anyhow::anyhow!("cannot read {}: {e} (run `cargo xtask emulate`)", paths::shown(&p)))?;
-    Ok(Recording::from_mcap(&bytes, &paths::shown(&p))?)
-}
 
 /// Sample indices where the force first exceeds `threshold`, at least
 /// `refractory` samples apart.
@@ -116,7 +108,7 @@ pub fn identify_impacts(
 
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let origin = "data/lab/impact.mcap";
-    let rec = load("impact.mcap")?;
+    let rec = crate::inputs::load_recording("impact.mcap")?;
     let floors: Vec<String> = (1..=FLOORS).map(|i| format!("floor{i}_accel")).collect();
     let id = identify_impacts(&rec, origin, "hammer_force", &floors, 4)?;
     let mut rep = Vec::new();
@@ -318,7 +310,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     };
 
     // Fig. 5: random base excitation, time domain.
-    let rb = load("random-base.mcap")?;
+    let rb = crate::inputs::load_recording("random-base.mcap")?;
     let ro = "data/lab/random-base.mcap";
     let ag = &rb.channel_in("base_accel", "m/s^2", ro)?.samples;
     let meas2 = &rb.channel_in("floor2_accel", "m/s^2", ro)?.samples;

@@ -5,8 +5,8 @@
 use params::Quantity;
 use params::quantity::si_factor;
 
-use super::{StageOutput, reproduced};
-use crate::reproduce::Inputs;
+use super::common::{StageOutput, reproduced};
+use crate::inputs::Inputs;
 
 const CODE: &str = "xtask/src/stages/inputs.rs";
 
@@ -28,7 +28,7 @@ fn in_unit(field: &str, q: &Quantity, value: f64, unit: &str) -> anyhow::Result<
 
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let bf = &inputs.bearing;
-    let e = crate::emulate::load()?;
+    let e = crate::inputs::load_emulator()?;
     let design = |key: &str| {
         inputs
             .study

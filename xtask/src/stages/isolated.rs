@@ -15,8 +15,8 @@ use params::building::kebab;
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_sig};
 
 use super::bearing::tolerances;
-use super::{StageOutput, sample_times, stats_row, stats_table};
-use crate::reproduce::Inputs;
+use super::common::{StageOutput, sample_times, stats_row, stats_table};
+use crate::inputs::Inputs;
 
 /// The chosen fixed-base frame and its Rayleigh damping (as in Table 1).
 pub fn frame_and_damping(inputs: &Inputs) -> anyhow::Result<(FrameSpec, Rayleigh)> {
@@ -176,7 +176,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let mut stats_rows = vec![stats_row("Fig. 11 free vibration", "TR-BDF2", &fv)];
     // mu_r of the building on bearings by least squares on the EMULATED recording.
     let fo = "data/lab/isolated-free.mcap";
-    let fr = super::identify::load("isolated-free.mcap")?;
+    let fr = crate::inputs::load_recording("isolated-free.mcap")?;
     let mut names = vec!["base_accel".to_string()];
     names.extend((1..n).map(|f| format!("floor{f}_accel")));
     let meas: Vec<Vec<f64>> =
@@ -195,8 +195,8 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             Err(_) => f64::INFINITY,
         }
     };
-    let (mu_fit, mu_text) = super::fit_mu_r(ssr, n * meas[0].len(), &tol);
-    let rep = vec![super::reproduced(
+    let (mu_fit, mu_text) = super::common::fit_mu_r(ssr, n * meas[0].len(), &tol);
+    let rep = vec![super::common::reproduced(
         "text/isolated/mu_r",
         mu_fit,
         "fig11",
@@ -288,7 +288,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         style: Style::Dashed,
         points: t12.iter().zip(&ag).map(|(t, a)| (*t, a / G)).collect(),
     }];
-    let rr = super::identify::load("isolated-random.mcap")?;
+    let rr = crate::inputs::load_recording("isolated-random.mcap")?;
     let top = rr.channel_in(&format!("floor{}_accel", n - 1), "m/s^2", "data/lab/isolated-random.mcap")?;
     s12.push(Series {
         label: format!("floor {}", n - 1),
@@ -350,7 +350,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         ),
     ];
     p11.extend(study.notes);
-    p11.extend(super::energy_flags(&[("Fig. 11", &fv), ("Fig. 12", &rnd)]));
+    p11.extend(super::common::energy_flags(&[("Fig. 11", &fv), ("Fig. 12", &rnd)]));
 
     let fig11 = Section {
         anchor: "fig11".into(),

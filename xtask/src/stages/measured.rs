@@ -7,9 +7,9 @@
 
 use report::{FigureRef, Origin, Section, Table};
 
-use super::StageOutput;
+use super::common::StageOutput;
+use crate::inputs::Inputs;
 use crate::paths;
-use crate::reproduce::Inputs;
 use roller_cli::identify::{Analysis, IdentifyArgs, analyse, stabilisation_figure, synthesis_figure};
 
 /// One test set: its files, the options a user would give, and its caption.

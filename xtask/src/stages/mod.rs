@@ -3,24 +3,17 @@
 //! and the values it reproduced for the ledger.
 
 pub mod bearing;
+pub mod common;
 pub mod identify;
 mod inputs;
 pub mod isolated;
 mod measured;
-mod performance;
+pub mod performance;
 mod table1;
 pub mod table2;
 
-use ledger::Reproduced;
-use report::Section;
-
-use crate::reproduce::Inputs;
-
-#[derive(serde::Serialize, serde::Deserialize)]
-pub struct StageOutput {
-    pub sections: Vec<Section>,
-    pub reproduced: Vec<Reproduced>,
-}
+use crate::inputs::Inputs;
+pub use common::StageOutput;
 
 pub struct Stage {
     pub name: &'static str,
@@ -99,100 +92,3 @@ pub const ALL: &[Stage] = &[
         },
     },
 ];
-
-pub fn preamble() -> Vec<String> {
-    vec![
-        "This report reproduces the tables and figures of \"Numerical and experimental studies of a building with roller seismic isolation bearings\" from the inputs in data/, through the project's crates. Every number the paper prints stands beside ours with a tolerance, the tolerance's reason and a verdict; a result not reproduced yet is pending, never passed.".into(),
-        "Regenerate with `cargo xtask reproduce`; `cargo xtask reproduce --check` fails when these committed files differ from a fresh run. Published values are only compared against: no published result flows into an output. Where the paper is ambiguous, each section lists the readings tried, their scores against the published numbers, and the one chosen.".into(),
-        "The original laboratory recordings are not public. Where a figure shows measured curves, they come from emulated recordings (a physical simulation of the test set-up) and are labelled EMULATED wherever they appear.".into(),
-    ]
-}
-
-/// The published value of a ledger entry, for scoring readings (never as an
-/// input to a result).
-pub fn published(inputs: &Inputs, id: &str) -> anyhow::Result<f64> {
-    inputs.ledger.get(id).map(|e| e.published).ok_or_else(|| anyhow::anyhow!("the ledger has no entry `{id}`"))
-}
-
-pub fn reproduced(id: impl Into<String>, value: f64, section: &str, code: &str) -> Reproduced {
-    Reproduced { id: id.into(), value, section: section.into(), code: code.into() }
-}
-
-pub use model::fit::fit_mu_r;
-
-/// Output times 0, dt, ..., t_end.
-pub fn sample_times(t_end_s: f64, dt_s: f64) -> Vec<f64> {
-    let n = (t_end_s / dt_s).round() as usize;
-    (0..=n).map(|i| i as f64 * dt_s).collect()
-}
-
-pub const STATS_HEADER: [&str; 9] = [
-    "simulation",
-    "method",
-    "steps",
-    "rejected",
-    "RHS evaluations",
-    "Jacobians",
-    "LU factorisations",
-    "Newton iterations",
-    "energy closure",
-];
-
-/// One row of a solver-statistics table.
-pub fn stats_row(name: &str, method: &str, r: &dynamics::Response) -> Vec<String> {
-    solver_stats_row(name, method, &r.stats, Some(r.energy_closure()))
-}
-
-/// The same from bare statistics, with the energy closure where it was tracked.
-pub fn solver_stats_row(
-    name: &str,
-    method: &str,
-    s: &dynamics::SolverStats,
-    energy_closure: Option<f64>,
-) -> Vec<String> {
-    vec![
-        name.into(),
-        method.into(),
-        s.steps.to_string(),
-        s.rejected_steps.to_string(),
-        s.rhs_evaluations.to_string(),
-        s.jacobian_evaluations.to_string(),
-        s.lu_factorisations.to_string(),
-        s.newton_iterations.to_string(),
-        energy_closure.map_or("-".into(), |c| format!("{c:.1e}")),
-    ]
-}
-
-pub fn stats_table(name: &str, caption: &str, rows: Vec<Vec<String>>) -> report::Table {
-    report::Table {
-        name: name.into(),
-        caption: caption.into(),
-        header: STATS_HEADER.iter().map(|s| s.to_string()).collect(),
-        rows,
-        shown_rows: 0,
-    }
-}
-
-/// Energy balance closure above which a simulation is flagged in the report:
-/// a run at rtol 1e-6 closes to about 1e-6; 1e-3 means something is wrong.
-pub const ENERGY_CLOSURE_LIMIT: f64 = 1e-3;
-
-/// Sentences flagging simulations whose energy balance does not close, or
-/// one saying that all close.
-pub fn energy_flags(runs: &[(&str, &dynamics::Response)]) -> Vec<String> {
-    let bad: Vec<String> = runs
-        .iter()
-        .filter(|(_, r)| r.energy_closure().is_nan() || r.energy_closure() >= ENERGY_CLOSURE_LIMIT)
-        .map(|(n, r)| format!("{n} (closure {:.1e})", r.energy_closure()))
-        .collect();
-    if bad.is_empty() {
-        vec![format!(
-            "Energy balance (initial + input = kinetic + strain + viscous + bearing stored + friction dissipated) closes within {ENERGY_CLOSURE_LIMIT:.0e} of the largest energy in every simulation of this section (column 'energy closure')."
-        )]
-    } else {
-        vec![format!(
-            "WARNING: the energy balance does not close within {ENERGY_CLOSURE_LIMIT:.0e} in: {}.",
-            bad.join(", ")
-        )]
-    }
-}

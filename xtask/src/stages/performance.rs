@@ -6,10 +6,49 @@
 
 use report::{Section, Table};
 
-use super::StageOutput;
-use crate::bench::{PERFORMANCE_FILE, Performance};
-use crate::reproduce::Inputs;
+use super::common::StageOutput;
+use crate::inputs::Inputs;
 use crate::{paths, provenance};
+use serde::{Deserialize, Serialize};
+
+/// One benchmark's result.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Timing {
+    pub name: String,
+    pub what: String,
+    pub runs: usize,
+    pub median_ms: f64,
+    pub best_ms: f64,
+    /// Solver statistics or sizes that explain the time.
+    pub detail: String,
+    /// The target, if it sets one, ms.
+    pub target_ms: Option<f64>,
+    /// A peer tool timed on the same input, where one does the same job.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub peer: Option<PeerTiming>,
+}
+
+/// A peer tool's time on the same input as one of our benchmarks.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct PeerTiming {
+    /// Tool and version, and what of it was timed.
+    pub tool: String,
+    pub median_ms: f64,
+}
+
+/// What `data/performance.json` holds.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Performance {
+    pub machine: String,
+    pub cores: usize,
+    pub rustc: String,
+    pub profile: String,
+    /// The code version (provenance::code_version) the timings were taken on.
+    pub code_version: String,
+    pub timings: Vec<Timing>,
+}
+
+pub const PERFORMANCE_FILE: &str = "performance.json";
 
 fn ms(v: f64) -> String {
     if v >= 100.0 { format!("{v:.0}") } else { format!("{v:.2}") }

@@ -8,8 +8,8 @@ use params::building::{RayleighReading, kebab};
 use params::{BuildingFile, Readings};
 use report::{Section, Table, fmt_sig};
 
-use super::{StageOutput, published, reproduced};
-use crate::reproduce::Inputs;
+use super::common::{StageOutput, published, reproduced};
+use crate::inputs::Inputs;
 
 const SECTION: &str = "table1";
 const CODE: &str = "xtask/src/stages/table1.rs (frame::solve, frame::lateral_modes, frame::Rayleigh)";

@@ -14,9 +14,9 @@ use params::study::{ShearReading, StudyReadings, UbDivisor};
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table};
 use study::{Job, Peaks, ratio_row, run_all};
 
+use super::common::{StageOutput, reproduced};
 use super::isolated::frame_and_damping;
-use super::{StageOutput, reproduced};
-use crate::reproduce::Inputs;
+use crate::inputs::Inputs;
 
 const CODE: &str = "xtask/src/stages/table2.rs (study::isolated_peaks / study::linear_peaks)";
 const SECTION: &str = "table2";
@@ -341,7 +341,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                 if ub > cap {
                     flags.push(format!("{} eq {eq}: {:.0} mm", design.key, ub * 1e3));
                 }
-                stats_rows.push(super::solver_stats_row(
+                stats_rows.push(super::common::solver_stats_row(
                     &format!("{} eq {eq}", design.key),
                     "TR-BDF2",
                     &p.stats.unwrap_or_default(),
@@ -350,7 +350,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             }
         }
     }
-    let stats = super::stats_table(
+    let stats = super::common::stats_table(
         "table2-solver-stats",
         "Solver statistics of the 18 isolated runs behind Table 2 (chosen readings; the fixed-base runs are exact first-order-hold solutions); the energy balance is not tracked by the peak study",
         stats_rows,

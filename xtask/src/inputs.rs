@@ -1,0 +1,71 @@
+//! The inputs of `cargo xtask reproduce`, loaded and validated once: the
+//! parameter files, the records, the ledger and the model built from them;
+//! and the loaders of the emulator's file and of the emulated recordings.
+
+use ledger::Ledger;
+use params::lab::EmulatorFile;
+use recording::Recording;
+
+use crate::paths;
+
+/// The inputs every stage may read, loaded and validated once.
+pub struct Inputs {
+    pub building: params::BuildingFile,
+    pub bearing: params::BearingFile,
+    pub study: params::StudyFile,
+    /// The records of the study, per record entry, per component, parsed.
+    pub records: Vec<Vec<motion::Record>>,
+    pub ledger: Ledger,
+    /// The building of data/building.toml, its fixed-base modes solved once.
+    pub model: model::Building,
+}
+
+impl Inputs {
+    pub fn load() -> anyhow::Result<Inputs> {
+        let building_path = paths::data("building.toml");
+        let building =
+            params::BuildingFile::parse(&paths::read_to_string(&building_path)?, &paths::shown(&building_path))?;
+        let bearing_path = paths::data("bearing.toml");
+        let bearing = params::BearingFile::parse(&paths::read_to_string(&bearing_path)?, &paths::shown(&bearing_path))?;
+        let study_path = paths::data("study.toml");
+        let study = params::StudyFile::parse(&paths::read_to_string(&study_path)?, &paths::shown(&study_path))?;
+        anyhow::ensure!(
+            study.readings.damping == bearing.readings.isolated_damping,
+            "{}: readings.damping ({:?}) differs from {} readings.isolated_damping ({:?}); one damping reading serves both",
+            paths::shown(&study_path),
+            study.readings.damping,
+            paths::shown(&bearing_path),
+            bearing.readings.isolated_damping
+        );
+        let records = study
+            .record
+            .iter()
+            .map(|r| {
+                r.components
+                    .iter()
+                    .map(|c| {
+                        let p = paths::data(c);
+                        Ok(motion::parse_at2(&paths::read_to_string(&p)?, &paths::shown(&p))?)
+                    })
+                    .collect::<anyhow::Result<Vec<_>>>()
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        let ledger_path = paths::data("published.toml");
+        let ledger = Ledger::parse(&paths::read_to_string(&ledger_path)?, &paths::shown(&ledger_path))?;
+        let model = model::Building::from_file(&building)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", paths::shown(&building_path)))?;
+        Ok(Inputs { building, bearing, study, records, ledger, model })
+    }
+}
+
+pub fn load_emulator() -> anyhow::Result<EmulatorFile> {
+    let p = paths::data("lab/emulator.toml");
+    Ok(EmulatorFile::parse(&paths::read_to_string(&p)?, &paths::shown(&p))?)
+}
+
+pub fn load_recording(name: &str) -> anyhow::Result<Recording> {
+    let p = paths::data(&format!("lab/{name}"));
+    let bytes = std::fs::read(&p)
+        .map_err(|e| anyhow::anyhow!("cannot read {}: {e} (run `cargo xtask emulate`)", paths::shown(&p)))?;
+    Ok(Recording::from_mcap(&bytes, &paths::shown(&p))?)
+}

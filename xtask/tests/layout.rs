@@ -1,0 +1,183 @@
+//! The layout ARCHITECTURE.md states: no import cycle among xtask's files.
+//! A file's module uses another's when it names it through `crate::`,
+//! `super::` or `self::` (alone or in a `use ...::{...}` group), or, in a
+//! parent module, through a child's name (`identify::run` in `stages/mod.rs`).
+
+mod common;
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use common::root;
+
+type Graph = BTreeMap<String, BTreeSet<String>>;
+
+/// Module paths (`stages::table2`, `crate` for main.rs) and their sources.
+fn modules(dir: &std::path::Path) -> BTreeMap<String, String> {
+    let mut out = BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "rs") {
+                let rel = p.strip_prefix(dir).unwrap().with_extension("");
+                let mut name = rel.to_string_lossy().replace('/', "::");
+                name = name.trim_end_matches("::mod").to_string();
+                if name == "main" {
+                    name = "crate".into();
+                }
+                out.insert(name, std::fs::read_to_string(&p).unwrap());
+            }
+        }
+    }
+    out
+}
+
+/// The module a path like `super::common::X` (written in `from`) lands in:
+/// the longest prefix of it that is a module.
+fn resolve(from: &str, path: &[&str], names: &BTreeSet<String>) -> Option<String> {
+    let mut base: Vec<&str> = if from == "crate" { Vec::new() } else { from.split("::").collect() };
+    let rest = match path.first() {
+        Some(&"crate") => {
+            base.clear();
+            &path[1..]
+        }
+        Some(&"self") => &path[1..],
+        Some(&"super") => {
+            let supers = path.iter().take_while(|p| **p == "super").count();
+            base.truncate(base.len().saturating_sub(supers));
+            &path[supers..]
+        }
+        _ => return None,
+    };
+    for k in (1..=rest.len()).rev() {
+        let cand = base.iter().chain(&rest[..k]).copied().collect::<Vec<_>>().join("::");
+        if names.contains(&cand) {
+            return Some(cand);
+        }
+    }
+    let own = base.join("::");
+    if own.is_empty() { Some("crate".into()) } else { names.contains(&own).then_some(own) }
+}
+
+fn is_ident(b: u8) -> bool {
+    b.is_ascii_alphanumeric() || b == b'_'
+}
+
+fn graph(mods: &BTreeMap<String, String>) -> Graph {
+    let names: BTreeSet<String> = mods.keys().cloned().collect();
+    let mut g = Graph::new();
+    for (m, src) in mods {
+        let edges = g.entry(m.clone()).or_default();
+        let b = src.as_bytes();
+        // Paths such as crate::a::b, super::x, and use groups crate::a::{b, c}.
+        let mut i = 0;
+        while i < b.len() {
+            let at_path = ["crate::", "super::", "self::"].iter().any(|p| b[i..].starts_with(p.as_bytes()));
+            if at_path && (i == 0 || !(is_ident(b[i - 1]) || b[i - 1] == b':')) {
+                let mut j = i;
+                while j < b.len() && (is_ident(b[j]) || b[j] == b':') {
+                    j += 1;
+                }
+                let parts: Vec<&str> = src[i..j].split("::").filter(|s| !s.is_empty()).collect();
+                let mut targets = vec![resolve(m, &parts, &names)];
+                if j < b.len() && b[j] == b'{' {
+                    let end = src[j..].find('}').map_or(b.len(), |k| j + k);
+                    for item in src[j + 1..end].split(',').filter_map(|s| s.split_whitespace().next()) {
+                        let mut p = parts.clone();
+                        p.extend(item.split("::"));
+                        targets.push(resolve(m, &p, &names));
+                    }
+                }
+                edges.extend(targets.into_iter().flatten().filter(|t| t != m));
+                i = j;
+            } else {
+                i += 1;
+            }
+        }
+        // A parent naming a child relatively: `identify::run`.
+        let prefix = if m == "crate" { String::new() } else { format!("{m}::") };
+        for child in
+            names.iter().filter(|c| c.starts_with(&prefix) && c.matches("::").count() == prefix.matches("::").count())
+        {
+            let pat = format!("{}::", child.rsplit("::").next().unwrap());
+            let named = src.match_indices(&pat).any(|(k, _)| k == 0 || !(is_ident(b[k - 1]) || b[k - 1] == b':'));
+            if named && child != m {
+                edges.insert(child.clone());
+            }
+        }
+    }
+    for e in g.values_mut() {
+        e.remove("crate");
+    }
+    g.remove("crate");
+    g
+}
+
+/// One cycle of the graph, if there is one.
+fn cycle(g: &Graph) -> Option<Vec<String>> {
+    fn visit(v: &str, g: &Graph, state: &mut BTreeMap<String, u8>, path: &mut Vec<String>) -> Option<Vec<String>> {
+        state.insert(v.into(), 1);
+        path.push(v.into());
+        for w in g.get(v).into_iter().flatten() {
+            match state.get(w.as_str()) {
+                Some(1) => {
+                    let start = path.iter().position(|p| p == w).unwrap();
+                    let mut c = path[start..].to_vec();
+                    c.push(w.clone());
+                    return Some(c);
+                }
+                Some(_) => {}
+                None => {
+                    if let Some(c) = visit(w, g, state, path) {
+                        return Some(c);
+                    }
+                }
+            }
+        }
+        path.pop();
+        state.insert(v.into(), 2);
+        None
+    }
+    let mut state = BTreeMap::new();
+    for v in g.keys() {
+        if !state.contains_key(v.as_str())
+            && let Some(c) = visit(v, g, &mut state, &mut Vec::new())
+        {
+            return Some(c);
+        }
+    }
+    None
+}
+
+#[test]
+fn no_import_cycle_among_xtask_files() {
+    let g = graph(&modules(&root().join("xtask/src")));
+    assert!(g.len() > 10, "the module walk found too few modules: {:?}", g.keys());
+    assert!(
+        g["stages::table2"].contains("stages::common"),
+        "the edge finder misses `super::common`: {:?}",
+        g["stages::table2"]
+    );
+    if let Some(c) = cycle(&g) {
+        panic!("import cycle: {}", c.join(" -> "));
+    }
+}
+
+#[test]
+fn a_cycle_is_found() {
+    // The shape the layout had: a stage using a sibling that uses it back,
+    // and a parent naming its child while the child uses the parent.
+    let mods: BTreeMap<String, String> = [
+        ("crate", "mod stages;"),
+        ("stages", "pub mod a; pub mod b; pub const ALL: [fn(); 1] = [a::run];"),
+        ("stages::a", "use super::b::helper; pub fn run() {}"),
+        ("stages::b", "pub fn helper() { crate::stages::a::run() }"),
+    ]
+    .into_iter()
+    .map(|(a, b)| (a.to_string(), b.to_string()))
+    .collect();
+    let c = cycle(&graph(&mods)).expect("a -> b -> a is a cycle");
+    assert!(c.contains(&"stages::a".to_string()) && c.contains(&"stages::b".to_string()), "{c:?}");
+}
