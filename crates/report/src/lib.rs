@@ -106,6 +106,17 @@ struct TableView<'a> {
     total_rows: usize,
 }
 
+/// A number as a sentence writes an input value: rounded to six significant
+/// digits, trailing zeros dropped (25, 0.05, 7.58), so that a value taken
+/// from a parameter file reads as it is printed there.
+pub fn fmt_plain(v: f64) -> String {
+    if !v.is_finite() || v == 0.0 {
+        return format!("{v}");
+    }
+    let scale = 10f64.powi(5 - v.abs().log10().floor() as i32);
+    format!("{}", (v * scale).round() / scale)
+}
+
 /// Formats a number with `sig` significant digits, without exponent for
 /// ordinary magnitudes.
 pub fn fmt_sig(v: f64, sig: usize) -> String {
@@ -234,6 +245,20 @@ fn md_cell(value: &tera::Value, _: &std::collections::HashMap<String, tera::Valu
         other => other.to_string(),
     };
     Ok(tera::Value::String(s.replace('|', "\\|").replace('\n', " ")))
+}
+
+#[cfg(test)]
+mod plain_tests {
+    use super::fmt_plain;
+
+    #[test]
+    fn input_values_read_as_printed() {
+        assert_eq!(fmt_plain(1e3 * 0.025), "25");
+        assert_eq!(fmt_plain(0.05), "0.05");
+        assert_eq!(fmt_plain(7.58), "7.58");
+        assert_eq!(fmt_plain(6.0), "6");
+        assert_eq!(fmt_plain(0.0054), "0.0054");
+    }
 }
 
 #[cfg(test)]

@@ -6,7 +6,7 @@ use dynamics::{GroundMotion, InitialState, Method, Response, Structure, Toleranc
 use nalgebra::DVector;
 use params::bearing::{BearingReadings, CharacterisationMass, FovAcceleration, si};
 use params::building::kebab;
-use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_sig};
+use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_plain, fmt_sig};
 
 use super::common::{StageOutput, published, reproduced, sample_times, stats_row, stats_table};
 use crate::inputs::Inputs;
@@ -151,7 +151,10 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         figures: vec![FigureRef {
             figure: Figure {
                 name: "fig08-restoring-force".into(),
-                title: "Fig. 8: restoring force of the bearing, 7.58 kg".into(),
+                title: format!(
+                    "Fig. 8: restoring force of the bearing, {} kg",
+                    fmt_plain(si(&bf.characterisation.equivalent_mass, "characterisation.equivalent_mass", "kg"))
+                ),
                 x_label: "displacement u_b (mm)".into(),
                 y_label: "force (N)".into(),
                 series: vec![
@@ -180,13 +183,15 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         }],
         tables: vec![Table {
             name: "fig08-mass-readings".into(),
-            caption: "Which mass m_t of Eq. (2): the plateau 0.5 m_t g sin(theta) against the text's 3.2 N".into(),
+            caption: format!(
+                "Which mass m_t of Eq. (2): the plateau 0.5 m_t g sin(theta) against the text's {f_pub} N"
+            ),
             header: vec![
                 "m_t reading".into(),
                 "".into(),
                 "m_t (kg)".into(),
                 "plateau (N)".into(),
-                "minus 3.2 N (N)".into(),
+                format!("minus {f_pub} N (N)"),
             ],
             rows: mass_rows,
             shown_rows: 0,
@@ -281,7 +286,16 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         figures: vec![FigureRef {
             figure: Figure {
                 name: "fig09-bearing-free-vibration".into(),
-                title: "Fig. 9: bearing free vibration from 35 mm".into(),
+                title: format!(
+                    "Fig. 9: bearing free vibration from {} mm",
+                    fmt_plain(
+                        1e3 * si(
+                            &bf.characterisation.fv_initial_displacement,
+                            "characterisation.fv_initial_displacement",
+                            "m"
+                        )
+                    )
+                ),
                 x_label: "time (s)".into(),
                 y_label: "acceleration (g)".into(),
                 series: vec![
@@ -375,13 +389,13 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let fig10 = Section {
         anchor: "fig10".into(),
         title: "Fig. 10 — forced vibration of the bearing".into(),
-        status: "numerical and EMULATED measured curves and the 0.05 g check reproduced".into(),
+        status: format!("numerical and EMULATED measured curves and the {acc_pub} g check reproduced"),
         paragraphs: vec![
             format!(
-                "The bearing carrying {:.2} kg on a {} Hz, {} g harmonic base acceleration, from rest. The bearing cannot transmit more than its restoring plus friction force, so its absolute acceleration saturates at g (0.5 sin(theta) + mu_r) = {:.4} g: the text's 'maximum acceleration of approximately 0.05 g'.",
+                "The bearing carrying {:.2} kg on a {} Hz, {} g harmonic base acceleration, from rest. The bearing cannot transmit more than its restoring plus friction force, so its absolute acceleration saturates at g (0.5 sin(theta) + mu_r) = {:.4} g: the text's 'maximum acceleration of approximately {acc_pub} g'.",
                 b.carried_mass_kg, f_hz, fmt_sig(a_g / G, 3), half + b.mu_r
             ),
-            "Which acceleration 'the RB responds with': the absolute acceleration of the bearing reproduces 0.05 g, the acceleration relative to the shaker does not (table below).".into(),
+            format!("Which acceleration 'the RB responds with': the absolute acceleration of the bearing reproduces {acc_pub} g, the acceleration relative to the shaker does not (table below)."),
         ],
         figures: vec![FigureRef {
             figure: Figure {
@@ -400,8 +414,8 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         tables: vec![
             Table {
                 name: "fig10-acceleration-readings".into(),
-                caption: "Absolute or relative acceleration: the steady-state peak against the text's 0.05 g".into(),
-                header: vec!["acceleration reading".into(), "".into(), "peak (g)".into(), "minus 0.05 g (g)".into()],
+                caption: format!("Absolute or relative acceleration: the steady-state peak against the text's {acc_pub} g"),
+                header: vec!["acceleration reading".into(), "".into(), "peak (g)".into(), format!("minus {acc_pub} g (g)")],
                 rows: fig10_rows,
                 shown_rows: 0,
             },

@@ -12,10 +12,10 @@ use frame::{FrameSpec, Rayleigh};
 use nalgebra::{Complex, DMatrix, DVector};
 use params::bearing::{BearingReadings, IsolatedMass, Pull, si};
 use params::building::kebab;
-use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_sig};
+use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_plain, fmt_sig};
 
 use super::bearing::tolerances;
-use super::common::{StageOutput, sample_times, stats_row, stats_table};
+use super::common::{StageOutput, published, sample_times, stats_row, stats_table};
 use crate::inputs::Inputs;
 
 /// The chosen fixed-base frame and its Rayleigh damping (as in Table 1).
@@ -167,6 +167,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let tol = tolerances(inputs);
     let dt = si(&bf.solver.output_interval, "solver.output_interval", "s");
     let u0 = si(&bf.isolated.u0, "isolated.u0", "m");
+    let mu_pub = published(inputs, "text/isolated/mu_r")?;
     let t_fv = si(&bf.isolated.fv_duration, "isolated.fv_duration", "s");
     let s = isolated_structure(inputs, &readings, Discretisation::Levels)?;
     let (_, b) = s.bearing.expect("on_bearings sets the bearing");
@@ -329,7 +330,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
 
     let mut p11 = vec![
         format!(
-            "mu_r by least squares over the five accelerations of the EMULATED recording ({fo}), against the paper's 0.0054: {mu_text}"
+            "mu_r by least squares over the five accelerations of the EMULATED recording ({fo}), against the paper's {mu_pub}: {mu_text}"
         ),
         format!(
             "The chosen frame (Table 1 section) with its base free on the bearings: {} lateral DOFs (base and four floors, Guyan-reduced; see crate `frame::reduced`), base DOF mass {} kg (base plate and its share of the columns), bearing forces of Eqs. (2)-(5) on the base DOF with m_t = {:.3} kg (all the mass above the rollers), mu_r = {}, d = {} mm, theta = {:.1} deg. Released from u0 = {} m at rest and integrated with TR-BDF2 (rtol {:.0e}, atol {:.0e}).",
@@ -344,8 +345,9 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             tol.atol
         ),
         format!(
-            "Readings (table below). 'Pulling the base': a slow pull moves the whole building as a rigid body, so the chosen initial state displaces every DOF by u0 (reading `{}`); displacing the base alone would start the frame with a 25 mm first-storey drift, and its release gives the floor accelerations in the 'base-only' row, far beyond what a bearing transmitting at most about 0.05 g can produce. Damping of the isolated building (reading `{}`): the fixed-base Rayleigh matrix on the storey drifts (no viscous damping of the isolation DOF) or alpha M + beta K on the whole model (the mass term also damps the rigid-body motion on the bearings). No number of Section 5.1 separates the two; Table 2 does, and the reading is chosen there (see the Table 2 section's scores).",
+            "Readings (table below). 'Pulling the base': a slow pull moves the whole building as a rigid body, so the chosen initial state displaces every DOF by u0 (reading `{}`); displacing the base alone would start the frame with a {} mm first-storey drift, and its release gives the floor accelerations in the 'base-only' row, far beyond what a bearing transmitting at most about 0.05 g can produce. Damping of the isolated building (reading `{}`): the fixed-base Rayleigh matrix on the storey drifts (no viscous damping of the isolation DOF) or alpha M + beta K on the whole model (the mass term also damps the rigid-body motion on the bearings). No number of Section 5.1 separates the two; Table 2 does, and the reading is chosen there (see the Table 2 section's scores).",
             kebab(&readings.pull),
+            fmt_plain(1e3 * u0),
             kebab(&readings.isolated_damping)
         ),
     ];
@@ -360,7 +362,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         figures: vec![FigureRef {
             figure: Figure {
                 name: "fig11-isolated-free-vibration".into(),
-                title: "Fig. 11: building on bearings released from 25 mm".into(),
+                title: format!("Fig. 11: building on bearings released from {} mm", fmt_plain(1e3 * u0)),
                 x_label: "time (s)".into(),
                 y_label: "absolute acceleration (g)".into(),
                 series: acc_series(&fv),
@@ -381,7 +383,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         figures: vec![FigureRef {
             figure: Figure {
                 name: "fig12-isolated-random".into(),
-                title: "Fig. 12: building on bearings, 0-6 Hz random base excitation".into(),
+                title: format!("Fig. 12: building on bearings, 0-{} Hz random base excitation", fmt_plain(si(&bf.isolated.random_band_max, "isolated.random_band_max", "Hz"))),
                 x_label: "time (s)".into(),
                 y_label: "absolute acceleration (g)".into(),
                 series: s12,
