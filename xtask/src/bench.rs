@@ -55,7 +55,7 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
         timings.push(t);
     };
 
-    let b = &inputs.building;
+    let b = &inputs.building();
     let spec = b.frame_spec(&b.readings)?;
     if want("eigen") {
         let dofs = spec.assemble(frame::BaseCondition::Fixed)?.dofs.len();
@@ -125,11 +125,11 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
         });
     }
 
-    let s = isolated::isolated_structure(&inputs, &inputs.bearing.readings, Discretisation::Levels)?;
-    let u0 = si(&inputs.bearing.isolated.u0, "isolated.u0", "m");
-    let init = isolated::initial(&s, u0, inputs.bearing.readings.pull);
-    let t_end = si(&inputs.bearing.isolated.fv_duration, "isolated.fv_duration", "s");
-    let t = sample_times(t_end, si(&inputs.bearing.solver.output_interval, "solver.output_interval", "s"));
+    let s = isolated::isolated_structure(&inputs, &inputs.bearing().readings, Discretisation::Levels)?;
+    let u0 = si(&inputs.bearing().isolated.u0, "isolated.u0", "m");
+    let init = isolated::initial(&s, u0, inputs.bearing().readings.pull);
+    let t_end = si(&inputs.bearing().isolated.fv_duration, "isolated.fv_duration", "s");
+    let t = sample_times(t_end, si(&inputs.bearing().solver.output_interval, "solver.output_interval", "s"));
     let tol = tolerances(&inputs);
     for (name, method, what, target) in [
         ("fig11", Method::TrBdf2(tol), "Fig. 11 free vibration on bearings, TR-BDF2", Some(10.0)),
@@ -155,8 +155,8 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
         });
     }
     if want("fig11-full") {
-        let full = isolated::isolated_structure(&inputs, &inputs.bearing.readings, Discretisation::Full)?;
-        let init_full = isolated::initial(&full, u0, inputs.bearing.readings.pull);
+        let full = isolated::isolated_structure(&inputs, &inputs.bearing().readings, Discretisation::Full)?;
+        let init_full = isolated::initial(&full, u0, inputs.bearing().readings.pull);
         let mut st = dynamics::SolverStats::default();
         let (m, best) = median_ms(few, || {
             st = simulate(&full, &GroundMotion::None, &init_full, &t, Method::TrBdf2(tol))?.stats;

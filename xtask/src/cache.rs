@@ -1,7 +1,9 @@
 //! The stage cache of `cargo xtask reproduce`: a stage's output is kept
 //! under `target/xtask-cache/<stage>.json` (or `--cache DIR`) with the key it was computed
-//! for, a hash of the stage's name, the code version and the SHA-256 of
-//! every input file it reads.  A stage whose key matches is not rerun.
+//! for: the stage's name, the code version and the SHA-256 of every input
+//! file the stage read while it ran (recorded by `paths::tracking`, not
+//! listed by hand, so that a stage cannot depend on a file its key does not
+//! hold).  A stage whose recorded inputs and code are unchanged is not rerun.
 //!
 //! A cache file that does not parse, whose key is not its own, or whose
 //! payload does not match the checksum written beside it is reported as
@@ -53,7 +55,8 @@ struct Entry {
 
 /// Whether a stage runs, and why.
 pub enum Decision {
-    Cached(Box<StageOutput>),
+    /// The output, and the inputs it was computed from (unchanged).
+    Cached(Box<StageOutput>, Vec<InputFile>),
     Run(String),
 }
 
@@ -70,10 +73,11 @@ fn file(dir: &Path, stage: &str) -> PathBuf {
     dir.join(format!("{stage}.json"))
 }
 
-/// Looks the stage up: its cached output when the key matches and the
-/// entry is intact, otherwise the reason it must run.
-pub fn lookup(dir: &Path, key: &StageKey) -> Decision {
-    let p = file(dir, &key.stage);
+/// Looks the stage up: its cached output when the code version and every
+/// input it read last time are unchanged and the entry is intact,
+/// otherwise the reason it must run.
+pub fn lookup(dir: &Path, stage: &str, code_version: &str) -> Decision {
+    let p = file(dir, stage);
     let text = match std::fs::read_to_string(&p) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Decision::Run("no cached result".into()),
@@ -83,40 +87,33 @@ pub fn lookup(dir: &Path, key: &StageKey) -> Decision {
     let Ok(entry) = serde_json::from_str::<Entry>(&text) else {
         return damaged("not a cache entry");
     };
-    if entry.key_digest != entry.key.digest() {
+    if entry.key_digest != entry.key.digest() || entry.key.stage != stage {
         return damaged("its key does not match its digest");
     }
     if hex(&Sha256::digest(entry.payload.as_bytes())) != entry.payload_sha256 {
         return damaged("payload checksum mismatch");
     }
-    if entry.key != *key {
-        return Decision::Run(what_changed(&entry.key, key));
+    let mut why = Vec::new();
+    if entry.key.code_version != code_version {
+        why.push(format!("code changed ({} -> {code_version})", entry.key.code_version));
+    }
+    let mut files = Vec::new();
+    for (path, sha) in &entry.key.inputs {
+        match InputFile::of_read(path) {
+            Ok(f) if f.sha256 == *sha => files.push(f),
+            Ok(f) if f.sha256 == "absent" => why.push(format!("{path} removed")),
+            Ok(_) if sha == "absent" => why.push(format!("new input {path}")),
+            Ok(_) => why.push(format!("{path} changed")),
+            Err(e) => why.push(format!("{path} unreadable ({e})")),
+        }
+    }
+    if !why.is_empty() {
+        return Decision::Run(why.join(", "));
     }
     match serde_json::from_str::<StageOutput>(&entry.payload) {
-        Ok(out) => Decision::Cached(Box::new(out)),
+        Ok(out) => Decision::Cached(Box::new(out), files),
         Err(e) => damaged(&format!("payload does not parse: {e}")),
     }
-}
-
-/// Names what differs between the cached key and the current one.
-fn what_changed(old: &StageKey, new: &StageKey) -> String {
-    let mut why = Vec::new();
-    if old.code_version != new.code_version {
-        why.push(format!("code changed ({} -> {})", old.code_version, new.code_version));
-    }
-    for (path, sha) in &new.inputs {
-        match old.inputs.iter().find(|(p, _)| p == path) {
-            None => why.push(format!("new input {path}")),
-            Some((_, s)) if s != sha => why.push(format!("{path} changed")),
-            Some(_) => {}
-        }
-    }
-    for (path, _) in &old.inputs {
-        if !new.inputs.iter().any(|(p, _)| p == path) {
-            why.push(format!("input {path} no longer read"));
-        }
-    }
-    if why.is_empty() { "key changed".into() } else { why.join(", ") }
 }
 
 /// Stores a stage's output.  Returns a note when the output cannot be

@@ -15,7 +15,7 @@ use crate::{output, paths};
 pub fn recordings(inputs: &Inputs, e: &EmulatorFile) -> anyhow::Result<Vec<(&'static str, Recording)>> {
     // The emulated frame: experimental frequencies and damping, shapes and
     // participation factors of our numerical model.
-    let b = &inputs.building;
+    let b = &inputs.building();
     let spec = b.frame_spec(&b.readings)?;
     let asm = spec.assemble(frame::BaseCondition::Fixed)?;
     let modes = frame::lateral_modes(&asm, &frame::solve(&asm)?, spec.storeys());
@@ -84,7 +84,7 @@ pub fn recordings(inputs: &Inputs, e: &EmulatorFile) -> anyhow::Result<Vec<(&'st
 fn bearing_tests(inputs: &Inputs, sensors: &SensorSpec) -> anyhow::Result<Vec<(&'static str, Recording)>> {
     use crate::stages::{bearing::single_bearing, bearing::tolerances, isolated};
     use lab::tests_of_bearing::{Measured, Sensor, dynamic_test, force_displacement_test};
-    let bf = &inputs.bearing;
+    let bf = &inputs.bearing();
     let b = bf.characterisation_bearing(&bf.readings)?;
     let fs = 500.0;
     let tol = dynamics::Tolerances { rtol: 1e-8, atol: 1e-11, ..tolerances(inputs) };

@@ -9,18 +9,64 @@ use recording::Recording;
 use crate::paths;
 
 /// The inputs every stage may read, loaded and validated once.
+///
+/// The fields are private: a stage reaches them through the accessors,
+/// which note the file behind each (`paths::note_read`), so that a stage's
+/// cache key holds every input it used.
 pub struct Inputs {
-    pub building: params::BuildingFile,
-    pub bearing: params::BearingFile,
-    pub study: params::StudyFile,
+    building: params::BuildingFile,
+    bearing: params::BearingFile,
+    study: params::StudyFile,
     /// The records of the study, per record entry, per component, parsed.
-    pub records: Vec<Vec<motion::Record>>,
-    pub ledger: Ledger,
+    records: Vec<Vec<motion::Record>>,
+    ledger: Ledger,
     /// The building of data/building.toml, its fixed-base modes solved once.
-    pub model: model::Building,
+    model: model::Building,
 }
 
 impl Inputs {
+    /// data/building.toml.
+    pub fn building(&self) -> &params::BuildingFile {
+        paths::note_read("building.toml");
+        &self.building
+    }
+
+    /// data/bearing.toml.
+    pub fn bearing(&self) -> &params::BearingFile {
+        paths::note_read("bearing.toml");
+        &self.bearing
+    }
+
+    /// data/study.toml.
+    pub fn study(&self) -> &params::StudyFile {
+        paths::note_read("study.toml");
+        &self.study
+    }
+
+    /// The study's records (data/study.toml names them), per record entry,
+    /// per component.
+    pub fn records(&self) -> &[Vec<motion::Record>] {
+        paths::note_read("study.toml");
+        for r in &self.study.record {
+            for c in &r.components {
+                paths::note_read(c);
+            }
+        }
+        &self.records
+    }
+
+    /// data/published.toml.
+    pub fn ledger(&self) -> &Ledger {
+        paths::note_read("published.toml");
+        &self.ledger
+    }
+
+    /// The building of data/building.toml.
+    pub fn model(&self) -> &model::Building {
+        paths::note_read("building.toml");
+        &self.model
+    }
+
     pub fn load() -> anyhow::Result<Inputs> {
         let building_path = paths::data("building.toml");
         let building =
@@ -60,12 +106,11 @@ impl Inputs {
 
 pub fn load_emulator() -> anyhow::Result<EmulatorFile> {
     let p = paths::data("lab/emulator.toml");
-    Ok(EmulatorFile::parse(&paths::read_to_string(&p)?, &paths::shown(&p))?)
+    Ok(EmulatorFile::parse(&paths::read_data("lab/emulator.toml")?, &paths::shown(&p))?)
 }
 
 pub fn load_recording(name: &str) -> anyhow::Result<Recording> {
-    let p = paths::data(&format!("lab/{name}"));
-    let bytes = std::fs::read(&p)
-        .map_err(|e| anyhow::anyhow!("cannot read {}: {e} (run `cargo xtask emulate`)", paths::shown(&p)))?;
-    Ok(Recording::from_mcap(&bytes, &paths::shown(&p))?)
+    let file = format!("lab/{name}");
+    let bytes = paths::read_data_bytes(&file).map_err(|e| anyhow::anyhow!("{e} (run `cargo xtask emulate`)"))?;
+    Ok(Recording::from_mcap(&bytes, &paths::shown(&paths::data(&file)))?)
 }

@@ -68,6 +68,16 @@ pub struct InputFile {
 
 impl InputFile {
     /// Hashes the file and, for an MCAP recording, reads its test metadata.
+    /// An input a stage looked for: its hash, or `absent` when it is not
+    /// there (a stage may read an optional file; its appearing must rerun it).
+    pub fn of_read(rel: &str) -> anyhow::Result<InputFile> {
+        if paths::resolve(rel).exists() {
+            InputFile::of(rel)
+        } else {
+            Ok(InputFile { path: rel.into(), sha256: "absent".into(), emulated: None, seed: None })
+        }
+    }
+
     pub fn of(rel: &str) -> anyhow::Result<InputFile> {
         let bytes = std::fs::read(paths::resolve(rel)).map_err(|e| anyhow::anyhow!("cannot read {rel}: {e}"))?;
         let sha256 = hex(&Sha256::digest(&bytes));

@@ -29,9 +29,9 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
     let mut sections = Vec::new();
     let mut reproduced = Vec::new();
     let readings = serde_json::json!({
-        "data/building.toml": inputs.building.readings,
-        "data/bearing.toml": inputs.bearing.readings,
-        "data/study.toml": inputs.study.readings,
+        "data/building.toml": inputs.building().readings,
+        "data/bearing.toml": inputs.bearing().readings,
+        "data/study.toml": inputs.study().readings,
     });
     let mut manifest = provenance::Manifest { code_version: code.clone(), readings, stages: Vec::new() };
     let cache_dir = opts.cache_dir.clone().unwrap_or_else(cache::default_dir);
@@ -39,21 +39,23 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
     for stage in stages::ALL {
         bar.set_message(format!("stage {}", stage.name));
         let t0 = Instant::now();
-        let files: Vec<provenance::InputFile> = (stage.inputs)(&inputs)
-            .into_iter()
-            .map(|p| provenance::InputFile::of(&p))
-            .collect::<anyhow::Result<_>>()?;
-        let key = cache::StageKey::new(stage.name, &code, &files);
-        let decision =
-            if opts.force { cache::Decision::Run("--force".into()) } else { cache::lookup(&cache_dir, &key) };
-        let (mut out, what) = match decision {
-            cache::Decision::Cached(out) => {
-                (*out, format!("skipped: inputs and code unchanged, output from {}", paths::shown(&cache_dir)))
+        let decision = if opts.force {
+            cache::Decision::Run("--force".into())
+        } else {
+            cache::lookup(&cache_dir, stage.name, &code)
+        };
+        let (mut out, files, what) = match decision {
+            cache::Decision::Cached(out, files) => {
+                (*out, files, format!("skipped: inputs and code unchanged, output from {}", paths::shown(&cache_dir)))
             }
             cache::Decision::Run(why) => {
-                let out = (stage.run)(&inputs).with_context(|| format!("stage `{}`", stage.name))?;
+                let (out, reads) = paths::tracking(|| (stage.run)(&inputs));
+                let out = out.with_context(|| format!("stage `{}`", stage.name))?;
+                let files: Vec<provenance::InputFile> =
+                    reads.iter().map(|p| provenance::InputFile::of_read(p)).collect::<anyhow::Result<_>>()?;
+                let key = cache::StageKey::new(stage.name, &code, &files);
                 let note = cache::store(&cache_dir, &key, &out)?;
-                (out, format!("ran: {why}{}", note.map_or(String::new(), |n| format!(" ({n})"))))
+                (out, files, format!("ran: {why}{}", note.map_or(String::new(), |n| format!(" ({n})"))))
             }
         };
         let line = format!(
@@ -67,9 +69,13 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
                     .iter()
                     .map(|f| match (f.emulated, f.seed) {
                         (Some(true), Some(seed)) => {
-                            format!("{} (sha256 {}, EMULATED, seed {seed})", f.path, &f.sha256[..12])
+                            format!(
+                                "{} (sha256 {}, EMULATED, seed {seed})",
+                                f.path,
+                                f.sha256.get(..12).unwrap_or(&f.sha256)
+                            )
                         }
-                        _ => format!("{} (sha256 {})", f.path, &f.sha256[..12]),
+                        _ => format!("{} (sha256 {})", f.path, f.sha256.get(..12).unwrap_or(&f.sha256)),
                     })
                     .collect::<Vec<_>>()
                     .join(", ")
@@ -116,7 +122,7 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
         reproduced.extend(out.reproduced);
     }
     bar.finish_and_clear();
-    let checks = inputs.ledger.evaluate(&reproduced)?;
+    let checks = inputs.ledger().evaluate(&reproduced)?;
     let summary = ledger::summarise(&checks);
     let report_input = report::ReportInput {
         title: "Roller seismic isolation bearings: reproduction report".into(),

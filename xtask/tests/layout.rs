@@ -181,3 +181,24 @@ fn a_cycle_is_found() {
     let c = cycle(&graph(&mods)).expect("a -> b -> a is a cycle");
     assert!(c.contains(&"stages::a".to_string()) && c.contains(&"stages::b".to_string()), "{c:?}");
 }
+
+/// A stage's cache key is what it read through the tracked readers
+/// (`paths::read_data*`, `paths::data_exists`, the `Inputs` accessors, the
+/// loaders of `inputs.rs`): a stage that opened a file any other way would
+/// depend on it without the cache knowing. None does.
+#[test]
+fn stages_read_files_only_through_the_tracked_readers() {
+    let untracked = ["std::fs::", "fs::read", "File::open", "paths::read_to_string", ".exists()", "identify::analyse("];
+    for (name, src) in modules(&root().join("xtask/src")).into_iter().filter(|(n, _)| n.starts_with("stages")) {
+        for (i, line) in src.lines().enumerate() {
+            let code = line.split("//").next().unwrap_or("");
+            if let Some(pat) = untracked.iter().find(|p| code.contains(**p)) {
+                panic!(
+                    "{name}, line {}: `{pat}` reads a file the stage's cache key would not hold: {}",
+                    i + 1,
+                    line.trim()
+                );
+            }
+        }
+    }
+}

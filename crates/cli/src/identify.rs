@@ -224,15 +224,23 @@ pub enum Loaded {
 }
 
 fn load(path: &Path, args: &IdentifyArgs) -> anyhow::Result<Loaded> {
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", display(path)))?;
+    load_bytes(&bytes, path, args)
+}
+
+/// A file's bytes as an input: MCAP by the extension of `path`, otherwise
+/// CSV (an FRF export or a time series), with the unit rule applied;
+/// `path` names it in errors. No I/O.
+pub fn load_bytes(bytes: &[u8], path: &Path, args: &IdentifyArgs) -> anyhow::Result<Loaded> {
     let origin = display(path);
     let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
     if ext == "mcap" {
-        let bytes = std::fs::read(path).with_context(|| format!("cannot read {origin}"))?;
-        return Ok(Loaded::Series(Recording::from_mcap(&bytes, &origin)?));
+        return Ok(Loaded::Series(Recording::from_mcap(bytes, &origin)?));
     }
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {origin}"))?;
-    if recording::frf::is_frf_csv(&text) {
-        let m = recording::frf::parse_frf_csv(&text, &origin)?;
+    let text =
+        std::str::from_utf8(bytes).with_context(|| format!("{origin}: not UTF-8 text (a CSV file was expected)"))?;
+    if recording::frf::is_frf_csv(text) {
+        let m = recording::frf::parse_frf_csv(text, &origin)?;
         let mut kind = None;
         for (c, u) in m.channels.iter().zip(&m.units) {
             let unit = recording::resolve_unit(&origin, c, u, &args.units, &FRF_UNITS).map_err(|e| match e {
@@ -257,7 +265,7 @@ fn load(path: &Path, args: &IdentifyArgs) -> anyhow::Result<Loaded> {
             h,
         )));
     }
-    Ok(Loaded::Series(Recording::from_csv_with_units(&text, &origin, &args.units)?))
+    Ok(Loaded::Series(Recording::from_csv_with_units(text, &origin, &args.units)?))
 }
 
 /// The record of a recording: the force channel and every response of one

@@ -21,7 +21,7 @@ pub fn single_bearing(b: BearingParams) -> Structure {
 }
 
 pub fn tolerances(inputs: &Inputs) -> Tolerances {
-    let s = &inputs.bearing.solver;
+    let s = &inputs.bearing().solver;
     Tolerances { rtol: si(&s.rtol, "solver.rtol", "1"), atol: si(&s.atol, "solver.atol", "1"), ..Tolerances::default() }
 }
 
@@ -60,7 +60,7 @@ fn half_cycle_amplitudes(r: &Response) -> Vec<f64> {
 }
 
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
-    let bf = &inputs.bearing;
+    let bf = &inputs.bearing();
     let readings = bf.readings;
     let b = bf.characterisation_bearing(&readings)?;
     let tol = tolerances(inputs);
@@ -96,7 +96,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             })
             .collect::<anyhow::Result<_>>()?;
     let tol8 = inputs
-        .ledger
+        .ledger()
         .get("text/restoring_force_max")
         .and_then(|e| e.tolerance.clone())
         .ok_or_else(|| anyhow::anyhow!("ledger: text/restoring_force_max has no tolerance"))?;

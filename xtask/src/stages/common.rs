@@ -25,7 +25,7 @@ pub fn preamble() -> Vec<String> {
 /// The published value of a ledger entry, for scoring readings (never as an
 /// input to a result).
 pub fn published(inputs: &Inputs, id: &str) -> anyhow::Result<f64> {
-    inputs.ledger.get(id).map(|e| e.published).ok_or_else(|| anyhow::anyhow!("the ledger has no entry `{id}`"))
+    inputs.ledger().get(id).map(|e| e.published).ok_or_else(|| anyhow::anyhow!("the ledger has no entry `{id}`"))
 }
 
 pub fn reproduced(id: impl Into<String>, value: f64, section: &str, code: &str) -> Reproduced {

@@ -27,17 +27,17 @@ fn in_unit(field: &str, q: &Quantity, value: f64, unit: &str) -> anyhow::Result<
 }
 
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
-    let bf = &inputs.bearing;
+    let bf = &inputs.bearing();
     let e = crate::inputs::load_emulator()?;
     let design = |key: &str| {
         inputs
-            .study
+            .study()
             .design
             .iter()
             .find(|d| d.key == key)
             .ok_or_else(|| anyhow::anyhow!("data/study.toml has no design `{key}`"))
     };
-    let f = &inputs.building.frame;
+    let f = &inputs.building().frame;
     let added_mass = f
         .added_mass
         .as_ref()
@@ -109,7 +109,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     ];
     let mut rep = Vec::new();
     for (id, field, section, q) in scalars {
-        let unit = &inputs.ledger.get(id).ok_or_else(|| anyhow::anyhow!("the ledger has no `{id}`"))?.unit;
+        let unit = &inputs.ledger().get(id).ok_or_else(|| anyhow::anyhow!("the ledger has no `{id}`"))?.unit;
         rep.push(reproduced(id, in_unit(field, q, q.value, unit)?, section, &format!("{CODE}: {field}")));
     }
     let rate = &e.impact.sample_rate;
@@ -128,7 +128,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         let scalar_view = Quantity { value: 0.0, unit: q.unit.clone(), source: q.source.clone(), note: None };
         for (i, v) in q.value.iter().enumerate() {
             let id = format!("{prefix}{}", i + 1);
-            let unit = &inputs.ledger.get(&id).ok_or_else(|| anyhow::anyhow!("the ledger has no `{id}`"))?.unit;
+            let unit = &inputs.ledger().get(&id).ok_or_else(|| anyhow::anyhow!("the ledger has no `{id}`"))?.unit;
             rep.push(reproduced(
                 id,
                 in_unit(field, &scalar_view, *v, unit)?,

@@ -20,7 +20,7 @@ use crate::inputs::Inputs;
 
 /// The chosen fixed-base frame and its Rayleigh damping (as in Table 1).
 pub fn frame_and_damping(inputs: &Inputs) -> anyhow::Result<(FrameSpec, Rayleigh)> {
-    Ok((inputs.model.spec.clone(), inputs.model.rayleigh))
+    Ok((inputs.model().spec.clone(), inputs.model().rayleigh))
 }
 
 /// The building on bearings under `readings`, in the given discretisation.
@@ -29,8 +29,8 @@ pub fn isolated_structure(
     readings: &BearingReadings,
     disc: Discretisation,
 ) -> anyhow::Result<Structure> {
-    let m = &inputs.model;
-    Ok(m.on_bearings(m.bearing(&inputs.bearing, readings)?, readings.isolated_damping, disc)?)
+    let m = &inputs.model();
+    Ok(m.on_bearings(m.bearing(inputs.bearing(), readings)?, readings.isolated_damping, disc)?)
 }
 
 /// The released state after a pull to u0; the pull loaded the pre-slip spring.
@@ -84,7 +84,7 @@ struct RkStudy {
 
 fn explicit_study(inputs: &Inputs, readings: &BearingReadings, t_end: f64, dt: f64) -> anyhow::Result<RkStudy> {
     let tol = tolerances(inputs);
-    let u0 = si(&inputs.bearing.isolated.u0, "isolated.u0", "m");
+    let u0 = si(&inputs.bearing().isolated.u0, "isolated.u0", "m");
     let mut rows = Vec::new();
     let mut notes = Vec::new();
     for (disc, name, budget) in [
@@ -162,7 +162,7 @@ fn explicit_study(inputs: &Inputs, readings: &BearingReadings, t_end: f64, dt: f
 }
 
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
-    let bf = &inputs.bearing;
+    let bf = &inputs.bearing();
     let readings = bf.readings;
     let tol = tolerances(inputs);
     let dt = si(&bf.solver.output_interval, "solver.output_interval", "s");

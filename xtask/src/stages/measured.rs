@@ -10,7 +10,9 @@ use report::{FigureRef, Origin, Section, Table};
 use super::common::StageOutput;
 use crate::inputs::Inputs;
 use crate::paths;
-use roller_cli::identify::{Analysis, IdentifyArgs, analyse, stabilisation_figure, synthesis_figure};
+use roller_cli::identify::{
+    Analysis, IdentifyArgs, analyse_loaded, load_bytes, stabilisation_figure, synthesis_figure,
+};
 
 /// One test set: its files, the options a user would give, and its caption.
 pub struct MeasuredSet {
@@ -54,14 +56,6 @@ pub const SETS: &[MeasuredSet] = &[
         note: "A roving-excitation set of three FRFs; its header carries no unit, so the unit the curation infers is passed as --unit '*=(m/s^2)/N'. The 0 Hz line (real-valued junk) is outside every band.",
     },
 ];
-
-pub fn input_files() -> Vec<String> {
-    let mut v: Vec<String> = SETS.iter().flat_map(|s| s.files.iter().map(|f| format!("data/{f}"))).collect();
-    if paths::data("measured/sdypy-ema.json").exists() {
-        v.push("data/measured/sdypy-ema.json".into());
-    }
-    v
-}
 
 fn args_of(set: &MeasuredSet) -> IdentifyArgs {
     IdentifyArgs {
@@ -132,7 +126,14 @@ pub fn run(_inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let mut tables = Vec::new();
     let mut figures = Vec::new();
     for set in SETS {
-        let a = analyse(&args_of(set))?;
+        let args = args_of(set);
+        let loaded = args
+            .files
+            .iter()
+            .zip(set.files)
+            .map(|(p, f)| Ok((paths::shown(p), load_bytes(&paths::read_data_bytes(f)?, p, &args)?)))
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        let a = analyse_loaded(loaded, &args)?;
         paragraphs.push(format!(
             "{}: {} Method: {}. Band {:.2}-{:.2} Hz ({} lines, {} FRFs), {} orders up to {}, {} physical poles of which {} stable, synthesis error {:.1} %.{}",
             set.title,
@@ -187,10 +188,10 @@ pub fn run(_inputs: &Inputs) -> anyhow::Result<StageOutput> {
 /// sdypy-EMA's results beside ours, from data/measured/sdypy-ema.json.
 fn sdypy_table() -> anyhow::Result<Option<Table>> {
     let p = paths::data("measured/sdypy-ema.json");
-    if !p.exists() {
+    if !paths::data_exists("measured/sdypy-ema.json") {
         return Ok(None);
     }
-    let v: serde_json::Value = serde_json::from_str(&paths::read_to_string(&p)?)?;
+    let v: serde_json::Value = serde_json::from_str(&paths::read_data("measured/sdypy-ema.json")?)?;
     let mut rows = Vec::new();
     for (set, modes) in v["sets"].as_object().into_iter().flatten() {
         for m in modes.as_array().into_iter().flatten() {

@@ -57,12 +57,12 @@ fn ms(v: f64) -> String {
 pub fn run(_inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let p = paths::data(PERFORMANCE_FILE);
     let origin = paths::shown(&p);
-    let perf: Option<Performance> = match std::fs::read_to_string(&p) {
-        Ok(text) => Some(serde_json::from_str(&text).map_err(|e| {
+    let perf: Option<Performance> = if paths::data_exists(PERFORMANCE_FILE) {
+        Some(serde_json::from_str(&paths::read_data(PERFORMANCE_FILE)?).map_err(|e| {
             anyhow::anyhow!("{origin}: not a performance record ({e}); rerun `cargo xtask bench --record`")
-        })?),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
-        Err(e) => anyhow::bail!("cannot read {origin}: {e}"),
+        })?)
+    } else {
+        None
     };
     let Some(perf) = perf else {
         return Ok(StageOutput {

@@ -46,7 +46,7 @@ fn freq_cells(f: &[f64]) -> Vec<String> {
 }
 
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
-    let b = &inputs.building;
+    let b = &inputs.building();
     let chosen = b.readings;
     let target: Vec<f64> =
         (1..=MODES).map(|n| published(inputs, &format!("table1/mode{n}/f_num"))).collect::<anyhow::Result<_>>()?;

@@ -50,9 +50,9 @@ struct Results {
 
 /// The bearing of each design, with m_t and the friction model of data/bearing.toml.
 pub fn design_bearings(inputs: &Inputs) -> anyhow::Result<Vec<(String, String, BearingParams)>> {
-    let base = inputs.model.bearing(&inputs.bearing, &inputs.bearing.readings)?;
+    let base = inputs.model().bearing(inputs.bearing(), &inputs.bearing().readings)?;
     inputs
-        .study
+        .study()
         .design
         .iter()
         .enumerate()
@@ -72,14 +72,14 @@ pub fn design_bearings(inputs: &Inputs) -> anyhow::Result<Vec<(String, String, B
 }
 
 pub fn study_tolerances(inputs: &Inputs) -> Tolerances {
-    let s = &inputs.study.solver;
+    let s = &inputs.study().solver;
     Tolerances { rtol: si(&s.rtol, "solver.rtol", "1"), atol: si(&s.atol, "solver.atol", "1"), ..Tolerances::default() }
 }
 
 fn compute(inputs: &Inputs) -> anyhow::Result<Results> {
-    let r = &inputs.study.readings;
+    let r = &inputs.study().readings;
     let mut variants = Vec::new();
-    for (ri, comps) in inputs.records.iter().enumerate() {
+    for (ri, comps) in inputs.records().iter().enumerate() {
         for ci in 0..comps.len() {
             variants.push(Variant { record: ri, component: ci, factor: 1.0 });
             for f in &r.compression_candidates {
@@ -102,7 +102,7 @@ fn compute(inputs: &Inputs) -> anyhow::Result<Results> {
                 .collect::<Result<Vec<_>, _>>()
         })
         .collect::<Result<_, _>>()?;
-    let records: Vec<&motion::Record> = variants.iter().map(|v| &inputs.records[v.record][v.component]).collect();
+    let records: Vec<&motion::Record> = variants.iter().map(|v| &inputs.records()[v.record][v.component]).collect();
     let mut jobs = Vec::new();
     for (v, rec) in variants.iter().zip(&records) {
         jobs.push(Job { structure: &fixed_s, dt_s: rec.dt_s / v.factor, accel_m_s2: &rec.accel_m_s2 });
@@ -137,7 +137,7 @@ fn compute(inputs: &Inputs) -> anyhow::Result<Results> {
 fn cells(inputs: &Inputs, res: &Results, readings: &StudyReadings) -> BTreeMap<String, f64> {
     let mut out = BTreeMap::new();
     let di = res.dampings.iter().position(|d| *d == readings.damping).expect("every damping reading is computed");
-    for (ri, rec) in inputs.study.record.iter().enumerate() {
+    for (ri, rec) in inputs.study().record.iter().enumerate() {
         for (k, eq) in rec.earthquakes.iter().enumerate() {
             let factor = if k == 0 { 1.0 } else { readings.compression_factor };
             let comp = readings.components[ri] - 1;
@@ -152,7 +152,7 @@ fn cells(inputs: &Inputs, res: &Results, readings: &StudyReadings) -> BTreeMap<S
                 .iter()
                 .position(|v| v.record == ri && v.component == comp && v.factor == 1.0)
                 .expect("every record is computed as recorded");
-            for (d, design) in inputs.study.design.iter().enumerate() {
+            for (d, design) in inputs.study().design.iter().enumerate() {
                 let p = &res.isolated[d][di][vi];
                 for (resp, v) in ratio_row(f, p, res.pgd_m[vi], res.pgd_m[v0], readings) {
                     out.insert(format!("table2/{}/eq{eq}/{resp}", design.key), v);
@@ -168,7 +168,7 @@ fn rms_log(inputs: &Inputs, c: &BTreeMap<String, f64>, filter: &dyn Fn(&str) -> 
     let mut s = 0.0;
     let mut n = 0;
     for (id, v) in c.iter().filter(|(id, _)| filter(id)) {
-        let p = inputs.ledger.get(id).map_or(f64::NAN, |e| e.published);
+        let p = inputs.ledger().get(id).map_or(f64::NAN, |e| e.published);
         s += (v / p).ln().powi(2);
         n += 1;
     }
@@ -215,14 +215,14 @@ fn label(r: &StudyReadings) -> String {
 
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let res = compute(inputs)?;
-    let chosen = inputs.study.readings.clone();
+    let chosen = inputs.study().readings.clone();
     let ours = cells(inputs, &res, &chosen);
     let is_ub = |id: &str| id.ends_with("/ub");
     let not_ub = |id: &str| !id.ends_with("/ub");
     let any = |_: &str| true;
 
     // Every combination, scored over all 162 cells.
-    let combos = all_combinations(&chosen, inputs.study.record.len());
+    let combos = all_combinations(&chosen, inputs.study().record.len());
     let mut scored: Vec<(f64, StudyReadings)> =
         combos.iter().map(|r| (rms_log(inputs, &cells(inputs, &res, r), &any), r.clone())).collect();
     scored.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| label(&a.1).cmp(&label(&b.1))));
@@ -249,7 +249,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             format!("{:.3}", rms_log(inputs, &c, &not_ub)),
         ]);
     };
-    for (ri, rec) in inputs.study.record.iter().enumerate() {
+    for (ri, rec) in inputs.study().record.iter().enumerate() {
         for k in 1..=rec.components.len() {
             let mut r = chosen.clone();
             r.components[ri] = k;
@@ -294,13 +294,13 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
 
     // Table 2 as ours / published.
     let mut t2_rows = Vec::new();
-    let designs = &inputs.study.design;
-    for resp in study::response_names(inputs.model.storeys()) {
+    let designs = &inputs.study().design;
+    for resp in study::response_names(inputs.model().storeys()) {
         let mut row = vec![resp.clone()];
         for d in designs {
             for eq in 1..=6 {
                 let id = format!("table2/{}/eq{eq}/{resp}", d.key);
-                let e = inputs.ledger.get(&id).ok_or_else(|| anyhow::anyhow!("ledger has no {id}"))?;
+                let e = inputs.ledger().get(&id).ok_or_else(|| anyhow::anyhow!("ledger has no {id}"))?;
                 let v = ours[&id];
                 let ok = e.tolerance.as_ref().is_some_and(|t| ledger::within(t, e.published, v));
                 row.push(format!("{:.2} / {}{}", v, e.published, if ok { "" } else { " ✗" }));
@@ -323,11 +323,11 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     };
 
     // Capacity flags.
-    let cap = si(&inputs.bearing.bearing.capacity, "bearing.capacity", "m");
+    let cap = si(&inputs.bearing().bearing.capacity, "bearing.capacity", "m");
     let di = res.dampings.iter().position(|d| *d == chosen.damping).expect("computed");
     let mut flags = Vec::new();
     let mut stats_rows = Vec::new();
-    for (ri, rec) in inputs.study.record.iter().enumerate() {
+    for (ri, rec) in inputs.study().record.iter().enumerate() {
         for (k, eq) in rec.earthquakes.iter().enumerate() {
             let factor = if k == 0 { 1.0 } else { chosen.compression_factor };
             let vi = res
@@ -358,7 +358,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
 
     // Ours against published.
     let scatter: Vec<(f64, f64)> =
-        ours.iter().map(|(id, v)| (inputs.ledger.get(id).map_or(f64::NAN, |e| e.published), *v)).collect();
+        ours.iter().map(|(id, v)| (inputs.ledger().get(id).map_or(f64::NAN, |e| e.published), *v)).collect();
     let max = scatter.iter().fold(0.0f64, |m, (a, b)| m.max(*a).max(*b));
     let fig = Figure {
         name: "table2-ours-vs-published".into(),
@@ -379,8 +379,8 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     // Response spectra of the six inputs.
     let periods: Vec<f64> = (0..80).map(|i| 0.02 * (100.0f64).powf(i as f64 / 79.0)).collect();
     let mut spectra = Vec::new();
-    for (ri, rec) in inputs.study.record.iter().enumerate() {
-        let r = &inputs.records[ri][chosen.components[ri] - 1];
+    for (ri, rec) in inputs.study().record.iter().enumerate() {
+        let r = &inputs.records()[ri][chosen.components[ri] - 1];
         for (k, eq) in rec.earthquakes.iter().enumerate() {
             let rr = if k == 0 { r.clone() } else { r.compressed(chosen.compression_factor) };
             let sp = motion::response_spectrum(&rr, &periods, 0.05);
@@ -462,7 +462,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let mut below = Vec::new();
     let mut fds = Vec::new();
     for eq in 1..=6 {
-        for resp in &study::response_names(inputs.model.storeys())[1..] {
+        for resp in &study::response_names(inputs.model().storeys())[1..] {
             below.push((ours[&format!("table2/theta2/eq{eq}/{resp}")], ours[&format!("table2/theta5/eq{eq}/{resp}")]));
         }
         fds.push((ours[&format!("table2/theta2_fds/eq{eq}/ub")], ours[&format!("table2/theta2/eq{eq}/ub")]));
@@ -490,7 +490,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         .filter(|(id, _)| is_ub(id))
         .filter(|(id, v)| {
             inputs
-                .ledger
+                .ledger()
                 .get(id)
                 .and_then(|e| e.tolerance.as_ref().map(|t| ledger::within(t, e.published, **v)))
                 .unwrap_or(false)
@@ -572,15 +572,15 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
 /// are repeated.
 fn friction_law_readings(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyhow::Result<(Table, String)> {
     use bearing::FrictionModel::{PreSlip, VelocityThreshold};
-    let readings = &inputs.bearing.readings;
+    let readings = &inputs.bearing().readings;
     let chosen_pair = (readings.friction, readings.sliding_friction);
     let (spec, ray) = frame_and_damping(inputs)?;
     let designs = design_bearings(inputs)?;
     let tol = study_tolerances(inputs);
-    let published = |id: &str| inputs.ledger.get(id).map_or(f64::NAN, |e| e.published);
+    let published = |id: &str| inputs.ledger().get(id).map_or(f64::NAN, |e| e.published);
     let device_keys: Vec<&str> = designs.iter().filter(|d| d.2.sliding_force_n > 0.0).map(|d| d.0.as_str()).collect();
     let on_device = |id: &str| device_keys.iter().any(|k| id.starts_with(&format!("table2/{k}/")));
-    let combos = all_combinations(chosen, inputs.study.record.len());
+    let combos = all_combinations(chosen, inputs.study().record.len());
     let mut rows = Vec::new();
     let mut scores = Vec::new();
     for pair in [(PreSlip, PreSlip), (PreSlip, VelocityThreshold), (VelocityThreshold, VelocityThreshold)] {
@@ -604,7 +604,7 @@ fn friction_law_readings(inputs: &Inputs, res: &Results, chosen: &StudyReadings)
         for per_damping in &structures {
             for s in per_damping {
                 for v in &res.variants {
-                    let rec = &inputs.records[v.record][v.component];
+                    let rec = &inputs.records()[v.record][v.component];
                     jobs.push(Job { structure: s, dt_s: rec.dt_s / v.factor, accel_m_s2: &rec.accel_m_s2 });
                 }
             }
@@ -717,8 +717,8 @@ fn tolerance_sensitivity(inputs: &Inputs, chosen: &StudyReadings) -> anyhow::Res
     let b0 = design_bearings(inputs)?.first().ok_or_else(|| anyhow::anyhow!("data/study.toml names no design"))?.2;
     let s0 = on_bearings(&spec, &ray, chosen.damping, b0, Discretisation::Levels)?;
     let mut runs = Vec::new();
-    for (ri, rec) in inputs.study.record.iter().enumerate() {
-        let r = &inputs.records[ri][chosen.components[ri] - 1];
+    for (ri, rec) in inputs.study().record.iter().enumerate() {
+        let r = &inputs.records()[ri][chosen.components[ri] - 1];
         for (k, eq) in rec.earthquakes.iter().enumerate() {
             let factor = if k == 0 { 1.0 } else { chosen.compression_factor };
             runs.push((*eq, Job { structure: &s0, dt_s: r.dt_s / factor, accel_m_s2: &r.accel_m_s2 }));
@@ -816,7 +816,7 @@ fn design_chart(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyho
     let (spec, ray) = frame_and_damping(inputs)?;
     let base = design_bearings(inputs)?.first().map(|d| d.2).ok_or_else(|| anyhow::anyhow!("no design"))?;
     let mut inputs6 = Vec::new();
-    for (ri, rec) in inputs.study.record.iter().enumerate() {
+    for (ri, rec) in inputs.study().record.iter().enumerate() {
         for k in 0..rec.earthquakes.len() {
             let factor = if k == 0 { 1.0 } else { chosen.compression_factor };
             let comp = chosen.components[ri] - 1;
@@ -825,7 +825,7 @@ fn design_chart(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyho
                 .iter()
                 .position(|v| v.record == ri && v.component == comp && v.factor == factor)
                 .expect("computed");
-            let r = &inputs.records[ri][comp];
+            let r = &inputs.records()[ri][comp];
             inputs6.push((vi, r.dt_s / factor, &r.accel_m_s2));
         }
     }
@@ -866,7 +866,7 @@ fn design_chart(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyho
         })
         .collect();
     let paper: Vec<(f64, f64)> = inputs
-        .study
+        .study()
         .design
         .iter()
         .filter_map(|d| {
@@ -881,7 +881,7 @@ fn design_chart(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyho
         style: Style::Markers,
         points: paper,
     });
-    let cap = si(&inputs.bearing.bearing.capacity, "bearing.capacity", "m") * 1e3;
+    let cap = si(&inputs.bearing().bearing.capacity, "bearing.capacity", "m") * 1e3;
     let within: Vec<String> = points
         .iter()
         .filter(|(_, (ub, _))| *ub <= cap)
@@ -908,7 +908,7 @@ fn design_chart(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyho
 /// The runs behind Table 2 under the chosen readings only (6 fixed-base and
 /// 18 isolated), for the benchmark; returns the number of runs.
 pub fn chosen_runs(inputs: &Inputs) -> anyhow::Result<usize> {
-    let chosen = &inputs.study.readings;
+    let chosen = &inputs.study().readings;
     let (spec, ray) = frame_and_damping(inputs)?;
     let fixed = fixed_base(&spec, &ray, Discretisation::Levels)?;
     let iso: Vec<Structure> = design_bearings(inputs)?
@@ -916,8 +916,8 @@ pub fn chosen_runs(inputs: &Inputs) -> anyhow::Result<usize> {
         .map(|(_, _, b)| on_bearings(&spec, &ray, chosen.damping, *b, Discretisation::Levels))
         .collect::<Result<_, _>>()?;
     let mut jobs = Vec::new();
-    for (ri, rec) in inputs.study.record.iter().enumerate() {
-        let r = &inputs.records[ri][chosen.components[ri] - 1];
+    for (ri, rec) in inputs.study().record.iter().enumerate() {
+        let r = &inputs.records()[ri][chosen.components[ri] - 1];
         for k in 0..rec.earthquakes.len() {
             let dt = if k == 0 { r.dt_s } else { r.dt_s / chosen.compression_factor };
             jobs.push(Job { structure: &fixed, dt_s: dt, accel_m_s2: &r.accel_m_s2 });
@@ -935,15 +935,15 @@ pub fn chosen_runs(inputs: &Inputs) -> anyhow::Result<usize> {
 /// The first record's first earthquake on the first design's bearings, as
 /// Table 2 runs it: for the "one isolated earthquake run" benchmark.
 pub fn one_isolated_run(inputs: &Inputs) -> anyhow::Result<(String, dynamics::SolverStats)> {
-    let chosen = &inputs.study.readings;
+    let chosen = &inputs.study().readings;
     let (spec, ray) = frame_and_damping(inputs)?;
     let (_, design, b) = design_bearings(inputs)?
         .into_iter()
         .next()
         .ok_or_else(|| anyhow::anyhow!("data/study.toml names no design"))?;
     let s = on_bearings(&spec, &ray, chosen.damping, b, Discretisation::Levels)?;
-    let rec = inputs.study.record.first().ok_or_else(|| anyhow::anyhow!("data/study.toml names no record"))?;
-    let r = &inputs.records[0][chosen.components[0] - 1];
+    let rec = inputs.study().record.first().ok_or_else(|| anyhow::anyhow!("data/study.toml names no record"))?;
+    let r = &inputs.records()[0][chosen.components[0] - 1];
     let p = study::isolated_peaks(&s, r.dt_s, &r.accel_m_s2, &study_tolerances(inputs))?;
     let name = format!("earthquake {} ({}), {design}, {} samples", rec.earthquakes[0], rec.name, r.accel_m_s2.len());
     Ok((name, p.stats.unwrap_or_default()))
