@@ -8,6 +8,8 @@
 
 #![warn(missing_docs)]
 
+pub mod table2;
+
 use dynamics::{
     FirstOrderHold, GroundMotion, InitialState, Method, SolveError, SolverStats, Structure, Tolerances, simulate,
 };

@@ -10,44 +10,17 @@ use dynamics::{Structure, Tolerances};
 use frame::BaseCondition;
 use params::bearing::{IsolatedDamping as DampingReading, si};
 use params::building::kebab;
-use params::study::{ShearReading, StudyReadings, UbDivisor};
+use params::study::{ShearReading, StudyReadings};
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table};
-use study::{Job, Peaks, ratio_row, run_all};
+use study::{Job, Peaks, run_all};
 
 use super::common::{StageOutput, reproduced};
 use super::isolated::frame_and_damping;
 use crate::inputs::Inputs;
+use study::table2::{Results, UB_DIVISORS, all_combinations, label};
 
 const CODE: &str = "xtask/src/stages/table2.rs (study::isolated_peaks / study::linear_peaks)";
 const SECTION: &str = "table2";
-const UB_DIVISORS: [UbDivisor; 7] = [
-    UbDivisor::FixedTopFloorDisplacement,
-    UbDivisor::FixedFirstFloorDisplacement,
-    UbDivisor::PeakGroundDisplacement,
-    UbDivisor::AbsoluteOverPeakGroundDisplacement,
-    UbDivisor::PeakGroundDisplacementAsRecorded,
-    UbDivisor::AbsoluteOverPeakGroundDisplacementAsRecorded,
-    UbDivisor::Centimetres,
-];
-
-/// A ground-motion variant: record entry, component (0-based), compression.
-#[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
-struct Variant {
-    record: usize,
-    component: usize,
-    factor: f64,
-}
-
-#[derive(Clone)]
-struct Results {
-    variants: Vec<Variant>,
-    fixed: Vec<Peaks>,
-    /// Indexed `[design][damping reading][variant]`.
-    isolated: Vec<Vec<Vec<Peaks>>>,
-    pgd_m: Vec<f64>,
-    dampings: Vec<DampingReading>,
-}
-
 /// The bearing of each design, with m_t and the friction model of data/bearing.toml.
 pub fn design_bearings(inputs: &Inputs) -> anyhow::Result<Vec<(String, String, BearingParams)>> {
     let base = inputs.model().bearing(inputs.bearing(), &inputs.bearing().readings)?;
@@ -76,141 +49,21 @@ pub fn study_tolerances(inputs: &Inputs) -> Tolerances {
     Tolerances { rtol: si(&s.rtol, "solver.rtol", "1"), atol: si(&s.atol, "solver.atol", "1"), ..Tolerances::default() }
 }
 
+/// The whole study on the paper's inputs (`study::table2::compute`).
 fn compute(inputs: &Inputs) -> anyhow::Result<Results> {
-    let r = &inputs.study().readings;
-    let mut variants = Vec::new();
-    for (ri, comps) in inputs.records().iter().enumerate() {
-        for ci in 0..comps.len() {
-            variants.push(Variant { record: ri, component: ci, factor: 1.0 });
-            for f in &r.compression_candidates {
-                if *f != 1.0 {
-                    variants.push(Variant { record: ri, component: ci, factor: *f });
-                }
-            }
-        }
-    }
-    let (spec, ray) = frame_and_damping(inputs)?;
-    let fixed_s = fixed_base(&spec, &ray, Discretisation::Levels)?;
-    let dampings = vec![DampingReading::SuperstructureRelative, DampingReading::RayleighWhole];
-    let designs = design_bearings(inputs)?;
-    let iso_s: Vec<Vec<Structure>> = designs
-        .iter()
-        .map(|(_, _, b)| {
-            dampings
-                .iter()
-                .map(|d| on_bearings(&spec, &ray, *d, *b, Discretisation::Levels))
-                .collect::<Result<Vec<_>, _>>()
-        })
-        .collect::<Result<_, _>>()?;
-    let records: Vec<&motion::Record> = variants.iter().map(|v| &inputs.records()[v.record][v.component]).collect();
-    let mut jobs = Vec::new();
-    for (v, rec) in variants.iter().zip(&records) {
-        jobs.push(Job { structure: &fixed_s, dt_s: rec.dt_s / v.factor, accel_m_s2: &rec.accel_m_s2 });
-    }
-    for per_design in &iso_s {
-        for s in per_design {
-            for (v, rec) in variants.iter().zip(&records) {
-                jobs.push(Job { structure: s, dt_s: rec.dt_s / v.factor, accel_m_s2: &rec.accel_m_s2 });
-            }
-        }
-    }
-    let tol = study_tolerances(inputs);
-    let mut results = run_all(&jobs, &tol).into_iter();
-    let nv = variants.len();
-    let mut take = |n: usize| -> anyhow::Result<Vec<Peaks>> {
-        (0..n).map(|_| Ok(results.next().expect("one result per job")?)).collect()
-    };
-    let fixed = take(nv)?;
-    let mut isolated = Vec::new();
-    for _ in &designs {
-        let mut per = Vec::new();
-        for _ in &dampings {
-            per.push(take(nv)?);
-        }
-        isolated.push(per);
-    }
-    let pgd_m = fixed.iter().map(|f| f.base_absolute_displacement_m).collect();
-    Ok(Results { variants, fixed, isolated, pgd_m, dampings })
+    let designs: Vec<BearingParams> = design_bearings(inputs)?.into_iter().map(|d| d.2).collect();
+    let candidates = &inputs.study().readings.compression_candidates;
+    Ok(study::table2::compute(inputs.model(), &designs, inputs.records(), candidates, &study_tolerances(inputs))?)
 }
 
-/// The 162 cells of Table 2 under one combination of readings, by ledger id.
+/// The cells under `readings`, by ledger id.
 fn cells(inputs: &Inputs, res: &Results, readings: &StudyReadings) -> BTreeMap<String, f64> {
-    let mut out = BTreeMap::new();
-    let di = res.dampings.iter().position(|d| *d == readings.damping).expect("every damping reading is computed");
-    for (ri, rec) in inputs.study().record.iter().enumerate() {
-        for (k, eq) in rec.earthquakes.iter().enumerate() {
-            let factor = if k == 0 { 1.0 } else { readings.compression_factor };
-            let comp = readings.components[ri] - 1;
-            let vi = res
-                .variants
-                .iter()
-                .position(|v| v.record == ri && v.component == comp && v.factor == factor)
-                .expect("every variant is computed");
-            let f = &res.fixed[vi];
-            let v0 = res
-                .variants
-                .iter()
-                .position(|v| v.record == ri && v.component == comp && v.factor == 1.0)
-                .expect("every record is computed as recorded");
-            for (d, design) in inputs.study().design.iter().enumerate() {
-                let p = &res.isolated[d][di][vi];
-                for (resp, v) in ratio_row(f, p, res.pgd_m[vi], res.pgd_m[v0], readings) {
-                    out.insert(format!("table2/{}/eq{eq}/{resp}", design.key), v);
-                }
-            }
-        }
-    }
-    out
+    study::table2::cells(inputs.study(), res, readings)
 }
 
-/// rms of ln(ours / published) over the cells whose id passes `filter`.
+/// The score of `c` against the ledger (published values only compared against).
 fn rms_log(inputs: &Inputs, c: &BTreeMap<String, f64>, filter: &dyn Fn(&str) -> bool) -> f64 {
-    let mut s = 0.0;
-    let mut n = 0;
-    for (id, v) in c.iter().filter(|(id, _)| filter(id)) {
-        let p = inputs.ledger().get(id).map_or(f64::NAN, |e| e.published);
-        s += (v / p).ln().powi(2);
-        n += 1;
-    }
-    (s / n.max(1) as f64).sqrt()
-}
-
-fn all_combinations(base: &StudyReadings, n_records: usize) -> Vec<StudyReadings> {
-    let mut comps: Vec<Vec<usize>> = vec![vec![]];
-    for _ in 0..n_records {
-        comps = comps.into_iter().flat_map(|c| (1..=2).map(move |k| [c.clone(), vec![k]].concat())).collect();
-    }
-    let mut out = Vec::new();
-    for c in &comps {
-        for f in &base.compression_candidates {
-            for ub in UB_DIVISORS {
-                for shear in [ShearReading::Inertial, ShearReading::Elastic] {
-                    for damping in [DampingReading::SuperstructureRelative, DampingReading::RayleighWhole] {
-                        out.push(StudyReadings {
-                            components: c.clone(),
-                            compression_factor: *f,
-                            ub_divisor: ub,
-                            shear,
-                            damping,
-                            ..base.clone()
-                        });
-                    }
-                }
-            }
-        }
-    }
-    out
-}
-
-fn label(r: &StudyReadings) -> String {
-    format!(
-        "components {:?}, time step / {}, u_b / {}, {} shear, {} damping",
-        r.components,
-        r.compression_factor,
-        kebab(&r.ub_divisor),
-        kebab(&r.shear),
-        kebab(&r.damping)
-    )
+    study::table2::rms_log(c, &|id| inputs.ledger().get(id).map(|e| e.published), filter)
 }
 
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
