@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
-use crate::provenance::InputFile;
+use crate::provenance::{InputFile, hex};
 use crate::stages::common::StageOutput;
 use crate::{output, paths};
 
@@ -58,10 +58,6 @@ pub enum Decision {
     /// The output, and the inputs it was computed from (unchanged).
     Cached(Box<StageOutput>, Vec<InputFile>),
     Run(String),
-}
-
-fn hex(bytes: &[u8]) -> String {
-    bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// Where the cache lives unless `--cache DIR` says otherwise.

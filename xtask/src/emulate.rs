@@ -15,10 +15,7 @@ use crate::{output, paths};
 pub fn recordings(inputs: &Inputs, e: &EmulatorFile) -> anyhow::Result<Vec<(&'static str, Recording)>> {
     // The emulated frame: experimental frequencies and damping, shapes and
     // participation factors of our numerical model.
-    let b = &inputs.building();
-    let spec = b.frame_spec(&b.readings)?;
-    let asm = spec.assemble(frame::BaseCondition::Fixed)?;
-    let modes = frame::lateral_modes(&asm, &frame::solve(&asm)?, spec.storeys());
+    let modes = &inputs.model().modes;
     let f = e.frame.frequency.si_positive("frame.frequency", "Hz")?;
     let fsd = e.frame.frequency_sd.si_positive("frame.frequency_sd", "Hz")?;
     let z = e.frame.damping.si_positive("frame.damping", "1")?;

@@ -10,7 +10,8 @@ use sha2::{Digest, Sha256};
 
 use crate::paths;
 
-fn hex(bytes: &[u8]) -> String {
+/// Lower-case hexadecimal of a digest.
+pub fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 

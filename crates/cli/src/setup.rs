@@ -37,11 +37,7 @@ impl Setup {
         let bearing =
             model.bearing(&bearing_file, &bearing_file.readings).map_err(|e| anyhow::anyhow!("{shown_r}: {e}"))?;
         let s = &bearing_file.solver;
-        let tolerances = Tolerances {
-            rtol: params::bearing::si(&s.rtol, "solver.rtol", "1"),
-            atol: params::bearing::si(&s.atol, "solver.atol", "1"),
-            ..Tolerances::default()
-        };
+        let tolerances = model::solver_tolerances(&s.rtol, &s.atol);
         let output_interval_s = params::bearing::si(&s.output_interval, "solver.output_interval", "s");
         let capacity_m = params::bearing::si(&bearing_file.bearing.capacity, "bearing.capacity", "m");
         Ok(Setup { building_file, bearing_file, building: model, bearing, tolerances, output_interval_s, capacity_m })

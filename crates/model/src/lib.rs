@@ -137,6 +137,16 @@ impl Building {
     }
 }
 
+/// TR-BDF2 tolerances from a parameter file's `[solver]` rtol and atol
+/// (validated at parse time), the other settings the defaults.
+pub fn solver_tolerances(rtol: &params::Quantity, atol: &params::Quantity) -> dynamics::Tolerances {
+    dynamics::Tolerances {
+        rtol: params::bearing::si(rtol, "solver.rtol", "1"),
+        atol: params::bearing::si(atol, "solver.atol", "1"),
+        ..dynamics::Tolerances::default()
+    }
+}
+
 /// The state released after a slow pull of the base to `u0_m` (m): the
 /// whole building or the base alone displaced, at rest, with the bearing's
 /// pre-slip spring loaded in the pull's direction (Fig. 11).

@@ -22,7 +22,7 @@ pub fn single_bearing(b: BearingParams) -> Structure {
 
 pub fn tolerances(inputs: &Inputs) -> Tolerances {
     let s = &inputs.bearing().solver;
-    Tolerances { rtol: si(&s.rtol, "solver.rtol", "1"), atol: si(&s.atol, "solver.atol", "1"), ..Tolerances::default() }
+    model::solver_tolerances(&s.rtol, &s.atol)
 }
 
 /// Quasi-static force-displacement cycle 0 -> +A -> -A -> +A: the pre-slip

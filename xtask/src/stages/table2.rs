@@ -7,7 +7,6 @@ use std::collections::BTreeMap;
 use bearing::{BearingParams, G};
 use dynamics::building::{Discretisation, fixed_base, on_bearings};
 use dynamics::{Structure, Tolerances};
-use frame::BaseCondition;
 use params::bearing::{IsolatedDamping as DampingReading, si};
 use params::building::kebab;
 use params::study::{ShearReading, StudyReadings};
@@ -46,7 +45,7 @@ pub fn design_bearings(inputs: &Inputs) -> anyhow::Result<Vec<(String, String, B
 
 pub fn study_tolerances(inputs: &Inputs) -> Tolerances {
     let s = &inputs.study().solver;
-    Tolerances { rtol: si(&s.rtol, "solver.rtol", "1"), atol: si(&s.atol, "solver.atol", "1"), ..Tolerances::default() }
+    model::solver_tolerances(&s.rtol, &s.atol)
 }
 
 /// The whole study on the paper's inputs (`study::table2::compute`).
@@ -245,10 +244,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             });
         }
     }
-    let (spec, _) = frame_and_damping(inputs)?;
-    let asm = spec.assemble(BaseCondition::Fixed)?;
-    let modes = frame::lateral_modes(&asm, &frame::solve(&asm)?, spec.storeys());
-    let t1 = 1.0 / modes[0].frequency_hz;
+    let t1 = 1.0 / inputs.model().modes[0].frequency_hz;
     let peak = spectra.iter().flat_map(|s| s.points.iter().map(|p| p.1)).fold(0.0f64, f64::max);
     spectra.push(Series {
         label: format!("fixed-base T1 = {t1:.3} s"),
