@@ -591,6 +591,7 @@ pub fn stabilisation_figure(name: &str, title: &str, a: &Analysis) -> Figure {
                 .filter(|p| p.stability == *c)
                 .map(|p| (p.frequency_hz, p.order as f64))
                 .collect(),
+            ..Default::default()
         })
         .filter(|s| !s.points.is_empty())
         .collect();
@@ -599,6 +600,7 @@ pub fn stabilisation_figure(name: &str, title: &str, a: &Analysis) -> Figure {
         origin: Origin::Numerical,
         style: Style::Markers,
         points: model.modes.iter().map(|m| (m.frequency_hz, m.order as f64)).collect(),
+        ..Default::default()
     });
     Figure {
         name: name.into(),
@@ -606,6 +608,7 @@ pub fn stabilisation_figure(name: &str, title: &str, a: &Analysis) -> Figure {
         x_label: "frequency (Hz)".into(),
         y_label: "model order".into(),
         series,
+        ..Default::default()
     }
 }
 
@@ -630,6 +633,7 @@ pub fn synthesis_figure(name: &str, title: &str, a: &Analysis, measured_origin: 
             origin: measured_origin,
             style: Style::Line,
             points: model.fit.lines.iter().map(|&l| (set.freq_hz[l], db(set.h[o][i][l]))).collect(),
+            ..Default::default()
         });
         series.push(Series {
             label: format!("{} LSFD synthesis", model.frf_names[f]),
@@ -642,6 +646,7 @@ pub fn synthesis_figure(name: &str, title: &str, a: &Analysis, measured_origin: 
                 .zip(&model.fit.synthesis[f])
                 .map(|(&l, v)| (set.freq_hz[l], db(*v)))
                 .collect(),
+            ..Default::default()
         });
     }
     Figure {
@@ -650,6 +655,7 @@ pub fn synthesis_figure(name: &str, title: &str, a: &Analysis, measured_origin: 
         x_label: "frequency (Hz)".into(),
         y_label: format!("|H| (dB re 1 {unit})"),
         series,
+        ..Default::default()
     }
 }
 

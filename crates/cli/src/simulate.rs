@@ -289,6 +289,7 @@ fn figures(stem: &str, s: &Structure, r: &Response) -> [Figure; 2] {
                 origin: Origin::Numerical,
                 style: Style::Line,
                 points: r.t_s.iter().zip(&field[d]).map(|(t, v)| (*t, *v)).collect(),
+                ..Default::default()
             })
             .collect()
     };
@@ -299,6 +300,7 @@ fn figures(stem: &str, s: &Structure, r: &Response) -> [Figure; 2] {
             x_label: "time (s)".into(),
             y_label: "u (m)".into(),
             series: series(&r.u_m),
+            ..Default::default()
         },
         Figure {
             name: format!("{stem}-acceleration"),
@@ -306,6 +308,7 @@ fn figures(stem: &str, s: &Structure, r: &Response) -> [Figure; 2] {
             x_label: "time (s)".into(),
             y_label: "a_abs (m/s^2)".into(),
             series: series(&r.a_abs_m_s2),
+            ..Default::default()
         },
     ]
 }

@@ -8,8 +8,9 @@ use serde::{Deserialize, Serialize};
 use crate::ReportError;
 
 /// How a series is drawn.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum Style {
+    #[default]
     Line,
     LineWithMarkers,
     Markers,
@@ -18,30 +19,49 @@ pub enum Style {
 
 /// Whether a series is computed by our model, identified from a recording,
 /// or drawn from an emulated recording.  Shown in the legend.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum Origin {
+    #[default]
     Numerical,
     EmulatedMeasurement,
     Measured,
 }
 
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, Default)]
 pub struct Series {
     pub label: String,
     pub origin: Origin,
     pub style: Style,
     pub points: Vec<(f64, f64)>,
+    /// The panel it is drawn in, 0 at the top, when the figure stacks
+    /// panels that share the x-axis (`Figure::panel_y_labels`).
+    #[serde(default)]
+    pub panel: usize,
+    /// Text written beside each point (for example the parameter the point
+    /// was computed for); empty for none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub point_labels: Vec<String>,
 }
 
 /// One figure of the paper (or of our own), with axis labels carrying units.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, Default)]
 pub struct Figure {
     /// File stem, named after the paper's figure: `fig03-mode-shapes`.
     pub name: String,
     pub title: String,
     pub x_label: String,
+    /// The y-axis label of the (first) panel.
     pub y_label: String,
     pub series: Vec<Series>,
+    /// The y-axis labels of the panels below the first, for a figure of
+    /// stacked panels sharing the x-axis; empty for one panel.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub panel_y_labels: Vec<String>,
+    /// Logarithmic x and y axes (non-positive values are left out).
+    #[serde(default)]
+    pub log_x: bool,
+    #[serde(default)]
+    pub log_y: bool,
 }
 
 const PALETTE: [RGBColor; 6] = [

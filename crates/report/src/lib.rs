@@ -285,7 +285,9 @@ mod tests {
                 origin: Origin::Numerical,
                 style: Style::LineWithMarkers,
                 points: vec![(0.0, 1.0), (1.0, 2.0)],
+                ..Default::default()
             }],
+            ..Default::default()
         };
         let svg = f.to_svg().unwrap();
         assert!(svg.starts_with("<svg"));

@@ -163,20 +163,24 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                         origin: Origin::Numerical,
                         style: Style::Line,
                         points: eq2,
+                        ..Default::default()
                     },
                     Series {
                         label: "Eqs. (2)+(3), slow cycle, numerical".into(),
                         origin: Origin::Numerical,
                         style: Style::Dashed,
                         points: cycle,
+                        ..Default::default()
                     },
                     Series {
                         label: "load cell against LVDT".into(),
                         origin: Origin::EmulatedMeasurement,
                         style: Style::Line,
                         points: measured8,
+                        ..Default::default()
                     },
                 ],
+                ..Default::default()
             },
             caption: "Fig. 8: restoring force against displacement, numerical and measured (EMULATED recording)."
                 .into(),
@@ -304,14 +308,17 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                         origin: Origin::EmulatedMeasurement,
                         style: Style::Line,
                         points: m9,
+                        ..Default::default()
                     },
                     Series {
                         label: "bearing, numerical".into(),
                         origin: Origin::Numerical,
                         style: Style::Dashed,
                         points: a9,
+                        ..Default::default()
                     },
                 ],
+                ..Default::default()
             },
             caption:
                 "Fig. 9: acceleration of the bearing in free vibration, measured (EMULATED recording) and numerical."
@@ -404,10 +411,10 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                 x_label: "time (s)".into(),
                 y_label: "acceleration (g)".into(),
                 series: vec![
-                    Series { label: "base (shaker) input".into(), origin: Origin::Numerical, style: Style::Dashed, points: base10 },
-                    Series { label: "bearing, absolute".into(), origin: Origin::EmulatedMeasurement, style: Style::Line, points: m10 },
-                    Series { label: "bearing, absolute, numerical".into(), origin: Origin::Numerical, style: Style::Dashed, points: a10 },
-                ],
+                    Series { label: "base (shaker) input".into(), origin: Origin::Numerical, style: Style::Dashed, points: base10, ..Default::default() },
+                    Series { label: "bearing, absolute".into(), origin: Origin::EmulatedMeasurement, style: Style::Line, points: m10, ..Default::default() },
+                    Series { label: "bearing, absolute, numerical".into(), origin: Origin::Numerical, style: Style::Dashed, points: a10, ..Default::default() },
+                ], ..Default::default()
             },
             caption: "Fig. 10: absolute acceleration of the bearing under harmonic base excitation, measured (EMULATED recording) and numerical.".into(),
         }],

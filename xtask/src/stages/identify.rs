@@ -228,14 +228,17 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                         origin: Origin::EmulatedMeasurement,
                         style: Style::Line,
                         points: measured,
+                        ..Default::default()
                     },
                     Series {
                         label: "numerical".into(),
                         origin: Origin::Numerical,
                         style: Style::Dashed,
                         points: numerical,
+                        ..Default::default()
                     },
                 ],
+                ..Default::default()
             },
             caption: "Fig. 4: FRF of the fourth floor, measured (EMULATED recording) against numerical.".into(),
         }],
@@ -272,12 +275,14 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                 origin: Origin::Numerical,
                 style: Style::LineWithMarkers,
                 points: pn,
+                ..Default::default()
             });
             series.push(Series {
                 label: format!("mode {} identified", m + 1),
                 origin: Origin::EmulatedMeasurement,
                 style: Style::Markers,
                 points: pe,
+                ..Default::default()
             });
         }
     }
@@ -295,7 +300,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                 title: "Fig. 3: lateral mode shapes, fixed base".into(),
                 x_label: "normalised lateral displacement (-)".into(),
                 y_label: "height above base (m)".into(),
-                series,
+                series, ..Default::default()
             },
             caption: "Fig. 3: first three mode shapes, numerical and identified from the EMULATED impact recording.".into(),
         }],
@@ -349,14 +354,17 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                         origin: Origin::EmulatedMeasurement,
                         style: Style::Line,
                         points: window(meas2),
+                        ..Default::default()
                     },
                     Series {
                         label: "floor 2 numerical".into(),
                         origin: Origin::Numerical,
                         style: Style::Dashed,
                         points: window(&num2),
+                        ..Default::default()
                     },
                 ],
+                ..Default::default()
             },
             caption: format!(
                 "Fig. 5: second-storey acceleration between {t0} and {t1} s, measured (EMULATED recording) against numerical."

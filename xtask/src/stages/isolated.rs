@@ -214,12 +214,14 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                 origin: Origin::EmulatedMeasurement,
                 style: Style::Line,
                 points: t11.iter().zip(&meas[dof]).map(|(t, a)| (*t, a / G)).collect(),
+                ..Default::default()
             });
             v.push(Series {
                 label: format!("{label}, numerical"),
                 origin: Origin::Numerical,
                 style: Style::Dashed,
                 points: r.t_s.iter().zip(r.a_abs_of(dof)).map(|(t, a)| (*t, a / G)).collect(),
+                ..Default::default()
             });
         }
         v
@@ -288,6 +290,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         origin: Origin::Numerical,
         style: Style::Dashed,
         points: t12.iter().zip(&ag).map(|(t, a)| (*t, a / G)).collect(),
+        ..Default::default()
     }];
     let rr = crate::inputs::load_recording("isolated-random.mcap")?;
     let top = rr.channel_in(&format!("floor{}_accel", n - 1), "m/s^2", "data/lab/isolated-random.mcap")?;
@@ -296,12 +299,14 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         origin: Origin::EmulatedMeasurement,
         style: Style::Line,
         points: top.samples.iter().enumerate().map(|(i, a)| (i as f64 / rr.meta.sample_rate_hz, a / G)).collect(),
+        ..Default::default()
     });
     s12.push(Series {
         label: format!("floor {}, numerical", n - 1),
         origin: Origin::Numerical,
         style: Style::Dashed,
         points: rnd.t_s.iter().zip(rnd.a_abs_of(n - 1)).map(|(t, a)| (*t, a / G)).collect(),
+        ..Default::default()
     });
 
     let study = explicit_study(inputs, &readings, t_fv, dt)?;
@@ -365,7 +370,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                 title: format!("Fig. 11: building on bearings released from {} mm", fmt_plain(1e3 * u0)),
                 x_label: "time (s)".into(),
                 y_label: "absolute acceleration (g)".into(),
-                series: acc_series(&fv),
+                series: acc_series(&fv), ..Default::default()
             },
             caption: "Fig. 11: absolute accelerations of the base and the top floor of the building on bearings in free vibration, measured (EMULATED recording) and numerical.".into(),
         }],
@@ -386,7 +391,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                 title: format!("Fig. 12: building on bearings, 0-{} Hz random base excitation", fmt_plain(si(&bf.isolated.random_band_max, "isolated.random_band_max", "Hz"))),
                 x_label: "time (s)".into(),
                 y_label: "absolute acceleration (g)".into(),
-                series: s12,
+                series: s12, ..Default::default()
             },
             caption: "Fig. 12: ground input and absolute acceleration of the top floor of the building on bearings, measured (EMULATED recording) and numerical.".into(),
         }],

@@ -218,14 +218,22 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         x_label: "published ratio (-)".into(),
         y_label: "reproduced ratio (-)".into(),
         series: vec![
-            Series { label: "the 162 cells".into(), origin: Origin::Numerical, style: Style::Markers, points: scatter },
+            Series {
+                label: "the 162 cells".into(),
+                origin: Origin::Numerical,
+                style: Style::Markers,
+                points: scatter,
+                ..Default::default()
+            },
             Series {
                 label: "ours = published".into(),
                 origin: Origin::Numerical,
                 style: Style::Dashed,
                 points: vec![(0.0, 0.0), (max, max)],
+                ..Default::default()
             },
         ],
+        ..Default::default()
     };
 
     // Response spectra of the six inputs.
@@ -241,6 +249,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                 origin: Origin::Numerical,
                 style: if k == 0 { Style::Line } else { Style::Dashed },
                 points: sp.iter().map(|p| (p.period_s, p.psa_m_s2 / G)).collect(),
+                ..Default::default()
             });
         }
     }
@@ -251,6 +260,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         origin: Origin::Numerical,
         style: Style::Dashed,
         points: vec![(t1, 0.0), (t1, peak)],
+        ..Default::default()
     });
     let half = 0.5 * designs.first().map_or(5f64.to_radians(), |d| si(&d.theta, "design.theta", "rad")).sin();
     let t_iso = 4.0 * (2.0 * 0.02 / (G * half)).sqrt();
@@ -259,6 +269,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         origin: Origin::Numerical,
         style: Style::Dashed,
         points: vec![(t_iso, 0.0), (t_iso, peak)],
+        ..Default::default()
     });
     let spectra_fig = Figure {
         name: "table2-input-spectra".into(),
@@ -266,6 +277,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         x_label: "period (s)".into(),
         y_label: "pseudo-acceleration (g)".into(),
         series: spectra,
+        ..Default::default()
     };
 
     // Ledger values: the cells and the text's claims.
@@ -712,6 +724,7 @@ fn design_chart(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyho
             origin: Origin::Numerical,
             style: Style::LineWithMarkers,
             points: points.iter().filter(|((_, ff), _)| ff == f).map(|(_, p)| *p).collect(),
+            ..Default::default()
         })
         .collect();
     let paper: Vec<(f64, f64)> = inputs
@@ -729,6 +742,7 @@ fn design_chart(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyho
         origin: Origin::Numerical,
         style: Style::Markers,
         points: paper,
+        ..Default::default()
     });
     let cap = si(&inputs.bearing().bearing.capacity, "bearing.capacity", "m") * 1e3;
     let within: Vec<String> = points
@@ -749,6 +763,7 @@ fn design_chart(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyho
             x_label: "largest peak base displacement over the six inputs (mm)".into(),
             y_label: "largest floor acceleration ratio (-)".into(),
             series,
+            ..Default::default()
         },
         note,
     ))
