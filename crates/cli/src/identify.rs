@@ -583,7 +583,7 @@ pub fn stabilisation_figure(name: &str, title: &str, a: &Analysis) -> Figure {
         .map(|c| Series {
             label: c.label().into(),
             origin: Origin::Numerical,
-            style: Style::Markers,
+            style: Style::SmallMarkers,
             points: model
                 .diagram
                 .points
@@ -598,7 +598,7 @@ pub fn stabilisation_figure(name: &str, title: &str, a: &Analysis) -> Figure {
     series.push(Series {
         label: "chosen pole".into(),
         origin: Origin::Numerical,
-        style: Style::Markers,
+        style: Style::Rings,
         points: model.modes.iter().map(|m| (m.frequency_hz, m.order as f64)).collect(),
         ..Default::default()
     });

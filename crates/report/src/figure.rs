@@ -3,6 +3,7 @@
 //! two cannot disagree.
 
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use serde::{Deserialize, Serialize};
 
 use crate::ReportError;
@@ -15,6 +16,10 @@ pub enum Style {
     LineWithMarkers,
     Markers,
     Dashed,
+    /// Small markers, for figures of many points (a stabilisation diagram).
+    SmallMarkers,
+    /// Large black rings, to pick out a few points drawn over others.
+    Rings,
 }
 
 /// Whether a series is computed by our model, identified from a recording,
@@ -86,67 +91,180 @@ fn bounds(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// Pixel sizes of a rendered figure.
+const WIDTH: u32 = 760;
+const TITLE_HEIGHT: u32 = 34;
+const SINGLE_PANEL_HEIGHT: u32 = 420;
+const STACKED_PANEL_HEIGHT: u32 = 230;
+const LEGEND_ROW_HEIGHT: u32 = 20;
+
+/// A series' label as the legend writes it: what it is, and where its data
+/// came from.
+fn legend_label(s: &Series) -> String {
+    match s.origin {
+        Origin::Numerical => s.label.clone(),
+        Origin::EmulatedMeasurement => format!("{} (EMULATED recording)", s.label),
+        Origin::Measured => format!("{} (measured)", s.label),
+    }
+}
+
 impl Figure {
-    /// Renders the figure as an SVG document.
+    /// How many stacked panels the figure has (at least one).
+    pub fn panels(&self) -> usize {
+        self.series.iter().map(|s| s.panel + 1).max().unwrap_or(1).max(1 + self.panel_y_labels.len())
+    }
+
+    /// The y-axis label of panel `k`.
+    fn panel_y_label(&self, k: usize) -> &str {
+        if k == 0 { &self.y_label } else { self.panel_y_labels.get(k - 1).map_or("", String::as_str) }
+    }
+
+    /// A point as drawn: on a logarithmic axis only positive values are.
+    fn shown(&self, p: &(f64, f64)) -> bool {
+        p.0.is_finite() && p.1.is_finite() && (!self.log_x || p.0 > 0.0) && (!self.log_y || p.1 > 0.0)
+    }
+
+    /// Legend columns: two unless a label is too long for half the width.
+    fn legend_columns(&self) -> usize {
+        if self.series.iter().all(|s| legend_label(s).chars().count() <= 46) { 2 } else { 1 }
+    }
+
+    /// Renders the figure as an SVG document: the title, one panel or
+    /// several stacked on a shared x-axis, and the legend below the data
+    /// (never over it).
     pub fn to_svg(&self) -> Result<String, ReportError> {
+        let err = |e: &dyn std::fmt::Display| ReportError::Plot { figure: self.name.clone(), message: e.to_string() };
+        let panels = self.panels();
+        let panel_h = if panels == 1 { SINGLE_PANEL_HEIGHT } else { STACKED_PANEL_HEIGHT };
+        let cols = self.legend_columns();
+        let legend_h = 12 + LEGEND_ROW_HEIGHT * self.series.len().div_ceil(cols) as u32;
+        let height = TITLE_HEIGHT + panel_h * panels as u32 + legend_h;
         let mut svg = String::new();
         {
-            let root = SVGBackend::with_string(&mut svg, (720, 480)).into_drawing_area();
-            let err =
-                |e: &dyn std::fmt::Display| ReportError::Plot { figure: self.name.clone(), message: e.to_string() };
+            let root = SVGBackend::with_string(&mut svg, (WIDTH, height)).into_drawing_area();
             root.fill(&WHITE).map_err(|e| err(&e))?;
-            let (x0, x1) = bounds(self.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
-            let (y0, y1) = bounds(self.series.iter().flat_map(|s| s.points.iter().map(|p| p.1)));
-            let mut chart = ChartBuilder::on(&root)
-                .caption(&self.title, ("sans-serif", 18))
-                .margin(12)
-                .x_label_area_size(40)
-                .y_label_area_size(60)
-                .build_cartesian_2d(x0..x1, y0..y1)
+            let (title_area, rest) = root.split_vertically(TITLE_HEIGHT);
+            title_area
+                .draw(&Text::new(self.title.clone(), (WIDTH as i32 / 2, 10), TextStyle::from(("sans-serif", 18).into_font()).pos(Pos::new(HPos::Center, VPos::Top))))
                 .map_err(|e| err(&e))?;
-            chart
-                .configure_mesh()
-                .x_desc(&self.x_label)
-                .y_desc(&self.y_label)
-                .light_line_style(RGBColor(235, 235, 235))
-                .draw()
-                .map_err(|e| err(&e))?;
-            for (i, s) in self.series.iter().enumerate() {
-                let color = PALETTE[i % PALETTE.len()];
-                let label = match s.origin {
-                    Origin::Numerical => s.label.clone(),
-                    Origin::EmulatedMeasurement => format!("{} (EMULATED recording)", s.label),
-                    Origin::Measured => format!("{} (measured)", s.label),
-                };
-                let pts = s.points.clone();
-                let drawn = match s.style {
-                    Style::Line | Style::LineWithMarkers => {
-                        chart.draw_series(LineSeries::new(pts.clone(), color.stroke_width(2))).map_err(|e| err(&e))?
-                    }
-                    Style::Dashed => chart
-                        .draw_series(DashedLineSeries::new(pts.clone(), 6, 4, color.stroke_width(2)))
-                        .map_err(|e| err(&e))?,
-                    Style::Markers => chart
-                        .draw_series(pts.iter().map(|p| Circle::new(*p, 4, color.filled())))
-                        .map_err(|e| err(&e))?,
-                };
-                drawn
-                    .label(label)
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
-                if s.style == Style::LineWithMarkers {
-                    chart.draw_series(pts.iter().map(|p| Circle::new(*p, 3, color.filled()))).map_err(|e| err(&e))?;
-                }
+            let (plot_area, legend_area) = rest.split_vertically(panel_h * panels as u32);
+            let areas = plot_area.split_evenly((panels, 1));
+            let (x0, x1) = self.bounds(|_| true, |p| p.0, self.log_x);
+            for (k, area) in areas.iter().enumerate() {
+                let (y0, y1) = self.bounds(|s| s.panel == k, |p| p.1, self.log_y);
+                let x_desc = if k + 1 == panels { self.x_label.as_str() } else { "" };
+                self.draw_panel(area, k, (x0, x1), (y0, y1), x_desc).map_err(|e| err(&e))?;
             }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .position(SeriesLabelPosition::UpperLeft)
-                .draw()
-                .map_err(|e| err(&e))?;
+            self.draw_legend(&legend_area, cols).map_err(|e| err(&e))?;
             root.present().map_err(|e| err(&e))?;
         }
         Ok(svg)
+    }
+
+    /// The padded range of one coordinate over the shown points of the
+    /// series `keep` selects (a decade either side on a logarithmic axis
+    /// with a single value).
+    fn bounds(&self, keep: impl Fn(&Series) -> bool, coord: impl Fn(&(f64, f64)) -> f64, log: bool) -> (f64, f64) {
+        let values = self.series.iter().filter(|s| keep(s)).flat_map(|s| s.points.iter().filter(|p| self.shown(p)).map(&coord));
+        if !log {
+            return bounds(values);
+        }
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for v in values {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+        if !lo.is_finite() {
+            return (0.1, 10.0);
+        }
+        if hi <= lo {
+            return (lo / 10.0, hi * 10.0);
+        }
+        let pad = (hi / lo).powf(0.05);
+        (lo / pad, hi * pad)
+    }
+
+    fn draw_panel(&self, area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>, k: usize, x: (f64, f64), y: (f64, f64), x_desc: &str) -> Result<(), String> {
+        // One body for the four combinations of linear and logarithmic axes,
+        // whose coordinate types differ.
+        macro_rules! panel {
+            ($xr:expr, $yr:expr) => {{
+                let mut chart = ChartBuilder::on(area)
+                    .margin_left(12)
+                    .margin_right(18)
+                    .margin_top(8)
+                    .margin_bottom(4)
+                    .x_label_area_size(if x_desc.is_empty() { 22 } else { 40 })
+                    .y_label_area_size(72)
+                    .build_cartesian_2d($xr, $yr)
+                    .map_err(|e| e.to_string())?;
+                chart
+                    .configure_mesh()
+                    .x_desc(x_desc)
+                    .y_desc(self.panel_y_label(k))
+                    .light_line_style(RGBColor(235, 235, 235))
+                    .draw()
+                    .map_err(|e| e.to_string())?;
+                for (i, s) in self.series.iter().enumerate().filter(|(_, s)| s.panel == k) {
+                    let color = PALETTE[i % PALETTE.len()];
+                    let pts: Vec<(f64, f64)> = s.points.iter().filter(|p| self.shown(p)).copied().collect();
+                    match s.style {
+                        Style::Line | Style::LineWithMarkers => {
+                            chart.draw_series(LineSeries::new(pts.clone(), color.stroke_width(2))).map_err(|e| e.to_string())?;
+                        }
+                        Style::Dashed => {
+                            chart.draw_series(DashedLineSeries::new(pts.clone(), 6, 4, color.stroke_width(2))).map_err(|e| e.to_string())?;
+                        }
+                        Style::Markers => {
+                            chart.draw_series(pts.iter().map(|p| Circle::new(*p, 4, color.filled()))).map_err(|e| e.to_string())?;
+                        }
+                        Style::SmallMarkers => {
+                            chart.draw_series(pts.iter().map(|p| Circle::new(*p, 2, color.filled()))).map_err(|e| e.to_string())?;
+                        }
+                        Style::Rings => {
+                            chart.draw_series(pts.iter().map(|p| Circle::new(*p, 7, BLACK.stroke_width(2)))).map_err(|e| e.to_string())?;
+                        }
+                    }
+                    if s.style == Style::LineWithMarkers {
+                        chart.draw_series(pts.iter().map(|p| Circle::new(*p, 3, color.filled()))).map_err(|e| e.to_string())?;
+                    }
+                    let labelled = s.points.iter().zip(&s.point_labels).filter(|(p, _)| self.shown(p));
+                    chart
+                        .draw_series(labelled.map(|(p, l)| EmptyElement::at(*p) + Text::new(l.clone(), (6, -14), ("sans-serif", 12).into_font().color(&color))))
+                        .map_err(|e| e.to_string())?;
+                }
+                Ok(())
+            }};
+        }
+        match (self.log_x, self.log_y) {
+            (false, false) => panel!(x.0..x.1, y.0..y.1),
+            (true, false) => panel!((x.0..x.1).log_scale(), y.0..y.1),
+            (false, true) => panel!(x.0..x.1, (y.0..y.1).log_scale()),
+            (true, true) => panel!((x.0..x.1).log_scale(), (y.0..y.1).log_scale()),
+        }
+    }
+
+    /// The legend, in rows below the panels: a sample of each series'
+    /// line or marker and its label.
+    fn draw_legend(&self, area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>, cols: usize) -> Result<(), String> {
+        let col_w = (WIDTH as i32 - 84) / cols as i32;
+        for (i, s) in self.series.iter().enumerate() {
+            let color = PALETTE[i % PALETTE.len()];
+            let (x, y) = (84 + (i % cols) as i32 * col_w, 10 + (i / cols) as i32 * LEGEND_ROW_HEIGHT as i32);
+            let mid = y + 6;
+            match s.style {
+                Style::Markers => area.draw(&Circle::new((x + 10, mid), 4, color.filled())),
+                Style::SmallMarkers => area.draw(&Circle::new((x + 10, mid), 3, color.filled())),
+                Style::Rings => area.draw(&Circle::new((x + 10, mid), 6, BLACK.stroke_width(2))),
+                Style::Dashed => area
+                    .draw(&PathElement::new(vec![(x, mid), (x + 8, mid)], color.stroke_width(2)))
+                    .and_then(|()| area.draw(&PathElement::new(vec![(x + 13, mid), (x + 21, mid)], color.stroke_width(2)))),
+                Style::Line | Style::LineWithMarkers => area.draw(&PathElement::new(vec![(x, mid), (x + 21, mid)], color.stroke_width(2))),
+            }
+            .map_err(|e| e.to_string())?;
+            area.draw(&Text::new(legend_label(s), (x + 28, y), ("sans-serif", 13))).map_err(|e| e.to_string())?;
+        }
+        Ok(())
     }
 
     /// The plotted data in long form: `series,origin,x,y`, with the axis
