@@ -145,7 +145,11 @@ impl Figure {
             root.fill(&WHITE).map_err(|e| err(&e))?;
             let (title_area, rest) = root.split_vertically(TITLE_HEIGHT);
             title_area
-                .draw(&Text::new(self.title.clone(), (WIDTH as i32 / 2, 10), TextStyle::from(("sans-serif", 18).into_font()).pos(Pos::new(HPos::Center, VPos::Top))))
+                .draw(&Text::new(
+                    self.title.clone(),
+                    (WIDTH as i32 / 2, 10),
+                    TextStyle::from(("sans-serif", 18).into_font()).pos(Pos::new(HPos::Center, VPos::Top)),
+                ))
                 .map_err(|e| err(&e))?;
             let (plot_area, legend_area) = rest.split_vertically(panel_h * panels as u32);
             let areas = plot_area.split_evenly((panels, 1));
@@ -165,7 +169,8 @@ impl Figure {
     /// series `keep` selects (a decade either side on a logarithmic axis
     /// with a single value).
     fn bounds(&self, keep: impl Fn(&Series) -> bool, coord: impl Fn(&(f64, f64)) -> f64, log: bool) -> (f64, f64) {
-        let values = self.series.iter().filter(|s| keep(s)).flat_map(|s| s.points.iter().filter(|p| self.shown(p)).map(&coord));
+        let values =
+            self.series.iter().filter(|s| keep(s)).flat_map(|s| s.points.iter().filter(|p| self.shown(p)).map(&coord));
         if !log {
             return bounds(values);
         }
@@ -184,7 +189,14 @@ impl Figure {
         (lo / pad, hi * pad)
     }
 
-    fn draw_panel(&self, area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>, k: usize, x: (f64, f64), y: (f64, f64), x_desc: &str) -> Result<(), String> {
+    fn draw_panel(
+        &self,
+        area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
+        k: usize,
+        x: (f64, f64),
+        y: (f64, f64),
+        x_desc: &str,
+    ) -> Result<(), String> {
         // One body for the four combinations of linear and logarithmic axes,
         // whose coordinate types differ.
         macro_rules! panel {
@@ -210,27 +222,42 @@ impl Figure {
                     let pts: Vec<(f64, f64)> = s.points.iter().filter(|p| self.shown(p)).copied().collect();
                     match s.style {
                         Style::Line | Style::LineWithMarkers => {
-                            chart.draw_series(LineSeries::new(pts.clone(), color.stroke_width(2))).map_err(|e| e.to_string())?;
+                            chart
+                                .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
+                                .map_err(|e| e.to_string())?;
                         }
                         Style::Dashed => {
-                            chart.draw_series(DashedLineSeries::new(pts.clone(), 6, 4, color.stroke_width(2))).map_err(|e| e.to_string())?;
+                            chart
+                                .draw_series(DashedLineSeries::new(pts.clone(), 6, 4, color.stroke_width(2)))
+                                .map_err(|e| e.to_string())?;
                         }
                         Style::Markers => {
-                            chart.draw_series(pts.iter().map(|p| Circle::new(*p, 4, color.filled()))).map_err(|e| e.to_string())?;
+                            chart
+                                .draw_series(pts.iter().map(|p| Circle::new(*p, 4, color.filled())))
+                                .map_err(|e| e.to_string())?;
                         }
                         Style::SmallMarkers => {
-                            chart.draw_series(pts.iter().map(|p| Circle::new(*p, 2, color.filled()))).map_err(|e| e.to_string())?;
+                            chart
+                                .draw_series(pts.iter().map(|p| Circle::new(*p, 2, color.filled())))
+                                .map_err(|e| e.to_string())?;
                         }
                         Style::Rings => {
-                            chart.draw_series(pts.iter().map(|p| Circle::new(*p, 7, BLACK.stroke_width(2)))).map_err(|e| e.to_string())?;
+                            chart
+                                .draw_series(pts.iter().map(|p| Circle::new(*p, 7, BLACK.stroke_width(2))))
+                                .map_err(|e| e.to_string())?;
                         }
                     }
                     if s.style == Style::LineWithMarkers {
-                        chart.draw_series(pts.iter().map(|p| Circle::new(*p, 3, color.filled()))).map_err(|e| e.to_string())?;
+                        chart
+                            .draw_series(pts.iter().map(|p| Circle::new(*p, 3, color.filled())))
+                            .map_err(|e| e.to_string())?;
                     }
                     let labelled = s.points.iter().zip(&s.point_labels).filter(|(p, _)| self.shown(p));
                     chart
-                        .draw_series(labelled.map(|(p, l)| EmptyElement::at(*p) + Text::new(l.clone(), (6, -14), ("sans-serif", 12).into_font().color(&color))))
+                        .draw_series(labelled.map(|(p, l)| {
+                            EmptyElement::at(*p)
+                                + Text::new(l.clone(), (6, -14), ("sans-serif", 12).into_font().color(&color))
+                        }))
                         .map_err(|e| e.to_string())?;
                 }
                 Ok(())
@@ -246,7 +273,11 @@ impl Figure {
 
     /// The legend, in rows below the panels: a sample of each series'
     /// line or marker and its label.
-    fn draw_legend(&self, area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>, cols: usize) -> Result<(), String> {
+    fn draw_legend(
+        &self,
+        area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
+        cols: usize,
+    ) -> Result<(), String> {
         let col_w = (WIDTH as i32 - 84) / cols as i32;
         for (i, s) in self.series.iter().enumerate() {
             let color = PALETTE[i % PALETTE.len()];
@@ -256,10 +287,14 @@ impl Figure {
                 Style::Markers => area.draw(&Circle::new((x + 10, mid), 4, color.filled())),
                 Style::SmallMarkers => area.draw(&Circle::new((x + 10, mid), 3, color.filled())),
                 Style::Rings => area.draw(&Circle::new((x + 10, mid), 6, BLACK.stroke_width(2))),
-                Style::Dashed => area
-                    .draw(&PathElement::new(vec![(x, mid), (x + 8, mid)], color.stroke_width(2)))
-                    .and_then(|()| area.draw(&PathElement::new(vec![(x + 13, mid), (x + 21, mid)], color.stroke_width(2)))),
-                Style::Line | Style::LineWithMarkers => area.draw(&PathElement::new(vec![(x, mid), (x + 21, mid)], color.stroke_width(2))),
+                Style::Dashed => {
+                    area.draw(&PathElement::new(vec![(x, mid), (x + 8, mid)], color.stroke_width(2))).and_then(|()| {
+                        area.draw(&PathElement::new(vec![(x + 13, mid), (x + 21, mid)], color.stroke_width(2)))
+                    })
+                }
+                Style::Line | Style::LineWithMarkers => {
+                    area.draw(&PathElement::new(vec![(x, mid), (x + 21, mid)], color.stroke_width(2)))
+                }
             }
             .map_err(|e| e.to_string())?;
             area.draw(&Text::new(legend_label(s), (x + 28, y), ("sans-serif", 13))).map_err(|e| e.to_string())?;

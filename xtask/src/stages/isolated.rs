@@ -38,6 +38,39 @@ pub fn initial(s: &Structure, u0: f64, pull: Pull) -> InitialState {
     model::released(s, u0, pull)
 }
 
+/// The window, s, of the zoomed figures beside Figs. 11 and 12.
+const ZOOM_S: f64 = 2.0;
+
+/// `a - b` where both are sampled at the same times (the measured and the
+/// numerical history on the recording's grid), drawn in `panel`.
+fn difference(label: &str, a: &[(f64, f64)], b: &[(f64, f64)], panel: usize) -> Series {
+    let points = a
+        .iter()
+        .zip(b)
+        .filter(|(p, q)| (p.0 - q.0).abs() <= 1e-9 * p.0.abs().max(1.0))
+        .map(|(p, q)| (p.0, p.1 - q.1))
+        .collect();
+    Series {
+        label: label.into(),
+        origin: Origin::EmulatedMeasurement,
+        style: Style::Line,
+        points,
+        panel,
+        ..Default::default()
+    }
+}
+
+/// The figure cut to `lo..=hi` on the x-axis: the same series, as a figure of
+/// its own whose CSV holds what it shows.
+fn zoomed(f: &Figure, name: &str, title: &str, lo: f64, hi: f64) -> Figure {
+    let series = f
+        .series
+        .iter()
+        .map(|s| Series { points: s.points.iter().filter(|p| p.0 >= lo && p.0 <= hi).copied().collect(), ..s.clone() })
+        .collect();
+    Figure { name: name.into(), title: title.into(), series, ..f.clone() }
+}
+
 /// Floor DOF indices (level, index) of a level model: index = level.
 fn peak_abs(r: &Response, dof: usize, after_s: f64) -> f64 {
     r.t_s.iter().zip(r.a_abs_of(dof)).filter(|(t, _)| **t >= after_s).map(|(_, a)| a.abs()).fold(0.0, f64::max)
@@ -205,24 +238,31 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     )];
 
     // The top floor and the base, measured and numerical (all floors in the data file of Fig. 12's test).
+    // Base above, the top floor below, as the paper draws Fig. 11, and
+    // their differences measured minus numerical in a third panel.
     let acc_series = |r: &Response| -> Vec<Series> {
         let mut v = Vec::new();
-        for dof in [n - 1, 0] {
+        for (panel, dof) in [(0, 0), (1, n - 1)] {
             let label = if dof == 0 { "base".to_string() } else { format!("floor {dof}") };
+            let measured: Vec<(f64, f64)> = t11.iter().zip(&meas[dof]).map(|(t, a)| (*t, a / G)).collect();
+            let numerical: Vec<(f64, f64)> = r.t_s.iter().zip(r.a_abs_of(dof)).map(|(t, a)| (*t, a / G)).collect();
             v.push(Series {
                 label: label.clone(),
                 origin: Origin::EmulatedMeasurement,
                 style: Style::Line,
-                points: t11.iter().zip(&meas[dof]).map(|(t, a)| (*t, a / G)).collect(),
+                points: measured.clone(),
+                panel,
                 ..Default::default()
             });
             v.push(Series {
                 label: format!("{label}, numerical"),
                 origin: Origin::Numerical,
                 style: Style::Dashed,
-                points: r.t_s.iter().zip(r.a_abs_of(dof)).map(|(t, a)| (*t, a / G)).collect(),
+                points: numerical.clone(),
+                panel,
                 ..Default::default()
             });
+            v.push(difference(&format!("{label}, measured - numerical"), &measured, &numerical, 2));
         }
         v
     };
@@ -288,8 +328,9 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let mut s12 = vec![Series {
         label: "ground (shaker) input".into(),
         origin: Origin::Numerical,
-        style: Style::Dashed,
+        style: Style::Line,
         points: t12.iter().zip(&ag).map(|(t, a)| (*t, a / G)).collect(),
+        panel: 0,
         ..Default::default()
     }];
     let rr = crate::inputs::load_recording("isolated-random.mcap")?;
@@ -299,6 +340,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         origin: Origin::EmulatedMeasurement,
         style: Style::Line,
         points: top.samples.iter().enumerate().map(|(i, a)| (i as f64 / rr.meta.sample_rate_hz, a / G)).collect(),
+        panel: 1,
         ..Default::default()
     });
     s12.push(Series {
@@ -306,8 +348,11 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         origin: Origin::Numerical,
         style: Style::Dashed,
         points: rnd.t_s.iter().zip(rnd.a_abs_of(n - 1)).map(|(t, a)| (*t, a / G)).collect(),
+        panel: 1,
         ..Default::default()
     });
+    let diff12 = difference(&format!("floor {}, measured - numerical", n - 1), &s12[1].points, &s12[2].points, 2);
+    s12.push(diff12);
 
     let study = explicit_study(inputs, &readings, t_fv, dt)?;
     let rk_table = Table {
@@ -364,18 +409,55 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         title: "Fig. 11 — free vibration of the building on bearings".into(),
         status: "numerical and EMULATED measured curves reproduced; mu_r fitted".into(),
         paragraphs: p11,
-        figures: vec![FigureRef {
-            figure: Figure {
+        figures: {
+            let title = format!("Fig. 11: building on bearings released from {} mm", fmt_plain(1e3 * u0));
+            let whole = Figure {
                 name: "fig11-isolated-free-vibration".into(),
-                title: format!("Fig. 11: building on bearings released from {} mm", fmt_plain(1e3 * u0)),
+                title: title.clone(),
                 x_label: "time (s)".into(),
-                y_label: "absolute acceleration (g)".into(),
-                series: acc_series(&fv), ..Default::default()
-            },
-            caption: "Fig. 11: absolute accelerations of the base and the top floor of the building on bearings in free vibration, measured (EMULATED recording) and numerical.".into(),
-        }],
-        tables: vec![readings_table, rk_table, stats_table("fig11-12-solver-stats", "Solver statistics of the building-on-bearings simulations (TR-BDF2)", stats_rows)],
-        check_prefixes: vec!["text/isolated/u0".into(), "text/isolated/mu_r".into(), "text/isolated/d".into(), "text/isolated/theta".into()],
+                y_label: "base, a_abs (g)".into(),
+                panel_y_labels: vec![format!("floor {}, a_abs (g)", n - 1), "measured - numerical (g)".into()],
+                series: acc_series(&fv),
+                ..Default::default()
+            };
+            let zoom = zoomed(
+                &whole,
+                "fig11-isolated-free-vibration-zoom",
+                &format!("{title}: the first {ZOOM_S} s"),
+                0.0,
+                ZOOM_S,
+            );
+            vec![
+                FigureRef {
+                    figure: whole,
+                    caption: format!(
+                        "Fig. 11: absolute accelerations of the base (top panel) and of floor {} (middle), measured (EMULATED recording, solid) and numerical (dashed), and their differences (bottom). What to see: the two curves of each panel lie on each other over the whole decay; the differences stay a small fraction of the signals.",
+                        n - 1
+                    ),
+                },
+                FigureRef {
+                    figure: zoom,
+                    caption: format!(
+                        "Fig. 11, the first {ZOOM_S} s: the phase and amplitude of each cycle, which the whole record is too dense to show."
+                    ),
+                },
+            ]
+        },
+        tables: vec![
+            readings_table,
+            rk_table,
+            stats_table(
+                "fig11-12-solver-stats",
+                "Solver statistics of the building-on-bearings simulations (TR-BDF2)",
+                stats_rows,
+            ),
+        ],
+        check_prefixes: vec![
+            "text/isolated/u0".into(),
+            "text/isolated/mu_r".into(),
+            "text/isolated/d".into(),
+            "text/isolated/theta".into(),
+        ],
     };
     let fig12 = Section {
         anchor: "fig12".into(),
@@ -383,18 +465,51 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         status: "numerical and EMULATED measured curves reproduced".into(),
         paragraphs: vec![format!(
             "A seeded band-limited random base acceleration (flat spectrum 0-{} Hz, rms {} g, {} s, seed {}; the paper prints neither level nor duration), applied to the building on bearings from rest. The base moves up to {:.1} mm, {:.0} times d, as Section 5.1 requires of the test ('base displacements greater than the transition interval defined by d').",
-            f_hi, fmt_sig(rms / G, 3), t_rand, seed, ub_peak * 1e3, ub_peak / b.d_m
+            f_hi,
+            fmt_sig(rms / G, 3),
+            t_rand,
+            seed,
+            ub_peak * 1e3,
+            ub_peak / b.d_m
         )],
-        figures: vec![FigureRef {
-            figure: Figure {
+        figures: {
+            let title = format!(
+                "Fig. 12: building on bearings, 0-{} Hz random base excitation",
+                fmt_plain(si(&bf.isolated.random_band_max, "isolated.random_band_max", "Hz"))
+            );
+            let whole = Figure {
                 name: "fig12-isolated-random".into(),
-                title: format!("Fig. 12: building on bearings, 0-{} Hz random base excitation", fmt_plain(si(&bf.isolated.random_band_max, "isolated.random_band_max", "Hz"))),
+                title: title.clone(),
                 x_label: "time (s)".into(),
-                y_label: "absolute acceleration (g)".into(),
-                series: s12, ..Default::default()
-            },
-            caption: "Fig. 12: ground input and absolute acceleration of the top floor of the building on bearings, measured (EMULATED recording) and numerical.".into(),
-        }],
+                y_label: "ground input (g)".into(),
+                panel_y_labels: vec![format!("floor {}, a_abs (g)", n - 1), "measured - numerical (g)".into()],
+                series: s12,
+                ..Default::default()
+            };
+            let mid = 0.5 * t_rand;
+            let zoom = zoomed(
+                &whole,
+                "fig12-isolated-random-zoom",
+                &format!("{title}: {ZOOM_S} s in the middle"),
+                mid - 0.5 * ZOOM_S,
+                mid + 0.5 * ZOOM_S,
+            );
+            vec![
+                FigureRef {
+                    figure: whole,
+                    caption: format!(
+                        "Fig. 12: the ground input (top), the absolute acceleration of floor {} measured (EMULATED recording, solid) and numerical (dashed) (middle), and their difference (bottom). What to see: measured and numerical follow each other for the first half of the record; then the difference grows to the size of the signal. The bearing's stick-slip response is sensitive to small differences, and the emulated recording differs from the model in two (the emulator integrates at rtol 1e-8, the model at the bearing file's tolerance, and its sensors add noise): we believe the two sequences of stick and slip part there, so the paper's 'quite satisfactory' correlation over the whole record would not hold on this pair.",
+                        n - 1
+                    ),
+                },
+                FigureRef {
+                    figure: zoom,
+                    caption: format!(
+                        "Fig. 12, {ZOOM_S} s in the middle of the record: the cycles the whole record is too dense to show."
+                    ),
+                },
+            ]
+        },
         tables: vec![],
         check_prefixes: vec!["text/isolated/random".into()],
     };
