@@ -20,6 +20,10 @@ pub enum Style {
     SmallMarkers,
     /// Large black rings, to pick out a few points drawn over others.
     Rings,
+    /// Square markers (a second kind of point beside `Markers`).
+    Squares,
+    /// Triangular markers (a third kind).
+    Triangles,
 }
 
 /// Whether a series is computed by our model, identified from a recording,
@@ -46,6 +50,11 @@ pub struct Series {
     /// was computed for); empty for none.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub point_labels: Vec<String>,
+    /// The colour, as an index into the palette (the last entry is grey),
+    /// when series should share one (a kind of point drawn with several
+    /// marker shapes); None: by the series' position.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub color: Option<usize>,
 }
 
 /// One figure of the paper (or of our own), with axis labels carrying units.
@@ -69,14 +78,20 @@ pub struct Figure {
     pub log_y: bool,
 }
 
-const PALETTE: [RGBColor; 6] = [
+const PALETTE: [RGBColor; 7] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
     RGBColor(148, 103, 189),
     RGBColor(255, 127, 14),
     RGBColor(23, 190, 207),
+    RGBColor(127, 127, 127),
 ];
+
+/// The colour of series `i`: its own choice, or the first six by position.
+fn color_of(i: usize, s: &Series) -> RGBColor {
+    s.color.map_or(PALETTE[i % 6], |c| PALETTE[c % PALETTE.len()])
+}
 
 fn bounds(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -137,7 +152,8 @@ impl Figure {
         let panels = self.panels();
         let panel_h = if panels == 1 { SINGLE_PANEL_HEIGHT } else { STACKED_PANEL_HEIGHT };
         let cols = self.legend_columns();
-        let legend_h = 12 + LEGEND_ROW_HEIGHT * self.series.len().div_ceil(cols) as u32;
+        let entries = self.series.iter().filter(|s| !s.label.is_empty()).count();
+        let legend_h = 12 + LEGEND_ROW_HEIGHT * entries.div_ceil(cols) as u32;
         let height = TITLE_HEIGHT + panel_h * panels as u32 + legend_h;
         let mut svg = String::new();
         {
@@ -218,7 +234,7 @@ impl Figure {
                     .draw()
                     .map_err(|e| e.to_string())?;
                 for (i, s) in self.series.iter().enumerate().filter(|(_, s)| s.panel == k) {
-                    let color = PALETTE[i % PALETTE.len()];
+                    let color = color_of(i, s);
                     let pts: Vec<(f64, f64)> = s.points.iter().filter(|p| self.shown(p)).copied().collect();
                     match s.style {
                         Style::Line | Style::LineWithMarkers => {
@@ -244,6 +260,20 @@ impl Figure {
                         Style::Rings => {
                             chart
                                 .draw_series(pts.iter().map(|p| Circle::new(*p, 7, BLACK.stroke_width(2))))
+                                .map_err(|e| e.to_string())?;
+                        }
+                        Style::Squares => {
+                            chart
+                                .draw_series(
+                                    pts.iter().map(|p| {
+                                        EmptyElement::at(*p) + Rectangle::new([(-4, -4), (4, 4)], color.filled())
+                                    }),
+                                )
+                                .map_err(|e| e.to_string())?;
+                        }
+                        Style::Triangles => {
+                            chart
+                                .draw_series(pts.iter().map(|p| TriangleMarker::new(*p, 5, color.filled())))
                                 .map_err(|e| e.to_string())?;
                         }
                     }
@@ -279,14 +309,17 @@ impl Figure {
         cols: usize,
     ) -> Result<(), String> {
         let col_w = (WIDTH as i32 - 84) / cols as i32;
-        for (i, s) in self.series.iter().enumerate() {
-            let color = PALETTE[i % PALETTE.len()];
-            let (x, y) = (84 + (i % cols) as i32 * col_w, 10 + (i / cols) as i32 * LEGEND_ROW_HEIGHT as i32);
+        // A series without a label (the second line of a band) has no entry.
+        for (slot, (i, s)) in self.series.iter().enumerate().filter(|(_, s)| !s.label.is_empty()).enumerate() {
+            let color = color_of(i, s);
+            let (x, y) = (84 + (slot % cols) as i32 * col_w, 10 + (slot / cols) as i32 * LEGEND_ROW_HEIGHT as i32);
             let mid = y + 6;
             match s.style {
                 Style::Markers => area.draw(&Circle::new((x + 10, mid), 4, color.filled())),
                 Style::SmallMarkers => area.draw(&Circle::new((x + 10, mid), 3, color.filled())),
                 Style::Rings => area.draw(&Circle::new((x + 10, mid), 6, BLACK.stroke_width(2))),
+                Style::Squares => area.draw(&Rectangle::new([(x + 6, mid - 4), (x + 14, mid + 4)], color.filled())),
+                Style::Triangles => area.draw(&TriangleMarker::new((x + 10, mid), 5, color.filled())),
                 Style::Dashed => {
                     area.draw(&PathElement::new(vec![(x, mid), (x + 8, mid)], color.stroke_width(2))).and_then(|()| {
                         area.draw(&PathElement::new(vec![(x + 13, mid), (x + 21, mid)], color.stroke_width(2)))

@@ -10,7 +10,7 @@ use dynamics::{Structure, Tolerances};
 use params::bearing::{IsolatedDamping as DampingReading, si};
 use params::building::kebab;
 use params::study::{ShearReading, StudyReadings};
-use report::{Figure, FigureRef, Origin, Section, Series, Style, Table};
+use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_plain};
 use study::{Job, Peaks, run_all};
 
 use super::common::{StageOutput, reproduced};
@@ -46,6 +46,71 @@ pub fn design_bearings(inputs: &Inputs) -> anyhow::Result<Vec<(String, String, B
 pub fn study_tolerances(inputs: &Inputs) -> Tolerances {
     let s = &inputs.study().solver;
     model::solver_tolerances(&s.rtol, &s.atol)
+}
+
+/// Table 2's cells, ours against published, by row type and design, with
+/// the tolerance bands the ledger gives each row type.
+fn scatter_figure(inputs: &Inputs, ours: &BTreeMap<String, f64>) -> anyhow::Result<Figure> {
+    let published = |id: &str| inputs.ledger().get(id).map(|e| e.published);
+    let kinds = [("u_b", "/ub"), ("floor acceleration", "/acc"), ("storey shear", "/shear")];
+    let shapes = [Style::Markers, Style::Squares, Style::Triangles];
+    let designs = &inputs.study().design;
+    let mut series = Vec::new();
+    for (ki, (kind, pat)) in kinds.iter().enumerate() {
+        for (di, d) in designs.iter().enumerate() {
+            let prefix = format!("table2/{}/", d.key);
+            let points = ours
+                .iter()
+                .filter(|(id, _)| id.starts_with(&prefix) && id.contains(pat))
+                .filter_map(|(id, v)| published(id).map(|p| (p, *v)))
+                .collect();
+            series.push(Series {
+                label: format!("{kind}, {}", d.label),
+                style: shapes[di % 3],
+                color: Some(ki),
+                points,
+                ..Default::default()
+            });
+        }
+    }
+    let all: Vec<f64> =
+        series.iter().flat_map(|s| s.points.iter().flat_map(|p| [p.0, p.1])).filter(|v| *v > 0.0).collect();
+    let (lo, hi) = (all.iter().copied().fold(f64::INFINITY, f64::min), all.iter().copied().fold(0.0, f64::max));
+    let line = |k: f64| vec![(lo, lo * k), (hi, hi * k)];
+    series.push(Series {
+        label: "ours = published".into(),
+        style: Style::Line,
+        color: Some(6),
+        points: line(1.0),
+        ..Default::default()
+    });
+    // The bands of the ledger's tolerances: u_b relative, the others on
+    // |ln(ours / published)| (their small absolute floor is not drawn).
+    let example = |row: &str| {
+        inputs.ledger().get(&format!("table2/{}/eq1/{row}", designs[0].key)).and_then(|e| e.tolerance.clone())
+    };
+    if let Some(rel) = example("ub").and_then(|t| t.rel) {
+        for (j, k) in [1.0 + rel, 1.0 - rel].into_iter().enumerate() {
+            let label = if j == 0 { format!("u_b tolerance, +-{:.0} %", 100.0 * rel) } else { String::new() };
+            series.push(Series { label, style: Style::Dashed, color: Some(0), points: line(k), ..Default::default() });
+        }
+    }
+    if let Some(log) = example("acc1").and_then(|t| t.log) {
+        for (j, k) in [log.exp(), (-log).exp()].into_iter().enumerate() {
+            let label = if j == 0 { format!("acc. and shear tolerance, |ln| <= {log}") } else { String::new() };
+            series.push(Series { label, style: Style::Dashed, color: Some(1), points: line(k), ..Default::default() });
+        }
+    }
+    Ok(Figure {
+        name: "table2-ours-vs-published".into(),
+        title: "Table 2: reproduced against published ratios".into(),
+        x_label: "published ratio (-)".into(),
+        y_label: "reproduced ratio (-)".into(),
+        series,
+        log_x: true,
+        log_y: true,
+        ..Default::default()
+    })
 }
 
 /// The whole study on the paper's inputs (`study::table2::compute`).
@@ -208,33 +273,10 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         stats_rows,
     );
 
-    // Ours against published.
-    let scatter: Vec<(f64, f64)> =
-        ours.iter().map(|(id, v)| (inputs.ledger().get(id).map_or(f64::NAN, |e| e.published), *v)).collect();
-    let max = scatter.iter().fold(0.0f64, |m, (a, b)| m.max(*a).max(*b));
-    let fig = Figure {
-        name: "table2-ours-vs-published".into(),
-        title: "Table 2: reproduced against published ratios".into(),
-        x_label: "published ratio (-)".into(),
-        y_label: "reproduced ratio (-)".into(),
-        series: vec![
-            Series {
-                label: "the 162 cells".into(),
-                origin: Origin::Numerical,
-                style: Style::Markers,
-                points: scatter,
-                ..Default::default()
-            },
-            Series {
-                label: "ours = published".into(),
-                origin: Origin::Numerical,
-                style: Style::Dashed,
-                points: vec![(0.0, 0.0), (max, max)],
-                ..Default::default()
-            },
-        ],
-        ..Default::default()
-    };
+    // Ours against published, on log-log axes: the cells span three
+    // decades. Colour by row type, marker by design; the equality line and
+    // the ledger's tolerance of each row type as a band.
+    let fig = scatter_figure(inputs, &ours)?;
 
     // Response spectra of the six inputs.
     let periods: Vec<f64> = (0..80).map(|i| 0.02 * (100.0f64).powf(i as f64 / 79.0)).collect();
@@ -414,8 +456,8 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         status: format!("reproduced (rms ln(ours/published) = {chosen_score:.3} over 162 cells)"),
         paragraphs,
         figures: vec![
-            FigureRef { figure: fig, caption: "Table 2: each of the 162 reproduced ratios against the published one.".into() },
-            FigureRef { figure: chart, caption: "Design chart beyond the paper: each bearing design's worst floor-acceleration ratio against its worst base displacement over the six inputs; the paper's three designs marked.".into() },
+            FigureRef { figure: fig, caption: "Table 2: each of the 162 reproduced ratios against the published one, on log-log axes; colour by row type, marker by design; the solid line is equality and the dashed lines the ledger's tolerance of each row type. What to see: most cells lie in their bands; the 16 outside are mostly storey shears and the Northridge (earthquakes 5 and 6) accelerations of theta = 5 deg, above the band: the known deviations, each with its cause in the checks above.".into() },
+            FigureRef { figure: chart, caption: "Design chart beyond the paper: each bearing design (slope written beside its point, colour by the sliding device's force) plotted by its worst floor-acceleration ratio against its worst base displacement over the six inputs, both of the laboratory model at its own scale; the paper's three designs ringed. What to see: a gentler slope lowers the accelerations and a sliding device lowers the displacements, but every design moves several times the bearing's capacity (dashed) under these unscaled records.".into() },
             FigureRef { figure: spectra_fig, caption: "The six inputs (chosen components; dashed: expanded spectra) with the fixed-base first period and an isolated period marked.".into() },
         ],
         tables: vec![t2, oat, top, friction_readings, stats, sensitivity],
@@ -720,10 +762,11 @@ fn design_chart(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyho
     let mut series: Vec<Series> = SLIDING_N
         .iter()
         .map(|f| Series {
-            label: format!("F_ds = {f} N, theta 1-5 deg"),
+            label: format!("F_ds = {f} N"),
             origin: Origin::Numerical,
-            style: Style::LineWithMarkers,
+            style: Style::Markers,
             points: points.iter().filter(|((_, ff), _)| ff == f).map(|(_, p)| *p).collect(),
+            point_labels: points.iter().filter(|((_, ff), _)| ff == f).map(|((t, _), _)| format!("{t} deg")).collect(),
             ..Default::default()
         })
         .collect();
@@ -740,11 +783,19 @@ fn design_chart(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyho
     series.push(Series {
         label: "the paper's three designs".into(),
         origin: Origin::Numerical,
-        style: Style::Markers,
+        style: Style::Rings,
         points: paper,
         ..Default::default()
     });
     let cap = si(&inputs.bearing().bearing.capacity, "bearing.capacity", "m") * 1e3;
+    let acc_max = points.iter().map(|(_, (_, a))| *a).fold(0.0, f64::max);
+    series.push(Series {
+        label: format!("the bearing's displacement capacity, {} mm", fmt_plain(cap)),
+        style: Style::Dashed,
+        color: Some(6),
+        points: vec![(cap, 0.0), (cap, acc_max)],
+        ..Default::default()
+    });
     let within: Vec<String> = points
         .iter()
         .filter(|(_, (ub, _))| *ub <= cap)
@@ -760,7 +811,8 @@ fn design_chart(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyho
         Figure {
             name: "table2-design-chart".into(),
             title: "Design chart: worst acceleration ratio against worst base displacement".into(),
-            x_label: "largest peak base displacement over the six inputs (mm)".into(),
+            x_label: "largest peak base displacement over the six inputs, laboratory model at its own scale (mm)"
+                .into(),
             y_label: "largest floor acceleration ratio (-)".into(),
             series,
             ..Default::default()
