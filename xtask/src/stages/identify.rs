@@ -270,18 +270,22 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             pn.extend(num.iter().zip(&heights[1..]).map(|(v, z)| (v / sn, *z)));
             let mut pe = vec![(0.0, 0.0)];
             pe.extend(exp.iter().zip(&heights[1..]).map(|(v, z)| (v / se, *z)));
+            // One colour a mode: its numerical line and its identified
+            // points (squares) side by side, the MAC between them in the label.
             series.push(Series {
                 label: format!("mode {} numerical", m + 1),
                 origin: Origin::Numerical,
                 style: Style::LineWithMarkers,
                 points: pn,
+                color: Some(m),
                 ..Default::default()
             });
             series.push(Series {
-                label: format!("mode {} identified", m + 1),
+                label: format!("mode {} identified, MAC {value:.3}", m + 1),
                 origin: Origin::EmulatedMeasurement,
-                style: Style::Markers,
+                style: Style::Squares,
                 points: pe,
+                color: Some(m),
                 ..Default::default()
             });
         }
