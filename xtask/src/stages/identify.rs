@@ -174,6 +174,20 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         })
         .collect();
     rep.push(reproduced("text/frf/overlap", FRF_OVERLAP * 100.0, "fig04", "xtask/src/stages/identify.rs: FRF_OVERLAP"));
+    // Fig. 4's claim: the FRF's resonances against Table 1. Each peak of
+    // |H1| is sought within 3 % of our own STFT frequency of the mode (a
+    // window from the data, not from the paper) and refined by a parabola
+    // through the log-magnitudes of the three top lines.
+    for (m, f) in mean_f.iter().enumerate().take(FLOORS) {
+        if let Some(peak) = frf_peak_hz(&frf4.freq_hz, &frf4.h1, f * 0.97, f * 1.03) {
+            rep.push(reproduced(
+                format!("claim/fig04/mode{}_peak", m + 1),
+                peak,
+                "fig04",
+                "xtask/src/stages/identify.rs: frf_peak_hz (|H1| peak, parabolic)",
+            ));
+        }
+    }
     rep.push(reproduced(
         "text/frf/min_averages",
         frf4.averages as f64,
@@ -242,12 +256,13 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             },
             caption: "Fig. 4: FRF of the fourth floor, measured (EMULATED recording) against numerical.".into(),
         }],
-        check_prefixes: vec!["text/frf/".into(), "text/modal_test/".into()],
+        check_prefixes: vec!["text/frf/".into(), "text/modal_test/".into(), "claim/fig04/".into()],
     };
 
     // Fig. 3: shapes from the quadrature part of the FRFs at the identified frequencies.
     let mut series = Vec::new();
     let mut mac_rows = Vec::new();
+    let mut macs = Vec::new();
     let mut heights = vec![0.0];
     for h in &spec.storey_heights_m {
         heights.push(heights.last().copied().unwrap_or(0.0) + h);
@@ -265,6 +280,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         let (se, sn) = (scale(&exp), scale(num));
         let value = mac(&exp, num);
         mac_rows.push(vec![(m + 1).to_string(), format!("{f:.2}"), format!("{value:.4}")]);
+        macs.push(value);
         if m < 3 {
             let mut pn = vec![(0.0, 0.0)];
             pn.extend(num.iter().zip(&heights[1..]).map(|(v, z)| (v / sn, *z)));
@@ -290,6 +306,13 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             });
         }
     }
+    let min_mac = macs.iter().take(3).copied().fold(f64::INFINITY, f64::min);
+    rep.push(reproduced(
+        "claim/fig03_mac",
+        min_mac,
+        "fig03",
+        "xtask/src/stages/identify.rs: signal::mac of the identified and numerical shapes, modes 1-3",
+    ));
     let fig3 = Section {
         anchor: "fig03".into(),
         title: "Fig. 3 — vibration modes".into(),
@@ -315,7 +338,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             rows: mac_rows,
             shown_rows: 0,
         }],
-        check_prefixes: vec![],
+        check_prefixes: vec!["claim/fig03".into()],
     };
 
     // Fig. 5: random base excitation, time domain.
@@ -330,6 +353,22 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let nrmse = (meas2.iter().zip(&num2).map(|(a, b)| (a - b).powi(2)).sum::<f64>()
         / meas2.iter().map(|a| a * a).sum::<f64>())
     .sqrt();
+    // Why the correlation is what it is: the same comparison with a modal
+    // model of the emulated frame's own frequencies and damping (data/lab/
+    // emulator.toml: Table 1's experimental values) and the model's shapes,
+    // and with the model's frequencies but the emulated damping.
+    let emu = crate::inputs::load_emulator()?;
+    let (fe, ze) = (
+        emu.frame.frequency.si_positive("frame.frequency", "Hz")?,
+        emu.frame.damping.si_positive("frame.damping", "1")?,
+    );
+    let dt_rb = 1.0 / rb.meta.sample_rate_hz;
+    let own: Vec<(f64, f64)> = fe.iter().copied().zip(ze.iter().copied()).collect();
+    let model_f: Vec<(f64, f64)> =
+        modes.iter().take(fe.len()).map(|m| m.frequency_hz).zip(ze.iter().copied()).collect();
+    let corr_own = correlation(meas2, &modal_floor_accel(&modes, &own, 1, dt_rb, ag)?);
+    let corr_model_f = correlation(meas2, &modal_floor_accel(&modes, &model_f, 1, dt_rb, ag)?);
+    rep.push(reproduced("claim/fig05_correlation", corr, "fig05", "xtask/src/stages/identify.rs: correlation of the measured and numerical second-storey accelerations over the whole record"));
     let (t0, t1) = (10.0, 12.0);
     let window = |v: &[f64]| -> Vec<(f64, f64)> {
         v.iter()
@@ -343,8 +382,10 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         title: "Fig. 5 — acceleration response of the second storey".into(),
         status: "reproduced against the EMULATED random base recording".into(),
         paragraphs: vec![format!(
-            "The recorded (EMULATED) base acceleration drives the numerical fixed-base model (exact first-order-hold solution); its second-storey absolute acceleration against the recorded one. Over the whole {:.0} s record: correlation coefficient {corr:.4}, normalised rms difference {nrmse:.3}. The difference is what separates the emulated frame (experimental frequencies and damping of Table 1) from the numerical model (its own frequencies, Rayleigh damping), plus sensor noise.",
-            rb.len() as f64 / rb.meta.sample_rate_hz
+            "The recorded (EMULATED) base acceleration drives the numerical fixed-base model (exact first-order-hold solution); its second-storey absolute acceleration against the recorded one. Over the whole {:.0} s record: correlation coefficient {corr:.4}, normalised rms difference {nrmse:.3}. The difference is what separates the emulated frame (experimental frequencies and damping of Table 1) from the numerical model (its own frequencies, Rayleigh damping), plus sensor noise. Measured: a modal model with the emulated frame's own frequencies and damping (data/lab/emulator.toml) and our shapes gives a correlation of {corr_own:.4} with the recording (what is left is the sensors' noise and the modes above the fourth); with our model's frequencies and the emulated damping, {corr_model_f:.4}. The frequencies carry the difference: our model's are {:.2} % and {:.2} % higher in modes 1 and 2, and with damping of about 0.5 % a resonance shifted by more than its half-power bandwidth drifts out of phase over the record.",
+            rb.len() as f64 / rb.meta.sample_rate_hz,
+            100.0 * (modes[0].frequency_hz / fe[0] - 1.0),
+            100.0 * (modes[1].frequency_hz / fe[1] - 1.0)
         )],
         figures: vec![FigureRef {
             figure: Figure {
@@ -375,7 +416,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             ),
         }],
         tables: vec![],
-        check_prefixes: vec![],
+        check_prefixes: vec!["claim/fig05".into()],
     };
 
     let (lscf_table, lscf_text) = lscf_beside_stft(&rec, origin, &id)?;
@@ -418,7 +459,51 @@ fn numerical_absolute_accel(s: &dynamics::Structure, dt: f64, ag: &[f64]) -> any
         .collect())
 }
 
-fn correlation(a: &[f64], b: &[f64]) -> f64 {
+/// The absolute acceleration of floor `floor` (0-based) of a modal model:
+/// the shapes and participation factors of `modes` with the frequencies (Hz)
+/// and damping ratios of `modal`, each mode's q'' + 2 zeta w q' + w^2 q =
+/// -Gamma a_g solved exactly (first-order hold), under the base
+/// acceleration `ag` sampled at `dt` s.
+fn modal_floor_accel(
+    modes: &[frame::LateralMode],
+    modal: &[(f64, f64)],
+    floor: usize,
+    dt: f64,
+    ag: &[f64],
+) -> anyhow::Result<Vec<f64>> {
+    let mut out: Vec<f64> = ag.to_vec();
+    for (m, (f, z)) in modes.iter().zip(modal) {
+        let w = 2.0 * std::f64::consts::PI * f;
+        let s = dynamics::Structure {
+            mass: nalgebra::DMatrix::from_element(1, 1, 1.0),
+            damping: nalgebra::DMatrix::from_element(1, 1, 2.0 * z * w),
+            stiffness: nalgebra::DMatrix::from_element(1, 1, w * w),
+            gamma: nalgebra::DVector::from_element(1, m.participation),
+            bearing: None,
+        };
+        // The modal "absolute" output is q'' + Gamma a_g; the floor gets
+        // phi (q''), and the ground's own a_g once.
+        for (o, (q, a)) in out.iter_mut().zip(numerical_absolute_accel(&s, dt, ag)?.iter().zip(ag)) {
+            *o += m.floor_shape[floor] * (q[0] - m.participation * a);
+        }
+    }
+    Ok(out)
+}
+
+/// The frequency (Hz) of the largest |h| within [lo, hi], refined by a
+/// parabola through the log-magnitudes of it and its two neighbours.
+fn frf_peak_hz(freq_hz: &[f64], h: &[nalgebra::Complex<f64>], lo: f64, hi: f64) -> Option<f64> {
+    let k = (1..freq_hz.len().saturating_sub(1))
+        .filter(|&k| freq_hz[k] >= lo && freq_hz[k] <= hi)
+        .max_by(|&a, &b| h[a].norm().total_cmp(&h[b].norm()))?;
+    let (a, b, c) = (h[k - 1].norm().ln(), h[k].norm().ln(), h[k + 1].norm().ln());
+    let den = a - 2.0 * b + c;
+    let shift = if den < 0.0 { (0.5 * (a - c) / den).clamp(-0.5, 0.5) } else { 0.0 };
+    Some(freq_hz[k] + shift * (freq_hz[k + 1] - freq_hz[k]))
+}
+
+/// The correlation coefficient of two signals over their common length.
+pub fn correlation(a: &[f64], b: &[f64]) -> f64 {
     let n = a.len().min(b.len()) as f64;
     let ma = a.iter().sum::<f64>() / n;
     let mb = b.iter().sum::<f64>() / n;
@@ -482,4 +567,39 @@ fn lscf_beside_stft(rec: &Recording, origin: &str, id: &Identified) -> anyhow::R
         100.0 * a.estimator.synthesis_error
     );
     Ok((table, text))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn correlation_known_answers() {
+        // A signal with itself, with its negative, and sine against cosine
+        // over whole periods (orthogonal).
+        let n = 1000;
+        let s: Vec<f64> = (0..n).map(|i| (2.0 * std::f64::consts::PI * 5.0 * i as f64 / n as f64).sin()).collect();
+        let c: Vec<f64> = (0..n).map(|i| (2.0 * std::f64::consts::PI * 5.0 * i as f64 / n as f64).cos()).collect();
+        let neg: Vec<f64> = s.iter().map(|v| -v).collect();
+        assert!((correlation(&s, &s) - 1.0).abs() < 1e-12);
+        assert!((correlation(&s, &neg) + 1.0).abs() < 1e-12);
+        assert!(correlation(&s, &c).abs() < 1e-9, "{}", correlation(&s, &c));
+    }
+
+    #[test]
+    fn frf_peak_between_lines() {
+        // An SDOF accelerance at 6.83 Hz, 0.6 % damping, on 0.122 Hz lines:
+        // the parabola puts the peak within a twentieth of a line.
+        let (fr, z, df) = (6.83, 0.006, 500.0 / 4096.0);
+        let freq: Vec<f64> = (0..200).map(|k| k as f64 * df).collect();
+        let h: Vec<nalgebra::Complex<f64>> = freq
+            .iter()
+            .map(|f| {
+                let (w, wr) = (2.0 * std::f64::consts::PI * f, 2.0 * std::f64::consts::PI * fr);
+                nalgebra::Complex::new(-w * w, 0.0) / nalgebra::Complex::new(wr * wr - w * w, 2.0 * z * wr * w)
+            })
+            .collect();
+        let p = frf_peak_hz(&freq, &h, 6.5, 7.2).unwrap();
+        assert!((p - fr).abs() < 0.05 * df, "{p} vs {fr}");
+    }
 }

@@ -230,12 +230,26 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         }
     };
     let (mu_fit, mu_text) = super::common::fit_mu_r(ssr, n * meas[0].len(), &tol);
-    let rep = vec![super::common::reproduced(
-        "text/isolated/mu_r",
-        mu_fit,
-        "fig11",
-        &format!("xtask/src/stages/isolated.rs: signal::fit_one_parameter, least squares on {fo}"),
-    )];
+    // Fig. 11's claim ('the high correlation'): the smaller of the base's and
+    // the top floor's correlation, measured against numerical, whole record.
+    let corr11 = [0, n - 1]
+        .iter()
+        .map(|&d| super::identify::correlation(&meas[d], fv.a_abs_of(d)))
+        .fold(f64::INFINITY, f64::min);
+    let mut rep = vec![
+        super::common::reproduced(
+            "text/isolated/mu_r",
+            mu_fit,
+            "fig11",
+            &format!("xtask/src/stages/isolated.rs: signal::fit_one_parameter, least squares on {fo}"),
+        ),
+        super::common::reproduced(
+            "claim/fig11_correlation",
+            corr11,
+            "fig11",
+            "xtask/src/stages/isolated.rs: the smaller correlation of base and top floor, measured against numerical, over the whole record",
+        ),
+    ];
 
     // The top floor and the base, measured and numerical (all floors in the data file of Fig. 12's test).
     // Base above, the top floor below, as the paper draws Fig. 11, and
@@ -351,6 +365,18 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         panel: 1,
         ..Default::default()
     });
+    let corr12 = super::identify::correlation(&top.samples, rnd.a_abs_of(n - 1));
+    // Why: the same run at the tolerances the emulator integrated with
+    // (rtol 1e-8, atol 1e-11), and the correlation of each half of the record.
+    let tight = Tolerances { rtol: 1e-8, atol: 1e-11, ..tol };
+    let rnd_tight = simulate(&s, &ground, &zero, &t12, Method::TrBdf2(tight))?;
+    let corr12_tight = super::identify::correlation(&top.samples, rnd_tight.a_abs_of(n - 1));
+    let half = top.samples.len().min(rnd.t_s.len()) / 2;
+    let corr12_halves = (
+        super::identify::correlation(&top.samples[..half], &rnd.a_abs_of(n - 1)[..half]),
+        super::identify::correlation(&top.samples[half..], &rnd.a_abs_of(n - 1)[half..]),
+    );
+    rep.push(super::common::reproduced("claim/fig12_correlation", corr12, "fig12", "xtask/src/stages/isolated.rs: correlation of the top floor's measured and numerical accelerations over the whole record"));
     let diff12 = difference(&format!("floor {}, measured - numerical", n - 1), &s12[1].points, &s12[2].points, 2);
     s12.push(diff12);
 
@@ -464,13 +490,15 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         title: "Fig. 12 — random base excitation of the building on bearings".into(),
         status: "numerical and EMULATED measured curves reproduced".into(),
         paragraphs: vec![format!(
-            "A seeded band-limited random base acceleration (flat spectrum 0-{} Hz, rms {} g, {} s, seed {}; the paper prints neither level nor duration), applied to the building on bearings from rest. The base moves up to {:.1} mm, {:.0} times d, as Section 5.1 requires of the test ('base displacements greater than the transition interval defined by d').",
+            "A seeded band-limited random base acceleration (flat spectrum 0-{} Hz, rms {} g, {} s, seed {}; the paper prints neither level nor duration), applied to the building on bearings from rest. The base moves up to {:.1} mm, {:.0} times d, as Section 5.1 requires of the test ('base displacements greater than the transition interval defined by d'). Correlation of the top floor's measured and numerical accelerations over the whole record: {corr12:.4} ({:.4} over the first half, {:.4} over the second); the same run at the tolerances the emulator integrated with (rtol 1e-8) gives {corr12_tight:.4}.",
             f_hi,
             fmt_sig(rms / G, 3),
             t_rand,
             seed,
             ub_peak * 1e3,
-            ub_peak / b.d_m
+            ub_peak / b.d_m,
+            corr12_halves.0,
+            corr12_halves.1
         )],
         figures: {
             let title = format!(
@@ -498,7 +526,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                 FigureRef {
                     figure: whole,
                     caption: format!(
-                        "Fig. 12: the ground input (top), the absolute acceleration of floor {} measured (EMULATED recording, solid) and numerical (dashed) (middle), and their difference (bottom). What to see: measured and numerical follow each other for the first half of the record; then the difference grows to the size of the signal. The bearing's stick-slip response is sensitive to small differences, and the emulated recording differs from the model in two (the emulator integrates at rtol 1e-8, the model at the bearing file's tolerance, and its sensors add noise): we believe the two sequences of stick and slip part there, so the paper's 'quite satisfactory' correlation over the whole record would not hold on this pair.",
+                        "Fig. 12: the ground input (top), the absolute acceleration of floor {} measured (EMULATED recording, solid) and numerical (dashed) (middle), and their difference (bottom). What to see: measured and numerical follow each other for the first half of the record; then the difference grows to the size of the signal. The emulator integrated at rtol 1e-8, the model at the bearing file's 1e-6; rerun at 1e-8 the model matches the recording (correlation {corr12_tight:.4}, section text): the bearing's stick and slip are sensitive to the integration error, and the two runs part after the first half.",
                         n - 1
                     ),
                 },
@@ -511,7 +539,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             ]
         },
         tables: vec![],
-        check_prefixes: vec!["text/isolated/random".into()],
+        check_prefixes: vec!["text/isolated/random".into(), "claim/fig12".into()],
     };
     Ok(StageOutput { sections: vec![fig11, fig12], reproduced: rep })
 }
