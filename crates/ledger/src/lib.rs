@@ -77,6 +77,11 @@ pub struct Entry {
     pub pending_until: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub note: Option<String>,
+    /// Our value comes from an emulated recording that was built with this
+    /// published value (Table 1's experimental columns, mu_r, d): a pass
+    /// verifies the identification chain, not the paper, and is counted apart.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub on_emulated_data: bool,
 }
 
 #[derive(Debug, Deserialize)]
@@ -140,6 +145,9 @@ pub struct Check {
     pub reason: String,
     pub section: Option<String>,
     pub code: Option<String>,
+    /// See `Entry::on_emulated_data`.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub on_emulated_data: bool,
 }
 
 /// What is wrong with the ledger file or with what stages handed in.
@@ -261,6 +269,7 @@ fn evaluate_entry(e: &Entry, r: Option<&Reproduced>) -> Check {
         reason,
         section: r.map(|r| r.section.clone()),
         code: r.map(|r| r.code.clone()),
+        on_emulated_data: e.on_emulated_data,
     }
 }
 
@@ -340,13 +349,18 @@ pub struct Summary {
     pub pending: usize,
     pub known_deviations: usize,
     pub unexplained_failures: usize,
+    /// Of the passes, those on emulated data built with the published value.
+    pub pass_on_emulated_data: usize,
 }
 
 pub fn summarise(checks: &[Check]) -> Summary {
     let mut s = Summary::default();
     for c in checks {
         match c.verdict {
-            Verdict::Pass => s.pass += 1,
+            Verdict::Pass => {
+                s.pass += 1;
+                s.pass_on_emulated_data += usize::from(c.on_emulated_data)
+            }
             Verdict::Fail if c.known_deviation => {
                 s.fail += 1;
                 s.known_deviations += 1

@@ -89,6 +89,46 @@ struct SectionView<'a> {
     figures: Vec<FigView<'a>>,
     tables: Vec<TableView<'a>>,
     checks: Vec<CheckRow<'a>>,
+    /// "3 pass, 1 fail (known deviation), 2 pending", or empty with no checks.
+    counts: String,
+}
+
+/// Failing checks that share a cause: the cause once, the ids under it.
+#[derive(Serialize)]
+struct FailureGroup<'a> {
+    reason: &'a str,
+    ids: Vec<&'a str>,
+    known_deviation: bool,
+}
+
+/// A section's checks in words.
+fn counts(checks: &[&Check]) -> String {
+    if checks.is_empty() {
+        return String::new();
+    }
+    let n = |v: Verdict| checks.iter().filter(|c| c.verdict == v).count();
+    let emulated = checks.iter().filter(|c| c.verdict == Verdict::Pass && c.on_emulated_data).count();
+    let known = checks.iter().filter(|c| c.verdict == Verdict::Fail && c.known_deviation).count();
+    let mut parts = vec![format!(
+        "{} pass{}",
+        n(Verdict::Pass),
+        if emulated > 0 { format!(" ({emulated} on emulated data)") } else { String::new() }
+    )];
+    if n(Verdict::Fail) > 0 {
+        parts.push(format!(
+            "{} fail{}",
+            n(Verdict::Fail),
+            if known == n(Verdict::Fail) {
+                if known == 1 { " (known deviation)".to_string() } else { " (known deviations)".to_string() }
+            } else {
+                format!(" ({known} known deviations)")
+            }
+        ));
+    }
+    if n(Verdict::Pending) > 0 {
+        parts.push(format!("{} pending", n(Verdict::Pending)));
+    }
+    parts.join(", ")
 }
 
 #[derive(Serialize)]
@@ -210,8 +250,23 @@ pub fn render(input: &ReportInput) -> Result<Vec<OutputFile>, ReportError> {
                 .filter(|c| s.check_prefixes.iter().any(|p| c.id.starts_with(p.as_str())))
                 .map(row)
                 .collect(),
+            counts: counts(
+                &input
+                    .checks
+                    .iter()
+                    .filter(|c| s.check_prefixes.iter().any(|p| c.id.starts_with(p.as_str())))
+                    .collect::<Vec<_>>(),
+            ),
         })
         .collect();
+    let mut groups: Vec<FailureGroup> = Vec::new();
+    for c in input.checks.iter().filter(|c| c.verdict == Verdict::Fail) {
+        let reason = c.reason.strip_prefix("known deviation: ").unwrap_or(&c.reason);
+        match groups.iter_mut().find(|g| g.reason == reason) {
+            Some(g) => g.ids.push(&c.id),
+            None => groups.push(FailureGroup { reason, ids: vec![&c.id], known_deviation: c.known_deviation }),
+        }
+    }
     let all: Vec<CheckRow> = input.checks.iter().map(row).collect();
     let failing: Vec<CheckRow> = input.checks.iter().filter(|c| c.verdict == Verdict::Fail).map(row).collect();
 
@@ -222,6 +277,7 @@ pub fn render(input: &ReportInput) -> Result<Vec<OutputFile>, ReportError> {
     ctx.insert("sections", &sections);
     ctx.insert("checks", &all);
     ctx.insert("failing", &failing);
+    ctx.insert("failure_groups", &groups);
 
     let mut tera = tera::Tera::default();
     tera.register_filter("md", md_cell);
