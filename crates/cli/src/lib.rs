@@ -9,6 +9,8 @@
 //!   PEER `.AT2` record, over `model` and `dynamics`;
 //! - [`study`]: the parametric study of Section 5.2 (Table 2) on your own
 //!   frame, bearing and records, over `study`;
+//! - [`update`]: your frame's parameters fitted to identified frequencies
+//!   (model updating, over `model::update`);
 //! - [`io`]: the one place files are read and written (atomically).
 
 pub mod identify;
@@ -16,3 +18,4 @@ pub mod io;
 pub mod setup;
 pub mod simulate;
 pub mod study;
+pub mod update;

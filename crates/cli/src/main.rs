@@ -3,7 +3,7 @@
 //! subcommand is a module of the `roller_cli` library.
 
 use clap::{Parser, Subcommand};
-use roller_cli::{identify::IdentifyCmd, simulate::SimulateCmd, study::StudyCmd};
+use roller_cli::{identify::IdentifyCmd, simulate::SimulateCmd, study::StudyCmd, update::UpdateCmd};
 
 #[derive(Parser)]
 #[command(name = "roller-isolation", version, about = "Roller seismic isolation: identify, simulate, study")]
@@ -24,6 +24,8 @@ enum Command {
     Simulate(SimulateCmd),
     /// The parametric study of Section 5.2 on your frame, bearing and records.
     Study(StudyCmd),
+    /// Fit your frame's parameters to identified frequencies (model updating).
+    Update(UpdateCmd),
 }
 
 fn main() -> std::process::ExitCode {
@@ -31,6 +33,7 @@ fn main() -> std::process::ExitCode {
         Command::Identify(c) => c.run(),
         Command::Simulate(c) => c.run(),
         Command::Study(c) => c.run(),
+        Command::Update(c) => c.run(),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -243,3 +243,52 @@ fn a_wrong_file_is_named_with_its_field() {
     assert!(!out.status.success());
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn update_fits_the_frame_to_identified_frequencies() {
+    // Frequencies 2 % above the frame's own: E must rise by about 4 % (the
+    // frequencies go as sqrt(E)); the top mass, free too, barely moves.
+    let d = setup("update", &frame_toml(&[0.2, 0.2, 0.2], &[1.5, 1.5, 1.0], 5e4, 2700.0));
+    run(
+        &d,
+        &[
+            "simulate",
+            "--building",
+            "frame.toml",
+            "--bearing",
+            "bearing.toml",
+            "--free",
+            "0.01",
+            "--duration-s",
+            "0.1",
+            "--json",
+            "m.json",
+        ],
+    );
+    let f: Vec<String> = json(&d.join("m.json"))["fixed_base_frequencies_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| format!("{}", v.as_f64().unwrap() * 1.02))
+        .collect();
+    run(
+        &d,
+        &[
+            "update",
+            "--building",
+            "frame.toml",
+            "--frequencies-hz",
+            &f.join(","),
+            "--params",
+            "E,top_mass",
+            "--json",
+            "u.json",
+        ],
+    );
+    let u = json(&d.join("u.json"));
+    let e = &u["changes"][0];
+    let ratio = e["updated"].as_f64().unwrap() / e["initial"].as_f64().unwrap();
+    assert!((ratio - 1.0404).abs() < 0.005, "E ratio {ratio}");
+    assert!(u["updated_rms"].as_f64().unwrap() < 1e-4, "{u}");
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -31,6 +31,7 @@
 #![warn(missing_docs)]
 
 pub mod fit;
+pub mod update;
 
 use bearing::BearingParams;
 use dynamics::building::{Discretisation, fixed_base, on_bearings};
@@ -52,6 +53,9 @@ pub enum ModelError {
     /// The structure built from the frame.
     #[error("the structure: {0}")]
     Structure(#[from] dynamics::SolveError),
+    /// Model updating cannot run on what it was given.
+    #[error("model updating: {0}")]
+    Update(String),
 }
 
 /// The frame, its fixed-base modes and its damping.

@@ -5,7 +5,7 @@
 
 use frame::BaseCondition;
 use recording::Recording;
-use report::{Figure, FigureRef, Origin, Section, Series, Style, Table};
+use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_sig};
 use signal::{WelchOptions, identify_decay, mac, mean_std, welch_frf};
 
 use super::common::{StageOutput, reproduced};
@@ -377,6 +377,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             .filter(|(t, _)| *t >= t0 && *t <= t1)
             .collect()
     };
+    let updating = model_updating(&spec, &ray, &mean_f, dt_rb, ag, meas2, corr)?;
     let fig5 = Section {
         anchor: "fig05".into(),
         title: "Fig. 5 — acceleration response of the second storey".into(),
@@ -421,7 +422,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
 
     let (lscf_table, lscf_text) = lscf_beside_stft(&rec, origin, &id)?;
     Ok(StageOutput {
-        sections: vec![table1_extra(vec![id_table, lscf_table], lscf_text), fig3, fig4, fig5],
+        sections: vec![table1_extra(vec![id_table, lscf_table], lscf_text), fig3, fig4, fig5, updating],
         reproduced: rep,
     })
 }
@@ -457,6 +458,97 @@ fn numerical_absolute_accel(s: &dynamics::Structure, dt: f64, ag: &[f64]) -> any
             (&ss.a1 * x).rows(n, n).iter().copied().collect()
         })
         .collect())
+}
+
+/// Model updating, as the paper adjusted E by hand, done by least squares:
+/// E, k_beta and the unprinted top mass of the chosen frame fitted to the
+/// four frequencies identified from the (EMULATED) impact recording, and
+/// Fig. 5's comparison repeated with the updated frame beside the paper's.
+fn model_updating(
+    spec: &frame::FrameSpec,
+    ray: &frame::Rayleigh,
+    identified_hz: &[f64],
+    dt: f64,
+    ag: &[f64],
+    meas2: &[f64],
+    corr_paper: f64,
+) -> anyhow::Result<Section> {
+    use model::update::{Parameter, UpdateOptions, update};
+    let params = [Parameter::ElasticityModulus, Parameter::KBeta, Parameter::TopMass];
+    let o = UpdateOptions::default();
+    let r = update(spec, &params, identified_hz, &o)?;
+    let fixed = dynamics::building::fixed_base(&r.spec, ray, dynamics::building::Discretisation::Levels)?;
+    let num2: Vec<f64> = numerical_absolute_accel(&fixed, dt, ag)?.iter().map(|a| a[1]).collect();
+    let corr_updated = correlation(meas2, &num2);
+    let unit = |p: Parameter| match p {
+        Parameter::ElasticityModulus => ("GPa", 1e-9),
+        Parameter::KBeta => ("N m/rad", 1.0),
+        Parameter::TopMass | Parameter::BaseMass => ("kg", 1.0),
+    };
+    let rows = r
+        .changes
+        .iter()
+        .map(|c| {
+            let (u, k) = unit(c.parameter);
+            vec![
+                c.parameter.name().to_string(),
+                u.to_string(),
+                fmt_sig(c.initial * k, 5),
+                fmt_sig(c.updated * k, 5),
+                format!("{:+.2}", 100.0 * (c.updated / c.initial - 1.0)),
+                format!("1/{} to {}", o.bound_factor, o.bound_factor),
+                if c.std_error.is_finite() { format!("{:.3}", c.std_error) } else { "-".into() },
+                if c.determined { "yes".into() } else { "no: left at its initial value".into() },
+                if c.at_bound { "yes".into() } else { "no".into() },
+            ]
+        })
+        .collect();
+    let freq_rows = (0..identified_hz.len())
+        .map(|m| {
+            vec![
+                (m + 1).to_string(),
+                format!("{:.3}", identified_hz[m]),
+                format!("{:.3}", r.initial_hz[m]),
+                format!("{:+.2}", 100.0 * (r.initial_hz[m] / identified_hz[m] - 1.0)),
+                format!("{:.3}", r.updated_hz[m]),
+                format!("{:+.3}", 100.0 * (r.updated_hz[m] / identified_hz[m] - 1.0)),
+            ]
+        })
+        .collect();
+    Ok(Section {
+        anchor: "updating".into(),
+        title: "Model updating — the frame fitted to the identified frequencies".into(),
+        status: "beyond the paper: its hand adjustment of E done by least squares".into(),
+        paragraphs: vec![
+            "The paper adjusted its model by hand (Section 3.2: E = 65.4 GPa, about twice the flexural test's 31 GPa). Here the chosen frame's E, k_beta and unprinted top-floor mass are candidates, fitted by least squares (model::update: Levenberg-Marquardt on the relative residuals of the four sway frequencies, parameters as log-factors of their initial values within a factor 3, finite-difference sensitivities) to the frequencies identified from the EMULATED impact recording (STFT means of the Table 1 section). A parameter is updated only if the frequencies determine it: its standard error, from the frequencies' uncertainty of 0.3 % (the spread of Table 1's identified frequencies between impacts) through the sensitivities, must be under 10 %; the others stay at their initial values and the table says so. The paper's model stays the one Table 1's numerical columns are checked on; this is a second model beside it, never a silent replacement. On your own frame: `roller-isolation update`.".into(),
+            format!(
+                "Result: {}; rms of the relative frequency residuals {:.3} % before and {:.3} % after ({} iterations; singular values of the sensitivity matrix {}). Fig. 5's comparison (second-storey acceleration under the recorded random base motion) repeated with each model: correlation {corr_paper:.4} with the paper's model, {corr_updated:.4} with the updated one.",
+                r.changes.iter().map(|c| if c.determined { format!("{} {:+.2} %", c.parameter.name(), 100.0 * (c.updated / c.initial - 1.0)) } else { format!("{} not determined (standard error {})", c.parameter.name(), if c.std_error.is_finite() { format!("{:.0} %", 100.0 * c.std_error) } else { "infinite".into() }) }).collect::<Vec<_>>().join(", "),
+                100.0 * r.initial_rms,
+                100.0 * r.updated_rms,
+                r.iterations,
+                r.singular_values.iter().map(|s| fmt_sig(*s, 3)).collect::<Vec<_>>().join(", ")
+            ),
+        ],
+        figures: vec![],
+        tables: vec![
+            Table {
+                name: "updating-parameters".into(),
+                caption: "Updated parameters: initial (the chosen reading of data/building.toml), updated, change, bounds".into(),
+                header: ["parameter", "unit", "initial", "updated", "change (%)", "bounds (factor)", "relative std. error", "determined by the frequencies", "at a bound"].iter().map(|s| s.to_string()).collect(),
+                rows,
+                shown_rows: 0,
+            },
+            Table {
+                name: "updating-frequencies".into(),
+                caption: "Frequencies: identified (the targets), the paper's model and the updated one, with the residuals".into(),
+                header: ["mode", "identified (Hz)", "paper's model (Hz)", "residual (%)", "updated (Hz)", "residual (%)"].iter().map(|s| s.to_string()).collect(),
+                rows: freq_rows,
+                shown_rows: 0,
+            },
+        ],
+        check_prefixes: vec![],
+    })
 }
 
 /// The absolute acceleration of floor `floor` (0-based) of a modal model:
