@@ -27,7 +27,11 @@ fn modules(dir: &std::path::Path) -> BTreeMap<String, String> {
                 if name == "main" {
                     name = "crate".into();
                 }
-                out.insert(name, std::fs::read_to_string(&p).unwrap());
+                // A file's unit tests (`#[cfg(test)] mod tests`, at its end)
+                // are a module of their own, whose `super` is the file.
+                let text = std::fs::read_to_string(&p).unwrap();
+                let code = text.split("#[cfg(test)]\nmod tests").next().unwrap_or(&text).to_string();
+                out.insert(name, code);
             }
         }
     }

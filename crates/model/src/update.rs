@@ -233,8 +233,10 @@ pub fn update(
         for (c, k) in free.iter().enumerate() {
             errors[*k] = e[c];
         }
-        let (worst, err) =
-            e.iter().enumerate().fold((0, 0.0), |(wi, we), (i, v)| if v.is_nan() || *v > we { (i, *v) } else { (wi, we) });
+        let (worst, err) = e
+            .iter()
+            .enumerate()
+            .fold((0, 0.0), |(wi, we), (i, v)| if v.is_nan() || *v > we { (i, *v) } else { (wi, we) });
         if err <= o.max_std_error {
             break;
         }

@@ -124,6 +124,27 @@ pub fn line_fit(x: &[f64], y: &[f64]) -> (f64, f64, f64) {
     (a, b, se)
 }
 
+/// The correlation coefficient (Pearson) of two signals over their common
+/// length: 1 for proportional signals, -1 for opposite ones, 0 for
+/// orthogonal ones, and 0 where either is constant (no variation to
+/// correlate), so that the value is always finite.
+pub fn correlation(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    if n == 0 {
+        return 0.0;
+    }
+    let (a, b) = (&a[..n], &b[..n]);
+    let ma = a.iter().sum::<f64>() / n as f64;
+    let mb = b.iter().sum::<f64>() / n as f64;
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        sab += (x - ma) * (y - mb);
+        saa += (x - ma).powi(2);
+        sbb += (y - mb).powi(2);
+    }
+    if saa > 0.0 && sbb > 0.0 { sab / (saa * sbb).sqrt() } else { 0.0 }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -6,7 +6,7 @@
 use frame::BaseCondition;
 use recording::Recording;
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_sig};
-use signal::{WelchOptions, identify_decay, mac, mean_std, welch_frf};
+use signal::{WelchOptions, correlation, identify_decay, mac, mean_std, welch_frf};
 
 use super::common::{StageOutput, reproduced};
 use super::isolated::frame_and_damping;
@@ -592,20 +592,6 @@ fn frf_peak_hz(freq_hz: &[f64], h: &[nalgebra::Complex<f64>], lo: f64, hi: f64) 
     let den = a - 2.0 * b + c;
     let shift = if den < 0.0 { (0.5 * (a - c) / den).clamp(-0.5, 0.5) } else { 0.0 };
     Some(freq_hz[k] + shift * (freq_hz[k + 1] - freq_hz[k]))
-}
-
-/// The correlation coefficient of two signals over their common length.
-pub fn correlation(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len()) as f64;
-    let ma = a.iter().sum::<f64>() / n;
-    let mb = b.iter().sum::<f64>() / n;
-    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
-    for (x, y) in a.iter().zip(b) {
-        sab += (x - ma) * (y - mb);
-        saa += (x - ma).powi(2);
-        sbb += (y - mb).powi(2);
-    }
-    sab / (saa * sbb).sqrt()
 }
 
 /// The paper's (EMULATED) impact recording through both methods: the STFT

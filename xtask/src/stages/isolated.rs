@@ -232,10 +232,8 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let (mu_fit, mu_text) = super::common::fit_mu_r(ssr, n * meas[0].len(), &tol);
     // Fig. 11's claim ('the high correlation'): the smaller of the base's and
     // the top floor's correlation, measured against numerical, whole record.
-    let corr11 = [0, n - 1]
-        .iter()
-        .map(|&d| super::identify::correlation(&meas[d], fv.a_abs_of(d)))
-        .fold(f64::INFINITY, f64::min);
+    let corr11 =
+        [0, n - 1].iter().map(|&d| signal::correlation(&meas[d], fv.a_abs_of(d))).fold(f64::INFINITY, f64::min);
     let mut rep = vec![
         super::common::reproduced(
             "text/isolated/mu_r",
@@ -365,16 +363,16 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         panel: 1,
         ..Default::default()
     });
-    let corr12 = super::identify::correlation(&top.samples, rnd.a_abs_of(n - 1));
+    let corr12 = signal::correlation(&top.samples, rnd.a_abs_of(n - 1));
     // Why: the same run at the tolerances the emulator integrated with
     // (rtol 1e-8, atol 1e-11), and the correlation of each half of the record.
     let tight = Tolerances { rtol: 1e-8, atol: 1e-11, ..tol };
     let rnd_tight = simulate(&s, &ground, &zero, &t12, Method::TrBdf2(tight))?;
-    let corr12_tight = super::identify::correlation(&top.samples, rnd_tight.a_abs_of(n - 1));
+    let corr12_tight = signal::correlation(&top.samples, rnd_tight.a_abs_of(n - 1));
     let half = top.samples.len().min(rnd.t_s.len()) / 2;
     let corr12_halves = (
-        super::identify::correlation(&top.samples[..half], &rnd.a_abs_of(n - 1)[..half]),
-        super::identify::correlation(&top.samples[half..], &rnd.a_abs_of(n - 1)[half..]),
+        signal::correlation(&top.samples[..half], &rnd.a_abs_of(n - 1)[..half]),
+        signal::correlation(&top.samples[half..], &rnd.a_abs_of(n - 1)[half..]),
     );
     rep.push(super::common::reproduced("claim/fig12_correlation", corr12, "fig12", "xtask/src/stages/isolated.rs: correlation of the top floor's measured and numerical accelerations over the whole record"));
     let diff12 = difference(&format!("floor {}, measured - numerical", n - 1), &s12[1].points, &s12[2].points, 2);
