@@ -218,6 +218,7 @@ fn display(p: &Path) -> String {
 }
 
 /// A loaded input file.
+#[derive(Clone)]
 pub enum Loaded {
     Series(Recording),
     Frf(FrfSet),

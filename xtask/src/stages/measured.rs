@@ -57,6 +57,10 @@ pub const SETS: &[MeasuredSet] = &[
     },
 ];
 
+/// The band around the impact set's first two modes, Hz, to measure how
+/// much their damping depends on the band fitted.
+const NARROW_BAND_HZ: (f64, f64) = (15.0, 25.0);
+
 fn args_of(set: &MeasuredSet) -> IdentifyArgs {
     IdentifyArgs {
         files: set.files.iter().map(|f| paths::data(f)).collect(),
@@ -125,6 +129,7 @@ pub fn run(_inputs: &Inputs) -> anyhow::Result<StageOutput> {
     ];
     let mut tables = Vec::new();
     let mut figures = Vec::new();
+    let mut band_dependence = None;
     for set in SETS {
         let args = args_of(set);
         let loaded = args
@@ -133,7 +138,29 @@ pub fn run(_inputs: &Inputs) -> anyhow::Result<StageOutput> {
             .zip(set.files)
             .map(|(p, f)| Ok((paths::shown(p), load_bytes(&paths::read_data_bytes(f)?, p, &args)?)))
             .collect::<anyhow::Result<Vec<_>>>()?;
+        // How much the damping of the impact set's mode 1 depends on the
+        // band fitted: the full band against one around modes 1 and 2.
+        let narrow = if set.key == "impact" {
+            Some(analyse_loaded(loaded.clone(), &IdentifyArgs { band_hz: Some(NARROW_BAND_HZ), ..args.clone() })?)
+        } else {
+            None
+        };
         let a = analyse_loaded(loaded, &args)?;
+        if let Some(n) = &narrow {
+            // The full band's lowest mode inside the narrow band, and the
+            // narrow band's mode nearest to it.
+            let full = a
+                .modes
+                .iter()
+                .filter(|m| m.frequency_hz >= NARROW_BAND_HZ.0)
+                .min_by(|p, q| p.frequency_hz.total_cmp(&q.frequency_hz));
+            let near = |f: f64| {
+                n.modes.iter().min_by(|p, q| (p.frequency_hz - f).abs().total_cmp(&(q.frequency_hz - f).abs()))
+            };
+            band_dependence = full.and_then(|m| {
+                near(m.frequency_hz).map(|k| ((m.frequency_hz, m.damping_percent), (k.frequency_hz, k.damping_percent)))
+            });
+        }
         paragraphs.push(format!(
             "{}: {} Method: {}. Band {:.2}-{:.2} Hz ({} lines, {} FRFs), {} orders up to {}, {} physical poles of which {} stable, synthesis error {:.1} %.{}",
             set.title,
@@ -170,7 +197,14 @@ pub fn run(_inputs: &Inputs) -> anyhow::Result<StageOutput> {
         figures.push(FigureRef { figure: sy, caption: format!("{}: measured FRFs (solid) against the LSFD synthesis of the identified modes (dashed), over the band fitted.", set.title) });
     }
     if let Some(t) = sdypy_table()? {
-        paragraphs.push("Agreement with an independent estimator: sdypy-EMA 0.31 on the same FRFs, run by tests/sdypy/compare.py in CI; its results are recorded in data/measured/sdypy-ema.json with `python3 tests/sdypy/compare.py --record`. On the synthetic set and the pyuff accelerances, where the comparison is well posed, sdypy's LSCF poles are its stable poles nearest each of ours (its own criteria, frequency 0.1 % and damping 5 %), and the script fails CI on disagreement: synthetic, noise-free: 1e-4 in f, 2 % in damping, MAC 0.999; pyuff (1 Hz lines, half-power widths under one line): 0.05 % in f, 40 % in damping, MAC 0.95. On the impact and sweep recordings our chain computes the FRFs (`identify --export-frf`) and both estimators fit those lines; sdypy's estimate of a mode is the median of its stable poles within a half-power bandwidth (2 zeta f, at least two lines) of ours, with the exponential window's decay taken off its poles as off ours. The tolerance there is three times our own standard deviation over hits or files (at least half a line in f, 10 % in damping), the scatter one estimator shows on this data; only modes our quality figures call physical (MPC at least 0.9, contribution at least 1 %) are judged. These rows are reported, not enforced: where they disagree, the estimators' dependence on model order and band exceeds the scatter between two hits (ours gives mode 1 of the impact set 0.377 % damping over the full band and 0.266 % over 15-25 Hz), so the between-hit spread understates the uncertainty of a damping ratio on this record.".into());
+        let band_note = match band_dependence {
+            Some(((f, z_full), (_, z_narrow))) => format!(
+                "ours gives the impact set's mode at {f:.2} Hz {z_full:.3} % damping over the full band and {z_narrow:.3} % over {}-{} Hz",
+                NARROW_BAND_HZ.0, NARROW_BAND_HZ.1
+            ),
+            None => "the band dependence could not be measured".into(),
+        };
+        paragraphs.push(format!("Agreement with an independent estimator: sdypy-EMA 0.31 on the same FRFs, run by tests/sdypy/compare.py in CI; its results are recorded in data/measured/sdypy-ema.json with `python3 tests/sdypy/compare.py --record`. On the synthetic set and the pyuff accelerances, where the comparison is well posed, sdypy's LSCF poles are its stable poles nearest each of ours (its own criteria, frequency 0.1 % and damping 5 %), and the script fails CI on disagreement: synthetic, noise-free: 1e-4 in f, 2 % in damping, MAC 0.999; pyuff (1 Hz lines, half-power widths under one line): 0.05 % in f, 40 % in damping, MAC 0.95. On the impact and sweep recordings our chain computes the FRFs (`identify --export-frf`) and both estimators fit those lines; sdypy's estimate of a mode is the median of its stable poles within a half-power bandwidth (2 zeta f, at least two lines) of ours, with the exponential window's decay taken off its poles as off ours. The tolerance there is three times our own standard deviation over hits or files (at least half a line in f, 10 % in damping), the scatter one estimator shows on this data; only modes our quality figures call physical (MPC at least 0.9, contribution at least 1 %) are judged. These rows are reported, not enforced: where they disagree, the estimators' dependence on model order and band exceeds the scatter between two hits ({band_note}), so the between-hit spread understates the uncertainty of a damping ratio on this record."));
         tables.push(t);
     }
     let section = Section {
