@@ -26,8 +26,11 @@ pub struct Record {
 /// Standard gravity, m/s^2: the AT2 unit "G".
 pub const G: f64 = 9.80665;
 
-/// What is wrong with an `.AT2` text, with where.
+/// What is wrong with an `.AT2` text, with where. Each variant's `#[error]`
+/// message is its documentation: the file (`origin`), the line and what
+/// was found there.
 #[derive(Debug, Clone, thiserror::Error, PartialEq)]
+#[allow(missing_docs)]
 pub enum MotionError {
     #[error("{origin}: the file is empty or has fewer than the four header lines")]
     TruncatedHeader { origin: String },
@@ -131,6 +134,7 @@ impl Record {
         }
     }
 
+    /// The record's length, s: (samples - 1) time steps.
     pub fn duration_s(&self) -> f64 {
         self.dt_s * self.accel_m_s2.len().saturating_sub(1) as f64
     }

@@ -5,6 +5,8 @@
 //!
 //! Parses text it is handed; opens no file.
 
+#![warn(missing_docs)]
+
 pub mod at2;
 pub mod measures;
 

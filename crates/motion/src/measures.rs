@@ -11,11 +11,15 @@ use crate::Record;
 /// NGA-West2 records are already processed).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PeakGroundMotion {
+    /// Peak ground acceleration, m/s^2.
     pub pga_m_s2: f64,
+    /// Peak ground velocity, m/s.
     pub pgv_m_s: f64,
+    /// Peak ground displacement, m.
     pub pgd_m: f64,
 }
 
+/// PGA, PGV and PGD of a record (see [`PeakGroundMotion`]).
 pub fn peak_ground_motion(r: &Record) -> PeakGroundMotion {
     let (mut v, mut d) = (0.0f64, 0.0f64);
     let (mut pgv, mut pgd) = (0.0f64, 0.0f64);
@@ -30,8 +34,10 @@ pub fn peak_ground_motion(r: &Record) -> PeakGroundMotion {
     PeakGroundMotion { pga_m_s2: a.iter().fold(0.0, |m, x| m.max(x.abs())), pgv_m_s: pgv, pgd_m: pgd }
 }
 
+/// One point of a response spectrum.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SpectrumPoint {
+    /// The oscillator's natural period, s.
     pub period_s: f64,
     /// Pseudo-acceleration omega^2 max|u|, m/s^2.
     pub psa_m_s2: f64,
