@@ -191,6 +191,19 @@ mod tests {
         (spec, frame::closed_form::fixed_fixed_sway_stiffness(e * i, h), m)
     }
 
+    /// A bearing of about 3 deg slope carrying `mass_kg`.
+    fn test_bearing(mass_kg: f64) -> BearingParams {
+        BearingParams {
+            theta_rad: 0.05,
+            mu_r: 0.005,
+            sliding_force_n: 0.0,
+            d_m: 1e-3,
+            carried_mass_kg: mass_kg,
+            friction: bearing::FrictionModel::PreSlip,
+            sliding_friction: bearing::FrictionModel::PreSlip,
+        }
+    }
+
     #[test]
     fn shear_buildings_of_two_and_six_storeys_have_their_closed_form_modes() {
         // Uniform shear building of n storeys, equal masses m and storey
@@ -218,15 +231,7 @@ mod tests {
             }
             let fixed = b.fixed(Discretisation::Levels).unwrap();
             assert_eq!(fixed.mass.nrows(), n);
-            let bearing = BearingParams {
-                theta_rad: 0.05,
-                mu_r: 0.005,
-                sliding_force_n: 0.0,
-                d_m: 1e-3,
-                carried_mass_kg: b.total_mass_kg,
-                friction: bearing::FrictionModel::PreSlip,
-                sliding_friction: bearing::FrictionModel::PreSlip,
-            };
+            let bearing = test_bearing(b.total_mass_kg);
             let iso = b.on_bearings(bearing, IsolatedDamping::RayleighWhole, Discretisation::Levels).unwrap();
             assert_eq!(iso.mass.nrows(), n + 1);
             assert!((b.total_mass_kg - (n + 1) as f64 * m).abs() < 1e-3, "{}", b.total_mass_kg);
@@ -237,15 +242,7 @@ mod tests {
     fn a_pull_releases_the_building_at_rest_with_the_spring_loaded() {
         let (spec, _, _) = shear_building(3);
         let b = Building::new(spec, |w| Ok(Rayleigh::from_anchors(w[0], 0.02, w[1], 0.02)?)).unwrap();
-        let bearing = BearingParams {
-            theta_rad: 0.05,
-            mu_r: 0.005,
-            sliding_force_n: 0.0,
-            d_m: 1e-3,
-            carried_mass_kg: b.total_mass_kg,
-            friction: bearing::FrictionModel::PreSlip,
-            sliding_friction: bearing::FrictionModel::PreSlip,
-        };
+        let bearing = test_bearing(b.total_mass_kg);
         let s = b.on_bearings(bearing, IsolatedDamping::SuperstructureRelative, Discretisation::Levels).unwrap();
         let whole = released(&s, -0.02, Pull::WholeBuilding);
         assert!(whole.u_m.iter().all(|u| (*u + 0.02).abs() < 1e-12));
