@@ -51,7 +51,8 @@ pub fn study_tolerances(inputs: &Inputs) -> Tolerances {
 /// Table 2's cells, ours against published, by row type and design, with
 /// the tolerance bands the ledger gives each row type.
 fn scatter_figure(inputs: &Inputs, ours: &BTreeMap<String, f64>) -> anyhow::Result<Figure> {
-    let published = |id: &str| inputs.ledger().get(id).map(|e| e.published);
+    let ledger = inputs.ledger();
+    let published = |id: &str| ledger.get(id).map(|e| e.published);
     let kinds = [("u_b", "/ub"), ("floor acceleration", "/acc"), ("storey shear", "/shear")];
     let shapes = [Style::Markers, Style::Squares, Style::Triangles];
     let designs = &inputs.study().design;
@@ -127,7 +128,10 @@ fn cells(inputs: &Inputs, res: &Results, readings: &StudyReadings) -> BTreeMap<S
 
 /// The score of `c` against the ledger (published values only compared against).
 fn rms_log(inputs: &Inputs, c: &BTreeMap<String, f64>, filter: &dyn Fn(&str) -> bool) -> f64 {
-    study::table2::rms_log(c, &|id| inputs.ledger().get(id).map(|e| e.published), filter)
+    // The ledger taken once: its accessor notes a read, and this runs for
+    // every cell of every one of the 1,120 combinations.
+    let ledger = inputs.ledger();
+    study::table2::rms_log(c, &|id| ledger.get(id).map(|e| e.published), filter)
 }
 
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
