@@ -11,6 +11,7 @@ use bearing::BearingParams;
 use dynamics::building::Discretisation;
 use dynamics::{Structure, Tolerances};
 use frame::IsolatedDamping;
+use params::BearingFile;
 use params::building::kebab;
 use params::study::{ShearReading, StudyFile, StudyReadings, UbDivisor};
 
@@ -54,6 +55,37 @@ pub struct Results {
     pub dampings: Vec<IsolatedDamping>,
 }
 
+/// The bearing of each design of `study` (key, label, bearing): the
+/// bearing of `bearing_file` under `building` (m_t and the friction laws
+/// as its readings say) with the design's theta, mu_r and sliding force.
+pub fn design_bearings(
+    building: &model::Building,
+    bearing_file: &BearingFile,
+    study: &StudyFile,
+) -> Result<Vec<(String, String, BearingParams)>, StudyError> {
+    let base = building.bearing(bearing_file, &bearing_file.readings)?;
+    let si = |q: &params::Quantity, field: String, unit: &str| {
+        q.si(&field, unit).map_err(|e| StudyError::Input(e.to_string()))
+    };
+    study
+        .design
+        .iter()
+        .enumerate()
+        .map(|(i, d)| {
+            Ok((
+                d.key.clone(),
+                d.label.clone(),
+                BearingParams {
+                    theta_rad: si(&d.theta, format!("design[{i}].theta"), "rad")?,
+                    mu_r: si(&d.mu_r, format!("design[{i}].mu_r"), "1")?,
+                    sliding_force_n: si(&d.sliding_force, format!("design[{i}].sliding_force"), "N")?,
+                    ..base
+                },
+            ))
+        })
+        .collect()
+}
+
 /// Runs the whole study: each record component of `records` (per record
 /// entry, per component) as recorded and reduced by each of
 /// `compression_candidates`, on the fixed base and on each design under both
@@ -76,9 +108,45 @@ pub fn compute(
             }
         }
     }
+    let dampings = vec![IsolatedDamping::SuperstructureRelative, IsolatedDamping::RayleighWhole];
+    compute_variants(building, designs, records, variants, dampings, tol)
+}
+
+/// Only the runs one combination of readings needs (Table 2 itself: per
+/// record its chosen component as recorded and reduced, on the fixed base
+/// and on each design under the chosen damping; 24 runs for the paper's
+/// study), in parallel. [`cells`] reads the result under `readings` alone.
+pub fn compute_for(
+    building: &model::Building,
+    designs: &[BearingParams],
+    records: &[Vec<motion::Record>],
+    readings: &StudyReadings,
+    tol: &Tolerances,
+) -> Result<Results, StudyError> {
+    let mut variants = Vec::new();
+    for (ri, c) in readings.components.iter().enumerate() {
+        let component =
+            c.checked_sub(1).filter(|c| records.get(ri).is_some_and(|r| *c < r.len())).ok_or_else(|| {
+                StudyError::Input(format!("readings.components[{ri}] = {c} names no component of record {}", ri + 1))
+            })?;
+        variants.push(Variant { record: ri, component, factor: 1.0 });
+        if readings.compression_factor != 1.0 {
+            variants.push(Variant { record: ri, component, factor: readings.compression_factor });
+        }
+    }
+    compute_variants(building, designs, records, variants, vec![readings.damping], tol)
+}
+
+fn compute_variants(
+    building: &model::Building,
+    designs: &[BearingParams],
+    records: &[Vec<motion::Record>],
+    variants: Vec<Variant>,
+    dampings: Vec<IsolatedDamping>,
+    tol: &Tolerances,
+) -> Result<Results, StudyError> {
     let disc = Discretisation::Levels;
     let fixed_s = building.fixed(disc)?;
-    let dampings = vec![IsolatedDamping::SuperstructureRelative, IsolatedDamping::RayleighWhole];
     let iso_s: Vec<Vec<Structure>> = designs
         .iter()
         .map(|b| dampings.iter().map(|d| building.on_bearings(*b, *d, disc)).collect::<Result<Vec<_>, _>>())
@@ -201,6 +269,101 @@ pub fn all_combinations(base: &StudyReadings, n_records: usize) -> Vec<StudyRead
     out
 }
 
+/// The claims Sections 5.2 and 6 make of Table 2, as numbers computed from
+/// its cells (ids `table2/<design>/eq<n>/<row>`, the paper's design keys
+/// `theta5`, `theta2` and `theta2_fds`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Claims {
+    /// 100 (1 - the largest acceleration ratio at theta = 5 deg), % ("greater than 50 %").
+    pub reduction_theta5_acc_pct: f64,
+    /// 100 (1 - the largest shear ratio at theta = 5 deg), % ("greater than 55 %").
+    pub reduction_theta5_shear_pct: f64,
+    /// The same for the largest acceleration ratio of the two theta = 2 deg designs, % ("71 %").
+    pub reduction_best_acc_pct: f64,
+    /// The same for the largest shear ratio of the two theta = 2 deg designs, % ("79 %").
+    pub reduction_best_shear_pct: f64,
+    /// Share of acceleration and shear cells where theta = 2 deg is below theta = 5 deg.
+    pub theta2_below_theta5: f64,
+    /// Share of earthquakes where the sliding device lowers u_b.
+    pub sliding_lowers_ub: f64,
+}
+
+impl Claims {
+    /// The claims of `cells` for a building of `storeys` storeys and
+    /// `earthquakes` inputs; a cell that is missing counts as NaN, so a
+    /// reduction of an incomplete table cannot pass.
+    pub fn of(cells: &BTreeMap<String, f64>, storeys: usize, earthquakes: usize) -> Claims {
+        let cell = |design: &str, eq: usize, row: &str| {
+            cells.get(&format!("table2/{design}/eq{eq}/{row}")).copied().unwrap_or(f64::NAN)
+        };
+        let names = crate::response_names(storeys);
+        let largest = |design: &str, prefix: &str| {
+            let mut m = f64::NEG_INFINITY;
+            for eq in 1..=earthquakes {
+                for row in names.iter().filter(|n| n.starts_with(prefix)) {
+                    let v = cell(design, eq, row);
+                    m = if v.is_nan() || m.is_nan() { f64::NAN } else { m.max(v) };
+                }
+            }
+            m
+        };
+        let share =
+            |pairs: &[(f64, f64)]| pairs.iter().filter(|(a, b)| a < b).count() as f64 / pairs.len().max(1) as f64;
+        let mut below = Vec::new();
+        let mut fds = Vec::new();
+        for eq in 1..=earthquakes {
+            for row in &names[1..] {
+                below.push((cell("theta2", eq, row), cell("theta5", eq, row)));
+            }
+            fds.push((cell("theta2_fds", eq, "ub"), cell("theta2", eq, "ub")));
+        }
+        Claims {
+            reduction_theta5_acc_pct: 100.0 * (1.0 - largest("theta5", "acc")),
+            reduction_theta5_shear_pct: 100.0 * (1.0 - largest("theta5", "shear")),
+            reduction_best_acc_pct: 100.0 * (1.0 - largest("theta2", "acc").max(largest("theta2_fds", "acc"))),
+            reduction_best_shear_pct: 100.0 * (1.0 - largest("theta2", "shear").max(largest("theta2_fds", "shear"))),
+            theta2_below_theta5: share(&below),
+            sliding_lowers_ub: share(&fds),
+        }
+    }
+
+    /// The claims by ledger id, with what each means.
+    pub fn by_id(&self) -> [(&'static str, f64, &'static str); 6] {
+        [
+            (
+                "text/study/reduction_theta5_acc",
+                self.reduction_theta5_acc_pct,
+                "1 - largest acceleration ratio at theta = 5 deg",
+            ),
+            (
+                "text/study/reduction_theta5_shear",
+                self.reduction_theta5_shear_pct,
+                "1 - largest shear ratio at theta = 5 deg",
+            ),
+            (
+                "text/study/reduction_best_acc",
+                self.reduction_best_acc_pct,
+                "1 - largest acceleration ratio of the two variations",
+            ),
+            (
+                "text/study/reduction_best_shear",
+                self.reduction_best_shear_pct,
+                "1 - largest shear ratio of the two variations",
+            ),
+            (
+                "claim/theta2_below_theta5",
+                self.theta2_below_theta5,
+                "share of acceleration and shear cells where theta = 2 deg < theta = 5 deg",
+            ),
+            (
+                "claim/sliding_lowers_ub",
+                self.sliding_lowers_ub,
+                "share of earthquakes where the sliding device lowers u_b",
+            ),
+        ]
+    }
+}
+
 /// A short, stable label of a combination of readings.
 pub fn label(r: &StudyReadings) -> String {
     format!(
@@ -235,6 +398,31 @@ mod tests {
         assert_eq!(all.len(), 8 * 5 * 7 * 2 * 2);
         let labels: std::collections::BTreeSet<String> = all.iter().map(label).collect();
         assert_eq!(labels.len(), all.len(), "labels are unique");
+    }
+
+    #[test]
+    fn claims_are_computed_from_the_cells() {
+        // Two storeys, one earthquake: theta5 acc 0.4/0.5, shear 0.3/0.45;
+        // theta2 below theta5 in 3 of 4 cells; the device lowers u_b.
+        let mut c = BTreeMap::new();
+        for (d, ub, a1, a2, s1, s2) in [
+            ("theta5", 1.0, 0.4, 0.5, 0.3, 0.45),
+            ("theta2", 2.0, 0.3, 0.2, 0.35, 0.1),
+            ("theta2_fds", 1.5, 0.25, 0.2, 0.1, 0.1),
+        ] {
+            for (row, v) in [("ub", ub), ("acc1", a1), ("acc2", a2), ("shear1", s1), ("shear2", s2)] {
+                c.insert(format!("table2/{d}/eq1/{row}"), v);
+            }
+        }
+        let k = Claims::of(&c, 2, 1);
+        assert!((k.reduction_theta5_acc_pct - 50.0).abs() < 1e-9);
+        assert!((k.reduction_theta5_shear_pct - 55.0).abs() < 1e-9);
+        assert!((k.reduction_best_acc_pct - 70.0).abs() < 1e-9);
+        assert!((k.reduction_best_shear_pct - 65.0).abs() < 1e-9);
+        assert_eq!(k.theta2_below_theta5, 0.75);
+        assert_eq!(k.sliding_lowers_ub, 1.0);
+        c.remove("table2/theta5/eq1/acc2");
+        assert!(Claims::of(&c, 2, 1).reduction_theta5_acc_pct.is_nan(), "a missing cell cannot pass");
     }
 
     #[test]

@@ -22,25 +22,7 @@ const CODE: &str = "xtask/src/stages/table2.rs (study::isolated_peaks / study::l
 const SECTION: &str = "table2";
 /// The bearing of each design, with m_t and the friction model of data/bearing.toml.
 pub fn design_bearings(inputs: &Inputs) -> anyhow::Result<Vec<(String, String, BearingParams)>> {
-    let base = inputs.model().bearing(inputs.bearing(), &inputs.bearing().readings)?;
-    inputs
-        .study()
-        .design
-        .iter()
-        .enumerate()
-        .map(|(i, d)| {
-            Ok((
-                d.key.clone(),
-                d.label.clone(),
-                BearingParams {
-                    theta_rad: d.theta.si(&format!("design[{i}].theta"), "rad")?,
-                    mu_r: d.mu_r.si(&format!("design[{i}].mu_r"), "1")?,
-                    sliding_force_n: d.sliding_force.si(&format!("design[{i}].sliding_force"), "N")?,
-                    ..base
-                },
-            ))
-        })
-        .collect()
+    Ok(study::table2::design_bearings(inputs.model(), inputs.bearing(), inputs.study())?)
 }
 
 pub fn study_tolerances(inputs: &Inputs) -> Tolerances {
@@ -329,63 +311,10 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     // Ledger values: the cells and the text's claims.
     let mut rep: Vec<ledger::Reproduced> =
         ours.iter().map(|(id, v)| reproduced(id.clone(), *v, SECTION, CODE)).collect();
-    let max_ratio = |design: &str, prefix: &str| {
-        ours.iter()
-            .filter(|(id, _)| {
-                id.starts_with(&format!("table2/{design}/"))
-                    && id.rsplit('/').next().is_some_and(|r| r.starts_with(prefix))
-            })
-            .map(|(_, v)| *v)
-            .fold(0.0, f64::max)
-    };
-    rep.push(reproduced(
-        "text/study/reduction_theta5_acc",
-        (1.0 - max_ratio("theta5", "acc")) * 100.0,
-        SECTION,
-        "xtask/src/stages/table2.rs: 1 - largest acceleration ratio at theta = 5 deg",
-    ));
-    rep.push(reproduced(
-        "text/study/reduction_theta5_shear",
-        (1.0 - max_ratio("theta5", "shear")) * 100.0,
-        SECTION,
-        "xtask/src/stages/table2.rs: 1 - largest shear ratio at theta = 5 deg",
-    ));
-    let best_acc = max_ratio("theta2", "acc").max(max_ratio("theta2_fds", "acc"));
-    let best_shear = max_ratio("theta2", "shear").max(max_ratio("theta2_fds", "shear"));
-    rep.push(reproduced(
-        "text/study/reduction_best_acc",
-        (1.0 - best_acc) * 100.0,
-        SECTION,
-        "xtask/src/stages/table2.rs: 1 - largest acceleration ratio of the two variations",
-    ));
-    rep.push(reproduced(
-        "text/study/reduction_best_shear",
-        (1.0 - best_shear) * 100.0,
-        SECTION,
-        "xtask/src/stages/table2.rs: 1 - largest shear ratio of the two variations",
-    ));
-    // Qualitative findings: the fraction of cells where they hold.
-    let frac = |pairs: Vec<(f64, f64)>| pairs.iter().filter(|(a, b)| a < b).count() as f64 / pairs.len().max(1) as f64;
-    let mut below = Vec::new();
-    let mut fds = Vec::new();
-    for eq in 1..=6 {
-        for resp in &study::response_names(inputs.model().storeys())[1..] {
-            below.push((ours[&format!("table2/theta2/eq{eq}/{resp}")], ours[&format!("table2/theta5/eq{eq}/{resp}")]));
-        }
-        fds.push((ours[&format!("table2/theta2_fds/eq{eq}/ub")], ours[&format!("table2/theta2/eq{eq}/ub")]));
+    let n_eq: usize = inputs.study().record.iter().map(|r| r.earthquakes.len()).sum();
+    for (id, v, what) in study::table2::Claims::of(&ours, inputs.model().storeys(), n_eq).by_id() {
+        rep.push(reproduced(id, v, SECTION, &format!("study::table2::Claims: {what}")));
     }
-    rep.push(reproduced(
-        "claim/theta2_below_theta5",
-        frac(below),
-        SECTION,
-        "xtask/src/stages/table2.rs: share of acceleration and shear cells where theta = 2 deg < theta = 5 deg",
-    ));
-    rep.push(reproduced(
-        "claim/sliding_lowers_ub",
-        frac(fds),
-        SECTION,
-        "xtask/src/stages/table2.rs: share of earthquakes where the sliding device lowers u_b",
-    ));
     rep.push(reproduced(
         "claim/table2_rms_log",
         chosen_score,

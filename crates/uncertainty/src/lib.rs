@@ -1,0 +1,225 @@
+//! How much of a study is inside the uncertainty of its inputs.
+//!
+//! An uncertainty file ([`spec`]) says which values of the input files are
+//! uncertain and how; [`sample`] draws Owen-scrambled Sobol points, each
+//! addressable by (seed, index); [`propagate`] runs a model on every sample
+//! of a shard in parallel, results in index order (so the output does not
+//! depend on the number of threads, nor on how the samples were sharded:
+//! [`merge`]); [`stats`] gives percentile bands and [`sensitivity`] rank
+//! regression and Sobol indices. [`table2`] is the paper's case: each
+//! sample builds the frame from the perturbed files and runs its fixed-base
+//! model and the whole Table 2.
+//!
+//! No I/O: files come in as text and go out as values.
+
+#![warn(missing_docs)]
+
+pub mod sample;
+pub mod sensitivity;
+pub mod shard;
+pub mod spec;
+pub mod stats;
+pub mod table2;
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+pub use shard::Shard;
+pub use spec::{Draw, Spec};
+pub use stats::Band;
+
+/// What can go wrong, with what the user needs to fix it.
+#[derive(Debug, thiserror::Error)]
+pub enum UncertaintyError {
+    /// The uncertainty file is not valid TOML of the expected layout.
+    #[error("{origin}: {message}")]
+    Toml {
+        /// The file.
+        origin: String,
+        /// The parser's message (with line and column).
+        message: String,
+    },
+    /// A value of the uncertainty file is invalid.
+    #[error("{origin}: {field}: {reason}")]
+    Invalid {
+        /// The file.
+        origin: String,
+        /// The field, as `parameter[i] (name).field`.
+        field: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A draw could not be applied to its target.
+    #[error("parameter {parameter}: {reason}")]
+    Apply {
+        /// The parameter's name.
+        parameter: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A shard that does not exist.
+    #[error("shard {shard}: {reason}")]
+    Shard {
+        /// The shard as written.
+        shard: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A sample whose model run failed.
+    #[error("sample {index}: {reason}")]
+    Sample {
+        /// The sample's index.
+        index: usize,
+        /// The model's error.
+        reason: String,
+    },
+    /// Shards that do not make one run.
+    #[error("merge: {0}")]
+    Merge(String),
+}
+
+/// One evaluated sample.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Case {
+    /// The sample's index in the sequence.
+    pub index: usize,
+    /// Each parameter's draw as a number (shift in its unit, or the index of
+    /// the alternative).
+    pub draws: Vec<f64>,
+    /// The model's outputs, in the order of [`Run::outputs`].
+    pub values: Vec<f64>,
+}
+
+/// The samples of a run, or of one shard of it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Run {
+    /// What the run was made from (the caller's digest of its inputs), so
+    /// that shards of different inputs are never merged.
+    pub inputs_digest: String,
+    /// Seed of the sequence.
+    pub seed: u32,
+    /// Samples of the whole run.
+    pub samples: usize,
+    /// The parameters' names, one per draw.
+    pub parameters: Vec<String>,
+    /// The outputs' names, one per value.
+    pub outputs: Vec<String>,
+    /// The evaluated samples, by index.
+    pub cases: Vec<Case>,
+}
+
+/// Runs `model` on every sample of `shard` of the run `spec` describes
+/// with `samples` samples, in parallel, the cases in index order. `model`
+/// receives a sample's draws and returns its outputs by name (the same
+/// names, in the same order, for every sample).
+pub fn propagate(
+    spec: &Spec,
+    samples: usize,
+    shard: Shard,
+    inputs_digest: &str,
+    model: &(dyn Fn(&[Draw]) -> Result<Vec<(String, f64)>, String> + Sync),
+) -> Result<Run, UncertaintyError> {
+    if !(1..=sample::MAX_SAMPLES).contains(&samples) {
+        return Err(UncertaintyError::Shard {
+            shard: format!("{}/{}", shard.index, shard.count),
+            reason: format!("{samples} samples is outside 1..={}", sample::MAX_SAMPLES),
+        });
+    }
+    let range = shard.range(samples)?;
+    let seed = spec.sampling.seed;
+    let results: Vec<Result<(Vec<f64>, Vec<(String, f64)>), UncertaintyError>> = range
+        .clone()
+        .into_par_iter()
+        .map(|index| {
+            let draws: Vec<Draw> =
+                spec.parameters.iter().enumerate().map(|(d, p)| p.draw(sample::point(index, d, seed))).collect();
+            let out = model(&draws).map_err(|reason| UncertaintyError::Sample { index, reason })?;
+            if let Some((name, v)) = out.iter().find(|(_, v)| !v.is_finite()) {
+                return Err(UncertaintyError::Sample { index, reason: format!("output {name} is {v}") });
+            }
+            Ok((draws.iter().map(|d| d.as_f64()).collect(), out))
+        })
+        .collect();
+    let mut outputs: Option<Vec<String>> = None;
+    let mut cases = Vec::new();
+    for (index, r) in range.zip(results) {
+        let (draws, out) = r?;
+        let names: Vec<String> = out.iter().map(|(n, _)| n.clone()).collect();
+        match &outputs {
+            None => outputs = Some(names),
+            Some(o) if *o != names => {
+                return Err(UncertaintyError::Sample {
+                    index,
+                    reason: "its outputs differ from the first sample's".into(),
+                });
+            }
+            Some(_) => {}
+        }
+        cases.push(Case { index, draws, values: out.into_iter().map(|(_, v)| v).collect() });
+    }
+    Ok(Run {
+        inputs_digest: inputs_digest.to_string(),
+        seed,
+        samples,
+        parameters: spec.parameters.iter().map(|p| p.name.clone()).collect(),
+        outputs: outputs.unwrap_or_default(),
+        cases,
+    })
+}
+
+/// The run that the shards `parts` make together: the same inputs, seed,
+/// sample count, parameters and outputs, every sample once. The result is
+/// the run a single process would have made, case for case.
+pub fn merge(mut parts: Vec<Run>) -> Result<Run, UncertaintyError> {
+    let first = parts.first().ok_or_else(|| UncertaintyError::Merge("no shard given".into()))?;
+    for (i, p) in parts.iter().enumerate() {
+        let same = p.inputs_digest == first.inputs_digest
+            && p.seed == first.seed
+            && p.samples == first.samples
+            && p.parameters == first.parameters
+            && (p.outputs == first.outputs || p.cases.is_empty() || first.cases.is_empty());
+        if !same {
+            return Err(UncertaintyError::Merge(format!(
+                "shard {} was made from other inputs, seed, sample count or parameters than shard 1",
+                i + 1
+            )));
+        }
+    }
+    let outputs = parts.iter().find(|p| !p.cases.is_empty()).map(|p| p.outputs.clone()).unwrap_or_default();
+    let mut cases: Vec<Case> = parts.iter_mut().flat_map(|p| std::mem::take(&mut p.cases)).collect();
+    cases.sort_by_key(|c| c.index);
+    for (expected, c) in cases.iter().enumerate() {
+        if c.index != expected {
+            return Err(UncertaintyError::Merge(if c.index < expected {
+                format!("sample {} appears twice", c.index)
+            } else {
+                format!("sample {expected} is missing")
+            }));
+        }
+    }
+    if cases.len() != parts[0].samples {
+        return Err(UncertaintyError::Merge(format!("samples {}..{} are missing", cases.len(), parts[0].samples)));
+    }
+    let p = &parts[0];
+    Ok(Run {
+        inputs_digest: p.inputs_digest.clone(),
+        seed: p.seed,
+        samples: p.samples,
+        parameters: p.parameters.clone(),
+        outputs,
+        cases,
+    })
+}
+
+impl Run {
+    /// The values of output `name` over the first `n` cases.
+    pub fn output(&self, name: &str, n: usize) -> Option<Vec<f64>> {
+        let j = self.outputs.iter().position(|o| o == name)?;
+        Some(self.cases.iter().take(n).map(|c| c.values[j]).collect())
+    }
+
+    /// The draws of parameter `i` over the first `n` cases.
+    pub fn draws(&self, i: usize, n: usize) -> Vec<f64> {
+        self.cases.iter().take(n).map(|c| c.draws[i]).collect()
+    }
+}

@@ -1,0 +1,555 @@
+//! The uncertainty file (`data/uncertainty.toml`, or a user's own): which
+//! values of the input files are uncertain, how (normal, uniform, or a
+//! choice among discrete alternatives), and where each spread comes from.
+//!
+//! A parameter names its target as `file:path`, the path written as in the
+//! TOML file: `building:frame.elasticity_modulus`,
+//! `building:damping.zeta_exp[0]` (an element of a quantity's value array),
+//! `study:design[*].mu_r` (every design at once, moved together),
+//! `building:readings.rayleigh.at_measured_frequencies` (a reading). A
+//! continuous distribution is centred on the file's own value, so the two
+//! files cannot disagree about the nominal value; its unit must be the one
+//! the file writes the quantity in.
+
+use std::collections::BTreeMap;
+
+use serde::Deserialize;
+
+use crate::UncertaintyError;
+
+/// How many standard deviations a normal parameter may reach: the Sobol
+/// points are 24-bit fractions, so |z| <= 5.4; the physical range is
+/// checked over +-6 sigma, which covers every value a sample can take.
+pub const NORMAL_REACH_SIGMA: f64 = 6.0;
+
+/// The file as written.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UncertaintyFile {
+    /// How the samples are drawn.
+    pub sampling: Sampling,
+    /// The uncertain parameters, in the order of the sample's dimensions.
+    pub parameter: Vec<ParameterEntry>,
+}
+
+/// The sampling settings.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sampling {
+    /// `sobol-owen`: the only method (see [`crate::sample`] for why).
+    pub method: String,
+    /// Seed of the Owen scrambling.
+    pub seed: u32,
+    /// Number of samples `reproduce` runs (a power of two).
+    pub samples: usize,
+    /// Why this count: the convergence figure's reading, in words.
+    pub reason: String,
+}
+
+/// One uncertain parameter as written.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParameterEntry {
+    /// Short name shown in tables and figures (for example `E`).
+    pub name: String,
+    /// `file:path` of the value it perturbs.
+    pub target: String,
+    /// `normal`, `uniform` or `choice`.
+    pub distribution: String,
+    /// The unit of `std` or `half_width`: the unit the file writes the quantity in.
+    pub unit: Option<String>,
+    /// Standard deviation of a normal parameter, in `unit`.
+    pub std: Option<f64>,
+    /// Half-width of a uniform parameter, in `unit`.
+    pub half_width: Option<f64>,
+    /// The alternatives of a choice (the file's own value among them).
+    pub values: Option<Vec<toml::Value>>,
+    /// Where the spread comes from.
+    pub source: String,
+}
+
+/// A parameter's distribution, validated.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Distribution {
+    /// Normal about the file's value, standard deviation in the file's unit.
+    Normal {
+        /// Standard deviation.
+        std: f64,
+    },
+    /// Uniform on the file's value +- `half_width`.
+    Uniform {
+        /// Half-width.
+        half_width: f64,
+    },
+    /// Each alternative equally likely.
+    Choice {
+        /// The alternatives.
+        values: Vec<toml::Value>,
+    },
+}
+
+/// One step of a target path: a key, and an index into its array (or
+/// into its quantity's value array) if written `key[i]` or `key[*]`.
+#[derive(Debug, Clone, PartialEq)]
+struct Step {
+    key: String,
+    index: Option<Index>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Index {
+    One(usize),
+    All,
+}
+
+/// A validated uncertain parameter.
+#[derive(Debug, Clone)]
+pub struct Parameter {
+    /// Short name.
+    pub name: String,
+    /// The target as written.
+    pub target: String,
+    /// The file it perturbs (the part of the target before `:`).
+    pub file: String,
+    path: Vec<Step>,
+    /// The distribution.
+    pub distribution: Distribution,
+    /// The unit of the spread (continuous parameters).
+    pub unit: Option<String>,
+    /// The file's value at the target (the first, for `[*]`).
+    pub nominal: toml::Value,
+    /// Where the spread comes from.
+    pub source: String,
+}
+
+/// The uncertainty file, validated against the documents it perturbs.
+#[derive(Debug, Clone)]
+pub struct Spec {
+    /// Sampling settings.
+    pub sampling: Sampling,
+    /// The parameters, one sample dimension each.
+    pub parameters: Vec<Parameter>,
+}
+
+impl Spec {
+    /// Parses and validates `text` (from `origin`, named in errors) against
+    /// the parsed input files `docs` (by the names targets use).
+    pub fn parse(text: &str, origin: &str, docs: &BTreeMap<String, toml::Table>) -> Result<Spec, UncertaintyError> {
+        let file: UncertaintyFile = toml::from_str(text)
+            .map_err(|e| UncertaintyError::Toml { origin: origin.into(), message: e.to_string() })?;
+        let bad = |field: String, reason: String| UncertaintyError::Invalid { origin: origin.into(), field, reason };
+        if file.sampling.method != "sobol-owen" {
+            return Err(bad(
+                "sampling.method".into(),
+                format!("`{}`: the only method is `sobol-owen`", file.sampling.method),
+            ));
+        }
+        if !(1..=crate::sample::MAX_SAMPLES).contains(&file.sampling.samples) {
+            return Err(bad(
+                "sampling.samples".into(),
+                format!("{} is outside 1..={}", file.sampling.samples, crate::sample::MAX_SAMPLES),
+            ));
+        }
+        if file.parameter.len() > crate::sample::MAX_DIMENSIONS {
+            return Err(bad("parameter".into(), format!("at most {} parameters", crate::sample::MAX_DIMENSIONS)));
+        }
+        let mut parameters = Vec::new();
+        for (i, p) in file.parameter.iter().enumerate() {
+            let field = |f: &str| format!("parameter[{i}] ({}).{f}", p.name);
+            if parameters.iter().any(|q: &Parameter| q.name == p.name) {
+                return Err(bad(field("name"), "the name is used twice".into()));
+            }
+            let (doc_name, path_text) =
+                p.target.split_once(':').ok_or_else(|| bad(field("target"), "write it as `file:path`".into()))?;
+            let doc = docs.get(doc_name).ok_or_else(|| {
+                bad(
+                    field("target"),
+                    format!(
+                        "unknown file `{doc_name}` (known: {})",
+                        docs.keys().cloned().collect::<Vec<_>>().join(", ")
+                    ),
+                )
+            })?;
+            let path = parse_path(path_text).map_err(|r| bad(field("target"), r))?;
+            let slots = resolve(doc, &path).map_err(|r| bad(field("target"), format!("`{}`: {r}", p.target)))?;
+            let distribution = match (p.distribution.as_str(), p.std, p.half_width, &p.values) {
+                ("normal", Some(std), None, None) => Distribution::Normal { std },
+                ("uniform", None, Some(half_width), None) => Distribution::Uniform { half_width },
+                ("choice", None, None, Some(values)) => Distribution::Choice { values: values.clone() },
+                ("normal", ..) => return Err(bad(field("distribution"), "a normal parameter takes `std` only".into())),
+                ("uniform", ..) => {
+                    return Err(bad(field("distribution"), "a uniform parameter takes `half_width` only".into()));
+                }
+                ("choice", ..) => return Err(bad(field("distribution"), "a choice takes `values` only".into())),
+                (other, ..) => {
+                    return Err(bad(field("distribution"), format!("`{other}`: use normal, uniform or choice")));
+                }
+            };
+            match &distribution {
+                Distribution::Normal { std: s } | Distribution::Uniform { half_width: s } => {
+                    if !(s.is_finite() && *s > 0.0) {
+                        return Err(bad(field("spread"), format!("{s}: a spread must be positive and finite")));
+                    }
+                    let unit = p
+                        .unit
+                        .as_deref()
+                        .ok_or_else(|| bad(field("unit"), "a continuous parameter needs its unit".into()))?;
+                    let reach = match distribution {
+                        Distribution::Normal { std } => NORMAL_REACH_SIGMA * std,
+                        _ => *s,
+                    };
+                    for slot in &slots {
+                        if slot.unit.as_deref() != Some(unit) {
+                            return Err(bad(
+                                field("unit"),
+                                format!(
+                                    "`{unit}`, but the file writes `{}` in `{}`",
+                                    p.target,
+                                    slot.unit.as_deref().unwrap_or("no unit")
+                                ),
+                            ));
+                        }
+                        let x =
+                            slot.value.as_float().or_else(|| slot.value.as_integer().map(|v| v as f64)).ok_or_else(
+                                || bad(field("target"), format!("`{}` is not a number ({})", p.target, slot.value)),
+                            )?;
+                        let (lo, hi) = physical_range(unit);
+                        if x - reach <= lo || x + reach >= hi {
+                            return Err(bad(
+                                field("distribution"),
+                                format!(
+                                    "{} +- {reach} {unit} reaches outside the physical range ({lo}, {hi}) {unit} of `{}`",
+                                    x, p.target
+                                ),
+                            ));
+                        }
+                    }
+                }
+                Distribution::Choice { values } => {
+                    if values.len() < 2 {
+                        return Err(bad(field("values"), "a choice needs at least two alternatives".into()));
+                    }
+                    for slot in &slots {
+                        if !values.contains(&slot.value) {
+                            return Err(bad(
+                                field("values"),
+                                format!(
+                                    "the file's own value {} of `{}` is not among the alternatives",
+                                    slot.value, p.target
+                                ),
+                            ));
+                        }
+                        if let Some(v) = values.iter().find(|v| v.type_str() != slot.value.type_str()) {
+                            return Err(bad(
+                                field("values"),
+                                format!("{v} is not a {} like the file's value", slot.value.type_str()),
+                            ));
+                        }
+                    }
+                }
+            }
+            parameters.push(Parameter {
+                name: p.name.clone(),
+                target: p.target.clone(),
+                file: doc_name.to_string(),
+                path,
+                distribution,
+                unit: p.unit.clone(),
+                nominal: slots[0].value.clone(),
+                source: p.source.clone(),
+            });
+        }
+        Ok(Spec { sampling: file.sampling, parameters })
+    }
+}
+
+/// The range a quantity in `unit` cannot leave (open at both ends): every
+/// quantity of these files is positive; a percentage is below 100 and an
+/// angle below 90 degrees.
+pub fn physical_range(unit: &str) -> (f64, f64) {
+    match unit {
+        "%" => (0.0, 100.0),
+        "deg" => (0.0, 90.0),
+        _ => (0.0, f64::INFINITY),
+    }
+}
+
+fn parse_path(text: &str) -> Result<Vec<Step>, String> {
+    let mut steps = Vec::new();
+    for part in text.split('.') {
+        let (key, index) = match part.split_once('[') {
+            None => (part, None),
+            Some((key, rest)) => {
+                let inner =
+                    rest.strip_suffix(']').ok_or_else(|| format!("`{part}`: an index is written `[i]` or `[*]`"))?;
+                let index = if inner == "*" {
+                    Index::All
+                } else {
+                    Index::One(inner.parse().map_err(|_| format!("`{part}`: `{inner}` is not an index"))?)
+                };
+                (key, Some(index))
+            }
+        };
+        if key.is_empty() {
+            return Err(format!("`{text}` has an empty key"));
+        }
+        steps.push(Step { key: key.to_string(), index });
+    }
+    Ok(steps)
+}
+
+/// A value a target reaches, with the unit of its quantity.
+struct Slot {
+    value: toml::Value,
+    unit: Option<String>,
+}
+
+fn resolve(doc: &toml::Table, path: &[Step]) -> Result<Vec<Slot>, String> {
+    let mut doc = toml::Value::Table(doc.clone());
+    let mut out = Vec::new();
+    visit(&mut doc, path, None, &mut |v, unit| {
+        out.push(Slot { value: v.clone(), unit: unit.map(str::to_string) });
+        Ok(())
+    })?;
+    if out.is_empty() {
+        return Err("reaches no value".into());
+    }
+    Ok(out)
+}
+
+/// Calls `f` on every value `path` reaches under `node` (with the unit of
+/// the quantity it belongs to, if any).
+fn visit(
+    node: &mut toml::Value,
+    path: &[Step],
+    unit: Option<&str>,
+    f: &mut dyn FnMut(&mut toml::Value, Option<&str>) -> Result<(), String>,
+) -> Result<(), String> {
+    let Some((step, rest)) = path.split_first() else {
+        // A quantity `{ value, unit }` stands for its value.
+        if let Some(t) = node.as_table_mut()
+            && t.contains_key("value")
+        {
+            let unit = t.get("unit").and_then(|u| u.as_str()).map(str::to_string);
+            let v = t.get_mut("value").expect("checked");
+            return f(v, unit.as_deref());
+        }
+        return f(node, unit);
+    };
+    let table = node.as_table_mut().ok_or_else(|| format!("`{}` is under a value that is not a table", step.key))?;
+    let child = table.get_mut(&step.key).ok_or_else(|| format!("no key `{}`", step.key))?;
+    let Some(index) = step.index else {
+        return visit(child, rest, unit, f);
+    };
+    // `key[i]` indexes an array of tables, or the value array of a quantity.
+    let (array, unit): (&mut Vec<toml::Value>, Option<String>) = match child {
+        toml::Value::Array(a) => (a, unit.map(str::to_string)),
+        toml::Value::Table(t) => {
+            let unit = t.get("unit").and_then(|u| u.as_str()).map(str::to_string);
+            match t.get_mut("value") {
+                Some(toml::Value::Array(a)) => (a, unit),
+                _ => return Err(format!("`{}` is not an array", step.key)),
+            }
+        }
+        _ => return Err(format!("`{}` is not an array", step.key)),
+    };
+    let n = array.len();
+    match index {
+        Index::One(i) => {
+            let item = array.get_mut(i).ok_or_else(|| format!("`{}[{i}]`: the array has {n} elements", step.key))?;
+            visit(item, rest, unit.as_deref(), f)
+        }
+        Index::All => {
+            for item in array.iter_mut() {
+                visit(item, rest, unit.as_deref(), f)?;
+            }
+            Ok(())
+        }
+    }
+}
+
+/// What one sample sets a parameter to.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum Draw {
+    /// A continuous parameter moved by this much from the file's value, in its unit.
+    Shift(f64),
+    /// A choice: the index of the alternative.
+    Choice(usize),
+}
+
+impl Draw {
+    /// The draw as one number (the shift, or the alternative's index), for
+    /// rank statistics.
+    pub fn as_f64(self) -> f64 {
+        match self {
+            Draw::Shift(x) => x,
+            Draw::Choice(i) => i as f64,
+        }
+    }
+}
+
+impl Parameter {
+    /// The draw of this parameter for a point `u` of (0, 1).
+    pub fn draw(&self, u: f64) -> Draw {
+        match &self.distribution {
+            Distribution::Normal { std } => Draw::Shift(std * crate::sample::standard_normal_quantile(u)),
+            Distribution::Uniform { half_width } => Draw::Shift(half_width * (2.0 * u - 1.0)),
+            Distribution::Choice { values } => Draw::Choice(((u * values.len() as f64) as usize).min(values.len() - 1)),
+        }
+    }
+
+    /// Sets the target in `doc` (a document of the parameter's file) as
+    /// `draw` says: every value the target reaches moves by the same shift
+    /// (a `[*]` target moves together), or takes the chosen alternative.
+    pub fn apply(&self, doc: &mut toml::Table, draw: Draw) -> Result<(), UncertaintyError> {
+        let mut node = toml::Value::Table(std::mem::take(doc));
+        let result = visit(&mut node, &self.path, None, &mut |v, _| {
+            *v = match (draw, &self.distribution) {
+                (Draw::Shift(dx), _) => {
+                    let x = v.as_float().or_else(|| v.as_integer().map(|i| i as f64)).ok_or("not a number")?;
+                    toml::Value::Float(x + dx)
+                }
+                (Draw::Choice(i), Distribution::Choice { values }) => values[i].clone(),
+                (Draw::Choice(_), _) => return Err("a choice drawn for a continuous parameter".into()),
+            };
+            Ok(())
+        });
+        if let toml::Value::Table(t) = node {
+            *doc = t;
+        }
+        result.map_err(|reason| UncertaintyError::Apply { parameter: self.name.clone(), reason })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn docs() -> BTreeMap<String, toml::Table> {
+        let building: toml::Table = toml::from_str(
+            r#"
+            [frame]
+            elasticity_modulus = { value = 65.4, unit = "GPa", source = "x" }
+            floor_masses = { value = [1.0, 1.5], unit = "kg", source = "x" }
+            [damping]
+            zeta_exp = { value = [0.59, 0.52], unit = "%", source = "x" }
+            [readings]
+            rayleigh = { modes = [1, 2], at_measured_frequencies = false }
+            "#,
+        )
+        .unwrap();
+        let study: toml::Table = toml::from_str(
+            r#"
+            [[design]]
+            mu_r = { value = 0.0054, unit = "1", source = "x" }
+            [[design]]
+            mu_r = { value = 0.0060, unit = "1", source = "x" }
+            "#,
+        )
+        .unwrap();
+        [("building".to_string(), building), ("study".to_string(), study)].into()
+    }
+
+    fn spec(params: &str) -> Result<Spec, UncertaintyError> {
+        let text = format!("[sampling]\nmethod = \"sobol-owen\"\nseed = 1\nsamples = 8\nreason = \"test\"\n{params}");
+        Spec::parse(&text, "test.toml", &docs())
+    }
+
+    #[test]
+    fn targets_reach_quantities_elements_all_designs_and_readings() {
+        let s = spec(
+            r#"
+            [[parameter]]
+            name = "E"
+            target = "building:frame.elasticity_modulus"
+            distribution = "normal"
+            unit = "GPa"
+            std = 0.4
+            source = "s"
+            [[parameter]]
+            name = "m2"
+            target = "building:frame.floor_masses[1]"
+            distribution = "uniform"
+            unit = "kg"
+            half_width = 0.05
+            source = "s"
+            [[parameter]]
+            name = "mu_r"
+            target = "study:design[*].mu_r"
+            distribution = "uniform"
+            unit = "1"
+            half_width = 0.0004
+            source = "s"
+            [[parameter]]
+            name = "anchor"
+            target = "building:readings.rayleigh.at_measured_frequencies"
+            distribution = "choice"
+            values = [false, true]
+            source = "s"
+            "#,
+        )
+        .unwrap();
+        let mut d = docs();
+        s.parameters[0].apply(d.get_mut("building").unwrap(), Draw::Shift(0.6)).unwrap();
+        s.parameters[1].apply(d.get_mut("building").unwrap(), Draw::Shift(-0.5)).unwrap();
+        s.parameters[2].apply(d.get_mut("study").unwrap(), Draw::Shift(0.0001)).unwrap();
+        s.parameters[3].apply(d.get_mut("building").unwrap(), Draw::Choice(1)).unwrap();
+        let b = &d["building"];
+        assert_eq!(b["frame"]["elasticity_modulus"]["value"].as_float(), Some(66.0));
+        assert_eq!(b["frame"]["floor_masses"]["value"].as_array().unwrap()[1].as_float(), Some(1.0));
+        assert_eq!(b["frame"]["floor_masses"]["value"].as_array().unwrap()[0].as_float(), Some(1.0), "only [1] moves");
+        assert_eq!(b["readings"]["rayleigh"]["at_measured_frequencies"].as_bool(), Some(true));
+        let mu: Vec<f64> =
+            d["study"]["design"].as_array().unwrap().iter().map(|t| t["mu_r"]["value"].as_float().unwrap()).collect();
+        assert!((mu[0] - 0.0055).abs() < 1e-15 && (mu[1] - 0.0061).abs() < 1e-15, "[*] moves every design: {mu:?}");
+    }
+
+    fn error_of(params: &str) -> String {
+        spec(params).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn bad_parameters_are_errors_that_name_the_parameter() {
+        let one = |target: &str, rest: &str| {
+            format!("[[parameter]]\nname = \"p\"\ntarget = \"{target}\"\nsource = \"s\"\n{rest}")
+        };
+        let e = error_of(&one("building:frame.youngs_modulus", "distribution = \"normal\"\nunit = \"GPa\"\nstd = 1.0"));
+        assert!(
+            e.contains("test.toml") && e.contains("parameter[0] (p)") && e.contains("no key `youngs_modulus`"),
+            "{e}"
+        );
+        let e = error_of(&one("roof:frame.x", "distribution = \"normal\"\nunit = \"GPa\"\nstd = 1.0"));
+        assert!(e.contains("unknown file `roof`"), "{e}");
+        let e = error_of(&one(
+            "building:frame.elasticity_modulus",
+            "distribution = \"normal\"\nunit = \"GPa\"\nstd = -1.0",
+        ));
+        assert!(e.contains("spread must be positive"), "{e}");
+        let e = error_of(&one(
+            "building:frame.elasticity_modulus",
+            "distribution = \"normal\"\nunit = \"GPa\"\nstd = 20.0",
+        ));
+        assert!(e.contains("outside the physical range"), "{e}");
+        let e = error_of(&one(
+            "building:damping.zeta_exp[0]",
+            "distribution = \"uniform\"\nunit = \"%\"\nhalf_width = 0.7",
+        ));
+        assert!(e.contains("outside the physical range"), "{e}");
+        let e =
+            error_of(&one("building:frame.elasticity_modulus", "distribution = \"normal\"\nunit = \"Pa\"\nstd = 1.0"));
+        assert!(e.contains("the file writes `building:frame.elasticity_modulus` in `GPa`"), "{e}");
+        let e =
+            error_of(&one("building:frame.floor_masses[5]", "distribution = \"normal\"\nunit = \"kg\"\nstd = 0.01"));
+        assert!(e.contains("the array has 2 elements"), "{e}");
+        let e = error_of(&one(
+            "building:readings.rayleigh.at_measured_frequencies",
+            "distribution = \"choice\"\nvalues = [true, 1]",
+        ));
+        assert!(e.contains("not among the alternatives"), "{e}");
+        let e = error_of(&one(
+            "building:frame.elasticity_modulus",
+            "distribution = \"lognormal\"\nunit = \"GPa\"\nstd = 1.0",
+        ));
+        assert!(e.contains("use normal, uniform or choice"), "{e}");
+    }
+}

@@ -1,0 +1,83 @@
+//! The paper's case: each sample perturbs the building, bearing and study
+//! files, builds the frame from them as `reproduce` does
+//! ([`model::Building::from_file`]), and runs its fixed-base modal model
+//! (Table 1's numerical columns) and the whole Table 2 under the study
+//! file's readings ([`study::table2::compute_for`]: 24 runs for the paper's
+//! study).
+
+use std::collections::BTreeMap;
+
+use crate::spec::{Draw, Spec};
+
+/// The three files of a study, as text, with the names errors give them.
+pub struct StudyFiles<'a> {
+    /// The building file (`data/building.toml` layout): origin, text.
+    pub building: (&'a str, &'a str),
+    /// The bearing file: origin, text.
+    pub bearing: (&'a str, &'a str),
+    /// The study file: origin, text.
+    pub study: (&'a str, &'a str),
+}
+
+/// The case, ready to run any sample.
+pub struct StudyCase<'a> {
+    docs: BTreeMap<String, toml::Table>,
+    origins: BTreeMap<String, String>,
+    records: &'a [Vec<motion::Record>],
+}
+
+impl<'a> StudyCase<'a> {
+    /// The case of `files` with the study's `records` (per record entry,
+    /// per component, as the study file lists them).
+    pub fn new(files: &StudyFiles, records: &'a [Vec<motion::Record>]) -> Result<StudyCase<'a>, String> {
+        let mut docs = BTreeMap::new();
+        let mut origins = BTreeMap::new();
+        for (name, (origin, text)) in [("building", files.building), ("bearing", files.bearing), ("study", files.study)]
+        {
+            let t: toml::Table = toml::from_str(text).map_err(|e| format!("{origin}: {e}"))?;
+            docs.insert(name.to_string(), t);
+            origins.insert(name.to_string(), origin.to_string());
+        }
+        Ok(StudyCase { docs, origins, records })
+    }
+
+    /// The parsed documents, by the names targets use (`building`,
+    /// `bearing`, `study`), for [`Spec::parse`].
+    pub fn documents(&self) -> &BTreeMap<String, toml::Table> {
+        &self.docs
+    }
+
+    /// The outputs of one sample: `table1/mode<k>/f_num` (Hz) and
+    /// `table1/mode<k>/zeta_num` (%) of the fixed-base model, then every
+    /// cell of Table 2 by its ledger id.
+    pub fn run(&self, spec: &Spec, draws: &[Draw]) -> Result<Vec<(String, f64)>, String> {
+        let mut docs = self.docs.clone();
+        for (p, d) in spec.parameters.iter().zip(draws) {
+            let doc = docs.get_mut(&p.file).ok_or_else(|| format!("no file `{}`", p.file))?;
+            p.apply(doc, *d).map_err(|e| e.to_string())?;
+        }
+        let text = |name: &str| toml::to_string(&docs[name]).map_err(|e| format!("{}: {e}", self.origins[name]));
+        let origin = |name: &str| format!("{} (perturbed)", self.origins[name]);
+        let bf = params::BuildingFile::parse(&text("building")?, &origin("building")).map_err(|e| e.to_string())?;
+        let brf = params::BearingFile::parse(&text("bearing")?, &origin("bearing")).map_err(|e| e.to_string())?;
+        let sf = params::StudyFile::parse(&text("study")?, &origin("study")).map_err(|e| e.to_string())?;
+        let building = model::Building::from_file(&bf).map_err(|e| e.to_string())?;
+        let mut out = Vec::new();
+        for (k, m) in building.modes.iter().enumerate() {
+            let w = 2.0 * std::f64::consts::PI * m.frequency_hz;
+            let zeta = building.rayleigh.alpha_per_s / (2.0 * w) + building.rayleigh.beta_s * w / 2.0;
+            out.push((format!("table1/mode{}/f_num", k + 1), m.frequency_hz));
+            out.push((format!("table1/mode{}/zeta_num", k + 1), 100.0 * zeta));
+        }
+        let designs: Vec<bearing::BearingParams> = study::table2::design_bearings(&building, &brf, &sf)
+            .map_err(|e| e.to_string())?
+            .into_iter()
+            .map(|d| d.2)
+            .collect();
+        let tol = model::solver_tolerances(&sf.solver.rtol, &sf.solver.atol);
+        let res = study::table2::compute_for(&building, &designs, self.records, &sf.readings, &tol)
+            .map_err(|e| e.to_string())?;
+        out.extend(study::table2::cells(&sf, &res, &sf.readings));
+        Ok(out)
+    }
+}

@@ -1,0 +1,85 @@
+//! Propagation through a model whose output distribution is known in
+//! closed form, and the shards of a run merged back into it.
+
+use std::collections::BTreeMap;
+
+use dynamics::Structure;
+use uncertainty::{Band, Draw, Shard, Spec, merge, propagate};
+
+const K0_N_M: f64 = 1000.0;
+const HALF_WIDTH_N_M: f64 = 200.0;
+const MASS_KG: f64 = 2.0;
+const A0_M_S2: f64 = 1.5;
+
+fn spec(samples: usize) -> Spec {
+    let doc: toml::Table =
+        toml::from_str(&format!("[oscillator]\nstiffness = {{ value = {K0_N_M}, unit = \"N/m\" }}")).unwrap();
+    let docs: BTreeMap<String, toml::Table> = [("sdof".to_string(), doc)].into();
+    let text = format!(
+        "[sampling]\nmethod = \"sobol-owen\"\nseed = 3\nsamples = {samples}\nreason = \"test\"\n\
+         [[parameter]]\nname = \"k\"\ntarget = \"sdof:oscillator.stiffness\"\ndistribution = \"uniform\"\n\
+         unit = \"N/m\"\nhalf_width = {HALF_WIDTH_N_M}\nsource = \"test\""
+    );
+    Spec::parse(&text, "sdof-uncertainty.toml", &docs).unwrap()
+}
+
+/// Peak displacement of an undamped oscillator under a ground acceleration
+/// step of A0, by the exact discretisation of the study's fixed-base runs.
+fn peak(draws: &[Draw]) -> Result<Vec<(String, f64)>, String> {
+    let Draw::Shift(dk) = draws[0] else { return Err("k is continuous".into()) };
+    let s = Structure::single_dof(MASS_KG, 0.0, K0_N_M + dk, None);
+    let dt = 1e-4;
+    let p = study::linear_peaks(&s, dt, &vec![A0_M_S2; 6000]).map_err(|e| e.to_string())?;
+    Ok(vec![("u_max".into(), p.floor_displacement_m[0])])
+}
+
+#[test]
+fn the_band_of_a_step_response_matches_its_closed_form() {
+    // u_max = 2 A0 m / k for k uniform on k0 +- w: u_max is decreasing in
+    // k, so its p-quantile is 2 A0 m / k_(1-p), k_q = k0 - w + 2 w q.
+    let n = 256;
+    let run = propagate(&spec(n), n, Shard::WHOLE, "sdof", &peak).unwrap();
+    let band = Band::of(&run.output("u_max", n).unwrap());
+    let exact = |p: f64| 2.0 * A0_M_S2 * MASS_KG / (K0_N_M - HALF_WIDTH_N_M + 2.0 * HALF_WIDTH_N_M * (1.0 - p));
+    // The Sobol points put one sample in each 1/n of probability, so the
+    // empirical quantile is within 1/n of p: a stiffness error of at most
+    // 2 w / n, relative to k, with a factor 2 of margin.
+    for (got, p) in [(band.p05, 0.05), (band.median, 0.5), (band.p95, 0.95)] {
+        let k = 2.0 * A0_M_S2 * MASS_KG / exact(p);
+        let tol = exact(p) * 2.0 * (2.0 * HALF_WIDTH_N_M / n as f64) / k;
+        assert!((got - exact(p)).abs() < tol, "quantile {p}: {got} against {} (+-{tol})", exact(p));
+    }
+}
+
+#[test]
+fn four_merged_shards_are_the_whole_run() {
+    let n = 32;
+    let whole = propagate(&spec(n), n, Shard::WHOLE, "sdof", &peak).unwrap();
+    let parts: Vec<_> =
+        (1..=4).rev().map(|k| propagate(&spec(n), n, Shard { index: k, count: 4 }, "sdof", &peak).unwrap()).collect();
+    assert_eq!(parts[0].cases.len(), 8);
+    let merged = merge(parts.clone()).unwrap();
+    assert_eq!(merged, whole);
+    // Byte for byte once written.
+    assert_eq!(serde_json::to_string(&merged).unwrap(), serde_json::to_string(&whole).unwrap());
+    // A shard missing, twice, or of other inputs is an error.
+    let e = merge(parts[1..].to_vec()).unwrap_err().to_string();
+    assert!(e.contains("missing"), "{e}");
+    let e = merge([parts.clone(), vec![parts[2].clone()]].concat()).unwrap_err().to_string();
+    assert!(e.contains("twice"), "{e}");
+    let other = propagate(&spec(n), n, Shard { index: 1, count: 4 }, "other inputs", &peak).unwrap();
+    let e = merge(vec![other, parts[0].clone(), parts[1].clone(), parts[2].clone()]).unwrap_err().to_string();
+    assert!(e.contains("other inputs"), "{e}");
+}
+
+#[test]
+fn the_thread_count_does_not_change_a_run() {
+    let n = 16;
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    let a = one.install(|| propagate(&spec(n), n, Shard::WHOLE, "sdof", &peak)).unwrap();
+    let b = two.install(|| propagate(&spec(n), n, Shard::WHOLE, "sdof", &peak)).unwrap();
+    assert_eq!(a, b);
+    let distinct: std::collections::BTreeSet<u64> = a.cases.iter().map(|c| c.values[0].to_bits()).collect();
+    assert_eq!(distinct.len(), n, "every sample differs, so a reordering would show");
+}
