@@ -11,10 +11,14 @@
 //!   frame, bearing and records, over `study`;
 //! - [`update`]: your frame's parameters fitted to identified frequencies
 //!   (model updating, over `model::update`);
+//! - [`propagate`]: the uncertainty of a study's inputs propagated through
+//!   its fixed-base model and its Table 2, in shards that merge back
+//!   (over `uncertainty`);
 //! - [`io`]: the one place files are read and written (atomically).
 
 pub mod identify;
 pub mod io;
+pub mod propagate;
 pub mod setup;
 pub mod simulate;
 pub mod study;

@@ -3,6 +3,7 @@
 //! subcommand is a module of the `roller_cli` library.
 
 use clap::{Parser, Subcommand};
+use roller_cli::propagate::{MergeCmd, PropagateCmd};
 use roller_cli::{identify::IdentifyCmd, simulate::SimulateCmd, study::StudyCmd, update::UpdateCmd};
 
 #[derive(Parser)]
@@ -26,6 +27,12 @@ enum Command {
     Study(StudyCmd),
     /// Fit your frame's parameters to identified frequencies (model updating).
     Update(UpdateCmd),
+    /// Propagate the uncertainty of a study's inputs (an uncertainty file in
+    /// the layout of data/uncertainty.toml) through its fixed-base model and
+    /// Table 2; `--shard K/N` runs a slice.
+    Propagate(PropagateCmd),
+    /// Merge the shards of a propagation into the run one process would make.
+    Merge(MergeCmd),
 }
 
 fn main() -> std::process::ExitCode {
@@ -34,6 +41,8 @@ fn main() -> std::process::ExitCode {
         Command::Simulate(c) => c.run(),
         Command::Study(c) => c.run(),
         Command::Update(c) => c.run(),
+        Command::Propagate(c) => c.run(),
+        Command::Merge(c) => c.run(),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -27,7 +27,11 @@ impl GroundMotion {
                     return 0.0;
                 }
                 let s = t / dt_s;
-                let i = s.floor() as usize;
+                // t >= 0, so truncation is the floor; `floor` itself is a
+                // libm call on the baseline x86-64 target, and this runs at
+                // every evaluation of the equations of motion (perf: 3 % of
+                // a Table 2 run).
+                let i = s as usize;
                 if i + 1 >= accel_m_s2.len() {
                     return if i + 1 == accel_m_s2.len() && (s - i as f64) < 1e-12 { accel_m_s2[i] } else { 0.0 };
                 }

@@ -17,4 +17,6 @@ pub mod trbdf2;
 pub use excitation::{GroundMotion, band_limited_random};
 pub use linear::FirstOrderHold;
 pub use ode::{ForcingChange, OdeSystem, Solution, SolveError, SolverStats, Tolerances};
-pub use structure::{EnergyBalance, InitialState, Method, Response, Structure, System, simulate};
+pub use structure::{
+    EnergyBalance, InitialState, Method, Response, Structure, System, simulate, simulate_without_energy,
+};

@@ -138,6 +138,8 @@ pub struct System<'a> {
     mul: Option<small::MulAcc>,
     /// The bearing's DOF and laws, with their constants worked out once.
     law: Option<(usize, bearing::Law)>,
+    /// Whether the energy integrals are carried (three quadratures).
+    energy: bool,
 }
 
 impl<'a> System<'a> {
@@ -161,7 +163,15 @@ impl<'a> System<'a> {
         let m_gamma = &s.mass * &s.gamma;
         let mul = (n <= small::MAX).then(|| small::mul_acc_for(n));
         let law = s.bearing.as_ref().map(|(dof, b)| (*dof, b.law()));
-        Ok(System { s, ground, n, minv_k, minv_c, minv_r, m_gamma, mul, law })
+        Ok(System { s, ground, n, minv_k, minv_c, minv_r, m_gamma, mul, law, energy: true })
+    }
+
+    /// The same system without the energy integrals, for runs that need
+    /// only the response (the peak studies). The integrals are quadratures
+    /// outside the error control, so the response is the same to the bit;
+    /// they cost an eighth of an earthquake run (callgrind, 2026-12-15).
+    pub fn without_energy(s: &'a Structure, ground: &'a GroundMotion) -> Result<Self, SolveError> {
+        Ok(System { energy: false, ..System::new(s, ground)? })
     }
 
     /// y += alpha A x for an n x n matrix: the fixed-size kernel on the
@@ -201,7 +211,7 @@ impl<'a> System<'a> {
                 self.n
             )));
         }
-        let mut x = DVector::zeros(2 * self.n + 4);
+        let mut x = DVector::zeros(self.dim());
         x.rows_mut(0, self.n).copy_from(&init.u_m);
         x.rows_mut(self.n, self.n).copy_from(&init.v_m_s);
         x[2 * self.n] = init.aux_m;
@@ -211,12 +221,14 @@ impl<'a> System<'a> {
 
 impl OdeSystem for System<'_> {
     fn dim(&self) -> usize {
-        2 * self.n + 4
+        2 * self.n + 1 + self.quadratures()
     }
 
     fn rhs(&self, t: f64, x: &DVector<f64>, dx: &mut DVector<f64>) {
         // The quadratures first: they use dx's first rows as scratch.
-        self.quadrature_rates(t, x, dx);
+        if self.energy {
+            self.quadrature_rates(t, x, dx);
+        }
         self.state_rates(t, x, dx);
     }
 
@@ -273,7 +285,7 @@ impl OdeSystem for System<'_> {
                 jac[(n + i, n + j)] = -self.minv_c[(i, j)];
             }
         }
-        for j in 0..n {
+        for j in (0..n).filter(|_| self.energy) {
             // d(v^T C v)/dv = 2 C v (C symmetric).
             let cv_j = self.s.damping.row(j).iter().zip(v.iter()).map(|(a, b)| a * b).sum::<f64>();
             jac[(2 * n + 1, n + j)] = -ag * self.m_gamma[j];
@@ -288,6 +300,9 @@ impl OdeSystem for System<'_> {
                 jac[(n + i, 2 * n)] -= self.minv_r[i] * dh_dy;
             }
             jac[(2 * n, n + *dof)] = b.aux_rate_slope(x[2 * n], vb);
+            if !self.energy {
+                return;
+            }
             jac[(2 * n + 3, *dof)] = dh_du * vb;
             jac[(2 * n + 3, n + *dof)] = h + dh_dv * vb;
             jac[(2 * n + 3, 2 * n)] = dh_dy * vb;
@@ -300,7 +315,7 @@ impl OdeSystem for System<'_> {
     }
 
     fn quadratures(&self) -> usize {
-        3
+        if self.energy { 3 } else { 0 }
     }
 
     fn forcing_change(&self, t0: f64, t1: f64, dq: &mut DVector<f64>) -> ForcingChange {
@@ -349,15 +364,31 @@ pub fn simulate(
     t_out: &[f64],
     method: Method,
 ) -> Result<Response, SolveError> {
-    let sys = System::new(structure, ground)?;
+    integrate(&System::new(structure, ground)?, init, t_out, method)
+}
+
+/// [`simulate`] without the energy integrals, for runs that need only the
+/// response (the peak studies): the same response to the bit, and
+/// `Response::energy` empty.
+pub fn simulate_without_energy(
+    structure: &Structure,
+    ground: &GroundMotion,
+    init: &InitialState,
+    t_out: &[f64],
+    method: Method,
+) -> Result<Response, SolveError> {
+    integrate(&System::without_energy(structure, ground)?, init, t_out, method)
+}
+
+fn integrate(sys: &System, init: &InitialState, t_out: &[f64], method: Method) -> Result<Response, SolveError> {
     let x0 = sys.initial(init)?;
     let t0 = t_out.first().copied().unwrap_or(0.0);
     let sol = match method {
-        Method::TrBdf2(tol) => trbdf2::solve(&sys, t0, &x0, t_out, &tol)?,
-        Method::Dopri5(tol) => explicit::dopri5(&sys, t0, &x0, t_out, &tol)?,
-        Method::Rk4 { h_s } => explicit::rk4_fixed(&sys, t0, &x0, t_out, h_s)?,
+        Method::TrBdf2(tol) => trbdf2::solve(sys, t0, &x0, t_out, &tol)?,
+        Method::Dopri5(tol) => explicit::dopri5(sys, t0, &x0, t_out, &tol)?,
+        Method::Rk4 { h_s } => explicit::rk4_fixed(sys, t0, &x0, t_out, h_s)?,
     };
-    Ok(response(&sys, &sol.t, &sol.x, sol.stats, sol.step_sizes))
+    Ok(response(sys, &sol.t, &sol.x, sol.stats, sol.step_sizes))
 }
 
 fn response(sys: &System, t: &[f64], xs: &[DVector<f64>], stats: SolverStats, step_sizes_s: Vec<f64>) -> Response {
@@ -393,6 +424,17 @@ fn response(sys: &System, t: &[f64], xs: &[DVector<f64>], stats: SolverStats, st
         let x = x.as_slice();
         let (u, v) = (&x[..n], &x[n..2 * n]);
         let a_rel = &dx.as_slice()[n..2 * n];
+        for d in 0..n {
+            r.u_m[d].push(u[d]);
+            r.v_m_s[d].push(v[d]);
+            r.a_rel_m_s2[d].push(a_rel[d]);
+            r.a_abs_m_s2[d].push(a_rel[d] + sys.s.gamma[d] * ag);
+        }
+        r.bearing_force_n.push(sys.bearing_force_n(x).0);
+        r.aux_m.push(x[2 * n]);
+        if !sys.energy {
+            continue;
+        }
         let kinetic = half_quadratic(&sys.s.mass, v);
         let strain = half_quadratic(&sys.s.stiffness, u);
         let stored = stored_of(x);
@@ -412,14 +454,6 @@ fn response(sys: &System, t: &[f64], xs: &[DVector<f64>], stats: SolverStats, st
             friction_dissipated_j: friction,
             residual_j: initial + input - (kinetic + strain + viscous + stored + friction),
         });
-        for d in 0..n {
-            r.u_m[d].push(u[d]);
-            r.v_m_s[d].push(v[d]);
-            r.a_rel_m_s2[d].push(a_rel[d]);
-            r.a_abs_m_s2[d].push(a_rel[d] + sys.s.gamma[d] * ag);
-        }
-        r.bearing_force_n.push(sys.bearing_force_n(x).0);
-        r.aux_m.push(x[2 * n]);
     }
     r
 }
@@ -436,13 +470,17 @@ impl Response {
     }
 
     /// Largest |energy residual| relative to the largest energy put in or
-    /// held at any time (0 when nothing moves).
+    /// held at any time (0 when nothing moves; NaN when the run did not
+    /// carry the energy integrals, [`simulate_without_energy`]).
     pub fn energy_closure(&self) -> f64 {
         let scale = self
             .energy
             .iter()
             .map(|e| (e.initial_j + e.input_j.abs()).max(e.kinetic_j + e.strain_j + e.bearing_stored_j))
             .fold(0.0, f64::max);
+        if self.energy.is_empty() {
+            return f64::NAN;
+        }
         let worst = self.energy.iter().map(|e| e.residual_j.abs()).fold(0.0, f64::max);
         if scale > 0.0 { worst / scale } else { worst }
     }

@@ -11,7 +11,8 @@
 pub mod table2;
 
 use dynamics::{
-    FirstOrderHold, GroundMotion, InitialState, Method, SolveError, SolverStats, Structure, Tolerances, simulate,
+    FirstOrderHold, GroundMotion, InitialState, Method, SolveError, SolverStats, Structure, Tolerances,
+    simulate_without_energy,
 };
 use nalgebra::DVector;
 use params::study::{ShearReading, StudyReadings, UbDivisor};
@@ -129,7 +130,8 @@ pub fn isolated_peaks(s: &Structure, dt_s: f64, accel_m_s2: &[f64], tol: &Tolera
     let n = s.mass.nrows();
     let ground = GroundMotion::Sampled { dt_s, accel_m_s2: accel_m_s2.to_vec() };
     let times: Vec<f64> = (0..accel_m_s2.len()).map(|i| i as f64 * dt_s).collect();
-    let r = simulate(s, &ground, &InitialState::rest(n), &times, Method::TrBdf2(*tol))?;
+    // The peaks need no energy balance.
+    let r = simulate_without_energy(s, &ground, &InitialState::rest(n), &times, Method::TrBdf2(*tol))?;
     Ok(response_peaks(s, &r, &ground_displacement(dt_s, accel_m_s2)))
 }
 
@@ -334,6 +336,7 @@ pub enum StudyError {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use dynamics::simulate;
 
     fn sdof() -> Structure {
         Structure::single_dof(2.0, 1.2, 800.0, None)

@@ -25,7 +25,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 pub use shard::Shard;
-pub use spec::{Draw, Spec};
+pub use spec::{Draw, Set, Spec};
 pub use stats::Band;
 
 /// What can go wrong, with what the user needs to fix it.
@@ -209,6 +209,18 @@ pub fn merge(mut parts: Vec<Run>) -> Result<Run, UncertaintyError> {
         outputs,
         cases,
     })
+}
+
+/// A digest (SHA-256, hex) of everything a run is made from, in order, for
+/// [`Run::inputs_digest`].
+pub fn inputs_digest(parts: &[&[u8]]) -> String {
+    use sha2::Digest;
+    let mut h = sha2::Sha256::new();
+    for p in parts {
+        h.update((p.len() as u64).to_le_bytes());
+        h.update(p);
+    }
+    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
 }
 
 impl Run {

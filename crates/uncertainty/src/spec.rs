@@ -263,6 +263,45 @@ impl Spec {
     }
 }
 
+/// Which parameters a run draws.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Set {
+    /// The continuous parameters; the readings stay at the files' own.
+    Parameters,
+    /// Every parameter, the readings drawn among their alternatives too.
+    All,
+}
+
+impl Set {
+    /// Parses `parameters` or `all`.
+    pub fn parse(text: &str) -> Result<Set, String> {
+        match text {
+            "parameters" => Ok(Set::Parameters),
+            "all" => Ok(Set::All),
+            other => Err(format!("set `{other}`: use `parameters` or `all`")),
+        }
+    }
+
+    /// Its name as [`Set::parse`] reads it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Set::Parameters => "parameters",
+            Set::All => "all",
+        }
+    }
+}
+
+impl Spec {
+    /// The spec of `set`: for [`Set::Parameters`], without the choices.
+    pub fn of_set(&self, set: Set) -> Spec {
+        let mut s = self.clone();
+        if set == Set::Parameters {
+            s.parameters.retain(|p| !matches!(p.distribution, Distribution::Choice { .. }));
+        }
+        s
+    }
+}
+
 /// The range a quantity in `unit` cannot leave (open at both ends): every
 /// quantity of these files is positive; a percentage is below 100 and an
 /// angle below 90 degrees.

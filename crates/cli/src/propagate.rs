@@ -1,0 +1,170 @@
+//! `roller-isolation propagate` and `roller-isolation merge` (aliases
+//! `cargo xtask propagate` and `cargo xtask merge`): the uncertainty of a
+//! study's inputs, propagated through its fixed-base model and its whole
+//! Table 2; a run split into shards and merged back.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use uncertainty::table2::{StudyCase, StudyFiles};
+use uncertainty::{Band, Run, Set, Shard, Spec};
+
+use crate::io;
+
+/// The command line of `propagate`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct PropagateCmd {
+    /// The frame, in the layout of data/building.toml.
+    #[arg(long)]
+    pub building: PathBuf,
+    /// The bearing, in the layout of data/bearing.toml.
+    #[arg(long)]
+    pub bearing: PathBuf,
+    /// The study (records, designs, readings), in the layout of data/study.toml.
+    #[arg(long)]
+    pub study: PathBuf,
+    /// The uncertain parameters, in the layout of data/uncertainty.toml.
+    #[arg(long)]
+    pub uncertainty: PathBuf,
+    /// The directory the study file's record paths are relative to
+    /// (default: the study file's directory).
+    #[arg(long)]
+    pub records_root: Option<PathBuf>,
+    /// `parameters` (the readings held at the files' own) or `all`.
+    #[arg(long, default_value = "parameters")]
+    pub set: String,
+    /// Samples of the whole run (default: the uncertainty file's).
+    #[arg(long)]
+    pub samples: Option<usize>,
+    /// Run only shard K of N (`K/N`, 1-based): a contiguous slice of the samples.
+    #[arg(long, default_value = "1/1")]
+    pub shard: String,
+    /// Write the run (or the shard) as JSON here.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Also write each output's 5 %, 50 % and 95 % percentiles as CSV here
+    /// (a whole run only).
+    #[arg(long)]
+    pub bands: Option<PathBuf>,
+}
+
+/// A run's inputs, read and checked.
+pub struct Loaded {
+    /// The study's files.
+    pub texts: [(String, String); 3],
+    /// The uncertainty file's text and name.
+    pub uncertainty: (String, String),
+    /// The records, per record entry, per component.
+    pub records: Vec<Vec<motion::Record>>,
+    /// The bytes of the record files, in order (for the digest).
+    pub record_bytes: Vec<Vec<u8>>,
+}
+
+impl PropagateCmd {
+    fn load(&self) -> anyhow::Result<Loaded> {
+        let read = |p: &Path| -> anyhow::Result<(String, String)> { Ok((p.display().to_string(), io::read_text(p)?)) };
+        let texts = [read(&self.building)?, read(&self.bearing)?, read(&self.study)?];
+        let study = params::StudyFile::parse(&texts[2].1, &texts[2].0)?;
+        let root = match &self.records_root {
+            Some(r) => r.clone(),
+            None => self.study.parent().map(Path::to_path_buf).unwrap_or_default(),
+        };
+        let mut records = Vec::new();
+        let mut record_bytes = Vec::new();
+        for r in &study.record {
+            let mut comps = Vec::new();
+            for c in &r.components {
+                let path = root.join(c);
+                let text = io::read_text(&path)?;
+                comps.push(motion::parse_at2(&text, &path.display().to_string())?);
+                record_bytes.push(text.into_bytes());
+            }
+            records.push(comps);
+        }
+        Ok(Loaded { texts, uncertainty: read(&self.uncertainty)?, records, record_bytes })
+    }
+
+    /// Runs the command.
+    pub fn run(&self) -> anyhow::Result<()> {
+        let set = Set::parse(&self.set).map_err(|e| anyhow::anyhow!("--set: {e}"))?;
+        let shard = Shard::parse(&self.shard)?;
+        let loaded = self.load()?;
+        let run = run_set(&loaded, set, self.samples, shard)?;
+        io::write_atomic(&self.out, serde_json::to_string(&run)?.as_bytes())?;
+        println!(
+            "{} samples ({} to {}) of {} ({} parameters, {} outputs) written to {}",
+            run.cases.len(),
+            run.cases.first().map_or(0, |c| c.index),
+            run.cases.last().map_or(0, |c| c.index),
+            run.samples,
+            run.parameters.len(),
+            run.outputs.len(),
+            self.out.display()
+        );
+        if let Some(path) = &self.bands {
+            anyhow::ensure!(shard == Shard::WHOLE, "--bands needs the whole run: merge the shards first");
+            io::write_atomic(path, bands_csv(&run).as_bytes())?;
+        }
+        Ok(())
+    }
+}
+
+/// The run of `set` over `loaded` (its shard `shard` of `samples`, default
+/// the uncertainty file's count).
+pub fn run_set(loaded: &Loaded, set: Set, samples: Option<usize>, shard: Shard) -> anyhow::Result<Run> {
+    let [(bo, bt), (ro, rt), (so, st)] = &loaded.texts;
+    let files = StudyFiles { building: (bo, bt), bearing: (ro, rt), study: (so, st) };
+    let case = StudyCase::new(&files, &loaded.records).map_err(anyhow::Error::msg)?;
+    let (uo, ut) = &loaded.uncertainty;
+    let spec = Spec::parse(ut, uo, case.documents())?.of_set(set);
+    let samples = samples.unwrap_or(spec.sampling.samples);
+    let mut parts: Vec<&[u8]> = vec![ut.as_bytes(), bt.as_bytes(), rt.as_bytes(), st.as_bytes(), set.name().as_bytes()];
+    parts.extend(loaded.record_bytes.iter().map(Vec::as_slice));
+    let digest = uncertainty::inputs_digest(&parts);
+    Ok(uncertainty::propagate(&spec, samples, shard, &digest, &|draws| case.run(&spec, draws))?)
+}
+
+/// Each output's percentiles, one CSV row per output.
+pub fn bands_csv(run: &Run) -> String {
+    let mut s = String::from("output,p05,median,p95\n");
+    for name in &run.outputs {
+        let b = Band::of(&run.output(name, run.cases.len()).unwrap_or_default());
+        s.push_str(&format!("{name},{},{},{}\n", b.p05, b.median, b.p95));
+    }
+    s
+}
+
+/// The command line of `merge`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct MergeCmd {
+    /// The shards' JSON files, in any order.
+    #[arg(required = true)]
+    pub parts: Vec<PathBuf>,
+    /// Write the merged run here.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Also write each output's percentiles as CSV here.
+    #[arg(long)]
+    pub bands: Option<PathBuf>,
+}
+
+impl MergeCmd {
+    /// Runs the command.
+    pub fn run(&self) -> anyhow::Result<()> {
+        let parts = self
+            .parts
+            .iter()
+            .map(|p| {
+                serde_json::from_str::<Run>(&io::read_text(p)?)
+                    .with_context(|| format!("{}: not a propagation run", p.display()))
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        let run = uncertainty::merge(parts)?;
+        io::write_atomic(&self.out, serde_json::to_string(&run)?.as_bytes())?;
+        if let Some(path) = &self.bands {
+            io::write_atomic(path, bands_csv(&run).as_bytes())?;
+        }
+        println!("{} shards merged: {} samples written to {}", self.parts.len(), run.samples, self.out.display());
+        Ok(())
+    }
+}
