@@ -22,6 +22,9 @@ pub struct Inputs {
     ledger: Ledger,
     /// The building of data/building.toml, its fixed-base modes solved once.
     model: model::Building,
+    /// The texts of data/building.toml, bearing.toml and study.toml, with
+    /// the names errors give them, for the stages that perturb them.
+    texts: [(String, String); 3],
 }
 
 impl Inputs {
@@ -67,14 +70,30 @@ impl Inputs {
         &self.model
     }
 
+    /// The texts of data/building.toml, bearing.toml and study.toml (name
+    /// shown in errors, text), for perturbing them (the uncertainty stage).
+    pub fn texts(&self) -> &[(String, String); 3] {
+        for f in ["building.toml", "bearing.toml", "study.toml"] {
+            paths::note_read(f);
+        }
+        &self.texts
+    }
+
     pub fn load() -> anyhow::Result<Inputs> {
         let building_path = paths::data("building.toml");
-        let building =
-            params::BuildingFile::parse(&paths::read_to_string(&building_path)?, &paths::shown(&building_path))?;
+        let building_text = paths::read_to_string(&building_path)?;
+        let building = params::BuildingFile::parse(&building_text, &paths::shown(&building_path))?;
         let bearing_path = paths::data("bearing.toml");
-        let bearing = params::BearingFile::parse(&paths::read_to_string(&bearing_path)?, &paths::shown(&bearing_path))?;
+        let bearing_text = paths::read_to_string(&bearing_path)?;
+        let bearing = params::BearingFile::parse(&bearing_text, &paths::shown(&bearing_path))?;
         let study_path = paths::data("study.toml");
-        let study = params::StudyFile::parse(&paths::read_to_string(&study_path)?, &paths::shown(&study_path))?;
+        let study_text = paths::read_to_string(&study_path)?;
+        let study = params::StudyFile::parse(&study_text, &paths::shown(&study_path))?;
+        let texts = [
+            (paths::shown(&building_path), building_text),
+            (paths::shown(&bearing_path), bearing_text),
+            (paths::shown(&study_path), study_text),
+        ];
         anyhow::ensure!(
             study.readings.damping == bearing.readings.isolated_damping,
             "{}: readings.damping ({:?}) differs from {} readings.isolated_damping ({:?}); one damping reading serves both",
@@ -100,7 +119,7 @@ impl Inputs {
         let ledger = Ledger::parse(&paths::read_to_string(&ledger_path)?, &paths::shown(&ledger_path))?;
         let model = model::Building::from_file(&building)
             .map_err(|e| anyhow::anyhow!("{}: {e}", paths::shown(&building_path)))?;
-        Ok(Inputs { building, bearing, study, records, ledger, model })
+        Ok(Inputs { building, bearing, study, records, ledger, model, texts })
     }
 }
 

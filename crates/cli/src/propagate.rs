@@ -6,8 +6,8 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use uncertainty::table2::{StudyCase, StudyFiles};
-use uncertainty::{Band, Run, Set, Shard, Spec};
+use uncertainty::table2::{StudyFiles, StudyPropagation};
+use uncertainty::{Band, Run, Set, Shard};
 
 use crate::io;
 
@@ -113,15 +113,13 @@ impl PropagateCmd {
 /// the uncertainty file's count).
 pub fn run_set(loaded: &Loaded, set: Set, samples: Option<usize>, shard: Shard) -> anyhow::Result<Run> {
     let [(bo, bt), (ro, rt), (so, st)] = &loaded.texts;
-    let files = StudyFiles { building: (bo, bt), bearing: (ro, rt), study: (so, st) };
-    let case = StudyCase::new(&files, &loaded.records).map_err(anyhow::Error::msg)?;
-    let (uo, ut) = &loaded.uncertainty;
-    let spec = Spec::parse(ut, uo, case.documents())?.of_set(set);
-    let samples = samples.unwrap_or(spec.sampling.samples);
-    let mut parts: Vec<&[u8]> = vec![ut.as_bytes(), bt.as_bytes(), rt.as_bytes(), st.as_bytes(), set.name().as_bytes()];
-    parts.extend(loaded.record_bytes.iter().map(Vec::as_slice));
-    let digest = uncertainty::inputs_digest(&parts);
-    Ok(uncertainty::propagate(&spec, samples, shard, &digest, &|draws| case.run(&spec, draws))?)
+    let p = StudyPropagation {
+        files: StudyFiles { building: (bo, bt), bearing: (ro, rt), study: (so, st) },
+        uncertainty: (&loaded.uncertainty.0, &loaded.uncertainty.1),
+        records: &loaded.records,
+        digest_extra: loaded.record_bytes.iter().map(Vec::as_slice).collect(),
+    };
+    Ok(p.run(set, samples, shard)?)
 }
 
 /// Each output's percentiles, one CSV row per output.

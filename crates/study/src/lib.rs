@@ -67,7 +67,9 @@ impl Tracker {
         }
     }
 
-    fn sample(&mut self, s: &Structure, u: &DVector<f64>, a_abs: &DVector<f64>, ug: f64) {
+    /// One sample: displacements `u` (m) and absolute accelerations
+    /// `a_abs` (m/s^2) of every DOF, the ground displacement `ug` (m).
+    fn sample(&mut self, s: &Structure, u: &[f64], a_abs: &[f64], ug: f64) {
         let p = &mut self.peaks;
         if self.offset == 1 {
             p.base_displacement_m = p.base_displacement_m.max(u[0].abs());
@@ -75,19 +77,28 @@ impl Tracker {
         } else {
             p.base_absolute_displacement_m = p.base_absolute_displacement_m.max(ug.abs());
         }
-        let fi = &s.mass * a_abs;
-        let fs = &s.stiffness * u;
         let (mut qi, mut qs) = (0.0, 0.0);
         for floor in (0..self.floors).rev() {
             let d = floor + self.offset;
             p.floor_displacement_m[floor] = p.floor_displacement_m[floor].max(u[d].abs());
             p.floor_acceleration_m_s2[floor] = p.floor_acceleration_m_s2[floor].max(a_abs[d].abs());
-            qi += fi[d];
-            qs += fs[d];
+            qi += row_product(&s.mass, d, a_abs);
+            qs += row_product(&s.stiffness, d, u);
             p.shear_inertial_n[floor] = p.shear_inertial_n[floor].max(qi.abs());
             p.shear_elastic_n[floor] = p.shear_elastic_n[floor].max(qs.abs());
         }
     }
+}
+
+/// (A x)_row, summed in column order as nalgebra's product does (so the
+/// peaks are the same to the bit), without its allocation: this runs at
+/// every sample of every run of a study.
+fn row_product(a: &nalgebra::DMatrix<f64>, row: usize, x: &[f64]) -> f64 {
+    let mut sum = a[(row, 0)] * x[0];
+    for (j, xj) in x.iter().enumerate().skip(1) {
+        sum += a[(row, j)] * xj;
+    }
+    sum
 }
 
 /// Ground displacement (m) at every sample of an acceleration sampled at
@@ -115,11 +126,13 @@ pub fn linear_peaks(s: &Structure, dt_s: f64, accel_m_s2: &[f64]) -> Result<Peak
     let foh = FirstOrderHold::new(&ss.a1, &ss.a3, dt_s);
     let mut t = Tracker::new(n, 0);
     let ug = ground_displacement(dt_s, accel_m_s2);
+    let mut a_abs = vec![0.0; n];
     for (x, ug) in foh.run(&DVector::zeros(2 * n), accel_m_s2).into_iter().zip(ug) {
-        let u = x.rows(0, n).into_owned();
         // u'' + Gamma u_g'' = (A1 x) on the velocity rows (A3 = -Gamma cancels Gamma u_g'').
-        let a_abs = (&ss.a1 * &x).rows(n, n).into_owned();
-        t.sample(s, &u, &a_abs, ug);
+        for (i, a) in a_abs.iter_mut().enumerate() {
+            *a = row_product(&ss.a1, n + i, x.as_slice());
+        }
+        t.sample(s, &x.as_slice()[..n], &a_abs, ug);
     }
     Ok(t.peaks)
 }
@@ -142,9 +155,12 @@ pub fn response_peaks(s: &Structure, r: &dynamics::Response, ug_m: &[f64]) -> Pe
     let n = s.mass.nrows();
     let offset = usize::from(s.bearing.is_some());
     let mut t = Tracker::new(n - offset, offset);
+    let (mut u, mut a) = (vec![0.0; n], vec![0.0; n]);
     for (i, ug) in ug_m.iter().enumerate().take(r.t_s.len()) {
-        let u = DVector::from_fn(n, |d, _| r.u_m[d][i]);
-        let a = DVector::from_fn(n, |d, _| r.a_abs_m_s2[d][i]);
+        for d in 0..n {
+            u[d] = r.u_m[d][i];
+            a[d] = r.a_abs_m_s2[d][i];
+        }
         t.sample(s, &u, &a, *ug);
     }
     t.peaks.stats = Some(r.stats);

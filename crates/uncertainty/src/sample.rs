@@ -1,14 +1,23 @@
-//! Where the samples come from: an Owen-scrambled Sobol sequence (Burley,
+//! Where the samples come from: Owen-scrambled Sobol points (Burley,
 //! "Practical Hash-based Owen Scrambling", JCGT 9(4), 2020, through the
-//! `sobol_burley` crate), each point addressable by its index, dimension and
+//! `sobol_burley` crate), each addressable by its index, dimension and
 //! seed.
 //!
-//! Why Sobol rather than a Latin hypercube: any prefix of 2^m points of a
-//! Sobol sequence is itself a balanced design, so the convergence of the
-//! bands with the number of samples is read off one run's prefixes, and a
-//! sample is computed from its index alone, so shards need no coordination.
-//! A Latin hypercube of N points has no balanced prefix, and its points
-//! depend on N.
+//! Each parameter's dimension is the first dimension of its own,
+//! independently seeded sequence (Burley's "padding", Section 4 of the
+//! paper): every parameter alone is stratified (each 1/2^m of its
+//! probability holds one of the first 2^m points), and the parameters are
+//! only randomly associated with one another. One multi-dimensional Sobol
+//! sequence would also stratify their joint projections, but at 64 points
+//! its first bits repeat across dimensions: two binary readings drawn from
+//! the top bit came out identical in every sample, so their effects could
+//! not be told apart (measured on data/uncertainty.toml, 2026-12-15).
+//!
+//! Why Sobol rather than a Latin hypercube: any prefix of 2^m points is
+//! itself stratified, so the convergence of the bands with the number of
+//! samples is read off one run's prefixes, and a sample is computed from
+//! its index alone, so shards need no coordination. A Latin hypercube of N
+//! points has no stratified prefix, and its points depend on N.
 
 /// Samples per sequence that `sobol_burley` supports.
 pub const MAX_SAMPLES: usize = 1 << 16;
@@ -20,9 +29,33 @@ pub const MAX_DIMENSIONS: usize = sobol_burley::NUM_DIMENSIONS as usize;
 /// of its cell, so that a normal quantile is always finite.
 pub fn point(index: usize, dimension: usize, seed: u32) -> f64 {
     assert!(index < MAX_SAMPLES && dimension < MAX_DIMENSIONS, "checked when the spec is parsed");
+    let u = sobol_burley::sample(index as u32, 0, dimension_seed(seed, dimension)) as f64;
+    let cells = (1u32 << 24) as f64;
+    ((u * cells).floor() + 0.5) / cells
+}
+
+/// Coordinate `dimension` of point `index` of one multi-dimensional Sobol
+/// sequence (not padded), in (0, 1): for estimators whose accuracy rests on
+/// the joint stratification of the dimensions, as the Sobol indices'
+/// Saltelli design does.
+pub fn joint_point(index: usize, dimension: usize, seed: u32) -> f64 {
+    assert!(index < MAX_SAMPLES && dimension < MAX_DIMENSIONS, "checked by the caller");
     let u = sobol_burley::sample(index as u32, dimension as u32, seed) as f64;
     let cells = (1u32 << 24) as f64;
     ((u * cells).floor() + 0.5) / cells
+}
+
+/// The seed of dimension `d`'s own sequence: `seed` and `d` mixed by the
+/// "lowbias32" integer hash (Wellons, hash-prospector), so that nearby
+/// dimensions get unrelated seeds.
+fn dimension_seed(seed: u32, d: usize) -> u32 {
+    let mut x = seed ^ (d as u32).wrapping_mul(0x9e37_79b9);
+    x ^= x >> 16;
+    x = x.wrapping_mul(0x21f0_aaad);
+    x ^= x >> 15;
+    x = x.wrapping_mul(0x735a_2d97);
+    x ^= x >> 15;
+    x
 }
 
 /// The quantile of the standard normal distribution at `u` in (0, 1):
@@ -50,6 +83,21 @@ mod tests {
         }
         assert_ne!(point(3, 0, 7), point(3, 0, 8), "the seed changes the sequence");
         assert_eq!(point(3, 0, 7), point(3, 0, 7), "a point is a function of its address");
+    }
+
+    #[test]
+    fn binary_choices_of_different_dimensions_are_not_confounded() {
+        // The top bit of 64 points in each of 32 dimensions: no two
+        // dimensions may agree (or disagree) in every point, or the effects
+        // of two readings drawn from them could not be told apart.
+        let bits: Vec<Vec<bool>> = (0..32).map(|d| (0..64).map(|i| point(i, d, 20261215) >= 0.5).collect()).collect();
+        for a in 0..bits.len() {
+            assert_eq!(bits[a].iter().filter(|b| **b).count(), 32, "dimension {a} is balanced");
+            for b in a + 1..bits.len() {
+                let agree = bits[a].iter().zip(&bits[b]).filter(|(x, y)| x == y).count();
+                assert!((8..=56).contains(&agree), "dimensions {a} and {b} agree in {agree} of 64 points");
+            }
+        }
     }
 
     #[test]

@@ -77,7 +77,8 @@ pub fn srrc(inputs: &[Vec<f64>], output: &[f64]) -> Srrc {
 }
 
 /// The points of a Saltelli design for `k` inputs and `n` base samples:
-/// A (dimensions 0..k of the Sobol sequence of `seed`), B (dimensions
+/// A (dimensions 0..k of one Sobol sequence of `seed`, not padded: the
+/// estimators' accuracy rests on the joint stratification), B (dimensions
 /// k..2k) and, for each input i, A with its column i taken from B. Each
 /// point is a vector of k coordinates in (0, 1).
 pub struct SaltelliPoints {
@@ -91,8 +92,9 @@ pub struct SaltelliPoints {
 
 /// See [`SaltelliPoints`].
 pub fn saltelli_points(n: usize, k: usize, seed: u32) -> SaltelliPoints {
-    let a: Vec<Vec<f64>> = (0..n).map(|j| (0..k).map(|d| crate::sample::point(j, d, seed)).collect()).collect();
-    let b: Vec<Vec<f64>> = (0..n).map(|j| (0..k).map(|d| crate::sample::point(j, k + d, seed)).collect()).collect();
+    let a: Vec<Vec<f64>> = (0..n).map(|j| (0..k).map(|d| crate::sample::joint_point(j, d, seed)).collect()).collect();
+    let b: Vec<Vec<f64>> =
+        (0..n).map(|j| (0..k).map(|d| crate::sample::joint_point(j, k + d, seed)).collect()).collect();
     let ab = (0..k)
         .map(|i| {
             a.iter()

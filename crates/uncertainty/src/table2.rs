@@ -81,3 +81,51 @@ impl<'a> StudyCase<'a> {
         Ok(out)
     }
 }
+
+/// A propagation of a study: the files, the uncertainty file (origin,
+/// text), the study's records, and what else the digest must cover (the
+/// records' bytes, when they were read from files).
+pub struct StudyPropagation<'a> {
+    /// The study's files.
+    pub files: StudyFiles<'a>,
+    /// The uncertainty file: origin, text.
+    pub uncertainty: (&'a str, &'a str),
+    /// The records, per record entry, per component.
+    pub records: &'a [Vec<motion::Record>],
+    /// Further bytes the inputs' digest covers.
+    pub digest_extra: Vec<&'a [u8]>,
+}
+
+impl StudyPropagation<'_> {
+    /// The validated uncertainty file, restricted to `set`.
+    pub fn spec(&self, set: crate::Set) -> Result<Spec, crate::UncertaintyError> {
+        let case = StudyCase::new(&self.files, self.records)
+            .map_err(|reason| crate::UncertaintyError::Sample { index: 0, reason })?;
+        Ok(Spec::parse(self.uncertainty.1, self.uncertainty.0, case.documents())?.of_set(set))
+    }
+
+    /// Shard `shard` of the run of `set` with `samples` samples (default
+    /// the uncertainty file's count).
+    pub fn run(
+        &self,
+        set: crate::Set,
+        samples: Option<usize>,
+        shard: crate::Shard,
+    ) -> Result<crate::Run, crate::UncertaintyError> {
+        let case = StudyCase::new(&self.files, self.records)
+            .map_err(|reason| crate::UncertaintyError::Sample { index: 0, reason })?;
+        let spec = Spec::parse(self.uncertainty.1, self.uncertainty.0, case.documents())?.of_set(set);
+        let samples = samples.unwrap_or(spec.sampling.samples);
+        let f = &self.files;
+        let mut parts: Vec<&[u8]> = vec![
+            self.uncertainty.1.as_bytes(),
+            f.building.1.as_bytes(),
+            f.bearing.1.as_bytes(),
+            f.study.1.as_bytes(),
+            set.name().as_bytes(),
+        ];
+        parts.extend(self.digest_extra.iter().copied());
+        let digest = crate::inputs_digest(&parts);
+        crate::propagate(&spec, samples, shard, &digest, &|draws| case.run(&spec, draws))
+    }
+}

@@ -11,6 +11,7 @@ mod measured;
 pub mod performance;
 mod table1;
 pub mod table2;
+pub mod uncertainty;
 
 use crate::inputs::Inputs;
 pub use common::StageOutput;
@@ -30,6 +31,7 @@ pub const ALL: &[Stage] = &[
     Stage { name: "bearing", run: bearing::run },
     Stage { name: "isolated", run: isolated::run },
     Stage { name: "table2", run: table2::run },
+    Stage { name: "uncertainty", run: uncertainty::run },
     Stage { name: "performance", run: performance::run },
     Stage { name: "inputs", run: inputs::run },
 ];

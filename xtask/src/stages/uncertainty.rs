@@ -1,0 +1,550 @@
+//! How much of Table 2 is inside the uncertainty of its inputs: the
+//! parameters of data/uncertainty.toml propagated through the fixed-base
+//! model and the whole Table 2 (`uncertainty::table2`), as two sets (the
+//! continuous parameters alone, and with the readings drawn among their
+//! alternatives); percentile bands against the published cells, the share
+//! of samples in which each claim of the paper holds, rank-regression
+//! sensitivities, and the convergence of the bands with the sample count.
+
+use std::collections::BTreeMap;
+
+use report::{Figure, FigureRef, Origin, Section, Series, Style, Table};
+use uncertainty::sensitivity::srrc;
+use uncertainty::table2::{StudyFiles, StudyPropagation};
+use uncertainty::{Band, Run, Set, Shard, Spec};
+
+use super::common::StageOutput;
+use crate::inputs::Inputs;
+use crate::paths;
+
+const SECTION: &str = "uncertainty";
+pub const UNCERTAINTY_FILE: &str = "uncertainty.toml";
+/// The row types of Table 2, by the prefix of their row name.
+const ROW_TYPES: [(&str, &str); 3] = [("u_b", "ub"), ("acceleration", "acc"), ("shear", "shear")];
+
+/// The propagation of the study of `inputs` under `uncertainty_text`.
+pub fn propagation<'a>(inputs: &'a Inputs, uncertainty: (&'a str, &'a str)) -> StudyPropagation<'a> {
+    let [(bo, bt), (ro, rt), (so, st)] = inputs.texts();
+    StudyPropagation {
+        files: StudyFiles { building: (bo, bt), bearing: (ro, rt), study: (so, st) },
+        uncertainty,
+        records: inputs.records(),
+        digest_extra: Vec::new(),
+    }
+}
+
+/// The design and row type of a Table 2 cell id, `table2/<design>/eq<n>/<row>`.
+fn group_of(id: &str) -> Option<(&str, &'static str)> {
+    let mut parts = id.strip_prefix("table2/")?.split('/');
+    let design = parts.next()?;
+    let row = parts.nth(1)?;
+    let kind = ROW_TYPES.iter().find(|(_, p)| row.starts_with(p) && (*p != "ub" || row == "ub"))?.0;
+    Some((design, kind))
+}
+
+fn cell_ids(run: &Run) -> Vec<&str> {
+    run.outputs.iter().map(String::as_str).filter(|o| o.starts_with("table2/")).collect()
+}
+
+/// Mean of ln(cell) over a group's cells, per sample: the group's output
+/// for the sensitivities (a geometric mean, since the cells span decades).
+fn group_series(run: &Run, design: &str, kind: &str, n: usize) -> Vec<f64> {
+    let ids: Vec<&str> = cell_ids(run).into_iter().filter(|id| group_of(id) == Some((design, kind))).collect();
+    let cols: Vec<Vec<f64>> = ids.iter().filter_map(|id| run.output(id, n)).collect();
+    (0..n.min(run.cases.len()))
+        .map(|i| cols.iter().map(|c| c[i].ln()).sum::<f64>() / cols.len().max(1) as f64)
+        .collect()
+}
+
+fn fmt(v: f64) -> String {
+    report::fmt_sig(v, 3)
+}
+
+pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
+    let text = paths::read_data(UNCERTAINTY_FILE)?;
+    let origin = paths::shown(&paths::data(UNCERTAINTY_FILE));
+    let prop = propagation(inputs, (&origin, &text));
+    let spec = prop.spec(Set::All)?;
+    let runs = [Set::Parameters, Set::All].map(|set| prop.run(set, None, Shard::WHOLE));
+    let [params_run, all_run] = runs;
+    let (params_run, all_run) = (params_run?, all_run?);
+    let nominal = nominal_matches_table2(inputs, &spec, &prop)?;
+
+    let ledger = inputs.ledger();
+    let n = params_run.cases.len();
+    let bands = |run: &Run, id: &str| run.output(id, run.cases.len()).map(|v| Band::of(&v));
+    let mut rows = Vec::new();
+    let mut counts: BTreeMap<(String, &str), [usize; 4]> = BTreeMap::new();
+    let mut inside = [0usize; 2];
+    let mut deviation_inside = [0usize; 3];
+    for id in cell_ids(&params_run) {
+        let Some(e) = ledger.get(id) else { continue };
+        let (bp, ba) = (bands(&params_run, id), bands(&all_run, id));
+        let (Some(bp), Some(ba)) = (bp, ba) else { continue };
+        let ours = nominal[id];
+        let ok = e.tolerance.as_ref().is_some_and(|t| ledger::within(t, e.published, ours));
+        let (ip, ia) = (bp.contains(e.published), ba.contains(e.published));
+        inside[0] += usize::from(ip);
+        inside[1] += usize::from(ia);
+        if !ok {
+            deviation_inside[0] += 1;
+            deviation_inside[1] += usize::from(ip);
+            deviation_inside[2] += usize::from(ia);
+        }
+        if let Some((design, kind)) = group_of(id) {
+            let c = counts.entry((design.to_string(), kind)).or_default();
+            c[0] += 1;
+            c[1] += usize::from(ok);
+            c[2] += usize::from(ip);
+            c[3] += usize::from(ia);
+        }
+        let yes = |b: bool| if b { "yes" } else { "no" }.to_string();
+        rows.push((
+            ok,
+            vec![
+                id.to_string(),
+                format!("{}", e.published),
+                format!("{ours:.3}"),
+                yes(ok),
+                format!("{:.3} [{:.3}, {:.3}]", bp.median, bp.p05, bp.p95),
+                yes(ip),
+                format!("{:.3} [{:.3}, {:.3}]", ba.median, ba.p05, ba.p95),
+                yes(ia),
+            ],
+        ));
+    }
+    // The cells outside their tolerance first: they are what the bands are for.
+    rows.sort_by_key(|(ok, _)| *ok);
+    let n_cells = rows.len();
+    let cells_table = Table {
+        name: "uncertainty-table2-cells".into(),
+        caption: format!(
+            "Table 2 cells: published, ours (the deterministic run), whether ours is within the ledger's tolerance, and the median and 5-95 % band over {n} samples of the continuous parameters and over {} samples of all parameters (readings drawn too), with whether the published value lies inside each band; the cells outside their tolerance first (all {n_cells} in the data file)",
+            all_run.cases.len()
+        ),
+        header: [
+            "cell",
+            "published",
+            "ours",
+            "within tolerance",
+            "parameters: median [5 %, 95 %]",
+            "published inside",
+            "all, readings too: median [5 %, 95 %]",
+            "published inside",
+        ]
+        .map(String::from)
+        .to_vec(),
+        rows: rows.into_iter().map(|(_, r)| r).collect(),
+        shown_rows: 24,
+    };
+    let groups_table = Table {
+        name: "uncertainty-groups".into(),
+        caption: "Per design and row type: cells, cells within the ledger's tolerance (deterministic run), and cells whose published value lies inside our 5-95 % band (continuous parameters; all parameters)".into(),
+        header: ["design", "row type", "cells", "within tolerance", "published inside the parameters' band", "published inside the band of all"]
+            .map(String::from)
+            .to_vec(),
+        rows: counts
+            .iter()
+            .map(|((d, k), c)| vec![d.clone(), k.to_string(), c[0].to_string(), c[1].to_string(), c[2].to_string(), c[3].to_string()])
+            .collect(),
+        shown_rows: 0,
+    };
+
+    let claims = claims_table(inputs, &params_run, &all_run)?;
+    let table1 = table1_table(inputs, &params_run, &all_run);
+    let (sens_table, sens_fig) = sensitivity(&all_run, &spec, inputs);
+    let (conv_fig, conv_note) = convergence(&[&params_run, &all_run]);
+    let params_table = parameters_table(&spec);
+
+    let paragraphs = vec![
+        format!(
+            "The inputs of data/uncertainty.toml ({} parameters: {} continuous, each with its source, and {} readings drawn among the alternatives within the stated score margin of the chosen one) are sampled by an Owen-scrambled Sobol sequence (seed {}; Burley 2020, through the `sobol_burley` crate). Each sample perturbs data/building.toml, bearing.toml and study.toml, rebuilds the frame from them and runs its fixed-base modal model and the whole Table 2 (24 runs: 6 fixed-base, 18 on bearings), in parallel; the result does not depend on the thread count or on how the samples are sharded (`cargo xtask propagate --shard K/N`, then `merge`). Two sets: the continuous parameters alone ({n} samples, the readings at the chosen ones) and all of them ({} samples).",
+            spec.parameters.len(),
+            spec.parameters
+                .iter()
+                .filter(|p| !matches!(p.distribution, uncertainty::spec::Distribution::Choice { .. }))
+                .count(),
+            spec.parameters
+                .iter()
+                .filter(|p| matches!(p.distribution, uncertainty::spec::Distribution::Choice { .. }))
+                .count(),
+            spec.sampling.seed,
+            all_run.cases.len()
+        ),
+        format!(
+            "The sample with every parameter at its file's value reproduces the Table 2 section's deterministic cells to the bit (checked on every run). Of the {n_cells} published cells, {} lie inside the 5-95 % band of the continuous parameters and {} inside the band of all parameters. Of the {} cells outside their ledger tolerance (known deviations), {} are inside the parameters' band and {} inside the band of all: the verdicts above stay as they are; the bands are additional evidence, never a widened tolerance.",
+            inside[0], inside[1], deviation_inside[0], deviation_inside[1], deviation_inside[2]
+        ),
+        conv_note,
+        format!("Number of samples: {}", spec.sampling.reason),
+    ];
+    let band_fig = bands_figure(inputs, &params_run, &all_run);
+    let section = Section {
+        anchor: SECTION.into(),
+        title: "Table 2 under the uncertainty of its inputs".into(),
+        status: format!(
+            "{} of {n_cells} published cells inside the band of the continuous parameters, {} inside the band of all",
+            inside[0], inside[1]
+        ),
+        paragraphs,
+        figures: vec![
+            FigureRef { figure: band_fig, caption: "Table 2 with our bands: for each design (one panel each), the 54 cells in the order earthquake 1-6, then u_b, acc1-4, shear1-4 within each; the shaded pair of lines is our 5-95 % band over all parameters, the inner pair that of the continuous parameters, the dots the published cells. What to see: the readings widen the bands far more than the parameters do; where a published dot sits outside even the outer pair, no input uncertainty we know of explains the difference.".into() },
+            FigureRef { figure: sens_fig, caption: "Which input drives which group of cells: standardised rank regression coefficients of the geometric mean of each group (design x row type) on each input, over the samples of all parameters; inputs whose largest |coefficient| is below 0.1 are left out (all are in the table). What to see: the readings (the u_b divisor, the shear, the Northridge component, the sliding device's law) dominate the groups they define; among the continuous parameters, mu_r and d drive the base displacement and E the accelerations.".into() },
+            FigureRef { figure: conv_fig, caption: "Convergence: the mean width of the 5-95 % bands (relative to the median) over the 162 cells, from the first 4, 8, 16, ... samples of each run. What to see: the widths settle by the sample count used; a larger count is what the sharded workflow is for.".into() },
+        ],
+        tables: vec![groups_table, cells_table, claims, table1, sens_table, params_table],
+        check_prefixes: vec![],
+    };
+    Ok(StageOutput { sections: vec![section], reproduced: Vec::new() })
+}
+
+/// The sample with every draw at the file's value, run through the
+/// propagation's own path, against the deterministic Table 2 computed as
+/// the Table 2 section does: they must agree to the bit, or the bands would
+/// be of another model.
+fn nominal_matches_table2(
+    inputs: &Inputs,
+    spec: &Spec,
+    prop: &StudyPropagation,
+) -> anyhow::Result<BTreeMap<String, f64>> {
+    let case = uncertainty::table2::StudyCase::new(&prop.files, prop.records).map_err(anyhow::Error::msg)?;
+    let draws: Vec<uncertainty::Draw> = spec
+        .parameters
+        .iter()
+        .map(|p| match &p.distribution {
+            uncertainty::spec::Distribution::Choice { values } => {
+                uncertainty::Draw::Choice(values.iter().position(|v| *v == p.nominal).unwrap_or(0))
+            }
+            _ => uncertainty::Draw::Shift(0.0),
+        })
+        .collect();
+    let through: BTreeMap<String, f64> = case.run(spec, &draws).map_err(anyhow::Error::msg)?.into_iter().collect();
+    let designs: Vec<bearing::BearingParams> =
+        super::table2::design_bearings(inputs)?.into_iter().map(|d| d.2).collect();
+    let tol = super::table2::study_tolerances(inputs);
+    let readings = &inputs.study().readings;
+    let res = study::table2::compute_for(inputs.model(), &designs, inputs.records(), readings, &tol)?;
+    let direct = study::table2::cells(inputs.study(), &res, readings);
+    for (id, v) in &direct {
+        anyhow::ensure!(
+            through.get(id).map(|x| x.to_bits()) == Some(v.to_bits()),
+            "the propagation's nominal sample gives {id} = {:?}, the deterministic Table 2 {v}: the perturbed files do not rebuild the same model",
+            through.get(id)
+        );
+    }
+    Ok(direct)
+}
+
+fn parameters_table(spec: &Spec) -> Table {
+    use uncertainty::spec::Distribution;
+    Table {
+        name: "uncertainty-parameters".into(),
+        caption:
+            "The uncertain inputs (data/uncertainty.toml): target, distribution about the file's own value, and source"
+                .into(),
+        header: ["name", "target", "file's value", "distribution", "source"].map(String::from).to_vec(),
+        rows: spec
+            .parameters
+            .iter()
+            .map(|p| {
+                let unit = p.unit.clone().unwrap_or_default();
+                let dist = match &p.distribution {
+                    Distribution::Normal { std } => format!("normal, sd {std} {unit}"),
+                    Distribution::Uniform { half_width } => format!("uniform, +-{half_width} {unit}"),
+                    Distribution::Choice { values } => {
+                        format!("one of {}", values.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", "))
+                    }
+                };
+                vec![p.name.clone(), p.target.clone(), p.nominal.to_string(), dist, p.source.clone()]
+            })
+            .collect(),
+        shown_rows: 0,
+    }
+}
+
+/// The share of samples in which each claim of Sections 5.2 and 6 holds,
+/// "holds" judged as the ledger judges the deterministic value.
+fn claims_table(inputs: &Inputs, params_run: &Run, all_run: &Run) -> anyhow::Result<Table> {
+    let storeys = inputs.model().storeys();
+    let n_eq: usize = inputs.study().record.iter().map(|r| r.earthquakes.len()).sum();
+    let per_sample = |run: &Run| -> Vec<study::table2::Claims> {
+        let ids = cell_ids(run);
+        run.cases
+            .iter()
+            .map(|c| {
+                let cells: BTreeMap<String, f64> = ids
+                    .iter()
+                    .map(|id| (id.to_string(), c.values[run.outputs.iter().position(|o| o == id).expect("listed")]))
+                    .collect();
+                study::table2::Claims::of(&cells, storeys, n_eq)
+            })
+            .collect()
+    };
+    let (cp, ca) = (per_sample(params_run), per_sample(all_run));
+    let ledger = inputs.ledger();
+    let mut rows = Vec::new();
+    for k in 0..6 {
+        let (id, _, what) = cp[0].by_id()[k];
+        let e = ledger.get(id).ok_or_else(|| anyhow::anyhow!("data/published.toml has no {id}"))?;
+        let t = e.tolerance.as_ref().ok_or_else(|| anyhow::anyhow!("{id} has no tolerance"))?;
+        let share = |claims: &[study::table2::Claims]| {
+            let held = claims.iter().filter(|c| ledger::within(t, e.published, c.by_id()[k].1)).count();
+            format!("{:.0} %", 100.0 * held as f64 / claims.len().max(1) as f64)
+        };
+        let values: Vec<f64> = ca.iter().map(|c| c.by_id()[k].1).collect();
+        let b = Band::of(&values);
+        rows.push(vec![
+            id.to_string(),
+            what.to_string(),
+            format!("{}", e.published),
+            share(&cp),
+            share(&ca),
+            format!("{} [{}, {}]", fmt(b.median), fmt(b.p05), fmt(b.p95)),
+        ]);
+    }
+    Ok(Table {
+        name: "uncertainty-claims".into(),
+        caption: "The paper's claims about Table 2: the share of samples in which each holds (judged by the ledger's tolerance, as the deterministic value is), and the value's median and 5-95 % band over all parameters".into(),
+        header: ["claim", "what", "published", "holds: parameters", "holds: all", "all: median [5 %, 95 %]"].map(String::from).to_vec(),
+        rows,
+        shown_rows: 0,
+    })
+}
+
+fn table1_table(inputs: &Inputs, params_run: &Run, all_run: &Run) -> Table {
+    let ledger = inputs.ledger();
+    let rows = params_run
+        .outputs
+        .iter()
+        .filter(|o| o.starts_with("table1/"))
+        .filter_map(|id| {
+            let e = ledger.get(id)?;
+            let bp = Band::of(&params_run.output(id, params_run.cases.len())?);
+            let ba = Band::of(&all_run.output(id, all_run.cases.len())?);
+            let yes = |b: bool| if b { "yes" } else { "no" }.to_string();
+            Some(vec![
+                id.clone(),
+                format!("{}", e.published),
+                format!("{} [{}, {}]", fmt(bp.median), fmt(bp.p05), fmt(bp.p95)),
+                yes(bp.contains(e.published)),
+                format!("{} [{}, {}]", fmt(ba.median), fmt(ba.p05), fmt(ba.p95)),
+                yes(ba.contains(e.published)),
+            ])
+        })
+        .collect();
+    Table {
+        name: "uncertainty-table1".into(),
+        caption: "Table 1's numerical columns under the same samples (the fixed-base model of each)".into(),
+        header: ["value", "published", "parameters: median [5 %, 95 %]", "inside", "all: median [5 %, 95 %]", "inside"]
+            .map(String::from)
+            .to_vec(),
+        rows,
+        shown_rows: 0,
+    }
+}
+
+/// Rank-regression sensitivities of each group of cells to each input.
+/// Why rank regression, not Sobol indices: Sobol indices need N (k + 2)
+/// runs for k inputs, 28 Table 2s per sample here, and the propagation's
+/// own samples give the rank regression for nothing; its R^2 says how much
+/// of each group's (rank) variance it explains. `uncertainty::sensitivity`
+/// has Sobol indices too, checked on the Ishigami function.
+fn sensitivity(run: &Run, spec: &Spec, inputs: &Inputs) -> (Table, Figure) {
+    let n = run.cases.len();
+    let designs: Vec<String> = inputs.study().design.iter().map(|d| d.key.clone()).collect();
+    let x: Vec<Vec<f64>> = (0..run.parameters.len()).map(|i| run.draws(i, n)).collect();
+    let mut groups = Vec::new();
+    for d in &designs {
+        for (kind, _) in ROW_TYPES {
+            groups.push((format!("{d} {kind}"), srrc(&x, &group_series(run, d, kind, n))));
+        }
+    }
+    let mut header = vec!["input".to_string()];
+    header.extend(groups.iter().map(|(g, _)| g.clone()));
+    let mut rows: Vec<Vec<String>> = run
+        .parameters
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let mut r = vec![p.clone()];
+            r.extend(groups.iter().map(|(_, s)| format!("{:+.2}", s.coefficients[i])));
+            r
+        })
+        .collect();
+    let mut r2 = vec!["R^2 of the rank regression".to_string()];
+    r2.extend(groups.iter().map(|(_, s)| format!("{:.2}", s.r2)));
+    rows.push(r2);
+    let table = Table {
+        name: "uncertainty-srrc".into(),
+        caption: format!(
+            "Standardised rank regression coefficients of each group's geometric mean (design x row type) on each input, over the {n} samples of all parameters; the last row is each regression's R^2"
+        ),
+        header,
+        rows,
+        shown_rows: 0,
+    };
+    // The figure: inputs that matter somewhere, one panel per row type,
+    // one marker series per design, x the input's position.
+    let keep: Vec<usize> =
+        (0..run.parameters.len()).filter(|i| groups.iter().any(|(_, s)| s.coefficients[*i].abs() >= 0.1)).collect();
+    let shapes = [Style::Markers, Style::Squares, Style::Triangles];
+    let mut series = Vec::new();
+    for (ki, (kind, _)) in ROW_TYPES.iter().enumerate() {
+        for (di, d) in designs.iter().enumerate() {
+            let s = &groups[di * ROW_TYPES.len() + ki].1;
+            series.push(Series {
+                label: if ki == 0 { d.clone() } else { String::new() },
+                style: shapes[di % 3],
+                color: Some(di),
+                panel: ki,
+                points: keep.iter().enumerate().map(|(j, i)| (j as f64 + 1.0, s.coefficients[*i])).collect(),
+                point_labels: if di == 0 {
+                    keep.iter().map(|i| spec.parameters[*i].name.clone()).collect()
+                } else {
+                    Vec::new()
+                },
+                ..Default::default()
+            });
+        }
+        series.push(Series {
+            label: String::new(),
+            style: Style::Dashed,
+            color: Some(6),
+            panel: ki,
+            points: vec![(0.5, 0.0), (keep.len() as f64 + 0.5, 0.0)],
+            ..Default::default()
+        });
+        let _ = kind;
+    }
+    let figure = Figure {
+        name: "uncertainty-sensitivity".into(),
+        title: "Sensitivity of the groups of Table 2 cells to the inputs".into(),
+        x_label: "input (named beside the first design's point)".into(),
+        y_label: "SRRC, u_b".into(),
+        panel_y_labels: vec!["SRRC, accelerations".into(), "SRRC, shears".into()],
+        series,
+        ..Default::default()
+    };
+    (table, figure)
+}
+
+/// Mean relative band width over the Table 2 cells from growing prefixes
+/// of each run (prefixes of 2^m Sobol points are balanced designs).
+fn convergence(runs: &[&Run; 2]) -> (Figure, String) {
+    let names = ["continuous parameters", "all parameters"];
+    let mut series = Vec::new();
+    let mut notes = Vec::new();
+    for (run, name) in runs.iter().zip(names) {
+        let ids = cell_ids(run);
+        let mut points = Vec::new();
+        let mut m = 4;
+        while m <= run.cases.len() {
+            let w = ids
+                .iter()
+                .filter_map(|id| run.output(id, m))
+                .map(|v| {
+                    let b = Band::of(&v);
+                    b.width() / b.median.abs().max(1e-12)
+                })
+                .sum::<f64>()
+                / ids.len().max(1) as f64;
+            points.push((m as f64, w));
+            m *= 2;
+        }
+        if points.len() >= 2 {
+            let (a, b) = (points[points.len() - 2], points[points.len() - 1]);
+            notes.push(format!(
+                "{name}: {:.1} % of the median at {} samples, {:.1} % at {} ({:+.0} % of the width)",
+                100.0 * a.1,
+                a.0,
+                100.0 * b.1,
+                b.0,
+                100.0 * (b.1 / a.1 - 1.0)
+            ));
+        }
+        series.push(Series { label: name.into(), style: Style::LineWithMarkers, points, ..Default::default() });
+    }
+    let figure = Figure {
+        name: "uncertainty-convergence".into(),
+        title: "Convergence of the 5-95 % band widths with the number of samples".into(),
+        x_label: "samples".into(),
+        y_label: "mean band width / median (-)".into(),
+        series,
+        log_x: true,
+        ..Default::default()
+    };
+    (
+        figure,
+        format!("Mean width of the 5-95 % bands over the 162 cells, relative to the median: {}.", notes.join("; ")),
+    )
+}
+
+fn bands_figure(inputs: &Inputs, params_run: &Run, all_run: &Run) -> Figure {
+    let ledger = inputs.ledger();
+    let designs = &inputs.study().design;
+    let mut series = Vec::new();
+    let mut labels = Vec::new();
+    for (di, d) in designs.iter().enumerate() {
+        let prefix = format!("table2/{}/", d.key);
+        let mut ids: Vec<&str> = cell_ids(params_run).into_iter().filter(|id| id.starts_with(&prefix)).collect();
+        // Earthquake-major, then the row order of the paper.
+        let names = study::response_names(inputs.model().storeys());
+        let key = |id: &str| {
+            let mut p = id.rsplit('/');
+            let row = p.next().unwrap_or("");
+            let eq = p.next().unwrap_or("").trim_start_matches("eq").parse::<usize>().unwrap_or(0);
+            (eq, names.iter().position(|n| n == row).unwrap_or(0))
+        };
+        ids.sort_by_key(|id| key(id));
+        let line = |run: &Run, pick: fn(&Band) -> f64| -> Vec<(f64, f64)> {
+            ids.iter()
+                .enumerate()
+                .filter_map(|(j, id)| run.output(id, run.cases.len()).map(|v| (j as f64 + 1.0, pick(&Band::of(&v)))))
+                .collect()
+        };
+        let first = di == 0;
+        let label = |s: &str| if first { s.to_string() } else { String::new() };
+        for (run, name, color) in [(all_run, "all parameters", 6), (params_run, "continuous parameters", 0)] {
+            series.push(Series {
+                label: label(&format!("5-95 %, {name}")),
+                style: Style::Dashed,
+                color: Some(color),
+                panel: di,
+                points: line(run, |b| b.p05),
+                ..Default::default()
+            });
+            series.push(Series {
+                label: String::new(),
+                style: Style::Dashed,
+                color: Some(color),
+                panel: di,
+                points: line(run, |b| b.p95),
+                ..Default::default()
+            });
+        }
+        series.push(Series {
+            label: label("published"),
+            origin: Origin::Numerical,
+            style: Style::Markers,
+            color: Some(1),
+            panel: di,
+            points: ids
+                .iter()
+                .enumerate()
+                .filter_map(|(j, id)| ledger.get(id).map(|e| (j as f64 + 1.0, e.published)))
+                .collect(),
+            ..Default::default()
+        });
+        labels.push(format!("ratio, {}", d.label));
+    }
+    Figure {
+        name: "uncertainty-table2-bands".into(),
+        title: "Table 2: published cells against our 5-95 % bands".into(),
+        x_label: "cell: earthquake 1-6, each u_b, acc1-4, shear1-4".into(),
+        y_label: labels.first().cloned().unwrap_or_default(),
+        panel_y_labels: labels.into_iter().skip(1).collect(),
+        series,
+        log_y: true,
+        ..Default::default()
+    }
+}
