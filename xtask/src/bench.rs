@@ -208,6 +208,32 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
             peer: None,
         });
     }
+    if want("propagate") {
+        // 256 samples of all the uncertain inputs, each the fixed-base
+        // model and the whole Table 2: the target is 60 s. One run:
+        // it is long enough that its noise is small against its length.
+        let text = paths::read_data(crate::stages::uncertainty::UNCERTAINTY_FILE)?;
+        let origin = paths::shown(&paths::data(crate::stages::uncertainty::UNCERTAINTY_FILE));
+        let prop = crate::stages::uncertainty::propagation(&inputs, (&origin, &text));
+        let samples = 256;
+        let (m, best) = median_ms(1, || {
+            prop.run(uncertainty::Set::All, Some(samples), uncertainty::Shard::WHOLE)?;
+            Ok(())
+        })?;
+        push(Timing {
+            name: "propagate".into(),
+            what: format!(
+                "uncertainty propagation: {samples} samples of all the inputs of data/uncertainty.toml, each rebuilding the frame and running the whole Table 2 ({} runs in all), rayon",
+                samples * 24
+            ),
+            runs: 1,
+            median_ms: m,
+            best_ms: best,
+            detail: format!("{} threads", std::thread::available_parallelism().map_or(1, |n| n.get())),
+            target_ms: Some(60_000.0),
+            peer: None,
+        });
+    }
     if want("reproduce") {
         // A full `cargo xtask reproduce --force` from a warm build, into a
         // scratch directory so that the committed outputs are untouched.

@@ -60,6 +60,10 @@ enum Task {
     Identify(roller_cli::identify::IdentifyCmd),
     /// Simulate a frame on bearings (the tool's `simulate`).
     Simulate(roller_cli::simulate::SimulateCmd),
+    /// `roller-isolation propagate` on data/ (the files default to data/'s).
+    Propagate(roller_cli::propagate::PropagateCmd),
+    /// `roller-isolation merge`.
+    Merge(roller_cli::propagate::MergeCmd),
     /// Regenerate the emulated laboratory recordings in data/lab/.
     Emulate {
         /// Write nothing; fail if data/lab/*.mcap differ from a fresh run.
@@ -99,6 +103,15 @@ fn main() -> std::process::ExitCode {
         .map(|()| std::process::ExitCode::SUCCESS),
         Task::Identify(c) => c.run().map(|()| std::process::ExitCode::SUCCESS),
         Task::Simulate(c) => c.run().map(|()| std::process::ExitCode::SUCCESS),
+        Task::Propagate(mut c) => {
+            c.building.get_or_insert_with(|| paths::data("building.toml"));
+            c.bearing.get_or_insert_with(|| paths::data("bearing.toml"));
+            c.study.get_or_insert_with(|| paths::data("study.toml"));
+            c.uncertainty.get_or_insert_with(|| paths::data("uncertainty.toml"));
+            c.run()
+        }
+        .map(|()| std::process::ExitCode::SUCCESS),
+        Task::Merge(c) => c.run().map(|()| std::process::ExitCode::SUCCESS),
         Task::Emulate { check } => emulate::run(check).map(|()| std::process::ExitCode::SUCCESS),
         Task::Bench { runs, only, record } => bench::run(&bench::Options { runs, only: only.as_deref(), record })
             .map(|()| std::process::ExitCode::SUCCESS),

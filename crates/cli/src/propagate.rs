@@ -16,16 +16,16 @@ use crate::io;
 pub struct PropagateCmd {
     /// The frame, in the layout of data/building.toml.
     #[arg(long)]
-    pub building: PathBuf,
+    pub building: Option<PathBuf>,
     /// The bearing, in the layout of data/bearing.toml.
     #[arg(long)]
-    pub bearing: PathBuf,
+    pub bearing: Option<PathBuf>,
     /// The study (records, designs, readings), in the layout of data/study.toml.
     #[arg(long)]
-    pub study: PathBuf,
+    pub study: Option<PathBuf>,
     /// The uncertain parameters, in the layout of data/uncertainty.toml.
     #[arg(long)]
-    pub uncertainty: PathBuf,
+    pub uncertainty: Option<PathBuf>,
     /// The directory the study file's record paths are relative to
     /// (default: the study file's directory).
     #[arg(long)]
@@ -62,12 +62,23 @@ pub struct Loaded {
 
 impl PropagateCmd {
     fn load(&self) -> anyhow::Result<Loaded> {
+        let given = |p: &Option<PathBuf>, option: &str| {
+            p.clone().ok_or_else(|| {
+                anyhow::anyhow!("{option} is required (a file in the layout of data/{}.toml)", &option[2..])
+            })
+        };
+        let (building, bearing, study_path, uncertainty) = (
+            given(&self.building, "--building")?,
+            given(&self.bearing, "--bearing")?,
+            given(&self.study, "--study")?,
+            given(&self.uncertainty, "--uncertainty")?,
+        );
         let read = |p: &Path| -> anyhow::Result<(String, String)> { Ok((p.display().to_string(), io::read_text(p)?)) };
-        let texts = [read(&self.building)?, read(&self.bearing)?, read(&self.study)?];
+        let texts = [read(&building)?, read(&bearing)?, read(&study_path)?];
         let study = params::StudyFile::parse(&texts[2].1, &texts[2].0)?;
         let root = match &self.records_root {
             Some(r) => r.clone(),
-            None => self.study.parent().map(Path::to_path_buf).unwrap_or_default(),
+            None => study_path.parent().map(Path::to_path_buf).unwrap_or_default(),
         };
         let mut records = Vec::new();
         let mut record_bytes = Vec::new();
@@ -81,7 +92,7 @@ impl PropagateCmd {
             }
             records.push(comps);
         }
-        Ok(Loaded { texts, uncertainty: read(&self.uncertainty)?, records, record_bytes })
+        Ok(Loaded { texts, uncertainty: read(&uncertainty)?, records, record_bytes })
     }
 
     /// Runs the command.

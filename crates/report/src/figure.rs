@@ -76,6 +76,11 @@ pub struct Figure {
     pub log_x: bool,
     #[serde(default)]
     pub log_y: bool,
+    /// Names of the y positions 1, 2, ..., for a figure whose y-axis is a
+    /// list of categories (the inputs of a tornado chart): the ticks are
+    /// the names; empty for a numeric axis.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub y_categories: Vec<String>,
 }
 
 const PALETTE: [RGBColor; 7] = [
@@ -91,6 +96,26 @@ const PALETTE: [RGBColor; 7] = [
 /// The colour of series `i`: its own choice, or the first six by position.
 fn color_of(i: usize, s: &Series) -> RGBColor {
     s.color.map_or(PALETTE[i % 6], |c| PALETTE[c % PALETTE.len()])
+}
+
+/// An axis tick's label: at most four significant digits, trailing zeros
+/// dropped (plotters' default prints the binary rounding of a logarithmic
+/// axis's ticks, `0.30000000000000004`), in exponent form outside 1e-3..1e6.
+fn tick_label(v: f64) -> String {
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    // A linear axis's zero tick comes out as a rounding residue (-2.2e-16).
+    if v.abs() < 1e-12 {
+        return "0".into();
+    }
+    let a = v.abs();
+    if !(1e-3..1e6).contains(&a) {
+        return format!("{v:.1e}");
+    }
+    let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+    let s = format!("{v:.decimals$}");
+    if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
 }
 
 fn bounds(values: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -223,11 +248,27 @@ impl Figure {
                     .margin_top(8)
                     .margin_bottom(4)
                     .x_label_area_size(if x_desc.is_empty() { 22 } else { 40 })
-                    .y_label_area_size(72)
+                    .y_label_area_size(if self.y_categories.is_empty() { 72 } else { 170 })
                     .build_cartesian_2d($xr, $yr)
                     .map_err(|e| e.to_string())?;
-                chart
-                    .configure_mesh()
+                let categories = &self.y_categories;
+                let y_tick = |v: &f64| {
+                    if categories.is_empty() {
+                        return tick_label(*v);
+                    }
+                    let k = v.round();
+                    if (v - k).abs() < 1e-6 && k >= 1.0 {
+                        categories.get(k as usize - 1).cloned().unwrap_or_default()
+                    } else {
+                        String::new()
+                    }
+                };
+                let mut mesh = chart.configure_mesh();
+                if !categories.is_empty() {
+                    mesh.y_labels(categories.len() + 2);
+                }
+                mesh.x_label_formatter(&|v| tick_label(*v))
+                    .y_label_formatter(&y_tick)
                     .x_desc(x_desc)
                     .y_desc(self.panel_y_label(k))
                     .light_line_style(RGBColor(235, 235, 235))
@@ -380,5 +421,22 @@ impl Table {
         let bytes =
             w.into_inner().map_err(|e| ReportError::Csv { figure: self.name.clone(), message: e.to_string() })?;
         String::from_utf8(bytes).map_err(|e| ReportError::Csv { figure: self.name.clone(), message: e.to_string() })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tick_labels_are_short() {
+        assert_eq!(tick_label(0.30000000000000004), "0.3");
+        assert_eq!(tick_label(2.0), "2");
+        assert_eq!(tick_label(37.5), "37.5");
+        assert_eq!(tick_label(0.0125), "0.0125");
+        assert_eq!(tick_label(-1500.0), "-1500");
+        assert_eq!(tick_label(2.5e-5), "2.5e-5");
+        assert_eq!(tick_label(0.0), "0");
+        assert_eq!(tick_label(-2.220446049250313e-16), "0");
     }
 }

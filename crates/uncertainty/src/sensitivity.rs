@@ -43,8 +43,21 @@ pub fn ranks(x: &[f64]) -> Vec<f64> {
 pub struct Srrc {
     /// One coefficient per input.
     pub coefficients: Vec<f64>,
+    /// The standard error of each coefficient, from the residual variance
+    /// and (X^T X)^-1 of the standardised ranks (0 for a constant input):
+    /// with few samples and many inputs the coefficients carry sampling
+    /// noise, and one within two standard errors of 0 is not told apart
+    /// from it.
+    pub standard_errors: Vec<f64>,
     /// Share of the output's rank variance the regression explains.
     pub r2: f64,
+}
+
+impl Srrc {
+    /// Whether coefficient `i` is more than two standard errors from 0.
+    pub fn significant(&self, i: usize) -> bool {
+        self.coefficients[i].abs() > 2.0 * self.standard_errors[i]
+    }
 }
 
 /// See [`Srrc`].
@@ -55,14 +68,16 @@ pub fn srrc(inputs: &[Vec<f64>], output: &[f64]) -> Srrc {
         let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64).sqrt();
         (sd > 0.0).then(|| v.iter().map(|x| (x - mean) / sd).collect())
     };
+    let none = || Srrc { coefficients: vec![0.0; inputs.len()], standard_errors: vec![0.0; inputs.len()], r2: 0.0 };
     let Some(y) = standardise(ranks(output)) else {
-        return Srrc { coefficients: vec![0.0; inputs.len()], r2: 0.0 };
+        return none();
     };
     let cols: Vec<Option<Vec<f64>>> = inputs.iter().map(|x| standardise(ranks(x))).collect();
     let used: Vec<usize> = (0..cols.len()).filter(|i| cols[*i].is_some()).collect();
     let mut coefficients = vec![0.0; inputs.len()];
-    if used.is_empty() || n <= used.len() {
-        return Srrc { coefficients, r2: 0.0 };
+    let mut standard_errors = vec![0.0; inputs.len()];
+    if used.is_empty() || n <= used.len() + 1 {
+        return none();
     }
     let x = DMatrix::from_fn(n, used.len(), |r, c| cols[used[c]].as_ref().expect("used")[r]);
     let yv = DVector::from_vec(y);
@@ -70,10 +85,16 @@ pub fn srrc(inputs: &[Vec<f64>], output: &[f64]) -> Srrc {
     let fitted = &x * &b;
     let ss_res: f64 = (&yv - &fitted).iter().map(|e| e * e).sum();
     let ss_tot: f64 = yv.iter().map(|e| e * e).sum();
+    // Var(b) = s^2 (X^T X)^-1, s^2 = SS_res / (n - p - 1); the
+    // pseudo-inverse where inputs are collinear.
+    let s2 = ss_res / (n - used.len() - 1) as f64;
+    let xtx = x.transpose() * &x;
+    let inv = xtx.clone().pseudo_inverse(1e-12).unwrap_or_else(|_| DMatrix::zeros(used.len(), used.len()));
     for (c, i) in used.iter().enumerate() {
         coefficients[*i] = b[c];
+        standard_errors[*i] = (s2 * inv[(c, c)]).max(0.0).sqrt();
     }
-    Srrc { coefficients, r2: 1.0 - ss_res / ss_tot }
+    Srrc { coefficients, standard_errors, r2: 1.0 - ss_res / ss_tot }
 }
 
 /// The points of a Saltelli design for `k` inputs and `n` base samples:
@@ -199,6 +220,13 @@ mod tests {
         assert!((s.coefficients[1] - 1.0 / 10f64.sqrt()).abs() < 0.02, "{s:?}");
         assert!(s.coefficients[2].abs() < 0.02, "{s:?}");
         assert!(s.r2 > 0.98, "{s:?}");
+        assert!(s.significant(0) && s.significant(1) && !s.significant(2), "{s:?}");
+        // Noise alone: an output unrelated to the inputs gives no
+        // coefficient beyond two standard errors, bar the 5 % chance.
+        let noise: Vec<f64> = (0..n).map(|i| crate::sample::point(i, 7, 99)).collect();
+        let s_noise = srrc(&x, &noise);
+        assert!(s_noise.r2 < 0.05, "{s_noise:?}");
+        assert!((0..3).filter(|i| s_noise.significant(*i)).count() <= 1, "{s_noise:?}");
         // A constant input gets 0 and does not break the regression.
         let s = srrc(&[x[0].clone(), vec![1.0; n]], &y);
         assert_eq!(s.coefficients[1], 0.0);

@@ -367,7 +367,10 @@ fn sensitivity(run: &Run, spec: &Spec, inputs: &Inputs) -> (Table, Figure) {
         .enumerate()
         .map(|(i, p)| {
             let mut r = vec![p.clone()];
-            r.extend(groups.iter().map(|(_, s)| format!("{:+.2}", s.coefficients[i])));
+            r.extend(groups.iter().map(|(_, s)| {
+                let c = format!("{:+.2} (+-{:.2})", s.coefficients[i], s.standard_errors[i]);
+                if s.significant(i) { format!("**{c}**") } else { c }
+            }));
             r
         })
         .collect();
@@ -383,13 +386,14 @@ fn sensitivity(run: &Run, spec: &Spec, inputs: &Inputs) -> (Table, Figure) {
         rows,
         shown_rows: 0,
     };
-    // The figure: inputs that matter somewhere, one panel per row type,
-    // one marker series per design, x the input's position.
+    // The figure: the inputs with a coefficient told apart from noise
+    // somewhere, one panel per row type, one marker series per design; a
+    // coefficient within two standard errors of 0 is not drawn.
     let keep: Vec<usize> =
-        (0..run.parameters.len()).filter(|i| groups.iter().any(|(_, s)| s.coefficients[*i].abs() >= 0.1)).collect();
+        (0..run.parameters.len()).filter(|i| groups.iter().any(|(_, s)| s.significant(*i))).collect();
     let shapes = [Style::Markers, Style::Squares, Style::Triangles];
     let mut series = Vec::new();
-    for (ki, (kind, _)) in ROW_TYPES.iter().enumerate() {
+    for ki in 0..ROW_TYPES.len() {
         for (di, d) in designs.iter().enumerate() {
             let s = &groups[di * ROW_TYPES.len() + ki].1;
             series.push(Series {
@@ -397,12 +401,12 @@ fn sensitivity(run: &Run, spec: &Spec, inputs: &Inputs) -> (Table, Figure) {
                 style: shapes[di % 3],
                 color: Some(di),
                 panel: ki,
-                points: keep.iter().enumerate().map(|(j, i)| (j as f64 + 1.0, s.coefficients[*i])).collect(),
-                point_labels: if di == 0 {
-                    keep.iter().map(|i| spec.parameters[*i].name.clone()).collect()
-                } else {
-                    Vec::new()
-                },
+                points: keep
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, i)| s.significant(**i))
+                    .map(|(j, i)| (s.coefficients[*i], j as f64 + 1.0))
+                    .collect(),
                 ..Default::default()
             });
         }
@@ -411,18 +415,18 @@ fn sensitivity(run: &Run, spec: &Spec, inputs: &Inputs) -> (Table, Figure) {
             style: Style::Dashed,
             color: Some(6),
             panel: ki,
-            points: vec![(0.5, 0.0), (keep.len() as f64 + 0.5, 0.0)],
+            points: vec![(0.0, 0.5), (0.0, keep.len() as f64 + 0.5)],
             ..Default::default()
         });
-        let _ = kind;
     }
     let figure = Figure {
         name: "uncertainty-sensitivity".into(),
         title: "Sensitivity of the groups of Table 2 cells to the inputs".into(),
-        x_label: "input (named beside the first design's point)".into(),
-        y_label: "SRRC, u_b".into(),
-        panel_y_labels: vec!["SRRC, accelerations".into(), "SRRC, shears".into()],
+        x_label: "standardised rank regression coefficient (-1 to 1)".into(),
+        y_label: "u_b".into(),
+        panel_y_labels: vec!["accelerations".into(), "shears".into()],
         series,
+        y_categories: keep.iter().map(|i| spec.parameters[*i].name.clone()).collect(),
         ..Default::default()
     };
     (table, figure)
