@@ -292,3 +292,125 @@ fn update_fits_the_frame_to_identified_frequencies() {
     assert!(u["updated_rms"].as_f64().unwrap() < 1e-4, "{u}");
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// A study of one record (two components) and one design, for `propagate`.
+const STUDY: &str = r#"
+[[record]]
+key = "loma"
+earthquakes = [1, 2]
+name = "Loma Prieta 1989, Corralitos"
+components = ["loma.AT2", "imperial.AT2"]
+
+[[design]]
+key = "slope5"
+label = "theta = 5 deg"
+theta = { value = 5.0, unit = "deg", source = "design" }
+mu_r = { value = 0.0054, unit = "1", source = "calibrated" }
+sliding_force = { value = 0.0, unit = "N", source = "none" }
+
+[solver]
+rtol = { value = 1e-6, unit = "1", source = "ours" }
+atol = { value = 1e-9, unit = "1", source = "ours" }
+
+[readings]
+components = [1]
+compression_factor = 2.0
+compression_candidates = [2.0]
+ub_divisor = "peak-ground-displacement-as-recorded"
+shear = "elastic"
+damping = "rayleigh-whole"
+"#;
+
+fn uncertainty_toml(extra: &str) -> String {
+    format!(
+        r#"[sampling]
+method = "sobol-owen"
+seed = 7
+samples = 4
+reason = "a test"
+
+[[parameter]]
+name = "E"
+target = "building:frame.elasticity_modulus"
+distribution = "normal"
+unit = "GPa"
+std = 0.5
+source = "identified"
+
+[[parameter]]
+name = "mu_r"
+target = "study:design[*].mu_r"
+distribution = "uniform"
+unit = "1"
+half_width = 0.0004
+source = "two calibrations"
+
+[[parameter]]
+name = "shear"
+target = "study:readings.shear"
+distribution = "choice"
+values = ["elastic", "inertial"]
+source = "ambiguous"
+{extra}"#
+    )
+}
+
+fn run_fails(dir: &Path, args: &[&str]) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_roller-isolation")).args(args).current_dir(dir).output().unwrap();
+    assert!(!out.status.success(), "{args:?} should fail");
+    String::from_utf8_lossy(&out.stderr).to_string()
+}
+
+#[test]
+fn propagate_shards_and_merges_on_a_two_storey_frame() {
+    let d = setup("propagate", &frame_toml(&[0.3, 0.3], &[2.0, 1.5], 1.0e5, 2700.0));
+    std::fs::write(d.join("study.toml"), STUDY).unwrap();
+    std::fs::write(d.join("uncertainty.toml"), uncertainty_toml("")).unwrap();
+    let common = [
+        "propagate",
+        "--building",
+        "frame.toml",
+        "--bearing",
+        "bearing.toml",
+        "--study",
+        "study.toml",
+        "--uncertainty",
+        "uncertainty.toml",
+        "--set",
+        "all",
+    ];
+    run(&d, &[&common[..], &["--out", "whole.json", "--bands", "bands.csv"]].concat());
+    for k in 1..=2 {
+        run(&d, &[&common[..], &["--shard", &format!("{k}/2"), "--out", &format!("part{k}.json")]].concat());
+    }
+    run(&d, &["merge", "part2.json", "part1.json", "--out", "merged.json"]);
+    let whole = std::fs::read(d.join("whole.json")).unwrap();
+    assert_eq!(
+        whole,
+        std::fs::read(d.join("merged.json")).unwrap(),
+        "two merged shards are the whole run, byte for byte"
+    );
+    let run_json = json(&d.join("whole.json"));
+    assert_eq!(run_json["cases"].as_array().unwrap().len(), 4);
+    assert!(all_finite(&run_json["cases"]));
+    let bands = std::fs::read_to_string(d.join("bands.csv")).unwrap();
+    // Two Table 1 rows per storey, then 1 + 2 + 2 cells per earthquake, two earthquakes.
+    assert_eq!(bands.lines().count(), 1 + 4 + 10, "{bands}");
+    assert!(bands.contains("table2/slope5/eq2/shear2,"), "{bands}");
+
+    // Bad input: each a clear error naming what to fix.
+    let e = run_fails(&d, &[&common[..], &["--shard", "3/2", "--out", "x.json"]].concat());
+    assert!(e.contains("shard 3/2") && e.contains("1..=2"), "{e}");
+    std::fs::write(d.join("bad.toml"), uncertainty_toml("[[parameter]]\nname = \"G\"\ntarget = \"building:frame.shear_modulus\"\ndistribution = \"normal\"\nunit = \"GPa\"\nstd = 1.0\nsource = \"x\"\n")).unwrap();
+    let bad = [&common[..7], &["--uncertainty", "bad.toml", "--out", "x.json"]].concat();
+    let e = run_fails(&d, &bad);
+    assert!(e.contains("bad.toml") && e.contains("parameter[3] (G)") && e.contains("no key `shear_modulus`"), "{e}");
+    std::fs::write(d.join("bad.toml"), uncertainty_toml("").replace("std = 0.5", "std = -0.5")).unwrap();
+    let e = run_fails(&d, &bad);
+    assert!(e.contains("parameter[0] (E)") && e.contains("positive"), "{e}");
+    std::fs::write(d.join("bad.toml"), uncertainty_toml("").replace("half_width = 0.0004", "half_width = 0.01"))
+        .unwrap();
+    let e = run_fails(&d, &bad);
+    assert!(e.contains("parameter[1] (mu_r)") && e.contains("physical range"), "{e}");
+    assert!(!d.join("x.json").exists(), "no output after an error");
+}
