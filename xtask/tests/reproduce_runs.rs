@@ -21,7 +21,7 @@ use std::time::{Duration, Instant};
 use common::copy_tree;
 
 /// Stages of a reproduce run (xtask/src/stages/mod.rs, ALL).
-const STAGES: usize = 9;
+const STAGES: usize = 10;
 
 fn xtask() -> Command {
     Command::new(env!("CARGO_BIN_EXE_xtask"))

@@ -8,6 +8,7 @@ pub mod identify;
 mod inputs;
 pub mod isolated;
 mod measured;
+mod readings;
 pub mod performance;
 mod table1;
 pub mod table2;
@@ -31,6 +32,7 @@ pub const ALL: &[Stage] = &[
     Stage { name: "bearing", run: bearing::run },
     Stage { name: "isolated", run: isolated::run },
     Stage { name: "table2", run: table2::run },
+    Stage { name: "readings", run: readings::run },
     Stage { name: "uncertainty", run: uncertainty::run },
     Stage { name: "performance", run: performance::run },
     Stage { name: "inputs", run: inputs::run },

@@ -77,6 +77,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let mut counts: BTreeMap<(String, &str), [usize; 4]> = BTreeMap::new();
     let mut inside = [0usize; 2];
     let mut deviation_inside = [0usize; 3];
+    let mut unexplained = Vec::new();
     for id in cell_ids(&params_run) {
         let Some(e) = ledger.get(id) else { continue };
         let (bp, ba) = (bands(&params_run, id), bands(&all_run, id));
@@ -90,6 +91,9 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             deviation_inside[0] += 1;
             deviation_inside[1] += usize::from(ip);
             deviation_inside[2] += usize::from(ia);
+            if !ia {
+                unexplained.push(id.to_string());
+            }
         }
         if let Some((design, kind)) = group_of(id) {
             let c = counts.entry((design.to_string(), kind)).or_default();
@@ -175,6 +179,10 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             "The sample with every parameter at its file's value reproduces the Table 2 section's deterministic cells to the bit (checked on every run). Of the {n_cells} published cells, {} lie inside the 5-95 % band of the continuous parameters and {} inside the band of all parameters. Of the {} cells outside their ledger tolerance (known deviations), {} are inside the parameters' band and {} inside the band of all: the verdicts above stay as they are; the bands are additional evidence, never a widened tolerance.",
             inside[0], inside[1], deviation_inside[0], deviation_inside[1], deviation_inside[2]
         ),
+        format!(
+            "Known deviations outside even the band of all parameters, which no input uncertainty we know of explains: {}.",
+            if unexplained.is_empty() { "none".to_string() } else { unexplained.join(", ") }
+        ),
         conv_note,
         format!("Number of samples: {}", spec.sampling.reason),
     ];
@@ -188,9 +196,9 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         ),
         paragraphs,
         figures: vec![
-            FigureRef { figure: band_fig, caption: "Table 2 with our bands: for each design (one panel each), the 54 cells in the order earthquake 1-6, then u_b, acc1-4, shear1-4 within each; the shaded pair of lines is our 5-95 % band over all parameters, the inner pair that of the continuous parameters, the dots the published cells. What to see: the readings widen the bands far more than the parameters do; where a published dot sits outside even the outer pair, no input uncertainty we know of explains the difference.".into() },
-            FigureRef { figure: sens_fig, caption: "Which input drives which group of cells: standardised rank regression coefficients of the geometric mean of each group (design x row type) on each input, over the samples of all parameters; inputs whose largest |coefficient| is below 0.1 are left out (all are in the table). What to see: the readings (the u_b divisor, the shear, the Northridge component, the sliding device's law) dominate the groups they define; among the continuous parameters, mu_r and d drive the base displacement and E the accelerations.".into() },
-            FigureRef { figure: conv_fig, caption: "Convergence: the mean width of the 5-95 % bands (relative to the median) over the 162 cells, from the first 4, 8, 16, ... samples of each run. What to see: the widths settle by the sample count used; a larger count is what the sharded workflow is for.".into() },
+            FigureRef { figure: band_fig, caption: "Table 2 with our bands: for each design (one panel each), the 54 cells in the order earthquake 1-6 and, within each, u_b, acc1-4, shear1-4; the grey dashed pair is our 5-95 % band over all parameters, the blue pair that of the continuous parameters alone, the red dots the published cells. What to see: the bands follow the published pattern across the earthquakes; the readings widen them most under Northridge (earthquakes 5 and 6, cells 37-54) and for the sliding device's shears; a dot outside even the grey pair is a difference no input uncertainty we know of explains (listed in the text above).".into() },
+            FigureRef { figure: sens_fig, caption: "Which input drives which group of cells: standardised rank regression coefficients of the geometric mean of each group (design x row type) on each input, over the samples of all parameters; a coefficient within two standard errors of 0 is not drawn, and an input with none beyond is left out (all are in the table). What to see: the readings that define a cell dominate where they apply (the u_b divisor for u_b, the shear reading for the shears, the Northridge component everywhere for theta = 5 deg); the theta = 2 deg groups respond to the frame's own parameters (E, zeta_1, m_b), the ill-conditioning of these peaks; the bearing's fitted mu_r and d matter little within their spreads.".into() },
+            FigureRef { figure: conv_fig, caption: "Convergence: the mean width of the 5-95 % bands (relative to the median) over the 162 cells, from the first 4, 8, 16, ... samples of each run (each prefix of 2^m points is itself stratified). What to see: how much the widths still change between the last two counts (written in the text above); a larger count is what the sharded workflow is for.".into() },
         ],
         tables: vec![groups_table, cells_table, claims, table1, sens_table, params_table],
         check_prefixes: vec![],

@@ -1,0 +1,216 @@
+//! The readings of the paper's ambiguities scored jointly: every frame
+//! reading close enough to the best on Table 1 to be a candidate, scored on
+//! Table 1 and on Table 2 together (every published number of both counted
+//! once), against the stage-by-stage choice of data/building.toml and
+//! data/study.toml, and the rule that decides between them.
+
+use params::Readings;
+use report::{Section, Table};
+use study::table2::{all_combinations, label};
+
+use super::common::{StageOutput, published};
+use crate::inputs::Inputs;
+
+const SECTION: &str = "readings";
+const MODES: usize = 4;
+/// A frame reading is a candidate when its Table 1 frequency score (rms %
+/// error of f1-f4) is within this of the best: the rms that rounding Table
+/// 1's frequencies to 0.01 Hz alone makes (0.005 Hz / sqrt(3) over f1-f4).
+pub const FREQUENCY_MARGIN_PP: f64 = 0.023;
+/// ... and its damping score (max error of zeta1-4, percentage points)
+/// within this of the best: half the last printed digit of zeta_num.
+pub const DAMPING_MARGIN_PP: f64 = 0.005;
+
+/// One candidate frame reading and its scores.
+struct Candidate {
+    readings: Readings,
+    freq_pct: f64,
+    zeta_pp: f64,
+    /// ln(ours / published) of Table 1's eight numerical values.
+    t1_logs: Vec<f64>,
+    /// Best Table 2 score over the study readings, and those readings.
+    t2_best: (f64, params::study::StudyReadings),
+    /// Table 2 score at the study readings of data/study.toml.
+    t2_chosen: f64,
+}
+
+impl Candidate {
+    fn t2_logs_sq_sum(score: f64) -> f64 {
+        score * score * 162.0
+    }
+
+    /// rms of ln(ours / published) over Table 1's 8 and Table 2's 162 numbers.
+    fn joint(&self, t2: f64) -> f64 {
+        let t1: f64 = self.t1_logs.iter().map(|l| l * l).sum();
+        ((t1 + Self::t2_logs_sq_sum(t2)) / (self.t1_logs.len() as f64 + 162.0)).sqrt()
+    }
+}
+
+fn table1_scores(
+    inputs: &Inputs,
+    r: &Readings,
+    f_target: &[f64],
+    z_target: &[f64],
+) -> anyhow::Result<(f64, f64, Vec<f64>, model::Building)> {
+    let m = model::Building::with_readings(inputs.building(), r)?;
+    let f: Vec<f64> = m.modes.iter().take(MODES).map(|m| m.frequency_hz).collect();
+    let z: Vec<f64> =
+        f.iter().map(|f| 100.0 * m.rayleigh.ratio_at(2.0 * std::f64::consts::PI * f)).collect();
+    let freq = ledger::rms_relative_error_pct(&f, f_target);
+    let zeta = z.iter().zip(z_target).map(|(a, t)| (a - t).abs()).fold(0.0, f64::max);
+    let logs = f.iter().zip(f_target).chain(z.iter().zip(z_target)).map(|(a, t)| (a / t).ln()).collect();
+    Ok((freq, zeta, logs, m))
+}
+
+pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
+    let f_target: Vec<f64> =
+        (1..=MODES).map(|n| published(inputs, &format!("table1/mode{n}/f_num"))).collect::<anyhow::Result<_>>()?;
+    let z_target: Vec<f64> =
+        (1..=MODES).map(|n| published(inputs, &format!("table1/mode{n}/zeta_num"))).collect::<anyhow::Result<_>>()?;
+    let chosen = inputs.building().readings;
+    // Every frame reading with every Rayleigh anchoring, scored on Table 1.
+    let mut all = Vec::new();
+    for mut r in chosen.frequency_alternatives() {
+        for ray in Readings::rayleigh_alternatives(MODES) {
+            r.rayleigh = ray;
+            if let Ok((fs, zs, logs, m)) = table1_scores(inputs, &r, &f_target, &z_target) {
+                all.push((r, fs, zs, logs, m));
+            }
+        }
+    }
+    let best_f = all.iter().map(|a| a.1).fold(f64::INFINITY, f64::min);
+    let best_z = all.iter().map(|a| a.2).fold(f64::INFINITY, f64::min);
+    let ledger = inputs.ledger();
+    let published_of = |id: &str| ledger.get(id).map(|e| e.published);
+    let study_readings = &inputs.study().readings;
+    let combos = all_combinations(study_readings, inputs.study().record.len());
+    let mut candidates = Vec::new();
+    for (r, fs, zs, logs, m) in all {
+        if fs > best_f + FREQUENCY_MARGIN_PP || zs > best_z + DAMPING_MARGIN_PP {
+            continue;
+        }
+        // The whole study under this frame: every study reading scored.
+        let designs: Vec<bearing::BearingParams> =
+            study::table2::design_bearings(&m, inputs.bearing(), inputs.study())?.into_iter().map(|d| d.2).collect();
+        let res = study::table2::compute(
+            &m,
+            &designs,
+            inputs.records(),
+            &study_readings.compression_candidates,
+            &super::table2::study_tolerances(inputs),
+        )?;
+        let score = |sr: &params::study::StudyReadings| {
+            study::table2::rms_log(&study::table2::cells(inputs.study(), &res, sr), &published_of, &|_| true)
+        };
+        let mut best = (f64::INFINITY, study_readings.clone());
+        for c in &combos {
+            let s = score(c);
+            if s < best.0 || (s == best.0 && label(c) < label(&best.1)) {
+                best = (s, c.clone());
+            }
+        }
+        candidates.push(Candidate {
+            readings: r,
+            freq_pct: fs,
+            zeta_pp: zs,
+            t1_logs: logs,
+            t2_chosen: score(study_readings),
+            t2_best: best,
+        });
+    }
+    let stage = candidates
+        .iter()
+        .position(|c| c.readings == chosen)
+        .ok_or_else(|| anyhow::anyhow!("the chosen frame reading is not among the candidates of Table 1"))?;
+    let joint = (0..candidates.len())
+        .min_by(|a, b| {
+            let (ca, cb) = (&candidates[*a], &candidates[*b]);
+            ca.joint(ca.t2_best.0).total_cmp(&cb.joint(cb.t2_best.0))
+        })
+        .expect("the chosen reading is a candidate");
+    let rows = candidates
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let mark = match (i == stage, i == joint) {
+                (true, true) => "stage by stage (chosen) and joint optimum",
+                (true, false) => "stage by stage (chosen)",
+                (false, true) => "joint optimum",
+                _ => "",
+            };
+            vec![
+                format!("{} / {}", c.readings.label(), c.readings.rayleigh.label()),
+                mark.to_string(),
+                format!("{:.3}", c.freq_pct),
+                format!("{:.3}", c.zeta_pp),
+                format!("{:.4}", (c.t1_logs.iter().map(|l| l * l).sum::<f64>() / c.t1_logs.len() as f64).sqrt()),
+                format!("{:.4}", c.t2_chosen),
+                format!("{:.4}", c.t2_best.0),
+                label(&c.t2_best.1),
+                format!("{:.4}", c.joint(c.t2_best.0)),
+            ]
+        })
+        .collect();
+    let table = Table {
+        name: "readings-joint".into(),
+        caption: format!(
+            "The frame readings within the Table 1 margins of the best ({FREQUENCY_MARGIN_PP} pp on the frequency score, {DAMPING_MARGIN_PP} pp on the damping score), each with the whole study ({} combinations of the study readings) run on its frame: scores on Table 1, on Table 2, and jointly (rms of ln(ours / published) over the 8 numerical values of Table 1 and the 162 cells of Table 2, each number once)",
+            combos.len()
+        ),
+        header: [
+            "frame reading / Rayleigh anchors",
+            "",
+            "Table 1: rms f error (%)",
+            "Table 1: max zeta error (pp)",
+            "Table 1: rms ln (8)",
+            "Table 2: rms ln, study readings of data/study.toml",
+            "Table 2: rms ln, best study readings",
+            "best study readings",
+            "joint rms ln (170)",
+        ]
+        .map(String::from)
+        .to_vec(),
+        rows,
+        shown_rows: 0,
+    };
+    let (s, j) = (&candidates[stage], &candidates[joint]);
+    // Uniform rounding to 0.01: ln((p + e) / p) ~ e / p, e of sd 0.005 / sqrt(3).
+    let cells: Vec<f64> = ledger.entries.iter().filter(|e| e.id.starts_with("table2/")).map(|e| e.published).collect();
+    let rounding = (cells.iter().map(|p| (0.005 / 3f64.sqrt() / p).powi(2)).sum::<f64>() / cells.len().max(1) as f64).sqrt();
+    let paragraphs = vec![
+        format!(
+            "The readings are chosen stage by stage: the frame's (data/building.toml) on Table 1, the study's and the friction laws' (data/study.toml, data/bearing.toml) on Table 2 given the frame. Here every frame reading within the Table 1 margins is scored jointly with the study: {} candidates, each with all {} study readings (the friction laws at data/bearing.toml's). Stage by stage: {} / {}, Table 1 rms ln {:.4}, Table 2 {:.4}, joint {:.4}. Joint optimum: {} / {} with the study readings {}, Table 1 rms ln {:.4}, Table 2 {:.4}, joint {:.4}.",
+            candidates.len(),
+            combos.len(),
+            s.readings.label(),
+            s.readings.rayleigh.label(),
+            (s.t1_logs.iter().map(|l| l * l).sum::<f64>() / s.t1_logs.len() as f64).sqrt(),
+            s.t2_best.0,
+            s.joint(s.t2_best.0),
+            j.readings.label(),
+            j.readings.rayleigh.label(),
+            label(&j.t2_best.1),
+            (j.t1_logs.iter().map(|l| l * l).sum::<f64>() / j.t1_logs.len() as f64).sqrt(),
+            j.t2_best.0,
+            j.joint(j.t2_best.0)
+        ),
+        format!(
+            "The rule: the stage-by-stage choice is used. The frame is identified from the fixed-base tests, as the paper did, before the isolated study is run on it; choosing the frame's readings on Table 2 would fit the frame to peaks that the uncertainty section shows to be ill-conditioned (single theta = 5 deg cells move by tens of percent under the frame parameters' own spreads). The joint optimum's gain on Table 2, {:.4}, is below {rounding:.4}, the rms of ln(ours / published) that rounding the published cells to 0.01 alone makes: Table 2 does not tell the two apart, so the joint optimum is reported, never used, and the uncertainty section draws the readings within the margins as alternatives. tests/readings.rs fails when data/building.toml does not hold Table 1's best frame reading and Rayleigh anchors, and the Table 2 stage fails when data/study.toml does not hold the best study readings.",
+            s.t2_best.0 - j.t2_best.0
+        ),
+    ];
+    let section = Section {
+        anchor: SECTION.into(),
+        title: "Readings scored jointly on Tables 1 and 2".into(),
+        status: format!(
+            "stage by stage {:.4}, joint optimum {:.4} (rms ln over 170 published numbers)",
+            s.joint(s.t2_best.0),
+            j.joint(j.t2_best.0)
+        ),
+        paragraphs,
+        figures: vec![],
+        tables: vec![table],
+        check_prefixes: vec![],
+    };
+    Ok(StageOutput { sections: vec![section], reproduced: Vec::new() })
+}
