@@ -36,3 +36,4 @@ pub use params;
 pub use recording;
 pub use signal;
 pub use study;
+pub use uncertainty;

@@ -451,6 +451,34 @@ proptest! {
     }
 
     #[test]
+    fn uncertainty_file_never_panics(e in edits(), u in 0.0..1.0f64) {
+        // Whatever uncertainty file the parser accepts, its draws (at one
+        // point and at both ends of the unit interval) apply to the files
+        // and the perturbed files parse or fail with an error.
+        let case_records: Vec<Vec<roller_isolation::motion::Record>> = Vec::new();
+        let (b, r, s) = (text("data/building.toml"), text("data/bearing.toml"), text("data/study.toml"));
+        let files = roller_isolation::uncertainty::table2::StudyFiles { building: ("b", &b), bearing: ("r", &r), study: ("s", &s) };
+        let case = roller_isolation::uncertainty::table2::StudyCase::new(&files, &case_records).unwrap();
+        let t = apply(&text("data/uncertainty.toml"), &e);
+        if let Ok(spec) = roller_isolation::uncertainty::Spec::parse(&t, "fuzz.toml", case.documents()) {
+            for point in [u, 1e-7, 1.0 - 1e-7] {
+                let mut docs = case.documents().clone();
+                for p in &spec.parameters {
+                    let d = p.draw(point);
+                    prop_assert!(d.as_f64().is_finite());
+                    let _ = p.apply(docs.get_mut(&p.file).unwrap(), d);
+                }
+                let text_of = |n: &str| toml::to_string(&docs[n]).unwrap();
+                if let Ok(bf) = params::BuildingFile::parse(&text_of("building"), "fuzz") {
+                    let _ = bf.frame_spec(&bf.readings);
+                }
+                let _ = params::BearingFile::parse(&text_of("bearing"), "fuzz");
+                let _ = params::StudyFile::parse(&text_of("study"), "fuzz");
+            }
+        }
+    }
+
+    #[test]
     fn ledger_never_panics(e in edits()) {
         let _ = ledger::Ledger::parse(&apply(&text("data/published.toml"), &e), "fuzz.toml");
     }

@@ -292,6 +292,20 @@ impl Set {
 }
 
 impl Spec {
+    /// The draws that leave every target at its file's value: no shift,
+    /// and each choice at the file's own alternative.
+    pub fn nominal_draws(&self) -> Vec<Draw> {
+        self.parameters
+            .iter()
+            .map(|p| match &p.distribution {
+                Distribution::Choice { values } => {
+                    Draw::Choice(values.iter().position(|v| *v == p.nominal).unwrap_or(0))
+                }
+                _ => Draw::Shift(0.0),
+            })
+            .collect()
+    }
+
     /// The spec of `set`: for [`Set::Parameters`], without the choices.
     pub fn of_set(&self, set: Set) -> Spec {
         let mut s = self.clone();

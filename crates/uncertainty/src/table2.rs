@@ -47,10 +47,13 @@ impl<'a> StudyCase<'a> {
         &self.docs
     }
 
-    /// The outputs of one sample: `table1/mode<k>/f_num` (Hz) and
-    /// `table1/mode<k>/zeta_num` (%) of the fixed-base model, then every
-    /// cell of Table 2 by its ledger id.
-    pub fn run(&self, spec: &Spec, draws: &[Draw]) -> Result<Vec<(String, f64)>, String> {
+    /// The three files as one sample's draws make them, parsed and
+    /// validated as `reproduce` parses the originals.
+    pub fn files(
+        &self,
+        spec: &Spec,
+        draws: &[Draw],
+    ) -> Result<(params::BuildingFile, params::BearingFile, params::StudyFile), String> {
         let mut docs = self.docs.clone();
         for (p, d) in spec.parameters.iter().zip(draws) {
             let doc = docs.get_mut(&p.file).ok_or_else(|| format!("no file `{}`", p.file))?;
@@ -61,6 +64,14 @@ impl<'a> StudyCase<'a> {
         let bf = params::BuildingFile::parse(&text("building")?, &origin("building")).map_err(|e| e.to_string())?;
         let brf = params::BearingFile::parse(&text("bearing")?, &origin("bearing")).map_err(|e| e.to_string())?;
         let sf = params::StudyFile::parse(&text("study")?, &origin("study")).map_err(|e| e.to_string())?;
+        Ok((bf, brf, sf))
+    }
+
+    /// The outputs of one sample: `table1/mode<k>/f_num` (Hz) and
+    /// `table1/mode<k>/zeta_num` (%) of the fixed-base model, then every
+    /// cell of Table 2 by its ledger id.
+    pub fn run(&self, spec: &Spec, draws: &[Draw]) -> Result<Vec<(String, f64)>, String> {
+        let (bf, brf, sf) = self.files(spec, draws)?;
         let building = model::Building::from_file(&bf).map_err(|e| e.to_string())?;
         let mut out = Vec::new();
         for (k, m) in building.modes.iter().enumerate() {

@@ -54,8 +54,7 @@ fn table1_scores(
 ) -> anyhow::Result<(f64, f64, Vec<f64>, model::Building)> {
     let m = model::Building::with_readings(inputs.building(), r)?;
     let f: Vec<f64> = m.modes.iter().take(MODES).map(|m| m.frequency_hz).collect();
-    let z: Vec<f64> =
-        f.iter().map(|f| 100.0 * m.rayleigh.ratio_at(2.0 * std::f64::consts::PI * f)).collect();
+    let z: Vec<f64> = f.iter().map(|f| 100.0 * m.rayleigh.ratio_at(2.0 * std::f64::consts::PI * f)).collect();
     let freq = ledger::rms_relative_error_pct(&f, f_target);
     let zeta = z.iter().zip(z_target).map(|(a, t)| (a - t).abs()).fold(0.0, f64::max);
     let logs = f.iter().zip(f_target).chain(z.iter().zip(z_target)).map(|(a, t)| (a / t).ln()).collect();
@@ -176,7 +175,8 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let (s, j) = (&candidates[stage], &candidates[joint]);
     // Uniform rounding to 0.01: ln((p + e) / p) ~ e / p, e of sd 0.005 / sqrt(3).
     let cells: Vec<f64> = ledger.entries.iter().filter(|e| e.id.starts_with("table2/")).map(|e| e.published).collect();
-    let rounding = (cells.iter().map(|p| (0.005 / 3f64.sqrt() / p).powi(2)).sum::<f64>() / cells.len().max(1) as f64).sqrt();
+    let rounding =
+        (cells.iter().map(|p| (0.005 / 3f64.sqrt() / p).powi(2)).sum::<f64>() / cells.len().max(1) as f64).sqrt();
     let paragraphs = vec![
         format!(
             "The readings are chosen stage by stage: the frame's (data/building.toml) on Table 1, the study's and the friction laws' (data/study.toml, data/bearing.toml) on Table 2 given the frame. Here every frame reading within the Table 1 margins is scored jointly with the study: {} candidates, each with all {} study readings (the friction laws at data/bearing.toml's). Stage by stage: {} / {}, Table 1 rms ln {:.4}, Table 2 {:.4}, joint {:.4}. Joint optimum: {} / {} with the study readings {}, Table 1 rms ln {:.4}, Table 2 {:.4}, joint {:.4}.",

@@ -65,6 +65,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let origin = paths::shown(&paths::data(UNCERTAINTY_FILE));
     let prop = propagation(inputs, (&origin, &text));
     let spec = prop.spec(Set::All)?;
+    let e_note = e_spread_check(inputs, &spec, &prop)?;
     let runs = [Set::Parameters, Set::All].map(|set| prop.run(set, None, Shard::WHOLE));
     let [params_run, all_run] = runs;
     let (params_run, all_run) = (params_run?, all_run?);
@@ -183,6 +184,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             "Known deviations outside even the band of all parameters, which no input uncertainty we know of explains: {}.",
             if unexplained.is_empty() { "none".to_string() } else { unexplained.join(", ") }
         ),
+        e_note,
         conv_note,
         format!("Number of samples: {}", spec.sampling.reason),
     ];
@@ -216,16 +218,7 @@ fn nominal_matches_table2(
     prop: &StudyPropagation,
 ) -> anyhow::Result<BTreeMap<String, f64>> {
     let case = uncertainty::table2::StudyCase::new(&prop.files, prop.records).map_err(anyhow::Error::msg)?;
-    let draws: Vec<uncertainty::Draw> = spec
-        .parameters
-        .iter()
-        .map(|p| match &p.distribution {
-            uncertainty::spec::Distribution::Choice { values } => {
-                uncertainty::Draw::Choice(values.iter().position(|v| *v == p.nominal).unwrap_or(0))
-            }
-            _ => uncertainty::Draw::Shift(0.0),
-        })
-        .collect();
+    let draws = spec.nominal_draws();
     let through: BTreeMap<String, f64> = case.run(spec, &draws).map_err(anyhow::Error::msg)?.into_iter().collect();
     let designs: Vec<bearing::BearingParams> =
         super::table2::design_bearings(inputs)?.into_iter().map(|d| d.2).collect();
@@ -241,6 +234,41 @@ fn nominal_matches_table2(
         );
     }
     Ok(direct)
+}
+
+/// The spread of E in the uncertainty file is Table 1's spread of f1
+/// carried through the model's sensitivity d ln f1 / d ln E: computed here
+/// (E moved by 1 % through the file, the frame rebuilt), and the file's
+/// spread must agree with it to 5 % (a model change must be carried into
+/// the file). Table 1's spread is compared against, not fed into anything.
+fn e_spread_check(inputs: &Inputs, spec: &Spec, prop: &StudyPropagation) -> anyhow::Result<String> {
+    const TARGET: &str = "building:frame.elasticity_modulus";
+    let Some(p) = spec.parameters.iter().find(|p| p.target == TARGET) else {
+        return Ok(format!("{TARGET} is not among the uncertain parameters."));
+    };
+    let uncertainty::spec::Distribution::Normal { std } = p.distribution else {
+        return Ok(format!("{} is not normal: its spread is not derived from Table 1's.", p.name));
+    };
+    let e = p.nominal.as_float().ok_or_else(|| anyhow::anyhow!("{TARGET} is not a number"))?;
+    let case = uncertainty::table2::StudyCase::new(&prop.files, prop.records).map_err(anyhow::Error::msg)?;
+    let mut draws = spec.nominal_draws();
+    let i = spec.parameters.iter().position(|q| q.target == TARGET).expect("found above");
+    draws[i] = uncertainty::Draw::Shift(0.01 * e);
+    let (moved, _, _) = case.files(spec, &draws).map_err(anyhow::Error::msg)?;
+    let f1 = |b: &model::Building| b.modes[0].frequency_hz;
+    let sens = (f1(&model::Building::from_file(&moved)?) / f1(inputs.model())).ln() / 1.01f64.ln();
+    let f_exp = super::common::published(inputs, "table1/mode1/f_exp")?;
+    let f_sd = super::common::published(inputs, "table1/mode1/f_exp_sd")?;
+    let implied = e * (f_sd / f_exp) / sens;
+    anyhow::ensure!(
+        (std / implied - 1.0).abs() <= 0.05,
+        "data/uncertainty.toml: {} has std {std} {}, but Table 1's f1 spread ({f_sd} of {f_exp} Hz) through the model's d ln f1 / d ln E = {sens:.3} implies {implied:.3}: update the file",
+        p.name,
+        p.unit.as_deref().unwrap_or("")
+    );
+    Ok(format!(
+        "The spread of E: the model's sensitivity d ln f1 / d ln E is {sens:.3} (E moved by 1 % in the file and the frame rebuilt); Table 1's f1 spread, {f_sd} Hz of {f_exp} Hz, then implies a standard deviation of {implied:.3} GPa, and data/uncertainty.toml has {std} GPa (checked to 5 % on every run)."
+    ))
 }
 
 fn parameters_table(spec: &Spec) -> Table {
