@@ -4,7 +4,12 @@
 //   - a resource that fails to load, or an image that loads but is empty,
 //   - a link to a local file that does not exist, or to an anchor the page lacks,
 //   - a link outside the report (it must stand alone, offline),
-// and keeps a screenshot of the first screen as a test artefact.
+//   - a page wider than the 1280 px window (it must not scroll sideways),
+//   - an interactive figure that does not build, or whose zoom does not
+//     change the time axis of every panel, or whose legend does not hide a
+//     series (every figure is built; Fig. 11 is zoomed and toggled),
+// and keeps screenshots of the first screen and of the zoomed figure as
+// test artefacts.
 //
 // usage: node check-report.mjs REPORT_HTML SCREENSHOT_PNG
 
@@ -62,8 +67,55 @@ try {
     }
   }
 
+  const widths = await page.evaluate(() => ({ scroll: document.documentElement.scrollWidth, window: window.innerWidth }));
+  if (widths.scroll > widths.window) problems.push(`the page scrolls sideways: ${widths.scroll} px wide in a ${widths.window} px window`);
+
   fs.mkdirSync(path.dirname(shot), { recursive: true });
   await page.screenshot({ path: shot });
+
+  // Every interactive figure builds.
+  const names = await page.$$eval("button.interactive", (els) => els.map((e) => e.dataset.figure));
+  for (const name of names) {
+    await page.click(`button.interactive[data-figure="${name}"]`);
+    try {
+      await page.waitForFunction((n) => window.ROLLER_CHARTS[n] && window.ROLLER_CHARTS[n].length > 0, name, { timeout: 20000 });
+    } catch {
+      problems.push(`interactive figure ${name} did not build`);
+    }
+  }
+  // Zoom and legend on Fig. 11 (stacked time histories).
+  const fig = "fig11-isolated-free-vibration";
+  if (names.includes(fig)) {
+    const range = () => page.evaluate((n) => window.ROLLER_CHARTS[n].map((u) => [u.scales.x.min, u.scales.x.max]), fig);
+    const before = await range();
+    const over = await page.$(`#chart-${fig} .u-over`);
+    await over.scrollIntoViewIfNeeded();
+    const box = await over.boundingBox();
+    await page.mouse.move(box.x + 0.3 * box.width, box.y + 0.5 * box.height);
+    await page.mouse.down();
+    await page.mouse.move(box.x + 0.45 * box.width, box.y + 0.5 * box.height, { steps: 8 });
+    await page.mouse.up();
+    const after = await range();
+    const zoomed = after.every(([a, b], i) => b - a < 0.5 * (before[i][1] - before[i][0]));
+    const synced = after.every(([a, b]) => Math.abs(a - after[0][0]) < 1e-9 && Math.abs(b - after[0][1]) < 1e-9);
+    if (!zoomed) problems.push(`zooming ${fig} did not narrow its time axes: ${JSON.stringify(before)} -> ${JSON.stringify(after)}`);
+    if (!synced) problems.push(`the panels of ${fig} do not share the zoomed time axis: ${JSON.stringify(after)}`);
+    const labels = await page.$$eval(`#chart-${fig} .u-legend .u-series .u-label`, (els) => els.map((e) => e.textContent));
+    if (!labels.some((l) => l.includes("EMULATED"))) problems.push(`the interactive ${fig} does not label its emulated recording: ${labels}`);
+    // The first legend entry is the first series (uPlot's x series has none).
+    await page.click(`#chart-${fig} .u-legend .u-series:nth-child(1)`);
+    const shown = await page.evaluate((n) => window.ROLLER_CHARTS[n][0].series[1].show, fig);
+    if (shown !== false) problems.push(`a legend click on ${fig} did not hide its series`);
+    const kept = await range();
+    if (Math.abs(kept[0][0] - after[0][0]) > 1e-9 || Math.abs(kept[0][1] - after[0][1]) > 1e-9) {
+      problems.push(`hiding a series of ${fig} lost the zoom: ${JSON.stringify(after[0])} -> ${JSON.stringify(kept[0])}`);
+    }
+    await page.screenshot({ path: shot.replace(/\.png$/, "-interactive.png"), clip: { x: 0, y: Math.max(0, box.y - 60), width: 1280, height: 700 } });
+  } else {
+    problems.push(`no interactive ${fig} in the report`);
+  }
+  const after2 = await page.evaluate(() => ({ scroll: document.documentElement.scrollWidth, window: window.innerWidth }));
+  if (after2.scroll > after2.window) problems.push(`with the interactive figures the page scrolls sideways: ${after2.scroll} px`);
   console.log(`${path.basename(html)}: ${images.length} images, ${hrefs.length} links (${new Set(hrefs).size} distinct), screenshot ${shot}`);
 } finally {
   await browser.close();

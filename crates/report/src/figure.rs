@@ -172,6 +172,16 @@ impl Figure {
     /// Renders the figure as an SVG document: the title, one panel or
     /// several stacked on a shared x-axis, and the legend below the data
     /// (never over it).
+    /// The figure's data as a script for the HTML report's interactive
+    /// version (`window.ROLLER_FIGURES[name]`): the same series as the SVG
+    /// and the CSV. A script rather than JSON, since a page opened from disk
+    /// may load scripts but not fetch files.
+    pub fn to_js(&self) -> Result<String, ReportError> {
+        let json = serde_json::to_string(self).map_err(|e| ReportError::Json(e.to_string()))?;
+        let name = serde_json::to_string(&self.name).map_err(|e| ReportError::Json(e.to_string()))?;
+        Ok(format!("window.ROLLER_FIGURES = window.ROLLER_FIGURES || {{}};\nwindow.ROLLER_FIGURES[{name}] = {json};\n"))
+    }
+
     pub fn to_svg(&self) -> Result<String, ReportError> {
         let err = |e: &dyn std::fmt::Display| ReportError::Plot { figure: self.name.clone(), message: e.to_string() };
         let panels = self.panels();

@@ -208,6 +208,15 @@ fn fmt_published(v: f64) -> String {
 }
 
 const HTML: &str = include_str!("../templates/index.html.tera");
+/// The HTML report's interactive figures (ours), and uPlot (MIT, vendored
+/// unchanged from the npm registry; `vendor/uplot/README.md`), written
+/// beside `index.html` so that the report works offline.
+const STATIC_FILES: [(&str, &str); 4] = [
+    ("report/interactive.js", include_str!("../templates/interactive.js")),
+    ("report/uPlot.iife.min.js", include_str!("../vendor/uplot/uPlot.iife.min.js")),
+    ("report/uPlot.min.css", include_str!("../vendor/uplot/uPlot.min.css")),
+    ("report/uPlot.LICENSE", include_str!("../vendor/uplot/LICENSE")),
+];
 const MARKDOWN: &str = include_str!("../templates/REPORT.md.tera");
 
 /// Renders every output file: figures (SVG + CSV), tables (CSV), the two
@@ -218,6 +227,7 @@ pub fn render(input: &ReportInput) -> Result<Vec<OutputFile>, ReportError> {
         for f in &s.figures {
             files.push(OutputFile { path: format!("figures/{}.svg", f.figure.name), contents: f.figure.to_svg()? });
             files.push(OutputFile { path: format!("figures/{}.csv", f.figure.name), contents: f.figure.to_csv()? });
+            files.push(OutputFile { path: format!("figures/{}.js", f.figure.name), contents: f.figure.to_js()? });
         }
         for t in &s.tables {
             files.push(OutputFile { path: format!("figures/{}.csv", t.name), contents: t.to_csv()? });
@@ -287,6 +297,9 @@ pub fn render(input: &ReportInput) -> Result<Vec<OutputFile>, ReportError> {
     let html = tera.render("index.html", &ctx).map_err(|e| ReportError::Template(format!("{e:?}")))?;
     let md = tera.render("REPORT.md", &ctx).map_err(|e| ReportError::Template(format!("{e:?}")))?;
     files.push(OutputFile { path: "report/index.html".into(), contents: html });
+    for (path, contents) in STATIC_FILES {
+        files.push(OutputFile { path: path.into(), contents: contents.into() });
+    }
     files.push(OutputFile { path: "report/REPORT.md".into(), contents: md });
     let mut json = serde_json::to_string_pretty(&input.checks).map_err(|e| ReportError::Json(e.to_string()))?;
     json.push('\n');

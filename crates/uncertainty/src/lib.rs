@@ -108,6 +108,9 @@ pub struct Run {
     pub cases: Vec<Case>,
 }
 
+/// A model's outputs for one sample, by name, or why it failed.
+pub type Outputs = Result<Vec<(String, f64)>, String>;
+
 /// Runs `model` on every sample of `shard` of the run `spec` describes
 /// with `samples` samples, in parallel, the cases in index order. `model`
 /// receives a sample's draws and returns its outputs by name (the same
@@ -117,7 +120,7 @@ pub fn propagate(
     samples: usize,
     shard: Shard,
     inputs_digest: &str,
-    model: &(dyn Fn(&[Draw]) -> Result<Vec<(String, f64)>, String> + Sync),
+    model: &(dyn Fn(&[Draw]) -> Outputs + Sync),
 ) -> Result<Run, UncertaintyError> {
     if !(1..=sample::MAX_SAMPLES).contains(&samples) {
         return Err(UncertaintyError::Shard {
@@ -127,7 +130,8 @@ pub fn propagate(
     }
     let range = shard.range(samples)?;
     let seed = spec.sampling.seed;
-    let results: Vec<Result<(Vec<f64>, Vec<(String, f64)>), UncertaintyError>> = range
+    type Evaluated = Result<(Vec<f64>, Vec<(String, f64)>), UncertaintyError>;
+    let results: Vec<Evaluated> = range
         .clone()
         .into_par_iter()
         .map(|index| {

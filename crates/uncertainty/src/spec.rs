@@ -370,14 +370,13 @@ fn resolve(doc: &toml::Table, path: &[Step]) -> Result<Vec<Slot>, String> {
     Ok(out)
 }
 
+/// What [`visit`] calls on each value it reaches, with the unit of the
+/// quantity the value belongs to.
+type Visitor<'a> = dyn FnMut(&mut toml::Value, Option<&str>) -> Result<(), String> + 'a;
+
 /// Calls `f` on every value `path` reaches under `node` (with the unit of
 /// the quantity it belongs to, if any).
-fn visit(
-    node: &mut toml::Value,
-    path: &[Step],
-    unit: Option<&str>,
-    f: &mut dyn FnMut(&mut toml::Value, Option<&str>) -> Result<(), String>,
-) -> Result<(), String> {
+fn visit(node: &mut toml::Value, path: &[Step], unit: Option<&str>, f: &mut Visitor) -> Result<(), String> {
     let Some((step, rest)) = path.split_first() else {
         // A quantity `{ value, unit }` stands for its value.
         if let Some(t) = node.as_table_mut()

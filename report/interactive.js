@@ -1,0 +1,151 @@
+// Interactive figures of the HTML report, offline: each figure's data is
+// figures/<name>.js (the same series as its SVG and CSV, written by the
+// report crate), loaded when its button is pressed and drawn with uPlot
+// (report/uPlot.iife.min.js, MIT, vendored). Drag across a panel to zoom
+// its time (x) axis, the wheel to zoom about the cursor, shift-drag to pan,
+// double-click to reset; values follow the cursor in the legend; a click on
+// a legend entry hides or shows its series. Stacked panels share the x axis.
+"use strict";
+window.ROLLER_FIGURES = window.ROLLER_FIGURES || {};
+window.ROLLER_CHARTS = {};
+const ROLLER_PALETTE = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#7f7f7f"];
+const ROLLER_MARKERS = ["Markers", "SmallMarkers", "Rings", "Squares", "Triangles"];
+
+function rollerLoad(name) {
+  return new Promise((resolve, reject) => {
+    if (window.ROLLER_FIGURES[name]) return resolve(window.ROLLER_FIGURES[name]);
+    const s = document.createElement("script");
+    s.src = "../figures/" + name + ".js";
+    s.onload = () => resolve(window.ROLLER_FIGURES[name]);
+    s.onerror = () => reject(new Error("cannot load " + s.src));
+    document.head.appendChild(s);
+  });
+}
+
+function rollerColor(i, s) {
+  return s.color == null ? ROLLER_PALETTE[i % 6] : ROLLER_PALETTE[s.color % ROLLER_PALETTE.length];
+}
+
+function rollerLabel(s, i) {
+  const label = s.label || "series " + (i + 1);
+  if (s.origin === "EmulatedMeasurement") return label + " (EMULATED recording)";
+  if (s.origin === "Measured") return label + " (measured)";
+  return label;
+}
+
+function rollerPanelCount(F) {
+  return Math.max(1 + (F.panel_y_labels || []).length, ...F.series.map((s) => (s.panel || 0) + 1));
+}
+
+function rollerSeriesOf(F, p) {
+  const data = [null];
+  const series = [{}];
+  F.series.forEach((s, i) => {
+    if ((s.panel || 0) !== p) return;
+    const pts = s.points.filter(([x, y]) => Number.isFinite(x) && Number.isFinite(y) && (!F.log_x || x > 0) && (!F.log_y || y > 0));
+    data.push([pts.map((q) => q[0]), pts.map((q) => q[1])]);
+    const c = rollerColor(i, s);
+    const markers = ROLLER_MARKERS.includes(s.style);
+    series.push({
+      // As the SVG's legend says it (figure.rs, legend_label): an emulated
+      // recording is labelled as one wherever a reader sees it.
+      label: rollerLabel(s, i),
+      stroke: c,
+      width: markers ? 0 : 1.5,
+      dash: s.style === "Dashed" ? [6, 4] : undefined,
+      paths: markers ? () => null : uPlot.paths.linear(),
+      points: { show: markers || s.style === "LineWithMarkers", size: s.style === "SmallMarkers" ? 3 : 6, fill: c, stroke: c },
+      facets: [{ scale: "x", auto: true, sorted: 0 }, { scale: "y", auto: true }],
+    });
+  });
+  return { data, series };
+}
+
+function rollerBuild(name, F, host) {
+  host.innerHTML = "";
+  const panels = rollerPanelCount(F);
+  const width = Math.max(320, Math.min(host.clientWidth || 900, 1060));
+  const charts = [];
+  let syncing = false;
+  // The x range the reader chose, kept when a series is hidden or shown
+  // (uPlot would otherwise rescale x to the data of the visible series).
+  let chosen = null;
+  const syncX = (u) => {
+    if (syncing) return;
+    syncing = true;
+    chosen = { min: u.scales.x.min, max: u.scales.x.max };
+    for (const o of charts) if (o !== u) o.setScale("x", chosen);
+    syncing = false;
+  };
+  const keepX = (u) => {
+    if (!chosen) return;
+    syncing = true;
+    u.setScale("x", chosen);
+    syncing = false;
+  };
+  for (let p = 0; p < panels; p++) {
+    const { data, series } = rollerSeriesOf(F, p);
+    const ylabel = p === 0 ? F.y_label : (F.panel_y_labels || [])[p - 1] || "";
+    const opts = {
+      mode: 2,
+      width,
+      height: panels > 1 ? 240 : 340,
+      title: p === 0 ? F.title : "",
+      scales: { x: { time: false, distr: F.log_x ? 3 : 1 }, y: { distr: F.log_y ? 3 : 1 } },
+      axes: [{ label: p === panels - 1 ? F.x_label : "" }, { label: ylabel, size: 70 }],
+      series,
+      cursor: { drag: { x: true, y: false, setScale: true } },
+      hooks: { setScale: [(u, key) => key === "x" && syncX(u)], setSeries: [(u) => keepX(u)] },
+    };
+    const div = document.createElement("div");
+    host.appendChild(div);
+    const u = new uPlot(opts, data, div);
+    rollerWheelAndPan(u);
+    charts.push(u);
+  }
+  window.ROLLER_CHARTS[name] = charts;
+  return charts;
+}
+
+// Wheel: zoom x about the cursor; shift-drag: pan x. (Linear x only: a
+// logarithmic axis zooms by dragging.)
+function rollerWheelAndPan(u) {
+  const over = u.over;
+  over.addEventListener("wheel", (e) => {
+    if (u.scales.x.distr === 3) return;
+    e.preventDefault();
+    const { min, max } = u.scales.x;
+    const at = u.posToVal(e.offsetX, "x");
+    const k = e.deltaY < 0 ? 0.8 : 1.25;
+    u.setScale("x", { min: at - (at - min) * k, max: at + (max - at) * k });
+  }, { passive: false });
+  let pan = null;
+  over.addEventListener("mousedown", (e) => {
+    if (!e.shiftKey || u.scales.x.distr === 3) return;
+    e.stopPropagation();
+    pan = { x: e.clientX, min: u.scales.x.min, max: u.scales.x.max };
+  }, true);
+  window.addEventListener("mousemove", (e) => {
+    if (!pan) return;
+    const dx = ((e.clientX - pan.x) / u.over.clientWidth) * (pan.max - pan.min);
+    u.setScale("x", { min: pan.min - dx, max: pan.max - dx });
+  });
+  window.addEventListener("mouseup", () => { pan = null; });
+}
+
+document.addEventListener("click", (e) => {
+  const b = e.target.closest("button.interactive");
+  if (!b) return;
+  const name = b.dataset.figure;
+  const host = document.getElementById("chart-" + name);
+  b.disabled = true;
+  rollerLoad(name)
+    .then((F) => {
+      rollerBuild(name, F, host);
+      b.textContent = "interactive (drag to zoom, shift-drag to pan, wheel, double-click to reset; click a legend entry to hide it)";
+    })
+    .catch((err) => {
+      console.error(err.message);
+      b.disabled = false;
+    });
+});
