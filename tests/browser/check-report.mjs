@@ -8,8 +8,8 @@
 //   - an interactive figure that does not build, or whose zoom does not
 //     change the time axis of every panel, or whose legend does not hide a
 //     series (every figure is built; Fig. 11 is zoomed and toggled),
-// and keeps screenshots of the first screen and of the zoomed figure as
-// test artefacts.
+// and keeps screenshots of the first screen, of every figure and of the
+// zoomed interactive figure as test artefacts.
 //
 // usage: node check-report.mjs REPORT_HTML SCREENSHOT_PNG
 
@@ -73,8 +73,15 @@ try {
   fs.mkdirSync(path.dirname(shot), { recursive: true });
   await page.screenshot({ path: shot });
 
-  // Every interactive figure builds.
+  // A screenshot of every figure as the reader sees it (CI keeps them as
+  // artefacts beside the page's): target/browser/figures/<name>.png.
   const names = await page.$$eval("button.interactive", (els) => els.map((e) => e.dataset.figure));
+  const figDir = path.join(path.dirname(shot), "figures");
+  fs.mkdirSync(figDir, { recursive: true });
+  for (const name of names) {
+    await page.locator(`figure[id="${name}"] img`).screenshot({ path: path.join(figDir, `${name}.png`) });
+  }
+  // Every interactive figure builds.
   for (const name of names) {
     await page.click(`button.interactive[data-figure="${name}"]`);
     try {
