@@ -158,21 +158,8 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let lines: Vec<usize> = (1..frf4.freq_hz.len()).filter(|&k| frf4.freq_hz[k] <= 50.0).collect();
     let db = |v: f64| 20.0 * v.max(1e-12).log10();
     let measured: Vec<(f64, f64)> = lines.iter().map(|&k| (frf4.freq_hz[k], db(frf4.h1[k].norm()))).collect();
-    let numerical: Vec<(f64, f64)> = lines
-        .iter()
-        .map(|&k| {
-            let w = 2.0 * std::f64::consts::PI * frf4.freq_hz[k];
-            // Accelerance of floor 4 to a force on floor 1: sum of -w^2 phi4 phi1 / (wr^2 - w^2 + 2 i zr wr w).
-            let mut h = nalgebra::Complex::new(0.0, 0.0);
-            for m in &modes {
-                let wr = 2.0 * std::f64::consts::PI * m.frequency_hz;
-                let zr = ray.ratio_at(wr);
-                let num = -w * w * m.floor_shape[FLOORS - 1] * m.floor_shape[0];
-                h += nalgebra::Complex::new(num, 0.0) / nalgebra::Complex::new(wr * wr - w * w, 2.0 * zr * wr * w);
-            }
-            (frf4.freq_hz[k], db(h.norm()))
-        })
-        .collect();
+    let line_hz: Vec<f64> = lines.iter().map(|&k| frf4.freq_hz[k]).collect();
+    let numerical = accelerance_db(&modes, &ray, &line_hz);
     rep.push(reproduced("text/frf/overlap", FRF_OVERLAP * 100.0, "fig04", "xtask/src/stages/identify.rs: FRF_OVERLAP"));
     // Fig. 4's claim: the FRF's resonances against Table 1. Each peak of
     // |H1| is sought within 3 % of our own STFT frequency of the mode (a
@@ -241,14 +228,14 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                         label: "H1 measured".into(),
                         origin: Origin::EmulatedMeasurement,
                         style: Style::Line,
-                        points: measured,
+                        points: measured.clone(),
                         ..Default::default()
                     },
                     Series {
                         label: "numerical".into(),
                         origin: Origin::Numerical,
                         style: Style::Dashed,
-                        points: numerical,
+                        points: numerical.clone(),
                         ..Default::default()
                     },
                 ],
@@ -377,7 +364,17 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             .filter(|(t, _)| *t >= t0 && *t <= t1)
             .collect()
     };
-    let updating = model_updating(&spec, &ray, &mean_f, dt_rb, ag, meas2, corr)?;
+    let cmp = Comparisons {
+        dt_s: dt_rb,
+        ag,
+        meas2,
+        paper2: &num2,
+        corr_paper: corr,
+        window_s: (t0, t1),
+        frf_measured: measured,
+        frf_paper: numerical,
+    };
+    let updating = model_updating(&spec, &ray, &mean_f, &cmp)?;
     let fig5 = Section {
         anchor: "fig05".into(),
         title: "Fig. 5 — acceleration response of the second storey".into(),
@@ -460,6 +457,47 @@ fn numerical_absolute_accel(s: &dynamics::Structure, dt: f64, ag: &[f64]) -> any
         .collect())
 }
 
+/// |H| (dB re 1 (m/s^2)/N) of floor 4's accelerance to a force on floor 1
+/// of a modal model at each frequency (Hz): the sum over `modes` of
+/// -w^2 phi4 phi1 / (wr^2 - w^2 + 2 i zr wr w), zr from the Rayleigh damping.
+fn accelerance_db(modes: &[frame::LateralMode], ray: &frame::Rayleigh, freq_hz: &[f64]) -> Vec<(f64, f64)> {
+    freq_hz
+        .iter()
+        .map(|f| {
+            let w = 2.0 * std::f64::consts::PI * f;
+            let mut h = nalgebra::Complex::new(0.0, 0.0);
+            for m in modes {
+                let wr = 2.0 * std::f64::consts::PI * m.frequency_hz;
+                let zr = ray.ratio_at(wr);
+                let num = -w * w * m.floor_shape[FLOORS - 1] * m.floor_shape[0];
+                h += nalgebra::Complex::new(num, 0.0) / nalgebra::Complex::new(wr * wr - w * w, 2.0 * zr * wr * w);
+            }
+            (*f, 20.0 * h.norm().max(1e-12).log10())
+        })
+        .collect()
+}
+
+/// What the updated model is compared on: Fig. 5's record and recorded
+/// second-storey acceleration, and Fig. 4's measured FRF.
+struct Comparisons<'a> {
+    /// Sample interval of the random-base recording, s.
+    dt_s: f64,
+    /// Its base acceleration, m/s^2.
+    ag: &'a [f64],
+    /// Its second-storey absolute acceleration, m/s^2.
+    meas2: &'a [f64],
+    /// The paper's model's second-storey acceleration, m/s^2.
+    paper2: &'a [f64],
+    /// Fig. 5's correlation with the paper's model.
+    corr_paper: f64,
+    /// Fig. 5's zoomed window, s.
+    window_s: (f64, f64),
+    /// Fig. 4's measured H1 of floor 4, (Hz, dB).
+    frf_measured: Vec<(f64, f64)>,
+    /// The paper's model's accelerance at the same lines, (Hz, dB).
+    frf_paper: Vec<(f64, f64)>,
+}
+
 /// Model updating, as the paper adjusted E by hand, done by least squares:
 /// E, k_beta and the unprinted top mass of the chosen frame fitted to the
 /// four frequencies identified from the (EMULATED) impact recording, and
@@ -468,11 +506,9 @@ fn model_updating(
     spec: &frame::FrameSpec,
     ray: &frame::Rayleigh,
     identified_hz: &[f64],
-    dt: f64,
-    ag: &[f64],
-    meas2: &[f64],
-    corr_paper: f64,
+    cmp: &Comparisons,
 ) -> anyhow::Result<Section> {
+    let (dt, ag, meas2, corr_paper) = (cmp.dt_s, cmp.ag, cmp.meas2, cmp.corr_paper);
     use model::update::{Parameter, UpdateOptions, update};
     let params = [Parameter::ElasticityModulus, Parameter::KBeta, Parameter::TopMass];
     let o = UpdateOptions::default();
@@ -480,6 +516,7 @@ fn model_updating(
     let fixed = dynamics::building::fixed_base(&r.spec, ray, dynamics::building::Discretisation::Levels)?;
     let num2: Vec<f64> = numerical_absolute_accel(&fixed, dt, ag)?.iter().map(|a| a[1]).collect();
     let corr_updated = correlation(meas2, &num2);
+    let figures = both_models_figures(&r, ray, cmp, &num2, corr_updated)?;
     let unit = |p: Parameter| match p {
         Parameter::ElasticityModulus => ("GPa", 1e-9),
         Parameter::KBeta => ("N m/rad", 1.0),
@@ -530,7 +567,7 @@ fn model_updating(
                 r.singular_values.iter().map(|s| fmt_sig(*s, 3)).collect::<Vec<_>>().join(", ")
             ),
         ],
-        figures: vec![],
+        figures,
         tables: vec![
             Table {
                 name: "updating-parameters".into(),
@@ -549,6 +586,95 @@ fn model_updating(
         ],
         check_prefixes: vec![],
     })
+}
+
+/// Figs. 4 and 5 drawn for the paper's model and the updated one side by
+/// side, each with its metric: the FRF with each model's resonances, and
+/// the second-storey acceleration in a window with each model's correlation
+/// over the whole record.
+fn both_models_figures(
+    r: &model::update::UpdateResult,
+    ray: &frame::Rayleigh,
+    cmp: &Comparisons,
+    updated2: &[f64],
+    corr_updated: f64,
+) -> anyhow::Result<Vec<FigureRef>> {
+    let asm = r.spec.assemble(BaseCondition::Fixed)?;
+    let modes = frame::lateral_modes(&asm, &frame::solve(&asm)?, r.spec.storeys());
+    let freqs: Vec<f64> = cmp.frf_measured.iter().map(|p| p.0).collect();
+    let frf = Figure {
+        name: "updating-fig04-both-models".into(),
+        title: "Fig. 4 with both models: FRF of the fourth floor".into(),
+        x_label: "frequency (Hz)".into(),
+        y_label: "|H| (dB re 1 (m/s^2)/N)".into(),
+        series: vec![
+            Series {
+                label: "H1 measured".into(),
+                origin: Origin::EmulatedMeasurement,
+                style: Style::Line,
+                points: cmp.frf_measured.clone(),
+                ..Default::default()
+            },
+            Series {
+                label: format!("paper's model (rms frequency residual {:.2} %)", 100.0 * r.initial_rms),
+                style: Style::Dashed,
+                points: cmp.frf_paper.clone(),
+                ..Default::default()
+            },
+            Series {
+                label: format!("updated model ({:.2} %)", 100.0 * r.updated_rms),
+                style: Style::Dashed,
+                points: accelerance_db(&modes, ray, &freqs),
+                ..Default::default()
+            },
+        ],
+        ..Default::default()
+    };
+    let (t0, t1) = cmp.window_s;
+    let window = |v: &[f64]| -> Vec<(f64, f64)> {
+        v.iter().enumerate().map(|(i, a)| (i as f64 * cmp.dt_s, *a)).filter(|(t, _)| *t >= t0 && *t <= t1).collect()
+    };
+    let measured = |panel: usize| Series {
+        label: if panel == 0 { "floor 2 measured".into() } else { String::new() },
+        origin: Origin::EmulatedMeasurement,
+        style: Style::Line,
+        color: Some(0),
+        panel,
+        points: window(cmp.meas2),
+        ..Default::default()
+    };
+    let time = Figure {
+        name: "updating-fig05-both-models".into(),
+        title: "Fig. 5 with both models: second-storey acceleration".into(),
+        x_label: "time (s)".into(),
+        y_label: "paper's model (m/s^2)".into(),
+        panel_y_labels: vec!["updated model (m/s^2)".into()],
+        series: vec![
+            measured(0),
+            Series {
+                label: format!("paper's model (correlation {:.3} over the record)", cmp.corr_paper),
+                style: Style::Dashed,
+                color: Some(1),
+                panel: 0,
+                points: window(cmp.paper2),
+                ..Default::default()
+            },
+            measured(1),
+            Series {
+                label: format!("updated model (correlation {corr_updated:.3})",),
+                style: Style::Dashed,
+                color: Some(2),
+                panel: 1,
+                points: window(updated2),
+                ..Default::default()
+            },
+        ],
+        ..Default::default()
+    };
+    Ok(vec![
+        FigureRef { figure: frf, caption: "Fig. 4 drawn for both models: the measured (EMULATED) FRF of the fourth floor with the accelerance of the paper's model and of the updated one; the legend gives each model's rms frequency residual against the identified frequencies. What to see: the updated model's resonances sit on the measured peaks, the paper's model's a little to their right.".into() },
+        FigureRef { figure: time, caption: format!("Fig. 5 drawn for both models, {t0}-{t1} s: the measured (EMULATED) second-storey acceleration against the paper's model (top) and the updated one (bottom); the legend gives each model's correlation over the whole record. What to see: the paper's model drifts out of phase with the recording, the updated one stays with it.") },
+    ])
 }
 
 /// The absolute acceleration of floor `floor` (0-based) of a modal model:
