@@ -138,6 +138,7 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
     let root = opts.out_root.clone().unwrap_or_else(paths::root);
     if opts.diff {
         print_diff(&paths::root().join("report/checks.json"), &checks)?;
+        print_figure_diff(&files);
     }
 
     if opts.check {
@@ -213,6 +214,85 @@ fn print_diff(committed: &std::path::Path, now: &[ledger::Check]) -> anyhow::Res
     Ok(())
 }
 
+/// Prints, for each figure's and table's data file, how it differs from the
+/// committed one: rows added or removed, how many numbers moved and the
+/// largest move, and text that changed (labels, readings).
+fn print_figure_diff(files: &[report::OutputFile]) {
+    let mut lines = Vec::new();
+    for f in files.iter().filter(|f| f.path.starts_with("figures/") && f.path.ends_with(".csv")) {
+        let committed = paths::root().join(&f.path);
+        match std::fs::read_to_string(&committed) {
+            Err(_) => lines.push(format!("{}: new", f.path)),
+            Ok(old) => {
+                if let Some(l) = csv_diff(&old, &f.contents) {
+                    lines.push(format!("{}: {l}", f.path));
+                }
+            }
+        }
+    }
+    if lines.is_empty() {
+        println!("no figure or table data changed against figures/");
+    } else {
+        println!("{} figure or table data file(s) changed against figures/:", lines.len());
+        for l in lines {
+            println!("  {l}");
+        }
+    }
+}
+
+/// How two CSV texts differ, cell by cell (None if they are equal).
+pub fn csv_diff(old: &str, now: &str) -> Option<String> {
+    if old == now {
+        return None;
+    }
+    let rows = |t: &str| -> Vec<Vec<String>> {
+        csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .from_reader(t.as_bytes())
+            .records()
+            .filter_map(Result::ok)
+            .map(|r| r.iter().map(str::to_string).collect())
+            .collect()
+    };
+    let (a, b) = (rows(old), rows(now));
+    let (mut moved, mut numbers, mut texts) = (0usize, 0usize, 0usize);
+    let (mut largest, mut largest_rel) = (0.0f64, 0.0f64);
+    for (ra, rb) in a.iter().zip(&b) {
+        for (x, y) in ra.iter().zip(rb) {
+            match (x.parse::<f64>(), y.parse::<f64>()) {
+                (Ok(p), Ok(q)) => {
+                    numbers += 1;
+                    if p.to_bits() != q.to_bits() {
+                        moved += 1;
+                        largest = largest.max((q - p).abs());
+                        largest_rel = largest_rel.max((q - p).abs() / p.abs().max(q.abs()).max(1e-300));
+                    }
+                }
+                _ => texts += usize::from(x != y),
+            }
+        }
+    }
+    let mut parts = Vec::new();
+    if a.len() != b.len() {
+        parts.push(format!("{} rows, were {}", b.len(), a.len()));
+    }
+    if moved > 0 {
+        parts.push(format!(
+            "{moved} of {numbers} numbers moved, the largest by {} ({:.2e} relative)",
+            report::fmt_sig(largest, 3),
+            largest_rel
+        ));
+    }
+    if texts > 0 {
+        parts.push(format!("{texts} text cell(s) changed"));
+    }
+    if parts.is_empty() {
+        parts.push("formatting changed".into());
+    }
+    Some(parts.join("; "))
+}
+
 fn shown_value(v: Option<f64>) -> String {
     v.map_or("-".into(), |v| report::fmt_sig(v, 6))
 }
@@ -247,4 +327,22 @@ pub fn diff_lines(old: &[ledger::Check], now: &[ledger::Check]) -> Vec<String> {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::csv_diff;
+
+    #[test]
+    fn figure_data_differences_are_counted() {
+        let old = "series,x,y\n\"a, b\",1,2.0\na,2,4.0\n";
+        assert_eq!(csv_diff(old, old), None);
+        let moved = "series,x,y\n\"a, b\",1,2.5\na,2,4.0\n";
+        let d = csv_diff(old, moved).unwrap();
+        assert!(d.contains("1 of 4 numbers moved, the largest by 0.500 (2.00e-1 relative)"), "{d}");
+        let more = "series,x,y\n\"a, c\",1,2.0\na,2,4.0\na,3,6.0\n";
+        let d = csv_diff(old, more).unwrap();
+        assert!(d.contains("4 rows, were 3") && d.contains("1 text cell(s) changed"), "{d}");
+        assert_eq!(csv_diff("x\n1.0\n", "x\n1.00\n").unwrap(), "formatting changed");
+    }
 }
