@@ -9,9 +9,21 @@ pub enum GroundMotion {
     /// Free vibration.
     None,
     /// a sin(2 pi f t + phase), m/s^2.
-    Harmonic { amplitude_m_s2: f64, frequency_hz: f64, phase_rad: f64 },
+    Harmonic {
+        /// Amplitude a, m/s^2.
+        amplitude_m_s2: f64,
+        /// Frequency f, Hz.
+        frequency_hz: f64,
+        /// Phase at t = 0, rad.
+        phase_rad: f64,
+    },
     /// Samples at a fixed interval, linearly interpolated, zero after the end.
-    Sampled { dt_s: f64, accel_m_s2: Vec<f64> },
+    Sampled {
+        /// Sample interval, s.
+        dt_s: f64,
+        /// The acceleration at t = 0, dt, 2 dt, ..., m/s^2.
+        accel_m_s2: Vec<f64>,
+    },
 }
 
 impl GroundMotion {

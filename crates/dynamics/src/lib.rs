@@ -5,6 +5,8 @@
 //!
 //! Values in, values out: no I/O, no knowledge of the paper's numbers.
 
+#![warn(missing_docs)]
+
 pub mod building;
 pub mod excitation;
 pub mod explicit;

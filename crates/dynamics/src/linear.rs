@@ -9,8 +9,11 @@ use nalgebra::{DMatrix, DVector};
 /// x_{k+1} = Phi x_k + Gamma0 a_k + Gamma1 (a_{k+1} - a_k).
 #[derive(Debug, Clone)]
 pub struct FirstOrderHold {
+    /// Phi = exp(A h), the state transition over one step.
     pub phi: DMatrix<f64>,
+    /// The response over one step to a unit input held constant.
     pub gamma0: DVector<f64>,
+    /// The response over one step to a unit input ramp (0 to 1).
     pub gamma1: DVector<f64>,
 }
 

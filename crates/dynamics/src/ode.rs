@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 /// x' = f(t, x), with an analytic Jacobian.
 pub trait OdeSystem {
+    /// Number of components of x.
     fn dim(&self) -> usize;
     /// Writes f(t, x) into `dx`.
     fn rhs(&self, t: f64, x: &DVector<f64>, dx: &mut DVector<f64>);
@@ -82,7 +83,9 @@ pub enum ForcingChange {
 /// Tolerances and limits of an adaptive integrator.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Tolerances {
+    /// Relative tolerance of the local error, per component.
     pub rtol: f64,
+    /// Absolute tolerance of the local error, in the components' units.
     pub atol: f64,
     /// First step, s (0: chosen from the problem's scale).
     pub h0_s: f64,
@@ -90,6 +93,7 @@ pub struct Tolerances {
     pub h_max_s: f64,
     /// Smallest step before the integrator gives up, s.
     pub h_min_s: f64,
+    /// Steps after which the integrator gives up.
     pub max_steps: usize,
 }
 
@@ -102,12 +106,19 @@ impl Default for Tolerances {
 /// Counters of one integration, as diffsol and SUNDIALS report them.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct SolverStats {
+    /// Accepted steps.
     pub steps: usize,
+    /// Steps rejected by the error test (and retried smaller).
     pub rejected_steps: usize,
+    /// Evaluations of f (or of its parts: the state rates, the quadratures).
     pub rhs_evaluations: usize,
+    /// Evaluations of the Jacobian.
     pub jacobian_evaluations: usize,
+    /// LU factorisations of the iteration matrix.
     pub lu_factorisations: usize,
+    /// Newton iterations over all stages.
     pub newton_iterations: usize,
+    /// Stages whose Newton iteration did not converge (the step was retried).
     pub newton_failures: usize,
 }
 
@@ -131,8 +142,11 @@ impl std::fmt::Display for SolverStats {
 /// States at the requested output times, with the solver's statistics.
 #[derive(Debug, Clone)]
 pub struct Solution {
+    /// The output times, s.
     pub t: Vec<f64>,
+    /// The state at each output time.
     pub x: Vec<DVector<f64>>,
+    /// The solver's counters.
     pub stats: SolverStats,
     /// Every accepted step size, s (for step-size plots and statistics).
     pub step_sizes: Vec<f64>,
@@ -141,14 +155,41 @@ pub struct Solution {
 /// Why an integration stopped early.
 #[derive(Debug, Clone, thiserror::Error, PartialEq)]
 pub enum SolveError {
+    /// The step size fell below `Tolerances::h_min_s`.
     #[error("step size {h_s:.3e} s fell below the minimum at t = {t_s:.6} s (|x| = {state_norm:.3e})")]
-    StepTooSmall { t_s: f64, h_s: f64, state_norm: f64 },
+    StepTooSmall {
+        /// Time reached, s.
+        t_s: f64,
+        /// The step size, s.
+        h_s: f64,
+        /// Euclidean norm of the state there.
+        state_norm: f64,
+    },
+    /// The state or its error estimate became NaN or infinite.
     #[error("the state became non-finite at t = {t_s:.6} s (step {h_s:.3e} s)")]
-    NonFinite { t_s: f64, h_s: f64 },
+    NonFinite {
+        /// Time reached, s.
+        t_s: f64,
+        /// The step size, s.
+        h_s: f64,
+    },
+    /// More than `Tolerances::max_steps` steps.
     #[error("more than {max_steps} steps before t = {t_s:.6} s")]
-    TooManySteps { t_s: f64, max_steps: usize },
+    TooManySteps {
+        /// Time reached, s.
+        t_s: f64,
+        /// The limit.
+        max_steps: usize,
+    },
+    /// The iteration matrix I - d h J could not be factorised.
     #[error("singular iteration matrix at t = {t_s:.6} s (step {h_s:.3e} s)")]
-    Singular { t_s: f64, h_s: f64 },
+    Singular {
+        /// Time reached, s.
+        t_s: f64,
+        /// The step size, s.
+        h_s: f64,
+    },
+    /// The request itself is wrong (sizes, times, tolerances).
     #[error("invalid request: {0}")]
     Invalid(String),
 }

@@ -58,7 +58,9 @@ impl Structure {
 /// ground, and the bearing's auxiliary variable y (m).
 #[derive(Debug, Clone)]
 pub struct InitialState {
+    /// Displacement of each DOF relative to the ground, m.
     pub u_m: DVector<f64>,
+    /// Velocity of each DOF relative to the ground, m/s.
     pub v_m_s: DVector<f64>,
     /// y of Eq. (5): 0 for a bearing at rest since installation; +-d after
     /// a pull in the + or - direction (the pre-slip spring is loaded).
@@ -79,13 +81,17 @@ pub enum Method {
     TrBdf2(Tolerances),
     /// Dormand-Prince 5(4), adaptive (ode45).
     Dopri5(Tolerances),
-    /// Classical RK4 with a fixed step, s.
-    Rk4 { h_s: f64 },
+    /// Classical RK4 with a fixed step.
+    Rk4 {
+        /// The step, s.
+        h_s: f64,
+    },
 }
 
 /// The response at the output times.
 #[derive(Debug, Clone, Serialize)]
 pub struct Response {
+    /// The output times, s.
     pub t_s: Vec<f64>,
     /// Displacement relative to the ground, m: one history per DOF
     /// (`u_m[dof][sample]`), like the other per-DOF fields.
@@ -100,8 +106,12 @@ pub struct Response {
     pub bearing_force_n: Vec<f64>,
     /// Auxiliary variable y, m.
     pub aux_m: Vec<f64>,
+    /// The energy balance at each output time (empty for
+    /// [`simulate_without_energy`]).
     pub energy: Vec<EnergyBalance>,
+    /// The solver's counters.
     pub stats: SolverStats,
+    /// Every accepted step size, s.
     pub step_sizes_s: Vec<f64>,
 }
 
@@ -113,11 +123,15 @@ pub struct EnergyBalance {
     pub initial_j: f64,
     /// Work of the effective earthquake force -M Gamma u_g'' on u'.
     pub input_j: f64,
+    /// Kinetic energy 0.5 u'^T M u'.
     pub kinetic_j: f64,
+    /// Strain energy 0.5 u^T K u.
     pub strain_j: f64,
+    /// Energy dissipated by viscous damping, the integral of u'^T C u'.
     pub viscous_j: f64,
     /// Potential of the restoring force plus the pre-slip spring's energy.
     pub bearing_stored_j: f64,
+    /// Energy dissipated by the bearing's friction (its work less what it stores).
     pub friction_dissipated_j: f64,
     /// initial + input - (all the others).
     pub residual_j: f64,
@@ -143,6 +157,9 @@ pub struct System<'a> {
 }
 
 impl<'a> System<'a> {
+    /// Eq. (6) of `s` under `ground`, with the energy integrals; an error
+    /// if the matrices' sizes disagree, M is singular or the bearing is
+    /// invalid.
     pub fn new(s: &'a Structure, ground: &'a GroundMotion) -> Result<Self, SolveError> {
         let n = s.mass.nrows();
         if s.damping.shape() != (n, n) || s.stiffness.shape() != (n, n) || s.gamma.len() != n {
