@@ -6,6 +6,8 @@
 //! reproduced; [`Ledger::evaluate`] turns both into [`Check`]s.  Nothing here
 //! computes a model result: published values are compared against, never used.
 
+#![warn(missing_docs)]
+
 use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
@@ -50,8 +52,10 @@ pub struct Tolerance {
     /// Tolerance on |ln(ours / published)|.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub log: Option<f64>,
+    /// Within, at least or at most.
     #[serde(default)]
     pub comparison: Comparison,
+    /// Why the tolerance has this size, written beside it.
     pub reason: String,
 }
 
@@ -59,13 +63,19 @@ pub struct Tolerance {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Entry {
+    /// Stable id, `table2/theta5/eq1/ub`: what stages reproduce it under.
     pub id: String,
     /// Where in the paper: "Table 1", "Section 4.1", ...
     pub source: String,
+    /// What the number is, in words.
     pub quantity: String,
+    /// Its unit as printed.
     pub unit: String,
+    /// The value as printed.
     pub published: f64,
+    /// Input, result or context.
     pub role: Role,
+    /// A result's tolerance, with its reason.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tolerance: Option<Tolerance>,
     /// For a failing check whose cause we found: the cause.  The check still
@@ -75,6 +85,7 @@ pub struct Entry {
     /// Which stage and issue will reproduce a result not reproduced yet.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pending_until: Option<String>,
+    /// Anything else a reader of the ledger should know.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub note: Option<String>,
     /// Our value comes from an emulated recording that was built with this
@@ -93,13 +104,16 @@ struct LedgerFile {
 /// The whole ledger, in file order.
 #[derive(Debug, Clone)]
 pub struct Ledger {
+    /// Every entry, in file order.
     pub entries: Vec<Entry>,
 }
 
 /// A value a stage reproduced for a ledger id.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Reproduced {
+    /// The ledger id.
     pub id: String,
+    /// Our value, in the entry's unit.
     pub value: f64,
     /// The figure or table of the report it belongs to (an anchor name).
     pub section: String,
@@ -111,8 +125,11 @@ pub struct Reproduced {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Verdict {
+    /// Ours is within the tolerance (or an input equals the printed value).
     Pass,
+    /// Ours is outside the tolerance.
     Fail,
+    /// Not reproduced (yet), or a context number no input determines.
     Pending,
 }
 
@@ -129,21 +146,32 @@ impl std::fmt::Display for Verdict {
 /// One row of `report/checks.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Check {
+    /// The ledger id.
     pub id: String,
+    /// Where in the paper.
     pub source: String,
+    /// What the number is.
     pub quantity: String,
+    /// Its unit.
     pub unit: String,
+    /// Input, result or context.
     pub role: Role,
+    /// The printed value.
     pub published: f64,
+    /// Ours, if a stage reproduced it.
     pub reproduced: Option<f64>,
     /// The tolerance, in words ("±1.5 % (rel)"), or "exact" for inputs.
     pub tolerance: String,
+    /// Pass, fail or pending.
     pub verdict: Verdict,
+    /// Whether a failure has a documented cause (`Entry::known_deviation`).
     pub known_deviation: bool,
     /// Why the tolerance is what it is, why the check is pending, or the
     /// known deviation's cause.
     pub reason: String,
+    /// The report section (anchor) that reproduced it.
     pub section: Option<String>,
+    /// The code that computed ours.
     pub code: Option<String>,
     /// See `Entry::on_emulated_data`.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
@@ -153,14 +181,40 @@ pub struct Check {
 /// What is wrong with the ledger file or with what stages handed in.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum LedgerError {
+    /// The file is not TOML of the ledger's layout.
     #[error("{origin}: not a valid ledger: {message}")]
-    Toml { origin: String, message: String },
+    Toml {
+        /// The file.
+        origin: String,
+        /// The parser's message, with line and column.
+        message: String,
+    },
+    /// An entry breaks a rule of the ledger.
     #[error("{origin}: entry `{id}`: {reason}")]
-    BadEntry { origin: String, id: String, reason: String },
+    BadEntry {
+        /// The file.
+        origin: String,
+        /// The entry's id.
+        id: String,
+        /// The rule it breaks.
+        reason: String,
+    },
+    /// A stage handed in a value for an id the ledger does not list.
     #[error("a stage reproduced `{id}`, which the ledger does not list")]
-    UnknownId { id: String },
+    UnknownId {
+        /// The id.
+        id: String,
+    },
+    /// Two stages (or one twice) handed in the same id.
     #[error("`{id}` was reproduced twice (by {first} and {second})")]
-    Duplicate { id: String, first: String, second: String },
+    Duplicate {
+        /// The id.
+        id: String,
+        /// The first code that reproduced it.
+        first: String,
+        /// The second.
+        second: String,
+    },
 }
 
 impl Ledger {
@@ -198,6 +252,7 @@ impl Ledger {
         Ok(Ledger { entries: file.entry })
     }
 
+    /// The entry of `id`, if the ledger lists it.
     pub fn get(&self, id: &str) -> Option<&Entry> {
         self.entries.iter().find(|e| e.id == id)
     }
@@ -344,15 +399,21 @@ pub fn rms_relative_error_pct(ours: &[f64], target: &[f64]) -> f64 {
 /// Counts of each verdict, and how many failures are not known deviations.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
 pub struct Summary {
+    /// Checks that pass.
     pub pass: usize,
+    /// Checks that fail.
     pub fail: usize,
+    /// Checks pending.
     pub pending: usize,
+    /// Of the failures, those with a documented cause.
     pub known_deviations: usize,
+    /// Of the failures, those without: CI fails on any.
     pub unexplained_failures: usize,
     /// Of the passes, those on emulated data built with the published value.
     pub pass_on_emulated_data: usize,
 }
 
+/// The counts of `checks`.
 pub fn summarise(checks: &[Check]) -> Summary {
     let mut s = Summary::default();
     for c in checks {
