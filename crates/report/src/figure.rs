@@ -11,10 +11,14 @@ use crate::ReportError;
 /// How a series is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum Style {
+    /// A solid line.
     #[default]
     Line,
+    /// A solid line with a marker at each point.
     LineWithMarkers,
+    /// Round markers, no line.
     Markers,
+    /// A dashed line.
     Dashed,
     /// Small markers, for figures of many points (a stabilisation diagram).
     SmallMarkers,
@@ -30,17 +34,25 @@ pub enum Style {
 /// or drawn from an emulated recording.  Shown in the legend.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum Origin {
+    /// Computed by our model.
     #[default]
     Numerical,
+    /// From an EMULATED recording (labelled so in every legend).
     EmulatedMeasurement,
+    /// From a real measurement.
     Measured,
 }
 
+/// One series of a figure.
 #[derive(Debug, Clone, Serialize, Deserialize, Default)]
 pub struct Series {
+    /// What it is (empty: not in the legend).
     pub label: String,
+    /// Where its data came from.
     pub origin: Origin,
+    /// How it is drawn.
     pub style: Style,
+    /// Its (x, y) points, in the axes' units.
     pub points: Vec<(f64, f64)>,
     /// The panel it is drawn in, 0 at the top, when the figure stacks
     /// panels that share the x-axis (`Figure::panel_y_labels`).
@@ -62,18 +74,22 @@ pub struct Series {
 pub struct Figure {
     /// File stem, named after the paper's figure: `fig03-mode-shapes`.
     pub name: String,
+    /// Its title.
     pub title: String,
+    /// The x-axis label, with its unit.
     pub x_label: String,
     /// The y-axis label of the (first) panel.
     pub y_label: String,
+    /// Its series, drawn in order.
     pub series: Vec<Series>,
     /// The y-axis labels of the panels below the first, for a figure of
     /// stacked panels sharing the x-axis; empty for one panel.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub panel_y_labels: Vec<String>,
-    /// Logarithmic x and y axes (non-positive values are left out).
+    /// Logarithmic x axis (non-positive values are left out).
     #[serde(default)]
     pub log_x: bool,
+    /// Logarithmic y axis (non-positive values are left out).
     #[serde(default)]
     pub log_y: bool,
     /// Names of the y positions 1, 2, ..., for a figure whose y-axis is a
@@ -182,6 +198,7 @@ impl Figure {
         Ok(format!("window.ROLLER_FIGURES = window.ROLLER_FIGURES || {{}};\nwindow.ROLLER_FIGURES[{name}] = {json};\n"))
     }
 
+    /// The figure as SVG (plotters), legend below the data.
     pub fn to_svg(&self) -> Result<String, ReportError> {
         let err = |e: &dyn std::fmt::Display| ReportError::Plot { figure: self.name.clone(), message: e.to_string() };
         let panels = self.panels();
@@ -412,15 +429,20 @@ impl Figure {
 /// writes as CSV: readings scored, mesh convergence, and so on.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Table {
+    /// File stem of its CSV (`figures/<name>.csv`) and its anchor.
     pub name: String,
+    /// What it shows.
     pub caption: String,
+    /// Column headings.
     pub header: Vec<String>,
+    /// Rows of cells, as shown.
     pub rows: Vec<Vec<String>>,
     /// How many rows the pages show (0: all); the CSV always has all.
     pub shown_rows: usize,
 }
 
 impl Table {
+    /// Every row as CSV, the header first.
     pub fn to_csv(&self) -> Result<String, ReportError> {
         let mut w = csv::Writer::from_writer(Vec::new());
         let map = |e: csv::Error| ReportError::Csv { figure: self.name.clone(), message: e.to_string() };

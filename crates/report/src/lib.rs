@@ -4,6 +4,8 @@
 //! Only this crate knows plotters and tera.  It renders strings; the caller
 //! writes them.
 
+#![warn(missing_docs)]
+
 pub mod figure;
 
 use ledger::{Check, Summary, Verdict};
@@ -11,14 +13,29 @@ use serde::{Deserialize, Serialize};
 
 pub use figure::{Figure, Origin, Series, Style, Table};
 
+/// Why a file of the report could not be rendered.
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
+    /// plotters could not draw a figure.
     #[error("figure `{figure}`: {message}")]
-    Plot { figure: String, message: String },
+    Plot {
+        /// The figure's name.
+        figure: String,
+        /// plotters' message.
+        message: String,
+    },
+    /// A figure's or table's data could not be written as CSV.
     #[error("data file `{figure}`: {message}")]
-    Csv { figure: String, message: String },
+    Csv {
+        /// The figure's or table's name.
+        figure: String,
+        /// The CSV writer's message.
+        message: String,
+    },
+    /// A page template failed (a bug of ours, with tera's message).
     #[error("template: {0}")]
     Template(String),
+    /// JSON serialisation failed (checks.json, a figure's script).
     #[error("checks.json: {0}")]
     Json(String),
 }
@@ -26,7 +43,9 @@ pub enum ReportError {
 /// A figure as the report refers to it.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FigureRef {
+    /// The figure as data.
     pub figure: Figure,
+    /// What it shows and what the reader should see in it.
     pub caption: String,
 }
 
@@ -35,12 +54,15 @@ pub struct FigureRef {
 pub struct Section {
     /// HTML anchor and the value of `Check::section` for its checks.
     pub anchor: String,
+    /// Its heading.
     pub title: String,
     /// "reproduced", "partly reproduced", or "pending: issue #N ...".
     pub status: String,
     /// Plain-text paragraphs (escaped in HTML).
     pub paragraphs: Vec<String>,
+    /// Its figures, in order.
     pub figures: Vec<FigureRef>,
+    /// Its tables, in order.
     pub tables: Vec<Table>,
     /// Ledger ids that belong to this section start with one of these.
     pub check_prefixes: Vec<String>,
@@ -49,17 +71,24 @@ pub struct Section {
 /// Everything the report shows.
 #[derive(Debug, Clone)]
 pub struct ReportInput {
+    /// The report's title.
     pub title: String,
+    /// Paragraphs before the summary.
     pub preamble: Vec<String>,
+    /// The sections, in order.
     pub sections: Vec<Section>,
+    /// Every check of the ledger.
     pub checks: Vec<Check>,
+    /// Their counts.
     pub summary: Summary,
 }
 
 /// A file to write, by its path relative to the project root.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct OutputFile {
+    /// Path relative to the project root (`figures/x.svg`).
     pub path: String,
+    /// The file's text.
     pub contents: String,
 }
 
