@@ -6,57 +6,91 @@ use serde::{Deserialize, Serialize};
 use crate::ParamError;
 use crate::quantity::Quantity;
 
+/// `data/bearing.toml`: the roller bearing and its tests.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BearingFile {
+    /// `[bearing]`: the roller bearing as built.
     pub bearing: BearingSection,
+    /// `[characterisation]`: the tests of the bearing alone (Section 4.1, Figs. 7-10).
     pub characterisation: Characterisation,
+    /// `[isolated]`: the building on bearings (Section 5.1, Figs. 11-12).
     pub isolated: Isolated,
+    /// `[solver]`: the integrator's tolerances and output interval.
     pub solver: Solver,
+    /// `[readings]`: the chosen reading of each ambiguity of Sections 4-5.
     pub readings: BearingReadings,
 }
 
+/// The roller bearing as built (Section 4.1).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BearingSection {
+    /// Slope of the rolling surface (deg in the file).
     pub theta: Quantity,
+    /// Pre-slip (transition) displacement d of Eq. (5) (mm in the file).
     pub d: Quantity,
+    /// Displacement capacity of the bearing (mm in the file).
     pub capacity: Quantity,
+    /// Mass of the rollers (g in the file).
     pub roller_mass: Quantity,
 }
 
+/// The tests of the bearing alone (Section 4.1).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Characterisation {
+    /// Mass carried in the characterisation tests, kg.
     pub equivalent_mass: Quantity,
+    /// Amplitude of the force-displacement cycles of Fig. 8.
     pub cycle_amplitude: Quantity,
+    /// Initial displacement of the free-vibration test (Fig. 9).
     pub fv_initial_displacement: Quantity,
+    /// Rolling friction coefficient of the free-vibration test (Fig. 9).
     pub fv_mu_r: Quantity,
+    /// Duration simulated for Fig. 9.
     pub fv_duration: Quantity,
+    /// Frequency of the harmonic base motion of Fig. 10.
     pub fov_frequency: Quantity,
+    /// Amplitude of that base acceleration (g0 in the file).
     pub fov_amplitude: Quantity,
+    /// Duration simulated for Fig. 10.
     pub fov_duration: Quantity,
 }
 
+/// The building on bearings (Section 5.1).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Isolated {
+    /// Initial displacement of the pull test (Fig. 11).
     pub u0: Quantity,
+    /// Rolling friction coefficient of the bearings under the building.
     pub mu_r: Quantity,
+    /// Pre-slip displacement d of Eq. (5) under the building.
     pub d: Quantity,
+    /// Slope of the bearings under the building.
     pub theta: Quantity,
+    /// Duration simulated for Fig. 11.
     pub fv_duration: Quantity,
+    /// Upper frequency of the random base motion of Fig. 12.
     pub random_band_max: Quantity,
+    /// Its rms acceleration (g0 in the file).
     pub random_rms: Quantity,
+    /// Its duration.
     pub random_duration: Quantity,
+    /// Its seed.
     pub random_seed: Quantity,
 }
 
+/// The integrator of the bearing tests.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Solver {
+    /// Relative tolerance of TR-BDF2.
     pub rtol: Quantity,
+    /// Absolute tolerance (m, m/s).
     pub atol: Quantity,
+    /// Interval of the output samples.
     pub output_interval: Quantity,
 }
 
@@ -86,7 +120,9 @@ pub enum IsolatedMass {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum FovAcceleration {
+    /// The absolute acceleration of the bearing.
     Absolute,
+    /// Its acceleration relative to the table.
     Relative,
 }
 
@@ -104,20 +140,28 @@ pub enum Pull {
 /// and the models).
 pub use frame::IsolatedDamping;
 
+/// The chosen reading of each ambiguity of Sections 4-5.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BearingReadings {
+    /// The rollers' Sng (Eq. 3): pre-slip or velocity threshold.
     pub friction: bearing::FrictionModel,
     /// The sliding device's Sng (Eq. 4); see `bearing::BearingParams::sliding_friction`.
     pub sliding_friction: bearing::FrictionModel,
+    /// Which mass the bearing carries in Figs. 8-10.
     pub characterisation_mass: CharacterisationMass,
+    /// Which mass the bearings carry under the building (m_t).
     pub isolated_mass: IsolatedMass,
+    /// Which acceleration Fig. 10 shows.
     pub fov_acceleration: FovAcceleration,
+    /// What the pull of Fig. 11 displaces.
     pub pull: Pull,
+    /// How the building on bearings is damped.
     pub isolated_damping: IsolatedDamping,
 }
 
 impl BearingFile {
+    /// Parses and validates `text`; errors name `origin` and the field.
     pub fn parse(text: &str, origin: &str) -> Result<Self, ParamError> {
         let file: BearingFile = toml::from_str(text)
             .map_err(|e| ParamError::Toml { origin: origin.to_string(), message: e.to_string() })?;

@@ -12,8 +12,11 @@ use crate::quantity::Quantity;
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BuildingFile {
+    /// `[frame]`: the frame as printed.
     pub frame: FrameParams,
+    /// `[damping]`: the measured damping the Rayleigh matrix is anchored to.
     pub damping: DampingParams,
+    /// `[readings]`: the chosen reading of each ambiguity.
     pub readings: Readings,
 }
 
@@ -21,19 +24,25 @@ pub struct BuildingFile {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FrameParams {
+    /// Storey heights h1..hN, bottom first.
     pub storey_heights: Quantity<Vec<f64>>,
     /// m_1..m_3; the paper prints no m_4.
     pub floor_masses: Quantity<Vec<f64>>,
+    /// Mass of the base plate m_b.
     pub base_mass: Quantity,
     /// The two added masses on floors 2 and 3 (Section 3.1); needed only by
     /// the `third-floor-less-added-mass` reading of the top mass.
     #[serde(default)]
     pub added_mass: Option<Quantity>,
+    /// Young's modulus E of the columns.
     pub elasticity_modulus: Quantity,
+    /// Second moment of area I (see readings.section).
     pub moment_of_inertia: Quantity,
+    /// Cross-section area A (see readings.section).
     pub area: Quantity,
     /// Printed as "rho = 1800 Kg/m"; see [`DensityReading`].
     pub density: Quantity,
+    /// Rotational spring stiffness k_beta (see readings.k_beta).
     pub k_beta: Quantity,
     /// Number of columns of the physical frame (Section 3.1, Fig. 2).
     pub column_count: Quantity,
@@ -46,7 +55,9 @@ pub struct FrameParams {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DampingParams {
+    /// Measured damping ratio of each mode (% in the file).
     pub zeta_exp: Quantity<Vec<f64>>,
+    /// Measured frequency of each mode.
     pub f_exp: Quantity<Vec<f64>>,
 }
 
@@ -106,7 +117,9 @@ pub enum KBetaReading {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ColumnMassReading {
+    /// The columns' consistent mass matrix.
     Consistent,
+    /// The columns' mass lumped at the floors.
     Lumped,
 }
 
@@ -125,11 +138,17 @@ pub struct RayleighReading {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Readings {
+    /// The unprinted mass m4 of the top floor.
     pub top_mass: TopMassReading,
+    /// How rho = 1800 "Kg/m" is read.
     pub density: DensityReading,
+    /// Whether I and A are per column or for all columns.
     pub section: SectionReading,
+    /// How k_beta is applied.
     pub k_beta: KBetaReading,
+    /// How the columns' mass enters.
     pub column_mass: ColumnMassReading,
+    /// Which two modes anchor the Rayleigh damping, at which frequencies.
     pub rayleigh: RayleighReading,
 }
 
@@ -138,6 +157,7 @@ const G: f64 = 9.80665;
 
 impl BuildingFile {
     /// Parses the file's text; `origin` names it in errors.
+    /// Parses and validates `text`; errors name `origin` and the field.
     pub fn parse(text: &str, origin: &str) -> Result<Self, ParamError> {
         let file: BuildingFile = toml::from_str(text)
             .map_err(|e| ParamError::Toml { origin: origin.to_string(), message: e.to_string() })?;
@@ -367,6 +387,7 @@ impl Readings {
 }
 
 impl RayleighReading {
+    /// A short, stable label: `modes 1 and 2 at model frequencies`.
     pub fn label(&self) -> String {
         format!(
             "modes {} and {} at {} frequencies",

@@ -5,53 +5,83 @@ use serde::Deserialize;
 use crate::ParamError;
 use crate::quantity::Quantity;
 
+/// `data/lab/emulator.toml`: the emulator of the laboratory tests.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EmulatorFile {
+    /// `[frame]`: the emulated frame's modes.
     pub frame: EmulatedFrame,
+    /// `[sensors]`: noise and resolution of the emulated sensors.
     pub sensors: Sensors,
+    /// `[impact]`: the emulated hammer test.
     pub impact: Impact,
+    /// `[random_base]`: the emulated random base test.
     pub random_base: RandomBase,
 }
 
+/// The emulated frame's modes.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EmulatedFrame {
+    /// Natural frequency of each mode.
     pub frequency: Quantity<Vec<f64>>,
+    /// Its spread between impacts.
     pub frequency_sd: Quantity<Vec<f64>>,
+    /// Damping ratio of each mode.
     pub damping: Quantity<Vec<f64>>,
+    /// Its spread between impacts.
     pub damping_sd: Quantity<Vec<f64>>,
 }
 
+/// The emulated sensors.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Sensors {
+    /// Accelerometer noise (rms).
     pub accel_noise: Quantity,
+    /// Accelerometer resolution (quantisation step).
     pub accel_resolution: Quantity,
+    /// Force cell noise (rms).
     pub force_noise: Quantity,
+    /// Force cell resolution.
     pub force_resolution: Quantity,
 }
 
+/// The emulated impact test.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Impact {
+    /// Length of the recording.
     pub duration: Quantity,
+    /// Sampling rate.
     pub sample_rate: Quantity,
+    /// The floor hit (1-based).
     pub impact_floor: usize,
+    /// Mean interval between hits.
     pub interval: Quantity,
+    /// Random variation of that interval.
     pub jitter: Quantity,
+    /// Duration of a hammer pulse.
     pub pulse_duration: Quantity,
+    /// Peak force of a pulse.
     pub pulse_peak: Quantity,
+    /// Its spread between hits.
     pub pulse_peak_sd: Quantity,
+    /// Seed of the emulation.
     pub seed: u64,
 }
 
+/// The emulated random base test.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RandomBase {
+    /// Length of the recording.
     pub duration: Quantity,
+    /// Upper frequency of the band-limited base acceleration.
     pub band_max: Quantity,
+    /// Its rms.
     pub rms: Quantity,
+    /// Seed of the emulation.
     pub seed: u64,
 }
 
@@ -59,6 +89,7 @@ pub struct RandomBase {
 pub const MAX_SAMPLES: f64 = 2e7;
 
 impl EmulatorFile {
+    /// Parses and validates `text`; errors name `origin` and the field.
     pub fn parse(text: &str, origin: &str) -> Result<Self, ParamError> {
         let f: EmulatorFile =
             toml::from_str(text).map_err(|e| ParamError::Toml { origin: origin.into(), message: e.to_string() })?;

@@ -4,6 +4,8 @@
 //!
 //! This crate parses text it is handed; it opens no file.
 
+#![warn(missing_docs)]
+
 pub mod bearing;
 pub mod building;
 pub mod lab;
@@ -18,16 +20,42 @@ pub use study::StudyFile;
 /// A parameter file that cannot be used, with what a user needs to fix it.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum ParamError {
+    /// Not TOML, or not this file's layout (an unknown or missing field).
     #[error("{origin}: not valid TOML for this file: {message}")]
-    Toml { origin: String, message: String },
+    Toml {
+        /// The file.
+        origin: String,
+        /// The parser's message, with line and column.
+        message: String,
+    },
+    /// A quantity written in a unit that is not of its kind.
     #[error("field `{field}`: unit `{unit}` is not {expected}")]
-    WrongUnit { field: String, unit: String, expected: String },
+    WrongUnit {
+        /// The field, as a TOML path.
+        field: String,
+        /// The unit written.
+        unit: String,
+        /// The kind of unit it needs (or the units accepted).
+        expected: String,
+    },
+    /// A value outside its range, or inconsistent with another.
     #[error("field `{field}`: {reason}")]
-    Invalid { field: String, reason: String },
+    Invalid {
+        /// The field, as a TOML path.
+        field: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// Any of the above, with the file it is in.
     /// (`error`, not `source`: the message already holds the inner one, and
     /// a `source` would print it twice in an error chain.)
     #[error("{origin}: {error}")]
-    InFile { origin: String, error: Box<ParamError> },
+    InFile {
+        /// The file.
+        origin: String,
+        /// The error in it.
+        error: Box<ParamError>,
+    },
 }
 
 impl ParamError {

@@ -9,8 +9,11 @@ use crate::ParamError;
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Quantity<T = f64> {
+    /// The value, in `unit`.
     pub value: T,
+    /// The unit it is written in (converted to SI on use).
     pub unit: String,
+    /// Where the value comes from (the paper's section, or "not printed").
     pub source: String,
     /// Free text: why the value is what it is, where that needs saying.
     #[serde(default)]

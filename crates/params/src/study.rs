@@ -5,40 +5,57 @@ use serde::{Deserialize, Serialize};
 use crate::ParamError;
 use crate::quantity::Quantity;
 
+/// `data/study.toml`: the parametric study of Section 5.2.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StudyFile {
+    /// The records of the study.
     pub record: Vec<RecordEntry>,
+    /// The bearing designs.
     pub design: Vec<DesignEntry>,
+    /// The integrator's tolerances for the isolated runs.
     pub solver: StudySolver,
+    /// The chosen reading of each ambiguity of Table 2.
     pub readings: StudyReadings,
 }
 
+/// One record of the study: its components and earthquake numbers.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RecordEntry {
+    /// Short key of the record.
     pub key: String,
     /// The paper's earthquake numbers: [as recorded, expanded spectrum].
     pub earthquakes: [usize; 2],
+    /// Its name, as the report writes it.
     pub name: String,
     /// Paths under data/ of the two horizontal components.
     pub components: Vec<String>,
 }
 
+/// One bearing design of the study.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DesignEntry {
+    /// Short key of the design (`theta5`), used in ledger ids.
     pub key: String,
+    /// Its label in tables and figures.
     pub label: String,
+    /// Slope of the bearing.
     pub theta: Quantity,
+    /// Rolling friction coefficient.
     pub mu_r: Quantity,
+    /// Friction force of the sliding dissipation device (0: none).
     pub sliding_force: Quantity,
 }
 
+/// The integrator of the study's isolated runs.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StudySolver {
+    /// Relative tolerance of TR-BDF2.
     pub rtol: Quantity,
+    /// Absolute tolerance (m, m/s).
     pub atol: Quantity,
 }
 
@@ -73,18 +90,26 @@ pub enum ShearReading {
     Elastic,
 }
 
+/// The chosen reading of each ambiguity of Table 2.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StudyReadings {
+    /// Per record, the component (1-based) used.
     pub components: Vec<usize>,
+    /// The time-step reduction of the expanded-spectrum inputs.
     pub compression_factor: f64,
+    /// The reductions the report scores.
     pub compression_candidates: Vec<f64>,
+    /// What u_b is divided by.
     pub ub_divisor: UbDivisor,
+    /// Which storey shear.
     pub shear: ShearReading,
+    /// How the building on bearings is damped (must equal data/bearing.toml's).
     pub damping: crate::bearing::IsolatedDamping,
 }
 
 impl StudyFile {
+    /// Parses and validates `text`; errors name `origin` and the field.
     pub fn parse(text: &str, origin: &str) -> Result<Self, ParamError> {
         let f: StudyFile =
             toml::from_str(text).map_err(|e| ParamError::Toml { origin: origin.into(), message: e.to_string() })?;
