@@ -21,6 +21,7 @@ pub struct IdentifyOptions {
     pub max_order: Option<usize>,
     /// How many modes; None: every chain that meets the criteria.
     pub modes: Option<usize>,
+    /// The stabilisation criteria a pole must meet between orders.
     pub criteria: Criteria,
     /// Time constant of an exponential window applied to the responses and
     /// the force, s; its added decay rate 1/tau is taken off every pole.
@@ -37,11 +38,13 @@ pub struct Mode {
     /// The pole as fitted to the (windowed) FRFs, rad/s.
     #[serde(serialize_with = "crate::ser::complex")]
     pub fitted_pole: C64,
-    /// Model order the pole was taken from, and its chain's stable links.
+    /// Model order the pole was taken from.
     pub order: usize,
+    /// Stable links of its chain across orders.
     pub stable_links: usize,
-    /// Spread over the chain's stable poles: frequency (Hz) and damping ratio.
+    /// Spread of the frequency over the chain's stable poles, Hz.
     pub frequency_spread_hz: f64,
+    /// Spread of the damping ratio over them.
     pub damping_spread: f64,
     /// Mode shape over the outputs, from the residues of the reference that
     /// excites the mode most, rotated and scaled to a unit real largest
@@ -65,15 +68,19 @@ pub struct Mode {
 /// Counts of the estimator's work, reported like a solver's statistics.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct EstimatorStats {
-    /// Frequency lines fitted, FRFs, references.
+    /// Frequency lines fitted.
     pub lines: usize,
+    /// FRFs fitted.
     pub frfs: usize,
+    /// References (inputs).
     pub references: usize,
-    /// Model orders swept (the highest after capping to the lines).
+    /// Model orders swept.
     pub orders: usize,
+    /// The highest order, after capping to what the lines determine.
     pub max_order: usize,
-    /// Physical poles over all orders, and those that were fully stable.
+    /// Physical poles over all orders.
     pub poles: usize,
+    /// Of those, the fully stable ones.
     pub stable_poles: usize,
     /// Stable links a chain needed to be a mode.
     pub min_stable_links: usize,
@@ -84,15 +91,20 @@ pub struct EstimatorStats {
 /// The identified modal model.
 #[derive(Debug, Clone)]
 pub struct ModalModel {
+    /// The band fitted, Hz.
     pub band_hz: (f64, f64),
+    /// The modes, in frequency order.
     pub modes: Vec<Mode>,
     /// Stable poles fitted but not reported as modes ([`MIN_LOCAL_SHARE`]).
     pub computational_poles: Vec<Mode>,
+    /// The stabilisation diagram.
     pub diagram: StabilisationDiagram,
     /// The LSFD of every mode and computational pole, in frequency order
     /// (its per-pole vectors are indexed in that joint order).
     pub fit: LsfdFit,
+    /// The FRFs' names, in the order of the residues.
     pub frf_names: Vec<String>,
+    /// The estimator's statistics.
     pub stats: EstimatorStats,
     /// Things the user should know (a mode whose damping the window's
     /// correction made negative, fewer modes than asked).

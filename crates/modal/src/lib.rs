@@ -27,6 +27,8 @@
 //! Hz where the name says `_hz`, poles in rad/s, damping ratios as
 //! fractions of critical.
 
+#![warn(missing_docs)]
+
 pub mod identify;
 pub mod known;
 pub mod lscf;
@@ -220,12 +222,32 @@ pub enum ModalError {
     #[error(
         "the band {lo_hz}-{hi_hz} Hz holds {lines} frequency lines; a model of order {order} needs at least {needed}"
     )]
-    BandTooNarrow { lo_hz: f64, hi_hz: f64, lines: usize, order: usize, needed: usize },
+    BandTooNarrow {
+        /// Lower edge of the band, Hz.
+        lo_hz: f64,
+        /// Upper edge, Hz.
+        hi_hz: f64,
+        /// Frequency lines in it.
+        lines: usize,
+        /// The model order asked for.
+        order: usize,
+        /// Lines that order needs.
+        needed: usize,
+    },
     /// No pole met the stability criteria.
     #[error(
         "no stable pole in {lo_hz}-{hi_hz} Hz over model orders up to {max_order} (criteria: {criteria}); widen the band, raise --max-order, or check the FRFs' coherence"
     )]
-    NoStablePole { lo_hz: f64, hi_hz: f64, max_order: usize, criteria: String },
+    NoStablePole {
+        /// Lower edge of the band, Hz.
+        lo_hz: f64,
+        /// Upper edge, Hz.
+        hi_hz: f64,
+        /// The highest order swept.
+        max_order: usize,
+        /// The stability criteria, in words.
+        criteria: String,
+    },
     /// An impact record yields no usable hit.
     #[error("no usable hit: {0}")]
     NoUsableHit(String),

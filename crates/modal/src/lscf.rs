@@ -96,7 +96,9 @@ impl Pole {
 /// their natural frequency inside the band.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct OrderPoles {
+    /// The model order.
     pub order: usize,
+    /// Its physical poles.
     pub poles: Vec<Pole>,
 }
 

@@ -98,9 +98,13 @@ impl Stability {
 /// One point of the diagram.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct DiagramPoint {
+    /// The model order.
     pub order: usize,
+    /// The pole's natural frequency, Hz.
     pub frequency_hz: f64,
+    /// Its damping ratio.
     pub damping_ratio: f64,
+    /// Which criteria it meets against the order below.
     pub stability: Stability,
 }
 
@@ -116,8 +120,11 @@ struct Chain {
 /// The diagram: every pole of every order with its stability.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StabilisationDiagram {
+    /// The poles of every order.
     pub orders: Vec<OrderPoles>,
+    /// Every pole as a point of the diagram.
     pub points: Vec<DiagramPoint>,
+    /// The criteria the points were judged by.
     pub criteria: Criteria,
     chains: Vec<Chain>,
 }
@@ -125,6 +132,7 @@ pub struct StabilisationDiagram {
 /// A pole chosen as a mode, with what the diagram says of it.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct SelectedPole {
+    /// The pole.
     pub pole: Pole,
     /// The model order the pole was taken from.
     pub order: usize,

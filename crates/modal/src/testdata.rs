@@ -24,13 +24,17 @@ use signal::{RealFft, hamming};
 pub struct Record {
     /// Where it came from, for messages.
     pub origin: String,
+    /// Sampling rate, Hz.
     pub sample_rate_hz: f64,
     /// The force, N.
     pub force: Vec<f64>,
+    /// The force channel's name.
     pub force_name: String,
     /// Responses, all of one unit (`kind` says which).
     pub responses: Vec<Vec<f64>>,
+    /// The response channels' names.
     pub response_names: Vec<String>,
+    /// What the responses measure (displacement, velocity, acceleration).
     pub kind: FrfKind,
 }
 
@@ -39,7 +43,9 @@ pub struct Record {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Excitation {
+    /// One or more short pulses (a hammer).
     Impact,
+    /// Random, burst or swept excitation.
     Continuous,
 }
 
@@ -61,8 +67,11 @@ pub fn classify(force: &[f64]) -> Excitation {
 /// by the record's end (the usual practice; Brandt 2011, Sect. 13.7).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub enum ExpWindow {
+    /// No window.
     None,
+    /// The shortest decay that brings the most truncated response to 1 %.
     Auto,
+    /// A given time constant, s.
     TauS(f64),
 }
 
@@ -83,6 +92,7 @@ pub struct ImpactOptions {
     pub clip_run: usize,
     /// Longest record per hit, s (None: up to the next hit or the file's end).
     pub record_s: Option<f64>,
+    /// The exponential window applied to each hit's record.
     pub exponential: ExpWindow,
 }
 
@@ -102,9 +112,11 @@ impl Default for ImpactOptions {
 /// What was found of one hit, accepted or not.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Hit {
-    /// Index of the record (file) and sample where the pulse starts.
+    /// Index of the record (file) the pulse is in.
     pub record: usize,
+    /// The sample where it starts.
     pub sample: usize,
+    /// Its start time in the record, s.
     pub time_s: f64,
     /// Peak force, N, with its sign as recorded.
     pub peak_n: f64,
@@ -126,10 +138,11 @@ pub struct ImpactFrfs {
     pub coherence: Option<Vec<Vec<f64>>>,
     /// Each accepted hit's own FRF, in the order of `hits` (accepted ones).
     pub per_hit: Vec<FrfSet>,
+    /// Every pulse found, accepted or rejected, with why.
     pub hits: Vec<Hit>,
-    /// Samples per hit record, and the time constant of the exponential
-    /// window applied (None: no window).
+    /// Samples per hit record.
     pub record_samples: usize,
+    /// The time constant of the exponential window applied, s (None: no window).
     pub tau_s: Option<f64>,
     /// The band where the averaged force spectrum stays within 20 dB of its
     /// maximum (the usual limit of a hammer's useful band), Hz.
@@ -582,10 +595,15 @@ impl Default for WelchSettings {
 /// averages summed over every record.
 #[derive(Debug, Clone)]
 pub struct ContinuousFrfs {
+    /// H1 = G_fx / G_ff per output.
     pub h1: FrfSet,
+    /// H2 = G_xx / G_xf per output.
     pub h2: FrfSet,
+    /// Ordinary coherence per output and line.
     pub coherence: Vec<Vec<f64>>,
+    /// Welch segments averaged over all records.
     pub averages: usize,
+    /// Samples per segment.
     pub segment: usize,
     /// Where the force autospectrum stays within 20 dB of its maximum, Hz.
     pub force_band_hz: (f64, f64),
