@@ -5,6 +5,8 @@
 //!
 //! Takes and returns bytes and text; opens no file.
 
+#![warn(missing_docs)]
+
 pub mod frf;
 
 use std::collections::BTreeMap;
@@ -21,11 +23,13 @@ pub struct TestMeta {
     pub kind: String,
     /// Free text: the set-up (which structure, which base condition).
     pub setup: String,
+    /// Sampling rate, Hz.
     pub sample_rate_hz: f64,
     /// True for a recording produced by the emulator, not by sensors.
     pub emulated: bool,
     /// For an emulated recording: the generator and its parameters (JSON).
     pub generator: Option<String>,
+    /// For an emulated recording: the seed of its randomness.
     pub seed: Option<u64>,
 }
 
@@ -42,52 +46,188 @@ pub struct Channel {
     pub unit: String,
     /// Sensor calibration: physical units per ADC count (the resolution).
     pub calibration: f64,
+    /// The samples, in `unit`, at the test's sample rate.
     pub samples: Vec<f64>,
 }
 
+/// A test's series: what the test was, and every channel at one rate.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Recording {
+    /// What the test was.
     pub meta: TestMeta,
+    /// Its channels, all of one length.
     pub channels: Vec<Channel>,
 }
 
 /// A recording that cannot be used, with what a user needs to fix it.
 #[derive(Debug, Clone, thiserror::Error, PartialEq)]
 pub enum RecordingError {
+    /// Not a readable MCAP file.
     #[error("{origin}: not a readable MCAP file (truncated or damaged?): {message}")]
-    Mcap { origin: String, message: String },
+    Mcap {
+        /// The file.
+        origin: String,
+        /// The MCAP reader's message.
+        message: String,
+    },
+    /// The MCAP file has no `test` metadata.
     #[error("{origin}: no `test` metadata record (kind, setup, sample rate)")]
-    NoMetadata { origin: String },
+    NoMetadata {
+        /// The file.
+        origin: String,
+    },
+    /// A metadata value is missing or invalid.
     #[error("{origin}: metadata `{key}`: {reason}")]
-    BadMetadata { origin: String, key: String, reason: String },
+    BadMetadata {
+        /// The file.
+        origin: String,
+        /// The metadata key.
+        key: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A channel the analysis needs is not in the file.
     #[error("{origin}: channel `{channel}` is missing (channels present: {present})")]
-    MissingChannel { origin: String, channel: String, present: String },
+    MissingChannel {
+        /// The file.
+        origin: String,
+        /// The channel.
+        channel: String,
+        /// The channels the file has.
+        present: String,
+    },
+    /// Two channels have the same name.
     #[error("{origin}: channel `{channel}` appears twice")]
-    DuplicateChannel { origin: String, channel: String },
+    DuplicateChannel {
+        /// The file.
+        origin: String,
+        /// The channel.
+        channel: String,
+    },
+    /// A CSV channel has no unit.
     #[error(
         "{origin}: channel `{channel}` has no unit: write it in the CSV header as `{channel} [UNIT]` (for example `{channel} [N]` or `{channel} [m/s^2]`) or pass `--unit {channel}=UNIT`; accepted units: {accepted}"
     )]
-    MissingUnit { origin: String, channel: String, accepted: String },
+    MissingUnit {
+        /// The file.
+        origin: String,
+        /// The channel.
+        channel: String,
+        /// The units accepted.
+        accepted: String,
+    },
+    /// A channel's unit is given twice, differently.
     #[error("{origin}: channel `{channel}` has unit `{unit}` in the header and `{given}` from --unit: give one")]
-    UnitConflict { origin: String, channel: String, unit: String, given: String },
+    UnitConflict {
+        /// The file.
+        origin: String,
+        /// The channel.
+        channel: String,
+        /// The unit found.
+        unit: String,
+        /// The unit given on the command line.
+        given: String,
+    },
+    /// A unit that is not one of the accepted SI units.
     #[error(
         "{origin}: channel `{channel}` has unit `{unit}`, which is not one of {accepted} (SI; convert g to m/s^2 by x 9.80665)"
     )]
-    UnknownUnit { origin: String, channel: String, unit: String, accepted: String },
+    UnknownUnit {
+        /// The file.
+        origin: String,
+        /// The channel.
+        channel: String,
+        /// The unit found.
+        unit: String,
+        /// The units accepted.
+        accepted: String,
+    },
+    /// A channel in another unit than the analysis needs.
     #[error("{origin}: channel `{channel}` has unit `{unit}`, expected `{expected}`")]
-    WrongUnit { origin: String, channel: String, unit: String, expected: String },
+    WrongUnit {
+        /// The file.
+        origin: String,
+        /// The channel.
+        channel: String,
+        /// The unit found.
+        unit: String,
+        /// The unit the analysis needs.
+        expected: String,
+    },
+    /// A sample that is not a finite number.
     #[error("{origin}: channel `{channel}`, sample {index} (t = {time_s} s): {value} is not a finite number")]
-    NotFinite { origin: String, channel: String, index: usize, time_s: f64, value: String },
+    NotFinite {
+        /// The file.
+        origin: String,
+        /// The channel.
+        channel: String,
+        /// The sample (or message) index, 0-based.
+        index: usize,
+        /// Its time, s.
+        time_s: f64,
+        /// The value as written.
+        value: String,
+    },
+    /// Timestamps that do not increase.
     #[error("{origin}: channel `{channel}`, sample {index}: time {time_s} s does not follow {previous_s} s")]
-    NonMonotonic { origin: String, channel: String, index: usize, time_s: f64, previous_s: f64 },
+    NonMonotonic {
+        /// The file.
+        origin: String,
+        /// The channel.
+        channel: String,
+        /// The sample (or message) index, 0-based.
+        index: usize,
+        /// Its time, s.
+        time_s: f64,
+        /// The time before it, s.
+        previous_s: f64,
+    },
+    /// Timestamps that disagree with the sample rate.
     #[error("{origin}: channel `{channel}`: the timestamps give {found_hz} Hz, the metadata says {expected_hz} Hz")]
-    RateMismatch { origin: String, channel: String, expected_hz: f64, found_hz: f64 },
+    RateMismatch {
+        /// The file.
+        origin: String,
+        /// The channel.
+        channel: String,
+        /// The metadata's rate, Hz.
+        expected_hz: f64,
+        /// The timestamps' rate, Hz.
+        found_hz: f64,
+    },
+    /// Channels of different lengths.
     #[error("{origin}: channel `{channel}` has {found} samples, the others {expected}")]
-    LengthMismatch { origin: String, channel: String, expected: usize, found: usize },
+    LengthMismatch {
+        /// The file.
+        origin: String,
+        /// The channel.
+        channel: String,
+        /// The other channels' length.
+        expected: usize,
+        /// This channel's length.
+        found: usize,
+    },
+    /// A CSV line that cannot be read.
     #[error("{origin}, line {line}: {reason}")]
-    Csv { origin: String, line: usize, reason: String },
+    Csv {
+        /// The file.
+        origin: String,
+        /// The line, 1-based.
+        line: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// An MCAP message that cannot be decoded.
     #[error("{origin}, channel `{channel}`, message {index}: {reason}")]
-    BadMessage { origin: String, channel: String, index: usize, reason: String },
+    BadMessage {
+        /// The file.
+        origin: String,
+        /// The channel.
+        channel: String,
+        /// The sample (or message) index, 0-based.
+        index: usize,
+        /// What is wrong.
+        reason: String,
+    },
 }
 
 /// The unit rule of CSV files: a channel's unit comes from its header
@@ -216,6 +356,7 @@ pub fn samples_per_message(sample_rate_hz: f64) -> usize {
 }
 
 impl Recording {
+    /// The channel `name`; an error naming `origin` and the channels present.
     pub fn channel(&self, name: &str, origin: &str) -> Result<&Channel, RecordingError> {
         self.channels.iter().find(|c| c.name == name).ok_or_else(|| RecordingError::MissingChannel {
             origin: origin.into(),
@@ -243,10 +384,12 @@ impl Recording {
         i as f64 / self.meta.sample_rate_hz
     }
 
+    /// Samples per channel.
     pub fn len(&self) -> usize {
         self.channels.first().map_or(0, |c| c.samples.len())
     }
 
+    /// Whether the recording holds no sample.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
