@@ -112,16 +112,25 @@ impl IdentifyCmd {
 /// What the command line asks for.
 #[derive(Debug, Clone, Default)]
 pub struct IdentifyArgs {
+    /// The recordings or FRF files.
     pub files: Vec<PathBuf>,
+    /// The force channel (default: the one channel in N).
     pub force: Option<String>,
+    /// The band to fit, Hz (default: the force's useful band, within 20 dB of its peak, or the whole file of measured FRFs).
     pub band_hz: Option<(f64, f64)>,
+    /// How many modes (default: every chain that meets the criteria).
     pub modes: Option<usize>,
+    /// The highest model order (default: what the lines determine).
     pub max_order: Option<usize>,
     /// `(channel, unit)` for CSV channels whose header carries no unit.
     pub units: Vec<(String, String)>,
+    /// Each file adds its own FRFs (a roving test) instead of being averaged.
     pub roving: bool,
+    /// Impact or continuous (default: judged from the force).
     pub excitation: Option<Excitation>,
+    /// The exponential window of impact records.
     pub exponential: Option<ExpWindow>,
+    /// Write the analysis as JSON here.
     pub json: Option<PathBuf>,
     /// Write PREFIX-stabilisation.{svg,csv} and PREFIX-synthesis.{svg,csv}.
     pub plots: Option<PathBuf>,
@@ -167,21 +176,30 @@ pub fn parse_exp_window(s: &str) -> anyhow::Result<ExpWindow> {
 /// One mode as the table and the JSON show it.
 #[derive(Debug, Clone, Serialize)]
 pub struct ModeRow {
+    /// Mode number, 1 for the lowest.
     pub mode: usize,
+    /// Natural frequency, Hz.
     pub frequency_hz: f64,
+    /// Damping ratio, % of critical.
     pub damping_percent: f64,
     /// Standard deviation over the hits (impact) or files (averaged FRF or
     /// continuous tests) where more than one estimate exists.
     pub frequency_sd_hz: Option<f64>,
+    /// Its standard deviation over hits or files, %.
     pub damping_sd_percent: Option<f64>,
     /// Hits or files whose own FRFs showed this mode, of those analysed.
     pub estimates: Option<(usize, usize)>,
+    /// Modal phase collinearity, 0-1.
     pub mpc: f64,
+    /// Mean phase deviation, degrees.
     pub mpd_deg: f64,
+    /// Share of the synthesised FRFs' energy it carries.
     pub contribution: f64,
     /// Share of the synthesis near the mode's resonance that it carries.
     pub local_share: f64,
+    /// Stable links of its chain in the stabilisation diagram.
     pub stable_links: usize,
+    /// The model order it was taken from.
     pub order: usize,
     /// Shape per output (normalised complex residue): (channel, re, im).
     pub shape: Vec<(String, f64, f64)>,
@@ -190,22 +208,35 @@ pub struct ModeRow {
 /// Everything an identification run produced.
 #[derive(Debug, Clone, Serialize)]
 pub struct Analysis {
+    /// The files analysed.
     pub files: Vec<String>,
+    /// Whether any of them is an EMULATED recording.
     pub emulated: bool,
+    /// The estimator, in words.
     pub method: String,
+    /// Impact or continuous.
     pub excitation: String,
+    /// Receptance, mobility or accelerance.
     pub frf_kind: FrfKind,
+    /// The band fitted, Hz.
     pub band_hz: (f64, f64),
     /// Exponential window time constant (s) and its added damping at each
     /// mode (percent), taken off the results.
     pub exponential_tau_s: Option<f64>,
+    /// The hits found (impact tests), accepted or rejected.
     pub hits: Vec<Hit>,
+    /// The estimator's statistics.
     pub estimator: modal::identify::EstimatorStats,
+    /// The stabilisation criteria, in words.
     pub criteria: String,
+    /// The modes.
     pub modes: Vec<ModeRow>,
+    /// What the user should know.
     pub warnings: Vec<String>,
+    /// The modal model (not in the JSON).
     #[serde(skip)]
     pub model: Option<ModalModel>,
+    /// The FRFs fitted (not in the JSON).
     #[serde(skip)]
     pub frfs: Option<FrfSet>,
 }
@@ -220,7 +251,9 @@ fn display(p: &Path) -> String {
 /// A loaded input file.
 #[derive(Clone)]
 pub enum Loaded {
+    /// Time series with a force channel.
     Series(Recording),
+    /// Measured FRFs.
     Frf(FrfSet),
 }
 
@@ -717,6 +750,7 @@ pub fn print(a: &Analysis) {
     }
 }
 
+/// Analyses the files of `args`, prints the modes and writes what `args` asks for.
 pub fn run(args: &IdentifyArgs) -> anyhow::Result<()> {
     let a = analyse(args)?;
     print(&a);

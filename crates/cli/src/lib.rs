@@ -16,6 +16,8 @@
 //!   (over `uncertainty`);
 //! - [`io`]: the one place files are read and written (atomically).
 
+#![warn(missing_docs)]
+
 pub mod identify;
 pub mod io;
 pub mod propagate;

@@ -12,7 +12,9 @@ use crate::io;
 
 /// Everything a simulation or a study needs from the two files.
 pub struct Setup {
+    /// The building file as parsed.
     pub building_file: BuildingFile,
+    /// The bearing file as parsed.
     pub bearing_file: BearingFile,
     /// The frame, its fixed-base modes and damping.
     pub building: Building,

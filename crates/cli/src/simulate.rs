@@ -64,12 +64,19 @@ pub struct SimulateCmd {
 /// What a simulation produced, as its JSON shows it.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
+    /// Number of storeys.
     pub storeys: usize,
+    /// The fixed-base sway frequencies, Hz.
     pub fixed_base_frequencies_hz: Vec<f64>,
+    /// Whether the frame stood on bearings.
     pub on_bearings: bool,
+    /// The bearing, if it did.
     pub bearing: Option<bearing::BearingParams>,
+    /// The excitation, in words.
     pub excitation: String,
+    /// Duration simulated, s.
     pub duration_s: f64,
+    /// The peak responses.
     pub peaks: study::Peaks,
 }
 
