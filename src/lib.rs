@@ -19,7 +19,12 @@
 //! - [`lab`]: the emulator of the laboratory tests;
 //! - [`params`]: the parameter files of `data/` and the readings of the
 //!   paper's ambiguous parameters;
-//! - [`ledger`]: published values, tolerances and verdicts.
+//! - [`ledger`]: published values, tolerances and verdicts;
+//! - [`uncertainty`]: how much of a study is inside its inputs' uncertainty:
+//!   uncertain parameters of the input files, Sobol samples, propagation in
+//!   shards, percentile bands, sensitivities.
+
+#![warn(missing_docs)]
 
 pub use bearing;
 pub use dynamics;
