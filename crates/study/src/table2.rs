@@ -189,6 +189,58 @@ fn compute_variants(
     Ok(Results { variants, fixed, isolated, pgd_m, dampings })
 }
 
+/// The study's results `res` with every design's friction laws replaced by
+/// `friction` (rolling, sliding), rerunning only the runs that change: a
+/// design's runs change when its rolling law changes, or its sliding law
+/// where it has a sliding force. `designs` and `records` are those `res`
+/// was computed with.
+pub fn with_friction(
+    building: &model::Building,
+    designs: &[BearingParams],
+    records: &[Vec<motion::Record>],
+    res: &Results,
+    friction: (bearing::FrictionModel, bearing::FrictionModel),
+    tol: &Tolerances,
+) -> Result<Results, StudyError> {
+    let mut alt = res.clone();
+    let changed: Vec<usize> = (0..designs.len())
+        .filter(|d| {
+            let b = &designs[*d];
+            friction.0 != b.friction || (friction.1 != b.sliding_friction && b.sliding_force_n > 0.0)
+        })
+        .collect();
+    let disc = Discretisation::Levels;
+    let structures: Vec<Vec<Structure>> = changed
+        .iter()
+        .map(|d| {
+            let b = BearingParams { friction: friction.0, sliding_friction: friction.1, ..designs[*d] };
+            res.dampings.iter().map(|r| building.on_bearings(b, *r, disc)).collect::<Result<Vec<_>, _>>()
+        })
+        .collect::<Result<_, _>>()?;
+    let mut jobs = Vec::new();
+    for per_damping in &structures {
+        for s in per_damping {
+            for v in &res.variants {
+                let rec = &records[v.record][v.component];
+                jobs.push(Job { structure: s, dt_s: rec.dt_s / v.factor, accel_m_s2: &rec.accel_m_s2 });
+            }
+        }
+    }
+    let mut peaks = run_all(&jobs, tol).into_iter();
+    for d in &changed {
+        for di in 0..res.dampings.len() {
+            for vi in 0..res.variants.len() {
+                alt.isolated[*d][di][vi] = peaks.next().expect("one result per job").map_err(|e| StudyError::Run {
+                    record: format!("record {}", res.variants[vi].record + 1),
+                    design: format!("design {}", d + 1),
+                    reason: e.to_string(),
+                })?;
+            }
+        }
+    }
+    Ok(alt)
+}
+
 /// The 162 cells of Table 2 (any number, for another study file) under
 /// one combination of readings, by ledger id `table2/<design>/eq<n>/<row>`.
 pub fn cells(study: &StudyFile, res: &Results, readings: &StudyReadings) -> BTreeMap<String, f64> {
@@ -389,6 +441,67 @@ mod tests {
             shear: ShearReading::Elastic,
             damping: IsolatedDamping::RayleighWhole,
         }
+    }
+
+    /// A two-storey frame on bearings (a design without and one with a
+    /// sliding device) and one short record of two components.
+    fn small_study() -> (model::Building, Vec<BearingParams>, Vec<Vec<motion::Record>>) {
+        use frame::{ColumnMass, ColumnSection, FrameSpec, LevelRestraint, Rayleigh};
+        let spec = FrameSpec {
+            storey_heights_m: vec![0.2, 0.2],
+            floor_masses_kg: vec![1.5, 1.0],
+            base_mass_kg: 2.0,
+            column: ColumnSection { e_pa: 65e9, i_m4: 2e-10, a_m2: 2.5e-4, mass_per_length_kg_m: 0.45 },
+            restraint: LevelRestraint::Grounded { k_nm_per_rad: 7.5e4 },
+            column_mass: ColumnMass::Lumped,
+            elements_per_storey: 2,
+        };
+        let b = model::Building::new(spec, |w| Rayleigh::from_anchors(w[0], 0.006, w[1], 0.005).map_err(Into::into))
+            .unwrap();
+        let bearing = BearingParams {
+            theta_rad: 5f64.to_radians(),
+            mu_r: 0.0054,
+            sliding_force_n: 0.0,
+            d_m: 1.2e-3,
+            carried_mass_kg: b.total_mass_kg,
+            friction: bearing::FrictionModel::PreSlip,
+            sliding_friction: bearing::FrictionModel::VelocityThreshold,
+        };
+        let device = BearingParams { sliding_force_n: 0.8, ..bearing };
+        let rec = |k: f64| motion::Record {
+            description: "synthetic".into(),
+            dt_s: 0.01,
+            accel_m_s2: (0..300).map(|i| 2.5 * (i as f64 * 0.02 * k).sin() * (-(i as f64) / 150.0).exp()).collect(),
+        };
+        (b, vec![bearing, device], vec![vec![rec(5.0), rec(7.0)]])
+    }
+
+    #[test]
+    fn with_friction_reruns_only_what_the_laws_change() {
+        use bearing::FrictionModel::{PreSlip, VelocityThreshold};
+        let (b, designs, records) = small_study();
+        let readings =
+            StudyReadings { components: vec![1], compression_factor: 2.0, compression_candidates: vec![2.0], ..base() };
+        let tol = Tolerances::default();
+        let res = compute_for(&b, &designs, &records, &readings, &tol).unwrap();
+        // The laws the designs already have: nothing changes.
+        let same = with_friction(&b, &designs, &records, &res, (PreSlip, VelocityThreshold), &tol).unwrap();
+        assert_eq!(same.isolated, res.isolated);
+        // Another sliding law: only the design with a device changes.
+        let sliding = with_friction(&b, &designs, &records, &res, (PreSlip, PreSlip), &tol).unwrap();
+        assert_eq!(sliding.isolated[0], res.isolated[0]);
+        assert_ne!(sliding.isolated[1], res.isolated[1]);
+        // Another rolling law: both change, and each equals a fresh run.
+        let rolling =
+            with_friction(&b, &designs, &records, &res, (VelocityThreshold, VelocityThreshold), &tol).unwrap();
+        let fresh_designs: Vec<BearingParams> = designs
+            .iter()
+            .map(|d| BearingParams { friction: VelocityThreshold, sliding_friction: VelocityThreshold, ..*d })
+            .collect();
+        let fresh = compute_for(&b, &fresh_designs, &records, &readings, &tol).unwrap();
+        assert_eq!(rolling.isolated, fresh.isolated);
+        assert_ne!(rolling.isolated[0], res.isolated[0]);
+        assert_eq!(rolling.fixed, res.fixed, "the fixed base has no bearing");
     }
 
     #[test]

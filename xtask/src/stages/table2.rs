@@ -410,8 +410,8 @@ fn friction_law_readings(inputs: &Inputs, res: &Results, chosen: &StudyReadings)
     use bearing::FrictionModel::{PreSlip, VelocityThreshold};
     let readings = &inputs.bearing().readings;
     let chosen_pair = (readings.friction, readings.sliding_friction);
-    let (spec, ray) = frame_and_damping(inputs)?;
     let designs = design_bearings(inputs)?;
+    let bearings: Vec<BearingParams> = designs.iter().map(|d| d.2).collect();
     let tol = study_tolerances(inputs);
     let published = |id: &str| inputs.ledger().get(id).map_or(f64::NAN, |e| e.published);
     let device_keys: Vec<&str> = designs.iter().filter(|d| d.2.sliding_force_n > 0.0).map(|d| d.0.as_str()).collect();
@@ -420,39 +420,7 @@ fn friction_law_readings(inputs: &Inputs, res: &Results, chosen: &StudyReadings)
     let mut rows = Vec::new();
     let mut scores = Vec::new();
     for pair in [(PreSlip, PreSlip), (PreSlip, VelocityThreshold), (VelocityThreshold, VelocityThreshold)] {
-        let mut alt = res.clone();
-        // A design's runs change when its rolling law changes, or its sliding
-        // law where it has a sliding force.
-        let changed: Vec<usize> = (0..designs.len())
-            .filter(|d| pair.0 != chosen_pair.0 || (pair.1 != chosen_pair.1 && designs[*d].2.sliding_force_n > 0.0))
-            .collect();
-        let structures: Vec<Vec<Structure>> = changed
-            .iter()
-            .map(|d| {
-                let b = BearingParams { friction: pair.0, sliding_friction: pair.1, ..designs[*d].2 };
-                res.dampings
-                    .iter()
-                    .map(|r| on_bearings(&spec, &ray, *r, b, Discretisation::Levels))
-                    .collect::<Result<Vec<_>, _>>()
-            })
-            .collect::<Result<_, _>>()?;
-        let mut jobs = Vec::new();
-        for per_damping in &structures {
-            for s in per_damping {
-                for v in &res.variants {
-                    let rec = &inputs.records()[v.record][v.component];
-                    jobs.push(Job { structure: s, dt_s: rec.dt_s / v.factor, accel_m_s2: &rec.accel_m_s2 });
-                }
-            }
-        }
-        let mut peaks = run_all(&jobs, &tol).into_iter();
-        for d in &changed {
-            for di in 0..res.dampings.len() {
-                for vi in 0..res.variants.len() {
-                    alt.isolated[*d][di][vi] = peaks.next().expect("one result per job")?;
-                }
-            }
-        }
+        let alt = study::table2::with_friction(inputs.model(), &bearings, inputs.records(), res, pair, &tol)?;
         let c = cells(inputs, &alt, chosen);
         let all = rms_log(inputs, &c, &|_| true);
         let device = rms_log(inputs, &c, &on_device);
