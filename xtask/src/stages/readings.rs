@@ -32,17 +32,22 @@ struct Candidate {
     t2_best: (f64, params::study::StudyReadings),
     /// Table 2 score at the study readings of data/study.toml.
     t2_chosen: f64,
+    /// How many Table 2 cells the scores are over.
+    t2_cells: usize,
 }
 
 impl Candidate {
-    fn t2_logs_sq_sum(score: f64) -> f64 {
-        score * score * 162.0
+    /// rms of ln(ours / published) over Table 1's numerical values.
+    fn t1_rms(&self) -> f64 {
+        (self.t1_logs.iter().map(|l| l * l).sum::<f64>() / self.t1_logs.len() as f64).sqrt()
     }
 
-    /// rms of ln(ours / published) over Table 1's 8 and Table 2's 162 numbers.
-    fn joint(&self, t2: f64) -> f64 {
+    /// rms of ln(ours / published) over Table 1's values and the Table 2
+    /// cells at the candidate's best study readings, each number once.
+    fn joint(&self) -> f64 {
         let t1: f64 = self.t1_logs.iter().map(|l| l * l).sum();
-        ((t1 + Self::t2_logs_sq_sum(t2)) / (self.t1_logs.len() as f64 + 162.0)).sqrt()
+        let t2 = self.t2_best.0 * self.t2_best.0 * self.t2_cells as f64;
+        ((t1 + t2) / (self.t1_logs.len() + self.t2_cells) as f64).sqrt()
     }
 }
 
@@ -114,6 +119,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             zeta_pp: zs,
             t1_logs: logs,
             t2_chosen: score(study_readings),
+            t2_cells: study::table2::cells(inputs.study(), &res, study_readings).len(),
             t2_best: best,
         });
     }
@@ -124,7 +130,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let joint = (0..candidates.len())
         .min_by(|a, b| {
             let (ca, cb) = (&candidates[*a], &candidates[*b]);
-            ca.joint(ca.t2_best.0).total_cmp(&cb.joint(cb.t2_best.0))
+            ca.joint().total_cmp(&cb.joint())
         })
         .expect("the chosen reading is a candidate");
     let rows = candidates
@@ -142,32 +148,32 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                 mark.to_string(),
                 format!("{:.3}", c.freq_pct),
                 format!("{:.3}", c.zeta_pp),
-                format!("{:.4}", (c.t1_logs.iter().map(|l| l * l).sum::<f64>() / c.t1_logs.len() as f64).sqrt()),
+                format!("{:.4}", c.t1_rms()),
                 format!("{:.4}", c.t2_chosen),
                 format!("{:.4}", c.t2_best.0),
                 label(&c.t2_best.1),
-                format!("{:.4}", c.joint(c.t2_best.0)),
+                format!("{:.4}", c.joint()),
             ]
         })
         .collect();
+    let (n1, n2) = (candidates[stage].t1_logs.len(), candidates[stage].t2_cells);
     let table = Table {
         name: "readings-joint".into(),
         caption: format!(
-            "The frame readings within the Table 1 margins of the best ({FREQUENCY_MARGIN_PP} pp on the frequency score, {DAMPING_MARGIN_PP} pp on the damping score), each with the whole study ({} combinations of the study readings) run on its frame: scores on Table 1, on Table 2, and jointly (rms of ln(ours / published) over the 8 numerical values of Table 1 and the 162 cells of Table 2, each number once)",
+            "The frame readings within the Table 1 margins of the best ({FREQUENCY_MARGIN_PP} pp on the frequency score, {DAMPING_MARGIN_PP} pp on the damping score), each with the whole study ({} combinations of the study readings) run on its frame: scores on Table 1, on Table 2, and jointly (rms of ln(ours / published) over the {n1} numerical values of Table 1 and the {n2} cells of Table 2, each number once)",
             combos.len()
         ),
         header: [
-            "frame reading / Rayleigh anchors",
-            "",
-            "Table 1: rms f error (%)",
-            "Table 1: max zeta error (pp)",
-            "Table 1: rms ln (8)",
-            "Table 2: rms ln, study readings of data/study.toml",
-            "Table 2: rms ln, best study readings",
-            "best study readings",
-            "joint rms ln (170)",
+            "frame reading / Rayleigh anchors".into(),
+            String::new(),
+            "Table 1: rms f error (%)".into(),
+            "Table 1: max zeta error (pp)".into(),
+            format!("Table 1: rms ln ({n1})"),
+            "Table 2: rms ln, study readings of data/study.toml".into(),
+            "Table 2: rms ln, best study readings".into(),
+            "best study readings".into(),
+            format!("joint rms ln ({})", n1 + n2),
         ]
-        .map(String::from)
         .to_vec(),
         rows,
         shown_rows: 0,
@@ -184,15 +190,15 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             combos.len(),
             s.readings.label(),
             s.readings.rayleigh.label(),
-            (s.t1_logs.iter().map(|l| l * l).sum::<f64>() / s.t1_logs.len() as f64).sqrt(),
+            s.t1_rms(),
             s.t2_best.0,
-            s.joint(s.t2_best.0),
+            s.joint(),
             j.readings.label(),
             j.readings.rayleigh.label(),
             label(&j.t2_best.1),
-            (j.t1_logs.iter().map(|l| l * l).sum::<f64>() / j.t1_logs.len() as f64).sqrt(),
+            j.t1_rms(),
             j.t2_best.0,
-            j.joint(j.t2_best.0)
+            j.joint()
         ),
         format!(
             "The rule: the stage-by-stage choice is used. The frame is identified from the fixed-base tests, as the paper did, before the isolated study is run on it; choosing the frame's readings on Table 2 would fit the frame to peaks that the uncertainty section shows to be ill-conditioned (single theta = 5 deg cells move by tens of percent under the frame parameters' own spreads). The joint optimum's gain on Table 2, {:.4}, is below {rounding:.4}, the rms of ln(ours / published) that rounding the published cells to 0.01 alone makes: Table 2 does not tell the two apart, so the joint optimum is reported, never used, and the uncertainty section draws the readings within the margins as alternatives. tests/readings.rs fails when data/building.toml does not hold Table 1's best frame reading and Rayleigh anchors, and the Table 2 stage fails when data/study.toml does not hold the best study readings.",
@@ -203,9 +209,10 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         anchor: SECTION.into(),
         title: "Readings scored jointly on Tables 1 and 2".into(),
         status: format!(
-            "stage by stage {:.4}, joint optimum {:.4} (rms ln over 170 published numbers)",
-            s.joint(s.t2_best.0),
-            j.joint(j.t2_best.0)
+            "stage by stage {:.4}, joint optimum {:.4} (rms ln over {} published numbers)",
+            s.joint(),
+            j.joint(),
+            n1 + n2
         ),
         paragraphs,
         figures: vec![],

@@ -65,7 +65,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let origin = paths::shown(&paths::data(UNCERTAINTY_FILE));
     let prop = propagation(inputs, (&origin, &text));
     let spec = prop.spec(Set::All)?;
-    let e_note = e_spread_check(inputs, &spec, &prop)?;
+    let e_note = e_spread_check(inputs, &spec, &prop, &origin)?;
     let runs = [Set::Parameters, Set::All].map(|set| prop.run(set, None, Shard::WHOLE));
     let [params_run, all_run] = runs;
     let (params_run, all_run) = (params_run?, all_run?);
@@ -241,7 +241,7 @@ fn nominal_matches_table2(
 /// (E moved by 1 % through the file, the frame rebuilt), and the file's
 /// spread must agree with it to 5 % (a model change must be carried into
 /// the file). Table 1's spread is compared against, not fed into anything.
-fn e_spread_check(inputs: &Inputs, spec: &Spec, prop: &StudyPropagation) -> anyhow::Result<String> {
+fn e_spread_check(inputs: &Inputs, spec: &Spec, prop: &StudyPropagation, origin: &str) -> anyhow::Result<String> {
     const TARGET: &str = "building:frame.elasticity_modulus";
     let Some(p) = spec.parameters.iter().find(|p| p.target == TARGET) else {
         return Ok(format!("{TARGET} is not among the uncertain parameters."));
@@ -262,12 +262,12 @@ fn e_spread_check(inputs: &Inputs, spec: &Spec, prop: &StudyPropagation) -> anyh
     let implied = e * (f_sd / f_exp) / sens;
     anyhow::ensure!(
         (std / implied - 1.0).abs() <= 0.05,
-        "data/uncertainty.toml: {} has std {std} {}, but Table 1's f1 spread ({f_sd} of {f_exp} Hz) through the model's d ln f1 / d ln E = {sens:.3} implies {implied:.3}: update the file",
+        "{origin}: {} has std {std} {}, but Table 1's f1 spread ({f_sd} of {f_exp} Hz) through the model's d ln f1 / d ln E = {sens:.3} implies {implied:.3}: update the file",
         p.name,
         p.unit.as_deref().unwrap_or("")
     );
     Ok(format!(
-        "The spread of E: the model's sensitivity d ln f1 / d ln E is {sens:.3} (E moved by 1 % in the file and the frame rebuilt); Table 1's f1 spread, {f_sd} Hz of {f_exp} Hz, then implies a standard deviation of {implied:.3} GPa, and data/uncertainty.toml has {std} GPa (checked to 5 % on every run)."
+        "The spread of E: the model's sensitivity d ln f1 / d ln E is {sens:.3} (E moved by 1 % in the file and the frame rebuilt); Table 1's f1 spread, {f_sd} Hz of {f_exp} Hz, then implies a standard deviation of {implied:.3} GPa, and {origin} has {std} GPa (checked to 5 % on every run)."
     ))
 }
 
@@ -304,14 +304,18 @@ fn claims_table(inputs: &Inputs, params_run: &Run, all_run: &Run) -> anyhow::Res
     let storeys = inputs.model().storeys();
     let n_eq: usize = inputs.study().record.iter().map(|r| r.earthquakes.len()).sum();
     let per_sample = |run: &Run| -> Vec<study::table2::Claims> {
-        let ids = cell_ids(run);
+        // Each cell's position among the outputs, found once for all cases.
+        let cols: Vec<(&str, usize)> = run
+            .outputs
+            .iter()
+            .enumerate()
+            .filter(|(_, o)| o.starts_with("table2/"))
+            .map(|(j, o)| (o.as_str(), j))
+            .collect();
         run.cases
             .iter()
             .map(|c| {
-                let cells: BTreeMap<String, f64> = ids
-                    .iter()
-                    .map(|id| (id.to_string(), c.values[run.outputs.iter().position(|o| o == id).expect("listed")]))
-                    .collect();
+                let cells: BTreeMap<String, f64> = cols.iter().map(|(id, j)| (id.to_string(), c.values[*j])).collect();
                 study::table2::Claims::of(&cells, storeys, n_eq)
             })
             .collect()
