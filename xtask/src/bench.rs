@@ -14,11 +14,10 @@ use dynamics::building::Discretisation;
 use dynamics::{GroundMotion, Method, simulate};
 use params::bearing::si;
 
-use crate::inputs::Inputs;
-use crate::stages::{bearing::tolerances, common::sample_times, identify, isolated, table2};
 use crate::{output, paths, provenance};
+use pipeline::stages::{bearing::tolerances, common::sample_times, identify, isolated, table2};
 
-pub use crate::stages::performance::{PERFORMANCE_FILE, PeerTiming, Performance, Timing};
+pub use pipeline::stages::performance::{PERFORMANCE_FILE, PeerTiming, Performance, Timing};
 
 fn median_ms(runs: usize, mut f: impl FnMut() -> anyhow::Result<()>) -> anyhow::Result<(f64, f64)> {
     let mut t = Vec::with_capacity(runs);
@@ -39,7 +38,7 @@ pub struct Options<'a> {
 
 pub fn run(opts: &Options) -> anyhow::Result<()> {
     let want = |name: &str| opts.only.is_none_or(|o| o.split(',').any(|x| x == name));
-    let inputs = Inputs::load()?;
+    let inputs = crate::inputs::load()?;
     let runs = opts.runs.max(1);
     let few = runs.min(3);
     println!("benchmark (median and best of up to {runs} runs, dev profile)");
@@ -103,7 +102,7 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
     }
 
     if want("frf") {
-        let rec = crate::inputs::load_recording("impact.mcap")?;
+        let rec = inputs.recording("impact.mcap")?;
         let force = &rec.channel_in("hammer_force", "N", "data/lab/impact.mcap")?.samples;
         let resp = &rec.channel_in("floor4_accel", "m/s^2", "data/lab/impact.mcap")?.samples;
         let fs = rec.meta.sample_rate_hz;
@@ -212,9 +211,9 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
         // 256 samples of all the uncertain inputs, each the fixed-base
         // model and the whole Table 2: the target is 60 s. One run:
         // it is long enough that its noise is small against its length.
-        let text = paths::read_data(crate::stages::uncertainty::UNCERTAINTY_FILE)?;
-        let origin = paths::shown(&paths::data(crate::stages::uncertainty::UNCERTAINTY_FILE));
-        let prop = crate::stages::uncertainty::propagation(&inputs, (&origin, &text));
+        let text = paths::read_data(pipeline::stages::uncertainty::UNCERTAINTY_FILE)?;
+        let origin = paths::shown(&paths::data(pipeline::stages::uncertainty::UNCERTAINTY_FILE));
+        let prop = pipeline::stages::uncertainty::propagation(&inputs, (&origin, &text));
         let samples = 256;
         let (m, best) = median_ms(1, || {
             prop.run(uncertainty::Set::All, Some(samples), uncertainty::Shard::WHOLE)?;
@@ -254,7 +253,7 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
             Ok(())
         })?;
         let _ = std::fs::remove_dir_all(&scratch);
-        push(Timing { name: "reproduce".into(), what: "a full `cargo xtask reproduce --force` (every stage recomputed, figures and report rendered) from a warm build".into(), runs: few, median_ms: m, best_ms: best, detail: format!("{} stages", crate::stages::ALL.len()), target_ms: None, peer: None });
+        push(Timing { name: "reproduce".into(), what: "a full `cargo xtask reproduce --force` (every stage recomputed, figures and report rendered) from a warm build".into(), runs: few, median_ms: m, best_ms: best, detail: format!("{} stages", pipeline::stages::ALL.len()), target_ms: None, peer: None });
     }
 
     if opts.record {

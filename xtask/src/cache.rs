@@ -16,8 +16,8 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use crate::provenance::{InputFile, hex};
-use crate::stages::common::StageOutput;
 use crate::{output, paths};
+use pipeline::stages::common::StageOutput;
 
 /// What a stage's result is keyed on.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]

@@ -8,8 +8,8 @@ use params::bearing::si;
 use params::lab::EmulatorFile;
 use recording::Recording;
 
-use crate::inputs::Inputs;
 use crate::{output, paths};
+use pipeline::Inputs;
 
 /// Every emulated recording, by its file name under data/lab/.
 pub fn recordings(inputs: &Inputs, e: &EmulatorFile) -> anyhow::Result<Vec<(&'static str, Recording)>> {
@@ -79,8 +79,8 @@ pub fn recordings(inputs: &Inputs, e: &EmulatorFile) -> anyhow::Result<Vec<(&'st
 /// simulated with the parameters of data/bearing.toml (the paper's values)
 /// and read through the emulated sensors.
 fn bearing_tests(inputs: &Inputs, sensors: &SensorSpec) -> anyhow::Result<Vec<(&'static str, Recording)>> {
-    use crate::stages::{bearing::single_bearing, bearing::tolerances, isolated};
     use lab::tests_of_bearing::{Measured, Sensor, dynamic_test, force_displacement_test};
+    use pipeline::stages::{bearing::single_bearing, bearing::tolerances, isolated};
     let bf = &inputs.bearing();
     let b = bf.characterisation_bearing(&bf.readings)?;
     let fs = 500.0;
@@ -209,8 +209,8 @@ fn bearing_tests(inputs: &Inputs, sensors: &SensorSpec) -> anyhow::Result<Vec<(&
 }
 
 pub fn run(check: bool) -> anyhow::Result<()> {
-    let inputs = Inputs::load()?;
-    let e = crate::inputs::load_emulator()?;
+    let inputs = crate::inputs::load()?;
+    let e = inputs.emulator()?;
     let mut stale = Vec::new();
     for (name, rec) in recordings(&inputs, &e)? {
         let bytes = rec.to_mcap()?;

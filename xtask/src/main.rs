@@ -9,7 +9,6 @@ mod output;
 mod paths;
 mod provenance;
 mod reproduce;
-mod stages;
 
 use clap::{Parser, Subcommand};
 

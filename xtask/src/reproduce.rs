@@ -7,8 +7,7 @@ use std::time::Instant;
 use anyhow::Context;
 use ledger::Verdict;
 
-use crate::inputs::Inputs;
-use crate::{cache, output, paths, provenance, stages};
+use crate::{cache, output, paths, provenance};
 
 pub struct Options {
     pub check: bool,
@@ -24,7 +23,7 @@ pub struct Options {
 }
 
 pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
-    let inputs = Inputs::load()?;
+    let inputs = crate::inputs::load()?;
     let code = provenance::code_version()?;
     let mut sections = Vec::new();
     let mut reproduced = Vec::new();
@@ -35,8 +34,8 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
     });
     let mut manifest = provenance::Manifest { code_version: code.clone(), readings, stages: Vec::new() };
     let cache_dir = opts.cache_dir.clone().unwrap_or_else(cache::default_dir);
-    let bar = progress_bar(stages::ALL.len(), opts.quiet);
-    for stage in stages::ALL {
+    let bar = progress_bar(pipeline::stages::ALL.len(), opts.quiet);
+    for stage in pipeline::stages::ALL {
         bar.set_message(format!("stage {}", stage.name));
         let t0 = Instant::now();
         let decision = if opts.force {
@@ -59,7 +58,7 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
             }
         };
         let line = format!(
-            "Provenance: stage `{}` (xtask/src/stages/{}.rs), code version {code}; inputs: {}. Machine-readable, with the chosen readings and the solver statistics of each simulation: report/manifest.json.",
+            "Provenance: stage `{}` (crates/pipeline/src/stages/{}.rs), code version {code}; inputs: {}. Machine-readable, with the chosen readings and the solver statistics of each simulation: report/manifest.json.",
             stage.name,
             stage.name,
             if files.is_empty() {
@@ -86,7 +85,7 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
         }
         manifest.stages.push(provenance::StageProvenance {
             stage: stage.name.into(),
-            code: format!("xtask/src/stages/{}.rs", stage.name),
+            code: format!("crates/pipeline/src/stages/{}.rs", stage.name),
             inputs: files,
             sections: out.sections.iter().map(|s| s.anchor.clone()).collect(),
             figures: out
@@ -98,7 +97,9 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
                 .sections
                 .iter()
                 .flat_map(|s| s.tables.iter())
-                .filter(|t| t.header.iter().map(String::as_str).eq(stages::common::STATS_HEADER.iter().copied()))
+                .filter(|t| {
+                    t.header.iter().map(String::as_str).eq(pipeline::stages::common::STATS_HEADER.iter().copied())
+                })
                 .flat_map(|t| {
                     t.rows
                         .iter()
@@ -126,7 +127,7 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
     let summary = ledger::summarise(&checks);
     let report_input = report::ReportInput {
         title: "Roller seismic isolation bearings: reproduction report".into(),
-        preamble: stages::common::preamble(),
+        preamble: pipeline::stages::common::preamble(),
         sections,
         checks: checks.clone(),
         summary,

@@ -1,4 +1,6 @@
-//! The layout ARCHITECTURE.md states: no import cycle among xtask's files.
+//! The layout ARCHITECTURE.md states: no import cycle among the files of
+//! xtask or of the pipeline crate, and no stage that reaches a file except
+//! through its inputs' `Source`.
 //! A file's module uses another's when it names it through `crate::`,
 //! `super::` or `self::` (alone or in a `use ...::{...}` group), or, in a
 //! parent module, through a child's name (`identify::run` in `stages/mod.rs`).
@@ -24,7 +26,7 @@ fn modules(dir: &std::path::Path) -> BTreeMap<String, String> {
                 let rel = p.strip_prefix(dir).unwrap().with_extension("");
                 let mut name = rel.to_string_lossy().replace('/', "::");
                 name = name.trim_end_matches("::mod").to_string();
-                if name == "main" {
+                if name == "main" || name == "lib" {
                     name = "crate".into();
                 }
                 // A file's unit tests (`#[cfg(test)] mod tests`, at its end)
@@ -158,6 +160,16 @@ fn cycle(g: &Graph) -> Option<Vec<String>> {
 #[test]
 fn no_import_cycle_among_xtask_files() {
     let g = graph(&modules(&root().join("xtask/src")));
+    assert!(g.len() > 6, "the module walk found too few modules: {:?}", g.keys());
+    assert!(g["reproduce"].contains("cache"), "the edge finder misses `crate::cache`: {:?}", g["reproduce"]);
+    if let Some(c) = cycle(&g) {
+        panic!("import cycle: {}", c.join(" -> "));
+    }
+}
+
+#[test]
+fn no_import_cycle_among_the_pipeline_files() {
+    let g = graph(&modules(&root().join("crates/pipeline/src")));
     assert!(g.len() > 10, "the module walk found too few modules: {:?}", g.keys());
     assert!(
         g["stages::table2"].contains("stages::common"),
@@ -186,19 +198,29 @@ fn a_cycle_is_found() {
     assert!(c.contains(&"stages::a".to_string()) && c.contains(&"stages::b".to_string()), "{c:?}");
 }
 
-/// A stage's cache key is what it read through the tracked readers
-/// (`paths::read_data*`, `paths::data_exists`, the `Inputs` accessors, the
-/// loaders of `inputs.rs`): a stage that opened a file any other way would
-/// depend on it without the cache knowing. None does.
+/// A stage's cache key is what it asked its inputs' `Source` for (the
+/// `Inputs` accessors, `read_text`, `read_bytes`, `exists`, `recording`,
+/// `emulator`): a stage that opened a file any other way would depend on it
+/// without the cache knowing. The pipeline crate does no I/O at all.
 #[test]
-fn stages_read_files_only_through_the_tracked_readers() {
-    let untracked = ["std::fs::", "fs::read", "File::open", "paths::read_to_string", ".exists()", "identify::analyse("];
-    for (name, src) in modules(&root().join("xtask/src")).into_iter().filter(|(n, _)| n.starts_with("stages")) {
+fn stages_read_files_only_through_the_source() {
+    let untracked = [
+        "std::fs",
+        "fs::read",
+        "File::open",
+        "std::env",
+        "std::process",
+        "std::net",
+        ".exists()",
+        "identify::analyse(",
+        "io::stdin",
+    ];
+    for (name, src) in modules(&root().join("crates/pipeline/src")) {
         for (i, line) in src.lines().enumerate() {
             let code = line.split("//").next().unwrap_or("");
             if let Some(pat) = untracked.iter().find(|p| code.contains(**p)) {
                 panic!(
-                    "{name}, line {}: `{pat}` reads a file the stage's cache key would not hold: {}",
+                    "crates/pipeline {name}, line {}: `{pat}` reaches outside the inputs' Source, which the stage's cache key would not hold: {}",
                     i + 1,
                     line.trim()
                 );

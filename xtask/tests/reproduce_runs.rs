@@ -20,7 +20,7 @@ use std::time::{Duration, Instant};
 
 use common::copy_tree;
 
-/// Stages of a reproduce run (xtask/src/stages/mod.rs, ALL).
+/// Stages of a reproduce run (crates/pipeline/src/stages.rs, ALL).
 const STAGES: usize = 10;
 
 fn xtask() -> Command {

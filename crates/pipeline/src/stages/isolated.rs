@@ -16,7 +16,7 @@ use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_plain
 
 use super::bearing::tolerances;
 use super::common::{StageOutput, published, sample_times, stats_row, stats_table};
-use crate::inputs::Inputs;
+use crate::Inputs;
 
 /// The chosen fixed-base frame and its Rayleigh damping (as in Table 1).
 pub fn frame_and_damping(inputs: &Inputs) -> anyhow::Result<(FrameSpec, Rayleigh)> {
@@ -194,6 +194,8 @@ fn explicit_study(inputs: &Inputs, readings: &BearingReadings, t_end: f64, dt: f
     Ok(RkStudy { rows, notes })
 }
 
+/// Figs. 11-12: the building on bearings in free vibration and under random
+/// base excitation, and the explicit method's cost.
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let bf = &inputs.bearing();
     let readings = bf.readings;
@@ -210,7 +212,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let mut stats_rows = vec![stats_row("Fig. 11 free vibration", "TR-BDF2", &fv)];
     // mu_r of the building on bearings by least squares on the EMULATED recording.
     let fo = "data/lab/isolated-free.mcap";
-    let fr = crate::inputs::load_recording("isolated-free.mcap")?;
+    let fr = inputs.recording("isolated-free.mcap")?;
     let mut names = vec!["base_accel".to_string()];
     names.extend((1..n).map(|f| format!("floor{f}_accel")));
     let meas: Vec<Vec<f64>> =
@@ -239,13 +241,13 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             "text/isolated/mu_r",
             mu_fit,
             "fig11",
-            &format!("xtask/src/stages/isolated.rs: signal::fit_one_parameter, least squares on {fo}"),
+            &format!("crates/pipeline/src/stages/isolated.rs: signal::fit_one_parameter, least squares on {fo}"),
         ),
         super::common::reproduced(
             "claim/fig11_correlation",
             corr11,
             "fig11",
-            "xtask/src/stages/isolated.rs: the smaller correlation of base and top floor, measured against numerical, over the whole record",
+            "crates/pipeline/src/stages/isolated.rs: the smaller correlation of base and top floor, measured against numerical, over the whole record",
         ),
     ];
 
@@ -345,7 +347,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         panel: 0,
         ..Default::default()
     }];
-    let rr = crate::inputs::load_recording("isolated-random.mcap")?;
+    let rr = inputs.recording("isolated-random.mcap")?;
     let top = rr.channel_in(&format!("floor{}_accel", n - 1), "m/s^2", "data/lab/isolated-random.mcap")?;
     s12.push(Series {
         label: format!("floor {}", n - 1),
@@ -374,7 +376,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         signal::correlation(&top.samples[..half], &rnd.a_abs_of(n - 1)[..half]),
         signal::correlation(&top.samples[half..], &rnd.a_abs_of(n - 1)[half..]),
     );
-    rep.push(super::common::reproduced("claim/fig12_correlation", corr12, "fig12", "xtask/src/stages/isolated.rs: correlation of the top floor's measured and numerical accelerations over the whole record"));
+    rep.push(super::common::reproduced("claim/fig12_correlation", corr12, "fig12", "crates/pipeline/src/stages/isolated.rs: correlation of the top floor's measured and numerical accelerations over the whole record"));
     let diff12 = difference(&format!("floor {}, measured - numerical", n - 1), &s12[1].points, &s12[2].points, 2);
     s12.push(diff12);
 

@@ -9,10 +9,10 @@ use params::{BuildingFile, Readings};
 use report::{Section, Table, fmt_sig};
 
 use super::common::{StageOutput, published, reproduced};
-use crate::inputs::Inputs;
+use crate::Inputs;
 
 const SECTION: &str = "table1";
-const CODE: &str = "xtask/src/stages/table1.rs (frame::solve, frame::lateral_modes, frame::Rayleigh)";
+const CODE: &str = "crates/pipeline/src/stages/table1.rs (frame::solve, frame::lateral_modes, frame::Rayleigh)";
 const MODES: usize = 4;
 
 /// Lateral modes of the fixed-base frame for one reading.
@@ -75,7 +75,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         "text/frame/average_storey_height",
         h.iter().sum::<f64>() / h.len() as f64 * 1e3,
         SECTION,
-        "xtask/src/stages/table1.rs (mean of data/building.toml frame.storey_heights)",
+        "crates/pipeline/src/stages/table1.rs (mean of data/building.toml frame.storey_heights)",
     ));
 
     // Readings: every combination, scored.

@@ -15,16 +15,17 @@ use study::{Job, Peaks, run_all};
 
 use super::common::{StageOutput, reproduced};
 use super::isolated::frame_and_damping;
-use crate::inputs::Inputs;
+use crate::Inputs;
 use study::table2::{Results, UB_DIVISORS, all_combinations, label};
 
-const CODE: &str = "xtask/src/stages/table2.rs (study::isolated_peaks / study::linear_peaks)";
+const CODE: &str = "crates/pipeline/src/stages/table2.rs (study::isolated_peaks / study::linear_peaks)";
 const SECTION: &str = "table2";
 /// The bearing of each design, with m_t and the friction model of data/bearing.toml.
 pub fn design_bearings(inputs: &Inputs) -> anyhow::Result<Vec<(String, String, BearingParams)>> {
     Ok(study::table2::design_bearings(inputs.model(), inputs.bearing(), inputs.study())?)
 }
 
+/// The study's integration tolerances (study.toml's `[solver]`).
 pub fn study_tolerances(inputs: &Inputs) -> Tolerances {
     let s = &inputs.study().solver;
     model::solver_tolerances(&s.rtol, &s.atol)
@@ -116,6 +117,8 @@ fn rms_log(inputs: &Inputs, c: &BTreeMap<String, f64>, filter: &dyn Fn(&str) -> 
     study::table2::rms_log(c, &|id| ledger.get(id).map(|e| e.published), filter)
 }
 
+/// Table 2 and Section 5.2's claims: every reading's study, the chosen one's
+/// cells, the friction readings, the tolerance sensitivity and the design chart.
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let res = compute(inputs)?;
     let chosen = inputs.study().readings.clone();
@@ -319,7 +322,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         "claim/table2_rms_log",
         chosen_score,
         SECTION,
-        "xtask/src/stages/table2.rs: rms of ln(ours / published) over the 162 cells",
+        "crates/pipeline/src/stages/table2.rs: rms of ln(ours / published) over the 162 cells",
     ));
     let within_ub = ours
         .iter()
@@ -336,7 +339,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         "claim/table2_ub_within_20pct",
         within_ub as f64 / 18.0,
         SECTION,
-        "xtask/src/stages/table2.rs: share of u_b cells within 20 %",
+        "crates/pipeline/src/stages/table2.rs: share of u_b cells within 20 %",
     ));
 
     let mut paragraphs = vec![

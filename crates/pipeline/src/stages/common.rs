@@ -5,15 +5,18 @@
 use ledger::Reproduced;
 use report::Section;
 
-use crate::inputs::Inputs;
+use crate::Inputs;
 
 /// What a stage returns: its report sections and the values it reproduced.
 #[derive(serde::Serialize, serde::Deserialize)]
 pub struct StageOutput {
+    /// The report sections, in order.
     pub sections: Vec<Section>,
+    /// The values reproduced, each with its ledger id.
     pub reproduced: Vec<Reproduced>,
 }
 
+/// The report's opening paragraphs.
 pub fn preamble() -> Vec<String> {
     vec![
         "This report reproduces the tables and figures of \"Numerical and experimental studies of a building with roller seismic isolation bearings\" from the inputs in data/, through the project's crates. Every number the paper prints stands beside ours with a tolerance, the tolerance's reason and a verdict; a result not reproduced yet is pending, never passed.".into(),
@@ -28,6 +31,7 @@ pub fn published(inputs: &Inputs, id: &str) -> anyhow::Result<f64> {
     inputs.ledger().get(id).map(|e| e.published).ok_or_else(|| anyhow::anyhow!("the ledger has no entry `{id}`"))
 }
 
+/// A reproduced value for ledger entry `id`, from `section`, computed by `code`.
 pub fn reproduced(id: impl Into<String>, value: f64, section: &str, code: &str) -> Reproduced {
     Reproduced { id: id.into(), value, section: section.into(), code: code.into() }
 }
@@ -40,6 +44,7 @@ pub fn sample_times(t_end_s: f64, dt_s: f64) -> Vec<f64> {
     (0..=n).map(|i| i as f64 * dt_s).collect()
 }
 
+/// The columns of a solver-statistics table.
 pub const STATS_HEADER: [&str; 9] = [
     "simulation",
     "method",
@@ -77,6 +82,7 @@ pub fn solver_stats_row(
     ]
 }
 
+/// A solver-statistics table of `rows`.
 pub fn stats_table(name: &str, caption: &str, rows: Vec<Vec<String>>) -> report::Table {
     report::Table {
         name: name.into(),

@@ -6,9 +6,9 @@ use params::Quantity;
 use params::quantity::si_factor;
 
 use super::common::{StageOutput, reproduced};
-use crate::inputs::Inputs;
+use crate::Inputs;
 
-const CODE: &str = "xtask/src/stages/inputs.rs";
+const CODE: &str = "crates/pipeline/src/stages/inputs.rs";
 
 /// The value of `q` expressed in `unit` (both must be units of one quantity).
 fn in_unit(field: &str, q: &Quantity, value: f64, unit: &str) -> anyhow::Result<f64> {
@@ -28,7 +28,7 @@ fn in_unit(field: &str, q: &Quantity, value: f64, unit: &str) -> anyhow::Result<
 
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let bf = &inputs.bearing();
-    let e = crate::inputs::load_emulator()?;
+    let e = inputs.emulator()?;
     let design = |key: &str| {
         inputs
             .study()

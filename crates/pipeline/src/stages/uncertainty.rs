@@ -14,10 +14,10 @@ use uncertainty::table2::{StudyFiles, StudyPropagation};
 use uncertainty::{Band, Run, Set, Shard, Spec};
 
 use super::common::StageOutput;
-use crate::inputs::Inputs;
-use crate::paths;
+use crate::Inputs;
 
 const SECTION: &str = "uncertainty";
+/// The uncertainty file, in the data directory.
 pub const UNCERTAINTY_FILE: &str = "uncertainty.toml";
 /// The row types of Table 2, by the prefix of their row name.
 const ROW_TYPES: [(&str, &str); 3] = [("u_b", "ub"), ("acceleration", "acc"), ("shear", "shear")];
@@ -60,9 +60,11 @@ fn fmt(v: f64) -> String {
     report::fmt_sig(v, 3)
 }
 
+/// Table 2 under the uncertainty of its inputs: bands, claim shares,
+/// sensitivities and convergence.
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
-    let text = paths::read_data(UNCERTAINTY_FILE)?;
-    let origin = paths::shown(&paths::data(UNCERTAINTY_FILE));
+    let text = inputs.read_text(UNCERTAINTY_FILE)?;
+    let origin = inputs.shown(UNCERTAINTY_FILE);
     let prop = propagation(inputs, (&origin, &text));
     let spec = prop.spec(Set::All)?;
     let e_note = e_spread_check(inputs, &spec, &prop, &origin)?;

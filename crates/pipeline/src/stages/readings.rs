@@ -9,7 +9,7 @@ use report::{Section, Table};
 use study::table2::{all_combinations, label};
 
 use super::common::{StageOutput, published};
-use crate::inputs::Inputs;
+use crate::Inputs;
 
 const SECTION: &str = "readings";
 const MODES: usize = 4;

@@ -8,8 +8,7 @@
 use report::{FigureRef, Origin, Section, Table};
 
 use super::common::StageOutput;
-use crate::inputs::Inputs;
-use crate::paths;
+use crate::Inputs;
 use roller_cli::identify::{
     Analysis, IdentifyArgs, analyse_loaded, load_bytes, stabilisation_figure, synthesis_figure,
 };
@@ -61,9 +60,9 @@ pub const SETS: &[MeasuredSet] = &[
 /// much their damping depends on the band fitted.
 const NARROW_BAND_HZ: (f64, f64) = (15.0, 25.0);
 
-fn args_of(set: &MeasuredSet) -> IdentifyArgs {
+fn args_of(inputs: &Inputs, set: &MeasuredSet) -> IdentifyArgs {
     IdentifyArgs {
-        files: set.files.iter().map(|f| paths::data(f)).collect(),
+        files: set.files.iter().map(|f| std::path::PathBuf::from(inputs.shown(f))).collect(),
         units: set.units.iter().map(|(c, u)| (c.to_string(), u.to_string())).collect(),
         ..IdentifyArgs::default()
     }
@@ -122,7 +121,7 @@ fn shown_files(set: &MeasuredSet) -> String {
     set.files.iter().map(|f| format!("data/{f}")).collect::<Vec<_>>().join(", ")
 }
 
-pub fn run(_inputs: &Inputs) -> anyhow::Result<StageOutput> {
+pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let mut paragraphs = vec![
         "Each set is identified exactly as it is, with the options a user would give (`cargo xtask identify FILES`): the same code path as the command line. None of the three sources publishes reference modal values, so nothing here can be checked against a truth; what can be checked is the agreement between hits and files (the spreads), the synthesis error of the identified model against the measured FRFs, and the agreement with an independent estimator (sdypy-EMA, below).".to_string(),
         "Estimator: poly-reference LSCF over model orders (Guillaume et al. 2003; Peeters et al. 2004), a stabilisation diagram with PolyMAX's criteria (frequency 1 %, damping 5 %, shape MAC 0.98), poles chosen automatically as chains of stable poles across orders, and LSFD residues with lower and upper residuals. MPC near 1 and MPD near 0 mark a normal (physical) mode. The contribution is a mode's share of the synthesis over the whole band (small for low modes of an accelerance); the local share is its share within three half-power bandwidths of its own frequency, in the FRF where it is largest. A stable chain whose local share is under 0.1 is kept in the fit as a computational pole (it models a neighbour's shape, out-of-band modes or the anti-aliasing filter) and named in the set's warnings, not listed as a mode.".to_string(),
@@ -131,12 +130,12 @@ pub fn run(_inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let mut figures = Vec::new();
     let mut band_dependence = None;
     for set in SETS {
-        let args = args_of(set);
+        let args = args_of(inputs, set);
         let loaded = args
             .files
             .iter()
             .zip(set.files)
-            .map(|(p, f)| Ok((paths::shown(p), load_bytes(&paths::read_data_bytes(f)?, p, &args)?)))
+            .map(|(p, f)| Ok((inputs.shown(f), load_bytes(&inputs.read_bytes(f)?, p, &args)?)))
             .collect::<anyhow::Result<Vec<_>>>()?;
         // How much the damping of the impact set's mode 1 depends on the
         // band fitted: the full band against one around modes 1 and 2.
@@ -196,7 +195,7 @@ pub fn run(_inputs: &Inputs) -> anyhow::Result<StageOutput> {
         );
         figures.push(FigureRef { figure: sy, caption: format!("{}: measured FRFs (solid) against the LSFD synthesis of the identified modes (dashed), over the band fitted.", set.title) });
     }
-    if let Some(t) = sdypy_table()? {
+    if let Some(t) = sdypy_table(inputs)? {
         let band_note = match band_dependence {
             Some(((f, z_full), (_, z_narrow))) => format!(
                 "ours gives the impact set's mode at {f:.2} Hz {z_full:.3} % damping over the full band and {z_narrow:.3} % over {}-{} Hz",
@@ -220,12 +219,13 @@ pub fn run(_inputs: &Inputs) -> anyhow::Result<StageOutput> {
 }
 
 /// sdypy-EMA's results beside ours, from data/measured/sdypy-ema.json.
-fn sdypy_table() -> anyhow::Result<Option<Table>> {
-    let p = paths::data("measured/sdypy-ema.json");
-    if !paths::data_exists("measured/sdypy-ema.json") {
+fn sdypy_table(inputs: &Inputs) -> anyhow::Result<Option<Table>> {
+    let file = "measured/sdypy-ema.json";
+    let shown = inputs.shown(file);
+    if !inputs.exists(file) {
         return Ok(None);
     }
-    let v: serde_json::Value = serde_json::from_str(&paths::read_data("measured/sdypy-ema.json")?)?;
+    let v: serde_json::Value = serde_json::from_str(&inputs.read_text(file)?)?;
     let mut rows = Vec::new();
     for (set, modes) in v["sets"].as_object().into_iter().flatten() {
         for m in modes.as_array().into_iter().flatten() {
@@ -253,7 +253,7 @@ fn sdypy_table() -> anyhow::Result<Option<Table>> {
             ]);
         }
     }
-    anyhow::ensure!(rows.iter().flatten().all(|c| !c.contains("NaN")), "{}: a value is missing", paths::shown(&p));
+    anyhow::ensure!(rows.iter().flatten().all(|c| !c.contains("NaN")), "{shown}: a value is missing");
     Ok(Some(Table {
         name: "measured-sdypy-agreement".into(),
         caption: "Our LSCF/LSFD against sdypy-EMA on the same FRFs (synthetic: four known modes, two of them 1.5 % apart; pyuff: the measured accelerances; impact and sweep: the FRFs our chain computed from those recordings)".into(),

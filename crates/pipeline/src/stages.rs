@@ -14,17 +14,21 @@ mod table1;
 pub mod table2;
 pub mod uncertainty;
 
-use crate::inputs::Inputs;
+use crate::Inputs;
 pub use common::StageOutput;
 
 /// One stage: its name (also its module's) and the function that runs it.
-/// What it reads is not listed here: the run records it (`paths::tracking`)
-/// and the cache keys the stage on exactly that.
+/// What it reads is not listed here: every file comes through the
+/// [`Source`](crate::Source) of its [`Inputs`], and the caller keys its cache
+/// on what the source was asked for.
 pub struct Stage {
+    /// The stage's name, also its module's.
     pub name: &'static str,
+    /// Runs the stage on the loaded inputs.
     pub run: fn(&Inputs) -> anyhow::Result<StageOutput>,
 }
 
+/// Every stage, in the order they run (and the report shows them).
 pub const ALL: &[Stage] = &[
     Stage { name: "table1", run: table1::run },
     Stage { name: "identify", run: identify::run },

@@ -7,17 +7,21 @@
 use report::{Section, Table};
 
 use super::common::StageOutput;
-use crate::inputs::Inputs;
-use crate::{paths, provenance};
+use crate::Inputs;
 use serde::{Deserialize, Serialize};
 
 /// One benchmark's result.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct Timing {
+    /// The benchmark's name (`cargo xtask bench <name>`).
     pub name: String,
+    /// What it times, in a sentence.
     pub what: String,
+    /// How many times it ran.
     pub runs: usize,
+    /// Median wall-clock time, ms.
     pub median_ms: f64,
+    /// Best wall-clock time, ms.
     pub best_ms: f64,
     /// Solver statistics or sizes that explain the time.
     pub detail: String,
@@ -33,32 +37,39 @@ pub struct Timing {
 pub struct PeerTiming {
     /// Tool and version, and what of it was timed.
     pub tool: String,
+    /// Its median wall-clock time, ms.
     pub median_ms: f64,
 }
 
 /// What `data/performance.json` holds.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct Performance {
+    /// The machine's description.
     pub machine: String,
+    /// Its cores.
     pub cores: usize,
+    /// `rustc --version`.
     pub rustc: String,
+    /// The Cargo profile the benchmarks were built with.
     pub profile: String,
     /// The code version (provenance::code_version) the timings were taken on.
     pub code_version: String,
+    /// One entry per benchmark.
     pub timings: Vec<Timing>,
 }
 
+/// The benchmarks' record, in the data directory.
 pub const PERFORMANCE_FILE: &str = "performance.json";
 
 fn ms(v: f64) -> String {
     if v >= 100.0 { format!("{v:.0}") } else { format!("{v:.2}") }
 }
 
-pub fn run(_inputs: &Inputs) -> anyhow::Result<StageOutput> {
-    let p = paths::data(PERFORMANCE_FILE);
-    let origin = paths::shown(&p);
-    let perf: Option<Performance> = if paths::data_exists(PERFORMANCE_FILE) {
-        Some(serde_json::from_str(&paths::read_data(PERFORMANCE_FILE)?).map_err(|e| {
+/// The Performance section: the recorded timings against their targets and peers.
+pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
+    let origin = inputs.shown(PERFORMANCE_FILE);
+    let perf: Option<Performance> = if inputs.exists(PERFORMANCE_FILE) {
+        Some(serde_json::from_str(&inputs.read_text(PERFORMANCE_FILE)?).map_err(|e| {
             anyhow::anyhow!("{origin}: not a performance record ({e}); rerun `cargo xtask bench --record`")
         })?)
     } else {
@@ -80,7 +91,7 @@ pub fn run(_inputs: &Inputs) -> anyhow::Result<StageOutput> {
             reproduced: vec![],
         });
     };
-    let current = provenance::code_version()?;
+    let current = inputs.code_version();
     let rows = perf
         .timings
         .iter()

@@ -9,9 +9,9 @@ use params::building::kebab;
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_plain, fmt_sig};
 
 use super::common::{StageOutput, published, reproduced, sample_times, stats_row, stats_table};
-use crate::inputs::Inputs;
+use crate::Inputs;
 
-const CODE: &str = "xtask/src/stages/bearing.rs";
+const CODE: &str = "crates/pipeline/src/stages/bearing.rs";
 
 /// A single bearing carrying `m` (Section 4.1): one DOF, no stiffness, no
 /// viscous damping ("a system with one DOF without energy dissipation").
@@ -20,6 +20,7 @@ pub fn single_bearing(b: BearingParams) -> Structure {
     Structure::single_dof(b.carried_mass_kg, 0.0, 0.0, Some(b))
 }
 
+/// The bearing simulations' integration tolerances (bearing.toml's `[solver]`).
 pub fn tolerances(inputs: &Inputs) -> Tolerances {
     let s = &inputs.bearing().solver;
     model::solver_tolerances(&s.rtol, &s.atol)
@@ -59,6 +60,7 @@ fn half_cycle_amplitudes(r: &Response) -> Vec<f64> {
         .collect()
 }
 
+/// Figs. 6-10: the single bearing's hysteresis, free and forced vibration.
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let bf = &inputs.bearing();
     let readings = bf.readings;
@@ -111,7 +113,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         f_pub,
         if within.is_empty() { "none".to_string() } else { within.join(", ") }
     );
-    let cyc = crate::inputs::load_recording("bearing-cycles.mcap")?;
+    let cyc = inputs.recording("bearing-cycles.mcap")?;
     let co = "data/lab/bearing-cycles.mcap";
     let (um, fm) = (&cyc.channel_in("lvdt", "m", co)?.samples, &cyc.channel_in("load_cell", "N", co)?.samples);
     let grid: Vec<f64> = (10..=300).map(|i| i as f64 * 1e-5).collect();
@@ -245,7 +247,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         ]);
     }
     let a9: Vec<(f64, f64)> = fv.t_s.iter().zip(fv.a_abs_of(0)).map(|(t, a)| (*t, a / G)).collect();
-    let fvr = crate::inputs::load_recording("bearing-free.mcap")?;
+    let fvr = inputs.recording("bearing-free.mcap")?;
     let fo = "data/lab/bearing-free.mcap";
     let meas9 = fvr.channel_in("bearing_accel", "m/s^2", fo)?.samples.clone();
     anyhow::ensure!(meas9.len() == t9.len(), "{fo}: {} samples, expected {}", meas9.len(), t9.len());
@@ -369,7 +371,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         &format!("{CODE}: peak |a| of the Fig. 10 simulation after the first cycle"),
     ));
     let acc_pub = published(inputs, "text/bearing/fov_max_acceleration")?;
-    let fr = crate::inputs::load_recording("bearing-forced.mcap")?;
+    let fr = inputs.recording("bearing-forced.mcap")?;
     let m10: Vec<(f64, f64)> = fr
         .channel_in("bearing_accel", "m/s^2", "data/lab/bearing-forced.mcap")?
         .samples

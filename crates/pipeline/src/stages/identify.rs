@@ -10,9 +10,9 @@ use signal::{WelchOptions, correlation, identify_decay, mac, mean_std, welch_frf
 
 use super::common::{StageOutput, reproduced};
 use super::isolated::frame_and_damping;
-use crate::inputs::Inputs;
+use crate::Inputs;
 
-const CODE: &str = "xtask/src/stages/identify.rs (signal::identify_decay over impacts)";
+const CODE: &str = "crates/pipeline/src/stages/identify.rs (signal::identify_decay over impacts)";
 const FLOORS: usize = 4;
 /// Overlap of the Hamming-windowed Welch segments (Section 3.2: "65% series overlapping").
 pub const FRF_OVERLAP: f64 = 0.65;
@@ -52,9 +52,11 @@ pub fn peaks(freq: &[f64], mag: &[f64], f_lo: f64, f_hi: f64, count: usize, min_
 
 /// Modal table identified from an impact recording.
 pub struct Identified {
+    /// The frequencies the peak picking started from, Hz.
     pub guesses_hz: Vec<f64>,
     /// Per mode: (frequency Hz, damping ratio) of every impact.
     pub per_impact: Vec<Vec<(f64, f64)>>,
+    /// The impacts analysed.
     pub impacts: usize,
     /// H1 of each floor over the force.
     pub frf: Vec<signal::FrfEstimate>,
@@ -106,9 +108,11 @@ pub fn identify_impacts(
     Ok(Identified { guesses_hz: guesses, per_impact, impacts: hits.len(), frf })
 }
 
+/// Table 1's experimental columns and Figs. 3-5: the modes identified from
+/// the impact recording, the FRFs, and the model updated to them.
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let origin = "data/lab/impact.mcap";
-    let rec = crate::inputs::load_recording("impact.mcap")?;
+    let rec = inputs.recording("impact.mcap")?;
     let floors: Vec<String> = (1..=FLOORS).map(|i| format!("floor{i}_accel")).collect();
     let id = identify_impacts(&rec, origin, "hammer_force", &floors, 4)?;
     let mut rep = Vec::new();
@@ -160,7 +164,12 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let measured: Vec<(f64, f64)> = lines.iter().map(|&k| (frf4.freq_hz[k], db(frf4.h1[k].norm()))).collect();
     let line_hz: Vec<f64> = lines.iter().map(|&k| frf4.freq_hz[k]).collect();
     let numerical = accelerance_db(&modes, &ray, &line_hz);
-    rep.push(reproduced("text/frf/overlap", FRF_OVERLAP * 100.0, "fig04", "xtask/src/stages/identify.rs: FRF_OVERLAP"));
+    rep.push(reproduced(
+        "text/frf/overlap",
+        FRF_OVERLAP * 100.0,
+        "fig04",
+        "crates/pipeline/src/stages/identify.rs: FRF_OVERLAP",
+    ));
     // Fig. 4's claim: the FRF's resonances against Table 1. Each peak of
     // |H1| is sought within 3 % of our own STFT frequency of the mode (a
     // window from the data, not from the paper) and refined by a parabola
@@ -171,7 +180,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                 format!("claim/fig04/mode{}_peak", m + 1),
                 peak,
                 "fig04",
-                "xtask/src/stages/identify.rs: frf_peak_hz (|H1| peak, parabolic)",
+                "crates/pipeline/src/stages/identify.rs: frf_peak_hz (|H1| peak, parabolic)",
             ));
         }
     }
@@ -179,7 +188,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         "text/frf/min_averages",
         frf4.averages as f64,
         "fig04",
-        "xtask/src/stages/identify.rs: signal::welch_frf averages",
+        "crates/pipeline/src/stages/identify.rs: signal::welch_frf averages",
     ));
     let fig4 = Section {
         anchor: "fig04".into(),
@@ -298,7 +307,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         "claim/fig03_mac",
         min_mac,
         "fig03",
-        "xtask/src/stages/identify.rs: signal::mac of the identified and numerical shapes, modes 1-3",
+        "crates/pipeline/src/stages/identify.rs: signal::mac of the identified and numerical shapes, modes 1-3",
     ));
     let fig3 = Section {
         anchor: "fig03".into(),
@@ -329,7 +338,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     };
 
     // Fig. 5: random base excitation, time domain.
-    let rb = crate::inputs::load_recording("random-base.mcap")?;
+    let rb = inputs.recording("random-base.mcap")?;
     let ro = "data/lab/random-base.mcap";
     let ag = &rb.channel_in("base_accel", "m/s^2", ro)?.samples;
     let meas2 = &rb.channel_in("floor2_accel", "m/s^2", ro)?.samples;
@@ -344,7 +353,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     // model of the emulated frame's own frequencies and damping (data/lab/
     // emulator.toml: Table 1's experimental values) and the model's shapes,
     // and with the model's frequencies but the emulated damping.
-    let emu = crate::inputs::load_emulator()?;
+    let emu = inputs.emulator()?;
     let (fe, ze) = (
         emu.frame.frequency.si_positive("frame.frequency", "Hz")?,
         emu.frame.damping.si_positive("frame.damping", "1")?,
@@ -355,7 +364,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         modes.iter().take(fe.len()).map(|m| m.frequency_hz).zip(ze.iter().copied()).collect();
     let corr_own = correlation(meas2, &modal_floor_accel(&modes, &own, 1, dt_rb, ag)?);
     let corr_model_f = correlation(meas2, &modal_floor_accel(&modes, &model_f, 1, dt_rb, ag)?);
-    rep.push(reproduced("claim/fig05_correlation", corr, "fig05", "xtask/src/stages/identify.rs: correlation of the measured and numerical second-storey accelerations over the whole record"));
+    rep.push(reproduced("claim/fig05_correlation", corr, "fig05", "crates/pipeline/src/stages/identify.rs: correlation of the measured and numerical second-storey accelerations over the whole record"));
     let (t0, t1) = (10.0, 12.0);
     let window = |v: &[f64]| -> Vec<(f64, f64)> {
         v.iter()

@@ -1,0 +1,249 @@
+//! The inputs of the stages, loaded and validated once, and the one way a
+//! stage reaches a file: [`Source`].
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::sync::Mutex;
+
+use ledger::Ledger;
+use params::lab::EmulatorFile;
+use recording::Recording;
+
+/// Where the stages' files come from. Names are relative to the data
+/// directory (`"building.toml"`, `"lab/impact.mcap"`).
+///
+/// An implementation decides what a read means; the reproduction's notes
+/// each file it is asked for, so that a stage's cache key holds every input
+/// the stage used, and a test's ([`MemorySource`]) serves files from memory.
+pub trait Source: Send + Sync {
+    /// The bytes of `file`, noting the read.
+    fn read(&self, file: &str) -> anyhow::Result<Vec<u8>>;
+    /// Whether `file` exists, noting it as read: a stage that looks for an
+    /// optional input depends on whether it is there.
+    fn exists(&self, file: &str) -> bool;
+    /// Notes that the running stage depends on `file` without reading it
+    /// again (an input loaded once, reached through an accessor of
+    /// [`Inputs`]).
+    fn note(&self, file: &str);
+    /// The file's name as errors and the report show it (`data/...`).
+    fn shown(&self, file: &str) -> String {
+        format!("data/{file}")
+    }
+}
+
+/// A shared source is a source: the caller can keep a handle to read what
+/// was asked for while the inputs own theirs.
+impl<S: Source + ?Sized> Source for std::sync::Arc<S> {
+    fn read(&self, file: &str) -> anyhow::Result<Vec<u8>> {
+        (**self).read(file)
+    }
+
+    fn exists(&self, file: &str) -> bool {
+        (**self).exists(file)
+    }
+
+    fn note(&self, file: &str) {
+        (**self).note(file)
+    }
+
+    fn shown(&self, file: &str) -> String {
+        (**self).shown(file)
+    }
+}
+
+/// Files held in memory, recording every file a stage asked for: for tests,
+/// and for running the stages on inputs that never touch a disk.
+#[derive(Default)]
+pub struct MemorySource {
+    files: BTreeMap<String, Vec<u8>>,
+    asked: Mutex<BTreeSet<String>>,
+}
+
+impl MemorySource {
+    /// A source serving `files` (name relative to the data directory, bytes).
+    pub fn new(files: impl IntoIterator<Item = (String, Vec<u8>)>) -> MemorySource {
+        MemorySource { files: files.into_iter().collect(), asked: Mutex::default() }
+    }
+
+    /// Every file asked for since the last call (read, looked for or noted),
+    /// in sorted order; the record starts empty again.
+    pub fn take_asked(&self) -> BTreeSet<String> {
+        std::mem::take(&mut *self.asked.lock().expect("the record of reads is not poisoned"))
+    }
+
+    fn ask(&self, file: &str) {
+        self.asked.lock().expect("the record of reads is not poisoned").insert(file.to_string());
+    }
+}
+
+impl Source for MemorySource {
+    fn read(&self, file: &str) -> anyhow::Result<Vec<u8>> {
+        self.ask(file);
+        self.files.get(file).cloned().ok_or_else(|| anyhow::anyhow!("cannot read {}: no such file", self.shown(file)))
+    }
+
+    fn exists(&self, file: &str) -> bool {
+        self.ask(file);
+        self.files.contains_key(file)
+    }
+
+    fn note(&self, file: &str) {
+        self.ask(file);
+    }
+}
+
+/// The inputs every stage may read, loaded and validated once.
+///
+/// The fields are private: a stage reaches them through the accessors,
+/// which note the file behind each ([`Source::note`]), and reaches any other
+/// file through [`Inputs::read_text`], [`Inputs::read_bytes`] and
+/// [`Inputs::exists`], which go to the source.
+pub struct Inputs {
+    source: Box<dyn Source>,
+    code_version: String,
+    building: params::BuildingFile,
+    bearing: params::BearingFile,
+    study: params::StudyFile,
+    /// The records of the study, per record entry, per component, parsed.
+    records: Vec<Vec<motion::Record>>,
+    ledger: Ledger,
+    /// The building of building.toml, its fixed-base modes solved once.
+    model: model::Building,
+    /// The texts of building.toml, bearing.toml and study.toml, with the
+    /// names errors give them, for the stages that perturb them.
+    texts: [(String, String); 3],
+}
+
+impl Inputs {
+    /// Loads and validates building.toml, bearing.toml, study.toml, the
+    /// study's records and published.toml from `source`, and builds the
+    /// building's model once. `code_version` names the code that runs the
+    /// stages (the Performance stage compares the benchmarks' with it).
+    pub fn load(source: Box<dyn Source>, code_version: String) -> anyhow::Result<Inputs> {
+        let text = |file: &str| -> anyhow::Result<(String, String)> {
+            let shown = source.shown(file);
+            let bytes = source.read(file)?;
+            let t = String::from_utf8(bytes).map_err(|e| anyhow::anyhow!("{shown}: not UTF-8 text ({e})"))?;
+            Ok((shown, t))
+        };
+        let (building_shown, building_text) = text("building.toml")?;
+        let building = params::BuildingFile::parse(&building_text, &building_shown)?;
+        let (bearing_shown, bearing_text) = text("bearing.toml")?;
+        let bearing = params::BearingFile::parse(&bearing_text, &bearing_shown)?;
+        let (study_shown, study_text) = text("study.toml")?;
+        let study = params::StudyFile::parse(&study_text, &study_shown)?;
+        anyhow::ensure!(
+            study.readings.damping == bearing.readings.isolated_damping,
+            "{study_shown}: readings.damping ({:?}) differs from {bearing_shown} readings.isolated_damping ({:?}); one damping reading serves both",
+            study.readings.damping,
+            bearing.readings.isolated_damping
+        );
+        let records = study
+            .record
+            .iter()
+            .map(|r| {
+                r.components
+                    .iter()
+                    .map(|c| {
+                        let (shown, t) = text(c)?;
+                        Ok(motion::parse_at2(&t, &shown)?)
+                    })
+                    .collect::<anyhow::Result<Vec<_>>>()
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        let (ledger_shown, ledger_text) = text("published.toml")?;
+        let ledger = Ledger::parse(&ledger_text, &ledger_shown)?;
+        let model = model::Building::from_file(&building).map_err(|e| anyhow::anyhow!("{building_shown}: {e}"))?;
+        let texts = [(building_shown, building_text), (bearing_shown, bearing_text), (study_shown, study_text)];
+        Ok(Inputs { source, code_version, building, bearing, study, records, ledger, model, texts })
+    }
+
+    /// building.toml.
+    pub fn building(&self) -> &params::BuildingFile {
+        self.source.note("building.toml");
+        &self.building
+    }
+
+    /// bearing.toml.
+    pub fn bearing(&self) -> &params::BearingFile {
+        self.source.note("bearing.toml");
+        &self.bearing
+    }
+
+    /// study.toml.
+    pub fn study(&self) -> &params::StudyFile {
+        self.source.note("study.toml");
+        &self.study
+    }
+
+    /// The study's records (study.toml names them), per record entry, per
+    /// component.
+    pub fn records(&self) -> &[Vec<motion::Record>] {
+        self.source.note("study.toml");
+        for r in &self.study.record {
+            for c in &r.components {
+                self.source.note(c);
+            }
+        }
+        &self.records
+    }
+
+    /// published.toml.
+    pub fn ledger(&self) -> &Ledger {
+        self.source.note("published.toml");
+        &self.ledger
+    }
+
+    /// The building of building.toml.
+    pub fn model(&self) -> &model::Building {
+        self.source.note("building.toml");
+        &self.model
+    }
+
+    /// The texts of building.toml, bearing.toml and study.toml (name shown
+    /// in errors, text), for perturbing them (the uncertainty stage).
+    pub fn texts(&self) -> &[(String, String); 3] {
+        for f in ["building.toml", "bearing.toml", "study.toml"] {
+            self.source.note(f);
+        }
+        &self.texts
+    }
+
+    /// The version of the code running the stages.
+    pub fn code_version(&self) -> &str {
+        &self.code_version
+    }
+
+    /// `file` as text.
+    pub fn read_text(&self, file: &str) -> anyhow::Result<String> {
+        String::from_utf8(self.source.read(file)?)
+            .map_err(|e| anyhow::anyhow!("{}: not UTF-8 text ({e})", self.shown(file)))
+    }
+
+    /// `file` as bytes.
+    pub fn read_bytes(&self, file: &str) -> anyhow::Result<Vec<u8>> {
+        self.source.read(file)
+    }
+
+    /// Whether `file` exists (noted as read either way).
+    pub fn exists(&self, file: &str) -> bool {
+        self.source.exists(file)
+    }
+
+    /// `file`'s name as errors and the report show it.
+    pub fn shown(&self, file: &str) -> String {
+        self.source.shown(file)
+    }
+
+    /// The emulator's description, lab/emulator.toml.
+    pub fn emulator(&self) -> anyhow::Result<EmulatorFile> {
+        let file = "lab/emulator.toml";
+        Ok(EmulatorFile::parse(&self.read_text(file)?, &self.shown(file))?)
+    }
+
+    /// The emulated recording lab/`name`.
+    pub fn recording(&self, name: &str) -> anyhow::Result<Recording> {
+        let file = format!("lab/{name}");
+        let bytes = self.read_bytes(&file).map_err(|e| anyhow::anyhow!("{e} (run `cargo xtask emulate`)"))?;
+        Ok(Recording::from_mcap(&bytes, &self.shown(&file))?)
+    }
+}

@@ -1,0 +1,19 @@
+//! The reproduction as a pure pipeline: each stage is a function from the
+//! loaded inputs to report sections and the values it reproduced, tagged
+//! with ledger ids (`stages::ALL`, in the order they run).
+//!
+//! The crate does no I/O. Every file a stage uses comes through the
+//! [`Source`] the caller gives [`Inputs::load`]; `cargo xtask reproduce`
+//! gives one that reads `data/` and notes each file, so that a stage's cache
+//! key is made of exactly what it read. The building's model is built once
+//! in [`Inputs`] and shared by every stage.
+//!
+//! Errors are `anyhow`: a stage is the top of its call chain, and each
+//! error names the file and the place it came from.
+#![warn(missing_docs)]
+
+mod inputs;
+pub mod stages;
+
+pub use inputs::{Inputs, MemorySource, Source};
+pub use stages::{ALL, Stage, StageOutput};
