@@ -3,7 +3,7 @@
 //! through its inputs' `Source`.
 //! A file's module uses another's when it names it through `crate::`,
 //! `super::` or `self::` (alone or in a `use ...::{...}` group), or, in a
-//! parent module, through a child's name (`identify::run` in `stages/mod.rs`).
+//! parent module, through a child's name (`identify::run` in `stages.rs`).
 
 mod common;
 

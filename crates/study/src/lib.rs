@@ -8,6 +8,7 @@
 
 #![warn(missing_docs)]
 
+pub mod sweep;
 pub mod table2;
 
 use dynamics::{

@@ -241,6 +241,27 @@ pub fn with_friction(
     Ok(alt)
 }
 
+/// The runs one column of Table 2 makes under `readings`: per record entry
+/// of `study`, per earthquake it names, (earthquake number, variant), the
+/// first earthquake as recorded and the second reduced by the chosen factor.
+pub fn chosen_variants(study: &StudyFile, readings: &StudyReadings) -> Vec<(usize, Variant)> {
+    let mut out = Vec::new();
+    for (ri, rec) in study.record.iter().enumerate() {
+        for (k, eq) in rec.earthquakes.iter().enumerate() {
+            let factor = if k == 0 { 1.0 } else { readings.compression_factor };
+            out.push((*eq, Variant { record: ri, component: readings.components[ri] - 1, factor }));
+        }
+    }
+    out
+}
+
+/// The ground motion of `v`: its record's time step reduced by its factor, s,
+/// and its acceleration, m/s^2.
+pub fn motion_of<'a>(records: &'a [Vec<motion::Record>], v: &Variant) -> crate::sweep::Motion<'a> {
+    let r = &records[v.record][v.component];
+    (r.dt_s / v.factor, &r.accel_m_s2)
+}
+
 /// The 162 cells of Table 2 (any number, for another study file) under
 /// one combination of readings, by ledger id `table2/<design>/eq<n>/<row>`.
 pub fn cells(study: &StudyFile, res: &Results, readings: &StudyReadings) -> BTreeMap<String, f64> {
@@ -429,7 +450,7 @@ pub fn label(r: &StudyReadings) -> String {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     fn base() -> StudyReadings {
@@ -445,7 +466,7 @@ mod tests {
 
     /// A two-storey frame on bearings (a design without and one with a
     /// sliding device) and one short record of two components.
-    fn small_study() -> (model::Building, Vec<BearingParams>, Vec<Vec<motion::Record>>) {
+    pub(crate) fn small_study() -> (model::Building, Vec<BearingParams>, Vec<Vec<motion::Record>>) {
         use frame::{ColumnMass, ColumnSection, FrameSpec, LevelRestraint, Rayleigh};
         let spec = FrameSpec {
             storey_heights_m: vec![0.2, 0.2],

@@ -9,7 +9,6 @@ use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_sig};
 use signal::{WelchOptions, correlation, identify_decay, mac, mean_std, welch_frf};
 
 use super::common::{StageOutput, reproduced};
-use super::isolated::frame_and_damping;
 use crate::Inputs;
 
 const CODE: &str = "crates/pipeline/src/stages/identify.rs (signal::identify_decay over impacts)";
@@ -155,9 +154,12 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     };
 
     // Numerical model: modes, FRF, shapes.
-    let (spec, ray) = frame_and_damping(inputs)?;
+    // Every lateral mode of the frame, not only the building's sway modes
+    // (`model::Building::modes`): the columns' local modes above them add to
+    // the FRF up to 50 Hz (4e-6 of it), so the synthesis keeps them.
+    let (spec, ray) = (&inputs.model().spec, inputs.model().rayleigh);
     let asm = spec.assemble(BaseCondition::Fixed)?;
-    let modes = frame::lateral_modes(&asm, &frame::solve(&asm)?, spec.storeys());
+    let modes = &frame::lateral_modes(&asm, &frame::solve(&asm)?, spec.storeys());
     let frf4 = &id.frf[FLOORS - 1];
     let lines: Vec<usize> = (1..frf4.freq_hz.len()).filter(|&k| frf4.freq_hz[k] <= 50.0).collect();
     let db = |v: f64| 20.0 * v.max(1e-12).log10();

@@ -8,7 +8,6 @@ use dynamics::{
     GroundMotion, InitialState, Method, OdeSystem, Response, SolveError, Structure, System, Tolerances,
     band_limited_random, simulate,
 };
-use frame::{FrameSpec, Rayleigh};
 use nalgebra::{Complex, DMatrix, DVector};
 use params::bearing::{BearingReadings, IsolatedMass, Pull, si};
 use params::building::kebab;
@@ -17,11 +16,6 @@ use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_plain
 use super::bearing::tolerances;
 use super::common::{StageOutput, published, sample_times, stats_row, stats_table};
 use crate::Inputs;
-
-/// The chosen fixed-base frame and its Rayleigh damping (as in Table 1).
-pub fn frame_and_damping(inputs: &Inputs) -> anyhow::Result<(FrameSpec, Rayleigh)> {
-    Ok((inputs.model().spec.clone(), inputs.model().rayleigh))
-}
 
 /// The building on bearings under `readings`, in the given discretisation.
 pub fn isolated_structure(

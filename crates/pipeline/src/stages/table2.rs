@@ -5,16 +5,15 @@
 use std::collections::BTreeMap;
 
 use bearing::{BearingParams, G};
-use dynamics::building::{Discretisation, fixed_base, on_bearings};
-use dynamics::{Structure, Tolerances};
+use dynamics::Tolerances;
+use dynamics::building::Discretisation;
 use params::bearing::{IsolatedDamping as DampingReading, si};
 use params::building::kebab;
 use params::study::{ShearReading, StudyReadings};
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_plain};
-use study::{Job, Peaks, run_all};
+use study::Peaks;
 
 use super::common::{StageOutput, reproduced};
-use super::isolated::frame_and_damping;
 use crate::Inputs;
 use study::table2::{Results, UB_DIVISORS, all_combinations, label};
 
@@ -512,6 +511,21 @@ fn friction_law_readings(inputs: &Inputs, res: &Results, chosen: &StudyReadings)
     Ok((table, note))
 }
 
+/// The six inputs of the chosen column (earthquake number, motion).
+fn chosen_motions<'a>(inputs: &'a Inputs, chosen: &StudyReadings) -> Vec<(usize, study::sweep::Motion<'a>)> {
+    let records = inputs.records();
+    study::table2::chosen_variants(inputs.study(), chosen)
+        .into_iter()
+        .map(|(eq, v)| (eq, study::table2::motion_of(records, &v)))
+        .collect()
+}
+
+/// The first design's bearing.
+fn first_design(inputs: &Inputs) -> anyhow::Result<BearingParams> {
+    let designs = design_bearings(inputs)?;
+    Ok(designs.first().ok_or_else(|| anyhow::anyhow!("{} names no design", inputs.shown("study.toml")))?.2)
+}
+
 /// The peaks of the first design's six runs at rtol, rtol / 10 and
 /// rtol / 100 (a table), and what they say (a paragraph): the base
 /// displacement settles, but the superstructure's peaks follow the timing
@@ -520,61 +534,23 @@ fn friction_law_readings(inputs: &Inputs, res: &Results, chosen: &StudyReadings)
 fn tolerance_sensitivity(inputs: &Inputs, chosen: &StudyReadings) -> anyhow::Result<(Table, String)> {
     let tol = study_tolerances(inputs);
     let levels = [1.0, 10.0, 100.0];
-    let (spec, ray) = frame_and_damping(inputs)?;
-    let b0 = design_bearings(inputs)?.first().ok_or_else(|| anyhow::anyhow!("data/study.toml names no design"))?.2;
-    let s0 = on_bearings(&spec, &ray, chosen.damping, b0, Discretisation::Levels)?;
-    let mut runs = Vec::new();
-    for (ri, rec) in inputs.study().record.iter().enumerate() {
-        let r = &inputs.records()[ri][chosen.components[ri] - 1];
-        for (k, eq) in rec.earthquakes.iter().enumerate() {
-            let factor = if k == 0 { 1.0 } else { chosen.compression_factor };
-            runs.push((*eq, Job { structure: &s0, dt_s: r.dt_s / factor, accel_m_s2: &r.accel_m_s2 }));
-        }
-    }
-    let jobs: Vec<Job> = runs.iter().map(|(_, j)| *j).collect();
-    // peaks[level][run], each level's runs in parallel like the table's.
-    let peaks: Vec<Vec<Peaks>> = levels
-        .iter()
-        .map(|l| {
-            run_all(&jobs, &Tolerances { rtol: tol.rtol / l, atol: tol.atol / l, ..tol })
-                .into_iter()
-                .collect::<Result<Vec<_>, _>>()
-        })
-        .collect::<Result<_, _>>()?;
-    let shear = |p: &Peaks| -> Vec<f64> {
-        match chosen.shear {
-            ShearReading::Elastic => p.shear_elastic_n.clone(),
-            ShearReading::Inertial => p.shear_inertial_n.clone(),
-        }
-    };
-    let rel = |a: f64, b: f64| if b == 0.0 { 0.0 } else { ((a - b) / b).abs() };
+    let s0 = inputs.model().on_bearings(first_design(inputs)?, chosen.damping, Discretisation::Levels)?;
+    let runs = chosen_motions(inputs, chosen);
+    let motions: Vec<_> = runs.iter().map(|r| r.1).collect();
+    let peaks = study::sweep::tolerance_ladder(&s0, &motions, &tol, &levels)?;
+    let moved = study::sweep::largest_changes(&peaks, chosen.shear);
     let mut rows = Vec::new();
-    // Largest relative change of (u_b, floor accelerations, shears) from
-    // rtol to rtol / 10 and from rtol / 10 to rtol / 100.
-    let mut moved = [[0.0f64; 3]; 2];
     for (j, (eq, _)) in runs.iter().enumerate() {
         for (li, l) in levels.iter().enumerate() {
             let p = &peaks[li][j];
-            let q = shear(p);
             let mut row =
                 vec![eq.to_string(), format!("{:.0e}", tol.rtol / l), format!("{:.5}", p.base_displacement_m)];
             row.extend(p.floor_acceleration_m_s2.iter().map(|a| format!("{a:.4}")));
-            row.extend(q.iter().map(|v| format!("{v:.4}")));
+            row.extend(study::sweep::storey_shears(p, chosen.shear).iter().map(|v| format!("{v:.4}")));
             rows.push(row);
-            if li > 0 {
-                let prev = &peaks[li - 1][j];
-                let m = &mut moved[li - 1];
-                m[0] = m[0].max(rel(p.base_displacement_m, prev.base_displacement_m));
-                for (a, b) in p.floor_acceleration_m_s2.iter().zip(&prev.floor_acceleration_m_s2) {
-                    m[1] = m[1].max(rel(*a, *b));
-                }
-                for (a, b) in q.iter().zip(&shear(prev)) {
-                    m[2] = m[2].max(rel(*a, *b));
-                }
-            }
         }
     }
-    let floors = peaks.first().and_then(|p| p.first()).map_or(0, |p| p.floor_acceleration_m_s2.len());
+    let floors = inputs.model().storeys();
     let mut header = vec!["earthquake".to_string(), "rtol".into(), "u_b (m)".into()];
     header.extend((1..=floors).map(|f| format!("a{f} (m/s^2)")));
     header.extend((1..=floors).map(|f| format!("Q{f} (N)")));
@@ -588,31 +564,34 @@ fn tolerance_sensitivity(inputs: &Inputs, chosen: &StudyReadings) -> anyhow::Res
         rows,
         shown_rows: 0,
     };
+    Ok((table, tolerance_note(tol.rtol, moved[0], moved[1])))
+}
+
+/// What the tolerance ladder says, from its largest changes between rtol
+/// and rtol / 10 (`first`) and rtol / 10 and rtol / 100 (`second`).
+fn tolerance_note(rtol: f64, first: [f64; 3], second: [f64; 3]) -> String {
     let pct = |x: f64| if x < 1e-4 { "less than 0.01 %".to_string() } else { format!("{:.2} %", 100.0 * x) };
-    let (first, second) = (moved[0], moved[1]);
     // The movement to rtol / 10 bounds what the table's own rtol leaves.
     let verdict = format!(
-        "At the table's rtol {:.0e} the floor and shear peaks are therefore uncertain by about {} on our side, the base displacements by {}.",
-        tol.rtol,
+        "At the table's rtol {rtol:.0e} the floor and shear peaks are therefore uncertain by about {} on our side, the base displacements by {}.",
         pct(first[1].max(first[2])),
         pct(first[0])
     );
-    let note = format!(
+    format!(
         "Solver tolerance: the first design's six runs again at rtol {:.0e} and {:.0e} (table below). From rtol {:.0e} to {:.0e} the peaks move by up to {} (base displacement), {} (floor accelerations) and {} (storey shears); from {:.0e} to {:.0e} by up to {}, {} and {}. {verdict}",
-        tol.rtol / 10.0,
-        tol.rtol / 100.0,
-        tol.rtol,
-        tol.rtol / 10.0,
+        rtol / 10.0,
+        rtol / 100.0,
+        rtol,
+        rtol / 10.0,
         pct(first[0]),
         pct(first[1]),
         pct(first[2]),
-        tol.rtol / 10.0,
-        tol.rtol / 100.0,
+        rtol / 10.0,
+        rtol / 100.0,
         pct(second[0]),
         pct(second[1]),
         pct(second[2]),
-    );
-    Ok((table, note))
+    )
 }
 
 /// The sweep of bearing designs beyond the paper (slope x sliding force at
@@ -620,50 +599,63 @@ fn tolerance_sensitivity(inputs: &Inputs, chosen: &StudyReadings) -> anyhow::Res
 fn design_chart(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyhow::Result<(Figure, String)> {
     const THETAS_DEG: [f64; 4] = [1.0, 2.0, 3.0, 5.0];
     const SLIDING_N: [f64; 4] = [0.0, 0.4, 0.8, 1.6];
-    let (spec, ray) = frame_and_damping(inputs)?;
-    let base = design_bearings(inputs)?.first().map(|d| d.2).ok_or_else(|| anyhow::anyhow!("no design"))?;
-    let mut inputs6 = Vec::new();
-    for (ri, rec) in inputs.study().record.iter().enumerate() {
-        for k in 0..rec.earthquakes.len() {
-            let factor = if k == 0 { 1.0 } else { chosen.compression_factor };
-            let comp = chosen.components[ri] - 1;
-            let vi = res
-                .variants
-                .iter()
-                .position(|v| v.record == ri && v.component == comp && v.factor == factor)
-                .expect("computed");
-            let r = &inputs.records()[ri][comp];
-            inputs6.push((vi, r.dt_s / factor, &r.accel_m_s2));
-        }
-    }
-    let mut structures = Vec::new();
-    for f in SLIDING_N {
-        for t in THETAS_DEG {
-            let b = BearingParams { theta_rad: t.to_radians(), sliding_force_n: f, ..base };
-            structures.push(((t, f), on_bearings(&spec, &ray, chosen.damping, b, Discretisation::Levels)?));
-        }
-    }
-    let jobs: Vec<Job> = structures
+    let base = first_design(inputs)?;
+    let records = inputs.records();
+    let variants = study::table2::chosen_variants(inputs.study(), chosen);
+    let motions: Vec<_> = variants.iter().map(|(_, v)| study::table2::motion_of(records, v)).collect();
+    let fixed: Vec<Peaks> = variants
         .iter()
-        .flat_map(|(_, s)| inputs6.iter().map(move |(_, dt, a)| Job { structure: s, dt_s: *dt, accel_m_s2: a }))
+        .map(|(_, v)| {
+            res.fixed[res.variants.iter().position(|w| w == v).expect("every chosen variant is computed")].clone()
+        })
         .collect();
-    let results = run_all(&jobs, &study_tolerances(inputs));
-    let mut points = Vec::new();
-    for (di, ((t, f), _)) in structures.iter().enumerate() {
-        let (mut ub, mut acc) = (0.0f64, 0.0f64);
-        for (k, (vi, _, _)) in inputs6.iter().enumerate() {
-            let p = results[di * inputs6.len() + k]
-                .as_ref()
-                .map_err(|e| anyhow::anyhow!("design chart, theta {t} deg, F_ds {f} N: {e}"))?;
-            let fx = &res.fixed[*vi];
-            ub = ub.max(p.base_displacement_m);
-            for l in 0..p.floor_acceleration_m_s2.len() {
-                acc = acc.max(p.floor_acceleration_m_s2[l] / fx.floor_acceleration_m_s2[l]);
-            }
-        }
-        points.push(((*t, *f), (ub * 1e3, acc)));
-    }
-    let mut series: Vec<Series> = SLIDING_N
+    let grid = study::sweep::design_grid(
+        inputs.model(),
+        base,
+        chosen.damping,
+        &THETAS_DEG,
+        &SLIDING_N,
+        &motions,
+        &fixed,
+        &study_tolerances(inputs),
+    )?;
+    let points: Vec<((f64, f64), (f64, f64))> = grid
+        .iter()
+        .map(|p| ((p.theta_deg, p.sliding_force_n), (p.max_base_displacement_m * 1e3, p.max_acceleration_ratio)))
+        .collect();
+    let cap = si(&inputs.bearing().bearing.capacity, "bearing.capacity", "m") * 1e3;
+    let series = design_chart_series(inputs, &points, &SLIDING_N, cap);
+    let within: Vec<String> = points
+        .iter()
+        .filter(|(_, (ub, _))| *ub <= cap)
+        .map(|((t, f), (_, a))| format!("theta {t} deg, F_ds {f} N (acc ratio {a:.2})"))
+        .collect();
+    let note = format!(
+        "Design chart ({} designs x 6 inputs, mu_r = {}): designs that keep every base displacement within the {cap:.0} mm capacity: {}.",
+        grid.len(),
+        base.mu_r,
+        if within.is_empty() { "none".to_string() } else { within.join("; ") }
+    );
+    let figure = Figure {
+        name: "table2-design-chart".into(),
+        title: "Design chart: worst acceleration ratio against worst base displacement".into(),
+        x_label: "largest peak base displacement over the six inputs, laboratory model at its own scale (mm)".into(),
+        y_label: "largest floor acceleration ratio (-)".into(),
+        series,
+        ..Default::default()
+    };
+    Ok((figure, note))
+}
+
+/// The design chart's series: one per sliding force, the paper's designs
+/// ringed, and the bearing's capacity (`cap_mm`) dashed.
+fn design_chart_series(
+    inputs: &Inputs,
+    points: &[((f64, f64), (f64, f64))],
+    sliding_n: &[f64],
+    cap_mm: f64,
+) -> Vec<Series> {
+    let mut series: Vec<Series> = sliding_n
         .iter()
         .map(|f| Series {
             label: format!("F_ds = {f} N"),
@@ -691,78 +683,42 @@ fn design_chart(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyho
         points: paper,
         ..Default::default()
     });
-    let cap = si(&inputs.bearing().bearing.capacity, "bearing.capacity", "m") * 1e3;
     let acc_max = points.iter().map(|(_, (_, a))| *a).fold(0.0, f64::max);
     series.push(Series {
-        label: format!("the bearing's displacement capacity, {} mm", fmt_plain(cap)),
+        label: format!("the bearing's displacement capacity, {} mm", fmt_plain(cap_mm)),
         style: Style::Dashed,
         color: Some(6),
-        points: vec![(cap, 0.0), (cap, acc_max)],
+        points: vec![(cap_mm, 0.0), (cap_mm, acc_max)],
         ..Default::default()
     });
-    let within: Vec<String> = points
-        .iter()
-        .filter(|(_, (ub, _))| *ub <= cap)
-        .map(|((t, f), (_, a))| format!("theta {t} deg, F_ds {f} N (acc ratio {a:.2})"))
-        .collect();
-    let note = format!(
-        "Design chart ({} designs x 6 inputs, mu_r = {}): designs that keep every base displacement within the {cap:.0} mm capacity: {}.",
-        structures.len(),
-        base.mu_r,
-        if within.is_empty() { "none".to_string() } else { within.join("; ") }
-    );
-    Ok((
-        Figure {
-            name: "table2-design-chart".into(),
-            title: "Design chart: worst acceleration ratio against worst base displacement".into(),
-            x_label: "largest peak base displacement over the six inputs, laboratory model at its own scale (mm)"
-                .into(),
-            y_label: "largest floor acceleration ratio (-)".into(),
-            series,
-            ..Default::default()
-        },
-        note,
-    ))
+    series
 }
 
 /// The runs behind Table 2 under the chosen readings only (6 fixed-base and
-/// 18 isolated), for the benchmark; returns the number of runs.
+/// 18 isolated, `study::table2::compute_for`), for the benchmark; returns
+/// the number of runs.
 pub fn chosen_runs(inputs: &Inputs) -> anyhow::Result<usize> {
+    let designs: Vec<BearingParams> = design_bearings(inputs)?.into_iter().map(|d| d.2).collect();
     let chosen = &inputs.study().readings;
-    let (spec, ray) = frame_and_damping(inputs)?;
-    let fixed = fixed_base(&spec, &ray, Discretisation::Levels)?;
-    let iso: Vec<Structure> = design_bearings(inputs)?
-        .iter()
-        .map(|(_, _, b)| on_bearings(&spec, &ray, chosen.damping, *b, Discretisation::Levels))
-        .collect::<Result<_, _>>()?;
-    let mut jobs = Vec::new();
-    for (ri, rec) in inputs.study().record.iter().enumerate() {
-        let r = &inputs.records()[ri][chosen.components[ri] - 1];
-        for k in 0..rec.earthquakes.len() {
-            let dt = if k == 0 { r.dt_s } else { r.dt_s / chosen.compression_factor };
-            jobs.push(Job { structure: &fixed, dt_s: dt, accel_m_s2: &r.accel_m_s2 });
-            for s in &iso {
-                jobs.push(Job { structure: s, dt_s: dt, accel_m_s2: &r.accel_m_s2 });
-            }
-        }
-    }
-    for r in run_all(&jobs, &study_tolerances(inputs)) {
-        r?;
-    }
-    Ok(jobs.len())
+    let res =
+        study::table2::compute_for(inputs.model(), &designs, inputs.records(), chosen, &study_tolerances(inputs))?;
+    Ok(res.fixed.len() + res.isolated.iter().flatten().map(Vec::len).sum::<usize>())
 }
 
 /// The first record's first earthquake on the first design's bearings, as
 /// Table 2 runs it: for the "one isolated earthquake run" benchmark.
 pub fn one_isolated_run(inputs: &Inputs) -> anyhow::Result<(String, dynamics::SolverStats)> {
     let chosen = &inputs.study().readings;
-    let (spec, ray) = frame_and_damping(inputs)?;
     let (_, design, b) = design_bearings(inputs)?
         .into_iter()
         .next()
-        .ok_or_else(|| anyhow::anyhow!("data/study.toml names no design"))?;
-    let s = on_bearings(&spec, &ray, chosen.damping, b, Discretisation::Levels)?;
-    let rec = inputs.study().record.first().ok_or_else(|| anyhow::anyhow!("data/study.toml names no record"))?;
+        .ok_or_else(|| anyhow::anyhow!("{} names no design", inputs.shown("study.toml")))?;
+    let s = inputs.model().on_bearings(b, chosen.damping, Discretisation::Levels)?;
+    let rec = inputs
+        .study()
+        .record
+        .first()
+        .ok_or_else(|| anyhow::anyhow!("{} names no record", inputs.shown("study.toml")))?;
     let r = &inputs.records()[0][chosen.components[0] - 1];
     let p = study::isolated_peaks(&s, r.dt_s, &r.accel_m_s2, &study_tolerances(inputs))?;
     let name = format!("earthquake {} ({}), {design}, {} samples", rec.earthquakes[0], rec.name, r.accel_m_s2.len());
