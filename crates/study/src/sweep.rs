@@ -77,16 +77,23 @@ pub struct DesignPoint {
     pub max_acceleration_ratio: f64,
 }
 
-/// Every design of `thetas_deg` x `sliding_forces_n` (sliding force the
-/// outer loop), each the bearing `base` with that slope and sliding force,
-/// under each of `motions`, whose fixed-base peaks are `fixed`; all runs in
-/// parallel.
+/// The axes of a [`design_grid`].
+#[derive(Debug, Clone, Copy)]
+pub struct GridAxes<'a> {
+    /// Slopes of the rolling surface, degrees.
+    pub thetas_deg: &'a [f64],
+    /// Sliding forces of the device, N (the outer loop).
+    pub sliding_forces_n: &'a [f64],
+}
+
+/// Every design of `axes` (sliding force the outer loop), each the bearing
+/// `base` with that slope and sliding force, under each of `motions`, whose
+/// fixed-base peaks are `fixed`; all runs in parallel.
 pub fn design_grid(
     building: &model::Building,
     base: BearingParams,
     damping: IsolatedDamping,
-    thetas_deg: &[f64],
-    sliding_forces_n: &[f64],
+    axes: GridAxes,
     motions: &[Motion],
     fixed: &[Peaks],
     tol: &Tolerances,
@@ -95,7 +102,7 @@ pub fn design_grid(
         return Err(StudyError::Input(format!("{} fixed-base runs for {} motions", fixed.len(), motions.len())));
     }
     let grid: Vec<(f64, f64)> =
-        sliding_forces_n.iter().flat_map(|f| thetas_deg.iter().map(move |t| (*t, *f))).collect();
+        axes.sliding_forces_n.iter().flat_map(|f| axes.thetas_deg.iter().map(move |t| (*t, *f))).collect();
     let structures: Vec<Structure> = grid
         .iter()
         .map(|(t, f)| {
@@ -182,8 +189,7 @@ mod tests {
             &b,
             d,
             IsolatedDamping::RayleighWhole,
-            &[d.theta_rad.to_degrees()],
-            &[d.sliding_force_n],
+            GridAxes { thetas_deg: &[d.theta_rad.to_degrees()], sliding_forces_n: &[d.sliding_force_n] },
             &motions,
             &fixed,
             &tol,

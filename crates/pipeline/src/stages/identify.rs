@@ -165,7 +165,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let db = |v: f64| 20.0 * v.max(1e-12).log10();
     let measured: Vec<(f64, f64)> = lines.iter().map(|&k| (frf4.freq_hz[k], db(frf4.h1[k].norm()))).collect();
     let line_hz: Vec<f64> = lines.iter().map(|&k| frf4.freq_hz[k]).collect();
-    let numerical = accelerance_db(&modes, &ray, &line_hz);
+    let numerical = accelerance_db(modes, &ray, &line_hz);
     rep.push(reproduced(
         "text/frf/overlap",
         FRF_OVERLAP * 100.0,
@@ -344,7 +344,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let ro = "data/lab/random-base.mcap";
     let ag = &rb.channel_in("base_accel", "m/s^2", ro)?.samples;
     let meas2 = &rb.channel_in("floor2_accel", "m/s^2", ro)?.samples;
-    let fixed = dynamics::building::fixed_base(&spec, &ray, dynamics::building::Discretisation::Levels)?;
+    let fixed = dynamics::building::fixed_base(spec, &ray, dynamics::building::Discretisation::Levels)?;
     let sim = numerical_absolute_accel(&fixed, 1.0 / rb.meta.sample_rate_hz, ag)?;
     let num2: Vec<f64> = sim.iter().map(|a| a[1]).collect();
     let corr = correlation(meas2, &num2);
@@ -364,8 +364,8 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let own: Vec<(f64, f64)> = fe.iter().copied().zip(ze.iter().copied()).collect();
     let model_f: Vec<(f64, f64)> =
         modes.iter().take(fe.len()).map(|m| m.frequency_hz).zip(ze.iter().copied()).collect();
-    let corr_own = correlation(meas2, &modal_floor_accel(&modes, &own, 1, dt_rb, ag)?);
-    let corr_model_f = correlation(meas2, &modal_floor_accel(&modes, &model_f, 1, dt_rb, ag)?);
+    let corr_own = correlation(meas2, &modal_floor_accel(modes, &own, 1, dt_rb, ag)?);
+    let corr_model_f = correlation(meas2, &modal_floor_accel(modes, &model_f, 1, dt_rb, ag)?);
     rep.push(reproduced("claim/fig05_correlation", corr, "fig05", "crates/pipeline/src/stages/identify.rs: correlation of the measured and numerical second-storey accelerations over the whole record"));
     let (t0, t1) = (10.0, 12.0);
     let window = |v: &[f64]| -> Vec<(f64, f64)> {
@@ -385,7 +385,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         frf_measured: measured,
         frf_paper: numerical,
     };
-    let updating = model_updating(&spec, &ray, &mean_f, &cmp)?;
+    let updating = model_updating(spec, &ray, &mean_f, &cmp)?;
     let fig5 = Section {
         anchor: "fig05".into(),
         title: "Fig. 5 — acceleration response of the second storey".into(),
