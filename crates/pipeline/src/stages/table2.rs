@@ -122,70 +122,122 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let res = compute(inputs)?;
     let chosen = inputs.study().readings.clone();
     let ours = cells(inputs, &res, &chosen);
-    let is_ub = |id: &str| id.ends_with("/ub");
-    let not_ub = |id: &str| !id.ends_with("/ub");
-    let any = |_: &str| true;
+    let scored = score_combinations(inputs, &res, &chosen)?;
+    let chosen_score = rms_log(inputs, &ours, &|_| true);
+    let (flags, stats) = capacity_flags_and_stats(inputs, &res, &chosen);
+    let mut paragraphs = study_paragraphs(inputs, &chosen, chosen_score, &scored, &flags)?;
+    // Solver tolerance: the six earthquakes of the first design again at
+    // rtol / 10 and rtol / 100, to show how much of each peak is numerical.
+    let (sensitivity, sensitivity_note) = tolerance_sensitivity(inputs, &chosen)?;
+    paragraphs.push(sensitivity_note);
+    let (friction_readings, friction_note) = friction_law_readings(inputs, &res, &chosen)?;
+    paragraphs.push(friction_note);
+    let (chart, chart_note) = design_chart(inputs, &res, &chosen)?;
+    paragraphs.push(chart_note);
+    // Ours against published, on log-log axes: the cells span three
+    // decades. Colour by row type, marker by design; the equality line and
+    // the ledger's tolerance of each row type as a band.
+    let fig = scatter_figure(inputs, &ours)?;
+    let section = Section {
+        anchor: SECTION.into(),
+        title: "Table 2 — seismic response of the building on roller bearings".into(),
+        status: format!("reproduced (rms ln(ours/published) = {chosen_score:.3} over 162 cells)"),
+        paragraphs,
+        figures: vec![
+            FigureRef { figure: fig, caption: "Table 2: each of the 162 reproduced ratios against the published one, on log-log axes; colour by row type, marker by design; the solid line is equality and the dashed lines the ledger's tolerance of each row type. What to see: most cells lie in their bands; the 16 outside are mostly storey shears and the Northridge (earthquakes 5 and 6) accelerations of theta = 5 deg, above the band: the known deviations, each with its cause in the checks above.".into() },
+            FigureRef { figure: chart, caption: "Design chart beyond the paper: each bearing design (slope written beside its point, colour by the sliding device's force) plotted by its worst floor-acceleration ratio against its worst base displacement over the six inputs, both of the laboratory model at its own scale; the paper's three designs ringed. What to see: a gentler slope lowers the accelerations and a sliding device lowers the displacements, but every design moves several times the bearing's capacity (dashed) under these unscaled records.".into() },
+            FigureRef { figure: spectra_figure(inputs, &chosen), caption: "The six inputs (chosen components; dashed: expanded spectra) with the fixed-base first period and an isolated period marked.".into() },
+        ],
+        tables: vec![
+            reproduced_table(inputs, &ours)?,
+            one_at_a_time_table(inputs, &res, &chosen),
+            all_combinations_table(&scored),
+            friction_readings,
+            stats,
+            sensitivity,
+        ],
+        check_prefixes: vec!["table2/".into(), "text/study/".into(), "claim/".into()],
+    };
+    Ok(StageOutput { sections: vec![section], reproduced: ledger_values(inputs, &ours, chosen_score) })
+}
 
-    // Every combination, scored over all 162 cells.
-    let combos = all_combinations(&chosen, inputs.study().record.len());
+/// Every combination of the readings scored over all 162 cells, best first
+/// (ties by label); an error unless the chosen readings rank first.
+fn score_combinations(
+    inputs: &Inputs,
+    res: &Results,
+    chosen: &StudyReadings,
+) -> anyhow::Result<Vec<(f64, StudyReadings)>> {
+    let combos = all_combinations(chosen, inputs.study().record.len());
     let mut scored: Vec<(f64, StudyReadings)> =
-        combos.iter().map(|r| (rms_log(inputs, &cells(inputs, &res, r), &any), r.clone())).collect();
+        combos.iter().map(|r| (rms_log(inputs, &cells(inputs, res, r), &|_| true), r.clone())).collect();
     scored.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| label(&a.1).cmp(&label(&b.1))));
-    let rank = scored.iter().position(|(_, r)| *r == chosen).map_or(0, |p| p + 1);
-    let chosen_score = rms_log(inputs, &ours, &any);
+    let rank = scored.iter().position(|(_, r)| r == chosen).map_or(0, |p| p + 1);
     anyhow::ensure!(
         rank == 1,
-        "the readings of data/study.toml rank {rank} of {} (rms ln {chosen_score:.4}); the best is `{}` ({:.4}): update data/study.toml (and data/bearing.toml readings.isolated_damping)",
+        "the readings of {} rank {rank} of {} (rms ln {:.4}); the best is `{}` ({:.4}): update {} (and {} readings.isolated_damping)",
+        inputs.shown("study.toml"),
         scored.len(),
+        rms_log(inputs, &cells(inputs, res, chosen), &|_| true),
         label(&scored[0].1),
-        scored[0].0
+        scored[0].0,
+        inputs.shown("study.toml"),
+        inputs.shown("bearing.toml"),
     );
+    Ok(scored)
+}
 
-    // One ambiguity at a time, the others at the chosen readings.
-    let mut oat_rows = Vec::new();
-    let mut row = |name: &str, value: String, r: &StudyReadings| {
-        let c = cells(inputs, &res, r);
-        oat_rows.push(vec![
-            name.to_string(),
-            value,
-            if *r == chosen { "chosen".into() } else { String::new() },
-            format!("{:.3}", rms_log(inputs, &c, &any)),
-            format!("{:.3}", rms_log(inputs, &c, &is_ub)),
-            format!("{:.3}", rms_log(inputs, &c, &not_ub)),
-        ]);
-    };
+/// One ambiguity at a time, the others at the chosen readings.
+fn one_at_a_time_table(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> Table {
+    let mut variations: Vec<(String, String, StudyReadings)> = Vec::new();
     for (ri, rec) in inputs.study().record.iter().enumerate() {
         for k in 1..=rec.components.len() {
             let mut r = chosen.clone();
             r.components[ri] = k;
             let file = rec.components[k - 1].rsplit('/').next().unwrap_or("").to_string();
-            row(&format!("component of {}", rec.key), file, &r);
+            variations.push((format!("component of {}", rec.key), file, r));
         }
     }
     for f in &chosen.compression_candidates {
-        row(
-            "time-step reduction (eq. 2, 4, 6)",
-            format!("dt / {f}"),
-            &StudyReadings { compression_factor: *f, ..chosen.clone() },
-        );
+        let r = StudyReadings { compression_factor: *f, ..chosen.clone() };
+        variations.push(("time-step reduction (eq. 2, 4, 6)".into(), format!("dt / {f}"), r));
     }
     for ub in UB_DIVISORS {
-        row("u_b divided by", kebab(&ub), &StudyReadings { ub_divisor: ub, ..chosen.clone() });
+        variations.push(("u_b divided by".into(), kebab(&ub), StudyReadings { ub_divisor: ub, ..chosen.clone() }));
     }
     for sh in [ShearReading::Inertial, ShearReading::Elastic] {
-        row("storey shear", kebab(&sh), &StudyReadings { shear: sh, ..chosen.clone() });
+        variations.push(("storey shear".into(), kebab(&sh), StudyReadings { shear: sh, ..chosen.clone() }));
     }
     for d in [DampingReading::SuperstructureRelative, DampingReading::RayleighWhole] {
-        row("damping of the isolated building", kebab(&d), &StudyReadings { damping: d, ..chosen.clone() });
+        let r = StudyReadings { damping: d, ..chosen.clone() };
+        variations.push(("damping of the isolated building".into(), kebab(&d), r));
     }
-    let oat = Table {
+    let rows = variations
+        .into_iter()
+        .map(|(name, value, r)| {
+            let c = cells(inputs, res, &r);
+            vec![
+                name,
+                value,
+                if r == *chosen { "chosen".into() } else { String::new() },
+                format!("{:.3}", rms_log(inputs, &c, &|_| true)),
+                format!("{:.3}", rms_log(inputs, &c, &|id| id.ends_with("/ub"))),
+                format!("{:.3}", rms_log(inputs, &c, &|id| !id.ends_with("/ub"))),
+            ]
+        })
+        .collect();
+    Table {
         name: "table2-readings".into(),
         caption: "Readings of the parametric study, one at a time (the others at the chosen readings), scored by the rms of ln(ours / published) over Table 2".into(),
         header: vec!["ambiguity".into(), "reading".into(), "".into(), "rms ln, all 162 cells".into(), "rms ln, u_b row (18)".into(), "rms ln, acceleration and shear (144)".into()],
-        rows: oat_rows,
+        rows,
         shown_rows: 0,
-    };
-    let top = Table {
+    }
+}
+
+/// Every combination of the readings, best first.
+fn all_combinations_table(scored: &[(f64, StudyReadings)]) -> Table {
+    Table {
         name: "table2-readings-all".into(),
         caption: format!("All {} combinations of the study readings, best first (first 10 shown)", scored.len()),
         header: vec!["rank".into(), "readings".into(), "rms ln, all cells".into()],
@@ -195,9 +247,11 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             .map(|(i, (s, r))| vec![(i + 1).to_string(), label(r), format!("{s:.4}")])
             .collect(),
         shown_rows: 10,
-    };
+    }
+}
 
-    // Table 2 as ours / published.
+/// Table 2 as ours / published, marking the cells outside tolerance.
+fn reproduced_table(inputs: &Inputs, ours: &BTreeMap<String, f64>) -> anyhow::Result<Table> {
     let mut t2_rows = Vec::new();
     let designs = &inputs.study().design;
     for resp in study::response_names(inputs.model().storeys()) {
@@ -219,15 +273,19 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             t2_header.push(format!("{} eq {eq}", d.key));
         }
     }
-    let t2 = Table {
+    Ok(Table {
         name: "table2-reproduced".into(),
         caption: "Table 2, ours / published (✗: outside the cell's tolerance)".into(),
         header: t2_header,
         rows: t2_rows,
         shown_rows: 0,
-    };
+    })
+}
 
-    // Capacity flags.
+/// The base displacements beyond the bearing's capacity (design and
+/// earthquake, mm), and the solver statistics of the isolated runs.
+fn capacity_flags_and_stats(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> (Vec<String>, Table) {
+    let designs = &inputs.study().design;
     let cap = si(&inputs.bearing().bearing.capacity, "bearing.capacity", "m");
     let di = res.dampings.iter().position(|d| *d == chosen.damping).expect("computed");
     let mut flags = Vec::new();
@@ -260,13 +318,13 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         "Solver statistics of the 18 isolated runs behind Table 2 (chosen readings; the fixed-base runs are exact first-order-hold solutions); the energy balance is not tracked by the peak study",
         stats_rows,
     );
+    (flags, stats)
+}
 
-    // Ours against published, on log-log axes: the cells span three
-    // decades. Colour by row type, marker by design; the equality line and
-    // the ledger's tolerance of each row type as a band.
-    let fig = scatter_figure(inputs, &ours)?;
-
-    // Response spectra of the six inputs.
+/// Response spectra of the six inputs, with the fixed-base first period
+/// and an isolated period marked.
+fn spectra_figure(inputs: &Inputs, chosen: &StudyReadings) -> Figure {
+    let designs = &inputs.study().design;
     let periods: Vec<f64> = (0..80).map(|i| 0.02 * (100.0f64).powf(i as f64 / 79.0)).collect();
     let mut spectra = Vec::new();
     for (ri, rec) in inputs.study().record.iter().enumerate() {
@@ -301,20 +359,24 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         points: vec![(t_iso, 0.0), (t_iso, peak)],
         ..Default::default()
     });
-    let spectra_fig = Figure {
+    Figure {
         name: "table2-input-spectra".into(),
         title: "Inputs of the study: 5 %-damped pseudo-acceleration spectra".into(),
         x_label: "period (s)".into(),
         y_label: "pseudo-acceleration (g)".into(),
         series: spectra,
         ..Default::default()
-    };
+    }
+}
 
-    // Ledger values: the cells and the text's claims.
+/// The ledger values: the cells, the text's claims, the score and the
+/// share of u_b cells within tolerance.
+fn ledger_values(inputs: &Inputs, ours: &BTreeMap<String, f64>, chosen_score: f64) -> Vec<ledger::Reproduced> {
+    let is_ub = |id: &str| id.ends_with("/ub");
     let mut rep: Vec<ledger::Reproduced> =
         ours.iter().map(|(id, v)| reproduced(id.clone(), *v, SECTION, CODE)).collect();
     let n_eq: usize = inputs.study().record.iter().map(|r| r.earthquakes.len()).sum();
-    for (id, v, what) in study::table2::Claims::of(&ours, inputs.model().storeys(), n_eq).by_id() {
+    for (id, v, what) in study::table2::Claims::of(ours, inputs.model().storeys(), n_eq).by_id() {
         rep.push(reproduced(id, v, SECTION, &format!("study::table2::Claims: {what}")));
     }
     rep.push(reproduced(
@@ -340,7 +402,21 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         SECTION,
         "crates/pipeline/src/stages/table2.rs: share of u_b cells within 20 %",
     ));
+    rep
+}
 
+/// The section's opening paragraphs: the study, how its readings were
+/// chosen, the capacity flags and the isolated period of the spectra.
+fn study_paragraphs(
+    inputs: &Inputs,
+    chosen: &StudyReadings,
+    chosen_score: f64,
+    scored: &[(f64, StudyReadings)],
+    flags: &[String],
+) -> anyhow::Result<Vec<String>> {
+    let designs = &inputs.study().design;
+    let rank = scored.iter().position(|(_, r)| r == chosen).map_or(0, |p| p + 1);
+    let cap = si(&inputs.bearing().bearing.capacity, "bearing.capacity", "m");
     let mut paragraphs = vec![
         format!(
             "The frame of Table 1 fixed at its base (exact first-order-hold solution at the record's step) and on roller bearings (TR-BDF2, rtol {:.0e}, atol {:.0e}, sampled at the record's step), under six inputs: three recorded horizontal components and the same records with the time step reduced ('expanded spectra'). Each cell is the peak response of the building on bearings divided by that of the fixed-base building. The bearing designs: {}. The bearings carry m_t = {:.3} kg with the friction model of data/bearing.toml.",
@@ -356,7 +432,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         format!(
             "What the paper leaves open is resolved by scoring every combination of readings ({} in all) by the rms of ln(ours / published) over all 162 cells; one combination is chosen for all cells, never cell by cell. The chosen readings ({}) score {:.3} and rank {} of {}; the best combination scores {:.3} ({}).",
             scored.len(),
-            label(&chosen),
+            label(chosen),
             chosen_score,
             rank,
             scored.len(),
@@ -373,32 +449,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         "The isolated period marked on the spectra is that of a roller on a {:.0}-degree slope oscillating with 20 mm amplitude, T = 4 sqrt(2 A / (g 0.5 sin theta)); the bearing has no fixed period.",
         designs.first().map_or(5.0, |d| d.theta.value)
     ));
-
-    // Solver tolerance: the six earthquakes of the first design again at
-    // rtol / 10 and rtol / 100, to show how much of each peak is numerical.
-    let (sensitivity, sensitivity_note) = tolerance_sensitivity(inputs, &chosen)?;
-    paragraphs.push(sensitivity_note);
-
-    let (friction_readings, friction_note) = friction_law_readings(inputs, &res, &chosen)?;
-    paragraphs.push(friction_note);
-
-    let (chart, chart_note) = design_chart(inputs, &res, &chosen)?;
-    paragraphs.push(chart_note);
-
-    let section = Section {
-        anchor: SECTION.into(),
-        title: "Table 2 — seismic response of the building on roller bearings".into(),
-        status: format!("reproduced (rms ln(ours/published) = {chosen_score:.3} over 162 cells)"),
-        paragraphs,
-        figures: vec![
-            FigureRef { figure: fig, caption: "Table 2: each of the 162 reproduced ratios against the published one, on log-log axes; colour by row type, marker by design; the solid line is equality and the dashed lines the ledger's tolerance of each row type. What to see: most cells lie in their bands; the 16 outside are mostly storey shears and the Northridge (earthquakes 5 and 6) accelerations of theta = 5 deg, above the band: the known deviations, each with its cause in the checks above.".into() },
-            FigureRef { figure: chart, caption: "Design chart beyond the paper: each bearing design (slope written beside its point, colour by the sliding device's force) plotted by its worst floor-acceleration ratio against its worst base displacement over the six inputs, both of the laboratory model at its own scale; the paper's three designs ringed. What to see: a gentler slope lowers the accelerations and a sliding device lowers the displacements, but every design moves several times the bearing's capacity (dashed) under these unscaled records.".into() },
-            FigureRef { figure: spectra_fig, caption: "The six inputs (chosen components; dashed: expanded spectra) with the fixed-base first period and an isolated period marked.".into() },
-        ],
-        tables: vec![t2, oat, top, friction_readings, stats, sensitivity],
-        check_prefixes: vec!["table2/".into(), "text/study/".into(), "claim/".into()],
-    };
-    Ok(StageOutput { sections: vec![section], reproduced: rep })
+    Ok(paragraphs)
 }
 
 /// How the friction laws' Sng are regularised (data/bearing.toml
@@ -594,6 +645,10 @@ fn tolerance_note(rtol: f64, first: [f64; 3], second: [f64; 3]) -> String {
     )
 }
 
+/// A design of the chart: (theta deg, F_ds N), (largest u_b mm, largest
+/// acceleration ratio).
+type ChartPoint = ((f64, f64), (f64, f64));
+
 /// The sweep of bearing designs beyond the paper (slope x sliding force at
 /// the study's mu_r), over the six chosen inputs, in parallel.
 fn design_chart(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyhow::Result<(Figure, String)> {
@@ -618,7 +673,7 @@ fn design_chart(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyho
         &fixed,
         &study_tolerances(inputs),
     )?;
-    let points: Vec<((f64, f64), (f64, f64))> = grid
+    let points: Vec<ChartPoint> = grid
         .iter()
         .map(|p| ((p.theta_deg, p.sliding_force_n), (p.max_base_displacement_m * 1e3, p.max_acceleration_ratio)))
         .collect();
@@ -648,12 +703,7 @@ fn design_chart(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyho
 
 /// The design chart's series: one per sliding force, the paper's designs
 /// ringed, and the bearing's capacity (`cap_mm`) dashed.
-fn design_chart_series(
-    inputs: &Inputs,
-    points: &[((f64, f64), (f64, f64))],
-    sliding_n: &[f64],
-    cap_mm: f64,
-) -> Vec<Series> {
+fn design_chart_series(inputs: &Inputs, points: &[ChartPoint], sliding_n: &[f64], cap_mm: f64) -> Vec<Series> {
     let mut series: Vec<Series> = sliding_n
         .iter()
         .map(|f| Series {
