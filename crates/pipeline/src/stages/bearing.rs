@@ -60,17 +60,43 @@ fn half_cycle_amplitudes(r: &Response) -> Vec<f64> {
         .collect()
 }
 
-/// Figs. 6-10: the single bearing's hysteresis, free and forced vibration.
+/// Figs. 8-10: the single bearing's restoring force, free and forced
+/// vibration.
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
-    let bf = &inputs.bearing();
-    let readings = bf.readings;
-    let b = bf.characterisation_bearing(&readings)?;
-    let tol = tolerances(inputs);
-    let dt = si(&bf.solver.output_interval, "solver.output_interval", "s");
+    let ctx = Ctx::of(inputs)?;
     let mut rep = Vec::new();
-    let mut stats_rows = Vec::new();
+    let fig8 = fig08(&ctx, &mut rep)?;
+    let (fig9, fv) = fig09(&ctx, &mut rep)?;
+    let fig10 = fig10(&ctx, &fv, &mut rep)?;
+    Ok(StageOutput { sections: vec![fig8, fig9, fig10], reproduced: rep })
+}
 
-    // ---- Fig. 8: restoring force.
+/// What every figure of the stage uses: the bearing file, its readings,
+/// the characterisation bearing, the tolerances and the output interval.
+struct Ctx<'a> {
+    inputs: &'a Inputs,
+    bf: &'a params::BearingFile,
+    readings: BearingReadings,
+    b: BearingParams,
+    tol: Tolerances,
+    /// Output interval, s.
+    dt: f64,
+}
+
+impl<'a> Ctx<'a> {
+    fn of(inputs: &'a Inputs) -> anyhow::Result<Ctx<'a>> {
+        let bf = inputs.bearing();
+        let readings = bf.readings;
+        let b = bf.characterisation_bearing(&readings)?;
+        let dt = si(&bf.solver.output_interval, "solver.output_interval", "s");
+        Ok(Ctx { inputs, bf, readings, b, tol: tolerances(inputs), dt })
+    }
+}
+
+/// Fig. 8: Eq. (2), the slow cycle, the mass readings and d identified
+/// from the emulated cycles.
+fn fig08(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<Section> {
+    let (inputs, bf, b) = (ctx.inputs, ctx.bf, ctx.b);
     let amp = si(&bf.characterisation.cycle_amplitude, "characterisation.cycle_amplitude", "m");
     let eq2: Vec<(f64, f64)> =
         (0..=700).map(|i| -amp + 2.0 * amp * i as f64 / 700.0).map(|u| (u * 1e3, b.restoring_force_n(u))).collect();
@@ -82,64 +108,15 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         &format!("{CODE}: BearingParams::restoring_force_max_n (Eq. 2)"),
     ));
     let f_pub = published(inputs, "text/restoring_force_max")?;
-    let mass_rows: Vec<Vec<String>> =
-        [CharacterisationMass::EquivalentMass, CharacterisationMass::EquivalentMassAndRollers]
-            .iter()
-            .map(|m| -> anyhow::Result<Vec<String>> {
-                let r = BearingReadings { characterisation_mass: *m, ..readings };
-                let bb = bf.characterisation_bearing(&r)?;
-                Ok(vec![
-                    kebab(m),
-                    if *m == readings.characterisation_mass { "chosen".into() } else { String::new() },
-                    format!("{:.3}", bb.carried_mass_kg),
-                    format!("{:.3}", bb.restoring_force_max_n()),
-                    format!("{:+.3}", bb.restoring_force_max_n() - f_pub),
-                ])
-            })
-            .collect::<anyhow::Result<_>>()?;
-    let tol8 = inputs
-        .ledger()
-        .get("text/restoring_force_max")
-        .and_then(|e| e.tolerance.clone())
-        .ok_or_else(|| anyhow::anyhow!("ledger: text/restoring_force_max has no tolerance"))?;
-    let within: Vec<String> = mass_rows
-        .iter()
-        .filter(|r| r[3].parse::<f64>().is_ok_and(|f| ledger::within(&tol8, f_pub, f)))
-        .map(|r| r[0].clone())
-        .collect();
-    let mass_sentence = format!(
-        "Which mass m_t is meant: readings whose plateau lies within the ledger's tolerance ({}) of the text's {} N: {}.",
-        ledger::describe(&tol8),
-        f_pub,
-        if within.is_empty() { "none".to_string() } else { within.join(", ") }
-    );
-    let cyc = inputs.recording("bearing-cycles.mcap")?;
-    let co = "data/lab/bearing-cycles.mcap";
-    let (um, fm) = (&cyc.channel_in("lvdt", "m", co)?.samples, &cyc.channel_in("load_cell", "N", co)?.samples);
-    let grid: Vec<f64> = (10..=300).map(|i| i as f64 * 1e-5).collect();
-    let fit = bearing::fit::fit_cycles(um, fm, &grid).ok_or_else(|| anyhow::anyhow!("{co}: no d fits the cycles"))?;
-    rep.push(reproduced(
-        "text/bearing/d",
-        fit.d_m * 1e3,
-        "fig08",
-        &format!("{CODE}: bearing::fit::fit_cycles on {co}"),
-    ));
-    let measured8: Vec<(f64, f64)> = um.iter().zip(fm).map(|(u, f)| (u * 1e3, *f)).collect();
-    let fit_sentence = format!(
-        "Identified from the EMULATED force-displacement cycles ({co}): least squares of F = F_s f1(u, d) + F_f f1(y, d) over d on a 0.01 mm grid gives d = {:.2} mm, restoring plateau F_s = {:.3} N, friction F_f = {:.3} N (mu_r = F_f / (m g) = {:.4}), rms residual {:.3} N.",
-        fit.d_m * 1e3,
-        fit.restoring_max_n,
-        fit.friction_n,
-        fit.friction_n / (b.carried_mass_kg * G),
-        fit.rms_residual_n
-    );
-    let fig8 = Section {
+    let (mass_rows, mass_sentence) = fig08_mass_readings(ctx, f_pub)?;
+    let (fit_sentence, measured8) = fig08_fit(ctx, rep)?;
+    Ok(Section {
         anchor: "fig08".into(),
         title: "Fig. 8 — restoring force of the bearing".into(),
         status: "numerical curve and the EMULATED measured cycles reproduced; d identified".into(),
         paragraphs: vec![
             format!(
-                "Eq. (2) with Sng replaced by f1 of Eq. (5): f_s = 0.5 m_t g sin(theta) f1(u_b), linear within +-d = {} mm and constant beyond, for m_t = {:.2} kg and theta = {:.1} deg. The plateau, {:.3} N, is the text's 'maximum restoring force of 3.2 N'. The second curve adds the rolling friction of Eq. (3) (mu_r = {}) on a slow cycle of +-{} mm: the rectangular loop the text attributes to f_Dr.",
+                "Eq. (2) with Sng replaced by f1 of Eq. (5): f_s = 0.5 m_t g sin(theta) f1(u_b), linear within +-d = {} mm and constant beyond, for m_t = {:.2} kg and theta = {:.1} deg. The plateau, {:.3} N, is the text's 'maximum restoring force of {f_pub} N'. The second curve adds the rolling friction of Eq. (3) (mu_r = {}) on a slow cycle of +-{} mm: the rectangular loop the text attributes to f_Dr.",
                 b.d_m * 1e3,
                 b.carried_mass_kg,
                 b.theta_rad.to_degrees(),
@@ -210,42 +187,87 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             "text/bearing/roller".into(),
             "text/bearing/capacity".into(),
         ],
-    };
+    })
+}
 
-    // ---- Fig. 9: free vibration from 35 mm.
+/// Which mass m_t Eq. (2) carries: each reading's plateau against the
+/// text's `f_pub` N (table rows), and the readings within tolerance.
+fn fig08_mass_readings(ctx: &Ctx, f_pub: f64) -> anyhow::Result<(Vec<Vec<String>>, String)> {
+    let (inputs, bf, readings) = (ctx.inputs, ctx.bf, ctx.readings);
+    let mass_rows: Vec<Vec<String>> =
+        [CharacterisationMass::EquivalentMass, CharacterisationMass::EquivalentMassAndRollers]
+            .iter()
+            .map(|m| -> anyhow::Result<Vec<String>> {
+                let r = BearingReadings { characterisation_mass: *m, ..readings };
+                let bb = bf.characterisation_bearing(&r)?;
+                Ok(vec![
+                    kebab(m),
+                    if *m == readings.characterisation_mass { "chosen".into() } else { String::new() },
+                    format!("{:.3}", bb.carried_mass_kg),
+                    format!("{:.3}", bb.restoring_force_max_n()),
+                    format!("{:+.3}", bb.restoring_force_max_n() - f_pub),
+                ])
+            })
+            .collect::<anyhow::Result<_>>()?;
+    let tol8 = inputs
+        .ledger()
+        .get("text/restoring_force_max")
+        .and_then(|e| e.tolerance.clone())
+        .ok_or_else(|| anyhow::anyhow!("ledger: text/restoring_force_max has no tolerance"))?;
+    let within: Vec<String> = mass_rows
+        .iter()
+        .filter(|r| r[3].parse::<f64>().is_ok_and(|f| ledger::within(&tol8, f_pub, f)))
+        .map(|r| r[0].clone())
+        .collect();
+    let mass_sentence = format!(
+        "Which mass m_t is meant: readings whose plateau lies within the ledger's tolerance ({}) of the text's {} N: {}.",
+        ledger::describe(&tol8),
+        f_pub,
+        if within.is_empty() { "none".to_string() } else { within.join(", ") }
+    );
+    Ok((mass_rows, mass_sentence))
+}
+
+/// d identified from the emulated force-displacement cycles: the sentence
+/// saying so and the measured loop, mm and N.
+fn fig08_fit(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(String, Vec<(f64, f64)>)> {
+    let (inputs, b) = (ctx.inputs, ctx.b);
+    let cyc = inputs.recording("bearing-cycles.mcap")?;
+    let co = "data/lab/bearing-cycles.mcap";
+    let (um, fm) = (&cyc.channel_in("lvdt", "m", co)?.samples, &cyc.channel_in("load_cell", "N", co)?.samples);
+    let grid: Vec<f64> = (10..=300).map(|i| i as f64 * 1e-5).collect();
+    let fit = bearing::fit::fit_cycles(um, fm, &grid).ok_or_else(|| anyhow::anyhow!("{co}: no d fits the cycles"))?;
+    rep.push(reproduced(
+        "text/bearing/d",
+        fit.d_m * 1e3,
+        "fig08",
+        &format!("{CODE}: bearing::fit::fit_cycles on {co}"),
+    ));
+    let measured8: Vec<(f64, f64)> = um.iter().zip(fm).map(|(u, f)| (u * 1e3, *f)).collect();
+    let fit_sentence = format!(
+        "Identified from the EMULATED force-displacement cycles ({co}): least squares of F = F_s f1(u, d) + F_f f1(y, d) over d on a 0.01 mm grid gives d = {:.2} mm, restoring plateau F_s = {:.3} N, friction F_f = {:.3} N (mu_r = F_f / (m g) = {:.4}), rms residual {:.3} N.",
+        fit.d_m * 1e3,
+        fit.restoring_max_n,
+        fit.friction_n,
+        fit.friction_n / (b.carried_mass_kg * G),
+        fit.rms_residual_n
+    );
+    Ok((fit_sentence, measured8))
+}
+
+/// Fig. 9: free vibration from the pull, the friction readings scored
+/// against Coulomb's closed form, and mu_r fitted to the emulated
+/// recording; returns the section and the run (for Fig. 10's statistics).
+fn fig09(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Section, Response)> {
+    let (inputs, bf, b, tol, dt) = (ctx.inputs, ctx.bf, ctx.b, ctx.tol, ctx.dt);
     let u0 = si(&bf.characterisation.fv_initial_displacement, "characterisation.fv_initial_displacement", "m");
     let t9 = sample_times(si(&bf.characterisation.fv_duration, "characterisation.fv_duration", "s"), dt);
     // Pulled to +u0 by hand, so the pre-slip spring is loaded to +d.
     let init9 = InitialState { u_m: DVector::from_element(1, u0), v_m_s: DVector::zeros(1), aux_m: b.d_m };
     let fv = simulate(&single_bearing(b), &GroundMotion::None, &init9, &t9, Method::TrBdf2(tol))?;
-    stats_rows.push(stats_row("Fig. 9 free vibration", "TR-BDF2", &fv));
     let half = 0.5 * b.theta_rad.sin();
     let ideal_ratio = (half - b.mu_r) / (half + b.mu_r);
-    let mut fm_rows = Vec::new();
-    for fm in [FrictionModel::PreSlip, FrictionModel::VelocityThreshold] {
-        let bb = BearingParams { friction: fm, sliding_friction: fm, ..b };
-        let r = simulate(&single_bearing(bb), &GroundMotion::None, &init9, &t9, Method::TrBdf2(tol))?;
-        let amps = half_cycle_amplitudes(&r);
-        let ratios: Vec<f64> = std::iter::once(u0)
-            .chain(amps.iter().copied())
-            .collect::<Vec<_>>()
-            .windows(2)
-            .take(4)
-            .map(|w| w[1] / w[0])
-            .collect();
-        let mean_ratio = ratios.iter().sum::<f64>() / ratios.len().max(1) as f64;
-        let peak_acc = r.a_abs_of(0).iter().fold(0.0f64, |m, a| m.max(a.abs())) / G;
-        fm_rows.push(vec![
-            kebab(&fm),
-            if fm == readings.friction { "chosen".into() } else { String::new() },
-            amps.iter().take(4).map(|a| format!("{:.2}", a * 1e3)).collect::<Vec<_>>().join(", "),
-            format!("{mean_ratio:.4}"),
-            format!("{ideal_ratio:.4}"),
-            format!("{:+.2}", (mean_ratio - ideal_ratio) / ideal_ratio * 100.0),
-            format!("{peak_acc:.4}"),
-            r.stats.steps.to_string(),
-        ]);
-    }
+    let fm_rows = fig09_friction_readings(ctx, &init9, &t9, u0)?;
     let a9: Vec<(f64, f64)> = fv.t_s.iter().zip(fv.a_abs_of(0)).map(|(t, a)| (*t, a / G)).collect();
     let fvr = inputs.recording("bearing-free.mcap")?;
     let fo = "data/lab/bearing-free.mcap";
@@ -344,15 +366,56 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         }],
         check_prefixes: vec!["text/bearing/fv_".into(), "text/bearing/mu_r".into(), "text/bearing/avallone".into()],
     };
+    Ok((fig9, fv))
+}
 
-    // ---- Fig. 10: forced vibration, 3 Hz, 0.11 g.
+/// The friction readings' free vibrations against Coulomb's closed form:
+/// turning amplitudes, their mean ratio per half cycle, peak acceleration.
+fn fig09_friction_readings(ctx: &Ctx, init9: &InitialState, t9: &[f64], u0: f64) -> anyhow::Result<Vec<Vec<String>>> {
+    let (b, tol, readings) = (ctx.b, ctx.tol, ctx.readings);
+    let half = 0.5 * b.theta_rad.sin();
+    let ideal_ratio = (half - b.mu_r) / (half + b.mu_r);
+    let mut fm_rows = Vec::new();
+    for fm in [FrictionModel::PreSlip, FrictionModel::VelocityThreshold] {
+        let bb = BearingParams { friction: fm, sliding_friction: fm, ..b };
+        let r = simulate(&single_bearing(bb), &GroundMotion::None, init9, t9, Method::TrBdf2(tol))?;
+        let amps = half_cycle_amplitudes(&r);
+        let ratios: Vec<f64> = std::iter::once(u0)
+            .chain(amps.iter().copied())
+            .collect::<Vec<_>>()
+            .windows(2)
+            .take(4)
+            .map(|w| w[1] / w[0])
+            .collect();
+        let mean_ratio = ratios.iter().sum::<f64>() / ratios.len().max(1) as f64;
+        let peak_acc = r.a_abs_of(0).iter().fold(0.0f64, |m, a| m.max(a.abs())) / G;
+        fm_rows.push(vec![
+            kebab(&fm),
+            if fm == readings.friction { "chosen".into() } else { String::new() },
+            amps.iter().take(4).map(|a| format!("{:.2}", a * 1e3)).collect::<Vec<_>>().join(", "),
+            format!("{mean_ratio:.4}"),
+            format!("{ideal_ratio:.4}"),
+            format!("{:+.2}", (mean_ratio - ideal_ratio) / ideal_ratio * 100.0),
+            format!("{peak_acc:.4}"),
+            r.stats.steps.to_string(),
+        ]);
+    }
+    Ok(fm_rows)
+}
+
+/// Fig. 10: harmonic base excitation, the absolute and relative
+/// acceleration readings, and the solver statistics of Figs. 9-10.
+fn fig10(ctx: &Ctx, fv: &Response, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<Section> {
+    let (inputs, bf, b, tol, dt, readings) = (ctx.inputs, ctx.bf, ctx.b, ctx.tol, ctx.dt, ctx.readings);
+    let half = 0.5 * b.theta_rad.sin();
     let f_hz = si(&bf.characterisation.fov_frequency, "characterisation.fov_frequency", "Hz");
     let a_g = si(&bf.characterisation.fov_amplitude, "characterisation.fov_amplitude", "m/s^2");
     let t10 = sample_times(si(&bf.characterisation.fov_duration, "characterisation.fov_duration", "s"), dt);
     let ground = GroundMotion::Harmonic { amplitude_m_s2: a_g, frequency_hz: f_hz, phase_rad: 0.0 };
     let init0 = InitialState::rest(1);
     let fov = simulate(&single_bearing(b), &ground, &init0, &t10, Method::TrBdf2(tol))?;
-    stats_rows.push(stats_row("Fig. 10 forced vibration", "TR-BDF2", &fov));
+    let stats_rows =
+        vec![stats_row("Fig. 9 free vibration", "TR-BDF2", fv), stats_row("Fig. 10 forced vibration", "TR-BDF2", &fov)];
     // The first cycle is a transient from rest; the peak is read after it.
     let steady = |a: &[f64]| {
         fov.t_s.iter().zip(a).filter(|(t, _)| **t >= 1.0 / f_hz).map(|(_, a)| a.abs()).fold(0.0, f64::max) / G
@@ -428,12 +491,12 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                 rows: fig10_rows,
                 shown_rows: 0,
             },
-            stats_table("fig08-10-solver-stats", "Solver statistics of the bearing simulations (TR-BDF2)", stats_rows.clone()),
+            stats_table("fig08-10-solver-stats", "Solver statistics of the bearing simulations (TR-BDF2)", stats_rows),
         ],
         check_prefixes: vec!["text/bearing/fov_".into()],
     };
 
     let mut fig10 = fig10;
-    fig10.paragraphs.extend(super::common::energy_flags(&[("Fig. 9", &fv), ("Fig. 10", &fov)]));
-    Ok(StageOutput { sections: vec![fig8, fig9, fig10], reproduced: rep })
+    fig10.paragraphs.extend(super::common::energy_flags(&[("Fig. 9", fv), ("Fig. 10", &fov)]));
+    Ok(fig10)
 }
