@@ -2,7 +2,7 @@
 //! vibration and under a 0-6 Hz random base excitation; and Section 2's
 //! claim that the classical Runge-Kutta method was unstable and costly.
 
-use bearing::G;
+use bearing::{BearingParams, G};
 use dynamics::building::Discretisation;
 use dynamics::{
     GroundMotion, InitialState, Method, OdeSystem, Response, SolveError, Structure, System, Tolerances,
@@ -191,95 +191,192 @@ fn explicit_study(inputs: &Inputs, readings: &BearingReadings, t_end: f64, dt: f
 /// Figs. 11-12: the building on bearings in free vibration and under random
 /// base excitation, and the explicit method's cost.
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
-    let bf = &inputs.bearing();
-    let readings = bf.readings;
-    let tol = tolerances(inputs);
-    let dt = si(&bf.solver.output_interval, "solver.output_interval", "s");
-    let u0 = si(&bf.isolated.u0, "isolated.u0", "m");
-    let mu_pub = published(inputs, "text/isolated/mu_r")?;
-    let t_fv = si(&bf.isolated.fv_duration, "isolated.fv_duration", "s");
-    let s = isolated_structure(inputs, &readings, Discretisation::Levels)?;
-    let (_, b) = s.bearing.expect("on_bearings sets the bearing");
-    let n = s.mass.nrows();
-    let t11 = sample_times(t_fv, dt);
-    let fv = simulate(&s, &GroundMotion::None, &initial(&s, u0, readings.pull), &t11, Method::TrBdf2(tol))?;
-    let mut stats_rows = vec![stats_row("Fig. 11 free vibration", "TR-BDF2", &fv)];
-    // mu_r of the building on bearings by least squares on the EMULATED recording.
+    let ctx = Ctx::of(inputs)?;
+    let fv = simulate(&ctx.s, &GroundMotion::None, &ctx.init11(), &ctx.t11, Method::TrBdf2(ctx.tol))?;
+    let mut rep = Vec::new();
+    let (fig12, rnd) = fig12(&ctx, &mut rep)?;
+    let fig11 = fig11(&ctx, &fv, &rnd, &mut rep)?;
+    Ok(StageOutput { sections: vec![fig11, fig12], reproduced: rep })
+}
+
+/// What both figures use: the bearing file and its readings, the building
+/// on bearings, its bearing and size, tolerances and times.
+struct Ctx<'a> {
+    inputs: &'a Inputs,
+    bf: &'a params::BearingFile,
+    readings: BearingReadings,
+    tol: Tolerances,
+    /// Output interval, s.
+    dt: f64,
+    /// The pull, m.
+    u0: f64,
+    /// Duration of the free vibration, s.
+    t_fv: f64,
+    s: Structure,
+    b: BearingParams,
+    /// DOFs: the base and the floors.
+    n: usize,
+    /// Output times of Fig. 11, s.
+    t11: Vec<f64>,
+}
+
+impl<'a> Ctx<'a> {
+    fn of(inputs: &'a Inputs) -> anyhow::Result<Ctx<'a>> {
+        let bf = inputs.bearing();
+        let readings = bf.readings;
+        let dt = si(&bf.solver.output_interval, "solver.output_interval", "s");
+        let t_fv = si(&bf.isolated.fv_duration, "isolated.fv_duration", "s");
+        let s = isolated_structure(inputs, &readings, Discretisation::Levels)?;
+        let (_, b) = s.bearing.expect("on_bearings sets the bearing");
+        let n = s.mass.nrows();
+        Ok(Ctx {
+            inputs,
+            bf,
+            readings,
+            tol: tolerances(inputs),
+            dt,
+            u0: si(&bf.isolated.u0, "isolated.u0", "m"),
+            t_fv,
+            s,
+            b,
+            n,
+            t11: sample_times(t_fv, dt),
+        })
+    }
+
+    /// The released state of Fig. 11.
+    fn init11(&self) -> InitialState {
+        initial(&self.s, self.u0, self.readings.pull)
+    }
+}
+
+/// Fig. 11: the free vibration against the emulated recording, mu_r
+/// fitted, the readings, the explicit methods' cost, and the solver
+/// statistics of both figures.
+fn fig11(ctx: &Ctx, fv: &Response, rnd: &Response, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<Section> {
+    let (inputs, tol) = (ctx.inputs, ctx.tol);
     let fo = "data/lab/isolated-free.mcap";
-    let fr = inputs.recording("isolated-free.mcap")?;
+    let meas = fig11_measured(ctx)?;
+    let (mu_fit, mu_text) = fig11_fit_mu_r(ctx, &meas);
+    // Fig. 11's claim ('the high correlation'): the smaller of the base's and
+    // the top floor's correlation, measured against numerical, whole record.
+    let corr11 =
+        [0, ctx.n - 1].iter().map(|&d| signal::correlation(&meas[d], fv.a_abs_of(d))).fold(f64::INFINITY, f64::min);
+    rep.push(super::common::reproduced(
+        "text/isolated/mu_r",
+        mu_fit,
+        "fig11",
+        &format!("crates/pipeline/src/stages/isolated.rs: signal::fit_one_parameter, least squares on {fo}"),
+    ));
+    rep.push(super::common::reproduced(
+        "claim/fig11_correlation",
+        corr11,
+        "fig11",
+        "crates/pipeline/src/stages/isolated.rs: the smaller correlation of base and top floor, measured against numerical, over the whole record",
+    ));
+    let study = explicit_study(inputs, &ctx.readings, ctx.t_fv, ctx.dt)?;
+    let mut paragraphs = fig11_paragraphs(ctx, &mu_text)?;
+    paragraphs.extend(study.notes.iter().cloned());
+    paragraphs.extend(super::common::energy_flags(&[("Fig. 11", fv), ("Fig. 12", rnd)]));
+    let stats_rows = vec![
+        stats_row("Fig. 11 free vibration", "TR-BDF2", fv),
+        stats_row("Fig. 12 random excitation", "TR-BDF2", rnd),
+    ];
+    Ok(Section {
+        anchor: "fig11".into(),
+        title: "Fig. 11 — free vibration of the building on bearings".into(),
+        status: "numerical and EMULATED measured curves reproduced; mu_r fitted".into(),
+        paragraphs,
+        figures: fig11_figures(ctx, fig11_series(ctx, &meas, fv)),
+        tables: vec![
+            fig11_readings_table(ctx)?,
+            rk_table(ctx, study, &tol),
+            stats_table(
+                "fig11-12-solver-stats",
+                "Solver statistics of the building-on-bearings simulations (TR-BDF2)",
+                stats_rows,
+            ),
+        ],
+        check_prefixes: vec![
+            "text/isolated/u0".into(),
+            "text/isolated/mu_r".into(),
+            "text/isolated/d".into(),
+            "text/isolated/theta".into(),
+        ],
+    })
+}
+
+/// The emulated recording's accelerations of the base and every floor, m/s^2.
+fn fig11_measured(ctx: &Ctx) -> anyhow::Result<Vec<Vec<f64>>> {
+    let fo = "data/lab/isolated-free.mcap";
+    let fr = ctx.inputs.recording("isolated-free.mcap")?;
     let mut names = vec!["base_accel".to_string()];
-    names.extend((1..n).map(|f| format!("floor{f}_accel")));
+    names.extend((1..ctx.n).map(|f| format!("floor{f}_accel")));
     let meas: Vec<Vec<f64>> =
         names.iter().map(|c| fr.channel_in(c, "m/s^2", fo).map(|c| c.samples.clone())).collect::<Result<_, _>>()?;
-    anyhow::ensure!(meas[0].len() == t11.len(), "{fo}: {} samples, expected {}", meas[0].len(), t11.len());
-    let init11 = initial(&s, u0, readings.pull);
+    anyhow::ensure!(meas[0].len() == ctx.t11.len(), "{fo}: {} samples, expected {}", meas[0].len(), ctx.t11.len());
+    Ok(meas)
+}
+
+/// mu_r of the building on bearings by least squares on the EMULATED
+/// recording `meas`: the value and the sentence reporting the fit.
+fn fig11_fit_mu_r(ctx: &Ctx, meas: &[Vec<f64>]) -> (f64, String) {
+    let (s, n, t11) = (&ctx.s, ctx.n, &ctx.t11);
+    let init11 = ctx.init11();
     let ssr = |mu: f64, tol: &Tolerances| -> f64 {
         let mut st = s.clone();
         if let Some((_, bb)) = st.bearing.as_mut() {
             bb.mu_r = mu;
         }
-        match simulate(&st, &GroundMotion::None, &init11, &t11, Method::TrBdf2(*tol)) {
+        match simulate(&st, &GroundMotion::None, &init11, t11, Method::TrBdf2(*tol)) {
             Ok(r) => {
                 (0..n).map(|d| r.a_abs_of(d).iter().zip(&meas[d]).map(|(a, m)| (a - m).powi(2)).sum::<f64>()).sum()
             }
             Err(_) => f64::INFINITY,
         }
     };
-    let (mu_fit, mu_text) = super::common::fit_mu_r(ssr, n * meas[0].len(), &tol);
-    // Fig. 11's claim ('the high correlation'): the smaller of the base's and
-    // the top floor's correlation, measured against numerical, whole record.
-    let corr11 =
-        [0, n - 1].iter().map(|&d| signal::correlation(&meas[d], fv.a_abs_of(d))).fold(f64::INFINITY, f64::min);
-    let mut rep = vec![
-        super::common::reproduced(
-            "text/isolated/mu_r",
-            mu_fit,
-            "fig11",
-            &format!("crates/pipeline/src/stages/isolated.rs: signal::fit_one_parameter, least squares on {fo}"),
-        ),
-        super::common::reproduced(
-            "claim/fig11_correlation",
-            corr11,
-            "fig11",
-            "crates/pipeline/src/stages/isolated.rs: the smaller correlation of base and top floor, measured against numerical, over the whole record",
-        ),
-    ];
+    super::common::fit_mu_r(ssr, n * meas[0].len(), &ctx.tol)
+}
 
-    // The top floor and the base, measured and numerical (all floors in the data file of Fig. 12's test).
-    // Base above, the top floor below, as the paper draws Fig. 11, and
-    // their differences measured minus numerical in a third panel.
-    let acc_series = |r: &Response| -> Vec<Series> {
-        let mut v = Vec::new();
-        for (panel, dof) in [(0, 0), (1, n - 1)] {
-            let label = if dof == 0 { "base".to_string() } else { format!("floor {dof}") };
-            let measured: Vec<(f64, f64)> = t11.iter().zip(&meas[dof]).map(|(t, a)| (*t, a / G)).collect();
-            let numerical: Vec<(f64, f64)> = r.t_s.iter().zip(r.a_abs_of(dof)).map(|(t, a)| (*t, a / G)).collect();
-            v.push(Series {
-                label: label.clone(),
-                origin: Origin::EmulatedMeasurement,
-                style: Style::Line,
-                points: measured.clone(),
-                panel,
-                ..Default::default()
-            });
-            v.push(Series {
-                label: format!("{label}, numerical"),
-                origin: Origin::Numerical,
-                style: Style::Dashed,
-                points: numerical.clone(),
-                panel,
-                ..Default::default()
-            });
-            v.push(difference(&format!("{label}, measured - numerical"), &measured, &numerical, 2));
-        }
-        v
-    };
+/// The top floor and the base, measured and numerical: base above, the
+/// top floor below, as the paper draws Fig. 11, and their differences
+/// measured minus numerical in a third panel.
+fn fig11_series(ctx: &Ctx, meas: &[Vec<f64>], r: &Response) -> Vec<Series> {
+    let (n, t11) = (ctx.n, &ctx.t11);
+    let mut v = Vec::new();
+    for (panel, dof) in [(0, 0), (1, n - 1)] {
+        let label = if dof == 0 { "base".to_string() } else { format!("floor {dof}") };
+        let measured: Vec<(f64, f64)> = t11.iter().zip(&meas[dof]).map(|(t, a)| (*t, a / G)).collect();
+        let numerical: Vec<(f64, f64)> = r.t_s.iter().zip(r.a_abs_of(dof)).map(|(t, a)| (*t, a / G)).collect();
+        v.push(Series {
+            label: label.clone(),
+            origin: Origin::EmulatedMeasurement,
+            style: Style::Line,
+            points: measured.clone(),
+            panel,
+            ..Default::default()
+        });
+        v.push(Series {
+            label: format!("{label}, numerical"),
+            origin: Origin::Numerical,
+            style: Style::Dashed,
+            points: numerical.clone(),
+            panel,
+            ..Default::default()
+        });
+        v.push(difference(&format!("{label}, measured - numerical"), &measured, &numerical, 2));
+    }
+    v
+}
 
-    // Readings of Fig. 11, each changed alone.
+/// Readings of Fig. 11, each changed alone.
+fn fig11_readings_table(ctx: &Ctx) -> anyhow::Result<Table> {
+    let (inputs, readings, u0, t11, tol, t_fv, n) =
+        (ctx.inputs, ctx.readings, ctx.u0, &ctx.t11, ctx.tol, ctx.t_fv, ctx.n);
     let mut reading_rows = Vec::new();
     let mut row_for = |what: &str, value: String, r: &BearingReadings| -> anyhow::Result<()> {
         let st = isolated_structure(inputs, r, Discretisation::Levels)?;
-        let resp = simulate(&st, &GroundMotion::None, &initial(&st, u0, r.pull), &t11, Method::TrBdf2(tol))?;
+        let resp = simulate(&st, &GroundMotion::None, &initial(&st, u0, r.pull), t11, Method::TrBdf2(tol))?;
         let (_, bb) = st.bearing.expect("bearing");
         let ub = resp.u_of(0);
         let last_amp =
@@ -305,7 +402,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     for m in [IsolatedMass::StructureTotal, IsolatedMass::StructureWithoutBase, IsolatedMass::EquivalentMass] {
         row_for("isolated_mass", kebab(&m), &BearingReadings { isolated_mass: m, ..readings })?;
     }
-    let readings_table = Table {
+    Ok(Table {
         name: "fig11-readings".into(),
         caption: "Readings of the free-vibration test of the building on bearings, each changed alone".into(),
         header: vec![
@@ -319,9 +416,107 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         ],
         rows: reading_rows,
         shown_rows: 0,
-    };
+    })
+}
 
-    // Fig. 12: random base excitation.
+/// Section 2's claim on the Fig. 11 problem: explicit Runge-Kutta against
+/// TR-BDF2.
+fn rk_table(ctx: &Ctx, study: RkStudy, tol: &Tolerances) -> Table {
+    let t_fv = ctx.t_fv;
+    Table {
+        name: "fig11-explicit-vs-trbdf2".into(),
+        caption: format!(
+            "Section 2's claim on the Fig. 11 problem ({t_fv} s): explicit Runge-Kutta against TR-BDF2 at rtol {:.0e}, atol {:.0e}",
+            tol.rtol, tol.atol
+        ),
+        header: vec![
+            "discretisation".into(),
+            "DOFs".into(),
+            "largest eigenvalue of the Jacobian (1/s)".into(),
+            "RK4 stability limit h* (s)".into(),
+            "RK4 at 0.9 h*".into(),
+            "RK4 at 1.1 h*".into(),
+            "TR-BDF2 steps".into(),
+            "TR-BDF2 RHS evaluations".into(),
+            "Dormand-Prince steps".into(),
+            "Dormand-Prince RHS evaluations".into(),
+            "Dormand-Prince outcome".into(),
+        ],
+        rows: study.rows,
+        shown_rows: 0,
+    }
+}
+
+/// Fig. 11's paragraphs: the fit, the model, the readings.
+fn fig11_paragraphs(ctx: &Ctx, mu_text: &str) -> anyhow::Result<Vec<String>> {
+    let (s, b, n, u0, tol, readings) = (&ctx.s, ctx.b, ctx.n, ctx.u0, ctx.tol, ctx.readings);
+    let fo = "data/lab/isolated-free.mcap";
+    let mu_pub = published(ctx.inputs, "text/isolated/mu_r")?;
+    // The most a bearing transmits: its restoring plus friction force.
+    let transmitted_g = 0.5 * b.theta_rad.sin() + b.mu_r;
+    Ok(vec![
+        format!(
+            "mu_r by least squares over the five accelerations of the EMULATED recording ({fo}), against the paper's {mu_pub}: {mu_text}"
+        ),
+        format!(
+            "The chosen frame (Table 1 section) with its base free on the bearings: {} lateral DOFs (base and four floors, Guyan-reduced; see crate `frame::reduced`), base DOF mass {} kg (base plate and its share of the columns), bearing forces of Eqs. (2)-(5) on the base DOF with m_t = {:.3} kg (all the mass above the rollers), mu_r = {}, d = {} mm, theta = {:.1} deg. Released from u0 = {} m at rest and integrated with TR-BDF2 (rtol {:.0e}, atol {:.0e}).",
+            n,
+            fmt_sig(s.mass[(0, 0)], 4),
+            b.carried_mass_kg,
+            b.mu_r,
+            b.d_m * 1e3,
+            b.theta_rad.to_degrees(),
+            u0,
+            tol.rtol,
+            tol.atol
+        ),
+        format!(
+            "Readings (table below). 'Pulling the base': a slow pull moves the whole building as a rigid body, so the chosen initial state displaces every DOF by u0 (reading `{}`); displacing the base alone would start the frame with a {} mm first-storey drift, and its release gives the floor accelerations in the 'base-only' row, far beyond what a bearing transmitting at most about {} g can produce. Damping of the isolated building (reading `{}`): the fixed-base Rayleigh matrix on the storey drifts (no viscous damping of the isolation DOF) or alpha M + beta K on the whole model (the mass term also damps the rigid-body motion on the bearings). No number of Section 5.1 separates the two; Table 2 does, and the reading is chosen there (see the Table 2 section's scores).",
+            kebab(&readings.pull),
+            fmt_plain(1e3 * u0),
+            fmt_sig(transmitted_g, 1),
+            kebab(&readings.isolated_damping)
+        ),
+    ])
+}
+
+/// Fig. 11's figures: the whole record and its first seconds.
+fn fig11_figures(ctx: &Ctx, series: Vec<Series>) -> Vec<FigureRef> {
+    let (n, u0) = (ctx.n, ctx.u0);
+    let title = format!("Fig. 11: building on bearings released from {} mm", fmt_plain(1e3 * u0));
+    let whole = Figure {
+        name: "fig11-isolated-free-vibration".into(),
+        title: title.clone(),
+        x_label: "time (s)".into(),
+        y_label: "base, a_abs (g)".into(),
+        panel_y_labels: vec![format!("floor {}, a_abs (g)", n - 1), "measured - numerical (g)".into()],
+        series,
+        ..Default::default()
+    };
+    let zoom =
+        zoomed(&whole, "fig11-isolated-free-vibration-zoom", &format!("{title}: the first {ZOOM_S} s"), 0.0, ZOOM_S);
+    vec![
+        FigureRef {
+            figure: whole,
+            caption: format!(
+                "Fig. 11: absolute accelerations of the base (top panel) and of floor {} (middle), measured (EMULATED recording, solid) and numerical (dashed), and their differences (bottom). What to see: the two curves of each panel lie on each other over the whole decay; the differences stay a small fraction of the signals.",
+                n - 1
+            ),
+        },
+        FigureRef {
+            figure: zoom,
+            caption: format!(
+                "Fig. 11, the first {ZOOM_S} s: the phase and amplitude of each cycle, which the whole record is too dense to show."
+            ),
+        },
+    ]
+}
+
+/// Fig. 12: a seeded band-limited random base acceleration, the top
+/// floor against the emulated recording, and why the two part; returns the
+/// section and the run (for Fig. 11's statistics).
+fn fig12(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Section, Response)> {
+    let (inputs, bf, dt, s, n, tol, b) = (ctx.inputs, ctx.bf, ctx.dt, &ctx.s, ctx.n, ctx.tol, ctx.b);
     let seed = si(&bf.isolated.random_seed, "isolated.random_seed", "1") as u64;
     let t_rand = si(&bf.isolated.random_duration, "isolated.random_duration", "s");
     let f_hi = si(&bf.isolated.random_band_max, "isolated.random_band_max", "Hz");
@@ -330,8 +525,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let ground = GroundMotion::Sampled { dt_s: dt, accel_m_s2: ag.clone() };
     let t12 = sample_times(t_rand, dt);
     let zero = InitialState::rest(n);
-    let rnd = simulate(&s, &ground, &zero, &t12, Method::TrBdf2(tol))?;
-    stats_rows.push(stats_row("Fig. 12 random excitation", "TR-BDF2", &rnd));
+    let rnd = simulate(s, &ground, &zero, &t12, Method::TrBdf2(tol))?;
     let ub_peak = rnd.u_of(0).iter().fold(0.0f64, |m, u| m.max(u.abs()));
     let mut s12 = vec![Series {
         label: "ground (shaker) input".into(),
@@ -363,7 +557,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     // Why: the same run at the tolerances the emulator integrated with
     // (rtol 1e-8, atol 1e-11), and the correlation of each half of the record.
     let tight = Tolerances { rtol: 1e-8, atol: 1e-11, ..tol };
-    let rnd_tight = simulate(&s, &ground, &zero, &t12, Method::TrBdf2(tight))?;
+    let rnd_tight = simulate(s, &ground, &zero, &t12, Method::TrBdf2(tight))?;
     let corr12_tight = signal::correlation(&top.samples, rnd_tight.a_abs_of(n - 1));
     let half = top.samples.len().min(rnd.t_s.len()) / 2;
     let corr12_halves = (
@@ -374,111 +568,6 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let diff12 = difference(&format!("floor {}, measured - numerical", n - 1), &s12[1].points, &s12[2].points, 2);
     s12.push(diff12);
 
-    let study = explicit_study(inputs, &readings, t_fv, dt)?;
-    let rk_table = Table {
-        name: "fig11-explicit-vs-trbdf2".into(),
-        caption: format!(
-            "Section 2's claim on the Fig. 11 problem ({t_fv} s): explicit Runge-Kutta against TR-BDF2 at rtol {:.0e}, atol {:.0e}",
-            tol.rtol, tol.atol
-        ),
-        header: vec![
-            "discretisation".into(),
-            "DOFs".into(),
-            "largest eigenvalue of the Jacobian (1/s)".into(),
-            "RK4 stability limit h* (s)".into(),
-            "RK4 at 0.9 h*".into(),
-            "RK4 at 1.1 h*".into(),
-            "TR-BDF2 steps".into(),
-            "TR-BDF2 RHS evaluations".into(),
-            "Dormand-Prince steps".into(),
-            "Dormand-Prince RHS evaluations".into(),
-            "Dormand-Prince outcome".into(),
-        ],
-        rows: study.rows,
-        shown_rows: 0,
-    };
-
-    let mut p11 = vec![
-        format!(
-            "mu_r by least squares over the five accelerations of the EMULATED recording ({fo}), against the paper's {mu_pub}: {mu_text}"
-        ),
-        format!(
-            "The chosen frame (Table 1 section) with its base free on the bearings: {} lateral DOFs (base and four floors, Guyan-reduced; see crate `frame::reduced`), base DOF mass {} kg (base plate and its share of the columns), bearing forces of Eqs. (2)-(5) on the base DOF with m_t = {:.3} kg (all the mass above the rollers), mu_r = {}, d = {} mm, theta = {:.1} deg. Released from u0 = {} m at rest and integrated with TR-BDF2 (rtol {:.0e}, atol {:.0e}).",
-            n,
-            fmt_sig(s.mass[(0, 0)], 4),
-            b.carried_mass_kg,
-            b.mu_r,
-            b.d_m * 1e3,
-            b.theta_rad.to_degrees(),
-            u0,
-            tol.rtol,
-            tol.atol
-        ),
-        format!(
-            "Readings (table below). 'Pulling the base': a slow pull moves the whole building as a rigid body, so the chosen initial state displaces every DOF by u0 (reading `{}`); displacing the base alone would start the frame with a {} mm first-storey drift, and its release gives the floor accelerations in the 'base-only' row, far beyond what a bearing transmitting at most about 0.05 g can produce. Damping of the isolated building (reading `{}`): the fixed-base Rayleigh matrix on the storey drifts (no viscous damping of the isolation DOF) or alpha M + beta K on the whole model (the mass term also damps the rigid-body motion on the bearings). No number of Section 5.1 separates the two; Table 2 does, and the reading is chosen there (see the Table 2 section's scores).",
-            kebab(&readings.pull),
-            fmt_plain(1e3 * u0),
-            kebab(&readings.isolated_damping)
-        ),
-    ];
-    p11.extend(study.notes);
-    p11.extend(super::common::energy_flags(&[("Fig. 11", &fv), ("Fig. 12", &rnd)]));
-
-    let fig11 = Section {
-        anchor: "fig11".into(),
-        title: "Fig. 11 — free vibration of the building on bearings".into(),
-        status: "numerical and EMULATED measured curves reproduced; mu_r fitted".into(),
-        paragraphs: p11,
-        figures: {
-            let title = format!("Fig. 11: building on bearings released from {} mm", fmt_plain(1e3 * u0));
-            let whole = Figure {
-                name: "fig11-isolated-free-vibration".into(),
-                title: title.clone(),
-                x_label: "time (s)".into(),
-                y_label: "base, a_abs (g)".into(),
-                panel_y_labels: vec![format!("floor {}, a_abs (g)", n - 1), "measured - numerical (g)".into()],
-                series: acc_series(&fv),
-                ..Default::default()
-            };
-            let zoom = zoomed(
-                &whole,
-                "fig11-isolated-free-vibration-zoom",
-                &format!("{title}: the first {ZOOM_S} s"),
-                0.0,
-                ZOOM_S,
-            );
-            vec![
-                FigureRef {
-                    figure: whole,
-                    caption: format!(
-                        "Fig. 11: absolute accelerations of the base (top panel) and of floor {} (middle), measured (EMULATED recording, solid) and numerical (dashed), and their differences (bottom). What to see: the two curves of each panel lie on each other over the whole decay; the differences stay a small fraction of the signals.",
-                        n - 1
-                    ),
-                },
-                FigureRef {
-                    figure: zoom,
-                    caption: format!(
-                        "Fig. 11, the first {ZOOM_S} s: the phase and amplitude of each cycle, which the whole record is too dense to show."
-                    ),
-                },
-            ]
-        },
-        tables: vec![
-            readings_table,
-            rk_table,
-            stats_table(
-                "fig11-12-solver-stats",
-                "Solver statistics of the building-on-bearings simulations (TR-BDF2)",
-                stats_rows,
-            ),
-        ],
-        check_prefixes: vec![
-            "text/isolated/u0".into(),
-            "text/isolated/mu_r".into(),
-            "text/isolated/d".into(),
-            "text/isolated/theta".into(),
-        ],
-    };
     let fig12 = Section {
         anchor: "fig12".into(),
         title: "Fig. 12 — random base excitation of the building on bearings".into(),
@@ -535,5 +624,5 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         tables: vec![],
         check_prefixes: vec!["text/isolated/random".into(), "claim/fig12".into()],
     };
-    Ok(StageOutput { sections: vec![fig11, fig12], reproduced: rep })
+    Ok((fig12, rnd))
 }
