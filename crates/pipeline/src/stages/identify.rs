@@ -107,6 +107,9 @@ pub fn identify_impacts(
     Ok(Identified { guesses_hz: guesses, per_impact, impacts: hits.len(), frf })
 }
 
+/// A curve of (x, y) points: here an FRF, (frequency Hz, dB).
+type Curve = Vec<(f64, f64)>;
+
 /// Table 1's experimental columns and Figs. 3-5: the modes identified from
 /// the impact recording, the FRFs, and the model updated to them.
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
@@ -115,6 +118,26 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let floors: Vec<String> = (1..=FLOORS).map(|i| format!("floor{i}_accel")).collect();
     let id = identify_impacts(&rec, origin, "hammer_force", &floors, 4)?;
     let mut rep = Vec::new();
+    let (id_table, mean_f) = table1_identified(&id, &mut rep);
+    // Every lateral mode of the frame, not only the building's sway modes
+    // (`model::Building::modes`): the columns' local modes above them add to
+    // the FRF up to 50 Hz (4e-6 of it), so the synthesis keeps them.
+    let spec = &inputs.model().spec;
+    let asm = spec.assemble(BaseCondition::Fixed)?;
+    let modes = frame::lateral_modes(&asm, &frame::solve(&asm)?, spec.storeys());
+    let (fig4, frf_measured, frf_paper) = fig04(inputs, &rec, &id, &mean_f, &modes, &mut rep);
+    let fig3 = fig03(spec, &id, &mean_f, &modes, &mut rep);
+    let (fig5, updating) = fig05(inputs, &modes, &mean_f, (frf_measured, frf_paper), &mut rep)?;
+    let (lscf_table, lscf_text) = lscf_beside_stft(&rec, origin, &id)?;
+    Ok(StageOutput {
+        sections: vec![table1_extra(vec![id_table, lscf_table], lscf_text), fig3, fig4, fig5, updating],
+        reproduced: rep,
+    })
+}
+
+/// Table 1's experimental columns from the impacts: the table and the mean
+/// frequency of each mode, Hz.
+fn table1_identified(id: &Identified, rep: &mut Vec<ledger::Reproduced>) -> (Table, Vec<f64>) {
     let mut rows = Vec::new();
     let mut mean_f = Vec::new();
     for (m, fits) in id.per_impact.iter().enumerate() {
@@ -152,14 +175,21 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         rows,
         shown_rows: 0,
     };
+    (id_table, mean_f)
+}
 
-    // Numerical model: modes, FRF, shapes.
-    // Every lateral mode of the frame, not only the building's sway modes
-    // (`model::Building::modes`): the columns' local modes above them add to
-    // the FRF up to 50 Hz (4e-6 of it), so the synthesis keeps them.
-    let (spec, ray) = (&inputs.model().spec, inputs.model().rayleigh);
-    let asm = spec.assemble(BaseCondition::Fixed)?;
-    let modes = &frame::lateral_modes(&asm, &frame::solve(&asm)?, spec.storeys());
+/// Fig. 4: H1 of the fourth floor against the model's accelerance, the
+/// estimators at the resonances, and the peaks against Table 1; returns the
+/// section and the two curves (frequency Hz, dB) for the model updating.
+fn fig04(
+    inputs: &Inputs,
+    rec: &Recording,
+    id: &Identified,
+    mean_f: &[f64],
+    modes: &[frame::LateralMode],
+    rep: &mut Vec<ledger::Reproduced>,
+) -> (Section, Curve, Curve) {
+    let ray = inputs.model().rayleigh;
     let frf4 = &id.frf[FLOORS - 1];
     let lines: Vec<usize> = (1..frf4.freq_hz.len()).filter(|&k| frf4.freq_hz[k] <= 50.0).collect();
     let db = |v: f64| 20.0 * v.max(1e-12).log10();
@@ -202,32 +232,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             (frf4.freq_hz.len() * 2 - 2) as f64 / rec.meta.sample_rate_hz,
             frf4.averages
         )],
-        tables: vec![Table {
-            name: "fig04-estimators".into(),
-            caption: "H1, H2 and coherence of the fourth floor at the identified natural frequencies".into(),
-            header: vec![
-                "mode".into(),
-                "f (Hz)".into(),
-                "|H1| ((m/s^2)/N)".into(),
-                "|H2| ((m/s^2)/N)".into(),
-                "coherence".into(),
-            ],
-            rows: mean_f
-                .iter()
-                .enumerate()
-                .map(|(m, f)| {
-                    let k = frf4.freq_hz.iter().position(|x| x >= f).unwrap_or(0);
-                    vec![
-                        (m + 1).to_string(),
-                        format!("{f:.2}"),
-                        format!("{:.3}", frf4.h1[k].norm()),
-                        format!("{:.3}", frf4.h2[k].norm()),
-                        format!("{:.4}", frf4.coherence[k]),
-                    ]
-                })
-                .collect(),
-            shown_rows: 0,
-        }],
+        tables: vec![fig04_estimators_table(frf4, mean_f)],
         figures: vec![FigureRef {
             figure: Figure {
                 name: "fig04-frf-floor4".into(),
@@ -256,8 +261,94 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         }],
         check_prefixes: vec!["text/frf/".into(), "text/modal_test/".into(), "claim/fig04/".into()],
     };
+    (fig4, measured, numerical)
+}
 
-    // Fig. 3: shapes from the quadrature part of the FRFs at the identified frequencies.
+/// H1, H2 and coherence of the fourth floor at the identified frequencies.
+fn fig04_estimators_table(frf4: &signal::FrfEstimate, mean_f: &[f64]) -> Table {
+    Table {
+        name: "fig04-estimators".into(),
+        caption: "H1, H2 and coherence of the fourth floor at the identified natural frequencies".into(),
+        header: vec![
+            "mode".into(),
+            "f (Hz)".into(),
+            "|H1| ((m/s^2)/N)".into(),
+            "|H2| ((m/s^2)/N)".into(),
+            "coherence".into(),
+        ],
+        rows: mean_f
+            .iter()
+            .enumerate()
+            .map(|(m, f)| {
+                let k = frf4.freq_hz.iter().position(|x| x >= f).unwrap_or(0);
+                vec![
+                    (m + 1).to_string(),
+                    format!("{f:.2}"),
+                    format!("{:.3}", frf4.h1[k].norm()),
+                    format!("{:.3}", frf4.h2[k].norm()),
+                    format!("{:.4}", frf4.coherence[k]),
+                ]
+            })
+            .collect(),
+        shown_rows: 0,
+    }
+}
+
+/// Fig. 3: the identified shapes (quadrature part of the FRFs at the
+/// identified frequencies) against the model's, and their MAC.
+fn fig03(
+    spec: &frame::FrameSpec,
+    id: &Identified,
+    mean_f: &[f64],
+    modes: &[frame::LateralMode],
+    rep: &mut Vec<ledger::Reproduced>,
+) -> Section {
+    let (series, mac_rows, macs) = fig03_shapes(spec, id, mean_f, modes);
+    let min_mac = macs.iter().take(3).copied().fold(f64::INFINITY, f64::min);
+    rep.push(reproduced(
+        "claim/fig03_mac",
+        min_mac,
+        "fig03",
+        "crates/pipeline/src/stages/identify.rs: signal::mac of the identified and numerical shapes, modes 1-3",
+    ));
+    Section {
+        anchor: "fig03".into(),
+        title: "Fig. 3 — vibration modes".into(),
+        status: "numerical and identified (EMULATED recording) mode shapes reproduced".into(),
+        paragraphs: vec![
+            "Numerical shapes: the first three lateral modes of the chosen fixed-base model, scaled to a unit maximum. Identified shapes: the quadrature (imaginary) part of the H1 FRF of each floor at the identified natural frequency, from the EMULATED impact recording, scaled the same way; the base (height 0) is locked. The MAC compares them.".into(),
+            "The emulated frame's shapes are those of our numerical model (data/lab/emulator.toml), so a MAC near 1 verifies the shape extraction from raw FRFs, not the paper's measured shapes.".into(),
+        ],
+        figures: vec![FigureRef {
+            figure: Figure {
+                name: "fig03-mode-shapes".into(),
+                title: "Fig. 3: lateral mode shapes, fixed base".into(),
+                x_label: "normalised lateral displacement (-)".into(),
+                y_label: "height above base (m)".into(),
+                series, ..Default::default()
+            },
+            caption: "Fig. 3: first three mode shapes, numerical and identified from the EMULATED impact recording.".into(),
+        }],
+        tables: vec![Table {
+            name: "fig03-mac".into(),
+            caption: "MAC of the identified shapes against the numerical ones".into(),
+            header: vec!["mode".into(), "identified f (Hz)".into(), "MAC".into()],
+            rows: mac_rows,
+            shown_rows: 0,
+        }],
+        check_prefixes: vec!["claim/fig03".into()],
+    }
+}
+
+/// The shapes of Fig. 3, normalised to a unit maximum (series of the first
+/// three modes), with the MAC of each mode (table rows and values).
+fn fig03_shapes(
+    spec: &frame::FrameSpec,
+    id: &Identified,
+    mean_f: &[f64],
+    modes: &[frame::LateralMode],
+) -> (Vec<Series>, Vec<Vec<String>>, Vec<f64>) {
+    let frf4 = &id.frf[FLOORS - 1];
     let mut series = Vec::new();
     let mut mac_rows = Vec::new();
     let mut macs = Vec::new();
@@ -304,42 +395,20 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             });
         }
     }
-    let min_mac = macs.iter().take(3).copied().fold(f64::INFINITY, f64::min);
-    rep.push(reproduced(
-        "claim/fig03_mac",
-        min_mac,
-        "fig03",
-        "crates/pipeline/src/stages/identify.rs: signal::mac of the identified and numerical shapes, modes 1-3",
-    ));
-    let fig3 = Section {
-        anchor: "fig03".into(),
-        title: "Fig. 3 — vibration modes".into(),
-        status: "numerical and identified (EMULATED recording) mode shapes reproduced".into(),
-        paragraphs: vec![
-            "Numerical shapes: the first three lateral modes of the chosen fixed-base model, scaled to a unit maximum. Identified shapes: the quadrature (imaginary) part of the H1 FRF of each floor at the identified natural frequency, from the EMULATED impact recording, scaled the same way; the base (height 0) is locked. The MAC compares them.".into(),
-            "The emulated frame's shapes are those of our numerical model (data/lab/emulator.toml), so a MAC near 1 verifies the shape extraction from raw FRFs, not the paper's measured shapes.".into(),
-        ],
-        figures: vec![FigureRef {
-            figure: Figure {
-                name: "fig03-mode-shapes".into(),
-                title: "Fig. 3: lateral mode shapes, fixed base".into(),
-                x_label: "normalised lateral displacement (-)".into(),
-                y_label: "height above base (m)".into(),
-                series, ..Default::default()
-            },
-            caption: "Fig. 3: first three mode shapes, numerical and identified from the EMULATED impact recording.".into(),
-        }],
-        tables: vec![Table {
-            name: "fig03-mac".into(),
-            caption: "MAC of the identified shapes against the numerical ones".into(),
-            header: vec!["mode".into(), "identified f (Hz)".into(), "MAC".into()],
-            rows: mac_rows,
-            shown_rows: 0,
-        }],
-        check_prefixes: vec!["claim/fig03".into()],
-    };
+    (series, mac_rows, macs)
+}
 
-    // Fig. 5: random base excitation, time domain.
+/// Fig. 5: the recorded base acceleration through the fixed-base model
+/// against the recorded second storey, why they differ, and the model
+/// updated to the identified frequencies (its own section).
+fn fig05(
+    inputs: &Inputs,
+    modes: &[frame::LateralMode],
+    mean_f: &[f64],
+    frf: (Curve, Curve),
+    rep: &mut Vec<ledger::Reproduced>,
+) -> anyhow::Result<(Section, Section)> {
+    let (spec, ray) = (&inputs.model().spec, inputs.model().rayleigh);
     let rb = inputs.recording("random-base.mcap")?;
     let ro = "data/lab/random-base.mcap";
     let ag = &rb.channel_in("base_accel", "m/s^2", ro)?.samples;
@@ -351,21 +420,8 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let nrmse = (meas2.iter().zip(&num2).map(|(a, b)| (a - b).powi(2)).sum::<f64>()
         / meas2.iter().map(|a| a * a).sum::<f64>())
     .sqrt();
-    // Why the correlation is what it is: the same comparison with a modal
-    // model of the emulated frame's own frequencies and damping (data/lab/
-    // emulator.toml: Table 1's experimental values) and the model's shapes,
-    // and with the model's frequencies but the emulated damping.
-    let emu = inputs.emulator()?;
-    let (fe, ze) = (
-        emu.frame.frequency.si_positive("frame.frequency", "Hz")?,
-        emu.frame.damping.si_positive("frame.damping", "1")?,
-    );
     let dt_rb = 1.0 / rb.meta.sample_rate_hz;
-    let own: Vec<(f64, f64)> = fe.iter().copied().zip(ze.iter().copied()).collect();
-    let model_f: Vec<(f64, f64)> =
-        modes.iter().take(fe.len()).map(|m| m.frequency_hz).zip(ze.iter().copied()).collect();
-    let corr_own = correlation(meas2, &modal_floor_accel(modes, &own, 1, dt_rb, ag)?);
-    let corr_model_f = correlation(meas2, &modal_floor_accel(modes, &model_f, 1, dt_rb, ag)?);
+    let (fe, corr_own, corr_model_f) = fig05_why(inputs, modes, dt_rb, ag, meas2)?;
     rep.push(reproduced("claim/fig05_correlation", corr, "fig05", "crates/pipeline/src/stages/identify.rs: correlation of the measured and numerical second-storey accelerations over the whole record"));
     let (t0, t1) = (10.0, 12.0);
     let window = |v: &[f64]| -> Vec<(f64, f64)> {
@@ -382,10 +438,10 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         paper2: &num2,
         corr_paper: corr,
         window_s: (t0, t1),
-        frf_measured: measured,
-        frf_paper: numerical,
+        frf_measured: frf.0,
+        frf_paper: frf.1,
     };
-    let updating = model_updating(spec, &ray, &mean_f, &cmp)?;
+    let updating = model_updating(spec, &ray, mean_f, &cmp)?;
     let fig5 = Section {
         anchor: "fig05".into(),
         title: "Fig. 5 — acceleration response of the second storey".into(),
@@ -427,12 +483,32 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         tables: vec![],
         check_prefixes: vec!["claim/fig05".into()],
     };
+    Ok((fig5, updating))
+}
 
-    let (lscf_table, lscf_text) = lscf_beside_stft(&rec, origin, &id)?;
-    Ok(StageOutput {
-        sections: vec![table1_extra(vec![id_table, lscf_table], lscf_text), fig3, fig4, fig5, updating],
-        reproduced: rep,
-    })
+/// Why Fig. 5's correlation is what it is: the same comparison with a
+/// modal model of the emulated frame's own frequencies and damping
+/// (data/lab/emulator.toml: Table 1's experimental values) and the model's
+/// shapes, and with the model's frequencies but the emulated damping.
+/// Returns the emulated frequencies, Hz, and the two correlations.
+fn fig05_why(
+    inputs: &Inputs,
+    modes: &[frame::LateralMode],
+    dt_rb: f64,
+    ag: &[f64],
+    meas2: &[f64],
+) -> anyhow::Result<(Vec<f64>, f64, f64)> {
+    let emu = inputs.emulator()?;
+    let (fe, ze) = (
+        emu.frame.frequency.si_positive("frame.frequency", "Hz")?,
+        emu.frame.damping.si_positive("frame.damping", "1")?,
+    );
+    let own: Vec<(f64, f64)> = fe.iter().copied().zip(ze.iter().copied()).collect();
+    let model_f: Vec<(f64, f64)> =
+        modes.iter().take(fe.len()).map(|m| m.frequency_hz).zip(ze.iter().copied()).collect();
+    let corr_own = correlation(meas2, &modal_floor_accel(modes, &own, 1, dt_rb, ag)?);
+    let corr_model_f = correlation(meas2, &modal_floor_accel(modes, &model_f, 1, dt_rb, ag)?);
+    Ok((fe, corr_own, corr_model_f))
 }
 
 /// The section of Table 1's experimental columns.
