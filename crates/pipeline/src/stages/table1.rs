@@ -2,7 +2,6 @@
 //! fixed-base frame model, the readings of its ambiguous parameters scored
 //! against Table 1, the mesh study and the Rayleigh anchors.
 
-use anyhow::Context;
 use frame::{BaseCondition, FrameSpec, LateralMode};
 use params::building::{RayleighReading, kebab};
 use params::{BuildingFile, Readings};
@@ -45,6 +44,9 @@ fn freq_cells(f: &[f64]) -> Vec<String> {
     (0..MODES).map(|i| f.get(i).map_or("—".into(), |v| format!("{v:.2}"))).collect()
 }
 
+/// Table 1's numerical columns: the chosen model's frequencies and Rayleigh
+/// damping, every reading of the frame scored, the Rayleigh anchors and the
+/// mesh study.
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let b = &inputs.building();
     let chosen = b.readings;
@@ -52,39 +54,62 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         (1..=MODES).map(|n| published(inputs, &format!("table1/mode{n}/f_num"))).collect::<anyhow::Result<_>>()?;
     let zeta_target: Vec<f64> =
         (1..=MODES).map(|n| published(inputs, &format!("table1/mode{n}/zeta_num"))).collect::<anyhow::Result<_>>()?;
+    // The chosen model, its modes solved once when the inputs were loaded.
+    let model = inputs.model();
+    let spec = &model.spec;
+    anyhow::ensure!(model.modes.len() >= MODES, "the model has only {} lateral modes", model.modes.len());
+    let omegas: Vec<f64> = model.modes.iter().map(|m| m.frequency_hz * 2.0 * std::f64::consts::PI).collect();
+    let rep = ledger_values(model, &omegas);
+    // Readings: every combination, scored.
+    let all = score_all(b, &target)?;
+    let chosen_rank = all.iter().position(|s| s.readings == chosen).map_or(0, |p| p + 1);
+    let (rayleigh_table, best_ray) = rayleigh_table(b, &chosen, &omegas, &zeta_target)?;
+    let paragraphs = paragraphs(spec, &chosen, &all, chosen_rank, best_ray);
+    let table1 = Section {
+        anchor: SECTION.into(),
+        title: "Table 1 — modal parameters of the fixed-base building".into(),
+        status: "numerical columns reproduced; experimental columns in the next section".into(),
+        paragraphs,
+        figures: vec![],
+        tables: vec![
+            one_at_a_time_table(&all, &chosen, &target),
+            all_readings_table(&all),
+            rayleigh_table,
+            mesh_table(spec)?,
+        ],
+        check_prefixes: vec!["table1/".into(), "text/frame/".into(), "text/flexural/".into()],
+    };
+    Ok(StageOutput { sections: vec![table1], reproduced: rep })
+}
 
-    // The chosen model.
-    let spec = b.frame_spec(&chosen)?;
-    let modes = lateral(&spec).context("fixed-base eigen-analysis")?;
-    anyhow::ensure!(modes.len() >= MODES, "the model has only {} lateral modes", modes.len());
-    let omegas: Vec<f64> = modes.iter().map(|m| m.frequency_hz * 2.0 * std::f64::consts::PI).collect();
-    let rayleigh = b.rayleigh(&chosen.rayleigh, &omegas)?;
-
+/// The chosen model's frequencies and damping ratios, and its mean storey
+/// height, for the ledger.
+fn ledger_values(model: &model::Building, omegas: &[f64]) -> Vec<ledger::Reproduced> {
     let mut rep = Vec::new();
-    for (i, m) in modes.iter().take(MODES).enumerate() {
+    for (i, m) in model.modes.iter().take(MODES).enumerate() {
         rep.push(reproduced(format!("table1/mode{}/f_num", i + 1), m.frequency_hz, SECTION, CODE));
         rep.push(reproduced(
             format!("table1/mode{}/zeta_num", i + 1),
-            rayleigh.ratio_at(omegas[i]) * 100.0,
+            model.rayleigh.ratio_at(omegas[i]) * 100.0,
             SECTION,
             CODE,
         ));
     }
-    let h = &spec.storey_heights_m;
+    let h = &model.spec.storey_heights_m;
     rep.push(reproduced(
         "text/frame/average_storey_height",
         h.iter().sum::<f64>() / h.len() as f64 * 1e3,
         SECTION,
         "crates/pipeline/src/stages/table1.rs (mean of data/building.toml frame.storey_heights)",
     ));
+    rep
+}
 
-    // Readings: every combination, scored.
-    let all = score_all(b, &target)?;
+/// One ambiguity at a time, the others at the chosen reading, under the
+/// published frequencies `target`.
+fn one_at_a_time_table(all: &[Scored], chosen: &Readings, target: &[f64]) -> Table {
+    let chosen = *chosen;
     let rank_of = |r: &Readings| all.iter().position(|s| s.readings == *r).map_or(0, |p| p + 1);
-    let chosen_rank = rank_of(&chosen);
-    let chosen_scored = &all[chosen_rank - 1];
-
-    // One ambiguity at a time, the others at the chosen reading.
     let mut one_at_a_time = Vec::new();
     let mut add_rows = |name: &str, alts: Vec<Readings>| {
         for r in alts {
@@ -119,17 +144,20 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     header.extend((1..=MODES).map(|n| format!("f{n} (Hz)")));
     header.extend(["rms error vs Table 1 f_num (%)".into(), format!("rank of {}", all.len())]);
     let mut pub_row = vec!["Table 1".to_string(), "published f_num".into(), String::new()];
-    pub_row.extend(freq_cells(&target));
+    pub_row.extend(freq_cells(target));
     pub_row.extend([String::new(), String::new()]);
     one_at_a_time.insert(0, pub_row);
-    let readings_table = Table {
+    Table {
         name: "table1-readings".into(),
         caption: "Readings of the ambiguous frame parameters, one at a time (the others at the chosen reading), scored by the rms relative error of f1-f4 against Table 1's f_num".into(),
-        header: header.clone(),
+        header,
         rows: one_at_a_time,
         shown_rows: 0,
-    };
+    }
+}
 
+/// Every combination of the frame readings, best first.
+fn all_readings_table(all: &[Scored]) -> Table {
     let mut all_header = vec![
         "rank".to_string(),
         "top_mass".into(),
@@ -158,7 +186,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             row
         })
         .collect();
-    let all_table = Table {
+    Table {
         name: "table1-readings-all".into(),
         caption: format!(
             "All {} combinations of the frame readings, best first (first 10 shown; all in the data file)",
@@ -167,15 +195,24 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         header: all_header,
         rows: all_rows,
         shown_rows: 10,
-    };
+    }
+}
 
-    // Rayleigh anchors.
+/// Which two modes anchor the Rayleigh damping: each pair's damping ratios
+/// against the published `zeta_target`; returns the table and the best pair
+/// with its largest error, percentage points.
+fn rayleigh_table(
+    b: &BuildingFile,
+    chosen: &Readings,
+    omegas: &[f64],
+    zeta_target: &[f64],
+) -> anyhow::Result<(Table, (f64, RayleighReading))> {
     let mut ray_rows = Vec::new();
     let mut best_ray: Option<(f64, RayleighReading)> = None;
     for alt in Readings::rayleigh_alternatives(MODES) {
-        let r = b.rayleigh(&alt, &omegas)?;
+        let r = b.rayleigh(&alt, omegas)?;
         let z: Vec<f64> = omegas.iter().take(MODES).map(|w| r.ratio_at(*w) * 100.0).collect();
-        let max_err = z.iter().zip(&zeta_target).map(|(a, t)| (a - t).abs()).fold(0.0, f64::max);
+        let max_err = z.iter().zip(zeta_target).map(|(a, t)| (a - t).abs()).fold(0.0, f64::max);
         if best_ray.is_none_or(|(e, _)| max_err < e) {
             best_ray = Some((max_err, alt));
         }
@@ -201,8 +238,12 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         rows: ray_rows,
         shown_rows: 0,
     };
+    Ok((rayleigh_table, best_ray.expect("at least one anchor pair")))
+}
 
-    // Mesh convergence of the chosen reading.
+/// Mesh convergence of the chosen reading: Euler-Bernoulli elements per
+/// storey.
+fn mesh_table(spec: &FrameSpec) -> anyhow::Result<Table> {
     let mut mesh_rows = Vec::new();
     let mut finest = None;
     let counts = [1usize, 2, 4, 8, 16];
@@ -230,16 +271,27 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let mut mesh_header = vec!["elements per storey".to_string()];
     mesh_header.extend((1..=MODES).map(|n| format!("f{n} (Hz)")));
     mesh_header.push("max change vs 16 per storey (%)".into());
-    let mesh_table = Table {
+    Ok(Table {
         name: "table1-mesh".into(),
         caption: "Mesh study of the chosen reading: Euler-Bernoulli elements per storey".into(),
         header: mesh_header,
         rows: mesh_rows,
         shown_rows: 0,
-    };
+    })
+}
 
-    let (best_ray_err, best_ray_alt) = best_ray.expect("at least one anchor pair");
-    let paragraphs = vec![
+/// The section's paragraphs: the model, the readings chosen and the
+/// Rayleigh anchors (`best_ray`: largest error, pp, and pair).
+fn paragraphs(
+    spec: &FrameSpec,
+    chosen: &Readings,
+    all: &[Scored],
+    chosen_rank: usize,
+    best_ray: (f64, RayleighReading),
+) -> Vec<String> {
+    let (best_ray_err, best_ray_alt) = best_ray;
+    let chosen_scored = &all[chosen_rank - 1];
+    vec![
         format!(
             "Model: planar Euler-Bernoulli frame (Section 2), one equivalent column line with the printed E, I, A, rho, floor masses at each level, rotational springs k_beta at each level, base locked; {} elements per storey, generalised eigenproblem K phi = omega^2 M phi with mass-normalised modes (crate `frame`). Parameters: data/building.toml.",
             spec.elements_per_storey
@@ -268,19 +320,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             chosen.rayleigh.label()
         ),
         "The experimental columns (f_exp, zeta_exp and their spreads) are identified from the impact recording in the next section.".into(),
-    ];
-
-    let table1 = Section {
-        anchor: SECTION.into(),
-        title: "Table 1 — modal parameters of the fixed-base building".into(),
-        status: "numerical columns reproduced; experimental columns in the next section".into(),
-        paragraphs,
-        figures: vec![],
-        tables: vec![readings_table, all_table, rayleigh_table, mesh_table],
-        check_prefixes: vec!["table1/".into(), "text/frame/".into(), "text/flexural/".into()],
-    };
-
-    Ok(StageOutput { sections: vec![table1], reproduced: rep })
+    ]
 }
 
 fn fmt_score(s: f64) -> String {
