@@ -62,6 +62,8 @@ fn fmt(v: f64) -> String {
 
 /// Table 2 under the uncertainty of its inputs: bands, claim shares,
 /// sensitivities and convergence.
+/// Table 2 under the uncertainty of its inputs: bands, claim shares,
+/// sensitivities and convergence.
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let text = inputs.read_text(UNCERTAINTY_FILE)?;
     let origin = inputs.shown(UNCERTAINTY_FILE);
@@ -72,41 +74,91 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let [params_run, all_run] = runs;
     let (params_run, all_run) = (params_run?, all_run?);
     let nominal = nominal_matches_table2(inputs, &spec, &prop)?;
+    let cells = compare_cells(inputs, &nominal, &params_run, &all_run);
+    let (sens_table, sens_fig) = sensitivity(&all_run, &spec, inputs);
+    let (conv_fig, conv_note) = convergence(&[&params_run, &all_run]);
+    let mut paragraphs = paragraphs(&spec, &cells, params_run.cases.len(), all_run.cases.len());
+    paragraphs.extend([e_note, conv_note, format!("Number of samples: {}", spec.sampling.reason)]);
+    let section = Section {
+        anchor: SECTION.into(),
+        title: "Table 2 under the uncertainty of its inputs".into(),
+        status: format!(
+            "{} of {} published cells inside the band of the continuous parameters, {} inside the band of all",
+            cells.inside[0],
+            cells.rows.len(),
+            cells.inside[1]
+        ),
+        paragraphs,
+        figures: vec![
+            FigureRef { figure: bands_figure(inputs, &params_run, &all_run), caption: "Table 2 with our bands: for each design (one panel each), the 54 cells in the order earthquake 1-6 and, within each, u_b, acc1-4, shear1-4; the grey dashed pair is our 5-95 % band over all parameters, the blue pair that of the continuous parameters alone, the red dots the published cells. What to see: the bands follow the published pattern across the earthquakes; the readings widen them most under Northridge (earthquakes 5 and 6, cells 37-54) and for the sliding device's shears; a dot outside even the grey pair is a difference no input uncertainty we know of explains (listed in the text above).".into() },
+            FigureRef { figure: sens_fig, caption: "Which input drives which group of cells: standardised rank regression coefficients of the geometric mean of each group (design x row type) on each input, over the samples of all parameters; a coefficient within two standard errors of 0 is not drawn, and an input with none beyond is left out (all are in the table). What to see: the readings that define a cell dominate where they apply (the u_b divisor for u_b, the shear reading for the shears, the Northridge component everywhere for theta = 5 deg); the theta = 2 deg groups respond to the frame's own parameters (E, zeta_1, m_b), the ill-conditioning of these peaks; the bearing's fitted mu_r and d matter little within their spreads.".into() },
+            FigureRef { figure: conv_fig, caption: "Convergence: the mean width of the 5-95 % bands (relative to the median) over the 162 cells, from the first 4, 8, 16, ... samples of each run (each prefix of 2^m points is itself stratified). What to see: how much the widths still change between the last two counts (written in the text above); a larger count is what the sharded workflow is for.".into() },
+        ],
+        tables: vec![
+            groups_table(&cells),
+            cells_table(&cells, params_run.cases.len(), all_run.cases.len()),
+            claims_table(inputs, &params_run, &all_run)?,
+            table1_table(inputs, &params_run, &all_run),
+            sens_table,
+            parameters_table(&spec),
+        ],
+        check_prefixes: vec![],
+    };
+    Ok(StageOutput { sections: vec![section], reproduced: Vec::new() })
+}
 
+/// The published cells against our deterministic run and our two bands.
+struct CellComparison {
+    /// Per cell: within tolerance, and its table row; outside tolerance first.
+    rows: Vec<(bool, Vec<String>)>,
+    /// Per (design, row type): cells, within tolerance, inside the
+    /// parameters' band, inside the band of all.
+    counts: BTreeMap<(String, &'static str), [usize; 4]>,
+    /// Published cells inside the parameters' band and inside the band of all.
+    inside: [usize; 2],
+    /// Cells outside tolerance, and of them inside each band.
+    deviation_inside: [usize; 3],
+    /// Cells outside tolerance and outside even the band of all.
+    unexplained: Vec<String>,
+}
+
+/// Each published cell against `nominal` (our deterministic cells) and the
+/// 5-95 % bands of the two runs.
+fn compare_cells(inputs: &Inputs, nominal: &BTreeMap<String, f64>, params_run: &Run, all_run: &Run) -> CellComparison {
     let ledger = inputs.ledger();
-    let n = params_run.cases.len();
     let bands = |run: &Run, id: &str| run.output(id, run.cases.len()).map(|v| Band::of(&v));
-    let mut rows = Vec::new();
-    let mut counts: BTreeMap<(String, &str), [usize; 4]> = BTreeMap::new();
-    let mut inside = [0usize; 2];
-    let mut deviation_inside = [0usize; 3];
-    let mut unexplained = Vec::new();
-    for id in cell_ids(&params_run) {
+    let mut c = CellComparison {
+        rows: Vec::new(),
+        counts: BTreeMap::new(),
+        inside: [0; 2],
+        deviation_inside: [0; 3],
+        unexplained: Vec::new(),
+    };
+    for id in cell_ids(params_run) {
         let Some(e) = ledger.get(id) else { continue };
-        let (bp, ba) = (bands(&params_run, id), bands(&all_run, id));
-        let (Some(bp), Some(ba)) = (bp, ba) else { continue };
+        let (Some(bp), Some(ba)) = (bands(params_run, id), bands(all_run, id)) else { continue };
         let ours = nominal[id];
         let ok = e.tolerance.as_ref().is_some_and(|t| ledger::within(t, e.published, ours));
         let (ip, ia) = (bp.contains(e.published), ba.contains(e.published));
-        inside[0] += usize::from(ip);
-        inside[1] += usize::from(ia);
+        c.inside[0] += usize::from(ip);
+        c.inside[1] += usize::from(ia);
         if !ok {
-            deviation_inside[0] += 1;
-            deviation_inside[1] += usize::from(ip);
-            deviation_inside[2] += usize::from(ia);
+            c.deviation_inside[0] += 1;
+            c.deviation_inside[1] += usize::from(ip);
+            c.deviation_inside[2] += usize::from(ia);
             if !ia {
-                unexplained.push(id.to_string());
+                c.unexplained.push(id.to_string());
             }
         }
         if let Some((design, kind)) = group_of(id) {
-            let c = counts.entry((design.to_string(), kind)).or_default();
-            c[0] += 1;
-            c[1] += usize::from(ok);
-            c[2] += usize::from(ip);
-            c[3] += usize::from(ia);
+            let g = c.counts.entry((design.to_string(), kind)).or_default();
+            g[0] += 1;
+            g[1] += usize::from(ok);
+            g[2] += usize::from(ip);
+            g[3] += usize::from(ia);
         }
         let yes = |b: bool| if b { "yes" } else { "no" }.to_string();
-        rows.push((
+        c.rows.push((
             ok,
             vec![
                 id.to_string(),
@@ -121,13 +173,18 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         ));
     }
     // The cells outside their tolerance first: they are what the bands are for.
-    rows.sort_by_key(|(ok, _)| *ok);
-    let n_cells = rows.len();
-    let cells_table = Table {
+    c.rows.sort_by_key(|(ok, _)| *ok);
+    c
+}
+
+/// Every cell against the bands of the `n` and `n_all` samples.
+fn cells_table(c: &CellComparison, n: usize, n_all: usize) -> Table {
+    let n_cells = c.rows.len();
+    Table {
         name: "uncertainty-table2-cells".into(),
         caption: format!(
             "Table 2 cells: published, ours (the deterministic run), whether ours is within the ledger's tolerance, and the median and 5-95 % band over {n} samples of the continuous parameters and over {} samples of all parameters (readings drawn too), with whether the published value lies inside each band; the cells outside their tolerance first (all {n_cells} in the data file)",
-            all_run.cases.len()
+            n_all
         ),
         header: [
             "cell",
@@ -141,29 +198,32 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         ]
         .map(String::from)
         .to_vec(),
-        rows: rows.into_iter().map(|(_, r)| r).collect(),
+        rows: c.rows.iter().map(|(_, r)| r.clone()).collect(),
         shown_rows: 24,
-    };
-    let groups_table = Table {
+    }
+}
+
+/// Per design and row type, the cells within tolerance and inside each band.
+fn groups_table(c: &CellComparison) -> Table {
+    Table {
         name: "uncertainty-groups".into(),
         caption: "Per design and row type: cells, cells within the ledger's tolerance (deterministic run), and cells whose published value lies inside our 5-95 % band (continuous parameters; all parameters)".into(),
         header: ["design", "row type", "cells", "within tolerance", "published inside the parameters' band", "published inside the band of all"]
             .map(String::from)
             .to_vec(),
-        rows: counts
+        rows: c.counts
             .iter()
-            .map(|((d, k), c)| vec![d.clone(), k.to_string(), c[0].to_string(), c[1].to_string(), c[2].to_string(), c[3].to_string()])
+            .map(|((d, k), g)| vec![d.clone(), k.to_string(), g[0].to_string(), g[1].to_string(), g[2].to_string(), g[3].to_string()])
             .collect(),
         shown_rows: 0,
-    };
+    }
+}
 
-    let claims = claims_table(inputs, &params_run, &all_run)?;
-    let table1 = table1_table(inputs, &params_run, &all_run);
-    let (sens_table, sens_fig) = sensitivity(&all_run, &spec, inputs);
-    let (conv_fig, conv_note) = convergence(&[&params_run, &all_run]);
-    let params_table = parameters_table(&spec);
-
-    let paragraphs = vec![
+/// What was sampled and how, and what the bands say of the cells.
+fn paragraphs(spec: &Spec, c: &CellComparison, n: usize, n_all: usize) -> Vec<String> {
+    let (inside, deviation_inside, n_cells) = (c.inside, c.deviation_inside, c.rows.len());
+    let unexplained = &c.unexplained;
+    vec![
         format!(
             "The inputs of data/uncertainty.toml ({} parameters: {} continuous, each with its source, and {} readings drawn among the alternatives within the stated score margin of the chosen one) are sampled by an Owen-scrambled Sobol sequence (seed {}; Burley 2020, through the `sobol_burley` crate). Each sample perturbs data/building.toml, bearing.toml and study.toml, rebuilds the frame from them and runs its fixed-base modal model and the whole Table 2 (24 runs: 6 fixed-base, 18 on bearings), in parallel; the result does not depend on the thread count or on how the samples are sharded (`cargo xtask propagate --shard K/N`, then `merge`). Two sets: the continuous parameters alone ({n} samples, the readings at the chosen ones) and all of them ({} samples).",
             spec.parameters.len(),
@@ -176,7 +236,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
                 .filter(|p| matches!(p.distribution, uncertainty::spec::Distribution::Choice { .. }))
                 .count(),
             spec.sampling.seed,
-            all_run.cases.len()
+            n_all
         ),
         format!(
             "The sample with every parameter at its file's value reproduces the Table 2 section's deterministic cells to the bit (checked on every run). Of the {n_cells} published cells, {} lie inside the 5-95 % band of the continuous parameters and {} inside the band of all parameters. Of the {} cells outside their ledger tolerance (known deviations), {} are inside the parameters' band and {} inside the band of all: the verdicts above stay as they are; the bands are additional evidence, never a widened tolerance.",
@@ -186,28 +246,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             "Known deviations outside even the band of all parameters, which no input uncertainty we know of explains: {}.",
             if unexplained.is_empty() { "none".to_string() } else { unexplained.join(", ") }
         ),
-        e_note,
-        conv_note,
-        format!("Number of samples: {}", spec.sampling.reason),
-    ];
-    let band_fig = bands_figure(inputs, &params_run, &all_run);
-    let section = Section {
-        anchor: SECTION.into(),
-        title: "Table 2 under the uncertainty of its inputs".into(),
-        status: format!(
-            "{} of {n_cells} published cells inside the band of the continuous parameters, {} inside the band of all",
-            inside[0], inside[1]
-        ),
-        paragraphs,
-        figures: vec![
-            FigureRef { figure: band_fig, caption: "Table 2 with our bands: for each design (one panel each), the 54 cells in the order earthquake 1-6 and, within each, u_b, acc1-4, shear1-4; the grey dashed pair is our 5-95 % band over all parameters, the blue pair that of the continuous parameters alone, the red dots the published cells. What to see: the bands follow the published pattern across the earthquakes; the readings widen them most under Northridge (earthquakes 5 and 6, cells 37-54) and for the sliding device's shears; a dot outside even the grey pair is a difference no input uncertainty we know of explains (listed in the text above).".into() },
-            FigureRef { figure: sens_fig, caption: "Which input drives which group of cells: standardised rank regression coefficients of the geometric mean of each group (design x row type) on each input, over the samples of all parameters; a coefficient within two standard errors of 0 is not drawn, and an input with none beyond is left out (all are in the table). What to see: the readings that define a cell dominate where they apply (the u_b divisor for u_b, the shear reading for the shears, the Northridge component everywhere for theta = 5 deg); the theta = 2 deg groups respond to the frame's own parameters (E, zeta_1, m_b), the ill-conditioning of these peaks; the bearing's fitted mu_r and d matter little within their spreads.".into() },
-            FigureRef { figure: conv_fig, caption: "Convergence: the mean width of the 5-95 % bands (relative to the median) over the 162 cells, from the first 4, 8, 16, ... samples of each run (each prefix of 2^m points is itself stratified). What to see: how much the widths still change between the last two counts (written in the text above); a larger count is what the sharded workflow is for.".into() },
-        ],
-        tables: vec![groups_table, cells_table, claims, table1, sens_table, params_table],
-        check_prefixes: vec![],
-    };
-    Ok(StageOutput { sections: vec![section], reproduced: Vec::new() })
+    ]
 }
 
 /// The sample with every draw at the file's value, run through the
