@@ -3,6 +3,7 @@
 //! ledger's unit.
 
 use params::Quantity;
+use params::lab::EmulatorFile;
 use params::quantity::si_factor;
 
 use super::common::{StageOutput, reproduced};
@@ -26,23 +27,42 @@ fn in_unit(field: &str, q: &Quantity, value: f64, unit: &str) -> anyhow::Result<
     anyhow::bail!("{field}: unit `{}` cannot be compared with the ledger's `{unit}`", q.unit)
 }
 
+/// A value printed in the paper and held by an input file: ledger id, the
+/// file and field, the report section, and the quantity.
+type Scalar<'a> = (&'static str, &'static str, &'static str, &'a Quantity);
+
+/// The inputs that restate a printed number (E, the masses, the bearing's
+/// geometry, the tests' settings), as reproduced values: the ledger checks
+/// that data/ holds what the paper prints.
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
-    let bf = &inputs.bearing();
     let e = inputs.emulator()?;
-    let design = |key: &str| {
-        inputs
-            .study()
-            .design
-            .iter()
-            .find(|d| d.key == key)
-            .ok_or_else(|| anyhow::anyhow!("data/study.toml has no design `{key}`"))
-    };
     let f = &inputs.building().frame;
     let added_mass = f
         .added_mass
         .as_ref()
         .ok_or_else(|| anyhow::anyhow!("data/building.toml: frame.added_mass (Section 3.1) is missing"))?;
-    let scalars: Vec<(&str, &str, &str, &Quantity)> = vec![
+    let mut scalars = frame_scalars(f, added_mass);
+    scalars.extend(bearing_scalars(inputs.bearing()));
+    scalars.extend(test_and_study_scalars(inputs, &e)?);
+    let mut rep = Vec::new();
+    for (id, field, section, q) in scalars {
+        let unit = &inputs.ledger().get(id).ok_or_else(|| anyhow::anyhow!("the ledger has no `{id}`"))?.unit;
+        rep.push(reproduced(id, in_unit(field, q, q.value, unit)?, section, &format!("{CODE}: {field}")));
+    }
+    let rate = &e.impact.sample_rate;
+    rep.push(reproduced(
+        "text/modal_test/sample_interval",
+        1.0 / rate.value,
+        "table1-identification",
+        &format!("{CODE}: 1 / data/lab/emulator.toml impact.sample_rate"),
+    ));
+    rep.extend(list_values(inputs, f)?);
+    Ok(StageOutput { sections: vec![], reproduced: rep })
+}
+
+/// The frame's printed scalars.
+fn frame_scalars<'a>(f: &'a params::building::FrameParams, added_mass: &'a Quantity) -> Vec<Scalar<'a>> {
+    vec![
         ("text/frame/E", "data/building.toml frame.elasticity_modulus", "table1", &f.elasticity_modulus),
         ("text/frame/I", "data/building.toml frame.moment_of_inertia", "table1", &f.moment_of_inertia),
         ("text/frame/A", "data/building.toml frame.area", "table1", &f.area),
@@ -51,6 +71,12 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         ("text/frame/m_b", "data/building.toml frame.base_mass", "table1", &f.base_mass),
         ("text/frame/added_mass", "data/building.toml frame.added_mass", "table1", added_mass),
         ("text/frame/column_count", "data/building.toml frame.column_count", "table1", &f.column_count),
+    ]
+}
+
+/// The bearing's printed scalars and those of its tests.
+fn bearing_scalars(bf: &params::BearingFile) -> Vec<Scalar<'_>> {
+    vec![
         ("text/bearing/roller_mass", "data/bearing.toml bearing.roller_mass", "fig08", &bf.bearing.roller_mass),
         ("text/bearing/theta", "data/bearing.toml bearing.theta", "fig08", &bf.bearing.theta),
         ("text/bearing/capacity", "data/bearing.toml bearing.capacity", "table2", &bf.bearing.capacity),
@@ -87,6 +113,20 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             "fig12",
             &bf.isolated.random_band_max,
         ),
+    ]
+}
+
+/// The modal test's settings (the emulator's file) and the study's designs.
+fn test_and_study_scalars<'a>(inputs: &'a Inputs, e: &'a EmulatorFile) -> anyhow::Result<Vec<Scalar<'a>>> {
+    let design = |key: &str| {
+        inputs
+            .study()
+            .design
+            .iter()
+            .find(|d| d.key == key)
+            .ok_or_else(|| anyhow::anyhow!("data/study.toml has no design `{key}`"))
+    };
+    Ok(vec![
         (
             "text/modal_test/record_length",
             "data/lab/emulator.toml impact.duration",
@@ -106,19 +146,12 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             "table2",
             &design("theta2_fds")?.sliding_force,
         ),
-    ];
+    ])
+}
+
+/// The floor masses and storey heights, one value per level.
+fn list_values(inputs: &Inputs, f: &params::building::FrameParams) -> anyhow::Result<Vec<ledger::Reproduced>> {
     let mut rep = Vec::new();
-    for (id, field, section, q) in scalars {
-        let unit = &inputs.ledger().get(id).ok_or_else(|| anyhow::anyhow!("the ledger has no `{id}`"))?.unit;
-        rep.push(reproduced(id, in_unit(field, q, q.value, unit)?, section, &format!("{CODE}: {field}")));
-    }
-    let rate = &e.impact.sample_rate;
-    rep.push(reproduced(
-        "text/modal_test/sample_interval",
-        1.0 / rate.value,
-        "table1-identification",
-        &format!("{CODE}: 1 / data/lab/emulator.toml impact.sample_rate"),
-    ));
     let section = "table1";
     let lists: [(&str, &str, &Quantity<Vec<f64>>); 2] = [
         ("text/frame/m", "frame.floor_masses", &f.floor_masses),
@@ -137,5 +170,5 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             ));
         }
     }
-    Ok(StageOutput { sections: vec![], reproduced: rep })
+    Ok(rep)
 }
