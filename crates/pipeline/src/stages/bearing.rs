@@ -127,43 +127,7 @@ fn fig08(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<Section
             mass_sentence,
             fit_sentence,
         ],
-        figures: vec![FigureRef {
-            figure: Figure {
-                name: "fig08-restoring-force".into(),
-                title: format!(
-                    "Fig. 8: restoring force of the bearing, {} kg",
-                    fmt_plain(si(&bf.characterisation.equivalent_mass, "characterisation.equivalent_mass", "kg"))
-                ),
-                x_label: "displacement u_b (mm)".into(),
-                y_label: "force (N)".into(),
-                series: vec![
-                    Series {
-                        label: "Eq. (2), numerical".into(),
-                        origin: Origin::Numerical,
-                        style: Style::Line,
-                        points: eq2,
-                        ..Default::default()
-                    },
-                    Series {
-                        label: "Eqs. (2)+(3), slow cycle, numerical".into(),
-                        origin: Origin::Numerical,
-                        style: Style::Dashed,
-                        points: cycle,
-                        ..Default::default()
-                    },
-                    Series {
-                        label: "load cell against LVDT".into(),
-                        origin: Origin::EmulatedMeasurement,
-                        style: Style::Line,
-                        points: measured8,
-                        ..Default::default()
-                    },
-                ],
-                ..Default::default()
-            },
-            caption: "Fig. 8: restoring force against displacement, numerical and measured (EMULATED recording)."
-                .into(),
-        }],
+        figures: fig08_figures(bf, eq2, cycle, measured8),
         tables: vec![Table {
             name: "fig08-mass-readings".into(),
             caption: format!(
@@ -188,6 +152,51 @@ fn fig08(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<Section
             "text/bearing/capacity".into(),
         ],
     })
+}
+
+/// Fig. 8's figure: Eq. (2), the slow cycle and the emulated loop, mm and N.
+fn fig08_figures(
+    bf: &params::BearingFile,
+    eq2: Vec<(f64, f64)>,
+    cycle: Vec<(f64, f64)>,
+    measured8: Vec<(f64, f64)>,
+) -> Vec<FigureRef> {
+    vec![FigureRef {
+        figure: Figure {
+            name: "fig08-restoring-force".into(),
+            title: format!(
+                "Fig. 8: restoring force of the bearing, {} kg",
+                fmt_plain(si(&bf.characterisation.equivalent_mass, "characterisation.equivalent_mass", "kg"))
+            ),
+            x_label: "displacement u_b (mm)".into(),
+            y_label: "force (N)".into(),
+            series: vec![
+                Series {
+                    label: "Eq. (2), numerical".into(),
+                    origin: Origin::Numerical,
+                    style: Style::Line,
+                    points: eq2,
+                    ..Default::default()
+                },
+                Series {
+                    label: "Eqs. (2)+(3), slow cycle, numerical".into(),
+                    origin: Origin::Numerical,
+                    style: Style::Dashed,
+                    points: cycle,
+                    ..Default::default()
+                },
+                Series {
+                    label: "load cell against LVDT".into(),
+                    origin: Origin::EmulatedMeasurement,
+                    style: Style::Line,
+                    points: measured8,
+                    ..Default::default()
+                },
+            ],
+            ..Default::default()
+        },
+        caption: "Fig. 8: restoring force against displacement, numerical and measured (EMULATED recording).".into(),
+    }]
 }
 
 /// Which mass m_t Eq. (2) carries: each reading's plateau against the
@@ -294,7 +303,8 @@ fn fig09(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
         status: "numerical and EMULATED measured curves reproduced; mu_r fitted".into(),
         paragraphs: vec![
             format!(
-                "mu_r by least squares on the EMULATED recording ({fo}; the paper matched by trial and error), against the paper's 0.005: {mu_text}"
+                "mu_r by least squares on the EMULATED recording ({fo}; the paper matched by trial and error), against the paper's {}: {mu_text}",
+                published(inputs, "text/bearing/mu_r_fv")?
             ),
             format!(
                 "The bearing carrying {:.2} kg released from {} mm at rest, mu_r = {}, d = {} mm, no viscous damping, integrated with TR-BDF2 (rtol {:.0e}, atol {:.0e}) and sampled every {} s. Between reversals the acceleration is nearly constant, g (0.5 sin(theta) -+ mu_r), so the response is a square wave of about {:.3} g.",
@@ -308,65 +318,75 @@ fn fig09(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
                 (half + b.mu_r)
             ),
             format!(
-                "How Sng(u_b') of Eq. (3) is regularised (table below): the pre-slip reading (the auxiliary variable y of Eq. (5) follows u_b within +-d, an elastic-perfectly-plastic friction) against the velocity threshold (f1 applied to u_b' with d read as 1.2 mm/s), each scored against the closed form of ideal Coulomb friction on a constant-force slope, whose amplitude shrinks by (0.5 sin(theta) - mu)/(0.5 sin(theta) + mu) = {ideal_ratio:.4} per half cycle. The pre-slip spring re-loads over 2d at every reversal, so it dissipates a little less than ideal Coulomb friction; the velocity threshold is nearly ideal. No number of Fig. 9 separates the two; Table 2 does, and favours the pre-slip rollers (the Table 2 section's friction readings, where the sliding device's law is scored apart). The pre-slip reading is also the one the paper's wording describes (d a 'yield' displacement with a 'yield stiffness', y an auxiliary variable), and the identification of issue #4 fits mu_r under it."
+                "How Sng(u_b') of Eq. (3) is regularised (table below): the pre-slip reading (the auxiliary variable y of Eq. (5) follows u_b within +-d, an elastic-perfectly-plastic friction) against the velocity threshold (f1 applied to u_b' with d read as {} mm/s), each scored against the closed form of ideal Coulomb friction on a constant-force slope, whose amplitude shrinks by (0.5 sin(theta) - mu)/(0.5 sin(theta) + mu) = {ideal_ratio:.4} per half cycle. The pre-slip spring re-loads over 2d at every reversal, so it dissipates a little less than ideal Coulomb friction; the velocity threshold is nearly ideal. No number of Fig. 9 separates the two; Table 2 does, and favours the pre-slip rollers (the Table 2 section's friction readings, where the sliding device's law is scored apart). The pre-slip reading is also the one the paper's wording describes (d a 'yield' displacement with a 'yield stiffness', y an auxiliary variable), and the identification of issue #4 fits mu_r under it.",
+                fmt_plain(b.d_m * 1e3)
             ),
         ],
-        figures: vec![FigureRef {
-            figure: Figure {
-                name: "fig09-bearing-free-vibration".into(),
-                title: format!(
-                    "Fig. 9: bearing free vibration from {} mm",
-                    fmt_plain(
-                        1e3 * si(
-                            &bf.characterisation.fv_initial_displacement,
-                            "characterisation.fv_initial_displacement",
-                            "m"
-                        )
-                    )
-                ),
-                x_label: "time (s)".into(),
-                y_label: "acceleration (g)".into(),
-                series: vec![
-                    Series {
-                        label: "bearing".into(),
-                        origin: Origin::EmulatedMeasurement,
-                        style: Style::Line,
-                        points: m9,
-                        ..Default::default()
-                    },
-                    Series {
-                        label: "bearing, numerical".into(),
-                        origin: Origin::Numerical,
-                        style: Style::Dashed,
-                        points: a9,
-                        ..Default::default()
-                    },
-                ],
-                ..Default::default()
-            },
-            caption:
-                "Fig. 9: acceleration of the bearing in free vibration, measured (EMULATED recording) and numerical."
-                    .into(),
-        }],
-        tables: vec![Table {
-            name: "fig09-friction-readings".into(),
-            caption: "Regularisation of the friction's sign function, scored against the Coulomb closed form".into(),
-            header: vec![
-                "friction reading".into(),
-                "".into(),
-                "first turning amplitudes (mm)".into(),
-                "mean ratio per half cycle".into(),
-                "Coulomb ratio".into(),
-                "difference (%)".into(),
-                "peak |acceleration| (g)".into(),
-                "steps".into(),
-            ],
-            rows: fm_rows,
-            shown_rows: 0,
-        }],
+        figures: fig09_figures(bf, m9, a9),
+        tables: fig09_tables(fm_rows),
         check_prefixes: vec!["text/bearing/fv_".into(), "text/bearing/mu_r".into(), "text/bearing/avallone".into()],
     };
     Ok((fig9, fv))
+}
+
+/// Fig. 9's table: the friction readings against Coulomb's closed form.
+fn fig09_tables(fm_rows: Vec<Vec<String>>) -> Vec<Table> {
+    vec![Table {
+        name: "fig09-friction-readings".into(),
+        caption: "Regularisation of the friction's sign function, scored against the Coulomb closed form".into(),
+        header: vec![
+            "friction reading".into(),
+            "".into(),
+            "first turning amplitudes (mm)".into(),
+            "mean ratio per half cycle".into(),
+            "Coulomb ratio".into(),
+            "difference (%)".into(),
+            "peak |acceleration| (g)".into(),
+            "steps".into(),
+        ],
+        rows: fm_rows,
+        shown_rows: 0,
+    }]
+}
+
+/// Fig. 9's figure: the emulated recording against the run, g.
+fn fig09_figures(bf: &params::BearingFile, m9: Vec<(f64, f64)>, a9: Vec<(f64, f64)>) -> Vec<FigureRef> {
+    vec![FigureRef {
+        figure: Figure {
+            name: "fig09-bearing-free-vibration".into(),
+            title: format!(
+                "Fig. 9: bearing free vibration from {} mm",
+                fmt_plain(
+                    1e3 * si(
+                        &bf.characterisation.fv_initial_displacement,
+                        "characterisation.fv_initial_displacement",
+                        "m"
+                    )
+                )
+            ),
+            x_label: "time (s)".into(),
+            y_label: "acceleration (g)".into(),
+            series: vec![
+                Series {
+                    label: "bearing".into(),
+                    origin: Origin::EmulatedMeasurement,
+                    style: Style::Line,
+                    points: m9,
+                    ..Default::default()
+                },
+                Series {
+                    label: "bearing, numerical".into(),
+                    origin: Origin::Numerical,
+                    style: Style::Dashed,
+                    points: a9,
+                    ..Default::default()
+                },
+            ],
+            ..Default::default()
+        },
+        caption: "Fig. 9: acceleration of the bearing in free vibration, measured (EMULATED recording) and numerical."
+            .into(),
+    }]
 }
 
 /// The friction readings' free vibrations against Coulomb's closed form:
@@ -465,11 +485,44 @@ fn fig10(ctx: &Ctx, fv: &Response, rep: &mut Vec<ledger::Reproduced>) -> anyhow:
         paragraphs: vec![
             format!(
                 "The bearing carrying {:.2} kg on a {} Hz, {} g harmonic base acceleration, from rest. The bearing cannot transmit more than its restoring plus friction force, so its absolute acceleration saturates at g (0.5 sin(theta) + mu_r) = {:.4} g: the text's 'maximum acceleration of approximately {acc_pub} g'.",
-                b.carried_mass_kg, f_hz, fmt_sig(a_g / G, 3), half + b.mu_r
+                b.carried_mass_kg,
+                f_hz,
+                fmt_sig(a_g / G, 3),
+                half + b.mu_r
             ),
-            format!("Which acceleration 'the RB responds with': the absolute acceleration of the bearing reproduces {acc_pub} g, the acceleration relative to the shaker does not (table below)."),
+            format!(
+                "Which acceleration 'the RB responds with': the absolute acceleration of the bearing reproduces {acc_pub} g, the acceleration relative to the shaker does not (table below)."
+            ),
         ],
-        figures: vec![FigureRef {
+        figures: fig10_figures(base10, m10, a10),
+        tables: vec![
+            Table {
+                name: "fig10-acceleration-readings".into(),
+                caption: format!(
+                    "Absolute or relative acceleration: the steady-state peak against the text's {acc_pub} g"
+                ),
+                header: vec![
+                    "acceleration reading".into(),
+                    "".into(),
+                    "peak (g)".into(),
+                    format!("minus {acc_pub} g (g)"),
+                ],
+                rows: fig10_rows,
+                shown_rows: 0,
+            },
+            stats_table("fig08-10-solver-stats", "Solver statistics of the bearing simulations (TR-BDF2)", stats_rows),
+        ],
+        check_prefixes: vec!["text/bearing/fov_".into()],
+    };
+
+    let mut fig10 = fig10;
+    fig10.paragraphs.extend(super::common::energy_flags(&[("Fig. 9", fv), ("Fig. 10", &fov)]));
+    Ok(fig10)
+}
+
+/// Fig. 10's figure: the shaker's input, the emulated recording and the run, g.
+fn fig10_figures(base10: Vec<(f64, f64)>, m10: Vec<(f64, f64)>, a10: Vec<(f64, f64)>) -> Vec<FigureRef> {
+    vec![FigureRef {
             figure: Figure {
                 name: "fig10-bearing-forced-vibration".into(),
                 title: "Fig. 10: bearing under 3 Hz, 0.11 g".into(),
@@ -482,21 +535,5 @@ fn fig10(ctx: &Ctx, fv: &Response, rep: &mut Vec<ledger::Reproduced>) -> anyhow:
                 ], ..Default::default()
             },
             caption: "Fig. 10: absolute acceleration of the bearing under harmonic base excitation, measured (EMULATED recording) and numerical.".into(),
-        }],
-        tables: vec![
-            Table {
-                name: "fig10-acceleration-readings".into(),
-                caption: format!("Absolute or relative acceleration: the steady-state peak against the text's {acc_pub} g"),
-                header: vec!["acceleration reading".into(), "".into(), "peak (g)".into(), format!("minus {acc_pub} g (g)")],
-                rows: fig10_rows,
-                shown_rows: 0,
-            },
-            stats_table("fig08-10-solver-stats", "Solver statistics of the bearing simulations (TR-BDF2)", stats_rows),
-        ],
-        check_prefixes: vec!["text/bearing/fov_".into()],
-    };
-
-    let mut fig10 = fig10;
-    fig10.paragraphs.extend(super::common::energy_flags(&[("Fig. 9", fv), ("Fig. 10", &fov)]));
-    Ok(fig10)
+        }]
 }
