@@ -583,46 +583,52 @@ fn fig12(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
             corr12_halves.0,
             corr12_halves.1
         )],
-        figures: {
-            let title = format!(
-                "Fig. 12: building on bearings, 0-{} Hz random base excitation",
-                fmt_plain(si(&bf.isolated.random_band_max, "isolated.random_band_max", "Hz"))
-            );
-            let whole = Figure {
-                name: "fig12-isolated-random".into(),
-                title: title.clone(),
-                x_label: "time (s)".into(),
-                y_label: "ground input (g)".into(),
-                panel_y_labels: vec![format!("floor {}, a_abs (g)", n - 1), "measured - numerical (g)".into()],
-                series: s12,
-                ..Default::default()
-            };
-            let mid = 0.5 * t_rand;
-            let zoom = zoomed(
-                &whole,
-                "fig12-isolated-random-zoom",
-                &format!("{title}: {ZOOM_S} s in the middle"),
-                mid - 0.5 * ZOOM_S,
-                mid + 0.5 * ZOOM_S,
-            );
-            vec![
-                FigureRef {
-                    figure: whole,
-                    caption: format!(
-                        "Fig. 12: the ground input (top), the absolute acceleration of floor {} measured (EMULATED recording, solid) and numerical (dashed) (middle), and their difference (bottom). What to see: measured and numerical follow each other for the first half of the record; then the difference grows to the size of the signal. The emulator integrated at rtol 1e-8, the model at the bearing file's 1e-6; rerun at 1e-8 the model matches the recording (correlation {corr12_tight:.4}, section text): the bearing's stick and slip are sensitive to the integration error, and the two runs part after the first half.",
-                        n - 1
-                    ),
-                },
-                FigureRef {
-                    figure: zoom,
-                    caption: format!(
-                        "Fig. 12, {ZOOM_S} s in the middle of the record: the cycles the whole record is too dense to show."
-                    ),
-                },
-            ]
-        },
+        figures: fig12_figures(ctx, s12, t_rand, corr12_tight),
         tables: vec![],
         check_prefixes: vec!["text/isolated/random".into(), "claim/fig12".into()],
     };
     Ok((fig12, rnd))
+}
+
+/// Fig. 12's figures: the whole record and its middle seconds.
+fn fig12_figures(ctx: &Ctx, s12: Vec<Series>, t_rand: f64, corr12_tight: f64) -> Vec<FigureRef> {
+    let (bf, n, rtol) = (ctx.bf, ctx.n, ctx.tol.rtol);
+    {
+        let title = format!(
+            "Fig. 12: building on bearings, 0-{} Hz random base excitation",
+            fmt_plain(si(&bf.isolated.random_band_max, "isolated.random_band_max", "Hz"))
+        );
+        let whole = Figure {
+            name: "fig12-isolated-random".into(),
+            title: title.clone(),
+            x_label: "time (s)".into(),
+            y_label: "ground input (g)".into(),
+            panel_y_labels: vec![format!("floor {}, a_abs (g)", n - 1), "measured - numerical (g)".into()],
+            series: s12,
+            ..Default::default()
+        };
+        let mid = 0.5 * t_rand;
+        let zoom = zoomed(
+            &whole,
+            "fig12-isolated-random-zoom",
+            &format!("{title}: {ZOOM_S} s in the middle"),
+            mid - 0.5 * ZOOM_S,
+            mid + 0.5 * ZOOM_S,
+        );
+        vec![
+            FigureRef {
+                figure: whole,
+                caption: format!(
+                    "Fig. 12: the ground input (top), the absolute acceleration of floor {} measured (EMULATED recording, solid) and numerical (dashed) (middle), and their difference (bottom). What to see: measured and numerical follow each other for the first half of the record; then the difference grows to the size of the signal. The emulator integrated at rtol 1e-8, the model at the bearing file's {rtol:.0e}; rerun at 1e-8 the model matches the recording (correlation {corr12_tight:.4}, section text): the bearing's stick and slip are sensitive to the integration error, and the two runs part after the first half.",
+                    n - 1
+                ),
+            },
+            FigureRef {
+                figure: zoom,
+                caption: format!(
+                    "Fig. 12, {ZOOM_S} s in the middle of the record: the cycles the whole record is too dense to show."
+                ),
+            },
+        ]
+    }
 }

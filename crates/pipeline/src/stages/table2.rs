@@ -464,52 +464,129 @@ fn friction_law_readings(inputs: &Inputs, res: &Results, chosen: &StudyReadings)
     let readings = &inputs.bearing().readings;
     let chosen_pair = (readings.friction, readings.sliding_friction);
     let designs = design_bearings(inputs)?;
-    let bearings: Vec<BearingParams> = designs.iter().map(|d| d.2).collect();
-    let tol = study_tolerances(inputs);
-    let published = |id: &str| inputs.ledger().get(id).map_or(f64::NAN, |e| e.published);
     let device_keys: Vec<&str> = designs.iter().filter(|d| d.2.sliding_force_n > 0.0).map(|d| d.0.as_str()).collect();
-    let on_device = |id: &str| device_keys.iter().any(|k| id.starts_with(&format!("table2/{k}/")));
     let combos = all_combinations(chosen, inputs.study().record.len());
-    let mut rows = Vec::new();
-    let mut scores = Vec::new();
-    for pair in [(PreSlip, PreSlip), (PreSlip, VelocityThreshold), (VelocityThreshold, VelocityThreshold)] {
-        let alt = study::table2::with_friction(inputs.model(), &bearings, inputs.records(), res, pair, &tol)?;
-        let c = cells(inputs, &alt, chosen);
-        let all = rms_log(inputs, &c, &|_| true);
-        let device = rms_log(inputs, &c, &on_device);
-        let others = rms_log(inputs, &c, &|id| !on_device(id));
-        // Geometric mean of ours / published over the device's accelerations and shears.
-        let lns: Vec<f64> = c
-            .iter()
-            .filter(|(id, _)| on_device(id) && !id.ends_with("/ub"))
-            .map(|(id, v)| (v / published(id)).ln())
-            .collect();
-        let gmean = (lns.iter().sum::<f64>() / lns.len().max(1) as f64).exp();
-        // The best study readings with this pair (ties broken by label, as the main ranking does).
-        let (best_score, best_readings) = combos
-            .iter()
-            .map(|r| (rms_log(inputs, &cells(inputs, &alt, r), &|_| true), r))
-            .min_by(|a, b| a.0.total_cmp(&b.0).then_with(|| label(a.1).cmp(&label(b.1))))
-            .expect("at least one combination");
-        scores.push((pair, all, device, others, gmean, best_score, best_readings.clone()));
-        rows.push(vec![
-            kebab(&pair.0),
-            kebab(&pair.1),
-            if pair == chosen_pair { "chosen".into() } else { String::new() },
-            format!("{all:.3}"),
-            format!("{device:.3}"),
-            format!("{others:.3}"),
-            format!("{gmean:.2}"),
-            format!("{best_score:.3}"),
-            label(best_readings),
-        ]);
-    }
+    let scores = [(PreSlip, PreSlip), (PreSlip, VelocityThreshold), (VelocityThreshold, VelocityThreshold)]
+        .into_iter()
+        .map(|pair| score_friction_pair(inputs, res, chosen, pair, &device_keys, &combos))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let best = scores.iter().min_by(|a, b| a.best_score.total_cmp(&b.best_score)).expect("three pairs");
+    anyhow::ensure!(
+        best.pair == chosen_pair && best.best_readings == *chosen,
+        "the best of the joint space is rollers `{}`, device `{}` with `{}` ({:.4}), not {}'s `{}`, `{}` with {}'s readings: update the readings",
+        kebab(&best.pair.0),
+        kebab(&best.pair.1),
+        label(&best.best_readings),
+        best.best_score,
+        inputs.shown("bearing.toml"),
+        kebab(&chosen_pair.0),
+        kebab(&chosen_pair.1),
+        inputs.shown("study.toml"),
+    );
     let keys = device_keys.join(", ");
-    let table = Table {
+    let describe = |s: &FrictionScore| {
+        format!(
+            "rollers {} with a {} device: {:.3} at the chosen study readings ({keys} {:.3}, the other designs {:.3}), {:.3} at its own best",
+            kebab(&s.pair.0),
+            kebab(&s.pair.1),
+            s.all,
+            s.device,
+            s.others,
+            s.best_score
+        )
+    };
+    let note = format!(
+        "How the friction laws' Sng are regularised (Eqs. 3-5): the paper gives one d and one auxiliary y, and does not say whether its sliding device shares them. The three readings, each with all {} combinations of the study readings (table below): {}. Chosen: the best of the joint space, rollers {} with a {} device and the study readings above. With it the device's accelerations and shears come out {:.2} times the published on average.",
+        combos.len(),
+        scores.iter().map(describe).collect::<Vec<_>>().join("; "),
+        kebab(&chosen_pair.0),
+        kebab(&chosen_pair.1),
+        scores.iter().find(|s| s.pair == chosen_pair).map_or(f64::NAN, |s| s.gmean)
+    );
+    Ok((friction_table(&scores, chosen_pair, &keys, combos.len()), note))
+}
+
+/// A pair of friction laws (rolling, sliding) scored on Table 2.
+struct FrictionScore {
+    pair: (bearing::FrictionModel, bearing::FrictionModel),
+    /// rms ln over all cells, the device's, the other designs', at the
+    /// chosen study readings.
+    all: f64,
+    device: f64,
+    others: f64,
+    /// Geometric mean of ours / published over the device's accelerations
+    /// and shears.
+    gmean: f64,
+    /// The best study readings with this pair, and their score.
+    best_score: f64,
+    best_readings: StudyReadings,
+}
+
+/// The study rerun with the friction laws `pair` (only the runs they
+/// change), scored at the chosen readings and at its own best of `combos`.
+fn score_friction_pair(
+    inputs: &Inputs,
+    res: &Results,
+    chosen: &StudyReadings,
+    pair: (bearing::FrictionModel, bearing::FrictionModel),
+    device_keys: &[&str],
+    combos: &[StudyReadings],
+) -> anyhow::Result<FrictionScore> {
+    let bearings: Vec<BearingParams> = design_bearings(inputs)?.into_iter().map(|d| d.2).collect();
+    let published = |id: &str| inputs.ledger().get(id).map_or(f64::NAN, |e| e.published);
+    let on_device = |id: &str| device_keys.iter().any(|k| id.starts_with(&format!("table2/{k}/")));
+    let tol = study_tolerances(inputs);
+    let alt = study::table2::with_friction(inputs.model(), &bearings, inputs.records(), res, pair, &tol)?;
+    let c = cells(inputs, &alt, chosen);
+    let lns: Vec<f64> = c
+        .iter()
+        .filter(|(id, _)| on_device(id) && !id.ends_with("/ub"))
+        .map(|(id, v)| (v / published(id)).ln())
+        .collect();
+    // The best study readings with this pair (ties broken by label, as the main ranking does).
+    let (best_score, best_readings) = combos
+        .iter()
+        .map(|r| (rms_log(inputs, &cells(inputs, &alt, r), &|_| true), r))
+        .min_by(|a, b| a.0.total_cmp(&b.0).then_with(|| label(a.1).cmp(&label(b.1))))
+        .expect("at least one combination");
+    Ok(FrictionScore {
+        pair,
+        all: rms_log(inputs, &c, &|_| true),
+        device: rms_log(inputs, &c, &on_device),
+        others: rms_log(inputs, &c, &|id| !on_device(id)),
+        gmean: (lns.iter().sum::<f64>() / lns.len().max(1) as f64).exp(),
+        best_score,
+        best_readings: best_readings.clone(),
+    })
+}
+
+/// The friction readings' table; `keys` names the designs with a device.
+fn friction_table(
+    scores: &[FrictionScore],
+    chosen_pair: (bearing::FrictionModel, bearing::FrictionModel),
+    keys: &str,
+    combos: usize,
+) -> Table {
+    let rows = scores
+        .iter()
+        .map(|s| {
+            vec![
+                kebab(&s.pair.0),
+                kebab(&s.pair.1),
+                if s.pair == chosen_pair { "chosen".into() } else { String::new() },
+                format!("{:.3}", s.all),
+                format!("{:.3}", s.device),
+                format!("{:.3}", s.others),
+                format!("{:.2}", s.gmean),
+                format!("{:.3}", s.best_score),
+                label(&s.best_readings),
+            ]
+        })
+        .collect();
+    Table {
         name: "table2-friction-readings".into(),
         caption: format!(
-            "Readings of the friction laws' Sng (Eqs. 3-5), scored by the rms of ln(ours / published) over Table 2 at the chosen study readings, and with the study readings that suit each best ({} combinations each); 'ours / published': the geometric mean over the accelerations and shears of {keys}",
-            combos.len()
+            "Readings of the friction laws' Sng (Eqs. 3-5), scored by the rms of ln(ours / published) over Table 2 at the chosen study readings, and with the study readings that suit each best ({combos} combinations each); 'ours / published': the geometric mean over the accelerations and shears of {keys}"
         ),
         header: [
             "rolling friction's Sng",
@@ -527,39 +604,7 @@ fn friction_law_readings(inputs: &Inputs, res: &Results, chosen: &StudyReadings)
         .collect(),
         rows,
         shown_rows: 0,
-    };
-    let best = scores.iter().min_by(|a, b| a.5.total_cmp(&b.5)).expect("three pairs");
-    anyhow::ensure!(
-        best.0 == chosen_pair && best.6 == *chosen,
-        "the best of the joint space is rollers `{}`, device `{}` with `{}` ({:.4}), not data/bearing.toml's `{}`, `{}` with data/study.toml's readings: update the readings",
-        kebab(&best.0.0),
-        kebab(&best.0.1),
-        label(&best.6),
-        best.5,
-        kebab(&chosen_pair.0),
-        kebab(&chosen_pair.1)
-    );
-    let describe = |s: &(_, f64, f64, f64, f64, f64, StudyReadings)| {
-        let pair: &(bearing::FrictionModel, bearing::FrictionModel) = &s.0;
-        format!(
-            "rollers {} with a {} device: {:.3} at the chosen study readings ({keys} {:.3}, the other designs {:.3}), {:.3} at its own best",
-            kebab(&pair.0),
-            kebab(&pair.1),
-            s.1,
-            s.2,
-            s.3,
-            s.5
-        )
-    };
-    let note = format!(
-        "How the friction laws' Sng are regularised (Eqs. 3-5): the paper gives one d and one auxiliary y, and does not say whether its sliding device shares them. The three readings, each with all {} combinations of the study readings (table below): {}. Chosen: the best of the joint space, rollers {} with a {} device and the study readings above. With it the device's accelerations and shears come out {:.2} times the published on average.",
-        combos.len(),
-        scores.iter().map(describe).collect::<Vec<_>>().join("; "),
-        kebab(&chosen_pair.0),
-        kebab(&chosen_pair.1),
-        scores.iter().find(|s| s.0 == chosen_pair).map_or(f64::NAN, |s| s.4)
-    );
-    Ok((table, note))
+    }
 }
 
 /// The six inputs of the chosen column (earthquake number, motion).
