@@ -495,29 +495,27 @@ fn fig10(ctx: &Ctx, fv: &Response, rep: &mut Vec<ledger::Reproduced>) -> anyhow:
             ),
         ],
         figures: fig10_figures(base10, m10, a10),
-        tables: vec![
-            Table {
-                name: "fig10-acceleration-readings".into(),
-                caption: format!(
-                    "Absolute or relative acceleration: the steady-state peak against the text's {acc_pub} g"
-                ),
-                header: vec![
-                    "acceleration reading".into(),
-                    "".into(),
-                    "peak (g)".into(),
-                    format!("minus {acc_pub} g (g)"),
-                ],
-                rows: fig10_rows,
-                shown_rows: 0,
-            },
-            stats_table("fig08-10-solver-stats", "Solver statistics of the bearing simulations (TR-BDF2)", stats_rows),
-        ],
+        tables: fig10_tables(acc_pub, fig10_rows, stats_rows),
         check_prefixes: vec!["text/bearing/fov_".into()],
     };
 
     let mut fig10 = fig10;
     fig10.paragraphs.extend(super::common::energy_flags(&[("Fig. 9", fv), ("Fig. 10", &fov)]));
     Ok(fig10)
+}
+
+/// Fig. 10's tables: the acceleration readings and the solver statistics of Figs. 9-10.
+fn fig10_tables(acc_pub: f64, fig10_rows: Vec<Vec<String>>, stats_rows: Vec<Vec<String>>) -> Vec<Table> {
+    vec![
+        Table {
+            name: "fig10-acceleration-readings".into(),
+            caption: format!("Absolute or relative acceleration: the steady-state peak against the text's {acc_pub} g"),
+            header: vec!["acceleration reading".into(), "".into(), "peak (g)".into(), format!("minus {acc_pub} g (g)")],
+            rows: fig10_rows,
+            shown_rows: 0,
+        },
+        stats_table("fig08-10-solver-stats", "Solver statistics of the bearing simulations (TR-BDF2)", stats_rows),
+    ]
 }
 
 /// Fig. 10's figure: the shaker's input, the emulated recording and the run, g.

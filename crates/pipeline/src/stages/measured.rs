@@ -121,6 +121,8 @@ fn shown_files(set: &MeasuredSet) -> String {
     set.files.iter().map(|f| format!("data/{f}")).collect::<Vec<_>>().join(", ")
 }
 
+/// The section "Identification on real measurements": every public set
+/// identified as it is, and sdypy-EMA's results beside ours.
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let mut paragraphs = vec![
         "Each set is identified exactly as it is, with the options a user would give (`cargo xtask identify FILES`): the same code path as the command line. None of the three sources publishes reference modal values, so nothing here can be checked against a truth; what can be checked is the agreement between hits and files (the spreads), the synthesis error of the identified model against the measured FRFs, and the agreement with an independent estimator (sdypy-EMA, below).".to_string(),
@@ -130,80 +132,18 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let mut figures = Vec::new();
     let mut band_dependence = None;
     for set in SETS {
-        let args = args_of(inputs, set);
-        let loaded = args
-            .files
-            .iter()
-            .zip(set.files)
-            .map(|(p, f)| Ok((inputs.shown(f), load_bytes(&inputs.read_bytes(f)?, p, &args)?)))
-            .collect::<anyhow::Result<Vec<_>>>()?;
-        // How much the damping of the impact set's mode 1 depends on the
-        // band fitted: the full band against one around modes 1 and 2.
-        let narrow = if set.key == "impact" {
-            Some(analyse_loaded(loaded.clone(), &IdentifyArgs { band_hz: Some(NARROW_BAND_HZ), ..args.clone() })?)
-        } else {
-            None
-        };
-        let a = analyse_loaded(loaded, &args)?;
-        if let Some(n) = &narrow {
-            // The full band's lowest mode inside the narrow band, and the
-            // narrow band's mode nearest to it.
-            let full = a
-                .modes
-                .iter()
-                .filter(|m| m.frequency_hz >= NARROW_BAND_HZ.0)
-                .min_by(|p, q| p.frequency_hz.total_cmp(&q.frequency_hz));
-            let near = |f: f64| {
-                n.modes.iter().min_by(|p, q| (p.frequency_hz - f).abs().total_cmp(&(q.frequency_hz - f).abs()))
-            };
-            band_dependence = full.and_then(|m| {
-                near(m.frequency_hz).map(|k| ((m.frequency_hz, m.damping_percent), (k.frequency_hz, k.damping_percent)))
-            });
-        }
-        paragraphs.push(format!(
-            "{}: {} Method: {}. Band {:.2}-{:.2} Hz ({} lines, {} FRFs), {} orders up to {}, {} physical poles of which {} stable, synthesis error {:.1} %.{}",
-            set.title,
-            set.note,
-            a.method,
-            a.band_hz.0,
-            a.band_hz.1,
-            a.estimator.lines,
-            a.estimator.frfs,
-            a.estimator.orders,
-            a.estimator.max_order,
-            a.estimator.poles,
-            a.estimator.stable_poles,
-            100.0 * a.estimator.synthesis_error,
-            if a.warnings.is_empty() { String::new() } else { format!(" Warnings: {}", a.warnings.join("; ")) }
-        ));
+        let (a, dependence) = analyse_set(inputs, set)?;
+        band_dependence = band_dependence.or(dependence);
+        paragraphs.push(set_paragraph(set, &a));
         tables.push(modal_table(
             &format!("measured-{}-modes", set.key),
             format!("{} — identified modes ({})", set.title, shown_files(set)),
             &a,
         ));
-        let st = stabilisation_figure(
-            &format!("measured-{}-stabilisation", set.key),
-            &format!("Stabilisation diagram: {}", set.key),
-            &a,
-        );
-        figures.push(FigureRef { figure: st, caption: format!("{}: every physical pole of every model order, by its stability against the previous order; the chosen poles marked.", set.title) });
-        let sy = synthesis_figure(
-            &format!("measured-{}-synthesis", set.key),
-            &format!("Measured FRFs and the identified model: {}", set.key),
-            &a,
-            Origin::Measured,
-        );
-        figures.push(FigureRef { figure: sy, caption: format!("{}: measured FRFs (solid) against the LSFD synthesis of the identified modes (dashed), over the band fitted.", set.title) });
+        figures.extend(set_figures(set, &a));
     }
     if let Some(t) = sdypy_table(inputs)? {
-        let band_note = match band_dependence {
-            Some(((f, z_full), (_, z_narrow))) => format!(
-                "ours gives the impact set's mode at {f:.2} Hz {z_full:.3} % damping over the full band and {z_narrow:.3} % over {}-{} Hz",
-                NARROW_BAND_HZ.0, NARROW_BAND_HZ.1
-            ),
-            None => "the band dependence could not be measured".into(),
-        };
-        paragraphs.push(format!("Agreement with an independent estimator: sdypy-EMA 0.31 on the same FRFs, run by tests/sdypy/compare.py in CI; its results are recorded in data/measured/sdypy-ema.json with `python3 tests/sdypy/compare.py --record`. On the synthetic set and the pyuff accelerances, where the comparison is well posed, sdypy's LSCF poles are its stable poles nearest each of ours (its own criteria, frequency 0.1 % and damping 5 %), and the script fails CI on disagreement: synthetic, noise-free: 1e-4 in f, 2 % in damping, MAC 0.999; pyuff (1 Hz lines, half-power widths under one line): 0.05 % in f, 40 % in damping, MAC 0.95. On the impact and sweep recordings our chain computes the FRFs (`identify --export-frf`) and both estimators fit those lines; sdypy's estimate of a mode is the median of its stable poles within a half-power bandwidth (2 zeta f, at least two lines) of ours, with the exponential window's decay taken off its poles as off ours. The tolerance there is three times our own standard deviation over hits or files (at least half a line in f, 10 % in damping), the scatter one estimator shows on this data; only modes our quality figures call physical (MPC at least 0.9, contribution at least 1 %) are judged. These rows are reported, not enforced: where they disagree, the estimators' dependence on model order and band exceeds the scatter between two hits ({band_note}), so the between-hit spread understates the uncertainty of a damping ratio on this record."));
+        paragraphs.push(sdypy_paragraph(band_dependence));
         tables.push(t);
     }
     let section = Section {
@@ -216,6 +156,112 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         check_prefixes: Vec::new(),
     };
     Ok(StageOutput { sections: vec![section], reproduced: Vec::new() })
+}
+
+/// A mode's (frequency Hz, damping %) over the full band and over
+/// [`NARROW_BAND_HZ`].
+type BandDependence = ((f64, f64), (f64, f64));
+
+/// One set identified with the options a user would give; for the impact
+/// set, also how much its mode 1's damping depends on the band fitted.
+fn analyse_set(inputs: &Inputs, set: &MeasuredSet) -> anyhow::Result<(Analysis, Option<BandDependence>)> {
+    let args = args_of(inputs, set);
+    let loaded = args
+        .files
+        .iter()
+        .zip(set.files)
+        .map(|(p, f)| Ok((inputs.shown(f), load_bytes(&inputs.read_bytes(f)?, p, &args)?)))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    // How much the damping of the impact set's mode 1 depends on the
+    // band fitted: the full band against one around modes 1 and 2.
+    let narrow = if set.key == "impact" {
+        Some(analyse_loaded(loaded.clone(), &IdentifyArgs { band_hz: Some(NARROW_BAND_HZ), ..args.clone() })?)
+    } else {
+        None
+    };
+    let a = analyse_loaded(loaded, &args)?;
+    let mut band_dependence = None;
+    if let Some(n) = &narrow {
+        // The full band's lowest mode inside the narrow band, and the
+        // narrow band's mode nearest to it.
+        let full = a
+            .modes
+            .iter()
+            .filter(|m| m.frequency_hz >= NARROW_BAND_HZ.0)
+            .min_by(|p, q| p.frequency_hz.total_cmp(&q.frequency_hz));
+        let near =
+            |f: f64| n.modes.iter().min_by(|p, q| (p.frequency_hz - f).abs().total_cmp(&(q.frequency_hz - f).abs()));
+        band_dependence = full.and_then(|m| {
+            near(m.frequency_hz).map(|k| ((m.frequency_hz, m.damping_percent), (k.frequency_hz, k.damping_percent)))
+        });
+    }
+    Ok((a, band_dependence))
+}
+
+/// What one set's identification found, in a paragraph.
+fn set_paragraph(set: &MeasuredSet, a: &Analysis) -> String {
+    format!(
+        "{}: {} Method: {}. Band {:.2}-{:.2} Hz ({} lines, {} FRFs), {} orders up to {}, {} physical poles of which {} stable, synthesis error {:.1} %.{}",
+        set.title,
+        set.note,
+        a.method,
+        a.band_hz.0,
+        a.band_hz.1,
+        a.estimator.lines,
+        a.estimator.frfs,
+        a.estimator.orders,
+        a.estimator.max_order,
+        a.estimator.poles,
+        a.estimator.stable_poles,
+        100.0 * a.estimator.synthesis_error,
+        if a.warnings.is_empty() { String::new() } else { format!(" Warnings: {}", a.warnings.join("; ")) }
+    )
+}
+
+/// One set's stabilisation diagram and synthesis.
+fn set_figures(set: &MeasuredSet, a: &Analysis) -> [FigureRef; 2] {
+    let st = stabilisation_figure(
+        &format!("measured-{}-stabilisation", set.key),
+        &format!("Stabilisation diagram: {}", set.key),
+        a,
+    );
+    let sy = synthesis_figure(
+        &format!("measured-{}-synthesis", set.key),
+        &format!("Measured FRFs and the identified model: {}", set.key),
+        a,
+        Origin::Measured,
+    );
+    [
+        FigureRef {
+            figure: st,
+            caption: format!(
+                "{}: every physical pole of every model order, by its stability against the previous order; the chosen poles marked.",
+                set.title
+            ),
+        },
+        FigureRef {
+            figure: sy,
+            caption: format!(
+                "{}: measured FRFs (solid) against the LSFD synthesis of the identified modes (dashed), over the band fitted.",
+                set.title
+            ),
+        },
+    ]
+}
+
+/// How sdypy-EMA's results compare with ours, and why the damping rows
+/// are reported, not enforced.
+fn sdypy_paragraph(band_dependence: Option<BandDependence>) -> String {
+    let band_note = match band_dependence {
+        Some(((f, z_full), (_, z_narrow))) => format!(
+            "ours gives the impact set's mode at {f:.2} Hz {z_full:.3} % damping over the full band and {z_narrow:.3} % over {}-{} Hz",
+            NARROW_BAND_HZ.0, NARROW_BAND_HZ.1
+        ),
+        None => "the band dependence could not be measured".into(),
+    };
+    format!(
+        "Agreement with an independent estimator: sdypy-EMA 0.31 on the same FRFs, run by tests/sdypy/compare.py in CI; its results are recorded in data/measured/sdypy-ema.json with `python3 tests/sdypy/compare.py --record`. On the synthetic set and the pyuff accelerances, where the comparison is well posed, sdypy's LSCF poles are its stable poles nearest each of ours (its own criteria, frequency 0.1 % and damping 5 %), and the script fails CI on disagreement: synthetic, noise-free: 1e-4 in f, 2 % in damping, MAC 0.999; pyuff (1 Hz lines, half-power widths under one line): 0.05 % in f, 40 % in damping, MAC 0.95. On the impact and sweep recordings our chain computes the FRFs (`identify --export-frf`) and both estimators fit those lines; sdypy's estimate of a mode is the median of its stable poles within a half-power bandwidth (2 zeta f, at least two lines) of ours, with the exponential window's decay taken off its poles as off ours. The tolerance there is three times our own standard deviation over hits or files (at least half a line in f, 10 % in damping), the scatter one estimator shows on this data; only modes our quality figures call physical (MPC at least 0.9, contribution at least 1 %) are judged. These rows are reported, not enforced: where they disagree, the estimators' dependence on model order and band exceeds the scatter between two hits ({band_note}), so the between-hit spread understates the uncertainty of a damping ratio on this record."
+    )
 }
 
 /// sdypy-EMA's results beside ours, from data/measured/sdypy-ema.json.

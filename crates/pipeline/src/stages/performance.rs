@@ -92,30 +92,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         });
     };
     let current = inputs.code_version();
-    let rows = perf
-        .timings
-        .iter()
-        .map(|t| {
-            let verdict = match t.target_ms {
-                Some(target) if t.median_ms < target => format!("under {} ms: met", ms(target)),
-                Some(target) => format!("under {} ms: NOT met ({:.1} x the target)", ms(target), t.median_ms / target),
-                None => "-".into(),
-            };
-            let peer = t.peer.as_ref().map_or("-".into(), |p| {
-                format!("{}: {} ms, {:.1} x ours", p.tool, ms(p.median_ms), p.median_ms / t.median_ms)
-            });
-            vec![
-                t.name.clone(),
-                t.what.clone(),
-                ms(t.median_ms),
-                ms(t.best_ms),
-                t.runs.to_string(),
-                verdict,
-                peer,
-                t.detail.clone(),
-            ]
-        })
-        .collect();
+    let rows = perf.timings.iter().map(timing_row).collect();
     let mut paragraphs = vec![
         format!(
             "Wall-clock timings of the hot paths, measured by `cargo xtask bench --record` (xtask/src/bench.rs) and read from {origin}: machine {}, {} cores, {}, profile {}. Median and best of the runs; the machine is shared, so timings scatter by tens of per cent from run to run.",
@@ -138,27 +115,55 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             status: format!("measured on {}", perf.machine),
             paragraphs,
             figures: vec![],
-            tables: vec![Table {
-                name: "performance".into(),
-                caption: "Benchmarks (ms)".into(),
-                header: [
-                    "benchmark",
-                    "what",
-                    "median (ms)",
-                    "best (ms)",
-                    "runs",
-                    "target",
-                    "peer tool on the same input",
-                    "solver statistics / sizes",
-                ]
-                .iter()
-                .map(|s| s.to_string())
-                .collect(),
-                rows,
-                shown_rows: 0,
-            }],
+            tables: vec![performance_table(rows)],
             check_prefixes: vec![],
         }],
         reproduced: vec![],
     })
+}
+
+/// One benchmark's row: its times against its target and its peer.
+fn timing_row(t: &Timing) -> Vec<String> {
+    let verdict = match t.target_ms {
+        Some(target) if t.median_ms < target => format!("under {} ms: met", ms(target)),
+        Some(target) => format!("under {} ms: NOT met ({:.1} x the target)", ms(target), t.median_ms / target),
+        None => "-".into(),
+    };
+    let peer = t
+        .peer
+        .as_ref()
+        .map_or("-".into(), |p| format!("{}: {} ms, {:.1} x ours", p.tool, ms(p.median_ms), p.median_ms / t.median_ms));
+    vec![
+        t.name.clone(),
+        t.what.clone(),
+        ms(t.median_ms),
+        ms(t.best_ms),
+        t.runs.to_string(),
+        verdict,
+        peer,
+        t.detail.clone(),
+    ]
+}
+
+/// The benchmarks' table of `rows`.
+fn performance_table(rows: Vec<Vec<String>>) -> Table {
+    Table {
+        name: "performance".into(),
+        caption: "Benchmarks (ms)".into(),
+        header: [
+            "benchmark",
+            "what",
+            "median (ms)",
+            "best (ms)",
+            "runs",
+            "target",
+            "peer tool on the same input",
+            "solver statistics / sizes",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect(),
+        rows,
+        shown_rows: 0,
+    }
 }
