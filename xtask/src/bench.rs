@@ -30,20 +30,55 @@ fn median_ms(runs: usize, mut f: impl FnMut() -> anyhow::Result<()>) -> anyhow::
     Ok((t[t.len() / 2], t[0]))
 }
 
+/// What `cargo xtask bench` was asked for.
 pub struct Options<'a> {
+    /// Runs per benchmark (the slow ones take at most three).
     pub runs: usize,
+    /// Only these benchmarks, comma-separated.
     pub only: Option<&'a str>,
+    /// Write the timings to data/performance.json.
     pub record: bool,
 }
 
+/// What every benchmark is given: the inputs and how many runs to take.
+struct Bench {
+    inputs: pipeline::Inputs,
+    runs: usize,
+    /// Runs of the slow benchmarks.
+    few: usize,
+}
+
+/// One benchmark: its name (`--only`) and the function that times it.
+type Benchmark = (&'static str, fn(&Bench) -> anyhow::Result<Timing>);
+
+/// Every benchmark, in the order the report lists them.
+const BENCHMARKS: &[Benchmark] = &[
+    ("eigen", eigen),
+    ("lscf", |b| lscf_benchmark(b.runs)),
+    ("read-mcap", read_mcap),
+    ("frf", frf),
+    ("fig11", |b| fig11(b, "fig11")),
+    ("fig11-dopri5", |b| fig11(b, "fig11-dopri5")),
+    ("fig11-full", fig11_full),
+    ("quake", quake),
+    ("table2", table2_runs),
+    ("propagate", propagate),
+    ("reproduce", reproduce),
+];
+
+/// Runs the benchmarks asked for, prints each, and records them all with
+/// `--record`.
 pub fn run(opts: &Options) -> anyhow::Result<()> {
     let want = |name: &str| opts.only.is_none_or(|o| o.split(',').any(|x| x == name));
-    let inputs = crate::inputs::load()?;
     let runs = opts.runs.max(1);
-    let few = runs.min(3);
+    let bench = Bench { inputs: crate::inputs::load()?, runs, few: runs.min(3) };
     println!("benchmark (median and best of up to {runs} runs, dev profile)");
     let mut timings = Vec::new();
-    let mut push = |t: Timing| {
+    for (name, f) in BENCHMARKS {
+        if !want(name) {
+            continue;
+        }
+        let t = f(&bench)?;
         println!(
             "  {:<14} {:>10.3} ms (best {:.3}; {} runs)  {}  [{}]",
             t.name, t.median_ms, t.best_ms, t.runs, t.what, t.detail
@@ -52,210 +87,7 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
             println!("  {:<14} {:>10.3} ms  {}: {:.1} x ours", "", p.median_ms, p.tool, p.median_ms / t.median_ms);
         }
         timings.push(t);
-    };
-
-    let b = &inputs.building();
-    let spec = b.frame_spec(&b.readings)?;
-    if want("eigen") {
-        let dofs = spec.assemble(frame::BaseCondition::Fixed)?.dofs.len();
-        let (m, best) = median_ms(runs, || {
-            let asm = spec.assemble(frame::BaseCondition::Fixed)?;
-            let modes = frame::solve(&asm)?;
-            std::hint::black_box(frame::lateral_modes(&asm, &modes, spec.storeys()));
-            Ok(())
-        })?;
-        push(Timing {
-            name: "eigen".into(),
-            what: "assembly and eigen-analysis of the fixed-base frame".into(),
-            runs,
-            median_ms: m,
-            best_ms: best,
-            detail: format!("{dofs} DOFs"),
-            target_ms: None,
-            peer: None,
-        });
     }
-
-    if want("lscf") {
-        push(lscf_benchmark(runs)?);
-    }
-
-    if want("read-mcap") {
-        let path = crate::paths::root().join("data/lab/impact.mcap");
-        let bytes = std::fs::read(&path)?;
-        let mut samples = 0;
-        let (m, best) = median_ms(runs, || {
-            let rec = recording::Recording::from_mcap(&bytes, "data/lab/impact.mcap")?;
-            samples = rec.len() * rec.channels.len();
-            Ok(())
-        })?;
-        push(Timing {
-            name: "read-mcap".into(),
-            what: "decoding the impact recording (zstd chunks, JSON blocks, checks)".into(),
-            runs,
-            median_ms: m,
-            best_ms: best,
-            detail: format!("{:.1} MB, {samples} samples", bytes.len() as f64 / 1e6),
-            target_ms: None,
-            peer: None,
-        });
-    }
-
-    if want("frf") {
-        let rec = inputs.recording("impact.mcap")?;
-        let force = &rec.channel_in("hammer_force", "N", "data/lab/impact.mcap")?.samples;
-        let resp = &rec.channel_in("floor4_accel", "m/s^2", "data/lab/impact.mcap")?.samples;
-        let fs = rec.meta.sample_rate_hz;
-        let wopts = signal::WelchOptions { segment: 4096, overlap: identify::FRF_OVERLAP };
-        let mut averages = 0;
-        let (m, best) = median_ms(runs, || {
-            averages = signal::welch_frf(force, resp, fs, &wopts)?.averages;
-            Ok(())
-        })?;
-        push(Timing {
-            name: "frf".into(),
-            what: format!("H1/H2/coherence of one channel of the {:.0} s impact recording", force.len() as f64 / fs),
-            runs,
-            median_ms: m,
-            best_ms: best,
-            detail: format!("{} samples, segment 4096, 65 % overlap, {averages} averages", force.len()),
-            target_ms: None,
-            peer: None,
-        });
-    }
-
-    let s = isolated::isolated_structure(&inputs, &inputs.bearing().readings, Discretisation::Levels)?;
-    let u0 = si(&inputs.bearing().isolated.u0, "isolated.u0", "m");
-    let init = isolated::initial(&s, u0, inputs.bearing().readings.pull);
-    let t_end = si(&inputs.bearing().isolated.fv_duration, "isolated.fv_duration", "s");
-    let t = sample_times(t_end, si(&inputs.bearing().solver.output_interval, "solver.output_interval", "s"));
-    let tol = tolerances(&inputs);
-    for (name, method, what, target) in [
-        ("fig11", Method::TrBdf2(tol), "Fig. 11 free vibration on bearings, TR-BDF2", Some(10.0)),
-        ("fig11-dopri5", Method::Dopri5(tol), "the same with Dormand-Prince 5(4) (explicit)", None),
-    ] {
-        if !want(name) {
-            continue;
-        }
-        let mut st = dynamics::SolverStats::default();
-        let (m, best) = median_ms(runs, || {
-            st = simulate(&s, &GroundMotion::None, &init, &t, method)?.stats;
-            Ok(())
-        })?;
-        push(Timing {
-            name: name.into(),
-            what: format!("{what}, {t_end} s, rtol {:.0e}, atol {:.0e}, level model", tol.rtol, tol.atol),
-            runs,
-            median_ms: m,
-            best_ms: best,
-            detail: st.to_string(),
-            target_ms: target,
-            peer: None,
-        });
-    }
-    if want("fig11-full") {
-        let full = isolated::isolated_structure(&inputs, &inputs.bearing().readings, Discretisation::Full)?;
-        let init_full = isolated::initial(&full, u0, inputs.bearing().readings.pull);
-        let mut st = dynamics::SolverStats::default();
-        let (m, best) = median_ms(few, || {
-            st = simulate(&full, &GroundMotion::None, &init_full, &t, Method::TrBdf2(tol))?.stats;
-            Ok(())
-        })?;
-        push(Timing {
-            name: "fig11-full".into(),
-            what: format!("Fig. 11 on all {} FE DOFs (stiff), TR-BDF2", full.mass.nrows()),
-            runs: few,
-            median_ms: m,
-            best_ms: best,
-            detail: st.to_string(),
-            target_ms: None,
-            peer: None,
-        });
-    }
-    if want("quake") {
-        let mut name = String::new();
-        let mut st_run = dynamics::SolverStats::default();
-        let (m, best) = median_ms(few, || {
-            (name, st_run) = table2::one_isolated_run(&inputs)?;
-            Ok(())
-        })?;
-        push(Timing {
-            name: "quake".into(),
-            what: format!("one isolated earthquake run ({name}), TR-BDF2"),
-            runs: few,
-            median_ms: m,
-            best_ms: best,
-            detail: st_run.to_string(),
-            target_ms: None,
-            peer: None,
-        });
-    }
-    if want("table2") {
-        let mut n = 0;
-        let (m, best) = median_ms(few, || {
-            n = table2::chosen_runs(&inputs)?;
-            Ok(())
-        })?;
-        push(Timing {
-            name: "table2".into(),
-            what: format!("the whole Table 2: {n} runs (fixed base by first-order hold, isolated by TR-BDF2), rayon"),
-            runs: few,
-            median_ms: m,
-            best_ms: best,
-            detail: format!("{} threads", std::thread::available_parallelism().map_or(1, |n| n.get())),
-            target_ms: Some(1000.0),
-            peer: None,
-        });
-    }
-    if want("propagate") {
-        // 256 samples of all the uncertain inputs, each the fixed-base
-        // model and the whole Table 2: the target is 60 s. One run:
-        // it is long enough that its noise is small against its length.
-        let text = paths::read_data(pipeline::stages::uncertainty::UNCERTAINTY_FILE)?;
-        let origin = paths::shown(&paths::data(pipeline::stages::uncertainty::UNCERTAINTY_FILE));
-        let prop = pipeline::stages::uncertainty::propagation(&inputs, (&origin, &text));
-        let samples = 256;
-        let (m, best) = median_ms(1, || {
-            prop.run(uncertainty::Set::All, Some(samples), uncertainty::Shard::WHOLE)?;
-            Ok(())
-        })?;
-        push(Timing {
-            name: "propagate".into(),
-            what: format!(
-                "uncertainty propagation: {samples} samples of all the inputs of data/uncertainty.toml, each rebuilding the frame and running the whole Table 2 ({} runs in all), rayon",
-                samples * 24
-            ),
-            runs: 1,
-            median_ms: m,
-            best_ms: best,
-            detail: format!("{} threads", std::thread::available_parallelism().map_or(1, |n| n.get())),
-            target_ms: Some(60_000.0),
-            peer: None,
-        });
-    }
-    if want("reproduce") {
-        // A full `cargo xtask reproduce --force` from a warm build, into a
-        // scratch directory so that the committed outputs are untouched.
-        let exe = std::env::current_exe()?;
-        let scratch = std::env::temp_dir().join(format!("roller-bench-{}", std::process::id()));
-        let (m, best) = median_ms(few, || {
-            let o = std::process::Command::new(&exe)
-                .args(["reproduce", "--quiet", "--force", "--out"])
-                .arg(scratch.join("out"))
-                .arg("--cache")
-                .arg(scratch.join("cache"))
-                .output()?;
-            anyhow::ensure!(
-                o.status.success(),
-                "`cargo xtask reproduce --force` failed:\n{}",
-                String::from_utf8_lossy(&o.stderr)
-            );
-            Ok(())
-        })?;
-        let _ = std::fs::remove_dir_all(&scratch);
-        push(Timing { name: "reproduce".into(), what: "a full `cargo xtask reproduce --force` (every stage recomputed, figures and report rendered) from a warm build".into(), runs: few, median_ms: m, best_ms: best, detail: format!("{} stages", pipeline::stages::ALL.len()), target_ms: None, peer: None });
-    }
-
     if opts.record {
         anyhow::ensure!(opts.only.is_none(), "--record writes every benchmark; drop --only");
         let perf = Performance {
@@ -272,6 +104,171 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
         println!("wrote {} (rerun `cargo xtask reproduce` to show it in the report)", paths::shown(&p));
     }
     Ok(())
+}
+
+/// A timing of `runs` runs.
+fn timing(name: &str, what: String, runs: usize, (median_ms, best_ms): (f64, f64), detail: String) -> Timing {
+    Timing { name: name.into(), what, runs, median_ms, best_ms, detail, target_ms: None, peer: None }
+}
+
+fn threads() -> String {
+    format!("{} threads", std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
+/// Assembly and eigen-analysis of the fixed-base frame.
+fn eigen(b: &Bench) -> anyhow::Result<Timing> {
+    let bf = b.inputs.building();
+    let spec = bf.frame_spec(&bf.readings)?;
+    let dofs = spec.assemble(frame::BaseCondition::Fixed)?.dofs.len();
+    let m = median_ms(b.runs, || {
+        let asm = spec.assemble(frame::BaseCondition::Fixed)?;
+        let modes = frame::solve(&asm)?;
+        std::hint::black_box(frame::lateral_modes(&asm, &modes, spec.storeys()));
+        Ok(())
+    })?;
+    Ok(timing("eigen", "assembly and eigen-analysis of the fixed-base frame".into(), b.runs, m, format!("{dofs} DOFs")))
+}
+
+/// Decoding the impact recording.
+fn read_mcap(b: &Bench) -> anyhow::Result<Timing> {
+    let bytes = paths::read_data_bytes("lab/impact.mcap")?;
+    let mut samples = 0;
+    let m = median_ms(b.runs, || {
+        let rec = recording::Recording::from_mcap(&bytes, "data/lab/impact.mcap")?;
+        samples = rec.len() * rec.channels.len();
+        Ok(())
+    })?;
+    let what = "decoding the impact recording (zstd chunks, JSON blocks, checks)".into();
+    Ok(timing("read-mcap", what, b.runs, m, format!("{:.1} MB, {samples} samples", bytes.len() as f64 / 1e6)))
+}
+
+/// H1/H2/coherence of one channel of the impact recording.
+fn frf(b: &Bench) -> anyhow::Result<Timing> {
+    let rec = b.inputs.recording("impact.mcap")?;
+    let force = &rec.channel_in("hammer_force", "N", "data/lab/impact.mcap")?.samples;
+    let resp = &rec.channel_in("floor4_accel", "m/s^2", "data/lab/impact.mcap")?.samples;
+    let fs = rec.meta.sample_rate_hz;
+    let wopts = signal::WelchOptions { segment: 4096, overlap: identify::FRF_OVERLAP };
+    let mut averages = 0;
+    let m = median_ms(b.runs, || {
+        averages = signal::welch_frf(force, resp, fs, &wopts)?.averages;
+        Ok(())
+    })?;
+    let what = format!("H1/H2/coherence of one channel of the {:.0} s impact recording", force.len() as f64 / fs);
+    let detail = format!("{} samples, segment 4096, 65 % overlap, {averages} averages", force.len());
+    Ok(timing("frf", what, b.runs, m, detail))
+}
+
+/// The Fig. 11 problem in `disc`: the structure, its released state, the
+/// output times, s, and the duration, s.
+fn fig11_problem(
+    inputs: &pipeline::Inputs,
+    disc: Discretisation,
+) -> anyhow::Result<(dynamics::Structure, dynamics::InitialState, Vec<f64>, f64)> {
+    let bf = inputs.bearing();
+    let s = isolated::isolated_structure(inputs, &bf.readings, disc)?;
+    let u0 = si(&bf.isolated.u0, "isolated.u0", "m");
+    let init = isolated::initial(&s, u0, bf.readings.pull);
+    let t_end = si(&bf.isolated.fv_duration, "isolated.fv_duration", "s");
+    let t = sample_times(t_end, si(&bf.solver.output_interval, "solver.output_interval", "s"));
+    Ok((s, init, t, t_end))
+}
+
+/// Fig. 11 on the level model, with TR-BDF2 (`fig11`) or Dormand-Prince.
+fn fig11(b: &Bench, name: &str) -> anyhow::Result<Timing> {
+    let (s, init, t, t_end) = fig11_problem(&b.inputs, Discretisation::Levels)?;
+    let tol = tolerances(&b.inputs);
+    let (method, what, target) = if name == "fig11" {
+        (Method::TrBdf2(tol), "Fig. 11 free vibration on bearings, TR-BDF2", Some(10.0))
+    } else {
+        (Method::Dopri5(tol), "the same with Dormand-Prince 5(4) (explicit)", None)
+    };
+    let mut st = dynamics::SolverStats::default();
+    let m = median_ms(b.runs, || {
+        st = simulate(&s, &GroundMotion::None, &init, &t, method)?.stats;
+        Ok(())
+    })?;
+    let what = format!("{what}, {t_end} s, rtol {:.0e}, atol {:.0e}, level model", tol.rtol, tol.atol);
+    Ok(Timing { target_ms: target, ..timing(name, what, b.runs, m, st.to_string()) })
+}
+
+/// Fig. 11 on every FE DOF (stiff), TR-BDF2.
+fn fig11_full(b: &Bench) -> anyhow::Result<Timing> {
+    let (full, init, t, _) = fig11_problem(&b.inputs, Discretisation::Full)?;
+    let tol = tolerances(&b.inputs);
+    let mut st = dynamics::SolverStats::default();
+    let m = median_ms(b.few, || {
+        st = simulate(&full, &GroundMotion::None, &init, &t, Method::TrBdf2(tol))?.stats;
+        Ok(())
+    })?;
+    let what = format!("Fig. 11 on all {} FE DOFs (stiff), TR-BDF2", full.mass.nrows());
+    Ok(timing("fig11-full", what, b.few, m, st.to_string()))
+}
+
+/// One isolated earthquake run of Table 2.
+fn quake(b: &Bench) -> anyhow::Result<Timing> {
+    let mut name = String::new();
+    let mut st = dynamics::SolverStats::default();
+    let m = median_ms(b.few, || {
+        (name, st) = table2::one_isolated_run(&b.inputs)?;
+        Ok(())
+    })?;
+    Ok(timing("quake", format!("one isolated earthquake run ({name}), TR-BDF2"), b.few, m, st.to_string()))
+}
+
+/// The whole Table 2 under the chosen readings.
+fn table2_runs(b: &Bench) -> anyhow::Result<Timing> {
+    let mut n = 0;
+    let m = median_ms(b.few, || {
+        n = table2::chosen_runs(&b.inputs)?;
+        Ok(())
+    })?;
+    let what = format!("the whole Table 2: {n} runs (fixed base by first-order hold, isolated by TR-BDF2), rayon");
+    Ok(Timing { target_ms: Some(1000.0), ..timing("table2", what, b.few, m, threads()) })
+}
+
+/// 256 samples of all the uncertain inputs, each the fixed-base model and
+/// the whole Table 2: the target is 60 s. One run: it is long
+/// enough that its noise is small against its length.
+fn propagate(b: &Bench) -> anyhow::Result<Timing> {
+    let file = pipeline::stages::uncertainty::UNCERTAINTY_FILE;
+    let text = paths::read_data(file)?;
+    let origin = paths::shown(&paths::data(file));
+    let prop = pipeline::stages::uncertainty::propagation(&b.inputs, (&origin, &text));
+    let samples = 256;
+    let m = median_ms(1, || {
+        prop.run(uncertainty::Set::All, Some(samples), uncertainty::Shard::WHOLE)?;
+        Ok(())
+    })?;
+    let what = format!(
+        "uncertainty propagation: {samples} samples of all the inputs of data/uncertainty.toml, each rebuilding the frame and running the whole Table 2 ({} runs in all), rayon",
+        samples * 24
+    );
+    Ok(Timing { target_ms: Some(60_000.0), ..timing("propagate", what, 1, m, threads()) })
+}
+
+/// A full `cargo xtask reproduce --force` from a warm build, into a
+/// scratch directory so that the committed outputs are untouched.
+fn reproduce(b: &Bench) -> anyhow::Result<Timing> {
+    let exe = std::env::current_exe()?;
+    let scratch = std::env::temp_dir().join(format!("roller-bench-{}", std::process::id()));
+    let m = median_ms(b.few, || {
+        let o = std::process::Command::new(&exe)
+            .args(["reproduce", "--quiet", "--force", "--out"])
+            .arg(scratch.join("out"))
+            .arg("--cache")
+            .arg(scratch.join("cache"))
+            .output()?;
+        anyhow::ensure!(
+            o.status.success(),
+            "`cargo xtask reproduce --force` failed:\n{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        Ok(())
+    })?;
+    let _ = std::fs::remove_dir_all(&scratch);
+    let what = "a full `cargo xtask reproduce --force` (every stage recomputed, figures and report rendered) from a warm build".into();
+    Ok(timing("reproduce", what, b.few, m, format!("{} stages", pipeline::stages::ALL.len())))
 }
 
 /// Nine FRFs of 51,200 lines (0.02 Hz to 1024 Hz), a roving-hammer test
