@@ -79,24 +79,50 @@ pub fn recordings(inputs: &Inputs, e: &EmulatorFile) -> anyhow::Result<Vec<(&'st
 /// simulated with the parameters of data/bearing.toml (the paper's values)
 /// and read through the emulated sensors.
 fn bearing_tests(inputs: &Inputs, sensors: &SensorSpec) -> anyhow::Result<Vec<(&'static str, Recording)>> {
-    use lab::tests_of_bearing::{Measured, Sensor, dynamic_test, force_displacement_test};
-    use pipeline::stages::{bearing::single_bearing, bearing::tolerances, isolated};
-    let bf = &inputs.bearing();
-    let b = bf.characterisation_bearing(&bf.readings)?;
-    let fs = 500.0;
-    let tol = dynamics::Tolerances { rtol: 1e-8, atol: 1e-11, ..tolerances(inputs) };
-    let acc = |name: &str, location: &str, m: Measured| Sensor {
+    // The emulator integrates ten times tighter than the models fitted to
+    // its recordings, so that their differences are the models', not its.
+    let tol = dynamics::Tolerances { rtol: 1e-8, atol: 1e-11, ..pipeline::stages::bearing::tolerances(inputs) };
+    let mut out = single_bearing_tests(inputs, sensors, &tol)?;
+    out.extend(isolated_tests(inputs, sensors, &tol)?);
+    Ok(out)
+}
+
+/// An accelerometer with the emulator's noise and resolution.
+fn accelerometer(
+    sensors: &SensorSpec,
+    name: &str,
+    location: &str,
+    m: lab::tests_of_bearing::Measured,
+) -> lab::tests_of_bearing::Sensor {
+    lab::tests_of_bearing::Sensor {
         name: name.into(),
         location: location.into(),
         measured: m,
         noise: sensors.accel_noise_m_s2,
         resolution: sensors.accel_resolution_m_s2,
-    };
-    let generator = |what: &str| {
-        format!(
-            "{{\"test\":\"{what}\",\"parameters\":\"data/bearing.toml (paper's values)\",\"solver\":\"TR-BDF2 rtol 1e-8\"}}"
-        )
-    };
+    }
+}
+
+/// The generator string a recording carries.
+fn generator(what: &str) -> String {
+    format!(
+        "{{\"test\":\"{what}\",\"parameters\":\"data/bearing.toml (paper's values)\",\"solver\":\"TR-BDF2 rtol 1e-8\"}}"
+    )
+}
+
+/// The single bearing's three tests (Figs. 8-10): force-displacement
+/// cycles, free vibration, harmonic base excitation.
+fn single_bearing_tests(
+    inputs: &Inputs,
+    sensors: &SensorSpec,
+    tol: &dynamics::Tolerances,
+) -> anyhow::Result<Vec<(&'static str, Recording)>> {
+    use lab::tests_of_bearing::{Measured, dynamic_test, force_displacement_test};
+    use pipeline::stages::bearing::single_bearing;
+    let bf = &inputs.bearing();
+    let b = bf.characterisation_bearing(&bf.readings)?;
+    let fs = 500.0;
+    let acc = |name: &str, location: &str, m: Measured| accelerometer(sensors, name, location, m);
     let amp = si(&bf.characterisation.cycle_amplitude, "characterisation.cycle_amplitude", "m");
     let cycles = force_displacement_test(
         &b,
@@ -126,19 +152,20 @@ fn bearing_tests(inputs: &Inputs, sensors: &SensorSpec) -> anyhow::Result<Vec<(&
         si(&bf.characterisation.fv_duration, "characterisation.fv_duration", "s"),
         fs,
         &[acc("bearing_accel", "top plate", Measured::AbsoluteAccel(0))],
-        &tol,
+        tol,
         generator("bearing free vibration"),
         42,
     )?;
 
+    let f_hz = si(&bf.characterisation.fov_frequency, "characterisation.fov_frequency", "Hz");
     let ground = dynamics::GroundMotion::Harmonic {
         amplitude_m_s2: si(&bf.characterisation.fov_amplitude, "characterisation.fov_amplitude", "m/s^2"),
-        frequency_hz: si(&bf.characterisation.fov_frequency, "characterisation.fov_frequency", "Hz"),
+        frequency_hz: f_hz,
         phase_rad: 0.0,
     };
     let forced = dynamic_test(
         "bearing-forced",
-        "roller bearing on the shaker, 3 Hz harmonic base acceleration",
+        &format!("roller bearing on the shaker, {f_hz} Hz harmonic base acceleration"),
         &one,
         &ground,
         &dynamics::InitialState::rest(1),
@@ -148,11 +175,25 @@ fn bearing_tests(inputs: &Inputs, sensors: &SensorSpec) -> anyhow::Result<Vec<(&
             acc("shaker_accel", "shaker", Measured::GroundAccel),
             acc("bearing_accel", "top plate", Measured::AbsoluteAccel(0)),
         ],
-        &tol,
+        tol,
         generator("bearing forced vibration"),
         43,
     )?;
+    Ok(vec![("bearing-cycles.mcap", cycles), ("bearing-free.mcap", free), ("bearing-forced.mcap", forced)])
+}
 
+/// The building on bearings' two tests (Figs. 11-12): free vibration from
+/// a pull, and random base excitation.
+fn isolated_tests(
+    inputs: &Inputs,
+    sensors: &SensorSpec,
+    tol: &dynamics::Tolerances,
+) -> anyhow::Result<Vec<(&'static str, Recording)>> {
+    use lab::tests_of_bearing::{Measured, Sensor, dynamic_test};
+    use pipeline::stages::isolated;
+    let bf = &inputs.bearing();
+    let fs = 500.0;
+    let acc = |name: &str, location: &str, m: Measured| accelerometer(sensors, name, location, m);
     let s = isolated::isolated_structure(inputs, &bf.readings, dynamics::building::Discretisation::Levels)?;
     let n = s.mass.nrows();
     let mut floor_sensors: Vec<Sensor> = vec![acc("base_accel", "base plate", Measured::AbsoluteAccel(0))];
@@ -162,25 +203,26 @@ fn bearing_tests(inputs: &Inputs, sensors: &SensorSpec) -> anyhow::Result<Vec<(&
     let u0i = si(&bf.isolated.u0, "isolated.u0", "m");
     let iso_free = dynamic_test(
         "isolated-free",
-        "building on roller bearings pulled to 25 mm and released",
+        &format!("building on roller bearings pulled to {:.0} mm and released", u0i * 1e3),
         &s,
         &dynamics::GroundMotion::None,
         &isolated::initial(&s, u0i, bf.readings.pull),
         si(&bf.isolated.fv_duration, "isolated.fv_duration", "s"),
         fs,
         &floor_sensors,
-        &tol,
+        tol,
         generator("building on bearings, free vibration"),
         44,
     )?;
 
     let dt = 1.0 / fs;
+    let band_hz = si(&bf.isolated.random_band_max, "isolated.random_band_max", "Hz");
     let ag = dynamics::band_limited_random(
         si(&bf.isolated.random_seed, "isolated.random_seed", "1") as u64,
         si(&bf.isolated.random_duration, "isolated.random_duration", "s"),
         dt,
         0.0,
-        si(&bf.isolated.random_band_max, "isolated.random_band_max", "Hz"),
+        band_hz,
         si(&bf.isolated.random_rms, "isolated.random_rms", "m/s^2"),
     );
     let g = dynamics::GroundMotion::Sampled { dt_s: dt, accel_m_s2: ag };
@@ -188,24 +230,18 @@ fn bearing_tests(inputs: &Inputs, sensors: &SensorSpec) -> anyhow::Result<Vec<(&
     rs.extend(floor_sensors);
     let iso_rand = dynamic_test(
         "isolated-random",
-        "building on roller bearings, 0-6 Hz random base acceleration",
+        &format!("building on roller bearings, 0-{band_hz} Hz random base acceleration"),
         &s,
         &g,
         &dynamics::InitialState::rest(n),
         si(&bf.isolated.random_duration, "isolated.random_duration", "s"),
         fs,
         &rs,
-        &tol,
+        tol,
         generator("building on bearings, random base excitation"),
         45,
     )?;
-    Ok(vec![
-        ("bearing-cycles.mcap", cycles),
-        ("bearing-free.mcap", free),
-        ("bearing-forced.mcap", forced),
-        ("isolated-free.mcap", iso_free),
-        ("isolated-random.mcap", iso_rand),
-    ])
+    Ok(vec![("isolated-free.mcap", iso_free), ("isolated-random.mcap", iso_rand)])
 }
 
 pub fn run(check: bool) -> anyhow::Result<()> {

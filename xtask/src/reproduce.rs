@@ -22,6 +22,9 @@ pub struct Options {
     pub cache_dir: Option<std::path::PathBuf>,
 }
 
+/// Runs every stage (or takes it from the cache), evaluates the ledger,
+/// renders the report and writes or checks the outputs; fails when a check
+/// fails that is not a documented known deviation.
 pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
     let inputs = crate::inputs::load()?;
     let code = provenance::code_version()?;
@@ -38,75 +41,12 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
     for stage in pipeline::stages::ALL {
         bar.set_message(format!("stage {}", stage.name));
         let t0 = Instant::now();
-        let decision = if opts.force {
-            cache::Decision::Run("--force".into())
-        } else {
-            cache::lookup(&cache_dir, stage.name, &code)
-        };
-        let (mut out, files, what) = match decision {
-            cache::Decision::Cached(out, files) => {
-                (*out, files, format!("skipped: inputs and code unchanged, output from {}", paths::shown(&cache_dir)))
-            }
-            cache::Decision::Run(why) => {
-                let (out, reads) = paths::tracking(|| (stage.run)(&inputs));
-                let out = out.with_context(|| format!("stage `{}`", stage.name))?;
-                let files: Vec<provenance::InputFile> =
-                    reads.iter().map(|p| provenance::InputFile::of_read(p)).collect::<anyhow::Result<_>>()?;
-                let key = cache::StageKey::new(stage.name, &code, &files);
-                let note = cache::store(&cache_dir, &key, &out)?;
-                (out, files, format!("ran: {why}{}", note.map_or(String::new(), |n| format!(" ({n})"))))
-            }
-        };
-        let line = format!(
-            "Provenance: stage `{}` (crates/pipeline/src/stages/{}.rs), code version {code}; inputs: {}. Machine-readable, with the chosen readings and the solver statistics of each simulation: report/manifest.json.",
-            stage.name,
-            stage.name,
-            if files.is_empty() {
-                "none".to_string()
-            } else {
-                files
-                    .iter()
-                    .map(|f| match (f.emulated, f.seed) {
-                        (Some(true), Some(seed)) => {
-                            format!(
-                                "{} (sha256 {}, EMULATED, seed {seed})",
-                                f.path,
-                                f.sha256.get(..12).unwrap_or(&f.sha256)
-                            )
-                        }
-                        _ => format!("{} (sha256 {})", f.path, f.sha256.get(..12).unwrap_or(&f.sha256)),
-                    })
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            }
-        );
+        let (mut out, files, what) = run_stage(stage, &inputs, opts.force, &cache_dir, &code)?;
+        let line = provenance_line(stage.name, &code, &files);
         for s in &mut out.sections {
             s.paragraphs.push(line.clone());
         }
-        manifest.stages.push(provenance::StageProvenance {
-            stage: stage.name.into(),
-            code: format!("crates/pipeline/src/stages/{}.rs", stage.name),
-            inputs: files,
-            sections: out.sections.iter().map(|s| s.anchor.clone()).collect(),
-            figures: out
-                .sections
-                .iter()
-                .flat_map(|s| s.figures.iter().map(|f| format!("figures/{}.svg", f.figure.name)))
-                .collect(),
-            simulations: out
-                .sections
-                .iter()
-                .flat_map(|s| s.tables.iter())
-                .filter(|t| {
-                    t.header.iter().map(String::as_str).eq(pipeline::stages::common::STATS_HEADER.iter().copied())
-                })
-                .flat_map(|t| {
-                    t.rows
-                        .iter()
-                        .map(|r| provenance::Simulation(t.header.iter().cloned().zip(r.iter().cloned()).collect()))
-                })
-                .collect(),
-        });
+        manifest.stages.push(stage_provenance(stage.name, files, &out));
         if !opts.quiet {
             bar.suspend(|| {
                 eprintln!(
@@ -136,14 +76,96 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
     let mut json = serde_json::to_string_pretty(&manifest)?;
     json.push('\n');
     files.push(report::OutputFile { path: "report/manifest.json".into(), contents: json });
+    write_or_check(opts, &checks, &files)?;
+    Ok(print_summary(opts, &checks, &summary))
+}
+
+/// One stage's output, the files it read, and why it ran or was skipped.
+fn run_stage(
+    stage: &pipeline::Stage,
+    inputs: &pipeline::Inputs,
+    force: bool,
+    cache_dir: &std::path::Path,
+    code: &str,
+) -> anyhow::Result<(pipeline::StageOutput, Vec<provenance::InputFile>, String)> {
+    let decision =
+        if force { cache::Decision::Run("--force".into()) } else { cache::lookup(cache_dir, stage.name, code) };
+    Ok(match decision {
+        cache::Decision::Cached(out, files) => {
+            (*out, files, format!("skipped: inputs and code unchanged, output from {}", paths::shown(cache_dir)))
+        }
+        cache::Decision::Run(why) => {
+            let (out, reads) = paths::tracking(|| (stage.run)(inputs));
+            let out = out.with_context(|| format!("stage `{}`", stage.name))?;
+            let files: Vec<provenance::InputFile> =
+                reads.iter().map(|p| provenance::InputFile::of_read(p)).collect::<anyhow::Result<_>>()?;
+            let key = cache::StageKey::new(stage.name, code, &files);
+            let note = cache::store(cache_dir, &key, &out)?;
+            (out, files, format!("ran: {why}{}", note.map_or(String::new(), |n| format!(" ({n})"))))
+        }
+    })
+}
+
+/// The provenance paragraph each of a stage's sections ends with.
+fn provenance_line(stage: &str, code: &str, files: &[provenance::InputFile]) -> String {
+    let inputs = if files.is_empty() {
+        "none".to_string()
+    } else {
+        files
+            .iter()
+            .map(|f| {
+                let sha = f.sha256.get(..12).unwrap_or(&f.sha256);
+                match (f.emulated, f.seed) {
+                    (Some(true), Some(seed)) => format!("{} (sha256 {sha}, EMULATED, seed {seed})", f.path),
+                    _ => format!("{} (sha256 {sha})", f.path),
+                }
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    format!(
+        "Provenance: stage `{stage}` (crates/pipeline/src/stages/{stage}.rs), code version {code}; inputs: {inputs}. Machine-readable, with the chosen readings and the solver statistics of each simulation: report/manifest.json."
+    )
+}
+
+/// A stage's entry in report/manifest.json.
+fn stage_provenance(
+    stage: &str,
+    files: Vec<provenance::InputFile>,
+    out: &pipeline::StageOutput,
+) -> provenance::StageProvenance {
+    provenance::StageProvenance {
+        stage: stage.into(),
+        code: format!("crates/pipeline/src/stages/{stage}.rs"),
+        inputs: files,
+        sections: out.sections.iter().map(|s| s.anchor.clone()).collect(),
+        figures: out
+            .sections
+            .iter()
+            .flat_map(|s| s.figures.iter().map(|f| format!("figures/{}.svg", f.figure.name)))
+            .collect(),
+        simulations: out
+            .sections
+            .iter()
+            .flat_map(|s| s.tables.iter())
+            .filter(|t| t.header.iter().map(String::as_str).eq(pipeline::stages::common::STATS_HEADER.iter().copied()))
+            .flat_map(|t| {
+                t.rows.iter().map(|r| provenance::Simulation(t.header.iter().cloned().zip(r.iter().cloned()).collect()))
+            })
+            .collect(),
+    }
+}
+
+/// Writes the outputs, or with `--check` fails when the committed ones
+/// differ; with `--diff`, first lists what moved against the committed files.
+fn write_or_check(opts: &Options, checks: &[ledger::Check], files: &[report::OutputFile]) -> anyhow::Result<()> {
     let root = opts.out_root.clone().unwrap_or_else(paths::root);
     if opts.diff {
-        print_diff(&paths::root().join("report/checks.json"), &checks)?;
-        print_figure_diff(&files);
+        print_diff(&paths::root().join("report/checks.json"), checks)?;
+        print_figure_diff(files);
     }
-
     if opts.check {
-        let stale = output::stale(&root, &files)?;
+        let stale = output::stale(&root, files)?;
         if !stale.is_empty() {
             for (path, what) in &stale {
                 eprintln!("stale: {path}: {what}");
@@ -154,9 +176,14 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
             );
         }
     } else {
-        output::write_all(&root, &files)?;
+        output::write_all(&root, files)?;
     }
+    Ok(())
+}
 
+/// Prints every failing check and the summary line; the exit code fails
+/// when a check fails that is not a documented known deviation.
+fn print_summary(opts: &Options, checks: &[ledger::Check], summary: &ledger::Summary) -> ExitCode {
     for c in checks.iter().filter(|c| c.verdict == Verdict::Fail) {
         eprintln!(
             "{} {}: published {}, ours {}, tolerance {}: {}",
@@ -178,9 +205,9 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
     );
     if summary.unexplained_failures > 0 {
         eprintln!("{} check(s) fail that are not documented known deviations", summary.unexplained_failures);
-        return Ok(ExitCode::FAILURE);
+        return ExitCode::FAILURE;
     }
-    Ok(ExitCode::SUCCESS)
+    ExitCode::SUCCESS
 }
 
 /// A bar over the stages on an interactive terminal; nothing with `--quiet`
