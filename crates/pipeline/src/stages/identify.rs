@@ -8,7 +8,7 @@ use recording::Recording;
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_sig};
 use signal::{WelchOptions, correlation, identify_decay, mac, mean_std, welch_frf};
 
-use super::common::{StageOutput, reproduced};
+use super::common::{StageOutput, published, reproduced};
 use crate::Inputs;
 
 const CODE: &str = "crates/pipeline/src/stages/identify.rs (signal::identify_decay over impacts)";
@@ -125,7 +125,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let spec = &inputs.model().spec;
     let asm = spec.assemble(BaseCondition::Fixed)?;
     let modes = frame::lateral_modes(&asm, &frame::solve(&asm)?, spec.storeys());
-    let (fig4, frf_measured, frf_paper) = fig04(inputs, &rec, &id, &mean_f, &modes, &mut rep);
+    let (fig4, frf_measured, frf_paper) = fig04(inputs, &rec, &id, &mean_f, &modes, &mut rep)?;
     let fig3 = fig03(spec, &id, &mean_f, &modes, &mut rep);
     let (fig5, updating) = fig05(inputs, &modes, &mean_f, (frf_measured, frf_paper), &mut rep)?;
     let (lscf_table, lscf_text) = lscf_beside_stft(&rec, origin, &id)?;
@@ -188,8 +188,9 @@ fn fig04(
     mean_f: &[f64],
     modes: &[frame::LateralMode],
     rep: &mut Vec<ledger::Reproduced>,
-) -> (Section, Curve, Curve) {
+) -> anyhow::Result<(Section, Curve, Curve)> {
     let ray = inputs.model().rayleigh;
+    let min_averages = published(inputs, "text/frf/min_averages")?;
     let frf4 = &id.frf[FLOORS - 1];
     let lines: Vec<usize> = (1..frf4.freq_hz.len()).filter(|&k| frf4.freq_hz[k] <= 50.0).collect();
     let db = |v: f64| 20.0 * v.max(1e-12).log10();
@@ -227,10 +228,12 @@ fn fig04(
         title: "Fig. 4 — FRFs of the fourth floor".into(),
         status: "reproduced from the EMULATED impact recording".into(),
         paragraphs: vec![format!(
-            "H1 = G_fa / G_ff of the fourth-floor acceleration over the hammer force, from the EMULATED impact recording: Hamming window of {} samples ({:.1} s), 65 % overlap, {} averages (the paper: 'always higher than 100'); against the numerical accelerance of the chosen model with its Rayleigh damping. The resonances of the first three modes (and the fourth) stand at the frequencies of Table 1.",
+            "H1 = G_fa / G_ff of the fourth-floor acceleration over the hammer force, from the EMULATED impact recording: Hamming window of {} samples ({:.1} s), {} % overlap, {} averages (the paper: 'always higher than {}'); against the numerical accelerance of the chosen model with its Rayleigh damping. The resonances of the first three modes (and the fourth) stand at the frequencies of Table 1.",
             frf4.freq_hz.len() * 2 - 2,
             (frf4.freq_hz.len() * 2 - 2) as f64 / rec.meta.sample_rate_hz,
-            frf4.averages
+            FRF_OVERLAP * 100.0,
+            frf4.averages,
+            min_averages
         )],
         tables: vec![fig04_estimators_table(frf4, mean_f)],
         figures: vec![FigureRef {
@@ -261,7 +264,7 @@ fn fig04(
         }],
         check_prefixes: vec!["text/frf/".into(), "text/modal_test/".into(), "claim/fig04/".into()],
     };
-    (fig4, measured, numerical)
+    Ok((fig4, measured, numerical))
 }
 
 /// H1, H2 and coherence of the fourth floor at the identified frequencies.
@@ -441,7 +444,8 @@ fn fig05(
         frf_measured: frf.0,
         frf_paper: frf.1,
     };
-    let updating = model_updating(spec, &ray, mean_f, &cmp)?;
+    let paper_e_gpa = (published(inputs, "text/frame/E")?, published(inputs, "text/flexural/modulus")?);
+    let updating = model_updating(spec, &ray, mean_f, &cmp, paper_e_gpa)?;
     let fig5 = Section {
         anchor: "fig05".into(),
         title: "Fig. 5 — acceleration response of the second storey".into(),
@@ -594,6 +598,7 @@ fn model_updating(
     ray: &frame::Rayleigh,
     identified_hz: &[f64],
     cmp: &Comparisons,
+    paper_e_gpa: (f64, f64),
 ) -> anyhow::Result<Section> {
     let (dt, ag, meas2, corr_paper) = (cmp.dt_s, cmp.ag, cmp.meas2, cmp.corr_paper);
     use model::update::{Parameter, UpdateOptions, update};
@@ -644,10 +649,29 @@ fn model_updating(
         title: "Model updating — the frame fitted to the identified frequencies".into(),
         status: "beyond the paper: its hand adjustment of E done by least squares".into(),
         paragraphs: vec![
-            "The paper adjusted its model by hand (Section 3.2: E = 65.4 GPa, about twice the flexural test's 31 GPa). Here the chosen frame's E, k_beta and unprinted top-floor mass are candidates, fitted by least squares (model::update: Levenberg-Marquardt on the relative residuals of the four sway frequencies, parameters as log-factors of their initial values within a factor 3, finite-difference sensitivities) to the frequencies identified from the EMULATED impact recording (STFT means of the Table 1 section). A parameter is updated only if the frequencies determine it: its standard error, from the frequencies' uncertainty of 0.3 % (the spread of Table 1's identified frequencies between impacts) through the sensitivities, must be under 10 %; the others stay at their initial values and the table says so. The paper's model stays the one Table 1's numerical columns are checked on; this is a second model beside it, never a silent replacement. On your own frame: `roller-isolation update`.".into(),
+            format!(
+                "The paper adjusted its model by hand (Section 3.2: E = {} GPa, about twice the flexural test's {} GPa). Here the chosen frame's E, k_beta and unprinted top-floor mass are candidates, fitted by least squares (model::update: Levenberg-Marquardt on the relative residuals of the four sway frequencies, parameters as log-factors of their initial values within a factor 3, finite-difference sensitivities) to the frequencies identified from the EMULATED impact recording (STFT means of the Table 1 section). A parameter is updated only if the frequencies determine it: its standard error, from the frequencies' uncertainty of 0.3 % (the spread of Table 1's identified frequencies between impacts) through the sensitivities, must be under 10 %; the others stay at their initial values and the table says so. The paper's model stays the one Table 1's numerical columns are checked on; this is a second model beside it, never a silent replacement. On your own frame: `roller-isolation update`.",
+                paper_e_gpa.0, paper_e_gpa.1
+            ),
             format!(
                 "Result: {}; rms of the relative frequency residuals {:.3} % before and {:.3} % after ({} iterations; singular values of the sensitivity matrix {}). Fig. 5's comparison (second-storey acceleration under the recorded random base motion) repeated with each model: correlation {corr_paper:.4} with the paper's model, {corr_updated:.4} with the updated one.",
-                r.changes.iter().map(|c| if c.determined { format!("{} {:+.2} %", c.parameter.name(), 100.0 * (c.updated / c.initial - 1.0)) } else { format!("{} not determined (standard error {})", c.parameter.name(), if c.std_error.is_finite() { format!("{:.0} %", 100.0 * c.std_error) } else { "infinite".into() }) }).collect::<Vec<_>>().join(", "),
+                r.changes
+                    .iter()
+                    .map(|c| if c.determined {
+                        format!("{} {:+.2} %", c.parameter.name(), 100.0 * (c.updated / c.initial - 1.0))
+                    } else {
+                        format!(
+                            "{} not determined (standard error {})",
+                            c.parameter.name(),
+                            if c.std_error.is_finite() {
+                                format!("{:.0} %", 100.0 * c.std_error)
+                            } else {
+                                "infinite".into()
+                            }
+                        )
+                    })
+                    .collect::<Vec<_>>()
+                    .join(", "),
                 100.0 * r.initial_rms,
                 100.0 * r.updated_rms,
                 r.iterations,
@@ -658,15 +682,42 @@ fn model_updating(
         tables: vec![
             Table {
                 name: "updating-parameters".into(),
-                caption: "Updated parameters: initial (the chosen reading of data/building.toml), updated, change, bounds".into(),
-                header: ["parameter", "unit", "initial", "updated", "change (%)", "bounds (factor)", "relative std. error", "determined by the frequencies", "at a bound"].iter().map(|s| s.to_string()).collect(),
+                caption:
+                    "Updated parameters: initial (the chosen reading of data/building.toml), updated, change, bounds"
+                        .into(),
+                header: [
+                    "parameter",
+                    "unit",
+                    "initial",
+                    "updated",
+                    "change (%)",
+                    "bounds (factor)",
+                    "relative std. error",
+                    "determined by the frequencies",
+                    "at a bound",
+                ]
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
                 rows,
                 shown_rows: 0,
             },
             Table {
                 name: "updating-frequencies".into(),
-                caption: "Frequencies: identified (the targets), the paper's model and the updated one, with the residuals".into(),
-                header: ["mode", "identified (Hz)", "paper's model (Hz)", "residual (%)", "updated (Hz)", "residual (%)"].iter().map(|s| s.to_string()).collect(),
+                caption:
+                    "Frequencies: identified (the targets), the paper's model and the updated one, with the residuals"
+                        .into(),
+                header: [
+                    "mode",
+                    "identified (Hz)",
+                    "paper's model (Hz)",
+                    "residual (%)",
+                    "updated (Hz)",
+                    "residual (%)",
+                ]
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
                 rows: freq_rows,
                 shown_rows: 0,
             },
