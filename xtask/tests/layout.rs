@@ -228,3 +228,67 @@ fn stages_read_files_only_through_the_source() {
         }
     }
 }
+
+/// The workspace crates each crate's Cargo.toml names under
+/// `[dependencies]`, by package name.
+fn dependencies(manifest: &str) -> Vec<String> {
+    let mut in_deps = false;
+    let mut out = Vec::new();
+    for line in manifest.lines() {
+        let t = line.trim();
+        if t.starts_with('[') {
+            in_deps = t == "[dependencies]";
+        } else if in_deps && let Some((name, _)) = t.split_once(['=', '.']) {
+            out.push(name.trim().to_string());
+        }
+    }
+    out
+}
+
+/// The layering violations among `crates`: (package, its dependencies).
+/// Library crates depend on library crates only; the tool (`cli`) not on
+/// the reproduction (`pipeline`); nothing on xtask.
+fn layering_violations(crates: &[(String, Vec<String>)]) -> Vec<String> {
+    let above_libraries = ["pipeline", "roller-isolation-cli", "xtask"];
+    let mut bad = Vec::new();
+    for (name, deps) in crates {
+        let forbidden: &[&str] = match name.as_str() {
+            "pipeline" => &["xtask"],
+            "roller-isolation-cli" => &["pipeline", "xtask"],
+            _ => &above_libraries,
+        };
+        for d in deps.iter().filter(|d| forbidden.contains(&d.as_str())) {
+            bad.push(format!("{name} depends on {d}"));
+        }
+    }
+    bad
+}
+
+#[test]
+fn library_crates_do_not_depend_on_the_pipeline_the_tool_or_xtask() {
+    let mut crates = Vec::new();
+    for e in std::fs::read_dir(root().join("crates")).unwrap().flatten() {
+        let Ok(text) = std::fs::read_to_string(e.path().join("Cargo.toml")) else { continue };
+        let name = text
+            .lines()
+            .find_map(|l| l.strip_prefix("name = \""))
+            .and_then(|l| l.strip_suffix('"'))
+            .expect("a package name")
+            .to_string();
+        crates.push((name, dependencies(&text)));
+    }
+    assert!(crates.len() > 12, "found too few crates: {crates:?}");
+    let pipeline = crates.iter().find(|(n, _)| n == "pipeline").expect("the pipeline crate");
+    assert!(pipeline.1.contains(&"study".to_string()), "the dependency reader misses `study.workspace`: {pipeline:?}");
+    let bad = layering_violations(&crates);
+    assert!(bad.is_empty(), "layering: {}", bad.join("; "));
+}
+
+#[test]
+fn a_layering_violation_is_found() {
+    let crates = vec![
+        ("study".to_string(), vec!["model".to_string(), "pipeline".to_string()]),
+        ("roller-isolation-cli".to_string(), vec!["study".to_string()]),
+    ];
+    assert_eq!(layering_violations(&crates), ["study depends on pipeline"]);
+}
