@@ -103,6 +103,24 @@ impl BearingParams {
     }
 
     /// Plateau of the restoring force, 0.5 m_t g sin(theta), N (Eq. 2).
+    ///
+    /// ```
+    /// // The paper's bearing (Section 4.1): 7.58 kg on a 5-degree slope, a
+    /// // plateau of about 3.2 N.
+    /// let b = bearing::BearingParams {
+    ///     theta_rad: 5f64.to_radians(),
+    ///     mu_r: 0.005,
+    ///     sliding_force_n: 0.0,
+    ///     d_m: 1.2e-3,
+    ///     carried_mass_kg: 7.58,
+    ///     friction: bearing::FrictionModel::PreSlip,
+    ///     sliding_friction: bearing::FrictionModel::VelocityThreshold,
+    /// };
+    /// assert!((b.restoring_force_max_n() - 3.24).abs() < 0.01);
+    /// // Eq. (2) with f1 of Eq. (5): linear within +-d, the plateau beyond.
+    /// assert!((b.restoring_force_n(0.6e-3) - 0.5 * b.restoring_force_max_n()).abs() < 1e-12);
+    /// assert_eq!(b.restoring_force_n(0.02), b.restoring_force_max_n());
+    /// ```
     pub fn restoring_force_max_n(&self) -> f64 {
         0.5 * self.carried_mass_kg * G * self.theta_rad.sin()
     }

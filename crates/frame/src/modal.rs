@@ -40,6 +40,32 @@ impl Modes {
 /// Solves the generalised symmetric eigenproblem.  DOFs that carry no mass
 /// (rotations of a lumped-mass model) are condensed out statically first,
 /// which is exact for them, and their mode components are recovered after.
+///
+/// ```
+/// use frame::closed_form::{fixed_fixed_sway_stiffness, two_storey_shear_omegas};
+/// use frame::{BaseCondition, ColumnMass, ColumnSection, FrameSpec, LevelRestraint};
+/// // Massless columns and very stiff rotational springs: a two-storey shear
+/// // building, whose frequencies have a closed form.
+/// let column = ColumnSection { e_pa: 65.4e9, i_m4: 1.974e-10, a_m2: 2.54e-4, mass_per_length_kg_m: 0.0 };
+/// let spec = FrameSpec {
+///     storey_heights_m: vec![0.2, 0.25],
+///     floor_masses_kg: vec![1.5, 1.0],
+///     base_mass_kg: 0.0,
+///     column,
+///     restraint: LevelRestraint::Grounded { k_nm_per_rad: 1e12 },
+///     column_mass: ColumnMass::Lumped,
+///     elements_per_storey: 1,
+/// };
+/// let asm = spec.assemble(BaseCondition::Fixed)?;
+/// let modes = frame::lateral_modes(&asm, &frame::solve(&asm)?, spec.storeys());
+/// let ei = column.e_pa * column.i_m4;
+/// let (k1, k2) = (fixed_fixed_sway_stiffness(ei, 0.2), fixed_fixed_sway_stiffness(ei, 0.25));
+/// let exact = two_storey_shear_omegas(1.5, 1.0, k1, k2);
+/// for (m, w) in modes.iter().zip(exact) {
+///     assert!((2.0 * std::f64::consts::PI * m.frequency_hz / w - 1.0).abs() < 1e-6);
+/// }
+/// # Ok::<(), frame::FrameError>(())
+/// ```
 pub fn solve(model: &Assembled) -> Result<Modes, FrameError> {
     let n = model.mass.nrows();
     let scale = model.mass.diagonal().amax().max(f64::MIN_POSITIVE);

@@ -118,6 +118,18 @@ pub fn full_band(set: &FrfSet) -> (f64, f64) {
 }
 
 /// LSCF, stabilisation, selection and LSFD on `set`.
+///
+/// ```
+/// // A known two-mode system at three points, its accelerances on 0.5 Hz
+/// // lines: the identified modes are its own.
+/// let sys = modal::known::KnownSystem::beam_like(&[(12.0, 0.01), (31.0, 0.008)], 3);
+/// let freq: Vec<f64> = (1..=120).map(|k| 0.5 * k as f64).collect();
+/// let set = sys.frf_set(&freq, modal::FrfKind::Accelerance);
+/// let model = modal::identify(&set, &modal::IdentifyOptions::default()).unwrap();
+/// assert_eq!(model.modes.len(), 2);
+/// assert!((model.modes[0].frequency_hz - 12.0).abs() < 1e-3);
+/// assert!((model.modes[1].damping_ratio - 0.008).abs() < 1e-4);
+/// ```
 pub fn identify(set: &FrfSet, opts: &IdentifyOptions) -> Result<ModalModel, ModalError> {
     set.validate()?;
     let band = opts.band_hz.unwrap_or_else(|| full_band(set));

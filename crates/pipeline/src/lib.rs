@@ -10,6 +10,14 @@
 //!
 //! Errors are `anyhow`: a stage is the top of its call chain, and each
 //! error names the file and the place it came from.
+//!
+//! ```
+//! use pipeline::{Inputs, MemorySource};
+//! // The inputs come from any source: here one in memory that lacks the
+//! // building, which the error names.
+//! let err = Inputs::load(Box::new(MemorySource::new([])), "code-example".into()).err().unwrap();
+//! assert!(err.to_string().contains("data/building.toml"), "{err}");
+//! ```
 #![warn(missing_docs)]
 
 mod inputs;

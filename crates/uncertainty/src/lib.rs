@@ -115,6 +115,27 @@ pub type Outputs = Result<Vec<(String, f64)>, String>;
 /// with `samples` samples, in parallel, the cases in index order. `model`
 /// receives a sample's draws and returns its outputs by name (the same
 /// names, in the same order, for every sample).
+///
+/// ```
+/// use std::collections::BTreeMap;
+/// use uncertainty::{Band, Draw, Shard, Spec, propagate};
+/// // One input file with a stiffness, and an uncertainty file that makes it
+/// // uniform on +-10 %; the model is a closed form, u = F / k.
+/// let doc: toml::Table = toml::from_str("[spring]\nk = { value = 1000.0, unit = \"N/m\" }").unwrap();
+/// let docs: BTreeMap<String, toml::Table> = [("spring".to_string(), doc)].into();
+/// let text = "[sampling]\nmethod = \"sobol-owen\"\nseed = 1\nsamples = 64\nreason = \"example\"\n\
+///     [[parameter]]\nname = \"k\"\ntarget = \"spring:spring.k\"\ndistribution = \"uniform\"\n\
+///     unit = \"N/m\"\nhalf_width = 100.0\nsource = \"example\"";
+/// let spec = Spec::parse(text, "uncertainty.toml", &docs).unwrap();
+/// let model = |d: &[Draw]| match d[0] {
+///     Draw::Shift(dk) => Ok(vec![("u_m".to_string(), 10.0 / (1000.0 + dk))]),
+///     _ => Err("k is continuous".to_string()),
+/// };
+/// let run = propagate(&spec, 64, Shard::WHOLE, "example", &model).unwrap();
+/// let band = Band::of(&run.output("u_m", 64).unwrap());
+/// // u = 10 / k for k in [900, 1100]: its 5-95 % band is inside [9.09, 11.1] mm.
+/// assert!(band.p05 > 0.0909e-1 && band.p95 < 0.1111e-1 && band.contains(0.01));
+/// ```
 pub fn propagate(
     spec: &Spec,
     samples: usize,
