@@ -494,7 +494,12 @@ fn fig10(ctx: &Ctx, fv: &Response, rep: &mut Vec<ledger::Reproduced>) -> anyhow:
                 "Which acceleration 'the RB responds with': the absolute acceleration of the bearing reproduces {acc_pub} g, the acceleration relative to the shaker does not (table below)."
             ),
         ],
-        figures: fig10_figures(base10, m10, a10),
+        figures: fig10_figures(
+            base10,
+            m10,
+            a10,
+            format!("Fig. 10: bearing under {} Hz, {} g", fmt_plain(f_hz), fmt_plain(a_g / G)),
+        ),
         tables: fig10_tables(acc_pub, fig10_rows, stats_rows),
         check_prefixes: vec!["text/bearing/fov_".into()],
     };
@@ -519,11 +524,11 @@ fn fig10_tables(acc_pub: f64, fig10_rows: Vec<Vec<String>>, stats_rows: Vec<Vec<
 }
 
 /// Fig. 10's figure: the shaker's input, the emulated recording and the run, g.
-fn fig10_figures(base10: Vec<(f64, f64)>, m10: Vec<(f64, f64)>, a10: Vec<(f64, f64)>) -> Vec<FigureRef> {
+fn fig10_figures(base10: Vec<(f64, f64)>, m10: Vec<(f64, f64)>, a10: Vec<(f64, f64)>, title: String) -> Vec<FigureRef> {
     vec![FigureRef {
             figure: Figure {
                 name: "fig10-bearing-forced-vibration".into(),
-                title: "Fig. 10: bearing under 3 Hz, 0.11 g".into(),
+                title,
                 x_label: "time (s)".into(),
                 y_label: "acceleration (g)".into(),
                 series: vec![

@@ -1,5 +1,5 @@
 //! Figs. 11-12 (numerical curves): the building on roller bearings in free
-//! vibration and under a 0-6 Hz random base excitation; and Section 2's
+//! vibration and under a band-limited random base excitation; and Section 2's
 //! claim that the classical Runge-Kutta method was unstable and costly.
 
 use bearing::{BearingParams, G};
