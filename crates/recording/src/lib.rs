@@ -542,7 +542,6 @@ impl Recording {
     /// from real recordings the same way.
     pub fn from_mcap(bytes: &[u8], origin: &str) -> Result<Recording, RecordingError> {
         let merr = |e: mcap::McapError| RecordingError::Mcap { origin: origin.into(), message: e.to_string() };
-        let damaged = |message: String| RecordingError::Mcap { origin: origin.into(), message };
         // Chunks are decompressed and walked here rather than by the mcap
         // crate's message stream, whose buffers follow whatever sizes a
         // damaged file declares (a flipped bit in a length field aborted the
@@ -550,166 +549,13 @@ impl Recording {
         let mut seen = Collected::default();
         for rec in mcap::read::LinearReader::new(bytes).map_err(merr)? {
             match rec.map_err(merr)? {
-                mcap::records::Record::Chunk { header, data } => {
-                    let limit = (data.len() as u64).saturating_mul(MAX_CHUNK_RATIO).clamp(1 << 20, MAX_CHUNK_BYTES);
-                    if header.uncompressed_size > limit {
-                        return Err(damaged(format!(
-                            "a chunk declares {} bytes uncompressed from {} compressed (at most {limit} accepted)",
-                            header.uncompressed_size,
-                            data.len()
-                        )));
-                    }
-                    let content = match header.compression.as_str() {
-                        "zstd" => zstd::bulk::decompress(&data, header.uncompressed_size as usize)
-                            .map_err(|e| damaged(format!("a chunk does not decompress: {e}")))?,
-                        "" => data.to_vec(),
-                        other => {
-                            return Err(damaged(format!(
-                                "chunk compression `{other}` is not supported (zstd or none)"
-                            )));
-                        }
-                    };
-                    if content.len() as u64 != header.uncompressed_size {
-                        return Err(damaged(format!(
-                            "a chunk holds {} bytes, its header says {}",
-                            content.len(),
-                            header.uncompressed_size
-                        )));
-                    }
-                    if header.uncompressed_crc != 0 && crc32fast::hash(&content) != header.uncompressed_crc {
-                        return Err(damaged("a chunk fails its CRC".into()));
-                    }
-                    let mut rest = &content[..];
-                    while !rest.is_empty() {
-                        if rest.len() < 9 {
-                            return Err(damaged(format!(
-                                "a chunk ends inside a record header ({} bytes left)",
-                                rest.len()
-                            )));
-                        }
-                        let op = rest[0];
-                        let len = u64::from_le_bytes(rest[1..9].try_into().expect("8 bytes"));
-                        if len > (rest.len() - 9) as u64 {
-                            return Err(damaged(format!(
-                                "a record in a chunk claims {len} bytes, {} are left",
-                                rest.len() - 9
-                            )));
-                        }
-                        let (body, next) = rest[9..].split_at(len as usize);
-                        seen.take(mcap::read::parse_record(op, body).map_err(merr)?, origin)?;
-                        rest = next;
-                    }
-                }
+                mcap::records::Record::Chunk { header, data } => take_chunk(&header, &data, &mut seen, origin)?,
                 other => seen.take(other, origin)?,
             }
         }
-        let meta = seen.meta.ok_or_else(|| RecordingError::NoMetadata { origin: origin.into() })?;
-        let get = |k: &str| {
-            meta.get(k).cloned().ok_or_else(|| RecordingError::BadMetadata {
-                origin: origin.into(),
-                key: k.into(),
-                reason: "missing".into(),
-            })
-        };
-        let rate: f64 = get("sample_rate_hz")?.parse().map_err(|_| RecordingError::BadMetadata {
-            origin: origin.into(),
-            key: "sample_rate_hz".into(),
-            reason: "not a number".into(),
-        })?;
-        if !(rate.is_finite() && rate > 0.0) {
-            return Err(RecordingError::BadMetadata {
-                origin: origin.into(),
-                key: "sample_rate_hz".into(),
-                reason: format!("must be a positive number of Hz, got {rate}"),
-            });
-        }
-        let test = TestMeta {
-            kind: get("kind")?,
-            setup: get("setup")?,
-            sample_rate_hz: rate,
-            emulated: get("emulated")? == "true",
-            generator: meta.get("generator").cloned(),
-            seed: meta.get("seed").and_then(|s| s.parse().ok()),
-        };
-        let mut channels: Vec<Channel> = Vec::new();
-        let mut by_id: BTreeMap<u16, usize> = BTreeMap::new();
-        let mut last_t: BTreeMap<u16, f64> = BTreeMap::new();
-        let half_step_s = 0.5 / rate;
-        for block in seen.blocks {
-            let id = block.channel_id;
-            let ch = &seen.channels[&id];
-            let name = ch.topic.strip_prefix("/sensor/").unwrap_or(&ch.topic).to_string();
-            let idx = match by_id.get(&id) {
-                Some(i) => *i,
-                None => {
-                    if channels.iter().any(|c| c.name == name) {
-                        return Err(RecordingError::DuplicateChannel { origin: origin.into(), channel: name });
-                    }
-                    let md = |k: &str| ch.metadata.get(k).cloned().unwrap_or_default();
-                    let cal = md("calibration").parse().unwrap_or(f64::NAN);
-                    channels.push(Channel {
-                        name: name.clone(),
-                        location: md("location"),
-                        direction: md("direction"),
-                        unit: md("unit"),
-                        calibration: cal,
-                        samples: Vec::new(),
-                    });
-                    by_id.insert(id, channels.len() - 1);
-                    channels.len() - 1
-                }
-            };
-            // The log time is what players order and seek by; it must be
-            // the block's first sample time.
-            if (block.log_time_ns as f64 * 1e-9 - block.t_s[0]).abs() > half_step_s {
-                return Err(RecordingError::BadMessage {
-                    origin: origin.into(),
-                    channel: name,
-                    index: block.index,
-                    reason: format!(
-                        "log time {} s disagrees with the first sample time t_s[0] = {} s",
-                        block.log_time_ns as f64 * 1e-9,
-                        block.t_s[0]
-                    ),
-                });
-            }
-            for (&t, &value) in block.t_s.iter().zip(&block.value) {
-                let n = channels[idx].samples.len();
-                if let Some(&prev) = last_t.get(&id) {
-                    if t <= prev {
-                        return Err(RecordingError::NonMonotonic {
-                            origin: origin.into(),
-                            channel: name,
-                            index: n,
-                            time_s: t,
-                            previous_s: prev,
-                        });
-                    }
-                    if n == 1 {
-                        let found = 1.0 / (t - prev);
-                        if ((found - rate) / rate).abs() > 1e-3 {
-                            return Err(RecordingError::RateMismatch {
-                                origin: origin.into(),
-                                channel: name,
-                                expected_hz: rate,
-                                found_hz: found,
-                            });
-                        }
-                    }
-                }
-                // Every sample time must sit on the sampling grid.
-                if (t - n as f64 / rate).abs() > half_step_s {
-                    return Err(RecordingError::RateMismatch {
-                        origin: origin.into(),
-                        channel: name,
-                        expected_hz: rate,
-                        found_hz: n as f64 / t,
-                    });
-                }
-                last_t.insert(id, t);
-                channels[idx].samples.push(value);
-            }
-        }
+        let meta = seen.meta.take().ok_or_else(|| RecordingError::NoMetadata { origin: origin.into() })?;
+        let test = test_meta(&meta, origin)?;
+        let channels = channels_of(seen, test.sample_rate_hz, origin)?;
         let r = Recording { meta: test, channels };
         r.validate(origin)?;
         Ok(r)
@@ -910,6 +756,191 @@ impl Recording {
         r.validate(origin)?;
         Ok(r)
     }
+}
+
+/// Decompresses one chunk, every declared size bounded before it is
+/// allocated, and takes each record it holds.
+fn take_chunk(
+    header: &mcap::records::ChunkHeader,
+    data: &[u8],
+    seen: &mut Collected,
+    origin: &str,
+) -> Result<(), RecordingError> {
+    let merr = |e: mcap::McapError| RecordingError::Mcap { origin: origin.into(), message: e.to_string() };
+    let damaged = |message: String| RecordingError::Mcap { origin: origin.into(), message };
+    let limit = (data.len() as u64).saturating_mul(MAX_CHUNK_RATIO).clamp(1 << 20, MAX_CHUNK_BYTES);
+    if header.uncompressed_size > limit {
+        return Err(damaged(format!(
+            "a chunk declares {} bytes uncompressed from {} compressed (at most {limit} accepted)",
+            header.uncompressed_size,
+            data.len()
+        )));
+    }
+    let content = match header.compression.as_str() {
+        "zstd" => zstd::bulk::decompress(data, header.uncompressed_size as usize)
+            .map_err(|e| damaged(format!("a chunk does not decompress: {e}")))?,
+        "" => data.to_vec(),
+        other => {
+            return Err(damaged(format!("chunk compression `{other}` is not supported (zstd or none)")));
+        }
+    };
+    if content.len() as u64 != header.uncompressed_size {
+        return Err(damaged(format!(
+            "a chunk holds {} bytes, its header says {}",
+            content.len(),
+            header.uncompressed_size
+        )));
+    }
+    if header.uncompressed_crc != 0 && crc32fast::hash(&content) != header.uncompressed_crc {
+        return Err(damaged("a chunk fails its CRC".into()));
+    }
+    let mut rest = &content[..];
+    while !rest.is_empty() {
+        if rest.len() < 9 {
+            return Err(damaged(format!("a chunk ends inside a record header ({} bytes left)", rest.len())));
+        }
+        let op = rest[0];
+        let len = u64::from_le_bytes(rest[1..9].try_into().expect("8 bytes"));
+        if len > (rest.len() - 9) as u64 {
+            return Err(damaged(format!("a record in a chunk claims {len} bytes, {} are left", rest.len() - 9)));
+        }
+        let (body, next) = rest[9..].split_at(len as usize);
+        seen.take(mcap::read::parse_record(op, body).map_err(merr)?, origin)?;
+        rest = next;
+    }
+    Ok(())
+}
+
+/// The `test` metadata of a recording: kind, setup, a positive sample rate,
+/// whether emulated, generator and seed.
+fn test_meta(meta: &BTreeMap<String, String>, origin: &str) -> Result<TestMeta, RecordingError> {
+    let get = |k: &str| {
+        meta.get(k).cloned().ok_or_else(|| RecordingError::BadMetadata {
+            origin: origin.into(),
+            key: k.into(),
+            reason: "missing".into(),
+        })
+    };
+    let rate: f64 = get("sample_rate_hz")?.parse().map_err(|_| RecordingError::BadMetadata {
+        origin: origin.into(),
+        key: "sample_rate_hz".into(),
+        reason: "not a number".into(),
+    })?;
+    if !(rate.is_finite() && rate > 0.0) {
+        return Err(RecordingError::BadMetadata {
+            origin: origin.into(),
+            key: "sample_rate_hz".into(),
+            reason: format!("must be a positive number of Hz, got {rate}"),
+        });
+    }
+    Ok(TestMeta {
+        kind: get("kind")?,
+        setup: get("setup")?,
+        sample_rate_hz: rate,
+        emulated: get("emulated")? == "true",
+        generator: meta.get("generator").cloned(),
+        seed: meta.get("seed").and_then(|s| s.parse().ok()),
+    })
+}
+
+/// The channels of a file's blocks of samples, in the order they first
+/// appear; every sample time checked against the sampling grid.
+fn channels_of(seen: Collected, rate: f64, origin: &str) -> Result<Vec<Channel>, RecordingError> {
+    let mut channels: Vec<Channel> = Vec::new();
+    let mut by_id: BTreeMap<u16, usize> = BTreeMap::new();
+    let mut last_t: BTreeMap<u16, f64> = BTreeMap::new();
+    let half_step_s = 0.5 / rate;
+    for block in seen.blocks {
+        let id = block.channel_id;
+        let ch = &seen.channels[&id];
+        let name = ch.topic.strip_prefix("/sensor/").unwrap_or(&ch.topic).to_string();
+        let idx = match by_id.get(&id) {
+            Some(i) => *i,
+            None => {
+                if channels.iter().any(|c| c.name == name) {
+                    return Err(RecordingError::DuplicateChannel { origin: origin.into(), channel: name });
+                }
+                let md = |k: &str| ch.metadata.get(k).cloned().unwrap_or_default();
+                let cal = md("calibration").parse().unwrap_or(f64::NAN);
+                channels.push(Channel {
+                    name: name.clone(),
+                    location: md("location"),
+                    direction: md("direction"),
+                    unit: md("unit"),
+                    calibration: cal,
+                    samples: Vec::new(),
+                });
+                by_id.insert(id, channels.len() - 1);
+                channels.len() - 1
+            }
+        };
+        // The log time is what players order and seek by; it must be
+        // the block's first sample time.
+        if (block.log_time_ns as f64 * 1e-9 - block.t_s[0]).abs() > half_step_s {
+            return Err(RecordingError::BadMessage {
+                origin: origin.into(),
+                channel: name,
+                index: block.index,
+                reason: format!(
+                    "log time {} s disagrees with the first sample time t_s[0] = {} s",
+                    block.log_time_ns as f64 * 1e-9,
+                    block.t_s[0]
+                ),
+            });
+        }
+        append_samples(&mut channels[idx], &block, &mut last_t, rate, origin)?;
+    }
+    Ok(channels)
+}
+
+/// Appends one block's samples to `channel`, checking that times increase
+/// and sit on the grid of `rate`; `last_t` holds each channel's last time.
+fn append_samples(
+    channel: &mut Channel,
+    block: &Block,
+    last_t: &mut BTreeMap<u16, f64>,
+    rate: f64,
+    origin: &str,
+) -> Result<(), RecordingError> {
+    let (id, name) = (block.channel_id, channel.name.clone());
+    let half_step_s = 0.5 / rate;
+    for (&t, &value) in block.t_s.iter().zip(&block.value) {
+        let n = channel.samples.len();
+        if let Some(&prev) = last_t.get(&id) {
+            if t <= prev {
+                return Err(RecordingError::NonMonotonic {
+                    origin: origin.into(),
+                    channel: name,
+                    index: n,
+                    time_s: t,
+                    previous_s: prev,
+                });
+            }
+            if n == 1 {
+                let found = 1.0 / (t - prev);
+                if ((found - rate) / rate).abs() > 1e-3 {
+                    return Err(RecordingError::RateMismatch {
+                        origin: origin.into(),
+                        channel: name,
+                        expected_hz: rate,
+                        found_hz: found,
+                    });
+                }
+            }
+        }
+        // Every sample time must sit on the sampling grid.
+        if (t - n as f64 / rate).abs() > half_step_s {
+            return Err(RecordingError::RateMismatch {
+                origin: origin.into(),
+                channel: name,
+                expected_hz: rate,
+                found_hz: n as f64 / t,
+            });
+        }
+        last_t.insert(id, t);
+        channel.samples.push(value);
+    }
+    Ok(())
 }
 
 #[cfg(test)]
