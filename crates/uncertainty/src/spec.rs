@@ -153,114 +153,137 @@ impl Spec {
         if file.parameter.len() > crate::sample::MAX_DIMENSIONS {
             return Err(bad("parameter".into(), format!("at most {} parameters", crate::sample::MAX_DIMENSIONS)));
         }
-        let mut parameters = Vec::new();
+        let mut parameters: Vec<Parameter> = Vec::new();
         for (i, p) in file.parameter.iter().enumerate() {
-            let field = |f: &str| format!("parameter[{i}] ({}).{f}", p.name);
-            if parameters.iter().any(|q: &Parameter| q.name == p.name) {
-                return Err(bad(field("name"), "the name is used twice".into()));
+            if parameters.iter().any(|q| q.name == p.name) {
+                return Err(bad(format!("parameter[{i}] ({}).name", p.name), "the name is used twice".into()));
             }
-            let (doc_name, path_text) =
-                p.target.split_once(':').ok_or_else(|| bad(field("target"), "write it as `file:path`".into()))?;
-            let doc = docs.get(doc_name).ok_or_else(|| {
-                bad(
-                    field("target"),
-                    format!(
-                        "unknown file `{doc_name}` (known: {})",
-                        docs.keys().cloned().collect::<Vec<_>>().join(", ")
-                    ),
-                )
-            })?;
-            let path = parse_path(path_text).map_err(|r| bad(field("target"), r))?;
-            let slots = resolve(doc, &path).map_err(|r| bad(field("target"), format!("`{}`: {r}", p.target)))?;
-            let distribution = match (p.distribution.as_str(), p.std, p.half_width, &p.values) {
-                ("normal", Some(std), None, None) => Distribution::Normal { std },
-                ("uniform", None, Some(half_width), None) => Distribution::Uniform { half_width },
-                ("choice", None, None, Some(values)) => Distribution::Choice { values: values.clone() },
-                ("normal", ..) => return Err(bad(field("distribution"), "a normal parameter takes `std` only".into())),
-                ("uniform", ..) => {
-                    return Err(bad(field("distribution"), "a uniform parameter takes `half_width` only".into()));
-                }
-                ("choice", ..) => return Err(bad(field("distribution"), "a choice takes `values` only".into())),
-                (other, ..) => {
-                    return Err(bad(field("distribution"), format!("`{other}`: use normal, uniform or choice")));
-                }
-            };
-            match &distribution {
-                Distribution::Normal { std: s } | Distribution::Uniform { half_width: s } => {
-                    if !(s.is_finite() && *s > 0.0) {
-                        return Err(bad(field("spread"), format!("{s}: a spread must be positive and finite")));
-                    }
-                    let unit = p
-                        .unit
-                        .as_deref()
-                        .ok_or_else(|| bad(field("unit"), "a continuous parameter needs its unit".into()))?;
-                    let reach = match distribution {
-                        Distribution::Normal { std } => NORMAL_REACH_SIGMA * std,
-                        _ => *s,
-                    };
-                    for slot in &slots {
-                        if slot.unit.as_deref() != Some(unit) {
-                            return Err(bad(
-                                field("unit"),
-                                format!(
-                                    "`{unit}`, but the file writes `{}` in `{}`",
-                                    p.target,
-                                    slot.unit.as_deref().unwrap_or("no unit")
-                                ),
-                            ));
-                        }
-                        let x =
-                            slot.value.as_float().or_else(|| slot.value.as_integer().map(|v| v as f64)).ok_or_else(
-                                || bad(field("target"), format!("`{}` is not a number ({})", p.target, slot.value)),
-                            )?;
-                        let (lo, hi) = physical_range(unit);
-                        if x - reach <= lo || x + reach >= hi {
-                            return Err(bad(
-                                field("distribution"),
-                                format!(
-                                    "{} +- {reach} {unit} reaches outside the physical range ({lo}, {hi}) {unit} of `{}`",
-                                    x, p.target
-                                ),
-                            ));
-                        }
-                    }
-                }
-                Distribution::Choice { values } => {
-                    if values.len() < 2 {
-                        return Err(bad(field("values"), "a choice needs at least two alternatives".into()));
-                    }
-                    for slot in &slots {
-                        if !values.contains(&slot.value) {
-                            return Err(bad(
-                                field("values"),
-                                format!(
-                                    "the file's own value {} of `{}` is not among the alternatives",
-                                    slot.value, p.target
-                                ),
-                            ));
-                        }
-                        if let Some(v) = values.iter().find(|v| v.type_str() != slot.value.type_str()) {
-                            return Err(bad(
-                                field("values"),
-                                format!("{v} is not a {} like the file's value", slot.value.type_str()),
-                            ));
-                        }
-                    }
-                }
-            }
-            parameters.push(Parameter {
-                name: p.name.clone(),
-                target: p.target.clone(),
-                file: doc_name.to_string(),
-                path,
-                distribution,
-                unit: p.unit.clone(),
-                nominal: slots[0].value.clone(),
-                source: p.source.clone(),
-            });
+            parameters.push(parameter_of(i, p, docs, origin)?);
         }
         Ok(Spec { sampling: file.sampling, parameters })
     }
+}
+
+/// Entry `i` of the file checked against the input files `docs`: its
+/// target resolved, its distribution read, its spread, unit and physical
+/// range (or its alternatives) checked against the file's own values.
+fn parameter_of(
+    i: usize,
+    p: &ParameterEntry,
+    docs: &BTreeMap<String, toml::Table>,
+    origin: &str,
+) -> Result<Parameter, UncertaintyError> {
+    let bad = |field: String, reason: String| UncertaintyError::Invalid { origin: origin.into(), field, reason };
+    let field = |f: &str| format!("parameter[{i}] ({}).{f}", p.name);
+    let (doc_name, path_text) =
+        p.target.split_once(':').ok_or_else(|| bad(field("target"), "write it as `file:path`".into()))?;
+    let doc = docs.get(doc_name).ok_or_else(|| {
+        bad(
+            field("target"),
+            format!("unknown file `{doc_name}` (known: {})", docs.keys().cloned().collect::<Vec<_>>().join(", ")),
+        )
+    })?;
+    let path = parse_path(path_text).map_err(|r| bad(field("target"), r))?;
+    let slots = resolve(doc, &path).map_err(|r| bad(field("target"), format!("`{}`: {r}", p.target)))?;
+    let distribution = match (p.distribution.as_str(), p.std, p.half_width, &p.values) {
+        ("normal", Some(std), None, None) => Distribution::Normal { std },
+        ("uniform", None, Some(half_width), None) => Distribution::Uniform { half_width },
+        ("choice", None, None, Some(values)) => Distribution::Choice { values: values.clone() },
+        ("normal", ..) => return Err(bad(field("distribution"), "a normal parameter takes `std` only".into())),
+        ("uniform", ..) => {
+            return Err(bad(field("distribution"), "a uniform parameter takes `half_width` only".into()));
+        }
+        ("choice", ..) => return Err(bad(field("distribution"), "a choice takes `values` only".into())),
+        (other, ..) => {
+            return Err(bad(field("distribution"), format!("`{other}`: use normal, uniform or choice")));
+        }
+    };
+    match &distribution {
+        Distribution::Normal { .. } | Distribution::Uniform { .. } => {
+            check_continuous(p, &distribution, &slots).map_err(|(f, r)| bad(field(f), r))?
+        }
+        Distribution::Choice { values } => check_choice(p, values, &slots).map_err(|(f, r)| bad(field(f), r))?,
+    }
+    Ok(Parameter {
+        name: p.name.clone(),
+        target: p.target.clone(),
+        file: doc_name.to_string(),
+        path,
+        distribution,
+        unit: p.unit.clone(),
+        nominal: slots[0].value.clone(),
+        source: p.source.clone(),
+    })
+}
+
+/// A continuous parameter's spread, unit and reach against each of its
+/// slots; an error is (field, reason).
+fn check_continuous(
+    p: &ParameterEntry,
+    distribution: &Distribution,
+    slots: &[Slot],
+) -> Result<(), (&'static str, String)> {
+    let s = match distribution {
+        Distribution::Normal { std } => std,
+        Distribution::Uniform { half_width } => half_width,
+        Distribution::Choice { .. } => unreachable!("a continuous distribution"),
+    };
+    if !(s.is_finite() && *s > 0.0) {
+        return Err(("spread", format!("{s}: a spread must be positive and finite")));
+    }
+    let unit = p.unit.as_deref().ok_or_else(|| ("unit", "a continuous parameter needs its unit".into()))?;
+    let reach = match distribution {
+        Distribution::Normal { std } => NORMAL_REACH_SIGMA * std,
+        _ => *s,
+    };
+    for slot in slots {
+        if slot.unit.as_deref() != Some(unit) {
+            return Err((
+                "unit",
+                format!(
+                    "`{unit}`, but the file writes `{}` in `{}`",
+                    slot.unit.as_deref().unwrap_or("no unit"),
+                    p.target
+                ),
+            ));
+        }
+        let x = slot
+            .value
+            .as_float()
+            .or_else(|| slot.value.as_integer().map(|v| v as f64))
+            .ok_or_else(|| ("target", format!("`{}` is not a number ({})", p.target, slot.value)))?;
+        let (lo, hi) = physical_range(unit);
+        if x - reach <= lo || x + reach >= hi {
+            return Err((
+                "distribution",
+                format!(
+                    "{} +- {reach} {unit} reaches outside the physical range ({lo}, {hi}) {unit} of `{}`",
+                    x, p.target
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A choice's alternatives against each of its slots: at least two, the
+/// file's own value among them, all of its type; an error is (field, reason).
+fn check_choice(p: &ParameterEntry, values: &[toml::Value], slots: &[Slot]) -> Result<(), (&'static str, String)> {
+    if values.len() < 2 {
+        return Err(("values", "a choice needs at least two alternatives".into()));
+    }
+    for slot in slots {
+        if !values.contains(&slot.value) {
+            return Err((
+                "values",
+                format!("the file's own value {} of `{}` is not among the alternatives", slot.value, p.target),
+            ));
+        }
+        if let Some(v) = values.iter().find(|v| v.type_str() != slot.value.type_str()) {
+            return Err(("values", format!("{v} is not a {} like the file's value", slot.value.type_str())));
+        }
+    }
+    Ok(())
 }
 
 /// Which parameters a run draws.
@@ -589,7 +612,7 @@ mod tests {
         assert!(e.contains("outside the physical range"), "{e}");
         let e =
             error_of(&one("building:frame.elasticity_modulus", "distribution = \"normal\"\nunit = \"Pa\"\nstd = 1.0"));
-        assert!(e.contains("the file writes `building:frame.elasticity_modulus` in `GPa`"), "{e}");
+        assert!(e.contains("the file writes `GPa` in `building:frame.elasticity_modulus`"), "{e}");
         let e =
             error_of(&one("building:frame.floor_masses[5]", "distribution = \"normal\"\nunit = \"kg\"\nstd = 0.01"));
         assert!(e.contains("the array has 2 elements"), "{e}");
