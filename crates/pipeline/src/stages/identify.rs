@@ -5,7 +5,7 @@
 
 use frame::BaseCondition;
 use recording::Recording;
-use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_sig};
+use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_plain, fmt_sig};
 use signal::{WelchOptions, correlation, identify_decay, mac, mean_std, welch_frf};
 
 use super::common::{StageOutput, published, reproduced};
@@ -600,7 +600,7 @@ fn model_updating(
     cmp: &Comparisons,
     paper_e_gpa: (f64, f64),
 ) -> anyhow::Result<Section> {
-    let (dt, ag, meas2, corr_paper) = (cmp.dt_s, cmp.ag, cmp.meas2, cmp.corr_paper);
+    let (dt, ag, meas2) = (cmp.dt_s, cmp.ag, cmp.meas2);
     use model::update::{Parameter, UpdateOptions, update};
     let params = [Parameter::ElasticityModulus, Parameter::KBeta, Parameter::TopMass];
     let o = UpdateOptions::default();
@@ -609,6 +609,68 @@ fn model_updating(
     let num2: Vec<f64> = numerical_absolute_accel(&fixed, dt, ag)?.iter().map(|a| a[1]).collect();
     let corr_updated = correlation(meas2, &num2);
     let figures = both_models_figures(&r, ray, cmp, &num2, corr_updated)?;
+    Ok(Section {
+        anchor: "updating".into(),
+        title: "Model updating — the frame fitted to the identified frequencies".into(),
+        status: "beyond the paper: its hand adjustment of E done by least squares".into(),
+        paragraphs: updating_paragraphs(&r, &o, paper_e_gpa, (cmp.corr_paper, corr_updated)),
+        figures,
+        tables: updating_tables(&r, &o, identified_hz),
+        check_prefixes: vec![],
+    })
+}
+
+/// What the updating did and found; `corr` is Fig. 5's correlation with
+/// the paper's model and with the updated one.
+fn updating_paragraphs(
+    r: &model::update::UpdateResult,
+    o: &model::update::UpdateOptions,
+    paper_e_gpa: (f64, f64),
+    (corr_paper, corr_updated): (f64, f64),
+) -> Vec<String> {
+    vec![
+        format!(
+            "The paper adjusted its model by hand (Section 3.2: E = {} GPa, about twice the flexural test's {} GPa). Here the chosen frame's E, k_beta and unprinted top-floor mass are candidates, fitted by least squares (model::update: Levenberg-Marquardt on the relative residuals of the four sway frequencies, parameters as log-factors of their initial values within a factor {}, finite-difference sensitivities) to the frequencies identified from the EMULATED impact recording (STFT means of the Table 1 section). A parameter is updated only if the frequencies determine it: its standard error, from the frequencies' uncertainty of {} % (the spread of Table 1's identified frequencies between impacts) through the sensitivities, must be under {} %; the others stay at their initial values and the table says so. The paper's model stays the one Table 1's numerical columns are checked on; this is a second model beside it, never a silent replacement. On your own frame: `roller-isolation update`.",
+            paper_e_gpa.0,
+            paper_e_gpa.1,
+            fmt_plain(o.bound_factor),
+            fmt_plain(100.0 * o.frequency_noise),
+            fmt_plain(100.0 * o.max_std_error)
+        ),
+        format!(
+            "Result: {}; rms of the relative frequency residuals {:.3} % before and {:.3} % after ({} iterations; singular values of the sensitivity matrix {}). Fig. 5's comparison (second-storey acceleration under the recorded random base motion) repeated with each model: correlation {corr_paper:.4} with the paper's model, {corr_updated:.4} with the updated one.",
+            r.changes
+                .iter()
+                .map(|c| if c.determined {
+                    format!("{} {:+.2} %", c.parameter.name(), 100.0 * (c.updated / c.initial - 1.0))
+                } else {
+                    format!(
+                        "{} not determined (standard error {})",
+                        c.parameter.name(),
+                        if c.std_error.is_finite() {
+                            format!("{:.0} %", 100.0 * c.std_error)
+                        } else {
+                            "infinite".into()
+                        }
+                    )
+                })
+                .collect::<Vec<_>>()
+                .join(", "),
+            100.0 * r.initial_rms,
+            100.0 * r.updated_rms,
+            r.iterations,
+            r.singular_values.iter().map(|s| fmt_sig(*s, 3)).collect::<Vec<_>>().join(", ")
+        ),
+    ]
+}
+
+/// The updated parameters and the frequencies before and after.
+fn updating_tables(
+    r: &model::update::UpdateResult,
+    o: &model::update::UpdateOptions,
+    identified_hz: &[f64],
+) -> Vec<Table> {
+    use model::update::Parameter;
     let unit = |p: Parameter| match p {
         Parameter::ElasticityModulus => ("GPa", 1e-9),
         Parameter::KBeta => ("N m/rad", 1.0),
@@ -644,86 +706,40 @@ fn model_updating(
             ]
         })
         .collect();
-    Ok(Section {
-        anchor: "updating".into(),
-        title: "Model updating — the frame fitted to the identified frequencies".into(),
-        status: "beyond the paper: its hand adjustment of E done by least squares".into(),
-        paragraphs: vec![
-            format!(
-                "The paper adjusted its model by hand (Section 3.2: E = {} GPa, about twice the flexural test's {} GPa). Here the chosen frame's E, k_beta and unprinted top-floor mass are candidates, fitted by least squares (model::update: Levenberg-Marquardt on the relative residuals of the four sway frequencies, parameters as log-factors of their initial values within a factor 3, finite-difference sensitivities) to the frequencies identified from the EMULATED impact recording (STFT means of the Table 1 section). A parameter is updated only if the frequencies determine it: its standard error, from the frequencies' uncertainty of 0.3 % (the spread of Table 1's identified frequencies between impacts) through the sensitivities, must be under 10 %; the others stay at their initial values and the table says so. The paper's model stays the one Table 1's numerical columns are checked on; this is a second model beside it, never a silent replacement. On your own frame: `roller-isolation update`.",
-                paper_e_gpa.0, paper_e_gpa.1
-            ),
-            format!(
-                "Result: {}; rms of the relative frequency residuals {:.3} % before and {:.3} % after ({} iterations; singular values of the sensitivity matrix {}). Fig. 5's comparison (second-storey acceleration under the recorded random base motion) repeated with each model: correlation {corr_paper:.4} with the paper's model, {corr_updated:.4} with the updated one.",
-                r.changes
-                    .iter()
-                    .map(|c| if c.determined {
-                        format!("{} {:+.2} %", c.parameter.name(), 100.0 * (c.updated / c.initial - 1.0))
-                    } else {
-                        format!(
-                            "{} not determined (standard error {})",
-                            c.parameter.name(),
-                            if c.std_error.is_finite() {
-                                format!("{:.0} %", 100.0 * c.std_error)
-                            } else {
-                                "infinite".into()
-                            }
-                        )
-                    })
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                100.0 * r.initial_rms,
-                100.0 * r.updated_rms,
-                r.iterations,
-                r.singular_values.iter().map(|s| fmt_sig(*s, 3)).collect::<Vec<_>>().join(", ")
-            ),
-        ],
-        figures,
-        tables: vec![
-            Table {
-                name: "updating-parameters".into(),
-                caption:
-                    "Updated parameters: initial (the chosen reading of data/building.toml), updated, change, bounds"
-                        .into(),
-                header: [
-                    "parameter",
-                    "unit",
-                    "initial",
-                    "updated",
-                    "change (%)",
-                    "bounds (factor)",
-                    "relative std. error",
-                    "determined by the frequencies",
-                    "at a bound",
-                ]
+    vec![
+        Table {
+            name: "updating-parameters".into(),
+            caption: "Updated parameters: initial (the chosen reading of data/building.toml), updated, change, bounds"
+                .into(),
+            header: [
+                "parameter",
+                "unit",
+                "initial",
+                "updated",
+                "change (%)",
+                "bounds (factor)",
+                "relative std. error",
+                "determined by the frequencies",
+                "at a bound",
+            ]
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
+            rows,
+            shown_rows: 0,
+        },
+        Table {
+            name: "updating-frequencies".into(),
+            caption: "Frequencies: identified (the targets), the paper's model and the updated one, with the residuals"
+                .into(),
+            header: ["mode", "identified (Hz)", "paper's model (Hz)", "residual (%)", "updated (Hz)", "residual (%)"]
                 .iter()
                 .map(|s| s.to_string())
                 .collect(),
-                rows,
-                shown_rows: 0,
-            },
-            Table {
-                name: "updating-frequencies".into(),
-                caption:
-                    "Frequencies: identified (the targets), the paper's model and the updated one, with the residuals"
-                        .into(),
-                header: [
-                    "mode",
-                    "identified (Hz)",
-                    "paper's model (Hz)",
-                    "residual (%)",
-                    "updated (Hz)",
-                    "residual (%)",
-                ]
-                .iter()
-                .map(|s| s.to_string())
-                .collect(),
-                rows: freq_rows,
-                shown_rows: 0,
-            },
-        ],
-        check_prefixes: vec![],
-    })
+            rows: freq_rows,
+            shown_rows: 0,
+        },
+    ]
 }
 
 /// Figs. 4 and 5 drawn for the paper's model and the updated one side by
