@@ -206,77 +206,9 @@ pub fn update(
     let initial_rms = r.norm() / (n as f64).sqrt();
     let j0 = jacobian(&x, &r)?;
     let singular_values: Vec<f64> = j0.clone().svd(false, false).singular_values.iter().copied().collect();
-    // Which parameters the targets determine: the standard errors of the
-    // free ones from sigma^2 (J^T J)^-1, dropping the worst until every
-    // remaining one is within `max_std_error`.
-    let std_errors = |free: &[usize]| -> Vec<f64> {
-        let jf = DMatrix::from_fn(n, free.len(), |row, c| j0[(row, free[c])]);
-        match (jf.transpose() * &jf).try_inverse() {
-            Some(inv) => (0..free.len()).map(|c| o.frequency_noise * inv[(c, c)].max(0.0).sqrt()).collect(),
-            None => vec![f64::INFINITY; free.len()],
-        }
-    };
-    // A parameter the frequencies do not see at all (a zero column) goes first.
-    let norms: Vec<f64> = (0..params.len()).map(|k| j0.column(k).norm()).collect();
-    let top = norms.iter().copied().fold(0.0, f64::max);
-    let mut free: Vec<usize> = (0..params.len()).filter(|&k| norms[k] > 1e-9 * top).collect();
-    let mut errors = vec![f64::INFINITY; params.len()];
-    while !free.is_empty() {
-        let e = std_errors(&free);
-        if e.iter().all(|v| v.is_infinite()) {
-            // Collinear columns: the weakest of them cannot be told apart.
-            let weakest =
-                (0..free.len()).min_by(|a, b| norms[free[*a]].total_cmp(&norms[free[*b]])).expect("not empty");
-            free.remove(weakest);
-            continue;
-        }
-        for (c, k) in free.iter().enumerate() {
-            errors[*k] = e[c];
-        }
-        let (worst, err) = e
-            .iter()
-            .enumerate()
-            .fold((0, 0.0), |(wi, we), (i, v)| if v.is_nan() || *v > we { (i, *v) } else { (wi, we) });
-        if err <= o.max_std_error {
-            break;
-        }
-        free.remove(worst);
-    }
+    let (free, errors) = determined(&j0, o);
     // Levenberg-Marquardt on the determined parameters, within the bounds.
-    let cost = |r: &DVector<f64>| r.norm_squared();
-    let mut mu = 1e-3;
-    let mut iterations = 0;
-    while iterations < o.max_iterations && !free.is_empty() {
-        iterations += 1;
-        let j = jacobian(&x, &r)?;
-        let jf = DMatrix::from_fn(n, free.len(), |row, c| j[(row, free[c])]);
-        let jtj = jf.transpose() * &jf;
-        let g = jf.transpose() * &r;
-        let mut accepted = false;
-        for _ in 0..12 {
-            let mut a = jtj.clone();
-            for d in 0..free.len() {
-                a[(d, d)] += mu * jtj[(d, d)].max(1e-12);
-            }
-            let Some(step) = a.lu().solve(&(-&g)) else { break };
-            let mut trial = x.clone();
-            for (c, k) in free.iter().enumerate() {
-                trial[*k] = (x[*k] + step[c]).clamp(-lim, lim);
-            }
-            let rt = residual(&trial)?;
-            if cost(&rt) < cost(&r) {
-                let gain = cost(&r) - cost(&rt);
-                (x, r) = (trial, rt);
-                mu = (mu / 3.0).max(1e-12);
-                accepted = gain > 1e-14 * cost(&r).max(1e-30);
-                break;
-            }
-            mu *= 4.0;
-        }
-        if !accepted {
-            break;
-        }
-    }
+    let iterations = levenberg_marquardt(&mut x, &mut r, &free, lim, o, &residual, &jacobian)?;
     let updated = with(spec, params, &x, &x0);
     let updated_hz = sway_frequencies(&updated, n)?;
     let changes = params
@@ -302,6 +234,103 @@ pub fn update(
         updated_rms: r.norm() / (n as f64).sqrt(),
         spec: updated,
     })
+}
+
+/// Which parameters the targets determine, from the sensitivities `j0`:
+/// the standard errors of the free ones from sigma^2 (J^T J)^-1, dropping
+/// the worst until every remaining one is within `max_std_error`. Returns
+/// the determined columns and every parameter's standard error.
+fn determined(j0: &DMatrix<f64>, o: &UpdateOptions) -> (Vec<usize>, Vec<f64>) {
+    let (n, m) = (j0.nrows(), j0.ncols());
+    let std_errors = |free: &[usize]| -> Vec<f64> {
+        let jf = DMatrix::from_fn(n, free.len(), |row, c| j0[(row, free[c])]);
+        match (jf.transpose() * &jf).try_inverse() {
+            Some(inv) => (0..free.len()).map(|c| o.frequency_noise * inv[(c, c)].max(0.0).sqrt()).collect(),
+            None => vec![f64::INFINITY; free.len()],
+        }
+    };
+    // A parameter the frequencies do not see at all (a zero column) goes first.
+    let norms: Vec<f64> = (0..m).map(|k| j0.column(k).norm()).collect();
+    let top = norms.iter().copied().fold(0.0, f64::max);
+    let mut free: Vec<usize> = (0..m).filter(|&k| norms[k] > 1e-9 * top).collect();
+    let mut errors = vec![f64::INFINITY; m];
+    while !free.is_empty() {
+        let e = std_errors(&free);
+        if e.iter().all(|v| v.is_infinite()) {
+            // Collinear columns: the weakest of them cannot be told apart.
+            let weakest =
+                (0..free.len()).min_by(|a, b| norms[free[*a]].total_cmp(&norms[free[*b]])).expect("not empty");
+            free.remove(weakest);
+            continue;
+        }
+        for (c, k) in free.iter().enumerate() {
+            errors[*k] = e[c];
+        }
+        let (worst, err) = e
+            .iter()
+            .enumerate()
+            .fold((0, 0.0), |(wi, we), (i, v)| if v.is_nan() || *v > we { (i, *v) } else { (wi, we) });
+        if err <= o.max_std_error {
+            break;
+        }
+        free.remove(worst);
+    }
+    (free, errors)
+}
+
+/// The relative frequency residuals at log-factors x.
+type Residuals<'a> = dyn Fn(&[f64]) -> Result<DVector<f64>, ModelError> + 'a;
+/// Their finite-difference sensitivities at x, given the residuals there.
+type Sensitivities<'a> = dyn Fn(&[f64], &DVector<f64>) -> Result<DMatrix<f64>, ModelError> + 'a;
+
+/// Levenberg-Marquardt on the `free` columns of `x` (log-factors, clamped
+/// to +-`lim`), from the residuals `r` at `x`; updates both and returns the
+/// iterations taken.
+fn levenberg_marquardt(
+    x: &mut Vec<f64>,
+    r: &mut DVector<f64>,
+    free: &[usize],
+    lim: f64,
+    o: &UpdateOptions,
+    residual: &Residuals,
+    jacobian: &Sensitivities,
+) -> Result<usize, ModelError> {
+    let n = r.len();
+    let cost = |r: &DVector<f64>| r.norm_squared();
+    let mut mu = 1e-3;
+    let mut iterations = 0;
+    while iterations < o.max_iterations && !free.is_empty() {
+        iterations += 1;
+        let j = jacobian(x, r)?;
+        let jf = DMatrix::from_fn(n, free.len(), |row, c| j[(row, free[c])]);
+        let jtj = jf.transpose() * &jf;
+        let g = jf.transpose() * &*r;
+        let mut accepted = false;
+        for _ in 0..12 {
+            let mut a = jtj.clone();
+            for d in 0..free.len() {
+                a[(d, d)] += mu * jtj[(d, d)].max(1e-12);
+            }
+            let Some(step) = a.lu().solve(&(-&g)) else { break };
+            let mut trial = x.clone();
+            for (c, k) in free.iter().enumerate() {
+                trial[*k] = (x[*k] + step[c]).clamp(-lim, lim);
+            }
+            let rt = residual(&trial)?;
+            if cost(&rt) < cost(r) {
+                let gain = cost(r) - cost(&rt);
+                (*x, *r) = (trial, rt);
+                mu = (mu / 3.0).max(1e-12);
+                accepted = gain > 1e-14 * cost(r).max(1e-30);
+                break;
+            }
+            mu *= 4.0;
+        }
+        if !accepted {
+            break;
+        }
+    }
+    Ok(iterations)
 }
 
 #[cfg(test)]
