@@ -175,6 +175,15 @@ impl FrameSpec {
     /// out, so the matrices are those of the free DOFs only.
     pub fn assemble(&self, base: BaseCondition) -> Result<Assembled, FrameError> {
         self.validate()?;
+        let n = self.number_dofs(base);
+        let (mut k, mut m) = self.element_matrices(&n);
+        self.add_floors_and_springs(&n, &mut k, &mut m);
+        Ok(Assembled { mass: m, stiffness: k, dofs: n.dofs, base })
+    }
+
+    /// The DOFs of the mesh: node heights and levels, each node's
+    /// translations and each element end's rotation.
+    fn number_dofs(&self, base: BaseCondition) -> Numbering {
         let ne = self.elements_per_storey;
         let n_nodes = self.storeys() * ne + 1;
         let semi_rigid = matches!(self.restraint, LevelRestraint::SemiRigidJoints { .. });
@@ -242,7 +251,13 @@ impl FrameSpec {
                 shared_rot[j]
             };
         }
+        Numbering { dofs, heights, x_of, y_of, rot_i, rot_j, shared_rot, sprung }
+    }
 
+    /// The columns' stiffness and mass matrices, element by element.
+    fn element_matrices(&self, n: &Numbering) -> (DMatrix<f64>, DMatrix<f64>) {
+        let Numbering { dofs, heights, x_of, y_of, rot_i, rot_j, .. } = n;
+        let n_el = heights.len() - 1;
         let nd = dofs.len();
         let mut k = DMatrix::zeros(nd, nd);
         let mut m = DMatrix::zeros(nd, nd);
@@ -278,8 +293,14 @@ impl FrameSpec {
             scatter(&mut k, &ax_map, &|a, b| ka[(a, b)]);
             scatter(&mut m, &ax_map, &|a, b| ma[(a, b)]);
         }
+        (k, m)
+    }
 
-        // Floor masses act on both translations of their level node.
+    /// Floor masses on both translations of their level node, the base
+    /// mass, and the rotational springs k_beta (Section 2).
+    fn add_floors_and_springs(&self, n: &Numbering, k: &mut DMatrix<f64>, m: &mut DMatrix<f64>) {
+        let Numbering { x_of, y_of, shared_rot, sprung, .. } = n;
+        let ne = self.elements_per_storey;
         for s in 1..=self.storeys() {
             let node = s * ne;
             let mf = self.floor_masses_kg[s - 1];
@@ -301,14 +322,31 @@ impl FrameSpec {
                 }
             }
             LevelRestraint::SemiRigidJoints { k_nm_per_rad } => {
-                for d in sprung {
+                for &d in sprung {
                     k[(d, d)] += k_nm_per_rad;
                 }
             }
         }
-
-        Ok(Assembled { mass: m, stiffness: k, dofs, base })
     }
+}
+
+/// How [`FrameSpec::assemble`] numbers the mesh's DOFs.
+struct Numbering {
+    dofs: Vec<Dof>,
+    /// Height of each node, m.
+    heights: Vec<f64>,
+    /// Lateral DOF of each node; `None` where locked.
+    x_of: Vec<Option<usize>>,
+    /// Axial DOF of each node; `None` where locked.
+    y_of: Vec<Option<usize>>,
+    /// Rotation DOF at each element's lower end.
+    rot_i: Vec<Option<usize>>,
+    /// Rotation DOF at each element's upper end.
+    rot_j: Vec<Option<usize>>,
+    /// The rotation a node's elements share, where they share one.
+    shared_rot: Vec<Option<usize>>,
+    /// The column-end rotations sprung to their floor (semi-rigid joints).
+    sprung: Vec<usize>,
 }
 
 impl Assembled {
