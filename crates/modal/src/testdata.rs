@@ -326,91 +326,15 @@ pub fn impact_frfs(records: &[Record], o: &ImpactOptions) -> Result<ImpactFrfs, 
     let fs = first.sample_rate_hz;
     let (hits, spans) = find_hits(records, o)?;
     if spans.is_empty() {
-        let reasons: Vec<String> = hits
-            .iter()
-            .map(|h| {
-                format!("{} at {:.3} s: {}", records[h.record].origin, h.time_s, h.rejected.clone().unwrap_or_default())
-            })
-            .collect();
-        return Err(ModalError::NoUsableHit(if reasons.is_empty() {
-            "no hit found".into()
-        } else {
-            format!("every hit was rejected ({})", reasons.join("; "))
-        }));
+        return Err(no_usable_hit(records, &hits));
     }
-    let mut n = spans.iter().map(|(_, b, e)| e - b).min().expect("spans checked non-empty");
-    if let Some(t) = o.record_s {
-        n = n.min((t * fs).round() as usize);
-    }
-    if n < 64 {
-        return Err(ModalError::NoUsableHit(format!(
-            "the shortest hit record holds {n} samples ({:.4} s); at least 64 are needed for an FRF",
-            n as f64 / fs
-        )));
-    }
-    // Baselines, per hit: the force's median, the responses' mean.
-    let prepared: Vec<(Vec<f64>, Vec<Vec<f64>>)> = spans
-        .iter()
-        .map(|&(ri, b, _)| {
-            let r = &records[ri];
-            let f = &r.force[b..b + n];
-            let base = median(f);
-            let fc: Vec<f64> = f.iter().map(|v| v - base).collect();
-            let resp: Vec<Vec<f64>> = r
-                .responses
-                .iter()
-                .map(|x| {
-                    let s = &x[b..b + n];
-                    let m = s.iter().sum::<f64>() / n as f64;
-                    s.iter().map(|v| v - m).collect()
-                })
-                .collect();
-            (force_window(&fc), resp)
-        })
-        .collect();
-    let tau_s = match o.exponential {
-        ExpWindow::None => None,
-        ExpWindow::TauS(t) if t > 0.0 && t.is_finite() => Some(t),
-        ExpWindow::TauS(t) => {
-            return Err(ModalError::Input(format!("exponential window time constant {t} s must be positive")));
-        }
-        ExpWindow::Auto => auto_tau(&prepared, fs),
-    };
+    let n = hit_length(&spans, o, fs)?;
+    let prepared = baselined(records, &spans, n);
+    let tau_s = exponential_tau(o, &prepared, fs)?;
     let w: Vec<f64> = (0..n).map(|k| tau_s.map_or(1.0, |t| (-(k as f64) / fs / t).exp())).collect();
     let lines = n / 2 + 1;
-    let no = first.responses.len();
-    let mut fft = RealFft::new(n);
-    let mut sff = vec![0.0; lines];
-    let mut sxf = vec![vec![C64::new(0.0, 0.0); lines]; no];
-    let mut sxx = vec![vec![0.0; lines]; no];
     let freq: Vec<f64> = (0..lines).map(|k| k as f64 * fs / n as f64).collect();
-    let mut per_hit = Vec::new();
-    for (f, resp) in &prepared {
-        let fw: Vec<f64> = f.iter().zip(&w).map(|(a, b)| a * b).collect();
-        let ff: Vec<C64> = fft.transform(&fw).to_vec();
-        let mut hh = Vec::with_capacity(no);
-        for (c, x) in resp.iter().enumerate() {
-            let xw: Vec<f64> = x.iter().zip(&w).map(|(a, b)| a * b).collect();
-            let xf = fft.transform(&xw);
-            hh.push(
-                (0..lines).map(|k| if ff[k].norm_sqr() > 0.0 { xf[k] / ff[k] } else { C64::new(0.0, 0.0) }).collect(),
-            );
-            for k in 0..lines {
-                sxf[c][k] += xf[k] * ff[k].conj();
-                sxx[c][k] += xf[k].norm_sqr();
-            }
-        }
-        for k in 0..lines {
-            sff[k] += ff[k].norm_sqr();
-        }
-        per_hit.push(FrfSet::single_reference(
-            freq.clone(),
-            first.response_names.clone(),
-            &first.force_name,
-            first.kind,
-            hh,
-        ));
-    }
+    let (mut sff, mut sxf, sxx, per_hit) = spectra(first, &prepared, &w, &freq);
     // Lines where the force spectrum is 200 dB below its maximum carry no
     // information (a pulse's spectral zeros, the Nyquist line): zero there.
     let floor = 1e-20 * sff.iter().copied().fold(0.0, f64::max);
@@ -440,6 +364,122 @@ pub fn impact_frfs(records: &[Record], o: &ImpactOptions) -> Result<ImpactFrfs, 
         tau_s,
         force_band_hz,
     })
+}
+
+/// The error when no hit is usable: every hit found and why it was rejected.
+fn no_usable_hit(records: &[Record], hits: &[Hit]) -> ModalError {
+    let reasons: Vec<String> = hits
+        .iter()
+        .map(|h| {
+            format!("{} at {:.3} s: {}", records[h.record].origin, h.time_s, h.rejected.clone().unwrap_or_default())
+        })
+        .collect();
+    ModalError::NoUsableHit(if reasons.is_empty() {
+        "no hit found".into()
+    } else {
+        format!("every hit was rejected ({})", reasons.join("; "))
+    })
+}
+
+/// Samples per hit: the shortest hit's span, cut to `record_s` if given;
+/// at least 64.
+fn hit_length(spans: &[(usize, usize, usize)], o: &ImpactOptions, fs: f64) -> Result<usize, ModalError> {
+    let mut n = spans.iter().map(|(_, b, e)| e - b).min().expect("spans checked non-empty");
+    if let Some(t) = o.record_s {
+        n = n.min((t * fs).round() as usize);
+    }
+    if n < 64 {
+        return Err(ModalError::NoUsableHit(format!(
+            "the shortest hit record holds {n} samples ({:.4} s); at least 64 are needed for an FRF",
+            n as f64 / fs
+        )));
+    }
+    Ok(n)
+}
+
+/// Each hit's `n` samples with its baselines taken off (the force's
+/// median, the responses' mean), the force windowed.
+fn baselined(records: &[Record], spans: &[(usize, usize, usize)], n: usize) -> Vec<(Vec<f64>, Vec<Vec<f64>>)> {
+    spans
+        .iter()
+        .map(|&(ri, b, _)| {
+            let r = &records[ri];
+            let f = &r.force[b..b + n];
+            let base = median(f);
+            let fc: Vec<f64> = f.iter().map(|v| v - base).collect();
+            let resp: Vec<Vec<f64>> = r
+                .responses
+                .iter()
+                .map(|x| {
+                    let s = &x[b..b + n];
+                    let m = s.iter().sum::<f64>() / n as f64;
+                    s.iter().map(|v| v - m).collect()
+                })
+                .collect();
+            (force_window(&fc), resp)
+        })
+        .collect()
+}
+
+/// The exponential window's time constant, s (None: no window).
+fn exponential_tau(
+    o: &ImpactOptions,
+    prepared: &[(Vec<f64>, Vec<Vec<f64>>)],
+    fs: f64,
+) -> Result<Option<f64>, ModalError> {
+    Ok(match o.exponential {
+        ExpWindow::None => None,
+        ExpWindow::TauS(t) if t > 0.0 && t.is_finite() => Some(t),
+        ExpWindow::TauS(t) => {
+            return Err(ModalError::Input(format!("exponential window time constant {t} s must be positive")));
+        }
+        ExpWindow::Auto => auto_tau(prepared, fs),
+    })
+}
+
+/// The summed auto- and cross-spectra of the hits under the window `w`
+/// (G_ff, G_xf, G_xx per output), and each hit's own FRFs.
+#[allow(clippy::type_complexity)]
+fn spectra(
+    first: &Record,
+    prepared: &[(Vec<f64>, Vec<Vec<f64>>)],
+    w: &[f64],
+    freq: &[f64],
+) -> (Vec<f64>, Vec<Vec<C64>>, Vec<Vec<f64>>, Vec<FrfSet>) {
+    let (n, lines) = (w.len(), freq.len());
+    let no = first.responses.len();
+    let mut fft = RealFft::new(n);
+    let mut sff = vec![0.0; lines];
+    let mut sxf = vec![vec![C64::new(0.0, 0.0); lines]; no];
+    let mut sxx = vec![vec![0.0; lines]; no];
+    let mut per_hit = Vec::new();
+    for (f, resp) in prepared {
+        let fw: Vec<f64> = f.iter().zip(w).map(|(a, b)| a * b).collect();
+        let ff: Vec<C64> = fft.transform(&fw).to_vec();
+        let mut hh = Vec::with_capacity(no);
+        for (c, x) in resp.iter().enumerate() {
+            let xw: Vec<f64> = x.iter().zip(w).map(|(a, b)| a * b).collect();
+            let xf = fft.transform(&xw);
+            hh.push(
+                (0..lines).map(|k| if ff[k].norm_sqr() > 0.0 { xf[k] / ff[k] } else { C64::new(0.0, 0.0) }).collect(),
+            );
+            for k in 0..lines {
+                sxf[c][k] += xf[k] * ff[k].conj();
+                sxx[c][k] += xf[k].norm_sqr();
+            }
+        }
+        for k in 0..lines {
+            sff[k] += ff[k].norm_sqr();
+        }
+        per_hit.push(FrfSet::single_reference(
+            freq.to_vec(),
+            first.response_names.clone(),
+            &first.force_name,
+            first.kind,
+            hh,
+        ));
+    }
+    (sff, sxf, sxx, per_hit)
 }
 
 /// H1 = G_xf / G_ff, H2 = G_xx / conj(G_xf) and the coherence
