@@ -69,37 +69,9 @@ pub fn lsfd(set: &FrfSet, poles: &[C64], band_hz: (f64, f64)) -> Result<LsfdFit,
             needed: cols,
         });
     }
-    let k = set.kind.power();
     let nl = lines.len();
-    // Complex basis per line and column; real rows [Re; Im].
-    let mut basis_c = DMatrix::from_element(nl, cols, C64::new(0.0, 0.0));
-    for (j, &line) in lines.iter().enumerate() {
-        let s = C64::new(0.0, 2.0 * std::f64::consts::PI * set.freq_hz[line]);
-        for (r, l) in poles.iter().enumerate() {
-            let (a, b) = basis(s, k, *l);
-            basis_c[(j, 2 * r)] = a;
-            basis_c[(j, 2 * r + 1)] = b;
-        }
-        basis_c[(j, 2 * m)] = s.powi(k - 2);
-        basis_c[(j, 2 * m + 1)] = s.powi(k);
-    }
-    let mut a = DMatrix::zeros(2 * nl, cols);
-    for j in 0..nl {
-        for c in 0..cols {
-            a[(j, c)] = basis_c[(j, c)].re;
-            a[(nl + j, c)] = basis_c[(j, c)].im;
-        }
-    }
-    // Columns scaled to unit norm: the residual columns span many decades.
-    let scale: Vec<f64> = (0..cols).map(|c| a.column(c).norm()).collect();
-    if scale.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
-        return Err(ModalError::Numerical(
-            "an LSFD basis column is zero or not finite (a pole on the frequency axis?)".into(),
-        ));
-    }
-    for (c, s) in scale.iter().enumerate() {
-        a.column_mut(c).scale_mut(1.0 / s);
-    }
+    let basis_c = complex_basis(set, &lines, poles);
+    let (a, scale) = scaled_real_basis(&basis_c)?;
     let qr = a.qr();
     let rmat = qr.r();
     if (0..cols).any(|c| rmat[(c, c)].abs() < 1e-12) {
@@ -117,16 +89,7 @@ pub fn lsfd(set: &FrfSet, poles: &[C64], band_hz: (f64, f64)) -> Result<LsfdFit,
         contribution: vec![0.0; m],
         local_share: vec![0.0; m],
     };
-    let spacing = if nl > 1 { (set.freq_hz[lines[nl - 1]] - set.freq_hz[lines[0]]) / (nl - 1) as f64 } else { 0.0 };
-    let near: Vec<Vec<bool>> = poles
-        .iter()
-        .map(|l| {
-            let f_r = l.norm() / (2.0 * std::f64::consts::PI);
-            let half = (3.0 * 2.0 * (-l.re / l.norm()) * f_r).max(2.0 * spacing);
-            lines.iter().map(|&k| (set.freq_hz[k] - f_r).abs() <= half).collect()
-        })
-        .collect();
-
+    let near = near_lines(set, &lines, poles);
     let pairs: Vec<(usize, usize)> = set.frf_pairs().collect();
     let mut total_energy = 0.0;
     for &(o, i) in &pairs {
@@ -139,34 +102,10 @@ pub fn lsfd(set: &FrfSet, poles: &[C64], band_hz: (f64, f64)) -> Result<LsfdFit,
             .ok_or_else(|| ModalError::Numerical("LSFD triangular solve failed".into()))?;
         let coef: Vec<f64> = (0..cols).map(|c| x[c] / scale[c]).collect();
         let residues: Vec<C64> = (0..m).map(|r| C64::new(coef[2 * r], coef[2 * r + 1])).collect();
-        let mut synth = Vec::with_capacity(nl);
-        let (mut num, mut den) = (0.0, 0.0);
-        let (mut local_num, mut local_den) = (vec![0.0; m], vec![0.0; m]);
-        for j in 0..nl {
-            let v: C64 = (0..cols).map(|c| basis_c[(j, c)] * coef[c]).sum();
-            num += (h[lines[j]] - v).norm_sqr();
-            den += h[lines[j]].norm_sqr();
-            synth.push(v);
-            total_energy += v.norm_sqr();
-            for r in 0..m {
-                let own = (basis_c[(j, 2 * r)] * coef[2 * r] + basis_c[(j, 2 * r + 1)] * coef[2 * r + 1]).norm_sqr();
-                fit.contribution[r] += own;
-                if near[r][j] {
-                    local_num[r] += own;
-                    local_den[r] += v.norm_sqr();
-                }
-            }
-        }
-        fit.error.push(if den > 0.0 { (num / den).sqrt() } else { 0.0 });
-        for r in 0..m {
-            if local_den[r] > 0.0 {
-                fit.local_share[r] = fit.local_share[r].max(local_num[r] / local_den[r]);
-            }
-        }
+        synthesise(&mut fit, (&basis_c, &coef), (h, &lines), &near, &mut total_energy);
         fit.residues.push(residues);
         fit.lower.push(coef[2 * m]);
         fit.upper.push(coef[2 * m + 1]);
-        fit.synthesis.push(synth);
     }
     if total_energy > 0.0 {
         for c in &mut fit.contribution {
@@ -174,6 +113,104 @@ pub fn lsfd(set: &FrfSet, poles: &[C64], band_hz: (f64, f64)) -> Result<LsfdFit,
         }
     }
     Ok(fit)
+}
+
+/// The complex basis per line and column: each pole's residue pair, then
+/// the lower and upper residuals, in the FRF's kind.
+fn complex_basis(set: &FrfSet, lines: &[usize], poles: &[C64]) -> DMatrix<C64> {
+    let k = set.kind.power();
+    let (nl, m) = (lines.len(), poles.len());
+    let cols = 2 * m + 2;
+    let mut basis_c = DMatrix::from_element(nl, cols, C64::new(0.0, 0.0));
+    for (j, &line) in lines.iter().enumerate() {
+        let s = C64::new(0.0, 2.0 * std::f64::consts::PI * set.freq_hz[line]);
+        for (r, l) in poles.iter().enumerate() {
+            let (a, b) = basis(s, k, *l);
+            basis_c[(j, 2 * r)] = a;
+            basis_c[(j, 2 * r + 1)] = b;
+        }
+        basis_c[(j, 2 * m)] = s.powi(k - 2);
+        basis_c[(j, 2 * m + 1)] = s.powi(k);
+    }
+    basis_c
+}
+
+/// The real basis, rows [Re; Im], its columns scaled to unit norm (the
+/// residual columns span many decades); returns it and the scales.
+fn scaled_real_basis(basis_c: &DMatrix<C64>) -> Result<(DMatrix<f64>, Vec<f64>), ModalError> {
+    let (nl, cols) = basis_c.shape();
+    let mut a = DMatrix::zeros(2 * nl, cols);
+    for j in 0..nl {
+        for c in 0..cols {
+            a[(j, c)] = basis_c[(j, c)].re;
+            a[(nl + j, c)] = basis_c[(j, c)].im;
+        }
+    }
+    let scale: Vec<f64> = (0..cols).map(|c| a.column(c).norm()).collect();
+    if scale.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+        return Err(ModalError::Numerical(
+            "an LSFD basis column is zero or not finite (a pole on the frequency axis?)".into(),
+        ));
+    }
+    for (c, s) in scale.iter().enumerate() {
+        a.column_mut(c).scale_mut(1.0 / s);
+    }
+    Ok((a, scale))
+}
+
+/// For each pole, the lines within three half-power bandwidths of its
+/// frequency (at least two lines).
+fn near_lines(set: &FrfSet, lines: &[usize], poles: &[C64]) -> Vec<Vec<bool>> {
+    let nl = lines.len();
+    let spacing = if nl > 1 { (set.freq_hz[lines[nl - 1]] - set.freq_hz[lines[0]]) / (nl - 1) as f64 } else { 0.0 };
+    poles
+        .iter()
+        .map(|l| {
+            let f_r = l.norm() / (2.0 * std::f64::consts::PI);
+            let half = (3.0 * 2.0 * (-l.re / l.norm()) * f_r).max(2.0 * spacing);
+            lines.iter().map(|&k| (set.freq_hz[k] - f_r).abs() <= half).collect()
+        })
+        .collect()
+}
+
+/// One FRF `h` on `lines` synthesised from `coef`: pushes its synthesis
+/// and error, adds each pole's energy and its local share near its own
+/// resonance, and the synthesis's energy to `total_energy` (line by line,
+/// in the order of the whole fit's sum).
+fn synthesise(
+    fit: &mut LsfdFit,
+    (basis_c, coef): (&DMatrix<C64>, &[f64]),
+    (h, lines): (&[C64], &[usize]),
+    near: &[Vec<bool>],
+    total_energy: &mut f64,
+) {
+    let (nl, cols) = basis_c.shape();
+    let m = (cols - 2) / 2;
+    let mut synth = Vec::with_capacity(nl);
+    let (mut num, mut den) = (0.0, 0.0);
+    let (mut local_num, mut local_den) = (vec![0.0; m], vec![0.0; m]);
+    for j in 0..nl {
+        let v: C64 = (0..cols).map(|c| basis_c[(j, c)] * coef[c]).sum();
+        num += (h[lines[j]] - v).norm_sqr();
+        den += h[lines[j]].norm_sqr();
+        synth.push(v);
+        *total_energy += v.norm_sqr();
+        for r in 0..m {
+            let own = (basis_c[(j, 2 * r)] * coef[2 * r] + basis_c[(j, 2 * r + 1)] * coef[2 * r + 1]).norm_sqr();
+            fit.contribution[r] += own;
+            if near[r][j] {
+                local_num[r] += own;
+                local_den[r] += v.norm_sqr();
+            }
+        }
+    }
+    fit.error.push(if den > 0.0 { (num / den).sqrt() } else { 0.0 });
+    for r in 0..m {
+        if local_den[r] > 0.0 {
+            fit.local_share[r] = fit.local_share[r].max(local_num[r] / local_den[r]);
+        }
+    }
+    fit.synthesis.push(synth);
 }
 
 #[cfg(test)]
