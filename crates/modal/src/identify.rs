@@ -5,7 +5,7 @@
 use crate::lscf::{LscfOptions, Pole, lscf};
 use crate::lsfd::{LsfdFit, lsfd};
 use crate::quality::{mpc, mpd_deg, normalised};
-use crate::stabilisation::{Criteria, StabilisationDiagram, select, stabilise};
+use crate::stabilisation::{Criteria, SelectedPole, StabilisationDiagram, select, stabilise};
 use crate::{C64, FrfSet, ModalError};
 
 /// What to identify, and how.
@@ -133,6 +133,43 @@ pub fn full_band(set: &FrfSet) -> (f64, f64) {
 pub fn identify(set: &FrfSet, opts: &IdentifyOptions) -> Result<ModalModel, ModalError> {
     set.validate()?;
     let band = opts.band_hz.unwrap_or_else(|| full_band(set));
+    let max_order = max_order(set, band, opts)?;
+    let ni = set.references.len();
+    let mut lo = LscfOptions::new(band, max_order);
+    if ni > 1 {
+        lo.min_order = 1;
+        lo.order_step = 1;
+    }
+    let orders = lscf(set, &lo)?;
+    let diagram = stabilise(orders, opts.criteria);
+    let selected = select(&diagram, band, opts.modes)?;
+    let poles: Vec<C64> = selected.iter().map(|s| s.pole.lambda).collect();
+    let fit = lsfd(set, &poles, band)?;
+    let mut warnings = Vec::new();
+    let modes = modes_of(set, &selected, &fit, opts, &mut warnings);
+    let (modes, computational_poles) =
+        if opts.modes.is_none() { split_weak(modes, &mut warnings) } else { (modes, Vec::new()) };
+    if let Some(n) = opts.modes
+        && modes.len() < n
+    {
+        warnings.push(format!("{n} modes asked for, {} met the stability criteria", modes.len()));
+    }
+    let stats = estimator_stats(set, band, max_order, &diagram, &fit);
+    Ok(ModalModel {
+        band_hz: band,
+        modes,
+        computational_poles,
+        diagram,
+        fit,
+        frf_names: set.frf_names(),
+        stats,
+        warnings,
+    })
+}
+
+/// The highest model order: the one asked for, or one from the band's
+/// line count, within what the lines can determine.
+fn max_order(set: &FrfSet, band: (f64, f64), opts: &IdentifyOptions) -> Result<usize, ModalError> {
     let lines = set.band_lines(band).len();
     let ni = set.references.len();
     let no = set.outputs.len();
@@ -152,17 +189,20 @@ pub fn identify(set: &FrfSet, opts: &IdentifyOptions) -> Result<ModalModel, Moda
             needed: crate::lscf::lines_needed(2, no, ni),
         });
     }
-    let mut lo = LscfOptions::new(band, max_order);
-    if ni > 1 {
-        lo.min_order = 1;
-        lo.order_step = 1;
-    }
-    let orders = lscf(set, &lo)?;
-    let diagram = stabilise(orders, opts.criteria);
-    let selected = select(&diagram, band, opts.modes)?;
-    let poles: Vec<C64> = selected.iter().map(|s| s.pole.lambda).collect();
-    let fit = lsfd(set, &poles, band)?;
-    let mut warnings = Vec::new();
+    Ok(max_order)
+}
+
+/// The selected chains as modes: each corrected for the exponential
+/// window's added damping, its shape from the reference whose residues are
+/// largest, with MPC, MPD and its shares of the synthesis.
+fn modes_of(
+    set: &FrfSet,
+    selected: &[SelectedPole],
+    fit: &LsfdFit,
+    opts: &IdentifyOptions,
+    warnings: &mut Vec<String>,
+) -> Vec<Mode> {
+    let ni = set.references.len();
     let pairs: Vec<(usize, usize)> = set.frf_pairs().collect();
     let added = opts.exponential_window_tau_s.map_or(0.0, |tau| 1.0 / tau);
     let mut modes = Vec::new();
@@ -202,20 +242,26 @@ pub fn identify(set: &FrfSet, opts: &IdentifyOptions) -> Result<ModalModel, Moda
             local_share: fit.local_share[r],
         });
     }
-    let (modes, computational_poles) =
-        if opts.modes.is_none() { split_weak(modes, &mut warnings) } else { (modes, Vec::new()) };
-    if let Some(n) = opts.modes
-        && modes.len() < n
-    {
-        warnings.push(format!("{n} modes asked for, {} met the stability criteria", modes.len()));
-    }
+    modes
+}
+
+/// The estimator's statistics: sizes, orders, poles and the synthesis error.
+fn estimator_stats(
+    set: &FrfSet,
+    band: (f64, f64),
+    max_order: usize,
+    diagram: &StabilisationDiagram,
+    fit: &LsfdFit,
+) -> EstimatorStats {
+    let pairs: Vec<(usize, usize)> = set.frf_pairs().collect();
+    let (lines, ni) = (set.band_lines(band).len(), set.references.len());
     let (num, den) = fit.synthesis.iter().zip(&pairs).fold((0.0, 0.0), |(n, d), (syn, &(o, i))| {
         let h = &set.h[o][i];
         let e: f64 = fit.lines.iter().zip(syn).map(|(&l, v)| (h[l] - v).norm_sqr()).sum();
         let t: f64 = fit.lines.iter().map(|&l| h[l].norm_sqr()).sum();
         (n + e, d + t)
     });
-    let stats = EstimatorStats {
+    EstimatorStats {
         lines,
         frfs: pairs.len(),
         references: ni,
@@ -225,17 +271,7 @@ pub fn identify(set: &FrfSet, opts: &IdentifyOptions) -> Result<ModalModel, Moda
         stable_poles: diagram.points.iter().filter(|p| p.stability == crate::Stability::Stable).count(),
         min_stable_links: diagram.min_stable_links(),
         synthesis_error: if den > 0.0 { (num / den).sqrt() } else { 0.0 },
-    };
-    Ok(ModalModel {
-        band_hz: band,
-        modes,
-        computational_poles,
-        diagram,
-        fit,
-        frf_names: set.frf_names(),
-        stats,
-        warnings,
-    })
+    }
 }
 
 /// A stable chain whose mode carries less than this share of the synthesis
