@@ -378,18 +378,48 @@ fn prepare(loaded: Vec<(String, Loaded)>, args: &IdentifyArgs) -> anyhow::Result
     let excitation = args.excitation.unwrap_or_else(|| classify(&records[0].force));
     let groups: Vec<Vec<Record>> =
         if args.roving { records.into_iter().map(|r| vec![r]).collect() } else { vec![records] };
+    let window = exponential_window(&groups, args, excitation)?;
+    let mut p = Notes::default();
     let mut sets = Vec::new();
-    let mut per_source = Vec::new();
-    let mut hits = Vec::new();
-    let mut tau_s = None;
-    let mut band: Option<(f64, f64)> = None;
-    let mut method = String::new();
+    for g in &groups {
+        let origin = g.iter().map(|r| r.origin.as_str()).collect::<Vec<_>>().join(", ");
+        sets.push(match excitation {
+            Excitation::Impact => impact_group(g, &origin, window, args.roving, sets.len(), &mut p)?,
+            Excitation::Continuous => continuous_group(g, &origin, args.roving, &mut p)?,
+        });
+    }
+    Ok(Prepared {
+        set: combine(&sets, true)?,
+        per_source: p.per_source,
+        hits: p.hits,
+        tau_s: p.tau_s,
+        default_band: p.default_band,
+        method: p.method,
+        excitation: format!("{excitation:?}").to_lowercase(),
+    })
+}
+
+/// What the groups of records add to a [`Prepared`] besides their FRFs.
+#[derive(Default)]
+struct Notes {
+    per_source: Vec<FrfSet>,
+    hits: Vec<Hit>,
+    tau_s: Option<f64>,
+    default_band: Option<(f64, f64)>,
+    method: String,
+}
+
+/// The exponential window of an impact test. A roving test needs one for
+/// every file, so that one correction holds: the strongest the files ask for.
+fn exponential_window(
+    groups: &[Vec<Record>],
+    args: &IdentifyArgs,
+    excitation: Excitation,
+) -> anyhow::Result<ExpWindow> {
     let exponential = args.exponential.unwrap_or(ExpWindow::Auto);
-    // A roving test needs one exponential window for every file, so that one
-    // correction holds: the strongest the files ask for.
-    let common_tau = if args.roving && exponential == ExpWindow::Auto && excitation == Excitation::Impact {
+    Ok(if args.roving && exponential == ExpWindow::Auto && excitation == Excitation::Impact {
         let mut taus = Vec::new();
-        for g in &groups {
+        for g in groups {
             taus.extend(
                 impact_frfs(g, &ImpactOptions::default()).map_err(|e| anyhow::anyhow!("{}: {e}", g[0].origin))?.tau_s,
             );
@@ -397,68 +427,69 @@ fn prepare(loaded: Vec<(String, Loaded)>, args: &IdentifyArgs) -> anyhow::Result
         taus.into_iter().reduce(f64::min).map_or(ExpWindow::None, ExpWindow::TauS)
     } else {
         exponential
-    };
-    for g in &groups {
-        let origin = g.iter().map(|r| r.origin.as_str()).collect::<Vec<_>>().join(", ");
-        match excitation {
-            Excitation::Impact => {
-                let f = impact_frfs(g, &ImpactOptions { exponential: common_tau, ..ImpactOptions::default() })
-                    .map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
-                let used = f.hits.iter().filter(|h| h.rejected.is_none()).count();
-                method = format!(
-                    "impact: {used} of {} hits, {} samples a hit ({:.3} s), force window, exponential window {}; H1 averaged over hits",
-                    f.hits.len(),
-                    f.record_samples,
-                    f.record_samples as f64 / g[0].sample_rate_hz,
-                    f.tau_s.map_or("none".into(), |t| format!("tau = {t:.4} s"))
-                );
-                band = Some(band.map_or(f.force_band_hz, |b| (b.0.max(f.force_band_hz.0), b.1.min(f.force_band_hz.1))));
-                tau_s = f.tau_s;
-                let file_offset = sets.len();
-                hits.extend(f.hits.into_iter().map(|mut h| {
-                    h.record += file_offset;
-                    h
-                }));
-                if !args.roving {
-                    per_source = f.per_hit;
-                }
-                sets.push(f.h1);
-            }
-            Excitation::Continuous => {
-                let f = continuous_frfs(g, &WelchSettings::default()).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
-                method = format!(
-                    "continuous excitation: Welch H1, Hamming window of {} samples, 65 % overlap, {} averages over {} file(s)",
-                    f.segment,
-                    f.averages,
-                    g.len()
-                );
-                band = Some(band.map_or(f.force_band_hz, |b| (b.0.max(f.force_band_hz.0), b.1.min(f.force_band_hz.1))));
-                if !args.roving && g.len() > 1 {
-                    per_source = g
-                        .iter()
-                        .map(|r| {
-                            continuous_frfs(
-                                std::slice::from_ref(r),
-                                &WelchSettings { segment: Some(f.segment), ..Default::default() },
-                            )
-                            .map(|c| c.h1)
-                        })
-                        .collect::<Result<_, _>>()?;
-                }
-                sets.push(f.h1);
-            }
-        }
-    }
-    let set = combine(&sets, true)?;
-    Ok(Prepared {
-        set,
-        per_source,
-        hits,
-        tau_s,
-        default_band: band,
-        method,
-        excitation: format!("{excitation:?}").to_lowercase(),
     })
+}
+
+/// The narrower of the band so far and `b`.
+fn narrowed(band: Option<(f64, f64)>, b: (f64, f64)) -> Option<(f64, f64)> {
+    Some(band.map_or(b, |a| (a.0.max(b.0), a.1.min(b.1))))
+}
+
+/// One group of impact records (`file_offset` groups before it): its H1,
+/// its hits, window and method noted in `p`.
+fn impact_group(
+    g: &[Record],
+    origin: &str,
+    common_tau: ExpWindow,
+    roving: bool,
+    file_offset: usize,
+    p: &mut Notes,
+) -> anyhow::Result<FrfSet> {
+    let f = impact_frfs(g, &ImpactOptions { exponential: common_tau, ..ImpactOptions::default() })
+        .map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
+    let used = f.hits.iter().filter(|h| h.rejected.is_none()).count();
+    p.method = format!(
+        "impact: {used} of {} hits, {} samples a hit ({:.3} s), force window, exponential window {}; H1 averaged over hits",
+        f.hits.len(),
+        f.record_samples,
+        f.record_samples as f64 / g[0].sample_rate_hz,
+        f.tau_s.map_or("none".into(), |t| format!("tau = {t:.4} s"))
+    );
+    p.default_band = narrowed(p.default_band, f.force_band_hz);
+    p.tau_s = f.tau_s;
+    p.hits.extend(f.hits.into_iter().map(|mut h| {
+        h.record += file_offset;
+        h
+    }));
+    if !roving {
+        p.per_source = f.per_hit;
+    }
+    Ok(f.h1)
+}
+
+/// One group of continuously excited records: its Welch H1 (and each
+/// file's, to show their spread), the method noted in `p`.
+fn continuous_group(g: &[Record], origin: &str, roving: bool, p: &mut Notes) -> anyhow::Result<FrfSet> {
+    let settings = WelchSettings::default();
+    let f = continuous_frfs(g, &settings).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
+    p.method = format!(
+        "continuous excitation: Welch H1, Hamming window of {} samples, {} % overlap, {} averages over {} file(s)",
+        f.segment,
+        100.0 * settings.overlap,
+        f.averages,
+        g.len()
+    );
+    p.default_band = narrowed(p.default_band, f.force_band_hz);
+    if !roving && g.len() > 1 {
+        p.per_source = g
+            .iter()
+            .map(|r| {
+                continuous_frfs(std::slice::from_ref(r), &WelchSettings { segment: Some(f.segment), ..settings })
+                    .map(|c| c.h1)
+            })
+            .collect::<Result<_, _>>()?;
+    }
+    Ok(f.h1)
 }
 
 /// Averages FRF sets of the same channels, or (roving) joins their outputs.
