@@ -301,63 +301,7 @@ impl Figure {
                     .light_line_style(RGBColor(235, 235, 235))
                     .draw()
                     .map_err(|e| e.to_string())?;
-                for (i, s) in self.series.iter().enumerate().filter(|(_, s)| s.panel == k) {
-                    let color = color_of(i, s);
-                    let pts: Vec<(f64, f64)> = s.points.iter().filter(|p| self.shown(p)).copied().collect();
-                    match s.style {
-                        Style::Line | Style::LineWithMarkers => {
-                            chart
-                                .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
-                                .map_err(|e| e.to_string())?;
-                        }
-                        Style::Dashed => {
-                            chart
-                                .draw_series(DashedLineSeries::new(pts.clone(), 6, 4, color.stroke_width(2)))
-                                .map_err(|e| e.to_string())?;
-                        }
-                        Style::Markers => {
-                            chart
-                                .draw_series(pts.iter().map(|p| Circle::new(*p, 4, color.filled())))
-                                .map_err(|e| e.to_string())?;
-                        }
-                        Style::SmallMarkers => {
-                            chart
-                                .draw_series(pts.iter().map(|p| Circle::new(*p, 2, color.filled())))
-                                .map_err(|e| e.to_string())?;
-                        }
-                        Style::Rings => {
-                            chart
-                                .draw_series(pts.iter().map(|p| Circle::new(*p, 7, BLACK.stroke_width(2))))
-                                .map_err(|e| e.to_string())?;
-                        }
-                        Style::Squares => {
-                            chart
-                                .draw_series(
-                                    pts.iter().map(|p| {
-                                        EmptyElement::at(*p) + Rectangle::new([(-4, -4), (4, 4)], color.filled())
-                                    }),
-                                )
-                                .map_err(|e| e.to_string())?;
-                        }
-                        Style::Triangles => {
-                            chart
-                                .draw_series(pts.iter().map(|p| TriangleMarker::new(*p, 5, color.filled())))
-                                .map_err(|e| e.to_string())?;
-                        }
-                    }
-                    if s.style == Style::LineWithMarkers {
-                        chart
-                            .draw_series(pts.iter().map(|p| Circle::new(*p, 3, color.filled())))
-                            .map_err(|e| e.to_string())?;
-                    }
-                    let labelled = s.points.iter().zip(&s.point_labels).filter(|(p, _)| self.shown(p));
-                    chart
-                        .draw_series(labelled.map(|(p, l)| {
-                            EmptyElement::at(*p)
-                                + Text::new(l.clone(), (6, -14), ("sans-serif", 12).into_font().color(&color))
-                        }))
-                        .map_err(|e| e.to_string())?;
-                }
+                self.draw_series_of(&mut chart, k)?;
                 Ok(())
             }};
         }
@@ -367,6 +311,73 @@ impl Figure {
             (false, true) => panel!(x.0..x.1, (y.0..y.1).log_scale()),
             (true, true) => panel!((x.0..x.1).log_scale(), (y.0..y.1).log_scale()),
         }
+    }
+
+    /// Every series of panel `k` on `chart`, in its style, with its point
+    /// labels (any combination of linear and logarithmic axes).
+    fn draw_series_of<X, Y>(
+        &self,
+        chart: &mut ChartContext<'_, SVGBackend<'_>, Cartesian2d<X, Y>>,
+        k: usize,
+    ) -> Result<(), String>
+    where
+        X: Ranged<ValueType = f64>,
+        Y: Ranged<ValueType = f64>,
+    {
+        for (i, s) in self.series.iter().enumerate().filter(|(_, s)| s.panel == k) {
+            let color = color_of(i, s);
+            let pts: Vec<(f64, f64)> = s.points.iter().filter(|p| self.shown(p)).copied().collect();
+            match s.style {
+                Style::Line | Style::LineWithMarkers => {
+                    chart
+                        .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
+                        .map_err(|e| e.to_string())?;
+                }
+                Style::Dashed => {
+                    chart
+                        .draw_series(DashedLineSeries::new(pts.clone(), 6, 4, color.stroke_width(2)))
+                        .map_err(|e| e.to_string())?;
+                }
+                Style::Markers => {
+                    chart
+                        .draw_series(pts.iter().map(|p| Circle::new(*p, 4, color.filled())))
+                        .map_err(|e| e.to_string())?;
+                }
+                Style::SmallMarkers => {
+                    chart
+                        .draw_series(pts.iter().map(|p| Circle::new(*p, 2, color.filled())))
+                        .map_err(|e| e.to_string())?;
+                }
+                Style::Rings => {
+                    chart
+                        .draw_series(pts.iter().map(|p| Circle::new(*p, 7, BLACK.stroke_width(2))))
+                        .map_err(|e| e.to_string())?;
+                }
+                Style::Squares => {
+                    chart
+                        .draw_series(
+                            pts.iter()
+                                .map(|p| EmptyElement::at(*p) + Rectangle::new([(-4, -4), (4, 4)], color.filled())),
+                        )
+                        .map_err(|e| e.to_string())?;
+                }
+                Style::Triangles => {
+                    chart
+                        .draw_series(pts.iter().map(|p| TriangleMarker::new(*p, 5, color.filled())))
+                        .map_err(|e| e.to_string())?;
+                }
+            }
+            if s.style == Style::LineWithMarkers {
+                chart.draw_series(pts.iter().map(|p| Circle::new(*p, 3, color.filled()))).map_err(|e| e.to_string())?;
+            }
+            let labelled = s.points.iter().zip(&s.point_labels).filter(|(p, _)| self.shown(p));
+            chart
+                .draw_series(labelled.map(|(p, l)| {
+                    EmptyElement::at(*p) + Text::new(l.clone(), (6, -14), ("sans-serif", 12).into_font().color(&color))
+                }))
+                .map_err(|e| e.to_string())?;
+        }
+        Ok(())
     }
 
     /// The legend, in rows below the panels: a sample of each series'
