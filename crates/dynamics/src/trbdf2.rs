@@ -384,6 +384,12 @@ impl Work {
 }
 
 /// Integrates `sys` from (t0, x0) and returns the states at `t_out`.
+///
+/// One long function on purpose: the step loop's state (h, the stages,
+/// the factorised matrix and the Jacobian's piece, the dense-output
+/// cursor) lives in its locals, where the hot path reaches it without
+/// indirection; the parts that stand alone (a stage's Newton solve, the
+/// factorisation, the error norm) are their own functions.
 pub fn solve<S: OdeSystem>(
     sys: &S,
     t0: f64,
