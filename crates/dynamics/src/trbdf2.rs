@@ -389,7 +389,7 @@ impl Work {
 /// the factorised matrix and the Jacobian's piece, the dense-output
 /// cursor) lives in its locals, where the hot path reaches it without
 /// indirection; the parts that stand alone (a stage's Newton solve, the
-/// factorisation, the error norm) are their own functions.
+/// rates at a step's start, the factorisation) are their own functions.
 pub fn solve<S: OdeSystem>(
     sys: &S,
     t0: f64,
