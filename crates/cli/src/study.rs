@@ -101,33 +101,7 @@ impl StudyCmd {
         );
         let rows =
             parametric(&setup.building, damping, &designs, &records, self.compression, &readings, &setup.tolerances)?;
-        let names = response_names(setup.building.storeys());
-        println!(
-            "ratios, isolated over fixed base ({} storeys; u_b over {}; {} storey shear):",
-            setup.building.storeys(),
-            self.ub_divisor,
-            self.shear
-        );
-        println!(
-            "{:<34} {:<38} {}",
-            "record",
-            "design",
-            names.iter().map(|r| format!("{r:>7}")).collect::<Vec<_>>().join(" ")
-        );
-        let mut csv = format!("record,design,peak_base_displacement_m,{}\n", names.join(","));
-        for r in &rows {
-            println!(
-                "{:<34} {:<38} {}",
-                r.record,
-                r.design,
-                r.ratios.iter().map(|(_, v)| format!("{v:7.3}")).collect::<Vec<_>>().join(" ")
-            );
-            csv.push_str(&format!("\"{}\",\"{}\",{:.6e}", r.record, r.design, r.base_displacement_m));
-            for (_, v) in &r.ratios {
-                csv.push_str(&format!(",{v:.6e}"));
-            }
-            csv.push('\n');
-        }
+        let csv = self.print_table(setup.building.storeys(), &rows);
         for r in &rows {
             if let Some(w) = setup.capacity_warning(r.base_displacement_m, &format!("{}, {}", r.record, r.design)) {
                 println!("{w}");
@@ -142,6 +116,36 @@ impl StudyCmd {
             eprintln!("wrote {}", p.display());
         }
         Ok(())
+    }
+
+    /// Prints the ratio table and returns it as CSV.
+    fn print_table(&self, storeys: usize, rows: &[study::StudyRow]) -> String {
+        let names = response_names(storeys);
+        println!(
+            "ratios, isolated over fixed base ({storeys} storeys; u_b over {}; {} storey shear):",
+            self.ub_divisor, self.shear
+        );
+        println!(
+            "{:<34} {:<38} {}",
+            "record",
+            "design",
+            names.iter().map(|r| format!("{r:>7}")).collect::<Vec<_>>().join(" ")
+        );
+        let mut csv = format!("record,design,peak_base_displacement_m,{}\n", names.join(","));
+        for r in rows {
+            println!(
+                "{:<34} {:<38} {}",
+                r.record,
+                r.design,
+                r.ratios.iter().map(|(_, v)| format!("{v:7.3}")).collect::<Vec<_>>().join(" ")
+            );
+            csv.push_str(&format!("\"{}\",\"{}\",{:.6e}", r.record, r.design, r.base_displacement_m));
+            for (_, v) in &r.ratios {
+                csv.push_str(&format!(",{v:.6e}"));
+            }
+            csv.push('\n');
+        }
+        csv
     }
 }
 

@@ -128,28 +128,7 @@ pub fn dopri5<S: OdeSystem>(
         if t + 1.1 * h >= t_end {
             h = t_end - t;
         }
-        for s in 1..7 {
-            let mut xs = x.clone();
-            for (j, a) in A[s].iter().enumerate().take(s) {
-                if *a != 0.0 {
-                    xs += &k[j] * (a * h);
-                }
-            }
-            let (head, tail) = k.split_at_mut(s);
-            let _ = head;
-            sys.rhs(t + C[s] * h, &xs, &mut tail[0]);
-            stats.rhs_evaluations += 1;
-        }
-        // The 7th stage is evaluated at the 5th-order solution (FSAL).
-        let mut x1 = x.clone();
-        for (j, a) in A[6].iter().enumerate() {
-            x1 += &k[j] * (a * h);
-        }
-        let mut e = DVector::zeros(n);
-        for (j, ej) in E.iter().enumerate() {
-            e += &k[j] * (ej * h);
-        }
-        let err = error_norm(&mask, &e, &x, &x1, tol);
+        let (x1, err) = dopri5_step(sys, t, h, &x, &mut k, &mask, tol, &mut stats);
         if !err.is_finite() {
             stats.rejected_steps += 1;
             h *= 0.2;
@@ -174,4 +153,41 @@ pub fn dopri5<S: OdeSystem>(
         h *= if err == 0.0 { 5.0 } else { (0.9 * err.powf(-0.2)).clamp(0.2, 5.0) };
     }
     Ok(Solution { t: out_t, x: out_x, stats, step_sizes })
+}
+
+/// One Dormand-Prince step of size h from (t, x) with k[0] = f(t, x):
+/// fills k[1..7] (k[6] = f at the fifth-order solution, FSAL) and returns
+/// that solution and the weighted norm of the embedded error estimate.
+#[allow(clippy::too_many_arguments)]
+fn dopri5_step<S: OdeSystem>(
+    sys: &S,
+    t: f64,
+    h: f64,
+    x: &DVector<f64>,
+    k: &mut [DVector<f64>],
+    mask: &[bool],
+    tol: &Tolerances,
+    stats: &mut SolverStats,
+) -> (DVector<f64>, f64) {
+    for s in 1..7 {
+        let mut xs = x.clone();
+        for (j, a) in A[s].iter().enumerate().take(s) {
+            if *a != 0.0 {
+                xs += &k[j] * (a * h);
+            }
+        }
+        sys.rhs(t + C[s] * h, &xs, &mut k[s]);
+        stats.rhs_evaluations += 1;
+    }
+    // The 7th stage is evaluated at the 5th-order solution (FSAL).
+    let mut x1 = x.clone();
+    for (j, a) in A[6].iter().enumerate() {
+        x1 += &k[j] * (a * h);
+    }
+    let mut e = DVector::zeros(x.len());
+    for (j, ej) in E.iter().enumerate() {
+        e += &k[j] * (ej * h);
+    }
+    let err = error_norm(mask, &e, x, &x1, tol);
+    (x1, err)
 }

@@ -606,13 +606,6 @@ enum Stage {
     Two,
 }
 
-/// Solves z = c + d h f(t, z) by simplified Newton with the shared W on the
-/// implicit block, starting from the guess in `wk.z1` or `wk.z2`; the
-/// quadratures follow explicitly from the converged stage.  On success the
-/// stage's z and f(t, z) are in (`z1`, `f1`) or (`z2`, `f2`); f on the
-/// implicit block comes from the stage equation, (z - c) / (d h), which
-/// saves an evaluation (Hosea & Shampine 1996, Section 3).
-#[allow(clippy::too_many_arguments)]
 /// Where f(t_stage, x) is known from `wk.fx` = f(t, x) (see
 /// `OdeSystem::forcing_change`): `None` when it is not, else whether it is
 /// `fx` itself (false) or `fx` plus the forcing's change, left in
@@ -630,8 +623,16 @@ fn start_rates<S: OdeSystem>(sys: &S, t: f64, t_stage: f64, wk: &mut Work) -> Op
     }
 }
 
+/// Solves z = c + d h f(t, z) by simplified Newton with the shared W on the
+/// implicit block, starting from the guess in `wk.z1` or `wk.z2`; the
+/// quadratures follow explicitly from the converged stage.  On success the
+/// stage's z and f(t, z) are in (`z1`, `f1`) or (`z2`, `f2`); f on the
+/// implicit block comes from the stage equation, (z - c) / (d h), which
+/// saves an evaluation (Hosea & Shampine 1996, Section 3).
+///
 /// `start`: whether the iteration starts at the step's start x_ref, with f
-/// there as `start_rates` says.
+/// there as `start_rates` says.  Returns `None` when Newton fails, else
+/// whether the first step solved the affine stage equation exactly.
 #[allow(clippy::too_many_arguments)]
 fn stage<S: OdeSystem>(
     sys: &S,
@@ -651,7 +652,6 @@ fn stage<S: OdeSystem>(
         Stage::Two => (z2, f2),
     };
     let k = *k;
-    let n = z.len();
     let dh = D * h;
     let mut prev_norm = f64::INFINITY;
     // The Jacobian (and W) belong to the piece of the step's start; a first
@@ -708,26 +708,44 @@ fn stage<S: OdeSystem>(
                 continue;
             }
         }
-        // A product with 1 / (d h) rather than k divisions (each several
-        // times the latency of a product, on the step's critical path).
-        let inv_dh = 1.0 / dh;
-        for ((f, z), c) in f.as_mut_slice()[..k].iter_mut().zip(&z.as_slice()[..k]).zip(&c.as_slice()[..k]) {
-            *f = (z - c) * inv_dh;
-        }
-        if k < n {
-            // Counted with the RHS evaluations: it is the quadratures' part of f.
-            sys.quadrature_rates(t, z, fz);
-            stats.rhs_evaluations += 1;
-            let (f, z, c, fz) =
-                (&mut f.as_mut_slice()[k..], &mut z.as_mut_slice()[k..], &c.as_slice()[k..], &fz.as_slice()[k..]);
-            for (((f, z), c), fz) in f.iter_mut().zip(z.iter_mut()).zip(c).zip(fz) {
-                *z = c + dh * fz;
-                *f = *fz;
-            }
-        }
+        finish_stage(sys, t, dh, k, c, z, f, fz, stats);
         return Some(exact);
     }
     None
+}
+
+/// The converged stage's rates: f on the implicit block from the stage
+/// equation, (z - c) / (d h), and the quadratures (past `k`) integrated
+/// explicitly from the converged z.
+#[allow(clippy::too_many_arguments)]
+fn finish_stage<S: OdeSystem>(
+    sys: &S,
+    t: f64,
+    dh: f64,
+    k: usize,
+    c: &DVector<f64>,
+    z: &mut DVector<f64>,
+    f: &mut DVector<f64>,
+    fz: &mut DVector<f64>,
+    stats: &mut SolverStats,
+) {
+    // A product with 1 / (d h) rather than k divisions (each several
+    // times the latency of a product, on the step's critical path).
+    let inv_dh = 1.0 / dh;
+    for ((f, z), c) in f.as_mut_slice()[..k].iter_mut().zip(&z.as_slice()[..k]).zip(&c.as_slice()[..k]) {
+        *f = (z - c) * inv_dh;
+    }
+    if k < z.len() {
+        // Counted with the RHS evaluations: it is the quadratures' part of f.
+        sys.quadrature_rates(t, z, fz);
+        stats.rhs_evaluations += 1;
+        let (f, z, c, fz) =
+            (&mut f.as_mut_slice()[k..], &mut z.as_mut_slice()[k..], &c.as_slice()[k..], &fz.as_slice()[k..]);
+        for (((f, z), c), fz) in f.iter_mut().zip(z.iter_mut()).zip(c).zip(fz) {
+            *z = c + dh * fz;
+            *f = *fz;
+        }
+    }
 }
 
 #[cfg(test)]

@@ -217,100 +217,129 @@ fn clipped(x: &[f64], run: usize, sign: f64) -> Option<(f64, usize)> {
 /// An accepted hit's samples: (record, start, end).
 type Span = (usize, usize, usize);
 
+/// A force channel with its baseline removed, turned so that its pulses
+/// are positive, and the robust estimate of its noise.
+struct Force {
+    /// Force minus its median, N, with its sign as recorded.
+    centred: Vec<f64>,
+    /// `centred` times `sign`: the pulses point up.
+    p: Vec<f64>,
+    /// The polarity of the largest excursion (+1 or -1).
+    sign: f64,
+    /// 1.4826 times the median absolute value of `p`: the rms of Gaussian noise, N.
+    noise: f64,
+    /// The largest excursion's magnitude, N.
+    peak: f64,
+}
+
+/// The force channel of one record, or why no hit can be found in it.
+fn force_of(r: &Record) -> Result<Force, ModalError> {
+    let base = median(&r.force);
+    let centred: Vec<f64> = r.force.iter().map(|v| v - base).collect();
+    let big = centred.iter().copied().max_by(|a, b| a.abs().total_cmp(&b.abs())).unwrap_or(0.0);
+    if big == 0.0 {
+        return Err(ModalError::NoUsableHit(format!("{}: the force channel `{}` is constant", r.origin, r.force_name)));
+    }
+    let sign = big.signum();
+    let p: Vec<f64> = centred.iter().map(|v| v * sign).collect();
+    let mut dev: Vec<f64> = p.iter().map(|v| v.abs()).collect();
+    dev.sort_by(f64::total_cmp);
+    let noise = 1.4826 * dev[dev.len() / 2];
+    let peak = big.abs();
+    if peak < 10.0 * noise {
+        return Err(ModalError::NoUsableHit(format!(
+            "{}: no pulse stands out of the noise of `{}` (peak {peak:.3e} N, noise {noise:.3e} N rms)",
+            r.origin, r.force_name
+        )));
+    }
+    Ok(Force { centred, p, sign, noise, peak })
+}
+
+/// A pulse that starts a hit: its first sample above the threshold, the
+/// sample after it, its peak's index, and why it is rejected (if it is).
+struct Candidate {
+    start: usize,
+    end: usize,
+    peak: usize,
+    rejected: Option<String>,
+}
+
+/// The pulses that start hits: a pulse inside the double-hit window of the
+/// one before belongs to that hit.
+fn candidates(f: &Force, fs: f64, o: &ImpactOptions) -> Vec<Candidate> {
+    let p = &f.p;
+    let ps = pulses(p, (o.threshold_fraction * f.peak).max(5.0 * f.noise));
+    let window = (o.double_hit_window_s * fs).round() as usize;
+    let mut out = Vec::new();
+    let mut k = 0;
+    while k < ps.len() {
+        let (s, e, pk) = ps[k];
+        // Every later pulse inside the window, and any excursion above the
+        // double-hit fraction after this pulse has ended, is a double hit.
+        let scan_from = (e + (e - s)).min(p.len());
+        let scan_to = (s + window).min(p.len());
+        let limit = (o.double_hit_fraction * p[pk]).max(5.0 * f.noise);
+        let rejected = (scan_from..scan_to).find(|&j| p[j] > limit).map(|j| {
+            format!(
+                "double hit: a second pulse of {:.0} % of the peak {:.1} ms after the first",
+                100.0 * p[j] / p[pk],
+                (j - s) as f64 / fs * 1000.0
+            )
+        });
+        let mut next = k + 1;
+        while next < ps.len() && ps[next].0 < s + window {
+            next += 1;
+        }
+        out.push(Candidate { start: s, end: e, peak: pk, rejected });
+        k = next;
+    }
+    out
+}
+
+/// Why the samples `begin..end` of a record cannot be used: a channel
+/// clipped (the force only at its pulses' side).
+fn clipping(r: &Record, begin: usize, end: usize, sign: f64, o: &ImpactOptions) -> Option<String> {
+    if let Some((v, n)) = clipped(&r.force[begin..end], o.clip_run, sign) {
+        return Some(format!("force `{}` clipped: {n} samples in a row at {v}", r.force_name));
+    }
+    r.responses.iter().zip(&r.response_names).find_map(|(x, name)| {
+        clipped(&x[begin..end], o.clip_run, 0.0)
+            .map(|(v, n)| format!("response `{name}` clipped: {n} samples in a row at {v}"))
+    })
+}
+
 /// Finds the hits of every record and the samples each hit may use.
 fn find_hits(records: &[Record], o: &ImpactOptions) -> Result<(Vec<Hit>, Vec<Span>), ModalError> {
     let mut hits = Vec::new();
-    let mut spans = Vec::new(); // accepted: (record, start, end)
+    let mut spans = Vec::new();
     for (ri, r) in records.iter().enumerate() {
         let fs = r.sample_rate_hz;
-        let base = median(&r.force);
-        let centred: Vec<f64> = r.force.iter().map(|v| v - base).collect();
-        let big = centred.iter().copied().max_by(|a, b| a.abs().total_cmp(&b.abs())).unwrap_or(0.0);
-        if big == 0.0 {
-            return Err(ModalError::NoUsableHit(format!(
-                "{}: the force channel `{}` is constant",
-                r.origin, r.force_name
-            )));
-        }
-        let sign = big.signum();
-        let p: Vec<f64> = centred.iter().map(|v| v * sign).collect();
-        let mut dev: Vec<f64> = p.iter().map(|v| v.abs()).collect();
-        dev.sort_by(f64::total_cmp);
-        let noise = 1.4826 * dev[dev.len() / 2];
-        let peak = big.abs();
-        if peak < 10.0 * noise {
-            return Err(ModalError::NoUsableHit(format!(
-                "{}: no pulse stands out of the noise of `{}` (peak {peak:.3e} N, noise {noise:.3e} N rms)",
-                r.origin, r.force_name
-            )));
-        }
-        let thr = (o.threshold_fraction * peak).max(5.0 * noise);
-        let ps = pulses(&p, thr);
-        let window = (o.double_hit_window_s * fs).round() as usize;
-        let mut k = 0;
-        let mut starts: Vec<(usize, Option<String>, usize, usize)> = Vec::new(); // (start, rejection, end, peak)
-        while k < ps.len() {
-            let (s, e, pk) = ps[k];
-            let mut rejected = None;
-            // Every later pulse inside the window, and any excursion above the
-            // double-hit fraction after this pulse has ended, is a double hit.
-            let width = e - s;
-            let scan_from = (e + width).min(p.len());
-            let scan_to = (s + window).min(p.len());
-            let limit = (o.double_hit_fraction * p[pk]).max(5.0 * noise);
-            if let Some(j) = (scan_from..scan_to).find(|&j| p[j] > limit) {
-                rejected = Some(format!(
-                    "double hit: a second pulse of {:.0} % of the peak {:.1} ms after the first",
-                    100.0 * p[j] / p[pk],
-                    (j - s) as f64 / fs * 1000.0
-                ));
-            }
-            let mut next = k + 1;
-            while next < ps.len() && ps[next].0 < s + window {
-                next += 1;
-            }
-            starts.push((s, rejected, e, pk));
-            k = next;
-        }
+        let force = force_of(r)?;
+        let starts = candidates(&force, fs, o);
         // Each record starts a little before its pulse crosses the threshold
         // (twice the pulse's width, at least 4 samples, never before the
         // previous pulse ends) and ends where the next record starts.
         let begins: Vec<usize> = starts
             .iter()
             .enumerate()
-            .map(|(h, (s, _, e, _))| {
-                let prev_end = if h == 0 { 0 } else { starts[h - 1].2 };
-                s - (s - prev_end).min((2 * (e - s)).max(4))
+            .map(|(h, c)| {
+                let prev_end = if h == 0 { 0 } else { starts[h - 1].end };
+                c.start - (c.start - prev_end).min((2 * (c.end - c.start)).max(4))
             })
             .collect();
-        for (h, (s, rejected, e, pk)) in starts.iter().enumerate() {
-            let width = e - s;
+        for (h, c) in starts.into_iter().enumerate() {
             let begin = begins[h];
             let end = begins.get(h + 1).copied().unwrap_or(r.force.len());
-            let mut rejected = rejected.clone();
-            if rejected.is_none() {
-                let seg = |x: &[f64]| x[begin..end].to_vec();
-                if let Some((v, n)) = clipped(&seg(&r.force), o.clip_run, sign) {
-                    rejected = Some(format!("force `{}` clipped: {n} samples in a row at {v}", r.force_name));
-                }
-                for (c, x) in r.responses.iter().enumerate() {
-                    if rejected.is_none()
-                        && let Some((v, n)) = clipped(&seg(x), o.clip_run, 0.0)
-                    {
-                        rejected =
-                            Some(format!("response `{}` clipped: {n} samples in a row at {v}", r.response_names[c]));
-                    }
-                }
-            }
+            let rejected = c.rejected.or_else(|| clipping(r, begin, end, force.sign, o));
             if rejected.is_none() {
                 spans.push((ri, begin, end));
             }
             hits.push(Hit {
                 record: ri,
-                sample: *s,
-                time_s: *s as f64 / fs,
-                peak_n: centred[*pk],
-                width_s: width as f64 / fs,
+                sample: c.start,
+                time_s: c.start as f64 / fs,
+                peak_n: force.centred[c.peak],
+                width_s: (c.end - c.start) as f64 / fs,
                 rejected,
             });
         }

@@ -251,61 +251,8 @@ const MARKDOWN: &str = include_str!("../templates/REPORT.md.tera");
 /// Renders every output file: figures (SVG + CSV), tables (CSV), the two
 /// pages and `checks.json`.
 pub fn render(input: &ReportInput) -> Result<Vec<OutputFile>, ReportError> {
-    let mut files = Vec::new();
-    for s in &input.sections {
-        for f in &s.figures {
-            files.push(OutputFile { path: format!("figures/{}.svg", f.figure.name), contents: f.figure.to_svg()? });
-            files.push(OutputFile { path: format!("figures/{}.csv", f.figure.name), contents: f.figure.to_csv()? });
-            files.push(OutputFile { path: format!("figures/{}.js", f.figure.name), contents: f.figure.to_js()? });
-        }
-        for t in &s.tables {
-            files.push(OutputFile { path: format!("figures/{}.csv", t.name), contents: t.to_csv()? });
-        }
-    }
-
-    let sections: Vec<SectionView> = input
-        .sections
-        .iter()
-        .map(|s| SectionView {
-            anchor: &s.anchor,
-            title: &s.title,
-            status: &s.status,
-            paragraphs: &s.paragraphs,
-            figures: s.figures.iter().map(|f| FigView { name: &f.figure.name, caption: &f.caption }).collect(),
-            tables: s
-                .tables
-                .iter()
-                .map(|t| TableView {
-                    name: &t.name,
-                    caption: &t.caption,
-                    header: &t.header,
-                    rows: if t.shown_rows == 0 { &t.rows } else { &t.rows[..t.shown_rows.min(t.rows.len())] },
-                    total_rows: t.rows.len(),
-                })
-                .collect(),
-            checks: input
-                .checks
-                .iter()
-                .filter(|c| s.check_prefixes.iter().any(|p| c.id.starts_with(p.as_str())))
-                .map(row)
-                .collect(),
-            counts: counts(
-                &input
-                    .checks
-                    .iter()
-                    .filter(|c| s.check_prefixes.iter().any(|p| c.id.starts_with(p.as_str())))
-                    .collect::<Vec<_>>(),
-            ),
-        })
-        .collect();
-    let mut groups: Vec<FailureGroup> = Vec::new();
-    for c in input.checks.iter().filter(|c| c.verdict == Verdict::Fail) {
-        let reason = c.reason.strip_prefix("known deviation: ").unwrap_or(&c.reason);
-        match groups.iter_mut().find(|g| g.reason == reason) {
-            Some(g) => g.ids.push(&c.id),
-            None => groups.push(FailureGroup { reason, ids: vec![&c.id], known_deviation: c.known_deviation }),
-        }
-    }
+    let mut files = data_files(input)?;
+    let sections: Vec<SectionView> = input.sections.iter().map(|s| section_view(s, &input.checks)).collect();
     let all: Vec<CheckRow> = input.checks.iter().map(row).collect();
     let failing: Vec<CheckRow> = input.checks.iter().filter(|c| c.verdict == Verdict::Fail).map(row).collect();
 
@@ -316,7 +263,7 @@ pub fn render(input: &ReportInput) -> Result<Vec<OutputFile>, ReportError> {
     ctx.insert("sections", &sections);
     ctx.insert("checks", &all);
     ctx.insert("failing", &failing);
-    ctx.insert("failure_groups", &groups);
+    ctx.insert("failure_groups", &failure_groups(&input.checks));
 
     let mut tera = tera::Tera::default();
     tera.register_filter("md", md_cell);
@@ -334,6 +281,63 @@ pub fn render(input: &ReportInput) -> Result<Vec<OutputFile>, ReportError> {
     json.push('\n');
     files.push(OutputFile { path: "report/checks.json".into(), contents: json });
     Ok(files)
+}
+
+/// Every figure's SVG, CSV and interactive data, and every table's CSV.
+fn data_files(input: &ReportInput) -> Result<Vec<OutputFile>, ReportError> {
+    let mut files = Vec::new();
+    for s in &input.sections {
+        for f in &s.figures {
+            files.push(OutputFile { path: format!("figures/{}.svg", f.figure.name), contents: f.figure.to_svg()? });
+            files.push(OutputFile { path: format!("figures/{}.csv", f.figure.name), contents: f.figure.to_csv()? });
+            files.push(OutputFile { path: format!("figures/{}.js", f.figure.name), contents: f.figure.to_js()? });
+        }
+        for t in &s.tables {
+            files.push(OutputFile { path: format!("figures/{}.csv", t.name), contents: t.to_csv()? });
+        }
+    }
+    Ok(files)
+}
+
+/// What the templates show of one section: its text, figures, the rows of
+/// its tables that are shown, and the checks whose ids it claims.
+fn section_view<'a>(s: &'a Section, checks: &'a [Check]) -> SectionView<'a> {
+    let own: Vec<&Check> =
+        checks.iter().filter(|c| s.check_prefixes.iter().any(|p| c.id.starts_with(p.as_str()))).collect();
+    SectionView {
+        anchor: &s.anchor,
+        title: &s.title,
+        status: &s.status,
+        paragraphs: &s.paragraphs,
+        figures: s.figures.iter().map(|f| FigView { name: &f.figure.name, caption: &f.caption }).collect(),
+        tables: s
+            .tables
+            .iter()
+            .map(|t| TableView {
+                name: &t.name,
+                caption: &t.caption,
+                header: &t.header,
+                rows: if t.shown_rows == 0 { &t.rows } else { &t.rows[..t.shown_rows.min(t.rows.len())] },
+                total_rows: t.rows.len(),
+            })
+            .collect(),
+        checks: own.iter().map(|c| row(c)).collect(),
+        counts: counts(&own),
+    }
+}
+
+/// The failing checks grouped by their reason, in the order each reason
+/// first fails.
+fn failure_groups(checks: &[Check]) -> Vec<FailureGroup<'_>> {
+    let mut groups: Vec<FailureGroup> = Vec::new();
+    for c in checks.iter().filter(|c| c.verdict == Verdict::Fail) {
+        let reason = c.reason.strip_prefix("known deviation: ").unwrap_or(&c.reason);
+        match groups.iter_mut().find(|g| g.reason == reason) {
+            Some(g) => g.ids.push(&c.id),
+            None => groups.push(FailureGroup { reason, ids: vec![&c.id], known_deviation: c.known_deviation }),
+        }
+    }
+    groups
 }
 
 /// Tera filter: makes a value safe inside a Markdown table cell.
