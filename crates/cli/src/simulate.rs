@@ -285,6 +285,11 @@ fn histories_csv(s: &Structure, r: &Response) -> String {
     out
 }
 
+/// The histories as two figures.  On bearings the floors move with the
+/// base, whose displacement is tens of times their deformation, so the
+/// displacement figure has a second panel: each floor relative to the
+/// base, where the superstructure's sway can be read (the top floor,
+/// which sways most, drawn first so that the floors below stay visible).
 fn figures(stem: &str, s: &Structure, r: &Response) -> [Figure; 2] {
     let names = dof_names(s);
     let series = |field: &Vec<Vec<f64>>| -> Vec<Series> {
@@ -296,17 +301,34 @@ fn figures(stem: &str, s: &Structure, r: &Response) -> [Figure; 2] {
                 origin: Origin::Numerical,
                 style: Style::Line,
                 points: r.t_s.iter().zip(&field[d]).map(|(t, v)| (*t, *v)).collect(),
+                color: Some(d % 6),
                 ..Default::default()
             })
             .collect()
     };
+    let mut displacement = series(&r.u_m);
+    let mut panel_y_labels = Vec::new();
+    if s.bearing.is_some() {
+        let base = &r.u_m[0];
+        displacement.extend(names.iter().enumerate().skip(1).rev().map(|(d, n)| Series {
+            label: format!("{n} - base"),
+            origin: Origin::Numerical,
+            style: Style::Line,
+            points: r.t_s.iter().zip(r.u_m[d].iter().zip(base)).map(|(t, (u, b))| (*t, u - b)).collect(),
+            panel: 1,
+            color: Some(d % 6),
+            ..Default::default()
+        }));
+        panel_y_labels.push("u - u_base (m)".into());
+    }
     [
         Figure {
             name: format!("{stem}-displacement"),
             title: "Displacement relative to the ground".into(),
             x_label: "time (s)".into(),
             y_label: "u (m)".into(),
-            series: series(&r.u_m),
+            series: displacement,
+            panel_y_labels,
             ..Default::default()
         },
         Figure {

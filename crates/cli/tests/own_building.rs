@@ -114,6 +114,18 @@ fn a_three_storey_frame_is_simulated_and_studied_outside_the_repository() {
     let csv = std::fs::read_to_string(d.join("sim.csv")).unwrap();
     assert!(csv.starts_with("t_s,base_u_m,base_a_abs_m_s2,floor1_u_m"), "{}", &csv[..80]);
     assert!(d.join("plots/sim-displacement.svg").exists() && d.join("plots/sim-acceleration.csv").exists());
+    // The displacement plot's second panel: each floor relative to the
+    // base, whose peak is a small part of the floor's own (the bearing
+    // carries the motion).
+    let plot = std::fs::read_to_string(d.join("plots/sim-displacement.csv")).unwrap();
+    let peak_of = |label: &str| {
+        plot.lines()
+            .filter_map(|l| l.strip_prefix(&format!("{label},numerical,")))
+            .map(|rest| rest.split(',').nth(1).unwrap().parse::<f64>().unwrap().abs())
+            .fold(0.0, f64::max)
+    };
+    let (relative, absolute) = (peak_of("floor3 - base"), peak_of("floor3"));
+    assert!(relative > 0.0 && relative < 0.2 * absolute, "floor3 - base {relative}, floor3 {absolute}");
 
     let out = run(
         &d,
