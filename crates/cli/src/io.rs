@@ -33,3 +33,22 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> anyhow::Result<()> {
     std::fs::rename(&tmp, path).with_context(|| format!("cannot move {} into place", path.display()))?;
     Ok(())
 }
+
+/// The STEM of a plot prefix `DIR/STEM`: what the figures' names start with.
+pub fn figure_stem(prefix: &Path) -> String {
+    prefix.file_name().map_or_else(|| "plot".into(), |s| s.to_string_lossy().to_string())
+}
+
+/// Writes the figures beside `prefix` (`DIR/STEM`: each figure's name
+/// starts with STEM) as SVG and CSV, each file atomically.
+pub fn write_figures(prefix: &Path, figures: &[report::Figure]) -> anyhow::Result<()> {
+    let dir = prefix.parent().filter(|d| !d.as_os_str().is_empty()).map_or_else(|| PathBuf::from("."), PathBuf::from);
+    for fig in figures {
+        for (ext, body) in [("svg", fig.to_svg()?), ("csv", fig.to_csv()?)] {
+            let p = dir.join(format!("{}.{ext}", fig.name));
+            write_atomic(&p, body.as_bytes())?;
+            eprintln!("wrote {}", p.display());
+        }
+    }
+    Ok(())
+}

@@ -201,16 +201,7 @@ impl SimulateCmd {
             eprintln!("wrote {}", p.display());
         }
         if let Some(prefix) = &self.plots {
-            let stem = prefix.file_name().map_or_else(|| "simulate".into(), |s| s.to_string_lossy().to_string());
-            let dir =
-                prefix.parent().filter(|d| !d.as_os_str().is_empty()).map_or_else(|| PathBuf::from("."), PathBuf::from);
-            for fig in figures(&stem, &s, &r) {
-                for (ext, body) in [("svg", fig.to_svg()?), ("csv", fig.to_csv()?)] {
-                    let p = dir.join(format!("{}.{ext}", fig.name));
-                    io::write_atomic(&p, body.as_bytes())?;
-                    eprintln!("wrote {}", p.display());
-                }
-            }
+            io::write_figures(prefix, &figures(&io::figure_stem(prefix), &s, &r))?;
         }
         Ok(())
     }

@@ -10,6 +10,8 @@ use bearing::BearingParams;
 use params::study::{ShearReading, StudyReadings, UbDivisor};
 use study::{Design, parametric, response_names};
 
+use report::{Figure, Origin, Series, Style};
+
 use crate::io;
 use crate::setup::{Setup, read_record};
 
@@ -51,6 +53,11 @@ pub struct StudyCmd {
     /// Write the table as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// Write PREFIX-ratios.svg/.csv: each floor's acceleration ratio and
+    /// each storey's shear ratio over the height, one line per record and
+    /// design.
+    #[arg(long)]
+    pub plots: Option<PathBuf>,
 }
 
 /// A kebab-case reading name as its enum, naming the option on error.
@@ -115,6 +122,9 @@ impl StudyCmd {
             io::write_atomic(p, (serde_json::to_string_pretty(&rows)? + "\n").as_bytes())?;
             eprintln!("wrote {}", p.display());
         }
+        if let Some(prefix) = &self.plots {
+            io::write_figures(prefix, &[ratio_profiles(&io::figure_stem(prefix), setup.building.storeys(), &rows)])?;
+        }
         Ok(())
     }
 
@@ -146,6 +156,45 @@ impl StudyCmd {
             csv.push('\n');
         }
         csv
+    }
+}
+
+/// The ratios over the height: each floor's peak absolute acceleration
+/// (top panel) and each storey's peak shear (bottom panel), isolated over
+/// fixed base, against the floor or storey number; one line per record and
+/// design, the same colour in both panels.  A ratio below 1 is a reduction.
+pub fn ratio_profiles(stem: &str, storeys: usize, rows: &[study::StudyRow]) -> Figure {
+    let profile = |row: &study::StudyRow, kind: &str| -> Vec<(f64, f64)> {
+        (1..=storeys)
+            .filter_map(|l| {
+                let name = format!("{kind}{l}");
+                row.ratios.iter().find(|(n, _)| *n == name).map(|(_, v)| (l as f64, *v))
+            })
+            .collect()
+    };
+    let mut series = Vec::new();
+    for (i, row) in rows.iter().enumerate() {
+        for (panel, kind) in [(0, "acc"), (1, "shear")] {
+            series.push(Series {
+                // One legend entry per line: the bottom panel's shares the top's colour.
+                label: if panel == 0 { format!("{}, {}", row.record, row.design) } else { String::new() },
+                origin: Origin::Numerical,
+                style: Style::LineWithMarkers,
+                points: profile(row, kind),
+                panel,
+                color: Some(i % 6),
+                ..Default::default()
+            });
+        }
+    }
+    Figure {
+        name: format!("{stem}-ratios"),
+        title: "Peak response on bearings over fixed base, by floor and storey".into(),
+        x_label: "floor (acceleration) or storey (shear), 1 = lowest".into(),
+        y_label: "a_iso / a_fixed".into(),
+        panel_y_labels: vec!["V_iso / V_fixed".into()],
+        series,
+        ..Default::default()
     }
 }
 

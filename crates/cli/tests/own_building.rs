@@ -121,7 +121,7 @@ fn a_three_storey_frame_is_simulated_and_studied_outside_the_repository() {
     let peak_of = |label: &str| {
         plot.lines()
             .filter_map(|l| l.strip_prefix(&format!("{label},numerical,")))
-            .map(|rest| rest.split(',').nth(1).unwrap().parse::<f64>().unwrap().abs())
+            .map(|rest| rest.rsplit(',').next().unwrap().parse::<f64>().unwrap().abs())
             .fold(0.0, f64::max)
     };
     let (relative, absolute) = (peak_of("floor3 - base"), peak_of("floor3"));
@@ -147,9 +147,17 @@ fn a_three_storey_frame_is_simulated_and_studied_outside_the_repository() {
             "study.csv",
             "--json",
             "study.json",
+            "--plots",
+            "plots/study",
         ],
     );
     assert!(out.contains("shear3") && !out.contains("shear4"), "{out}");
+    // The ratio profiles: four lines (two records x two slopes) of three
+    // floors in the acceleration panel, and as many in the shear panel.
+    let plot = std::fs::read_to_string(d.join("plots/study-ratios.csv")).unwrap();
+    let in_panel = |p: &str| plot.lines().filter(|l| l.contains(&format!(",numerical,{p},"))).count();
+    assert_eq!((in_panel("a_iso / a_fixed"), in_panel("V_iso / V_fixed")), (12, 12), "{plot}");
+    assert!(d.join("plots/study-ratios.svg").exists());
     let rows = json(&d.join("study.json"));
     assert!(all_finite(&rows));
     assert_eq!(rows.as_array().unwrap().len(), 4, "two records x two slopes");

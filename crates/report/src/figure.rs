@@ -415,11 +415,22 @@ impl Figure {
     }
 
     /// The plotted data in long form: `series,origin,x,y`, with the axis
-    /// labels (and their units) in a header comment-free first row.
+    /// labels (and their units) in a header comment-free first row.  A
+    /// figure of stacked panels has a `panel` column after `origin`, the
+    /// quantity (and unit) of the panel each point is drawn in, since its
+    /// panels' y values are different quantities.
     pub fn to_csv(&self) -> Result<String, ReportError> {
         let mut w = csv::Writer::from_writer(Vec::new());
         let map = |e: csv::Error| ReportError::Csv { figure: self.name.clone(), message: e.to_string() };
-        w.write_record(["series", "origin", &self.x_label, &self.y_label]).map_err(map)?;
+        let panels = !self.panel_y_labels.is_empty();
+        let panel_label = |p: usize| {
+            if p == 0 { self.y_label.as_str() } else { self.panel_y_labels.get(p - 1).map_or("", |l| l.as_str()) }
+        };
+        if panels {
+            w.write_record(["series", "origin", "panel", &self.x_label, "y (the panel's quantity)"]).map_err(map)?;
+        } else {
+            w.write_record(["series", "origin", &self.x_label, &self.y_label]).map_err(map)?;
+        }
         for s in &self.series {
             let origin = match s.origin {
                 Origin::Numerical => "numerical",
@@ -427,7 +438,12 @@ impl Figure {
                 Origin::Measured => "measured",
             };
             for (x, y) in &s.points {
-                w.write_record([s.label.as_str(), origin, &format!("{x:.9e}"), &format!("{y:.9e}")]).map_err(map)?;
+                let (x, y) = (format!("{x:.9e}"), format!("{y:.9e}"));
+                if panels {
+                    w.write_record([s.label.as_str(), origin, panel_label(s.panel), &x, &y]).map_err(map)?;
+                } else {
+                    w.write_record([s.label.as_str(), origin, &x, &y]).map_err(map)?;
+                }
             }
         }
         let bytes =
@@ -470,6 +486,29 @@ impl Table {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_stacked_figure_names_each_points_panel_in_its_csv() {
+        let series =
+            |label: &str, panel| Series { label: label.into(), points: vec![(1.0, 2.0)], panel, ..Default::default() };
+        let mut fig = Figure {
+            name: "f".into(),
+            x_label: "t (s)".into(),
+            y_label: "a (g)".into(),
+            panel_y_labels: vec!["d (m)".into()],
+            series: vec![series("top", 0), series("bottom", 1)],
+            ..Default::default()
+        };
+        let csv = fig.to_csv().unwrap();
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines[0], "series,origin,panel,t (s),y (the panel's quantity)");
+        assert_eq!(lines[1], "top,numerical,a (g),1.000000000e0,2.000000000e0");
+        assert_eq!(lines[2], "bottom,numerical,d (m),1.000000000e0,2.000000000e0");
+        // One panel: no panel column, the y label heads the values.
+        fig.panel_y_labels.clear();
+        fig.series.truncate(1);
+        assert_eq!(fig.to_csv().unwrap(), "series,origin,t (s),a (g)\ntop,numerical,1.000000000e0,2.000000000e0\n");
+    }
 
     #[test]
     fn tick_labels_are_short() {
