@@ -8,7 +8,7 @@ use params::bearing::{BearingReadings, CharacterisationMass, FovAcceleration, si
 use params::building::kebab;
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_plain, fmt_sig};
 
-use super::common::{StageOutput, published, reproduced, sample_times, stats_row, stats_table};
+use super::common::{StageOutput, measured_and_numerical, published, reproduced, sample_times, stats_row, stats_table};
 use crate::Inputs;
 
 const CODE: &str = "crates/pipeline/src/stages/bearing.rs";
@@ -366,22 +366,7 @@ fn fig09_figures(bf: &params::BearingFile, m9: Vec<(f64, f64)>, a9: Vec<(f64, f6
             ),
             x_label: "time (s)".into(),
             y_label: "acceleration (g)".into(),
-            series: vec![
-                Series {
-                    label: "bearing".into(),
-                    origin: Origin::EmulatedMeasurement,
-                    style: Style::Line,
-                    points: m9,
-                    ..Default::default()
-                },
-                Series {
-                    label: "bearing, numerical".into(),
-                    origin: Origin::Numerical,
-                    style: Style::Dashed,
-                    points: a9,
-                    ..Default::default()
-                },
-            ],
+            series: measured_and_numerical("bearing", m9, "bearing, numerical", a9, 0),
             ..Default::default()
         },
         caption: "Fig. 9: acceleration of the bearing in free vibration, measured (EMULATED recording) and numerical."

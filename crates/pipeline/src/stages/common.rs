@@ -116,3 +116,34 @@ pub fn energy_flags(runs: &[(&str, &dynamics::Response)]) -> Vec<String> {
         )]
     }
 }
+
+/// A recorded (EMULATED) series, a solid line, and our model's of the same
+/// quantity, dashed, in `panel`: the pair of every figure that sets a
+/// measurement against the model.
+pub fn measured_and_numerical(
+    measured_label: impl Into<String>,
+    measured: Vec<(f64, f64)>,
+    numerical_label: impl Into<String>,
+    numerical: Vec<(f64, f64)>,
+    panel: usize,
+) -> Vec<report::Series> {
+    use report::{Origin, Series, Style};
+    vec![
+        Series {
+            label: measured_label.into(),
+            origin: Origin::EmulatedMeasurement,
+            style: Style::Line,
+            points: measured,
+            panel,
+            ..Default::default()
+        },
+        Series {
+            label: numerical_label.into(),
+            origin: Origin::Numerical,
+            style: Style::Dashed,
+            points: numerical,
+            panel,
+            ..Default::default()
+        },
+    ]
+}

@@ -8,7 +8,7 @@ use recording::Recording;
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_plain, fmt_sig};
 use signal::{WelchOptions, correlation, identify_decay, mac, mean_std, welch_frf};
 
-use super::common::{StageOutput, published, reproduced};
+use super::common::{StageOutput, measured_and_numerical, published, reproduced};
 use crate::Inputs;
 
 const CODE: &str = "crates/pipeline/src/stages/identify.rs (signal::identify_decay over impacts)";
@@ -242,22 +242,7 @@ fn fig04(
                 title: "Fig. 4: FRF of the fourth floor, force on the first floor".into(),
                 x_label: "frequency (Hz)".into(),
                 y_label: "|H| (dB re 1 (m/s^2)/N)".into(),
-                series: vec![
-                    Series {
-                        label: "H1 measured".into(),
-                        origin: Origin::EmulatedMeasurement,
-                        style: Style::Line,
-                        points: measured.clone(),
-                        ..Default::default()
-                    },
-                    Series {
-                        label: "numerical".into(),
-                        origin: Origin::Numerical,
-                        style: Style::Dashed,
-                        points: numerical.clone(),
-                        ..Default::default()
-                    },
-                ],
+                series: measured_and_numerical("H1 measured", measured.clone(), "numerical", numerical.clone(), 0),
                 ..Default::default()
             },
             caption: "Fig. 4: FRF of the fourth floor, measured (EMULATED recording) against numerical.".into(),
@@ -462,22 +447,13 @@ fn fig05(
                 title: "Fig. 5: second-storey acceleration, random base excitation".into(),
                 x_label: "time (s)".into(),
                 y_label: "absolute acceleration (m/s^2)".into(),
-                series: vec![
-                    Series {
-                        label: "floor 2 measured".into(),
-                        origin: Origin::EmulatedMeasurement,
-                        style: Style::Line,
-                        points: window(meas2),
-                        ..Default::default()
-                    },
-                    Series {
-                        label: "floor 2 numerical".into(),
-                        origin: Origin::Numerical,
-                        style: Style::Dashed,
-                        points: window(&num2),
-                        ..Default::default()
-                    },
-                ],
+                series: measured_and_numerical(
+                    "floor 2 measured",
+                    window(meas2),
+                    "floor 2 numerical",
+                    window(&num2),
+                    0,
+                ),
                 ..Default::default()
             },
             caption: format!(
@@ -756,34 +732,26 @@ fn both_models_figures(
     let asm = r.spec.assemble(BaseCondition::Fixed)?;
     let modes = frame::lateral_modes(&asm, &frame::solve(&asm)?, r.spec.storeys());
     let freqs: Vec<f64> = cmp.frf_measured.iter().map(|p| p.0).collect();
-    let frf = Figure {
+    let mut frf = Figure {
         name: "updating-fig04-both-models".into(),
         title: "Fig. 4 with both models: FRF of the fourth floor".into(),
         x_label: "frequency (Hz)".into(),
         y_label: "|H| (dB re 1 (m/s^2)/N)".into(),
-        series: vec![
-            Series {
-                label: "H1 measured".into(),
-                origin: Origin::EmulatedMeasurement,
-                style: Style::Line,
-                points: cmp.frf_measured.clone(),
-                ..Default::default()
-            },
-            Series {
-                label: format!("paper's model (rms frequency residual {:.2} %)", 100.0 * r.initial_rms),
-                style: Style::Dashed,
-                points: cmp.frf_paper.clone(),
-                ..Default::default()
-            },
-            Series {
-                label: format!("updated model ({:.2} %)", 100.0 * r.updated_rms),
-                style: Style::Dashed,
-                points: accelerance_db(&modes, ray, &freqs),
-                ..Default::default()
-            },
-        ],
+        series: measured_and_numerical(
+            "H1 measured",
+            cmp.frf_measured.clone(),
+            format!("paper's model (rms frequency residual {:.2} %)", 100.0 * r.initial_rms),
+            cmp.frf_paper.clone(),
+            0,
+        ),
         ..Default::default()
     };
+    frf.series.push(Series {
+        label: format!("updated model ({:.2} %)", 100.0 * r.updated_rms),
+        style: Style::Dashed,
+        points: accelerance_db(&modes, ray, &freqs),
+        ..Default::default()
+    });
     let (t0, t1) = cmp.window_s;
     let window = |v: &[f64]| -> Vec<(f64, f64)> {
         v.iter().enumerate().map(|(i, a)| (i as f64 * cmp.dt_s, *a)).filter(|(t, _)| *t >= t0 && *t <= t1).collect()

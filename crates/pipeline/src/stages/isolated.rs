@@ -14,7 +14,7 @@ use params::building::kebab;
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_plain, fmt_sig};
 
 use super::bearing::tolerances;
-use super::common::{StageOutput, published, sample_times, stats_row, stats_table};
+use super::common::{StageOutput, measured_and_numerical, published, sample_times, stats_row, stats_table};
 use crate::Inputs;
 
 /// The building on bearings under `readings`, in the given discretisation.
@@ -348,22 +348,13 @@ fn fig11_series(ctx: &Ctx, meas: &[Vec<f64>], r: &Response) -> Vec<Series> {
         let label = if dof == 0 { "base".to_string() } else { format!("floor {dof}") };
         let measured: Vec<(f64, f64)> = t11.iter().zip(&meas[dof]).map(|(t, a)| (*t, a / G)).collect();
         let numerical: Vec<(f64, f64)> = r.t_s.iter().zip(r.a_abs_of(dof)).map(|(t, a)| (*t, a / G)).collect();
-        v.push(Series {
-            label: label.clone(),
-            origin: Origin::EmulatedMeasurement,
-            style: Style::Line,
-            points: measured.clone(),
+        v.extend(measured_and_numerical(
+            label.clone(),
+            measured.clone(),
+            format!("{label}, numerical"),
+            numerical.clone(),
             panel,
-            ..Default::default()
-        });
-        v.push(Series {
-            label: format!("{label}, numerical"),
-            origin: Origin::Numerical,
-            style: Style::Dashed,
-            points: numerical.clone(),
-            panel,
-            ..Default::default()
-        });
+        ));
         v.push(difference(&format!("{label}, measured - numerical"), &measured, &numerical, 2));
     }
     v
@@ -537,22 +528,15 @@ fn fig12(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
     }];
     let rr = inputs.recording("isolated-random.mcap")?;
     let top = rr.channel_in(&format!("floor{}_accel", n - 1), "m/s^2", "data/lab/isolated-random.mcap")?;
-    s12.push(Series {
-        label: format!("floor {}", n - 1),
-        origin: Origin::EmulatedMeasurement,
-        style: Style::Line,
-        points: top.samples.iter().enumerate().map(|(i, a)| (i as f64 / rr.meta.sample_rate_hz, a / G)).collect(),
-        panel: 1,
-        ..Default::default()
-    });
-    s12.push(Series {
-        label: format!("floor {}, numerical", n - 1),
-        origin: Origin::Numerical,
-        style: Style::Dashed,
-        points: rnd.t_s.iter().zip(rnd.a_abs_of(n - 1)).map(|(t, a)| (*t, a / G)).collect(),
-        panel: 1,
-        ..Default::default()
-    });
+    let measured = top.samples.iter().enumerate().map(|(i, a)| (i as f64 / rr.meta.sample_rate_hz, a / G)).collect();
+    let numerical = rnd.t_s.iter().zip(rnd.a_abs_of(n - 1)).map(|(t, a)| (*t, a / G)).collect();
+    s12.extend(measured_and_numerical(
+        format!("floor {}", n - 1),
+        measured,
+        format!("floor {}, numerical", n - 1),
+        numerical,
+        1,
+    ));
     let corr12 = signal::correlation(&top.samples, rnd.a_abs_of(n - 1));
     // Why: the same run at the tolerances the emulator integrated with
     // (rtol 1e-8, atol 1e-11), and the correlation of each half of the record.
