@@ -57,8 +57,11 @@ pub struct FrameParams {
 pub struct DampingParams {
     /// Measured damping ratio of each mode (% in the file).
     pub zeta_exp: Quantity<Vec<f64>>,
-    /// Measured frequency of each mode.
-    pub f_exp: Quantity<Vec<f64>>,
+    /// Measured frequency of each mode; needed only when the Rayleigh
+    /// matrix is anchored at the measured frequencies
+    /// (`readings.rayleigh.at_measured_frequencies = true`).
+    #[serde(default)]
+    pub f_exp: Option<Quantity<Vec<f64>>>,
 }
 
 /// The mass of the fourth floor, which the paper does not print.
@@ -89,6 +92,40 @@ pub enum DensityReading {
     /// A specific weight in N/m^3 (the text says "specific weight"):
     /// mass per length = rho A / g.
     SpecificWeightNPerM3,
+}
+
+impl DensityReading {
+    /// The SI unit of the density under this reading.
+    pub fn si_unit(self) -> &'static str {
+        match self {
+            DensityReading::VolumetricKgPerM3 => "kg/m^3",
+            DensityReading::LinearKgPerM => "kg/m",
+            DensityReading::SpecificWeightNPerM3 => "N/m^3",
+        }
+    }
+
+    /// The density in this reading's SI unit.  A file that writes a unit of
+    /// the reading's kind is converted (`g/cm^3` under the volumetric
+    /// reading, `kN/m^3` under the specific weight); one that writes the
+    /// paper's printed `kg/m` has its number taken in the reading's unit,
+    /// which is the ambiguity the readings resolve.
+    pub fn density_si(self, q: &Quantity) -> Result<f64, ParamError> {
+        const FIELD: &str = "frame.density";
+        match q.si_positive(FIELD, self.si_unit()) {
+            // The number as printed ("rho = 1800 Kg/m"), in the reading's unit.
+            Err(ParamError::WrongUnit { .. }) if q.unit == "kg/m" => q.si_positive(FIELD, "kg/m"),
+            Err(ParamError::WrongUnit { unit, .. }) => Err(ParamError::WrongUnit {
+                field: FIELD.into(),
+                unit,
+                expected: format!(
+                    "a unit of {} under readings.density = \"{}\" (or the paper's printed kg/m)",
+                    self.si_unit(),
+                    kebab(&self)
+                ),
+            }),
+            other => other,
+        }
+    }
 }
 
 /// Whether the printed I and A describe one column or the four together.
@@ -207,7 +244,7 @@ impl BuildingFile {
         f.elasticity_modulus.si_positive("frame.elasticity_modulus", "Pa")?;
         f.moment_of_inertia.si_positive("frame.moment_of_inertia", "m^4")?;
         f.area.si_positive("frame.area", "m^2")?;
-        f.density.si_positive("frame.density", "kg/m")?;
+        self.readings.density.density_si(&f.density)?;
         f.k_beta.si_positive("frame.k_beta", "N m/rad")?;
         f.column_count.si_positive("frame.column_count", "1")?;
         // Bounded before the dense matrices are sized from it: 64 elements a
@@ -221,9 +258,15 @@ impl BuildingFile {
             });
         }
         let z = self.damping.zeta_exp.si_positive("damping.zeta_exp", "1")?;
-        let fe = self.damping.f_exp.si_positive("damping.f_exp", "Hz")?;
+        let measured = match &self.damping.f_exp {
+            Some(q) => q.si_positive("damping.f_exp", "Hz")?.len(),
+            None => usize::MAX,
+        };
+        if self.readings.rayleigh.at_measured_frequencies {
+            self.measured_frequencies_hz()?;
+        }
         for (i, mode) in self.readings.rayleigh.modes.iter().enumerate() {
-            if *mode == 0 || *mode > z.len().min(fe.len()) {
+            if *mode == 0 || *mode > z.len().min(measured) {
                 return Err(ParamError::Invalid {
                     field: format!("readings.rayleigh.modes[{i}]"),
                     reason: format!("mode {mode} has no measured damping ratio (1..={})", z.len()),
@@ -271,7 +314,7 @@ impl BuildingFile {
             SectionReading::PerColumn => columns,
         };
         let a = f.area.si_positive("frame.area", "m^2")? * scale;
-        let rho = f.density.value;
+        let rho = readings.density.density_si(&f.density)?;
         let mass_per_length = match readings.density {
             DensityReading::VolumetricKgPerM3 => rho * a,
             DensityReading::LinearKgPerM => rho * scale,
@@ -306,11 +349,15 @@ impl BuildingFile {
     /// modes, at the measured frequencies or at `model_omegas_rad_s`.
     pub fn rayleigh(&self, reading: &RayleighReading, model_omegas_rad_s: &[f64]) -> Result<Rayleigh, ParamError> {
         let z = self.damping.zeta_exp.si_positive("damping.zeta_exp", "1")?;
-        let fe = self.damping.f_exp.si_positive("damping.f_exp", "Hz")?;
         let [i, j] = reading.modes.map(|m| m - 1);
         let omega = |k: usize| -> Result<f64, ParamError> {
             if reading.at_measured_frequencies {
-                Ok(2.0 * std::f64::consts::PI * fe[k])
+                let fe = self.measured_frequencies_hz()?;
+                let f = fe.get(k).ok_or_else(|| ParamError::Invalid {
+                    field: "damping.f_exp".into(),
+                    reason: format!("no measured frequency of mode {}", k + 1),
+                })?;
+                Ok(2.0 * std::f64::consts::PI * f)
             } else {
                 model_omegas_rad_s.get(k).copied().ok_or_else(|| ParamError::Invalid {
                     field: "readings.rayleigh.modes".into(),
@@ -320,6 +367,20 @@ impl BuildingFile {
         };
         Rayleigh::from_anchors(omega(i)?, z[i], omega(j)?, z[j])
             .map_err(|e| ParamError::Invalid { field: "readings.rayleigh".into(), reason: e.to_string() })
+    }
+}
+
+impl BuildingFile {
+    /// The measured frequencies, Hz, or an error saying that the Rayleigh
+    /// reading anchored at them needs them.
+    fn measured_frequencies_hz(&self) -> Result<Vec<f64>, ParamError> {
+        match &self.damping.f_exp {
+            Some(q) => q.si_positive("damping.f_exp", "Hz"),
+            None => Err(ParamError::Invalid {
+                field: "damping.f_exp".into(),
+                reason: "readings.rayleigh.at_measured_frequencies = true anchors the damping at the measured frequencies: give them (or set it false to anchor at the model's own)".into(),
+            }),
+        }
     }
 }
 
