@@ -2,6 +2,8 @@
 //! `roller-isolation` binary is a module here, so that `cargo xtask`
 //! (the reproduction's automation) calls the same code as an engineer.
 //!
+//! - [`init`]: a frame file and a bearing file to start from (the paper's,
+//!   for any number of storeys);
 //! - [`identify`]: modal identification of measurements (impact, random,
 //!   swept or measured FRFs), over the `modal` crate;
 //! - [`simulate`]: a frame of any number of storeys on roller bearings (or
@@ -19,6 +21,7 @@
 #![warn(missing_docs)]
 
 pub mod identify;
+pub mod init;
 pub mod io;
 pub mod propagate;
 pub mod setup;

@@ -3,6 +3,7 @@
 //! subcommand is a module of the `roller_cli` library.
 
 use clap::{Parser, Subcommand};
+use roller_cli::init::InitCmd;
 use roller_cli::propagate::{MergeCmd, PropagateCmd};
 use roller_cli::{identify::IdentifyCmd, simulate::SimulateCmd, study::StudyCmd, update::UpdateCmd};
 
@@ -15,6 +16,10 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Write frame.toml and bearing.toml to start from: the paper's frame
+    /// (or its storey repeated, `--storeys N`) and bearing, each field
+    /// explained.
+    Init(InitCmd),
     /// Identify modal parameters from measurements: time series with a force
     /// channel (MCAP, or CSV `time_s,<channel> [unit],...`; impact, random,
     /// burst or swept excitation) or measured FRFs (CSV
@@ -37,6 +42,7 @@ enum Command {
 
 fn main() -> std::process::ExitCode {
     let result = match Cli::parse().command {
+        Command::Init(c) => c.run(),
         Command::Identify(c) => c.run(),
         Command::Simulate(c) => c.run(),
         Command::Study(c) => c.run(),

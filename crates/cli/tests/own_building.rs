@@ -434,3 +434,55 @@ fn propagate_shards_and_merges_on_a_two_storey_frame() {
     assert!(e.contains("parameter[1] (mu_r)") && e.contains("physical range"), "{e}");
     assert!(!d.join("x.json").exists(), "no output after an error");
 }
+
+/// A user with nothing but the tool: `init` writes a 5-storey frame and a
+/// bearing, which `simulate` and `study` run as written; `init` does not
+/// overwrite them unasked.
+#[test]
+fn init_writes_files_that_simulate_and_study_run() {
+    let d = scratch("init");
+    std::fs::write(d.join("loma.AT2"), LOMA).unwrap();
+    run(&d, &["init", "--storeys", "5", "--dir", "mine"]);
+    let out = run(
+        &d,
+        &[
+            "simulate",
+            "--building",
+            "mine/frame.toml",
+            "--bearing",
+            "mine/bearing.toml",
+            "--free",
+            "0.02",
+            "--duration-s",
+            "2",
+        ],
+    );
+    assert!(out.starts_with("5 storeys"), "{out}");
+    let out = run(
+        &d,
+        &[
+            "study",
+            "--building",
+            "mine/frame.toml",
+            "--bearing",
+            "mine/bearing.toml",
+            "--record",
+            "loma.AT2",
+            "--json",
+            "s.json",
+        ],
+    );
+    assert!(out.contains("shear5"), "{out}");
+    assert!(all_finite(&json(&d.join("s.json"))));
+
+    let again = Command::new(env!("CARGO_BIN_EXE_roller-isolation"))
+        .args(["init", "--dir", "mine"])
+        .current_dir(&d)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&again.stderr);
+    assert!(!again.status.success() && err.contains("frame.toml exists") && err.contains("--force"), "{err}");
+    assert!(std::fs::read_to_string(d.join("mine/frame.toml")).unwrap().contains("5 storeys"));
+    run(&d, &["init", "--dir", "mine", "--force"]);
+    assert!(std::fs::read_to_string(d.join("mine/frame.toml")).unwrap().contains("the paper's frame (Section 3.2)"));
+}

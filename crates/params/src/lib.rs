@@ -11,6 +11,7 @@ pub mod building;
 pub mod lab;
 pub mod quantity;
 pub mod study;
+pub mod template;
 
 pub use bearing::BearingFile;
 pub use building::{BuildingFile, Readings};

@@ -1,0 +1,206 @@
+//! Starting files for someone's own building: a frame and a bearing in the
+//! layout of `data/building.toml` and `data/bearing.toml`, filled with the
+//! paper's laboratory frame and bearing, with every field explained for a
+//! reader who has not read the paper.  `roller-isolation init` writes them.
+//!
+//! The four-storey frame is the paper's frame exactly (the test below checks
+//! that it builds the model of `data/building.toml`); another number of
+//! storeys repeats its storey and floor.
+
+use crate::ParamError;
+
+/// The paper's storey heights h1..h4, m (Section 3.2).
+const PAPER_HEIGHTS_M: [f64; 4] = [0.1923, 0.1946, 0.1949, 0.1942];
+/// The paper's floor masses m1..m3, kg (Section 3.2), and m4 = m1, the
+/// reading of the unprinted top mass that scores best on Table 1.
+const PAPER_MASSES_KG: [f64; 4] = [1.023, 1.5217, 1.5213, 1.023];
+
+/// A frame file for a frame of `storeys` storeys (1 to 200).  Four storeys
+/// give the paper's frame; others repeat its mean storey (0.194 m) and its
+/// floors (a bare 1.023 kg plate at the first floor and the top, 1.52 kg
+/// plates with an added mass between).
+pub fn building_toml(storeys: usize) -> Result<String, ParamError> {
+    if !(1..=200).contains(&storeys) {
+        return Err(ParamError::Invalid {
+            field: "storeys".into(),
+            reason: format!("{storeys}: a frame file is written for 1 to 200 storeys"),
+        });
+    }
+    let (heights, masses, source): (Vec<f64>, Vec<f64>, String) = if storeys == 4 {
+        (PAPER_HEIGHTS_M.to_vec(), PAPER_MASSES_KG.to_vec(), "the paper's frame (Section 3.2)".into())
+    } else {
+        let masses = (0..storeys).map(|l| if l == 0 || l + 1 == storeys { PAPER_MASSES_KG[0] } else { 1.52 }).collect();
+        (vec![0.194; storeys], masses, format!("template: the paper's storey, repeated for {storeys} storeys"))
+    };
+    let list = |v: &[f64]| v.iter().map(|x| format!("{x}")).collect::<Vec<_>>().join(", ");
+    Ok(format!(
+        r#"# Your frame, in the layout of data/building.toml.  Written by
+# `roller-isolation init` with the paper's laboratory frame: replace the
+# values with yours.  Every quantity is {{ value, unit, source }}; units are
+# converted and checked (m, mm, cm; kg, g, t; Pa, MPa, GPa; m^4, mm^4;
+# m^2, mm^2; kg/m^3, t/m^3, g/cm^3; N m/rad, kN m/rad; Hz; %).
+
+[frame]
+# One height per storey, bottom first: the number of storeys is their count.
+storey_heights = {{ value = [{heights}], unit = "m", source = "{source}" }}
+# One lumped mass per floor, bottom first, the top floor included
+# (readings.top_mass = "given").
+floor_masses = {{ value = [{masses}], unit = "kg", source = "{source}" }}
+# The base plate: it moves only when the building stands on bearings.
+base_mass = {{ value = 2.2, unit = "kg", source = "the paper's base plate (Section 3.2)" }}
+# The columns of a storey together (readings.section = "total-of-columns"):
+# Young's modulus, the sum of the columns' second moments of area about
+# the axis of sway, the sum of their cross-section areas.
+elasticity_modulus = {{ value = 65.4, unit = "GPa", source = "the paper's adjusted E (Section 3.2)" }}
+moment_of_inertia = {{ value = 19.74e-11, unit = "m^4", source = "the paper's four columns (Section 3.2)" }}
+area = {{ value = 2.54e-4, unit = "m^2", source = "the paper's four columns (Section 3.2)" }}
+# The columns' material density; with the area it gives their mass per
+# length, lumped at the floors (readings.column_mass).
+density = {{ value = 1800.0, unit = "kg/m^3", source = "the paper's columns (Section 3.2)" }}
+# A rotational spring at every level from the columns to the ground: the
+# floors' restraint of the columns' rotation (a large value: rigid floors).
+k_beta = {{ value = 7.5e4, unit = "N m/rad", source = "the paper's frame (Section 3.2)" }}
+column_count = {{ value = 4.0, unit = "1", source = "the paper's frame (Section 3.1)" }}
+# Beam elements per storey (a discretisation choice: 4 converges the
+# paper's frequencies to 0.01 %).
+elements_per_storey = 4
+
+[damping]
+# Measured damping ratios of the first sway modes; the Rayleigh matrix
+# C = alpha M + beta K matches two of them (readings.rayleigh.modes) at the
+# model's own frequencies.  To anchor at measured frequencies instead, add
+# f_exp = {{ value = [f1, f2, ...], unit = "Hz", source = "..." }} and set
+# readings.rayleigh.at_measured_frequencies = true.
+zeta_exp = {{ value = [0.59, 0.52], unit = "%", source = "the paper's modes 1 and 2 (Table 1)" }}
+
+[readings]
+# How the numbers above are read.  Keep these for a frame described as
+# above; data/building.toml holds the readings of the paper's printed
+# values, which the report scores.
+top_mass = "given"
+density = "volumetric-kg-per-m3"
+section = "total-of-columns"
+k_beta = "grounded-per-level"
+column_mass = "lumped"
+rayleigh = {{ modes = [1, 2], at_measured_frequencies = false }}
+"#,
+        heights = list(&heights),
+        masses = list(&masses),
+    ))
+}
+
+/// A bearing file: the paper's roller bearing under its building
+/// (Section 5.1), with the solver's tolerances.
+pub const BEARING_TOML: &str = r#"# Your roller bearings, in the layout of data/bearing.toml.  Written by
+# `roller-isolation init` with the paper's bearing: replace the values with
+# yours.  `simulate` and `study` read [isolated], [bearing] capacity,
+# [solver] and [readings].
+
+[isolated]
+# The bearings under the building.
+theta = { value = 5.0, unit = "deg", source = "the paper's bearing: slope of the rolling surfaces (Section 5.1)" }
+mu_r = { value = 0.0054, unit = "1", source = "the paper's bearing: rolling friction coefficient (Section 5.1)" }
+d = { value = 1.20, unit = "mm", source = "the paper's bearing: pre-slip displacement of the friction law, Eq. (5)" }
+# Used by the reproduction's tests of the building on bearings only.
+u0 = { value = 0.025, unit = "m", source = "the paper's pull test (Section 5.1)" }
+fv_duration = { value = 8.0, unit = "s", source = "the paper's pull test" }
+random_band_max = { value = 6.0, unit = "Hz", source = "the paper's random test (Section 5.1)" }
+random_rms = { value = 0.05, unit = "g0", source = "the paper's random test" }
+random_duration = { value = 20.0, unit = "s", source = "the paper's random test" }
+random_seed = { value = 20140101.0, unit = "1", source = "the paper's random test" }
+
+[bearing]
+# The displacement the bearing allows: a run beyond it is flagged.
+capacity = { value = 70.0, unit = "mm", source = "the paper's bearing (Section 4.1)" }
+# The bearing tested alone (the reproduction's Figs. 8-10 only).
+theta = { value = 5.0, unit = "deg", source = "the paper's bearing (Section 4.1)" }
+d = { value = 1.20, unit = "mm", source = "the paper's bearing (Section 4.1)" }
+roller_mass = { value = 84.67, unit = "g", source = "the paper's rollers (Section 4.1)" }
+
+[characterisation]
+# The laboratory tests of one bearing (the paper's Figs. 8-10): not read by
+# `simulate` or `study`; keep them as they are.
+equivalent_mass = { value = 7.58, unit = "kg", source = "Section 4.1" }
+cycle_amplitude = { value = 35.0, unit = "mm", source = "Section 4.1" }
+fv_initial_displacement = { value = 35.0, unit = "mm", source = "Section 4.1" }
+fv_mu_r = { value = 0.005, unit = "1", source = "Section 4.1" }
+fv_duration = { value = 10.0, unit = "s", source = "Section 4.1" }
+fov_frequency = { value = 3.0, unit = "Hz", source = "Section 4.1" }
+fov_amplitude = { value = 0.11, unit = "g0", source = "Section 4.1" }
+fov_duration = { value = 5.0, unit = "s", source = "Section 4.1" }
+
+[solver]
+# TR-BDF2's tolerances (displacements in m, velocities in m/s) and the
+# interval of the histories written.
+rtol = { value = 1e-6, unit = "1", source = "the reproduction's tolerance" }
+atol = { value = 1e-9, unit = "1", source = "the reproduction's tolerance" }
+output_interval = { value = 0.002, unit = "s", source = "500 Hz, the paper's sampling" }
+
+[readings]
+# friction: the rollers' sign function, "pre-slip" (Eq. 5, with d) or
+# "velocity-threshold"; sliding_friction: that of a sliding device
+# (`--sliding-force-n`); isolated_mass: what the bearings carry,
+# "structure-total" (base plate, floors and columns); isolated_damping:
+# "rayleigh-whole" (the frame's Rayleigh damping, the base included) or
+# "superstructure-relative" (on the floors' motion relative to the base
+# only); pull: what `--free` displaces,
+# "whole-building" or "base-only".
+friction = "pre-slip"
+sliding_friction = "velocity-threshold"
+characterisation_mass = "equivalent-mass"
+isolated_mass = "structure-total"
+fov_acceleration = "absolute"
+pull = "whole-building"
+isolated_damping = "rayleigh-whole"
+"#;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{BearingFile, BuildingFile};
+
+    fn committed(name: &str) -> String {
+        std::fs::read_to_string(format!("{}/../../data/{name}", env!("CARGO_MANIFEST_DIR"))).unwrap()
+    }
+
+    /// Known answer: the four-storey template is the paper's frame, the
+    /// model `data/building.toml` builds under its chosen readings.
+    #[test]
+    fn the_four_storey_frame_is_the_papers() {
+        let t = BuildingFile::parse(&building_toml(4).unwrap(), "template").unwrap();
+        let d = BuildingFile::parse(&committed("building.toml"), "data/building.toml").unwrap();
+        assert_eq!(t.frame_spec(&t.readings).unwrap(), d.frame_spec(&d.readings).unwrap());
+        let omegas = [40.0, 120.0];
+        assert_eq!(
+            t.rayleigh(&t.readings.rayleigh, &omegas).unwrap(),
+            d.rayleigh(&d.readings.rayleigh, &omegas).unwrap()
+        );
+    }
+
+    #[test]
+    fn every_number_of_storeys_gives_a_valid_frame() {
+        for n in [1, 2, 3, 6, 200] {
+            let b = BuildingFile::parse(&building_toml(n).unwrap(), "template").unwrap();
+            let spec = b.frame_spec(&b.readings).unwrap();
+            assert_eq!((spec.storey_heights_m.len(), spec.floor_masses_kg.len()), (n, n));
+        }
+        assert!(building_toml(0).is_err() && building_toml(201).is_err());
+    }
+
+    /// The bearing template is the paper's bearing under its building.
+    #[test]
+    fn the_bearing_is_the_papers() {
+        let t = BearingFile::parse(BEARING_TOML, "template").unwrap();
+        let d = BearingFile::parse(&committed("bearing.toml"), "data/bearing.toml").unwrap();
+        assert_eq!(
+            t.isolated_bearing(&t.readings, 7.5, 2.2).unwrap(),
+            d.isolated_bearing(&d.readings, 7.5, 2.2).unwrap()
+        );
+        assert_eq!(t.readings, d.readings);
+        for (a, b) in [(&t.solver.rtol, &d.solver.rtol), (&t.solver.atol, &d.solver.atol)] {
+            assert_eq!(a.si("tol", "1").unwrap(), b.si("tol", "1").unwrap());
+        }
+        assert_eq!(t.solver.output_interval.si("dt", "s").unwrap(), d.solver.output_interval.si("dt", "s").unwrap());
+        assert_eq!(t.bearing.capacity.si("c", "m").unwrap(), d.bearing.capacity.si("c", "m").unwrap());
+    }
+}
