@@ -16,6 +16,8 @@
 //!   number of storeys): sway modes, damping, the structures to integrate;
 //! - [`modal`]: identification on measurements: impact and continuous
 //!   test data to FRFs, poly-reference LSCF, stabilisation, LSFD;
+//! - [`identification`]: the whole identification of someone's files, from
+//!   their bytes to a modal table and its figures, over `modal`;
 //! - [`lab`]: the emulator of the laboratory tests;
 //! - [`params`]: the parameter files of `data/` and the readings of the
 //!   paper's ambiguous parameters;
@@ -29,6 +31,7 @@
 pub use bearing;
 pub use dynamics;
 pub use frame;
+pub use identification;
 pub use lab;
 pub use ledger;
 pub use modal;

@@ -325,7 +325,7 @@ fn sdypy_time(set: &modal::FrfSet, top_order: usize) -> anyhow::Result<Option<Pe
     let dir = std::env::temp_dir().join(format!("roller-bench-lscf-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     let csv = dir.join("frf.csv");
-    std::fs::write(&csv, roller_cli::identify::frf_export(set).to_csv())?;
+    std::fs::write(&csv, identification::frf_export(set).to_csv())?;
     let out = std::process::Command::new("python3")
         .arg(paths::root().join("tests/sdypy/bench.py"))
         .arg(&csv)

@@ -229,6 +229,31 @@ fn stages_read_files_only_through_the_source() {
     }
 }
 
+/// No library crate touches the file system, the environment or other
+/// processes: only the tool (`crates/cli`, in its `io` module and the
+/// commands' shells) and xtask do.  Tests and examples may.
+#[test]
+fn library_crates_do_no_io() {
+    let io = ["std::fs", "fs::read", "File::open", "std::env", "std::process", "std::net", "io::stdin"];
+    let mut scanned = 0;
+    for e in std::fs::read_dir(root().join("crates")).unwrap().flatten() {
+        let krate = e.file_name().to_string_lossy().to_string();
+        if krate == "cli" || !e.path().join("src").is_dir() {
+            continue;
+        }
+        scanned += 1;
+        for (name, src) in modules(&e.path().join("src")) {
+            for (i, line) in src.lines().enumerate() {
+                let code = line.split("//").next().unwrap_or("");
+                if let Some(pat) = io.iter().find(|p| code.contains(**p)) {
+                    panic!("crates/{krate} {name}, line {}: `{pat}` in a library crate: {}", i + 1, line.trim());
+                }
+            }
+        }
+    }
+    assert!(scanned > 12, "scanned only {scanned} crates");
+}
+
 /// The workspace crates each crate's Cargo.toml names under
 /// `[dependencies]`, by package name.
 fn dependencies(manifest: &str) -> Vec<String> {
@@ -253,7 +278,7 @@ fn layering_violations(crates: &[(String, Vec<String>)]) -> Vec<String> {
     let mut bad = Vec::new();
     for (name, deps) in crates {
         let forbidden: &[&str] = match name.as_str() {
-            "pipeline" => &["xtask"],
+            "pipeline" => &["roller-isolation-cli", "xtask"],
             "roller-isolation-cli" => &["pipeline", "xtask"],
             _ => &above_libraries,
         };
@@ -289,6 +314,7 @@ fn a_layering_violation_is_found() {
     let crates = vec![
         ("study".to_string(), vec!["model".to_string(), "pipeline".to_string()]),
         ("roller-isolation-cli".to_string(), vec!["study".to_string()]),
+        ("pipeline".to_string(), vec!["identification".to_string(), "roller-isolation-cli".to_string()]),
     ];
-    assert_eq!(layering_violations(&crates), ["study depends on pipeline"]);
+    assert_eq!(layering_violations(&crates), ["study depends on pipeline", "pipeline depends on roller-isolation-cli"]);
 }

@@ -846,14 +846,14 @@ fn frf_peak_hz(freq_hz: &[f64], h: &[nalgebra::Complex<f64>], lo: f64, hi: f64) 
 /// free decay of Table 1 (Bucher 2001), as `id` holds it, and LSCF/LSFD on
 /// the H1 averaged over the hits, through `cargo xtask identify`'s path.
 fn lscf_beside_stft(rec: &Recording, origin: &str, id: &Identified) -> anyhow::Result<(Table, String)> {
-    let args = roller_cli::identify::IdentifyArgs {
+    let options = identification::Options {
         force: Some("hammer_force".into()),
         band_hz: Some((2.0, 50.0)),
         ..Default::default()
     };
-    let a = roller_cli::identify::analyse_loaded(
-        vec![(origin.to_string(), roller_cli::identify::Loaded::Series(rec.clone()))],
-        &args,
+    let a = identification::analyse_loaded(
+        vec![(origin.to_string(), identification::Loaded::Series(rec.clone()))],
+        &options,
     )?;
     let pm = |v: f64, sd: Option<f64>| format!("{v:.3} ± {}", sd.map_or("-".into(), |s| format!("{s:.3}")));
     let rows = (0..a.modes.len().max(id.per_impact.len()))

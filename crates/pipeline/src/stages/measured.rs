@@ -9,9 +9,7 @@ use report::{FigureRef, Origin, Section, Table};
 
 use super::common::StageOutput;
 use crate::Inputs;
-use roller_cli::identify::{
-    Analysis, IdentifyArgs, analyse_loaded, load_bytes, stabilisation_figure, synthesis_figure,
-};
+use identification::{Analysis, Options, analyse_loaded, load_bytes, stabilisation_figure, synthesis_figure};
 
 /// One test set: its files, the options a user would give, and its caption.
 pub struct MeasuredSet {
@@ -60,12 +58,10 @@ pub const SETS: &[MeasuredSet] = &[
 /// much their damping depends on the band fitted.
 const NARROW_BAND_HZ: (f64, f64) = (15.0, 25.0);
 
-fn args_of(inputs: &Inputs, set: &MeasuredSet) -> IdentifyArgs {
-    IdentifyArgs {
-        files: set.files.iter().map(|f| std::path::PathBuf::from(inputs.shown(f))).collect(),
-        units: set.units.iter().map(|(c, u)| (c.to_string(), u.to_string())).collect(),
-        ..IdentifyArgs::default()
-    }
+/// The options a user would give for the set: its units, where its
+/// header carries none.
+fn options_of(set: &MeasuredSet) -> Options {
+    Options { units: set.units.iter().map(|(c, u)| (c.to_string(), u.to_string())).collect(), ..Options::default() }
 }
 
 fn opt(v: Option<f64>, digits: usize) -> String {
@@ -165,21 +161,24 @@ type BandDependence = ((f64, f64), (f64, f64));
 /// One set identified with the options a user would give; for the impact
 /// set, also how much its mode 1's damping depends on the band fitted.
 fn analyse_set(inputs: &Inputs, set: &MeasuredSet) -> anyhow::Result<(Analysis, Option<BandDependence>)> {
-    let args = args_of(inputs, set);
-    let loaded = args
+    let options = options_of(set);
+    let loaded = set
         .files
         .iter()
-        .zip(set.files)
-        .map(|(p, f)| Ok((inputs.shown(f), load_bytes(&inputs.read_bytes(f)?, p, &args)?)))
+        .map(|f| {
+            let shown = inputs.shown(f);
+            let bytes = inputs.read_bytes(f)?;
+            Ok((shown.clone(), load_bytes(&bytes, std::path::Path::new(&shown), &options)?))
+        })
         .collect::<anyhow::Result<Vec<_>>>()?;
     // How much the damping of the impact set's mode 1 depends on the
     // band fitted: the full band against one around modes 1 and 2.
     let narrow = if set.key == "impact" {
-        Some(analyse_loaded(loaded.clone(), &IdentifyArgs { band_hz: Some(NARROW_BAND_HZ), ..args.clone() })?)
+        Some(analyse_loaded(loaded.clone(), &Options { band_hz: Some(NARROW_BAND_HZ), ..options.clone() })?)
     } else {
         None
     };
-    let a = analyse_loaded(loaded, &args)?;
+    let a = analyse_loaded(loaded, &options)?;
     let mut band_dependence = None;
     if let Some(n) = &narrow {
         // The full band's lowest mode inside the narrow band, and the

@@ -1,0 +1,45 @@
+//! The starting files `roller-isolation init` writes: the four-storey
+//! frame is the paper's, the bearing is the paper's, every other number of
+//! storeys a valid frame.
+
+use params::template::{BEARING_TOML, building_toml};
+use params::{BearingFile, BuildingFile};
+
+fn committed(name: &str) -> String {
+    std::fs::read_to_string(format!("{}/../../data/{name}", env!("CARGO_MANIFEST_DIR"))).unwrap()
+}
+
+/// Known answer: the four-storey template is the paper's frame, the
+/// model `data/building.toml` builds under its chosen readings.
+#[test]
+fn the_four_storey_frame_is_the_papers() {
+    let t = BuildingFile::parse(&building_toml(4).unwrap(), "template").unwrap();
+    let d = BuildingFile::parse(&committed("building.toml"), "data/building.toml").unwrap();
+    assert_eq!(t.frame_spec(&t.readings).unwrap(), d.frame_spec(&d.readings).unwrap());
+    let omegas = [40.0, 120.0];
+    assert_eq!(t.rayleigh(&t.readings.rayleigh, &omegas).unwrap(), d.rayleigh(&d.readings.rayleigh, &omegas).unwrap());
+}
+
+#[test]
+fn every_number_of_storeys_gives_a_valid_frame() {
+    for n in [1, 2, 3, 6, 200] {
+        let b = BuildingFile::parse(&building_toml(n).unwrap(), "template").unwrap();
+        let spec = b.frame_spec(&b.readings).unwrap();
+        assert_eq!((spec.storey_heights_m.len(), spec.floor_masses_kg.len()), (n, n));
+    }
+    assert!(building_toml(0).is_err() && building_toml(201).is_err());
+}
+
+/// The bearing template is the paper's bearing under its building.
+#[test]
+fn the_bearing_is_the_papers() {
+    let t = BearingFile::parse(BEARING_TOML, "template").unwrap();
+    let d = BearingFile::parse(&committed("bearing.toml"), "data/bearing.toml").unwrap();
+    assert_eq!(t.isolated_bearing(&t.readings, 7.5, 2.2).unwrap(), d.isolated_bearing(&d.readings, 7.5, 2.2).unwrap());
+    assert_eq!(t.readings, d.readings);
+    for (a, b) in [(&t.solver.rtol, &d.solver.rtol), (&t.solver.atol, &d.solver.atol)] {
+        assert_eq!(a.si("tol", "1").unwrap(), b.si("tol", "1").unwrap());
+    }
+    assert_eq!(t.solver.output_interval.si("dt", "s").unwrap(), d.solver.output_interval.si("dt", "s").unwrap());
+    assert_eq!(t.bearing.capacity.si("c", "m").unwrap(), d.bearing.capacity.si("c", "m").unwrap());
+}
