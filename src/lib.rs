@@ -11,13 +11,12 @@
 //! - [`motion`]: PEER `.AT2` records, ground-motion measures and spectra;
 //! - [`study`]: the parametric study of Section 5.2 (peaks and ratios);
 //! - [`recording`]: raw test recordings (MCAP, CSV) and measured FRFs (CSV);
-//! - [`signal`]: FRFs, STFT free-decay identification, MAC, fits;
 //! - [`model`]: the building on bearings built from its parameters (any
 //!   number of storeys): sway modes, damping, the structures to integrate;
-//! - [`modal`]: identification on measurements: impact and continuous
-//!   test data to FRFs, poly-reference LSCF, stabilisation, LSFD;
-//! - [`identification`]: the whole identification of someone's files, from
-//!   their bytes to a modal table and its figures, over `modal`;
+//! - [`identification`]: modal identification, every estimator and the
+//!   path from someone's files to a modal table: Welch H1/H2, impact hits
+//!   and their FRFs, STFT free decays (the paper's Table 1 method),
+//!   poly-reference LSCF, stabilisation, LSFD, MAC/MPC/MPD;
 //! - [`lab`]: the emulator of the laboratory tests;
 //! - [`params`]: the parameter files of `data/` and the readings of the
 //!   paper's ambiguous parameters;
@@ -34,7 +33,6 @@ pub use frame;
 pub use identification;
 pub use lab;
 pub use ledger;
-pub use modal;
 pub use model;
 pub use motion;
 /// The linear algebra the crates' types are made of (`DVector` for an
@@ -42,6 +40,5 @@ pub use motion;
 pub use nalgebra;
 pub use params;
 pub use recording;
-pub use signal;
 pub use study;
 pub use uncertainty;

@@ -15,7 +15,7 @@
 use std::path::Path;
 
 use proptest::prelude::*;
-use roller_isolation::{ledger, modal, motion, params, recording};
+use roller_isolation::{identification, ledger, motion, params, recording};
 
 const DEFAULT_CASES: u32 = 300;
 
@@ -263,28 +263,28 @@ fn frf_base_with_units() -> String {
 }
 
 /// A short impact record of a known two-mode system: two hits, 1 kHz, 4 s.
-fn impact_base() -> modal::testdata::Record {
-    use modal::known::{KnownSystem, half_sine_pulse};
+fn impact_base() -> identification::record::Record {
+    use identification::known::{KnownSystem, half_sine_pulse};
     let sys = KnownSystem::beam_like(&[(12.0, 0.02), (31.0, 0.02)], 2);
     let (fs, n) = (1000.0, 4000);
     let mut force = half_sine_pulse(n, fs, 100, 0.004, 50.0);
     for (k, v) in half_sine_pulse(n, fs, 2100, 0.004, 40.0).into_iter().enumerate() {
         force[k] += v;
     }
-    let responses = (0..2).map(|o| sys.response(o, 0, &force, fs, modal::FrfKind::Accelerance)).collect();
-    modal::testdata::Record {
+    let responses = (0..2).map(|o| sys.response(o, 0, &force, fs, identification::FrfKind::Accelerance)).collect();
+    identification::record::Record {
         origin: "fuzz".into(),
         sample_rate_hz: fs,
         force,
         force_name: "force".into(),
         responses,
         response_names: vec!["a1".into(), "a2".into()],
-        kind: modal::FrfKind::Accelerance,
+        kind: identification::FrfKind::Accelerance,
     }
 }
 
 /// Every number a successful identification returns is finite.
-fn assert_finite_model(m: &modal::ModalModel) -> Result<(), TestCaseError> {
+fn assert_finite_model(m: &identification::ModalModel) -> Result<(), TestCaseError> {
     for md in m.modes.iter().chain(&m.computational_poles) {
         prop_assert!(
             md.frequency_hz.is_finite()
@@ -303,8 +303,14 @@ fn assert_finite_model(m: &modal::ModalModel) -> Result<(), TestCaseError> {
 #[test]
 fn the_bases_are_valid() {
     recording::frf::parse_frf_csv(&frf_base_with_units(), "base.csv").unwrap();
-    let set = modal::testdata::impact_frfs(&[impact_base()], &modal::testdata::ImpactOptions::default()).unwrap().h1;
-    modal::identify(&set, &modal::IdentifyOptions { band_hz: Some((2.0, 60.0)), ..Default::default() }).unwrap();
+    let set = identification::hits::impact_frfs(&[impact_base()], &identification::hits::ImpactOptions::default())
+        .unwrap()
+        .h1;
+    identification::modes_from_frfs(
+        &set,
+        &identification::ModalOptions { band_hz: Some((2.0, 60.0)), ..Default::default() },
+    )
+    .unwrap();
     motion::parse_at2(&at2_base(), "base.AT2").unwrap();
     let rec = small_recording();
     recording::Recording::from_csv(&rec.to_csv(), "base.csv").unwrap();
@@ -393,9 +399,9 @@ proptest! {
         // numbers or an error; the band and order are fuzzed with it.
         let t = apply(&frf_base(), &e);
         if let Ok(f) = recording::frf::parse_frf_csv(&t, "fuzz.csv") {
-            let h = f.h.iter().map(|ch| ch.iter().map(|(re, im)| modal::C64::new(*re, *im)).collect()).collect();
-            let set = modal::FrfSet::single_reference(f.freq_hz, f.channels, "force", modal::FrfKind::Accelerance, h);
-            if let Ok(m) = modal::identify(&set, &modal::IdentifyOptions { band_hz: Some((lo, lo + width)), max_order: order, ..Default::default() }) {
+            let h = f.h.iter().map(|ch| ch.iter().map(|(re, im)| identification::C64::new(*re, *im)).collect()).collect();
+            let set = identification::FrfSet::single_reference(f.freq_hz, f.channels, "force", identification::FrfKind::Accelerance, h);
+            if let Ok(m) = identification::modes_from_frfs(&set, &identification::ModalOptions { band_hz: Some((lo, lo + width)), max_order: order, ..Default::default() }) {
                 assert_finite_model(&m)?;
             }
         }
@@ -419,9 +425,9 @@ proptest! {
         for resp in &mut r.responses {
             resp.truncate(cut);
         }
-        if let Ok(f) = modal::testdata::impact_frfs(&[r], &modal::testdata::ImpactOptions::default()) {
+        if let Ok(f) = identification::hits::impact_frfs(&[r], &identification::hits::ImpactOptions::default()) {
             prop_assert!(f.h1.h.iter().flatten().flatten().all(|v| v.re.is_finite() && v.im.is_finite()), "non-finite FRF");
-            if let Ok(m) = modal::identify(&f.h1, &modal::IdentifyOptions { band_hz: Some(f.force_band_hz), ..Default::default() }) {
+            if let Ok(m) = identification::modes_from_frfs(&f.h1, &identification::ModalOptions { band_hz: Some(f.force_band_hz), ..Default::default() }) {
                 assert_finite_model(&m)?;
             }
         }

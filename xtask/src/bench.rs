@@ -15,7 +15,7 @@ use dynamics::{GroundMotion, Method, simulate};
 use params::bearing::si;
 
 use crate::{output, paths, provenance};
-use pipeline::stages::{bearing::tolerances, common::sample_times, identify, isolated, table2};
+use pipeline::stages::{bearing::tolerances, common::sample_times, isolated, table2};
 
 pub use pipeline::stages::performance::{PERFORMANCE_FILE, PeerTiming, Performance, Timing};
 
@@ -145,15 +145,30 @@ fn read_mcap(b: &Bench) -> anyhow::Result<Timing> {
 /// H1/H2/coherence of one channel of the impact recording.
 fn frf(b: &Bench) -> anyhow::Result<Timing> {
     let rec = b.inputs.recording("impact.mcap")?;
-    let force = &rec.channel_in("hammer_force", "N", "data/lab/impact.mcap")?.samples;
-    let resp = &rec.channel_in("floor4_accel", "m/s^2", "data/lab/impact.mcap")?.samples;
+    let origin = "data/lab/impact.mcap";
+    let force = rec.channel_in("hammer_force", "N", origin)?.samples.clone();
+    let resp = rec.channel_in("floor4_accel", "m/s^2", origin)?.samples.clone();
     let fs = rec.meta.sample_rate_hz;
-    let wopts = signal::WelchOptions { segment: 4096, overlap: identify::FRF_OVERLAP };
+    let record = identification::record::Record {
+        origin: origin.into(),
+        sample_rate_hz: fs,
+        force,
+        force_name: "hammer_force".into(),
+        responses: vec![resp],
+        response_names: vec!["floor4_accel".into()],
+        kind: identification::FrfKind::Accelerance,
+    };
+    let settings = identification::spectra::WelchSettings {
+        segment: Some(4096),
+        overlap: identification::decay::PAPER_FRF_OVERLAP,
+        detrend: identification::spectra::Detrend::None,
+    };
     let mut averages = 0;
     let m = median_ms(b.runs, || {
-        averages = signal::welch_frf(force, resp, fs, &wopts)?.averages;
+        averages = identification::spectra::welch_frfs(std::slice::from_ref(&record), &settings)?.averages;
         Ok(())
     })?;
+    let force = &record.force;
     let what = format!("H1/H2/coherence of one channel of the {:.0} s impact recording", force.len() as f64 / fs);
     let detail = format!("{} samples, segment 4096, 65 % overlap, {averages} averages", force.len());
     Ok(timing("frf", what, b.runs, m, detail))
@@ -278,19 +293,19 @@ fn reproduce(b: &Bench) -> anyhow::Result<Timing> {
 /// (tests/sdypy/bench.py: its LSCF to the same top order and its LSFD).
 fn lscf_benchmark(runs: usize) -> anyhow::Result<Timing> {
     let modes = [(48.3, 0.008), (131.5, 0.006), (257.0, 0.005), (425.2, 0.004), (634.8, 0.004), (887.1, 0.003)];
-    let sys = modal::known::KnownSystem::beam_like(&modes, 9);
+    let sys = identification::known::KnownSystem::beam_like(&modes, 9);
     let freq: Vec<f64> = (1..=51_200).map(|k| k as f64 * 0.02).collect();
-    let mut set = sys.frf_set(&freq, modal::FrfKind::Accelerance);
-    let mut noise = modal::known::Noise::new(7);
+    let mut set = sys.frf_set(&freq, identification::FrfKind::Accelerance);
+    let mut noise = identification::known::Noise::new(7);
     for v in set.h.iter_mut().flatten().flatten() {
         let scale = 0.005 * v.norm();
-        *v += modal::C64::new(scale * noise.normal(), scale * noise.normal());
+        *v += identification::C64::new(scale * noise.normal(), scale * noise.normal());
     }
     let mut stats = None;
     let mut found = 0;
     let few = runs.min(5);
     let (m, best) = median_ms(few, || {
-        let model = modal::identify(&set, &modal::IdentifyOptions::default())?;
+        let model = identification::modes_from_frfs(&set, &identification::ModalOptions::default())?;
         found = model.modes.len();
         stats = Some(model.stats);
         Ok(())
@@ -321,7 +336,7 @@ fn lscf_benchmark(runs: usize) -> anyhow::Result<Timing> {
 
 /// sdypy-EMA's time on the same FRFs, or None where Python or sdypy-EMA is
 /// not installed (said on the terminal, so a missing peer is never silent).
-fn sdypy_time(set: &modal::FrfSet, top_order: usize) -> anyhow::Result<Option<PeerTiming>> {
+fn sdypy_time(set: &identification::FrfSet, top_order: usize) -> anyhow::Result<Option<PeerTiming>> {
     let dir = std::env::temp_dir().join(format!("roller-bench-lscf-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     let csv = dir.join("frf.csv");

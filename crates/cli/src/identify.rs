@@ -14,8 +14,9 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
+use identification::hits::ExpWindow;
+use identification::record::Excitation;
 use identification::{Analysis, Loaded, Options, frf_export, load_bytes, stabilisation_figure, synthesis_figure};
-use modal::testdata::{Excitation, ExpWindow};
 use recording::Recording;
 use report::Origin;
 

@@ -294,7 +294,7 @@ fn fig09(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
         "text/bearing/mu_r_fv",
         mu_fit,
         "fig09",
-        &format!("{CODE}: signal::fit_one_parameter, least squares on {fo}"),
+        &format!("{CODE}: model::fit::fit_one_parameter, least squares on {fo}"),
     ));
     let m9: Vec<(f64, f64)> = t9.iter().zip(&meas9).map(|(t, a)| (*t, a / G)).collect();
     let fig9 = Section {

@@ -4,107 +4,34 @@
 //! of the random base test.
 
 use frame::BaseCondition;
+use identification::decay::{ImpactDecays, PAPER_FRF_OVERLAP, impact_decays};
+use identification::quality::mac_real;
+use identification::record::Record;
+use identification::stats::{correlation, mean_std};
 use recording::Recording;
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_plain, fmt_sig};
-use signal::{WelchOptions, correlation, identify_decay, mac, mean_std, welch_frf};
 
 use super::common::{StageOutput, measured_and_numerical, published, reproduced};
 use crate::Inputs;
 
-const CODE: &str = "crates/pipeline/src/stages/identify.rs (signal::identify_decay over impacts)";
+const CODE: &str = "crates/identification/src/decay.rs (identification::decay::impact_decays, STFT over impacts)";
 const FLOORS: usize = 4;
-/// Overlap of the Hamming-windowed Welch segments (Section 3.2: "65% series overlapping").
-pub const FRF_OVERLAP: f64 = 0.65;
 
-/// Sample indices where the force first exceeds `threshold`, at least
-/// `refractory` samples apart.
-pub fn impacts(force: &[f64], threshold: f64, refractory: usize) -> Vec<usize> {
-    let mut out: Vec<usize> = Vec::new();
-    for i in 1..force.len() {
-        if force[i] >= threshold && force[i - 1] < threshold && out.last().is_none_or(|l| i - l > refractory) {
-            out.push(i);
-        }
-    }
-    out
-}
-
-/// The `count` largest local maxima of `mag` over `freq` in [f_lo, f_hi],
-/// at least `min_sep_hz` apart, ascending in frequency.
-pub fn peaks(freq: &[f64], mag: &[f64], f_lo: f64, f_hi: f64, count: usize, min_sep_hz: f64) -> Vec<f64> {
-    let mut cands: Vec<(f64, f64)> = (1..freq.len() - 1)
-        .filter(|&k| freq[k] >= f_lo && freq[k] <= f_hi && mag[k] > mag[k - 1] && mag[k] >= mag[k + 1])
-        .map(|k| (mag[k], freq[k]))
-        .collect();
-    cands.sort_by(|a, b| b.0.total_cmp(&a.0));
-    let mut chosen: Vec<f64> = Vec::new();
-    for (_, f) in cands {
-        if chosen.iter().all(|c| (c - f).abs() >= min_sep_hz) {
-            chosen.push(f);
-        }
-        if chosen.len() == count {
-            break;
-        }
-    }
-    chosen.sort_by(f64::total_cmp);
-    chosen
-}
-
-/// Modal table identified from an impact recording.
-pub struct Identified {
-    /// The frequencies the peak picking started from, Hz.
-    pub guesses_hz: Vec<f64>,
-    /// Per mode: (frequency Hz, damping ratio) of every impact.
-    pub per_impact: Vec<Vec<(f64, f64)>>,
-    /// The impacts analysed.
-    pub impacts: usize,
-    /// H1 of each floor over the force.
-    pub frf: Vec<signal::FrfEstimate>,
-}
-
-/// The whole identification of an impact recording: FRFs, peaks, and the
-/// STFT fit of every mode at every impact.
-pub fn identify_impacts(
-    rec: &Recording,
-    origin: &str,
-    force_channel: &str,
-    response_channels: &[String],
-    modes: usize,
-) -> anyhow::Result<Identified> {
-    let fs = rec.meta.sample_rate_hz;
-    let force = &rec.channel_in(force_channel, "N", origin)?.samples;
-    let resp: Vec<&Vec<f64>> = response_channels
-        .iter()
-        .map(|c| rec.channel_in(c, "m/s^2", origin).map(|c| &c.samples))
-        .collect::<Result<_, _>>()?;
-    // Welch H1 with a Hamming window and 65 % overlap (Section 3.2).
-    let segment = 4096.min(force.len() / 4).max(64);
-    let opts = WelchOptions { segment, overlap: FRF_OVERLAP };
-    let frf: Vec<_> = resp.iter().map(|r| welch_frf(force, r, fs, &opts)).collect::<Result<_, _>>()?;
-    let sum: Vec<f64> = (0..frf[0].freq_hz.len()).map(|k| frf.iter().map(|h| h.h1[k].norm()).sum()).collect();
-    let guesses = peaks(&frf[0].freq_hz, &sum, 2.0, 0.4 * fs, modes, 2.0);
-    anyhow::ensure!(guesses.len() == modes, "{origin}: found only {} resonance peaks", guesses.len());
-    let fmax = force.iter().fold(0.0f64, |m, v| m.max(*v));
-    let hits = impacts(force, 0.2 * fmax, (0.5 * fs) as usize);
-    anyhow::ensure!(hits.len() >= 2, "{origin}: fewer than two impacts found in `{force_channel}`");
-    let mut per_impact = vec![Vec::new(); modes];
-    for (k, &i0) in hits.iter().enumerate() {
-        let start = i0 + (0.1 * fs) as usize;
-        let end = hits.get(k + 1).map_or(force.len(), |n| n.saturating_sub((0.1 * fs) as usize));
-        if end <= start + (3.0 * fs) as usize {
-            continue;
-        }
-        for (m, g) in guesses.iter().enumerate() {
-            // The floor that responds most at this mode gives the cleanest decay.
-            let kline = frf[0].freq_hz.iter().position(|f| f >= g).unwrap_or(0);
-            let best = (0..resp.len())
-                .max_by(|a, b| frf[*a].h1[kline].norm().total_cmp(&frf[*b].h1[kline].norm()))
-                .unwrap_or(0);
-            if let Ok(fit) = identify_decay(&resp[best][start..end], fs, *g, 1.5, 1.0, 0.1, 0.05) {
-                per_impact[m].push((fit.frequency_hz, fit.damping_ratio));
-            }
-        }
-    }
-    Ok(Identified { guesses_hz: guesses, per_impact, impacts: hits.len(), frf })
+/// The impact recording's hammer force and floor accelerations as a forced
+/// test of the identification crate, in N and m/s^2.
+fn impact_record(rec: &Recording, origin: &str, force: &str, responses: &[String]) -> anyhow::Result<Record> {
+    Ok(Record {
+        origin: origin.to_string(),
+        sample_rate_hz: rec.meta.sample_rate_hz,
+        force: rec.channel_in(force, "N", origin)?.samples.clone(),
+        force_name: force.to_string(),
+        responses: responses
+            .iter()
+            .map(|c| rec.channel_in(c, "m/s^2", origin).map(|c| c.samples.clone()))
+            .collect::<Result<_, _>>()?,
+        response_names: responses.to_vec(),
+        kind: identification::FrfKind::Accelerance,
+    })
 }
 
 /// A curve of (x, y) points: here an FRF, (frequency Hz, dB).
@@ -116,7 +43,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let origin = "data/lab/impact.mcap";
     let rec = inputs.recording("impact.mcap")?;
     let floors: Vec<String> = (1..=FLOORS).map(|i| format!("floor{i}_accel")).collect();
-    let id = identify_impacts(&rec, origin, "hammer_force", &floors, 4)?;
+    let id = impact_decays(&impact_record(&rec, origin, "hammer_force", &floors)?, 4)?;
     let mut rep = Vec::new();
     let (id_table, mean_f) = table1_identified(&id, &mut rep);
     // Every lateral mode of the frame, not only the building's sway modes
@@ -137,7 +64,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
 
 /// Table 1's experimental columns from the impacts: the table and the mean
 /// frequency of each mode, Hz.
-fn table1_identified(id: &Identified, rep: &mut Vec<ledger::Reproduced>) -> (Table, Vec<f64>) {
+fn table1_identified(id: &ImpactDecays, rep: &mut Vec<ledger::Reproduced>) -> (Table, Vec<f64>) {
     let mut rows = Vec::new();
     let mut mean_f = Vec::new();
     for (m, fits) in id.per_impact.iter().enumerate() {
@@ -184,31 +111,31 @@ fn table1_identified(id: &Identified, rep: &mut Vec<ledger::Reproduced>) -> (Tab
 fn fig04(
     inputs: &Inputs,
     rec: &Recording,
-    id: &Identified,
+    id: &ImpactDecays,
     mean_f: &[f64],
     modes: &[frame::LateralMode],
     rep: &mut Vec<ledger::Reproduced>,
 ) -> anyhow::Result<(Section, Curve, Curve)> {
     let ray = inputs.model().rayleigh;
     let min_averages = published(inputs, "text/frf/min_averages")?;
-    let frf4 = &id.frf[FLOORS - 1];
-    let lines: Vec<usize> = (1..frf4.freq_hz.len()).filter(|&k| frf4.freq_hz[k] <= 50.0).collect();
+    let (freq_hz, h1_4) = (&id.frf.h1.freq_hz, &id.frf.h1.h[FLOORS - 1][0]);
+    let lines: Vec<usize> = (1..freq_hz.len()).filter(|&k| freq_hz[k] <= 50.0).collect();
     let db = |v: f64| 20.0 * v.max(1e-12).log10();
-    let measured: Vec<(f64, f64)> = lines.iter().map(|&k| (frf4.freq_hz[k], db(frf4.h1[k].norm()))).collect();
-    let line_hz: Vec<f64> = lines.iter().map(|&k| frf4.freq_hz[k]).collect();
+    let measured: Vec<(f64, f64)> = lines.iter().map(|&k| (freq_hz[k], db(h1_4[k].norm()))).collect();
+    let line_hz: Vec<f64> = lines.iter().map(|&k| freq_hz[k]).collect();
     let numerical = accelerance_db(modes, &ray, &line_hz);
     rep.push(reproduced(
         "text/frf/overlap",
-        FRF_OVERLAP * 100.0,
+        PAPER_FRF_OVERLAP * 100.0,
         "fig04",
-        "crates/pipeline/src/stages/identify.rs: FRF_OVERLAP",
+        "crates/identification/src/decay.rs: PAPER_FRF_OVERLAP",
     ));
     // Fig. 4's claim: the FRF's resonances against Table 1. Each peak of
     // |H1| is sought within 3 % of our own STFT frequency of the mode (a
     // window from the data, not from the paper) and refined by a parabola
     // through the log-magnitudes of the three top lines.
     for (m, f) in mean_f.iter().enumerate().take(FLOORS) {
-        if let Some(peak) = frf_peak_hz(&frf4.freq_hz, &frf4.h1, f * 0.97, f * 1.03) {
+        if let Some(peak) = frf_peak_hz(freq_hz, h1_4, f * 0.97, f * 1.03) {
             rep.push(reproduced(
                 format!("claim/fig04/mode{}_peak", m + 1),
                 peak,
@@ -219,9 +146,9 @@ fn fig04(
     }
     rep.push(reproduced(
         "text/frf/min_averages",
-        frf4.averages as f64,
+        id.frf.averages as f64,
         "fig04",
-        "crates/pipeline/src/stages/identify.rs: signal::welch_frf averages",
+        "crates/identification/src/spectra.rs: identification::spectra::welch_frfs averages",
     ));
     let fig4 = Section {
         anchor: "fig04".into(),
@@ -229,13 +156,13 @@ fn fig04(
         status: "reproduced from the EMULATED impact recording".into(),
         paragraphs: vec![format!(
             "H1 = G_fa / G_ff of the fourth-floor acceleration over the hammer force, from the EMULATED impact recording: Hamming window of {} samples ({:.1} s), {} % overlap, {} averages (the paper: 'always higher than {}'); against the numerical accelerance of the chosen model with its Rayleigh damping. The resonances of the first three modes (and the fourth) stand at the frequencies of Table 1.",
-            frf4.freq_hz.len() * 2 - 2,
-            (frf4.freq_hz.len() * 2 - 2) as f64 / rec.meta.sample_rate_hz,
-            FRF_OVERLAP * 100.0,
-            frf4.averages,
+            id.frf.segment,
+            id.frf.segment as f64 / rec.meta.sample_rate_hz,
+            PAPER_FRF_OVERLAP * 100.0,
+            id.frf.averages,
             min_averages
         )],
-        tables: vec![fig04_estimators_table(frf4, mean_f)],
+        tables: vec![fig04_estimators_table(&id.frf, mean_f)],
         figures: vec![FigureRef {
             figure: Figure {
                 name: "fig04-frf-floor4".into(),
@@ -253,7 +180,8 @@ fn fig04(
 }
 
 /// H1, H2 and coherence of the fourth floor at the identified frequencies.
-fn fig04_estimators_table(frf4: &signal::FrfEstimate, mean_f: &[f64]) -> Table {
+fn fig04_estimators_table(frf: &identification::spectra::WelchFrfs, mean_f: &[f64]) -> Table {
+    let o = FLOORS - 1;
     Table {
         name: "fig04-estimators".into(),
         caption: "H1, H2 and coherence of the fourth floor at the identified natural frequencies".into(),
@@ -268,13 +196,13 @@ fn fig04_estimators_table(frf4: &signal::FrfEstimate, mean_f: &[f64]) -> Table {
             .iter()
             .enumerate()
             .map(|(m, f)| {
-                let k = frf4.freq_hz.iter().position(|x| x >= f).unwrap_or(0);
+                let k = frf.h1.freq_hz.iter().position(|x| x >= f).unwrap_or(0);
                 vec![
                     (m + 1).to_string(),
                     format!("{f:.2}"),
-                    format!("{:.3}", frf4.h1[k].norm()),
-                    format!("{:.3}", frf4.h2[k].norm()),
-                    format!("{:.4}", frf4.coherence[k]),
+                    format!("{:.3}", frf.h1.h[o][0][k].norm()),
+                    format!("{:.3}", frf.h2.h[o][0][k].norm()),
+                    format!("{:.4}", frf.coherence[o][k]),
                 ]
             })
             .collect(),
@@ -286,7 +214,7 @@ fn fig04_estimators_table(frf4: &signal::FrfEstimate, mean_f: &[f64]) -> Table {
 /// identified frequencies) against the model's, and their MAC.
 fn fig03(
     spec: &frame::FrameSpec,
-    id: &Identified,
+    id: &ImpactDecays,
     mean_f: &[f64],
     modes: &[frame::LateralMode],
     rep: &mut Vec<ledger::Reproduced>,
@@ -297,7 +225,7 @@ fn fig03(
         "claim/fig03_mac",
         min_mac,
         "fig03",
-        "crates/pipeline/src/stages/identify.rs: signal::mac of the identified and numerical shapes, modes 1-3",
+        "crates/pipeline/src/stages/identify.rs: identification::quality::mac_real of the identified and numerical shapes, modes 1-3",
     ));
     Section {
         anchor: "fig03".into(),
@@ -332,11 +260,11 @@ fn fig03(
 /// three modes), with the MAC of each mode (table rows and values).
 fn fig03_shapes(
     spec: &frame::FrameSpec,
-    id: &Identified,
+    id: &ImpactDecays,
     mean_f: &[f64],
     modes: &[frame::LateralMode],
 ) -> (Vec<Series>, Vec<Vec<String>>, Vec<f64>) {
-    let frf4 = &id.frf[FLOORS - 1];
+    let freq_hz = &id.frf.h1.freq_hz;
     let mut series = Vec::new();
     let mut mac_rows = Vec::new();
     let mut macs = Vec::new();
@@ -345,9 +273,9 @@ fn fig03_shapes(
         heights.push(heights.last().copied().unwrap_or(0.0) + h);
     }
     for (m, f) in mean_f.iter().enumerate().take(4) {
-        let k = frf4.freq_hz.iter().position(|x| x >= f).unwrap_or(0);
-        let k = if k > 0 && (frf4.freq_hz[k] - f).abs() > (frf4.freq_hz[k - 1] - f).abs() { k - 1 } else { k };
-        let mut exp: Vec<f64> = id.frf.iter().map(|h| h.h1[k].im).collect();
+        let k = freq_hz.iter().position(|x| x >= f).unwrap_or(0);
+        let k = if k > 0 && (freq_hz[k] - f).abs() > (freq_hz[k - 1] - f).abs() { k - 1 } else { k };
+        let mut exp: Vec<f64> = id.frf.h1.h.iter().map(|h| h[0][k].im).collect();
         let num = &modes[m].floor_shape;
         // Same sign convention as the numerical shape (its top floor positive).
         if exp[FLOORS - 1] * num[FLOORS - 1] < 0.0 {
@@ -355,7 +283,7 @@ fn fig03_shapes(
         }
         let scale = |v: &[f64]| v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
         let (se, sn) = (scale(&exp), scale(num));
-        let value = mac(&exp, num);
+        let value = mac_real(&exp, num);
         mac_rows.push(vec![(m + 1).to_string(), format!("{f:.2}"), format!("{value:.4}")]);
         macs.push(value);
         if m < 3 {
@@ -845,7 +773,7 @@ fn frf_peak_hz(freq_hz: &[f64], h: &[nalgebra::Complex<f64>], lo: f64, hi: f64) 
 /// The paper's (EMULATED) impact recording through both methods: the STFT
 /// free decay of Table 1 (Bucher 2001), as `id` holds it, and LSCF/LSFD on
 /// the H1 averaged over the hits, through `cargo xtask identify`'s path.
-fn lscf_beside_stft(rec: &Recording, origin: &str, id: &Identified) -> anyhow::Result<(Table, String)> {
+fn lscf_beside_stft(rec: &Recording, origin: &str, id: &ImpactDecays) -> anyhow::Result<(Table, String)> {
     let options = identification::Options {
         force: Some("hammer_force".into()),
         band_hz: Some((2.0, 50.0)),
@@ -898,19 +826,6 @@ fn lscf_beside_stft(rec: &Recording, origin: &str, id: &Identified) -> anyhow::R
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn correlation_known_answers() {
-        // A signal with itself, with its negative, and sine against cosine
-        // over whole periods (orthogonal).
-        let n = 1000;
-        let s: Vec<f64> = (0..n).map(|i| (2.0 * std::f64::consts::PI * 5.0 * i as f64 / n as f64).sin()).collect();
-        let c: Vec<f64> = (0..n).map(|i| (2.0 * std::f64::consts::PI * 5.0 * i as f64 / n as f64).cos()).collect();
-        let neg: Vec<f64> = s.iter().map(|v| -v).collect();
-        assert!((correlation(&s, &s) - 1.0).abs() < 1e-12);
-        assert!((correlation(&s, &neg) + 1.0).abs() < 1e-12);
-        assert!(correlation(&s, &c).abs() < 1e-9, "{}", correlation(&s, &c));
-    }
 
     #[test]
     fn frf_peak_between_lines() {

@@ -260,13 +260,15 @@ fn fig11(ctx: &Ctx, fv: &Response, rnd: &Response, rep: &mut Vec<ledger::Reprodu
     let (mu_fit, mu_text) = fig11_fit_mu_r(ctx, &meas);
     // Fig. 11's claim ('the high correlation'): the smaller of the base's and
     // the top floor's correlation, measured against numerical, whole record.
-    let corr11 =
-        [0, ctx.n - 1].iter().map(|&d| signal::correlation(&meas[d], fv.a_abs_of(d))).fold(f64::INFINITY, f64::min);
+    let corr11 = [0, ctx.n - 1]
+        .iter()
+        .map(|&d| identification::stats::correlation(&meas[d], fv.a_abs_of(d)))
+        .fold(f64::INFINITY, f64::min);
     rep.push(super::common::reproduced(
         "text/isolated/mu_r",
         mu_fit,
         "fig11",
-        &format!("crates/pipeline/src/stages/isolated.rs: signal::fit_one_parameter, least squares on {fo}"),
+        &format!("crates/pipeline/src/stages/isolated.rs: model::fit::fit_one_parameter, least squares on {fo}"),
     ));
     rep.push(super::common::reproduced(
         "claim/fig11_correlation",
@@ -537,16 +539,16 @@ fn fig12(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
         numerical,
         1,
     ));
-    let corr12 = signal::correlation(&top.samples, rnd.a_abs_of(n - 1));
+    let corr12 = identification::stats::correlation(&top.samples, rnd.a_abs_of(n - 1));
     // Why: the same run at the tolerances the emulator integrated with
     // (rtol 1e-8, atol 1e-11), and the correlation of each half of the record.
     let tight = Tolerances { rtol: 1e-8, atol: 1e-11, ..tol };
     let rnd_tight = simulate(s, &ground, &zero, &t12, Method::TrBdf2(tight))?;
-    let corr12_tight = signal::correlation(&top.samples, rnd_tight.a_abs_of(n - 1));
+    let corr12_tight = identification::stats::correlation(&top.samples, rnd_tight.a_abs_of(n - 1));
     let half = top.samples.len().min(rnd.t_s.len()) / 2;
     let corr12_halves = (
-        signal::correlation(&top.samples[..half], &rnd.a_abs_of(n - 1)[..half]),
-        signal::correlation(&top.samples[half..], &rnd.a_abs_of(n - 1)[half..]),
+        identification::stats::correlation(&top.samples[..half], &rnd.a_abs_of(n - 1)[..half]),
+        identification::stats::correlation(&top.samples[half..], &rnd.a_abs_of(n - 1)[half..]),
     );
     rep.push(super::common::reproduced("claim/fig12_correlation", corr12, "fig12", "crates/pipeline/src/stages/isolated.rs: correlation of the top floor's measured and numerical accelerations over the whole record"));
     let diff12 = difference(&format!("floor {}, measured - numerical", n - 1), &s12[1].points, &s12[2].points, 2);

@@ -1,50 +1,7 @@
-//! Experimental modal analysis that holds up on measurements nobody here
-//! made.
-//!
-//! The chain, each step a module:
-//!
-//! 1. [`testdata`]: time series with a force channel to FRFs. Impact tests
-//!    with any number of hits (either pulse sign, DC offsets, pre-trigger
-//!    from zero samples, records cut before the decay ends), with a force
-//!    window and an exponential window, double hits and clipped channels
-//!    rejected with a reason, every hit's own FRF kept; random, burst and
-//!    swept excitation through Welch H1/H2 and coherence.
-//! 2. [`lscf`](mod@lscf): the poly-reference least-squares complex frequency-domain
-//!    estimator (pLSCF, "PolyMAX": Guillaume et al. 2003, Peeters et al.
-//!    2004) swept over model orders.
-//! 3. [`stabilisation`]: the stabilisation diagram (frequency, damping and
-//!    shape criteria) and the automatic, reproducible choice of stable poles.
-//! 4. [`lsfd`](mod@lsfd): least-squares frequency-domain fit of the residues with
-//!    lower and upper residuals, and the synthesized FRFs.
-//! 5. [`quality`]: MPC, MPD and complex MAC, to tell a physical mode from a
-//!    numerical one.
-//!
-//! [`identify()`](fn@identify) runs 2-5 on an [`FrfSet`]; [`known`] holds test problems
-//! with known poles and residues, as library code so that users can check
-//! the estimator on their own grids.
-//!
-//! Slices and values in, values out; no I/O. Units are SI: frequencies in
-//! Hz where the name says `_hz`, poles in rad/s, damping ratios as
-//! fractions of critical.
+//! A set of FRFs on one frequency axis (outputs over references) and what
+//! they measure (receptance, mobility, accelerance).
 
-#![warn(missing_docs)]
-
-pub mod identify;
-pub mod known;
-pub mod lscf;
-pub mod lsfd;
-pub mod quality;
-pub mod stabilisation;
-pub mod testdata;
-
-pub use identify::{IdentifyOptions, ModalModel, Mode, identify};
-pub use lscf::{LscfOptions, OrderPoles, Pole, lscf};
-pub use lsfd::{LsfdFit, lsfd};
-pub use nalgebra::Complex;
-pub use stabilisation::{Criteria, StabilisationDiagram, Stability, select, stabilise};
-
-/// A complex number of f64, the FRF value type.
-pub type C64 = Complex<f64>;
+use crate::{C64, ModalError};
 
 /// What an FRF measures per unit force: the power of i omega that turns a
 /// receptance into it.
@@ -209,70 +166,5 @@ impl FrfSet {
     /// Every (output, reference) pair, output-major.
     pub fn frf_pairs(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
         (0..self.outputs.len()).flat_map(move |o| (0..self.references.len()).map(move |i| (o, i)))
-    }
-}
-
-/// What went wrong, in words a user can act on. The callers add the file.
-#[derive(Debug, Clone, thiserror::Error, PartialEq)]
-pub enum ModalError {
-    /// The data given cannot be analysed as it is.
-    #[error("{0}")]
-    Input(String),
-    /// The band asked for holds too few lines for the model.
-    #[error(
-        "the band {lo_hz}-{hi_hz} Hz holds {lines} frequency lines; a model of order {order} needs at least {needed}"
-    )]
-    BandTooNarrow {
-        /// Lower edge of the band, Hz.
-        lo_hz: f64,
-        /// Upper edge, Hz.
-        hi_hz: f64,
-        /// Frequency lines in it.
-        lines: usize,
-        /// The model order asked for.
-        order: usize,
-        /// Lines that order needs.
-        needed: usize,
-    },
-    /// No pole met the stability criteria.
-    #[error(
-        "no stable pole in {lo_hz}-{hi_hz} Hz over model orders up to {max_order} (criteria: {criteria}); widen the band, raise --max-order, or check the FRFs' coherence"
-    )]
-    NoStablePole {
-        /// Lower edge of the band, Hz.
-        lo_hz: f64,
-        /// Upper edge, Hz.
-        hi_hz: f64,
-        /// The highest order swept.
-        max_order: usize,
-        /// The stability criteria, in words.
-        criteria: String,
-    },
-    /// An impact record yields no usable hit.
-    #[error("no usable hit: {0}")]
-    NoUsableHit(String),
-    /// A linear-algebra step failed (a singular or non-convergent system).
-    #[error("numerical failure: {0}")]
-    Numerical(String),
-}
-
-/// Serialises complex numbers as `[re, im]` pairs.
-pub(crate) mod ser {
-    use crate::C64;
-    use serde::ser::{SerializeSeq, Serializer};
-
-    pub fn complex<S: Serializer>(c: &C64, s: S) -> Result<S::Ok, S::Error> {
-        let mut seq = s.serialize_seq(Some(2))?;
-        seq.serialize_element(&c.re)?;
-        seq.serialize_element(&c.im)?;
-        seq.end()
-    }
-
-    pub fn complex_vec<S: Serializer>(v: &[C64], s: S) -> Result<S::Ok, S::Error> {
-        let mut seq = s.serialize_seq(Some(v.len()))?;
-        for c in v {
-            seq.serialize_element(&[c.re, c.im])?;
-        }
-        seq.end()
     }
 }

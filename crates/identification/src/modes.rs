@@ -10,7 +10,7 @@ use crate::{C64, FrfSet, ModalError};
 
 /// What to identify, and how.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, Default)]
-pub struct IdentifyOptions {
+pub struct ModalOptions {
     /// The band, Hz; None: every line above 0 Hz.
     pub band_hz: Option<(f64, f64)>,
     /// Highest model order swept; None: a thirtieth of the band's lines,
@@ -122,15 +122,15 @@ pub fn full_band(set: &FrfSet) -> (f64, f64) {
 /// ```
 /// // A known two-mode system at three points, its accelerances on 0.5 Hz
 /// // lines: the identified modes are its own.
-/// let sys = modal::known::KnownSystem::beam_like(&[(12.0, 0.01), (31.0, 0.008)], 3);
+/// let sys = identification::known::KnownSystem::beam_like(&[(12.0, 0.01), (31.0, 0.008)], 3);
 /// let freq: Vec<f64> = (1..=120).map(|k| 0.5 * k as f64).collect();
-/// let set = sys.frf_set(&freq, modal::FrfKind::Accelerance);
-/// let model = modal::identify(&set, &modal::IdentifyOptions::default()).unwrap();
+/// let set = sys.frf_set(&freq, identification::FrfKind::Accelerance);
+/// let model = identification::modes_from_frfs(&set, &identification::ModalOptions::default()).unwrap();
 /// assert_eq!(model.modes.len(), 2);
 /// assert!((model.modes[0].frequency_hz - 12.0).abs() < 1e-3);
 /// assert!((model.modes[1].damping_ratio - 0.008).abs() < 1e-4);
 /// ```
-pub fn identify(set: &FrfSet, opts: &IdentifyOptions) -> Result<ModalModel, ModalError> {
+pub fn modes_from_frfs(set: &FrfSet, opts: &ModalOptions) -> Result<ModalModel, ModalError> {
     set.validate()?;
     let band = opts.band_hz.unwrap_or_else(|| full_band(set));
     let max_order = max_order(set, band, opts)?;
@@ -169,7 +169,7 @@ pub fn identify(set: &FrfSet, opts: &IdentifyOptions) -> Result<ModalModel, Moda
 
 /// The highest model order: the one asked for, or one from the band's
 /// line count, within what the lines can determine.
-fn max_order(set: &FrfSet, band: (f64, f64), opts: &IdentifyOptions) -> Result<usize, ModalError> {
+fn max_order(set: &FrfSet, band: (f64, f64), opts: &ModalOptions) -> Result<usize, ModalError> {
     let lines = set.band_lines(band).len();
     let ni = set.references.len();
     let no = set.outputs.len();
@@ -199,7 +199,7 @@ fn modes_of(
     set: &FrfSet,
     selected: &[SelectedPole],
     fit: &LsfdFit,
-    opts: &IdentifyOptions,
+    opts: &ModalOptions,
     warnings: &mut Vec<String>,
 ) -> Vec<Mode> {
     let ni = set.references.len();

@@ -2,10 +2,11 @@
 //! Tolerances are set from what each case's data can resolve, stated beside
 //! each.
 
-use modal::known::{KnownSystem, Noise, half_sine_pulse};
-use modal::quality::mac_complex;
-use modal::testdata::{ExpWindow, ImpactOptions, Record, impact_frfs};
-use modal::{C64, FrfKind, IdentifyOptions, identify};
+use identification::hits::{ExpWindow, ImpactOptions, impact_frfs};
+use identification::known::{KnownSystem, Noise, half_sine_pulse};
+use identification::quality::mac;
+use identification::record::Record;
+use identification::{C64, FrfKind, ModalOptions, modes_from_frfs};
 
 fn grid(df: f64, f_max: f64) -> Vec<f64> {
     (1..=(f_max / df).round() as usize).map(|k| k as f64 * df).collect()
@@ -13,7 +14,7 @@ fn grid(df: f64, f_max: f64) -> Vec<f64> {
 
 /// Each known mode is found once, within `f_tol` (relative) and `z_tol`
 /// (relative), with a shape MAC of at least `mac_min` against the truth.
-fn check(sys: &KnownSystem, model: &modal::ModalModel, f_tol: f64, z_tol: f64, mac_min: f64) {
+fn check(sys: &KnownSystem, model: &identification::ModalModel, f_tol: f64, z_tol: f64, mac_min: f64) {
     assert_eq!(
         model.modes.len(),
         sys.modes.len(),
@@ -25,7 +26,7 @@ fn check(sys: &KnownSystem, model: &modal::ModalModel, f_tol: f64, z_tol: f64, m
         assert!(((m.frequency_hz - f) / f).abs() < f_tol, "mode {r}: f {} vs {f}", m.frequency_hz);
         assert!(((m.damping_ratio - z) / z).abs() < z_tol, "mode {r}: zeta {} vs {z}", m.damping_ratio);
         let truth: Vec<C64> = sys.outputs.iter().map(|&o| C64::new(sys.shapes[r][o], 0.0)).collect();
-        let mac = mac_complex(&m.shape, &truth);
+        let mac = mac(&m.shape, &truth);
         assert!(mac > mac_min, "mode {r}: MAC {mac}");
         assert!(
             m.frequency_hz.is_finite() && m.damping_ratio.is_finite() && m.mpc.is_finite() && m.mpd_deg.is_finite()
@@ -37,7 +38,7 @@ fn check(sys: &KnownSystem, model: &modal::ModalModel, f_tol: f64, z_tol: f64, m
 fn clean_frfs_give_the_poles_and_shapes() {
     let sys = KnownSystem::beam_like(&[(12.3, 0.01), (40.7, 0.005), (77.1, 0.02)], 5);
     let set = sys.frf_set(&grid(0.1, 100.0), FrfKind::Accelerance);
-    let model = identify(&set, &IdentifyOptions::default()).unwrap();
+    let model = modes_from_frfs(&set, &ModalOptions::default()).unwrap();
     // Noise-free: limited only by the z-domain model's approximation at the
     // chosen order (1e-4 in frequency, 2 % in damping is ample margin).
     check(&sys, &model, 1e-4, 0.02, 0.999);
@@ -53,7 +54,7 @@ fn two_modes_within_one_percent_are_two_modes() {
     // peaks overlap in |H| and a peak picker sees one.
     let sys = KnownSystem::beam_like(&[(60.0, 0.005), (100.0, 0.002), (100.8, 0.002)], 6);
     let set = sys.frf_set(&grid(0.05, 150.0), FrfKind::Accelerance);
-    let model = identify(&set, &IdentifyOptions::default()).unwrap();
+    let model = modes_from_frfs(&set, &ModalOptions::default()).unwrap();
     check(&sys, &model, 1e-4, 0.05, 0.99);
 }
 
@@ -66,7 +67,7 @@ fn a_weak_mode_near_a_node_is_found() {
         *v *= 0.1;
     }
     let set = sys.frf_set(&grid(0.1, 120.0), FrfKind::Accelerance);
-    let model = identify(&set, &IdentifyOptions::default()).unwrap();
+    let model = modes_from_frfs(&set, &ModalOptions::default()).unwrap();
     check(&sys, &model, 1e-4, 0.05, 0.99);
 }
 
@@ -87,7 +88,7 @@ fn heavy_noise_still_gives_the_modes() {
             }
         }
     }
-    let model = identify(&set, &IdentifyOptions::default()).unwrap();
+    let model = modes_from_frfs(&set, &ModalOptions::default()).unwrap();
     check(&sys, &model, 2e-3, 0.15, 0.95);
 }
 
@@ -96,7 +97,7 @@ fn poly_reference_with_two_references() {
     let mut sys = KnownSystem::beam_like(&[(12.0, 0.01), (33.0, 0.008), (61.0, 0.01)], 5);
     sys.references = vec![0, 3];
     let set = sys.frf_set(&grid(0.1, 80.0), FrfKind::Accelerance);
-    let model = identify(&set, &IdentifyOptions::default()).unwrap();
+    let model = modes_from_frfs(&set, &ModalOptions::default()).unwrap();
     check(&sys, &model, 1e-4, 0.05, 0.99);
 }
 
@@ -136,12 +137,9 @@ fn one_negative_hit_without_pretrigger_and_a_truncated_decay() {
     assert_eq!(frfs.hits.len(), 1);
     assert!(frfs.hits[0].peak_n < 0.0 && frfs.hits[0].rejected.is_none());
     let tau = frfs.tau_s.expect("a truncated decay gets an exponential window");
-    let opts = IdentifyOptions {
-        band_hz: Some((2.0, 80.0)),
-        exponential_window_tau_s: Some(tau),
-        ..IdentifyOptions::default()
-    };
-    let model = identify(&frfs.h1, &opts).unwrap();
+    let opts =
+        ModalOptions { band_hz: Some((2.0, 80.0)), exponential_window_tau_s: Some(tau), ..ModalOptions::default() };
+    let model = modes_from_frfs(&frfs.h1, &opts).unwrap();
     // 2 s of record: df = 0.5 Hz; the window's added damping (1 / tau over
     // omega: 2.9 % at 8 Hz) is six times the true one, so the corrected
     // damping carries the fit's error six times magnified: 10 % allowed.
@@ -176,19 +174,15 @@ fn hits_in_one_file_with_a_double_hit_and_a_clipped_channel() {
     let coh = frfs.coherence.as_ref().unwrap();
     let k = (10.0 * frfs.record_samples as f64 / fs).round() as usize;
     assert!(coh[0][k] > 0.99, "coherence {} at 10 Hz", coh[0][k]);
-    let model = identify(
+    let model = modes_from_frfs(
         &frfs.h1,
-        &IdentifyOptions {
-            band_hz: Some((2.0, 60.0)),
-            exponential_window_tau_s: frfs.tau_s,
-            ..IdentifyOptions::default()
-        },
+        &ModalOptions { band_hz: Some((2.0, 60.0)), exponential_window_tau_s: frfs.tau_s, ..ModalOptions::default() },
     )
     .unwrap();
     check(&sys, &model, 2e-3, 0.05, 0.99);
     // Each hit's own estimate, as the spread is computed.
     for h in &frfs.per_hit {
-        let per = modal::identify::track(h, &model.modes, (2.0, 60.0), &Default::default(), frfs.tau_s).unwrap();
+        let per = identification::modes::track(h, &model.modes, (2.0, 60.0), &Default::default(), frfs.tau_s).unwrap();
         for (m, p) in per.iter().enumerate() {
             let (f, _) = p.expect("every hit sees every mode");
             assert!((f - sys.modes[m].0).abs() < 2e-3 * sys.modes[m].0);
@@ -202,10 +196,15 @@ fn noise_alone_has_no_stable_pole() {
     let f = grid(1.0, 500.0);
     let h: Vec<Vec<C64>> =
         (0..3).map(|_| f.iter().map(|_| C64::new(noise.normal(), noise.normal())).collect()).collect();
-    let set =
-        modal::FrfSet::single_reference(f, vec!["a".into(), "b".into(), "c".into()], "f", FrfKind::Accelerance, h);
-    let e = identify(&set, &IdentifyOptions::default()).unwrap_err();
-    assert!(matches!(e, modal::ModalError::NoStablePole { .. }), "{e}");
+    let set = identification::FrfSet::single_reference(
+        f,
+        vec!["a".into(), "b".into(), "c".into()],
+        "f",
+        FrfKind::Accelerance,
+        h,
+    );
+    let e = modes_from_frfs(&set, &ModalOptions::default()).unwrap_err();
+    assert!(matches!(e, identification::ModalError::NoStablePole { .. }), "{e}");
 }
 
 #[test]
@@ -231,13 +230,13 @@ fn poles_fitted_to_noise_are_not_reported_as_modes() {
         let scale = 0.005 * v.norm();
         *v += C64::new(scale * noise.normal(), scale * noise.normal());
     }
-    let model = identify(&set, &IdentifyOptions::default()).unwrap();
+    let model = modes_from_frfs(&set, &ModalOptions::default()).unwrap();
     check(&sys, &model, 1e-4, 0.01, 0.999);
     assert!(
         !model.computational_poles.is_empty(),
         "this set is expected to show noise chains; if the estimator no longer finds any, the test no longer tests the split"
     );
-    assert!(model.computational_poles.iter().all(|p| p.local_share < modal::identify::MIN_LOCAL_SHARE));
+    assert!(model.computational_poles.iter().all(|p| p.local_share < identification::modes::MIN_LOCAL_SHARE));
     assert!(
         model.modes.iter().all(|m| m.local_share > 0.9),
         "{:?}",

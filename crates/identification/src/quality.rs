@@ -1,6 +1,7 @@
 //! Indicators that tell a physical mode from a numerical one.
 //!
-//! - MAC of complex vectors (Allemang & Brown 1982): |a^H b|^2 / ((a^H a)(b^H b)).
+//! - MAC (Allemang & Brown 1982): |a^H b|^2 / ((a^H a)(b^H b)), of complex
+//!   shapes ([`mac`]) and of real ones ([`mac_real`], the same formula).
 //! - MPC, modal phase collinearity (Pappa, Elliott & Schenk 1993), in the
 //!   eigenvalue form: with x, y the real and imaginary parts of the shape,
 //!   MPC = ((s1 - s2) / (s1 + s2))^2 for the eigenvalues s1 >= s2 of
@@ -15,8 +16,15 @@
 
 use crate::C64;
 
+/// MAC of two real vectors (mode shapes of a model, or real parts): the
+/// complex formula on real values, which it reproduces to the bit.
+pub fn mac_real(a: &[f64], b: &[f64]) -> f64 {
+    let c = |v: &[f64]| -> Vec<C64> { v.iter().map(|x| C64::new(*x, 0.0)).collect() };
+    mac(&c(a), &c(b))
+}
+
 /// MAC of two complex vectors; 0 when either is zero.
-pub fn mac_complex(a: &[C64], b: &[C64]) -> f64 {
+pub fn mac(a: &[C64], b: &[C64]) -> f64 {
     let ab: C64 = a.iter().zip(b).map(|(x, y)| x.conj() * y).sum();
     let aa: f64 = a.iter().map(|x| x.norm_sqr()).sum();
     let bb: f64 = b.iter().map(|x| x.norm_sqr()).sum();
@@ -75,15 +83,19 @@ mod tests {
     use super::*;
 
     #[test]
+    fn mac_of_parallel_and_orthogonal_vectors() {
+        assert!((mac_real(&[1.0, 2.0, 3.0], &[-2.0, -4.0, -6.0]) - 1.0).abs() < 1e-15);
+        assert!(mac_real(&[1.0, 0.0], &[0.0, 1.0]).abs() < 1e-15);
+    }
+
+    #[test]
     fn a_real_mode_has_mpc_one_and_mpd_zero() {
         let rot = C64::from_polar(1.0, 0.7);
         let phi: Vec<C64> = [1.0, -0.5, 0.25, 0.8].iter().map(|v| rot * v).collect();
         assert!((mpc(&phi) - 1.0).abs() < 1e-12);
         assert!(mpd_deg(&phi) < 1e-9);
         assert!(
-            (mac_complex(&phi, &[C64::new(2.0, 0.0), C64::new(-1.0, 0.0), C64::new(0.5, 0.0), C64::new(1.6, 0.0)])
-                - 1.0)
-                .abs()
+            (mac(&phi, &[C64::new(2.0, 0.0), C64::new(-1.0, 0.0), C64::new(0.5, 0.0), C64::new(1.6, 0.0)]) - 1.0).abs()
                 < 1e-12
         );
     }

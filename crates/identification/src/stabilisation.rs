@@ -21,7 +21,7 @@
 
 use crate::ModalError;
 use crate::lscf::{OrderPoles, Pole};
-use crate::quality::mac_complex;
+use crate::quality::mac;
 
 /// Stability criteria and the rule that makes a chain a mode.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -158,7 +158,7 @@ fn compare(p: &Pole, q: &Pole, c: &Criteria) -> Stability {
         return Stability::New;
     }
     let damp = rel(p.damping_ratio, q.damping_ratio) <= c.damping_rel;
-    let shape = p.shape.is_empty() || mac_complex(&p.shape, &q.shape) >= c.mac_min;
+    let shape = p.shape.is_empty() || mac(&p.shape, &q.shape) >= c.mac_min;
     match (damp, shape) {
         (true, true) => Stability::Stable,
         (true, false) => Stability::FrequencyDamping,
@@ -213,7 +213,7 @@ fn link(orders: &[OrderPoles], c: &Criteria) -> Vec<Chain> {
                 if rel(p.frequency_hz, q.frequency_hz) > 3.0 * c.frequency_rel {
                     continue;
                 }
-                let mac = if p.shape.is_empty() { 1.0 } else { mac_complex(&p.shape, &q.shape) };
+                let mac = if p.shape.is_empty() { 1.0 } else { mac(&p.shape, &q.shape) };
                 cands.push(((p.lambda - q.lambda).norm() / q.lambda.norm() + (1.0 - mac), ci, pi));
             }
         }
@@ -366,5 +366,5 @@ fn median_frequency(d: &StabilisationDiagram, members: &[(usize, usize)]) -> f64
 
 /// Sample standard deviation; 0 for fewer than two values.
 fn sd(v: &[f64]) -> f64 {
-    if v.len() < 2 { 0.0 } else { signal::mean_std(v).1 }
+    if v.len() < 2 { 0.0 } else { crate::stats::mean_std(v).1 }
 }

@@ -91,7 +91,7 @@ impl KnownSystem {
         let n = 4 * force.len();
         let mut padded = force.to_vec();
         padded.resize(n, 0.0);
-        let f = signal::rfft(&padded);
+        let f = crate::spectra::rfft(&padded);
         let x: Vec<C64> = f
             .iter()
             .enumerate()
@@ -103,7 +103,7 @@ impl KnownSystem {
                 }
             })
             .collect();
-        let mut out = signal::irfft(&x, n);
+        let mut out = crate::spectra::irfft(&x, n);
         out.truncate(force.len());
         out
     }

@@ -1,4 +1,5 @@
-//! Measured time series with a force channel to FRFs.
+//! Impact tests: the hits found on the force channel, and the FRFs of the
+//! hits.
 //!
 //! **Impact tests** (Ewins 2000, Sect. 3.7; Brandt 2011, Ch. 13): the hits
 //! are found on the force channel whatever its sign and offset; each hit's
@@ -8,59 +9,15 @@
 //! extreme value for several samples). The force is cut to its pulse by a
 //! force window; an exponential window exp(-t / tau) on force and responses
 //! forces a truncated decay to die out within the record, and its added
-//! decay rate 1 / tau is taken off the poles afterwards (`identify`'s
+//! decay rate 1 / tau is taken off the poles afterwards ([`crate::modes::ModalOptions`]'s
 //! `exponential_window_tau_s`). Every hit's own FRF is kept, and the average
 //! over hits (and files) gives H1, H2 and the coherence.
 //!
-//! **Random, burst and swept excitation**: Welch averages with a Hamming
-//! window and 65 % overlap by default (Section 3.2 of the paper), H1, H2 and
-//! coherence, summed over files.
+//! Random, burst and swept excitation go through [`crate::spectra::welch_frfs`].
 
-use crate::{C64, FrfKind, FrfSet, ModalError};
-use signal::{RealFft, hamming};
-
-/// A time-series record with one force channel and its responses.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Record {
-    /// Where it came from, for messages.
-    pub origin: String,
-    /// Sampling rate, Hz.
-    pub sample_rate_hz: f64,
-    /// The force, N.
-    pub force: Vec<f64>,
-    /// The force channel's name.
-    pub force_name: String,
-    /// Responses, all of one unit (`kind` says which).
-    pub responses: Vec<Vec<f64>>,
-    /// The response channels' names.
-    pub response_names: Vec<String>,
-    /// What the responses measure (displacement, velocity, acceleration).
-    pub kind: FrfKind,
-}
-
-/// How the force signal looks: one or more short pulses, or a continuous
-/// excitation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Excitation {
-    /// One or more short pulses (a hammer).
-    Impact,
-    /// Random, burst or swept excitation.
-    Continuous,
-}
-
-/// An impact test, or random/burst/swept excitation, judged from the force:
-/// a crest factor (peak over rms, after the median is removed) above 6 with
-/// under 2 % of the samples above a tenth of the peak is a train of pulses.
-/// (A swept sine has a crest factor near 1.4, Gaussian noise 3-5; a 5 ms
-/// hammer pulse in 1 s of record about 15.)
-pub fn classify(force: &[f64]) -> Excitation {
-    let base = median(force);
-    let peak = force.iter().map(|v| (v - base).abs()).fold(0.0, f64::max);
-    let rms = (force.iter().map(|v| (v - base).powi(2)).sum::<f64>() / force.len().max(1) as f64).sqrt();
-    let above = force.iter().filter(|v| (*v - base).abs() > 0.1 * peak).count() as f64 / force.len().max(1) as f64;
-    if rms > 0.0 && peak / rms > 6.0 && above < 0.02 { Excitation::Impact } else { Excitation::Continuous }
-}
+use crate::record::{Record, check_alike, median};
+use crate::spectra::{RealFft, estimators};
+use crate::{C64, FrfSet, ModalError};
 
 /// The exponential window: none, a given time constant, or the shortest
 /// decay that brings the most truncated response down to 1 % of its start
@@ -147,15 +104,6 @@ pub struct ImpactFrfs {
     /// The band where the averaged force spectrum stays within 20 dB of its
     /// maximum (the usual limit of a hammer's useful band), Hz.
     pub force_band_hz: (f64, f64),
-}
-
-fn median(v: &[f64]) -> f64 {
-    if v.is_empty() {
-        return 0.0;
-    }
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    s[s.len() / 2]
 }
 
 /// Pulses of one force channel: (start, end, peak index), with the
@@ -306,6 +254,13 @@ fn clipping(r: &Record, begin: usize, end: usize, sign: f64, o: &ImpactOptions) 
         clipped(&x[begin..end], o.clip_run, 0.0)
             .map(|(v, n)| format!("response `{name}` clipped: {n} samples in a row at {v}"))
     })
+}
+
+/// Every pulse of one record's force channel that starts a hit, accepted or
+/// rejected with the reason: the one impact detector of the crate, used by
+/// the impact FRFs and by the paper's free-decay method ([`crate::decay`]).
+pub fn hits_of(record: &Record, o: &ImpactOptions) -> Result<Vec<Hit>, ModalError> {
+    Ok(find_hits(std::slice::from_ref(record), o)?.0)
 }
 
 /// Finds the hits of every record and the samples each hit may use.
@@ -511,75 +466,6 @@ fn spectra(
     (sff, sxf, sxx, per_hit)
 }
 
-/// H1 = G_xf / G_ff, H2 = G_xx / conj(G_xf) and the coherence
-/// |G_xf|^2 / (G_ff G_xx) per output from summed spectra (Bendat & Piersol
-/// 2010, Eqs. 9.13-9.15); zero where a denominator is.
-#[allow(clippy::type_complexity)]
-fn estimators(gff: &[f64], gxf: &[Vec<C64>], gxx: &[Vec<f64>]) -> (Vec<Vec<C64>>, Vec<Vec<C64>>, Vec<Vec<f64>>) {
-    let zero = C64::new(0.0, 0.0);
-    let h1 =
-        gxf.iter().map(|row| row.iter().zip(gff).map(|(x, f)| if *f > 0.0 { x / f } else { zero }).collect()).collect();
-    let h2 = gxf
-        .iter()
-        .zip(gxx)
-        .map(|(row, xx)| {
-            row.iter()
-                .zip(xx)
-                .map(|(x, a)| if x.norm_sqr() > 0.0 { C64::new(*a, 0.0) / x.conj() } else { zero })
-                .collect()
-        })
-        .collect();
-    let coh = gxf
-        .iter()
-        .zip(gxx)
-        .map(|(row, xx)| {
-            row.iter()
-                .zip(xx)
-                .zip(gff)
-                .map(|((x, a), f)| if f * a > 0.0 { x.norm_sqr() / (f * a) } else { 0.0 })
-                .collect()
-        })
-        .collect();
-    (h1, h2, coh)
-}
-
-fn check_alike(records: &[Record]) -> Result<(), ModalError> {
-    let first = &records[0];
-    for r in records {
-        if r.responses.is_empty() {
-            return Err(ModalError::Input(format!(
-                "{}: no response channel besides the force `{}`",
-                r.origin, r.force_name
-            )));
-        }
-        if r.responses.len() != r.response_names.len() || r.responses.iter().any(|x| x.len() != r.force.len()) {
-            return Err(ModalError::Input(format!("{}: channels of unequal length", r.origin)));
-        }
-        if !(r.sample_rate_hz > 0.0 && r.sample_rate_hz.is_finite()) {
-            return Err(ModalError::Input(format!("{}: sample rate {} Hz", r.origin, r.sample_rate_hz)));
-        }
-        if let Some(k) = r.force.iter().chain(r.responses.iter().flatten()).position(|v| !v.is_finite()) {
-            return Err(ModalError::Input(format!(
-                "{}: a sample is not finite (value {k} counted over the channels)",
-                r.origin
-            )));
-        }
-        if ((r.sample_rate_hz - first.sample_rate_hz) / first.sample_rate_hz).abs() > 1e-6 {
-            return Err(ModalError::Input(format!(
-                "{} is sampled at {} Hz, {} at {} Hz: records to average must share their sampling",
-                r.origin, r.sample_rate_hz, first.origin, first.sample_rate_hz
-            )));
-        }
-        if r.response_names != first.response_names || r.kind != first.kind {
-            return Err(ModalError::Input(format!(
-                "{} has responses {:?}, {} has {:?}: records to average must have the same channels (use --roving for a roving test)",
-                r.origin, r.response_names, first.origin, first.response_names
-            )));
-        }
-    }
-    Ok(())
-}
-
 /// Keeps the force pulse and zeroes the rest of the record (the force
 /// window): after the pulse, the force channel holds only noise, which would
 /// otherwise enter every line of the spectrum. The window ends with a
@@ -640,120 +526,4 @@ fn force_band(freq: &[f64], gff: &[f64]) -> (f64, f64) {
         hi += 1;
     }
     (freq[1.min(freq.len() - 1)], freq[hi.min(freq.len() - 1)])
-}
-
-/// Settings of the Welch estimate for continuous excitation.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct WelchSettings {
-    /// Samples per segment (None: the largest power of two, at most 2^16,
-    /// that gives at least 4 averages at the overlap per record: enough for
-    /// a coherence to mean something, few enough to resolve lightly damped
-    /// modes of a short sweep).
-    pub segment: Option<usize>,
-    /// Overlap, fraction (Section 3.2: 0.65).
-    pub overlap: f64,
-}
-
-impl Default for WelchSettings {
-    fn default() -> Self {
-        WelchSettings { segment: None, overlap: 0.65 }
-    }
-}
-
-/// FRFs of random, burst or swept excitation, Hamming-windowed Welch
-/// averages summed over every record.
-#[derive(Debug, Clone)]
-pub struct ContinuousFrfs {
-    /// H1 = G_fx / G_ff per output.
-    pub h1: FrfSet,
-    /// H2 = G_xx / G_xf per output.
-    pub h2: FrfSet,
-    /// Ordinary coherence per output and line.
-    pub coherence: Vec<Vec<f64>>,
-    /// Welch segments averaged over all records.
-    pub averages: usize,
-    /// Samples per segment.
-    pub segment: usize,
-    /// Where the force autospectrum stays within 20 dB of its maximum, Hz.
-    pub force_band_hz: (f64, f64),
-}
-
-/// Welch H1/H2/coherence over one or more records of the same channels.
-pub fn continuous_frfs(records: &[Record], s: &WelchSettings) -> Result<ContinuousFrfs, ModalError> {
-    let first = records.first().ok_or_else(|| ModalError::Input("no record given".into()))?;
-    check_alike(records)?;
-    let shortest = records.iter().map(|r| r.force.len()).min().unwrap_or(0);
-    if !(0.0..0.95).contains(&s.overlap) {
-        return Err(ModalError::Input(format!("overlap {} outside [0, 0.95)", s.overlap)));
-    }
-    let n = match s.segment {
-        Some(n) => n,
-        None => {
-            let mut n = 1usize << 16;
-            while n > 64 && (shortest as f64) < n as f64 * (1.0 + 3.0 * (1.0 - s.overlap)) {
-                n /= 2;
-            }
-            n
-        }
-    };
-    if n < 64 || n > shortest {
-        return Err(ModalError::Input(format!(
-            "a Welch segment of {n} samples does not fit the shortest record ({shortest} samples; at least 64 needed)"
-        )));
-    }
-    let hop = ((n as f64) * (1.0 - s.overlap)).round().max(1.0) as usize;
-    let win = hamming(n);
-    let lines = n / 2 + 1;
-    let no = first.responses.len();
-    let mut fft = RealFft::new(n);
-    let mut gff = vec![0.0; lines];
-    let mut gxf = vec![vec![C64::new(0.0, 0.0); lines]; no];
-    let mut gxx = vec![vec![0.0; lines]; no];
-    let mut averages = 0;
-    for r in records {
-        let mut start = 0;
-        while start + n <= r.force.len() {
-            let seg = |x: &[f64]| -> Vec<f64> {
-                let m = x[start..start + n].iter().sum::<f64>() / n as f64;
-                (0..n).map(|i| (x[start + i] - m) * win[i]).collect()
-            };
-            let ff: Vec<C64> = fft.transform(&seg(&r.force)).to_vec();
-            for (c, x) in r.responses.iter().enumerate() {
-                let xf = fft.transform(&seg(x));
-                for k in 0..lines {
-                    gxf[c][k] += xf[k] * ff[k].conj();
-                    gxx[c][k] += xf[k].norm_sqr();
-                }
-            }
-            for k in 0..lines {
-                gff[k] += ff[k].norm_sqr();
-            }
-            averages += 1;
-            start += hop;
-        }
-    }
-    let fs = first.sample_rate_hz;
-    let freq: Vec<f64> = (0..lines).map(|k| k as f64 * fs / n as f64).collect();
-    let (h1, h2, coherence) = estimators(&gff, &gxf, &gxx);
-    let force_band_hz = continuous_band(&freq, &gff);
-    Ok(ContinuousFrfs {
-        h1: FrfSet::single_reference(freq.clone(), first.response_names.clone(), &first.force_name, first.kind, h1),
-        h2: FrfSet::single_reference(freq, first.response_names.clone(), &first.force_name, first.kind, h2),
-        coherence,
-        averages,
-        segment: n,
-        force_band_hz,
-    })
-}
-
-/// From the lowest to the highest line where the force autospectrum is
-/// within 20 dB of its maximum (a sweep's or a shaped noise's band). Not the
-/// contiguous region around the maximum: a shaker's force drops at the
-/// structure's resonances, inside the band.
-fn continuous_band(freq: &[f64], gff: &[f64]) -> (f64, f64) {
-    let max = gff.iter().skip(1).copied().fold(0.0, f64::max);
-    let inside: Vec<usize> = (1..gff.len()).filter(|&k| gff[k] >= 0.01 * max).collect();
-    let lo = inside.first().copied().unwrap_or(1);
-    let hi = inside.last().copied().unwrap_or(gff.len() - 1);
-    (freq[lo.min(freq.len() - 1)], freq[hi.min(freq.len() - 1)])
 }

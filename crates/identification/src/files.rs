@@ -1,0 +1,635 @@
+//! Modal identification of anyone's measurements, from the bytes of their
+//! files to a modal table and its figures: the path `roller-isolation
+//! identify` and the reproduction's "Identification on real measurements"
+//! share.  The estimators are the crate's other modules; this one decides what
+//! the files are (MCAP or CSV, time series or measured FRFs, with the unit
+//! rule), which channel is the force, whether the test is an impact or a
+//! continuous one, which exponential window an impact test needs, how
+//! several files combine (averaged, or joined in a roving test), and what
+//! the spread over hits or files is.
+//!
+//! It opens no file: the caller hands it each file's bytes and name.
+
+use std::path::Path;
+
+use crate::hits::{ExpWindow, Hit, ImpactOptions, impact_frfs};
+use crate::record::{Excitation, Record, classify};
+use crate::spectra::{WelchSettings, welch_frfs};
+use crate::{C64, FrfKind, FrfSet, ModalModel, ModalOptions};
+use recording::Recording;
+use report::{Figure, Origin, Series, Style};
+use serde::Serialize;
+
+/// Why an identification cannot be made, naming the file where one is to blame.
+#[derive(Debug, thiserror::Error)]
+pub enum IdentifyError {
+    /// A file that cannot be read as a recording or an FRF file.
+    #[error(transparent)]
+    Recording(#[from] recording::RecordingError),
+    /// A file (or the files, joined by commas) that cannot be used as it is.
+    #[error("{origin}: {reason}")]
+    Input {
+        /// The file or files.
+        origin: String,
+        /// What is wrong and how to fix it.
+        reason: String,
+    },
+    /// Files that cannot be identified together.
+    #[error("{0}")]
+    Together(String),
+    /// The estimator's failure on a file's FRFs.
+    #[error("{origin}: {error}")]
+    Modal {
+        /// The file or files.
+        origin: String,
+        /// The estimator's reason.
+        error: crate::ModalError,
+    },
+}
+
+/// The result of this crate's functions.
+pub type Result<T, E = IdentifyError> = std::result::Result<T, E>;
+
+fn input(origin: &str, reason: impl Into<String>) -> IdentifyError {
+    IdentifyError::Input { origin: origin.to_string(), reason: reason.into() }
+}
+
+fn modal_error(origin: &str) -> impl FnOnce(crate::ModalError) -> IdentifyError + '_ {
+    move |error| IdentifyError::Modal { origin: origin.to_string(), error }
+}
+
+/// What the user asks of the identification (every field has a default
+/// that a file alone determines).
+#[derive(Debug, Clone, Default)]
+pub struct Options {
+    /// The force channel (default: the one channel in N).
+    pub force: Option<String>,
+    /// The band to fit, Hz (default: the force's useful band, within 20 dB of its peak, or the whole file of measured FRFs).
+    pub band_hz: Option<(f64, f64)>,
+    /// How many modes (default: every chain that meets the criteria).
+    pub modes: Option<usize>,
+    /// The highest model order (default: what the lines determine).
+    pub max_order: Option<usize>,
+    /// `(channel, unit)` for CSV channels whose header carries no unit.
+    pub units: Vec<(String, String)>,
+    /// Each file adds its own FRFs (a roving test) instead of being averaged.
+    pub roving: bool,
+    /// Impact or continuous (default: judged from the force).
+    pub excitation: Option<Excitation>,
+    /// The exponential window of impact records.
+    pub exponential: Option<ExpWindow>,
+}
+
+/// One mode as the table and the JSON show it.
+#[derive(Debug, Clone, Serialize)]
+pub struct ModeRow {
+    /// Mode number, 1 for the lowest.
+    pub mode: usize,
+    /// Natural frequency, Hz.
+    pub frequency_hz: f64,
+    /// Damping ratio, % of critical.
+    pub damping_percent: f64,
+    /// Standard deviation over the hits (impact) or files (averaged FRF or
+    /// continuous tests) where more than one estimate exists.
+    pub frequency_sd_hz: Option<f64>,
+    /// Its standard deviation over hits or files, %.
+    pub damping_sd_percent: Option<f64>,
+    /// Hits or files whose own FRFs showed this mode, of those analysed.
+    pub estimates: Option<(usize, usize)>,
+    /// Modal phase collinearity, 0-1.
+    pub mpc: f64,
+    /// Mean phase deviation, degrees.
+    pub mpd_deg: f64,
+    /// Share of the synthesised FRFs' energy it carries.
+    pub contribution: f64,
+    /// Share of the synthesis near the mode's resonance that it carries.
+    pub local_share: f64,
+    /// Stable links of its chain in the stabilisation diagram.
+    pub stable_links: usize,
+    /// The model order it was taken from.
+    pub order: usize,
+    /// Shape per output (normalised complex residue): (channel, re, im).
+    pub shape: Vec<(String, f64, f64)>,
+}
+
+/// Everything an identification run produced.
+#[derive(Debug, Clone, Serialize)]
+pub struct Analysis {
+    /// The files analysed.
+    pub files: Vec<String>,
+    /// Whether any of them is an EMULATED recording.
+    pub emulated: bool,
+    /// The estimator, in words.
+    pub method: String,
+    /// Impact or continuous.
+    pub excitation: String,
+    /// Receptance, mobility or accelerance.
+    pub frf_kind: FrfKind,
+    /// The band fitted, Hz.
+    pub band_hz: (f64, f64),
+    /// Exponential window time constant (s) and its added damping at each
+    /// mode (percent), taken off the results.
+    pub exponential_tau_s: Option<f64>,
+    /// The hits found (impact tests), accepted or rejected.
+    pub hits: Vec<Hit>,
+    /// The estimator's statistics.
+    pub estimator: crate::modes::EstimatorStats,
+    /// The stabilisation criteria, in words.
+    pub criteria: String,
+    /// The modes.
+    pub modes: Vec<ModeRow>,
+    /// What the user should know.
+    pub warnings: Vec<String>,
+    /// The modal model (not in the JSON).
+    #[serde(skip)]
+    pub model: Option<ModalModel>,
+    /// The FRFs fitted (not in the JSON).
+    #[serde(skip)]
+    pub frfs: Option<FrfSet>,
+}
+
+/// The units an FRF file may carry: receptance, mobility, accelerance.
+const FRF_UNITS: [&str; 3] = ["m/N", "(m/s)/N", "(m/s^2)/N"];
+
+/// A loaded input file.
+#[derive(Clone, Debug)]
+pub enum Loaded {
+    /// Time series with a force channel.
+    Series(Recording),
+    /// Measured FRFs.
+    Frf(FrfSet),
+}
+
+/// A file's bytes as an input: MCAP by the extension of `path`, otherwise
+/// CSV (an FRF export or a time series), with the unit rule applied;
+/// `path` names it in errors. No I/O.
+pub fn load_bytes(bytes: &[u8], path: &Path, options: &Options) -> Result<Loaded> {
+    let origin = path.display().to_string();
+    let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+    if ext == "mcap" {
+        return Ok(Loaded::Series(Recording::from_mcap(bytes, &origin)?));
+    }
+    let text = std::str::from_utf8(bytes).map_err(|_| input(&origin, "not UTF-8 text (a CSV file was expected)"))?;
+    if recording::frf::is_frf_csv(text) {
+        let m = recording::frf::parse_frf_csv(text, &origin)?;
+        let mut kind = None;
+        for (c, u) in m.channels.iter().zip(&m.units) {
+            let unit = recording::resolve_unit(&origin, c, u, &options.units, &FRF_UNITS).map_err(|e| match e {
+                recording::RecordingError::MissingUnit { .. } => input(&origin, format!("FRF `{c}` has no unit: write it in the header as `{c}_re [(m/s^2)/N]` and `{c}_im [(m/s^2)/N]` (or m/N, (m/s)/N), or pass `--unit {c}=(m/s^2)/N` (`--unit '*=(m/s^2)/N'` for every FRF)")),
+                e => e.into(),
+            })?;
+            let unit = unit.as_str();
+            let k = FrfKind::of_frf_unit(unit).ok_or_else(|| {
+                input(&origin, format!("FRF `{c}` has unit `{unit}`; accepted: {}", FRF_UNITS.join(", ")))
+            })?;
+            if kind.is_some_and(|p| p != k) {
+                return Err(input(&origin, "FRFs of different kinds in one file"));
+            }
+            kind = Some(k);
+        }
+        let h = m.h.iter().map(|ch| ch.iter().map(|(re, im)| C64::new(*re, *im)).collect()).collect();
+        return Ok(Loaded::Frf(FrfSet::single_reference(
+            m.freq_hz,
+            m.channels,
+            "reference",
+            kind.expect("an FRF file has a channel"),
+            h,
+        )));
+    }
+    Ok(Loaded::Series(Recording::from_csv_with_units(text, &origin, &options.units)?))
+}
+
+/// The record of a recording: the force channel and every response of one
+/// motion unit.
+fn record_of(rec: &Recording, origin: &str, force: Option<&str>) -> Result<Record> {
+    let force_name = match force {
+        Some(f) => f.to_string(),
+        None => {
+            let n: Vec<&str> = rec.channels.iter().filter(|c| c.unit == "N").map(|c| c.name.as_str()).collect();
+            match n.as_slice() {
+                [one] => one.to_string(),
+                [] => return Err(input(origin, "no channel in N: name the force channel with --force CHANNEL")),
+                _ => {
+                    return Err(input(
+                        origin,
+                        format!(
+                            "several channels in N ({}): name the force channel with --force CHANNEL",
+                            n.join(", ")
+                        ),
+                    ));
+                }
+            }
+        }
+    };
+    let f = rec.channel_in(&force_name, "N", origin)?;
+    let resp: Vec<&recording::Channel> =
+        rec.channels.iter().filter(|c| c.name != force_name && FrfKind::of_response_unit(&c.unit).is_some()).collect();
+    let Some(unit) = resp.first().map(|c| c.unit.clone()) else {
+        return Err(input(
+            origin,
+            format!("no response channel (unit m, m/s or m/s^2) besides the force `{force_name}`"),
+        ));
+    };
+    let kind = FrfKind::of_response_unit(&unit).expect("filtered");
+    let resp: Vec<&recording::Channel> = resp.into_iter().filter(|c| c.unit == unit).collect();
+    Ok(Record {
+        origin: origin.into(),
+        sample_rate_hz: rec.meta.sample_rate_hz,
+        force: f.samples.clone(),
+        force_name,
+        responses: resp.iter().map(|c| c.samples.clone()).collect(),
+        response_names: resp.iter().map(|c| c.name.clone()).collect(),
+        kind,
+    })
+}
+
+/// FRFs from the inputs, with the per-hit (or per-file) FRFs behind the
+/// spreads, the hits, the window and the default band.
+struct Prepared {
+    set: FrfSet,
+    per_source: Vec<FrfSet>,
+    hits: Vec<Hit>,
+    tau_s: Option<f64>,
+    default_band: Option<(f64, f64)>,
+    method: String,
+    excitation: String,
+}
+
+fn prepare(loaded: Vec<(String, Loaded)>, options: &Options) -> Result<Prepared> {
+    let all_frf = loaded.iter().all(|(_, l)| matches!(l, Loaded::Frf(_)));
+    let any_frf = loaded.iter().any(|(_, l)| matches!(l, Loaded::Frf(_)));
+    if any_frf && !all_frf {
+        return Err(IdentifyError::Together("FRF files and time series cannot be identified together".into()));
+    }
+    if all_frf {
+        let sets: Vec<FrfSet> =
+            loaded.into_iter().map(|(_, l)| if let Loaded::Frf(s) = l { s } else { unreachable!() }).collect();
+        let set = combine(&sets, options.roving)?;
+        let per_source = if options.roving || sets.len() < 2 { Vec::new() } else { sets };
+        return Ok(Prepared {
+            set,
+            per_source,
+            hits: Vec::new(),
+            tau_s: None,
+            default_band: None,
+            method: "measured FRFs".into(),
+            excitation: "FRF".into(),
+        });
+    }
+    let records: Vec<Record> = loaded
+        .iter()
+        .map(
+            |(o, l)| if let Loaded::Series(r) = l { record_of(r, o, options.force.as_deref()) } else { unreachable!() },
+        )
+        .collect::<Result<_>>()?;
+    let excitation = options.excitation.unwrap_or_else(|| classify(&records[0].force));
+    let groups: Vec<Vec<Record>> =
+        if options.roving { records.into_iter().map(|r| vec![r]).collect() } else { vec![records] };
+    let window = exponential_window(&groups, options, excitation)?;
+    let mut p = Notes::default();
+    let mut sets = Vec::new();
+    for g in &groups {
+        let origin = g.iter().map(|r| r.origin.as_str()).collect::<Vec<_>>().join(", ");
+        sets.push(match excitation {
+            Excitation::Impact => impact_group(g, &origin, window, options.roving, sets.len(), &mut p)?,
+            Excitation::Continuous => continuous_group(g, &origin, options.roving, &mut p)?,
+        });
+    }
+    Ok(Prepared {
+        set: combine(&sets, true)?,
+        per_source: p.per_source,
+        hits: p.hits,
+        tau_s: p.tau_s,
+        default_band: p.default_band,
+        method: p.method,
+        excitation: format!("{excitation:?}").to_lowercase(),
+    })
+}
+
+/// What the groups of records add to a [`Prepared`] besides their FRFs.
+#[derive(Default)]
+struct Notes {
+    per_source: Vec<FrfSet>,
+    hits: Vec<Hit>,
+    tau_s: Option<f64>,
+    default_band: Option<(f64, f64)>,
+    method: String,
+}
+
+/// The exponential window of an impact test. A roving test needs one for
+/// every file, so that one correction holds: the strongest the files ask for.
+fn exponential_window(groups: &[Vec<Record>], options: &Options, excitation: Excitation) -> Result<ExpWindow> {
+    let exponential = options.exponential.unwrap_or(ExpWindow::Auto);
+    Ok(if options.roving && exponential == ExpWindow::Auto && excitation == Excitation::Impact {
+        let mut taus = Vec::new();
+        for g in groups {
+            taus.extend(impact_frfs(g, &ImpactOptions::default()).map_err(modal_error(&g[0].origin))?.tau_s);
+        }
+        taus.into_iter().reduce(f64::min).map_or(ExpWindow::None, ExpWindow::TauS)
+    } else {
+        exponential
+    })
+}
+
+/// The narrower of the band so far and `b`.
+fn narrowed(band: Option<(f64, f64)>, b: (f64, f64)) -> Option<(f64, f64)> {
+    Some(band.map_or(b, |a| (a.0.max(b.0), a.1.min(b.1))))
+}
+
+/// One group of impact records (`file_offset` groups before it): its H1,
+/// its hits, window and method noted in `p`.
+fn impact_group(
+    g: &[Record],
+    origin: &str,
+    common_tau: ExpWindow,
+    roving: bool,
+    file_offset: usize,
+    p: &mut Notes,
+) -> Result<FrfSet> {
+    let f = impact_frfs(g, &ImpactOptions { exponential: common_tau, ..ImpactOptions::default() })
+        .map_err(modal_error(origin))?;
+    let used = f.hits.iter().filter(|h| h.rejected.is_none()).count();
+    p.method = format!(
+        "impact: {used} of {} hits, {} samples a hit ({:.3} s), force window, exponential window {}; H1 averaged over hits",
+        f.hits.len(),
+        f.record_samples,
+        f.record_samples as f64 / g[0].sample_rate_hz,
+        f.tau_s.map_or("none".into(), |t| format!("tau = {t:.4} s"))
+    );
+    p.default_band = narrowed(p.default_band, f.force_band_hz);
+    p.tau_s = f.tau_s;
+    p.hits.extend(f.hits.into_iter().map(|mut h| {
+        h.record += file_offset;
+        h
+    }));
+    if !roving {
+        p.per_source = f.per_hit;
+    }
+    Ok(f.h1)
+}
+
+/// One group of continuously excited records: its Welch H1 (and each
+/// file's, to show their spread), the method noted in `p`.
+fn continuous_group(g: &[Record], origin: &str, roving: bool, p: &mut Notes) -> Result<FrfSet> {
+    let settings = WelchSettings::default();
+    let f = welch_frfs(g, &settings).map_err(modal_error(origin))?;
+    p.method = format!(
+        "continuous excitation: Welch H1, Hamming window of {} samples, {} % overlap, {} averages over {} file(s)",
+        f.segment,
+        100.0 * settings.overlap,
+        f.averages,
+        g.len()
+    );
+    p.default_band = narrowed(p.default_band, f.force_band_hz);
+    if !roving && g.len() > 1 {
+        p.per_source = g
+            .iter()
+            .map(|r| {
+                welch_frfs(std::slice::from_ref(r), &WelchSettings { segment: Some(f.segment), ..settings })
+                    .map(|c| c.h1)
+            })
+            .collect::<Result<_, _>>()
+            .map_err(modal_error(origin))?;
+    }
+    Ok(f.h1)
+}
+
+/// Averages FRF sets of the same channels, or (roving) joins their outputs.
+fn combine(sets: &[FrfSet], roving: bool) -> Result<FrfSet> {
+    let first = &sets[0];
+    for s in sets {
+        if s.freq_hz.len() != first.freq_hz.len()
+            || s.freq_hz.iter().zip(&first.freq_hz).any(|(a, b)| (a - b).abs() > 1e-9 * b.abs().max(1.0))
+        {
+            return Err(IdentifyError::Together(format!(
+                "the files' frequency lines differ ({} lines to {} Hz against {} to {} Hz): sample and cut them alike",
+                s.freq_hz.len(),
+                s.freq_hz.last().unwrap_or(&0.0),
+                first.freq_hz.len(),
+                first.freq_hz.last().unwrap_or(&0.0)
+            )));
+        }
+        if s.kind != first.kind {
+            return Err(IdentifyError::Together("the files' FRFs are of different kinds".into()));
+        }
+    }
+    if sets.len() == 1 {
+        return Ok(first.clone());
+    }
+    if roving {
+        let mut out = first.clone();
+        out.outputs.clear();
+        out.h.clear();
+        for (k, s) in sets.iter().enumerate() {
+            for (o, name) in s.outputs.iter().enumerate() {
+                out.outputs.push(format!("{}#{}", name, k + 1));
+                out.h.push(s.h[o].clone());
+            }
+        }
+        return Ok(out);
+    }
+    if sets.iter().any(|s| s.outputs != first.outputs) {
+        return Err(IdentifyError::Together(
+            "the files have different channels: pass --roving to join them, or give files of the same channels to average"
+                .into(),
+        ));
+    }
+    let mut out = first.clone();
+    for (o, row) in out.h.iter_mut().enumerate() {
+        for (i, frf) in row.iter_mut().enumerate() {
+            for (k, v) in frf.iter_mut().enumerate() {
+                *v = sets.iter().map(|s| s.h[o][i][k]).sum::<C64>() / sets.len() as f64;
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The standard deviation where there are at least two estimates.
+fn spread(v: &[f64]) -> Option<f64> {
+    (v.len() > 1).then(|| crate::stats::mean_std(v).1)
+}
+
+/// The identification of inputs already loaded, each with the name it is
+/// shown by.
+pub fn analyse_loaded(loaded: Vec<(String, Loaded)>, options: &Options) -> Result<Analysis> {
+    let emulated = loaded.iter().any(|(_, l)| matches!(l, Loaded::Series(r) if r.meta.emulated));
+    let files: Vec<String> = loaded.iter().map(|(o, _)| o.clone()).collect();
+    let origin = files.join(", ");
+    let prep = prepare(loaded, options)?;
+    let band = options.band_hz.or(prep.default_band).unwrap_or_else(|| crate::modes::full_band(&prep.set));
+    // The band reported is the one fitted: within the lines that exist.
+    let (first, last) = (prep.set.freq_hz[0], *prep.set.freq_hz.last().expect("an FRF set has lines"));
+    let band = (band.0.max(first), band.1.min(last));
+    if band.1 <= band.0 {
+        return Err(input(
+            &origin,
+            format!("the band asked for lies outside the FRFs' lines ({first:.4}-{last:.4} Hz)"),
+        ));
+    }
+    let opts = ModalOptions {
+        band_hz: Some(band),
+        max_order: options.max_order,
+        modes: options.modes,
+        exponential_window_tau_s: prep.tau_s,
+        ..ModalOptions::default()
+    };
+    let model = crate::modes_from_frfs(&prep.set, &opts).map_err(modal_error(&origin))?;
+    let mut per: Vec<Vec<(f64, f64)>> = vec![Vec::new(); model.modes.len()];
+    for s in &prep.per_source {
+        // A hit or file whose own FRF cannot be fitted adds no estimate; the
+        // count beside each mode says how many did.
+        if let Ok(t) = crate::modes::track(s, &model.modes, band, &opts.criteria, prep.tau_s) {
+            for (m, e) in t.into_iter().enumerate() {
+                per[m].extend(e);
+            }
+        }
+    }
+    let modes = model
+        .modes
+        .iter()
+        .enumerate()
+        .map(|(m, md)| {
+            let fs: Vec<f64> = per[m].iter().map(|p| p.0).collect();
+            let zs: Vec<f64> = per[m].iter().map(|p| p.1 * 100.0).collect();
+            ModeRow {
+                mode: m + 1,
+                frequency_hz: md.frequency_hz,
+                damping_percent: md.damping_ratio * 100.0,
+                frequency_sd_hz: spread(&fs),
+                damping_sd_percent: spread(&zs),
+                estimates: (!prep.per_source.is_empty()).then_some((per[m].len(), prep.per_source.len())),
+                mpc: md.mpc,
+                mpd_deg: md.mpd_deg,
+                contribution: md.contribution,
+                local_share: md.local_share,
+                stable_links: md.stable_links,
+                order: md.order,
+                shape: prep.set.outputs.iter().zip(&md.shape).map(|(c, v)| (c.clone(), v.re, v.im)).collect(),
+            }
+        })
+        .collect();
+    Ok(Analysis {
+        files,
+        emulated,
+        method: format!(
+            "{}; poly-reference LSCF over orders up to {}, stabilisation diagram, LSFD with lower and upper residuals",
+            prep.method, model.stats.max_order
+        ),
+        excitation: prep.excitation,
+        frf_kind: prep.set.kind,
+        band_hz: band,
+        exponential_tau_s: prep.tau_s,
+        hits: prep.hits,
+        estimator: model.stats.clone(),
+        criteria: model.diagram.criteria.describe(),
+        modes,
+        warnings: model.warnings.clone(),
+        model: Some(model),
+        frfs: Some(prep.set),
+    })
+}
+
+/// The stabilisation diagram: every physical pole of every order, drawn by
+/// its stability class; the chosen poles ringed.
+pub fn stabilisation_figure(name: &str, title: &str, a: &Analysis) -> Figure {
+    let model = a.model.as_ref().expect("analysis holds its model");
+    let classes = [
+        crate::Stability::New,
+        crate::Stability::Frequency,
+        crate::Stability::FrequencyDamping,
+        crate::Stability::FrequencyShape,
+        crate::Stability::Stable,
+    ];
+    let mut series: Vec<Series> = classes
+        .iter()
+        .map(|c| Series {
+            label: c.label().into(),
+            origin: Origin::Numerical,
+            style: Style::SmallMarkers,
+            points: model
+                .diagram
+                .points
+                .iter()
+                .filter(|p| p.stability == *c)
+                .map(|p| (p.frequency_hz, p.order as f64))
+                .collect(),
+            ..Default::default()
+        })
+        .filter(|s| !s.points.is_empty())
+        .collect();
+    series.push(Series {
+        label: "chosen pole".into(),
+        origin: Origin::Numerical,
+        style: Style::Rings,
+        points: model.modes.iter().map(|m| (m.frequency_hz, m.order as f64)).collect(),
+        ..Default::default()
+    });
+    Figure {
+        name: name.into(),
+        title: title.into(),
+        x_label: "frequency (Hz)".into(),
+        y_label: "model order".into(),
+        series,
+        ..Default::default()
+    }
+}
+
+/// Measured FRFs against the identified model's synthesis, magnitude in dB,
+/// for up to four FRFs (the strongest).
+pub fn synthesis_figure(name: &str, title: &str, a: &Analysis, measured_origin: Origin) -> Figure {
+    let model = a.model.as_ref().expect("analysis holds its model");
+    let set = a.frfs.as_ref().expect("analysis holds its FRFs");
+    let pairs: Vec<(usize, usize)> = set.frf_pairs().collect();
+    let mut order: Vec<usize> = (0..pairs.len()).collect();
+    let energy = |f: usize| model.fit.lines.iter().map(|&l| set.h[pairs[f].0][pairs[f].1][l].norm_sqr()).sum::<f64>();
+    order.sort_by(|a, b| energy(*b).total_cmp(&energy(*a)).then(a.cmp(b)));
+    order.truncate(4);
+    order.sort_unstable();
+    let unit = set.kind.unit();
+    let db = |v: C64| 20.0 * v.norm().max(1e-300).log10();
+    let mut series = Vec::new();
+    for f in order {
+        let (o, i) = pairs[f];
+        series.push(Series {
+            label: format!("{} measured", model.frf_names[f]),
+            origin: measured_origin,
+            style: Style::Line,
+            points: model.fit.lines.iter().map(|&l| (set.freq_hz[l], db(set.h[o][i][l]))).collect(),
+            ..Default::default()
+        });
+        series.push(Series {
+            label: format!("{} LSFD synthesis", model.frf_names[f]),
+            origin: Origin::Numerical,
+            style: Style::Dashed,
+            points: model
+                .fit
+                .lines
+                .iter()
+                .zip(&model.fit.synthesis[f])
+                .map(|(&l, v)| (set.freq_hz[l], db(*v)))
+                .collect(),
+            ..Default::default()
+        });
+    }
+    Figure {
+        name: name.into(),
+        title: title.into(),
+        x_label: "frequency (Hz)".into(),
+        y_label: format!("|H| (dB re 1 {unit})"),
+        series,
+        ..Default::default()
+    }
+}
+
+/// An FRF set in the layout of `recording::frf`, for other tools (the
+/// sdypy-EMA comparison reads it): one column pair per output/reference.
+pub fn frf_export(set: &FrfSet) -> recording::frf::MeasuredFrf {
+    let pairs: Vec<(usize, usize)> = set.frf_pairs().collect();
+    recording::frf::MeasuredFrf {
+        freq_hz: set.freq_hz.clone(),
+        channels: set.frf_names(),
+        h: pairs.iter().map(|&(o, i)| set.h[o][i].iter().map(|v| (v.re, v.im)).collect()).collect(),
+        units: vec![set.kind.unit().to_string(); pairs.len()],
+    }
+}
