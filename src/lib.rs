@@ -5,9 +5,10 @@
 //!   Rayleigh damping, state-space matrices (Eqs. 6-7);
 //! - [`bearing`]: the roller bearing's force laws (Eqs. 2-5) and the fit of
 //!   measured force-displacement cycles;
-//! - [`dynamics`]: time integration of a structure on bearings (TR-BDF2,
-//!   explicit Runge-Kutta, exact linear discretisation), excitations and the
-//!   energy balance;
+//! - [`ode`]: generic ODE solvers (TR-BDF2, explicit Runge-Kutta, exact
+//!   linear discretisation), their statistics and test problems;
+//! - [`dynamics`]: the equations of motion of a structure on bearings,
+//!   excitations and the energy balance, integrated by `ode`;
 //! - [`motion`]: PEER `.AT2` records, ground-motion measures and spectra;
 //! - [`study`]: the parametric study of Section 5.2 (peaks and ratios);
 //! - [`recording`]: raw test recordings (MCAP, CSV) and measured FRFs (CSV);
@@ -38,6 +39,7 @@ pub use motion;
 /// The linear algebra the crates' types are made of (`DVector` for an
 /// initial state, `DMatrix` for a structure's matrices).
 pub use nalgebra;
+pub use ode;
 pub use params;
 pub use recording;
 pub use study;

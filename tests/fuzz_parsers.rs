@@ -437,7 +437,7 @@ proptest! {
     fn building_file_never_panics(e in edits()) {
         let t = apply(&text("data/building.toml"), &e);
         if let Ok(b) = params::BuildingFile::parse(&t, "fuzz.toml")
-            && let Ok(spec) = b.frame_spec(&b.readings) {
+            && let Ok(spec) = model::from_files::frame_spec(&b, &b.readings) {
                 let _ = spec.assemble(roller_isolation::frame::BaseCondition::Fixed);
             }
     }
@@ -446,7 +446,7 @@ proptest! {
     fn bearing_file_never_panics(e in edits()) {
         let t = apply(&text("data/bearing.toml"), &e);
         if let Ok(b) = params::BearingFile::parse(&t, "fuzz.toml") {
-            let _ = b.isolated_bearing(&b.readings, 10.0, 1.0);
+            let _ = model::from_files::isolated_bearing(&b, &b.readings, 10.0, 1.0);
         }
     }
 
@@ -476,7 +476,7 @@ proptest! {
                 }
                 let text_of = |n: &str| toml::to_string(&docs[n]).unwrap();
                 if let Ok(bf) = params::BuildingFile::parse(&text_of("building"), "fuzz") {
-                    let _ = bf.frame_spec(&bf.readings);
+                    let _ = model::from_files::frame_spec(&bf, &bf.readings);
                 }
                 let _ = params::BearingFile::parse(&text_of("bearing"), "fuzz");
                 let _ = params::StudyFile::parse(&text_of("study"), "fuzz");

@@ -12,7 +12,7 @@ fn data(file: &str) -> String {
 }
 
 fn lateral_hz(b: &params::BuildingFile, r: &params::Readings) -> Vec<f64> {
-    let spec = b.frame_spec(r).unwrap();
+    let spec = model::from_files::frame_spec(&b, r).unwrap();
     let asm = spec.assemble(frame::BaseCondition::Fixed).unwrap();
     let modes = frame::solve(&asm).unwrap();
     frame::lateral_modes(&asm, &modes, spec.storeys()).iter().take(4).map(|m| m.frequency_hz).collect()
@@ -37,7 +37,7 @@ fn chosen_rayleigh_anchors_score_best_against_table1() {
     let target: Vec<f64> = (1..=4).map(|n| l.get(&format!("table1/mode{n}/zeta_num")).unwrap().published).collect();
     let omegas: Vec<f64> = lateral_hz(&b, &b.readings).iter().map(|f| f * 2.0 * std::f64::consts::PI).collect();
     let max_err = |r: &params::building::RayleighReading| {
-        let ray = b.rayleigh(r, &omegas).unwrap();
+        let ray = model::from_files::rayleigh(&b, r, &omegas).unwrap();
         omegas.iter().zip(&target).map(|(w, t)| (ray.ratio_at(*w) * 100.0 - t).abs()).fold(0.0, f64::max)
     };
     let chosen = max_err(&b.readings.rayleigh);

@@ -10,14 +10,14 @@
 
 use std::time::Instant;
 
-use dynamics::building::Discretisation;
-use dynamics::{GroundMotion, Method, simulate};
+use bearing::BearingParams;
+use dynamics::{GroundMotion, Method, sample_times, simulate};
+use model::structure::Discretisation;
 use params::bearing::si;
 
 use crate::{output, paths, provenance};
-use pipeline::stages::{bearing::tolerances, common::sample_times, isolated, table2};
 
-pub use pipeline::stages::performance::{PERFORMANCE_FILE, PeerTiming, Performance, Timing};
+pub use pipeline::performance_file::{PERFORMANCE_FILE, PeerTiming, Performance, Timing};
 
 fn median_ms(runs: usize, mut f: impl FnMut() -> anyhow::Result<()>) -> anyhow::Result<(f64, f64)> {
     let mut t = Vec::with_capacity(runs);
@@ -118,7 +118,7 @@ fn threads() -> String {
 /// Assembly and eigen-analysis of the fixed-base frame.
 fn eigen(b: &Bench) -> anyhow::Result<Timing> {
     let bf = b.inputs.building();
-    let spec = bf.frame_spec(&bf.readings)?;
+    let spec = model::from_files::frame_spec(&bf, &bf.readings)?;
     let dofs = spec.assemble(frame::BaseCondition::Fixed)?.dofs.len();
     let m = median_ms(b.runs, || {
         let asm = spec.assemble(frame::BaseCondition::Fixed)?;
@@ -181,9 +181,9 @@ fn fig11_problem(
     disc: Discretisation,
 ) -> anyhow::Result<(dynamics::Structure, dynamics::InitialState, Vec<f64>, f64)> {
     let bf = inputs.bearing();
-    let s = isolated::isolated_structure(inputs, &bf.readings, disc)?;
+    let s = inputs.isolated_structure(&bf.readings, disc)?;
     let u0 = si(&bf.isolated.u0, "isolated.u0", "m");
-    let init = isolated::initial(&s, u0, bf.readings.pull);
+    let init = model::released(&s, u0, bf.readings.pull);
     let t_end = si(&bf.isolated.fv_duration, "isolated.fv_duration", "s");
     let t = sample_times(t_end, si(&bf.solver.output_interval, "solver.output_interval", "s"));
     Ok((s, init, t, t_end))
@@ -192,7 +192,7 @@ fn fig11_problem(
 /// Fig. 11 on the level model, with TR-BDF2 (`fig11`) or Dormand-Prince.
 fn fig11(b: &Bench, name: &str) -> anyhow::Result<Timing> {
     let (s, init, t, t_end) = fig11_problem(&b.inputs, Discretisation::Levels)?;
-    let tol = tolerances(&b.inputs);
+    let tol = b.inputs.bearing_tolerances();
     let (method, what, target) = if name == "fig11" {
         (Method::TrBdf2(tol), "Fig. 11 free vibration on bearings, TR-BDF2", Some(10.0))
     } else {
@@ -210,7 +210,7 @@ fn fig11(b: &Bench, name: &str) -> anyhow::Result<Timing> {
 /// Fig. 11 on every FE DOF (stiff), TR-BDF2.
 fn fig11_full(b: &Bench) -> anyhow::Result<Timing> {
     let (full, init, t, _) = fig11_problem(&b.inputs, Discretisation::Full)?;
-    let tol = tolerances(&b.inputs);
+    let tol = b.inputs.bearing_tolerances();
     let mut st = dynamics::SolverStats::default();
     let m = median_ms(b.few, || {
         st = simulate(&full, &GroundMotion::None, &init, &t, Method::TrBdf2(tol))?.stats;
@@ -225,17 +225,49 @@ fn quake(b: &Bench) -> anyhow::Result<Timing> {
     let mut name = String::new();
     let mut st = dynamics::SolverStats::default();
     let m = median_ms(b.few, || {
-        (name, st) = table2::one_isolated_run(&b.inputs)?;
+        (name, st) = one_isolated_run(&b.inputs)?;
         Ok(())
     })?;
     Ok(timing("quake", format!("one isolated earthquake run ({name}), TR-BDF2"), b.few, m, st.to_string()))
+}
+
+/// The runs behind Table 2 under the chosen readings only (6 fixed-base and
+/// 18 isolated, `study::table2::compute_for`), for the benchmark; returns
+/// the number of runs.
+fn chosen_runs(inputs: &pipeline::Inputs) -> anyhow::Result<usize> {
+    let designs: Vec<BearingParams> = inputs.design_bearings()?.into_iter().map(|d| d.2).collect();
+    let chosen = &inputs.study().readings;
+    let res =
+        study::table2::compute_for(inputs.model(), &designs, inputs.records(), chosen, &inputs.study_tolerances())?;
+    Ok(res.fixed.len() + res.isolated.iter().flatten().map(Vec::len).sum::<usize>())
+}
+
+/// The first record's first earthquake on the first design's bearings, as
+/// Table 2 runs it: for the "one isolated earthquake run" benchmark.
+fn one_isolated_run(inputs: &pipeline::Inputs) -> anyhow::Result<(String, dynamics::SolverStats)> {
+    let chosen = &inputs.study().readings;
+    let (_, design, b) = inputs
+        .design_bearings()?
+        .into_iter()
+        .next()
+        .ok_or_else(|| anyhow::anyhow!("{} names no design", inputs.shown("study.toml")))?;
+    let s = inputs.model().on_bearings(b, chosen.damping, Discretisation::Levels)?;
+    let rec = inputs
+        .study()
+        .record
+        .first()
+        .ok_or_else(|| anyhow::anyhow!("{} names no record", inputs.shown("study.toml")))?;
+    let r = &inputs.records()[0][chosen.components[0] - 1];
+    let p = study::isolated_peaks(&s, r.dt_s, &r.accel_m_s2, &inputs.study_tolerances())?;
+    let name = format!("earthquake {} ({}), {design}, {} samples", rec.earthquakes[0], rec.name, r.accel_m_s2.len());
+    Ok((name, p.stats.unwrap_or_default()))
 }
 
 /// The whole Table 2 under the chosen readings.
 fn table2_runs(b: &Bench) -> anyhow::Result<Timing> {
     let mut n = 0;
     let m = median_ms(b.few, || {
-        n = table2::chosen_runs(&b.inputs)?;
+        n = chosen_runs(&b.inputs)?;
         Ok(())
     })?;
     let what = format!("the whole Table 2: {n} runs (fixed base by first-order hold, isolated by TR-BDF2), rayon");
@@ -246,10 +278,10 @@ fn table2_runs(b: &Bench) -> anyhow::Result<Timing> {
 /// the whole Table 2: the target is 60 s. One run: it is long
 /// enough that its noise is small against its length.
 fn propagate(b: &Bench) -> anyhow::Result<Timing> {
-    let file = pipeline::stages::uncertainty::UNCERTAINTY_FILE;
+    let file = pipeline::UNCERTAINTY_FILE;
     let text = paths::read_data(file)?;
     let origin = paths::shown(&paths::data(file));
-    let prop = pipeline::stages::uncertainty::propagation(&b.inputs, (&origin, &text));
+    let prop = b.inputs.propagation((&origin, &text));
     let samples = 256;
     let m = median_ms(1, || {
         prop.run(uncertainty::Set::All, Some(samples), uncertainty::Shard::WHOLE)?;
@@ -283,7 +315,7 @@ fn reproduce(b: &Bench) -> anyhow::Result<Timing> {
     })?;
     let _ = std::fs::remove_dir_all(&scratch);
     let what = "a full `cargo xtask reproduce --force` (every stage recomputed, figures and report rendered) from a warm build".into();
-    Ok(timing("reproduce", what, b.few, m, format!("{} stages", pipeline::stages::ALL.len())))
+    Ok(timing("reproduce", what, b.few, m, format!("{} stages", pipeline::ALL.len())))
 }
 
 /// Nine FRFs of 51,200 lines (0.02 Hz to 1024 Hz), a roving-hammer test

@@ -17,7 +17,7 @@ use sha2::{Digest, Sha256};
 
 use crate::provenance::{InputFile, hex};
 use crate::{output, paths};
-use pipeline::stages::common::StageOutput;
+use pipeline::StageOutput;
 
 /// What a stage's result is keyed on.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]

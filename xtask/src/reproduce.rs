@@ -37,8 +37,8 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
     });
     let mut manifest = provenance::Manifest { code_version: code.clone(), readings, stages: Vec::new() };
     let cache_dir = opts.cache_dir.clone().unwrap_or_else(cache::default_dir);
-    let bar = progress_bar(pipeline::stages::ALL.len(), opts.quiet);
-    for stage in pipeline::stages::ALL {
+    let bar = progress_bar(pipeline::ALL.len(), opts.quiet);
+    for stage in pipeline::ALL {
         bar.set_message(format!("stage {}", stage.name));
         let t0 = Instant::now();
         let (mut out, files, what) = run_stage(stage, &inputs, opts.force, &cache_dir, &code)?;
@@ -67,7 +67,7 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
     let summary = ledger::summarise(&checks);
     let report_input = report::ReportInput {
         title: "Roller seismic isolation bearings: reproduction report".into(),
-        preamble: pipeline::stages::common::preamble(),
+        preamble: pipeline::preamble(),
         sections,
         checks: checks.clone(),
         summary,
@@ -148,7 +148,7 @@ fn stage_provenance(
             .sections
             .iter()
             .flat_map(|s| s.tables.iter())
-            .filter(|t| t.header.iter().map(String::as_str).eq(pipeline::stages::common::STATS_HEADER.iter().copied()))
+            .filter(|t| t.header.iter().map(String::as_str).eq(pipeline::STATS_HEADER.iter().copied()))
             .flat_map(|t| {
                 t.rows.iter().map(|r| provenance::Simulation(t.header.iter().cloned().zip(r.iter().cloned()).collect()))
             })

@@ -37,7 +37,7 @@ impl UpdateCmd {
     pub fn run(self) -> anyhow::Result<()> {
         let shown = self.building.display().to_string();
         let file = BuildingFile::parse(&io::read_text(&self.building)?, &shown)?;
-        let spec = file.frame_spec(&file.readings)?;
+        let spec = model::from_files::frame_spec(&file, &file.readings)?;
         let params = self
             .params
             .iter()

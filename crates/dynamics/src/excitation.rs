@@ -113,6 +113,13 @@ pub fn band_limited_random(
     out
 }
 
+/// Output times 0, dt, ..., t_end, s (the step count rounded to the nearest
+/// whole number, so that t_end is on the grid up to rounding).
+pub fn sample_times(t_end_s: f64, dt_s: f64) -> Vec<f64> {
+    let n = (t_end_s / dt_s).round() as usize;
+    (0..=n).map(|i| i as f64 * dt_s).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -12,10 +12,10 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use crate::excitation::GroundMotion;
-use crate::explicit;
-use crate::ode::{ForcingChange, OdeSystem, SolveError, SolverStats, Tolerances};
-use crate::small;
-use crate::trbdf2;
+use ode::explicit;
+use ode::small;
+use ode::trbdf2;
+use ode::{ForcingChange, OdeSystem, SolveError, SolverStats, Tolerances};
 
 /// The linear structure and, optionally, a bearing acting on one DOF.
 #[derive(Debug, Clone)]

@@ -1,8 +1,8 @@
 //! The integrators against problems with known solutions.
 
 use bearing::{BearingParams, FrictionModel, G};
-use dynamics::{FirstOrderHold, GroundMotion, InitialState, Method, Structure, Tolerances, simulate};
-use nalgebra::{DMatrix, DVector};
+use dynamics::{GroundMotion, InitialState, Method, Structure, Tolerances, simulate};
+use nalgebra::DVector;
 
 fn oscillator(m: f64, k: f64, zeta: f64) -> Structure {
     Structure::single_dof(m, 2.0 * zeta * (k * m).sqrt(), k, None)
@@ -60,29 +60,6 @@ fn tightening_the_tolerance_converges_at_second_order() {
         // A second-order method needs about 100^(1/3) = 4.6 times more steps per 100 x tolerance.
         let ratio = w[1].2 as f64 / w[0].2 as f64;
         assert!((3.0..7.0).contains(&ratio), "step ratio {ratio} is not that of a second-order method: {errors:?}");
-    }
-}
-
-#[test]
-fn first_order_hold_is_exact_for_a_ramp() {
-    // u'' + 2 zeta wn u' + wn^2 u = -a(t), a(t) = r t: exact at every sample.
-    let (wn, zeta, rate) = (20.0f64, 0.05, 3.0);
-    let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -wn * wn, -2.0 * zeta * wn]);
-    let b = DVector::from_row_slice(&[0.0, -1.0]);
-    let h = 0.02;
-    let foh = FirstOrderHold::new(&a, &b, h);
-    let input: Vec<f64> = (0..100).map(|i| rate * i as f64 * h).collect();
-    let xs = foh.run(&DVector::zeros(2), &input);
-    // Particular solution u_p = -r/wn^2 t + 2 zeta r / wn^3; homogeneous part fixed by u(0) = u'(0) = 0.
-    let wd = wn * (1.0 - zeta * zeta).sqrt();
-    let up0 = 2.0 * zeta * rate / wn.powi(3);
-    let vp0 = -rate / (wn * wn);
-    let c1 = -up0;
-    let c2 = (-vp0 + zeta * wn * c1) / wd;
-    for (i, x) in xs.iter().enumerate() {
-        let t = i as f64 * h;
-        let exact = -rate / (wn * wn) * t + up0 + (-zeta * wn * t).exp() * (c1 * (wd * t).cos() + c2 * (wd * t).sin());
-        assert!((x[0] - exact).abs() < 1e-12, "t = {t}: {} vs {exact}", x[0]);
     }
 }
 
@@ -160,37 +137,4 @@ fn step_too_small_is_reported_with_time_and_state() {
     let e = simulate(&s, &GroundMotion::None, &init, &t, Method::Dopri5(strict)).unwrap_err();
     assert!(matches!(e, dynamics::SolveError::StepTooSmall { .. }), "{e}");
     assert!(e.to_string().contains("t = "), "{e}");
-}
-
-#[test]
-fn isolated_stiffness_is_the_fixed_one_on_the_drifts() {
-    use dynamics::building::{Discretisation, IsolatedDamping, fixed_base, on_bearings};
-    let spec = frame::FrameSpec {
-        storey_heights_m: vec![0.1923, 0.1946, 0.1949, 0.1942],
-        floor_masses_kg: vec![1.023, 1.5217, 1.5213, 1.023],
-        base_mass_kg: 2.2,
-        column: frame::ColumnSection { e_pa: 65.4e9, i_m4: 19.74e-11, a_m2: 2.54e-4, mass_per_length_kg_m: 0.457 },
-        restraint: frame::LevelRestraint::Grounded { k_nm_per_rad: 7.5e4 },
-        column_mass: frame::ColumnMass::Lumped,
-        elements_per_storey: 4,
-    };
-    let ray = frame::Rayleigh { alpha_per_s: 0.4, beta_s: 5.6e-5 };
-    let b = BearingParams {
-        theta_rad: 0.087,
-        mu_r: 0.0054,
-        sliding_force_n: 0.0,
-        d_m: 1.2e-3,
-        carried_mass_kg: 7.6,
-        friction: FrictionModel::PreSlip,
-        sliding_friction: FrictionModel::PreSlip,
-    };
-    let fixed = fixed_base(&spec, &ray, Discretisation::Levels).unwrap();
-    let iso = on_bearings(&spec, &ray, IsolatedDamping::SuperstructureRelative, b, Discretisation::Levels).unwrap();
-    // A rigid-body motion of the isolated frame strains and damps nothing.
-    let ones = DVector::from_element(5, 1.0);
-    assert!((&iso.stiffness * &ones).amax() < 1e-6 * iso.stiffness.amax());
-    assert!((&iso.damping * &ones).amax() < 1e-9 * iso.damping.amax().max(1.0));
-    // The drift block is the fixed-base stiffness.
-    let block = iso.stiffness.view((1, 1), (4, 4)).into_owned();
-    assert!((block - &fixed.stiffness).amax() < 1e-6 * fixed.stiffness.amax());
 }

@@ -5,12 +5,31 @@
 //!
 //! What is emulated is stated per test: the structure (modal properties),
 //! the excitation (hammer pulses, shaker signals), and the sensors (noise,
-//! ADC resolution).  No I/O.
+//! ADC resolution).  [`setups`] builds every test from the parameter
+//! files, as `cargo xtask emulate` runs them.  No I/O.
 
 #![warn(missing_docs)]
 
 pub mod impact;
 pub mod noise;
+pub mod setups;
 pub mod tests_of_bearing;
 
 pub use impact::{EmulatedMode, ImpactSpec, RandomBaseSpec, SensorSpec, impact_test, random_base_test};
+
+/// Why the laboratory's set-ups cannot be built or run.
+#[derive(Debug, thiserror::Error)]
+pub enum LabError {
+    /// A value of the emulator's or a parameter file.
+    #[error(transparent)]
+    Param(#[from] params::ParamError),
+    /// The building or bearing model built from the files.
+    #[error(transparent)]
+    Model(#[from] model::ModelError),
+    /// A simulation of a test.
+    #[error("a simulated test: {0}")]
+    Solve(#[from] dynamics::SolveError),
+    /// A set-up that the files describe inconsistently.
+    #[error("{0}")]
+    Setup(String),
+}

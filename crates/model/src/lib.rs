@@ -1,4 +1,8 @@
-//! The building on roller bearings, built from its parameters in one place.
+//! The building on roller bearings, built from its parameters in one place:
+//! [`from_files`] turns the files' checked SI values, under their readings,
+//! into the frame, its damping and the bearings; [`structure`] assembles the
+//! equations of motion (M, C, K, Gamma and the bearing on the base DOF,
+//! Eq. 1) that `dynamics` integrates.
 //!
 //! [`Building`] holds the frame (any number of storeys), its fixed-base
 //! lateral modes (solved once) and the Rayleigh damping anchored to the
@@ -31,15 +35,17 @@
 #![warn(missing_docs)]
 
 pub mod fit;
+pub mod from_files;
+pub mod structure;
 pub mod update;
 
 use bearing::BearingParams;
-use dynamics::building::{Discretisation, fixed_base, on_bearings};
 use dynamics::{InitialState, Structure};
 use frame::{BaseCondition, ColumnMass, FrameSpec, IsolatedDamping, LateralMode, Rayleigh};
 use nalgebra::DVector;
 use params::bearing::{BearingFile, BearingReadings, Pull};
 use params::building::{BuildingFile, Readings};
+use structure::{Discretisation, fixed_base, on_bearings};
 
 /// What can go wrong building the model, with the part that failed.
 #[derive(Debug, thiserror::Error)]
@@ -81,8 +87,8 @@ impl Building {
     /// The building of a parsed building file under other readings (the
     /// alternatives the report scores).
     pub fn with_readings(file: &BuildingFile, readings: &Readings) -> Result<Building, ModelError> {
-        let spec = file.frame_spec(readings)?;
-        Building::new(spec, |omegas| Ok(file.rayleigh(&readings.rayleigh, omegas)?))
+        let spec = from_files::frame_spec(file, readings)?;
+        Building::new(spec, |omegas| Ok(from_files::rayleigh(file, &readings.rayleigh, omegas)?))
     }
 
     /// The building of a frame; `rayleigh` receives the fixed-base circular
@@ -126,7 +132,7 @@ impl Building {
     /// The bearing of a parsed bearing file under this building (Figs.
     /// 11-12): the carried mass m_t follows `readings.isolated_mass`.
     pub fn bearing(&self, file: &BearingFile, readings: &BearingReadings) -> Result<BearingParams, ModelError> {
-        Ok(file.isolated_bearing(readings, self.total_mass_kg, self.spec.base_mass_kg)?)
+        Ok(from_files::isolated_bearing(file, readings, self.total_mass_kg, self.spec.base_mass_kg)?)
     }
 
     /// The spec integrated in `disc`: the full FE model keeps every DOF's

@@ -225,54 +225,6 @@ fn unit_interval(q: &Quantity, field: &str) -> Result<f64, ParamError> {
     }
 }
 
-impl BearingFile {
-    /// The bearing carrying the equivalent mass (Figs. 8-10), under `readings`.
-    pub fn characterisation_bearing(&self, readings: &BearingReadings) -> Result<bearing::BearingParams, ParamError> {
-        let m = self.characterisation.equivalent_mass.si_positive("characterisation.equivalent_mass", "kg")?;
-        let rollers = self.bearing.roller_mass.si_positive("bearing.roller_mass", "kg")?;
-        let carried = match readings.characterisation_mass {
-            CharacterisationMass::EquivalentMass => m,
-            CharacterisationMass::EquivalentMassAndRollers => m + rollers,
-        };
-        Ok(bearing::BearingParams {
-            theta_rad: self.bearing.theta.si_positive("bearing.theta", "rad")?,
-            mu_r: self.characterisation.fv_mu_r.si("characterisation.fv_mu_r", "1")?,
-            sliding_force_n: 0.0,
-            d_m: self.bearing.d.si_positive("bearing.d", "m")?,
-            carried_mass_kg: carried,
-            friction: readings.friction,
-            sliding_friction: readings.sliding_friction,
-        })
-    }
-
-    /// The bearings under the building (Figs. 11-12): `total_mass_kg` is the
-    /// mass above the rollers (base plate, floors, columns), `base_mass_kg`
-    /// the base plate's.
-    pub fn isolated_bearing(
-        &self,
-        readings: &BearingReadings,
-        total_mass_kg: f64,
-        base_mass_kg: f64,
-    ) -> Result<bearing::BearingParams, ParamError> {
-        let carried = match readings.isolated_mass {
-            IsolatedMass::StructureTotal => total_mass_kg,
-            IsolatedMass::StructureWithoutBase => total_mass_kg - base_mass_kg,
-            IsolatedMass::EquivalentMass => {
-                self.characterisation.equivalent_mass.si_positive("characterisation.equivalent_mass", "kg")?
-            }
-        };
-        Ok(bearing::BearingParams {
-            theta_rad: self.isolated.theta.si_positive("isolated.theta", "rad")?,
-            mu_r: self.isolated.mu_r.si("isolated.mu_r", "1")?,
-            sliding_force_n: 0.0,
-            d_m: self.isolated.d.si_positive("isolated.d", "m")?,
-            carried_mass_kg: carried,
-            friction: readings.friction,
-            sliding_friction: readings.sliding_friction,
-        })
-    }
-}
-
 /// The value of a parsed quantity in SI, for fields validated at parse time.
 pub fn si(q: &Quantity, field: &str, unit: &str) -> f64 {
     q.si(field, unit).unwrap_or_else(|e| unreachable!("validated at parse time: {e}"))

@@ -1,8 +1,7 @@
 //! `data/building.toml`: the fixed-base frame as the paper prints it
-//! (Sections 3.1-3.2), and the readings that turn the printed numbers into a
-//! [`frame::FrameSpec`].
+//! (Sections 3.1-3.2), and the readings of its ambiguous numbers
+//! (`model::from_files` turns both into a `frame::FrameSpec`).
 
-use frame::{ColumnMass, ColumnSection, FrameSpec, LevelRestraint, Rayleigh};
 use serde::{Deserialize, Serialize};
 
 use crate::ParamError;
@@ -189,9 +188,6 @@ pub struct Readings {
     pub rayleigh: RayleighReading,
 }
 
-/// Standard gravity, m/s^2, for the specific-weight reading.
-const G: f64 = 9.80665;
-
 impl BuildingFile {
     /// Parses the file's text; `origin` names it in errors.
     /// Parses and validates `text`; errors name `origin` and the field.
@@ -281,99 +277,12 @@ impl BuildingFile {
         }
         Ok(())
     }
-
-    /// The frame model under `readings` (validated at parse time, so the
-    /// conversions below cannot fail on a parsed file).
-    pub fn frame_spec(&self, readings: &Readings) -> Result<FrameSpec, ParamError> {
-        let f = &self.frame;
-        let mut masses = f.floor_masses.si_positive("frame.floor_masses", "kg")?;
-        let storeys = f.storey_heights.value.len();
-        let expected = if readings.top_mass == TopMassReading::Given { storeys } else { storeys - 1 };
-        if masses.len() != expected {
-            return Err(ParamError::Invalid {
-                field: "frame.floor_masses".into(),
-                reason: format!(
-                    "{} masses for {storeys} storeys under the top-mass reading {}",
-                    masses.len(),
-                    kebab(&readings.top_mass)
-                ),
-            });
-        }
-        let added = || f.added_mass.as_ref().map_or(Ok(0.0), |q| q.si_positive("frame.added_mass", "kg"));
-        let top = match readings.top_mass {
-            TopMassReading::EqualToFirstFloor => Some(masses[0]),
-            TopMassReading::ThirdFloorLessAddedMass => Some(masses[masses.len() - 1] - added()?),
-            TopMassReading::EqualToSecondFloor => Some(masses[1.min(masses.len() - 1)]),
-            TopMassReading::None => Some(0.0),
-            TopMassReading::Given => None,
-        };
-        masses.extend(top);
-        let columns = f.column_count.si_positive("frame.column_count", "1")?;
-        let scale = match readings.section {
-            SectionReading::TotalOfColumns => 1.0,
-            SectionReading::PerColumn => columns,
-        };
-        let a = f.area.si_positive("frame.area", "m^2")? * scale;
-        let rho = readings.density.density_si(&f.density)?;
-        let mass_per_length = match readings.density {
-            DensityReading::VolumetricKgPerM3 => rho * a,
-            DensityReading::LinearKgPerM => rho * scale,
-            DensityReading::SpecificWeightNPerM3 => rho * a / G,
-        };
-        let k = f.k_beta.si_positive("frame.k_beta", "N m/rad")?;
-        let restraint = match readings.k_beta {
-            KBetaReading::GroundedPerLevel => LevelRestraint::Grounded { k_nm_per_rad: k },
-            KBetaReading::SemiRigidJoints => LevelRestraint::SemiRigidJoints { k_nm_per_rad: k },
-            KBetaReading::GroundedPerLevelNmm => LevelRestraint::Grounded { k_nm_per_rad: k * 1e-3 },
-        };
-        Ok(FrameSpec {
-            storey_heights_m: f.storey_heights.si_positive("frame.storey_heights", "m")?,
-            floor_masses_kg: masses,
-            base_mass_kg: f.base_mass.si_positive("frame.base_mass", "kg")?,
-            column: ColumnSection {
-                e_pa: f.elasticity_modulus.si_positive("frame.elasticity_modulus", "Pa")?,
-                i_m4: f.moment_of_inertia.si_positive("frame.moment_of_inertia", "m^4")? * scale,
-                a_m2: a,
-                mass_per_length_kg_m: mass_per_length,
-            },
-            restraint,
-            column_mass: match readings.column_mass {
-                ColumnMassReading::Consistent => ColumnMass::Consistent,
-                ColumnMassReading::Lumped => ColumnMass::Lumped,
-            },
-            elements_per_storey: f.elements_per_storey,
-        })
-    }
-
-    /// Rayleigh coefficients from the measured damping of the two anchor
-    /// modes, at the measured frequencies or at `model_omegas_rad_s`.
-    pub fn rayleigh(&self, reading: &RayleighReading, model_omegas_rad_s: &[f64]) -> Result<Rayleigh, ParamError> {
-        let z = self.damping.zeta_exp.si_positive("damping.zeta_exp", "1")?;
-        let [i, j] = reading.modes.map(|m| m - 1);
-        let omega = |k: usize| -> Result<f64, ParamError> {
-            if reading.at_measured_frequencies {
-                let fe = self.measured_frequencies_hz()?;
-                let f = fe.get(k).ok_or_else(|| ParamError::Invalid {
-                    field: "damping.f_exp".into(),
-                    reason: format!("no measured frequency of mode {}", k + 1),
-                })?;
-                Ok(2.0 * std::f64::consts::PI * f)
-            } else {
-                model_omegas_rad_s.get(k).copied().ok_or_else(|| ParamError::Invalid {
-                    field: "readings.rayleigh.modes".into(),
-                    reason: format!("the model has no lateral mode {}", k + 1),
-                })
-            }
-        };
-        Rayleigh::from_anchors(omega(i)?, z[i], omega(j)?, z[j])
-            .map_err(|e| ParamError::Invalid { field: "readings.rayleigh".into(), reason: e.to_string() })
-    }
 }
 
 impl BuildingFile {
     /// The measured frequencies, Hz, or an error saying that the Rayleigh
     /// reading anchored at them needs them.
-    fn measured_frequencies_hz(&self) -> Result<Vec<f64>, ParamError> {
+    pub fn measured_frequencies_hz(&self) -> Result<Vec<f64>, ParamError> {
         match &self.damping.f_exp {
             Some(q) => q.si_positive("damping.f_exp", "Hz"),
             None => Err(ParamError::Invalid {

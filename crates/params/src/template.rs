@@ -3,7 +3,7 @@
 //! paper's laboratory frame and bearing, with every field explained for a
 //! reader who has not read the paper.  `roller-isolation init` writes them.
 //!
-//! The four-storey frame is the paper's frame exactly (`tests/template.rs` checks
+//! The four-storey frame is the paper's frame exactly (`crates/model/tests/template.rs` checks
 //! that it builds the model of `data/building.toml`); another number of
 //! storeys repeats its storey and floor.
 

@@ -13,14 +13,6 @@ fn parse_with(from: &str, to: &str) -> Result<BuildingFile, ParamError> {
 }
 
 #[test]
-fn committed_file_parses() {
-    let b = BuildingFile::parse(&committed(), "building.toml").unwrap();
-    let spec = b.frame_spec(&b.readings).unwrap();
-    assert_eq!(spec.floor_masses_kg.len(), 4);
-    assert!((spec.column.e_pa - 65.4e9).abs() < 1.0);
-}
-
-#[test]
 fn wrong_unit_names_the_field() {
     let e = parse_with("value = 65.4, unit = \"GPa\"", "value = 65.4, unit = \"kg\"").unwrap_err();
     let msg = e.to_string();
@@ -62,27 +54,4 @@ fn rayleigh_anchor_out_of_range() {
 fn nan_value_is_rejected() {
     let e = parse_with("value = 7.5e4", "value = nan").unwrap_err();
     assert!(e.to_string().contains("frame.k_beta"), "{e}");
-}
-
-/// The column density in any unit of the reading's kind gives the same
-/// frame; the paper's printed `kg/m` is taken in the reading's unit; a unit
-/// of another kind is an error naming the reading (the file used to accept
-/// only the printed `kg/m`, whatever the reading, and took its number as
-/// written).
-#[test]
-fn density_units_follow_the_reading() {
-    let printed = "density = { value = 1800.0, unit = \"kg/m\"";
-    let mass_per_length = |text: Result<BuildingFile, ParamError>| {
-        let b = text.unwrap();
-        b.frame_spec(&b.readings).unwrap().column.mass_per_length_kg_m
-    };
-    let as_printed = mass_per_length(parse_with(printed, printed));
-    let in_si = mass_per_length(parse_with(printed, "density = { value = 1800.0, unit = \"kg/m^3\""));
-    let in_cgs = mass_per_length(parse_with(printed, "density = { value = 1.8, unit = \"g/cm^3\""));
-    assert_eq!(as_printed, in_si);
-    assert!((in_cgs - in_si).abs() <= 1e-12 * in_si, "{in_cgs} vs {in_si}");
-    let e = parse_with(printed, "density = { value = 1800.0, unit = \"N/m^3\"").unwrap_err().to_string();
-    assert!(e.contains("frame.density") && e.contains("volumetric-kg-per-m3"), "{e}");
-    let e = parse_with(printed, "density = { value = 1800.0, unit = \"g\"").unwrap_err().to_string();
-    assert!(e.contains("frame.density"), "{e}");
 }

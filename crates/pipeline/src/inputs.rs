@@ -8,6 +8,9 @@ use ledger::Ledger;
 use params::lab::EmulatorFile;
 use recording::Recording;
 
+/// The uncertainty file, in the data directory.
+pub const UNCERTAINTY_FILE: &str = "uncertainty.toml";
+
 /// Where the stages' files come from. Names are relative to the data
 /// directory (`"building.toml"`, `"lab/impact.mcap"`).
 ///
@@ -206,6 +209,46 @@ impl Inputs {
             self.source.note(f);
         }
         &self.texts
+    }
+
+    /// The bearing simulations' integration tolerances (bearing.toml's `[solver]`).
+    pub fn bearing_tolerances(&self) -> dynamics::Tolerances {
+        let s = &self.bearing().solver;
+        model::solver_tolerances(&s.rtol, &s.atol)
+    }
+
+    /// The study's integration tolerances (study.toml's `[solver]`).
+    pub fn study_tolerances(&self) -> dynamics::Tolerances {
+        let s = &self.study().solver;
+        model::solver_tolerances(&s.rtol, &s.atol)
+    }
+
+    /// The bearing of each of the study's designs (name, label, bearing),
+    /// with m_t and the friction model of bearing.toml.
+    pub fn design_bearings(&self) -> anyhow::Result<Vec<(String, String, bearing::BearingParams)>> {
+        Ok(study::table2::design_bearings(self.model(), self.bearing(), self.study())?)
+    }
+
+    /// The building on bearings under `readings`, in the given discretisation.
+    pub fn isolated_structure(
+        &self,
+        readings: &params::bearing::BearingReadings,
+        disc: model::structure::Discretisation,
+    ) -> anyhow::Result<dynamics::Structure> {
+        let m = self.model();
+        Ok(m.on_bearings(m.bearing(self.bearing(), readings)?, readings.isolated_damping, disc)?)
+    }
+
+    /// The propagation of the study of these inputs under the uncertainty
+    /// file `(name shown, text)`.
+    pub fn propagation<'a>(&'a self, uncertainty: (&'a str, &'a str)) -> uncertainty::table2::StudyPropagation<'a> {
+        let [(bo, bt), (ro, rt), (so, st)] = self.texts();
+        uncertainty::table2::StudyPropagation {
+            files: uncertainty::table2::StudyFiles { building: (bo, bt), bearing: (ro, rt), study: (so, st) },
+            uncertainty,
+            records: self.records(),
+            digest_extra: Vec::new(),
+        }
     }
 
     /// The version of the code running the stages.

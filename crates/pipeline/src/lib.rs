@@ -1,6 +1,9 @@
 //! The reproduction as a pure pipeline: each stage is a function from the
 //! loaded inputs to report sections and the values it reproduced, tagged
-//! with ledger ids (`stages::ALL`, in the order they run).
+//! with ledger ids (`stages::ALL`, in the order they run). The crate exports
+//! the stages, the [`Inputs`] and the outputs' types; the stages' helpers
+//! are private, and what two stages share is in `stages::common` or in a
+//! library crate.
 //!
 //! The crate does no I/O. Every file a stage uses comes through the
 //! [`Source`] the caller gives [`Inputs::load`]; `cargo xtask reproduce`
@@ -21,7 +24,9 @@
 #![warn(missing_docs)]
 
 mod inputs;
+pub mod performance_file;
 pub mod stages;
 
-pub use inputs::{Inputs, MemorySource, Source};
+pub use inputs::{Inputs, MemorySource, Source, UNCERTAINTY_FILE};
+pub use stages::common::{STATS_HEADER, preamble};
 pub use stages::{ALL, Stage, StageOutput};

@@ -2,17 +2,17 @@
 //! the loaded inputs, calls the library crates, and returns report sections
 //! and the values it reproduced for the ledger.
 
-pub mod bearing;
-pub mod common;
-pub mod identify;
+mod bearing;
+pub(crate) mod common;
+mod identify;
 mod inputs;
-pub mod isolated;
+mod isolated;
 mod measured;
-pub mod performance;
+mod performance;
 mod readings;
 mod table1;
-pub mod table2;
-pub mod uncertainty;
+mod table2;
+mod uncertainty;
 
 use crate::Inputs;
 pub use common::StageOutput;

@@ -292,7 +292,7 @@ pub fn parametric(
     if !(compression.is_finite() && compression >= 1.0) {
         return Err(StudyError::Input(format!("the compression must be >= 1, got {compression}")));
     }
-    let disc = dynamics::building::Discretisation::Levels;
+    let disc = model::structure::Discretisation::Levels;
     let fixed = building.fixed(disc)?;
     let iso: Vec<Structure> =
         designs.iter().map(|d| building.on_bearings(d.bearing, damping, disc)).collect::<Result<_, _>>()?;

@@ -4,9 +4,9 @@
 //! ratio).
 
 use bearing::BearingParams;
-use dynamics::building::Discretisation;
 use dynamics::{Structure, Tolerances};
 use frame::IsolatedDamping;
+use model::structure::Discretisation;
 use params::study::ShearReading;
 
 use crate::{Job, Peaks, StudyError, run_all};

@@ -8,9 +8,9 @@
 use std::collections::BTreeMap;
 
 use bearing::BearingParams;
-use dynamics::building::Discretisation;
 use dynamics::{Structure, Tolerances};
 use frame::IsolatedDamping;
+use model::structure::Discretisation;
 use params::BearingFile;
 use params::building::kebab;
 use params::study::{ShearReading, StudyFile, StudyReadings, UbDivisor};

@@ -2,29 +2,17 @@
 //! mass, its restoring force (Eq. 2), free vibration and forced vibration.
 
 use bearing::{BearingParams, FrictionModel, G};
-use dynamics::{GroundMotion, InitialState, Method, Response, Structure, Tolerances, simulate};
+use dynamics::{GroundMotion, InitialState, Method, Response, Tolerances, simulate};
 use nalgebra::DVector;
 use params::bearing::{BearingReadings, CharacterisationMass, FovAcceleration, si};
 use params::building::kebab;
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_plain, fmt_sig};
 
-use super::common::{StageOutput, measured_and_numerical, published, reproduced, sample_times, stats_row, stats_table};
+use super::common::{StageOutput, measured_and_numerical, published, reproduced, stats_row, stats_table};
 use crate::Inputs;
+use dynamics::sample_times;
 
 const CODE: &str = "crates/pipeline/src/stages/bearing.rs";
-
-/// A single bearing carrying `m` (Section 4.1): one DOF, no stiffness, no
-/// viscous damping ("a system with one DOF without energy dissipation").
-/// The mass on one bearing of the characterisation tests (Figs. 8-10).
-pub fn single_bearing(b: BearingParams) -> Structure {
-    Structure::single_dof(b.carried_mass_kg, 0.0, 0.0, Some(b))
-}
-
-/// The bearing simulations' integration tolerances (bearing.toml's `[solver]`).
-pub fn tolerances(inputs: &Inputs) -> Tolerances {
-    let s = &inputs.bearing().solver;
-    model::solver_tolerances(&s.rtol, &s.atol)
-}
 
 /// Quasi-static force-displacement cycle 0 -> +A -> -A -> +A: the pre-slip
 /// variable follows du within +-d (Eq. 5), the force is f_s + f_D.
@@ -87,9 +75,9 @@ impl<'a> Ctx<'a> {
     fn of(inputs: &'a Inputs) -> anyhow::Result<Ctx<'a>> {
         let bf = inputs.bearing();
         let readings = bf.readings;
-        let b = bf.characterisation_bearing(&readings)?;
+        let b = model::from_files::characterisation_bearing(&bf, &readings)?;
         let dt = si(&bf.solver.output_interval, "solver.output_interval", "s");
-        Ok(Ctx { inputs, bf, readings, b, tol: tolerances(inputs), dt })
+        Ok(Ctx { inputs, bf, readings, b, tol: inputs.bearing_tolerances(), dt })
     }
 }
 
@@ -208,7 +196,7 @@ fn fig08_mass_readings(ctx: &Ctx, f_pub: f64) -> anyhow::Result<(Vec<Vec<String>
             .iter()
             .map(|m| -> anyhow::Result<Vec<String>> {
                 let r = BearingReadings { characterisation_mass: *m, ..readings };
-                let bb = bf.characterisation_bearing(&r)?;
+                let bb = model::from_files::characterisation_bearing(&bf, &r)?;
                 Ok(vec![
                     kebab(m),
                     if *m == readings.characterisation_mass { "chosen".into() } else { String::new() },
@@ -273,7 +261,7 @@ fn fig09(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
     let t9 = sample_times(si(&bf.characterisation.fv_duration, "characterisation.fv_duration", "s"), dt);
     // Pulled to +u0 by hand, so the pre-slip spring is loaded to +d.
     let init9 = InitialState { u_m: DVector::from_element(1, u0), v_m_s: DVector::zeros(1), aux_m: b.d_m };
-    let fv = simulate(&single_bearing(b), &GroundMotion::None, &init9, &t9, Method::TrBdf2(tol))?;
+    let fv = simulate(&model::structure::single_bearing(b), &GroundMotion::None, &init9, &t9, Method::TrBdf2(tol))?;
     let half = 0.5 * b.theta_rad.sin();
     let ideal_ratio = (half - b.mu_r) / (half + b.mu_r);
     let fm_rows = fig09_friction_readings(ctx, &init9, &t9, u0)?;
@@ -284,7 +272,7 @@ fn fig09(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
     anyhow::ensure!(meas9.len() == t9.len(), "{fo}: {} samples, expected {}", meas9.len(), t9.len());
     let ssr = |mu: f64, tol: &Tolerances| -> f64 {
         let bb = BearingParams { mu_r: mu, ..b };
-        match simulate(&single_bearing(bb), &GroundMotion::None, &init9, &t9, Method::TrBdf2(*tol)) {
+        match simulate(&model::structure::single_bearing(bb), &GroundMotion::None, &init9, &t9, Method::TrBdf2(*tol)) {
             Ok(r) => r.a_abs_of(0).iter().zip(&meas9).map(|(a, m)| (a - m).powi(2)).sum(),
             Err(_) => f64::INFINITY,
         }
@@ -383,7 +371,7 @@ fn fig09_friction_readings(ctx: &Ctx, init9: &InitialState, t9: &[f64], u0: f64)
     let mut fm_rows = Vec::new();
     for fm in [FrictionModel::PreSlip, FrictionModel::VelocityThreshold] {
         let bb = BearingParams { friction: fm, sliding_friction: fm, ..b };
-        let r = simulate(&single_bearing(bb), &GroundMotion::None, init9, t9, Method::TrBdf2(tol))?;
+        let r = simulate(&model::structure::single_bearing(bb), &GroundMotion::None, init9, t9, Method::TrBdf2(tol))?;
         let amps = half_cycle_amplitudes(&r);
         let ratios: Vec<f64> = std::iter::once(u0)
             .chain(amps.iter().copied())
@@ -418,7 +406,7 @@ fn fig10(ctx: &Ctx, fv: &Response, rep: &mut Vec<ledger::Reproduced>) -> anyhow:
     let t10 = sample_times(si(&bf.characterisation.fov_duration, "characterisation.fov_duration", "s"), dt);
     let ground = GroundMotion::Harmonic { amplitude_m_s2: a_g, frequency_hz: f_hz, phase_rad: 0.0 };
     let init0 = InitialState::rest(1);
-    let fov = simulate(&single_bearing(b), &ground, &init0, &t10, Method::TrBdf2(tol))?;
+    let fov = simulate(&model::structure::single_bearing(b), &ground, &init0, &t10, Method::TrBdf2(tol))?;
     let stats_rows =
         vec![stats_row("Fig. 9 free vibration", "TR-BDF2", fv), stats_row("Fig. 10 forced vibration", "TR-BDF2", &fov)];
     // The first cycle is a transient from rest; the peak is read after it.

@@ -38,12 +38,6 @@ pub fn reproduced(id: impl Into<String>, value: f64, section: &str, code: &str) 
 
 pub use model::fit::fit_mu_r;
 
-/// Output times 0, dt, ..., t_end.
-pub fn sample_times(t_end_s: f64, dt_s: f64) -> Vec<f64> {
-    let n = (t_end_s / dt_s).round() as usize;
-    (0..=n).map(|i| i as f64 * dt_s).collect()
-}
-
 /// The columns of a solver-statistics table.
 pub const STATS_HEADER: [&str; 9] = [
     "simulation",

@@ -329,7 +329,7 @@ fn fig05(
     let ro = "data/lab/random-base.mcap";
     let ag = &rb.channel_in("base_accel", "m/s^2", ro)?.samples;
     let meas2 = &rb.channel_in("floor2_accel", "m/s^2", ro)?.samples;
-    let fixed = dynamics::building::fixed_base(spec, &ray, dynamics::building::Discretisation::Levels)?;
+    let fixed = model::structure::fixed_base(spec, &ray, model::structure::Discretisation::Levels)?;
     let sim = numerical_absolute_accel(&fixed, 1.0 / rb.meta.sample_rate_hz, ag)?;
     let num2: Vec<f64> = sim.iter().map(|a| a[1]).collect();
     let corr = correlation(meas2, &num2);
@@ -509,7 +509,7 @@ fn model_updating(
     let params = [Parameter::ElasticityModulus, Parameter::KBeta, Parameter::TopMass];
     let o = UpdateOptions::default();
     let r = update(spec, &params, identified_hz, &o)?;
-    let fixed = dynamics::building::fixed_base(&r.spec, ray, dynamics::building::Discretisation::Levels)?;
+    let fixed = model::structure::fixed_base(&r.spec, ray, model::structure::Discretisation::Levels)?;
     let num2: Vec<f64> = numerical_absolute_accel(&fixed, dt, ag)?.iter().map(|a| a[1]).collect();
     let corr_updated = correlation(meas2, &num2);
     let figures = both_models_figures(&r, ray, cmp, &num2, corr_updated)?;

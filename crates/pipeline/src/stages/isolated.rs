@@ -3,34 +3,19 @@
 //! claim that the classical Runge-Kutta method was unstable and costly.
 
 use bearing::{BearingParams, G};
-use dynamics::building::Discretisation;
 use dynamics::{
     GroundMotion, InitialState, Method, OdeSystem, Response, SolveError, Structure, System, Tolerances,
     band_limited_random, simulate,
 };
+use model::structure::Discretisation;
 use nalgebra::{Complex, DMatrix, DVector};
 use params::bearing::{BearingReadings, IsolatedMass, Pull, si};
 use params::building::kebab;
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_plain, fmt_sig};
 
-use super::bearing::tolerances;
-use super::common::{StageOutput, measured_and_numerical, published, sample_times, stats_row, stats_table};
+use super::common::{StageOutput, measured_and_numerical, published, stats_row, stats_table};
 use crate::Inputs;
-
-/// The building on bearings under `readings`, in the given discretisation.
-pub fn isolated_structure(
-    inputs: &Inputs,
-    readings: &BearingReadings,
-    disc: Discretisation,
-) -> anyhow::Result<Structure> {
-    let m = &inputs.model();
-    Ok(m.on_bearings(m.bearing(inputs.bearing(), readings)?, readings.isolated_damping, disc)?)
-}
-
-/// The released state after a pull to u0; the pull loaded the pre-slip spring.
-pub fn initial(s: &Structure, u0: f64, pull: Pull) -> InitialState {
-    model::released(s, u0, pull)
-}
+use dynamics::sample_times;
 
 /// The window, s, of the zoomed figures beside Figs. 11 and 12.
 const ZOOM_S: f64 = 2.0;
@@ -110,7 +95,7 @@ struct RkStudy {
 }
 
 fn explicit_study(inputs: &Inputs, readings: &BearingReadings, t_end: f64, dt: f64) -> anyhow::Result<RkStudy> {
-    let tol = tolerances(inputs);
+    let tol = inputs.bearing_tolerances();
     let u0 = si(&inputs.bearing().isolated.u0, "isolated.u0", "m");
     let mut rows = Vec::new();
     let mut notes = Vec::new();
@@ -118,8 +103,8 @@ fn explicit_study(inputs: &Inputs, readings: &BearingReadings, t_end: f64, dt: f
         (Discretisation::Levels, "level DOFs (ours)", 2_000_000usize),
         (Discretisation::Full, "all FE DOFs, consistent mass", 20_000),
     ] {
-        let s = isolated_structure(inputs, readings, disc)?;
-        let init = initial(&s, u0, readings.pull);
+        let s = inputs.isolated_structure(readings, disc)?;
+        let init = model::released(&s, u0, readings.pull);
         let ground = GroundMotion::None;
         let sys = System::new(&s, &ground)?;
         let x0 = sys.initial(&init)?;
@@ -226,14 +211,14 @@ impl<'a> Ctx<'a> {
         let readings = bf.readings;
         let dt = si(&bf.solver.output_interval, "solver.output_interval", "s");
         let t_fv = si(&bf.isolated.fv_duration, "isolated.fv_duration", "s");
-        let s = isolated_structure(inputs, &readings, Discretisation::Levels)?;
+        let s = inputs.isolated_structure(&readings, Discretisation::Levels)?;
         let (_, b) = s.bearing.expect("on_bearings sets the bearing");
         let n = s.mass.nrows();
         Ok(Ctx {
             inputs,
             bf,
             readings,
-            tol: tolerances(inputs),
+            tol: inputs.bearing_tolerances(),
             dt,
             u0: si(&bf.isolated.u0, "isolated.u0", "m"),
             t_fv,
@@ -246,7 +231,7 @@ impl<'a> Ctx<'a> {
 
     /// The released state of Fig. 11.
     fn init11(&self) -> InitialState {
-        initial(&self.s, self.u0, self.readings.pull)
+        model::released(&self.s, self.u0, self.readings.pull)
     }
 }
 
@@ -368,8 +353,8 @@ fn fig11_readings_table(ctx: &Ctx) -> anyhow::Result<Table> {
         (ctx.inputs, ctx.readings, ctx.u0, &ctx.t11, ctx.tol, ctx.t_fv, ctx.n);
     let mut reading_rows = Vec::new();
     let mut row_for = |what: &str, value: String, r: &BearingReadings| -> anyhow::Result<()> {
-        let st = isolated_structure(inputs, r, Discretisation::Levels)?;
-        let resp = simulate(&st, &GroundMotion::None, &initial(&st, u0, r.pull), t11, Method::TrBdf2(tol))?;
+        let st = inputs.isolated_structure(r, Discretisation::Levels)?;
+        let resp = simulate(&st, &GroundMotion::None, &model::released(&st, u0, r.pull), t11, Method::TrBdf2(tol))?;
         let (_, bb) = st.bearing.expect("bearing");
         let ub = resp.u_of(0);
         let last_amp =

@@ -144,7 +144,7 @@ fn study_scores(
         &designs,
         inputs.records(),
         &study_readings.compression_candidates,
-        &super::table2::study_tolerances(inputs),
+        &inputs.study_tolerances(),
     )?;
     let score = |sr: &StudyReadings| {
         study::table2::rms_log(&study::table2::cells(inputs.study(), &res, sr), &published_of, &|_| true)

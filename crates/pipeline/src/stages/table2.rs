@@ -5,8 +5,7 @@
 use std::collections::BTreeMap;
 
 use bearing::{BearingParams, G};
-use dynamics::Tolerances;
-use dynamics::building::Discretisation;
+use model::structure::Discretisation;
 use params::bearing::{IsolatedDamping as DampingReading, si};
 use params::building::kebab;
 use params::study::{ShearReading, StudyReadings};
@@ -19,17 +18,6 @@ use study::table2::{Results, UB_DIVISORS, all_combinations, label};
 
 const CODE: &str = "crates/pipeline/src/stages/table2.rs (study::isolated_peaks / study::linear_peaks)";
 const SECTION: &str = "table2";
-/// The bearing of each design, with m_t and the friction model of data/bearing.toml.
-pub fn design_bearings(inputs: &Inputs) -> anyhow::Result<Vec<(String, String, BearingParams)>> {
-    Ok(study::table2::design_bearings(inputs.model(), inputs.bearing(), inputs.study())?)
-}
-
-/// The study's integration tolerances (study.toml's `[solver]`).
-pub fn study_tolerances(inputs: &Inputs) -> Tolerances {
-    let s = &inputs.study().solver;
-    model::solver_tolerances(&s.rtol, &s.atol)
-}
-
 /// Table 2's cells, ours against published, by row type and design, with
 /// the tolerance bands the ledger gives each row type.
 fn scatter_figure(inputs: &Inputs, ours: &BTreeMap<String, f64>) -> anyhow::Result<Figure> {
@@ -98,9 +86,9 @@ fn scatter_figure(inputs: &Inputs, ours: &BTreeMap<String, f64>) -> anyhow::Resu
 
 /// The whole study on the paper's inputs (`study::table2::compute`).
 fn compute(inputs: &Inputs) -> anyhow::Result<Results> {
-    let designs: Vec<BearingParams> = design_bearings(inputs)?.into_iter().map(|d| d.2).collect();
+    let designs: Vec<BearingParams> = inputs.design_bearings()?.into_iter().map(|d| d.2).collect();
     let candidates = &inputs.study().readings.compression_candidates;
-    Ok(study::table2::compute(inputs.model(), &designs, inputs.records(), candidates, &study_tolerances(inputs))?)
+    Ok(study::table2::compute(inputs.model(), &designs, inputs.records(), candidates, &inputs.study_tolerances())?)
 }
 
 /// The cells under `readings`, by ledger id.
@@ -420,14 +408,14 @@ fn study_paragraphs(
     let mut paragraphs = vec![
         format!(
             "The frame of Table 1 fixed at its base (exact first-order-hold solution at the record's step) and on roller bearings (TR-BDF2, rtol {:.0e}, atol {:.0e}, sampled at the record's step), under six inputs: three recorded horizontal components and the same records with the time step reduced ('expanded spectra'). Each cell is the peak response of the building on bearings divided by that of the fixed-base building. The bearing designs: {}. The bearings carry m_t = {:.3} kg with the friction model of data/bearing.toml.",
-            study_tolerances(inputs).rtol,
-            study_tolerances(inputs).atol,
+            inputs.study_tolerances().rtol,
+            inputs.study_tolerances().atol,
             designs
                 .iter()
                 .map(|d| format!("{} (mu_r {}, sliding force {} N)", d.label, d.mu_r.value, d.sliding_force.value))
                 .collect::<Vec<_>>()
                 .join("; "),
-            design_bearings(inputs)?.first().map_or(0.0, |d| d.2.carried_mass_kg)
+            inputs.design_bearings()?.first().map_or(0.0, |d| d.2.carried_mass_kg)
         ),
         format!(
             "What the paper leaves open is resolved by scoring every combination of readings ({} in all) by the rms of ln(ours / published) over all 162 cells; one combination is chosen for all cells, never cell by cell. The chosen readings ({}) score {:.3} and rank {} of {}; the best combination scores {:.3} ({}).",
@@ -463,7 +451,7 @@ fn friction_law_readings(inputs: &Inputs, res: &Results, chosen: &StudyReadings)
     use bearing::FrictionModel::{PreSlip, VelocityThreshold};
     let readings = &inputs.bearing().readings;
     let chosen_pair = (readings.friction, readings.sliding_friction);
-    let designs = design_bearings(inputs)?;
+    let designs = inputs.design_bearings()?;
     let device_keys: Vec<&str> = designs.iter().filter(|d| d.2.sliding_force_n > 0.0).map(|d| d.0.as_str()).collect();
     let combos = all_combinations(chosen, inputs.study().record.len());
     let scores = [(PreSlip, PreSlip), (PreSlip, VelocityThreshold), (VelocityThreshold, VelocityThreshold)]
@@ -532,10 +520,10 @@ fn score_friction_pair(
     device_keys: &[&str],
     combos: &[StudyReadings],
 ) -> anyhow::Result<FrictionScore> {
-    let bearings: Vec<BearingParams> = design_bearings(inputs)?.into_iter().map(|d| d.2).collect();
+    let bearings: Vec<BearingParams> = inputs.design_bearings()?.into_iter().map(|d| d.2).collect();
     let published = |id: &str| inputs.ledger().get(id).map_or(f64::NAN, |e| e.published);
     let on_device = |id: &str| device_keys.iter().any(|k| id.starts_with(&format!("table2/{k}/")));
-    let tol = study_tolerances(inputs);
+    let tol = inputs.study_tolerances();
     let alt = study::table2::with_friction(inputs.model(), &bearings, inputs.records(), res, pair, &tol)?;
     let c = cells(inputs, &alt, chosen);
     let lns: Vec<f64> = c
@@ -618,7 +606,7 @@ fn chosen_motions<'a>(inputs: &'a Inputs, chosen: &StudyReadings) -> Vec<(usize,
 
 /// The first design's bearing.
 fn first_design(inputs: &Inputs) -> anyhow::Result<BearingParams> {
-    let designs = design_bearings(inputs)?;
+    let designs = inputs.design_bearings()?;
     Ok(designs.first().ok_or_else(|| anyhow::anyhow!("{} names no design", inputs.shown("study.toml")))?.2)
 }
 
@@ -628,7 +616,7 @@ fn first_design(inputs: &Inputs) -> anyhow::Result<BearingParams> {
 /// of the bearing's stick-slip transitions, which any change of the
 /// numerical path shifts.
 fn tolerance_sensitivity(inputs: &Inputs, chosen: &StudyReadings) -> anyhow::Result<(Table, String)> {
-    let tol = study_tolerances(inputs);
+    let tol = inputs.study_tolerances();
     let levels = [1.0, 10.0, 100.0];
     let s0 = inputs.model().on_bearings(first_design(inputs)?, chosen.damping, Discretisation::Levels)?;
     let runs = chosen_motions(inputs, chosen);
@@ -716,7 +704,7 @@ fn design_chart(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyho
         study::sweep::GridAxes { thetas_deg: &THETAS_DEG, sliding_forces_n: &SLIDING_N },
         &motions,
         &fixed,
-        &study_tolerances(inputs),
+        &inputs.study_tolerances(),
     )?;
     let points: Vec<ChartPoint> = grid
         .iter()
@@ -786,35 +774,4 @@ fn design_chart_series(inputs: &Inputs, points: &[ChartPoint], sliding_n: &[f64]
         ..Default::default()
     });
     series
-}
-
-/// The runs behind Table 2 under the chosen readings only (6 fixed-base and
-/// 18 isolated, `study::table2::compute_for`), for the benchmark; returns
-/// the number of runs.
-pub fn chosen_runs(inputs: &Inputs) -> anyhow::Result<usize> {
-    let designs: Vec<BearingParams> = design_bearings(inputs)?.into_iter().map(|d| d.2).collect();
-    let chosen = &inputs.study().readings;
-    let res =
-        study::table2::compute_for(inputs.model(), &designs, inputs.records(), chosen, &study_tolerances(inputs))?;
-    Ok(res.fixed.len() + res.isolated.iter().flatten().map(Vec::len).sum::<usize>())
-}
-
-/// The first record's first earthquake on the first design's bearings, as
-/// Table 2 runs it: for the "one isolated earthquake run" benchmark.
-pub fn one_isolated_run(inputs: &Inputs) -> anyhow::Result<(String, dynamics::SolverStats)> {
-    let chosen = &inputs.study().readings;
-    let (_, design, b) = design_bearings(inputs)?
-        .into_iter()
-        .next()
-        .ok_or_else(|| anyhow::anyhow!("{} names no design", inputs.shown("study.toml")))?;
-    let s = inputs.model().on_bearings(b, chosen.damping, Discretisation::Levels)?;
-    let rec = inputs
-        .study()
-        .record
-        .first()
-        .ok_or_else(|| anyhow::anyhow!("{} names no record", inputs.shown("study.toml")))?;
-    let r = &inputs.records()[0][chosen.components[0] - 1];
-    let p = study::isolated_peaks(&s, r.dt_s, &r.accel_m_s2, &study_tolerances(inputs))?;
-    let name = format!("earthquake {} ({}), {design}, {} samples", rec.earthquakes[0], rec.name, r.accel_m_s2.len());
-    Ok((name, p.stats.unwrap_or_default()))
 }

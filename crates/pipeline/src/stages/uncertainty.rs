@@ -10,28 +10,15 @@ use std::collections::BTreeMap;
 
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table};
 use uncertainty::sensitivity::srrc;
-use uncertainty::table2::{StudyFiles, StudyPropagation};
+use uncertainty::table2::StudyPropagation;
 use uncertainty::{Band, Run, Set, Shard, Spec};
 
 use super::common::StageOutput;
 use crate::Inputs;
 
 const SECTION: &str = "uncertainty";
-/// The uncertainty file, in the data directory.
-pub const UNCERTAINTY_FILE: &str = "uncertainty.toml";
 /// The row types of Table 2, by the prefix of their row name.
 const ROW_TYPES: [(&str, &str); 3] = [("u_b", "ub"), ("acceleration", "acc"), ("shear", "shear")];
-
-/// The propagation of the study of `inputs` under `uncertainty_text`.
-pub fn propagation<'a>(inputs: &'a Inputs, uncertainty: (&'a str, &'a str)) -> StudyPropagation<'a> {
-    let [(bo, bt), (ro, rt), (so, st)] = inputs.texts();
-    StudyPropagation {
-        files: StudyFiles { building: (bo, bt), bearing: (ro, rt), study: (so, st) },
-        uncertainty,
-        records: inputs.records(),
-        digest_extra: Vec::new(),
-    }
-}
 
 /// The design and row type of a Table 2 cell id, `table2/<design>/eq<n>/<row>`.
 fn group_of(id: &str) -> Option<(&str, &'static str)> {
@@ -65,9 +52,9 @@ fn fmt(v: f64) -> String {
 /// Table 2 under the uncertainty of its inputs: bands, claim shares,
 /// sensitivities and convergence.
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
-    let text = inputs.read_text(UNCERTAINTY_FILE)?;
-    let origin = inputs.shown(UNCERTAINTY_FILE);
-    let prop = propagation(inputs, (&origin, &text));
+    let text = inputs.read_text(crate::UNCERTAINTY_FILE)?;
+    let origin = inputs.shown(crate::UNCERTAINTY_FILE);
+    let prop = inputs.propagation((&origin, &text));
     let spec = prop.spec(Set::All)?;
     let e_note = e_spread_check(inputs, &spec, &prop, &origin)?;
     let runs = [Set::Parameters, Set::All].map(|set| prop.run(set, None, Shard::WHOLE));
@@ -261,9 +248,8 @@ fn nominal_matches_table2(
     let case = uncertainty::table2::StudyCase::new(&prop.files, prop.records).map_err(anyhow::Error::msg)?;
     let draws = spec.nominal_draws();
     let through: BTreeMap<String, f64> = case.run(spec, &draws).map_err(anyhow::Error::msg)?.into_iter().collect();
-    let designs: Vec<bearing::BearingParams> =
-        super::table2::design_bearings(inputs)?.into_iter().map(|d| d.2).collect();
-    let tol = super::table2::study_tolerances(inputs);
+    let designs: Vec<bearing::BearingParams> = inputs.design_bearings()?.into_iter().map(|d| d.2).collect();
+    let tol = inputs.study_tolerances();
     let readings = &inputs.study().readings;
     let res = study::table2::compute_for(inputs.model(), &designs, inputs.records(), readings, &tol)?;
     let direct = study::table2::cells(inputs.study(), &res, readings);

@@ -15,16 +15,22 @@ fn committed(name: &str) -> String {
 fn the_four_storey_frame_is_the_papers() {
     let t = BuildingFile::parse(&building_toml(4).unwrap(), "template").unwrap();
     let d = BuildingFile::parse(&committed("building.toml"), "data/building.toml").unwrap();
-    assert_eq!(t.frame_spec(&t.readings).unwrap(), d.frame_spec(&d.readings).unwrap());
+    assert_eq!(
+        model::from_files::frame_spec(&t, &t.readings).unwrap(),
+        model::from_files::frame_spec(&d, &d.readings).unwrap()
+    );
     let omegas = [40.0, 120.0];
-    assert_eq!(t.rayleigh(&t.readings.rayleigh, &omegas).unwrap(), d.rayleigh(&d.readings.rayleigh, &omegas).unwrap());
+    assert_eq!(
+        model::from_files::rayleigh(&t, &t.readings.rayleigh, &omegas).unwrap(),
+        model::from_files::rayleigh(&d, &d.readings.rayleigh, &omegas).unwrap()
+    );
 }
 
 #[test]
 fn every_number_of_storeys_gives_a_valid_frame() {
     for n in [1, 2, 3, 6, 200] {
         let b = BuildingFile::parse(&building_toml(n).unwrap(), "template").unwrap();
-        let spec = b.frame_spec(&b.readings).unwrap();
+        let spec = model::from_files::frame_spec(&b, &b.readings).unwrap();
         assert_eq!((spec.storey_heights_m.len(), spec.floor_masses_kg.len()), (n, n));
     }
     assert!(building_toml(0).is_err() && building_toml(201).is_err());
@@ -35,7 +41,10 @@ fn every_number_of_storeys_gives_a_valid_frame() {
 fn the_bearing_is_the_papers() {
     let t = BearingFile::parse(BEARING_TOML, "template").unwrap();
     let d = BearingFile::parse(&committed("bearing.toml"), "data/bearing.toml").unwrap();
-    assert_eq!(t.isolated_bearing(&t.readings, 7.5, 2.2).unwrap(), d.isolated_bearing(&d.readings, 7.5, 2.2).unwrap());
+    assert_eq!(
+        model::from_files::isolated_bearing(&t, &t.readings, 7.5, 2.2).unwrap(),
+        model::from_files::isolated_bearing(&d, &d.readings, 7.5, 2.2).unwrap()
+    );
     assert_eq!(t.readings, d.readings);
     for (a, b) in [(&t.solver.rtol, &d.solver.rtol), (&t.solver.atol, &d.solver.atol)] {
         assert_eq!(a.si("tol", "1").unwrap(), b.si("tol", "1").unwrap());

@@ -1,15 +1,14 @@
 //! The frame as a [`Structure`]: fixed base, or on roller bearings with the
-//! bearing forces on the base DOF through R (Eq. 1).
+//! bearing forces on the base DOF through R (Eq. 1). The one place where
+//! the frame's matrices and the bearing meet to make the equations of
+//! motion that `dynamics` integrates.
 
 use bearing::BearingParams;
-use frame::{Assembled, BaseCondition, FrameSpec, LevelModel, Rayleigh};
+use frame::{Assembled, BaseCondition, FrameSpec, IsolatedDamping, LevelModel, Rayleigh};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use crate::SolveError;
-use crate::structure::Structure;
-
-pub use frame::IsolatedDamping;
+use dynamics::{SolveError, Structure};
 
 /// Which discretisation to integrate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -81,4 +80,11 @@ pub fn on_bearings(
         IsolatedDamping::RayleighWhole => rayleigh.matrix(&m, &k),
     };
     Ok(Structure { mass: m, damping: c, stiffness: k, gamma, bearing: Some((0, bearing)) })
+}
+
+/// A single bearing carrying its mass (Section 4.1): one DOF, no stiffness,
+/// no viscous damping ("a system with one DOF without energy dissipation"),
+/// as in the characterisation tests of Figs. 8-10.
+pub fn single_bearing(b: BearingParams) -> Structure {
+    Structure::single_dof(b.carried_mass_kg, 0.0, 0.0, Some(b))
 }

@@ -8,7 +8,7 @@
 
 use nalgebra::DVector;
 
-use crate::ode::{
+use crate::system::{
     OdeSystem, Solution, SolveError, SolverStats, Tolerances, check_times, error_mask, error_norm, hermite,
     initial_step,
 };

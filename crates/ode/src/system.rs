@@ -1,5 +1,5 @@
-//! What an integrator needs from a problem, what it reports back, and the
-//! errors it stops with.
+//! What an integrator needs from a problem ([`OdeSystem`]), what it reports
+//! back ([`Solution`], [`SolverStats`]), and the errors it stops with.
 
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};

@@ -23,11 +23,11 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::ode::{
+use crate::small;
+use crate::system::{
     ForcingChange, OdeSystem, Solution, SolveError, SolverStats, Tolerances, check_times, error_mask, error_norm,
     hermite_into, initial_step,
 };
-use crate::small;
 
 const GAMMA: f64 = 2.0 - std::f64::consts::SQRT_2;
 const D: f64 = GAMMA / 2.0;

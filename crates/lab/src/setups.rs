@@ -1,0 +1,264 @@
+//! The laboratory's set-ups as `data/lab/emulator.toml` and the parameter
+//! files describe them: the emulated frame (Table 1's experimental modes
+//! with the numerical model's shapes), the sensors, the hammer and random
+//! base tests, and the bearing's and the isolated building's tests, each
+//! simulated and read through the emulated sensors. `cargo xtask emulate`
+//! writes what [`recordings`] returns.
+
+use dynamics::Tolerances;
+use model::Building;
+use params::BearingFile;
+use params::bearing::si;
+use params::lab::EmulatorFile;
+use recording::Recording;
+
+use crate::{EmulatedMode, ImpactSpec, LabError, RandomBaseSpec, SensorSpec};
+
+/// Every emulated recording, by its file name under data/lab/.
+pub fn recordings(
+    building: &Building,
+    bf: &BearingFile,
+    e: &EmulatorFile,
+) -> Result<Vec<(&'static str, Recording)>, LabError> {
+    // The emulated frame: experimental frequencies and damping, shapes and
+    // participation factors of our numerical model.
+    let modes = &building.modes;
+    let f = e.frame.frequency.si_positive("frame.frequency", "Hz")?;
+    let fsd = e.frame.frequency_sd.si_positive("frame.frequency_sd", "Hz")?;
+    let z = e.frame.damping.si_positive("frame.damping", "1")?;
+    let zsd = e.frame.damping_sd.si_positive("frame.damping_sd", "1")?;
+    if modes.len() < f.len() {
+        return Err(LabError::Setup(format!(
+            "the numerical model has {} modes, fewer than the emulator's {}",
+            modes.len(),
+            f.len()
+        )));
+    }
+    let emulated: Vec<EmulatedMode> = (0..f.len())
+        .map(|i| EmulatedMode {
+            frequency_hz: f[i],
+            frequency_sd_hz: fsd[i],
+            damping_ratio: z[i],
+            damping_sd: zsd[i],
+            shape: modes[i].floor_shape.clone(),
+            participation: modes[i].participation,
+        })
+        .collect();
+    let sensors = SensorSpec {
+        accel_noise_m_s2: si(&e.sensors.accel_noise, "sensors.accel_noise", "m/s^2"),
+        accel_resolution_m_s2: si(&e.sensors.accel_resolution, "sensors.accel_resolution", "m/s^2"),
+        input_noise: si(&e.sensors.force_noise, "sensors.force_noise", "N"),
+        input_resolution: si(&e.sensors.force_resolution, "sensors.force_resolution", "N"),
+    };
+    let fs = si(&e.impact.sample_rate, "impact.sample_rate", "Hz");
+    let impact = ImpactSpec {
+        duration_s: si(&e.impact.duration, "impact.duration", "s"),
+        sample_rate_hz: fs,
+        modes: emulated.clone(),
+        impact_floor: e.impact.impact_floor,
+        impact_interval_s: si(&e.impact.interval, "impact.interval", "s"),
+        impact_jitter_s: si(&e.impact.jitter, "impact.jitter", "s"),
+        pulse_duration_s: si(&e.impact.pulse_duration, "impact.pulse_duration", "s"),
+        pulse_peak_n: si(&e.impact.pulse_peak, "impact.pulse_peak", "N"),
+        pulse_peak_sd_n: si(&e.impact.pulse_peak_sd, "impact.pulse_peak_sd", "N"),
+        sensors,
+        seed: e.impact.seed,
+    };
+    let rb = &e.random_base;
+    let duration = si(&rb.duration, "random_base.duration", "s");
+    let band = si(&rb.band_max, "random_base.band_max", "Hz");
+    let rms = si(&rb.rms, "random_base.rms", "m/s^2");
+    let base = dynamics::band_limited_random(rb.seed, duration, 1.0 / fs, 0.0, band, rms);
+    let random = RandomBaseSpec {
+        duration_s: duration,
+        sample_rate_hz: fs,
+        modes: emulated,
+        base_accel_m_s2: base,
+        base_signal: format!("band-limited random base acceleration 0-{band} Hz, rms {rms} m/s^2, seed {}", rb.seed),
+        sensors: SensorSpec {
+            input_noise: sensors.accel_noise_m_s2,
+            input_resolution: sensors.accel_resolution_m_s2,
+            ..sensors
+        },
+        seed: rb.seed + 1000,
+    };
+    let mut out =
+        vec![("impact.mcap", crate::impact_test(&impact)), ("random-base.mcap", crate::random_base_test(&random))];
+    out.extend(bearing_tests(building, bf, &sensors)?);
+    Ok(out)
+}
+
+/// The bearing's and the building-on-bearings' tests (Sections 4.1, 5.1),
+/// simulated with the parameters of data/bearing.toml (the paper's values)
+/// and read through the emulated sensors.
+fn bearing_tests(
+    building: &Building,
+    bf: &BearingFile,
+    sensors: &SensorSpec,
+) -> Result<Vec<(&'static str, Recording)>, LabError> {
+    // The emulator integrates ten times tighter than the models fitted to
+    // its recordings, so that their differences are the models', not its.
+    let tol = Tolerances { rtol: 1e-8, atol: 1e-11, ..model::solver_tolerances(&bf.solver.rtol, &bf.solver.atol) };
+    let mut out = single_bearing_tests(bf, sensors, &tol)?;
+    out.extend(isolated_tests(building, bf, sensors, &tol)?);
+    Ok(out)
+}
+
+/// An accelerometer with the emulator's noise and resolution.
+fn accelerometer(
+    sensors: &SensorSpec,
+    name: &str,
+    location: &str,
+    m: crate::tests_of_bearing::Measured,
+) -> crate::tests_of_bearing::Sensor {
+    crate::tests_of_bearing::Sensor {
+        name: name.into(),
+        location: location.into(),
+        measured: m,
+        noise: sensors.accel_noise_m_s2,
+        resolution: sensors.accel_resolution_m_s2,
+    }
+}
+
+/// The generator string a recording carries.
+fn generator(what: &str) -> String {
+    format!(
+        "{{\"test\":\"{what}\",\"parameters\":\"data/bearing.toml (paper's values)\",\"solver\":\"TR-BDF2 rtol 1e-8\"}}"
+    )
+}
+
+/// The single bearing's three tests (Figs. 8-10): force-displacement
+/// cycles, free vibration, harmonic base excitation.
+fn single_bearing_tests(
+    bf: &BearingFile,
+    sensors: &SensorSpec,
+    tol: &Tolerances,
+) -> Result<Vec<(&'static str, Recording)>, LabError> {
+    use crate::tests_of_bearing::{Measured, dynamic_test, force_displacement_test};
+    let b = model::from_files::characterisation_bearing(bf, &bf.readings)?;
+    let fs = 500.0;
+    let acc = |name: &str, location: &str, m: Measured| accelerometer(sensors, name, location, m);
+    let amp = si(&bf.characterisation.cycle_amplitude, "characterisation.cycle_amplitude", "m");
+    let cycles = force_displacement_test(
+        &b,
+        amp,
+        10.0,
+        3,
+        100.0,
+        (1e-5, 1e-6),
+        (0.01, 1e-3),
+        generator("force-displacement cycles"),
+        41,
+    );
+
+    let u0 = si(&bf.characterisation.fv_initial_displacement, "characterisation.fv_initial_displacement", "m");
+    let one = model::structure::single_bearing(b);
+    let init = dynamics::InitialState {
+        u_m: nalgebra::DVector::from_element(1, u0),
+        v_m_s: nalgebra::DVector::zeros(1),
+        aux_m: b.d_m,
+    };
+    let free = dynamic_test(
+        "bearing-free",
+        &format!("roller bearing carrying {:.2} kg pulled to {:.0} mm and released", b.carried_mass_kg, u0 * 1e3),
+        &one,
+        &dynamics::GroundMotion::None,
+        &init,
+        si(&bf.characterisation.fv_duration, "characterisation.fv_duration", "s"),
+        fs,
+        &[acc("bearing_accel", "top plate", Measured::AbsoluteAccel(0))],
+        tol,
+        generator("bearing free vibration"),
+        42,
+    )?;
+
+    let f_hz = si(&bf.characterisation.fov_frequency, "characterisation.fov_frequency", "Hz");
+    let ground = dynamics::GroundMotion::Harmonic {
+        amplitude_m_s2: si(&bf.characterisation.fov_amplitude, "characterisation.fov_amplitude", "m/s^2"),
+        frequency_hz: f_hz,
+        phase_rad: 0.0,
+    };
+    let forced = dynamic_test(
+        "bearing-forced",
+        &format!("roller bearing on the shaker, {f_hz} Hz harmonic base acceleration"),
+        &one,
+        &ground,
+        &dynamics::InitialState::rest(1),
+        si(&bf.characterisation.fov_duration, "characterisation.fov_duration", "s"),
+        fs,
+        &[
+            acc("shaker_accel", "shaker", Measured::GroundAccel),
+            acc("bearing_accel", "top plate", Measured::AbsoluteAccel(0)),
+        ],
+        tol,
+        generator("bearing forced vibration"),
+        43,
+    )?;
+    Ok(vec![("bearing-cycles.mcap", cycles), ("bearing-free.mcap", free), ("bearing-forced.mcap", forced)])
+}
+
+/// The building on bearings' two tests (Figs. 11-12): free vibration from
+/// a pull, and random base excitation.
+fn isolated_tests(
+    building: &Building,
+    bf: &BearingFile,
+    sensors: &SensorSpec,
+    tol: &Tolerances,
+) -> Result<Vec<(&'static str, Recording)>, LabError> {
+    use crate::tests_of_bearing::{Measured, Sensor, dynamic_test};
+    let fs = 500.0;
+    let acc = |name: &str, location: &str, m: Measured| accelerometer(sensors, name, location, m);
+    let readings = &bf.readings;
+    let s = building.on_bearings(
+        building.bearing(bf, readings)?,
+        readings.isolated_damping,
+        model::structure::Discretisation::Levels,
+    )?;
+    let n = s.mass.nrows();
+    let mut floor_sensors: Vec<Sensor> = vec![acc("base_accel", "base plate", Measured::AbsoluteAccel(0))];
+    for f in 1..n {
+        floor_sensors.push(acc(&format!("floor{f}_accel"), &format!("floor {f}"), Measured::AbsoluteAccel(f)));
+    }
+    let u0i = si(&bf.isolated.u0, "isolated.u0", "m");
+    let iso_free = dynamic_test(
+        "isolated-free",
+        &format!("building on roller bearings pulled to {:.0} mm and released", u0i * 1e3),
+        &s,
+        &dynamics::GroundMotion::None,
+        &model::released(&s, u0i, bf.readings.pull),
+        si(&bf.isolated.fv_duration, "isolated.fv_duration", "s"),
+        fs,
+        &floor_sensors,
+        tol,
+        generator("building on bearings, free vibration"),
+        44,
+    )?;
+
+    let dt = 1.0 / fs;
+    let band_hz = si(&bf.isolated.random_band_max, "isolated.random_band_max", "Hz");
+    let ag = dynamics::band_limited_random(
+        si(&bf.isolated.random_seed, "isolated.random_seed", "1") as u64,
+        si(&bf.isolated.random_duration, "isolated.random_duration", "s"),
+        dt,
+        0.0,
+        band_hz,
+        si(&bf.isolated.random_rms, "isolated.random_rms", "m/s^2"),
+    );
+    let g = dynamics::GroundMotion::Sampled { dt_s: dt, accel_m_s2: ag };
+    let mut rs = vec![acc("shaker_accel", "shaker", Measured::GroundAccel)];
+    rs.extend(floor_sensors);
+    let iso_rand = dynamic_test(
+        "isolated-random",
+        &format!("building on roller bearings, 0-{band_hz} Hz random base acceleration"),
+        &s,
+        &g,
+        &dynamics::InitialState::rest(n),
+        si(&bf.isolated.random_duration, "isolated.random_duration", "s"),
+        fs,
+        &rs,
+        tol,
+        generator("building on bearings, random base excitation"),
+        45,
+    )?;
+    Ok(vec![("isolated-free.mcap", iso_free), ("isolated-random.mcap", iso_rand)])
+}
