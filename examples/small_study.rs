@@ -10,7 +10,7 @@ use roller_isolation::dynamics::Tolerances;
 use roller_isolation::frame::{ColumnMass, ColumnSection, FrameSpec, IsolatedDamping, LevelRestraint, Rayleigh};
 use roller_isolation::model::Building;
 use roller_isolation::motion::Record;
-use roller_isolation::params::study::{ShearReading, StudyReadings, UbDivisor};
+use roller_isolation::params::study_file::{ShearReading, StudyReadings, UbDivisor};
 use roller_isolation::study::{Design, parametric, response_names};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

@@ -302,7 +302,7 @@ fn assert_finite_model(m: &identification::ModalModel) -> Result<(), TestCaseErr
 
 #[test]
 fn the_bases_are_valid() {
-    recording::frf::parse_frf_csv(&frf_base_with_units(), "base.csv").unwrap();
+    recording::frf_csv::parse_frf_csv(&frf_base_with_units(), "base.csv").unwrap();
     let set = identification::hits::impact_frfs(&[impact_base()], &identification::hits::ImpactOptions::default())
         .unwrap()
         .h1;
@@ -314,11 +314,11 @@ fn the_bases_are_valid() {
     motion::parse_at2(&at2_base(), "base.AT2").unwrap();
     let rec = small_recording();
     recording::Recording::from_csv(&rec.to_csv(), "base.csv").unwrap();
-    recording::frf::parse_frf_csv(&frf_base(), "base.csv").unwrap();
+    recording::frf_csv::parse_frf_csv(&frf_base(), "base.csv").unwrap();
     params::BuildingFile::parse(&text("data/building.toml"), "building.toml").unwrap();
     params::BearingFile::parse(&text("data/bearing.toml"), "bearing.toml").unwrap();
     params::StudyFile::parse(&text("data/study.toml"), "study.toml").unwrap();
-    params::lab::EmulatorFile::parse(&text("data/lab/emulator.toml"), "emulator.toml").unwrap();
+    params::emulator_file::EmulatorFile::parse(&text("data/lab/emulator.toml"), "emulator.toml").unwrap();
     ledger::Ledger::parse(&text("data/published.toml"), "published.toml").unwrap();
 }
 
@@ -372,7 +372,7 @@ proptest! {
     #[test]
     fn frf_reader_never_panics(e in edits()) {
         let t = apply(&frf_base(), &e);
-        if let Ok(f) = recording::frf::parse_frf_csv(&t, "fuzz.csv") {
+        if let Ok(f) = recording::frf_csv::parse_frf_csv(&t, "fuzz.csv") {
             prop_assert!(f.freq_hz.windows(2).all(|w| w[1] > w[0]));
             prop_assert!(f.h.iter().all(|c| c.len() == f.freq_hz.len()));
         }
@@ -381,14 +381,14 @@ proptest! {
     #[test]
     fn frf_units_never_panic(e in edits(), given in proptest::collection::vec(("[a-z0-9*]{0,8}", "[a-zA-Z0-9/^()*. ]{0,12}"), 0..3)) {
         let t = apply(&frf_base_with_units(), &e);
-        if let Ok(f) = recording::frf::parse_frf_csv(&t, "fuzz.csv") {
+        if let Ok(f) = recording::frf_csv::parse_frf_csv(&t, "fuzz.csv") {
             prop_assert_eq!(f.units.len(), f.channels.len());
             for (c, u) in f.channels.iter().zip(&f.units) {
                 if let Ok(unit) = recording::resolve_unit("fuzz.csv", c, u, &given, &["m/N", "(m/s)/N", "(m/s^2)/N"]) {
                     prop_assert!(!unit.is_empty());
                 }
             }
-            let back = recording::frf::parse_frf_csv(&f.to_csv(), "back.csv");
+            let back = recording::frf_csv::parse_frf_csv(&f.to_csv(), "back.csv");
             prop_assert_eq!(back.ok(), Some(f));
         }
     }
@@ -398,7 +398,7 @@ proptest! {
         // Whatever FRF file the reader accepts, the estimator returns finite
         // numbers or an error; the band and order are fuzzed with it.
         let t = apply(&frf_base(), &e);
-        if let Ok(f) = recording::frf::parse_frf_csv(&t, "fuzz.csv") {
+        if let Ok(f) = recording::frf_csv::parse_frf_csv(&t, "fuzz.csv") {
             let h = f.h.iter().map(|ch| ch.iter().map(|(re, im)| identification::C64::new(*re, *im)).collect()).collect();
             let set = identification::FrfSet::single_reference(f.freq_hz, f.channels, "force", identification::FrfKind::Accelerance, h);
             if let Ok(m) = identification::modes_from_frfs(&set, &identification::ModalOptions { band_hz: Some((lo, lo + width)), max_order: order, ..Default::default() }) {
@@ -453,7 +453,7 @@ proptest! {
     #[test]
     fn study_and_emulator_files_never_panic(e in edits()) {
         let _ = params::StudyFile::parse(&apply(&text("data/study.toml"), &e), "fuzz.toml");
-        let _ = params::lab::EmulatorFile::parse(&apply(&text("data/lab/emulator.toml"), &e), "fuzz.toml");
+        let _ = params::emulator_file::EmulatorFile::parse(&apply(&text("data/lab/emulator.toml"), &e), "fuzz.toml");
     }
 
     #[test]
@@ -463,8 +463,8 @@ proptest! {
         // and the perturbed files parse or fail with an error.
         let case_records: Vec<Vec<roller_isolation::motion::Record>> = Vec::new();
         let (b, r, s) = (text("data/building.toml"), text("data/bearing.toml"), text("data/study.toml"));
-        let files = roller_isolation::uncertainty::table2::StudyFiles { building: ("b", &b), bearing: ("r", &r), study: ("s", &s) };
-        let case = roller_isolation::uncertainty::table2::StudyCase::new(&files, &case_records).unwrap();
+        let files = roller_isolation::uncertainty::study_case::StudyFiles { building: ("b", &b), bearing: ("r", &r), study: ("s", &s) };
+        let case = roller_isolation::uncertainty::study_case::StudyCase::new(&files, &case_records).unwrap();
         let t = apply(&text("data/uncertainty.toml"), &e);
         if let Ok(spec) = roller_isolation::uncertainty::Spec::parse(&t, "fuzz.toml", case.documents()) {
             for point in [u, 1e-7, 1.0 - 1e-7] {

@@ -36,7 +36,7 @@ fn chosen_rayleigh_anchors_score_best_against_table1() {
     let l = ledger::Ledger::parse(&data("published.toml"), "published.toml").unwrap();
     let target: Vec<f64> = (1..=4).map(|n| l.get(&format!("table1/mode{n}/zeta_num")).unwrap().published).collect();
     let omegas: Vec<f64> = lateral_hz(&b, &b.readings).iter().map(|f| f * 2.0 * std::f64::consts::PI).collect();
-    let max_err = |r: &params::building::RayleighReading| {
+    let max_err = |r: &params::building_file::RayleighReading| {
         let ray = model::from_files::rayleigh(&b, r, &omegas).unwrap();
         omegas.iter().zip(&target).map(|(w, t)| (ray.ratio_at(*w) * 100.0 - t).abs()).fold(0.0, f64::max)
     };

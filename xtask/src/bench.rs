@@ -12,8 +12,8 @@ use std::time::Instant;
 
 use bearing::BearingParams;
 use dynamics::{GroundMotion, Method, sample_times, simulate};
-use model::structure::Discretisation;
-use params::bearing::si;
+use model::equations::Discretisation;
+use params::bearing_file::si;
 
 use crate::{output, paths, provenance};
 
@@ -71,7 +71,7 @@ const BENCHMARKS: &[Benchmark] = &[
 pub fn run(opts: &Options) -> anyhow::Result<()> {
     let want = |name: &str| opts.only.is_none_or(|o| o.split(',').any(|x| x == name));
     let runs = opts.runs.max(1);
-    let bench = Bench { inputs: crate::inputs::load()?, runs, few: runs.min(3) };
+    let bench = Bench { inputs: crate::data_source::load()?, runs, few: runs.min(3) };
     println!("benchmark (median and best of up to {runs} runs, dev profile)");
     let mut timings = Vec::new();
     for (name, f) in BENCHMARKS {
@@ -232,13 +232,13 @@ fn quake(b: &Bench) -> anyhow::Result<Timing> {
 }
 
 /// The runs behind Table 2 under the chosen readings only (6 fixed-base and
-/// 18 isolated, `study::table2::compute_for`), for the benchmark; returns
+/// 18 isolated, `study::paper::compute_for`), for the benchmark; returns
 /// the number of runs.
 fn chosen_runs(inputs: &pipeline::Inputs) -> anyhow::Result<usize> {
     let designs: Vec<BearingParams> = inputs.design_bearings()?.into_iter().map(|d| d.2).collect();
     let chosen = &inputs.study().readings;
     let res =
-        study::table2::compute_for(inputs.model(), &designs, inputs.records(), chosen, &inputs.study_tolerances())?;
+        study::paper::compute_for(inputs.model(), &designs, inputs.records(), chosen, &inputs.study_tolerances())?;
     Ok(res.fixed.len() + res.isolated.iter().flatten().map(Vec::len).sum::<usize>())
 }
 

@@ -7,7 +7,7 @@ use anyhow::Context;
 use crate::{output, paths};
 
 pub fn run(check: bool) -> anyhow::Result<()> {
-    let inputs = crate::inputs::load()?;
+    let inputs = crate::data_source::load()?;
     let e = inputs.emulator()?;
     let mut stale = Vec::new();
     for (name, rec) in lab::setups::recordings(inputs.model(), inputs.bearing(), &e)? {

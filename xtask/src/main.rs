@@ -3,8 +3,8 @@
 
 mod bench;
 mod cache;
+mod data_source;
 mod emulate;
-mod inputs;
 mod output;
 mod paths;
 mod provenance;

@@ -26,7 +26,7 @@ pub struct Options {
 /// renders the report and writes or checks the outputs; fails when a check
 /// fails that is not a documented known deviation.
 pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
-    let inputs = crate::inputs::load()?;
+    let inputs = crate::data_source::load()?;
     let code = provenance::code_version()?;
     let mut sections = Vec::new();
     let mut reproduced = Vec::new();

@@ -3,7 +3,7 @@
 //! through its inputs' `Source`.
 //! A file's module uses another's when it names it through `crate::`,
 //! `super::` or `self::` (alone or in a `use ...::{...}` group), or, in a
-//! parent module, through a child's name (`identify::run` in `stages.rs`).
+//! parent module, through a child's name (`table1_identification::run` in `stages.rs`).
 
 mod common;
 
@@ -102,7 +102,7 @@ fn graph(mods: &BTreeMap<String, String>) -> Graph {
                 i += 1;
             }
         }
-        // A parent naming a child relatively: `identify::run`.
+        // A parent naming a child relatively: `table1_identification::run`.
         let prefix = if m == "crate" { String::new() } else { format!("{m}::") };
         for child in
             names.iter().filter(|c| c.starts_with(&prefix) && c.matches("::").count() == prefix.matches("::").count())

@@ -111,7 +111,7 @@ fn runs_are_deterministic_cached_safely_and_survive_being_killed() {
     std::fs::OpenOptions::new().write(true).open(&id).unwrap().set_len(len / 2).unwrap();
     let run_d = reproduce(&d, &cache_d, 2, &[]);
     assert_eq!(run_d.stderr.matches("cache damaged").count(), 2, "{}", run_d.stderr);
-    assert!(run_d.stderr.contains("stage table1") && run_d.stderr.contains("stage bearing"));
+    assert!(run_d.stderr.contains("stage table1_model") && run_d.stderr.contains("stage bearing_characterisation"));
     assert_same(&out_a, &tree(&d), "after rebuilding a damaged cache");
     let d2 = temp("d2");
     let again = reproduce(&d2, &cache_d, 2, &[]);
@@ -202,8 +202,8 @@ fn changing_one_input_reruns_only_the_stages_that_read_it() {
             .unwrap_or_else(|| panic!("no line for {stage}:\n{stderr}"))
             .to_string()
     };
-    assert!(line("table1").contains("skipped"), "{stderr}");
-    for stage in ["bearing", "isolated", "table2"] {
+    assert!(line("table1_model").contains("skipped"), "{stderr}");
+    for stage in ["bearing_characterisation", "isolated_building", "table2"] {
         assert!(
             line(stage).contains(&format!("ran: {} changed", data.join("bearing.toml").display()))
                 || line(stage).contains("ran: data/bearing.toml changed"),

@@ -6,7 +6,7 @@
 
 #![warn(missing_docs)]
 
-pub mod fit;
+pub mod cycle_fit;
 
 use serde::{Deserialize, Serialize};
 

@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use uncertainty::table2::{StudyFiles, StudyPropagation};
+use uncertainty::study_case::{StudyFiles, StudyPropagation};
 use uncertainty::{Band, Run, Set, Shard};
 
 use crate::io;

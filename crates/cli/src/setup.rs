@@ -40,8 +40,8 @@ impl Setup {
             model.bearing(&bearing_file, &bearing_file.readings).map_err(|e| anyhow::anyhow!("{shown_r}: {e}"))?;
         let s = &bearing_file.solver;
         let tolerances = model::solver_tolerances(&s.rtol, &s.atol);
-        let output_interval_s = params::bearing::si(&s.output_interval, "solver.output_interval", "s");
-        let capacity_m = params::bearing::si(&bearing_file.bearing.capacity, "bearing.capacity", "m");
+        let output_interval_s = params::bearing_file::si(&s.output_interval, "solver.output_interval", "s");
+        let capacity_m = params::bearing_file::si(&bearing_file.bearing.capacity, "bearing.capacity", "m");
         Ok(Setup { building_file, bearing_file, building: model, bearing, tolerances, output_interval_s, capacity_m })
     }
 

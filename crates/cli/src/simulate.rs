@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use dynamics::{GroundMotion, InitialState, Method, Response, Structure, band_limited_random, simulate};
-use model::structure::Discretisation;
+use model::equations::Discretisation;
 use report::{Figure, Origin, Series, Style};
 use serde::Serialize;
 

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use bearing::BearingParams;
-use params::study::{ShearReading, StudyReadings, UbDivisor};
+use params::study_file::{ShearReading, StudyReadings, UbDivisor};
 use study::{Design, parametric, response_names};
 
 use report::{Figure, Origin, Series, Style};

@@ -3,7 +3,7 @@
 //! and the bearing's force on one DOF through R, Eqs. 2-5) as an
 //! [`ode::OdeSystem`], base excitations, the energy balance, and
 //! [`simulate`] over the solvers of the `ode` crate. The frame's structure,
-//! fixed or on bearings, is assembled by `model::structure`.
+//! fixed or on bearings, is assembled by `model::equations`.
 //!
 //! Values in, values out: no I/O, no knowledge of the paper's numbers.
 

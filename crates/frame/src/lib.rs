@@ -8,17 +8,17 @@
 
 #![warn(missing_docs)]
 
+pub mod assembly;
 pub mod closed_form;
 pub mod damping;
+pub mod eigen;
 pub mod element;
-pub mod modal;
-pub mod model;
 pub mod reduced;
 pub mod state_space;
 
+pub use assembly::{Assembled, BaseCondition, ColumnMass, ColumnSection, Dof, DofKind, FrameSpec, LevelRestraint};
 pub use damping::{IsolatedDamping, Rayleigh};
-pub use modal::{LateralMode, Modes, lateral_modes, solve};
-pub use model::{Assembled, BaseCondition, ColumnMass, ColumnSection, Dof, DofKind, FrameSpec, LevelRestraint};
+pub use eigen::{LateralMode, Modes, lateral_modes, solve};
 pub use reduced::{LevelModel, level_frequencies_hz, reduce_to_levels};
 pub use state_space::{StateSpace, state_space};
 

@@ -10,7 +10,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::FrameError;
-use crate::model::{Assembled, DofKind};
+use crate::assembly::{Assembled, DofKind};
 
 /// M and K on the level lateral DOFs, with their heights (m).
 #[derive(Debug, Clone)]

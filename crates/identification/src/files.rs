@@ -170,8 +170,8 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &Options) -> Result<Loaded
         return Ok(Loaded::Series(Recording::from_mcap(bytes, &origin)?));
     }
     let text = std::str::from_utf8(bytes).map_err(|_| input(&origin, "not UTF-8 text (a CSV file was expected)"))?;
-    if recording::frf::is_frf_csv(text) {
-        let m = recording::frf::parse_frf_csv(text, &origin)?;
+    if recording::frf_csv::is_frf_csv(text) {
+        let m = recording::frf_csv::parse_frf_csv(text, &origin)?;
         let mut kind = None;
         for (c, u) in m.channels.iter().zip(&m.units) {
             let unit = recording::resolve_unit(&origin, c, u, &options.units, &FRF_UNITS).map_err(|e| match e {
@@ -622,11 +622,11 @@ pub fn synthesis_figure(name: &str, title: &str, a: &Analysis, measured_origin: 
     }
 }
 
-/// An FRF set in the layout of `recording::frf`, for other tools (the
+/// An FRF set in the layout of `recording::frf_csv`, for other tools (the
 /// sdypy-EMA comparison reads it): one column pair per output/reference.
-pub fn frf_export(set: &FrfSet) -> recording::frf::MeasuredFrf {
+pub fn frf_export(set: &FrfSet) -> recording::frf_csv::MeasuredFrf {
     let pairs: Vec<(usize, usize)> = set.frf_pairs().collect();
-    recording::frf::MeasuredFrf {
+    recording::frf_csv::MeasuredFrf {
         freq_hz: set.freq_hz.clone(),
         channels: set.frf_names(),
         h: pairs.iter().map(|&(o, i)| set.h[o][i].iter().map(|v| (v.re, v.im)).collect()).collect(),

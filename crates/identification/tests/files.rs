@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use identification::{IdentifyError, Loaded, Options, analyse_loaded, load_bytes};
-use recording::frf::MeasuredFrf;
+use recording::frf_csv::MeasuredFrf;
 
 /// 12 Hz, 2 % damping, 1 kg: the accelerance -w^2 / (k - w^2 m + i w c),
 /// on 0.25 Hz lines from 1 to 40 Hz, in (m/s^2)/N (`units` empty: a

@@ -8,8 +8,8 @@
 use dynamics::Tolerances;
 use model::Building;
 use params::BearingFile;
-use params::bearing::si;
-use params::lab::EmulatorFile;
+use params::bearing_file::si;
+use params::emulator_file::EmulatorFile;
 use recording::Recording;
 
 use crate::{EmulatedMode, ImpactSpec, LabError, RandomBaseSpec, SensorSpec};
@@ -152,7 +152,7 @@ fn single_bearing_tests(
     );
 
     let u0 = si(&bf.characterisation.fv_initial_displacement, "characterisation.fv_initial_displacement", "m");
-    let one = model::structure::single_bearing(b);
+    let one = model::equations::single_bearing(b);
     let init = dynamics::InitialState {
         u_m: nalgebra::DVector::from_element(1, u0),
         v_m_s: nalgebra::DVector::zeros(1),
@@ -212,7 +212,7 @@ fn isolated_tests(
     let s = building.on_bearings(
         building.bearing(bf, readings)?,
         readings.isolated_damping,
-        model::structure::Discretisation::Levels,
+        model::equations::Discretisation::Levels,
     )?;
     let n = s.mass.nrows();
     let mut floor_sensors: Vec<Sensor> = vec![acc("base_accel", "base plate", Measured::AbsoluteAccel(0))];

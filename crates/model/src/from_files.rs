@@ -6,8 +6,8 @@
 use bearing::{BearingParams, G};
 use frame::{ColumnMass, ColumnSection, FrameSpec, LevelRestraint, Rayleigh};
 use params::ParamError;
-use params::bearing::{BearingFile, BearingReadings, CharacterisationMass, IsolatedMass};
-use params::building::{
+use params::bearing_file::{BearingFile, BearingReadings, CharacterisationMass, IsolatedMass};
+use params::building_file::{
     BuildingFile, ColumnMassReading, DensityReading, KBetaReading, RayleighReading, Readings, SectionReading,
     TopMassReading, kebab,
 };

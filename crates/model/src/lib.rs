@@ -1,6 +1,6 @@
 //! The building on roller bearings, built from its parameters in one place:
 //! [`from_files`] turns the files' checked SI values, under their readings,
-//! into the frame, its damping and the bearings; [`structure`] assembles the
+//! into the frame, its damping and the bearings; [`equations`] assembles the
 //! equations of motion (M, C, K, Gamma and the bearing on the base DOF,
 //! Eq. 1) that `dynamics` integrates.
 //!
@@ -34,18 +34,18 @@
 
 #![warn(missing_docs)]
 
-pub mod fit;
+pub mod equations;
+pub mod friction_fit;
 pub mod from_files;
-pub mod structure;
 pub mod update;
 
 use bearing::BearingParams;
 use dynamics::{InitialState, Structure};
+use equations::{Discretisation, fixed_base, on_bearings};
 use frame::{BaseCondition, ColumnMass, FrameSpec, IsolatedDamping, LateralMode, Rayleigh};
 use nalgebra::DVector;
-use params::bearing::{BearingFile, BearingReadings, Pull};
-use params::building::{BuildingFile, Readings};
-use structure::{Discretisation, fixed_base, on_bearings};
+use params::bearing_file::{BearingFile, BearingReadings, Pull};
+use params::building_file::{BuildingFile, Readings};
 
 /// What can go wrong building the model, with the part that failed.
 #[derive(Debug, thiserror::Error)]
@@ -151,8 +151,8 @@ impl Building {
 /// (validated at parse time), the other settings the defaults.
 pub fn solver_tolerances(rtol: &params::Quantity, atol: &params::Quantity) -> dynamics::Tolerances {
     dynamics::Tolerances {
-        rtol: params::bearing::si(rtol, "solver.rtol", "1"),
-        atol: params::bearing::si(atol, "solver.atol", "1"),
+        rtol: params::bearing_file::si(rtol, "solver.rtol", "1"),
+        atol: params::bearing_file::si(atol, "solver.atol", "1"),
         ..dynamics::Tolerances::default()
     }
 }

@@ -1,8 +1,8 @@
-//! The building's structures as `model::structure` assembles them.
+//! The building's structures as `model::equations` assembles them.
 
 use bearing::{BearingParams, FrictionModel};
 use frame::IsolatedDamping;
-use model::structure::{Discretisation, fixed_base, on_bearings};
+use model::equations::{Discretisation, fixed_base, on_bearings};
 use nalgebra::DVector;
 
 #[test]

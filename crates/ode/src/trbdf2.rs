@@ -20,6 +20,10 @@
 //! piecewise-affine system the Jacobian is re-evaluated only when the piece
 //! changes and both stages start at the step's start, where one Newton step
 //! is exact and f is known.
+//!
+//! Over 800 lines: the method, its dense output and the machinery of its
+//! two stages are one algorithm whose parts share the step loop's state;
+//! its unit tests reach the private stage solver, so they stay beside it.
 
 use nalgebra::{DMatrix, DVector};
 

@@ -6,17 +6,17 @@
 
 #![warn(missing_docs)]
 
-pub mod bearing;
-pub mod building;
-pub mod lab;
+pub mod bearing_file;
+pub mod building_file;
+pub mod emulator_file;
 pub mod quantity;
-pub mod study;
+pub mod study_file;
 pub mod template;
 
-pub use bearing::BearingFile;
-pub use building::{BuildingFile, Readings};
+pub use bearing_file::BearingFile;
+pub use building_file::{BuildingFile, Readings};
 pub use quantity::Quantity;
-pub use study::StudyFile;
+pub use study_file::StudyFile;
 
 /// A parameter file that cannot be used, with what a user needs to fix it.
 #[derive(Debug, thiserror::Error, PartialEq)]

@@ -5,7 +5,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::sync::Mutex;
 
 use ledger::Ledger;
-use params::lab::EmulatorFile;
+use params::emulator_file::EmulatorFile;
 use recording::Recording;
 
 /// The uncertainty file, in the data directory.
@@ -226,14 +226,14 @@ impl Inputs {
     /// The bearing of each of the study's designs (name, label, bearing),
     /// with m_t and the friction model of bearing.toml.
     pub fn design_bearings(&self) -> anyhow::Result<Vec<(String, String, bearing::BearingParams)>> {
-        Ok(study::table2::design_bearings(self.model(), self.bearing(), self.study())?)
+        Ok(study::paper::design_bearings(self.model(), self.bearing(), self.study())?)
     }
 
     /// The building on bearings under `readings`, in the given discretisation.
     pub fn isolated_structure(
         &self,
-        readings: &params::bearing::BearingReadings,
-        disc: model::structure::Discretisation,
+        readings: &params::bearing_file::BearingReadings,
+        disc: model::equations::Discretisation,
     ) -> anyhow::Result<dynamics::Structure> {
         let m = self.model();
         Ok(m.on_bearings(m.bearing(self.bearing(), readings)?, readings.isolated_damping, disc)?)
@@ -241,10 +241,10 @@ impl Inputs {
 
     /// The propagation of the study of these inputs under the uncertainty
     /// file `(name shown, text)`.
-    pub fn propagation<'a>(&'a self, uncertainty: (&'a str, &'a str)) -> uncertainty::table2::StudyPropagation<'a> {
+    pub fn propagation<'a>(&'a self, uncertainty: (&'a str, &'a str)) -> uncertainty::study_case::StudyPropagation<'a> {
         let [(bo, bt), (ro, rt), (so, st)] = self.texts();
-        uncertainty::table2::StudyPropagation {
-            files: uncertainty::table2::StudyFiles { building: (bo, bt), bearing: (ro, rt), study: (so, st) },
+        uncertainty::study_case::StudyPropagation {
+            files: uncertainty::study_case::StudyFiles { building: (bo, bt), bearing: (ro, rt), study: (so, st) },
             uncertainty,
             records: self.records(),
             digest_extra: Vec::new(),

@@ -2,17 +2,17 @@
 //! the loaded inputs, calls the library crates, and returns report sections
 //! and the values it reproduced for the ledger.
 
-mod bearing;
+mod bearing_characterisation;
 pub(crate) mod common;
-mod identify;
-mod inputs;
-mod isolated;
-mod measured;
+mod isolated_building;
+mod joint_readings;
 mod performance;
-mod readings;
-mod table1;
+mod printed_inputs;
+mod real_measurements;
+mod table1_identification;
+mod table1_model;
 mod table2;
-mod uncertainty;
+mod table2_uncertainty;
 
 use crate::Inputs;
 pub use common::StageOutput;
@@ -30,14 +30,14 @@ pub struct Stage {
 
 /// Every stage, in the order they run (and the report shows them).
 pub const ALL: &[Stage] = &[
-    Stage { name: "table1", run: table1::run },
-    Stage { name: "identify", run: identify::run },
-    Stage { name: "measured", run: measured::run },
-    Stage { name: "bearing", run: bearing::run },
-    Stage { name: "isolated", run: isolated::run },
+    Stage { name: "table1_model", run: table1_model::run },
+    Stage { name: "table1_identification", run: table1_identification::run },
+    Stage { name: "real_measurements", run: real_measurements::run },
+    Stage { name: "bearing_characterisation", run: bearing_characterisation::run },
+    Stage { name: "isolated_building", run: isolated_building::run },
     Stage { name: "table2", run: table2::run },
-    Stage { name: "readings", run: readings::run },
-    Stage { name: "uncertainty", run: uncertainty::run },
+    Stage { name: "joint_readings", run: joint_readings::run },
+    Stage { name: "table2_uncertainty", run: table2_uncertainty::run },
     Stage { name: "performance", run: performance::run },
-    Stage { name: "inputs", run: inputs::run },
+    Stage { name: "printed_inputs", run: printed_inputs::run },
 ];

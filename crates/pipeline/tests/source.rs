@@ -39,7 +39,14 @@ fn a_stage_run_on_only_what_it_asked_for_returns_the_same_output() {
     let all = data_files();
     // The stages that run in seconds; the others read through the same
     // accessors (`layout.rs` checks that no stage reaches a file otherwise).
-    for name in ["table1", "identify", "measured", "bearing", "performance", "inputs"] {
+    for name in [
+        "table1_model",
+        "table1_identification",
+        "real_measurements",
+        "bearing_characterisation",
+        "performance",
+        "printed_inputs",
+    ] {
         let stage = pipeline::ALL.iter().find(|s| s.name == name).unwrap();
         let (inputs, source) = load(all.clone());
         let full = serde_json::to_string(&(stage.run)(&inputs).unwrap()).unwrap();
@@ -70,7 +77,7 @@ fn a_file_the_source_lacks_is_named_in_the_error() {
     let mut files = data_files();
     files.remove("lab/impact.mcap");
     let (inputs, _) = load(files);
-    let stage = pipeline::ALL.iter().find(|s| s.name == "identify").unwrap();
-    let err = format!("{:#}", (stage.run)(&inputs).err().expect("identify needs lab/impact.mcap"));
+    let stage = pipeline::ALL.iter().find(|s| s.name == "table1_identification").unwrap();
+    let err = format!("{:#}", (stage.run)(&inputs).err().expect("table1_identification needs lab/impact.mcap"));
     assert!(err.contains("data/lab/impact.mcap") && err.contains("cargo xtask emulate"), "{err}");
 }

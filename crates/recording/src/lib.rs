@@ -1,6 +1,6 @@
 //! Raw experimental series: one recording per test, one channel per
 //! sensor, in MCAP (what the pipeline reads) or CSV (what acquisition
-//! software often writes), and measured FRFs as CSV ([`frf`]).  The format
+//! software often writes), and measured FRFs as CSV ([`frf_csv`]).  The format
 //! is documented in `data/lab/FORMAT.md`.
 //!
 //! The types and their checks are here; the codecs are `mcap_codec` and
@@ -11,7 +11,7 @@
 #![warn(missing_docs)]
 
 mod csv_codec;
-pub mod frf;
+pub mod frf_csv;
 mod mcap_codec;
 
 pub use mcap_codec::samples_per_message;

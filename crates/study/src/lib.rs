@@ -8,15 +8,15 @@
 
 #![warn(missing_docs)]
 
+pub mod paper;
 pub mod sweep;
-pub mod table2;
 
 use dynamics::{
     FirstOrderHold, GroundMotion, InitialState, Method, SolveError, SolverStats, Structure, Tolerances,
     simulate_without_energy,
 };
 use nalgebra::DVector;
-use params::study::{ShearReading, StudyReadings, UbDivisor};
+use params::study_file::{ShearReading, StudyReadings, UbDivisor};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -186,7 +186,7 @@ pub fn response_names(storeys: usize) -> Vec<String> {
 ///
 /// ```
 /// use study::{ratio_row, Peaks};
-/// use params::study::{ShearReading, StudyReadings, UbDivisor};
+/// use params::study_file::{ShearReading, StudyReadings, UbDivisor};
 /// let peaks = |a: f64| Peaks { base_displacement_m: 0.02, base_absolute_displacement_m: 0.03, floor_displacement_m: vec![0.01; 2], floor_acceleration_m_s2: vec![a; 2], shear_inertial_n: vec![10.0 * a; 2], shear_elastic_n: vec![9.0 * a; 2], stats: None };
 /// let readings = StudyReadings { components: vec![1], compression_factor: 1.0, compression_candidates: vec![1.0], ub_divisor: UbDivisor::PeakGroundDisplacement, shear: ShearReading::Elastic, damping: frame::IsolatedDamping::RayleighWhole };
 /// let row = ratio_row(&peaks(4.0), &peaks(1.0), 0.1, 0.1, &readings);
@@ -292,7 +292,7 @@ pub fn parametric(
     if !(compression.is_finite() && compression >= 1.0) {
         return Err(StudyError::Input(format!("the compression must be >= 1, got {compression}")));
     }
-    let disc = model::structure::Discretisation::Levels;
+    let disc = model::equations::Discretisation::Levels;
     let fixed = building.fixed(disc)?;
     let iso: Vec<Structure> =
         designs.iter().map(|d| building.on_bearings(d.bearing, damping, disc)).collect::<Result<_, _>>()?;

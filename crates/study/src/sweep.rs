@@ -6,8 +6,8 @@
 use bearing::BearingParams;
 use dynamics::{Structure, Tolerances};
 use frame::IsolatedDamping;
-use model::structure::Discretisation;
-use params::study::ShearReading;
+use model::equations::Discretisation;
+use params::study_file::ShearReading;
 
 use crate::{Job, Peaks, StudyError, run_all};
 
@@ -178,7 +178,7 @@ mod tests {
 
     #[test]
     fn a_grid_of_one_design_is_that_design_run_alone() {
-        let (b, designs, records) = crate::table2::tests::small_study();
+        let (b, designs, records) = crate::paper::tests::small_study();
         let r = &records[0][0];
         let motions: Vec<Motion> = vec![(r.dt_s, &r.accel_m_s2), (r.dt_s / 2.0, &r.accel_m_s2)];
         let tol = Tolerances::default();
@@ -212,7 +212,7 @@ mod tests {
 
     #[test]
     fn a_ladder_of_equal_levels_moves_nothing() {
-        let (b, designs, records) = crate::table2::tests::small_study();
+        let (b, designs, records) = crate::paper::tests::small_study();
         let s = b.on_bearings(designs[0], IsolatedDamping::RayleighWhole, Discretisation::Levels).unwrap();
         let r = &records[0][1];
         let ladder =

@@ -5,8 +5,8 @@
 //! addressable by (seed, index); [`propagate`] runs a model on every sample
 //! of a shard in parallel, results in index order (so the output does not
 //! depend on the number of threads, nor on how the samples were sharded:
-//! [`merge`]); [`stats`] gives percentile bands and [`sensitivity`] rank
-//! regression and Sobol indices. [`table2`] is the paper's case: each
+//! [`merge`]); [`bands`] gives percentile bands and [`sensitivity`] rank
+//! regression and Sobol indices. [`study_case`] is the paper's case: each
 //! sample builds the frame from the perturbed files and runs its fixed-base
 //! model and the whole Table 2.
 //!
@@ -14,19 +14,19 @@
 
 #![warn(missing_docs)]
 
+pub mod bands;
 pub mod sample;
 pub mod sensitivity;
 pub mod shard;
 pub mod spec;
-pub mod stats;
-pub mod table2;
+pub mod study_case;
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+pub use bands::Band;
 pub use shard::Shard;
 pub use spec::{Draw, Set, Spec};
-pub use stats::Band;
 
 /// What can go wrong, with what the user needs to fix it.
 #[derive(Debug, thiserror::Error)]

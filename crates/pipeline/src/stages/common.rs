@@ -36,7 +36,7 @@ pub fn reproduced(id: impl Into<String>, value: f64, section: &str, code: &str) 
     Reproduced { id: id.into(), value, section: section.into(), code: code.into() }
 }
 
-pub use model::fit::fit_mu_r;
+pub use model::friction_fit::fit_mu_r;
 
 /// The columns of a solver-statistics table.
 pub const STATS_HEADER: [&str; 9] = [

@@ -5,16 +5,16 @@
 use std::collections::BTreeMap;
 
 use bearing::{BearingParams, G};
-use model::structure::Discretisation;
-use params::bearing::{IsolatedDamping as DampingReading, si};
-use params::building::kebab;
-use params::study::{ShearReading, StudyReadings};
+use model::equations::Discretisation;
+use params::bearing_file::{IsolatedDamping as DampingReading, si};
+use params::building_file::kebab;
+use params::study_file::{ShearReading, StudyReadings};
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_plain};
 use study::Peaks;
 
 use super::common::{StageOutput, reproduced};
 use crate::Inputs;
-use study::table2::{Results, UB_DIVISORS, all_combinations, label};
+use study::paper::{Results, UB_DIVISORS, all_combinations, label};
 
 const CODE: &str = "crates/pipeline/src/stages/table2.rs (study::isolated_peaks / study::linear_peaks)";
 const SECTION: &str = "table2";
@@ -84,16 +84,16 @@ fn scatter_figure(inputs: &Inputs, ours: &BTreeMap<String, f64>) -> anyhow::Resu
     })
 }
 
-/// The whole study on the paper's inputs (`study::table2::compute`).
+/// The whole study on the paper's inputs (`study::paper::compute`).
 fn compute(inputs: &Inputs) -> anyhow::Result<Results> {
     let designs: Vec<BearingParams> = inputs.design_bearings()?.into_iter().map(|d| d.2).collect();
     let candidates = &inputs.study().readings.compression_candidates;
-    Ok(study::table2::compute(inputs.model(), &designs, inputs.records(), candidates, &inputs.study_tolerances())?)
+    Ok(study::paper::compute(inputs.model(), &designs, inputs.records(), candidates, &inputs.study_tolerances())?)
 }
 
 /// The cells under `readings`, by ledger id.
 fn cells(inputs: &Inputs, res: &Results, readings: &StudyReadings) -> BTreeMap<String, f64> {
-    study::table2::cells(inputs.study(), res, readings)
+    study::paper::cells(inputs.study(), res, readings)
 }
 
 /// The score of `c` against the ledger (published values only compared against).
@@ -101,7 +101,7 @@ fn rms_log(inputs: &Inputs, c: &BTreeMap<String, f64>, filter: &dyn Fn(&str) -> 
     // The ledger taken once: its accessor notes a read, and this runs for
     // every cell of every one of the 1,120 combinations.
     let ledger = inputs.ledger();
-    study::table2::rms_log(c, &|id| ledger.get(id).map(|e| e.published), filter)
+    study::paper::rms_log(c, &|id| ledger.get(id).map(|e| e.published), filter)
 }
 
 /// Table 2 and Section 5.2's claims: every reading's study, the chosen one's
@@ -364,8 +364,8 @@ fn ledger_values(inputs: &Inputs, ours: &BTreeMap<String, f64>, chosen_score: f6
     let mut rep: Vec<ledger::Reproduced> =
         ours.iter().map(|(id, v)| reproduced(id.clone(), *v, SECTION, CODE)).collect();
     let n_eq: usize = inputs.study().record.iter().map(|r| r.earthquakes.len()).sum();
-    for (id, v, what) in study::table2::Claims::of(ours, inputs.model().storeys(), n_eq).by_id() {
-        rep.push(reproduced(id, v, SECTION, &format!("study::table2::Claims: {what}")));
+    for (id, v, what) in study::paper::Claims::of(ours, inputs.model().storeys(), n_eq).by_id() {
+        rep.push(reproduced(id, v, SECTION, &format!("study::paper::Claims: {what}")));
     }
     rep.push(reproduced(
         "claim/table2_rms_log",
@@ -524,7 +524,7 @@ fn score_friction_pair(
     let published = |id: &str| inputs.ledger().get(id).map_or(f64::NAN, |e| e.published);
     let on_device = |id: &str| device_keys.iter().any(|k| id.starts_with(&format!("table2/{k}/")));
     let tol = inputs.study_tolerances();
-    let alt = study::table2::with_friction(inputs.model(), &bearings, inputs.records(), res, pair, &tol)?;
+    let alt = study::paper::with_friction(inputs.model(), &bearings, inputs.records(), res, pair, &tol)?;
     let c = cells(inputs, &alt, chosen);
     let lns: Vec<f64> = c
         .iter()
@@ -598,9 +598,9 @@ fn friction_table(
 /// The six inputs of the chosen column (earthquake number, motion).
 fn chosen_motions<'a>(inputs: &'a Inputs, chosen: &StudyReadings) -> Vec<(usize, study::sweep::Motion<'a>)> {
     let records = inputs.records();
-    study::table2::chosen_variants(inputs.study(), chosen)
+    study::paper::chosen_variants(inputs.study(), chosen)
         .into_iter()
-        .map(|(eq, v)| (eq, study::table2::motion_of(records, &v)))
+        .map(|(eq, v)| (eq, study::paper::motion_of(records, &v)))
         .collect()
 }
 
@@ -689,8 +689,8 @@ fn design_chart(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyho
     const SLIDING_N: [f64; 4] = [0.0, 0.4, 0.8, 1.6];
     let base = first_design(inputs)?;
     let records = inputs.records();
-    let variants = study::table2::chosen_variants(inputs.study(), chosen);
-    let motions: Vec<_> = variants.iter().map(|(_, v)| study::table2::motion_of(records, v)).collect();
+    let variants = study::paper::chosen_variants(inputs.study(), chosen);
+    let motions: Vec<_> = variants.iter().map(|(_, v)| study::paper::motion_of(records, v)).collect();
     let fixed: Vec<Peaks> = variants
         .iter()
         .map(|(_, v)| {

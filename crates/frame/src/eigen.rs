@@ -4,7 +4,7 @@ use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use serde::{Deserialize, Serialize};
 
 use crate::FrameError;
-use crate::model::{Assembled, DofKind};
+use crate::assembly::{Assembled, DofKind};
 
 /// Natural modes of an assembled model, sorted by frequency.
 #[derive(Debug, Clone)]

@@ -4,15 +4,15 @@
 use bearing::{BearingParams, FrictionModel, G};
 use dynamics::{GroundMotion, InitialState, Method, Response, Tolerances, simulate};
 use nalgebra::DVector;
-use params::bearing::{BearingReadings, CharacterisationMass, FovAcceleration, si};
-use params::building::kebab;
+use params::bearing_file::{BearingReadings, CharacterisationMass, FovAcceleration, si};
+use params::building_file::kebab;
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_plain, fmt_sig};
 
 use super::common::{StageOutput, measured_and_numerical, published, reproduced, stats_row, stats_table};
 use crate::Inputs;
 use dynamics::sample_times;
 
-const CODE: &str = "crates/pipeline/src/stages/bearing.rs";
+const CODE: &str = "crates/pipeline/src/stages/bearing_characterisation.rs";
 
 /// Quasi-static force-displacement cycle 0 -> +A -> -A -> +A: the pre-slip
 /// variable follows du within +-d (Eq. 5), the force is f_s + f_D.
@@ -233,12 +233,13 @@ fn fig08_fit(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(St
     let co = "data/lab/bearing-cycles.mcap";
     let (um, fm) = (&cyc.channel_in("lvdt", "m", co)?.samples, &cyc.channel_in("load_cell", "N", co)?.samples);
     let grid: Vec<f64> = (10..=300).map(|i| i as f64 * 1e-5).collect();
-    let fit = bearing::fit::fit_cycles(um, fm, &grid).ok_or_else(|| anyhow::anyhow!("{co}: no d fits the cycles"))?;
+    let fit =
+        bearing::cycle_fit::fit_cycles(um, fm, &grid).ok_or_else(|| anyhow::anyhow!("{co}: no d fits the cycles"))?;
     rep.push(reproduced(
         "text/bearing/d",
         fit.d_m * 1e3,
         "fig08",
-        &format!("{CODE}: bearing::fit::fit_cycles on {co}"),
+        &format!("{CODE}: bearing::cycle_fit::fit_cycles on {co}"),
     ));
     let measured8: Vec<(f64, f64)> = um.iter().zip(fm).map(|(u, f)| (u * 1e3, *f)).collect();
     let fit_sentence = format!(
@@ -261,7 +262,7 @@ fn fig09(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
     let t9 = sample_times(si(&bf.characterisation.fv_duration, "characterisation.fv_duration", "s"), dt);
     // Pulled to +u0 by hand, so the pre-slip spring is loaded to +d.
     let init9 = InitialState { u_m: DVector::from_element(1, u0), v_m_s: DVector::zeros(1), aux_m: b.d_m };
-    let fv = simulate(&model::structure::single_bearing(b), &GroundMotion::None, &init9, &t9, Method::TrBdf2(tol))?;
+    let fv = simulate(&model::equations::single_bearing(b), &GroundMotion::None, &init9, &t9, Method::TrBdf2(tol))?;
     let half = 0.5 * b.theta_rad.sin();
     let ideal_ratio = (half - b.mu_r) / (half + b.mu_r);
     let fm_rows = fig09_friction_readings(ctx, &init9, &t9, u0)?;
@@ -272,7 +273,7 @@ fn fig09(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
     anyhow::ensure!(meas9.len() == t9.len(), "{fo}: {} samples, expected {}", meas9.len(), t9.len());
     let ssr = |mu: f64, tol: &Tolerances| -> f64 {
         let bb = BearingParams { mu_r: mu, ..b };
-        match simulate(&model::structure::single_bearing(bb), &GroundMotion::None, &init9, &t9, Method::TrBdf2(*tol)) {
+        match simulate(&model::equations::single_bearing(bb), &GroundMotion::None, &init9, &t9, Method::TrBdf2(*tol)) {
             Ok(r) => r.a_abs_of(0).iter().zip(&meas9).map(|(a, m)| (a - m).powi(2)).sum(),
             Err(_) => f64::INFINITY,
         }
@@ -282,7 +283,7 @@ fn fig09(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
         "text/bearing/mu_r_fv",
         mu_fit,
         "fig09",
-        &format!("{CODE}: model::fit::fit_one_parameter, least squares on {fo}"),
+        &format!("{CODE}: model::friction_fit::fit_one_parameter, least squares on {fo}"),
     ));
     let m9: Vec<(f64, f64)> = t9.iter().zip(&meas9).map(|(t, a)| (*t, a / G)).collect();
     let fig9 = Section {
@@ -371,7 +372,7 @@ fn fig09_friction_readings(ctx: &Ctx, init9: &InitialState, t9: &[f64], u0: f64)
     let mut fm_rows = Vec::new();
     for fm in [FrictionModel::PreSlip, FrictionModel::VelocityThreshold] {
         let bb = BearingParams { friction: fm, sliding_friction: fm, ..b };
-        let r = simulate(&model::structure::single_bearing(bb), &GroundMotion::None, init9, t9, Method::TrBdf2(tol))?;
+        let r = simulate(&model::equations::single_bearing(bb), &GroundMotion::None, init9, t9, Method::TrBdf2(tol))?;
         let amps = half_cycle_amplitudes(&r);
         let ratios: Vec<f64> = std::iter::once(u0)
             .chain(amps.iter().copied())
@@ -406,7 +407,7 @@ fn fig10(ctx: &Ctx, fv: &Response, rep: &mut Vec<ledger::Reproduced>) -> anyhow:
     let t10 = sample_times(si(&bf.characterisation.fov_duration, "characterisation.fov_duration", "s"), dt);
     let ground = GroundMotion::Harmonic { amplitude_m_s2: a_g, frequency_hz: f_hz, phase_rad: 0.0 };
     let init0 = InitialState::rest(1);
-    let fov = simulate(&model::structure::single_bearing(b), &ground, &init0, &t10, Method::TrBdf2(tol))?;
+    let fov = simulate(&model::equations::single_bearing(b), &ground, &init0, &t10, Method::TrBdf2(tol))?;
     let stats_rows =
         vec![stats_row("Fig. 9 free vibration", "TR-BDF2", fv), stats_row("Fig. 10 forced vibration", "TR-BDF2", &fov)];
     // The first cycle is a transient from rest; the peak is read after it.

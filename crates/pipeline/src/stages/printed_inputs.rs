@@ -3,13 +3,13 @@
 //! ledger's unit.
 
 use params::Quantity;
-use params::lab::EmulatorFile;
+use params::emulator_file::EmulatorFile;
 use params::quantity::si_factor;
 
 use super::common::{StageOutput, reproduced};
 use crate::Inputs;
 
-const CODE: &str = "crates/pipeline/src/stages/inputs.rs";
+const CODE: &str = "crates/pipeline/src/stages/printed_inputs.rs";
 
 /// The value of `q` expressed in `unit` (both must be units of one quantity).
 fn in_unit(field: &str, q: &Quantity, value: f64, unit: &str) -> anyhow::Result<f64> {
@@ -61,7 +61,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
 }
 
 /// The frame's printed scalars.
-fn frame_scalars<'a>(f: &'a params::building::FrameParams, added_mass: &'a Quantity) -> Vec<Scalar<'a>> {
+fn frame_scalars<'a>(f: &'a params::building_file::FrameParams, added_mass: &'a Quantity) -> Vec<Scalar<'a>> {
     vec![
         ("text/frame/E", "data/building.toml frame.elasticity_modulus", "table1", &f.elasticity_modulus),
         ("text/frame/I", "data/building.toml frame.moment_of_inertia", "table1", &f.moment_of_inertia),
@@ -150,7 +150,7 @@ fn test_and_study_scalars<'a>(inputs: &'a Inputs, e: &'a EmulatorFile) -> anyhow
 }
 
 /// The floor masses and storey heights, one value per level.
-fn list_values(inputs: &Inputs, f: &params::building::FrameParams) -> anyhow::Result<Vec<ledger::Reproduced>> {
+fn list_values(inputs: &Inputs, f: &params::building_file::FrameParams) -> anyhow::Result<Vec<ledger::Reproduced>> {
     let mut rep = Vec::new();
     let section = "table1";
     let lists: [(&str, &str, &Quantity<Vec<f64>>); 2] = [

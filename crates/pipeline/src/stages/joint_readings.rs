@@ -5,9 +5,9 @@
 //! data/study.toml, and the rule that decides between them.
 
 use params::Readings;
-use params::study::StudyReadings;
+use params::study_file::StudyReadings;
 use report::{Section, Table};
-use study::table2::{all_combinations, label};
+use study::paper::{all_combinations, label};
 
 use super::common::{StageOutput, published};
 use crate::Inputs;
@@ -138,8 +138,8 @@ fn study_scores(
     let published_of = |id: &str| ledger.get(id).map(|e| e.published);
     let study_readings = &inputs.study().readings;
     let designs: Vec<bearing::BearingParams> =
-        study::table2::design_bearings(m, inputs.bearing(), inputs.study())?.into_iter().map(|d| d.2).collect();
-    let res = study::table2::compute(
+        study::paper::design_bearings(m, inputs.bearing(), inputs.study())?.into_iter().map(|d| d.2).collect();
+    let res = study::paper::compute(
         m,
         &designs,
         inputs.records(),
@@ -147,7 +147,7 @@ fn study_scores(
         &inputs.study_tolerances(),
     )?;
     let score = |sr: &StudyReadings| {
-        study::table2::rms_log(&study::table2::cells(inputs.study(), &res, sr), &published_of, &|_| true)
+        study::paper::rms_log(&study::paper::cells(inputs.study(), &res, sr), &published_of, &|_| true)
     };
     let mut best = (f64::INFINITY, study_readings.clone());
     for c in combos {
@@ -156,7 +156,7 @@ fn study_scores(
             best = (s, c.clone());
         }
     }
-    let cells = study::table2::cells(inputs.study(), &res, study_readings).len();
+    let cells = study::paper::cells(inputs.study(), &res, study_readings).len();
     Ok((score(study_readings), cells, best))
 }
 

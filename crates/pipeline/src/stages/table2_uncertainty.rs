@@ -1,6 +1,6 @@
 //! How much of Table 2 is inside the uncertainty of its inputs: the
 //! parameters of data/uncertainty.toml propagated through the fixed-base
-//! model and the whole Table 2 (`uncertainty::table2`), as two sets (the
+//! model and the whole Table 2 (`uncertainty::study_case`), as two sets (the
 //! continuous parameters alone, and with the readings drawn among their
 //! alternatives); percentile bands against the published cells, the share
 //! of samples in which each claim of the paper holds, rank-regression
@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table};
 use uncertainty::sensitivity::srrc;
-use uncertainty::table2::StudyPropagation;
+use uncertainty::study_case::StudyPropagation;
 use uncertainty::{Band, Run, Set, Shard, Spec};
 
 use super::common::StageOutput;
@@ -245,14 +245,14 @@ fn nominal_matches_table2(
     spec: &Spec,
     prop: &StudyPropagation,
 ) -> anyhow::Result<BTreeMap<String, f64>> {
-    let case = uncertainty::table2::StudyCase::new(&prop.files, prop.records).map_err(anyhow::Error::msg)?;
+    let case = uncertainty::study_case::StudyCase::new(&prop.files, prop.records).map_err(anyhow::Error::msg)?;
     let draws = spec.nominal_draws();
     let through: BTreeMap<String, f64> = case.run(spec, &draws).map_err(anyhow::Error::msg)?.into_iter().collect();
     let designs: Vec<bearing::BearingParams> = inputs.design_bearings()?.into_iter().map(|d| d.2).collect();
     let tol = inputs.study_tolerances();
     let readings = &inputs.study().readings;
-    let res = study::table2::compute_for(inputs.model(), &designs, inputs.records(), readings, &tol)?;
-    let direct = study::table2::cells(inputs.study(), &res, readings);
+    let res = study::paper::compute_for(inputs.model(), &designs, inputs.records(), readings, &tol)?;
+    let direct = study::paper::cells(inputs.study(), &res, readings);
     for (id, v) in &direct {
         anyhow::ensure!(
             through.get(id).map(|x| x.to_bits()) == Some(v.to_bits()),
@@ -277,7 +277,7 @@ fn e_spread_check(inputs: &Inputs, spec: &Spec, prop: &StudyPropagation, origin:
         return Ok(format!("{} is not normal: its spread is not derived from Table 1's.", p.name));
     };
     let e = p.nominal.as_float().ok_or_else(|| anyhow::anyhow!("{TARGET} is not a number"))?;
-    let case = uncertainty::table2::StudyCase::new(&prop.files, prop.records).map_err(anyhow::Error::msg)?;
+    let case = uncertainty::study_case::StudyCase::new(&prop.files, prop.records).map_err(anyhow::Error::msg)?;
     let mut draws = spec.nominal_draws();
     let i = spec.parameters.iter().position(|q| q.target == TARGET).expect("found above");
     draws[i] = uncertainty::Draw::Shift(0.01 * e);
@@ -330,7 +330,7 @@ fn parameters_table(spec: &Spec) -> Table {
 fn claims_table(inputs: &Inputs, params_run: &Run, all_run: &Run) -> anyhow::Result<Table> {
     let storeys = inputs.model().storeys();
     let n_eq: usize = inputs.study().record.iter().map(|r| r.earthquakes.len()).sum();
-    let per_sample = |run: &Run| -> Vec<study::table2::Claims> {
+    let per_sample = |run: &Run| -> Vec<study::paper::Claims> {
         // Each cell's position among the outputs, found once for all cases.
         let cols: Vec<(&str, usize)> = run
             .outputs
@@ -343,7 +343,7 @@ fn claims_table(inputs: &Inputs, params_run: &Run, all_run: &Run) -> anyhow::Res
             .iter()
             .map(|c| {
                 let cells: BTreeMap<String, f64> = cols.iter().map(|(id, j)| (id.to_string(), c.values[*j])).collect();
-                study::table2::Claims::of(&cells, storeys, n_eq)
+                study::paper::Claims::of(&cells, storeys, n_eq)
             })
             .collect()
     };
@@ -354,7 +354,7 @@ fn claims_table(inputs: &Inputs, params_run: &Run, all_run: &Run) -> anyhow::Res
         let (id, _, what) = cp[0].by_id()[k];
         let e = ledger.get(id).ok_or_else(|| anyhow::anyhow!("data/published.toml has no {id}"))?;
         let t = e.tolerance.as_ref().ok_or_else(|| anyhow::anyhow!("{id} has no tolerance"))?;
-        let share = |claims: &[study::table2::Claims]| {
+        let share = |claims: &[study::paper::Claims]| {
             let held = claims.iter().filter(|c| ledger::within(t, e.published, c.by_id()[k].1)).count();
             format!("{:.0} %", 100.0 * held as f64 / claims.len().max(1) as f64)
         };

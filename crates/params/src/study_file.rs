@@ -105,7 +105,7 @@ pub struct StudyReadings {
     /// Which storey shear.
     pub shear: ShearReading,
     /// How the building on bearings is damped (must equal data/bearing.toml's).
-    pub damping: crate::bearing::IsolatedDamping,
+    pub damping: crate::bearing_file::IsolatedDamping,
 }
 
 impl StudyFile {

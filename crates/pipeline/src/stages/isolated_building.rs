@@ -7,10 +7,10 @@ use dynamics::{
     GroundMotion, InitialState, Method, OdeSystem, Response, SolveError, Structure, System, Tolerances,
     band_limited_random, simulate,
 };
-use model::structure::Discretisation;
+use model::equations::Discretisation;
 use nalgebra::{Complex, DMatrix, DVector};
-use params::bearing::{BearingReadings, IsolatedMass, Pull, si};
-use params::building::kebab;
+use params::bearing_file::{BearingReadings, IsolatedMass, Pull, si};
+use params::building_file::kebab;
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_plain, fmt_sig};
 
 use super::common::{StageOutput, measured_and_numerical, published, stats_row, stats_table};
@@ -253,13 +253,13 @@ fn fig11(ctx: &Ctx, fv: &Response, rnd: &Response, rep: &mut Vec<ledger::Reprodu
         "text/isolated/mu_r",
         mu_fit,
         "fig11",
-        &format!("crates/pipeline/src/stages/isolated.rs: model::fit::fit_one_parameter, least squares on {fo}"),
+        &format!("crates/pipeline/src/stages/isolated_building.rs: model::friction_fit::fit_one_parameter, least squares on {fo}"),
     ));
     rep.push(super::common::reproduced(
         "claim/fig11_correlation",
         corr11,
         "fig11",
-        "crates/pipeline/src/stages/isolated.rs: the smaller correlation of base and top floor, measured against numerical, over the whole record",
+        "crates/pipeline/src/stages/isolated_building.rs: the smaller correlation of base and top floor, measured against numerical, over the whole record",
     ));
     let study = explicit_study(inputs, &ctx.readings, ctx.t_fv, ctx.dt)?;
     let mut paragraphs = fig11_paragraphs(ctx, &mu_text)?;
@@ -373,8 +373,10 @@ fn fig11_readings_table(ctx: &Ctx) -> anyhow::Result<Table> {
     for pull in [Pull::WholeBuilding, Pull::BaseOnly] {
         row_for("pull", kebab(&pull), &BearingReadings { pull, ..readings })?;
     }
-    for d in [params::bearing::IsolatedDamping::SuperstructureRelative, params::bearing::IsolatedDamping::RayleighWhole]
-    {
+    for d in [
+        params::bearing_file::IsolatedDamping::SuperstructureRelative,
+        params::bearing_file::IsolatedDamping::RayleighWhole,
+    ] {
         row_for("isolated_damping", kebab(&d), &BearingReadings { isolated_damping: d, ..readings })?;
     }
     for m in [IsolatedMass::StructureTotal, IsolatedMass::StructureWithoutBase, IsolatedMass::EquivalentMass] {
@@ -535,7 +537,7 @@ fn fig12(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
         identification::stats::correlation(&top.samples[..half], &rnd.a_abs_of(n - 1)[..half]),
         identification::stats::correlation(&top.samples[half..], &rnd.a_abs_of(n - 1)[half..]),
     );
-    rep.push(super::common::reproduced("claim/fig12_correlation", corr12, "fig12", "crates/pipeline/src/stages/isolated.rs: correlation of the top floor's measured and numerical accelerations over the whole record"));
+    rep.push(super::common::reproduced("claim/fig12_correlation", corr12, "fig12", "crates/pipeline/src/stages/isolated_building.rs: correlation of the top floor's measured and numerical accelerations over the whole record"));
     let diff12 = difference(&format!("floor {}, measured - numerical", n - 1), &s12[1].points, &s12[2].points, 2);
     s12.push(diff12);
 

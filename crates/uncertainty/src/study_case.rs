@@ -2,7 +2,7 @@
 //! files, builds the frame from them as `reproduce` does
 //! ([`model::Building::from_file`]), and runs its fixed-base modal model
 //! (Table 1's numerical columns) and the whole Table 2 under the study
-//! file's readings ([`study::table2::compute_for`]: 24 runs for the paper's
+//! file's readings ([`study::paper::compute_for`]: 24 runs for the paper's
 //! study).
 
 use std::collections::BTreeMap;
@@ -80,15 +80,15 @@ impl<'a> StudyCase<'a> {
             out.push((format!("table1/mode{}/f_num", k + 1), m.frequency_hz));
             out.push((format!("table1/mode{}/zeta_num", k + 1), 100.0 * zeta));
         }
-        let designs: Vec<bearing::BearingParams> = study::table2::design_bearings(&building, &brf, &sf)
+        let designs: Vec<bearing::BearingParams> = study::paper::design_bearings(&building, &brf, &sf)
             .map_err(|e| e.to_string())?
             .into_iter()
             .map(|d| d.2)
             .collect();
         let tol = model::solver_tolerances(&sf.solver.rtol, &sf.solver.atol);
-        let res = study::table2::compute_for(&building, &designs, self.records, &sf.readings, &tol)
+        let res = study::paper::compute_for(&building, &designs, self.records, &sf.readings, &tol)
             .map_err(|e| e.to_string())?;
-        out.extend(study::table2::cells(&sf, &res, &sf.readings));
+        out.extend(study::paper::cells(&sf, &res, &sf.readings));
         Ok(out)
     }
 }

@@ -10,10 +10,10 @@ use std::collections::BTreeMap;
 use bearing::BearingParams;
 use dynamics::{Structure, Tolerances};
 use frame::IsolatedDamping;
-use model::structure::Discretisation;
+use model::equations::Discretisation;
 use params::BearingFile;
-use params::building::kebab;
-use params::study::{ShearReading, StudyFile, StudyReadings, UbDivisor};
+use params::building_file::kebab;
+use params::study_file::{ShearReading, StudyFile, StudyReadings, UbDivisor};
 
 use crate::{Job, Peaks, StudyError, ratio_row, run_all};
 

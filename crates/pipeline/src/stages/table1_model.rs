@@ -3,7 +3,7 @@
 //! against Table 1, the mesh study and the Rayleigh anchors.
 
 use frame::{BaseCondition, FrameSpec, LateralMode};
-use params::building::{RayleighReading, kebab};
+use params::building_file::{RayleighReading, kebab};
 use params::{BuildingFile, Readings};
 use report::{Section, Table, fmt_sig};
 
@@ -11,7 +11,7 @@ use super::common::{StageOutput, published, reproduced};
 use crate::Inputs;
 
 const SECTION: &str = "table1";
-const CODE: &str = "crates/pipeline/src/stages/table1.rs (frame::solve, frame::lateral_modes, frame::Rayleigh)";
+const CODE: &str = "crates/pipeline/src/stages/table1_model.rs (frame::solve, frame::lateral_modes, frame::Rayleigh)";
 const MODES: usize = 4;
 
 /// Lateral modes of the fixed-base frame for one reading.
@@ -100,7 +100,7 @@ fn ledger_values(model: &model::Building, omegas: &[f64]) -> Vec<ledger::Reprodu
         "text/frame/average_storey_height",
         h.iter().sum::<f64>() / h.len() as f64 * 1e3,
         SECTION,
-        "crates/pipeline/src/stages/table1.rs (mean of data/building.toml frame.storey_heights)",
+        "crates/pipeline/src/stages/table1_model.rs (mean of data/building.toml frame.storey_heights)",
     ));
     rep
 }
