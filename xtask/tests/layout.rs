@@ -318,3 +318,220 @@ fn a_layering_violation_is_found() {
     ];
     assert_eq!(layering_violations(&crates), ["study depends on pipeline", "pipeline depends on roller-isolation-cli"]);
 }
+
+/// Every source file of the workspace (`crates/*/src`, `xtask/src`, `src`),
+/// as (path from the root, text).
+fn source_files() -> Vec<(String, String)> {
+    let mut dirs = vec![root().join("xtask/src"), root().join("src")];
+    for e in std::fs::read_dir(root().join("crates")).unwrap().flatten() {
+        dirs.push(e.path().join("src"));
+    }
+    let mut out = Vec::new();
+    while let Some(d) = dirs.pop() {
+        let Ok(entries) = std::fs::read_dir(&d) else { continue };
+        for e in entries.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                dirs.push(p);
+            } else if p.extension().is_some_and(|x| x == "rs") {
+                let rel = p.strip_prefix(root()).unwrap().to_string_lossy().to_string();
+                out.push((rel, std::fs::read_to_string(&p).unwrap()));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// Files that do not open with a `//!` comment saying what they are.
+fn files_without_a_module_comment(files: &[(String, String)]) -> Vec<String> {
+    files.iter().filter(|(_, t)| !t.starts_with("//!")).map(|(p, _)| p.clone()).collect()
+}
+
+/// The longest a source file may be without saying why in its opening
+/// comment (`Over 800 lines: ...`): one job per file.
+const MAX_LINES: usize = 800;
+
+/// Files over [`MAX_LINES`] whose opening comment gives no reason.
+fn files_too_long(files: &[(String, String)]) -> Vec<String> {
+    files
+        .iter()
+        .filter(|(_, t)| t.lines().count() > MAX_LINES)
+        .filter(|(_, t)| !t.lines().take_while(|l| l.starts_with("//!")).any(|l| l.contains("Over 800 lines:")))
+        .map(|(p, t)| format!("{p} ({} lines)", t.lines().count()))
+        .collect()
+}
+
+/// Stage files (`crates/pipeline/src/stages/<stage>.rs`) that name another
+/// stage: what two stages share belongs in `stages::common` or a library.
+fn stages_importing_stages(files: &[(String, String)]) -> Vec<String> {
+    let prefix = "crates/pipeline/src/stages/";
+    let stages: Vec<String> = files
+        .iter()
+        .filter_map(|(p, _)| p.strip_prefix(prefix)?.strip_suffix(".rs").map(str::to_string))
+        .filter(|s| !s.contains('/') && s != "common")
+        .collect();
+    let mut bad = Vec::new();
+    for (p, t) in files {
+        let Some(own) = p.strip_prefix(prefix).and_then(|s| s.split(['/', '.']).next()) else { continue };
+        let nested = p.strip_prefix(prefix).is_some_and(|s| s.contains('/'));
+        for other in stages.iter().filter(|s| *s != own) {
+            let via_super = if nested { format!("super::super::{other}") } else { format!("super::{other}") };
+            for pat in [via_super, format!("crate::stages::{other}"), format!("stages::{other}::")] {
+                if t.lines().any(|l| l.split("//").next().unwrap_or("").contains(&pat)) {
+                    bad.push(format!("{p} names stage {other} (`{pat}`)"));
+                }
+            }
+        }
+    }
+    bad
+}
+
+/// Library modules that share their name with another library module or
+/// with a workspace crate: one name, one thing. The tool's and xtask's
+/// modules are named for their commands (`cli/src/study.rs` is the `study`
+/// command over the `study` crate) and are not counted.
+fn shared_names(files: &[(String, String)], crates: &[&str]) -> Vec<String> {
+    let mut seen: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    for (p, _) in files {
+        if p.starts_with("crates/cli/") || p.starts_with("xtask/") || p.starts_with("src/") {
+            continue;
+        }
+        let stem = p.rsplit('/').next().unwrap().trim_end_matches(".rs");
+        if ["lib", "main", "mod"].contains(&stem) {
+            continue;
+        }
+        seen.entry(stem.to_string()).or_default().push(p.clone());
+    }
+    let mut bad = Vec::new();
+    for (name, paths) in &seen {
+        if paths.len() > 1 {
+            bad.push(format!("module `{name}` in {}", paths.join(" and ")));
+        }
+        if crates.contains(&name.as_str()) {
+            bad.push(format!("module `{name}` ({}) is named as the crate `{name}`", paths.join(", ")));
+        }
+    }
+    bad
+}
+
+/// The workspace's crates, by their directory under `crates/`.
+fn crate_dirs() -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(root().join("crates"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn every_source_file_opens_with_what_it_is_and_has_one_job() {
+    let files = source_files();
+    assert!(files.len() > 80, "found only {} source files", files.len());
+    let missing = files_without_a_module_comment(&files);
+    assert!(missing.is_empty(), "no opening `//!` comment: {}", missing.join(", "));
+    let long = files_too_long(&files);
+    assert!(long.is_empty(), "over {MAX_LINES} lines without `Over 800 lines:` and a reason: {}", long.join(", "));
+}
+
+#[test]
+fn no_stage_imports_another() {
+    let bad = stages_importing_stages(&source_files());
+    assert!(bad.is_empty(), "{}", bad.join("; "));
+}
+
+#[test]
+fn no_two_library_modules_share_a_name() {
+    let crates = crate_dirs();
+    let names: Vec<&str> = crates.iter().map(String::as_str).collect();
+    let bad = shared_names(&source_files(), &names);
+    assert!(bad.is_empty(), "{}", bad.join("; "));
+}
+
+/// The pipeline exports its stages, its inputs and its outputs: the stages'
+/// modules are private, and xtask names nothing inside them.
+#[test]
+fn the_pipeline_exports_stages_not_helpers() {
+    let files = source_files();
+    let stages = &files.iter().find(|(p, _)| p == "crates/pipeline/src/stages.rs").expect("stages.rs").1;
+    let public: Vec<&str> = stages.lines().filter(|l| l.starts_with("pub mod ")).collect();
+    assert!(public.is_empty(), "public stage modules: {public:?}");
+    for (p, t) in files.iter().filter(|(p, _)| p.starts_with("xtask/")) {
+        assert!(!t.contains("pipeline::stages::"), "{p} reaches into the stages (`pipeline::stages::`)");
+    }
+}
+
+#[test]
+fn each_rule_finds_its_violation() {
+    let f = |p: &str, t: &str| (p.to_string(), t.to_string());
+    let long = format!("//! A file.\n{}", "x\n".repeat(MAX_LINES));
+    let long_with_reason = format!("//! A file.\n//! Over 800 lines: one algorithm.\n{}", "x\n".repeat(MAX_LINES));
+    let files = vec![
+        f("crates/a/src/lib.rs", "//! A crate.\n"),
+        f("crates/a/src/bare.rs", "use std::fmt;\n"),
+        f("crates/a/src/long.rs", &long),
+        f("crates/a/src/reasoned.rs", &long_with_reason),
+        f("crates/pipeline/src/stages/common.rs", "//! Shared.\n"),
+        f("crates/pipeline/src/stages/one.rs", "//! One.\nuse super::common::X;\nuse super::two::helper;\n"),
+        f("crates/pipeline/src/stages/two.rs", "//! Two.\n// super::one in a comment\n"),
+        f("crates/pipeline/src/stages/two/part.rs", "//! Part.\nuse super::helper;\nuse super::super::one::Y;\n"),
+        f("crates/b/src/bare.rs", "//! Another bare.\n"),
+        f("crates/b/src/a.rs", "//! Named as crate a.\n"),
+    ];
+    assert_eq!(files_without_a_module_comment(&files), ["crates/a/src/bare.rs"]);
+    assert_eq!(files_too_long(&files), [format!("crates/a/src/long.rs ({} lines)", MAX_LINES + 1)]);
+    assert_eq!(
+        stages_importing_stages(&files),
+        [
+            "crates/pipeline/src/stages/one.rs names stage two (`super::two`)",
+            "crates/pipeline/src/stages/two/part.rs names stage one (`super::super::one`)"
+        ]
+    );
+    let shared = shared_names(&files, &["a", "b"]);
+    assert_eq!(
+        shared,
+        [
+            "module `a` (crates/b/src/a.rs) is named as the crate `a`",
+            "module `bare` in crates/a/src/bare.rs and crates/b/src/bare.rs"
+        ]
+    );
+}
+
+/// The crates cut by concept keep apart: the solvers know no equation, the
+/// equations no frame, the frame no bearing and the bearing no frame
+/// (ARCHITECTURE.md's invariants), read from every `Cargo.toml`.
+fn concept_violations(crates: &[(String, Vec<String>)]) -> Vec<String> {
+    let rules: &[(&str, &[&str])] = &[
+        ("ode", &["frame", "bearing", "dynamics", "model", "params", "study"]),
+        ("dynamics", &["frame", "model", "params", "study"]),
+        ("frame", &["bearing", "dynamics", "ode", "params", "model"]),
+        ("bearing", &["frame", "dynamics", "ode", "params", "model"]),
+        ("params", &["model", "dynamics", "ode", "study"]),
+        ("identification", &["frame", "bearing", "dynamics", "ode", "model", "study"]),
+    ];
+    let mut bad = Vec::new();
+    for (name, deps) in crates {
+        if let Some((_, forbidden)) = rules.iter().find(|(n, _)| n == name) {
+            for d in deps.iter().filter(|d| forbidden.contains(&d.as_str())) {
+                bad.push(format!("{name} depends on {d}"));
+            }
+        }
+    }
+    bad
+}
+
+#[test]
+fn concept_crates_keep_apart() {
+    let mut crates = Vec::new();
+    for e in std::fs::read_dir(root().join("crates")).unwrap().flatten() {
+        let Ok(text) = std::fs::read_to_string(e.path().join("Cargo.toml")) else { continue };
+        let name = e.file_name().to_string_lossy().to_string();
+        crates.push((name, dependencies(&text)));
+    }
+    let bad = concept_violations(&crates);
+    assert!(bad.is_empty(), "{}", bad.join("; "));
+    let known = vec![("dynamics".to_string(), vec!["frame".to_string(), "ode".to_string()])];
+    assert_eq!(concept_violations(&known), ["dynamics depends on frame"]);
+}

@@ -179,18 +179,7 @@ pub fn analyse(args: &IdentifyArgs) -> anyhow::Result<Analysis> {
 pub fn print(a: &Analysis) {
     println!("{}{}", a.files.join(", "), if a.emulated { " — EMULATED recording" } else { "" });
     println!("{}", a.method);
-    println!(
-        "band {:.4}-{:.4} Hz, {} lines, {} FRFs; {} orders to {}, {} poles, {} stable; synthesis error {:.2} %",
-        a.band_hz.0,
-        a.band_hz.1,
-        a.estimator.lines,
-        a.estimator.frfs,
-        a.estimator.orders,
-        a.estimator.max_order,
-        a.estimator.poles,
-        a.estimator.stable_poles,
-        100.0 * a.estimator.synthesis_error
-    );
+    println!("{}", a.estimator_summary());
     for h in a.hits.iter().filter(|h| h.rejected.is_some()) {
         println!("rejected hit at {:.4} s (file {}): {}", h.time_s, h.record + 1, h.rejected.as_deref().unwrap_or(""));
     }

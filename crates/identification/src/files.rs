@@ -148,6 +148,26 @@ pub struct Analysis {
     pub frfs: Option<FrfSet>,
 }
 
+impl Analysis {
+    /// The band, the estimator's statistics and the synthesis error in one
+    /// line, as the tool prints them and the report states them.
+    pub fn estimator_summary(&self) -> String {
+        let e = &self.estimator;
+        format!(
+            "band {:.2}-{:.2} Hz, {} lines, {} FRFs; {} orders up to {}, {} physical poles, {} stable; synthesis error {:.2} %",
+            self.band_hz.0,
+            self.band_hz.1,
+            e.lines,
+            e.frfs,
+            e.orders,
+            e.max_order,
+            e.poles,
+            e.stable_poles,
+            100.0 * e.synthesis_error
+        )
+    }
+}
+
 /// The units an FRF file may carry: receptance, mobility, accelerance.
 const FRF_UNITS: [&str; 3] = ["m/N", "(m/s)/N", "(m/s^2)/N"];
 

@@ -5,12 +5,12 @@
 
 use bearing::{BearingParams, G};
 use frame::{ColumnMass, ColumnSection, FrameSpec, LevelRestraint, Rayleigh};
-use params::ParamError;
 use params::bearing_file::{BearingFile, BearingReadings, CharacterisationMass, IsolatedMass};
 use params::building_file::{
     BuildingFile, ColumnMassReading, DensityReading, KBetaReading, RayleighReading, Readings, SectionReading,
     TopMassReading, kebab,
 };
+use params::{ParamError, Quantity};
 
 /// The frame model under `readings` (validated at parse time, so the
 /// conversions below cannot fail on a parsed file).
@@ -111,15 +111,13 @@ pub fn characterisation_bearing(file: &BearingFile, readings: &BearingReadings) 
         CharacterisationMass::EquivalentMass => m,
         CharacterisationMass::EquivalentMassAndRollers => m + rollers,
     };
-    Ok(BearingParams {
-        theta_rad: file.bearing.theta.si_positive("bearing.theta", "rad")?,
-        mu_r: file.characterisation.fv_mu_r.si("characterisation.fv_mu_r", "1")?,
-        sliding_force_n: 0.0,
-        d_m: file.bearing.d.si_positive("bearing.d", "m")?,
-        carried_mass_kg: carried,
-        friction: readings.friction,
-        sliding_friction: readings.sliding_friction,
-    })
+    rolling_bearing(
+        readings,
+        (&file.bearing.theta, "bearing.theta"),
+        (&file.characterisation.fv_mu_r, "characterisation.fv_mu_r"),
+        (&file.bearing.d, "bearing.d"),
+        carried,
+    )
 }
 
 /// The bearings under the building (Figs. 11-12): `total_mass_kg` is the
@@ -138,12 +136,31 @@ pub fn isolated_bearing(
             file.characterisation.equivalent_mass.si_positive("characterisation.equivalent_mass", "kg")?
         }
     };
+    rolling_bearing(
+        readings,
+        (&file.isolated.theta, "isolated.theta"),
+        (&file.isolated.mu_r, "isolated.mu_r"),
+        (&file.isolated.d, "isolated.d"),
+        carried,
+    )
+}
+
+/// A rolling bearing without the sliding device, of the files' friction
+/// laws: the slope, rolling friction and pre-slip displacement from the
+/// quantities named (field, for errors), carrying `carried_mass_kg`.
+fn rolling_bearing(
+    readings: &BearingReadings,
+    theta: (&Quantity, &str),
+    mu_r: (&Quantity, &str),
+    d: (&Quantity, &str),
+    carried_mass_kg: f64,
+) -> Result<BearingParams, ParamError> {
     Ok(BearingParams {
-        theta_rad: file.isolated.theta.si_positive("isolated.theta", "rad")?,
-        mu_r: file.isolated.mu_r.si("isolated.mu_r", "1")?,
+        theta_rad: theta.0.si_positive(theta.1, "rad")?,
+        mu_r: mu_r.0.si(mu_r.1, "1")?,
         sliding_force_n: 0.0,
-        d_m: file.isolated.d.si_positive("isolated.d", "m")?,
-        carried_mass_kg: carried,
+        d_m: d.0.si_positive(d.1, "m")?,
+        carried_mass_kg,
         friction: readings.friction,
         sliding_friction: readings.sliding_friction,
     })

@@ -141,3 +141,40 @@ pub fn measured_and_numerical(
         },
     ]
 }
+
+/// Absolute floor accelerations of a linear structure under a sampled base
+/// acceleration: Eq. (7) (`frame::state_space`), exact first-order hold.
+pub fn numerical_absolute_accel(s: &dynamics::Structure, dt: f64, ag: &[f64]) -> anyhow::Result<Vec<Vec<f64>>> {
+    let n = s.mass.nrows();
+    let ss = frame::state_space(&s.mass, &s.damping, &s.stiffness, &s.gamma, &nalgebra::DVector::zeros(n))?;
+    let foh = dynamics::FirstOrderHold::new(&ss.a1, &ss.a3, dt);
+    Ok(foh
+        .run(&nalgebra::DVector::zeros(2 * n), ag)
+        .iter()
+        .map(|x| {
+            // u'' + Gamma u_g'' = (A1 x) on the velocity rows (A3 = -Gamma cancels Gamma u_g'').
+            (&ss.a1 * x).rows(n, n).iter().copied().collect()
+        })
+        .collect())
+}
+
+/// |H| (dB re 1 (m/s^2)/N) of the top floor's accelerance to a force on floor 1
+/// of a modal model at each frequency (Hz): the sum over `modes` of
+/// -w^2 phi4 phi1 / (wr^2 - w^2 + 2 i zr wr w), zr from the Rayleigh damping.
+pub fn accelerance_db(modes: &[frame::LateralMode], ray: &frame::Rayleigh, freq_hz: &[f64]) -> Vec<(f64, f64)> {
+    freq_hz
+        .iter()
+        .map(|f| {
+            let w = 2.0 * std::f64::consts::PI * f;
+            let mut h = nalgebra::Complex::new(0.0, 0.0);
+            for m in modes {
+                let wr = 2.0 * std::f64::consts::PI * m.frequency_hz;
+                let zr = ray.ratio_at(wr);
+                let top = m.floor_shape.len() - 1;
+                let num = -w * w * m.floor_shape[top] * m.floor_shape[0];
+                h += nalgebra::Complex::new(num, 0.0) / nalgebra::Complex::new(wr * wr - w * w, 2.0 * zr * wr * w);
+            }
+            (*f, 20.0 * h.norm().max(1e-12).log10())
+        })
+        .collect()
+}

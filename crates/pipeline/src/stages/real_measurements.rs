@@ -200,19 +200,11 @@ fn analyse_set(inputs: &Inputs, set: &MeasuredSet) -> anyhow::Result<(Analysis, 
 /// What one set's identification found, in a paragraph.
 fn set_paragraph(set: &MeasuredSet, a: &Analysis) -> String {
     format!(
-        "{}: {} Method: {}. Band {:.2}-{:.2} Hz ({} lines, {} FRFs), {} orders up to {}, {} physical poles of which {} stable, synthesis error {:.1} %.{}",
+        "{}: {} Method: {}. {}.{}",
         set.title,
         set.note,
         a.method,
-        a.band_hz.0,
-        a.band_hz.1,
-        a.estimator.lines,
-        a.estimator.frfs,
-        a.estimator.orders,
-        a.estimator.max_order,
-        a.estimator.poles,
-        a.estimator.stable_poles,
-        100.0 * a.estimator.synthesis_error,
+        a.estimator_summary(),
         if a.warnings.is_empty() { String::new() } else { format!(" Warnings: {}", a.warnings.join("; ")) }
     )
 }

@@ -6,8 +6,7 @@ use frame::BaseCondition;
 use identification::stats::correlation;
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_plain, fmt_sig};
 
-use super::{accelerance_db, numerical_absolute_accel};
-use crate::stages::common::measured_and_numerical;
+use crate::stages::common::{accelerance_db, measured_and_numerical, numerical_absolute_accel};
 
 /// What the updated model is compared on: Fig. 5's record and recorded
 /// second-storey acceleration, and Fig. 4's measured FRF.
@@ -263,4 +262,3 @@ fn both_models_figures(
         FigureRef { figure: time, caption: format!("Fig. 5 drawn for both models, {t0}-{t1} s: the measured (EMULATED) second-storey acceleration against the paper's model (top) and the updated one (bottom); the legend gives each model's correlation over the whole record. What to see: the paper's model drifts out of phase with the recording, the updated one stays with it.") },
     ])
 }
-
