@@ -12,7 +12,7 @@ fn data(file: &str) -> String {
 }
 
 fn lateral_hz(b: &params::BuildingFile, r: &params::Readings) -> Vec<f64> {
-    let spec = model::from_files::frame_spec(&b, r).unwrap();
+    let spec = model::from_files::frame_spec(b, r).unwrap();
     let asm = spec.assemble(frame::BaseCondition::Fixed).unwrap();
     let modes = frame::solve(&asm).unwrap();
     frame::lateral_modes(&asm, &modes, spec.storeys()).iter().take(4).map(|m| m.frequency_hz).collect()

@@ -118,7 +118,7 @@ fn threads() -> String {
 /// Assembly and eigen-analysis of the fixed-base frame.
 fn eigen(b: &Bench) -> anyhow::Result<Timing> {
     let bf = b.inputs.building();
-    let spec = model::from_files::frame_spec(&bf, &bf.readings)?;
+    let spec = model::from_files::frame_spec(bf, &bf.readings)?;
     let dofs = spec.assemble(frame::BaseCondition::Fixed)?.dofs.len();
     let m = median_ms(b.runs, || {
         let asm = spec.assemble(frame::BaseCondition::Fixed)?;

@@ -75,7 +75,7 @@ impl<'a> Ctx<'a> {
     fn of(inputs: &'a Inputs) -> anyhow::Result<Ctx<'a>> {
         let bf = inputs.bearing();
         let readings = bf.readings;
-        let b = model::from_files::characterisation_bearing(&bf, &readings)?;
+        let b = model::from_files::characterisation_bearing(bf, &readings)?;
         let dt = si(&bf.solver.output_interval, "solver.output_interval", "s");
         Ok(Ctx { inputs, bf, readings, b, tol: inputs.bearing_tolerances(), dt })
     }
@@ -196,7 +196,7 @@ fn fig08_mass_readings(ctx: &Ctx, f_pub: f64) -> anyhow::Result<(Vec<Vec<String>
             .iter()
             .map(|m| -> anyhow::Result<Vec<String>> {
                 let r = BearingReadings { characterisation_mass: *m, ..readings };
-                let bb = model::from_files::characterisation_bearing(&bf, &r)?;
+                let bb = model::from_files::characterisation_bearing(bf, &r)?;
                 Ok(vec![
                     kebab(m),
                     if *m == readings.characterisation_mass { "chosen".into() } else { String::new() },

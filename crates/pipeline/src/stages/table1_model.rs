@@ -30,7 +30,7 @@ struct Scored {
 fn score_all(b: &BuildingFile, target: &[f64]) -> anyhow::Result<Vec<Scored>> {
     let mut out = Vec::new();
     for r in b.readings.frequency_alternatives() {
-        let spec = model::from_files::frame_spec(&b, &r)?;
+        let spec = model::from_files::frame_spec(b, &r)?;
         let f: Vec<f64> = lateral(&spec)?.iter().take(MODES).map(|m| m.frequency_hz).collect();
         let score = ledger::rms_relative_error_pct(&f, target);
         out.push(Scored { readings: r, f_hz: f, score });
@@ -210,7 +210,7 @@ fn rayleigh_table(
     let mut ray_rows = Vec::new();
     let mut best_ray: Option<(f64, RayleighReading)> = None;
     for alt in Readings::rayleigh_alternatives(MODES) {
-        let r = model::from_files::rayleigh(&b, &alt, omegas)?;
+        let r = model::from_files::rayleigh(b, &alt, omegas)?;
         let z: Vec<f64> = omegas.iter().take(MODES).map(|w| r.ratio_at(*w) * 100.0).collect();
         let max_err = z.iter().zip(zeta_target).map(|(a, t)| (a - t).abs()).fold(0.0, f64::max);
         if best_ray.is_none_or(|(e, _)| max_err < e) {
