@@ -24,6 +24,7 @@ use crate::io;
 
 /// The command line of `identify`.
 #[derive(Debug, Clone, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct IdentifyCmd {
     /// The recordings or FRF files.
     #[arg(required = true)]
@@ -83,6 +84,14 @@ impl IdentifyCmd {
             io::write_atomic(out, rec.to_csv().as_bytes())?;
             eprintln!("wrote {}", out.display());
         }
+        if self.modes == Some(0) {
+            bail!("--modes 0: ask for at least one mode, or leave --modes out to report every stable one");
+        }
+        io::check_outputs(&[
+            ("--json", self.json.as_deref()),
+            ("--export-frf", self.export_frf.as_deref()),
+            ("--export-csv", self.export_csv.as_deref()),
+        ])?;
         let excitation = match self.excitation.as_deref() {
             None => None,
             Some("impact") => Some(Excitation::Impact),
@@ -171,8 +180,36 @@ fn load(path: &Path, options: &Options) -> anyhow::Result<Loaded> {
 /// The whole identification, files to modal table.
 pub fn analyse(args: &IdentifyArgs) -> anyhow::Result<Analysis> {
     anyhow::ensure!(!args.files.is_empty(), "no file given");
-    let loaded = args.files.iter().map(|p| Ok((display(p), load(p, &args.options)?))).collect::<anyhow::Result<_>>()?;
+    let loaded: Vec<(String, Loaded)> =
+        args.files.iter().map(|p| Ok((display(p), load(p, &args.options)?))).collect::<anyhow::Result<_>>()?;
+    check_unit_channels(&loaded, &args.options.units)?;
     Ok(identification::analyse_loaded(loaded, &args.options)?)
+}
+
+/// Every channel named in `--unit` exists in some file: a mistyped name
+/// would otherwise be ignored and its channel left without its unit.
+fn check_unit_channels(loaded: &[(String, Loaded)], units: &[(String, String)]) -> anyhow::Result<()> {
+    let mut present: Vec<String> = Vec::new();
+    for (_, l) in loaded {
+        match l {
+            Loaded::Series(rec) => present.extend(rec.channels.iter().map(|c| c.name.clone())),
+            Loaded::Frf(set) => {
+                present.extend(set.outputs.iter().cloned());
+                present.extend(set.references.iter().cloned());
+                present.extend(set.frf_names());
+            }
+        }
+    }
+    for (channel, unit) in units.iter().filter(|(c, _)| c != "*") {
+        if !present.contains(channel) {
+            bail!(
+                "--unit {channel}={unit}: no channel `{channel}` in {} (channels: {})",
+                loaded.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>().join(", "),
+                present.join(", ")
+            );
+        }
+    }
+    Ok(())
 }
 
 /// Prints the modal table.
@@ -224,7 +261,7 @@ pub fn run(args: &IdentifyArgs) -> anyhow::Result<()> {
         eprintln!("wrote {}", p.display());
     }
     if let Some(prefix) = &args.plots {
-        let stem = io::figure_stem(prefix);
+        let stem = io::figure_stem(prefix, "identify");
         let origin = if a.emulated { Origin::EmulatedMeasurement } else { Origin::Measured };
         io::write_figures(
             prefix,

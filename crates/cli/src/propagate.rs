@@ -13,6 +13,7 @@ use crate::io;
 
 /// The command line of `propagate`.
 #[derive(Debug, Clone, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct PropagateCmd {
     /// The frame, in the layout of data/building.toml.
     #[arg(long)]
@@ -145,6 +146,7 @@ pub fn bands_csv(run: &Run) -> String {
 
 /// The command line of `merge`.
 #[derive(Debug, Clone, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct MergeCmd {
     /// The shards' JSON files, in any order.
     #[arg(required = true)]

@@ -58,3 +58,50 @@ impl Setup {
 pub fn read_record(path: &Path) -> anyhow::Result<motion::Record> {
     Ok(motion::parse_at2(&io::read_text(path)?, &path.display().to_string())?)
 }
+
+/// The most output samples a run may hold: every sample keeps the state and
+/// the accelerations (some 20 numbers for a five-storey frame, 160 bytes),
+/// so 10^7 samples are 1.6 GB of histories, with their copies the most a
+/// two-core, 24 GB machine should be asked for. No allocation is sized by a
+/// user's number beyond it.
+pub const MAX_SAMPLES: usize = 10_000_000;
+
+/// The shortest time step a compressed record may have, s: 10 us, a
+/// 100 kHz sampling, far above any frame's modes; a shorter one only
+/// multiplies samples (a compression of 10^9 once ran at 5e-12 s).
+pub const MIN_STEP_S: f64 = 1e-5;
+
+/// The number of samples of a run of `end_s` seconds at `dt_s` (named
+/// `step` in errors), checked: a finite duration of at least one step and
+/// at most [`MAX_SAMPLES`] samples. `option` names what gave the duration.
+pub fn sample_count(option: &str, end_s: f64, dt_s: f64, step: &str) -> anyhow::Result<usize> {
+    if !(end_s.is_finite() && end_s >= dt_s) {
+        anyhow::bail!("{option} {end_s}: expected a duration of at least one step of {step} ({dt_s} s), in seconds");
+    }
+    // The last sample at or before end_s; 1e-9 of a step absorbs the
+    // rounding of a duration that is a whole number of steps.
+    let n = (end_s / dt_s + 1e-9).floor() + 1.0;
+    if n > MAX_SAMPLES as f64 {
+        anyhow::bail!(
+            "{option} {end_s}: {n:.3e} samples of {dt_s} s, above the {MAX_SAMPLES} a run may hold; shorten it (at most {:.0} s)",
+            (MAX_SAMPLES - 1) as f64 * dt_s
+        );
+    }
+    Ok(n as usize)
+}
+
+/// A record's time step divided by `compression` (>= 1), checked against
+/// [`MIN_STEP_S`]; `record` names it in errors.
+pub fn compressed_step(dt_s: f64, compression: f64, record: &str) -> anyhow::Result<f64> {
+    if !(compression.is_finite() && compression >= 1.0) {
+        anyhow::bail!("--compression {compression}: expected a factor of at least 1");
+    }
+    let dt = dt_s / compression;
+    if dt < MIN_STEP_S {
+        anyhow::bail!(
+            "--compression {compression}: {record}'s step of {dt_s} s would become {dt:.3e} s, below {MIN_STEP_S} s; use a factor of at most {:.0}",
+            (dt_s / MIN_STEP_S).floor()
+        );
+    }
+    Ok(dt)
+}

@@ -13,10 +13,11 @@ use report::{Figure, Origin, Series, Style};
 use serde::Serialize;
 
 use crate::io;
-use crate::setup::{Setup, read_record};
+use crate::setup::{Setup, compressed_step, read_record, sample_count};
 
 /// The command line of `simulate`.
 #[derive(Debug, Clone, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct SimulateCmd {
     /// Your frame, in the layout of data/building.toml (any number of storeys).
     #[arg(long)]
@@ -78,6 +79,9 @@ pub struct Summary {
     pub duration_s: f64,
     /// The peak responses.
     pub peaks: study::Peaks,
+    /// What makes the run untrustworthy (a base beyond the bearing's
+    /// capacity); empty when nothing does.
+    pub warnings: Vec<String>,
 }
 
 fn pair(option: &str, s: &str) -> anyhow::Result<(f64, f64)> {
@@ -104,14 +108,16 @@ fn excitation(cmd: &SimulateCmd, dt_out_s: f64) -> anyhow::Result<(GroundMotion,
             "give exactly one of --free U0_M, --harmonic FREQ_HZ:AMPLITUDE_M_S2, --random F_MAX_HZ:RMS_M_S2, --record FILE.AT2"
         );
     }
-    if !(cmd.compression.is_finite() && cmd.compression >= 1.0) {
-        bail!("--compression must be >= 1, got {}", cmd.compression);
+    if let Some(u0) = cmd.free
+        && !(u0.is_finite() && u0 != 0.0)
+    {
+        bail!("--free {u0}: the pull must be a finite, non-zero displacement in metres");
     }
     if let Some(p) = &cmd.record {
         let r = read_record(p)?;
-        let dt = r.dt_s / cmd.compression;
+        let dt = compressed_step(r.dt_s, cmd.compression, &p.display().to_string())?;
         let end = cmd.duration_s.unwrap_or(dt * (r.accel_m_s2.len() - 1) as f64);
-        let n = (end / dt).floor() as usize + 1;
+        let n = sample_count("--duration-s", end, dt, "the record's (compressed) step")?;
         let t: Vec<f64> = (0..n).map(|i| i as f64 * dt).collect();
         let mut ug = study::ground_displacement(dt, &r.accel_m_s2);
         ug.resize(n, *ug.last().unwrap_or(&0.0));
@@ -123,20 +129,32 @@ fn excitation(cmd: &SimulateCmd, dt_out_s: f64) -> anyhow::Result<(GroundMotion,
         );
         return Ok((GroundMotion::Sampled { dt_s: dt, accel_m_s2: r.accel_m_s2 }, name, t, ug));
     }
-    let end = cmd.duration_s.unwrap_or(10.0);
-    if !(end.is_finite() && end > 0.0 && end / dt_out_s <= 1e7) {
-        bail!("--duration-s {end}: expected a positive duration of at most 1e7 output intervals ({dt_out_s} s each)");
+    if cmd.compression != 1.0 {
+        bail!("--compression {} applies to --record only", cmd.compression);
     }
-    let n = (end / dt_out_s).round() as usize + 1;
+    let end = cmd.duration_s.unwrap_or(10.0);
+    let n = sample_count("--duration-s", end, dt_out_s, "the output interval ([solver] output_interval)")?;
     let t: Vec<f64> = (0..n).map(|i| i as f64 * dt_out_s).collect();
+    let nyquist_hz = 0.5 / dt_out_s;
     let (g, name) = if let Some(h) = &cmd.harmonic {
         let (f, a) = pair("--harmonic", h)?;
+        if f > nyquist_hz {
+            bail!(
+                "--harmonic {h}: {f} Hz is above the {nyquist_hz} Hz that the output interval of {dt_out_s} s can carry; lower the frequency or the bearing file's [solver] output_interval"
+            );
+        }
         (
             GroundMotion::Harmonic { amplitude_m_s2: a, frequency_hz: f, phase_rad: 0.0 },
             format!("harmonic {f} Hz, {a} m/s^2"),
         )
     } else if let Some(r) = &cmd.random {
         let (f, rms) = pair("--random", r)?;
+        if f > nyquist_hz || f <= 1.0 / end {
+            bail!(
+                "--random {r}: the band runs from 1/duration = {:.4} Hz to {f} Hz, which must be above it and at most the {nyquist_hz} Hz the output interval of {dt_out_s} s can carry",
+                1.0 / end
+            );
+        }
         let a = band_limited_random(cmd.seed, end, dt_out_s, 0.0, f, rms);
         (
             GroundMotion::Sampled { dt_s: dt_out_s, accel_m_s2: a },
@@ -160,6 +178,7 @@ fn excitation(cmd: &SimulateCmd, dt_out_s: f64) -> anyhow::Result<(GroundMotion,
 impl SimulateCmd {
     /// Runs the simulation and prints and writes its results.
     pub fn run(self) -> anyhow::Result<()> {
+        io::check_outputs(&[("--csv", self.csv.as_deref()), ("--json", self.json.as_deref()), ("--plots", None)])?;
         let setup = Setup::load(&self.building, &self.bearing)?;
         let b = &setup.building;
         let disc = Discretisation::Levels;
@@ -182,14 +201,17 @@ impl SimulateCmd {
             fixed_base_frequencies_hz: b.modes.iter().map(|m| m.frequency_hz).collect(),
             on_bearings: !self.fixed,
             bearing: (!self.fixed).then_some(setup.bearing),
-            excitation: name,
+            excitation: name.clone(),
             duration_s: *t.last().unwrap_or(&0.0),
+            warnings: if self.fixed {
+                Vec::new()
+            } else {
+                setup.capacity_warning(peaks.base_displacement_m, &name).into_iter().collect()
+            },
             peaks,
         };
         print(&summary);
-        if summary.on_bearings
-            && let Some(w) = setup.capacity_warning(summary.peaks.base_displacement_m, &summary.excitation)
-        {
+        for w in &summary.warnings {
             println!("{w}");
         }
         if let Some(p) = &self.csv {
@@ -201,7 +223,7 @@ impl SimulateCmd {
             eprintln!("wrote {}", p.display());
         }
         if let Some(prefix) = &self.plots {
-            io::write_figures(prefix, &figures(&io::figure_stem(prefix), &s, &r))?;
+            io::write_figures(prefix, &figures(&io::figure_stem(prefix, "simulate"), &s, &r))?;
         }
         Ok(())
     }

@@ -13,10 +13,11 @@ use study::{Design, parametric, response_names};
 use report::{Figure, Origin, Series, Style};
 
 use crate::io;
-use crate::setup::{Setup, read_record};
+use crate::setup::{Setup, compressed_step, read_record};
 
 /// The command line of `study`.
 #[derive(Debug, Clone, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct StudyCmd {
     /// Your frame, in the layout of data/building.toml (any number of storeys).
     #[arg(long)]
@@ -68,6 +69,7 @@ pub fn reading<T: serde::de::DeserializeOwned>(option: &str, value: &str) -> any
 impl StudyCmd {
     /// Runs the study and prints and writes its table.
     pub fn run(self) -> anyhow::Result<()> {
+        io::check_outputs(&[("--csv", self.csv.as_deref()), ("--json", self.json.as_deref())])?;
         let building = self
             .building
             .as_deref()
@@ -89,6 +91,9 @@ impl StudyCmd {
                 ))
             })
             .collect::<anyhow::Result<Vec<_>>>()?;
+        for (name, r) in &records {
+            compressed_step(r.dt_s, self.compression, name)?;
+        }
         let ub_divisor: UbDivisor = reading("--ub-divisor", &self.ub_divisor)?;
         let shear: ShearReading = reading("--shear", &self.shear)?;
         let damping = setup.bearing_file.readings.isolated_damping;
@@ -123,7 +128,10 @@ impl StudyCmd {
             eprintln!("wrote {}", p.display());
         }
         if let Some(prefix) = &self.plots {
-            io::write_figures(prefix, &[ratio_profiles(&io::figure_stem(prefix), setup.building.storeys(), &rows)])?;
+            io::write_figures(
+                prefix,
+                &[ratio_profiles(&io::figure_stem(prefix, "study"), setup.building.storeys(), &rows)],
+            )?;
         }
         Ok(())
     }
@@ -176,8 +184,9 @@ pub fn ratio_profiles(stem: &str, storeys: usize, rows: &[study::StudyRow]) -> F
     for (i, row) in rows.iter().enumerate() {
         for (panel, kind) in [(0, "acc"), (1, "shear")] {
             series.push(Series {
+                label: format!("{}, {}", row.record, row.design),
                 // One legend entry per line: the bottom panel's shares the top's colour.
-                label: if panel == 0 { format!("{}, {}", row.record, row.design) } else { String::new() },
+                legend_hidden: panel == 1,
                 origin: Origin::Numerical,
                 style: Style::LineWithMarkers,
                 points: profile(row, kind),

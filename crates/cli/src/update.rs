@@ -13,6 +13,7 @@ use crate::io;
 
 /// The command line of `update`.
 #[derive(Debug, Clone, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct UpdateCmd {
     /// Your frame, in the layout of data/building.toml.
     #[arg(long)]
@@ -30,11 +31,74 @@ pub struct UpdateCmd {
     /// Write the result as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// Exit with an error (status 1) when the update is not trustworthy: it
+    /// did not converge, a parameter hit its bound or was left undetermined,
+    /// or the residuals exceed what the frequencies' noise explains.
+    #[arg(long)]
+    pub strict: bool,
+}
+
+/// Identified frequencies a frame of `storeys` sway modes can be fitted to:
+/// finite, positive, strictly ascending (mode 1 first), at most one per
+/// storey.
+fn check_frequencies(f: &[f64], storeys: usize) -> anyhow::Result<()> {
+    if let Some(v) = f.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+        anyhow::bail!("--frequencies-hz: {v} is not a positive frequency in Hz");
+    }
+    if let Some(k) = (1..f.len()).find(|&k| f[k] <= f[k - 1]) {
+        anyhow::bail!(
+            "--frequencies-hz: {} Hz follows {} Hz; give the sway frequencies lowest first, one per mode",
+            f[k],
+            f[k - 1]
+        );
+    }
+    if f.len() > storeys {
+        anyhow::bail!(
+            "--frequencies-hz: {} frequencies for a frame of {storeys} storeys, which has {storeys} sway modes",
+            f.len()
+        );
+    }
+    Ok(())
+}
+
+/// What makes an update untrustworthy, in sentences.
+fn warnings(r: &model::update::UpdateResult, o: &UpdateOptions) -> Vec<String> {
+    let mut w = Vec::new();
+    for c in &r.changes {
+        if c.at_bound {
+            w.push(format!(
+                "{} reached its bound (a factor {} from its initial value): the frequencies ask for more than the model can give",
+                c.parameter.name(),
+                o.bound_factor
+            ));
+        }
+        if !c.determined {
+            w.push(format!(
+                "{} is not determined by these frequencies (std error above {:.0} %): left at its initial value",
+                c.parameter.name(),
+                100.0 * o.max_std_error
+            ));
+        }
+    }
+    if r.iterations >= o.max_iterations {
+        w.push(format!("the fit did not converge in {} iterations", o.max_iterations));
+    }
+    // Three standard deviations of the frequencies' noise: a residual above
+    // it is not noise but a model that cannot match the targets.
+    if r.updated_rms > 3.0 * o.frequency_noise {
+        w.push(format!(
+            "the rms residual after updating, {:.2} %, is above three times the frequencies' noise ({:.2} %): the model does not match them",
+            100.0 * r.updated_rms,
+            300.0 * o.frequency_noise
+        ));
+    }
+    w
 }
 
 impl UpdateCmd {
     /// Runs the update and prints its table.
     pub fn run(self) -> anyhow::Result<()> {
+        io::check_outputs(&[("--json", self.json.as_deref())])?;
         let shown = self.building.display().to_string();
         let file = BuildingFile::parse(&io::read_text(&self.building)?, &shown)?;
         let spec = model::from_files::frame_spec(&file, &file.readings)?;
@@ -50,6 +114,7 @@ impl UpdateCmd {
             self.frequency_noise.is_finite() && self.frequency_noise > 0.0,
             "--frequency-noise must be positive"
         );
+        check_frequencies(&self.frequencies_hz, spec.storey_heights_m.len())?;
         let o = UpdateOptions { frequency_noise: self.frequency_noise, ..UpdateOptions::default() };
         let r = update(&spec, &params, &self.frequencies_hz, &o).map_err(|e| anyhow::anyhow!("{shown}: {e}"))?;
         println!(
@@ -79,9 +144,17 @@ impl UpdateCmd {
             100.0 * r.updated_rms,
             r.iterations
         );
+        let warnings = warnings(&r, &o);
+        for w in &warnings {
+            println!("warning: {w}");
+        }
         if let Some(p) = &self.json {
-            io::write_atomic(p, (serde_json::to_string_pretty(&r)? + "\n").as_bytes())?;
+            let out = serde_json::json!({ "result": &r, "warnings": &warnings });
+            io::write_atomic(p, (serde_json::to_string_pretty(&out)? + "\n").as_bytes())?;
             eprintln!("wrote {}", p.display());
+        }
+        if self.strict && !warnings.is_empty() {
+            anyhow::bail!("--strict: the update is not trustworthy ({} warning(s) above)", warnings.len());
         }
         Ok(())
     }

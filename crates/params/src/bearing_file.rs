@@ -171,13 +171,7 @@ impl BearingFile {
 
     fn validate(&self) -> Result<(), ParamError> {
         let b = &self.bearing;
-        let theta = b.theta.si_positive("bearing.theta", "rad")?;
-        if theta >= std::f64::consts::FRAC_PI_4 {
-            return Err(ParamError::Invalid {
-                field: "bearing.theta".into(),
-                reason: format!("must be below 45 deg, got {} {}", b.theta.value, b.theta.unit),
-            });
-        }
+        slope(&b.theta, "bearing.theta")?;
         b.d.si_positive("bearing.d", "m")?;
         b.capacity.si_positive("bearing.capacity", "m")?;
         b.roller_mass.si_positive("bearing.roller_mass", "kg")?;
@@ -194,7 +188,7 @@ impl BearingFile {
         i.u0.si_positive("isolated.u0", "m")?;
         unit_interval(&i.mu_r, "isolated.mu_r")?;
         i.d.si_positive("isolated.d", "m")?;
-        i.theta.si_positive("isolated.theta", "rad")?;
+        slope(&i.theta, "isolated.theta")?;
         i.fv_duration.si_positive("isolated.fv_duration", "s")?;
         i.random_band_max.si_positive("isolated.random_band_max", "Hz")?;
         i.random_rms.si_positive("isolated.random_rms", "m/s^2")?;
@@ -223,6 +217,19 @@ fn unit_interval(q: &Quantity, field: &str) -> Result<f64, ParamError> {
             reason: format!("a friction coefficient must lie in [0, 1), got {v}"),
         })
     }
+}
+
+/// A bearing's slope: above 0 and below 45 deg (Eq. 2's sin theta; a
+/// steeper surface would lift the rollers rather than roll them).
+fn slope(q: &Quantity, field: &str) -> Result<(), ParamError> {
+    let theta = q.si_positive(field, "rad")?;
+    if theta >= std::f64::consts::FRAC_PI_4 {
+        return Err(ParamError::Invalid {
+            field: field.into(),
+            reason: format!("must lie in (0, 45) deg, got {} {}", q.value, q.unit),
+        });
+    }
+    Ok(())
 }
 
 /// The value of a parsed quantity in SI, for fields validated at parse time.

@@ -67,6 +67,10 @@ pub struct Series {
     /// marker shapes); None: by the series' position.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub color: Option<usize>,
+    /// Drawn without a legend entry, though named (in the CSV and the
+    /// interactive figure): a line that continues another's, with its
+    /// colour, in another panel.
+    pub legend_hidden: bool,
 }
 
 /// One figure of the paper (or of our own), with axis labels carrying units.
@@ -204,7 +208,7 @@ impl Figure {
         let panels = self.panels();
         let panel_h = if panels == 1 { SINGLE_PANEL_HEIGHT } else { STACKED_PANEL_HEIGHT };
         let cols = self.legend_columns();
-        let entries = self.series.iter().filter(|s| !s.label.is_empty()).count();
+        let entries = self.series.iter().filter(|s| !s.label.is_empty() && !s.legend_hidden).count();
         let legend_h = 12 + LEGEND_ROW_HEIGHT * entries.div_ceil(cols) as u32;
         let height = TITLE_HEIGHT + panel_h * panels as u32 + legend_h;
         let mut svg = String::new();
@@ -389,7 +393,9 @@ impl Figure {
     ) -> Result<(), String> {
         let col_w = (WIDTH as i32 - 84) / cols as i32;
         // A series without a label (the second line of a band) has no entry.
-        for (slot, (i, s)) in self.series.iter().enumerate().filter(|(_, s)| !s.label.is_empty()).enumerate() {
+        for (slot, (i, s)) in
+            self.series.iter().enumerate().filter(|(_, s)| !s.label.is_empty() && !s.legend_hidden).enumerate()
+        {
             let color = color_of(i, s);
             let (x, y) = (84 + (slot % cols) as i32 * col_w, 10 + (slot / cols) as i32 * LEGEND_ROW_HEIGHT as i32);
             let mid = y + 6;

@@ -1,0 +1,164 @@
+//! The installed tool refuses nonsense before it runs: each case of issue
+//! #26 exits with status 1 (never an abort), names the option or the file
+//! and field, and writes nothing (no output, no temporary). Every run is
+//! under a 4 GB address-space limit, so a user's number that sized an
+//! allocation would fail here rather than grow.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// A scratch directory under the system's temporary one, removed when the
+/// test ends (passing or not).
+struct Scratch(PathBuf);
+
+impl Scratch {
+    fn new(name: &str) -> Scratch {
+        let d = std::env::temp_dir().join(format!("roller-refuses-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        let bin = env!("CARGO_BIN_EXE_roller-isolation");
+        let st = Command::new(bin).args(["init", "--storeys", "3", "--dir"]).arg(&d).output().unwrap();
+        assert!(st.status.success(), "init: {}", String::from_utf8_lossy(&st.stderr));
+        let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data");
+        std::fs::copy(
+            data.join("records/LomaPrieta1989_Corralitos_RSN753/RSN753_LOMAP_CLS000.AT2"),
+            d.join("loma.AT2"),
+        )
+        .unwrap();
+        std::fs::copy(data.join("measured/ladisk_lvm_read_impact_F_2acc/impact_hit1.csv"), d.join("hit.csv")).unwrap();
+        Scratch(d)
+    }
+
+    /// Runs the tool in the directory under the memory limit.
+    fn run(&self, args: &[&str]) -> Output {
+        let bin = env!("CARGO_BIN_EXE_roller-isolation");
+        let quoted: Vec<String> = args.iter().map(|a| format!("'{a}'")).collect();
+        Command::new("sh")
+            .arg("-c")
+            .arg(format!("ulimit -v 4000000; exec '{bin}' {}", quoted.join(" ")))
+            .current_dir(&self.0)
+            .output()
+            .unwrap()
+    }
+
+    /// The files in the directory, names only, sorted.
+    fn files(&self) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(&self.0)
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().to_string())
+            .collect();
+        v.sort();
+        v
+    }
+
+    /// Runs `args`, expects a refusal whose message holds every one of
+    /// `parts`, and that the directory holds the same files afterwards.
+    fn refuses(&self, args: &[&str], parts: &[&str]) {
+        let before = self.files();
+        let out = self.run(args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: status {:?}, expected 1:\n{err}", out.status);
+        for p in parts {
+            assert!(err.contains(p), "{args:?}: the error lacks `{p}`:\n{err}");
+        }
+        assert_eq!(self.files(), before, "{args:?} left files behind");
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+const SIM: [&str; 5] = ["simulate", "--building", "frame.toml", "--bearing", "bearing.toml"];
+
+fn sim<'a>(more: &[&'a str]) -> Vec<&'a str> {
+    SIM.iter().copied().chain(more.iter().copied()).collect()
+}
+
+#[test]
+fn durations_compressions_and_bands_are_checked_before_any_work() {
+    let s = Scratch::new("simulate");
+    // Was an abort (a 400 GB allocation).
+    s.refuses(&sim(&["--record", "loma.AT2", "--duration-s", "1e9", "--csv", "h.csv"]), &["--duration-s", "samples"]);
+    // Were one all-zero sample with exit status 0.
+    s.refuses(&sim(&["--record", "loma.AT2", "--duration-s=-1", "--json", "p.json"]), &["--duration-s -1"]);
+    s.refuses(&sim(&["--record", "loma.AT2", "--duration-s", "0.001"]), &["--duration-s 0.001", "one step"]);
+    s.refuses(&sim(&["--record", "loma.AT2", "--compression", "1e9"]), &["--compression", "at most"]);
+    s.refuses(&sim(&["--harmonic", "3:1", "--compression", "2"]), &["--compression", "--record only"]);
+    // An empty band, and bands above what the 0.002 s output step carries.
+    s.refuses(&sim(&["--random", "0.01:0.5", "--duration-s", "2"]), &["--random 0.01:0.5", "1/duration"]);
+    s.refuses(&sim(&["--random", "1000:0.5"]), &["--random 1000:0.5", "250 Hz"]);
+    s.refuses(&sim(&["--harmonic", "1e6:1"]), &["--harmonic 1e6:1", "250 Hz"]);
+    s.refuses(&sim(&["--free", "0"]), &["--free 0"]);
+}
+
+#[test]
+fn outputs_are_refused_when_they_collide_or_are_directories() {
+    let s = Scratch::new("outputs");
+    s.refuses(&sim(&["--free", "0.01", "--csv", "x", "--json", "x"]), &["--csv and --json both write x"]);
+    std::fs::create_dir(s.0.join("good")).unwrap();
+    s.refuses(&sim(&["--free", "0.01", "--csv", "good"]), &["--csv good", "is a directory"]);
+    // A directory given to --plots takes the figures inside it.
+    let out = s.run(&sim(&["--free", "0.01", "--duration-s", "1", "--plots", "good/"]));
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let inside: Vec<String> = std::fs::read_dir(s.0.join("good"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .collect();
+    assert!(inside.iter().any(|f| f == "simulate-displacement.svg"), "{inside:?}");
+    assert!(!s.files().iter().any(|f| f.ends_with(".svg") || f.ends_with(".tmp")), "{:?}", s.files());
+}
+
+#[test]
+fn file_fields_name_the_file_and_the_field() {
+    let s = Scratch::new("fields");
+    let text = std::fs::read_to_string(s.0.join("bearing.toml")).unwrap();
+    let isolated = text.find("[isolated]").unwrap();
+    let at = isolated + text[isolated..].find("theta = { value = ").unwrap();
+    let end = at + text[at..].find(',').unwrap();
+    std::fs::write(s.0.join("steep.toml"), format!("{}theta = {{ value = 80.0{}", &text[..at], &text[end..])).unwrap();
+    s.refuses(
+        &["simulate", "--building", "frame.toml", "--bearing", "steep.toml", "--free", "0.01"],
+        &["steep.toml", "isolated.theta", "(0, 45) deg"],
+    );
+}
+
+#[test]
+fn study_takes_negative_numbers_as_values_and_refuses_them() {
+    let s = Scratch::new("study");
+    let study = ["study", "--building", "frame.toml", "--bearing", "bearing.toml", "--record", "loma.AT2"];
+    let with = |more: &[&'static str]| -> Vec<&str> { study.iter().copied().chain(more.iter().copied()).collect() };
+    s.refuses(&with(&["--theta-deg", "-3"]), &["theta", "(0, 45) deg"]);
+    s.refuses(&with(&["--mu-r", "-1"]), &["mu_r"]);
+    s.refuses(&with(&["--compression", "1e9"]), &["--compression", "loma.AT2"]);
+}
+
+#[test]
+fn update_refuses_targets_no_frame_has_and_warns_of_what_it_cannot_fit() {
+    let s = Scratch::new("update");
+    let up = |f: &'static str| vec!["update", "--building", "frame.toml", "--frequencies-hz", f];
+    s.refuses(&up("30,20,10"), &["--frequencies-hz", "20 Hz follows 30 Hz"]);
+    s.refuses(&up("8,24,35,40,50"), &["5 frequencies", "3 storeys"]);
+    // Frequencies the frame's E alone cannot reach: warned, and refused under --strict.
+    let mut strict = up("2,30,31");
+    let warned = s.run(&strict);
+    assert!(warned.status.success(), "{}", String::from_utf8_lossy(&warned.stderr));
+    assert!(
+        String::from_utf8_lossy(&warned.stdout).contains("warning:"),
+        "{}",
+        String::from_utf8_lossy(&warned.stdout)
+    );
+    strict.push("--strict");
+    s.refuses(&strict, &["--strict", "not trustworthy"]);
+}
+
+#[test]
+fn identify_refuses_zero_modes_and_unknown_unit_channels() {
+    let s = Scratch::new("identify");
+    s.refuses(&["identify", "hit.csv", "--modes", "0"], &["--modes 0"]);
+    s.refuses(&["identify", "hit.csv", "--unit", "forc=N"], &["--unit forc=N", "no channel `forc`", "force"]);
+}
