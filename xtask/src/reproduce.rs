@@ -69,6 +69,7 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
         title: "Roller seismic isolation bearings: reproduction report".into(),
         preamble: pipeline::preamble(),
         sections,
+        outcome: Some(pipeline::outcome::section(&checks)),
         checks: checks.clone(),
         summary,
     };

@@ -24,6 +24,7 @@
 #![warn(missing_docs)]
 
 mod inputs;
+pub mod outcome;
 pub mod performance_file;
 pub mod stages;
 

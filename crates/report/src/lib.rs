@@ -81,6 +81,9 @@ pub struct ReportInput {
     pub checks: Vec<Check>,
     /// Their counts.
     pub summary: Summary,
+    /// The outcome on one screen, shown before everything else (its
+    /// tables are views of the checks and claim none).
+    pub outcome: Option<Section>,
 }
 
 /// A file to write, by its path relative to the project root.
@@ -261,6 +264,7 @@ pub fn render(input: &ReportInput) -> Result<Vec<OutputFile>, ReportError> {
     ctx.insert("preamble", &input.preamble);
     ctx.insert("summary", &input.summary);
     ctx.insert("sections", &sections);
+    ctx.insert("outcome", &input.outcome.as_ref().map(|o| section_view(o, &input.checks)));
     ctx.insert("checks", &all);
     ctx.insert("failing", &failing);
     ctx.insert("failure_groups", &failure_groups(&input.checks));
