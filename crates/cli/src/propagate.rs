@@ -100,6 +100,13 @@ impl PropagateCmd {
     pub fn run(&self) -> anyhow::Result<()> {
         let set = Set::parse(&self.set).map_err(|e| anyhow::anyhow!("--set: {e}"))?;
         let shard = Shard::parse(&self.shard)?;
+        if self.bands.is_some() && shard != Shard::WHOLE {
+            anyhow::bail!(
+                "--bands needs the whole run, not --shard {}: merge the shards first (`merge ... --bands`)",
+                self.shard
+            );
+        }
+        io::check_outputs(&[("--out", Some(self.out.as_path())), ("--bands", self.bands.as_deref())])?;
         let loaded = self.load()?;
         let run = run_set(&loaded, set, self.samples, shard)?;
         io::write_atomic(&self.out, serde_json::to_string(&run)?.as_bytes())?;
@@ -114,7 +121,6 @@ impl PropagateCmd {
             self.out.display()
         );
         if let Some(path) = &self.bands {
-            anyhow::ensure!(shard == Shard::WHOLE, "--bands needs the whole run: merge the shards first");
             io::write_atomic(path, bands_csv(&run).as_bytes())?;
         }
         Ok(())

@@ -149,7 +149,9 @@ impl UpdateCmd {
             println!("warning: {w}");
         }
         if let Some(p) = &self.json {
-            let out = serde_json::json!({ "result": &r, "warnings": &warnings });
+            // The result's fields, and the warnings beside them.
+            let mut out = serde_json::to_value(&r)?;
+            out["warnings"] = serde_json::json!(warnings);
             io::write_atomic(p, (serde_json::to_string_pretty(&out)? + "\n").as_bytes())?;
             eprintln!("wrote {}", p.display());
         }

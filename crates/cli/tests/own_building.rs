@@ -12,11 +12,34 @@ const LOMA: &str = include_str!("../../../data/records/LomaPrieta1989_Corralitos
 const IMPERIAL: &str =
     include_str!("../../../data/records/ImperialValley1979_ElCentroArray6_RSN181/RSN181_IMPVALL.H_H-E06140.AT2");
 
-fn scratch(name: &str) -> PathBuf {
+/// A scratch directory under the system's temporary one, removed when the
+/// test that made it ends.
+struct Scratch(PathBuf);
+
+impl std::ops::Deref for Scratch {
+    type Target = PathBuf;
+    fn deref(&self) -> &PathBuf {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for Scratch {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn scratch(name: &str) -> Scratch {
     let d = std::env::temp_dir().join(format!("roller-own-building-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
-    d
+    Scratch(d)
 }
 
 /// A frame TOML of `n` storeys, every floor mass given.
@@ -63,7 +86,7 @@ fn run(dir: &Path, args: &[&str]) -> String {
     String::from_utf8(out.stdout).unwrap()
 }
 
-fn setup(name: &str, frame: &str) -> PathBuf {
+fn setup(name: &str, frame: &str) -> Scratch {
     let d = scratch(name);
     std::fs::write(d.join("frame.toml"), frame).unwrap();
     std::fs::write(d.join("bearing.toml"), BEARING).unwrap();

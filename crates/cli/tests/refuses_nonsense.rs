@@ -157,6 +157,17 @@ fn update_refuses_targets_no_frame_has_and_warns_of_what_it_cannot_fit() {
 }
 
 #[test]
+fn propagate_refuses_bands_of_a_shard_before_running_it() {
+    let s = Scratch::new("propagate");
+    let files = ["--building", "frame.toml", "--bearing", "bearing.toml", "--study", "study.toml"];
+    let args: Vec<&str> = std::iter::once("propagate")
+        .chain(files)
+        .chain(["--uncertainty", "uncertainty.toml", "--shard", "1/4", "--out", "p.json", "--bands", "b.csv"])
+        .collect();
+    s.refuses(&args, &["--bands", "--shard 1/4"]);
+}
+
+#[test]
 fn identify_refuses_zero_modes_and_unknown_unit_channels() {
     let s = Scratch::new("identify");
     s.refuses(&["identify", "hit.csv", "--modes", "0"], &["--modes 0"]);

@@ -124,6 +124,24 @@ pub fn parse_at2(text: &str, origin: &str) -> Result<Record, MotionError> {
 }
 
 impl Record {
+    /// The record as NGA-West2 `.AT2` text (the header's first line names
+    /// `source`), five values a line in g to seven significant digits;
+    /// [`parse_at2`] reads it back to that precision.
+    pub fn to_at2(&self, source: &str) -> String {
+        let mut s = format!(
+            "{source}\n{}\nACCELERATION TIME SERIES IN UNITS OF G\nNPTS= {:6}, DT= {:.6} SEC,\n",
+            self.description,
+            self.accel_m_s2.len(),
+            self.dt_s
+        );
+        for chunk in self.accel_m_s2.chunks(5) {
+            let line: Vec<String> = chunk.iter().map(|a| format!("{:15.7E}", a / G)).collect();
+            s.push_str(&line.join(""));
+            s.push('\n');
+        }
+        s
+    }
+
     /// The same samples at a time step reduced by `factor` (the paper's
     /// "expanded spectra": every frequency multiplied by `factor`).
     pub fn compressed(&self, factor: f64) -> Record {
@@ -142,6 +160,21 @@ impl Record {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn written_records_read_back() {
+        let r = Record {
+            description: "synthetic, component a".into(),
+            dt_s: 0.005,
+            accel_m_s2: vec![0.0, 1.5, -2.25, 9.80665, 3.0e-5, -0.1],
+        };
+        let back = parse_at2(&r.to_at2("SYNTHETIC"), "t.AT2").unwrap();
+        assert_eq!((back.description.as_str(), back.dt_s, back.accel_m_s2.len()), ("synthetic, component a", 0.005, 6));
+        for (a, b) in r.accel_m_s2.iter().zip(&back.accel_m_s2) {
+            // Seven significant digits in g.
+            assert!((a - b).abs() <= 1e-7 * a.abs().max(1e-3), "{a} vs {b}");
+        }
+    }
+
     use super::*;
 
     const NGA: &str = "PEER NGA STRONG MOTION DATABASE RECORD\nEvent, 1/1/2000, Station, 90\nACCELERATION TIME SERIES IN UNITS OF G\nNPTS=      3, DT=   .0100 SEC,\n  .1E+00  -.2E+00\n  .5E-01\n";

@@ -153,3 +153,138 @@ fov_acceleration = "absolute"
 pull = "whole-building"
 isolated_damping = "rayleigh-whole"
 "#;
+
+/// The two synthetic records `init` writes beside [`STUDY_TOML`], each with
+/// two components: (file under `records/`, description). They are not
+/// earthquakes: band-limited noise under an earthquake-like envelope, so that
+/// a study and a propagation run before you have records of your own.
+pub const SYNTHETIC_RECORDS: [(&str, &str); 4] = [
+    ("records/synthetic-1a.AT2", "SYNTHETIC record 1, component a (not an earthquake)"),
+    ("records/synthetic-1b.AT2", "SYNTHETIC record 1, component b (not an earthquake)"),
+    ("records/synthetic-2a.AT2", "SYNTHETIC record 2, component a (not an earthquake)"),
+    ("records/synthetic-2b.AT2", "SYNTHETIC record 2, component b (not an earthquake)"),
+];
+
+/// A study file in the layout of data/study.toml, for `propagate` (and as
+/// the description of a study): the synthetic records `init` writes, the
+/// paper's three designs, the paper's readings. Every field explained.
+pub const STUDY_TOML: &str = r#"# Your parametric study, in the layout of data/study.toml (Section 5.2,
+# Table 2).  Written by `roller-isolation init`; `propagate` reads it with
+# frame.toml and bearing.toml.  The records below are SYNTHETIC (band-limited
+# noise under an earthquake-like envelope, written by init so that the study
+# runs at once): replace them with PEER .AT2 records of your own.
+
+# One entry per record: a key, the two earthquake numbers it gives (as
+# recorded, and with its time step reduced by readings.compression_factor),
+# a name, and its two horizontal components (paths relative to this file;
+# readings.components says which one the study uses).
+[[record]]
+key = "synthetic_1"
+earthquakes = [1, 2]
+name = "SYNTHETIC record 1 (not an earthquake)"
+components = ["records/synthetic-1a.AT2", "records/synthetic-1b.AT2"]
+
+[[record]]
+key = "synthetic_2"
+earthquakes = [3, 4]
+name = "SYNTHETIC record 2 (not an earthquake)"
+components = ["records/synthetic-2a.AT2", "records/synthetic-2b.AT2"]
+
+# The bearing designs compared with the fixed base: slope, rolling
+# friction, and the sliding device's friction force (0: none).
+[[design]]
+key = "theta5"
+label = "theta = 5 deg"
+theta = { value = 5.0, unit = "deg", source = "the paper's bearing (Section 5.2)" }
+mu_r = { value = 0.0054, unit = "1", source = "the paper's calibrated rolling friction (Section 5.1)" }
+sliding_force = { value = 0.0, unit = "N", source = "no dissipation device" }
+
+[[design]]
+key = "theta2"
+label = "theta = 2 deg"
+theta = { value = 2.0, unit = "deg", source = "the paper's gentler slope (Section 5.2)" }
+mu_r = { value = 0.0054, unit = "1", source = "Section 5.1" }
+sliding_force = { value = 0.0, unit = "N", source = "no dissipation device" }
+
+[[design]]
+key = "theta2_fds"
+label = "theta = 2 deg + sliding device"
+theta = { value = 2.0, unit = "deg", source = "Section 5.2" }
+mu_r = { value = 0.0054, unit = "1", source = "Section 5.1" }
+sliding_force = { value = 0.8, unit = "N", source = "the paper's device, f_Ds = 0.8 N (Section 5.2)" }
+
+[solver]
+# TR-BDF2's tolerances of the isolated runs (displacements in m).
+rtol = { value = 1e-6, unit = "1", source = "the reproduction's tolerance" }
+atol = { value = 1e-9, unit = "1", source = "rtol times 1 mm" }
+
+[readings]
+# components: per record, which of its two components the study uses (1 or
+# 2); compression_factor: the time-step reduction of the second earthquake
+# of each record; compression_candidates: the factors a reading score may
+# try (the first is enough here); ub_divisor: what u_b is divided by,
+# "peak-ground-displacement-as-recorded" or "peak-ground-displacement";
+# shear: "elastic" or "inertial"; damping: must equal bearing.toml's
+# readings.isolated_damping.
+components = [1, 1]
+compression_factor = 2.0
+compression_candidates = [2.0]
+ub_divisor = "peak-ground-displacement-as-recorded"
+shear = "elastic"
+damping = "rayleigh-whole"
+"#;
+
+/// An uncertainty file in the layout of data/uncertainty.toml, for
+/// `propagate`: the frame's modulus and damping, and the bearing's friction
+/// and pre-slip displacement, with spreads of the paper's tests. Every field
+/// explained.
+pub const UNCERTAINTY_TOML: &str = r#"# How uncertain the study's inputs are, in the layout of
+# data/uncertainty.toml.  Written by `roller-isolation init`: replace each
+# spread and its source with what your own tests say.
+#
+# Each parameter perturbs one value of frame.toml ("building:"),
+# bearing.toml ("bearing:") or study.toml ("study:"), the path as written
+# there (`[i]` picks a list's entry, `design[*]` every design).  A normal
+# distribution takes `std`, a uniform one `half_width`, both in `unit`, and
+# is centred on the file's own value.
+
+[sampling]
+# Owen-scrambled Sobol points; `samples` whole studies, each rebuilding the
+# frame and running every record and design.
+method = "sobol-owen"
+seed = 1
+samples = 16
+reason = "a first look: 16 samples give the bands' order of magnitude in minutes; raise it (and shard the run) once the bands matter"
+
+[[parameter]]
+name = "E"
+target = "building:frame.elasticity_modulus"
+distribution = "normal"
+unit = "GPa"
+std = 0.387
+source = "the paper's spread of f1 between impacts (0.29 %) through d ln f1 / d ln E = 0.5: replace with your identification's"
+
+[[parameter]]
+name = "zeta_1"
+target = "building:damping.zeta_exp[0]"
+distribution = "normal"
+unit = "%"
+std = 0.03
+source = "the paper's spread of zeta_1 between impacts (Table 1)"
+
+[[parameter]]
+name = "mu_r"
+target = "study:design[*].mu_r"
+distribution = "uniform"
+unit = "1"
+half_width = 0.0004
+source = "the paper's two calibrations of the rollers, 0.005 and 0.0054 (Sections 4.1, 5.1)"
+
+[[parameter]]
+name = "d"
+target = "bearing:isolated.d"
+distribution = "uniform"
+unit = "mm"
+half_width = 0.05
+source = "the pre-slip displacement read from the paper's force-displacement cycles to 0.05 mm (Section 4.1)"
+"#;

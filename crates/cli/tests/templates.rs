@@ -1,0 +1,78 @@
+//! `init` starts a user from nothing: in an empty directory it writes every
+//! input file (frame, bearing, study, uncertainty, two SYNTHETIC records),
+//! and `simulate`, `study` and `propagate` run on them as written.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// An empty directory under the system's temporary one, removed at the end.
+struct Scratch(PathBuf);
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn run(dir: &Path, args: &[&str]) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_roller-isolation")).args(args).current_dir(dir).output().unwrap();
+    assert!(out.status.success(), "{args:?}:\n{}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout).unwrap()
+}
+
+#[test]
+fn every_command_runs_on_the_templates_as_written() {
+    let s = Scratch(std::env::temp_dir().join(format!("roller-templates-{}", std::process::id())));
+    let _ = std::fs::remove_dir_all(&s.0);
+    std::fs::create_dir_all(&s.0).unwrap();
+    let d = s.0.as_path();
+    run(d, &["init", "--storeys", "3"]);
+    for f in ["frame.toml", "bearing.toml", "study.toml", "uncertainty.toml", "records/synthetic-1a.AT2"] {
+        assert!(d.join(f).is_file(), "init wrote no {f}");
+    }
+    let record = std::fs::read_to_string(d.join("records/synthetic-1a.AT2")).unwrap();
+    assert!(record.starts_with("SYNTHETIC") && record.contains("not an earthquake"), "a synthetic record says so");
+    let files = ["--building", "frame.toml", "--bearing", "bearing.toml"];
+    let with = |cmd: &'static str, more: &[&'static str]| -> Vec<&'static str> {
+        std::iter::once(cmd).chain(files).chain(more.iter().copied()).collect()
+    };
+    let sim = run(d, &with("simulate", &["--record", "records/synthetic-1a.AT2", "--json", "sim.json"]));
+    assert!(!sim.contains("warning"), "the synthetic record keeps the template's bearing within its capacity:\n{sim}");
+    run(
+        d,
+        &with(
+            "study",
+            &["--record", "records/synthetic-1a.AT2", "--record", "records/synthetic-2a.AT2", "--csv", "s.csv"],
+        ),
+    );
+    assert_eq!(std::fs::read_to_string(d.join("s.csv")).unwrap().lines().count(), 3);
+    let prop = run(
+        d,
+        &with(
+            "propagate",
+            &[
+                "--study",
+                "study.toml",
+                "--uncertainty",
+                "uncertainty.toml",
+                "--samples",
+                "4",
+                "--out",
+                "run.json",
+                "--bands",
+                "b.csv",
+            ],
+        ),
+    );
+    assert!(prop.contains("4 samples"), "{prop}");
+    let bands = std::fs::read_to_string(d.join("b.csv")).unwrap();
+    assert!(bands.lines().count() > 10, "{bands}");
+    for line in bands.lines().skip(1) {
+        for v in line.split(',').skip(1) {
+            assert!(v.parse::<f64>().is_ok_and(f64::is_finite), "not a finite number in {line}");
+        }
+    }
+    // A second init refuses to overwrite what the user may have edited.
+    let again = Command::new(env!("CARGO_BIN_EXE_roller-isolation")).args(["init"]).current_dir(d).output().unwrap();
+    assert!(!again.status.success() && String::from_utf8_lossy(&again.stderr).contains("--force"));
+}
