@@ -185,15 +185,23 @@ fn write_or_check(opts: &Options, checks: &[ledger::Check], files: &[report::Out
 /// Prints every failing check and the summary line; the exit code fails
 /// when a check fails that is not a documented known deviation.
 fn print_summary(opts: &Options, checks: &[ledger::Check], summary: &ledger::Summary) -> ExitCode {
-    for c in checks.iter().filter(|c| c.verdict == Verdict::Fail) {
+    // Unexplained failures one by one (they fail the run); the documented
+    // known deviations in one line, which points to the report that explains
+    // them, so that the last lines say where the report is.
+    for c in checks.iter().filter(|c| c.verdict == Verdict::Fail && !c.known_deviation) {
         eprintln!(
-            "{} {}: published {}, ours {}, tolerance {}: {}",
-            if c.known_deviation { "known deviation" } else { "FAIL" },
+            "FAIL {}: published {}, ours {}, tolerance {}: {}",
             c.id,
             c.published,
             c.reproduced.map_or("-".into(), |v| report::fmt_sig(v, 4)),
             c.tolerance,
             c.reason
+        );
+    }
+    if summary.known_deviations > 0 {
+        eprintln!(
+            "{} known deviations (documented, each with its measured cause): see \"The paper's outcome\" at the top of the report",
+            summary.known_deviations
         );
     }
     eprintln!(
@@ -204,6 +212,10 @@ fn print_summary(opts: &Options, checks: &[ledger::Check], summary: &ledger::Sum
         summary.pending,
         if opts.check { "; outputs are up to date" } else { "; wrote figures/ and report/" }
     );
+    if !opts.check {
+        let out = opts.out_root.as_ref().map_or_else(|| "report".to_string(), |d| format!("{}/report", d.display()));
+        eprintln!("report: {out}/index.html (open it from disk) and {out}/REPORT.md");
+    }
     if summary.unexplained_failures > 0 {
         eprintln!("{} check(s) fail that are not documented known deviations", summary.unexplained_failures);
         return ExitCode::FAILURE;

@@ -2,13 +2,17 @@
 //! studies of your own frame on roller bearings. A thin shell: each
 //! subcommand is a module of the `roller_cli` library.
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 use roller_cli::init::InitCmd;
 use roller_cli::propagate::{MergeCmd, PropagateCmd};
 use roller_cli::{identify::IdentifyCmd, simulate::SimulateCmd, study::StudyCmd, update::UpdateCmd};
 
 #[derive(Parser)]
-#[command(name = "roller-isolation", version, about = "Roller seismic isolation: identify, simulate, study")]
+#[command(
+    name = "roller-isolation",
+    version = concat!(env!("CARGO_PKG_VERSION"), " (commit ", env!("ROLLER_COMMIT"), ")"),
+    about = "Roller seismic isolation: identify, simulate, study"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -38,6 +42,14 @@ enum Command {
     Propagate(PropagateCmd),
     /// Merge the shards of a propagation into the run one process would make.
     Merge(MergeCmd),
+    /// Print the completion script of a shell (bash, zsh, fish, elvish,
+    /// powershell): `roller-isolation completions bash > ~/.local/share/bash-completion/completions/roller-isolation`.
+    Completions {
+        /// The shell.
+        shell: clap_complete::Shell,
+    },
+    /// Print the manual page (roff): `roller-isolation man > roller-isolation.1`.
+    Man,
 }
 
 fn main() -> std::process::ExitCode {
@@ -49,6 +61,11 @@ fn main() -> std::process::ExitCode {
         Command::Update(c) => c.run(),
         Command::Propagate(c) => c.run(),
         Command::Merge(c) => c.run(),
+        Command::Completions { shell } => {
+            clap_complete::generate(shell, &mut Cli::command(), "roller-isolation", &mut std::io::stdout());
+            Ok(())
+        }
+        Command::Man => clap_mangen::Man::new(Cli::command()).render(&mut std::io::stdout()).map_err(Into::into),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -76,3 +76,19 @@ fn every_command_runs_on_the_templates_as_written() {
     let again = Command::new(env!("CARGO_BIN_EXE_roller-isolation")).args(["init"]).current_dir(d).output().unwrap();
     assert!(!again.status.success() && String::from_utf8_lossy(&again.stderr).contains("--force"));
 }
+
+#[test]
+fn the_tool_names_its_commit_and_writes_completions_and_a_manual() {
+    let out = |args: &[&str]| {
+        let o = Command::new(env!("CARGO_BIN_EXE_roller-isolation")).args(args).output().unwrap();
+        assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let v = out(&["--version"]);
+    assert!(v.starts_with("roller-isolation ") && v.contains("(commit "), "{v}");
+    let bash = out(&["completions", "bash"]);
+    assert!(bash.contains("complete") && bash.contains("simulate") && bash.contains("--duration-s"), "bash");
+    assert!(out(&["completions", "zsh"]).contains("#compdef roller-isolation"));
+    let man = out(&["man"]);
+    assert!(man.contains(".TH roller-isolation 1") && man.contains("propagate"), "man");
+}
