@@ -2,10 +2,11 @@
 //! `roller-isolation` binary is a module here, so that `cargo xtask`
 //! (the reproduction's automation) calls the same code as an engineer.
 //!
-//! - [`init`]: a frame file and a bearing file to start from (the paper's,
-//!   for any number of storeys);
+//! - [`init`]: every input file to start from (the paper's frame for any
+//!   number of storeys, its bearing, a study, its uncertainty, synthetic
+//!   records);
 //! - [`identify`]: modal identification of measurements (impact, random,
-//!   swept or measured FRFs), over the `modal` crate;
+//!   swept or measured FRFs), over the `identification` crate;
 //! - [`simulate`]: a frame of any number of storeys on roller bearings (or
 //!   fixed) under free vibration, a harmonic or random base motion, or a
 //!   PEER `.AT2` record, over `model` and `dynamics`;
@@ -16,13 +17,15 @@
 //! - [`propagate`]: the uncertainty of a study's inputs propagated through
 //!   its fixed-base model and its Table 2, in shards that merge back
 //!   (over `uncertainty`);
-//! - [`io`]: the one place files are read and written (atomically).
+//! - [`io`]: the one place files are read and written (atomically);
+//! - [`progress`]: the progress line of long work, on a terminal only.
 
 #![warn(missing_docs)]
 
 pub mod identify;
 pub mod init;
 pub mod io;
+pub mod progress;
 pub mod propagate;
 pub mod setup;
 pub mod simulate;

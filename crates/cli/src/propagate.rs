@@ -137,7 +137,10 @@ pub fn run_set(loaded: &Loaded, set: Set, samples: Option<usize>, shard: Shard) 
         records: &loaded.records,
         digest_extra: loaded.record_bytes.iter().map(Vec::as_slice).collect(),
     };
-    Ok(p.run(set, samples, shard)?)
+    let meter = crate::progress::Meter::new("samples");
+    let run = p.run_reporting(set, samples, shard, &|done, total| meter.report(done, total))?;
+    meter.finish();
+    Ok(run)
 }
 
 /// Each output's percentiles, one CSV row per output.

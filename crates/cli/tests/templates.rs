@@ -92,3 +92,28 @@ fn the_tool_names_its_commit_and_writes_completions_and_a_manual() {
     let man = out(&["man"]);
     assert!(man.contains(".TH roller-isolation 1") && man.contains("propagate"), "man");
 }
+
+/// Progress goes to a terminal only: a run under a pseudo-terminal
+/// (`script`, util-linux) shows its sample count and time left; the same
+/// run piped prints nothing but its result.
+#[test]
+fn progress_reaches_a_terminal_and_not_a_pipe() {
+    let s = Scratch(std::env::temp_dir().join(format!("roller-progress-{}", std::process::id())));
+    let _ = std::fs::remove_dir_all(&s.0);
+    std::fs::create_dir_all(&s.0).unwrap();
+    let d = s.0.as_path();
+    run(d, &["init", "--storeys", "2"]);
+    let bin = env!("CARGO_BIN_EXE_roller-isolation");
+    let args = "propagate --building frame.toml --bearing bearing.toml --study study.toml --uncertainty uncertainty.toml --samples 4";
+    let tty = Command::new("script")
+        .args(["-qec", &format!("'{bin}' {args} --out t.json"), "/dev/null"])
+        .current_dir(d)
+        .output()
+        .expect("script (util-linux) runs the tool under a pseudo-terminal");
+    let shown = String::from_utf8_lossy(&tty.stdout);
+    assert!(tty.status.success() && shown.contains("4/4 samples") && shown.contains("s left"), "{shown}");
+    let piped = Command::new(bin).args(args.split(' ')).args(["--out", "p.json"]).current_dir(d).output().unwrap();
+    let err = String::from_utf8_lossy(&piped.stderr);
+    assert!(piped.status.success() && !err.contains("samples,"), "a piped run printed progress: {err}");
+    assert_eq!(std::fs::read(d.join("t.json")).unwrap(), std::fs::read(d.join("p.json")).unwrap(), "same run");
+}

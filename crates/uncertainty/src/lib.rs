@@ -143,6 +143,24 @@ pub fn propagate(
     inputs_digest: &str,
     model: &(dyn Fn(&[Draw]) -> Outputs + Sync),
 ) -> Result<Run, UncertaintyError> {
+    propagate_reporting(spec, samples, shard, inputs_digest, model, &|_, _| {})
+}
+
+/// What a long propagation tells its caller as it goes: `(done, total)`
+/// samples of the shard, called from the worker threads after each sample
+/// (in no particular order, so `done` counts, it does not index).
+pub type Progress<'a> = &'a (dyn Fn(usize, usize) + Sync);
+
+/// [`propagate`], telling `progress` of each sample done; the run is the
+/// same to the bit.
+pub fn propagate_reporting(
+    spec: &Spec,
+    samples: usize,
+    shard: Shard,
+    inputs_digest: &str,
+    model: &(dyn Fn(&[Draw]) -> Outputs + Sync),
+    progress: Progress,
+) -> Result<Run, UncertaintyError> {
     if !(1..=sample::MAX_SAMPLES).contains(&samples) {
         return Err(UncertaintyError::Shard {
             shard: format!("{}/{}", shard.index, shard.count),
@@ -151,6 +169,7 @@ pub fn propagate(
     }
     let range = shard.range(samples)?;
     let seed = spec.sampling.seed;
+    let (done, total) = (std::sync::atomic::AtomicUsize::new(0), range.len());
     type Evaluated = Result<(Vec<f64>, Vec<(String, f64)>), UncertaintyError>;
     let results: Vec<Evaluated> = range
         .clone()
@@ -162,6 +181,7 @@ pub fn propagate(
             if let Some((name, v)) = out.iter().find(|(_, v)| !v.is_finite()) {
                 return Err(UncertaintyError::Sample { index, reason: format!("output {name} is {v}") });
             }
+            progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, total);
             Ok((draws.iter().map(|d| d.as_f64()).collect(), out))
         })
         .collect();

@@ -123,6 +123,17 @@ impl StudyPropagation<'_> {
         samples: Option<usize>,
         shard: crate::Shard,
     ) -> Result<crate::Run, crate::UncertaintyError> {
+        self.run_reporting(set, samples, shard, &|_, _| {})
+    }
+
+    /// [`StudyPropagation::run`], telling `progress` of each sample done.
+    pub fn run_reporting(
+        &self,
+        set: crate::Set,
+        samples: Option<usize>,
+        shard: crate::Shard,
+        progress: crate::Progress,
+    ) -> Result<crate::Run, crate::UncertaintyError> {
         let case = StudyCase::new(&self.files, self.records)
             .map_err(|reason| crate::UncertaintyError::Sample { index: 0, reason })?;
         let spec = Spec::parse(self.uncertainty.1, self.uncertainty.0, case.documents())?.of_set(set);
@@ -137,6 +148,6 @@ impl StudyPropagation<'_> {
         ];
         parts.extend(self.digest_extra.iter().copied());
         let digest = crate::inputs_digest(&parts);
-        crate::propagate(&spec, samples, shard, &digest, &|draws| case.run(&spec, draws))
+        crate::propagate_reporting(&spec, samples, shard, &digest, &|draws| case.run(&spec, draws), progress)
     }
 }
