@@ -114,17 +114,19 @@ impl StudyCmd {
         let rows =
             parametric(&setup.building, damping, &designs, &records, self.compression, &readings, &setup.tolerances)?;
         let csv = self.print_table(setup.building.storeys(), &rows);
-        for r in &rows {
-            if let Some(w) = setup.capacity_warning(r.base_displacement_m, &format!("{}, {}", r.record, r.design)) {
-                println!("{w}");
-            }
+        let warnings: Vec<String> = rows
+            .iter()
+            .filter_map(|r| setup.capacity_warning(r.base_displacement_m, &format!("{}, {}", r.record, r.design)))
+            .collect();
+        for w in &warnings {
+            println!("{w}");
         }
         if let Some(p) = &self.csv {
             io::write_atomic(p, csv.as_bytes())?;
             eprintln!("wrote {}", p.display());
         }
         if let Some(p) = &self.json {
-            io::write_atomic(p, (serde_json::to_string_pretty(&rows)? + "\n").as_bytes())?;
+            io::write_atomic(p, (serde_json::to_string_pretty(&study_json(&rows, &warnings))? + "\n").as_bytes())?;
             eprintln!("wrote {}", p.display());
         }
         if let Some(prefix) = &self.plots {
@@ -165,6 +167,26 @@ impl StudyCmd {
         }
         csv
     }
+}
+
+/// The study as JSON: its rows under the CSV's names (`record`, `design`,
+/// `peak_base_displacement_m`, the ratios keyed by `ub`, `acc1`, ...), and
+/// the warnings (a design whose base exceeds the bearing's capacity).
+fn study_json(rows: &[study::StudyRow], warnings: &[String]) -> serde_json::Value {
+    let rows: Vec<serde_json::Value> = rows
+        .iter()
+        .map(|r| {
+            let ratios: serde_json::Map<String, serde_json::Value> =
+                r.ratios.iter().map(|(n, v)| (n.clone(), serde_json::json!(v))).collect();
+            serde_json::json!({
+                "record": r.record,
+                "design": r.design,
+                "peak_base_displacement_m": r.base_displacement_m,
+                "ratios": ratios,
+            })
+        })
+        .collect();
+    serde_json::json!({ "rows": rows, "warnings": warnings })
 }
 
 /// The ratios over the height: each floor's peak absolute acceleration

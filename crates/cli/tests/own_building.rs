@@ -181,13 +181,15 @@ fn a_three_storey_frame_is_simulated_and_studied_outside_the_repository() {
     let in_panel = |p: &str| plot.lines().filter(|l| l.contains(&format!(",numerical,{p},"))).count();
     assert_eq!((in_panel("a_iso / a_fixed"), in_panel("V_iso / V_fixed")), (12, 12), "{plot}");
     assert!(d.join("plots/study-ratios.svg").exists());
-    let rows = json(&d.join("study.json"));
-    assert!(all_finite(&rows));
+    let study = json(&d.join("study.json"));
+    let rows = &study["rows"];
+    assert!(all_finite(rows));
     assert_eq!(rows.as_array().unwrap().len(), 4, "two records x two slopes");
+    assert!(rows[0]["peak_base_displacement_m"].is_f64(), "the CSV's name for it");
     // The paper's finding holds on this frame too: the gentler slope gives
     // lower floor accelerations (Section 5.2).
     for r in 0..2 {
-        let acc3 = |k: usize| rows[k]["ratios"][3][1].as_f64().unwrap();
+        let acc3 = |k: usize| rows[k]["ratios"]["acc3"].as_f64().unwrap();
         assert!(acc3(2 * r) < acc3(2 * r + 1), "record {r}: theta 2 deg {} vs 5 deg {}", acc3(2 * r), acc3(2 * r + 1));
     }
     let _ = std::fs::remove_dir_all(&d);
@@ -257,9 +259,9 @@ fn two_and_six_storey_shear_buildings_through_simulate_and_study() {
             ],
         );
         assert!(out.contains(&format!("shear{n}")) && !out.contains(&format!("shear{}", n + 1)), "{out}");
-        let rows = json(&d.join("study.json"));
-        assert!(all_finite(&rows));
-        assert_eq!(rows[0]["ratios"].as_array().unwrap().len(), 1 + 2 * n);
+        let rows = &json(&d.join("study.json"))["rows"];
+        assert!(all_finite(rows));
+        assert_eq!(rows[0]["ratios"].as_object().unwrap().len(), 1 + 2 * n);
         let _ = std::fs::remove_dir_all(&d);
     }
 }
