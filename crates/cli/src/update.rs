@@ -31,6 +31,10 @@ pub struct UpdateCmd {
     /// Write the result as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// Write the updated frame here: your frame file with the updated
+    /// parameters' values (in the file's own units) and sources.
+    #[arg(long)]
+    pub write: Option<PathBuf>,
     /// Exit with an error (status 1) when the update is not trustworthy: it
     /// did not converge, a parameter hit its bound or was left undetermined,
     /// or the residuals exceed what the frequencies' noise explains.
@@ -59,6 +63,69 @@ fn check_frequencies(f: &[f64], storeys: usize) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// The frame file's text with each determined parameter's value scaled by
+/// its update (so in the file's own unit) and its source saying so.
+fn updated_file(
+    text: &str,
+    file: &BuildingFile,
+    r: &model::update::UpdateResult,
+    targets_hz: &[f64],
+) -> anyhow::Result<String> {
+    let mut text = text.to_string();
+    let targets: Vec<String> = targets_hz.iter().map(|f| f.to_string()).collect();
+    for c in r.changes.iter().filter(|c| c.determined && c.updated != c.initial) {
+        let (field, last) = match c.parameter {
+            Parameter::ElasticityModulus => ("elasticity_modulus", false),
+            Parameter::KBeta => ("k_beta", false),
+            Parameter::BaseMass => ("base_mass", false),
+            Parameter::TopMass => {
+                anyhow::ensure!(
+                    file.readings.top_mass == params::building_file::TopMassReading::Given,
+                    "--write: the top mass is not a value of this file (readings.top_mass derives it); update it without --write, or give it (top_mass = \"given\")"
+                );
+                ("floor_masses", true)
+            }
+        };
+        let source = format!("updated by roller-isolation update to the frequencies {} Hz", targets.join(", "));
+        text = scaled_field(&text, field, c.updated / c.initial, last, &source)?;
+    }
+    Ok(text)
+}
+
+/// `text` with the value of `[frame] field = { value = ..., source = "..." }`
+/// multiplied by `ratio` (its last entry when `last` and it is a list),
+/// and its source replaced by `source` and the value it had.
+fn scaled_field(text: &str, field: &str, ratio: f64, last: bool, source: &str) -> anyhow::Result<String> {
+    let missing = || anyhow::anyhow!("--write: no `{field} = {{ value = ... }}` line in [frame] to update");
+    let frame = text.find("[frame]").ok_or_else(missing)?;
+    let start = frame
+        + text[frame..]
+            .match_indices('\n')
+            .map(|(i, _)| i + 1)
+            .find(|&i| text[frame + i..].trim_start().starts_with(&format!("{field} =")))
+            .ok_or_else(missing)?;
+    let end = text[start..].find('\n').map_or(text.len(), |i| start + i);
+    let line = &text[start..end];
+    let v0 = line.find("value =").ok_or_else(missing)? + "value =".len();
+    let rest = &line[v0..];
+    let (num_start, num_end) = if last {
+        let close = rest.find(']').ok_or_else(missing)?;
+        let open = rest[..close].rfind([',', '[']).ok_or_else(missing)? + 1;
+        (open, close)
+    } else {
+        (0, rest.find([',', '}']).ok_or_else(missing)?)
+    };
+    let old: f64 = rest[num_start..num_end].trim().parse().map_err(|_| missing())?;
+    let mut new_line = format!("{}{} {}{}", &line[..v0], &rest[..num_start], old * ratio, &rest[num_end..]);
+    if let Some(s0) = new_line.find("source = \"") {
+        let s1 = s0 + "source = \"".len();
+        if let Some(len) = new_line[s1..].find('"') {
+            new_line.replace_range(s1..s1 + len, &format!("{source} (was {old})"));
+        }
+    }
+    Ok(format!("{}{}{}", &text[..start], new_line, &text[end..]))
 }
 
 /// What makes an update untrustworthy, in sentences.
@@ -98,7 +165,7 @@ fn warnings(r: &model::update::UpdateResult, o: &UpdateOptions) -> Vec<String> {
 impl UpdateCmd {
     /// Runs the update and prints its table.
     pub fn run(self) -> anyhow::Result<()> {
-        io::check_outputs(&[("--json", self.json.as_deref())])?;
+        io::check_outputs(&[("--json", self.json.as_deref()), ("--write", self.write.as_deref())])?;
         let shown = self.building.display().to_string();
         let file = BuildingFile::parse(&io::read_text(&self.building)?, &shown)?;
         let spec = model::from_files::frame_spec(&file, &file.readings)?;
@@ -153,6 +220,23 @@ impl UpdateCmd {
             let mut out = serde_json::to_value(&r)?;
             out["warnings"] = serde_json::json!(warnings);
             io::write_atomic(p, (serde_json::to_string_pretty(&out)? + "\n").as_bytes())?;
+            eprintln!("wrote {}", p.display());
+        }
+        if let Some(p) = &self.write {
+            let text = updated_file(&io::read_text(&self.building)?, &file, &r, &self.frequencies_hz)?;
+            // The file written must build the updated frame.
+            let again = BuildingFile::parse(&text, &p.display().to_string())?;
+            let spec = model::from_files::frame_spec(&again, &again.readings)?;
+            for c in r.changes.iter().filter(|c| c.determined) {
+                let v = c.parameter.value(&spec);
+                anyhow::ensure!(
+                    (v / c.updated - 1.0).abs() < 1e-9,
+                    "the updated file gives {} = {v}, not {}",
+                    c.parameter.name(),
+                    c.updated
+                );
+            }
+            io::write_atomic(p, text.as_bytes())?;
             eprintln!("wrote {}", p.display());
         }
         if self.strict && !warnings.is_empty() {

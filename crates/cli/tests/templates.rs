@@ -117,3 +117,63 @@ fn progress_reaches_a_terminal_and_not_a_pipe() {
     assert!(piped.status.success() && !err.contains("samples,"), "a piped run printed progress: {err}");
     assert_eq!(std::fs::read(d.join("t.json")).unwrap(), std::fs::read(d.join("p.json")).unwrap(), "same run");
 }
+
+/// `update --write` writes the frame file with the updated values in the
+/// file's own units; the frame it builds has the frequencies the update
+/// reported.
+#[test]
+fn update_writes_the_updated_frame_file() {
+    let s = Scratch(std::env::temp_dir().join(format!("roller-update-write-{}", std::process::id())));
+    let _ = std::fs::remove_dir_all(&s.0);
+    std::fs::create_dir_all(&s.0).unwrap();
+    let d = s.0.as_path();
+    run(d, &["init", "--storeys", "3"]);
+    let json =
+        |f: &str| -> serde_json::Value { serde_json::from_str(&std::fs::read_to_string(d.join(f)).unwrap()).unwrap() };
+    let freqs = |frame: &str, out: &str| -> Vec<f64> {
+        run(
+            d,
+            &[
+                "simulate",
+                "--building",
+                frame,
+                "--bearing",
+                "bearing.toml",
+                "--free",
+                "0.01",
+                "--duration-s",
+                "0.1",
+                "--json",
+                out,
+            ],
+        );
+        json(out)["fixed_base_frequencies_hz"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect()
+    };
+    let before = freqs("frame.toml", "before.json");
+    let targets: Vec<String> = before.iter().map(|f| format!("{}", f * 1.03)).collect();
+    run(
+        d,
+        &[
+            "update",
+            "--building",
+            "frame.toml",
+            "--frequencies-hz",
+            &targets.join(","),
+            "--params",
+            "E",
+            "--json",
+            "u.json",
+            "--write",
+            "updated.toml",
+        ],
+    );
+    let text = std::fs::read_to_string(d.join("updated.toml")).unwrap();
+    assert!(text.contains("updated by roller-isolation update"), "the source says where the value came from");
+    assert!(text.contains("unit = \"GPa\""), "the file's own unit is kept");
+    let after = freqs("updated.toml", "after.json");
+    let reported: Vec<f64> =
+        json("u.json")["updated_hz"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    for (a, r) in after.iter().zip(&reported) {
+        assert!((a / r - 1.0).abs() < 1e-9, "the written frame's {a} Hz against the update's {r} Hz");
+    }
+}
