@@ -205,11 +205,12 @@ fn print_summary(opts: &Options, checks: &[ledger::Check], summary: &ledger::Sum
         );
     }
     eprintln!(
-        "checks: {} pass, {} fail ({} known deviations), {} pending{}",
+        "checks: {} pass, {} fail ({} known deviations), {} pending, {} context{}",
         summary.pass,
         summary.fail,
         summary.known_deviations,
         summary.pending,
+        summary.context,
         if opts.check { "; outputs are up to date" } else { "; wrote figures/ and report/" }
     );
     if !opts.check {

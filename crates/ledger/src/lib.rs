@@ -21,8 +21,9 @@ pub enum Role {
     Input,
     /// A result the pipeline recomputes from inputs and checks.
     Result,
-    /// A number that describes the experiment but that no input of ours
-    /// determines (e.g. the flexural test's modulus); listed, never checked.
+    /// A number that describes the experiment but that neither an input of
+    /// ours nor the paper's other numbers determine (the flexural test's
+    /// span); listed with the reason, never checked.
     Context,
 }
 
@@ -129,8 +130,11 @@ pub enum Verdict {
     Pass,
     /// Ours is outside the tolerance.
     Fail,
-    /// Not reproduced (yet), or a context number no input determines.
+    /// Not reproduced yet: work not done.
     Pending,
+    /// A context number that nothing of ours or of the paper determines:
+    /// not checkable, with the reason in the ledger's note.
+    Context,
 }
 
 impl std::fmt::Display for Verdict {
@@ -139,6 +143,7 @@ impl std::fmt::Display for Verdict {
             Verdict::Pass => "pass",
             Verdict::Fail => "fail",
             Verdict::Pending => "pending",
+            Verdict::Context => "context",
         })
     }
 }
@@ -248,6 +253,9 @@ impl Ledger {
             if e.known_deviation.is_some() && e.role != Role::Result {
                 return Err(bad("only a result can be a known deviation"));
             }
+            if e.role == Role::Context && e.note.as_deref().is_none_or(|n| n.trim().is_empty()) {
+                return Err(bad("a context number needs a note saying why nothing can check it"));
+            }
         }
         Ok(Ledger { entries: file.entry })
     }
@@ -278,11 +286,7 @@ impl Ledger {
 
 fn evaluate_entry(e: &Entry, r: Option<&Reproduced>) -> Check {
     let (verdict, tolerance, reason) = match (e.role, r) {
-        (Role::Context, _) => (
-            Verdict::Pending,
-            "—".to_string(),
-            e.note.clone().unwrap_or_else(|| "context: no input of ours determines this number".into()),
-        ),
+        (Role::Context, _) => (Verdict::Context, "—".to_string(), e.note.clone().unwrap_or_default()),
         (Role::Input, Some(r)) => {
             let ok = r.value == e.published;
             (
@@ -403,8 +407,10 @@ pub struct Summary {
     pub pass: usize,
     /// Checks that fail.
     pub fail: usize,
-    /// Checks pending.
+    /// Checks pending (work not done).
     pub pending: usize,
+    /// Context numbers nothing can check, each with its reason.
+    pub context: usize,
     /// Of the failures, those with a documented cause.
     pub known_deviations: usize,
     /// Of the failures, those without: CI fails on any.
@@ -431,6 +437,7 @@ pub fn summarise(checks: &[Check]) -> Summary {
                 s.unexplained_failures += 1
             }
             Verdict::Pending => s.pending += 1,
+            Verdict::Context => s.context += 1,
         }
     }
     s
@@ -489,6 +496,16 @@ role = "input"
         assert_eq!(c[2].verdict, Verdict::Pending);
         let s = summarise(&c);
         assert_eq!((s.pass, s.fail, s.pending, s.unexplained_failures), (1, 1, 1, 1));
+    }
+
+    #[test]
+    fn a_context_number_has_a_verdict_and_needs_its_reason() {
+        let with = "[[entry]]\nid='x'\nsource='s'\nquantity='q'\nunit='1'\npublished=1.0\nrole='context'\nnote='the test data are not published'\n";
+        let c = Ledger::parse(with, "t").unwrap().evaluate(&[]).unwrap();
+        assert_eq!((c[0].verdict, c[0].reason.as_str()), (Verdict::Context, "the test data are not published"));
+        assert_eq!(summarise(&c).context, 1);
+        let without = "[[entry]]\nid='x'\nsource='s'\nquantity='q'\nunit='1'\npublished=1.0\nrole='context'\n";
+        assert!(matches!(Ledger::parse(without, "t"), Err(LedgerError::BadEntry { .. })));
     }
 
     #[test]

@@ -15,6 +15,7 @@ fn mark(c: &Check) -> &'static str {
         (Verdict::Fail, true) => "✗ (known deviation)",
         (Verdict::Fail, false) => "✗",
         (Verdict::Pending, _) => "… (pending)",
+        (Verdict::Context, _) => "context",
     }
 }
 
@@ -158,9 +159,14 @@ fn not_reproduced(checks: &[Check]) -> String {
             .collect()
     };
     let (headline, figures) = (named("text/study/reduction"), named("claim/"));
+    let others: Vec<String> = failing
+        .iter()
+        .filter(|c| !["table2/", "text/study/reduction", "claim/"].iter().any(|p| c.id.starts_with(p)))
+        .map(|c| format!("{} {} against {}", c.id, ours(c, 3), c.published))
+        .collect();
     let unexplained = failing.iter().filter(|c| !c.known_deviation).count();
     format!(
-        "What does not reproduce: {} of {} checks fail ({unexplained} unexplained): {cells} of Table 2's 162 cells{}{}. The causes, each measured in its section, are the last table below.",
+        "What does not reproduce: {} of {} checks fail ({unexplained} unexplained): {cells} of Table 2's 162 cells{}{}{}. The causes, each measured in its section, are the last table below.",
         failing.len(),
         checks.len(),
         if headline.is_empty() {
@@ -169,6 +175,7 @@ fn not_reproduced(checks: &[Check]) -> String {
             format!("; the headline reductions, % ({})", headline.join(", "))
         },
         if figures.is_empty() { String::new() } else { format!("; figure claims ({})", figures.join(", ")) },
+        if others.is_empty() { String::new() } else { format!("; other numbers ({})", others.join(", ")) },
     )
 }
 

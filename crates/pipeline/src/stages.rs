@@ -6,6 +6,7 @@ mod bearing_characterisation;
 pub(crate) mod common;
 mod isolated_building;
 mod joint_readings;
+mod paper_consistency;
 mod performance;
 mod printed_inputs;
 mod real_measurements;
@@ -40,4 +41,5 @@ pub const ALL: &[Stage] = &[
     Stage { name: "table2_uncertainty", run: table2_uncertainty::run },
     Stage { name: "performance", run: performance::run },
     Stage { name: "printed_inputs", run: printed_inputs::run },
+    Stage { name: "paper_consistency", run: paper_consistency::run },
 ];

@@ -160,6 +160,9 @@ fn counts(checks: &[&Check]) -> String {
     if n(Verdict::Pending) > 0 {
         parts.push(format!("{} pending", n(Verdict::Pending)));
     }
+    if n(Verdict::Context) > 0 {
+        parts.push(format!("{} context", n(Verdict::Context)));
+    }
     parts.join(", ")
 }
 
@@ -212,6 +215,7 @@ fn verdict_word(v: Verdict, known: bool) -> &'static str {
         (Verdict::Fail, true) => "fail (known deviation)",
         (Verdict::Fail, false) => "FAIL",
         (Verdict::Pending, _) => "pending",
+        (Verdict::Context, _) => "context",
     }
 }
 
