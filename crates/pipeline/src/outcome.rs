@@ -136,9 +136,15 @@ fn claims(checks: &[Check]) -> Table {
     }
 }
 
-/// The first clause of a failing check's reason: its cause, as measured.
+/// The first clause of a failing check's reason: its cause, as measured
+/// (after a leading "measured in the ... section", which says where, not
+/// what).
 fn cause(c: &Check) -> String {
     let reason = c.reason.trim_start_matches("known deviation: ");
+    let reason = match reason.split_once(": ") {
+        Some((head, rest)) if head.starts_with("measured in ") => rest,
+        _ => reason,
+    };
     let first = reason.split("; ").next().unwrap_or(reason);
     first.split(": ").next().unwrap_or(first).trim_end_matches('.').to_string()
 }
@@ -269,5 +275,8 @@ mod tests {
         assert!(s.paragraphs[1].contains("1 of Table 2's 162 cells"), "{}", s.paragraphs[1]);
         let causes = s.tables.last().unwrap();
         assert_eq!(causes.rows, [["a measured cause", "table2/theta5/eq5/acc1"]]);
+        let mut where_first = check("claim/fig12_correlation", 0.8, 0.3, Verdict::Fail);
+        where_first.reason = "known deviation: measured in the Fig. 12 section: the runs part after 10 s; more".into();
+        assert_eq!(cause(&where_first), "the runs part after 10 s");
     }
 }
