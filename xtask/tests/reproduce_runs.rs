@@ -21,7 +21,7 @@ use std::time::{Duration, Instant};
 use common::copy_tree;
 
 /// Stages of a reproduce run (crates/pipeline/src/stages.rs, ALL).
-const STAGES: usize = 10;
+const STAGES: usize = pipeline::ALL.len();
 
 fn xtask() -> Command {
     Command::new(env!("CARGO_BIN_EXE_xtask"))
