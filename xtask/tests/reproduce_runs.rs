@@ -101,12 +101,12 @@ fn runs_are_deterministic_cached_safely_and_survive_being_killed() {
     // A damaged cache: a flipped byte in one entry, another truncated.
     let (d, cache_d) = (temp("d"), temp("cache-d"));
     copy_tree(&cache_a, &cache_d, None);
-    let t1 = cache_d.join("table1.json");
+    let t1 = cache_d.join("table1_model.json");
     let mut bytes = std::fs::read(&t1).unwrap();
     let at = bytes.len() - 40;
     bytes[at] = if bytes[at] == b'1' { b'2' } else { b'1' };
     std::fs::write(&t1, bytes).unwrap();
-    let id = cache_d.join("bearing.json");
+    let id = cache_d.join("bearing_characterisation.json");
     let len = std::fs::metadata(&id).unwrap().len();
     std::fs::OpenOptions::new().write(true).open(&id).unwrap().set_len(len / 2).unwrap();
     let run_d = reproduce(&d, &cache_d, 2, &[]);
