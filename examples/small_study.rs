@@ -6,7 +6,6 @@
 //! `cargo run --example small_study`
 
 use roller_isolation::bearing::{BearingParams, FrictionModel};
-use roller_isolation::dynamics::Tolerances;
 use roller_isolation::frame::{ColumnMass, ColumnSection, FrameSpec, IsolatedDamping, LevelRestraint, Rayleigh};
 use roller_isolation::model::Building;
 use roller_isolation::motion::Record;
@@ -57,7 +56,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         shear: ShearReading::Elastic,
         damping: IsolatedDamping::RayleighWhole,
     };
-    let tol = Tolerances { rtol: 1e-6, atol: 1e-9, ..Tolerances::default() };
     let rows = parametric(
         &building,
         IsolatedDamping::RayleighWhole,
@@ -65,7 +63,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &[("pulse train".into(), record)],
         1.0,
         &readings,
-        &tol,
+        dynamics::Method::Exact,
     )?;
     println!(
         "{:<14} {}",

@@ -58,9 +58,11 @@ const BENCHMARKS: &[Benchmark] = &[
     ("read-mcap", read_mcap),
     ("frf", frf),
     ("fig11", |b| fig11(b, "fig11")),
+    ("fig11-trbdf2", |b| fig11(b, "fig11-trbdf2")),
     ("fig11-dopri5", |b| fig11(b, "fig11-dopri5")),
     ("fig11-full", fig11_full),
-    ("quake", quake),
+    ("quake", |b| quake(b, "quake")),
+    ("quake-trbdf2", |b| quake(b, "quake-trbdf2")),
     ("table2", table2_runs),
     ("propagate", propagate),
     ("reproduce", reproduce),
@@ -189,21 +191,28 @@ fn fig11_problem(
     Ok((s, init, t, t_end))
 }
 
-/// Fig. 11 on the level model, with TR-BDF2 (`fig11`) or Dormand-Prince.
+/// Fig. 11 on the level model, exact (`fig11`), with TR-BDF2 or with
+/// Dormand-Prince.
 fn fig11(b: &Bench, name: &str) -> anyhow::Result<Timing> {
     let (s, init, t, t_end) = fig11_problem(&b.inputs, Discretisation::Levels)?;
     let tol = b.inputs.bearing_tolerances();
-    let (method, what, target) = if name == "fig11" {
-        (Method::TrBdf2(tol), "Fig. 11 free vibration on bearings, TR-BDF2", Some(10.0))
-    } else {
-        (Method::Dopri5(tol), "the same with Dormand-Prince 5(4) (explicit)", None)
+    let (method, what, target) = match name {
+        "fig11" => (Method::Exact, "Fig. 11 free vibration on bearings, exact (event-driven)".to_string(), Some(1.0)),
+        "fig11-trbdf2" => {
+            (Method::TrBdf2(tol), format!("the same with TR-BDF2, rtol {:.0e}, atol {:.0e}", tol.rtol, tol.atol), None)
+        }
+        _ => (
+            Method::Dopri5(tol),
+            format!("the same with Dormand-Prince 5(4) (explicit), rtol {:.0e}, atol {:.0e}", tol.rtol, tol.atol),
+            None,
+        ),
     };
     let mut st = dynamics::SolverStats::default();
     let m = median_ms(b.runs, || {
         st = simulate(&s, &GroundMotion::None, &init, &t, method)?.stats;
         Ok(())
     })?;
-    let what = format!("{what}, {t_end} s, rtol {:.0e}, atol {:.0e}, level model", tol.rtol, tol.atol);
+    let what = format!("{what}, {t_end} s, level model");
     Ok(Timing { target_ms: target, ..timing(name, what, b.runs, m, st.to_string()) })
 }
 
@@ -220,15 +229,19 @@ fn fig11_full(b: &Bench) -> anyhow::Result<Timing> {
     Ok(timing("fig11-full", what, b.few, m, st.to_string()))
 }
 
-/// One isolated earthquake run of Table 2.
-fn quake(b: &Bench) -> anyhow::Result<Timing> {
+/// One isolated earthquake run of Table 2, exact (`quake`) or with
+/// TR-BDF2 at the study's tolerances.
+fn quake(b: &Bench, bench: &str) -> anyhow::Result<Timing> {
+    let tol = b.inputs.study_tolerances();
+    let method = if bench == "quake" { Method::Exact } else { Method::TrBdf2(tol) };
     let mut name = String::new();
     let mut st = dynamics::SolverStats::default();
-    let m = median_ms(b.few, || {
-        (name, st) = one_isolated_run(&b.inputs)?;
+    let m = median_ms(b.runs, || {
+        (name, st) = one_isolated_run(&b.inputs, method)?;
         Ok(())
     })?;
-    Ok(timing("quake", format!("one isolated earthquake run ({name}), TR-BDF2"), b.few, m, st.to_string()))
+    let what = format!("one isolated earthquake run ({name}), solved {method}");
+    Ok(timing(bench, what, b.runs, m, st.to_string()))
 }
 
 /// The runs behind Table 2 under the chosen readings only (6 fixed-base and
@@ -237,14 +250,13 @@ fn quake(b: &Bench) -> anyhow::Result<Timing> {
 fn chosen_runs(inputs: &pipeline::Inputs) -> anyhow::Result<usize> {
     let designs: Vec<BearingParams> = inputs.design_bearings()?.into_iter().map(|d| d.2).collect();
     let chosen = &inputs.study().readings;
-    let res =
-        study::paper::compute_for(inputs.model(), &designs, inputs.records(), chosen, &inputs.study_tolerances())?;
+    let res = study::paper::compute_for(inputs.model(), &designs, inputs.records(), chosen, inputs.study_method())?;
     Ok(res.fixed.len() + res.isolated.iter().flatten().map(Vec::len).sum::<usize>())
 }
 
 /// The first record's first earthquake on the first design's bearings, as
 /// Table 2 runs it: for the "one isolated earthquake run" benchmark.
-fn one_isolated_run(inputs: &pipeline::Inputs) -> anyhow::Result<(String, dynamics::SolverStats)> {
+fn one_isolated_run(inputs: &pipeline::Inputs, method: Method) -> anyhow::Result<(String, dynamics::SolverStats)> {
     let chosen = &inputs.study().readings;
     let (_, design, b) = inputs
         .design_bearings()?
@@ -258,7 +270,7 @@ fn one_isolated_run(inputs: &pipeline::Inputs) -> anyhow::Result<(String, dynami
         .first()
         .ok_or_else(|| anyhow::anyhow!("{} names no record", inputs.shown("study.toml")))?;
     let r = &inputs.records()[0][chosen.components[0] - 1];
-    let p = study::isolated_peaks(&s, r.dt_s, &r.accel_m_s2, &inputs.study_tolerances())?;
+    let p = study::isolated_peaks(&s, r.dt_s, &r.accel_m_s2, method)?;
     let name = format!("earthquake {} ({}), {design}, {} samples", rec.earthquakes[0], rec.name, r.accel_m_s2.len());
     Ok((name, p.stats.unwrap_or_default()))
 }
@@ -270,7 +282,10 @@ fn table2_runs(b: &Bench) -> anyhow::Result<Timing> {
         n = chosen_runs(&b.inputs)?;
         Ok(())
     })?;
-    let what = format!("the whole Table 2: {n} runs (fixed base by first-order hold, isolated by TR-BDF2), rayon");
+    let what = format!(
+        "the whole Table 2: {n} runs (fixed base by first-order hold, isolated solved {}), rayon",
+        b.inputs.study_method()
+    );
     Ok(Timing { target_ms: Some(1000.0), ..timing("table2", what, b.few, m, threads()) })
 }
 

@@ -1,8 +1,9 @@
-//! The isolated building's peaks converge as the solver tolerance tightens:
-//! `cargo xtask study` on earthquake 1 (Imperial Valley, El Centro #6) at
-//! rtol 1e-6, 1e-7 and 1e-8, in copies of data/ that differ in the
-//! tolerances of bearing.toml's [solver] only (the file the tool reads them
-//! from).
+//! The isolated building's peaks by TR-BDF2 converge to the exact solution
+//! as its tolerance tightens: `cargo xtask study --solver trbdf2` on
+//! earthquake 1 (Imperial Valley, El Centro #6) at rtol 1e-6, 1e-7 and
+//! 1e-8, in copies of data/ that differ in the tolerances of bearing.toml's
+//! [solver] only (the file the tool reads them from), against the same
+//! study solved exactly.
 //!
 //! A regression test: TR-BDF2 once started its stages from the previous
 //! step's stage slope and judged their convergence against that first,
@@ -17,9 +18,11 @@ use std::process::Command;
 use common::{copy_tree, root};
 
 /// The ratios (isolated over fixed base) of earthquake 1 on the 5-degree
-/// bearing at the given tolerance.
-fn ratios(rtol: f64) -> Vec<f64> {
-    let dir = std::env::temp_dir().join(format!("roller-convergence-{}-{rtol:e}", std::process::id()));
+/// bearing by TR-BDF2 at the given tolerance, or exactly (`None`).
+fn ratios(rtol: Option<f64>) -> Vec<f64> {
+    let solver = if rtol.is_some() { "trbdf2" } else { "exact" };
+    let rtol = rtol.unwrap_or(1e-6);
+    let dir = std::env::temp_dir().join(format!("roller-convergence-{}-{solver}-{rtol:e}", std::process::id()));
     let data = dir.join("data");
     copy_tree(&root().join("data"), &data, Some("mcap"));
     let study = data.join("bearing.toml");
@@ -40,7 +43,7 @@ fn ratios(rtol: f64) -> Vec<f64> {
     let o = Command::new(env!("CARGO_BIN_EXE_xtask"))
         .arg("--data")
         .arg(&data)
-        .args(["study", "--theta-deg", "5", "--record"])
+        .args(["study", "--solver", solver, "--theta-deg", "5", "--record"])
         .arg(&record)
         .arg("--csv")
         .arg(&csv)
@@ -55,16 +58,16 @@ fn ratios(rtol: f64) -> Vec<f64> {
 }
 
 #[test]
-fn isolated_peaks_converge_as_the_tolerance_tightens() {
-    let runs: Vec<Vec<f64>> = [1e-6, 1e-7, 1e-8].into_iter().map(ratios).collect();
-    let moved = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| ((x - y) / y).abs()).fold(0.0, f64::max);
-    let (first, second) = (moved(&runs[0], &runs[1]), moved(&runs[1], &runs[2]));
-    // Second order: a tenth of the tolerance, about 4.6 times less error.
-    // Measured: 0.4 % then 0.03 % (2026-12-13); at least a factor 2 is asked.
+fn trbdf2_peaks_converge_to_the_exact_ones_as_the_tolerance_tightens() {
+    let exact = ratios(None);
+    let runs: Vec<Vec<f64>> = [1e-6, 1e-7, 1e-8].into_iter().map(|r| ratios(Some(r))).collect();
+    let off = |a: &[f64]| a.iter().zip(&exact).map(|(x, y)| ((x - y) / y).abs()).fold(0.0, f64::max);
+    let distances: Vec<f64> = runs.iter().map(|r| off(r)).collect();
+    // Second order: a tenth of the tolerance, about 4.6 times less error;
+    // the peaks follow stick-slip transitions, so at least a factor 2 per
+    // decade is asked. Measured: 1.8 %, 0.63 %, 0.17 % (2026-12-17).
     assert!(
-        second < 0.5 * first,
-        "the peaks move by {:.3} % from rtol 1e-6 to 1e-7 and by {:.3} % from 1e-7 to 1e-8: not converging\n{runs:?}",
-        100.0 * first,
-        100.0 * second
+        distances[1] < 0.5 * distances[0] && distances[2] < 0.5 * distances[1],
+        "TR-BDF2 at rtol 1e-6, 1e-7, 1e-8 is off the exact peaks by {distances:?}: not converging\n{runs:?}\nexact {exact:?}"
     );
 }

@@ -189,9 +189,10 @@ fn changing_one_input_reruns_only_the_stages_that_read_it() {
     run(&[]);
     let toml = data.join("bearing.toml");
     let text = std::fs::read_to_string(&toml).unwrap();
-    // The solver's tolerance: no check compares it with the paper, so the
-    // run still passes, yet every simulation of the bearing stages moves.
-    let changed = text.replace("rtol = { value = 1e-6,", "rtol = { value = 2e-6,");
+    // The solver: TR-BDF2 instead of the exact solution. No check compares
+    // the method with the paper, so the run still passes, yet every
+    // simulation of the bearing stages moves.
+    let changed = text.replace("method = \"exact\"", "method = \"trbdf2\"");
     assert_ne!(text, changed, "data/bearing.toml no longer has the line this test edits");
     std::fs::write(&toml, changed).unwrap();
     let (stdout, stderr) = run(&["--diff"]);

@@ -272,6 +272,23 @@ impl Law {
         &self.params
     }
 
+    /// The plateau of the restoring force, 0.5 m_t g sin(theta), N (Eq. 2).
+    pub fn restoring_max_n(&self) -> f64 {
+        self.restoring_max_n
+    }
+
+    /// The plateau of the friction regularised by the pre-slip y, N (0
+    /// when none is).
+    pub fn preslip_max_n(&self) -> f64 {
+        self.preslip_max_n
+    }
+
+    /// The plateau of the friction regularised by the velocity threshold
+    /// d / 1 s, N (0 when none is).
+    pub fn velocity_max_n(&self) -> f64 {
+        self.velocity_max_n
+    }
+
     /// Restoring force f_s(u_b), N (Eq. 2 with Sng -> f1).
     pub fn restoring_force_n(&self, u_m: f64) -> f64 {
         self.restoring_max_n * f1(u_m, self.params.d_m)

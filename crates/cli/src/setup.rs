@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use bearing::BearingParams;
-use dynamics::Tolerances;
+use dynamics::Method;
 use model::Building;
 use params::{BearingFile, BuildingFile};
 
@@ -20,8 +20,9 @@ pub struct Setup {
     pub building: Building,
     /// The bearing of `[isolated]`, carrying the mass the readings name.
     pub bearing: BearingParams,
-    /// TR-BDF2 tolerances of the bearing file's `[solver]`.
-    pub tolerances: Tolerances,
+    /// How the runs on bearings are solved: the bearing file's `[solver]`
+    /// (exact unless it says `method = "trbdf2"`), or `--solver`.
+    pub method: Method,
     /// The bearing file's `[solver] output_interval`, s.
     pub output_interval_s: f64,
     /// The bearing's displacement capacity (`[bearing] capacity`), m.
@@ -39,10 +40,21 @@ impl Setup {
         let bearing =
             model.bearing(&bearing_file, &bearing_file.readings).map_err(|e| anyhow::anyhow!("{shown_r}: {e}"))?;
         let s = &bearing_file.solver;
-        let tolerances = model::solver_tolerances(&s.rtol, &s.atol);
+        let method = model::solver_method(s.method, &s.rtol, &s.atol);
         let output_interval_s = params::bearing_file::si(&s.output_interval, "solver.output_interval", "s");
         let capacity_m = params::bearing_file::si(&bearing_file.bearing.capacity, "bearing.capacity", "m");
-        Ok(Setup { building_file, bearing_file, building: model, bearing, tolerances, output_interval_s, capacity_m })
+        Ok(Setup { building_file, bearing_file, building: model, bearing, method, output_interval_s, capacity_m })
+    }
+
+    /// The method `--solver` names (exact, or TR-BDF2 at the bearing
+    /// file's tolerances), or the file's when it is not given.
+    pub fn with_solver(&mut self, solver: Option<SolverChoice>) {
+        let s = &self.bearing_file.solver;
+        self.method = match solver {
+            None => self.method,
+            Some(SolverChoice::Exact) => Method::Exact,
+            Some(SolverChoice::Trbdf2) => Method::TrBdf2(model::solver_tolerances(&s.rtol, &s.atol)),
+        };
     }
 
     /// A warning when a peak base displacement (m) exceeds the bearing's
@@ -52,6 +64,16 @@ impl Setup {
             format!("warning: {what}: peak base displacement {peak_base_displacement_m:.4} m exceeds the bearing's capacity of {:.4} m ([bearing] capacity); the bearing would reach its stops, which the model does not include", self.capacity_m)
         })
     }
+}
+
+/// `--solver`: how the runs on bearings are solved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SolverChoice {
+    /// Exactly, region by region of the piecewise-linear bearing laws.
+    Exact,
+    /// Adaptive TR-BDF2 at the bearing file's `[solver]` rtol and atol
+    /// (the cross-check).
+    Trbdf2,
 }
 
 /// Reads a PEER `.AT2` record, naming the file in any error.

@@ -7,13 +7,13 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, bail};
-use dynamics::{GroundMotion, InitialState, Method, Response, Structure, band_limited_random, simulate};
+use dynamics::{GroundMotion, InitialState, Response, Structure, band_limited_random, simulate};
 use model::equations::Discretisation;
 use report::{Figure, Origin, Series, Style};
 use serde::Serialize;
 
 use crate::io;
-use crate::setup::{Setup, compressed_step, read_record, sample_count};
+use crate::setup::{Setup, SolverChoice, compressed_step, read_record, sample_count};
 
 /// The command line of `simulate`.
 #[derive(Debug, Clone, clap::Args)]
@@ -51,6 +51,10 @@ pub struct SimulateCmd {
     /// Duration, s (default: the record's, or 10 s).
     #[arg(long = "duration-s")]
     pub duration_s: Option<f64>,
+    /// How the runs on bearings are solved (default: the bearing file's
+    /// `[solver] method`, exact unless it says otherwise).
+    #[arg(long, value_enum)]
+    pub solver: Option<SolverChoice>,
     /// Write every DOF's history as CSV here.
     #[arg(long)]
     pub csv: Option<PathBuf>,
@@ -179,7 +183,8 @@ impl SimulateCmd {
     /// Runs the simulation and prints and writes its results.
     pub fn run(self) -> anyhow::Result<()> {
         io::check_outputs(&[("--csv", self.csv.as_deref()), ("--json", self.json.as_deref()), ("--plots", None)])?;
-        let setup = Setup::load(&self.building, &self.bearing)?;
+        let mut setup = Setup::load(&self.building, &self.bearing)?;
+        setup.with_solver(self.solver);
         let b = &setup.building;
         let disc = Discretisation::Levels;
         let s: Structure = if self.fixed {
@@ -193,8 +198,7 @@ impl SimulateCmd {
             Some(_) => bail!("--free pulls the base, which --fixed holds: drop one"),
             None => InitialState::rest(s.mass.nrows()),
         };
-        let r = simulate(&s, &ground, &init, &t, Method::TrBdf2(setup.tolerances))
-            .map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
+        let r = simulate(&s, &ground, &init, &t, setup.method).map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
         let peaks = study::response_peaks(&s, &r, &ug);
         let summary = Summary {
             storeys: b.storeys(),

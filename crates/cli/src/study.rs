@@ -13,7 +13,7 @@ use study::{Design, parametric, response_names};
 use report::{Figure, Origin, Series, Style};
 
 use crate::io;
-use crate::setup::{Setup, compressed_step, read_record};
+use crate::setup::{Setup, SolverChoice, compressed_step, read_record};
 
 /// The command line of `study`.
 #[derive(Debug, Clone, clap::Args)]
@@ -23,7 +23,7 @@ pub struct StudyCmd {
     #[arg(long)]
     pub building: Option<PathBuf>,
     /// Your bearing, in the layout of data/bearing.toml: its `[isolated]`
-    /// section is the base design, its `[solver]` the tolerances.
+    /// section is the base design, its `[solver]` the method and tolerances.
     #[arg(long)]
     pub bearing: Option<PathBuf>,
     /// A PEER .AT2 record (repeat for several).
@@ -48,6 +48,10 @@ pub struct StudyCmd {
     /// The storey shear: elastic (sum of K u above the storey) or inertial.
     #[arg(long, default_value = "elastic")]
     pub shear: String,
+    /// How the runs on bearings are solved (default: the bearing file's
+    /// `[solver] method`, exact unless it says otherwise).
+    #[arg(long, value_enum)]
+    pub solver: Option<SolverChoice>,
     /// Write the table as CSV here.
     #[arg(long)]
     pub csv: Option<PathBuf>,
@@ -78,7 +82,8 @@ impl StudyCmd {
             .bearing
             .as_deref()
             .context("give --bearing FILE (your bearing, in the layout of data/bearing.toml)")?;
-        let setup = Setup::load(building, bearing)?;
+        let mut setup = Setup::load(building, bearing)?;
+        setup.with_solver(self.solver);
         let base = setup.bearing;
         let designs = designs(&base, &self.theta_deg, &self.mu_r, &self.sliding_force_n)?;
         let records = self
@@ -111,8 +116,7 @@ impl StudyCmd {
             records.len(),
             designs.len()
         );
-        let rows =
-            parametric(&setup.building, damping, &designs, &records, self.compression, &readings, &setup.tolerances)?;
+        let rows = parametric(&setup.building, damping, &designs, &records, self.compression, &readings, setup.method)?;
         let csv = self.print_table(setup.building.storeys(), &rows);
         let warnings: Vec<String> = rows
             .iter()

@@ -10,6 +10,7 @@
 #![warn(missing_docs)]
 
 pub mod excitation;
+pub mod regions;
 pub mod structure;
 
 pub use excitation::{GroundMotion, band_limited_random, sample_times};

@@ -77,6 +77,10 @@ impl InitialState {
 /// Which integrator.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub enum Method {
+    /// The exact, event-driven solution of the piecewise-linear equations
+    /// (`ode::piecewise`, the regions in `regions.rs`): no tolerance, the
+    /// default of every run on bearings.
+    Exact,
     /// TR-BDF2, adaptive (the paper's ode23tb).
     TrBdf2(Tolerances),
     /// Dormand-Prince 5(4), adaptive (ode45).
@@ -86,6 +90,19 @@ pub enum Method {
         /// The step, s.
         h_s: f64,
     },
+}
+
+/// `exactly (event-driven, region by region)` or `by TR-BDF2 (rtol 1e-6,
+/// atol 1e-9)`: how a report says a run was solved.
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Method::Exact => write!(f, "exactly (event-driven, region by region of the piecewise-linear laws)"),
+            Method::TrBdf2(t) => write!(f, "by TR-BDF2 (rtol {:.0e}, atol {:.0e})", t.rtol, t.atol),
+            Method::Dopri5(t) => write!(f, "by Dormand-Prince 5(4) (rtol {:.0e}, atol {:.0e})", t.rtol, t.atol),
+            Method::Rk4 { h_s } => write!(f, "by RK4 at a fixed step of {h_s:e} s"),
+        }
+    }
 }
 
 /// The response at the output times.
@@ -139,21 +156,21 @@ pub struct EnergyBalance {
 
 /// Eq. (6) for an integrator, with M^-1 applied once.
 pub struct System<'a> {
-    s: &'a Structure,
-    ground: &'a GroundMotion,
-    n: usize,
-    minv_k: DMatrix<f64>,
-    minv_c: DMatrix<f64>,
+    pub(crate) s: &'a Structure,
+    pub(crate) ground: &'a GroundMotion,
+    pub(crate) n: usize,
+    pub(crate) minv_k: DMatrix<f64>,
+    pub(crate) minv_c: DMatrix<f64>,
     /// M^-1 R (zero without a bearing).
-    minv_r: DVector<f64>,
+    pub(crate) minv_r: DVector<f64>,
     /// M Gamma, for the input energy.
-    m_gamma: DVector<f64>,
+    pub(crate) m_gamma: DVector<f64>,
     /// The fixed-size n x n product when n <= small::MAX.
     mul: Option<small::MulAcc>,
     /// The bearing's DOF and laws, with their constants worked out once.
-    law: Option<(usize, bearing::Law)>,
+    pub(crate) law: Option<(usize, bearing::Law)>,
     /// Whether the energy integrals are carried (three quadratures).
-    energy: bool,
+    pub(crate) energy: bool,
 }
 
 impl<'a> System<'a> {
@@ -401,6 +418,11 @@ fn integrate(sys: &System, init: &InitialState, t_out: &[f64], method: Method) -
     let x0 = sys.initial(init)?;
     let t0 = t_out.first().copied().unwrap_or(0.0);
     let sol = match method {
+        Method::Exact => {
+            // The quadratures start at zero inside the solver.
+            let x0 = x0.rows(0, 2 * sys.n + 1).into_owned();
+            ode::piecewise::solve(&crate::regions::Regions::new(sys), t0, &x0, t_out)?
+        }
         Method::TrBdf2(tol) => trbdf2::solve(sys, t0, &x0, t_out, &tol)?,
         Method::Dopri5(tol) => explicit::dopri5(sys, t0, &x0, t_out, &tol)?,
         Method::Rk4 { h_s } => explicit::rk4_fixed(sys, t0, &x0, t_out, h_s)?,
@@ -412,10 +434,11 @@ fn response(sys: &System, t: &[f64], xs: &[DVector<f64>], stats: SolverStats, st
     let n = sys.n;
     let mut r = Response {
         t_s: t.to_vec(),
-        u_m: vec![Vec::with_capacity(t.len()); n],
-        v_m_s: vec![Vec::with_capacity(t.len()); n],
-        a_abs_m_s2: vec![Vec::with_capacity(t.len()); n],
-        a_rel_m_s2: vec![Vec::with_capacity(t.len()); n],
+        // Not vec![Vec::with_capacity(..); n]: a clone keeps the length, not the capacity.
+        u_m: (0..n).map(|_| Vec::with_capacity(t.len())).collect(),
+        v_m_s: (0..n).map(|_| Vec::with_capacity(t.len())).collect(),
+        a_abs_m_s2: (0..n).map(|_| Vec::with_capacity(t.len())).collect(),
+        a_rel_m_s2: (0..n).map(|_| Vec::with_capacity(t.len())).collect(),
         bearing_force_n: Vec::with_capacity(t.len()),
         aux_m: Vec::with_capacity(t.len()),
         energy: Vec::with_capacity(t.len()),

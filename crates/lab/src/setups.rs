@@ -5,7 +5,7 @@
 //! simulated and read through the emulated sensors. `cargo xtask emulate`
 //! writes what [`recordings`] returns.
 
-use dynamics::Tolerances;
+use dynamics::Method;
 use model::Building;
 use params::BearingFile;
 use params::bearing_file::si;
@@ -96,11 +96,12 @@ fn bearing_tests(
     bf: &BearingFile,
     sensors: &SensorSpec,
 ) -> Result<Vec<(&'static str, Recording)>, LabError> {
-    // The emulator integrates ten times tighter than the models fitted to
-    // its recordings, so that their differences are the models', not its.
-    let tol = Tolerances { rtol: 1e-8, atol: 1e-11, ..model::solver_tolerances(&bf.solver.rtol, &bf.solver.atol) };
-    let mut out = single_bearing_tests(bf, sensors, &tol)?;
-    out.extend(isolated_tests(building, bf, sensors, &tol)?);
+    // The emulator solves the equations exactly (event-driven), as the
+    // models fitted to its recordings do: their differences are the
+    // sensors' noise and the models', never an integrator's.
+    let method = Method::Exact;
+    let mut out = single_bearing_tests(bf, sensors, method)?;
+    out.extend(isolated_tests(building, bf, sensors, method)?);
     Ok(out)
 }
 
@@ -123,7 +124,7 @@ fn accelerometer(
 /// The generator string a recording carries.
 fn generator(what: &str) -> String {
     format!(
-        "{{\"test\":\"{what}\",\"parameters\":\"data/bearing.toml (paper's values)\",\"solver\":\"TR-BDF2 rtol 1e-8\"}}"
+        "{{\"test\":\"{what}\",\"parameters\":\"data/bearing.toml (paper's values)\",\"solver\":\"exact (event-driven)\"}}"
     )
 }
 
@@ -132,7 +133,7 @@ fn generator(what: &str) -> String {
 fn single_bearing_tests(
     bf: &BearingFile,
     sensors: &SensorSpec,
-    tol: &Tolerances,
+    method: Method,
 ) -> Result<Vec<(&'static str, Recording)>, LabError> {
     use crate::tests_of_bearing::{Measured, dynamic_test, force_displacement_test};
     let b = model::from_files::characterisation_bearing(bf, &bf.readings)?;
@@ -167,7 +168,7 @@ fn single_bearing_tests(
         si(&bf.characterisation.fv_duration, "characterisation.fv_duration", "s"),
         fs,
         &[acc("bearing_accel", "top plate", Measured::AbsoluteAccel(0))],
-        tol,
+        method,
         generator("bearing free vibration"),
         42,
     )?;
@@ -190,7 +191,7 @@ fn single_bearing_tests(
             acc("shaker_accel", "shaker", Measured::GroundAccel),
             acc("bearing_accel", "top plate", Measured::AbsoluteAccel(0)),
         ],
-        tol,
+        method,
         generator("bearing forced vibration"),
         43,
     )?;
@@ -203,7 +204,7 @@ fn isolated_tests(
     building: &Building,
     bf: &BearingFile,
     sensors: &SensorSpec,
-    tol: &Tolerances,
+    method: Method,
 ) -> Result<Vec<(&'static str, Recording)>, LabError> {
     use crate::tests_of_bearing::{Measured, Sensor, dynamic_test};
     let fs = 500.0;
@@ -229,7 +230,7 @@ fn isolated_tests(
         si(&bf.isolated.fv_duration, "isolated.fv_duration", "s"),
         fs,
         &floor_sensors,
-        tol,
+        method,
         generator("building on bearings, free vibration"),
         44,
     )?;
@@ -256,7 +257,7 @@ fn isolated_tests(
         si(&bf.isolated.random_duration, "isolated.random_duration", "s"),
         fs,
         &rs,
-        tol,
+        method,
         generator("building on bearings, random base excitation"),
         45,
     )?;

@@ -3,7 +3,7 @@
 //! emulated sensors.
 
 use bearing::BearingParams;
-use dynamics::{GroundMotion, InitialState, Method, Structure, Tolerances, simulate};
+use dynamics::{GroundMotion, InitialState, Method, Structure, simulate};
 use recording::{Channel, Recording, TestMeta};
 
 use crate::noise::{Noise, read};
@@ -46,13 +46,13 @@ pub fn dynamic_test(
     duration_s: f64,
     fs_hz: f64,
     sensors: &[Sensor],
-    tol: &Tolerances,
+    method: Method,
     generator: String,
     seed: u64,
 ) -> Result<Recording, dynamics::SolveError> {
     let n = (duration_s * fs_hz).round() as usize;
     let t: Vec<f64> = (0..=n).map(|i| i as f64 / fs_hz).collect();
-    let r = simulate(structure, ground, init, &t, Method::TrBdf2(*tol))?;
+    let r = simulate(structure, ground, init, &t, method)?;
     let mut rng = Noise::new(seed);
     let channels = sensors
         .iter()

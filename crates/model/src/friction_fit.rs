@@ -3,22 +3,30 @@
 //! one-parameter least-squares search the fits run (golden section after a
 //! bracketing scan, with a confidence interval from the curvature).
 
-use dynamics::Tolerances;
+use dynamics::{Method, Tolerances};
 
 /// Golden-section tolerance of the mu_r fits, 1: below the noise and
 /// solver effects the fit reports, so it does not set the precision.
 pub const MU_R_SEARCH_TOL: f64 = 1e-8;
 
-/// mu_r fitted by least squares to a recording: `ssr(mu_r, tolerances)` is
-/// the sum of squared residuals of a simulation at those tolerances.  The
-/// fit runs at `tol` and again at tolerances ten times tighter, because the
-/// noise-only confidence interval of [`fit_one_parameter`] assumes
-/// an exact model, and the integrator's error is part of the model.
-/// Returns the estimate at `tol` and the sentence that reports it.
-pub fn fit_mu_r(mut ssr: impl FnMut(f64, &Tolerances) -> f64, n_residuals: usize, tol: &Tolerances) -> (f64, String) {
-    let tight = Tolerances { rtol: tol.rtol / 10.0, atol: tol.atol / 10.0, ..*tol };
-    let (fit, half, _) = fit_one_parameter(|mu| ssr(mu, tol), n_residuals, 0.001, 0.02, MU_R_SEARCH_TOL, 39);
-    let (refit, _, _) = fit_one_parameter(|mu| ssr(mu, &tight), n_residuals, 0.001, 0.02, MU_R_SEARCH_TOL, 39);
+/// mu_r fitted by least squares to a recording: `ssr(mu_r, method)` is
+/// the sum of squared residuals of a simulation solved by `method`. Under
+/// TR-BDF2 the fit runs at its tolerances and again at tolerances ten times
+/// tighter, because the noise-only confidence interval of
+/// [`fit_one_parameter`] assumes an exact model, and the integrator's error
+/// is part of the model; the exact solver has none, so the noise alone
+/// limits the fit. Returns the estimate and the sentence that reports it.
+pub fn fit_mu_r(mut ssr: impl FnMut(f64, Method) -> f64, n_residuals: usize, method: Method) -> (f64, String) {
+    let (fit, half, _) = fit_one_parameter(|mu| ssr(mu, method), n_residuals, 0.001, 0.02, MU_R_SEARCH_TOL, 39);
+    let Method::TrBdf2(tol) = method else {
+        let text = format!(
+            "mu_r = {fit:.7} (golden-section search to {MU_R_SEARCH_TOL:.0e}); the 95 % confidence half-width from the sensor noise alone (curvature of the sum of squares) is {half:.1e}. The simulations are solved exactly (no integration tolerance enters), so the fit is good to about {half:.0e}, set by the sensor noise: this checks the identification chain on an emulated recording of the same model; on a real test the model's own error would dominate."
+        );
+        return (fit, text);
+    };
+    let tight = Tolerances { rtol: tol.rtol / 10.0, atol: tol.atol / 10.0, ..tol };
+    let (refit, _, _) =
+        fit_one_parameter(|mu| ssr(mu, Method::TrBdf2(tight)), n_residuals, 0.001, 0.02, MU_R_SEARCH_TOL, 39);
     let shift = (refit - fit).abs();
     let (limit, by) = if shift > half { (shift, "the integrator's tolerance") } else { (half, "the sensor noise") };
     let text = format!(
@@ -96,13 +104,18 @@ mod tests {
         // above the noise half-width of this sharp minimum, so it sets the
         // limit the sentence names.
         let tol = Tolerances { rtol: 1e-6, atol: 1e-9, ..Tolerances::default() };
-        let ssr = |mu: f64, t: &Tolerances| {
-            let centre = if t.rtol < tol.rtol { 0.0055 } else { 0.0054 };
+        let ssr = |mu: f64, m: Method| {
+            let tighter = matches!(m, Method::TrBdf2(t) if t.rtol < tol.rtol);
+            let centre = if tighter { 0.0055 } else { 0.0054 };
             1e9 * (mu - centre).powi(2) + 1e-6
         };
-        let (fit, text) = fit_mu_r(ssr, 1000, &tol);
+        let (fit, text) = fit_mu_r(ssr, 1000, Method::TrBdf2(tol));
         assert!((fit - 0.0054).abs() < 1e-7, "{fit}");
         assert!(text.contains("set by the integrator's tolerance"), "{text}");
+        // Solved exactly, there is no refit and the noise sets the limit.
+        let (fit, text) = fit_mu_r(ssr, 1000, Method::Exact);
+        assert!((fit - 0.0054).abs() < 1e-7, "{fit}");
+        assert!(text.contains("set by the sensor noise"), "{text}");
     }
 }
 

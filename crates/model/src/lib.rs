@@ -147,8 +147,21 @@ impl Building {
     }
 }
 
+/// The method a file's `[solver]` names: exact, or TR-BDF2 at its tolerances.
+pub fn solver_method(
+    method: params::bearing_file::SolverMethod,
+    rtol: &params::Quantity,
+    atol: &params::Quantity,
+) -> dynamics::Method {
+    match method {
+        params::bearing_file::SolverMethod::Exact => dynamics::Method::Exact,
+        params::bearing_file::SolverMethod::Trbdf2 => dynamics::Method::TrBdf2(solver_tolerances(rtol, atol)),
+    }
+}
+
 /// TR-BDF2 tolerances from a parameter file's `[solver]` rtol and atol
-/// (validated at parse time), the other settings the defaults.
+/// (validated at parse time), the other settings the defaults: the
+/// cross-check's, when the method is exact.
 pub fn solver_tolerances(rtol: &params::Quantity, atol: &params::Quantity) -> dynamics::Tolerances {
     dynamics::Tolerances {
         rtol: params::bearing_file::si(rtol, "solver.rtol", "1"),

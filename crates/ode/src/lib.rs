@@ -11,6 +11,9 @@
 //! - [`linear`]: the exact first-order-hold discretisation of a linear
 //!   system under an input linear between samples (Franklin, Powell &
 //!   Workman 1998).
+//! - [`piecewise`]: the exact, event-driven solution of piecewise-linear
+//!   systems under inputs linear between samples or harmonic: matrix
+//!   exponentials per region, switching events located to round-off.
 //! - [`small`]: fixed-size kernels for the small dense matrices the
 //!   implicit methods factorise.
 //! - [`problems`]: test problems with known solutions, as library code, so
@@ -22,6 +25,7 @@
 
 pub mod explicit;
 pub mod linear;
+pub mod piecewise;
 pub mod problems;
 pub mod small;
 pub mod system;

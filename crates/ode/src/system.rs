@@ -120,12 +120,29 @@ pub struct SolverStats {
     pub newton_iterations: usize,
     /// Stages whose Newton iteration did not converge (the step was retried).
     pub newton_failures: usize,
+    /// Switching events located (the exact piecewise-linear solver).
+    #[serde(default)]
+    pub events: usize,
+    /// The events by kind, in the order the system names them.
+    #[serde(default)]
+    pub events_by_kind: [usize; 4],
+    /// Matrix exponentials computed (the exact piecewise-linear solver).
+    #[serde(default)]
+    pub exponentials: usize,
 }
 
 /// `12 steps, 1 rejected, 30 RHS, 2 Jacobians, 5 LU, 31 Newton iterations`:
 /// the one way the statistics are written for a reader.
 impl std::fmt::Display for SolverStats {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.exponentials > 0 {
+            let [a, b, c, d] = self.events_by_kind;
+            return write!(
+                f,
+                "{} steps, {} events ({a}/{b}/{c}/{d} by kind), {} matrix exponentials",
+                self.steps, self.events, self.exponentials
+            );
+        }
         write!(
             f,
             "{} steps, {} rejected, {} RHS, {} Jacobians, {} LU, {} Newton iterations",

@@ -82,10 +82,26 @@ pub struct Isolated {
     pub random_seed: Quantity,
 }
 
+/// How the equations of motion on bearings are solved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SolverMethod {
+    /// Exactly, region by region of the piecewise-linear bearing laws
+    /// (event-driven matrix exponentials; no tolerance).
+    #[default]
+    Exact,
+    /// By adaptive TR-BDF2 at the file's rtol and atol (the cross-check,
+    /// and the method for laws that are not piecewise linear).
+    Trbdf2,
+}
+
 /// The integrator of the bearing tests.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Solver {
+    /// `exact` (the default) or `trbdf2`.
+    #[serde(default)]
+    pub method: SolverMethod,
     /// Relative tolerance of TR-BDF2.
     pub rtol: Quantity,
     /// Absolute tolerance (m, m/s).

@@ -53,6 +53,9 @@ pub struct DesignEntry {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StudySolver {
+    /// `exact` (the default) or `trbdf2`.
+    #[serde(default)]
+    pub method: crate::bearing_file::SolverMethod,
     /// Relative tolerance of TR-BDF2.
     pub rtol: Quantity,
     /// Absolute tolerance (m, m/s).

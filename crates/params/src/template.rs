@@ -130,8 +130,10 @@ fov_amplitude = { value = 0.11, unit = "g0", source = "Section 4.1" }
 fov_duration = { value = 5.0, unit = "s", source = "Section 4.1" }
 
 [solver]
-# TR-BDF2's tolerances (displacements in m, velocities in m/s) and the
-# interval of the histories written.
+# exact (the default): the piecewise-linear equations solved region by region,
+# no tolerance; trbdf2: adaptive TR-BDF2 at rtol and atol (displacements in m,
+# velocities in m/s), the cross-check. And the interval of the histories written.
+method = "exact"
 rtol = { value = 1e-6, unit = "1", source = "the reproduction's tolerance" }
 atol = { value = 1e-9, unit = "1", source = "the reproduction's tolerance" }
 output_interval = { value = 0.002, unit = "s", source = "500 Hz, the paper's sampling" }
@@ -214,7 +216,9 @@ mu_r = { value = 0.0054, unit = "1", source = "Section 5.1" }
 sliding_force = { value = 0.8, unit = "N", source = "the paper's device, f_Ds = 0.8 N (Section 5.2)" }
 
 [solver]
-# TR-BDF2's tolerances of the isolated runs (displacements in m).
+# exact (the default): the isolated runs solved region by region, no
+# tolerance; trbdf2: adaptive TR-BDF2 at rtol and atol (displacements in m).
+method = "exact"
 rtol = { value = 1e-6, unit = "1", source = "the reproduction's tolerance" }
 atol = { value = 1e-9, unit = "1", source = "rtol times 1 mm" }
 

@@ -217,6 +217,18 @@ impl Inputs {
         model::solver_tolerances(&s.rtol, &s.atol)
     }
 
+    /// How the bearing simulations are solved (bearing.toml's `[solver]`).
+    pub fn bearing_method(&self) -> dynamics::Method {
+        let s = &self.bearing().solver;
+        model::solver_method(s.method, &s.rtol, &s.atol)
+    }
+
+    /// How the study's isolated runs are solved (study.toml's `[solver]`).
+    pub fn study_method(&self) -> dynamics::Method {
+        let s = &self.study().solver;
+        model::solver_method(s.method, &s.rtol, &s.atol)
+    }
+
     /// The study's integration tolerances (study.toml's `[solver]`).
     pub fn study_tolerances(&self) -> dynamics::Tolerances {
         let s = &self.study().solver;

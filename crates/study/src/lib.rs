@@ -12,8 +12,7 @@ pub mod paper;
 pub mod sweep;
 
 use dynamics::{
-    FirstOrderHold, GroundMotion, InitialState, Method, SolveError, SolverStats, Structure, Tolerances,
-    simulate_without_energy,
+    FirstOrderHold, GroundMotion, InitialState, Method, SolveError, SolverStats, Structure, simulate_without_energy,
 };
 use nalgebra::DVector;
 use params::study_file::{ShearReading, StudyReadings, UbDivisor};
@@ -139,13 +138,14 @@ pub fn linear_peaks(s: &Structure, dt_s: f64, accel_m_s2: &[f64]) -> Result<Peak
 }
 
 /// Peaks of the structure on bearings (DOF 0 the base) under a sampled
-/// ground motion, integrated with TR-BDF2 and sampled at the record's step.
-pub fn isolated_peaks(s: &Structure, dt_s: f64, accel_m_s2: &[f64], tol: &Tolerances) -> Result<Peaks, SolveError> {
+/// ground motion, solved by `method` (exactly, or by TR-BDF2 as the
+/// cross-check) and sampled at the record's step.
+pub fn isolated_peaks(s: &Structure, dt_s: f64, accel_m_s2: &[f64], method: Method) -> Result<Peaks, SolveError> {
     let n = s.mass.nrows();
     let ground = GroundMotion::Sampled { dt_s, accel_m_s2: accel_m_s2.to_vec() };
     let times: Vec<f64> = (0..accel_m_s2.len()).map(|i| i as f64 * dt_s).collect();
     // The peaks need no energy balance.
-    let r = simulate_without_energy(s, &ground, &InitialState::rest(n), &times, Method::TrBdf2(*tol))?;
+    let r = simulate_without_energy(s, &ground, &InitialState::rest(n), &times, method)?;
     Ok(response_peaks(s, &r, &ground_displacement(dt_s, accel_m_s2)))
 }
 
@@ -245,11 +245,11 @@ pub struct Job<'a> {
 }
 
 /// Runs every job, in parallel, returning the results in job order.
-pub fn run_all(jobs: &[Job], tol: &Tolerances) -> Vec<Result<Peaks, SolveError>> {
+pub fn run_all(jobs: &[Job], method: Method) -> Vec<Result<Peaks, SolveError>> {
     jobs.par_iter()
         .map(|j| match j.structure.bearing {
             None => linear_peaks(j.structure, j.dt_s, j.accel_m_s2),
-            Some(_) => isolated_peaks(j.structure, j.dt_s, j.accel_m_s2, tol),
+            Some(_) => isolated_peaks(j.structure, j.dt_s, j.accel_m_s2, method),
         })
         .collect()
 }
@@ -287,7 +287,7 @@ pub fn parametric(
     records: &[(String, motion::Record)],
     compression: f64,
     readings: &StudyReadings,
-    tol: &Tolerances,
+    method: Method,
 ) -> Result<Vec<StudyRow>, StudyError> {
     if !(compression.is_finite() && compression >= 1.0) {
         return Err(StudyError::Input(format!("the compression must be >= 1, got {compression}")));
@@ -302,7 +302,7 @@ pub fn parametric(
         jobs.push(Job { structure: &fixed, dt_s: dt, accel_m_s2: &r.accel_m_s2 });
         jobs.extend(iso.iter().map(|s| Job { structure: s, dt_s: dt, accel_m_s2: &r.accel_m_s2 }));
     }
-    let results = run_all(&jobs, tol);
+    let results = run_all(&jobs, method);
     let per = designs.len() + 1;
     let mut rows = Vec::new();
     for (ri, (name, r)) in records.iter().enumerate() {
@@ -368,7 +368,7 @@ mod tests {
         let exact = linear_peaks(&s, dt, &a).unwrap();
         let ground = GroundMotion::Sampled { dt_s: dt, accel_m_s2: a.clone() };
         let times: Vec<f64> = (0..a.len()).map(|i| i as f64 * dt).collect();
-        let tol = Tolerances { rtol: 1e-9, atol: 1e-12, ..Tolerances::default() };
+        let tol = dynamics::Tolerances { rtol: 1e-9, atol: 1e-12, ..dynamics::Tolerances::default() };
         let r = simulate(&s, &ground, &InitialState::rest(1), &times, Method::TrBdf2(tol)).unwrap();
         let peak_u = r.u_m[0].iter().map(|u| u.abs()).fold(0.0, f64::max);
         assert!(
@@ -376,6 +376,10 @@ mod tests {
             "{} vs {peak_u}",
             exact.floor_displacement_m[0]
         );
+        // The event-driven solver without a bearing is the same exact solution (to round-off).
+        let r = simulate(&s, &ground, &InitialState::rest(1), &times, Method::Exact).unwrap();
+        let peak_exact = r.u_m[0].iter().map(|u| u.abs()).fold(0.0, f64::max);
+        assert!((exact.floor_displacement_m[0] - peak_exact).abs() < 1e-12 * peak_u, "{peak_exact} vs {peak_u}");
         // For one storey the inertial shear is m |a_abs|.
         assert!((exact.shear_inertial_n[0] - 2.0 * exact.floor_acceleration_m_s2[0]).abs() < 1e-9);
     }
@@ -411,9 +415,9 @@ mod tests {
             .enumerate()
             .map(|(k, a)| Job { structure: if k % 4 == 3 { &fixed } else { &isolated }, dt_s: 0.01, accel_m_s2: a })
             .collect();
-        let tol = Tolerances::default();
-        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(|| run_all(&jobs, &tol));
-        let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap().install(|| run_all(&jobs, &tol));
+        let method = Method::Exact;
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(|| run_all(&jobs, method));
+        let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap().install(|| run_all(&jobs, method));
         let one: Vec<Peaks> = one.into_iter().map(Result::unwrap).collect();
         let two: Vec<Peaks> = two.into_iter().map(Result::unwrap).collect();
         assert_eq!(one, two);
@@ -421,7 +425,7 @@ mod tests {
         for (k, j) in jobs.iter().enumerate() {
             let alone = match j.structure.bearing {
                 None => linear_peaks(j.structure, j.dt_s, j.accel_m_s2),
-                Some(_) => isolated_peaks(j.structure, j.dt_s, j.accel_m_s2, &tol),
+                Some(_) => isolated_peaks(j.structure, j.dt_s, j.accel_m_s2, method),
             };
             assert_eq!(alone.unwrap(), two[k], "job {k}");
         }

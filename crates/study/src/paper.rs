@@ -8,7 +8,7 @@
 use std::collections::BTreeMap;
 
 use bearing::BearingParams;
-use dynamics::{Structure, Tolerances};
+use dynamics::{Method, Structure};
 use frame::IsolatedDamping;
 use model::equations::Discretisation;
 use params::BearingFile;
@@ -95,7 +95,7 @@ pub fn compute(
     designs: &[BearingParams],
     records: &[Vec<motion::Record>],
     compression_candidates: &[f64],
-    tol: &Tolerances,
+    method: Method,
 ) -> Result<Results, StudyError> {
     let mut variants = Vec::new();
     for (ri, comps) in records.iter().enumerate() {
@@ -109,7 +109,7 @@ pub fn compute(
         }
     }
     let dampings = vec![IsolatedDamping::SuperstructureRelative, IsolatedDamping::RayleighWhole];
-    compute_variants(building, designs, records, variants, dampings, tol)
+    compute_variants(building, designs, records, variants, dampings, method)
 }
 
 /// Only the runs one combination of readings needs (Table 2 itself: per
@@ -121,7 +121,7 @@ pub fn compute_for(
     designs: &[BearingParams],
     records: &[Vec<motion::Record>],
     readings: &StudyReadings,
-    tol: &Tolerances,
+    method: Method,
 ) -> Result<Results, StudyError> {
     let mut variants = Vec::new();
     for (ri, c) in readings.components.iter().enumerate() {
@@ -134,7 +134,7 @@ pub fn compute_for(
             variants.push(Variant { record: ri, component, factor: readings.compression_factor });
         }
     }
-    compute_variants(building, designs, records, variants, vec![readings.damping], tol)
+    compute_variants(building, designs, records, variants, vec![readings.damping], method)
 }
 
 fn compute_variants(
@@ -143,7 +143,7 @@ fn compute_variants(
     records: &[Vec<motion::Record>],
     variants: Vec<Variant>,
     dampings: Vec<IsolatedDamping>,
-    tol: &Tolerances,
+    method: Method,
 ) -> Result<Results, StudyError> {
     let disc = Discretisation::Levels;
     let fixed_s = building.fixed(disc)?;
@@ -163,7 +163,7 @@ fn compute_variants(
             }
         }
     }
-    let mut results = run_all(&jobs, tol).into_iter();
+    let mut results = run_all(&jobs, method).into_iter();
     let nv = variants.len();
     let mut take = |n: usize| -> Result<Vec<Peaks>, StudyError> {
         (0..n)
@@ -200,7 +200,7 @@ pub fn with_friction(
     records: &[Vec<motion::Record>],
     res: &Results,
     friction: (bearing::FrictionModel, bearing::FrictionModel),
-    tol: &Tolerances,
+    method: Method,
 ) -> Result<Results, StudyError> {
     let mut alt = res.clone();
     let changed: Vec<usize> = (0..designs.len())
@@ -226,7 +226,7 @@ pub fn with_friction(
             }
         }
     }
-    let mut peaks = run_all(&jobs, tol).into_iter();
+    let mut peaks = run_all(&jobs, method).into_iter();
     for d in &changed {
         for di in 0..res.dampings.len() {
             for vi in 0..res.variants.len() {
@@ -503,23 +503,23 @@ pub(crate) mod tests {
         let (b, designs, records) = small_study();
         let readings =
             StudyReadings { components: vec![1], compression_factor: 2.0, compression_candidates: vec![2.0], ..base() };
-        let tol = Tolerances::default();
-        let res = compute_for(&b, &designs, &records, &readings, &tol).unwrap();
+        let method = Method::Exact;
+        let res = compute_for(&b, &designs, &records, &readings, method).unwrap();
         // The laws the designs already have: nothing changes.
-        let same = with_friction(&b, &designs, &records, &res, (PreSlip, VelocityThreshold), &tol).unwrap();
+        let same = with_friction(&b, &designs, &records, &res, (PreSlip, VelocityThreshold), method).unwrap();
         assert_eq!(same.isolated, res.isolated);
         // Another sliding law: only the design with a device changes.
-        let sliding = with_friction(&b, &designs, &records, &res, (PreSlip, PreSlip), &tol).unwrap();
+        let sliding = with_friction(&b, &designs, &records, &res, (PreSlip, PreSlip), method).unwrap();
         assert_eq!(sliding.isolated[0], res.isolated[0]);
         assert_ne!(sliding.isolated[1], res.isolated[1]);
         // Another rolling law: both change, and each equals a fresh run.
         let rolling =
-            with_friction(&b, &designs, &records, &res, (VelocityThreshold, VelocityThreshold), &tol).unwrap();
+            with_friction(&b, &designs, &records, &res, (VelocityThreshold, VelocityThreshold), method).unwrap();
         let fresh_designs: Vec<BearingParams> = designs
             .iter()
             .map(|d| BearingParams { friction: VelocityThreshold, sliding_friction: VelocityThreshold, ..*d })
             .collect();
-        let fresh = compute_for(&b, &fresh_designs, &records, &readings, &tol).unwrap();
+        let fresh = compute_for(&b, &fresh_designs, &records, &readings, method).unwrap();
         assert_eq!(rolling.isolated, fresh.isolated);
         assert_ne!(rolling.isolated[0], res.isolated[0]);
         assert_eq!(rolling.fixed, res.fixed, "the fixed base has no bearing");

@@ -4,7 +4,7 @@
 //! ratio).
 
 use bearing::BearingParams;
-use dynamics::{Structure, Tolerances};
+use dynamics::{Method, Structure, Tolerances};
 use frame::IsolatedDamping;
 use model::equations::Discretisation;
 use params::study_file::ShearReading;
@@ -22,7 +22,7 @@ pub fn storey_shears(p: &Peaks, shear: ShearReading) -> &[f64] {
     }
 }
 
-/// Peaks of `structure` under each of `motions` at rtol and atol divided by
+/// Peaks of `structure` under each of `motions` by TR-BDF2 at rtol and atol divided by
 /// each of `divisors`, indexed `[divisor][motion]`; each level's runs in
 /// parallel.
 pub fn tolerance_ladder(
@@ -36,7 +36,7 @@ pub fn tolerance_ladder(
         .iter()
         .map(|l| {
             let level = Tolerances { rtol: tol.rtol / l, atol: tol.atol / l, ..*tol };
-            run_all(&jobs, &level)
+            run_all(&jobs, Method::TrBdf2(level))
                 .into_iter()
                 .map(|r| r.map_err(|e| run_error("a tolerance-ladder run", &format!("rtol {:.0e}", level.rtol), e)))
                 .collect()
@@ -96,7 +96,7 @@ pub fn design_grid(
     axes: GridAxes,
     motions: &[Motion],
     fixed: &[Peaks],
-    tol: &Tolerances,
+    method: Method,
 ) -> Result<Vec<DesignPoint>, StudyError> {
     if fixed.len() != motions.len() {
         return Err(StudyError::Input(format!("{} fixed-base runs for {} motions", fixed.len(), motions.len())));
@@ -114,7 +114,7 @@ pub fn design_grid(
         .iter()
         .flat_map(|s| motions.iter().map(move |(dt, a)| Job { structure: s, dt_s: *dt, accel_m_s2: a }))
         .collect();
-    let mut results = run_all(&jobs, tol).into_iter();
+    let mut results = run_all(&jobs, method).into_iter();
     grid.iter()
         .map(|&(t, f)| {
             let (mut ub, mut acc) = (0.0f64, 0.0f64);
@@ -181,7 +181,7 @@ mod tests {
         let (b, designs, records) = crate::paper::tests::small_study();
         let r = &records[0][0];
         let motions: Vec<Motion> = vec![(r.dt_s, &r.accel_m_s2), (r.dt_s / 2.0, &r.accel_m_s2)];
-        let tol = Tolerances::default();
+        let method = Method::Exact;
         let fixed_s = b.fixed(Discretisation::Levels).unwrap();
         let fixed: Vec<Peaks> = motions.iter().map(|(dt, a)| crate::linear_peaks(&fixed_s, *dt, a).unwrap()).collect();
         let d = designs[1];
@@ -192,12 +192,12 @@ mod tests {
             GridAxes { thetas_deg: &[d.theta_rad.to_degrees()], sliding_forces_n: &[d.sliding_force_n] },
             &motions,
             &fixed,
-            &tol,
+            method,
         )
         .unwrap();
         let s = b.on_bearings(d, IsolatedDamping::RayleighWhole, Discretisation::Levels).unwrap();
         let alone: Vec<Peaks> =
-            motions.iter().map(|(dt, a)| crate::isolated_peaks(&s, *dt, a, &tol).unwrap()).collect();
+            motions.iter().map(|(dt, a)| crate::isolated_peaks(&s, *dt, a, method).unwrap()).collect();
         let ub = alone.iter().map(|p| p.base_displacement_m).fold(0.0, f64::max);
         let acc = alone
             .iter()

@@ -85,8 +85,8 @@ impl<'a> StudyCase<'a> {
             .into_iter()
             .map(|d| d.2)
             .collect();
-        let tol = model::solver_tolerances(&sf.solver.rtol, &sf.solver.atol);
-        let res = study::paper::compute_for(&building, &designs, self.records, &sf.readings, &tol)
+        let method = model::solver_method(sf.solver.method, &sf.solver.rtol, &sf.solver.atol);
+        let res = study::paper::compute_for(&building, &designs, self.records, &sf.readings, method)
             .map_err(|e| e.to_string())?;
         out.extend(study::paper::cells(&sf, &res, &sf.readings));
         Ok(out)

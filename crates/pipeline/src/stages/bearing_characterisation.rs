@@ -2,7 +2,7 @@
 //! mass, its restoring force (Eq. 2), free vibration and forced vibration.
 
 use bearing::{BearingParams, FrictionModel, G};
-use dynamics::{GroundMotion, InitialState, Method, Response, Tolerances, simulate};
+use dynamics::{GroundMotion, InitialState, Method, Response, simulate};
 use nalgebra::DVector;
 use params::bearing_file::{BearingReadings, CharacterisationMass, FovAcceleration, si};
 use params::building_file::kebab;
@@ -66,7 +66,8 @@ struct Ctx<'a> {
     bf: &'a params::BearingFile,
     readings: BearingReadings,
     b: BearingParams,
-    tol: Tolerances,
+    /// How the runs are solved (bearing.toml's `[solver]`).
+    method: Method,
     /// Output interval, s.
     dt: f64,
 }
@@ -77,7 +78,7 @@ impl<'a> Ctx<'a> {
         let readings = bf.readings;
         let b = model::from_files::characterisation_bearing(bf, &readings)?;
         let dt = si(&bf.solver.output_interval, "solver.output_interval", "s");
-        Ok(Ctx { inputs, bf, readings, b, tol: inputs.bearing_tolerances(), dt })
+        Ok(Ctx { inputs, bf, readings, b, method: inputs.bearing_method(), dt })
     }
 }
 
@@ -257,12 +258,12 @@ fn fig08_fit(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(St
 /// against Coulomb's closed form, and mu_r fitted to the emulated
 /// recording; returns the section and the run (for Fig. 10's statistics).
 fn fig09(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Section, Response)> {
-    let (inputs, bf, b, tol, dt) = (ctx.inputs, ctx.bf, ctx.b, ctx.tol, ctx.dt);
+    let (inputs, bf, b, method, dt) = (ctx.inputs, ctx.bf, ctx.b, ctx.method, ctx.dt);
     let u0 = si(&bf.characterisation.fv_initial_displacement, "characterisation.fv_initial_displacement", "m");
     let t9 = sample_times(si(&bf.characterisation.fv_duration, "characterisation.fv_duration", "s"), dt);
     // Pulled to +u0 by hand, so the pre-slip spring is loaded to +d.
     let init9 = InitialState { u_m: DVector::from_element(1, u0), v_m_s: DVector::zeros(1), aux_m: b.d_m };
-    let fv = simulate(&model::equations::single_bearing(b), &GroundMotion::None, &init9, &t9, Method::TrBdf2(tol))?;
+    let fv = simulate(&model::equations::single_bearing(b), &GroundMotion::None, &init9, &t9, method)?;
     let half = 0.5 * b.theta_rad.sin();
     let ideal_ratio = (half - b.mu_r) / (half + b.mu_r);
     let fm_rows = fig09_friction_readings(ctx, &init9, &t9, u0)?;
@@ -271,14 +272,14 @@ fn fig09(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
     let fo = "data/lab/bearing-free.mcap";
     let meas9 = fvr.channel_in("bearing_accel", "m/s^2", fo)?.samples.clone();
     anyhow::ensure!(meas9.len() == t9.len(), "{fo}: {} samples, expected {}", meas9.len(), t9.len());
-    let ssr = |mu: f64, tol: &Tolerances| -> f64 {
+    let ssr = |mu: f64, method: Method| -> f64 {
         let bb = BearingParams { mu_r: mu, ..b };
-        match simulate(&model::equations::single_bearing(bb), &GroundMotion::None, &init9, &t9, Method::TrBdf2(*tol)) {
+        match simulate(&model::equations::single_bearing(bb), &GroundMotion::None, &init9, &t9, method) {
             Ok(r) => r.a_abs_of(0).iter().zip(&meas9).map(|(a, m)| (a - m).powi(2)).sum(),
             Err(_) => f64::INFINITY,
         }
     };
-    let (mu_fit, mu_text) = super::common::fit_mu_r(ssr, meas9.len(), &tol);
+    let (mu_fit, mu_text) = super::common::fit_mu_r(ssr, meas9.len(), method);
     rep.push(reproduced(
         "text/bearing/mu_r_fv",
         mu_fit,
@@ -296,13 +297,12 @@ fn fig09(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
                 published(inputs, "text/bearing/mu_r_fv")?
             ),
             format!(
-                "The bearing carrying {:.2} kg released from {} mm at rest, mu_r = {}, d = {} mm, no viscous damping, integrated with TR-BDF2 (rtol {:.0e}, atol {:.0e}) and sampled every {} s. Between reversals the acceleration is nearly constant, g (0.5 sin(theta) -+ mu_r), so the response is a square wave of about {:.3} g.",
+                "The bearing carrying {:.2} kg released from {} mm at rest, mu_r = {}, d = {} mm, no viscous damping, solved {} and sampled every {} s. Between reversals the acceleration is nearly constant, g (0.5 sin(theta) -+ mu_r), so the response is a square wave of about {:.3} g.",
                 b.carried_mass_kg,
                 u0 * 1e3,
                 b.mu_r,
                 b.d_m * 1e3,
-                tol.rtol,
-                tol.atol,
+                method,
                 dt,
                 (half + b.mu_r)
             ),
@@ -366,13 +366,13 @@ fn fig09_figures(bf: &params::BearingFile, m9: Vec<(f64, f64)>, a9: Vec<(f64, f6
 /// The friction readings' free vibrations against Coulomb's closed form:
 /// turning amplitudes, their mean ratio per half cycle, peak acceleration.
 fn fig09_friction_readings(ctx: &Ctx, init9: &InitialState, t9: &[f64], u0: f64) -> anyhow::Result<Vec<Vec<String>>> {
-    let (b, tol, readings) = (ctx.b, ctx.tol, ctx.readings);
+    let (b, method, readings) = (ctx.b, ctx.method, ctx.readings);
     let half = 0.5 * b.theta_rad.sin();
     let ideal_ratio = (half - b.mu_r) / (half + b.mu_r);
     let mut fm_rows = Vec::new();
     for fm in [FrictionModel::PreSlip, FrictionModel::VelocityThreshold] {
         let bb = BearingParams { friction: fm, sliding_friction: fm, ..b };
-        let r = simulate(&model::equations::single_bearing(bb), &GroundMotion::None, init9, t9, Method::TrBdf2(tol))?;
+        let r = simulate(&model::equations::single_bearing(bb), &GroundMotion::None, init9, t9, method)?;
         let amps = half_cycle_amplitudes(&r);
         let ratios: Vec<f64> = std::iter::once(u0)
             .chain(amps.iter().copied())
@@ -400,16 +400,18 @@ fn fig09_friction_readings(ctx: &Ctx, init9: &InitialState, t9: &[f64], u0: f64)
 /// Fig. 10: harmonic base excitation, the absolute and relative
 /// acceleration readings, and the solver statistics of Figs. 9-10.
 fn fig10(ctx: &Ctx, fv: &Response, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<Section> {
-    let (inputs, bf, b, tol, dt, readings) = (ctx.inputs, ctx.bf, ctx.b, ctx.tol, ctx.dt, ctx.readings);
+    let (inputs, bf, b, method, dt, readings) = (ctx.inputs, ctx.bf, ctx.b, ctx.method, ctx.dt, ctx.readings);
     let half = 0.5 * b.theta_rad.sin();
     let f_hz = si(&bf.characterisation.fov_frequency, "characterisation.fov_frequency", "Hz");
     let a_g = si(&bf.characterisation.fov_amplitude, "characterisation.fov_amplitude", "m/s^2");
     let t10 = sample_times(si(&bf.characterisation.fov_duration, "characterisation.fov_duration", "s"), dt);
     let ground = GroundMotion::Harmonic { amplitude_m_s2: a_g, frequency_hz: f_hz, phase_rad: 0.0 };
     let init0 = InitialState::rest(1);
-    let fov = simulate(&model::equations::single_bearing(b), &ground, &init0, &t10, Method::TrBdf2(tol))?;
-    let stats_rows =
-        vec![stats_row("Fig. 9 free vibration", "TR-BDF2", fv), stats_row("Fig. 10 forced vibration", "TR-BDF2", &fov)];
+    let fov = simulate(&model::equations::single_bearing(b), &ground, &init0, &t10, method)?;
+    let stats_rows = vec![
+        stats_row("Fig. 9 free vibration", super::common::method_name(method), fv),
+        stats_row("Fig. 10 forced vibration", super::common::method_name(method), &fov),
+    ];
     // The first cycle is a transient from rest; the peak is read after it.
     let steady = |a: &[f64]| {
         fov.t_s.iter().zip(a).filter(|(t, _)| **t >= 1.0 / f_hz).map(|(_, a)| a.abs()).fold(0.0, f64::max) / G
@@ -493,7 +495,7 @@ fn fig10_tables(acc_pub: f64, fig10_rows: Vec<Vec<String>>, stats_rows: Vec<Vec<
             rows: fig10_rows,
             shown_rows: 0,
         },
-        stats_table("fig08-10-solver-stats", "Solver statistics of the bearing simulations (TR-BDF2)", stats_rows),
+        stats_table("fig08-10-solver-stats", "Solver statistics of the bearing simulations", stats_rows),
     ]
 }
 

@@ -38,6 +38,16 @@ pub fn reproduced(id: impl Into<String>, value: f64, section: &str, code: &str) 
 
 pub use model::friction_fit::fit_mu_r;
 
+/// The method's name in a solver-statistics table.
+pub fn method_name(method: dynamics::Method) -> &'static str {
+    match method {
+        dynamics::Method::Exact => "exact (event-driven)",
+        dynamics::Method::TrBdf2(_) => "TR-BDF2",
+        dynamics::Method::Dopri5(_) => "Dormand-Prince 5(4)",
+        dynamics::Method::Rk4 { .. } => "RK4",
+    }
+}
+
 /// The columns of a solver-statistics table.
 pub const STATS_HEADER: [&str; 9] = [
     "simulation",

@@ -177,7 +177,7 @@ fn explicit_study(inputs: &Inputs, readings: &BearingReadings, t_end: f64, dt: f
 /// base excitation, and the explicit method's cost.
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let ctx = Ctx::of(inputs)?;
-    let fv = simulate(&ctx.s, &GroundMotion::None, &ctx.init11(), &ctx.t11, Method::TrBdf2(ctx.tol))?;
+    let fv = simulate(&ctx.s, &GroundMotion::None, &ctx.init11(), &ctx.t11, ctx.method)?;
     let mut rep = Vec::new();
     let (fig12, rnd) = fig12(&ctx, &mut rep)?;
     let fig11 = fig11(&ctx, &fv, &rnd, &mut rep)?;
@@ -190,7 +190,8 @@ struct Ctx<'a> {
     inputs: &'a Inputs,
     bf: &'a params::BearingFile,
     readings: BearingReadings,
-    tol: Tolerances,
+    /// How the runs are solved (bearing.toml's `[solver]`).
+    method: Method,
     /// Output interval, s.
     dt: f64,
     /// The pull, m.
@@ -218,7 +219,7 @@ impl<'a> Ctx<'a> {
             inputs,
             bf,
             readings,
-            tol: inputs.bearing_tolerances(),
+            method: inputs.bearing_method(),
             dt,
             u0: si(&bf.isolated.u0, "isolated.u0", "m"),
             t_fv,
@@ -239,7 +240,7 @@ impl<'a> Ctx<'a> {
 /// fitted, the readings, the explicit methods' cost, and the solver
 /// statistics of both figures.
 fn fig11(ctx: &Ctx, fv: &Response, rnd: &Response, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<Section> {
-    let (inputs, tol) = (ctx.inputs, ctx.tol);
+    let inputs = ctx.inputs;
     let fo = "data/lab/isolated-free.mcap";
     let meas = fig11_measured(ctx)?;
     let (mu_fit, mu_text) = fig11_fit_mu_r(ctx, &meas);
@@ -266,8 +267,8 @@ fn fig11(ctx: &Ctx, fv: &Response, rnd: &Response, rep: &mut Vec<ledger::Reprodu
     paragraphs.extend(study.notes.iter().cloned());
     paragraphs.extend(super::common::energy_flags(&[("Fig. 11", fv), ("Fig. 12", rnd)]));
     let stats_rows = vec![
-        stats_row("Fig. 11 free vibration", "TR-BDF2", fv),
-        stats_row("Fig. 12 random excitation", "TR-BDF2", rnd),
+        stats_row("Fig. 11 free vibration", super::common::method_name(ctx.method), fv),
+        stats_row("Fig. 12 random excitation", super::common::method_name(ctx.method), rnd),
     ];
     Ok(Section {
         anchor: "fig11".into(),
@@ -277,10 +278,10 @@ fn fig11(ctx: &Ctx, fv: &Response, rnd: &Response, rep: &mut Vec<ledger::Reprodu
         figures: fig11_figures(ctx, fig11_series(ctx, &meas, fv)),
         tables: vec![
             fig11_readings_table(ctx)?,
-            rk_table(ctx, study, &tol),
+            rk_table(ctx, study, &ctx.inputs.bearing_tolerances()),
             stats_table(
                 "fig11-12-solver-stats",
-                "Solver statistics of the building-on-bearings simulations (TR-BDF2)",
+                "Solver statistics of the building-on-bearings simulations",
                 stats_rows,
             ),
         ],
@@ -310,19 +311,19 @@ fn fig11_measured(ctx: &Ctx) -> anyhow::Result<Vec<Vec<f64>>> {
 fn fig11_fit_mu_r(ctx: &Ctx, meas: &[Vec<f64>]) -> (f64, String) {
     let (s, n, t11) = (&ctx.s, ctx.n, &ctx.t11);
     let init11 = ctx.init11();
-    let ssr = |mu: f64, tol: &Tolerances| -> f64 {
+    let ssr = |mu: f64, method: Method| -> f64 {
         let mut st = s.clone();
         if let Some((_, bb)) = st.bearing.as_mut() {
             bb.mu_r = mu;
         }
-        match simulate(&st, &GroundMotion::None, &init11, t11, Method::TrBdf2(*tol)) {
+        match simulate(&st, &GroundMotion::None, &init11, t11, method) {
             Ok(r) => {
                 (0..n).map(|d| r.a_abs_of(d).iter().zip(&meas[d]).map(|(a, m)| (a - m).powi(2)).sum::<f64>()).sum()
             }
             Err(_) => f64::INFINITY,
         }
     };
-    super::common::fit_mu_r(ssr, n * meas[0].len(), &ctx.tol)
+    super::common::fit_mu_r(ssr, n * meas[0].len(), ctx.method)
 }
 
 /// The top floor and the base, measured and numerical: base above, the
@@ -349,12 +350,12 @@ fn fig11_series(ctx: &Ctx, meas: &[Vec<f64>], r: &Response) -> Vec<Series> {
 
 /// Readings of Fig. 11, each changed alone.
 fn fig11_readings_table(ctx: &Ctx) -> anyhow::Result<Table> {
-    let (inputs, readings, u0, t11, tol, t_fv, n) =
-        (ctx.inputs, ctx.readings, ctx.u0, &ctx.t11, ctx.tol, ctx.t_fv, ctx.n);
+    let (inputs, readings, u0, t11, method, t_fv, n) =
+        (ctx.inputs, ctx.readings, ctx.u0, &ctx.t11, ctx.method, ctx.t_fv, ctx.n);
     let mut reading_rows = Vec::new();
     let mut row_for = |what: &str, value: String, r: &BearingReadings| -> anyhow::Result<()> {
         let st = inputs.isolated_structure(r, Discretisation::Levels)?;
-        let resp = simulate(&st, &GroundMotion::None, &model::released(&st, u0, r.pull), t11, Method::TrBdf2(tol))?;
+        let resp = simulate(&st, &GroundMotion::None, &model::released(&st, u0, r.pull), t11, method)?;
         let (_, bb) = st.bearing.expect("bearing");
         let ub = resp.u_of(0);
         let last_amp =
@@ -429,7 +430,7 @@ fn rk_table(ctx: &Ctx, study: RkStudy, tol: &Tolerances) -> Table {
 
 /// Fig. 11's paragraphs: the fit, the model, the readings.
 fn fig11_paragraphs(ctx: &Ctx, mu_text: &str) -> anyhow::Result<Vec<String>> {
-    let (s, b, n, u0, tol, readings) = (&ctx.s, ctx.b, ctx.n, ctx.u0, ctx.tol, ctx.readings);
+    let (s, b, n, u0, readings) = (&ctx.s, ctx.b, ctx.n, ctx.u0, ctx.readings);
     let fo = "data/lab/isolated-free.mcap";
     let mu_pub = published(ctx.inputs, "text/isolated/mu_r")?;
     // The most a bearing transmits: its restoring plus friction force.
@@ -439,7 +440,7 @@ fn fig11_paragraphs(ctx: &Ctx, mu_text: &str) -> anyhow::Result<Vec<String>> {
             "mu_r by least squares over the five accelerations of the EMULATED recording ({fo}), against the paper's {mu_pub}: {mu_text}"
         ),
         format!(
-            "The chosen frame (Table 1 section) with its base free on the bearings: {} lateral DOFs (base and four floors, Guyan-reduced; see crate `frame::reduced`), base DOF mass {} kg (base plate and its share of the columns), bearing forces of Eqs. (2)-(5) on the base DOF with m_t = {:.3} kg (all the mass above the rollers), mu_r = {}, d = {} mm, theta = {:.1} deg. Released from u0 = {} m at rest and integrated with TR-BDF2 (rtol {:.0e}, atol {:.0e}).",
+            "The chosen frame (Table 1 section) with its base free on the bearings: {} lateral DOFs (base and four floors, Guyan-reduced; see crate `frame::reduced`), base DOF mass {} kg (base plate and its share of the columns), bearing forces of Eqs. (2)-(5) on the base DOF with m_t = {:.3} kg (all the mass above the rollers), mu_r = {}, d = {} mm, theta = {:.1} deg. Released from u0 = {} m at rest and solved {}.",
             n,
             fmt_sig(s.mass[(0, 0)], 4),
             b.carried_mass_kg,
@@ -447,8 +448,7 @@ fn fig11_paragraphs(ctx: &Ctx, mu_text: &str) -> anyhow::Result<Vec<String>> {
             b.d_m * 1e3,
             b.theta_rad.to_degrees(),
             u0,
-            tol.rtol,
-            tol.atol
+            ctx.method
         ),
         format!(
             "Readings (table below). 'Pulling the base': a slow pull moves the whole building as a rigid body, so the chosen initial state displaces every DOF by u0 (reading `{}`); displacing the base alone would start the frame with a {} mm first-storey drift, and its release gives the floor accelerations in the 'base-only' row, far beyond what a bearing transmitting at most about {} g can produce. Damping of the isolated building (reading `{}`): the fixed-base Rayleigh matrix on the storey drifts (no viscous damping of the isolation DOF) or alpha M + beta K on the whole model (the mass term also damps the rigid-body motion on the bearings). No number of Section 5.1 separates the two; Table 2 does, and the reading is chosen there (see the Table 2 section's scores).",
@@ -496,7 +496,7 @@ fn fig11_figures(ctx: &Ctx, series: Vec<Series>) -> Vec<FigureRef> {
 /// floor against the emulated recording, and why the two part; returns the
 /// section and the run (for Fig. 11's statistics).
 fn fig12(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Section, Response)> {
-    let (inputs, bf, dt, s, n, tol, b) = (ctx.inputs, ctx.bf, ctx.dt, &ctx.s, ctx.n, ctx.tol, ctx.b);
+    let (inputs, bf, dt, s, n, method, b) = (ctx.inputs, ctx.bf, ctx.dt, &ctx.s, ctx.n, ctx.method, ctx.b);
     let seed = si(&bf.isolated.random_seed, "isolated.random_seed", "1") as u64;
     let t_rand = si(&bf.isolated.random_duration, "isolated.random_duration", "s");
     let f_hi = si(&bf.isolated.random_band_max, "isolated.random_band_max", "Hz");
@@ -505,7 +505,7 @@ fn fig12(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
     let ground = GroundMotion::Sampled { dt_s: dt, accel_m_s2: ag.clone() };
     let t12 = sample_times(t_rand, dt);
     let zero = InitialState::rest(n);
-    let rnd = simulate(s, &ground, &zero, &t12, Method::TrBdf2(tol))?;
+    let rnd = simulate(s, &ground, &zero, &t12, method)?;
     let ub_peak = rnd.u_of(0).iter().fold(0.0f64, |m, u| m.max(u.abs()));
     let mut s12 = vec![Series {
         label: "ground (shaker) input".into(),
@@ -527,16 +527,18 @@ fn fig12(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
         1,
     ));
     let corr12 = identification::stats::correlation(&top.samples, rnd.a_abs_of(n - 1));
-    // Why: the same run at the tolerances the emulator integrated with
-    // (rtol 1e-8, atol 1e-11), and the correlation of each half of the record.
-    let tight = Tolerances { rtol: 1e-8, atol: 1e-11, ..tol };
-    let rnd_tight = simulate(s, &ground, &zero, &t12, Method::TrBdf2(tight))?;
-    let corr12_tight = identification::stats::correlation(&top.samples, rnd_tight.a_abs_of(n - 1));
+    // The same run by TR-BDF2 at the bearing file's tolerances: how far an
+    // integration error alone takes the stick-slip response from the
+    // recording, which the emulator solved exactly.
+    let tol = inputs.bearing_tolerances();
+    let rnd_trbdf2 = simulate(s, &ground, &zero, &t12, Method::TrBdf2(tol))?;
+    let corr12_trbdf2 = identification::stats::correlation(&top.samples, rnd_trbdf2.a_abs_of(n - 1));
     let half = top.samples.len().min(rnd.t_s.len()) / 2;
     let corr12_halves = (
-        identification::stats::correlation(&top.samples[..half], &rnd.a_abs_of(n - 1)[..half]),
-        identification::stats::correlation(&top.samples[half..], &rnd.a_abs_of(n - 1)[half..]),
+        identification::stats::correlation(&top.samples[..half], &rnd_trbdf2.a_abs_of(n - 1)[..half]),
+        identification::stats::correlation(&top.samples[half..], &rnd_trbdf2.a_abs_of(n - 1)[half..]),
     );
+    let horizon = predictability_horizon(s, &ground, &t12, method, n - 1)?;
     rep.push(super::common::reproduced("claim/fig12_correlation", corr12, "fig12", "crates/pipeline/src/stages/isolated_building.rs: correlation of the top floor's measured and numerical accelerations over the whole record"));
     let diff12 = difference(&format!("floor {}, measured - numerical", n - 1), &s12[1].points, &s12[2].points, 2);
     s12.push(diff12);
@@ -546,26 +548,63 @@ fn fig12(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
         title: "Fig. 12 — random base excitation of the building on bearings".into(),
         status: "numerical and EMULATED measured curves reproduced".into(),
         paragraphs: vec![format!(
-            "A seeded band-limited random base acceleration (flat spectrum 0-{} Hz, rms {} g, {} s, seed {}; the paper prints neither level nor duration), applied to the building on bearings from rest. The base moves up to {:.1} mm, {:.0} times d, as Section 5.1 requires of the test ('base displacements greater than the transition interval defined by d'). Correlation of the top floor's measured and numerical accelerations over the whole record: {corr12:.4} ({:.4} over the first half, {:.4} over the second); the same run at the tolerances the emulator integrated with (rtol 1e-8) gives {corr12_tight:.4}.",
+            "A seeded band-limited random base acceleration (flat spectrum 0-{} Hz, rms {} g, {} s, seed {}; the paper prints neither level nor duration), applied to the building on bearings from rest. The base moves up to {:.1} mm, {:.0} times d, as Section 5.1 requires of the test ('base displacements greater than the transition interval defined by d'). Correlation of the top floor's measured and numerical accelerations over the whole record, both solved {method}: {corr12:.4}. The same run by TR-BDF2 at rtol {:.0e} correlates at {corr12_trbdf2:.4} ({:.4} over the first half, {:.4} over the second): an integration error alone moves the bearing's stick and slip transitions and the two runs part. How long any model can follow such a test: two exact runs whose base starts {:.0e} m apart part (their top-floor accelerations differ by more than {} % of its rms) after {}.",
             f_hi,
             fmt_sig(rms / G, 3),
             t_rand,
             seed,
             ub_peak * 1e3,
             ub_peak / b.d_m,
+            tol.rtol,
             corr12_halves.0,
-            corr12_halves.1
+            corr12_halves.1,
+            HORIZON_OFFSET_M,
+            HORIZON_SHARE * 100.0,
+            match horizon {
+                Some(t) => format!("{t:.2} s"),
+                None => format!("none: they stay together over the whole {t_rand} s"),
+            }
         )],
-        figures: fig12_figures(ctx, s12, t_rand, corr12_tight),
+        figures: fig12_figures(ctx, s12, t_rand, (tol.rtol, corr12_trbdf2)),
         tables: vec![],
         check_prefixes: vec!["text/isolated/random".into(), "claim/fig12".into()],
     };
     Ok((fig12, rnd))
 }
 
+/// The offset of the base's initial displacement, m, between the two runs
+/// of the predictability horizon: far below any sensor's resolution.
+const HORIZON_OFFSET_M: f64 = 1e-9;
+
+/// The share of the top floor's rms acceleration beyond which two runs
+/// have parted: a tenth, where a measured and a numerical curve stop
+/// looking alike.
+const HORIZON_SHARE: f64 = 0.1;
+
+/// How soon two runs of `s` under `ground`, one from rest and one with the
+/// base displaced by [`HORIZON_OFFSET_M`], part: the first time their
+/// absolute accelerations of `dof` differ by more than [`HORIZON_SHARE`]
+/// of the first run's rms, s (`None` if they never do).
+fn predictability_horizon(
+    s: &Structure,
+    ground: &GroundMotion,
+    t: &[f64],
+    method: Method,
+    dof: usize,
+) -> anyhow::Result<Option<f64>> {
+    let n = s.mass.nrows();
+    let a = simulate(s, ground, &InitialState::rest(n), t, method)?;
+    let mut moved = InitialState::rest(n);
+    moved.u_m[0] = HORIZON_OFFSET_M;
+    let b = simulate(s, ground, &moved, t, method)?;
+    let (a, b) = (a.a_abs_of(dof), b.a_abs_of(dof));
+    let rms = (a.iter().map(|v| v * v).sum::<f64>() / a.len().max(1) as f64).sqrt();
+    Ok(a.iter().zip(b).zip(t).find(|((x, y), _)| (*x - *y).abs() > HORIZON_SHARE * rms).map(|(_, t)| *t))
+}
+
 /// Fig. 12's figures: the whole record and its middle seconds.
-fn fig12_figures(ctx: &Ctx, s12: Vec<Series>, t_rand: f64, corr12_tight: f64) -> Vec<FigureRef> {
-    let (bf, n, rtol) = (ctx.bf, ctx.n, ctx.tol.rtol);
+fn fig12_figures(ctx: &Ctx, s12: Vec<Series>, t_rand: f64, (rtol, corr12_trbdf2): (f64, f64)) -> Vec<FigureRef> {
+    let (bf, n) = (ctx.bf, ctx.n);
     {
         let title = format!(
             "Fig. 12: building on bearings, 0-{} Hz random base excitation",
@@ -592,7 +631,7 @@ fn fig12_figures(ctx: &Ctx, s12: Vec<Series>, t_rand: f64, corr12_tight: f64) ->
             FigureRef {
                 figure: whole,
                 caption: format!(
-                    "Fig. 12: the ground input (top), the absolute acceleration of floor {} measured (EMULATED recording, solid) and numerical (dashed) (middle), and their difference (bottom). What to see: measured and numerical follow each other for the first half of the record; then the difference grows to the size of the signal. The emulator integrated at rtol 1e-8, the model at the bearing file's {rtol:.0e}; rerun at 1e-8 the model matches the recording (correlation {corr12_tight:.4}, section text): the bearing's stick and slip are sensitive to the integration error, and the two runs part after the first half.",
+                    "Fig. 12: the ground input (top), the absolute acceleration of floor {} measured (EMULATED recording, solid) and numerical (dashed) (middle), and their difference (bottom). What to see: measured and numerical lie on each other over the whole record, and their difference is the sensors' noise: the emulator and the model both solve the equations exactly. Solved by TR-BDF2 at rtol {rtol:.0e} instead, the model correlates at only {corr12_trbdf2:.4} (section text): the bearing's stick and slip are that sensitive to an integration error.",
                     n - 1
                 ),
             },

@@ -144,7 +144,7 @@ fn study_scores(
         &designs,
         inputs.records(),
         &study_readings.compression_candidates,
-        &inputs.study_tolerances(),
+        inputs.study_method(),
     )?;
     let score = |sr: &StudyReadings| {
         study::paper::rms_log(&study::paper::cells(inputs.study(), &res, sr), &published_of, &|_| true)

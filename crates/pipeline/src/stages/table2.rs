@@ -88,7 +88,7 @@ fn scatter_figure(inputs: &Inputs, ours: &BTreeMap<String, f64>) -> anyhow::Resu
 fn compute(inputs: &Inputs) -> anyhow::Result<Results> {
     let designs: Vec<BearingParams> = inputs.design_bearings()?.into_iter().map(|d| d.2).collect();
     let candidates = &inputs.study().readings.compression_candidates;
-    Ok(study::paper::compute(inputs.model(), &designs, inputs.records(), candidates, &inputs.study_tolerances())?)
+    Ok(study::paper::compute(inputs.model(), &designs, inputs.records(), candidates, inputs.study_method())?)
 }
 
 /// The cells under `readings`, by ledger id.
@@ -407,9 +407,8 @@ fn study_paragraphs(
     let cap = si(&inputs.bearing().bearing.capacity, "bearing.capacity", "m");
     let mut paragraphs = vec![
         format!(
-            "The frame of Table 1 fixed at its base (exact first-order-hold solution at the record's step) and on roller bearings (TR-BDF2, rtol {:.0e}, atol {:.0e}, sampled at the record's step), under six inputs: three recorded horizontal components and the same records with the time step reduced ('expanded spectra'). Each cell is the peak response of the building on bearings divided by that of the fixed-base building. The bearing designs: {}. The bearings carry m_t = {:.3} kg with the friction model of data/bearing.toml.",
-            inputs.study_tolerances().rtol,
-            inputs.study_tolerances().atol,
+            "The frame of Table 1 fixed at its base (exact first-order-hold solution at the record's step) and on roller bearings (solved {}, sampled at the record's step), under six inputs: three recorded horizontal components and the same records with the time step reduced ('expanded spectra'). Each cell is the peak response of the building on bearings divided by that of the fixed-base building. The bearing designs: {}. The bearings carry m_t = {:.3} kg with the friction model of data/bearing.toml.",
+            inputs.study_method(),
             designs
                 .iter()
                 .map(|d| format!("{} (mu_r {}, sliding force {} N)", d.label, d.mu_r.value, d.sliding_force.value))
@@ -523,8 +522,8 @@ fn score_friction_pair(
     let bearings: Vec<BearingParams> = inputs.design_bearings()?.into_iter().map(|d| d.2).collect();
     let published = |id: &str| inputs.ledger().get(id).map_or(f64::NAN, |e| e.published);
     let on_device = |id: &str| device_keys.iter().any(|k| id.starts_with(&format!("table2/{k}/")));
-    let tol = inputs.study_tolerances();
-    let alt = study::paper::with_friction(inputs.model(), &bearings, inputs.records(), res, pair, &tol)?;
+    let alt =
+        study::paper::with_friction(inputs.model(), &bearings, inputs.records(), res, pair, inputs.study_method())?;
     let c = cells(inputs, &alt, chosen);
     let lns: Vec<f64> = c
         .iter()
@@ -610,72 +609,64 @@ fn first_design(inputs: &Inputs) -> anyhow::Result<BearingParams> {
     Ok(designs.first().ok_or_else(|| anyhow::anyhow!("{} names no design", inputs.shown("study.toml")))?.2)
 }
 
-/// The peaks of the first design's six runs at rtol, rtol / 10 and
-/// rtol / 100 (a table), and what they say (a paragraph): the base
+/// The first design's six runs solved exactly (the table's method) and by
+/// TR-BDF2 at rtol, rtol / 100 and rtol / 10^4 (a table), and how far each
+/// TR-BDF2 level is from the exact peaks (a paragraph): the base
 /// displacement settles, but the superstructure's peaks follow the timing
-/// of the bearing's stick-slip transitions, which any change of the
-/// numerical path shifts.
+/// of the bearing's stick-slip transitions, which any integration error
+/// shifts.
 fn tolerance_sensitivity(inputs: &Inputs, chosen: &StudyReadings) -> anyhow::Result<(Table, String)> {
     let tol = inputs.study_tolerances();
-    let levels = [1.0, 10.0, 100.0];
+    let levels = [1.0, 100.0, 10_000.0];
     let s0 = inputs.model().on_bearings(first_design(inputs)?, chosen.damping, Discretisation::Levels)?;
     let runs = chosen_motions(inputs, chosen);
     let motions: Vec<_> = runs.iter().map(|r| r.1).collect();
-    let peaks = study::sweep::tolerance_ladder(&s0, &motions, &tol, &levels)?;
-    let moved = study::sweep::largest_changes(&peaks, chosen.shear);
+    let jobs: Vec<study::Job> =
+        motions.iter().map(|(dt, a)| study::Job { structure: &s0, dt_s: *dt, accel_m_s2: a }).collect();
+    let exact: Vec<study::Peaks> =
+        study::run_all(&jobs, dynamics::Method::Exact).into_iter().collect::<Result<_, _>>()?;
+    let ladder = study::sweep::tolerance_ladder(&s0, &motions, &tol, &levels)?;
+    // Each TR-BDF2 level against the exact peaks.
+    let off: Vec<[f64; 3]> = ladder
+        .iter()
+        .map(|level| study::sweep::largest_changes(&[exact.clone(), level.clone()], chosen.shear)[0])
+        .collect();
     let mut rows = Vec::new();
     for (j, (eq, _)) in runs.iter().enumerate() {
-        for (li, l) in levels.iter().enumerate() {
-            let p = &peaks[li][j];
-            let mut row =
-                vec![eq.to_string(), format!("{:.0e}", tol.rtol / l), format!("{:.5}", p.base_displacement_m)];
+        let named = std::iter::once(("exact".to_string(), &exact[j]))
+            .chain(levels.iter().zip(&ladder).map(|(l, level)| (format!("TR-BDF2 {:.0e}", tol.rtol / l), &level[j])));
+        for (method, p) in named {
+            let mut row = vec![eq.to_string(), method, format!("{:.5}", p.base_displacement_m)];
             row.extend(p.floor_acceleration_m_s2.iter().map(|a| format!("{a:.4}")));
             row.extend(study::sweep::storey_shears(p, chosen.shear).iter().map(|v| format!("{v:.4}")));
             rows.push(row);
         }
     }
     let floors = inputs.model().storeys();
-    let mut header = vec!["earthquake".to_string(), "rtol".into(), "u_b (m)".into()];
+    let mut header = vec!["earthquake".to_string(), "solved".into(), "u_b (m)".into()];
     header.extend((1..=floors).map(|f| format!("a{f} (m/s^2)")));
     header.extend((1..=floors).map(|f| format!("Q{f} (N)")));
     let table = Table {
         name: "table2-tolerance-sensitivity".into(),
         caption: format!(
-            "Peaks of the first design's six runs at three solver tolerances (atol scaled alike; storey shear: the chosen {} reading)",
+            "Peaks of the first design's six runs solved exactly and by TR-BDF2 at three tolerances (atol scaled alike; storey shear: the chosen {} reading)",
             kebab(&chosen.shear)
         ),
         header,
         rows,
         shown_rows: 0,
     };
-    Ok((table, tolerance_note(tol.rtol, moved[0], moved[1])))
-}
-
-/// What the tolerance ladder says, from its largest changes between rtol
-/// and rtol / 10 (`first`) and rtol / 10 and rtol / 100 (`second`).
-fn tolerance_note(rtol: f64, first: [f64; 3], second: [f64; 3]) -> String {
     let pct = |x: f64| if x < 1e-4 { "less than 0.01 %".to_string() } else { format!("{:.2} %", 100.0 * x) };
-    // The movement to rtol / 10 bounds what the table's own rtol leaves.
-    let verdict = format!(
-        "At the table's rtol {rtol:.0e} the floor and shear peaks are therefore uncertain by about {} on our side, the base displacements by {}.",
-        pct(first[1].max(first[2])),
-        pct(first[0])
+    let per_level: Vec<String> = levels
+        .iter()
+        .zip(&off)
+        .map(|(l, o)| format!("at rtol {:.0e} by up to {}, {} and {}", tol.rtol / l, pct(o[0]), pct(o[1]), pct(o[2])))
+        .collect();
+    let note = format!(
+        "Solver: Table 2's isolated runs are solved exactly (event-driven: the equations are linear between switching events of the bearing laws, so each region advances by a matrix exponential and each event is located to round-off; crate `ode`, module `piecewise`). The first design's six runs by TR-BDF2 instead (table below) differ from the exact peaks (base displacement, floor accelerations, storey shears) {}. The superstructure's peaks follow the timing of the bearing's stick-slip transitions, which an integration error shifts; the base displacement barely moves.",
+        per_level.join("; ")
     );
-    format!(
-        "Solver tolerance: the first design's six runs again at rtol {:.0e} and {:.0e} (table below). From rtol {:.0e} to {:.0e} the peaks move by up to {} (base displacement), {} (floor accelerations) and {} (storey shears); from {:.0e} to {:.0e} by up to {}, {} and {}. {verdict}",
-        rtol / 10.0,
-        rtol / 100.0,
-        rtol,
-        rtol / 10.0,
-        pct(first[0]),
-        pct(first[1]),
-        pct(first[2]),
-        rtol / 10.0,
-        rtol / 100.0,
-        pct(second[0]),
-        pct(second[1]),
-        pct(second[2]),
-    )
+    Ok((table, note))
 }
 
 /// A design of the chart: (theta deg, F_ds N), (largest u_b mm, largest
@@ -704,7 +695,7 @@ fn design_chart(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyho
         study::sweep::GridAxes { thetas_deg: &THETAS_DEG, sliding_forces_n: &SLIDING_N },
         &motions,
         &fixed,
-        &inputs.study_tolerances(),
+        inputs.study_method(),
     )?;
     let points: Vec<ChartPoint> = grid
         .iter()

@@ -249,9 +249,8 @@ fn nominal_matches_table2(
     let draws = spec.nominal_draws();
     let through: BTreeMap<String, f64> = case.run(spec, &draws).map_err(anyhow::Error::msg)?.into_iter().collect();
     let designs: Vec<bearing::BearingParams> = inputs.design_bearings()?.into_iter().map(|d| d.2).collect();
-    let tol = inputs.study_tolerances();
     let readings = &inputs.study().readings;
-    let res = study::paper::compute_for(inputs.model(), &designs, inputs.records(), readings, &tol)?;
+    let res = study::paper::compute_for(inputs.model(), &designs, inputs.records(), readings, inputs.study_method())?;
     let direct = study::paper::cells(inputs.study(), &res, readings);
     for (id, v) in &direct {
         anyhow::ensure!(

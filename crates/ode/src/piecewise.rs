@@ -1,0 +1,705 @@
+//! Exact, event-driven solution of piecewise-linear systems.
+//!
+//! A [`PiecewiseLinear`] system is linear inside each of a few regions,
+//! x' = A_r x + B_r w, under an input w that is itself the state of a linear
+//! system between breakpoints, w' = S w (a constant, a ramp between the
+//! samples of a record, a harmonic), and leaves a region when a component of
+//! x crosses a level ([`Surface`]). Within a region the augmented state
+//! z = [x; w] obeys z' = M z, so it advances exactly by exp(M h); nothing is
+//! approximated but round-off and the detection of an event (below).
+//!
+//! How a step [t_a, t_b] between two breakpoints or outputs is taken:
+//!
+//! - It is cut into q sub-steps of L = h / q with rho(M) L <= 1 (rho the
+//!   spectral radius), and exp(M L) is computed once per region and step
+//!   length (scaling and squaring with a Padé approximant, nalgebra's
+//!   `exp`, which assumes no diagonalisable M: the free-floating regions
+//!   of a bearing, with a double zero eigenvalue, are as exact as the
+//!   others) and reused for every step of that length.
+//! - At each sub-step every surface g = sign (x_c - level) of the region is
+//!   checked: a crossing is certain when g ends above its resolution, and
+//!   suspected when the cubic through g and g' at the sub-step's ends
+//!   comes within 1 % of g's variation of it (with rho L <= 1 the cubic is
+//!   off g by at most (rho L)^4 / 384 of that variation).
+//! - A certain or suspected crossing is located on the Taylor series of the
+//!   exact solution from the sub-step's start, z(s) = sum (M s)^k z / k!,
+//!   which with rho L <= 1 converges to round-off in some 20 terms: g is
+//!   then a polynomial, its first root is bracketed on 16 points and
+//!   refined by safeguarded Newton to a relative 1e-15 of the sub-step.
+//! - At the event the state is carried across exactly, the system puts it
+//!   on what the next region holds fixed ([`PiecewiseLinear::enter`]), and
+//!   the rest of the sub-step is again a Taylor piece in the new region.
+//!
+//! Quadratures of quadratic forms of z (energy integrals) are exact as well:
+//! over a sub-step, z^T W z with W = int_0^L exp(M s)^T Q exp(M s) ds from
+//! Van Loan's block exponential (Van Loan 1978, Theorem 1); over a Taylor
+//! piece, Gauss-Legendre on the series (exact to its degree 19).
+//!
+//! Sources: Moler & Van Loan, "Nineteen dubious ways to compute the
+//! exponential of a matrix, twenty-five years later" (SIAM Review 45, 2003)
+//! for the exponential; Van Loan, "Computing integrals involving the
+//! matrix exponential" (IEEE TAC 23, 1978); event location on an exact
+//! dense solution as in Hairer, Nørsett & Wanner, Solving ODEs I, II.6.
+
+use std::collections::HashMap;
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::system::{Solution, SolveError, SolverStats};
+
+/// A level of one state component whose crossing ends a region: the region
+/// holds while g = sign (x[component] - level) <= 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Surface {
+    /// The index of the component in x.
+    pub component: usize,
+    /// The level, in the component's unit.
+    pub level: f64,
+    /// +1: the region ends when the component rises through the level; -1:
+    /// when it falls through it.
+    pub sign: f64,
+    /// How far past the level (component's unit) counts as a crossing:
+    /// below it, a departure is round-off.
+    pub resolution: f64,
+    /// The region after the crossing.
+    pub next: u32,
+    /// Which kind of event this is, an index into
+    /// [`SolverStats::events_by_kind`] (below its length).
+    pub kind: usize,
+}
+
+/// x' = A_r x + B_r w in region r, w' = S w between breakpoints.
+pub trait PiecewiseLinear {
+    /// Number of components of x.
+    fn dim(&self) -> usize;
+    /// Number of components of the input's state w.
+    fn input_dim(&self) -> usize;
+    /// The region x lies in (any convention on a surface: a state outside
+    /// the region by more than a surface's resolution is moved on at once).
+    fn region_of(&self, x: &[f64]) -> u32;
+    /// [A_r | B_r]: dim() rows, dim() + input_dim() columns.
+    fn dynamics(&self, region: u32) -> DMatrix<f64>;
+    /// The surfaces that end the region.
+    fn surfaces(&self, region: u32) -> Vec<Surface>;
+    /// S of w' = S w (input_dim() square).
+    fn input_dynamics(&self) -> DMatrix<f64>;
+    /// Writes w just after time `t_s` (s) into `w`.
+    fn input_at(&self, t_s: f64, w: &mut [f64]);
+    /// The first time after `t_s` where w must be reset (a sample of a
+    /// record), s; `None` when there is none.
+    fn next_breakpoint(&self, t_s: f64) -> Option<f64>;
+    /// Puts x exactly on what `region` holds fixed, on entering it (a
+    /// saturated variable onto its saturation level, say).
+    fn enter(&self, _region: u32, _x: &mut [f64]) {}
+    /// How many quadratures int z^T Q_k z dt are carried (appended to x in
+    /// the solution).
+    fn quadratures(&self) -> usize {
+        0
+    }
+    /// The forms Q_k in `region` (quadratures() of them, each
+    /// (dim() + input_dim()) square).
+    fn quadratic_forms(&self, _region: u32) -> Vec<DMatrix<f64>> {
+        Vec::new()
+    }
+}
+
+/// Events allowed in one step before the solve stops (a Zeno sequence).
+pub const MAX_EVENTS_PER_STEP: usize = 10_000;
+
+/// A region's augmented matrix and what the event checks need of it.
+struct RegionData {
+    /// M = [[A, B], [0, S]].
+    m: DMatrix<f64>,
+    /// Its spectral radius, 1/s.
+    rho: f64,
+    surfaces: Vec<Surface>,
+    /// The non-zeros (column, value) of row `component` of M, one list per
+    /// surface: g' = sign row . z (u' = v is a single term).
+    rates: Vec<Vec<(usize, f64)>>,
+    forms: Vec<DMatrix<f64>>,
+}
+
+/// exp(M L) and the quadrature matrices over a sub-step of a region.
+struct SubStep {
+    /// The index of the region's data.
+    region: usize,
+    q: usize,
+    l: f64,
+    /// Column-major exp(M L).
+    phi: Vec<f64>,
+    /// Column-major W_k(L).
+    w: Vec<Vec<f64>>,
+    /// The whole step at once: exp(M h) = exp(M L)^q, W_k(h), and per
+    /// surface the rows that give its g and g' at the q - 1 inner points
+    /// of the sub-step grid (g_j = sign V_j z, g'_j = sign D_j z), so that
+    /// a step in which nothing comes near a surface costs one product.
+    whole: Whole,
+}
+
+/// See [`SubStep::whole`].
+struct Whole {
+    phi: Vec<f64>,
+    w: Vec<Vec<f64>>,
+    /// Per surface: (V_j, D_j) for j = 1..q-1, each row of length p.
+    rows: Vec<Vec<(Vec<f64>, Vec<f64>)>>,
+}
+
+/// The solver's state: the region data computed so far and the counters.
+struct Solver<'a, S: PiecewiseLinear + ?Sized> {
+    sys: &'a S,
+    nx: usize,
+    p: usize,
+    s_in: DMatrix<f64>,
+    regions: Vec<RegionData>,
+    region_index: HashMap<u32, usize>,
+    substeps: Vec<SubStep>,
+    substep_index: HashMap<(u32, u64), usize>,
+    /// The last sub-step looked up (most steps have the previous one's).
+    last: Option<((u32, u64), usize)>,
+    /// exp(M L) z, scratch.
+    scratch: Vec<f64>,
+    stats: SolverStats,
+    /// Taylor terms of the current piece, scratch.
+    terms: Vec<Vec<f64>>,
+}
+
+/// Solves from x0 at t0 and returns x (with the quadratures appended) at
+/// every time of `t_out` (non-decreasing, none before t0).
+pub fn solve<S: PiecewiseLinear + ?Sized>(
+    sys: &S,
+    t0: f64,
+    x0: &DVector<f64>,
+    t_out: &[f64],
+) -> Result<Solution, SolveError> {
+    let nx = sys.dim();
+    if x0.len() != nx {
+        return Err(SolveError::Invalid(format!("x0 has {} components, the system {nx}", x0.len())));
+    }
+    if t_out.iter().any(|t| !t.is_finite()) || t_out.windows(2).any(|w| w[1] < w[0]) || t_out.first() < Some(&t0) {
+        return Err(SolveError::Invalid("output times must be finite, non-decreasing and not before t0".into()));
+    }
+    let s_in = sys.input_dynamics();
+    let p = nx + sys.input_dim();
+    let mut solver = Solver {
+        sys,
+        nx,
+        p,
+        s_in,
+        regions: Vec::new(),
+        region_index: HashMap::new(),
+        substeps: Vec::new(),
+        substep_index: HashMap::new(),
+        last: None,
+        scratch: vec![0.0; p],
+        stats: SolverStats::default(),
+        terms: Vec::new(),
+    };
+    let mut z = vec![0.0; p];
+    z[..nx].copy_from_slice(x0.as_slice());
+    sys.input_at(t0, &mut z[nx..]);
+    let mut quad = vec![0.0; sys.quadratures()];
+    let mut region = sys.region_of(&z[..nx]);
+    region = solver.settle(region, &mut z, t0)?;
+    let mut out = Solution {
+        t: Vec::with_capacity(t_out.len()),
+        x: Vec::with_capacity(t_out.len()),
+        stats: SolverStats::default(),
+        step_sizes: Vec::new(),
+    };
+    let mut t = t0;
+    let mut next = 0;
+    let push = |out: &mut Solution, t: f64, z: &[f64], quad: &[f64]| {
+        out.t.push(t);
+        out.x.push(DVector::from_iterator(nx + quad.len(), z[..nx].iter().chain(quad).copied()));
+    };
+    while next < t_out.len() {
+        let target = t_out[next];
+        let tiny = 1e-12 * t.abs().max(target.abs()).max(1e-3);
+        if target <= t + tiny {
+            push(&mut out, target, &z, &quad);
+            next += 1;
+            continue;
+        }
+        let t_b = match sys.next_breakpoint(t) {
+            Some(b) if b < target - tiny => b,
+            _ => target,
+        };
+        region = solver.advance(region, &mut z, &mut quad, t, t_b)?;
+        if z.iter().any(|v| !v.is_finite()) {
+            return Err(SolveError::NonFinite { t_s: t_b, h_s: t_b - t });
+        }
+        out.step_sizes.push(t_b - t);
+        solver.stats.steps += 1;
+        t = t_b;
+        // Reset the input to its exact value: no drift, and the ramp's new slope at a sample.
+        sys.input_at(t, &mut z[nx..]);
+    }
+    out.stats = solver.stats;
+    Ok(out)
+}
+
+impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
+    /// The index of region r's data, computed on first use.
+    fn region(&mut self, r: u32) -> usize {
+        if let Some(i) = self.region_index.get(&r) {
+            return *i;
+        }
+        let (sys, nx, p) = (self.sys, self.nx, self.p);
+        let ab = sys.dynamics(r);
+        let mut m = DMatrix::zeros(p, p);
+        m.view_mut((0, 0), (nx, p)).copy_from(&ab);
+        m.view_mut((nx, nx), (p - nx, p - nx)).copy_from(&self.s_in);
+        let rho = spectral_radius(&m);
+        let surfaces = sys.surfaces(r);
+        let rates = surfaces
+            .iter()
+            .map(|s| m.row(s.component).iter().copied().enumerate().filter(|(_, v)| *v != 0.0).collect())
+            .collect();
+        self.regions.push(RegionData { m, rho, surfaces, rates, forms: sys.quadratic_forms(r) });
+        self.region_index.insert(r, self.regions.len() - 1);
+        self.regions.len() - 1
+    }
+
+    /// The index of the sub-step of region `r` for steps of `h_s`, computed once.
+    fn substep(&mut self, r: u32, h_s: f64) -> usize {
+        // Steps equal to within 0.1 ps share their exponential: steps between
+        // the samples of a record differ by the round-off of the sample times
+        // (a few fs at 40 s), which is not a difference of the problem.
+        let key = (r, (h_s * 1e13).round() as u64);
+        if let Some((k, i)) = self.last
+            && k == key
+        {
+            return i;
+        }
+        let i = match self.substep_index.get(&key) {
+            Some(i) => *i,
+            None => {
+                let region = self.region(r);
+                let data = &self.regions[region];
+                let p = self.p;
+                let q = ((data.rho * h_s).ceil() as usize).max(1);
+                let l = h_s / q as f64;
+                let phi = (&data.m * l).exp();
+                let w = data
+                    .forms
+                    .iter()
+                    .map(|form| {
+                        // Van Loan: exp([[-M^T, Q], [0, M]] L) = [[., F12], [0, Phi]], W = Phi^T F12.
+                        let mut big = DMatrix::zeros(2 * p, 2 * p);
+                        big.view_mut((0, 0), (p, p)).copy_from(&(-data.m.transpose() * l));
+                        big.view_mut((0, p), (p, p)).copy_from(&(form * l));
+                        big.view_mut((p, p), (p, p)).copy_from(&(&data.m * l));
+                        let e = big.exp();
+                        let w = e.view((p, p), (p, p)).transpose() * e.view((0, p), (p, p));
+                        w.as_slice().to_vec()
+                    })
+                    .collect::<Vec<_>>();
+                self.stats.exponentials += 1 + w.len();
+                let whole = whole_step(data, &phi, &w, q);
+                self.substeps.push(SubStep { region, q, l, phi: phi.as_slice().to_vec(), w, whole });
+                self.substep_index.insert(key, self.substeps.len() - 1);
+                self.substeps.len() - 1
+            }
+        };
+        self.last = Some((key, i));
+        i
+    }
+
+    /// Advances z from t_a to t_b (no breakpoint between), through any
+    /// events; returns the region at t_b.
+    fn advance(&mut self, mut r: u32, z: &mut [f64], quad: &mut [f64], t_a: f64, t_b: f64) -> Result<u32, SolveError> {
+        let h = t_b - t_a;
+        // Times within snap of a grid point are on it (1e-12 of a step).
+        let snap = 1e-12 * h;
+        let mut tau = 0.0;
+        let mut events = 0;
+        let mut z1 = std::mem::take(&mut self.scratch);
+        // The whole step at once when no surface comes near; else sub-step by sub-step.
+        let first = self.substep(r, h);
+        let sub = &self.substeps[first];
+        mat_vec(&sub.whole.phi, z, &mut z1);
+        if !suspected_whole(&self.regions[sub.region], &sub.whole, z, &z1, sub.l) {
+            for (acc, w) in quad.iter_mut().zip(&sub.whole.w) {
+                *acc += quadratic(w, z);
+            }
+            z.copy_from_slice(&z1);
+            self.scratch = z1;
+            return Ok(r);
+        }
+        while tau < h - snap {
+            let idx = self.substep(r, h);
+            let (q, l) = (self.substeps[idx].q, self.substeps[idx].l);
+            // This region's grid point at or before tau, and the next one.
+            let j = ((tau + snap) / l).floor() as usize;
+            let on_grid = (tau - j as f64 * l).abs() <= snap;
+            let end = if j + 1 >= q { h } else { (j + 1) as f64 * l };
+            let crossing = if on_grid {
+                let sub = &self.substeps[idx];
+                mat_vec(&sub.phi, z, &mut z1);
+                if !suspected(&self.regions[sub.region], z, &z1, l) {
+                    for (acc, w) in quad.iter_mut().zip(&sub.w) {
+                        *acc += quadratic(w, z);
+                    }
+                    z.copy_from_slice(&z1);
+                    tau = end;
+                    continue;
+                }
+                self.taylor_piece(r, z, quad, end - tau)
+            } else {
+                self.taylor_piece(r, z, quad, end - tau)
+            };
+            match crossing {
+                None => tau = end,
+                Some((s, surface)) => {
+                    tau += s * (end - tau);
+                    events += 1;
+                    if events > MAX_EVENTS_PER_STEP {
+                        return Err(SolveError::Invalid(format!(
+                            "more than {MAX_EVENTS_PER_STEP} switching events in the step ending at t = {t_b:.6} s (a Zeno sequence)"
+                        )));
+                    }
+                    r = self.cross(surface, z);
+                    r = self.settle(r, z, t_a + tau)?;
+                }
+            }
+        }
+        self.scratch = z1;
+        Ok(r)
+    }
+
+    /// Advances z by `len` in region r on the Taylor series, stopping at the
+    /// first crossing; returns it as (fraction of len, surface).
+    fn taylor_piece(&mut self, r: u32, z: &mut [f64], quad: &mut [f64], len: f64) -> Option<(f64, Surface)> {
+        let region = self.region(r);
+        self.expand(region, z, len);
+        let data = &self.regions[region];
+        let mut first: Option<(f64, Surface)> = None;
+        for s in &data.surfaces {
+            let coef: Vec<f64> = self
+                .terms
+                .iter()
+                .enumerate()
+                .map(|(k, t)| s.sign * (t[s.component] - if k == 0 { s.level } else { 0.0 }))
+                .collect();
+            if let Some(root) = first_root(&coef, s.resolution)
+                && first.is_none_or(|(f, _)| root < f)
+            {
+                first = Some((root, *s));
+            }
+        }
+        let upto = first.map_or(1.0, |(f, _)| f);
+        for (acc, form) in quad.iter_mut().zip(&data.forms) {
+            *acc += len * series_quadratic(form, &self.terms, upto);
+        }
+        let mut pw = 1.0;
+        z.fill(0.0);
+        for t in &self.terms {
+            for (zi, ti) in z.iter_mut().zip(t) {
+                *zi += pw * ti;
+            }
+            pw *= upto;
+        }
+        first
+    }
+
+    /// The Taylor terms (M len)^k z / k! of the region with data index
+    /// `region`, into self.terms.
+    fn expand(&mut self, region: usize, z: &[f64], len: f64) {
+        let m = self.regions[region].m.as_slice();
+        // The term buffers are kept from piece to piece (no allocation per term).
+        let mut terms = std::mem::take(&mut self.terms);
+        let mut used = 1;
+        if terms.is_empty() {
+            terms.push(vec![0.0; self.p]);
+        }
+        terms[0].copy_from_slice(z);
+        let scale = z.iter().fold(0.0f64, |a, v| a.max(v.abs())).max(f64::MIN_POSITIVE);
+        let mut small = 0;
+        for k in 1..=60 {
+            if terms.len() <= k {
+                terms.push(vec![0.0; self.p]);
+            }
+            let (done, next) = terms.split_at_mut(k);
+            let next = &mut next[0];
+            mat_vec(m, &done[k - 1], next);
+            let f = len / k as f64;
+            next.iter_mut().for_each(|v| *v *= f);
+            let size = next.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            used = k + 1;
+            small = if size <= 1e-18 * scale { small + 1 } else { 0 };
+            if small == 2 {
+                break;
+            }
+        }
+        terms.truncate(used);
+        self.terms = terms;
+    }
+
+    /// Crosses `surface`: the next region, with z put on what it holds fixed.
+    fn cross(&mut self, surface: Surface, z: &mut [f64]) -> u32 {
+        if let Some(c) = self.stats.events_by_kind.get_mut(surface.kind) {
+            *c += 1;
+        }
+        self.stats.events += 1;
+        self.sys.enter(surface.next, &mut z[..self.nx]);
+        surface.next
+    }
+
+    /// Moves on from a region the state is already outside of (by more than
+    /// a surface's resolution): at the start, and after an event that lands
+    /// on another surface.
+    fn settle(&mut self, mut r: u32, z: &mut [f64], t_s: f64) -> Result<u32, SolveError> {
+        for _ in 0..64 {
+            let i = self.region(r);
+            let out =
+                self.regions[i].surfaces.iter().find(|s| s.sign * (z[s.component] - s.level) > s.resolution).copied();
+            match out {
+                Some(s) => r = self.cross(s, z),
+                None => return Ok(r),
+            }
+        }
+        Err(SolveError::Invalid(format!("no region holds the state at t = {t_s:.6} s (the regions' surfaces cycle)")))
+    }
+}
+
+/// [`Whole`] of a region's sub-step exp(M L) (`phi`) and W_k(L) (`w`), q
+/// sub-steps to a step.
+fn whole_step(data: &RegionData, phi: &DMatrix<f64>, w: &[Vec<f64>], q: usize) -> Whole {
+    let p = phi.nrows();
+    // Phi(j L) for j = 1..q, and W(j L) = W((j-1) L) + Phi((j-1) L)^T W(L) Phi((j-1) L).
+    let mut powers = vec![DMatrix::identity(p, p)];
+    for j in 1..=q {
+        powers.push(phi * &powers[j - 1]);
+    }
+    let w_h = w
+        .iter()
+        .map(|wl| {
+            let wl = DMatrix::from_column_slice(p, p, wl);
+            let total = powers[..q].iter().fold(DMatrix::zeros(p, p), |acc, pj| acc + pj.transpose() * &wl * pj);
+            total.as_slice().to_vec()
+        })
+        .collect();
+    let rows = data
+        .surfaces
+        .iter()
+        .zip(&data.rates)
+        .map(|(s, rate)| {
+            (1..q)
+                .map(|j| {
+                    let pj = &powers[j];
+                    let value: Vec<f64> = pj.row(s.component).iter().copied().collect();
+                    let slope: Vec<f64> = (0..p).map(|col| rate.iter().map(|(k, v)| v * pj[(*k, col)]).sum()).collect();
+                    (value, slope)
+                })
+                .collect()
+        })
+        .collect();
+    Whole { phi: powers[q].as_slice().to_vec(), w: w_h, rows }
+}
+
+/// Whether a surface may be crossed in a whole step from z0 to z1, checked
+/// on each of its q sub-steps of length l as [`suspected`] does.
+fn suspected_whole(data: &RegionData, whole: &Whole, z0: &[f64], z1: &[f64], l: f64) -> bool {
+    let rate = |row: &[(usize, f64)], z: &[f64]| row.iter().map(|(j, v)| v * z[*j]).sum::<f64>();
+    data.surfaces.iter().zip(&data.rates).zip(&whole.rows).any(|((s, row), inner)| {
+        let mut g0 = s.sign * (z0[s.component] - s.level);
+        let mut d0 = s.sign * rate(row, z0) * l;
+        let ends = inner
+            .iter()
+            .map(|(v, d)| (s.sign * (dot(v, z0) - s.level), s.sign * dot(d, z0) * l))
+            .chain(std::iter::once((s.sign * (z1[s.component] - s.level), s.sign * rate(row, z1) * l)));
+        for (g1, d1) in ends {
+            if crossing_suspected(g0, d0, g1, d1, s.resolution) {
+                return true;
+            }
+            (g0, d0) = (g1, d1);
+        }
+        false
+    })
+}
+
+/// Whether g may rise above `resolution` on a sub-step with values g0, g1
+/// and slopes (per unit of the sub-step) d0, d1 at its ends.
+fn crossing_suspected(g0: f64, d0: f64, g1: f64, d1: f64, resolution: f64) -> bool {
+    if g1 > resolution {
+        return true;
+    }
+    let margin = 0.01 * ((g1 - g0).abs() + d0.abs() + d1.abs());
+    // The cubic's derivative terms weigh at most 4/27 each: most
+    // sub-steps are cleared without locating its maximum.
+    if g0.max(g1) + 4.0 / 27.0 * (d0.abs() + d1.abs()) <= -margin {
+        return false;
+    }
+    hermite_max(g0, d0, g1, d1) > -margin
+}
+
+/// Whether a surface of the region may be crossed between z0 and z1 (a
+/// full sub-step of length l).
+fn suspected(data: &RegionData, z0: &[f64], z1: &[f64], l: f64) -> bool {
+    let rate = |row: &[(usize, f64)], z: &[f64]| row.iter().map(|(j, v)| v * z[*j]).sum::<f64>();
+    data.surfaces.iter().zip(&data.rates).any(|(s, row)| {
+        let g0 = s.sign * (z0[s.component] - s.level);
+        let g1 = s.sign * (z1[s.component] - s.level);
+        crossing_suspected(g0, s.sign * rate(row, z0) * l, g1, s.sign * rate(row, z1) * l, s.resolution)
+    })
+}
+
+/// The largest |eigenvalue| of m (its Frobenius norm if the Schur form
+/// does not converge: an upper bound, so the sub-steps are only shorter).
+fn spectral_radius(m: &DMatrix<f64>) -> f64 {
+    match m.clone().try_schur(f64::EPSILON, 1000) {
+        Some(schur) => schur.complex_eigenvalues().iter().fold(0.0, |a, l| a.max(l.norm())),
+        None => m.norm(),
+    }
+}
+
+/// y = A x for a column-major square A.
+fn mat_vec(a: &[f64], x: &[f64], y: &mut [f64]) {
+    let p = x.len();
+    y.fill(0.0);
+    for (col, xj) in a.chunks_exact(p).zip(x) {
+        if *xj != 0.0 {
+            for (yi, aij) in y.iter_mut().zip(col) {
+                *yi += aij * xj;
+            }
+        }
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// z^T W z for a column-major W.
+fn quadratic(w: &[f64], z: &[f64]) -> f64 {
+    w.chunks_exact(z.len()).zip(z).map(|(col, zj)| zj * dot(col, z)).sum()
+}
+
+/// int_0^upto z(s)^T Q z(s) ds for z(s) = sum_k t_k s^k, by 10-point
+/// Gauss-Legendre: exact for the series' terms to degree 19, and the
+/// others weigh (rho len)^20 / 20! < 1e-18 of the whole.
+fn series_quadratic(form: &DMatrix<f64>, terms: &[Vec<f64>], upto: f64) -> f64 {
+    // Nodes and weights on [-1, 1] (Abramowitz & Stegun, Table 25.4).
+    const X: [f64; 5] = [
+        0.148_874_338_981_631_2,
+        0.433_395_394_129_247_2,
+        0.679_409_568_299_024_4,
+        0.865_063_366_688_984_5,
+        0.973_906_528_517_171_7,
+    ];
+    const W: [f64; 5] = [
+        0.295_524_224_714_752_9,
+        0.269_266_719_309_996_4,
+        0.219_086_362_515_982,
+        0.149_451_349_150_580_6,
+        0.066_671_344_308_688_1,
+    ];
+    let p = form.nrows();
+    let (mut z, mut qz) = (vec![0.0; p], vec![0.0; p]);
+    let mut sum = 0.0;
+    for (x, w) in X.iter().zip(&W) {
+        for sign in [-1.0, 1.0] {
+            let s = 0.5 * upto * (1.0 + sign * x);
+            z.fill(0.0);
+            for t in terms.iter().rev() {
+                for (zi, ti) in z.iter_mut().zip(t) {
+                    *zi = *zi * s + ti;
+                }
+            }
+            mat_vec(form.as_slice(), &z, &mut qz);
+            sum += w * dot(&z, &qz);
+        }
+    }
+    0.5 * upto * sum
+}
+
+/// The largest value on [0, 1] of the cubic with values g0, g1 and
+/// derivatives d0, d1 (per unit of s) at its ends.
+fn hermite_max(g0: f64, d0: f64, g1: f64, d1: f64) -> f64 {
+    // H(s) = a s^3 + b s^2 + d0 s + g0.
+    let a = 2.0 * g0 + d0 - 2.0 * g1 + d1;
+    let b = -3.0 * g0 - 2.0 * d0 + 3.0 * g1 - d1;
+    let h = |s: f64| ((a * s + b) * s + d0) * s + g0;
+    let mut best = g0.max(g1);
+    // H'(s) = 3 a s^2 + 2 b s + d0.
+    let (qa, qb, qc) = (3.0 * a, 2.0 * b, d0);
+    let mut consider = |s: f64| {
+        if (0.0..=1.0).contains(&s) {
+            best = best.max(h(s));
+        }
+    };
+    if qa.abs() > 1e-300 {
+        let disc = qb * qb - 4.0 * qa * qc;
+        if disc >= 0.0 {
+            let sq = disc.sqrt();
+            consider((-qb + sq) / (2.0 * qa));
+            consider((-qb - sq) / (2.0 * qa));
+        }
+    } else if qb.abs() > 1e-300 {
+        consider(-qc / qb);
+    }
+    best
+}
+
+/// The first s in (0, 1] where the polynomial sum c_k s^k rises above
+/// `resolution` (crossing zero there), refined to a relative 1e-15.
+fn first_root(c: &[f64], resolution: f64) -> Option<f64> {
+    let p = |s: f64| c.iter().rev().fold(0.0, |acc, ck| acc * s + ck);
+    let dp = |s: f64| c.iter().enumerate().skip(1).rev().fold(0.0, |acc, (k, ck)| acc * s + k as f64 * ck);
+    const N: usize = 16;
+    let mut lo = 0.0;
+    let mut hi = None;
+    for i in 1..=N {
+        let s = i as f64 / N as f64;
+        if p(s) > resolution {
+            hi = Some(s);
+            break;
+        }
+        lo = s;
+    }
+    let mut hi = hi?;
+    if p(lo) >= 0.0 {
+        return Some(lo);
+    }
+    // Safeguarded Newton on [lo, hi], p(lo) < 0 < p(hi).
+    let mut s = 0.5 * (lo + hi);
+    for _ in 0..100 {
+        let v = p(s);
+        if v == 0.0 {
+            return Some(s);
+        }
+        if v < 0.0 {
+            lo = s;
+        } else {
+            hi = s;
+        }
+        if hi - lo <= 1e-15 * hi.max(1e-300) {
+            break;
+        }
+        let d = dp(s);
+        let newton = s - v / d;
+        s = if d != 0.0 && newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
+    }
+    Some(hi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hermite_max_of_a_parabola() {
+        // g = -1 + 4 s (1 - s): max 0 at s = 1/2.
+        let m = hermite_max(-1.0, 4.0, -1.0, -4.0);
+        assert!(m.abs() < 1e-15, "{m}");
+    }
+
+    #[test]
+    fn first_root_of_a_quadratic_to_round_off() {
+        // (s - 0.3)(s + 1): root 0.3.
+        let c = [-0.3, 0.7, 1.0];
+        let r = first_root(&c, 1e-14).unwrap();
+        assert!((r - 0.3).abs() < 1e-15, "{r}");
+        assert_eq!(first_root(&[-1.0, 0.5], 1e-14), None);
+    }
+}
