@@ -189,10 +189,10 @@ fn changing_one_input_reruns_only_the_stages_that_read_it() {
     run(&[]);
     let toml = data.join("bearing.toml");
     let text = std::fs::read_to_string(&toml).unwrap();
-    // The solver: TR-BDF2 instead of the exact solution. No check compares
-    // the method with the paper, so the run still passes, yet every
-    // simulation of the bearing stages moves.
-    let changed = text.replace("method = \"exact\"", "method = \"trbdf2\"");
+    // The tolerance of the TR-BDF2 cross-check: the bearing stages read
+    // the file, so they rerun; every checked number is solved exactly, so
+    // none may move (the cross-check's figures do).
+    let changed = text.replace("rtol = { value = 1e-6,", "rtol = { value = 2e-6,");
     assert_ne!(text, changed, "data/bearing.toml no longer has the line this test edits");
     std::fs::write(&toml, changed).unwrap();
     let (stdout, stderr) = run(&["--diff"]);
@@ -213,8 +213,13 @@ fn changing_one_input_reruns_only_the_stages_that_read_it() {
         );
     }
     assert!(
-        stdout.contains("changed against report/checks.json:") && stdout.contains("text/isolated/mu_r"),
-        "the fitted mu_r of Fig. 11 should move:\n{stdout}"
+        stdout.contains("no check changed against report/checks.json"),
+        "a check moved with the cross-check's tolerance:\n{stdout}"
+    );
+    assert!(
+        stdout.contains("figure or table data file(s) changed against figures/:")
+            && stdout.contains("table2-tolerance-sensitivity"),
+        "the cross-check's table should move:\n{stdout}"
     );
     for p in [data, out, cache] {
         let _ = std::fs::remove_dir_all(p);

@@ -79,6 +79,8 @@ pub struct Summary {
     pub bearing: Option<bearing::BearingParams>,
     /// The excitation, in words.
     pub excitation: String,
+    /// How the run was solved, in words (exactly, or by TR-BDF2 at its tolerances).
+    pub solver: String,
     /// Duration simulated, s.
     pub duration_s: f64,
     /// The peak responses.
@@ -206,6 +208,7 @@ impl SimulateCmd {
             on_bearings: !self.fixed,
             bearing: (!self.fixed).then_some(setup.bearing),
             excitation: name.clone(),
+            solver: setup.method.to_string(),
             duration_s: *t.last().unwrap_or(&0.0),
             warnings: if self.fixed {
                 Vec::new()
@@ -273,7 +276,7 @@ fn print(s: &Summary) {
         );
     }
     if let Some(st) = &p.stats {
-        println!("TR-BDF2: {st}");
+        println!("solved {}: {st}", s.solver);
     }
 }
 

@@ -177,3 +177,90 @@ fn update_writes_the_updated_frame_file() {
         assert!((a / r - 1.0).abs() < 1e-9, "the written frame's {a} Hz against the update's {r} Hz");
     }
 }
+
+/// `simulate` and `study` on a 3-storey frame from `init`, solved exactly
+/// (the default) and by `--solver trbdf2`: TR-BDF2 converges to the exact
+/// peaks as its tolerance tightens (the template's rtol 1e-6, then 1e-9
+/// with atol scaled alike). Measured on this frame and record
+/// (2026-12-17): the base displacement 0.14 % off at 1e-6, 0.02 % at 1e-8;
+/// a second-order method gains about 30 times from 1e-6 to 1e-9, a
+/// factor 3 is asked. The floors' accelerations follow the stick-slip
+/// transitions' timing, so they are asked only to agree within 5 % at 1e-9
+/// (the Table 2 ladder: 0.04 % at 1e-10, 0.17 % at 1e-8).
+#[test]
+fn trbdf2_converges_to_the_exact_solution_on_a_frame_from_init() {
+    let s = Scratch(std::env::temp_dir().join(format!("roller-solvers-{}", std::process::id())));
+    let _ = std::fs::remove_dir_all(&s.0);
+    std::fs::create_dir_all(&s.0).unwrap();
+    let d = s.0.as_path();
+    run(d, &["init", "--storeys", "3"]);
+    let template = std::fs::read_to_string(d.join("bearing.toml")).unwrap();
+    let (rtol, atol) = ("rtol = { value = 1e-6,", "atol = { value = 1e-9,");
+    assert!(template.contains(rtol) && template.contains(atol), "the template's [solver] changed");
+    let tight = template.replacen(rtol, "rtol = { value = 1e-9,", 1).replacen(atol, "atol = { value = 1e-12,", 1);
+    std::fs::write(d.join("tight.toml"), tight).unwrap();
+    let peaks = |bearing: &str, solver: &str| -> serde_json::Value {
+        let json = format!("sim-{bearing}-{solver}.json");
+        let out = run(
+            d,
+            &[
+                "simulate",
+                "--building",
+                "frame.toml",
+                "--bearing",
+                bearing,
+                "--record",
+                "records/synthetic-1a.AT2",
+                "--solver",
+                solver,
+                "--json",
+                &json,
+            ],
+        );
+        assert!(out.contains(if solver == "exact" { "solved exactly" } else { "solved by TR-BDF2" }), "{out}");
+        serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(d.join(&json)).unwrap()).unwrap()["peaks"]
+            .clone()
+    };
+    let exact = peaks("bearing.toml", "exact");
+    let (loose, tight) = (peaks("bearing.toml", "trbdf2"), peaks("tight.toml", "trbdf2"));
+    let rel = |a: &serde_json::Value, b: &serde_json::Value| (a.as_f64().unwrap() / b.as_f64().unwrap() - 1.0).abs();
+    let key = "base_displacement_m";
+    let (off_loose, off_tight) = (rel(&loose[key], &exact[key]), rel(&tight[key], &exact[key]));
+    assert!(
+        off_tight < off_loose / 3.0,
+        "base displacement off the exact peak by {off_loose:e} at 1e-6, {off_tight:e} at 1e-9"
+    );
+    for key in ["floor_acceleration_m_s2", "shear_elastic_n"] {
+        for (a, b) in tight[key].as_array().unwrap().iter().zip(exact[key].as_array().unwrap()) {
+            assert!(rel(a, b) < 0.05, "{key}: TR-BDF2 at 1e-9 {a} against exact {b}");
+        }
+    }
+    let study = |solver: &str| -> Vec<f64> {
+        let csv = format!("study-{solver}.csv");
+        run(
+            d,
+            &[
+                "study",
+                "--building",
+                "frame.toml",
+                "--bearing",
+                "tight.toml",
+                "--record",
+                "records/synthetic-1a.AT2",
+                "--theta-deg",
+                "5",
+                "--solver",
+                solver,
+                "--csv",
+                &csv,
+            ],
+        );
+        let t = std::fs::read_to_string(d.join(&csv)).unwrap();
+        t.lines().nth(1).unwrap().rsplit("\",").next().unwrap().split(',').map(|v| v.parse().unwrap()).collect()
+    };
+    let (a, b) = (study("exact"), study("trbdf2"));
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        assert!((x / y - 1.0).abs() < 0.05, "study ratios, exact {x} against TR-BDF2 at 1e-9 {y}\n{a:?}\n{b:?}");
+    }
+}

@@ -276,26 +276,12 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
             None => {
                 let region = self.region(r);
                 let data = &self.regions[region];
-                let p = self.p;
                 let q = ((data.rho * h_s).ceil() as usize).max(1);
                 let l = h_s / q as f64;
                 let phi = (&data.m * l).exp();
-                let w = data
-                    .forms
-                    .iter()
-                    .map(|form| {
-                        // Van Loan: exp([[-M^T, Q], [0, M]] L) = [[., F12], [0, Phi]], W = Phi^T F12.
-                        let mut big = DMatrix::zeros(2 * p, 2 * p);
-                        big.view_mut((0, 0), (p, p)).copy_from(&(-data.m.transpose() * l));
-                        big.view_mut((0, p), (p, p)).copy_from(&(form * l));
-                        big.view_mut((p, p), (p, p)).copy_from(&(&data.m * l));
-                        let e = big.exp();
-                        let w = e.view((p, p), (p, p)).transpose() * e.view((0, p), (p, p));
-                        w.as_slice().to_vec()
-                    })
-                    .collect::<Vec<_>>();
-                self.stats.exponentials += 1 + w.len();
-                let whole = whole_step(data, &phi, &w, q);
+                let w: Vec<Vec<f64>> = data.forms.iter().map(|form| van_loan(&data.m, form, l)).collect();
+                let (whole, more) = whole_step(data, &phi, h_s, q);
+                self.stats.exponentials += 1 + w.len() + more;
                 self.substeps.push(SubStep { region, q, l, phi: phi.as_slice().to_vec(), w, whole });
                 self.substep_index.insert(key, self.substeps.len() - 1);
                 self.substeps.len() - 1
@@ -462,39 +448,48 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
     }
 }
 
-/// [`Whole`] of a region's sub-step exp(M L) (`phi`) and W_k(L) (`w`), q
-/// sub-steps to a step.
-fn whole_step(data: &RegionData, phi: &DMatrix<f64>, w: &[Vec<f64>], q: usize) -> Whole {
+/// [`Whole`] of a region for steps of `h` in q sub-steps of exp(M L)
+/// (`phi`): exp(M h) and W_k(h) from their own exponentials (no product of
+/// q matrices), the inner rows by the recursion V_j = V_(j-1) exp(M L).
+fn whole_step(data: &RegionData, phi: &DMatrix<f64>, h: f64, q: usize) -> (Whole, usize) {
     let p = phi.nrows();
-    // Phi(j L) for j = 1..q, and W(j L) = W((j-1) L) + Phi((j-1) L)^T W(L) Phi((j-1) L).
-    let mut powers = vec![DMatrix::identity(p, p)];
-    for j in 1..=q {
-        powers.push(phi * &powers[j - 1]);
-    }
-    let w_h = w
-        .iter()
-        .map(|wl| {
-            let wl = DMatrix::from_column_slice(p, p, wl);
-            let total = powers[..q].iter().fold(DMatrix::zeros(p, p), |acc, pj| acc + pj.transpose() * &wl * pj);
-            total.as_slice().to_vec()
-        })
-        .collect();
+    let phi_h = if q == 1 { phi.clone() } else { (&data.m * h).exp() };
+    let w = data.forms.iter().map(|form| van_loan(&data.m, form, h)).collect::<Vec<_>>();
+    let exponentials = usize::from(q > 1) + w.len();
     let rows = data
         .surfaces
         .iter()
         .zip(&data.rates)
         .map(|(s, rate)| {
+            let mut value = DMatrix::from_fn(1, p, |_, j| if j == s.component { 1.0 } else { 0.0 });
+            let mut slope = DMatrix::zeros(1, p);
+            for (k, v) in rate {
+                slope[(0, *k)] = *v;
+            }
             (1..q)
-                .map(|j| {
-                    let pj = &powers[j];
-                    let value: Vec<f64> = pj.row(s.component).iter().copied().collect();
-                    let slope: Vec<f64> = (0..p).map(|col| rate.iter().map(|(k, v)| v * pj[(*k, col)]).sum()).collect();
-                    (value, slope)
+                .map(|_| {
+                    value = &value * phi;
+                    slope = &slope * phi;
+                    (value.as_slice().to_vec(), slope.as_slice().to_vec())
                 })
                 .collect()
         })
         .collect();
-    Whole { phi: powers[q].as_slice().to_vec(), w: w_h, rows }
+    (Whole { phi: phi_h.as_slice().to_vec(), w, rows }, exponentials)
+}
+
+/// W = int_0^l exp(M s)^T Q exp(M s) ds, column-major, from Van Loan's
+/// block exponential exp([[-M^T, Q], [0, M]] l) = [[., F12], [0, Phi]],
+/// W = Phi^T F12.
+fn van_loan(m: &DMatrix<f64>, form: &DMatrix<f64>, l: f64) -> Vec<f64> {
+    let p = m.nrows();
+    let mut big = DMatrix::zeros(2 * p, 2 * p);
+    big.view_mut((0, 0), (p, p)).copy_from(&(-m.transpose() * l));
+    big.view_mut((0, p), (p, p)).copy_from(&(form * l));
+    big.view_mut((p, p), (p, p)).copy_from(&(m * l));
+    let e = big.exp();
+    let w = e.view((p, p), (p, p)).transpose() * e.view((0, p), (p, p));
+    w.as_slice().to_vec()
 }
 
 /// Whether a surface may be crossed in a whole step from z0 to z1, checked

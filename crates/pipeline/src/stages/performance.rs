@@ -58,6 +58,8 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     } else {
         paragraphs.push(format!("Measured on the report's code version, {current}."));
     }
+    let (opensees_text, opensees_table) = opensees_section(inputs)?;
+    paragraphs.push(opensees_text);
     Ok(StageOutput {
         sections: vec![Section {
             anchor: "performance".into(),
@@ -65,11 +67,128 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             status: format!("measured on {}", perf.machine),
             paragraphs,
             figures: vec![],
-            tables: vec![performance_table(rows)],
+            tables: std::iter::once(performance_table(rows)).chain(opensees_table).collect(),
             check_prefixes: vec![],
         }],
         reproduced: vec![],
     })
+}
+
+/// The OpenSees comparison `python3 tests/opensees/compare.py --record`
+/// wrote (CI runs the script and fails on disagreement).
+pub const OPENSEES_FILE: &str = "opensees.json";
+
+#[derive(serde::Deserialize)]
+struct OpenSeesRecord {
+    opensees: String,
+    /// OpenSees's two time steps, s.
+    step_s: Vec<f64>,
+    frequencies_hz: OpenSeesFrequencies,
+    bearing_static_force_difference_n: f64,
+    cases: Vec<OpenSeesCase>,
+}
+
+#[derive(serde::Deserialize)]
+struct OpenSeesFrequencies {
+    opensees: Vec<f64>,
+    ours: Vec<f64>,
+    largest_relative_difference: f64,
+}
+
+#[derive(serde::Deserialize)]
+struct OpenSeesCase {
+    record: String,
+    compression: f64,
+    kind: String,
+    opensees_seconds: f64,
+    ours_seconds: f64,
+    opensees_step_s: f64,
+    base_u: Option<OpenSeesPeak>,
+    top_u: OpenSeesPeak,
+    top_a_abs: OpenSeesPeak,
+}
+
+#[derive(serde::Deserialize)]
+struct OpenSeesPeak {
+    opensees: f64,
+    ours: f64,
+    tolerance: f64,
+    correlation: f64,
+}
+
+/// The OpenSees comparison's paragraph and table, from data/opensees.json.
+fn opensees_section(inputs: &Inputs) -> anyhow::Result<(String, Option<Table>)> {
+    let origin = inputs.shown(OPENSEES_FILE);
+    if !inputs.exists(OPENSEES_FILE) {
+        return Ok((format!("{origin} does not exist: run `python3 tests/opensees/compare.py --record`."), None));
+    }
+    let rec: OpenSeesRecord = serde_json::from_str(&inputs.read_text(OPENSEES_FILE)?).map_err(|e| {
+        anyhow::anyhow!("{origin}: not an OpenSees record ({e}); rerun `python3 tests/opensees/compare.py --record`")
+    })?;
+    let mut rows = Vec::new();
+    let (mut os_total, mut ours_total, mut within, mut judged) = (0.0, 0.0, 0, 0);
+    for c in &rec.cases {
+        os_total += c.opensees_seconds;
+        ours_total += c.ours_seconds;
+        for (what, p) in
+            [("u_b (m)", c.base_u.as_ref()), ("top u (m)", Some(&c.top_u)), ("top a_abs (m/s^2)", Some(&c.top_a_abs))]
+        {
+            let Some(p) = p else { continue };
+            let ok = (p.ours - p.opensees).abs() <= p.tolerance;
+            judged += 1;
+            within += usize::from(ok);
+            rows.push(vec![
+                format!("{} x{}", c.record, c.compression),
+                c.kind.clone(),
+                what.into(),
+                format!("{:.6e}", p.opensees),
+                format!("{:.6e}", p.ours),
+                format!("{:.1e}", (p.ours - p.opensees).abs()),
+                format!("{:.1e}", p.tolerance),
+                if ok { "within".into() } else { "OUTSIDE".into() },
+                format!("{:.4}", p.correlation),
+                format!("{:.2} s at {:.2e} s", c.opensees_seconds, c.opensees_step_s),
+                format!("{:.3} s", c.ours_seconds),
+            ]);
+        }
+    }
+    let text = format!(
+        "Checked against OpenSees (OpenSeesPy {}), the engine structural engineers would use instead, by tests/opensees/compare.py in CI (results recorded in {origin}): the frame as elasticBeamColumn elements with the rotational springs as zeroLength elements, the bearing as a zeroLength element with ElasticMultiLinear (Eq. 2) and ElasticPP (Eq. 3, pre-slip) materials. Fixed-base frequencies: OpenSees {} Hz, ours {} Hz, largest relative difference {:.1e}. The bearing's force statically through a cycle to +-3 d: largest difference {:.1e} N. The six inputs of Table 2 on the fixed base and on the bearing (every FE DOF, Rayleigh damping on the whole model; ours exact, OpenSees Newmark average acceleration at steps of about {} ms): {within} of {judged} peaks within OpenSees's own convergence (its change between the two steps). OpenSees took {:.0} s for the twelve runs at its finest step, ours {:.1} s: {:.0} times as long. With `-mass` on the elements OpenSees's ground-motion load is some 6 % above the mass it vibrates with (the script's note), so the column mass is lumped at the nodes.",
+        rec.opensees,
+        rec.frequencies_hz.opensees.iter().map(|f| format!("{f:.4}")).collect::<Vec<_>>().join(", "),
+        rec.frequencies_hz.ours.iter().map(|f| format!("{f:.4}")).collect::<Vec<_>>().join(", "),
+        rec.frequencies_hz.largest_relative_difference,
+        rec.bearing_static_force_difference_n,
+        rec.step_s.iter().map(|s| format!("{}", s * 1e3)).collect::<Vec<_>>().join(" and "),
+        os_total,
+        ours_total,
+        os_total / ours_total.max(1e-9),
+    );
+    let table = Table {
+        name: "opensees-comparison".into(),
+        caption:
+            "Peaks against OpenSees on the same FE model (tolerance: OpenSees's change between its two time steps)"
+                .into(),
+        header: [
+            "input",
+            "base",
+            "peak",
+            "OpenSees",
+            "ours",
+            "|difference|",
+            "tolerance",
+            "verdict",
+            "history correlation",
+            "OpenSees time",
+            "our time",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect(),
+        rows,
+        shown_rows: 0,
+    };
+    Ok((text, Some(table)))
 }
 
 /// One benchmark's row: its times against its target and its peer.
