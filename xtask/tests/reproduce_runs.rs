@@ -218,8 +218,8 @@ fn changing_one_input_reruns_only_the_stages_that_read_it() {
     );
     assert!(
         stdout.contains("figure or table data file(s) changed against figures/:")
-            && stdout.contains("table2-tolerance-sensitivity"),
-        "the cross-check's table should move:\n{stdout}"
+            && stdout.contains("fig11-explicit-vs-trbdf2"),
+        "the cross-check's table (TR-BDF2 against the explicit methods, Fig. 11) should move:\n{stdout}"
     );
     for p in [data, out, cache] {
         let _ = std::fs::remove_dir_all(p);
