@@ -10,8 +10,8 @@
 //! - v, the velocity-threshold reading: u_b' below -d / 1 s (0), inside
 //!   (1), above (2).
 //!
-//! The input w: [1] in free vibration; [1, u_g'', u_g'''] for a sampled
-//! record, linear between its samples; [1, sin, cos] of a harmonic.
+//! The input w: (1) in free vibration; (1, u_g'', u_g''') for a sampled
+//! record, linear between its samples; (1, sin, cos) of a harmonic.
 //! Event kinds, in [`ode::SolverStats::events_by_kind`]: 0 |u_b| = d
 //! (Eq. 2), 1 the pre-slip saturates (the bearing slides), 2 the slide
 //! reverses (y follows u_b' again), 3 |u_b'| = d / 1 s.
@@ -84,8 +84,8 @@ impl<'s, 'a> Regions<'s, 'a> {
         h
     }
 
-    /// The coefficient of w[1] in u_g'': 1 for a record, the amplitude of a
-    /// harmonic (whose w[1] is the sine), 0 without ground motion.
+    /// The coefficient of `w[1]` in u_g'': 1 for a record, the amplitude of a
+    /// harmonic (whose `w[1]` is the sine), 0 without ground motion.
     fn ground_scale(&self) -> f64 {
         match self.sys.ground {
             GroundMotion::None => 0.0,

@@ -8,7 +8,7 @@
 //! z = [x; w] obeys z' = M z, so it advances exactly by exp(M h); nothing is
 //! approximated but round-off and the detection of an event (below).
 //!
-//! How a step [t_a, t_b] between two breakpoints or outputs is taken:
+//! How a step from t_a to t_b between two breakpoints or outputs is taken:
 //!
 //! - It is cut into q sub-steps of L = h / q with rho(M) L <= 1 (rho the
 //!   spectral radius), and exp(M L) is computed once per region and step
@@ -48,7 +48,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::system::{Solution, SolveError, SolverStats};
 
 /// A level of one state component whose crossing ends a region: the region
-/// holds while g = sign (x[component] - level) <= 0.
+/// holds while g = sign (`x[component]` - level) <= 0.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Surface {
     /// The index of the component in x.
