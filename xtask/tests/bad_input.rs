@@ -10,10 +10,22 @@ use std::process::Command;
 
 use common::{copy_tree, root};
 
+/// This test's scratch directory: one per process and test (the tests run
+/// side by side), removed by [`Cleanup`].
 fn dir() -> PathBuf {
-    let d = std::env::temp_dir().join(format!("roller-bad-input-{}", std::process::id()));
+    let test = std::thread::current().name().unwrap_or("main").replace("::", "-");
+    let d = std::env::temp_dir().join(format!("roller-bad-input-{}-{test}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
     d
+}
+
+/// Removes the test's scratch directory when the test ends, passed or failed.
+struct Cleanup;
+
+impl Drop for Cleanup {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(dir());
+    }
 }
 
 /// Runs xtask and returns stderr, asserting a clean failure.
@@ -51,6 +63,7 @@ fn at2() -> String {
 
 #[test]
 fn malformed_records_are_named_by_study() {
+    let _cleanup = Cleanup;
     let good = at2();
     let header_line = good.lines().nth(3).unwrap().to_string();
     let cases: Vec<(&str, String, Vec<&str>)> = vec![
@@ -77,6 +90,7 @@ fn malformed_records_are_named_by_study() {
 
 #[test]
 fn malformed_recordings_are_named_by_identify() {
+    let _cleanup = Cleanup;
     let mcap = std::fs::read(root().join("data/lab/bearing-forced.mcap")).unwrap();
     let p = write("truncated.mcap", &mcap[..mcap.len() / 2]);
     assert_has(&fails(&["identify", &p, "--force", "shaker_accel"], None), &[&p, "not a readable MCAP file"]);
@@ -135,6 +149,7 @@ fn malformed_recordings_are_named_by_identify() {
 /// The parameter files, damaged one field at a time in a copy of data/.
 #[test]
 fn malformed_parameter_files_are_named() {
+    let _cleanup = Cleanup;
     let record = root().join("data/records/ImperialValley1979_ElCentroArray6_RSN181/RSN181_IMPVALL.H_H-E06140.AT2");
     let cases: Vec<(&str, &str, &str, Vec<&str>)> = vec![
         (
@@ -171,6 +186,7 @@ fn malformed_parameter_files_are_named() {
 /// reason, with a non-zero exit, never a table of NaN.
 #[test]
 fn identification_failures_are_named() {
+    let _cleanup = Cleanup;
     // A header without units: the error says exactly that, and how to fix it.
     let mut s = String::from("time_s,force,response\n");
     for k in 0..400 {

@@ -548,13 +548,24 @@ fn fig12(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
         title: "Fig. 12 — random base excitation of the building on bearings".into(),
         status: "numerical and EMULATED measured curves reproduced".into(),
         paragraphs: vec![format!(
-            "A seeded band-limited random base acceleration (flat spectrum 0-{} Hz, rms {} g, {} s, seed {}; the paper prints neither level nor duration), applied to the building on bearings from rest. The base moves up to {:.1} mm, {:.0} times d, as Section 5.1 requires of the test ('base displacements greater than the transition interval defined by d'). Correlation of the top floor's measured and numerical accelerations over the whole record, both solved {method}: {corr12:.4}. The same run by TR-BDF2 at rtol {:.0e} correlates at {corr12_trbdf2:.4} ({:.4} over the first half, {:.4} over the second): an integration error alone moves the bearing's stick and slip transitions and the two runs part. How long any model can follow such a test: two exact runs whose base starts {:.0e} m apart part (their top-floor accelerations differ by more than {} % of its rms) after {}.",
+            "A seeded band-limited random base acceleration (flat spectrum 0-{} Hz, rms {} g, {} s, seed {}; the paper prints neither level nor duration), applied to the building on bearings from rest. The base moves up to {:.1} mm, {:.0} times d, as Section 5.1 requires of the test ('base displacements greater than the transition interval defined by d'){}. Correlation of the top floor's measured and numerical accelerations over the whole record, both solved {method}: {corr12:.4}. The same run by TR-BDF2 at rtol {:.0e} correlates at {corr12_trbdf2:.4} ({:.4} over the first half, {:.4} over the second): an integration error alone moves the bearing's stick and slip transitions and the two runs part. How long any model can follow such a test: two exact runs whose base starts {:.0e} m apart part (their top-floor accelerations differ by more than {} % of its rms) after {}.",
             f_hi,
             fmt_sig(rms / G, 3),
             t_rand,
             seed,
             ub_peak * 1e3,
             ub_peak / b.d_m,
+            {
+                let cap = si(&bf.bearing.capacity, "bearing.capacity", "m");
+                if ub_peak > cap {
+                    format!(
+                        ", and beyond the bearing's capacity of {:.0} mm ([bearing] capacity): our emulated input (its level is ours, not printed) asks more travel of the rollers than the bearings of the study have, and the model has no stops, so the figure shows the model and the emulation agreeing, not a test the real bearings could run",
+                        cap * 1e3
+                    )
+                } else {
+                    format!(", within the bearing's capacity of {:.0} mm", cap * 1e3)
+                }
+            },
             tol.rtol,
             corr12_halves.0,
             corr12_halves.1,
