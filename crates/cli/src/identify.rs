@@ -59,6 +59,24 @@ pub struct IdentifyCmd {
     /// constant in s. Its added damping is removed from the results.
     #[arg(long = "exp-window")]
     pub exp_window: Option<String>,
+    /// Identify from the responses alone (covariance-driven SSI), even
+    /// where a file has a force channel. Files with no force channel are
+    /// identified from their free decays, or output-only where none is found.
+    #[arg(long = "output-only")]
+    pub output_only: bool,
+    /// Response channels to use, a glob on NAME or FILESTEM:NAME (names
+    /// that repeat across files are FILESTEM:NAME), for example '*:acc_x'.
+    #[arg(long)]
+    pub channels: Option<String>,
+    /// The base (shake-table) acceleration: the input of a base-excited
+    /// test, NAME or FILESTEM:NAME. The responses are the other files'
+    /// accelerations (--channels selects), relative to the base.
+    #[arg(long)]
+    pub base: Option<String>,
+    /// Reference channels of an output-only test, a glob as for --channels
+    /// (default: every channel).
+    #[arg(long)]
+    pub references: Option<String>,
     /// Write the modal table as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -109,6 +127,10 @@ impl IdentifyCmd {
                 roving: self.roving,
                 excitation,
                 exponential: self.exp_window.as_deref().map(parse_exp_window).transpose()?,
+                output_only: self.output_only,
+                channels: self.channels,
+                references: self.references,
+                base: self.base,
             },
             json: self.json,
             plots: self.plots,
@@ -192,7 +214,7 @@ fn check_unit_channels(loaded: &[(String, Loaded)], units: &[(String, String)]) 
     let mut present: Vec<String> = Vec::new();
     for (_, l) in loaded {
         match l {
-            Loaded::Series(rec) => present.extend(rec.channels.iter().map(|c| c.name.clone())),
+            Loaded::Series(rec) => present.extend(rec.recording.channels.iter().map(|c| c.name.clone())),
             Loaded::Frf(set) => {
                 present.extend(set.outputs.iter().cloned());
                 present.extend(set.references.iter().cloned());
@@ -216,7 +238,13 @@ fn check_unit_channels(loaded: &[(String, Loaded)], units: &[(String, String)]) 
 pub fn print(a: &Analysis) {
     println!("{}{}", a.files.join(", "), if a.emulated { " — EMULATED recording" } else { "" });
     println!("{}", a.method);
+    for c in &a.conversions {
+        println!("unit converted: {c}");
+    }
     println!("{}", a.estimator_summary());
+    for d in &a.decays {
+        println!("decay from {:.3} s, {:.3} s long", d.start_s, d.length_s);
+    }
     for h in a.hits.iter().filter(|h| h.rejected.is_some()) {
         println!("rejected hit at {:.4} s (file {}): {}", h.time_s, h.record + 1, h.rejected.as_deref().unwrap_or(""));
     }
@@ -241,6 +269,22 @@ pub fn print(a: &Analysis) {
             m.local_share
         );
     }
+    if !a.stft.is_empty() {
+        println!("STFT of each decay (the paper's method, Bucher 2001):");
+        println!("{:>4} {:>12} {:>9} {:>9} {:>8} {:>7}", "mode", "f (Hz)", "sd", "zeta (%)", "sd", "n");
+        for r in &a.stft {
+            let sd = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.4}"));
+            println!(
+                "{:>4} {:>12.4} {:>9} {:>9.4} {:>8} {:>7}",
+                r.mode,
+                r.frequency_hz,
+                sd(r.frequency_sd_hz),
+                r.damping_percent,
+                sd(r.damping_sd_percent),
+                format!("{}/{}", r.estimates.0, r.estimates.1)
+            );
+        }
+    }
     for w in &a.warnings {
         println!("warning: {w}");
     }
@@ -257,19 +301,25 @@ pub fn run(args: &IdentifyArgs) -> anyhow::Result<()> {
         eprintln!("wrote {}", p.display());
     }
     if let Some(p) = &args.export_frf {
-        io::write_atomic(p, frf_export(a.frfs.as_ref().expect("analysis holds its FRFs")).to_csv().as_bytes())?;
+        let Some(frfs) = a.frfs.as_ref() else {
+            bail!("--export-frf: a response-only identification has no FRFs to export");
+        };
+        io::write_atomic(p, frf_export(frfs).to_csv().as_bytes())?;
         eprintln!("wrote {}", p.display());
     }
     if let Some(prefix) = &args.plots {
         let stem = io::figure_stem(prefix, "identify");
         let origin = if a.emulated { Origin::EmulatedMeasurement } else { Origin::Measured };
-        io::write_figures(
-            prefix,
-            &[
-                stabilisation_figure(&format!("{stem}-stabilisation"), "Stabilisation diagram", &a),
-                synthesis_figure(&format!("{stem}-synthesis"), "Measured FRFs and the identified model", &a, origin),
-            ],
-        )?;
+        let mut figures = vec![stabilisation_figure(&format!("{stem}-stabilisation"), "Stabilisation diagram", &a)];
+        if a.frfs.is_some() {
+            figures.push(synthesis_figure(
+                &format!("{stem}-synthesis"),
+                "Measured FRFs and the identified model",
+                &a,
+                origin,
+            ));
+        }
+        io::write_figures(prefix, &figures)?;
     }
     Ok(())
 }

@@ -78,6 +78,14 @@ pub struct Options {
     pub excitation: Option<Excitation>,
     /// The exponential window of impact records.
     pub exponential: Option<ExpWindow>,
+    /// Identify from the responses alone (SSI-cov), whatever the files hold.
+    pub output_only: bool,
+    /// Response channels to use: a glob (`*`, `?`) on `NAME` or `FILESTEM:NAME`.
+    pub channels: Option<String>,
+    /// Reference channels of an output-only test (default: every channel).
+    pub references: Option<String>,
+    /// The base (shake-table) acceleration channel of a base-excited test.
+    pub base: Option<String>,
 }
 
 /// One mode as the table and the JSON show it.
@@ -112,6 +120,24 @@ pub struct ModeRow {
     pub shape: Vec<(String, f64, f64)>,
 }
 
+/// A mode's STFT estimate over the free decays: mean and spread of the
+/// decays whose STFT line stayed above the noise for five frames.
+#[derive(Debug, Clone, Serialize)]
+pub struct StftRow {
+    /// The mode (as in the modal table).
+    pub mode: usize,
+    /// Mean damped natural frequency, Hz.
+    pub frequency_hz: f64,
+    /// Its standard deviation over the decays, Hz.
+    pub frequency_sd_hz: Option<f64>,
+    /// Mean damping ratio, %.
+    pub damping_percent: f64,
+    /// Its standard deviation, %.
+    pub damping_sd_percent: Option<f64>,
+    /// Decays that gave an estimate, of those found.
+    pub estimates: (usize, usize),
+}
+
 /// Everything an identification run produced.
 #[derive(Debug, Clone, Serialize)]
 pub struct Analysis {
@@ -123,8 +149,17 @@ pub struct Analysis {
     pub method: String,
     /// Impact or continuous.
     pub excitation: String,
-    /// Receptance, mobility or accelerance.
-    pub frf_kind: FrfKind,
+    /// Receptance, mobility or accelerance (tests with an input).
+    pub frf_kind: Option<FrfKind>,
+    /// Each unit converted to SI on reading, `file: name [unit] -> si x factor`.
+    pub conversions: Vec<String>,
+    /// The free decays found (response-only decay tests).
+    pub decays: Vec<crate::free_decays::Decay>,
+    /// The paper's STFT estimate of each mode over the decays (Bucher 2001).
+    pub stft: Vec<StftRow>,
+    /// The stabilisation diagram (not in the JSON).
+    #[serde(skip)]
+    pub diagram: Option<crate::StabilisationDiagram>,
     /// The band fitted, Hz.
     pub band_hz: (f64, f64),
     /// Exponential window time constant (s) and its added damping at each
@@ -153,6 +188,20 @@ impl Analysis {
     /// line, as the tool prints them and the report states them.
     pub fn estimator_summary(&self) -> String {
         let e = &self.estimator;
+        if self.frf_kind.is_none() {
+            return format!(
+                "band {:.2}-{:.2} Hz, {} samples of {} channels; {} orders up to {}, {} physical poles, {} stable; synthesis error {:.2} %",
+                self.band_hz.0,
+                self.band_hz.1,
+                e.lines,
+                e.frfs,
+                e.orders,
+                e.max_order,
+                e.poles,
+                e.stable_poles,
+                100.0 * e.synthesis_error
+            );
+        }
         format!(
             "band {:.2}-{:.2} Hz, {} lines, {} FRFs; {} orders up to {}, {} physical poles, {} stable; synthesis error {:.2} %",
             self.band_hz.0,
@@ -174,8 +223,8 @@ const FRF_UNITS: [&str; 3] = ["m/N", "(m/s)/N", "(m/s^2)/N"];
 /// A loaded input file.
 #[derive(Clone, Debug)]
 pub enum Loaded {
-    /// Time series with a force channel.
-    Series(Recording),
+    /// Time series: a forced test, free decays, a base-excited or an ambient test.
+    Series(recording::LabSeries),
     /// Measured FRFs.
     Frf(FrfSet),
 }
@@ -187,7 +236,7 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &Options) -> Result<Loaded
     let origin = path.display().to_string();
     let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
     if ext == "mcap" {
-        return Ok(Loaded::Series(Recording::from_mcap(bytes, &origin)?));
+        return Ok(Loaded::Series(recording::LabSeries::of(Recording::from_mcap(bytes, &origin)?)));
     }
     let text = std::str::from_utf8(bytes).map_err(|_| input(&origin, "not UTF-8 text (a CSV file was expected)"))?;
     if recording::frf_csv::is_frf_csv(text) {
@@ -216,7 +265,7 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &Options) -> Result<Loaded
             h,
         )));
     }
-    Ok(Loaded::Series(Recording::from_csv_with_units(text, &origin, &options.units)?))
+    Ok(Loaded::Series(Recording::from_lab_csv(text, &origin, &options.units)?))
 }
 
 /// The record of a recording: the force channel and every response of one
@@ -263,6 +312,72 @@ fn record_of(rec: &Recording, origin: &str, force: Option<&str>) -> Result<Recor
     })
 }
 
+/// The record of a base-excited test: the files joined on their time
+/// columns, the base channel as the input, and every other acceleration
+/// (selected by `channels`) relative to it as the responses.
+fn base_record(loaded: &[(String, Loaded)], base: &str, channels: Option<&str>) -> Result<Record> {
+    let origin = loaded.iter().map(|(o, _)| o.as_str()).collect::<Vec<_>>().join(", ");
+    let j = crate::response_only::join(loaded, None)?;
+    let matches: Vec<usize> = (0..j.names.len())
+        // NAME alone, FILESTEM:NAME, a glob, or the end of FILESTEM:NAME (`ground:acc_x`).
+        .filter(|&c| {
+            let n = &j.names[c];
+            n == base
+                || (!base.contains(':') && n.rsplit(':').next() == Some(base))
+                || crate::response_only::glob(base, n)
+                || (base.contains(':') && n.ends_with(base) && n[..n.len() - base.len()].ends_with(['_', '-']))
+        })
+        .collect();
+    let b = match matches.as_slice() {
+        [one] => *one,
+        [] => {
+            return Err(input(&origin, format!("--base `{base}`: no such channel (channels: {})", j.names.join(", "))));
+        }
+        _ => {
+            return Err(input(
+                &origin,
+                format!(
+                    "--base `{base}` names several channels ({}): give FILESTEM:NAME",
+                    matches.iter().map(|&c| j.names[c].as_str()).collect::<Vec<_>>().join(", ")
+                ),
+            ));
+        }
+    };
+    if j.units[b] != "m/s^2" {
+        return Err(input(
+            &origin,
+            format!("--base `{base}` is in {}: the base input must be an acceleration", j.units[b]),
+        ));
+    }
+    let ground_stem = j.names[b].split_once(':').map(|(s, _)| s.to_string());
+    let resp: Vec<usize> = (0..j.names.len())
+        .filter(|&c| c != b && j.units[c] == "m/s^2")
+        // The base file's other axes are the table's, not responses.
+        .filter(|&c| ground_stem.as_deref().is_none_or(|g| j.names[c].split_once(':').map(|(s, _)| s) != Some(g)))
+        .filter(|&c| channels.is_none_or(|p| crate::response_only::glob(p, &j.names[c])))
+        .collect();
+    if resp.is_empty() {
+        return Err(input(&origin, "no response acceleration besides the base (check --channels)"));
+    }
+    let centred = |v: &[f64]| {
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        v.iter().map(|x| x - m).collect::<Vec<f64>>()
+    };
+    let ground = centred(&j.samples[b]);
+    Ok(Record {
+        origin: origin.clone(),
+        sample_rate_hz: j.fs_hz,
+        force: ground.clone(),
+        force_name: j.names[b].clone(),
+        responses: resp
+            .iter()
+            .map(|&c| centred(&j.samples[c]).iter().zip(&ground).map(|(a, g)| a - g).collect())
+            .collect(),
+        response_names: resp.iter().map(|&c| j.names[c].clone()).collect(),
+        kind: FrfKind::Transmissibility,
+    })
+}
+
 /// FRFs from the inputs, with the per-hit (or per-file) FRFs behind the
 /// spreads, the hits, the window and the default band.
 struct Prepared {
@@ -296,11 +411,33 @@ fn prepare(loaded: Vec<(String, Loaded)>, options: &Options) -> Result<Prepared>
             excitation: "FRF".into(),
         });
     }
+    if let Some(base) = options.base.as_deref() {
+        let record = base_record(&loaded, base, options.channels.as_deref())?;
+        let mut p = Notes::default();
+        let origin = record.origin.clone();
+        let set = continuous_group(std::slice::from_ref(&record), &origin, false, &mut p)?;
+        return Ok(Prepared {
+            set,
+            per_source: Vec::new(),
+            hits: Vec::new(),
+            tau_s: None,
+            default_band: p.default_band,
+            method: format!(
+                "base excitation: acceleration relative to `{base}` over it, {}",
+                p.method.trim_start_matches("continuous excitation: ")
+            ),
+            excitation: "base".into(),
+        });
+    }
     let records: Vec<Record> = loaded
         .iter()
-        .map(
-            |(o, l)| if let Loaded::Series(r) = l { record_of(r, o, options.force.as_deref()) } else { unreachable!() },
-        )
+        .map(|(o, l)| {
+            if let Loaded::Series(r) = l {
+                record_of(&r.recording, o, options.force.as_deref())
+            } else {
+                unreachable!()
+            }
+        })
         .collect::<Result<_>>()?;
     let excitation = options.excitation.unwrap_or_else(|| classify(&records[0].force));
     let groups: Vec<Vec<Record>> =
@@ -473,9 +610,23 @@ fn spread(v: &[f64]) -> Option<f64> {
 /// The identification of inputs already loaded, each with the name it is
 /// shown by.
 pub fn analyse_loaded(loaded: Vec<(String, Loaded)>, options: &Options) -> Result<Analysis> {
-    let emulated = loaded.iter().any(|(_, l)| matches!(l, Loaded::Series(r) if r.meta.emulated));
+    let emulated = loaded.iter().any(|(_, l)| matches!(l, Loaded::Series(r) if r.recording.meta.emulated));
     let files: Vec<String> = loaded.iter().map(|(o, _)| o.clone()).collect();
     let origin = files.join(", ");
+    let conversions: Vec<String> = loaded
+        .iter()
+        .flat_map(|(o, l)| match l {
+            Loaded::Series(r) => r.conversions.iter().map(|c| format!("{o}: {c}")).collect(),
+            Loaded::Frf(_) => Vec::new(),
+        })
+        .collect();
+    if options.base.is_none() && crate::response_only::is_response_only(&loaded, options) {
+        let mut a = crate::response_only::analyse(&loaded, options)?;
+        a.files = files;
+        a.emulated = emulated;
+        a.conversions = conversions;
+        return Ok(a);
+    }
     let prep = prepare(loaded, options)?;
     let band = options.band_hz.or(prep.default_band).unwrap_or_else(|| crate::modes::full_band(&prep.set));
     // The band reported is the one fitted: within the lines that exist.
@@ -537,7 +688,11 @@ pub fn analyse_loaded(loaded: Vec<(String, Loaded)>, options: &Options) -> Resul
             prep.method, model.stats.max_order
         ),
         excitation: prep.excitation,
-        frf_kind: prep.set.kind,
+        frf_kind: Some(prep.set.kind),
+        conversions,
+        decays: Vec::new(),
+        stft: Vec::new(),
+        diagram: Some(model.diagram.clone()),
         band_hz: band,
         exponential_tau_s: prep.tau_s,
         hits: prep.hits,
@@ -553,7 +708,7 @@ pub fn analyse_loaded(loaded: Vec<(String, Loaded)>, options: &Options) -> Resul
 /// The stabilisation diagram: every physical pole of every order, drawn by
 /// its stability class; the chosen poles ringed.
 pub fn stabilisation_figure(name: &str, title: &str, a: &Analysis) -> Figure {
-    let model = a.model.as_ref().expect("analysis holds its model");
+    let diagram = a.diagram.as_ref().expect("analysis holds its diagram");
     let classes = [
         crate::Stability::New,
         crate::Stability::Frequency,
@@ -567,8 +722,7 @@ pub fn stabilisation_figure(name: &str, title: &str, a: &Analysis) -> Figure {
             label: c.label().into(),
             origin: Origin::Numerical,
             style: Style::SmallMarkers,
-            points: model
-                .diagram
+            points: diagram
                 .points
                 .iter()
                 .filter(|p| p.stability == *c)
@@ -582,7 +736,7 @@ pub fn stabilisation_figure(name: &str, title: &str, a: &Analysis) -> Figure {
         label: "chosen pole".into(),
         origin: Origin::Numerical,
         style: Style::Rings,
-        points: model.modes.iter().map(|m| (m.frequency_hz, m.order as f64)).collect(),
+        points: a.modes.iter().map(|m| (m.frequency_hz, m.order as f64)).collect(),
         ..Default::default()
     });
     Figure {

@@ -14,6 +14,11 @@ pub enum FrfKind {
     Mobility,
     /// Acceleration over force, (m/s^2)/N.
     Accelerance,
+    /// A base-excited test's acceleration relative to the base over the
+    /// base's acceleration: the accelerance form with the modal
+    /// participation in the residues (-omega^2 sum Gamma_r phi_r / (omega_r^2
+    /// - omega^2 + 2 i zeta_r omega_r omega)).
+    Transmissibility,
 }
 
 impl FrfKind {
@@ -22,7 +27,7 @@ impl FrfKind {
         match self {
             FrfKind::Receptance => 0,
             FrfKind::Mobility => 1,
-            FrfKind::Accelerance => 2,
+            FrfKind::Accelerance | FrfKind::Transmissibility => 2,
         }
     }
 
@@ -49,6 +54,7 @@ impl FrfKind {
             FrfKind::Receptance => "m/N",
             FrfKind::Mobility => "(m/s)/N",
             FrfKind::Accelerance => "(m/s^2)/N",
+            FrfKind::Transmissibility => "(m/s^2)/(m/s^2)",
         }
     }
 }

@@ -40,6 +40,7 @@
 
 pub mod decay;
 pub mod files;
+pub mod free_decays;
 pub mod frf;
 pub mod hits;
 pub mod known;
@@ -47,7 +48,9 @@ pub mod lscf;
 pub mod lsfd;
 pub mod modes;
 pub mod quality;
+pub mod realisation;
 pub mod record;
+pub mod response_only;
 pub mod spectra;
 pub mod stabilisation;
 pub mod stats;

@@ -13,7 +13,9 @@
 mod csv_codec;
 pub mod frf_csv;
 mod mcap_codec;
+pub mod units;
 
+pub use csv_codec::LabSeries;
 pub use mcap_codec::samples_per_message;
 
 use serde::{Deserialize, Serialize};
@@ -132,9 +134,7 @@ pub enum RecordingError {
         given: String,
     },
     /// A unit that is not one of the accepted SI units.
-    #[error(
-        "{origin}: channel `{channel}` has unit `{unit}`, which is not one of {accepted} (SI; convert g to m/s^2 by x 9.80665)"
-    )]
+    #[error("{origin}: channel `{channel}` has unit `{unit}`, which is not one of {accepted}")]
     UnknownUnit {
         /// The file.
         origin: String,
@@ -267,7 +267,7 @@ pub fn resolve_unit(
 }
 
 /// The units a channel may have: SI, as the pipeline computes in them.
-pub const UNITS: [&str; 5] = ["m/s^2", "m/s", "m", "N", "V"];
+pub const UNITS: [&str; 6] = ["m/s^2", "m/s", "m", "N", "V", "s"];
 impl Recording {
     /// The channel `name`; an error naming `origin` and the channels present.
     pub fn channel(&self, name: &str, origin: &str) -> Result<&Channel, RecordingError> {
@@ -498,9 +498,9 @@ mod tests {
         let text = r.to_csv().replace("-3.05e-2", "abc");
         let e = Recording::from_csv(&text, "t.csv").unwrap_err();
         assert!(e.to_string().contains("t.csv, line"), "{e}");
-        let g = r.to_csv().replace("hammer_force [N]", "hammer_force [lbf]");
+        let g = r.to_csv().replace("hammer_force [N]", "hammer_force [furlong]");
         let e = Recording::from_csv(&g, "t.csv").unwrap_err();
-        assert!(matches!(e, RecordingError::UnknownUnit { .. }) && e.to_string().contains("`lbf`"), "{e}");
+        assert!(matches!(e, RecordingError::UnknownUnit { .. }) && e.to_string().contains("`furlong`"), "{e}");
         let mut dup = r.clone();
         dup.channels[1].name = "floor1_accel".into();
         assert!(matches!(dup.validate("t").unwrap_err(), RecordingError::DuplicateChannel { .. }));

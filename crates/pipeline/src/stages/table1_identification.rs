@@ -494,7 +494,7 @@ fn lscf_beside_stft(rec: &Recording, origin: &str, id: &ImpactDecays) -> anyhow:
         ..Default::default()
     };
     let a = identification::analyse_loaded(
-        vec![(origin.to_string(), identification::Loaded::Series(rec.clone()))],
+        vec![(origin.to_string(), identification::Loaded::Series(recording::LabSeries::of(rec.clone())))],
         &options,
     )?;
     let pm = |v: f64, sd: Option<f64>| format!("{v:.3} ± {}", sd.map_or("-".into(), |s| format!("{s:.3}")));

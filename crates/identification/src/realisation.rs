@@ -1,0 +1,307 @@
+//! Stochastic and deterministic subspace realisation from a block Hankel
+//! matrix: one home for the Eigensystem Realization Algorithm on free decays
+//! (ERA: Juang & Pappa 1985) and covariance-driven stochastic subspace
+//! identification on output correlations (SSI-cov: Peeters & De Roeck 1999;
+//! the method of pyOMA2's `SSIcov` and MATLAB's `n4sid` family).
+//!
+//! Both see a sequence Y_k = C A^(k-1) G (free-decay samples: G the initial
+//! states; output correlations R_k = E[y_(t+k) y_ref,t^T]: G the
+//! next-state/output covariance) and stack it in a block Hankel matrix
+//! H = O Gamma. Its SVD gives the observability matrix O_n = U_n S_n^(1/2)
+//! at every order n from one decomposition; A = O_up^+ O_down (the shift
+//! structure), C = the first block row, and each eigenpair (mu, v) of A a
+//! pole lambda = ln(mu) / dt with the shape C v.
+//!
+//! The eigenvectors come from the real Schur form A = Q T Q^T by
+//! back-substitution on T (as LAPACK's `dtrevc`): O(n^2) a vector, against
+//! O(n^3) for inverse iteration.
+
+use nalgebra::{DMatrix, DVector, Schur};
+
+use crate::lscf::{OrderPoles, Pole};
+use crate::{C64, ModalError};
+
+/// A block Hankel matrix with `outputs` rows per block row.
+#[derive(Debug, Clone)]
+pub struct Hankel {
+    /// The matrix, `block_rows * outputs` rows.
+    pub matrix: DMatrix<f64>,
+    /// Rows per block row (channels).
+    pub outputs: usize,
+}
+
+impl Hankel {
+    /// Block rows.
+    pub fn block_rows(&self) -> usize {
+        self.matrix.nrows() / self.outputs
+    }
+
+    /// The highest order the matrix determines: the observability matrix
+    /// without its last block row must have at least as many rows.
+    pub fn max_order(&self) -> usize {
+        (self.matrix.nrows() - self.outputs).min(self.matrix.ncols())
+    }
+}
+
+/// ERA's Hankel matrix of free decays: `decays[d][c]` is channel c of decay
+/// d (all channels of a decay of one length). Each decay adds its columns,
+/// so several decays (several initial states) are one realisation.
+pub fn decay_hankel(decays: &[Vec<Vec<f64>>], block_rows: usize) -> Result<Hankel, ModalError> {
+    let outputs = decays.first().map_or(0, Vec::len);
+    if outputs == 0 || block_rows < 2 {
+        return Err(ModalError::Input("a Hankel matrix needs a channel and two block rows".into()));
+    }
+    let cols: usize = decays.iter().map(|d| d[0].len().saturating_sub(block_rows - 1)).sum();
+    if cols < block_rows * outputs {
+        return Err(ModalError::Input(format!(
+            "the decays hold {cols} Hankel columns; {block_rows} block rows of {outputs} channels need at least {}",
+            block_rows * outputs
+        )));
+    }
+    let mut h = DMatrix::zeros(block_rows * outputs, cols);
+    let mut col = 0;
+    for d in decays {
+        let n = d[0].len();
+        for j in 0..n.saturating_sub(block_rows - 1) {
+            for b in 0..block_rows {
+                for (c, x) in d.iter().enumerate() {
+                    h[(b * outputs + c, col)] = x[j + b];
+                }
+            }
+            col += 1;
+        }
+    }
+    Ok(Hankel { matrix: h, outputs })
+}
+
+/// SSI-cov's Hankel matrix of the output correlations R_k (k = 1 ..
+/// 2 `block_rows` - 1) of `y[c]` (channels, zero mean taken out here) with
+/// the reference channels `refs`: block (a, b) is R_(a+b+1), unbiased
+/// estimates 1/(N-k) sum_t y(t+k) y_ref(t).
+pub fn covariance_hankel(y: &[Vec<f64>], refs: &[usize], block_rows: usize) -> Result<Hankel, ModalError> {
+    let l = y.len();
+    let n = y.first().map_or(0, Vec::len);
+    if l == 0 || refs.is_empty() || refs.iter().any(|&r| r >= l) {
+        return Err(ModalError::Input("SSI-cov needs channels and references among them".into()));
+    }
+    if n < 4 * block_rows {
+        return Err(ModalError::Input(format!(
+            "{n} samples are too few for {block_rows} block rows (at least {})",
+            4 * block_rows
+        )));
+    }
+    let centred: Vec<Vec<f64>> = y
+        .iter()
+        .map(|c| {
+            let m = c.iter().sum::<f64>() / n as f64;
+            c.iter().map(|v| v - m).collect()
+        })
+        .collect();
+    let lags = 2 * block_rows;
+    // r[k][(o, j)] = R_k between output o and reference j.
+    let mut r = vec![DMatrix::<f64>::zeros(l, refs.len()); lags];
+    for (k, rk) in r.iter_mut().enumerate().skip(1) {
+        for o in 0..l {
+            for (j, &rf) in refs.iter().enumerate() {
+                let a = &centred[o][k..];
+                let b = &centred[rf][..n - k];
+                rk[(o, j)] = a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>() / (n - k) as f64;
+            }
+        }
+    }
+    let m = refs.len();
+    let mut h = DMatrix::zeros(block_rows * l, block_rows * m);
+    for a in 0..block_rows {
+        for b in 0..block_rows {
+            h.view_mut((a * l, b * m), (l, m)).copy_from(&r[a + b + 1]);
+        }
+    }
+    Ok(Hankel { matrix: h, outputs: l })
+}
+
+/// The left singular vectors and singular values of `h`: by the SVD, or,
+/// for a matrix much wider than tall (ERA on long decays), by the symmetric
+/// eigenproblem of H H^T, whose cost grows with the columns only linearly.
+fn left_singular(h: &DMatrix<f64>) -> Result<(DMatrix<f64>, Vec<f64>), ModalError> {
+    let rows = h.nrows();
+    let (u, s): (DMatrix<f64>, Vec<f64>) = if h.ncols() > 4 * rows {
+        let g = h * h.transpose();
+        let e = nalgebra::SymmetricEigen::new(g);
+        let mut idx: Vec<usize> = (0..rows).collect();
+        idx.sort_by(|a, b| e.eigenvalues[*b].total_cmp(&e.eigenvalues[*a]));
+        let u = DMatrix::from_fn(rows, rows, |i, j| e.eigenvectors[(i, idx[j])]);
+        (u, idx.iter().map(|&i| e.eigenvalues[i].max(0.0).sqrt()).collect())
+    } else {
+        let svd = h.clone().svd(true, false);
+        let u = svd.u.ok_or_else(|| ModalError::Numerical("the Hankel matrix's SVD did not converge".into()))?;
+        let mut idx: Vec<usize> = (0..svd.singular_values.len()).collect();
+        idx.sort_by(|a, b| svd.singular_values[*b].total_cmp(&svd.singular_values[*a]));
+        (
+            DMatrix::from_fn(rows, idx.len(), |i, j| u[(i, idx[j])]),
+            idx.iter().map(|&i| svd.singular_values[i]).collect(),
+        )
+    };
+    if s.iter().any(|v| !v.is_finite()) || s.first().is_none_or(|v| *v <= 0.0) {
+        return Err(ModalError::Input("the Hankel matrix is zero or not finite: the channels do not move".into()));
+    }
+    Ok((u, s))
+}
+
+/// What a realisation yields besides its poles.
+#[derive(Debug, Clone)]
+pub struct Realisation {
+    /// The physical poles of every order (upper half-plane, inside the band).
+    pub orders: Vec<OrderPoles>,
+    /// The Hankel matrix's singular values, largest first (the drop after
+    /// the last mode's pair is what a user reads the order from).
+    pub singular_values: Vec<f64>,
+}
+
+/// The poles of every even order of `orders` (each at most
+/// [`Hankel::max_order`]) realised from `h`, sampled every `dt_s` seconds;
+/// only poles with a natural frequency inside `band_hz` are kept.
+pub fn realise(h: &Hankel, dt_s: f64, orders: &[usize], band_hz: (f64, f64)) -> Result<Realisation, ModalError> {
+    let (u, s) = left_singular(&h.matrix)?;
+    let l = h.outputs;
+    let rows = h.matrix.nrows();
+    let mut out = Vec::new();
+    for &n in orders {
+        if n == 0 || n > h.max_order() || n > s.len() || s[n - 1] <= s[0] * 1e-14 {
+            continue;
+        }
+        let o = DMatrix::from_fn(rows, n, |i, j| u[(i, j)] * s[j].sqrt());
+        let up = o.rows(0, rows - l).into_owned();
+        let down = o.rows(l, rows - l).into_owned();
+        let Ok(a) = up.svd(true, true).solve(&down, 1e-12 * s[0].sqrt()) else {
+            continue;
+        };
+        let c = o.rows(0, l).into_owned();
+        let Some(pairs) = upper_eigenpairs(a) else {
+            continue;
+        };
+        let mut poles: Vec<Pole> = pairs
+            .into_iter()
+            .filter(|(mu, _)| mu.norm() > 0.0)
+            .map(|(mu, v)| {
+                let mut p = Pole::from_lambda(mu.ln() / dt_s);
+                let cv = c.map(|x| C64::new(x, 0.0)) * v;
+                p.shape = cv.iter().copied().collect();
+                p
+            })
+            .filter(|p| p.frequency_hz >= band_hz.0 && p.frequency_hz <= band_hz.1)
+            .collect();
+        poles.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+        out.push(OrderPoles { order: n, poles });
+    }
+    if out.is_empty() {
+        return Err(ModalError::Numerical("no model order could be realised from the Hankel matrix".into()));
+    }
+    Ok(Realisation { orders: out, singular_values: s })
+}
+
+/// The eigenvalues of a real matrix with positive imaginary part, each with
+/// its eigenvector: the real Schur form, then back-substitution on its
+/// quasi-triangular factor. None when the QR iteration does not converge.
+pub fn upper_eigenpairs(a: DMatrix<f64>) -> Option<Vec<(C64, DVector<C64>)>> {
+    let n = a.nrows();
+    let (q, t) = Schur::try_new(a, f64::EPSILON, 100_000)?.unpack();
+    let mut blocks = Vec::new();
+    let mut j = 0;
+    while j < n {
+        let two = j + 1 < n && t[(j + 1, j)] != 0.0;
+        blocks.push((j, if two { 2 } else { 1 }));
+        j += if two { 2 } else { 1 };
+    }
+    let tc = t.map(|v| C64::new(v, 0.0));
+    let qc = q.map(|v| C64::new(v, 0.0));
+    let tiny = f64::EPSILON * t.norm().max(f64::MIN_POSITIVE);
+    let mut out = Vec::new();
+    for (bi, &(k, size)) in blocks.iter().enumerate() {
+        if size == 1 {
+            continue;
+        }
+        let (a11, a12, a21, a22) = (t[(k, k)], t[(k, k + 1)], t[(k + 1, k)], t[(k + 1, k + 1)]);
+        let disc = 0.25 * (a11 - a22).powi(2) + a12 * a21;
+        if disc >= 0.0 {
+            continue;
+        }
+        let lambda = C64::new(0.5 * (a11 + a22), (-disc).sqrt());
+        let mut y = DVector::from_element(n, C64::new(0.0, 0.0));
+        // A null vector of the block minus lambda: (a12, lambda - a11).
+        y[k] = C64::new(a12, 0.0);
+        y[k + 1] = lambda - a11;
+        for &(m, ms) in blocks[..bi].iter().rev() {
+            let rhs = |row: usize| -> C64 { -(m + ms..k + 2).map(|p| tc[(row, p)] * y[p]).sum::<C64>() };
+            if ms == 1 {
+                let d = tc[(m, m)] - lambda;
+                y[m] = rhs(m) / if d.norm() < tiny { C64::new(tiny, 0.0) } else { d };
+            } else {
+                let (b1, b2) = (rhs(m), rhs(m + 1));
+                let (p11, p12, p21, p22) =
+                    (tc[(m, m)] - lambda, tc[(m, m + 1)], tc[(m + 1, m)], tc[(m + 1, m + 1)] - lambda);
+                let det = p11 * p22 - p12 * p21;
+                let det = if det.norm() < tiny { C64::new(tiny, 0.0) } else { det };
+                y[m] = (b1 * p22 - p12 * b2) / det;
+                y[m + 1] = (p11 * b2 - p21 * b1) / det;
+            }
+        }
+        let v = &qc * y;
+        let norm = v.norm();
+        if norm.is_finite() && norm > 0.0 {
+            out.push((lambda, v / C64::new(norm, 0.0)));
+        }
+    }
+    Some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eigenpairs_satisfy_the_eigen_equation() {
+        // A damped 3-DOF chain in discrete time: exp of its state matrix.
+        let a = DMatrix::from_row_slice(
+            4,
+            4,
+            &[0.9, 0.3, 0.0, 0.1, -0.4, 0.8, 0.2, 0.0, 0.0, -0.2, 0.7, 0.5, 0.1, 0.0, -0.6, 0.75],
+        );
+        let pairs = upper_eigenpairs(a.clone()).unwrap();
+        assert!(!pairs.is_empty());
+        let ac = a.map(|v| C64::new(v, 0.0));
+        for (mu, v) in pairs {
+            let r = &ac * &v - &v * mu;
+            assert!(r.norm() < 1e-12, "residual {} for {mu}", r.norm());
+        }
+    }
+
+    #[test]
+    fn era_finds_the_poles_of_a_noise_free_decay() {
+        let dt = 0.002;
+        let modes = [(5.0f64, 0.02f64), (13.0, 0.01)];
+        let x: Vec<f64> = (0..2000)
+            .map(|k| {
+                let t = k as f64 * dt;
+                modes
+                    .iter()
+                    .map(|(f, z)| {
+                        let w = 2.0 * std::f64::consts::PI * f;
+                        (-z * w * t).exp() * (w * (1.0f64 - z * z).sqrt() * t + 0.3).cos()
+                    })
+                    .sum()
+            })
+            .collect();
+        let h = decay_hankel(&[vec![x]], 20).unwrap();
+        let r = realise(&h, dt, &[4], (0.0, 250.0)).unwrap();
+        let p = &r.orders[0].poles;
+        assert_eq!(p.len(), 2, "{p:?}");
+        for (pole, (f, z)) in p.iter().zip(modes) {
+            assert!((pole.frequency_hz - f).abs() < 1e-8 * f, "{pole:?}");
+            assert!((pole.damping_ratio - z).abs() < 1e-7 * z, "{pole:?}");
+        }
+        // Order 4 of two modes: the fifth singular value is round-off, which
+        // the Gram matrix H H^T (this wide Hankel's path) squares: sqrt(eps)
+        // of the first, 1.5e-8, is its floor.
+        assert!(r.singular_values[4] < 1e-7 * r.singular_values[0], "{:?}", &r.singular_values[..6]);
+    }
+}

@@ -1,0 +1,421 @@
+//! Identification from the responses alone, for files with no force
+//! channel: free decays (ERA on every decay, with the paper's STFT estimate
+//! decay by decay: [`crate::free_decays`]) or, where no decay is found or
+//! `--output-only` asks for it, ambient vibration by covariance-driven SSI
+//! ([`crate::realisation`]; Peeters & De Roeck 1999, as pyOMA2's `SSIcov`).
+//!
+//! Several files of one test are joined on their time column
+//! ([`join`]): starts that differ by whole samples are lined up, others
+//! refused; channel names that repeat become `FILESTEM:NAME`.
+
+use std::path::Path;
+
+use crate::decay::stft_decay;
+use crate::files::{Analysis, IdentifyError, Loaded, ModeRow, Options, StftRow};
+use crate::free_decays::{DecayOptions, TimeModel, decimate, decimation_for, era, find_decays, mains_line};
+use crate::modes::{EstimatorStats, MIN_LOCAL_SHARE};
+use crate::quality::{mpc, mpd_deg, normalised};
+use crate::realisation::{covariance_hankel, realise};
+use crate::stabilisation::{Criteria, select, stabilise};
+use crate::{FrfKind, ModalError};
+
+type Result<T, E = IdentifyError> = std::result::Result<T, E>;
+
+fn input(origin: &str, reason: impl Into<String>) -> IdentifyError {
+    IdentifyError::Input { origin: origin.to_string(), reason: reason.into() }
+}
+
+/// Whether `loaded` is identified from its responses alone: time series
+/// with no force channel named or in N (or `--output-only`).
+pub fn is_response_only(loaded: &[(String, Loaded)], options: &Options) -> bool {
+    let series = loaded.iter().all(|(_, l)| matches!(l, Loaded::Series(_)));
+    let force = options.force.is_some()
+        || loaded
+            .iter()
+            .any(|(_, l)| matches!(l, Loaded::Series(s) if s.recording.channels.iter().any(|c| c.unit == "N")));
+    series && (options.output_only || !force)
+}
+
+/// Whether `name` matches the glob `pattern` (`*` any run, `?` one character).
+pub fn glob(pattern: &str, name: &str) -> bool {
+    fn rec(p: &[char], n: &[char]) -> bool {
+        match (p.first(), n.first()) {
+            (None, None) => true,
+            (Some('*'), _) => rec(&p[1..], n) || (!n.is_empty() && rec(p, &n[1..])),
+            (Some('?'), Some(_)) => rec(&p[1..], &n[1..]),
+            (Some(a), Some(b)) if a == b => rec(&p[1..], &n[1..]),
+            _ => false,
+        }
+    }
+    rec(&pattern.chars().collect::<Vec<_>>(), &name.chars().collect::<Vec<_>>())
+}
+
+/// The response channels of several files on one time axis.
+#[derive(Debug, Clone)]
+pub struct Joined {
+    /// Channel names (`FILESTEM:NAME` where a name repeats across files).
+    pub names: Vec<String>,
+    /// Their SI units.
+    pub units: Vec<String>,
+    /// Samples per channel, all over the common span.
+    pub samples: Vec<Vec<f64>>,
+    /// Sample rate, Hz.
+    pub fs_hz: f64,
+    /// What joining did, in words.
+    pub note: String,
+}
+
+/// The response channels (m, m/s, m/s^2) of every file selected by
+/// `pattern`, joined on the files' time columns: each file's start (its
+/// first time stamp) must differ from the others by whole samples (within
+/// 5 % of a step), and the common span is kept.
+pub fn join(loaded: &[(String, Loaded)], pattern: Option<&str>) -> Result<Joined> {
+    let all = loaded.iter().map(|(o, _)| o.as_str()).collect::<Vec<_>>().join(", ");
+    let series: Vec<(&str, &recording::LabSeries)> = loaded
+        .iter()
+        .map(|(o, l)| match l {
+            Loaded::Series(s) => Ok((o.as_str(), s)),
+            Loaded::Frf(_) => Err(input(o, "an FRF file cannot be identified from responses alone")),
+        })
+        .collect::<Result<_>>()?;
+    let fs = series[0].1.recording.meta.sample_rate_hz;
+    for (o, s) in &series {
+        let r = s.recording.meta.sample_rate_hz;
+        if ((r - fs) / fs).abs() > 1e-4 {
+            return Err(input(o, format!("sampled at {r} Hz, {} at {fs} Hz: resample the files alike", series[0].0)));
+        }
+    }
+    let stem = |o: &str| Path::new(o).file_stem().map_or(o.to_string(), |s| s.to_string_lossy().into_owned());
+    let mut seen: Vec<&str> = Vec::new();
+    let mut repeated = false;
+    for (_, s) in &series {
+        for c in &s.recording.channels {
+            repeated |= seen.contains(&c.name.as_str());
+            seen.push(&c.name);
+        }
+    }
+    let dt = 1.0 / fs;
+    let start = series.iter().map(|(_, s)| s.start_s).fold(f64::NEG_INFINITY, f64::max);
+    let end = series.iter().map(|(_, s)| s.start_s + s.recording.len() as f64 * dt).fold(f64::INFINITY, f64::min);
+    let n = ((end - start) / dt + 1e-6).floor() as usize;
+    if n < 16 {
+        return Err(input(
+            &all,
+            format!("the files share no common span on their time columns (from {start} s to {end} s)"),
+        ));
+    }
+    let mut j = Joined { names: Vec::new(), units: Vec::new(), samples: Vec::new(), fs_hz: fs, note: String::new() };
+    let mut dropped = 0;
+    for (o, s) in &series {
+        let shift = (start - s.start_s) / dt;
+        if (shift - shift.round()).abs() > 0.05 {
+            return Err(input(
+                o,
+                format!(
+                    "starts at {} s, {:.4} samples from the latest start ({start} s): the files' clocks are not on one grid, so they cannot be aligned; identify each file alone, or output-only",
+                    s.start_s, shift
+                ),
+            ));
+        }
+        let k0 = shift.round() as usize;
+        dropped += s.recording.len() - n;
+        for c in &s.recording.channels {
+            if FrfKind::of_response_unit(&c.unit).is_none() {
+                continue;
+            }
+            let name = if repeated { format!("{}:{}", stem(o), c.name) } else { c.name.clone() };
+            if pattern.is_some_and(|p| !glob(p, &name) && !glob(p, &c.name)) {
+                continue;
+            }
+            j.names.push(name);
+            j.units.push(c.unit.clone());
+            j.samples.push(c.samples[k0..k0 + n].to_vec());
+        }
+    }
+    if j.names.is_empty() {
+        return Err(input(
+            &all,
+            match pattern {
+                Some(p) => format!("no response channel (m, m/s or m/s^2) matches --channels `{p}`"),
+                None => "no response channel (unit m, m/s or m/s^2)".into(),
+            },
+        ));
+    }
+    if series.len() > 1 {
+        j.note = format!(
+            "{} files joined on their time columns: common span {start:.4}-{end:.4} s ({n} samples), {dropped} samples outside it dropped",
+            series.len()
+        );
+    }
+    Ok(j)
+}
+
+/// The identification from responses alone (see the module's doc).
+pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysis> {
+    let origin = loaded.iter().map(|(o, _)| o.as_str()).collect::<Vec<_>>().join(", ");
+    let j = join(loaded, options.channels.as_deref())?;
+    let nyquist = 0.5 * j.fs_hz;
+    // Offsets (a sensor's bias, gravity on a vertical axis) are no mode.
+    let centred: Vec<Vec<f64>> = j
+        .samples
+        .iter()
+        .map(|c| {
+            let m = c.iter().sum::<f64>() / c.len() as f64;
+            c.iter().map(|v| v - m).collect()
+        })
+        .collect();
+    let band = options.band_hz.unwrap_or_else(|| (0.0, crate::free_decays::energy_band_hz(&centred, j.fs_hz)));
+    if band.1 > nyquist || band.0 >= band.1 {
+        return Err(input(
+            &origin,
+            format!("the band {}-{} Hz is not within 0-{nyquist} Hz (half the sample rate)", band.0, band.1),
+        ));
+    }
+    let q = decimation_for(j.fs_hz, band.1);
+    let dt = q as f64 / j.fs_hz;
+    let criteria = Criteria::default();
+    let mut warnings = Vec::new();
+    if !j.note.is_empty() {
+        warnings.push(j.note.clone());
+    }
+    let units: Vec<&str> = {
+        let mut u: Vec<&str> = j.units.iter().map(String::as_str).collect();
+        u.dedup();
+        u
+    };
+    if units.len() > 1 {
+        warnings.push(format!(
+            "channels of different quantities ({}): the poles are common, the shapes mix units",
+            units.join(", ")
+        ));
+    }
+    let decays =
+        if options.output_only { Vec::new() } else { find_decays(&centred, j.fs_hz, 0, &DecayOptions::default()) };
+    let max_order = options.max_order.unwrap_or(if decays.is_empty() { 80 } else { 60 });
+    let err = |e: ModalError| IdentifyError::Modal { origin: origin.clone(), error: e };
+    let (model, method, excitation, samples) = if decays.is_empty() {
+        let y: Vec<Vec<f64>> = centred.iter().map(|c| decimate(c, q)).collect();
+        let refs: Vec<usize> = match options.references.as_deref() {
+            None => (0..y.len()).collect(),
+            Some(p) => (0..y.len()).filter(|&c| glob(p, &j.names[c])).collect(),
+        };
+        if refs.is_empty() {
+            return Err(input(
+                &origin,
+                format!("no channel matches --references `{}`", options.references.as_deref().unwrap_or("")),
+            ));
+        }
+        let block_rows = (max_order / refs.len().min(y.len()) + 1).max(2);
+        let h = covariance_hankel(&y, &refs, block_rows).map_err(err)?;
+        let top = max_order.min(h.max_order());
+        let orders: Vec<usize> = (1..=top / 2).map(|k| 2 * k).collect();
+        let r = realise(&h, dt, &orders, band).map_err(err)?;
+        let diagram = stabilise(r.orders, criteria);
+        let poles = select(&diagram, band, options.modes).map_err(err)?;
+        // The correlation functions are free decays of the same poles (NExT):
+        // the residues fitted to them give the synthesis and the shares.
+        // R_(k+1) is block (a, b) of the Hankel matrix for any a + b = k.
+        let block = |k: usize| if k < block_rows { (k, 0) } else { (block_rows - 1, k + 1 - block_rows) };
+        let corr: Vec<Vec<Vec<f64>>> = (0..refs.len())
+            .map(|jr| {
+                (0..y.len())
+                    .map(|o| {
+                        (0..2 * block_rows - 1)
+                            .map(|k| {
+                                let (a, b) = block(k);
+                                h.matrix[(a * y.len() + o, b * refs.len() + jr)]
+                            })
+                            .collect()
+                    })
+                    .collect()
+            })
+            .collect();
+        let fit = crate::free_decays::synthesis_of(&corr, dt, &poles);
+        let n_samples = y[0].len();
+        let why = if options.output_only { "--output-only" } else { "no free decay found" };
+        (
+            TimeModel {
+                orders: diagram.orders.len(),
+                max_order: top,
+                diagram,
+                poles,
+                singular_values: r.singular_values,
+                contribution: fit.0,
+                local_share: fit.1,
+                synthesis_error: fit.2,
+            },
+            format!(
+                "output-only ({why}): covariance-driven SSI, {} channels, {} references, {block_rows} block rows, orders up to {top}{}",
+                y.len(),
+                refs.len(),
+                if q > 1 { format!(", decimated by {q} to {:.2} Hz", j.fs_hz / q as f64) } else { String::new() }
+            ),
+            "ambient".to_string(),
+            n_samples,
+        )
+    } else {
+        let segs: Vec<Vec<Vec<f64>>> =
+            decays.iter().map(|d| centred.iter().map(|c| decimate(&c[d.start..d.end], q)).collect()).collect();
+        let m = era(&segs, dt, band, max_order, criteria, options.modes).map_err(err)?;
+        let n_samples = segs.iter().map(|d| d[0].len()).sum();
+        (
+            m,
+            format!(
+                "free decays, response only: {} decays found; ERA on every decay and channel{}",
+                decays.len(),
+                if q > 1 { format!(", decimated by {q} to {:.2} Hz", j.fs_hz / q as f64) } else { String::new() }
+            ),
+            "free decay".to_string(),
+            n_samples,
+        )
+    };
+    // Mains lines and poles that carry nothing of the data are not modes.
+    let mut kept = Vec::new();
+    for (k, p) in model.poles.iter().enumerate() {
+        if let Some((mains, h)) = mains_line(p.pole.frequency_hz, p.pole.damping_ratio) {
+            warnings.push(format!(
+                "{:.3} Hz (damping {:.4} %) is mains harmonic {h} of {mains} Hz, not reported as a mode",
+                p.pole.frequency_hz,
+                100.0 * p.pole.damping_ratio
+            ));
+        } else if model.local_share[k] < MIN_LOCAL_SHARE {
+            warnings.push(format!(
+                "a stable pole at {:.3} Hz explains {:.1} % of the data near its frequency: not reported as a mode",
+                p.pole.frequency_hz,
+                100.0 * model.local_share[k]
+            ));
+        } else {
+            kept.push(k);
+        }
+    }
+    if kept.is_empty() {
+        return Err(input(
+            &origin,
+            format!(
+                "no mode: {} stable chains, none explaining at least {:.0} % of the data near its frequency (synthesis error {:.1} %); the responses hold no modal decay in {:.2}-{:.2} Hz",
+                model.poles.len(),
+                100.0 * MIN_LOCAL_SHARE,
+                100.0 * model.synthesis_error,
+                band.0,
+                band.1
+            ),
+        ));
+    }
+    if model.synthesis_error > 0.5 {
+        warnings.push(format!(
+            "the modes reproduce only {:.0} % of the data's energy: the estimates are uncertain",
+            100.0 * (1.0 - model.synthesis_error)
+        ));
+    }
+    let stft = if decays.is_empty() { Vec::new() } else { stft_rows(&centred, j.fs_hz, &decays, &model, &kept) };
+    let modes: Vec<ModeRow> = kept
+        .iter()
+        .enumerate()
+        .map(|(i, &k)| {
+            let p = &model.poles[k];
+            let shape = normalised(&p.pole.shape);
+            let row = stft.iter().find(|r| r.mode == i + 1);
+            ModeRow {
+                mode: i + 1,
+                frequency_hz: p.pole.frequency_hz,
+                damping_percent: 100.0 * p.pole.damping_ratio,
+                frequency_sd_hz: row.and_then(|r| r.frequency_sd_hz),
+                damping_sd_percent: row.and_then(|r| r.damping_sd_percent),
+                estimates: row.map(|r| r.estimates),
+                mpc: mpc(&p.pole.shape),
+                mpd_deg: mpd_deg(&p.pole.shape),
+                contribution: model.contribution[k],
+                local_share: model.local_share[k],
+                stable_links: p.stable_links,
+                order: p.order,
+                shape: j.names.iter().zip(&shape).map(|(c, v)| (c.clone(), v.re, v.im)).collect(),
+            }
+        })
+        .collect();
+    let stats = EstimatorStats {
+        lines: samples,
+        frfs: j.names.len(),
+        references: decays.len().max(1),
+        orders: model.orders,
+        max_order: model.max_order,
+        poles: model.diagram.points.len(),
+        stable_poles: model.diagram.points.iter().filter(|p| p.stability == crate::Stability::Stable).count(),
+        min_stable_links: model.diagram.min_stable_links(),
+        synthesis_error: model.synthesis_error,
+    };
+    Ok(Analysis {
+        files: Vec::new(),
+        emulated: false,
+        method: format!("{method}; stabilisation diagram, residues fitted by least squares"),
+        excitation,
+        frf_kind: None,
+        conversions: Vec::new(),
+        decays,
+        stft,
+        diagram: Some(model.diagram.clone()),
+        band_hz: band,
+        exponential_tau_s: None,
+        hits: Vec::new(),
+        estimator: stats,
+        criteria: criteria.describe(),
+        modes,
+        warnings,
+        model: None,
+        frfs: None,
+    })
+}
+
+/// The paper's STFT estimate of each kept mode on every decay, on the
+/// channel where the mode's shape is largest (Section 3.2, Bucher 2001).
+fn stft_rows(
+    x: &[Vec<f64>],
+    fs: f64,
+    decays: &[crate::free_decays::Decay],
+    m: &TimeModel,
+    kept: &[usize],
+) -> Vec<StftRow> {
+    let freqs: Vec<f64> = kept.iter().map(|&k| m.poles[k].pole.frequency_hz).collect();
+    kept.iter()
+        .enumerate()
+        .map(|(i, &k)| {
+            let p = &m.poles[k].pole;
+            let f = p.frequency_hz;
+            let spacing =
+                freqs.iter().filter(|g| (**g - f).abs() > 0.0).map(|g| (g - f).abs()).fold(f64::INFINITY, f64::min);
+            let half_band = (0.5 * spacing).min((10.0 * p.damping_ratio * f).max(0.5)).min(0.5 * f);
+            let channel =
+                (0..p.shape.len()).max_by(|a, b| p.shape[*a].norm().total_cmp(&p.shape[*b].norm())).unwrap_or(0);
+            let mut fs_hz = Vec::new();
+            let mut zs = Vec::new();
+            for d in decays {
+                let seg = &x[channel][d.start..d.end];
+                // Long against the spacing of the modes (2 / spacing), at
+                // least ten periods, short against the decay (a third of it).
+                let window = (2.0 / spacing).max(10.0 / f).min(d.length_s / 3.0);
+                if let Ok(fit) = stft_decay(seg, fs, f, half_band, window, 0.1 * window, 0.05) {
+                    fs_hz.push(fit.frequency_hz);
+                    zs.push(100.0 * fit.damping_ratio);
+                }
+            }
+            let ms = |v: &[f64]| {
+                if v.is_empty() {
+                    (0.0, None)
+                } else {
+                    let (a, s) = crate::stats::mean_std(v);
+                    (a, (v.len() > 1).then_some(s))
+                }
+            };
+            let (f_mean, f_sd) = ms(&fs_hz);
+            let (z_mean, z_sd) = ms(&zs);
+            StftRow {
+                mode: i + 1,
+                frequency_hz: f_mean,
+                frequency_sd_hz: f_sd,
+                damping_percent: z_mean,
+                damping_sd_percent: z_sd,
+                estimates: (fs_hz.len(), decays.len()),
+            }
+        })
+        .filter(|r| r.estimates.0 > 0)
+        .collect()
+}

@@ -1,0 +1,219 @@
+//! Known answers for the tests without a force channel: free decays of
+//! known poles (ERA and the paper's STFT), a shear building of known modes
+//! under a base motion (one file per sensor, unequal starts) and under
+//! white-noise forces (output-only SSI-cov). Each file goes in as the bytes
+//! a lab would write, through `identification::load_bytes`.
+
+use std::path::Path;
+
+use identification::{Analysis, Loaded, Options, analyse_loaded, load_bytes};
+use nalgebra::{DMatrix, SymmetricEigen};
+
+/// A seeded uniform generator in [-0.5, 0.5) (an LCG: reproducible, no crate).
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((self.0 >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+    }
+}
+
+fn load(name: &str, text: &str) -> (String, Loaded) {
+    (name.to_string(), load_bytes(text.as_bytes(), Path::new(name), &Options::default()).unwrap())
+}
+
+fn near<'a>(a: &'a Analysis, f: f64) -> &'a identification::ModeRow {
+    a.modes.iter().min_by(|x, y| (x.frequency_hz - f).abs().total_cmp(&(y.frequency_hz - f).abs())).unwrap()
+}
+
+#[test]
+fn free_decays_in_g_give_their_poles_by_era_and_by_stft() {
+    // Two strikes of a cantilever with two close modes, one sensor in g,
+    // noise at 0.3 % of the peak and a 50 Hz mains line.
+    let fs = 2000.0;
+    let modes: [(f64, f64, f64); 3] = [(8.0, 0.012, 1.0), (52.0, 0.006, 0.4), (53.5, 0.008, 0.3)];
+    let n = (12.0 * fs) as usize;
+    let mut x = vec![0.0; n];
+    for (at, amp) in [(1.0, 1.0), (6.0, 0.8)] {
+        let i0 = (at * fs) as usize;
+        for (i, v) in x.iter_mut().enumerate().skip(i0) {
+            let t = (i - i0) as f64 / fs;
+            *v += amp
+                * modes
+                    .iter()
+                    .map(|(f, z, a)| {
+                        let w = 2.0 * std::f64::consts::PI * f;
+                        a * (-z * w * t).exp() * (w * (1.0f64 - z * z).sqrt() * t).sin()
+                    })
+                    .sum::<f64>();
+        }
+    }
+    let mut rng = Lcg(11);
+    let mut text = String::from("time [s],acceleration [g]\n");
+    for (i, v) in x.iter().enumerate() {
+        let t = i as f64 / fs;
+        let mains = 0.002 * (2.0 * std::f64::consts::PI * 50.0 * t).sin();
+        text.push_str(&format!("{t:.6},{:.6e}\n", 0.3 * v + mains + 0.003 * rng.next()));
+    }
+    let a = analyse_loaded(vec![load("cantilever.csv", &text)], &Options::default()).unwrap();
+    assert_eq!(a.decays.len(), 2, "{:?}", a.decays);
+    assert!(a.conversions[0].contains("[g] -> m/s^2 x 9.80665"), "{:?}", a.conversions);
+    assert_eq!(a.modes.len(), 3, "{:#?}", a.modes);
+    for (f, z, _) in modes {
+        let fd = f * (1.0f64 - z * z).sqrt();
+        let m = near(&a, fd);
+        // Tolerances from the noise: 0.1 % in frequency and 10 % in damping
+        // for modes 1.5 Hz apart (a beat of 0.7 s within 4 s decays).
+        assert!((m.frequency_hz - fd).abs() < 1e-3 * fd, "{m:?} against {fd}");
+        assert!((m.damping_percent / 100.0 - z).abs() < 0.1 * z, "{m:?} against {z}");
+    }
+    // The paper's STFT: the well-separated mode within 0.1 % and 5 %.
+    let s = a.stft.iter().find(|r| (r.frequency_hz - 8.0).abs() < 0.1).unwrap();
+    assert!((s.damping_percent / 100.0 - 0.012).abs() < 0.05 * 0.012, "{s:?}");
+    assert_eq!(s.estimates, (2, 2));
+}
+
+/// A 3-storey shear building: masses 1 kg, storey stiffnesses (N/m),
+/// Rayleigh damping; its undamped modes.
+struct Shear {
+    k: DMatrix<f64>,
+    c: DMatrix<f64>,
+    freq_hz: Vec<f64>,
+    zeta: Vec<f64>,
+    shapes: Vec<Vec<f64>>,
+}
+
+fn shear() -> Shear {
+    let ks = [4000.0, 3000.0, 2000.0];
+    let mut k = DMatrix::<f64>::zeros(3, 3);
+    for (s, &ki) in ks.iter().enumerate() {
+        k[(s, s)] += ki;
+        if s > 0 {
+            k[(s - 1, s - 1)] += ki;
+            k[(s - 1, s)] -= ki;
+            k[(s, s - 1)] -= ki;
+        }
+    }
+    let e = SymmetricEigen::new(k.clone());
+    let mut idx: Vec<usize> = (0..3).collect();
+    idx.sort_by(|a, b| e.eigenvalues[*a].total_cmp(&e.eigenvalues[*b]));
+    let w: Vec<f64> = idx.iter().map(|&i| e.eigenvalues[i].sqrt()).collect();
+    let (alpha, beta) = (0.2, 2e-4);
+    Shear {
+        c: DMatrix::identity(3, 3) * alpha + &k * beta,
+        freq_hz: w.iter().map(|w| w / (2.0 * std::f64::consts::PI)).collect(),
+        zeta: w.iter().map(|w| alpha / (2.0 * w) + beta * w / 2.0).collect(),
+        shapes: idx.iter().map(|&i| e.eigenvectors.column(i).iter().copied().collect()).collect(),
+        k,
+    }
+}
+
+/// Absolute floor accelerations of `b` under the ground acceleration `ag`
+/// and floor forces `f` (N, per floor), by RK4 on 20 sub-steps a sample.
+fn respond(b: &Shear, ag: &[f64], f: &[[f64; 3]], dt: f64) -> Vec<[f64; 3]> {
+    let rate = |u: &[f64; 6], a: f64, force: &[f64; 3]| -> [f64; 6] {
+        let mut d = [0.0; 6];
+        for i in 0..3 {
+            d[i] = u[3 + i];
+            let mut acc = -a + force[i];
+            for j in 0..3 {
+                acc -= b.k[(i, j)] * u[j] + b.c[(i, j)] * u[3 + j];
+            }
+            d[3 + i] = acc;
+        }
+        d
+    };
+    let sub = 20;
+    let h = dt / sub as f64;
+    let mut u = [0.0; 6];
+    let mut out = Vec::with_capacity(ag.len());
+    for k in 0..ag.len() {
+        let d = rate(&u, ag[k], &f[k]);
+        out.push([d[3] + ag[k], d[4] + ag[k], d[5] + ag[k]]);
+        let next = ag.get(k + 1).copied().unwrap_or(ag[k]);
+        for s in 0..sub {
+            let a0 = ag[k] + (next - ag[k]) * s as f64 / sub as f64;
+            let a1 = ag[k] + (next - ag[k]) * (s as f64 + 0.5) / sub as f64;
+            let a2 = ag[k] + (next - ag[k]) * (s as f64 + 1.0) / sub as f64;
+            let add = |u: &[f64; 6], d: &[f64; 6], c: f64| std::array::from_fn::<f64, 6, _>(|i| u[i] + c * d[i]);
+            let k1 = rate(&u, a0, &f[k]);
+            let k2 = rate(&add(&u, &k1, h / 2.0), a1, &f[k]);
+            let k3 = rate(&add(&u, &k2, h / 2.0), a1, &f[k]);
+            let k4 = rate(&add(&u, &k3, h), a2, &f[k]);
+            u = std::array::from_fn(|i| u[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+        }
+    }
+    out
+}
+
+fn mac_real(a: &[f64], b: &[f64]) -> f64 {
+    let ab: f64 = a.iter().zip(b).map(|(x, y)| x * y).sum();
+    ab * ab / (a.iter().map(|x| x * x).sum::<f64>() * b.iter().map(|x| x * x).sum::<f64>())
+}
+
+fn check_modes(a: &Analysis, b: &Shear, damping_rel: f64, mac_min: f64) {
+    for r in 0..3 {
+        let m = near(a, b.freq_hz[r]);
+        let re: Vec<f64> = m.shape.iter().map(|s| s.1).collect();
+        assert!((m.frequency_hz - b.freq_hz[r]).abs() < 0.01 * b.freq_hz[r], "mode {r}: {m:?} against {}", b.freq_hz[r]);
+        assert!(
+            (m.damping_percent / 100.0 - b.zeta[r]).abs() < damping_rel * b.zeta[r],
+            "mode {r}: {m:?} against {}",
+            b.zeta[r]
+        );
+        assert!(mac_real(&re, &b.shapes[r]) > mac_min, "mode {r}: shape {re:?} against {:?}", b.shapes[r]);
+    }
+}
+
+#[test]
+fn a_shear_building_on_a_shake_table_gives_its_modes_from_one_file_per_sensor() {
+    let b = shear();
+    let dt = 0.01;
+    let n = 30_000;
+    let mut rng = Lcg(5);
+    let ag: Vec<f64> = (0..n).map(|_| 2.0 * rng.next()).collect();
+    let y = respond(&b, &ag, &vec![[0.0; 3]; n], dt);
+    // One file per sensor, as labs record: the floors start one sample later.
+    let file = |skip: usize, offset_s: f64, col: &dyn Fn(usize) -> f64| {
+        let mut s = String::from("time [s],acc_x [m/s^2]\n");
+        for k in skip..n {
+            s.push_str(&format!("{:.6},{:.9e}\n", k as f64 * dt + offset_s, col(k)));
+        }
+        s
+    };
+    let mut loaded = vec![load("run_ground.csv", &file(0, 0.0, &|k| ag[k]))];
+    for f in 0..3 {
+        loaded.push(load(&format!("run_floor{}.csv", f + 1), &file(1, 0.0, &|k| y[k][f])));
+    }
+    let options = Options { base: Some("ground:acc_x".into()), ..Options::default() };
+    let a = analyse_loaded(loaded.clone(), &options).unwrap();
+    assert_eq!(a.excitation, "base");
+    assert_eq!(a.modes.len(), 3, "{:#?}", a.modes);
+    // Welch H1 on 30,000 samples (bias of the Hamming window at these
+    // dampings a few %): frequency 1 %, damping 15 %, MAC 0.99.
+    check_modes(&a, &b, 0.15, 0.99);
+    // A start off the sample grid cannot be aligned.
+    let mut off = loaded;
+    off[1] = load("run_floor1.csv", &file(0, 0.003, &|k| y[k][0]));
+    let e = analyse_loaded(off, &options).unwrap_err().to_string();
+    assert!(e.contains("run_floor1.csv") && e.contains("cannot be aligned"), "{e}");
+}
+
+#[test]
+fn a_shear_building_under_white_noise_gives_its_modes_output_only() {
+    let b = shear();
+    let dt = 0.01;
+    let n = 40_000;
+    let mut rng = Lcg(9);
+    let f: Vec<[f64; 3]> = (0..n).map(|_| [rng.next(), rng.next(), rng.next()]).collect();
+    let y = respond(&b, &vec![0.0; n], &f, dt);
+    let mut s = String::from("time_s,a1 [m/s^2],a2 [m/s^2],a3 [m/s^2]\n");
+    for (k, v) in y.iter().enumerate() {
+        s.push_str(&format!("{:.6},{:.9e},{:.9e},{:.9e}\n", k as f64 * dt, v[0], v[1], v[2]));
+    }
+    let a = analyse_loaded(vec![load("ambient.csv", &s)], &Options::default()).unwrap();
+    assert!(a.method.starts_with("output-only"), "{}", a.method);
+    // SSI-cov on 400 s of data: frequency 1 %, damping 20 % (the variance of
+    // damping estimates from 100 to 300 periods), MAC 0.99.
+    check_modes(&a, &b, 0.2, 0.99);
+}
