@@ -55,6 +55,7 @@ type Benchmark = (&'static str, fn(&Bench) -> anyhow::Result<Timing>);
 const BENCHMARKS: &[Benchmark] = &[
     ("eigen", eigen),
     ("lscf", |b| lscf_benchmark(b.runs)),
+    ("ssi-cov", |b| ssi_benchmark(b.runs)),
     ("read-mcap", read_mcap),
     ("frf", frf),
     ("fig11", |b| fig11(b, "fig11")),
@@ -381,6 +382,114 @@ fn lscf_benchmark(runs: usize) -> anyhow::Result<Timing> {
     })
 }
 
+/// Output-only identification of 6 channels x 61,440 samples (a known
+/// six-mode system under white noise, `identification::known::ambient`) by
+/// covariance-driven SSI over orders to 100, with its stabilisation and
+/// synthesis: issue 24's target is under 1 s. pyOMA2 is timed on the same
+/// data where it is installed (tests/pyoma/bench.py: its SSIcov run with
+/// the same block rows and orders).
+fn ssi_benchmark(runs: usize) -> anyhow::Result<Timing> {
+    let modes = [(1.2, 0.01), (3.5, 0.012), (5.7, 0.015), (7.6, 0.01), (9.2, 0.02), (10.3, 0.01)];
+    let shapes: Vec<Vec<f64>> = (0..6)
+        .map(|c| (0..6).map(|r| ((c + 1) as f64 * (2 * r + 1) as f64 * std::f64::consts::PI / 13.0).sin()).collect())
+        .collect();
+    let fs = 50.0;
+    let y = identification::known::ambient(&modes, &shapes, fs, 61_440, 17);
+    let rec = recording::Recording {
+        meta: recording::TestMeta {
+            kind: "ambient".into(),
+            setup: "bench".into(),
+            sample_rate_hz: fs,
+            emulated: false,
+            generator: None,
+            seed: Some(17),
+        },
+        channels: y
+            .iter()
+            .enumerate()
+            .map(|(c, v)| recording::Channel {
+                name: format!("a{}", c + 1),
+                location: String::new(),
+                direction: "x".into(),
+                unit: "m/s^2".into(),
+                calibration: 0.0,
+                samples: v.clone(),
+            })
+            .collect(),
+    };
+    let loaded = vec![("bench".to_string(), identification::Loaded::Series(recording::LabSeries::of(rec.clone())))];
+    let options = identification::Options {
+        output_only: true,
+        max_order: Some(100),
+        band_hz: Some((0.0, 0.4 * fs)),
+        ..identification::Options::default()
+    };
+    let mut found = Vec::new();
+    let mut summary = String::new();
+    let few = runs.min(5);
+    let (m, best) = median_ms(few, || {
+        let a = identification::analyse_loaded(loaded.clone(), &options)?;
+        found = a.modes.iter().map(|m| format!("{:.3}", m.frequency_hz)).collect();
+        summary = a.estimator_summary();
+        Ok(())
+    })?;
+    let peer = pyoma_time(&rec, 100)?;
+    Ok(Timing {
+        name: "ssi-cov".into(),
+        what: "output-only identification of 6 channels x 61,440 samples (a known 6-mode system under white noise): SSI-cov, orders to 100, stabilisation, synthesis".into(),
+        runs: few,
+        median_ms: m,
+        best_ms: best,
+        detail: format!(
+            "{summary}; {} of {} modes found ({} Hz)",
+            found.len(),
+            modes.len(),
+            found.join(", ")
+        ),
+        target_ms: Some(1000.0),
+        peer,
+    })
+}
+
+/// pyOMA2's time on the same series, or None where it is not installed.
+fn pyoma_time(rec: &recording::Recording, top_order: usize) -> anyhow::Result<Option<PeerTiming>> {
+    let dir = std::env::temp_dir().join(format!("roller-bench-ssi-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    let csv = dir.join("ambient.csv");
+    std::fs::write(&csv, rec.to_csv())?;
+    let out = std::process::Command::new("python3")
+        .arg(paths::root().join("tests/pyoma/bench.py"))
+        .arg(&csv)
+        .arg(top_order.to_string())
+        .output();
+    let _ = std::fs::remove_dir_all(&dir);
+    peer_of(out, "pyOMA2", "tests/pyoma/bench.py")
+}
+
+/// A peer's timing from its script's JSON (`tool`, `median_ms`), or None
+/// with the reason on the terminal.
+fn peer_of(out: std::io::Result<std::process::Output>, peer: &str, script: &str) -> anyhow::Result<Option<PeerTiming>> {
+    match out {
+        Ok(o) if o.status.success() => {
+            let v: serde_json::Value = serde_json::from_slice(&o.stdout)?;
+            let tool = v["tool"].as_str().unwrap_or(peer).to_string();
+            let median_ms = v["median_ms"].as_f64().ok_or_else(|| anyhow::anyhow!("{script} printed no median_ms"))?;
+            Ok(Some(PeerTiming { tool, median_ms }))
+        }
+        Ok(o) => {
+            eprintln!(
+                "{peer} not timed: {}",
+                String::from_utf8_lossy(&o.stderr).lines().last().unwrap_or("its script failed")
+            );
+            Ok(None)
+        }
+        Err(e) => {
+            eprintln!("{peer} not timed: python3: {e}");
+            Ok(None)
+        }
+    }
+}
+
 /// sdypy-EMA's time on the same FRFs, or None where Python or sdypy-EMA is
 /// not installed (said on the terminal, so a missing peer is never silent).
 fn sdypy_time(set: &identification::FrfSet, top_order: usize) -> anyhow::Result<Option<PeerTiming>> {
@@ -394,26 +503,7 @@ fn sdypy_time(set: &identification::FrfSet, top_order: usize) -> anyhow::Result<
         .arg(top_order.to_string())
         .output();
     let _ = std::fs::remove_dir_all(&dir);
-    match out {
-        Ok(o) if o.status.success() => {
-            let v: serde_json::Value = serde_json::from_slice(&o.stdout)?;
-            let tool = v["tool"].as_str().unwrap_or("sdypy-EMA").to_string();
-            let median_ms =
-                v["median_ms"].as_f64().ok_or_else(|| anyhow::anyhow!("tests/sdypy/bench.py printed no median_ms"))?;
-            Ok(Some(PeerTiming { tool, median_ms }))
-        }
-        Ok(o) => {
-            eprintln!(
-                "sdypy-EMA not timed: {}",
-                String::from_utf8_lossy(&o.stderr).lines().last().unwrap_or("tests/sdypy/bench.py failed")
-            );
-            Ok(None)
-        }
-        Err(e) => {
-            eprintln!("sdypy-EMA not timed: python3: {e}");
-            Ok(None)
-        }
-    }
+    peer_of(out, "sdypy-EMA", "tests/sdypy/bench.py")
 }
 
 /// The CPU model, from /proc/cpuinfo where there is one.

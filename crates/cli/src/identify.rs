@@ -73,6 +73,10 @@ pub struct IdentifyCmd {
     /// accelerations (--channels selects), relative to the base.
     #[arg(long)]
     pub base: Option<String>,
+    /// Identify from the free decays alone: after the base stops (with
+    /// --base), or after each strike.
+    #[arg(long = "free-decays")]
+    pub free_decays: bool,
     /// Reference channels of an output-only test, a glob as for --channels
     /// (default: every channel).
     #[arg(long)]
@@ -131,6 +135,7 @@ impl IdentifyCmd {
                 channels: self.channels,
                 references: self.references,
                 base: self.base,
+                free_decays: self.free_decays,
             },
             json: self.json,
             plots: self.plots,

@@ -86,6 +86,9 @@ pub struct Options {
     pub references: Option<String>,
     /// The base (shake-table) acceleration channel of a base-excited test.
     pub base: Option<String>,
+    /// Identify from the free decays only (after the base stops, where
+    /// there is a base; after each strike otherwise).
+    pub free_decays: bool,
 }
 
 /// One mode as the table and the JSON show it.
@@ -318,47 +321,7 @@ fn record_of(rec: &Recording, origin: &str, force: Option<&str>) -> Result<Recor
 fn base_record(loaded: &[(String, Loaded)], base: &str, channels: Option<&str>) -> Result<Record> {
     let origin = loaded.iter().map(|(o, _)| o.as_str()).collect::<Vec<_>>().join(", ");
     let j = crate::response_only::join(loaded, None)?;
-    let matches: Vec<usize> = (0..j.names.len())
-        // NAME alone, FILESTEM:NAME, a glob, or the end of FILESTEM:NAME (`ground:acc_x`).
-        .filter(|&c| {
-            let n = &j.names[c];
-            n == base
-                || (!base.contains(':') && n.rsplit(':').next() == Some(base))
-                || crate::response_only::glob(base, n)
-                || (base.contains(':') && n.ends_with(base) && n[..n.len() - base.len()].ends_with(['_', '-']))
-        })
-        .collect();
-    let b = match matches.as_slice() {
-        [one] => *one,
-        [] => {
-            return Err(input(&origin, format!("--base `{base}`: no such channel (channels: {})", j.names.join(", "))));
-        }
-        _ => {
-            return Err(input(
-                &origin,
-                format!(
-                    "--base `{base}` names several channels ({}): give FILESTEM:NAME",
-                    matches.iter().map(|&c| j.names[c].as_str()).collect::<Vec<_>>().join(", ")
-                ),
-            ));
-        }
-    };
-    if j.units[b] != "m/s^2" {
-        return Err(input(
-            &origin,
-            format!("--base `{base}` is in {}: the base input must be an acceleration", j.units[b]),
-        ));
-    }
-    let ground_stem = j.names[b].split_once(':').map(|(s, _)| s.to_string());
-    let resp: Vec<usize> = (0..j.names.len())
-        .filter(|&c| c != b && j.units[c] == "m/s^2")
-        // The base file's other axes are the table's, not responses.
-        .filter(|&c| ground_stem.as_deref().is_none_or(|g| j.names[c].split_once(':').map(|(s, _)| s) != Some(g)))
-        .filter(|&c| channels.is_none_or(|p| crate::response_only::glob(p, &j.names[c])))
-        .collect();
-    if resp.is_empty() {
-        return Err(input(&origin, "no response acceleration besides the base (check --channels)"));
-    }
+    let (b, resp) = crate::response_only::base_and_responses(&j, base, channels, &origin)?;
     let centred = |v: &[f64]| {
         let m = v.iter().sum::<f64>() / v.len() as f64;
         v.iter().map(|x| x - m).collect::<Vec<f64>>()
@@ -620,7 +583,7 @@ pub fn analyse_loaded(loaded: Vec<(String, Loaded)>, options: &Options) -> Resul
             Loaded::Frf(_) => Vec::new(),
         })
         .collect();
-    if options.base.is_none() && crate::response_only::is_response_only(&loaded, options) {
+    if options.free_decays || (options.base.is_none() && crate::response_only::is_response_only(&loaded, options)) {
         let mut a = crate::response_only::analyse(&loaded, options)?;
         a.files = files;
         a.emulated = emulated;

@@ -2,7 +2,8 @@
 //! structure struck, plucked or released, any number of times, in one file
 //! or several.
 //!
-//! 1. Each decay is found ([`find_decays`]): a strike is where the response
+//! 1. Each decay is found ([`find_decays`]; after an input stops, as after a
+//!    shake table's sine, [`decays_after_input`]): a strike is where the response
 //!    jumps to more than twice anything in the half second before its rise, and
 //!    to a fifth of the file's largest motion; its decay runs from the peak
 //!    (plus a settling time) to the next strike, cut where its envelope has
@@ -79,25 +80,11 @@ impl Default for DecayOptions {
 
 /// The free decays of one record's channels `x[c]`, sampled at `fs_hz`.
 pub fn find_decays(x: &[Vec<f64>], fs_hz: f64, record: usize, o: &DecayOptions) -> Vec<Decay> {
-    let n = x.first().map_or(0, Vec::len);
+    let s = motion(x);
+    let n = s.len();
     if n < 4 {
         return Vec::new();
     }
-    // The motion: each channel about its median, over its largest value,
-    // the largest over channels at each sample.
-    let s: Vec<f64> = {
-        let norm: Vec<(f64, f64)> = x
-            .iter()
-            .map(|c| {
-                let mut v = c.clone();
-                v.sort_by(f64::total_cmp);
-                let med = v[v.len() / 2];
-                let peak = c.iter().map(|a| (a - med).abs()).fold(0.0, f64::max);
-                (med, if peak > 0.0 { peak } else { 1.0 })
-            })
-            .collect();
-        (0..n).map(|i| x.iter().zip(&norm).map(|(c, (m, p))| (c[i] - m).abs() / p).fold(0.0, f64::max)).collect()
-    };
     let quiet = ((o.quiet_s * fs_hz) as usize).max(1);
     // The motion rises over up to a quarter period of the lowest mode: the
     // quiet window ends `rise` samples before the sample judged.
@@ -117,33 +104,86 @@ pub fn find_decays(x: &[Vec<f64>], fs_hz: f64, record: usize, o: &DecayOptions) 
             i += 1;
         }
     }
-    // The noise floor: the quietest tenth of 0.1 s windows.
-    let w = ((0.1 * fs_hz) as usize).max(2);
-    let mut rms: Vec<f64> =
-        s.chunks(w).map(|c| (c.iter().map(|v| v * v).sum::<f64>() / c.len() as f64).sqrt()).collect();
-    let window_rms = rms.clone();
-    rms.sort_by(f64::total_cmp);
-    let floor = rms[rms.len() / 10];
     let settle = (o.settle_s * fs_hz).ceil() as usize;
+    // A decay ends where the next strike's rise may begin.
+    let spans: Vec<(usize, usize)> =
+        strikes.iter().enumerate().map(|(k, &(_, p))| (p + settle, strikes.get(k + 1).map_or(n, |q| q.0))).collect();
+    decays_in(&s, &spans, fs_hz, record, o)
+}
+
+/// The free decays of `x[c]` after its input (a shake table's
+/// acceleration, a shaker's force) stops: spans where the input's 0.1 s
+/// rms stays below a tenth of its largest (and within 5 times its quietest
+/// tenth) after having been above it.
+pub fn decays_after_input(input: &[f64], x: &[Vec<f64>], fs_hz: f64, record: usize, o: &DecayOptions) -> Vec<Decay> {
+    let s = motion(x);
+    let n = s.len().min(input.len());
+    if n < 4 {
+        return Vec::new();
+    }
+    let u = motion(&[input[..n].to_vec()]);
+    let w = ((0.1 * fs_hz) as usize).max(2);
+    let rms = window_rms(&u, w);
+    let mut sorted = rms.clone();
+    sorted.sort_by(f64::total_cmp);
+    let (floor, top) = (sorted[sorted.len() / 10], sorted[sorted.len() - 1]);
+    let active: Vec<bool> = rms.iter().map(|r| *r > (0.1 * top).max(5.0 * floor)).collect();
+    let settle = (o.settle_s * fs_hz).ceil() as usize + w;
+    let mut spans = Vec::new();
+    for k in 1..active.len() {
+        if active[k - 1] && !active[k] {
+            let next = (k..active.len()).find(|&j| active[j]).map_or(n, |j| j * w);
+            spans.push(((k * w + settle).min(n), next));
+        }
+    }
+    decays_in(&s, &spans, fs_hz, record, o)
+}
+
+/// The motion of `x[c]`: each channel about its median, over its largest
+/// deviation from it, the largest over channels at each sample.
+fn motion(x: &[Vec<f64>]) -> Vec<f64> {
+    let n = x.first().map_or(0, Vec::len);
+    let norm: Vec<(f64, f64)> = x
+        .iter()
+        .map(|c| {
+            let mut v = c.clone();
+            v.sort_by(f64::total_cmp);
+            let med = v.get(v.len() / 2).copied().unwrap_or(0.0);
+            let peak = c.iter().map(|a| (a - med).abs()).fold(0.0, f64::max);
+            (med, if peak > 0.0 { peak } else { 1.0 })
+        })
+        .collect();
+    (0..n).map(|i| x.iter().zip(&norm).map(|(c, (m, p))| (c[i] - m).abs() / p).fold(0.0, f64::max)).collect()
+}
+
+fn window_rms(s: &[f64], w: usize) -> Vec<f64> {
+    s.chunks(w).map(|c| (c.iter().map(|v| v * v).sum::<f64>() / c.len() as f64).sqrt()).collect()
+}
+
+/// The spans `(start, end)` of the motion `s` that are free decays: each
+/// cut where its 0.1 s rms stays within 3 times the record's noise floor
+/// (its quietest tenth of windows), kept if its last third moves at most
+/// half as much (rms) as its first and it lasts `min_length_s`.
+fn decays_in(s: &[f64], spans: &[(usize, usize)], fs_hz: f64, record: usize, o: &DecayOptions) -> Vec<Decay> {
+    let w = ((0.1 * fs_hz) as usize).max(2);
+    let rms = window_rms(s, w);
+    let mut sorted = rms.clone();
+    sorted.sort_by(f64::total_cmp);
+    let floor = sorted[sorted.len() / 10];
     let mut out = Vec::new();
-    for (k, &(_, p)) in strikes.iter().enumerate() {
-        let start = p + settle;
-        // A decay ends where the next strike's rise may begin.
-        let mut end = strikes.get(k + 1).map_or(n, |q| q.0);
-        // Cut the tail once every later window is within 3 x the floor.
+    for &(start, end) in spans {
+        let mut end = end.min(s.len());
         while end > start + w {
             let wi = (end - 1) / w;
-            if window_rms[wi] > 3.0 * floor {
+            if rms[wi] > 3.0 * floor {
                 break;
             }
             end = wi * w;
         }
-        // A free decay dies away: its last third moves at most half as much
-        // as its first (a forced or ambient motion does not).
-        let third = (end.saturating_sub(start)) / 3;
+        let third = end.saturating_sub(start) / 3;
         let energy = |a: usize, b: usize| s[a..b].iter().map(|v| v * v).sum::<f64>();
         let decaying = third > 0 && energy(end - third, end) <= 0.25 * energy(start, start + third);
-        if decaying && end > start && (end - start) as f64 / fs_hz >= o.min_length_s {
+        if decaying && (end - start) as f64 / fs_hz >= o.min_length_s {
             out.push(Decay {
                 record,
                 start,
@@ -272,7 +312,7 @@ pub fn era(
     // Rows enough for the order, and spanning up to a second (close modes
     // are told apart over a beat), within 240 Hankel rows and a third of the
     // shortest decay.
-    let for_order = max_order / l.max(1) + 1;
+    let for_order = max_order.div_ceil(l.max(1)) + 1;
     let for_span = ((1.0 / dt_s) as usize).min(240 / l.max(1));
     let block_rows = for_order.max(for_span).max(2).min(shortest / 3);
     let h = decay_hankel(decays, block_rows)?;
@@ -336,34 +376,38 @@ pub fn synthesis_of(decays: &[Vec<Vec<f64>>], dt_s: f64, poles: &[SelectedPole])
 
 /// Each part's share of the data's spectrum within its pole's half-power
 /// band (at least three lines either side): near its own frequency, a mode
-/// explains most of the data; a pole fitted to noise explains little.
+/// explains most of the data; a pole fitted to noise explains little. Each
+/// pole is judged over its own life, five time constants (1/(zeta omega))
+/// of the data: beyond them its part is gone and only noise would be counted.
 fn local_shares(parts: &[Vec<f64>], data: &[f64], poles: &[SelectedPole], dt_s: f64) -> Vec<f64> {
-    let n = parts.first().map_or(0, Vec::len);
-    let nfft = n.next_power_of_two().max(16);
+    let n = data.len();
     let mut planner = rustfft::FftPlanner::new();
-    let fft = planner.plan_fft_forward(nfft);
-    let spectra: Vec<Vec<C64>> = std::iter::once(data)
-        .chain(parts.iter().map(Vec::as_slice))
-        .map(|p| {
-            let mut b: Vec<rustfft::num_complex::Complex<f64>> =
-                (0..nfft).map(|i| rustfft::num_complex::Complex::new(p.get(i).copied().unwrap_or(0.0), 0.0)).collect();
-            fft.process(&mut b);
-            b.into_iter().map(|c| C64::new(c.re, c.im)).collect()
-        })
-        .collect();
-    let df = 1.0 / (nfft as f64 * dt_s);
+    let mut spectrum = |x: &[f64], nfft: usize| -> Vec<C64> {
+        let fft = planner.plan_fft_forward(nfft);
+        let mut b: Vec<rustfft::num_complex::Complex<f64>> =
+            (0..nfft).map(|i| rustfft::num_complex::Complex::new(x.get(i).copied().unwrap_or(0.0), 0.0)).collect();
+        fft.process(&mut b);
+        b.into_iter().map(|c| C64::new(c.re, c.im)).collect()
+    };
     poles
         .iter()
         .enumerate()
         .map(|(r, p)| {
             let f = p.pole.frequency_hz;
+            let sigma = p.pole.damping_ratio * 2.0 * std::f64::consts::PI * f;
+            let life = if sigma > 0.0 { (5.0 / (sigma * dt_s)).ceil() as usize } else { n };
+            let len = life.clamp(64.min(n), n);
+            let nfft = (2 * len).next_power_of_two().max(16);
+            let own = spectrum(&parts[r][..len], nfft);
+            let all = spectrum(&data[..len], nfft);
+            let df = 1.0 / (nfft as f64 * dt_s);
             let half = (p.pole.damping_ratio * f).max(3.0 * df);
             let lo = ((f - half) / df).floor().max(0.0) as usize;
             let hi = (((f + half) / df).ceil() as usize).min(nfft / 2);
             let (mut num, mut den) = (0.0, 0.0);
-            for (own, data) in spectra[r + 1][lo..=hi].iter().zip(&spectra[0][lo..=hi]) {
-                num += own.norm_sqr();
-                den += data.norm_sqr().max(own.norm_sqr());
+            for (o, d) in own[lo..=hi].iter().zip(&all[lo..=hi]) {
+                num += o.norm_sqr();
+                den += d.norm_sqr().max(o.norm_sqr());
             }
             if den > 0.0 { (num / den).min(1.0) } else { 0.0 }
         })

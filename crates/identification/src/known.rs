@@ -148,6 +148,41 @@ impl Noise {
     }
 }
 
+/// Output-only data of known modes: each mode's coordinate an exact
+/// discrete-time oscillator (the poles exp(lambda dt)) driven by seeded
+/// white noise scaled to give it unit variance (so no mode is buried in
+/// another's estimation noise), the channels their sum through real shapes. Its correlation
+/// functions are free decays of exactly these poles, so SSI-cov's answer is
+/// known: `modes` as (frequency Hz, damping ratio), `shapes[c][r]` the
+/// shape of mode r at channel c, `n` samples at `fs_hz`.
+pub fn ambient(modes: &[(f64, f64)], shapes: &[Vec<f64>], fs_hz: f64, n: usize, seed: u64) -> Vec<Vec<f64>> {
+    let dt = 1.0 / fs_hz;
+    let mut noise = Noise::new(seed);
+    let coefs: Vec<(f64, f64)> = modes
+        .iter()
+        .map(|(f, z)| {
+            let w = 2.0 * std::f64::consts::PI * f;
+            let r = (-z * w * dt).exp();
+            (2.0 * r * (w * (1.0 - z * z).sqrt() * dt).cos(), -r * r)
+        })
+        .collect();
+    // The variance of q_k = a1 q_(k-1) + a2 q_(k-2) + e_k under unit e (Box & Jenkins).
+    let drive: Vec<f64> =
+        coefs.iter().map(|(a1, a2)| ((1.0 + a2) * ((1.0 - a2).powi(2) - a1 * a1) / (1.0 - a2)).sqrt()).collect();
+    let mut q = vec![(0.0, 0.0); modes.len()];
+    let mut y = vec![Vec::with_capacity(n); shapes.len()];
+    for _ in 0..n {
+        for ((qr, (a1, a2)), g) in q.iter_mut().zip(&coefs).zip(&drive) {
+            let next = a1 * qr.0 + a2 * qr.1 + g * noise.normal();
+            *qr = (next, qr.0);
+        }
+        for (c, yc) in y.iter_mut().enumerate() {
+            yc.push(shapes[c].iter().zip(&q).map(|(p, qr)| p * qr.0).sum());
+        }
+    }
+    y
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -75,9 +75,8 @@ pub fn decay_hankel(decays: &[Vec<Vec<f64>>], block_rows: usize) -> Result<Hanke
 }
 
 /// SSI-cov's Hankel matrix of the output correlations R_k (k = 1 ..
-/// 2 `block_rows` - 1) of `y[c]` (channels, zero mean taken out here) with
-/// the reference channels `refs`: block (a, b) is R_(a+b+1), unbiased
-/// estimates 1/(N-k) sum_t y(t+k) y_ref(t).
+/// 2 `block_rows` - 1, [`correlations`]) of `y[c]` with the reference
+/// channels `refs`: block (a, b) is R_(a+b+1).
 pub fn covariance_hankel(y: &[Vec<f64>], refs: &[usize], block_rows: usize) -> Result<Hankel, ModalError> {
     let l = y.len();
     let n = y.first().map_or(0, Vec::len);
@@ -90,25 +89,7 @@ pub fn covariance_hankel(y: &[Vec<f64>], refs: &[usize], block_rows: usize) -> R
             4 * block_rows
         )));
     }
-    let centred: Vec<Vec<f64>> = y
-        .iter()
-        .map(|c| {
-            let m = c.iter().sum::<f64>() / n as f64;
-            c.iter().map(|v| v - m).collect()
-        })
-        .collect();
-    let lags = 2 * block_rows;
-    // r[k][(o, j)] = R_k between output o and reference j.
-    let mut r = vec![DMatrix::<f64>::zeros(l, refs.len()); lags];
-    for (k, rk) in r.iter_mut().enumerate().skip(1) {
-        for o in 0..l {
-            for (j, &rf) in refs.iter().enumerate() {
-                let a = &centred[o][k..];
-                let b = &centred[rf][..n - k];
-                rk[(o, j)] = a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>() / (n - k) as f64;
-            }
-        }
-    }
+    let r = correlations(y, refs, 2 * block_rows);
     let m = refs.len();
     let mut h = DMatrix::zeros(block_rows * l, block_rows * m);
     for a in 0..block_rows {
@@ -117,6 +98,45 @@ pub fn covariance_hankel(y: &[Vec<f64>], refs: &[usize], block_rows: usize) -> R
         }
     }
     Ok(Hankel { matrix: h, outputs: l })
+}
+
+/// The output correlations R_k, k = 0 .. `lags` - 1, of the channels `y[c]`
+/// (their means taken out) with the reference channels `refs`:
+/// `r[k][(o, j)]` = 1/(N-k) sum_t y_o(t+k) y_refs[j](t), the unbiased
+/// estimate, by FFT (zero-padded to twice the length, so no wrap-around).
+pub fn correlations(y: &[Vec<f64>], refs: &[usize], lags: usize) -> Vec<DMatrix<f64>> {
+    use rustfft::num_complex::Complex;
+    let l = y.len();
+    let n = y.first().map_or(0, Vec::len);
+    let lags = lags.min(n);
+    let nfft = (2 * n).next_power_of_two().max(2);
+    let mut planner = rustfft::FftPlanner::new();
+    let fwd = planner.plan_fft_forward(nfft);
+    let inv = planner.plan_fft_inverse(nfft);
+    let spectra: Vec<Vec<Complex<f64>>> = y
+        .iter()
+        .map(|c| {
+            let m = c.iter().sum::<f64>() / n.max(1) as f64;
+            let mut b: Vec<Complex<f64>> =
+                (0..nfft).map(|i| Complex::new(if i < n { c[i] - m } else { 0.0 }, 0.0)).collect();
+            fwd.process(&mut b);
+            b
+        })
+        .collect();
+    let mut r = vec![DMatrix::<f64>::zeros(l, refs.len()); lags];
+    let mut buf = vec![Complex::new(0.0, 0.0); nfft];
+    for o in 0..l {
+        for (j, &rf) in refs.iter().enumerate() {
+            for (b, (a, c)) in buf.iter_mut().zip(spectra[o].iter().zip(&spectra[rf])) {
+                *b = a * c.conj();
+            }
+            inv.process(&mut buf);
+            for (k, rk) in r.iter_mut().enumerate() {
+                rk[(o, j)] = buf[k].re / nfft as f64 / (n - k) as f64;
+            }
+        }
+    }
+    r
 }
 
 /// The left singular vectors and singular values of `h`: by the SVD, or,

@@ -12,7 +12,9 @@ use std::path::Path;
 
 use crate::decay::stft_decay;
 use crate::files::{Analysis, IdentifyError, Loaded, ModeRow, Options, StftRow};
-use crate::free_decays::{DecayOptions, TimeModel, decimate, decimation_for, era, find_decays, mains_line};
+use crate::free_decays::{
+    DecayOptions, TimeModel, decays_after_input, decimate, decimation_for, era, find_decays, mains_line,
+};
 use crate::modes::{EstimatorStats, MIN_LOCAL_SHARE};
 use crate::quality::{mpc, mpd_deg, normalised};
 use crate::realisation::{covariance_hankel, realise};
@@ -150,10 +152,72 @@ pub fn join(loaded: &[(String, Loaded)], pattern: Option<&str>) -> Result<Joined
     Ok(j)
 }
 
+/// The channel of `j` that `base` names (NAME alone, FILESTEM:NAME, a glob,
+/// or the end of FILESTEM:NAME such as `ground:acc_x`), which must be an
+/// acceleration, and the responses: every other acceleration selected by
+/// `channels`, except the base file's other axes (the table's own).
+pub fn base_and_responses(j: &Joined, base: &str, channels: Option<&str>, origin: &str) -> Result<(usize, Vec<usize>)> {
+    let matches: Vec<usize> = (0..j.names.len())
+        .filter(|&c| {
+            let n = &j.names[c];
+            n == base
+                || (!base.contains(':') && n.rsplit(':').next() == Some(base))
+                || glob(base, n)
+                || (base.contains(':') && n.ends_with(base) && n[..n.len() - base.len()].ends_with(['_', '-']))
+        })
+        .collect();
+    let b = match matches.as_slice() {
+        [one] => *one,
+        [] => {
+            return Err(input(origin, format!("--base `{base}`: no such channel (channels: {})", j.names.join(", "))));
+        }
+        _ => {
+            return Err(input(
+                origin,
+                format!(
+                    "--base `{base}` names several channels ({}): give FILESTEM:NAME",
+                    matches.iter().map(|&c| j.names[c].as_str()).collect::<Vec<_>>().join(", ")
+                ),
+            ));
+        }
+    };
+    if j.units[b] != "m/s^2" {
+        return Err(input(
+            origin,
+            format!("--base `{base}` is in {}: the base input must be an acceleration", j.units[b]),
+        ));
+    }
+    let ground_stem = j.names[b].split_once(':').map(|(s, _)| s.to_string());
+    let resp: Vec<usize> = (0..j.names.len())
+        .filter(|&c| c != b && j.units[c] == "m/s^2")
+        .filter(|&c| ground_stem.as_deref().is_none_or(|g| j.names[c].split_once(':').map(|(s, _)| s) != Some(g)))
+        .filter(|&c| channels.is_none_or(|p| glob(p, &j.names[c])))
+        .collect();
+    if resp.is_empty() {
+        return Err(input(origin, "no response acceleration besides the base (check --channels)"));
+    }
+    Ok((b, resp))
+}
+
 /// The identification from responses alone (see the module's doc).
 pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysis> {
     let origin = loaded.iter().map(|(o, _)| o.as_str()).collect::<Vec<_>>().join(", ");
-    let j = join(loaded, options.channels.as_deref())?;
+    let (j, base) = match options.base.as_deref() {
+        None => (join(loaded, options.channels.as_deref())?, None),
+        Some(b) => {
+            let all = join(loaded, None)?;
+            let (bi, resp) = base_and_responses(&all, b, options.channels.as_deref(), &origin)?;
+            let pick = |v: &Vec<String>| resp.iter().map(|&c| v[c].clone()).collect();
+            let sel = Joined {
+                names: pick(&all.names),
+                units: pick(&all.units),
+                samples: resp.iter().map(|&c| all.samples[c].clone()).collect(),
+                fs_hz: all.fs_hz,
+                note: all.note.clone(),
+            };
+            (sel, Some((all.names[bi].clone(), all.samples[bi].clone())))
+        }
+    };
     let nyquist = 0.5 * j.fs_hz;
     // Offsets (a sensor's bias, gravity on a vertical axis) are no mode.
     let centred: Vec<Vec<f64>> = j
@@ -189,8 +253,22 @@ pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysi
             units.join(", ")
         ));
     }
-    let decays =
-        if options.output_only { Vec::new() } else { find_decays(&centred, j.fs_hz, 0, &DecayOptions::default()) };
+    let decays = match (&base, options.output_only) {
+        (_, true) => Vec::new(),
+        (Some((_, b)), false) => decays_after_input(b, &centred, j.fs_hz, 0, &DecayOptions::default()),
+        (None, false) => find_decays(&centred, j.fs_hz, 0, &DecayOptions::default()),
+    };
+    if options.free_decays && decays.is_empty() {
+        return Err(input(
+            &origin,
+            match &base {
+                Some((name, _)) => format!(
+                    "no free decay found after `{name}` stops: the responses do not die away while the base is quiet"
+                ),
+                None => "no free decay found: no strike rises to twice what precedes it and dies away; for ambient data use --output-only".into(),
+            },
+        ));
+    }
     let max_order = options.max_order.unwrap_or(if decays.is_empty() { 80 } else { 60 });
     let err = |e: ModalError| IdentifyError::Modal { origin: origin.clone(), error: e };
     let (model, method, excitation, samples) = if decays.is_empty() {
@@ -205,30 +283,21 @@ pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysi
                 format!("no channel matches --references `{}`", options.references.as_deref().unwrap_or("")),
             ));
         }
-        let block_rows = (max_order / refs.len().min(y.len()) + 1).max(2);
+        let block_rows = (max_order.div_ceil(refs.len().min(y.len())) + 1).max(2);
         let h = covariance_hankel(&y, &refs, block_rows).map_err(err)?;
         let top = max_order.min(h.max_order());
         let orders: Vec<usize> = (1..=top / 2).map(|k| 2 * k).collect();
         let r = realise(&h, dt, &orders, band).map_err(err)?;
         let diagram = stabilise(r.orders, criteria);
         let poles = select(&diagram, band, options.modes).map_err(err)?;
-        // The correlation functions are free decays of the same poles (NExT):
-        // the residues fitted to them give the synthesis and the shares.
-        // R_(k+1) is block (a, b) of the Hankel matrix for any a + b = k.
-        let block = |k: usize| if k < block_rows { (k, 0) } else { (block_rows - 1, k + 1 - block_rows) };
+        // The correlation functions are free decays of the same poles
+        // (NExT, James et al. 1993): the residues fitted to them, over up to
+        // 4,096 lags (a quarter of the record at most), give the synthesis
+        // and each mode's share of the data near its frequency.
+        let lags = (y[0].len() / 4).min(4096);
+        let rk = crate::realisation::correlations(&y, &refs, lags);
         let corr: Vec<Vec<Vec<f64>>> = (0..refs.len())
-            .map(|jr| {
-                (0..y.len())
-                    .map(|o| {
-                        (0..2 * block_rows - 1)
-                            .map(|k| {
-                                let (a, b) = block(k);
-                                h.matrix[(a * y.len() + o, b * refs.len() + jr)]
-                            })
-                            .collect()
-                    })
-                    .collect()
-            })
+            .map(|jr| (0..y.len()).map(|o| (1..lags).map(|k| rk[k][(o, jr)]).collect()).collect())
             .collect();
         let fit = crate::free_decays::synthesis_of(&corr, dt, &poles);
         let n_samples = y[0].len();
@@ -261,8 +330,9 @@ pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysi
         (
             m,
             format!(
-                "free decays, response only: {} decays found; ERA on every decay and channel{}",
+                "free decays, response only: {} decays found{}; ERA on every decay and channel{}",
                 decays.len(),
+                base.as_ref().map_or(String::new(), |(b, _)| format!(" after `{b}` stops")),
                 if q > 1 { format!(", decimated by {q} to {:.2} Hz", j.fs_hz / q as f64) } else { String::new() }
             ),
             "free decay".to_string(),

@@ -22,7 +22,7 @@ fn load(name: &str, text: &str) -> (String, Loaded) {
     (name.to_string(), load_bytes(text.as_bytes(), Path::new(name), &Options::default()).unwrap())
 }
 
-fn near<'a>(a: &'a Analysis, f: f64) -> &'a identification::ModeRow {
+fn near(a: &Analysis, f: f64) -> &identification::ModeRow {
     a.modes.iter().min_by(|x, y| (x.frequency_hz - f).abs().total_cmp(&(y.frequency_hz - f).abs())).unwrap()
 }
 
@@ -155,7 +155,11 @@ fn check_modes(a: &Analysis, b: &Shear, damping_rel: f64, mac_min: f64) {
     for r in 0..3 {
         let m = near(a, b.freq_hz[r]);
         let re: Vec<f64> = m.shape.iter().map(|s| s.1).collect();
-        assert!((m.frequency_hz - b.freq_hz[r]).abs() < 0.01 * b.freq_hz[r], "mode {r}: {m:?} against {}", b.freq_hz[r]);
+        assert!(
+            (m.frequency_hz - b.freq_hz[r]).abs() < 0.01 * b.freq_hz[r],
+            "mode {r}: {m:?} against {}",
+            b.freq_hz[r]
+        );
         assert!(
             (m.damping_percent / 100.0 - b.zeta[r]).abs() < damping_rel * b.zeta[r],
             "mode {r}: {m:?} against {}",
@@ -183,7 +187,8 @@ fn a_shear_building_on_a_shake_table_gives_its_modes_from_one_file_per_sensor() 
     };
     let mut loaded = vec![load("run_ground.csv", &file(0, 0.0, &|k| ag[k]))];
     for f in 0..3 {
-        loaded.push(load(&format!("run_floor{}.csv", f + 1), &file(1, 0.0, &|k| y[k][f])));
+        let floor = |k: usize| y[k][f];
+        loaded.push(load(&format!("run_floor{}.csv", f + 1), &file(1, 0.0, &floor)));
     }
     let options = Options { base: Some("ground:acc_x".into()), ..Options::default() };
     let a = analyse_loaded(loaded.clone(), &options).unwrap();
