@@ -186,9 +186,9 @@ fn a_shear_building_on_a_shake_table_gives_its_modes_from_one_file_per_sensor() 
         s
     };
     let mut loaded = vec![load("run_ground.csv", &file(0, 0.0, &|k| ag[k]))];
-    for f in 0..3 {
+    for (f, name) in ["run_floor1.csv", "run_floor2.csv", "run_floor3.csv"].iter().enumerate() {
         let floor = |k: usize| y[k][f];
-        loaded.push(load(&format!("run_floor{}.csv", f + 1), &file(1, 0.0, &floor)));
+        loaded.push(load(name, &file(1, 0.0, &floor)));
     }
     let options = Options { base: Some("ground:acc_x".into()), ..Options::default() };
     let a = analyse_loaded(loaded.clone(), &options).unwrap();
