@@ -220,6 +220,9 @@ impl Analysis {
     }
 }
 
+/// The mean coherence in the band below which a test is refused.
+pub const MIN_MEAN_COHERENCE: f64 = 0.5;
+
 /// The units an FRF file may carry: receptance, mobility, accelerance.
 const FRF_UNITS: [&str; 3] = ["m/N", "(m/s)/N", "(m/s^2)/N"];
 
@@ -351,6 +354,8 @@ struct Prepared {
     default_band: Option<(f64, f64)>,
     method: String,
     excitation: String,
+    /// Ordinary coherence per output and line, where the test gives one.
+    coherence: Option<Vec<Vec<f64>>>,
 }
 
 fn prepare(loaded: Vec<(String, Loaded)>, options: &Options) -> Result<Prepared> {
@@ -372,6 +377,7 @@ fn prepare(loaded: Vec<(String, Loaded)>, options: &Options) -> Result<Prepared>
             default_band: None,
             method: "measured FRFs".into(),
             excitation: "FRF".into(),
+            coherence: None,
         });
     }
     if let Some(base) = options.base.as_deref() {
@@ -390,6 +396,7 @@ fn prepare(loaded: Vec<(String, Loaded)>, options: &Options) -> Result<Prepared>
                 p.method.trim_start_matches("continuous excitation: ")
             ),
             excitation: "base".into(),
+            coherence: p.coherence,
         });
     }
     let records: Vec<Record> = loaded
@@ -423,6 +430,7 @@ fn prepare(loaded: Vec<(String, Loaded)>, options: &Options) -> Result<Prepared>
         default_band: p.default_band,
         method: p.method,
         excitation: format!("{excitation:?}").to_lowercase(),
+        coherence: if options.roving { None } else { p.coherence },
     })
 }
 
@@ -434,6 +442,7 @@ struct Notes {
     tau_s: Option<f64>,
     default_band: Option<(f64, f64)>,
     method: String,
+    coherence: Option<Vec<Vec<f64>>>,
 }
 
 /// The exponential window of an impact test. A roving test needs one for
@@ -478,6 +487,7 @@ fn impact_group(
     );
     p.default_band = narrowed(p.default_band, f.force_band_hz);
     p.tau_s = f.tau_s;
+    p.coherence = f.coherence.clone();
     p.hits.extend(f.hits.into_iter().map(|mut h| {
         h.record += file_offset;
         h
@@ -501,6 +511,7 @@ fn continuous_group(g: &[Record], origin: &str, roving: bool, p: &mut Notes) -> 
         g.len()
     );
     p.default_band = narrowed(p.default_band, f.force_band_hz);
+    p.coherence = Some(f.coherence.clone());
     if !roving && g.len() > 1 {
         p.per_source = g
             .iter()
@@ -600,6 +611,24 @@ pub fn analyse_loaded(loaded: Vec<(String, Loaded)>, options: &Options) -> Resul
             &origin,
             format!("the band asked for lies outside the FRFs' lines ({first:.4}-{last:.4} Hz)"),
         ));
+    }
+    // A response unrelated to its input is not a modal model: below a mean
+    // coherence of 0.5 in the band, less than half the response's power is
+    // linearly related to the input (unrelated signals give about 1/averages;
+    // the real and emulated sets of data/ give 0.90-0.99).
+    if let Some(c) = &prep.coherence {
+        let lines = prep.set.band_lines(band);
+        let mean =
+            c.iter().flat_map(|o| lines.iter().map(|&k| o[k])).sum::<f64>() / (c.len() * lines.len()).max(1) as f64;
+        if mean < MIN_MEAN_COHERENCE {
+            return Err(input(
+                &origin,
+                format!(
+                    "the responses are not related to the input: mean coherence {mean:.2} over {:.2}-{:.2} Hz (at least {MIN_MEAN_COHERENCE} is needed); no modal model is fitted. Check that the force (or base) channel drives these responses",
+                    band.0, band.1
+                ),
+            ));
+        }
     }
     let opts = ModalOptions {
         band_hz: Some(band),

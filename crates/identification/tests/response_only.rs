@@ -222,3 +222,52 @@ fn a_shear_building_under_white_noise_gives_its_modes_output_only() {
     // damping estimates from 100 to 300 periods), MAC 0.99.
     check_modes(&a, &b, 0.2, 0.99);
 }
+
+#[test]
+fn a_response_unrelated_to_its_input_is_no_modal_model() {
+    // Issue 24: two columns of uniform random numbers gave 22 "modes" with
+    // MPC 1.000 and exit status 0. Mean coherence about 1/averages.
+    let mut rng = Lcg(21);
+    let mut s = String::from("time_s,force [N],acc [m/s^2]\n");
+    for k in 0..100_000 {
+        s.push_str(&format!("{:.4},{:.6},{:.6}\n", k as f64 * 1e-4, rng.next(), rng.next()));
+    }
+    let e = analyse_loaded(vec![load("noise.csv", &s)], &Options::default()).unwrap_err().to_string();
+    assert!(e.contains("noise.csv") && e.contains("not related to the input"), "{e}");
+    // Responses alone of white noise: no stable chain, an error too.
+    let mut s = String::from("time_s,a1 [m/s^2],a2 [m/s^2]\n");
+    for k in 0..20_000 {
+        s.push_str(&format!("{:.4},{:.6},{:.6}\n", k as f64 * 1e-3, rng.next(), rng.next()));
+    }
+    let e = analyse_loaded(vec![load("ambient-noise.csv", &s)], &Options::default()).unwrap_err().to_string();
+    assert!(e.contains("ambient-noise.csv") && (e.contains("no stable pole") || e.contains("no mode")), "{e}");
+}
+
+#[test]
+fn the_free_decay_after_the_table_stops_gives_the_modes() {
+    let b = shear();
+    let dt = 0.01;
+    let n = 12_000;
+    let mut rng = Lcg(13);
+    // 40 s of random table motion, then 80 s with the table still.
+    let ag: Vec<f64> = (0..n).map(|k| if k < 4000 { 2.0 * rng.next() } else { 0.0 }).collect();
+    let y = respond(&b, &ag, &vec![[0.0; 3]; n], dt);
+    let mut s = String::from("time [s],ground [m/s^2],f1 [m/s^2],f2 [m/s^2],f3 [m/s^2]\n");
+    for k in 0..n {
+        let noise = 1e-4 * rng.next();
+        s.push_str(&format!(
+            "{:.4},{:.9e},{:.9e},{:.9e},{:.9e}\n",
+            k as f64 * dt,
+            ag[k] + noise,
+            y[k][0],
+            y[k][1],
+            y[k][2]
+        ));
+    }
+    let options = Options { base: Some("ground".into()), free_decays: true, ..Options::default() };
+    let a = analyse_loaded(vec![load("ringdown.csv", &s)], &options).unwrap();
+    assert_eq!(a.decays.len(), 1, "{:?}", a.decays);
+    assert!((a.decays[0].start_s - 40.2).abs() < 0.5, "{:?}", a.decays);
+    // A free decay of noise-free responses: frequency 1 %, damping 5 %, MAC 0.999.
+    check_modes(&a, &b, 0.05, 0.999);
+}
