@@ -370,6 +370,46 @@ proptest! {
     }
 
     #[test]
+    fn lab_csv_reader_never_panics(e in edits(), given in proptest::collection::vec(("[a-z_*]{0,8}", "[a-zA-Z/^0-9 ]{0,8}"), 0..3)) {
+        // Files as labs write them: `time [ms]`, units converted, semicolons
+        // with decimal commas, comments inside. Whatever is accepted is in SI,
+        // finite, and its conversions are named.
+        let base = "# logger export\nt (ms);acc [g];F [kN];clock [us]\n0;0,5;1,0;100\n10;-1,0;2,0;10100\n# pause\n20;0,25;3,0;20100\n30;0,1;0,5;30100\n";
+        let t = apply(base, &e);
+        if let Ok(s) = recording::Recording::from_lab_csv(&t, "fuzz.csv", &given) {
+            prop_assert!(s.recording.validate("fuzz.csv").is_ok());
+            prop_assert!(s.start_s.is_finite());
+            prop_assert!(s.recording.channels.iter().all(|c| recording::UNITS.contains(&c.unit.as_str())));
+        }
+    }
+
+    #[test]
+    fn response_only_chain_never_panics(scale in prop_oneof![Just(1.0), -1e3..1e3f64, Just(0.0), Just(1e300)], offset in -1e3..1e3f64, cut in 1usize..3000, spikes in proptest::collection::vec((0usize..3000, -1e6..1e6f64), 0..4), fs in prop_oneof![Just(200.0), 1e-2..1e5f64], output_only in any::<bool>()) {
+        // A free decay scaled, offset, cut short, with spikes, at any rate,
+        // as free decays or output-only: modes with finite numbers, or an error.
+        let n = cut.max(2);
+        let mut text = String::from("time_s,a [m/s^2],b [m/s^2]\n");
+        for k in 0..n {
+            let t = k as f64 / 200.0;
+            let x = (-0.3 * t).exp() * (2.0 * std::f64::consts::PI * 5.0 * t).sin() * if k > 100 { 1.0 } else { 0.0 };
+            let spike: f64 = spikes.iter().filter(|(i, _)| *i == k).map(|(_, v)| v).sum();
+            text.push_str(&format!("{},{:e},{:e}\n", k as f64 / fs, x * scale + offset + spike, 0.5 * x * scale - offset));
+        }
+        let options = identification::Options { output_only, ..Default::default() };
+        if let Ok(l) = identification::load_bytes(text.as_bytes(), Path::new("fuzz.csv"), &options)
+            && let Ok(a) = identification::analyse_loaded(vec![("fuzz.csv".into(), l)], &options)
+        {
+            prop_assert!(!a.modes.is_empty());
+            for m in &a.modes {
+                prop_assert!(m.frequency_hz.is_finite() && m.damping_percent.is_finite() && m.mpc.is_finite() && m.local_share.is_finite() && m.contribution.is_finite());
+                prop_assert!(m.shape.iter().all(|s| s.1.is_finite() && s.2.is_finite()));
+            }
+            prop_assert!(a.stft.iter().all(|r| r.frequency_hz.is_finite() && r.damping_percent.is_finite()));
+            prop_assert!(a.estimator.synthesis_error.is_finite());
+        }
+    }
+
+    #[test]
     fn frf_reader_never_panics(e in edits()) {
         let t = apply(&frf_base(), &e);
         if let Ok(f) = recording::frf_csv::parse_frf_csv(&t, "fuzz.csv") {

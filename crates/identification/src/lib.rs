@@ -77,7 +77,7 @@ pub enum ModalError {
     Input(String),
     /// The band asked for holds too few lines for the model.
     #[error(
-        "the band {lo_hz}-{hi_hz} Hz holds {lines} frequency lines; a model of order {order} needs at least {needed}"
+        "the band {lo_hz:.2}-{hi_hz:.2} Hz holds {lines} frequency lines; a model of order {order} needs at least {needed}"
     )]
     BandTooNarrow {
         /// Lower edge of the band, Hz.
@@ -93,7 +93,7 @@ pub enum ModalError {
     },
     /// No pole met the stability criteria.
     #[error(
-        "no stable pole in {lo_hz}-{hi_hz} Hz over model orders up to {max_order} (criteria: {criteria}); widen the band, raise --max-order, or check the FRFs' coherence"
+        "no stable pole in {lo_hz:.2}-{hi_hz:.2} Hz over model orders up to {max_order} (criteria: {criteria}); widen the band, raise --max-order, or check the FRFs' coherence"
     )]
     NoStablePole {
         /// Lower edge of the band, Hz.

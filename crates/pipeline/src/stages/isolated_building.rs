@@ -539,6 +539,7 @@ fn fig12(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
         identification::stats::correlation(&top.samples[half..], &rnd_trbdf2.a_abs_of(n - 1)[half..]),
     );
     let horizon = predictability_horizon(s, &ground, &t12, method, n - 1)?;
+    let identified = isolated_identification(&rr, "data/lab/isolated-random.mcap", f_hi);
     rep.push(super::common::reproduced("claim/fig12_correlation", corr12, "fig12", "crates/pipeline/src/stages/isolated_building.rs: correlation of the top floor's measured and numerical accelerations over the whole record"));
     let diff12 = difference(&format!("floor {}, measured - numerical", n - 1), &s12[1].points, &s12[2].points, 2);
     s12.push(diff12);
@@ -547,40 +548,86 @@ fn fig12(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
         anchor: "fig12".into(),
         title: "Fig. 12 — random base excitation of the building on bearings".into(),
         status: "numerical and EMULATED measured curves reproduced".into(),
-        paragraphs: vec![format!(
-            "A seeded band-limited random base acceleration (flat spectrum 0-{} Hz, rms {} g, {} s, seed {}; the paper prints neither level nor duration), applied to the building on bearings from rest. The base moves up to {:.1} mm, {:.0} times d, as Section 5.1 requires of the test ('base displacements greater than the transition interval defined by d'){}. Correlation of the top floor's measured and numerical accelerations over the whole record, both solved {method}: {corr12:.4}. The same run by TR-BDF2 at rtol {:.0e} correlates at {corr12_trbdf2:.4} ({:.4} over the first half, {:.4} over the second): an integration error alone moves the bearing's stick and slip transitions and the two runs part. How long any model can follow such a test: two exact runs whose base starts {:.0e} m apart part (their top-floor accelerations differ by more than {} % of its rms) after {}.",
-            f_hi,
-            fmt_sig(rms / G, 3),
-            t_rand,
-            seed,
-            ub_peak * 1e3,
-            ub_peak / b.d_m,
-            {
-                let cap = si(&bf.bearing.capacity, "bearing.capacity", "m");
-                if ub_peak > cap {
-                    format!(
-                        ", and beyond the bearing's capacity of {:.0} mm ([bearing] capacity): our emulated input (its level is ours, not printed) asks more travel of the rollers than the bearings of the study have, and the model has no stops, so the figure shows the model and the emulation agreeing, not a test the real bearings could run",
-                        cap * 1e3
-                    )
-                } else {
-                    format!(", within the bearing's capacity of {:.0} mm", cap * 1e3)
+        paragraphs: vec![
+            format!(
+                "A seeded band-limited random base acceleration (flat spectrum 0-{} Hz, rms {} g, {} s, seed {}; the paper prints neither level nor duration), applied to the building on bearings from rest. The base moves up to {:.1} mm, {:.0} times d, as Section 5.1 requires of the test ('base displacements greater than the transition interval defined by d'){}. Correlation of the top floor's measured and numerical accelerations over the whole record, both solved {method}: {corr12:.4}. The same run by TR-BDF2 at rtol {:.0e} correlates at {corr12_trbdf2:.4} ({:.4} over the first half, {:.4} over the second): an integration error alone moves the bearing's stick and slip transitions and the two runs part. How long any model can follow such a test: two exact runs whose base starts {:.0e} m apart part (their top-floor accelerations differ by more than {} % of its rms) after {}.",
+                f_hi,
+                fmt_sig(rms / G, 3),
+                t_rand,
+                seed,
+                ub_peak * 1e3,
+                ub_peak / b.d_m,
+                {
+                    let cap = si(&bf.bearing.capacity, "bearing.capacity", "m");
+                    if ub_peak > cap {
+                        format!(
+                            ", and beyond the bearing's capacity of {:.0} mm ([bearing] capacity): our emulated input (its level is ours, not printed) asks more travel of the rollers than the bearings of the study have, and the model has no stops, so the figure shows the model and the emulation agreeing, not a test the real bearings could run",
+                            cap * 1e3
+                        )
+                    } else {
+                        format!(", within the bearing's capacity of {:.0} mm", cap * 1e3)
+                    }
+                },
+                tol.rtol,
+                corr12_halves.0,
+                corr12_halves.1,
+                HORIZON_OFFSET_M,
+                HORIZON_SHARE * 100.0,
+                match horizon {
+                    Some(t) => format!("{t:.2} s"),
+                    None => format!("none: they stay together over the whole {t_rand} s"),
                 }
-            },
-            tol.rtol,
-            corr12_halves.0,
-            corr12_halves.1,
-            HORIZON_OFFSET_M,
-            HORIZON_SHARE * 100.0,
-            match horizon {
-                Some(t) => format!("{t:.2} s"),
-                None => format!("none: they stay together over the whole {t_rand} s"),
-            }
-        )],
+            ),
+            identified,
+        ],
         figures: fig12_figures(ctx, s12, t_rand, (tol.rtol, corr12_trbdf2)),
         tables: vec![],
         check_prefixes: vec!["text/isolated/random".into(), "claim/fig12".into()],
     };
     Ok((fig12, rnd))
+}
+
+/// The EMULATED isolated random test through `identify` as the
+/// base-excited test it is, twice: the base plate above the bearings as the
+/// input (the frame on its plate, a linear system) and the shaker below
+/// them (the bearings' stick and slip between input and responses).
+fn isolated_identification(rec: &recording::Recording, origin: &str, band_hz: f64) -> String {
+    let run = |base: &str, channels: Option<&str>| {
+        let options = identification::Options {
+            base: Some(base.into()),
+            channels: channels.map(str::to_string),
+            ..Default::default()
+        };
+        identification::analyse_loaded(
+            vec![(origin.to_string(), identification::Loaded::Series(recording::LabSeries::of(rec.clone())))],
+            &options,
+        )
+    };
+    let plate = match run("base_accel", Some("floor*")) {
+        Ok(a) => format!(
+            "with the base plate above the bearings as the input (`--base base_accel --channels 'floor*'`), the frame on its plate: {} ({})",
+            a.modes
+                .iter()
+                .map(|m| format!("{:.2} Hz, {:.2} %", m.frequency_hz, m.damping_percent))
+                .collect::<Vec<_>>()
+                .join("; "),
+            a.estimator_summary()
+        ),
+        Err(e) => format!("with the base plate as the input: {e}"),
+    };
+    let shaker = match run("shaker_accel", None) {
+        Ok(a) => format!(
+            "with the shaker below the bearings as the input (`--base shaker_accel`): {} mode(s), synthesis error {:.1} %",
+            a.modes.len(),
+            100.0 * a.estimator.synthesis_error
+        ),
+        Err(e) => {
+            format!("with the shaker below the bearings as the input (`--base shaker_accel`), the tool refuses: {e}")
+        }
+    };
+    format!(
+        "The recording is a base-excited test, and `cargo xtask identify {origin}` identifies it as one: {plate}; {shaker}. Between the shaker and the building the bearings stick and slip, which no linear modal model describes; above them the frame is linear, though the 0-{band_hz} Hz input reaches only its first modes."
+    )
 }
 
 /// The offset of the base's initial displacement, m, between the two runs

@@ -1,9 +1,12 @@
-//! "Identification on real measurements": the three public test sets in
-//! data/measured/ identified exactly as they are, through the same path as
+//! "Identification on real measurements": the four public test sets in
+//! data/measured/ identified exactly as they are (the shake-table frame,
+//! three ways, in `shake_table`), through the same path as
 //! `cargo xtask identify`, and the agreement with an independent estimator
 //! (sdypy-EMA, results in data/measured/sdypy-ema.json). The paper's own
 //! impact recording through the same estimator is in the `identify` stage,
 //! beside the paper's STFT method.
+
+mod shake_table;
 
 use report::{FigureRef, Origin, Section, Table};
 
@@ -142,10 +145,14 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         paragraphs.push(sdypy_paragraph(band_dependence));
         tables.push(t);
     }
+    let (p, t, f) = shake_table::section_parts(inputs)?;
+    paragraphs.extend(p);
+    tables.extend(t);
+    figures.extend(f);
     let section = Section {
         anchor: "measured".into(),
         title: "Identification on real measurements".into(),
-        status: "three public test sets identified; no reference values exist".into(),
+        status: "four public test sets identified (impact, swept sine, measured FRFs, a shake-table frame three ways); no reference values exist".into(),
         paragraphs,
         figures,
         tables,

@@ -364,16 +364,20 @@ fn fig05(
     };
     let paper_e_gpa = (published(inputs, "text/frame/E")?, published(inputs, "text/flexural/modulus")?);
     let updating = model_updating(spec, &ray, mean_f, &cmp, paper_e_gpa)?;
+    let (base_table, base_text) = base_excited_modes(inputs, &rb, ro)?;
     let fig5 = Section {
         anchor: "fig05".into(),
         title: "Fig. 5 — acceleration response of the second storey".into(),
         status: "reproduced against the EMULATED random base recording".into(),
-        paragraphs: vec![format!(
-            "The recorded (EMULATED) base acceleration drives the numerical fixed-base model (exact first-order-hold solution); its second-storey absolute acceleration against the recorded one. Over the whole {:.0} s record: correlation coefficient {corr:.4}, normalised rms difference {nrmse:.3}. The difference is what separates the emulated frame (experimental frequencies and damping of Table 1) from the numerical model (its own frequencies, Rayleigh damping), plus sensor noise. Measured: a modal model with the emulated frame's own frequencies and damping (data/lab/emulator.toml) and our shapes gives a correlation of {corr_own:.4} with the recording (what is left is the sensors' noise and the modes above the fourth); with our model's frequencies and the emulated damping, {corr_model_f:.4}. The frequencies carry the difference: our model's are {:.2} % and {:.2} % higher in modes 1 and 2, and with damping of about 0.5 % a resonance shifted by more than its half-power bandwidth drifts out of phase over the record.",
-            rb.len() as f64 / rb.meta.sample_rate_hz,
-            100.0 * (modes[0].frequency_hz / fe[0] - 1.0),
-            100.0 * (modes[1].frequency_hz / fe[1] - 1.0)
-        )],
+        paragraphs: vec![
+            format!(
+                "The recorded (EMULATED) base acceleration drives the numerical fixed-base model (exact first-order-hold solution); its second-storey absolute acceleration against the recorded one. Over the whole {:.0} s record: correlation coefficient {corr:.4}, normalised rms difference {nrmse:.3}. The difference is what separates the emulated frame (experimental frequencies and damping of Table 1) from the numerical model (its own frequencies, Rayleigh damping), plus sensor noise. Measured: a modal model with the emulated frame's own frequencies and damping (data/lab/emulator.toml) and our shapes gives a correlation of {corr_own:.4} with the recording (what is left is the sensors' noise and the modes above the fourth); with our model's frequencies and the emulated damping, {corr_model_f:.4}. The frequencies carry the difference: our model's are {:.2} % and {:.2} % higher in modes 1 and 2, and with damping of about 0.5 % a resonance shifted by more than its half-power bandwidth drifts out of phase over the record.",
+                rb.len() as f64 / rb.meta.sample_rate_hz,
+                100.0 * (modes[0].frequency_hz / fe[0] - 1.0),
+                100.0 * (modes[1].frequency_hz / fe[1] - 1.0)
+            ),
+            base_text,
+        ],
         figures: vec![FigureRef {
             figure: Figure {
                 name: "fig05-second-storey".into(),
@@ -393,10 +397,58 @@ fn fig05(
                 "Fig. 5: second-storey acceleration between {t0} and {t1} s, measured (EMULATED recording) against numerical."
             ),
         }],
-        tables: vec![],
+        tables: vec![base_table],
         check_prefixes: vec!["claim/fig05".into()],
     };
     Ok((fig5, updating))
+}
+
+/// The random base recording identified as the base-excited test it is
+/// (`cargo xtask identify data/lab/random-base.mcap --base base_accel`),
+/// beside the emulated frame's own modes (data/lab/emulator.toml): a known
+/// answer for the base-excitation path, on EMULATED data.
+fn base_excited_modes(inputs: &Inputs, rb: &Recording, origin: &str) -> anyhow::Result<(Table, String)> {
+    let emu = inputs.emulator()?;
+    let fe = emu.frame.frequency.si_positive("frame.frequency", "Hz")?;
+    let ze = emu.frame.damping.si_positive("frame.damping", "1")?;
+    let options = identification::Options { base: Some("base_accel".into()), ..Default::default() };
+    let a = identification::analyse_loaded(
+        vec![(origin.to_string(), identification::Loaded::Series(recording::LabSeries::of(rb.clone())))],
+        &options,
+    )?;
+    let rows: Vec<Vec<String>> = fe
+        .iter()
+        .zip(&ze)
+        .enumerate()
+        .map(|(k, (f, z))| {
+            let m = a.modes.iter().min_by(|p, q| (p.frequency_hz - f).abs().total_cmp(&(q.frequency_hz - f).abs()));
+            let (fi, zi, mpc) = m.map_or(("-".into(), "-".into(), "-".into()), |m| {
+                (format!("{:.3}", m.frequency_hz), format!("{:.3}", m.damping_percent), format!("{:.3}", m.mpc))
+            });
+            vec![(k + 1).to_string(), format!("{f:.2}"), fi, format!("{:.2}", 100.0 * z), zi, mpc]
+        })
+        .collect();
+    let table = Table {
+        name: "fig05-base-excited-modes".into(),
+        caption: format!(
+            "The EMULATED random base recording identified as a base-excited test (`cargo xtask identify {origin} --base base_accel`: each floor's acceleration relative to the base over the base's, Welch H1, LSCF/LSFD) beside the emulated frame's own modes (data/lab/emulator.toml, Table 1's experimental values as the emulator's input)"
+        ),
+        header: ["mode", "f emulated (Hz)", "f identified (Hz)", "zeta emulated (%)", "zeta identified (%)", "MPC"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
+        rows,
+        shown_rows: 0,
+    };
+    let df = a.frfs.as_ref().map_or(f64::NAN, |s| s.freq_hz[1] - s.freq_hz[0]);
+    anyhow::ensure!(df.is_finite() && df > 0.0, "{origin}: the base-excited FRFs have no line spacing");
+    let text = format!(
+        "The same recording is a base-excited test, and the tool identifies it as one (table below): {}. It is a known answer for the base-excitation path of `identify`, not a reproduction of the paper: the emulated frame's modes are the emulator's inputs. The frequencies agree to the third decimal; the damping ratios come out higher, most in mode 1 (whose half-power bandwidth, 2 zeta f = {:.3} Hz, spans {:.1} lines of the Welch segments): a Welch H1 widens a resonance that few lines resolve.",
+        a.estimator_summary(),
+        2.0 * ze[0] * fe[0],
+        2.0 * ze[0] * fe[0] / df
+    );
+    Ok((table, text))
 }
 
 /// Why Fig. 5's correlation is what it is: the same comparison with a

@@ -1,0 +1,272 @@
+//! The real shake-table frame of data/measured/mdof_mini_shake_table_flex3
+//! (a flexible 3-storey model, one file per sensor, five events) identified
+//! three ways through `cargo xtask identify`'s path, for the section
+//! "Identification on real measurements": base excitation from each
+//! synchronised event, the free decays after the table stops, output-only
+//! from the unsynchronised event; their agreement; and pyOMA2's SSI-cov on
+//! the same data (data/measured/pyoma2.json, written by
+//! tests/pyoma/compare.py --record).
+
+use report::{FigureRef, Table};
+
+use crate::Inputs;
+use identification::{Analysis, Options, analyse_loaded, load_bytes, stabilisation_figure};
+
+const DIR: &str = "measured/mdof_mini_shake_table_flex3";
+const SENSORS: [&str; 4] = ["ground", "floor1", "floor2", "floor3"];
+/// The events whose sensors share one clock, and the one whose do not.
+const SYNCHRONISED: [&str; 4] = ["northridge", "sine_1_0", "sine_1_5", "sine_2_0"];
+const UNSYNCHRONISED: &str = "bonus_event";
+
+/// One identification of one event: its label, the command a user types,
+/// and the analysis or the error it ends in.
+struct Run {
+    event: &'static str,
+    method: &'static str,
+    command: String,
+    result: Result<Analysis, String>,
+}
+
+fn files(event: &str) -> Vec<String> {
+    SENSORS.iter().map(|s| format!("{DIR}/flex3_{event}_{s}.csv")).collect()
+}
+
+fn run(
+    inputs: &Inputs,
+    event: &'static str,
+    method: &'static str,
+    options: &Options,
+    flags: &str,
+) -> anyhow::Result<Run> {
+    let mut loaded = Vec::new();
+    for f in files(event) {
+        let shown = inputs.shown(&f);
+        let bytes = inputs.read_bytes(&f)?;
+        loaded.push((shown.clone(), load_bytes(&bytes, std::path::Path::new(&shown), options)?));
+    }
+    Ok(Run {
+        event,
+        method,
+        command: format!("cargo xtask identify data/{DIR}/flex3_{event}_*.csv {flags}"),
+        result: analyse_loaded(loaded, options).map_err(|e| e.to_string()),
+    })
+}
+
+/// The lateral modes as the base-excitation runs give them: the three
+/// frequencies every synchronised event's base run reports within 5 % of
+/// the others' (the frame has three storeys), averaged over the events.
+fn lateral_modes(runs: &[Run]) -> Vec<f64> {
+    let base: Vec<&Analysis> =
+        runs.iter().filter(|r| r.method == "base excitation").filter_map(|r| r.result.as_ref().ok()).collect();
+    let Some(first) = base.first() else { return Vec::new() };
+    first
+        .modes
+        .iter()
+        .filter_map(|m| {
+            let near: Vec<f64> =
+                base.iter().filter_map(|a| nearest(a, m.frequency_hz, 0.05).map(|n| n.frequency_hz)).collect();
+            (near.len() == base.len()).then(|| near.iter().sum::<f64>() / near.len() as f64)
+        })
+        .take(3)
+        .collect()
+}
+
+fn nearest(a: &Analysis, f: f64, rel: f64) -> Option<&identification::ModeRow> {
+    a.modes
+        .iter()
+        .filter(|m| (m.frequency_hz / f - 1.0).abs() <= rel)
+        .min_by(|p, q| (p.frequency_hz - f).abs().total_cmp(&(q.frequency_hz - f).abs()))
+}
+
+/// The subsection's paragraphs, tables and figures.
+pub fn section_parts(inputs: &Inputs) -> anyhow::Result<(Vec<String>, Vec<Table>, Vec<FigureRef>)> {
+    let base = |free: bool| Options {
+        base: Some("ground:acc_x".into()),
+        channels: Some("*:acc_x".into()),
+        free_decays: free,
+        ..Options::default()
+    };
+    let mut runs = Vec::new();
+    for e in SYNCHRONISED {
+        runs.push(run(inputs, e, "base excitation", &base(false), "--base ground:acc_x --channels '*:acc_x'")?);
+    }
+    for e in SYNCHRONISED {
+        runs.push(run(
+            inputs,
+            e,
+            "free decay after the table stops",
+            &base(true),
+            "--base ground:acc_x --channels '*:acc_x' --free-decays",
+        )?);
+    }
+    let oo = Options { channels: Some("*:acc_x".into()), output_only: true, ..Options::default() };
+    runs.push(run(inputs, UNSYNCHRONISED, "output-only", &oo, "--channels '*:acc_x' --output-only")?);
+    let lateral = lateral_modes(&runs);
+    let mut rows = Vec::new();
+    for r in &runs {
+        let mut row = vec![r.method.to_string(), r.event.to_string()];
+        match &r.result {
+            Ok(a) => {
+                for &f in &lateral {
+                    match nearest(a, f, 0.05) {
+                        Some(m) => row.extend([format!("{:.3}", m.frequency_hz), format!("{:.2}", m.damping_percent)]),
+                        None => row.extend(["-".into(), "-".into()]),
+                    }
+                }
+                row.push(format!("{} ({:.1} %)", a.modes.len(), 100.0 * a.estimator.synthesis_error));
+            }
+            Err(e) => {
+                row.extend(std::iter::repeat_n("-".to_string(), 2 * lateral.len()));
+                row.push(format!("error: {e}"));
+            }
+        }
+        rows.push(row);
+    }
+    // The spread of each lateral mode over every run that reports it.
+    let mut spread = Vec::new();
+    for (k, &f) in lateral.iter().enumerate() {
+        let fs: Vec<f64> = runs
+            .iter()
+            .filter_map(|r| r.result.as_ref().ok())
+            .filter_map(|a| nearest(a, f, 0.05))
+            .map(|m| m.frequency_hz)
+            .collect();
+        let zs: Vec<f64> = runs
+            .iter()
+            .filter_map(|r| r.result.as_ref().ok())
+            .filter_map(|a| nearest(a, f, 0.05))
+            .map(|m| m.damping_percent)
+            .collect();
+        let (lo, hi) = (fs.iter().copied().fold(f64::INFINITY, f64::min), fs.iter().copied().fold(0.0, f64::max));
+        let (zlo, zhi) = (zs.iter().copied().fold(f64::INFINITY, f64::min), zs.iter().copied().fold(0.0, f64::max));
+        spread.push(format!(
+            "mode {} {:.2}-{:.2} Hz ({:.1} % of its mean) and {:.2}-{:.2} % damping over {} runs",
+            k + 1,
+            lo,
+            hi,
+            100.0 * (hi - lo) / f,
+            zlo,
+            zhi,
+            fs.len()
+        ));
+    }
+    let mut header: Vec<String> = vec!["method".into(), "event".into()];
+    for k in 1..=lateral.len() {
+        header.push(format!("f{k} (Hz)"));
+        header.push(format!("zeta{k} (%)"));
+    }
+    header.push("modes reported (synthesis error)".into());
+    let table = Table {
+        name: "measured-shake-table-agreement".into(),
+        caption: format!(
+            "Real shake-table frame (data/{DIR}): its three lateral modes identified three ways, event by event (the nearest reported mode within 5 %; '-': none there)"
+        ),
+        header,
+        rows,
+        shown_rows: 0,
+    };
+    let commands: Vec<String> = runs.iter().map(|r| format!("`{}`", r.command)).collect();
+    let mut paragraphs = vec![
+        format!(
+            "Real shake-table frame (mdof, UC Berkeley teaching material, BSD-2-Clause; data/{DIR}/SOURCE.md): a flexible 3-storey model on a mini shake table, an Xsens DOT IMU on the table and on each floor at 120 Hz, one file per sensor (`time [s],sample_time_fine [us],acc_x [m/s^2],acc_y [m/s^2],acc_z [m/s^2]`), read exactly as they are: the sensors' clock column (us) is converted to s and kept, the files of an event are joined on their time columns (some start one sample later than others), and names repeat, so channels are `FILESTEM:acc_x`. Three ways, each the command shown: (1) base excitation, the table's x acceleration the input, each floor's acceleration relative to it over it (Welch H1), LSCF/LSFD in the accelerance form; (2) the free decay after the table stops (ERA on the decay of every floor; the paper's STFT beside it); (3) output-only covariance-driven SSI on the bonus event, whose sensors' clocks are not synchronised (so its shapes are complex: MPC 0.2-0.8, a delay per channel). No reference values are published for this frame; what can be checked is the agreement between events and methods: {}.",
+            spread.join("; ")
+        ),
+        format!("Commands: {}.", commands.join("; ")),
+    ];
+    // The free decays show the amplitude dependence of a real frame.
+    if let Some(Ok(a)) =
+        runs.iter().find(|r| r.method.starts_with("free decay") && r.event == "sine_1_0").map(|r| &r.result)
+        && !a.stft.is_empty()
+    {
+        paragraphs.push(format!(
+            "The free decays are not those of a linear frame: after the 1.0 sine, ERA finds the first mode as two poles {} Hz apart (one heavily, one lightly damped), what a frequency that depends on the amplitude gives (the frame is not linear at these amplitudes); the paper's STFT on the same decay gives {:.3} Hz and {:.2} % for the first line. Base excitation, which averages over the whole event, gives one pole.",
+            near_pair(a).map_or("-".into(), |d| format!("{d:.3}")),
+            a.stft[0].frequency_hz,
+            a.stft[0].damping_percent
+        ));
+    }
+    let mut figures = Vec::new();
+    for r in &runs {
+        let Ok(a) = &r.result else { continue };
+        if (r.method == "base excitation" && r.event == "northridge") || r.method == "output-only" {
+            let key = if r.method == "output-only" { "output-only" } else { "base" };
+            figures.push(FigureRef {
+                figure: stabilisation_figure(
+                    &format!("measured-shake-table-{key}-stabilisation"),
+                    &format!("Stabilisation diagram: shake-table frame, {} ({})", r.method, r.event),
+                    a,
+                ),
+                caption: format!(
+                    "Real shake-table frame, {} of the {} event: every physical pole of every model order by its stability against the previous order; the chosen poles ringed.",
+                    r.method, r.event
+                ),
+            });
+        }
+    }
+    let mut tables = vec![table];
+    if let Some((t, p)) = pyoma_table(inputs)? {
+        tables.push(t);
+        paragraphs.push(p);
+    }
+    Ok((paragraphs, tables, figures))
+}
+
+/// The smallest spacing between two reported modes below 5 Hz.
+fn near_pair(a: &Analysis) -> Option<f64> {
+    let f: Vec<f64> = a.modes.iter().map(|m| m.frequency_hz).filter(|f| *f < 5.0).collect();
+    f.windows(2).map(|w| w[1] - w[0]).reduce(f64::min)
+}
+
+/// pyOMA2 beside ours, from data/measured/pyoma2.json.
+fn pyoma_table(inputs: &Inputs) -> anyhow::Result<Option<(Table, String)>> {
+    let file = "measured/pyoma2.json";
+    if !inputs.exists(file) {
+        return Ok(None);
+    }
+    let shown = inputs.shown(file);
+    let v: serde_json::Value = serde_json::from_str(&inputs.read_text(file)?)?;
+    let mut rows = Vec::new();
+    for (set, modes) in v["sets"].as_object().into_iter().flatten() {
+        for m in modes.as_array().into_iter().flatten() {
+            let g = |k: &str| m[k].as_f64();
+            let cell = |k: &str, scale: f64, digits: usize| {
+                g(k).map_or("-".to_string(), |x| format!("{:.digits$}", x * scale))
+            };
+            rows.push(vec![
+                set.clone(),
+                format!("{}", m["mode"]),
+                cell("true_hz", 1.0, 4),
+                cell("ours_hz", 1.0, 4),
+                cell("pyoma_hz", 1.0, 4),
+                cell("true_zeta", 100.0, 3),
+                cell("ours_zeta", 100.0, 3),
+                cell("pyoma_zeta", 100.0, 3),
+                g("mac").or(g("mac_ours_true")).map_or("-".into(), |x| format!("{x:.4}")),
+            ]);
+        }
+    }
+    anyhow::ensure!(!rows.is_empty(), "{shown}: no set");
+    let t = &v["timing"];
+    let text = format!(
+        "Agreement with an independent output-only estimator: pyOMA2 {} (covariance-driven SSI with the same block rows and orders), run by tests/pyoma/compare.py in CI and recorded in {shown} with `--record`. CI fails when, on the synthetic shear building (simulated there by SciPy's exact zero-order hold, nothing of ours), either estimator is off the known modes by more than 1 % in frequency, 25 % in damping or 0.99 in MAC, or the two differ by more than 0.5 % and 25 %; and when, on the real frame, their frequencies differ by more than 1 % (damping and shapes reported, not enforced: on 2,700 samples of consumer IMUs their order-to-order scatter exceeds any tolerance we could justify). pyOMA2's poles are taken by its own rule (`mpe`, the lowest order where the pole is stable), or at our order where none is; its hard MPC criterion is off, since the bonus event's shapes are complex by the clocks. The benchmark of the issue, {}: ours {:.0} ms, pyOMA2 {:.0} ms ({:.1} x).",
+        v["pyoma2"].as_str().unwrap_or("?"),
+        t["what"].as_str().unwrap_or("?"),
+        1e3 * t["ours_s"].as_f64().unwrap_or(f64::NAN),
+        1e3 * t["pyoma2_s"].as_f64().unwrap_or(f64::NAN),
+        t["ratio"].as_f64().unwrap_or(f64::NAN)
+    );
+    anyhow::ensure!(!text.contains("NaN"), "{shown}: a timing is missing");
+    Ok(Some((
+        Table {
+            name: "measured-pyoma2-agreement".into(),
+            caption: "Our SSI-cov against pyOMA2's on the same data (synthetic: a 3-storey shear building of known modes under white-noise forces; bonus and northridge: the real shake-table frame, output-only). MAC: ours against the true shape (synthetic), ours against pyOMA2's (real)".into(),
+            header: ["set", "mode", "f true (Hz)", "f ours (Hz)", "f pyOMA2 (Hz)", "zeta true (%)", "zeta ours (%)", "zeta pyOMA2 (%)", "MAC"]
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
+            rows,
+            shown_rows: 0,
+        },
+        text,
+    )))
+}
