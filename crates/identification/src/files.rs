@@ -318,32 +318,6 @@ fn record_of(rec: &Recording, origin: &str, force: Option<&str>) -> Result<Recor
     })
 }
 
-/// The record of a base-excited test: the files joined on their time
-/// columns, the base channel as the input, and every other acceleration
-/// (selected by `channels`) relative to it as the responses.
-fn base_record(loaded: &[(String, Loaded)], base: &str, channels: Option<&str>) -> Result<Record> {
-    let origin = loaded.iter().map(|(o, _)| o.as_str()).collect::<Vec<_>>().join(", ");
-    let j = crate::response_only::join(loaded, None)?;
-    let (b, resp) = crate::response_only::base_and_responses(&j, base, channels, &origin)?;
-    let centred = |v: &[f64]| {
-        let m = v.iter().sum::<f64>() / v.len() as f64;
-        v.iter().map(|x| x - m).collect::<Vec<f64>>()
-    };
-    let ground = centred(&j.samples[b]);
-    Ok(Record {
-        origin: origin.clone(),
-        sample_rate_hz: j.fs_hz,
-        force: ground.clone(),
-        force_name: j.names[b].clone(),
-        responses: resp
-            .iter()
-            .map(|&c| centred(&j.samples[c]).iter().zip(&ground).map(|(a, g)| a - g).collect())
-            .collect(),
-        response_names: resp.iter().map(|&c| j.names[c].clone()).collect(),
-        kind: FrfKind::Transmissibility,
-    })
-}
-
 /// FRFs from the inputs, with the per-hit (or per-file) FRFs behind the
 /// spreads, the hits, the window and the default band.
 struct Prepared {
@@ -381,7 +355,7 @@ fn prepare(loaded: Vec<(String, Loaded)>, options: &Options) -> Result<Prepared>
         });
     }
     if let Some(base) = options.base.as_deref() {
-        let record = base_record(&loaded, base, options.channels.as_deref())?;
+        let record = crate::response_only::base_record(&loaded, base, options.channels.as_deref())?;
         let mut p = Notes::default();
         let origin = record.origin.clone();
         let set = continuous_group(std::slice::from_ref(&record), &origin, false, &mut p)?;

@@ -6,7 +6,9 @@
 //!
 //! Several files of one test are joined on their time column
 //! ([`join`]): starts that differ by whole samples are lined up, others
-//! refused; channel names that repeat become `FILESTEM:NAME`.
+//! refused; channel names that repeat become `FILESTEM:NAME`. A base-excited
+//! test's record (the table as the input, the floors relative to it) is
+//! built here too (`base_record`), from the same joined files.
 
 use std::path::Path;
 
@@ -18,6 +20,7 @@ use crate::free_decays::{
 use crate::modes::{EstimatorStats, MIN_LOCAL_SHARE};
 use crate::quality::{mpc, mpd_deg, normalised};
 use crate::realisation::{covariance_hankel, realise};
+use crate::record::Record;
 use crate::stabilisation::{Criteria, select, stabilise};
 use crate::{FrfKind, ModalError};
 
@@ -197,6 +200,32 @@ pub fn base_and_responses(j: &Joined, base: &str, channels: Option<&str>, origin
         return Err(input(origin, "no response acceleration besides the base (check --channels)"));
     }
     Ok((b, resp))
+}
+
+/// The record of a base-excited test: the files joined on their time
+/// columns, the base channel as the input, and every other acceleration
+/// (selected by `channels`) relative to it as the responses.
+pub(crate) fn base_record(loaded: &[(String, Loaded)], base: &str, channels: Option<&str>) -> Result<Record> {
+    let origin = loaded.iter().map(|(o, _)| o.as_str()).collect::<Vec<_>>().join(", ");
+    let j = join(loaded, None)?;
+    let (b, resp) = base_and_responses(&j, base, channels, &origin)?;
+    let centred = |v: &[f64]| {
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        v.iter().map(|x| x - m).collect::<Vec<f64>>()
+    };
+    let ground = centred(&j.samples[b]);
+    Ok(Record {
+        origin: origin.clone(),
+        sample_rate_hz: j.fs_hz,
+        force: ground.clone(),
+        force_name: j.names[b].clone(),
+        responses: resp
+            .iter()
+            .map(|&c| centred(&j.samples[c]).iter().zip(&ground).map(|(a, g)| a - g).collect())
+            .collect(),
+        response_names: resp.iter().map(|&c| j.names[c].clone()).collect(),
+        kind: FrfKind::Transmissibility,
+    })
 }
 
 /// The identification from responses alone (see the module's doc).
