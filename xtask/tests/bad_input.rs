@@ -124,8 +124,8 @@ fn malformed_recordings_are_named_by_identify() {
         ("order.csv", good.replacen("\n0.004000,", "\n0.001000,", 1), vec!["line"]),
         (
             "unit.csv",
-            good.replacen("bearing_accel [m/s^2]", "bearing_accel [g]", 1),
-            vec!["bearing_accel", "`g`", "m/s^2"],
+            good.replacen("bearing_accel [m/s^2]", "bearing_accel [furlong]", 1),
+            vec!["bearing_accel", "`furlong`", "`g`", "`m/s^2`"],
         ),
         ("dup.csv", good.replacen("bearing_accel [m/s^2]", "shaker_accel [m/s^2]", 1), vec!["shaker_accel", "twice"]),
         ("text.csv", good.replacen("\n0.004000,8.3e-2,", "\n0.004000,abc,", 1), vec!["line 11"]),
@@ -211,7 +211,7 @@ fn identification_failures_are_named() {
         format!("{}/../data/measured/ladisk_pyuff_accelerance_frf/frf_accelerance.csv", env!("CARGO_MANIFEST_DIR"));
     assert_has(
         &fails(&["identify", &frf, "--unit", "*=(m/s^2)/N", "--band", "50:51"], None),
-        &["frf_accelerance.csv", "the band 50-51 Hz holds 2 frequency lines"],
+        &["frf_accelerance.csv", "the band 50.00-51.00 Hz holds 2 frequency lines"],
     );
     // An FRF file without units.
     assert_has(&fails(&["identify", &frf], None), &["frf_accelerance.csv", "FRF `H_r1_e1` has no unit", "--unit"]);

@@ -102,7 +102,7 @@ pub fn covariance_hankel(y: &[Vec<f64>], refs: &[usize], block_rows: usize) -> R
 
 /// The output correlations R_k, k = 0 .. `lags` - 1, of the channels `y[c]`
 /// (their means taken out) with the reference channels `refs`:
-/// `r[k][(o, j)]` = 1/(N-k) sum_t y_o(t+k) y_refs[j](t), the unbiased
+/// `r[k][(o, j)]` = 1/(N-k) sum_t y_o(t+k) y_r(t), r = `refs[j]`, the unbiased
 /// estimate, by FFT (zero-padded to twice the length, so no wrap-around).
 pub fn correlations(y: &[Vec<f64>], refs: &[usize], lags: usize) -> Vec<DMatrix<f64>> {
     use rustfft::num_complex::Complex;
