@@ -149,40 +149,20 @@ pub fn welch_frfs(records: &[Record], s: &WelchSettings) -> Result<WelchFrfs, Mo
             "a Welch segment of {n} samples does not fit the shortest record ({shortest} samples; at least 64 needed)"
         )));
     }
-    let hop = ((n as f64) * (1.0 - s.overlap)).round().max(1.0) as usize;
-    let win = hamming(n);
     let lines = n / 2 + 1;
     let no = first.responses.len();
+    // The force is channel 0 and the one reference: G_xf = sum X conj(F).
+    let mut acc = CrossSpectra::new(no + 1, 1, lines);
     let mut fft = RealFft::new(n);
-    let mut gff = vec![0.0; lines];
-    let mut gxf = vec![vec![C64::new(0.0, 0.0); lines]; no];
-    let mut gxx = vec![vec![0.0; lines]; no];
-    let mut averages = 0;
     for r in records {
-        let mut start = 0;
-        while start + n <= r.force.len() {
-            let seg = |x: &[f64]| -> Vec<f64> {
-                let m = match s.detrend {
-                    Detrend::Mean => x[start..start + n].iter().sum::<f64>() / n as f64,
-                    Detrend::None => 0.0,
-                };
-                (0..n).map(|i| (x[start + i] - m) * win[i]).collect()
-            };
-            let ff: Vec<C64> = fft.transform(&seg(&r.force)).to_vec();
-            for (c, x) in r.responses.iter().enumerate() {
-                let xf = fft.transform(&seg(x));
-                for k in 0..lines {
-                    gxf[c][k] += xf[k] * ff[k].conj();
-                    gxx[c][k] += xf[k].norm_sqr();
-                }
-            }
-            for k in 0..lines {
-                gff[k] += ff[k].norm_sqr();
-            }
-            averages += 1;
-            start += hop;
-        }
+        let mut channels: Vec<&[f64]> = vec![&r.force];
+        channels.extend(r.responses.iter().map(Vec::as_slice));
+        acc.add(&channels, &[0], n, s.overlap, s.detrend, &mut fft);
     }
+    let gff = acc.auto[0].clone();
+    let gxf: Vec<Vec<C64>> = acc.g[1..].iter().map(|g| g[0].clone()).collect();
+    let gxx: Vec<Vec<f64>> = acc.auto[1..].to_vec();
+    let averages = acc.averages;
     let fs = first.sample_rate_hz;
     let freq: Vec<f64> = (0..lines).map(|k| k as f64 * fs / n as f64).collect();
     let (h1, h2, coherence) = estimators(&gff, &gxf, &gxx);
@@ -195,6 +175,94 @@ pub fn welch_frfs(records: &[Record], s: &WelchSettings) -> Result<WelchFrfs, Mo
         segment: n,
         force_band_hz,
     })
+}
+
+/// Welch cross-spectra summed over segments (Hamming window): `g[c][j][k]`
+/// = sum X_c conj(X_refs[j]) and `auto[c][k]` = sum |X_c|^2 at line k. The
+/// one Welch path of the crate: FRFs (the force the one reference) and the
+/// output spectral matrix of FDD (every channel a reference) both sum here.
+#[derive(Debug, Clone)]
+pub struct CrossSpectra {
+    /// Cross-spectra of each channel with each reference, per line.
+    pub g: Vec<Vec<Vec<C64>>>,
+    /// Autospectrum of each channel, per line.
+    pub auto: Vec<Vec<f64>>,
+    /// Segments summed.
+    pub averages: usize,
+}
+
+impl CrossSpectra {
+    /// Zero sums for `channels` channels, `refs` references and `lines` lines.
+    pub fn new(channels: usize, refs: usize, lines: usize) -> CrossSpectra {
+        CrossSpectra {
+            g: vec![vec![vec![C64::new(0.0, 0.0); lines]; refs]; channels],
+            auto: vec![vec![0.0; lines]; channels],
+            averages: 0,
+        }
+    }
+
+    /// Adds the segments of `n` samples (overlapping by `overlap`) of one
+    /// record's `channels`, each windowed after `detrend`.
+    pub fn add(
+        &mut self,
+        channels: &[&[f64]],
+        refs: &[usize],
+        n: usize,
+        overlap: f64,
+        detrend: Detrend,
+        fft: &mut RealFft,
+    ) {
+        let hop = ((n as f64) * (1.0 - overlap)).round().max(1.0) as usize;
+        let win = hamming(n);
+        let lines = n / 2 + 1;
+        let len = channels.iter().map(|c| c.len()).min().unwrap_or(0);
+        let mut start = 0;
+        while start + n <= len {
+            let seg = |x: &[f64]| -> Vec<f64> {
+                let m = match detrend {
+                    Detrend::Mean => x[start..start + n].iter().sum::<f64>() / n as f64,
+                    Detrend::None => 0.0,
+                };
+                (0..n).map(|i| (x[start + i] - m) * win[i]).collect()
+            };
+            let spectra: Vec<Vec<C64>> = channels.iter().map(|c| fft.transform(&seg(c)).to_vec()).collect();
+            for (c, xc) in spectra.iter().enumerate() {
+                for (j, &rf) in refs.iter().enumerate() {
+                    for k in 0..lines {
+                        self.g[c][j][k] += xc[k] * spectra[rf][k].conj();
+                    }
+                }
+                for k in 0..lines {
+                    self.auto[c][k] += xc[k].norm_sqr();
+                }
+            }
+            self.averages += 1;
+            start += hop;
+        }
+    }
+}
+
+/// The summed Welch cross-spectra of one record's `channels` with the
+/// channels `refs` ([`CrossSpectra`]), segments of `n` samples.
+pub fn cross_spectra(
+    channels: &[&[f64]],
+    refs: &[usize],
+    n: usize,
+    overlap: f64,
+    detrend: Detrend,
+) -> Result<CrossSpectra, ModalError> {
+    let len = channels.iter().map(|c| c.len()).min().unwrap_or(0);
+    if n < 64 || n > len {
+        return Err(ModalError::Input(format!(
+            "a Welch segment of {n} samples does not fit the record ({len} samples; at least 64 needed)"
+        )));
+    }
+    if refs.iter().any(|&r| r >= channels.len()) {
+        return Err(ModalError::Input("a reference channel is not among the channels".into()));
+    }
+    let mut acc = CrossSpectra::new(channels.len(), refs.len(), n / 2 + 1);
+    acc.add(channels, refs, n, overlap, detrend, &mut RealFft::new(n));
+    Ok(acc)
 }
 
 /// From the lowest to the highest line where the force autospectrum is
