@@ -24,7 +24,7 @@ from scipy.linalg import expm, eigh
 import importlib.metadata, logging
 logging.disable(logging.INFO)
 os.environ.setdefault("TQDM_DISABLE", "1")
-from pyoma2.algorithms import SSI
+from pyoma2.algorithms import EFDD, SSI
 from pyoma2.setup import SingleSetup
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
@@ -174,6 +174,32 @@ for r in range(3):
     check(f"synthetic mode {r + 1} ours vs pyoma", abs(row["ours_hz"] / row["pyoma_hz"] - 1) < 0.005
           and abs(row["ours_zeta"] / row["pyoma_zeta"] - 1) < 0.25, "agreement")
 record["sets"]["synthetic"] = rows
+
+# 1b. EFDD on the same synthetic data: ours (`identify --output-only` prints
+# FDD and EFDD at each mode) against pyOMA2's EFDD at our frequencies and
+# against the truth, with the same segments (4,096 samples: ours takes the
+# largest power of two giving 16 averages at 65 % overlap). Frequencies are
+# enforced: within 1 % of the truth and of each other (a line is 0.6 % of
+# mode 1). Damping is recorded, not enforced: each mode's half-power band
+# spans 2-7 lines of these segments, and the two bell-and-decrement rules
+# (ours: extrema between 90 % and 10 % of the envelope; pyOMA2: 3 peaks
+# skipped, up to 20 fitted) are biased in opposite directions by tens of %.
+setup = SingleSetup(y, fs=100.0)
+setup.add_algorithms(EFDD(name="EFDD", nxseg=4096, method_SD="per", pov=0.65))
+setup.run_by_name("EFDD")
+setup.mpe("EFDD", sel_freq=[m["frequency_hz"] for m in a["modes"]], MAClim=0.8)
+res = setup["EFDD"].result
+efdd_rows = []
+for k, m in enumerate(a["modes"]):
+    f = next(r for r in a["fdd"] if r["mode"] == m["mode"])
+    r = int(np.argmin(abs(f_true - m["frequency_hz"])))
+    row = {"mode": m["mode"], "true_hz": f_true[r], "ours_hz": f["efdd_hz"], "pyoma_hz": float(np.ravel(res.Fn)[k]),
+           "true_zeta": z_true[r], "ours_zeta": f["efdd_damping_percent"] / 100, "pyoma_zeta": float(np.ravel(res.Xi)[k])}
+    efdd_rows.append(row)
+    check(f"synthetic EFDD mode {m['mode']}", abs(row["ours_hz"] / f_true[r] - 1) < 0.01 and abs(row["pyoma_hz"] / f_true[r] - 1) < 0.01
+          and abs(row["ours_hz"] / row["pyoma_hz"] - 1) < 0.01,
+          f"f ours {row['ours_hz']:.4f}, pyOMA2 {row['pyoma_hz']:.4f}, true {f_true[r]:.4f} Hz; zeta ours {row['ours_zeta']:.5f}, pyOMA2 {row['pyoma_zeta']:.5f}, true {z_true[r]:.5f} (not enforced)")
+record["sets"]["synthetic_efdd"] = efdd_rows
 
 # 2. The real shake-table frame, exactly as it is.
 for key, event, files_glob in [("bonus", "bonus_event", ["ground", "floor1", "floor2", "floor3"]),

@@ -290,6 +290,21 @@ pub fn print(a: &Analysis) {
             );
         }
     }
+    if !a.fdd.is_empty() {
+        println!("FDD and EFDD at each mode (Brincker et al. 2001):");
+        println!("{:>4} {:>12} {:>12} {:>9} {:>9}", "mode", "FDD f (Hz)", "EFDD f (Hz)", "zeta (%)", "MAC SSI");
+        for r in &a.fdd {
+            let v = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{x:.4}"));
+            println!(
+                "{:>4} {:>12.4} {:>12} {:>9} {:>9.3}",
+                r.mode,
+                r.fdd_hz,
+                v(r.efdd_hz),
+                v(r.efdd_damping_percent),
+                r.mac_with_ssi
+            );
+        }
+    }
     for w in &a.warnings {
         println!("warning: {w}");
     }

@@ -141,6 +141,21 @@ pub struct StftRow {
     pub estimates: (usize, usize),
 }
 
+/// A mode of an output-only test by FDD and EFDD, beside SSI-cov's.
+#[derive(Debug, Clone, Serialize)]
+pub struct FddRow {
+    /// The mode (as in the modal table).
+    pub mode: usize,
+    /// FDD: the peak of the first singular value, Hz.
+    pub fdd_hz: f64,
+    /// EFDD: natural frequency, Hz (None where its bell gave too few crossings).
+    pub efdd_hz: Option<f64>,
+    /// EFDD: damping ratio, %.
+    pub efdd_damping_percent: Option<f64>,
+    /// MAC of FDD's shape (the first singular vector) with SSI-cov's.
+    pub mac_with_ssi: f64,
+}
+
 /// Everything an identification run produced.
 #[derive(Debug, Clone, Serialize)]
 pub struct Analysis {
@@ -160,6 +175,8 @@ pub struct Analysis {
     pub decays: Vec<crate::free_decays::Decay>,
     /// The paper's STFT estimate of each mode over the decays (Bucher 2001).
     pub stft: Vec<StftRow>,
+    /// FDD and EFDD at each mode of an output-only test (Brincker et al. 2001).
+    pub fdd: Vec<FddRow>,
     /// The stabilisation diagram (not in the JSON).
     #[serde(skip)]
     pub diagram: Option<crate::StabilisationDiagram>,
@@ -658,6 +675,7 @@ pub fn analyse_loaded(loaded: Vec<(String, Loaded)>, options: &Options) -> Resul
         conversions,
         decays: Vec::new(),
         stft: Vec::new(),
+        fdd: Vec::new(),
         diagram: Some(model.diagram.clone()),
         band_hz: band,
         exponential_tau_s: prep.tau_s,

@@ -39,6 +39,7 @@
 #![warn(missing_docs)]
 
 pub mod decay;
+pub mod fdd;
 pub mod files;
 pub mod free_decays;
 pub mod frf;

@@ -13,7 +13,7 @@
 use std::path::Path;
 
 use crate::decay::stft_decay;
-use crate::files::{Analysis, IdentifyError, Loaded, ModeRow, Options, StftRow};
+use crate::files::{Analysis, FddRow, IdentifyError, Loaded, ModeRow, Options, StftRow};
 use crate::free_decays::{
     DecayOptions, TimeModel, decays_after_input, decimate, decimation_for, era, find_decays, mains_line,
 };
@@ -300,6 +300,7 @@ pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysi
     }
     let max_order = options.max_order.unwrap_or(if decays.is_empty() { 80 } else { 60 });
     let err = |e: ModalError| IdentifyError::Modal { origin: origin.clone(), error: e };
+    let mut fdd_input: Option<Vec<Vec<f64>>> = None;
     let (model, method, excitation, samples) = if decays.is_empty() {
         let y: Vec<Vec<f64>> = centred.iter().map(|c| decimate(c, q)).collect();
         let refs: Vec<usize> = match options.references.as_deref() {
@@ -330,6 +331,7 @@ pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysi
             .collect();
         let fit = crate::free_decays::synthesis_of(&corr, dt, &poles);
         let n_samples = y[0].len();
+        fdd_input = Some(y.clone());
         let why = if options.output_only { "--output-only" } else { "no free decay found" };
         (
             TimeModel {
@@ -431,6 +433,10 @@ pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysi
             }
         })
         .collect();
+    let fdd = match &fdd_input {
+        Some(y) => fdd_rows(y, 1.0 / dt, &modes),
+        None => Vec::new(),
+    };
     let stats = EstimatorStats {
         lines: samples,
         frfs: j.names.len(),
@@ -451,6 +457,7 @@ pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysi
         conversions: Vec::new(),
         decays,
         stft,
+        fdd,
         diagram: Some(model.diagram.clone()),
         band_hz: band,
         exponential_tau_s: None,
@@ -462,6 +469,36 @@ pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysi
         model: None,
         frfs: None,
     })
+}
+
+/// FDD and EFDD at each of `modes` (SSI-cov's), on the channels `y[c]`
+/// sampled at `fs_hz`: Welch segments of the largest power of two that
+/// gives at least 16 averages at 65 % overlap (within 256 and 16,384 samples).
+fn fdd_rows(y: &[Vec<f64>], fs_hz: f64, modes: &[ModeRow]) -> Vec<FddRow> {
+    let n = y.first().map_or(0, Vec::len);
+    let mut segment = 1usize << 14;
+    while segment > 256 && (n as f64) < segment as f64 * (1.0 + 15.0 * 0.35) {
+        segment /= 2;
+    }
+    if segment > n || y.len() < 2 {
+        return Vec::new();
+    }
+    let Ok(s) = crate::fdd::singular_spectrum(y, fs_hz, segment) else { return Vec::new() };
+    let guesses: Vec<f64> = modes.iter().map(|m| m.frequency_hz).collect();
+    crate::fdd::fdd_at(&s, &guesses)
+        .into_iter()
+        .zip(modes)
+        .map(|(f, m)| {
+            let ssi: Vec<crate::C64> = m.shape.iter().map(|(_, re, im)| crate::C64::new(*re, *im)).collect();
+            FddRow {
+                mode: m.mode,
+                fdd_hz: f.fdd_hz,
+                efdd_hz: f.efdd_hz,
+                efdd_damping_percent: f.efdd_damping_ratio.map(|z| 100.0 * z),
+                mac_with_ssi: crate::quality::mac(&f.shape, &ssi),
+            }
+        })
+        .collect()
 }
 
 /// The paper's STFT estimate of each kept mode on every decay, on the

@@ -214,7 +214,6 @@ impl CrossSpectra {
     ) {
         let hop = ((n as f64) * (1.0 - overlap)).round().max(1.0) as usize;
         let win = hamming(n);
-        let lines = n / 2 + 1;
         let len = channels.iter().map(|c| c.len()).min().unwrap_or(0);
         let mut start = 0;
         while start + n <= len {
@@ -228,12 +227,12 @@ impl CrossSpectra {
             let spectra: Vec<Vec<C64>> = channels.iter().map(|c| fft.transform(&seg(c)).to_vec()).collect();
             for (c, xc) in spectra.iter().enumerate() {
                 for (j, &rf) in refs.iter().enumerate() {
-                    for k in 0..lines {
-                        self.g[c][j][k] += xc[k] * spectra[rf][k].conj();
+                    for (g, (x, r)) in self.g[c][j].iter_mut().zip(xc.iter().zip(&spectra[rf])) {
+                        *g += x * r.conj();
                     }
                 }
-                for k in 0..lines {
-                    self.auto[c][k] += xc[k].norm_sqr();
+                for (a, x) in self.auto[c].iter_mut().zip(xc) {
+                    *a += x.norm_sqr();
                 }
             }
             self.averages += 1;

@@ -221,6 +221,19 @@ fn a_shear_building_under_white_noise_gives_its_modes_output_only() {
     // SSI-cov on 400 s of data: frequency 1 %, damping 20 % (the variance of
     // damping estimates from 100 to 300 periods), MAC 0.99.
     check_modes(&a, &b, 0.2, 0.99);
+    // FDD and EFDD at each mode: frequency within 1 % (FDD: a line of
+    // 0.024 Hz; EFDD: the crossings); EFDD's damping within 40 % (its bell
+    // spans a few lines, which the Hamming window widens) and its shape
+    // within MAC 0.99 of SSI-cov's.
+    assert_eq!(a.fdd.len(), a.modes.len());
+    for r in 0..3 {
+        let m = near(&a, b.freq_hz[r]);
+        let f = a.fdd.iter().find(|f| f.mode == m.mode).unwrap();
+        assert!((f.fdd_hz / b.freq_hz[r] - 1.0).abs() < 0.01, "{f:?}");
+        assert!((f.efdd_hz.unwrap() / b.freq_hz[r] - 1.0).abs() < 0.01, "{f:?}");
+        assert!((f.efdd_damping_percent.unwrap() / 100.0 / b.zeta[r] - 1.0).abs() < 0.4, "{f:?}");
+        assert!(f.mac_with_ssi > 0.99, "{f:?}");
+    }
 }
 
 #[test]

@@ -185,6 +185,26 @@ pub fn section_parts(inputs: &Inputs) -> anyhow::Result<(Vec<String>, Vec<Table>
             a.stft[0].damping_percent
         ));
     }
+    if let Some(Ok(a)) = runs.iter().find(|r| r.method == "output-only").map(|r| &r.result)
+        && !a.fdd.is_empty()
+    {
+        let v = |x: Option<f64>, d: usize| x.map_or("-".to_string(), |x| format!("{x:.d$}"));
+        paragraphs.push(format!(
+            "The output-only run also gives FDD and EFDD at each SSI-cov mode (Brincker et al. 2001; the first singular value of the Welch spectral matrix, and its SDOF bell back in the time domain): {}. On 2,709 samples the Welch segments are short (256 samples, 0.47 Hz lines), so a bell spans one or two lines and EFDD's damping is indicative only.",
+            a.fdd
+                .iter()
+                .map(|f| format!(
+                    "mode {} FDD {:.3} Hz, EFDD {} Hz and {} %, MAC with SSI-cov {:.3}",
+                    f.mode,
+                    f.fdd_hz,
+                    v(f.efdd_hz, 3),
+                    v(f.efdd_damping_percent, 2),
+                    f.mac_with_ssi
+                ))
+                .collect::<Vec<_>>()
+                .join("; ")
+        ));
+    }
     let mut figures = Vec::new();
     for r in &runs {
         let Ok(a) = &r.result else { continue };
@@ -248,7 +268,7 @@ fn pyoma_table(inputs: &Inputs) -> anyhow::Result<Option<(Table, String)>> {
     anyhow::ensure!(!rows.is_empty(), "{shown}: no set");
     let t = &v["timing"];
     let text = format!(
-        "Agreement with an independent output-only estimator: pyOMA2 {} (covariance-driven SSI with the same block rows and orders), run by tests/pyoma/compare.py in CI and recorded in {shown} with `--record`. CI fails when, on the synthetic shear building (simulated there by SciPy's exact zero-order hold, nothing of ours), either estimator is off the known modes by more than 1 % in frequency, 25 % in damping or 0.99 in MAC, or the two differ by more than 0.5 % and 25 %; and when, on the real frame, their frequencies differ by more than 1 % (damping and shapes reported, not enforced: on 2,700 samples of consumer IMUs their order-to-order scatter exceeds any tolerance we could justify). pyOMA2's poles are taken by its own rule (`mpe`, the lowest order where the pole is stable), or at our order where none is; its hard MPC criterion is off, since the bonus event's shapes are complex by the clocks. The benchmark of the issue, {}: ours {:.0} ms, pyOMA2 {:.0} ms ({:.1} x).",
+        "Agreement with an independent output-only estimator: pyOMA2 {} (covariance-driven SSI with the same block rows and orders), run by tests/pyoma/compare.py in CI and recorded in {shown} with `--record`. CI fails when, on the synthetic shear building (simulated there by SciPy's exact zero-order hold, nothing of ours), either estimator is off the known modes by more than 1 % in frequency, 25 % in damping or 0.99 in MAC, or the two differ by more than 0.5 % and 25 %; and when, on the real frame, their frequencies differ by more than 1 % (damping and shapes reported, not enforced: on 2,700 samples of consumer IMUs their order-to-order scatter exceeds any tolerance we could justify). EFDD on the synthetic data: frequencies enforced within 1 % of the truth and of each other; damping recorded, not enforced, because both tools' EFDD damping is off the truth, in opposite directions (the rows synthetic_efdd): each mode's half-power band spans 2-7 lines of the 4,096-sample segments, and the bell-and-decrement rules differ. pyOMA2's poles are taken by its own rule (`mpe`, the lowest order where the pole is stable), or at our order where none is; its hard MPC criterion is off, since the bonus event's shapes are complex by the clocks. The benchmark of the issue, {}: ours {:.0} ms, pyOMA2 {:.0} ms ({:.1} x).",
         v["pyoma2"].as_str().unwrap_or("?"),
         t["what"].as_str().unwrap_or("?"),
         1e3 * t["ours_s"].as_f64().unwrap_or(f64::NAN),
@@ -259,7 +279,7 @@ fn pyoma_table(inputs: &Inputs) -> anyhow::Result<Option<(Table, String)>> {
     Ok(Some((
         Table {
             name: "measured-pyoma2-agreement".into(),
-            caption: "Our SSI-cov against pyOMA2's on the same data (synthetic: a 3-storey shear building of known modes under white-noise forces; bonus and northridge: the real shake-table frame, output-only). MAC: ours against the true shape (synthetic), ours against pyOMA2's (real)".into(),
+            caption: "Our SSI-cov against pyOMA2's on the same data (synthetic: a 3-storey shear building of known modes under white-noise forces; synthetic_efdd: the same data by both tools' EFDD; bonus and northridge: the real shake-table frame, output-only). MAC: ours against the true shape (synthetic), ours against pyOMA2's (real)".into(),
             header: ["set", "mode", "f true (Hz)", "f ours (Hz)", "f pyOMA2 (Hz)", "zeta true (%)", "zeta ours (%)", "zeta pyOMA2 (%)", "MAC"]
                 .iter()
                 .map(|s| s.to_string())
