@@ -214,6 +214,12 @@ pub(crate) fn base_record(loaded: &[(String, Loaded)], base: &str, channels: Opt
         v.iter().map(|x| x - m).collect::<Vec<f64>>()
     };
     let ground = centred(&j.samples[b]);
+    if ground.iter().all(|v| *v == 0.0) {
+        return Err(input(
+            &origin,
+            format!("the base `{}` does not move (every sample equals its mean): it cannot be the input", j.names[b]),
+        ));
+    }
     Ok(Record {
         origin: origin.clone(),
         sample_rate_hz: j.fs_hz,
