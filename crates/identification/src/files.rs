@@ -237,6 +237,11 @@ impl Analysis {
     }
 }
 
+/// The synthesis error above which no modal model is reported: a model
+/// that reproduces under a tenth of the data's energy is not a model of it
+/// (the real and emulated sets of data/ give 0.3-55 %; noise, 99.6-99.9 %).
+pub const MAX_SYNTHESIS_ERROR: f64 = 0.9;
+
 /// The mean coherence in the band below which a test is refused.
 pub const MIN_MEAN_COHERENCE: f64 = 0.5;
 
@@ -629,6 +634,20 @@ pub fn analyse_loaded(loaded: Vec<(String, Loaded)>, options: &Options) -> Resul
         ..ModalOptions::default()
     };
     let model = crate::modes_from_frfs(&prep.set, &opts).map_err(modal_error(&origin))?;
+    if model.stats.synthesis_error > MAX_SYNTHESIS_ERROR {
+        return Err(input(
+            &origin,
+            format!(
+                "no modal model: the {} mode(s) reproduce {:.1} % of the FRFs' energy in {:.2}-{:.2} Hz (synthesis error {:.1} %, at most {:.0} % is a model)",
+                model.modes.len(),
+                100.0 * (1.0 - model.stats.synthesis_error),
+                band.0,
+                band.1,
+                100.0 * model.stats.synthesis_error,
+                100.0 * MAX_SYNTHESIS_ERROR
+            ),
+        ));
+    }
     let mut per: Vec<Vec<(f64, f64)>> = vec![Vec::new(); model.modes.len()];
     for s in &prep.per_source {
         // A hit or file whose own FRF cannot be fitted adds no estimate; the

@@ -408,6 +408,20 @@ pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysi
             ),
         ));
     }
+    if model.synthesis_error > crate::files::MAX_SYNTHESIS_ERROR {
+        return Err(input(
+            &origin,
+            format!(
+                "no modal model: the {} stable mode(s) reproduce {:.1} % of the data's energy (synthesis error {:.1} %, at most {:.0} % is a model); the responses hold no modal decay in {:.2}-{:.2} Hz",
+                kept.len(),
+                100.0 * (1.0 - model.synthesis_error),
+                100.0 * model.synthesis_error,
+                100.0 * crate::files::MAX_SYNTHESIS_ERROR,
+                band.0,
+                band.1
+            ),
+        ));
+    }
     if model.synthesis_error > 0.5 {
         warnings.push(format!(
             "the modes reproduce only {:.0} % of the data's energy: the estimates are uncertain",

@@ -1,0 +1,48 @@
+//! The real shake-table frame of data/measured/mdof_mini_shake_table_flex3
+//! through the tool's path, as a user gives it: what must hold on real
+//! data whatever the estimators' details (the report shows the numbers).
+
+use std::path::Path;
+
+use roller_isolation::identification::{Analysis, Options, analyse_loaded, load_bytes};
+
+fn run(files: &[&str], options: &Options) -> Result<Analysis, String> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/measured/mdof_mini_shake_table_flex3");
+    let loaded = files
+        .iter()
+        .map(|f| {
+            let p = root.join(f);
+            let bytes = std::fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+            Ok((f.to_string(), load_bytes(&bytes, Path::new(f), options).map_err(|e| e.to_string())?))
+        })
+        .collect::<Result<Vec<_>, String>>()?;
+    analyse_loaded(loaded, options).map_err(|e| e.to_string())
+}
+
+fn event(e: &str) -> Vec<String> {
+    ["ground", "floor1", "floor2", "floor3"].iter().map(|s| format!("flex3_{e}_{s}.csv")).collect()
+}
+
+#[test]
+fn the_table_alone_is_no_modal_model() {
+    // The table's own sensor after a sine: no decay of a structure in it.
+    let e = run(&["flex3_sine_2_0_ground.csv"], &Options::default()).unwrap_err();
+    assert!(e.contains("no modal model") || e.contains("no mode") || e.contains("no stable pole"), "{e}");
+}
+
+#[test]
+fn base_excitation_and_output_only_agree_on_the_first_three_modes() {
+    let base = Options { base: Some("ground:acc_x".into()), channels: Some("*:acc_x".into()), ..Options::default() };
+    let files = event("northridge");
+    let a = run(&files.iter().map(String::as_str).collect::<Vec<_>>(), &base).unwrap();
+    let files = event("bonus_event");
+    let oo = Options { channels: Some("*:acc_x".into()), output_only: true, ..Options::default() };
+    let b = run(&files.iter().map(String::as_str).collect::<Vec<_>>(), &oo).unwrap();
+    // Three lateral modes in each, within 3 % of each other: two events
+    // weeks apart, two methods, one frame (the report's agreement table
+    // shows 3.1 % as the largest spread of mode 1 over nine runs).
+    for m in a.modes.iter().take(3) {
+        let near = b.modes.iter().map(|n| (n.frequency_hz / m.frequency_hz - 1.0).abs()).fold(f64::INFINITY, f64::min);
+        assert!(near < 0.03, "mode at {} Hz: nearest output-only mode {:.1} % away", m.frequency_hz, 100.0 * near);
+    }
+}
