@@ -73,6 +73,10 @@ pub struct IdentifyCmd {
     /// accelerations (--channels selects), relative to the base.
     #[arg(long)]
     pub base: Option<String>,
+    /// With --base: the floors' absolute accelerations over the base's
+    /// (the transmissibility) instead of their accelerations relative to it.
+    #[arg(long, requires = "base")]
+    pub absolute: bool,
     /// Identify from the free decays alone: after the base stops (with
     /// --base), or after each strike.
     #[arg(long = "free-decays")]
@@ -136,6 +140,7 @@ impl IdentifyCmd {
                 references: self.references,
                 base: self.base,
                 free_decays: self.free_decays,
+                absolute: self.absolute,
             },
             json: self.json,
             plots: self.plots,

@@ -89,6 +89,10 @@ pub struct Options {
     /// Identify from the free decays only (after the base stops, where
     /// there is a base; after each strike otherwise).
     pub free_decays: bool,
+    /// Base excitation: the responses' absolute accelerations over the
+    /// base's (T = 1 + relative; the 1 goes into the upper residual)
+    /// instead of their accelerations relative to it.
+    pub absolute: bool,
 }
 
 /// One mode as the table and the JSON show it.
@@ -377,7 +381,7 @@ fn prepare(loaded: Vec<(String, Loaded)>, options: &Options) -> Result<Prepared>
         });
     }
     if let Some(base) = options.base.as_deref() {
-        let record = crate::response_only::base_record(&loaded, base, options.channels.as_deref())?;
+        let record = crate::response_only::base_record(&loaded, base, options.channels.as_deref(), options.absolute)?;
         let mut p = Notes::default();
         let origin = record.origin.clone();
         let set = continuous_group(std::slice::from_ref(&record), &origin, false, &mut p)?;
@@ -388,7 +392,8 @@ fn prepare(loaded: Vec<(String, Loaded)>, options: &Options) -> Result<Prepared>
             tau_s: None,
             default_band: p.default_band,
             method: format!(
-                "base excitation: acceleration relative to `{base}` over it, {}",
+                "base excitation: {} acceleration over `{base}`'s, {}",
+                if options.absolute { "absolute" } else { "relative (to the base)" },
                 p.method.trim_start_matches("continuous excitation: ")
             ),
             excitation: "base".into(),

@@ -205,7 +205,12 @@ pub fn base_and_responses(j: &Joined, base: &str, channels: Option<&str>, origin
 /// The record of a base-excited test: the files joined on their time
 /// columns, the base channel as the input, and every other acceleration
 /// (selected by `channels`) relative to it as the responses.
-pub(crate) fn base_record(loaded: &[(String, Loaded)], base: &str, channels: Option<&str>) -> Result<Record> {
+pub(crate) fn base_record(
+    loaded: &[(String, Loaded)],
+    base: &str,
+    channels: Option<&str>,
+    absolute: bool,
+) -> Result<Record> {
     let origin = loaded.iter().map(|(o, _)| o.as_str()).collect::<Vec<_>>().join(", ");
     let j = join(loaded, None)?;
     let (b, resp) = base_and_responses(&j, base, channels, &origin)?;
@@ -227,7 +232,10 @@ pub(crate) fn base_record(loaded: &[(String, Loaded)], base: &str, channels: Opt
         force_name: j.names[b].clone(),
         responses: resp
             .iter()
-            .map(|&c| centred(&j.samples[c]).iter().zip(&ground).map(|(a, g)| a - g).collect())
+            .map(|&c| {
+                let a = centred(&j.samples[c]);
+                if absolute { a } else { a.iter().zip(&ground).map(|(a, g)| a - g).collect() }
+            })
             .collect(),
         response_names: resp.iter().map(|&c| j.names[c].clone()).collect(),
         kind: FrfKind::Transmissibility,

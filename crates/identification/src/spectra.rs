@@ -178,7 +178,7 @@ pub fn welch_frfs(records: &[Record], s: &WelchSettings) -> Result<WelchFrfs, Mo
 }
 
 /// Welch cross-spectra summed over segments (Hamming window): `g[c][j][k]`
-/// = sum X_c conj(X_refs[j]) and `auto[c][k]` = sum |X_c|^2 at line k. The
+/// = sum X_c conj(X_r), r = `refs[j]`, and `auto[c][k]` = sum |X_c|^2 at line k. The
 /// one Welch path of the crate: FRFs (the force the one reference) and the
 /// output spectral matrix of FDD (every channel a reference) both sum here.
 #[derive(Debug, Clone)]

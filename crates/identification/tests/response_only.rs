@@ -197,6 +197,11 @@ fn a_shear_building_on_a_shake_table_gives_its_modes_from_one_file_per_sensor() 
     // Welch H1 on 30,000 samples (bias of the Hamming window at these
     // dampings a few %): frequency 1 %, damping 15 %, MAC 0.99.
     check_modes(&a, &b, 0.15, 0.99);
+    // The absolute transmissibility gives the same modes (its constant 1
+    // goes into the upper residual).
+    let abs = analyse_loaded(loaded.clone(), &Options { absolute: true, ..options.clone() }).unwrap();
+    assert!(abs.method.contains("absolute"), "{}", abs.method);
+    check_modes(&abs, &b, 0.15, 0.99);
     // A base that does not move is no input.
     let mut still = loaded.clone();
     still[0] = load("run_ground.csv", &file(0, 0.0, &|_| 0.25));
