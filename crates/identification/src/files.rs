@@ -12,13 +12,13 @@
 
 use std::path::Path;
 
+pub use crate::analysis::{Analysis, FddRow, ModeRow, StftRow};
 use crate::hits::{ExpWindow, Hit, ImpactOptions, impact_frfs};
 use crate::record::{Excitation, Record, classify};
 use crate::spectra::{WelchSettings, welch_frfs};
-use crate::{C64, FrfKind, FrfSet, ModalModel, ModalOptions};
+use crate::{C64, FrfKind, FrfSet, ModalOptions};
 use recording::Recording;
 use report::{Figure, Origin, Series, Style};
-use serde::Serialize;
 
 /// Why an identification cannot be made, naming the file where one is to blame.
 #[derive(Debug, thiserror::Error)]
@@ -93,152 +93,6 @@ pub struct Options {
     /// base's (T = 1 + relative; the 1 goes into the upper residual)
     /// instead of their accelerations relative to it.
     pub absolute: bool,
-}
-
-/// One mode as the table and the JSON show it.
-#[derive(Debug, Clone, Serialize)]
-pub struct ModeRow {
-    /// Mode number, 1 for the lowest.
-    pub mode: usize,
-    /// Natural frequency, Hz.
-    pub frequency_hz: f64,
-    /// Damping ratio, % of critical.
-    pub damping_percent: f64,
-    /// Standard deviation over the hits (impact) or files (averaged FRF or
-    /// continuous tests) where more than one estimate exists.
-    pub frequency_sd_hz: Option<f64>,
-    /// Its standard deviation over hits or files, %.
-    pub damping_sd_percent: Option<f64>,
-    /// Hits or files whose own FRFs showed this mode, of those analysed.
-    pub estimates: Option<(usize, usize)>,
-    /// Modal phase collinearity, 0-1.
-    pub mpc: f64,
-    /// Mean phase deviation, degrees.
-    pub mpd_deg: f64,
-    /// Share of the synthesised FRFs' energy it carries.
-    pub contribution: f64,
-    /// Share of the synthesis near the mode's resonance that it carries.
-    pub local_share: f64,
-    /// Stable links of its chain in the stabilisation diagram.
-    pub stable_links: usize,
-    /// The model order it was taken from.
-    pub order: usize,
-    /// Shape per output (normalised complex residue): (channel, re, im).
-    pub shape: Vec<(String, f64, f64)>,
-}
-
-/// A mode's STFT estimate over the free decays: mean and spread of the
-/// decays whose STFT line stayed above the noise for five frames.
-#[derive(Debug, Clone, Serialize)]
-pub struct StftRow {
-    /// The mode (as in the modal table).
-    pub mode: usize,
-    /// Mean damped natural frequency, Hz.
-    pub frequency_hz: f64,
-    /// Its standard deviation over the decays, Hz.
-    pub frequency_sd_hz: Option<f64>,
-    /// Mean damping ratio, %.
-    pub damping_percent: f64,
-    /// Its standard deviation, %.
-    pub damping_sd_percent: Option<f64>,
-    /// Decays that gave an estimate, of those found.
-    pub estimates: (usize, usize),
-}
-
-/// A mode of an output-only test by FDD and EFDD, beside SSI-cov's.
-#[derive(Debug, Clone, Serialize)]
-pub struct FddRow {
-    /// The mode (as in the modal table).
-    pub mode: usize,
-    /// FDD: the peak of the first singular value, Hz.
-    pub fdd_hz: f64,
-    /// EFDD: natural frequency, Hz (None where its bell gave too few crossings).
-    pub efdd_hz: Option<f64>,
-    /// EFDD: damping ratio, %.
-    pub efdd_damping_percent: Option<f64>,
-    /// MAC of FDD's shape (the first singular vector) with SSI-cov's.
-    pub mac_with_ssi: f64,
-}
-
-/// Everything an identification run produced.
-#[derive(Debug, Clone, Serialize)]
-pub struct Analysis {
-    /// The files analysed.
-    pub files: Vec<String>,
-    /// Whether any of them is an EMULATED recording.
-    pub emulated: bool,
-    /// The estimator, in words.
-    pub method: String,
-    /// Impact or continuous.
-    pub excitation: String,
-    /// Receptance, mobility or accelerance (tests with an input).
-    pub frf_kind: Option<FrfKind>,
-    /// Each unit converted to SI on reading, `file: name [unit] -> si x factor`.
-    pub conversions: Vec<String>,
-    /// The free decays found (response-only decay tests).
-    pub decays: Vec<crate::free_decays::Decay>,
-    /// The paper's STFT estimate of each mode over the decays (Bucher 2001).
-    pub stft: Vec<StftRow>,
-    /// FDD and EFDD at each mode of an output-only test (Brincker et al. 2001).
-    pub fdd: Vec<FddRow>,
-    /// The stabilisation diagram (not in the JSON).
-    #[serde(skip)]
-    pub diagram: Option<crate::StabilisationDiagram>,
-    /// The band fitted, Hz.
-    pub band_hz: (f64, f64),
-    /// Exponential window time constant (s) and its added damping at each
-    /// mode (percent), taken off the results.
-    pub exponential_tau_s: Option<f64>,
-    /// The hits found (impact tests), accepted or rejected.
-    pub hits: Vec<Hit>,
-    /// The estimator's statistics.
-    pub estimator: crate::modes::EstimatorStats,
-    /// The stabilisation criteria, in words.
-    pub criteria: String,
-    /// The modes.
-    pub modes: Vec<ModeRow>,
-    /// What the user should know.
-    pub warnings: Vec<String>,
-    /// The modal model (not in the JSON).
-    #[serde(skip)]
-    pub model: Option<ModalModel>,
-    /// The FRFs fitted (not in the JSON).
-    #[serde(skip)]
-    pub frfs: Option<FrfSet>,
-}
-
-impl Analysis {
-    /// The band, the estimator's statistics and the synthesis error in one
-    /// line, as the tool prints them and the report states them.
-    pub fn estimator_summary(&self) -> String {
-        let e = &self.estimator;
-        if self.frf_kind.is_none() {
-            return format!(
-                "band {:.2}-{:.2} Hz, {} samples of {} channels; {} orders up to {}, {} physical poles, {} stable; synthesis error {:.2} %",
-                self.band_hz.0,
-                self.band_hz.1,
-                e.lines,
-                e.frfs,
-                e.orders,
-                e.max_order,
-                e.poles,
-                e.stable_poles,
-                100.0 * e.synthesis_error
-            );
-        }
-        format!(
-            "band {:.2}-{:.2} Hz, {} lines, {} FRFs; {} orders up to {}, {} physical poles, {} stable; synthesis error {:.2} %",
-            self.band_hz.0,
-            self.band_hz.1,
-            e.lines,
-            e.frfs,
-            e.orders,
-            e.max_order,
-            e.poles,
-            e.stable_poles,
-            100.0 * e.synthesis_error
-        )
-    }
 }
 
 /// The synthesis error above which no modal model is reported: a model

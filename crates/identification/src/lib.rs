@@ -3,6 +3,8 @@
 //!
 //! The chain, each step a module:
 //!
+//! - [`analysis`]: what a run produces (the modal table's rows, STFT and
+//!   FDD/EFDD estimates, the whole [`Analysis`]).
 //! - [`files`]: what a file is (MCAP, CSV series, FRF CSV, with the unit
 //!   rule), which channel is the force, impact or continuous, averaged or
 //!   roving files, the spread over hits and files, the figures;
@@ -38,6 +40,7 @@
 
 #![warn(missing_docs)]
 
+pub mod analysis;
 pub mod decay;
 pub mod fdd;
 pub mod files;
