@@ -41,6 +41,13 @@ pub fn is_response_only(loaded: &[(String, Loaded)], options: &Options) -> bool 
     series && (options.output_only || !force)
 }
 
+/// `v` about its mean: offsets (a sensor's bias, gravity on a vertical
+/// axis) are no mode.
+fn centred(v: &[f64]) -> Vec<f64> {
+    let m = v.iter().sum::<f64>() / v.len().max(1) as f64;
+    v.iter().map(|x| x - m).collect()
+}
+
 /// Whether `name` matches the glob `pattern` (`*` any run, `?` one character).
 pub fn glob(pattern: &str, name: &str) -> bool {
     fn rec(p: &[char], n: &[char]) -> bool {
@@ -214,10 +221,6 @@ pub(crate) fn base_record(
     let origin = loaded.iter().map(|(o, _)| o.as_str()).collect::<Vec<_>>().join(", ");
     let j = join(loaded, None)?;
     let (b, resp) = base_and_responses(&j, base, channels, &origin)?;
-    let centred = |v: &[f64]| {
-        let m = v.iter().sum::<f64>() / v.len() as f64;
-        v.iter().map(|x| x - m).collect::<Vec<f64>>()
-    };
     let ground = centred(&j.samples[b]);
     if ground.iter().all(|v| *v == 0.0) {
         return Err(input(
@@ -262,15 +265,7 @@ pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysi
         }
     };
     let nyquist = 0.5 * j.fs_hz;
-    // Offsets (a sensor's bias, gravity on a vertical axis) are no mode.
-    let centred: Vec<Vec<f64>> = j
-        .samples
-        .iter()
-        .map(|c| {
-            let m = c.iter().sum::<f64>() / c.len() as f64;
-            c.iter().map(|v| v - m).collect()
-        })
-        .collect();
+    let centred: Vec<Vec<f64>> = j.samples.iter().map(|c| centred(c)).collect();
     let band = options.band_hz.unwrap_or_else(|| (0.0, crate::free_decays::energy_band_hz(&centred, j.fs_hz)));
     if band.1 > nyquist || band.0 >= band.1 {
         return Err(input(
