@@ -23,6 +23,7 @@ function rollerLoad(name) {
 }
 
 function rollerColor(i, s) {
+  if (s.style === "Rings") return "#000";
   return s.color == null ? ROLLER_PALETTE[i % 6] : ROLLER_PALETTE[s.color % ROLLER_PALETTE.length];
 }
 
@@ -37,6 +38,73 @@ function rollerPanelCount(F) {
   return Math.max(1 + (F.panel_y_labels || []).length, ...F.series.map((s) => (s.panel || 0) + 1));
 }
 
+// A marker's shape and size in CSS pixels, as the SVG draws it (figure.rs,
+// draw_series_of): radius or half side, and whether it is filled.
+const ROLLER_SHAPES = {
+  Markers: { shape: "circle", r: 4, fill: true },
+  SmallMarkers: { shape: "circle", r: 2, fill: true },
+  Rings: { shape: "circle", r: 7, fill: false },
+  Squares: { shape: "square", r: 4, fill: true },
+  Triangles: { shape: "triangle", r: 5, fill: true },
+  LineWithMarkers: { shape: "circle", r: 3, fill: true },
+};
+
+// uPlot draws its own points only where they are sparse along x, and not
+// at all in its facet mode (mode 2, which these figures use): a marker
+// series is drawn as a path of shapes instead, one per point, so that it
+// reaches the canvas and hides with its legend entry.
+function rollerMarkerPaths(style, withLine) {
+  const m = ROLLER_SHAPES[style];
+  const line = withLine ? uPlot.paths.linear() : null;
+  return (u, si, i0, i1) => {
+    const [xs, ys] = u.data[si];
+    const shapes = new Path2D();
+    const r = m.r * uPlot.pxRatio;
+    for (let k = 0; k < xs.length; k++) {
+      const x = u.valToPos(xs[k], "x", true);
+      const y = u.valToPos(ys[k], u.series[si].scale || "y", true);
+      if (!Number.isFinite(x) || !Number.isFinite(y)) continue;
+      if (m.shape === "circle") {
+        shapes.moveTo(x + r, y);
+        shapes.arc(x, y, r, 0, 2 * Math.PI);
+      } else if (m.shape === "square") {
+        shapes.rect(x - r, y - r, 2 * r, 2 * r);
+      } else {
+        shapes.moveTo(x, y - r);
+        shapes.lineTo(x + 0.866 * r, y + 0.5 * r);
+        shapes.lineTo(x - 0.866 * r, y + 0.5 * r);
+        shapes.closePath();
+      }
+    }
+    if (line) {
+      const p = line(u, si, i0, i1);
+      return { ...p, fill: shapes };
+    }
+    return m.fill ? { fill: shapes } : { stroke: shapes };
+  };
+}
+
+// The padded extent of the data on a logarithmic axis, as the SVG's
+// (figure.rs, bounds): uPlot's own range would stretch to whole decades.
+function rollerLogRange(u, min, max) {
+  if (min == null || max == null || !(min > 0) || !(max > 0)) return [min, max];
+  if (max <= min) return [min / 10, max * 10];
+  const pad = Math.pow(max / min, 0.05);
+  return [min / pad, max * pad];
+}
+
+// Separate segments, one per pair of consecutive points (figure.rs,
+// Style::Segments): intervals, or separators.
+function rollerSegmentPaths(u, si) {
+  const [xs, ys] = u.data[si];
+  const path = new Path2D();
+  for (let k = 0; k + 1 < xs.length; k += 2) {
+    path.moveTo(u.valToPos(xs[k], "x", true), u.valToPos(ys[k], "y", true));
+    path.lineTo(u.valToPos(xs[k + 1], "x", true), u.valToPos(ys[k + 1], "y", true));
+  }
+  return { stroke: path };
+}
+
 function rollerSeriesOf(F, p) {
   const data = [null];
   const series = [{}];
@@ -46,19 +114,46 @@ function rollerSeriesOf(F, p) {
     data.push([pts.map((q) => q[0]), pts.map((q) => q[1])]);
     const c = rollerColor(i, s);
     const markers = ROLLER_MARKERS.includes(s.style);
+    const ring = s.style === "Rings";
     series.push({
       // As the SVG's legend says it (figure.rs, legend_label): an emulated
       // recording is labelled as one wherever a reader sees it.
       label: rollerLabel(s, i),
       stroke: c,
-      width: markers ? 0 : 1.5,
+      fill: markers && !ring ? c : s.style === "LineWithMarkers" ? c : undefined,
+      width: ring ? 2 : markers ? 0 : 1.5,
       dash: s.style === "Dashed" ? [6, 4] : undefined,
-      paths: markers ? () => null : uPlot.paths.linear(),
-      points: { show: markers || s.style === "LineWithMarkers", size: s.style === "SmallMarkers" ? 3 : 6, fill: c, stroke: c },
+      paths: markers
+        ? rollerMarkerPaths(s.style, false)
+        : s.style === "LineWithMarkers"
+          ? rollerMarkerPaths(s.style, true)
+          : s.style === "Segments"
+            ? rollerSegmentPaths
+            : uPlot.paths.linear(),
+      points: { show: false },
       facets: [{ scale: "x", auto: true, sorted: 0 }, { scale: "y", auto: true }],
     });
   });
   return { data, series };
+}
+
+// The y axis of a figure whose y positions 1, 2, ... are categories (the
+// inputs of a tornado chart): ticks at the categories, named.
+function rollerYAxis(F, label) {
+  const cats = F.y_categories || [];
+  if (cats.length === 0) return { label, size: 70 };
+  return {
+    label,
+    size: 170,
+    splits: () => cats.map((_, k) => k + 1),
+    values: (u, splits) => splits.map((v) => cats[Math.round(v) - 1] || ""),
+  };
+}
+
+function rollerYScale(F) {
+  const cats = F.y_categories || [];
+  if (cats.length > 0) return { range: () => [0.5, cats.length + 0.5] };
+  return F.log_y ? { distr: 3, range: rollerLogRange } : { distr: 1 };
 }
 
 function rollerBuild(name, F, host) {
@@ -91,8 +186,8 @@ function rollerBuild(name, F, host) {
       width,
       height: panels > 1 ? 240 : 340,
       title: p === 0 ? F.title : "",
-      scales: { x: { time: false, distr: F.log_x ? 3 : 1 }, y: { distr: F.log_y ? 3 : 1 } },
-      axes: [{ label: p === panels - 1 ? F.x_label : "" }, { label: ylabel, size: 70 }],
+      scales: { x: F.log_x ? { time: false, distr: 3, range: rollerLogRange } : { time: false, distr: 1 }, y: rollerYScale(F) },
+      axes: [{ label: p === panels - 1 ? F.x_label : "" }, rollerYAxis(F, ylabel)],
       series,
       cursor: { drag: { x: true, y: false, setScale: true } },
       hooks: { setScale: [(u, key) => key === "x" && syncX(u)], setSeries: [(u) => keepX(u)] },

@@ -5,11 +5,15 @@
 //   - a link to a local file that does not exist, or to an anchor the page lacks,
 //   - a link outside the report (it must stand alone, offline),
 //   - a page wider than the 1280 px window (it must not scroll sideways),
-//   - an interactive figure that does not build, or whose zoom does not
+//   - an interactive figure that does not build, a series of it that puts no
+//     pixel on its canvas (the canvas is the same with the series hidden),
+//     a series without a name, a logarithmic axis stretched far beyond the
+//     data's extent, or a categorical axis whose ticks are not its categories,
+//   - an interactive figure whose zoom does not
 //     change the time axis of every panel, or whose legend does not hide a
 //     series (every figure is built; Fig. 11 is zoomed and toggled),
-// and keeps screenshots of the first screen, of every figure and of the
-// zoomed interactive figure as test artefacts.
+// and keeps screenshots of the first screen, of every figure, of every
+// interactive figure as built and of the zoomed one as test artefacts.
 //
 // usage: node check-report.mjs REPORT_HTML SCREENSHOT_PNG
 
@@ -89,6 +93,56 @@ try {
     } catch {
       problems.push(`interactive figure ${name} did not build`);
     }
+  }
+  // Every series of every interactive figure reaches its canvas: hiding it
+  // changes the canvas's pixels. uPlot redraws on the next frame, hence the
+  // waits.
+  for (const name of names) {
+    const found = await page.evaluate(async (n) => {
+      const tick = () => new Promise((r) => requestAnimationFrame(() => setTimeout(r, 0)));
+      // The canvas's pixels, as a PNG (getImageData on uPlot's context
+      // would warn in the console, which this test refuses).
+      const hash = (u) => u.ctx.canvas.toDataURL();
+      const F = window.ROLLER_FIGURES[n];
+      const out = [];
+      const charts = window.ROLLER_CHARTS[n];
+      for (let p = 0; p < charts.length; p++) {
+        const u = charts[p];
+        for (let i = 1; i < u.series.length; i++) {
+          const label = u.series[i].label;
+          if (/^series \d+$/.test(label)) out.push(`panel ${p}: a series without a name (${label})`);
+          await tick();
+          const shown = hash(u);
+          u.setSeries(i, { show: false });
+          await tick();
+          const hidden = hash(u);
+          u.setSeries(i, { show: true });
+          await tick();
+          if (shown === hidden) out.push(`panel ${p}: "${label}" puts no pixel on the canvas`);
+        }
+        // A logarithmic axis spans the data, padded, not whole decades.
+        for (const [key, coord] of [["x", 0], ["y", 1]]) {
+          if (u.scales[key].distr !== 3) continue;
+          const vals = u.data.slice(1).flatMap((d) => d[coord]).filter((v) => v > 0);
+          const lo = Math.min(...vals), hi = Math.max(...vals);
+          const slack = Math.pow(hi / lo, 0.1) * 1.001;
+          if (u.scales[key].min < lo / slack || u.scales[key].max > hi * slack) {
+            out.push(`panel ${p}: the logarithmic ${key} axis spans ${u.scales[key].min}-${u.scales[key].max} for data in ${lo}-${hi}`);
+          }
+        }
+        const cats = F.y_categories || [];
+        if (cats.length > 0) {
+          const ticks = (u.axes[1]._values || []).map(String);
+          for (const c of cats) if (!ticks.includes(c)) out.push(`panel ${p}: the categorical y axis lacks the tick "${c}" (has ${ticks.join(", ")})`);
+        }
+      }
+      return out;
+    }, name);
+    for (const f of found) problems.push(`interactive figure ${name}, ${f}`);
+    // Its screenshot, as built: target/browser/interactive/<name>.png.
+    const chartDir = path.join(path.dirname(shot), "interactive");
+    fs.mkdirSync(chartDir, { recursive: true });
+    await page.locator(`#chart-${name}`).screenshot({ path: path.join(chartDir, `${name}.png`) });
   }
   // Zoom and legend on Fig. 11 (stacked time histories).
   const fig = "fig11-isolated-free-vibration";

@@ -628,14 +628,15 @@ pub fn synthesis_figure(name: &str, title: &str, a: &Analysis, measured_origin: 
     for f in order {
         let (o, i) = pairs[f];
         series.push(Series {
-            label: format!("{} measured", model.frf_names[f]),
+            // The origin (measured, emulated) follows in the legend.
+            label: model.frf_names[f].clone(),
             origin: measured_origin,
             style: Style::Line,
             points: model.fit.lines.iter().map(|&l| (set.freq_hz[l], db(set.h[o][i][l]))).collect(),
             ..Default::default()
         });
         series.push(Series {
-            label: format!("{} LSFD synthesis", model.frf_names[f]),
+            label: format!("{}, LSFD synthesis", model.frf_names[f]),
             origin: Origin::Numerical,
             style: Style::Dashed,
             points: model

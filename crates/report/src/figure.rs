@@ -28,6 +28,10 @@ pub enum Style {
     Squares,
     /// Triangular markers (a third kind).
     Triangles,
+    /// Separate line segments, one per pair of consecutive points (points
+    /// 1-2, 3-4, ...): intervals such as error bars, or separators, which
+    /// a line would join into one curve.
+    Segments,
 }
 
 /// Whether a series is computed by our model, identified from a recording,
@@ -46,7 +50,8 @@ pub enum Origin {
 /// One series of a figure.
 #[derive(Debug, Clone, Serialize, Deserialize, Default)]
 pub struct Series {
-    /// What it is (empty: not in the legend).
+    /// What it is: never empty (every series is named in the CSV and the
+    /// interactive figure; `legend_hidden` leaves it out of the SVG's legend).
     pub label: String,
     /// Where its data came from.
     pub origin: Origin,
@@ -138,6 +143,37 @@ fn tick_label(v: f64) -> String {
     if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
 }
 
+/// A logarithmic axis's ticks over `lo..hi`: (labelled, grid only).
+/// Labelled at 1, 2 and 5 times a power of ten when the axis spans under
+/// three decades, at the powers alone beyond, at every 1-9 multiple when
+/// that leaves fewer than two; a grid line at every other 1-9 multiple.
+/// (Plotters' own log ticks start at the first whole power above `lo`,
+/// leaving the axis below it bare, and its 1-9 labels overprint near the
+/// top of each decade.)
+fn log_ticks(lo: f64, hi: f64) -> (Vec<f64>, Vec<f64>) {
+    if !(lo > 0.0 && hi > lo && hi.is_finite()) {
+        return (Vec::new(), Vec::new());
+    }
+    let mut all = Vec::new();
+    for k in lo.log10().floor() as i32..=hi.log10().ceil() as i32 {
+        for m in 1..=9 {
+            // Rounded through its decimal form, so 3 x 0.1 is 0.3.
+            let v: f64 = format!("{m}e{k}").parse().unwrap_or(f64::NAN);
+            if v >= lo && v <= hi {
+                all.push((m, v));
+            }
+        }
+    }
+    let decades = (hi / lo).log10();
+    let keep: &[u32] = if decades < 3.0 { &[1, 2, 5] } else { &[1] };
+    let mut bold: Vec<f64> = all.iter().filter(|(m, _)| keep.contains(m)).map(|p| p.1).collect();
+    if bold.len() < 2 {
+        bold = all.iter().map(|p| p.1).collect();
+    }
+    let light = all.iter().map(|p| p.1).filter(|v| !bold.contains(v)).collect();
+    (bold, light)
+}
+
 fn bounds(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for v in values.filter(|v| v.is_finite()) {
@@ -151,12 +187,29 @@ fn bounds(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// Pixel sizes of a rendered figure.
+/// Pixel sizes of a rendered figure, in the pixels a reader sees (CSS px).
 const WIDTH: u32 = 760;
 const TITLE_HEIGHT: u32 = 34;
 const SINGLE_PANEL_HEIGHT: u32 = 420;
 const STACKED_PANEL_HEIGHT: u32 = 230;
 const LEGEND_ROW_HEIGHT: u32 = 20;
+
+/// Backend units per displayed pixel. Plotters' backend coordinates are
+/// whole numbers, so the figure is drawn ten times larger and the SVG's
+/// viewBox scales it back: every coordinate lands on a tenth of a pixel,
+/// and a curve enlarged in the browser stays smooth instead of stepping
+/// between whole pixels.
+const SCALE: i32 = 10;
+
+/// A length of `v` displayed pixels in backend units.
+const fn px(v: i32) -> i32 {
+    v * SCALE
+}
+
+/// A sans-serif font of `size` displayed pixels.
+fn font(size: i32) -> FontDesc<'static> {
+    ("sans-serif", f64::from(px(size))).into_font()
+}
 
 /// A series' label as the legend writes it: what it is, and where its data
 /// came from.
@@ -208,22 +261,28 @@ impl Figure {
         let panels = self.panels();
         let panel_h = if panels == 1 { SINGLE_PANEL_HEIGHT } else { STACKED_PANEL_HEIGHT };
         let cols = self.legend_columns();
-        let entries = self.series.iter().filter(|s| !s.label.is_empty() && !s.legend_hidden).count();
+        let entries = self.series.iter().filter(|s| !s.legend_hidden).count();
         let legend_h = 12 + LEGEND_ROW_HEIGHT * entries.div_ceil(cols) as u32;
         let height = TITLE_HEIGHT + panel_h * panels as u32 + legend_h;
+        if let Some(i) = self.series.iter().position(|s| s.label.is_empty()) {
+            // Every series is named: in the CSV, in the interactive figure's
+            // legend, and (unless legend_hidden) in the SVG's.
+            return Err(err(&format!("series {} has no label", i + 1)));
+        }
+        let scaled = |v: u32| v * SCALE as u32;
         let mut svg = String::new();
         {
-            let root = SVGBackend::with_string(&mut svg, (WIDTH, height)).into_drawing_area();
+            let root = SVGBackend::with_string(&mut svg, (scaled(WIDTH), scaled(height))).into_drawing_area();
             root.fill(&WHITE).map_err(|e| err(&e))?;
-            let (title_area, rest) = root.split_vertically(TITLE_HEIGHT);
+            let (title_area, rest) = root.split_vertically(scaled(TITLE_HEIGHT));
             title_area
                 .draw(&Text::new(
                     self.title.clone(),
-                    (WIDTH as i32 / 2, 10),
-                    TextStyle::from(("sans-serif", 18).into_font()).pos(Pos::new(HPos::Center, VPos::Top)),
+                    (px(WIDTH as i32 / 2), px(10)),
+                    TextStyle::from(font(18)).pos(Pos::new(HPos::Center, VPos::Top)),
                 ))
                 .map_err(|e| err(&e))?;
-            let (plot_area, legend_area) = rest.split_vertically(panel_h * panels as u32);
+            let (plot_area, legend_area) = rest.split_vertically(scaled(panel_h * panels as u32));
             let areas = plot_area.split_evenly((panels, 1));
             let (x0, x1) = self.bounds(|_| true, |p| p.0, self.log_x);
             for (k, area) in areas.iter().enumerate() {
@@ -234,7 +293,14 @@ impl Figure {
             self.draw_legend(&legend_area, cols).map_err(|e| err(&e))?;
             root.present().map_err(|e| err(&e))?;
         }
-        Ok(svg)
+        // Displayed at WIDTH x height pixels; the viewBox keeps the
+        // backend's tenth-of-a-pixel coordinates.
+        let drawn = format!("<svg width=\"{}\" height=\"{}\" ", scaled(WIDTH), scaled(height));
+        let shown = format!("<svg width=\"{WIDTH}\" height=\"{height}\" ");
+        if !svg.starts_with(&drawn) {
+            return Err(err(&"plotters' SVG header is not the one expected"));
+        }
+        Ok(svg.replacen(&drawn, &shown, 1))
     }
 
     /// The padded range of one coordinate over the shown points of the
@@ -274,12 +340,12 @@ impl Figure {
         macro_rules! panel {
             ($xr:expr, $yr:expr) => {{
                 let mut chart = ChartBuilder::on(area)
-                    .margin_left(12)
-                    .margin_right(18)
-                    .margin_top(8)
-                    .margin_bottom(4)
-                    .x_label_area_size(if x_desc.is_empty() { 22 } else { 40 })
-                    .y_label_area_size(if self.y_categories.is_empty() { 72 } else { 170 })
+                    .margin_left(px(12))
+                    .margin_right(px(18))
+                    .margin_top(px(8))
+                    .margin_bottom(px(4))
+                    .x_label_area_size(px(if x_desc.is_empty() { 22 } else { 40 }))
+                    .y_label_area_size(px(if self.y_categories.is_empty() { 72 } else { 170 }))
                     .build_cartesian_2d($xr, $yr)
                     .map_err(|e| e.to_string())?;
                 let categories = &self.y_categories;
@@ -302,18 +368,28 @@ impl Figure {
                     .y_label_formatter(&y_tick)
                     .x_desc(x_desc)
                     .y_desc(self.panel_y_label(k))
-                    .light_line_style(RGBColor(235, 235, 235))
+                    .label_style(font(12))
+                    .axis_desc_style(font(12))
+                    .set_all_tick_mark_size(px(5))
+                    .axis_style(BLACK.stroke_width(px(1) as u32))
+                    .bold_line_style(BLACK.mix(0.2).stroke_width(px(1) as u32))
+                    .light_line_style(RGBColor(235, 235, 235).stroke_width(px(1) as u32))
                     .draw()
                     .map_err(|e| e.to_string())?;
                 self.draw_series_of(&mut chart, k)?;
                 Ok(())
             }};
         }
+        // Our own ticks on a logarithmic axis (log_ticks).
+        let log = |r: (f64, f64)| {
+            let (bold, light) = log_ticks(r.0, r.1);
+            (r.0..r.1).log_scale().with_key_points(bold).with_light_points(light)
+        };
         match (self.log_x, self.log_y) {
             (false, false) => panel!(x.0..x.1, y.0..y.1),
-            (true, false) => panel!((x.0..x.1).log_scale(), y.0..y.1),
-            (false, true) => panel!(x.0..x.1, (y.0..y.1).log_scale()),
-            (true, true) => panel!((x.0..x.1).log_scale(), (y.0..y.1).log_scale()),
+            (true, false) => panel!(log(x), y.0..y.1),
+            (false, true) => panel!(x.0..x.1, log(y)),
+            (true, true) => panel!(log(x), log(y)),
         }
     }
 
@@ -334,52 +410,103 @@ impl Figure {
             match s.style {
                 Style::Line | Style::LineWithMarkers => {
                     chart
-                        .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
+                        .draw_series(LineSeries::new(pts.clone(), color.stroke_width(px(2) as u32)))
                         .map_err(|e| e.to_string())?;
                 }
                 Style::Dashed => {
                     chart
-                        .draw_series(DashedLineSeries::new(pts.clone(), 6, 4, color.stroke_width(2)))
+                        .draw_series(DashedLineSeries::new(
+                            pts.clone(),
+                            px(6) as u32,
+                            px(4) as u32,
+                            color.stroke_width(px(2) as u32),
+                        ))
                         .map_err(|e| e.to_string())?;
                 }
                 Style::Markers => {
                     chart
-                        .draw_series(pts.iter().map(|p| Circle::new(*p, 4, color.filled())))
+                        .draw_series(pts.iter().map(|p| Circle::new(*p, px(4), color.filled())))
                         .map_err(|e| e.to_string())?;
                 }
                 Style::SmallMarkers => {
                     chart
-                        .draw_series(pts.iter().map(|p| Circle::new(*p, 2, color.filled())))
+                        .draw_series(pts.iter().map(|p| Circle::new(*p, px(2), color.filled())))
                         .map_err(|e| e.to_string())?;
                 }
                 Style::Rings => {
                     chart
-                        .draw_series(pts.iter().map(|p| Circle::new(*p, 7, BLACK.stroke_width(2))))
+                        .draw_series(pts.iter().map(|p| Circle::new(*p, px(7), BLACK.stroke_width(px(2) as u32))))
                         .map_err(|e| e.to_string())?;
                 }
                 Style::Squares => {
                     chart
-                        .draw_series(
-                            pts.iter()
-                                .map(|p| EmptyElement::at(*p) + Rectangle::new([(-4, -4), (4, 4)], color.filled())),
-                        )
+                        .draw_series(pts.iter().map(|p| {
+                            EmptyElement::at(*p) + Rectangle::new([(px(-4), px(-4)), (px(4), px(4))], color.filled())
+                        }))
                         .map_err(|e| e.to_string())?;
                 }
                 Style::Triangles => {
                     chart
-                        .draw_series(pts.iter().map(|p| TriangleMarker::new(*p, 5, color.filled())))
+                        .draw_series(pts.iter().map(|p| TriangleMarker::new(*p, px(5), color.filled())))
+                        .map_err(|e| e.to_string())?;
+                }
+                Style::Segments => {
+                    chart
+                        .draw_series(
+                            pts.chunks_exact(2).map(|c| PathElement::new(c.to_vec(), color.stroke_width(px(2) as u32))),
+                        )
                         .map_err(|e| e.to_string())?;
                 }
             }
             if s.style == Style::LineWithMarkers {
-                chart.draw_series(pts.iter().map(|p| Circle::new(*p, 3, color.filled()))).map_err(|e| e.to_string())?;
+                chart
+                    .draw_series(pts.iter().map(|p| Circle::new(*p, px(3), color.filled())))
+                    .map_err(|e| e.to_string())?;
             }
-            let labelled = s.points.iter().zip(&s.point_labels).filter(|(p, _)| self.shown(p));
-            chart
-                .draw_series(labelled.map(|(p, l)| {
-                    EmptyElement::at(*p) + Text::new(l.clone(), (6, -14), ("sans-serif", 12).into_font().color(&color))
-                }))
+        }
+        self.draw_point_labels(chart, k)
+    }
+
+    /// The point labels of panel `k`, each put beside its point where it
+    /// overlaps no label already placed and stays inside the plot (above
+    /// right, below right, above left, below left: the first that fits).
+    fn draw_point_labels<X, Y>(
+        &self,
+        chart: &mut ChartContext<'_, SVGBackend<'_>, Cartesian2d<X, Y>>,
+        k: usize,
+    ) -> Result<(), String>
+    where
+        X: Ranged<ValueType = f64>,
+        Y: Ranged<ValueType = f64>,
+    {
+        type Rect = (i32, i32, i32, i32);
+        let overlaps = |a: &Rect, b: &Rect| a.0 < b.2 && b.0 < a.2 && a.1 < b.3 && b.1 < a.3;
+        let (xs, ys) = chart.plotting_area().get_pixel_range();
+        let area = chart.plotting_area().strip_coord_spec();
+        let mut placed: Vec<Rect> = Vec::new();
+        for (i, s) in self.series.iter().enumerate().filter(|(_, s)| s.panel == k) {
+            let color = color_of(i, s);
+            for (p, label) in s.points.iter().zip(&s.point_labels).filter(|(p, _)| self.shown(p)) {
+                let (x, y) = chart.backend_coord(p);
+                // A 12 px sans-serif label: about 7 px a character, 14 px high.
+                let (w, h) = (px(7) * label.chars().count() as i32, px(14));
+                let offsets = [(px(6), -px(4) - h), (px(6), px(4)), (-px(6) - w, -px(4) - h), (-px(6) - w, px(4))];
+                let rect = |(dx, dy): (i32, i32)| (x + dx, y + dy, x + dx + w, y + dy + h);
+                let inside = |r: &Rect| r.0 >= xs.start && r.2 <= xs.end && r.1 >= ys.start && r.3 <= ys.end;
+                let chosen = offsets
+                    .iter()
+                    .map(|o| rect(*o))
+                    .find(|r| inside(r) && !placed.iter().any(|q| overlaps(r, q)))
+                    .or_else(|| offsets.iter().map(|o| rect(*o)).find(|r| inside(r)))
+                    .unwrap_or_else(|| rect(offsets[0]));
+                placed.push(chosen);
+                area.draw(&Text::new(
+                    label.clone(),
+                    (chosen.0 - xs.start, chosen.1 - ys.start),
+                    font(12).color(&color),
+                ))
                 .map_err(|e| e.to_string())?;
+            }
         }
         Ok(())
     }
@@ -392,30 +519,31 @@ impl Figure {
         cols: usize,
     ) -> Result<(), String> {
         let col_w = (WIDTH as i32 - 84) / cols as i32;
-        // A series without a label (the second line of a band) has no entry.
-        for (slot, (i, s)) in
-            self.series.iter().enumerate().filter(|(_, s)| !s.label.is_empty() && !s.legend_hidden).enumerate()
-        {
+        let line = |a: (i32, i32), b: (i32, i32), color: RGBColor| {
+            PathElement::new(vec![(px(a.0), px(a.1)), (px(b.0), px(b.1))], color.stroke_width(px(2) as u32))
+        };
+        // A series continuing another (legend_hidden) has no entry.
+        for (slot, (i, s)) in self.series.iter().enumerate().filter(|(_, s)| !s.legend_hidden).enumerate() {
             let color = color_of(i, s);
             let (x, y) = (84 + (slot % cols) as i32 * col_w, 10 + (slot / cols) as i32 * LEGEND_ROW_HEIGHT as i32);
             let mid = y + 6;
+            let at = (px(x + 10), px(mid));
             match s.style {
-                Style::Markers => area.draw(&Circle::new((x + 10, mid), 4, color.filled())),
-                Style::SmallMarkers => area.draw(&Circle::new((x + 10, mid), 3, color.filled())),
-                Style::Rings => area.draw(&Circle::new((x + 10, mid), 6, BLACK.stroke_width(2))),
-                Style::Squares => area.draw(&Rectangle::new([(x + 6, mid - 4), (x + 14, mid + 4)], color.filled())),
-                Style::Triangles => area.draw(&TriangleMarker::new((x + 10, mid), 5, color.filled())),
-                Style::Dashed => {
-                    area.draw(&PathElement::new(vec![(x, mid), (x + 8, mid)], color.stroke_width(2))).and_then(|()| {
-                        area.draw(&PathElement::new(vec![(x + 13, mid), (x + 21, mid)], color.stroke_width(2)))
-                    })
+                Style::Markers => area.draw(&Circle::new(at, px(4), color.filled())),
+                Style::SmallMarkers => area.draw(&Circle::new(at, px(3), color.filled())),
+                Style::Rings => area.draw(&Circle::new(at, px(6), BLACK.stroke_width(px(2) as u32))),
+                Style::Squares => {
+                    area.draw(&Rectangle::new([(px(x + 6), px(mid - 4)), (px(x + 14), px(mid + 4))], color.filled()))
                 }
-                Style::Line | Style::LineWithMarkers => {
-                    area.draw(&PathElement::new(vec![(x, mid), (x + 21, mid)], color.stroke_width(2)))
-                }
+                Style::Triangles => area.draw(&TriangleMarker::new(at, px(5), color.filled())),
+                Style::Dashed => area
+                    .draw(&line((x, mid), (x + 8, mid), color))
+                    .and_then(|()| area.draw(&line((x + 13, mid), (x + 21, mid), color))),
+                Style::Line | Style::LineWithMarkers => area.draw(&line((x, mid), (x + 21, mid), color)),
+                Style::Segments => area.draw(&line((x + 10, mid - 7), (x + 10, mid + 7), color)),
             }
             .map_err(|e| e.to_string())?;
-            area.draw(&Text::new(legend_label(s), (x + 28, y), ("sans-serif", 13))).map_err(|e| e.to_string())?;
+            area.draw(&Text::new(legend_label(s), (px(x + 28), px(y)), font(13))).map_err(|e| e.to_string())?;
         }
         Ok(())
     }
@@ -516,6 +644,40 @@ mod tests {
         assert_eq!(fig.to_csv().unwrap(), "series,origin,t (s),a (g)\ntop,numerical,1.000000000e0,2.000000000e0\n");
     }
 
+    /// A smooth curve's SVG coordinates carry tenths of a pixel (not whole
+    /// pixels, which step when enlarged), the document shows at its
+    /// displayed size, and a series without a name is refused.
+    #[test]
+    fn curves_are_drawn_to_a_tenth_of_a_pixel() {
+        let points: Vec<(f64, f64)> = (0..400).map(|i| (i as f64 * 0.01, (i as f64 * 0.037).sin())).collect();
+        let mut fig = Figure {
+            name: "f".into(),
+            x_label: "t (s)".into(),
+            y_label: "a (g)".into(),
+            series: vec![Series { label: "sine".into(), points, ..Default::default() }],
+            ..Default::default()
+        };
+        let svg = fig.to_svg().unwrap();
+        assert!(svg.starts_with("<svg width=\"760\" height=\""), "{}", &svg[..80]);
+        assert!(svg.contains("viewBox=\"0 0 7600 "), "{}", &svg[..80]);
+        let curve = svg.lines().find(|l| l.starts_with("<polyline") && l.contains("stroke-width=\"20\"")).unwrap();
+        let coords: Vec<f64> = curve
+            .split("points=\"")
+            .nth(1)
+            .unwrap()
+            .split('"')
+            .next()
+            .unwrap()
+            .split([' ', ','])
+            .filter(|t| !t.is_empty())
+            .map(|t| t.parse::<f64>().unwrap() / SCALE as f64)
+            .collect();
+        let fractional = coords.iter().filter(|c| c.fract().abs() > 1e-9).count();
+        assert!(fractional > coords.len() / 2, "{fractional} of {} coordinates off whole pixels", coords.len());
+        fig.series[0].label.clear();
+        assert!(fig.to_svg().is_err());
+    }
+
     #[test]
     fn tick_labels_are_short() {
         assert_eq!(tick_label(0.30000000000000004), "0.3");
@@ -526,5 +688,20 @@ mod tests {
         assert_eq!(tick_label(2.5e-5), "2.5e-5");
         assert_eq!(tick_label(0.0), "0");
         assert_eq!(tick_label(-2.220446049250313e-16), "0");
+    }
+
+    /// Log ticks cover the axis below its first whole power, and thin out
+    /// over many decades.
+    #[test]
+    fn log_ticks_cover_the_axis() {
+        let (bold, light) = log_ticks(0.045, 2.6);
+        assert_eq!(bold, vec![0.05, 0.1, 0.2, 0.5, 1.0, 2.0]);
+        assert!(light.contains(&0.06) && light.contains(&0.3) && !light.contains(&0.05), "{light:?}");
+        let (bold, _) = log_ticks(0.011, 900.0);
+        assert_eq!(bold, vec![0.1, 1.0, 10.0, 100.0]);
+        // Within one decade without a 1, 2 or 5: every multiple.
+        let (bold, _) = log_ticks(0.31, 0.45);
+        assert_eq!(bold, vec![0.4]);
+        assert_eq!(log_ticks(0.0, 1.0), (vec![], vec![]));
     }
 }

@@ -18,6 +18,8 @@ use identification::{Analysis, Options, analyse_loaded, load_bytes, stabilisatio
 pub struct MeasuredSet {
     pub key: &'static str,
     pub title: &'static str,
+    /// What a figure's title calls it (the key is ours, not the reader's).
+    pub figure_title: &'static str,
     pub files: &'static [&'static str],
     /// `--unit` pairs (only where the source's header carries none).
     pub units: &'static [(&'static str, &'static str)],
@@ -28,6 +30,7 @@ pub const SETS: &[MeasuredSet] = &[
     MeasuredSet {
         key: "impact",
         title: "LADISK impact test, force + 2 accelerations, 2 hits (lvm_read)",
+        figure_title: "real impact test (LADISK, 2 hits)",
         files: &[
             "measured/ladisk_lvm_read_impact_F_2acc/impact_hit1.csv",
             "measured/ladisk_lvm_read_impact_F_2acc/impact_hit2.csv",
@@ -38,6 +41,7 @@ pub const SETS: &[MeasuredSet] = &[
     MeasuredSet {
         key: "sweep",
         title: "LADISK thin plate, swept sine 60-500 Hz, force + 1 acceleration, 5 repetitions (mssp-image-tutorial)",
+        figure_title: "real swept-sine test of a thin plate (LADISK)",
         files: &[
             "measured/ladisk_mssp_plate_sweep_F_acc/sweep_view0_rep1.csv",
             "measured/ladisk_mssp_plate_sweep_F_acc/sweep_view0_rep2.csv",
@@ -51,6 +55,7 @@ pub const SETS: &[MeasuredSet] = &[
     MeasuredSet {
         key: "frf",
         title: "LADISK measured accelerances H(1,1..3), 0-1000 Hz, df = 1 Hz (pyuff)",
+        figure_title: "real measured accelerances (LADISK)",
         files: &["measured/ladisk_pyuff_accelerance_frf/frf_accelerance.csv"],
         units: &[("*", "(m/s^2)/N")],
         note: "A roving-excitation set of three FRFs; its header carries no unit, so the unit the curation infers is passed as --unit '*=(m/s^2)/N'. The 0 Hz line (real-valued junk) is outside every band.",
@@ -220,12 +225,12 @@ fn set_paragraph(set: &MeasuredSet, a: &Analysis) -> String {
 fn set_figures(set: &MeasuredSet, a: &Analysis) -> [FigureRef; 2] {
     let st = stabilisation_figure(
         &format!("measured-{}-stabilisation", set.key),
-        &format!("Stabilisation diagram: {}", set.key),
+        &format!("Stabilisation diagram: {}", set.figure_title),
         a,
     );
     let sy = synthesis_figure(
         &format!("measured-{}-synthesis", set.key),
-        &format!("Measured FRFs and the identified model: {}", set.key),
+        &format!("FRFs and the identified model: {}", set.figure_title),
         a,
         Origin::Measured,
     );

@@ -44,6 +44,24 @@ fn scatter_figure(inputs: &Inputs, ours: &BTreeMap<String, f64>) -> anyhow::Resu
             });
         }
     }
+    // The cells outside their tolerance, ringed, so that a failing cell is
+    // told apart from a passing one at a glance.
+    let judged: Vec<(f64, f64, bool)> = ours
+        .iter()
+        .filter(|(id, _)| id.starts_with("table2/"))
+        .filter_map(|(id, v)| {
+            let e = ledger.get(id)?;
+            let t = e.tolerance.as_ref()?;
+            Some((e.published, *v, ledger::within(t, e.published, *v)))
+        })
+        .collect();
+    let outside: Vec<(f64, f64)> = judged.iter().filter(|c| !c.2).map(|c| (c.0, c.1)).collect();
+    series.push(Series {
+        label: format!("outside its tolerance ({} of {} cells)", outside.len(), judged.len()),
+        style: Style::Rings,
+        points: outside,
+        ..Default::default()
+    });
     let all: Vec<f64> =
         series.iter().flat_map(|s| s.points.iter().flat_map(|p| [p.0, p.1])).filter(|v| *v > 0.0).collect();
     let (lo, hi) = (all.iter().copied().fold(f64::INFINITY, f64::min), all.iter().copied().fold(0.0, f64::max));
@@ -62,14 +80,32 @@ fn scatter_figure(inputs: &Inputs, ours: &BTreeMap<String, f64>) -> anyhow::Resu
     };
     if let Some(rel) = example("ub").and_then(|t| t.rel) {
         for (j, k) in [1.0 + rel, 1.0 - rel].into_iter().enumerate() {
-            let label = if j == 0 { format!("u_b tolerance, +-{:.0} %", 100.0 * rel) } else { String::new() };
-            series.push(Series { label, style: Style::Dashed, color: Some(0), points: line(k), ..Default::default() });
+            let side = if j == 0 { "" } else { ", lower" };
+            let label = format!("u_b tolerance, +-{:.0} %{side}", 100.0 * rel);
+            let legend_hidden = j > 0;
+            series.push(Series {
+                label,
+                style: Style::Dashed,
+                color: Some(0),
+                points: line(k),
+                legend_hidden,
+                ..Default::default()
+            });
         }
     }
     if let Some(log) = example("acc1").and_then(|t| t.log) {
         for (j, k) in [log.exp(), (-log).exp()].into_iter().enumerate() {
-            let label = if j == 0 { format!("acc. and shear tolerance, |ln| <= {log}") } else { String::new() };
-            series.push(Series { label, style: Style::Dashed, color: Some(1), points: line(k), ..Default::default() });
+            let side = if j == 0 { "" } else { ", lower" };
+            let label = format!("acc. and shear tolerance, |ln| <= {log}{side}");
+            let legend_hidden = j > 0;
+            series.push(Series {
+                label,
+                style: Style::Dashed,
+                color: Some(1),
+                points: line(k),
+                legend_hidden,
+                ..Default::default()
+            });
         }
     }
     Ok(Figure {
@@ -320,10 +356,14 @@ fn spectra_figure(inputs: &Inputs, chosen: &StudyReadings) -> Figure {
         for (k, eq) in rec.earthquakes.iter().enumerate() {
             let rr = if k == 0 { r.clone() } else { r.compressed(chosen.compression_factor) };
             let sp = motion::response_spectrum(&rr, &periods, 0.05);
+            // A record and its expanded version share a colour.
+            let version =
+                if k == 0 { "as recorded".to_string() } else { format!("expanded x{}", chosen.compression_factor) };
             spectra.push(Series {
-                label: format!("earthquake {eq}"),
+                label: format!("earthquake {eq}: {}, {version}", rec.name),
                 origin: Origin::Numerical,
                 style: if k == 0 { Style::Line } else { Style::Dashed },
+                color: Some(ri % 6),
                 points: sp.iter().map(|p| (p.period_s, p.psa_m_s2 / G)).collect(),
                 ..Default::default()
             });
@@ -334,7 +374,8 @@ fn spectra_figure(inputs: &Inputs, chosen: &StudyReadings) -> Figure {
     spectra.push(Series {
         label: format!("fixed-base T1 = {t1:.3} s"),
         origin: Origin::Numerical,
-        style: Style::Dashed,
+        style: Style::Segments,
+        color: Some(6),
         points: vec![(t1, 0.0), (t1, peak)],
         ..Default::default()
     });
@@ -344,6 +385,7 @@ fn spectra_figure(inputs: &Inputs, chosen: &StudyReadings) -> Figure {
         label: format!("isolated, theta 5 deg, 20 mm: T = {t_iso:.2} s"),
         origin: Origin::Numerical,
         style: Style::Dashed,
+        color: Some(6),
         points: vec![(t_iso, 0.0), (t_iso, peak)],
         ..Default::default()
     });
@@ -717,7 +759,16 @@ fn design_chart(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyho
     let figure = Figure {
         name: "table2-design-chart".into(),
         title: "Design chart: worst acceleration ratio against worst base displacement".into(),
-        x_label: "largest peak base displacement over the six inputs, laboratory model at its own scale (mm)".into(),
+        x_label: if capacity_drawn(&points, cap) {
+            "largest peak base displacement over the six inputs, laboratory model at its own scale (mm)".into()
+        } else {
+            let least = points.iter().map(|(_, (ub, _))| *ub).fold(f64::INFINITY, f64::min);
+            format!(
+                "largest peak base displacement over the six inputs (mm); every design exceeds the bearing's {} mm capacity, the least by {:.1} times",
+                fmt_plain(cap),
+                least / cap
+            )
+        },
         y_label: "largest floor acceleration ratio (-)".into(),
         series,
         ..Default::default()
@@ -756,13 +807,23 @@ fn design_chart_series(inputs: &Inputs, points: &[ChartPoint], sliding_n: &[f64]
         points: paper,
         ..Default::default()
     });
+    // The capacity is drawn where it is near the designs; far below them
+    // it would leave most of the axis empty, and the axis label says it.
     let acc_max = points.iter().map(|(_, (_, a))| *a).fold(0.0, f64::max);
-    series.push(Series {
-        label: format!("the bearing's displacement capacity, {} mm", fmt_plain(cap_mm)),
-        style: Style::Dashed,
-        color: Some(6),
-        points: vec![(cap_mm, 0.0), (cap_mm, acc_max)],
-        ..Default::default()
-    });
+    if capacity_drawn(points, cap_mm) {
+        series.push(Series {
+            label: format!("the bearing's displacement capacity, {} mm", fmt_plain(cap_mm)),
+            style: Style::Dashed,
+            color: Some(6),
+            points: vec![(cap_mm, 0.0), (cap_mm, acc_max)],
+            ..Default::default()
+        });
+    }
     series
+}
+
+/// Whether the design chart draws the capacity line: when some design's
+/// displacement is within twice the capacity.
+fn capacity_drawn(points: &[ChartPoint], cap_mm: f64) -> bool {
+    points.iter().any(|(_, (ub, _))| *ub <= 2.0 * cap_mm)
 }

@@ -463,7 +463,8 @@ fn sensitivity(run: &Run, spec: &Spec, inputs: &Inputs) -> (Table, Figure) {
         for (di, d) in designs.iter().enumerate() {
             let s = &groups[di * ROW_TYPES.len() + ki].1;
             series.push(Series {
-                label: if ki == 0 { d.clone() } else { String::new() },
+                label: if ki == 0 { d.clone() } else { format!("{d}, {}", ROW_TYPES[ki].0) },
+                legend_hidden: ki > 0,
                 style: shapes[di % 3],
                 color: Some(di),
                 panel: ki,
@@ -477,7 +478,8 @@ fn sensitivity(run: &Run, spec: &Spec, inputs: &Inputs) -> (Table, Figure) {
             });
         }
         series.push(Series {
-            label: String::new(),
+            label: format!("zero, {}", ROW_TYPES[ki].0),
+            legend_hidden: true,
             style: Style::Dashed,
             color: Some(6),
             panel: ki,
@@ -566,34 +568,65 @@ fn bands_figure(inputs: &Inputs, params_run: &Run, all_run: &Run) -> Figure {
             (eq, names.iter().position(|n| n == row).unwrap_or(0))
         };
         ids.sort_by_key(|id| key(id));
-        let line = |run: &Run, pick: fn(&Band) -> f64| -> Vec<(f64, f64)> {
+        // Each cell's band as a vertical segment (cells are discrete: a line
+        // would join them), the two runs side by side about the cell.
+        let bars = |run: &Run, dx: f64| -> Vec<(f64, f64)> {
             ids.iter()
                 .enumerate()
-                .filter_map(|(j, id)| run.output(id, run.cases.len()).map(|v| (j as f64 + 1.0, pick(&Band::of(&v)))))
+                .filter_map(|(j, id)| run.output(id, run.cases.len()).map(|v| (j as f64 + 1.0 + dx, Band::of(&v))))
+                .flat_map(|(x, b)| [(x, b.p05), (x, b.p95)])
                 .collect()
         };
         let first = di == 0;
-        let label = |s: &str| if first { s.to_string() } else { String::new() };
-        for (run, name, color) in [(all_run, "all parameters", 6), (params_run, "continuous parameters", 0)] {
+        // Named in every panel (the CSV and the interactive figure); in the
+        // SVG's legend once.
+        let label = |s: &str| if first { s.to_string() } else { format!("{s}, {}", d.label) };
+        for (run, name, color, dx) in
+            [(all_run, "all parameters", 3, -0.18), (params_run, "continuous parameters", 0, 0.18)]
+        {
             series.push(Series {
                 label: label(&format!("5-95 %, {name}")),
-                style: Style::Dashed,
+                legend_hidden: !first,
+                style: Style::Segments,
                 color: Some(color),
                 panel: di,
-                points: line(run, |b| b.p05),
+                points: bars(run, dx),
                 ..Default::default()
             });
+        }
+        // A grey rule between earthquakes (each has one u_b, then the
+        // accelerations and shears of every floor).
+        let earthquakes = ids.iter().filter(|id| id.ends_with("/ub")).count().max(1);
+        let rows = ids.len() / earthquakes;
+        let band_values: Vec<f64> = series
+            .iter()
+            .filter(|s| s.panel == di)
+            .flat_map(|s| s.points.iter().map(|p| p.1))
+            .filter(|v| *v > 0.0)
+            .collect();
+        let (lo, hi) = (
+            band_values.iter().copied().fold(f64::INFINITY, f64::min),
+            band_values.iter().copied().fold(0.0, f64::max),
+        );
+        if rows > 0 && lo.is_finite() {
             series.push(Series {
-                label: String::new(),
-                style: Style::Dashed,
-                color: Some(color),
+                label: label("between earthquakes"),
+                legend_hidden: true,
+                style: Style::Segments,
+                color: Some(6),
                 panel: di,
-                points: line(run, |b| b.p95),
+                points: (1..earthquakes)
+                    .flat_map(|e| {
+                        let x = (e * rows) as f64 + 0.5;
+                        [(x, lo), (x, hi)]
+                    })
+                    .collect(),
                 ..Default::default()
             });
         }
         series.push(Series {
             label: label("published"),
+            legend_hidden: !first,
             origin: Origin::Numerical,
             style: Style::Markers,
             color: Some(1),

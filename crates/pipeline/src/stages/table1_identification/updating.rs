@@ -221,7 +221,8 @@ fn both_models_figures(
         v.iter().enumerate().map(|(i, a)| (i as f64 * cmp.dt_s, *a)).filter(|(t, _)| *t >= t0 && *t <= t1).collect()
     };
     let measured = |panel: usize| Series {
-        label: if panel == 0 { "floor 2 measured".into() } else { String::new() },
+        label: "floor 2 measured".into(),
+        legend_hidden: panel > 0,
         origin: Origin::EmulatedMeasurement,
         style: Style::Line,
         color: Some(0),
