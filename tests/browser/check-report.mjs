@@ -4,7 +4,9 @@
 //   - a resource that fails to load, or an image that loads but is empty,
 //   - a link to a local file that does not exist, or to an anchor the page lacks,
 //   - a link outside the report (it must stand alone, offline),
-//   - a page wider than the 1280 px window (it must not scroll sideways),
+//   - a page wider than its window at 1280 px and at 390 px, with and without
+//     its interactive figures built (it must not scroll sideways),
+//   - a literal backtick in the page's text (its Markdown is rendered),
 //   - an interactive figure that does not build, a series of it that puts no
 //     pixel on its canvas (the canvas is the same with the series hidden),
 //     a series without a name, a logarithmic axis stretched far beyond the
@@ -73,6 +75,16 @@ try {
 
   const widths = await page.evaluate(() => ({ scroll: document.documentElement.scrollWidth, window: window.innerWidth }));
   if (widths.scroll > widths.window) problems.push(`the page scrolls sideways: ${widths.scroll} px wide in a ${widths.window} px window`);
+
+  // The text is Markdown rendered (pulldown-cmark): no code span's
+  // backticks reach the reader.
+  const ticks = await page.evaluate(() => {
+    const t = document.body.innerText;
+    const out = [];
+    for (let i = t.indexOf("`"); i >= 0 && out.length < 5; i = t.indexOf("`", i + 1)) out.push(t.slice(Math.max(0, i - 40), i + 40).replace(/\s+/g, " "));
+    return { count: (t.match(/`/g) || []).length, out };
+  });
+  if (ticks.count > 0) problems.push(`${ticks.count} literal backticks in the page's text, e.g. ${ticks.out.map((o) => JSON.stringify(o)).join("; ")}`);
 
   fs.mkdirSync(path.dirname(shot), { recursive: true });
   await page.screenshot({ path: shot });
@@ -177,6 +189,23 @@ try {
   }
   const after2 = await page.evaluate(() => ({ scroll: document.documentElement.scrollWidth, window: window.innerWidth }));
   if (after2.scroll > after2.window) problems.push(`with the interactive figures the page scrolls sideways: ${after2.scroll} px`);
+  // A phone's width: nothing scrolls sideways, with every interactive
+  // figure built too (tables scroll inside their own box).
+  const narrow = await browser.newPage({ viewport: { width: 390, height: 844 } });
+  narrow.on("pageerror", (e) => problems.push(`page error at 390 px: ${e.message}`));
+  await narrow.goto(pathToFileURL(html).href, { waitUntil: "load" });
+  const wide = () => narrow.evaluate(() => document.documentElement.scrollWidth);
+  const w390 = await wide();
+  if (w390 > 390) problems.push(`at 390 px the page scrolls sideways: ${w390} px wide`);
+  await narrow.screenshot({ path: shot.replace(/\.png$/, "-390.png") });
+  await narrow.evaluate(() => document.querySelectorAll("button.interactive").forEach((b) => b.click()));
+  try {
+    await narrow.waitForFunction((ns) => ns.every((n) => window.ROLLER_CHARTS[n] && window.ROLLER_CHARTS[n].length > 0), names, { timeout: 60000 });
+  } catch {
+    problems.push(`at 390 px not every interactive figure built`);
+  }
+  const w390charts = await wide();
+  if (w390charts > 390) problems.push(`at 390 px with the interactive figures built the page scrolls sideways: ${w390charts} px wide`);
   console.log(`${path.basename(html)}: ${images.length} images, ${hrefs.length} links (${new Set(hrefs).size} distinct), screenshot ${shot}`);
 } finally {
   await browser.close();

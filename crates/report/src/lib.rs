@@ -275,6 +275,8 @@ pub fn render(input: &ReportInput) -> Result<Vec<OutputFile>, ReportError> {
 
     let mut tera = tera::Tera::default();
     tera.register_filter("md", md_cell);
+    tera.register_filter("md_html", md_html);
+    tera.register_filter("md_text", md_text);
     tera.add_raw_templates([("index.html", HTML), ("REPORT.md", MARKDOWN)])
         .map_err(|e| ReportError::Template(format!("{e:?}")))?;
     tera.autoescape_on(vec!["index.html"]);
@@ -350,11 +352,76 @@ fn failure_groups(checks: &[Check]) -> Vec<FailureGroup<'_>> {
 
 /// Tera filter: makes a value safe inside a Markdown table cell.
 fn md_cell(value: &tera::Value, _: &std::collections::HashMap<String, tera::Value>) -> tera::Result<tera::Value> {
-    let s = match value {
+    let s = text_of(value);
+    Ok(tera::Value::String(s.replace('|', "\\|").replace('\n', " ")))
+}
+
+/// The text of a value, for a filter.
+fn text_of(value: &tera::Value) -> String {
+    match value {
         tera::Value::String(s) => s.clone(),
         other => other.to_string(),
-    };
-    Ok(tera::Value::String(s.replace('|', "\\|").replace('\n', " ")))
+    }
+}
+
+/// The report's text (paragraphs, captions, cells, reasons) is Markdown,
+/// as REPORT.md shows it: the same text rendered to HTML (pulldown-cmark),
+/// one paragraph without its `<p>`, so it can stand in a cell or a
+/// caption. Raw HTML in the text is shown as text, never interpreted.
+pub fn markdown_to_html(text: &str) -> String {
+    use pulldown_cmark::{Event, Parser};
+    let events = Parser::new(text).map(|e| match e {
+        Event::Html(h) | Event::InlineHtml(h) => Event::Text(h),
+        other => other,
+    });
+    let mut html = String::new();
+    pulldown_cmark::html::push_html(&mut html, events);
+    let trimmed = html.trim_end();
+    match trimmed.strip_prefix("<p>").and_then(|t| t.strip_suffix("</p>")) {
+        Some(inner) if !inner.contains("<p>") => inner.to_string(),
+        _ => trimmed.to_string(),
+    }
+}
+
+/// The report's Markdown text without its markup, for an attribute (an
+/// image's alt text).
+pub fn markdown_to_text(text: &str) -> String {
+    use pulldown_cmark::{Event, Parser};
+    let mut out = String::new();
+    for e in Parser::new(text) {
+        match e {
+            Event::Text(t) | Event::Code(t) | Event::Html(t) | Event::InlineHtml(t) => out.push_str(&t),
+            Event::SoftBreak | Event::HardBreak => out.push(' '),
+            _ => {}
+        }
+    }
+    out
+}
+
+/// Tera filter: Markdown to HTML (markdown_to_html); mark it `| safe`.
+fn md_html(value: &tera::Value, _: &std::collections::HashMap<String, tera::Value>) -> tera::Result<tera::Value> {
+    Ok(tera::Value::String(markdown_to_html(&text_of(value))))
+}
+
+/// Tera filter: Markdown to plain text (markdown_to_text).
+fn md_text(value: &tera::Value, _: &std::collections::HashMap<String, tera::Value>) -> tera::Result<tera::Value> {
+    Ok(tera::Value::String(markdown_to_text(&text_of(value))))
+}
+
+#[cfg(test)]
+mod markdown_tests {
+    use super::{markdown_to_html, markdown_to_text};
+
+    #[test]
+    fn code_spans_and_emphasis_render_and_html_stays_text() {
+        assert_eq!(
+            markdown_to_html("see `data/x.csv` and **this**"),
+            "see <code>data/x.csv</code> and <strong>this</strong>"
+        );
+        assert_eq!(markdown_to_html("rho L <= 1 and <b>"), "rho L &lt;= 1 and &lt;b&gt;");
+        assert_eq!(markdown_to_html("u_b and zeta_1"), "u_b and zeta_1");
+        assert_eq!(markdown_to_text("the `ode` crate"), "the ode crate");
+    }
 }
 
 #[cfg(test)]
