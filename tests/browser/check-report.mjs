@@ -7,6 +7,8 @@
 //   - a page wider than its window at 1280 px and at 390 px, with and without
 //     its interactive figures built (it must not scroll sideways),
 //   - a literal backtick in the page's text (its Markdown is rendered),
+//   - a check counted in no section or in two, Part I over 25 screens,
+//     or a filter of the table of all checks that shows the wrong rows,
 //   - an interactive figure that does not build, a series of it that puts no
 //     pixel on its canvas (the canvas is the same with the series hidden),
 //     a series without a name, a logarithmic axis stretched far beyond the
@@ -75,6 +77,44 @@ try {
 
   const widths = await page.evaluate(() => ({ scroll: document.documentElement.scrollWidth, window: window.innerWidth }));
   if (widths.scroll > widths.window) problems.push(`the page scrolls sideways: ${widths.scroll} px wide in a ${widths.window} px window`);
+
+  // Each check is counted in exactly one section: the rows of the
+  // sections' check tables are the rows of the table of all checks, once
+  // each; and every section's count in the Contents is its table's.
+  const counted = await page.evaluate(() => {
+    const own = [...document.querySelectorAll("details.checks:not(#checks-all) table.checks tr[data-verdict] td:first-child code")].map((e) => e.textContent);
+    const all = [...document.querySelectorAll("#checks-all table.checks tr[data-verdict] td:first-child code")].map((e) => e.textContent);
+    return { own, all };
+  });
+  const seen = new Map();
+  for (const id of counted.own) seen.set(id, (seen.get(id) || 0) + 1);
+  for (const [id, n] of seen) if (n > 1) problems.push(`check ${id} is counted in ${n} sections`);
+  for (const id of counted.all) if (!seen.has(id)) problems.push(`check ${id} is counted in no section`);
+  if (counted.own.length !== counted.all.length) problems.push(`the sections count ${counted.own.length} checks, the table of all checks ${counted.all.length}`);
+  // Part I (the paper, section by section) reads in under 25 screens.
+  const part1 = await page.evaluate(() => {
+    const y = (id) => document.getElementById(id)?.getBoundingClientRect().top + window.scrollY;
+    return { px: y("part-2") - y("part-1"), screen: window.innerHeight };
+  });
+  if (!Number.isFinite(part1.px)) problems.push("the report has no Part I and Part II (#part-1, #part-2)");
+  else if (part1.px > 25 * part1.screen) problems.push(`Part I is ${(part1.px / part1.screen).toFixed(1)} screens long (at most 25)`);
+  // The filters of the table of all checks: failing only, then one section.
+  const checks = JSON.parse(fs.readFileSync(path.join(path.dirname(html), "checks.json"), "utf8"));
+  if (!(await page.$("#checks-all select.filter-verdict"))) {
+    problems.push("the table of all checks has no filters");
+  } else {
+    const visible = () => page.$$eval("#checks-all table.checks tr[data-verdict]", (rows) => rows.filter((r) => !r.hidden).length);
+    await page.evaluate(() => { document.getElementById("checks-all").open = true; });
+    await page.selectOption("#checks-all select.filter-verdict", "fail");
+    const failing = checks.filter((c) => c.verdict === "fail").length;
+    if ((await visible()) !== failing) problems.push(`"failing" shows ${await visible()} rows of all checks, not the ${failing} failing`);
+    await page.selectOption("#checks-all select.filter-verdict", "");
+    await page.selectOption("#checks-all select.filter-section", "table2");
+    const inTable2 = await page.$$eval("#checks-table2 table.checks tr[data-verdict]", (r) => r.length);
+    if ((await visible()) !== inTable2 || inTable2 === 0) problems.push(`section "table2" shows ${await visible()} rows of all checks, not the section's ${inTable2}`);
+    await page.selectOption("#checks-all select.filter-section", "");
+    await page.evaluate(() => { document.getElementById("checks-all").open = false; });
+  }
 
   // The text is Markdown rendered (pulldown-cmark): no code span's
   // backticks reach the reader.

@@ -120,6 +120,18 @@ pub struct Reproduced {
     pub section: String,
     /// The code that computes it (a path and function).
     pub code: String,
+    /// Computed from an EMULATED recording (data/lab/): the stage says so,
+    /// and the ledger's entry must say so too (`Entry::on_emulated_data`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub on_emulated_data: bool,
+}
+
+impl Reproduced {
+    /// The same value, marked as computed from an EMULATED recording.
+    pub fn from_emulated(mut self) -> Self {
+        self.on_emulated_data = true;
+        self
+    }
 }
 
 /// The verdict of one check.
@@ -220,6 +232,19 @@ pub enum LedgerError {
         /// The second.
         second: String,
     },
+    /// A stage and the ledger disagree on whether a value comes from an
+    /// emulated recording: every check on emulated data is marked so.
+    #[error(
+        "`{id}`: the stage {} it from an EMULATED recording but data/published.toml {} (set `on_emulated_data` to match)",
+        if *stage { "computes" } else { "does not compute" },
+        if *stage { "does not mark it" } else { "marks it as such" }
+    )]
+    EmulatedMark {
+        /// The id.
+        id: String,
+        /// What the stage says.
+        stage: bool,
+    },
 }
 
 impl Ledger {
@@ -278,6 +303,9 @@ impl Ledger {
                     first: prev.code.clone(),
                     second: r.code.clone(),
                 });
+            }
+            if self.get(&r.id).is_some_and(|e| e.on_emulated_data != r.on_emulated_data) {
+                return Err(LedgerError::EmulatedMark { id: r.id.clone(), stage: r.on_emulated_data });
             }
         }
         Ok(self.entries.iter().map(|e| evaluate_entry(e, by_id.get(e.id.as_str()).copied())).collect())
@@ -417,6 +445,9 @@ pub struct Summary {
     pub unexplained_failures: usize,
     /// Of the passes, those on emulated data built with the published value.
     pub pass_on_emulated_data: usize,
+    /// Of the passes, inputs confirmed as used as printed (they test
+    /// nothing of the paper's results, and are counted apart).
+    pub inputs_used_as_printed: usize,
 }
 
 /// The counts of `checks`.
@@ -426,7 +457,8 @@ pub fn summarise(checks: &[Check]) -> Summary {
         match c.verdict {
             Verdict::Pass => {
                 s.pass += 1;
-                s.pass_on_emulated_data += usize::from(c.on_emulated_data)
+                s.pass_on_emulated_data += usize::from(c.on_emulated_data);
+                s.inputs_used_as_printed += usize::from(c.role == Role::Input)
             }
             Verdict::Fail if c.known_deviation => {
                 s.fail += 1;
@@ -477,7 +509,22 @@ role = "input"
 "#;
 
     fn rep(id: &str, v: f64) -> Reproduced {
-        Reproduced { id: id.into(), value: v, section: "s".into(), code: "c".into() }
+        Reproduced { id: id.into(), value: v, section: "s".into(), code: "c".into(), on_emulated_data: false }
+    }
+
+    /// A value from an emulated recording must be marked so in the ledger,
+    /// and a marked entry must come from one.
+    #[test]
+    fn emulated_data_is_marked_on_both_sides() {
+        let l = Ledger::parse(TEXT, "t").unwrap();
+        let err = l.evaluate(&[rep("a", 10.0).from_emulated()]).unwrap_err();
+        assert_eq!(err, LedgerError::EmulatedMark { id: "a".into(), stage: true });
+        let marked =
+            Ledger::parse(&TEXT.replacen("role = \"result\"", "role = \"result\"\non_emulated_data = true", 1), "t")
+                .unwrap();
+        assert!(marked.evaluate(&[rep("a", 10.0)]).is_err());
+        let c = marked.evaluate(&[rep("a", 10.0).from_emulated()]).unwrap();
+        assert!(c[0].on_emulated_data);
     }
 
     #[test]

@@ -4,7 +4,7 @@
 //! verdicts, and what does not reproduce with the cause each check states.
 //! It is a view of the checks: it adds none and counts none.
 
-use ledger::{Check, Verdict};
+use ledger::{Check, Role, Verdict};
 use report::{Section, Table, fmt_sig};
 
 /// The mark a cell carries: within tolerance, outside it (a documented
@@ -204,23 +204,43 @@ fn causes(checks: &[Check]) -> Table {
     }
 }
 
+/// The outcome in one sentence: the results tested, apart from the inputs
+/// confirmed as printed and the context nothing can check.
+fn tally(checks: &[Check]) -> String {
+    let of = |role: Role, v: Verdict| checks.iter().filter(|c| c.role == role && c.verdict == v).count();
+    let results = checks.iter().filter(|c| c.role == Role::Result).count();
+    let inputs = checks.iter().filter(|c| c.role == Role::Input).count();
+    let emulated =
+        checks.iter().filter(|c| c.role == Role::Result && c.verdict == Verdict::Pass && c.on_emulated_data).count();
+    let inputs_off = inputs - of(Role::Input, Verdict::Pass);
+    format!(
+        "Of the paper's {} numbers, {results} are results we test: {} reproduce within their tolerances ({emulated} of those on EMULATED data, which check our identification chain rather than the paper), {} do not{}. {inputs} are inputs, {}; {} are context that the paper's data cannot check.",
+        checks.len(),
+        of(Role::Result, Verdict::Pass),
+        of(Role::Result, Verdict::Fail),
+        match of(Role::Result, Verdict::Pending) {
+            0 => String::new(),
+            n => format!(", {n} are not computed yet"),
+        },
+        if inputs_off == 0 {
+            "each used as printed".to_string()
+        } else {
+            format!("{inputs_off} of them not used as printed")
+        },
+        of(Role::Context, Verdict::Context),
+    )
+}
+
 /// The outcome section, first in the report: its tables are views of
 /// `checks`, so the section claims no check (the counts stay with the
 /// sections that compute them).
 pub fn section(checks: &[Check]) -> Section {
-    let passed = checks.iter().filter(|c| c.verdict == Verdict::Pass).count();
-    let emulated = checks.iter().filter(|c| c.verdict == Verdict::Pass && c.on_emulated_data).count();
     Section {
         anchor: "outcome".into(),
+        beyond_paper: false,
         title: "The paper's outcome, ours beside it".into(),
         status: "a view of the checks below".into(),
-        paragraphs: vec![
-            format!(
-                "{passed} of the paper's {} numbers reproduce within their tolerances ({emulated} of those on EMULATED data, which check our identification chain rather than the paper).",
-                checks.len()
-            ),
-            not_reproduced(checks),
-        ],
+        paragraphs: vec![tally(checks), not_reproduced(checks)],
         figures: Vec::new(),
         tables: vec![
             table1(checks),

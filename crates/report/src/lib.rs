@@ -38,6 +38,12 @@ pub enum ReportError {
     /// JSON serialisation failed (checks.json, a figure's script).
     #[error("checks.json: {0}")]
     Json(String),
+    /// A check that no section counts: each check is counted in exactly
+    /// one section, so that the sections' counts add up to the totals.
+    #[error(
+        "check `{0}` belongs to no section of the report (no stage placed it in one, and no section's prefix claims it)"
+    )]
+    Unowned(String),
 }
 
 /// A figure as the report refers to it.
@@ -64,8 +70,15 @@ pub struct Section {
     pub figures: Vec<FigureRef>,
     /// Its tables, in order.
     pub tables: Vec<Table>,
-    /// Ledger ids that belong to this section start with one of these.
+    /// Ledger ids that belong to this section start with one of these
+    /// (a check the stages placed in another section stays there; of
+    /// several prefixes the longest wins: `owners`).
     pub check_prefixes: Vec<String>,
+    /// What the paper does not have (Part II of the report: readings
+    /// scored, real measurements, model updating, uncertainty,
+    /// performance); false for a section of the paper (Part I).
+    #[serde(default)]
+    pub beyond_paper: bool,
 }
 
 /// Everything the report shows.
@@ -110,6 +123,10 @@ struct CheckRow<'a> {
     reason: &'a str,
     section: String,
     code: String,
+    /// Computed from an EMULATED recording: marked wherever the row shows.
+    emulated: bool,
+    /// The anchor of the one section that counts it.
+    owner: String,
 }
 
 #[derive(Serialize)]
@@ -123,6 +140,20 @@ struct SectionView<'a> {
     checks: Vec<CheckRow<'a>>,
     /// "3 pass, 1 fail (known deviation), 2 pending", or empty with no checks.
     counts: String,
+    beyond_paper: bool,
+}
+
+/// A table of more rows than this is folded under its caption (the page
+/// stays short enough to read; a click opens it).
+const FOLDED_ROWS: usize = 12;
+
+/// A part of the report: the paper's sections (I) or ours (II).
+#[derive(Serialize)]
+struct PartView<'a> {
+    anchor: &'static str,
+    title: &'static str,
+    intro: &'static str,
+    sections: Vec<&'a SectionView<'a>>,
 }
 
 /// Failing checks that share a cause: the cause once, the ids under it.
@@ -134,9 +165,16 @@ struct FailureGroup<'a> {
 }
 
 /// A section's checks in words.
-fn counts(checks: &[&Check]) -> String {
-    if checks.is_empty() {
+fn counts(all: &[&Check]) -> String {
+    if all.is_empty() {
         return String::new();
+    }
+    // Inputs confirmed as used as printed test nothing: counted apart.
+    let confirmed = all.iter().filter(|c| c.role == ledger::Role::Input && c.verdict == Verdict::Pass).count();
+    let checks: Vec<&Check> =
+        all.iter().copied().filter(|c| !(c.role == ledger::Role::Input && c.verdict == Verdict::Pass)).collect();
+    if checks.is_empty() {
+        return format!("{confirmed} inputs used as printed");
     }
     let n = |v: Verdict| checks.iter().filter(|c| c.verdict == v).count();
     let emulated = checks.iter().filter(|c| c.verdict == Verdict::Pass && c.on_emulated_data).count();
@@ -150,7 +188,9 @@ fn counts(checks: &[&Check]) -> String {
         parts.push(format!(
             "{} fail{}",
             n(Verdict::Fail),
-            if known == n(Verdict::Fail) {
+            if known == 0 {
+                String::new()
+            } else if known == n(Verdict::Fail) {
                 if known == 1 { " (known deviation)".to_string() } else { " (known deviations)".to_string() }
             } else {
                 format!(" ({known} known deviations)")
@@ -163,7 +203,8 @@ fn counts(checks: &[&Check]) -> String {
     if n(Verdict::Context) > 0 {
         parts.push(format!("{} context", n(Verdict::Context)));
     }
-    parts.join(", ")
+    let tested = parts.join(", ");
+    if confirmed > 0 { format!("{tested}; {confirmed} inputs used as printed") } else { tested }
 }
 
 #[derive(Serialize)]
@@ -179,6 +220,8 @@ struct TableView<'a> {
     header: &'a [String],
     rows: &'a [Vec<String>],
     total_rows: usize,
+    /// Long: folded under its caption.
+    folded: bool,
 }
 
 /// A number as a sentence writes an input value: rounded to six significant
@@ -234,7 +277,33 @@ fn row(c: &Check) -> CheckRow<'_> {
         reason: &c.reason,
         section: c.section.clone().unwrap_or_default(),
         code: c.code.clone().unwrap_or_default(),
+        emulated: c.on_emulated_data,
+        owner: String::new(),
     }
+}
+
+/// The one section that counts each check (its index in `sections`): the
+/// section the stage placed it in, when the report has it; else the
+/// section with the longest prefix of its id (`Section::check_prefixes`),
+/// the first of equals. None: no section claims it.
+pub fn owners(sections: &[Section], checks: &[Check]) -> Vec<Option<usize>> {
+    checks
+        .iter()
+        .map(|c| {
+            if let Some(i) = c.section.as_deref().and_then(|a| sections.iter().position(|s| s.anchor == a)) {
+                return Some(i);
+            }
+            let mut best: Option<(usize, usize)> = None;
+            for (i, s) in sections.iter().enumerate() {
+                for p in s.check_prefixes.iter().filter(|p| c.id.starts_with(p.as_str())) {
+                    if best.is_none_or(|(_, len)| p.len() > len) {
+                        best = Some((i, p.len()));
+                    }
+                }
+            }
+            best.map(|(i, _)| i)
+        })
+        .collect()
 }
 
 /// Published values as printed (shortest round-trip form).
@@ -259,16 +328,45 @@ const MARKDOWN: &str = include_str!("../templates/REPORT.md.tera");
 /// pages and `checks.json`.
 pub fn render(input: &ReportInput) -> Result<Vec<OutputFile>, ReportError> {
     let mut files = data_files(input)?;
-    let sections: Vec<SectionView> = input.sections.iter().map(|s| section_view(s, &input.checks)).collect();
-    let all: Vec<CheckRow> = input.checks.iter().map(row).collect();
+    let owner = owners(&input.sections, &input.checks);
+    if let Some(i) = owner.iter().position(Option::is_none) {
+        return Err(ReportError::Unowned(input.checks[i].id.clone()));
+    }
+    let owned = |k: usize| -> Vec<&Check> {
+        input.checks.iter().zip(&owner).filter(|(_, o)| **o == Some(k)).map(|(c, _)| c).collect()
+    };
+    let sections: Vec<SectionView> =
+        input.sections.iter().enumerate().map(|(k, s)| section_view(s, owned(k))).collect();
+    let all: Vec<CheckRow> = input
+        .checks
+        .iter()
+        .zip(&owner)
+        .map(|(c, o)| CheckRow { owner: o.map(|k| input.sections[k].anchor.clone()).unwrap_or_default(), ..row(c) })
+        .collect();
     let failing: Vec<CheckRow> = input.checks.iter().filter(|c| c.verdict == Verdict::Fail).map(row).collect();
 
     let mut ctx = tera::Context::new();
     ctx.insert("title", &input.title);
     ctx.insert("preamble", &input.preamble);
     ctx.insert("summary", &input.summary);
+    let (part1, part2): (Vec<&SectionView>, Vec<&SectionView>) = sections.iter().partition(|s| !s.beyond_paper);
+    let parts = [
+        PartView {
+            anchor: "part-1",
+            title: "Part I — the paper, section by section",
+            intro: "The paper's tables, figures and claims in its order: Section 3 (the frame, Table 1, Figs. 3-5), Section 4 (the bearing, Figs. 8-10), Section 5 (the building on bearings, Figs. 11-12) and Section 6 (Table 2). Every published number stands beside ours, with its tolerance and verdict.",
+            sections: part1,
+        },
+        PartView {
+            anchor: "part-2",
+            title: "Part II — beyond the paper",
+            intro: "What the paper does not have: our identification on real measurements, the frame updated to the identified frequencies, the readings of the paper's ambiguities scored jointly, Table 2 under the uncertainty of its inputs, and the performance of the tools.",
+            sections: part2,
+        },
+    ];
     ctx.insert("sections", &sections);
-    ctx.insert("outcome", &input.outcome.as_ref().map(|o| section_view(o, &input.checks)));
+    ctx.insert("parts", &parts);
+    ctx.insert("outcome", &input.outcome.as_ref().map(|o| section_view(o, Vec::new())));
     ctx.insert("checks", &all);
     ctx.insert("failing", &failing);
     ctx.insert("failure_groups", &failure_groups(&input.checks));
@@ -310,11 +408,10 @@ fn data_files(input: &ReportInput) -> Result<Vec<OutputFile>, ReportError> {
 }
 
 /// What the templates show of one section: its text, figures, the rows of
-/// its tables that are shown, and the checks whose ids it claims.
-fn section_view<'a>(s: &'a Section, checks: &'a [Check]) -> SectionView<'a> {
-    let own: Vec<&Check> =
-        checks.iter().filter(|c| s.check_prefixes.iter().any(|p| c.id.starts_with(p.as_str()))).collect();
+/// its tables that are shown, and the checks it counts (`owners`).
+fn section_view<'a>(s: &'a Section, own: Vec<&'a Check>) -> SectionView<'a> {
     SectionView {
+        beyond_paper: s.beyond_paper,
         anchor: &s.anchor,
         title: &s.title,
         status: &s.status,
@@ -329,6 +426,7 @@ fn section_view<'a>(s: &'a Section, checks: &'a [Check]) -> SectionView<'a> {
                 header: &t.header,
                 rows: if t.shown_rows == 0 { &t.rows } else { &t.rows[..t.shown_rows.min(t.rows.len())] },
                 total_rows: t.rows.len(),
+                folded: t.rows.len().min(if t.shown_rows == 0 { usize::MAX } else { t.shown_rows }) > FOLDED_ROWS,
             })
             .collect(),
         checks: own.iter().map(|c| row(c)).collect(),
@@ -471,5 +569,70 @@ mod tests {
         let csv = f.to_csv().unwrap();
         assert_eq!(csv.lines().count(), 3);
         assert!(csv.starts_with("series,origin,x (m),y (m)"));
+    }
+
+    fn check(id: &str, section: Option<&str>, role: ledger::Role, verdict: Verdict) -> Check {
+        Check {
+            id: id.into(),
+            source: "s".into(),
+            quantity: "q".into(),
+            unit: "1".into(),
+            role,
+            published: 1.0,
+            reproduced: Some(1.0),
+            tolerance: "exact".into(),
+            verdict,
+            known_deviation: false,
+            reason: "r".into(),
+            section: section.map(Into::into),
+            code: None,
+            on_emulated_data: false,
+        }
+    }
+
+    fn section(anchor: &str, prefixes: &[&str]) -> Section {
+        Section {
+            anchor: anchor.into(),
+            beyond_paper: false,
+            title: anchor.into(),
+            status: "reproduced".into(),
+            paragraphs: vec![],
+            figures: vec![],
+            tables: vec![],
+            check_prefixes: prefixes.iter().map(|p| p.to_string()).collect(),
+        }
+    }
+
+    /// Each check is counted by one section: the one the stage placed it
+    /// in, else the longest prefix; the counts add up to the total, inputs
+    /// apart; a check no section claims stops the report.
+    #[test]
+    fn each_check_is_counted_once() {
+        use ledger::Role;
+        let sections =
+            [section("table2", &["claim/"]), section("fig03", &["claim/fig03"]), section("inputs", &["in/"])];
+        let checks = vec![
+            check("claim/fig03_mac", None, Role::Result, Verdict::Pass),
+            check("claim/other", None, Role::Result, Verdict::Fail),
+            check("claim/fig03_x", Some("table2"), Role::Result, Verdict::Pass),
+            check("in/e", None, Role::Input, Verdict::Pass),
+        ];
+        assert_eq!(owners(&sections, &checks), vec![Some(1), Some(0), Some(0), Some(2)]);
+        let owned = |k: usize| -> Vec<&Check> {
+            checks.iter().zip(owners(&sections, &checks)).filter(|(_, o)| *o == Some(k)).map(|(c, _)| c).collect()
+        };
+        let total: usize = (0..sections.len()).map(|k| owned(k).len()).sum();
+        assert_eq!(total, checks.len());
+        assert_eq!(counts(&owned(0)), "1 pass, 1 fail");
+        assert_eq!(counts(&owned(2)), "1 inputs used as printed");
+        let input = ReportInput {
+            title: "t".into(),
+            preamble: vec![],
+            sections: sections.to_vec(),
+            checks: vec![check("nowhere/x", None, Role::Result, Verdict::Pass)],
+            summary: Summary::default(),
+            outcome: None,
+        };
+        assert!(matches!(render(&input), Err(ReportError::Unowned(id)) if id == "nowhere/x"));
     }
 }

@@ -244,3 +244,22 @@ document.addEventListener("click", (e) => {
       b.disabled = false;
     });
 });
+
+// The check tables' filters: by verdict (failing, passing, on emulated
+// data, inputs, context) and, in the table of all checks, by section.
+function rollerFilter(details) {
+  const verdict = details.querySelector("select.filter-verdict")?.value || "";
+  const section = details.querySelector("select.filter-section")?.value || "";
+  for (const tr of details.querySelectorAll("table.checks tr[data-verdict]")) {
+    const d = tr.dataset;
+    const byVerdict =
+      verdict === "" ||
+      (verdict === "emulated" ? d.emulated === "true" : verdict === "input" ? d.role === "input" : d.verdict === verdict && (verdict !== "pass" || d.role !== "input"));
+    const bySection = section === "" || d.section === section;
+    tr.hidden = !(byVerdict && bySection);
+  }
+}
+document.addEventListener("change", (e) => {
+  const details = e.target.closest("details.checks");
+  if (details && e.target.matches("select.filter-verdict, select.filter-section")) rollerFilter(details);
+});

@@ -101,6 +101,7 @@ fn fig08(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<Section
     let (fit_sentence, measured8) = fig08_fit(ctx, rep)?;
     Ok(Section {
         anchor: "fig08".into(),
+        beyond_paper: false,
         title: "Fig. 8 — restoring force of the bearing".into(),
         status: "numerical curve and the EMULATED measured cycles reproduced; d identified".into(),
         paragraphs: vec![
@@ -236,12 +237,15 @@ fn fig08_fit(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(St
     let grid: Vec<f64> = (10..=300).map(|i| i as f64 * 1e-5).collect();
     let fit =
         bearing::cycle_fit::fit_cycles(um, fm, &grid).ok_or_else(|| anyhow::anyhow!("{co}: no d fits the cycles"))?;
-    rep.push(reproduced(
-        "text/bearing/d",
-        fit.d_m * 1e3,
-        "fig08",
-        &format!("{CODE}: bearing::cycle_fit::fit_cycles on {co}"),
-    ));
+    rep.push(
+        reproduced(
+            "text/bearing/d",
+            fit.d_m * 1e3,
+            "fig08",
+            &format!("{CODE}: bearing::cycle_fit::fit_cycles on {co}"),
+        )
+        .from_emulated(),
+    );
     let measured8: Vec<(f64, f64)> = um.iter().zip(fm).map(|(u, f)| (u * 1e3, *f)).collect();
     let fit_sentence = format!(
         "Identified from the EMULATED force-displacement cycles ({co}): least squares of F = F_s f1(u, d) + F_f f1(y, d) over d on a 0.01 mm grid gives d = {:.2} mm, restoring plateau F_s = {:.3} N, friction F_f = {:.3} N (mu_r = F_f / (m g) = {:.4}), rms residual {:.3} N.",
@@ -280,15 +284,19 @@ fn fig09(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
         }
     };
     let (mu_fit, mu_text) = super::common::fit_mu_r(ssr, meas9.len(), method);
-    rep.push(reproduced(
-        "text/bearing/mu_r_fv",
-        mu_fit,
-        "fig09",
-        &format!("{CODE}: model::friction_fit::fit_one_parameter, least squares on {fo}"),
-    ));
+    rep.push(
+        reproduced(
+            "text/bearing/mu_r_fv",
+            mu_fit,
+            "fig09",
+            &format!("{CODE}: model::friction_fit::fit_one_parameter, least squares on {fo}"),
+        )
+        .from_emulated(),
+    );
     let m9: Vec<(f64, f64)> = t9.iter().zip(&meas9).map(|(t, a)| (*t, a / G)).collect();
     let fig9 = Section {
         anchor: "fig09".into(),
+        beyond_paper: false,
         title: "Fig. 9 — free vibration of the bearing".into(),
         status: "numerical and EMULATED measured curves reproduced; mu_r fitted".into(),
         paragraphs: vec![
@@ -456,6 +464,7 @@ fn fig10(ctx: &Ctx, fv: &Response, rep: &mut Vec<ledger::Reproduced>) -> anyhow:
     let a10: Vec<(f64, f64)> = fov.t_s.iter().zip(fov.a_abs_of(0)).map(|(t, a)| (*t, a / G)).collect();
     let fig10 = Section {
         anchor: "fig10".into(),
+        beyond_paper: false,
         title: "Fig. 10 — forced vibration of the bearing".into(),
         status: format!("numerical and EMULATED measured curves and the {acc_pub} g check reproduced"),
         paragraphs: vec![

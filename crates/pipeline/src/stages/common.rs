@@ -33,7 +33,7 @@ pub fn published(inputs: &Inputs, id: &str) -> anyhow::Result<f64> {
 
 /// A reproduced value for ledger entry `id`, from `section`, computed by `code`.
 pub fn reproduced(id: impl Into<String>, value: f64, section: &str, code: &str) -> Reproduced {
-    Reproduced { id: id.into(), value, section: section.into(), code: code.into() }
+    Reproduced { id: id.into(), value, section: section.into(), code: code.into(), on_emulated_data: false }
 }
 
 pub use model::friction_fit::fit_mu_r;

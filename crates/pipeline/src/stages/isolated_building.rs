@@ -255,13 +255,13 @@ fn fig11(ctx: &Ctx, fv: &Response, rnd: &Response, rep: &mut Vec<ledger::Reprodu
         mu_fit,
         "fig11",
         &format!("crates/pipeline/src/stages/isolated_building.rs: model::friction_fit::fit_one_parameter, least squares on {fo}"),
-    ));
+    ).from_emulated());
     rep.push(super::common::reproduced(
         "claim/fig11_correlation",
         corr11,
         "fig11",
         "crates/pipeline/src/stages/isolated_building.rs: the smaller correlation of base and top floor, measured against numerical, over the whole record",
-    ));
+    ).from_emulated());
     let study = explicit_study(inputs, &ctx.readings, ctx.t_fv, ctx.dt)?;
     let mut paragraphs = fig11_paragraphs(ctx, &mu_text)?;
     paragraphs.extend(study.notes.iter().cloned());
@@ -272,6 +272,7 @@ fn fig11(ctx: &Ctx, fv: &Response, rnd: &Response, rep: &mut Vec<ledger::Reprodu
     ];
     Ok(Section {
         anchor: "fig11".into(),
+        beyond_paper: false,
         title: "Fig. 11 — free vibration of the building on bearings".into(),
         status: "numerical and EMULATED measured curves reproduced; mu_r fitted".into(),
         paragraphs,
@@ -540,12 +541,13 @@ fn fig12(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
     );
     let horizon = predictability_horizon(s, &ground, &t12, method, n - 1)?;
     let identified = isolated_identification(&rr, "data/lab/isolated-random.mcap", f_hi);
-    rep.push(super::common::reproduced("claim/fig12_correlation", corr12, "fig12", "crates/pipeline/src/stages/isolated_building.rs: correlation of the top floor's measured and numerical accelerations over the whole record"));
+    rep.push(super::common::reproduced("claim/fig12_correlation", corr12, "fig12", "crates/pipeline/src/stages/isolated_building.rs: correlation of the top floor's measured and numerical accelerations over the whole record").from_emulated());
     let diff12 = difference(&format!("floor {}, measured - numerical", n - 1), &s12[1].points, &s12[2].points, 2);
     s12.push(diff12);
 
     let fig12 = Section {
         anchor: "fig12".into(),
+        beyond_paper: false,
         title: "Fig. 12 — random base excitation of the building on bearings".into(),
         status: "numerical and EMULATED measured curves reproduced".into(),
         paragraphs: vec![

@@ -84,6 +84,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let n = s.t1_logs.len() + s.t2_cells;
     let section = Section {
         anchor: SECTION.into(),
+        beyond_paper: true,
         title: "Readings scored jointly on Tables 1 and 2".into(),
         status: format!(
             "stage by stage {:.4}, joint optimum {:.4} (rms ln over {n} published numbers)",

@@ -29,6 +29,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         return Ok(StageOutput {
             sections: vec![Section {
                 anchor: "performance".into(),
+                beyond_paper: true,
                 title: "Performance".into(),
                 status: "not measured".into(),
                 paragraphs: vec![format!(
@@ -63,6 +64,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     Ok(StageOutput {
         sections: vec![Section {
             anchor: "performance".into(),
+            beyond_paper: true,
             title: "Performance".into(),
             status: format!("measured on {}", perf.machine),
             paragraphs,

@@ -156,6 +156,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     figures.extend(f);
     let section = Section {
         anchor: "measured".into(),
+        beyond_paper: true,
         title: "Identification on real measurements".into(),
         status: "four public test sets identified (impact, swept sine, measured FRFs, a shake-table frame three ways); no reference values exist".into(),
         paragraphs,

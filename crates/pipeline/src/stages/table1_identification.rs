@@ -79,10 +79,10 @@ fn table1_identified(id: &ImpactDecays, rep: &mut Vec<ledger::Reproduced>) -> (T
         let (zm, zs) = mean_std(&z);
         mean_f.push(fm);
         let n = m + 1;
-        rep.push(reproduced(format!("table1/mode{n}/f_exp"), fm, "table1", CODE));
-        rep.push(reproduced(format!("table1/mode{n}/f_exp_sd"), fs, "table1", CODE));
-        rep.push(reproduced(format!("table1/mode{n}/zeta_exp"), zm, "table1", CODE));
-        rep.push(reproduced(format!("table1/mode{n}/zeta_exp_sd"), zs, "table1", CODE));
+        rep.push(reproduced(format!("table1/mode{n}/f_exp"), fm, "table1", CODE).from_emulated());
+        rep.push(reproduced(format!("table1/mode{n}/f_exp_sd"), fs, "table1", CODE).from_emulated());
+        rep.push(reproduced(format!("table1/mode{n}/zeta_exp"), zm, "table1", CODE).from_emulated());
+        rep.push(reproduced(format!("table1/mode{n}/zeta_exp_sd"), zs, "table1", CODE).from_emulated());
         rows.push(vec![
             n.to_string(),
             format!("{:.2}", id.guesses_hz[m]),
@@ -141,22 +141,29 @@ fn fig04(
     // through the log-magnitudes of the three top lines.
     for (m, f) in mean_f.iter().enumerate().take(FLOORS) {
         if let Some(peak) = frf_peak_hz(freq_hz, h1_4, f * 0.97, f * 1.03) {
-            rep.push(reproduced(
-                format!("claim/fig04/mode{}_peak", m + 1),
-                peak,
-                "fig04",
-                "crates/pipeline/src/stages/table1_identification.rs: frf_peak_hz (|H1| peak, parabolic)",
-            ));
+            rep.push(
+                reproduced(
+                    format!("claim/fig04/mode{}_peak", m + 1),
+                    peak,
+                    "fig04",
+                    "crates/pipeline/src/stages/table1_identification.rs: frf_peak_hz (|H1| peak, parabolic)",
+                )
+                .from_emulated(),
+            );
         }
     }
-    rep.push(reproduced(
-        "text/frf/min_averages",
-        id.frf.averages as f64,
-        "fig04",
-        "crates/identification/src/spectra.rs: identification::spectra::welch_frfs averages",
-    ));
+    rep.push(
+        reproduced(
+            "text/frf/min_averages",
+            id.frf.averages as f64,
+            "fig04",
+            "crates/identification/src/spectra.rs: identification::spectra::welch_frfs averages",
+        )
+        .from_emulated(),
+    );
     let fig4 = Section {
         anchor: "fig04".into(),
+        beyond_paper: false,
         title: "Fig. 4 — FRFs of the fourth floor".into(),
         status: "reproduced from the EMULATED impact recording".into(),
         paragraphs: vec![format!(
@@ -231,9 +238,10 @@ fn fig03(
         min_mac,
         "fig03",
         "crates/pipeline/src/stages/table1_identification.rs: identification::quality::mac_real of the identified and numerical shapes, modes 1-3",
-    ));
+    ).from_emulated());
     Section {
         anchor: "fig03".into(),
+        beyond_paper: false,
         title: "Fig. 3 — vibration modes".into(),
         status: "numerical and identified (EMULATED recording) mode shapes reproduced".into(),
         paragraphs: vec![
@@ -343,7 +351,7 @@ fn fig05(
     .sqrt();
     let dt_rb = 1.0 / rb.meta.sample_rate_hz;
     let (fe, corr_own, corr_model_f) = fig05_why(inputs, modes, dt_rb, ag, meas2)?;
-    rep.push(reproduced("claim/fig05_correlation", corr, "fig05", "crates/pipeline/src/stages/table1_identification.rs: correlation of the measured and numerical second-storey accelerations over the whole record"));
+    rep.push(reproduced("claim/fig05_correlation", corr, "fig05", "crates/pipeline/src/stages/table1_identification.rs: correlation of the measured and numerical second-storey accelerations over the whole record").from_emulated());
     let (t0, t1) = (10.0, 12.0);
     let window = |v: &[f64]| -> Vec<(f64, f64)> {
         v.iter()
@@ -363,10 +371,11 @@ fn fig05(
         frf_paper: frf.1,
     };
     let paper_e_gpa = (published(inputs, "text/frame/E")?, published(inputs, "text/flexural/modulus")?);
-    let updating = model_updating(spec, &ray, mean_f, &cmp, paper_e_gpa)?;
+    let updating = model_updating(spec, &ray, mean_f, &cmp, paper_e_gpa, rep)?;
     let (base_table, base_text) = base_excited_modes(inputs, &rb, ro)?;
     let fig5 = Section {
         anchor: "fig05".into(),
+        beyond_paper: false,
         title: "Fig. 5 — acceleration response of the second storey".into(),
         status: "reproduced against the EMULATED random base recording".into(),
         paragraphs: vec![
@@ -480,6 +489,7 @@ fn fig05_why(
 fn table1_extra(tables: Vec<Table>, lscf_text: String) -> Section {
     Section {
         anchor: "table1-identification".into(),
+        beyond_paper: false,
         title: "Table 1 (experimental columns) — identification from the impact recording".into(),
         status: "reproduced from the EMULATED impact recording".into(),
         paragraphs: vec![

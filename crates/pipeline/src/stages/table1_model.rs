@@ -67,6 +67,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let paragraphs = paragraphs(spec, &chosen, &all, chosen_rank, best_ray);
     let table1 = Section {
         anchor: SECTION.into(),
+        beyond_paper: false,
         title: "Table 1 — modal parameters of the fixed-base building".into(),
         status: "numerical columns reproduced; experimental columns in the next section".into(),
         paragraphs,

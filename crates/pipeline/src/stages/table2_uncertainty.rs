@@ -68,6 +68,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     paragraphs.extend([e_note, conv_note, format!("Number of samples: {}", spec.sampling.reason)]);
     let section = Section {
         anchor: SECTION.into(),
+        beyond_paper: true,
         title: "Table 2 under the uncertainty of its inputs".into(),
         status: format!(
             "{} of {} published cells inside the band of the continuous parameters, {} inside the band of all",

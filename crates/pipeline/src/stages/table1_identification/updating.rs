@@ -6,7 +6,9 @@ use frame::BaseCondition;
 use identification::stats::correlation;
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_plain, fmt_sig};
 
-use crate::stages::common::{accelerance_db, measured_and_numerical, numerical_absolute_accel};
+use crate::stages::common::{accelerance_db, measured_and_numerical, numerical_absolute_accel, reproduced};
+
+const CODE: &str = "crates/pipeline/src/stages/table1_identification/updating.rs (model::update::update)";
 
 /// What the updated model is compared on: Fig. 5's record and recorded
 /// second-storey acceleration, and Fig. 4's measured FRF.
@@ -32,13 +34,16 @@ pub(super) struct Comparisons<'a> {
 /// Model updating, as the paper adjusted E by hand, done by least squares:
 /// E, k_beta and the unprinted top mass of the chosen frame fitted to the
 /// four frequencies identified from the (EMULATED) impact recording, and
-/// Fig. 5's comparison repeated with the updated frame beside the paper's.
+/// Fig. 5's comparison repeated with the updated frame beside the paper's;
+/// the updated model's frequencies and Fig. 5 correlation are checks of
+/// their own (`updating/...`), pushed on `rep`.
 pub(super) fn model_updating(
     spec: &frame::FrameSpec,
     ray: &frame::Rayleigh,
     identified_hz: &[f64],
     cmp: &Comparisons,
     paper_e_gpa: (f64, f64),
+    rep: &mut Vec<ledger::Reproduced>,
 ) -> anyhow::Result<Section> {
     let (dt, ag, meas2) = (cmp.dt_s, cmp.ag, cmp.meas2);
     use model::update::{Parameter, UpdateOptions, update};
@@ -49,14 +54,27 @@ pub(super) fn model_updating(
     let num2: Vec<f64> = numerical_absolute_accel(&fixed, dt, ag)?.iter().map(|a| a[1]).collect();
     let corr_updated = correlation(meas2, &num2);
     let figures = both_models_figures(&r, ray, cmp, &num2, corr_updated)?;
+    for (m, f) in r.updated_hz.iter().enumerate() {
+        rep.push(reproduced(format!("updating/mode{}/f", m + 1), *f, "updating", CODE).from_emulated());
+    }
+    rep.push(
+        reproduced(
+            "updating/fig05_correlation",
+            corr_updated,
+            "updating",
+            &format!("{CODE}: correlation of the measured and the updated model's second-storey accelerations"),
+        )
+        .from_emulated(),
+    );
     Ok(Section {
         anchor: "updating".into(),
+        beyond_paper: true,
         title: "Model updating — the frame fitted to the identified frequencies".into(),
         status: "beyond the paper: its hand adjustment of E done by least squares".into(),
         paragraphs: updating_paragraphs(&r, &o, paper_e_gpa, (cmp.corr_paper, corr_updated)),
         figures,
         tables: updating_tables(&r, &o, identified_hz),
-        check_prefixes: vec![],
+        check_prefixes: vec!["updating/".into()],
     })
 }
 
