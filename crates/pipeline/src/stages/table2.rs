@@ -158,7 +158,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     paragraphs.push(sensitivity_note);
     let (friction_readings, friction_note) = friction_law_readings(inputs, &res, &chosen)?;
     paragraphs.push(friction_note);
-    let (chart, chart_note) = design_chart(inputs, &res, &chosen)?;
+    let (chart, chart_note) = design_chart(inputs, &res, &chosen, first_design(inputs)?)?;
     paragraphs.push(chart_note);
     // Ours against published, on log-log axes: the cells span three
     // decades. Colour by row type, marker by design; the equality line and

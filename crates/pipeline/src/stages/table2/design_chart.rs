@@ -8,8 +8,8 @@ use report::{Figure, Origin, Series, Style, fmt_plain};
 use study::Peaks;
 use study::paper::Results;
 
-use super::first_design;
 use crate::Inputs;
+use bearing::BearingParams;
 
 /// A design of the chart: (theta deg, F_ds N), (largest u_b mm, largest
 /// acceleration ratio).
@@ -17,10 +17,16 @@ type ChartPoint = ((f64, f64), (f64, f64));
 
 /// The sweep of bearing designs beyond the paper (slope x sliding force at
 /// the study's mu_r), over the six chosen inputs, in parallel.
-pub(super) fn design_chart(inputs: &Inputs, res: &Results, chosen: &StudyReadings) -> anyhow::Result<(Figure, String)> {
+/// `base`: the first design of the study, whose slope and sliding force
+/// the sweep varies.
+pub(super) fn design_chart(
+    inputs: &Inputs,
+    res: &Results,
+    chosen: &StudyReadings,
+    base: BearingParams,
+) -> anyhow::Result<(Figure, String)> {
     const THETAS_DEG: [f64; 4] = [1.0, 2.0, 3.0, 5.0];
     const SLIDING_N: [f64; 4] = [0.0, 0.4, 0.8, 1.6];
-    let base = first_design(inputs)?;
     let records = inputs.records();
     let variants = study::paper::chosen_variants(inputs.study(), chosen);
     let motions: Vec<_> = variants.iter().map(|(_, v)| study::paper::motion_of(records, v)).collect();
