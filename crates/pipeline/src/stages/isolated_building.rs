@@ -20,6 +20,9 @@ use dynamics::sample_times;
 /// The window, s, of the zoomed figures beside Figs. 11 and 12.
 const ZOOM_S: f64 = 2.0;
 
+mod amplification;
+use amplification::amplification;
+
 /// `a - b` where both are sampled at the same times (the measured and the
 /// numerical history on the recording's grid), drawn in `panel`.
 fn difference(label: &str, a: &[(f64, f64)], b: &[(f64, f64)], panel: usize) -> Series {
@@ -541,6 +544,16 @@ fn fig12(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
     );
     let horizon = predictability_horizon(s, &ground, &t12, method, n - 1)?;
     let identified = isolated_identification(&rr, "data/lab/isolated-random.mcap", f_hi);
+    let t1_s = 1.0 / inputs.model().modes[0].frequency_hz;
+    let mut why_amplified = amplification(&rnd, &ag, n - 1, dt, f_hi, t1_s);
+    let cap = si(&bf.bearing.capacity, "bearing.capacity", "m");
+    if ub_peak > cap {
+        why_amplified.caption.push_str(&format!(
+            " Not a test the real bearings could run: under our input (its level is ours; the paper prints none) the base moves up to {:.0} mm, beyond the bearing's {:.0} mm capacity, and the model has no stops.",
+            ub_peak * 1e3,
+            cap * 1e3
+        ));
+    }
     rep.push(super::common::reproduced("claim/fig12_correlation", corr12, "fig12", "crates/pipeline/src/stages/isolated_building.rs: correlation of the top floor's measured and numerical accelerations over the whole record").from_emulated());
     let diff12 = difference(&format!("floor {}, measured - numerical", n - 1), &s12[1].points, &s12[2].points, 2);
     s12.push(diff12);
@@ -580,9 +593,10 @@ fn fig12(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
                     None => format!("none: they stay together over the whole {t_rand} s"),
                 }
             ),
+            why_amplified.sentence.clone(),
             identified,
         ],
-        figures: fig12_figures(ctx, s12, t_rand, (tol.rtol, corr12_trbdf2)),
+        figures: fig12_figures(ctx, s12, t_rand, (tol.rtol, corr12_trbdf2), &why_amplified.caption),
         tables: vec![],
         check_prefixes: vec!["text/isolated/random".into(), "claim/fig12".into()],
     };
@@ -663,7 +677,13 @@ fn predictability_horizon(
 }
 
 /// Fig. 12's figures: the whole record and its middle seconds.
-fn fig12_figures(ctx: &Ctx, s12: Vec<Series>, t_rand: f64, (rtol, corr12_trbdf2): (f64, f64)) -> Vec<FigureRef> {
+fn fig12_figures(
+    ctx: &Ctx,
+    s12: Vec<Series>,
+    t_rand: f64,
+    (rtol, corr12_trbdf2): (f64, f64),
+    why_amplified: &str,
+) -> Vec<FigureRef> {
     let (bf, n) = (ctx.bf, ctx.n);
     {
         let title = format!(
@@ -691,7 +711,7 @@ fn fig12_figures(ctx: &Ctx, s12: Vec<Series>, t_rand: f64, (rtol, corr12_trbdf2)
             FigureRef {
                 figure: whole,
                 caption: format!(
-                    "Fig. 12: the ground input (top), the absolute acceleration of floor {} measured (EMULATED recording, solid) and numerical (dashed) (middle), and their difference (bottom). What to see: measured and numerical lie on each other over the whole record, and their difference is the sensors' noise: the emulator and the model both solve the equations exactly. Solved by TR-BDF2 at rtol {rtol:.0e} instead, the model correlates at only {corr12_trbdf2:.4} (section text): the bearing's stick and slip are that sensitive to an integration error.",
+                    "Fig. 12: the ground input (top), the absolute acceleration of floor {} measured (EMULATED recording, solid) and numerical (dashed) (middle), and their difference (bottom). What to see: measured and numerical lie on each other over the whole record, and their difference is the sensors' noise: the emulator and the model both solve the equations exactly. Solved by TR-BDF2 at rtol {rtol:.0e} instead, the model correlates at only {corr12_trbdf2:.4} (section text): the bearing's stick and slip are that sensitive to an integration error. {why_amplified}",
                     n - 1
                 ),
             },
