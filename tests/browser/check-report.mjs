@@ -129,6 +129,8 @@ try {
   fs.mkdirSync(path.dirname(shot), { recursive: true });
   await page.screenshot({ path: shot });
 
+  // Everything folded opened, as a reader who opens it sees it.
+  await page.evaluate(() => document.querySelectorAll("details").forEach((d) => { d.open = true; }));
   // A screenshot of every figure as the reader sees it (CI keeps them as
   // artefacts beside the page's): target/browser/figures/<name>.png.
   const names = await page.$$eval("button.interactive", (els) => els.map((e) => e.dataset.figure));

@@ -53,6 +53,10 @@ pub struct FigureRef {
     pub figure: Figure,
     /// What it shows and what the reader should see in it.
     pub caption: String,
+    /// Shown folded under its caption (a detail of the figure before it,
+    /// such as a zoom, which its interactive version also gives).
+    #[serde(default)]
+    pub folded: bool,
 }
 
 /// One section of the report: a table or figure of the paper, or one of ours.
@@ -211,6 +215,7 @@ fn counts(all: &[&Check]) -> String {
 struct FigView<'a> {
     name: &'a str,
     caption: &'a str,
+    folded: bool,
 }
 
 #[derive(Serialize)]
@@ -416,7 +421,11 @@ fn section_view<'a>(s: &'a Section, own: Vec<&'a Check>) -> SectionView<'a> {
         title: &s.title,
         status: &s.status,
         paragraphs: &s.paragraphs,
-        figures: s.figures.iter().map(|f| FigView { name: &f.figure.name, caption: &f.caption }).collect(),
+        figures: s
+            .figures
+            .iter()
+            .map(|f| FigView { name: &f.figure.name, caption: &f.caption, folded: f.folded })
+            .collect(),
         tables: s
             .tables
             .iter()

@@ -152,6 +152,7 @@ fn fig08_figures(
     measured8: Vec<(f64, f64)>,
 ) -> Vec<FigureRef> {
     vec![FigureRef {
+        folded: false,
         figure: Figure {
             name: "fig08-restoring-force".into(),
             title: format!(
@@ -349,6 +350,7 @@ fn fig09_tables(fm_rows: Vec<Vec<String>>) -> Vec<Table> {
 /// Fig. 9's figure: the emulated recording against the run, g.
 fn fig09_figures(bf: &params::BearingFile, m9: Vec<(f64, f64)>, a9: Vec<(f64, f64)>) -> Vec<FigureRef> {
     vec![FigureRef {
+        folded: false,
         figure: Figure {
             name: "fig09-bearing-free-vibration".into(),
             title: format!(
@@ -511,6 +513,7 @@ fn fig10_tables(acc_pub: f64, fig10_rows: Vec<Vec<String>>, stats_rows: Vec<Vec<
 /// Fig. 10's figure: the shaker's input, the emulated recording and the run, g.
 fn fig10_figures(base10: Vec<(f64, f64)>, m10: Vec<(f64, f64)>, a10: Vec<(f64, f64)>, title: String) -> Vec<FigureRef> {
     vec![FigureRef {
+            folded: false,
             figure: Figure {
                 name: "fig10-bearing-forced-vibration".into(),
                 title,

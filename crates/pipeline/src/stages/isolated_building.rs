@@ -481,6 +481,7 @@ fn fig11_figures(ctx: &Ctx, series: Vec<Series>) -> Vec<FigureRef> {
         zoomed(&whole, "fig11-isolated-free-vibration-zoom", &format!("{title}: the first {ZOOM_S} s"), 0.0, ZOOM_S);
     vec![
         FigureRef {
+            folded: false,
             figure: whole,
             caption: format!(
                 "Fig. 11: absolute accelerations of the base (top panel) and of floor {} (middle), measured (EMULATED recording, solid) and numerical (dashed), and their differences (bottom). What to see: the two curves of each panel lie on each other over the whole decay; the differences stay a small fraction of the signals.",
@@ -488,6 +489,7 @@ fn fig11_figures(ctx: &Ctx, series: Vec<Series>) -> Vec<FigureRef> {
             ),
         },
         FigureRef {
+            folded: true,
             figure: zoom,
             caption: format!(
                 "Fig. 11, the first {ZOOM_S} s: the phase and amplitude of each cycle, which the whole record is too dense to show."
@@ -709,6 +711,7 @@ fn fig12_figures(
         );
         vec![
             FigureRef {
+                folded: false,
                 figure: whole,
                 caption: format!(
                     "Fig. 12: the ground input (top), the absolute acceleration of floor {} measured (EMULATED recording, solid) and numerical (dashed) (middle), and their difference (bottom). What to see: measured and numerical lie on each other over the whole record, and their difference is the sensors' noise: the emulator and the model both solve the equations exactly. Solved by TR-BDF2 at rtol {rtol:.0e} instead, the model correlates at only {corr12_trbdf2:.4} (section text): the bearing's stick and slip are that sensitive to an integration error. {why_amplified}",
@@ -716,6 +719,7 @@ fn fig12_figures(
                 ),
             },
             FigureRef {
+                folded: true,
                 figure: zoom,
                 caption: format!(
                     "Fig. 12, {ZOOM_S} s in the middle of the record: the cycles the whole record is too dense to show."

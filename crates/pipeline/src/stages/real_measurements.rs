@@ -237,6 +237,7 @@ fn set_figures(set: &MeasuredSet, a: &Analysis) -> [FigureRef; 2] {
     );
     [
         FigureRef {
+            folded: false,
             figure: st,
             caption: format!(
                 "{}: every physical pole of every model order, by its stability against the previous order; the chosen poles marked.",
@@ -244,6 +245,7 @@ fn set_figures(set: &MeasuredSet, a: &Analysis) -> [FigureRef; 2] {
             ),
         },
         FigureRef {
+            folded: false,
             figure: sy,
             caption: format!(
                 "{}: measured FRFs (solid) against the LSFD synthesis of the identified modes (dashed), over the band fitted.",

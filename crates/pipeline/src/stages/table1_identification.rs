@@ -176,6 +176,7 @@ fn fig04(
         )],
         tables: vec![fig04_estimators_table(&id.frf, mean_f)],
         figures: vec![FigureRef {
+            folded: false,
             figure: Figure {
                 name: "fig04-frf-floor4".into(),
                 title: "Fig. 4: FRF of the fourth floor, force on the first floor".into(),
@@ -249,6 +250,7 @@ fn fig03(
             "The emulated frame's shapes are those of our numerical model (data/lab/emulator.toml), so a MAC near 1 verifies the shape extraction from raw FRFs, not the paper's measured shapes.".into(),
         ],
         figures: vec![FigureRef {
+            folded: false,
             figure: Figure {
                 name: "fig03-mode-shapes".into(),
                 title: "Fig. 3: lateral mode shapes, fixed base".into(),
@@ -388,6 +390,7 @@ fn fig05(
             base_text,
         ],
         figures: vec![FigureRef {
+            folded: false,
             figure: Figure {
                 name: "fig05-second-storey".into(),
                 title: "Fig. 5: second-storey acceleration, random base excitation".into(),

@@ -211,6 +211,7 @@ pub fn section_parts(inputs: &Inputs) -> anyhow::Result<(Vec<String>, Vec<Table>
         if (r.method == "base excitation" && r.event == "northridge") || r.method == "output-only" {
             let key = if r.method == "output-only" { "output-only" } else { "base" };
             figures.push(FigureRef {
+                folded: false,
                 figure: stabilisation_figure(
                     &format!("measured-shake-table-{key}-stabilisation"),
                     &format!("Stabilisation diagram: shake-table frame, {} ({})", r.method, r.event),

@@ -277,7 +277,7 @@ fn both_models_figures(
         ..Default::default()
     };
     Ok(vec![
-        FigureRef { figure: frf, caption: "Fig. 4 drawn for both models: the measured (EMULATED) FRF of the fourth floor with the accelerance of the paper's model and of the updated one; the legend gives each model's rms frequency residual against the identified frequencies. What to see: the updated model's resonances sit on the measured peaks, the paper's model's a little to their right.".into() },
-        FigureRef { figure: time, caption: format!("Fig. 5 drawn for both models, {t0}-{t1} s: the measured (EMULATED) second-storey acceleration against the paper's model (top) and the updated one (bottom); the legend gives each model's correlation over the whole record. What to see: the paper's model drifts out of phase with the recording, the updated one stays with it.") },
+        FigureRef { folded: false, figure: frf, caption: "Fig. 4 drawn for both models: the measured (EMULATED) FRF of the fourth floor with the accelerance of the paper's model and of the updated one; the legend gives each model's rms frequency residual against the identified frequencies. What to see: the updated model's resonances sit on the measured peaks, the paper's model's a little to their right.".into() },
+        FigureRef { folded: false, figure: time, caption: format!("Fig. 5 drawn for both models, {t0}-{t1} s: the measured (EMULATED) second-storey acceleration against the paper's model (top) and the updated one (bottom); the legend gives each model's correlation over the whole record. What to see: the paper's model drifts out of phase with the recording, the updated one stays with it.") },
     ])
 }
