@@ -180,7 +180,7 @@ impl BearingFile {
     /// Parses and validates `text`; errors name `origin` and the field.
     pub fn parse(text: &str, origin: &str) -> Result<Self, ParamError> {
         let file: BearingFile = toml::from_str(text)
-            .map_err(|e| ParamError::Toml { origin: origin.to_string(), message: e.to_string() })?;
+            .map_err(|e| crate::layout::error::<BearingFile>(text, origin, crate::template::BEARING_TOML, e))?;
         file.validate().map_err(|e| e.in_file(origin))?;
         Ok(file)
     }

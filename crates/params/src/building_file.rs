@@ -192,8 +192,10 @@ impl BuildingFile {
     /// Parses the file's text; `origin` names it in errors.
     /// Parses and validates `text`; errors name `origin` and the field.
     pub fn parse(text: &str, origin: &str) -> Result<Self, ParamError> {
-        let file: BuildingFile = toml::from_str(text)
-            .map_err(|e| ParamError::Toml { origin: origin.to_string(), message: e.to_string() })?;
+        let file: BuildingFile = toml::from_str(text).map_err(|e| {
+            let template = crate::template::building_toml(4).unwrap_or_default();
+            crate::layout::error::<BuildingFile>(text, origin, &template, e)
+        })?;
         file.validate().map_err(|e| e.in_file(origin))?;
         Ok(file)
     }

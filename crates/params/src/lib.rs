@@ -9,6 +9,7 @@
 pub mod bearing_file;
 pub mod building_file;
 pub mod emulator_file;
+pub mod layout;
 pub mod quantity;
 pub mod study_file;
 pub mod template;
@@ -28,6 +29,14 @@ pub enum ParamError {
         origin: String,
         /// The parser's message, with line and column.
         message: String,
+    },
+    /// Not this file's layout, every problem found at once (`layout`).
+    #[error("{origin}: {} problem(s) with this file's layout (see `roller-isolation init` for a complete file):\n  {}", problems.len(), problems.join("\n  "))]
+    Layout {
+        /// The file.
+        origin: String,
+        /// Each problem, `line N: field: what is wrong`, in the file's order.
+        problems: Vec<String>,
     },
     /// A quantity written in a unit that is not of its kind.
     #[error("field `{field}`: unit `{unit}` is not {expected}")]
@@ -63,7 +72,7 @@ impl ParamError {
     /// Prefixes the error with the file it was found in.
     pub fn in_file(self, origin: &str) -> ParamError {
         match self {
-            e @ (ParamError::Toml { .. } | ParamError::InFile { .. }) => e,
+            e @ (ParamError::Toml { .. } | ParamError::Layout { .. } | ParamError::InFile { .. }) => e,
             e => ParamError::InFile { origin: origin.to_string(), error: Box::new(e) },
         }
     }

@@ -114,8 +114,8 @@ pub struct StudyReadings {
 impl StudyFile {
     /// Parses and validates `text`; errors name `origin` and the field.
     pub fn parse(text: &str, origin: &str) -> Result<Self, ParamError> {
-        let f: StudyFile =
-            toml::from_str(text).map_err(|e| ParamError::Toml { origin: origin.into(), message: e.to_string() })?;
+        let f: StudyFile = toml::from_str(text)
+            .map_err(|e| crate::layout::error::<StudyFile>(text, origin, crate::template::STUDY_TOML, e))?;
         f.validate().map_err(|e| e.in_file(origin))?;
         Ok(f)
     }

@@ -31,11 +31,30 @@ fn negative_mass_is_rejected() {
     assert!(e.to_string().contains("frame.base_mass"), "{e}");
 }
 
+/// Both k_beta lines removed: both named at once, each with its line,
+/// and nothing else (the committed file's optional fields are no problem).
 #[test]
-fn missing_field_is_a_toml_error_naming_it() {
+fn every_missing_field_is_named_at_once() {
     let text: String = committed().lines().filter(|l| !l.starts_with("k_beta")).collect::<Vec<_>>().join("\n");
     let e = BuildingFile::parse(&text, "building.toml").unwrap_err();
-    assert!(matches!(e, ParamError::Toml { .. }) && e.to_string().contains("k_beta"), "{e}");
+    let ParamError::Layout { problems, .. } = &e else { panic!("not a layout error: {e}") };
+    assert_eq!(problems.len(), 2, "{e}");
+    assert!(problems[0].contains("frame.k_beta: missing") && problems[1].contains("readings.k_beta: missing"), "{e}");
+    assert!(problems.iter().all(|p| p.starts_with("line ")), "{e}");
+}
+
+/// A misspelt field and a value of the wrong type, both named.
+#[test]
+fn a_misspelt_field_and_a_wrong_type_are_named_together() {
+    let text = committed().replacen("base_mass", "base_mas", 1).replacen(
+        "elements_per_storey = 4",
+        "elements_per_storey = \"four\"",
+        1,
+    );
+    let e = BuildingFile::parse(&text, "building.toml").unwrap_err();
+    let s = e.to_string();
+    assert!(s.contains("frame.base_mas: unknown field") && s.contains("frame.base_mass: missing"), "{s}");
+    assert!(s.contains("elements_per_storey: invalid type"), "{s}");
 }
 
 #[test]
@@ -54,4 +73,24 @@ fn rayleigh_anchor_out_of_range() {
 fn nan_value_is_rejected() {
     let e = parse_with("value = 7.5e4", "value = nan").unwrap_err();
     assert!(e.to_string().contains("frame.k_beta"), "{e}");
+}
+
+/// The committed bearing and study files with one mistake each: exactly
+/// that mistake is named, with its line (the committed files carry fields
+/// the templates leave out, such as `note`, which are no problem).
+#[test]
+fn one_mistake_in_the_committed_bearing_and_study_files_is_one_problem() {
+    let read =
+        |name: &str| std::fs::read_to_string(format!("{}/../../data/{name}", env!("CARGO_MANIFEST_DIR"))).unwrap();
+    let bearing = read("bearing.toml").replacen("roller_mass =", "roller_mas =", 1);
+    let e = params::BearingFile::parse(&bearing, "bearing.toml").unwrap_err();
+    let ParamError::Layout { problems, .. } = &e else { panic!("not a layout error: {e}") };
+    assert_eq!(problems.len(), 2, "{e}");
+    assert!(problems.iter().any(|p| p.starts_with("line 10: bearing.roller_mas: unknown field")), "{e}");
+    assert!(problems.iter().any(|p| p.contains("bearing.roller_mass: missing")), "{e}");
+    let study = read("study.toml").replacen("earthquakes = [3, 4]", "earthquakes = [3]", 1);
+    let e = params::StudyFile::parse(&study, "study.toml").unwrap_err();
+    let ParamError::Layout { problems, .. } = &e else { panic!("not a layout error: {e}") };
+    assert_eq!(problems.len(), 1, "{e}");
+    assert!(problems[0].starts_with("line 17: record[1].earthquakes: invalid length 1"), "{e}");
 }

@@ -39,6 +39,15 @@ pub enum UncertaintyError {
         /// The parser's message (with line and column).
         message: String,
     },
+    /// Not the uncertainty file's layout, every problem found at once
+    /// (`params::layout`, against the template `roller-isolation init` writes).
+    #[error("{origin}: {} problem(s) with this file's layout (see `roller-isolation init` for a complete file):\n  {}", problems.len(), problems.join("\n  "))]
+    Layout {
+        /// The file.
+        origin: String,
+        /// Each problem, `line N: field: what is wrong`, in the file's order.
+        problems: Vec<String>,
+    },
     /// A value of the uncertainty file is invalid.
     #[error("{origin}: {field}: {reason}")]
     Invalid {

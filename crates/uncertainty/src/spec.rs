@@ -135,8 +135,14 @@ impl Spec {
     /// Parses and validates `text` (from `origin`, named in errors) against
     /// the parsed input files `docs` (by the names targets use).
     pub fn parse(text: &str, origin: &str, docs: &BTreeMap<String, toml::Table>) -> Result<Spec, UncertaintyError> {
-        let file: UncertaintyFile = toml::from_str(text)
-            .map_err(|e| UncertaintyError::Toml { origin: origin.into(), message: e.to_string() })?;
+        let file: UncertaintyFile = toml::from_str(text).map_err(|e| {
+            let problems = params::layout::problems::<UncertaintyFile>(text, params::template::UNCERTAINTY_TOML);
+            if problems.is_empty() {
+                UncertaintyError::Toml { origin: origin.into(), message: e.to_string() }
+            } else {
+                UncertaintyError::Layout { origin: origin.into(), problems }
+            }
+        })?;
         let bad = |field: String, reason: String| UncertaintyError::Invalid { origin: origin.into(), field, reason };
         if file.sampling.method != "sobol-owen" {
             return Err(bad(

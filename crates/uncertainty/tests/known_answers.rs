@@ -83,3 +83,19 @@ fn the_thread_count_does_not_change_a_run() {
     let distinct: std::collections::BTreeSet<u64> = a.cases.iter().map(|c| c.values[0].to_bits()).collect();
     assert_eq!(distinct.len(), n, "every sample differs, so a reordering would show");
 }
+
+/// The template with two mistakes: both named at once, each with its line,
+/// and nothing else (its parameters of other distributions are no problem).
+#[test]
+fn layout_mistakes_of_an_uncertainty_file_are_named_at_once() {
+    let text = params::template::UNCERTAINTY_TOML.replacen("samples = 16", "samples = \"sixteen\"", 1).replacen(
+        "half_width = 0.05",
+        "half_widht = 0.05",
+        1,
+    );
+    let e = uncertainty::Spec::parse(&text, "uncertainty.toml", &std::collections::BTreeMap::new()).unwrap_err();
+    let uncertainty::UncertaintyError::Layout { problems, .. } = &e else { panic!("not a layout error: {e}") };
+    assert_eq!(problems.len(), 2, "{e}");
+    assert!(problems[0].contains("sampling.samples: invalid type"), "{e}");
+    assert!(problems[1].contains("parameter[3].half_widht: unknown field"), "{e}");
+}
