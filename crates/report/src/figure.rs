@@ -374,6 +374,9 @@ impl Figure {
                     .axis_style(BLACK.stroke_width(px(1) as u32))
                     .bold_line_style(BLACK.mix(0.2).stroke_width(px(1) as u32))
                     .light_line_style(RGBColor(235, 235, 235).stroke_width(px(1) as u32))
+                    // Four minor lines between major ones, not plotters' ten,
+                    // which read as a grey block in a stacked panel.
+                    .max_light_lines(4)
                     .draw()
                     .map_err(|e| e.to_string())?;
                 self.draw_series_of(&mut chart, k)?;
