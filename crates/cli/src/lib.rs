@@ -22,6 +22,7 @@
 
 #![warn(missing_docs)]
 
+pub mod error_json;
 pub mod identify;
 pub mod init;
 pub mod io;

@@ -16,6 +16,27 @@ use roller_cli::{identify::IdentifyCmd, simulate::SimulateCmd, study::StudyCmd, 
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// How an error is printed on stderr: `text` for a reader, `json` for
+    /// a script (`{"error": {"code", "file", "field", "line", "message",
+    /// "problems", "causes"}}`).
+    #[arg(long, global = true, value_enum, default_value_t = ErrorFormat::Text)]
+    format: ErrorFormat,
+}
+
+/// How errors are printed.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum ErrorFormat {
+    /// A sentence for a reader.
+    Text,
+    /// One JSON object.
+    Json,
+}
+
+/// Whether the command line asks for JSON errors, read before clap has
+/// parsed it (so that a usage error is JSON too).
+fn json_asked() -> bool {
+    let args: Vec<String> = std::env::args().collect();
+    args.iter().any(|a| a == "--format=json") || args.windows(2).any(|w| w[0] == "--format" && w[1] == "json")
 }
 
 #[derive(Subcommand)]
@@ -53,7 +74,16 @@ enum Command {
 }
 
 fn main() -> std::process::ExitCode {
-    let result = match Cli::parse().command {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if json_asked() && e.use_stderr() => {
+            eprintln!("{}", roller_cli::error_json::describe_usage(&e));
+            return std::process::ExitCode::from(2);
+        }
+        Err(e) => e.exit(),
+    };
+    let format = cli.format;
+    let result = match cli.command {
         Command::Init(c) => c.run(),
         Command::Identify(c) => c.run(),
         Command::Simulate(c) => c.run(),
@@ -69,6 +99,10 @@ fn main() -> std::process::ExitCode {
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) if format == ErrorFormat::Json => {
+            eprintln!("{}", roller_cli::error_json::describe(&e));
+            std::process::ExitCode::FAILURE
+        }
         Err(e) => {
             eprintln!("error: {e:#}");
             std::process::ExitCode::FAILURE

@@ -173,3 +173,57 @@ fn identify_refuses_zero_modes_and_unknown_unit_channels() {
     s.refuses(&["identify", "hit.csv", "--modes", "0"], &["--modes 0"]);
     s.refuses(&["identify", "hit.csv", "--unit", "forc=N"], &["--unit forc=N", "no channel `forc`", "force"]);
 }
+
+/// `--format json`: the error as one JSON object on stderr, with its code,
+/// file, line and option, for a script to act on; a usage error too.
+#[test]
+fn errors_as_json_name_code_file_line_and_option() {
+    let s = Scratch::new("json");
+    let frame = std::fs::read_to_string(s.0.join("frame.toml")).unwrap().replacen("base_mass =", "base_mas =", 1);
+    std::fs::write(s.0.join("frame.toml"), frame).unwrap();
+    let json = |args: &[&str]| -> (i32, serde_json::Value) {
+        let out = s.run(args);
+        let err = String::from_utf8_lossy(&out.stderr).to_string();
+        let v: serde_json::Value = serde_json::from_str(err.trim()).unwrap_or_else(|e| panic!("not JSON ({e}): {err}"));
+        (out.status.code().unwrap_or(-1), v)
+    };
+    let (code, v) = json(&[
+        "simulate",
+        "--building",
+        "frame.toml",
+        "--bearing",
+        "bearing.toml",
+        "--free",
+        "0.02",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 1);
+    let e = &v["error"];
+    assert_eq!(e["code"], "layout", "{v}");
+    assert!(e["file"].as_str().unwrap().ends_with("frame.toml"), "{v}");
+    assert_eq!(e["problems"].as_array().unwrap().len(), 2, "{v}");
+    assert!(e["line"].as_u64().is_some(), "{v}");
+    let (code, v) = json(&["simulate", "--bogus", "--format=json"]);
+    assert_eq!((code, v["error"]["code"].as_str()), (2, Some("usage")), "{v}");
+    // An option's own check names the option.
+    std::fs::write(
+        s.0.join("frame.toml"),
+        std::fs::read_to_string(s.0.join("frame.toml")).unwrap().replacen("base_mas =", "base_mass =", 1),
+    )
+    .unwrap();
+    let (code, v) = json(&[
+        "simulate",
+        "--building",
+        "frame.toml",
+        "--bearing",
+        "bearing.toml",
+        "--record",
+        "loma.AT2",
+        "--duration-s=-1",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 1);
+    assert_eq!(v["error"]["option"], "--duration-s", "{v}");
+}
