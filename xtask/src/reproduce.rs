@@ -40,6 +40,8 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
     let bar = progress_bar(pipeline::ALL.len(), opts.quiet);
     for stage in pipeline::ALL {
         bar.set_message(format!("stage {}", stage.name));
+        // The spinner's clock is the stage's own, not the whole run's.
+        bar.reset_elapsed();
         let t0 = Instant::now();
         let (mut out, files, what) = run_stage(stage, &inputs, opts.force, &cache_dir, &code)?;
         let line = provenance_line(stage.name, &code, &files);
@@ -232,7 +234,8 @@ fn progress_bar(stages: usize, quiet: bool) -> indicatif::ProgressBar {
     }
     let bar = indicatif::ProgressBar::new(stages as u64);
     bar.set_style(
-        indicatif::ProgressStyle::with_template("{spinner} [{pos}/{len}] {msg} ({elapsed})").expect("a valid template"),
+        indicatif::ProgressStyle::with_template("{spinner} [{pos}/{len}] {msg}: {elapsed} so far")
+            .expect("a valid template"),
     );
     bar.enable_steady_tick(std::time::Duration::from_millis(200));
     bar

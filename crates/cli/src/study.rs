@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use anyhow::Context;
 use bearing::BearingParams;
 use params::study_file::{ShearReading, StudyReadings, UbDivisor};
-use study::{Design, parametric, response_names};
+use study::{Design, response_names};
 
 use report::{Figure, Origin, Series, Style};
 
@@ -116,7 +116,19 @@ impl StudyCmd {
             records.len(),
             designs.len()
         );
-        let rows = parametric(&setup.building, damping, &designs, &records, self.compression, &readings, setup.method)?;
+        let study = study::ParametricStudy {
+            building: &setup.building,
+            damping,
+            designs: &designs,
+            records: &records,
+            compression: self.compression,
+            readings: &readings,
+            method: setup.method,
+        };
+        // On a terminal, the runs done and the time left (nothing when piped).
+        let meter = crate::progress::Meter::new("runs");
+        let rows = study::parametric_reporting(&study, &|done, total| meter.report(done, total))?;
+        meter.finish();
         let csv = self.print_table(setup.building.storeys(), &rows);
         let warnings: Vec<String> = rows
             .iter()

@@ -94,8 +94,8 @@ fn the_tool_names_its_commit_and_writes_completions_and_a_manual() {
 }
 
 /// Progress goes to a terminal only: a run under a pseudo-terminal
-/// (`script`, util-linux) shows its sample count and time left; the same
-/// run piped prints nothing but its result.
+/// (`script`, util-linux) shows its sample (propagate) or run (study)
+/// count and time left; the same run piped prints nothing but its result.
 #[test]
 fn progress_reaches_a_terminal_and_not_a_pipe() {
     let s = Scratch(std::env::temp_dir().join(format!("roller-progress-{}", std::process::id())));
@@ -116,6 +116,15 @@ fn progress_reaches_a_terminal_and_not_a_pipe() {
     let err = String::from_utf8_lossy(&piped.stderr);
     assert!(piped.status.success() && !err.contains("samples,"), "a piped run printed progress: {err}");
     assert_eq!(std::fs::read(d.join("t.json")).unwrap(), std::fs::read(d.join("p.json")).unwrap(), "same run");
+    // `study` counts its runs (one record: the fixed base and one design).
+    let args = "study --building frame.toml --bearing bearing.toml --record records/synthetic-1a.AT2";
+    let tty =
+        Command::new("script").args(["-qec", &format!("'{bin}' {args}"), "/dev/null"]).current_dir(d).output().unwrap();
+    let shown = String::from_utf8_lossy(&tty.stdout);
+    assert!(tty.status.success() && shown.contains("2/2 runs"), "{shown}");
+    let piped = Command::new(bin).args(args.split(' ')).current_dir(d).output().unwrap();
+    let err = String::from_utf8_lossy(&piped.stderr);
+    assert!(piped.status.success() && !err.contains(" runs,"), "a piped study printed progress: {err}");
 }
 
 /// `update --write` writes the frame file with the updated values in the

@@ -246,10 +246,24 @@ pub struct Job<'a> {
 
 /// Runs every job, in parallel, returning the results in job order.
 pub fn run_all(jobs: &[Job], method: Method) -> Vec<Result<Peaks, SolveError>> {
+    run_all_reporting(jobs, method, &|_, _| {})
+}
+
+/// What a long computation tells of its progress: `(done, total)`, from
+/// any thread, after each unit of work (a run).
+pub type Progress<'a> = &'a (dyn Fn(usize, usize) + Sync);
+
+/// [`run_all`], telling `progress` of each run done.
+pub fn run_all_reporting(jobs: &[Job], method: Method, progress: Progress) -> Vec<Result<Peaks, SolveError>> {
+    let done = std::sync::atomic::AtomicUsize::new(0);
     jobs.par_iter()
-        .map(|j| match j.structure.bearing {
-            None => linear_peaks(j.structure, j.dt_s, j.accel_m_s2),
-            Some(_) => isolated_peaks(j.structure, j.dt_s, j.accel_m_s2, method),
+        .map(|j| {
+            let peaks = match j.structure.bearing {
+                None => linear_peaks(j.structure, j.dt_s, j.accel_m_s2),
+                Some(_) => isolated_peaks(j.structure, j.dt_s, j.accel_m_s2, method),
+            };
+            progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, jobs.len());
+            peaks
         })
         .collect()
 }
@@ -289,6 +303,32 @@ pub fn parametric(
     readings: &StudyReadings,
     method: Method,
 ) -> Result<Vec<StudyRow>, StudyError> {
+    let study = ParametricStudy { building, damping, designs, records, compression, readings, method };
+    parametric_reporting(&study, &|_, _| {})
+}
+
+/// The inputs of [`parametric`], together.
+pub struct ParametricStudy<'a> {
+    /// The frame.
+    pub building: &'a model::Building,
+    /// How the building on bearings is damped.
+    pub damping: frame::IsolatedDamping,
+    /// The bearing designs.
+    pub designs: &'a [Design],
+    /// The records, by name.
+    pub records: &'a [(String, motion::Record)],
+    /// The time-step reduction of every record (>= 1).
+    pub compression: f64,
+    /// The readings of the ratios.
+    pub readings: &'a StudyReadings,
+    /// The solver of the runs on bearings.
+    pub method: Method,
+}
+
+/// [`parametric`], telling `progress` of each run done (records x
+/// (designs + the fixed base)).
+pub fn parametric_reporting(study: &ParametricStudy, progress: Progress) -> Result<Vec<StudyRow>, StudyError> {
+    let ParametricStudy { building, damping, designs, records, compression, readings, method } = *study;
     if !(compression.is_finite() && compression >= 1.0) {
         return Err(StudyError::Input(format!("the compression must be >= 1, got {compression}")));
     }
@@ -302,7 +342,7 @@ pub fn parametric(
         jobs.push(Job { structure: &fixed, dt_s: dt, accel_m_s2: &r.accel_m_s2 });
         jobs.extend(iso.iter().map(|s| Job { structure: s, dt_s: dt, accel_m_s2: &r.accel_m_s2 }));
     }
-    let results = run_all(&jobs, method);
+    let results = run_all_reporting(&jobs, method, progress);
     let per = designs.len() + 1;
     let mut rows = Vec::new();
     for (ri, (name, r)) in records.iter().enumerate() {
