@@ -26,7 +26,7 @@ pub struct Options {
 /// renders the report and writes or checks the outputs; fails when a check
 /// fails that is not a documented known deviation.
 pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
-    let inputs = crate::data_source::load()?;
+    let mut inputs = crate::data_source::load()?;
     let code = provenance::code_version()?;
     let mut sections = Vec::new();
     let mut reproduced = Vec::new();
@@ -38,6 +38,29 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
     let mut manifest = provenance::Manifest { code_version: code.clone(), readings, stages: Vec::new() };
     let cache_dir = opts.cache_dir.clone().unwrap_or_else(cache::default_dir);
     let bar = progress_bar(pipeline::ALL.len(), opts.quiet);
+    // The uncertainty stage's samples, and the time its set has left.
+    let shown = bar.clone();
+    // The clock is the stage's own (the bar's, reset at each stage); when the
+    // count starts again (the stage's second set), so does the clock.
+    let clock = std::sync::Mutex::new((0.0f64, 0usize));
+    inputs.set_progress(move |done, total| {
+        let now = shown.elapsed().as_secs_f64();
+        let secs = {
+            let Ok(mut c) = clock.lock() else { return };
+            // Threads report out of order by a few; a count back under half
+            // its highest is a new set (or a new stage).
+            if done * 2 < c.1 || now < c.0 {
+                *c = (now, done);
+            }
+            c.1 = c.1.max(done);
+            now - c.0
+        };
+        let left = if done > 0 { secs / done as f64 * total.saturating_sub(done) as f64 } else { f64::NAN };
+        let left = if left.is_finite() { format!(", about {left:.0} s left") } else { String::new() };
+        let stage = shown.message();
+        let stage = stage.split(':').next().unwrap_or_default().to_string();
+        shown.set_message(format!("{stage}: {done}/{total} samples{left}"));
+    });
     for stage in pipeline::ALL {
         bar.set_message(format!("stage {}", stage.name));
         // The spinner's clock is the stage's own, not the whole run's.

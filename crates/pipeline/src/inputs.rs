@@ -114,6 +114,9 @@ pub struct Inputs {
     /// The texts of building.toml, bearing.toml and study.toml, with the
     /// names errors give them, for the stages that perturb them.
     texts: [(String, String); 3],
+    /// Told of the long stages' progress, (done, total) (the caller's
+    /// display; none by default: the stages do no I/O).
+    progress: Option<Box<dyn Fn(usize, usize) + Send + Sync>>,
 }
 
 impl Inputs {
@@ -157,7 +160,21 @@ impl Inputs {
         let ledger = Ledger::parse(&ledger_text, &ledger_shown)?;
         let model = model::Building::from_file(&building).map_err(|e| anyhow::anyhow!("{building_shown}: {e}"))?;
         let texts = [(building_shown, building_text), (bearing_shown, bearing_text), (study_shown, study_text)];
-        Ok(Inputs { source, code_version, building, bearing, study, records, ledger, model, texts })
+        Ok(Inputs { source, code_version, building, bearing, study, records, ledger, model, texts, progress: None })
+    }
+
+    /// Has the long stages (the uncertainty propagation) tell `progress`
+    /// of each unit of work done, as (done, total).
+    pub fn set_progress(&mut self, progress: impl Fn(usize, usize) + Send + Sync + 'static) {
+        self.progress = Some(Box::new(progress));
+    }
+
+    /// Tells the caller's progress display, if any, that `done` of `total`
+    /// are done.
+    pub fn report_progress(&self, done: usize, total: usize) {
+        if let Some(p) = &self.progress {
+            p(done, total);
+        }
     }
 
     /// building.toml.
