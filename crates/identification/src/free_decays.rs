@@ -28,7 +28,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::realisation::{decay_hankel, realise};
+use crate::realisation::{Hankel, decay_hankel, realise};
 use crate::stabilisation::{Criteria, SelectedPole, StabilisationDiagram, select, stabilise};
 use crate::{C64, ModalError};
 
@@ -316,22 +316,48 @@ pub fn era(
     let for_span = ((1.0 / dt_s) as usize).min(240 / l.max(1));
     let block_rows = for_order.max(for_span).max(2).min(shortest / 3);
     let h = decay_hankel(decays, block_rows)?;
-    let top = max_order.min(h.max_order());
-    let orders: Vec<usize> = (1..=top / 2).map(|k| 2 * k).collect();
-    let r = realise(&h, dt_s, &orders, band_hz)?;
-    let diagram = stabilise(r.orders, criteria);
-    let poles = select(&diagram, band_hz, count)?;
-    let fit = synthesis_of(decays, dt_s, &poles);
-    Ok(TimeModel {
-        orders: diagram.orders.len(),
-        max_order: top,
-        diagram,
-        poles,
-        singular_values: r.singular_values,
-        contribution: fit.0,
-        local_share: fit.1,
-        synthesis_error: fit.2,
-    })
+    TimeModel::from_hankel(&h, dt_s, Sweep { max_order, band_hz, criteria, count }, decays)
+}
+
+/// What a realisation sweeps and keeps: orders up to `max_order`, poles in
+/// `band_hz`, chains chosen by `criteria` (and `count`).
+#[derive(Debug, Clone, Copy)]
+pub struct Sweep {
+    /// The highest model order (capped by the Hankel matrix's).
+    pub max_order: usize,
+    /// The band, Hz.
+    pub band_hz: (f64, f64),
+    /// The stabilisation criteria.
+    pub criteria: Criteria,
+    /// How many modes to keep (None: every stable chain).
+    pub count: Option<usize>,
+}
+
+impl TimeModel {
+    /// The one way from a block Hankel matrix to a time-domain model, for
+    /// ERA (a Hankel of free decays) and SSI-cov (one of correlations):
+    /// realised at every even order of the sweep, stabilised, the chains
+    /// chosen, and the residues fitted to `data` (`data[d][c]`: the decays,
+    /// or the correlation functions, which are free decays of the same
+    /// poles), sampled every `dt_s`.
+    pub fn from_hankel(h: &Hankel, dt_s: f64, sweep: Sweep, data: &[Vec<Vec<f64>>]) -> Result<TimeModel, ModalError> {
+        let top = sweep.max_order.min(h.max_order());
+        let orders: Vec<usize> = (1..=top / 2).map(|k| 2 * k).collect();
+        let r = realise(h, dt_s, &orders, sweep.band_hz)?;
+        let diagram = stabilise(r.orders, sweep.criteria);
+        let poles = select(&diagram, sweep.band_hz, sweep.count)?;
+        let (contribution, local_share, synthesis_error) = synthesis_of(data, dt_s, &poles);
+        Ok(TimeModel {
+            orders: diagram.orders.len(),
+            max_order: top,
+            diagram,
+            poles,
+            singular_values: r.singular_values,
+            contribution,
+            local_share,
+            synthesis_error,
+        })
+    }
 }
 
 /// Residues of `poles` fitted to every decay (`decays[d][c]`, sampled every `dt_s`) and channel by least squares

@@ -31,11 +31,6 @@ pub struct Hankel {
 }
 
 impl Hankel {
-    /// Block rows.
-    pub fn block_rows(&self) -> usize {
-        self.matrix.nrows() / self.outputs
-    }
-
     /// The highest order the matrix determines: the observability matrix
     /// without its last block row must have at least as many rows.
     pub fn max_order(&self) -> usize {

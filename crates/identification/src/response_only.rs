@@ -15,13 +15,13 @@ use std::path::Path;
 use crate::decay::stft_decay;
 use crate::files::{Analysis, FddRow, IdentifyError, Loaded, ModeRow, Options, StftRow};
 use crate::free_decays::{
-    DecayOptions, TimeModel, decays_after_input, decimate, decimation_for, era, find_decays, mains_line,
+    DecayOptions, Sweep, TimeModel, decays_after_input, decimate, decimation_for, era, find_decays, mains_line,
 };
 use crate::modes::{EstimatorStats, MIN_LOCAL_SHARE};
 use crate::quality::{mpc, mpd_deg, normalised};
-use crate::realisation::{covariance_hankel, realise};
+use crate::realisation::covariance_hankel;
 use crate::record::Record;
-use crate::stabilisation::{Criteria, select, stabilise};
+use crate::stabilisation::Criteria;
 use crate::{FrfKind, ModalError};
 
 type Result<T, E = IdentifyError> = std::result::Result<T, E>;
@@ -324,11 +324,6 @@ pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysi
         }
         let block_rows = (max_order.div_ceil(refs.len().min(y.len())) + 1).max(2);
         let h = covariance_hankel(&y, &refs, block_rows).map_err(err)?;
-        let top = max_order.min(h.max_order());
-        let orders: Vec<usize> = (1..=top / 2).map(|k| 2 * k).collect();
-        let r = realise(&h, dt, &orders, band).map_err(err)?;
-        let diagram = stabilise(r.orders, criteria);
-        let poles = select(&diagram, band, options.modes).map_err(err)?;
         // The correlation functions are free decays of the same poles
         // (NExT, James et al. 1993): the residues fitted to them, over up to
         // 4,096 lags (a quarter of the record at most), give the synthesis
@@ -338,21 +333,14 @@ pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysi
         let corr: Vec<Vec<Vec<f64>>> = (0..refs.len())
             .map(|jr| (0..y.len()).map(|o| (1..lags).map(|k| rk[k][(o, jr)]).collect()).collect())
             .collect();
-        let fit = crate::free_decays::synthesis_of(&corr, dt, &poles);
+        let sweep = Sweep { max_order, band_hz: band, criteria, count: options.modes };
+        let model = TimeModel::from_hankel(&h, dt, sweep, &corr).map_err(err)?;
+        let top = model.max_order;
         let n_samples = y[0].len();
         fdd_input = Some(y.clone());
         let why = if options.output_only { "--output-only" } else { "no free decay found" };
         (
-            TimeModel {
-                orders: diagram.orders.len(),
-                max_order: top,
-                diagram,
-                poles,
-                singular_values: r.singular_values,
-                contribution: fit.0,
-                local_share: fit.1,
-                synthesis_error: fit.2,
-            },
+            model,
             format!(
                 "output-only ({why}): covariance-driven SSI, {} channels, {} references, {block_rows} block rows, orders up to {top}{}",
                 y.len(),
