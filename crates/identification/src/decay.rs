@@ -175,18 +175,7 @@ mod tests {
     use super::*;
 
     fn decay(modes: &[(f64, f64, f64)], fs: f64, secs: f64) -> Vec<f64> {
-        (0..(fs * secs) as usize)
-            .map(|i| {
-                let t = i as f64 / fs;
-                modes
-                    .iter()
-                    .map(|(f, z, a)| {
-                        let w = 2.0 * std::f64::consts::PI * f;
-                        a * (-z * w * t).exp() * (w * (1.0 - z * z).sqrt() * t).cos()
-                    })
-                    .sum()
-            })
-            .collect()
+        crate::known::free_decay(modes, fs, (fs * secs) as usize, 0.0)
     }
 
     #[test]

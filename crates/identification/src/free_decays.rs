@@ -461,18 +461,7 @@ mod tests {
     use super::*;
 
     fn ring(n: usize, fs: f64, modes: &[(f64, f64, f64)]) -> Vec<f64> {
-        (0..n)
-            .map(|i| {
-                let t = i as f64 / fs;
-                modes
-                    .iter()
-                    .map(|(f, z, a)| {
-                        let w = 2.0 * std::f64::consts::PI * f;
-                        a * (-z * w * t).exp() * (w * (1.0 - z * z).sqrt() * t).sin()
-                    })
-                    .sum()
-            })
-            .collect()
+        crate::known::free_decay(modes, fs, n, -std::f64::consts::FRAC_PI_2)
     }
 
     #[test]

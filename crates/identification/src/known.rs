@@ -109,6 +109,25 @@ impl KnownSystem {
     }
 }
 
+/// A free decay of viscously damped modes, `samples` long at `fs_hz`:
+/// x(t) = sum of a exp(-zeta w t) cos(w_d t + phase_rad) over the modes
+/// (frequency Hz, damping ratio, amplitude), w_d = w sqrt(1 - zeta^2)
+/// (`phase_rad` = -pi/2: a decay from rest, as after a strike).
+pub fn free_decay(modes: &[(f64, f64, f64)], fs_hz: f64, samples: usize, phase_rad: f64) -> Vec<f64> {
+    (0..samples)
+        .map(|i| {
+            let t = i as f64 / fs_hz;
+            modes
+                .iter()
+                .map(|(f, z, a)| {
+                    let w = 2.0 * std::f64::consts::PI * f;
+                    a * (-z * w * t).exp() * (w * (1.0 - z * z).sqrt() * t + phase_rad).cos()
+                })
+                .sum()
+        })
+        .collect()
+}
+
 /// A half-sine hammer pulse of `peak_n` newtons lasting `width_s`, starting
 /// at sample `start`, in a record of `n` samples.
 pub fn half_sine_pulse(n: usize, fs_hz: f64, start: usize, width_s: f64, peak_n: f64) -> Vec<f64> {

@@ -36,16 +36,9 @@ fn free_decays_in_g_give_their_poles_by_era_and_by_stft() {
     let mut x = vec![0.0; n];
     for (at, amp) in [(1.0, 1.0), (6.0, 0.8)] {
         let i0 = (at * fs) as usize;
-        for (i, v) in x.iter_mut().enumerate().skip(i0) {
-            let t = (i - i0) as f64 / fs;
-            *v += amp
-                * modes
-                    .iter()
-                    .map(|(f, z, a)| {
-                        let w = 2.0 * std::f64::consts::PI * f;
-                        a * (-z * w * t).exp() * (w * (1.0f64 - z * z).sqrt() * t).sin()
-                    })
-                    .sum::<f64>();
+        let ring = identification::known::free_decay(&modes, fs, n - i0, -std::f64::consts::FRAC_PI_2);
+        for (v, r) in x[i0..].iter_mut().zip(ring) {
+            *v += amp * r;
         }
     }
     let mut rng = Lcg(11);
