@@ -14,6 +14,17 @@ impl Drop for Scratch {
     }
 }
 
+impl Scratch {
+    /// A fresh directory `roller-<name>-<pid>` with `init --storeys N`'s files.
+    fn with_init(name: &str, storeys: usize) -> Scratch {
+        let s = Scratch(std::env::temp_dir().join(format!("roller-{name}-{}", std::process::id())));
+        let _ = std::fs::remove_dir_all(&s.0);
+        std::fs::create_dir_all(&s.0).unwrap();
+        run(&s.0, &["init", "--storeys", &storeys.to_string()]);
+        s
+    }
+}
+
 fn run(dir: &Path, args: &[&str]) -> String {
     let out = Command::new(env!("CARGO_BIN_EXE_roller-isolation")).args(args).current_dir(dir).output().unwrap();
     assert!(out.status.success(), "{args:?}:\n{}", String::from_utf8_lossy(&out.stderr));
@@ -22,11 +33,8 @@ fn run(dir: &Path, args: &[&str]) -> String {
 
 #[test]
 fn every_command_runs_on_the_templates_as_written() {
-    let s = Scratch(std::env::temp_dir().join(format!("roller-templates-{}", std::process::id())));
-    let _ = std::fs::remove_dir_all(&s.0);
-    std::fs::create_dir_all(&s.0).unwrap();
+    let s = Scratch::with_init("templates", 3);
     let d = s.0.as_path();
-    run(d, &["init", "--storeys", "3"]);
     for f in ["frame.toml", "bearing.toml", "study.toml", "uncertainty.toml", "records/synthetic-1a.AT2"] {
         assert!(d.join(f).is_file(), "init wrote no {f}");
     }
@@ -98,11 +106,8 @@ fn the_tool_names_its_commit_and_writes_completions_and_a_manual() {
 /// count and time left; the same run piped prints nothing but its result.
 #[test]
 fn progress_reaches_a_terminal_and_not_a_pipe() {
-    let s = Scratch(std::env::temp_dir().join(format!("roller-progress-{}", std::process::id())));
-    let _ = std::fs::remove_dir_all(&s.0);
-    std::fs::create_dir_all(&s.0).unwrap();
+    let s = Scratch::with_init("progress", 2);
     let d = s.0.as_path();
-    run(d, &["init", "--storeys", "2"]);
     let bin = env!("CARGO_BIN_EXE_roller-isolation");
     let args = "propagate --building frame.toml --bearing bearing.toml --study study.toml --uncertainty uncertainty.toml --samples 4";
     let tty = Command::new("script")
@@ -132,11 +137,8 @@ fn progress_reaches_a_terminal_and_not_a_pipe() {
 /// reported.
 #[test]
 fn update_writes_the_updated_frame_file() {
-    let s = Scratch(std::env::temp_dir().join(format!("roller-update-write-{}", std::process::id())));
-    let _ = std::fs::remove_dir_all(&s.0);
-    std::fs::create_dir_all(&s.0).unwrap();
+    let s = Scratch::with_init("update-write", 3);
     let d = s.0.as_path();
-    run(d, &["init", "--storeys", "3"]);
     let json =
         |f: &str| -> serde_json::Value { serde_json::from_str(&std::fs::read_to_string(d.join(f)).unwrap()).unwrap() };
     let freqs = |frame: &str, out: &str| -> Vec<f64> {
@@ -198,11 +200,8 @@ fn update_writes_the_updated_frame_file() {
 /// (the Table 2 ladder: 0.04 % at 1e-10, 0.17 % at 1e-8).
 #[test]
 fn trbdf2_converges_to_the_exact_solution_on_a_frame_from_init() {
-    let s = Scratch(std::env::temp_dir().join(format!("roller-solvers-{}", std::process::id())));
-    let _ = std::fs::remove_dir_all(&s.0);
-    std::fs::create_dir_all(&s.0).unwrap();
+    let s = Scratch::with_init("solvers", 3);
     let d = s.0.as_path();
-    run(d, &["init", "--storeys", "3"]);
     let template = std::fs::read_to_string(d.join("bearing.toml")).unwrap();
     let (rtol, atol) = ("rtol = { value = 1e-6,", "atol = { value = 1e-9,");
     assert!(template.contains(rtol) && template.contains(atol), "the template's [solver] changed");

@@ -142,7 +142,8 @@ impl PiecewiseLinear for Regions<'_, '_> {
                 ab[(n + i, j)] = -sys.minv_k[(i, j)];
                 ab[(n + i, n + j)] = -sys.minv_c[(i, j)];
             }
-            ab[(n + i, nx)] = 0.0;
+            // Column nx, the constant input, holds only the bearing's force
+            // (below); the ground acceleration is column nx + 1.
             if self.input_dim() > 1 {
                 ab[(n + i, nx + 1)] = -sys.s.gamma[i] * self.ground_scale();
             }
