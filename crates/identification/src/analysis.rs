@@ -126,8 +126,13 @@ impl Analysis {
     pub fn estimator_summary(&self) -> String {
         let e = &self.estimator;
         if self.frf_kind.is_none() {
+            let values: Vec<String> = e
+                .singular_values
+                .iter()
+                .map(|v| if *v >= 0.01 { format!("{v:.2}") } else { format!("{v:.1e}") })
+                .collect();
             return format!(
-                "band {:.2}-{:.2} Hz, {} samples of {} channels; {} orders up to {}, {} physical poles, {} stable; synthesis error {:.2} %",
+                "band {:.2}-{:.2} Hz, {} samples of {} channels; {} orders up to {}, {} physical poles, {} stable; synthesis error {:.2} %{}",
                 self.band_hz.0,
                 self.band_hz.1,
                 e.lines,
@@ -136,7 +141,12 @@ impl Analysis {
                 e.max_order,
                 e.poles,
                 e.stable_poles,
-                100.0 * e.synthesis_error
+                100.0 * e.synthesis_error,
+                if values.is_empty() {
+                    String::new()
+                } else {
+                    format!("; the realisation's first singular values over the largest: {}", values.join(", "))
+                }
             );
         }
         format!(

@@ -86,7 +86,15 @@ pub struct EstimatorStats {
     pub min_stable_links: usize,
     /// Relative rms synthesis error over all FRFs and the band.
     pub synthesis_error: f64,
+    /// The time-domain realisation's first singular values over the
+    /// largest (ERA, SSI-cov; empty for LSCF): where they drop tells the
+    /// order the data carry.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub singular_values: Vec<f64>,
 }
+
+/// How many of the realisation's singular values the statistics keep.
+pub const SHOWN_SINGULAR_VALUES: usize = 12;
 
 /// The identified modal model.
 #[derive(Debug, Clone)]
@@ -271,6 +279,7 @@ fn estimator_stats(
         stable_poles: diagram.points.iter().filter(|p| p.stability == crate::Stability::Stable).count(),
         min_stable_links: diagram.min_stable_links(),
         synthesis_error: if den > 0.0 { (num / den).sqrt() } else { 0.0 },
+        singular_values: Vec::new(),
     }
 }
 

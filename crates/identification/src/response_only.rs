@@ -458,6 +458,10 @@ pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysi
         stable_poles: model.diagram.points.iter().filter(|p| p.stability == crate::Stability::Stable).count(),
         min_stable_links: model.diagram.min_stable_links(),
         synthesis_error: model.synthesis_error,
+        singular_values: {
+            let first = model.singular_values.first().copied().unwrap_or(1.0).max(f64::MIN_POSITIVE);
+            model.singular_values.iter().take(crate::modes::SHOWN_SINGULAR_VALUES).map(|s| s / first).collect()
+        },
     };
     Ok(Analysis {
         files: Vec::new(),
