@@ -125,36 +125,24 @@ impl Analysis {
     /// line, as the tool prints them and the report states them.
     pub fn estimator_summary(&self) -> String {
         let e = &self.estimator;
-        if self.frf_kind.is_none() {
-            let values: Vec<String> = e
-                .singular_values
-                .iter()
-                .map(|v| if *v >= 0.01 { format!("{v:.2}") } else { format!("{v:.1e}") })
-                .collect();
-            return format!(
-                "band {:.2}-{:.2} Hz, {} samples of {} channels; {} orders up to {}, {} physical poles, {} stable; synthesis error {:.2} %{}",
-                self.band_hz.0,
-                self.band_hz.1,
-                e.lines,
-                e.frfs,
-                e.orders,
-                e.max_order,
-                e.poles,
-                e.stable_poles,
-                100.0 * e.synthesis_error,
-                if values.is_empty() {
-                    String::new()
-                } else {
-                    format!("; the realisation's first singular values over the largest: {}", values.join(", "))
-                }
-            );
-        }
+        // Time series (no FRF kind) count samples of channels; FRFs, lines.
+        let data = if self.frf_kind.is_none() {
+            format!("{} samples of {} channels", e.lines, e.frfs)
+        } else {
+            format!("{} lines, {} FRFs", e.lines, e.frfs)
+        };
+        // Only the time-domain realisations have singular values.
+        let values: Vec<String> =
+            e.singular_values.iter().map(|v| if *v >= 0.01 { format!("{v:.2}") } else { format!("{v:.1e}") }).collect();
+        let singular = if values.is_empty() {
+            String::new()
+        } else {
+            format!("; the realisation's first singular values over the largest: {}", values.join(", "))
+        };
         format!(
-            "band {:.2}-{:.2} Hz, {} lines, {} FRFs; {} orders up to {}, {} physical poles, {} stable; synthesis error {:.2} %",
+            "band {:.2}-{:.2} Hz, {data}; {} orders up to {}, {} physical poles, {} stable; synthesis error {:.2} %{singular}",
             self.band_hz.0,
             self.band_hz.1,
-            e.lines,
-            e.frfs,
             e.orders,
             e.max_order,
             e.poles,
