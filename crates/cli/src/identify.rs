@@ -108,7 +108,6 @@ impl IdentifyCmd {
             let bytes = std::fs::read(file).with_context(|| format!("cannot read {}", file.display()))?;
             let rec = Recording::from_mcap(&bytes, &file.display().to_string())?;
             io::write_atomic(out, rec.to_csv().as_bytes())?;
-            eprintln!("wrote {}", out.display());
         }
         if self.modes == Some(0) {
             bail!("--modes 0: ask for at least one mode, or leave --modes out to report every stable one");
@@ -205,6 +204,7 @@ fn display(p: &Path) -> String {
 }
 
 fn load(path: &Path, options: &Options) -> anyhow::Result<Loaded> {
+    let _step = crate::progress::step(format!("read {}", display(path)));
     let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", display(path)))?;
     Ok(load_bytes(&bytes, path, options)?)
 }
@@ -215,6 +215,7 @@ pub fn analyse(args: &IdentifyArgs) -> anyhow::Result<Analysis> {
     let loaded: Vec<(String, Loaded)> =
         args.files.iter().map(|p| Ok((display(p), load(p, &args.options)?))).collect::<anyhow::Result<_>>()?;
     check_unit_channels(&loaded, &args.options.units)?;
+    let _step = crate::progress::step("identification");
     Ok(identification::analyse_loaded(loaded, &args.options)?)
 }
 
@@ -323,14 +324,12 @@ pub fn run(args: &IdentifyArgs) -> anyhow::Result<()> {
         let mut s = serde_json::to_string_pretty(&a)?;
         s.push('\n');
         io::write_atomic(p, s.as_bytes())?;
-        eprintln!("wrote {}", p.display());
     }
     if let Some(p) = &args.export_frf {
         let Some(frfs) = a.frfs.as_ref() else {
             bail!("--export-frf: a response-only identification has no FRFs to export");
         };
         io::write_atomic(p, frf_export(frfs).to_csv().as_bytes())?;
-        eprintln!("wrote {}", p.display());
     }
     if let Some(prefix) = &args.plots {
         let stem = io::figure_stem(prefix, "identify");

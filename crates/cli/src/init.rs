@@ -43,7 +43,6 @@ impl InitCmd {
         }
         for (path, text) in &files {
             io::write_atomic(path, text.as_bytes())?;
-            eprintln!("wrote {}", path.display());
         }
         let dir = self.dir.display();
         println!(

@@ -28,7 +28,8 @@ pub fn write_temporary(path: &Path, contents: &[u8]) -> anyhow::Result<PathBuf> 
 
 /// Writes `contents` to `path` through its temporary sibling and a rename,
 /// so that a reader never sees a half-written file; a temporary whose
-/// rename fails is removed, so that nothing is left behind.
+/// rename fails is removed, so that nothing is left behind. Says
+/// `wrote PATH` on stderr (not under `--quiet`).
 pub fn write_atomic(path: &Path, contents: &[u8]) -> anyhow::Result<()> {
     if path.is_dir() {
         anyhow::bail!("{} is a directory: give a file path", path.display());
@@ -38,6 +39,7 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> anyhow::Result<()> {
         let _ = std::fs::remove_file(&tmp);
         return Err(e).with_context(|| format!("cannot move {} into place", path.display()));
     }
+    crate::progress::note(format_args!("wrote {}", path.display()));
     Ok(())
 }
 
@@ -96,7 +98,6 @@ pub fn write_figures(prefix: &Path, figures: &[report::Figure]) -> anyhow::Resul
         for (ext, body) in [("svg", fig.to_svg()?), ("csv", fig.to_csv()?)] {
             let p = dir.join(format!("{}.{ext}", fig.name));
             write_atomic(&p, body.as_bytes())?;
-            eprintln!("wrote {}", p.display());
         }
     }
     Ok(())

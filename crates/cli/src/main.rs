@@ -4,6 +4,7 @@
 
 use clap::{CommandFactory, Parser, Subcommand};
 use roller_cli::init::InitCmd;
+use roller_cli::progress::Verbosity;
 use roller_cli::propagate::{MergeCmd, PropagateCmd};
 use roller_cli::{identify::IdentifyCmd, simulate::SimulateCmd, study::StudyCmd, update::UpdateCmd};
 
@@ -21,6 +22,14 @@ struct Cli {
     /// "problems", "causes"}}`).
     #[arg(long, global = true, value_enum, default_value_t = ErrorFormat::Text)]
     format: ErrorFormat,
+    /// Print results, warnings and errors only: no progress line, no
+    /// `wrote FILE`.
+    #[arg(long, short, global = true, conflicts_with = "verbose")]
+    quiet: bool,
+    /// Also print each step of the work with its time, and the solver's
+    /// statistics of every run.
+    #[arg(long, short, global = true)]
+    verbose: bool,
 }
 
 /// How errors are printed.
@@ -83,6 +92,11 @@ fn main() -> std::process::ExitCode {
         Err(e) => e.exit(),
     };
     let format = cli.format;
+    roller_cli::progress::set_verbosity(match (cli.quiet, cli.verbose) {
+        (true, _) => Verbosity::Quiet,
+        (_, true) => Verbosity::Verbose,
+        _ => Verbosity::Normal,
+    });
     let result = match cli.command {
         Command::Init(c) => c.run(),
         Command::Identify(c) => c.run(),

@@ -137,6 +137,7 @@ pub fn run_set(loaded: &Loaded, set: Set, samples: Option<usize>, shard: Shard) 
         records: &loaded.records,
         digest_extra: loaded.record_bytes.iter().map(Vec::as_slice).collect(),
     };
+    let _step = crate::progress::step(format!("propagation of the {set:?} set"));
     let meter = crate::progress::Meter::new("samples");
     let run = p.run_reporting(set, samples, shard, &|done, total| meter.report(done, total))?;
     meter.finish();

@@ -7,13 +7,13 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, bail};
-use dynamics::{GroundMotion, InitialState, Response, Structure, band_limited_random, simulate};
+use dynamics::{GroundMotion, InitialState, Progress, Response, Structure, band_limited_random, simulate_reporting};
 use model::equations::Discretisation;
 use report::{Figure, Origin, Series, Style};
 use serde::Serialize;
 
-use crate::io;
 use crate::setup::{Setup, SolverChoice, compressed_step, read_record, sample_count};
+use crate::{io, progress};
 
 /// The command line of `simulate`.
 #[derive(Debug, Clone, clap::Args)]
@@ -185,6 +185,7 @@ impl SimulateCmd {
     /// Runs the simulation and prints and writes its results.
     pub fn run(self) -> anyhow::Result<()> {
         io::check_outputs(&[("--csv", self.csv.as_deref()), ("--json", self.json.as_deref()), ("--plots", None)])?;
+        let step = progress::step("the frame, its modes and the bearing");
         let mut setup = Setup::load(&self.building, &self.bearing)?;
         setup.with_solver(self.solver);
         let b = &setup.building;
@@ -194,13 +195,24 @@ impl SimulateCmd {
         } else {
             b.on_bearings(setup.bearing, setup.bearing_file.readings.isolated_damping, disc)?
         };
+        drop(step);
+        let step = progress::step("the excitation");
         let (ground, name, t, ug) = excitation(&self, setup.output_interval_s)?;
         let init = match self.free {
             Some(u0) if !self.fixed => model::released(&s, u0, setup.bearing_file.readings.pull),
             Some(_) => bail!("--free pulls the base, which --fixed holds: drop one"),
             None => InitialState::rest(s.mass.nrows()),
         };
-        let r = simulate(&s, &ground, &init, &t, setup.method).map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
+        drop(step);
+        let step =
+            progress::step(format!("{} DOFs, {} output steps, solved {}", s.mass.nrows(), t.len(), setup.method));
+        // On a terminal, the output steps done and the time left (nothing when piped).
+        let meter = progress::Meter::new("output steps");
+        let report = |done, total| meter.report(done, total);
+        let r = simulate_reporting(&s, &ground, &init, &t, setup.method, Progress::to(&report))
+            .map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
+        meter.finish();
+        drop(step);
         let peaks = study::response_peaks(&s, &r, &ug);
         let summary = Summary {
             storeys: b.storeys(),
@@ -223,11 +235,9 @@ impl SimulateCmd {
         }
         if let Some(p) = &self.csv {
             io::write_atomic(p, histories_csv(&s, &r).as_bytes())?;
-            eprintln!("wrote {}", p.display());
         }
         if let Some(p) = &self.json {
             io::write_atomic(p, (serde_json::to_string_pretty(&summary)? + "\n").as_bytes())?;
-            eprintln!("wrote {}", p.display());
         }
         if let Some(prefix) = &self.plots {
             io::write_figures(prefix, &figures(&io::figure_stem(prefix, "simulate"), &s, &r))?;

@@ -110,12 +110,12 @@ impl StudyCmd {
             shear,
             damping,
         };
-        eprintln!(
+        crate::progress::note(format_args!(
             "running {} simulations ({} records x ({} designs + fixed base)) ...",
             records.len() * (designs.len() + 1),
             records.len(),
             designs.len()
-        );
+        ));
         let study = study::ParametricStudy {
             building: &setup.building,
             damping,
@@ -129,6 +129,11 @@ impl StudyCmd {
         let meter = crate::progress::Meter::new("runs");
         let rows = study::parametric_reporting(&study, &|done, total| meter.report(done, total))?;
         meter.finish();
+        for r in &rows {
+            if let Some(st) = &r.stats {
+                crate::progress::detail(format_args!("{}, {}: {st}", r.record, r.design));
+            }
+        }
         let csv = self.print_table(setup.building.storeys(), &rows);
         let warnings: Vec<String> = rows
             .iter()
@@ -139,11 +144,9 @@ impl StudyCmd {
         }
         if let Some(p) = &self.csv {
             io::write_atomic(p, csv.as_bytes())?;
-            eprintln!("wrote {}", p.display());
         }
         if let Some(p) = &self.json {
             io::write_atomic(p, (serde_json::to_string_pretty(&study_json(&rows, &warnings))? + "\n").as_bytes())?;
-            eprintln!("wrote {}", p.display());
         }
         if let Some(prefix) = &self.plots {
             io::write_figures(
@@ -186,7 +189,8 @@ impl StudyCmd {
 }
 
 /// The study as JSON: its rows under the CSV's names (`record`, `design`,
-/// `peak_base_displacement_m`, the ratios keyed by `ub`, `acc1`, ...), and
+/// `peak_base_displacement_m`, the ratios keyed by `ub`, `acc1`, ..., the
+/// solver's statistics of the run on bearings as `solver_stats`), and
 /// the warnings (a design whose base exceeds the bearing's capacity).
 fn study_json(rows: &[study::StudyRow], warnings: &[String]) -> serde_json::Value {
     let rows: Vec<serde_json::Value> = rows
@@ -199,6 +203,7 @@ fn study_json(rows: &[study::StudyRow], warnings: &[String]) -> serde_json::Valu
                 "design": r.design,
                 "peak_base_displacement_m": r.base_displacement_m,
                 "ratios": ratios,
+                "solver_stats": r.stats,
             })
         })
         .collect();

@@ -220,7 +220,6 @@ impl UpdateCmd {
             let mut out = serde_json::to_value(&r)?;
             out["warnings"] = serde_json::json!(warnings);
             io::write_atomic(p, (serde_json::to_string_pretty(&out)? + "\n").as_bytes())?;
-            eprintln!("wrote {}", p.display());
         }
         if let Some(p) = &self.write {
             let text = updated_file(&io::read_text(&self.building)?, &file, &r, &self.frequencies_hz)?;
@@ -237,7 +236,6 @@ impl UpdateCmd {
                 );
             }
             io::write_atomic(p, text.as_bytes())?;
-            eprintln!("wrote {}", p.display());
         }
         if self.strict && !warnings.is_empty() {
             anyhow::bail!("--strict: the update is not trustworthy ({} warning(s) above)", warnings.len());

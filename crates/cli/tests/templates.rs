@@ -130,6 +130,64 @@ fn progress_reaches_a_terminal_and_not_a_pipe() {
     let piped = Command::new(bin).args(args.split(' ')).current_dir(d).output().unwrap();
     let err = String::from_utf8_lossy(&piped.stderr);
     assert!(piped.status.success() && !err.contains(" runs,"), "a piped study printed progress: {err}");
+    // `simulate` counts its output steps (through the solver's progress),
+    // and `--quiet` silences the line on a terminal too.
+    let args = "simulate --building frame.toml --bearing bearing.toml --random 6:0.2 --duration-s 2";
+    let tty =
+        Command::new("script").args(["-qec", &format!("'{bin}' {args}"), "/dev/null"]).current_dir(d).output().unwrap();
+    let shown = String::from_utf8_lossy(&tty.stdout);
+    assert!(tty.status.success() && shown.contains("1001/1001 output steps"), "{shown}");
+    let quiet = Command::new("script")
+        .args(["-qec", &format!("'{bin}' {args} --quiet"), "/dev/null"])
+        .current_dir(d)
+        .output()
+        .unwrap();
+    let shown = String::from_utf8_lossy(&quiet.stdout);
+    assert!(quiet.status.success() && !shown.contains("output steps"), "--quiet showed progress: {shown}");
+}
+
+/// `--quiet` keeps the results and drops `wrote FILE`; `--verbose` adds
+/// each step with its time and every run's solver statistics; neither
+/// changes a result or a file.
+#[test]
+fn quiet_and_verbose_change_what_is_said_not_what_is_done() {
+    let s = Scratch::with_init("verbosity", 2);
+    let d = s.0.as_path();
+    let bin = env!("CARGO_BIN_EXE_roller-isolation");
+    let said = |extra: &[&str], json: &str| {
+        let out = Command::new(bin)
+            .args(["study", "--building", "frame.toml", "--bearing", "bearing.toml"])
+            .args(["--record", "records/synthetic-1a.AT2", "--json", json])
+            .args(extra)
+            .current_dir(d)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{extra:?}: {}", String::from_utf8_lossy(&out.stderr));
+        let json = std::fs::read_to_string(d.join(json)).unwrap();
+        (String::from_utf8(out.stdout).unwrap(), String::from_utf8(out.stderr).unwrap(), json)
+    };
+    let (out, err, json) = said(&[], "normal.json");
+    assert!(err.contains("wrote normal.json") && err.contains("running 2 simulations"), "{err}");
+    assert!(!err.contains("steps,"), "statistics without --verbose: {err}");
+    let (q_out, q_err, q_json) = said(&["--quiet"], "quiet.json");
+    assert_eq!((q_out.as_str(), q_err.as_str(), q_json.as_str()), (out.as_str(), "", json.as_str()), "--quiet");
+    let (v_out, v_err, v_json) = said(&["--verbose"], "verbose.json");
+    assert_eq!((v_out.as_str(), v_json.as_str()), (out.as_str(), json.as_str()), "--verbose changed a result");
+    assert!(v_err.contains("synthetic-1a") && v_err.contains("matrix exponentials"), "no statistics: {v_err}");
+    assert!(json.contains("\"solver_stats\"") && json.contains("\"exponentials\""), "{json}");
+    // Simulate's steps and their times.
+    let out = Command::new(bin)
+        .args(["simulate", "--building", "frame.toml", "--bearing", "bearing.toml", "--free", "0.02", "-v"])
+        .current_dir(d)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success() && err.contains("the frame, its modes and the bearing: ") && err.contains(" ms"),
+        "{err}"
+    );
+    let both = Command::new(bin).args(["simulate", "-q", "-v"]).output().unwrap();
+    assert_eq!(both.status.code(), Some(2), "--quiet with --verbose is a usage error");
 }
 
 /// `update --write` writes the frame file with the updated values in the

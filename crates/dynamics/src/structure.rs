@@ -15,7 +15,7 @@ use crate::excitation::GroundMotion;
 use ode::explicit;
 use ode::small;
 use ode::trbdf2;
-use ode::{ForcingChange, OdeSystem, SolveError, SolverStats, Tolerances};
+use ode::{ForcingChange, OdeSystem, Progress, SolveError, SolverStats, Tolerances};
 
 /// The linear structure and, optionally, a bearing acting on one DOF.
 #[derive(Debug, Clone)]
@@ -398,7 +398,20 @@ pub fn simulate(
     t_out: &[f64],
     method: Method,
 ) -> Result<Response, SolveError> {
-    integrate(&System::new(structure, ground)?, init, t_out, method)
+    integrate(&System::new(structure, ground)?, init, t_out, method, Progress::NONE)
+}
+
+/// [`simulate`], telling `progress` after each step how many of `t_out`
+/// are done (a long run's progress line); the same response to the bit.
+pub fn simulate_reporting(
+    structure: &Structure,
+    ground: &GroundMotion,
+    init: &InitialState,
+    t_out: &[f64],
+    method: Method,
+    progress: Progress,
+) -> Result<Response, SolveError> {
+    integrate(&System::new(structure, ground)?, init, t_out, method, progress)
 }
 
 /// [`simulate`] without the energy integrals, for runs that need only the
@@ -411,21 +424,27 @@ pub fn simulate_without_energy(
     t_out: &[f64],
     method: Method,
 ) -> Result<Response, SolveError> {
-    integrate(&System::without_energy(structure, ground)?, init, t_out, method)
+    integrate(&System::without_energy(structure, ground)?, init, t_out, method, Progress::NONE)
 }
 
-fn integrate(sys: &System, init: &InitialState, t_out: &[f64], method: Method) -> Result<Response, SolveError> {
+fn integrate(
+    sys: &System,
+    init: &InitialState,
+    t_out: &[f64],
+    method: Method,
+    progress: Progress,
+) -> Result<Response, SolveError> {
     let x0 = sys.initial(init)?;
     let t0 = t_out.first().copied().unwrap_or(0.0);
     let sol = match method {
         Method::Exact => {
             // The quadratures start at zero inside the solver.
             let x0 = x0.rows(0, 2 * sys.n + 1).into_owned();
-            ode::piecewise::solve(&crate::regions::Regions::new(sys), t0, &x0, t_out)?
+            ode::piecewise::solve(&crate::regions::Regions::new(sys), t0, &x0, t_out, progress)?
         }
-        Method::TrBdf2(tol) => trbdf2::solve(sys, t0, &x0, t_out, &tol)?,
-        Method::Dopri5(tol) => explicit::dopri5(sys, t0, &x0, t_out, &tol)?,
-        Method::Rk4 { h_s } => explicit::rk4_fixed(sys, t0, &x0, t_out, h_s)?,
+        Method::TrBdf2(tol) => trbdf2::solve(sys, t0, &x0, t_out, &tol, progress)?,
+        Method::Dopri5(tol) => explicit::dopri5(sys, t0, &x0, t_out, &tol, progress)?,
+        Method::Rk4 { h_s } => explicit::rk4_fixed(sys, t0, &x0, t_out, h_s, progress)?,
     };
     Ok(response(sys, &sol.t, &sol.x, sol.stats, sol.step_sizes))
 }

@@ -226,3 +226,26 @@ fn the_adaptive_integrators_converge_to_the_exact_solution() {
         }
     }
 }
+
+/// Every method tells its progress (outputs done, never decreasing, ending
+/// at all of them) and the response it returns is the one `simulate`
+/// returns, to the bit: the progress line of a long run changes nothing.
+#[test]
+fn every_method_tells_its_progress_and_changes_nothing() {
+    let s = Structure::single_dof(M, 0.0, 0.0, Some(preslip(0.03, 0.4e-3)));
+    let ground = GroundMotion::Harmonic { amplitude_m_s2: 1.0, frequency_hz: 2.0, phase_rad: 0.0 };
+    let t = times(2.0, 0.01);
+    for method in [Method::Exact, Method::TrBdf2(tol(1e-6)), Method::Dopri5(tol(1e-6)), Method::Rk4 { h_s: 1e-4 }] {
+        let told = std::cell::RefCell::new(Vec::new());
+        let f = |done: usize, total: usize| told.borrow_mut().push((done, total));
+        let rest = InitialState::rest(1);
+        let r = dynamics::simulate_reporting(&s, &ground, &rest, &t, method, dynamics::Progress::to(&f)).unwrap();
+        let plain = simulate(&s, &ground, &rest, &t, method).unwrap();
+        assert_eq!(r.u_m, plain.u_m, "{method}");
+        let told = told.into_inner();
+        assert!(told.len() > 10, "{method}: told {} times", told.len());
+        assert!(told.windows(2).all(|w| w[1].0 >= w[0].0), "{method}: progress went back");
+        assert!(told.iter().all(|(_, total)| *total == t.len()), "{method}");
+        assert_eq!(told.last().map(|p| p.0), Some(t.len()), "{method}: did not end at every output");
+    }
+}

@@ -9,7 +9,7 @@
 use nalgebra::DVector;
 
 use crate::system::{
-    OdeSystem, Solution, SolveError, SolverStats, Tolerances, check_times, error_mask, error_norm, hermite,
+    OdeSystem, Progress, Solution, SolveError, SolverStats, Tolerances, check_times, error_mask, error_norm, hermite,
     initial_step,
 };
 
@@ -22,6 +22,7 @@ pub fn rk4_fixed<S: OdeSystem>(
     x0: &DVector<f64>,
     t_out: &[f64],
     h_s: f64,
+    progress: Progress,
 ) -> Result<Solution, SolveError> {
     check_times(t0, t_out)?;
     if !(h_s > 0.0 && h_s.is_finite()) {
@@ -42,8 +43,11 @@ pub fn rk4_fixed<S: OdeSystem>(
         out_x.push(x.clone());
         next += 1;
     }
-    for _ in 0..steps {
-        let h = h_s.min(t_end - t);
+    for i in 0..steps {
+        // Times from the step count, not summed: a sum of 20,000 steps of
+        // 1e-4 s ends 2e-13 s short of 2 s and would miss the last output.
+        let t1 = if i + 1 == steps { t_end } else { t0 + (i + 1) as f64 * h_s };
+        let h = t1 - t;
         sys.rhs(t, &x, &mut k1);
         sys.rhs(t + 0.5 * h, &(&x + &k1 * (0.5 * h)), &mut k2);
         sys.rhs(t + 0.5 * h, &(&x + &k2 * (0.5 * h)), &mut k3);
@@ -53,7 +57,6 @@ pub fn rk4_fixed<S: OdeSystem>(
         if x1.iter().any(|v| !v.is_finite()) || x1.amax() > 1e100 {
             return Err(SolveError::NonFinite { t_s: t, h_s: h });
         }
-        let t1 = t + h;
         while next < t_out.len() && t_out[next] <= t1 + 1e-12 * h {
             let s = (t_out[next] - t) / h;
             out_t.push(t_out[next]);
@@ -63,6 +66,7 @@ pub fn rk4_fixed<S: OdeSystem>(
         x = x1;
         t = t1;
         stats.steps += 1;
+        progress.reached(out_t.len(), t_out.len());
     }
     Ok(Solution { t: out_t, x: out_x, stats, step_sizes: vec![h_s; stats.steps] })
 }
@@ -96,6 +100,7 @@ pub fn dopri5<S: OdeSystem>(
     x0: &DVector<f64>,
     t_out: &[f64],
     tol: &Tolerances,
+    progress: Progress,
 ) -> Result<Solution, SolveError> {
     check_times(t0, t_out)?;
     let n = sys.dim();
@@ -150,6 +155,7 @@ pub fn dopri5<S: OdeSystem>(
         t = t1;
         x = x1;
         k.swap(0, 6);
+        progress.reached(out_t.len(), t_out.len());
         h *= if err == 0.0 { 5.0 } else { (0.9 * err.powf(-0.2)).clamp(0.2, 5.0) };
     }
     Ok(Solution { t: out_t, x: out_x, stats, step_sizes })

@@ -45,7 +45,7 @@ use std::collections::HashMap;
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::system::{Solution, SolveError, SolverStats};
+use crate::system::{Progress, Solution, SolveError, SolverStats};
 
 /// A level of one state component whose crossing ends a region: the region
 /// holds while g = sign (`x[component]` - level) <= 0.
@@ -170,6 +170,7 @@ pub fn solve<S: PiecewiseLinear + ?Sized>(
     t0: f64,
     x0: &DVector<f64>,
     t_out: &[f64],
+    progress: Progress,
 ) -> Result<Solution, SolveError> {
     let nx = sys.dim();
     if x0.len() != nx {
@@ -218,6 +219,7 @@ pub fn solve<S: PiecewiseLinear + ?Sized>(
         if target <= t + tiny {
             push(&mut out, target, &z, &quad);
             next += 1;
+            progress.reached(next, t_out.len());
             continue;
         }
         let t_b = match sys.next_breakpoint(t) {

@@ -69,6 +69,30 @@ pub trait OdeSystem {
     }
 }
 
+/// Where a solver tells how far it has come: after each step, the outputs
+/// emitted so far and the outputs asked. It never changes the solution; a
+/// long run's progress line reads it. [`Progress::NONE`] tells no one.
+#[derive(Clone, Copy)]
+pub struct Progress<'a>(Option<&'a dyn Fn(usize, usize)>);
+
+impl<'a> Progress<'a> {
+    /// Tells no one.
+    pub const NONE: Progress<'static> = Progress(None);
+
+    /// Tells `f(done, total)`.
+    pub fn to(f: &'a dyn Fn(usize, usize)) -> Self {
+        Progress(Some(f))
+    }
+
+    /// `done` of the `total` outputs are emitted.
+    #[inline]
+    pub fn reached(&self, done: usize, total: usize) {
+        if let Some(f) = self.0 {
+            f(done, total);
+        }
+    }
+}
+
 /// The answer of [`OdeSystem::forcing_change`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ForcingChange {

@@ -29,8 +29,8 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::small;
 use crate::system::{
-    ForcingChange, OdeSystem, Solution, SolveError, SolverStats, Tolerances, check_times, error_mask, error_norm,
-    hermite_into, initial_step,
+    ForcingChange, OdeSystem, Progress, Solution, SolveError, SolverStats, Tolerances, check_times, error_mask,
+    error_norm, hermite_into, initial_step,
 };
 
 const GAMMA: f64 = 2.0 - std::f64::consts::SQRT_2;
@@ -400,6 +400,7 @@ pub fn solve<S: OdeSystem>(
     x0: &DVector<f64>,
     t_out: &[f64],
     tol: &Tolerances,
+    progress: Progress,
 ) -> Result<Solution, SolveError> {
     check_times(t0, t_out)?;
     let n = sys.dim();
@@ -574,6 +575,7 @@ pub fn solve<S: OdeSystem>(
             stats.steps += 1;
             step_sizes.push(h);
             t = t1;
+            progress.reached(out_t.len(), t_out.len());
             std::mem::swap(&mut x, &mut wk.z2);
             std::mem::swap(&mut f0, &mut wk.f2);
             f0_exact = exact1 && exact2;

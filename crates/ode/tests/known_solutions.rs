@@ -3,7 +3,7 @@
 
 use nalgebra::{DMatrix, DVector};
 use ode::problems::{DampedOscillator, Decay};
-use ode::{FirstOrderHold, Tolerances, explicit, trbdf2};
+use ode::{FirstOrderHold, Progress, Tolerances, explicit, trbdf2};
 
 fn times(t_end: f64, dt: f64) -> Vec<f64> {
     (0..=((t_end / dt).round() as usize)).map(|i| i as f64 * dt).collect()
@@ -25,8 +25,8 @@ fn trbdf2_and_dopri5_follow_the_damped_oscillator() {
     let t = times(3.0, 0.01);
     let rtol = 1e-8;
     for (name, sol) in [
-        ("trbdf2", trbdf2::solve(&p, 0.0, &x0, &t, &tol(rtol, 1e-12)).unwrap()),
-        ("dopri5", explicit::dopri5(&p, 0.0, &x0, &t, &tol(rtol, 1e-12)).unwrap()),
+        ("trbdf2", trbdf2::solve(&p, 0.0, &x0, &t, &tol(rtol, 1e-12), Progress::NONE).unwrap()),
+        ("dopri5", explicit::dopri5(&p, 0.0, &x0, &t, &tol(rtol, 1e-12), Progress::NONE).unwrap()),
     ] {
         let err = max_error(&p, 0.01, &sol.t, &sol.x);
         // Local errors of at most rtol |u| add up over the steps at worst linearly.
@@ -43,7 +43,7 @@ fn trbdf2_converges_at_second_order() {
     let runs: Vec<(f64, f64, usize)> = [1e-4, 1e-6, 1e-8]
         .iter()
         .map(|&rtol| {
-            let sol = trbdf2::solve(&p, 0.0, &x0, &t, &tol(rtol, rtol * 1e-3)).unwrap();
+            let sol = trbdf2::solve(&p, 0.0, &x0, &t, &tol(rtol, rtol * 1e-3), Progress::NONE).unwrap();
             (rtol, max_error(&p, 0.01, &sol.t, &sol.x), sol.stats.steps)
         })
         .collect();
@@ -61,7 +61,7 @@ fn rk4_at_a_fixed_step_is_fourth_order() {
     let x0 = DVector::from_row_slice(&[0.01, 0.0]);
     let t = times(1.0, 0.01);
     let e = |h: f64| {
-        let sol = explicit::rk4_fixed(&p, 0.0, &x0, &t, h).unwrap();
+        let sol = explicit::rk4_fixed(&p, 0.0, &x0, &t, h, Progress::NONE).unwrap();
         max_error(&p, 0.01, &sol.t, &sol.x)
     };
     // Halving the step divides the error by 2^4 = 16 (within 12-20).
@@ -79,8 +79,8 @@ fn trbdf2_is_not_bound_by_stiffness() {
     let p = Decay { lambda_per_s: 1e5 };
     let x0 = DVector::from_element(1, 1.0);
     let t = times(1.0, 0.1);
-    let sol = trbdf2::solve(&p, 0.0, &x0, &t, &tol(1e-6, 1e-9)).unwrap();
-    let explicit = explicit::dopri5(&p, 0.0, &x0, &t, &tol(1e-6, 1e-9)).unwrap();
+    let sol = trbdf2::solve(&p, 0.0, &x0, &t, &tol(1e-6, 1e-9), Progress::NONE).unwrap();
+    let explicit = explicit::dopri5(&p, 0.0, &x0, &t, &tol(1e-6, 1e-9), Progress::NONE).unwrap();
     assert!(explicit.stats.steps > 30 * sol.stats.steps, "{} against {} steps", explicit.stats.steps, sol.stats.steps);
     for (t, x) in sol.t.iter().zip(&sol.x).skip(1) {
         assert!((x[0] - p.exact(1.0, *t)).abs() < 1e-8, "t = {t}: {}", x[0]);

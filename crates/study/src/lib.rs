@@ -288,6 +288,9 @@ pub struct StudyRow {
     pub base_displacement_m: f64,
     /// The ratios of [`ratio_row`], named by [`response_names`].
     pub ratios: Vec<(String, f64)>,
+    /// What the solver did on the run on bearings (steps, events,
+    /// exponentials), when it reports it.
+    pub stats: Option<SolverStats>,
 }
 
 /// The parametric study of Section 5.2 on any building: every record
@@ -363,6 +366,7 @@ pub fn parametric_reporting(study: &ParametricStudy, progress: Progress) -> Resu
                 design: d.label.clone(),
                 base_displacement_m: p.base_displacement_m,
                 ratios: ratio_row(f, p, f.base_absolute_displacement_m, pgd_rec, readings),
+                stats: p.stats,
             });
         }
     }
