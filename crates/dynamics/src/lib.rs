@@ -15,8 +15,10 @@ pub mod structure;
 
 pub use excitation::{GroundMotion, band_limited_random, sample_times};
 /// The solver types in this crate's signatures, from `ode`.
-pub use ode::{FirstOrderHold, ForcingChange, OdeSystem, Progress, Solution, SolveError, SolverStats, Tolerances};
+pub use ode::{
+    FirstOrderHold, ForcingChange, OdeSystem, Progress, Solution, SolveError, SolverStats, Steps, Tolerances,
+};
 pub use structure::{
-    EnergyBalance, InitialState, Method, Response, Structure, System, simulate, simulate_reporting,
-    simulate_without_energy,
+    EnergyBalance, InitialState, Method, Response, Sample, Structure, System, simulate, simulate_each,
+    simulate_reporting, simulate_without_energy,
 };

@@ -15,7 +15,7 @@ use crate::excitation::GroundMotion;
 use ode::explicit;
 use ode::small;
 use ode::trbdf2;
-use ode::{ForcingChange, OdeSystem, Progress, SolveError, SolverStats, Tolerances};
+use ode::{ForcingChange, OdeSystem, Progress, SolveError, SolverStats, Steps, Tolerances};
 
 /// The linear structure and, optionally, a bearing acting on one DOF.
 #[derive(Debug, Clone)]
@@ -398,7 +398,7 @@ pub fn simulate(
     t_out: &[f64],
     method: Method,
 ) -> Result<Response, SolveError> {
-    integrate(&System::new(structure, ground)?, init, t_out, method, Progress::NONE)
+    collect(&System::new(structure, ground)?, init, t_out, method, Progress::NONE)
 }
 
 /// [`simulate`], telling `progress` after each step how many of `t_out`
@@ -411,12 +411,11 @@ pub fn simulate_reporting(
     method: Method,
     progress: Progress,
 ) -> Result<Response, SolveError> {
-    integrate(&System::new(structure, ground)?, init, t_out, method, progress)
+    collect(&System::new(structure, ground)?, init, t_out, method, progress)
 }
 
 /// [`simulate`] without the energy integrals, for runs that need only the
-/// response (the peak studies): the same response to the bit, and
-/// `Response::energy` empty.
+/// response: the same response to the bit, and `Response::energy` empty.
 pub fn simulate_without_energy(
     structure: &Structure,
     ground: &GroundMotion,
@@ -424,86 +423,116 @@ pub fn simulate_without_energy(
     t_out: &[f64],
     method: Method,
 ) -> Result<Response, SolveError> {
-    integrate(&System::without_energy(structure, ground)?, init, t_out, method, Progress::NONE)
+    collect(&System::without_energy(structure, ground)?, init, t_out, method, Progress::NONE)
 }
 
-fn integrate(
-    sys: &System,
+/// The run of [`simulate_without_energy`], each output [`Sample`] handed to
+/// `each` as it is reached and none stored (the peak studies): the same
+/// samples to the bit, without the memory or the time of a [`Response`].
+pub fn simulate_each(
+    structure: &Structure,
+    ground: &GroundMotion,
     init: &InitialState,
     t_out: &[f64],
     method: Method,
-    progress: Progress,
-) -> Result<Response, SolveError> {
-    let x0 = sys.initial(init)?;
-    let t0 = t_out.first().copied().unwrap_or(0.0);
-    let sol = match method {
-        Method::Exact => {
-            // The quadratures start at zero inside the solver.
-            let x0 = x0.rows(0, 2 * sys.n + 1).into_owned();
-            ode::piecewise::solve(&crate::regions::Regions::new(sys), t0, &x0, t_out, progress)?
-        }
-        Method::TrBdf2(tol) => trbdf2::solve(sys, t0, &x0, t_out, &tol, progress)?,
-        Method::Dopri5(tol) => explicit::dopri5(sys, t0, &x0, t_out, &tol, progress)?,
-        Method::Rk4 { h_s } => explicit::rk4_fixed(sys, t0, &x0, t_out, h_s, progress)?,
-    };
-    Ok(response(sys, &sol.t, &sol.x, sol.stats, sol.step_sizes))
+    each: &mut dyn FnMut(&Sample),
+) -> Result<Steps, SolveError> {
+    integrate(&System::without_energy(structure, ground)?, init, t_out, method, Progress::NONE, each)
 }
 
-fn response(sys: &System, t: &[f64], xs: &[DVector<f64>], stats: SolverStats, step_sizes_s: Vec<f64>) -> Response {
-    let n = sys.n;
-    let mut r = Response {
-        t_s: t.to_vec(),
-        // Not vec![Vec::with_capacity(..); n]: a clone keeps the length, not the capacity.
-        u_m: (0..n).map(|_| Vec::with_capacity(t.len())).collect(),
-        v_m_s: (0..n).map(|_| Vec::with_capacity(t.len())).collect(),
-        a_abs_m_s2: (0..n).map(|_| Vec::with_capacity(t.len())).collect(),
-        a_rel_m_s2: (0..n).map(|_| Vec::with_capacity(t.len())).collect(),
-        bearing_force_n: Vec::with_capacity(t.len()),
-        aux_m: Vec::with_capacity(t.len()),
-        energy: Vec::with_capacity(t.len()),
-        stats,
-        step_sizes_s,
-    };
-    let mut dx = DVector::zeros(sys.dim());
-    let mut scratch = vec![0.0; n];
-    // 0.5 z^T A z, without temporaries (this runs at every output sample).
-    let mut half_quadratic = |a: &DMatrix<f64>, z: &[f64]| {
-        scratch.fill(0.0);
-        sys.product(a, z, 1.0, &mut scratch);
-        0.5 * scratch.iter().zip(z).map(|(a, z)| a * z).sum::<f64>()
-    };
-    let stored_of = |x: &[f64]| match &sys.s.bearing {
-        Some((dof, b)) => b.restoring_potential_j(x[*dof]) + b.preslip_energy_j(x[2 * n]),
-        None => 0.0,
-    };
-    let (mut initial, mut stored0) = (0.0, 0.0);
-    for (i, (ti, x)) in t.iter().zip(xs).enumerate() {
-        sys.rhs(*ti, x, &mut dx);
-        let ag = sys.ground.accel(*ti);
-        let x = x.as_slice();
+/// One output sample of a run, as [`simulate_each`] hands it over; every
+/// per-DOF slice in DOF order.
+#[derive(Debug)]
+pub struct Sample<'a> {
+    /// The output time, s.
+    pub t_s: f64,
+    /// Displacement relative to the ground, m.
+    pub u_m: &'a [f64],
+    /// Velocity relative to the ground, m/s.
+    pub v_m_s: &'a [f64],
+    /// Acceleration relative to the ground, m/s^2.
+    pub a_rel_m_s2: &'a [f64],
+    /// Absolute acceleration u'' + Gamma u_g'', m/s^2.
+    pub a_abs_m_s2: &'a [f64],
+    /// Bearing force H, N (zero without a bearing).
+    pub bearing_force_n: f64,
+    /// Auxiliary variable y, m.
+    pub aux_m: f64,
+    /// The energy balance (None without the energy integrals).
+    pub energy: Option<EnergyBalance>,
+}
+
+/// Turns the solver's states into [`Sample`]s: the one place the output
+/// quantities are worked out from a state, for a stored response and a
+/// streamed one alike.
+struct Sampler<'s, 'a> {
+    sys: &'s System<'a>,
+    x: DVector<f64>,
+    dx: DVector<f64>,
+    a_abs: Vec<f64>,
+    scratch: Vec<f64>,
+    /// The energy held at the first sample, and the bearing's part of it.
+    start: Option<(f64, f64)>,
+}
+
+impl<'s, 'a> Sampler<'s, 'a> {
+    fn new(sys: &'s System<'a>) -> Self {
+        let n = sys.n;
+        Sampler {
+            sys,
+            x: DVector::zeros(sys.dim()),
+            dx: DVector::zeros(sys.dim()),
+            a_abs: vec![0.0; n],
+            scratch: vec![0.0; n],
+            start: None,
+        }
+    }
+
+    /// The sample of state `x` (with its quadratures) at `t`.
+    fn sample<'b>(&'b mut self, t: f64, x: &[f64]) -> Sample<'b> {
+        let (sys, n) = (self.sys, self.sys.n);
+        self.x.as_mut_slice().copy_from_slice(x);
+        sys.rhs(t, &self.x, &mut self.dx);
+        let ag = sys.ground.accel(t);
+        let a_rel = &self.dx.as_slice()[n..2 * n];
+        for (d, a) in self.a_abs.iter_mut().enumerate() {
+            *a = a_rel[d] + sys.s.gamma[d] * ag;
+        }
+        let energy = if sys.energy { Some(self.energy(x)) } else { None };
+        let x = self.x.as_slice();
+        Sample {
+            t_s: t,
+            u_m: &x[..n],
+            v_m_s: &x[n..2 * n],
+            a_rel_m_s2: &self.dx.as_slice()[n..2 * n],
+            a_abs_m_s2: &self.a_abs,
+            bearing_force_n: sys.bearing_force_n(x).0,
+            aux_m: x[2 * n],
+            energy,
+        }
+    }
+
+    fn energy(&mut self, x: &[f64]) -> EnergyBalance {
+        let (sys, n) = (self.sys, self.sys.n);
         let (u, v) = (&x[..n], &x[n..2 * n]);
-        let a_rel = &dx.as_slice()[n..2 * n];
-        for d in 0..n {
-            r.u_m[d].push(u[d]);
-            r.v_m_s[d].push(v[d]);
-            r.a_rel_m_s2[d].push(a_rel[d]);
-            r.a_abs_m_s2[d].push(a_rel[d] + sys.s.gamma[d] * ag);
-        }
-        r.bearing_force_n.push(sys.bearing_force_n(x).0);
-        r.aux_m.push(x[2 * n]);
-        if !sys.energy {
-            continue;
-        }
+        let scratch = &mut self.scratch;
+        // 0.5 z^T A z, without temporaries (this runs at every output sample).
+        let mut half_quadratic = |a: &DMatrix<f64>, z: &[f64]| {
+            scratch.fill(0.0);
+            sys.product(a, z, 1.0, scratch);
+            0.5 * scratch.iter().zip(z).map(|(a, z)| a * z).sum::<f64>()
+        };
         let kinetic = half_quadratic(&sys.s.mass, v);
         let strain = half_quadratic(&sys.s.stiffness, u);
-        let stored = stored_of(x);
-        if i == 0 {
-            (initial, stored0) = (kinetic + strain + stored, stored);
-        }
+        let stored = match &sys.s.bearing {
+            Some((dof, b)) => b.restoring_potential_j(x[*dof]) + b.preslip_energy_j(x[2 * n]),
+            None => 0.0,
+        };
+        let (initial, stored0) = *self.start.get_or_insert((kinetic + strain + stored, stored));
         let (input, viscous, bearing_work) = (x[2 * n + 1], x[2 * n + 2], x[2 * n + 3]);
         // The bearing's work is the change of what it stores plus what friction dissipates.
         let friction = bearing_work - (stored - stored0);
-        r.energy.push(EnergyBalance {
+        EnergyBalance {
             initial_j: initial,
             input_j: input,
             kinetic_j: kinetic,
@@ -512,9 +541,76 @@ fn response(sys: &System, t: &[f64], xs: &[DVector<f64>], stats: SolverStats, st
             bearing_stored_j: stored,
             friction_dissipated_j: friction,
             residual_j: initial + input - (kinetic + strain + viscous + stored + friction),
-        });
+        }
     }
-    r
+}
+
+/// Runs `method` on `sys`, handing each output to `each` as a [`Sample`].
+fn integrate(
+    sys: &System,
+    init: &InitialState,
+    t_out: &[f64],
+    method: Method,
+    progress: Progress,
+    each: &mut dyn FnMut(&Sample),
+) -> Result<Steps, SolveError> {
+    let x0 = sys.initial(init)?;
+    let t0 = t_out.first().copied().unwrap_or(0.0);
+    let mut sampler = Sampler::new(sys);
+    let mut hand = |t: f64, x: &[f64]| each(&sampler.sample(t, x));
+    let sol = match method {
+        Method::Exact => {
+            // The quadratures start at zero inside the solver.
+            let x0 = x0.rows(0, 2 * sys.n + 1).into_owned();
+            return ode::piecewise::solve_each(&crate::regions::Regions::new(sys), t0, &x0, t_out, progress, &mut hand);
+        }
+        Method::TrBdf2(tol) => trbdf2::solve(sys, t0, &x0, t_out, &tol, progress)?,
+        Method::Dopri5(tol) => explicit::dopri5(sys, t0, &x0, t_out, &tol, progress)?,
+        Method::Rk4 { h_s } => explicit::rk4_fixed(sys, t0, &x0, t_out, h_s, progress)?,
+    };
+    for (t, x) in sol.t.iter().zip(&sol.x) {
+        hand(*t, x.as_slice());
+    }
+    Ok(Steps { stats: sol.stats, step_sizes: sol.step_sizes })
+}
+
+/// The run of `method` on `sys`, stored as a [`Response`].
+fn collect(
+    sys: &System,
+    init: &InitialState,
+    t_out: &[f64],
+    method: Method,
+    progress: Progress,
+) -> Result<Response, SolveError> {
+    let (n, len) = (sys.n, t_out.len());
+    // Not vec![Vec::with_capacity(..); n]: a clone keeps the length, not the capacity.
+    let per_dof = || (0..n).map(|_| Vec::with_capacity(len)).collect::<Vec<_>>();
+    let mut r = Response {
+        t_s: Vec::with_capacity(len),
+        u_m: per_dof(),
+        v_m_s: per_dof(),
+        a_abs_m_s2: per_dof(),
+        a_rel_m_s2: per_dof(),
+        bearing_force_n: Vec::with_capacity(len),
+        aux_m: Vec::with_capacity(len),
+        energy: Vec::with_capacity(if sys.energy { len } else { 0 }),
+        stats: SolverStats::default(),
+        step_sizes_s: Vec::new(),
+    };
+    let steps = integrate(sys, init, t_out, method, progress, &mut |s: &Sample| {
+        r.t_s.push(s.t_s);
+        for d in 0..n {
+            r.u_m[d].push(s.u_m[d]);
+            r.v_m_s[d].push(s.v_m_s[d]);
+            r.a_rel_m_s2[d].push(s.a_rel_m_s2[d]);
+            r.a_abs_m_s2[d].push(s.a_abs_m_s2[d]);
+        }
+        r.bearing_force_n.push(s.bearing_force_n);
+        r.aux_m.push(s.aux_m);
+        r.energy.extend(s.energy);
+    })?;
+    (r.stats, r.step_sizes_s) = (steps.stats, steps.step_sizes);
+    Ok(r)
 }
 
 impl Response {

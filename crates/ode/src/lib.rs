@@ -32,4 +32,4 @@ pub mod system;
 pub mod trbdf2;
 
 pub use linear::FirstOrderHold;
-pub use system::{ForcingChange, OdeSystem, Progress, Solution, SolveError, SolverStats, Tolerances};
+pub use system::{ForcingChange, OdeSystem, Progress, Solution, SolveError, SolverStats, Steps, Tolerances};

@@ -45,7 +45,7 @@ use std::collections::HashMap;
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::system::{Progress, Solution, SolveError, SolverStats};
+use crate::system::{Progress, Solution, SolveError, SolverStats, Steps};
 
 /// A level of one state component whose crossing ends a region: the region
 /// holds while g = sign (`x[component]` - level) <= 0.
@@ -172,6 +172,25 @@ pub fn solve<S: PiecewiseLinear + ?Sized>(
     t_out: &[f64],
     progress: Progress,
 ) -> Result<Solution, SolveError> {
+    let (mut t, mut x) = (Vec::with_capacity(t_out.len()), Vec::with_capacity(t_out.len()));
+    let steps = solve_each(sys, t0, x0, t_out, progress, &mut |ti, xi| {
+        t.push(ti);
+        x.push(DVector::from_column_slice(xi));
+    })?;
+    Ok(Solution { t, x, stats: steps.stats, step_sizes: steps.step_sizes })
+}
+
+/// [`solve`], handing each output (t, x with the quadratures appended) to
+/// `each` as it is reached instead of storing the run: a study that wants
+/// only peaks keeps no history.
+pub fn solve_each<S: PiecewiseLinear + ?Sized>(
+    sys: &S,
+    t0: f64,
+    x0: &DVector<f64>,
+    t_out: &[f64],
+    progress: Progress,
+    each: &mut dyn FnMut(f64, &[f64]),
+) -> Result<Steps, SolveError> {
     let nx = sys.dim();
     if x0.len() != nx {
         return Err(SolveError::Invalid(format!("x0 has {} components, the system {nx}", x0.len())));
@@ -201,23 +220,18 @@ pub fn solve<S: PiecewiseLinear + ?Sized>(
     let mut quad = vec![0.0; sys.quadratures()];
     let mut region = sys.region_of(&z[..nx]);
     region = solver.settle(region, &mut z, t0)?;
-    let mut out = Solution {
-        t: Vec::with_capacity(t_out.len()),
-        x: Vec::with_capacity(t_out.len()),
-        stats: SolverStats::default(),
-        step_sizes: Vec::new(),
-    };
+    let mut step_sizes = Vec::with_capacity(t_out.len());
     let mut t = t0;
     let mut next = 0;
-    let push = |out: &mut Solution, t: f64, z: &[f64], quad: &[f64]| {
-        out.t.push(t);
-        out.x.push(DVector::from_iterator(nx + quad.len(), z[..nx].iter().chain(quad).copied()));
-    };
+    // x with the quadratures appended, as handed over.
+    let mut xq = vec![0.0; nx + quad.len()];
     while next < t_out.len() {
         let target = t_out[next];
         let tiny = 1e-12 * t.abs().max(target.abs()).max(1e-3);
         if target <= t + tiny {
-            push(&mut out, target, &z, &quad);
+            xq[..nx].copy_from_slice(&z[..nx]);
+            xq[nx..].copy_from_slice(&quad);
+            each(target, &xq);
             next += 1;
             progress.reached(next, t_out.len());
             continue;
@@ -230,14 +244,13 @@ pub fn solve<S: PiecewiseLinear + ?Sized>(
         if z.iter().any(|v| !v.is_finite()) {
             return Err(SolveError::NonFinite { t_s: t_b, h_s: t_b - t });
         }
-        out.step_sizes.push(t_b - t);
+        step_sizes.push(t_b - t);
         solver.stats.steps += 1;
         t = t_b;
         // Reset the input to its exact value: no drift, and the ramp's new slope at a sample.
         sys.input_at(t, &mut z[nx..]);
     }
-    out.stats = solver.stats;
-    Ok(out)
+    Ok(Steps { stats: solver.stats, step_sizes })
 }
 
 impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {

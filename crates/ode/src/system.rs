@@ -193,6 +193,16 @@ pub struct Solution {
     pub step_sizes: Vec<f64>,
 }
 
+/// What a solve that hands its outputs over as it goes returns: its
+/// counters and step sizes.
+#[derive(Debug, Clone, Default)]
+pub struct Steps {
+    /// The solver's counters.
+    pub stats: SolverStats,
+    /// Every accepted step size, s.
+    pub step_sizes: Vec<f64>,
+}
+
 /// Why an integration stopped early.
 #[derive(Debug, Clone, thiserror::Error, PartialEq)]
 pub enum SolveError {

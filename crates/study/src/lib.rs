@@ -12,7 +12,7 @@ pub mod paper;
 pub mod sweep;
 
 use dynamics::{
-    FirstOrderHold, GroundMotion, InitialState, Method, SolveError, SolverStats, Structure, simulate_without_energy,
+    FirstOrderHold, GroundMotion, InitialState, Method, Sample, SolveError, SolverStats, Structure, simulate_each,
 };
 use nalgebra::DVector;
 use params::study_file::{ShearReading, StudyReadings, UbDivisor};
@@ -47,14 +47,19 @@ struct Tracker {
     floors: usize,
     /// Index of floor 1 among the DOFs (1 when DOF 0 is the base).
     offset: usize,
+    /// M and K row by row (row-major), for the storey shears.
+    mass_rows: Vec<f64>,
+    stiffness_rows: Vec<f64>,
     peaks: Peaks,
 }
 
 impl Tracker {
-    fn new(floors: usize, offset: usize) -> Self {
+    fn new(s: &Structure, floors: usize, offset: usize) -> Self {
         Tracker {
             floors,
             offset,
+            mass_rows: s.mass.transpose().as_slice().to_vec(),
+            stiffness_rows: s.stiffness.transpose().as_slice().to_vec(),
             peaks: Peaks {
                 base_displacement_m: 0.0,
                 base_absolute_displacement_m: 0.0,
@@ -69,7 +74,7 @@ impl Tracker {
 
     /// One sample: displacements `u` (m) and absolute accelerations
     /// `a_abs` (m/s^2) of every DOF, the ground displacement `ug` (m).
-    fn sample(&mut self, s: &Structure, u: &[f64], a_abs: &[f64], ug: f64) {
+    fn sample(&mut self, u: &[f64], a_abs: &[f64], ug: f64) {
         let p = &mut self.peaks;
         if self.offset == 1 {
             p.base_displacement_m = p.base_displacement_m.max(u[0].abs());
@@ -77,26 +82,27 @@ impl Tracker {
         } else {
             p.base_absolute_displacement_m = p.base_absolute_displacement_m.max(ug.abs());
         }
+        let n = u.len();
         let (mut qi, mut qs) = (0.0, 0.0);
         for floor in (0..self.floors).rev() {
             let d = floor + self.offset;
             p.floor_displacement_m[floor] = p.floor_displacement_m[floor].max(u[d].abs());
             p.floor_acceleration_m_s2[floor] = p.floor_acceleration_m_s2[floor].max(a_abs[d].abs());
-            qi += row_product(&s.mass, d, a_abs);
-            qs += row_product(&s.stiffness, d, u);
+            qi += row_product(&self.mass_rows[d * n..(d + 1) * n], a_abs);
+            qs += row_product(&self.stiffness_rows[d * n..(d + 1) * n], u);
             p.shear_inertial_n[floor] = p.shear_inertial_n[floor].max(qi.abs());
             p.shear_elastic_n[floor] = p.shear_elastic_n[floor].max(qs.abs());
         }
     }
 }
 
-/// (A x)_row, summed in column order as nalgebra's product does (so the
-/// peaks are the same to the bit), without its allocation: this runs at
-/// every sample of every run of a study.
-fn row_product(a: &nalgebra::DMatrix<f64>, row: usize, x: &[f64]) -> f64 {
-    let mut sum = a[(row, 0)] * x[0];
-    for (j, xj) in x.iter().enumerate().skip(1) {
-        sum += a[(row, j)] * xj;
+/// A row of a matrix times x, summed in column order as nalgebra's product
+/// does (so the peaks are the same to the bit), without its allocation:
+/// this runs at every sample of every run of a study.
+fn row_product(row: &[f64], x: &[f64]) -> f64 {
+    let mut sum = row[0] * x[0];
+    for (a, xj) in row.iter().zip(x).skip(1) {
+        sum += a * xj;
     }
     sum
 }
@@ -124,15 +130,17 @@ pub fn linear_peaks(s: &Structure, dt_s: f64, accel_m_s2: &[f64]) -> Result<Peak
     let ss = frame::state_space(&s.mass, &s.damping, &s.stiffness, &s.gamma, &DVector::zeros(n))
         .map_err(|e| SolveError::Invalid(e.to_string()))?;
     let foh = FirstOrderHold::new(&ss.a1, &ss.a3, dt_s);
-    let mut t = Tracker::new(n, 0);
+    let mut t = Tracker::new(s, n, 0);
+    let a1_rows = ss.a1.transpose();
+    let a1_rows = a1_rows.as_slice();
     let ug = ground_displacement(dt_s, accel_m_s2);
     let mut a_abs = vec![0.0; n];
     for (x, ug) in foh.run(&DVector::zeros(2 * n), accel_m_s2).into_iter().zip(ug) {
         // u'' + Gamma u_g'' = (A1 x) on the velocity rows (A3 = -Gamma cancels Gamma u_g'').
         for (i, a) in a_abs.iter_mut().enumerate() {
-            *a = row_product(&ss.a1, n + i, x.as_slice());
+            *a = row_product(&a1_rows[(n + i) * 2 * n..(n + i + 1) * 2 * n], x.as_slice());
         }
-        t.sample(s, &x.as_slice()[..n], &a_abs, ug);
+        t.sample(&x.as_slice()[..n], &a_abs, ug);
     }
     Ok(t.peaks)
 }
@@ -144,9 +152,16 @@ pub fn isolated_peaks(s: &Structure, dt_s: f64, accel_m_s2: &[f64], method: Meth
     let n = s.mass.nrows();
     let ground = GroundMotion::Sampled { dt_s, accel_m_s2: accel_m_s2.to_vec() };
     let times: Vec<f64> = (0..accel_m_s2.len()).map(|i| i as f64 * dt_s).collect();
-    // The peaks need no energy balance.
-    let r = simulate_without_energy(s, &ground, &InitialState::rest(n), &times, method)?;
-    Ok(response_peaks(s, &r, &ground_displacement(dt_s, accel_m_s2)))
+    let ug = ground_displacement(dt_s, accel_m_s2);
+    let mut t = Tracker::new(s, n - 1, 1);
+    // Each sample into the maxima as the solver reaches it: no history kept.
+    let mut i = 0;
+    let steps = simulate_each(s, &ground, &InitialState::rest(n), &times, method, &mut |x: &Sample| {
+        t.sample(x.u_m, x.a_abs_m_s2, ug[i]);
+        i += 1;
+    })?;
+    t.peaks.stats = Some(steps.stats);
+    Ok(t.peaks)
 }
 
 /// Peaks of an integrated response `r` of `s` (on bearings when it has one,
@@ -155,14 +170,14 @@ pub fn isolated_peaks(s: &Structure, dt_s: f64, accel_m_s2: &[f64], method: Meth
 pub fn response_peaks(s: &Structure, r: &dynamics::Response, ug_m: &[f64]) -> Peaks {
     let n = s.mass.nrows();
     let offset = usize::from(s.bearing.is_some());
-    let mut t = Tracker::new(n - offset, offset);
+    let mut t = Tracker::new(s, n - offset, offset);
     let (mut u, mut a) = (vec![0.0; n], vec![0.0; n]);
     for (i, ug) in ug_m.iter().enumerate().take(r.t_s.len()) {
         for d in 0..n {
             u[d] = r.u_m[d][i];
             a[d] = r.a_abs_m_s2[d][i];
         }
-        t.sample(s, &u, &a, *ug);
+        t.sample(&u, &a, *ug);
     }
     t.peaks.stats = Some(r.stats);
     t.peaks
@@ -426,6 +441,42 @@ mod tests {
         assert!((exact.floor_displacement_m[0] - peak_exact).abs() < 1e-12 * peak_u, "{peak_exact} vs {peak_u}");
         // For one storey the inertial shear is m |a_abs|.
         assert!((exact.shear_inertial_n[0] - 2.0 * exact.floor_acceleration_m_s2[0]).abs() < 1e-9);
+    }
+
+    /// The peaks taken as the solver streams its samples are those of the
+    /// stored response, to the bit, for the exact solver and TR-BDF2.
+    #[test]
+    fn streamed_peaks_are_the_stored_responses() {
+        use bearing::{BearingParams, FrictionModel};
+        let (mb, m1, k) = (3.0, 7.0, 4.0e4);
+        let b = BearingParams {
+            theta_rad: 5f64.to_radians(),
+            mu_r: 0.005,
+            sliding_force_n: 0.0,
+            d_m: 1.2e-3,
+            carried_mass_kg: mb + m1,
+            friction: FrictionModel::PreSlip,
+            sliding_friction: FrictionModel::PreSlip,
+        };
+        let s = Structure {
+            mass: nalgebra::DMatrix::from_diagonal(&DVector::from_vec(vec![mb, m1])),
+            damping: nalgebra::DMatrix::from_row_slice(2, 2, &[0.4, -0.4, -0.4, 0.4]),
+            stiffness: nalgebra::DMatrix::from_row_slice(2, 2, &[k, -k, -k, k]),
+            gamma: DVector::from_element(2, 1.0),
+            bearing: Some((0, b)),
+        };
+        let dt = 0.01;
+        let a: Vec<f64> = (0..600).map(|i| 3.0 * ((i as f64) * dt * 7.0).sin()).collect();
+        let ground = GroundMotion::Sampled { dt_s: dt, accel_m_s2: a.clone() };
+        let times: Vec<f64> = (0..a.len()).map(|i| i as f64 * dt).collect();
+        let tol = dynamics::Tolerances { rtol: 1e-6, atol: 1e-9, ..dynamics::Tolerances::default() };
+        for method in [Method::Exact, Method::TrBdf2(tol)] {
+            let streamed = isolated_peaks(&s, dt, &a, method).unwrap();
+            let r = dynamics::simulate_without_energy(&s, &ground, &InitialState::rest(2), &times, method).unwrap();
+            let stored = response_peaks(&s, &r, &ground_displacement(dt, &a));
+            assert_eq!(streamed, stored, "{method}");
+            assert!(streamed.base_displacement_m > 0.0 && streamed.shear_elastic_n[0] > 0.0, "{method}: {streamed:?}");
+        }
     }
 
     #[test]
