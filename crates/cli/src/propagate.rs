@@ -34,9 +34,16 @@ pub struct PropagateCmd {
     /// `parameters` (the readings held at the files' own) or `all`.
     #[arg(long, default_value = "parameters")]
     pub set: String,
-    /// Samples of the whole run (default: the uncertainty file's).
+    /// Samples of the whole run (default: the uncertainty file's); with
+    /// `--sobol`, the design's base rows N (default: the file's
+    /// `[sobol] base_samples`).
     #[arg(long)]
     pub samples: Option<usize>,
+    /// Run the Saltelli design of the Sobol indices instead of the bands'
+    /// sample: N (groups + 2) evaluations, a group being the parameters
+    /// that share a `group` in the uncertainty file (or one alone).
+    #[arg(long)]
+    pub sobol: bool,
     /// Run only shard K of N (`K/N`, 1-based): a contiguous slice of the samples.
     #[arg(long, default_value = "1/1")]
     pub shard: String,
@@ -44,9 +51,14 @@ pub struct PropagateCmd {
     #[arg(long)]
     pub out: PathBuf,
     /// Also write each output's 5 %, 50 % and 95 % percentiles as CSV here
-    /// (a whole run only).
+    /// (a whole bands run only).
     #[arg(long)]
     pub bands: Option<PathBuf>,
+    /// Also write each output's first-order and total Sobol index per
+    /// group, with 95 % bootstrap intervals, as CSV here (a whole `--sobol`
+    /// run only).
+    #[arg(long)]
+    pub indices: Option<PathBuf>,
 }
 
 /// A run's inputs, read and checked.
@@ -106,10 +118,32 @@ impl PropagateCmd {
                 self.shard
             );
         }
-        io::check_outputs(&[("--out", Some(self.out.as_path())), ("--bands", self.bands.as_deref())])?;
+        if self.indices.is_some() && shard != Shard::WHOLE {
+            anyhow::bail!(
+                "--indices needs the whole run, not --shard {}: merge the shards first (`merge ... --indices`)",
+                self.shard
+            );
+        }
+        match (self.sobol, &self.bands, &self.indices) {
+            (true, Some(_), _) => anyhow::bail!("--bands is for a bands run: drop --sobol, or write --indices"),
+            (false, _, Some(_)) => anyhow::bail!("--indices needs a Sobol run: add --sobol"),
+            _ => {}
+        }
+        io::check_outputs(&[
+            ("--out", Some(self.out.as_path())),
+            ("--bands", self.bands.as_deref()),
+            ("--indices", self.indices.as_deref()),
+        ])?;
         let loaded = self.load()?;
-        let run = run_set(&loaded, set, self.samples, shard)?;
+        let run = if self.sobol {
+            run_sobol(&loaded, set, self.samples, shard)?
+        } else {
+            run_set(&loaded, set, self.samples, shard)?
+        };
         io::write_atomic(&self.out, serde_json::to_string(&run)?.as_bytes())?;
+        if let Some(path) = &self.indices {
+            io::write_atomic(path, indices_csv(&run)?.as_bytes())?;
+        }
         println!(
             "{} samples ({} to {}) of {} ({} parameters, {} outputs) written to {}",
             run.cases.len(),
@@ -144,6 +178,40 @@ pub fn run_set(loaded: &Loaded, set: Set, samples: Option<usize>, shard: Shard) 
     Ok(run)
 }
 
+/// Shard `shard` of the Sobol run of `set` over `loaded` (`base` rows,
+/// default the uncertainty file's `[sobol] base_samples`).
+pub fn run_sobol(loaded: &Loaded, set: Set, base: Option<usize>, shard: Shard) -> anyhow::Result<Run> {
+    let [(bo, bt), (ro, rt), (so, st)] = &loaded.texts;
+    let p = StudyPropagation {
+        files: StudyFiles { building: (bo, bt), bearing: (ro, rt), study: (so, st) },
+        uncertainty: (&loaded.uncertainty.0, &loaded.uncertainty.1),
+        records: &loaded.records,
+        digest_extra: loaded.record_bytes.iter().map(Vec::as_slice).collect(),
+    };
+    let _step = crate::progress::step(format!("Sobol design of the {set:?} set"));
+    let meter = crate::progress::Meter::new("evaluations");
+    let run = p.run_sobol(set, base, shard, &|done, total| meter.report(done, total))?;
+    meter.finish();
+    Ok(run)
+}
+
+/// Each output's Sobol indices per group, one CSV row each: the first-order
+/// and total index and their 95 % bootstrap intervals.
+pub fn indices_csv(run: &Run) -> anyhow::Result<String> {
+    let design = run.sobol.as_ref().context("not a Sobol run (made without --sobol)")?;
+    let mut s = String::from("output,group,first,first_lo,first_hi,total,total_lo,total_hi\n");
+    for name in &run.outputs {
+        let indices = run.sobol_indices(name).context("the run is not whole: merge its shards first")?;
+        for (g, i) in design.groups.iter().zip(indices) {
+            s.push_str(&format!(
+                "{name},{g},{},{},{},{},{},{}\n",
+                i.first, i.first_ci.0, i.first_ci.1, i.total, i.total_ci.0, i.total_ci.1
+            ));
+        }
+    }
+    Ok(s)
+}
+
 /// Each output's percentiles, one CSV row per output.
 pub fn bands_csv(run: &Run) -> String {
     let mut s = String::from("output,p05,median,p95\n");
@@ -167,11 +235,19 @@ pub struct MergeCmd {
     /// Also write each output's percentiles as CSV here.
     #[arg(long)]
     pub bands: Option<PathBuf>,
+    /// Also write the Sobol indices as CSV here (shards of a `--sobol` run).
+    #[arg(long)]
+    pub indices: Option<PathBuf>,
 }
 
 impl MergeCmd {
     /// Runs the command.
     pub fn run(&self) -> anyhow::Result<()> {
+        io::check_outputs(&[
+            ("--out", Some(self.out.as_path())),
+            ("--bands", self.bands.as_deref()),
+            ("--indices", self.indices.as_deref()),
+        ])?;
         let parts = self
             .parts
             .iter()
@@ -181,9 +257,16 @@ impl MergeCmd {
             })
             .collect::<anyhow::Result<Vec<_>>>()?;
         let run = uncertainty::merge(parts)?;
+        if run.sobol.is_some() && self.bands.is_some() {
+            anyhow::bail!("--bands is for a bands run; these shards are of a Sobol run: write --indices");
+        }
+        let indices = self.indices.as_ref().map(|p| Ok::<_, anyhow::Error>((p, indices_csv(&run)?))).transpose()?;
         io::write_atomic(&self.out, serde_json::to_string(&run)?.as_bytes())?;
         if let Some(path) = &self.bands {
             io::write_atomic(path, bands_csv(&run).as_bytes())?;
+        }
+        if let Some((path, csv)) = indices {
+            io::write_atomic(path, csv.as_bytes())?;
         }
         println!("{} shards merged: {} samples written to {}", self.parts.len(), run.samples, self.out.display());
         Ok(())

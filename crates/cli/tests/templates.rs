@@ -80,6 +80,41 @@ fn every_command_runs_on_the_templates_as_written() {
             assert!(v.parse::<f64>().is_ok_and(f64::is_finite), "not a finite number in {line}");
         }
     }
+    // The Sobol indices of the template's groups (E, zeta_1, and mu_r with d
+    // as "bearing"), run in two shards and merged: the same file and
+    // indices as one run.
+    let sobol = |more: &[&'static str]| {
+        let mut args = with("propagate", &["--study", "study.toml", "--uncertainty", "uncertainty.toml", "--sobol"]);
+        args.extend(more);
+        run(d, &args)
+    };
+    sobol(&["--out", "sobol.json", "--indices", "sobol.csv"]);
+    sobol(&["--shard", "1/2", "--out", "p1.json"]);
+    sobol(&["--shard", "2/2", "--out", "p2.json"]);
+    run(d, &["merge", "p2.json", "p1.json", "--out", "merged.json", "--indices", "merged.csv"]);
+    let read = |f: &str| std::fs::read_to_string(d.join(f)).unwrap();
+    assert_eq!(read("sobol.json"), read("merged.json"));
+    assert_eq!(read("sobol.csv"), read("merged.csv"));
+    let indices = read("sobol.csv");
+    assert!(indices.starts_with("output,group,first,first_lo,first_hi,total,total_lo,total_hi\n"), "{indices}");
+    let groups: std::collections::BTreeSet<&str> =
+        indices.lines().skip(1).filter_map(|l| l.split(',').nth(1)).collect();
+    assert_eq!(groups, ["E", "bearing", "zeta_1"].into(), "the template's groups");
+    assert!(indices.lines().skip(1).all(|l| l.split(',').skip(2).all(|v| v.parse::<f64>().is_ok())), "{indices}");
+    // A shard has no indices; a Sobol run has no bands.
+    let refused = |args: &[&str]| {
+        let out = Command::new(env!("CARGO_BIN_EXE_roller-isolation")).args(args).current_dir(d).output().unwrap();
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        String::from_utf8_lossy(&out.stderr).to_string()
+    };
+    let base = ["propagate", "--building", "frame.toml", "--bearing", "bearing.toml", "--study", "study.toml"];
+    let base: Vec<&str> =
+        base.into_iter().chain(["--uncertainty", "uncertainty.toml", "--sobol", "--out", "x.json"]).collect();
+    let e = refused(&[base.as_slice(), &["--shard", "1/2", "--indices", "x.csv"]].concat());
+    assert!(e.contains("merge the shards first"), "{e}");
+    let e = refused(&[base.as_slice(), &["--bands", "x.csv"]].concat());
+    assert!(e.contains("--bands is for a bands run"), "{e}");
+    assert!(!d.join("x.json").exists() && !d.join("x.csv").exists(), "nothing written");
     // A second init refuses to overwrite what the user may have edited.
     let again = Command::new(env!("CARGO_BIN_EXE_roller-isolation")).args(["init"]).current_dir(d).output().unwrap();
     assert!(!again.status.success() && String::from_utf8_lossy(&again.stderr).contains("--force"));

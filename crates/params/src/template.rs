@@ -260,6 +260,13 @@ seed = 1
 samples = 16
 reason = "a first look: 16 samples give the bands' order of magnitude in minutes; raise it (and shard the run) once the bands matter"
 
+[sobol]
+# Sobol indices (`propagate --sobol`): N base samples cost N (groups + 2)
+# whole studies, a group being the parameters that share a `group` (or one
+# parameter alone).
+base_samples = 8
+reason = "a first look at which group matters; the confidence intervals say when N must grow"
+
 [[parameter]]
 name = "E"
 target = "building:frame.elasticity_modulus"
@@ -282,6 +289,7 @@ target = "study:design[*].mu_r"
 distribution = "uniform"
 unit = "1"
 half_width = 0.0004
+group = "bearing"
 source = "the paper's two calibrations of the rollers, 0.005 and 0.0054 (Sections 4.1, 5.1)"
 
 [[parameter]]
@@ -290,5 +298,6 @@ target = "bearing:isolated.d"
 distribution = "uniform"
 unit = "mm"
 half_width = 0.05
+group = "bearing"
 source = "the pre-slip displacement read from the paper's force-displacement cycles to 0.05 mm (Section 4.1)"
 "#;

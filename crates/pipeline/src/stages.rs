@@ -13,6 +13,7 @@ mod real_measurements;
 mod table1_identification;
 mod table1_model;
 mod table2;
+mod table2_sobol;
 mod table2_uncertainty;
 
 use crate::Inputs;
@@ -39,6 +40,7 @@ pub const ALL: &[Stage] = &[
     Stage { name: "table2", run: table2::run },
     Stage { name: "joint_readings", run: joint_readings::run },
     Stage { name: "table2_uncertainty", run: table2_uncertainty::run },
+    Stage { name: "table2_sobol", run: table2_sobol::run },
     Stage { name: "performance", run: performance::run },
     Stage { name: "printed_inputs", run: printed_inputs::run },
     Stage { name: "paper_consistency", run: paper_consistency::run },

@@ -44,6 +44,10 @@ pub enum ReportError {
         "check `{0}` belongs to no section of the report (no stage placed it in one, and no section's prefix claims it)"
     )]
     Unowned(String),
+    /// Two figures or tables of one name: their data files would overwrite
+    /// each other.
+    #[error("two figures or tables are named `{0}` (each writes figures/{0}.csv): rename one")]
+    DuplicateName(String),
 }
 
 /// A figure as the report refers to it.
@@ -409,6 +413,11 @@ fn data_files(input: &ReportInput) -> Result<Vec<OutputFile>, ReportError> {
             files.push(OutputFile { path: format!("figures/{}.csv", t.name), contents: t.to_csv()? });
         }
     }
+    let mut seen = std::collections::BTreeSet::new();
+    if let Some(f) = files.iter().find(|f| !seen.insert(f.path.as_str())) {
+        let name = f.path.trim_start_matches("figures/").rsplit_once('.').map_or(f.path.as_str(), |(n, _)| n);
+        return Err(ReportError::DuplicateName(name.to_string()));
+    }
     Ok(files)
 }
 
@@ -643,5 +652,32 @@ mod tests {
             outcome: None,
         };
         assert!(matches!(render(&input), Err(ReportError::Unowned(id)) if id == "nowhere/x"));
+    }
+
+    /// A table named like a figure would overwrite the figure's data file:
+    /// the report refuses it, naming the name.
+    #[test]
+    fn two_outputs_of_one_name_are_refused() {
+        let table = |name: &str| Table {
+            name: name.into(),
+            caption: "c".into(),
+            header: vec!["a".into()],
+            rows: vec![vec!["1".into()]],
+            shown_rows: 0,
+        };
+        let mut s = section("s", &[]);
+        s.tables = vec![table("x"), table("y")];
+        let input = ReportInput {
+            title: "t".into(),
+            preamble: vec![],
+            sections: vec![s.clone()],
+            checks: vec![],
+            summary: Summary::default(),
+            outcome: None,
+        };
+        assert!(render(&input).is_ok());
+        s.tables = vec![table("x"), table("x")];
+        let input = ReportInput { sections: vec![s], ..input };
+        assert!(matches!(render(&input), Err(ReportError::DuplicateName(n)) if n == "x"), "{:?}", render(&input).err());
     }
 }

@@ -25,6 +25,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 pub use bands::Band;
+pub use sensitivity::{Saltelli, SobolIndex};
 pub use shard::Shard;
 pub use spec::{Draw, Set, Spec};
 
@@ -115,6 +116,10 @@ pub struct Run {
     pub outputs: Vec<String>,
     /// The evaluated samples, by index.
     pub cases: Vec<Case>,
+    /// The Saltelli design the samples follow, for a Sobol run (`samples`
+    /// is then its evaluations); absent for a bands run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sobol: Option<Saltelli>,
 }
 
 /// A model's outputs for one sample, by name, or why it failed.
@@ -170,6 +175,40 @@ pub fn propagate_reporting(
     model: &(dyn Fn(&[Draw]) -> Outputs + Sync),
     progress: Progress,
 ) -> Result<Run, UncertaintyError> {
+    let seed = spec.sampling.seed;
+    evaluate(spec, samples, shard, inputs_digest, &|e, d| sample::point(e, d, seed), model, progress, None)
+}
+
+/// The evaluations of shard `shard` of the Saltelli design `design` (its
+/// `evaluations()` in all), for Sobol indices ([`Run::sobol_indices`] once
+/// the shards are merged), telling `progress` of each one done.
+pub fn propagate_sobol(
+    spec: &Spec,
+    design: &Saltelli,
+    shard: Shard,
+    inputs_digest: &str,
+    model: &(dyn Fn(&[Draw]) -> Outputs + Sync),
+    progress: Progress,
+) -> Result<Run, UncertaintyError> {
+    let seed = spec.sampling.seed;
+    let total = design.evaluations();
+    let coordinate = |e: usize, d: usize| design.coordinate(e, d, seed);
+    evaluate(spec, total, shard, inputs_digest, &coordinate, model, progress, Some(design.clone()))
+}
+
+/// Runs `model` at the points `coordinate(index, parameter)` of shard
+/// `shard` of `samples`, in parallel, the cases in index order.
+#[allow(clippy::too_many_arguments)]
+fn evaluate(
+    spec: &Spec,
+    samples: usize,
+    shard: Shard,
+    inputs_digest: &str,
+    coordinate: &(dyn Fn(usize, usize) -> f64 + Sync),
+    model: &(dyn Fn(&[Draw]) -> Outputs + Sync),
+    progress: Progress,
+    sobol: Option<Saltelli>,
+) -> Result<Run, UncertaintyError> {
     if !(1..=sample::MAX_SAMPLES).contains(&samples) {
         return Err(UncertaintyError::Shard {
             shard: format!("{}/{}", shard.index, shard.count),
@@ -177,7 +216,6 @@ pub fn propagate_reporting(
         });
     }
     let range = shard.range(samples)?;
-    let seed = spec.sampling.seed;
     let (done, total) = (std::sync::atomic::AtomicUsize::new(0), range.len());
     type Evaluated = Result<(Vec<f64>, Vec<(String, f64)>), UncertaintyError>;
     let results: Vec<Evaluated> = range
@@ -185,7 +223,7 @@ pub fn propagate_reporting(
         .into_par_iter()
         .map(|index| {
             let draws: Vec<Draw> =
-                spec.parameters.iter().enumerate().map(|(d, p)| p.draw(sample::point(index, d, seed))).collect();
+                spec.parameters.iter().enumerate().map(|(d, p)| p.draw(coordinate(index, d))).collect();
             let out = model(&draws).map_err(|reason| UncertaintyError::Sample { index, reason })?;
             if let Some((name, v)) = out.iter().find(|(_, v)| !v.is_finite()) {
                 return Err(UncertaintyError::Sample { index, reason: format!("output {name} is {v}") });
@@ -213,11 +251,12 @@ pub fn propagate_reporting(
     }
     Ok(Run {
         inputs_digest: inputs_digest.to_string(),
-        seed,
+        seed: spec.sampling.seed,
         samples,
         parameters: spec.parameters.iter().map(|p| p.name.clone()).collect(),
         outputs: outputs.unwrap_or_default(),
         cases,
+        sobol,
     })
 }
 
@@ -231,10 +270,11 @@ pub fn merge(mut parts: Vec<Run>) -> Result<Run, UncertaintyError> {
             && p.seed == first.seed
             && p.samples == first.samples
             && p.parameters == first.parameters
+            && p.sobol == first.sobol
             && (p.outputs == first.outputs || p.cases.is_empty() || first.cases.is_empty());
         if !same {
             return Err(UncertaintyError::Merge(format!(
-                "shard {} was made from other inputs, seed, sample count or parameters than shard 1",
+                "shard {} was made from other inputs, seed, sample count, parameters or Sobol design than shard 1",
                 i + 1
             )));
         }
@@ -262,6 +302,7 @@ pub fn merge(mut parts: Vec<Run>) -> Result<Run, UncertaintyError> {
         parameters: p.parameters.clone(),
         outputs,
         cases,
+        sobol: p.sobol.clone(),
     })
 }
 
@@ -282,6 +323,19 @@ impl Run {
     pub fn output(&self, name: &str, n: usize) -> Option<Vec<f64>> {
         let j = self.outputs.iter().position(|o| o == name)?;
         Some(self.cases.iter().take(n).map(|c| c.values[j]).collect())
+    }
+
+    /// The Sobol indices of output `name`, one per group of the run's
+    /// design, with 95 % bootstrap intervals (1,000 resamples, seeded by
+    /// the run's seed); None for a bands run, an incomplete one (merge its
+    /// shards first) or an unknown output.
+    pub fn sobol_indices(&self, name: &str) -> Option<Vec<SobolIndex>> {
+        let design = self.sobol.as_ref()?;
+        if self.cases.len() != design.evaluations() {
+            return None;
+        }
+        let values = self.output(name, self.cases.len())?;
+        Some(design.indices(&values, 1000, u64::from(self.seed)))
     }
 
     /// The draws of parameter `i` over the first `n` cases.

@@ -8,13 +8,15 @@
 //!   when the model is monotone in it; R^2 says how much of it that is.
 //! - [`sobol_indices`]: first-order (Saltelli et al. 2010, Comput. Phys.
 //!   Commun. 181, Table 2, estimator (b)) and total (Jansen 1999) Sobol
-//!   indices from the A, B and A_B^(i) matrices of [`saltelli_points`]:
-//!   model-free, but N (k + 2) runs for k inputs.
+//!   indices from the A, B and A_B^(g) points of a [`Saltelli`] design,
+//!   for single inputs or groups of them: model-free, but N (g + 2) runs
+//!   for g groups, with bootstrap confidence intervals.
 //!
 //! The paper's Table 2 uses the first (see the report for why); the second
 //! is checked here on the Ishigami function, whose indices are known.
 
 use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
 
 /// Average ranks (1-based; ties share the mean of their ranks).
 pub fn ranks(x: &[f64]) -> Vec<f64> {
@@ -97,61 +99,133 @@ pub fn srrc(inputs: &[Vec<f64>], output: &[f64]) -> Srrc {
     Srrc { coefficients, standard_errors, r2: 1.0 - ss_res / ss_tot }
 }
 
-/// The points of a Saltelli design for `k` inputs and `n` base samples:
-/// A (dimensions 0..k of one Sobol sequence of `seed`, not padded: the
-/// estimators' accuracy rests on the joint stratification), B (dimensions
-/// k..2k) and, for each input i, A with its column i taken from B. Each
-/// point is a vector of k coordinates in (0, 1).
-pub struct SaltelliPoints {
-    /// Matrix A, n points.
-    pub a: Vec<Vec<f64>>,
-    /// Matrix B, n points.
-    pub b: Vec<Vec<f64>>,
-    /// A_B^(i) for each input i, n points each.
-    pub ab: Vec<Vec<Vec<f64>>>,
+/// The Saltelli design of a Sobol analysis (Saltelli et al. 2010): `base`
+/// rows, each evaluated at A, at B, and at A_B^(g) (A with group g's
+/// columns taken from B) for each group g of parameters: (groups + 2) base
+/// evaluations. Evaluation e is block e / base (0: A, 1: B, 2 + g:
+/// A_B^(g)) of row e % base, computed from its index alone, so that shards
+/// of a Sobol run need no coordination, as those of a bands run.
+///
+/// The columns are padded ([`crate::sample::point`]): parameter d of A is
+/// dimension d, as in the bands' run, and of B dimension k + d, each its own
+/// scrambled sequence. Not one joint sequence: its first bits repeat across
+/// dimensions (see [`crate::sample`]), which would give a binary reading
+/// the same column in A and B and hide its effect.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Saltelli {
+    /// Base rows N.
+    pub base: usize,
+    /// The groups' names.
+    pub groups: Vec<String>,
+    /// Each parameter's group, an index into `groups`.
+    pub group_of: Vec<usize>,
 }
 
-/// See [`SaltelliPoints`].
-pub fn saltelli_points(n: usize, k: usize, seed: u32) -> SaltelliPoints {
-    let a: Vec<Vec<f64>> = (0..n).map(|j| (0..k).map(|d| crate::sample::joint_point(j, d, seed)).collect()).collect();
-    let b: Vec<Vec<f64>> =
-        (0..n).map(|j| (0..k).map(|d| crate::sample::joint_point(j, k + d, seed)).collect()).collect();
-    let ab = (0..k)
-        .map(|i| {
-            a.iter()
-                .zip(&b)
-                .map(|(pa, pb)| {
-                    let mut p = pa.clone();
-                    p[i] = pb[i];
-                    p
-                })
-                .collect()
-        })
-        .collect();
-    SaltelliPoints { a, b, ab }
+impl Saltelli {
+    /// The design of `base` rows over `groups` (name, parameter indices;
+    /// together every parameter of `parameters` exactly once).
+    pub fn new(base: usize, groups: &[(String, Vec<usize>)], parameters: usize) -> Saltelli {
+        let mut group_of = vec![0; parameters];
+        for (g, (_, members)) in groups.iter().enumerate() {
+            for m in members {
+                group_of[*m] = g;
+            }
+        }
+        Saltelli { base, groups: groups.iter().map(|(n, _)| n.clone()).collect(), group_of }
+    }
+
+    /// Evaluations of the whole design: base (groups + 2).
+    pub fn evaluations(&self) -> usize {
+        self.base * (self.groups.len() + 2)
+    }
+
+    /// The coordinate in (0, 1) of parameter `d` at evaluation `e`.
+    pub fn coordinate(&self, e: usize, d: usize, seed: u32) -> f64 {
+        let k = self.group_of.len();
+        let (block, row) = (e / self.base, e % self.base);
+        let from_b = block == 1 || (block >= 2 && self.group_of[d] == block - 2);
+        crate::sample::point(row, if from_b { k + d } else { d }, seed)
+    }
+
+    /// Each group's indices from an output's `values` at every evaluation
+    /// (in evaluation order), with 95 % confidence intervals from
+    /// `resamples` bootstrap resamples of the rows (seeded: the same
+    /// values give the same intervals).
+    pub fn indices(&self, values: &[f64], resamples: usize, seed: u64) -> Vec<SobolIndex> {
+        use rand_core::{RngCore, SeedableRng};
+        let n = self.base;
+        let block = |b: usize| &values[b * n..(b + 1) * n];
+        let rows: Vec<usize> = (0..n).collect();
+        let estimate = |rows: &[usize]| -> Vec<(f64, f64)> {
+            let pick = |b: usize| rows.iter().map(|j| block(b)[*j]).collect::<Vec<f64>>();
+            let (fa, fb) = (pick(0), pick(1));
+            let fab: Vec<Vec<f64>> = (0..self.groups.len()).map(|g| pick(2 + g)).collect();
+            sobol_indices(&fa, &fb, &fab).into_iter().map(|i| (i.first, i.total)).collect()
+        };
+        let point = estimate(&rows);
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+        let mut draws: Vec<Vec<(f64, f64)>> = vec![Vec::with_capacity(resamples); self.groups.len()];
+        for _ in 0..resamples {
+            let rows: Vec<usize> = (0..n).map(|_| (rng.next_u64() % n as u64) as usize).collect();
+            for (g, e) in estimate(&rows).into_iter().enumerate() {
+                draws[g].push(e);
+            }
+        }
+        let interval = |mut v: Vec<f64>| -> (f64, f64) {
+            v.sort_by(f64::total_cmp);
+            if v.is_empty() {
+                return (f64::NAN, f64::NAN);
+            }
+            (crate::bands::quantile_sorted(&v, 0.025), crate::bands::quantile_sorted(&v, 0.975))
+        };
+        point
+            .into_iter()
+            .zip(draws)
+            .map(|((first, total), d)| SobolIndex {
+                first,
+                total,
+                first_ci: interval(d.iter().map(|x| x.0).collect()),
+                total_ci: interval(d.iter().map(|x| x.1).collect()),
+            })
+            .collect()
+    }
 }
 
-/// First-order and total Sobol index of one input.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// First-order and total Sobol index of one input (or group), with its
+/// confidence intervals when bootstrapped ([`Saltelli::indices`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SobolIndex {
     /// S_i: the share of the variance the input explains alone.
     pub first: f64,
     /// S_Ti: the share it explains with all its interactions.
     pub total: f64,
+    /// The 95 % interval of `first` (NaN, NaN when not bootstrapped).
+    pub first_ci: (f64, f64),
+    /// The 95 % interval of `total`.
+    pub total_ci: (f64, f64),
 }
 
-/// Sobol indices from the model's values at the points of
-/// [`saltelli_points`]: `f_a`, `f_b` and `f_ab[i]`.
+/// Sobol indices from the model's values at A (`f_a`), B (`f_b`) and each
+/// A_B^(i) (`f_ab[i]`), without intervals. The values are centred on their
+/// mean first (Sobol 2001): the estimators' expectations are unchanged and
+/// their variance no longer grows with the output's mean. An output whose
+/// spread is below 1e-9 of its size (round-off) has indices of 0: no input
+/// explains any of it.
 pub fn sobol_indices(f_a: &[f64], f_b: &[f64], f_ab: &[Vec<f64>]) -> Vec<SobolIndex> {
     let n = f_a.len() as f64;
     let all: Vec<f64> = f_a.iter().chain(f_b).copied().collect();
     let mean = all.iter().sum::<f64>() / all.len() as f64;
     let var = all.iter().map(|y| (y - mean).powi(2)).sum::<f64>() / all.len() as f64;
+    let size = all.iter().fold(0.0f64, |m, y| m.max(y.abs()));
+    let none = (f64::NAN, f64::NAN);
     f_ab.iter()
         .map(|fi| {
-            let first = f_b.iter().zip(fi).zip(f_a).map(|((b, ab), a)| b * (ab - a)).sum::<f64>() / n / var;
+            if var.is_nan() || var.sqrt() <= 1e-9 * size {
+                return SobolIndex { first: 0.0, total: 0.0, first_ci: none, total_ci: none };
+            }
+            let first = f_b.iter().zip(fi).zip(f_a).map(|((b, ab), a)| (b - mean) * (ab - a)).sum::<f64>() / n / var;
             let total = f_a.iter().zip(fi).map(|(a, ab)| (a - ab).powi(2)).sum::<f64>() / (2.0 * n) / var;
-            SobolIndex { first, total }
+            SobolIndex { first, total, first_ci: none, total_ci: none }
         })
         .collect()
 }
@@ -189,21 +263,48 @@ mod tests {
     #[test]
     fn sobol_indices_of_the_ishigami_function() {
         let n = 1 << 14;
-        let pts = saltelli_points(n, 3, 11);
-        let f =
-            |p: &Vec<f64>| ishigami::f(&[PI * (2.0 * p[0] - 1.0), PI * (2.0 * p[1] - 1.0), PI * (2.0 * p[2] - 1.0)]);
-        let fa: Vec<f64> = pts.a.iter().map(f).collect();
-        let fb: Vec<f64> = pts.b.iter().map(f).collect();
-        let fab: Vec<Vec<f64>> = pts.ab.iter().map(|m| m.iter().map(f).collect()).collect();
-        let got = sobol_indices(&fa, &fb, &fab);
-        // Known: S = (0.314, 0.442, 0), ST = (0.558, 0.442, 0.244). With
-        // 2^14 base samples of a scrambled Sobol design the estimators are
-        // good to about 0.01 (Saltelli et al. 2010, Fig. 3).
+        let groups: Vec<(String, Vec<usize>)> = (0..3).map(|i| (format!("x{}", i + 1), vec![i])).collect();
+        let design = Saltelli::new(n, &groups, 3);
+        let values: Vec<f64> = (0..design.evaluations())
+            .map(|e| {
+                let x = |d: usize| PI * (2.0 * design.coordinate(e, d, 11) - 1.0);
+                ishigami::f(&[x(0), x(1), x(2)])
+            })
+            .collect();
+        let got = design.indices(&values, 200, 3);
+        // Known: S = (0.314, 0.442, 0), ST = (0.558, 0.442, 0.244). The
+        // columns are padded, so the estimators' error is Monte Carlo's,
+        // not a joint Sobol design's (about 0.01 at this size, Saltelli et
+        // al. 2010, Fig. 3): what must hold is that each known value lies in
+        // its bootstrap interval, and that the interval is narrow (its
+        // half-width here is about 0.02).
+        let inside = |ci: (f64, f64), v: f64| ci.0 <= v && v <= ci.1;
         for (i, (g, (s, st))) in got.iter().zip(ishigami::indices()).enumerate() {
-            assert!((g.first - s).abs() < 0.01, "S{} = {} against {s}", i + 1, g.first);
-            assert!((g.total - st).abs() < 0.01, "ST{} = {} against {st}", i + 1, g.total);
+            assert!(inside(g.first_ci, s), "S{} = {} {:?} against {s}", i + 1, g.first, g.first_ci);
+            assert!(inside(g.total_ci, st), "ST{} = {} {:?} against {st}", i + 1, g.total, g.total_ci);
+            assert!(g.first_ci.1 - g.first_ci.0 < 0.06 && g.total_ci.1 - g.total_ci.0 < 0.06, "{g:?} is not narrow");
         }
         assert!((ishigami::indices()[0].0 - 0.3139).abs() < 1e-4);
+        // x1 and x3 as one group: alone it explains V1 + V13 (= ST1, x2 not
+        // interacting), with x2's interactions 1 - S2.
+        let grouped = Saltelli::new(n, &[("x1 and x3".into(), vec![0, 2]), ("x2".into(), vec![1])], 3);
+        let values: Vec<f64> = (0..grouped.evaluations())
+            .map(|e| {
+                let x = |d: usize| PI * (2.0 * grouped.coordinate(e, d, 11) - 1.0);
+                ishigami::f(&[x(0), x(1), x(2)])
+            })
+            .collect();
+        let got = grouped.indices(&values, 200, 3);
+        let [(_, st1), (s2, _), _] = ishigami::indices();
+        assert!(inside(got[0].first_ci, st1) && inside(got[0].total_ci, 1.0 - s2), "{:?}", got[0]);
+    }
+
+    /// An output that does not move has no sensitivity, not a NaN.
+    #[test]
+    fn a_constant_output_has_indices_of_zero() {
+        let design = Saltelli::new(8, &[("a".into(), vec![0])], 1);
+        let got = design.indices(&vec![2.5; design.evaluations()], 50, 1);
+        assert_eq!((got[0].first, got[0].total), (0.0, 0.0));
     }
 
     #[test]

@@ -28,6 +28,8 @@ pub const NORMAL_REACH_SIGMA: f64 = 6.0;
 pub struct UncertaintyFile {
     /// How the samples are drawn.
     pub sampling: Sampling,
+    /// The Sobol indices' design, if the file asks for them.
+    pub sobol: Option<SobolSettings>,
     /// The uncertain parameters, in the order of the sample's dimensions.
     pub parameter: Vec<ParameterEntry>,
 }
@@ -43,6 +45,17 @@ pub struct Sampling {
     /// Number of samples `reproduce` runs (a power of two).
     pub samples: usize,
     /// Why this count: the convergence figure's reading, in words.
+    pub reason: String,
+}
+
+/// The Sobol indices' settings: how many base samples `reproduce` (or
+/// `propagate --sobol` without a count) runs.
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SobolSettings {
+    /// Base samples N of the Saltelli design: N (groups + 2) whole studies.
+    pub base_samples: usize,
+    /// Why this count, in words.
     pub reason: String,
 }
 
@@ -64,6 +77,9 @@ pub struct ParameterEntry {
     pub half_width: Option<f64>,
     /// The alternatives of a choice (the file's own value among them).
     pub values: Option<Vec<toml::Value>>,
+    /// The group whose members the Sobol indices vary together (default:
+    /// the parameter alone).
+    pub group: Option<String>,
     /// Where the spread comes from.
     pub source: String,
 }
@@ -118,6 +134,8 @@ pub struct Parameter {
     pub unit: Option<String>,
     /// The file's value at the target (the first, for `[*]`).
     pub nominal: toml::Value,
+    /// Its group in the Sobol indices (its own name when the file gives none).
+    pub group: String,
     /// Where the spread comes from.
     pub source: String,
 }
@@ -129,6 +147,8 @@ pub struct Spec {
     pub sampling: Sampling,
     /// The parameters, one sample dimension each.
     pub parameters: Vec<Parameter>,
+    /// The Sobol indices' settings, if the file gives them.
+    pub sobol: Option<SobolSettings>,
 }
 
 impl Spec {
@@ -166,7 +186,15 @@ impl Spec {
             }
             parameters.push(parameter_of(i, p, docs, origin)?);
         }
-        Ok(Spec { sampling: file.sampling, parameters })
+        if let Some(sobol) = &file.sobol
+            && !(1..=crate::sample::MAX_SAMPLES).contains(&sobol.base_samples)
+        {
+            return Err(bad(
+                "sobol.base_samples".into(),
+                format!("{} is outside 1..={}", sobol.base_samples, crate::sample::MAX_SAMPLES),
+            ));
+        }
+        Ok(Spec { sampling: file.sampling, parameters, sobol: file.sobol })
     }
 }
 
@@ -218,6 +246,7 @@ fn parameter_of(
         distribution,
         unit: p.unit.clone(),
         nominal: slots[0].value.clone(),
+        group: p.group.clone().unwrap_or_else(|| p.name.clone()),
         source: p.source.clone(),
     })
 }
@@ -333,6 +362,19 @@ impl Spec {
                 _ => Draw::Shift(0.0),
             })
             .collect()
+    }
+
+    /// The groups of the Sobol indices, in the order they first appear:
+    /// each name with its parameters' indices.
+    pub fn groups(&self) -> Vec<(String, Vec<usize>)> {
+        let mut groups: Vec<(String, Vec<usize>)> = Vec::new();
+        for (i, p) in self.parameters.iter().enumerate() {
+            match groups.iter_mut().find(|(g, _)| *g == p.group) {
+                Some((_, members)) => members.push(i),
+                None => groups.push((p.group.clone(), vec![i])),
+            }
+        }
+        groups
     }
 
     /// The spec of `set`: for [`Set::Parameters`], without the choices.

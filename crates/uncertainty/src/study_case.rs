@@ -134,10 +134,49 @@ impl StudyPropagation<'_> {
         shard: crate::Shard,
         progress: crate::Progress,
     ) -> Result<crate::Run, crate::UncertaintyError> {
+        let (case, spec, digest) = self.prepare(set, &[])?;
+        let samples = samples.unwrap_or(spec.sampling.samples);
+        crate::propagate_reporting(&spec, samples, shard, &digest, &|draws| case.run(&spec, draws), progress)
+    }
+
+    /// Shard `shard` of the Sobol run of `set`: the Saltelli design of
+    /// `base` rows (default the uncertainty file's `[sobol] base_samples`)
+    /// over the file's groups, telling `progress` of each evaluation done.
+    pub fn run_sobol(
+        &self,
+        set: crate::Set,
+        base: Option<usize>,
+        shard: crate::Shard,
+        progress: crate::Progress,
+    ) -> Result<crate::Run, crate::UncertaintyError> {
+        let (_, spec, _) = self.prepare(set, &[])?;
+        let base = match (base, &spec.sobol) {
+            (Some(b), _) => b,
+            (None, Some(s)) => s.base_samples,
+            (None, None) => {
+                return Err(crate::UncertaintyError::Invalid {
+                    origin: self.uncertainty.0.into(),
+                    field: "sobol.base_samples".into(),
+                    reason: "missing: give `[sobol] base_samples` in the file or a count on the command line".into(),
+                });
+            }
+        };
+        let design = crate::Saltelli::new(base, &spec.groups(), spec.parameters.len());
+        let tag = format!("sobol {base}");
+        let (case, spec, digest) = self.prepare(set, &[tag.as_bytes()])?;
+        crate::propagate_sobol(&spec, &design, shard, &digest, &|draws| case.run(&spec, draws), progress)
+    }
+
+    /// The study case, the spec of `set` and the digest of every input
+    /// (with `extra`).
+    fn prepare(
+        &self,
+        set: crate::Set,
+        extra: &[&[u8]],
+    ) -> Result<(StudyCase<'_>, Spec, String), crate::UncertaintyError> {
         let case = StudyCase::new(&self.files, self.records)
             .map_err(|reason| crate::UncertaintyError::Sample { index: 0, reason })?;
         let spec = Spec::parse(self.uncertainty.1, self.uncertainty.0, case.documents())?.of_set(set);
-        let samples = samples.unwrap_or(spec.sampling.samples);
         let f = &self.files;
         let mut parts: Vec<&[u8]> = vec![
             self.uncertainty.1.as_bytes(),
@@ -147,7 +186,8 @@ impl StudyPropagation<'_> {
             set.name().as_bytes(),
         ];
         parts.extend(self.digest_extra.iter().copied());
+        parts.extend(extra.iter().copied());
         let digest = crate::inputs_digest(&parts);
-        crate::propagate_reporting(&spec, samples, shard, &digest, &|draws| case.run(&spec, draws), progress)
+        Ok((case, spec, digest))
     }
 }

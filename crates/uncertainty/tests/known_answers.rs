@@ -99,3 +99,54 @@ fn layout_mistakes_of_an_uncertainty_file_are_named_at_once() {
     assert!(problems[0].contains("sampling.samples: invalid type"), "{e}");
     assert!(problems[1].contains("parameter[3].half_widht: unknown field"), "{e}");
 }
+
+/// A Sobol run of y = a + 3 b + c, three uniform parameters of equal width,
+/// b and c grouped: the indices are known (additive: first = total, a 1/11,
+/// {b, c} 10/11), its shards merge into the whole run, and the design's
+/// evaluations are base (groups + 2).
+#[test]
+fn sobol_indices_of_an_additive_model_through_shards() {
+    let doc: toml::Table =
+        toml::from_str("[m]\na = { value = 10.0, unit = \"m\" }\nb = { value = 10.0, unit = \"m\" }\nc = { value = 10.0, unit = \"m\" }")
+            .unwrap();
+    let docs: BTreeMap<String, toml::Table> = [("f".to_string(), doc)].into();
+    let param = |name: &str, group: &str| {
+        format!(
+            "[[parameter]]\nname = \"{name}\"\ntarget = \"f:m.{name}\"\ndistribution = \"uniform\"\nunit = \"m\"\nhalf_width = 1.0\n{group}source = \"test\"\n"
+        )
+    };
+    let text = format!(
+        "[sampling]\nmethod = \"sobol-owen\"\nseed = 5\nsamples = 8\nreason = \"test\"\n[sobol]\nbase_samples = 512\nreason = \"test\"\n{}{}{}",
+        param("a", ""),
+        param("b", "group = \"b and c\"\n"),
+        param("c", "group = \"b and c\"\n")
+    );
+    let spec = Spec::parse(&text, "u.toml", &docs).unwrap();
+    assert_eq!(spec.groups(), vec![("a".to_string(), vec![0]), ("b and c".to_string(), vec![1, 2])]);
+    let design = uncertainty::Saltelli::new(512, &spec.groups(), 3);
+    assert_eq!(design.evaluations(), 512 * 4);
+    let model = |d: &[Draw]| {
+        let x: Vec<f64> = d.iter().map(|d| d.as_f64()).collect();
+        Ok(vec![("y".to_string(), x[0] + 3.0 * x[1] + x[2])])
+    };
+    let whole = uncertainty::propagate_sobol(&spec, &design, Shard::WHOLE, "t", &model, &|_, _| {}).unwrap();
+    let parts: Vec<_> = (1..=3)
+        .map(|k| {
+            uncertainty::propagate_sobol(&spec, &design, Shard { index: k, count: 3 }, "t", &model, &|_, _| {}).unwrap()
+        })
+        .collect();
+    assert!(parts[0].sobol_indices("y").is_none(), "a shard alone has no indices");
+    let merged = merge(parts).unwrap();
+    assert_eq!(serde_json::to_string(&merged).unwrap(), serde_json::to_string(&whole).unwrap());
+    let idx = merged.sobol_indices("y").unwrap();
+    // Variances 1 : 9 : 1 for equal widths.
+    for (i, expected) in idx.iter().zip([1.0 / 11.0, 10.0 / 11.0]) {
+        assert!(i.first_ci.0 <= expected && expected <= i.first_ci.1, "{i:?} against {expected}");
+        assert!(i.total_ci.0 <= expected && expected <= i.total_ci.1, "{i:?} against {expected}");
+        assert!((i.total - expected).abs() < 0.05, "{i:?} against {expected}");
+    }
+    // A bands run is not a Sobol run.
+    let bands = propagate(&spec, 8, Shard::WHOLE, "t", &model).unwrap();
+    assert!(bands.sobol_indices("y").is_none() && bands.sobol.is_none());
+    assert!(!serde_json::to_string(&bands).unwrap().contains("sobol"), "a bands run's file is unchanged");
+}

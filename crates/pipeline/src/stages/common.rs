@@ -1,6 +1,7 @@
 //! What the stages share: the output of a stage, the preamble of the
 //! report, the ledger helpers, output times, and the solver-statistics
-//! tables. The stages import it; it imports no stage.
+//! tables, the groups of Table 2's cells. The stages import it; it imports
+//! no stage.
 
 use ledger::Reproduced;
 use report::Section;
@@ -186,5 +187,32 @@ pub fn accelerance_db(modes: &[frame::LateralMode], ray: &frame::Rayleigh, freq_
             }
             (*f, 20.0 * h.norm().max(1e-12).log10())
         })
+        .collect()
+}
+
+/// The row types of Table 2, by the prefix of their row name.
+pub const ROW_TYPES: [(&str, &str); 3] = [("u_b", "ub"), ("acceleration", "acc"), ("shear", "shear")];
+
+/// The design and row type of a Table 2 cell id, `table2/<design>/eq<n>/<row>`.
+pub fn group_of(id: &str) -> Option<(&str, &'static str)> {
+    let mut parts = id.strip_prefix("table2/")?.split('/');
+    let design = parts.next()?;
+    let row = parts.nth(1)?;
+    let kind = ROW_TYPES.iter().find(|(_, p)| row.starts_with(p) && (*p != "ub" || row == "ub"))?.0;
+    Some((design, kind))
+}
+
+/// The Table 2 cells among a run's outputs.
+pub fn cell_ids(run: &uncertainty::Run) -> Vec<&str> {
+    run.outputs.iter().map(String::as_str).filter(|o| o.starts_with("table2/")).collect()
+}
+
+/// Mean of ln(cell) over a group's cells, per sample: the group's output
+/// for the sensitivities (a geometric mean, since the cells span decades).
+pub fn group_series(run: &uncertainty::Run, design: &str, kind: &str, n: usize) -> Vec<f64> {
+    let ids: Vec<&str> = cell_ids(run).into_iter().filter(|id| group_of(id) == Some((design, kind))).collect();
+    let cols: Vec<Vec<f64>> = ids.iter().filter_map(|id| run.output(id, n)).collect();
+    (0..n.min(run.cases.len()))
+        .map(|i| cols.iter().map(|c| c[i].ln()).sum::<f64>() / cols.len().max(1) as f64)
         .collect()
 }

@@ -13,36 +13,10 @@ use uncertainty::sensitivity::srrc;
 use uncertainty::study_case::StudyPropagation;
 use uncertainty::{Band, Run, Set, Shard, Spec};
 
-use super::common::StageOutput;
+use super::common::{ROW_TYPES, StageOutput, cell_ids, group_of, group_series};
 use crate::Inputs;
 
 const SECTION: &str = "uncertainty";
-/// The row types of Table 2, by the prefix of their row name.
-const ROW_TYPES: [(&str, &str); 3] = [("u_b", "ub"), ("acceleration", "acc"), ("shear", "shear")];
-
-/// The design and row type of a Table 2 cell id, `table2/<design>/eq<n>/<row>`.
-fn group_of(id: &str) -> Option<(&str, &'static str)> {
-    let mut parts = id.strip_prefix("table2/")?.split('/');
-    let design = parts.next()?;
-    let row = parts.nth(1)?;
-    let kind = ROW_TYPES.iter().find(|(_, p)| row.starts_with(p) && (*p != "ub" || row == "ub"))?.0;
-    Some((design, kind))
-}
-
-fn cell_ids(run: &Run) -> Vec<&str> {
-    run.outputs.iter().map(String::as_str).filter(|o| o.starts_with("table2/")).collect()
-}
-
-/// Mean of ln(cell) over a group's cells, per sample: the group's output
-/// for the sensitivities (a geometric mean, since the cells span decades).
-fn group_series(run: &Run, design: &str, kind: &str, n: usize) -> Vec<f64> {
-    let ids: Vec<&str> = cell_ids(run).into_iter().filter(|id| group_of(id) == Some((design, kind))).collect();
-    let cols: Vec<Vec<f64>> = ids.iter().filter_map(|id| run.output(id, n)).collect();
-    (0..n.min(run.cases.len()))
-        .map(|i| cols.iter().map(|c| c[i].ln()).sum::<f64>() / cols.len().max(1) as f64)
-        .collect()
-}
-
 fn fmt(v: f64) -> String {
     report::fmt_sig(v, 3)
 }
@@ -411,12 +385,11 @@ fn table1_table(inputs: &Inputs, params_run: &Run, all_run: &Run) -> Table {
     }
 }
 
-/// Rank-regression sensitivities of each group of cells to each input.
-/// Why rank regression, not Sobol indices: Sobol indices need N (k + 2)
-/// runs for k inputs, 28 Table 2s per sample here, and the propagation's
-/// own samples give the rank regression for nothing; its R^2 says how much
-/// of each group's (rank) variance it explains. `uncertainty::sensitivity`
-/// has Sobol indices too, checked on the Ishigami function.
+/// Rank-regression sensitivities of each group of cells to each input:
+/// the propagation's own samples give them for nothing, and their R^2 says
+/// how much of each group's (rank) variance they explain. The model-free
+/// Sobol indices, at N (groups + 2) Table 2s, are the `table2_sobol`
+/// stage's.
 fn sensitivity(run: &Run, spec: &Spec, inputs: &Inputs) -> (Table, Figure) {
     let n = run.cases.len();
     let designs: Vec<String> = inputs.study().design.iter().map(|d| d.key.clone()).collect();
