@@ -26,8 +26,9 @@ use crate::io;
 #[derive(Debug, Clone, clap::Args)]
 #[command(allow_negative_numbers = true)]
 pub struct IdentifyCmd {
-    /// The recordings or FRF files.
-    #[arg(required = true)]
+    /// The recordings or FRF files (or --setup for each set-up of a
+    /// multi-setup test).
+    #[arg(required_unless_present = "setups")]
     pub files: Vec<PathBuf>,
     /// The force (input) channel; default: the one channel in N.
     #[arg(long)]
@@ -82,9 +83,18 @@ pub struct IdentifyCmd {
     #[arg(long = "free-decays")]
     pub free_decays: bool,
     /// Reference channels of an output-only test, a glob as for --channels
-    /// (default: every channel).
+    /// (default: every channel); with --setup, the channels every set-up
+    /// shares, on which they are merged (each set-up's own estimate then
+    /// takes all its channels as references).
     #[arg(long)]
     pub references: Option<String>,
+    /// One set-up of a multi-setup test, its files separated by commas;
+    /// repeat for each set-up. Each is identified on its own, then all are
+    /// merged into one set of modes over every set-up's channels by the
+    /// shared --references (PoSER: each set-up's shapes scaled on the
+    /// references).
+    #[arg(long = "setup", value_name = "FILE[,FILE...]", requires = "references", conflicts_with = "files")]
+    pub setups: Vec<String>,
     /// Write the modal table as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -145,6 +155,17 @@ impl IdentifyCmd {
             plots: self.plots,
             export_frf: self.export_frf,
         };
+        if !self.setups.is_empty() {
+            if args.plots.is_some() || args.export_frf.is_some() {
+                bail!("--plots and --export-frf are for one test; identify a set-up alone to draw it");
+            }
+            let setups: Vec<Vec<PathBuf>> = self
+                .setups
+                .iter()
+                .map(|s| s.split(',').filter(|f| !f.is_empty()).map(PathBuf::from).collect())
+                .collect();
+            return run_multi_setup(&args, &setups);
+        }
         run(&args)
     }
 }
@@ -312,6 +333,75 @@ pub fn print(a: &Analysis) {
         }
     }
     for w in &a.warnings {
+        println!("warning: {w}");
+    }
+}
+
+/// Identifies each set-up (its files) with `args`' options, merges them on
+/// the references and prints (and writes as JSON) the merged modes. A
+/// set-up is named by its first file's stem.
+pub fn run_multi_setup(args: &IdentifyArgs, setups: &[Vec<PathBuf>]) -> anyhow::Result<()> {
+    let references = args.options.references.clone().context("--setup needs --references")?;
+    if setups.len() < 2 {
+        bail!("--setup given {} time(s): a multi-setup test needs two set-ups or more", setups.len());
+    }
+    let setups: Vec<(String, Vec<(String, Loaded)>)> = setups
+        .iter()
+        .map(|files| {
+            let first = files.first().context("--setup: a set-up without a file")?;
+            let stem = first.file_stem().map_or_else(|| display(first), |s| s.to_string_lossy().to_string());
+            let loaded =
+                files.iter().map(|p| Ok((display(p), load(p, &args.options)?))).collect::<anyhow::Result<_>>()?;
+            Ok((stem, loaded))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    for (_, files) in &setups {
+        check_unit_channels(files, &args.options.units)?;
+    }
+    let _step = crate::progress::step("identification of every set-up and the merge");
+    let (analyses, merged) = identification::multi_setup::identify_setups(setups, &args.options, &references)?;
+    for a in &analyses {
+        print(a);
+        println!();
+    }
+    print_merged(&merged);
+    if let Some(p) = &args.json {
+        let doc = serde_json::json!({ "multi_setup": merged, "setups": analyses });
+        io::write_atomic(p, (serde_json::to_string_pretty(&doc)? + "\n").as_bytes())?;
+    }
+    Ok(())
+}
+
+/// Prints the merged modes of a multi-setup test and their shapes.
+fn print_merged(m: &identification::multi_setup::MultiSetup) {
+    println!(
+        "merged over {} set-ups ({}) on the references {}:",
+        m.setups.len(),
+        m.setups.join(", "),
+        m.references.join(", ")
+    );
+    println!(
+        "{:>4} {:>12} {:>9} {:>9} {:>8} {:>7} {:>8}",
+        "mode", "f (Hz)", "sd", "zeta (%)", "sd", "set-ups", "ref MAC"
+    );
+    let sd = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.4}"));
+    for r in &m.modes {
+        println!(
+            "{:>4} {:>12.4} {:>9} {:>9.4} {:>8} {:>7} {:>8.4}",
+            r.mode,
+            r.frequency_hz,
+            sd(r.frequency_sd_hz),
+            r.damping_percent,
+            sd(r.damping_sd_percent),
+            format!("{}/{}", r.setups.0, r.setups.1),
+            r.reference_mac
+        );
+    }
+    for r in &m.modes {
+        let parts: Vec<String> = r.shape.iter().map(|(c, re, im)| format!("{c} {re:+.3}{im:+.3}i")).collect();
+        println!("mode {} shape: {}", r.mode, parts.join(", "));
+    }
+    for w in &m.warnings {
         println!("warning: {w}");
     }
 }

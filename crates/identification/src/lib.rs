@@ -30,6 +30,8 @@
 //!   tell a physical mode from a numerical one.
 //! - [`modes`]: [`modes_from_frfs`] runs LSCF, the diagram, LSFD and the
 //!   quality on an [`FrfSet`].
+//! - [`multi_setup`]: set-ups that share reference channels, identified
+//!   one by one and merged into one set of modes (PoSER).
 //! - [`known`]: test problems with known poles and residues, as library
 //!   code, so that users can check the estimators on their own grids.
 //! - [`stats`]: mean and deviation, line fits, correlation.
@@ -51,6 +53,7 @@ pub mod known;
 pub mod lscf;
 pub mod lsfd;
 pub mod modes;
+pub mod multi_setup;
 pub mod quality;
 pub mod realisation;
 pub mod record;

@@ -3,10 +3,14 @@
 //! they ran on.  Timings are an input here, never computed during a
 //! reproduce run, so the report stays the same bytes on every run; the
 //! section says when they were measured on other code than the report's.
+//! The peer tools' times on the same problems, OpenSees and SciPy, are
+//! inputs the same way, recorded by their comparison scripts.
 
 use report::{Section, Table};
 
 use super::common::StageOutput;
+
+mod scipy;
 use crate::Inputs;
 
 use crate::performance_file::{PERFORMANCE_FILE, Performance, Timing};
@@ -44,13 +48,10 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     };
     let current = inputs.code_version();
     let rows = perf.timings.iter().map(timing_row).collect();
-    let mut paragraphs = vec![
-        format!(
-            "Wall-clock timings of the hot paths, measured by `cargo xtask bench --record` (xtask/src/bench.rs) and read from {origin}: machine {}, {} cores, {}, profile {}. Median and best of the runs; the machine is shared, so timings scatter by tens of per cent from run to run.",
-            perf.machine, perf.cores, perf.rustc, perf.profile
-        ),
-        "For scale (the issues): a SciPy BDF solver with an analytic Jacobian needs about 18,000 RHS evaluations and about 1 s for the Fig. 11 problem, and a SciPy implementation 3 to 9 s per isolated earthquake run.".into(),
-    ];
+    let mut paragraphs = vec![format!(
+        "Wall-clock timings of the hot paths, measured by `cargo xtask bench --record` (xtask/src/bench.rs) and read from {origin}: machine {}, {} cores, {}, profile {}. Median and best of the runs; the machine is shared, so timings scatter by tens of per cent from run to run.",
+        perf.machine, perf.cores, perf.rustc, perf.profile
+    )];
     if perf.code_version != current {
         paragraphs.push(format!(
             "These timings were measured on code version {}, not on the report's {current}: rerun `cargo xtask bench --record` and `cargo xtask reproduce`.",
@@ -61,6 +62,9 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     }
     let (opensees_text, opensees_table) = opensees_section(inputs)?;
     paragraphs.push(opensees_text);
+    let scipy_text = if inputs.exists(scipy::SCIPY_FILE) { Some(inputs.read_text(scipy::SCIPY_FILE)?) } else { None };
+    let (scipy_text, scipy_table) = scipy::section(&inputs.shown(scipy::SCIPY_FILE), scipy_text.as_deref())?;
+    paragraphs.push(scipy_text);
     Ok(StageOutput {
         sections: vec![Section {
             anchor: "performance".into(),
@@ -69,7 +73,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             status: format!("measured on {}", perf.machine),
             paragraphs,
             figures: vec![],
-            tables: std::iter::once(performance_table(rows)).chain(opensees_table).collect(),
+            tables: std::iter::once(performance_table(rows)).chain(opensees_table).chain(scipy_table).collect(),
             check_prefixes: vec![],
         }],
         reproduced: vec![],

@@ -3,7 +3,8 @@
 //! three ways through `cargo xtask identify`'s path, for the section
 //! "Identification on real measurements": base excitation from each
 //! synchronised event, the free decays after the table stops, output-only
-//! from the unsynchronised event; their agreement; and pyOMA2's SSI-cov on
+//! from the unsynchronised event; their agreement; a multi-setup test made
+//! of two events' sensors, merged on a reference; and pyOMA2's SSI-cov on
 //! the same data (data/measured/pyoma2.json, written by
 //! tests/pyoma/compare.py --record).
 
@@ -225,11 +226,79 @@ pub fn section_parts(inputs: &Inputs) -> anyhow::Result<(Vec<String>, Vec<Table>
         }
     }
     let mut tables = vec![table];
+    let (multi_text, multi_table) = multi_setup(inputs)?;
+    paragraphs.push(multi_text);
+    tables.push(multi_table);
     if let Some((t, p)) = pyoma_table(inputs)? {
         tables.push(t);
         paragraphs.push(p);
     }
     Ok((paragraphs, tables, figures))
+}
+
+/// The multi-setup check on real data: two set-ups of two sensors each,
+/// from two events (Northridge: floors 3 and 1; the 1.0 sine: floors 3
+/// and 2), floor 3 the reference, identified output-only and merged;
+/// against the output-only identification of all three floors of the
+/// Northridge event in one set-up.
+fn multi_setup(inputs: &Inputs) -> anyhow::Result<(String, Table)> {
+    let oo = Options { channels: Some("*:acc_x".into()), output_only: true, ..Options::default() };
+    let load = |names: &[&str]| -> anyhow::Result<Vec<(String, identification::Loaded)>> {
+        names
+            .iter()
+            .map(|n| {
+                let f = format!("{DIR}/flex3_{n}.csv");
+                let shown = inputs.shown(&f);
+                Ok((shown.clone(), load_bytes(&inputs.read_bytes(&f)?, std::path::Path::new(&shown), &oo)?))
+            })
+            .collect()
+    };
+    let setups = vec![
+        ("northridge".to_string(), load(&["northridge_floor3", "northridge_floor1"])?),
+        ("sine_1_0".to_string(), load(&["sine_1_0_floor3", "sine_1_0_floor2"])?),
+    ];
+    let (_, merged) = identification::multi_setup::identify_setups(setups, &oo, "*floor3:acc_x")?;
+    let whole = analyse_loaded(load(&["northridge_floor1", "northridge_floor2", "northridge_floor3"])?, &oo)?;
+    // A shape over floors 1-3 from channel names ending in `floorN:acc_x`.
+    let by_floor = |shape: &[(String, f64, f64)]| -> Option<Vec<identification::Complex<f64>>> {
+        (1..=3)
+            .map(|k| {
+                shape
+                    .iter()
+                    .find(|(c, ..)| c.ends_with(&format!("floor{k}:acc_x")))
+                    .map(|(_, re, im)| identification::Complex::new(*re, *im))
+            })
+            .collect()
+    };
+    let mut rows = Vec::new();
+    let mut macs = Vec::new();
+    for m in merged.modes.iter().filter(|m| m.setups.0 == m.setups.1) {
+        let Some(ours) = by_floor(&m.shape) else { continue };
+        let Some(w) = nearest(&whole, m.frequency_hz, 0.03) else { continue };
+        let Some(theirs) = by_floor(&w.shape) else { continue };
+        let mac = identification::quality::mac(&ours, &theirs);
+        macs.push(mac);
+        rows.push(vec![
+            m.mode.to_string(),
+            format!("{:.3} ({})", m.frequency_hz, m.frequency_sd_hz.map_or("-".into(), |s| format!("{s:.3}"))),
+            format!("{:.3}", w.frequency_hz),
+            format!("{mac:.4}"),
+        ]);
+    }
+    let text = format!(
+        "Multi-setup, on real data: two set-ups of two sensors, from two events (Northridge: floors 3 and 1; the 1.0 sine: floors 3 and 2), floor 3 the reference, each identified output-only and merged by `identification::multi_setup` (PoSER: each set-up's shapes scaled onto the first's at the reference; `cargo xtask identify --setup data/{DIR}/flex3_northridge_floor3.csv,data/{DIR}/flex3_northridge_floor1.csv --setup data/{DIR}/flex3_sine_1_0_floor3.csv,data/{DIR}/flex3_sine_1_0_floor2.csv --references '*floor3:acc_x' --channels '*:acc_x' --output-only`). {} modes are in both set-ups; their merged shapes over the three floors against the Northridge event identified with all three floors at once: MAC {}. What the merge cannot check with one reference, it says: {}",
+        rows.len(),
+        macs.iter().map(|m| format!("{m:.4}")).collect::<Vec<_>>().join(", "),
+        merged.warnings.iter().filter(|w| w.starts_with("one reference")).cloned().collect::<Vec<_>>().join(" ")
+    );
+    let table = Table {
+        name: "measured-shake-table-multi-setup".into(),
+        caption: "Real shake-table frame, multi-setup: the modes found in both set-ups (merged frequency, and its spread over the two), the nearest mode of the three-floor Northridge identification, and the MAC of the merged shape with its shape over floors 1-3".into(),
+        header: ["mode", "merged f (Hz) (sd)", "three floors at once f (Hz)", "MAC"].map(String::from).to_vec(),
+        rows,
+        shown_rows: 0,
+    };
+    Ok((text, table))
 }
 
 /// The smallest spacing between two reported modes below 5 Hz.
