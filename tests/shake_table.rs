@@ -46,3 +46,25 @@ fn base_excitation_and_output_only_agree_on_the_first_three_modes() {
         assert!(near < 0.03, "mode at {} Hz: nearest output-only mode {:.1} % away", m.frequency_hz, 100.0 * near);
     }
 }
+
+/// The bonus event's sensors are on clocks of their own (files.csv says so:
+/// not synchronised); the modes' phases find them off by whole samples
+/// (floors 1 and 3 some 3-4 samples behind floor 2), and the Northridge
+/// event's, on one clock, show nothing.
+#[test]
+fn the_unsynchronised_sensors_are_found_from_their_modes() {
+    let oo = Options { channels: Some("*:acc_x".into()), output_only: true, ..Options::default() };
+    let three = |e: &str| -> Vec<String> {
+        ["floor1", "floor2", "floor3"].iter().map(|s| format!("flex3_{e}_{s}.csv")).collect()
+    };
+    let files = three("bonus_event");
+    let b = run(&files.iter().map(String::as_str).collect::<Vec<_>>(), &oo).unwrap();
+    assert!(!b.clock_offsets.is_empty(), "{:?}", b.warnings);
+    for o in &b.clock_offsets {
+        assert!(o.samples.abs() >= 1.0 && o.residual_deg <= 15.0, "{o:?}");
+        assert!(b.warnings.iter().any(|w| w.contains(&o.channel) && w.contains("clock")), "{:?}", b.warnings);
+    }
+    let files = three("northridge");
+    let n = run(&files.iter().map(String::as_str).collect::<Vec<_>>(), &oo).unwrap();
+    assert!(n.clock_offsets.is_empty(), "{:?}", n.clock_offsets);
+}

@@ -110,6 +110,9 @@ pub struct Analysis {
     pub criteria: String,
     /// The modes.
     pub modes: Vec<ModeRow>,
+    /// Channels whose modal phases are those of a clock offset (time
+    /// series; `clocks`).
+    pub clock_offsets: Vec<crate::clocks::ClockOffset>,
     /// What the user should know.
     pub warnings: Vec<String>,
     /// The modal model (not in the JSON).

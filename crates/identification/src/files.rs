@@ -441,7 +441,6 @@ fn spread(v: &[f64]) -> Option<f64> {
 pub fn analyse_loaded(loaded: Vec<(String, Loaded)>, options: &Options) -> Result<Analysis> {
     let emulated = loaded.iter().any(|(_, l)| matches!(l, Loaded::Series(r) if r.recording.meta.emulated));
     let files: Vec<String> = loaded.iter().map(|(o, _)| o.clone()).collect();
-    let origin = files.join(", ");
     let conversions: Vec<String> = loaded
         .iter()
         .flat_map(|(o, l)| match l {
@@ -449,13 +448,38 @@ pub fn analyse_loaded(loaded: Vec<(String, Loaded)>, options: &Options) -> Resul
             Loaded::Frf(_) => Vec::new(),
         })
         .collect();
-    if options.free_decays || (options.base.is_none() && crate::response_only::is_response_only(&loaded, options)) {
+    let fs_hz = loaded.iter().find_map(|(_, l)| match l {
+        Loaded::Series(r) => Some(r.recording.meta.sample_rate_hz),
+        Loaded::Frf(_) => None,
+    });
+    let mut a = if options.free_decays
+        || (options.base.is_none() && crate::response_only::is_response_only(&loaded, options))
+    {
         let mut a = crate::response_only::analyse(&loaded, options)?;
         a.files = files;
         a.emulated = emulated;
         a.conversions = conversions;
-        return Ok(a);
+        a
+    } else {
+        forced(loaded, options, files, emulated, conversions)?
+    };
+    // Sensors on clocks that disagree, from the modes' phases (time series only).
+    if let Some(fs) = fs_hz {
+        a.clock_offsets = crate::clocks::clock_offsets(&a.modes, fs);
+        a.warnings.extend(a.clock_offsets.iter().map(crate::clocks::warning));
     }
+    Ok(a)
+}
+
+/// The forced (and base-excited) tests: FRFs, LSCF, LSFD.
+fn forced(
+    loaded: Vec<(String, Loaded)>,
+    options: &Options,
+    files: Vec<String>,
+    emulated: bool,
+    conversions: Vec<String>,
+) -> Result<Analysis> {
+    let origin = files.join(", ");
     let prep = prepare(loaded, options)?;
     let band = options.band_hz.or(prep.default_band).unwrap_or_else(|| crate::modes::full_band(&prep.set));
     // The band reported is the one fitted: within the lines that exist.
@@ -561,6 +585,7 @@ pub fn analyse_loaded(loaded: Vec<(String, Loaded)>, options: &Options) -> Resul
         estimator: model.stats.clone(),
         criteria: model.diagram.criteria.describe(),
         modes,
+        clock_offsets: Vec::new(),
         warnings: model.warnings.clone(),
         model: Some(model),
         frfs: Some(prep.set),

@@ -5,6 +5,8 @@
 //!
 //! - [`analysis`]: what a run produces (the modal table's rows, STFT and
 //!   FDD/EFDD estimates, the whole [`Analysis`]).
+//! - [`clocks`]: sensors whose clocks disagree, found from the modes'
+//!   phases (a delay turns each mode in proportion to its frequency).
 //! - [`files`]: what a file is (MCAP, CSV series, FRF CSV, with the unit
 //!   rule), which channel is the force, impact or continuous, averaged or
 //!   roving files, the spread over hits and files, the figures;
@@ -43,6 +45,7 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod clocks;
 pub mod decay;
 pub mod fdd;
 pub mod files;

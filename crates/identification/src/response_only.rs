@@ -480,6 +480,7 @@ pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysi
         estimator: stats,
         criteria: criteria.describe(),
         modes,
+        clock_offsets: Vec::new(),
         warnings,
         model: None,
         frfs: None,

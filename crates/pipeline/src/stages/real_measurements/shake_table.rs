@@ -206,6 +206,7 @@ pub fn section_parts(inputs: &Inputs) -> anyhow::Result<(Vec<String>, Vec<Table>
                 .join("; ")
         ));
     }
+    paragraphs.push(clock_paragraph(&runs));
     let mut figures = Vec::new();
     for r in &runs {
         let Ok(a) = &r.result else { continue };
@@ -234,6 +235,31 @@ pub fn section_parts(inputs: &Inputs) -> anyhow::Result<(Vec<String>, Vec<Table>
         paragraphs.push(p);
     }
     Ok((paragraphs, tables, figures))
+}
+
+/// What the modes' phases say of the sensors' clocks, run by run
+/// (`identification::clocks`).
+fn clock_paragraph(runs: &[Run]) -> String {
+    let mut found = Vec::new();
+    let mut none = 0;
+    for r in runs {
+        let Ok(a) = &r.result else { continue };
+        if a.clock_offsets.is_empty() {
+            none += 1;
+        }
+        for o in &a.clock_offsets {
+            found.push(format!(
+                "{} ({}, {}): {:+.1} samples ({:.1} ms) against {}, {:.0} deg of phase left unexplained over {} modes against {:.0} deg without",
+                o.channel, r.method, r.event, o.samples, 1e3 * o.offset_s, o.reference, o.residual_deg, o.modes, o.residual_without_deg
+            ));
+        }
+    }
+    format!(
+        "Clocks, from the modes (`identification::clocks`: a sensor stamped tau late turns every mode's component by -360 f tau degrees, the one phase linear in frequency, so the phases relative to the strongest channel, modulo 180 degrees, are fitted by one delay; reported when it leaves at most 15 deg unexplained, a third of what no delay leaves, over at least 3 modes and half a sample): {}; {} of the {} runs show none, among them every run of the synchronised events. Cross-correlating the records could not tell this from the frame's own lag.",
+        if found.is_empty() { "none found".to_string() } else { found.join("; ") },
+        none,
+        runs.iter().filter(|r| r.result.is_ok()).count()
+    )
 }
 
 /// The multi-setup check on real data: two set-ups of two sensors each,
