@@ -525,6 +525,35 @@ proptest! {
     }
 
     #[test]
+    fn multi_setup_merge_and_clock_check_never_panic(
+        modes in proptest::collection::vec(
+            (prop_oneof![1e-3..1e3f64, Just(0.0), Just(f64::NAN)], proptest::collection::vec((-1e3..1e3f64, -1e3..1e3f64), 0..4)),
+            0..6,
+        ),
+        setups in 1usize..4,
+        fs in prop_oneof![Just(120.0), 1e-3..1e6f64, Just(0.0)],
+    ) {
+        // Modal tables of any frequencies and shapes (NaN, zero, empty), in
+        // several set-ups sharing channel `c0`: merged modes with finite
+        // numbers, or an error; clock offsets finite.
+        let row = |(f, shape): &(f64, Vec<(f64, f64)>)| identification::ModeRow {
+            mode: 1, frequency_hz: *f, damping_percent: 1.0, frequency_sd_hz: None, damping_sd_percent: None,
+            estimates: None, mpc: 1.0, mpd_deg: 0.0, contribution: 0.5, local_share: 0.5, stable_links: 3, order: 10,
+            shape: shape.iter().enumerate().map(|(i, (re, im))| (format!("c{i}"), *re, *im)).collect(),
+        };
+        let rows: Vec<identification::ModeRow> = modes.iter().map(row).collect();
+        for o in identification::clocks::clock_offsets(&rows, fs) {
+            prop_assert!(o.offset_s.is_finite() && o.samples.is_finite() && o.residual_deg.is_finite());
+        }
+        let tables: Vec<(String, Vec<identification::ModeRow>)> = (0..setups).map(|k| (format!("s{k}"), rows.clone())).collect();
+        if let Ok(m) = identification::multi_setup::merge(&tables, &["c0".to_string()]) {
+            for r in &m.modes {
+                prop_assert!(r.shape.iter().all(|(_, re, im)| re.is_finite() && im.is_finite()), "{r:?}");
+            }
+        }
+    }
+
+    #[test]
     fn ledger_never_panics(e in edits()) {
         let _ = ledger::Ledger::parse(&apply(&text("data/published.toml"), &e), "fuzz.toml");
     }

@@ -135,11 +135,7 @@ impl PropagateCmd {
             ("--indices", self.indices.as_deref()),
         ])?;
         let loaded = self.load()?;
-        let run = if self.sobol {
-            run_sobol(&loaded, set, self.samples, shard)?
-        } else {
-            run_set(&loaded, set, self.samples, shard)?
-        };
+        let run = run_set(&loaded, set, self.samples, shard, self.sobol)?;
         io::write_atomic(&self.out, serde_json::to_string(&run)?.as_bytes())?;
         if let Some(path) = &self.indices {
             io::write_atomic(path, indices_csv(&run)?.as_bytes())?;
@@ -161,9 +157,11 @@ impl PropagateCmd {
     }
 }
 
-/// The run of `set` over `loaded` (its shard `shard` of `samples`, default
-/// the uncertainty file's count).
-pub fn run_set(loaded: &Loaded, set: Set, samples: Option<usize>, shard: Shard) -> anyhow::Result<Run> {
+/// Shard `shard` of the run of `set` over `loaded`: the bands' sample of
+/// `samples` (default the uncertainty file's count), or with `sobol` the
+/// Saltelli design of `samples` base rows (default the file's `[sobol]
+/// base_samples`).
+pub fn run_set(loaded: &Loaded, set: Set, samples: Option<usize>, shard: Shard, sobol: bool) -> anyhow::Result<Run> {
     let [(bo, bt), (ro, rt), (so, st)] = &loaded.texts;
     let p = StudyPropagation {
         files: StudyFiles { building: (bo, bt), bearing: (ro, rt), study: (so, st) },
@@ -171,26 +169,15 @@ pub fn run_set(loaded: &Loaded, set: Set, samples: Option<usize>, shard: Shard) 
         records: &loaded.records,
         digest_extra: loaded.record_bytes.iter().map(Vec::as_slice).collect(),
     };
-    let _step = crate::progress::step(format!("propagation of the {set:?} set"));
-    let meter = crate::progress::Meter::new("samples");
-    let run = p.run_reporting(set, samples, shard, &|done, total| meter.report(done, total))?;
-    meter.finish();
-    Ok(run)
-}
-
-/// Shard `shard` of the Sobol run of `set` over `loaded` (`base` rows,
-/// default the uncertainty file's `[sobol] base_samples`).
-pub fn run_sobol(loaded: &Loaded, set: Set, base: Option<usize>, shard: Shard) -> anyhow::Result<Run> {
-    let [(bo, bt), (ro, rt), (so, st)] = &loaded.texts;
-    let p = StudyPropagation {
-        files: StudyFiles { building: (bo, bt), bearing: (ro, rt), study: (so, st) },
-        uncertainty: (&loaded.uncertainty.0, &loaded.uncertainty.1),
-        records: &loaded.records,
-        digest_extra: loaded.record_bytes.iter().map(Vec::as_slice).collect(),
+    let (what, counted) = if sobol { ("Sobol design", "evaluations") } else { ("propagation", "samples") };
+    let _step = crate::progress::step(format!("{what} of the {set:?} set"));
+    let meter = crate::progress::Meter::new(counted);
+    let report = |done, total| meter.report(done, total);
+    let run = if sobol {
+        p.run_sobol(set, samples, shard, uncertainty::Progress::to(&report))?
+    } else {
+        p.run_reporting(set, samples, shard, uncertainty::Progress::to(&report))?
     };
-    let _step = crate::progress::step(format!("Sobol design of the {set:?} set"));
-    let meter = crate::progress::Meter::new("evaluations");
-    let run = p.run_sobol(set, base, shard, &|done, total| meter.report(done, total))?;
     meter.finish();
     Ok(run)
 }

@@ -127,7 +127,8 @@ impl StudyCmd {
         };
         // On a terminal, the runs done and the time left (nothing when piped).
         let meter = crate::progress::Meter::new("runs");
-        let rows = study::parametric_reporting(&study, &|done, total| meter.report(done, total))?;
+        let report = |done, total| meter.report(done, total);
+        let rows = study::parametric_reporting(&study, study::Progress::to(&report))?;
         meter.finish();
         for r in &rows {
             if let Some(st) = &r.stats {

@@ -236,13 +236,13 @@ fn every_method_tells_its_progress_and_changes_nothing() {
     let ground = GroundMotion::Harmonic { amplitude_m_s2: 1.0, frequency_hz: 2.0, phase_rad: 0.0 };
     let t = times(2.0, 0.01);
     for method in [Method::Exact, Method::TrBdf2(tol(1e-6)), Method::Dopri5(tol(1e-6)), Method::Rk4 { h_s: 1e-4 }] {
-        let told = std::cell::RefCell::new(Vec::new());
-        let f = |done: usize, total: usize| told.borrow_mut().push((done, total));
+        let told = std::sync::Mutex::new(Vec::new());
+        let f = |done: usize, total: usize| told.lock().unwrap().push((done, total));
         let rest = InitialState::rest(1);
         let r = dynamics::simulate_reporting(&s, &ground, &rest, &t, method, dynamics::Progress::to(&f)).unwrap();
         let plain = simulate(&s, &ground, &rest, &t, method).unwrap();
         assert_eq!(r.u_m, plain.u_m, "{method}");
-        let told = told.into_inner();
+        let told = told.into_inner().unwrap();
         assert!(told.len() > 10, "{method}: told {} times", told.len());
         assert!(told.windows(2).all(|w| w[1].0 >= w[0].0), "{method}: progress went back");
         assert!(told.iter().all(|(_, total)| *total == t.len()), "{method}");

@@ -90,6 +90,9 @@ pub fn identify_setups(
     let matched: Vec<Vec<String>> =
         tables.iter().map(|(_, m)| channels(m).into_iter().filter(|c| glob(references, c)).collect()).collect();
     for ((name, modes), refs) in tables.iter().zip(&matched) {
+        if modes.is_empty() {
+            return Err(IdentifyError::Together(format!("multi-setup: {name}: no mode was identified in this set-up")));
+        }
         if refs.len() != matched[0].len() || refs.is_empty() {
             return Err(IdentifyError::Together(format!(
                 "multi-setup: --references `{references}` picks {} channel(s) of {name} ({}) but {} of {}: it must pick the same sensors in every set-up (its channels: {})",
@@ -154,21 +157,31 @@ pub fn merge(setups: &[(String, Vec<ModeRow>)], references: &[String]) -> Result
     let base = &setups[0].1;
     let mut used: Vec<Vec<bool>> = setups.iter().map(|(_, m)| vec![false; m.len()]).collect();
     let mut merged = Vec::new();
-    for b in base {
+    for (bi, b) in base.iter().enumerate() {
         let rb = reference_part(b, references);
+        // Set-up 0's own mode, and in each other set-up the unused mode of
+        // the highest reference MAC within the frequency tolerance (the
+        // nearest frequency among equal MACs: one reference gives every
+        // candidate a MAC of 1).
         let partners: Vec<Option<(usize, f64)>> = setups
             .iter()
             .enumerate()
             .map(|(k, (_, modes))| {
+                if k == 0 {
+                    return Some((bi, 1.0));
+                }
                 modes
                     .iter()
                     .enumerate()
                     .filter(|(i, m)| {
                         !used[k][*i] && (m.frequency_hz / b.frequency_hz - 1.0).abs() <= FREQUENCY_TOLERANCE
                     })
-                    .map(|(i, m)| (i, mac(&rb, &reference_part(m, references))))
-                    .filter(|(_, mac)| *mac >= REFERENCE_MAC_MIN)
-                    .max_by(|a, b| a.1.total_cmp(&b.1))
+                    .map(|(i, m)| {
+                        (i, mac(&rb, &reference_part(m, references)), (m.frequency_hz - b.frequency_hz).abs())
+                    })
+                    .filter(|(_, mac, _)| *mac >= REFERENCE_MAC_MIN)
+                    .max_by(|x, y| x.1.total_cmp(&y.1).then(y.2.total_cmp(&x.2)))
+                    .map(|(i, mac, _)| (i, mac))
             })
             .collect();
         for (k, p) in partners.iter().enumerate() {
@@ -304,4 +317,44 @@ fn mean_sd(v: &[f64]) -> (f64, Option<f64>) {
     let mean = v.iter().sum::<f64>() / n.max(1.0);
     let sd = (v.len() > 1).then(|| (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt());
     (mean, sd)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(f: f64, shape: &[(&str, f64)]) -> ModeRow {
+        ModeRow {
+            mode: 1,
+            frequency_hz: f,
+            damping_percent: 1.0,
+            frequency_sd_hz: None,
+            damping_sd_percent: None,
+            estimates: None,
+            mpc: 1.0,
+            mpd_deg: 0.0,
+            contribution: 0.5,
+            local_share: 0.5,
+            stable_links: 5,
+            order: 20,
+            shape: shape.iter().map(|(c, v)| (c.to_string(), *v, 0.0)).collect(),
+        }
+    }
+
+    /// Two close modes and one reference (every MAC 1): each base mode is
+    /// its own set-up's, and pairs with the nearest frequency of the other.
+    #[test]
+    fn close_modes_pair_by_the_nearest_frequency() {
+        let a = vec![row(11.24, &[("ref", 1.0), ("x", 0.5)]), row(11.27, &[("ref", 1.0), ("x", -0.5)])];
+        let b = vec![row(11.25, &[("ref", 2.0), ("y", 3.0)]), row(11.28, &[("ref", 2.0), ("y", -3.0)])];
+        let m = merge(&[("a".into(), a), ("b".into(), b)], &["ref".into()]).unwrap();
+        assert_eq!(m.modes.len(), 2);
+        assert!((m.modes[0].frequency_hz - 11.245).abs() < 1e-12, "{:?}", m.modes[0]);
+        assert!((m.modes[1].frequency_hz - 11.275).abs() < 1e-12, "{:?}", m.modes[1]);
+        // Scaled on the reference: y of the first mode is 3 / 2 of the reference.
+        let y = m.modes[0].shape.iter().find(|(c, ..)| c == "y").unwrap().1;
+        let r = m.modes[0].shape.iter().find(|(c, ..)| c == "ref").unwrap().1;
+        assert!((y / r - 1.5).abs() < 1e-12, "{:?}", m.modes[0].shape);
+        assert!(m.warnings.iter().any(|w| w.starts_with("one reference channel")), "{:?}", m.warnings);
+    }
 }

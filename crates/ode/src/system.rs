@@ -69,22 +69,24 @@ pub trait OdeSystem {
     }
 }
 
-/// Where a solver tells how far it has come: after each step, the outputs
-/// emitted so far and the outputs asked. It never changes the solution; a
-/// long run's progress line reads it. [`Progress::NONE`] tells no one.
+/// Where long work tells how far it has come, `(done, total)`: a solver
+/// after each step (outputs emitted, outputs asked), a study after each
+/// run, a propagation after each sample (from its worker threads, so the
+/// callee is `Sync`). It never changes a result; a progress line reads it.
+/// [`Progress::NONE`] tells no one.
 #[derive(Clone, Copy)]
-pub struct Progress<'a>(Option<&'a dyn Fn(usize, usize)>);
+pub struct Progress<'a>(Option<&'a (dyn Fn(usize, usize) + Sync)>);
 
 impl<'a> Progress<'a> {
     /// Tells no one.
     pub const NONE: Progress<'static> = Progress(None);
 
     /// Tells `f(done, total)`.
-    pub fn to(f: &'a dyn Fn(usize, usize)) -> Self {
+    pub fn to(f: &'a (dyn Fn(usize, usize) + Sync)) -> Self {
         Progress(Some(f))
     }
 
-    /// `done` of the `total` outputs are emitted.
+    /// `done` of `total` are done.
     #[inline]
     pub fn reached(&self, done: usize, total: usize) {
         if let Some(f) = self.0 {

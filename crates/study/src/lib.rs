@@ -261,12 +261,12 @@ pub struct Job<'a> {
 
 /// Runs every job, in parallel, returning the results in job order.
 pub fn run_all(jobs: &[Job], method: Method) -> Vec<Result<Peaks, SolveError>> {
-    run_all_reporting(jobs, method, &|_, _| {})
+    run_all_reporting(jobs, method, Progress::NONE)
 }
 
 /// What a long computation tells of its progress: `(done, total)`, from
 /// any thread, after each unit of work (a run).
-pub type Progress<'a> = &'a (dyn Fn(usize, usize) + Sync);
+pub use dynamics::Progress;
 
 /// [`run_all`], telling `progress` of each run done.
 pub fn run_all_reporting(jobs: &[Job], method: Method, progress: Progress) -> Vec<Result<Peaks, SolveError>> {
@@ -277,7 +277,7 @@ pub fn run_all_reporting(jobs: &[Job], method: Method, progress: Progress) -> Ve
                 None => linear_peaks(j.structure, j.dt_s, j.accel_m_s2),
                 Some(_) => isolated_peaks(j.structure, j.dt_s, j.accel_m_s2, method),
             };
-            progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, jobs.len());
+            progress.reached(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, jobs.len());
             peaks
         })
         .collect()
@@ -322,7 +322,7 @@ pub fn parametric(
     method: Method,
 ) -> Result<Vec<StudyRow>, StudyError> {
     let study = ParametricStudy { building, damping, designs, records, compression, readings, method };
-    parametric_reporting(&study, &|_, _| {})
+    parametric_reporting(&study, Progress::NONE)
 }
 
 /// The inputs of [`parametric`], together.

@@ -157,13 +157,13 @@ pub fn propagate(
     inputs_digest: &str,
     model: &(dyn Fn(&[Draw]) -> Outputs + Sync),
 ) -> Result<Run, UncertaintyError> {
-    propagate_reporting(spec, samples, shard, inputs_digest, model, &|_, _| {})
+    propagate_reporting(spec, samples, shard, inputs_digest, model, Progress::NONE)
 }
 
 /// What a long propagation tells its caller as it goes: `(done, total)`
-/// samples of the shard, called from the worker threads after each sample
-/// (in no particular order, so `done` counts, it does not index).
-pub type Progress<'a> = &'a (dyn Fn(usize, usize) + Sync);
+/// samples of the shard, from the worker threads after each sample (in no
+/// particular order, so `done` counts, it does not index).
+pub use study::Progress;
 
 /// [`propagate`], telling `progress` of each sample done; the run is the
 /// same to the bit.
@@ -228,7 +228,7 @@ fn evaluate(
             if let Some((name, v)) = out.iter().find(|(_, v)| !v.is_finite()) {
                 return Err(UncertaintyError::Sample { index, reason: format!("output {name} is {v}") });
             }
-            progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, total);
+            progress.reached(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, total);
             Ok((draws.iter().map(|d| d.as_f64()).collect(), out))
         })
         .collect();

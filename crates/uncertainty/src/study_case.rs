@@ -123,7 +123,7 @@ impl StudyPropagation<'_> {
         samples: Option<usize>,
         shard: crate::Shard,
     ) -> Result<crate::Run, crate::UncertaintyError> {
-        self.run_reporting(set, samples, shard, &|_, _| {})
+        self.run_reporting(set, samples, shard, crate::Progress::NONE)
     }
 
     /// [`StudyPropagation::run`], telling `progress` of each sample done.

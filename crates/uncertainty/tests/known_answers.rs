@@ -129,11 +129,10 @@ fn sobol_indices_of_an_additive_model_through_shards() {
         let x: Vec<f64> = d.iter().map(|d| d.as_f64()).collect();
         Ok(vec![("y".to_string(), x[0] + 3.0 * x[1] + x[2])])
     };
-    let whole = uncertainty::propagate_sobol(&spec, &design, Shard::WHOLE, "t", &model, &|_, _| {}).unwrap();
+    let none = uncertainty::Progress::NONE;
+    let whole = uncertainty::propagate_sobol(&spec, &design, Shard::WHOLE, "t", &model, none).unwrap();
     let parts: Vec<_> = (1..=3)
-        .map(|k| {
-            uncertainty::propagate_sobol(&spec, &design, Shard { index: k, count: 3 }, "t", &model, &|_, _| {}).unwrap()
-        })
+        .map(|k| uncertainty::propagate_sobol(&spec, &design, Shard { index: k, count: 3 }, "t", &model, none).unwrap())
         .collect();
     assert!(parts[0].sobol_indices("y").is_none(), "a shard alone has no indices");
     let merged = merge(parts).unwrap();

@@ -32,7 +32,8 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let spec = prop.spec(Set::All)?;
     let e_note = e_spread_check(inputs, &spec, &prop, &origin)?;
     let report = |done: usize, total: usize| inputs.report_progress(done, total);
-    let runs = [Set::Parameters, Set::All].map(|set| prop.run_reporting(set, None, Shard::WHOLE, &report));
+    let runs = [Set::Parameters, Set::All]
+        .map(|set| prop.run_reporting(set, None, Shard::WHOLE, uncertainty::Progress::to(&report)));
     let [params_run, all_run] = runs;
     let (params_run, all_run) = (params_run?, all_run?);
     let nominal = nominal_matches_table2(inputs, &spec, &prop)?;
