@@ -74,8 +74,10 @@ pub fn clock_offsets(modes: &[ModeRow], fs_hz: f64) -> Vec<ClockOffset> {
     // (offsets of a join that lined up the files' rows), at steps that turn
     // the highest mode by 0.25 degrees.
     let span = 20.0 / fs_hz;
-    let step = 0.25 / (360.0 * f_max.max(1e-9));
-    let count = (span / step).ceil() as i64;
+    // Modes below Nyquist need at most 14,400 steps a side; a caller's
+    // modes far above it (not from this crate) are bounded, not followed.
+    let count = ((span * 360.0 * f_max / 0.25).ceil() as i64).clamp(1, 50_000);
+    let step = span / count as f64;
     let mut out = Vec::new();
     for (c, name) in channels.iter().enumerate().filter(|(c, _)| *c != reference) {
         // (frequency, phase relative to the reference, weight) per mode.
