@@ -60,7 +60,7 @@ impl GroundMotion {
         match self {
             GroundMotion::Sampled { dt_s, accel_m_s2 } => {
                 // The sample index after t, robust to t being a rounded multiple of dt.
-                let i = ((t_s / dt_s) * (1.0 + 1e-12) + 1e-9).floor().max(-1.0) as i64 + 1;
+                let i = floor(sample_position(t_s, *dt_s)).max(-1.0) as i64 + 1;
                 let i = i.max(0) as usize;
                 (i < accel_m_s2.len()).then(|| i as f64 * dt_s)
             }
@@ -75,6 +75,21 @@ impl GroundMotion {
             _ => f64::INFINITY,
         }
     }
+}
+
+/// t / dt as a sample position, nudged up by a relative 1e-12 and 1e-9 of a
+/// sample so that a time that is a rounded multiple of dt counts as that
+/// sample: the one rounding of a time to a sample, for the next kink and
+/// for the segment an input starts in.
+pub(crate) fn sample_position(t_s: f64, dt_s: f64) -> f64 {
+    (t_s / dt_s) * (1.0 + 1e-12) + 1e-9
+}
+
+/// floor(x), without the libm call `f64::floor` is on the baseline x86-64
+/// target (this runs at every step of every isolated run): truncation is
+/// the floor for 0 <= x < 2^53, where every such f64 is exact in an i64.
+pub(crate) fn floor(x: f64) -> f64 {
+    if (0.0..9.0e15).contains(&x) { x as i64 as f64 } else { x.floor() }
 }
 
 /// A seeded band-limited random acceleration: a sum of sinusoids at every

@@ -224,7 +224,7 @@ impl PiecewiseLinear for Regions<'_, '_> {
             GroundMotion::None => {}
             GroundMotion::Sampled { dt_s, accel_m_s2 } => {
                 // The segment that starts at or just before t (next_kink_s's rounding).
-                let i = ((t_s / dt_s) * (1.0 + 1e-12) + 1e-9).floor();
+                let i = crate::excitation::floor(crate::excitation::sample_position(t_s, *dt_s));
                 if t_s < 0.0 || i < 0.0 || i as usize + 1 >= accel_m_s2.len() {
                     // Zero after the record's last sample, as GroundMotion::accel.
                     w[1] = 0.0;

@@ -229,6 +229,30 @@ impl<'a> System<'a> {
     }
 
     /// The bearing force H, N, at the state `x`, and the bearing DOF's velocity (m/s).
+    /// The state rates (u', u'', y') of x under the ground acceleration
+    /// `ag` (m/s^2) into dx's first 2 n + 1 rows; returns the bearing
+    /// force H, N. The integrators' hot path: slices and column updates,
+    /// without nalgebra's dynamic-size products, whose set-up costs more
+    /// than the arithmetic at n = 5 (callgrind).
+    fn rates_under(&self, ag: f64, x: &[f64], dx: &mut [f64]) -> f64 {
+        let n = self.n;
+        let (du, rest) = dx.split_at_mut(n);
+        du.copy_from_slice(&x[n..2 * n]);
+        let acc = &mut rest[..n];
+        let (h, _) = self.bearing_force_n(x);
+        for ((a, g), r) in acc.iter_mut().zip(self.s.gamma.as_slice()).zip(self.minv_r.as_slice()) {
+            *a = -g * ag - h * r;
+        }
+        // - M^-1 (K u + C v).
+        self.product(&self.minv_k, &x[..n], -1.0, acc);
+        self.product(&self.minv_c, &x[n..2 * n], -1.0, acc);
+        dx[2 * n] = match &self.s.bearing {
+            Some((dof, b)) => b.aux_rate(x[2 * n], x[n + *dof]),
+            None => 0.0,
+        };
+        h
+    }
+
     fn bearing_force_n(&self, x: &[f64]) -> (f64, f64) {
         let n = self.n;
         match &self.law {
@@ -267,26 +291,7 @@ impl OdeSystem for System<'_> {
     }
 
     fn state_rates(&self, t: f64, x: &DVector<f64>, dx: &mut DVector<f64>) {
-        // The integrators' hot path: slices and column updates, without
-        // nalgebra's dynamic-size products, whose set-up costs more than the
-        // arithmetic at n = 5 (callgrind).
-        let n = self.n;
-        let (x, dx) = (x.as_slice(), dx.as_mut_slice());
-        let ag = self.ground.accel(t);
-        let (du, rest) = dx.split_at_mut(n);
-        du.copy_from_slice(&x[n..2 * n]);
-        let acc = &mut rest[..n];
-        let (h, _) = self.bearing_force_n(x);
-        for ((a, g), r) in acc.iter_mut().zip(self.s.gamma.as_slice()).zip(self.minv_r.as_slice()) {
-            *a = -g * ag - h * r;
-        }
-        // - M^-1 (K u + C v).
-        self.product(&self.minv_k, &x[..n], -1.0, acc);
-        self.product(&self.minv_c, &x[n..2 * n], -1.0, acc);
-        dx[2 * n] = match &self.s.bearing {
-            Some((dof, b)) => b.aux_rate(x[2 * n], x[n + *dof]),
-            None => 0.0,
-        };
+        self.rates_under(self.ground.accel(t), x.as_slice(), dx.as_mut_slice());
     }
 
     fn quadrature_rates(&self, t: f64, x: &DVector<f64>, dx: &mut DVector<f64>) {
@@ -492,8 +497,9 @@ impl<'s, 'a> Sampler<'s, 'a> {
     fn sample<'b>(&'b mut self, t: f64, x: &[f64]) -> Sample<'b> {
         let (sys, n) = (self.sys, self.sys.n);
         self.x.as_mut_slice().copy_from_slice(x);
-        sys.rhs(t, &self.x, &mut self.dx);
+        // The state rates only: the energy integrals' rates are not outputs.
         let ag = sys.ground.accel(t);
+        let h = sys.rates_under(ag, x, self.dx.as_mut_slice());
         let a_rel = &self.dx.as_slice()[n..2 * n];
         for (d, a) in self.a_abs.iter_mut().enumerate() {
             *a = a_rel[d] + sys.s.gamma[d] * ag;
@@ -506,7 +512,7 @@ impl<'s, 'a> Sampler<'s, 'a> {
             v_m_s: &x[n..2 * n],
             a_rel_m_s2: &self.dx.as_slice()[n..2 * n],
             a_abs_m_s2: &self.a_abs,
-            bearing_force_n: sys.bearing_force_n(x).0,
+            bearing_force_n: h,
             aux_m: x[2 * n],
             energy,
         }

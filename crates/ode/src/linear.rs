@@ -37,12 +37,27 @@ impl FirstOrderHold {
     /// The states at every sample of `input`, starting from `x0`.
     pub fn run(&self, x0: &DVector<f64>, input: &[f64]) -> Vec<DVector<f64>> {
         let mut out = Vec::with_capacity(input.len());
-        let mut x = x0.clone();
-        out.push(x.clone());
-        for w in input.windows(2) {
-            x = &self.phi * &x + &self.gamma0 * w[0] + &self.gamma1 * (w[1] - w[0]);
-            out.push(x.clone());
-        }
+        self.run_each(x0, input, &mut |x| out.push(DVector::from_column_slice(x)));
         out
+    }
+
+    /// [`run`](Self::run), handing each state to `each` as it is reached
+    /// instead of storing them (a peak study keeps no history): the same
+    /// states to the bit, each sum in nalgebra's order.
+    pub fn run_each(&self, x0: &DVector<f64>, input: &[f64], each: &mut dyn FnMut(&[f64])) {
+        let n = x0.len();
+        let mul = crate::small::mul_to_for(n);
+        let (phi, g0, g1) = (self.phi.as_slice(), self.gamma0.as_slice(), self.gamma1.as_slice());
+        let mut x = x0.as_slice().to_vec();
+        let mut next = vec![0.0; n];
+        each(&x);
+        for w in input.windows(2) {
+            mul(phi, &x, &mut next);
+            let dw = w[1] - w[0];
+            for ((xi, (a, b)), yi) in x.iter_mut().zip(g0.iter().zip(g1)).zip(&next) {
+                *xi = yi + a * w[0] + b * dw;
+            }
+            each(&x);
+        }
     }
 }

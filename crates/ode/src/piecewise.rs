@@ -45,6 +45,7 @@ use std::collections::HashMap;
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::small::{self, MulTo};
 use crate::system::{Progress, Solution, SolveError, SolverStats, Steps};
 
 /// A level of one state component whose crossing ends a region: the region
@@ -116,6 +117,9 @@ struct RegionData {
     /// The non-zeros (column, value) of row `component` of M, one list per
     /// surface: g' = sign row . z (u' = v is a single term).
     rates: Vec<Vec<(usize, f64)>>,
+    /// The same rows dense (length p), for [`fast_dot`]: every step
+    /// evaluates them twice per surface.
+    dense_rates: Vec<Vec<f64>>,
     forms: Vec<DMatrix<f64>>,
 }
 
@@ -140,8 +144,9 @@ struct SubStep {
 struct Whole {
     phi: Vec<f64>,
     w: Vec<Vec<f64>>,
-    /// Per surface: (V_j, D_j) for j = 1..q-1, each row of length p.
-    rows: Vec<Vec<(Vec<f64>, Vec<f64>)>>,
+    /// Per surface, its rows V_j and D_j for j = 1..q-1, one after the
+    /// other (V_1, D_1, V_2, ...), each of length p.
+    rows: Vec<Vec<f64>>,
 }
 
 /// The solver's state: the region data computed so far and the counters.
@@ -158,6 +163,10 @@ struct Solver<'a, S: PiecewiseLinear + ?Sized> {
     last: Option<((u32, u64), usize)>,
     /// exp(M L) z, scratch.
     scratch: Vec<f64>,
+    /// g and g' at the inner points of a whole step, scratch.
+    inner: Vec<f64>,
+    /// y = A x for p x p matrices (fixed-size when p is small).
+    mul: MulTo,
     stats: SolverStats,
     /// Taylor terms of the current piece, scratch.
     terms: Vec<Vec<f64>>,
@@ -211,6 +220,8 @@ pub fn solve_each<S: PiecewiseLinear + ?Sized>(
         substep_index: HashMap::new(),
         last: None,
         scratch: vec![0.0; p],
+        inner: Vec::new(),
+        mul: small::mul_to_for(p),
         stats: SolverStats::default(),
         terms: Vec::new(),
     };
@@ -270,7 +281,8 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
             .iter()
             .map(|s| m.row(s.component).iter().copied().enumerate().filter(|(_, v)| *v != 0.0).collect())
             .collect();
-        self.regions.push(RegionData { m, rho, surfaces, rates, forms: sys.quadratic_forms(r) });
+        let dense_rates = surfaces.iter().map(|s| m.row(s.component).iter().copied().collect()).collect();
+        self.regions.push(RegionData { m, rho, surfaces, rates, dense_rates, forms: sys.quadratic_forms(r) });
         self.region_index.insert(r, self.regions.len() - 1);
         self.regions.len() - 1
     }
@@ -295,8 +307,8 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
                 let l = h_s / q as f64;
                 let phi = (&data.m * l).exp();
                 let w: Vec<Vec<f64>> = data.forms.iter().map(|form| van_loan(&data.m, form, l)).collect();
-                let (whole, more) = whole_step(data, &phi, h_s, q);
-                self.stats.exponentials += 1 + w.len() + more;
+                let whole = whole_step(data, &phi, &w, q);
+                self.stats.exponentials += 1 + w.len();
                 self.substeps.push(SubStep { region, q, l, phi: phi.as_slice().to_vec(), w, whole });
                 self.substep_index.insert(key, self.substeps.len() - 1);
                 self.substeps.len() - 1
@@ -317,11 +329,11 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
         let mut z1 = std::mem::take(&mut self.scratch);
         // The whole step at once when no surface comes near; else sub-step by sub-step.
         let first = self.substep(r, h);
-        let sub = &self.substeps[first];
-        mat_vec(&sub.whole.phi, z, &mut z1);
-        if !suspected_whole(&self.regions[sub.region], &sub.whole, z, &z1, sub.l) {
+        let (mul, sub) = (self.mul, &self.substeps[first]);
+        mul(&sub.whole.phi, z, &mut z1);
+        if !suspected_whole(&self.regions[sub.region], sub, z, &z1) {
             for (acc, w) in quad.iter_mut().zip(&sub.whole.w) {
-                *acc += quadratic(w, z);
+                *acc += quadratic(mul, w, z, &mut self.inner);
             }
             z.copy_from_slice(&z1);
             self.scratch = z1;
@@ -336,10 +348,10 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
             let end = if j + 1 >= q { h } else { (j + 1) as f64 * l };
             let crossing = if on_grid {
                 let sub = &self.substeps[idx];
-                mat_vec(&sub.phi, z, &mut z1);
+                mul(&sub.phi, z, &mut z1);
                 if !suspected(&self.regions[sub.region], z, &z1, l) {
                     for (acc, w) in quad.iter_mut().zip(&sub.w) {
-                        *acc += quadratic(w, z);
+                        *acc += quadratic(mul, w, z, &mut self.inner);
                     }
                     z.copy_from_slice(&z1);
                     tau = end;
@@ -375,22 +387,25 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
         self.expand(region, z, len);
         let data = &self.regions[region];
         let mut first: Option<(f64, Surface)> = None;
+        let mut coef = std::mem::take(&mut self.inner);
         for s in &data.surfaces {
-            let coef: Vec<f64> = self
-                .terms
-                .iter()
-                .enumerate()
-                .map(|(k, t)| s.sign * (t[s.component] - if k == 0 { s.level } else { 0.0 }))
-                .collect();
+            coef.clear();
+            coef.extend(
+                self.terms
+                    .iter()
+                    .enumerate()
+                    .map(|(k, t)| s.sign * (t[s.component] - if k == 0 { s.level } else { 0.0 })),
+            );
             if let Some(root) = first_root(&coef, s.resolution)
                 && first.is_none_or(|(f, _)| root < f)
             {
                 first = Some((root, *s));
             }
         }
+        self.inner = coef;
         let upto = first.map_or(1.0, |(f, _)| f);
-        for (acc, form) in quad.iter_mut().zip(&data.forms) {
-            *acc += len * series_quadratic(form, &self.terms, upto);
+        if !quad.is_empty() {
+            series_quadratics(self.mul, &data.forms, &self.terms, upto, len, quad);
         }
         let mut pw = 1.0;
         z.fill(0.0);
@@ -422,7 +437,7 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
             }
             let (done, next) = terms.split_at_mut(k);
             let next = &mut next[0];
-            mat_vec(m, &done[k - 1], next);
+            (self.mul)(m, &done[k - 1], next);
             let f = len / k as f64;
             next.iter_mut().for_each(|v| *v *= f);
             let size = next.iter().fold(0.0f64, |a, v| a.max(v.abs()));
@@ -463,14 +478,15 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
     }
 }
 
-/// [`Whole`] of a region for steps of `h` in q sub-steps of exp(M L)
-/// (`phi`): exp(M h) and W_k(h) from their own exponentials (no product of
-/// q matrices), the inner rows by the recursion V_j = V_(j-1) exp(M L).
-fn whole_step(data: &RegionData, phi: &DMatrix<f64>, h: f64, q: usize) -> (Whole, usize) {
+/// [`Whole`] of a region for steps of q sub-steps of exp(M L) (`phi`,
+/// with the sub-step's W_k(L) in `w_l`), without another exponential:
+/// exp(M h) = exp(M L)^q by powering, W_k(h) by doubling from W_k(L)
+/// (W(a + b) = W(a) + exp(M a)^T W(b) exp(M a)), each in log2 q products,
+/// and the inner rows by the recursion V_j = V_(j-1) exp(M L).
+fn whole_step(data: &RegionData, phi: &DMatrix<f64>, w_l: &[Vec<f64>], q: usize) -> Whole {
     let p = phi.nrows();
-    let phi_h = if q == 1 { phi.clone() } else { (&data.m * h).exp() };
-    let w = data.forms.iter().map(|form| van_loan(&data.m, form, h)).collect::<Vec<_>>();
-    let exponentials = usize::from(q > 1) + w.len();
+    let phi_h = power(phi, q);
+    let w = w_l.iter().map(|w| doubled(phi, &DMatrix::from_column_slice(p, p, w), q)).collect();
     let rows = data
         .surfaces
         .iter()
@@ -481,16 +497,54 @@ fn whole_step(data: &RegionData, phi: &DMatrix<f64>, h: f64, q: usize) -> (Whole
             for (k, v) in rate {
                 slope[(0, *k)] = *v;
             }
-            (1..q)
-                .map(|_| {
-                    value = &value * phi;
-                    slope = &slope * phi;
-                    (value.as_slice().to_vec(), slope.as_slice().to_vec())
-                })
-                .collect()
+            let mut stacked = DMatrix::zeros(2 * (q - 1), p);
+            for j in 0..q - 1 {
+                value = &value * phi;
+                slope = &slope * phi;
+                stacked.row_mut(2 * j).copy_from(&value);
+                stacked.row_mut(2 * j + 1).copy_from(&slope);
+            }
+            stacked.transpose().as_slice().to_vec()
         })
         .collect();
-    (Whole { phi: phi_h.as_slice().to_vec(), w, rows }, exponentials)
+    Whole { phi: phi_h.as_slice().to_vec(), w, rows }
+}
+
+/// exp(M L)^q = exp(M q L) by binary powering: log2 q products, the
+/// squarings a scaling-and-squaring exponential of M h would do itself.
+fn power(phi: &DMatrix<f64>, q: usize) -> DMatrix<f64> {
+    let (mut acc, mut base, mut rest) = (DMatrix::identity(phi.nrows(), phi.nrows()), phi.clone(), q);
+    while rest > 0 {
+        if rest & 1 == 1 {
+            acc = &acc * &base;
+        }
+        rest >>= 1;
+        if rest > 0 {
+            base = &base * &base;
+        }
+    }
+    acc
+}
+
+/// W(q L) from exp(M L) and W(L), column-major, by binary doubling.
+fn doubled(phi: &DMatrix<f64>, w: &DMatrix<f64>, q: usize) -> Vec<f64> {
+    let p = phi.nrows();
+    // (exp(M a), W(a)) of the part summed so far and of the power of two.
+    let (mut phi_sum, mut w_sum) = (DMatrix::identity(p, p), DMatrix::zeros(p, p));
+    let (mut phi_pow, mut w_pow) = (phi.clone(), w.clone());
+    let mut rest = q;
+    while rest > 0 {
+        if rest & 1 == 1 {
+            w_sum += phi_sum.transpose() * &w_pow * &phi_sum;
+            phi_sum *= &phi_pow;
+        }
+        rest >>= 1;
+        if rest > 0 {
+            w_pow = &w_pow + phi_pow.transpose() * &w_pow * &phi_pow;
+            phi_pow = &phi_pow * &phi_pow;
+        }
+    }
+    w_sum.as_slice().to_vec()
 }
 
 /// W = int_0^l exp(M s)^T Q exp(M s) ds, column-major, from Van Loan's
@@ -508,33 +562,54 @@ fn van_loan(m: &DMatrix<f64>, form: &DMatrix<f64>, l: f64) -> Vec<f64> {
 }
 
 /// Whether a surface may be crossed in a whole step from z0 to z1, checked
-/// on each of its q sub-steps of length l as [`suspected`] does.
-fn suspected_whole(data: &RegionData, whole: &Whole, z0: &[f64], z1: &[f64], l: f64) -> bool {
-    let rate = |row: &[(usize, f64)], z: &[f64]| row.iter().map(|(j, v)| v * z[*j]).sum::<f64>();
-    data.surfaces.iter().zip(&data.rates).zip(&whole.rows).any(|((s, row), inner)| {
-        let mut g0 = s.sign * (z0[s.component] - s.level);
-        let mut d0 = s.sign * rate(row, z0) * l;
-        let ends = inner
-            .iter()
-            .map(|(v, d)| (s.sign * (dot(v, z0) - s.level), s.sign * dot(d, z0) * l))
-            .chain(std::iter::once((s.sign * (z1[s.component] - s.level), s.sign * rate(row, z1) * l)));
-        for (g1, d1) in ends {
-            if crossing_suspected(g0, d0, g1, d1, s.resolution) {
+/// on each of its q sub-steps as [`suspected`] does.
+///
+/// A surface is first checked on the whole step's own ends: the cubic
+/// through them is off g by up to q^4 times what it is on a sub-step
+/// ((rho h)^4 / 384 against (rho L)^4 / 384), so the margin is q^4 times
+/// the sub-steps' and the check is as safe. Most steps of a record are
+/// cleared there; only the others pay for the inner points.
+fn suspected_whole(data: &RegionData, sub: &SubStep, z0: &[f64], z1: &[f64]) -> bool {
+    let (q, l, p) = (sub.q, sub.l, z0.len());
+    data.surfaces.iter().zip(&data.dense_rates).zip(&sub.whole.rows).any(|((s, row), rows)| {
+        let (g0, d0) = (s.sign * (z0[s.component] - s.level), s.sign * fast_dot(row, z0) * l);
+        let (g1, d1) = (s.sign * (z1[s.component] - s.level), s.sign * fast_dot(row, z1) * l);
+        // Past q = 3 the whole step's margin (q^4 %) clears nothing.
+        let h = q as f64;
+        if q <= 3 && !crossing_suspected(g0, d0 * h, g1, d1 * h, s.resolution, h.powi(4) * SUBSTEP_MARGIN) {
+            return false;
+        }
+        if q == 1 {
+            return true;
+        }
+        let ends = rows
+            .chunks_exact(2 * p)
+            .map(|vd| (s.sign * (fast_dot(&vd[..p], z0) - s.level), s.sign * fast_dot(&vd[p..], z0) * l))
+            .chain(std::iter::once((g1, d1)));
+        let (mut a, mut da) = (g0, d0);
+        for (b, db) in ends {
+            if crossing_suspected(a, da, b, db, s.resolution, SUBSTEP_MARGIN) {
                 return true;
             }
-            (g0, d0) = (g1, d1);
+            (a, da) = (b, db);
         }
         false
     })
 }
 
+/// How near (as a fraction of g's variation and slopes over a sub-step)
+/// the cubic through a sub-step's ends may come to a surface before a
+/// crossing is suspected: with rho L <= 1 the cubic is off g by at most
+/// (rho L)^4 / 384 = 0.26 % of that, so 1 % leaves a factor of four.
+const SUBSTEP_MARGIN: f64 = 0.01;
+
 /// Whether g may rise above `resolution` on a sub-step with values g0, g1
 /// and slopes (per unit of the sub-step) d0, d1 at its ends.
-fn crossing_suspected(g0: f64, d0: f64, g1: f64, d1: f64, resolution: f64) -> bool {
+fn crossing_suspected(g0: f64, d0: f64, g1: f64, d1: f64, resolution: f64, fraction: f64) -> bool {
     if g1 > resolution {
         return true;
     }
-    let margin = 0.01 * ((g1 - g0).abs() + d0.abs() + d1.abs());
+    let margin = fraction * ((g1 - g0).abs() + d0.abs() + d1.abs());
     // The cubic's derivative terms weigh at most 4/27 each: most
     // sub-steps are cleared without locating its maximum.
     if g0.max(g1) + 4.0 / 27.0 * (d0.abs() + d1.abs()) <= -margin {
@@ -546,11 +621,11 @@ fn crossing_suspected(g0: f64, d0: f64, g1: f64, d1: f64, resolution: f64) -> bo
 /// Whether a surface of the region may be crossed between z0 and z1 (a
 /// full sub-step of length l).
 fn suspected(data: &RegionData, z0: &[f64], z1: &[f64], l: f64) -> bool {
-    let rate = |row: &[(usize, f64)], z: &[f64]| row.iter().map(|(j, v)| v * z[*j]).sum::<f64>();
-    data.surfaces.iter().zip(&data.rates).any(|(s, row)| {
+    data.surfaces.iter().zip(&data.dense_rates).any(|(s, row)| {
         let g0 = s.sign * (z0[s.component] - s.level);
         let g1 = s.sign * (z1[s.component] - s.level);
-        crossing_suspected(g0, s.sign * rate(row, z0) * l, g1, s.sign * rate(row, z1) * l, s.resolution)
+        let (d0, d1) = (s.sign * fast_dot(row, z0) * l, s.sign * fast_dot(row, z1) * l);
+        crossing_suspected(g0, d0, g1, d1, s.resolution, SUBSTEP_MARGIN)
     })
 }
 
@@ -563,32 +638,36 @@ fn spectral_radius(m: &DMatrix<f64>) -> f64 {
     }
 }
 
-/// y = A x for a column-major square A.
-fn mat_vec(a: &[f64], x: &[f64], y: &mut [f64]) {
-    let p = x.len();
-    y.fill(0.0);
-    for (col, xj) in a.chunks_exact(p).zip(x) {
-        if *xj != 0.0 {
-            for (yi, aij) in y.iter_mut().zip(col) {
-                *yi += aij * xj;
-            }
-        }
-    }
-}
-
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-/// z^T W z for a column-major W.
-fn quadratic(w: &[f64], z: &[f64]) -> f64 {
-    w.chunks_exact(z.len()).zip(z).map(|(col, zj)| zj * dot(col, z)).sum()
+/// a . b in four interleaved sums (vector code, no chain of p dependent
+/// additions), for the event checks, which only compare it with a margin.
+fn fast_dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = ca.remainder().iter().zip(cb.remainder()).map(|(x, y)| x * y).sum();
+    for (x, y) in ca.zip(cb) {
+        for i in 0..4 {
+            acc[i] += x[i] * y[i];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
-/// int_0^upto z(s)^T Q z(s) ds for z(s) = sum_k t_k s^k, by 10-point
-/// Gauss-Legendre: exact for the series' terms to degree 19, and the
-/// others weigh (rho len)^20 / 20! < 1e-18 of the whole.
-fn series_quadratic(form: &DMatrix<f64>, terms: &[Vec<f64>], upto: f64) -> f64 {
+/// z^T W z for a column-major W (`wz`: scratch).
+fn quadratic(mul: MulTo, w: &[f64], z: &[f64], wz: &mut Vec<f64>) -> f64 {
+    wz.resize(z.len(), 0.0);
+    mul(w, z, wz);
+    dot(z, wz)
+}
+
+/// Adds len * int_0^upto z(s)^T Q_k z(s) ds to `quad[k]` for each form, for
+/// z(s) = sum_k t_k s^k, by 10-point Gauss-Legendre: exact for the series'
+/// terms to degree 19, and the others weigh (rho len)^20 / 20! < 1e-18 of
+/// the whole. The series is evaluated once per node for all the forms.
+fn series_quadratics(mul: MulTo, forms: &[DMatrix<f64>], terms: &[Vec<f64>], upto: f64, len: f64, quad: &mut [f64]) {
     // Nodes and weights on [-1, 1] (Abramowitz & Stegun, Table 25.4).
     const X: [f64; 5] = [
         0.148_874_338_981_631_2,
@@ -604,9 +683,9 @@ fn series_quadratic(form: &DMatrix<f64>, terms: &[Vec<f64>], upto: f64) -> f64 {
         0.149_451_349_150_580_6,
         0.066_671_344_308_688_1,
     ];
-    let p = form.nrows();
+    let p = terms[0].len();
     let (mut z, mut qz) = (vec![0.0; p], vec![0.0; p]);
-    let mut sum = 0.0;
+    let mut sums = vec![0.0; forms.len()];
     for (x, w) in X.iter().zip(&W) {
         for sign in [-1.0, 1.0] {
             let s = 0.5 * upto * (1.0 + sign * x);
@@ -616,11 +695,15 @@ fn series_quadratic(form: &DMatrix<f64>, terms: &[Vec<f64>], upto: f64) -> f64 {
                     *zi = *zi * s + ti;
                 }
             }
-            mat_vec(form.as_slice(), &z, &mut qz);
-            sum += w * dot(&z, &qz);
+            for (sum, form) in sums.iter_mut().zip(forms) {
+                mul(form.as_slice(), &z, &mut qz);
+                *sum += w * dot(&z, &qz);
+            }
         }
     }
-    0.5 * upto * sum
+    for (acc, sum) in quad.iter_mut().zip(sums) {
+        *acc += len * 0.5 * upto * sum;
+    }
 }
 
 /// The largest value on [0, 1] of the cubic with values g0, g1 and
@@ -657,17 +740,16 @@ fn first_root(c: &[f64], resolution: f64) -> Option<f64> {
     let p = |s: f64| c.iter().rev().fold(0.0, |acc, ck| acc * s + ck);
     let dp = |s: f64| c.iter().enumerate().skip(1).rev().fold(0.0, |acc, (k, ck)| acc * s + k as f64 * ck);
     const N: usize = 16;
-    let mut lo = 0.0;
-    let mut hi = None;
-    for i in 1..=N {
-        let s = i as f64 / N as f64;
-        if p(s) > resolution {
-            hi = Some(s);
-            break;
+    // The bracketing values at all N points at once (N independent Horner
+    // sums, each in p's own order: the same values as p(s)).
+    let mut at = [0.0f64; N];
+    for ck in c.iter().rev() {
+        for (i, v) in at.iter_mut().enumerate() {
+            *v = *v * ((i + 1) as f64 / N as f64) + ck;
         }
-        lo = s;
     }
-    let mut hi = hi?;
+    let first = at.iter().position(|v| *v > resolution)?;
+    let (mut lo, mut hi) = (first as f64 / N as f64, (first + 1) as f64 / N as f64);
     if p(lo) >= 0.0 {
         return Some(lo);
     }

@@ -71,6 +71,41 @@ pub fn mul_acc_for(k: usize) -> MulAcc {
     by_size!(k, pick_mul_acc())
 }
 
+/// y = A x for a column-major k x k matrix A: (A, x, y).
+pub type MulTo = fn(&[f64], &[f64], &mut [f64]);
+
+/// The y = A x kernel for any k: fixed-size for k <= [`MAX`], else a
+/// dynamic loop. Each y_i is summed over the columns in order, as
+/// nalgebra's product does, whichever is chosen.
+pub fn mul_to_for(k: usize) -> MulTo {
+    if k == 0 || k > MAX { mul_to_dynamic } else { by_size!(k, pick_mul_to()) }
+}
+
+fn pick_mul_to<const K: usize>() -> MulTo {
+    mul_to_fixed::<K>
+}
+
+fn mul_to_fixed<const K: usize>(a: &[f64], x: &[f64], y: &mut [f64]) {
+    let (a, x, y) = (&a[..K * K], &x[..K], &mut y[..K]);
+    let mut acc = [0.0f64; K];
+    for j in 0..K {
+        for i in 0..K {
+            acc[i] += a[j * K + i] * x[j];
+        }
+    }
+    y.copy_from_slice(&acc);
+}
+
+fn mul_to_dynamic(a: &[f64], x: &[f64], y: &mut [f64]) {
+    let k = x.len();
+    y.fill(0.0);
+    for (col, xj) in a.chunks_exact(k).zip(x) {
+        for (yi, aij) in y.iter_mut().zip(col) {
+            *yi += aij * xj;
+        }
+    }
+}
+
 fn pick_mul_in_place<const K: usize>() -> MulInPlace {
     mul_in_place_fixed::<K>
 }
@@ -197,6 +232,19 @@ mod tests {
         mul_acc_for(5)(a.as_slice(), x.as_slice(), -2.0, &mut y);
         let expected = DVector::from_element(5, 1.0) - 2.0 * &a * &x;
         assert!((DVector::from_vec(y) - expected).amax() < 1e-13);
+    }
+
+    #[test]
+    fn product_to_is_nalgebras_to_the_bit_on_every_size() {
+        // The same column order as nalgebra's product: the exact solver's
+        // results do not depend on which kernel a size gets.
+        for k in 1..=MAX + 3 {
+            let a = DMatrix::from_fn(k, k, |r, c| ((r * 5 + c * 3) % 7) as f64 / 3.0 - 0.9 + 1e-3 * c as f64);
+            let x = DVector::from_fn(k, |i, _| (i as f64 * 0.7).sin() - 0.2);
+            let mut y = vec![f64::NAN; k];
+            mul_to_for(k)(a.as_slice(), x.as_slice(), &mut y);
+            assert_eq!(y.as_slice(), (&a * &x).as_slice(), "k = {k}");
+        }
     }
 
     #[test]

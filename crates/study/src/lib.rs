@@ -47,9 +47,16 @@ struct Tracker {
     floors: usize,
     /// Index of floor 1 among the DOFs (1 when DOF 0 is the base).
     offset: usize,
-    /// M and K row by row (row-major), for the storey shears.
-    mass_rows: Vec<f64>,
-    stiffness_rows: Vec<f64>,
+    /// M and K (column-major), for the storey shears.
+    mass: Vec<f64>,
+    stiffness: Vec<f64>,
+    /// y = A x for these n x n matrices (fixed-size for small n): each
+    /// row's sum in column order, as nalgebra's product does, so the peaks
+    /// are the same to the bit as from a stored response.
+    mul: ode::small::MulTo,
+    /// M a_abs and K u, scratch.
+    inertial: Vec<f64>,
+    elastic: Vec<f64>,
     peaks: Peaks,
 }
 
@@ -58,8 +65,11 @@ impl Tracker {
         Tracker {
             floors,
             offset,
-            mass_rows: s.mass.transpose().as_slice().to_vec(),
-            stiffness_rows: s.stiffness.transpose().as_slice().to_vec(),
+            mass: s.mass.as_slice().to_vec(),
+            stiffness: s.stiffness.as_slice().to_vec(),
+            mul: ode::small::mul_to_for(s.mass.nrows()),
+            inertial: vec![0.0; s.mass.nrows()],
+            elastic: vec![0.0; s.mass.nrows()],
             peaks: Peaks {
                 base_displacement_m: 0.0,
                 base_absolute_displacement_m: 0.0,
@@ -82,14 +92,15 @@ impl Tracker {
         } else {
             p.base_absolute_displacement_m = p.base_absolute_displacement_m.max(ug.abs());
         }
-        let n = u.len();
+        (self.mul)(&self.mass, a_abs, &mut self.inertial);
+        (self.mul)(&self.stiffness, u, &mut self.elastic);
         let (mut qi, mut qs) = (0.0, 0.0);
         for floor in (0..self.floors).rev() {
             let d = floor + self.offset;
             p.floor_displacement_m[floor] = p.floor_displacement_m[floor].max(u[d].abs());
             p.floor_acceleration_m_s2[floor] = p.floor_acceleration_m_s2[floor].max(a_abs[d].abs());
-            qi += row_product(&self.mass_rows[d * n..(d + 1) * n], a_abs);
-            qs += row_product(&self.stiffness_rows[d * n..(d + 1) * n], u);
+            qi += self.inertial[d];
+            qs += self.elastic[d];
             p.shear_inertial_n[floor] = p.shear_inertial_n[floor].max(qi.abs());
             p.shear_elastic_n[floor] = p.shear_elastic_n[floor].max(qs.abs());
         }
@@ -97,8 +108,7 @@ impl Tracker {
 }
 
 /// A row of a matrix times x, summed in column order as nalgebra's product
-/// does (so the peaks are the same to the bit), without its allocation:
-/// this runs at every sample of every run of a study.
+/// does, without its allocation.
 fn row_product(row: &[f64], x: &[f64]) -> f64 {
     let mut sum = row[0] * x[0];
     for (a, xj) in row.iter().zip(x).skip(1) {
@@ -135,13 +145,14 @@ pub fn linear_peaks(s: &Structure, dt_s: f64, accel_m_s2: &[f64]) -> Result<Peak
     let a1_rows = a1_rows.as_slice();
     let ug = ground_displacement(dt_s, accel_m_s2);
     let mut a_abs = vec![0.0; n];
-    for (x, ug) in foh.run(&DVector::zeros(2 * n), accel_m_s2).into_iter().zip(ug) {
+    let mut ug = ug.into_iter();
+    foh.run_each(&DVector::zeros(2 * n), accel_m_s2, &mut |x| {
         // u'' + Gamma u_g'' = (A1 x) on the velocity rows (A3 = -Gamma cancels Gamma u_g'').
         for (i, a) in a_abs.iter_mut().enumerate() {
-            *a = row_product(&a1_rows[(n + i) * 2 * n..(n + i + 1) * 2 * n], x.as_slice());
+            *a = row_product(&a1_rows[(n + i) * 2 * n..(n + i + 1) * 2 * n], x);
         }
-        t.sample(&x.as_slice()[..n], &a_abs, ug);
-    }
+        t.sample(&x[..n], &a_abs, ug.next().unwrap_or(0.0));
+    });
     Ok(t.peaks)
 }
 
