@@ -4,14 +4,16 @@
 //! written as JSON for SciPy's BDF to solve again: M, C, K and Gamma of
 //! Eq. (6), the bearing's laws (Eqs. 2-5) as plateaus and d, the released
 //! initial state, the output times, our exact solution at them, and the
-//! time ours takes (the median of 21 runs, exact and TR-BDF2).
+//! time ours takes (the median of 21 runs, exact and TR-BDF2) on SciPy's
+//! job, the response without the energy integrals (and, for the reader,
+//! the exact solver's time with them, as the reproduction runs Fig. 11).
 //!
 //! `cargo run --example fig11_case -- OUT.json`
 
 use std::time::Instant;
 
 use roller_isolation::bearing::FrictionModel;
-use roller_isolation::dynamics::{GroundMotion, Method, Tolerances, sample_times, simulate};
+use roller_isolation::dynamics::{GroundMotion, Method, Tolerances, sample_times, simulate, simulate_without_energy};
 use roller_isolation::model::{Building, equations::Discretisation, released};
 use roller_isolation::params::{BearingFile, BuildingFile, bearing_file::si};
 use serde_json::json;
@@ -49,9 +51,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         atol: si(&brf.solver.atol, "solver.atol", "1"),
         ..Tolerances::default()
     };
-    let seconds_exact = median_s(|| Ok(simulate(&s, &GroundMotion::None, &init, &t, Method::Exact).map(|_| ())?))?;
-    let seconds_trbdf2 =
-        median_s(|| Ok(simulate(&s, &GroundMotion::None, &init, &t, Method::TrBdf2(tol)).map(|_| ())?))?;
+    let response = |method| simulate_without_energy(&s, &GroundMotion::None, &init, &t, method).map(|_| ());
+    let seconds_exact = median_s(|| Ok(response(Method::Exact)?))?;
+    let seconds_trbdf2 = median_s(|| Ok(response(Method::TrBdf2(tol))?))?;
+    let seconds_exact_energy =
+        median_s(|| Ok(simulate(&s, &GroundMotion::None, &init, &t, Method::Exact).map(|_| ())?))?;
     let law = bearing.law();
     let matrix = |m: &roller_isolation::nalgebra::DMatrix<f64>| -> Vec<Vec<f64>> {
         (0..m.nrows()).map(|i| m.row(i).iter().copied().collect()).collect()
@@ -80,15 +84,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "top_u_m": exact.u_m[top],
             "seconds_exact": seconds_exact,
             "seconds_trbdf2": seconds_trbdf2,
+            "seconds_exact_with_energy": seconds_exact_energy,
             "stats": exact.stats.to_string(),
         },
     });
     std::fs::write(&out, serde_json::to_string(&doc)?)?;
     eprintln!(
-        "Fig. 11: {} DOFs, {} outputs, exact {:.2} ms, TR-BDF2 {:.2} ms",
+        "Fig. 11: {} DOFs, {} outputs, exact {:.2} ms ({:.2} ms with the energy integrals), TR-BDF2 {:.2} ms",
         s.mass.nrows(),
         t.len(),
         seconds_exact * 1e3,
+        seconds_exact_energy * 1e3,
         seconds_trbdf2 * 1e3
     );
     Ok(())

@@ -128,6 +128,7 @@ def main():
     if record:
         summary = {"scipy_version": scipy.__version__, "numpy_version": np.__version__, "case": "Fig. 11 free vibration on bearings, level model",
                    "outputs": len(c["t_s"]), "ours_seconds_exact": ours_s, "ours_seconds_trbdf2": c["ours"]["seconds_trbdf2"],
+                   "ours_seconds_exact_with_energy": c["ours"]["seconds_exact_with_energy"],
                    "ours_stats": c["ours"]["stats"], "scipy_bdf": results}
         path = os.path.join(ROOT, "data", "scipy.json")
         with open(path, "w") as fh:

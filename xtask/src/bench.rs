@@ -10,6 +10,8 @@
 
 use std::time::Instant;
 
+use anyhow::Context;
+
 use bearing::BearingParams;
 use dynamics::{GroundMotion, Method, sample_times, simulate};
 use model::equations::Discretisation;
@@ -193,12 +195,18 @@ fn fig11_problem(
 }
 
 /// Fig. 11 on the level model, exact (`fig11`), with TR-BDF2 or with
-/// Dormand-Prince.
+/// Dormand-Prince: the response without the energy integrals, the job
+/// SciPy's BDF does in tests/scipy/fig11_bdf.py (its target is a thousandth
+/// of SciPy's recorded time).
 fn fig11(b: &Bench, name: &str) -> anyhow::Result<Timing> {
     let (s, init, t, t_end) = fig11_problem(&b.inputs, Discretisation::Levels)?;
     let tol = b.inputs.bearing_tolerances();
     let (method, what, target) = match name {
-        "fig11" => (Method::Exact, "Fig. 11 free vibration on bearings, exact (event-driven)".to_string(), Some(1.0)),
+        "fig11" => (
+            Method::Exact,
+            "Fig. 11 free vibration on bearings, exact (event-driven)".to_string(),
+            scipy_ms()?.map(|ms| ms / 1000.0),
+        ),
         "fig11-trbdf2" => {
             (Method::TrBdf2(tol), format!("the same with TR-BDF2, rtol {:.0e}, atol {:.0e}", tol.rtol, tol.atol), None)
         }
@@ -210,11 +218,20 @@ fn fig11(b: &Bench, name: &str) -> anyhow::Result<Timing> {
     };
     let mut st = dynamics::SolverStats::default();
     let m = median_ms(b.runs, || {
-        st = simulate(&s, &GroundMotion::None, &init, &t, method)?.stats;
+        st = dynamics::simulate_without_energy(&s, &GroundMotion::None, &init, &t, method)?.stats;
         Ok(())
     })?;
-    let what = format!("{what}, {t_end} s, level model");
+    let what =
+        format!("{what}, {t_end} s, level model, the response (u, u', y and the outputs) without the energy integrals");
     Ok(Timing { target_ms: target, ..timing(name, what, b.runs, m, st.to_string()) })
+}
+
+/// SciPy's BDF on Fig. 11 at the bearing file's tolerance, ms, as
+/// data/scipy.json records it (None when it is not recorded).
+fn scipy_ms() -> anyhow::Result<Option<f64>> {
+    let Ok(text) = std::fs::read_to_string(paths::data("scipy.json")) else { return Ok(None) };
+    let v: serde_json::Value = serde_json::from_str(&text).context("data/scipy.json")?;
+    Ok(v["scipy_bdf"][0]["seconds"].as_f64().map(|s| s * 1e3))
 }
 
 /// Fig. 11 on every FE DOF (stiff), TR-BDF2.
@@ -291,8 +308,8 @@ fn table2_runs(b: &Bench) -> anyhow::Result<Timing> {
 }
 
 /// 256 samples of all the uncertain inputs, each the fixed-base model and
-/// the whole Table 2: the target is 60 s. One run: it is long
-/// enough that its noise is small against its length.
+/// the whole Table 2: the target set for the exact solver is 8 s. One run:
+/// it is long enough that its noise is small against its length.
 fn propagate(b: &Bench) -> anyhow::Result<Timing> {
     let file = pipeline::UNCERTAINTY_FILE;
     let text = paths::read_data(file)?;
@@ -307,7 +324,7 @@ fn propagate(b: &Bench) -> anyhow::Result<Timing> {
         "uncertainty propagation: {samples} samples of all the inputs of data/uncertainty.toml, each rebuilding the frame and running the whole Table 2 ({} runs in all), rayon",
         samples * 24
     );
-    Ok(Timing { target_ms: Some(60_000.0), ..timing("propagate", what, 1, m, threads()) })
+    Ok(Timing { target_ms: Some(8_000.0), ..timing("propagate", what, 1, m, threads()) })
 }
 
 /// A full `cargo xtask reproduce --force` from a warm build, into a
@@ -331,7 +348,11 @@ fn reproduce(b: &Bench) -> anyhow::Result<Timing> {
     })?;
     let _ = std::fs::remove_dir_all(&scratch);
     let what = "a full `cargo xtask reproduce --force` (every stage recomputed, figures and report rendered) from a warm build".into();
-    Ok(timing("reproduce", what, b.few, m, format!("{} stages", pipeline::ALL.len())))
+    // The target set for the exact solver: a reviewer's first run, after the build.
+    Ok(Timing {
+        target_ms: Some(15_000.0),
+        ..timing("reproduce", what, b.few, m, format!("{} stages", pipeline::ALL.len()))
+    })
 }
 
 /// Nine FRFs of 51,200 lines (0.02 Hz to 1024 Hz), a roving-hammer test

@@ -58,12 +58,7 @@ impl GroundMotion {
     /// Integrators end a step there rather than step across it.
     pub fn next_kink_s(&self, t_s: f64) -> Option<f64> {
         match self {
-            GroundMotion::Sampled { dt_s, accel_m_s2 } => {
-                // The sample index after t, robust to t being a rounded multiple of dt.
-                let i = floor(sample_position(t_s, *dt_s)).max(-1.0) as i64 + 1;
-                let i = i.max(0) as usize;
-                (i < accel_m_s2.len()).then(|| i as f64 * dt_s)
-            }
+            GroundMotion::Sampled { dt_s, accel_m_s2 } => next_kink(t_s, *dt_s, 1.0 / dt_s, accel_m_s2.len()),
             _ => None,
         }
     }
@@ -77,12 +72,22 @@ impl GroundMotion {
     }
 }
 
-/// t / dt as a sample position, nudged up by a relative 1e-12 and 1e-9 of a
-/// sample so that a time that is a rounded multiple of dt counts as that
-/// sample: the one rounding of a time to a sample, for the next kink and
-/// for the segment an input starts in.
-pub(crate) fn sample_position(t_s: f64, dt_s: f64) -> f64 {
-    (t_s / dt_s) * (1.0 + 1e-12) + 1e-9
+/// t / dt as a sample position (from `per_sample_hz` = 1 / dt, which a run
+/// works out once: a division costs more than the rest of a step's input),
+/// nudged up by a relative 1e-12 and 1e-9 of a sample so that a time that
+/// is a rounded multiple of dt counts as that sample whichever way t / dt
+/// was rounded: the one rounding of a time to a sample, for the next kink
+/// and for the segment an input starts in.
+pub(crate) fn sample_position(t_s: f64, per_sample_hz: f64) -> f64 {
+    (t_s * per_sample_hz) * (1.0 + 1e-12) + 1e-9
+}
+
+/// The first sample time after `t_s` of a record of `samples` samples at
+/// `dt_s` (1 / dt = `per_sample_hz`), s; `None` after its last.
+pub(crate) fn next_kink(t_s: f64, dt_s: f64, per_sample_hz: f64, samples: usize) -> Option<f64> {
+    let i = floor(sample_position(t_s, per_sample_hz)).max(-1.0) as i64 + 1;
+    let i = i.max(0) as usize;
+    (i < samples).then_some(i as f64 * dt_s)
 }
 
 /// floor(x), without the libm call `f64::floor` is on the baseline x86-64

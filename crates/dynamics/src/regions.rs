@@ -37,6 +37,11 @@ pub struct Regions<'s, 'a> {
     velocity: bool,
     /// d, m (the velocity threshold is d / 1 s).
     d_m: f64,
+    /// u_g''' on each segment of a sampled record, m/s^3 (empty for the
+    /// other motions): worked out once, not at every step.
+    slopes: Vec<f64>,
+    /// 1 / dt of a sampled record, 1/s.
+    per_sample_hz: f64,
 }
 
 impl<'s, 'a> Regions<'s, 'a> {
@@ -48,7 +53,13 @@ impl<'s, 'a> Regions<'s, 'a> {
             }
             None => (false, false, 1.0),
         };
-        Regions { sys, preslip, velocity, d_m }
+        let (slopes, per_sample_hz) = match sys.ground {
+            GroundMotion::Sampled { dt_s, accel_m_s2 } => {
+                (accel_m_s2.windows(2).map(|a| (a[1] - a[0]) / dt_s).collect(), 1.0 / dt_s)
+            }
+            _ => (Vec::new(), 0.0),
+        };
+        Regions { sys, preslip, velocity, d_m, slopes, per_sample_hz }
     }
 
     fn split(region: u32) -> (u32, u32, u32) {
@@ -224,7 +235,7 @@ impl PiecewiseLinear for Regions<'_, '_> {
             GroundMotion::None => {}
             GroundMotion::Sampled { dt_s, accel_m_s2 } => {
                 // The segment that starts at or just before t (next_kink_s's rounding).
-                let i = crate::excitation::floor(crate::excitation::sample_position(t_s, *dt_s));
+                let i = crate::excitation::floor(crate::excitation::sample_position(t_s, self.per_sample_hz));
                 if t_s < 0.0 || i < 0.0 || i as usize + 1 >= accel_m_s2.len() {
                     // Zero after the record's last sample, as GroundMotion::accel.
                     w[1] = 0.0;
@@ -232,7 +243,7 @@ impl PiecewiseLinear for Regions<'_, '_> {
                     return;
                 }
                 let i = i as usize;
-                let slope = (accel_m_s2[i + 1] - accel_m_s2[i]) / dt_s;
+                let slope = self.slopes[i];
                 w[1] = accel_m_s2[i] + slope * (t_s - i as f64 * dt_s).max(0.0);
                 w[2] = slope;
             }
@@ -245,7 +256,12 @@ impl PiecewiseLinear for Regions<'_, '_> {
     }
 
     fn next_breakpoint(&self, t_s: f64) -> Option<f64> {
-        self.sys.ground.next_kink_s(t_s)
+        match self.sys.ground {
+            GroundMotion::Sampled { dt_s, accel_m_s2 } => {
+                crate::excitation::next_kink(t_s, *dt_s, self.per_sample_hz, accel_m_s2.len())
+            }
+            ground => ground.next_kink_s(t_s),
+        }
     }
 
     fn enter(&self, region: u32, x: &mut [f64]) {

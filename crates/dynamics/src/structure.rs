@@ -472,7 +472,6 @@ pub struct Sample<'a> {
 /// streamed one alike.
 struct Sampler<'s, 'a> {
     sys: &'s System<'a>,
-    x: DVector<f64>,
     dx: DVector<f64>,
     a_abs: Vec<f64>,
     scratch: Vec<f64>,
@@ -483,20 +482,12 @@ struct Sampler<'s, 'a> {
 impl<'s, 'a> Sampler<'s, 'a> {
     fn new(sys: &'s System<'a>) -> Self {
         let n = sys.n;
-        Sampler {
-            sys,
-            x: DVector::zeros(sys.dim()),
-            dx: DVector::zeros(sys.dim()),
-            a_abs: vec![0.0; n],
-            scratch: vec![0.0; n],
-            start: None,
-        }
+        Sampler { sys, dx: DVector::zeros(sys.dim()), a_abs: vec![0.0; n], scratch: vec![0.0; n], start: None }
     }
 
     /// The sample of state `x` (with its quadratures) at `t`.
-    fn sample<'b>(&'b mut self, t: f64, x: &[f64]) -> Sample<'b> {
+    fn sample<'b>(&'b mut self, t: f64, x: &'b [f64]) -> Sample<'b> {
         let (sys, n) = (self.sys, self.sys.n);
-        self.x.as_mut_slice().copy_from_slice(x);
         // The state rates only: the energy integrals' rates are not outputs.
         let ag = sys.ground.accel(t);
         let h = sys.rates_under(ag, x, self.dx.as_mut_slice());
@@ -505,7 +496,6 @@ impl<'s, 'a> Sampler<'s, 'a> {
             *a = a_rel[d] + sys.s.gamma[d] * ag;
         }
         let energy = if sys.energy { Some(self.energy(x)) } else { None };
-        let x = self.x.as_slice();
         Sample {
             t_s: t,
             u_m: &x[..n],

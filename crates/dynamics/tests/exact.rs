@@ -72,6 +72,25 @@ fn damped_oscillator_is_exact() {
     assert_eq!(r.stats.events, 0);
 }
 
+/// The same with outputs five sub-steps apart (rho h = 4.5): exp(M h) and
+/// the energy integrals W(h) are built from the sub-step's by powering and
+/// doubling (q = 5 uses both branches), and must be as exact.
+#[test]
+fn damped_oscillator_is_exact_over_steps_of_many_sub_steps() {
+    let (m, k, zeta): (f64, f64, f64) = (2.0, 4.05e5, 0.02);
+    let wn = (k / m).sqrt();
+    let s = Structure::single_dof(m, 2.0 * zeta * (k * m).sqrt(), k, None);
+    let t = times(0.5, 0.01);
+    assert!((4.0..5.0).contains(&(wn * 0.01)), "rho h = {}: not five sub-steps", wn * 0.01);
+    let r = simulate(&s, &GroundMotion::None, &released(0.01, 0.0), &t, Method::Exact).unwrap();
+    let exact = ode::problems::DampedOscillator { wn_rad_s: wn, zeta };
+    let err = r.t_s.iter().zip(r.u_of(0)).map(|(t, u)| (u - exact.exact(0.01, *t)[0]).abs()).fold(0.0, f64::max);
+    // Round-off: 50 products of the step's transition matrix on 1e-2 m.
+    assert!(err < 1e-14, "max error {err:e} m");
+    // The viscous work is a quadrature over each step: a wrong W(h) leaves the balance open.
+    assert!(r.energy_closure() < 1e-12, "energy closure {}", r.energy_closure());
+}
+
 /// The bearing in free vibration from a pull far beyond d (Fig. 9): outside
 /// +-d with the pre-slip spring saturated the acceleration is exactly
 /// -g (0.5 sin(theta) sign(u) + mu_r sign(u')), a square wave; each half
@@ -135,6 +154,28 @@ fn sticking_for_the_whole_run_is_a_linear_oscillator() {
     let w = ((b.restoring_force_max_n() + b.friction_force_max_n()) / (d * M)).sqrt();
     let err = r.t_s.iter().zip(r.u_of(0)).map(|(t, u)| (u - u0 * (w * t).cos()).abs()).fold(0.0, f64::max);
     assert!(err < 1e-15, "max error {err:e} m");
+}
+
+/// Sticking at an amplitude 0.1 % above d whose peak falls midway between
+/// two outputs (w h = pi / 3, two sub-steps a step): both outputs are
+/// inside +-d, and the cubic through them peaks 0.3 % of the amplitude
+/// below the true peak, so only a check with a margin for that (the whole
+/// step's q^4 % before the sub-steps' 1 %) finds the crossing. Found, the
+/// run is that of outputs every 1/50 of the step.
+#[test]
+fn a_crossing_between_two_outputs_is_found() {
+    let (mu, d) = (0.005, 1.2e-3);
+    let b = preslip(mu, d);
+    let s = Structure::single_dof(M, 0.0, 0.0, Some(b));
+    let w = ((b.restoring_force_max_n() + b.friction_force_max_n()) / (d * M)).sqrt();
+    let h = std::f64::consts::PI / (3.0 * w);
+    let init = InitialState { u_m: DVector::zeros(1), v_m_s: DVector::from_element(1, w * d * 1.001), aux_m: 0.0 };
+    let coarse = simulate(&s, &GroundMotion::None, &init, &times(4.0 * h, h), Method::Exact).unwrap();
+    assert!(coarse.u_of(0)[..3].iter().all(|u| u.abs() < d), "an output shows the crossing: {:?}", coarse.u_of(0));
+    assert!(coarse.stats.events > 0, "the crossing between outputs 1 and 2 is missed: {}", coarse.stats);
+    let fine = simulate(&s, &GroundMotion::None, &init, &times(4.0 * h, h / 50.0), Method::Exact).unwrap();
+    let diff = max_diff(&at_times_of(&fine, &coarse), coarse.u_of(0));
+    assert!(diff < 1e-15, "differ by {diff:e} m");
 }
 
 /// From u0 > d at rest without friction the acceleration is -f_s,max / m

@@ -81,10 +81,48 @@ pub fn mul_to_for(k: usize) -> MulTo {
     if k == 0 || k > MAX { mul_to_dynamic } else { by_size!(k, pick_mul_to()) }
 }
 
-fn pick_mul_to<const K: usize>() -> MulTo {
-    mul_to_fixed::<K>
+/// Whether the AVX copies of the kernels may be used: where the CPU has
+/// AVX, four-wide vectors instead of the baseline's two-wide ones (a tenth
+/// of an isolated earthquake run). The same multiplications and additions
+/// in the same order (AVX has no fused multiply-add, and none is asked
+/// for), so the same bits on every machine; a test checks them against
+/// the baseline copies.
+fn avx() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    return std::arch::is_x86_feature_detected!("avx");
+    #[cfg(not(target_arch = "x86_64"))]
+    return false;
 }
 
+/// `$avx`: the kernel `$base` compiled with AVX enabled (`$base` is
+/// `inline(always)`, so its loops are vectorised for AVX inside).
+macro_rules! with_avx {
+    ($avx:ident, $base:ident, ($($arg:ident: $ty:ty),*)) => {
+        fn $avx<const K: usize>($($arg: $ty),*) {
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx")]
+                unsafe fn kernel<const K: usize>($($arg: $ty),*) {
+                    $base::<K>($($arg),*)
+                }
+                // SAFETY: the pickers hand this kernel out only where `avx()` holds.
+                unsafe { kernel::<K>($($arg),*) }
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            $base::<K>($($arg),*)
+        }
+    };
+}
+
+with_avx!(mul_to_avx, mul_to_fixed, (a: &[f64], x: &[f64], y: &mut [f64]));
+with_avx!(mul_acc_avx, mul_acc_fixed, (a: &[f64], x: &[f64], alpha: f64, y: &mut [f64]));
+with_avx!(mul_in_place_avx, mul_in_place_fixed, (a: &[f64], x: &mut [f64]));
+
+fn pick_mul_to<const K: usize>() -> MulTo {
+    if avx() { mul_to_avx::<K> } else { mul_to_fixed::<K> }
+}
+
+#[inline(always)]
 fn mul_to_fixed<const K: usize>(a: &[f64], x: &[f64], y: &mut [f64]) {
     let (a, x, y) = (&a[..K * K], &x[..K], &mut y[..K]);
     let mut acc = [0.0f64; K];
@@ -107,11 +145,11 @@ fn mul_to_dynamic(a: &[f64], x: &[f64], y: &mut [f64]) {
 }
 
 fn pick_mul_in_place<const K: usize>() -> MulInPlace {
-    mul_in_place_fixed::<K>
+    if avx() { mul_in_place_avx::<K> } else { mul_in_place_fixed::<K> }
 }
 
 fn pick_mul_acc<const K: usize>() -> MulAcc {
-    mul_acc_fixed::<K>
+    if avx() { mul_acc_avx::<K> } else { mul_acc_fixed::<K> }
 }
 
 fn invert_fixed<const K: usize>(a: &[f64], inv: &mut [f64]) -> bool {
@@ -163,6 +201,7 @@ fn invert_fixed<const K: usize>(a: &[f64], inv: &mut [f64]) -> bool {
     true
 }
 
+#[inline(always)]
 fn mul_in_place_fixed<const K: usize>(a: &[f64], x: &mut [f64]) {
     // Fixed-size copies compile to register moves, not memcpy calls.
     let (a, x) = (&a[..K * K], &mut x[..K]);
@@ -177,6 +216,7 @@ fn mul_in_place_fixed<const K: usize>(a: &[f64], x: &mut [f64]) {
     x.copy_from_slice(&y);
 }
 
+#[inline(always)]
 fn mul_acc_fixed<const K: usize>(a: &[f64], x: &[f64], alpha: f64, y: &mut [f64]) {
     // With both sizes known the loops unroll into straight vector code (a
     // dynamic column count costs about 1.7 times the instructions at k = 11),
@@ -245,6 +285,33 @@ mod tests {
             mul_to_for(k)(a.as_slice(), x.as_slice(), &mut y);
             assert_eq!(y.as_slice(), (&a * &x).as_slice(), "k = {k}");
         }
+    }
+
+    #[test]
+    fn avx_and_baseline_kernels_give_the_same_bits() {
+        fn each<const K: usize>() {
+            let a: Vec<f64> =
+                (0..K * K).map(|i| ((i * 37 % 101) as f64 / 7.0 - 6.0) * 1.0001f64.powi(i as i32)).collect();
+            let x: Vec<f64> = (0..K).map(|i| (i as f64 * 0.9).cos() * 1e3 + 1e-7).collect();
+            let (mut y0, mut y1) = (vec![0.5; K], vec![0.5; K]);
+            mul_to_fixed::<K>(&a, &x, &mut y0);
+            mul_to_avx::<K>(&a, &x, &mut y1);
+            assert_eq!(y0, y1, "y = A x, K = {K}");
+            mul_acc_fixed::<K>(&a, &x, -0.7, &mut y0);
+            mul_acc_avx::<K>(&a, &x, -0.7, &mut y1);
+            assert_eq!(y0, y1, "y += alpha A x, K = {K}");
+            mul_in_place_fixed::<K>(&a, &mut y0);
+            mul_in_place_avx::<K>(&a, &mut y1);
+            assert_eq!(y0, y1, "x <- A x, K = {K}");
+        }
+        if !avx() {
+            return;
+        }
+        each::<1>();
+        each::<5>();
+        each::<11>();
+        each::<14>();
+        each::<16>();
     }
 
     #[test]

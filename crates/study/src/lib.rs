@@ -94,16 +94,31 @@ impl Tracker {
         }
         (self.mul)(&self.mass, a_abs, &mut self.inertial);
         (self.mul)(&self.stiffness, u, &mut self.elastic);
+        // Top floor down, each storey's shear the sum of the floors above it.
         let (mut qi, mut qs) = (0.0, 0.0);
-        for floor in (0..self.floors).rev() {
-            let d = floor + self.offset;
-            p.floor_displacement_m[floor] = p.floor_displacement_m[floor].max(u[d].abs());
-            p.floor_acceleration_m_s2[floor] = p.floor_acceleration_m_s2[floor].max(a_abs[d].abs());
-            qi += self.inertial[d];
-            qs += self.elastic[d];
-            p.shear_inertial_n[floor] = p.shear_inertial_n[floor].max(qi.abs());
-            p.shear_elastic_n[floor] = p.shear_elastic_n[floor].max(qs.abs());
+        let floors = self.offset..self.offset + self.floors;
+        let per_floor = u[floors.clone()]
+            .iter()
+            .zip(&a_abs[floors.clone()])
+            .zip(self.inertial[floors.clone()].iter().zip(&self.elastic[floors]))
+            .zip(p.floor_displacement_m.iter_mut().zip(p.floor_acceleration_m_s2.iter_mut()))
+            .zip(p.shear_inertial_n.iter_mut().zip(p.shear_elastic_n.iter_mut()));
+        for ((((u, a), (fi, fs)), (pu, pa)), (pi, ps)) in per_floor.rev() {
+            qi += fi;
+            qs += fs;
+            raise(pu, u.abs());
+            raise(pa, a.abs());
+            raise(pi, qi.abs());
+            raise(ps, qs.abs());
         }
+    }
+}
+
+/// peak = max(peak, x) for a finite x (the solvers refuse a non-finite
+/// state), without `f64::max`'s NaN handling.
+fn raise(peak: &mut f64, x: f64) {
+    if x > *peak {
+        *peak = x;
     }
 }
 

@@ -60,6 +60,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     } else {
         paragraphs.push(format!("Measured on the report's code version, {current}."));
     }
+    paragraphs.extend(exact_solver_paragraph(&perf.timings));
     let (opensees_text, opensees_table) = opensees_section(inputs)?;
     paragraphs.push(opensees_text);
     let scipy_text = if inputs.exists(scipy::SCIPY_FILE) { Some(inputs.read_text(scipy::SCIPY_FILE)?) } else { None };
@@ -195,6 +196,21 @@ fn opensees_section(inputs: &Inputs) -> anyhow::Result<(String, Option<Table>)> 
         shown_rows: 0,
     };
     Ok((text, Some(table)))
+}
+
+/// The exact solver's speed-up over TR-BDF2 on one isolated earthquake
+/// run, from the two recorded timings (measured on the same code in the
+/// same bench run), against its target of ten times.
+fn exact_solver_paragraph(timings: &[Timing]) -> Option<String> {
+    let find = |name: &str| timings.iter().find(|t| t.name == name);
+    let (exact, trbdf2) = (find("quake")?, find("quake-trbdf2")?);
+    let ratio = trbdf2.median_ms / exact.median_ms.max(1e-12);
+    Some(format!(
+        "The exact event-driven solver against TR-BDF2 at the study's tolerances on one isolated earthquake run (benchmarks `quake` and `quake-trbdf2`, the same code, the same run of the bench): {} ms against {} ms, {ratio:.1} times as fast (the target, ten times, is {}).",
+        ms(exact.median_ms),
+        ms(trbdf2.median_ms),
+        if ratio >= 10.0 { "met" } else { "not met" }
+    ))
 }
 
 /// One benchmark's row: its times against its target and its peer.

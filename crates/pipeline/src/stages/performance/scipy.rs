@@ -15,6 +15,7 @@ struct ScipyRecord {
     outputs: usize,
     ours_seconds_exact: f64,
     ours_seconds_trbdf2: f64,
+    ours_seconds_exact_with_energy: f64,
     ours_stats: String,
     scipy_bdf: Vec<BdfRun>,
 }
@@ -48,7 +49,7 @@ pub fn section(origin: &str, text: Option<&str>) -> anyhow::Result<(String, Opti
     let first = rec.scipy_bdf.first().ok_or_else(|| anyhow::anyhow!("{origin}: no SciPy run"))?;
     let ratio = first.seconds / rec.ours_seconds_exact.max(1e-12);
     let text = format!(
-        "Checked against SciPy {} (tests/scipy/fig11_bdf.py in CI, recorded in {origin}): {}, {} outputs, by `solve_ivp(method=\"BDF\")` with the analytic Jacobian of the same equations (examples/fig11_case.rs writes them). SciPy converges towards our exact solution: its largest difference from ours, relative to the peak, is {} (base) and {} (top floor) at rtol {:.0e}, and {} and {} at rtol {:.0e}. At the bearing file's tolerance SciPy takes {:.0} ms, our exact solver {:.2} ms ({}), our TR-BDF2 {:.2} ms: SciPy takes {ratio:.0} times as long as the exact solver (the issue's target, 1,000 times, is {}).",
+        "Checked against SciPy {} (tests/scipy/fig11_bdf.py in CI, recorded in {origin}): {}, {} outputs, by `solve_ivp(method=\"BDF\")` with the analytic Jacobian of the same equations (examples/fig11_case.rs writes them). SciPy converges towards our exact solution: its largest difference from ours, relative to the peak, is {} (base) and {} (top floor) at rtol {:.0e}, and {} and {} at rtol {:.0e}. At the bearing file's tolerance SciPy takes {:.0} ms, our exact solver {:.2} ms ({}), our TR-BDF2 {:.2} ms, each on SciPy's job (the response u, u', y at the outputs; with the three energy integrals the reproduction also carries, the exact solver takes {:.2} ms): SciPy takes {ratio:.0} times as long as the exact solver (the issue's target, 1,000 times, is {}).",
         rec.scipy_version,
         rec.case,
         rec.outputs,
@@ -62,6 +63,7 @@ pub fn section(origin: &str, text: Option<&str>) -> anyhow::Result<(String, Opti
         rec.ours_seconds_exact * 1e3,
         rec.ours_stats,
         rec.ours_seconds_trbdf2 * 1e3,
+        rec.ours_seconds_exact_with_energy * 1e3,
         if ratio >= 1000.0 { "met" } else { "not met" },
     );
     let rows = rec

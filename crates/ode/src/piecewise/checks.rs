@@ -1,0 +1,130 @@
+//! The scalar tests of event detection in [`super`]: whether a surface may
+//! be crossed on a sub-step (the cubic through the sub-step's ends, with a
+//! margin for what it misses of g), and where a crossing is on the Taylor
+//! polynomial of a piece (bracketed on a grid, refined by safeguarded
+//! Newton). They see numbers, not regions.
+
+/// How near (as a fraction of g's variation and slopes over a sub-step)
+/// the cubic through a sub-step's ends may come to a surface before a
+/// crossing is suspected: with rho L <= 1 the cubic is off g by at most
+/// (rho L)^4 / 384 = 0.26 % of that, so 1 % leaves a factor of four.
+pub(super) const SUBSTEP_MARGIN: f64 = 0.01;
+
+/// Whether g may rise above `resolution` on a sub-step with values g0, g1
+/// and slopes (per unit of the sub-step) d0, d1 at its ends.
+pub(super) fn crossing_suspected(g0: f64, d0: f64, g1: f64, d1: f64, resolution: f64, fraction: f64) -> bool {
+    if g1 > resolution {
+        return true;
+    }
+    let margin = fraction * ((g1 - g0).abs() + d0.abs() + d1.abs());
+    // The cubic's derivative terms weigh at most 4/27 each: most
+    // sub-steps are cleared without locating its maximum.
+    if g0.max(g1) + 4.0 / 27.0 * (d0.abs() + d1.abs()) <= -margin {
+        return false;
+    }
+    hermite_max(g0, d0, g1, d1) > -margin
+}
+
+/// a . b in four interleaved sums (vector code, no chain of p dependent
+/// additions), for the event checks, which only compare it with a margin.
+pub(super) fn fast_dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = ca.remainder().iter().zip(cb.remainder()).map(|(x, y)| x * y).sum();
+    for (x, y) in ca.zip(cb) {
+        for i in 0..4 {
+            acc[i] += x[i] * y[i];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
+/// The largest value on [0, 1] of the cubic with values g0, g1 and
+/// derivatives d0, d1 (per unit of s) at its ends.
+fn hermite_max(g0: f64, d0: f64, g1: f64, d1: f64) -> f64 {
+    // H(s) = a s^3 + b s^2 + d0 s + g0.
+    let a = 2.0 * g0 + d0 - 2.0 * g1 + d1;
+    let b = -3.0 * g0 - 2.0 * d0 + 3.0 * g1 - d1;
+    let h = |s: f64| ((a * s + b) * s + d0) * s + g0;
+    let mut best = g0.max(g1);
+    // H'(s) = 3 a s^2 + 2 b s + d0.
+    let (qa, qb, qc) = (3.0 * a, 2.0 * b, d0);
+    let mut consider = |s: f64| {
+        if (0.0..=1.0).contains(&s) {
+            best = best.max(h(s));
+        }
+    };
+    if qa.abs() > 1e-300 {
+        let disc = qb * qb - 4.0 * qa * qc;
+        if disc >= 0.0 {
+            let sq = disc.sqrt();
+            consider((-qb + sq) / (2.0 * qa));
+            consider((-qb - sq) / (2.0 * qa));
+        }
+    } else if qb.abs() > 1e-300 {
+        consider(-qc / qb);
+    }
+    best
+}
+
+/// The first s in (0, 1] where the polynomial sum c_k s^k rises above
+/// `resolution` (crossing zero there), refined to a relative 1e-15.
+pub(super) fn first_root(c: &[f64], resolution: f64) -> Option<f64> {
+    let p = |s: f64| c.iter().rev().fold(0.0, |acc, ck| acc * s + ck);
+    let dp = |s: f64| c.iter().enumerate().skip(1).rev().fold(0.0, |acc, (k, ck)| acc * s + k as f64 * ck);
+    const N: usize = 16;
+    // The bracketing values at all N points at once (N independent Horner
+    // sums, each in p's own order: the same values as p(s)).
+    let mut at = [0.0f64; N];
+    for ck in c.iter().rev() {
+        for (i, v) in at.iter_mut().enumerate() {
+            *v = *v * ((i + 1) as f64 / N as f64) + ck;
+        }
+    }
+    let first = at.iter().position(|v| *v > resolution)?;
+    let (mut lo, mut hi) = (first as f64 / N as f64, (first + 1) as f64 / N as f64);
+    if p(lo) >= 0.0 {
+        return Some(lo);
+    }
+    // Safeguarded Newton on [lo, hi], p(lo) < 0 < p(hi).
+    let mut s = 0.5 * (lo + hi);
+    for _ in 0..100 {
+        let v = p(s);
+        if v == 0.0 {
+            return Some(s);
+        }
+        if v < 0.0 {
+            lo = s;
+        } else {
+            hi = s;
+        }
+        if hi - lo <= 1e-15 * hi.max(1e-300) {
+            break;
+        }
+        let d = dp(s);
+        let newton = s - v / d;
+        s = if d != 0.0 && newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
+    }
+    Some(hi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hermite_max_of_a_parabola() {
+        // g = -1 + 4 s (1 - s): max 0 at s = 1/2.
+        let m = hermite_max(-1.0, 4.0, -1.0, -4.0);
+        assert!(m.abs() < 1e-15, "{m}");
+    }
+
+    #[test]
+    fn first_root_of_a_quadratic_to_round_off() {
+        // (s - 0.3)(s + 1): root 0.3.
+        let c = [-0.3, 0.7, 1.0];
+        let r = first_root(&c, 1e-14).unwrap();
+        assert!((r - 0.3).abs() < 1e-15, "{r}");
+        assert_eq!(first_root(&[-1.0, 0.5], 1e-14), None);
+    }
+}
