@@ -442,7 +442,22 @@ pub fn simulate_each(
     method: Method,
     each: &mut dyn FnMut(&Sample),
 ) -> Result<Steps, SolveError> {
-    integrate(&System::without_energy(structure, ground)?, init, t_out, method, Progress::NONE, each)
+    simulate_each_in(&mut ode::piecewise::Cache::default(), structure, ground, init, t_out, method, each)
+}
+
+/// [`simulate_each`] with the exact solver's regions of earlier runs in
+/// `cache` (a study's runs of one structure): the same samples and
+/// statistics, to the bit. The other methods ignore it.
+pub fn simulate_each_in(
+    cache: &mut ode::piecewise::Cache,
+    structure: &Structure,
+    ground: &GroundMotion,
+    init: &InitialState,
+    t_out: &[f64],
+    method: Method,
+    each: &mut dyn FnMut(&Sample),
+) -> Result<Steps, SolveError> {
+    integrate(&System::without_energy(structure, ground)?, init, t_out, method, Progress::NONE, cache, each)
 }
 
 /// One output sample of a run, as [`simulate_each`] hands it over; every
@@ -541,13 +556,15 @@ impl<'s, 'a> Sampler<'s, 'a> {
     }
 }
 
-/// Runs `method` on `sys`, handing each output to `each` as a [`Sample`].
+/// Runs `method` on `sys`, handing each output to `each` as a [`Sample`]
+/// (the exact solver with the regions of `cache`).
 fn integrate(
     sys: &System,
     init: &InitialState,
     t_out: &[f64],
     method: Method,
     progress: Progress,
+    cache: &mut ode::piecewise::Cache,
     each: &mut dyn FnMut(&Sample),
 ) -> Result<Steps, SolveError> {
     let x0 = sys.initial(init)?;
@@ -558,7 +575,8 @@ fn integrate(
         Method::Exact => {
             // The quadratures start at zero inside the solver.
             let x0 = x0.rows(0, 2 * sys.n + 1).into_owned();
-            return ode::piecewise::solve_each(&crate::regions::Regions::new(sys), t0, &x0, t_out, progress, &mut hand);
+            let regions = crate::regions::Regions::new(sys);
+            return ode::piecewise::solve_each_in(cache, &regions, t0, &x0, t_out, progress, &mut hand);
         }
         Method::TrBdf2(tol) => trbdf2::solve(sys, t0, &x0, t_out, &tol, progress)?,
         Method::Dopri5(tol) => explicit::dopri5(sys, t0, &x0, t_out, &tol, progress)?,
@@ -593,18 +611,19 @@ fn collect(
         stats: SolverStats::default(),
         step_sizes_s: Vec::new(),
     };
-    let steps = integrate(sys, init, t_out, method, progress, &mut |s: &Sample| {
-        r.t_s.push(s.t_s);
-        for d in 0..n {
-            r.u_m[d].push(s.u_m[d]);
-            r.v_m_s[d].push(s.v_m_s[d]);
-            r.a_rel_m_s2[d].push(s.a_rel_m_s2[d]);
-            r.a_abs_m_s2[d].push(s.a_abs_m_s2[d]);
-        }
-        r.bearing_force_n.push(s.bearing_force_n);
-        r.aux_m.push(s.aux_m);
-        r.energy.extend(s.energy);
-    })?;
+    let steps =
+        integrate(sys, init, t_out, method, progress, &mut ode::piecewise::Cache::default(), &mut |s: &Sample| {
+            r.t_s.push(s.t_s);
+            for d in 0..n {
+                r.u_m[d].push(s.u_m[d]);
+                r.v_m_s[d].push(s.v_m_s[d]);
+                r.a_rel_m_s2[d].push(s.a_rel_m_s2[d]);
+                r.a_abs_m_s2[d].push(s.a_abs_m_s2[d]);
+            }
+            r.bearing_force_n.push(s.bearing_force_n);
+            r.aux_m.push(s.aux_m);
+            r.energy.extend(s.energy);
+        })?;
     (r.stats, r.step_sizes_s) = (steps.stats, steps.step_sizes);
     Ok(r)
 }

@@ -3,7 +3,10 @@
 //! integrators as their tolerances tighten.
 
 use bearing::{BearingParams, FrictionModel, G};
-use dynamics::{GroundMotion, InitialState, Method, Response, Structure, Tolerances, simulate};
+use dynamics::{
+    ExactCache, GroundMotion, InitialState, Method, Response, Structure, Tolerances, simulate, simulate_each,
+    simulate_each_in,
+};
 use nalgebra::DVector;
 
 fn times(t_end: f64, dt: f64) -> Vec<f64> {
@@ -288,5 +291,44 @@ fn every_method_tells_its_progress_and_changes_nothing() {
         assert!(told.windows(2).all(|w| w[1].0 >= w[0].0), "{method}: progress went back");
         assert!(told.iter().all(|(_, total)| *total == t.len()), "{method}");
         assert_eq!(told.last().map(|p| p.0), Some(t.len()), "{method}: did not end at every output");
+    }
+}
+
+/// Runs that share an [`ExactCache`] (regions and sub-steps of earlier
+/// runs) give what each gives alone, to the bit, statistics included,
+/// whatever ran before them: records of two time steps and two lengths
+/// on one structure, in both orders.
+#[test]
+fn a_shared_cache_changes_nothing() {
+    let s = Structure::single_dof(M, 0.0, 0.0, Some(preslip(0.005, 1.2e-3)));
+    let record = |dt: f64, n: usize, f: f64| GroundMotion::Sampled {
+        dt_s: dt,
+        accel_m_s2: (0..n)
+            .map(|i| 0.12 * G * (f * i as f64 * dt).sin() * (-(i as f64 * dt - 3.0).powi(2)).exp())
+            .collect(),
+    };
+    let runs = [(record(0.005, 1400, 11.0), 0.005), (record(0.01, 900, 7.0), 0.01), (record(0.005, 1000, 5.0), 0.005)];
+    let one = |cache: Option<&mut ExactCache>, (g, dt): &(GroundMotion, f64)| {
+        let n = match g {
+            GroundMotion::Sampled { accel_m_s2, .. } => accel_m_s2.len(),
+            _ => unreachable!(),
+        };
+        let mut out = Vec::new();
+        let mut keep = |x: &dynamics::Sample| out.push((x.u_m[0], x.v_m_s[0], x.a_abs_m_s2[0], x.aux_m));
+        let t = times((n - 1) as f64 * dt, *dt);
+        let steps = match cache {
+            Some(c) => simulate_each_in(c, &s, g, &InitialState::rest(1), &t, Method::Exact, &mut keep),
+            None => simulate_each(&s, g, &InitialState::rest(1), &t, Method::Exact, &mut keep),
+        }
+        .unwrap();
+        (out, steps.stats)
+    };
+    let alone: Vec<_> = runs.iter().map(|r| one(None, r)).collect();
+    assert!(alone.iter().all(|(_, st)| st.events > 10), "{:?}", alone.iter().map(|a| a.1).collect::<Vec<_>>());
+    for order in [[0, 1, 2], [2, 1, 0]] {
+        let mut cache = ExactCache::default();
+        for k in order {
+            assert_eq!(one(Some(&mut cache), &runs[k]), alone[k], "run {k} after a shared cache, order {order:?}");
+        }
     }
 }

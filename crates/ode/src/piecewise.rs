@@ -47,7 +47,7 @@ use nalgebra::{DMatrix, DVector};
 
 mod checks;
 
-use checks::{SUBSTEP_MARGIN, crossing_suspected, fast_dot, first_root};
+use checks::{SUBSTEP_MARGIN, crossing_suspected, fast_dot, first_root, max_abs};
 
 use crate::small::{self, MulTo};
 use crate::system::{Progress, Solution, SolveError, SolverStats, Steps};
@@ -153,16 +153,42 @@ struct Whole {
     rows: Vec<Vec<f64>>,
 }
 
+/// What the solver works out per region and per region and step length
+/// (the spectral radius, exp(M L), the inner rows, W(L)), kept from run to
+/// run: runs of the same structure on the same bearing share their regions'
+/// M whatever the record, and records of the same time step their
+/// sub-steps (a Table 2 design's six records, two time steps). A region is
+/// reused only when its M, surfaces and forms are those of the run's, and a
+/// sub-step only when its length is, bit for bit: a run's result does not
+/// depend on what ran before it, nor do its statistics, which count what
+/// the run needs, not what it found.
+#[derive(Default)]
+pub struct Cache {
+    regions: Vec<RegionData>,
+    /// Regions by a hash of their M, surfaces and forms.
+    by_hash: HashMap<u64, Vec<usize>>,
+    substeps: Vec<SubStep>,
+    /// Sub-steps by region data index and the bits of their step length.
+    substep_index: HashMap<(usize, u64), usize>,
+}
+
+impl Cache {
+    /// The most regions kept: past it the cache starts again (a study's
+    /// runs of one structure need nine or 27).
+    pub const MAX_REGIONS: usize = 256;
+}
+
 /// The solver's state: the region data computed so far and the counters.
 struct Solver<'a, S: PiecewiseLinear + ?Sized> {
     sys: &'a S,
     nx: usize,
     p: usize,
     s_in: DMatrix<f64>,
-    regions: Vec<RegionData>,
+    cache: &'a mut Cache,
+    /// The run's regions in the cache.
     region_index: HashMap<u32, usize>,
-    substeps: Vec<SubStep>,
-    substep_index: HashMap<(u32, u64), usize>,
+    /// The run's sub-steps in the cache, by region and step length (0.1 ps).
+    run_substeps: HashMap<(u32, u64), usize>,
     /// The last sub-step looked up (most steps have the previous one's).
     last: Option<((u32, u64), usize)>,
     /// exp(M L) z, scratch.
@@ -204,6 +230,23 @@ pub fn solve_each<S: PiecewiseLinear + ?Sized>(
     progress: Progress,
     each: &mut dyn FnMut(f64, &[f64]),
 ) -> Result<Steps, SolveError> {
+    solve_each_in(&mut Cache::default(), sys, t0, x0, t_out, progress, each)
+}
+
+/// [`solve_each`] with the regions and sub-steps of earlier runs in `cache`
+/// (the same result and statistics, to the bit).
+pub fn solve_each_in<S: PiecewiseLinear + ?Sized>(
+    cache: &mut Cache,
+    sys: &S,
+    t0: f64,
+    x0: &DVector<f64>,
+    t_out: &[f64],
+    progress: Progress,
+    each: &mut dyn FnMut(f64, &[f64]),
+) -> Result<Steps, SolveError> {
+    if cache.regions.len() > Cache::MAX_REGIONS {
+        *cache = Cache::default();
+    }
     let nx = sys.dim();
     if x0.len() != nx {
         return Err(SolveError::Invalid(format!("x0 has {} components, the system {nx}", x0.len())));
@@ -218,10 +261,9 @@ pub fn solve_each<S: PiecewiseLinear + ?Sized>(
         nx,
         p,
         s_in,
-        regions: Vec::new(),
+        cache,
         region_index: HashMap::new(),
-        substeps: Vec::new(),
-        substep_index: HashMap::new(),
+        run_substeps: HashMap::new(),
         last: None,
         scratch: vec![0.0; p],
         inner: Vec::new(),
@@ -283,48 +325,75 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
         let mut m = DMatrix::zeros(p, p);
         m.view_mut((0, 0), (nx, p)).copy_from(&ab);
         m.view_mut((nx, nx), (p - nx, p - nx)).copy_from(&self.s_in);
-        // M is block upper triangular: its eigenvalues are A's and S's.
-        let rho = spectral_radius(&m.view((0, 0), (nx, nx)).into_owned()).max(spectral_radius(&self.s_in));
-        let surfaces = sys.surfaces(r);
-        let rates = surfaces
-            .iter()
-            .map(|s| m.row(s.component).iter().copied().enumerate().filter(|(_, v)| *v != 0.0).collect())
-            .collect();
-        let dense_rates = surfaces.iter().map(|s| m.row(s.component).iter().copied().collect()).collect();
-        self.regions.push(RegionData { m, rho, surfaces, rates, dense_rates, forms: sys.quadratic_forms(r) });
-        self.region_index.insert(r, self.regions.len() - 1);
-        self.regions.len() - 1
+        let (surfaces, forms) = (sys.surfaces(r), sys.quadratic_forms(r));
+        let hash = region_hash(&m, &surfaces, &forms);
+        let cache = &mut *self.cache;
+        let found = cache.by_hash.get(&hash).and_then(|candidates| {
+            candidates.iter().copied().find(|&i| {
+                let c = &cache.regions[i];
+                c.m == m && c.surfaces == surfaces && c.forms == forms
+            })
+        });
+        let i = match found {
+            Some(i) => i,
+            None => {
+                // M is block upper triangular: its eigenvalues are A's and S's.
+                let rho = spectral_radius(&m.view((0, 0), (nx, nx)).into_owned()).max(spectral_radius(&self.s_in));
+                let rates = surfaces
+                    .iter()
+                    .map(|s| m.row(s.component).iter().copied().enumerate().filter(|(_, v)| *v != 0.0).collect())
+                    .collect();
+                let dense_rates = surfaces.iter().map(|s| m.row(s.component).iter().copied().collect()).collect();
+                cache.regions.push(RegionData { m, rho, surfaces, rates, dense_rates, forms });
+                cache.by_hash.entry(hash).or_default().push(cache.regions.len() - 1);
+                cache.regions.len() - 1
+            }
+        };
+        self.region_index.insert(r, i);
+        i
     }
 
     /// The index of the sub-step of region `r` for steps of `h_s`, computed once.
     fn substep(&mut self, r: u32, h_s: f64) -> usize {
-        // Steps equal to within 0.1 ps share their exponential: steps between
-        // the samples of a record differ by the round-off of the sample times
-        // (a few fs at 40 s), which is not a difference of the problem.
-        // h_s > 0: adding a half and truncating rounds it (without the libm call `round` is).
-        let key = (r, (h_s * 1e13 + 0.5) as u64);
+        // Steps equal to within 0.1 ps share the run's first one's
+        // exponential: steps between the samples of a record differ by the
+        // round-off of the sample times (a few fs at 40 s), which is not a
+        // difference of the problem. h_s > 0: adding a half and truncating
+        // rounds it (without the libm call `round` is).
+        let length = (h_s * 1e13 + 0.5) as u64;
         if let Some((k, i)) = self.last
-            && k == key
+            && k == (r, length)
         {
             return i;
         }
-        let i = match self.substep_index.get(&key) {
+        let i = match self.run_substeps.get(&(r, length)) {
             Some(i) => *i,
             None => {
+                // The run's first step of this length: from the cache only if
+                // an earlier run computed this very length (bit for bit).
                 let region = self.region(r);
-                let data = &self.regions[region];
-                let q = ((data.rho * h_s).ceil() as usize).max(1);
-                let l = h_s / q as f64;
-                let phi = (&data.m * l).exp();
-                let w: Vec<Vec<f64>> = data.forms.iter().map(|form| van_loan(&data.m, form, l)).collect();
-                let whole = whole_step(data, &phi, &w, q);
-                self.stats.exponentials += 1 + w.len();
-                self.substeps.push(SubStep { region, q, l, phi: phi.as_slice().to_vec(), w, whole });
-                self.substep_index.insert(key, self.substeps.len() - 1);
-                self.substeps.len() - 1
+                let key = (region, h_s.to_bits());
+                let cache = &mut *self.cache;
+                let i = match cache.substep_index.get(&key) {
+                    Some(i) => *i,
+                    None => {
+                        let data = &cache.regions[region];
+                        let q = ((data.rho * h_s).ceil() as usize).max(1);
+                        let l = h_s / q as f64;
+                        let phi = (&data.m * l).exp();
+                        let w: Vec<Vec<f64>> = data.forms.iter().map(|form| van_loan(&data.m, form, l)).collect();
+                        let whole = whole_step(data, &phi, &w, q);
+                        cache.substeps.push(SubStep { region, q, l, phi: phi.as_slice().to_vec(), w, whole });
+                        cache.substep_index.insert(key, cache.substeps.len() - 1);
+                        cache.substeps.len() - 1
+                    }
+                };
+                self.stats.exponentials += 1 + cache.regions[region].forms.len();
+                self.run_substeps.insert((r, length), i);
+                i
             }
         };
-        self.last = Some((key, i));
+        self.last = Some(((r, length), i));
         i
     }
 
@@ -339,9 +408,9 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
         let mut z1 = std::mem::take(&mut self.scratch);
         // The whole step at once when no surface comes near; else sub-step by sub-step.
         let first = self.substep(r, h);
-        let (mul, sub) = (self.mul, &self.substeps[first]);
+        let (mul, sub) = (self.mul, &self.cache.substeps[first]);
         mul(&sub.whole.phi, z, &mut z1);
-        if !suspected_whole(&self.regions[sub.region], sub, z, &z1) {
+        if !suspected_whole(&self.cache.regions[sub.region], sub, z, &z1) {
             for (acc, w) in quad.iter_mut().zip(&sub.whole.w) {
                 *acc += quadratic(mul, w, z, &mut self.inner);
             }
@@ -351,15 +420,15 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
         }
         while tau < h - snap {
             let idx = self.substep(r, h);
-            let (q, l) = (self.substeps[idx].q, self.substeps[idx].l);
+            let (q, l) = (self.cache.substeps[idx].q, self.cache.substeps[idx].l);
             // This region's grid point at or before tau, and the next one.
             let j = ((tau + snap) / l).floor() as usize;
             let on_grid = (tau - j as f64 * l).abs() <= snap;
             let end = if j + 1 >= q { h } else { (j + 1) as f64 * l };
             let crossing = if on_grid {
-                let sub = &self.substeps[idx];
+                let sub = &self.cache.substeps[idx];
                 mul(&sub.phi, z, &mut z1);
-                if !suspected(&self.regions[sub.region], z, &z1, l) {
+                if !suspected(&self.cache.regions[sub.region], z, &z1, l) {
                     for (acc, w) in quad.iter_mut().zip(&sub.w) {
                         *acc += quadratic(mul, w, z, &mut self.inner);
                     }
@@ -395,7 +464,7 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
     fn taylor_piece(&mut self, r: u32, z: &mut [f64], quad: &mut [f64], len: f64) -> Option<(f64, Surface)> {
         let region = self.region(r);
         self.expand(region, z, len);
-        let data = &self.regions[region];
+        let data = &self.cache.regions[region];
         let mut first: Option<(f64, Surface)> = None;
         let mut coef = std::mem::take(&mut self.inner);
         for s in &data.surfaces {
@@ -431,7 +500,7 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
     /// The Taylor terms (M len)^k z / k! of the region with data index
     /// `region`, into self.terms.
     fn expand(&mut self, region: usize, z: &[f64], len: f64) {
-        let m = self.regions[region].m.as_slice();
+        let m = self.cache.regions[region].m.as_slice();
         // The term buffers are kept from piece to piece (no allocation per term).
         let mut terms = std::mem::take(&mut self.terms);
         let mut used = 1;
@@ -439,7 +508,7 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
             terms.push(vec![0.0; self.p]);
         }
         terms[0].copy_from_slice(z);
-        let scale = z.iter().fold(0.0f64, |a, v| a.max(v.abs())).max(f64::MIN_POSITIVE);
+        let scale = max_abs(z).max(f64::MIN_POSITIVE);
         let mut small = 0;
         for k in 1..=60 {
             if terms.len() <= k {
@@ -450,7 +519,7 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
             (self.mul)(m, &done[k - 1], next);
             let f = len / k as f64;
             next.iter_mut().for_each(|v| *v *= f);
-            let size = next.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let size = max_abs(next);
             used = k + 1;
             small = if size <= 1e-18 * scale { small + 1 } else { 0 };
             if small == 2 {
@@ -477,8 +546,11 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
     fn settle(&mut self, mut r: u32, z: &mut [f64], t_s: f64) -> Result<u32, SolveError> {
         for _ in 0..64 {
             let i = self.region(r);
-            let out =
-                self.regions[i].surfaces.iter().find(|s| s.sign * (z[s.component] - s.level) > s.resolution).copied();
+            let out = self.cache.regions[i]
+                .surfaces
+                .iter()
+                .find(|s| s.sign * (z[s.component] - s.level) > s.resolution)
+                .copied();
             match out {
                 Some(s) => r = self.cross(s, z),
                 None => return Ok(r),
@@ -486,6 +558,19 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
         }
         Err(SolveError::Invalid(format!("no region holds the state at t = {t_s:.6} s (the regions' surfaces cycle)")))
     }
+}
+
+/// A hash of a region's M, surfaces and forms (their bits).
+fn region_hash(m: &DMatrix<f64>, surfaces: &[Surface], forms: &[DMatrix<f64>]) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    for v in m.iter().chain(forms.iter().flat_map(|f| f.iter())) {
+        v.to_bits().hash(&mut h);
+    }
+    for s in surfaces {
+        (s.component, s.level.to_bits(), s.sign.to_bits(), s.resolution.to_bits(), s.next, s.kind).hash(&mut h);
+    }
+    h.finish()
 }
 
 /// [`Whole`] of a region for steps of q sub-steps of exp(M L) (`phi`,

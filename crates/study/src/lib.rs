@@ -12,7 +12,8 @@ pub mod paper;
 pub mod sweep;
 
 use dynamics::{
-    FirstOrderHold, GroundMotion, InitialState, Method, Sample, SolveError, SolverStats, Structure, simulate_each,
+    ExactCache, FirstOrderHold, GroundMotion, InitialState, Method, Sample, SolveError, SolverStats, Structure,
+    simulate_each_in,
 };
 use nalgebra::DVector;
 use params::study_file::{ShearReading, StudyReadings, UbDivisor};
@@ -175,6 +176,18 @@ pub fn linear_peaks(s: &Structure, dt_s: f64, accel_m_s2: &[f64]) -> Result<Peak
 /// ground motion, solved by `method` (exactly, or by TR-BDF2 as the
 /// cross-check) and sampled at the record's step.
 pub fn isolated_peaks(s: &Structure, dt_s: f64, accel_m_s2: &[f64], method: Method) -> Result<Peaks, SolveError> {
+    isolated_peaks_in(&mut ExactCache::default(), s, dt_s, accel_m_s2, method)
+}
+
+/// [`isolated_peaks`] with the exact solver's regions of earlier runs in
+/// `cache`: the same peaks and statistics, to the bit.
+pub fn isolated_peaks_in(
+    cache: &mut ExactCache,
+    s: &Structure,
+    dt_s: f64,
+    accel_m_s2: &[f64],
+    method: Method,
+) -> Result<Peaks, SolveError> {
     let n = s.mass.nrows();
     let ground = GroundMotion::Sampled { dt_s, accel_m_s2: accel_m_s2.to_vec() };
     let times: Vec<f64> = (0..accel_m_s2.len()).map(|i| i as f64 * dt_s).collect();
@@ -182,7 +195,7 @@ pub fn isolated_peaks(s: &Structure, dt_s: f64, accel_m_s2: &[f64], method: Meth
     let mut t = Tracker::new(s, n - 1, 1);
     // Each sample into the maxima as the solver reaches it: no history kept.
     let mut i = 0;
-    let steps = simulate_each(s, &ground, &InitialState::rest(n), &times, method, &mut |x: &Sample| {
+    let steps = simulate_each_in(cache, s, &ground, &InitialState::rest(n), &times, method, &mut |x: &Sample| {
         t.sample(x.u_m, x.a_abs_m_s2, ug[i]);
         i += 1;
     })?;
@@ -294,14 +307,16 @@ pub fn run_all(jobs: &[Job], method: Method) -> Vec<Result<Peaks, SolveError>> {
 /// any thread, after each unit of work (a run).
 pub use dynamics::Progress;
 
-/// [`run_all`], telling `progress` of each run done.
+/// [`run_all`], telling `progress` of each run done. Each of rayon's
+/// pieces of the job list keeps one [`ExactCache`]: neighbouring jobs (one
+/// structure under several records) share their regions.
 pub fn run_all_reporting(jobs: &[Job], method: Method, progress: Progress) -> Vec<Result<Peaks, SolveError>> {
     let done = std::sync::atomic::AtomicUsize::new(0);
     jobs.par_iter()
-        .map(|j| {
+        .map_init(ExactCache::default, |cache, j| {
             let peaks = match j.structure.bearing {
                 None => linear_peaks(j.structure, j.dt_s, j.accel_m_s2),
-                Some(_) => isolated_peaks(j.structure, j.dt_s, j.accel_m_s2, method),
+                Some(_) => isolated_peaks_in(cache, j.structure, j.dt_s, j.accel_m_s2, method),
             };
             progress.reached(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, jobs.len());
             peaks

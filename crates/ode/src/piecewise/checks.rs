@@ -25,6 +25,22 @@ pub(super) fn crossing_suspected(g0: f64, d0: f64, g1: f64, d1: f64, resolution:
     hermite_max(g0, d0, g1, d1) > -margin
 }
 
+/// max |x_i| in four interleaved maxima (the Taylor series' convergence
+/// test, at every term); 0 for an empty x.
+pub(super) fn max_abs(x: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let chunks = x.chunks_exact(4);
+    let tail = chunks.remainder().iter().fold(0.0f64, |a, v| if v.abs() > a { v.abs() } else { a });
+    for c in chunks {
+        for i in 0..4 {
+            if c[i].abs() > acc[i] {
+                acc[i] = c[i].abs();
+            }
+        }
+    }
+    acc.iter().fold(tail, |a, v| if *v > a { *v } else { a })
+}
+
 /// a . b in four interleaved sums (vector code, no chain of p dependent
 /// additions), for the event checks, which only compare it with a margin.
 pub(super) fn fast_dot(a: &[f64], b: &[f64]) -> f64 {
@@ -70,8 +86,15 @@ fn hermite_max(g0: f64, d0: f64, g1: f64, d1: f64) -> f64 {
 /// The first s in (0, 1] where the polynomial sum c_k s^k rises above
 /// `resolution` (crossing zero there), refined to a relative 1e-15.
 pub(super) fn first_root(c: &[f64], resolution: f64) -> Option<f64> {
-    let p = |s: f64| c.iter().rev().fold(0.0, |acc, ck| acc * s + ck);
-    let dp = |s: f64| c.iter().enumerate().skip(1).rev().fold(0.0, |acc, (k, ck)| acc * s + k as f64 * ck);
+    // p(s) and p'(s) in one Horner pass.
+    let p_and_slope = |s: f64| {
+        let (mut v, mut d) = (0.0, 0.0);
+        for ck in c.iter().rev() {
+            d = d * s + v;
+            v = v * s + ck;
+        }
+        (v, d)
+    };
     const N: usize = 16;
     // The bracketing values at all N points at once (N independent Horner
     // sums, each in p's own order: the same values as p(s)).
@@ -83,13 +106,15 @@ pub(super) fn first_root(c: &[f64], resolution: f64) -> Option<f64> {
     }
     let first = at.iter().position(|v| *v > resolution)?;
     let (mut lo, mut hi) = (first as f64 / N as f64, (first + 1) as f64 / N as f64);
-    if p(lo) >= 0.0 {
+    let (p_lo, p_hi) = (if first == 0 { c[0] } else { at[first - 1] }, at[first]);
+    if p_lo >= 0.0 {
         return Some(lo);
     }
-    // Safeguarded Newton on [lo, hi], p(lo) < 0 < p(hi).
-    let mut s = 0.5 * (lo + hi);
+    // Safeguarded Newton on [lo, hi], p(lo) < 0 < p(hi), from the secant's point.
+    let secant = lo + (hi - lo) * (-p_lo / (p_hi - p_lo));
+    let mut s = if secant > lo && secant < hi { secant } else { 0.5 * (lo + hi) };
     for _ in 0..100 {
-        let v = p(s);
+        let (v, d) = p_and_slope(s);
         if v == 0.0 {
             return Some(s);
         }
@@ -101,7 +126,6 @@ pub(super) fn first_root(c: &[f64], resolution: f64) -> Option<f64> {
         if hi - lo <= 1e-15 * hi.max(1e-300) {
             break;
         }
-        let d = dp(s);
         let newton = s - v / d;
         s = if d != 0.0 && newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
     }
