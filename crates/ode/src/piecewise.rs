@@ -15,12 +15,17 @@
 //!   length (scaling and squaring with a Padé approximant, nalgebra's
 //!   `exp`, which assumes no diagonalisable M: the free-floating regions
 //!   of a bearing, with a double zero eigenvalue, are as exact as the
-//!   others) and reused for every step of that length.
-//! - At each sub-step every surface g = sign (x_c - level) of the region is
-//!   checked: a crossing is certain when g ends above its resolution, and
-//!   suspected when the cubic through g and g' at the sub-step's ends
-//!   comes within 1 % of g's variation of it (with rho L <= 1 the cubic is
-//!   off g by at most (rho L)^4 / 384 of that variation).
+//!   others) and reused for every step of that length, in this run and, in
+//!   a [`Cache`], in later runs of the same regions.
+//! - A step in which no surface comes near is one product with
+//!   exp(M h) = exp(M L)^q. Each surface g = sign (x_c - level) of the
+//!   region is checked: a crossing is certain when g ends above its
+//!   resolution, and suspected when the cubic through g and g' at the
+//!   sub-step's ends comes within 1 % of g's variation of it (with
+//!   rho L <= 1 the cubic is off g by at most (rho L)^4 / 384 of that
+//!   variation); the whole step's own ends are tried first with q^4 times
+//!   that margin, and only a step they cannot clear is checked sub-step by
+//!   sub-step.
 //! - A certain or suspected crossing is located on the Taylor series of the
 //!   exact solution from the sub-step's start, z(s) = sum (M s)^k z / k!,
 //!   which with rho L <= 1 converges to round-off in some 20 terms: g is
@@ -32,8 +37,9 @@
 //!
 //! Quadratures of quadratic forms of z (energy integrals) are exact as well:
 //! over a sub-step, z^T W z with W = int_0^L exp(M s)^T Q exp(M s) ds from
-//! Van Loan's block exponential (Van Loan 1978, Theorem 1); over a Taylor
-//! piece, Gauss-Legendre on the series (exact to its degree 19).
+//! Van Loan's block exponential (Van Loan 1978, Theorem 1), over a whole
+//! step W(h) by doubling from W(L); over a Taylor piece, Gauss-Legendre on
+//! the series (exact to its degree 19).
 //!
 //! Sources: Moler & Van Loan, "Nineteen dubious ways to compute the
 //! exponential of a matrix, twenty-five years later" (SIAM Review 45, 2003)
