@@ -45,7 +45,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let init = released(&s, u0, brf.readings.pull);
     let t_end = si(&brf.isolated.fv_duration, "isolated.fv_duration", "s");
     let t = sample_times(t_end, si(&brf.solver.output_interval, "solver.output_interval", "s"));
-    let exact = simulate(&s, &GroundMotion::None, &init, &t, Method::Exact)?;
+    // The response SciPy computes, and its statistics (no energy integrals).
+    let exact = simulate_without_energy(&s, &GroundMotion::None, &init, &t, Method::Exact)?;
     let tol = Tolerances {
         rtol: si(&brf.solver.rtol, "solver.rtol", "1"),
         atol: si(&brf.solver.atol, "solver.atol", "1"),

@@ -48,6 +48,12 @@ pub enum ReportError {
     /// each other.
     #[error("two figures or tables are named `{0}` (each writes figures/{0}.csv): rename one")]
     DuplicateName(String),
+    /// Two elements of index.html with one id (a section's anchor and a
+    /// table's name, say): a link to it would reach the first only.
+    #[error(
+        "two elements of index.html have the id `{0}` (section anchors, figure and table names share them): rename one"
+    )]
+    DuplicateId(String),
 }
 
 /// A figure as the report refers to it.
@@ -388,6 +394,9 @@ pub fn render(input: &ReportInput) -> Result<Vec<OutputFile>, ReportError> {
         .map_err(|e| ReportError::Template(format!("{e:?}")))?;
     tera.autoescape_on(vec!["index.html"]);
     let html = tera.render("index.html", &ctx).map_err(|e| ReportError::Template(format!("{e:?}")))?;
+    if let Some(id) = duplicate_id(&html) {
+        return Err(ReportError::DuplicateId(id));
+    }
     let md = tera.render("REPORT.md", &ctx).map_err(|e| ReportError::Template(format!("{e:?}")))?;
     files.push(OutputFile { path: "report/index.html".into(), contents: html });
     for (path, contents) in STATIC_FILES {
@@ -398,6 +407,16 @@ pub fn render(input: &ReportInput) -> Result<Vec<OutputFile>, ReportError> {
     json.push('\n');
     files.push(OutputFile { path: "report/checks.json".into(), contents: json });
     Ok(files)
+}
+
+/// The first id that two elements of `html` share.
+fn duplicate_id(html: &str) -> Option<String> {
+    let mut seen = std::collections::BTreeSet::new();
+    html.split(" id=\"")
+        .skip(1)
+        .filter_map(|rest| rest.split('"').next())
+        .find(|id| !seen.insert(*id))
+        .map(str::to_string)
 }
 
 /// Every figure's SVG, CSV and interactive data, and every table's CSV.
@@ -677,7 +696,11 @@ mod tests {
         };
         assert!(render(&input).is_ok());
         s.tables = vec![table("x"), table("x")];
-        let input = ReportInput { sections: vec![s], ..input };
+        let input = ReportInput { sections: vec![s.clone()], ..input };
         assert!(matches!(render(&input), Err(ReportError::DuplicateName(n)) if n == "x"), "{:?}", render(&input).err());
+        // A table named as its section's anchor: one id twice in index.html.
+        s.tables = vec![table("s")];
+        let input = ReportInput { sections: vec![s], ..input };
+        assert!(matches!(render(&input), Err(ReportError::DuplicateId(n)) if n == "s"), "{:?}", render(&input).err());
     }
 }

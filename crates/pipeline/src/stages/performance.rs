@@ -239,7 +239,7 @@ fn timing_row(t: &Timing) -> Vec<String> {
 /// The benchmarks' table of `rows`.
 fn performance_table(rows: Vec<Vec<String>>) -> Table {
     Table {
-        name: "performance".into(),
+        name: "benchmarks".into(),
         caption: "Benchmarks (ms)".into(),
         header: [
             "benchmark",
