@@ -8,6 +8,7 @@
 //! (Bucher 2001).  The frequency is the peak of the zero-padded spectrum of
 //! the whole decay, refined by parabolic interpolation.
 
+use rayon::prelude::*;
 use rustfft::FftPlanner;
 use rustfft::num_complex::Complex;
 use serde::Serialize;
@@ -150,21 +151,34 @@ pub fn impact_decays(record: &Record, modes: usize) -> Result<ImpactDecays, Moda
             record.origin, record.force_name
         )));
     }
-    let mut per_impact = vec![Vec::new(); modes];
-    for (k, &i0) in hits.iter().enumerate() {
-        let start = i0 + (0.1 * fs) as usize;
-        let end = hits.get(k + 1).map_or(force.len(), |n| n.saturating_sub((0.1 * fs) as usize));
-        if end <= start + (3.0 * fs) as usize {
-            continue;
-        }
-        for (m, g) in guesses.iter().enumerate() {
-            // The response that responds most at this mode gives the cleanest decay.
-            let kline = h1.freq_hz.iter().position(|f| f >= g).unwrap_or(0);
-            let best = (0..h1.h.len()).max_by(|a, b| h1.h[*a][0][kline].norm().total_cmp(&h1.h[*b][0][kline].norm()));
-            let x = &record.responses[best.unwrap_or(0)];
-            if let Ok(fit) = stft_decay(&x[start..end], fs, *g, 1.5, 1.0, 0.1, 0.05) {
-                per_impact[m].push((fit.frequency_hz, fit.damping_ratio));
+    // Each impact's decays on their own (in parallel), gathered in impact order.
+    let fits: Vec<Vec<Option<(f64, f64)>>> = (0..hits.len())
+        .into_par_iter()
+        .map(|k| {
+            let start = hits[k] + (0.1 * fs) as usize;
+            let end = hits.get(k + 1).map_or(force.len(), |n| n.saturating_sub((0.1 * fs) as usize));
+            if end <= start + (3.0 * fs) as usize {
+                return Vec::new();
             }
+            guesses
+                .iter()
+                .map(|g| {
+                    // The response that responds most at this mode gives the cleanest decay.
+                    let kline = h1.freq_hz.iter().position(|f| f >= g).unwrap_or(0);
+                    let best =
+                        (0..h1.h.len()).max_by(|a, b| h1.h[*a][0][kline].norm().total_cmp(&h1.h[*b][0][kline].norm()));
+                    let x = &record.responses[best.unwrap_or(0)];
+                    stft_decay(&x[start..end], fs, *g, 1.5, 1.0, 0.1, 0.05)
+                        .ok()
+                        .map(|fit| (fit.frequency_hz, fit.damping_ratio))
+                })
+                .collect()
+        })
+        .collect();
+    let mut per_impact = vec![Vec::new(); modes];
+    for impact in fits {
+        for (m, fit) in impact.into_iter().enumerate() {
+            per_impact[m].extend(fit);
         }
     }
     Ok(ImpactDecays { guesses_hz: guesses, per_impact, impacts: hits.len(), frf })

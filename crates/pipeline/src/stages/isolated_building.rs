@@ -180,10 +180,23 @@ fn explicit_study(inputs: &Inputs, readings: &BearingReadings, t_end: f64, dt: f
 /// base excitation, and the explicit method's cost.
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let ctx = Ctx::of(inputs)?;
-    let fv = simulate(&ctx.s, &GroundMotion::None, &ctx.init11(), &ctx.t11, ctx.method)?;
-    let mut rep = Vec::new();
-    let (fig12, rnd) = fig12(&ctx, &mut rep)?;
-    let fig11 = fig11(&ctx, &fv, &rnd, &mut rep)?;
+    // Fig. 11's run, Fig. 12 and the explicit integrators' study are
+    // independent: run side by side, reported in order.
+    let ((fv, fig12), study) = rayon::join(
+        || {
+            rayon::join(
+                || simulate(&ctx.s, &GroundMotion::None, &ctx.init11(), &ctx.t11, ctx.method),
+                || {
+                    let mut rep = Vec::new();
+                    fig12(&ctx, &mut rep).map(|section| (section, rep))
+                },
+            )
+        },
+        || explicit_study(inputs, &ctx.readings, ctx.t_fv, ctx.dt),
+    );
+    let fv = fv?;
+    let ((fig12, rnd), mut rep) = fig12?;
+    let fig11 = fig11(&ctx, &fv, &rnd, study?, &mut rep)?;
     Ok(StageOutput { sections: vec![fig11, fig12], reproduced: rep })
 }
 
@@ -242,8 +255,13 @@ impl<'a> Ctx<'a> {
 /// Fig. 11: the free vibration against the emulated recording, mu_r
 /// fitted, the readings, the explicit methods' cost, and the solver
 /// statistics of both figures.
-fn fig11(ctx: &Ctx, fv: &Response, rnd: &Response, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<Section> {
-    let inputs = ctx.inputs;
+fn fig11(
+    ctx: &Ctx,
+    fv: &Response,
+    rnd: &Response,
+    study: RkStudy,
+    rep: &mut Vec<ledger::Reproduced>,
+) -> anyhow::Result<Section> {
     let fo = "data/lab/isolated-free.mcap";
     let meas = fig11_measured(ctx)?;
     let (mu_fit, mu_text) = fig11_fit_mu_r(ctx, &meas);
@@ -265,7 +283,6 @@ fn fig11(ctx: &Ctx, fv: &Response, rnd: &Response, rep: &mut Vec<ledger::Reprodu
         "fig11",
         "crates/pipeline/src/stages/isolated_building.rs: the smaller correlation of base and top floor, measured against numerical, over the whole record",
     ).from_emulated());
-    let study = explicit_study(inputs, &ctx.readings, ctx.t_fv, ctx.dt)?;
     let mut paragraphs = fig11_paragraphs(ctx, &mu_text)?;
     paragraphs.extend(study.notes.iter().cloned());
     paragraphs.extend(super::common::energy_flags(&[("Fig. 11", fv), ("Fig. 12", rnd)]));

@@ -8,6 +8,7 @@
 
 mod shake_table;
 
+use rayon::prelude::*;
 use report::{FigureRef, Origin, Section, Table};
 
 use super::common::StageOutput;
@@ -135,8 +136,14 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let mut tables = Vec::new();
     let mut figures = Vec::new();
     let mut band_dependence = None;
-    for set in SETS {
-        let (a, dependence) = analyse_set(inputs, set)?;
+    // The sets and the shake-table frame are independent: identified side
+    // by side, reported in order.
+    let (analysed, shake) = rayon::join(
+        || SETS.par_iter().map(|set| analyse_set(inputs, set)).collect::<Vec<_>>(),
+        || shake_table::section_parts(inputs),
+    );
+    for (set, analysed) in SETS.iter().zip(analysed) {
+        let (a, dependence) = analysed?;
         band_dependence = band_dependence.or(dependence);
         paragraphs.push(set_paragraph(set, &a));
         tables.push(modal_table(
@@ -150,7 +157,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         paragraphs.push(sdypy_paragraph(band_dependence));
         tables.push(t);
     }
-    let (p, t, f) = shake_table::section_parts(inputs)?;
+    let (p, t, f) = shake?;
     paragraphs.extend(p);
     tables.extend(t);
     figures.extend(f);

@@ -57,10 +57,18 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let spec = &inputs.model().spec;
     let asm = spec.assemble(BaseCondition::Fixed)?;
     let modes = frame::lateral_modes(&asm, &frame::solve(&asm)?, spec.storeys());
-    let (fig4, frf_measured, frf_paper) = fig04(inputs, &rec, &id, &mean_f, &modes, &mut rep)?;
-    let fig3 = fig03(spec, &id, &mean_f, &modes, &mut rep);
-    let (fig5, updating) = fig05(inputs, &modes, &mean_f, (frf_measured, frf_paper), &mut rep)?;
-    let (lscf_table, lscf_text) = lscf_beside_stft(&rec, origin, &id)?;
+    // The LSCF comparison is independent of the figures: computed beside them.
+    let (figures, lscf) = rayon::join(
+        || -> anyhow::Result<_> {
+            let (fig4, frf_measured, frf_paper) = fig04(inputs, &rec, &id, &mean_f, &modes, &mut rep)?;
+            let fig3 = fig03(spec, &id, &mean_f, &modes, &mut rep);
+            let (fig5, updating) = fig05(inputs, &modes, &mean_f, (frf_measured, frf_paper), &mut rep)?;
+            Ok((fig3, fig4, fig5, updating))
+        },
+        || lscf_beside_stft(&rec, origin, &id),
+    );
+    let (fig3, fig4, fig5, updating) = figures?;
+    let (lscf_table, lscf_text) = lscf?;
     Ok(StageOutput {
         sections: vec![table1_extra(vec![id_table, lscf_table], lscf_text), fig3, fig4, fig5, updating],
         reproduced: rep,
