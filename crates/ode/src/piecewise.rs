@@ -124,13 +124,36 @@ struct RegionData {
     /// Its spectral radius, 1/s.
     rho: f64,
     surfaces: Vec<Surface>,
-    /// The non-zeros (column, value) of row `component` of M, one list per
-    /// surface: g' = sign row . z (u' = v is a single term).
-    rates: Vec<Vec<(usize, f64)>>,
-    /// The same rows dense (length p), for [`fast_dot`]: every step
-    /// evaluates them twice per surface.
-    dense_rates: Vec<Vec<f64>>,
+    /// Row `component` of M, one per surface: g' = sign row . z.
+    rates: Vec<Rate>,
     forms: Vec<DMatrix<f64>>,
+}
+
+/// A surface's rate row of M, evaluated twice per surface at every step.
+struct Rate {
+    /// The row, length p.
+    row: Vec<f64>,
+    /// Its one non-zero (column, value) when it has one (u' = v).
+    single: Option<(usize, f64)>,
+}
+
+impl Rate {
+    fn of(row: Vec<f64>) -> Rate {
+        let mut nonzero = row.iter().enumerate().filter(|(_, v)| **v != 0.0);
+        let single = match (nonzero.next(), nonzero.next()) {
+            (Some((j, v)), None) => Some((j, *v)),
+            _ => None,
+        };
+        Rate { row, single }
+    }
+
+    /// row . z: a single term read off, the others summed by [`fast_dot`].
+    fn at(&self, z: &[f64]) -> f64 {
+        match self.single {
+            Some((j, v)) => v * z[j],
+            None => fast_dot(&self.row, z),
+        }
+    }
 }
 
 /// exp(M L) and the quadrature matrices over a sub-step of a region.
@@ -345,12 +368,8 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
             None => {
                 // M is block upper triangular: its eigenvalues are A's and S's.
                 let rho = spectral_radius(&m.view((0, 0), (nx, nx)).into_owned()).max(spectral_radius(&self.s_in));
-                let rates = surfaces
-                    .iter()
-                    .map(|s| m.row(s.component).iter().copied().enumerate().filter(|(_, v)| *v != 0.0).collect())
-                    .collect();
-                let dense_rates = surfaces.iter().map(|s| m.row(s.component).iter().copied().collect()).collect();
-                cache.regions.push(RegionData { m, rho, surfaces, rates, dense_rates, forms });
+                let rates = surfaces.iter().map(|s| Rate::of(m.row(s.component).iter().copied().collect())).collect();
+                cache.regions.push(RegionData { m, rho, surfaces, rates, forms });
                 cache.by_hash.entry(hash).or_default().push(cache.regions.len() - 1);
                 cache.regions.len() - 1
             }
@@ -594,10 +613,7 @@ fn whole_step(data: &RegionData, phi: &DMatrix<f64>, w_l: &[Vec<f64>], q: usize)
         .zip(&data.rates)
         .map(|(s, rate)| {
             let mut value = DMatrix::from_fn(1, p, |_, j| if j == s.component { 1.0 } else { 0.0 });
-            let mut slope = DMatrix::zeros(1, p);
-            for (k, v) in rate {
-                slope[(0, *k)] = *v;
-            }
+            let mut slope = DMatrix::from_row_slice(1, p, &rate.row);
             let mut stacked = DMatrix::zeros(2 * (q - 1), p);
             for j in 0..q - 1 {
                 value = &value * phi;
@@ -672,10 +688,9 @@ fn van_loan(m: &DMatrix<f64>, form: &DMatrix<f64>, l: f64) -> Vec<f64> {
 /// cleared there; only the others pay for the inner points.
 fn suspected_whole(data: &RegionData, sub: &SubStep, z0: &[f64], z1: &[f64]) -> bool {
     let (q, l, p) = (sub.q, sub.l, z0.len());
-    let rates = data.rates.iter().zip(&data.dense_rates);
-    data.surfaces.iter().zip(rates).zip(&sub.whole.rows).any(|((s, (sparse, row)), rows)| {
-        let (g0, d0) = (s.sign * (z0[s.component] - s.level), s.sign * rate_of(sparse, row, z0) * l);
-        let (g1, d1) = (s.sign * (z1[s.component] - s.level), s.sign * rate_of(sparse, row, z1) * l);
+    data.surfaces.iter().zip(&data.rates).zip(&sub.whole.rows).any(|((s, rate), rows)| {
+        let (g0, d0) = (s.sign * (z0[s.component] - s.level), s.sign * rate.at(z0) * l);
+        let (g1, d1) = (s.sign * (z1[s.component] - s.level), s.sign * rate.at(z1) * l);
         // Past q = 3 the whole step's margin (q^4 %) clears nothing.
         let h = q as f64;
         if q <= 3 && !crossing_suspected(g0, d0 * h, g1, d1 * h, s.resolution, h.powi(4) * SUBSTEP_MARGIN) {
@@ -702,10 +717,10 @@ fn suspected_whole(data: &RegionData, sub: &SubStep, z0: &[f64], z1: &[f64]) -> 
 /// Whether a surface of the region may be crossed between z0 and z1 (a
 /// full sub-step of length l).
 fn suspected(data: &RegionData, z0: &[f64], z1: &[f64], l: f64) -> bool {
-    data.surfaces.iter().zip(&data.dense_rates).any(|(s, row)| {
+    data.surfaces.iter().zip(&data.rates).any(|(s, rate)| {
         let g0 = s.sign * (z0[s.component] - s.level);
         let g1 = s.sign * (z1[s.component] - s.level);
-        let (d0, d1) = (s.sign * fast_dot(row, z0) * l, s.sign * fast_dot(row, z1) * l);
+        let (d0, d1) = (s.sign * rate.at(z0) * l, s.sign * rate.at(z1) * l);
         crossing_suspected(g0, d0, g1, d1, s.resolution, SUBSTEP_MARGIN)
     })
 }
@@ -721,15 +736,6 @@ fn spectral_radius(m: &DMatrix<f64>) -> f64 {
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-/// g' of a surface at z from its rate row, sparse and dense: a single term
-/// (u' = v) is read off, the others summed by [`fast_dot`].
-fn rate_of(sparse: &[(usize, f64)], dense: &[f64], z: &[f64]) -> f64 {
-    match sparse {
-        [(j, v)] => v * z[*j],
-        _ => fast_dot(dense, z),
-    }
 }
 
 /// z^T W z for a column-major W (`wz`: scratch).
