@@ -255,6 +255,21 @@ pub fn ratio_row(
     pgd_as_recorded_m: f64,
     readings: &StudyReadings,
 ) -> Vec<(String, f64)> {
+    let mut values = Vec::new();
+    ratio_values(f, p, pgd_m, pgd_as_recorded_m, readings, &mut values);
+    response_names(values.len() / 2).into_iter().zip(values).collect()
+}
+
+/// The values of [`ratio_row`], in its order, appended to `out` (no names:
+/// the scoring of many combinations of readings reads only these).
+pub fn ratio_values(
+    f: &Peaks,
+    p: &Peaks,
+    pgd_m: f64,
+    pgd_as_recorded_m: f64,
+    readings: &StudyReadings,
+    out: &mut Vec<f64>,
+) {
     let divisor = match readings.ub_divisor {
         UbDivisor::FixedTopFloorDisplacement => f.floor_displacement_m.last().copied().unwrap_or(f64::NAN),
         UbDivisor::FixedFirstFloorDisplacement => f.floor_displacement_m.first().copied().unwrap_or(f64::NAN),
@@ -271,19 +286,17 @@ pub fn ratio_row(
         _ => p.base_displacement_m,
     };
     let storeys = f.floor_acceleration_m_s2.len().min(p.floor_acceleration_m_s2.len());
-    let names = response_names(storeys);
-    let mut out = vec![(names[0].clone(), ub / divisor)];
+    out.push(ub / divisor);
     for l in 0..storeys {
-        out.push((names[1 + l].clone(), p.floor_acceleration_m_s2[l] / f.floor_acceleration_m_s2[l]));
+        out.push(p.floor_acceleration_m_s2[l] / f.floor_acceleration_m_s2[l]);
     }
     for l in 0..storeys {
         let (pi, fi) = match readings.shear {
             ShearReading::Inertial => (p.shear_inertial_n[l], f.shear_inertial_n[l]),
             ShearReading::Elastic => (p.shear_elastic_n[l], f.shear_elastic_n[l]),
         };
-        out.push((names[1 + storeys + l].clone(), pi / fi));
+        out.push(pi / fi);
     }
-    out
 }
 
 /// One run of a study: a structure (fixed if it has no bearing) and a

@@ -15,7 +15,7 @@ use params::BearingFile;
 use params::building_file::kebab;
 use params::study_file::{ShearReading, StudyFile, StudyReadings, UbDivisor};
 
-use crate::{Job, Peaks, StudyError, ratio_row, run_all};
+use crate::{Job, Peaks, StudyError, run_all};
 
 /// Every divisor of u_b the report scores.
 pub const UB_DIVISORS: [UbDivisor; 7] = [
@@ -265,32 +265,85 @@ pub fn motion_of<'a>(records: &'a [Vec<motion::Record>], v: &Variant) -> crate::
 /// The 162 cells of Table 2 (any number, for another study file) under
 /// one combination of readings, by ledger id `table2/<design>/eq<n>/<row>`.
 pub fn cells(study: &StudyFile, res: &Results, readings: &StudyReadings) -> BTreeMap<String, f64> {
-    let mut out = BTreeMap::new();
-    let di = res.dampings.iter().position(|d| *d == readings.damping).expect("every damping reading is computed");
-    for (ri, rec) in study.record.iter().enumerate() {
-        for (k, eq) in rec.earthquakes.iter().enumerate() {
-            let factor = if k == 0 { 1.0 } else { readings.compression_factor };
-            let comp = readings.components[ri] - 1;
-            let vi = res
-                .variants
-                .iter()
-                .position(|v| v.record == ri && v.component == comp && v.factor == factor)
-                .expect("every variant is computed");
-            let f = &res.fixed[vi];
-            let v0 = res
-                .variants
-                .iter()
-                .position(|v| v.record == ri && v.component == comp && v.factor == 1.0)
-                .expect("every record is computed as recorded");
-            for (d, design) in study.design.iter().enumerate() {
-                let p = &res.isolated[d][di][vi];
-                for (resp, v) in ratio_row(f, p, res.pgd_m[vi], res.pgd_m[v0], readings) {
-                    out.insert(format!("table2/{}/eq{eq}/{resp}", design.key), v);
-                }
+    let mut values = Vec::new();
+    cell_values(study, res, readings, &mut values);
+    cell_ids(study, res).into_iter().zip(values).collect()
+}
+
+/// The ids of [`cell_values`], in its order; the same under every
+/// combination of readings (they choose the runs a cell reads, not the cell).
+fn cell_ids(study: &StudyFile, res: &Results) -> Vec<String> {
+    let storeys = res.fixed.first().map_or(0, |f| f.floor_acceleration_m_s2.len());
+    let rows = crate::response_names(storeys);
+    let mut ids = Vec::new();
+    for rec in &study.record {
+        for eq in &rec.earthquakes {
+            for design in &study.design {
+                ids.extend(rows.iter().map(|resp| format!("table2/{}/eq{eq}/{resp}", design.key)));
             }
         }
     }
-    out
+    ids
+}
+
+/// The cells' values under `readings`, in the order of [`cell_ids`]
+/// (record, earthquake, design, row), written to `out`.
+fn cell_values(study: &StudyFile, res: &Results, readings: &StudyReadings, out: &mut Vec<f64>) {
+    out.clear();
+    let di = res.dampings.iter().position(|d| *d == readings.damping).expect("every damping reading is computed");
+    for (ri, rec) in study.record.iter().enumerate() {
+        let comp = readings.components[ri] - 1;
+        let variant = |factor: f64| {
+            res.variants
+                .iter()
+                .position(|v| v.record == ri && v.component == comp && v.factor == factor)
+                .expect("every variant is computed")
+        };
+        let v0 = variant(1.0);
+        for k in 0..rec.earthquakes.len() {
+            let vi = variant(if k == 0 { 1.0 } else { readings.compression_factor });
+            for d in 0..study.design.len() {
+                let p = &res.isolated[d][di][vi];
+                crate::ratio_values(&res.fixed[vi], p, res.pgd_m[vi], res.pgd_m[v0], readings, out);
+            }
+        }
+    }
+}
+
+/// Scores many combinations of readings on one study's results as
+/// [`rms_log`] scores their [`cells`] (same sums, in the same order, so the
+/// same bits), but names the cells and looks up their published values
+/// once: the ids are the same under every combination.
+pub struct Scorer {
+    /// Index into [`cell_values`]'s order of each cell, in id order.
+    order: Vec<usize>,
+    /// Each cell's published value, in id order (NaN where none).
+    published: Vec<f64>,
+}
+
+impl Scorer {
+    /// The scorer of `study`'s cells in results shaped like `res`,
+    /// `published` giving each cell's published value.
+    pub fn new(study: &StudyFile, res: &Results, published: &dyn Fn(&str) -> Option<f64>) -> Scorer {
+        // A map, as `cells` makes: ids in order, a repeated id once (its last cell).
+        let by_id: BTreeMap<String, usize> =
+            cell_ids(study, res).into_iter().enumerate().map(|(i, id)| (id, i)).collect();
+        let published = by_id.keys().map(|id| published(id).unwrap_or(f64::NAN)).collect();
+        Scorer { order: by_id.into_values().collect(), published }
+    }
+
+    /// How many cells a score is over.
+    pub fn cells(&self) -> usize {
+        self.order.len()
+    }
+
+    /// rms of ln(ours / published) over every cell under `readings`;
+    /// `scratch` holds the values between calls.
+    pub fn score(&self, study: &StudyFile, res: &Results, readings: &StudyReadings, scratch: &mut Vec<f64>) -> f64 {
+        cell_values(study, res, readings, scratch);
+        let s: f64 = self.order.iter().zip(&self.published).map(|(i, p)| (scratch[*i] / p).ln().powi(2)).sum();
+        (s / self.order.len().max(1) as f64).sqrt()
+    }
 }
 
 /// rms of ln(ours / published) over the cells whose id passes `filter`.
@@ -557,6 +610,30 @@ pub(crate) mod tests {
         assert_eq!(k.sliding_lowers_ub, 1.0);
         c.remove("table2/theta5/eq1/acc2");
         assert!(Claims::of(&c, 2, 1).reduction_theta5_acc_pct.is_nan(), "a missing cell cannot pass");
+    }
+
+    #[test]
+    fn the_scorer_gives_the_bits_of_rms_log_over_the_cells() {
+        let (b, designs, records) = small_study();
+        let mut study = params::StudyFile::parse(params::template::STUDY_TOML, "study.toml").unwrap();
+        study.record.truncate(1);
+        study.design.truncate(2);
+        let res = compute(&b, &designs, &records, &[2.0, 3.0], Method::Exact).unwrap();
+        // Published values that differ from cell to cell, so that a cell
+        // paired with another's value changes the score.
+        let published = |id: &str| Some(0.5 + (id.bytes().map(u32::from).sum::<u32>() % 97) as f64 / 50.0);
+        let scorer = Scorer::new(&study, &res, &published);
+        let mut scratch = Vec::new();
+        let combos = all_combinations(
+            &StudyReadings { components: vec![1], compression_candidates: vec![2.0, 3.0], ..base() },
+            1,
+        );
+        for r in &combos {
+            let c = cells(&study, &res, r);
+            assert_eq!(scorer.cells(), c.len());
+            let ours = scorer.score(&study, &res, r, &mut scratch);
+            assert_eq!(ours.to_bits(), rms_log(&c, &published, &|_| true).to_bits(), "{}", label(r));
+        }
     }
 
     #[test]

@@ -10,6 +10,7 @@ use model::equations::Discretisation;
 use params::study_file::ShearReading;
 
 use crate::{Job, Peaks, StudyError, run_all};
+use rayon::prelude::*;
 
 /// A ground motion as a run takes it: time step, s, and acceleration, m/s^2.
 pub type Motion<'a> = (f64, &'a [f64]);
@@ -32,8 +33,10 @@ pub fn tolerance_ladder(
     divisors: &[f64],
 ) -> Result<Vec<Vec<Peaks>>, StudyError> {
     let jobs: Vec<Job> = motions.iter().map(|(dt, a)| Job { structure, dt_s: *dt, accel_m_s2: a }).collect();
+    // The levels side by side, not one after another: the tightest takes
+    // longest, and its runs alone would leave a thread idle.
     divisors
-        .iter()
+        .par_iter()
         .map(|l| {
             let level = Tolerances { rtol: tol.rtol / l, atol: tol.atol / l, ..*tol };
             run_all(&jobs, Method::TrBdf2(level))

@@ -147,9 +147,9 @@ fn study_scores(
         &study_readings.compression_candidates,
         inputs.study_method(),
     )?;
-    let score = |sr: &StudyReadings| {
-        study::paper::rms_log(&study::paper::cells(inputs.study(), &res, sr), &published_of, &|_| true)
-    };
+    let scorer = study::paper::Scorer::new(inputs.study(), &res, &published_of);
+    let mut scratch = Vec::new();
+    let mut score = |sr: &StudyReadings| scorer.score(inputs.study(), &res, sr, &mut scratch);
     let mut best = (f64::INFINITY, study_readings.clone());
     for c in combos {
         let s = score(c);
@@ -157,7 +157,7 @@ fn study_scores(
             best = (s, c.clone());
         }
     }
-    let cells = study::paper::cells(inputs.study(), &res, study_readings).len();
+    let cells = scorer.cells();
     Ok((score(study_readings), cells, best))
 }
 

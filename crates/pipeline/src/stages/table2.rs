@@ -142,6 +142,14 @@ fn rms_log(inputs: &Inputs, c: &BTreeMap<String, f64>, filter: &dyn Fn(&str) -> 
     study::paper::rms_log(c, &|id| ledger.get(id).map(|e| e.published), filter)
 }
 
+/// The score of each of `combos` on `res`, as [`rms_log`] of its cells.
+fn scores(inputs: &Inputs, res: &Results, combos: &[StudyReadings]) -> Vec<f64> {
+    let ledger = inputs.ledger();
+    let scorer = study::paper::Scorer::new(inputs.study(), res, &|id| ledger.get(id).map(|e| e.published));
+    let mut scratch = Vec::new();
+    combos.iter().map(|r| scorer.score(inputs.study(), res, r, &mut scratch)).collect()
+}
+
 /// Table 2 and Section 5.2's claims: every reading's study, the chosen one's
 /// cells, the friction readings, the tolerance sensitivity and the design chart.
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
@@ -196,8 +204,7 @@ fn score_combinations(
     chosen: &StudyReadings,
 ) -> anyhow::Result<Vec<(f64, StudyReadings)>> {
     let combos = all_combinations(chosen, inputs.study().record.len());
-    let mut scored: Vec<(f64, StudyReadings)> =
-        combos.iter().map(|r| (rms_log(inputs, &cells(inputs, res, r), &|_| true), r.clone())).collect();
+    let mut scored: Vec<(f64, StudyReadings)> = scores(inputs, res, &combos).into_iter().zip(combos).collect();
     scored.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| label(&a.1).cmp(&label(&b.1))));
     let rank = scored.iter().position(|(_, r)| r == chosen).map_or(0, |p| p + 1);
     anyhow::ensure!(
@@ -576,9 +583,9 @@ fn score_friction_pair(
         .map(|(id, v)| (v / published(id)).ln())
         .collect();
     // The best study readings with this pair (ties broken by label, as the main ranking does).
-    let (best_score, best_readings) = combos
-        .iter()
-        .map(|r| (rms_log(inputs, &cells(inputs, &alt, r), &|_| true), r))
+    let (best_score, best_readings) = scores(inputs, &alt, combos)
+        .into_iter()
+        .zip(combos)
         .min_by(|a, b| a.0.total_cmp(&b.0).then_with(|| label(a.1).cmp(&label(b.1))))
         .expect("at least one combination");
     Ok(FrictionScore {
