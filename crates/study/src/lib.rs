@@ -8,6 +8,7 @@
 
 #![warn(missing_docs)]
 
+mod memo;
 pub mod paper;
 pub mod sweep;
 
@@ -319,6 +320,7 @@ pub fn run_all(jobs: &[Job], method: Method) -> Vec<Result<Peaks, SolveError>> {
 /// What a long computation tells of its progress: `(done, total)`, from
 /// any thread, after each unit of work (a run).
 pub use dynamics::Progress;
+pub use memo::RunMemo;
 
 /// [`run_all`], telling `progress` of each run done. Each of rayon's
 /// pieces of the job list keeps one [`ExactCache`]: neighbouring jobs (one
@@ -327,14 +329,19 @@ pub fn run_all_reporting(jobs: &[Job], method: Method, progress: Progress) -> Ve
     let done = std::sync::atomic::AtomicUsize::new(0);
     jobs.par_iter()
         .map_init(ExactCache::default, |cache, j| {
-            let peaks = match j.structure.bearing {
-                None => linear_peaks(j.structure, j.dt_s, j.accel_m_s2),
-                Some(_) => isolated_peaks_in(cache, j.structure, j.dt_s, j.accel_m_s2, method),
-            };
+            let peaks = run_in(cache, j, method);
             progress.reached(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, jobs.len());
             peaks
         })
         .collect()
+}
+
+/// One job: by first-order hold on the fixed base, by `method` on bearings.
+fn run_in(cache: &mut ExactCache, j: &Job, method: Method) -> Result<Peaks, SolveError> {
+    match j.structure.bearing {
+        None => linear_peaks(j.structure, j.dt_s, j.accel_m_s2),
+        Some(_) => isolated_peaks_in(cache, j.structure, j.dt_s, j.accel_m_s2, method),
+    }
 }
 
 /// One bearing design of a parametric study.

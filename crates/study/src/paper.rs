@@ -15,7 +15,7 @@ use params::BearingFile;
 use params::building_file::kebab;
 use params::study_file::{ShearReading, StudyFile, StudyReadings, UbDivisor};
 
-use crate::{Job, Peaks, StudyError, run_all};
+use crate::{Job, Peaks, RunMemo, StudyError, run_all};
 
 /// Every divisor of u_b the report scores.
 pub const UB_DIVISORS: [UbDivisor; 7] = [
@@ -109,7 +109,7 @@ pub fn compute(
         }
     }
     let dampings = vec![IsolatedDamping::SuperstructureRelative, IsolatedDamping::RayleighWhole];
-    compute_variants(building, designs, records, variants, dampings, method)
+    compute_variants(building, designs, Runs::Solved(records), variants, dampings, method)
 }
 
 /// Only the runs one combination of readings needs (Table 2 itself: per
@@ -123,6 +123,19 @@ pub fn compute_for(
     readings: &StudyReadings,
     method: Method,
 ) -> Result<Results, StudyError> {
+    compute_for_in(&RunMemo::new(records), building, designs, readings, method)
+}
+
+/// [`compute_for`] under the records of `memo`, taking from it every run it
+/// already holds and keeping the others: the same results to the bit.
+pub fn compute_for_in(
+    memo: &RunMemo,
+    building: &model::Building,
+    designs: &[BearingParams],
+    readings: &StudyReadings,
+    method: Method,
+) -> Result<Results, StudyError> {
+    let records = memo.records();
     let mut variants = Vec::new();
     for (ri, c) in readings.components.iter().enumerate() {
         let component =
@@ -134,13 +147,20 @@ pub fn compute_for(
             variants.push(Variant { record: ri, component, factor: readings.compression_factor });
         }
     }
-    compute_variants(building, designs, records, variants, vec![readings.damping], method)
+    compute_variants(building, designs, Runs::Kept(memo), variants, vec![readings.damping], method)
+}
+
+/// How [`compute_variants`] gets its runs: solved, or through a memo (whose
+/// records they are).
+enum Runs<'a, 'r> {
+    Solved(&'a [Vec<motion::Record>]),
+    Kept(&'a RunMemo<'r>),
 }
 
 fn compute_variants(
     building: &model::Building,
     designs: &[BearingParams],
-    records: &[Vec<motion::Record>],
+    runs: Runs,
     variants: Vec<Variant>,
     dampings: Vec<IsolatedDamping>,
     method: Method,
@@ -151,19 +171,24 @@ fn compute_variants(
         .iter()
         .map(|b| dampings.iter().map(|d| building.on_bearings(*b, *d, disc)).collect::<Result<Vec<_>, _>>())
         .collect::<Result<_, _>>()?;
-    let recs: Vec<&motion::Record> = variants.iter().map(|v| &records[v.record][v.component]).collect();
-    let mut jobs = Vec::new();
-    for (v, rec) in variants.iter().zip(&recs) {
-        jobs.push(Job { structure: &fixed_s, dt_s: rec.dt_s / v.factor, accel_m_s2: &rec.accel_m_s2 });
+    let mut order: Vec<(&Structure, Variant)> = variants.iter().map(|v| (&fixed_s, *v)).collect();
+    for s in iso_s.iter().flatten() {
+        order.extend(variants.iter().map(|v| (s, *v)));
     }
-    for per_design in &iso_s {
-        for s in per_design {
-            for (v, rec) in variants.iter().zip(&recs) {
-                jobs.push(Job { structure: s, dt_s: rec.dt_s / v.factor, accel_m_s2: &rec.accel_m_s2 });
-            }
+    let results = match runs {
+        Runs::Kept(memo) => memo.run_all(&order, method),
+        Runs::Solved(records) => {
+            let jobs: Vec<Job> = order
+                .iter()
+                .map(|(s, v)| {
+                    let rec = &records[v.record][v.component];
+                    Job { structure: s, dt_s: rec.dt_s / v.factor, accel_m_s2: &rec.accel_m_s2 }
+                })
+                .collect();
+            run_all(&jobs, method)
         }
-    }
-    let mut results = run_all(&jobs, method).into_iter();
+    };
+    let mut results = results.into_iter();
     let nv = variants.len();
     let mut take = |n: usize| -> Result<Vec<Peaks>, StudyError> {
         (0..n)

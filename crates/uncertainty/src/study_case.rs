@@ -23,7 +23,10 @@ pub struct StudyFiles<'a> {
 pub struct StudyCase<'a> {
     docs: BTreeMap<String, toml::Table>,
     origins: BTreeMap<String, String>,
-    records: &'a [Vec<motion::Record>],
+    /// Every run of every sample, by its inputs: a sample that repeats
+    /// another's run (a Sobol row whose group changes only some runs, or
+    /// none) takes it from here.
+    memo: study::RunMemo<'a>,
 }
 
 impl<'a> StudyCase<'a> {
@@ -38,7 +41,7 @@ impl<'a> StudyCase<'a> {
             docs.insert(name.to_string(), t);
             origins.insert(name.to_string(), origin.to_string());
         }
-        Ok(StudyCase { docs, origins, records })
+        Ok(StudyCase { docs, origins, memo: study::RunMemo::new(records) })
     }
 
     /// The parsed documents, by the names targets use (`building`,
@@ -86,7 +89,7 @@ impl<'a> StudyCase<'a> {
             .map(|d| d.2)
             .collect();
         let method = model::solver_method(sf.solver.method, &sf.solver.rtol, &sf.solver.atol);
-        let res = study::paper::compute_for(&building, &designs, self.records, &sf.readings, method)
+        let res = study::paper::compute_for_in(&self.memo, &building, &designs, &sf.readings, method)
             .map_err(|e| e.to_string())?;
         out.extend(study::paper::cells(&sf, &res, &sf.readings));
         Ok(out)

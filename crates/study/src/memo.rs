@@ -1,0 +1,168 @@
+//! Runs kept by their inputs, so that a set of studies that repeats a run
+//! solves it once: in a Sobol design, the row that takes from B only a
+//! reading of the post-processing (the u_b divisor, the storey shear)
+//! repeats every run of row A, and one that takes only a record's component
+//! or the sliding device's law repeats the runs it does not touch.
+//!
+//! A run's result is a function of its inputs alone (the solvers are
+//! deterministic, and the exact solver's caches change no bit: tested in
+//! `dynamics`), so a kept result is the one a fresh run would give.
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, OnceLock};
+
+use dynamics::{ExactCache, Method, Structure};
+use ode::SolveError;
+use rayon::prelude::*;
+
+use crate::paper::Variant;
+use crate::{Job, Peaks};
+
+type Kept = Arc<OnceLock<Result<Peaks, SolveError>>>;
+
+/// Every run made through it, by its inputs: the structure's matrices and
+/// bearing, the ground motion (a variant of the records the memo was made
+/// for) and the method. Shared by threads; a run asked for twice at once is
+/// solved by one of them while the other waits for it.
+pub struct RunMemo<'r> {
+    records: &'r [Vec<motion::Record>],
+    runs: Mutex<HashMap<RunKey, Kept>>,
+}
+
+/// What a run's result depends on, to the bit.
+#[derive(PartialEq, Eq, Hash)]
+struct RunKey {
+    structure: Vec<u64>,
+    record: usize,
+    component: usize,
+    factor_bits: u64,
+    method: String,
+}
+
+impl RunKey {
+    fn of(s: &Structure, v: &Variant, method: Method) -> RunKey {
+        // Destructured whole, so that a field added to either cannot be
+        // left out of the key.
+        let Structure { mass, damping, stiffness, gamma, bearing } = s;
+        let mut bits = Vec::with_capacity(6 + 3 * mass.len() + gamma.len() + 8);
+        for m in [mass, damping, stiffness] {
+            bits.extend([m.nrows() as u64, m.ncols() as u64]);
+            bits.extend(m.iter().map(|x| x.to_bits()));
+        }
+        bits.extend(gamma.iter().map(|x| x.to_bits()));
+        if let Some((dof, b)) = bearing {
+            let bearing::BearingParams {
+                theta_rad,
+                mu_r,
+                sliding_force_n,
+                d_m,
+                carried_mass_kg,
+                friction,
+                sliding_friction,
+            } = *b;
+            bits.push(*dof as u64);
+            bits.extend([theta_rad, mu_r, sliding_force_n, d_m, carried_mass_kg].map(f64::to_bits));
+            bits.extend([friction as u64, sliding_friction as u64]);
+        }
+        RunKey {
+            structure: bits,
+            record: v.record,
+            component: v.component,
+            factor_bits: v.factor.to_bits(),
+            method: format!("{method:?}"),
+        }
+    }
+}
+
+impl<'r> RunMemo<'r> {
+    /// An empty memo for runs under `records` (per record entry, per
+    /// component): the records it keys its runs by, borrowed for as long as
+    /// it lives, so that a variant always names the same samples.
+    pub fn new(records: &'r [Vec<motion::Record>]) -> RunMemo<'r> {
+        RunMemo { records, runs: Mutex::new(HashMap::new()) }
+    }
+
+    /// The records the memo's variants index.
+    pub fn records(&self) -> &'r [Vec<motion::Record>] {
+        self.records
+    }
+
+    /// How many distinct runs it holds.
+    pub fn len(&self) -> usize {
+        self.runs.lock().map_or(0, |r| r.len())
+    }
+
+    /// Whether it holds no run.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Each `(structure, variant)` by `method` (the fixed base by
+    /// first-order hold), in parallel, in input order: a run already held
+    /// is taken from the memo, any other solved and kept.
+    pub(crate) fn run_all(&self, runs: &[(&Structure, Variant)], method: Method) -> Vec<Result<Peaks, SolveError>> {
+        let kept: Vec<Kept> = {
+            let mut held = self.runs.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+            runs.iter().map(|(s, v)| held.entry(RunKey::of(s, v, method)).or_default().clone()).collect()
+        };
+        runs.par_iter()
+            .zip(&kept)
+            .map_init(ExactCache::default, |cache, ((s, v), kept)| {
+                let rec = &self.records[v.record][v.component];
+                let job = Job { structure: s, dt_s: rec.dt_s / v.factor, accel_m_s2: &rec.accel_m_s2 };
+                kept.get_or_init(|| crate::run_in(cache, &job, method)).clone()
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::paper::{compute_for, compute_for_in, tests::small_study};
+    use params::study_file::{ShearReading, StudyReadings, UbDivisor};
+
+    fn readings() -> StudyReadings {
+        StudyReadings {
+            components: vec![1],
+            compression_factor: 2.0,
+            compression_candidates: vec![2.0],
+            ub_divisor: UbDivisor::PeakGroundDisplacement,
+            shear: ShearReading::Elastic,
+            damping: frame::IsolatedDamping::RayleighWhole,
+        }
+    }
+
+    #[test]
+    fn a_kept_run_is_the_fresh_run_and_only_new_inputs_are_solved() {
+        let (b, designs, records) = small_study();
+        let memo = RunMemo::new(&records);
+        let r = readings();
+        let first = compute_for_in(&memo, &b, &designs, &r, Method::Exact).unwrap();
+        // Two variants (as recorded, reduced) on the fixed base and two designs.
+        assert_eq!(memo.len(), 6);
+        // Only the post-processing differs: every run is taken from the memo.
+        let other_divisor = StudyReadings { ub_divisor: UbDivisor::Centimetres, ..r.clone() };
+        let again = compute_for_in(&memo, &b, &designs, &other_divisor, Method::Exact).unwrap();
+        assert_eq!(memo.len(), 6);
+        assert_eq!((again.fixed, again.isolated), (first.fixed.clone(), first.isolated.clone()));
+        // Another component: its six runs are new.
+        let other_component = StudyReadings { components: vec![2], ..r.clone() };
+        compute_for_in(&memo, &b, &designs, &other_component, Method::Exact).unwrap();
+        assert_eq!(memo.len(), 12);
+        // One design's friction changed: its two runs are solved afresh, and
+        // equal a run without the memo.
+        let mut changed = designs.clone();
+        changed[1].mu_r *= 1.5;
+        let kept = compute_for_in(&memo, &b, &changed, &r, Method::Exact).unwrap();
+        assert_eq!(memo.len(), 14);
+        let fresh = compute_for(&b, &changed, &records, &r, Method::Exact).unwrap();
+        assert_eq!(kept.isolated, fresh.isolated);
+        assert_eq!(kept.isolated[0], first.isolated[0], "the unchanged design is the kept one");
+        assert_ne!(kept.isolated[1], first.isolated[1]);
+        // Another method is another run.
+        let trbdf2 = Method::TrBdf2(dynamics::Tolerances { rtol: 1e-6, atol: 1e-9, ..Default::default() });
+        compute_for_in(&memo, &b, &designs, &r, trbdf2).unwrap();
+        assert_eq!(memo.len(), 20, "the method is part of a run's inputs");
+    }
+}
