@@ -1,8 +1,8 @@
 //! The stage cache of `cargo xtask reproduce`: a stage's output is kept
 //! under `target/xtask-cache/<stage>.json` (or `--cache DIR`) with the key it was computed
 //! for: the stage's name, the code version and the SHA-256 of every input
-//! file the stage read while it ran (recorded by `paths::tracking`, not
-//! listed by hand, so that a stage cannot depend on a file its key does not
+//! file the stage read while it ran (recorded by its handle on the inputs,
+//! `Inputs::for_stage`, not listed by hand, so that a stage cannot depend on a file its key does not
 //! hold).  A stage whose recorded inputs and code are unchanged is not rerun.
 //!
 //! A cache file that does not parse, whose key is not its own, or whose

@@ -1,6 +1,6 @@
 //! The stages' inputs from data/ (or `--data DIR`): the one [`Source`] that
-//! reads a disk, noting every file it is asked for while a stage runs
-//! (`paths::tracking`), so that the stage's cache key is exactly what it read.
+//! reads a disk. Each stage's handle on the inputs records what it reached
+//! (`Inputs::for_stage`), so that the stage's cache key is exactly what it read.
 
 use pipeline::{Inputs, Source};
 
@@ -16,10 +16,6 @@ impl Source for DataDir {
 
     fn exists(&self, file: &str) -> bool {
         paths::data_exists(file)
-    }
-
-    fn note(&self, file: &str) {
-        paths::note_read(file);
     }
 
     fn shown(&self, file: &str) -> String {

@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use anyhow::Context;
 use ledger::Verdict;
+use rayon::prelude::*;
 
 use crate::{cache, output, paths, provenance};
 
@@ -38,52 +39,40 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
     let mut manifest = provenance::Manifest { code_version: code.clone(), readings, stages: Vec::new() };
     let cache_dir = opts.cache_dir.clone().unwrap_or_else(cache::default_dir);
     let bar = progress_bar(pipeline::ALL.len(), opts.quiet);
-    // The uncertainty stage's samples, and the time its set has left.
-    let shown = bar.clone();
-    // The clock is the stage's own (the bar's, reset at each stage); when the
-    // count starts again (the stage's second set), so does the clock.
-    let clock = std::sync::Mutex::new((0.0f64, 0usize));
-    inputs.set_progress(move |done, total| {
-        let now = shown.elapsed().as_secs_f64();
-        let secs = {
-            let Ok(mut c) = clock.lock() else { return };
-            // Threads report out of order by a few; a count back under half
-            // its highest is a new set (or a new stage).
-            if done * 2 < c.1 || now < c.0 {
-                *c = (now, done);
+    let status = std::sync::Arc::new(Status { bar: bar.clone(), running: Default::default() });
+    let told = status.clone();
+    inputs.set_progress(move |stage, done, total| told.progress(stage, done, total))?;
+    // The stages side by side: each is a pure function of the inputs, and
+    // its handle records what it read. Their outputs are taken in order.
+    let ran: Vec<_> = pipeline::ALL
+        .par_iter()
+        .map(|stage| {
+            status.start(stage.name);
+            let t0 = Instant::now();
+            let ran = run_stage(stage, &inputs.for_stage(stage.name), opts.force, &cache_dir, &code);
+            status.finish(stage.name);
+            if let (Ok((out, _, what)), false) = (&ran, opts.quiet) {
+                bar.suspend(|| {
+                    eprintln!(
+                        "stage {:<10} {:>7.0} ms  {:>4} values, {} section(s)  {what}",
+                        stage.name,
+                        t0.elapsed().as_secs_f64() * 1e3,
+                        out.reproduced.len(),
+                        out.sections.len(),
+                    )
+                });
             }
-            c.1 = c.1.max(done);
-            now - c.0
-        };
-        let left = if done > 0 { secs / done as f64 * total.saturating_sub(done) as f64 } else { f64::NAN };
-        let left = if left.is_finite() { format!(", about {left:.0} s left") } else { String::new() };
-        let stage = shown.message();
-        let stage = stage.split(':').next().unwrap_or_default().to_string();
-        shown.set_message(format!("{stage}: {done}/{total} samples{left}"));
-    });
-    for stage in pipeline::ALL {
-        bar.set_message(format!("stage {}", stage.name));
-        // The spinner's clock is the stage's own, not the whole run's.
-        bar.reset_elapsed();
-        let t0 = Instant::now();
-        let (mut out, files, what) = run_stage(stage, &inputs, opts.force, &cache_dir, &code)?;
+            bar.inc(1);
+            ran
+        })
+        .collect();
+    for (stage, ran) in pipeline::ALL.iter().zip(ran) {
+        let (mut out, files, _) = ran?;
         let line = provenance_line(stage.name, &code, &files);
         for s in &mut out.sections {
             s.paragraphs.push(line.clone());
         }
         manifest.stages.push(stage_provenance(stage.name, files, &out));
-        if !opts.quiet {
-            bar.suspend(|| {
-                eprintln!(
-                    "stage {:<10} {:>7.0} ms  {:>4} values, {} section(s)  {what}",
-                    stage.name,
-                    t0.elapsed().as_secs_f64() * 1e3,
-                    out.reproduced.len(),
-                    out.sections.len(),
-                )
-            });
-        }
-        bar.inc(1);
         sections.extend(out.sections);
         reproduced.extend(out.reproduced);
     }
@@ -121,10 +110,12 @@ fn run_stage(
             (*out, files, format!("skipped: inputs and code unchanged, output from {}", paths::shown(cache_dir)))
         }
         cache::Decision::Run(why) => {
-            let (out, reads) = paths::tracking(|| (stage.run)(inputs));
-            let out = out.with_context(|| format!("stage `{}`", stage.name))?;
-            let files: Vec<provenance::InputFile> =
-                reads.iter().map(|p| provenance::InputFile::of_read(p)).collect::<anyhow::Result<_>>()?;
+            let out = (stage.run)(inputs).with_context(|| format!("stage `{}`", stage.name))?;
+            let files: Vec<provenance::InputFile> = inputs
+                .take_reads()
+                .iter()
+                .map(|f| provenance::InputFile::of_read(&format!("data/{f}")))
+                .collect::<anyhow::Result<_>>()?;
             let key = cache::StageKey::new(stage.name, code, &files);
             let note = cache::store(cache_dir, &key, &out)?;
             (out, files, format!("ran: {why}{}", note.map_or(String::new(), |n| format!(" ({n})"))))
@@ -251,13 +242,61 @@ fn print_summary(opts: &Options, checks: &[ledger::Check], summary: &ledger::Sum
 
 /// A bar over the stages on an interactive terminal; nothing with `--quiet`
 /// or when stderr is not a terminal (indicatif hides itself there).
+/// The stages running, each with what its progress last told, on the bar.
+struct Status {
+    bar: indicatif::ProgressBar,
+    /// Per running stage: when its count (re)started, s into the run, the
+    /// highest count told, and what the bar shows of it.
+    running: std::sync::Mutex<std::collections::BTreeMap<&'static str, (f64, usize, String)>>,
+}
+
+impl Status {
+    fn start(&self, stage: &'static str) {
+        let now = self.bar.elapsed().as_secs_f64();
+        self.update(|r| {
+            r.insert(stage, (now, 0, stage.to_string()));
+        });
+    }
+
+    fn finish(&self, stage: &str) {
+        self.update(|r| {
+            r.remove(stage);
+        });
+    }
+
+    /// `done` of `total` samples of `stage`, and the time its set has left.
+    fn progress(&self, stage: &str, done: usize, total: usize) {
+        let now = self.bar.elapsed().as_secs_f64();
+        self.update(|r| {
+            let Some((name, c)) = r.iter_mut().find(|(k, _)| **k == stage) else { return };
+            // Threads report out of order by a few; a count back under half
+            // its highest is a new set (the stage's second), with its own clock.
+            if done * 2 < c.1 {
+                c.0 = now;
+            }
+            c.1 = c.1.max(done);
+            let secs = now - c.0;
+            let left = if done > 0 { secs / done as f64 * total.saturating_sub(done) as f64 } else { f64::NAN };
+            let left = if left.is_finite() { format!(", about {left:.0} s left") } else { String::new() };
+            c.2 = format!("{name}: {done}/{total} samples{left}");
+        });
+    }
+
+    fn update(&self, f: impl FnOnce(&mut std::collections::BTreeMap<&'static str, (f64, usize, String)>)) {
+        let Ok(mut running) = self.running.lock() else { return };
+        f(&mut running);
+        let shown: Vec<&str> = running.values().map(|v| v.2.as_str()).collect();
+        self.bar.set_message(shown.join("; "));
+    }
+}
+
 fn progress_bar(stages: usize, quiet: bool) -> indicatif::ProgressBar {
     if quiet {
         return indicatif::ProgressBar::hidden();
     }
     let bar = indicatif::ProgressBar::new(stages as u64);
     bar.set_style(
-        indicatif::ProgressStyle::with_template("{spinner} [{pos}/{len}] {msg}: {elapsed} so far")
+        indicatif::ProgressStyle::with_template("{spinner} [{pos}/{len} stages, {elapsed}] {msg}")
             .expect("a valid template"),
     );
     bar.enable_steady_tick(std::time::Duration::from_millis(200));

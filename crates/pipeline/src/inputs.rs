@@ -2,7 +2,7 @@
 //! stage reaches a file: [`Source`].
 
 use std::collections::{BTreeMap, BTreeSet};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 use ledger::Ledger;
 use params::emulator_file::EmulatorFile;
@@ -14,93 +14,64 @@ pub const UNCERTAINTY_FILE: &str = "uncertainty.toml";
 /// Where the stages' files come from. Names are relative to the data
 /// directory (`"building.toml"`, `"lab/impact.mcap"`).
 ///
-/// An implementation decides what a read means; the reproduction's notes
-/// each file it is asked for, so that a stage's cache key holds every input
-/// the stage used, and a test's ([`MemorySource`]) serves files from memory.
+/// An implementation decides what a read means: the reproduction's reads
+/// `data/`, a test's ([`MemorySource`]) serves files from memory. What a
+/// stage read is recorded by its [`Inputs`] ([`Inputs::for_stage`]), not
+/// here, so that stages that run side by side keep apart what they read.
 pub trait Source: Send + Sync {
-    /// The bytes of `file`, noting the read.
+    /// The bytes of `file`.
     fn read(&self, file: &str) -> anyhow::Result<Vec<u8>>;
-    /// Whether `file` exists, noting it as read: a stage that looks for an
-    /// optional input depends on whether it is there.
+    /// Whether `file` exists.
     fn exists(&self, file: &str) -> bool;
-    /// Notes that the running stage depends on `file` without reading it
-    /// again (an input loaded once, reached through an accessor of
-    /// [`Inputs`]).
-    fn note(&self, file: &str);
     /// The file's name as errors and the report show it (`data/...`).
     fn shown(&self, file: &str) -> String {
         format!("data/{file}")
     }
 }
 
-/// A shared source is a source: the caller can keep a handle to read what
-/// was asked for while the inputs own theirs.
-impl<S: Source + ?Sized> Source for std::sync::Arc<S> {
-    fn read(&self, file: &str) -> anyhow::Result<Vec<u8>> {
-        (**self).read(file)
-    }
-
-    fn exists(&self, file: &str) -> bool {
-        (**self).exists(file)
-    }
-
-    fn note(&self, file: &str) {
-        (**self).note(file)
-    }
-
-    fn shown(&self, file: &str) -> String {
-        (**self).shown(file)
-    }
-}
-
-/// Files held in memory, recording every file a stage asked for: for tests,
-/// and for running the stages on inputs that never touch a disk.
+/// Files held in memory: for tests, and for running the stages on inputs
+/// that never touch a disk.
 #[derive(Default)]
 pub struct MemorySource {
     files: BTreeMap<String, Vec<u8>>,
-    asked: Mutex<BTreeSet<String>>,
 }
 
 impl MemorySource {
     /// A source serving `files` (name relative to the data directory, bytes).
     pub fn new(files: impl IntoIterator<Item = (String, Vec<u8>)>) -> MemorySource {
-        MemorySource { files: files.into_iter().collect(), asked: Mutex::default() }
-    }
-
-    /// Every file asked for since the last call (read, looked for or noted),
-    /// in sorted order; the record starts empty again.
-    pub fn take_asked(&self) -> BTreeSet<String> {
-        std::mem::take(&mut *self.asked.lock().expect("the record of reads is not poisoned"))
-    }
-
-    fn ask(&self, file: &str) {
-        self.asked.lock().expect("the record of reads is not poisoned").insert(file.to_string());
+        MemorySource { files: files.into_iter().collect() }
     }
 }
 
 impl Source for MemorySource {
     fn read(&self, file: &str) -> anyhow::Result<Vec<u8>> {
-        self.ask(file);
         self.files.get(file).cloned().ok_or_else(|| anyhow::anyhow!("cannot read {}: no such file", self.shown(file)))
     }
 
     fn exists(&self, file: &str) -> bool {
-        self.ask(file);
         self.files.contains_key(file)
-    }
-
-    fn note(&self, file: &str) {
-        self.ask(file);
     }
 }
 
 /// The inputs every stage may read, loaded and validated once.
 ///
 /// The fields are private: a stage reaches them through the accessors,
-/// which note the file behind each ([`Source::note`]), and reaches any other
-/// file through [`Inputs::read_text`], [`Inputs::read_bytes`] and
-/// [`Inputs::exists`], which go to the source.
+/// which note the file behind each in this handle's record of reads, and
+/// reaches any other file through [`Inputs::read_text`],
+/// [`Inputs::read_bytes`] and [`Inputs::exists`], which go to the source and
+/// are noted alike. [`Inputs::for_stage`] gives each stage a handle on the
+/// same loaded inputs with a record of its own: what its cache is keyed on.
 pub struct Inputs {
+    loaded: Arc<Loaded>,
+    /// The stage this handle serves (its progress is told under this name).
+    stage: &'static str,
+    /// Every file reached through this handle, by its name in the data
+    /// directory.
+    reads: Mutex<BTreeSet<String>>,
+}
+
+/// What [`Inputs::load`] loads, shared by every stage's handle.
+struct Loaded {
     source: Box<dyn Source>,
     code_version: String,
     building: params::BuildingFile,
@@ -114,10 +85,13 @@ pub struct Inputs {
     /// The texts of building.toml, bearing.toml and study.toml, with the
     /// names errors give them, for the stages that perturb them.
     texts: [(String, String); 3],
-    /// Told of the long stages' progress, (done, total) (the caller's
-    /// display; none by default: the stages do no I/O).
-    progress: Option<Box<dyn Fn(usize, usize) + Send + Sync>>,
+    /// Told of the long stages' progress, (stage, done, total) (the
+    /// caller's display; none by default: the stages do no I/O).
+    progress: Option<Progress>,
 }
+
+/// A caller's progress display: (stage, done, total).
+type Progress = Box<dyn Fn(&str, usize, usize) + Send + Sync>;
 
 impl Inputs {
     /// Loads and validates building.toml, bearing.toml, study.toml, the
@@ -160,72 +134,99 @@ impl Inputs {
         let ledger = Ledger::parse(&ledger_text, &ledger_shown)?;
         let model = model::Building::from_file(&building).map_err(|e| anyhow::anyhow!("{building_shown}: {e}"))?;
         let texts = [(building_shown, building_text), (bearing_shown, bearing_text), (study_shown, study_text)];
-        Ok(Inputs { source, code_version, building, bearing, study, records, ledger, model, texts, progress: None })
+        let loaded =
+            Loaded { source, code_version, building, bearing, study, records, ledger, model, texts, progress: None };
+        Ok(Inputs { loaded: Arc::new(loaded), stage: "", reads: Mutex::default() })
+    }
+
+    /// A handle on the same loaded inputs for the stage `name`, with an
+    /// empty record of reads: stages that run side by side each record
+    /// their own.
+    pub fn for_stage(&self, name: &'static str) -> Inputs {
+        Inputs { loaded: Arc::clone(&self.loaded), stage: name, reads: Mutex::default() }
+    }
+
+    /// Every file reached through this handle since the last call, by its
+    /// name in the data directory, sorted; the record starts empty again.
+    pub fn take_reads(&self) -> BTreeSet<String> {
+        std::mem::take(&mut *self.reads.lock().unwrap_or_else(|poisoned| poisoned.into_inner()))
+    }
+
+    /// Notes that this handle's stage depends on `file`.
+    fn note(&self, file: &str) {
+        self.reads.lock().unwrap_or_else(|poisoned| poisoned.into_inner()).insert(file.to_string());
     }
 
     /// Has the long stages (the uncertainty propagation) tell `progress`
-    /// of each unit of work done, as (done, total).
-    pub fn set_progress(&mut self, progress: impl Fn(usize, usize) + Send + Sync + 'static) {
-        self.progress = Some(Box::new(progress));
+    /// of each unit of work done, as (stage, done, total). Only before any
+    /// stage's handle is made ([`Inputs::for_stage`]): an error after.
+    pub fn set_progress(
+        &mut self,
+        progress: impl Fn(&str, usize, usize) + Send + Sync + 'static,
+    ) -> anyhow::Result<()> {
+        let loaded = Arc::get_mut(&mut self.loaded)
+            .ok_or_else(|| anyhow::anyhow!("the progress display is set before the stages' handles are made"))?;
+        loaded.progress = Some(Box::new(progress));
+        Ok(())
     }
 
     /// Tells the caller's progress display, if any, that `done` of `total`
-    /// are done.
+    /// of this handle's stage are done.
     pub fn report_progress(&self, done: usize, total: usize) {
-        if let Some(p) = &self.progress {
-            p(done, total);
+        if let Some(p) = &self.loaded.progress {
+            p(self.stage, done, total);
         }
     }
 
     /// building.toml.
     pub fn building(&self) -> &params::BuildingFile {
-        self.source.note("building.toml");
-        &self.building
+        self.note("building.toml");
+        &self.loaded.building
     }
 
     /// bearing.toml.
     pub fn bearing(&self) -> &params::BearingFile {
-        self.source.note("bearing.toml");
-        &self.bearing
+        self.note("bearing.toml");
+        &self.loaded.bearing
     }
 
     /// study.toml.
     pub fn study(&self) -> &params::StudyFile {
-        self.source.note("study.toml");
-        &self.study
+        self.note("study.toml");
+        &self.loaded.study
     }
 
     /// The study's records (study.toml names them), per record entry, per
     /// component.
     pub fn records(&self) -> &[Vec<motion::Record>] {
-        self.source.note("study.toml");
-        for r in &self.study.record {
+        self.note("study.toml");
+        for r in &self.loaded.study.record {
             for c in &r.components {
-                self.source.note(c);
+                self.note(c);
             }
         }
-        &self.records
+        &self.loaded.records
     }
 
     /// published.toml.
     pub fn ledger(&self) -> &Ledger {
-        self.source.note("published.toml");
-        &self.ledger
+        self.note("published.toml");
+        &self.loaded.ledger
     }
 
     /// The building of building.toml.
     pub fn model(&self) -> &model::Building {
-        self.source.note("building.toml");
-        &self.model
+        self.note("building.toml");
+        &self.loaded.model
     }
 
     /// The texts of building.toml, bearing.toml and study.toml (name shown
     /// in errors, text), for perturbing them (the uncertainty stage).
     pub fn texts(&self) -> &[(String, String); 3] {
         for f in ["building.toml", "bearing.toml", "study.toml"] {
-            self.source.note(f);
+            self.note(f);
         }
-        &self.texts
+        &self.loaded.texts
     }
 
     /// The bearing simulations' integration tolerances (bearing.toml's `[solver]`).
@@ -282,28 +283,30 @@ impl Inputs {
 
     /// The version of the code running the stages.
     pub fn code_version(&self) -> &str {
-        &self.code_version
+        &self.loaded.code_version
     }
 
     /// `file` as text.
     pub fn read_text(&self, file: &str) -> anyhow::Result<String> {
-        String::from_utf8(self.source.read(file)?)
+        String::from_utf8(self.read_bytes(file)?)
             .map_err(|e| anyhow::anyhow!("{}: not UTF-8 text ({e})", self.shown(file)))
     }
 
     /// `file` as bytes.
     pub fn read_bytes(&self, file: &str) -> anyhow::Result<Vec<u8>> {
-        self.source.read(file)
+        self.note(file);
+        self.loaded.source.read(file)
     }
 
     /// Whether `file` exists (noted as read either way).
     pub fn exists(&self, file: &str) -> bool {
-        self.source.exists(file)
+        self.note(file);
+        self.loaded.source.exists(file)
     }
 
     /// `file`'s name as errors and the report show it.
     pub fn shown(&self, file: &str) -> String {
-        self.source.shown(file)
+        self.loaded.source.shown(file)
     }
 
     /// The emulator's description, lab/emulator.toml.

@@ -4,7 +4,6 @@
 
 use std::collections::BTreeMap;
 use std::path::Path;
-use std::sync::Arc;
 
 use pipeline::{Inputs, MemorySource};
 
@@ -27,11 +26,8 @@ fn data_files() -> BTreeMap<String, Vec<u8>> {
     out
 }
 
-fn load(files: BTreeMap<String, Vec<u8>>) -> (Inputs, Arc<MemorySource>) {
-    let source = Arc::new(MemorySource::new(files));
-    let inputs = Inputs::load(Box::new(source.clone()), "code-test".into()).unwrap();
-    source.take_asked();
-    (inputs, source)
+fn load(files: BTreeMap<String, Vec<u8>>) -> Inputs {
+    Inputs::load(Box::new(MemorySource::new(files)), "code-test".into()).unwrap()
 }
 
 #[test]
@@ -48,9 +44,9 @@ fn a_stage_run_on_only_what_it_asked_for_returns_the_same_output() {
         "printed_inputs",
     ] {
         let stage = pipeline::ALL.iter().find(|s| s.name == name).unwrap();
-        let (inputs, source) = load(all.clone());
+        let inputs = load(all.clone()).for_stage(stage.name);
         let full = serde_json::to_string(&(stage.run)(&inputs).unwrap()).unwrap();
-        let asked = source.take_asked();
+        let asked = inputs.take_reads();
         assert!(!asked.is_empty(), "stage {name} asked for nothing");
         // The loaded inputs are only those the stage asked for, plus the
         // five files every `Inputs` is built from.
@@ -64,7 +60,7 @@ fn a_stage_run_on_only_what_it_asked_for_returns_the_same_output() {
             .map(|(f, b)| (f.clone(), b.clone()))
             .collect();
         assert!(kept.len() < all.len(), "stage {name} asked for every file of data/: {asked:?}");
-        let (narrow, _) = load(kept);
+        let narrow = load(kept);
         let again =
             (stage.run)(&narrow).unwrap_or_else(|e| panic!("stage {name} used a file it did not ask for: {e:#}"));
         let again = serde_json::to_string(&again).unwrap();
@@ -76,8 +72,22 @@ fn a_stage_run_on_only_what_it_asked_for_returns_the_same_output() {
 fn a_file_the_source_lacks_is_named_in_the_error() {
     let mut files = data_files();
     files.remove("lab/impact.mcap");
-    let (inputs, _) = load(files);
+    let inputs = load(files);
     let stage = pipeline::ALL.iter().find(|s| s.name == "table1_identification").unwrap();
     let err = format!("{:#}", (stage.run)(&inputs).err().expect("table1_identification needs lab/impact.mcap"));
     assert!(err.contains("data/lab/impact.mcap") && err.contains("cargo xtask emulate"), "{err}");
+}
+
+#[test]
+fn each_stage_handle_records_its_own_reads() {
+    // Stages run side by side: what one reads must not reach another's record.
+    let inputs = load(data_files());
+    let (a, b) = (inputs.for_stage("a"), inputs.for_stage("b"));
+    let _ = a.building();
+    b.read_bytes("lab/impact.mcap").unwrap();
+    assert!(!b.exists("no-such-file.json"));
+    assert_eq!(a.take_reads().into_iter().collect::<Vec<_>>(), ["building.toml"]);
+    assert_eq!(b.take_reads().into_iter().collect::<Vec<_>>(), ["lab/impact.mcap", "no-such-file.json"]);
+    assert!(a.take_reads().is_empty(), "taking the record empties it");
+    assert!(inputs.take_reads().is_empty(), "the loading handle read nothing through its accessors");
 }
