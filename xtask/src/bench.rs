@@ -113,7 +113,7 @@ pub fn run(opts: &Options) -> anyhow::Result<()> {
 
 /// A timing of `runs` runs.
 fn timing(name: &str, what: String, runs: usize, (median_ms, best_ms): (f64, f64), detail: String) -> Timing {
-    Timing { name: name.into(), what, runs, median_ms, best_ms, detail, target_ms: None, peer: None }
+    Timing { name: name.into(), what, runs, median_ms, best_ms, detail, target_ms: None, peer: None, cpu_ms: None }
 }
 
 fn threads() -> String {
@@ -332,7 +332,9 @@ fn propagate(b: &Bench) -> anyhow::Result<Timing> {
 fn reproduce(b: &Bench) -> anyhow::Result<Timing> {
     let exe = std::env::current_exe()?;
     let scratch = std::env::temp_dir().join(format!("roller-bench-{}", std::process::id()));
+    let mut cpu_ms = Vec::new();
     let m = median_ms(b.few, || {
+        let before = children_cpu_ms()?;
         let o = std::process::Command::new(&exe)
             .args(["reproduce", "--quiet", "--force", "--out"])
             .arg(scratch.join("out"))
@@ -344,15 +346,35 @@ fn reproduce(b: &Bench) -> anyhow::Result<Timing> {
             "`cargo xtask reproduce --force` failed:\n{}",
             String::from_utf8_lossy(&o.stderr)
         );
+        cpu_ms.push(children_cpu_ms()? - before);
         Ok(())
     })?;
     let _ = std::fs::remove_dir_all(&scratch);
     let what = "a full `cargo xtask reproduce --force` (every stage recomputed, figures and report rendered) from a warm build".into();
+    cpu_ms.sort_by(f64::total_cmp);
+    let cpu = cpu_ms.get(cpu_ms.len() / 2).copied();
     // The target set for the exact solver: a reviewer's first run, after the build.
     Ok(Timing {
         target_ms: Some(15_000.0),
-        ..timing("reproduce", what, b.few, m, format!("{} stages", pipeline::ALL.len()))
+        cpu_ms: cpu,
+        ..timing("reproduce", what, b.few, m, format!("{} stages, side by side", pipeline::ALL.len()))
     })
+}
+
+/// CPU time (user and system) of this process's waited-for children so far,
+/// ms: fields 16 and 17 of /proc/self/stat, in clock ticks of 1/100 s
+/// (Linux's USER_HZ).
+fn children_cpu_ms() -> anyhow::Result<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat")?;
+    // The fields after the command's name, which is in parentheses and may hold spaces.
+    let rest =
+        stat.rsplit_once(')').map(|(_, r)| r).ok_or_else(|| anyhow::anyhow!("/proc/self/stat: no command name"))?;
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    // rest starts at field 3 (the state): cutime is field 16, cstime field 17.
+    let ticks = |i: usize| -> anyhow::Result<f64> {
+        Ok(f.get(i - 3).ok_or_else(|| anyhow::anyhow!("/proc/self/stat: no field {i}"))?.parse::<f64>()?)
+    };
+    Ok((ticks(16)? + ticks(17)?) * 10.0)
 }
 
 /// Nine FRFs of 51,200 lines (0.02 Hz to 1024 Hz), a roving-hammer test
@@ -382,6 +404,7 @@ fn lscf_benchmark(runs: usize) -> anyhow::Result<Timing> {
     let st = stats.expect("ran at least once");
     let peer = sdypy_time(&set, st.max_order)?;
     Ok(Timing {
+        cpu_ms: None,
         name: "lscf".into(),
         what:
             "identification of 9 FRFs x 51,200 lines (a known 6-mode system, 0.5 % noise): pLSCF, stabilisation, LSFD"
@@ -456,6 +479,7 @@ fn ssi_benchmark(runs: usize) -> anyhow::Result<Timing> {
     })?;
     let peer = pyoma_time(&rec, 100)?;
     Ok(Timing {
+        cpu_ms: None,
         name: "ssi-cov".into(),
         what: "output-only identification of 6 channels x 61,440 samples (a known 6-mode system under white noise): SSI-cov, orders to 100, stabilisation, synthesis".into(),
         runs: few,

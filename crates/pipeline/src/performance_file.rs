@@ -24,6 +24,11 @@ pub struct Timing {
     /// A peer tool timed on the same input, where one does the same job.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub peer: Option<PeerTiming>,
+    /// CPU time (user and system, every thread), ms, the median over the
+    /// runs, where the benchmark measures it: the wall-clock time cannot be
+    /// under this over the cores.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cpu_ms: Option<f64>,
 }
 
 /// A peer tool's time on the same input as one of our benchmarks.

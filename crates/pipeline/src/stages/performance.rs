@@ -61,6 +61,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         paragraphs.push(format!("Measured on the report's code version, {current}."));
     }
     paragraphs.extend(exact_solver_paragraph(&perf.timings));
+    paragraphs.extend(reproduce_paragraph(&perf.timings, perf.cores));
     let (opensees_text, opensees_table) = opensees_section(inputs)?;
     paragraphs.push(opensees_text);
     let scipy_text = if inputs.exists(scipy::SCIPY_FILE) { Some(inputs.read_text(scipy::SCIPY_FILE)?) } else { None };
@@ -213,6 +214,36 @@ fn exact_solver_paragraph(timings: &[Timing]) -> Option<String> {
     ))
 }
 
+/// How far a full reproduction is from its floor on these cores: the CPU
+/// it uses over the cores.
+fn reproduce_paragraph(timings: &[Timing], cores: usize) -> Option<String> {
+    let t = timings.iter().find(|t| t.name == "reproduce")?;
+    let cpu = t.cpu_ms?;
+    let floor = cpu / cores.max(1) as f64;
+    let s = |v_ms: f64| format!("{:.1}", v_ms / 1e3);
+    let target = t.target_ms.map_or(String::new(), |target| {
+        if t.median_ms < target {
+            format!(" The target, {} s, is met.", s(target))
+        } else if floor >= target {
+            format!(
+                " The target, {} s, is not met, and cannot be by scheduling alone: the work is {:.1} times what {cores} cores do in {} s.",
+                s(target),
+                floor / target,
+                s(target)
+            )
+        } else {
+            format!(" The target, {} s, is not met.", s(target))
+        }
+    });
+    Some(format!(
+        "A full `cargo xtask reproduce --force` (benchmark `reproduce`): {} s of wall-clock time and {} s of CPU (user and system, every thread), so on {cores} cores it cannot take under {} s; the stages run side by side, and the cores are busy {:.0} % of the run.{target}",
+        s(t.median_ms),
+        s(cpu),
+        s(floor),
+        100.0 * floor / t.median_ms.max(1e-12),
+    ))
+}
+
 /// One benchmark's row: its times against its target and its peer.
 fn timing_row(t: &Timing) -> Vec<String> {
     let verdict = match t.target_ms {
@@ -256,5 +287,39 @@ fn performance_table(rows: Vec<Vec<String>>) -> Table {
         .collect(),
         rows,
         shown_rows: 0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn reproduce(median_ms: f64, cpu_ms: Option<f64>) -> Timing {
+        Timing {
+            name: "reproduce".into(),
+            what: String::new(),
+            runs: 3,
+            median_ms,
+            best_ms: median_ms,
+            detail: String::new(),
+            target_ms: Some(15_000.0),
+            peer: None,
+            cpu_ms,
+        }
+    }
+
+    #[test]
+    fn the_reproduction_is_set_against_its_floor_on_the_cores() {
+        // 40 s of CPU on two cores: never under 20 s, so 21 s misses 15 s by work, not scheduling.
+        let p = reproduce_paragraph(&[reproduce(21_000.0, Some(40_000.0))], 2).unwrap();
+        assert!(p.contains("21.0 s of wall-clock time and 40.0 s of CPU"), "{p}");
+        assert!(p.contains("cannot take under 20.0 s") && p.contains("busy 95 %"), "{p}");
+        assert!(p.contains("not met, and cannot be by scheduling alone: the work is 1.3 times"), "{p}");
+        // 24 s of CPU: a floor of 12 s, so 16 s misses by scheduling.
+        let p = reproduce_paragraph(&[reproduce(16_000.0, Some(24_000.0))], 2).unwrap();
+        assert!(p.ends_with("The target, 15.0 s, is not met."), "{p}");
+        let p = reproduce_paragraph(&[reproduce(14_000.0, Some(24_000.0))], 2).unwrap();
+        assert!(p.ends_with("is met."), "{p}");
+        assert!(reproduce_paragraph(&[reproduce(14_000.0, None)], 2).is_none(), "no CPU time, no paragraph");
     }
 }
