@@ -29,48 +29,51 @@ pub struct RunMemo<'r> {
     runs: Mutex<HashMap<RunKey, Kept>>,
 }
 
-/// What a run's result depends on, to the bit.
+/// What a run's result depends on, to the bit, as the SHA-256 of it: a
+/// fixed 32 bytes per run, whatever the frame's size, so that a design of
+/// many thousand runs on a tall frame keeps megabytes, not its matrices.
 #[derive(PartialEq, Eq, Hash)]
-struct RunKey {
-    structure: Vec<u64>,
-    record: usize,
-    component: usize,
-    factor_bits: u64,
-    method: String,
-}
+struct RunKey([u8; 32]);
 
 impl RunKey {
     fn of(s: &Structure, v: &Variant, method: Method) -> RunKey {
+        use sha2::Digest;
+        let mut h = sha2::Sha256::new();
+        let mut word = |x: u64| h.update(x.to_le_bytes());
         // Destructured whole, so that a field added to either cannot be
         // left out of the key.
         let Structure { mass, damping, stiffness, gamma, bearing } = s;
-        let mut bits = Vec::with_capacity(6 + 3 * mass.len() + gamma.len() + 8);
         for m in [mass, damping, stiffness] {
-            bits.extend([m.nrows() as u64, m.ncols() as u64]);
-            bits.extend(m.iter().map(|x| x.to_bits()));
+            word(m.nrows() as u64);
+            word(m.ncols() as u64);
+            m.iter().for_each(|x| word(x.to_bits()));
         }
-        bits.extend(gamma.iter().map(|x| x.to_bits()));
-        if let Some((dof, b)) = bearing {
-            let bearing::BearingParams {
-                theta_rad,
-                mu_r,
-                sliding_force_n,
-                d_m,
-                carried_mass_kg,
-                friction,
-                sliding_friction,
-            } = *b;
-            bits.push(*dof as u64);
-            bits.extend([theta_rad, mu_r, sliding_force_n, d_m, carried_mass_kg].map(f64::to_bits));
-            bits.extend([friction as u64, sliding_friction as u64]);
+        word(gamma.len() as u64);
+        gamma.iter().for_each(|x| word(x.to_bits()));
+        match bearing {
+            None => word(0),
+            Some((dof, b)) => {
+                let bearing::BearingParams {
+                    theta_rad,
+                    mu_r,
+                    sliding_force_n,
+                    d_m,
+                    carried_mass_kg,
+                    friction,
+                    sliding_friction,
+                } = *b;
+                word(1);
+                word(*dof as u64);
+                [theta_rad, mu_r, sliding_force_n, d_m, carried_mass_kg].into_iter().for_each(|x| word(x.to_bits()));
+                word(friction as u64);
+                word(sliding_friction as u64);
+            }
         }
-        RunKey {
-            structure: bits,
-            record: v.record,
-            component: v.component,
-            factor_bits: v.factor.to_bits(),
-            method: format!("{method:?}"),
-        }
+        [v.record as u64, v.component as u64, v.factor.to_bits()].into_iter().for_each(&mut word);
+        // The method's tolerances, each printed to the bit (Rust prints the
+        // shortest text that reads back to the same f64).
+        h.update(format!("{method:?}").as_bytes());
+        RunKey(h.finalize().into())
     }
 }
 

@@ -23,10 +23,11 @@ pub struct StudyFiles<'a> {
 pub struct StudyCase<'a> {
     docs: BTreeMap<String, toml::Table>,
     origins: BTreeMap<String, String>,
-    /// Every run of every sample, by its inputs: a sample that repeats
-    /// another's run (a Sobol row whose group changes only some runs, or
-    /// none) takes it from here.
-    memo: study::RunMemo<'a>,
+    records: &'a [Vec<motion::Record>],
+    /// Every run of every sample, by its inputs, where samples repeat runs
+    /// (a Sobol row whose group changes only some runs, or none, takes them
+    /// from here); none for the bands, whose samples never repeat one.
+    memo: Option<study::RunMemo<'a>>,
 }
 
 impl<'a> StudyCase<'a> {
@@ -41,7 +42,14 @@ impl<'a> StudyCase<'a> {
             docs.insert(name.to_string(), t);
             origins.insert(name.to_string(), origin.to_string());
         }
-        Ok(StudyCase { docs, origins, memo: study::RunMemo::new(records) })
+        Ok(StudyCase { docs, origins, records, memo: None })
+    }
+
+    /// The case, keeping every run of its samples to give to a later sample
+    /// that repeats it (a Sobol design's rows): the same outputs to the bit.
+    pub fn keeping_runs(mut self) -> StudyCase<'a> {
+        self.memo = Some(study::RunMemo::new(self.records));
+        self
     }
 
     /// The parsed documents, by the names targets use (`building`,
@@ -89,8 +97,11 @@ impl<'a> StudyCase<'a> {
             .map(|d| d.2)
             .collect();
         let method = model::solver_method(sf.solver.method, &sf.solver.rtol, &sf.solver.atol);
-        let res = study::paper::compute_for_in(&self.memo, &building, &designs, &sf.readings, method)
-            .map_err(|e| e.to_string())?;
+        let res = match &self.memo {
+            Some(memo) => study::paper::compute_for_in(memo, &building, &designs, &sf.readings, method),
+            None => study::paper::compute_for(&building, &designs, self.records, &sf.readings, method),
+        }
+        .map_err(|e| e.to_string())?;
         out.extend(study::paper::cells(&sf, &res, &sf.readings));
         Ok(out)
     }
@@ -167,6 +178,7 @@ impl StudyPropagation<'_> {
         let design = crate::Saltelli::new(base, &spec.groups(), spec.parameters.len());
         let tag = format!("sobol {base}");
         let (case, spec, digest) = self.prepare(set, &[tag.as_bytes()])?;
+        let case = case.keeping_runs();
         crate::propagate_sobol(&spec, &design, shard, &digest, &|draws| case.run(&spec, draws), progress)
     }
 
