@@ -240,8 +240,6 @@ fn print_summary(opts: &Options, checks: &[ledger::Check], summary: &ledger::Sum
     ExitCode::SUCCESS
 }
 
-/// A bar over the stages on an interactive terminal; nothing with `--quiet`
-/// or when stderr is not a terminal (indicatif hides itself there).
 /// The stages running, each with what its progress last told, on the bar.
 struct Status {
     bar: indicatif::ProgressBar,
@@ -252,7 +250,10 @@ struct Status {
 
 impl Status {
     fn start(&self, stage: &'static str) {
-        let now = self.bar.elapsed().as_secs_f64();
+        self.start_at(stage, self.bar.elapsed().as_secs_f64());
+    }
+
+    fn start_at(&self, stage: &'static str, now: f64) {
         self.update(|r| {
             r.insert(stage, (now, 0, stage.to_string()));
         });
@@ -266,13 +267,17 @@ impl Status {
 
     /// `done` of `total` samples of `stage`, and the time its set has left.
     fn progress(&self, stage: &str, done: usize, total: usize) {
-        let now = self.bar.elapsed().as_secs_f64();
+        self.progress_at(stage, done, total, self.bar.elapsed().as_secs_f64());
+    }
+
+    /// [`Status::progress`] at `now`, s into the run.
+    fn progress_at(&self, stage: &str, done: usize, total: usize, now: f64) {
         self.update(|r| {
             let Some((name, c)) = r.iter_mut().find(|(k, _)| **k == stage) else { return };
             // Threads report out of order by a few; a count back under half
             // its highest is a new set (the stage's second), with its own clock.
             if done * 2 < c.1 {
-                c.0 = now;
+                (c.0, c.1) = (now, 0);
             }
             c.1 = c.1.max(done);
             let secs = now - c.0;
@@ -290,6 +295,8 @@ impl Status {
     }
 }
 
+/// A bar over the stages on an interactive terminal; nothing with `--quiet`
+/// or when stderr is not a terminal (indicatif hides itself there).
 fn progress_bar(stages: usize, quiet: bool) -> indicatif::ProgressBar {
     if quiet {
         return indicatif::ProgressBar::hidden();
@@ -438,7 +445,27 @@ pub fn diff_lines(old: &[ledger::Check], now: &[ledger::Check]) -> Vec<String> {
 
 #[cfg(test)]
 mod tests {
-    use super::csv_diff;
+    use super::{Status, csv_diff};
+
+    #[test]
+    fn each_running_stage_shows_its_own_count_and_time_left() {
+        let status = Status { bar: indicatif::ProgressBar::hidden(), running: Default::default() };
+        status.start_at("bands", 0.0);
+        status.start_at("sobol", 0.0);
+        status.progress_at("bands", 64, 128, 8.0);
+        status.progress_at("sobol", 10, 100, 5.0);
+        assert_eq!(
+            status.bar.message(),
+            "bands: 64/128 samples, about 8 s left; sobol: 10/100 samples, about 45 s left"
+        );
+        // The bands' second set starts at 10 s: its own clock from there,
+        // however many of its samples are under half the first set's count.
+        status.progress_at("bands", 128, 128, 10.0);
+        status.progress_at("bands", 2, 128, 10.0);
+        status.progress_at("bands", 40, 128, 20.0);
+        status.finish("sobol");
+        assert_eq!(status.bar.message(), "bands: 40/128 samples, about 22 s left");
+    }
 
     #[test]
     fn figure_data_differences_are_counted() {
