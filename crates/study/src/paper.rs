@@ -109,7 +109,7 @@ pub fn compute(
         }
     }
     let dampings = vec![IsolatedDamping::SuperstructureRelative, IsolatedDamping::RayleighWhole];
-    compute_variants(building, designs, Runs::Solved(records), variants, dampings, method)
+    compute_variants(building, designs, &RunMemo::new(records), variants, dampings, method)
 }
 
 /// Only the runs one combination of readings needs (Table 2 itself: per
@@ -147,20 +147,15 @@ pub fn compute_for_in(
             variants.push(Variant { record: ri, component, factor: readings.compression_factor });
         }
     }
-    compute_variants(building, designs, Runs::Kept(memo), variants, vec![readings.damping], method)
+    compute_variants(building, designs, memo, variants, vec![readings.damping], method)
 }
 
-/// How [`compute_variants`] gets its runs: solved, or through a memo (whose
-/// records they are).
-enum Runs<'a, 'r> {
-    Solved(&'a [Vec<motion::Record>]),
-    Kept(&'a RunMemo<'r>),
-}
-
+/// The runs of `variants` on the fixed base and on each design under each
+/// of `dampings`, through `memo` (whose records the variants index).
 fn compute_variants(
     building: &model::Building,
     designs: &[BearingParams],
-    runs: Runs,
+    memo: &RunMemo,
     variants: Vec<Variant>,
     dampings: Vec<IsolatedDamping>,
     method: Method,
@@ -175,20 +170,7 @@ fn compute_variants(
     for s in iso_s.iter().flatten() {
         order.extend(variants.iter().map(|v| (s, *v)));
     }
-    let results = match runs {
-        Runs::Kept(memo) => memo.run_all(&order, method),
-        Runs::Solved(records) => {
-            let jobs: Vec<Job> = order
-                .iter()
-                .map(|(s, v)| {
-                    let rec = &records[v.record][v.component];
-                    Job { structure: s, dt_s: rec.dt_s / v.factor, accel_m_s2: &rec.accel_m_s2 }
-                })
-                .collect();
-            run_all(&jobs, method)
-        }
-    };
-    let mut results = results.into_iter();
+    let mut results = memo.run_all(&order, method).into_iter();
     let nv = variants.len();
     let mut take = |n: usize| -> Result<Vec<Peaks>, StudyError> {
         (0..n)
