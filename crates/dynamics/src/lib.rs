@@ -14,13 +14,13 @@ pub mod regions;
 pub mod structure;
 
 pub use excitation::{GroundMotion, band_limited_random, sample_times};
-/// The exact solver's regions kept from run to run ([`simulate_each_in`]).
+/// The exact solver's regions kept from run to run ([`simulate_outputs_in`]).
 pub use ode::piecewise::Cache as ExactCache;
 /// The solver types in this crate's signatures, from `ode`.
 pub use ode::{
     FirstOrderHold, ForcingChange, OdeSystem, Progress, Solution, SolveError, SolverStats, Steps, Tolerances,
 };
 pub use structure::{
-    EnergyBalance, InitialState, Method, Response, Sample, Structure, System, simulate, simulate_each,
-    simulate_each_in, simulate_reporting, simulate_without_energy,
+    EnergyBalance, InitialState, Method, Response, Sample, Structure, System, simulate, simulate_outputs_in,
+    simulate_reporting, simulate_without_energy,
 };

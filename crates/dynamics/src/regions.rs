@@ -42,6 +42,8 @@ pub struct Regions<'s, 'a> {
     slopes: Vec<f64>,
     /// 1 / dt of a sampled record, 1/s.
     per_sample_hz: f64,
+    /// S of the outputs y = S [u; v; a_abs], 3 n columns (none: no outputs).
+    outputs: Option<&'s DMatrix<f64>>,
 }
 
 impl<'s, 'a> Regions<'s, 'a> {
@@ -59,7 +61,13 @@ impl<'s, 'a> Regions<'s, 'a> {
             }
             _ => (Vec::new(), 0.0),
         };
-        Regions { sys, preslip, velocity, d_m, slopes, per_sample_hz }
+        Regions { sys, preslip, velocity, d_m, slopes, per_sample_hz, outputs: None }
+    }
+
+    /// The regions of `sys`, with the outputs y = `rows` [u; v; a_abs]
+    /// (3 n columns) in each region's output rows.
+    pub fn with_outputs(sys: &'s System<'a>, rows: &'s DMatrix<f64>) -> Self {
+        Regions { outputs: Some(rows), ..Self::new(sys) }
     }
 
     fn split(region: u32) -> (u32, u32, u32) {
@@ -271,6 +279,32 @@ impl PiecewiseLinear for Regions<'_, '_> {
             2 if self.preslip => x[2 * n] = -self.d_m,
             _ => {}
         }
+    }
+
+    fn outputs(&self, _region: u32, ab: &DMatrix<f64>) -> DMatrix<f64> {
+        let (n, nx, p) = (self.sys.n, self.dim(), self.dim() + self.input_dim());
+        let Some(rows) = self.outputs else { return DMatrix::zeros(0, p) };
+        // S [u; v; a_abs] with u and v read off z and a_abs the acceleration
+        // rows of [A | B] with Gamma u_g'' added back (u_g'' = scale w[1]).
+        let mut c = DMatrix::zeros(rows.nrows(), p);
+        for i in 0..rows.nrows() {
+            for k in 0..2 * n {
+                c[(i, k)] += rows[(i, k)];
+            }
+            for k in 0..n {
+                let weight = rows[(i, 2 * n + k)];
+                if weight == 0.0 {
+                    continue;
+                }
+                for j in 0..p {
+                    c[(i, j)] += weight * ab[(n + k, j)];
+                }
+                if self.input_dim() > 1 {
+                    c[(i, nx + 1)] += weight * self.sys.s.gamma[k] * self.ground_scale();
+                }
+            }
+        }
+        c
     }
 
     fn quadratures(&self) -> usize {

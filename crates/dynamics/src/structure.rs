@@ -431,36 +431,53 @@ pub fn simulate_without_energy(
     collect(&System::without_energy(structure, ground)?, init, t_out, method, Progress::NONE)
 }
 
-/// The run of [`simulate_without_energy`], each output [`Sample`] handed to
-/// `each` as it is reached and none stored (the peak studies): the same
-/// samples to the bit, without the memory or the time of a [`Response`].
-pub fn simulate_each(
-    structure: &Structure,
-    ground: &GroundMotion,
-    init: &InitialState,
-    t_out: &[f64],
-    method: Method,
-    each: &mut dyn FnMut(&Sample),
-) -> Result<Steps, SolveError> {
-    simulate_each_in(&mut ode::piecewise::Cache::default(), structure, ground, init, t_out, method, each)
-}
-
-/// [`simulate_each`] with the exact solver's regions of earlier runs in
-/// `cache` (a study's runs of one structure): the same samples and
-/// statistics, to the bit. The other methods ignore it.
-pub fn simulate_each_in(
+/// The outputs y = `rows` [u; v; a_abs] (u in m, v in m/s, a_abs the
+/// absolute acceleration in m/s^2; `rows` has 3 n columns) of a run
+/// without the energy integrals, handed to `each` as (t, y) at each of
+/// `t_out` and none stored (the peak studies). The exact solver works y out
+/// as one product with its region's output rows, the other methods from
+/// each [`Sample`]: the same quantities, to round-off. `cache`: the exact
+/// solver's regions of earlier runs (a study's runs of one structure; the
+/// same outputs and statistics, to the bit); the other methods ignore it.
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_outputs_in(
     cache: &mut ode::piecewise::Cache,
     structure: &Structure,
     ground: &GroundMotion,
     init: &InitialState,
     t_out: &[f64],
     method: Method,
-    each: &mut dyn FnMut(&Sample),
+    rows: &DMatrix<f64>,
+    each: &mut dyn FnMut(f64, &[f64]),
 ) -> Result<Steps, SolveError> {
-    integrate(&System::without_energy(structure, ground)?, init, t_out, method, Progress::NONE, cache, each)
+    let sys = System::without_energy(structure, ground)?;
+    let n = sys.n;
+    if rows.ncols() != 3 * n {
+        return Err(SolveError::Invalid(format!(
+            "output rows must have {} columns (u, v and a_abs of {n} DOFs), not {}",
+            3 * n,
+            rows.ncols()
+        )));
+    }
+    if let Method::Exact = method {
+        let x0 = sys.initial(init)?.rows(0, 2 * n + 1).into_owned();
+        let t0 = t_out.first().copied().unwrap_or(0.0);
+        let regions = crate::regions::Regions::with_outputs(&sys, rows);
+        return ode::piecewise::solve_each_in(cache, &regions, t0, &x0, t_out, Progress::NONE, &mut |t, _, y| {
+            each(t, y)
+        });
+    }
+    let (mut uva, mut y, blocks) = (vec![0.0; 3 * n], vec![0.0; rows.nrows()], small::RowBlocks::new(rows));
+    integrate(&sys, init, t_out, method, Progress::NONE, cache, &mut |s: &Sample| {
+        uva[..n].copy_from_slice(s.u_m);
+        uva[n..2 * n].copy_from_slice(s.v_m_s);
+        uva[2 * n..].copy_from_slice(s.a_abs_m_s2);
+        blocks.mul(&uva, &mut y);
+        each(s.t_s, &y);
+    })
 }
 
-/// One output sample of a run, as [`simulate_each`] hands it over; every
+/// One output sample of a run, as the integration hands it over; every
 /// per-DOF slice in DOF order.
 #[derive(Debug)]
 pub struct Sample<'a> {
@@ -570,7 +587,7 @@ fn integrate(
     let x0 = sys.initial(init)?;
     let t0 = t_out.first().copied().unwrap_or(0.0);
     let mut sampler = Sampler::new(sys);
-    let mut hand = |t: f64, x: &[f64]| each(&sampler.sample(t, x));
+    let mut hand = |t: f64, x: &[f64], _: &[f64]| each(&sampler.sample(t, x));
     let sol = match method {
         Method::Exact => {
             // The quadratures start at zero inside the solver.
@@ -583,7 +600,7 @@ fn integrate(
         Method::Rk4 { h_s } => explicit::rk4_fixed(sys, t0, &x0, t_out, h_s, progress)?,
     };
     for (t, x) in sol.t.iter().zip(&sol.x) {
-        hand(*t, x.as_slice());
+        hand(*t, x.as_slice(), &[]);
     }
     Ok(Steps { stats: sol.stats, step_sizes: sol.step_sizes })
 }

@@ -4,10 +4,9 @@
 
 use bearing::{BearingParams, FrictionModel, G};
 use dynamics::{
-    ExactCache, GroundMotion, InitialState, Method, Response, Structure, Tolerances, simulate, simulate_each,
-    simulate_each_in,
+    ExactCache, GroundMotion, InitialState, Method, Response, Structure, Tolerances, simulate, simulate_outputs_in,
 };
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 
 fn times(t_end: f64, dt: f64) -> Vec<f64> {
     (0..=((t_end / dt).round() as usize)).map(|i| i as f64 * dt).collect()
@@ -314,11 +313,12 @@ fn a_shared_cache_changes_nothing() {
             _ => unreachable!(),
         };
         let mut out = Vec::new();
-        let mut keep = |x: &dynamics::Sample| out.push((x.u_m[0], x.v_m_s[0], x.a_abs_m_s2[0], x.aux_m));
+        let mut keep = |_: f64, y: &[f64]| out.push((y[0], y[1], y[2]));
         let t = times((n - 1) as f64 * dt, *dt);
+        let (rest, uva) = (InitialState::rest(1), DMatrix::identity(3, 3));
         let steps = match cache {
-            Some(c) => simulate_each_in(c, &s, g, &InitialState::rest(1), &t, Method::Exact, &mut keep),
-            None => simulate_each(&s, g, &InitialState::rest(1), &t, Method::Exact, &mut keep),
+            Some(c) => simulate_outputs_in(c, &s, g, &rest, &t, Method::Exact, &uva, &mut keep),
+            None => simulate_outputs_in(&mut ExactCache::default(), &s, g, &rest, &t, Method::Exact, &uva, &mut keep),
         }
         .unwrap();
         (out, steps.stats)
@@ -331,4 +331,58 @@ fn a_shared_cache_changes_nothing() {
             assert_eq!(one(Some(&mut cache), &runs[k]), alone[k], "run {k} after a shared cache, order {order:?}");
         }
     }
+}
+
+/// The outputs of [`simulate_outputs_in`] are the samples' u, v and a_abs
+/// (to round-off) for the exact solver, whose region rows work them out,
+/// and for TR-BDF2, which takes them from each sample; a wrong number of
+/// columns is refused.
+#[test]
+fn outputs_are_the_samples_quantities() {
+    let s = Structure::single_dof(M, 0.0, 0.0, Some(preslip(0.005, 1.2e-3)));
+    let dt = 0.005;
+    let g = GroundMotion::Sampled {
+        dt_s: dt,
+        accel_m_s2: (0..1200).map(|i| 0.15 * G * (9.0 * i as f64 * dt).sin()).collect(),
+    };
+    let t = times(1199.0 * dt, dt);
+    // u, a_abs and u + 2 v: any linear rows.
+    let rows = DMatrix::from_row_slice(3, 3, &[1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 2.0, 0.0]);
+    for method in [Method::Exact, Method::TrBdf2(tol(1e-8))] {
+        let r = simulate(&s, &g, &InitialState::rest(1), &t, method).unwrap();
+        let mut ys = Vec::new();
+        simulate_outputs_in(
+            &mut ExactCache::default(),
+            &s,
+            &g,
+            &InitialState::rest(1),
+            &t,
+            method,
+            &rows,
+            &mut |t, y| ys.push((t, y.to_vec())),
+        )
+        .unwrap();
+        assert_eq!(ys.len(), t.len());
+        let scale = r.a_abs_m_s2[0].iter().fold(0.0f64, |m, a| m.max(a.abs()));
+        for (i, (ti, y)) in ys.iter().enumerate() {
+            assert_eq!(*ti, r.t_s[i]);
+            let want = [r.u_m[0][i], r.a_abs_m_s2[0][i], r.u_m[0][i] + 2.0 * r.v_m_s[0][i]];
+            let worst = y.iter().zip(want).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            // Round-off of the two ways of summing the same rows, against the largest value.
+            assert!(worst <= 1e-12 * scale, "{method:?} at {ti} s: {y:?} against {want:?}");
+        }
+    }
+    let wrong = DMatrix::zeros(2, 2);
+    let e = simulate_outputs_in(
+        &mut ExactCache::default(),
+        &s,
+        &g,
+        &InitialState::rest(1),
+        &t,
+        Method::Exact,
+        &wrong,
+        &mut |_, _| {},
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("3 columns"), "{e}");
 }

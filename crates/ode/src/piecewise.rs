@@ -52,10 +52,12 @@ use std::collections::HashMap;
 use nalgebra::{DMatrix, DVector};
 
 mod checks;
+mod quadrature;
 
-use checks::{SUBSTEP_MARGIN, crossing_suspected, fast_dot, first_root, max_abs};
+use checks::{SUBSTEP_MARGIN, crossing_suspected, first_root};
+use quadrature::{doubled, quadratic, series_quadratics, van_loan};
 
-use crate::small::{self, MulTo};
+use crate::small::{self, Dot, MaxAbs, MulTo};
 use crate::system::{Progress, Solution, SolveError, SolverStats, Steps};
 
 /// A level of one state component whose crossing ends a region: the region
@@ -112,6 +114,14 @@ pub trait PiecewiseLinear {
     fn quadratic_forms(&self, _region: u32) -> Vec<DMatrix<f64>> {
         Vec::new()
     }
+    /// The rows C_r of outputs y = C_r z handed over with each x (any
+    /// number of rows, dim() + input_dim() columns): quantities linear in
+    /// the state and the input within a region, worked out by one product
+    /// per output; `ab` is the region's [A_r | B_r] (rates are often among
+    /// the outputs). None by default.
+    fn outputs(&self, _region: u32, _ab: &DMatrix<f64>) -> DMatrix<f64> {
+        DMatrix::zeros(0, self.dim() + self.input_dim())
+    }
 }
 
 /// Events allowed in one step before the solve stops (a Zeno sequence).
@@ -124,17 +134,31 @@ struct RegionData {
     /// Its spectral radius, 1/s.
     rho: f64,
     surfaces: Vec<Surface>,
-    /// Row `component` of M, one per surface: g' = sign row . z.
-    rates: Vec<Rate>,
+    /// The components the surfaces watch, each once (the two levels +-d of
+    /// one component share it), and per surface the index of its own.
+    probes: Vec<Probe>,
+    probe_of: Vec<usize>,
     forms: Vec<DMatrix<f64>>,
+    /// The output rows C_r, and as blocks for the product at each output.
+    outputs: DMatrix<f64>,
+    output_blocks: small::RowBlocks,
 }
 
-/// A surface's rate row of M, evaluated twice per surface at every step.
+/// A watched component and its rate row of M (g' = sign row . z),
+/// evaluated at both ends of every step.
+struct Probe {
+    component: usize,
+    rate: Rate,
+}
+
+/// A rate row of M.
 struct Rate {
     /// The row, length p.
     row: Vec<f64>,
     /// Its one non-zero (column, value) when it has one (u' = v).
     single: Option<(usize, f64)>,
+    /// row . z for rows of this length.
+    dot: Dot,
 }
 
 impl Rate {
@@ -144,14 +168,16 @@ impl Rate {
             (Some((j, v)), None) => Some((j, *v)),
             _ => None,
         };
-        Rate { row, single }
+        let dot = small::dot_for(row.len());
+        Rate { row, single, dot }
     }
 
-    /// row . z: a single term read off, the others summed by [`fast_dot`].
+    /// row . z: a single term read off, the others summed in four
+    /// interleaved sums ([`small::dot_for`]).
     fn at(&self, z: &[f64]) -> f64 {
         match self.single {
             Some((j, v)) => v * z[j],
-            None => fast_dot(&self.row, z),
+            None => (self.dot)(&self.row, z),
         }
     }
 }
@@ -177,7 +203,7 @@ struct SubStep {
 struct Whole {
     phi: Vec<f64>,
     w: Vec<Vec<f64>>,
-    /// Per surface, its rows V_j and D_j for j = 1..q-1, one after the
+    /// Per probe, its rows V_j and D_j for j = 1..q-1, one after the
     /// other (V_1, D_1, V_2, ...), each of length p.
     rows: Vec<Vec<f64>>,
 }
@@ -226,10 +252,18 @@ struct Solver<'a, S: PiecewiseLinear + ?Sized> {
     inner: Vec<f64>,
     /// y = A x for p x p matrices (fixed-size when p is small).
     mul: MulTo,
+    /// max |z_i| for z of length p.
+    max_abs: MaxAbs,
+    /// The whole step's check, scratch.
+    checks: Vec<f64>,
     stats: SolverStats,
     /// Taylor terms of the current piece, scratch.
     terms: Vec<Vec<f64>>,
 }
+
+/// What [`solve_each`] hands each output to: (t in s, x with the
+/// quadratures appended, the outputs y).
+pub type Each<'a> = &'a mut dyn FnMut(f64, &[f64], &[f64]);
 
 /// Solves from x0 at t0 and returns x (with the quadratures appended) at
 /// every time of `t_out` (non-decreasing, none before t0).
@@ -241,23 +275,24 @@ pub fn solve<S: PiecewiseLinear + ?Sized>(
     progress: Progress,
 ) -> Result<Solution, SolveError> {
     let (mut t, mut x) = (Vec::with_capacity(t_out.len()), Vec::with_capacity(t_out.len()));
-    let steps = solve_each(sys, t0, x0, t_out, progress, &mut |ti, xi| {
+    let steps = solve_each(sys, t0, x0, t_out, progress, &mut |ti, xi, _| {
         t.push(ti);
         x.push(DVector::from_column_slice(xi));
     })?;
     Ok(Solution { t, x, stats: steps.stats, step_sizes: steps.step_sizes })
 }
 
-/// [`solve`], handing each output (t, x with the quadratures appended) to
-/// `each` as it is reached instead of storing the run: a study that wants
-/// only peaks keeps no history.
+/// [`solve`], handing each output (t, x with the quadratures appended, and
+/// the outputs y = C_r z of [`PiecewiseLinear::outputs`]) to `each` as it
+/// is reached instead of storing the run: a study that wants only peaks
+/// keeps no history.
 pub fn solve_each<S: PiecewiseLinear + ?Sized>(
     sys: &S,
     t0: f64,
     x0: &DVector<f64>,
     t_out: &[f64],
     progress: Progress,
-    each: &mut dyn FnMut(f64, &[f64]),
+    each: Each,
 ) -> Result<Steps, SolveError> {
     solve_each_in(&mut Cache::default(), sys, t0, x0, t_out, progress, each)
 }
@@ -271,7 +306,7 @@ pub fn solve_each_in<S: PiecewiseLinear + ?Sized>(
     x0: &DVector<f64>,
     t_out: &[f64],
     progress: Progress,
-    each: &mut dyn FnMut(f64, &[f64]),
+    each: Each,
 ) -> Result<Steps, SolveError> {
     if cache.regions.len() > Cache::MAX_REGIONS {
         *cache = Cache::default();
@@ -297,6 +332,8 @@ pub fn solve_each_in<S: PiecewiseLinear + ?Sized>(
         scratch: vec![0.0; p],
         inner: Vec::new(),
         mul: small::mul_to_for(p),
+        max_abs: small::max_abs_for(p),
+        checks: Vec::new(),
         stats: SolverStats::default(),
         terms: Vec::new(),
     };
@@ -309,18 +346,27 @@ pub fn solve_each_in<S: PiecewiseLinear + ?Sized>(
     let mut step_sizes = Vec::with_capacity(t_out.len());
     let mut t = t0;
     let mut next = 0;
-    // x with the quadratures appended, as handed over.
+    // x with the quadratures appended, and y, as handed over.
     let mut xq = vec![0.0; nx + quad.len()];
+    let mut y = Vec::new();
+    // The region's data index, looked up again only when the region changes.
+    let mut data = (region, solver.region(region));
     while next < t_out.len() {
         let target = t_out[next];
         let tiny = 1e-12 * t.abs().max(target.abs()).max(1e-3);
         if target <= t + tiny {
+            if data.0 != region {
+                data = (region, solver.region(region));
+            }
+            let outputs = &solver.cache.regions[data.1].output_blocks;
+            y.resize(outputs.rows(), 0.0);
+            outputs.mul(&z, &mut y);
             if quad.is_empty() {
-                each(target, &z[..nx]);
+                each(target, &z[..nx], &y);
             } else {
                 xq[..nx].copy_from_slice(&z[..nx]);
                 xq[nx..].copy_from_slice(&quad);
-                each(target, &xq);
+                each(target, &xq, &y);
             }
             next += 1;
             progress.reached(next, t_out.len());
@@ -331,7 +377,7 @@ pub fn solve_each_in<S: PiecewiseLinear + ?Sized>(
             _ => target,
         };
         region = solver.advance(region, &mut z, &mut quad, t, t_b)?;
-        if z.iter().any(|v| !v.is_finite()) {
+        if !small::all_finite(&z) {
             return Err(SolveError::NonFinite { t_s: t_b, h_s: t_b - t });
         }
         step_sizes.push(t_b - t);
@@ -354,13 +400,13 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
         let mut m = DMatrix::zeros(p, p);
         m.view_mut((0, 0), (nx, p)).copy_from(&ab);
         m.view_mut((nx, nx), (p - nx, p - nx)).copy_from(&self.s_in);
-        let (surfaces, forms) = (sys.surfaces(r), sys.quadratic_forms(r));
-        let hash = region_hash(&m, &surfaces, &forms);
+        let (surfaces, forms, outputs) = (sys.surfaces(r), sys.quadratic_forms(r), sys.outputs(r, &ab));
+        let hash = region_hash(&m, &surfaces, &forms, &outputs);
         let cache = &mut *self.cache;
         let found = cache.by_hash.get(&hash).and_then(|candidates| {
             candidates.iter().copied().find(|&i| {
                 let c = &cache.regions[i];
-                c.m == m && c.surfaces == surfaces && c.forms == forms
+                c.m == m && c.surfaces == surfaces && c.forms == forms && c.outputs == outputs
             })
         });
         let i = match found {
@@ -368,8 +414,17 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
             None => {
                 // M is block upper triangular: its eigenvalues are A's and S's.
                 let rho = spectral_radius(&m.view((0, 0), (nx, nx)).into_owned()).max(spectral_radius(&self.s_in));
-                let rates = surfaces.iter().map(|s| Rate::of(m.row(s.component).iter().copied().collect())).collect();
-                cache.regions.push(RegionData { m, rho, surfaces, rates, forms });
+                let (mut probes, mut probe_of) = (Vec::<Probe>::new(), Vec::new());
+                for s in &surfaces {
+                    let k = probes.iter().position(|p| p.component == s.component).unwrap_or_else(|| {
+                        let rate = Rate::of(m.row(s.component).iter().copied().collect());
+                        probes.push(Probe { component: s.component, rate });
+                        probes.len() - 1
+                    });
+                    probe_of.push(k);
+                }
+                let output_blocks = small::RowBlocks::new(&outputs);
+                cache.regions.push(RegionData { m, rho, surfaces, probes, probe_of, forms, outputs, output_blocks });
                 cache.by_hash.entry(hash).or_default().push(cache.regions.len() - 1);
                 cache.regions.len() - 1
             }
@@ -435,7 +490,7 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
         let first = self.substep(r, h);
         let (mul, sub) = (self.mul, &self.cache.substeps[first]);
         mul(&sub.whole.phi, z, &mut z1);
-        if !suspected_whole(&self.cache.regions[sub.region], sub, z, &z1) {
+        if !suspected_whole(&self.cache.regions[sub.region], sub, z, &z1, &mut self.checks) {
             for (acc, w) in quad.iter_mut().zip(&sub.whole.w) {
                 *acc += quadratic(mul, w, z, &mut self.inner);
             }
@@ -492,14 +547,13 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
         let data = &self.cache.regions[region];
         let mut first: Option<(f64, Surface)> = None;
         let mut coef = std::mem::take(&mut self.inner);
+        coef.resize(self.terms.len(), 0.0);
         for s in &data.surfaces {
-            coef.clear();
-            coef.extend(
-                self.terms
-                    .iter()
-                    .enumerate()
-                    .map(|(k, t)| s.sign * (t[s.component] - if k == 0 { s.level } else { 0.0 })),
-            );
+            // g's series: the component's, less the level in the constant term.
+            for (c, t) in coef.iter_mut().zip(&self.terms) {
+                *c = s.sign * t[s.component];
+            }
+            coef[0] = s.sign * (self.terms[0][s.component] - s.level);
             if let Some(root) = first_root(&coef, s.resolution)
                 && first.is_none_or(|(f, _)| root < f)
             {
@@ -533,7 +587,7 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
             terms.push(vec![0.0; self.p]);
         }
         terms[0].copy_from_slice(z);
-        let scale = max_abs(z).max(f64::MIN_POSITIVE);
+        let scale = (self.max_abs)(z).max(f64::MIN_POSITIVE);
         let mut small = 0;
         for k in 1..=60 {
             if terms.len() <= k {
@@ -544,7 +598,7 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
             (self.mul)(m, &done[k - 1], next);
             let f = len / k as f64;
             next.iter_mut().for_each(|v| *v *= f);
-            let size = max_abs(next);
+            let size = (self.max_abs)(next);
             used = k + 1;
             small = if size <= 1e-18 * scale { small + 1 } else { 0 };
             if small == 2 {
@@ -585,11 +639,12 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
     }
 }
 
-/// A hash of a region's M, surfaces and forms (their bits).
-fn region_hash(m: &DMatrix<f64>, surfaces: &[Surface], forms: &[DMatrix<f64>]) -> u64 {
+/// A hash of a region's M, surfaces, forms and outputs (their bits).
+fn region_hash(m: &DMatrix<f64>, surfaces: &[Surface], forms: &[DMatrix<f64>], outputs: &DMatrix<f64>) -> u64 {
     use std::hash::{Hash, Hasher};
     let mut h = std::collections::hash_map::DefaultHasher::new();
-    for v in m.iter().chain(forms.iter().flat_map(|f| f.iter())) {
+    outputs.nrows().hash(&mut h);
+    for v in m.iter().chain(forms.iter().flat_map(|f| f.iter())).chain(outputs.iter()) {
         v.to_bits().hash(&mut h);
     }
     for s in surfaces {
@@ -608,12 +663,11 @@ fn whole_step(data: &RegionData, phi: &DMatrix<f64>, w_l: &[Vec<f64>], q: usize)
     let phi_h = power(phi, q);
     let w = w_l.iter().map(|w| doubled(phi, &DMatrix::from_column_slice(p, p, w), q)).collect();
     let rows = data
-        .surfaces
+        .probes
         .iter()
-        .zip(&data.rates)
-        .map(|(s, rate)| {
-            let mut value = DMatrix::from_fn(1, p, |_, j| if j == s.component { 1.0 } else { 0.0 });
-            let mut slope = DMatrix::from_row_slice(1, p, &rate.row);
+        .map(|probe| {
+            let mut value = DMatrix::from_fn(1, p, |_, j| if j == probe.component { 1.0 } else { 0.0 });
+            let mut slope = DMatrix::from_row_slice(1, p, &probe.rate.row);
             let mut stacked = DMatrix::zeros(2 * (q - 1), p);
             for j in 0..q - 1 {
                 value = &value * phi;
@@ -643,41 +697,6 @@ fn power(phi: &DMatrix<f64>, q: usize) -> DMatrix<f64> {
     acc
 }
 
-/// W(q L) from exp(M L) and W(L), column-major, by binary doubling.
-fn doubled(phi: &DMatrix<f64>, w: &DMatrix<f64>, q: usize) -> Vec<f64> {
-    let p = phi.nrows();
-    // (exp(M a), W(a)) of the part summed so far and of the power of two.
-    let (mut phi_sum, mut w_sum) = (DMatrix::identity(p, p), DMatrix::zeros(p, p));
-    let (mut phi_pow, mut w_pow) = (phi.clone(), w.clone());
-    let mut rest = q;
-    while rest > 0 {
-        if rest & 1 == 1 {
-            w_sum += phi_sum.transpose() * &w_pow * &phi_sum;
-            phi_sum *= &phi_pow;
-        }
-        rest >>= 1;
-        if rest > 0 {
-            w_pow = &w_pow + phi_pow.transpose() * &w_pow * &phi_pow;
-            phi_pow = &phi_pow * &phi_pow;
-        }
-    }
-    w_sum.as_slice().to_vec()
-}
-
-/// W = int_0^l exp(M s)^T Q exp(M s) ds, column-major, from Van Loan's
-/// block exponential exp([[-M^T, Q], [0, M]] l) = [[., F12], [0, Phi]],
-/// W = Phi^T F12.
-fn van_loan(m: &DMatrix<f64>, form: &DMatrix<f64>, l: f64) -> Vec<f64> {
-    let p = m.nrows();
-    let mut big = DMatrix::zeros(2 * p, 2 * p);
-    big.view_mut((0, 0), (p, p)).copy_from(&(-m.transpose() * l));
-    big.view_mut((0, p), (p, p)).copy_from(&(form * l));
-    big.view_mut((p, p), (p, p)).copy_from(&(m * l));
-    let e = big.exp();
-    let w = e.view((p, p), (p, p)).transpose() * e.view((0, p), (p, p));
-    w.as_slice().to_vec()
-}
-
 /// Whether a surface may be crossed in a whole step from z0 to z1, checked
 /// on each of its q sub-steps as [`suspected`] does.
 ///
@@ -686,38 +705,55 @@ fn van_loan(m: &DMatrix<f64>, form: &DMatrix<f64>, l: f64) -> Vec<f64> {
 /// ((rho h)^4 / 384 against (rho L)^4 / 384), so the margin is q^4 times
 /// the sub-steps' and the check is as safe. Most steps of a record are
 /// cleared there; only the others pay for the inner points.
-fn suspected_whole(data: &RegionData, sub: &SubStep, z0: &[f64], z1: &[f64]) -> bool {
+///
+/// `inner`: the values and rates (per unit of the sub-step) at the inner
+/// points of the last probe that needed them, worked out as far as a
+/// surface went and reused by the next surface on the same probe (the two
+/// levels +-d of one component are next to each other).
+fn suspected_whole(data: &RegionData, sub: &SubStep, z0: &[f64], z1: &[f64], inner: &mut Vec<f64>) -> bool {
     let (q, l, p) = (sub.q, sub.l, z0.len());
-    data.surfaces.iter().zip(&data.rates).zip(&sub.whole.rows).any(|((s, rate), rows)| {
-        let (g0, d0) = (s.sign * (z0[s.component] - s.level), s.sign * rate.at(z0) * l);
-        let (g1, d1) = (s.sign * (z1[s.component] - s.level), s.sign * rate.at(z1) * l);
-        // Past q = 3 the whole step's margin (q^4 %) clears nothing.
-        let h = q as f64;
-        if q <= 3 && !crossing_suspected(g0, d0 * h, g1, d1 * h, s.resolution, h.powi(4) * SUBSTEP_MARGIN) {
-            return false;
+    let h = q as f64;
+    let mut inner_of = usize::MAX;
+    for (s, &k) in data.surfaces.iter().zip(&data.probe_of) {
+        let rate = &data.probes[k].rate;
+        let (g0, d0) = (s.sign * (z0[s.component] - s.level), s.sign * (rate.at(z0) * l));
+        let (g1, d1) = (s.sign * (z1[s.component] - s.level), s.sign * (rate.at(z1) * l));
+        if !crossing_suspected(g0, d0 * h, g1, d1 * h, s.resolution, h.powi(4) * SUBSTEP_MARGIN) {
+            continue;
         }
         if q == 1 {
             return true;
         }
-        let ends = rows
-            .chunks_exact(2 * p)
-            .map(|vd| (s.sign * (fast_dot(&vd[..p], z0) - s.level), s.sign * fast_dot(&vd[p..], z0) * l))
-            .chain(std::iter::once((g1, d1)));
+        if inner_of != k {
+            inner_of = k;
+            inner.clear();
+        }
+        let rows = &sub.whole.rows[k];
         let (mut a, mut da) = (g0, d0);
-        for (b, db) in ends {
+        for j in 0..q {
+            let (b, db) = if j + 1 == q {
+                (g1, d1)
+            } else {
+                if inner.len() <= 2 * j {
+                    let vd = &rows[2 * j * p..2 * (j + 1) * p];
+                    inner.extend([(rate.dot)(&vd[..p], z0), (rate.dot)(&vd[p..], z0) * l]);
+                }
+                (s.sign * (inner[2 * j] - s.level), s.sign * inner[2 * j + 1])
+            };
             if crossing_suspected(a, da, b, db, s.resolution, SUBSTEP_MARGIN) {
                 return true;
             }
             (a, da) = (b, db);
         }
-        false
-    })
+    }
+    false
 }
 
 /// Whether a surface of the region may be crossed between z0 and z1 (a
 /// full sub-step of length l).
 fn suspected(data: &RegionData, z0: &[f64], z1: &[f64], l: f64) -> bool {
-    data.surfaces.iter().zip(&data.rates).any(|(s, rate)| {
+    data.surfaces.iter().zip(&data.probe_of).any(|(s, &k)| {
+        let rate = &data.probes[k].rate;
         let g0 = s.sign * (z0[s.component] - s.level);
         let g1 = s.sign * (z1[s.component] - s.level);
         let (d0, d1) = (s.sign * rate.at(z0) * l, s.sign * rate.at(z1) * l);
@@ -731,59 +767,5 @@ fn spectral_radius(m: &DMatrix<f64>) -> f64 {
     match m.clone().try_schur(f64::EPSILON, 1000) {
         Some(schur) => schur.complex_eigenvalues().iter().fold(0.0, |a, l| a.max(l.norm())),
         None => m.norm(),
-    }
-}
-
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-/// z^T W z for a column-major W (`wz`: scratch).
-fn quadratic(mul: MulTo, w: &[f64], z: &[f64], wz: &mut Vec<f64>) -> f64 {
-    wz.resize(z.len(), 0.0);
-    mul(w, z, wz);
-    dot(z, wz)
-}
-
-/// Adds len * int_0^upto z(s)^T Q_k z(s) ds to `quad[k]` for each form, for
-/// z(s) = sum_k t_k s^k, by 10-point Gauss-Legendre: exact for the series'
-/// terms to degree 19, and the others weigh (rho len)^20 / 20! < 1e-18 of
-/// the whole. The series is evaluated once per node for all the forms.
-fn series_quadratics(mul: MulTo, forms: &[DMatrix<f64>], terms: &[Vec<f64>], upto: f64, len: f64, quad: &mut [f64]) {
-    // Nodes and weights on [-1, 1] (Abramowitz & Stegun, Table 25.4).
-    const X: [f64; 5] = [
-        0.148_874_338_981_631_2,
-        0.433_395_394_129_247_2,
-        0.679_409_568_299_024_4,
-        0.865_063_366_688_984_5,
-        0.973_906_528_517_171_7,
-    ];
-    const W: [f64; 5] = [
-        0.295_524_224_714_752_9,
-        0.269_266_719_309_996_4,
-        0.219_086_362_515_982,
-        0.149_451_349_150_580_6,
-        0.066_671_344_308_688_1,
-    ];
-    let p = terms[0].len();
-    let (mut z, mut qz) = (vec![0.0; p], vec![0.0; p]);
-    let mut sums = vec![0.0; forms.len()];
-    for (x, w) in X.iter().zip(&W) {
-        for sign in [-1.0, 1.0] {
-            let s = 0.5 * upto * (1.0 + sign * x);
-            z.fill(0.0);
-            for t in terms.iter().rev() {
-                for (zi, ti) in z.iter_mut().zip(t) {
-                    *zi = *zi * s + ti;
-                }
-            }
-            for (sum, form) in sums.iter_mut().zip(forms) {
-                mul(form.as_slice(), &z, &mut qz);
-                *sum += w * dot(&z, &qz);
-            }
-        }
-    }
-    for (acc, sum) in quad.iter_mut().zip(sums) {
-        *acc += len * 0.5 * upto * sum;
     }
 }

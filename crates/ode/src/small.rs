@@ -114,9 +114,31 @@ macro_rules! with_avx {
     };
 }
 
+/// [`with_avx`] for a kernel that returns a value.
+macro_rules! with_avx_returning {
+    ($avx:ident, $base:ident, ($($arg:ident: $ty:ty),*) -> $ret:ty) => {
+        fn $avx<const K: usize>($($arg: $ty),*) -> $ret {
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx")]
+                unsafe fn kernel<const K: usize>($($arg: $ty),*) -> $ret {
+                    $base::<K>($($arg),*)
+                }
+                // SAFETY: the pickers hand this kernel out only where `avx()` holds.
+                unsafe { kernel::<K>($($arg),*) }
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            $base::<K>($($arg),*)
+        }
+    };
+}
+
 with_avx!(mul_to_avx, mul_to_fixed, (a: &[f64], x: &[f64], y: &mut [f64]));
 with_avx!(mul_acc_avx, mul_acc_fixed, (a: &[f64], x: &[f64], alpha: f64, y: &mut [f64]));
 with_avx!(mul_in_place_avx, mul_in_place_fixed, (a: &[f64], x: &mut [f64]));
+with_avx!(blocks_avx, blocks_fixed, (data: &[f64], x: &[f64], y: &mut [f64]));
+with_avx_returning!(dot_avx, dot_fixed, (a: &[f64], b: &[f64]) -> f64);
+with_avx_returning!(max_abs_avx, max_abs_fixed, (x: &[f64]) -> f64);
 
 fn pick_mul_to<const K: usize>() -> MulTo {
     if avx() { mul_to_avx::<K> } else { mul_to_fixed::<K> }
@@ -142,6 +164,185 @@ fn mul_to_dynamic(a: &[f64], x: &[f64], y: &mut [f64]) {
             *yi += aij * xj;
         }
     }
+}
+
+/// Whether every z_i is finite: v * 0 is 0 for a finite v and NaN for
+/// the others, so four interleaved sums of it are NaN exactly when one is
+/// not finite (no branch per component).
+pub fn all_finite(z: &[f64]) -> bool {
+    let mut acc = [0.0f64; 4];
+    let chunks = z.chunks_exact(4);
+    let tail = chunks.remainder().iter().fold(0.0, |a, v| a + v * 0.0);
+    for c in chunks {
+        for i in 0..4 {
+            acc[i] += c[i] * 0.0;
+        }
+    }
+    !(acc[0] + acc[1] + acc[2] + acc[3] + tail).is_nan()
+}
+
+/// A matrix of any number of rows stored four rows at a time, for the
+/// product y = A x at every output of a run: with the column count a
+/// compile-time constant (k <= [`MAX`]) the four sums of a block stay in
+/// one vector register. Each y_i is summed over the columns in order, as
+/// nalgebra's product does, whichever copy runs.
+#[derive(Debug, Clone)]
+pub struct RowBlocks {
+    rows: usize,
+    cols: usize,
+    /// Block b: A[4 b + l, j] at 4 j + l, the rows past the last zero.
+    data: Vec<f64>,
+    kernel: fn(&[f64], &[f64], &mut [f64]),
+}
+
+impl RowBlocks {
+    /// The blocks of `a` (any shape).
+    pub fn new(a: &nalgebra::DMatrix<f64>) -> RowBlocks {
+        let (rows, cols) = a.shape();
+        let blocks = rows.div_ceil(4);
+        let mut data = vec![0.0; 4 * blocks * cols];
+        for ((r, c), v) in (0..cols).flat_map(|c| (0..rows).map(move |r| (r, c))).zip(a.iter()) {
+            data[(r / 4) * 4 * cols + 4 * c + r % 4] = *v;
+        }
+        let kernel = if cols == 0 || cols > MAX { blocks_dynamic } else { by_size!(cols, pick_blocks()) };
+        RowBlocks { rows, cols, data, kernel }
+    }
+
+    /// The number of rows.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// y = A x; `x` has the matrix's columns, `y` its rows.
+    pub fn mul(&self, x: &[f64], y: &mut [f64]) {
+        assert!(x.len() == self.cols && y.len() == self.rows, "RowBlocks::mul: sizes");
+        match (self.rows, self.cols) {
+            (0, _) => {}
+            (_, 0) => y.fill(0.0),
+            _ => (self.kernel)(&self.data, x, y),
+        }
+    }
+}
+
+fn pick_blocks<const K: usize>() -> fn(&[f64], &[f64], &mut [f64]) {
+    if avx() { blocks_avx::<K> } else { blocks_fixed::<K> }
+}
+
+#[inline(always)]
+fn blocks_fixed<const K: usize>(data: &[f64], x: &[f64], y: &mut [f64]) {
+    let mut xs = [0.0f64; K];
+    xs.copy_from_slice(&x[..K]);
+    for (block, out) in data.chunks_exact(4 * K).zip(y.chunks_mut(4)) {
+        let block = &block[..4 * K];
+        let mut acc = [0.0f64; 4];
+        for j in 0..K {
+            for l in 0..4 {
+                acc[l] += block[4 * j + l] * xs[j];
+            }
+        }
+        let len = out.len();
+        out.copy_from_slice(&acc[..len]);
+    }
+}
+
+fn blocks_dynamic(data: &[f64], x: &[f64], y: &mut [f64]) {
+    let k = x.len();
+    for (block, out) in data.chunks_exact(4 * k.max(1)).zip(y.chunks_mut(4)) {
+        let mut acc = [0.0f64; 4];
+        for (j, xj) in x.iter().enumerate() {
+            for l in 0..4 {
+                acc[l] += block[4 * j + l] * xj;
+            }
+        }
+        let len = out.len();
+        out.copy_from_slice(&acc[..len]);
+    }
+}
+
+/// a . b for vectors of length k: (a, b).
+pub type Dot = fn(&[f64], &[f64]) -> f64;
+
+/// max |x_i| of a vector of length k.
+pub type MaxAbs = fn(&[f64]) -> f64;
+
+/// The a . b kernel for length k, summed in four interleaved sums (vector
+/// code, no chain of k dependent additions; the event checks compare it
+/// with a margin, they need no particular order), the same bits whatever k
+/// selects: fixed-size for k in 1..=[`MAX`], else a dynamic loop.
+pub fn dot_for(k: usize) -> Dot {
+    if k == 0 || k > MAX { dot_dynamic } else { by_size!(k, pick_dot()) }
+}
+
+/// The max |x_i| kernel for length k (0 for an empty x; a NaN is passed
+/// over), fixed-size for k in 1..=[`MAX`].
+pub fn max_abs_for(k: usize) -> MaxAbs {
+    if k == 0 || k > MAX { max_abs_dynamic } else { by_size!(k, pick_max_abs()) }
+}
+
+fn pick_dot<const K: usize>() -> Dot {
+    if avx() { dot_avx::<K> } else { dot_fixed::<K> }
+}
+
+fn pick_max_abs<const K: usize>() -> MaxAbs {
+    if avx() { max_abs_avx::<K> } else { max_abs_fixed::<K> }
+}
+
+#[inline(always)]
+fn dot_fixed<const K: usize>(a: &[f64], b: &[f64]) -> f64 {
+    // dot_dynamic's sums with the length known, so that the loops unroll.
+    let (a, b) = (&a[..K], &b[..K]);
+    let full = K / 4 * 4;
+    let mut acc = [0.0f64; 4];
+    for c in (0..full).step_by(4) {
+        for i in 0..4 {
+            acc[i] += a[c + i] * b[c + i];
+        }
+    }
+    let tail: f64 = a[full..].iter().zip(&b[full..]).map(|(x, y)| x * y).sum();
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
+#[inline(always)]
+fn dot_dynamic(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = ca.remainder().iter().zip(cb.remainder()).map(|(x, y)| x * y).sum();
+    for (x, y) in ca.zip(cb) {
+        for i in 0..4 {
+            acc[i] += x[i] * y[i];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
+#[inline(always)]
+fn max_abs_fixed<const K: usize>(x: &[f64]) -> f64 {
+    // f64::max passes a NaN over as the comparisons of max_abs_dynamic do,
+    // and compiles to vector maxima without a branch.
+    let x = &x[..K];
+    let full = K / 4 * 4;
+    let mut acc = [0.0f64; 4];
+    for c in (0..full).step_by(4) {
+        for i in 0..4 {
+            acc[i] = acc[i].max(x[c + i].abs());
+        }
+    }
+    x[full..].iter().chain(&acc).fold(0.0f64, |a, v| a.max(v.abs()))
+}
+
+#[inline(always)]
+fn max_abs_dynamic(x: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let chunks = x.chunks_exact(4);
+    let tail = chunks.remainder().iter().fold(0.0f64, |a, v| if v.abs() > a { v.abs() } else { a });
+    for c in chunks {
+        for i in 0..4 {
+            if c[i].abs() > acc[i] {
+                acc[i] = c[i].abs();
+            }
+        }
+    }
+    acc.iter().fold(tail, |a, v| if *v > a { *v } else { a })
 }
 
 fn pick_mul_in_place<const K: usize>() -> MulInPlace {
@@ -312,6 +513,71 @@ mod tests {
         each::<11>();
         each::<14>();
         each::<16>();
+    }
+
+    #[test]
+    fn dot_and_max_abs_give_the_same_bits_on_every_size() {
+        // The event checks must not depend on which kernel a length gets.
+        for k in 0..=MAX + 3 {
+            let a: Vec<f64> = (0..k).map(|i| ((i * 37 % 101) as f64 / 7.0 - 6.0) * 1.0001f64.powi(i as i32)).collect();
+            let b: Vec<f64> = (0..k).map(|i| (i as f64 * 0.9).cos() * 1e3 + 1e-7).collect();
+            assert_eq!(dot_for(k)(&a, &b).to_bits(), dot_dynamic(&a, &b).to_bits(), "dot, k = {k}");
+            let plain = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            assert_eq!(max_abs_for(k)(&a), plain, "max |a|, k = {k}");
+            assert_eq!(max_abs_for(k)(&a), max_abs_dynamic(&a), "max |a|, k = {k}");
+            if k > 0 {
+                let mut with_nan = a.clone();
+                with_nan[k / 2] = f64::NAN;
+                let others = with_nan.iter().filter(|v| !v.is_nan()).fold(0.0f64, |m, v| m.max(v.abs()));
+                assert_eq!(max_abs_for(k)(&with_nan), others, "a NaN passed over, k = {k}");
+                assert_eq!(max_abs_dynamic(&with_nan), others, "a NaN passed over, k = {k}");
+            }
+            let exact: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
+            assert!((dot_for(k)(&a, &b) - exact).abs() <= 1e-12 * exact.abs().max(1.0), "k = {k}");
+        }
+    }
+
+    #[test]
+    fn row_blocks_product_is_nalgebras_to_the_bit() {
+        for cols in 0..=MAX + 2 {
+            for rows in [0, 1, 3, 4, 7, 17, 20] {
+                let a = DMatrix::from_fn(rows, cols, |r, c| ((r * 5 + c * 3) % 7) as f64 / 3.0 - 0.9 + 1e-3 * c as f64);
+                let x = DVector::from_fn(cols, |i, _| (i as f64 * 0.7).sin() - 0.2);
+                let blocks = RowBlocks::new(&a);
+                let mut y = vec![f64::NAN; rows];
+                blocks.mul(x.as_slice(), &mut y);
+                assert_eq!(y.as_slice(), (&a * &x).as_slice(), "{rows} x {cols}");
+                let mut y1 = vec![0.0; rows];
+                blocks_dynamic(&blocks.data, x.as_slice(), &mut y1);
+                assert_eq!(y, y1, "{rows} x {cols}: the dynamic copy");
+                if (1..=MAX).contains(&cols) && rows > 0 {
+                    by_size!(cols, check_copies(&blocks.data, x.as_slice(), &y));
+                }
+            }
+        }
+        fn check_copies<const K: usize>(data: &[f64], x: &[f64], want: &[f64]) {
+            let (mut y0, mut y1) = (vec![0.0; want.len()], vec![1.0; want.len()]);
+            blocks_fixed::<K>(data, x, &mut y0);
+            assert_eq!(y0, want, "K = {K}");
+            if avx() {
+                blocks_avx::<K>(data, x, &mut y1);
+                assert_eq!(y1, want, "K = {K}, AVX");
+            }
+        }
+    }
+
+    #[test]
+    fn all_finite_finds_every_non_finite_value() {
+        for k in 0..9 {
+            assert!(all_finite(&vec![-1e308; k]), "k = {k}");
+            for i in 0..k {
+                for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                    let mut z = vec![1.5; k];
+                    z[i] = bad;
+                    assert!(!all_finite(&z), "k = {k}, z[{i}] = {bad}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -13,10 +13,10 @@ pub mod paper;
 pub mod sweep;
 
 use dynamics::{
-    ExactCache, FirstOrderHold, GroundMotion, InitialState, Method, Sample, SolveError, SolverStats, Structure,
-    simulate_each_in,
+    ExactCache, FirstOrderHold, GroundMotion, InitialState, Method, SolveError, SolverStats, Structure,
+    simulate_outputs_in,
 };
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 use params::study_file::{ShearReading, StudyReadings, UbDivisor};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -44,74 +44,76 @@ pub struct Peaks {
     pub stats: Option<SolverStats>,
 }
 
-/// Running maxima over the samples of a response.
+/// Running maxima over the samples of a response, of the outputs
+/// y = S [u; v; a_abs] with S worked out once ([`Tracker::rows`]): u_b when
+/// DOF 0 is the base, then each floor's displacement and absolute
+/// acceleration and each storey's inertial and elastic shear. The shears
+/// are rows of S too (the sums of the rows of M and K of the floors above
+/// the storey), so a sample costs one product whatever solved the run, and
+/// the exact solver works y out with its region's own rows.
 struct Tracker {
     floors: usize,
     /// Index of floor 1 among the DOFs (1 when DOF 0 is the base).
     offset: usize,
-    /// M and K (column-major), for the storey shears.
-    mass: Vec<f64>,
-    stiffness: Vec<f64>,
-    /// y = A x for these n x n matrices (fixed-size for small n): each
-    /// row's sum in column order, as nalgebra's product does, so the peaks
-    /// are the same to the bit as from a stored response.
-    mul: ode::small::MulTo,
-    /// M a_abs and K u, scratch.
-    inertial: Vec<f64>,
-    elastic: Vec<f64>,
-    peaks: Peaks,
+    /// S: offset + 4 floors rows, 3 n columns.
+    rows: DMatrix<f64>,
+    /// max |y_i| so far, and max |u_b + u_g| (max |u_g| for a fixed base).
+    highest: Vec<f64>,
+    absolute: f64,
 }
 
 impl Tracker {
     fn new(s: &Structure, floors: usize, offset: usize) -> Self {
-        Tracker {
-            floors,
-            offset,
-            mass: s.mass.as_slice().to_vec(),
-            stiffness: s.stiffness.as_slice().to_vec(),
-            mul: ode::small::mul_to_for(s.mass.nrows()),
-            inertial: vec![0.0; s.mass.nrows()],
-            elastic: vec![0.0; s.mass.nrows()],
-            peaks: Peaks {
-                base_displacement_m: 0.0,
-                base_absolute_displacement_m: 0.0,
-                floor_displacement_m: vec![0.0; floors],
-                floor_acceleration_m_s2: vec![0.0; floors],
-                shear_inertial_n: vec![0.0; floors],
-                shear_elastic_n: vec![0.0; floors],
-                stats: None,
-            },
+        let rows = Self::rows(s, floors, offset);
+        Tracker { floors, offset, highest: vec![0.0; rows.nrows()], rows, absolute: 0.0 }
+    }
+
+    /// The peaks so far, with the solver's statistics.
+    fn peaks(&self, stats: Option<SolverStats>) -> Peaks {
+        let (f, o) = (self.floors, self.offset);
+        let block = |b: usize| self.highest[o + b * f..o + (b + 1) * f].to_vec();
+        Peaks {
+            base_displacement_m: if o == 1 { self.highest[0] } else { 0.0 },
+            base_absolute_displacement_m: self.absolute,
+            floor_displacement_m: block(0),
+            floor_acceleration_m_s2: block(1),
+            shear_inertial_n: block(2),
+            shear_elastic_n: block(3),
+            stats,
         }
     }
 
-    /// One sample: displacements `u` (m) and absolute accelerations
-    /// `a_abs` (m/s^2) of every DOF, the ground displacement `ug` (m).
-    fn sample(&mut self, u: &[f64], a_abs: &[f64], ug: f64) {
-        let p = &mut self.peaks;
-        if self.offset == 1 {
-            p.base_displacement_m = p.base_displacement_m.max(u[0].abs());
-            p.base_absolute_displacement_m = p.base_absolute_displacement_m.max((u[0] + ug).abs());
-        } else {
-            p.base_absolute_displacement_m = p.base_absolute_displacement_m.max(ug.abs());
+    /// S over [u; v; a_abs]: storey i's inertial shear is
+    /// Q_i = sum_{j >= i} (M a_abs)_j, its elastic one sum_{j >= i} (K u)_j
+    /// (j over the floors, top floor down).
+    fn rows(s: &Structure, floors: usize, offset: usize) -> DMatrix<f64> {
+        let n = s.mass.nrows();
+        let mut rows = DMatrix::zeros(offset + 4 * floors, 3 * n);
+        if offset == 1 {
+            rows[(0, 0)] = 1.0;
         }
-        (self.mul)(&self.mass, a_abs, &mut self.inertial);
-        (self.mul)(&self.stiffness, u, &mut self.elastic);
-        // Top floor down, each storey's shear the sum of the floors above it.
-        let (mut qi, mut qs) = (0.0, 0.0);
-        let floors = self.offset..self.offset + self.floors;
-        let per_floor = u[floors.clone()]
-            .iter()
-            .zip(&a_abs[floors.clone()])
-            .zip(self.inertial[floors.clone()].iter().zip(&self.elastic[floors]))
-            .zip(p.floor_displacement_m.iter_mut().zip(p.floor_acceleration_m_s2.iter_mut()))
-            .zip(p.shear_inertial_n.iter_mut().zip(p.shear_elastic_n.iter_mut()));
-        for ((((u, a), (fi, fs)), (pu, pa)), (pi, ps)) in per_floor.rev() {
-            qi += fi;
-            qs += fs;
-            raise(pu, u.abs());
-            raise(pa, a.abs());
-            raise(pi, qi.abs());
-            raise(ps, qs.abs());
+        let (mut inertial, mut elastic) = (vec![0.0; n], vec![0.0; n]);
+        for i in (0..floors).rev() {
+            let dof = offset + i;
+            rows[(offset + i, dof)] = 1.0;
+            rows[(offset + floors + i, 2 * n + dof)] = 1.0;
+            for k in 0..n {
+                inertial[k] += s.mass[(dof, k)];
+                elastic[k] += s.stiffness[(dof, k)];
+                rows[(offset + 2 * floors + i, 2 * n + k)] = inertial[k];
+                rows[(offset + 3 * floors + i, k)] = elastic[k];
+            }
+        }
+        rows
+    }
+
+    /// One sample: the outputs `y` of [`Tracker::rows`], the ground
+    /// displacement `ug` (m).
+    fn record(&mut self, y: &[f64], ug: f64) {
+        let absolute = if self.offset == 1 { y[0] + ug } else { ug };
+        raise(&mut self.absolute, absolute.abs());
+        for (peak, v) in self.highest.iter_mut().zip(y) {
+            raise(peak, v.abs());
         }
     }
 }
@@ -122,16 +124,6 @@ fn raise(peak: &mut f64, x: f64) {
     if x > *peak {
         *peak = x;
     }
-}
-
-/// A row of a matrix times x, summed in column order as nalgebra's product
-/// does, without its allocation.
-fn row_product(row: &[f64], x: &[f64]) -> f64 {
-    let mut sum = row[0] * x[0];
-    for (a, xj) in row.iter().zip(x).skip(1) {
-        sum += a * xj;
-    }
-    sum
 }
 
 /// Ground displacement (m) at every sample of an acceleration sampled at
@@ -158,19 +150,19 @@ pub fn linear_peaks(s: &Structure, dt_s: f64, accel_m_s2: &[f64]) -> Result<Peak
         .map_err(|e| SolveError::Invalid(e.to_string()))?;
     let foh = FirstOrderHold::new(&ss.a1, &ss.a3, dt_s);
     let mut t = Tracker::new(s, n, 0);
-    let a1_rows = ss.a1.transpose();
-    let a1_rows = a1_rows.as_slice();
-    let ug = ground_displacement(dt_s, accel_m_s2);
-    let mut a_abs = vec![0.0; n];
-    let mut ug = ug.into_iter();
+    // [u; v; a_abs] = P x: u'' + Gamma u_g'' = (A1 x) on the velocity rows
+    // (A3 = -Gamma cancels Gamma u_g''), so the outputs are C x, C = S P.
+    let mut to_uva = DMatrix::zeros(3 * n, 2 * n);
+    to_uva.view_mut((0, 0), (2 * n, 2 * n)).fill_with_identity();
+    to_uva.view_mut((2 * n, 0), (n, 2 * n)).copy_from(&ss.a1.rows(n, n));
+    let c = &t.rows * to_uva;
+    let (mut y, c) = (vec![0.0; c.nrows()], ode::small::RowBlocks::new(&c));
+    let mut ug = ground_displacement(dt_s, accel_m_s2).into_iter();
     foh.run_each(&DVector::zeros(2 * n), accel_m_s2, &mut |x| {
-        // u'' + Gamma u_g'' = (A1 x) on the velocity rows (A3 = -Gamma cancels Gamma u_g'').
-        for (i, a) in a_abs.iter_mut().enumerate() {
-            *a = row_product(&a1_rows[(n + i) * 2 * n..(n + i + 1) * 2 * n], x);
-        }
-        t.sample(&x[..n], &a_abs, ug.next().unwrap_or(0.0));
+        c.mul(x, &mut y);
+        t.record(&y, ug.next().unwrap_or(0.0));
     });
-    Ok(t.peaks)
+    Ok(t.peaks(None))
 }
 
 /// Peaks of the structure on bearings (DOF 0 the base) under a sampled
@@ -196,12 +188,12 @@ pub fn isolated_peaks_in(
     let mut t = Tracker::new(s, n - 1, 1);
     // Each sample into the maxima as the solver reaches it: no history kept.
     let mut i = 0;
-    let steps = simulate_each_in(cache, s, &ground, &InitialState::rest(n), &times, method, &mut |x: &Sample| {
-        t.sample(x.u_m, x.a_abs_m_s2, ug[i]);
+    let rows = t.rows.clone();
+    let steps = simulate_outputs_in(cache, s, &ground, &InitialState::rest(n), &times, method, &rows, &mut |_, y| {
+        t.record(y, ug[i]);
         i += 1;
     })?;
-    t.peaks.stats = Some(steps.stats);
-    Ok(t.peaks)
+    Ok(t.peaks(Some(steps.stats)))
 }
 
 /// Peaks of an integrated response `r` of `s` (on bearings when it has one,
@@ -211,16 +203,17 @@ pub fn response_peaks(s: &Structure, r: &dynamics::Response, ug_m: &[f64]) -> Pe
     let n = s.mass.nrows();
     let offset = usize::from(s.bearing.is_some());
     let mut t = Tracker::new(s, n - offset, offset);
-    let (mut u, mut a) = (vec![0.0; n], vec![0.0; n]);
+    let (mut uva, mut y, rows) = (vec![0.0; 3 * n], vec![0.0; t.rows.nrows()], ode::small::RowBlocks::new(&t.rows));
     for (i, ug) in ug_m.iter().enumerate().take(r.t_s.len()) {
         for d in 0..n {
-            u[d] = r.u_m[d][i];
-            a[d] = r.a_abs_m_s2[d][i];
+            uva[d] = r.u_m[d][i];
+            uva[n + d] = r.v_m_s[d][i];
+            uva[2 * n + d] = r.a_abs_m_s2[d][i];
         }
-        t.sample(&u, &a, *ug);
+        rows.mul(&uva, &mut y);
+        t.record(&y, *ug);
     }
-    t.peaks.stats = Some(r.stats);
-    t.peaks
+    t.peaks(Some(r.stats))
 }
 
 /// The names of a ratio row of a building of `storeys` storeys, in the
@@ -504,8 +497,17 @@ mod tests {
         assert!((exact.shear_inertial_n[0] - 2.0 * exact.floor_acceleration_m_s2[0]).abs() < 1e-9);
     }
 
+    fn peak_values(p: &Peaks) -> Vec<f64> {
+        let mut v = vec![p.base_displacement_m, p.base_absolute_displacement_m];
+        for block in [&p.floor_displacement_m, &p.floor_acceleration_m_s2, &p.shear_inertial_n, &p.shear_elastic_n] {
+            v.extend(block);
+        }
+        v
+    }
+
     /// The peaks taken as the solver streams its samples are those of the
-    /// stored response, to the bit, for the exact solver and TR-BDF2.
+    /// stored response: to the bit for TR-BDF2 (the same samples, the same
+    /// product), to round-off for the exact solver.
     #[test]
     fn streamed_peaks_are_the_stored_responses() {
         use bearing::{BearingParams, FrictionModel};
@@ -535,7 +537,17 @@ mod tests {
             let streamed = isolated_peaks(&s, dt, &a, method).unwrap();
             let r = dynamics::simulate_without_energy(&s, &ground, &InitialState::rest(2), &times, method).unwrap();
             let stored = response_peaks(&s, &r, &ground_displacement(dt, &a));
-            assert_eq!(streamed, stored, "{method}");
+            if let Method::Exact = method {
+                // The exact solver's outputs come from its regions' rows,
+                // the stored response's from each sample: round-off apart.
+                assert_eq!(streamed.stats, stored.stats);
+                let (a, b) = (peak_values(&streamed), peak_values(&stored));
+                for (x, y) in a.iter().zip(&b) {
+                    assert!((x - y).abs() <= 1e-12 * x.abs().max(1e-30), "{method}: {a:?} against {b:?}");
+                }
+            } else {
+                assert_eq!(streamed, stored, "{method}");
+            }
             assert!(streamed.base_displacement_m > 0.0 && streamed.shear_elastic_n[0] > 0.0, "{method}: {streamed:?}");
         }
     }

@@ -25,36 +25,6 @@ pub(super) fn crossing_suspected(g0: f64, d0: f64, g1: f64, d1: f64, resolution:
     hermite_max(g0, d0, g1, d1) > -margin
 }
 
-/// max |x_i| in four interleaved maxima (the Taylor series' convergence
-/// test, at every term); 0 for an empty x.
-pub(super) fn max_abs(x: &[f64]) -> f64 {
-    let mut acc = [0.0f64; 4];
-    let chunks = x.chunks_exact(4);
-    let tail = chunks.remainder().iter().fold(0.0f64, |a, v| if v.abs() > a { v.abs() } else { a });
-    for c in chunks {
-        for i in 0..4 {
-            if c[i].abs() > acc[i] {
-                acc[i] = c[i].abs();
-            }
-        }
-    }
-    acc.iter().fold(tail, |a, v| if *v > a { *v } else { a })
-}
-
-/// a . b in four interleaved sums (vector code, no chain of p dependent
-/// additions), for the event checks, which only compare it with a margin.
-pub(super) fn fast_dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0f64; 4];
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let tail: f64 = ca.remainder().iter().zip(cb.remainder()).map(|(x, y)| x * y).sum();
-    for (x, y) in ca.zip(cb) {
-        for i in 0..4 {
-            acc[i] += x[i] * y[i];
-        }
-    }
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
-}
-
 /// The largest value on [0, 1] of the cubic with values g0, g1 and
 /// derivatives d0, d1 (per unit of s) at its ends.
 fn hermite_max(g0: f64, d0: f64, g1: f64, d1: f64) -> f64 {
@@ -86,6 +56,28 @@ fn hermite_max(g0: f64, d0: f64, g1: f64, d1: f64) -> f64 {
 /// The first s in (0, 1] where the polynomial sum c_k s^k rises above
 /// `resolution` (crossing zero there), refined to a relative 1e-15.
 pub(super) fn first_root(c: &[f64], resolution: f64) -> Option<f64> {
+    // On [0, 1], p(s) <= c_0 + sum of the positive c_k (k >= 1): a piece
+    // that cannot reach the surface is passed over without the bracketing
+    // below. The bound is lowered by what round-off can add to the
+    // bracketing values (under 2 n eps sum |c_k| each, n terms), so it
+    // passes over only what the bracketing would find no root in: the same
+    // answer either way.
+    let (mut reach, mut size) = (c.first().copied().unwrap_or(0.0), 0.0f64);
+    for ck in c {
+        size += ck.abs();
+    }
+    for ck in c.iter().skip(1) {
+        reach += ck.max(0.0);
+    }
+    if reach + 4.0 * c.len() as f64 * f64::EPSILON * size <= resolution {
+        return None;
+    }
+    bracketed_root(c, resolution)
+}
+
+/// [`first_root`] without the bound: bracketed on 16 points, refined by
+/// safeguarded Newton.
+fn bracketed_root(c: &[f64], resolution: f64) -> Option<f64> {
     // p(s) and p'(s) in one Horner pass.
     let p_and_slope = |s: f64| {
         let (mut v, mut d) = (0.0, 0.0);
@@ -150,5 +142,45 @@ mod tests {
         let r = first_root(&c, 1e-14).unwrap();
         assert!((r - 0.3).abs() < 1e-15, "{r}");
         assert_eq!(first_root(&[-1.0, 0.5], 1e-14), None);
+    }
+
+    #[test]
+    fn first_root_passes_over_only_what_has_no_root() {
+        // Below the level all along: no root, by the bound.
+        assert_eq!(first_root(&[-1.0, 0.3, -0.2, 0.6], 1e-14), None);
+        // The bound says it may reach (-1 + 0.7 + 0.6 > 0), and it does:
+        // -1 + 0.7 s - 0.2 s^2 + 0.6 s^3 at s = 1 is 0.1.
+        let r = first_root(&[-1.0, 0.7, -0.2, 0.6], 1e-14).unwrap();
+        let p = -1.0 + 0.7 * r - 0.2 * r * r + 0.6 * r * r * r;
+        assert!(p.abs() < 1e-14 && r > 0.9, "{r}");
+        // A bound just above the level: the bracketing decides (no root).
+        assert_eq!(first_root(&[-1.0, 0.6, -0.5, 0.5], 1e-14), None);
+    }
+
+    #[test]
+    fn the_bound_changes_no_answer() {
+        // Polynomials near the level (a constant term small against the
+        // others) in many shapes: with and without the bound, the same bits.
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let (mut passed_over, mut roots) = (0, 0);
+        for n in 1..20 {
+            for _ in 0..500 {
+                let mut c: Vec<f64> = (0..n).map(|k| next() / (1 + k * k) as f64).collect();
+                c[0] = -c[0].abs() * 1e-3f64.powf(next() + 0.5);
+                let resolution = 1e-14 * c.iter().map(|v| v.abs()).sum::<f64>();
+                let (got, reference) = (first_root(&c, resolution), bracketed_root(&c, resolution));
+                assert_eq!(got.map(f64::to_bits), reference.map(f64::to_bits), "{c:?}");
+                roots += usize::from(got.is_some());
+                passed_over += usize::from(got.is_none());
+            }
+        }
+        // Both outcomes are exercised.
+        assert!(roots > 1000 && passed_over > 1000, "{roots} roots, {passed_over} without");
     }
 }
