@@ -286,25 +286,30 @@ impl PiecewiseLinear for Regions<'_, '_> {
         let Some(rows) = self.outputs else { return DMatrix::zeros(0, p) };
         // S [u; v; a_abs] with u and v read off z and a_abs the acceleration
         // rows of [A | B] with Gamma u_g'' added back (u_g'' = scale w[1]).
-        let mut c = DMatrix::zeros(rows.nrows(), p);
-        for i in 0..rows.nrows() {
-            for k in 0..2 * n {
-                c[(i, k)] += rows[(i, k)];
+        let (r, ab_rows) = (rows.nrows(), ab.nrows());
+        let (s, ab) = (rows.as_slice(), ab.as_slice());
+        // Column-major slices: c[i + r j], s[i + r k], ab[k + nx j].
+        let mut c = vec![0.0; r * p];
+        c[..r * 2 * n].copy_from_slice(&s[..r * 2 * n]);
+        for k in 0..n {
+            let weights = &s[r * (2 * n + k)..r * (2 * n + k + 1)];
+            if weights.iter().all(|w| *w == 0.0) {
+                continue;
             }
-            for k in 0..n {
-                let weight = rows[(i, 2 * n + k)];
-                if weight == 0.0 {
-                    continue;
+            for j in 0..p {
+                let a = ab[n + k + ab_rows * j];
+                for (ci, w) in c[r * j..r * (j + 1)].iter_mut().zip(weights) {
+                    *ci += w * a;
                 }
-                for j in 0..p {
-                    c[(i, j)] += weight * ab[(n + k, j)];
-                }
-                if self.input_dim() > 1 {
-                    c[(i, nx + 1)] += weight * self.sys.s.gamma[k] * self.ground_scale();
+            }
+            if self.input_dim() > 1 {
+                let (gamma, scale) = (self.sys.s.gamma[k], self.ground_scale());
+                for (ci, w) in c[r * (nx + 1)..r * (nx + 2)].iter_mut().zip(weights) {
+                    *ci += w * gamma * scale;
                 }
             }
         }
-        c
+        DMatrix::from_vec(r, p, c)
     }
 
     fn quadratures(&self) -> usize {

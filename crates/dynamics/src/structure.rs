@@ -467,7 +467,7 @@ pub fn simulate_outputs_in(
             each(t, y)
         });
     }
-    let (mut uva, mut y, blocks) = (vec![0.0; 3 * n], vec![0.0; rows.nrows()], small::RowBlocks::new(rows));
+    let (mut uva, mut y, blocks) = (vec![0.0; 3 * n], vec![0.0; rows.nrows()], small::Rect::new(rows));
     integrate(&sys, init, t_out, method, Progress::NONE, cache, &mut |s: &Sample| {
         uva[..n].copy_from_slice(s.u_m);
         uva[n..2 * n].copy_from_slice(s.v_m_s);

@@ -141,7 +141,7 @@ struct RegionData {
     forms: Vec<DMatrix<f64>>,
     /// The output rows C_r, and as blocks for the product at each output.
     outputs: DMatrix<f64>,
-    output_blocks: small::RowBlocks,
+    output_rect: small::Rect,
 }
 
 /// A watched component and its rate row of M (g' = sign row . z),
@@ -351,6 +351,7 @@ pub fn solve_each_in<S: PiecewiseLinear + ?Sized>(
     let mut y = Vec::new();
     // The region's data index, looked up again only when the region changes.
     let mut data = (region, solver.region(region));
+    let finite = small::all_finite_for(p);
     while next < t_out.len() {
         let target = t_out[next];
         let tiny = 1e-12 * t.abs().max(target.abs()).max(1e-3);
@@ -358,7 +359,7 @@ pub fn solve_each_in<S: PiecewiseLinear + ?Sized>(
             if data.0 != region {
                 data = (region, solver.region(region));
             }
-            let outputs = &solver.cache.regions[data.1].output_blocks;
+            let outputs = &solver.cache.regions[data.1].output_rect;
             y.resize(outputs.rows(), 0.0);
             outputs.mul(&z, &mut y);
             if quad.is_empty() {
@@ -377,7 +378,7 @@ pub fn solve_each_in<S: PiecewiseLinear + ?Sized>(
             _ => target,
         };
         region = solver.advance(region, &mut z, &mut quad, t, t_b)?;
-        if !small::all_finite(&z) {
+        if !finite(&z) {
             return Err(SolveError::NonFinite { t_s: t_b, h_s: t_b - t });
         }
         step_sizes.push(t_b - t);
@@ -406,7 +407,13 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
         let found = cache.by_hash.get(&hash).and_then(|candidates| {
             candidates.iter().copied().find(|&i| {
                 let c = &cache.regions[i];
-                c.m == m && c.surfaces == surfaces && c.forms == forms && c.outputs == outputs
+                // Slices, not nalgebra's element iterators: a tenth of the instructions.
+                let same = |a: &DMatrix<f64>, b: &DMatrix<f64>| a.shape() == b.shape() && a.as_slice() == b.as_slice();
+                same(&c.m, &m)
+                    && c.surfaces == surfaces
+                    && c.forms.len() == forms.len()
+                    && c.forms.iter().zip(&forms).all(|(a, b)| same(a, b))
+                    && same(&c.outputs, &outputs)
             })
         });
         let i = match found {
@@ -423,8 +430,8 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
                     });
                     probe_of.push(k);
                 }
-                let output_blocks = small::RowBlocks::new(&outputs);
-                cache.regions.push(RegionData { m, rho, surfaces, probes, probe_of, forms, outputs, output_blocks });
+                let output_rect = small::Rect::new(&outputs);
+                cache.regions.push(RegionData { m, rho, surfaces, probes, probe_of, forms, outputs, output_rect });
                 cache.by_hash.entry(hash).or_default().push(cache.regions.len() - 1);
                 cache.regions.len() - 1
             }
@@ -639,18 +646,32 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
     }
 }
 
-/// A hash of a region's M, surfaces, forms and outputs (their bits).
+/// A hash of a region's M, surfaces, forms and outputs (their bits), to
+/// find the candidates a region is then compared with: a multiply-rotate
+/// fold (as FxHash), a few instructions a value where SipHash takes some
+/// forty; collisions cost a comparison, never a wrong region.
 fn region_hash(m: &DMatrix<f64>, surfaces: &[Surface], forms: &[DMatrix<f64>], outputs: &DMatrix<f64>) -> u64 {
-    use std::hash::{Hash, Hasher};
-    let mut h = std::collections::hash_map::DefaultHasher::new();
-    outputs.nrows().hash(&mut h);
-    for v in m.iter().chain(forms.iter().flat_map(|f| f.iter())).chain(outputs.iter()) {
-        v.to_bits().hash(&mut h);
+    const K: u64 = 0x517c_c1b7_2722_0a95;
+    let mix = |h: u64, v: u64| (h.rotate_left(5) ^ v).wrapping_mul(K);
+    let mut h = mix(0, outputs.nrows() as u64);
+    for matrix in std::iter::once(m).chain(forms).chain(std::iter::once(outputs)) {
+        for v in matrix.as_slice() {
+            h = mix(h, v.to_bits());
+        }
     }
     for s in surfaces {
-        (s.component, s.level.to_bits(), s.sign.to_bits(), s.resolution.to_bits(), s.next, s.kind).hash(&mut h);
+        for v in [
+            s.component as u64,
+            s.level.to_bits(),
+            s.sign.to_bits(),
+            s.resolution.to_bits(),
+            s.next.into(),
+            s.kind as u64,
+        ] {
+            h = mix(h, v);
+        }
     }
-    h.finish()
+    h
 }
 
 /// [`Whole`] of a region for steps of q sub-steps of exp(M L) (`phi`,

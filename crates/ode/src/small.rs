@@ -136,7 +136,7 @@ macro_rules! with_avx_returning {
 with_avx!(mul_to_avx, mul_to_fixed, (a: &[f64], x: &[f64], y: &mut [f64]));
 with_avx!(mul_acc_avx, mul_acc_fixed, (a: &[f64], x: &[f64], alpha: f64, y: &mut [f64]));
 with_avx!(mul_in_place_avx, mul_in_place_fixed, (a: &[f64], x: &mut [f64]));
-with_avx!(blocks_avx, blocks_fixed, (data: &[f64], x: &[f64], y: &mut [f64]));
+with_avx!(rect_avx, rect_fixed, (a: &[f64], x: &[f64], y: &mut [f64]));
 with_avx_returning!(dot_avx, dot_fixed, (a: &[f64], b: &[f64]) -> f64);
 with_avx_returning!(max_abs_avx, max_abs_fixed, (x: &[f64]) -> f64);
 
@@ -181,31 +181,57 @@ pub fn all_finite(z: &[f64]) -> bool {
     !(acc[0] + acc[1] + acc[2] + acc[3] + tail).is_nan()
 }
 
-/// A matrix of any number of rows stored four rows at a time, for the
-/// product y = A x at every output of a run: with the column count a
-/// compile-time constant (k <= [`MAX`]) the four sums of a block stay in
-/// one vector register. Each y_i is summed over the columns in order, as
+/// [`all_finite`] for vectors of length k, fixed-size for k in 1..=[`MAX`]
+/// (the exact solver checks its state at every step).
+pub fn all_finite_for(k: usize) -> fn(&[f64]) -> bool {
+    if k == 0 || k > MAX { all_finite } else { by_size!(k, pick_all_finite()) }
+}
+
+fn pick_all_finite<const K: usize>() -> fn(&[f64]) -> bool {
+    all_finite_fixed::<K>
+}
+
+fn all_finite_fixed<const K: usize>(z: &[f64]) -> bool {
+    let z: &[f64; K] = z[..K].try_into().expect("K values");
+    let mut acc = [0.0f64; 4];
+    for (i, v) in z.iter().enumerate() {
+        acc[i % 4] += v * 0.0;
+    }
+    !(acc[0] + acc[1] + acc[2] + acc[3]).is_nan()
+}
+
+/// A small rectangular matrix, for the product y = A x at every step or
+/// output of a run. Leading rows that pick one component (a single 1,
+/// zeros elsewhere: a displacement among the outputs, u' = v among the
+/// rates) are copies; the R others are summed with R a compile-time
+/// constant (R <= [`MAX`]), so that their sums stay in registers across
+/// the columns. Each y_i is summed over the columns in order, as
 /// nalgebra's product does, whichever copy runs.
 #[derive(Debug, Clone)]
-pub struct RowBlocks {
+pub struct Rect {
     rows: usize,
     cols: usize,
-    /// Block b: A[4 b + l, j] at 4 j + l, the rows past the last zero.
-    data: Vec<f64>,
+    /// The components the leading rows pick.
+    picks: Vec<usize>,
+    /// The other rows, column-major.
+    dense: Vec<f64>,
     kernel: fn(&[f64], &[f64], &mut [f64]),
 }
 
-impl RowBlocks {
-    /// The blocks of `a` (any shape).
-    pub fn new(a: &nalgebra::DMatrix<f64>) -> RowBlocks {
+impl Rect {
+    /// The product's form of `a` (any shape).
+    pub fn new(a: &nalgebra::DMatrix<f64>) -> Rect {
         let (rows, cols) = a.shape();
-        let blocks = rows.div_ceil(4);
-        let mut data = vec![0.0; 4 * blocks * cols];
-        for ((r, c), v) in (0..cols).flat_map(|c| (0..rows).map(move |r| (r, c))).zip(a.iter()) {
-            data[(r / 4) * 4 * cols + 4 * c + r % 4] = *v;
-        }
-        let kernel = if cols == 0 || cols > MAX { blocks_dynamic } else { by_size!(cols, pick_blocks()) };
-        RowBlocks { rows, cols, data, kernel }
+        let pick = |r: usize| {
+            let row = a.row(r);
+            let one = row.iter().position(|v| *v != 0.0)?;
+            (row[one] == 1.0 && row.iter().filter(|v| **v != 0.0).count() == 1).then_some(one)
+        };
+        let picks: Vec<usize> = (0..rows).map_while(pick).collect();
+        let r = rows - picks.len();
+        let dense = a.rows(picks.len(), r).iter().copied().collect();
+        let kernel = if r == 0 || r > MAX { rect_dynamic } else { by_size!(r, pick_rect()) };
+        Rect { rows, cols, picks, dense, kernel }
     }
 
     /// The number of rows.
@@ -215,47 +241,40 @@ impl RowBlocks {
 
     /// y = A x; `x` has the matrix's columns, `y` its rows.
     pub fn mul(&self, x: &[f64], y: &mut [f64]) {
-        assert!(x.len() == self.cols && y.len() == self.rows, "RowBlocks::mul: sizes");
-        match (self.rows, self.cols) {
-            (0, _) => {}
-            (_, 0) => y.fill(0.0),
-            _ => (self.kernel)(&self.data, x, y),
+        assert!(x.len() == self.cols && y.len() == self.rows, "Rect::mul: sizes");
+        let (picked, dense) = y.split_at_mut(self.picks.len());
+        for (yi, j) in picked.iter_mut().zip(&self.picks) {
+            // + 0.0: the sum from zero of the other rows, whose -0 is 0.
+            *yi = x[*j] + 0.0;
+        }
+        if !dense.is_empty() {
+            (self.kernel)(&self.dense, x, dense)
         }
     }
 }
 
-fn pick_blocks<const K: usize>() -> fn(&[f64], &[f64], &mut [f64]) {
-    if avx() { blocks_avx::<K> } else { blocks_fixed::<K> }
+fn pick_rect<const R: usize>() -> fn(&[f64], &[f64], &mut [f64]) {
+    if avx() { rect_avx::<R> } else { rect_fixed::<R> }
 }
 
 #[inline(always)]
-fn blocks_fixed<const K: usize>(data: &[f64], x: &[f64], y: &mut [f64]) {
-    let mut xs = [0.0f64; K];
-    xs.copy_from_slice(&x[..K]);
-    for (block, out) in data.chunks_exact(4 * K).zip(y.chunks_mut(4)) {
-        let block = &block[..4 * K];
-        let mut acc = [0.0f64; 4];
-        for j in 0..K {
-            for l in 0..4 {
-                acc[l] += block[4 * j + l] * xs[j];
-            }
+fn rect_fixed<const R: usize>(a: &[f64], x: &[f64], y: &mut [f64]) {
+    let mut acc = [0.0f64; R];
+    for (col, xj) in a.chunks_exact(R).zip(x) {
+        let col: &[f64; R] = col.try_into().expect("R rows a column");
+        for i in 0..R {
+            acc[i] += col[i] * xj;
         }
-        let len = out.len();
-        out.copy_from_slice(&acc[..len]);
     }
+    y[..R].copy_from_slice(&acc);
 }
 
-fn blocks_dynamic(data: &[f64], x: &[f64], y: &mut [f64]) {
-    let k = x.len();
-    for (block, out) in data.chunks_exact(4 * k.max(1)).zip(y.chunks_mut(4)) {
-        let mut acc = [0.0f64; 4];
-        for (j, xj) in x.iter().enumerate() {
-            for l in 0..4 {
-                acc[l] += block[4 * j + l] * xj;
-            }
+fn rect_dynamic(a: &[f64], x: &[f64], y: &mut [f64]) {
+    y.fill(0.0);
+    for (col, xj) in a.chunks_exact(y.len().max(1)).zip(x) {
+        for (yi, aij) in y.iter_mut().zip(col) {
+            *yi += aij * xj;
         }
-        let len = out.len();
-        out.copy_from_slice(&acc[..len]);
     }
 }
 
@@ -538,43 +557,56 @@ mod tests {
     }
 
     #[test]
-    fn row_blocks_product_is_nalgebras_to_the_bit() {
+    fn rect_product_is_nalgebras_to_the_bit() {
         for cols in 0..=MAX + 2 {
             for rows in [0, 1, 3, 4, 7, 17, 20] {
-                let a = DMatrix::from_fn(rows, cols, |r, c| ((r * 5 + c * 3) % 7) as f64 / 3.0 - 0.9 + 1e-3 * c as f64);
-                let x = DVector::from_fn(cols, |i, _| (i as f64 * 0.7).sin() - 0.2);
-                let blocks = RowBlocks::new(&a);
+                let mut a =
+                    DMatrix::from_fn(rows, cols, |r, c| ((r * 5 + c * 3) % 7) as f64 / 3.0 - 0.9 + 1e-3 * c as f64);
+                // Leading rows that pick a component (copies), and a -0 among x.
+                for r in 0..rows.min(cols).min(3) {
+                    a.row_mut(r).fill(0.0);
+                    a[(r, (r * 2) % cols)] = 1.0;
+                }
+                let mut x = DVector::from_fn(cols, |i, _| (i as f64 * 0.7).sin() - 0.2);
+                if cols > 0 {
+                    x[0] = -0.0;
+                }
+                let rect = Rect::new(&a);
+                assert_eq!(rect.picks.len(), rows.min(cols).min(3), "{rows} x {cols}");
                 let mut y = vec![f64::NAN; rows];
-                blocks.mul(x.as_slice(), &mut y);
+                rect.mul(x.as_slice(), &mut y);
                 assert_eq!(y.as_slice(), (&a * &x).as_slice(), "{rows} x {cols}");
-                let mut y1 = vec![0.0; rows];
-                blocks_dynamic(&blocks.data, x.as_slice(), &mut y1);
-                assert_eq!(y, y1, "{rows} x {cols}: the dynamic copy");
-                if (1..=MAX).contains(&cols) && rows > 0 {
-                    by_size!(cols, check_copies(&blocks.data, x.as_slice(), &y));
+                let dense = &y[rect.picks.len()..];
+                let mut y1 = vec![f64::NAN; dense.len()];
+                rect_dynamic(&rect.dense, x.as_slice(), &mut y1);
+                assert_eq!(dense, y1, "{rows} x {cols}: the dynamic copy");
+                if (1..=MAX).contains(&dense.len()) {
+                    by_size!(dense.len(), check_copies(&rect.dense, x.as_slice(), dense));
                 }
             }
         }
-        fn check_copies<const K: usize>(data: &[f64], x: &[f64], want: &[f64]) {
-            let (mut y0, mut y1) = (vec![0.0; want.len()], vec![1.0; want.len()]);
-            blocks_fixed::<K>(data, x, &mut y0);
-            assert_eq!(y0, want, "K = {K}");
+        fn check_copies<const R: usize>(a: &[f64], x: &[f64], want: &[f64]) {
+            let (mut y0, mut y1) = (vec![0.0; R], vec![1.0; R]);
+            rect_fixed::<R>(a, x, &mut y0);
+            assert_eq!(y0, want, "R = {R}");
             if avx() {
-                blocks_avx::<K>(data, x, &mut y1);
-                assert_eq!(y1, want, "K = {K}, AVX");
+                rect_avx::<R>(a, x, &mut y1);
+                assert_eq!(y1, want, "R = {R}, AVX");
             }
         }
     }
 
     #[test]
     fn all_finite_finds_every_non_finite_value() {
-        for k in 0..9 {
+        for k in 0..=MAX + 2 {
             assert!(all_finite(&vec![-1e308; k]), "k = {k}");
+            assert!(all_finite_for(k)(&vec![-1e308; k]), "k = {k}");
             for i in 0..k {
                 for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
                     let mut z = vec![1.5; k];
                     z[i] = bad;
                     assert!(!all_finite(&z), "k = {k}, z[{i}] = {bad}");
+                    assert!(!all_finite_for(k)(&z), "k = {k}, z[{i}] = {bad}");
                 }
             }
         }

@@ -156,7 +156,7 @@ pub fn linear_peaks(s: &Structure, dt_s: f64, accel_m_s2: &[f64]) -> Result<Peak
     to_uva.view_mut((0, 0), (2 * n, 2 * n)).fill_with_identity();
     to_uva.view_mut((2 * n, 0), (n, 2 * n)).copy_from(&ss.a1.rows(n, n));
     let c = &t.rows * to_uva;
-    let (mut y, c) = (vec![0.0; c.nrows()], ode::small::RowBlocks::new(&c));
+    let (mut y, c) = (vec![0.0; c.nrows()], ode::small::Rect::new(&c));
     let mut ug = ground_displacement(dt_s, accel_m_s2).into_iter();
     foh.run_each(&DVector::zeros(2 * n), accel_m_s2, &mut |x| {
         c.mul(x, &mut y);
@@ -203,7 +203,7 @@ pub fn response_peaks(s: &Structure, r: &dynamics::Response, ug_m: &[f64]) -> Pe
     let n = s.mass.nrows();
     let offset = usize::from(s.bearing.is_some());
     let mut t = Tracker::new(s, n - offset, offset);
-    let (mut uva, mut y, rows) = (vec![0.0; 3 * n], vec![0.0; t.rows.nrows()], ode::small::RowBlocks::new(&t.rows));
+    let (mut uva, mut y, rows) = (vec![0.0; 3 * n], vec![0.0; t.rows.nrows()], ode::small::Rect::new(&t.rows));
     for (i, ug) in ug_m.iter().enumerate().take(r.t_s.len()) {
         for d in 0..n {
             uva[d] = r.u_m[d][i];

@@ -12,6 +12,10 @@ pub(super) const SUBSTEP_MARGIN: f64 = 0.01;
 
 /// Whether g may rise above `resolution` on a sub-step with values g0, g1
 /// and slopes (per unit of the sub-step) d0, d1 at its ends.
+///
+/// Inlined into the checks of every step: most calls end at the first two
+/// tests, and the call would cost a third of them.
+#[inline(always)]
 pub(super) fn crossing_suspected(g0: f64, d0: f64, g1: f64, d1: f64, resolution: f64, fraction: f64) -> bool {
     if g1 > resolution {
         return true;
@@ -27,6 +31,7 @@ pub(super) fn crossing_suspected(g0: f64, d0: f64, g1: f64, d1: f64, resolution:
 
 /// The largest value on [0, 1] of the cubic with values g0, g1 and
 /// derivatives d0, d1 (per unit of s) at its ends.
+#[inline(never)]
 fn hermite_max(g0: f64, d0: f64, g1: f64, d1: f64) -> f64 {
     // H(s) = a s^3 + b s^2 + d0 s + g0.
     let a = 2.0 * g0 + d0 - 2.0 * g1 + d1;
