@@ -733,13 +733,19 @@ fn power(phi: &DMatrix<f64>, q: usize) -> DMatrix<f64> {
 /// levels +-d of one component are next to each other).
 fn suspected_whole(data: &RegionData, sub: &SubStep, z0: &[f64], z1: &[f64], inner: &mut Vec<f64>) -> bool {
     let (q, l, p) = (sub.q, sub.l, z0.len());
-    let h = q as f64;
+    let (h, whole_margin) = (q as f64, (q as f64).powi(4) * SUBSTEP_MARGIN);
     let mut inner_of = usize::MAX;
+    // The last probe's rates at both ends (per unit of the sub-step), for
+    // the next surface on it.
+    let mut rates_of = (usize::MAX, 0.0, 0.0);
     for (s, &k) in data.surfaces.iter().zip(&data.probe_of) {
         let rate = &data.probes[k].rate;
-        let (g0, d0) = (s.sign * (z0[s.component] - s.level), s.sign * (rate.at(z0) * l));
-        let (g1, d1) = (s.sign * (z1[s.component] - s.level), s.sign * (rate.at(z1) * l));
-        if !crossing_suspected(g0, d0 * h, g1, d1 * h, s.resolution, h.powi(4) * SUBSTEP_MARGIN) {
+        if rates_of.0 != k {
+            rates_of = (k, rate.at(z0) * l, rate.at(z1) * l);
+        }
+        let (g0, d0) = (s.sign * (z0[s.component] - s.level), s.sign * rates_of.1);
+        let (g1, d1) = (s.sign * (z1[s.component] - s.level), s.sign * rates_of.2);
+        if !crossing_suspected(g0, d0 * h, g1, d1 * h, s.resolution, whole_margin) {
             continue;
         }
         if q == 1 {
