@@ -141,10 +141,41 @@ pub fn ground_displacement(dt_s: f64, accel_m_s2: &[f64]) -> Vec<f64> {
     out
 }
 
+/// A record as a study's runs use it, worked out once for all the runs
+/// under it ([`RunMemo`] keeps one per variant): the ground motion, the
+/// output times (one per sample) and the ground displacement.
+pub(crate) struct Motion {
+    ground: GroundMotion,
+    times: Vec<f64>,
+    ug: Vec<f64>,
+}
+
+impl Motion {
+    pub(crate) fn new(dt_s: f64, accel_m_s2: &[f64]) -> Motion {
+        Motion {
+            ground: GroundMotion::Sampled { dt_s, accel_m_s2: accel_m_s2.to_vec() },
+            times: (0..accel_m_s2.len()).map(|i| i as f64 * dt_s).collect(),
+            ug: ground_displacement(dt_s, accel_m_s2),
+        }
+    }
+
+    fn samples(&self) -> (f64, &[f64]) {
+        match &self.ground {
+            GroundMotion::Sampled { dt_s, accel_m_s2 } => (*dt_s, accel_m_s2),
+            _ => unreachable!("a Motion is built from samples"),
+        }
+    }
+}
+
 /// Peaks of a linear structure (no bearing) under a sampled ground motion,
 /// by the exact first-order-hold discretisation at the record's step.
 pub fn linear_peaks(s: &Structure, dt_s: f64, accel_m_s2: &[f64]) -> Result<Peaks, SolveError> {
+    linear_peaks_of(s, &Motion::new(dt_s, accel_m_s2))
+}
+
+fn linear_peaks_of(s: &Structure, motion: &Motion) -> Result<Peaks, SolveError> {
     let n = s.mass.nrows();
+    let (dt_s, accel_m_s2) = motion.samples();
     // Eq. (7), without bearing forces.
     let ss = frame::state_space(&s.mass, &s.damping, &s.stiffness, &s.gamma, &DVector::zeros(n))
         .map_err(|e| SolveError::Invalid(e.to_string()))?;
@@ -157,10 +188,10 @@ pub fn linear_peaks(s: &Structure, dt_s: f64, accel_m_s2: &[f64]) -> Result<Peak
     to_uva.view_mut((2 * n, 0), (n, 2 * n)).copy_from(&ss.a1.rows(n, n));
     let c = &t.rows * to_uva;
     let (mut y, c) = (vec![0.0; c.nrows()], ode::small::Rect::new(&c));
-    let mut ug = ground_displacement(dt_s, accel_m_s2).into_iter();
+    let mut ug = motion.ug.iter();
     foh.run_each(&DVector::zeros(2 * n), accel_m_s2, &mut |x| {
         c.mul(x, &mut y);
-        t.record(&y, ug.next().unwrap_or(0.0));
+        t.record(&y, ug.next().copied().unwrap_or(0.0));
     });
     Ok(t.peaks(None))
 }
@@ -181,15 +212,21 @@ pub fn isolated_peaks_in(
     accel_m_s2: &[f64],
     method: Method,
 ) -> Result<Peaks, SolveError> {
+    isolated_peaks_of(cache, s, &Motion::new(dt_s, accel_m_s2), method)
+}
+
+fn isolated_peaks_of(
+    cache: &mut ExactCache,
+    s: &Structure,
+    motion: &Motion,
+    method: Method,
+) -> Result<Peaks, SolveError> {
     let n = s.mass.nrows();
-    let ground = GroundMotion::Sampled { dt_s, accel_m_s2: accel_m_s2.to_vec() };
-    let times: Vec<f64> = (0..accel_m_s2.len()).map(|i| i as f64 * dt_s).collect();
-    let ug = ground_displacement(dt_s, accel_m_s2);
     let mut t = Tracker::new(s, n - 1, 1);
     // Each sample into the maxima as the solver reaches it: no history kept.
-    let mut i = 0;
-    let rows = t.rows.clone();
-    let steps = simulate_outputs_in(cache, s, &ground, &InitialState::rest(n), &times, method, &rows, &mut |_, y| {
+    let (mut i, ug) = (0, &motion.ug);
+    let (rows, rest) = (t.rows.clone(), InitialState::rest(n));
+    let steps = simulate_outputs_in(cache, s, &motion.ground, &rest, &motion.times, method, &rows, &mut |_, y| {
         t.record(y, ug[i]);
         i += 1;
     })?;
@@ -331,9 +368,14 @@ pub fn run_all_reporting(jobs: &[Job], method: Method, progress: Progress) -> Ve
 
 /// One job: by first-order hold on the fixed base, by `method` on bearings.
 fn run_in(cache: &mut ExactCache, j: &Job, method: Method) -> Result<Peaks, SolveError> {
-    match j.structure.bearing {
-        None => linear_peaks(j.structure, j.dt_s, j.accel_m_s2),
-        Some(_) => isolated_peaks_in(cache, j.structure, j.dt_s, j.accel_m_s2, method),
+    run_of(cache, j.structure, &Motion::new(j.dt_s, j.accel_m_s2), method)
+}
+
+/// [`run_in`] under a prepared record.
+fn run_of(cache: &mut ExactCache, s: &Structure, motion: &Motion, method: Method) -> Result<Peaks, SolveError> {
+    match s.bearing {
+        None => linear_peaks_of(s, motion),
+        Some(_) => isolated_peaks_of(cache, s, motion, method),
     }
 }
 

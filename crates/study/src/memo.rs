@@ -16,7 +16,7 @@ use ode::SolveError;
 use rayon::prelude::*;
 
 use crate::paper::Variant;
-use crate::{Job, Peaks};
+use crate::{Motion, Peaks};
 
 type Kept = Arc<OnceLock<Result<Peaks, SolveError>>>;
 
@@ -26,7 +26,11 @@ type Kept = Arc<OnceLock<Result<Peaks, SolveError>>>;
 /// solved by one of them while the other waits for it.
 pub struct RunMemo<'r> {
     records: &'r [Vec<motion::Record>],
-    runs: Mutex<HashMap<RunKey, Kept>>,
+    /// None: the memo keeps no run ([`RunMemo::motions_only`]).
+    runs: Option<Mutex<HashMap<RunKey, Kept>>>,
+    /// Each variant's record as its runs use it, by (record, component,
+    /// the bits of the factor): kept whether runs are or not.
+    motions: Mutex<HashMap<(usize, usize, u64), Arc<Motion>>>,
 }
 
 /// What a run's result depends on, to the bit, as the SHA-256 of it: a
@@ -36,7 +40,25 @@ pub struct RunMemo<'r> {
 struct RunKey([u8; 32]);
 
 impl RunKey {
-    fn of(s: &Structure, v: &Variant, method: Method) -> RunKey {
+    /// The key of `v` by `method` on the structure whose [`RunKey::structure`]
+    /// digest is `structure`.
+    fn of(structure: &[u8; 32], v: &Variant, method: Method) -> RunKey {
+        use sha2::Digest;
+        let mut h = sha2::Sha256::new();
+        h.update(structure);
+        for x in [v.record as u64, v.component as u64, v.factor.to_bits()] {
+            h.update(x.to_le_bytes());
+        }
+        // The method's tolerances, each printed to the bit (Rust prints the
+        // shortest text that reads back to the same f64).
+        h.update(format!("{method:?}").as_bytes());
+        RunKey(h.finalize().into())
+    }
+
+    /// The SHA-256 of a structure's matrices and bearing, worked out once
+    /// per structure of a call, not per run (a study's structure runs under
+    /// a dozen variants, and its matrices are most of what is hashed).
+    fn structure(s: &Structure) -> [u8; 32] {
         use sha2::Digest;
         let mut h = sha2::Sha256::new();
         let mut word = |x: u64| h.update(x.to_le_bytes());
@@ -69,11 +91,7 @@ impl RunKey {
                 word(sliding_friction as u64);
             }
         }
-        [v.record as u64, v.component as u64, v.factor.to_bits()].into_iter().for_each(&mut word);
-        // The method's tolerances, each printed to the bit (Rust prints the
-        // shortest text that reads back to the same f64).
-        h.update(format!("{method:?}").as_bytes());
-        RunKey(h.finalize().into())
+        h.finalize().into()
     }
 }
 
@@ -82,7 +100,27 @@ impl<'r> RunMemo<'r> {
     /// component): the records it keys its runs by, borrowed for as long as
     /// it lives, so that a variant always names the same samples.
     pub fn new(records: &'r [Vec<motion::Record>]) -> RunMemo<'r> {
-        RunMemo { records, runs: Mutex::new(HashMap::new()) }
+        RunMemo { records, runs: Some(Mutex::new(HashMap::new())), motions: Mutex::new(HashMap::new()) }
+    }
+
+    /// A memo that keeps no run, only each variant's record as the runs
+    /// use it (its ground motion, output times and ground displacement,
+    /// the same for every run under it), for studies that never repeat a
+    /// run (the uncertainty bands' samples).
+    pub fn motions_only(records: &'r [Vec<motion::Record>]) -> RunMemo<'r> {
+        RunMemo { runs: None, ..RunMemo::new(records) }
+    }
+
+    /// The prepared record of variant `v`, worked out on first use.
+    fn motion(&self, v: &Variant) -> Arc<Motion> {
+        let key = (v.record, v.component, v.factor.to_bits());
+        let mut held = self.motions.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        held.entry(key)
+            .or_insert_with(|| {
+                let rec = &self.records[v.record][v.component];
+                Arc::new(Motion::new(rec.dt_s / v.factor, &rec.accel_m_s2))
+            })
+            .clone()
     }
 
     /// The records the memo's variants index.
@@ -92,7 +130,7 @@ impl<'r> RunMemo<'r> {
 
     /// How many distinct runs it holds.
     pub fn len(&self) -> usize {
-        self.runs.lock().map_or(0, |r| r.len())
+        self.runs.as_ref().map_or(0, |runs| runs.lock().map_or(0, |r| r.len()))
     }
 
     /// Whether it holds no run.
@@ -104,16 +142,38 @@ impl<'r> RunMemo<'r> {
     /// first-order hold), in parallel, in input order: a run already held
     /// is taken from the memo, any other solved and kept.
     pub(crate) fn run_all(&self, runs: &[(&Structure, Variant)], method: Method) -> Vec<Result<Peaks, SolveError>> {
+        let motions: Vec<Arc<Motion>> = runs.iter().map(|(_, v)| self.motion(v)).collect();
+        let Some(held) = &self.runs else {
+            return runs
+                .par_iter()
+                .zip(&motions)
+                .map_init(ExactCache::default, |cache, ((s, _), m)| crate::run_of(cache, s, m, method))
+                .collect();
+        };
+        let mut digests: Vec<(*const Structure, [u8; 32])> = Vec::new();
+        let keys: Vec<RunKey> = runs
+            .iter()
+            .map(|(s, v)| {
+                let digest = match digests.iter().find(|(p, _)| std::ptr::eq(*p, *s)) {
+                    Some((_, d)) => *d,
+                    None => {
+                        let d = RunKey::structure(s);
+                        digests.push((*s, d));
+                        d
+                    }
+                };
+                RunKey::of(&digest, v, method)
+            })
+            .collect();
         let kept: Vec<Kept> = {
-            let mut held = self.runs.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
-            runs.iter().map(|(s, v)| held.entry(RunKey::of(s, v, method)).or_default().clone()).collect()
+            let mut held = held.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+            keys.into_iter().map(|k| held.entry(k).or_default().clone()).collect()
         };
         runs.par_iter()
             .zip(&kept)
-            .map_init(ExactCache::default, |cache, ((s, v), kept)| {
-                let rec = &self.records[v.record][v.component];
-                let job = Job { structure: s, dt_s: rec.dt_s / v.factor, accel_m_s2: &rec.accel_m_s2 };
-                kept.get_or_init(|| crate::run_in(cache, &job, method)).clone()
+            .zip(&motions)
+            .map_init(ExactCache::default, |cache, (((s, _), kept), m)| {
+                kept.get_or_init(|| crate::run_of(cache, s, m, method)).clone()
             })
             .collect()
     }
@@ -167,5 +227,19 @@ mod tests {
         let trbdf2 = Method::TrBdf2(dynamics::Tolerances { rtol: 1e-6, atol: 1e-9, ..Default::default() });
         compute_for_in(&memo, &b, &designs, &r, trbdf2).unwrap();
         assert_eq!(memo.len(), 20, "the method is part of a run's inputs");
+    }
+
+    #[test]
+    fn a_memo_of_motions_only_keeps_no_run_and_changes_nothing() {
+        let (b, designs, records) = small_study();
+        let r = readings();
+        let fresh = compute_for(&b, &designs, &records, &r, Method::Exact).unwrap();
+        let memo = RunMemo::motions_only(&records);
+        for _ in 0..2 {
+            let again = compute_for_in(&memo, &b, &designs, &r, Method::Exact).unwrap();
+            assert_eq!((&again.fixed, &again.isolated), (&fresh.fixed, &fresh.isolated));
+        }
+        assert_eq!(memo.len(), 0, "no run kept");
+        assert!(!memo.motions.lock().unwrap().is_empty(), "the records as the runs use them are");
     }
 }

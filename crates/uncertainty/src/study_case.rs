@@ -26,8 +26,9 @@ pub struct StudyCase<'a> {
     records: &'a [Vec<motion::Record>],
     /// Every run of every sample, by its inputs, where samples repeat runs
     /// (a Sobol row whose group changes only some runs, or none, takes them
-    /// from here); none for the bands, whose samples never repeat one.
-    memo: Option<study::RunMemo<'a>>,
+    /// from here); for the bands, whose samples never repeat one, only the
+    /// records as the runs use them.
+    memo: study::RunMemo<'a>,
 }
 
 impl<'a> StudyCase<'a> {
@@ -42,13 +43,13 @@ impl<'a> StudyCase<'a> {
             docs.insert(name.to_string(), t);
             origins.insert(name.to_string(), origin.to_string());
         }
-        Ok(StudyCase { docs, origins, records, memo: None })
+        Ok(StudyCase { docs, origins, records, memo: study::RunMemo::motions_only(records) })
     }
 
     /// The case, keeping every run of its samples to give to a later sample
     /// that repeats it (a Sobol design's rows): the same outputs to the bit.
     pub fn keeping_runs(mut self) -> StudyCase<'a> {
-        self.memo = Some(study::RunMemo::new(self.records));
+        self.memo = study::RunMemo::new(self.records);
         self
     }
 
@@ -97,11 +98,8 @@ impl<'a> StudyCase<'a> {
             .map(|d| d.2)
             .collect();
         let method = model::solver_method(sf.solver.method, &sf.solver.rtol, &sf.solver.atol);
-        let res = match &self.memo {
-            Some(memo) => study::paper::compute_for_in(memo, &building, &designs, &sf.readings, method),
-            None => study::paper::compute_for(&building, &designs, self.records, &sf.readings, method),
-        }
-        .map_err(|e| e.to_string())?;
+        let res = study::paper::compute_for_in(&self.memo, &building, &designs, &sf.readings, method)
+            .map_err(|e| e.to_string())?;
         out.extend(study::paper::cells(&sf, &res, &sf.readings));
         Ok(out)
     }
