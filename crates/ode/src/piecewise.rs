@@ -252,8 +252,9 @@ struct Solver<'a, S: PiecewiseLinear + ?Sized> {
     inner: Vec<f64>,
     /// y = A x for p x p matrices (fixed-size when p is small).
     mul: MulTo,
-    /// max |z_i| for z of length p.
+    /// max |z_i| for z of length p, and a Taylor term with its maximum.
     max_abs: MaxAbs,
+    term: small::MulScaleMax,
     /// The whole step's check, scratch.
     checks: Vec<f64>,
     stats: SolverStats,
@@ -333,6 +334,7 @@ pub fn solve_each_in<S: PiecewiseLinear + ?Sized>(
         inner: Vec::new(),
         mul: small::mul_to_for(p),
         max_abs: small::max_abs_for(p),
+        term: small::mul_scale_max_for(p),
         checks: Vec::new(),
         stats: SolverStats::default(),
         terms: Vec::new(),
@@ -486,7 +488,14 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
 
     /// Advances z from t_a to t_b (no breakpoint between), through any
     /// events; returns the region at t_b.
-    fn advance(&mut self, mut r: u32, z: &mut [f64], quad: &mut [f64], t_a: f64, t_b: f64) -> Result<u32, SolveError> {
+    fn advance(
+        &mut self,
+        mut r: u32,
+        z: &mut Vec<f64>,
+        quad: &mut [f64],
+        t_a: f64,
+        t_b: f64,
+    ) -> Result<u32, SolveError> {
         let h = t_b - t_a;
         // Times within snap of a grid point are on it (1e-12 of a step).
         let snap = 1e-12 * h;
@@ -501,7 +510,8 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
             for (acc, w) in quad.iter_mut().zip(&sub.whole.w) {
                 *acc += quadratic(mul, w, z, &mut self.inner);
             }
-            z.copy_from_slice(&z1);
+            // The new state's buffer becomes z's, and z's the scratch: no copy.
+            std::mem::swap(z, &mut z1);
             self.scratch = z1;
             return Ok(r);
         }
@@ -602,10 +612,7 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
             }
             let (done, next) = terms.split_at_mut(k);
             let next = &mut next[0];
-            (self.mul)(m, &done[k - 1], next);
-            let f = len / k as f64;
-            next.iter_mut().for_each(|v| *v *= f);
-            let size = (self.max_abs)(next);
+            let size = (self.term)(m, &done[k - 1], len / k as f64, next);
             used = k + 1;
             small = if size <= 1e-18 * scale { small + 1 } else { 0 };
             if small == 2 {

@@ -133,6 +133,7 @@ macro_rules! with_avx_returning {
     };
 }
 
+with_avx_returning!(mul_scale_max_avx, mul_scale_max_fixed, (a: &[f64], x: &[f64], f: f64, y: &mut [f64]) -> f64);
 with_avx!(mul_to_avx, mul_to_fixed, (a: &[f64], x: &[f64], y: &mut [f64]));
 with_avx!(mul_acc_avx, mul_acc_fixed, (a: &[f64], x: &[f64], alpha: f64, y: &mut [f64]));
 with_avx!(mul_in_place_avx, mul_in_place_fixed, (a: &[f64], x: &mut [f64]));
@@ -154,6 +155,37 @@ fn mul_to_fixed<const K: usize>(a: &[f64], x: &[f64], y: &mut [f64]) {
         }
     }
     y.copy_from_slice(&acc);
+}
+
+/// y = (A x) f for a column-major k x k matrix A, returning max |y_i| (a
+/// NaN passed over): (A, x, f, y). A Taylor term of the exact solver in one
+/// pass, the same bits as [`mul_to_for`]'s product, scaled, and
+/// [`max_abs_for`].
+pub type MulScaleMax = fn(&[f64], &[f64], f64, &mut [f64]) -> f64;
+
+/// The [`MulScaleMax`] kernel for k x k matrices, fixed-size for k in
+/// 1..=[`MAX`].
+pub fn mul_scale_max_for(k: usize) -> MulScaleMax {
+    if k == 0 || k > MAX { mul_scale_max_dynamic } else { by_size!(k, pick_mul_scale_max()) }
+}
+
+fn pick_mul_scale_max<const K: usize>() -> MulScaleMax {
+    if avx() { mul_scale_max_avx::<K> } else { mul_scale_max_fixed::<K> }
+}
+
+#[inline(always)]
+fn mul_scale_max_fixed<const K: usize>(a: &[f64], x: &[f64], f: f64, y: &mut [f64]) -> f64 {
+    mul_to_fixed::<K>(a, x, y);
+    for v in y[..K].iter_mut() {
+        *v *= f;
+    }
+    max_abs_fixed::<K>(y)
+}
+
+fn mul_scale_max_dynamic(a: &[f64], x: &[f64], f: f64, y: &mut [f64]) -> f64 {
+    mul_to_dynamic(a, x, y);
+    y.iter_mut().for_each(|v| *v *= f);
+    max_abs_dynamic(y)
 }
 
 fn mul_to_dynamic(a: &[f64], x: &[f64], y: &mut [f64]) {
@@ -593,6 +625,20 @@ mod tests {
                 rect_avx::<R>(a, x, &mut y1);
                 assert_eq!(y1, want, "R = {R}, AVX");
             }
+        }
+    }
+
+    #[test]
+    fn a_taylor_term_is_the_product_scaled_and_its_maximum() {
+        for k in 1..=MAX + 2 {
+            let a = DMatrix::from_fn(k, k, |r, c| ((r * 5 + c * 3) % 7) as f64 / 3.0 - 0.9 + 1e-3 * c as f64);
+            let x = DVector::from_fn(k, |i, _| (i as f64 * 0.7).sin() - 0.2);
+            let (mut y, mut want) = (vec![f64::NAN; k], vec![f64::NAN; k]);
+            let size = mul_scale_max_for(k)(a.as_slice(), x.as_slice(), 0.37, &mut y);
+            mul_to_for(k)(a.as_slice(), x.as_slice(), &mut want);
+            want.iter_mut().for_each(|v| *v *= 0.37);
+            assert_eq!(y, want, "k = {k}");
+            assert_eq!(size, max_abs_for(k)(&want), "k = {k}");
         }
     }
 
