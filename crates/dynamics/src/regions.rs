@@ -16,6 +16,8 @@
 //! (Eq. 2), 1 the pre-slip saturates (the bearing slides), 2 the slide
 //! reverses (y follows u_b' again), 3 |u_b'| = d / 1 s.
 
+use std::cell::Cell;
+
 use nalgebra::DMatrix;
 use ode::piecewise::{PiecewiseLinear, Surface};
 
@@ -42,6 +44,10 @@ pub struct Regions<'s, 'a> {
     slopes: Vec<f64>,
     /// 1 / dt of a sampled record, 1/s.
     per_sample_hz: f64,
+    /// The last time whose segment of a sampled record was worked out, and
+    /// the segment (the floor of its sample position): the solver asks for
+    /// the next breakpoint at the time it last set the input at.
+    last_segment: Cell<(f64, f64)>,
     /// S of the outputs y = S [u; v; a_abs], 3 n columns (none: no outputs).
     outputs: Option<&'s DMatrix<f64>>,
 }
@@ -61,7 +67,8 @@ impl<'s, 'a> Regions<'s, 'a> {
             }
             _ => (Vec::new(), 0.0),
         };
-        Regions { sys, preslip, velocity, d_m, slopes, per_sample_hz, outputs: None }
+        let last_segment = Cell::new((f64::NAN, 0.0));
+        Regions { sys, preslip, velocity, d_m, slopes, per_sample_hz, last_segment, outputs: None }
     }
 
     /// The regions of `sys`, with the outputs y = `rows` [u; v; a_abs]
@@ -111,6 +118,17 @@ impl<'s, 'a> Regions<'s, 'a> {
             GroundMotion::Sampled { .. } => 1.0,
             GroundMotion::Harmonic { amplitude_m_s2, .. } => *amplitude_m_s2,
         }
+    }
+
+    /// floor of the sample position of `t_s` (`excitation::sample_position`).
+    fn segment(&self, t_s: f64) -> f64 {
+        let (t, i) = self.last_segment.get();
+        if t.to_bits() == t_s.to_bits() {
+            return i;
+        }
+        let i = crate::excitation::floor(crate::excitation::sample_position(t_s, self.per_sample_hz));
+        self.last_segment.set((t_s, i));
+        i
     }
 
     fn class(&self, x: f64, d: f64) -> u32 {
@@ -243,7 +261,7 @@ impl PiecewiseLinear for Regions<'_, '_> {
             GroundMotion::None => {}
             GroundMotion::Sampled { dt_s, accel_m_s2 } => {
                 // The segment that starts at or just before t (next_kink_s's rounding).
-                let i = crate::excitation::floor(crate::excitation::sample_position(t_s, self.per_sample_hz));
+                let i = self.segment(t_s);
                 if t_s < 0.0 || i < 0.0 || i as usize + 1 >= accel_m_s2.len() {
                     // Zero after the record's last sample, as GroundMotion::accel.
                     w[1] = 0.0;
@@ -266,7 +284,9 @@ impl PiecewiseLinear for Regions<'_, '_> {
     fn next_breakpoint(&self, t_s: f64) -> Option<f64> {
         match self.sys.ground {
             GroundMotion::Sampled { dt_s, accel_m_s2 } => {
-                crate::excitation::next_kink(t_s, *dt_s, self.per_sample_hz, accel_m_s2.len())
+                // excitation::next_kink, from the segment the input was last set in.
+                let i = (self.segment(t_s).max(-1.0) as i64 + 1).max(0) as usize;
+                (i < accel_m_s2.len()).then_some(i as f64 * dt_s)
             }
             ground => ground.next_kink_s(t_s),
         }

@@ -79,12 +79,18 @@ pub fn stft_decay(
     let mut logs = Vec::new();
     let mut first = None;
     let mut start = 0;
+    // e^(-i omega n) for the samples the frames have reached: the frames
+    // overlap, and each sample's phasor is worked out once, not per frame.
+    let mut phasors: Vec<Complex<f64>> = Vec::new();
     while start + nw <= x.len() {
+        for n in phasors.len()..start + nw {
+            let ph = omega * n as f64;
+            phasors.push(Complex::new(ph.cos(), -ph.sin()));
+        }
         // A single DFT line at the identified frequency (Goertzel-like sum).
         let mut acc = Complex::new(0.0, 0.0);
         for i in 0..nw {
-            let ph = omega * (start + i) as f64;
-            acc += Complex::new(ph.cos(), -ph.sin()) * (x[start + i] * w[i]);
+            acc += phasors[start + i] * (x[start + i] * w[i]);
         }
         let mag = acc.norm();
         let m0 = *first.get_or_insert(mag);
