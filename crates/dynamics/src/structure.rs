@@ -467,12 +467,12 @@ pub fn simulate_outputs_in(
             each(t, y)
         });
     }
-    let (mut uva, mut y, blocks) = (vec![0.0; 3 * n], vec![0.0; rows.nrows()], small::Rect::new(rows));
+    let (mut uva, mut y, rect) = (vec![0.0; 3 * n], vec![0.0; rows.nrows()], small::Rect::new(rows));
     integrate(&sys, init, t_out, method, Progress::NONE, cache, &mut |s: &Sample| {
         uva[..n].copy_from_slice(s.u_m);
         uva[n..2 * n].copy_from_slice(s.v_m_s);
         uva[2 * n..].copy_from_slice(s.a_abs_m_s2);
-        blocks.mul(&uva, &mut y);
+        rect.mul(&uva, &mut y);
         each(s.t_s, &y);
     })
 }

@@ -141,7 +141,7 @@ struct RegionData {
     probes: Vec<Probe>,
     probe_of: Vec<usize>,
     forms: Vec<DMatrix<f64>>,
-    /// The output rows C_r, and as blocks for the product at each output.
+    /// The output rows C_r, and in the form of the product at each output.
     outputs: DMatrix<f64>,
     output_rect: small::Rect,
 }

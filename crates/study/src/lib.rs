@@ -144,15 +144,15 @@ pub fn ground_displacement(dt_s: f64, accel_m_s2: &[f64]) -> Vec<f64> {
 /// A record as a study's runs use it, worked out once for all the runs
 /// under it ([`RunMemo`] keeps one per variant): the ground motion, the
 /// output times (one per sample) and the ground displacement.
-pub(crate) struct Motion {
+pub(crate) struct PreparedMotion {
     ground: GroundMotion,
     times: Vec<f64>,
     ug: Vec<f64>,
 }
 
-impl Motion {
-    pub(crate) fn new(dt_s: f64, accel_m_s2: &[f64]) -> Motion {
-        Motion {
+impl PreparedMotion {
+    pub(crate) fn new(dt_s: f64, accel_m_s2: &[f64]) -> PreparedMotion {
+        PreparedMotion {
             ground: GroundMotion::Sampled { dt_s, accel_m_s2: accel_m_s2.to_vec() },
             times: (0..accel_m_s2.len()).map(|i| i as f64 * dt_s).collect(),
             ug: ground_displacement(dt_s, accel_m_s2),
@@ -162,7 +162,7 @@ impl Motion {
     fn samples(&self) -> (f64, &[f64]) {
         match &self.ground {
             GroundMotion::Sampled { dt_s, accel_m_s2 } => (*dt_s, accel_m_s2),
-            _ => unreachable!("a Motion is built from samples"),
+            _ => unreachable!("a PreparedMotion is built from samples"),
         }
     }
 }
@@ -170,10 +170,10 @@ impl Motion {
 /// Peaks of a linear structure (no bearing) under a sampled ground motion,
 /// by the exact first-order-hold discretisation at the record's step.
 pub fn linear_peaks(s: &Structure, dt_s: f64, accel_m_s2: &[f64]) -> Result<Peaks, SolveError> {
-    linear_peaks_of(s, &Motion::new(dt_s, accel_m_s2))
+    linear_peaks_of(s, &PreparedMotion::new(dt_s, accel_m_s2))
 }
 
-fn linear_peaks_of(s: &Structure, motion: &Motion) -> Result<Peaks, SolveError> {
+fn linear_peaks_of(s: &Structure, motion: &PreparedMotion) -> Result<Peaks, SolveError> {
     let n = s.mass.nrows();
     let (dt_s, accel_m_s2) = motion.samples();
     // Eq. (7), without bearing forces.
@@ -212,13 +212,13 @@ pub fn isolated_peaks_in(
     accel_m_s2: &[f64],
     method: Method,
 ) -> Result<Peaks, SolveError> {
-    isolated_peaks_of(cache, s, &Motion::new(dt_s, accel_m_s2), method)
+    isolated_peaks_of(cache, s, &PreparedMotion::new(dt_s, accel_m_s2), method)
 }
 
 fn isolated_peaks_of(
     cache: &mut ExactCache,
     s: &Structure,
-    motion: &Motion,
+    motion: &PreparedMotion,
     method: Method,
 ) -> Result<Peaks, SolveError> {
     let n = s.mass.nrows();
@@ -368,11 +368,11 @@ pub fn run_all_reporting(jobs: &[Job], method: Method, progress: Progress) -> Ve
 
 /// One job: by first-order hold on the fixed base, by `method` on bearings.
 fn run_in(cache: &mut ExactCache, j: &Job, method: Method) -> Result<Peaks, SolveError> {
-    run_of(cache, j.structure, &Motion::new(j.dt_s, j.accel_m_s2), method)
+    run_of(cache, j.structure, &PreparedMotion::new(j.dt_s, j.accel_m_s2), method)
 }
 
 /// [`run_in`] under a prepared record.
-fn run_of(cache: &mut ExactCache, s: &Structure, motion: &Motion, method: Method) -> Result<Peaks, SolveError> {
+fn run_of(cache: &mut ExactCache, s: &Structure, motion: &PreparedMotion, method: Method) -> Result<Peaks, SolveError> {
     match s.bearing {
         None => linear_peaks_of(s, motion),
         Some(_) => isolated_peaks_of(cache, s, motion, method),

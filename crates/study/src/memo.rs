@@ -16,21 +16,22 @@ use ode::SolveError;
 use rayon::prelude::*;
 
 use crate::paper::Variant;
-use crate::{Motion, Peaks};
+use crate::{Peaks, PreparedMotion};
 
 type Kept = Arc<OnceLock<Result<Peaks, SolveError>>>;
 
 /// Every run made through it, by its inputs: the structure's matrices and
 /// bearing, the ground motion (a variant of the records the memo was made
-/// for) and the method. Shared by threads; a run asked for twice at once is
-/// solved by one of them while the other waits for it.
+/// for) and the method (unless made by [`RunMemo::motions_only`]), and each
+/// variant's record as its runs use it. Shared by threads; a run asked for
+/// twice at once is solved by one of them while the other waits for it.
 pub struct RunMemo<'r> {
     records: &'r [Vec<motion::Record>],
     /// None: the memo keeps no run ([`RunMemo::motions_only`]).
     runs: Option<Mutex<HashMap<RunKey, Kept>>>,
     /// Each variant's record as its runs use it, by (record, component,
     /// the bits of the factor): kept whether runs are or not.
-    motions: Mutex<HashMap<(usize, usize, u64), Arc<Motion>>>,
+    motions: Mutex<HashMap<(usize, usize, u64), Arc<PreparedMotion>>>,
 }
 
 /// What a run's result depends on, to the bit, as the SHA-256 of it: a
@@ -112,13 +113,13 @@ impl<'r> RunMemo<'r> {
     }
 
     /// The prepared record of variant `v`, worked out on first use.
-    fn motion(&self, v: &Variant) -> Arc<Motion> {
+    fn motion(&self, v: &Variant) -> Arc<PreparedMotion> {
         let key = (v.record, v.component, v.factor.to_bits());
         let mut held = self.motions.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
         held.entry(key)
             .or_insert_with(|| {
-                let rec = &self.records[v.record][v.component];
-                Arc::new(Motion::new(rec.dt_s / v.factor, &rec.accel_m_s2))
+                let (dt_s, accel_m_s2) = crate::paper::motion_of(self.records, v);
+                Arc::new(PreparedMotion::new(dt_s, accel_m_s2))
             })
             .clone()
     }
@@ -142,7 +143,7 @@ impl<'r> RunMemo<'r> {
     /// first-order hold), in parallel, in input order: a run already held
     /// is taken from the memo, any other solved and kept.
     pub(crate) fn run_all(&self, runs: &[(&Structure, Variant)], method: Method) -> Vec<Result<Peaks, SolveError>> {
-        let motions: Vec<Arc<Motion>> = runs.iter().map(|(_, v)| self.motion(v)).collect();
+        let motions: Vec<Arc<PreparedMotion>> = runs.iter().map(|(_, v)| self.motion(v)).collect();
         let Some(held) = &self.runs else {
             return runs
                 .par_iter()
