@@ -31,6 +31,7 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
     let code = provenance::code_version()?;
     let mut sections = Vec::new();
     let mut reproduced = Vec::new();
+    let mut bands = Vec::new();
     let readings = serde_json::json!({
         "data/building.toml": inputs.building().readings,
         "data/bearing.toml": inputs.bearing().readings,
@@ -75,9 +76,10 @@ pub fn run(opts: &Options) -> anyhow::Result<ExitCode> {
         manifest.stages.push(stage_provenance(stage.name, files, &out));
         sections.extend(out.sections);
         reproduced.extend(out.reproduced);
+        bands.extend(out.bands);
     }
     bar.finish_and_clear();
-    let checks = inputs.ledger().evaluate(&reproduced)?;
+    let checks = inputs.ledger().evaluate(&reproduced, &bands)?;
     let summary = ledger::summarise(&checks);
     let outcome = pipeline::outcome::section(&checks, &sections);
     let report_input = report::ReportInput {
@@ -205,7 +207,7 @@ fn print_summary(opts: &Options, checks: &[ledger::Check], summary: &ledger::Sum
     // Unexplained failures one by one (they fail the run); the documented
     // known deviations in one line, which points to the report that explains
     // them, so that the last lines say where the report is.
-    for c in checks.iter().filter(|c| c.verdict == Verdict::Fail && !c.known_deviation) {
+    for c in checks.iter().filter(|c| c.verdict == Verdict::Fail && !c.known_deviation && !c.cause_not_found) {
         eprintln!(
             "FAIL {}: published {}, ours {}, tolerance {}: {}",
             c.id,
@@ -215,17 +217,22 @@ fn print_summary(opts: &Options, checks: &[ledger::Check], summary: &ledger::Sum
             c.reason
         );
     }
-    if summary.known_deviations > 0 {
+    if summary.known_deviations + summary.cause_not_found > 0 {
         eprintln!(
-            "{} known deviations (documented, each with its measured cause): see \"The paper's outcome\" at the top of the report",
-            summary.known_deviations
+            "{} known deviations (each with its measured cause) and {} failures whose cause was not found (each with what was ruled out): see \"The paper's outcome\" at the top of the report",
+            summary.known_deviations, summary.cause_not_found
         );
     }
     eprintln!(
-        "checks: {} pass, {} fail ({} known deviations), {} pending, {} context{}",
-        summary.pass,
-        summary.fail,
+        "checks: reproductions {} pass, {} fail; self-checks {} agree, {} differ; readings {} hold, {} fail; {} failures with a measured cause, {} with the cause not found; {} pending, {} context{}",
+        summary.reproductions[0],
+        summary.reproductions[1],
+        summary.self_checks[0],
+        summary.self_checks[1],
+        summary.readings[0],
+        summary.readings[1],
         summary.known_deviations,
+        summary.cause_not_found,
         summary.pending,
         summary.context,
         if opts.check { "; outputs are up to date" } else { "; wrote figures/ and report/" }

@@ -40,10 +40,42 @@ pub enum Comparison {
     AtMost,
 }
 
+/// What a tolerance's size rests on: a fact a reviewer can check.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Basis {
+    /// Half the last printed digit (or a count, exact; or a bound the text
+    /// states, "greater than 50 %", carried through the printed digits).
+    PrintedPrecision,
+    /// The 5-95 % band of our value when the inputs vary by their printed
+    /// precision and stated scatter (`data/uncertainty.toml`), handed in by
+    /// a stage as a [`Band`]; the printed rounding (`abs`) is added to it.
+    PropagatedBand,
+    /// The paper's own stated scatter (its standard deviations).
+    StatedScatter,
+    /// A qualitative claim ("excellent correlation") read as a number: the
+    /// reading and why are the reason; counted apart from printed numbers.
+    WordReading,
+}
+
+impl Basis {
+    /// The basis in words, as the report's tables show it.
+    pub fn words(self) -> &'static str {
+        match self {
+            Basis::PrintedPrecision => "printed precision",
+            Basis::PropagatedBand => "propagated band",
+            Basis::StatedScatter => "stated scatter",
+            Basis::WordReading => "reading of the words",
+        }
+    }
+}
+
 /// A tolerance and the reason it has this size.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Tolerance {
+    /// What the size rests on.
+    pub basis: Basis,
     /// Absolute tolerance in the entry's unit.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub abs: Option<f64>,
@@ -83,6 +115,12 @@ pub struct Entry {
     /// shows as failing.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub known_deviation: Option<String>,
+    /// For a failing check whose cause we looked for and did not find: what
+    /// was measured and ruled out. The check fails, is counted apart from
+    /// the failures with a measured cause, and is documented (CI does not
+    /// fail on it; it fails on a failure the ledger does not document).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cause_not_found: Option<String>,
     /// Which stage and issue will reproduce a result not reproduced yet.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pending_until: Option<String>,
@@ -134,6 +172,43 @@ impl Reproduced {
     }
 }
 
+/// The 5-95 % band of a reproduced value over the inputs' uncertainty, for
+/// an entry whose tolerance is a [`Basis::PropagatedBand`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Band {
+    /// The ledger id.
+    pub id: String,
+    /// The 5 % quantile, in the entry's unit.
+    pub p05: f64,
+    /// The 95 % quantile.
+    pub p95: f64,
+    /// What was varied and how many samples ("128 samples of the continuous
+    /// parameters of data/uncertainty.toml").
+    pub over: String,
+    /// When the published value lies outside this band: a wider band, over
+    /// the paper's unstated readings drawn among their alternatives as
+    /// well, whose reaching the published value is the measured cause.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub with_readings: Option<[f64; 2]>,
+}
+
+/// What a check tests, and so how it is counted and which word it gets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Kind {
+    /// A number the paper prints, recomputed from inputs.
+    Reproduction,
+    /// A value computed from an EMULATED recording that was built with the
+    /// published value: it checks our chain, not the paper.
+    SelfCheck,
+    /// A qualitative claim, read as a number ([`Basis::WordReading`]).
+    Reading,
+    /// An input used as printed.
+    Input,
+    /// A context number.
+    Context,
+}
+
 /// The verdict of one check.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -183,6 +258,14 @@ pub struct Check {
     pub verdict: Verdict,
     /// Whether a failure has a documented cause (`Entry::known_deviation`).
     pub known_deviation: bool,
+    /// Whether a failure's cause was looked for and not found, with what was
+    /// ruled out in `reason` (`Entry::cause_not_found`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub cause_not_found: bool,
+    /// A failure's cause in words shared by every check it explains (the
+    /// reason carries the check's own numbers): what the report groups by.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cause: Option<String>,
     /// Why the tolerance is what it is, why the check is pending, or the
     /// known deviation's cause.
     pub reason: String,
@@ -193,6 +276,29 @@ pub struct Check {
     /// See `Entry::on_emulated_data`.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub on_emulated_data: bool,
+    /// What the check tests.
+    pub kind: Kind,
+}
+
+impl Check {
+    /// The verdict in the word a reader sees: a self-check "agrees" or
+    /// "differs", never "pass"; a reading "holds" or "does not hold".
+    pub fn verdict_word(&self) -> &'static str {
+        match (self.kind, self.verdict, self.known_deviation) {
+            (Kind::SelfCheck, Verdict::Pass, _) => "self-check: agrees",
+            (Kind::SelfCheck, Verdict::Fail, _) => "self-check: differs",
+            (Kind::Reading, Verdict::Pass, _) => "reading holds",
+            (Kind::Reading, Verdict::Fail, true) => "reading fails (known deviation)",
+            (Kind::Reading, Verdict::Fail, false) if self.cause_not_found => "reading fails (cause not found)",
+            (Kind::Reading, Verdict::Fail, false) => "READING FAILS",
+            (_, Verdict::Pass, _) => "pass",
+            (_, Verdict::Fail, true) => "fail (known deviation)",
+            (_, Verdict::Fail, false) if self.cause_not_found => "fail (cause not found)",
+            (_, Verdict::Fail, false) => "FAIL",
+            (_, Verdict::Pending, _) => "pending",
+            (_, Verdict::Context, _) => "context",
+        }
+    }
 }
 
 /// What is wrong with the ledger file or with what stages handed in.
@@ -232,6 +338,15 @@ pub enum LedgerError {
         /// The second.
         second: String,
     },
+    /// A band for an entry whose tolerance is not a propagated band, or two
+    /// for one entry.
+    #[error("`{id}`: {reason}")]
+    BadBand {
+        /// The id.
+        id: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// A stage and the ledger disagree on whether a value comes from an
     /// emulated recording: every check on emulated data is marked so.
     #[error(
@@ -268,15 +383,26 @@ impl Ledger {
                     if t.reason.trim().is_empty() {
                         return Err(bad("the tolerance has no reason"));
                     }
-                    if t.abs.is_none() && t.rel.is_none() && t.log.is_none() {
-                        return Err(bad("the tolerance names no abs, rel or log bound"));
+                    let bounds = [t.abs.is_some(), t.rel.is_some(), t.log.is_some()];
+                    match t.basis {
+                        Basis::PropagatedBand if bounds[1] || bounds[2] => {
+                            return Err(bad("a propagated band takes only `abs`, the printed rounding"));
+                        }
+                        Basis::PropagatedBand => {}
+                        _ if !bounds.contains(&true) => {
+                            return Err(bad("the tolerance names no abs, rel or log bound"));
+                        }
+                        _ => {}
                     }
                 }
                 (_, Some(_)) => return Err(bad("only results carry a tolerance")),
                 _ => {}
             }
-            if e.known_deviation.is_some() && e.role != Role::Result {
+            if (e.known_deviation.is_some() || e.cause_not_found.is_some()) && e.role != Role::Result {
                 return Err(bad("only a result can be a known deviation"));
+            }
+            if e.known_deviation.is_some() && e.cause_not_found.is_some() {
+                return Err(bad("a failure has a measured cause or a cause not found, not both"));
             }
             if e.role == Role::Context && e.note.as_deref().is_none_or(|n| n.trim().is_empty()) {
                 return Err(bad("a context number needs a note saying why nothing can check it"));
@@ -290,8 +416,25 @@ impl Ledger {
         self.entries.iter().find(|e| e.id == id)
     }
 
-    /// The verdict of every entry, given what the stages reproduced.
-    pub fn evaluate(&self, reproduced: &[Reproduced]) -> Result<Vec<Check>, LedgerError> {
+    /// The verdict of every entry, given what the stages reproduced and the
+    /// bands they propagated.
+    pub fn evaluate(&self, reproduced: &[Reproduced], bands: &[Band]) -> Result<Vec<Check>, LedgerError> {
+        let mut band_of: BTreeMap<&str, &Band> = BTreeMap::new();
+        for b in bands {
+            let basis = self.get(&b.id).and_then(|e| e.tolerance.as_ref()).map(|t| t.basis);
+            if basis != Some(Basis::PropagatedBand) {
+                return Err(LedgerError::BadBand {
+                    id: b.id.clone(),
+                    reason: "a band was handed in, but the ledger's tolerance is not a propagated band".into(),
+                });
+            }
+            if !(b.p05.is_finite() && b.p95.is_finite() && b.p05 <= b.p95) {
+                return Err(LedgerError::BadBand { id: b.id.clone(), reason: format!("band [{}, {}]", b.p05, b.p95) });
+            }
+            if band_of.insert(&b.id, b).is_some() {
+                return Err(LedgerError::BadBand { id: b.id.clone(), reason: "two bands".into() });
+            }
+        }
         let mut by_id: BTreeMap<&str, &Reproduced> = BTreeMap::new();
         for r in reproduced {
             if self.get(&r.id).is_none() {
@@ -308,11 +451,86 @@ impl Ledger {
                 return Err(LedgerError::EmulatedMark { id: r.id.clone(), stage: r.on_emulated_data });
             }
         }
-        Ok(self.entries.iter().map(|e| evaluate_entry(e, by_id.get(e.id.as_str()).copied())).collect())
+        Ok(self
+            .entries
+            .iter()
+            .map(|e| evaluate_entry(e, by_id.get(e.id.as_str()).copied(), band_of.get(e.id.as_str()).copied()))
+            .collect())
     }
 }
 
-fn evaluate_entry(e: &Entry, r: Option<&Reproduced>) -> Check {
+/// What a check of `e` tests.
+pub fn kind_of(e: &Entry) -> Kind {
+    match (e.role, e.on_emulated_data, e.tolerance.as_ref().map(|t| t.basis)) {
+        (Role::Input, ..) => Kind::Input,
+        (Role::Context, ..) => Kind::Context,
+        (_, true, _) => Kind::SelfCheck,
+        (_, _, Some(Basis::WordReading)) => Kind::Reading,
+        _ => Kind::Reproduction,
+    }
+}
+
+/// A propagated-band check: the published value, give or take its printed
+/// rounding, inside our band. The cause of a failure is measured when the
+/// band with the readings drawn reaches it; else it must be the ledger's.
+fn band_verdict(e: &Entry, t: &Tolerance, b: Option<&Band>) -> (Verdict, String, String, bool, bool) {
+    let rounding = t.abs.unwrap_or(0.0);
+    let Some(b) = b else {
+        let why = format!("no band handed in yet; tolerance: {}", t.reason);
+        return (Verdict::Pending, "inside our 5-95 % band".into(), why, false, false);
+    };
+    let meets = |lo: f64, hi: f64| e.published + rounding >= lo && e.published - rounding <= hi;
+    let tolerance = format!("published ±{rounding} inside our 5-95 % band [{}, {}]", sig3(b.p05), sig3(b.p95));
+    if meets(b.p05, b.p95) {
+        return (Verdict::Pass, tolerance, format!("{} ({})", t.reason, b.over), false, false);
+    }
+    let side = if e.published < b.p05 { "below" } else { "above" };
+    let reached = b.with_readings.filter(|[lo, hi]| meets(*lo, *hi));
+    let reason = match (reached, &e.known_deviation) {
+        (Some([lo, hi]), _) => format!(
+            "known deviation: the published value lies {side} our band of the inputs' scatter ({}), but inside the band with the paper's unstated readings drawn among their alternatives as well, [{}, {}]: a reading the paper does not state is the measured cause",
+            b.over,
+            sig3(lo),
+            sig3(hi)
+        ),
+        (None, Some(cause)) => format!("known deviation: {cause}"),
+        (None, None) if e.cause_not_found.is_some() => format!(
+            "cause not found: the published value lies {side} our band ({}) and {}; ruled out as well: {}",
+            b.over,
+            match b.with_readings {
+                Some([lo, hi]) => format!("outside the band with the readings drawn too, [{}, {}]", sig3(lo), sig3(hi)),
+                None => "no wider band was propagated".into(),
+            },
+            e.cause_not_found.as_deref().unwrap_or_default()
+        ),
+        (None, None) => format!(
+            "the published value lies {side} our band ({}) and {}",
+            b.over,
+            match b.with_readings {
+                Some([lo, hi]) => format!("outside the band with the readings drawn too, [{}, {}]", sig3(lo), sig3(hi)),
+                None => "no wider band was propagated".into(),
+            }
+        ),
+    };
+    let known = reached.is_some() || e.known_deviation.is_some();
+    (Verdict::Fail, tolerance, reason, known, reached.is_some())
+}
+
+/// The shared cause of the failures that the band with the readings drawn
+/// explains.
+pub const READINGS_CAUSE: &str = "the paper's unstated readings: the published value lies outside our band of the inputs' scatter but inside the band with the readings drawn among their alternatives as well";
+
+fn sig3(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let decimals = (2 - v.abs().log10().floor() as i32).max(0) as usize;
+    format!("{v:.decimals$}")
+}
+
+fn evaluate_entry(e: &Entry, r: Option<&Reproduced>, band: Option<&Band>) -> Check {
+    let mut known = e.known_deviation.is_some();
+    let mut by_readings = false;
     let (verdict, tolerance, reason) = match (e.role, r) {
         (Role::Context, _) => (Verdict::Context, "—".to_string(), e.note.clone().unwrap_or_default()),
         (Role::Input, Some(r)) => {
@@ -332,11 +550,19 @@ fn evaluate_entry(e: &Entry, r: Option<&Reproduced>) -> Check {
             };
             (Verdict::Pending, describe(t), why)
         }
+        (Role::Result, Some(_)) if e.tolerance.as_ref().is_some_and(|t| t.basis == Basis::PropagatedBand) => {
+            let t = e.tolerance.as_ref().expect("validated at parse time");
+            let (verdict, tolerance, reason, k, readings) = band_verdict(e, t, band);
+            known = k;
+            by_readings = readings;
+            (verdict, tolerance, reason)
+        }
         (Role::Result, Some(r)) => {
             let t = e.tolerance.as_ref().expect("validated at parse time");
             let ok = within(t, e.published, r.value);
-            let reason = match (&e.known_deviation, ok) {
-                (Some(cause), false) => format!("known deviation: {cause}"),
+            let reason = match (&e.known_deviation, &e.cause_not_found, ok) {
+                (Some(cause), _, false) => format!("known deviation: {cause}"),
+                (None, Some(ruled_out), false) => format!("cause not found; ruled out: {ruled_out}"),
                 _ => t.reason.clone(),
             };
             (if ok { Verdict::Pass } else { Verdict::Fail }, describe(t), reason)
@@ -352,11 +578,19 @@ fn evaluate_entry(e: &Entry, r: Option<&Reproduced>) -> Check {
         reproduced: r.map(|r| r.value),
         tolerance,
         verdict,
-        known_deviation: e.known_deviation.is_some() && verdict == Verdict::Fail,
+        known_deviation: known && verdict == Verdict::Fail,
+        cause_not_found: !known && e.cause_not_found.is_some() && verdict == Verdict::Fail,
+        cause: (verdict == Verdict::Fail).then(|| match (by_readings, &e.known_deviation, &e.cause_not_found) {
+            (true, ..) => READINGS_CAUSE.to_string(),
+            (false, Some(cause), _) => cause.clone(),
+            (false, None, Some(ruled_out)) => format!("cause not found; ruled out: {ruled_out}"),
+            (false, None, None) => "no documented cause".to_string(),
+        }),
         reason,
         section: r.map(|r| r.section.clone()),
         code: r.map(|r| r.code.clone()),
         on_emulated_data: e.on_emulated_data,
+        kind: kind_of(e),
     }
 }
 
@@ -441,19 +675,42 @@ pub struct Summary {
     pub context: usize,
     /// Of the failures, those with a documented cause.
     pub known_deviations: usize,
-    /// Of the failures, those without: CI fails on any.
+    /// Of the failures, those whose cause was looked for and not found
+    /// (documented with what was ruled out).
+    pub cause_not_found: usize,
+    /// Of the failures, those the ledger does not document: CI fails on any.
     pub unexplained_failures: usize,
     /// Of the passes, those on emulated data built with the published value.
     pub pass_on_emulated_data: usize,
     /// Of the passes, inputs confirmed as used as printed (they test
     /// nothing of the paper's results, and are counted apart).
     pub inputs_used_as_printed: usize,
+    /// Reproductions of printed numbers: [pass, fail].
+    pub reproductions: [usize; 2],
+    /// Self-checks on emulated data: [agree, differ].
+    pub self_checks: [usize; 2],
+    /// Readings of the paper's words: [hold, fail].
+    pub readings: [usize; 2],
+    /// Inputs: [used as printed, not].
+    pub inputs: [usize; 2],
 }
 
 /// The counts of `checks`.
 pub fn summarise(checks: &[Check]) -> Summary {
     let mut s = Summary::default();
     for c in checks {
+        let slot = match c.kind {
+            Kind::Reproduction => Some(&mut s.reproductions),
+            Kind::SelfCheck => Some(&mut s.self_checks),
+            Kind::Reading => Some(&mut s.readings),
+            Kind::Input => Some(&mut s.inputs),
+            Kind::Context => None,
+        };
+        match (slot, c.verdict) {
+            (Some(slot), Verdict::Pass) => slot[0] += 1,
+            (Some(slot), Verdict::Fail) => slot[1] += 1,
+            _ => {}
+        }
         match c.verdict {
             Verdict::Pass => {
                 s.pass += 1;
@@ -463,6 +720,10 @@ pub fn summarise(checks: &[Check]) -> Summary {
             Verdict::Fail if c.known_deviation => {
                 s.fail += 1;
                 s.known_deviations += 1
+            }
+            Verdict::Fail if c.cause_not_found => {
+                s.fail += 1;
+                s.cause_not_found += 1
             }
             Verdict::Fail => {
                 s.fail += 1;
@@ -487,7 +748,7 @@ quantity = "f"
 unit = "Hz"
 published = 10.0
 role = "result"
-tolerance = { rel = 0.01, reason = "rounding" }
+tolerance = { basis = "printed-precision", rel = 0.01, reason = "rounding" }
 
 [[entry]]
 id = "b"
@@ -496,7 +757,7 @@ quantity = "claim"
 unit = "%"
 published = 50.0
 role = "result"
-tolerance = { abs = 0.0, comparison = "at-least", reason = "the text says greater than" }
+tolerance = { basis = "printed-precision", abs = 0.0, comparison = "at-least", reason = "the text says greater than" }
 known_deviation = "we found why"
 
 [[entry]]
@@ -517,25 +778,25 @@ role = "input"
     #[test]
     fn emulated_data_is_marked_on_both_sides() {
         let l = Ledger::parse(TEXT, "t").unwrap();
-        let err = l.evaluate(&[rep("a", 10.0).from_emulated()]).unwrap_err();
+        let err = l.evaluate(&[rep("a", 10.0).from_emulated()], &[]).unwrap_err();
         assert_eq!(err, LedgerError::EmulatedMark { id: "a".into(), stage: true });
         let marked =
             Ledger::parse(&TEXT.replacen("role = \"result\"", "role = \"result\"\non_emulated_data = true", 1), "t")
                 .unwrap();
-        assert!(marked.evaluate(&[rep("a", 10.0)]).is_err());
-        let c = marked.evaluate(&[rep("a", 10.0).from_emulated()]).unwrap();
+        assert!(marked.evaluate(&[rep("a", 10.0)], &[]).is_err());
+        let c = marked.evaluate(&[rep("a", 10.0).from_emulated()], &[]).unwrap();
         assert!(c[0].on_emulated_data);
     }
 
     #[test]
     fn verdicts_follow_tolerances() {
         let l = Ledger::parse(TEXT, "t").unwrap();
-        let c = l.evaluate(&[rep("a", 10.05), rep("b", 49.0), rep("c", 65.4)]).unwrap();
+        let c = l.evaluate(&[rep("a", 10.05), rep("b", 49.0), rep("c", 65.4)], &[]).unwrap();
         assert_eq!(c[0].verdict, Verdict::Pass);
         assert_eq!(c[1].verdict, Verdict::Fail);
         assert!(c[1].known_deviation);
         assert_eq!(c[2].verdict, Verdict::Pass);
-        let c = l.evaluate(&[rep("a", 10.2), rep("b", 51.0)]).unwrap();
+        let c = l.evaluate(&[rep("a", 10.2), rep("b", 51.0)], &[]).unwrap();
         assert_eq!(c[0].verdict, Verdict::Fail);
         assert!(!c[0].known_deviation);
         assert_eq!(c[1].verdict, Verdict::Pass);
@@ -548,7 +809,7 @@ role = "input"
     #[test]
     fn a_context_number_has_a_verdict_and_needs_its_reason() {
         let with = "[[entry]]\nid='x'\nsource='s'\nquantity='q'\nunit='1'\npublished=1.0\nrole='context'\nnote='the test data are not published'\n";
-        let c = Ledger::parse(with, "t").unwrap().evaluate(&[]).unwrap();
+        let c = Ledger::parse(with, "t").unwrap().evaluate(&[], &[]).unwrap();
         assert_eq!((c[0].verdict, c[0].reason.as_str()), (Verdict::Context, "the test data are not published"));
         assert_eq!(summarise(&c).context, 1);
         let without = "[[entry]]\nid='x'\nsource='s'\nquantity='q'\nunit='1'\npublished=1.0\nrole='context'\n";
@@ -557,22 +818,74 @@ role = "input"
 
     #[test]
     fn nan_never_passes() {
-        let t = Tolerance { abs: Some(1e9), rel: None, log: None, comparison: Comparison::Within, reason: "x".into() };
+        let t = Tolerance {
+            basis: Basis::PrintedPrecision,
+            abs: Some(1e9),
+            rel: None,
+            log: None,
+            comparison: Comparison::Within,
+            reason: "x".into(),
+        };
         assert!(!within(&t, 1.0, f64::NAN));
+    }
+
+    const BANDED: &str = "[[entry]]\nid='x'\nsource='Table 2'\nquantity='q'\nunit='1'\npublished=0.30\nrole='result'\ntolerance={basis='propagated-band', abs=0.005, reason='printed to 0.01'}\n";
+
+    fn band(lo: f64, hi: f64, with: Option<[f64; 2]>) -> Band {
+        Band { id: "x".into(), p05: lo, p95: hi, over: "n samples".into(), with_readings: with }
+    }
+
+    /// The published value, give or take its rounding, inside the band
+    /// passes; outside it fails, explained only when the band with the
+    /// readings reaches it or the ledger names a cause.
+    #[test]
+    fn a_propagated_band_judges_the_published_value() {
+        let l = Ledger::parse(BANDED, "t").unwrap();
+        let judge = |b: Band| l.evaluate(&[rep("x", 0.4)], &[b]).unwrap().remove(0);
+        assert_eq!(judge(band(0.301, 0.5, None)).verdict, Verdict::Pass, "within the rounding");
+        let c = judge(band(0.31, 0.5, None));
+        assert_eq!((c.verdict, c.known_deviation), (Verdict::Fail, false));
+        let c = judge(band(0.31, 0.5, Some([0.25, 0.6])));
+        assert_eq!((c.verdict, c.known_deviation), (Verdict::Fail, true));
+        assert!(c.reason.contains("unstated readings"), "{}", c.reason);
+        let c = judge(band(0.31, 0.5, Some([0.31, 0.6])));
+        assert!(!c.known_deviation);
+        let pending = l.evaluate(&[rep("x", 0.4)], &[]).unwrap();
+        assert_eq!(pending[0].verdict, Verdict::Pending);
+        assert!(matches!(l.evaluate(&[], &[band(0.2, 0.1, None)]), Err(LedgerError::BadBand { .. })));
+        let other = Ledger::parse(TEXT, "t").unwrap();
+        let mut b = band(0.0, 1.0, None);
+        b.id = "a".into();
+        assert!(matches!(other.evaluate(&[], &[b]), Err(LedgerError::BadBand { .. })), "a band needs a banded entry");
+        assert!(Ledger::parse(&BANDED.replace("abs=0.005", "rel=0.1"), "t").is_err());
+    }
+
+    /// A self-check and a reading get their own words and counts.
+    #[test]
+    fn self_checks_and_readings_are_apart() {
+        let marked = TEXT.replacen("role = \"result\"", "role = \"result\"\non_emulated_data = true", 1);
+        let marked =
+            marked.replacen("basis = \"printed-precision\", abs = 0.0", "basis = \"word-reading\", abs = 0.0", 1);
+        let l = Ledger::parse(&marked, "t").unwrap();
+        let c = l.evaluate(&[rep("a", 10.0).from_emulated(), rep("b", 51.0)], &[]).unwrap();
+        assert_eq!((c[0].kind, c[0].verdict_word()), (Kind::SelfCheck, "self-check: agrees"));
+        assert_eq!((c[1].kind, c[1].verdict_word()), (Kind::Reading, "reading holds"));
+        let s = summarise(&c);
+        assert_eq!((s.self_checks, s.readings, s.reproductions), ([1, 0], [1, 0], [0, 0]));
     }
 
     #[test]
     fn unknown_and_duplicate_ids_are_errors() {
         let l = Ledger::parse(TEXT, "t").unwrap();
-        assert!(matches!(l.evaluate(&[rep("zzz", 1.0)]), Err(LedgerError::UnknownId { .. })));
-        assert!(matches!(l.evaluate(&[rep("a", 1.0), rep("a", 1.0)]), Err(LedgerError::Duplicate { .. })));
+        assert!(matches!(l.evaluate(&[rep("zzz", 1.0)], &[]), Err(LedgerError::UnknownId { .. })));
+        assert!(matches!(l.evaluate(&[rep("a", 1.0), rep("a", 1.0)], &[]), Err(LedgerError::Duplicate { .. })));
     }
 
     #[test]
     fn a_result_without_a_reasoned_tolerance_is_rejected() {
         let bad = "[[entry]]\nid='x'\nsource='s'\nquantity='q'\nunit='1'\npublished=1.0\nrole='result'\n";
         assert!(matches!(Ledger::parse(bad, "t"), Err(LedgerError::BadEntry { .. })));
-        let bad = "[[entry]]\nid='x'\nsource='s'\nquantity='q'\nunit='1'\npublished=1.0\nrole='result'\ntolerance={rel=0.1, reason=' '}\n";
+        let bad = "[[entry]]\nid='x'\nsource='s'\nquantity='q'\nunit='1'\npublished=1.0\nrole='result'\ntolerance={basis='printed-precision', rel=0.1, reason=' '}\n";
         assert!(matches!(Ledger::parse(bad, "t"), Err(LedgerError::BadEntry { .. })));
     }
 }

@@ -4,19 +4,33 @@
 //! verdicts, and what does not reproduce with the cause each check states.
 //! It is a view of the checks: it adds none and counts none.
 
-use ledger::{Check, Role, Verdict};
+use ledger::{Check, Kind, Verdict};
 use report::{Section, Table, fmt_sig};
 
 /// The mark a cell carries: within tolerance, outside it (a documented
-/// known deviation, or not), or not reproduced.
+/// known deviation, or not), or not reproduced. A self-check never carries
+/// the tick of a reproduction.
 fn mark(c: &Check) -> &'static str {
-    match (c.verdict, c.known_deviation) {
-        (Verdict::Pass, _) => "✓",
-        (Verdict::Fail, true) => "✗ (known deviation)",
-        (Verdict::Fail, false) => "✗",
-        (Verdict::Pending, _) => "… (pending)",
-        (Verdict::Context, _) => "context",
+    match (c.kind, c.verdict, c.known_deviation) {
+        (Kind::SelfCheck, Verdict::Pass, _) => "(self-check)",
+        (Kind::SelfCheck, Verdict::Fail, _) => "(self-check ✗)",
+        (_, Verdict::Pass, _) => "✓",
+        (_, Verdict::Fail, true) => "✗ (known deviation)",
+        (_, Verdict::Fail, false) => "✗",
+        (_, Verdict::Pending, _) => "… (pending)",
+        (_, Verdict::Context, _) => "context",
     }
+}
+
+/// What a check is, in a few words for a link: its quantity before the
+/// paper's quoted words.
+fn label(c: &Check) -> &str {
+    c.quantity.split(" ('").next().unwrap_or(&c.quantity)
+}
+
+/// A check as a link to its row, in words.
+fn link(c: &Check) -> String {
+    format!("[{}](#check-{})", label(c), c.id)
 }
 
 fn find<'a>(checks: &'a [Check], id: &str) -> Option<&'a Check> {
@@ -59,8 +73,11 @@ fn table1(checks: &[Check]) -> Table {
         .collect();
     Table {
         name: "outcome-table1".into(),
-        caption: "Table 1, the paper's → ours (✓ within tolerance, ✗ outside). The experimental columns are identified from EMULATED recordings built with the paper's values: they check our identification chain, not the paper; the numerical columns are our model's".into(),
-        header: ["mode", "f_exp (Hz)", "f_num (Hz)", "zeta_exp (%)", "zeta_num (%)"].iter().map(|s| s.to_string()).collect(),
+        caption: "Table 1, the paper's → ours. The numerical columns are reproductions: ✓ where the paper's value lies inside our band of the inputs' printed precision and stated scatter, ✗ outside. The experimental columns are self-checks, not reproductions: identified from EMULATED recordings built with the paper's values, they test our identification chain, not the paper".into(),
+        header: ["mode", "f_exp (Hz), self-check", "f_num (Hz), reproduction", "zeta_exp (%), self-check", "zeta_num (%), reproduction"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
         rows,
         shown_rows: 0,
     }
@@ -113,25 +130,45 @@ fn table2(checks: &[Check], design: &str, title: &str) -> Table {
     }
 }
 
-/// The paper's claims (its text and figures), each with its verdict.
+/// The paper's claims (its text and figures), each with its verdict: the
+/// numbers it prints apart from the readings of its words.
 fn claims(checks: &[Check]) -> Table {
-    let rows = checks
+    let what = |c: &Check| match c.kind {
+        Kind::Reading => "reading of the words",
+        Kind::SelfCheck => "self-check",
+        _ => "printed number",
+    };
+    let mut rows: Vec<(u8, Vec<String>)> = checks
         .iter()
         .filter(|c| c.id.starts_with("claim/") || c.id.starts_with("text/study/reduction"))
         .map(|c| {
-            vec![
-                c.quantity.clone(),
-                c.published.to_string(),
-                ours(c, 4),
-                format!("{}{}", mark(c), if c.on_emulated_data { " (on EMULATED data)" } else { "" }),
-            ]
+            let order = match c.kind {
+                Kind::Reproduction => 0,
+                Kind::Reading => 1,
+                _ => 2,
+            };
+            (
+                order,
+                vec![
+                    link(c),
+                    what(c).to_string(),
+                    c.published.to_string(),
+                    ours(c, 4),
+                    format!(
+                        "{}{}",
+                        c.verdict_word(),
+                        if c.verdict == Verdict::Fail && c.kind != Kind::SelfCheck { " ✗" } else { "" }
+                    ),
+                ],
+            )
         })
         .collect();
+    rows.sort_by_key(|(o, _)| *o);
     Table {
         name: "outcome-claims".into(),
-        caption: "The paper's claims, as numbers: the paper's, ours, and the verdict".into(),
-        header: ["claim", "paper", "ours", "verdict"].iter().map(|s| s.to_string()).collect(),
-        rows,
+        caption: "The paper's claims: first the numbers it prints, then its words read as numbers (each reading and why in its check), then the self-checks on EMULATED data".into(),
+        header: ["claim", "what it is", "paper", "ours", "verdict"].iter().map(|s| s.to_string()).collect(),
+        rows: rows.into_iter().map(|(_, r)| r).collect(),
         shown_rows: 0,
     }
 }
@@ -140,7 +177,12 @@ fn claims(checks: &[Check]) -> Table {
 /// (after a leading "measured in the ... section", which says where, not
 /// what).
 fn cause(c: &Check) -> String {
-    let reason = c.reason.trim_start_matches("known deviation: ");
+    let text = c.cause.as_deref().unwrap_or(&c.reason);
+    if let Some(ruled_out) = text.strip_prefix("cause not found; ruled out: ") {
+        let first = ruled_out.split([':', '(']).next().unwrap_or(ruled_out).trim();
+        return format!("cause not found (ruled out: {first})");
+    }
+    let reason = text.trim_start_matches("known deviation: ");
     let reason = match reason.split_once(": ") {
         Some((head, rest)) if head.starts_with("measured in ") => rest,
         _ => reason,
@@ -150,38 +192,54 @@ fn cause(c: &Check) -> String {
 }
 
 /// What does not reproduce, in one short paragraph: the failing checks
-/// counted by what they are, the headline numbers named.
+/// counted by what they are, the headline numbers named as links.
 fn not_reproduced(checks: &[Check]) -> String {
     let failing: Vec<&Check> = checks.iter().filter(|c| c.verdict == Verdict::Fail).collect();
     if failing.is_empty() {
         return "Every check of the paper's numbers passes.".into();
     }
     let cells = failing.iter().filter(|c| c.id.starts_with("table2/")).count();
-    let named = |prefix: &str| -> Vec<String> {
+    let t1 = failing.iter().filter(|c| c.id.starts_with("table1/")).count();
+    let named = |keep: &dyn Fn(&Check) -> bool| -> Vec<String> {
         failing
             .iter()
-            .filter(|c| c.id.starts_with(prefix))
-            .map(|c| format!("{} {} against {}", c.id, ours(c, 3), c.published))
+            .filter(|c| keep(c))
+            .map(|c| format!("{} ({} against {})", link(c), ours(c, 3), c.published))
             .collect()
     };
-    let (headline, figures) = (named("text/study/reduction"), named("claim/"));
-    let others: Vec<String> = failing
-        .iter()
-        .filter(|c| !["table2/", "text/study/reduction", "claim/"].iter().any(|p| c.id.starts_with(p)))
-        .map(|c| format!("{} {} against {}", c.id, ours(c, 3), c.published))
-        .collect();
+    let headline = named(&|c| c.id.starts_with("text/study/reduction"));
+    let readings = named(&|c| c.kind == Kind::Reading);
+    let selfchecks = failing.iter().filter(|c| c.kind == Kind::SelfCheck).count();
+    let others = named(&|c| {
+        c.kind == Kind::Reproduction
+            && !["table1/", "table2/", "text/study/reduction"].iter().any(|p| c.id.starts_with(p))
+    });
     let unexplained = failing.iter().filter(|c| !c.known_deviation).count();
+    let not_found = failing.iter().filter(|c| c.cause_not_found).count();
+    let mut parts =
+        vec![format!("{cells} of Table 2's 162 cells and {t1} of Table 1's numerical values (marked ✗ below)")];
+    if !headline.is_empty() {
+        parts.push(format!("the headline reductions, in % ({})", headline.join(", ")));
+    }
+    if !others.is_empty() {
+        parts.push(format!("other printed numbers ({})", others.join(", ")));
+    }
+    if !readings.is_empty() {
+        parts.push(format!("readings of the paper's words ({})", readings.join(", ")));
+    }
+    if selfchecks > 0 {
+        parts.push(format!("{selfchecks} self-checks on EMULATED data"));
+    }
     format!(
-        "What does not reproduce: {} of {} checks fail ({unexplained} unexplained): {cells} of Table 2's 162 cells{}{}{}. The causes, each measured in its section, are the last table below.",
+        "What does not reproduce: {} of {} checks fail ({}): {}. The causes, each measured in its section, are the last table below.",
         failing.len(),
         checks.len(),
-        if headline.is_empty() {
-            String::new()
+        if unexplained == 0 {
+            "each with a measured cause".to_string()
         } else {
-            format!("; the headline reductions, % ({})", headline.join(", "))
+            format!("{unexplained} without a measured cause, {not_found} of them with what was ruled out")
         },
-        if figures.is_empty() { String::new() } else { format!("; figure claims ({})", figures.join(", ")) },
-        if others.is_empty() { String::new() } else { format!("; other numbers ({})", others.join(", ")) },
+        parts.join("; "),
     )
 }
 
@@ -189,10 +247,14 @@ fn not_reproduced(checks: &[Check]) -> String {
 fn causes(checks: &[Check]) -> Table {
     let mut rows: Vec<Vec<String>> = Vec::new();
     for c in checks.iter().filter(|c| c.verdict == Verdict::Fail) {
-        let why = format!("{}{}", if c.known_deviation { "" } else { "UNEXPLAINED: " }, cause(c));
+        let why = match (c.known_deviation, c.cause_not_found) {
+            (false, false) => format!("UNDOCUMENTED: {}", cause(c)),
+            _ => cause(c),
+        };
+        let to = format!("[{}](#check-{})", c.id, c.id);
         match rows.iter_mut().find(|r| r[0] == why) {
-            Some(r) => r[1] = format!("{}, {}", r[1], c.id),
-            None => rows.push(vec![why, c.id.clone()]),
+            Some(r) => r[1] = format!("{}, {to}", r[1]),
+            None => rows.push(vec![why, to]),
         }
     }
     Table {
@@ -204,31 +266,81 @@ fn causes(checks: &[Check]) -> Table {
     }
 }
 
-/// The outcome in one sentence: the results tested, apart from the inputs
-/// confirmed as printed and the context nothing can check.
+/// The outcome in one sentence: the paper's printed numbers by what they
+/// test, and apart from them the readings of its words.
 fn tally(checks: &[Check]) -> String {
-    let of = |role: Role, v: Verdict| checks.iter().filter(|c| c.role == role && c.verdict == v).count();
-    let results = checks.iter().filter(|c| c.role == Role::Result).count();
-    let inputs = checks.iter().filter(|c| c.role == Role::Input).count();
-    let emulated =
-        checks.iter().filter(|c| c.role == Role::Result && c.verdict == Verdict::Pass && c.on_emulated_data).count();
-    let inputs_off = inputs - of(Role::Input, Verdict::Pass);
+    let n = |k: Kind, v: Verdict| checks.iter().filter(|c| c.kind == k && c.verdict == v).count();
+    let all = |k: Kind| checks.iter().filter(|c| c.kind == k).count();
+    let printed = checks.len() - all(Kind::Reading);
+    let inputs_off = n(Kind::Input, Verdict::Fail);
+    let pending = checks.iter().filter(|c| c.verdict == Verdict::Pending).count();
     format!(
-        "Of the paper's {} numbers, {results} are results we test: {} reproduce within their tolerances ({emulated} of those on EMULATED data, which check our identification chain rather than the paper), {} do not{}. {inputs} are inputs, {}; {} are context that the paper's data cannot check.",
-        checks.len(),
-        of(Role::Result, Verdict::Pass),
-        of(Role::Result, Verdict::Fail),
-        match of(Role::Result, Verdict::Pending) {
-            0 => String::new(),
-            n => format!(", {n} are not computed yet"),
-        },
+        "The paper prints {printed} numbers we hold ours against. {} are results we recompute from the inputs: {} reproduce, {} do not. {} are values our chain identifies from EMULATED recordings built with them: self-checks of our chain, not of the paper ({} agree, {} differ). {} are inputs, {}; {} are context that the paper's data cannot check.{} Apart from these, {} of the paper's qualitative claims are read as numbers: {} hold, {} do not.",
+        all(Kind::Reproduction),
+        n(Kind::Reproduction, Verdict::Pass),
+        n(Kind::Reproduction, Verdict::Fail),
+        all(Kind::SelfCheck),
+        n(Kind::SelfCheck, Verdict::Pass),
+        n(Kind::SelfCheck, Verdict::Fail),
+        all(Kind::Input),
         if inputs_off == 0 {
             "each used as printed".to_string()
         } else {
             format!("{inputs_off} of them not used as printed")
         },
-        of(Role::Context, Verdict::Context),
+        all(Kind::Context),
+        if pending == 0 { String::new() } else { format!(" {pending} are not computed yet.") },
+        all(Kind::Reading),
+        n(Kind::Reading, Verdict::Pass),
+        n(Kind::Reading, Verdict::Fail),
     )
+}
+
+/// The outcome for a reviewer with ten minutes, in plain sentences and in
+/// this order: what the paper claims, which claims hold and which do not
+/// (with the measured causes), what the study's regime means, and what we
+/// could not check. Every number is a check's or a section table's.
+fn plain_outcome(checks: &[Check], sections: &[Section]) -> Vec<String> {
+    let reductions: Vec<&Check> = checks.iter().filter(|c| c.id.starts_with("text/study/reduction")).collect();
+    let claim = |c: &Check| format!("{} greater than {} %", label(c), c.published);
+    let mut out = vec![format!(
+        "**What the paper claims.** Roller bearings under its 4-storey laboratory frame reduce the response to six earthquake inputs against the fixed base: {}; and its numerical model matches its laboratory tests (Table 1, Figs. 3-12).",
+        reductions.iter().map(|c| claim(c)).collect::<Vec<_>>().join("; ")
+    )];
+    let (hold, fail): (Vec<&&Check>, Vec<&&Check>) = reductions.iter().partition(|c| c.verdict == Verdict::Pass);
+    let said = |cs: &[&&Check]| cs.iter().map(|c| format!("{} ({} %)", link(c), ours(c, 3))).collect::<Vec<_>>();
+    let causes: Vec<String> = fail.iter().map(|c| format!("{}: {}", label(c), cause(c))).collect();
+    out.push(format!(
+        "**Which hold.** Of the four headline reductions, {} hold in ours{}{}. {}",
+        hold.len(),
+        if hold.is_empty() { String::new() } else { format!(" ({})", said(&hold).join(", ")) },
+        if fail.is_empty() {
+            String::new()
+        } else {
+            format!(" and {} do not ({})", fail.len(), said(&fail).join(", "))
+        },
+        if causes.is_empty() { String::new() } else { format!("Why, as measured: {}.", causes.join("; ")) }
+    ));
+    if let Some(t) = sections.iter().flat_map(|s| &s.tables).find(|t| t.name == crate::stages::table2::CAPACITY_TABLE) {
+        let ratio = |r: &Vec<String>| r.get(3).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
+        let beyond = t.rows.iter().filter(|r| ratio(r) > 1.0).count();
+        if let Some(worst) = t.rows.iter().max_by(|a, b| ratio(a).total_cmp(&ratio(b))) {
+            out.push(format!(
+                "**The study's regime.** In {beyond} of the {} isolated runs the base moves farther than the bearing's capacity ([the base displacements against the capacity](#{})), up to {} mm ({} times the capacity; design {}, earthquake {}). The model has no stops, so those cells describe bearings with more travel than the laboratory's: the paper's study as printed, at the records' full scale.",
+                t.rows.len(),
+                t.name,
+                worst[2],
+                worst[3],
+                worst[0],
+                worst[1],
+            ));
+        }
+    }
+    let selfchecks = checks.iter().filter(|c| c.kind == Kind::SelfCheck).count();
+    out.push(format!(
+        "**What we could not check.** The laboratory's recordings are not public. The experimental columns of Table 1 and the measured curves of Figs. 3-12 are compared with EMULATED recordings built from the paper's own values: these {selfchecks} self-checks test our identification chain and our models, not the paper's experiments. Real public tests (Part II) show that the chain works on measured data."
+    ));
+    out
 }
 
 /// The outcome section, first in the report: its tables are views of
@@ -249,7 +361,11 @@ pub fn section(checks: &[Check], sections: &[Section]) -> Section {
         beyond_paper: false,
         title: "The paper's outcome, ours beside it".into(),
         status: "a view of the checks below".into(),
-        paragraphs: vec![tally(checks), not_reproduced(checks)],
+        paragraphs: {
+            let mut p = plain_outcome(checks, sections);
+            p.extend([tally(checks), not_reproduced(checks)]);
+            p
+        },
         figures: Vec::new(),
         tables,
         check_prefixes: Vec::new(),
@@ -280,6 +396,9 @@ mod tests {
             tolerance: "±0.005".into(),
             verdict,
             known_deviation: verdict == Verdict::Fail,
+            cause_not_found: false,
+            cause: (verdict == Verdict::Fail).then(|| "a measured cause; and more".into()),
+            kind: Kind::Reproduction,
             reason: "known deviation: a measured cause; and more".into(),
             section: None,
             code: None,
@@ -292,8 +411,17 @@ mod tests {
         let checks = vec![
             check("table2/theta5/eq1/ub", 1.91, 1.8253, Verdict::Pass),
             check("table2/theta5/eq5/acc1", 0.48, 0.733, Verdict::Fail),
-            check("table1/mode1/f_exp", 6.82, 6.8225, Verdict::Pass),
-            check("table1/mode1/f_exp_sd", 0.02, 0.0178, Verdict::Pass),
+            Check {
+                kind: Kind::SelfCheck,
+                on_emulated_data: true,
+                ..check("table1/mode1/f_exp", 6.82, 6.8225, Verdict::Pass)
+            },
+            Check {
+                kind: Kind::SelfCheck,
+                on_emulated_data: true,
+                ..check("table1/mode1/f_exp_sd", 0.02, 0.0178, Verdict::Pass)
+            },
+            check("table1/mode1/f_num", 6.82, 6.81, Verdict::Pass),
         ];
         let s = section(&checks, &[]);
         assert!(s.check_prefixes.is_empty(), "the outcome claims no check");
@@ -301,11 +429,17 @@ mod tests {
         assert_eq!(t2.rows[0][2], "1.83 (1.91)", "u_b, earthquake 1: ours (the paper's, as printed)");
         assert_eq!(t2.rows[1][6], "0.733 (0.48) ✗", "acceleration 1, earthquake 5: outside, marked");
         assert!(t2.caption.contains("the 1 of 54 cells"), "{}", t2.caption);
-        assert_eq!(s.tables[0].rows[0][1], "6.82 ± 0.02 → 6.822 ± 0.018 ✓");
-        assert!(s.paragraphs[1].contains("1 of Table 2's 162 cells"), "{}", s.paragraphs[1]);
+        assert_eq!(s.tables[0].rows[0][1], "6.82 ± 0.02 → 6.822 ± 0.018 (self-check)", "a self-check carries no tick");
+        assert_eq!(s.tables[0].rows[0][2], "6.82 → 6.810 ✓", "a reproduction does");
+        let failing = s.paragraphs.iter().find(|p| p.starts_with("What does not reproduce")).unwrap();
+        assert!(failing.contains("1 of Table 2's 162 cells"), "{failing}");
+        assert!(!failing.contains(" table2/"), "check ids stand in links, not in sentences: {failing}");
         let causes = s.tables.last().unwrap();
-        assert_eq!(causes.rows, [["a measured cause", "table2/theta5/eq5/acc1"]]);
+        assert_eq!(causes.rows, [["a measured cause", "[table2/theta5/eq5/acc1](#check-table2/theta5/eq5/acc1)"]]);
+        let tally = s.paragraphs.iter().find(|p| p.starts_with("The paper prints")).unwrap();
+        assert!(tally.contains("2 are values our chain identifies from EMULATED"), "{tally}");
         let mut where_first = check("claim/fig12_correlation", 0.8, 0.3, Verdict::Fail);
+        where_first.cause = None;
         where_first.reason = "known deviation: measured in the Fig. 12 section: the runs part after 10 s; more".into();
         assert_eq!(cause(&where_first), "the runs part after 10 s");
     }

@@ -12,7 +12,7 @@ mod printed_inputs;
 mod real_measurements;
 mod table1_identification;
 mod table1_model;
-mod table2;
+pub(crate) mod table2;
 mod table2_sobol;
 mod table2_uncertainty;
 

@@ -76,7 +76,7 @@ pub struct Section {
     pub anchor: String,
     /// Its heading.
     pub title: String,
-    /// "reproduced", "partly reproduced", or "pending: issue #N ...".
+    /// "reproduced", "partly reproduced", or "pending: ...".
     pub status: String,
     /// Plain-text paragraphs (escaped in HTML).
     pub paragraphs: Vec<String>,
@@ -132,7 +132,12 @@ struct CheckRow<'a> {
     published: String,
     reproduced: String,
     tolerance: &'a str,
+    /// The verdict in its reader's word (`Check::verdict_word`).
     verdict: &'static str,
+    /// pass, fail, pending or context: what the filters and colours use.
+    state: String,
+    /// What the check tests (reproduction, self-check, reading, ...).
+    kind: String,
     known_deviation: bool,
     reason: &'a str,
     section: String,
@@ -176,49 +181,55 @@ struct FailureGroup<'a> {
     reason: &'a str,
     ids: Vec<&'a str>,
     known_deviation: bool,
+    cause_not_found: bool,
 }
 
-/// A section's checks in words.
+/// A section's checks in words, each kind apart: reproductions pass or
+/// fail, self-checks agree or differ, readings hold or fail.
 fn counts(all: &[&Check]) -> String {
+    use ledger::Kind;
     if all.is_empty() {
         return String::new();
     }
-    // Inputs confirmed as used as printed test nothing: counted apart.
-    let confirmed = all.iter().filter(|c| c.role == ledger::Role::Input && c.verdict == Verdict::Pass).count();
-    let checks: Vec<&Check> =
-        all.iter().copied().filter(|c| !(c.role == ledger::Role::Input && c.verdict == Verdict::Pass)).collect();
-    if checks.is_empty() {
-        return format!("{confirmed} inputs used as printed");
+    let n = |k: Kind, v: Verdict| all.iter().filter(|c| c.kind == k && c.verdict == v).count();
+    let known = all.iter().filter(|c| c.verdict == Verdict::Fail && c.known_deviation).count();
+    let fails = all.iter().filter(|c| c.verdict == Verdict::Fail).count();
+    let mut parts = Vec::new();
+    let mut pair = |k: Kind, yes: &str, no: &str| {
+        let (a, b) = (n(k, Verdict::Pass), n(k, Verdict::Fail));
+        if a + b > 0 {
+            parts.push(if b == 0 { format!("{a} {yes}") } else { format!("{a} {yes}, {b} {no}") });
+        }
+    };
+    pair(Kind::Reproduction, "pass", "fail");
+    pair(Kind::SelfCheck, "self-checks agree", "differ");
+    pair(Kind::Reading, "readings hold", "fail");
+    let inputs_off = n(Kind::Input, Verdict::Fail);
+    if inputs_off > 0 {
+        parts.push(format!("{inputs_off} inputs not as printed"));
     }
-    let n = |v: Verdict| checks.iter().filter(|c| c.verdict == v).count();
-    let emulated = checks.iter().filter(|c| c.verdict == Verdict::Pass && c.on_emulated_data).count();
-    let known = checks.iter().filter(|c| c.verdict == Verdict::Fail && c.known_deviation).count();
-    let mut parts = vec![format!(
-        "{} pass{}",
-        n(Verdict::Pass),
-        if emulated > 0 { format!(" ({emulated} on emulated data)") } else { String::new() }
-    )];
-    if n(Verdict::Fail) > 0 {
-        parts.push(format!(
-            "{} fail{}",
-            n(Verdict::Fail),
-            if known == 0 {
-                String::new()
-            } else if known == n(Verdict::Fail) {
-                if known == 1 { " (known deviation)".to_string() } else { " (known deviations)".to_string() }
-            } else {
-                format!(" ({known} known deviations)")
-            }
-        ));
+    if fails > 0 {
+        let not_found = all.iter().filter(|c| c.verdict == Verdict::Fail && c.cause_not_found).count();
+        let undocumented = fails - known - not_found;
+        parts.push(match (not_found, undocumented) {
+            (0, 0) => "each failure with its measured cause".to_string(),
+            (n, 0) => format!("{known} failures with a measured cause, {n} with the cause not found"),
+            (n, u) => format!("{known} failures with a measured cause, {n} with the cause not found, {u} undocumented"),
+        });
     }
-    if n(Verdict::Pending) > 0 {
-        parts.push(format!("{} pending", n(Verdict::Pending)));
+    for (v, word) in [(Verdict::Pending, "pending"), (Verdict::Context, "context")] {
+        let k = all.iter().filter(|c| c.verdict == v).count();
+        if k > 0 {
+            parts.push(format!("{k} {word}"));
+        }
     }
-    if n(Verdict::Context) > 0 {
-        parts.push(format!("{} context", n(Verdict::Context)));
-    }
+    let confirmed = n(Kind::Input, Verdict::Pass);
     let tested = parts.join(", ");
-    if confirmed > 0 { format!("{tested}; {confirmed} inputs used as printed") } else { tested }
+    match (tested.is_empty(), confirmed) {
+        (true, _) => format!("{confirmed} inputs used as printed"),
+        (false, 0) => tested,
+        (false, c) => format!("{tested}; {c} inputs used as printed"),
+    }
 }
 
 #[derive(Serialize)]
@@ -267,16 +278,6 @@ pub fn fmt_sig(v: f64, sig: usize) -> String {
     format!("{v:.decimals$}")
 }
 
-fn verdict_word(v: Verdict, known: bool) -> &'static str {
-    match (v, known) {
-        (Verdict::Pass, _) => "pass",
-        (Verdict::Fail, true) => "fail (known deviation)",
-        (Verdict::Fail, false) => "FAIL",
-        (Verdict::Pending, _) => "pending",
-        (Verdict::Context, _) => "context",
-    }
-}
-
 fn row(c: &Check) -> CheckRow<'_> {
     CheckRow {
         id: &c.id,
@@ -287,7 +288,9 @@ fn row(c: &Check) -> CheckRow<'_> {
         published: fmt_published(c.published),
         reproduced: c.reproduced.map(|v| fmt_sig(v, 4)).unwrap_or_else(|| "—".into()),
         tolerance: &c.tolerance,
-        verdict: verdict_word(c.verdict, c.known_deviation),
+        verdict: c.verdict_word(),
+        state: c.verdict.to_string(),
+        kind: serde_json::to_value(c.kind).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default(),
         known_deviation: c.known_deviation,
         reason: &c.reason,
         section: c.section.clone().unwrap_or_default(),
@@ -476,10 +479,15 @@ fn section_view<'a>(s: &'a Section, own: Vec<&'a Check>) -> SectionView<'a> {
 fn failure_groups(checks: &[Check]) -> Vec<FailureGroup<'_>> {
     let mut groups: Vec<FailureGroup> = Vec::new();
     for c in checks.iter().filter(|c| c.verdict == Verdict::Fail) {
-        let reason = c.reason.strip_prefix("known deviation: ").unwrap_or(&c.reason);
+        let reason = c.cause.as_deref().unwrap_or(&c.reason);
         match groups.iter_mut().find(|g| g.reason == reason) {
             Some(g) => g.ids.push(&c.id),
-            None => groups.push(FailureGroup { reason, ids: vec![&c.id], known_deviation: c.known_deviation }),
+            None => groups.push(FailureGroup {
+                reason,
+                ids: vec![&c.id],
+                known_deviation: c.known_deviation,
+                cause_not_found: c.cause_not_found,
+            }),
         }
     }
     groups
@@ -620,10 +628,13 @@ mod tests {
             tolerance: "exact".into(),
             verdict,
             known_deviation: false,
+            cause_not_found: false,
+            cause: None,
             reason: "r".into(),
             section: section.map(Into::into),
             code: None,
             on_emulated_data: false,
+            kind: if role == ledger::Role::Input { ledger::Kind::Input } else { ledger::Kind::Reproduction },
         }
     }
 
@@ -660,7 +671,10 @@ mod tests {
         };
         let total: usize = (0..sections.len()).map(|k| owned(k).len()).sum();
         assert_eq!(total, checks.len());
-        assert_eq!(counts(&owned(0)), "1 pass, 1 fail");
+        assert_eq!(
+            counts(&owned(0)),
+            "1 pass, 1 fail, 0 failures with a measured cause, 0 with the cause not found, 1 undocumented"
+        );
         assert_eq!(counts(&owned(2)), "1 inputs used as printed");
         let input = ReportInput {
             title: "t".into(),

@@ -456,6 +456,14 @@ pub struct Claims {
     pub theta2_below_theta5: f64,
     /// Share of earthquakes where the sliding device lowers u_b.
     pub sliding_lowers_ub: f64,
+    /// The earthquakes at theta = 5 deg whose u_b ratio exceeds 1 (the base
+    /// moves more than the ground's peak displacement), written as their
+    /// numbers' digits in order (1, 3 and 5 are 135): "base displacements
+    /// are excessive in earthquakes one, three and five".
+    pub theta5_excessive_ub: f64,
+    /// The number of earthquakes where theta = 2 deg lowers u_b below
+    /// theta = 5 deg ("a slight reduction of base displacement").
+    pub theta2_lowers_ub: f64,
 }
 
 impl Claims {
@@ -481,11 +489,21 @@ impl Claims {
             |pairs: &[(f64, f64)]| pairs.iter().filter(|(a, b)| a < b).count() as f64 / pairs.len().max(1) as f64;
         let mut below = Vec::new();
         let mut fds = Vec::new();
+        let mut excessive = 0.0;
+        let mut theta2_lower = 0.0;
         for eq in 1..=earthquakes {
             for row in &names[1..] {
                 below.push((cell("theta2", eq, row), cell("theta5", eq, row)));
             }
             fds.push((cell("theta2_fds", eq, "ub"), cell("theta2", eq, "ub")));
+            let ub5 = cell("theta5", eq, "ub");
+            // NaN fails both comparisons and poisons the digits.
+            if ub5.is_nan() {
+                excessive = f64::NAN;
+            } else if ub5 > 1.0 {
+                excessive = excessive * 10.0 + eq as f64;
+            }
+            theta2_lower += f64::from(u8::from(cell("theta2", eq, "ub") < ub5));
         }
         Claims {
             reduction_theta5_acc_pct: 100.0 * (1.0 - largest("theta5", "acc")),
@@ -494,11 +512,13 @@ impl Claims {
             reduction_best_shear_pct: 100.0 * (1.0 - largest("theta2", "shear").max(largest("theta2_fds", "shear"))),
             theta2_below_theta5: share(&below),
             sliding_lowers_ub: share(&fds),
+            theta5_excessive_ub: excessive,
+            theta2_lowers_ub: if theta2_lower.is_nan() || excessive.is_nan() { f64::NAN } else { theta2_lower },
         }
     }
 
     /// The claims by ledger id, with what each means.
-    pub fn by_id(&self) -> [(&'static str, f64, &'static str); 6] {
+    pub fn by_id(&self) -> [(&'static str, f64, &'static str); 8] {
         [
             (
                 "text/study/reduction_theta5_acc",
@@ -530,6 +550,12 @@ impl Claims {
                 self.sliding_lowers_ub,
                 "share of earthquakes where the sliding device lowers u_b",
             ),
+            (
+                "claim/theta5_excessive_ub",
+                self.theta5_excessive_ub,
+                "the earthquakes at theta = 5 deg with a u_b ratio above 1, as digits",
+            ),
+            ("claim/theta2_lowers_ub", self.theta2_lowers_ub, "earthquakes where theta = 2 deg has the lower u_b"),
         ]
     }
 }

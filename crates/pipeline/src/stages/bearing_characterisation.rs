@@ -56,7 +56,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let fig8 = fig08(&ctx, &mut rep)?;
     let (fig9, fv) = fig09(&ctx, &mut rep)?;
     let fig10 = fig10(&ctx, &fv, &mut rep)?;
-    Ok(StageOutput { sections: vec![fig8, fig9, fig10], reproduced: rep })
+    Ok(StageOutput { bands: Vec::new(), sections: vec![fig8, fig9, fig10], reproduced: rep })
 }
 
 /// What every figure of the stage uses: the bearing file, its readings,
@@ -316,7 +316,7 @@ fn fig09(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
                 (half + b.mu_r)
             ),
             format!(
-                "How Sng(u_b') of Eq. (3) is regularised (table below): the pre-slip reading (the auxiliary variable y of Eq. (5) follows u_b within +-d, an elastic-perfectly-plastic friction) against the velocity threshold (f1 applied to u_b' with d read as {} mm/s), each scored against the closed form of ideal Coulomb friction on a constant-force slope, whose amplitude shrinks by (0.5 sin(theta) - mu)/(0.5 sin(theta) + mu) = {ideal_ratio:.4} per half cycle. The pre-slip spring re-loads over 2d at every reversal, so it dissipates a little less than ideal Coulomb friction; the velocity threshold is nearly ideal. No number of Fig. 9 separates the two; Table 2 does, and favours the pre-slip rollers (the Table 2 section's friction readings, where the sliding device's law is scored apart). The pre-slip reading is also the one the paper's wording describes (d a 'yield' displacement with a 'yield stiffness', y an auxiliary variable), and the identification of issue #4 fits mu_r under it.",
+                "How Sng(u_b') of Eq. (3) is regularised (table below): the pre-slip reading (the auxiliary variable y of Eq. (5) follows u_b within +-d, an elastic-perfectly-plastic friction) against the velocity threshold (f1 applied to u_b' with d read as {} mm/s), each scored against the closed form of ideal Coulomb friction on a constant-force slope, whose amplitude shrinks by (0.5 sin(theta) - mu)/(0.5 sin(theta) + mu) = {ideal_ratio:.4} per half cycle. The pre-slip spring re-loads over 2d at every reversal, so it dissipates a little less than ideal Coulomb friction; the velocity threshold is nearly ideal. No number of Fig. 9 separates the two; Table 2 does, and favours the pre-slip rollers (the Table 2 section's friction readings, where the sliding device's law is scored apart). The pre-slip reading is also the one the paper's wording describes (d a 'yield' displacement with a 'yield stiffness', y an auxiliary variable), and the identification of the bearing tests fits mu_r under it.",
                 fmt_plain(b.d_m * 1e3)
             ),
         ],

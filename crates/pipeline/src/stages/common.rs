@@ -15,6 +15,10 @@ pub struct StageOutput {
     pub sections: Vec<Section>,
     /// The values reproduced, each with its ledger id.
     pub reproduced: Vec<Reproduced>,
+    /// The bands propagated for entries judged by a band
+    /// (`ledger::Basis::PropagatedBand`).
+    #[serde(default)]
+    pub bands: Vec<ledger::Band>,
 }
 
 /// The report's opening paragraphs.

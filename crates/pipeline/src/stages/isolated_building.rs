@@ -197,7 +197,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let fv = fv?;
     let ((fig12, rnd), mut rep) = fig12?;
     let fig11 = fig11(&ctx, &fv, &rnd, study?, &mut rep)?;
-    Ok(StageOutput { sections: vec![fig11, fig12], reproduced: rep })
+    Ok(StageOutput { bands: Vec::new(), sections: vec![fig11, fig12], reproduced: rep })
 }
 
 /// What both figures use: the bearing file and its readings, the building

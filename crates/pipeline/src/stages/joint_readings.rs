@@ -96,7 +96,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         tables: vec![joint_table(&candidates, (stage, joint), combos.len())],
         check_prefixes: vec![],
     };
-    Ok(StageOutput { sections: vec![section], reproduced: Vec::new() })
+    Ok(StageOutput { bands: Vec::new(), sections: vec![section], reproduced: Vec::new() })
 }
 
 /// Every frame reading with every Rayleigh anchoring within the Table 1

@@ -37,6 +37,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let earthquakes: usize = inputs.study().record.iter().map(|r| r.earthquakes.len()).sum();
     let code = |what: &str| format!("{CODE}: {what}");
     Ok(StageOutput {
+        bands: Vec::new(),
         sections: vec![],
         reproduced: vec![
             reproduced("text/frame/column_width", b, "table1", &code("b = A / (4 t) of the printed I and A")),

@@ -31,6 +31,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     };
     let Some(perf) = perf else {
         return Ok(StageOutput {
+            bands: Vec::new(),
             sections: vec![Section {
                 anchor: "performance".into(),
                 beyond_paper: true,
@@ -68,6 +69,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let (scipy_text, scipy_table) = scipy::section(&inputs.shown(scipy::SCIPY_FILE), scipy_text.as_deref())?;
     paragraphs.push(scipy_text);
     Ok(StageOutput {
+        bands: Vec::new(),
         sections: vec![Section {
             anchor: "performance".into(),
             beyond_paper: true,

@@ -57,7 +57,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         &format!("{CODE}: 1 / data/lab/emulator.toml impact.sample_rate"),
     ));
     rep.extend(list_values(inputs, f)?);
-    Ok(StageOutput { sections: vec![], reproduced: rep })
+    Ok(StageOutput { bands: Vec::new(), sections: vec![], reproduced: rep })
 }
 
 /// The frame's printed scalars.

@@ -171,7 +171,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         tables,
         check_prefixes: Vec::new(),
     };
-    Ok(StageOutput { sections: vec![section], reproduced: Vec::new() })
+    Ok(StageOutput { bands: Vec::new(), sections: vec![section], reproduced: Vec::new() })
 }
 
 /// A mode's (frequency Hz, damping %) over the full band and over

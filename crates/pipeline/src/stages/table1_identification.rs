@@ -70,6 +70,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let (fig3, fig4, fig5, updating) = figures?;
     let (lscf_table, lscf_text) = lscf?;
     Ok(StageOutput {
+        bands: Vec::new(),
         sections: vec![table1_extra(vec![id_table, lscf_table], lscf_text), fig3, fig4, fig5, updating],
         reproduced: rep,
     })

@@ -80,7 +80,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         ],
         check_prefixes: vec!["table1/".into(), "text/frame/".into(), "text/flexural/".into()],
     };
-    Ok(StageOutput { sections: vec![table1], reproduced: rep })
+    Ok(StageOutput { bands: Vec::new(), sections: vec![table1], reproduced: rep })
 }
 
 /// The chosen model's frequencies and damping ratios, and its mean storey

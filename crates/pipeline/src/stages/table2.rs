@@ -21,8 +21,9 @@ use design_chart::design_chart;
 
 const CODE: &str = "crates/pipeline/src/stages/table2.rs (study::isolated_peaks / study::linear_peaks)";
 const SECTION: &str = "table2";
-/// Table 2's cells, ours against published, by row type and design, with
-/// the tolerance bands the ledger gives each row type.
+/// Table 2's cells, ours against published, by row type and design. Each
+/// cell's tolerance is its own band (the uncertainty section), so no
+/// common band is drawn: the verdicts are the checks'.
 fn scatter_figure(inputs: &Inputs, ours: &BTreeMap<String, f64>) -> anyhow::Result<Figure> {
     let ledger = inputs.ledger();
     let published = |id: &str| ledger.get(id).map(|e| e.published);
@@ -47,24 +48,6 @@ fn scatter_figure(inputs: &Inputs, ours: &BTreeMap<String, f64>) -> anyhow::Resu
             });
         }
     }
-    // The cells outside their tolerance, ringed, so that a failing cell is
-    // told apart from a passing one at a glance.
-    let judged: Vec<(f64, f64, bool)> = ours
-        .iter()
-        .filter(|(id, _)| id.starts_with("table2/"))
-        .filter_map(|(id, v)| {
-            let e = ledger.get(id)?;
-            let t = e.tolerance.as_ref()?;
-            Some((e.published, *v, ledger::within(t, e.published, *v)))
-        })
-        .collect();
-    let outside: Vec<(f64, f64)> = judged.iter().filter(|c| !c.2).map(|c| (c.0, c.1)).collect();
-    series.push(Series {
-        label: format!("outside its tolerance ({} of {} cells)", outside.len(), judged.len()),
-        style: Style::Rings,
-        points: outside,
-        ..Default::default()
-    });
     let all: Vec<f64> =
         series.iter().flat_map(|s| s.points.iter().flat_map(|p| [p.0, p.1])).filter(|v| *v > 0.0).collect();
     let (lo, hi) = (all.iter().copied().fold(f64::INFINITY, f64::min), all.iter().copied().fold(0.0, f64::max));
@@ -76,41 +59,6 @@ fn scatter_figure(inputs: &Inputs, ours: &BTreeMap<String, f64>) -> anyhow::Resu
         points: line(1.0),
         ..Default::default()
     });
-    // The bands of the ledger's tolerances: u_b relative, the others on
-    // |ln(ours / published)| (their small absolute floor is not drawn).
-    let example = |row: &str| {
-        inputs.ledger().get(&format!("table2/{}/eq1/{row}", designs[0].key)).and_then(|e| e.tolerance.clone())
-    };
-    if let Some(rel) = example("ub").and_then(|t| t.rel) {
-        for (j, k) in [1.0 + rel, 1.0 - rel].into_iter().enumerate() {
-            let side = if j == 0 { "" } else { ", lower" };
-            let label = format!("u_b tolerance, +-{:.0} %{side}", 100.0 * rel);
-            let legend_hidden = j > 0;
-            series.push(Series {
-                label,
-                style: Style::Dashed,
-                color: Some(0),
-                points: line(k),
-                legend_hidden,
-                ..Default::default()
-            });
-        }
-    }
-    if let Some(log) = example("acc1").and_then(|t| t.log) {
-        for (j, k) in [log.exp(), (-log).exp()].into_iter().enumerate() {
-            let side = if j == 0 { "" } else { ", lower" };
-            let label = format!("acc. and shear tolerance, |ln| <= {log}{side}");
-            let legend_hidden = j > 0;
-            series.push(Series {
-                label,
-                style: Style::Dashed,
-                color: Some(1),
-                points: line(k),
-                legend_hidden,
-                ..Default::default()
-            });
-        }
-    }
     Ok(Figure {
         name: "table2-ours-vs-published".into(),
         title: "Table 2: reproduced against published ratios".into(),
@@ -184,7 +132,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let spreads = integrator::spread(&ours, &variants);
     let scored = score_combinations(inputs, &exact, &chosen)?;
     let chosen_score = rms_log(inputs, &ours, &|_| true);
-    let (flags, stats) = capacity_flags_and_stats(inputs, &res, &chosen, method);
+    let (flags, capacity, stats) = capacity_flags_and_stats(inputs, &res, &chosen, method);
     let mut paragraphs = study_paragraphs(inputs, &chosen, chosen_score, &scored, &flags, method)?;
     paragraphs.push(integrator::note(&integrators, chosen.integrator, &spreads));
     paragraphs.push(finding);
@@ -207,7 +155,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         status: format!("reproduced (rms ln(ours/published) = {chosen_score:.3} over 162 cells)"),
         paragraphs,
         figures: vec![
-            FigureRef { folded: false, figure: fig, caption: "Table 2: each of the 162 reproduced ratios against the published one, on log-log axes; colour by row type, marker by design; the solid line is equality and the dashed lines the ledger's tolerance of each row type. What to see: most cells lie in their bands; the ringed cells outside them are the failing checks, each with its measured cause in the checks above".into() },
+            FigureRef { folded: false, figure: fig, caption: "Table 2: each of the 162 reproduced ratios against the published one, on log-log axes; colour by row type, marker by design; the solid line is equality. What to see: the cells follow the published pattern over two decades, with a scatter of tens of percent about equality; each cell is judged against its own band of the inputs' uncertainty (the bands figure of the uncertainty section), and the failing checks are listed with their causes in the checks above".into() },
             FigureRef { folded: false, figure: chart, caption: "Design chart beyond the paper: each bearing design (slope written beside its point, colour by the sliding device's force) plotted by its worst floor-acceleration ratio against its worst base displacement over the six inputs, both of the laboratory model at its own scale; the paper's three designs ringed. What to see: a gentler slope lowers the accelerations and a sliding device lowers the displacements, but every design moves several times the bearing's capacity (dashed) under these unscaled records.".into() },
             FigureRef { folded: false, figure: spectra_figure(inputs, &chosen), caption: "The six inputs (chosen components; dashed: expanded spectra) with the fixed-base first period and an isolated period marked.".into() },
             FigureRef { folded: false, figure: integrator::convergence_figure(inputs, &integrators), caption: "How far Table 2 is from the paper's numbers when the runs are solved by ode23tb at a given RelTol (solid, with each design's score as markers) and when solved exactly (dashed). What to see: the loosest tolerance, Matlab's default, scores nearest the paper; tightening it converges on the exact solution's score.".into() },
@@ -215,6 +163,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         tables: vec![
             conclusions,
             reproduced_table(inputs, &ours)?,
+            capacity,
             integrator::scores_table(inputs, &integrators, chosen.integrator),
             integrator::convergence_table(inputs, &integrators, &variants, &spreads),
             one_at_a_time_table(inputs, &exact, &chosen),
@@ -225,7 +174,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         ],
         check_prefixes: vec!["table2/".into(), "text/study/".into(), "claim/".into()],
     };
-    Ok(StageOutput { sections: vec![section], reproduced: ledger_values(inputs, &ours, chosen_score) })
+    Ok(StageOutput { bands: Vec::new(), sections: vec![section], reproduced: ledger_values(inputs, &ours) })
 }
 
 /// Every combination of the readings scored over all 162 cells, best first
@@ -319,7 +268,8 @@ fn all_combinations_table(scored: &[(f64, StudyReadings)]) -> Table {
     }
 }
 
-/// Table 2 as ours / published, marking the cells outside tolerance.
+/// Table 2 as ours / published; each cell's verdict is its check's (the
+/// band it is judged by comes from the uncertainty section).
 fn reproduced_table(inputs: &Inputs, ours: &BTreeMap<String, f64>) -> anyhow::Result<Table> {
     let mut t2_rows = Vec::new();
     let designs = &inputs.study().design;
@@ -330,8 +280,7 @@ fn reproduced_table(inputs: &Inputs, ours: &BTreeMap<String, f64>) -> anyhow::Re
                 let id = format!("table2/{}/eq{eq}/{resp}", d.key);
                 let e = inputs.ledger().get(&id).ok_or_else(|| anyhow::anyhow!("ledger has no {id}"))?;
                 let v = ours[&id];
-                let ok = e.tolerance.as_ref().is_some_and(|t| ledger::within(t, e.published, v));
-                row.push(format!("{:.2} / {}{}", v, e.published, if ok { "" } else { " ✗" }));
+                row.push(format!("{:.2} / {}", v, e.published));
             }
         }
         t2_rows.push(row);
@@ -344,7 +293,7 @@ fn reproduced_table(inputs: &Inputs, ours: &BTreeMap<String, f64>) -> anyhow::Re
     }
     Ok(Table {
         name: "table2-reproduced".into(),
-        caption: "Table 2, ours / published (✗: outside the cell's tolerance)".into(),
+        caption: "Table 2, ours / published; each cell's verdict, against the band of its inputs' printed precision and stated scatter, is in the checks below and in the outcome's Table 2".into(),
         header: t2_header,
         rows: t2_rows,
         shown_rows: 0,
@@ -352,18 +301,21 @@ fn reproduced_table(inputs: &Inputs, ours: &BTreeMap<String, f64>) -> anyhow::Re
 }
 
 /// The base displacements beyond the bearing's capacity (design and
-/// earthquake, mm), and the solver statistics of the isolated runs.
+/// earthquake, mm), every run's base displacement against the capacity
+/// (the table the outcome states the study's regime from), and the solver
+/// statistics of the isolated runs.
 fn capacity_flags_and_stats(
     inputs: &Inputs,
     res: &Results,
     chosen: &StudyReadings,
     method: dynamics::Method,
-) -> (Vec<String>, Table) {
+) -> (Vec<String>, Table, Table) {
     let designs = &inputs.study().design;
     let cap = si(&inputs.bearing().bearing.capacity, "bearing.capacity", "m");
     let di = res.dampings.iter().position(|d| *d == chosen.damping).expect("computed");
     let mut flags = Vec::new();
     let mut stats_rows = Vec::new();
+    let mut capacity_rows = Vec::new();
     for (ri, rec) in inputs.study().record.iter().enumerate() {
         for (k, eq) in rec.earthquakes.iter().enumerate() {
             let factor = if k == 0 { 1.0 } else { chosen.compression_factor };
@@ -378,6 +330,12 @@ fn capacity_flags_and_stats(
                 if ub > cap {
                     flags.push(format!("{} eq {eq}: {:.0} mm", design.key, ub * 1e3));
                 }
+                capacity_rows.push(vec![
+                    design.key.clone(),
+                    eq.to_string(),
+                    format!("{:.0}", ub * 1e3),
+                    format!("{:.2}", ub / cap),
+                ]);
                 stats_rows.push(super::common::solver_stats_row(
                     &format!("{} eq {eq}", design.key),
                     super::common::method_name(method),
@@ -392,8 +350,21 @@ fn capacity_flags_and_stats(
         "Solver statistics of the 18 isolated runs behind Table 2 (chosen readings); the energy balance is not tracked by the peak study",
         stats_rows,
     );
-    (flags, stats)
+    let capacity = Table {
+        name: CAPACITY_TABLE.into(),
+        caption: format!(
+            "The peak base displacement of each isolated run (chosen readings) against the bearing's capacity of {:.0} mm ([bearing] capacity): the model has no stops, so a run past 1 describes a bearing with more travel than the laboratory's",
+            cap * 1e3
+        ),
+        header: ["design", "earthquake", "u_b (mm)", "u_b / capacity"].map(String::from).to_vec(),
+        rows: capacity_rows,
+        shown_rows: 0,
+    };
+    (flags, capacity, stats)
 }
+
+/// The name of the table of base displacements against the capacity.
+pub const CAPACITY_TABLE: &str = "table2-capacity";
 
 /// Response spectra of the six inputs, with the fixed-base first period
 /// and an isolated period marked.
@@ -449,39 +420,16 @@ fn spectra_figure(inputs: &Inputs, chosen: &StudyReadings) -> Figure {
     }
 }
 
-/// The ledger values: the cells, the text's claims, the score and the
-/// share of u_b cells within tolerance.
-fn ledger_values(inputs: &Inputs, ours: &BTreeMap<String, f64>, chosen_score: f64) -> Vec<ledger::Reproduced> {
-    let is_ub = |id: &str| id.ends_with("/ub");
+/// The ledger values: the cells and the text's claims. Our aggregate
+/// score (rms of ln) is our measure, in the section's text, not a number
+/// of the paper's.
+fn ledger_values(inputs: &Inputs, ours: &BTreeMap<String, f64>) -> Vec<ledger::Reproduced> {
     let mut rep: Vec<ledger::Reproduced> =
         ours.iter().map(|(id, v)| reproduced(id.clone(), *v, SECTION, CODE)).collect();
     let n_eq: usize = inputs.study().record.iter().map(|r| r.earthquakes.len()).sum();
     for (id, v, what) in study::paper::Claims::of(ours, inputs.model().storeys(), n_eq).by_id() {
         rep.push(reproduced(id, v, SECTION, &format!("study::paper::Claims: {what}")));
     }
-    rep.push(reproduced(
-        "claim/table2_rms_log",
-        chosen_score,
-        SECTION,
-        "crates/pipeline/src/stages/table2.rs: rms of ln(ours / published) over the 162 cells",
-    ));
-    let within_ub = ours
-        .iter()
-        .filter(|(id, _)| is_ub(id))
-        .filter(|(id, v)| {
-            inputs
-                .ledger()
-                .get(id)
-                .and_then(|e| e.tolerance.as_ref().map(|t| ledger::within(t, e.published, **v)))
-                .unwrap_or(false)
-        })
-        .count();
-    rep.push(reproduced(
-        "claim/table2_ub_within_20pct",
-        within_ub as f64 / 18.0,
-        SECTION,
-        "crates/pipeline/src/stages/table2.rs: share of u_b cells within 20 %",
-    ));
     rep
 }
 

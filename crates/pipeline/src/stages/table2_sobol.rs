@@ -57,7 +57,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         ],
         check_prefixes: vec![],
     };
-    Ok(StageOutput { sections: vec![section], reproduced: Vec::new() })
+    Ok(StageOutput { bands: Vec::new(), sections: vec![section], reproduced: Vec::new() })
 }
 
 /// Each group of cells (design x row type) with its indices over every

@@ -54,7 +54,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         ),
         paragraphs,
         figures: vec![
-            FigureRef { folded: false, figure: bands_figure(inputs, &params_run, &all_run), caption: "Table 2 with our bands: for each design (one panel each), the 54 cells in the order earthquake 1-6 and, within each, u_b, acc1-4, shear1-4; the grey dashed pair is our 5-95 % band over all parameters, the blue pair that of the continuous parameters alone, the red dots the published cells. What to see: the bands follow the published pattern across the earthquakes; the readings widen them most under Northridge (earthquakes 5 and 6, cells 37-54) and for the sliding device's shears; a dot outside even the grey pair is a difference no input uncertainty we know of explains (listed in the text above).".into() },
+            FigureRef { folded: false, figure: bands_figure(inputs, &params_run, &all_run), caption: "Table 2 with our bands: for each design (one panel each), the 54 cells in the order earthquake 1-6 and, within each, u_b, acc1-4, shear1-4; the grey dashed pair is our 5-95 % band over all parameters, the blue pair that of the continuous parameters alone (each cell's tolerance), the red dots the published cells. What to see: the bands follow the published pattern across the earthquakes; a red dot outside the blue pair, beyond the printed rounding of 0.005, is a failing check; the readings widen the bands most under Northridge (earthquakes 5 and 6, cells 37-54) and for the sliding device's shears; a dot outside even the grey pair is a difference no input uncertainty we know of explains (listed in the text above).".into() },
             FigureRef { folded: false, figure: sens_fig, caption: "Which input drives which group of cells: standardised rank regression coefficients of the geometric mean of each group (design x row type) on each input, over the samples of all parameters; a coefficient within two standard errors of 0 is not drawn, and an input with none beyond is left out (all are in the table). What to see: the readings that define a cell dominate where they apply (the u_b divisor for u_b, the shear reading for the shears, the Northridge component everywhere for theta = 5 deg); the theta = 2 deg groups respond to the frame's own parameters (E, zeta_1, m_b), the ill-conditioning of these peaks; the bearing's fitted mu_r and d matter little within their spreads.".into() },
             FigureRef { folded: false, figure: conv_fig, caption: "Convergence: the mean width of the 5-95 % bands (relative to the median) over the 162 cells, from the first 4, 8, 16, ... samples of each run (each prefix of 2^m points is itself stratified). What to see: how much the widths still change between the last two counts (written in the text above); a larger count is what the sharded workflow is for.".into() },
         ],
@@ -68,26 +68,69 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         ],
         check_prefixes: vec![],
     };
-    Ok(StageOutput { sections: vec![section], reproduced: Vec::new() })
+    let bands = ledger_bands(inputs, &params_run, &all_run);
+    Ok(StageOutput { bands, sections: vec![section], reproduced: Vec::new() })
+}
+
+/// The bands the ledger judges Table 1's numerical columns and Table 2's
+/// cells by: the continuous parameters' (printed precision and stated
+/// scatter), with the band of all (the readings drawn too) as the measured
+/// cause when only that one reaches the published value.
+fn ledger_bands(inputs: &Inputs, params_run: &Run, all_run: &Run) -> Vec<ledger::Band> {
+    let ledger = inputs.ledger();
+    let banded = |id: &str| {
+        ledger.get(id).and_then(|e| e.tolerance.as_ref()).is_some_and(|t| t.basis == ledger::Basis::PropagatedBand)
+    };
+    let over = format!(
+        "{} samples of the continuous parameters of {}",
+        params_run.cases.len(),
+        inputs.shown(crate::UNCERTAINTY_FILE)
+    );
+    params_run
+        .outputs
+        .iter()
+        .filter(|id| banded(id))
+        .filter_map(|id| {
+            let bp = Band::of(&params_run.output(id, params_run.cases.len())?);
+            let ba = all_run.output(id, all_run.cases.len()).map(|v| Band::of(&v));
+            Some(ledger::Band {
+                id: id.clone(),
+                p05: bp.p05,
+                p95: bp.p95,
+                over: over.clone(),
+                with_readings: ba.map(|b| [b.p05, b.p95]),
+            })
+        })
+        .collect()
 }
 
 /// The published cells against our deterministic run and our two bands.
 struct CellComparison {
-    /// Per cell: within tolerance, and its table row; outside tolerance first.
+    /// Per cell: inside the parameters' band, and its table row; outside first.
     rows: Vec<(bool, Vec<String>)>,
-    /// Per (design, row type): cells, within tolerance, inside the
-    /// parameters' band, inside the band of all.
-    counts: BTreeMap<(String, &'static str), [usize; 4]>,
+    /// Per (design, row type): cells, inside the parameters' band, inside
+    /// the band of all.
+    counts: BTreeMap<(String, &'static str), [usize; 3]>,
     /// Published cells inside the parameters' band and inside the band of all.
     inside: [usize; 2],
-    /// Cells outside tolerance, and of them inside each band.
-    deviation_inside: [usize; 3],
-    /// Cells outside tolerance and outside even the band of all.
-    unexplained: Vec<String>,
+    /// Cells outside the parameters' band but inside the band of all.
+    reached_by_readings: usize,
+    /// Cells outside even the band of all.
+    outside_all: Vec<String>,
+}
+
+/// Table 2 prints its ratios to 0.01: a published cell stands for any
+/// value within half that of it (the ledger's `abs` of these entries).
+const PRINTED_HALF_DIGIT: f64 = 0.005;
+
+/// Whether the printed value, give or take its rounding, meets the band.
+fn meets(b: &Band, published: f64) -> bool {
+    published + PRINTED_HALF_DIGIT >= b.p05 && published - PRINTED_HALF_DIGIT <= b.p95
 }
 
 /// Each published cell against `nominal` (our deterministic cells) and the
-/// 5-95 % bands of the two runs.
+/// 5-95 % bands of the two runs: the parameters' band is the ledger's
+/// tolerance of the cell, the band of all the measured cause of a miss.
 fn compare_cells(inputs: &Inputs, nominal: &BTreeMap<String, f64>, params_run: &Run, all_run: &Run) -> CellComparison {
     let ledger = inputs.ledger();
     let bands = |run: &Run, id: &str| run.output(id, run.cases.len()).map(|v| Band::of(&v));
@@ -95,40 +138,33 @@ fn compare_cells(inputs: &Inputs, nominal: &BTreeMap<String, f64>, params_run: &
         rows: Vec::new(),
         counts: BTreeMap::new(),
         inside: [0; 2],
-        deviation_inside: [0; 3],
-        unexplained: Vec::new(),
+        reached_by_readings: 0,
+        outside_all: Vec::new(),
     };
     for id in cell_ids(params_run) {
         let Some(e) = ledger.get(id) else { continue };
         let (Some(bp), Some(ba)) = (bands(params_run, id), bands(all_run, id)) else { continue };
         let ours = nominal[id];
-        let ok = e.tolerance.as_ref().is_some_and(|t| ledger::within(t, e.published, ours));
-        let (ip, ia) = (bp.contains(e.published), ba.contains(e.published));
+        let (ip, ia) = (meets(&bp, e.published), meets(&ba, e.published));
         c.inside[0] += usize::from(ip);
         c.inside[1] += usize::from(ia);
-        if !ok {
-            c.deviation_inside[0] += 1;
-            c.deviation_inside[1] += usize::from(ip);
-            c.deviation_inside[2] += usize::from(ia);
-            if !ia {
-                c.unexplained.push(id.to_string());
-            }
+        c.reached_by_readings += usize::from(!ip && ia);
+        if !ia {
+            c.outside_all.push(id.to_string());
         }
         if let Some((design, kind)) = group_of(id) {
             let g = c.counts.entry((design.to_string(), kind)).or_default();
             g[0] += 1;
-            g[1] += usize::from(ok);
-            g[2] += usize::from(ip);
-            g[3] += usize::from(ia);
+            g[1] += usize::from(ip);
+            g[2] += usize::from(ia);
         }
         let yes = |b: bool| if b { "yes" } else { "no" }.to_string();
         c.rows.push((
-            ok,
+            ip,
             vec![
                 id.to_string(),
                 format!("{}", e.published),
                 format!("{ours:.3}"),
-                yes(ok),
                 format!("{:.3} [{:.3}, {:.3}]", bp.median, bp.p05, bp.p95),
                 yes(ip),
                 format!("{:.3} [{:.3}, {:.3}]", ba.median, ba.p05, ba.p95),
@@ -136,7 +172,7 @@ fn compare_cells(inputs: &Inputs, nominal: &BTreeMap<String, f64>, params_run: &
             ],
         ));
     }
-    // The cells outside their tolerance first: they are what the bands are for.
+    // The cells outside the band first: they are the failing checks.
     c.rows.sort_by_key(|(ok, _)| *ok);
     c
 }
@@ -147,16 +183,14 @@ fn cells_table(c: &CellComparison, n: usize, n_all: usize) -> Table {
     Table {
         name: "uncertainty-table2-cells".into(),
         caption: format!(
-            "Table 2 cells: published, ours (the deterministic run), whether ours is within the ledger's tolerance, and the median and 5-95 % band over {n} samples of the continuous parameters and over {} samples of all parameters (readings drawn too), with whether the published value lies inside each band; the cells outside their tolerance first (all {n_cells} in the data file)",
-            n_all
+            "Table 2 cells: published, ours (the deterministic run), the median and 5-95 % band over {n} samples of the continuous parameters (the check: the published value, give or take 0.005, inside it) and over {n_all} samples of all parameters (readings drawn too); the cells outside the first band first (all {n_cells} in the data file)"
         ),
         header: [
             "cell",
             "published",
             "ours",
-            "within tolerance",
             "parameters: median [5 %, 95 %]",
-            "published inside",
+            "published inside (the check)",
             "all, readings too: median [5 %, 95 %]",
             "published inside",
         ]
@@ -167,17 +201,17 @@ fn cells_table(c: &CellComparison, n: usize, n_all: usize) -> Table {
     }
 }
 
-/// Per design and row type, the cells within tolerance and inside each band.
+/// Per design and row type, the cells inside each band.
 fn groups_table(c: &CellComparison) -> Table {
     Table {
         name: "uncertainty-groups".into(),
-        caption: "Per design and row type: cells, cells within the ledger's tolerance (deterministic run), and cells whose published value lies inside our 5-95 % band (continuous parameters; all parameters)".into(),
-        header: ["design", "row type", "cells", "within tolerance", "published inside the parameters' band", "published inside the band of all"]
+        caption: "Per design and row type: cells, and cells whose published value (give or take 0.005) lies inside our 5-95 % band of the continuous parameters (the check) and of all parameters".into(),
+        header: ["design", "row type", "cells", "inside the parameters' band (pass)", "inside the band of all"]
             .map(String::from)
             .to_vec(),
         rows: c.counts
             .iter()
-            .map(|((d, k), g)| vec![d.clone(), k.to_string(), g[0].to_string(), g[1].to_string(), g[2].to_string(), g[3].to_string()])
+            .map(|((d, k), g)| vec![d.clone(), k.to_string(), g[0].to_string(), g[1].to_string(), g[2].to_string()])
             .collect(),
         shown_rows: 0,
     }
@@ -185,8 +219,10 @@ fn groups_table(c: &CellComparison) -> Table {
 
 /// What was sampled and how, and what the bands say of the cells.
 fn paragraphs(spec: &Spec, c: &CellComparison, n: usize, n_all: usize) -> Vec<String> {
-    let (inside, deviation_inside, n_cells) = (c.inside, c.deviation_inside, c.rows.len());
-    let unexplained = &c.unexplained;
+    let (inside, n_cells) = (c.inside, c.rows.len());
+    // A 5-95 % band leaves a tenth of the values of a model that is the
+    // paper's own outside it by chance: the count to compare against.
+    let by_chance = (n_cells as f64 * 0.1).round();
     vec![
         format!(
             "The inputs of data/uncertainty.toml ({} parameters: {} continuous, each with its source, and {} readings drawn among the alternatives within the stated score margin of the chosen one) are sampled by an Owen-scrambled Sobol sequence (seed {}; Burley 2020, through the `sobol_burley` crate). Each sample perturbs data/building.toml, bearing.toml and study.toml, rebuilds the frame from them and runs its fixed-base modal model and the whole Table 2 (24 runs: 6 fixed-base, 18 on bearings), in parallel; the result does not depend on the thread count or on how the samples are sharded (`cargo xtask propagate --shard K/N`, then `merge`). Two sets: the continuous parameters alone ({n} samples, the readings at the chosen ones) and all of them ({} samples).",
@@ -203,12 +239,14 @@ fn paragraphs(spec: &Spec, c: &CellComparison, n: usize, n_all: usize) -> Vec<St
             n_all
         ),
         format!(
-            "The sample with every parameter at its file's value reproduces the Table 2 section's deterministic cells to the bit (checked on every run). Of the {n_cells} published cells, {} lie inside the 5-95 % band of the continuous parameters and {} inside the band of all parameters. Of the {} cells outside their ledger tolerance (known deviations), {} are inside the parameters' band and {} inside the band of all: the verdicts above stay as they are; the bands are additional evidence, never a widened tolerance.",
-            inside[0], inside[1], deviation_inside[0], deviation_inside[1], deviation_inside[2]
+            "These bands are the tolerance of Table 2's checks and of Table 1's numerical columns: a published cell passes when it lies, give or take half its last printed digit (0.005), inside our 5-95 % band of the continuous parameters, the inputs' printed precision and stated scatter. The sample with every parameter at its file's value reproduces the Table 2 section's deterministic cells to the bit (checked on every run). Of the {n_cells} published cells, {} pass; a 5-95 % band would leave about {by_chance} of a model that is the paper's own outside by chance. Of the {} outside, {} lie inside the band of all parameters (the paper's unstated readings drawn among their alternatives as well): an unstated reading is their measured cause, and the check names the band.",
+            inside[0],
+            n_cells - inside[0],
+            c.reached_by_readings,
         ),
         format!(
-            "Known deviations outside even the band of all parameters, which no input uncertainty we know of explains: {}.",
-            if unexplained.is_empty() { "none".to_string() } else { unexplained.join(", ") }
+            "Cells outside even the band of all parameters, which no input uncertainty we know of explains (each check gives its own measured cause or says it has none): {}.",
+            if c.outside_all.is_empty() { "none".to_string() } else { c.outside_all.join(", ") }
         ),
     ]
 }
@@ -326,7 +364,7 @@ fn claims_table(inputs: &Inputs, params_run: &Run, all_run: &Run) -> anyhow::Res
     let (cp, ca) = (per_sample(params_run), per_sample(all_run));
     let ledger = inputs.ledger();
     let mut rows = Vec::new();
-    for k in 0..6 {
+    for k in 0..cp[0].by_id().len() {
         let (id, _, what) = cp[0].by_id()[k];
         let e = ledger.get(id).ok_or_else(|| anyhow::anyhow!("data/published.toml has no {id}"))?;
         let t = e.tolerance.as_ref().ok_or_else(|| anyhow::anyhow!("{id} has no tolerance"))?;

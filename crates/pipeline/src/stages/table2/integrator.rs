@@ -327,7 +327,11 @@ pub(super) fn conclusions(inputs: &Inputs, scored: &[Scored], paper: IntegratorR
         ledger.get(id).and_then(|e| e.tolerance.as_ref().map(|t| ledger::within(t, e.published, v))).unwrap_or(false)
     };
     let verdict = |ok: bool| if ok { "holds" } else { "does not hold" };
-    let fmt = |id: &str, v: f64| if id.contains("reduction") { format!("{v:.1} %") } else { format!("{v:.2}") };
+    let fmt = |id: &str, v: f64| match id {
+        _ if id.contains("reduction") => format!("{v:.1} %"),
+        "claim/theta5_excessive_ub" | "claim/theta2_lowers_ub" => format!("{v:.0}"),
+        _ => format!("{v:.2}"),
+    };
     // "what ('the paper's words')": the what, and the words apart.
     let split = |id: &str| -> (String, String) {
         let q = ledger.get(id).map_or(id.to_string(), |e| e.quantity.clone());
