@@ -13,6 +13,11 @@
 //     pixel on its canvas (the canvas is the same with the series hidden),
 //     a series without a name, a logarithmic axis stretched far beyond the
 //     data's extent, or a categorical axis whose ticks are not its categories,
+//   - at 1280 and 390 px: a first screen without a result, a table or figure
+//     wider than its box without a visible cue that it scrolls (or whose
+//     first column does not stay in view), figure text displayed under 9 px,
+//     a literal "issue #" in the page's text; printed (A4), a table of the
+//     outcome or of Part I cut at the page's width,
 //   - an interactive figure whose zoom does not
 //     change the time axis of every panel, or whose legend does not hide a
 //     series (every figure is built; Fig. 11 is zoomed and toggled),
@@ -50,6 +55,60 @@ const browser = await chromium.launch({
   args: ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync"],
 });
 const problems = [];
+
+// The smallest font of each figure, in its SVG's own units, and the width
+// of its viewBox: with the displayed width, the smallest text as displayed.
+const svgFonts = {};
+for (const f of fs.readdirSync(path.resolve(path.dirname(html), "../figures"))) {
+  if (!f.endsWith(".svg")) continue;
+  const text = fs.readFileSync(path.resolve(path.dirname(html), "../figures", f), "utf8");
+  const vb = /viewBox="0 0 ([0-9.]+) /.exec(text);
+  const sizes = [...text.matchAll(/font-size="([0-9.]+)"/g)].map((m) => Number(m[1]));
+  if (vb && sizes.length > 0) svgFonts[f] = { min: Math.min(...sizes), width: Number(vb[1]) };
+}
+
+// What a reader sees at this width: a result on the first screen, every
+// box wider than itself cued, figure text at 9 px at least, no tracker word.
+async function readerChecks(page, label) {
+  const first = await page.evaluate(() => {
+    const lead = document.querySelector(".lead");
+    if (!lead) return null;
+    const r = lead.getBoundingClientRect();
+    return { top: r.top, text: lead.innerText, height: window.innerHeight };
+  });
+  if (!first) problems.push(`${label}: no result on the first screen (no .lead)`);
+  else if (first.top > 0.6 * first.height || !/hold in ours/.test(first.text)) problems.push(`${label}: the first screen's result starts at ${first.top} px of ${first.height}: ${first.text.slice(0, 80)}`);
+  const seen = await page.evaluate(() => {
+    document.querySelectorAll("details").forEach((d) => (d.open = true));
+    rollerCues();
+    const out = { uncued: [], unsticky: [], figures: [], tracker: /issue #/i.test(document.body.innerText) };
+    for (const el of document.querySelectorAll("table, .figscroll")) {
+      if (el.offsetParent === null || el.scrollWidth <= el.clientWidth + 1) continue;
+      const cue = el.previousElementSibling;
+      if (!cue || !cue.classList.contains("scroll-cue") || cue.offsetParent === null) out.uncued.push(el.id || el.className || el.tagName);
+      const td = el.tagName === "TABLE" ? el.querySelector("td") : null;
+      if (td && getComputedStyle(td).position !== "sticky") out.unsticky.push(el.className);
+    }
+    for (const img of document.querySelectorAll(".figscroll img")) {
+      if (img.offsetParent !== null) out.figures.push({ src: img.getAttribute("src").split("/").pop(), width: img.clientWidth });
+    }
+    document.querySelectorAll("details").forEach((d) => (d.open = false));
+    return out;
+  });
+  if (seen.tracker) problems.push(`${label}: the page's text names the tracker ("issue #")`);
+  if (seen.uncued.length > 0) problems.push(`${label}: ${seen.uncued.length} boxes scroll sideways without a cue: ${seen.uncued.slice(0, 5).join(", ")}`);
+  if (seen.unsticky.length > 0) problems.push(`${label}: ${seen.unsticky.length} scrolling tables lose their first column`);
+  let checked = 0;
+  for (const f of seen.figures) {
+    const font = svgFonts[f.src];
+    if (!font) continue;
+    checked += 1;
+    const shown = (font.min * f.width) / font.width;
+    if (shown < 9) problems.push(`${label}: ${f.src} shows its smallest text at ${shown.toFixed(1)} px`);
+  }
+  if (checked < 20) problems.push(`${label}: only ${checked} figures measured`);
+}
+
 try {
   const page = await browser.newPage({ viewport: { width: 1280, height: 1000 } });
   page.on("console", (m) => {
@@ -77,6 +136,7 @@ try {
 
   const widths = await page.evaluate(() => ({ scroll: document.documentElement.scrollWidth, window: window.innerWidth }));
   if (widths.scroll > widths.window) problems.push(`the page scrolls sideways: ${widths.scroll} px wide in a ${widths.window} px window`);
+  await readerChecks(page, "1280 px");
 
   // Each check is counted in exactly one section: the rows of the
   // sections' check tables are the rows of the table of all checks, once
@@ -240,6 +300,22 @@ try {
   const w390 = await wide();
   if (w390 > 390) problems.push(`at 390 px the page scrolls sideways: ${w390} px wide`);
   await narrow.screenshot({ path: shot.replace(/\.png$/, "-390.png") });
+  await readerChecks(narrow, "390 px");
+  // Printed on A4: the outcome and Part I, no table cut at the page's width.
+  const print = await browser.newPage({ viewport: { width: 794, height: 1123 } });
+  await print.goto(pathToFileURL(html).href, { waitUntil: "load" });
+  await print.emulateMedia({ media: "print" });
+  const cut = await print.evaluate(() =>
+    [...document.querySelectorAll("table")]
+      .filter((t) => t.offsetParent !== null && t.getBoundingClientRect().right > document.documentElement.clientWidth + 1)
+      .map((t) => {
+        let p = t.previousElementSibling;
+        while (p && p.classList.contains("scroll-cue")) p = p.previousElementSibling;
+        return `${t.className} after "${(p?.innerText || "").slice(0, 60)}" (${Math.round(t.getBoundingClientRect().right)} px)`;
+      }),
+  );
+  if (cut.length > 0) problems.push(`printed: ${cut.length} tables wider than the page: ${cut.slice(0, 5).join(", ")}`);
+  await print.pdf({ path: shot.replace(/\.png$/, ".pdf"), format: "A4", printBackground: true });
   await narrow.evaluate(() => document.querySelectorAll("button.interactive").forEach((b) => b.click()));
   try {
     await narrow.waitForFunction((ns) => ns.every((n) => window.ROLLER_CHARTS[n] && window.ROLLER_CHARTS[n].length > 0), names, { timeout: 60000 });

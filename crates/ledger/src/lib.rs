@@ -12,6 +12,12 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+mod band;
+mod summary;
+pub use band::READINGS_CAUSE;
+use band::band_verdict;
+pub use summary::{Summary, summarise};
+
 /// How a published number takes part in the reproduction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -470,64 +476,6 @@ pub fn kind_of(e: &Entry) -> Kind {
     }
 }
 
-/// A propagated-band check: the published value, give or take its printed
-/// rounding, inside our band. The cause of a failure is measured when the
-/// band with the readings drawn reaches it; else it must be the ledger's.
-fn band_verdict(e: &Entry, t: &Tolerance, b: Option<&Band>) -> (Verdict, String, String, bool, bool) {
-    let rounding = t.abs.unwrap_or(0.0);
-    let Some(b) = b else {
-        let why = format!("no band handed in yet; tolerance: {}", t.reason);
-        return (Verdict::Pending, "inside our 5-95 % band".into(), why, false, false);
-    };
-    let meets = |lo: f64, hi: f64| e.published + rounding >= lo && e.published - rounding <= hi;
-    let tolerance = format!("published ±{rounding} inside our 5-95 % band [{}, {}]", sig3(b.p05), sig3(b.p95));
-    if meets(b.p05, b.p95) {
-        return (Verdict::Pass, tolerance, format!("{} ({})", t.reason, b.over), false, false);
-    }
-    let side = if e.published < b.p05 { "below" } else { "above" };
-    let reached = b.with_readings.filter(|[lo, hi]| meets(*lo, *hi));
-    let reason = match (reached, &e.known_deviation) {
-        (Some([lo, hi]), _) => format!(
-            "known deviation: the published value lies {side} our band of the inputs' scatter ({}), but inside the band with the paper's unstated readings drawn among their alternatives as well, [{}, {}]: a reading the paper does not state is the measured cause",
-            b.over,
-            sig3(lo),
-            sig3(hi)
-        ),
-        (None, Some(cause)) => format!("known deviation: {cause}"),
-        (None, None) if e.cause_not_found.is_some() => format!(
-            "cause not found: the published value lies {side} our band ({}) and {}; ruled out as well: {}",
-            b.over,
-            match b.with_readings {
-                Some([lo, hi]) => format!("outside the band with the readings drawn too, [{}, {}]", sig3(lo), sig3(hi)),
-                None => "no wider band was propagated".into(),
-            },
-            e.cause_not_found.as_deref().unwrap_or_default()
-        ),
-        (None, None) => format!(
-            "the published value lies {side} our band ({}) and {}",
-            b.over,
-            match b.with_readings {
-                Some([lo, hi]) => format!("outside the band with the readings drawn too, [{}, {}]", sig3(lo), sig3(hi)),
-                None => "no wider band was propagated".into(),
-            }
-        ),
-    };
-    let known = reached.is_some() || e.known_deviation.is_some();
-    (Verdict::Fail, tolerance, reason, known, reached.is_some())
-}
-
-/// The shared cause of the failures that the band with the readings drawn
-/// explains.
-pub const READINGS_CAUSE: &str = "the paper's unstated readings: the published value lies outside our band of the inputs' scatter but inside the band with the readings drawn among their alternatives as well";
-
-fn sig3(v: f64) -> String {
-    if v == 0.0 || !v.is_finite() {
-        return format!("{v}");
-    }
-    let decimals = (2 - v.abs().log10().floor() as i32).max(0) as usize;
-    format!("{v:.decimals$}")
-}
-
 fn evaluate_entry(e: &Entry, r: Option<&Reproduced>, band: Option<&Band>) -> Check {
     let mut known = e.known_deviation.is_some();
     let mut by_readings = false;
@@ -660,80 +608,6 @@ pub fn rms_relative_error_pct(ours: &[f64], target: &[f64]) -> f64 {
     }
     let s: f64 = ours.iter().zip(target).map(|(a, b)| ((a - b) / b * 100.0).powi(2)).sum();
     (s / target.len() as f64).sqrt()
-}
-
-/// Counts of each verdict, and how many failures are not known deviations.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
-pub struct Summary {
-    /// Checks that pass.
-    pub pass: usize,
-    /// Checks that fail.
-    pub fail: usize,
-    /// Checks pending (work not done).
-    pub pending: usize,
-    /// Context numbers nothing can check, each with its reason.
-    pub context: usize,
-    /// Of the failures, those with a documented cause.
-    pub known_deviations: usize,
-    /// Of the failures, those whose cause was looked for and not found
-    /// (documented with what was ruled out).
-    pub cause_not_found: usize,
-    /// Of the failures, those the ledger does not document: CI fails on any.
-    pub unexplained_failures: usize,
-    /// Of the passes, those on emulated data built with the published value.
-    pub pass_on_emulated_data: usize,
-    /// Of the passes, inputs confirmed as used as printed (they test
-    /// nothing of the paper's results, and are counted apart).
-    pub inputs_used_as_printed: usize,
-    /// Reproductions of printed numbers: [pass, fail].
-    pub reproductions: [usize; 2],
-    /// Self-checks on emulated data: [agree, differ].
-    pub self_checks: [usize; 2],
-    /// Readings of the paper's words: [hold, fail].
-    pub readings: [usize; 2],
-    /// Inputs: [used as printed, not].
-    pub inputs: [usize; 2],
-}
-
-/// The counts of `checks`.
-pub fn summarise(checks: &[Check]) -> Summary {
-    let mut s = Summary::default();
-    for c in checks {
-        let slot = match c.kind {
-            Kind::Reproduction => Some(&mut s.reproductions),
-            Kind::SelfCheck => Some(&mut s.self_checks),
-            Kind::Reading => Some(&mut s.readings),
-            Kind::Input => Some(&mut s.inputs),
-            Kind::Context => None,
-        };
-        match (slot, c.verdict) {
-            (Some(slot), Verdict::Pass) => slot[0] += 1,
-            (Some(slot), Verdict::Fail) => slot[1] += 1,
-            _ => {}
-        }
-        match c.verdict {
-            Verdict::Pass => {
-                s.pass += 1;
-                s.pass_on_emulated_data += usize::from(c.on_emulated_data);
-                s.inputs_used_as_printed += usize::from(c.role == Role::Input)
-            }
-            Verdict::Fail if c.known_deviation => {
-                s.fail += 1;
-                s.known_deviations += 1
-            }
-            Verdict::Fail if c.cause_not_found => {
-                s.fail += 1;
-                s.cause_not_found += 1
-            }
-            Verdict::Fail => {
-                s.fail += 1;
-                s.unexplained_failures += 1
-            }
-            Verdict::Pending => s.pending += 1,
-            Verdict::Context => s.context += 1,
-        }
-    }
-    s
 }
 
 #[cfg(test)]

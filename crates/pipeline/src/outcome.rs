@@ -237,7 +237,10 @@ fn not_reproduced(checks: &[Check]) -> String {
         if unexplained == 0 {
             "each with a measured cause".to_string()
         } else {
-            format!("{unexplained} without a measured cause, {not_found} of them with what was ruled out")
+            format!(
+                "{} with a measured cause, {not_found} with a cause we looked for and did not find",
+                failing.len() - unexplained
+            )
         },
         parts.join("; "),
     )
@@ -296,6 +299,31 @@ fn tally(checks: &[Check]) -> String {
     )
 }
 
+/// The result in two sentences, first on the page (at 390 px too): the
+/// headline claims, then the printed results by verdict.
+fn lead(checks: &[Check], reductions: &[&Check]) -> String {
+    let hold = reductions.iter().filter(|c| c.verdict == Verdict::Pass).count();
+    let fails: Vec<String> = reductions
+        .iter()
+        .filter(|c| c.verdict == Verdict::Fail)
+        .map(|c| format!("{}: ours {} %, the paper's more than {} %", label(c), ours(c, 3), c.published))
+        .collect();
+    let n = |v: Verdict| checks.iter().filter(|c| c.kind == Kind::Reproduction && c.verdict == v).count();
+    let failing: Vec<&Check> =
+        checks.iter().filter(|c| c.kind == Kind::Reproduction && c.verdict == Verdict::Fail).collect();
+    let measured = failing.iter().filter(|c| c.known_deviation).count();
+    format!(
+        "**In short.** Of the paper's {} headline reductions of the seismic response, {hold} hold in ours and {} do not{}. Of the {} printed results we recompute from its inputs, {} lie within the band of their inputs' printed precision and stated scatter; of the {} others, {measured} have a measured cause and {} a cause we looked for and did not find ([the causes](#outcome-causes)).",
+        reductions.len(),
+        fails.len(),
+        if fails.is_empty() { String::new() } else { format!(" ({})", fails.join("; ")) },
+        n(Verdict::Pass) + n(Verdict::Fail),
+        n(Verdict::Pass),
+        n(Verdict::Fail),
+        failing.len() - measured,
+    )
+}
+
 /// The outcome for a reviewer with ten minutes, in plain sentences and in
 /// this order: what the paper claims, which claims hold and which do not
 /// (with the measured causes), what the study's regime means, and what we
@@ -303,10 +331,13 @@ fn tally(checks: &[Check]) -> String {
 fn plain_outcome(checks: &[Check], sections: &[Section]) -> Vec<String> {
     let reductions: Vec<&Check> = checks.iter().filter(|c| c.id.starts_with("text/study/reduction")).collect();
     let claim = |c: &Check| format!("{} greater than {} %", label(c), c.published);
-    let mut out = vec![format!(
-        "**What the paper claims.** Roller bearings under its 4-storey laboratory frame reduce the response to six earthquake inputs against the fixed base: {}; and its numerical model matches its laboratory tests (Table 1, Figs. 3-12).",
-        reductions.iter().map(|c| claim(c)).collect::<Vec<_>>().join("; ")
-    )];
+    let mut out = vec![
+        lead(checks, &reductions),
+        format!(
+            "**What the paper claims.** Roller bearings under its 4-storey laboratory frame reduce the response to six earthquake inputs against the fixed base: {}; and its numerical model matches its laboratory tests (Table 1, Figs. 3-12).",
+            reductions.iter().map(|c| claim(c)).collect::<Vec<_>>().join("; ")
+        ),
+    ];
     let (hold, fail): (Vec<&&Check>, Vec<&&Check>) = reductions.iter().partition(|c| c.verdict == Verdict::Pass);
     let said = |cs: &[&&Check]| cs.iter().map(|c| format!("{} ({} %)", link(c), ours(c, 3))).collect::<Vec<_>>();
     let causes: Vec<String> = fail.iter().map(|c| format!("{}: {}", label(c), cause(c))).collect();

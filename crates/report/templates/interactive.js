@@ -263,3 +263,27 @@ document.addEventListener("change", (e) => {
   const details = e.target.closest("details.checks");
   if (details && e.target.matches("select.filter-verdict, select.filter-section")) rollerFilter(details);
 });
+
+// A table or figure wider than the screen scrolls inside itself; a cue
+// above it says so. Checked when the page loads, when the window changes
+// width, and when a folded block opens (a closed one has no width).
+function rollerCues() {
+  for (const el of document.querySelectorAll("table, .figscroll")) {
+    const wide = el.offsetParent !== null && el.scrollWidth > el.clientWidth + 1;
+    const cue = el.previousElementSibling?.classList.contains("scroll-cue") ? el.previousElementSibling : null;
+    if (wide && !cue) {
+      const c = document.createElement("div");
+      c.className = "scroll-cue";
+      c.textContent = el.tagName === "TABLE"
+        ? "⇆ this table scrolls sideways; its first column stays in view"
+        : "⇆ this figure scrolls sideways: shown at a size where its text stays readable";
+      el.before(c);
+    } else if (!wide && cue) {
+      cue.remove();
+    }
+    el.classList.toggle("scrolls", wide);
+  }
+}
+document.addEventListener("DOMContentLoaded", rollerCues);
+window.addEventListener("resize", rollerCues);
+document.addEventListener("toggle", rollerCues, true);
