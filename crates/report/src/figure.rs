@@ -24,7 +24,8 @@ pub enum Style {
     SmallMarkers,
     /// Large black rings, to pick out a few points drawn over others.
     Rings,
-    /// Square markers (a second kind of point beside `Markers`).
+    /// Hollow square markers (a second kind of point beside `Markers`; a
+    /// point under one still shows).
     Squares,
     /// Triangular markers (a third kind).
     Triangles,
@@ -204,6 +205,12 @@ const SCALE: i32 = 10;
 /// A length of `v` displayed pixels in backend units.
 const fn px(v: i32) -> i32 {
     v * SCALE
+}
+
+/// The closed outline of a hollow square marker, 8 displayed pixels a
+/// side, about (`x`, `y`) in displayed pixels.
+fn square_path(x: i32, y: i32) -> Vec<(i32, i32)> {
+    [(-4, -4), (4, -4), (4, 4), (-4, 4), (-4, -4)].iter().map(|(dx, dy)| (px(x + dx), px(y + dy))).collect()
 }
 
 /// A sans-serif font of `size` displayed pixels.
@@ -444,7 +451,10 @@ impl Figure {
                 Style::Squares => {
                     chart
                         .draw_series(pts.iter().map(|p| {
-                            EmptyElement::at(*p) + Rectangle::new([(px(-4), px(-4)), (px(4), px(4))], color.filled())
+                            // Hollow, so that a point under it (Fig. 3's numerical
+                            // markers under the identified ones) still shows.
+                            // (A path: the SVG backend gives a rectangle no stroke width.)
+                            EmptyElement::at(*p) + PathElement::new(square_path(0, 0), color.stroke_width(px(2) as u32))
                         }))
                         .map_err(|e| e.to_string())?;
                 }
@@ -536,7 +546,7 @@ impl Figure {
                 Style::SmallMarkers => area.draw(&Circle::new(at, px(3), color.filled())),
                 Style::Rings => area.draw(&Circle::new(at, px(6), BLACK.stroke_width(px(2) as u32))),
                 Style::Squares => {
-                    area.draw(&Rectangle::new([(px(x + 6), px(mid - 4)), (px(x + 14), px(mid + 4))], color.filled()))
+                    area.draw(&PathElement::new(square_path(x + 10, mid), color.stroke_width(px(2) as u32)))
                 }
                 Style::Triangles => area.draw(&TriangleMarker::new(at, px(5), color.filled())),
                 Style::Dashed => area

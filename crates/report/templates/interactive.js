@@ -44,7 +44,7 @@ const ROLLER_SHAPES = {
   Markers: { shape: "circle", r: 4, fill: true },
   SmallMarkers: { shape: "circle", r: 2, fill: true },
   Rings: { shape: "circle", r: 7, fill: false },
-  Squares: { shape: "square", r: 4, fill: true },
+  Squares: { shape: "square", r: 4, fill: false },
   Triangles: { shape: "triangle", r: 5, fill: true },
   LineWithMarkers: { shape: "circle", r: 3, fill: true },
 };
@@ -114,14 +114,15 @@ function rollerSeriesOf(F, p) {
     data.push([pts.map((q) => q[0]), pts.map((q) => q[1])]);
     const c = rollerColor(i, s);
     const markers = ROLLER_MARKERS.includes(s.style);
-    const ring = s.style === "Rings";
+    // Rings and squares are drawn hollow, so that a point under them shows.
+    const hollow = markers && !ROLLER_SHAPES[s.style].fill;
     series.push({
       // As the SVG's legend says it (figure.rs, legend_label): an emulated
       // recording is labelled as one wherever a reader sees it.
       label: rollerLabel(s, i),
       stroke: c,
-      fill: markers && !ring ? c : s.style === "LineWithMarkers" ? c : undefined,
-      width: ring ? 2 : markers ? 0 : 1.5,
+      fill: markers && !hollow ? c : s.style === "LineWithMarkers" ? c : undefined,
+      width: hollow ? 2 : markers ? 0 : 1.5,
       dash: s.style === "Dashed" ? [6, 4] : undefined,
       paths: markers
         ? rollerMarkerPaths(s.style, false)

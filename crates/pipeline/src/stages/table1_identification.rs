@@ -138,6 +138,16 @@ fn fig04(
     let measured: Vec<(f64, f64)> = lines.iter().map(|&k| (freq_hz[k], db(h1_4[k].norm()))).collect();
     let line_hz: Vec<f64> = lines.iter().map(|&k| freq_hz[k]).collect();
     let numerical = accelerance_db(modes, &ray, &line_hz);
+    // The measured FRF has the resolution of its Welch segment; the model's
+    // is drawn on a grid fine enough for mode 1's half-power band (2 zeta f,
+    // about 0.08 Hz, would span under one measured line): 0.01 Hz over the
+    // measured band.
+    let df_hz = freq_hz.get(1).copied().unwrap_or(0.0) - freq_hz.first().copied().unwrap_or(0.0);
+    let f_lo = line_hz.first().copied().unwrap_or(0.01);
+    let fine_hz: Vec<f64> = (0..).map(|k| f_lo + 0.01 * f64::from(k)).take_while(|f| *f <= 50.0).collect();
+    let numerical_fine = accelerance_db(modes, &ray, &fine_hz);
+    let band1_hz =
+        modes.first().map_or(0.0, |m| 2.0 * ray.ratio_at(2.0 * std::f64::consts::PI * m.frequency_hz) * m.frequency_hz);
     rep.push(reproduced(
         "text/frf/overlap",
         PAPER_FRF_OVERLAP * 100.0,
@@ -176,12 +186,13 @@ fn fig04(
         title: "Fig. 4 — FRFs of the fourth floor".into(),
         status: "reproduced from the EMULATED impact recording".into(),
         paragraphs: vec![format!(
-            "H1 = G_fa / G_ff of the fourth-floor acceleration over the hammer force, from the EMULATED impact recording: Hamming window of {} samples ({:.1} s), {} % overlap, {} averages (the paper: 'always higher than {}'); against the numerical accelerance of the chosen model with its Rayleigh damping. The resonances of the first three modes (and the fourth) stand at the frequencies of Table 1.",
+            "H1 = G_fa / G_ff of the fourth-floor acceleration over the hammer force, from the EMULATED impact recording: Hamming window of {} samples ({:.1} s), {} % overlap, {} averages (the paper: 'always higher than {}'); against the numerical accelerance of the chosen model with its Rayleigh damping. The resonances of the first three modes (and the fourth) stand at the frequencies of Table 1. Resolution: the measured H1 has a line every {df_hz:.3} Hz, the segment's; mode 1's half-power band in the model (2 zeta f) is {band1_hz:.3} Hz, {:.1} lines, so the measured peak is cut off and the peaks are read by a parabola through the top three lines (below); the numerical accelerance is drawn every 0.01 Hz, fine enough for its peaks.",
             id.frf.segment,
             id.frf.segment as f64 / rec.meta.sample_rate_hz,
             PAPER_FRF_OVERLAP * 100.0,
             id.frf.averages,
-            min_averages
+            min_averages,
+            band1_hz / df_hz.max(f64::MIN_POSITIVE),
         )],
         tables: vec![fig04_estimators_table(&id.frf, mean_f)],
         figures: vec![FigureRef {
@@ -191,10 +202,16 @@ fn fig04(
                 title: "Fig. 4: FRF of the fourth floor, force on the first floor".into(),
                 x_label: "frequency (Hz)".into(),
                 y_label: "|H| (dB re 1 (m/s^2)/N)".into(),
-                series: measured_and_numerical("H1 measured", measured.clone(), "numerical", numerical.clone(), 0),
+                series: measured_and_numerical(
+                    "H1 measured (lines of the Welch segment)",
+                    measured.clone(),
+                    "numerical (every 0.01 Hz)",
+                    numerical_fine,
+                    0,
+                ),
                 ..Default::default()
             },
-            caption: "Fig. 4: FRF of the fourth floor, measured (EMULATED recording) against numerical.".into(),
+            caption: "Fig. 4: FRF of the fourth floor, measured (EMULATED recording, on its Welch lines) against numerical (on a 0.01 Hz grid). What to see: the resonances nearly coincide (the model's modes 1 and 2 lie about 1 % higher, Table 1); the peak heights differ by the damping (the emulated frame has Table 1's experimental damping, the model Rayleigh's, about twice it in modes 3 and 4) and, at mode 1, by the measured lines' resolution (the section's text gives the numbers).".into(),
         }],
         check_prefixes: vec!["text/frf/".into(), "text/modal_test/".into(), "claim/fig04/".into()],
     };

@@ -370,7 +370,9 @@ pub const CAPACITY_TABLE: &str = "table2-capacity";
 /// and an isolated period marked.
 fn spectra_figure(inputs: &Inputs, chosen: &StudyReadings) -> Figure {
     let designs = &inputs.study().design;
-    let periods: Vec<f64> = (0..80).map(|i| 0.02 * (100.0f64).powf(i as f64 / 79.0)).collect();
+    // 300 periods over two decades: 1.6 % apart, so that the expanded
+    // records' narrow peaks below 0.1 s are drawn as curves, not corners.
+    let periods: Vec<f64> = (0..300).map(|i| 0.02 * (100.0f64).powf(i as f64 / 299.0)).collect();
     let mut spectra = Vec::new();
     for (ri, rec) in inputs.study().record.iter().enumerate() {
         let r = &inputs.records()[ri][chosen.components[ri] - 1];

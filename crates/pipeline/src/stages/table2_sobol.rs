@@ -22,6 +22,19 @@ struct CellGroup {
     indices: Vec<SobolIndex>,
 }
 
+/// What the figure must say of estimates a total index cannot take: above 1
+/// is the estimator's sampling error at `base` rows, not an effect.
+fn beyond_one(cells: &[CellGroup], base: usize) -> String {
+    let above: Vec<f64> = cells.iter().flat_map(|c| c.indices.iter().map(|i| i.total)).filter(|t| *t > 1.0).collect();
+    match above.iter().copied().fold(f64::NAN, f64::max) {
+        m if m.is_nan() => format!("At N = {base} base rows no estimate exceeds 1."),
+        m => format!(
+            "At N = {base} base rows, {} estimates exceed 1 (up to {m:.2}), which no total index can: that is the estimator's sampling error at this N, so read the intervals, not the points, and a point above 1 as \"most of the variance\"; a larger N is what the sharded workflow is for.",
+            above.len()
+        ),
+    }
+}
+
 /// The Sobol indices of Table 2's groups of cells over the uncertainty
 /// file's groups of inputs.
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
@@ -48,7 +61,11 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         figures: vec![FigureRef {
             folded: false,
             figure: figure(&design, &cells),
-            caption: "Total Sobol indices of each group of Table 2 cells (the geometric mean of a design's cells of one row type; one panel per row type, one marker per design) for each group of inputs, with their 95 % bootstrap intervals as bars. What to see: which inputs a cell group's spread comes from, interactions included; an interval that reaches 0 is an effect the design cannot tell from none at this N.".into(),
+            caption: format!(
+                "{} {}",
+                "Total Sobol indices of each group of Table 2 cells (the geometric mean of a design's cells of one row type; one panel per row type, one marker per design) for each group of inputs, with their 95 % bootstrap intervals as bars. What to see: which inputs a cell group's spread comes from, interactions included; an interval that reaches 0 is an effect the design cannot tell from none at this N.",
+                beyond_one(&cells, design.base)
+            ),
         }],
         tables: vec![
             indices_table(&design, &cells, "sobol-total-indices", "total", |i| (i.total, i.total_ci)),

@@ -54,7 +54,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         ),
         paragraphs,
         figures: vec![
-            FigureRef { folded: false, figure: bands_figure(inputs, &params_run, &all_run), caption: "Table 2 with our bands: for each design (one panel each), the 54 cells in the order earthquake 1-6 and, within each, u_b, acc1-4, shear1-4; the grey dashed pair is our 5-95 % band over all parameters, the blue pair that of the continuous parameters alone (each cell's tolerance), the red dots the published cells. What to see: the bands follow the published pattern across the earthquakes; a red dot outside the blue pair, beyond the printed rounding of 0.005, is a failing check; the readings widen the bands most under Northridge (earthquakes 5 and 6, cells 37-54) and for the sliding device's shears; a dot outside even the grey pair is a difference no input uncertainty we know of explains (listed in the text above).".into() },
+            FigureRef { folded: false, figure: bands_figure(inputs, &params_run, &all_run), caption: "Table 2 with our bands: for each design (one panel each), the 54 cells grouped by earthquake (the x-axis) and, within each, u_b, acc1-4, shear1-4 from left to right; the grey dashed pair is our 5-95 % band over all parameters, the blue pair that of the continuous parameters alone (each cell's tolerance), the red dots the published cells. What to see: the bands follow the published pattern across the earthquakes; a red dot outside the blue pair, beyond the printed rounding of 0.005, is a failing check; the readings widen the bands most under Northridge (earthquakes 5 and 6) and for the sliding device's shears; a dot outside even the grey pair is a difference no input uncertainty we know of explains (listed in the text above).".into() },
             FigureRef { folded: false, figure: sens_fig, caption: "Which input drives which group of cells: standardised rank regression coefficients of the geometric mean of each group (design x row type) on each input, over the samples of all parameters; a coefficient within two standard errors of 0 is not drawn, and an input with none beyond is left out (all are in the table). What to see: the readings that define a cell dominate where they apply (the u_b divisor for u_b, the shear reading for the shears, the Northridge component everywhere for theta = 5 deg); the theta = 2 deg groups respond to the frame's own parameters (E, zeta_1, m_b), the ill-conditioning of these peaks; the bearing's fitted mu_r and d matter little within their spreads.".into() },
             FigureRef { folded: false, figure: conv_fig, caption: "Convergence: the mean width of the 5-95 % bands (relative to the median) over the 162 cells, from the first 4, 8, 16, ... samples of each run (each prefix of 2^m points is itself stratified). What to see: how much the widths still change between the last two counts (written in the text above); a larger count is what the sharded workflow is for.".into() },
         ],
@@ -582,12 +582,18 @@ fn bands_figure(inputs: &Inputs, params_run: &Run, all_run: &Run) -> Figure {
             (eq, names.iter().position(|n| n == row).unwrap_or(0))
         };
         ids.sort_by_key(|id| key(id));
+        let earthquakes = ids.iter().filter(|id| id.ends_with("/ub")).count().max(1);
+        let rows = (ids.len() / earthquakes).max(1);
+        // The x-axis is the earthquake: its cells spread over (e - 0.4, e +
+        // 0.4) in the paper's row order, so that the ticks name them.
+        let cell_unit = 0.8 / rows as f64;
+        let x_of = |j: usize| (j / rows + 1) as f64 + ((j % rows) as f64 - (rows as f64 - 1.0) / 2.0) * cell_unit;
         // Each cell's band as a vertical segment (cells are discrete: a line
         // would join them), the two runs side by side about the cell.
         let bars = |run: &Run, dx: f64| -> Vec<(f64, f64)> {
             ids.iter()
                 .enumerate()
-                .filter_map(|(j, id)| run.output(id, run.cases.len()).map(|v| (j as f64 + 1.0 + dx, Band::of(&v))))
+                .filter_map(|(j, id)| run.output(id, run.cases.len()).map(|v| (x_of(j) + dx * cell_unit, Band::of(&v))))
                 .flat_map(|(x, b)| [(x, b.p05), (x, b.p95)])
                 .collect()
         };
@@ -610,8 +616,6 @@ fn bands_figure(inputs: &Inputs, params_run: &Run, all_run: &Run) -> Figure {
         }
         // A grey rule between earthquakes (each has one u_b, then the
         // accelerations and shears of every floor).
-        let earthquakes = ids.iter().filter(|id| id.ends_with("/ub")).count().max(1);
-        let rows = ids.len() / earthquakes;
         let band_values: Vec<f64> = series
             .iter()
             .filter(|s| s.panel == di)
@@ -631,7 +635,7 @@ fn bands_figure(inputs: &Inputs, params_run: &Run, all_run: &Run) -> Figure {
                 panel: di,
                 points: (1..earthquakes)
                     .flat_map(|e| {
-                        let x = (e * rows) as f64 + 0.5;
+                        let x = e as f64 + 0.5;
                         [(x, lo), (x, hi)]
                     })
                     .collect(),
@@ -648,7 +652,7 @@ fn bands_figure(inputs: &Inputs, params_run: &Run, all_run: &Run) -> Figure {
             points: ids
                 .iter()
                 .enumerate()
-                .filter_map(|(j, id)| ledger.get(id).map(|e| (j as f64 + 1.0, e.published)))
+                .filter_map(|(j, id)| ledger.get(id).map(|e| (x_of(j), e.published)))
                 .collect(),
             ..Default::default()
         });
@@ -657,7 +661,7 @@ fn bands_figure(inputs: &Inputs, params_run: &Run, all_run: &Run) -> Figure {
     Figure {
         name: "uncertainty-table2-bands".into(),
         title: "Table 2: published cells against our 5-95 % bands".into(),
-        x_label: "cell: earthquake 1-6, each u_b, acc1-4, shear1-4".into(),
+        x_label: "earthquake (its cells left to right: u_b, acc1-4, shear1-4)".into(),
         y_label: labels.first().cloned().unwrap_or_default(),
         panel_y_labels: labels.into_iter().skip(1).collect(),
         series,
