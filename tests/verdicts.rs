@@ -148,7 +148,7 @@ fn self_checks_stand_apart_from_reproductions() {
     for c in &checks {
         let emulated = c["on_emulated_data"].as_bool().unwrap_or(false);
         assert_eq!(c["kind"] == "self-check", emulated, "{}", c["id"]);
-        readings += usize::from(c["kind"] == "reading");
+        readings += usize::from(c["basis"] == "word-reading");
     }
     let md = std::fs::read_to_string(root().join("report/REPORT.md")).unwrap();
     let outcome = &md[md.find("## The paper's outcome").unwrap()..md.find("## Summary").unwrap()];

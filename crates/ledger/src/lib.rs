@@ -284,6 +284,18 @@ pub struct Check {
     pub on_emulated_data: bool,
     /// What the check tests.
     pub kind: Kind,
+    /// What its tolerance rests on (none for an input or a context
+    /// number): a word reading is not a number the paper prints.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub basis: Option<Basis>,
+}
+
+impl Check {
+    /// Whether the check stands for a number the paper prints (not a
+    /// reading of its words, whose threshold is ours).
+    pub fn is_printed_number(&self) -> bool {
+        self.basis != Some(Basis::WordReading)
+    }
 }
 
 impl Check {
@@ -539,6 +551,7 @@ fn evaluate_entry(e: &Entry, r: Option<&Reproduced>, band: Option<&Band>) -> Che
         code: r.map(|r| r.code.clone()),
         on_emulated_data: e.on_emulated_data,
         kind: kind_of(e),
+        basis: e.tolerance.as_ref().map(|t| t.basis),
     }
 }
 

@@ -272,30 +272,33 @@ fn causes(checks: &[Check]) -> Table {
 /// The outcome in one sentence: the paper's printed numbers by what they
 /// test, and apart from them the readings of its words.
 fn tally(checks: &[Check]) -> String {
-    let n = |k: Kind, v: Verdict| checks.iter().filter(|c| c.kind == k && c.verdict == v).count();
-    let all = |k: Kind| checks.iter().filter(|c| c.kind == k).count();
-    let printed = checks.len() - all(Kind::Reading);
-    let inputs_off = n(Kind::Input, Verdict::Fail);
+    let printed: Vec<&Check> = checks.iter().filter(|c| c.is_printed_number()).collect();
+    let words: Vec<&Check> = checks.iter().filter(|c| !c.is_printed_number()).collect();
+    let n = |cs: &[&Check], k: Kind, v: Verdict| cs.iter().filter(|c| c.kind == k && c.verdict == v).count();
+    let all = |cs: &[&Check], k: Kind| cs.iter().filter(|c| c.kind == k).count();
+    let inputs_off = n(&printed, Kind::Input, Verdict::Fail);
     let pending = checks.iter().filter(|c| c.verdict == Verdict::Pending).count();
+    let held = words.iter().filter(|c| c.verdict == Verdict::Pass).count();
     format!(
-        "The paper prints {printed} numbers we hold ours against. {} are results we recompute from the inputs: {} reproduce, {} do not. {} are values our chain identifies from EMULATED recordings built with them: self-checks of our chain, not of the paper ({} agree, {} differ). {} are inputs, {}; {} are context that the paper's data cannot check.{} Apart from these, {} of the paper's qualitative claims are read as numbers: {} hold, {} do not.",
-        all(Kind::Reproduction),
-        n(Kind::Reproduction, Verdict::Pass),
-        n(Kind::Reproduction, Verdict::Fail),
-        all(Kind::SelfCheck),
-        n(Kind::SelfCheck, Verdict::Pass),
-        n(Kind::SelfCheck, Verdict::Fail),
-        all(Kind::Input),
+        "The paper prints {} numbers we hold ours against. {} are results we recompute from the inputs: {} reproduce, {} do not. {} are values our chain identifies from EMULATED recordings built with them: self-checks of our chain, not of the paper ({} agree, {} differ). {} are inputs, {}; {} are context that the paper's data cannot check.{} Apart from these, {} of the paper's qualitative claims are read as numbers (each reading and why in its check; {} of them on EMULATED data, so self-checks): {held} hold, {} do not.",
+        printed.len(),
+        all(&printed, Kind::Reproduction),
+        n(&printed, Kind::Reproduction, Verdict::Pass),
+        n(&printed, Kind::Reproduction, Verdict::Fail),
+        all(&printed, Kind::SelfCheck),
+        n(&printed, Kind::SelfCheck, Verdict::Pass),
+        n(&printed, Kind::SelfCheck, Verdict::Fail),
+        all(&printed, Kind::Input),
         if inputs_off == 0 {
             "each used as printed".to_string()
         } else {
             format!("{inputs_off} of them not used as printed")
         },
-        all(Kind::Context),
+        all(&printed, Kind::Context),
         if pending == 0 { String::new() } else { format!(" {pending} are not computed yet.") },
-        all(Kind::Reading),
-        n(Kind::Reading, Verdict::Pass),
-        n(Kind::Reading, Verdict::Fail),
+        words.len(),
+        all(&words, Kind::SelfCheck),
+        words.len() - held,
     )
 }
 
@@ -430,6 +433,7 @@ mod tests {
             cause_not_found: false,
             cause: (verdict == Verdict::Fail).then(|| "a measured cause; and more".into()),
             kind: Kind::Reproduction,
+            basis: Some(ledger::Basis::PropagatedBand),
             reason: "known deviation: a measured cause; and more".into(),
             section: None,
             code: None,

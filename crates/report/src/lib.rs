@@ -195,15 +195,23 @@ fn counts(all: &[&Check]) -> String {
     let known = all.iter().filter(|c| c.verdict == Verdict::Fail && c.known_deviation).count();
     let fails = all.iter().filter(|c| c.verdict == Verdict::Fail).count();
     let mut parts = Vec::new();
-    let mut pair = |k: Kind, yes: &str, no: &str| {
+    // "3 pass, 1 fail", "2 self-checks agree, 1 differs", "1 self-check differs".
+    let mut pair = |k: Kind, what: &str, yes: [&str; 2], no: [&str; 2]| {
         let (a, b) = (n(k, Verdict::Pass), n(k, Verdict::Fail));
-        if a + b > 0 {
-            parts.push(if b == 0 { format!("{a} {yes}") } else { format!("{a} {yes}, {b} {no}") });
+        let noun = |m: usize| {
+            if what.is_empty() { String::new() } else { format!(" {what}{}", if m == 1 { "" } else { "s" }) }
+        };
+        let verb = |m: usize, v: [&str; 2]| if m == 1 { v[0] } else { v[1] }.to_string();
+        match (a, b) {
+            (0, 0) => {}
+            (a, 0) => parts.push(format!("{a}{} {}", noun(a), verb(a, yes))),
+            (0, b) => parts.push(format!("{b}{} {}", noun(b), verb(b, no))),
+            (a, b) => parts.push(format!("{a}{} {}, {b} {}", noun(a), verb(a, yes), verb(b, no))),
         }
     };
-    pair(Kind::Reproduction, "pass", "fail");
-    pair(Kind::SelfCheck, "self-checks agree", "differ");
-    pair(Kind::Reading, "readings hold", "fail");
+    pair(Kind::Reproduction, "", ["pass", "pass"], ["fail", "fail"]);
+    pair(Kind::SelfCheck, "self-check", ["agrees", "agree"], ["differs", "differ"]);
+    pair(Kind::Reading, "reading", ["holds", "hold"], ["fails", "fail"]);
     let inputs_off = n(Kind::Input, Verdict::Fail);
     if inputs_off > 0 {
         parts.push(format!("{inputs_off} inputs not as printed"));
@@ -211,10 +219,16 @@ fn counts(all: &[&Check]) -> String {
     if fails > 0 {
         let not_found = all.iter().filter(|c| c.verdict == Verdict::Fail && c.cause_not_found).count();
         let undocumented = fails - known - not_found;
-        parts.push(match (not_found, undocumented) {
-            (0, 0) => "each failure with its measured cause".to_string(),
-            (n, 0) => format!("{known} failures with a measured cause, {n} with the cause not found"),
-            (n, u) => format!("{known} failures with a measured cause, {n} with the cause not found, {u} undocumented"),
+        let doc: Vec<String> =
+            [(known, "with a measured cause"), (not_found, "with the cause not found"), (undocumented, "undocumented")]
+                .iter()
+                .filter(|(m, _)| *m > 0)
+                .map(|(m, w)| format!("{m} {w}"))
+                .collect();
+        parts.push(if known == fails {
+            "each failure with its measured cause".to_string()
+        } else {
+            format!("failures: {}", doc.join(", "))
         });
     }
     for (v, word) in [(Verdict::Pending, "pending"), (Verdict::Context, "context")] {
@@ -635,6 +649,7 @@ mod tests {
             code: None,
             on_emulated_data: false,
             kind: if role == ledger::Role::Input { ledger::Kind::Input } else { ledger::Kind::Reproduction },
+            basis: None,
         }
     }
 
@@ -671,10 +686,7 @@ mod tests {
         };
         let total: usize = (0..sections.len()).map(|k| owned(k).len()).sum();
         assert_eq!(total, checks.len());
-        assert_eq!(
-            counts(&owned(0)),
-            "1 pass, 1 fail, 0 failures with a measured cause, 0 with the cause not found, 1 undocumented"
-        );
+        assert_eq!(counts(&owned(0)), "1 pass, 1 fail, failures: 1 undocumented");
         assert_eq!(counts(&owned(2)), "1 inputs used as printed");
         let input = ReportInput {
             title: "t".into(),

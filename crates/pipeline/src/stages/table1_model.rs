@@ -69,7 +69,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         anchor: SECTION.into(),
         beyond_paper: false,
         title: "Table 1 — modal parameters of the fixed-base building".into(),
-        status: "numerical columns reproduced; experimental columns in the next section".into(),
+        status: "numerical columns computed and judged against the band of their inputs; experimental columns in the next section".into(),
         paragraphs,
         figures: vec![],
         tables: vec![
