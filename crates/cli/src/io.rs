@@ -7,6 +7,18 @@ use std::sync::Mutex;
 
 use anyhow::Context;
 
+/// A CSV table as text, through the csv crate (the one CSV writer of the
+/// tool: a name with a comma or a quote is quoted and doubled, never by
+/// hand).
+pub fn csv_table<R: AsRef<[String]>>(header: &[&str], rows: impl IntoIterator<Item = R>) -> anyhow::Result<String> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(header)?;
+    for row in rows {
+        w.write_record(row.as_ref())?;
+    }
+    Ok(String::from_utf8(w.into_inner().context("writing a CSV table")?)?)
+}
+
 /// The most bytes an input file may hold, 1 GiB: the largest recording a
 /// lab hands over (hours of 16 channels at 1 kHz as CSV) is a fraction of
 /// it, and reading stops there whatever the file claims to be.
@@ -232,6 +244,15 @@ pub fn write_figures(prefix: &Path, figures: &[report::Figure]) -> anyhow::Resul
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A field with a comma or a quote is quoted, and reads back.
+    #[test]
+    fn csv_tables_quote_what_needs_it() {
+        let text = csv_table(&["name", "v"], [vec!["a,b \"c\"".to_string(), "1".to_string()]]).unwrap();
+        assert_eq!(text, "name,v\n\"a,b \"\"c\"\"\",1\n");
+        let mut r = csv::Reader::from_reader(text.as_bytes());
+        assert_eq!(&r.records().next().unwrap().unwrap()[0], "a,b \"c\"");
+    }
 
     #[test]
     fn an_interruption_removes_the_temporaries_being_written() {

@@ -151,7 +151,7 @@ impl PropagateCmd {
             self.out.display()
         );
         if let Some(path) = &self.bands {
-            io::write_atomic(path, bands_csv(&run).as_bytes())?;
+            io::write_atomic(path, bands_csv(&run)?.as_bytes())?;
         }
         Ok(())
     }
@@ -186,27 +186,32 @@ pub fn run_set(loaded: &Loaded, set: Set, samples: Option<usize>, shard: Shard, 
 /// and total index and their 95 % bootstrap intervals.
 pub fn indices_csv(run: &Run) -> anyhow::Result<String> {
     let design = run.sobol.as_ref().context("not a Sobol run (made without --sobol)")?;
-    let mut s = String::from("output,group,first,first_lo,first_hi,total,total_lo,total_hi\n");
+    let mut rows = Vec::new();
     for name in &run.outputs {
         let indices = run.sobol_indices(name).context("the run is not whole: merge its shards first")?;
         for (g, i) in design.groups.iter().zip(indices) {
-            s.push_str(&format!(
-                "{name},{g},{},{},{},{},{},{}\n",
-                i.first, i.first_ci.0, i.first_ci.1, i.total, i.total_ci.0, i.total_ci.1
-            ));
+            rows.push(vec![
+                name.clone(),
+                g.clone(),
+                i.first.to_string(),
+                i.first_ci.0.to_string(),
+                i.first_ci.1.to_string(),
+                i.total.to_string(),
+                i.total_ci.0.to_string(),
+                i.total_ci.1.to_string(),
+            ]);
         }
     }
-    Ok(s)
+    crate::io::csv_table(&["output", "group", "first", "first_lo", "first_hi", "total", "total_lo", "total_hi"], rows)
 }
 
 /// Each output's percentiles, one CSV row per output.
-pub fn bands_csv(run: &Run) -> String {
-    let mut s = String::from("output,p05,median,p95\n");
-    for name in &run.outputs {
+pub fn bands_csv(run: &Run) -> anyhow::Result<String> {
+    let rows = run.outputs.iter().map(|name| {
         let b = Band::of(&run.output(name, run.cases.len()).unwrap_or_default());
-        s.push_str(&format!("{name},{},{},{}\n", b.p05, b.median, b.p95));
-    }
-    s
+        vec![name.clone(), b.p05.to_string(), b.median.to_string(), b.p95.to_string()]
+    });
+    crate::io::csv_table(&["output", "p05", "median", "p95"], rows)
 }
 
 /// The command line of `merge`.
@@ -253,7 +258,7 @@ impl MergeCmd {
         let indices = self.indices.as_ref().map(|p| Ok::<_, anyhow::Error>((p, indices_csv(&run)?))).transpose()?;
         io::write_atomic_unless_input(&self.out, serde_json::to_string(&run)?.as_bytes(), self.overwrite)?;
         if let Some(path) = &self.bands {
-            io::write_atomic(path, bands_csv(&run).as_bytes())?;
+            io::write_atomic(path, bands_csv(&run)?.as_bytes())?;
         }
         if let Some((path, csv)) = indices {
             io::write_atomic(path, csv.as_bytes())?;

@@ -239,7 +239,7 @@ impl SimulateCmd {
             println!("{w}");
         }
         if let Some(p) = &self.csv {
-            io::write_atomic(p, histories_csv(&s, &r).as_bytes())?;
+            io::write_atomic(p, histories_csv(&s, &r)?.as_bytes())?;
         }
         if let Some(p) = &self.json {
             io::write_atomic(p, (serde_json::to_string_pretty(&summary)? + "\n").as_bytes())?;
@@ -303,21 +303,22 @@ fn dof_names(s: &Structure) -> Vec<String> {
         .collect()
 }
 
-fn histories_csv(s: &Structure, r: &Response) -> String {
+fn histories_csv(s: &Structure, r: &Response) -> anyhow::Result<String> {
     let names = dof_names(s);
-    let mut out = String::from("t_s");
+    let mut header = vec!["t_s".to_string()];
     for n in &names {
-        out.push_str(&format!(",{n}_u_m,{n}_a_abs_m_s2"));
+        header.extend([format!("{n}_u_m"), format!("{n}_a_abs_m_s2")]);
     }
-    out.push_str(",bearing_force_n\n");
-    for i in 0..r.t_s.len() {
-        out.push_str(&r.t_s[i].to_string());
+    header.push("bearing_force_n".into());
+    let rows = (0..r.t_s.len()).map(|i| {
+        let mut row = vec![r.t_s[i].to_string()];
         for d in 0..names.len() {
-            out.push_str(&format!(",{:e},{:e}", r.u_m[d][i], r.a_abs_m_s2[d][i]));
+            row.extend([format!("{:e}", r.u_m[d][i]), format!("{:e}", r.a_abs_m_s2[d][i])]);
         }
-        out.push_str(&format!(",{:e}\n", r.bearing_force_n[i]));
-    }
-    out
+        row.push(format!("{:e}", r.bearing_force_n[i]));
+        row
+    });
+    crate::io::csv_table(&header.iter().map(String::as_str).collect::<Vec<_>>(), rows)
 }
 
 /// The histories as two figures.  On bearings the floors move with the

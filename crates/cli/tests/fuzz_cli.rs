@@ -124,3 +124,113 @@ proptest! {
         prop_assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
 }
+
+/// One mutation of a TOML layout: the line to touch (by index among the
+/// lines that hold a `value`) and what happens to it.
+#[derive(Debug, Clone)]
+enum Mutation {
+    /// The value replaced by this TOML text.
+    Value(usize, &'static str),
+    /// The line deleted.
+    Delete(usize),
+    /// The line written twice (a duplicated key).
+    Duplicate(usize),
+    /// The unit replaced by this one.
+    Unit(usize, &'static str),
+}
+
+fn mutation() -> impl Strategy<Value = Mutation> {
+    let value = prop::sample::select(vec![
+        "nan",
+        "-inf",
+        "inf",
+        "-1.0",
+        "0.0",
+        "1e308",
+        "1e-308",
+        "\"x\"",
+        "[]",
+        "[1.0, 2.0, 3.0]",
+        "[nan]",
+        "{}",
+        "true",
+        "[[1.0]]",
+        "[1e9, 1e9, 1e9, 1e9, 1e9, 1e9, 1e9, 1e9, 1e9, 1e9, 1e9, 1e9]",
+    ]);
+    let unit = prop::sample::select(vec!["mm", "m", "t", "g", "Pa", "furlong", "", "%", "Hz", "1"]);
+    prop_oneof![
+        (0usize..40, value).prop_map(|(i, v)| Mutation::Value(i, v)),
+        (0usize..40).prop_map(Mutation::Delete),
+        (0usize..40).prop_map(Mutation::Duplicate),
+        (0usize..40, unit).prop_map(|(i, u)| Mutation::Unit(i, u)),
+    ]
+}
+
+/// `text` with `m` applied to its `k`-th line holding a value (modulo their
+/// number).
+fn mutate(text: &str, m: &Mutation) -> String {
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let holders: Vec<usize> =
+        (0..lines.len()).filter(|&i| lines[i].contains(" = ") && !lines[i].starts_with('#')).collect();
+    let at = |k: usize| holders[k % holders.len()];
+    match m {
+        Mutation::Value(k, v) => {
+            let i = at(*k);
+            let line = &lines[i];
+            lines[i] = match (line.find("value = "), line.find(", unit")) {
+                (Some(a), Some(b)) if a < b => format!("{}value = {v}{}", &line[..a], &line[b..]),
+                _ => format!("{} = {v}", line.split(" = ").next().unwrap_or("x")),
+            };
+        }
+        Mutation::Delete(k) => {
+            lines.remove(at(*k));
+        }
+        Mutation::Duplicate(k) => {
+            let i = at(*k);
+            let line = lines[i].clone();
+            lines.insert(i, line);
+        }
+        Mutation::Unit(k, u) => {
+            let i = at(*k);
+            if let Some(a) = lines[i].find("unit = \"") {
+                let rest = &lines[i][a + 8..];
+                let end = rest.find('"').unwrap_or(0);
+                lines[i] = format!("{}unit = \"{u}\"{}", &lines[i][..a], &rest[end + 1..]);
+            }
+        }
+    }
+    lines.join("\n") + "\n"
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+
+    /// The TOML layouts under mutation (a value replaced by NaN, a string,
+    /// an array or a table; a line deleted or written twice; a unit changed):
+    /// `simulate` on the mutated frame or bearing file ends in 0, 1 or 2.
+    #[test]
+    fn every_mutated_layout_ends_in_0_1_or_2(m in mutation(), bearing in prop::bool::ANY) {
+        let dir = scratch();
+        let (name, other) = if bearing { ("bearing.toml", "frame.toml") } else { ("frame.toml", "bearing.toml") };
+        let text = std::fs::read_to_string(dir.join(name)).unwrap();
+        static N: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let file = format!("mutated-{}-{name}", N.fetch_add(1, std::sync::atomic::Ordering::Relaxed));
+        std::fs::write(dir.join(&file), mutate(&text, &m)).unwrap();
+        let (b, r) = if bearing { (other.to_string(), file.clone()) } else { (file.clone(), other.to_string()) };
+        let bin = env!("CARGO_BIN_EXE_roller-isolation");
+        let out = Command::new("sh")
+            .arg("-c")
+            .arg(format!(
+                "ulimit -v 4000000; ulimit -t 60; exec '{bin}' simulate --building '{b}' --bearing '{r}' --free 0.025 --duration-s 1"
+            ))
+            .current_dir(dir)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        prop_assert!(matches!(out.status.code(), Some(0..=2)), "{m:?} on {name}: status {:?}\n{err}", out.status);
+        prop_assert!(!err.contains("panicked"), "{m:?} on {name}: {err}");
+        if out.status.code() == Some(1) {
+            prop_assert!(err.contains(&file), "{m:?} on {name}: the error does not name the file: {err}");
+        }
+    }
+}

@@ -27,18 +27,22 @@ impl Recording {
                 c.name, c.location, c.direction, c.calibration
             ));
         }
-        s.push_str("time_s");
-        for c in &self.channels {
-            s.push_str(&format!(",{} [{}]", c.name, c.unit));
-        }
-        s.push('\n');
+        // The table through the csv crate, so that a channel named with a
+        // comma or a quote is quoted and reads back as itself.
+        let mut w = csv::Writer::from_writer(Vec::new());
+        let header = std::iter::once("time_s".to_string())
+            .chain(self.channels.iter().map(|c| format!("{} [{}]", c.name, c.unit)));
+        let mut rows = vec![header.collect::<Vec<_>>()];
         for i in 0..self.len() {
-            s.push_str(&format!("{:.6}", self.time_s(i)));
-            for c in &self.channels {
-                s.push_str(&format!(",{:e}", c.samples[i]));
-            }
-            s.push('\n');
+            let row = std::iter::once(format!("{:.6}", self.time_s(i)))
+                .chain(self.channels.iter().map(|c| format!("{:e}", c.samples[i])));
+            rows.push(row.collect());
         }
+        for row in rows {
+            w.write_record(&row).expect("a CSV record to memory cannot fail");
+        }
+        let table = w.into_inner().expect("a CSV writer to memory cannot fail");
+        s.push_str(&String::from_utf8(table).expect("the records are UTF-8"));
         s
     }
 

@@ -484,6 +484,18 @@ mod tests {
         assert_eq!(back, r);
     }
 
+    /// A channel named with a comma and a quote is quoted by the writer
+    /// and reads back as itself.
+    #[test]
+    fn a_channel_name_with_a_comma_round_trips() {
+        let mut r = sample();
+        r.channels[0].name = "acc,1 \"top\"".into();
+        let text = r.to_csv();
+        assert!(text.contains("\"acc,1 \"\"top\"\" ["), "{}", &text[..300.min(text.len())]);
+        let back = Recording::from_csv(&text, "t.csv").unwrap();
+        assert_eq!(back.channels[0].name, r.channels[0].name);
+    }
+
     #[test]
     fn truncated_mcap_is_an_error_not_a_panic() {
         let bytes = sample().to_mcap().unwrap();
