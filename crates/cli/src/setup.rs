@@ -65,15 +65,50 @@ impl Setup {
     /// mm once gave 87 kHz-1.1 MHz unsaid). Each names the file and what
     /// it found, and what is likely wrong.
     pub fn plausibility_warnings(&self, building: &Path) -> Vec<String> {
+        let mut out = self.size_warnings(building);
         let f: Vec<f64> = self.building.modes.iter().map(|m| m.frequency_hz).collect();
         let (lo, hi) = (f.iter().copied().fold(f64::INFINITY, f64::min), f.iter().copied().fold(0.0, f64::max));
-        if f.is_empty() || (lo >= 0.01 && hi <= 1000.0) {
-            return Vec::new();
+        // Written so that a NaN frequency is outside too.
+        let within = lo >= 0.01 && hi <= 1000.0;
+        if !(f.is_empty() || within) {
+            out.push(format!(
+                "warning: {}: the fixed-base frame's frequencies run from {lo:.4} Hz to {hi:.4} Hz, outside the 0.01 Hz-1 kHz of buildings and laboratory frames: check the units of its lengths, masses and stiffnesses",
+                building.display()
+            ));
         }
-        vec![format!(
-            "warning: {}: the fixed-base frame's frequencies run from {lo:.4} Hz to {hi:.4} Hz, outside the 0.01 Hz-1 kHz of buildings and laboratory frames: check the units of its lengths, masses and stiffnesses",
-            building.display()
-        )]
+        out
+    }
+
+    /// Warnings on lengths and masses that a unit slip makes implausible: a
+    /// storey height outside 1 cm-20 m or a floor mass outside 10 g-10^8 kg
+    /// (the paper's 0.19 m and 1 kg to a tall building's 4 m and 10^6 kg,
+    /// each with margin), and a storey or floor that differs from another
+    /// of the same file by more than 10^3 (one value in mm among metres).
+    fn size_warnings(&self, building: &Path) -> Vec<String> {
+        let f = &self.building_file.frame;
+        let mut out = Vec::new();
+        let lists = [
+            (f.storey_heights.si_positive("frame.storey_heights", "m").ok(), "frame.storey_heights", "m", (0.01, 20.0)),
+            (f.floor_masses.si_positive("frame.floor_masses", "kg").ok(), "frame.floor_masses", "kg", (0.01, 1e8)),
+        ];
+        for (values, field, unit, (lo, hi)) in lists {
+            let Some(v) = values.filter(|v| !v.is_empty()) else { continue };
+            let (min, max) = (v.iter().copied().fold(f64::INFINITY, f64::min), v.iter().copied().fold(0.0, f64::max));
+            if min < lo || max > hi {
+                out.push(format!(
+                    "warning: {}: {field} runs from {min:e} {unit} to {max:e} {unit}, outside the {lo:e}-{hi:e} {unit} of buildings and laboratory frames: check its unit",
+                    building.display()
+                ));
+            }
+            if max > 1e3 * min {
+                out.push(format!(
+                    "warning: {}: {field} spans a factor of {:.0} ({min:e} to {max:e} {unit}): is one value in another unit?",
+                    building.display(),
+                    max / min
+                ));
+            }
+        }
+        out
     }
 
     /// A warning when a peak base displacement (m) exceeds the bearing's

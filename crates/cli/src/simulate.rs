@@ -209,8 +209,12 @@ impl SimulateCmd {
         // On a terminal, the output steps done and the time left (nothing when piped).
         let meter = progress::Meter::new("output steps");
         let report = |done, total| meter.report(done, total);
-        let r = simulate_reporting(&s, &ground, &init, &t, setup.method, Progress::to(&report))
-            .map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
+        // A run that fails on an implausible frame says why it may be so.
+        let r = simulate_reporting(&s, &ground, &init, &t, setup.method, Progress::to(&report)).map_err(|e| {
+            let warned = setup.plausibility_warnings(&self.building);
+            let also = if warned.is_empty() { String::new() } else { format!("\n{}", warned.join("\n")) };
+            anyhow::anyhow!("{name}: {e}{also}")
+        })?;
         meter.finish();
         drop(step);
         let peaks = study::response_peaks(&s, &r, &ug);

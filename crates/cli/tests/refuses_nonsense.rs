@@ -466,6 +466,25 @@ fn an_implausible_frame_is_warned_of() {
     let said = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(said.contains("warning: mm.toml") && said.contains("check the units"), "{said}");
+    assert!(said.contains("frame.storey_heights runs from"), "the field is named: {said}");
+    // One floor's mass in grams among kilograms (1023 "kg"): the spread
+    // within the file is named, in the error of the run it breaks too.
+    let masses = frame.lines().find(|l| l.starts_with("floor_masses")).unwrap();
+    let grams = masses.replacen("1.023", "1023000.0", 1);
+    std::fs::write(s.0.join("g.toml"), frame.replace(masses, &grams)).unwrap();
+    let out = s.run(&[
+        "simulate",
+        "--building",
+        "g.toml",
+        "--bearing",
+        "bearing.toml",
+        "--free",
+        "0.01",
+        "--duration-s",
+        "0.1",
+    ]);
+    let said = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(said.contains("warning: g.toml: frame.floor_masses spans a factor of"), "{said}");
 }
 
 /// A response channel that never moves is warned of: its mode-shape
