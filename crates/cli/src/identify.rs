@@ -113,6 +113,16 @@ impl IdentifyCmd {
     /// Runs the command: the optional MCAP-to-CSV export, then the
     /// identification.
     pub fn run(self) -> anyhow::Result<()> {
+        let inputs: Vec<&Path> = self.files.iter().map(PathBuf::as_path).collect();
+        io::refuse_outputs_onto_inputs(
+            &[
+                ("--json", self.json.as_deref()),
+                ("--export-frf", self.export_frf.as_deref()),
+                ("--export-csv", self.export_csv.as_deref()),
+            ],
+            &inputs,
+            &[],
+        )?;
         if let Some(out) = &self.export_csv {
             let file = &self.files[0];
             let bytes = io::read_bytes(file)?;

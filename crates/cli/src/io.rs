@@ -197,6 +197,32 @@ pub fn check_outputs(outputs: &[(&str, Option<&Path>)]) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Refuses, before any work, an output that names one of the command's
+/// input files (the same path, or the same file through another name or a
+/// link): the write would destroy it after the whole run, so it is said
+/// first. (`write_atomic` refuses it again at the write, for inputs found
+/// only while reading.)
+/// `overwritable` names the options that `--overwrite` lets replace an
+/// input (`update --write`, `merge --out`): their error says so.
+pub fn refuse_outputs_onto_inputs(
+    outputs: &[(&str, Option<&Path>)],
+    inputs: &[&Path],
+    overwritable: &[&str],
+) -> anyhow::Result<()> {
+    let id = |p: &Path| std::fs::metadata(p).ok().map(|m| (m.dev(), m.ino()));
+    for (option, path) in outputs.iter().filter_map(|(o, p)| p.map(|p| (*o, p))) {
+        if let Some(input) = inputs.iter().find(|i| same_path(i, path) || id(i).is_some_and(|x| id(path) == Some(x))) {
+            let hint = if overwritable.contains(&option) { ", or add --overwrite to replace it" } else { "" };
+            anyhow::bail!(
+                "{option}: {} is an input of this command (read as {}): writing it would destroy it; give another output path{hint}",
+                path.display(),
+                input.display()
+            );
+        }
+    }
+    Ok(())
+}
+
 /// Whether two paths name the same file (the same text, or the same file
 /// once the directory that exists is resolved).
 fn same_path(a: &Path, b: &Path) -> bool {

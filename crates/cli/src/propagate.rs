@@ -129,11 +129,18 @@ impl PropagateCmd {
             (false, _, Some(_)) => anyhow::bail!("--indices needs a Sobol run: add --sobol"),
             _ => {}
         }
-        io::check_outputs(&[
+        let outputs = [
             ("--out", Some(self.out.as_path())),
             ("--bands", self.bands.as_deref()),
             ("--indices", self.indices.as_deref()),
-        ])?;
+        ];
+        io::check_outputs(&outputs)?;
+        let inputs: Vec<&Path> = [&self.building, &self.bearing, &self.study, &self.uncertainty]
+            .into_iter()
+            .flatten()
+            .map(PathBuf::as_path)
+            .collect();
+        io::refuse_outputs_onto_inputs(&outputs, &inputs, &[])?;
         let loaded = self.load()?;
         let run = run_set(&loaded, set, self.samples, shard, self.sobol)?;
         io::write_atomic(&self.out, serde_json::to_string(&run)?.as_bytes())?;
@@ -243,6 +250,14 @@ impl MergeCmd {
             ("--bands", self.bands.as_deref()),
             ("--indices", self.indices.as_deref()),
         ])?;
+        // --out onto one of its shards is what --overwrite allows.
+        let inputs: Vec<&Path> = self.parts.iter().map(PathBuf::as_path).collect();
+        let out = if self.overwrite { None } else { Some(self.out.as_path()) };
+        io::refuse_outputs_onto_inputs(
+            &[("--out", out), ("--bands", self.bands.as_deref()), ("--indices", self.indices.as_deref())],
+            &inputs,
+            &["--out"],
+        )?;
         let parts = self
             .parts
             .iter()

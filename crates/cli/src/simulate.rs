@@ -184,7 +184,11 @@ fn excitation(cmd: &SimulateCmd, dt_out_s: f64) -> anyhow::Result<(GroundMotion,
 impl SimulateCmd {
     /// Runs the simulation and prints and writes its results.
     pub fn run(self) -> anyhow::Result<()> {
-        io::check_outputs(&[("--csv", self.csv.as_deref()), ("--json", self.json.as_deref()), ("--plots", None)])?;
+        let outputs = [("--csv", self.csv.as_deref()), ("--json", self.json.as_deref()), ("--plots", None)];
+        io::check_outputs(&outputs)?;
+        let mut inputs = vec![self.building.as_path(), self.bearing.as_path()];
+        inputs.extend(self.record.as_deref());
+        io::refuse_outputs_onto_inputs(&outputs, &inputs, &[])?;
         let step = progress::step("the frame, its modes and the bearing");
         let mut setup = Setup::load(&self.building, &self.bearing)?;
         setup.with_solver(self.solver);

@@ -3,7 +3,7 @@
 //! Prints the ratio table (isolated over fixed base) and writes it as CSV
 //! and JSON.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use bearing::BearingParams;
@@ -73,7 +73,12 @@ pub fn reading<T: serde::de::DeserializeOwned>(option: &str, value: &str) -> any
 impl StudyCmd {
     /// Runs the study and prints and writes its table.
     pub fn run(self) -> anyhow::Result<()> {
-        io::check_outputs(&[("--csv", self.csv.as_deref()), ("--json", self.json.as_deref())])?;
+        let outputs = [("--csv", self.csv.as_deref()), ("--json", self.json.as_deref())];
+        io::check_outputs(&outputs)?;
+        let mut inputs: Vec<&Path> = self.records.iter().map(PathBuf::as_path).collect();
+        inputs.extend(self.building.as_deref());
+        inputs.extend(self.bearing.as_deref());
+        io::refuse_outputs_onto_inputs(&outputs, &inputs, &[])?;
         let building = self
             .building
             .as_deref()

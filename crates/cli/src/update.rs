@@ -169,6 +169,13 @@ impl UpdateCmd {
     /// Runs the update and prints its table.
     pub fn run(self) -> anyhow::Result<()> {
         io::check_outputs(&[("--json", self.json.as_deref()), ("--write", self.write.as_deref())])?;
+        // --write onto its own --building is what --overwrite allows.
+        let write = if self.overwrite { None } else { self.write.as_deref() };
+        io::refuse_outputs_onto_inputs(
+            &[("--json", self.json.as_deref()), ("--write", write)],
+            &[self.building.as_path()],
+            &["--write"],
+        )?;
         let shown = self.building.display().to_string();
         let file = BuildingFile::parse(&io::read_text(&self.building)?, &shown)?;
         let spec = model::from_files::frame_spec(&file, &file.readings)?;

@@ -297,6 +297,10 @@ fn no_output_is_written_over_an_input() {
     let s = Scratch::new("inputs");
     // The recording replaced by its own table.
     s.refuses_unchanged(&["identify", "hit.csv", "--json", "hit.csv"], &["hit.csv is an input"]);
+    // Before any work: no identification is run (it warned, then refused).
+    let early = s.run(&["identify", "hit.csv", "--json", "hit.csv"]);
+    let said = String::from_utf8_lossy(&early.stderr);
+    assert!(said.starts_with("error: --json: hit.csv is an input"), "{said}");
     // Through a symbolic and a hard link to it.
     std::os::unix::fs::symlink(s.0.join("hit.csv"), s.0.join("soft.json")).unwrap();
     std::fs::hard_link(s.0.join("hit.csv"), s.0.join("hard.json")).unwrap();
