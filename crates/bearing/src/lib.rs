@@ -64,6 +64,20 @@ pub enum BearingError {
     },
 }
 
+/// The restoring plateau of Eq. (2) as a share of the carried weight,
+/// 0.5 sin(theta): the most acceleration the slopes transmit, in g.
+pub fn plateau_g(theta_rad: f64) -> f64 {
+    0.5 * theta_rad.sin()
+}
+
+/// Coulomb's ratio of successive turning amplitudes of a free vibration on
+/// a constant-force slope with friction coefficient `mu` (the amplitude
+/// shrinks by (p - mu) / (p + mu) per half cycle, p = 0.5 sin(theta)).
+pub fn coulomb_decay_ratio(theta_rad: f64, mu: f64) -> f64 {
+    let p = plateau_g(theta_rad);
+    (p - mu) / (p + mu)
+}
+
 /// f1 of Eq. (5) with k_y = 1/d: 1 above d, y/d between, -1 below -d.
 pub fn f1(y: f64, d: f64) -> f64 {
     (y / d).clamp(-1.0, 1.0)
@@ -135,7 +149,7 @@ impl BearingParams {
     /// assert_eq!(b.restoring_force_n(0.02), b.restoring_force_max_n());
     /// ```
     pub fn restoring_force_max_n(&self) -> f64 {
-        0.5 * self.carried_mass_kg * G * self.theta_rad.sin()
+        self.carried_mass_kg * G * plateau_g(self.theta_rad)
     }
 
     /// Plateau of the friction force, mu_r m_t g + mu_s N, N (Eqs. 3-4).

@@ -13,6 +13,7 @@ pub mod closed_form;
 pub mod damping;
 pub mod eigen;
 pub mod element;
+pub mod modal_frf;
 pub mod reduced;
 pub mod state_space;
 

@@ -269,8 +269,7 @@ fn fig09(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
     // Pulled to +u0 by hand, so the pre-slip spring is loaded to +d.
     let init9 = InitialState { u_m: DVector::from_element(1, u0), v_m_s: DVector::zeros(1), aux_m: b.d_m };
     let fv = simulate(&model::equations::single_bearing(b), &GroundMotion::None, &init9, &t9, method)?;
-    let half = 0.5 * b.theta_rad.sin();
-    let ideal_ratio = (half - b.mu_r) / (half + b.mu_r);
+    let ideal_ratio = bearing::coulomb_decay_ratio(b.theta_rad, b.mu_r);
     let fm_rows = fig09_friction_readings(ctx, &init9, &t9, u0)?;
     let a9: Vec<(f64, f64)> = fv.t_s.iter().zip(fv.a_abs_of(0)).map(|(t, a)| (*t, a / G)).collect();
     let fvr = inputs.recording("bearing-free.mcap")?;
@@ -313,7 +312,7 @@ fn fig09(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
                 b.d_m * 1e3,
                 method,
                 dt,
-                (half + b.mu_r)
+                bearing::plateau_g(b.theta_rad) + b.mu_r
             ),
             format!(
                 "How Sng(u_b') of Eq. (3) is regularised (table below): the pre-slip reading (the auxiliary variable y of Eq. (5) follows u_b within +-d, an elastic-perfectly-plastic friction) against the velocity threshold (f1 applied to u_b' with d read as {} mm/s), each scored against the closed form of ideal Coulomb friction on a constant-force slope, whose amplitude shrinks by (0.5 sin(theta) - mu)/(0.5 sin(theta) + mu) = {ideal_ratio:.4} per half cycle. The pre-slip spring re-loads over 2d at every reversal, so it dissipates a little less than ideal Coulomb friction; the velocity threshold is nearly ideal. No number of Fig. 9 separates the two; Table 2 does, and favours the pre-slip rollers (the Table 2 section's friction readings, where the sliding device's law is scored apart). The pre-slip reading is also the one the paper's wording describes (d a 'yield' displacement with a 'yield stiffness', y an auxiliary variable), and the identification of the bearing tests fits mu_r under it.",
@@ -377,8 +376,7 @@ fn fig09_figures(bf: &params::BearingFile, m9: Vec<(f64, f64)>, a9: Vec<(f64, f6
 /// turning amplitudes, their mean ratio per half cycle, peak acceleration.
 fn fig09_friction_readings(ctx: &Ctx, init9: &InitialState, t9: &[f64], u0: f64) -> anyhow::Result<Vec<Vec<String>>> {
     let (b, method, readings) = (ctx.b, ctx.method, ctx.readings);
-    let half = 0.5 * b.theta_rad.sin();
-    let ideal_ratio = (half - b.mu_r) / (half + b.mu_r);
+    let ideal_ratio = bearing::coulomb_decay_ratio(b.theta_rad, b.mu_r);
     let mut fm_rows = Vec::new();
     for fm in [FrictionModel::PreSlip, FrictionModel::VelocityThreshold] {
         let bb = BearingParams { friction: fm, sliding_friction: fm, ..b };
@@ -411,7 +409,7 @@ fn fig09_friction_readings(ctx: &Ctx, init9: &InitialState, t9: &[f64], u0: f64)
 /// acceleration readings, and the solver statistics of Figs. 9-10.
 fn fig10(ctx: &Ctx, fv: &Response, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<Section> {
     let (inputs, bf, b, method, dt, readings) = (ctx.inputs, ctx.bf, ctx.b, ctx.method, ctx.dt, ctx.readings);
-    let half = 0.5 * b.theta_rad.sin();
+    let half = bearing::plateau_g(b.theta_rad);
     let f_hz = si(&bf.characterisation.fov_frequency, "characterisation.fov_frequency", "Hz");
     let a_g = si(&bf.characterisation.fov_amplitude, "characterisation.fov_amplitude", "m/s^2");
     let t10 = sample_times(si(&bf.characterisation.fov_duration, "characterisation.fov_duration", "s"), dt);

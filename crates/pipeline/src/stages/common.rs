@@ -175,24 +175,11 @@ pub fn numerical_absolute_accel(s: &dynamics::Structure, dt: f64, ag: &[f64]) ->
 }
 
 /// |H| (dB re 1 (m/s^2)/N) of the top floor's accelerance to a force on floor 1
-/// of a modal model at each frequency (Hz): the sum over `modes` of
-/// -w^2 phi4 phi1 / (wr^2 - w^2 + 2 i zr wr w), zr from the Rayleigh damping.
+/// (`frame::modal_frf::accelerance`) at each frequency (Hz), as Fig. 4 draws it.
 pub fn accelerance_db(modes: &[frame::LateralMode], ray: &frame::Rayleigh, freq_hz: &[f64]) -> Vec<(f64, f64)> {
-    freq_hz
-        .iter()
-        .map(|f| {
-            let w = 2.0 * std::f64::consts::PI * f;
-            let mut h = nalgebra::Complex::new(0.0, 0.0);
-            for m in modes {
-                let wr = 2.0 * std::f64::consts::PI * m.frequency_hz;
-                let zr = ray.ratio_at(wr);
-                let top = m.floor_shape.len() - 1;
-                let num = -w * w * m.floor_shape[top] * m.floor_shape[0];
-                h += nalgebra::Complex::new(num, 0.0) / nalgebra::Complex::new(wr * wr - w * w, 2.0 * zr * wr * w);
-            }
-            (*f, 20.0 * h.norm().max(1e-12).log10())
-        })
-        .collect()
+    let top = modes.first().map_or(0, |m| m.floor_shape.len().saturating_sub(1));
+    let h = frame::modal_frf::accelerance(modes, ray, top, 0, freq_hz);
+    freq_hz.iter().zip(h).map(|(f, h)| (*f, 20.0 * h.norm().max(1e-12).log10())).collect()
 }
 
 /// The row types of Table 2, by the prefix of their row name.

@@ -455,7 +455,7 @@ fn fig11_paragraphs(ctx: &Ctx, mu_text: &str) -> anyhow::Result<Vec<String>> {
     let fo = "data/lab/isolated-free.mcap";
     let mu_pub = published(ctx.inputs, "text/isolated/mu_r")?;
     // The most a bearing transmits: its restoring plus friction force.
-    let transmitted_g = 0.5 * b.theta_rad.sin() + b.mu_r;
+    let transmitted_g = bearing::plateau_g(b.theta_rad) + b.mu_r;
     Ok(vec![
         format!(
             "mu_r by least squares over the five accelerations of the EMULATED recording ({fo}), against the paper's {mu_pub}: {mu_text}"

@@ -402,7 +402,7 @@ fn spectra_figure(inputs: &Inputs, chosen: &StudyReadings) -> Figure {
         points: vec![(t1, 0.0), (t1, peak)],
         ..Default::default()
     });
-    let half = 0.5 * designs.first().map_or(5f64.to_radians(), |d| si(&d.theta, "design.theta", "rad")).sin();
+    let half = bearing::plateau_g(designs.first().map_or(5f64.to_radians(), |d| si(&d.theta, "design.theta", "rad")));
     let t_iso = 4.0 * (2.0 * 0.02 / (G * half)).sqrt();
     spectra.push(Series {
         label: format!("isolated, theta 5 deg, 20 mm: T = {t_iso:.2} s"),
