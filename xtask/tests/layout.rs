@@ -535,3 +535,67 @@ fn concept_crates_keep_apart() {
     let known = vec![("dynamics".to_string(), vec!["frame".to_string(), "ode".to_string()])];
     assert_eq!(concept_violations(&known), ["dynamics depends on frame"]);
 }
+
+/// The names the code map gives: every `crates/...` or `xtask/...` path
+/// in ARCHITECTURE.md exists, and every `crate::item` whose first part is
+/// one of the workspace's crates names a module (file or folder) or a
+/// public item of that crate.
+#[test]
+fn the_code_maps_names_exist() {
+    let text = std::fs::read_to_string(root().join("ARCHITECTURE.md")).unwrap();
+    let crates = crate_dirs();
+    let spans: Vec<&str> = text.split('`').skip(1).step_by(2).collect();
+    let mut missing = Vec::new();
+    let mut checked = 0;
+    for span in spans {
+        let span = span.trim();
+        if (span.starts_with("crates/") || span.starts_with("xtask/")) && !span.contains(' ') && !span.contains('<') {
+            checked += 1;
+            if !root().join(span.trim_end_matches('/')).exists() {
+                missing.push(format!("path `{span}`"));
+            }
+            continue;
+        }
+        let parts: Vec<&str> = span.split("::").collect();
+        let ident = |s: &str| !s.is_empty() && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+        if parts.len() < 2 || !crates.iter().any(|c| c == parts[0]) || !parts.iter().all(|p| ident(p)) {
+            continue;
+        }
+        checked += 1;
+        let src = root().join("crates").join(parts[0]).join("src");
+        let module = parts[1];
+        let is_module = src.join(format!("{module}.rs")).exists() || src.join(module).is_dir();
+        let is_item = is_module || {
+            let mut found = false;
+            let mut stack = vec![src.clone()];
+            while let Some(d) = stack.pop() {
+                for e in std::fs::read_dir(&d).unwrap().flatten() {
+                    let p = e.path();
+                    if p.is_dir() {
+                        stack.push(p);
+                    } else if p.extension().is_some_and(|x| x == "rs") {
+                        let code = std::fs::read_to_string(&p).unwrap();
+                        let declared = ["fn", "struct", "enum", "trait", "type", "const", "mod"].iter().any(|k| {
+                            code.contains(&format!("pub {k} {module}"))
+                                || code.contains(&format!("pub(crate) {k} {module}"))
+                        });
+                        // Or re-exported: `pub use a::{b, module}`.
+                        let reexported = code.lines().any(|l| {
+                            l.trim_start().starts_with("pub use")
+                                && (l.contains(&format!("{module},"))
+                                    || l.contains(&format!("{module}}}"))
+                                    || l.contains(&format!("::{module};")))
+                        });
+                        found |= declared || reexported;
+                    }
+                }
+            }
+            found
+        };
+        if !is_item {
+            missing.push(format!("`{span}`: crates/{}/src has no module or public item `{module}`", parts[0]));
+        }
+    }
+    assert!(checked > 40, "only {checked} names checked: the parser or the map changed");
+    assert!(missing.is_empty(), "ARCHITECTURE.md names what the code does not have: {missing:#?}");
+}

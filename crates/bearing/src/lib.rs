@@ -64,6 +64,15 @@ pub enum BearingError {
     },
 }
 
+/// What is wrong with a slope of `theta_rad`, if anything: it must lie in
+/// (0, 45) deg (Eq. 2's sin theta; a steeper surface would lift the rollers
+/// rather than roll them). The one check of theta, for the bearing's own
+/// validation and for the files that give it.
+pub fn theta_problem(theta_rad: f64) -> Option<String> {
+    let within = theta_rad.is_finite() && theta_rad > 0.0 && theta_rad < std::f64::consts::FRAC_PI_4;
+    (!within).then(|| format!("must lie in (0, 45) deg, got {} deg", theta_rad.to_degrees()))
+}
+
 /// The restoring plateau of Eq. (2) as a share of the carried weight,
 /// 0.5 sin(theta): the most acceleration the slopes transmit, in g.
 pub fn plateau_g(theta_rad: f64) -> f64 {
@@ -92,8 +101,8 @@ impl BearingParams {
     /// Checks every parameter's range, naming the first one outside it.
     pub fn validate(&self) -> Result<(), BearingError> {
         let bad = |field, reason: String| Err(BearingError::Invalid { field, reason });
-        if !(self.theta_rad.is_finite() && self.theta_rad > 0.0 && self.theta_rad < std::f64::consts::FRAC_PI_4) {
-            return bad("theta", format!("must lie in (0, 45) deg, got {} deg", self.theta_rad.to_degrees()));
+        if let Some(reason) = theta_problem(self.theta_rad) {
+            return bad("theta", reason);
         }
         if !(self.mu_r.is_finite() && (0.0..1.0).contains(&self.mu_r)) {
             return bad("mu_r", format!("must lie in [0, 1), got {}", self.mu_r));

@@ -239,17 +239,15 @@ fn unit_interval(q: &Quantity, field: &str) -> Result<f64, ParamError> {
     }
 }
 
-/// A bearing's slope: above 0 and below 45 deg (Eq. 2's sin theta; a
-/// steeper surface would lift the rollers rather than roll them).
+/// A bearing's slope, checked by `bearing::theta_problem` (the one check).
 fn slope(q: &Quantity, field: &str) -> Result<(), ParamError> {
-    let theta = q.si_positive(field, "rad")?;
-    if theta >= std::f64::consts::FRAC_PI_4 {
-        return Err(ParamError::Invalid {
+    match bearing::theta_problem(q.si(field, "rad")?) {
+        Some(reason) => Err(ParamError::Invalid {
             field: field.into(),
-            reason: format!("must lie in (0, 45) deg, got {} {}", q.value, q.unit),
-        });
+            reason: format!("{reason} (as written: {} {})", q.value, q.unit),
+        }),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 /// The value of a parsed quantity in SI, for fields validated at parse time.
