@@ -14,6 +14,8 @@
 //! - [`recording`]: raw test recordings (MCAP, CSV) and measured FRFs (CSV);
 //! - [`model`]: the building on bearings built from its parameters (any
 //!   number of storeys): sway modes, damping, the structures to integrate;
+//! - [`identify_workflow`]: the identify workflow above the estimators
+//!   (files to a modal table and its figures).
 //! - [`identification`]: modal identification, every estimator and the
 //!   path from someone's files to a modal table: Welch H1/H2, impact hits
 //!   and their FRFs, STFT free decays (the paper's Table 1 method),
@@ -32,6 +34,7 @@ pub use bearing;
 pub use dynamics;
 pub use frame;
 pub use identification;
+pub use identify_workflow;
 pub use lab;
 pub use ledger;
 pub use model;

@@ -395,9 +395,9 @@ proptest! {
             let spike: f64 = spikes.iter().filter(|(i, _)| *i == k).map(|(_, v)| v).sum();
             text.push_str(&format!("{},{:e},{:e}\n", k as f64 / fs, x * scale + offset + spike, 0.5 * x * scale - offset));
         }
-        let options = identification::Options { output_only, ..Default::default() };
-        if let Ok(l) = identification::load_bytes(text.as_bytes(), Path::new("fuzz.csv"), &options)
-            && let Ok(a) = identification::analyse_loaded(vec![("fuzz.csv".into(), l)], &options)
+        let options = identify_workflow::Options { output_only, ..Default::default() };
+        if let Ok(l) = identify_workflow::load_bytes(text.as_bytes(), Path::new("fuzz.csv"), &options)
+            && let Ok(a) = identify_workflow::analyse_loaded(vec![("fuzz.csv".into(), l)], &options)
         {
             prop_assert!(!a.modes.is_empty());
             for m in &a.modes {

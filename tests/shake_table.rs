@@ -4,7 +4,8 @@
 
 use std::path::Path;
 
-use roller_isolation::identification::{Analysis, Options, analyse_loaded, load_bytes};
+use roller_isolation::identification::Analysis;
+use roller_isolation::identify_workflow::{Options, analyse_loaded, load_bytes};
 
 fn run(files: &[&str], options: &Options) -> Result<Analysis, String> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/measured/mdof_mini_shake_table_flex3");

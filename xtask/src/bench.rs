@@ -468,18 +468,18 @@ fn ssi_benchmark(runs: usize) -> anyhow::Result<Timing> {
             })
             .collect(),
     };
-    let loaded = vec![("bench".to_string(), identification::Loaded::Series(recording::LabSeries::of(rec.clone())))];
-    let options = identification::Options {
+    let loaded = vec![("bench".to_string(), identify_workflow::Loaded::Series(recording::LabSeries::of(rec.clone())))];
+    let options = identify_workflow::Options {
         output_only: true,
         max_order: Some(100),
         band_hz: Some((0.0, 0.4 * fs)),
-        ..identification::Options::default()
+        ..identify_workflow::Options::default()
     };
     let mut found = Vec::new();
     let mut summary = String::new();
     let few = runs.min(5);
     let (m, best) = median_ms(few, || {
-        let a = identification::analyse_loaded(loaded.clone(), &options)?;
+        let a = identify_workflow::analyse_loaded(loaded.clone(), &options)?;
         found = a.modes.iter().map(|m| format!("{:.3}", m.frequency_hz)).collect();
         summary = a.estimator_summary();
         Ok(())
@@ -548,7 +548,7 @@ fn sdypy_time(set: &identification::FrfSet, top_order: usize) -> anyhow::Result<
     let dir = std::env::temp_dir().join(format!("roller-bench-lscf-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     let csv = dir.join("frf.csv");
-    std::fs::write(&csv, identification::frf_export(set).to_csv())?;
+    std::fs::write(&csv, identify_workflow::frf_export(set).to_csv())?;
     let out = std::process::Command::new("python3")
         .arg(paths::root().join("tests/sdypy/bench.py"))
         .arg(&csv)

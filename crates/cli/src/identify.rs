@@ -14,9 +14,10 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
+use identification::Analysis;
 use identification::hits::ExpWindow;
 use identification::record::Excitation;
-use identification::{Analysis, Loaded, Options, frf_export, load_bytes, stabilisation_figure, synthesis_figure};
+use identify_workflow::{Loaded, Options, frf_export, load_bytes, stabilisation_figure, synthesis_figure};
 use recording::Recording;
 use report::Origin;
 
@@ -268,7 +269,7 @@ pub fn analyse(args: &IdentifyArgs) -> anyhow::Result<Analysis> {
     }
     check_unit_channels(&loaded, &args.options.units)?;
     let _step = crate::progress::step("identification");
-    Ok(identification::analyse_loaded(loaded, &args.options)?)
+    Ok(identify_workflow::analyse_loaded(loaded, &args.options)?)
 }
 
 /// Every channel named in `--unit` exists in some file: a mistyped name
@@ -390,7 +391,7 @@ pub fn run_multi_setup(args: &IdentifyArgs, setups: &[Vec<PathBuf>]) -> anyhow::
         check_unit_channels(files, &args.options.units)?;
     }
     let _step = crate::progress::step("identification of every set-up and the merge");
-    let (analyses, merged) = identification::multi_setup::identify_setups(setups, &args.options, &references)?;
+    let (analyses, merged) = identify_workflow::multi_setup_run::identify_setups(setups, &args.options, &references)?;
     for a in &analyses {
         print(a);
         println!();

@@ -15,7 +15,7 @@
 use serde::Serialize;
 
 use crate::C64;
-use crate::files::ModeRow;
+use crate::analysis::ModeRow;
 
 /// A channel whose modal phases are those of a clock offset.
 #[derive(Debug, Clone, Serialize)]

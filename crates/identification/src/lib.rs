@@ -1,5 +1,6 @@
-//! Modal identification, from a lab's files to a modal table: one home for
-//! every estimator and for the path from a file's bytes to its result.
+//! Modal identification's estimators: one home for each, from spectra to
+//! modal tables. They read no file and draw nothing: the path from a
+//! file's bytes to a result and its figures is `identify_workflow`'s.
 //!
 //! The chain, each step a module:
 //!
@@ -7,11 +8,6 @@
 //!   FDD/EFDD estimates, the whole [`Analysis`]).
 //! - [`clocks`]: sensors whose clocks disagree, found from the modes'
 //!   phases (a delay turns each mode in proportion to its frequency).
-//! - [`files`]: what a file is (MCAP, CSV series, FRF CSV, with the unit
-//!   rule), which channel is the force, impact or continuous, averaged or
-//!   roving files, the spread over hits and files, the figures;
-//!   [`files::IdentifyError`] names the file and the fix. The tool's
-//!   `identify` and the reproduction's real-measurements section call it.
 //! - [`record`]: a forced test's time series (a force and its responses)
 //!   and the judgement of its excitation.
 //! - [`spectra`]: windows, the real FFT, the one Welch estimator (H1, H2,
@@ -32,8 +28,8 @@
 //!   tell a physical mode from a numerical one.
 //! - [`modes`]: [`modes_from_frfs`] runs LSCF, the diagram, LSFD and the
 //!   quality on an [`FrfSet`].
-//! - [`multi_setup`]: set-ups that share reference channels, identified
-//!   one by one and merged into one set of modes (PoSER).
+//! - [`multi_setup`]: set-ups that share reference channels, their modes
+//!   merged into one set (PoSER).
 //! - [`known`]: test problems with known poles and residues, as library
 //!   code, so that users can check the estimators on their own grids.
 //! - [`stats`]: mean and deviation, line fits, correlation.
@@ -48,7 +44,6 @@ pub mod analysis;
 pub mod clocks;
 pub mod decay;
 pub mod fdd;
-pub mod files;
 pub mod free_decays;
 pub mod frf;
 pub mod hits;
@@ -60,15 +55,11 @@ pub mod multi_setup;
 pub mod quality;
 pub mod realisation;
 pub mod record;
-pub mod response_only;
 pub mod spectra;
 pub mod stabilisation;
 pub mod stats;
 
-pub use files::{
-    Analysis, IdentifyError, Loaded, ModeRow, Options, analyse_loaded, frf_export, load_bytes, stabilisation_figure,
-    synthesis_figure,
-};
+pub use analysis::{Analysis, ModeRow};
 pub use frf::{FrfKind, FrfSet};
 pub use lscf::{LscfOptions, OrderPoles, Pole, lscf};
 pub use lsfd::{LsfdFit, lsfd};

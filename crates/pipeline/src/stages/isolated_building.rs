@@ -628,13 +628,13 @@ fn fig12(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
 /// them (the bearings' stick and slip between input and responses).
 fn isolated_identification(rec: &recording::Recording, origin: &str, band_hz: f64) -> String {
     let run = |base: &str, channels: Option<&str>| {
-        let options = identification::Options {
+        let options = identify_workflow::Options {
             base: Some(base.into()),
             channels: channels.map(str::to_string),
             ..Default::default()
         };
-        identification::analyse_loaded(
-            vec![(origin.to_string(), identification::Loaded::Series(recording::LabSeries::of(rec.clone())))],
+        identify_workflow::analyse_loaded(
+            vec![(origin.to_string(), identify_workflow::Loaded::Series(recording::LabSeries::of(rec.clone())))],
             &options,
         )
     };

@@ -13,7 +13,8 @@ use report::{FigureRef, Origin, Section, Table};
 
 use super::common::StageOutput;
 use crate::Inputs;
-use identification::{Analysis, Options, analyse_loaded, load_bytes, stabilisation_figure, synthesis_figure};
+use identification::Analysis;
+use identify_workflow::{Options, analyse_loaded, load_bytes, stabilisation_figure, synthesis_figure};
 
 /// One test set: its files, the options a user would give, and its caption.
 pub struct MeasuredSet {

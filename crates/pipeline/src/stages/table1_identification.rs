@@ -449,9 +449,9 @@ fn base_excited_modes(inputs: &Inputs, rb: &Recording, origin: &str) -> anyhow::
     let emu = inputs.emulator()?;
     let fe = emu.frame.frequency.si_positive("frame.frequency", "Hz")?;
     let ze = emu.frame.damping.si_positive("frame.damping", "1")?;
-    let options = identification::Options { base: Some("base_accel".into()), ..Default::default() };
-    let a = identification::analyse_loaded(
-        vec![(origin.to_string(), identification::Loaded::Series(recording::LabSeries::of(rb.clone())))],
+    let options = identify_workflow::Options { base: Some("base_accel".into()), ..Default::default() };
+    let a = identify_workflow::analyse_loaded(
+        vec![(origin.to_string(), identify_workflow::Loaded::Series(recording::LabSeries::of(rb.clone())))],
         &options,
     )?;
     let rows: Vec<Vec<String>> = fe
@@ -579,13 +579,13 @@ fn frf_peak_hz(freq_hz: &[f64], h: &[nalgebra::Complex<f64>], lo: f64, hi: f64) 
 /// free decay of Table 1 (Bucher 2001), as `id` holds it, and LSCF/LSFD on
 /// the H1 averaged over the hits, through `cargo xtask identify`'s path.
 fn lscf_beside_stft(rec: &Recording, origin: &str, id: &ImpactDecays) -> anyhow::Result<(Table, String)> {
-    let options = identification::Options {
+    let options = identify_workflow::Options {
         force: Some("hammer_force".into()),
         band_hz: Some((2.0, 50.0)),
         ..Default::default()
     };
-    let a = identification::analyse_loaded(
-        vec![(origin.to_string(), identification::Loaded::Series(recording::LabSeries::of(rec.clone())))],
+    let a = identify_workflow::analyse_loaded(
+        vec![(origin.to_string(), identify_workflow::Loaded::Series(recording::LabSeries::of(rec.clone())))],
         &options,
     )?;
     let pm = |v: f64, sd: Option<f64>| format!("{v:.3} ± {}", sd.map_or("-".into(), |s| format!("{s:.3}")));

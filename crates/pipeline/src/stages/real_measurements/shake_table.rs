@@ -11,7 +11,8 @@
 use report::{FigureRef, Table};
 
 use crate::Inputs;
-use identification::{Analysis, Options, analyse_loaded, load_bytes, stabilisation_figure};
+use identification::Analysis;
+use identify_workflow::{Options, analyse_loaded, load_bytes, stabilisation_figure};
 
 const DIR: &str = "measured/mdof_mini_shake_table_flex3";
 const SENSORS: [&str; 4] = ["ground", "floor1", "floor2", "floor3"];
@@ -269,7 +270,7 @@ fn clock_paragraph(runs: &[Run]) -> String {
 /// Northridge event in one set-up.
 fn multi_setup(inputs: &Inputs) -> anyhow::Result<(String, Table)> {
     let oo = Options { channels: Some("*:acc_x".into()), output_only: true, ..Options::default() };
-    let load = |names: &[&str]| -> anyhow::Result<Vec<(String, identification::Loaded)>> {
+    let load = |names: &[&str]| -> anyhow::Result<Vec<(String, identify_workflow::Loaded)>> {
         names
             .iter()
             .map(|n| {
@@ -283,7 +284,7 @@ fn multi_setup(inputs: &Inputs) -> anyhow::Result<(String, Table)> {
         ("northridge".to_string(), load(&["northridge_floor3", "northridge_floor1"])?),
         ("sine_1_0".to_string(), load(&["sine_1_0_floor3", "sine_1_0_floor2"])?),
     ];
-    let (_, merged) = identification::multi_setup::identify_setups(setups, &oo, "*floor3:acc_x")?;
+    let (_, merged) = identify_workflow::multi_setup_run::identify_setups(setups, &oo, "*floor3:acc_x")?;
     let whole = analyse_loaded(load(&["northridge_floor1", "northridge_floor2", "northridge_floor3"])?, &oo)?;
     // A shape over floors 1-3 from channel names ending in `floorN:acc_x`.
     let by_floor = |shape: &[(String, f64, f64)]| -> Option<Vec<identification::Complex<f64>>> {

@@ -1,8 +1,8 @@
 //! Identification from the responses alone, for files with no force
 //! channel: free decays (ERA on every decay, with the paper's STFT estimate
-//! decay by decay: [`crate::free_decays`]) or, where no decay is found or
+//! decay by decay: [`identification::free_decays`]) or, where no decay is found or
 //! `--output-only` asks for it, ambient vibration by covariance-driven SSI
-//! ([`crate::realisation`]; Peeters & De Roeck 1999, as pyOMA2's `SSIcov`).
+//! ([`identification::realisation`]; Peeters & De Roeck 1999, as pyOMA2's `SSIcov`).
 //!
 //! Several files of one test are joined on their time column
 //! ([`join`]): starts that differ by whole samples are lined up, others
@@ -12,17 +12,17 @@
 
 use std::path::Path;
 
-use crate::decay::stft_decay;
 use crate::files::{Analysis, FddRow, IdentifyError, Loaded, ModeRow, Options, StftRow};
-use crate::free_decays::{
+use identification::decay::stft_decay;
+use identification::free_decays::{
     DecayOptions, Sweep, TimeModel, decays_after_input, decimate, decimation_for, era, find_decays, mains_line,
 };
-use crate::modes::{EstimatorStats, MIN_LOCAL_SHARE};
-use crate::quality::{mpc, mpd_deg, normalised};
-use crate::realisation::covariance_hankel;
-use crate::record::Record;
-use crate::stabilisation::Criteria;
-use crate::{FrfKind, ModalError};
+use identification::modes::{EstimatorStats, MIN_LOCAL_SHARE};
+use identification::quality::{mpc, mpd_deg, normalised};
+use identification::realisation::covariance_hankel;
+use identification::record::Record;
+use identification::stabilisation::Criteria;
+use identification::{FrfKind, ModalError};
 
 type Result<T, E = IdentifyError> = std::result::Result<T, E>;
 
@@ -266,7 +266,7 @@ pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysi
     };
     let nyquist = 0.5 * j.fs_hz;
     let centred: Vec<Vec<f64>> = j.samples.iter().map(|c| centred(c)).collect();
-    let band = options.band_hz.unwrap_or_else(|| (0.0, crate::free_decays::energy_band_hz(&centred, j.fs_hz)));
+    let band = options.band_hz.unwrap_or_else(|| (0.0, identification::free_decays::energy_band_hz(&centred, j.fs_hz)));
     if band.1 > nyquist || band.0 >= band.1 {
         return Err(input(
             &origin,
@@ -329,7 +329,7 @@ pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysi
         // 4,096 lags (a quarter of the record at most), give the synthesis
         // and each mode's share of the data near its frequency.
         let lags = (y[0].len() / 4).min(4096);
-        let rk = crate::realisation::correlations(&y, &refs, lags);
+        let rk = identification::realisation::correlations(&y, &refs, lags);
         let corr: Vec<Vec<Vec<f64>>> = (0..refs.len())
             .map(|jr| (0..y.len()).map(|o| (1..lags).map(|k| rk[k][(o, jr)]).collect()).collect())
             .collect();
@@ -455,12 +455,12 @@ pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysi
         orders: model.orders,
         max_order: model.max_order,
         poles: model.diagram.points.len(),
-        stable_poles: model.diagram.points.iter().filter(|p| p.stability == crate::Stability::Stable).count(),
+        stable_poles: model.diagram.points.iter().filter(|p| p.stability == identification::Stability::Stable).count(),
         min_stable_links: model.diagram.min_stable_links(),
         synthesis_error: model.synthesis_error,
         singular_values: {
             let first = model.singular_values.first().copied().unwrap_or(1.0).max(f64::MIN_POSITIVE);
-            model.singular_values.iter().take(crate::modes::SHOWN_SINGULAR_VALUES).map(|s| s / first).collect()
+            model.singular_values.iter().take(identification::modes::SHOWN_SINGULAR_VALUES).map(|s| s / first).collect()
         },
     };
     Ok(Analysis {
@@ -499,19 +499,20 @@ fn fdd_rows(y: &[Vec<f64>], fs_hz: f64, modes: &[ModeRow]) -> Vec<FddRow> {
     if segment > n || y.len() < 2 {
         return Vec::new();
     }
-    let Ok(s) = crate::fdd::singular_spectrum(y, fs_hz, segment) else { return Vec::new() };
+    let Ok(s) = identification::fdd::singular_spectrum(y, fs_hz, segment) else { return Vec::new() };
     let guesses: Vec<f64> = modes.iter().map(|m| m.frequency_hz).collect();
-    crate::fdd::fdd_at(&s, &guesses)
+    identification::fdd::fdd_at(&s, &guesses)
         .into_iter()
         .zip(modes)
         .map(|(f, m)| {
-            let ssi: Vec<crate::C64> = m.shape.iter().map(|(_, re, im)| crate::C64::new(*re, *im)).collect();
+            let ssi: Vec<identification::C64> =
+                m.shape.iter().map(|(_, re, im)| identification::C64::new(*re, *im)).collect();
             FddRow {
                 mode: m.mode,
                 fdd_hz: f.fdd_hz,
                 efdd_hz: f.efdd_hz,
                 efdd_damping_percent: f.efdd_damping_ratio.map(|z| 100.0 * z),
-                mac_with_ssi: crate::quality::mac(&f.shape, &ssi),
+                mac_with_ssi: identification::quality::mac(&f.shape, &ssi),
             }
         })
         .collect()
@@ -522,7 +523,7 @@ fn fdd_rows(y: &[Vec<f64>], fs_hz: f64, modes: &[ModeRow]) -> Vec<FddRow> {
 fn stft_rows(
     x: &[Vec<f64>],
     fs: f64,
-    decays: &[crate::free_decays::Decay],
+    decays: &[identification::free_decays::Decay],
     m: &TimeModel,
     kept: &[usize],
 ) -> Vec<StftRow> {
@@ -553,7 +554,7 @@ fn stft_rows(
                 if v.is_empty() {
                     (0.0, None)
                 } else {
-                    let (a, s) = crate::stats::mean_std(v);
+                    let (a, s) = identification::stats::mean_std(v);
                     (a, (v.len() > 1).then_some(s))
                 }
             };

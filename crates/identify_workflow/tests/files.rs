@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use identification::{IdentifyError, Loaded, Options, analyse_loaded, load_bytes};
+use identify_workflow::{IdentifyError, Loaded, Options, analyse_loaded, load_bytes};
 use recording::frf_csv::MeasuredFrf;
 
 /// 12 Hz, 2 % damping, 1 kg: the accelerance -w^2 / (k - w^2 m + i w c),

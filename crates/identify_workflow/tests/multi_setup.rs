@@ -6,8 +6,9 @@
 
 use std::path::Path;
 
+use identification::Analysis;
 use identification::multi_setup::merge;
-use identification::{Analysis, Options, analyse_loaded, load_bytes};
+use identify_workflow::{Options, analyse_loaded, load_bytes};
 use nalgebra::{DMatrix, SymmetricEigen};
 
 const FLOORS: usize = 6;

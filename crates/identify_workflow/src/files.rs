@@ -12,11 +12,11 @@
 
 use std::path::Path;
 
-pub use crate::analysis::{Analysis, FddRow, ModeRow, StftRow};
-use crate::hits::{ExpWindow, Hit, ImpactOptions, impact_frfs};
-use crate::record::{Excitation, Record, classify};
-use crate::spectra::{WelchSettings, welch_frfs};
-use crate::{C64, FrfKind, FrfSet, ModalOptions};
+pub use identification::analysis::{Analysis, FddRow, ModeRow, StftRow};
+use identification::hits::{ExpWindow, Hit, ImpactOptions, impact_frfs};
+use identification::record::{Excitation, Record, classify};
+use identification::spectra::{WelchSettings, welch_frfs};
+use identification::{C64, FrfKind, FrfSet, ModalOptions};
 use recording::Recording;
 use report::{Figure, Origin, Series, Style};
 
@@ -43,7 +43,7 @@ pub enum IdentifyError {
         /// The file or files.
         origin: String,
         /// The estimator's reason.
-        error: crate::ModalError,
+        error: identification::ModalError,
     },
 }
 
@@ -54,7 +54,7 @@ fn input(origin: &str, reason: impl Into<String>) -> IdentifyError {
     IdentifyError::Input { origin: origin.to_string(), reason: reason.into() }
 }
 
-fn modal_error(origin: &str) -> impl FnOnce(crate::ModalError) -> IdentifyError + '_ {
+fn modal_error(origin: &str) -> impl FnOnce(identification::ModalError) -> IdentifyError + '_ {
     move |error| IdentifyError::Modal { origin: origin.to_string(), error }
 }
 
@@ -450,7 +450,7 @@ fn combine(sets: &[FrfSet], roving: bool) -> Result<FrfSet> {
 
 /// The standard deviation where there are at least two estimates.
 fn spread(v: &[f64]) -> Option<f64> {
-    (v.len() > 1).then(|| crate::stats::mean_std(v).1)
+    (v.len() > 1).then(|| identification::stats::mean_std(v).1)
 }
 
 /// The identification of inputs already loaded, each with the name it is
@@ -498,8 +498,8 @@ pub fn analyse_loaded(loaded: Vec<(String, Loaded)>, options: &Options) -> Resul
     a.warnings.extend(constant);
     // Sensors on clocks that disagree, from the modes' phases (time series only).
     if let Some(fs) = fs_hz {
-        a.clock_offsets = crate::clocks::clock_offsets(&a.modes, fs);
-        a.warnings.extend(a.clock_offsets.iter().map(crate::clocks::warning));
+        a.clock_offsets = identification::clocks::clock_offsets(&a.modes, fs);
+        a.warnings.extend(a.clock_offsets.iter().map(identification::clocks::warning));
     }
     Ok(a)
 }
@@ -514,7 +514,7 @@ fn forced(
 ) -> Result<Analysis> {
     let origin = files.join(", ");
     let prep = prepare(loaded, options)?;
-    let band = options.band_hz.or(prep.default_band).unwrap_or_else(|| crate::modes::full_band(&prep.set));
+    let band = options.band_hz.or(prep.default_band).unwrap_or_else(|| identification::modes::full_band(&prep.set));
     // The band reported is the one fitted: within the lines that exist.
     let (first, last) = (prep.set.freq_hz[0], *prep.set.freq_hz.last().expect("an FRF set has lines"));
     let band = (band.0.max(first), band.1.min(last));
@@ -549,7 +549,7 @@ fn forced(
         exponential_window_tau_s: prep.tau_s,
         ..ModalOptions::default()
     };
-    let model = crate::modes_from_frfs(&prep.set, &opts).map_err(modal_error(&origin))?;
+    let model = identification::modes_from_frfs(&prep.set, &opts).map_err(modal_error(&origin))?;
     if model.stats.synthesis_error > MAX_SYNTHESIS_ERROR {
         return Err(input(
             &origin,
@@ -568,7 +568,7 @@ fn forced(
     for s in &prep.per_source {
         // A hit or file whose own FRF cannot be fitted adds no estimate; the
         // count beside each mode says how many did.
-        if let Ok(t) = crate::modes::track(s, &model.modes, band, &opts.criteria, prep.tau_s) {
+        if let Ok(t) = identification::modes::track(s, &model.modes, band, &opts.criteria, prep.tau_s) {
             for (m, e) in t.into_iter().enumerate() {
                 per[m].extend(e);
             }
@@ -630,11 +630,11 @@ fn forced(
 pub fn stabilisation_figure(name: &str, title: &str, a: &Analysis) -> Figure {
     let diagram = a.diagram.as_ref().expect("analysis holds its diagram");
     let classes = [
-        crate::Stability::New,
-        crate::Stability::Frequency,
-        crate::Stability::FrequencyDamping,
-        crate::Stability::FrequencyShape,
-        crate::Stability::Stable,
+        identification::Stability::New,
+        identification::Stability::Frequency,
+        identification::Stability::FrequencyDamping,
+        identification::Stability::FrequencyShape,
+        identification::Stability::Stable,
     ];
     let mut series: Vec<Series> = classes
         .iter()

@@ -2,11 +2,12 @@
 //! known poles (ERA and the paper's STFT), a shear building of known modes
 //! under a base motion (one file per sensor, unequal starts) and under
 //! white-noise forces (output-only SSI-cov). Each file goes in as the bytes
-//! a lab would write, through `identification::load_bytes`.
+//! a lab would write, through `identify_workflow::load_bytes`.
 
 use std::path::Path;
 
-use identification::{Analysis, Loaded, Options, analyse_loaded, load_bytes};
+use identification::Analysis;
+use identify_workflow::{Loaded, Options, analyse_loaded, load_bytes};
 use nalgebra::{DMatrix, SymmetricEigen};
 
 /// A seeded uniform generator in [-0.5, 0.5) (an LCG: reproducible, no crate).

@@ -1,0 +1,26 @@
+//! The identify workflow, above the estimators of `identification`: from
+//! the bytes of a lab's files to a modal table and its figures, the path
+//! `roller-isolation identify` and the reproduction's "Identification on
+//! real measurements" share.
+//!
+//! - [`files`]: what a file is (MCAP, CSV series, FRF CSV, with the unit
+//!   rule), which channel is the force, impact or continuous, averaged or
+//!   roving files, the spread over hits and files, the figures;
+//!   [`files::IdentifyError`] names the file and the fix.
+//! - [`response_only`]: output-only tests (SSI-cov, FDD/EFDD), a base
+//!   channel as the input of a base-excited test, the channel globs.
+//! - [`multi_setup_run`]: multi-setup tests, each set-up identified, then merged by
+//!   `identification::multi_setup::merge`.
+//!
+//! It opens no file: the caller hands it each file's bytes and name.
+
+#![warn(missing_docs)]
+
+pub mod files;
+pub mod multi_setup_run;
+pub mod response_only;
+
+pub use files::{
+    IdentifyError, Loaded, Options, analyse_loaded, frf_export, load_bytes, stabilisation_figure, synthesis_figure,
+};
+pub use identification::{Analysis, ModeRow};
