@@ -599,3 +599,24 @@ fn the_code_maps_names_exist() {
     assert!(checked > 40, "only {checked} names checked: the parser or the map changed");
     assert!(missing.is_empty(), "ARCHITECTURE.md names what the code does not have: {missing:#?}");
 }
+
+/// No import cycle among the files of any library crate, with the ones
+/// still open listed by name: `dynamics` (Eq. (1) is written both as
+/// `structure::System` and as the exact solver's `regions`, which use each
+/// other) and `ode` (`piecewise::whole`, its whole-step child, uses the
+/// parent's region types). When they are gone the list is empty; a circle
+/// that appears anywhere else fails.
+#[test]
+fn no_import_cycle_in_any_crate() {
+    const STILL_OPEN: [&str; 2] = ["dynamics", "ode"];
+    let mut found = Vec::new();
+    for name in crate_dirs() {
+        let g = graph(&modules(&root().join("crates").join(&name).join("src")));
+        match (cycle(&g), STILL_OPEN.contains(&name.as_str())) {
+            (Some(c), false) => found.push(format!("{name}: {}", c.join(" -> "))),
+            (None, true) => found.push(format!("{name}: no cycle any more; take it off STILL_OPEN")),
+            _ => {}
+        }
+    }
+    assert!(found.is_empty(), "import cycles: {found:#?}");
+}

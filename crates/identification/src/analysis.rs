@@ -112,7 +112,7 @@ pub struct Analysis {
     pub modes: Vec<ModeRow>,
     /// Channels whose modal phases are those of a clock offset (time
     /// series; `clocks`).
-    pub clock_offsets: Vec<crate::clocks::ClockOffset>,
+    pub clock_offsets: Vec<ClockOffset>,
     /// What the user should know.
     pub warnings: Vec<String>,
     /// The modal model (not in the JSON).
@@ -153,4 +153,25 @@ impl Analysis {
             100.0 * e.synthesis_error
         )
     }
+}
+
+/// A channel whose modal phases are those of a clock offset (found by
+/// `clocks::clock_offsets`; here with the other results, so that the
+/// results do not use the method).
+#[derive(Debug, Clone, Serialize)]
+pub struct ClockOffset {
+    /// The channel.
+    pub channel: String,
+    /// The channel it is timed against (the one that moves most).
+    pub reference: String,
+    /// How late the channel's samples are stamped, s (negative: early).
+    pub offset_s: f64,
+    /// The same in samples.
+    pub samples: f64,
+    /// RMS of the phases the offset leaves unexplained, degrees (mod 180).
+    pub residual_deg: f64,
+    /// RMS of the phases without an offset, degrees (mod 180).
+    pub residual_without_deg: f64,
+    /// Modes the fit used.
+    pub modes: usize,
 }

@@ -12,29 +12,9 @@
 //! structure's own lag (a resonant frame's correlation oscillates); the
 //! modes can, because a delay is the one phase that is linear in frequency.
 
-use serde::Serialize;
-
 use crate::C64;
+pub use crate::analysis::ClockOffset;
 use crate::analysis::ModeRow;
-
-/// A channel whose modal phases are those of a clock offset.
-#[derive(Debug, Clone, Serialize)]
-pub struct ClockOffset {
-    /// The channel.
-    pub channel: String,
-    /// The channel it is timed against (the one that moves most).
-    pub reference: String,
-    /// How late the channel's samples are stamped, s (negative: early).
-    pub offset_s: f64,
-    /// The same in samples.
-    pub samples: f64,
-    /// RMS of the phases the offset leaves unexplained, degrees (mod 180).
-    pub residual_deg: f64,
-    /// RMS of the phases without an offset, degrees (mod 180).
-    pub residual_without_deg: f64,
-    /// Modes the fit used.
-    pub modes: usize,
-}
 
 /// At least this many modes: one unknown against phases known modulo 180
 /// degrees needs more than two to be told from chance.

@@ -258,7 +258,7 @@ fn clipping(r: &Record, begin: usize, end: usize, sign: f64, o: &ImpactOptions) 
 
 /// Every pulse of one record's force channel that starts a hit, accepted or
 /// rejected with the reason: the one impact detector of the crate, used by
-/// the impact FRFs and by the paper's free-decay method ([`crate::decay`]).
+/// the impact FRFs and by the paper's free-decay method (the `decay` module).
 pub fn hits_of(record: &Record, o: &ImpactOptions) -> Result<Vec<Hit>, ModalError> {
     Ok(find_hits(std::slice::from_ref(record), o)?.0)
 }

@@ -7,6 +7,8 @@
 //!   rule), which channel is the force, impact or continuous, averaged or
 //!   roving files, the spread over hits and files, the figures;
 //!   [`files::IdentifyError`] names the file and the fix.
+//! - [`request`]: what a request is made of: [`Options`], a [`Loaded`]
+//!   file, the [`IdentifyError`] that names the file and the fix.
 //! - [`response_only`]: output-only tests (SSI-cov, FDD/EFDD), a base
 //!   channel as the input of a base-excited test, the channel globs.
 //! - [`multi_setup_run`]: multi-setup tests, each set-up identified, then merged by
@@ -18,6 +20,7 @@
 
 pub mod files;
 pub mod multi_setup_run;
+pub mod request;
 pub mod response_only;
 
 pub use files::{

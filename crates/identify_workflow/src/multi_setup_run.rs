@@ -5,7 +5,8 @@
 use identification::analysis::{Analysis, ModeRow};
 use identification::multi_setup::{MultiSetup, merge};
 
-use crate::files::{IdentifyError, Loaded, Options, analyse_loaded};
+use crate::files::analyse_loaded;
+use crate::request::{IdentifyError, Loaded, Options};
 use crate::response_only::glob;
 
 /// Identifies each set-up (name, its files) with `options` (each set-up's

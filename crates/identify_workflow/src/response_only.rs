@@ -12,7 +12,8 @@
 
 use std::path::Path;
 
-use crate::files::{Analysis, FddRow, IdentifyError, Loaded, ModeRow, Options, StftRow};
+use crate::request::{IdentifyError, Loaded, MAX_SYNTHESIS_ERROR, Options};
+use identification::analysis::{Analysis, FddRow, ModeRow, StftRow};
 use identification::decay::stft_decay;
 use identification::free_decays::{
     DecayOptions, Sweep, TimeModel, decays_after_input, decimate, decimation_for, era, find_decays, mains_line,
@@ -399,7 +400,7 @@ pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysi
             ),
         ));
     }
-    if model.synthesis_error > crate::files::MAX_SYNTHESIS_ERROR {
+    if model.synthesis_error > MAX_SYNTHESIS_ERROR {
         return Err(input(
             &origin,
             format!(
@@ -407,7 +408,7 @@ pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysi
                 kept.len(),
                 100.0 * (1.0 - model.synthesis_error),
                 100.0 * model.synthesis_error,
-                100.0 * crate::files::MAX_SYNTHESIS_ERROR,
+                100.0 * MAX_SYNTHESIS_ERROR,
                 band.0,
                 band.1
             ),

@@ -7,10 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::ParamError;
 use crate::quantity::Quantity;
 
-/// The most storeys a frame file may have: a 200-storey frame's runs hold
-/// matrices of some 10^5 entries and take seconds; a 2000-storey one asked
-/// for 4.6 GB before any check.
-pub const MAX_STOREYS: usize = 200;
+pub use crate::template::MAX_STOREYS;
 
 /// The whole file.
 #[derive(Debug, Clone, Deserialize)]

@@ -15,12 +15,17 @@ const PAPER_HEIGHTS_M: [f64; 4] = [0.1923, 0.1946, 0.1949, 0.1942];
 /// reading of the unprinted top mass that scores best on Table 1.
 const PAPER_MASSES_KG: [f64; 4] = [1.023, 1.5217, 1.5213, 1.023];
 
+/// The most storeys a frame file may have (and `init` writes): a
+/// 200-storey frame's runs hold matrices of some 10^5 entries and take
+/// seconds; a 2000-storey one asked for 4.6 GB before any check.
+pub const MAX_STOREYS: usize = 200;
+
 /// A frame file for a frame of `storeys` storeys (1 to 200).  Four storeys
 /// give the paper's frame; others repeat its mean storey (0.194 m) and its
 /// floors (a bare 1.023 kg plate at the first floor and the top, 1.52 kg
 /// plates with an added mass between).
 pub fn building_toml(storeys: usize) -> Result<String, ParamError> {
-    let most = crate::building_file::MAX_STOREYS;
+    let most = MAX_STOREYS;
     if !(2..=most).contains(&storeys) {
         return Err(ParamError::Invalid {
             field: "storeys".into(),
