@@ -16,7 +16,7 @@ use crate::request::{IdentifyError, Loaded, MAX_SYNTHESIS_ERROR, Options};
 use identification::analysis::{Analysis, FddRow, ModeRow, StftRow};
 use identification::decay::stft_decay;
 use identification::free_decays::{
-    DecayOptions, Sweep, TimeModel, decays_after_input, decimate, decimation_for, era, find_decays, mains_line,
+    Decay, DecayOptions, Sweep, TimeModel, decays_after_input, decimate, decimation_for, era, find_decays, mains_line,
 };
 use identification::modes::{EstimatorStats, MIN_LOCAL_SHARE};
 use identification::quality::{mpc, mpd_deg, normalised};
@@ -246,14 +246,21 @@ pub(crate) fn base_record(
     })
 }
 
-/// The identification from responses alone (see the module's doc).
-pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysis> {
-    let origin = loaded.iter().map(|(o, _)| o.as_str()).collect::<Vec<_>>().join(", ");
-    let (j, base) = match options.base.as_deref() {
+/// A base channel: its name and its samples.
+type BaseChannel = (String, Vec<f64>);
+
+/// The files joined on their time columns, the response channels picked,
+/// and the base channel when `--base` names one.
+fn responses_and_base(
+    loaded: &[(String, Loaded)],
+    options: &Options,
+    origin: &str,
+) -> Result<(Joined, Option<BaseChannel>)> {
+    Ok(match options.base.as_deref() {
         None => (join(loaded, options.channels.as_deref())?, None),
         Some(b) => {
             let all = join(loaded, None)?;
-            let (bi, resp) = base_and_responses(&all, b, options.channels.as_deref(), &origin)?;
+            let (bi, resp) = base_and_responses(&all, b, options.channels.as_deref(), origin)?;
             let pick = |v: &Vec<String>| resp.iter().map(|&c| v[c].clone()).collect();
             let sel = Joined {
                 names: pick(&all.names),
@@ -264,7 +271,215 @@ pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysi
             };
             (sel, Some((all.names[bi].clone(), all.samples[bi].clone())))
         }
+    })
+}
+
+/// What an estimator made of the responses: the time-domain model, the
+/// method in words, the excitation's name, the samples used, and the
+/// decimated series when they are ambient (for FDD).
+struct Estimate {
+    model: TimeModel,
+    method: String,
+    excitation: String,
+    samples: usize,
+    ambient: Option<Vec<Vec<f64>>>,
+}
+
+/// The responses' common settings, as `analyse` worked them out.
+struct Settings<'a> {
+    origin: &'a str,
+    options: &'a Options,
+    band: (f64, f64),
+    q: usize,
+    dt: f64,
+    max_order: usize,
+    criteria: Criteria,
+}
+
+/// Covariance-driven SSI on ambient responses (no free decay found, or
+/// `--output-only`).
+fn ssi(j: &Joined, centred: &[Vec<f64>], set: &Settings) -> Result<Estimate> {
+    let (options, q, max_order) = (set.options, set.q, set.max_order);
+    let err = |e: ModalError| IdentifyError::Modal { origin: set.origin.to_string(), error: e };
+    let y: Vec<Vec<f64>> = centred.iter().map(|c| decimate(c, q)).collect();
+    let refs: Vec<usize> = match options.references.as_deref() {
+        None => (0..y.len()).collect(),
+        Some(p) => (0..y.len()).filter(|&c| glob(p, &j.names[c])).collect(),
     };
+    if refs.is_empty() {
+        return Err(input(
+            set.origin,
+            format!("no channel matches --references `{}`", options.references.as_deref().unwrap_or("")),
+        ));
+    }
+    let block_rows = (max_order.div_ceil(refs.len().min(y.len())) + 1).max(2);
+    let h = covariance_hankel(&y, &refs, block_rows).map_err(err)?;
+    // The correlation functions are free decays of the same poles
+    // (NExT, James et al. 1993): the residues fitted to them, over up to
+    // 4,096 lags (a quarter of the record at most), give the synthesis
+    // and each mode's share of the data near its frequency.
+    let lags = (y[0].len() / 4).min(4096);
+    let rk = identification::realisation::correlations(&y, &refs, lags);
+    let corr: Vec<Vec<Vec<f64>>> =
+        (0..refs.len()).map(|jr| (0..y.len()).map(|o| (1..lags).map(|k| rk[k][(o, jr)]).collect()).collect()).collect();
+    let sweep = Sweep { max_order, band_hz: set.band, criteria: set.criteria, count: options.modes };
+    let model = TimeModel::from_hankel(&h, set.dt, sweep, &corr).map_err(err)?;
+    let top = model.max_order;
+    let why = if options.output_only { "--output-only" } else { "no free decay found" };
+    Ok(Estimate {
+        method: format!(
+            "output-only ({why}): covariance-driven SSI, {} channels, {} references, {block_rows} block rows, orders up to {top}{}",
+            y.len(),
+            refs.len(),
+            if q > 1 { format!(", decimated by {q} to {:.2} Hz", j.fs_hz / q as f64) } else { String::new() }
+        ),
+        model,
+        excitation: "ambient".to_string(),
+        samples: y[0].len(),
+        ambient: Some(y),
+    })
+}
+
+/// ERA on every free decay found in the responses (after the base stops,
+/// for a base-excited test).
+fn era_on_decays(
+    j: &Joined,
+    centred: &[Vec<f64>],
+    decays: &[Decay],
+    base: Option<&str>,
+    set: &Settings,
+) -> Result<Estimate> {
+    let q = set.q;
+    let err = |e: ModalError| IdentifyError::Modal { origin: set.origin.to_string(), error: e };
+    let segs: Vec<Vec<Vec<f64>>> =
+        decays.iter().map(|d| centred.iter().map(|c| decimate(&c[d.start..d.end], q)).collect()).collect();
+    let model = era(&segs, set.dt, set.band, set.max_order, set.criteria, set.options.modes).map_err(err)?;
+    Ok(Estimate {
+        model,
+        method: format!(
+            "free decays, response only: {} decays found{}; ERA on every decay and channel{}",
+            decays.len(),
+            base.map_or(String::new(), |b| format!(" after `{b}` stops")),
+            if q > 1 { format!(", decimated by {q} to {:.2} Hz", j.fs_hz / q as f64) } else { String::new() }
+        ),
+        excitation: "free decay".to_string(),
+        samples: segs.iter().map(|d| d[0].len()).sum(),
+        ambient: None,
+    })
+}
+
+/// The stable poles that are modes, by index: a mains line or a pole that
+/// explains too little of the data near its frequency is named in a
+/// warning and dropped; no mode, or a model that reproduces too little of
+/// the data, is an error.
+fn physical_poles(model: &TimeModel, origin: &str, band: (f64, f64), warnings: &mut Vec<String>) -> Result<Vec<usize>> {
+    // Mains lines and poles that carry nothing of the data are not modes.
+    let mut kept = Vec::new();
+    for (k, p) in model.poles.iter().enumerate() {
+        if let Some((mains, h)) = mains_line(p.pole.frequency_hz, p.pole.damping_ratio) {
+            warnings.push(format!(
+                "{:.3} Hz (damping {:.4} %) is mains harmonic {h} of {mains} Hz, not reported as a mode",
+                p.pole.frequency_hz,
+                100.0 * p.pole.damping_ratio
+            ));
+        } else if model.local_share[k] < MIN_LOCAL_SHARE {
+            warnings.push(format!(
+                "a stable pole at {:.3} Hz explains {:.1} % of the data near its frequency: not reported as a mode",
+                p.pole.frequency_hz,
+                100.0 * model.local_share[k]
+            ));
+        } else {
+            kept.push(k);
+        }
+    }
+    if kept.is_empty() {
+        return Err(input(
+            origin,
+            format!(
+                "no mode: {} stable chains, none explaining at least {:.0} % of the data near its frequency (synthesis error {:.1} %); the responses hold no modal decay in {:.2}-{:.2} Hz",
+                model.poles.len(),
+                100.0 * MIN_LOCAL_SHARE,
+                100.0 * model.synthesis_error,
+                band.0,
+                band.1
+            ),
+        ));
+    }
+    if model.synthesis_error > MAX_SYNTHESIS_ERROR {
+        return Err(input(
+            origin,
+            format!(
+                "no modal model: the {} stable mode(s) reproduce {:.1} % of the data's energy (synthesis error {:.1} %, at most {:.0} % is a model); the responses hold no modal decay in {:.2}-{:.2} Hz",
+                kept.len(),
+                100.0 * (1.0 - model.synthesis_error),
+                100.0 * model.synthesis_error,
+                100.0 * MAX_SYNTHESIS_ERROR,
+                band.0,
+                band.1
+            ),
+        ));
+    }
+    if model.synthesis_error > 0.5 {
+        warnings.push(format!(
+            "the modes reproduce only {:.0} % of the data's energy: the estimates are uncertain",
+            100.0 * (1.0 - model.synthesis_error)
+        ));
+    }
+    Ok(kept)
+}
+
+/// The modal table's rows of the poles `kept`, with the STFT spreads of
+/// the decays where there are some.
+fn mode_rows(model: &TimeModel, kept: &[usize], stft: &[StftRow], names: &[String]) -> Vec<ModeRow> {
+    kept.iter()
+        .enumerate()
+        .map(|(i, &k)| {
+            let p = &model.poles[k];
+            let shape = normalised(&p.pole.shape);
+            let row = stft.iter().find(|r| r.mode == i + 1);
+            ModeRow {
+                mode: i + 1,
+                frequency_hz: p.pole.frequency_hz,
+                damping_percent: 100.0 * p.pole.damping_ratio,
+                frequency_sd_hz: row.and_then(|r| r.frequency_sd_hz),
+                damping_sd_percent: row.and_then(|r| r.damping_sd_percent),
+                estimates: row.map(|r| r.estimates),
+                mpc: mpc(&p.pole.shape),
+                mpd_deg: mpd_deg(&p.pole.shape),
+                contribution: model.contribution[k],
+                local_share: model.local_share[k],
+                stable_links: p.stable_links,
+                order: p.order,
+                shape: names.iter().zip(&shape).map(|(c, v)| (c.clone(), v.re, v.im)).collect(),
+            }
+        })
+        .collect()
+}
+
+/// The estimator's statistics of a time-domain model over `samples`
+/// samples of `channels` channels and `decays` decays (1 for ambient data).
+fn estimator_stats(model: &TimeModel, samples: usize, channels: usize, decays: usize) -> EstimatorStats {
+    EstimatorStats {
+        lines: samples,
+        frfs: channels,
+        references: decays.max(1),
+        orders: model.orders,
+        max_order: model.max_order,
+        poles: model.diagram.points.len(),
+        stable_poles: model.diagram.points.iter().filter(|p| p.stability == identification::Stability::Stable).count(),
+        min_stable_links: model.diagram.min_stable_links(),
+        synthesis_error: model.synthesis_error,
+        singular_values: {
+            let first = model.singular_values.first().copied().unwrap_or(1.0).max(f64::MIN_POSITIVE);
+            model.singular_values.iter().take(identification::modes::SHOWN_SINGULAR_VALUES).map(|s| s / first).collect()
+        },
+    }
+}
+
+/// The identification from responses alone (see the module's doc).
+pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysis> {
+    let origin = loaded.iter().map(|(o, _)| o.as_str()).collect::<Vec<_>>().join(", ");
+    let (j, base) = responses_and_base(loaded, options, &origin)?;
     let nyquist = 0.5 * j.fs_hz;
     let centred: Vec<Vec<f64>> = j.samples.iter().map(|c| centred(c)).collect();
     let band = options.band_hz.unwrap_or_else(|| (0.0, identification::free_decays::energy_band_hz(&centred, j.fs_hz)));
@@ -309,161 +524,20 @@ pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysi
         ));
     }
     let max_order = options.max_order.unwrap_or(if decays.is_empty() { 80 } else { 60 });
-    let err = |e: ModalError| IdentifyError::Modal { origin: origin.clone(), error: e };
-    let mut fdd_input: Option<Vec<Vec<f64>>> = None;
-    let (model, method, excitation, samples) = if decays.is_empty() {
-        let y: Vec<Vec<f64>> = centred.iter().map(|c| decimate(c, q)).collect();
-        let refs: Vec<usize> = match options.references.as_deref() {
-            None => (0..y.len()).collect(),
-            Some(p) => (0..y.len()).filter(|&c| glob(p, &j.names[c])).collect(),
-        };
-        if refs.is_empty() {
-            return Err(input(
-                &origin,
-                format!("no channel matches --references `{}`", options.references.as_deref().unwrap_or("")),
-            ));
-        }
-        let block_rows = (max_order.div_ceil(refs.len().min(y.len())) + 1).max(2);
-        let h = covariance_hankel(&y, &refs, block_rows).map_err(err)?;
-        // The correlation functions are free decays of the same poles
-        // (NExT, James et al. 1993): the residues fitted to them, over up to
-        // 4,096 lags (a quarter of the record at most), give the synthesis
-        // and each mode's share of the data near its frequency.
-        let lags = (y[0].len() / 4).min(4096);
-        let rk = identification::realisation::correlations(&y, &refs, lags);
-        let corr: Vec<Vec<Vec<f64>>> = (0..refs.len())
-            .map(|jr| (0..y.len()).map(|o| (1..lags).map(|k| rk[k][(o, jr)]).collect()).collect())
-            .collect();
-        let sweep = Sweep { max_order, band_hz: band, criteria, count: options.modes };
-        let model = TimeModel::from_hankel(&h, dt, sweep, &corr).map_err(err)?;
-        let top = model.max_order;
-        let n_samples = y[0].len();
-        fdd_input = Some(y.clone());
-        let why = if options.output_only { "--output-only" } else { "no free decay found" };
-        (
-            model,
-            format!(
-                "output-only ({why}): covariance-driven SSI, {} channels, {} references, {block_rows} block rows, orders up to {top}{}",
-                y.len(),
-                refs.len(),
-                if q > 1 { format!(", decimated by {q} to {:.2} Hz", j.fs_hz / q as f64) } else { String::new() }
-            ),
-            "ambient".to_string(),
-            n_samples,
-        )
+    let set = Settings { origin: &origin, options, band, q, dt, max_order, criteria };
+    let Estimate { model, method, excitation, samples, ambient: fdd_input } = if decays.is_empty() {
+        ssi(&j, &centred, &set)?
     } else {
-        let segs: Vec<Vec<Vec<f64>>> =
-            decays.iter().map(|d| centred.iter().map(|c| decimate(&c[d.start..d.end], q)).collect()).collect();
-        let m = era(&segs, dt, band, max_order, criteria, options.modes).map_err(err)?;
-        let n_samples = segs.iter().map(|d| d[0].len()).sum();
-        (
-            m,
-            format!(
-                "free decays, response only: {} decays found{}; ERA on every decay and channel{}",
-                decays.len(),
-                base.as_ref().map_or(String::new(), |(b, _)| format!(" after `{b}` stops")),
-                if q > 1 { format!(", decimated by {q} to {:.2} Hz", j.fs_hz / q as f64) } else { String::new() }
-            ),
-            "free decay".to_string(),
-            n_samples,
-        )
+        era_on_decays(&j, &centred, &decays, base.as_ref().map(|(b, _)| b.as_str()), &set)?
     };
-    // Mains lines and poles that carry nothing of the data are not modes.
-    let mut kept = Vec::new();
-    for (k, p) in model.poles.iter().enumerate() {
-        if let Some((mains, h)) = mains_line(p.pole.frequency_hz, p.pole.damping_ratio) {
-            warnings.push(format!(
-                "{:.3} Hz (damping {:.4} %) is mains harmonic {h} of {mains} Hz, not reported as a mode",
-                p.pole.frequency_hz,
-                100.0 * p.pole.damping_ratio
-            ));
-        } else if model.local_share[k] < MIN_LOCAL_SHARE {
-            warnings.push(format!(
-                "a stable pole at {:.3} Hz explains {:.1} % of the data near its frequency: not reported as a mode",
-                p.pole.frequency_hz,
-                100.0 * model.local_share[k]
-            ));
-        } else {
-            kept.push(k);
-        }
-    }
-    if kept.is_empty() {
-        return Err(input(
-            &origin,
-            format!(
-                "no mode: {} stable chains, none explaining at least {:.0} % of the data near its frequency (synthesis error {:.1} %); the responses hold no modal decay in {:.2}-{:.2} Hz",
-                model.poles.len(),
-                100.0 * MIN_LOCAL_SHARE,
-                100.0 * model.synthesis_error,
-                band.0,
-                band.1
-            ),
-        ));
-    }
-    if model.synthesis_error > MAX_SYNTHESIS_ERROR {
-        return Err(input(
-            &origin,
-            format!(
-                "no modal model: the {} stable mode(s) reproduce {:.1} % of the data's energy (synthesis error {:.1} %, at most {:.0} % is a model); the responses hold no modal decay in {:.2}-{:.2} Hz",
-                kept.len(),
-                100.0 * (1.0 - model.synthesis_error),
-                100.0 * model.synthesis_error,
-                100.0 * MAX_SYNTHESIS_ERROR,
-                band.0,
-                band.1
-            ),
-        ));
-    }
-    if model.synthesis_error > 0.5 {
-        warnings.push(format!(
-            "the modes reproduce only {:.0} % of the data's energy: the estimates are uncertain",
-            100.0 * (1.0 - model.synthesis_error)
-        ));
-    }
+    let kept = physical_poles(&model, &origin, band, &mut warnings)?;
     let stft = if decays.is_empty() { Vec::new() } else { stft_rows(&centred, j.fs_hz, &decays, &model, &kept) };
-    let modes: Vec<ModeRow> = kept
-        .iter()
-        .enumerate()
-        .map(|(i, &k)| {
-            let p = &model.poles[k];
-            let shape = normalised(&p.pole.shape);
-            let row = stft.iter().find(|r| r.mode == i + 1);
-            ModeRow {
-                mode: i + 1,
-                frequency_hz: p.pole.frequency_hz,
-                damping_percent: 100.0 * p.pole.damping_ratio,
-                frequency_sd_hz: row.and_then(|r| r.frequency_sd_hz),
-                damping_sd_percent: row.and_then(|r| r.damping_sd_percent),
-                estimates: row.map(|r| r.estimates),
-                mpc: mpc(&p.pole.shape),
-                mpd_deg: mpd_deg(&p.pole.shape),
-                contribution: model.contribution[k],
-                local_share: model.local_share[k],
-                stable_links: p.stable_links,
-                order: p.order,
-                shape: j.names.iter().zip(&shape).map(|(c, v)| (c.clone(), v.re, v.im)).collect(),
-            }
-        })
-        .collect();
+    let modes = mode_rows(&model, &kept, &stft, &j.names);
     let fdd = match &fdd_input {
         Some(y) => fdd_rows(y, 1.0 / dt, &modes),
         None => Vec::new(),
     };
-    let stats = EstimatorStats {
-        lines: samples,
-        frfs: j.names.len(),
-        references: decays.len().max(1),
-        orders: model.orders,
-        max_order: model.max_order,
-        poles: model.diagram.points.len(),
-        stable_poles: model.diagram.points.iter().filter(|p| p.stability == identification::Stability::Stable).count(),
-        min_stable_links: model.diagram.min_stable_links(),
-        synthesis_error: model.synthesis_error,
-        singular_values: {
-            let first = model.singular_values.first().copied().unwrap_or(1.0).max(f64::MIN_POSITIVE);
-            model.singular_values.iter().take(identification::modes::SHOWN_SINGULAR_VALUES).map(|s| s / first).collect()
-        },
-    };
+    let stats = estimator_stats(&model, samples, j.names.len(), decays.len());
     Ok(Analysis {
         files: Vec::new(),
         emulated: false,
