@@ -620,3 +620,52 @@ fn no_import_cycle_in_any_crate() {
     }
     assert!(found.is_empty(), "import cycles: {found:#?}");
 }
+
+/// Every function over a screen (80 lines) either split or with its reason
+/// in its doc comment (`Over a screen:`), in every library crate, the CLI
+/// and xtask. Lengths are counted from `fn` to the closing brace at the same
+/// indentation (rustfmt's layout, which CI enforces).
+#[test]
+fn no_function_over_a_screen_without_its_reason() {
+    const SCREEN: usize = 80;
+    let mut long = Vec::new();
+    let mut seen = 0;
+    for (path, text) in source_files() {
+        let lines: Vec<&str> = text.lines().collect();
+        let mut i = 0;
+        while i < lines.len() {
+            let line = lines[i];
+            let body = line.trim_start();
+            let indent = &line[..line.len() - body.len()];
+            let is_fn =
+                ["fn ", "pub fn ", "pub(crate) fn ", "pub(super) fn ", "async fn "].iter().any(|p| body.starts_with(p))
+                    && !body.ends_with(';');
+            if !is_fn {
+                i += 1;
+                continue;
+            }
+            seen += 1;
+            let close = format!("{indent}}}");
+            let end = (i..lines.len()).find(|&j| lines[j] == close).unwrap_or(i);
+            let n = end - i + 1;
+            if n > SCREEN {
+                let docs: Vec<&str> = lines[..i]
+                    .iter()
+                    .rev()
+                    .take_while(|l| l.trim_start().starts_with("///") || l.trim_start().starts_with("#["))
+                    .copied()
+                    .collect();
+                if !docs.iter().any(|d| d.contains("Over a screen:")) {
+                    let name = body.split('(').next().unwrap_or(body);
+                    long.push(format!("{path}:{} `{name}` ({n} lines)", i + 1));
+                }
+            }
+            i += 1;
+        }
+    }
+    assert!(seen > 1000, "only {seen} functions found: the scan changed");
+    assert!(
+        long.is_empty(),
+        "functions over {SCREEN} lines without `Over a screen:` and a reason in their doc: {long:#?}"
+    );
+}

@@ -72,6 +72,8 @@ pub fn reading<T: serde::de::DeserializeOwned>(option: &str, value: &str) -> any
 
 impl StudyCmd {
     /// Runs the study and prints and writes its table.
+    ///
+    /// Over a screen: the command's steps in the order it runs them (options, files, designs, the runs, the table, the CSV, the JSON), each a few lines over the library crates; split, each part would take the same half-dozen locals.
     pub fn run(self) -> anyhow::Result<()> {
         let outputs = [("--csv", self.csv.as_deref()), ("--json", self.json.as_deref())];
         io::check_outputs(&outputs)?;

@@ -167,6 +167,8 @@ fn warnings(r: &model::update::UpdateResult, o: &UpdateOptions) -> Vec<String> {
 
 impl UpdateCmd {
     /// Runs the update and prints its table.
+    ///
+    /// Over a screen: the command's steps in the order it runs them (options, the frame, the targets, the fit, its verdicts under --strict, the outputs), each a few lines over `model::update`.
     pub fn run(self) -> anyhow::Result<()> {
         io::check_outputs(&[("--json", self.json.as_deref()), ("--write", self.write.as_deref())])?;
         // --write onto its own --building is what --overwrite allows.

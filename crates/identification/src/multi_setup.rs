@@ -67,6 +67,8 @@ pub struct MultiSetup {
 /// modes are the ones merged; a mode of another set-up that pairs with
 /// none of them is named in a warning. A roving channel whose name repeats
 /// across set-ups becomes `SETUP:NAME`.
+///
+/// Over a screen: one pass of the PoSER merge (pairing by frequency and reference MAC, the complex scale factors, the merged shapes and their spreads) over the set-ups' tables, which every step reads.
 pub fn merge(setups: &[(String, Vec<ModeRow>)], references: &[String]) -> Result<MultiSetup, ModalError> {
     let together = |reason: String| ModalError::Input(format!("multi-setup: {reason}"));
     if setups.len() < 2 {

@@ -415,6 +415,8 @@ pub fn analyse_loaded(loaded: Vec<(String, Loaded)>, options: &Options) -> Resul
 }
 
 /// The forced (and base-excited) tests: FRFs, LSCF, LSFD.
+///
+/// Over a screen: the forced-test path from prepared FRFs to an `Analysis` (band, estimator, the spread over hits or files by tracking each mode, the rows, the warnings) in the order it runs; splitting it like `response_only::analyse` is left to do.
 fn forced(
     loaded: Vec<(String, Loaded)>,
     options: &Options,

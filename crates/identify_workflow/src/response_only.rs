@@ -477,6 +477,8 @@ fn estimator_stats(model: &TimeModel, samples: usize, channels: usize, decays: u
 }
 
 /// The identification from responses alone (see the module's doc).
+///
+/// Over a screen: the output-only path in the order it runs (join, band, decimation, decays or ambient, the estimator, the physical poles, the rows); each step is already its own function.
 pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysis> {
     let origin = loaded.iter().map(|(o, _)| o.as_str()).collect::<Vec<_>>().join(", ");
     let (j, base) = responses_and_base(loaded, options, &origin)?;

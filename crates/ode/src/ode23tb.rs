@@ -283,6 +283,8 @@ struct Work {
 /// Solves x' = f(t, x) from `x0` at `t0` as ode23tb would with `opts`,
 /// handing the state at each of `t_out` (non-decreasing, from t0) to
 /// `each` as (t, x): the first output at t0 is x0 itself.
+///
+/// Over a screen: one step loop as Matlab documents ode23tb (the error test, the step control, Newton and the Jacobian's reuse share the loop's state); split, each part would take most of that state by reference.
 pub fn solve_each<S: OdeSystem + ?Sized>(
     sys: &S,
     t0: f64,

@@ -302,6 +302,8 @@ pub fn solve_each<S: PiecewiseLinear + ?Sized>(
 
 /// [`solve_each`] with the regions and sub-steps of earlier runs in `cache`
 /// (the same result and statistics, to the bit).
+///
+/// Over a screen: the event-driven loop (regions, their sub-steps, events and outputs share the loop's state); its parts are already `whole`, `checks` and `quadrature`.
 pub fn solve_each_in<S: PiecewiseLinear + ?Sized>(
     cache: &mut Cache,
     sys: &S,

@@ -394,6 +394,8 @@ impl Work {
 /// cursor) lives in its locals, where the hot path reaches it without
 /// indirection; the parts that stand alone (a stage's Newton solve, the
 /// rates at a step's start, the factorisation) are their own functions.
+///
+/// Over a screen: one step loop of TR-BDF2 (the two stages, Newton, the error estimate, the step control and the output interpolation share the loop's state); split, each part would take most of that state by reference.
 pub fn solve<S: OdeSystem>(
     sys: &S,
     t0: f64,

@@ -202,6 +202,7 @@ impl BuildingFile {
         Ok(file)
     }
 
+    /// Over a screen: one check per field, in the file's order, each a few lines naming its field.
     fn validate(&self) -> Result<(), ParamError> {
         let f = &self.frame;
         let h = f.storey_heights.si_positive("frame.storey_heights", "m")?;

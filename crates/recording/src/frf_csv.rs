@@ -40,6 +40,8 @@ fn err(origin: &str, line: usize, reason: impl Into<String>) -> RecordingError {
 }
 
 /// Reads an FRF export, naming the line of whatever is wrong.
+///
+/// Over a screen: one pass over the file (metadata, header, units, rows), each step naming the line it reads.
 pub fn parse_frf_csv(text: &str, origin: &str) -> Result<MeasuredFrf, RecordingError> {
     let mut lines = text.lines().enumerate().filter(|(_, l)| !l.starts_with('#') && !l.trim().is_empty());
     let (hl, header) =

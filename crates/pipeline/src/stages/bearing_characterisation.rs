@@ -407,6 +407,8 @@ fn fig09_friction_readings(ctx: &Ctx, init9: &InitialState, t9: &[f64], u0: f64)
 
 /// Fig. 10: harmonic base excitation, the absolute and relative
 /// acceleration readings, and the solver statistics of Figs. 9-10.
+///
+/// Over a screen: Fig. 10's runs, checks and text in the order the section shows them; each block is one figure, table or paragraph.
 fn fig10(ctx: &Ctx, fv: &Response, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<Section> {
     let (inputs, bf, b, method, dt, readings) = (ctx.inputs, ctx.bf, ctx.b, ctx.method, ctx.dt, ctx.readings);
     let half = bearing::plateau_g(b.theta_rad);

@@ -518,6 +518,8 @@ fn fig11_figures(ctx: &Ctx, series: Vec<Series>) -> Vec<FigureRef> {
 /// Fig. 12: a seeded band-limited random base acceleration, the top
 /// floor against the emulated recording, and why the two part; returns the
 /// section and the run (for Fig. 11's statistics).
+///
+/// Over a screen: Fig. 12's runs, checks and text in the order the section shows them; each block is one figure, table or paragraph.
 fn fig12(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Section, Response)> {
     let (inputs, bf, dt, s, n, method, b) = (ctx.inputs, ctx.bf, ctx.dt, &ctx.s, ctx.n, ctx.method, ctx.b);
     let seed = si(&bf.isolated.random_seed, "isolated.random_seed", "1") as u64;

@@ -122,6 +122,8 @@ fn table1_identified(id: &ImpactDecays, rep: &mut Vec<ledger::Reproduced>) -> (T
 /// Fig. 4: H1 of the fourth floor against the model's accelerance, the
 /// estimators at the resonances, and the peaks against Table 1; returns the
 /// section and the two curves (frequency Hz, dB) for the model updating.
+///
+/// Over a screen: Fig. 4's FRF, checks and text in the order the section shows them; each block is one figure, table or paragraph.
 fn fig04(
     inputs: &Inputs,
     rec: &Recording,
@@ -358,6 +360,8 @@ fn fig03_shapes(
 /// Fig. 5: the recorded base acceleration through the fixed-base model
 /// against the recorded second storey, why they differ, and the model
 /// updated to the identified frequencies (its own section).
+///
+/// Over a screen: Fig. 5's runs, checks and text in the order the section shows them; each block is one figure, table or paragraph.
 fn fig05(
     inputs: &Inputs,
     modes: &[frame::LateralMode],

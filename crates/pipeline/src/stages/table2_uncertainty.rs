@@ -429,6 +429,8 @@ fn table1_table(inputs: &Inputs, params_run: &Run, all_run: &Run) -> Table {
 /// how much of each group's (rank) variance they explain. The model-free
 /// Sobol indices, at N (groups + 2) Table 2s, are the `table2_sobol`
 /// stage's.
+///
+/// Over a screen: the rank regressions, their table and their figure, which share the groups and inputs.
 fn sensitivity(run: &Run, spec: &Spec, inputs: &Inputs) -> (Table, Figure) {
     let n = run.cases.len();
     let designs: Vec<String> = inputs.study().design.iter().map(|d| d.key.clone()).collect();
@@ -565,6 +567,7 @@ fn convergence(runs: &[&Run; 2]) -> (Figure, String) {
     )
 }
 
+/// Over a screen: one figure's series per design panel (bands, rules, published points), built in the order drawn.
 fn bands_figure(inputs: &Inputs, params_run: &Run, all_run: &Run) -> Figure {
     let ledger = inputs.ledger();
     let designs = &inputs.study().design;

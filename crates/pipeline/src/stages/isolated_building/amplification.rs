@@ -51,6 +51,8 @@ impl Events {
 /// within one fixed-base period (`t1_s`) after one, against the share of
 /// the whole record so placed (the control: a cause shows as at least 1.5
 /// times the control).
+///
+/// Over a screen: the measurements of why the top floor exceeds the ground, in the order the paragraph states them; each block is one measured number.
 pub(super) fn amplification(
     run: &Response,
     ag: &[f64],

@@ -81,6 +81,8 @@ fn nearest(a: &Analysis, f: f64, rel: f64) -> Option<&identification::ModeRow> {
 }
 
 /// The subsection's paragraphs, tables and figures.
+///
+/// Over a screen: the shake-table section's three identifications (base-excited, output-only, multi-setup) and their comparisons, in the order the section shows them.
 pub fn section_parts(inputs: &Inputs) -> anyhow::Result<(Vec<String>, Vec<Table>, Vec<FigureRef>)> {
     let base = |free: bool| Options {
         base: Some("ground:acc_x".into()),
