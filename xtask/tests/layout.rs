@@ -544,6 +544,7 @@ fn concept_crates_keep_apart() {
 fn the_code_maps_names_exist() {
     let text = std::fs::read_to_string(root().join("ARCHITECTURE.md")).unwrap();
     let crates = crate_dirs();
+    let sources = source_files();
     let spans: Vec<&str> = text.split('`').skip(1).step_by(2).collect();
     let mut missing = Vec::new();
     let mut checked = 0;
@@ -565,33 +566,21 @@ fn the_code_maps_names_exist() {
         let src = root().join("crates").join(parts[0]).join("src");
         let module = parts[1];
         let is_module = src.join(format!("{module}.rs")).exists() || src.join(module).is_dir();
-        let is_item = is_module || {
-            let mut found = false;
-            let mut stack = vec![src.clone()];
-            while let Some(d) = stack.pop() {
-                for e in std::fs::read_dir(&d).unwrap().flatten() {
-                    let p = e.path();
-                    if p.is_dir() {
-                        stack.push(p);
-                    } else if p.extension().is_some_and(|x| x == "rs") {
-                        let code = std::fs::read_to_string(&p).unwrap();
-                        let declared = ["fn", "struct", "enum", "trait", "type", "const", "mod"].iter().any(|k| {
-                            code.contains(&format!("pub {k} {module}"))
-                                || code.contains(&format!("pub(crate) {k} {module}"))
-                        });
-                        // Or re-exported: `pub use a::{b, module}`.
-                        let reexported = code.lines().any(|l| {
-                            l.trim_start().starts_with("pub use")
-                                && (l.contains(&format!("{module},"))
-                                    || l.contains(&format!("{module}}}"))
-                                    || l.contains(&format!("::{module};")))
-                        });
-                        found |= declared || reexported;
-                    }
-                }
-            }
-            found
-        };
+        let prefix = format!("crates/{}/src/", parts[0]);
+        let is_item = is_module
+            || sources.iter().filter(|(path, _)| path.starts_with(&prefix)).any(|(_, code)| {
+                let declared = ["fn", "struct", "enum", "trait", "type", "const", "mod"].iter().any(|k| {
+                    code.contains(&format!("pub {k} {module}")) || code.contains(&format!("pub(crate) {k} {module}"))
+                });
+                // Or re-exported: `pub use a::{b, module}`.
+                let reexported = code.lines().any(|l| {
+                    l.trim_start().starts_with("pub use")
+                        && (l.contains(&format!("{module},"))
+                            || l.contains(&format!("{module}}}"))
+                            || l.contains(&format!("::{module};")))
+                });
+                declared || reexported
+            });
         if !is_item {
             missing.push(format!("`{span}`: crates/{}/src has no module or public item `{module}`", parts[0]));
         }
