@@ -11,6 +11,7 @@
 
 pub mod excitation;
 pub mod regions;
+pub mod response;
 pub mod structure;
 
 pub use excitation::{GroundMotion, band_limited_random, sample_times};
@@ -22,7 +23,7 @@ pub use ode::piecewise::Cache as ExactCache;
 pub use ode::{
     FirstOrderHold, ForcingChange, OdeSystem, Progress, Solution, SolveError, SolverStats, Steps, Tolerances,
 };
-pub use structure::{
-    EnergyBalance, InitialState, Method, Response, Sample, Structure, System, simulate, simulate_outputs_in,
-    simulate_reporting, simulate_without_energy,
+pub use response::{
+    EnergyBalance, Method, Response, Sample, simulate, simulate_outputs_in, simulate_reporting, simulate_without_energy,
 };
+pub use structure::{InitialState, Structure, System};

@@ -175,21 +175,21 @@ impl PiecewiseLinear for Regions<'_, '_> {
         let mut ab = DMatrix::zeros(nx, nx + self.input_dim());
         for i in 0..n {
             ab[(i, n + i)] = 1.0;
-            for j in 0..n {
-                ab[(n + i, j)] = -sys.minv_k[(i, j)];
-                ab[(n + i, n + j)] = -sys.minv_c[(i, j)];
-            }
-            // Column nx, the constant input, holds only the bearing's force
-            // (below); the ground acceleration is column nx + 1.
-            if self.input_dim() > 1 {
-                ab[(n + i, nx + 1)] = -sys.s.gamma[i] * self.ground_scale();
-            }
         }
-        // - M^-1 R H, H affine in z.
+        // The acceleration rows: Eq. (1) (`System::accelerations`, linear in
+        // its arguments) of each unit vector of z = [u; u'; y; w], with H =
+        // h . z affine in z and u_g'' = scale w[1] (column nx + 1).
         let h = self.force_row(region);
-        for i in 0..n {
-            for (k, hk) in h.iter().enumerate().filter(|(_, hk)| **hk != 0.0) {
-                ab[(n + i, k)] -= sys.minv_r[i] * hk;
+        let (mut unit, mut acc) = (vec![0.0; 2 * n], vec![0.0; n]);
+        for (k, hk) in h.iter().enumerate() {
+            unit.fill(0.0);
+            if k < 2 * n {
+                unit[k] = 1.0;
+            }
+            let ag = if self.input_dim() > 1 && k == nx + 1 { self.ground_scale() } else { 0.0 };
+            sys.accelerations(ag, *hk, &unit[..n], &unit[n..], &mut acc);
+            for (i, a) in acc.iter().enumerate() {
+                ab[(n + i, k)] = *a;
             }
         }
         if let Some((dof, _)) = &sys.law
