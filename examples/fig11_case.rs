@@ -15,7 +15,7 @@ use std::time::Instant;
 use roller_isolation::bearing::FrictionModel;
 use roller_isolation::dynamics::{GroundMotion, Method, Tolerances, sample_times, simulate, simulate_without_energy};
 use roller_isolation::model::{Building, equations::Discretisation, released};
-use roller_isolation::params::{BearingFile, BuildingFile, bearing_file::si};
+use roller_isolation::params::{BearingFile, BuildingFile};
 use serde_json::json;
 
 fn read(path: &str) -> Result<String, Box<dyn std::error::Error>> {
@@ -41,17 +41,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let b = Building::from_file(&bf)?;
     let bearing = b.bearing(&brf, &brf.readings)?;
     let s = b.on_bearings(bearing, brf.readings.isolated_damping, Discretisation::Levels)?;
-    let u0 = si(&brf.isolated.u0, "isolated.u0", "m");
+    let u0 = brf.si.isolated.u0_m;
     let init = released(&s, u0, brf.readings.pull);
-    let t_end = si(&brf.isolated.fv_duration, "isolated.fv_duration", "s");
-    let t = sample_times(t_end, si(&brf.solver.output_interval, "solver.output_interval", "s"));
+    let t_end = brf.si.isolated.fv_duration_s;
+    let t = sample_times(t_end, brf.si.solver.output_interval_s);
     // The response SciPy computes, and its statistics (no energy integrals).
     let exact = simulate_without_energy(&s, &GroundMotion::None, &init, &t, Method::Exact)?;
-    let tol = Tolerances {
-        rtol: si(&brf.solver.rtol, "solver.rtol", "1"),
-        atol: si(&brf.solver.atol, "solver.atol", "1"),
-        ..Tolerances::default()
-    };
+    let tol = Tolerances { rtol: brf.si.solver.rtol, atol: brf.si.solver.atol, ..Tolerances::default() };
     let response = |method| simulate_without_energy(&s, &GroundMotion::None, &init, &t, method).map(|_| ());
     let seconds_exact = median_s(|| Ok(response(Method::Exact)?))?;
     let seconds_trbdf2 = median_s(|| Ok(response(Method::TrBdf2(tol))?))?;

@@ -15,7 +15,6 @@ use anyhow::Context;
 use bearing::BearingParams;
 use dynamics::{GroundMotion, Method, sample_times, simulate};
 use model::equations::Discretisation;
-use params::bearing_file::si;
 
 use crate::{output, paths, provenance};
 
@@ -188,10 +187,10 @@ fn fig11_problem(
 ) -> anyhow::Result<(dynamics::Structure, dynamics::InitialState, Vec<f64>, f64)> {
     let bf = inputs.bearing();
     let s = inputs.isolated_structure(&bf.readings, disc)?;
-    let u0 = si(&bf.isolated.u0, "isolated.u0", "m");
+    let u0 = bf.si.isolated.u0_m;
     let init = model::released(&s, u0, bf.readings.pull);
-    let t_end = si(&bf.isolated.fv_duration, "isolated.fv_duration", "s");
-    let t = sample_times(t_end, si(&bf.solver.output_interval, "solver.output_interval", "s"));
+    let t_end = bf.si.isolated.fv_duration_s;
+    let t = sample_times(t_end, bf.si.solver.output_interval_s);
     Ok((s, init, t, t_end))
 }
 

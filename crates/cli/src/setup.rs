@@ -39,10 +39,9 @@ impl Setup {
         let model = Building::from_file(&building_file).map_err(|e| anyhow::anyhow!("{shown_b}: {e}"))?;
         let bearing =
             model.bearing(&bearing_file, &bearing_file.readings).map_err(|e| anyhow::anyhow!("{shown_r}: {e}"))?;
-        let s = &bearing_file.solver;
-        let method = model::solver_method(s.method, &s.rtol, &s.atol);
-        let output_interval_s = params::bearing_file::si(&s.output_interval, "solver.output_interval", "s");
-        let capacity_m = params::bearing_file::si(&bearing_file.bearing.capacity, "bearing.capacity", "m");
+        let s = &bearing_file.si.solver;
+        let method = model::solver_method(bearing_file.solver.method, s.rtol, s.atol);
+        let (output_interval_s, capacity_m) = (s.output_interval_s, bearing_file.si.bearing.capacity_m);
         Ok(Setup { building_file, bearing_file, building: model, bearing, method, output_interval_s, capacity_m })
     }
 
@@ -50,11 +49,11 @@ impl Setup {
     /// tolerances, or ode23tb at Matlab's defaults), or the file's when it
     /// is not given.
     pub fn with_solver(&mut self, solver: Option<SolverChoice>) {
-        let s = &self.bearing_file.solver;
+        let s = &self.bearing_file.si.solver;
         self.method = match solver {
             None => self.method,
             Some(SolverChoice::Exact) => Method::Exact,
-            Some(SolverChoice::Trbdf2) => Method::TrBdf2(model::solver_tolerances(&s.rtol, &s.atol)),
+            Some(SolverChoice::Trbdf2) => Method::TrBdf2(model::solver_tolerances(s.rtol, s.atol)),
             Some(SolverChoice::Ode23tb) => Method::Ode23tb(dynamics::Ode23tbOptions::default()),
         };
     }
@@ -85,14 +84,16 @@ impl Setup {
     /// each with margin), and a storey or floor that differs from another
     /// of the same file by more than 10^3 (one value in mm among metres).
     fn size_warnings(&self, building: &Path) -> Vec<String> {
-        let f = &self.building_file.frame;
+        let f = &self.building_file.si;
         let mut out = Vec::new();
         let lists = [
-            (f.storey_heights.si_positive("frame.storey_heights", "m").ok(), "frame.storey_heights", "m", (0.01, 20.0)),
-            (f.floor_masses.si_positive("frame.floor_masses", "kg").ok(), "frame.floor_masses", "kg", (0.01, 1e8)),
+            (&f.storey_heights_m, "frame.storey_heights", "m", (0.01, 20.0)),
+            (&f.floor_masses_kg, "frame.floor_masses", "kg", (0.01, 1e8)),
         ];
-        for (values, field, unit, (lo, hi)) in lists {
-            let Some(v) = values.filter(|v| !v.is_empty()) else { continue };
+        for (v, field, unit, (lo, hi)) in lists {
+            if v.is_empty() {
+                continue;
+            }
             let (min, max) = (v.iter().copied().fold(f64::INFINITY, f64::min), v.iter().copied().fold(0.0, f64::max));
             if min < lo || max > hi {
                 out.push(format!(

@@ -8,7 +8,6 @@
 use dynamics::Method;
 use model::Building;
 use params::BearingFile;
-use params::bearing_file::si;
 use params::emulator_file::EmulatorFile;
 use recording::Recording;
 
@@ -23,10 +22,8 @@ pub fn recordings(
     // The emulated frame: experimental frequencies and damping, shapes and
     // participation factors of our numerical model.
     let modes = &building.modes;
-    let f = e.frame.frequency.si_positive("frame.frequency", "Hz")?;
-    let fsd = e.frame.frequency_sd.si_positive("frame.frequency_sd", "Hz")?;
-    let z = e.frame.damping.si_positive("frame.damping", "1")?;
-    let zsd = e.frame.damping_sd.si_positive("frame.damping_sd", "1")?;
+    let es = &e.si;
+    let (f, fsd, z, zsd) = (&es.frequency_hz, &es.frequency_sd_hz, &es.damping, &es.damping_sd);
     if modes.len() < f.len() {
         return Err(LabError::Setup(format!(
             "the numerical model has {} modes, fewer than the emulator's {}",
@@ -45,29 +42,27 @@ pub fn recordings(
         })
         .collect();
     let sensors = SensorSpec {
-        accel_noise_m_s2: si(&e.sensors.accel_noise, "sensors.accel_noise", "m/s^2"),
-        accel_resolution_m_s2: si(&e.sensors.accel_resolution, "sensors.accel_resolution", "m/s^2"),
-        input_noise: si(&e.sensors.force_noise, "sensors.force_noise", "N"),
-        input_resolution: si(&e.sensors.force_resolution, "sensors.force_resolution", "N"),
+        accel_noise_m_s2: es.accel_noise_m_s2,
+        accel_resolution_m_s2: es.accel_resolution_m_s2,
+        input_noise: es.force_noise_n,
+        input_resolution: es.force_resolution_n,
     };
-    let fs = si(&e.impact.sample_rate, "impact.sample_rate", "Hz");
+    let fs = es.impact_sample_rate_hz;
     let impact = ImpactSpec {
-        duration_s: si(&e.impact.duration, "impact.duration", "s"),
+        duration_s: es.impact_duration_s,
         sample_rate_hz: fs,
         modes: emulated.clone(),
         impact_floor: e.impact.impact_floor,
-        impact_interval_s: si(&e.impact.interval, "impact.interval", "s"),
-        impact_jitter_s: si(&e.impact.jitter, "impact.jitter", "s"),
-        pulse_duration_s: si(&e.impact.pulse_duration, "impact.pulse_duration", "s"),
-        pulse_peak_n: si(&e.impact.pulse_peak, "impact.pulse_peak", "N"),
-        pulse_peak_sd_n: si(&e.impact.pulse_peak_sd, "impact.pulse_peak_sd", "N"),
+        impact_interval_s: es.impact_interval_s,
+        impact_jitter_s: es.impact_jitter_s,
+        pulse_duration_s: es.pulse_duration_s,
+        pulse_peak_n: es.pulse_peak_n,
+        pulse_peak_sd_n: es.pulse_peak_sd_n,
         sensors,
         seed: e.impact.seed,
     };
     let rb = &e.random_base;
-    let duration = si(&rb.duration, "random_base.duration", "s");
-    let band = si(&rb.band_max, "random_base.band_max", "Hz");
-    let rms = si(&rb.rms, "random_base.rms", "m/s^2");
+    let (duration, band, rms) = (es.random_duration_s, es.random_band_max_hz, es.random_rms_m_s2);
     let base = dynamics::band_limited_random(rb.seed, duration, 1.0 / fs, 0.0, band, rms);
     let random = RandomBaseSpec {
         duration_s: duration,
@@ -139,7 +134,7 @@ fn single_bearing_tests(
     let b = model::from_files::characterisation_bearing(bf, &bf.readings)?;
     let fs = 500.0;
     let acc = |name: &str, location: &str, m: Measured| accelerometer(sensors, name, location, m);
-    let amp = si(&bf.characterisation.cycle_amplitude, "characterisation.cycle_amplitude", "m");
+    let amp = bf.si.characterisation.cycle_amplitude_m;
     let cycles = force_displacement_test(
         &b,
         amp,
@@ -152,7 +147,7 @@ fn single_bearing_tests(
         41,
     );
 
-    let u0 = si(&bf.characterisation.fv_initial_displacement, "characterisation.fv_initial_displacement", "m");
+    let u0 = bf.si.characterisation.fv_initial_displacement_m;
     let one = model::equations::single_bearing(b);
     let init = dynamics::InitialState {
         u_m: nalgebra::DVector::from_element(1, u0),
@@ -165,7 +160,7 @@ fn single_bearing_tests(
         &one,
         &dynamics::GroundMotion::None,
         &init,
-        si(&bf.characterisation.fv_duration, "characterisation.fv_duration", "s"),
+        bf.si.characterisation.fv_duration_s,
         fs,
         &[acc("bearing_accel", "top plate", Measured::AbsoluteAccel(0))],
         method,
@@ -173,9 +168,9 @@ fn single_bearing_tests(
         42,
     )?;
 
-    let f_hz = si(&bf.characterisation.fov_frequency, "characterisation.fov_frequency", "Hz");
+    let f_hz = bf.si.characterisation.fov_frequency_hz;
     let ground = dynamics::GroundMotion::Harmonic {
-        amplitude_m_s2: si(&bf.characterisation.fov_amplitude, "characterisation.fov_amplitude", "m/s^2"),
+        amplitude_m_s2: bf.si.characterisation.fov_amplitude_m_s2,
         frequency_hz: f_hz,
         phase_rad: 0.0,
     };
@@ -185,7 +180,7 @@ fn single_bearing_tests(
         &one,
         &ground,
         &dynamics::InitialState::rest(1),
-        si(&bf.characterisation.fov_duration, "characterisation.fov_duration", "s"),
+        bf.si.characterisation.fov_duration_s,
         fs,
         &[
             acc("shaker_accel", "shaker", Measured::GroundAccel),
@@ -220,14 +215,14 @@ fn isolated_tests(
     for f in 1..n {
         floor_sensors.push(acc(&format!("floor{f}_accel"), &format!("floor {f}"), Measured::AbsoluteAccel(f)));
     }
-    let u0i = si(&bf.isolated.u0, "isolated.u0", "m");
+    let u0i = bf.si.isolated.u0_m;
     let iso_free = dynamic_test(
         "isolated-free",
         &format!("building on roller bearings pulled to {:.0} mm and released", u0i * 1e3),
         &s,
         &dynamics::GroundMotion::None,
         &model::released(&s, u0i, bf.readings.pull),
-        si(&bf.isolated.fv_duration, "isolated.fv_duration", "s"),
+        bf.si.isolated.fv_duration_s,
         fs,
         &floor_sensors,
         method,
@@ -236,14 +231,14 @@ fn isolated_tests(
     )?;
 
     let dt = 1.0 / fs;
-    let band_hz = si(&bf.isolated.random_band_max, "isolated.random_band_max", "Hz");
+    let band_hz = bf.si.isolated.random_band_max_hz;
     let ag = dynamics::band_limited_random(
-        si(&bf.isolated.random_seed, "isolated.random_seed", "1") as u64,
-        si(&bf.isolated.random_duration, "isolated.random_duration", "s"),
+        bf.si.isolated.random_seed,
+        bf.si.isolated.random_duration_s,
         dt,
         0.0,
         band_hz,
-        si(&bf.isolated.random_rms, "isolated.random_rms", "m/s^2"),
+        bf.si.isolated.random_rms_m_s2,
     );
     let g = dynamics::GroundMotion::Sampled { dt_s: dt, accel_m_s2: ag };
     let mut rs = vec![acc("shaker_accel", "shaker", Measured::GroundAccel)];
@@ -254,7 +249,7 @@ fn isolated_tests(
         &s,
         &g,
         &dynamics::InitialState::rest(n),
-        si(&bf.isolated.random_duration, "isolated.random_duration", "s"),
+        bf.si.isolated.random_duration_s,
         fs,
         &rs,
         method,

@@ -5,19 +5,21 @@
 
 use bearing::{BearingParams, G};
 use frame::{ColumnMass, ColumnSection, FrameSpec, LevelRestraint, Rayleigh};
+use params::ParamError;
 use params::bearing_file::{BearingFile, BearingReadings, CharacterisationMass, IsolatedMass};
 use params::building_file::{
     BuildingFile, ColumnMassReading, DensityReading, KBetaReading, RayleighReading, Readings, SectionReading,
     TopMassReading, kebab,
 };
-use params::{ParamError, Quantity};
 
-/// The frame model under `readings` (validated at parse time, so the
-/// conversions below cannot fail on a parsed file).
+/// The frame model under `readings`, from the file's SI values (converted
+/// and range-checked at parse time; an alternative reading can still
+/// disagree with the file, and gets an error naming the field).
 pub fn frame_spec(file: &BuildingFile, readings: &Readings) -> Result<FrameSpec, ParamError> {
     let f = &file.frame;
-    let mut masses = f.floor_masses.si_positive("frame.floor_masses", "kg")?;
-    let storeys = f.storey_heights.value.len();
+    let si = &file.si;
+    let mut masses = si.floor_masses_kg.clone();
+    let storeys = si.storey_heights_m.len();
     let expected = if readings.top_mass == TopMassReading::Given { storeys } else { storeys - 1 };
     if masses.len() != expected {
         return Err(ParamError::Invalid {
@@ -29,40 +31,40 @@ pub fn frame_spec(file: &BuildingFile, readings: &Readings) -> Result<FrameSpec,
             ),
         });
     }
-    let added = || f.added_mass.as_ref().map_or(Ok(0.0), |q| q.si_positive("frame.added_mass", "kg"));
+    let added = si.added_mass_kg.unwrap_or(0.0);
     let top = match readings.top_mass {
         TopMassReading::EqualToFirstFloor => Some(masses[0]),
-        TopMassReading::ThirdFloorLessAddedMass => Some(masses[masses.len() - 1] - added()?),
+        TopMassReading::ThirdFloorLessAddedMass => Some(masses[masses.len() - 1] - added),
         TopMassReading::EqualToSecondFloor => Some(masses[1.min(masses.len() - 1)]),
         TopMassReading::None => Some(0.0),
         TopMassReading::Given => None,
     };
     masses.extend(top);
-    let columns = f.column_count.si_positive("frame.column_count", "1")?;
+    let columns = si.column_count;
     let scale = match readings.section {
         SectionReading::TotalOfColumns => 1.0,
         SectionReading::PerColumn => columns,
     };
-    let a = f.area.si_positive("frame.area", "m^2")? * scale;
+    let a = si.area_m2 * scale;
     let rho = readings.density.density_si(&f.density)?;
     let mass_per_length = match readings.density {
         DensityReading::VolumetricKgPerM3 => rho * a,
         DensityReading::LinearKgPerM => rho * scale,
         DensityReading::SpecificWeightNPerM3 => rho * a / G,
     };
-    let k = f.k_beta.si_positive("frame.k_beta", "N m/rad")?;
+    let k = si.k_beta_n_m_rad;
     let restraint = match readings.k_beta {
         KBetaReading::GroundedPerLevel => LevelRestraint::Grounded { k_nm_per_rad: k },
         KBetaReading::SemiRigidJoints => LevelRestraint::SemiRigidJoints { k_nm_per_rad: k },
         KBetaReading::GroundedPerLevelNmm => LevelRestraint::Grounded { k_nm_per_rad: k * 1e-3 },
     };
     Ok(FrameSpec {
-        storey_heights_m: f.storey_heights.si_positive("frame.storey_heights", "m")?,
+        storey_heights_m: si.storey_heights_m.clone(),
         floor_masses_kg: masses,
-        base_mass_kg: f.base_mass.si_positive("frame.base_mass", "kg")?,
+        base_mass_kg: si.base_mass_kg,
         column: ColumnSection {
-            e_pa: f.elasticity_modulus.si_positive("frame.elasticity_modulus", "Pa")?,
-            i_m4: f.moment_of_inertia.si_positive("frame.moment_of_inertia", "m^4")? * scale,
+            e_pa: si.elasticity_modulus_pa,
+            i_m4: si.moment_of_inertia_m4 * scale,
             a_m2: a,
             mass_per_length_kg_m: mass_per_length,
         },
@@ -82,7 +84,7 @@ pub fn rayleigh(
     reading: &RayleighReading,
     model_omegas_rad_s: &[f64],
 ) -> Result<Rayleigh, ParamError> {
-    let z = file.damping.zeta_exp.si_positive("damping.zeta_exp", "1")?;
+    let z = &file.si.zeta_exp;
     let [i, j] = reading.modes.map(|m| m - 1);
     let omega = |k: usize| -> Result<f64, ParamError> {
         if reading.at_measured_frequencies {
@@ -105,19 +107,13 @@ pub fn rayleigh(
 
 /// The bearing carrying the equivalent mass (Figs. 8-10), under `readings`.
 pub fn characterisation_bearing(file: &BearingFile, readings: &BearingReadings) -> Result<BearingParams, ParamError> {
-    let m = file.characterisation.equivalent_mass.si_positive("characterisation.equivalent_mass", "kg")?;
-    let rollers = file.bearing.roller_mass.si_positive("bearing.roller_mass", "kg")?;
+    let (m, rollers) = (file.si.characterisation.equivalent_mass_kg, file.si.bearing.roller_mass_kg);
     let carried = match readings.characterisation_mass {
         CharacterisationMass::EquivalentMass => m,
         CharacterisationMass::EquivalentMassAndRollers => m + rollers,
     };
-    rolling_bearing(
-        readings,
-        (&file.bearing.theta, "bearing.theta"),
-        (&file.characterisation.fv_mu_r, "characterisation.fv_mu_r"),
-        (&file.bearing.d, "bearing.d"),
-        carried,
-    )
+    let b = &file.si.bearing;
+    Ok(rolling_bearing(readings, b.theta_rad, file.si.characterisation.fv_mu_r, b.d_m, carried))
 }
 
 /// The bearings under the building (Figs. 11-12): `total_mass_kg` is the
@@ -132,36 +128,29 @@ pub fn isolated_bearing(
     let carried = match readings.isolated_mass {
         IsolatedMass::StructureTotal => total_mass_kg,
         IsolatedMass::StructureWithoutBase => total_mass_kg - base_mass_kg,
-        IsolatedMass::EquivalentMass => {
-            file.characterisation.equivalent_mass.si_positive("characterisation.equivalent_mass", "kg")?
-        }
+        IsolatedMass::EquivalentMass => file.si.characterisation.equivalent_mass_kg,
     };
-    rolling_bearing(
-        readings,
-        (&file.isolated.theta, "isolated.theta"),
-        (&file.isolated.mu_r, "isolated.mu_r"),
-        (&file.isolated.d, "isolated.d"),
-        carried,
-    )
+    let i = &file.si.isolated;
+    Ok(rolling_bearing(readings, i.theta_rad, i.mu_r, i.d_m, carried))
 }
 
 /// A rolling bearing without the sliding device, of the files' friction
-/// laws: the slope, rolling friction and pre-slip displacement from the
-/// quantities named (field, for errors), carrying `carried_mass_kg`.
+/// laws: slope (rad), rolling friction and pre-slip displacement (m),
+/// carrying `carried_mass_kg`.
 fn rolling_bearing(
     readings: &BearingReadings,
-    theta: (&Quantity, &str),
-    mu_r: (&Quantity, &str),
-    d: (&Quantity, &str),
+    theta_rad: f64,
+    mu_r: f64,
+    d_m: f64,
     carried_mass_kg: f64,
-) -> Result<BearingParams, ParamError> {
-    Ok(BearingParams {
-        theta_rad: theta.0.si_positive(theta.1, "rad")?,
-        mu_r: mu_r.0.si(mu_r.1, "1")?,
+) -> BearingParams {
+    BearingParams {
+        theta_rad,
+        mu_r,
         sliding_force_n: 0.0,
-        d_m: d.0.si_positive(d.1, "m")?,
+        d_m,
         carried_mass_kg,
         friction: readings.friction,
         sliding_friction: readings.sliding_friction,
-    })
+    }
 }

@@ -147,12 +147,10 @@ impl Building {
     }
 }
 
-/// The method a file's `[solver]` names: exact, or TR-BDF2 at its tolerances.
-pub fn solver_method(
-    method: params::bearing_file::SolverMethod,
-    rtol: &params::Quantity,
-    atol: &params::Quantity,
-) -> dynamics::Method {
+/// The method a file's `[solver]` names: exact, or TR-BDF2 (or the
+/// emulated ode23tb) at its tolerances `rtol` and `atol` (1, in SI from the
+/// file's parse).
+pub fn solver_method(method: params::bearing_file::SolverMethod, rtol: f64, atol: f64) -> dynamics::Method {
     match method {
         params::bearing_file::SolverMethod::Exact => dynamics::Method::Exact,
         params::bearing_file::SolverMethod::Trbdf2 => dynamics::Method::TrBdf2(solver_tolerances(rtol, atol)),
@@ -168,14 +166,10 @@ pub fn solver_method(
 }
 
 /// TR-BDF2 tolerances from a parameter file's `[solver]` rtol and atol
-/// (validated at parse time), the other settings the defaults: the
+/// (in SI from the file's parse), the other settings the defaults: the
 /// cross-check's, when the method is exact.
-pub fn solver_tolerances(rtol: &params::Quantity, atol: &params::Quantity) -> dynamics::Tolerances {
-    dynamics::Tolerances {
-        rtol: params::bearing_file::si(rtol, "solver.rtol", "1"),
-        atol: params::bearing_file::si(atol, "solver.atol", "1"),
-        ..dynamics::Tolerances::default()
-    }
+pub fn solver_tolerances(rtol: f64, atol: f64) -> dynamics::Tolerances {
+    dynamics::Tolerances { rtol, atol, ..dynamics::Tolerances::default() }
 }
 
 /// The state released after a slow pull of the base to `u0_m` (m): the

@@ -47,9 +47,6 @@ fn the_bearing_is_the_papers() {
         model::from_files::isolated_bearing(&d, &d.readings, 7.5, 2.2).unwrap()
     );
     assert_eq!(t.readings, d.readings);
-    for (a, b) in [(&t.solver.rtol, &d.solver.rtol), (&t.solver.atol, &d.solver.atol)] {
-        assert_eq!(a.si("tol", "1").unwrap(), b.si("tol", "1").unwrap());
-    }
-    assert_eq!(t.solver.output_interval.si("dt", "s").unwrap(), d.solver.output_interval.si("dt", "s").unwrap());
-    assert_eq!(t.bearing.capacity.si("c", "m").unwrap(), d.bearing.capacity.si("c", "m").unwrap());
+    assert_eq!(t.si.solver, d.si.solver);
+    assert_eq!(t.si.bearing.capacity_m, d.si.bearing.capacity_m);
 }

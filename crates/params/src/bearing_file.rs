@@ -20,6 +20,93 @@ pub struct BearingFile {
     pub solver: Solver,
     /// `[readings]`: the chosen reading of each ambiguity of Sections 4-5.
     pub readings: BearingReadings,
+    /// Every quantity above in SI, converted and range-checked once by
+    /// [`BearingFile::parse`]: what the code computes with (the
+    /// [`Quantity`] fields keep the value as written, its unit and source,
+    /// for the report).
+    #[serde(skip)]
+    pub si: BearingFileSi,
+}
+
+/// `data/bearing.toml` in SI ([`BearingFile::si`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct BearingFileSi {
+    /// `[bearing]`.
+    pub bearing: BearingSi,
+    /// `[characterisation]`.
+    pub characterisation: CharacterisationSi,
+    /// `[isolated]`.
+    pub isolated: IsolatedSi,
+    /// `[solver]`.
+    pub solver: SolverSi,
+}
+
+/// `[bearing]` in SI.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct BearingSi {
+    /// Slope of the rolling surface, rad (checked by `bearing::theta_problem`).
+    pub theta_rad: f64,
+    /// Pre-slip displacement d of Eq. (5), m.
+    pub d_m: f64,
+    /// Displacement capacity, m.
+    pub capacity_m: f64,
+    /// Mass of the rollers, kg.
+    pub roller_mass_kg: f64,
+}
+
+/// `[characterisation]` in SI.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CharacterisationSi {
+    /// Mass carried, kg.
+    pub equivalent_mass_kg: f64,
+    /// Amplitude of Fig. 8's cycles, m.
+    pub cycle_amplitude_m: f64,
+    /// Initial displacement of Fig. 9, m.
+    pub fv_initial_displacement_m: f64,
+    /// Rolling friction coefficient of Fig. 9, in [0, 1).
+    pub fv_mu_r: f64,
+    /// Duration of Fig. 9, s.
+    pub fv_duration_s: f64,
+    /// Frequency of Fig. 10's base motion, Hz.
+    pub fov_frequency_hz: f64,
+    /// Amplitude of that base acceleration, m/s^2.
+    pub fov_amplitude_m_s2: f64,
+    /// Duration of Fig. 10, s.
+    pub fov_duration_s: f64,
+}
+
+/// `[isolated]` in SI.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct IsolatedSi {
+    /// Initial displacement of the pull test (Fig. 11), m.
+    pub u0_m: f64,
+    /// Rolling friction coefficient under the building, in [0, 1).
+    pub mu_r: f64,
+    /// Pre-slip displacement d under the building, m.
+    pub d_m: f64,
+    /// Slope under the building, rad.
+    pub theta_rad: f64,
+    /// Duration of Fig. 11, s.
+    pub fv_duration_s: f64,
+    /// Upper frequency of Fig. 12's random base motion, Hz.
+    pub random_band_max_hz: f64,
+    /// Its rms acceleration, m/s^2.
+    pub random_rms_m_s2: f64,
+    /// Its duration, s.
+    pub random_duration_s: f64,
+    /// Its seed.
+    pub random_seed: u64,
+}
+
+/// `[solver]` in SI.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SolverSi {
+    /// Relative tolerance (1).
+    pub rtol: f64,
+    /// Absolute tolerance (m, m/s).
+    pub atol: f64,
+    /// Interval of the output samples, s.
+    pub output_interval_s: f64,
 }
 
 /// The roller bearing as built (Section 4.1).
@@ -181,38 +268,37 @@ pub struct BearingReadings {
 }
 
 impl BearingFile {
-    /// Parses and validates `text`; errors name `origin` and the field.
+    /// Parses `text`, converts every quantity to SI and range-checks it once
+    /// ([`BearingFile::si`]); errors name `origin` and the field.
     pub fn parse(text: &str, origin: &str) -> Result<Self, ParamError> {
-        let file: BearingFile = toml::from_str(text)
+        let mut file: BearingFile = toml::from_str(text)
             .map_err(|e| crate::layout::error::<BearingFile>(text, origin, crate::template::BEARING_TOML, e))?;
-        file.validate().map_err(|e| e.in_file(origin))?;
+        file.si = file.to_si().map_err(|e| e.in_file(origin))?;
         Ok(file)
     }
 
-    fn validate(&self) -> Result<(), ParamError> {
+    fn to_si(&self) -> Result<BearingFileSi, ParamError> {
         let b = &self.bearing;
-        slope(&b.theta, "bearing.theta")?;
-        b.d.si_positive("bearing.d", "m")?;
-        b.capacity.si_positive("bearing.capacity", "m")?;
-        b.roller_mass.si_positive("bearing.roller_mass", "kg")?;
+        let bearing = BearingSi {
+            theta_rad: slope(&b.theta, "bearing.theta")?,
+            d_m: b.d.si_positive("bearing.d", "m")?,
+            capacity_m: b.capacity.si_positive("bearing.capacity", "m")?,
+            roller_mass_kg: b.roller_mass.si_positive("bearing.roller_mass", "kg")?,
+        };
         let c = &self.characterisation;
-        c.equivalent_mass.si_positive("characterisation.equivalent_mass", "kg")?;
-        c.cycle_amplitude.si_positive("characterisation.cycle_amplitude", "m")?;
-        c.fv_initial_displacement.si_positive("characterisation.fv_initial_displacement", "m")?;
-        unit_interval(&c.fv_mu_r, "characterisation.fv_mu_r")?;
-        c.fv_duration.si_positive("characterisation.fv_duration", "s")?;
-        c.fov_frequency.si_positive("characterisation.fov_frequency", "Hz")?;
-        c.fov_amplitude.si_positive("characterisation.fov_amplitude", "m/s^2")?;
-        c.fov_duration.si_positive("characterisation.fov_duration", "s")?;
+        let characterisation = CharacterisationSi {
+            equivalent_mass_kg: c.equivalent_mass.si_positive("characterisation.equivalent_mass", "kg")?,
+            cycle_amplitude_m: c.cycle_amplitude.si_positive("characterisation.cycle_amplitude", "m")?,
+            fv_initial_displacement_m: c
+                .fv_initial_displacement
+                .si_positive("characterisation.fv_initial_displacement", "m")?,
+            fv_mu_r: unit_interval(&c.fv_mu_r, "characterisation.fv_mu_r")?,
+            fv_duration_s: c.fv_duration.si_positive("characterisation.fv_duration", "s")?,
+            fov_frequency_hz: c.fov_frequency.si_positive("characterisation.fov_frequency", "Hz")?,
+            fov_amplitude_m_s2: c.fov_amplitude.si_positive("characterisation.fov_amplitude", "m/s^2")?,
+            fov_duration_s: c.fov_duration.si_positive("characterisation.fov_duration", "s")?,
+        };
         let i = &self.isolated;
-        i.u0.si_positive("isolated.u0", "m")?;
-        unit_interval(&i.mu_r, "isolated.mu_r")?;
-        i.d.si_positive("isolated.d", "m")?;
-        slope(&i.theta, "isolated.theta")?;
-        i.fv_duration.si_positive("isolated.fv_duration", "s")?;
-        i.random_band_max.si_positive("isolated.random_band_max", "Hz")?;
-        i.random_rms.si_positive("isolated.random_rms", "m/s^2")?;
-        i.random_duration.si_positive("isolated.random_duration", "s")?;
         let seed = i.random_seed.si("isolated.random_seed", "1")?;
         if seed < 0.0 || seed.fract() != 0.0 || seed > 9.0e15 {
             return Err(ParamError::Invalid {
@@ -220,10 +306,23 @@ impl BearingFile {
                 reason: "must be a whole number >= 0".into(),
             });
         }
-        self.solver.rtol.si_positive("solver.rtol", "1")?;
-        self.solver.atol.si_positive("solver.atol", "1")?;
-        self.solver.output_interval.si_positive("solver.output_interval", "s")?;
-        Ok(())
+        let isolated = IsolatedSi {
+            u0_m: i.u0.si_positive("isolated.u0", "m")?,
+            mu_r: unit_interval(&i.mu_r, "isolated.mu_r")?,
+            d_m: i.d.si_positive("isolated.d", "m")?,
+            theta_rad: slope(&i.theta, "isolated.theta")?,
+            fv_duration_s: i.fv_duration.si_positive("isolated.fv_duration", "s")?,
+            random_band_max_hz: i.random_band_max.si_positive("isolated.random_band_max", "Hz")?,
+            random_rms_m_s2: i.random_rms.si_positive("isolated.random_rms", "m/s^2")?,
+            random_duration_s: i.random_duration.si_positive("isolated.random_duration", "s")?,
+            random_seed: seed as u64,
+        };
+        let solver = SolverSi {
+            rtol: self.solver.rtol.si_positive("solver.rtol", "1")?,
+            atol: self.solver.atol.si_positive("solver.atol", "1")?,
+            output_interval_s: self.solver.output_interval.si_positive("solver.output_interval", "s")?,
+        };
+        Ok(BearingFileSi { bearing, characterisation, isolated, solver })
     }
 }
 
@@ -239,18 +338,15 @@ fn unit_interval(q: &Quantity, field: &str) -> Result<f64, ParamError> {
     }
 }
 
-/// A bearing's slope, checked by `bearing::theta_problem` (the one check).
-fn slope(q: &Quantity, field: &str) -> Result<(), ParamError> {
-    match bearing::theta_problem(q.si(field, "rad")?) {
+/// A bearing's slope in rad, checked by `bearing::theta_problem` (the one
+/// check, for the bearing file and the study's designs alike).
+pub(crate) fn slope(q: &Quantity, field: &str) -> Result<f64, ParamError> {
+    let theta = q.si(field, "rad")?;
+    match bearing::theta_problem(theta) {
         Some(reason) => Err(ParamError::Invalid {
             field: field.into(),
             reason: format!("{reason} (as written: {} {})", q.value, q.unit),
         }),
-        None => Ok(()),
+        None => Ok(theta),
     }
-}
-
-/// The value of a parsed quantity in SI, for fields validated at parse time.
-pub fn si(q: &Quantity, field: &str, unit: &str) -> f64 {
-    q.si(field, unit).unwrap_or_else(|e| unreachable!("validated at parse time: {e}"))
 }

@@ -19,6 +19,39 @@ pub struct BuildingFile {
     pub damping: DampingParams,
     /// `[readings]`: the chosen reading of each ambiguity.
     pub readings: Readings,
+    /// The frame and damping quantities in SI, converted and range-checked
+    /// once by [`BuildingFile::parse`] (the [`Quantity`] fields keep the
+    /// values as written, for the report). The density is not among them:
+    /// its unit is itself a reading ([`DensityReading::density_si`]).
+    #[serde(skip)]
+    pub si: BuildingSi,
+}
+
+/// `data/building.toml`'s quantities in SI ([`BuildingFile::si`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct BuildingSi {
+    /// Storey heights, bottom up, m.
+    pub storey_heights_m: Vec<f64>,
+    /// The printed floor masses, bottom up, kg.
+    pub floor_masses_kg: Vec<f64>,
+    /// Mass of the base plate, kg.
+    pub base_mass_kg: f64,
+    /// The added masses of floors 2 and 3, kg (None when not given).
+    pub added_mass_kg: Option<f64>,
+    /// Young's modulus E, Pa.
+    pub elasticity_modulus_pa: f64,
+    /// Second moment of area I, m^4 (as written; see readings.section).
+    pub moment_of_inertia_m4: f64,
+    /// Cross-section area A, m^2 (as written; see readings.section).
+    pub area_m2: f64,
+    /// Rotational spring stiffness k_beta, N m/rad (see readings.k_beta).
+    pub k_beta_n_m_rad: f64,
+    /// Number of columns (a positive count).
+    pub column_count: f64,
+    /// Measured damping ratios, mode by mode (1).
+    pub zeta_exp: Vec<f64>,
+    /// Measured frequencies, Hz (None when not given).
+    pub f_exp_hz: Option<Vec<f64>>,
 }
 
 /// Printed frame parameters, as the paper gives them (units as printed).
@@ -194,16 +227,17 @@ impl BuildingFile {
     /// Parses the file's text; `origin` names it in errors.
     /// Parses and validates `text`; errors name `origin` and the field.
     pub fn parse(text: &str, origin: &str) -> Result<Self, ParamError> {
-        let file: BuildingFile = toml::from_str(text).map_err(|e| {
+        let mut file: BuildingFile = toml::from_str(text).map_err(|e| {
             let template = crate::template::building_toml(4).unwrap_or_default();
             crate::layout::error::<BuildingFile>(text, origin, &template, e)
         })?;
-        file.validate().map_err(|e| e.in_file(origin))?;
+        file.si = file.to_si().map_err(|e| e.in_file(origin))?;
         Ok(file)
     }
 
     /// Over a screen: one check per field, in the file's order, each a few lines naming its field.
-    fn validate(&self) -> Result<(), ParamError> {
+    /// Over a screen: one conversion and range check per field, in the file's order.
+    fn to_si(&self) -> Result<BuildingSi, ParamError> {
         let f = &self.frame;
         let h = f.storey_heights.si_positive("frame.storey_heights", "m")?;
         if h.is_empty() || h.len() > MAX_STOREYS {
@@ -242,25 +276,23 @@ impl BuildingFile {
                 ),
             });
         }
-        f.base_mass.si_positive("frame.base_mass", "kg")?;
-        match &f.added_mass {
-            Some(q) => {
-                q.si_positive("frame.added_mass", "kg")?;
-            }
+        let base_mass_kg = f.base_mass.si_positive("frame.base_mass", "kg")?;
+        let added_mass_kg = match &f.added_mass {
+            Some(q) => Some(q.si_positive("frame.added_mass", "kg")?),
             None if self.readings.top_mass == TopMassReading::ThirdFloorLessAddedMass => {
                 return Err(ParamError::Invalid {
                     field: "frame.added_mass".into(),
                     reason: "the top-mass reading third-floor-less-added-mass needs it".into(),
                 });
             }
-            None => {}
-        }
-        f.elasticity_modulus.si_positive("frame.elasticity_modulus", "Pa")?;
-        f.moment_of_inertia.si_positive("frame.moment_of_inertia", "m^4")?;
-        f.area.si_positive("frame.area", "m^2")?;
+            None => None,
+        };
+        let elasticity_modulus_pa = f.elasticity_modulus.si_positive("frame.elasticity_modulus", "Pa")?;
+        let moment_of_inertia_m4 = f.moment_of_inertia.si_positive("frame.moment_of_inertia", "m^4")?;
+        let area_m2 = f.area.si_positive("frame.area", "m^2")?;
         self.readings.density.density_si(&f.density)?;
-        f.k_beta.si_positive("frame.k_beta", "N m/rad")?;
-        f.column_count.si_positive("frame.column_count", "1")?;
+        let k_beta_n_m_rad = f.k_beta.si_positive("frame.k_beta", "N m/rad")?;
+        let column_count = f.column_count.si_positive("frame.column_count", "1")?;
         // Bounded before the dense matrices are sized from it: 64 elements a
         // storey puts 190 DOFs in each storey's columns, beyond which the
         // frequencies no longer move (4 already gives Table 1 to 0.01 %) and
@@ -272,12 +304,13 @@ impl BuildingFile {
             });
         }
         let z = self.damping.zeta_exp.si_positive("damping.zeta_exp", "1")?;
-        let measured = match &self.damping.f_exp {
-            Some(q) => q.si_positive("damping.f_exp", "Hz")?.len(),
-            None => usize::MAX,
+        let f_exp_hz = match &self.damping.f_exp {
+            Some(q) => Some(q.si_positive("damping.f_exp", "Hz")?),
+            None => None,
         };
-        if self.readings.rayleigh.at_measured_frequencies {
-            self.measured_frequencies_hz()?;
+        let measured = f_exp_hz.as_ref().map_or(usize::MAX, Vec::len);
+        if self.readings.rayleigh.at_measured_frequencies && f_exp_hz.is_none() {
+            return Err(no_measured_frequencies());
         }
         for (i, mode) in self.readings.rayleigh.modes.iter().enumerate() {
             if *mode == 0 || *mode > z.len().min(measured) {
@@ -293,7 +326,19 @@ impl BuildingFile {
                 reason: "the two anchor modes must differ".into(),
             });
         }
-        Ok(())
+        Ok(BuildingSi {
+            storey_heights_m: h,
+            floor_masses_kg: m,
+            base_mass_kg,
+            added_mass_kg,
+            elasticity_modulus_pa,
+            moment_of_inertia_m4,
+            area_m2,
+            k_beta_n_m_rad,
+            column_count,
+            zeta_exp: z,
+            f_exp_hz,
+        })
     }
 }
 
@@ -301,13 +346,14 @@ impl BuildingFile {
     /// The measured frequencies, Hz, or an error saying that the Rayleigh
     /// reading anchored at them needs them.
     pub fn measured_frequencies_hz(&self) -> Result<Vec<f64>, ParamError> {
-        match &self.damping.f_exp {
-            Some(q) => q.si_positive("damping.f_exp", "Hz"),
-            None => Err(ParamError::Invalid {
-                field: "damping.f_exp".into(),
-                reason: "readings.rayleigh.at_measured_frequencies = true anchors the damping at the measured frequencies: give them (or set it false to anchor at the model's own)".into(),
-            }),
-        }
+        self.si.f_exp_hz.clone().ok_or_else(no_measured_frequencies)
+    }
+}
+
+fn no_measured_frequencies() -> ParamError {
+    ParamError::Invalid {
+        field: "damping.f_exp".into(),
+        reason: "readings.rayleigh.at_measured_frequencies = true anchors the damping at the measured frequencies: give them (or set it false to anchor at the model's own)".into(),
     }
 }
 

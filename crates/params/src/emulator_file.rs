@@ -17,6 +17,51 @@ pub struct EmulatorFile {
     pub impact: Impact,
     /// `[random_base]`: the emulated random base test.
     pub random_base: RandomBase,
+    /// Every quantity above in SI, converted and range-checked once by
+    /// [`EmulatorFile::parse`].
+    #[serde(skip)]
+    pub si: EmulatorSi,
+}
+
+/// `data/lab/emulator.toml` in SI ([`EmulatorFile::si`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct EmulatorSi {
+    /// Natural frequency of each emulated mode, Hz.
+    pub frequency_hz: Vec<f64>,
+    /// Its spread between impacts, Hz.
+    pub frequency_sd_hz: Vec<f64>,
+    /// Damping ratio of each mode (1).
+    pub damping: Vec<f64>,
+    /// Its spread (1).
+    pub damping_sd: Vec<f64>,
+    /// Accelerometer noise rms, m/s^2.
+    pub accel_noise_m_s2: f64,
+    /// Accelerometer resolution, m/s^2.
+    pub accel_resolution_m_s2: f64,
+    /// Force transducer noise rms, N.
+    pub force_noise_n: f64,
+    /// Force transducer resolution, N.
+    pub force_resolution_n: f64,
+    /// The hammer test's duration, s.
+    pub impact_duration_s: f64,
+    /// Its sample rate, Hz.
+    pub impact_sample_rate_hz: f64,
+    /// Time between impacts, s.
+    pub impact_interval_s: f64,
+    /// Their jitter, s.
+    pub impact_jitter_s: f64,
+    /// One pulse's duration, s.
+    pub pulse_duration_s: f64,
+    /// Its mean peak, N.
+    pub pulse_peak_n: f64,
+    /// The peak's spread, N.
+    pub pulse_peak_sd_n: f64,
+    /// The random base test's duration, s.
+    pub random_duration_s: f64,
+    /// Its upper frequency, Hz.
+    pub random_band_max_hz: f64,
+    /// Its rms acceleration, m/s^2.
+    pub random_rms_m_s2: f64,
 }
 
 /// The emulated frame's modes.
@@ -91,68 +136,72 @@ pub const MAX_SAMPLES: f64 = 2e7;
 impl EmulatorFile {
     /// Parses and validates `text`; errors name `origin` and the field.
     pub fn parse(text: &str, origin: &str) -> Result<Self, ParamError> {
-        let f: EmulatorFile =
+        let mut f: EmulatorFile =
             toml::from_str(text).map_err(|e| ParamError::Toml { origin: origin.into(), message: e.to_string() })?;
-        let check = || -> Result<(), ParamError> {
-            let n = f.frame.frequency.si_positive("frame.frequency", "Hz")?.len();
-            for (name, q) in [
-                ("frame.frequency_sd", &f.frame.frequency_sd),
-                ("frame.damping", &f.frame.damping),
-                ("frame.damping_sd", &f.frame.damping_sd),
-            ] {
-                let unit = if name.contains("frequency") { "Hz" } else { "1" };
-                if q.si_positive(name, unit)?.len() != n {
-                    return Err(ParamError::Invalid {
-                        field: name.into(),
-                        reason: format!("needs {n} values, one per mode"),
-                    });
-                }
-            }
-            f.sensors.accel_noise.si_positive("sensors.accel_noise", "m/s^2")?;
-            f.sensors.accel_resolution.si_positive("sensors.accel_resolution", "m/s^2")?;
-            f.sensors.force_noise.si_positive("sensors.force_noise", "N")?;
-            f.sensors.force_resolution.si_positive("sensors.force_resolution", "N")?;
-            for (name, q, u) in [
-                ("impact.duration", &f.impact.duration, "s"),
-                ("impact.sample_rate", &f.impact.sample_rate, "Hz"),
-                ("impact.interval", &f.impact.interval, "s"),
-                ("impact.jitter", &f.impact.jitter, "s"),
-                ("impact.pulse_duration", &f.impact.pulse_duration, "s"),
-                ("impact.pulse_peak", &f.impact.pulse_peak, "N"),
-                ("impact.pulse_peak_sd", &f.impact.pulse_peak_sd, "N"),
-                ("random_base.duration", &f.random_base.duration, "s"),
-                ("random_base.band_max", &f.random_base.band_max, "Hz"),
-                ("random_base.rms", &f.random_base.rms, "m/s^2"),
-            ] {
-                q.si_positive(name, u)?;
-            }
-            // Sizes bounded before anything is allocated from them: 2e7
-            // samples a channel (160 MB) is 80 times the paper's 516 s at
-            // 500 Hz; a mistyped duration or rate gets this error, not an
-            // abort allocating terabytes.
-            let rate = f.impact.sample_rate.si_positive("impact.sample_rate", "Hz")?;
-            for (name, q) in
-                [("impact.duration", &f.impact.duration), ("random_base.duration", &f.random_base.duration)]
-            {
-                let samples = q.si_positive(name, "s")? * rate;
-                if samples > MAX_SAMPLES {
-                    return Err(ParamError::Invalid {
-                        field: name.into(),
-                        reason: format!(
-                            "{samples:.3e} samples at impact.sample_rate = {rate} Hz, more than the {MAX_SAMPLES:.0e} a channel may hold"
-                        ),
-                    });
-                }
-            }
-            if f.impact.impact_floor == 0 || f.impact.impact_floor > 4 {
+        f.si = f.to_si().map_err(|e| e.in_file(origin))?;
+        Ok(f)
+    }
+
+    /// Over a screen: one conversion and range check per field, in the file's order.
+    fn to_si(&self) -> Result<EmulatorSi, ParamError> {
+        let f = self;
+        let frequency_hz = f.frame.frequency.si_positive("frame.frequency", "Hz")?;
+        let n = frequency_hz.len();
+        let per_mode = |name: &str, q: &Quantity<Vec<f64>>, unit: &str| -> Result<Vec<f64>, ParamError> {
+            let v = q.si_positive(name, unit)?;
+            if v.len() != n {
                 return Err(ParamError::Invalid {
-                    field: "impact.impact_floor".into(),
-                    reason: "must be a floor, 1..=4".into(),
+                    field: name.into(),
+                    reason: format!("needs {n} values, one per mode"),
                 });
             }
-            Ok(())
+            Ok(v)
         };
-        check().map_err(|e| e.in_file(origin))?;
-        Ok(f)
+        let positive = |name: &str, q: &Quantity, unit: &str| q.si_positive(name, unit);
+        let si = EmulatorSi {
+            frequency_sd_hz: per_mode("frame.frequency_sd", &f.frame.frequency_sd, "Hz")?,
+            damping: per_mode("frame.damping", &f.frame.damping, "1")?,
+            damping_sd: per_mode("frame.damping_sd", &f.frame.damping_sd, "1")?,
+            frequency_hz,
+            accel_noise_m_s2: positive("sensors.accel_noise", &f.sensors.accel_noise, "m/s^2")?,
+            accel_resolution_m_s2: positive("sensors.accel_resolution", &f.sensors.accel_resolution, "m/s^2")?,
+            force_noise_n: positive("sensors.force_noise", &f.sensors.force_noise, "N")?,
+            force_resolution_n: positive("sensors.force_resolution", &f.sensors.force_resolution, "N")?,
+            impact_duration_s: positive("impact.duration", &f.impact.duration, "s")?,
+            impact_sample_rate_hz: positive("impact.sample_rate", &f.impact.sample_rate, "Hz")?,
+            impact_interval_s: positive("impact.interval", &f.impact.interval, "s")?,
+            impact_jitter_s: positive("impact.jitter", &f.impact.jitter, "s")?,
+            pulse_duration_s: positive("impact.pulse_duration", &f.impact.pulse_duration, "s")?,
+            pulse_peak_n: positive("impact.pulse_peak", &f.impact.pulse_peak, "N")?,
+            pulse_peak_sd_n: positive("impact.pulse_peak_sd", &f.impact.pulse_peak_sd, "N")?,
+            random_duration_s: positive("random_base.duration", &f.random_base.duration, "s")?,
+            random_band_max_hz: positive("random_base.band_max", &f.random_base.band_max, "Hz")?,
+            random_rms_m_s2: positive("random_base.rms", &f.random_base.rms, "m/s^2")?,
+        };
+        // Sizes bounded before anything is allocated from them: 2e7
+        // samples a channel (160 MB) is 80 times the paper's 516 s at
+        // 500 Hz; a mistyped duration or rate gets this error, not an
+        // abort allocating terabytes.
+        let rate = si.impact_sample_rate_hz;
+        for (name, duration_s) in
+            [("impact.duration", si.impact_duration_s), ("random_base.duration", si.random_duration_s)]
+        {
+            let samples = duration_s * rate;
+            if samples > MAX_SAMPLES {
+                return Err(ParamError::Invalid {
+                    field: name.into(),
+                    reason: format!(
+                        "{samples:.3e} samples at impact.sample_rate = {rate} Hz, more than the {MAX_SAMPLES:.0e} a channel may hold"
+                    ),
+                });
+            }
+        }
+        if f.impact.impact_floor == 0 || f.impact.impact_floor > 4 {
+            return Err(ParamError::Invalid {
+                field: "impact.impact_floor".into(),
+                reason: "must be a floor, 1..=4".into(),
+            });
+        }
+        Ok(si)
     }
 }

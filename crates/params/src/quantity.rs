@@ -86,13 +86,14 @@ fn finite(field: &str, v: f64) -> Result<f64, ParamError> {
 }
 
 impl Quantity<f64> {
-    /// The value in the SI unit `si`.
-    pub fn si(&self, field: &str, si: &str) -> Result<f64, ParamError> {
+    /// The value in the SI unit `si` (crate-private: the files hand out
+    /// their quantities in SI, converted once where they are read).
+    pub(crate) fn si(&self, field: &str, si: &str) -> Result<f64, ParamError> {
         Ok(finite(field, self.value)? * si_factor(field, &self.unit, si)?)
     }
 
     /// The value in SI, required to be strictly positive.
-    pub fn si_positive(&self, field: &str, si: &str) -> Result<f64, ParamError> {
+    pub(crate) fn si_positive(&self, field: &str, si: &str) -> Result<f64, ParamError> {
         let v = self.si(field, si)?;
         if v > 0.0 {
             Ok(v)
@@ -107,7 +108,7 @@ impl Quantity<f64> {
 
 impl Quantity<Vec<f64>> {
     /// Every element in SI, each strictly positive.
-    pub fn si_positive(&self, field: &str, si: &str) -> Result<Vec<f64>, ParamError> {
+    pub(crate) fn si_positive(&self, field: &str, si: &str) -> Result<Vec<f64>, ParamError> {
         let f = si_factor(field, &self.unit, si)?;
         self.value
             .iter()

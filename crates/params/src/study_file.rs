@@ -17,6 +17,33 @@ pub struct StudyFile {
     pub solver: StudySolver,
     /// The chosen reading of each ambiguity of Table 2.
     pub readings: StudyReadings,
+    /// The designs and the solver in SI, converted and range-checked once
+    /// by [`StudyFile::parse`] (the [`Quantity`] fields keep the values as
+    /// written, for the report).
+    #[serde(skip)]
+    pub si: StudyFileSi,
+}
+
+/// `data/study.toml`'s quantities in SI ([`StudyFile::si`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct StudyFileSi {
+    /// Each `[[design]]`, in the file's order.
+    pub designs: Vec<DesignSi>,
+    /// Relative tolerance of the integrator (1).
+    pub rtol: f64,
+    /// Absolute tolerance (m, m/s).
+    pub atol: f64,
+}
+
+/// One `[[design]]` in SI.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct DesignSi {
+    /// Slope, rad (checked by `bearing::theta_problem`).
+    pub theta_rad: f64,
+    /// Rolling friction coefficient, in [0, 1).
+    pub mu_r: f64,
+    /// The sliding device's force, N (>= 0).
+    pub sliding_force_n: f64,
 }
 
 /// One record of the study: its components and earthquake numbers.
@@ -158,13 +185,13 @@ impl IntegratorReading {
 impl StudyFile {
     /// Parses and validates `text`; errors name `origin` and the field.
     pub fn parse(text: &str, origin: &str) -> Result<Self, ParamError> {
-        let f: StudyFile = toml::from_str(text)
+        let mut f: StudyFile = toml::from_str(text)
             .map_err(|e| crate::layout::error::<StudyFile>(text, origin, crate::template::STUDY_TOML, e))?;
-        f.validate().map_err(|e| e.in_file(origin))?;
+        f.si = f.to_si().map_err(|e| e.in_file(origin))?;
         Ok(f)
     }
 
-    fn validate(&self) -> Result<(), ParamError> {
+    fn to_si(&self) -> Result<StudyFileSi, ParamError> {
         let bad = |field: String, reason: String| Err(ParamError::Invalid { field, reason });
         if self.record.is_empty() {
             return bad("record".into(), "at least one record is needed".into());
@@ -192,22 +219,23 @@ impl StudyFile {
         if !self.readings.compression_candidates.contains(&f) {
             return bad("readings.compression_factor".into(), "must be one of compression_candidates".into());
         }
+        let mut designs = Vec::with_capacity(self.design.len());
         for (i, d) in self.design.iter().enumerate() {
-            let theta = d.theta.si_positive(&format!("design[{i}].theta"), "rad")?;
-            if theta >= std::f64::consts::FRAC_PI_4 {
-                return bad(format!("design[{i}].theta"), "must be below 45 deg".into());
+            let theta_rad = crate::bearing_file::slope(&d.theta, &format!("design[{i}].theta"))?;
+            let mu_r = d.mu_r.si(&format!("design[{i}].mu_r"), "1")?;
+            if !(0.0..1.0).contains(&mu_r) {
+                return bad(format!("design[{i}].mu_r"), format!("must lie in [0, 1), got {mu_r}"));
             }
-            let mu = d.mu_r.si(&format!("design[{i}].mu_r"), "1")?;
-            if !(0.0..1.0).contains(&mu) {
-                return bad(format!("design[{i}].mu_r"), format!("must lie in [0, 1), got {mu}"));
+            let sliding_force_n = d.sliding_force.si(&format!("design[{i}].sliding_force"), "N")?;
+            if sliding_force_n < 0.0 {
+                return bad(format!("design[{i}].sliding_force"), format!("must be >= 0 N, got {sliding_force_n}"));
             }
-            let fs = d.sliding_force.si(&format!("design[{i}].sliding_force"), "N")?;
-            if fs < 0.0 {
-                return bad(format!("design[{i}].sliding_force"), format!("must be >= 0 N, got {fs}"));
-            }
+            designs.push(DesignSi { theta_rad, mu_r, sliding_force_n });
         }
-        self.solver.rtol.si_positive("solver.rtol", "1")?;
-        self.solver.atol.si_positive("solver.atol", "1")?;
-        Ok(())
+        Ok(StudyFileSi {
+            designs,
+            rtol: self.solver.rtol.si_positive("solver.rtol", "1")?,
+            atol: self.solver.atol.si_positive("solver.atol", "1")?,
+        })
     }
 }

@@ -94,3 +94,36 @@ fn one_mistake_in_the_committed_bearing_and_study_files_is_one_problem() {
     assert_eq!(problems.len(), 1, "{e}");
     assert!(problems[0].starts_with("line 17: record[1].earthquakes: invalid length 1"), "{e}");
 }
+
+/// The files hand out SI, converted once where they are read: the
+/// templates' degrees, millimetres and grams arrive in rad, m and kg.
+#[test]
+fn the_files_hand_out_si_values() {
+    use params::template::{BEARING_TOML, STUDY_TOML};
+    let b = params::BearingFile::parse(BEARING_TOML, "bearing.toml").unwrap();
+    assert_eq!(b.si.bearing.theta_rad, 5.0 * std::f64::consts::PI / 180.0);
+    assert_eq!(b.si.bearing.capacity_m, 70.0 * 1e-3);
+    assert_eq!(b.si.bearing.d_m, 1.20 * 1e-3);
+    assert_eq!(b.si.isolated.random_seed, 20140101);
+    let s = params::StudyFile::parse(STUDY_TOML, "study.toml").unwrap();
+    assert_eq!(s.si.designs.len(), s.design.len());
+    assert_eq!(s.si.designs[0].theta_rad, s.design[0].theta.value * std::f64::consts::PI / 180.0);
+    let f = BuildingFile::parse(&committed(), "building.toml").unwrap();
+    assert_eq!(f.si.elasticity_modulus_pa, 65.4 * 1e9);
+    assert_eq!(f.si.storey_heights_m.len(), 4);
+}
+
+/// Theta is range-checked in one place (`bearing::theta_problem`): the
+/// bearing file's slope and a study design's slope get the same words.
+#[test]
+fn a_slope_of_50_degrees_gets_the_same_error_in_both_files() {
+    use params::template::{BEARING_TOML, STUDY_TOML};
+    let bearing = BEARING_TOML.replacen("theta = { value = 5.0", "theta = { value = 50.0", 1);
+    let e = params::BearingFile::parse(&bearing, "bearing.toml").unwrap_err().to_string();
+    assert!(STUDY_TOML.contains("theta = { value = 5.0"));
+    let study = STUDY_TOML.replacen("theta = { value = 5.0", "theta = { value = 50.0", 1);
+    let s = params::StudyFile::parse(&study, "study.toml").unwrap_err().to_string();
+    let words = "must lie in (0, 45) deg, got 50";
+    assert!(e.contains(words) && e.contains("isolated.theta"), "{e}");
+    assert!(s.contains(words) && s.contains("design[0].theta"), "{s}");
+}

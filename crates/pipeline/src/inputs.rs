@@ -231,26 +231,26 @@ impl Inputs {
 
     /// The bearing simulations' integration tolerances (bearing.toml's `[solver]`).
     pub fn bearing_tolerances(&self) -> dynamics::Tolerances {
-        let s = &self.bearing().solver;
-        model::solver_tolerances(&s.rtol, &s.atol)
+        let s = &self.bearing().si.solver;
+        model::solver_tolerances(s.rtol, s.atol)
     }
 
     /// How the bearing simulations are solved (bearing.toml's `[solver]`).
     pub fn bearing_method(&self) -> dynamics::Method {
-        let s = &self.bearing().solver;
-        model::solver_method(s.method, &s.rtol, &s.atol)
+        let b = self.bearing();
+        model::solver_method(b.solver.method, b.si.solver.rtol, b.si.solver.atol)
     }
 
     /// How the study's isolated runs are solved (study.toml's `[solver]`).
     pub fn study_method(&self) -> dynamics::Method {
-        let s = &self.study().solver;
-        model::solver_method(s.method, &s.rtol, &s.atol)
+        let s = self.study();
+        model::solver_method(s.solver.method, s.si.rtol, s.si.atol)
     }
 
     /// The study's integration tolerances (study.toml's `[solver]`).
     pub fn study_tolerances(&self) -> dynamics::Tolerances {
-        let s = &self.study().solver;
-        model::solver_tolerances(&s.rtol, &s.atol)
+        let s = &self.study().si;
+        model::solver_tolerances(s.rtol, s.atol)
     }
 
     /// The bearing of each of the study's designs (name, label, bearing),

@@ -77,26 +77,16 @@ pub fn design_bearings(
     study: &StudyFile,
 ) -> Result<Vec<(String, String, BearingParams)>, StudyError> {
     let base = building.bearing(bearing_file, &bearing_file.readings)?;
-    let si = |q: &params::Quantity, field: String, unit: &str| {
-        q.si(&field, unit).map_err(|e| StudyError::Input(e.to_string()))
-    };
-    study
+    Ok(study
         .design
         .iter()
-        .enumerate()
-        .map(|(i, d)| {
-            Ok((
-                d.key.clone(),
-                d.label.clone(),
-                BearingParams {
-                    theta_rad: si(&d.theta, format!("design[{i}].theta"), "rad")?,
-                    mu_r: si(&d.mu_r, format!("design[{i}].mu_r"), "1")?,
-                    sliding_force_n: si(&d.sliding_force, format!("design[{i}].sliding_force"), "N")?,
-                    ..base
-                },
-            ))
+        .zip(&study.si.designs)
+        .map(|(d, si)| {
+            let bearing =
+                BearingParams { theta_rad: si.theta_rad, mu_r: si.mu_r, sliding_force_n: si.sliding_force_n, ..base };
+            (d.key.clone(), d.label.clone(), bearing)
         })
-        .collect()
+        .collect())
 }
 
 /// Runs the whole study: each record component of `records` (per record

@@ -97,7 +97,7 @@ impl<'a> StudyCase<'a> {
             .into_iter()
             .map(|d| d.2)
             .collect();
-        let method = model::solver_method(sf.solver.method, &sf.solver.rtol, &sf.solver.atol);
+        let method = model::solver_method(sf.solver.method, sf.si.rtol, sf.si.atol);
         let res = study::paper::compute_for_in(&self.memo, &building, &designs, &sf.readings, method)
             .map_err(|e| e.to_string())?;
         out.extend(study::paper::cells(&sf, &res, &sf.readings));

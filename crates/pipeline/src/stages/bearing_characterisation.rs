@@ -4,7 +4,7 @@
 use bearing::{BearingParams, FrictionModel, G};
 use dynamics::{GroundMotion, InitialState, Method, Response, simulate};
 use nalgebra::DVector;
-use params::bearing_file::{BearingReadings, CharacterisationMass, FovAcceleration, si};
+use params::bearing_file::{BearingReadings, CharacterisationMass, FovAcceleration};
 use params::building_file::kebab;
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_plain, fmt_sig};
 
@@ -77,7 +77,7 @@ impl<'a> Ctx<'a> {
         let bf = inputs.bearing();
         let readings = bf.readings;
         let b = model::from_files::characterisation_bearing(bf, &readings)?;
-        let dt = si(&bf.solver.output_interval, "solver.output_interval", "s");
+        let dt = bf.si.solver.output_interval_s;
         Ok(Ctx { inputs, bf, readings, b, method: inputs.bearing_method(), dt })
     }
 }
@@ -86,7 +86,7 @@ impl<'a> Ctx<'a> {
 /// from the emulated cycles.
 fn fig08(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<Section> {
     let (inputs, bf, b) = (ctx.inputs, ctx.bf, ctx.b);
-    let amp = si(&bf.characterisation.cycle_amplitude, "characterisation.cycle_amplitude", "m");
+    let amp = bf.si.characterisation.cycle_amplitude_m;
     let eq2: Vec<(f64, f64)> =
         (0..=700).map(|i| -amp + 2.0 * amp * i as f64 / 700.0).map(|u| (u * 1e3, b.restoring_force_n(u))).collect();
     let cycle: Vec<(f64, f64)> = quasi_static_cycle(&b, amp, 400).into_iter().map(|(u, f)| (u * 1e3, f)).collect();
@@ -157,7 +157,7 @@ fn fig08_figures(
             name: "fig08-restoring-force".into(),
             title: format!(
                 "Fig. 8: restoring force of the bearing, {} kg",
-                fmt_plain(si(&bf.characterisation.equivalent_mass, "characterisation.equivalent_mass", "kg"))
+                fmt_plain(bf.si.characterisation.equivalent_mass_kg)
             ),
             x_label: "displacement u_b (mm)".into(),
             y_label: "force (N)".into(),
@@ -264,8 +264,8 @@ fn fig08_fit(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(St
 /// recording; returns the section and the run (for Fig. 10's statistics).
 fn fig09(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Section, Response)> {
     let (inputs, bf, b, method, dt) = (ctx.inputs, ctx.bf, ctx.b, ctx.method, ctx.dt);
-    let u0 = si(&bf.characterisation.fv_initial_displacement, "characterisation.fv_initial_displacement", "m");
-    let t9 = sample_times(si(&bf.characterisation.fv_duration, "characterisation.fv_duration", "s"), dt);
+    let u0 = bf.si.characterisation.fv_initial_displacement_m;
+    let t9 = sample_times(bf.si.characterisation.fv_duration_s, dt);
     // Pulled to +u0 by hand, so the pre-slip spring is loaded to +d.
     let init9 = InitialState { u_m: DVector::from_element(1, u0), v_m_s: DVector::zeros(1), aux_m: b.d_m };
     let fv = simulate(&model::equations::single_bearing(b), &GroundMotion::None, &init9, &t9, method)?;
@@ -354,13 +354,7 @@ fn fig09_figures(bf: &params::BearingFile, m9: Vec<(f64, f64)>, a9: Vec<(f64, f6
             name: "fig09-bearing-free-vibration".into(),
             title: format!(
                 "Fig. 9: bearing free vibration from {} mm",
-                fmt_plain(
-                    1e3 * si(
-                        &bf.characterisation.fv_initial_displacement,
-                        "characterisation.fv_initial_displacement",
-                        "m"
-                    )
-                )
+                fmt_plain(1e3 * bf.si.characterisation.fv_initial_displacement_m)
             ),
             x_label: "time (s)".into(),
             y_label: "acceleration (g)".into(),
@@ -412,9 +406,9 @@ fn fig09_friction_readings(ctx: &Ctx, init9: &InitialState, t9: &[f64], u0: f64)
 fn fig10(ctx: &Ctx, fv: &Response, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<Section> {
     let (inputs, bf, b, method, dt, readings) = (ctx.inputs, ctx.bf, ctx.b, ctx.method, ctx.dt, ctx.readings);
     let half = bearing::plateau_g(b.theta_rad);
-    let f_hz = si(&bf.characterisation.fov_frequency, "characterisation.fov_frequency", "Hz");
-    let a_g = si(&bf.characterisation.fov_amplitude, "characterisation.fov_amplitude", "m/s^2");
-    let t10 = sample_times(si(&bf.characterisation.fov_duration, "characterisation.fov_duration", "s"), dt);
+    let f_hz = bf.si.characterisation.fov_frequency_hz;
+    let a_g = bf.si.characterisation.fov_amplitude_m_s2;
+    let t10 = sample_times(bf.si.characterisation.fov_duration_s, dt);
     let ground = GroundMotion::Harmonic { amplitude_m_s2: a_g, frequency_hz: f_hz, phase_rad: 0.0 };
     let init0 = InitialState::rest(1);
     let fov = simulate(&model::equations::single_bearing(b), &ground, &init0, &t10, method)?;

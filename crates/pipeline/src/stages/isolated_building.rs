@@ -9,7 +9,7 @@ use dynamics::{
 };
 use model::equations::Discretisation;
 use nalgebra::{Complex, DMatrix, DVector};
-use params::bearing_file::{BearingReadings, IsolatedMass, Pull, si};
+use params::bearing_file::{BearingReadings, IsolatedMass, Pull};
 use params::building_file::kebab;
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table, fmt_plain, fmt_sig};
 
@@ -99,7 +99,7 @@ struct RkStudy {
 
 fn explicit_study(inputs: &Inputs, readings: &BearingReadings, t_end: f64, dt: f64) -> anyhow::Result<RkStudy> {
     let tol = inputs.bearing_tolerances();
-    let u0 = si(&inputs.bearing().isolated.u0, "isolated.u0", "m");
+    let u0 = inputs.bearing().si.isolated.u0_m;
     let mut rows = Vec::new();
     let mut notes = Vec::new();
     for (disc, name, budget) in [
@@ -226,8 +226,8 @@ impl<'a> Ctx<'a> {
     fn of(inputs: &'a Inputs) -> anyhow::Result<Ctx<'a>> {
         let bf = inputs.bearing();
         let readings = bf.readings;
-        let dt = si(&bf.solver.output_interval, "solver.output_interval", "s");
-        let t_fv = si(&bf.isolated.fv_duration, "isolated.fv_duration", "s");
+        let dt = bf.si.solver.output_interval_s;
+        let t_fv = bf.si.isolated.fv_duration_s;
         let s = inputs.isolated_structure(&readings, Discretisation::Levels)?;
         let (_, b) = s.bearing.expect("on_bearings sets the bearing");
         let n = s.mass.nrows();
@@ -237,7 +237,7 @@ impl<'a> Ctx<'a> {
             readings,
             method: inputs.bearing_method(),
             dt,
-            u0: si(&bf.isolated.u0, "isolated.u0", "m"),
+            u0: bf.si.isolated.u0_m,
             t_fv,
             s,
             b,
@@ -522,10 +522,10 @@ fn fig11_figures(ctx: &Ctx, series: Vec<Series>) -> Vec<FigureRef> {
 /// Over a screen: Fig. 12's runs, checks and text in the order the section shows them; each block is one figure, table or paragraph.
 fn fig12(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Section, Response)> {
     let (inputs, bf, dt, s, n, method, b) = (ctx.inputs, ctx.bf, ctx.dt, &ctx.s, ctx.n, ctx.method, ctx.b);
-    let seed = si(&bf.isolated.random_seed, "isolated.random_seed", "1") as u64;
-    let t_rand = si(&bf.isolated.random_duration, "isolated.random_duration", "s");
-    let f_hi = si(&bf.isolated.random_band_max, "isolated.random_band_max", "Hz");
-    let rms = si(&bf.isolated.random_rms, "isolated.random_rms", "m/s^2");
+    let seed = bf.si.isolated.random_seed;
+    let t_rand = bf.si.isolated.random_duration_s;
+    let f_hi = bf.si.isolated.random_band_max_hz;
+    let rms = bf.si.isolated.random_rms_m_s2;
     let ag = band_limited_random(seed, t_rand, dt, 0.0, f_hi, rms);
     let ground = GroundMotion::Sampled { dt_s: dt, accel_m_s2: ag.clone() };
     let t12 = sample_times(t_rand, dt);
@@ -567,7 +567,7 @@ fn fig12(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
     let identified = isolated_identification(&rr, "data/lab/isolated-random.mcap", f_hi);
     let t1_s = 1.0 / inputs.model().modes[0].frequency_hz;
     let mut why_amplified = amplification(&rnd, &ag, n - 1, dt, f_hi, t1_s);
-    let cap = si(&bf.bearing.capacity, "bearing.capacity", "m");
+    let cap = bf.si.bearing.capacity_m;
     if ub_peak > cap {
         why_amplified.caption.push_str(&format!(
             " Not a test the real bearings could run: under our input (its level is ours; the paper prints none) the base moves up to {:.0} mm, beyond the bearing's {:.0} mm capacity, and the model has no stops.",
@@ -594,7 +594,7 @@ fn fig12(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
                 ub_peak * 1e3,
                 ub_peak / b.d_m,
                 {
-                    let cap = si(&bf.bearing.capacity, "bearing.capacity", "m");
+                    let cap = bf.si.bearing.capacity_m;
                     if ub_peak > cap {
                         format!(
                             ", and beyond the bearing's capacity of {:.0} mm ([bearing] capacity): our emulated input (its level is ours, not printed) asks more travel of the rollers than the bearings of the study have, and the model has no stops, so the figure shows the model and the emulation agreeing, not a test the real bearings could run",
@@ -709,7 +709,7 @@ fn fig12_figures(
     {
         let title = format!(
             "Fig. 12: building on bearings, 0-{} Hz random base excitation",
-            fmt_plain(si(&bf.isolated.random_band_max, "isolated.random_band_max", "Hz"))
+            fmt_plain(bf.si.isolated.random_band_max_hz)
         );
         let whole = Figure {
             name: "fig12-isolated-random".into(),

@@ -22,18 +22,18 @@ fn blades_mm(i_m4: f64, a_m2: f64, blades: f64) -> (f64, f64) {
 
 /// The consistency values, each under its ledger id.
 pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
-    let f = &inputs.building().frame;
-    let blades = f.column_count.si_positive("frame.column_count", "1")?;
+    let f = &inputs.building().si;
+    let blades = f.column_count;
     // The printed I and A are the columns' totals under the chosen reading;
     // per column they are divided by the count first.
     let per = match inputs.building().readings.section {
         SectionReading::TotalOfColumns => 1.0,
         SectionReading::PerColumn => blades,
     };
-    let i_total = f.moment_of_inertia.si_positive("frame.moment_of_inertia", "m^4")? * per;
-    let a_total = f.area.si_positive("frame.area", "m^2")? * per;
+    let i_total = f.moment_of_inertia_m4 * per;
+    let a_total = f.area_m2 * per;
     let (b, t) = blades_mm(i_total, a_total, blades);
-    let e_gpa = f.elasticity_modulus.si_positive("frame.elasticity_modulus", "Pa")? / 1e9;
+    let e_gpa = f.elasticity_modulus_pa / 1e9;
     let earthquakes: usize = inputs.study().record.iter().map(|r| r.earthquakes.len()).sum();
     let code = |what: &str| format!("{CODE}: {what}");
     Ok(StageOutput {

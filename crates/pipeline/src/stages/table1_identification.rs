@@ -451,8 +451,7 @@ fn fig05(
 /// answer for the base-excitation path, on EMULATED data.
 fn base_excited_modes(inputs: &Inputs, rb: &Recording, origin: &str) -> anyhow::Result<(Table, String)> {
     let emu = inputs.emulator()?;
-    let fe = emu.frame.frequency.si_positive("frame.frequency", "Hz")?;
-    let ze = emu.frame.damping.si_positive("frame.damping", "1")?;
+    let (fe, ze) = (&emu.si.frequency_hz, &emu.si.damping);
     let options = identify_workflow::Options { base: Some("base_accel".into()), ..Default::default() };
     let a = identify_workflow::analyse_loaded(
         vec![(origin.to_string(), identify_workflow::Loaded::Series(recording::LabSeries::of(rb.clone())))],
@@ -460,7 +459,7 @@ fn base_excited_modes(inputs: &Inputs, rb: &Recording, origin: &str) -> anyhow::
     )?;
     let rows: Vec<Vec<String>> = fe
         .iter()
-        .zip(&ze)
+        .zip(ze)
         .enumerate()
         .map(|(k, (f, z))| {
             let m = a.modes.iter().min_by(|p, q| (p.frequency_hz - f).abs().total_cmp(&(q.frequency_hz - f).abs()));
@@ -506,16 +505,13 @@ fn fig05_why(
     meas2: &[f64],
 ) -> anyhow::Result<(Vec<f64>, f64, f64)> {
     let emu = inputs.emulator()?;
-    let (fe, ze) = (
-        emu.frame.frequency.si_positive("frame.frequency", "Hz")?,
-        emu.frame.damping.si_positive("frame.damping", "1")?,
-    );
+    let (fe, ze) = (&emu.si.frequency_hz, &emu.si.damping);
     let own: Vec<(f64, f64)> = fe.iter().copied().zip(ze.iter().copied()).collect();
     let model_f: Vec<(f64, f64)> =
         modes.iter().take(fe.len()).map(|m| m.frequency_hz).zip(ze.iter().copied()).collect();
     let corr_own = correlation(meas2, &modal_floor_accel(modes, &own, 1, dt_rb, ag)?);
     let corr_model_f = correlation(meas2, &modal_floor_accel(modes, &model_f, 1, dt_rb, ag)?);
-    Ok((fe, corr_own, corr_model_f))
+    Ok((fe.clone(), corr_own, corr_model_f))
 }
 
 /// The section of Table 1's experimental columns.

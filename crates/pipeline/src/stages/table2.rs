@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 
 use bearing::{BearingParams, G};
 use model::equations::Discretisation;
-use params::bearing_file::{IsolatedDamping as DampingReading, si};
+use params::bearing_file::IsolatedDamping as DampingReading;
 use params::building_file::kebab;
 use params::study_file::{ShearReading, StudyReadings};
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table};
@@ -311,7 +311,7 @@ fn capacity_flags_and_stats(
     method: dynamics::Method,
 ) -> (Vec<String>, Table, Table) {
     let designs = &inputs.study().design;
-    let cap = si(&inputs.bearing().bearing.capacity, "bearing.capacity", "m");
+    let cap = inputs.bearing().si.bearing.capacity_m;
     let di = res.dampings.iter().position(|d| *d == chosen.damping).expect("computed");
     let mut flags = Vec::new();
     let mut stats_rows = Vec::new();
@@ -369,7 +369,6 @@ pub const CAPACITY_TABLE: &str = "table2-capacity";
 /// Response spectra of the six inputs, with the fixed-base first period
 /// and an isolated period marked.
 fn spectra_figure(inputs: &Inputs, chosen: &StudyReadings) -> Figure {
-    let designs = &inputs.study().design;
     // 300 periods over two decades: 1.6 % apart, so that the expanded
     // records' narrow peaks below 0.1 s are drawn as curves, not corners.
     let periods: Vec<f64> = (0..300).map(|i| 0.02 * (100.0f64).powf(i as f64 / 299.0)).collect();
@@ -402,10 +401,10 @@ fn spectra_figure(inputs: &Inputs, chosen: &StudyReadings) -> Figure {
         points: vec![(t1, 0.0), (t1, peak)],
         ..Default::default()
     });
-    let half = bearing::plateau_g(designs.first().map_or(5f64.to_radians(), |d| si(&d.theta, "design.theta", "rad")));
-    let t_iso = 4.0 * (2.0 * 0.02 / (G * half)).sqrt();
+    let theta_rad = inputs.study().si.designs.first().map_or(5f64.to_radians(), |d| d.theta_rad);
+    let t_iso = 4.0 * (2.0 * 0.02 / (G * bearing::plateau_g(theta_rad))).sqrt();
     spectra.push(Series {
-        label: format!("isolated, theta 5 deg, 20 mm: T = {t_iso:.2} s"),
+        label: format!("isolated, theta {:.0} deg, 20 mm: T = {t_iso:.2} s", theta_rad.to_degrees()),
         origin: Origin::Numerical,
         style: Style::Dashed,
         color: Some(6),
@@ -447,7 +446,7 @@ fn study_paragraphs(
 ) -> anyhow::Result<Vec<String>> {
     let designs = &inputs.study().design;
     let rank = scored.iter().position(|(_, r)| r == chosen).map_or(0, |p| p + 1);
-    let cap = si(&inputs.bearing().bearing.capacity, "bearing.capacity", "m");
+    let cap = inputs.bearing().si.bearing.capacity_m;
     let mut paragraphs = vec![
         format!(
             "The frame of Table 1 fixed at its base ({}) and on roller bearings (solved {}, sampled at the record's step), under six inputs: three recorded horizontal components and the same records with the time step reduced ('expanded spectra'). Each cell is the peak response of the building on bearings divided by that of the fixed-base building. The bearing designs: {}. The bearings carry m_t = {:.3} kg with the friction model of data/bearing.toml.",

@@ -2,7 +2,6 @@
 //! three (slope x sliding force), each design's worst base displacement
 //! and acceleration ratio over the six chosen inputs.
 
-use params::bearing_file::si;
 use params::study_file::StudyReadings;
 use report::{Figure, Origin, Series, Style, fmt_plain};
 use study::Peaks;
@@ -49,7 +48,7 @@ pub(super) fn design_chart(
         .iter()
         .map(|p| ((p.theta_deg, p.sliding_force_n), (p.max_base_displacement_m * 1e3, p.max_acceleration_ratio)))
         .collect();
-    let cap = si(&inputs.bearing().bearing.capacity, "bearing.capacity", "m") * 1e3;
+    let cap = inputs.bearing().si.bearing.capacity_m * 1e3;
     let series = design_chart_series(inputs, &points, &SLIDING_N, cap);
     let within: Vec<String> = points
         .iter()
