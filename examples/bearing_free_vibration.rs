@@ -26,7 +26,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let init = InitialState { u_m: DVector::from_element(1, 0.035), v_m_s: DVector::zeros(1), aux_m: bearing.d_m };
     let t: Vec<f64> = (0..=5000).map(|i| i as f64 * 0.002).collect();
     let tol = Tolerances { rtol: 1e-6, atol: 1e-9, ..Tolerances::default() };
-    let r = simulate(&s, &GroundMotion::None, &init, &t, Method::TrBdf2(tol))?;
+    let r = simulate(&s, &GroundMotion::None, &init, &t, Method::TrBdf2(tol), dynamics::Progress::NONE)?;
     // The turning points: where the velocity changes sign.
     let v = &r.v_m_s[0];
     let turns: Vec<(f64, f64)> =

@@ -51,8 +51,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let response = |method| simulate_without_energy(&s, &GroundMotion::None, &init, &t, method).map(|_| ());
     let seconds_exact = median_s(|| Ok(response(Method::Exact)?))?;
     let seconds_trbdf2 = median_s(|| Ok(response(Method::TrBdf2(tol))?))?;
-    let seconds_exact_energy =
-        median_s(|| Ok(simulate(&s, &GroundMotion::None, &init, &t, Method::Exact).map(|_| ())?))?;
+    let seconds_exact_energy = median_s(|| {
+        Ok(simulate(&s, &GroundMotion::None, &init, &t, Method::Exact, dynamics::Progress::NONE).map(|_| ())?)
+    })?;
     let law = bearing.law();
     let matrix = |m: &roller_isolation::nalgebra::DMatrix<f64>| -> Vec<Vec<f64>> {
         (0..m.nrows()).map(|i| m.row(i).iter().copied().collect()).collect()

@@ -90,7 +90,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let t: Vec<f64> = (0..r.accel_m_s2.len()).map(|i| i as f64 * r.dt_s).collect();
             for (kind, s, dofs) in [("fixed", &fixed, &fixed_dofs), ("isolated", &isolated, &iso_dofs)] {
                 let start = Instant::now();
-                let resp = simulate(s, &ground, &InitialState::rest(s.mass.nrows()), &t, Method::Exact)?;
+                let resp = simulate(
+                    s,
+                    &ground,
+                    &InitialState::rest(s.mass.nrows()),
+                    &t,
+                    Method::Exact,
+                    dynamics::Progress::NONE,
+                )?;
                 let seconds = start.elapsed().as_secs_f64();
                 let history = |level: usize| -> serde_json::Value {
                     match dofs[level] {

@@ -10,7 +10,7 @@ use roller_isolation::frame::{ColumnMass, ColumnSection, FrameSpec, IsolatedDamp
 use roller_isolation::model::Building;
 use roller_isolation::motion::Record;
 use roller_isolation::params::study_file::{ShearReading, StudyReadings, UbDivisor};
-use roller_isolation::study::{Design, parametric, response_names};
+use roller_isolation::study::{Design, ParametricStudy, parametric, response_names};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let spec = FrameSpec {
@@ -57,15 +57,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         damping: IsolatedDamping::RayleighWhole,
         integrator: Default::default(),
     };
-    let rows = parametric(
-        &building,
-        IsolatedDamping::RayleighWhole,
-        &designs,
-        &[("pulse train".into(), record)],
-        1.0,
-        &readings,
-        dynamics::Method::Exact,
-    )?;
+    let records = [("pulse train".into(), record)];
+    let study = ParametricStudy {
+        building: &building,
+        damping: IsolatedDamping::RayleighWhole,
+        designs: &designs,
+        records: &records,
+        compression: 1.0,
+        readings: &readings,
+        method: dynamics::Method::Exact,
+    };
+    let rows = parametric(&study, dynamics::Progress::NONE)?;
     println!(
         "{:<14} {}",
         "design",

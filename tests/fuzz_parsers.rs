@@ -263,8 +263,8 @@ fn frf_base_with_units() -> String {
 }
 
 /// A short impact record of a known two-mode system: two hits, 1 kHz, 4 s.
-fn impact_base() -> identification::record::Record {
-    use identification::known::{KnownSystem, half_sine_pulse};
+fn impact_base() -> identification::forced_series::ForcedSeries {
+    use identification::known_systems::{KnownSystem, half_sine_pulse};
     let sys = KnownSystem::beam_like(&[(12.0, 0.02), (31.0, 0.02)], 2);
     let (fs, n) = (1000.0, 4000);
     let mut force = half_sine_pulse(n, fs, 100, 0.004, 50.0);
@@ -272,7 +272,7 @@ fn impact_base() -> identification::record::Record {
         force[k] += v;
     }
     let responses = (0..2).map(|o| sys.response(o, 0, &force, fs, identification::FrfKind::Accelerance)).collect();
-    identification::record::Record {
+    identification::forced_series::ForcedSeries {
         origin: "fuzz".into(),
         sample_rate_hz: fs,
         force,
@@ -397,7 +397,7 @@ proptest! {
         }
         let options = identify_workflow::Options { output_only, ..Default::default() };
         if let Ok(l) = identify_workflow::load_bytes(text.as_bytes(), Path::new("fuzz.csv"), &options)
-            && let Ok(a) = identify_workflow::analyse_loaded(vec![("fuzz.csv".into(), l)], &options)
+            && let Ok(a) = identify_workflow::identify(vec![("fuzz.csv".into(), l)], &options)
         {
             prop_assert!(!a.modes.is_empty());
             for m in &a.modes {
@@ -503,8 +503,8 @@ proptest! {
         // and the perturbed files parse or fail with an error.
         let case_records: Vec<Vec<roller_isolation::motion::Record>> = Vec::new();
         let (b, r, s) = (text("data/building.toml"), text("data/bearing.toml"), text("data/study.toml"));
-        let files = roller_isolation::uncertainty::study_case::StudyFiles { building: ("b", &b), bearing: ("r", &r), study: ("s", &s) };
-        let case = roller_isolation::uncertainty::study_case::StudyCase::new(&files, &case_records).unwrap();
+        let files = roller_isolation::uncertainty::paper_model::StudyFiles { building: ("b", &b), bearing: ("r", &r), study: ("s", &s) };
+        let case = roller_isolation::uncertainty::paper_model::StudyCase::new(&files, &case_records).unwrap();
         let t = apply(&text("data/uncertainty.toml"), &e);
         if let Ok(spec) = roller_isolation::uncertainty::Spec::parse(&t, "fuzz.toml", case.documents()) {
             for point in [u, 1e-7, 1.0 - 1e-7] {

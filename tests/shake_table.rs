@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use roller_isolation::identification::Analysis;
-use roller_isolation::identify_workflow::{Options, analyse_loaded, load_bytes};
+use roller_isolation::identify_workflow::{Options, identify, load_bytes};
 
 fn run(files: &[&str], options: &Options) -> Result<Analysis, String> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/measured/mdof_mini_shake_table_flex3");
@@ -17,7 +17,7 @@ fn run(files: &[&str], options: &Options) -> Result<Analysis, String> {
             Ok((f.to_string(), load_bytes(&bytes, Path::new(f), options).map_err(|e| e.to_string())?))
         })
         .collect::<Result<Vec<_>, String>>()?;
-    analyse_loaded(loaded, options).map_err(|e| e.to_string())
+    identify(loaded, options).map_err(|e| e.to_string())
 }
 
 fn event(e: &str) -> Vec<String> {

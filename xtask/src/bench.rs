@@ -154,7 +154,7 @@ fn frf(b: &Bench) -> anyhow::Result<Timing> {
     let force = rec.channel_in("hammer_force", "N", origin)?.samples.clone();
     let resp = rec.channel_in("floor4_accel", "m/s^2", origin)?.samples.clone();
     let fs = rec.meta.sample_rate_hz;
-    let record = identification::record::Record {
+    let record = identification::forced_series::ForcedSeries {
         origin: origin.into(),
         sample_rate_hz: fs,
         force,
@@ -240,7 +240,7 @@ fn fig11_full(b: &Bench) -> anyhow::Result<Timing> {
     let tol = b.inputs.bearing_tolerances();
     let mut st = dynamics::SolverStats::default();
     let m = median_ms(b.few, || {
-        st = simulate(&full, &GroundMotion::None, &init, &t, Method::TrBdf2(tol))?.stats;
+        st = simulate(&full, &GroundMotion::None, &init, &t, Method::TrBdf2(tol), dynamics::Progress::NONE)?.stats;
         Ok(())
     })?;
     let what = format!("Fig. 11 on all {} FE DOFs (stiff), TR-BDF2", full.mass.nrows());
@@ -267,12 +267,13 @@ fn quake(b: &Bench, bench: &str) -> anyhow::Result<Timing> {
 }
 
 /// The runs behind Table 2 under the chosen readings only (6 fixed-base and
-/// 18 isolated, `study::paper::compute_for`), for the benchmark; returns
+/// 18 isolated, `study::paper_study::compute_for`), for the benchmark; returns
 /// the number of runs.
 fn chosen_runs(inputs: &pipeline::Inputs) -> anyhow::Result<usize> {
     let designs: Vec<BearingParams> = inputs.design_bearings()?.into_iter().map(|d| d.2).collect();
     let chosen = &inputs.study().readings;
-    let res = study::paper::compute_for(inputs.model(), &designs, inputs.records(), chosen, inputs.study_method())?;
+    let res =
+        study::paper_study::compute_for(inputs.model(), &designs, inputs.records(), chosen, inputs.study_method())?;
     Ok(res.fixed.len() + res.isolated.iter().flatten().map(Vec::len).sum::<usize>())
 }
 
@@ -321,7 +322,7 @@ fn propagate(b: &Bench) -> anyhow::Result<Timing> {
     let prop = b.inputs.propagation((&origin, &text));
     let samples = 256;
     let m = median_ms(1, || {
-        prop.run(uncertainty::Set::All, Some(samples), uncertainty::Shard::WHOLE)?;
+        prop.run(uncertainty::Set::All, Some(samples), uncertainty::Shard::WHOLE, dynamics::Progress::NONE)?;
         Ok(())
     })?;
     let what = format!(
@@ -390,10 +391,10 @@ fn children_cpu_ms() -> anyhow::Result<f64> {
 /// (tests/sdypy/bench.py: its LSCF to the same top order and its LSFD).
 fn lscf_benchmark(runs: usize) -> anyhow::Result<Timing> {
     let modes = [(48.3, 0.008), (131.5, 0.006), (257.0, 0.005), (425.2, 0.004), (634.8, 0.004), (887.1, 0.003)];
-    let sys = identification::known::KnownSystem::beam_like(&modes, 9);
+    let sys = identification::known_systems::KnownSystem::beam_like(&modes, 9);
     let freq: Vec<f64> = (1..=51_200).map(|k| k as f64 * 0.02).collect();
     let mut set = sys.frf_set(&freq, identification::FrfKind::Accelerance);
-    let mut noise = identification::known::Noise::new(7);
+    let mut noise = identification::known_systems::Noise::new(7);
     for v in set.h.iter_mut().flatten().flatten() {
         let scale = 0.005 * v.norm();
         *v += identification::C64::new(scale * noise.normal(), scale * noise.normal());
@@ -433,7 +434,7 @@ fn lscf_benchmark(runs: usize) -> anyhow::Result<Timing> {
 }
 
 /// Output-only identification of 6 channels x 61,440 samples (a known
-/// six-mode system under white noise, `identification::known::ambient`) by
+/// six-mode system under white noise, `identification::known_systems::ambient`) by
 /// covariance-driven SSI over orders to 100, with its stabilisation and
 /// synthesis: issue 24's target is under 1 s. pyOMA2 is timed on the same
 /// data where it is installed (tests/pyoma/bench.py: its SSIcov run with
@@ -444,7 +445,7 @@ fn ssi_benchmark(runs: usize) -> anyhow::Result<Timing> {
         .map(|c| (0..6).map(|r| ((c + 1) as f64 * (2 * r + 1) as f64 * std::f64::consts::PI / 13.0).sin()).collect())
         .collect();
     let fs = 50.0;
-    let y = identification::known::ambient(&modes, &shapes, fs, 61_440, 17);
+    let y = identification::known_systems::ambient(&modes, &shapes, fs, 61_440, 17);
     let rec = recording::Recording {
         meta: recording::TestMeta {
             kind: "ambient".into(),
@@ -478,7 +479,7 @@ fn ssi_benchmark(runs: usize) -> anyhow::Result<Timing> {
     let mut summary = String::new();
     let few = runs.min(5);
     let (m, best) = median_ms(few, || {
-        let a = identify_workflow::analyse_loaded(loaded.clone(), &options)?;
+        let a = identify_workflow::identify(loaded.clone(), &options)?;
         found = a.modes.iter().map(|m| format!("{:.3}", m.frequency_hz)).collect();
         summary = a.estimator_summary();
         Ok(())

@@ -1,5 +1,5 @@
 //! `cargo xtask emulate`: regenerates the emulated recordings in data/lab/
-//! from data/lab/emulator.toml (through `lab::setups`); `--check` fails if
+//! from data/lab/emulator.toml (through `lab::emulated_tests`); `--check` fails if
 //! the committed files differ from a fresh run.
 
 use anyhow::Context;
@@ -10,7 +10,7 @@ pub fn run(check: bool) -> anyhow::Result<()> {
     let inputs = crate::data_source::load()?;
     let e = inputs.emulator()?;
     let mut stale = Vec::new();
-    for (name, rec) in lab::setups::recordings(inputs.model(), inputs.bearing(), &e)? {
+    for (name, rec) in lab::emulated_tests::recordings(inputs.model(), inputs.bearing(), &e)? {
         let bytes = rec.to_mcap()?;
         let path = paths::data(&format!("lab/{name}"));
         if check {

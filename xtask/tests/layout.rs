@@ -212,7 +212,7 @@ fn stages_read_files_only_through_the_source() {
         "std::process",
         "std::net",
         ".exists()",
-        "identify::analyse(",
+        "identify::analysis_of(",
         "io::stdin",
     ];
     for (name, src) in modules(&root().join("crates/pipeline/src")) {
@@ -655,4 +655,60 @@ fn no_function_over_a_screen_without_its_reason() {
         long.is_empty(),
         "functions over {SCREEN} lines without `Over a screen:` and a reason in their doc: {long:#?}"
     );
+}
+
+/// Third-party crates stay where ARCHITECTURE.md's invariants put them:
+/// (crate, the packages that may depend on it). A package outside the
+/// list that names the crate under `[dependencies]` is a violation.
+const CONFINED: &[(&str, &[&str])] = &[
+    ("plotters", &["report"]),
+    ("tera", &["report"]),
+    ("pulldown-cmark", &["report"]),
+    ("sobol_burley", &["uncertainty"]),
+    ("mcap", &["recording"]),
+    ("zstd", &["recording"]),
+    ("rustfft", &["identification"]),
+    ("clap", &["roller-isolation-cli", "xtask"]),
+    ("clap_complete", &["roller-isolation-cli"]),
+    ("clap_mangen", &["roller-isolation-cli"]),
+    ("indicatif", &["roller-isolation-cli", "xtask"]),
+];
+
+fn confinement_violations(packages: &[(String, Vec<String>)]) -> Vec<String> {
+    let mut bad = Vec::new();
+    for (name, deps) in packages {
+        for (dep, homes) in CONFINED {
+            if deps.iter().any(|d| d == dep) && !homes.contains(&name.as_str()) {
+                bad.push(format!("{name} depends on {dep}, which only {} may use", homes.join(" and ")));
+            }
+        }
+    }
+    bad
+}
+
+#[test]
+fn third_party_crates_stay_in_their_homes() {
+    let mut manifests = vec![root().join("Cargo.toml"), root().join("xtask/Cargo.toml")];
+    for e in std::fs::read_dir(root().join("crates")).unwrap().flatten() {
+        manifests.push(e.path().join("Cargo.toml"));
+    }
+    let mut packages = Vec::new();
+    for m in manifests {
+        let Ok(text) = std::fs::read_to_string(&m) else { continue };
+        let Some(name) = text
+            .lines()
+            .find_map(|l| l.strip_prefix("name = \""))
+            .and_then(|l| l.strip_suffix('"'))
+            .map(str::to_string)
+        else {
+            continue;
+        };
+        packages.push((name, dependencies(&text)));
+    }
+    let report = packages.iter().find(|(n, _)| n == "report").expect("the report crate");
+    assert!(report.1.iter().any(|d| d == "plotters"), "the dependency reader misses plotters: {report:?}");
+    let bad = confinement_violations(&packages);
+    assert!(bad.is_empty(), "{}", bad.join("; "));
+    let broken = vec![("study".to_string(), vec!["plotters".to_string(), "rayon".to_string()])];
+    assert_eq!(confinement_violations(&broken), ["study depends on plotters, which only report may use"]);
 }

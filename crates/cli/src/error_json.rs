@@ -26,9 +26,7 @@ fn param_parts(e: &params::ParamError) -> (&'static str, Option<String>, Option<
 fn uncertainty_parts(e: &uncertainty::UncertaintyError) -> (&'static str, Option<String>, Option<String>, Vec<String>) {
     use uncertainty::UncertaintyError as U;
     match e {
-        U::Toml { origin, .. } => ("toml", Some(origin.clone()), None, Vec::new()),
-        U::Layout { origin, problems } => ("layout", Some(origin.clone()), None, problems.clone()),
-        U::Invalid { origin, field, .. } => ("invalid-field", Some(origin.clone()), Some(field.clone()), Vec::new()),
+        U::File(p) => param_parts(p),
         _ => ("uncertainty", None, None, Vec::new()),
     }
 }

@@ -15,13 +15,14 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use identification::Analysis;
+use identification::forced_series::Excitation;
 use identification::hits::ExpWindow;
-use identification::record::Excitation;
 use identify_workflow::{Loaded, Options, frf_export, load_bytes, stabilisation_figure, synthesis_figure};
 use recording::Recording;
 use report::Origin;
 
 use crate::io;
+use crate::result_files::ResultFiles;
 
 /// The command line of `identify`.
 #[derive(Debug, Clone, clap::Args)]
@@ -96,12 +97,11 @@ pub struct IdentifyCmd {
     /// references).
     #[arg(long = "setup", value_name = "FILE[,FILE...]", requires = "references", conflicts_with = "files")]
     pub setups: Vec<String>,
-    /// Write the modal table as JSON here.
-    #[arg(long)]
-    pub json: Option<PathBuf>,
-    /// Write PREFIX-stabilisation.svg/.csv and PREFIX-synthesis.svg/.csv.
-    #[arg(long)]
-    pub plots: Option<PathBuf>,
+    /// `--csv` (the modal table, one row per mode), `--json` (the modal
+    /// table with shapes, the estimator's statistics and the warnings),
+    /// `--plots` (PREFIX-stabilisation and PREFIX-synthesis).
+    #[command(flatten)]
+    pub results: ResultFiles,
     /// Write the FRFs the estimator was given as an FRF CSV here.
     #[arg(long = "export-frf")]
     pub export_frf: Option<PathBuf>,
@@ -115,15 +115,8 @@ impl IdentifyCmd {
     /// identification.
     pub fn run(self) -> anyhow::Result<()> {
         let inputs: Vec<&Path> = self.files.iter().map(PathBuf::as_path).collect();
-        io::refuse_outputs_onto_inputs(
-            &[
-                ("--json", self.json.as_deref()),
-                ("--export-frf", self.export_frf.as_deref()),
-                ("--export-csv", self.export_csv.as_deref()),
-            ],
-            &inputs,
-            &[],
-        )?;
+        let exports = [("--export-frf", self.export_frf.as_deref()), ("--export-csv", self.export_csv.as_deref())];
+        self.results.refuse_bad(&exports, &inputs)?;
         if let Some(out) = &self.export_csv {
             let file = &self.files[0];
             let bytes = io::read_bytes(file)?;
@@ -133,11 +126,6 @@ impl IdentifyCmd {
         if self.modes == Some(0) {
             bail!("--modes 0: ask for at least one mode, or leave --modes out to report every stable one");
         }
-        io::check_outputs(&[
-            ("--json", self.json.as_deref()),
-            ("--export-frf", self.export_frf.as_deref()),
-            ("--export-csv", self.export_csv.as_deref()),
-        ])?;
         let excitation = match self.excitation.as_deref() {
             None => None,
             Some("impact") => Some(Excitation::Impact),
@@ -162,12 +150,11 @@ impl IdentifyCmd {
                 free_decays: self.free_decays,
                 absolute: self.absolute,
             },
-            json: self.json,
-            plots: self.plots,
+            results: self.results,
             export_frf: self.export_frf,
         };
         if !self.setups.is_empty() {
-            if args.plots.is_some() || args.export_frf.is_some() {
+            if args.results.plots.is_some() || args.export_frf.is_some() {
                 bail!("--plots and --export-frf are for one test; identify a set-up alone to draw it");
             }
             let setups: Vec<Vec<PathBuf>> = self
@@ -188,10 +175,8 @@ pub struct IdentifyArgs {
     pub files: Vec<PathBuf>,
     /// What the identification is asked.
     pub options: Options,
-    /// Write the analysis as JSON here.
-    pub json: Option<PathBuf>,
-    /// Write PREFIX-stabilisation.{svg,csv} and PREFIX-synthesis.{svg,csv}.
-    pub plots: Option<PathBuf>,
+    /// The modal table as CSV and the analysis as JSON, and the figures.
+    pub results: ResultFiles,
     /// Write the FRFs the estimator was given (all lines) as an FRF CSV.
     pub export_frf: Option<PathBuf>,
 }
@@ -247,7 +232,7 @@ fn load(path: &Path, options: &Options) -> anyhow::Result<Loaded> {
 pub const MAX_MODEL_ORDER: usize = 400;
 
 /// The whole identification, files to modal table.
-pub fn analyse(args: &IdentifyArgs) -> anyhow::Result<Analysis> {
+pub fn analysis_of(args: &IdentifyArgs) -> anyhow::Result<Analysis> {
     anyhow::ensure!(!args.files.is_empty(), "no file given");
     if let Some(o) = args.options.max_order
         && !(2..=MAX_MODEL_ORDER).contains(&o)
@@ -269,7 +254,7 @@ pub fn analyse(args: &IdentifyArgs) -> anyhow::Result<Analysis> {
     }
     check_unit_channels(&loaded, &args.options.units)?;
     let _step = crate::progress::step("identification");
-    Ok(identify_workflow::analyse_loaded(loaded, &args.options)?)
+    Ok(identify_workflow::identify(loaded, &args.options)?)
 }
 
 /// Every channel named in `--unit` exists in some file: a mistyped name
@@ -397,11 +382,70 @@ pub fn run_multi_setup(args: &IdentifyArgs, setups: &[Vec<PathBuf>]) -> anyhow::
         println!();
     }
     print_merged(&merged);
-    if let Some(p) = &args.json {
+    if let Some(p) = &args.results.csv {
+        io::write_atomic(p, merged_csv(&merged)?.as_bytes())?;
+    }
+    if let Some(p) = &args.results.json {
         let doc = serde_json::json!({ "multi_setup": merged, "setups": analyses });
         io::write_atomic(p, (serde_json::to_string_pretty(&doc)? + "\n").as_bytes())?;
     }
     Ok(())
+}
+
+/// A number for a CSV cell: empty where there is none.
+fn cell(v: Option<f64>) -> String {
+    v.map_or_else(String::new, |v| format!("{v}"))
+}
+
+/// The modal table of one analysis as CSV, one row per mode (frequencies
+/// in Hz, damping in %, MPD in degrees; the spreads empty where one
+/// estimate was made).
+fn modal_csv(a: &identification::Analysis) -> anyhow::Result<String> {
+    let header = [
+        "mode",
+        "frequency_hz",
+        "frequency_sd_hz",
+        "damping_percent",
+        "damping_sd_percent",
+        "estimates",
+        "mpc",
+        "mpd_deg",
+        "contribution",
+        "order",
+    ];
+    let rows = a.modes.iter().map(|m| {
+        vec![
+            m.mode.to_string(),
+            m.frequency_hz.to_string(),
+            cell(m.frequency_sd_hz),
+            m.damping_percent.to_string(),
+            cell(m.damping_sd_percent),
+            m.estimates.map_or_else(String::new, |(k, n)| format!("{k}/{n}")),
+            m.mpc.to_string(),
+            m.mpd_deg.to_string(),
+            m.contribution.to_string(),
+            m.order.to_string(),
+        ]
+    });
+    io::csv_table(&header, rows)
+}
+
+/// The merged modes of a multi-setup test as CSV, one row per mode.
+fn merged_csv(m: &identification::multi_setup::MultiSetup) -> anyhow::Result<String> {
+    let header =
+        ["mode", "frequency_hz", "frequency_sd_hz", "damping_percent", "damping_sd_percent", "setups", "reference_mac"];
+    let rows = m.modes.iter().map(|r| {
+        vec![
+            r.mode.to_string(),
+            r.frequency_hz.to_string(),
+            cell(r.frequency_sd_hz),
+            r.damping_percent.to_string(),
+            cell(r.damping_sd_percent),
+            format!("{}/{}", r.setups.0, r.setups.1),
+            r.reference_mac.to_string(),
+        ]
+    });
+    io::csv_table(&header, rows)
 }
 
 /// Prints the merged modes of a multi-setup test and their shapes.
@@ -440,9 +484,12 @@ fn print_merged(m: &identification::multi_setup::MultiSetup) {
 
 /// Analyses the files of `args`, prints the modes and writes what `args` asks for.
 pub fn run(args: &IdentifyArgs) -> anyhow::Result<()> {
-    let a = analyse(args)?;
+    let a = analysis_of(args)?;
     print(&a);
-    if let Some(p) = &args.json {
+    if let Some(p) = &args.results.csv {
+        io::write_atomic(p, modal_csv(&a)?.as_bytes())?;
+    }
+    if let Some(p) = &args.results.json {
         let mut s = serde_json::to_string_pretty(&a)?;
         s.push('\n');
         io::write_atomic(p, s.as_bytes())?;
@@ -453,7 +500,7 @@ pub fn run(args: &IdentifyArgs) -> anyhow::Result<()> {
         };
         io::write_atomic(p, frf_export(frfs).to_csv().as_bytes())?;
     }
-    if let Some(prefix) = &args.plots {
+    if let Some(prefix) = &args.results.plots {
         let stem = io::figure_stem(prefix, "identify");
         let origin = if a.emulated { Origin::EmulatedMeasurement } else { Origin::Measured };
         let mut figures = vec![stabilisation_figure(&format!("{stem}-stabilisation"), "Stabilisation diagram", &a)];

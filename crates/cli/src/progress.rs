@@ -7,10 +7,9 @@
 //! `--quiet` keeps results, warnings (they say a result is not to be
 //! trusted) and errors, and drops the rest.
 
-use std::io::{IsTerminal, Write};
-use std::sync::Mutex;
+use std::io::IsTerminal;
 use std::sync::atomic::{AtomicU8, Ordering};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// How much the tool says of its work (`--quiet`, default, `--verbose`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -73,12 +72,11 @@ impl Drop for Step {
     }
 }
 
-/// A progress line for one piece of work.
+/// A progress line for one piece of work, drawn by indicatif (the one
+/// renderer, which `cargo xtask reproduce` uses as well): done of total,
+/// elapsed and time left, rewritten in place at most a few times a second.
 pub struct Meter {
-    what: &'static str,
-    start: Instant,
-    /// When the line was last written; None when nothing is shown.
-    last: Option<Mutex<Instant>>,
+    bar: indicatif::ProgressBar,
 }
 
 impl Meter {
@@ -90,37 +88,36 @@ impl Meter {
 
     /// A meter shown or not, as asked (for tests).
     pub fn shown_if(what: &'static str, shown: bool) -> Meter {
-        let start = Instant::now();
-        Meter { what, start, last: shown.then(|| Mutex::new(start - Duration::from_secs(1))) }
-    }
-
-    /// The line for `done` of `total` after `elapsed`.
-    pub fn line(&self, done: usize, total: usize, elapsed: Duration) -> String {
-        let secs = elapsed.as_secs_f64();
-        let left = if done > 0 { secs / done as f64 * (total - done.min(total)) as f64 } else { f64::NAN };
-        let left = if left.is_finite() { format!(", about {left:.0} s left") } else { String::new() };
-        format!("{done}/{total} {}, {secs:.0} s{left}", self.what)
+        if !shown {
+            return Meter { bar: indicatif::ProgressBar::hidden() };
+        }
+        let bar = indicatif::ProgressBar::new(0);
+        let template = format!("{{pos}}/{{len}} {what}, {{elapsed}}, about {{eta}} left");
+        if let Ok(style) = indicatif::ProgressStyle::with_template(&template) {
+            bar.set_style(style);
+        }
+        Meter { bar }
     }
 
     /// Tells the meter that `done` of `total` are done.
     pub fn report(&self, done: usize, total: usize) {
-        let Some(last) = &self.last else { return };
-        let Ok(mut last) = last.lock() else { return };
-        let now = Instant::now();
-        if now.duration_since(*last) < Duration::from_millis(500) && done < total {
-            return;
-        }
-        *last = now;
-        let mut err = std::io::stderr();
-        let _ = write!(err, "\r{}\x1b[K", self.line(done, total, now - self.start));
-        let _ = err.flush();
+        self.bar.set_length(total as u64);
+        self.bar.set_position(done as u64);
     }
 
-    /// Ends the line (on a terminal).
+    /// Ends the line (on a terminal), leaving the last count shown.
     pub fn finish(&self) {
-        if self.last.is_some() {
-            eprintln!();
-        }
+        self.bar.abandon();
+    }
+
+    /// Done and total as the meter holds them.
+    pub fn counts(&self) -> (u64, Option<u64>) {
+        (self.bar.position(), self.bar.length())
+    }
+
+    /// Whether anything is drawn.
+    pub fn is_shown(&self) -> bool {
+        !self.bar.is_hidden()
     }
 }
 
@@ -128,10 +125,12 @@ impl Meter {
 mod tests {
     use super::*;
 
+    /// Off a terminal nothing is drawn, but the counts are kept.
     #[test]
-    fn the_line_says_done_total_and_time_left() {
+    fn the_meter_counts_and_draws_only_when_shown() {
         let m = Meter::shown_if("samples", false);
-        assert_eq!(m.line(4, 16, Duration::from_secs(8)), "4/16 samples, 8 s, about 24 s left");
-        assert_eq!(m.line(0, 16, Duration::from_secs(0)), "0/16 samples, 0 s");
+        m.report(4, 16);
+        assert_eq!(m.counts(), (4, Some(16)));
+        assert!(!m.is_shown());
     }
 }

@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use uncertainty::study_case::{StudyFiles, StudyPropagation};
+use uncertainty::paper_model::{StudyFiles, StudyPropagation};
 use uncertainty::{Band, Run, Set, Shard};
 
 use crate::io;
@@ -181,9 +181,9 @@ pub fn run_set(loaded: &Loaded, set: Set, samples: Option<usize>, shard: Shard, 
     let meter = crate::progress::Meter::new(counted);
     let report = |done, total| meter.report(done, total);
     let run = if sobol {
-        p.run_sobol(set, samples, shard, uncertainty::Progress::to(&report))?
+        p.run_sobol(set, samples, shard, dynamics::Progress::to(&report))?
     } else {
-        p.run_reporting(set, samples, shard, uncertainty::Progress::to(&report))?
+        p.run(set, samples, shard, dynamics::Progress::to(&report))?
     };
     meter.finish();
     Ok(run)

@@ -7,12 +7,13 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, bail};
-use dynamics::{GroundMotion, InitialState, Progress, Response, Structure, band_limited_random, simulate_reporting};
+use dynamics::{GroundMotion, InitialState, Progress, Response, Structure, band_limited_random, simulate};
 use model::equations::Discretisation;
 use report::{Figure, Origin, Series, Style};
 use serde::Serialize;
 
-use crate::setup::{Setup, SolverChoice, compressed_step, read_record, sample_count};
+use crate::model_files::{ModelFiles, compressed_step, read_record, sample_count};
+use crate::result_files::{ResultFiles, SolverOption};
 use crate::{io, progress};
 
 /// The command line of `simulate`.
@@ -51,19 +52,14 @@ pub struct SimulateCmd {
     /// Duration, s (default: the record's, or 10 s).
     #[arg(long = "duration-s")]
     pub duration_s: Option<f64>,
-    /// How the runs on bearings are solved (default: the bearing file's
-    /// `[solver] method`, exact unless it says otherwise).
-    #[arg(long, value_enum)]
-    pub solver: Option<SolverChoice>,
-    /// Write every DOF's history as CSV here.
-    #[arg(long)]
-    pub csv: Option<PathBuf>,
-    /// Write the peaks, the model and the solver statistics as JSON here.
-    #[arg(long)]
-    pub json: Option<PathBuf>,
-    /// Write PREFIX-displacement.svg/.csv and PREFIX-acceleration.svg/.csv.
-    #[arg(long)]
-    pub plots: Option<PathBuf>,
+    /// `--solver`.
+    #[command(flatten)]
+    pub solver: SolverOption,
+    /// `--csv` (every DOF's history), `--json` (the peaks, the model and the
+    /// solver's statistics), `--plots` (PREFIX-displacement and
+    /// PREFIX-acceleration).
+    #[command(flatten)]
+    pub results: ResultFiles,
 }
 
 /// What a simulation produced, as its JSON shows it.
@@ -184,14 +180,12 @@ fn excitation(cmd: &SimulateCmd, dt_out_s: f64) -> anyhow::Result<(GroundMotion,
 impl SimulateCmd {
     /// Runs the simulation and prints and writes its results.
     pub fn run(self) -> anyhow::Result<()> {
-        let outputs = [("--csv", self.csv.as_deref()), ("--json", self.json.as_deref()), ("--plots", None)];
-        io::check_outputs(&outputs)?;
         let mut inputs = vec![self.building.as_path(), self.bearing.as_path()];
         inputs.extend(self.record.as_deref());
-        io::refuse_outputs_onto_inputs(&outputs, &inputs, &[])?;
+        self.results.refuse_bad(&[], &inputs)?;
         let step = progress::step("the frame, its modes and the bearing");
-        let mut setup = Setup::load(&self.building, &self.bearing)?;
-        setup.with_solver(self.solver);
+        let mut setup = ModelFiles::load(&self.building, &self.bearing)?;
+        setup.with_solver(self.solver.solver);
         let b = &setup.building;
         let disc = Discretisation::Levels;
         let s: Structure = if self.fixed {
@@ -214,7 +208,7 @@ impl SimulateCmd {
         let meter = progress::Meter::new("output steps");
         let report = |done, total| meter.report(done, total);
         // A run that fails on an implausible frame says why it may be so.
-        let r = simulate_reporting(&s, &ground, &init, &t, setup.method, Progress::to(&report)).map_err(|e| {
+        let r = simulate(&s, &ground, &init, &t, setup.method, Progress::to(&report)).map_err(|e| {
             let warned = setup.plausibility_warnings(&self.building);
             let also = if warned.is_empty() { String::new() } else { format!("\n{}", warned.join("\n")) };
             anyhow::anyhow!("{name}: {e}{also}")
@@ -233,7 +227,7 @@ impl SimulateCmd {
             warnings: {
                 let mut w = setup.plausibility_warnings(&self.building);
                 if let Some(p) = &self.record {
-                    w.extend(crate::setup::record_warnings(p, &read_record(p)?));
+                    w.extend(crate::model_files::record_warnings(p, &read_record(p)?));
                 }
                 if !self.fixed {
                     w.extend(setup.capacity_warning(peaks.base_displacement_m, &name));
@@ -246,13 +240,13 @@ impl SimulateCmd {
         for w in &summary.warnings {
             println!("{w}");
         }
-        if let Some(p) = &self.csv {
+        if let Some(p) = &self.results.csv {
             io::write_atomic(p, histories_csv(&s, &r)?.as_bytes())?;
         }
-        if let Some(p) = &self.json {
+        if let Some(p) = &self.results.json {
             io::write_atomic(p, (serde_json::to_string_pretty(&summary)? + "\n").as_bytes())?;
         }
-        if let Some(prefix) = &self.plots {
+        if let Some(prefix) = &self.results.plots {
             io::write_figures(prefix, &figures(&io::figure_stem(prefix, "simulate"), &s, &r))?;
         }
         Ok(())

@@ -13,7 +13,8 @@ use study::{Design, response_names};
 use report::{Figure, Origin, Series, Style};
 
 use crate::io;
-use crate::setup::{Setup, SolverChoice, compressed_step, read_record};
+use crate::model_files::{ModelFiles, compressed_step, read_record};
+use crate::result_files::{ResultFiles, SolverOption};
 
 /// The command line of `study`.
 #[derive(Debug, Clone, clap::Args)]
@@ -48,21 +49,14 @@ pub struct StudyCmd {
     /// The storey shear: elastic (sum of K u above the storey) or inertial.
     #[arg(long, default_value = "elastic")]
     pub shear: String,
-    /// How the runs on bearings are solved (default: the bearing file's
-    /// `[solver] method`, exact unless it says otherwise).
-    #[arg(long, value_enum)]
-    pub solver: Option<SolverChoice>,
-    /// Write the table as CSV here.
-    #[arg(long)]
-    pub csv: Option<PathBuf>,
-    /// Write the table as JSON here.
-    #[arg(long)]
-    pub json: Option<PathBuf>,
-    /// Write PREFIX-ratios.svg/.csv: each floor's acceleration ratio and
-    /// each storey's shear ratio over the height, one line per record and
-    /// design.
-    #[arg(long)]
-    pub plots: Option<PathBuf>,
+    /// `--solver`.
+    #[command(flatten)]
+    pub solver: SolverOption,
+    /// `--csv` and `--json` (the ratio table), `--plots` (PREFIX-ratios:
+    /// each floor's acceleration ratio and each storey's shear ratio over the
+    /// height, one line per record and design).
+    #[command(flatten)]
+    pub results: ResultFiles,
 }
 
 /// A kebab-case reading name as its enum, naming the option on error.
@@ -75,12 +69,10 @@ impl StudyCmd {
     ///
     /// Over a screen: the command's steps in the order it runs them (options, files, designs, the runs, the table, the CSV, the JSON), each a few lines over the library crates; split, each part would take the same half-dozen locals.
     pub fn run(self) -> anyhow::Result<()> {
-        let outputs = [("--csv", self.csv.as_deref()), ("--json", self.json.as_deref())];
-        io::check_outputs(&outputs)?;
         let mut inputs: Vec<&Path> = self.records.iter().map(PathBuf::as_path).collect();
         inputs.extend(self.building.as_deref());
         inputs.extend(self.bearing.as_deref());
-        io::refuse_outputs_onto_inputs(&outputs, &inputs, &[])?;
+        self.results.refuse_bad(&[], &inputs)?;
         let building = self
             .building
             .as_deref()
@@ -89,11 +81,11 @@ impl StudyCmd {
             .bearing
             .as_deref()
             .context("give --bearing FILE (your bearing, in the layout of data/bearing.toml)")?;
-        let mut setup = Setup::load(building, bearing)?;
+        let mut setup = ModelFiles::load(building, bearing)?;
         for w in setup.plausibility_warnings(building) {
             println!("{w}");
         }
-        setup.with_solver(self.solver);
+        setup.with_solver(self.solver.solver);
         let base = setup.bearing;
         let designs = designs(&base, &self.theta_deg, &self.mu_r, &self.sliding_force_n)?;
         let records = self
@@ -112,7 +104,7 @@ impl StudyCmd {
             if r.accel_m_s2.iter().all(|a| *a == 0.0) {
                 anyhow::bail!("{}: every acceleration is zero: the study's ratios would be 0 / 0", p.display());
             }
-            for w in crate::setup::record_warnings(p, r) {
+            for w in crate::model_files::record_warnings(p, r) {
                 println!("{w}");
             }
         }
@@ -146,7 +138,7 @@ impl StudyCmd {
         // On a terminal, the runs done and the time left (nothing when piped).
         let meter = crate::progress::Meter::new("runs");
         let report = |done, total| meter.report(done, total);
-        let rows = study::parametric_reporting(&study, study::Progress::to(&report))?;
+        let rows = study::parametric(&study, dynamics::Progress::to(&report))?;
         meter.finish();
         for r in &rows {
             if let Some(st) = &r.stats {
@@ -161,13 +153,13 @@ impl StudyCmd {
         for w in &warnings {
             println!("{w}");
         }
-        if let Some(p) = &self.csv {
+        if let Some(p) = &self.results.csv {
             io::write_atomic(p, csv.as_bytes())?;
         }
-        if let Some(p) = &self.json {
+        if let Some(p) = &self.results.json {
             io::write_atomic(p, (serde_json::to_string_pretty(&study_json(&rows, &warnings))? + "\n").as_bytes())?;
         }
-        if let Some(prefix) = &self.plots {
+        if let Some(prefix) = &self.results.plots {
             io::write_figures(
                 prefix,
                 &[ratio_profiles(&io::figure_stem(prefix, "study"), setup.building.storeys(), &rows)],

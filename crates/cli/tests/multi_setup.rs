@@ -87,3 +87,37 @@ fn two_setups_of_real_sensors_merge_into_the_three_floor_shapes() {
     let e = String::from_utf8_lossy(&lacking.stderr);
     assert!(lacking.status.code() == Some(1) && e.contains("picks 0 channel(s) of flex3_sine_1_0_floor1"), "{e}");
 }
+
+/// `--csv` writes the modal table the JSON holds: one row per mode, the
+/// same frequencies and damping, with a header a spreadsheet reads.
+#[test]
+fn the_modal_table_as_csv_matches_the_json() {
+    let dir = std::env::temp_dir().join(format!("roller-modal-csv-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (csv, json) = (dir.join("modes.csv"), dir.join("modes.json"));
+    let out = Command::new(env!("CARGO_BIN_EXE_roller-isolation"))
+        .arg("identify")
+        .args(["floor1", "floor2", "floor3"].map(|f| data(&format!("northridge_{f}"))))
+        .args(["--channels", "*:acc_x", "--output-only", "--csv"])
+        .arg(&csv)
+        .arg("--json")
+        .arg(&json)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let modes = serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(&json).unwrap()).unwrap()["modes"]
+        .as_array()
+        .unwrap()
+        .clone();
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    let lines: Vec<&str> = text.lines().collect();
+    assert!(lines[0].starts_with("mode,frequency_hz,frequency_sd_hz,damping_percent"), "{text}");
+    assert_eq!(lines.len(), modes.len() + 1, "{text}");
+    assert!(!modes.is_empty());
+    for (line, m) in lines[1..].iter().zip(&modes) {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(cells[1].parse::<f64>().unwrap(), m["frequency_hz"].as_f64().unwrap(), "{line}");
+        assert_eq!(cells[3].parse::<f64>().unwrap(), m["damping_percent"].as_f64().unwrap(), "{line}");
+    }
+}

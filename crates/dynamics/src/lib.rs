@@ -23,7 +23,5 @@ pub use ode::piecewise::Cache as ExactCache;
 pub use ode::{
     FirstOrderHold, ForcingChange, OdeSystem, Progress, Solution, SolveError, SolverStats, Steps, Tolerances,
 };
-pub use response::{
-    EnergyBalance, Method, Response, Sample, simulate, simulate_outputs_in, simulate_reporting, simulate_without_energy,
-};
+pub use response::{EnergyBalance, Method, Response, Sample, simulate, simulate_outputs_in, simulate_without_energy};
 pub use structure::{InitialState, Structure, System};

@@ -11,7 +11,7 @@ use crate::excitation::GroundMotion;
 use crate::regions::Regions;
 use crate::structure::{InitialState, Structure, System};
 use ode::explicit;
-use ode::small;
+use ode::fixed_size;
 use ode::trbdf2;
 use ode::{OdeSystem, Progress, SolveError, SolverStats, Steps, Tolerances};
 
@@ -103,20 +103,11 @@ pub struct EnergyBalance {
     pub residual_j: f64,
 }
 
-/// Integrates the structure from `init` and returns the response at `t_out`.
+/// Integrates the structure from `init` and returns the response at
+/// `t_out`, telling `progress` after each step how many of `t_out` are done
+/// (a long run's progress line; `Progress::NONE` for none: the response is
+/// the same to the bit).
 pub fn simulate(
-    structure: &Structure,
-    ground: &GroundMotion,
-    init: &InitialState,
-    t_out: &[f64],
-    method: Method,
-) -> Result<Response, SolveError> {
-    collect(&System::new(structure, ground)?, init, t_out, method, Progress::NONE)
-}
-
-/// [`simulate`], telling `progress` after each step how many of `t_out`
-/// are done (a long run's progress line); the same response to the bit.
-pub fn simulate_reporting(
     structure: &Structure,
     ground: &GroundMotion,
     init: &InitialState,
@@ -175,7 +166,7 @@ pub fn simulate_outputs_in(
             each(t, y)
         });
     }
-    let (mut uva, mut y, rect) = (vec![0.0; 3 * n], vec![0.0; rows.nrows()], small::Rect::new(rows));
+    let (mut uva, mut y, rect) = (vec![0.0; 3 * n], vec![0.0; rows.nrows()], fixed_size::Rect::new(rows));
     integrate(&sys, init, t_out, method, Progress::NONE, cache, &mut |s: &Sample| {
         uva[..n].copy_from_slice(s.u_m);
         uva[n..2 * n].copy_from_slice(s.v_m_s);

@@ -11,7 +11,7 @@ use bearing::BearingParams;
 use nalgebra::{DMatrix, DVector};
 
 use crate::excitation::GroundMotion;
-use ode::small;
+use ode::fixed_size;
 use ode::{ForcingChange, OdeSystem, SolveError};
 
 /// The linear structure and, optionally, a bearing acting on one DOF.
@@ -82,8 +82,8 @@ pub struct System<'a> {
     pub(crate) minv_r: DVector<f64>,
     /// M Gamma, for the input energy.
     pub(crate) m_gamma: DVector<f64>,
-    /// The fixed-size n x n product when n <= small::MAX.
-    mul: Option<small::MulAcc>,
+    /// The fixed-size n x n product when n <= fixed_size::MAX.
+    mul: Option<fixed_size::MulAcc>,
     /// The bearing's DOF and laws, with their constants worked out once.
     pub(crate) law: Option<(usize, bearing::Law)>,
     /// Whether the energy integrals are carried (three quadratures).
@@ -112,7 +112,7 @@ impl<'a> System<'a> {
         }
         let minv_r = lu.solve(&r).ok_or_else(|| SolveError::Invalid("singular mass matrix".into()))?;
         let m_gamma = &s.mass * &s.gamma;
-        let mul = (n <= small::MAX).then(|| small::mul_acc_for(n));
+        let mul = (n <= fixed_size::MAX).then(|| fixed_size::mul_acc_for(n));
         let law = s.bearing.as_ref().map(|(dof, b)| (*dof, b.law()));
         Ok(System { s, ground, n, minv_k, minv_c, minv_r, m_gamma, mul, law, energy: true })
     }

@@ -65,7 +65,8 @@ fn damped_oscillator_is_exact() {
     let wn = (k / m).sqrt();
     let s = Structure::single_dof(m, 2.0 * zeta * (k * m).sqrt(), k, None);
     let t = times(3.0, 0.01);
-    let r = simulate(&s, &GroundMotion::None, &released(0.01, 0.0), &t, Method::Exact).unwrap();
+    let r =
+        simulate(&s, &GroundMotion::None, &released(0.01, 0.0), &t, Method::Exact, dynamics::Progress::NONE).unwrap();
     let exact = ode::problems::DampedOscillator { wn_rad_s: wn, zeta };
     let err = r.t_s.iter().zip(r.u_of(0)).map(|(t, u)| (u - exact.exact(0.01, *t)[0]).abs()).fold(0.0, f64::max);
     // Round-off: 300 products of a 4 x 4 transition matrix on 1e-2 m.
@@ -84,7 +85,8 @@ fn damped_oscillator_is_exact_over_steps_of_many_sub_steps() {
     let s = Structure::single_dof(m, 2.0 * zeta * (k * m).sqrt(), k, None);
     let t = times(0.5, 0.01);
     assert!((4.0..5.0).contains(&(wn * 0.01)), "rho h = {}: not five sub-steps", wn * 0.01);
-    let r = simulate(&s, &GroundMotion::None, &released(0.01, 0.0), &t, Method::Exact).unwrap();
+    let r =
+        simulate(&s, &GroundMotion::None, &released(0.01, 0.0), &t, Method::Exact, dynamics::Progress::NONE).unwrap();
     let exact = ode::problems::DampedOscillator { wn_rad_s: wn, zeta };
     let err = r.t_s.iter().zip(r.u_of(0)).map(|(t, u)| (u - exact.exact(0.01, *t)[0]).abs()).fold(0.0, f64::max);
     // Round-off: 50 products of the step's transition matrix on 1e-2 m.
@@ -104,7 +106,8 @@ fn free_vibration_is_the_square_wave_of_coulomb_friction() {
     let (mu, d) = (0.005, 1e-5);
     let s = Structure::single_dof(M, 0.0, 0.0, Some(preslip(mu, d)));
     let t = times(4.0, 0.002);
-    let r = simulate(&s, &GroundMotion::None, &released(0.035, d), &t, Method::Exact).unwrap();
+    let r =
+        simulate(&s, &GroundMotion::None, &released(0.035, d), &t, Method::Exact, dynamics::Progress::NONE).unwrap();
     let half = 0.5 * 5f64.to_radians().sin();
     let (u, v, a, y) = (r.u_of(0), &r.v_m_s[0], r.a_abs_of(0), &r.aux_m);
     let mut square = 0;
@@ -151,7 +154,7 @@ fn sticking_for_the_whole_run_is_a_linear_oscillator() {
     let s = Structure::single_dof(M, 0.0, 0.0, Some(b));
     let u0 = 0.3 * d;
     let t = times(5.0, 0.01);
-    let r = simulate(&s, &GroundMotion::None, &released(u0, u0), &t, Method::Exact).unwrap();
+    let r = simulate(&s, &GroundMotion::None, &released(u0, u0), &t, Method::Exact, dynamics::Progress::NONE).unwrap();
     assert_eq!(r.stats.events, 0, "{}", r.stats);
     let w = ((b.restoring_force_max_n() + b.friction_force_max_n()) / (d * M)).sqrt();
     let err = r.t_s.iter().zip(r.u_of(0)).map(|(t, u)| (u - u0 * (w * t).cos()).abs()).fold(0.0, f64::max);
@@ -172,10 +175,13 @@ fn a_crossing_between_two_outputs_is_found() {
     let w = ((b.restoring_force_max_n() + b.friction_force_max_n()) / (d * M)).sqrt();
     let h = std::f64::consts::PI / (3.0 * w);
     let init = InitialState { u_m: DVector::zeros(1), v_m_s: DVector::from_element(1, w * d * 1.001), aux_m: 0.0 };
-    let coarse = simulate(&s, &GroundMotion::None, &init, &times(4.0 * h, h), Method::Exact).unwrap();
+    let coarse =
+        simulate(&s, &GroundMotion::None, &init, &times(4.0 * h, h), Method::Exact, dynamics::Progress::NONE).unwrap();
     assert!(coarse.u_of(0)[..3].iter().all(|u| u.abs() < d), "an output shows the crossing: {:?}", coarse.u_of(0));
     assert!(coarse.stats.events > 0, "the crossing between outputs 1 and 2 is missed: {}", coarse.stats);
-    let fine = simulate(&s, &GroundMotion::None, &init, &times(4.0 * h, h / 50.0), Method::Exact).unwrap();
+    let fine =
+        simulate(&s, &GroundMotion::None, &init, &times(4.0 * h, h / 50.0), Method::Exact, dynamics::Progress::NONE)
+            .unwrap();
     let diff = max_diff(&at_times_of(&fine, &coarse), coarse.u_of(0));
     assert!(diff < 1e-15, "differ by {diff:e} m");
 }
@@ -191,10 +197,25 @@ fn an_event_at_an_output_time_is_taken_there() {
     let s = Structure::single_dof(M, 0.0, 0.0, Some(b));
     let u0 = 0.02;
     let t_star = (2.0 * (u0 - d) * M / b.restoring_force_max_n()).sqrt();
-    let on =
-        simulate(&s, &GroundMotion::None, &released(u0, 0.0), &[0.0, t_star, 1.3 * t_star], Method::Exact).unwrap();
+    let on = simulate(
+        &s,
+        &GroundMotion::None,
+        &released(u0, 0.0),
+        &[0.0, t_star, 1.3 * t_star],
+        Method::Exact,
+        dynamics::Progress::NONE,
+    )
+    .unwrap();
     assert!((on.u_m[0][1] - d).abs() < 1e-15, "u(t*) = {} vs d = {d}", on.u_m[0][1]);
-    let across = simulate(&s, &GroundMotion::None, &released(u0, 0.0), &[0.0, 1.3 * t_star], Method::Exact).unwrap();
+    let across = simulate(
+        &s,
+        &GroundMotion::None,
+        &released(u0, 0.0),
+        &[0.0, 1.3 * t_star],
+        Method::Exact,
+        dynamics::Progress::NONE,
+    )
+    .unwrap();
     assert!((on.u_m[0][2] - across.u_m[0][1]).abs() < 1e-15, "{} vs {}", on.u_m[0][2], across.u_m[0][1]);
     assert!((on.v_m_s[0][2] - across.v_m_s[0][1]).abs() < 1e-14);
 }
@@ -205,8 +226,10 @@ fn an_event_at_an_output_time_is_taken_there() {
 fn events_closer_than_a_step_are_all_taken() {
     let s = Structure::single_dof(M, 0.0, 0.0, Some(preslip(0.005, 1.2e-3)));
     let g = GroundMotion::Harmonic { amplitude_m_s2: 0.11 * G, frequency_hz: 3.0, phase_rad: 0.0 };
-    let fine = simulate(&s, &g, &InitialState::rest(1), &times(3.0, 0.001), Method::Exact).unwrap();
-    let coarse = simulate(&s, &g, &InitialState::rest(1), &times(3.0, 0.5), Method::Exact).unwrap();
+    let fine =
+        simulate(&s, &g, &InitialState::rest(1), &times(3.0, 0.001), Method::Exact, dynamics::Progress::NONE).unwrap();
+    let coarse =
+        simulate(&s, &g, &InitialState::rest(1), &times(3.0, 0.5), Method::Exact, dynamics::Progress::NONE).unwrap();
     assert!(coarse.stats.events > 4 * coarse.stats.steps, "{}", coarse.stats);
     let diff = max_diff(&at_times_of(&fine, &coarse), coarse.u_of(0));
     // Two paths through the same events: round-off over thousands of products.
@@ -222,9 +245,17 @@ fn a_run_that_starts_on_a_switching_surface() {
     let d = 1.2e-3;
     let s = Structure::single_dof(M, 0.0, 0.0, Some(preslip(0.005, d)));
     let t = times(2.0, 0.002);
-    let on = simulate(&s, &GroundMotion::None, &released(d, d), &t, Method::Exact).unwrap();
+    let on = simulate(&s, &GroundMotion::None, &released(d, d), &t, Method::Exact, dynamics::Progress::NONE).unwrap();
     for eps in [1e-9, -1e-9] {
-        let off = simulate(&s, &GroundMotion::None, &released(d * (1.0 + eps), d), &t, Method::Exact).unwrap();
+        let off = simulate(
+            &s,
+            &GroundMotion::None,
+            &released(d * (1.0 + eps), d),
+            &t,
+            Method::Exact,
+            dynamics::Progress::NONE,
+        )
+        .unwrap();
         // A 1.2e-12 m offset of a 1.2 mm oscillation.
         let diff = max_diff(on.u_of(0), off.u_of(0));
         assert!(diff < 1e-10, "eps {eps:e}: differ by {diff:e} m");
@@ -250,13 +281,15 @@ fn the_adaptive_integrators_converge_to_the_exact_solution() {
     for (name, b) in readings {
         let s = Structure::single_dof(M, 0.0, 0.0, Some(b));
         for g in &grounds {
-            let exact = simulate(&s, g, &InitialState::rest(1), &t, Method::Exact).unwrap();
+            let exact = simulate(&s, g, &InitialState::rest(1), &t, Method::Exact, dynamics::Progress::NONE).unwrap();
             assert!(exact.energy_closure() < 1e-12, "{name}: energy closure {}", exact.energy_closure());
             let scale = peak(exact.u_of(0));
             let off: Vec<f64> = [1e-6, 1e-8, 1e-10, 1e-12]
                 .into_iter()
                 .map(|r| {
-                    let dp = simulate(&s, g, &InitialState::rest(1), &t, Method::Dopri5(tol(r))).unwrap();
+                    let dp =
+                        simulate(&s, g, &InitialState::rest(1), &t, Method::Dopri5(tol(r)), dynamics::Progress::NONE)
+                            .unwrap();
                     max_diff(dp.u_of(0), exact.u_of(0)) / scale
                 })
                 .collect();
@@ -264,7 +297,8 @@ fn the_adaptive_integrators_converge_to_the_exact_solution() {
             assert!(off.windows(2).all(|w| w[1] < w[0]), "{name}: not converging: {off:?}");
             // rtol 1e-12 over 600 outputs of a few hundred steps each.
             assert!(off[3] < 1e-7, "{name}: {off:?}");
-            let trb = simulate(&s, g, &InitialState::rest(1), &t, Method::TrBdf2(tol(1e-10))).unwrap();
+            let trb = simulate(&s, g, &InitialState::rest(1), &t, Method::TrBdf2(tol(1e-10)), dynamics::Progress::NONE)
+                .unwrap();
             println!("{name}: TR-BDF2 at 1e-10 off by {:e}", max_diff(trb.u_of(0), exact.u_of(0)) / scale);
         }
     }
@@ -282,8 +316,8 @@ fn every_method_tells_its_progress_and_changes_nothing() {
         let told = std::sync::Mutex::new(Vec::new());
         let f = |done: usize, total: usize| told.lock().unwrap().push((done, total));
         let rest = InitialState::rest(1);
-        let r = dynamics::simulate_reporting(&s, &ground, &rest, &t, method, dynamics::Progress::to(&f)).unwrap();
-        let plain = simulate(&s, &ground, &rest, &t, method).unwrap();
+        let r = dynamics::simulate(&s, &ground, &rest, &t, method, dynamics::Progress::to(&f)).unwrap();
+        let plain = simulate(&s, &ground, &rest, &t, method, dynamics::Progress::NONE).unwrap();
         assert_eq!(r.u_m, plain.u_m, "{method}");
         let told = told.into_inner().unwrap();
         assert!(told.len() > 10, "{method}: told {} times", told.len());
@@ -349,7 +383,7 @@ fn outputs_are_the_samples_quantities() {
     // u, a_abs and u + 2 v: any linear rows.
     let rows = DMatrix::from_row_slice(3, 3, &[1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 2.0, 0.0]);
     for method in [Method::Exact, Method::TrBdf2(tol(1e-8))] {
-        let r = simulate(&s, &g, &InitialState::rest(1), &t, method).unwrap();
+        let r = simulate(&s, &g, &InitialState::rest(1), &t, method, dynamics::Progress::NONE).unwrap();
         let mut ys = Vec::new();
         simulate_outputs_in(
             &mut ExactCache::default(),
@@ -385,4 +419,18 @@ fn outputs_are_the_samples_quantities() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("3 columns"), "{e}");
+}
+
+/// A model stiffer than any structure (1 kg damped at 10^9 N s/m: a rate
+/// of 10^9 1/s) is refused with the stiffness named, not sub-stepped into
+/// gigabytes: the exact solver bounds its sub-steps a step.
+#[test]
+fn a_model_stiffer_than_any_structure_is_refused() {
+    let s = Structure::single_dof(1.0, 1e9, 1.0, None);
+    let init = InitialState { u_m: DVector::from_element(1, 0.01), v_m_s: DVector::zeros(1), aux_m: 0.0 };
+    let e = simulate(&s, &GroundMotion::None, &init, &times(0.1, 0.01), Method::Exact, dynamics::Progress::NONE)
+        .unwrap_err();
+    let dynamics::SolveError::TooStiff { rho_per_s, substeps, max, .. } = &e else { panic!("not TooStiff: {e}") };
+    assert!(*rho_per_s > 1e8 && *substeps > *max as f64, "{e}");
+    assert!(e.to_string().contains("check the model's damping and stiffness"), "{e}");
 }

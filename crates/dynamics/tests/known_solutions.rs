@@ -31,7 +31,7 @@ fn damped_oscillator_matches_closed_form() {
     let t = times(3.0, 0.01);
     let rtol = 1e-8;
     for method in [Method::TrBdf2(tol(rtol, 1e-12)), Method::Dopri5(tol(rtol, 1e-12))] {
-        let r = simulate(&s, &GroundMotion::None, &init, &t, method).unwrap();
+        let r = simulate(&s, &GroundMotion::None, &init, &t, method, dynamics::Progress::NONE).unwrap();
         let err =
             r.t_s.iter().zip(r.u_of(0)).map(|(t, u)| (u - damped_free(0.01, wn, zeta, *t)).abs()).fold(0.0, f64::max);
         // Local errors of at most rtol |u| add up over the steps at worst linearly.
@@ -50,7 +50,15 @@ fn tightening_the_tolerance_converges_at_second_order() {
     let t = times(2.0, 0.01);
     let mut errors = Vec::new();
     for rtol in [1e-4, 1e-6, 1e-8] {
-        let r = simulate(&s, &GroundMotion::None, &init, &t, Method::TrBdf2(tol(rtol, rtol * 1e-3))).unwrap();
+        let r = simulate(
+            &s,
+            &GroundMotion::None,
+            &init,
+            &t,
+            Method::TrBdf2(tol(rtol, rtol * 1e-3)),
+            dynamics::Progress::NONE,
+        )
+        .unwrap();
         let e =
             r.t_s.iter().zip(r.u_of(0)).map(|(t, u)| (u - damped_free(0.01, wn, zeta, *t)).abs()).fold(0.0, f64::max);
         errors.push((rtol, e, r.stats.steps));
@@ -94,7 +102,8 @@ fn coulomb_slope_free_vibration_matches_closed_form() {
     let s = sliding_mass(mu, d);
     let init = InitialState { u_m: DVector::from_element(1, 0.035), v_m_s: DVector::zeros(1), aux_m: 0.0 };
     let t = times(4.0, 0.0005);
-    let r = simulate(&s, &GroundMotion::None, &init, &t, Method::TrBdf2(tol(1e-8, 1e-11))).unwrap();
+    let r = simulate(&s, &GroundMotion::None, &init, &t, Method::TrBdf2(tol(1e-8, 1e-11)), dynamics::Progress::NONE)
+        .unwrap();
     let half = 0.5 * 5f64.to_radians().sin();
     let ratio = (half - mu) / (half + mu);
     let (a1, a2) = (G * (half - mu), G * (half + mu));
@@ -120,8 +129,8 @@ fn trbdf2_agrees_with_dormand_prince_on_the_bearing() {
     let g = GroundMotion::Harmonic { amplitude_m_s2: 0.11 * G, frequency_hz: 3.0, phase_rad: 0.0 };
     let init = InitialState { u_m: DVector::zeros(1), v_m_s: DVector::zeros(1), aux_m: 0.0 };
     let t = times(3.0, 0.002);
-    let a = simulate(&s, &g, &init, &t, Method::TrBdf2(tol(1e-9, 1e-12))).unwrap();
-    let b = simulate(&s, &g, &init, &t, Method::Dopri5(tol(1e-10, 1e-13))).unwrap();
+    let a = simulate(&s, &g, &init, &t, Method::TrBdf2(tol(1e-9, 1e-12)), dynamics::Progress::NONE).unwrap();
+    let b = simulate(&s, &g, &init, &t, Method::Dopri5(tol(1e-10, 1e-13)), dynamics::Progress::NONE).unwrap();
     let du = a.u_of(0).iter().zip(b.u_of(0)).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
     let peak = b.u_of(0).iter().fold(0.0f64, |m, v| m.max(v.abs()));
     assert!(du < 1e-5 * peak.max(1e-3), "max difference {du:e} m (peak {peak:e} m)");
@@ -134,7 +143,7 @@ fn step_too_small_is_reported_with_time_and_state() {
     let init = InitialState { u_m: DVector::from_element(1, 1.0), v_m_s: DVector::zeros(1), aux_m: 0.0 };
     let t = times(1.0, 0.1);
     let strict = Tolerances { rtol: 1e-14, atol: 1e-16, h_min_s: 1e-3, ..Tolerances::default() };
-    let e = simulate(&s, &GroundMotion::None, &init, &t, Method::Dopri5(strict)).unwrap_err();
+    let e = simulate(&s, &GroundMotion::None, &init, &t, Method::Dopri5(strict), dynamics::Progress::NONE).unwrap_err();
     assert!(matches!(e, dynamics::SolveError::StepTooSmall { .. }), "{e}");
     assert!(e.to_string().contains("t = "), "{e}");
 }

@@ -14,8 +14,8 @@ use rustfft::num_complex::Complex;
 use serde::Serialize;
 
 use crate::ModalError;
+use crate::forced_series::ForcedSeries;
 use crate::hits::{ImpactOptions, hits_of};
-use crate::record::Record;
 use crate::spectra::{Detrend, WelchFrfs, WelchSettings, hann, peak_frequencies, welch_frfs};
 use crate::stats::line_fit;
 
@@ -136,7 +136,7 @@ pub struct ImpactDecays {
 /// apart), the decay from 0.1 s after the hit to 0.1 s before the next (at
 /// least 3 s of it) gives each mode's frequency and damping by
 /// [`stft_decay`], on the response that responds most at that mode.
-pub fn impact_decays(record: &Record, modes: usize) -> Result<ImpactDecays, ModalError> {
+pub fn impact_decays(record: &ForcedSeries, modes: usize) -> Result<ImpactDecays, ModalError> {
     let fs = record.sample_rate_hz;
     let force = &record.force;
     let segment = 4096.min(force.len() / 4).max(64);
@@ -195,7 +195,7 @@ mod tests {
     use super::*;
 
     fn decay(modes: &[(f64, f64, f64)], fs: f64, secs: f64) -> Vec<f64> {
-        crate::known::free_decay(modes, fs, (fs * secs) as usize, 0.0)
+        crate::known_systems::free_decay(modes, fs, (fs * secs) as usize, 0.0)
     }
 
     #[test]

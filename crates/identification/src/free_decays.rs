@@ -461,7 +461,7 @@ mod tests {
     use super::*;
 
     fn ring(n: usize, fs: f64, modes: &[(f64, f64, f64)]) -> Vec<f64> {
-        crate::known::free_decay(modes, fs, n, -std::f64::consts::FRAC_PI_2)
+        crate::known_systems::free_decay(modes, fs, n, -std::f64::consts::FRAC_PI_2)
     }
 
     #[test]

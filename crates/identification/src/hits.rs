@@ -15,7 +15,7 @@
 //!
 //! Random, burst and swept excitation go through [`crate::spectra::welch_frfs`].
 
-use crate::record::{Record, check_alike, median};
+use crate::forced_series::{ForcedSeries, check_alike, median};
 use crate::spectra::{RealFft, estimators};
 use crate::{C64, FrfSet, ModalError};
 
@@ -181,7 +181,7 @@ struct Force {
 }
 
 /// The force channel of one record, or why no hit can be found in it.
-fn force_of(r: &Record) -> Result<Force, ModalError> {
+fn force_of(r: &ForcedSeries) -> Result<Force, ModalError> {
     let base = median(&r.force);
     let centred: Vec<f64> = r.force.iter().map(|v| v - base).collect();
     let big = centred.iter().copied().max_by(|a, b| a.abs().total_cmp(&b.abs())).unwrap_or(0.0);
@@ -246,7 +246,7 @@ fn candidates(f: &Force, fs: f64, o: &ImpactOptions) -> Vec<Candidate> {
 
 /// Why the samples `begin..end` of a record cannot be used: a channel
 /// clipped (the force only at its pulses' side).
-fn clipping(r: &Record, begin: usize, end: usize, sign: f64, o: &ImpactOptions) -> Option<String> {
+fn clipping(r: &ForcedSeries, begin: usize, end: usize, sign: f64, o: &ImpactOptions) -> Option<String> {
     if let Some((v, n)) = clipped(&r.force[begin..end], o.clip_run, sign) {
         return Some(format!("force `{}` clipped: {n} samples in a row at {v}", r.force_name));
     }
@@ -259,12 +259,12 @@ fn clipping(r: &Record, begin: usize, end: usize, sign: f64, o: &ImpactOptions) 
 /// Every pulse of one record's force channel that starts a hit, accepted or
 /// rejected with the reason: the one impact detector of the crate, used by
 /// the impact FRFs and by the paper's free-decay method (the `decay` module).
-pub fn hits_of(record: &Record, o: &ImpactOptions) -> Result<Vec<Hit>, ModalError> {
+pub fn hits_of(record: &ForcedSeries, o: &ImpactOptions) -> Result<Vec<Hit>, ModalError> {
     Ok(find_hits(std::slice::from_ref(record), o)?.0)
 }
 
 /// Finds the hits of every record and the samples each hit may use.
-fn find_hits(records: &[Record], o: &ImpactOptions) -> Result<(Vec<Hit>, Vec<Span>), ModalError> {
+fn find_hits(records: &[ForcedSeries], o: &ImpactOptions) -> Result<(Vec<Hit>, Vec<Span>), ModalError> {
     let mut hits = Vec::new();
     let mut spans = Vec::new();
     for (ri, r) in records.iter().enumerate() {
@@ -304,7 +304,7 @@ fn find_hits(records: &[Record], o: &ImpactOptions) -> Result<(Vec<Hit>, Vec<Spa
 
 /// FRFs of an impact test over one or more records of the same channels
 /// and sampling; the hits of all records are averaged.
-pub fn impact_frfs(records: &[Record], o: &ImpactOptions) -> Result<ImpactFrfs, ModalError> {
+pub fn impact_frfs(records: &[ForcedSeries], o: &ImpactOptions) -> Result<ImpactFrfs, ModalError> {
     let first = records.first().ok_or_else(|| ModalError::Input("no record given".into()))?;
     check_alike(records)?;
     let fs = first.sample_rate_hz;
@@ -351,7 +351,7 @@ pub fn impact_frfs(records: &[Record], o: &ImpactOptions) -> Result<ImpactFrfs, 
 }
 
 /// The error when no hit is usable: every hit found and why it was rejected.
-fn no_usable_hit(records: &[Record], hits: &[Hit]) -> ModalError {
+fn no_usable_hit(records: &[ForcedSeries], hits: &[Hit]) -> ModalError {
     let reasons: Vec<String> = hits
         .iter()
         .map(|h| {
@@ -383,7 +383,7 @@ fn hit_length(spans: &[(usize, usize, usize)], o: &ImpactOptions, fs: f64) -> Re
 
 /// Each hit's `n` samples with its baselines taken off (the force's
 /// median, the responses' mean), the force windowed.
-fn baselined(records: &[Record], spans: &[(usize, usize, usize)], n: usize) -> Vec<(Vec<f64>, Vec<Vec<f64>>)> {
+fn baselined(records: &[ForcedSeries], spans: &[(usize, usize, usize)], n: usize) -> Vec<(Vec<f64>, Vec<Vec<f64>>)> {
     spans
         .iter()
         .map(|&(ri, b, _)| {
@@ -425,7 +425,7 @@ fn exponential_tau(
 /// (G_ff, G_xf, G_xx per output), and each hit's own FRFs.
 #[allow(clippy::type_complexity)]
 fn spectra(
-    first: &Record,
+    first: &ForcedSeries,
     prepared: &[(Vec<f64>, Vec<Vec<f64>>)],
     w: &[f64],
     freq: &[f64],

@@ -8,7 +8,7 @@
 //!   FDD/EFDD estimates, the whole [`Analysis`]).
 //! - [`clocks`]: sensors whose clocks disagree, found from the modes'
 //!   phases (a delay turns each mode in proportion to its frequency).
-//! - [`record`]: a forced test's time series (a force and its responses)
+//! - [`forced_series`]: a forced test's time series (a force and its responses)
 //!   and the judgement of its excitation.
 //! - [`spectra`]: windows, the real FFT, the one Welch estimator (H1, H2,
 //!   coherence; Bendat & Piersol 2010) and spectral peaks.
@@ -30,7 +30,7 @@
 //!   quality on an [`FrfSet`].
 //! - [`multi_setup`]: set-ups that share reference channels, their modes
 //!   merged into one set (PoSER).
-//! - [`known`]: test problems with known poles and residues, as library
+//! - [`known_systems`]: test problems with known poles and residues, as library
 //!   code, so that users can check the estimators on their own grids.
 //! - [`stats`]: mean and deviation, line fits, correlation.
 //!
@@ -44,17 +44,17 @@ pub mod analysis;
 pub mod clocks;
 pub mod decay;
 pub mod fdd;
+pub mod forced_series;
 pub mod free_decays;
 pub mod frf;
 pub mod hits;
-pub mod known;
+pub mod known_systems;
 pub mod lscf;
 pub mod lsfd;
 pub mod modes;
 pub mod multi_setup;
 pub mod quality;
 pub mod realisation;
-pub mod record;
 pub mod spectra;
 pub mod stabilisation;
 pub mod stats;

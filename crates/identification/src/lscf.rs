@@ -389,7 +389,7 @@ fn balance(a: &mut DMatrix<f64>) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::known::KnownSystem;
+    use crate::known_systems::KnownSystem;
 
     #[test]
     fn poles_of_a_clean_three_mode_system_are_exact() {

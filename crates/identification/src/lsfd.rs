@@ -217,7 +217,7 @@ fn synthesise(
 mod tests {
     use super::*;
     use crate::FrfKind;
-    use crate::known::KnownSystem;
+    use crate::known_systems::KnownSystem;
 
     #[test]
     fn exact_poles_give_exact_residues() {

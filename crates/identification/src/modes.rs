@@ -130,7 +130,7 @@ pub fn full_band(set: &FrfSet) -> (f64, f64) {
 /// ```
 /// // A known two-mode system at three points, its accelerances on 0.5 Hz
 /// // lines: the identified modes are its own.
-/// let sys = identification::known::KnownSystem::beam_like(&[(12.0, 0.01), (31.0, 0.008)], 3);
+/// let sys = identification::known_systems::KnownSystem::beam_like(&[(12.0, 0.01), (31.0, 0.008)], 3);
 /// let freq: Vec<f64> = (1..=120).map(|k| 0.5 * k as f64).collect();
 /// let set = sys.frf_set(&freq, identification::FrfKind::Accelerance);
 /// let model = identification::modes_from_frfs(&set, &identification::ModalOptions::default()).unwrap();

@@ -3,7 +3,7 @@
 //! coherence), the estimators of H1/H2 from summed spectra that the impact
 //! FRFs share, and spectral peak picking.
 
-use crate::record::{Record, check_alike};
+use crate::forced_series::{ForcedSeries, check_alike};
 use crate::{C64, FrfSet, ModalError};
 pub use rustfft::num_complex::Complex;
 
@@ -127,7 +127,7 @@ pub struct WelchFrfs {
 /// (Bendat & Piersol 2010, Eqs. 9.13-9.15): the one Welch estimator of the
 /// crate, for continuous excitation and for the paper's hammer FRFs (Section
 /// 3.2: Hamming window, 65 % overlap).
-pub fn welch_frfs(records: &[Record], s: &WelchSettings) -> Result<WelchFrfs, ModalError> {
+pub fn welch_frfs(records: &[ForcedSeries], s: &WelchSettings) -> Result<WelchFrfs, ModalError> {
     let first = records.first().ok_or_else(|| ModalError::Input("no record given".into()))?;
     check_alike(records)?;
     let shortest = records.iter().map(|r| r.force.len()).min().unwrap_or(0);
@@ -340,7 +340,7 @@ mod tests {
 
     /// H1, H2 and coherence of `y` over `x` as one record, no detrending.
     fn welch_one(x: &[f64], y: &[f64], fs: f64, segment: usize, overlap: f64) -> WelchFrfs {
-        let r = Record {
+        let r = ForcedSeries {
             origin: "test".into(),
             sample_rate_hz: fs,
             force: x.to_vec(),

@@ -2,10 +2,10 @@
 //! Tolerances are set from what each case's data can resolve, stated beside
 //! each.
 
+use identification::forced_series::ForcedSeries;
 use identification::hits::{ExpWindow, ImpactOptions, impact_frfs};
-use identification::known::{KnownSystem, Noise, half_sine_pulse};
+use identification::known_systems::{KnownSystem, Noise, half_sine_pulse};
 use identification::quality::mac;
-use identification::record::Record;
 use identification::{C64, FrfKind, ModalOptions, modes_from_frfs};
 
 fn grid(df: f64, f_max: f64) -> Vec<f64> {
@@ -101,7 +101,7 @@ fn poly_reference_with_two_references() {
     check(&sys, &model, 1e-4, 0.05, 0.99);
 }
 
-fn impact_record(sys: &KnownSystem, fs: f64, n: usize, hits: &[(usize, f64)], sign: f64, offset: f64) -> Record {
+fn impact_record(sys: &KnownSystem, fs: f64, n: usize, hits: &[(usize, f64)], sign: f64, offset: f64) -> ForcedSeries {
     let mut force = vec![0.0; n];
     for &(at, peak) in hits {
         for (a, b) in force.iter_mut().zip(half_sine_pulse(n, fs, at, 5.0 / fs, peak)) {
@@ -113,7 +113,7 @@ fn impact_record(sys: &KnownSystem, fs: f64, n: usize, hits: &[(usize, f64)], si
         .iter()
         .map(|&o| sys.response(o, 0, &force, fs, FrfKind::Accelerance).iter().map(|v| sign * v + offset).collect())
         .collect();
-    Record {
+    ForcedSeries {
         origin: "synthetic".into(),
         sample_rate_hz: fs,
         force: force.iter().map(|v| sign * v + 0.05).collect(),

@@ -15,8 +15,8 @@ use std::path::Path;
 pub use crate::request::{IdentifyError, Loaded, MAX_SYNTHESIS_ERROR, MIN_MEAN_COHERENCE, Options, Result};
 use crate::request::{input, modal_error};
 pub use identification::analysis::{Analysis, FddRow, ModeRow, StftRow};
+use identification::forced_series::{Excitation, ForcedSeries, classify};
 use identification::hits::{ExpWindow, Hit, ImpactOptions, impact_frfs};
-use identification::record::{Excitation, Record, classify};
 use identification::spectra::{WelchSettings, welch_frfs};
 use identification::{C64, FrfKind, FrfSet, ModalOptions};
 use recording::Recording;
@@ -68,7 +68,7 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &Options) -> Result<Loaded
 /// motion unit.
 /// `channels` (a glob, as `--channels`) selects the responses; one that
 /// selects none is an error naming the channels it could have matched.
-fn record_of(rec: &Recording, origin: &str, force: Option<&str>, channels: Option<&str>) -> Result<Record> {
+fn record_of(rec: &Recording, origin: &str, force: Option<&str>, channels: Option<&str>) -> Result<ForcedSeries> {
     let force_name = match force {
         Some(f) => f.to_string(),
         None => {
@@ -114,7 +114,7 @@ fn record_of(rec: &Recording, origin: &str, force: Option<&str>, channels: Optio
     };
     let kind = FrfKind::of_response_unit(&unit).expect("filtered");
     let resp: Vec<&recording::Channel> = resp.into_iter().filter(|c| c.unit == unit).collect();
-    Ok(Record {
+    Ok(ForcedSeries {
         origin: origin.into(),
         sample_rate_hz: rec.meta.sample_rate_hz,
         force: f.samples.clone(),
@@ -181,7 +181,7 @@ fn prepare(loaded: Vec<(String, Loaded)>, options: &Options) -> Result<Prepared>
             coherence: p.coherence,
         });
     }
-    let records: Vec<Record> = loaded
+    let records: Vec<ForcedSeries> = loaded
         .iter()
         .map(|(o, l)| {
             if let Loaded::Series(r) = l {
@@ -192,7 +192,7 @@ fn prepare(loaded: Vec<(String, Loaded)>, options: &Options) -> Result<Prepared>
         })
         .collect::<Result<_>>()?;
     let excitation = options.excitation.unwrap_or_else(|| classify(&records[0].force));
-    let groups: Vec<Vec<Record>> =
+    let groups: Vec<Vec<ForcedSeries>> =
         if options.roving { records.into_iter().map(|r| vec![r]).collect() } else { vec![records] };
     let window = exponential_window(&groups, options, excitation)?;
     let mut p = Notes::default();
@@ -229,7 +229,7 @@ struct Notes {
 
 /// The exponential window of an impact test. A roving test needs one for
 /// every file, so that one correction holds: the strongest the files ask for.
-fn exponential_window(groups: &[Vec<Record>], options: &Options, excitation: Excitation) -> Result<ExpWindow> {
+fn exponential_window(groups: &[Vec<ForcedSeries>], options: &Options, excitation: Excitation) -> Result<ExpWindow> {
     let exponential = options.exponential.unwrap_or(ExpWindow::Auto);
     Ok(if options.roving && exponential == ExpWindow::Auto && excitation == Excitation::Impact {
         let mut taus = Vec::new();
@@ -250,7 +250,7 @@ fn narrowed(band: Option<(f64, f64)>, b: (f64, f64)) -> Option<(f64, f64)> {
 /// One group of impact records (`file_offset` groups before it): its H1,
 /// its hits, window and method noted in `p`.
 fn impact_group(
-    g: &[Record],
+    g: &[ForcedSeries],
     origin: &str,
     common_tau: ExpWindow,
     roving: bool,
@@ -282,7 +282,7 @@ fn impact_group(
 
 /// One group of continuously excited records: its Welch H1 (and each
 /// file's, to show their spread), the method noted in `p`.
-fn continuous_group(g: &[Record], origin: &str, roving: bool, p: &mut Notes) -> Result<FrfSet> {
+fn continuous_group(g: &[ForcedSeries], origin: &str, roving: bool, p: &mut Notes) -> Result<FrfSet> {
     let settings = WelchSettings::default();
     let f = welch_frfs(g, &settings).map_err(modal_error(origin))?;
     p.method = format!(
@@ -365,7 +365,7 @@ fn spread(v: &[f64]) -> Option<f64> {
 
 /// The identification of inputs already loaded, each with the name it is
 /// shown by.
-pub fn analyse_loaded(loaded: Vec<(String, Loaded)>, options: &Options) -> Result<Analysis> {
+pub fn identify(loaded: Vec<(String, Loaded)>, options: &Options) -> Result<Analysis> {
     let emulated = loaded.iter().any(|(_, l)| matches!(l, Loaded::Series(r) if r.recording.meta.emulated));
     let files: Vec<String> = loaded.iter().map(|(o, _)| o.clone()).collect();
     let conversions: Vec<String> = loaded
@@ -397,7 +397,7 @@ pub fn analyse_loaded(loaded: Vec<(String, Loaded)>, options: &Options) -> Resul
     let mut a = if options.free_decays
         || (options.base.is_none() && crate::response_only::is_response_only(&loaded, options))
     {
-        let mut a = crate::response_only::analyse(&loaded, options)?;
+        let mut a = crate::response_only::identify_output_only(&loaded, options)?;
         a.files = files;
         a.emulated = emulated;
         a.conversions = conversions;
@@ -414,9 +414,9 @@ pub fn analyse_loaded(loaded: Vec<(String, Loaded)>, options: &Options) -> Resul
     Ok(a)
 }
 
-/// The forced (and base-excited) tests: FRFs, LSCF, LSFD.
-///
-/// Over a screen: the forced-test path from prepared FRFs to an `Analysis` (band, estimator, the spread over hits or files by tracking each mode, the rows, the warnings) in the order it runs; splitting it like `response_only::analyse` is left to do.
+/// The forced (and base-excited) tests: FRFs, LSCF, LSFD; the band
+/// checked, the model fitted and judged, each mode's spread over the hits
+/// or files, in the order they run.
 fn forced(
     loaded: Vec<(String, Loaded)>,
     options: &Options,
@@ -426,34 +426,7 @@ fn forced(
 ) -> Result<Analysis> {
     let origin = files.join(", ");
     let prep = prepare(loaded, options)?;
-    let band = options.band_hz.or(prep.default_band).unwrap_or_else(|| identification::modes::full_band(&prep.set));
-    // The band reported is the one fitted: within the lines that exist.
-    let (first, last) = (prep.set.freq_hz[0], *prep.set.freq_hz.last().expect("an FRF set has lines"));
-    let band = (band.0.max(first), band.1.min(last));
-    if band.1 <= band.0 {
-        return Err(input(
-            &origin,
-            format!("the band asked for lies outside the FRFs' lines ({first:.4}-{last:.4} Hz)"),
-        ));
-    }
-    // A response unrelated to its input is not a modal model: below a mean
-    // coherence of 0.5 in the band, less than half the response's power is
-    // linearly related to the input (unrelated signals give about 1/averages;
-    // the real and emulated sets of data/ give 0.90-0.99).
-    if let Some(c) = &prep.coherence {
-        let lines = prep.set.band_lines(band);
-        let mean =
-            c.iter().flat_map(|o| lines.iter().map(|&k| o[k])).sum::<f64>() / (c.len() * lines.len()).max(1) as f64;
-        if mean < MIN_MEAN_COHERENCE {
-            return Err(input(
-                &origin,
-                format!(
-                    "the responses are not related to the input: mean coherence {mean:.2} over {:.2}-{:.2} Hz (at least {MIN_MEAN_COHERENCE} is needed); no modal model is fitted. Check that the force (or base) channel drives these responses",
-                    band.0, band.1
-                ),
-            ));
-        }
-    }
+    let band = fitted_band(&prep, options, &origin)?;
     let opts = ModalOptions {
         band_hz: Some(band),
         max_order: options.max_order,
@@ -462,54 +435,8 @@ fn forced(
         ..ModalOptions::default()
     };
     let model = identification::modes_from_frfs(&prep.set, &opts).map_err(modal_error(&origin))?;
-    if model.stats.synthesis_error > MAX_SYNTHESIS_ERROR {
-        return Err(input(
-            &origin,
-            format!(
-                "no modal model: the {} mode(s) reproduce {:.1} % of the FRFs' energy in {:.2}-{:.2} Hz (synthesis error {:.1} %, at most {:.0} % is a model)",
-                model.modes.len(),
-                100.0 * (1.0 - model.stats.synthesis_error),
-                band.0,
-                band.1,
-                100.0 * model.stats.synthesis_error,
-                100.0 * MAX_SYNTHESIS_ERROR
-            ),
-        ));
-    }
-    let mut per: Vec<Vec<(f64, f64)>> = vec![Vec::new(); model.modes.len()];
-    for s in &prep.per_source {
-        // A hit or file whose own FRF cannot be fitted adds no estimate; the
-        // count beside each mode says how many did.
-        if let Ok(t) = identification::modes::track(s, &model.modes, band, &opts.criteria, prep.tau_s) {
-            for (m, e) in t.into_iter().enumerate() {
-                per[m].extend(e);
-            }
-        }
-    }
-    let modes = model
-        .modes
-        .iter()
-        .enumerate()
-        .map(|(m, md)| {
-            let fs: Vec<f64> = per[m].iter().map(|p| p.0).collect();
-            let zs: Vec<f64> = per[m].iter().map(|p| p.1 * 100.0).collect();
-            ModeRow {
-                mode: m + 1,
-                frequency_hz: md.frequency_hz,
-                damping_percent: md.damping_ratio * 100.0,
-                frequency_sd_hz: spread(&fs),
-                damping_sd_percent: spread(&zs),
-                estimates: (!prep.per_source.is_empty()).then_some((per[m].len(), prep.per_source.len())),
-                mpc: md.mpc,
-                mpd_deg: md.mpd_deg,
-                contribution: md.contribution,
-                local_share: md.local_share,
-                stable_links: md.stable_links,
-                order: md.order,
-                shape: prep.set.outputs.iter().zip(&md.shape).map(|(c, v)| (c.clone(), v.re, v.im)).collect(),
-            }
-        })
-        .collect();
+    judge_synthesis(&model, band, &origin)?;
+    let modes = forced_mode_rows(&prep, &model, band, &opts);
     Ok(Analysis {
         files,
         emulated,
@@ -535,6 +462,104 @@ fn forced(
         model: Some(model),
         frfs: Some(prep.set),
     })
+}
+
+/// The band fitted (Hz): the one asked for, or the preparation's default,
+/// or the whole FRF, within the lines that exist; an error when it holds
+/// none, or when the responses are not related to the input there.
+fn fitted_band(prep: &Prepared, options: &Options, origin: &str) -> Result<(f64, f64)> {
+    let band = options.band_hz.or(prep.default_band).unwrap_or_else(|| identification::modes::full_band(&prep.set));
+    // The band reported is the one fitted: within the lines that exist.
+    let (first, last) = (prep.set.freq_hz[0], *prep.set.freq_hz.last().expect("an FRF set has lines"));
+    let band = (band.0.max(first), band.1.min(last));
+    if band.1 <= band.0 {
+        return Err(input(
+            origin,
+            format!("the band asked for lies outside the FRFs' lines ({first:.4}-{last:.4} Hz)"),
+        ));
+    }
+    // A response unrelated to its input is not a modal model: below a mean
+    // coherence of 0.5 in the band, less than half the response's power is
+    // linearly related to the input (unrelated signals give about 1/averages;
+    // the real and emulated sets of data/ give 0.90-0.99).
+    if let Some(c) = &prep.coherence {
+        let lines = prep.set.band_lines(band);
+        let mean =
+            c.iter().flat_map(|o| lines.iter().map(|&k| o[k])).sum::<f64>() / (c.len() * lines.len()).max(1) as f64;
+        if mean < MIN_MEAN_COHERENCE {
+            return Err(input(
+                origin,
+                format!(
+                    "the responses are not related to the input: mean coherence {mean:.2} over {:.2}-{:.2} Hz (at least {MIN_MEAN_COHERENCE} is needed); no modal model is fitted. Check that the force (or base) channel drives these responses",
+                    band.0, band.1
+                ),
+            ));
+        }
+    }
+    Ok(band)
+}
+
+/// An error when the fitted modes reproduce too little of the FRFs'
+/// energy in `band` to be called a modal model.
+fn judge_synthesis(model: &identification::ModalModel, band: (f64, f64), origin: &str) -> Result<()> {
+    if model.stats.synthesis_error <= MAX_SYNTHESIS_ERROR {
+        return Ok(());
+    }
+    Err(input(
+        origin,
+        format!(
+            "no modal model: the {} mode(s) reproduce {:.1} % of the FRFs' energy in {:.2}-{:.2} Hz (synthesis error {:.1} %, at most {:.0} % is a model)",
+            model.modes.len(),
+            100.0 * (1.0 - model.stats.synthesis_error),
+            band.0,
+            band.1,
+            100.0 * model.stats.synthesis_error,
+            100.0 * MAX_SYNTHESIS_ERROR
+        ),
+    ))
+}
+
+/// One row per fitted mode, with its spread over the hits or files: each
+/// source's own FRF tracked to the model's modes (a source that cannot be
+/// fitted adds no estimate; the count beside each mode says how many did).
+fn forced_mode_rows(
+    prep: &Prepared,
+    model: &identification::ModalModel,
+    band: (f64, f64),
+    opts: &ModalOptions,
+) -> Vec<ModeRow> {
+    let mut per: Vec<Vec<(f64, f64)>> = vec![Vec::new(); model.modes.len()];
+    for s in &prep.per_source {
+        if let Ok(t) = identification::modes::track(s, &model.modes, band, &opts.criteria, prep.tau_s) {
+            for (m, e) in t.into_iter().enumerate() {
+                per[m].extend(e);
+            }
+        }
+    }
+    model
+        .modes
+        .iter()
+        .enumerate()
+        .map(|(m, md)| {
+            let fs: Vec<f64> = per[m].iter().map(|p| p.0).collect();
+            let zs: Vec<f64> = per[m].iter().map(|p| p.1 * 100.0).collect();
+            ModeRow {
+                mode: m + 1,
+                frequency_hz: md.frequency_hz,
+                damping_percent: md.damping_ratio * 100.0,
+                frequency_sd_hz: spread(&fs),
+                damping_sd_percent: spread(&zs),
+                estimates: (!prep.per_source.is_empty()).then_some((per[m].len(), prep.per_source.len())),
+                mpc: md.mpc,
+                mpd_deg: md.mpd_deg,
+                contribution: md.contribution,
+                local_share: md.local_share,
+                stable_links: md.stable_links,
+                order: md.order,
+                shape: prep.set.outputs.iter().zip(&md.shape).map(|(c, v)| (c.clone(), v.re, v.im)).collect(),
+            }
+        })
+        .collect()
 }
 
 /// The stabilisation diagram: every physical pole of every order, drawn by

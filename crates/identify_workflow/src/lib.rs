@@ -24,6 +24,6 @@ pub mod request;
 pub mod response_only;
 
 pub use files::{
-    IdentifyError, Loaded, Options, analyse_loaded, frf_export, load_bytes, stabilisation_figure, synthesis_figure,
+    IdentifyError, Loaded, Options, frf_export, identify, load_bytes, stabilisation_figure, synthesis_figure,
 };
 pub use identification::{Analysis, ModeRow};

@@ -5,7 +5,7 @@
 use identification::analysis::{Analysis, ModeRow};
 use identification::multi_setup::{MultiSetup, merge};
 
-use crate::files::analyse_loaded;
+use crate::files::identify;
 use crate::request::{IdentifyError, Loaded, Options};
 use crate::response_only::glob;
 
@@ -28,7 +28,7 @@ pub fn identify_setups(
     let mut analyses = Vec::new();
     let mut tables: Vec<(String, Vec<ModeRow>)> = Vec::new();
     for (name, files) in setups {
-        let a = analyse_loaded(files, &own)?;
+        let a = identify(files, &own)?;
         tables.push((name, a.modes.clone()));
         analyses.push(a);
     }

@@ -4,8 +4,8 @@
 //! output-only path in `response_only` use it without using each other.)
 
 use identification::FrfSet;
+use identification::forced_series::Excitation;
 use identification::hits::ExpWindow;
-use identification::record::Excitation;
 
 /// Why an identification cannot be made, naming the file where one is to blame.
 #[derive(Debug, thiserror::Error)]

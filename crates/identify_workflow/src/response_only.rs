@@ -15,13 +15,13 @@ use std::path::Path;
 use crate::request::{IdentifyError, Loaded, MAX_SYNTHESIS_ERROR, Options};
 use identification::analysis::{Analysis, FddRow, ModeRow, StftRow};
 use identification::decay::stft_decay;
+use identification::forced_series::ForcedSeries;
 use identification::free_decays::{
     Decay, DecayOptions, Sweep, TimeModel, decays_after_input, decimate, decimation_for, era, find_decays, mains_line,
 };
 use identification::modes::{EstimatorStats, MIN_LOCAL_SHARE};
 use identification::quality::{mpc, mpd_deg, normalised};
 use identification::realisation::covariance_hankel;
-use identification::record::Record;
 use identification::stabilisation::Criteria;
 use identification::{FrfKind, ModalError};
 
@@ -218,7 +218,7 @@ pub(crate) fn base_record(
     base: &str,
     channels: Option<&str>,
     absolute: bool,
-) -> Result<Record> {
+) -> Result<ForcedSeries> {
     let origin = loaded.iter().map(|(o, _)| o.as_str()).collect::<Vec<_>>().join(", ");
     let j = join(loaded, None)?;
     let (b, resp) = base_and_responses(&j, base, channels, &origin)?;
@@ -229,7 +229,7 @@ pub(crate) fn base_record(
             format!("the base `{}` does not move (every sample equals its mean): it cannot be the input", j.names[b]),
         ));
     }
-    Ok(Record {
+    Ok(ForcedSeries {
         origin: origin.clone(),
         sample_rate_hz: j.fs_hz,
         force: ground.clone(),
@@ -285,7 +285,7 @@ struct Estimate {
     ambient: Option<Vec<Vec<f64>>>,
 }
 
-/// The responses' common settings, as `analyse` worked them out.
+/// The responses' common settings, as `identify_output_only` worked them out.
 struct Settings<'a> {
     origin: &'a str,
     options: &'a Options,
@@ -479,7 +479,7 @@ fn estimator_stats(model: &TimeModel, samples: usize, channels: usize, decays: u
 /// The identification from responses alone (see the module's doc).
 ///
 /// Over a screen: the output-only path in the order it runs (join, band, decimation, decays or ambient, the estimator, the physical poles, the rows); each step is already its own function.
-pub fn analyse(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysis> {
+pub fn identify_output_only(loaded: &[(String, Loaded)], options: &Options) -> Result<Analysis> {
     let origin = loaded.iter().map(|(o, _)| o.as_str()).collect::<Vec<_>>().join(", ");
     let (j, base) = responses_and_base(loaded, options, &origin)?;
     let nyquist = 0.5 * j.fs_hz;

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use identify_workflow::{IdentifyError, Loaded, Options, analyse_loaded, load_bytes};
+use identify_workflow::{IdentifyError, Loaded, Options, identify, load_bytes};
 use recording::frf_csv::MeasuredFrf;
 
 /// 12 Hz, 2 % damping, 1 kg: the accelerance -w^2 / (k - w^2 m + i w c),
@@ -43,7 +43,7 @@ fn loaded(name: &str, text: &str, options: &Options) -> Result<(String, Loaded),
 #[test]
 fn a_known_oscillator_is_identified_at_its_frequency_and_damping() {
     let o = Options::default();
-    let a = analyse_loaded(vec![loaded("one.csv", &oscillator_csv(&["a"], true), &o).unwrap()], &o).unwrap();
+    let a = identify(vec![loaded("one.csv", &oscillator_csv(&["a"], true), &o).unwrap()], &o).unwrap();
     assert_eq!(a.modes.len(), 1, "{:?}", a.modes);
     let m = &a.modes[0];
     // Noise-free data of the model LSCF fits: the answer to 1e-6.
@@ -59,7 +59,7 @@ fn two_files_are_averaged_and_give_a_spread() {
         loaded("one.csv", &oscillator_csv(&["a"], true), &o).unwrap(),
         loaded("two.csv", &oscillator_csv(&["a"], true), &o).unwrap(),
     ];
-    let a = analyse_loaded(files, &o).unwrap();
+    let a = identify(files, &o).unwrap();
     assert_eq!(a.files, ["one.csv", "two.csv"]);
     assert_eq!(a.modes[0].estimates, Some((2, 2)));
     assert!(a.modes[0].frequency_sd_hz.unwrap() < 1e-9, "identical files, no spread");
@@ -82,16 +82,16 @@ fn files_of_different_channels_are_joined_only_when_roving() {
             loaded("two.csv", &oscillator_csv(&["b"], true), &o).unwrap(),
         ]
     };
-    let e = analyse_loaded(files(), &o).unwrap_err();
+    let e = identify(files(), &o).unwrap_err();
     assert!(matches!(e, IdentifyError::Together(_)) && e.to_string().contains("--roving"), "{e}");
     let roving = Options { roving: true, ..Options::default() };
-    let a = analyse_loaded(files(), &roving).unwrap();
+    let a = identify(files(), &roving).unwrap();
     assert_eq!(a.modes[0].shape.len(), 2, "one shape entry per file's output");
 }
 
 #[test]
 fn a_band_outside_the_lines_is_refused() {
     let o = Options { band_hz: Some((100.0, 200.0)), ..Options::default() };
-    let e = analyse_loaded(vec![loaded("one.csv", &oscillator_csv(&["a"], true), &o).unwrap()], &o).unwrap_err();
+    let e = identify(vec![loaded("one.csv", &oscillator_csv(&["a"], true), &o).unwrap()], &o).unwrap_err();
     assert!(e.to_string().starts_with("one.csv: the band asked for lies outside"), "{e}");
 }

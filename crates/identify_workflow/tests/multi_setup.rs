@@ -8,7 +8,7 @@ use std::path::Path;
 
 use identification::Analysis;
 use identification::multi_setup::merge;
-use identify_workflow::{Options, analyse_loaded, load_bytes};
+use identify_workflow::{Options, identify, load_bytes};
 use nalgebra::{DMatrix, SymmetricEigen};
 
 const FLOORS: usize = 6;
@@ -40,7 +40,7 @@ fn setup(modes: &[(f64, f64)], shapes: &DMatrix<f64>, roving: [usize; 2], seed: 
     let floors = [3, 5, roving[0], roving[1]];
     let rows: Vec<Vec<f64>> = floors.iter().map(|f| shapes.row(*f).iter().copied().collect()).collect();
     let fs = 50.0;
-    let y = identification::known::ambient(modes, &rows, fs, 60_000, seed);
+    let y = identification::known_systems::ambient(modes, &rows, fs, 60_000, seed);
     let mut s = String::from("time_s,ref4 [m/s^2],ref6 [m/s^2],a [m/s^2],b [m/s^2]\n");
     for (k, ((r4, r6), (a, b))) in y[0].iter().zip(&y[1]).zip(y[2].iter().zip(&y[3])).enumerate() {
         s.push_str(&format!("{:.4},{r4:.9e},{r6:.9e},{a:.9e},{b:.9e}\n", k as f64 / fs));
@@ -51,7 +51,7 @@ fn setup(modes: &[(f64, f64)], shapes: &DMatrix<f64>, roving: [usize; 2], seed: 
 fn analyse(name: &str, text: &str) -> Analysis {
     let loaded = load_bytes(text.as_bytes(), Path::new(name), &Options::default()).unwrap();
     let options = Options { output_only: true, ..Options::default() };
-    analyse_loaded(vec![(name.to_string(), loaded)], &options).unwrap()
+    identify(vec![(name.to_string(), loaded)], &options).unwrap()
 }
 
 #[test]

@@ -7,7 +7,7 @@
 use std::path::Path;
 
 use identification::Analysis;
-use identify_workflow::{Loaded, Options, analyse_loaded, load_bytes};
+use identify_workflow::{Loaded, Options, identify, load_bytes};
 use nalgebra::{DMatrix, SymmetricEigen};
 
 /// A seeded uniform generator in [-0.5, 0.5) (an LCG: reproducible, no crate).
@@ -37,7 +37,7 @@ fn free_decays_in_g_give_their_poles_by_era_and_by_stft() {
     let mut x = vec![0.0; n];
     for (at, amp) in [(1.0, 1.0), (6.0, 0.8)] {
         let i0 = (at * fs) as usize;
-        let ring = identification::known::free_decay(&modes, fs, n - i0, -std::f64::consts::FRAC_PI_2);
+        let ring = identification::known_systems::free_decay(&modes, fs, n - i0, -std::f64::consts::FRAC_PI_2);
         for (v, r) in x[i0..].iter_mut().zip(ring) {
             *v += amp * r;
         }
@@ -49,7 +49,7 @@ fn free_decays_in_g_give_their_poles_by_era_and_by_stft() {
         let mains = 0.002 * (2.0 * std::f64::consts::PI * 50.0 * t).sin();
         text.push_str(&format!("{t:.6},{:.6e}\n", 0.3 * v + mains + 0.003 * rng.next()));
     }
-    let a = analyse_loaded(vec![load("cantilever.csv", &text)], &Options::default()).unwrap();
+    let a = identify(vec![load("cantilever.csv", &text)], &Options::default()).unwrap();
     assert_eq!(a.decays.len(), 2, "{:?}", a.decays);
     assert!(a.conversions[0].contains("[g] -> m/s^2 x 9.80665"), "{:?}", a.conversions);
     assert_eq!(a.modes.len(), 3, "{:#?}", a.modes);
@@ -185,7 +185,7 @@ fn a_shear_building_on_a_shake_table_gives_its_modes_from_one_file_per_sensor() 
         loaded.push(load(name, &file(1, 0.0, &floor)));
     }
     let options = Options { base: Some("ground:acc_x".into()), ..Options::default() };
-    let a = analyse_loaded(loaded.clone(), &options).unwrap();
+    let a = identify(loaded.clone(), &options).unwrap();
     assert_eq!(a.excitation, "base");
     assert_eq!(a.modes.len(), 3, "{:#?}", a.modes);
     // Welch H1 on 30,000 samples (bias of the Hamming window at these
@@ -193,18 +193,18 @@ fn a_shear_building_on_a_shake_table_gives_its_modes_from_one_file_per_sensor() 
     check_modes(&a, &b, 0.15, 0.99);
     // The absolute transmissibility gives the same modes (its constant 1
     // goes into the upper residual).
-    let abs = analyse_loaded(loaded.clone(), &Options { absolute: true, ..options.clone() }).unwrap();
+    let abs = identify(loaded.clone(), &Options { absolute: true, ..options.clone() }).unwrap();
     assert!(abs.method.contains("absolute"), "{}", abs.method);
     check_modes(&abs, &b, 0.15, 0.99);
     // A base that does not move is no input.
     let mut still = loaded.clone();
     still[0] = load("run_ground.csv", &file(0, 0.0, &|_| 0.25));
-    let e = analyse_loaded(still, &options).unwrap_err().to_string();
+    let e = identify(still, &options).unwrap_err().to_string();
     assert!(e.contains("does not move"), "{e}");
     // A start off the sample grid cannot be aligned.
     let mut off = loaded;
     off[1] = load("run_floor1.csv", &file(0, 0.003, &|k| y[k][0]));
-    let e = analyse_loaded(off, &options).unwrap_err().to_string();
+    let e = identify(off, &options).unwrap_err().to_string();
     assert!(e.contains("run_floor1.csv") && e.contains("cannot be aligned"), "{e}");
 }
 
@@ -220,7 +220,7 @@ fn a_shear_building_under_white_noise_gives_its_modes_output_only() {
     for (k, v) in y.iter().enumerate() {
         s.push_str(&format!("{:.6},{:.9e},{:.9e},{:.9e}\n", k as f64 * dt, v[0], v[1], v[2]));
     }
-    let a = analyse_loaded(vec![load("ambient.csv", &s)], &Options::default()).unwrap();
+    let a = identify(vec![load("ambient.csv", &s)], &Options::default()).unwrap();
     assert!(a.method.starts_with("output-only"), "{}", a.method);
     // SSI-cov on 400 s of data: frequency 1 %, damping 20 % (the variance of
     // damping estimates from 100 to 300 periods), MAC 0.99.
@@ -249,14 +249,14 @@ fn a_response_unrelated_to_its_input_is_no_modal_model() {
     for k in 0..100_000 {
         s.push_str(&format!("{:.4},{:.6},{:.6}\n", k as f64 * 1e-4, rng.next(), rng.next()));
     }
-    let e = analyse_loaded(vec![load("noise.csv", &s)], &Options::default()).unwrap_err().to_string();
+    let e = identify(vec![load("noise.csv", &s)], &Options::default()).unwrap_err().to_string();
     assert!(e.contains("noise.csv") && e.contains("not related to the input"), "{e}");
     // Responses alone of white noise: no stable chain, an error too.
     let mut s = String::from("time_s,a1 [m/s^2],a2 [m/s^2]\n");
     for k in 0..20_000 {
         s.push_str(&format!("{:.4},{:.6},{:.6}\n", k as f64 * 1e-3, rng.next(), rng.next()));
     }
-    let e = analyse_loaded(vec![load("ambient-noise.csv", &s)], &Options::default()).unwrap_err().to_string();
+    let e = identify(vec![load("ambient-noise.csv", &s)], &Options::default()).unwrap_err().to_string();
     assert!(e.contains("ambient-noise.csv") && (e.contains("no stable pole") || e.contains("no mode")), "{e}");
 }
 
@@ -282,7 +282,7 @@ fn the_free_decay_after_the_table_stops_gives_the_modes() {
         ));
     }
     let options = Options { base: Some("ground".into()), free_decays: true, ..Options::default() };
-    let a = analyse_loaded(vec![load("ringdown.csv", &s)], &options).unwrap();
+    let a = identify(vec![load("ringdown.csv", &s)], &options).unwrap();
     assert_eq!(a.decays.len(), 1, "{:?}", a.decays);
     assert!((a.decays[0].start_s - 40.2).abs() < 0.5, "{:?}", a.decays);
     // A free decay of noise-free responses: frequency 1 %, damping 5 %, MAC 0.999.

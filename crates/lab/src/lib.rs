@@ -5,14 +5,14 @@
 //!
 //! What is emulated is stated per test: the structure (modal properties),
 //! the excitation (hammer pulses, shaker signals), and the sensors (noise,
-//! ADC resolution).  [`setups`] builds every test from the parameter
+//! ADC resolution).  [`emulated_tests`] builds every test from the parameter
 //! files, as `cargo xtask emulate` runs them.  No I/O.
 
 #![warn(missing_docs)]
 
+pub mod emulated_tests;
 pub mod impact;
 pub mod noise;
-pub mod setups;
 pub mod tests_of_bearing;
 
 pub use impact::{EmulatedMode, ImpactSpec, RandomBaseSpec, SensorSpec, impact_test, random_base_test};
@@ -29,7 +29,7 @@ pub enum LabError {
     /// A simulation of a test.
     #[error("a simulated test: {0}")]
     Solve(#[from] dynamics::SolveError),
-    /// A set-up that the files describe inconsistently.
+    /// An emulated test that the files describe inconsistently.
     #[error("{0}")]
-    Setup(String),
+    Emulation(String),
 }

@@ -52,7 +52,7 @@ pub fn dynamic_test(
 ) -> Result<Recording, dynamics::SolveError> {
     let n = (duration_s * fs_hz).round() as usize;
     let t: Vec<f64> = (0..=n).map(|i| i as f64 / fs_hz).collect();
-    let r = simulate(structure, ground, init, &t, method)?;
+    let r = simulate(structure, ground, init, &t, method, dynamics::Progress::NONE)?;
     let mut rng = Noise::new(seed);
     let channels = sensors
         .iter()

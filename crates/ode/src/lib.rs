@@ -17,7 +17,7 @@
 //! - [`piecewise`]: the exact, event-driven solution of piecewise-linear
 //!   systems under inputs linear between samples or harmonic: matrix
 //!   exponentials per region, switching events located to round-off.
-//! - [`small`]: fixed-size kernels for the small dense matrices the
+//! - [`fixed_size`]: fixed-size kernels for the small dense matrices the
 //!   implicit methods factorise.
 //! - [`problems`]: test problems with known solutions, as library code, so
 //!   that a user can check a solver (or a tolerance) on them.
@@ -27,11 +27,11 @@
 #![warn(missing_docs)]
 
 pub mod explicit;
+pub mod fixed_size;
 pub mod linear;
 pub mod ode23tb;
 pub mod piecewise;
 pub mod problems;
-pub mod small;
 pub mod system;
 pub mod trbdf2;
 

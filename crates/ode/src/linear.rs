@@ -46,7 +46,7 @@ impl FirstOrderHold {
     /// states to the bit, each sum in nalgebra's order.
     pub fn run_each(&self, x0: &DVector<f64>, input: &[f64], each: &mut dyn FnMut(&[f64])) {
         let n = x0.len();
-        let mul = crate::small::mul_to_for(n);
+        let mul = crate::fixed_size::mul_to_for(n);
         let (phi, g0, g1) = (self.phi.as_slice(), self.gamma0.as_slice(), self.gamma1.as_slice());
         let mut x = x0.as_slice().to_vec();
         let mut next = vec![0.0; n];

@@ -39,7 +39,7 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use crate::small;
+use crate::fixed_size;
 use crate::system::{OdeSystem, Progress, SolveError, SolverStats, Steps, check_times, hermite_into};
 
 const GAMMA: f64 = 2.0 - std::f64::consts::SQRT_2;
@@ -163,14 +163,14 @@ enum Iteration {
     Inverse {
         k: usize,
         inv: Vec<f64>,
-        mul: small::MulInPlace,
+        mul: fixed_size::MulInPlace,
     },
     /// `jzu`: dh J_zu, column-major k x n.
     Schur {
         n: usize,
         dh: f64,
         inv: Vec<f64>,
-        mul: small::MulInPlace,
+        mul: fixed_size::MulInPlace,
         jzu: Vec<f64>,
         scratch: Vec<f64>,
     },
@@ -185,7 +185,7 @@ impl Iteration {
         let dh = D * h;
         let k = m - n;
         let second_order = n > 0
-            && k <= small::MAX
+            && k <= fixed_size::MAX
             && (0..n).all(|i| (0..m).all(|j| jac[(i, j)] == if j == n + i { 1.0 } else { 0.0 }));
         if second_order {
             let mut jzu = vec![0.0; k * n];
@@ -208,22 +208,22 @@ impl Iteration {
                 }
             }
             let mut inv = vec![0.0; k * k];
-            return small::invert(k, &s, &mut inv).then(|| Iteration::Schur {
+            return fixed_size::invert(k, &s, &mut inv).then(|| Iteration::Schur {
                 n,
                 dh,
                 inv,
-                mul: small::mul_in_place_for(k),
+                mul: fixed_size::mul_in_place_for(k),
                 jzu,
                 scratch: vec![0.0; k],
             });
         }
         let w = DMatrix::identity(m, m) - jac * dh;
-        if m <= small::MAX {
+        if m <= fixed_size::MAX {
             let mut inv = vec![0.0; m * m];
-            small::invert(m, w.as_slice(), &mut inv).then(|| Iteration::Inverse {
+            fixed_size::invert(m, w.as_slice(), &mut inv).then(|| Iteration::Inverse {
                 k: m,
                 inv,
-                mul: small::mul_in_place_for(m),
+                mul: fixed_size::mul_in_place_for(m),
             })
         } else {
             let lu = w.lu();

@@ -59,7 +59,7 @@ use checks::{SUBSTEP_MARGIN, crossing_suspected, first_root};
 use quadrature::{quadratic, series_quadratics, van_loan};
 use whole::whole_step;
 
-use crate::small::{self, Dot, MaxAbs, MulTo};
+use crate::fixed_size::{self, Dot, MaxAbs, MulTo};
 use crate::system::{Progress, Solution, SolveError, SolverStats, Steps};
 
 /// A level of one state component whose crossing ends a region: the region
@@ -143,7 +143,7 @@ struct RegionData {
     forms: Vec<DMatrix<f64>>,
     /// The output rows C_r, and in the form of the product at each output.
     outputs: DMatrix<f64>,
-    output_rect: small::Rect,
+    output_rect: fixed_size::Rect,
 }
 
 /// A watched component and its rate row of M (g' = sign row . z),
@@ -170,12 +170,12 @@ impl Rate {
             (Some((j, v)), None) => Some((j, *v)),
             _ => None,
         };
-        let dot = small::dot_for(row.len());
+        let dot = fixed_size::dot_for(row.len());
         Rate { row, single, dot }
     }
 
     /// row . z: a single term read off, the others summed in four
-    /// interleaved sums ([`small::dot_for`]).
+    /// interleaved sums ([`fixed_size::dot_for`]).
     fn at(&self, z: &[f64]) -> f64 {
         match self.single {
             Some((j, v)) => v * z[j],
@@ -218,6 +218,12 @@ struct Whole {
 /// reused only when its M, surfaces and forms are those of the run's, and a
 /// sub-step only when its length is, bit for bit: a run's result does not
 /// depend on what ran before it, nor do its statistics, which count what
+/// The most sub-steps one output step may take: 2^16 keeps a region's
+/// inner rows (2 q rows of the state's size per surface) to megabytes,
+/// and is over 10^4 times what `init`'s frames need (q = 2 for 4 and for
+/// 100 storeys under a record sampled at 0.005 s, measured 2026-12-22).
+pub const MAX_SUBSTEPS: usize = 1 << 16;
+
 /// the run needs, not what it found.
 #[derive(Default)]
 pub struct Cache {
@@ -256,7 +262,7 @@ struct Solver<'a, S: PiecewiseLinear + ?Sized> {
     mul: MulTo,
     /// max |z_i| for z of length p, and a Taylor term with its maximum.
     max_abs: MaxAbs,
-    term: small::MulScaleMax,
+    term: fixed_size::MulScaleMax,
     /// The whole step's check, scratch.
     checks: Vec<f64>,
     stats: SolverStats,
@@ -336,9 +342,9 @@ pub fn solve_each_in<S: PiecewiseLinear + ?Sized>(
         last: None,
         scratch: vec![0.0; p],
         inner: Vec::new(),
-        mul: small::mul_to_for(p),
-        max_abs: small::max_abs_for(p),
-        term: small::mul_scale_max_for(p),
+        mul: fixed_size::mul_to_for(p),
+        max_abs: fixed_size::max_abs_for(p),
+        term: fixed_size::mul_scale_max_for(p),
         checks: Vec::new(),
         stats: SolverStats::default(),
         terms: Vec::new(),
@@ -357,7 +363,7 @@ pub fn solve_each_in<S: PiecewiseLinear + ?Sized>(
     let mut y = Vec::new();
     // The region's data index, looked up again only when the region changes.
     let mut data = (region, solver.region(region));
-    let finite = small::all_finite_for(p);
+    let finite = fixed_size::all_finite_for(p);
     while next < t_out.len() {
         let target = t_out[next];
         let tiny = 1e-12 * t.abs().max(target.abs()).max(1e-3);
@@ -436,7 +442,7 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
                     });
                     probe_of.push(k);
                 }
-                let output_rect = small::Rect::new(&outputs);
+                let output_rect = fixed_size::Rect::new(&outputs);
                 cache.regions.push(RegionData { m, rho, surfaces, probes, probe_of, forms, outputs, output_rect });
                 cache.by_hash.entry(hash).or_default().push(cache.regions.len() - 1);
                 cache.regions.len() - 1
@@ -446,8 +452,10 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
         i
     }
 
-    /// The index of the sub-step of region `r` for steps of `h_s`, computed once.
-    fn substep(&mut self, r: u32, h_s: f64) -> usize {
+    /// The index of the sub-step of region `r` for steps of `h_s`, computed
+    /// once; an error when the region would need more than
+    /// [`MAX_SUBSTEPS`] sub-steps a step.
+    fn substep(&mut self, r: u32, h_s: f64) -> Result<usize, SolveError> {
         // Steps equal to within 0.1 ps share the run's first one's
         // exponential: steps between the samples of a record differ by the
         // round-off of the sample times (a few fs at 40 s), which is not a
@@ -457,7 +465,7 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
         if let Some((k, i)) = self.last
             && k == (r, length)
         {
-            return i;
+            return Ok(i);
         }
         let i = match self.run_substeps.get(&(r, length)) {
             Some(i) => *i,
@@ -471,7 +479,11 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
                     Some(i) => *i,
                     None => {
                         let data = &cache.regions[region];
-                        let q = ((data.rho * h_s).ceil() as usize).max(1);
+                        let substeps = (data.rho * h_s).ceil();
+                        if substeps.is_nan() || substeps > MAX_SUBSTEPS as f64 {
+                            return Err(SolveError::TooStiff { rho_per_s: data.rho, h_s, substeps, max: MAX_SUBSTEPS });
+                        }
+                        let q = (substeps as usize).max(1);
                         let l = h_s / q as f64;
                         let phi = (&data.m * l).exp();
                         let w: Vec<Vec<f64>> = data.forms.iter().map(|form| van_loan(&data.m, form, l)).collect();
@@ -487,7 +499,7 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
             }
         };
         self.last = Some(((r, length), i));
-        i
+        Ok(i)
     }
 
     /// Advances z from t_a to t_b (no breakpoint between), through any
@@ -507,7 +519,7 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
         let mut events = 0;
         let mut z1 = std::mem::take(&mut self.scratch);
         // The whole step at once when no surface comes near; else sub-step by sub-step.
-        let first = self.substep(r, h);
+        let first = self.substep(r, h)?;
         let (mul, sub) = (self.mul, &self.cache.substeps[first]);
         mul(&sub.whole.phi, z, &mut z1);
         if !suspected_whole(&self.cache.regions[sub.region], sub, z, &z1, &mut self.checks) {
@@ -520,7 +532,7 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
             return Ok(r);
         }
         while tau < h - snap {
-            let idx = self.substep(r, h);
+            let idx = self.substep(r, h)?;
             let (q, l) = (self.cache.substeps[idx].q, self.cache.substeps[idx].l);
             // This region's grid point at or before tau, and the next one.
             let j = ((tau + snap) / l).floor() as usize;

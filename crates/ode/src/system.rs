@@ -245,6 +245,22 @@ pub enum SolveError {
     /// The request itself is wrong (sizes, times, tolerances).
     #[error("invalid request: {0}")]
     Invalid(String),
+    /// A region of the exact solver is so stiff that one output step would
+    /// take more sub-steps than the solver allows (the sub-steps keep
+    /// rho L <= 1 for the event checks; their rows cost memory in q).
+    #[error(
+        "a region's fastest rate is {rho_per_s:.3e} 1/s: an exact step of {h_s:.3e} s would need {substeps} sub-steps (at most {max}); no structure is that stiff, so check the model's damping and stiffness (a damping ratio written in % as a fraction, a unit slip), or solve it with TR-BDF2"
+    )]
+    TooStiff {
+        /// The region's spectral radius, 1/s.
+        rho_per_s: f64,
+        /// The output step, s.
+        h_s: f64,
+        /// The sub-steps it would need.
+        substeps: f64,
+        /// The most allowed.
+        max: usize,
+    },
 }
 
 /// Which components of `sys` take part in error control, looked up once

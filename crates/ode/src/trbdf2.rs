@@ -27,7 +27,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::small;
+use crate::fixed_size;
 use crate::system::{
     ForcingChange, OdeSystem, Progress, Solution, SolveError, SolverStats, Tolerances, check_times, error_mask,
     error_norm, hermite_into, initial_step,
@@ -69,7 +69,7 @@ const HOLD_SHRINK: f64 = 0.9;
 /// one chain of dependent additions, which the compiler may not reorder,
 /// while the column updates are independent and vectorise.
 ///
-/// Matrices of at most [`small::MAX`] rows keep their inverse instead,
+/// Matrices of at most [`fixed_size::MAX`] rows keep their inverse instead,
 /// formed by the fixed-size kernels of [`crate::small`] (see there why): on
 /// the Fig. 11 problem the matrix is solved with about 30 times per
 /// factorisation.
@@ -80,16 +80,16 @@ struct Dense {
     /// Row i of the factored matrix is row perm[i] of A.
     perm: Vec<usize>,
     inv_diag: Vec<f64>,
-    /// A^-1, column-major, when k <= small::MAX (else empty), and its product.
+    /// A^-1, column-major, when k <= fixed_size::MAX (else empty), and its product.
     inv: Vec<f64>,
-    mul_inv: Option<small::MulInPlace>,
+    mul_inv: Option<fixed_size::MulInPlace>,
     scratch: Vec<f64>,
 }
 
 impl Dense {
     fn new(k: usize) -> Self {
-        let inv = if k <= small::MAX { vec![0.0; k * k] } else { Vec::new() };
-        let mul_inv = (k <= small::MAX).then(|| small::mul_in_place_for(k));
+        let inv = if k <= fixed_size::MAX { vec![0.0; k * k] } else { Vec::new() };
+        let mul_inv = (k <= fixed_size::MAX).then(|| fixed_size::mul_in_place_for(k));
         Dense {
             k,
             a: vec![0.0; k * k],
@@ -107,7 +107,7 @@ impl Dense {
         let k = self.k;
         let a = &mut self.a;
         if !self.inv.is_empty() {
-            return small::invert(k, a, &mut self.inv);
+            return fixed_size::invert(k, a, &mut self.inv);
         }
         for (i, p) in self.perm.iter_mut().enumerate() {
             *p = i;
@@ -213,7 +213,7 @@ struct Factors {
     /// d h P, (k - lead) x lead, column-major, stored in a (k - lead)^2 buffer.
     p: Vec<f64>,
     dh: f64,
-    /// The fixed-size reduced solve, when lead > 0 and k - lead <= small::MAX.
+    /// The fixed-size reduced solve, when lead > 0 and k - lead <= fixed_size::MAX.
     reduced: Option<ReducedSolve>,
 }
 
@@ -228,7 +228,7 @@ impl Factors {
     fn new(k: usize, lead: usize) -> Self {
         let m = k - lead;
         let p = if lead > 0 { vec![0.0; m * m] } else { Vec::new() };
-        let reduced = (lead > 0 && m <= small::MAX).then(|| small::by_size!(m, pick_reduced()));
+        let reduced = (lead > 0 && m <= fixed_size::MAX).then(|| fixed_size::by_size!(m, pick_reduced()));
         Factors { k, lead, dense: Dense::new(m), p, dh: f64::NAN, reduced }
     }
 
@@ -775,23 +775,23 @@ mod tests {
     #[test]
     fn factors_solve_like_nalgebra_with_pivoting() {
         // Whole and reduced (second-order) W, with factorised sizes on both
-        // sides of small::MAX, so that the product with an inverse and the
+        // sides of fixed_size::MAX, so that the product with an inverse and the
         // substitutions are both checked.
         for (k, lead) in [
             (6, 0),
-            (small::MAX, 0),
-            (small::MAX + 1, 0),
+            (fixed_size::MAX, 0),
+            (fixed_size::MAX + 1, 0),
             (23, 0),
             (11, 5),
             (7, 3),
             (6, 3),
             (99, 49),
-            (2 * small::MAX + 3, small::MAX + 1),
+            (2 * fixed_size::MAX + 3, fixed_size::MAX + 1),
         ] {
             let j = jacobian(k, lead);
             let dh = 0.7;
             let mut f = Factors::new(k, lead);
-            assert_eq!(f.dense.inv.is_empty(), k - lead > small::MAX);
+            assert_eq!(f.dense.inv.is_empty(), k - lead > fixed_size::MAX);
             assert!(f.factorise(&j, dh), "k = {k}, lead = {lead}");
             let w = DMatrix::identity(k, k) - &j * dh;
             let b = DVector::from_fn(k, |i, _| (i as f64 * 1.3).sin());

@@ -304,6 +304,19 @@ impl BuildingFile {
             });
         }
         let z = self.damping.zeta_exp.si_positive("damping.zeta_exp", "1")?;
+        // A measured modal damping ratio is below critical: buildings and
+        // laboratory frames show 0.1-20 %; 100 % or more is a unit slip
+        // (a percentage written with unit "1"), and the damping it builds
+        // would make the exact solver's regions stiffer than any structure.
+        if let Some((i, v)) = z.iter().enumerate().find(|(_, v)| **v >= 1.0) {
+            return Err(ParamError::Invalid {
+                field: format!("damping.zeta_exp[{i}]"),
+                reason: format!(
+                    "a damping ratio of {} % is not below critical (100 %): check its unit (\"%\" or \"1\")",
+                    v * 100.0
+                ),
+            });
+        }
         let f_exp_hz = match &self.damping.f_exp {
             Some(q) => Some(q.si_positive("damping.f_exp", "Hz")?),
             None => None,

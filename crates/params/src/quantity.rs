@@ -77,11 +77,25 @@ pub fn si_factor(field: &str, unit: &str, si: &str) -> Result<f64, ParamError> {
     }
 }
 
+/// The largest magnitude a value may have, 1e150: about the square root of
+/// the largest double (1.8e308), so that the model's products and squares
+/// of two values (a mass times an acceleration, the energies) stay finite.
+/// The largest quantity of a building (a modulus of 10^12 Pa, a mass of
+/// 10^9 kg) is far below it.
+pub const MAX_MAGNITUDE: f64 = 1e150;
+
 fn finite(field: &str, v: f64) -> Result<f64, ParamError> {
-    if v.is_finite() {
-        Ok(v)
-    } else {
+    if !v.is_finite() {
         Err(ParamError::Invalid { field: field.to_string(), reason: format!("{v} is not a finite number") })
+    } else if v.abs() > MAX_MAGNITUDE {
+        Err(ParamError::Invalid {
+            field: field.to_string(),
+            reason: format!(
+                "{v:e} is beyond the {MAX_MAGNITUDE:e} any quantity of a structure may have (its products would overflow)"
+            ),
+        })
+    } else {
+        Ok(v)
     }
 }
 

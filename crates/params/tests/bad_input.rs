@@ -127,3 +127,19 @@ fn a_slope_of_50_degrees_gets_the_same_error_in_both_files() {
     assert!(e.contains(words) && e.contains("isolated.theta"), "{e}");
     assert!(s.contains(words) && s.contains("design[0].theta"), "{s}");
 }
+
+/// A damping ratio at or above critical is a unit slip, named with its
+/// index (the exact solver would otherwise sub-step it into gigabytes).
+#[test]
+fn a_damping_ratio_above_critical_is_refused() {
+    let e = parse_with("zeta_exp = { value = [", "zeta_exp = { value = [150.0, ").unwrap_err().to_string();
+    assert!(e.contains("damping.zeta_exp[0]") && e.contains("not below critical"), "{e}");
+}
+
+/// A value so large that its products overflow (1e308 kg) is refused with
+/// its field, before the model sums or multiplies it into infinity.
+#[test]
+fn a_value_beyond_any_structure_is_refused() {
+    let e = parse_with("value = 2.2, unit = \"kg\"", "value = 1e308, unit = \"kg\"").unwrap_err().to_string();
+    assert!(e.contains("frame.base_mass") && e.contains("overflow"), "{e}");
+}

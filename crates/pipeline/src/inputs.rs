@@ -87,11 +87,11 @@ struct Loaded {
     texts: [(String, String); 3],
     /// Told of the long stages' progress, (stage, done, total) (the
     /// caller's display; none by default: the stages do no I/O).
-    progress: Option<Progress>,
+    progress: Option<StageProgress>,
 }
 
 /// A caller's progress display: (stage, done, total).
-type Progress = Box<dyn Fn(&str, usize, usize) + Send + Sync>;
+type StageProgress = Box<dyn Fn(&str, usize, usize) + Send + Sync>;
 
 impl Inputs {
     /// Loads and validates building.toml, bearing.toml, study.toml, the
@@ -256,7 +256,7 @@ impl Inputs {
     /// The bearing of each of the study's designs (name, label, bearing),
     /// with m_t and the friction model of bearing.toml.
     pub fn design_bearings(&self) -> anyhow::Result<Vec<(String, String, bearing::BearingParams)>> {
-        Ok(study::paper::design_bearings(self.model(), self.bearing(), self.study())?)
+        Ok(study::paper_study::design_bearings(self.model(), self.bearing(), self.study())?)
     }
 
     /// The building on bearings under `readings`, in the given discretisation.
@@ -271,10 +271,13 @@ impl Inputs {
 
     /// The propagation of the study of these inputs under the uncertainty
     /// file `(name shown, text)`.
-    pub fn propagation<'a>(&'a self, uncertainty: (&'a str, &'a str)) -> uncertainty::study_case::StudyPropagation<'a> {
+    pub fn propagation<'a>(
+        &'a self,
+        uncertainty: (&'a str, &'a str),
+    ) -> uncertainty::paper_model::StudyPropagation<'a> {
         let [(bo, bt), (ro, rt), (so, st)] = self.texts();
-        uncertainty::study_case::StudyPropagation {
-            files: uncertainty::study_case::StudyFiles { building: (bo, bt), bearing: (ro, rt), study: (so, st) },
+        uncertainty::paper_model::StudyPropagation {
+            files: uncertainty::paper_model::StudyFiles { building: (bo, bt), bearing: (ro, rt), study: (so, st) },
             uncertainty,
             records: self.records(),
             digest_extra: Vec::new(),

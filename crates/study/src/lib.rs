@@ -9,11 +9,11 @@
 #![warn(missing_docs)]
 
 mod memo;
-pub mod paper;
+pub mod paper_study;
 pub mod sweep;
 
 use dynamics::{
-    ExactCache, FirstOrderHold, GroundMotion, InitialState, Method, SolveError, SolverStats, Structure,
+    ExactCache, FirstOrderHold, GroundMotion, InitialState, Method, Progress, SolveError, SolverStats, Structure,
     simulate_outputs_in,
 };
 use nalgebra::{DMatrix, DVector};
@@ -187,7 +187,7 @@ fn linear_peaks_of(s: &Structure, motion: &PreparedMotion) -> Result<Peaks, Solv
     to_uva.view_mut((0, 0), (2 * n, 2 * n)).fill_with_identity();
     to_uva.view_mut((2 * n, 0), (n, 2 * n)).copy_from(&ss.a1.rows(n, n));
     let c = &t.rows * to_uva;
-    let (mut y, c) = (vec![0.0; c.nrows()], ode::small::Rect::new(&c));
+    let (mut y, c) = (vec![0.0; c.nrows()], ode::fixed_size::Rect::new(&c));
     let mut ug = motion.ug.iter();
     foh.run_each(&DVector::zeros(2 * n), accel_m_s2, &mut |x| {
         c.mul(x, &mut y);
@@ -243,7 +243,7 @@ pub fn response_peaks(s: &Structure, r: &dynamics::Response, ug_m: &[f64]) -> Pe
     let n = s.mass.nrows();
     let offset = usize::from(s.bearing.is_some());
     let mut t = Tracker::new(s, n - offset, offset);
-    let (mut uva, mut y, rows) = (vec![0.0; 3 * n], vec![0.0; t.rows.nrows()], ode::small::Rect::new(&t.rows));
+    let (mut uva, mut y, rows) = (vec![0.0; 3 * n], vec![0.0; t.rows.nrows()], ode::fixed_size::Rect::new(&t.rows));
     for (i, ug) in ug_m.iter().enumerate().take(r.t_s.len()) {
         for d in 0..n {
             uva[d] = r.u_m[d][i];
@@ -345,20 +345,13 @@ pub struct Job<'a> {
     pub accel_m_s2: &'a [f64],
 }
 
-/// Runs every job, in parallel, returning the results in job order.
-pub fn run_all(jobs: &[Job], method: Method) -> Vec<Result<Peaks, SolveError>> {
-    run_all_reporting(jobs, method, Progress::NONE)
-}
-
-/// What a long computation tells of its progress: `(done, total)`, from
-/// any thread, after each unit of work (a run).
-pub use dynamics::Progress;
 pub use memo::RunMemo;
 
-/// [`run_all`], telling `progress` of each run done. Each of rayon's
+/// Runs every job, in parallel, returning the results in job order and
+/// telling `progress` of each run done (`Progress::NONE` for none). Each of rayon's
 /// pieces of the job list keeps one [`ExactCache`]: neighbouring jobs (one
 /// structure under several records) share their regions.
-pub fn run_all_reporting(jobs: &[Job], method: Method, progress: Progress) -> Vec<Result<Peaks, SolveError>> {
+pub fn run_all(jobs: &[Job], method: Method, progress: Progress) -> Vec<Result<Peaks, SolveError>> {
     let done = std::sync::atomic::AtomicUsize::new(0);
     jobs.par_iter()
         .map_init(ExactCache::default, |cache, j| {
@@ -409,23 +402,6 @@ pub struct StudyRow {
     pub stats: Option<SolverStats>,
 }
 
-/// The parametric study of Section 5.2 on any building: every record
-/// (name, record; its time step divided by `compression`) on the fixed
-/// base and on each design, in parallel, as ratio rows in record-major
-/// order.
-pub fn parametric(
-    building: &model::Building,
-    damping: frame::IsolatedDamping,
-    designs: &[Design],
-    records: &[(String, motion::Record)],
-    compression: f64,
-    readings: &StudyReadings,
-    method: Method,
-) -> Result<Vec<StudyRow>, StudyError> {
-    let study = ParametricStudy { building, damping, designs, records, compression, readings, method };
-    parametric_reporting(&study, Progress::NONE)
-}
-
 /// The inputs of [`parametric`], together.
 pub struct ParametricStudy<'a> {
     /// The frame.
@@ -444,9 +420,12 @@ pub struct ParametricStudy<'a> {
     pub method: Method,
 }
 
-/// [`parametric`], telling `progress` of each run done (records x
-/// (designs + the fixed base)).
-pub fn parametric_reporting(study: &ParametricStudy, progress: Progress) -> Result<Vec<StudyRow>, StudyError> {
+/// The parametric study of Section 5.2 on any building: every record
+/// (name, record; its time step divided by `compression`) on the fixed
+/// base and on each design, in parallel, as ratio rows in record-major
+/// order, telling `progress` of each run done (records x (designs + the
+/// fixed base); `Progress::NONE` for none).
+pub fn parametric(study: &ParametricStudy, progress: Progress) -> Result<Vec<StudyRow>, StudyError> {
     let ParametricStudy { building, damping, designs, records, compression, readings, method } = *study;
     if !(compression.is_finite() && compression >= 1.0) {
         return Err(StudyError::Input(format!("the compression must be >= 1, got {compression}")));
@@ -461,7 +440,7 @@ pub fn parametric_reporting(study: &ParametricStudy, progress: Progress) -> Resu
         jobs.push(Job { structure: &fixed, dt_s: dt, accel_m_s2: &r.accel_m_s2 });
         jobs.extend(iso.iter().map(|s| Job { structure: s, dt_s: dt, accel_m_s2: &r.accel_m_s2 }));
     }
-    let results = run_all_reporting(&jobs, method, progress);
+    let results = run_all(&jobs, method, progress);
     let per = designs.len() + 1;
     let mut rows = Vec::new();
     for (ri, (name, r)) in records.iter().enumerate() {
@@ -529,7 +508,8 @@ mod tests {
         let ground = GroundMotion::Sampled { dt_s: dt, accel_m_s2: a.clone() };
         let times: Vec<f64> = (0..a.len()).map(|i| i as f64 * dt).collect();
         let tol = dynamics::Tolerances { rtol: 1e-9, atol: 1e-12, ..dynamics::Tolerances::default() };
-        let r = simulate(&s, &ground, &InitialState::rest(1), &times, Method::TrBdf2(tol)).unwrap();
+        let r = simulate(&s, &ground, &InitialState::rest(1), &times, Method::TrBdf2(tol), dynamics::Progress::NONE)
+            .unwrap();
         let peak_u = r.u_m[0].iter().map(|u| u.abs()).fold(0.0, f64::max);
         assert!(
             (exact.floor_displacement_m[0] - peak_u).abs() < 1e-6 * peak_u,
@@ -537,7 +517,7 @@ mod tests {
             exact.floor_displacement_m[0]
         );
         // The event-driven solver without a bearing is the same exact solution (to round-off).
-        let r = simulate(&s, &ground, &InitialState::rest(1), &times, Method::Exact).unwrap();
+        let r = simulate(&s, &ground, &InitialState::rest(1), &times, Method::Exact, dynamics::Progress::NONE).unwrap();
         let peak_exact = r.u_m[0].iter().map(|u| u.abs()).fold(0.0, f64::max);
         assert!((exact.floor_displacement_m[0] - peak_exact).abs() < 1e-12 * peak_u, "{peak_exact} vs {peak_u}");
         // For one storey the inertial shear is m |a_abs|.
@@ -631,8 +611,16 @@ mod tests {
             .map(|(k, a)| Job { structure: if k % 4 == 3 { &fixed } else { &isolated }, dt_s: 0.01, accel_m_s2: a })
             .collect();
         let method = Method::Exact;
-        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(|| run_all(&jobs, method));
-        let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap().install(|| run_all(&jobs, method));
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap()
+            .install(|| run_all(&jobs, method, Progress::NONE));
+        let two = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap()
+            .install(|| run_all(&jobs, method, Progress::NONE));
         let one: Vec<Peaks> = one.into_iter().map(Result::unwrap).collect();
         let two: Vec<Peaks> = two.into_iter().map(Result::unwrap).collect();
         assert_eq!(one, two);

@@ -15,7 +15,7 @@ use dynamics::{ExactCache, Method, Structure};
 use ode::SolveError;
 use rayon::prelude::*;
 
-use crate::paper::Variant;
+use crate::paper_study::Variant;
 use crate::{Peaks, PreparedMotion};
 
 type Kept = Arc<OnceLock<Result<Peaks, SolveError>>>;
@@ -118,7 +118,7 @@ impl<'r> RunMemo<'r> {
         let mut held = self.motions.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
         held.entry(key)
             .or_insert_with(|| {
-                let (dt_s, accel_m_s2) = crate::paper::motion_of(self.records, v);
+                let (dt_s, accel_m_s2) = crate::paper_study::motion_of(self.records, v);
                 Arc::new(PreparedMotion::new(dt_s, accel_m_s2))
             })
             .clone()
@@ -183,7 +183,7 @@ impl<'r> RunMemo<'r> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::paper::{compute_for, compute_for_in, tests::small_study};
+    use crate::paper_study::{compute_for, compute_for_in, tests::small_study};
     use params::study_file::{ShearReading, StudyReadings, UbDivisor};
 
     fn readings() -> StudyReadings {

@@ -39,7 +39,7 @@ pub fn tolerance_ladder(
         .par_iter()
         .map(|l| {
             let level = Tolerances { rtol: tol.rtol / l, atol: tol.atol / l, ..*tol };
-            run_all(&jobs, Method::TrBdf2(level))
+            run_all(&jobs, Method::TrBdf2(level), crate::Progress::NONE)
                 .into_iter()
                 .map(|r| r.map_err(|e| run_error("a tolerance-ladder run", &format!("rtol {:.0e}", level.rtol), e)))
                 .collect()
@@ -117,7 +117,7 @@ pub fn design_grid(
         .iter()
         .flat_map(|s| motions.iter().map(move |(dt, a)| Job { structure: s, dt_s: *dt, accel_m_s2: a }))
         .collect();
-    let mut results = run_all(&jobs, method).into_iter();
+    let mut results = run_all(&jobs, method, crate::Progress::NONE).into_iter();
     grid.iter()
         .map(|&(t, f)| {
             let (mut ub, mut acc) = (0.0f64, 0.0f64);
@@ -181,7 +181,7 @@ mod tests {
 
     #[test]
     fn a_grid_of_one_design_is_that_design_run_alone() {
-        let (b, designs, records) = crate::paper::tests::small_study();
+        let (b, designs, records) = crate::paper_study::tests::small_study();
         let r = &records[0][0];
         let motions: Vec<Motion> = vec![(r.dt_s, &r.accel_m_s2), (r.dt_s / 2.0, &r.accel_m_s2)];
         let method = Method::Exact;
@@ -215,7 +215,7 @@ mod tests {
 
     #[test]
     fn a_ladder_of_equal_levels_moves_nothing() {
-        let (b, designs, records) = crate::paper::tests::small_study();
+        let (b, designs, records) = crate::paper_study::tests::small_study();
         let s = b.on_bearings(designs[0], IsolatedDamping::RayleighWhole, Discretisation::Levels).unwrap();
         let r = &records[0][1];
         let ladder =

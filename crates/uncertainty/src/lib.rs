@@ -6,7 +6,7 @@
 //! of a shard in parallel, results in index order (so the output does not
 //! depend on the number of threads, nor on how the samples were sharded:
 //! [`merge`]); [`bands`] gives percentile bands and [`sensitivity`] rank
-//! regression and Sobol indices. [`study_case`] is the paper's case: each
+//! regression and Sobol indices. [`paper_model`] is the paper's case: each
 //! sample builds the frame from the perturbed files and runs its fixed-base
 //! model and the whole Table 2.
 //!
@@ -15,12 +15,13 @@
 #![warn(missing_docs)]
 
 pub mod bands;
+pub mod paper_model;
 pub mod sample;
 pub mod sensitivity;
 pub mod shard;
 pub mod spec;
-pub mod study_case;
 
+use dynamics::Progress;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -29,36 +30,21 @@ pub use sensitivity::{Saltelli, SobolIndex};
 pub use shard::Shard;
 pub use spec::{Draw, Set, Spec};
 
+/// A field of the uncertainty file that is out of range or inconsistent:
+/// `params`' error, in the file `origin`.
+pub(crate) fn invalid(origin: &str, field: String, reason: String) -> UncertaintyError {
+    UncertaintyError::File(params::ParamError::Invalid { field, reason }.in_file(origin))
+}
+
 /// What can go wrong, with what the user needs to fix it.
 #[derive(Debug, thiserror::Error)]
 pub enum UncertaintyError {
-    /// The uncertainty file is not valid TOML of the expected layout.
-    #[error("{origin}: {message}")]
-    Toml {
-        /// The file.
-        origin: String,
-        /// The parser's message (with line and column).
-        message: String,
-    },
-    /// Not the uncertainty file's layout, every problem found at once
-    /// (`params::layout`, against the template `roller-isolation init` writes).
-    #[error("{origin}: {} problem(s) with this file's layout (see `roller-isolation init` for a complete file):\n  {}", problems.len(), problems.join("\n  "))]
-    Layout {
-        /// The file.
-        origin: String,
-        /// Each problem, `line N: field: what is wrong`, in the file's order.
-        problems: Vec<String>,
-    },
-    /// A value of the uncertainty file is invalid.
-    #[error("{origin}: {field}: {reason}")]
-    Invalid {
-        /// The file.
-        origin: String,
-        /// The field, as `parameter[i] (name).field`.
-        field: String,
-        /// What is wrong.
-        reason: String,
-    },
+    /// The uncertainty file (or an input file it draws on) cannot be used:
+    /// not TOML, not its layout, or a field out of range, with the file and
+    /// field as `params` names them (one error type for every file the
+    /// tool reads).
+    #[error(transparent)]
+    File(#[from] params::ParamError),
     /// A draw could not be applied to its target.
     #[error("parameter {parameter}: {reason}")]
     Apply {
@@ -157,10 +143,14 @@ pub type Outputs = Result<Vec<(String, f64)>, String>;
 /// Runs `model` on every sample of `shard` of the run `spec` describes
 /// with `samples` samples, in parallel, the cases in index order. `model`
 /// receives a sample's draws and returns its outputs by name (the same
-/// names, in the same order, for every sample).
+/// names, in the same order, for every sample). `progress` is told of each
+/// sample done (`Progress::NONE` for none; the run is the same to the bit):
+/// `(done, total)` samples of the shard, from the worker threads in no
+/// particular order, so `done` counts, it does not index.
 ///
 /// ```
 /// use std::collections::BTreeMap;
+/// use dynamics::Progress;
 /// use uncertainty::{Band, Draw, Shard, Spec, propagate};
 /// // One input file with a stiffness, and an uncertainty file that makes it
 /// // uniform on +-10 %; the model is a closed form, u = F / k.
@@ -174,29 +164,12 @@ pub type Outputs = Result<Vec<(String, f64)>, String>;
 ///     Draw::Shift(dk) => Ok(vec![("u_m".to_string(), 10.0 / (1000.0 + dk))]),
 ///     _ => Err("k is continuous".to_string()),
 /// };
-/// let run = propagate(&spec, 64, Shard::WHOLE, "example", &model).unwrap();
+/// let run = propagate(&spec, 64, Shard::WHOLE, "example", &model, Progress::NONE).unwrap();
 /// let band = Band::of(&run.output("u_m", 64).unwrap());
 /// // u = 10 / k for k in [900, 1100]: its 5-95 % band is inside [9.09, 11.1] mm.
 /// assert!(band.p05 > 0.0909e-1 && band.p95 < 0.1111e-1 && band.contains(0.01));
 /// ```
 pub fn propagate(
-    spec: &Spec,
-    samples: usize,
-    shard: Shard,
-    inputs_digest: &str,
-    model: &(dyn Fn(&[Draw]) -> Outputs + Sync),
-) -> Result<Run, UncertaintyError> {
-    propagate_reporting(spec, samples, shard, inputs_digest, model, Progress::NONE)
-}
-
-/// What a long propagation tells its caller as it goes: `(done, total)`
-/// samples of the shard, from the worker threads after each sample (in no
-/// particular order, so `done` counts, it does not index).
-pub use study::Progress;
-
-/// [`propagate`], telling `progress` of each sample done; the run is the
-/// same to the bit.
-pub fn propagate_reporting(
     spec: &Spec,
     samples: usize,
     shard: Shard,

@@ -156,14 +156,9 @@ impl Spec {
     /// the parsed input files `docs` (by the names targets use).
     pub fn parse(text: &str, origin: &str, docs: &BTreeMap<String, toml::Table>) -> Result<Spec, UncertaintyError> {
         let file: UncertaintyFile = toml::from_str(text).map_err(|e| {
-            let problems = params::layout::problems::<UncertaintyFile>(text, params::template::UNCERTAINTY_TOML);
-            if problems.is_empty() {
-                UncertaintyError::Toml { origin: origin.into(), message: e.to_string() }
-            } else {
-                UncertaintyError::Layout { origin: origin.into(), problems }
-            }
+            params::layout::error::<UncertaintyFile>(text, origin, params::template::UNCERTAINTY_TOML, e)
         })?;
-        let bad = |field: String, reason: String| UncertaintyError::Invalid { origin: origin.into(), field, reason };
+        let bad = |field: String, reason: String| crate::invalid(origin, field, reason);
         if file.sampling.method != "sobol-owen" {
             return Err(bad(
                 "sampling.method".into(),
@@ -219,7 +214,7 @@ fn parameter_of(
     docs: &BTreeMap<String, toml::Table>,
     origin: &str,
 ) -> Result<Parameter, UncertaintyError> {
-    let bad = |field: String, reason: String| UncertaintyError::Invalid { origin: origin.into(), field, reason };
+    let bad = |field: String, reason: String| crate::invalid(origin, field, reason);
     let field = |f: &str| format!("parameter[{i}] ({}).{f}", p.name);
     let (doc_name, path_text) =
         p.target.split_once(':').ok_or_else(|| bad(field("target"), "write it as `file:path`".into()))?;

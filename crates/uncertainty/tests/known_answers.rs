@@ -38,7 +38,7 @@ fn the_band_of_a_step_response_matches_its_closed_form() {
     // u_max = 2 A0 m / k for k uniform on k0 +- w: u_max is decreasing in
     // k, so its p-quantile is 2 A0 m / k_(1-p), k_q = k0 - w + 2 w q.
     let n = 256;
-    let run = propagate(&spec(n), n, Shard::WHOLE, "sdof", &peak).unwrap();
+    let run = propagate(&spec(n), n, Shard::WHOLE, "sdof", &peak, dynamics::Progress::NONE).unwrap();
     let band = Band::of(&run.output("u_max", n).unwrap());
     let exact = |p: f64| 2.0 * A0_M_S2 * MASS_KG / (K0_N_M - HALF_WIDTH_N_M + 2.0 * HALF_WIDTH_N_M * (1.0 - p));
     // The Sobol points put one sample in each 1/n of probability, so the
@@ -54,9 +54,11 @@ fn the_band_of_a_step_response_matches_its_closed_form() {
 #[test]
 fn four_merged_shards_are_the_whole_run() {
     let n = 32;
-    let whole = propagate(&spec(n), n, Shard::WHOLE, "sdof", &peak).unwrap();
-    let parts: Vec<_> =
-        (1..=4).rev().map(|k| propagate(&spec(n), n, Shard { index: k, count: 4 }, "sdof", &peak).unwrap()).collect();
+    let whole = propagate(&spec(n), n, Shard::WHOLE, "sdof", &peak, dynamics::Progress::NONE).unwrap();
+    let parts: Vec<_> = (1..=4)
+        .rev()
+        .map(|k| propagate(&spec(n), n, Shard { index: k, count: 4 }, "sdof", &peak, dynamics::Progress::NONE).unwrap())
+        .collect();
     assert_eq!(parts[0].cases.len(), 8);
     let merged = merge(parts.clone()).unwrap();
     assert_eq!(merged, whole);
@@ -67,7 +69,8 @@ fn four_merged_shards_are_the_whole_run() {
     assert!(e.contains("missing"), "{e}");
     let e = merge([parts.clone(), vec![parts[2].clone()]].concat()).unwrap_err().to_string();
     assert!(e.contains("twice"), "{e}");
-    let other = propagate(&spec(n), n, Shard { index: 1, count: 4 }, "other inputs", &peak).unwrap();
+    let other =
+        propagate(&spec(n), n, Shard { index: 1, count: 4 }, "other inputs", &peak, dynamics::Progress::NONE).unwrap();
     let e = merge(vec![other, parts[0].clone(), parts[1].clone(), parts[2].clone()]).unwrap_err().to_string();
     assert!(e.contains("other inputs"), "{e}");
     // A shard whose values were edited after it was made (its inputs intact).
@@ -82,8 +85,8 @@ fn the_thread_count_does_not_change_a_run() {
     let n = 16;
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
     let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
-    let a = one.install(|| propagate(&spec(n), n, Shard::WHOLE, "sdof", &peak)).unwrap();
-    let b = two.install(|| propagate(&spec(n), n, Shard::WHOLE, "sdof", &peak)).unwrap();
+    let a = one.install(|| propagate(&spec(n), n, Shard::WHOLE, "sdof", &peak, dynamics::Progress::NONE)).unwrap();
+    let b = two.install(|| propagate(&spec(n), n, Shard::WHOLE, "sdof", &peak, dynamics::Progress::NONE)).unwrap();
     assert_eq!(a, b);
     let distinct: std::collections::BTreeSet<u64> = a.cases.iter().map(|c| c.values[0].to_bits()).collect();
     assert_eq!(distinct.len(), n, "every sample differs, so a reordering would show");
@@ -99,7 +102,9 @@ fn layout_mistakes_of_an_uncertainty_file_are_named_at_once() {
         1,
     );
     let e = uncertainty::Spec::parse(&text, "uncertainty.toml", &std::collections::BTreeMap::new()).unwrap_err();
-    let uncertainty::UncertaintyError::Layout { problems, .. } = &e else { panic!("not a layout error: {e}") };
+    let uncertainty::UncertaintyError::File(params::ParamError::Layout { problems, .. }) = &e else {
+        panic!("not a layout error: {e}")
+    };
     assert_eq!(problems.len(), 2, "{e}");
     assert!(problems[0].contains("sampling.samples: invalid type"), "{e}");
     assert!(problems[1].contains("parameter[3].half_widht: unknown field"), "{e}");
@@ -134,7 +139,7 @@ fn sobol_indices_of_an_additive_model_through_shards() {
         let x: Vec<f64> = d.iter().map(|d| d.as_f64()).collect();
         Ok(vec![("y".to_string(), x[0] + 3.0 * x[1] + x[2])])
     };
-    let none = uncertainty::Progress::NONE;
+    let none = dynamics::Progress::NONE;
     let whole = uncertainty::propagate_sobol(&spec, &design, Shard::WHOLE, "t", &model, none).unwrap();
     let parts: Vec<_> = (1..=3)
         .map(|k| uncertainty::propagate_sobol(&spec, &design, Shard { index: k, count: 3 }, "t", &model, none).unwrap())
@@ -150,7 +155,7 @@ fn sobol_indices_of_an_additive_model_through_shards() {
         assert!((i.total - expected).abs() < 0.05, "{i:?} against {expected}");
     }
     // A bands run is not a Sobol run.
-    let bands = propagate(&spec, 8, Shard::WHOLE, "t", &model).unwrap();
+    let bands = propagate(&spec, 8, Shard::WHOLE, "t", &model, dynamics::Progress::NONE).unwrap();
     assert!(bands.sobol_indices("y").is_none() && bands.sobol.is_none());
     assert!(!serde_json::to_string(&bands).unwrap().contains("sobol"), "a bands run's file is unchanged");
 }

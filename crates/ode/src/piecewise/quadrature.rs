@@ -5,7 +5,7 @@
 
 use nalgebra::DMatrix;
 
-use crate::small::MulTo;
+use crate::fixed_size::MulTo;
 
 /// W(q L) from exp(M L) and W(L), column-major, by binary doubling.
 pub(super) fn doubled(phi: &DMatrix<f64>, w: &DMatrix<f64>, q: usize) -> Vec<f64> {

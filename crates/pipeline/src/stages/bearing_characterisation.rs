@@ -268,7 +268,14 @@ fn fig09(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
     let t9 = sample_times(bf.si.characterisation.fv_duration_s, dt);
     // Pulled to +u0 by hand, so the pre-slip spring is loaded to +d.
     let init9 = InitialState { u_m: DVector::from_element(1, u0), v_m_s: DVector::zeros(1), aux_m: b.d_m };
-    let fv = simulate(&model::equations::single_bearing(b), &GroundMotion::None, &init9, &t9, method)?;
+    let fv = simulate(
+        &model::equations::single_bearing(b),
+        &GroundMotion::None,
+        &init9,
+        &t9,
+        method,
+        dynamics::Progress::NONE,
+    )?;
     let ideal_ratio = bearing::coulomb_decay_ratio(b.theta_rad, b.mu_r);
     let fm_rows = fig09_friction_readings(ctx, &init9, &t9, u0)?;
     let a9: Vec<(f64, f64)> = fv.t_s.iter().zip(fv.a_abs_of(0)).map(|(t, a)| (*t, a / G)).collect();
@@ -278,7 +285,14 @@ fn fig09(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
     anyhow::ensure!(meas9.len() == t9.len(), "{fo}: {} samples, expected {}", meas9.len(), t9.len());
     let ssr = |mu: f64, method: Method| -> f64 {
         let bb = BearingParams { mu_r: mu, ..b };
-        match simulate(&model::equations::single_bearing(bb), &GroundMotion::None, &init9, &t9, method) {
+        match simulate(
+            &model::equations::single_bearing(bb),
+            &GroundMotion::None,
+            &init9,
+            &t9,
+            method,
+            dynamics::Progress::NONE,
+        ) {
             Ok(r) => r.a_abs_of(0).iter().zip(&meas9).map(|(a, m)| (a - m).powi(2)).sum(),
             Err(_) => f64::INFINITY,
         }
@@ -374,7 +388,14 @@ fn fig09_friction_readings(ctx: &Ctx, init9: &InitialState, t9: &[f64], u0: f64)
     let mut fm_rows = Vec::new();
     for fm in [FrictionModel::PreSlip, FrictionModel::VelocityThreshold] {
         let bb = BearingParams { friction: fm, sliding_friction: fm, ..b };
-        let r = simulate(&model::equations::single_bearing(bb), &GroundMotion::None, init9, t9, method)?;
+        let r = simulate(
+            &model::equations::single_bearing(bb),
+            &GroundMotion::None,
+            init9,
+            t9,
+            method,
+            dynamics::Progress::NONE,
+        )?;
         let amps = half_cycle_amplitudes(&r);
         let ratios: Vec<f64> = std::iter::once(u0)
             .chain(amps.iter().copied())
@@ -411,7 +432,7 @@ fn fig10(ctx: &Ctx, fv: &Response, rep: &mut Vec<ledger::Reproduced>) -> anyhow:
     let t10 = sample_times(bf.si.characterisation.fov_duration_s, dt);
     let ground = GroundMotion::Harmonic { amplitude_m_s2: a_g, frequency_hz: f_hz, phase_rad: 0.0 };
     let init0 = InitialState::rest(1);
-    let fov = simulate(&model::equations::single_bearing(b), &ground, &init0, &t10, method)?;
+    let fov = simulate(&model::equations::single_bearing(b), &ground, &init0, &t10, method, dynamics::Progress::NONE)?;
     let stats_rows = vec![
         stats_row("Fig. 9 free vibration", super::common::method_name(method), fv),
         stats_row("Fig. 10 forced vibration", super::common::method_name(method), &fov),

@@ -118,9 +118,9 @@ fn explicit_study(inputs: &Inputs, readings: &BearingReadings, t_end: f64, dt: f
         let h_star = rk4_step_limit(&eigs);
         let t = sample_times(t_end, dt);
         // TR-BDF2 and Dormand-Prince at the same tolerances.
-        let trb = simulate(&s, &ground, &init, &t, Method::TrBdf2(tol))?;
+        let trb = simulate(&s, &ground, &init, &t, Method::TrBdf2(tol), dynamics::Progress::NONE)?;
         let capped = dynamics::Tolerances { max_steps: budget, ..tol };
-        let dp = simulate(&s, &ground, &init, &t, Method::Dopri5(capped));
+        let dp = simulate(&s, &ground, &init, &t, Method::Dopri5(capped), dynamics::Progress::NONE);
         let dp_cells = match &dp {
             Ok(r) => (r.stats.steps.to_string(), r.stats.rhs_evaluations.to_string(), "completed".to_string()),
             Err(SolveError::TooManySteps { t_s, max_steps }) => (
@@ -134,8 +134,8 @@ fn explicit_study(inputs: &Inputs, readings: &BearingReadings, t_end: f64, dt: f
         // window of at most 5,000 steps.
         let window = t_end.min(5_000.0 * h_star);
         let tw = vec![0.0, window];
-        let below = simulate(&s, &ground, &init, &tw, Method::Rk4 { h_s: 0.9 * h_star });
-        let above = simulate(&s, &ground, &init, &tw, Method::Rk4 { h_s: 1.1 * h_star });
+        let below = simulate(&s, &ground, &init, &tw, Method::Rk4 { h_s: 0.9 * h_star }, dynamics::Progress::NONE);
+        let above = simulate(&s, &ground, &init, &tw, Method::Rk4 { h_s: 1.1 * h_star }, dynamics::Progress::NONE);
         let fate = |r: &Result<Response, SolveError>| match r {
             Ok(r) => {
                 let top = r.u_m.iter().filter_map(|u| u.last()).fold(0.0f64, |m, v| m.max(v.abs()));
@@ -185,7 +185,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let ((fv, fig12), study) = rayon::join(
         || {
             rayon::join(
-                || simulate(&ctx.s, &GroundMotion::None, &ctx.init11(), &ctx.t11, ctx.method),
+                || simulate(&ctx.s, &GroundMotion::None, &ctx.init11(), &ctx.t11, ctx.method, dynamics::Progress::NONE),
                 || {
                     let mut rep = Vec::new();
                     fig12(&ctx, &mut rep).map(|section| (section, rep))
@@ -337,7 +337,7 @@ fn fig11_fit_mu_r(ctx: &Ctx, meas: &[Vec<f64>]) -> (f64, String) {
         if let Some((_, bb)) = st.bearing.as_mut() {
             bb.mu_r = mu;
         }
-        match simulate(&st, &GroundMotion::None, &init11, t11, method) {
+        match simulate(&st, &GroundMotion::None, &init11, t11, method, dynamics::Progress::NONE) {
             Ok(r) => {
                 (0..n).map(|d| r.a_abs_of(d).iter().zip(&meas[d]).map(|(a, m)| (a - m).powi(2)).sum::<f64>()).sum()
             }
@@ -376,7 +376,14 @@ fn fig11_readings_table(ctx: &Ctx) -> anyhow::Result<Table> {
     let mut reading_rows = Vec::new();
     let mut row_for = |what: &str, value: String, r: &BearingReadings| -> anyhow::Result<()> {
         let st = inputs.isolated_structure(r, Discretisation::Levels)?;
-        let resp = simulate(&st, &GroundMotion::None, &model::released(&st, u0, r.pull), t11, method)?;
+        let resp = simulate(
+            &st,
+            &GroundMotion::None,
+            &model::released(&st, u0, r.pull),
+            t11,
+            method,
+            dynamics::Progress::NONE,
+        )?;
         let (_, bb) = st.bearing.expect("bearing");
         let ub = resp.u_of(0);
         let last_amp =
@@ -530,7 +537,7 @@ fn fig12(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
     let ground = GroundMotion::Sampled { dt_s: dt, accel_m_s2: ag.clone() };
     let t12 = sample_times(t_rand, dt);
     let zero = InitialState::rest(n);
-    let rnd = simulate(s, &ground, &zero, &t12, method)?;
+    let rnd = simulate(s, &ground, &zero, &t12, method, dynamics::Progress::NONE)?;
     let ub_peak = rnd.u_of(0).iter().fold(0.0f64, |m, u| m.max(u.abs()));
     let mut s12 = vec![Series {
         label: "ground (shaker) input".into(),
@@ -556,7 +563,7 @@ fn fig12(ctx: &Ctx, rep: &mut Vec<ledger::Reproduced>) -> anyhow::Result<(Sectio
     // integration error alone takes the stick-slip response from the
     // recording, which the emulator solved exactly.
     let tol = inputs.bearing_tolerances();
-    let rnd_trbdf2 = simulate(s, &ground, &zero, &t12, Method::TrBdf2(tol))?;
+    let rnd_trbdf2 = simulate(s, &ground, &zero, &t12, Method::TrBdf2(tol), dynamics::Progress::NONE)?;
     let corr12_trbdf2 = identification::stats::correlation(&top.samples, rnd_trbdf2.a_abs_of(n - 1));
     let half = top.samples.len().min(rnd.t_s.len()) / 2;
     let corr12_halves = (
@@ -635,7 +642,7 @@ fn isolated_identification(rec: &recording::Recording, origin: &str, band_hz: f6
             channels: channels.map(str::to_string),
             ..Default::default()
         };
-        identify_workflow::analyse_loaded(
+        identify_workflow::identify(
             vec![(origin.to_string(), identify_workflow::Loaded::Series(recording::LabSeries::of(rec.clone())))],
             &options,
         )
@@ -688,10 +695,10 @@ fn predictability_horizon(
     dof: usize,
 ) -> anyhow::Result<Option<f64>> {
     let n = s.mass.nrows();
-    let a = simulate(s, ground, &InitialState::rest(n), t, method)?;
+    let a = simulate(s, ground, &InitialState::rest(n), t, method, dynamics::Progress::NONE)?;
     let mut moved = InitialState::rest(n);
     moved.u_m[0] = HORIZON_OFFSET_M;
-    let b = simulate(s, ground, &moved, t, method)?;
+    let b = simulate(s, ground, &moved, t, method, dynamics::Progress::NONE)?;
     let (a, b) = (a.a_abs_of(dof), b.a_abs_of(dof));
     let rms = (a.iter().map(|v| v * v).sum::<f64>() / a.len().max(1) as f64).sqrt();
     Ok(a.iter().zip(b).zip(t).find(|((x, y), _)| (*x - *y).abs() > HORIZON_SHARE * rms).map(|(_, t)| *t))

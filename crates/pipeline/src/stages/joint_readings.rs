@@ -7,7 +7,7 @@
 use params::Readings;
 use params::study_file::StudyReadings;
 use report::{Section, Table};
-use study::paper::{all_combinations, label};
+use study::paper_study::{all_combinations, label};
 
 use super::common::{StageOutput, published};
 use crate::Inputs;
@@ -139,15 +139,15 @@ fn study_scores(
     let published_of = |id: &str| ledger.get(id).map(|e| e.published);
     let study_readings = &inputs.study().readings;
     let designs: Vec<bearing::BearingParams> =
-        study::paper::design_bearings(m, inputs.bearing(), inputs.study())?.into_iter().map(|d| d.2).collect();
-    let res = study::paper::compute(
+        study::paper_study::design_bearings(m, inputs.bearing(), inputs.study())?.into_iter().map(|d| d.2).collect();
+    let res = study::paper_study::compute(
         m,
         &designs,
         inputs.records(),
         &study_readings.compression_candidates,
         inputs.study_method(),
     )?;
-    let scorer = study::paper::Scorer::new(inputs.study(), &res, &published_of);
+    let scorer = study::paper_study::Scorer::new(inputs.study(), &res, &published_of);
     let mut scratch = Vec::new();
     let mut score = |sr: &StudyReadings| scorer.score(inputs.study(), &res, sr, &mut scratch);
     let mut best = (f64::INFINITY, study_readings.clone());

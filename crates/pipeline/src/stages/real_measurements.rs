@@ -14,7 +14,7 @@ use report::{FigureRef, Origin, Section, Table};
 use super::common::StageOutput;
 use crate::Inputs;
 use identification::Analysis;
-use identify_workflow::{Options, analyse_loaded, load_bytes, stabilisation_figure, synthesis_figure};
+use identify_workflow::{Options, identify, load_bytes, stabilisation_figure, synthesis_figure};
 
 /// One test set: its files, the options a user would give, and its caption.
 pub struct MeasuredSet {
@@ -195,11 +195,11 @@ fn analyse_set(inputs: &Inputs, set: &MeasuredSet) -> anyhow::Result<(Analysis, 
     // How much the damping of the impact set's mode 1 depends on the
     // band fitted: the full band against one around modes 1 and 2.
     let narrow = if set.key == "impact" {
-        Some(analyse_loaded(loaded.clone(), &Options { band_hz: Some(NARROW_BAND_HZ), ..options.clone() })?)
+        Some(identify(loaded.clone(), &Options { band_hz: Some(NARROW_BAND_HZ), ..options.clone() })?)
     } else {
         None
     };
-    let a = analyse_loaded(loaded, &options)?;
+    let a = identify(loaded, &options)?;
     let mut band_dependence = None;
     if let Some(n) = &narrow {
         // The full band's lowest mode inside the narrow band, and the

@@ -5,8 +5,8 @@
 
 use frame::BaseCondition;
 use identification::decay::{ImpactDecays, PAPER_FRF_OVERLAP, impact_decays};
+use identification::forced_series::ForcedSeries;
 use identification::quality::mac_real;
-use identification::record::Record;
 use identification::stats::{correlation, mean_std};
 use recording::Recording;
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table};
@@ -24,8 +24,8 @@ const FLOORS: usize = 4;
 
 /// The impact recording's hammer force and floor accelerations as a forced
 /// test of the identification crate, in N and m/s^2.
-fn impact_record(rec: &Recording, origin: &str, force: &str, responses: &[String]) -> anyhow::Result<Record> {
-    Ok(Record {
+fn impact_record(rec: &Recording, origin: &str, force: &str, responses: &[String]) -> anyhow::Result<ForcedSeries> {
+    Ok(ForcedSeries {
         origin: origin.to_string(),
         sample_rate_hz: rec.meta.sample_rate_hz,
         force: rec.channel_in(force, "N", origin)?.samples.clone(),
@@ -453,7 +453,7 @@ fn base_excited_modes(inputs: &Inputs, rb: &Recording, origin: &str) -> anyhow::
     let emu = inputs.emulator()?;
     let (fe, ze) = (&emu.si.frequency_hz, &emu.si.damping);
     let options = identify_workflow::Options { base: Some("base_accel".into()), ..Default::default() };
-    let a = identify_workflow::analyse_loaded(
+    let a = identify_workflow::identify(
         vec![(origin.to_string(), identify_workflow::Loaded::Series(recording::LabSeries::of(rb.clone())))],
         &options,
     )?;
@@ -584,7 +584,7 @@ fn lscf_beside_stft(rec: &Recording, origin: &str, id: &ImpactDecays) -> anyhow:
         band_hz: Some((2.0, 50.0)),
         ..Default::default()
     };
-    let a = identify_workflow::analyse_loaded(
+    let a = identify_workflow::identify(
         vec![(origin.to_string(), identify_workflow::Loaded::Series(recording::LabSeries::of(rec.clone())))],
         &options,
     )?;

@@ -13,7 +13,7 @@ use report::{Figure, FigureRef, Origin, Section, Series, Style, Table};
 
 use super::common::{StageOutput, reproduced};
 use crate::Inputs;
-use study::paper::{Results, UB_DIVISORS, all_combinations, label};
+use study::paper_study::{Results, UB_DIVISORS, all_combinations, label};
 
 mod design_chart;
 mod integrator;
@@ -71,16 +71,16 @@ fn scatter_figure(inputs: &Inputs, ours: &BTreeMap<String, f64>) -> anyhow::Resu
     })
 }
 
-/// The whole study on the paper's inputs (`study::paper::compute`).
+/// The whole study on the paper's inputs (`study::paper_study::compute`).
 fn compute(inputs: &Inputs) -> anyhow::Result<Results> {
     let designs: Vec<BearingParams> = inputs.design_bearings()?.into_iter().map(|d| d.2).collect();
     let candidates = &inputs.study().readings.compression_candidates;
-    Ok(study::paper::compute(inputs.model(), &designs, inputs.records(), candidates, inputs.study_method())?)
+    Ok(study::paper_study::compute(inputs.model(), &designs, inputs.records(), candidates, inputs.study_method())?)
 }
 
 /// The cells under `readings`, by ledger id.
 fn cells(inputs: &Inputs, res: &Results, readings: &StudyReadings) -> BTreeMap<String, f64> {
-    study::paper::cells(inputs.study(), res, readings)
+    study::paper_study::cells(inputs.study(), res, readings)
 }
 
 /// The score of `c` against the ledger (published values only compared against).
@@ -88,13 +88,13 @@ fn rms_log(inputs: &Inputs, c: &BTreeMap<String, f64>, filter: &dyn Fn(&str) -> 
     // The ledger taken once: its accessor notes a read, and this runs for
     // every cell of every one of the 1,120 combinations.
     let ledger = inputs.ledger();
-    study::paper::rms_log(c, &|id| ledger.get(id).map(|e| e.published), filter)
+    study::paper_study::rms_log(c, &|id| ledger.get(id).map(|e| e.published), filter)
 }
 
 /// The score of each of `combos` on `res`, as [`rms_log`] of its cells.
 fn scores(inputs: &Inputs, res: &Results, combos: &[StudyReadings]) -> Vec<f64> {
     let ledger = inputs.ledger();
-    let scorer = study::paper::Scorer::new(inputs.study(), res, &|id| ledger.get(id).map(|e| e.published));
+    let scorer = study::paper_study::Scorer::new(inputs.study(), res, &|id| ledger.get(id).map(|e| e.published));
     let mut scratch = Vec::new();
     combos.iter().map(|r| scorer.score(inputs.study(), res, r, &mut scratch)).collect()
 }
@@ -117,7 +117,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
         inputs.shown("study.toml"),
         kebab(&chosen.integrator),
     );
-    let method = study::paper::integrator_method(chosen.integrator);
+    let method = study::paper_study::integrator_method(chosen.integrator);
     let res = integrators.iter().find(|s| s.reading == chosen.integrator).expect("scored").res.clone();
     // The paper's integrator as the best-scoring ode23tb reading, for the
     // conclusions stated twice.
@@ -428,8 +428,8 @@ fn ledger_values(inputs: &Inputs, ours: &BTreeMap<String, f64>) -> Vec<ledger::R
     let mut rep: Vec<ledger::Reproduced> =
         ours.iter().map(|(id, v)| reproduced(id.clone(), *v, SECTION, CODE)).collect();
     let n_eq: usize = inputs.study().record.iter().map(|r| r.earthquakes.len()).sum();
-    for (id, v, what) in study::paper::Claims::of(ours, inputs.model().storeys(), n_eq).by_id() {
-        rep.push(reproduced(id, v, SECTION, &format!("study::paper::Claims: {what}")));
+    for (id, v, what) in study::paper_study::Claims::of(ours, inputs.model().storeys(), n_eq).by_id() {
+        rep.push(reproduced(id, v, SECTION, &format!("study::paper_study::Claims: {what}")));
     }
     rep
 }
@@ -582,7 +582,7 @@ fn score_friction_pair(
     let bearings: Vec<BearingParams> = inputs.design_bearings()?.into_iter().map(|d| d.2).collect();
     let published = |id: &str| inputs.ledger().get(id).map_or(f64::NAN, |e| e.published);
     let on_device = |id: &str| device_keys.iter().any(|k| id.starts_with(&format!("table2/{k}/")));
-    let alt = study::paper::with_friction(inputs.model(), &bearings, inputs.records(), res, pair, method)?;
+    let alt = study::paper_study::with_friction(inputs.model(), &bearings, inputs.records(), res, pair, method)?;
     let c = cells(inputs, &alt, chosen);
     let lns: Vec<f64> = c
         .iter()
@@ -656,9 +656,9 @@ fn friction_table(
 /// The six inputs of the chosen column (earthquake number, motion).
 fn chosen_motions<'a>(inputs: &'a Inputs, chosen: &StudyReadings) -> Vec<(usize, study::sweep::Motion<'a>)> {
     let records = inputs.records();
-    study::paper::chosen_variants(inputs.study(), chosen)
+    study::paper_study::chosen_variants(inputs.study(), chosen)
         .into_iter()
-        .map(|(eq, v)| (eq, study::paper::motion_of(records, &v)))
+        .map(|(eq, v)| (eq, study::paper_study::motion_of(records, &v)))
         .collect()
 }
 
@@ -682,8 +682,9 @@ fn tolerance_sensitivity(inputs: &Inputs, chosen: &StudyReadings) -> anyhow::Res
     let motions: Vec<_> = runs.iter().map(|r| r.1).collect();
     let jobs: Vec<study::Job> =
         motions.iter().map(|(dt, a)| study::Job { structure: &s0, dt_s: *dt, accel_m_s2: a }).collect();
-    let exact: Vec<study::Peaks> =
-        study::run_all(&jobs, dynamics::Method::Exact).into_iter().collect::<Result<_, _>>()?;
+    let exact: Vec<study::Peaks> = study::run_all(&jobs, dynamics::Method::Exact, dynamics::Progress::NONE)
+        .into_iter()
+        .collect::<Result<_, _>>()?;
     let ladder = study::sweep::tolerance_ladder(&s0, &motions, &tol, &levels)?;
     // Each TR-BDF2 level against the exact peaks.
     let off: Vec<[f64; 3]> = ladder

@@ -42,7 +42,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let origin = inputs.shown(crate::UNCERTAINTY_FILE);
     let prop = inputs.propagation((&origin, &text));
     let report = |done: usize, total: usize| inputs.report_progress(done, total);
-    let run = prop.run_sobol(Set::All, None, Shard::WHOLE, uncertainty::Progress::to(&report))?;
+    let run = prop.run_sobol(Set::All, None, Shard::WHOLE, dynamics::Progress::to(&report))?;
     let design = run.sobol.clone().ok_or_else(|| anyhow::anyhow!("a Sobol run without its design"))?;
     let spec = prop.spec(Set::All)?;
     let groups = spec.groups();

@@ -1,6 +1,6 @@
 //! How much of Table 2 is inside the uncertainty of its inputs: the
 //! parameters of data/uncertainty.toml propagated through the fixed-base
-//! model and the whole Table 2 (`uncertainty::study_case`), as two sets (the
+//! model and the whole Table 2 (`uncertainty::paper_model`), as two sets (the
 //! continuous parameters alone, and with the readings drawn among their
 //! alternatives); percentile bands against the published cells, the share
 //! of samples in which each claim of the paper holds, rank-regression
@@ -9,8 +9,8 @@
 use std::collections::BTreeMap;
 
 use report::{Figure, FigureRef, Origin, Section, Series, Style, Table};
+use uncertainty::paper_model::StudyPropagation;
 use uncertainty::sensitivity::srrc;
-use uncertainty::study_case::StudyPropagation;
 use uncertainty::{Band, Run, Set, Shard, Spec};
 
 use super::common::{ROW_TYPES, StageOutput, cell_ids, group_of, group_series};
@@ -32,8 +32,8 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let spec = prop.spec(Set::All)?;
     let e_note = e_spread_check(inputs, &spec, &prop, &origin)?;
     let report = |done: usize, total: usize| inputs.report_progress(done, total);
-    let runs = [Set::Parameters, Set::All]
-        .map(|set| prop.run_reporting(set, None, Shard::WHOLE, uncertainty::Progress::to(&report)));
+    let runs =
+        [Set::Parameters, Set::All].map(|set| prop.run(set, None, Shard::WHOLE, dynamics::Progress::to(&report)));
     let [params_run, all_run] = runs;
     let (params_run, all_run) = (params_run?, all_run?);
     let nominal = nominal_matches_table2(inputs, &spec, &prop)?;
@@ -260,13 +260,14 @@ fn nominal_matches_table2(
     spec: &Spec,
     prop: &StudyPropagation,
 ) -> anyhow::Result<BTreeMap<String, f64>> {
-    let case = uncertainty::study_case::StudyCase::new(&prop.files, prop.records).map_err(anyhow::Error::msg)?;
+    let case = uncertainty::paper_model::StudyCase::new(&prop.files, prop.records).map_err(anyhow::Error::msg)?;
     let draws = spec.nominal_draws();
     let through: BTreeMap<String, f64> = case.run(spec, &draws).map_err(anyhow::Error::msg)?.into_iter().collect();
     let designs: Vec<bearing::BearingParams> = inputs.design_bearings()?.into_iter().map(|d| d.2).collect();
     let readings = &inputs.study().readings;
-    let res = study::paper::compute_for(inputs.model(), &designs, inputs.records(), readings, inputs.study_method())?;
-    let direct = study::paper::cells(inputs.study(), &res, readings);
+    let res =
+        study::paper_study::compute_for(inputs.model(), &designs, inputs.records(), readings, inputs.study_method())?;
+    let direct = study::paper_study::cells(inputs.study(), &res, readings);
     for (id, v) in &direct {
         anyhow::ensure!(
             through.get(id).map(|x| x.to_bits()) == Some(v.to_bits()),
@@ -291,7 +292,7 @@ fn e_spread_check(inputs: &Inputs, spec: &Spec, prop: &StudyPropagation, origin:
         return Ok(format!("{} is not normal: its spread is not derived from Table 1's.", p.name));
     };
     let e = p.nominal.as_float().ok_or_else(|| anyhow::anyhow!("{TARGET} is not a number"))?;
-    let case = uncertainty::study_case::StudyCase::new(&prop.files, prop.records).map_err(anyhow::Error::msg)?;
+    let case = uncertainty::paper_model::StudyCase::new(&prop.files, prop.records).map_err(anyhow::Error::msg)?;
     let mut draws = spec.nominal_draws();
     let i = spec.parameters.iter().position(|q| q.target == TARGET).expect("found above");
     draws[i] = uncertainty::Draw::Shift(0.01 * e);
@@ -344,7 +345,7 @@ fn parameters_table(spec: &Spec) -> Table {
 fn claims_table(inputs: &Inputs, params_run: &Run, all_run: &Run) -> anyhow::Result<Table> {
     let storeys = inputs.model().storeys();
     let n_eq: usize = inputs.study().record.iter().map(|r| r.earthquakes.len()).sum();
-    let per_sample = |run: &Run| -> Vec<study::paper::Claims> {
+    let per_sample = |run: &Run| -> Vec<study::paper_study::Claims> {
         // Each cell's position among the outputs, found once for all cases.
         let cols: Vec<(&str, usize)> = run
             .outputs
@@ -357,7 +358,7 @@ fn claims_table(inputs: &Inputs, params_run: &Run, all_run: &Run) -> anyhow::Res
             .iter()
             .map(|c| {
                 let cells: BTreeMap<String, f64> = cols.iter().map(|(id, j)| (id.to_string(), c.values[*j])).collect();
-                study::paper::Claims::of(&cells, storeys, n_eq)
+                study::paper_study::Claims::of(&cells, storeys, n_eq)
             })
             .collect()
     };
@@ -368,7 +369,7 @@ fn claims_table(inputs: &Inputs, params_run: &Run, all_run: &Run) -> anyhow::Res
         let (id, _, what) = cp[0].by_id()[k];
         let e = ledger.get(id).ok_or_else(|| anyhow::anyhow!("data/published.toml has no {id}"))?;
         let t = e.tolerance.as_ref().ok_or_else(|| anyhow::anyhow!("{id} has no tolerance"))?;
-        let share = |claims: &[study::paper::Claims]| {
+        let share = |claims: &[study::paper_study::Claims]| {
             let held = claims.iter().filter(|c| ledger::within(t, e.published, c.by_id()[k].1)).count();
             format!("{:.0} %", 100.0 * held as f64 / claims.len().max(1) as f64)
         };

@@ -12,7 +12,7 @@ use report::{FigureRef, Table};
 
 use crate::Inputs;
 use identification::Analysis;
-use identify_workflow::{Options, analyse_loaded, load_bytes, stabilisation_figure};
+use identify_workflow::{Options, identify, load_bytes, stabilisation_figure};
 
 const DIR: &str = "measured/mdof_mini_shake_table_flex3";
 const SENSORS: [&str; 4] = ["ground", "floor1", "floor2", "floor3"];
@@ -50,7 +50,7 @@ fn run(
         event,
         method,
         command: format!("cargo xtask identify data/{DIR}/flex3_{event}_*.csv {flags}"),
-        result: analyse_loaded(loaded, options).map_err(|e| e.to_string()),
+        result: identify(loaded, options).map_err(|e| e.to_string()),
     })
 }
 
@@ -287,7 +287,7 @@ fn multi_setup(inputs: &Inputs) -> anyhow::Result<(String, Table)> {
         ("sine_1_0".to_string(), load(&["sine_1_0_floor3", "sine_1_0_floor2"])?),
     ];
     let (_, merged) = identify_workflow::multi_setup_run::identify_setups(setups, &oo, "*floor3:acc_x")?;
-    let whole = analyse_loaded(load(&["northridge_floor1", "northridge_floor2", "northridge_floor3"])?, &oo)?;
+    let whole = identify(load(&["northridge_floor1", "northridge_floor2", "northridge_floor3"])?, &oo)?;
     // A shape over floors 1-3 from channel names ending in `floorN:acc_x`.
     let by_floor = |shape: &[(String, f64, f64)]| -> Option<Vec<identification::Complex<f64>>> {
         (1..=3)

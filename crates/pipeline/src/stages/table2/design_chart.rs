@@ -5,7 +5,7 @@
 use params::study_file::StudyReadings;
 use report::{Figure, Origin, Series, Style, fmt_plain};
 use study::Peaks;
-use study::paper::Results;
+use study::paper_study::Results;
 
 use crate::Inputs;
 use bearing::BearingParams;
@@ -27,8 +27,8 @@ pub(super) fn design_chart(
     const THETAS_DEG: [f64; 4] = [1.0, 2.0, 3.0, 5.0];
     const SLIDING_N: [f64; 4] = [0.0, 0.4, 0.8, 1.6];
     let records = inputs.records();
-    let variants = study::paper::chosen_variants(inputs.study(), chosen);
-    let motions: Vec<_> = variants.iter().map(|(_, v)| study::paper::motion_of(records, v)).collect();
+    let variants = study::paper_study::chosen_variants(inputs.study(), chosen);
+    let motions: Vec<_> = variants.iter().map(|(_, v)| study::paper_study::motion_of(records, v)).collect();
     let fixed: Vec<Peaks> = variants
         .iter()
         .map(|(_, v)| {

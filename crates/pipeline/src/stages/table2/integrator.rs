@@ -11,7 +11,7 @@ use bearing::BearingParams;
 use params::building_file::kebab;
 use params::study_file::{IntegratorReading, StudyReadings};
 use report::{Figure, Origin, Series, Style, Table};
-use study::paper::{Claims, Results, all_combinations, integrator_method, label};
+use study::paper_study::{Claims, Results, all_combinations, integrator_method, label};
 
 use crate::Inputs;
 
@@ -73,11 +73,18 @@ pub(super) fn score_all(inputs: &Inputs, exact: &Results, chosen: &StudyReadings
                 r if r == chosen.integrator => {
                     let (model, records) = (inputs.model(), inputs.records());
                     let dampings = vec![chosen.damping];
-                    study::paper::compute_under(model, &designs, records, candidates, dampings, integrator_method(r))?
+                    study::paper_study::compute_under(
+                        model,
+                        &designs,
+                        records,
+                        candidates,
+                        dampings,
+                        integrator_method(r),
+                    )?
                 }
                 r => {
                     let (model, records) = (inputs.model(), inputs.records());
-                    study::paper::compute_for(model, &designs, records, chosen, integrator_method(r))?
+                    study::paper_study::compute_for(model, &designs, records, chosen, integrator_method(r))?
                 }
             };
             let searched = |c: &&StudyReadings| {
@@ -86,15 +93,15 @@ pub(super) fn score_all(inputs: &Inputs, exact: &Results, chosen: &StudyReadings
                     || (c.compression_factor == chosen.compression_factor && c.components == chosen.components)
             };
             let at = StudyReadings { integrator: reading, ..chosen.clone() };
-            let cells = study::paper::cells(inputs.study(), &res, &at);
-            let score = |filter: &dyn Fn(&str) -> bool| study::paper::rms_log(&cells, &published, filter);
+            let cells = study::paper_study::cells(inputs.study(), &res, &at);
+            let score = |filter: &dyn Fn(&str) -> bool| study::paper_study::rms_log(&cells, &published, filter);
             let by_design = inputs
                 .study()
                 .design
                 .iter()
                 .map(|d| score(&|id: &str| id.starts_with(&format!("table2/{}/", d.key))))
                 .collect();
-            let scorer = study::paper::Scorer::new(inputs.study(), &res, &published);
+            let scorer = study::paper_study::Scorer::new(inputs.study(), &res, &published);
             let mut scratch = Vec::new();
             let (best_score, best) = combos
                 .iter()
@@ -123,7 +130,7 @@ pub(super) fn score_all(inputs: &Inputs, exact: &Results, chosen: &StudyReadings
 fn isolated_work(inputs: &Inputs, res: &Results, readings: &StudyReadings) -> (usize, usize) {
     let di = res.dampings.iter().position(|d| *d == readings.damping).expect("computed");
     let mut sum = (0, 0);
-    for (_, v) in study::paper::chosen_variants(inputs.study(), readings) {
+    for (_, v) in study::paper_study::chosen_variants(inputs.study(), readings) {
         let vi = res.variants.iter().position(|w| *w == v).expect("computed");
         for per in &res.isolated {
             let s = per[di][vi].stats.unwrap_or_default();
@@ -150,8 +157,8 @@ pub(super) fn undocumented_variants(
     .into_iter()
     .map(|(what, undocumented)| {
         let method = dynamics::Method::Ode23tb(dynamics::Ode23tbOptions { undocumented, ..base });
-        let res = study::paper::compute_for(inputs.model(), &designs, inputs.records(), chosen, method)?;
-        Ok((what, study::paper::cells(inputs.study(), &res, chosen)))
+        let res = study::paper_study::compute_for(inputs.model(), &designs, inputs.records(), chosen, method)?;
+        Ok((what, study::paper_study::cells(inputs.study(), &res, chosen)))
     })
     .collect()
 }

@@ -6,7 +6,7 @@ use crate::{FrfKind, ModalError};
 
 /// A time-series record with one force channel and its responses.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Record {
+pub struct ForcedSeries {
     /// Where it came from, for messages.
     pub origin: String,
     /// Sampling rate, Hz.
@@ -59,7 +59,7 @@ pub(crate) fn median(v: &[f64]) -> f64 {
 
 /// Checks that the records can be averaged: responses, equal lengths,
 /// finite samples, one sampling rate and the same channels.
-pub(crate) fn check_alike(records: &[Record]) -> Result<(), ModalError> {
+pub(crate) fn check_alike(records: &[ForcedSeries]) -> Result<(), ModalError> {
     let first = &records[0];
     for r in records {
         if r.responses.is_empty() {

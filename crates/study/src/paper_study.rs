@@ -260,7 +260,7 @@ pub fn with_friction(
             }
         }
     }
-    let mut peaks = run_all(&jobs, method).into_iter();
+    let mut peaks = run_all(&jobs, method, crate::Progress::NONE).into_iter();
     for d in &changed {
         for di in 0..res.dampings.len() {
             for vi in 0..res.variants.len() {

@@ -2,7 +2,7 @@
 //! files, builds the frame from them as `reproduce` does
 //! ([`model::Building::from_file`]), and runs its fixed-base modal model
 //! (Table 1's numerical columns) and the whole Table 2 under the study
-//! file's readings ([`study::paper::compute_for`]: 24 runs for the paper's
+//! file's readings ([`study::paper_study::compute_for`]: 24 runs for the paper's
 //! study).
 
 use std::collections::BTreeMap;
@@ -92,15 +92,15 @@ impl<'a> StudyCase<'a> {
             out.push((format!("table1/mode{}/f_num", k + 1), m.frequency_hz));
             out.push((format!("table1/mode{}/zeta_num", k + 1), 100.0 * zeta));
         }
-        let designs: Vec<bearing::BearingParams> = study::paper::design_bearings(&building, &brf, &sf)
+        let designs: Vec<bearing::BearingParams> = study::paper_study::design_bearings(&building, &brf, &sf)
             .map_err(|e| e.to_string())?
             .into_iter()
             .map(|d| d.2)
             .collect();
         let method = model::solver_method(sf.solver.method, sf.si.rtol, sf.si.atol);
-        let res = study::paper::compute_for_in(&self.memo, &building, &designs, &sf.readings, method)
+        let res = study::paper_study::compute_for_in(&self.memo, &building, &designs, &sf.readings, method)
             .map_err(|e| e.to_string())?;
-        out.extend(study::paper::cells(&sf, &res, &sf.readings));
+        out.extend(study::paper_study::cells(&sf, &res, &sf.readings));
         Ok(out)
     }
 }
@@ -128,27 +128,17 @@ impl StudyPropagation<'_> {
     }
 
     /// Shard `shard` of the run of `set` with `samples` samples (default
-    /// the uncertainty file's count).
+    /// the uncertainty file's count), telling `progress` of each sample done.
     pub fn run(
         &self,
         set: crate::Set,
         samples: Option<usize>,
         shard: crate::Shard,
-    ) -> Result<crate::Run, crate::UncertaintyError> {
-        self.run_reporting(set, samples, shard, crate::Progress::NONE)
-    }
-
-    /// [`StudyPropagation::run`], telling `progress` of each sample done.
-    pub fn run_reporting(
-        &self,
-        set: crate::Set,
-        samples: Option<usize>,
-        shard: crate::Shard,
-        progress: crate::Progress,
+        progress: dynamics::Progress,
     ) -> Result<crate::Run, crate::UncertaintyError> {
         let (case, spec, digest) = self.prepare(set, &[])?;
         let samples = samples.unwrap_or(spec.sampling.samples);
-        crate::propagate_reporting(&spec, samples, shard, &digest, &|draws| case.run(&spec, draws), progress)
+        crate::propagate(&spec, samples, shard, &digest, &|draws| case.run(&spec, draws), progress)
     }
 
     /// Shard `shard` of the Sobol run of `set`: the Saltelli design of
@@ -159,18 +149,18 @@ impl StudyPropagation<'_> {
         set: crate::Set,
         base: Option<usize>,
         shard: crate::Shard,
-        progress: crate::Progress,
+        progress: dynamics::Progress,
     ) -> Result<crate::Run, crate::UncertaintyError> {
         let (_, spec, _) = self.prepare(set, &[])?;
         let base = match (base, &spec.sobol) {
             (Some(b), _) => b,
             (None, Some(s)) => s.base_samples,
             (None, None) => {
-                return Err(crate::UncertaintyError::Invalid {
-                    origin: self.uncertainty.0.into(),
-                    field: "sobol.base_samples".into(),
-                    reason: "missing: give `[sobol] base_samples` in the file or a count on the command line".into(),
-                });
+                return Err(crate::invalid(
+                    self.uncertainty.0,
+                    "sobol.base_samples".into(),
+                    "missing: give `[sobol] base_samples` in the file or a count on the command line".into(),
+                ));
             }
         };
         let design = crate::Saltelli::new(base, &spec.groups(), spec.parameters.len());

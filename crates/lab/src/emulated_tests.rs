@@ -25,7 +25,7 @@ pub fn recordings(
     let es = &e.si;
     let (f, fsd, z, zsd) = (&es.frequency_hz, &es.frequency_sd_hz, &es.damping, &es.damping_sd);
     if modes.len() < f.len() {
-        return Err(LabError::Setup(format!(
+        return Err(LabError::Emulation(format!(
             "the numerical model has {} modes, fewer than the emulator's {}",
             modes.len(),
             f.len()

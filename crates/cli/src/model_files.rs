@@ -11,7 +11,7 @@ use params::{BearingFile, BuildingFile};
 use crate::io;
 
 /// Everything a simulation or a study needs from the two files.
-pub struct Setup {
+pub struct ModelFiles {
     /// The building file as parsed.
     pub building_file: BuildingFile,
     /// The bearing file as parsed.
@@ -29,9 +29,9 @@ pub struct Setup {
     pub capacity_m: f64,
 }
 
-impl Setup {
+impl ModelFiles {
     /// Reads and checks both files; errors name the file and the field.
-    pub fn load(building: &Path, bearing: &Path) -> anyhow::Result<Setup> {
+    pub fn load(building: &Path, bearing: &Path) -> anyhow::Result<ModelFiles> {
         let shown_b = building.display().to_string();
         let building_file = BuildingFile::parse(&io::read_text(building)?, &shown_b)?;
         let shown_r = bearing.display().to_string();
@@ -42,7 +42,7 @@ impl Setup {
         let s = &bearing_file.si.solver;
         let method = model::solver_method(bearing_file.solver.method, s.rtol, s.atol);
         let (output_interval_s, capacity_m) = (s.output_interval_s, bearing_file.si.bearing.capacity_m);
-        Ok(Setup { building_file, bearing_file, building: model, bearing, method, output_interval_s, capacity_m })
+        Ok(ModelFiles { building_file, bearing_file, building: model, bearing, method, output_interval_s, capacity_m })
     }
 
     /// The method `--solver` names (exact, TR-BDF2 at the bearing file's

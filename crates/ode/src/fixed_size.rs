@@ -37,7 +37,7 @@ macro_rules! by_size {
             14 => $f::<14>($($arg),*),
             15 => $f::<15>($($arg),*),
             16 => $f::<16>($($arg),*),
-            k => panic!("small-matrix kernel called with k = {k} (at most {})", $crate::small::MAX),
+            k => panic!("small-matrix kernel called with k = {k} (at most {})", $crate::fixed_size::MAX),
         }
     };
 }
