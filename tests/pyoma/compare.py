@@ -44,6 +44,13 @@ def shape(m):
     return np.array([complex(s[1], s[2]) for s in m["shape"]])
 
 
+def same_as_pyoma(br, fs):
+    """Our options for pyOMA2's settings: its block rows, and a band to 0.4
+    of the sample rate, so that neither decimates (our defaults choose both
+    from the data; the comparison is of the estimators on the same input)."""
+    return ["--block-rows", str(br), "--band", f"0:{0.4 * fs}"]
+
+
 def mac(a, b):
     return abs(np.vdot(a, b)) ** 2 / (np.vdot(a, a).real * np.vdot(b, b).real)
 
@@ -153,8 +160,8 @@ with tempfile.TemporaryDirectory() as d:
     y = simulate(K, C, fs, 40_000, seed=3)
     path = os.path.join(d, "ambient.csv")
     write_csv(path, y, fs, ["a1", "a2", "a3"])
-    a, _ = ours([path], "--output-only", "--max-order", "40")
     br = -(-40 // 3) + 1
+    a, _ = ours([path], "--output-only", "--max-order", "40", *same_as_pyoma(br, fs))
     fn, xi, phi, _, _ = pyoma(y, fs, br, 40, [m["frequency_hz"] for m in a["modes"]])
 rows = []
 for r in range(3):
@@ -205,9 +212,9 @@ record["sets"]["synthetic_efdd"] = efdd_rows
 for key, event, files_glob in [("bonus", "bonus_event", ["ground", "floor1", "floor2", "floor3"]),
                                ("northridge", "northridge", ["floor1", "floor2", "floor3"])]:
     files = [os.path.join(SHAKE, f"flex3_{event}_{f}.csv") for f in files_glob]
-    a, _ = ours(files, "--output-only", "--channels", "*:acc_x", "--max-order", "60")
     data, fs = read_x(files)
     br = -(-60 // data.shape[1]) + 1
+    a, _ = ours(files, "--output-only", "--channels", "*:acc_x", "--max-order", "60", *same_as_pyoma(br, fs))
     fn, xi, phi, _, how = pyoma(data, fs, br, 60, [m["frequency_hz"] for m in a["modes"]], [m["order"] for m in a["modes"]])
     rows = []
     for k, m in enumerate(a["modes"]):
@@ -240,8 +247,8 @@ with tempfile.TemporaryDirectory() as d:
         x = M[:12, :12] @ x + M[:12, 12:] @ f[k]
     path = os.path.join(d, "bench.csv")
     write_csv(path, y, fs, [f"a{i + 1}" for i in range(6)])
-    ours_runs = [ours([path], "--output-only", "--max-order", "100")[1] for _ in range(3)]
     br = -(-100 // 6) + 1
+    ours_runs = [ours([path], "--output-only", "--max-order", "100", *same_as_pyoma(br, fs))[1] for _ in range(3)]
     theirs_runs = [pyoma(y, fs, br, 100, [5.0])[3] for _ in range(3)]
 record["timing"] = {
     "what": "6 channels x 61,440 samples, SSI-cov, orders to 100 (ours: the whole `identify` command, reading the CSV; pyOMA2: SSIcov's run on the array in memory)",

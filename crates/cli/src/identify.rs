@@ -84,6 +84,12 @@ pub struct IdentifyCmd {
     /// --base), or after each strike.
     #[arg(long = "free-decays")]
     pub free_decays: bool,
+    /// Block rows of the Hankel matrix of an output-only (SSI-cov) or
+    /// free-decay (ERA) test (default: chosen from the data, so that the lag
+    /// window spans three periods of the lowest peak of the singular-value
+    /// spectrum; the choice is printed).
+    #[arg(long = "block-rows")]
+    pub block_rows: Option<usize>,
     /// Reference channels of an output-only test, a glob as for --channels
     /// (default: every channel); with --setup, the channels every set-up
     /// shares, on which they are merged (each set-up's own estimate then
@@ -149,6 +155,7 @@ impl IdentifyCmd {
                 base: self.base,
                 free_decays: self.free_decays,
                 absolute: self.absolute,
+                block_rows: self.block_rows,
             },
             results: self.results,
             export_frf: self.export_frf,
@@ -287,6 +294,9 @@ fn check_unit_channels(loaded: &[(String, Loaded)], units: &[(String, String)]) 
 pub fn print(a: &Analysis) {
     println!("{}{}", a.files.join(", "), if a.emulated { " — EMULATED recording" } else { "" });
     println!("{}", a.method);
+    if let Some(c) = &a.choices {
+        println!("chosen from the data: {c}");
+    }
     for c in &a.conversions {
         println!("unit converted: {c}");
     }

@@ -82,6 +82,9 @@ pub struct Analysis {
     pub emulated: bool,
     /// The estimator, in words.
     pub method: String,
+    /// The settings chosen from the data where the user gave none, and
+    /// why, in one line (output-only tests).
+    pub choices: Option<String>,
     /// Impact or continuous.
     pub excitation: String,
     /// Receptance, mobility or accelerance (tests with an input).

@@ -46,6 +46,14 @@ pub fn singular_spectrum(y: &[Vec<f64>], fs_hz: f64, segment: usize) -> Result<S
     let mut u1 = Vec::with_capacity(lines);
     for k in 0..lines {
         let g = DMatrix::from_fn(l, l, |i, j| c.g[i][j][k]);
+        // nalgebra's SVD panics on a NaN; data whose squares overflow
+        // (magnitudes near 1e154 and above) give one here.
+        if !g.iter().all(|v| v.re.is_finite() && v.im.is_finite()) {
+            return Err(ModalError::Numerical(format!(
+                "the spectral matrix is not finite at {:.4} Hz: the data's magnitudes overflow its products",
+                k as f64 * fs_hz / segment as f64
+            )));
+        }
         let svd = g.svd(true, false);
         let u = svd.u.ok_or_else(|| ModalError::Numerical("the spectral matrix's SVD did not converge".into()))?;
         let top = (0..l).max_by(|a, b| svd.singular_values[*a].total_cmp(&svd.singular_values[*b])).unwrap_or(0);

@@ -298,7 +298,8 @@ pub struct TimeModel {
 
 /// ERA on free decays: `decays[d][c]` is channel c of decay d, sampled
 /// every `dt_s`, swept to `max_order`; chains chosen by `criteria` (and
-/// `count`), residues fitted to every decay.
+/// `count`), residues fitted to every decay; `block_rows` of the Hankel
+/// matrix as given, or enough for the order and spanning up to a second.
 pub fn era(
     decays: &[Vec<Vec<f64>>],
     dt_s: f64,
@@ -306,6 +307,7 @@ pub fn era(
     max_order: usize,
     criteria: Criteria,
     count: Option<usize>,
+    block_rows: Option<usize>,
 ) -> Result<TimeModel, ModalError> {
     let l = decays.first().map_or(0, Vec::len);
     let shortest = decays.iter().map(|d| d[0].len()).min().unwrap_or(0);
@@ -314,7 +316,15 @@ pub fn era(
     // shortest decay.
     let for_order = max_order.div_ceil(l.max(1)) + 1;
     let for_span = ((1.0 / dt_s) as usize).min(240 / l.max(1));
-    let block_rows = for_order.max(for_span).max(2).min(shortest / 3);
+    let block_rows = match block_rows {
+        None => for_order.max(for_span).max(2).min(shortest / 3),
+        Some(r) if (2..=shortest / 3).contains(&r) => r,
+        Some(r) => {
+            return Err(ModalError::Input(format!(
+                "{r} block rows: between 2 and a third of the shortest decay's {shortest} samples"
+            )));
+        }
+    };
     let h = decay_hankel(decays, block_rows)?;
     TimeModel::from_hankel(&h, dt_s, Sweep { max_order, band_hz, criteria, count }, decays)
 }

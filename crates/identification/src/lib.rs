@@ -30,6 +30,9 @@
 //!   quality on an [`FrfSet`].
 //! - [`multi_setup`]: set-ups that share reference channels, their modes
 //!   merged into one set (PoSER).
+//! - [`ambient_choices`]: the output-only path's band and block rows
+//!   chosen from the data (the first singular value's peaks, a lag window
+//!   of several periods of the lowest).
 //! - [`known_systems`]: test problems with known poles and residues, as library
 //!   code, so that users can check the estimators on their own grids.
 //! - [`stats`]: mean and deviation, line fits, correlation.
@@ -40,6 +43,7 @@
 
 #![warn(missing_docs)]
 
+pub mod ambient_choices;
 pub mod analysis;
 pub mod clocks;
 pub mod decay;

@@ -440,6 +440,7 @@ fn forced(
     Ok(Analysis {
         files,
         emulated,
+        choices: None,
         method: format!(
             "{}; poly-reference LSCF over orders up to {}, stabilisation diagram, LSFD with lower and upper residuals",
             prep.method, model.stats.max_order

@@ -80,6 +80,9 @@ pub struct Options {
     /// base's (T = 1 + relative; the 1 goes into the upper residual)
     /// instead of their accelerations relative to it.
     pub absolute: bool,
+    /// Block rows of the Hankel matrix of an output-only or free-decay test
+    /// (default: chosen from the data, `identification::ambient_choices`).
+    pub block_rows: Option<usize>,
 }
 
 /// The synthesis error above which no modal model is reported: a model

@@ -283,6 +283,8 @@ struct Estimate {
     excitation: String,
     samples: usize,
     ambient: Option<Vec<Vec<f64>>>,
+    /// The block rows, and why (SSI-cov).
+    block_rows: String,
 }
 
 /// The responses' common settings, as `identify_output_only` worked them out.
@@ -290,10 +292,76 @@ struct Settings<'a> {
     origin: &'a str,
     options: &'a Options,
     band: (f64, f64),
+    /// The lowest peak of the singular-value spectrum in the band, Hz.
+    lowest_hz: Option<f64>,
     q: usize,
     dt: f64,
     max_order: usize,
     criteria: Criteria,
+}
+
+/// The band (Hz), the lowest peak of the singular-value spectrum in it
+/// (Hz), and why. For ambient data (`ambient`: no free decay to fit), the
+/// one asked for, or 0 to 1.25 times the highest peak that stands over the
+/// noise floor (within 0.4 of the sample rate), or the energy band
+/// (`free_decays::energy_band_hz`) where no peak stands out; for free
+/// decays, the band asked for or their energy band, as before.
+fn chosen_band(
+    centred: &[Vec<f64>],
+    fs_hz: f64,
+    options: &Options,
+    ambient: bool,
+) -> ((f64, f64), Option<f64>, String) {
+    use identification::ambient_choices::{PEAK_OVER_FLOOR, spectrum_peaks};
+    if !ambient {
+        // Free decays: ERA's Hankel spans a second whatever the band, and a
+        // decay's energy band holds its modes (the decays are found first).
+        let band =
+            options.band_hz.unwrap_or_else(|| (0.0, identification::free_decays::energy_band_hz(centred, fs_hz)));
+        let why = match options.band_hz {
+            Some(_) => "free decays: band from --band".to_string(),
+            None => format!("free decays: band 0-{:.2} Hz, where 99.9 % of their energy lies", band.1),
+        };
+        return (band, None, why);
+    }
+    let whole = options.band_hz.unwrap_or((0.0, 0.4 * fs_hz));
+    let peaks = spectrum_peaks(centred, fs_hz, whole).map(|p| p.peaks_hz).unwrap_or_default();
+    let lowest = peaks.first().copied();
+    let (Some(lo), Some(hi)) = (lowest, peaks.last().copied()) else {
+        let band =
+            options.band_hz.unwrap_or_else(|| (0.0, identification::free_decays::energy_band_hz(centred, fs_hz)));
+        let why = match options.band_hz {
+            Some(_) => "band from --band; no peak of the singular-value spectrum stands out in it".to_string(),
+            None => format!(
+                "no peak of the singular-value spectrum stands {PEAK_OVER_FLOOR} times over its floor: band 0-{:.2} Hz, where 99.9 % of the energy lies",
+                band.1
+            ),
+        };
+        return (band, None, why);
+    };
+    let n = peaks.len();
+    match options.band_hz {
+        Some(b) => (
+            b,
+            lowest,
+            format!("band from --band; {n} peak(s) of the singular-value spectrum in it, {lo:.3}-{hi:.3} Hz"),
+        ),
+        None => {
+            let band = (0.0, (1.25 * hi).min(0.4 * fs_hz));
+            let why = format!(
+                "{n} peak(s) of the singular-value spectrum stand {PEAK_OVER_FLOOR} times over its floor, {lo:.3}-{hi:.3} Hz: band 0-{:.2} Hz (1.25 times the highest)",
+                band.1
+            );
+            (band, lowest, why)
+        }
+    }
+}
+
+/// The one line that says what was chosen and why.
+fn choices_line(band_why: &str, q: usize, fs_hz: f64, block_rows: &str) -> Option<String> {
+    let decimated = if q > 1 { format!(", decimated by {q} to {:.2} Hz", fs_hz / q as f64) } else { String::new() };
+    let rows = if block_rows.is_empty() { String::new() } else { format!("; {block_rows}") };
+    Some(format!("{band_why}{decimated}{rows}"))
 }
 
 /// Covariance-driven SSI on ambient responses (no free decay found, or
@@ -312,7 +380,23 @@ fn ssi(j: &Joined, centred: &[Vec<f64>], set: &Settings) -> Result<Estimate> {
             format!("no channel matches --references `{}`", options.references.as_deref().unwrap_or("")),
         ));
     }
-    let block_rows = (max_order.div_ceil(refs.len().min(y.len())) + 1).max(2);
+    let (block_rows, rows_why) = match options.block_rows {
+        Some(r) => (r, format!("{r} block rows (--block-rows)")),
+        None => identification::ambient_choices::block_rows(
+            set.lowest_hz,
+            set.dt,
+            y.len(),
+            refs.len(),
+            max_order,
+            y[0].len(),
+        ),
+    };
+    if block_rows < 2 || block_rows > y[0].len() / 4 {
+        return Err(input(
+            set.origin,
+            format!("--block-rows {block_rows}: between 2 and a quarter of the {} samples", y[0].len()),
+        ));
+    }
     let h = covariance_hankel(&y, &refs, block_rows).map_err(err)?;
     // The correlation functions are free decays of the same poles
     // (NExT, James et al. 1993): the residues fitted to them, over up to
@@ -337,6 +421,7 @@ fn ssi(j: &Joined, centred: &[Vec<f64>], set: &Settings) -> Result<Estimate> {
         excitation: "ambient".to_string(),
         samples: y[0].len(),
         ambient: Some(y),
+        block_rows: rows_why,
     })
 }
 
@@ -353,7 +438,8 @@ fn era_on_decays(
     let err = |e: ModalError| IdentifyError::Modal { origin: set.origin.to_string(), error: e };
     let segs: Vec<Vec<Vec<f64>>> =
         decays.iter().map(|d| centred.iter().map(|c| decimate(&c[d.start..d.end], q)).collect()).collect();
-    let model = era(&segs, set.dt, set.band, set.max_order, set.criteria, set.options.modes).map_err(err)?;
+    let model = era(&segs, set.dt, set.band, set.max_order, set.criteria, set.options.modes, set.options.block_rows)
+        .map_err(err)?;
     Ok(Estimate {
         model,
         method: format!(
@@ -365,6 +451,7 @@ fn era_on_decays(
         excitation: "free decay".to_string(),
         samples: segs.iter().map(|d| d[0].len()).sum(),
         ambient: None,
+        block_rows: String::new(),
     })
 }
 
@@ -372,6 +459,11 @@ fn era_on_decays(
 /// explains too little of the data near its frequency is named in a
 /// warning and dropped; no mode, or a model that reproduces too little of
 /// the data, is an error.
+/// The damping ratio above which a mode of an output-only test is named as
+/// likely an input's peak: buildings and laboratory frames are damped 0.1 to
+/// 10 % (the paper's frame 0.3-0.6 %, the shake-table frame 0.2-1.8 %).
+const HEAVY_DAMPING: f64 = 0.1;
+
 fn physical_poles(model: &TimeModel, origin: &str, band: (f64, f64), warnings: &mut Vec<String>) -> Result<Vec<usize>> {
     // Mains lines and poles that carry nothing of the data are not modes.
     let mut kept = Vec::new();
@@ -389,6 +481,14 @@ fn physical_poles(model: &TimeModel, origin: &str, band: (f64, f64), warnings: &
                 100.0 * model.local_share[k]
             ));
         } else {
+            if p.pole.damping_ratio > HEAVY_DAMPING {
+                warnings.push(format!(
+                    "{:.3} Hz is damped {:.1} %, more than the {:.0} % of any building's or frame's mode: output-only cannot tell an input's spectral peak (a table's or a machine's motion) or a noise pole from a mode, so this one is likely not the structure's",
+                    p.pole.frequency_hz,
+                    100.0 * p.pole.damping_ratio,
+                    100.0 * HEAVY_DAMPING
+                ));
+            }
             kept.push(k);
         }
     }
@@ -484,7 +584,23 @@ pub fn identify_output_only(loaded: &[(String, Loaded)], options: &Options) -> R
     let (j, base) = responses_and_base(loaded, options, &origin)?;
     let nyquist = 0.5 * j.fs_hz;
     let centred: Vec<Vec<f64>> = j.samples.iter().map(|c| centred(c)).collect();
-    let band = options.band_hz.unwrap_or_else(|| (0.0, identification::free_decays::energy_band_hz(&centred, j.fs_hz)));
+    let decays = match (&base, options.output_only) {
+        (_, true) => Vec::new(),
+        (Some((_, b)), false) => decays_after_input(b, &centred, j.fs_hz, 0, &DecayOptions::default()),
+        (None, false) => find_decays(&centred, j.fs_hz, 0, &DecayOptions::default()),
+    };
+    if options.free_decays && decays.is_empty() {
+        return Err(input(
+            &origin,
+            match &base {
+                Some((name, _)) => format!(
+                    "no free decay found after `{name}` stops: the responses do not die away while the base is quiet"
+                ),
+                None => "no free decay found: no strike rises to twice what precedes it and dies away; for ambient data use --output-only".into(),
+            },
+        ));
+    }
+    let (band, lowest_hz, band_why) = chosen_band(&centred, j.fs_hz, options, decays.is_empty());
     if band.1 > nyquist || band.0 >= band.1 {
         return Err(input(
             &origin,
@@ -509,25 +625,9 @@ pub fn identify_output_only(loaded: &[(String, Loaded)], options: &Options) -> R
             units.join(", ")
         ));
     }
-    let decays = match (&base, options.output_only) {
-        (_, true) => Vec::new(),
-        (Some((_, b)), false) => decays_after_input(b, &centred, j.fs_hz, 0, &DecayOptions::default()),
-        (None, false) => find_decays(&centred, j.fs_hz, 0, &DecayOptions::default()),
-    };
-    if options.free_decays && decays.is_empty() {
-        return Err(input(
-            &origin,
-            match &base {
-                Some((name, _)) => format!(
-                    "no free decay found after `{name}` stops: the responses do not die away while the base is quiet"
-                ),
-                None => "no free decay found: no strike rises to twice what precedes it and dies away; for ambient data use --output-only".into(),
-            },
-        ));
-    }
     let max_order = options.max_order.unwrap_or(if decays.is_empty() { 80 } else { 60 });
-    let set = Settings { origin: &origin, options, band, q, dt, max_order, criteria };
-    let Estimate { model, method, excitation, samples, ambient: fdd_input } = if decays.is_empty() {
+    let set = Settings { origin: &origin, options, band, lowest_hz, q, dt, max_order, criteria };
+    let Estimate { model, method, excitation, samples, ambient: fdd_input, block_rows } = if decays.is_empty() {
         ssi(&j, &centred, &set)?
     } else {
         era_on_decays(&j, &centred, &decays, base.as_ref().map(|(b, _)| b.as_str()), &set)?
@@ -544,6 +644,7 @@ pub fn identify_output_only(loaded: &[(String, Loaded)], options: &Options) -> R
         files: Vec::new(),
         emulated: false,
         method: format!("{method}; stabilisation diagram, residues fitted by least squares"),
+        choices: choices_line(&band_why, q, j.fs_hz, &block_rows),
         excitation,
         frf_kind: None,
         conversions: Vec::new(),

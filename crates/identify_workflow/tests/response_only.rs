@@ -288,3 +288,68 @@ fn the_free_decay_after_the_table_stops_gives_the_modes() {
     // A free decay of noise-free responses: frequency 1 %, damping 5 %, MAC 0.999.
     check_modes(&a, &b, 0.05, 0.999);
 }
+
+/// An ambient test like a tall frame's: 11 modes from 1.23 to 13.85 Hz,
+/// 6 acceleration channels, 30,720 samples at 256 Hz (the one set-up of
+/// a 5-storey frame that the fixed default missed the lowest modes of). The
+/// modal displacements fall as 1 / f, so the accelerations (their second
+/// differences) grow as f: the lowest mode's power is a hundredth of the
+/// highest's, and each mode's tail below it falls as f^4, as in a
+/// building's ambient accelerations; white sensor noise at 1 % of the rms.
+/// The defaults, with no band and no block rows given, find every mode.
+#[test]
+fn the_defaults_find_a_tall_frames_fundamental_modes() {
+    let modes = [
+        (1.23, 0.002),
+        (1.44, 0.002),
+        (2.10, 0.002),
+        (4.02, 0.003),
+        (4.77, 0.003),
+        (6.68, 0.003),
+        (7.62, 0.004),
+        (9.67, 0.004),
+        (12.17, 0.005),
+        (12.60, 0.005),
+        (13.85, 0.005),
+    ];
+    let (fs, n, channels) = (256.0, 30_720, 6);
+    // Shapes: a smooth, different pattern per mode, the displacement as 1 / f.
+    let shapes: Vec<Vec<f64>> = (0..channels)
+        .map(|c| {
+            modes
+                .iter()
+                .enumerate()
+                .map(|(r, (f, _))| {
+                    let x = (c as f64 + 1.0) / channels as f64;
+                    ((r as f64 + 1.0) * 0.37 * std::f64::consts::PI * x + 0.3 * r as f64).sin() / f
+                })
+                .collect()
+        })
+        .collect();
+    let u = identification::known_systems::ambient(&modes, &shapes, fs, n + 2, 5);
+    let y: Vec<Vec<f64>> =
+        u.iter().map(|uc| (0..n).map(|k| (uc[k + 2] - 2.0 * uc[k + 1] + uc[k]) * fs * fs).collect()).collect();
+    let rms = (y.iter().flatten().map(|v| v * v).sum::<f64>() / (n * channels) as f64).sqrt();
+    let mut noise = identification::known_systems::Noise::new(77);
+    let mut s = String::from("time_s");
+    for c in 0..channels {
+        s.push_str(&format!(",a{c} [m/s^2]"));
+    }
+    s.push('\n');
+    for k in 0..n {
+        s.push_str(&format!("{:.8}", k as f64 / fs));
+        for yc in &y {
+            s.push_str(&format!(",{:.9e}", yc[k] + 0.01 * rms * noise.normal()));
+        }
+        s.push('\n');
+    }
+    let a = identify(vec![load("tall.csv", &s)], &Options { output_only: true, ..Options::default() }).unwrap();
+    let found: Vec<f64> = a.modes.iter().map(|m| m.frequency_hz).collect();
+    // Frequency within 1 %: SSI-cov on 120 s holds 150 periods of the
+    // lowest mode; the closest pair (12.17, 12.60 Hz) is 3.5 % apart.
+    for (f, _) in modes {
+        let m = near(&a, f);
+        assert!((m.frequency_hz / f - 1.0).abs() < 0.01, "{f} Hz not found: {found:?}\n{}\n{:?}", a.method, a.choices);
+    }
+    assert!(a.choices.as_deref().is_some_and(|c| c.contains("block rows")), "{:?}", a.choices);
+}
