@@ -64,7 +64,7 @@ def pyoma(data, fs, br, ordmax, sel, orders=None):
     # they are reported): the bonus event's clocks are not synchronised, so
     # its shapes are complex (MPC 0.2-0.8), and pyOMA2's default MPC >= 0.5
     # would drop the very poles compared.
-    alg = SSI(name="SSIcov", method="cov", br=br, ordmax=ordmax, hc={"xi_max": 0.2, "mpc_lim": 0.0, "mpd_lim": 90.0, "CoV_max": np.inf})
+    alg = SSI(name="SSIcov", method="cov", br=br, ordmax=ordmax, hc={"xi_max": 0.1, "mpc_lim": 0.0, "mpd_lim": 90.0, "CoV_max": np.inf})
     setup.add_algorithms(alg)
     t0 = time.perf_counter()
     setup.run_by_name("SSIcov")

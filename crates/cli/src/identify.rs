@@ -90,12 +90,13 @@ pub struct IdentifyCmd {
     /// spectrum; the choice is printed).
     #[arg(long = "block-rows")]
     pub block_rows: Option<usize>,
-    /// Reference channels of an output-only test, a glob as for --channels
-    /// (default: every channel); with --setup, the channels every set-up
-    /// shares, on which they are merged (each set-up's own estimate then
-    /// takes all its channels as references).
+    /// Reference channels of an output-only test: a glob (`*`, `?`,
+    /// `[xy]`, `{a,b}`), several separated by commas, or the option
+    /// repeated (default: every channel); with --setup, the channels every
+    /// set-up shares, on which they are merged (each set-up's own estimate
+    /// then takes all its channels as references).
     #[arg(long)]
-    pub references: Option<String>,
+    pub references: Vec<String>,
     /// One set-up of a multi-setup test, its files separated by commas;
     /// repeat for each set-up. Each is identified on its own, then all are
     /// merged into one set of modes over every set-up's channels by the
@@ -151,7 +152,7 @@ impl IdentifyCmd {
                 exponential: self.exp_window.as_deref().map(parse_exp_window).transpose()?,
                 output_only: self.output_only,
                 channels: self.channels,
-                references: self.references,
+                references: (!self.references.is_empty()).then(|| self.references.join(",")),
                 base: self.base,
                 free_decays: self.free_decays,
                 absolute: self.absolute,

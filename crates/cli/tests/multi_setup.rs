@@ -85,7 +85,12 @@ fn two_setups_of_real_sensors_merge_into_the_three_floor_shapes() {
         .output()
         .unwrap();
     let e = String::from_utf8_lossy(&lacking.stderr);
-    assert!(lacking.status.code() == Some(1) && e.contains("picks 0 channel(s) of flex3_sine_1_0_floor1"), "{e}");
+    assert!(
+        lacking.status.code() == Some(1)
+            && e.contains("`*floor3:acc_x` matches no channel of set-up flex3_sine_1_0_floor1"),
+        "{e}"
+    );
+    assert!(e.contains("its channels are flex3_sine_1_0_floor1:acc_x, flex3_sine_1_0_floor2:acc_x"), "{e}");
 }
 
 /// `--csv` writes the modal table the JSON holds: one row per mode, the

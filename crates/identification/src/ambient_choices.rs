@@ -26,6 +26,16 @@ pub const PEAK_OVER_FLOOR: f64 = 10.0;
 /// enough to tell it from its neighbours a few per cent away.
 pub const LAG_PERIODS: f64 = 3.0;
 
+/// Lag windows the record holds at least for the lag rule to apply: the
+/// correlation functions' estimates scatter more as the lag nears the
+/// record's length (their variance grows as lag / length, Bendat and
+/// Piersol 2010, Section 8.4). Measured on real data: the shake-table
+/// frame's 22.6 s bonus event holds 28 windows of three periods of its
+/// first mode and loses its second mode with them; a 120 s ambient record
+/// of a tall frame holds 49 and needs them. Below 40 the record is too
+/// short, and the band and block rows are chosen as for the order alone.
+pub const MIN_WINDOWS: usize = 40;
+
 /// The most rows the block Hankel matrix may have (block rows times
 /// channels): its SVD costs rows^3, about a second at 1,500.
 pub const MAX_HANKEL_ROWS: usize = 1500;
@@ -86,8 +96,8 @@ pub fn spectrum_peaks(y: &[Vec<f64>], fs_hz: f64, band_hz: (f64, f64)) -> Result
 /// The block rows of a covariance Hankel matrix, and why: enough for
 /// `max_order` with `refs` reference channels, and for a lag window of
 /// [`LAG_PERIODS`] periods of `lowest_hz` at the step `dt_s`, within
-/// [`MAX_HANKEL_ROWS`] rows of `outputs` channels and a quarter of the
-/// `samples`.
+/// [`MAX_HANKEL_ROWS`] rows of `outputs` channels and a [`MIN_WINDOWS`]th
+/// of the `samples` (never fewer than the order needs).
 pub fn block_rows(
     lowest_hz: Option<f64>,
     dt_s: f64,
@@ -98,12 +108,12 @@ pub fn block_rows(
 ) -> (usize, String) {
     let for_order = (max_order.div_ceil(refs.min(outputs).max(1)) + 1).max(2);
     let for_lags = lowest_hz.map_or(0, |f| (LAG_PERIODS / (f * dt_s)).ceil() as usize);
-    let limit = (MAX_HANKEL_ROWS / outputs.max(1)).min(samples / 4).max(2);
-    let rows = for_order.max(for_lags).min(limit).max(2);
+    let limit = (MAX_HANKEL_ROWS / outputs.max(1)).min(samples / MIN_WINDOWS);
+    let rows = for_order.max(for_lags.min(limit)).max(2);
     let window = rows as f64 * dt_s;
     let why = match lowest_hz {
         Some(f) if for_lags > limit => format!(
-            "{rows} block rows, a lag window of {window:.3} s, {:.1} periods of {f:.3} Hz (the {LAG_PERIODS} asked for would pass {MAX_HANKEL_ROWS} Hankel rows or a quarter of the record)",
+            "{rows} block rows, a lag window of {window:.3} s, {:.1} periods of {f:.3} Hz (the {LAG_PERIODS} asked for would pass {MAX_HANKEL_ROWS} Hankel rows or a {MIN_WINDOWS}th of the record)",
             window * f
         ),
         Some(f) if for_lags >= for_order => {
@@ -146,6 +156,11 @@ mod tests {
         let (rows, why) = block_rows(Some(0.1), 0.02, 6, 6, 80, 30_000);
         assert_eq!(rows, MAX_HANKEL_ROWS / 6, "{why}");
         assert!(why.contains("would pass"), "{why}");
+        // A short record: a fiftieth of it, but never fewer than the order needs.
+        let (rows, _) = block_rows(Some(1.2), 0.02, 6, 6, 80, 5_000);
+        assert_eq!(rows, 100);
+        let (rows, _) = block_rows(Some(1.2), 0.02, 6, 6, 80, 500);
+        assert_eq!(rows, 15);
         let (rows, _) = block_rows(None, 0.02, 6, 6, 80, 30_000);
         assert_eq!(rows, 15);
     }

@@ -90,12 +90,20 @@ pub fn merge(setups: &[(String, Vec<ModeRow>)], references: &[String]) -> Result
         }
     }
     let names = roving_names(setups, references);
+    // One line per set-up for its renamed channels (a roving test renames
+    // every one of them: 60 lines of the same words told nothing more).
     let mut warnings: Vec<String> = names
         .iter()
         .zip(setups)
-        .flat_map(|(n, (setup, _))| {
-            n.iter().filter(|(old, new)| old != new).map(move |(old, new)| {
-                format!("{setup}: channel `{old}` is `{new}` in the merged shapes (another set-up has a channel of that name)")
+        .filter_map(|(n, (setup, _))| {
+            let renamed: Vec<String> =
+                n.iter().filter(|(old, new)| old != new).map(|(old, new)| format!("`{old}` as `{new}`")).collect();
+            (!renamed.is_empty()).then(|| {
+                format!(
+                    "{setup}: {} channel(s) renamed in the merged shapes, since another set-up has channels of their names: {}",
+                    renamed.len(),
+                    renamed.join(", ")
+                )
             })
         })
         .collect();

@@ -35,13 +35,22 @@ pub fn identify_setups(
     let channels = |modes: &[ModeRow]| -> Vec<String> {
         modes.first().map_or_else(Vec::new, |m| m.shape.iter().map(|(c, ..)| c.clone()).collect())
     };
+    if let Some(problem) = crate::response_only::glob_problem(references) {
+        return Err(IdentifyError::Together(format!("multi-setup: --references `{references}` is no glob: {problem}")));
+    }
     let matched: Vec<Vec<String>> =
         tables.iter().map(|(_, m)| channels(m).into_iter().filter(|c| glob(references, c)).collect()).collect();
     for ((name, modes), refs) in tables.iter().zip(&matched) {
         if modes.is_empty() {
             return Err(IdentifyError::Together(format!("multi-setup: {name}: no mode was identified in this set-up")));
         }
-        if refs.len() != matched[0].len() || refs.is_empty() {
+        if refs.is_empty() {
+            return Err(IdentifyError::Together(format!(
+                "multi-setup: --references `{references}` matches no channel of set-up {name}; its channels are {} (a glob: `*`, `?`, `[xy]`, or several separated by commas)",
+                channels(modes).join(", ")
+            )));
+        }
+        if refs.len() != matched[0].len() {
             return Err(IdentifyError::Together(format!(
                 "multi-setup: --references `{references}` picks {} channel(s) of {name} ({}) but {} of {}: it must pick the same sensors in every set-up (its channels: {})",
                 refs.len(),

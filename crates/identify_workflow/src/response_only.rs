@@ -49,18 +49,38 @@ fn centred(v: &[f64]) -> Vec<f64> {
     v.iter().map(|x| x - m).collect()
 }
 
-/// Whether `name` matches the glob `pattern` (`*` any run, `?` one character).
+/// Whether `name` matches `pattern`: shell globs as users write them (`*`,
+/// `?`, classes `[xy]`, `[a-z]` and `[!x]`, alternatives `{a,b}`; by
+/// globset, ripgrep's), or a comma-separated list of them, any of which may
+/// match (`ref_x*,ref_y*`; a comma inside `[...]` or `{...}` belongs to its
+/// glob). A pattern that is no glob matches nothing ([`glob_problem`] says why).
 pub fn glob(pattern: &str, name: &str) -> bool {
-    fn rec(p: &[char], n: &[char]) -> bool {
-        match (p.first(), n.first()) {
-            (None, None) => true,
-            (Some('*'), _) => rec(&p[1..], n) || (!n.is_empty() && rec(p, &n[1..])),
-            (Some('?'), Some(_)) => rec(&p[1..], &n[1..]),
-            (Some(a), Some(b)) if a == b => rec(&p[1..], &n[1..]),
-            _ => false,
+    alternatives(pattern).iter().any(|p| globset::Glob::new(p).is_ok_and(|g| g.compile_matcher().is_match(name)))
+}
+
+/// Why `pattern` is no glob (an unclosed `[` or `{`), or None.
+pub fn glob_problem(pattern: &str) -> Option<String> {
+    alternatives(pattern).iter().find_map(|p| globset::Glob::new(p).err().map(|e| format!("`{p}`: {e}")))
+}
+
+/// The comma-separated alternatives of a pattern, commas inside `[...]` and
+/// `{...}` kept, empty ones dropped.
+fn alternatives(pattern: &str) -> Vec<&str> {
+    let (mut out, mut depth, mut from) = (Vec::new(), 0i32, 0);
+    for (i, c) in pattern.char_indices() {
+        match c {
+            '[' | '{' => depth += 1,
+            ']' | '}' => depth -= 1,
+            ',' if depth <= 0 => {
+                out.push(pattern[from..i].trim());
+                from = i + 1;
+            }
+            _ => {}
         }
     }
-    rec(&pattern.chars().collect::<Vec<_>>(), &name.chars().collect::<Vec<_>>())
+    out.push(pattern[from..].trim());
+    out.retain(|p| !p.is_empty());
+    out
 }
 
 /// The response channels of several files on one time axis.
@@ -340,6 +360,19 @@ fn chosen_band(
         return (band, None, why);
     };
     let n = peaks.len();
+    let duration_s = centred.first().map_or(0.0, |c| c.len() as f64 / fs_hz);
+    let windows = duration_s * lo / identification::ambient_choices::LAG_PERIODS;
+    if windows < identification::ambient_choices::MIN_WINDOWS as f64 {
+        let band =
+            options.band_hz.unwrap_or_else(|| (0.0, identification::free_decays::energy_band_hz(centred, fs_hz)));
+        let why = format!(
+            "the record's {duration_s:.1} s hold {windows:.0} lag windows of {} periods of the lowest peak ({lo:.3} Hz), fewer than {}: band 0-{:.2} Hz (where 99.9 % of the energy lies, or --band) and block rows for the order alone",
+            identification::ambient_choices::LAG_PERIODS,
+            identification::ambient_choices::MIN_WINDOWS,
+            band.1
+        );
+        return (band, None, why);
+    }
     match options.band_hz {
         Some(b) => (
             b,
@@ -375,9 +408,11 @@ fn ssi(j: &Joined, centred: &[Vec<f64>], set: &Settings) -> Result<Estimate> {
         Some(p) => (0..y.len()).filter(|&c| glob(p, &j.names[c])).collect(),
     };
     if refs.is_empty() {
+        let p = options.references.as_deref().unwrap_or("");
+        let why = crate::response_only::glob_problem(p).map_or_else(String::new, |e| format!(" (no glob: {e})"));
         return Err(input(
             set.origin,
-            format!("no channel matches --references `{}`", options.references.as_deref().unwrap_or("")),
+            format!("no channel matches --references `{p}`{why}; the channels are {}", j.names.join(", ")),
         ));
     }
     let (block_rows, rows_why) = match options.block_rows {
@@ -459,10 +494,13 @@ fn era_on_decays(
 /// explains too little of the data near its frequency is named in a
 /// warning and dropped; no mode, or a model that reproduces too little of
 /// the data, is an error.
-/// The damping ratio above which a mode of an output-only test is named as
-/// likely an input's peak: buildings and laboratory frames are damped 0.1 to
-/// 10 % (the paper's frame 0.3-0.6 %, the shake-table frame 0.2-1.8 %).
-const HEAVY_DAMPING: f64 = 0.1;
+/// The most damping a pole of a response-only test may have to be a mode:
+/// 10 %, pyOMA2's default hard criterion (`xi_max`) for SSI. Buildings and
+/// laboratory frames are damped 0.1 to 10 % (the paper's frame 0.3-0.6 %,
+/// the shake-table frame 0.2-1.8 %); without a force, an input's spectral
+/// peak (a shaken table's motion) or a noise pole is what lies beyond it,
+/// as the shake-table frame's 0.98 Hz pole damped 17 % is.
+const MAX_OUTPUT_ONLY_DAMPING: f64 = 0.1;
 
 fn physical_poles(model: &TimeModel, origin: &str, band: (f64, f64), warnings: &mut Vec<String>) -> Result<Vec<usize>> {
     // Mains lines and poles that carry nothing of the data are not modes.
@@ -481,14 +519,6 @@ fn physical_poles(model: &TimeModel, origin: &str, band: (f64, f64), warnings: &
                 100.0 * model.local_share[k]
             ));
         } else {
-            if p.pole.damping_ratio > HEAVY_DAMPING {
-                warnings.push(format!(
-                    "{:.3} Hz is damped {:.1} %, more than the {:.0} % of any building's or frame's mode: output-only cannot tell an input's spectral peak (a table's or a machine's motion) or a noise pole from a mode, so this one is likely not the structure's",
-                    p.pole.frequency_hz,
-                    100.0 * p.pole.damping_ratio,
-                    100.0 * HEAVY_DAMPING
-                ));
-            }
             kept.push(k);
         }
     }
@@ -609,7 +639,7 @@ pub fn identify_output_only(loaded: &[(String, Loaded)], options: &Options) -> R
     }
     let q = decimation_for(j.fs_hz, band.1);
     let dt = q as f64 / j.fs_hz;
-    let criteria = Criteria::default();
+    let criteria = Criteria { max_damping_ratio: MAX_OUTPUT_ONLY_DAMPING, ..Criteria::default() };
     let mut warnings = Vec::new();
     if !j.note.is_empty() {
         warnings.push(j.note.clone());

@@ -64,7 +64,10 @@ fn two_setups_merge_into_the_whole_buildings_modes() {
     assert_eq!(m.modes.len(), 3, "{m:#?}");
     // Each floor's merged channel, by name.
     let floor_of = [("setup1:a", 0), ("setup1:b", 1), ("setup2:a", 2), ("ref4", 3), ("setup2:b", 4), ("ref6", 5)];
-    assert!(m.warnings.iter().filter(|w| w.contains("in the merged shapes")).count() == 4, "{:?}", m.warnings);
+    // The renamed roving channels: one line per set-up, naming both.
+    let renamed: Vec<&String> = m.warnings.iter().filter(|w| w.contains("in the merged shapes")).collect();
+    assert_eq!(renamed.len(), 2, "{:?}", m.warnings);
+    assert!(renamed[0].starts_with("setup1: 2 channel(s)") && renamed[0].contains("`a` as `setup1:a`"), "{renamed:?}");
     for (r, (f, _)) in modes.iter().enumerate() {
         let got = &m.modes[r];
         // SSI-cov on 1,200 s: frequency within 1 % (the single-setup test's
@@ -95,4 +98,27 @@ fn a_setup_without_the_references_is_refused() {
     assert!(e.to_string().contains("no reference channel `top`"), "{e}");
     let e = merge(&[("setup1".into(), a.modes)], &refs).unwrap_err();
     assert!(e.to_string().contains("at least two"), "{e}");
+}
+
+/// References as users write them: a class, a comma list, an alternative
+/// and spaces after commas all pick the same two channels; a pattern that
+/// picks none is named with the set-up and the channels it could match.
+#[test]
+fn references_are_written_as_users_write_them() {
+    let (modes, shapes) = building();
+    let file = |name: &str, roving: [usize; 2], seed: u64| {
+        let text = setup(&modes, &shapes, roving, seed);
+        (name.to_string(), load_bytes(text.as_bytes(), Path::new(name), &Options::default()).unwrap())
+    };
+    let (one, two) = (file("setup1.csv", [0, 1], 3), file("setup2.csv", [2, 4], 11));
+    let setups = || vec![("setup1".to_string(), vec![one.clone()]), ("setup2".to_string(), vec![two.clone()])];
+    let o = Options { output_only: true, ..Options::default() };
+    for pattern in ["ref[46]", "ref4,ref6", "ref{4,6}", "ref4, ref6"] {
+        let (_, m) = identify_workflow::multi_setup_run::identify_setups(setups(), &o, pattern).unwrap();
+        assert_eq!(m.references, ["ref4", "ref6"], "{pattern}");
+    }
+    let e = identify_workflow::multi_setup_run::identify_setups(setups(), &o, "floor*").unwrap_err().to_string();
+    assert!(e.contains("`floor*`") && e.contains("set-up setup1") && e.contains("ref4, ref6, a, b"), "{e}");
+    let e = identify_workflow::multi_setup_run::identify_setups(setups(), &o, "ref[4").unwrap_err().to_string();
+    assert!(e.contains("no glob"), "{e}");
 }

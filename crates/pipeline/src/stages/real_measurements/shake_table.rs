@@ -286,7 +286,7 @@ fn multi_setup(inputs: &Inputs) -> anyhow::Result<(String, Table)> {
         ("northridge".to_string(), load(&["northridge_floor3", "northridge_floor1"])?),
         ("sine_1_0".to_string(), load(&["sine_1_0_floor3", "sine_1_0_floor2"])?),
     ];
-    let (analyses, merged) = identify_workflow::multi_setup_run::identify_setups(setups, &oo, "*floor3:acc_x")?;
+    let (_, merged) = identify_workflow::multi_setup_run::identify_setups(setups, &oo, "*floor3:acc_x")?;
     let whole = identify(load(&["northridge_floor1", "northridge_floor2", "northridge_floor3"])?, &oo)?;
     // A shape over floors 1-3 from channel names ending in `floorN:acc_x`.
     let by_floor = |shape: &[(String, f64, f64)]| -> Option<Vec<identification::Complex<f64>>> {
@@ -315,36 +315,12 @@ fn multi_setup(inputs: &Inputs) -> anyhow::Result<(String, Table)> {
             format!("{mac:.4}"),
         ]);
     }
-    // A merged mode damped over 10 % in either set-up (the identify
-    // warning's bound: more than any frame's mode).
-    let heavy: Vec<String> = merged
-        .modes
-        .iter()
-        .filter(|m| m.setups.0 == m.setups.1)
-        .filter_map(|m| {
-            let most = analyses
-                .iter()
-                .filter_map(|a| nearest(a, m.frequency_hz, 0.03))
-                .map(|r| r.damping_percent)
-                .fold(0.0, f64::max);
-            (most > 10.0).then(|| format!("{:.3} Hz ({most:.1} % in one set-up)", m.frequency_hz))
-        })
-        .collect();
-    let heavy = if heavy.is_empty() {
-        String::new()
-    } else {
-        format!(
-            " Damped over 10 %, more than any frame's mode, and so likely the table's motion rather than the frame's (output-only cannot tell an input's peak from a mode; these events are a shaken table, not ambient data): {}.",
-            heavy.join(", ")
-        )
-    };
     let text = format!(
         "Multi-setup, on real data: two set-ups of two sensors, from two events (Northridge: floors 3 and 1; the 1.0 sine: floors 3 and 2), floor 3 the reference, each identified output-only and merged by `identification::multi_setup` (PoSER: each set-up's shapes scaled onto the first's at the reference; `cargo xtask identify --setup data/{DIR}/flex3_northridge_floor3.csv,data/{DIR}/flex3_northridge_floor1.csv --setup data/{DIR}/flex3_sine_1_0_floor3.csv,data/{DIR}/flex3_sine_1_0_floor2.csv --references '*floor3:acc_x' --channels '*:acc_x' --output-only`). {} modes are in both set-ups; their merged shapes over the three floors against the Northridge event identified with all three floors at once: MAC {}. What the merge cannot check with one reference, it says: {}",
         rows.len(),
         macs.iter().map(|m| format!("{m:.4}")).collect::<Vec<_>>().join(", "),
         merged.warnings.iter().filter(|w| w.starts_with("one reference")).cloned().collect::<Vec<_>>().join(" ")
     );
-    let text = if heavy.is_empty() || text.ends_with('.') { text + &heavy } else { text + "." + &heavy };
     let table = Table {
         name: "measured-shake-table-multi-setup".into(),
         caption: "Real shake-table frame, multi-setup: the modes found in both set-ups (merged frequency, and its spread over the two; merged damping), the nearest mode of the three-floor Northridge identification, and the MAC of the merged shape with its shape over floors 1-3".into(),
