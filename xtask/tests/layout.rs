@@ -590,12 +590,11 @@ fn the_code_maps_names_exist() {
 }
 
 /// No import cycle among the files of any library crate, with the ones
-/// still open listed by name: `ode` (`piecewise::whole`, its whole-step
-/// child, uses the parent's region types). When they are gone the list is empty; a circle
+/// still open listed by name (none now). When they are gone the list is empty; a circle
 /// that appears anywhere else fails.
 #[test]
 fn no_import_cycle_in_any_crate() {
-    const STILL_OPEN: [&str; 1] = ["ode"];
+    const STILL_OPEN: [&str; 0] = [];
     let mut found = Vec::new();
     for name in crate_dirs() {
         let g = graph(&modules(&root().join("crates").join(&name).join("src")));

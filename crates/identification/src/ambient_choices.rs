@@ -156,9 +156,9 @@ mod tests {
         let (rows, why) = block_rows(Some(0.1), 0.02, 6, 6, 80, 30_000);
         assert_eq!(rows, MAX_HANKEL_ROWS / 6, "{why}");
         assert!(why.contains("would pass"), "{why}");
-        // A short record: a fiftieth of it, but never fewer than the order needs.
-        let (rows, _) = block_rows(Some(1.2), 0.02, 6, 6, 80, 5_000);
-        assert_eq!(rows, 100);
+        // A short record: a MIN_WINDOWS-th of it, but never fewer than the order needs.
+        let (rows, _) = block_rows(Some(1.2), 0.02, 6, 6, 80, 4_000);
+        assert_eq!(rows, 4_000 / MIN_WINDOWS);
         let (rows, _) = block_rows(Some(1.2), 0.02, 6, 6, 80, 500);
         assert_eq!(rows, 15);
         let (rows, _) = block_rows(None, 0.02, 6, 6, 80, 30_000);

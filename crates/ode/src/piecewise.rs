@@ -57,7 +57,7 @@ mod whole;
 
 use checks::{SUBSTEP_MARGIN, crossing_suspected, first_root};
 use quadrature::{quadratic, series_quadratics, van_loan};
-use whole::whole_step;
+use whole::{Whole, whole_step};
 
 use crate::fixed_size::{self, Dot, MaxAbs, MulTo};
 use crate::system::{Progress, Solution, SolveError, SolverStats, Steps};
@@ -146,6 +146,12 @@ struct RegionData {
     output_rect: fixed_size::Rect,
 }
 
+/// The most sub-steps one output step may take: 2^16 keeps a region's
+/// inner rows (2 q rows of the state's size per surface) to megabytes,
+/// and is over 10^4 times what `init`'s frames need (q = 2 for 4 and for
+/// 100 storeys under a record sampled at 0.005 s, measured 2026-12-22).
+pub const MAX_SUBSTEPS: usize = 1 << 16;
+
 /// A watched component and its rate row of M (g' = sign row . z),
 /// evaluated at both ends of every step.
 struct Probe {
@@ -201,15 +207,6 @@ struct SubStep {
     whole: Whole,
 }
 
-/// See [`SubStep::whole`].
-struct Whole {
-    phi: Vec<f64>,
-    w: Vec<Vec<f64>>,
-    /// Per probe, its rows V_j and D_j for j = 1..q-1, one after the
-    /// other (V_1, D_1, V_2, ...), each of length p.
-    rows: Vec<Vec<f64>>,
-}
-
 /// What the solver works out per region and per region and step length
 /// (the spectral radius, exp(M L), the inner rows, W(L)), kept from run to
 /// run: runs of the same structure on the same bearing share their regions'
@@ -218,12 +215,6 @@ struct Whole {
 /// reused only when its M, surfaces and forms are those of the run's, and a
 /// sub-step only when its length is, bit for bit: a run's result does not
 /// depend on what ran before it, nor do its statistics, which count what
-/// The most sub-steps one output step may take: 2^16 keeps a region's
-/// inner rows (2 q rows of the state's size per surface) to megabytes,
-/// and is over 10^4 times what `init`'s frames need (q = 2 for 4 and for
-/// 100 storeys under a record sampled at 0.005 s, measured 2026-12-22).
-pub const MAX_SUBSTEPS: usize = 1 << 16;
-
 /// the run needs, not what it found.
 #[derive(Default)]
 pub struct Cache {
@@ -487,7 +478,9 @@ impl<S: PiecewiseLinear + ?Sized> Solver<'_, S> {
                         let l = h_s / q as f64;
                         let phi = (&data.m * l).exp();
                         let w: Vec<Vec<f64>> = data.forms.iter().map(|form| van_loan(&data.m, form, l)).collect();
-                        let whole = whole_step(data, &phi, &w, q);
+                        let probes: Vec<(usize, &[f64])> =
+                            data.probes.iter().map(|p| (p.component, p.rate.row.as_slice())).collect();
+                        let whole = whole_step(&probes, &phi, &w, q);
                         cache.substeps.push(SubStep { region, q, l, phi: phi.as_slice().to_vec(), w, whole });
                         cache.substep_index.insert(key, cache.substeps.len() - 1);
                         cache.substeps.len() - 1

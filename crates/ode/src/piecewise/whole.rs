@@ -5,23 +5,32 @@
 use nalgebra::DMatrix;
 
 use super::quadrature::doubled;
-use super::{RegionData, Whole};
+
+/// A whole step of a region (the sub-step's `whole`): exp(M h), W_k(h),
+/// and per probe its rows V_j and D_j for j = 1..q-1, one after the other
+/// (V_1, D_1, V_2, ...), each of length p.
+pub(super) struct Whole {
+    pub(super) phi: Vec<f64>,
+    pub(super) w: Vec<Vec<f64>>,
+    pub(super) rows: Vec<Vec<f64>>,
+}
 
 /// [`Whole`] of a region for steps of q sub-steps of exp(M L) (`phi`,
 /// with the sub-step's W_k(L) in `w_l`), without another exponential:
 /// exp(M h) = exp(M L)^q by powering, W_k(h) by doubling from W_k(L)
 /// (W(a + b) = W(a) + exp(M a)^T W(b) exp(M a)), each in log2 q products,
 /// and the inner rows by the recursion V_j = V_(j-1) exp(M L).
-pub(super) fn whole_step(data: &RegionData, phi: &DMatrix<f64>, w_l: &[Vec<f64>], q: usize) -> Whole {
+/// `probes`: each watched component and its rate row of M (the region's
+/// probes), so that this file needs nothing of the parent's region types.
+pub(super) fn whole_step(probes: &[(usize, &[f64])], phi: &DMatrix<f64>, w_l: &[Vec<f64>], q: usize) -> Whole {
     let p = phi.nrows();
     let phi_h = power(phi, q);
     let w = w_l.iter().map(|w| doubled(phi, &DMatrix::from_column_slice(p, p, w), q)).collect();
-    let rows = data
-        .probes
+    let rows = probes
         .iter()
-        .map(|probe| {
-            let mut value = DMatrix::from_fn(1, p, |_, j| if j == probe.component { 1.0 } else { 0.0 });
-            let mut slope = DMatrix::from_row_slice(1, p, &probe.rate.row);
+        .map(|&(component, rate)| {
+            let mut value = DMatrix::from_fn(1, p, |_, j| if j == component { 1.0 } else { 0.0 });
+            let mut slope = DMatrix::from_row_slice(1, p, rate);
             let mut stacked = DMatrix::zeros(2 * (q - 1), p);
             for j in 0..q - 1 {
                 value = &value * phi;
