@@ -18,6 +18,7 @@
 
 #![warn(missing_docs)]
 
+mod fdd_rows;
 pub mod files;
 pub mod multi_setup_run;
 pub mod request;

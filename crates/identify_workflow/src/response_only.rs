@@ -13,7 +13,7 @@
 use std::path::Path;
 
 use crate::request::{IdentifyError, Loaded, MAX_SYNTHESIS_ERROR, Options};
-use identification::analysis::{Analysis, FddRow, ModeRow, StftRow};
+use identification::analysis::{Analysis, ModeRow, StftRow};
 use identification::decay::stft_decay;
 use identification::forced_series::ForcedSeries;
 use identification::free_decays::{
@@ -666,7 +666,7 @@ pub fn identify_output_only(loaded: &[(String, Loaded)], options: &Options) -> R
     let stft = if decays.is_empty() { Vec::new() } else { stft_rows(&centred, j.fs_hz, &decays, &model, &kept) };
     let modes = mode_rows(&model, &kept, &stft, &j.names);
     let fdd = match &fdd_input {
-        Some(y) => fdd_rows(y, 1.0 / dt, &modes),
+        Some(y) => crate::fdd_rows::fdd_rows(y, 1.0 / dt, &modes, &mut warnings),
         None => Vec::new(),
     };
     let stats = estimator_stats(&model, samples, j.names.len(), decays.len());
@@ -698,34 +698,6 @@ pub fn identify_output_only(loaded: &[(String, Loaded)], options: &Options) -> R
 /// FDD and EFDD at each of `modes` (SSI-cov's), on the channels `y[c]`
 /// sampled at `fs_hz`: Welch segments of the largest power of two that
 /// gives at least 16 averages at 65 % overlap (within 256 and 16,384 samples).
-fn fdd_rows(y: &[Vec<f64>], fs_hz: f64, modes: &[ModeRow]) -> Vec<FddRow> {
-    let n = y.first().map_or(0, Vec::len);
-    let mut segment = 1usize << 14;
-    while segment > 256 && (n as f64) < segment as f64 * (1.0 + 15.0 * 0.35) {
-        segment /= 2;
-    }
-    if segment > n || y.len() < 2 {
-        return Vec::new();
-    }
-    let Ok(s) = identification::fdd::singular_spectrum(y, fs_hz, segment) else { return Vec::new() };
-    let guesses: Vec<f64> = modes.iter().map(|m| m.frequency_hz).collect();
-    identification::fdd::fdd_at(&s, &guesses)
-        .into_iter()
-        .zip(modes)
-        .map(|(f, m)| {
-            let ssi: Vec<identification::C64> =
-                m.shape.iter().map(|(_, re, im)| identification::C64::new(*re, *im)).collect();
-            FddRow {
-                mode: m.mode,
-                fdd_hz: f.fdd_hz,
-                efdd_hz: f.efdd_hz,
-                efdd_damping_percent: f.efdd_damping_ratio.map(|z| 100.0 * z),
-                mac_with_ssi: identification::quality::mac(&f.shape, &ssi),
-            }
-        })
-        .collect()
-}
-
 /// The paper's STFT estimate of each kept mode on every decay, on the
 /// channel where the mode's shape is largest (Section 3.2, Bucher 2001).
 fn stft_rows(

@@ -352,4 +352,15 @@ fn the_defaults_find_a_tall_frames_fundamental_modes() {
         assert!((m.frequency_hz / f - 1.0).abs() < 0.01, "{f} Hz not found: {found:?}\n{}\n{:?}", a.method, a.choices);
     }
     assert!(a.choices.as_deref().is_some_and(|c| c.contains("block rows")), "{:?}", a.choices);
+    // EFDD's damping on the lowest mode: its half-power band (0.005 Hz) is a
+    // tenth of a Welch line, so EFDD gives no damping and says why, rather
+    // than the window's width printed beside SSI-cov's 0.2 %.
+    let low = near(&a, 1.23).mode;
+    let f = a.fdd.iter().find(|f| f.mode == low).unwrap();
+    assert!(f.efdd_damping_percent.is_none(), "{f:?}");
+    assert!(
+        a.warnings.iter().any(|w| w.starts_with(&format!("mode {low} ")) && w.contains("EFDD's damping")),
+        "{:?}",
+        a.warnings
+    );
 }

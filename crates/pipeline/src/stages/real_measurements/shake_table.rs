@@ -194,7 +194,8 @@ pub fn section_parts(inputs: &Inputs) -> anyhow::Result<(Vec<String>, Vec<Table>
     {
         let v = |x: Option<f64>, d: usize| x.map_or("-".to_string(), |x| format!("{x:.d$}"));
         paragraphs.push(format!(
-            "The output-only run also gives FDD and EFDD at each SSI-cov mode (Brincker et al. 2001; the first singular value of the Welch spectral matrix, and its SDOF bell back in the time domain): {}. On 2,709 samples the Welch segments are short (256 samples, 0.47 Hz lines), so a bell spans one or two lines and EFDD's damping is indicative only.",
+            "The output-only run's settings, as the tool chose them from the data (`identification::ambient_choices`): {}. It also gives FDD and EFDD at each SSI-cov mode (Brincker et al. 2001; the first singular value of the Welch spectral matrix, and its SDOF bell back in the time domain): {}. EFDD's damping is given only where SSI-cov's half-power band spans at least one line of the Welch spectrum (a \"-\" says the record's lines are too coarse for the bell, and the run's warning by how much), and a warning names any mode where the two dampings differ by more than a factor 2.",
+            a.choices.as_deref().unwrap_or("none recorded"),
             a.fdd
                 .iter()
                 .map(|f| format!(
