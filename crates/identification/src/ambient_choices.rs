@@ -16,9 +16,10 @@ use crate::ModalError;
 use crate::fdd::singular_spectrum;
 
 /// How far a peak of the first singular value stands over the floor (the
-/// median line) to count: 10 times, an order of magnitude in power, as a
-/// mode's peak stands over the background in an ambient spectrum (the
-/// shake-table frame's modes stand 30-3,000 times over its median).
+/// median line) to count: 10 times, an order of magnitude in power. A
+/// threshold, not a measured property of every spectrum: the known cases
+/// clear it (this file's test finds both synthetic modes and nothing else),
+/// and the choice it drives is printed, so `--band` can overrule it.
 pub const PEAK_OVER_FLOOR: f64 = 10.0;
 
 /// Periods of the lowest peak that the lag window spans by default: three
@@ -28,16 +29,18 @@ pub const LAG_PERIODS: f64 = 3.0;
 
 /// Lag windows the record holds at least for the lag rule to apply: the
 /// correlation functions' estimates scatter more as the lag nears the
-/// record's length (their variance grows as lag / length, Bendat and
-/// Piersol 2010, Section 8.4). Measured on real data: the shake-table
-/// frame's 22.6 s bonus event holds 28 windows of three periods of its
-/// first mode and loses its second mode with them; a 120 s ambient record
-/// of a tall frame holds 49 and needs them. Below 40 the record is too
-/// short, and the band and block rows are chosen as for the order alone.
+/// record's length (their variance grows with lag / length, Bendat and
+/// Piersol). Set between two measured cases: the real shake-table frame's
+/// 22.6 s bonus event holds 28 windows of three periods of its first mode
+/// and loses its second mode with the longer window (30 block rows) or
+/// all of them (48); the emulated tall frame's 120 s record holds 49 and
+/// needs them. Below 40 the record is taken as too short, and the band and
+/// block rows are chosen as for the order alone.
 pub const MIN_WINDOWS: usize = 40;
 
 /// The most rows the block Hankel matrix may have (block rows times
-/// channels): its SVD costs rows^3, about a second at 1,500.
+/// channels): its SVD costs as rows^3, so the bound keeps one realisation
+/// to a 1,500-row matrix whatever the channel count.
 pub const MAX_HANKEL_ROWS: usize = 1500;
 
 /// The first singular value's peaks above the floor.

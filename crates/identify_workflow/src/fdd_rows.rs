@@ -13,9 +13,10 @@ use identification::analysis::{FddRow, ModeRow};
 const EFDD_MIN_HALF_POWER_LINES: f64 = 1.0;
 
 /// EFDD's damping beside SSI-cov's is named in a warning when one is more
-/// than twice the other (SSI-cov's own scatter over orders and the
-/// shake-table frame's over events are within a factor 1.5; no
-/// uncertainty of either is computed yet to judge it more finely).
+/// than twice the other: on the synthetic shear building of known modes
+/// the tests hold EFDD's damping within 40 % of the truth and SSI-cov's
+/// within 20 %, so there they differ by at most 1.2 / 0.6 = 2. No
+/// uncertainty of either is computed yet to judge it more finely.
 const EFDD_SSI_DAMPING_FACTOR: f64 = 2.0;
 
 /// FDD and EFDD at each of `modes` on the responses `y` sampled at
