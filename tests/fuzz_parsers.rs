@@ -540,6 +540,7 @@ proptest! {
             mode: 1, frequency_hz: *f, damping_percent: 1.0, frequency_sd_hz: None, damping_sd_percent: None,
             estimates: None, mpc: 1.0, mpd_deg: 0.0, contribution: 0.5, local_share: 0.5, stable_links: 3, order: 10,
             shape: shape.iter().enumerate().map(|(i, (re, im))| (format!("c{i}"), *re, *im)).collect(),
+            shape_sd: Vec::new(),
         };
         let rows: Vec<identification::ModeRow> = modes.iter().map(row).collect();
         for o in identification::clocks::clock_offsets(&rows, fs) {

@@ -5,7 +5,8 @@ SSI on both sides, with the same block rows and model orders.
 1. A synthetic 3-storey shear building under white-noise floor forces,
    simulated here (SciPy's exact zero-order-hold discretisation, nothing of
    ours), written as a CSV and read by `roller-isolation identify
-   --output-only`: both estimators against the known modes.
+   --output-only`: both estimators against the known modes, and both
+   SSI-cov uncertainties (pyOMA2's `calc_unc`) against each other.
 2. The real shake-table frame of data/measured/mdof_mini_shake_table_flex3
    (the bonus event, its sensors' clocks not synchronised, and the
    Northridge event's floors), exactly as it is: ours against pyOMA2's
@@ -181,6 +182,34 @@ for r in range(3):
     check(f"synthetic mode {r + 1} ours vs pyoma", abs(row["ours_hz"] / row["pyoma_hz"] - 1) < 0.005
           and abs(row["ours_zeta"] / row["pyoma_zeta"] - 1) < 0.25, "agreement")
 record["sets"]["synthetic"] = rows
+
+# 1a. SSI-cov's modal uncertainty (ours: `identification::subspace_uncertainty`;
+# pyOMA2: `calc_unc`, Döhler & Mevel 2013) on the same data, both from 50
+# blocks, at the orders ours took each mode from. Each is a 50-block
+# estimate of one deviation, uncertain by 1 / sqrt(2 * 49) = 10 %; were the
+# two independent their ratio would scatter by 14 %, and they share the
+# data, so within 30 % (about two of those) they agree. Against the truth,
+# the Rust tests hold ours to the scatter over 150 realisations.
+with tempfile.TemporaryDirectory() as d:
+    path = os.path.join(d, "ambient.csv")
+    write_csv(path, y, fs, ["a1", "a2", "a3"])
+    a_unc, _ = ours([path], "--output-only", "--max-order", "40", "--blocks", "50", *same_as_pyoma(br, fs))
+setup = SingleSetup(y, fs=fs)
+setup.add_algorithms(SSI(name="SSIcov", method="cov", br=br, ordmax=40, calc_unc=True, nb=50,
+                         hc={"xi_max": 0.1, "mpc_lim": 0.0, "mpd_lim": 90.0, "CoV_max": np.inf}))
+setup.run_by_name("SSIcov")
+unc_rows = []
+for m in a_unc["modes"]:
+    setup.mpe("SSIcov", sel_freq=[m["frequency_hz"]], order_in=m["order"])
+    res = setup["SSIcov"].result
+    row = {"mode": m["mode"], "order": m["order"], "ours_hz": m["frequency_hz"], "pyoma_hz": float(np.ravel(res.Fn)[0]),
+           "ours_sd_hz": m["frequency_sd_hz"], "pyoma_sd_hz": float(np.ravel(res.Fn_std)[0]),
+           "ours_zeta_sd": m["damping_sd_percent"] / 100, "pyoma_zeta_sd": float(np.ravel(res.Xi_std)[0])}
+    unc_rows.append(row)
+    rf, rz = row["ours_sd_hz"] / row["pyoma_sd_hz"], row["ours_zeta_sd"] / row["pyoma_zeta_sd"]
+    check(f"synthetic mode {m['mode']} uncertainty", abs(rf - 1) < 0.3 and abs(rz - 1) < 0.3,
+          f"sd f {row['ours_sd_hz']:.2e} against pyOMA2 {row['pyoma_sd_hz']:.2e} Hz ({rf:.2f}); sd zeta {row['ours_zeta_sd']:.2e} against {row['pyoma_zeta_sd']:.2e} ({rz:.2f}), order {m['order']}")
+record["sets"]["synthetic_uncertainty"] = unc_rows
 
 # 1b. EFDD on the same synthetic data: ours (`identify --output-only` prints
 # FDD and EFDD at each mode) against pyOMA2's EFDD at our frequencies and

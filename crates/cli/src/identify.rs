@@ -90,6 +90,11 @@ pub struct IdentifyCmd {
     /// spectrum; the choice is printed).
     #[arg(long = "block-rows")]
     pub block_rows: Option<usize>,
+    /// Blocks an output-only record is cut into for SSI-cov's standard
+    /// deviations (pyOMA2's `nb`; default: 50, or fewer so that each block
+    /// holds 40 times the Hankel matrix's largest lag; at least 10).
+    #[arg(long)]
+    pub blocks: Option<usize>,
     /// Reference channels of an output-only test: a glob (`*`, `?`,
     /// `[xy]`, `{a,b}`), several separated by commas, or the option
     /// repeated (default: every channel); with --setup, the channels every
@@ -130,6 +135,13 @@ impl IdentifyCmd {
             let rec = Recording::from_mcap(&bytes, &file.display().to_string())?;
             io::write_atomic(out, rec.to_csv().as_bytes())?;
         }
+        if self.blocks.is_some_and(|b| b < identification::subspace_uncertainty::MIN_BLOCKS) {
+            bail!(
+                "--blocks {}: at least {} blocks, so that their covariance is an estimate",
+                self.blocks.unwrap_or(0),
+                identification::subspace_uncertainty::MIN_BLOCKS
+            );
+        }
         if self.modes == Some(0) {
             bail!("--modes 0: ask for at least one mode, or leave --modes out to report every stable one");
         }
@@ -157,6 +169,7 @@ impl IdentifyCmd {
                 free_decays: self.free_decays,
                 absolute: self.absolute,
                 block_rows: self.block_rows,
+                blocks: self.blocks,
             },
             results: self.results,
             export_frf: self.export_frf,
@@ -297,6 +310,9 @@ pub fn print(a: &Analysis) {
     println!("{}", a.method);
     if let Some(c) = &a.choices {
         println!("chosen from the data: {c}");
+    }
+    if let Some(u) = &a.uncertainty {
+        println!("{u}");
     }
     for c in &a.conversions {
         println!("unit converted: {c}");

@@ -17,10 +17,13 @@ pub struct ModeRow {
     pub frequency_hz: f64,
     /// Damping ratio, % of critical.
     pub damping_percent: f64,
-    /// Standard deviation over the hits (impact) or files (averaged FRF or
-    /// continuous tests) where more than one estimate exists.
+    /// Standard deviation over the hits (impact), files (averaged FRF or
+    /// continuous tests) or decays where more than one estimate exists; for
+    /// SSI-cov on one ambient record, the first-order standard deviation
+    /// from the covariance of its blocks ([`crate::subspace_uncertainty`];
+    /// [`Analysis::uncertainty`] says which).
     pub frequency_sd_hz: Option<f64>,
-    /// Its standard deviation over hits or files, %.
+    /// The damping ratio's standard deviation, %, from the same source.
     pub damping_sd_percent: Option<f64>,
     /// Hits or files whose own FRFs showed this mode, of those analysed.
     pub estimates: Option<(usize, usize)>,
@@ -38,6 +41,9 @@ pub struct ModeRow {
     pub order: usize,
     /// Shape per output (normalised complex residue): (channel, re, im).
     pub shape: Vec<(String, f64, f64)>,
+    /// The shape's standard deviations per output, (channel, sd of re, sd
+    /// of im), where SSI-cov's uncertainty was computed; empty otherwise.
+    pub shape_sd: Vec<(String, f64, f64)>,
 }
 
 /// A mode's STFT estimate over the free decays: mean and spread of the
@@ -85,6 +91,9 @@ pub struct Analysis {
     /// The settings chosen from the data where the user gave none, and
     /// why, in one line (output-only tests).
     pub choices: Option<String>,
+    /// Where the modal table's standard deviations come from, or why an
+    /// ambient record has none, in one line.
+    pub uncertainty: Option<String>,
     /// Impact or continuous.
     pub excitation: String,
     /// Receptance, mobility or accelerance (tests with an input).

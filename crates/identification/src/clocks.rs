@@ -134,6 +134,7 @@ mod tests {
             stable_links: 5,
             order: 20,
             shape: shape.iter().enumerate().map(|(i, (re, im))| (format!("c{i}"), *re, *im)).collect(),
+            shape_sd: Vec::new(),
         }
     }
 

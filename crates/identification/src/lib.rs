@@ -33,6 +33,9 @@
 //! - [`ambient_choices`]: the output-only path's band and block rows
 //!   chosen from the data (the first singular value's peaks, a lag window
 //!   of several periods of the lowest).
+//! - [`subspace_uncertainty`]: SSI-cov's standard deviations of frequency,
+//!   damping and shape from one set-up's data (Reynders et al. 2008;
+//!   Döhler & Mevel 2013), from the covariance of block Hankel matrices.
 //! - [`known_systems`]: test problems with known poles and residues, as library
 //!   code, so that users can check the estimators on their own grids.
 //! - [`stats`]: mean and deviation, line fits, correlation.
@@ -62,6 +65,7 @@ pub mod realisation;
 pub mod spectra;
 pub mod stabilisation;
 pub mod stats;
+pub mod subspace_uncertainty;
 
 pub use analysis::{Analysis, ModeRow};
 pub use frf::{FrfKind, FrfSet};

@@ -292,6 +292,7 @@ mod tests {
             stable_links: 5,
             order: 20,
             shape: shape.iter().map(|(c, v)| (c.to_string(), *v, 0.0)).collect(),
+            shape_sd: Vec::new(),
         }
     }
 

@@ -137,7 +137,7 @@ pub fn correlations(y: &[Vec<f64>], refs: &[usize], lags: usize) -> Vec<DMatrix<
 /// The left singular vectors and singular values of `h`: by the SVD, or,
 /// for a matrix much wider than tall (ERA on long decays), by the symmetric
 /// eigenproblem of H H^T, whose cost grows with the columns only linearly.
-fn left_singular(h: &DMatrix<f64>) -> Result<(DMatrix<f64>, Vec<f64>), ModalError> {
+pub(crate) fn left_singular(h: &DMatrix<f64>) -> Result<(DMatrix<f64>, Vec<f64>), ModalError> {
     let rows = h.nrows();
     let (u, s): (DMatrix<f64>, Vec<f64>) = if h.ncols() > 4 * rows {
         let g = h * h.transpose();
@@ -184,10 +184,7 @@ pub fn realise(h: &Hankel, dt_s: f64, orders: &[usize], band_hz: (f64, f64)) -> 
         if n == 0 || n > h.max_order() || n > s.len() || s[n - 1] <= s[0] * 1e-14 {
             continue;
         }
-        let o = DMatrix::from_fn(rows, n, |i, j| u[(i, j)] * s[j].sqrt());
-        let up = o.rows(0, rows - l).into_owned();
-        let down = o.rows(l, rows - l).into_owned();
-        let Ok(a) = up.svd(true, true).solve(&down, 1e-12 * s[0].sqrt()) else {
+        let Some((o, a)) = order_model(&u, &s, rows, l, n) else {
             continue;
         };
         let c = o.rows(0, l).into_owned();
@@ -212,6 +209,24 @@ pub fn realise(h: &Hankel, dt_s: f64, orders: &[usize], band_hz: (f64, f64)) -> 
         return Err(ModalError::Numerical("no model order could be realised from the Hankel matrix".into()));
     }
     Ok(Realisation { orders: out, singular_values: s })
+}
+
+/// The observability matrix O_n = U_n S_n^(1/2) of order `n` (from the
+/// left singular vectors `u` and values `s` of a Hankel matrix of `rows`
+/// rows, `l` per block row) and the state matrix A = O_up^+ O_down of the
+/// shift structure; None where the least-squares solve fails.
+pub(crate) fn order_model(
+    u: &DMatrix<f64>,
+    s: &[f64],
+    rows: usize,
+    l: usize,
+    n: usize,
+) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
+    let o = DMatrix::from_fn(rows, n, |i, j| u[(i, j)] * s[j].sqrt());
+    let up = o.rows(0, rows - l).into_owned();
+    let down = o.rows(l, rows - l).into_owned();
+    let a = up.svd(true, true).solve(&down, 1e-12 * s[0].sqrt()).ok()?;
+    Some((o, a))
 }
 
 /// The eigenvalues of a real matrix with positive imaginary part, each with

@@ -440,6 +440,7 @@ fn forced(
     Ok(Analysis {
         files,
         emulated,
+        uncertainty: None,
         choices: None,
         method: format!(
             "{}; poly-reference LSCF over orders up to {}, stabilisation diagram, LSFD with lower and upper residuals",
@@ -558,6 +559,7 @@ fn forced_mode_rows(
                 stable_links: md.stable_links,
                 order: md.order,
                 shape: prep.set.outputs.iter().zip(&md.shape).map(|(c, v)| (c.clone(), v.re, v.im)).collect(),
+                shape_sd: Vec::new(),
             }
         })
         .collect()

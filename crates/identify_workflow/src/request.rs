@@ -83,6 +83,9 @@ pub struct Options {
     /// Block rows of the Hankel matrix of an output-only or free-decay test
     /// (default: chosen from the data, `identification::ambient_choices`).
     pub block_rows: Option<usize>,
+    /// Blocks the record is cut into for SSI-cov's standard deviations
+    /// (default: `identification::subspace_uncertainty::blocks_for`).
+    pub blocks: Option<usize>,
 }
 
 /// The synthesis error above which no modal model is reported: a model

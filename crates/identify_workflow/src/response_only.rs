@@ -302,7 +302,8 @@ struct Estimate {
     method: String,
     excitation: String,
     samples: usize,
-    ambient: Option<Vec<Vec<f64>>>,
+    /// What SSI-cov ran on (ambient records).
+    ssi: Option<crate::uncertainty_rows::SsiInputs>,
     /// The block rows, and why (SSI-cov).
     block_rows: String,
 }
@@ -455,7 +456,7 @@ fn ssi(j: &Joined, centred: &[Vec<f64>], set: &Settings) -> Result<Estimate> {
         model,
         excitation: "ambient".to_string(),
         samples: y[0].len(),
-        ambient: Some(y),
+        ssi: Some(crate::uncertainty_rows::SsiInputs { y, refs, block_rows, hankel: h }),
         block_rows: rows_why,
     })
 }
@@ -485,7 +486,7 @@ fn era_on_decays(
         ),
         excitation: "free decay".to_string(),
         samples: segs.iter().map(|d| d[0].len()).sum(),
-        ambient: None,
+        ssi: None,
         block_rows: String::new(),
     })
 }
@@ -581,6 +582,7 @@ fn mode_rows(model: &TimeModel, kept: &[usize], stft: &[StftRow], names: &[Strin
                 stable_links: p.stable_links,
                 order: p.order,
                 shape: names.iter().zip(&shape).map(|(c, v)| (c.clone(), v.re, v.im)).collect(),
+                shape_sd: Vec::new(),
             }
         })
         .collect()
@@ -657,16 +659,19 @@ pub fn identify_output_only(loaded: &[(String, Loaded)], options: &Options) -> R
     }
     let max_order = options.max_order.unwrap_or(if decays.is_empty() { 80 } else { 60 });
     let set = Settings { origin: &origin, options, band, lowest_hz, q, dt, max_order, criteria };
-    let Estimate { model, method, excitation, samples, ambient: fdd_input, block_rows } = if decays.is_empty() {
+    let Estimate { model, method, excitation, samples, ssi, block_rows } = if decays.is_empty() {
         ssi(&j, &centred, &set)?
     } else {
         era_on_decays(&j, &centred, &decays, base.as_ref().map(|(b, _)| b.as_str()), &set)?
     };
     let kept = physical_poles(&model, &origin, band, &mut warnings)?;
     let stft = if decays.is_empty() { Vec::new() } else { stft_rows(&centred, j.fs_hz, &decays, &model, &kept) };
-    let modes = mode_rows(&model, &kept, &stft, &j.names);
-    let fdd = match &fdd_input {
-        Some(y) => crate::fdd_rows::fdd_rows(y, 1.0 / dt, &modes, &mut warnings),
+    let mut modes = mode_rows(&model, &kept, &stft, &j.names);
+    let uncertainty = ssi
+        .as_ref()
+        .map(|s| crate::uncertainty_rows::fill(&mut modes, &model, &kept, s, dt, options.blocks, &mut warnings));
+    let fdd = match &ssi {
+        Some(s) => crate::fdd_rows::fdd_rows(&s.y, 1.0 / dt, &modes, &mut warnings),
         None => Vec::new(),
     };
     let stats = estimator_stats(&model, samples, j.names.len(), decays.len());
@@ -675,6 +680,7 @@ pub fn identify_output_only(loaded: &[(String, Loaded)], options: &Options) -> R
         emulated: false,
         method: format!("{method}; stabilisation diagram, residues fitted by least squares"),
         choices: choices_line(&band_why, q, j.fs_hz, &block_rows),
+        uncertainty,
         excitation,
         frf_kind: None,
         conversions: Vec::new(),

@@ -364,3 +364,60 @@ fn the_defaults_find_a_tall_frames_fundamental_modes() {
         a.warnings
     );
 }
+
+/// An ambient record of known modes with 1 % sensor noise, as a lab's CSV.
+fn ambient_csv(modes: &[(f64, f64)], fs: f64, n: usize, seed: u64) -> String {
+    let shapes: Vec<Vec<f64>> = (0..3)
+        .map(|c| (0..modes.len()).map(|r| ((r as f64 + 1.0) * 0.9 * (c as f64 + 1.0) + 0.2).sin()).collect())
+        .collect();
+    let y = identification::known_systems::ambient(modes, &shapes, fs, n, seed);
+    let mut noise = identification::known_systems::Noise::new(seed + 1);
+    let mut s = String::from("time_s,a0 [m/s^2],a1 [m/s^2],a2 [m/s^2]\n");
+    for k in 0..n {
+        s.push_str(&format!("{:.8}", k as f64 / fs));
+        for yc in &y {
+            s.push_str(&format!(",{:.9e}", yc[k] + 0.01 * noise.normal()));
+        }
+        s.push('\n');
+    }
+    s
+}
+
+#[test]
+fn one_ambient_record_gives_standard_deviations_that_cover_the_truth() {
+    let modes = [(1.5, 0.01), (4.2, 0.012), (7.0, 0.015)];
+    let a = identify(
+        vec![load("long.csv", &ambient_csv(&modes, 40.0, 120_000, 9))],
+        &Options { output_only: true, ..Options::default() },
+    )
+    .unwrap();
+    let why = a.uncertainty.as_deref().unwrap_or("");
+    assert!(why.starts_with("standard deviations: first order"), "{why}");
+    for (f, z) in modes {
+        let m = near(&a, f);
+        let (fsd, zsd) = (m.frequency_sd_hz.unwrap(), m.damping_sd_percent.unwrap() / 100.0);
+        // The estimate's error over its standard deviation is a standard
+        // normal: beyond 4 once in 16,000 of these six.
+        let (zf, zz) = ((m.frequency_hz - f) / fsd, (m.damping_percent / 100.0 - z) / zsd);
+        assert!(
+            zf.abs() < 4.0 && zz.abs() < 4.0,
+            "{f} Hz: {} +- {fsd}, zeta {} +- {zsd} ({zf:.1}, {zz:.1} sd)\n{why}",
+            m.frequency_hz,
+            m.damping_percent
+        );
+        assert_eq!(m.shape_sd.len(), 3, "{:?}", m.shape_sd);
+        assert!(m.shape_sd.iter().all(|(_, r, i)| r.is_finite() && i.is_finite()), "{:?}", m.shape_sd);
+    }
+    // A record too short for blocks of its own says so and prints none.
+    let short = identify(
+        vec![load("short.csv", &ambient_csv(&modes, 40.0, 6_000, 9))],
+        &Options { output_only: true, ..Options::default() },
+    )
+    .unwrap();
+    assert!(short.modes.iter().all(|m| m.frequency_sd_hz.is_none()), "{:?}", short.modes);
+    assert!(
+        short.uncertainty.as_deref().is_some_and(|u| u.starts_with("no standard deviations:")),
+        "{:?}",
+        short.uncertainty
+    );
+}

@@ -194,8 +194,9 @@ pub fn section_parts(inputs: &Inputs) -> anyhow::Result<(Vec<String>, Vec<Table>
     {
         let v = |x: Option<f64>, d: usize| x.map_or("-".to_string(), |x| format!("{x:.d$}"));
         paragraphs.push(format!(
-            "The output-only run's settings, as the tool chose them from the data (`identification::ambient_choices`): {}. It also gives FDD and EFDD at each SSI-cov mode (Brincker et al. 2001; the first singular value of the Welch spectral matrix, and its SDOF bell back in the time domain): {}. EFDD's damping is given only where SSI-cov's half-power band spans at least one line of the Welch spectrum (a \"-\" says the record's lines are too coarse for the bell, and the run's warning by how much), and a warning names any mode where the two dampings differ by more than a factor 2.",
+            "The output-only run's settings, as the tool chose them from the data (`identification::ambient_choices`): {}. Its modal uncertainty (`identification::subspace_uncertainty`): {}. It also gives FDD and EFDD at each SSI-cov mode (Brincker et al. 2001; the first singular value of the Welch spectral matrix, and its SDOF bell back in the time domain): {}. EFDD's damping is given only where SSI-cov's half-power band spans at least one line of the Welch spectrum (a \"-\" says the record's lines are too coarse for the bell, and the run's warning by how much), and a warning names any mode where the two dampings differ by more than a factor 2.",
             a.choices.as_deref().unwrap_or("none recorded"),
+            a.uncertainty.as_deref().unwrap_or("none computed"),
             a.fdd
                 .iter()
                 .map(|f| format!(
@@ -235,6 +236,10 @@ pub fn section_parts(inputs: &Inputs) -> anyhow::Result<(Vec<String>, Vec<Table>
     paragraphs.push(multi_text);
     tables.push(multi_table);
     if let Some((t, p)) = pyoma_table(inputs)? {
+        tables.push(t);
+        paragraphs.push(p);
+    }
+    if let Some((t, p)) = pyoma_uncertainty_table(inputs)? {
         tables.push(t);
         paragraphs.push(p);
     }
@@ -349,7 +354,7 @@ fn pyoma_table(inputs: &Inputs) -> anyhow::Result<Option<(Table, String)>> {
     let shown = inputs.shown(file);
     let v: serde_json::Value = serde_json::from_str(&inputs.read_text(file)?)?;
     let mut rows = Vec::new();
-    for (set, modes) in v["sets"].as_object().into_iter().flatten() {
+    for (set, modes) in v["sets"].as_object().into_iter().flatten().filter(|(s, _)| *s != "synthetic_uncertainty") {
         for m in modes.as_array().into_iter().flatten() {
             let g = |k: &str| m[k].as_f64();
             let cell = |k: &str, scale: f64, digits: usize| {
@@ -384,6 +389,52 @@ fn pyoma_table(inputs: &Inputs) -> anyhow::Result<Option<(Table, String)>> {
             name: "measured-pyoma2-agreement".into(),
             caption: "Our SSI-cov against pyOMA2's on the same data (synthetic: a 3-storey shear building of known modes under white-noise forces; synthetic_efdd: the same data by both tools' EFDD; bonus and northridge: the real shake-table frame, output-only). MAC: ours against the true shape (synthetic), ours against pyOMA2's (real)".into(),
             header: ["set", "mode", "f true (Hz)", "f ours (Hz)", "f pyOMA2 (Hz)", "zeta true (%)", "zeta ours (%)", "zeta pyOMA2 (%)", "MAC"]
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
+            rows,
+            shown_rows: 0,
+        },
+        text,
+    )))
+}
+
+/// SSI-cov's standard deviations, ours beside pyOMA2's (`calc_unc`), from
+/// data/measured/pyoma2.json's set `synthetic_uncertainty`.
+fn pyoma_uncertainty_table(inputs: &Inputs) -> anyhow::Result<Option<(Table, String)>> {
+    let file = "measured/pyoma2.json";
+    if !inputs.exists(file) {
+        return Ok(None);
+    }
+    let shown = inputs.shown(file);
+    let v: serde_json::Value = serde_json::from_str(&inputs.read_text(file)?)?;
+    let Some(modes) = v["sets"]["synthetic_uncertainty"].as_array() else { return Ok(None) };
+    let mut rows = Vec::new();
+    for m in modes {
+        let g = |k: &str| m[k].as_f64().ok_or_else(|| anyhow::anyhow!("{shown}: synthetic_uncertainty lacks {k}"));
+        let (f_ours, f_py, z_ours, z_py) =
+            (g("ours_sd_hz")?, g("pyoma_sd_hz")?, g("ours_zeta_sd")?, g("pyoma_zeta_sd")?);
+        rows.push(vec![
+            format!("{}", m["mode"]),
+            format!("{}", m["order"]),
+            format!("{:.4}", g("ours_hz")?),
+            format!("{f_ours:.2e}"),
+            format!("{f_py:.2e}"),
+            format!("{:.2}", f_ours / f_py),
+            format!("{:.3}", 100.0 * z_ours),
+            format!("{:.3}", 100.0 * z_py),
+            format!("{:.2}", z_ours / z_py),
+        ]);
+    }
+    anyhow::ensure!(!rows.is_empty(), "{shown}: synthetic_uncertainty holds no mode");
+    let text = format!(
+        "Modal uncertainty from one record (`identification::subspace_uncertainty`: the record cut into blocks, the covariance of their Hankel matrices propagated to first order through the SVD, the shift equation and the eigenproblem, Reynders, Pintelon & De Roeck 2008), beside pyOMA2's own (`calc_unc`, Döhler & Mevel 2013) on the synthetic shear building, both from 50 blocks at the order ours took each mode from ({shown}). CI fails when they differ by more than 30 %: each is a 50-block estimate of one deviation, uncertain by 10 % (a chi-square of 49 degrees of freedom), so two independent ones would scatter by 14 %. Against the truth, the Rust tests hold our deviations of frequency, damping and shape to the scatter over 150 realisations of a two-mode record (within 17 %, three standard errors of that scatter) and each sensitivity to a central difference of the whole realisation (within 1e-6). By default the tool cuts a record into 50 blocks, or fewer so that each holds 40 times the Hankel matrix's largest lag (shorter blocks overstate a shape's deviation: by 23 % at 13 lags on the known case), and prints none where fewer than 10 such blocks fit: the shake-table records above (2,700 samples) are too short for that, so their table's sd columns stay empty."
+    );
+    Ok(Some((
+        Table {
+            name: "measured-pyoma2-uncertainty".into(),
+            caption: "SSI-cov's standard deviations of frequency and damping, ours against pyOMA2's on the same synthetic record (3-storey shear building, 40,000 samples, 50 blocks each)".into(),
+            header: ["mode", "order", "f (Hz)", "sd f ours (Hz)", "sd f pyOMA2 (Hz)", "ratio", "sd zeta ours (%)", "sd zeta pyOMA2 (%)", "ratio"]
                 .iter()
                 .map(|s| s.to_string())
                 .collect(),
