@@ -185,11 +185,15 @@ record["sets"]["synthetic"] = rows
 
 # 1a. SSI-cov's modal uncertainty (ours: `identification::subspace_uncertainty`;
 # pyOMA2: `calc_unc`, Döhler & Mevel 2013) on the same data, both from 50
-# blocks, at the orders ours took each mode from. Each is a 50-block
-# estimate of one deviation, uncertain by 1 / sqrt(2 * 49) = 10 %; were the
-# two independent their ratio would scatter by 14 %, and they share the
-# data, so within 30 % (about two of those) they agree. Against the truth,
-# the Rust tests hold ours to the scatter over 150 realisations.
+# blocks, at the orders ours took each mode from. One order's deviation is
+# itself fragile: pyOMA2's own for mode 3 of this record ranges from
+# 0.0092 to 0.0187 Hz over orders 20-40 (printed below), a factor 2, as a
+# spurious pole comes near the mode at one order and not at the next. So
+# each of the six values (3 modes, frequency and damping) must agree
+# within that factor 2, and their geometric mean, where a wrong formula
+# would show as a bias, within 20 %: six values scattering by about 20 %
+# each (half that range) average to 8 %, and 20 % is 2.5 of those. Against
+# the truth, the Rust tests hold ours to the scatter over 150 realisations.
 with tempfile.TemporaryDirectory() as d:
     path = os.path.join(d, "ambient.csv")
     write_csv(path, y, fs, ["a1", "a2", "a3"])
@@ -207,8 +211,18 @@ for m in a_unc["modes"]:
            "ours_zeta_sd": m["damping_sd_percent"] / 100, "pyoma_zeta_sd": float(np.ravel(res.Xi_std)[0])}
     unc_rows.append(row)
     rf, rz = row["ours_sd_hz"] / row["pyoma_sd_hz"], row["ours_zeta_sd"] / row["pyoma_zeta_sd"]
-    check(f"synthetic mode {m['mode']} uncertainty", abs(rf - 1) < 0.3 and abs(rz - 1) < 0.3,
+    check(f"synthetic mode {m['mode']} uncertainty", 0.5 < rf < 2 and 0.5 < rz < 2,
           f"sd f {row['ours_sd_hz']:.2e} against pyOMA2 {row['pyoma_sd_hz']:.2e} Hz ({rf:.2f}); sd zeta {row['ours_zeta_sd']:.2e} against {row['pyoma_zeta_sd']:.2e} ({rz:.2f}), order {m['order']}")
+ratios = [r[k] / r[j] for r in unc_rows for k, j in (("ours_sd_hz", "pyoma_sd_hz"), ("ours_zeta_sd", "pyoma_zeta_sd"))]
+mean_ratio = float(np.exp(np.mean(np.log(ratios))))
+check("synthetic uncertainty bias", abs(mean_ratio - 1) < 0.2, f"geometric mean of our deviations over pyOMA2's: {mean_ratio:.3f}")
+spread = []
+for order in range(20, 41, 2):
+    setup.mpe("SSIcov", sel_freq=[f_true[2]], order_in=order)
+    spread.append(float(np.ravel(setup["SSIcov"].result.Fn_std)[0]))
+print(f"pyOMA2's sd of mode 3's frequency over orders 20-40: {min(spread):.4f} to {max(spread):.4f} Hz")
+record["uncertainty_mean_ratio"] = mean_ratio
+record["uncertainty_pyoma_order_range_hz"] = [min(spread), max(spread)]
 record["sets"]["synthetic_uncertainty"] = unc_rows
 
 # 1b. EFDD on the same synthetic data: ours (`identify --output-only` prints

@@ -667,6 +667,7 @@ const CONFINED: &[(&str, &[&str])] = &[
     ("mcap", &["recording"]),
     ("zstd", &["recording"]),
     ("rustfft", &["identification"]),
+    ("kodama", &["identification"]),
     ("clap", &["roller-isolation-cli", "xtask"]),
     ("clap_complete", &["roller-isolation-cli"]),
     ("clap_mangen", &["roller-isolation-cli"]),

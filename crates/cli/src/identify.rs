@@ -95,6 +95,12 @@ pub struct IdentifyCmd {
     /// holds 40 times the Hankel matrix's largest lag; at least 10).
     #[arg(long)]
     pub blocks: Option<usize>,
+    /// How an output-only or free-decay test's modes are chosen from the
+    /// stabilisation diagram: `clusters` (default; consistent poles
+    /// clustered on frequency and shape, no threshold to set) or `chains`
+    /// (poles linked order to order, a count of stable links).
+    #[arg(long, value_parser = ["clusters", "chains"])]
+    pub selector: Option<String>,
     /// Reference channels of an output-only test: a glob (`*`, `?`,
     /// `[xy]`, `{a,b}`), several separated by commas, or the option
     /// repeated (default: every channel); with --setup, the channels every
@@ -170,6 +176,10 @@ impl IdentifyCmd {
                 absolute: self.absolute,
                 block_rows: self.block_rows,
                 blocks: self.blocks,
+                selector: match self.selector.as_deref() {
+                    Some("chains") => identification::pole_clusters::Selector::Chains,
+                    _ => identification::pole_clusters::Selector::Clusters,
+                },
             },
             results: self.results,
             export_frf: self.export_frf,

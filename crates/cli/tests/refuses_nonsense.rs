@@ -172,6 +172,7 @@ fn identify_refuses_zero_modes_and_unknown_unit_channels() {
     let s = Scratch::new("identify");
     s.refuses(&["identify", "hit.csv", "--modes", "0"], &["--modes 0"]);
     s.refuses(&["identify", "hit.csv", "--unit", "forc=N"], &["--unit forc=N", "no channel `forc`", "force"]);
+    s.refuses(&["identify", "hit.csv", "--blocks", "3"], &["--blocks 3", "at least 10 blocks"]);
 }
 
 /// `--format json`: the error as one JSON object on stderr, with its code,

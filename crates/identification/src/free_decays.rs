@@ -28,6 +28,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::pole_clusters::{Selector, select_by_clusters};
 use crate::realisation::{Hankel, decay_hankel, realise};
 use crate::stabilisation::{Criteria, SelectedPole, StabilisationDiagram, select, stabilise};
 use crate::{C64, ModalError};
@@ -297,18 +298,16 @@ pub struct TimeModel {
 }
 
 /// ERA on free decays: `decays[d][c]` is channel c of decay d, sampled
-/// every `dt_s`, swept to `max_order`; chains chosen by `criteria` (and
-/// `count`), residues fitted to every decay; `block_rows` of the Hankel
-/// matrix as given, or enough for the order and spanning up to a second.
+/// every `dt_s`, swept and chosen as `sweep` says, residues fitted to every
+/// decay; `block_rows` of the Hankel matrix as given, or enough for the
+/// order and spanning up to a second.
 pub fn era(
     decays: &[Vec<Vec<f64>>],
     dt_s: f64,
-    band_hz: (f64, f64),
-    max_order: usize,
-    criteria: Criteria,
-    count: Option<usize>,
+    sweep: Sweep,
     block_rows: Option<usize>,
 ) -> Result<TimeModel, ModalError> {
+    let max_order = sweep.max_order;
     let l = decays.first().map_or(0, Vec::len);
     let shortest = decays.iter().map(|d| d[0].len()).min().unwrap_or(0);
     // Rows enough for the order, and spanning up to a second (close modes
@@ -326,7 +325,7 @@ pub fn era(
         }
     };
     let h = decay_hankel(decays, block_rows)?;
-    TimeModel::from_hankel(&h, dt_s, Sweep { max_order, band_hz, criteria, count }, decays)
+    TimeModel::from_hankel(&h, dt_s, sweep, decays)
 }
 
 /// What a realisation sweeps and keeps: orders up to `max_order`, poles in
@@ -339,8 +338,10 @@ pub struct Sweep {
     pub band_hz: (f64, f64),
     /// The stabilisation criteria.
     pub criteria: Criteria,
-    /// How many modes to keep (None: every stable chain).
+    /// How many modes to keep (None: every mode the selector finds).
     pub count: Option<usize>,
+    /// How the modes are chosen from the diagram.
+    pub selector: Selector,
 }
 
 impl TimeModel {
@@ -355,7 +356,10 @@ impl TimeModel {
         let orders: Vec<usize> = (1..=top / 2).map(|k| 2 * k).collect();
         let r = realise(h, dt_s, &orders, sweep.band_hz)?;
         let diagram = stabilise(r.orders, sweep.criteria);
-        let poles = select(&diagram, sweep.band_hz, sweep.count)?;
+        let poles = match sweep.selector {
+            Selector::Clusters => select_by_clusters(&diagram, sweep.band_hz, sweep.count)?,
+            Selector::Chains => select(&diagram, sweep.band_hz, sweep.count)?,
+        };
         let (contribution, local_share, synthesis_error) = synthesis_of(data, dt_s, &poles);
         Ok(TimeModel {
             orders: diagram.orders.len(),

@@ -22,6 +22,9 @@
 //!   2004) swept over model orders.
 //! - [`stabilisation`]: the stabilisation diagram (frequency, damping and
 //!   shape criteria) and the automatic, reproducible choice of stable poles.
+//! - [`pole_clusters`]: the default choice of modes from a time-domain
+//!   diagram, by clustering its consistent poles (Neu et al. 2017,
+//!   Magalhães et al. 2009), with no threshold for the user.
 //! - [`lsfd`](mod@lsfd): least-squares frequency-domain fit of the residues with
 //!   lower and upper residuals, and the synthesized FRFs.
 //! - [`quality`]: the one MAC (complex and real shapes), MPC and MPD, to
@@ -60,6 +63,7 @@ pub mod lscf;
 pub mod lsfd;
 pub mod modes;
 pub mod multi_setup;
+pub mod pole_clusters;
 pub mod quality;
 pub mod realisation;
 pub mod spectra;

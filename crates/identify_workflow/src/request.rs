@@ -86,6 +86,9 @@ pub struct Options {
     /// Blocks the record is cut into for SSI-cov's standard deviations
     /// (default: `identification::subspace_uncertainty::blocks_for`).
     pub blocks: Option<usize>,
+    /// How an output-only or free-decay test's modes are chosen from its
+    /// stabilisation diagram (default: clusters of consistent poles).
+    pub selector: identification::pole_clusters::Selector,
 }
 
 /// The synthesis error above which no modal model is reported: a model

@@ -442,7 +442,13 @@ fn ssi(j: &Joined, centred: &[Vec<f64>], set: &Settings) -> Result<Estimate> {
     let rk = identification::realisation::correlations(&y, &refs, lags);
     let corr: Vec<Vec<Vec<f64>>> =
         (0..refs.len()).map(|jr| (0..y.len()).map(|o| (1..lags).map(|k| rk[k][(o, jr)]).collect()).collect()).collect();
-    let sweep = Sweep { max_order, band_hz: set.band, criteria: set.criteria, count: options.modes };
+    let sweep = Sweep {
+        max_order,
+        band_hz: set.band,
+        criteria: set.criteria,
+        count: options.modes,
+        selector: options.selector,
+    };
     let model = TimeModel::from_hankel(&h, set.dt, sweep, &corr).map_err(err)?;
     let top = model.max_order;
     let why = if options.output_only { "--output-only" } else { "no free decay found" };
@@ -474,8 +480,14 @@ fn era_on_decays(
     let err = |e: ModalError| IdentifyError::Modal { origin: set.origin.to_string(), error: e };
     let segs: Vec<Vec<Vec<f64>>> =
         decays.iter().map(|d| centred.iter().map(|c| decimate(&c[d.start..d.end], q)).collect()).collect();
-    let model = era(&segs, set.dt, set.band, set.max_order, set.criteria, set.options.modes, set.options.block_rows)
-        .map_err(err)?;
+    let sweep = Sweep {
+        max_order: set.max_order,
+        band_hz: set.band,
+        criteria: set.criteria,
+        count: set.options.modes,
+        selector: set.options.selector,
+    };
+    let model = era(&segs, set.dt, sweep, set.options.block_rows).map_err(err)?;
     Ok(Estimate {
         model,
         method: format!(

@@ -421,3 +421,33 @@ fn one_ambient_record_gives_standard_deviations_that_cover_the_truth() {
         short.uncertainty
     );
 }
+
+#[test]
+fn close_modes_come_out_as_two_modes_and_nothing_else() {
+    // Two modes 0.8 % apart (closer than one half-power bandwidth at
+    // 0.5 % damping) with shapes of MAC 0.5, and a third, seen by four
+    // channels with 1 % sensor noise: the default selector (clusters of
+    // the diagram's stable poles) and the local-share rule leave exactly
+    // the three.
+    let modes = [(5.0, 0.005), (5.04, 0.005), (12.0, 0.015)];
+    let shapes = vec![vec![1.0, 0.9, 0.5], vec![0.8, 0.3, -0.4], vec![0.3, 0.6, -1.0], vec![-0.5, -0.2, 0.9]];
+    for seed in [1, 2, 3] {
+        let y = identification::known_systems::ambient(&modes, &shapes, 50.0, 40_000, seed);
+        let mut noise = identification::known_systems::Noise::new(seed + 100);
+        let mut s = String::from("time_s,a0 [m/s^2],a1 [m/s^2],a2 [m/s^2],a3 [m/s^2]\n");
+        for k in 0..y[0].len() {
+            s.push_str(&format!("{:.8}", k as f64 / 50.0));
+            for yc in &y {
+                s.push_str(&format!(",{:.9e}", yc[k] + 0.01 * noise.normal()));
+            }
+            s.push('\n');
+        }
+        let a = identify(vec![load("close.csv", &s)], &Options { output_only: true, ..Options::default() }).unwrap();
+        let f: Vec<f64> = a.modes.iter().map(|m| m.frequency_hz).collect();
+        assert_eq!(f.len(), 3, "seed {seed}: {f:?}\n{:?}", a.warnings);
+        // Frequency within 0.5 %: under the pair's spacing, so each is itself.
+        for ((ft, _), m) in modes.iter().zip(&a.modes) {
+            assert!((m.frequency_hz / ft - 1.0).abs() < 0.005, "seed {seed}: {f:?}");
+        }
+    }
+}

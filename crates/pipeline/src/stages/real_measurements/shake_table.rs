@@ -80,6 +80,66 @@ fn nearest(a: &Analysis, f: f64, rel: f64) -> Option<&identification::ModeRow> {
         .min_by(|p, q| (p.frequency_hz - f).abs().total_cmp(&(q.frequency_hz - f).abs()))
 }
 
+/// The selector as a reading: every time-domain run (free decays, output
+/// only) again with the chain selector, beside the default clusters, on
+/// the lateral modes.
+fn selector_reading(inputs: &Inputs, runs: &[Run], lateral: &[f64]) -> anyhow::Result<(String, Table)> {
+    use identification::pole_clusters::Selector;
+    let mut rows = Vec::new();
+    let mut worst: f64 = 0.0;
+    for r in runs.iter().filter(|r| r.method != "base excitation") {
+        let options = match r.method {
+            "output-only" => Options { channels: Some("*:acc_x".into()), output_only: true, ..Options::default() },
+            _ => Options {
+                base: Some("ground:acc_x".into()),
+                channels: Some("*:acc_x".into()),
+                free_decays: true,
+                ..Options::default()
+            },
+        };
+        let chains = run(inputs, r.event, r.method, &Options { selector: Selector::Chains, ..options }, "")?;
+        let mut row = vec![r.method.to_string(), r.event.to_string()];
+        for a in [&r.result, &chains.result] {
+            row.push(a.as_ref().map_or_else(|e| format!("error: {e}"), |a| a.modes.len().to_string()));
+        }
+        for &f in lateral {
+            let pick = |a: &Result<Analysis, String>| {
+                a.as_ref().ok().and_then(|a| nearest(a, f, 0.05)).map(|m| m.frequency_hz)
+            };
+            let (c, h) = (pick(&r.result), pick(&chains.result));
+            row.push(match (c, h) {
+                (Some(c), Some(h)) => {
+                    worst = worst.max((c / h - 1.0).abs());
+                    format!("{c:.3} / {h:.3}")
+                }
+                _ => format!(
+                    "{} / {}",
+                    c.map_or("-".into(), |c| format!("{c:.3}")),
+                    h.map_or("-".into(), |h| format!("{h:.3}"))
+                ),
+            });
+        }
+        rows.push(row);
+    }
+    let mut header: Vec<String> =
+        ["method", "event", "modes (clusters)", "modes (chains)"].iter().map(|s| s.to_string()).collect();
+    header.extend((1..=lateral.len()).map(|k| format!("f{k} clusters / chains (Hz)")));
+    let text = format!(
+        "How the modes are chosen from the stabilisation diagram is a reading. The default clusters the diagram's stable poles (`identification::pole_clusters`: average-linkage hierarchical clustering on |d lambda| / |lambda| + 1 - MAC, after Magalhães et al. 2009 and Neu et al. 2017, cut where the stability criteria stop calling two poles one mode, two poles of one order never one mode); the alternative links poles order to order into chains and counts their stable links (`identification::stabilisation::select`, `--selector chains`). On the shake-table frame's time-domain runs the two give the lateral modes within {:.2} % of each other (the table). On synthetic records of two modes closer than one half-power bandwidth (0.8 % apart, shapes of MAC 0.5) both selectors and the local-share rule leave exactly the three modes (tests).",
+        100.0 * worst
+    );
+    Ok((
+        text,
+        Table {
+            name: "measured-shake-table-selectors".into(),
+            caption: "The shake-table frame's time-domain runs with the two selectors: modes reported, and each lateral mode by clusters (the default) and by chains".into(),
+            header,
+            rows,
+            shown_rows: 0,
+        },
+    ))
+}
+
 /// The subsection's paragraphs, tables and figures.
 ///
 /// Over a screen: the shake-table section's three identifications (base-excited, output-only, multi-setup) and their comparisons, in the order the section shows them.
@@ -232,6 +292,9 @@ pub fn section_parts(inputs: &Inputs) -> anyhow::Result<(Vec<String>, Vec<Table>
         }
     }
     let mut tables = vec![table];
+    let (selector_text, selector_table) = selector_reading(inputs, &runs, &lateral)?;
+    paragraphs.push(selector_text);
+    tables.push(selector_table);
     let (multi_text, multi_table) = multi_setup(inputs)?;
     paragraphs.push(multi_text);
     tables.push(multi_table);
@@ -409,6 +472,9 @@ fn pyoma_uncertainty_table(inputs: &Inputs) -> anyhow::Result<Option<(Table, Str
     let shown = inputs.shown(file);
     let v: serde_json::Value = serde_json::from_str(&inputs.read_text(file)?)?;
     let Some(modes) = v["sets"]["synthetic_uncertainty"].as_array() else { return Ok(None) };
+    let range: Vec<f64> =
+        v["uncertainty_pyoma_order_range_hz"].as_array().into_iter().flatten().filter_map(|x| x.as_f64()).collect();
+    anyhow::ensure!(range.len() == 2, "{shown}: uncertainty_pyoma_order_range_hz is not a pair");
     let mut rows = Vec::new();
     for m in modes {
         let g = |k: &str| m[k].as_f64().ok_or_else(|| anyhow::anyhow!("{shown}: synthetic_uncertainty lacks {k}"));
@@ -428,7 +494,11 @@ fn pyoma_uncertainty_table(inputs: &Inputs) -> anyhow::Result<Option<(Table, Str
     }
     anyhow::ensure!(!rows.is_empty(), "{shown}: synthetic_uncertainty holds no mode");
     let text = format!(
-        "Modal uncertainty from one record (`identification::subspace_uncertainty`: the record cut into blocks, the covariance of their Hankel matrices propagated to first order through the SVD, the shift equation and the eigenproblem, Reynders, Pintelon & De Roeck 2008), beside pyOMA2's own (`calc_unc`, Döhler & Mevel 2013) on the synthetic shear building, both from 50 blocks at the order ours took each mode from ({shown}). CI fails when they differ by more than 30 %: each is a 50-block estimate of one deviation, uncertain by 10 % (a chi-square of 49 degrees of freedom), so two independent ones would scatter by 14 %. Against the truth, the Rust tests hold our deviations of frequency, damping and shape to the scatter over 150 realisations of a two-mode record (within 17 %, three standard errors of that scatter) and each sensitivity to a central difference of the whole realisation (within 1e-6). By default the tool cuts a record into 50 blocks, or fewer so that each holds 40 times the Hankel matrix's largest lag (shorter blocks overstate a shape's deviation: by 23 % at 13 lags on the known case), and prints none where fewer than 10 such blocks fit: the shake-table records above (2,700 samples) are too short for that, so their table's sd columns stay empty."
+        "Modal uncertainty from one record (`identification::subspace_uncertainty`: the record cut into blocks, the covariance of their Hankel matrices propagated to first order through the SVD, the shift equation and the eigenproblem, Reynders, Pintelon & De Roeck 2008), beside pyOMA2's own (`calc_unc`, Döhler & Mevel 2013) on the synthetic shear building, both from 50 blocks at the order ours took each mode from ({shown}). One order's deviation is fragile: pyOMA2's own for mode 3 ranges over {:.4}-{:.4} Hz across orders 20-40 of this record, a factor {:.1}. So CI fails when any of the six deviations differs from pyOMA2's by more than a factor 2, or when their geometric mean ratio, where a wrong formula would show as a bias, is off 1 by more than 20 % (six values scattering by about half that factor average to 8 %); it is {:.3}. Against the truth, the Rust tests hold our deviations of frequency, damping and shape to the scatter over 150 realisations of a two-mode record (within 17 %, three standard errors of that scatter) and each sensitivity to a central difference of the whole realisation (within 1e-6). By default the tool cuts a record into 50 blocks, or fewer so that each holds 40 times the Hankel matrix's largest lag (shorter blocks overstate a shape's deviation: by 23 % at 13 lags on the known case), and prints none where fewer than 10 such blocks fit: the shake-table records above (2,700 samples) are too short for that, so their table's sd columns stay empty.",
+        range[0],
+        range[1],
+        range[1] / range[0],
+        v["uncertainty_mean_ratio"].as_f64().unwrap_or(f64::NAN)
     );
     Ok(Some((
         Table {
