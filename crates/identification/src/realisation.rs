@@ -73,6 +73,14 @@ pub fn decay_hankel(decays: &[Vec<Vec<f64>>], block_rows: usize) -> Result<Hanke
 /// 2 `block_rows` - 1, [`correlations`]) of `y[c]` with the reference
 /// channels `refs`: block (a, b) is R_(a+b+1).
 pub fn covariance_hankel(y: &[Vec<f64>], refs: &[usize], block_rows: usize) -> Result<Hankel, ModalError> {
+    covariance_inputs(y, refs, block_rows)?;
+    Ok(hankel_of_correlations(&correlations(y, refs, 2 * block_rows), block_rows))
+}
+
+/// Whether `y` and its references `refs` can make a covariance Hankel
+/// matrix of `block_rows` block rows: channels, references among them, and
+/// four samples a block row.
+pub fn covariance_inputs(y: &[Vec<f64>], refs: &[usize], block_rows: usize) -> Result<(), ModalError> {
     let l = y.len();
     let n = y.first().map_or(0, Vec::len);
     if l == 0 || refs.is_empty() || refs.iter().any(|&r| r >= l) {
@@ -84,27 +92,85 @@ pub fn covariance_hankel(y: &[Vec<f64>], refs: &[usize], block_rows: usize) -> R
             4 * block_rows
         )));
     }
-    let r = correlations(y, refs, 2 * block_rows);
-    let m = refs.len();
+    Ok(())
+}
+
+/// The covariance Hankel matrix of `block_rows` block rows from output
+/// correlations `r` (at least 2 `block_rows` lags, as [`correlations`]
+/// gives them): block (a, b) is R_(a+b+1).
+pub fn hankel_of_correlations(r: &[DMatrix<f64>], block_rows: usize) -> Hankel {
+    let (l, m) = r[0].shape();
     let mut h = DMatrix::zeros(block_rows * l, block_rows * m);
     for a in 0..block_rows {
         for b in 0..block_rows {
             h.view_mut((a * l, b * m), (l, m)).copy_from(&r[a + b + 1]);
         }
     }
-    Ok(Hankel { matrix: h, outputs: l })
+    Hankel { matrix: h, outputs: l }
 }
 
 /// The output correlations R_k, k = 0 .. `lags` - 1, of the channels `y[c]`
 /// (their means taken out) with the reference channels `refs`:
 /// `r[k][(o, j)]` = 1/(N-k) sum_t y_o(t+k) y_r(t), r = `refs[j]`, the unbiased
-/// estimate, by FFT (zero-padded to twice the length, so no wrap-around).
+/// estimate: by the sums themselves where they are cheaper (a few lags, as
+/// a Hankel matrix of block rows needs), by FFT otherwise (zero-padded to
+/// twice the length, so no wrap-around).
 pub fn correlations(y: &[Vec<f64>], refs: &[usize], lags: usize) -> Vec<DMatrix<f64>> {
-    use rustfft::num_complex::Complex;
     let l = y.len();
     let n = y.first().map_or(0, Vec::len);
     let lags = lags.min(n);
     let nfft = (2 * n).next_power_of_two().max(2);
+    // Multiply-adds of the sums, against a radix-2 FFT's 5 N log2 N flops
+    // for each forward and each inverse transform.
+    let direct = (n * lags * l * refs.len()) as f64;
+    let fft = 5.0 * (l + l * refs.len()) as f64 * nfft as f64 * (nfft as f64).log2();
+    if direct < fft {
+        return correlations_by_sums(y, refs, lags);
+    }
+    correlations_by_fft(y, refs, lags, nfft)
+}
+
+/// [`correlations`] by their defining sums.
+fn correlations_by_sums(y: &[Vec<f64>], refs: &[usize], lags: usize) -> Vec<DMatrix<f64>> {
+    let n = y.first().map_or(0, Vec::len);
+    let centred: Vec<Vec<f64>> = y
+        .iter()
+        .map(|c| {
+            let m = c.iter().sum::<f64>() / n.max(1) as f64;
+            c.iter().map(|v| v - m).collect()
+        })
+        .collect();
+    let mut r = vec![DMatrix::<f64>::zeros(y.len(), refs.len()); lags];
+    for (k, rk) in r.iter_mut().enumerate() {
+        for (o, yo) in centred.iter().enumerate() {
+            for (j, &rf) in refs.iter().enumerate() {
+                rk[(o, j)] = dot(&yo[k..], &centred[rf][..n - k]) / (n - k) as f64;
+            }
+        }
+    }
+    r
+}
+
+/// The dot product of two slices of one length, in eight running sums
+/// (which the compiler keeps in vector registers; one running sum is a
+/// chain of dependent adds it may not reorder).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 8];
+    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
+    let tail: f64 = ca.remainder().iter().zip(cb.remainder()).map(|(x, y)| x * y).sum();
+    for (x, y) in ca.zip(cb) {
+        for i in 0..8 {
+            acc[i] += x[i] * y[i];
+        }
+    }
+    acc.iter().sum::<f64>() + tail
+}
+
+/// [`correlations`] by FFT, `nfft` points.
+fn correlations_by_fft(y: &[Vec<f64>], refs: &[usize], lags: usize, nfft: usize) -> Vec<DMatrix<f64>> {
+    use rustfft::num_complex::Complex;
+    let l = y.len();
+    let n = y.first().map_or(0, Vec::len);
     let mut planner = rustfft::FftPlanner::new();
     let fwd = planner.plan_fft_forward(nfft);
     let inv = planner.plan_fft_inverse(nfft);
@@ -179,15 +245,17 @@ pub fn realise(h: &Hankel, dt_s: f64, orders: &[usize], band_hz: (f64, f64)) -> 
     let (u, s) = left_singular(&h.matrix)?;
     let l = h.outputs;
     let rows = h.matrix.nrows();
+    let usable = |n: usize| n > 0 && n <= h.max_order() && n <= s.len() && s[n - 1] > s[0] * 1e-14;
+    let top = orders.iter().copied().filter(|&n| usable(n)).max().unwrap_or(0);
+    let shift = ShiftEquation::new(&u, rows, l, top);
     let mut out = Vec::new();
     for &n in orders {
-        if n == 0 || n > h.max_order() || n > s.len() || s[n - 1] <= s[0] * 1e-14 {
+        if !usable(n) {
             continue;
         }
-        let Some((o, a)) = order_model(&u, &s, rows, l, n) else {
+        let Some((a, c)) = shift.state_matrix(&u, &s, n) else {
             continue;
         };
-        let c = o.rows(0, l).into_owned();
         let Some(pairs) = upper_eigenpairs(a) else {
             continue;
         };
@@ -211,22 +279,69 @@ pub fn realise(h: &Hankel, dt_s: f64, orders: &[usize], band_hz: (f64, f64)) -> 
     Ok(Realisation { orders: out, singular_values: s })
 }
 
-/// The observability matrix O_n = U_n S_n^(1/2) of order `n` (from the
-/// left singular vectors `u` and values `s` of a Hankel matrix of `rows`
-/// rows, `l` per block row) and the state matrix A = O_up^+ O_down of the
-/// shift structure; None where the least-squares solve fails.
-pub(crate) fn order_model(
-    u: &DMatrix<f64>,
-    s: &[f64],
-    rows: usize,
-    l: usize,
-    n: usize,
-) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
-    let o = DMatrix::from_fn(rows, n, |i, j| u[(i, j)] * s[j].sqrt());
-    let up = o.rows(0, rows - l).into_owned();
-    let down = o.rows(l, rows - l).into_owned();
-    let a = up.svd(true, true).solve(&down, 1e-12 * s[0].sqrt()).ok()?;
-    Some((o, a))
+/// The shift equation A = O_up^+ O_down of every order up to `top` at once,
+/// with O_n = U_n S_n^(1/2) (U's first n columns, orthonormal). Then
+/// O_up^T O_up = S^(1/2) (I - W^T W) S^(1/2), W the last block row of U_n,
+/// whose inverse the Woodbury identity gives from an l x l one:
+/// (I - W^T W)^(-1) = I + W^T (I - W W^T)^(-1) W; and U_up^T U_down of the
+/// highest order holds every lower order's as its leading block. One
+/// product serves the sweep, where a least-squares solve per order (an SVD
+/// of O_up each) cost a fifth of an output-only run.
+pub(crate) struct ShiftEquation {
+    /// U_up^T U_down, `top` x `top`.
+    p: DMatrix<f64>,
+    /// The last block row of U, `l` x `top`.
+    last: DMatrix<f64>,
+    /// The first block row of U, `l` x `top` (C in U's basis).
+    first: DMatrix<f64>,
+}
+
+impl ShiftEquation {
+    /// The products of `u` (a Hankel matrix's left singular vectors, `rows`
+    /// rows, `l` per block row) for orders up to `top`.
+    pub(crate) fn new(u: &DMatrix<f64>, rows: usize, l: usize, top: usize) -> ShiftEquation {
+        let ut = u.columns(0, top);
+        ShiftEquation {
+            p: ut.rows(0, rows - l).transpose() * ut.rows(l, rows - l),
+            last: ut.rows(rows - l, l).into_owned(),
+            first: ut.rows(0, l).into_owned(),
+        }
+    }
+
+    /// (I - W^T W)^(-1) of order `n`, where I - W W^T is well conditioned
+    /// (its Cholesky factor's smallest pivot over 1e-6: a mode seen almost
+    /// only in the last block row would make it singular); None otherwise.
+    pub(crate) fn unit_gram_inverse(&self, n: usize) -> Option<DMatrix<f64>> {
+        let w = self.last.columns(0, n);
+        let l = w.nrows();
+        let inner = DMatrix::identity(l, l) - w * w.transpose();
+        let chol = nalgebra::Cholesky::new(inner)?;
+        if (0..l).any(|i| chol.l_dirty()[(i, i)] < 1e-6) {
+            return None;
+        }
+        Some(DMatrix::identity(n, n) + w.transpose() * chol.solve(&w.into_owned()))
+    }
+
+    /// The state matrix A and output matrix C of order `n` in the basis of
+    /// O_n = U_n S_n^(1/2), `s` the singular values: by the products where
+    /// the Gram matrix is well conditioned, by a least-squares solve of the
+    /// shift equation (an SVD of O_up) otherwise. None where that fails too.
+    pub(crate) fn state_matrix(&self, u: &DMatrix<f64>, s: &[f64], n: usize) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
+        let root: Vec<f64> = s[..n].iter().map(|v| v.sqrt()).collect();
+        let c = DMatrix::from_fn(self.first.nrows(), n, |i, j| self.first[(i, j)] * root[j]);
+        let a = match self.unit_gram_inverse(n) {
+            Some(g) => {
+                let au = g * self.p.view((0, 0), (n, n));
+                DMatrix::from_fn(n, n, |i, j| au[(i, j)] * root[j] / root[i])
+            }
+            None => {
+                let (rows, l) = (u.nrows(), self.first.nrows());
+                let o = DMatrix::from_fn(rows, n, |i, j| u[(i, j)] * root[j]);
+                o.rows(0, rows - l).into_owned().svd(true, true).solve(&o.rows(l, rows - l), 1e-12 * root[0]).ok()?
+            }
+        };
+        Some((a, c))
+    }
 }
 
 /// The eigenvalues of a real matrix with positive imaginary part, each with
@@ -302,6 +417,25 @@ mod tests {
         for (mu, v) in pairs {
             let r = &ac * &v - &v * mu;
             assert!(r.norm() < 1e-12, "residual {} for {mu}", r.norm());
+        }
+    }
+
+    #[test]
+    fn the_shift_products_give_the_least_squares_state_matrix_at_every_order() {
+        // Any tall matrix's left singular vectors: A by the Woodbury
+        // products against A by an SVD solve of O_up A = O_down, order by
+        // order, to round-off of their condition (1e-9).
+        let mut noise = crate::known_systems::Noise::new(4);
+        let h = DMatrix::from_fn(36, 30, |_, _| noise.normal());
+        let (u, s) = left_singular(&h).unwrap();
+        let (rows, l) = (36, 3);
+        let shift = ShiftEquation::new(&u, rows, l, 24);
+        for n in [2, 8, 16, 24] {
+            let (a, c) = shift.state_matrix(&u, &s, n).unwrap();
+            let o = DMatrix::from_fn(rows, n, |i, j| u[(i, j)] * s[j].sqrt());
+            let direct = o.rows(0, rows - l).into_owned().svd(true, true).solve(&o.rows(l, rows - l), 1e-14).unwrap();
+            assert!((&a - &direct).norm() < 1e-9 * direct.norm(), "order {n}: {}", (&a - &direct).norm());
+            assert!((&c - o.rows(0, l)).norm() < 1e-12 * c.norm(), "order {n}");
         }
     }
 

@@ -36,7 +36,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::quality::normalised;
-use crate::realisation::{Hankel, covariance_hankel, left_singular, order_model, upper_eigenpairs};
+use crate::realisation::{Hankel, ShiftEquation, covariance_hankel, left_singular, upper_eigenpairs};
 use crate::{C64, ModalError};
 
 /// Blocks of the record when the user gives none: 50, pyOMA2's default
@@ -136,45 +136,64 @@ pub fn pole_uncertainties(
     let rows = h.matrix.nrows();
     let k_thin = s.len();
     let mut out = vec![None; wanted.len()];
-    let mut orders: Vec<usize> = wanted.iter().map(|w| w.0).collect();
+    let mut orders: Vec<usize> = wanted.iter().map(|w| w.0).filter(|&n| n > 0 && n < k_thin).collect();
     orders.sort_unstable();
     orders.dedup();
+    let Some(&top) = orders.last() else { return Ok(out) };
+    // What step 1 needs of every block, once for the highest order (a lower
+    // order's are its first columns): M = dH G_1^T, U^T M (term 1: s_k
+    // (U^T dH V_1)_jk = (U^T M)_jk), G dH^T U_1 (term 2), and M's part
+    // outside every left singular vector.
+    let (g_top, u_top) = (g.rows(0, top).transpose(), u.columns(0, top).into_owned());
+    let per_block: Vec<[DMatrix<f64>; 3]> = cov
+        .deviations
+        .iter()
+        .map(|dh| {
+            let m = dh * &g_top;
+            let t1 = u.transpose() * &m;
+            let t2 = &g * (dh.transpose() * &u_top);
+            let outside = if k_thin < rows { &m - &u * &t1 } else { DMatrix::zeros(0, 0) };
+            [t1, t2, outside]
+        })
+        .collect();
+    let shift_eq = ShiftEquation::new(&u, rows, l, top);
     for n in orders {
-        let Some((o, a)) = order_model(&u, &s, rows, l, n) else { continue };
+        let Some((a, c)) = shift_eq.state_matrix(&u, &s, n) else { continue };
         let Some(pairs) = upper_eigenpairs(a.clone()) else { continue };
         let Some(left) = upper_eigenpairs(a.transpose()) else { continue };
+        let root: Vec<f64> = s[..n].iter().map(|v| v.sqrt()).collect();
+        let o = DMatrix::from_fn(rows, n, |i, j| u[(i, j)] * root[j]);
         let up = o.rows(0, rows - l).into_owned();
-        let down = o.rows(l, rows - l).into_owned();
-        let Some(up_pinv) = up.clone().pseudo_inverse(1e-12 * s[0].sqrt()).ok() else { continue };
-        let Some(gram_inv) = (up.transpose() * &up).try_inverse() else { continue };
-        let resid = &down - &up * &a;
-        let c = o.rows(0, l).into_owned();
-        let g1 = g.rows(0, n).into_owned();
-        let u1 = u.columns(0, n).into_owned();
+        // (O_up^T O_up)^(-1) = S^(-1/2) (I - W^T W)^(-1) S^(-1/2), or directly
+        // where the Woodbury form is ill conditioned.
+        let gram_inv = match shift_eq.unit_gram_inverse(n) {
+            Some(g) => DMatrix::from_fn(n, n, |i, j| g[(i, j)] / (root[i] * root[j])),
+            None => match (up.transpose() * &up).try_inverse() {
+                Some(g) => g,
+                None => continue,
+            },
+        };
+        let resid = o.rows(l, rows - l) - &up * &a;
         let s1 = &s[..n];
+        let u2 = u.columns(n, k_thin - n);
         // dO for every block deviation (step 1).
-        let d_o: Vec<DMatrix<f64>> = cov
-            .deviations
+        let d_o: Vec<DMatrix<f64>> = per_block
             .iter()
-            .map(|dh| {
-                // dH V_1 = dH G_1^T S_1^(-1); term 1 is s_k (U^T dH V_1)_jk = (U^T dH G_1^T)_jk / 1.
-                let m = dh * g1.transpose();
-                let t1 = u.transpose() * &m;
-                let t2 = &g * (dh.transpose() * &u1);
-                let mut du = DMatrix::zeros(rows, n);
-                for k in 0..n {
-                    for j in n..k_thin {
-                        let gap = s1[k] * s1[k] - s[j] * s[j];
-                        let y = (t1[(j, k)] + t2[(j, k)]) / gap;
-                        du.column_mut(k).axpy(y, &u.column(j), 1.0);
+            .map(|[t1, t2, outside]| {
+                let y = DMatrix::from_fn(k_thin - n, n, |j, k| {
+                    (t1[(n + j, k)] + t2[(n + j, k)]) / (s1[k] * s1[k] - s[n + j] * s[n + j])
+                });
+                let mut du = u2 * y;
+                if k_thin < rows {
+                    // (I - U U^T) dH V_1 S_1^(-1) = (I - U U^T) M S_1^(-2).
+                    for (k, sk) in s1.iter().enumerate() {
+                        du.column_mut(k).axpy(1.0 / (sk * sk), &outside.column(k), 1.0);
                     }
                 }
-                if k_thin < rows {
-                    // The part outside every left singular vector: (I - U U^T) dH V_1 S_1^(-1).
-                    let mv = DMatrix::from_fn(rows, n, |i, k| m[(i, k)] / (s1[k] * s1[k]));
-                    du += &mv - &u * (u.transpose() * &mv);
+                for (k, sk) in s1.iter().enumerate() {
+                    du.column_mut(k).scale_mut(sk.sqrt());
                 }
-                DMatrix::from_fn(rows, n, |i, k| du[(i, k)] * s1[k].sqrt())
+                du
             })
             .collect();
         for (slot, &(order, f_hz)) in out.iter_mut().zip(wanted) {
@@ -187,7 +206,7 @@ pub fn pole_uncertainties(
                 &pairs,
                 &left,
                 &d_o,
-                &Shift { a: &a, c: &c, up_pinv: &up_pinv, gram_inv: &gram_inv, resid: &resid, l },
+                &Shift { a: &a, c: &c, up: &up, gram_inv: &gram_inv, resid: &resid, l },
             );
         }
     }
@@ -198,7 +217,8 @@ pub fn pole_uncertainties(
 struct Shift<'a> {
     a: &'a DMatrix<f64>,
     c: &'a DMatrix<f64>,
-    up_pinv: &'a DMatrix<f64>,
+    /// O_up (its pseudo-inverse is `gram_inv` O_up^T).
+    up: &'a DMatrix<f64>,
     gram_inv: &'a DMatrix<f64>,
     resid: &'a DMatrix<f64>,
     l: usize,
@@ -210,7 +230,7 @@ impl Shift<'_> {
         let rows = d_o.nrows() - self.l;
         let d_up = d_o.rows(0, rows);
         let d_down = d_o.rows(self.l, rows);
-        self.up_pinv * (d_down - d_up * self.a) + self.gram_inv * (d_up.transpose() * self.resid)
+        self.gram_inv * (self.up.transpose() * (d_down - d_up * self.a) + d_up.transpose() * self.resid)
     }
 }
 

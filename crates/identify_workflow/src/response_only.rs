@@ -21,7 +21,7 @@ use identification::free_decays::{
 };
 use identification::modes::{EstimatorStats, MIN_LOCAL_SHARE};
 use identification::quality::{mpc, mpd_deg, normalised};
-use identification::realisation::covariance_hankel;
+use identification::realisation::{correlations, covariance_inputs, hankel_of_correlations};
 use identification::stabilisation::Criteria;
 use identification::{FrfKind, ModalError};
 
@@ -433,13 +433,15 @@ fn ssi(j: &Joined, centred: &[Vec<f64>], set: &Settings) -> Result<Estimate> {
             format!("--block-rows {block_rows}: between 2 and a quarter of the {} samples", y[0].len()),
         ));
     }
-    let h = covariance_hankel(&y, &refs, block_rows).map_err(err)?;
+    covariance_inputs(&y, &refs, block_rows).map_err(err)?;
     // The correlation functions are free decays of the same poles
     // (NExT, James et al. 1993): the residues fitted to them, over up to
     // 4,096 lags (a quarter of the record at most), give the synthesis
-    // and each mode's share of the data near its frequency.
+    // and each mode's share of the data near its frequency; their first
+    // lags make the Hankel matrix.
     let lags = (y[0].len() / 4).min(4096);
-    let rk = identification::realisation::correlations(&y, &refs, lags);
+    let rk = correlations(&y, &refs, lags.max(2 * block_rows));
+    let h = hankel_of_correlations(&rk, block_rows);
     let corr: Vec<Vec<Vec<f64>>> =
         (0..refs.len()).map(|jr| (0..y.len()).map(|o| (1..lags).map(|k| rk[k][(o, jr)]).collect()).collect()).collect();
     let sweep = Sweep {
