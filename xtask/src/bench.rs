@@ -57,6 +57,7 @@ const BENCHMARKS: &[Benchmark] = &[
     ("eigen", eigen),
     ("lscf", |b| lscf_benchmark(b.runs)),
     ("ssi-cov", |b| ssi_benchmark(b.runs)),
+    ("ssi-cov-estimator", |b| ssi_estimator_benchmark(b.runs)),
     ("read-mcap", read_mcap),
     ("frf", frf),
     ("fig11", |b| fig11(b, "fig11")),
@@ -440,34 +441,8 @@ fn lscf_benchmark(runs: usize) -> anyhow::Result<Timing> {
 /// data where it is installed (tests/pyoma/bench.py: its SSIcov run with
 /// the same block rows and orders).
 fn ssi_benchmark(runs: usize) -> anyhow::Result<Timing> {
-    let modes = [(1.2, 0.01), (3.5, 0.012), (5.7, 0.015), (7.6, 0.01), (9.2, 0.02), (10.3, 0.01)];
-    let shapes: Vec<Vec<f64>> = (0..6)
-        .map(|c| (0..6).map(|r| ((c + 1) as f64 * (2 * r + 1) as f64 * std::f64::consts::PI / 13.0).sin()).collect())
-        .collect();
-    let fs = 50.0;
-    let y = identification::known_systems::ambient(&modes, &shapes, fs, 61_440, 17);
-    let rec = recording::Recording {
-        meta: recording::TestMeta {
-            kind: "ambient".into(),
-            setup: "bench".into(),
-            sample_rate_hz: fs,
-            emulated: false,
-            generator: None,
-            seed: Some(17),
-        },
-        channels: y
-            .iter()
-            .enumerate()
-            .map(|(c, v)| recording::Channel {
-                name: format!("a{}", c + 1),
-                location: String::new(),
-                direction: "x".into(),
-                unit: "m/s^2".into(),
-                calibration: 0.0,
-                samples: v.clone(),
-            })
-            .collect(),
-    };
+    let (rec, modes) = ssi_bench_record();
+    let fs = rec.meta.sample_rate_hz;
     let loaded = vec![("bench".to_string(), identify_workflow::Loaded::Series(recording::LabSeries::of(rec.clone())))];
     let options = identify_workflow::Options {
         output_only: true,
@@ -499,6 +474,76 @@ fn ssi_benchmark(runs: usize) -> anyhow::Result<Timing> {
             found.join(", ")
         ),
         target_ms: Some(1000.0),
+        peer,
+    })
+}
+
+/// The SSI-cov benchmarks' record: a known six-mode system under white
+/// noise, 6 channels x 61,440 samples at 50 Hz, and its modes.
+fn ssi_bench_record() -> (recording::Recording, [(f64, f64); 6]) {
+    let modes = [(1.2, 0.01), (3.5, 0.012), (5.7, 0.015), (7.6, 0.01), (9.2, 0.02), (10.3, 0.01)];
+    let shapes: Vec<Vec<f64>> = (0..6)
+        .map(|c| (0..6).map(|r| ((c + 1) as f64 * (2 * r + 1) as f64 * std::f64::consts::PI / 13.0).sin()).collect())
+        .collect();
+    let fs = 50.0;
+    let y = identification::known_systems::ambient(&modes, &shapes, fs, 61_440, 17);
+    let rec = recording::Recording {
+        meta: recording::TestMeta {
+            kind: "ambient".into(),
+            setup: "bench".into(),
+            sample_rate_hz: fs,
+            emulated: false,
+            generator: None,
+            seed: Some(17),
+        },
+        channels: y
+            .iter()
+            .enumerate()
+            .map(|(c, v)| recording::Channel {
+                name: format!("a{}", c + 1),
+                location: String::new(),
+                direction: "x".into(),
+                unit: "m/s^2".into(),
+                calibration: 0.0,
+                samples: v.clone(),
+            })
+            .collect(),
+    };
+    (rec, modes)
+}
+
+/// The estimator alone on the SSI-cov benchmark's record, the job pyOMA2's
+/// SSIcov run does (its Hankel matrix of 18 block rows, the realisation
+/// and poles at every order to 100, their stability labels), in memory as
+/// pyOMA2's is: what the ratio of the two tools' estimators is, without our
+/// command's file reading, band choice, selection, synthesis, uncertainty
+/// and FDD that pyOMA2's run does not do.
+fn ssi_estimator_benchmark(runs: usize) -> anyhow::Result<Timing> {
+    let (rec, _) = ssi_bench_record();
+    let fs = rec.meta.sample_rate_hz;
+    let y: Vec<Vec<f64>> = rec.channels.iter().map(|c| c.samples.clone()).collect();
+    let refs: Vec<usize> = (0..y.len()).collect();
+    let block_rows = 100usize.div_ceil(y.len()) + 1;
+    let orders: Vec<usize> = (1..=50).map(|k| 2 * k).collect();
+    let mut points = 0;
+    let few = runs.min(5);
+    let (m, best) = median_ms(few, || {
+        let h = identification::realisation::covariance_hankel(&y, &refs, block_rows)?;
+        let r = identification::realisation::realise(&h, 1.0 / fs, &orders, (0.0, 0.5 * fs))?;
+        let d = identification::stabilise(r.orders, identification::Criteria::default());
+        points = d.points.len();
+        Ok(())
+    })?;
+    let peer = pyoma_time(&rec, 100)?;
+    Ok(Timing {
+        cpu_ms: None,
+        name: "ssi-cov-estimator".into(),
+        what: "the SSI-cov estimator alone on the same record, the job of pyOMA2's SSIcov run: covariance Hankel matrix (18 block rows), realisation and poles at every order to 100, stability labels; arrays in memory".into(),
+        runs: few,
+        median_ms: m,
+        best_ms: best,
+        detail: format!("{points} poles labelled"),
+        target_ms: None,
         peer,
     })
 }
