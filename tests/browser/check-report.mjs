@@ -18,6 +18,8 @@
 //     first column does not stay in view), figure text displayed under 9 px,
 //     a literal "issue #" in the page's text; printed (A4), a table of the
 //     outcome or of Part I cut at the page's width,
+//   - a figure of mode shapes on the structure that does not move, or that
+//     its button does not stop,
 //   - an interactive figure whose zoom does not
 //     change the time axis of every panel, or whose legend does not hide a
 //     series (every figure is built; Fig. 11 is zoomed and toggled),
@@ -257,6 +259,30 @@ try {
     const chartDir = path.join(path.dirname(shot), "interactive");
     fs.mkdirSync(chartDir, { recursive: true });
     await page.locator(`#chart-${name}`).screenshot({ path: path.join(chartDir, `${name}.png`) });
+  }
+  // The mode shapes on the structure move: their canvas changes from one
+  // moment to the next, and stands still once its button stops it.
+  const moving = await page.evaluate(() => Object.keys(window.ROLLER_FIGURES).filter((n) => window.ROLLER_FIGURES[n].series.some((s) => s.motion && s.motion.length)));
+  if (!moving.includes("table1-shapes")) problems.push(`the mode shapes on the structure do not move: moving figures ${JSON.stringify(moving)}`);
+  for (const name of moving) {
+    const result = await page.evaluate(async (n) => {
+      const wait = (ms) => new Promise((r) => setTimeout(r, ms));
+      const u = window.ROLLER_CHARTS[n][0];
+      const a = u.ctx.canvas.toDataURL();
+      await wait(400);
+      const b = u.ctx.canvas.toDataURL();
+      const button = u.root.nextElementSibling;
+      if (!button || !button.classList.contains("animation")) return "no button to stop its animation";
+      button.click();
+      await wait(100);
+      const c = u.ctx.canvas.toDataURL();
+      await wait(400);
+      const d = u.ctx.canvas.toDataURL();
+      if (a === b) return "its canvas did not change in 0.4 s";
+      if (c !== d) return "its canvas still changes after the button stopped it";
+      return "";
+    }, name);
+    if (result) problems.push(`animated figure ${name}: ${result}`);
   }
   // Zoom and legend on Fig. 11 (stacked time histories).
   const fig = "fig11-isolated-free-vibration";

@@ -126,6 +126,11 @@ pub struct IdentifyCmd {
     /// Also convert the (MCAP) recording to CSV here.
     #[arg(long = "export-csv")]
     pub export_csv: Option<PathBuf>,
+    /// A geometry file (nodes, lines, and each channel's node and
+    /// direction; see `params::geometry_file`): --plots then also draws
+    /// each mode shape on the structure (PREFIX-shapes).
+    #[arg(long, requires = "plots")]
+    pub geometry: Option<PathBuf>,
 }
 
 impl IdentifyCmd {
@@ -183,6 +188,7 @@ impl IdentifyCmd {
             },
             results: self.results,
             export_frf: self.export_frf,
+            geometry: self.geometry,
         };
         if !self.setups.is_empty() {
             if args.results.plots.is_some() || args.export_frf.is_some() {
@@ -210,6 +216,8 @@ pub struct IdentifyArgs {
     pub results: ResultFiles,
     /// Write the FRFs the estimator was given (all lines) as an FRF CSV.
     pub export_frf: Option<PathBuf>,
+    /// The geometry file whose structure the mode shapes are drawn on.
+    pub geometry: Option<PathBuf>,
 }
 
 /// `LO:HI` in Hz.
@@ -548,6 +556,17 @@ pub fn run(args: &IdentifyArgs) -> anyhow::Result<()> {
                 &a,
                 origin,
             ));
+        }
+        if let Some(path) = &args.geometry {
+            let shown = path.display().to_string();
+            let g = params::GeometryFile::parse(&io::read_text(path)?, &shown)?;
+            figures.push(identify_workflow::shape_drawing::shape_figure(
+                &format!("{stem}-shapes"),
+                "Mode shapes on the structure",
+                &a,
+                &g,
+                &shown,
+            )?);
         }
         io::write_figures(prefix, &figures)?;
     }

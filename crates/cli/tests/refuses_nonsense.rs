@@ -173,6 +173,17 @@ fn identify_refuses_zero_modes_and_unknown_unit_channels() {
     s.refuses(&["identify", "hit.csv", "--modes", "0"], &["--modes 0"]);
     s.refuses(&["identify", "hit.csv", "--unit", "forc=N"], &["--unit forc=N", "no channel `forc`", "force"]);
     s.refuses(&["identify", "hit.csv", "--blocks", "3"], &["--blocks 3", "at least 10 blocks"]);
+    // A geometry whose channels match none of the test's names the file and
+    // the test's channels.
+    std::fs::write(
+        s.0.join("geometry.toml"),
+        "[[node]]\nname = \"top\"\nx_m = 0.0\nz_m = 1.0\n[[channel]]\nname = \"roof*\"\nnodes = [\"top\"]\ndirection = \"x\"\n",
+    )
+    .unwrap();
+    s.refuses(
+        &["identify", "hit.csv", "--plots", "p", "--geometry", "geometry.toml"],
+        &["geometry.toml", "no [[channel]] name matches"],
+    );
 }
 
 /// `--format json`: the error as one JSON object on stderr, with its code,

@@ -80,7 +80,7 @@ pub struct FddRow {
 }
 
 /// Everything an identification run produced.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Default, Serialize)]
 pub struct Analysis {
     /// The files analysed.
     pub files: Vec<String>,

@@ -66,7 +66,7 @@ pub struct Mode {
 }
 
 /// Counts of the estimator's work, reported like a solver's statistics.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
 pub struct EstimatorStats {
     /// Frequency lines fitted.
     pub lines: usize,

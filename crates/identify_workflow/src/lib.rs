@@ -11,6 +11,8 @@
 //!   file, the [`IdentifyError`] that names the file and the fix.
 //! - [`response_only`]: output-only tests (SSI-cov, FDD/EFDD), a base
 //!   channel as the input of a base-excited test, the channel globs.
+//! - [`shape_drawing`]: mode shapes drawn on the structure from a
+//!   geometry file (`params::geometry_file`), animated in the HTML.
 //! - `uncertainty_rows`: SSI-cov's standard deviations on the rows of one
 //!   ambient record (its blocks' covariance, propagated).
 //! - [`multi_setup_run`]: multi-setup tests, each set-up identified, then merged by
@@ -25,6 +27,7 @@ pub mod files;
 pub mod multi_setup_run;
 pub mod request;
 pub mod response_only;
+pub mod shape_drawing;
 mod uncertainty_rows;
 
 pub use files::{

@@ -9,6 +9,7 @@
 pub mod bearing_file;
 pub mod building_file;
 pub mod emulator_file;
+pub mod geometry_file;
 pub mod layout;
 pub mod quantity;
 pub mod study_file;
@@ -16,6 +17,7 @@ pub mod template;
 
 pub use bearing_file::BearingFile;
 pub use building_file::{BuildingFile, Readings};
+pub use geometry_file::GeometryFile;
 pub use quantity::Quantity;
 pub use study_file::StudyFile;
 

@@ -77,6 +77,12 @@ pub struct Series {
     /// interactive figure): a line that continues another's, with its
     /// colour, in another panel.
     pub legend_hidden: bool,
+    /// Each point's displacement at full amplitude, for a series that
+    /// moves (a mode shape): `points` is the displaced series the SVG and
+    /// the CSV show, `points - motion` its rest, and the interactive figure
+    /// animates points - motion + cos(t) motion. Empty for a still series.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub motion: Vec<(f64, f64)>,
 }
 
 /// One figure of the paper (or of our own), with axis labels carrying units.

@@ -197,10 +197,60 @@ function rollerBuild(name, F, host) {
     host.appendChild(div);
     const u = new uPlot(opts, data, div);
     rollerWheelAndPan(u);
+    rollerAnimate(u, F, p, data);
     charts.push(u);
   }
   window.ROLLER_CHARTS[name] = charts;
   return charts;
+}
+
+// A figure whose series move (mode shapes: figure.rs, Series::motion)
+// swings them through a period every two seconds, rest +- motion, on
+// scales fixed to the full swing; a button under it stops and restarts.
+function rollerAnimate(u, F, p, data) {
+  const moving = [];
+  F.series.filter((s) => (s.panel || 0) === p).forEach((s, k) => {
+    if (s.motion && s.motion.length === s.points.length && data[k + 1][0].length === s.points.length) moving.push([k + 1, s]);
+  });
+  if (moving.length === 0) return;
+  let lo = [Infinity, Infinity], hi = [-Infinity, -Infinity];
+  for (const [, s] of moving) {
+    s.points.forEach(([x, y], i) => {
+      const [dx, dy] = s.motion[i];
+      for (const c of [-1, 1]) {
+        const px = x - dx + c * dx, py = y - dy + c * dy;
+        lo = [Math.min(lo[0], px), Math.min(lo[1], py)];
+        hi = [Math.max(hi[0], px), Math.max(hi[1], py)];
+      }
+    });
+  }
+  const pad = (a, b) => 0.05 * (b - a || 1);
+  u.batch(() => {
+    u.setScale("x", { min: lo[0] - pad(lo[0], hi[0]), max: hi[0] + pad(lo[0], hi[0]) });
+    u.setScale("y", { min: lo[1] - pad(lo[1], hi[1]), max: hi[1] + pad(lo[1], hi[1]) });
+  });
+  let running = true;
+  const frame = (t) => {
+    if (!running || !document.body.contains(u.root)) return;
+    const c = Math.cos((2 * Math.PI * t) / 2000);
+    const next = data.slice();
+    for (const [k, s] of moving) {
+      next[k] = [s.points.map(([x], i) => x - s.motion[i][0] * (1 - c)), s.points.map(([, y], i) => y - s.motion[i][1] * (1 - c))];
+    }
+    u.setData(next, false);
+    u.redraw(true, false);
+    requestAnimationFrame(frame);
+  };
+  requestAnimationFrame(frame);
+  const b = document.createElement("button");
+  b.className = "animation";
+  b.textContent = "stop the animation";
+  b.addEventListener("click", () => {
+    running = !running;
+    b.textContent = running ? "stop the animation" : "animate the mode shapes";
+    if (running) requestAnimationFrame(frame);
+  });
+  u.root.after(b);
 }
 
 // Wheel: zoom x about the cursor; shift-drag: pan x. (Linear x only: a

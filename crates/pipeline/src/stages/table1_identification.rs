@@ -65,13 +65,13 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
             let (fig5, updating) = fig05(inputs, &modes, &mean_f, (frf_measured, frf_paper), &mut rep)?;
             Ok((fig3, fig4, fig5, updating))
         },
-        || lscf_beside_stft(&rec, origin, &id),
+        || lscf_beside_stft(inputs, &rec, origin, &id),
     );
     let (fig3, fig4, fig5, updating) = figures?;
-    let (lscf_table, lscf_text) = lscf?;
+    let (lscf_table, lscf_text, shapes) = lscf?;
     Ok(StageOutput {
         bands: Vec::new(),
-        sections: vec![table1_extra(vec![id_table, lscf_table], lscf_text), fig3, fig4, fig5, updating],
+        sections: vec![table1_extra(vec![id_table, lscf_table], lscf_text, shapes), fig3, fig4, fig5, updating],
         reproduced: rep,
     })
 }
@@ -515,7 +515,7 @@ fn fig05_why(
 }
 
 /// The section of Table 1's experimental columns.
-fn table1_extra(tables: Vec<Table>, lscf_text: String) -> Section {
+fn table1_extra(tables: Vec<Table>, lscf_text: String, shapes: FigureRef) -> Section {
     Section {
         anchor: "table1-identification".into(),
         beyond_paper: false,
@@ -526,7 +526,7 @@ fn table1_extra(tables: Vec<Table>, lscf_text: String) -> Section {
             "The emulated frame has Table 1's experimental frequencies and damping ratios, with impact-to-impact spreads of the ± columns (data/lab/emulator.toml). These checks therefore verify that the identification recovers the properties of the structure that produced the recording, within the scatter the paper reports; they do not re-measure the paper's frame.".into(),
             lscf_text,
         ],
-        figures: vec![],
+        figures: vec![shapes],
         tables,
         check_prefixes: vec!["table1/mode1/f_exp".into(), "table1/mode2/f_exp".into(), "table1/mode3/f_exp".into(), "table1/mode4/f_exp".into(), "table1/mode1/zeta_exp".into(), "table1/mode2/zeta_exp".into(), "table1/mode3/zeta_exp".into(), "table1/mode4/zeta_exp".into()],
     }
@@ -578,7 +578,12 @@ fn frf_peak_hz(freq_hz: &[f64], h: &[nalgebra::Complex<f64>], lo: f64, hi: f64) 
 /// The paper's (EMULATED) impact recording through both methods: the STFT
 /// free decay of Table 1 (Bucher 2001), as `id` holds it, and LSCF/LSFD on
 /// the H1 averaged over the hits, through `cargo xtask identify`'s path.
-fn lscf_beside_stft(rec: &Recording, origin: &str, id: &ImpactDecays) -> anyhow::Result<(Table, String)> {
+fn lscf_beside_stft(
+    inputs: &Inputs,
+    rec: &Recording,
+    origin: &str,
+    id: &ImpactDecays,
+) -> anyhow::Result<(Table, String, FigureRef)> {
     let options = identify_workflow::Options {
         force: Some("hammer_force".into()),
         band_hz: Some((2.0, 50.0)),
@@ -625,7 +630,23 @@ fn lscf_beside_stft(rec: &Recording, origin: &str, id: &ImpactDecays) -> anyhow:
         a.modes.len(),
         100.0 * a.estimator.synthesis_error
     );
-    Ok((table, text))
+    let geometry = "lab/geometry.toml";
+    let shown = inputs.shown(geometry);
+    let g = params::GeometryFile::parse(&inputs.read_text(geometry)?, &shown)?;
+    let shapes = FigureRef {
+        folded: true,
+        figure: identify_workflow::shape_drawing::shape_figure(
+            "table1-shapes",
+            "Mode shapes on the structure: the frame's impact test by LSCF/LSFD (EMULATED recording)",
+            &a,
+            &g,
+            &shown,
+        )?,
+        caption: format!(
+            "The four bending modes that LSCF/LSFD finds in the EMULATED impact recording, drawn on the frame from {shown} (the storey heights of Section 3.2; the width is assumed, for the drawing only), at rest in grey: the real parts of the normalised residues at the four floors' accelerometers, the base fixed. The interactive figure animates each mode. `cargo xtask identify {origin} --force hammer_force --band 2:50 --plots PREFIX --geometry data/{geometry}` draws the same."
+        ),
+    };
+    Ok((table, text, shapes))
 }
 
 #[cfg(test)]

@@ -291,6 +291,26 @@ pub fn section_parts(inputs: &Inputs) -> anyhow::Result<(Vec<String>, Vec<Table>
             });
         }
     }
+    let geometry = format!("{DIR}/geometry.toml");
+    if let Some(Ok(a)) =
+        runs.iter().find(|r| r.method == "base excitation" && r.event == "northridge").map(|r| &r.result)
+    {
+        let shown = inputs.shown(&geometry);
+        let g = params::GeometryFile::parse(&inputs.read_text(&geometry)?, &shown)?;
+        figures.push(FigureRef {
+            folded: false,
+            figure: identify_workflow::shape_drawing::shape_figure(
+                "measured-shake-table-shapes",
+                "Mode shapes on the structure: shake-table frame, base excitation (northridge)",
+                a,
+                &g,
+                &shown,
+            )?,
+            caption: format!(
+                "Real shake-table frame, base excitation of the Northridge event (sensors on one clock): each mode's shape (the real part of its normalised residues at the floors' x channels) drawn on the frame from {shown} (storeys of 6 in, as SOURCE.md gives them; the width is assumed, for the drawing only), at rest in grey. The interactive figure animates each mode. `cargo xtask identify data/{DIR}/flex3_northridge_*.csv --base ground:acc_x --channels '*:acc_x' --plots PREFIX --geometry data/{geometry}` draws the same."
+            ),
+        });
+    }
     let mut tables = vec![table];
     let (selector_text, selector_table) = selector_reading(inputs, &runs, &lateral)?;
     paragraphs.push(selector_text);
