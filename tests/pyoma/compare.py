@@ -56,7 +56,7 @@ def mac(a, b):
     return abs(np.vdot(a, b)) ** 2 / (np.vdot(a, a).real * np.vdot(b, b).real)
 
 
-def pyoma(data, fs, br, ordmax, sel, orders=None):
+def pyoma(data, fs, br, ordmax, sel, orders=None, ours_first=False):
     """pyOMA2's SSIcov on `data` (samples x channels) and its modal
     parameters at the frequencies `sel`; `br` block rows, as ours takes for
     `ordmax` (ceil(ordmax / channels) + 1, so that (br - 1) channels >= ordmax)."""
@@ -75,7 +75,8 @@ def pyoma(data, fs, br, ordmax, sel, orders=None):
         # Its own rule first (the lowest order where the pole is stable by
         # its soft criteria); where no order qualifies, the pole nearest
         # ours at the order we took it from.
-        for order_in in ["find_min"] + ([orders[k]] if orders else []):
+        ladder = ["find_min"] + ([orders[k]] if orders else [])
+        for order_in in (ladder[::-1] if ours_first else ladder):
             setup.mpe("SSIcov", sel_freq=[f], order_in=order_in)
             r = setup["SSIcov"].result
             if np.size(r.Fn) == 1 and np.isfinite(np.asarray(r.Fn).ravel()[0]):
@@ -250,6 +251,60 @@ for k, m in enumerate(a["modes"]):
           and abs(row["ours_hz"] / row["pyoma_hz"] - 1) < 0.01,
           f"f ours {row['ours_hz']:.4f}, pyOMA2 {row['pyoma_hz']:.4f}, true {f_true[r]:.4f} Hz; zeta ours {row['ours_zeta']:.5f}, pyOMA2 {row['pyoma_zeta']:.5f}, true {z_true[r]:.5f} (not enforced)")
 record["sets"]["synthetic_efdd"] = efdd_rows
+
+# 1c. A tall frame's ambient test, our defaults against pyOMA2: 11 modes
+# from 1.23 Hz (the first bending and torsion modes of a 5-storey steel
+# frame, as its data owners give them) to 13.85 Hz, 6 channels, 30,720
+# samples at 256 Hz, simulated here (each mode an exact discrete-time
+# oscillator under seeded white noise, 1 % sensor noise). Ours runs with no
+# option but --output-only: it chooses its band, decimation and block rows
+# from the data. pyOMA2 gets the same data decimated by scipy to ours's
+# rate and ours's block rows, so the comparison is of the estimators on
+# one input. Our modes within 1 % of the truth (120 s hold 150 periods of
+# the lowest mode; the closest pair is 3.5 % apart), and pyOMA2's pole at
+# each of our frequencies and at our order within 1 % of ours (two SSI-cov
+# runs differing only by the decimating filter). At its own lowest stable
+# order (`find_min`) pyOMA2's 1.44 Hz pole is 1.24 % off: that order is
+# not converged.
+import re
+from scipy.signal import decimate as scipy_decimate
+tall = [(1.23, 0.002), (1.44, 0.002), (2.10, 0.002), (4.02, 0.003), (4.77, 0.003), (6.68, 0.003),
+        (7.62, 0.004), (9.67, 0.004), (12.17, 0.005), (12.60, 0.005), (13.85, 0.005)]
+fs_tall, n_tall = 256.0, 30_720
+rng = np.random.default_rng(11)
+q_modes = np.zeros((n_tall, len(tall)))
+for r, (f, z) in enumerate(tall):
+    w, dt = 2 * np.pi * f, 1 / fs_tall
+    a1, a2 = 2 * np.exp(-z * w * dt) * np.cos(w * np.sqrt(1 - z * z) * dt), -np.exp(-2 * z * w * dt)
+    e = rng.standard_normal(n_tall) * np.sqrt((1 + a2) * ((1 - a2) ** 2 - a1 * a1) / (1 - a2))
+    x1 = x2 = 0.0
+    for k in range(n_tall):
+        x = a1 * x1 + a2 * x2 + e[k]
+        q_modes[k, r], x2, x1 = x, x1, x
+shapes_tall = np.array([[np.sin((r + 1) * 0.37 * np.pi * (c + 1) / 6 + 0.3 * r) for r in range(len(tall))] for c in range(6)])
+y_tall = q_modes @ shapes_tall.T
+y_tall += 0.01 * y_tall.std() * rng.standard_normal(y_tall.shape)
+with tempfile.TemporaryDirectory() as d:
+    path = os.path.join(d, "tall.csv")
+    write_csv(path, y_tall, fs_tall, [f"a{i + 1}" for i in range(6)])
+    a_tall, _ = ours([path], "--output-only")
+rows_match = re.search(r"(\d+) block rows", a_tall["method"])
+q_match = re.search(r"decimated by (\d+)", a_tall["method"])
+br_tall, q_tall = int(rows_match.group(1)), int(q_match.group(1)) if q_match else 1
+y_dec = scipy_decimate(y_tall, q_tall, axis=0, zero_phase=True) if q_tall > 1 else y_tall
+fn_t, xi_t, _, _, _ = pyoma(y_dec, fs_tall / q_tall, br_tall, min(80, (br_tall - 1) * 6), [m["frequency_hz"] for m in a_tall["modes"]],
+                            [m["order"] for m in a_tall["modes"]], ours_first=True)
+tall_rows = []
+found = [m["frequency_hz"] for m in a_tall["modes"]]
+for f, z in tall:
+    k = int(np.argmin([abs(x - f) for x in found]))
+    m = a_tall["modes"][k]
+    row = {"true_hz": f, "ours_hz": m["frequency_hz"], "pyoma_hz": float(fn_t[k]), "true_zeta": z,
+           "ours_zeta": m["damping_percent"] / 100, "pyoma_zeta": float(xi_t[k])}
+    tall_rows.append(row)
+    check(f"tall frame {f} Hz", abs(row["ours_hz"] / f - 1) < 0.01 and abs(row["pyoma_hz"] / row["ours_hz"] - 1) < 0.01,
+          f"ours {row['ours_hz']:.4f}, pyOMA2 {row['pyoma_hz']:.4f} Hz (decimated by {q_tall}, {br_tall} block rows, chosen by ours)")
+record["sets"]["tall_frame"] = tall_rows
 
 # 2. The real shake-table frame, exactly as it is.
 for key, event, files_glob in [("bonus", "bonus_event", ["ground", "floor1", "floor2", "floor3"]),
