@@ -297,33 +297,53 @@ pub struct TimeModel {
     pub max_order: usize,
 }
 
-/// ERA on free decays: `decays[d][c]` is channel c of decay d, sampled
-/// every `dt_s`, swept and chosen as `sweep` says, residues fitted to every
-/// decay; `block_rows` of the Hankel matrix as given, or enough for the
-/// order and spanning up to a second.
-pub fn era(
+/// ERA's block rows for `decays` (as [`era`] takes them) sampled every
+/// `dt_s`: `asked`, checked (2 to a third of the shortest decay), or enough
+/// for the order and a lag window of a second or of
+/// [`crate::ambient_choices::LAG_PERIODS`] periods of the lowest spectral
+/// peak `lowest_hz`, whichever is longer (a second tells close modes apart
+/// over their beat; a mode under 3 Hz needs longer to show its period),
+/// within 240 Hankel rows and a third of the shortest decay; with why, in
+/// words.
+pub fn era_block_rows(
     decays: &[Vec<Vec<f64>>],
     dt_s: f64,
-    sweep: Sweep,
-    block_rows: Option<usize>,
-) -> Result<TimeModel, ModalError> {
-    let max_order = sweep.max_order;
+    max_order: usize,
+    lowest_hz: Option<f64>,
+    asked: Option<usize>,
+) -> Result<(usize, String), ModalError> {
     let l = decays.first().map_or(0, Vec::len);
     let shortest = decays.iter().map(|d| d[0].len()).min().unwrap_or(0);
-    // Rows enough for the order, and spanning up to a second (close modes
-    // are told apart over a beat), within 240 Hankel rows and a third of the
-    // shortest decay.
-    let for_order = max_order.div_ceil(l.max(1)) + 1;
-    let for_span = ((1.0 / dt_s) as usize).min(240 / l.max(1));
-    let block_rows = match block_rows {
-        None => for_order.max(for_span).max(2).min(shortest / 3),
-        Some(r) if (2..=shortest / 3).contains(&r) => r,
-        Some(r) => {
+    if let Some(r) = asked {
+        if !(2..=shortest / 3).contains(&r) {
             return Err(ModalError::Input(format!(
                 "{r} block rows: between 2 and a third of the shortest decay's {shortest} samples"
             )));
         }
+        return Ok((r, format!("ERA: {r} block rows (--block-rows)")));
+    }
+    let for_order = max_order.div_ceil(l.max(1)) + 1;
+    let periods = crate::ambient_choices::LAG_PERIODS;
+    let span_s = lowest_hz.map_or(1.0, |f| (periods / f).max(1.0));
+    let for_span = ((span_s / dt_s).ceil() as usize).min(240 / l.max(1));
+    let rows = for_order.max(for_span).max(2).min(shortest / 3);
+    let why = match lowest_hz {
+        Some(f) if periods / f > 1.0 => format!(
+            "ERA: {rows} block rows, a lag window of {:.3} s ({periods} periods of the lowest peak, {f:.3} Hz, asked; within 240 Hankel rows and a third of the shortest decay)",
+            rows as f64 * dt_s
+        ),
+        _ => format!(
+            "ERA: {rows} block rows, a lag window of {:.3} s (a second asked, to tell close modes apart over their beat; within 240 Hankel rows and a third of the shortest decay)",
+            rows as f64 * dt_s
+        ),
     };
+    Ok((rows, why))
+}
+
+/// ERA on free decays: `decays[d][c]` is channel c of decay d, sampled
+/// every `dt_s`, swept and chosen as `sweep` says, residues fitted to every
+/// decay, with `block_rows` block rows ([`era_block_rows`]).
+pub fn era(decays: &[Vec<Vec<f64>>], dt_s: f64, sweep: Sweep, block_rows: usize) -> Result<TimeModel, ModalError> {
     let h = decay_hankel(decays, block_rows)?;
     TimeModel::from_hankel(&h, dt_s, sweep, decays)
 }

@@ -17,7 +17,8 @@ use identification::analysis::{Analysis, ModeRow, StftRow};
 use identification::decay::stft_decay;
 use identification::forced_series::ForcedSeries;
 use identification::free_decays::{
-    Decay, DecayOptions, Sweep, TimeModel, decays_after_input, decimate, decimation_for, era, find_decays, mains_line,
+    Decay, DecayOptions, Sweep, TimeModel, decays_after_input, decimate, decimation_for, era, era_block_rows,
+    find_decays, mains_line,
 };
 use identification::modes::{EstimatorStats, MIN_LOCAL_SHARE};
 use identification::quality::{mpc, mpd_deg, normalised};
@@ -335,15 +336,16 @@ fn chosen_band(
 ) -> ((f64, f64), Option<f64>, String) {
     use identification::ambient_choices::{PEAK_OVER_FLOOR, spectrum_peaks};
     if !ambient {
-        // Free decays: ERA's Hankel spans a second whatever the band, and a
-        // decay's energy band holds its modes (the decays are found first).
+        // Free decays: a decay's energy band holds its modes (the decays are
+        // found first); the lowest spectral peak in it sets ERA's lag window.
         let band =
             options.band_hz.unwrap_or_else(|| (0.0, identification::free_decays::energy_band_hz(centred, fs_hz)));
+        let lowest = spectrum_peaks(centred, fs_hz, band).ok().and_then(|p| p.peaks_hz.first().copied());
         let why = match options.band_hz {
             Some(_) => "free decays: band from --band".to_string(),
             None => format!("free decays: band 0-{:.2} Hz, where 99.9 % of their energy lies", band.1),
         };
-        return (band, None, why);
+        return (band, lowest, why);
     }
     let whole = options.band_hz.unwrap_or((0.0, 0.4 * fs_hz));
     let peaks = spectrum_peaks(centred, fs_hz, whole).map(|p| p.peaks_hz).unwrap_or_default();
@@ -489,7 +491,9 @@ fn era_on_decays(
         count: set.options.modes,
         selector: set.options.selector,
     };
-    let model = era(&segs, set.dt, sweep, set.options.block_rows).map_err(err)?;
+    let (block_rows, rows_why) =
+        era_block_rows(&segs, set.dt, set.max_order, set.lowest_hz, set.options.block_rows).map_err(err)?;
+    let model = era(&segs, set.dt, sweep, block_rows).map_err(err)?;
     Ok(Estimate {
         model,
         method: format!(
@@ -501,7 +505,7 @@ fn era_on_decays(
         excitation: "free decay".to_string(),
         samples: segs.iter().map(|d| d[0].len()).sum(),
         ssi: None,
-        block_rows: String::new(),
+        block_rows: rows_why,
     })
 }
 

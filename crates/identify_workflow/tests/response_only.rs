@@ -451,3 +451,60 @@ fn close_modes_come_out_as_two_modes_and_nothing_else() {
         }
     }
 }
+
+#[test]
+fn eras_lag_window_spans_three_periods_of_a_low_mode() {
+    // A tall frame's free decay: 1.23 and 1.44 Hz (its first bending and
+    // torsion modes) and 4.02 Hz, damped 1 % (so the decay dies away within
+    // the record, as the decay finder asks), on three channels after a
+    // strike at 2 s, 0.1 % noise. ERA's window must span 3 periods of
+    // the lowest peak (2.4 s), not the one second that suits higher modes.
+    let fs = 64.0;
+    let modes: [(f64, f64); 3] = [(1.23, 0.01), (1.44, 0.01), (4.02, 0.01)];
+    let shapes = [[1.0, 0.8, 0.5], [0.6, -0.9, 1.0], [0.9, 0.3, -0.7]];
+    let n = (62.0 * fs) as usize;
+    let start = (2.0 * fs) as usize;
+    let mut rng = Lcg(5);
+    let mut s = String::from("time_s,a0 [m/s^2],a1 [m/s^2],a2 [m/s^2]\n");
+    for k in 0..n {
+        s.push_str(&format!("{:.8}", k as f64 / fs));
+        for c in 0..3 {
+            let t = (k as f64 - start as f64) / fs;
+            let v: f64 = if k < start {
+                0.0
+            } else {
+                modes
+                    .iter()
+                    .zip(&shapes)
+                    .map(|((f, z), sh)| {
+                        let w = 2.0 * std::f64::consts::PI * f;
+                        sh[c] * (-z * w * t).exp() * (w * t).sin()
+                    })
+                    .sum()
+            };
+            s.push_str(&format!(",{:.9e}", v + 0.001 * rng.next()));
+        }
+        s.push('\n');
+    }
+    let a = identify(vec![load("decay.csv", &s)], &Options::default()).unwrap();
+    assert_eq!(a.decays.len(), 1, "{}", a.method);
+    let choices = a.choices.clone().unwrap_or_default();
+    assert!(choices.contains("3 periods of the lowest peak"), "{choices}");
+    let window: f64 = choices
+        .split("a lag window of ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|w| w.parse().ok())
+        .unwrap_or(0.0);
+    assert!(window >= 3.0 / 1.25, "a lag window of {window} s: {choices}");
+    // Within 0.5 %: 60 s of decay hold 74 periods of the lowest mode, and
+    // the pair is 16 % apart.
+    for (f, _) in modes {
+        let m = near(&a, f);
+        assert!(
+            (m.frequency_hz / f - 1.0).abs() < 0.005,
+            "{f} Hz: {:?}\n{choices}",
+            a.modes.iter().map(|m| m.frequency_hz).collect::<Vec<_>>()
+        );
+    }
+}
