@@ -12,11 +12,16 @@ use identification::analysis::{FddRow, ModeRow};
 /// truth; a tall frame's bands of 0.2 line gave ten times SSI-cov's.
 const EFDD_MIN_HALF_POWER_LINES: f64 = 1.0;
 
-/// EFDD's damping beside SSI-cov's is named in a warning when one is more
-/// than twice the other: on the synthetic shear building of known modes
+/// EFDD's damping error, as a share of it: on the synthetic shear building
+/// of known modes the tests hold EFDD's damping within 40 % of the truth.
+const EFDD_DAMPING_ERROR: f64 = 0.4;
+
+/// EFDD's damping beside SSI-cov's is named in a warning, where SSI-cov's
+/// standard deviation is not known (a record too short for its blocks),
+/// when one is more than twice the other: on the synthetic shear building
 /// the tests hold EFDD's damping within 40 % of the truth and SSI-cov's
-/// within 20 %, so there they differ by at most 1.2 / 0.6 = 2. No
-/// uncertainty of either is computed yet to judge it more finely.
+/// within 20 %, so there they differ by at most 1.2 / 0.6 = 2. Where it is
+/// known, the bound is EFDD's 40 % and three of SSI-cov's deviations.
 const EFDD_SSI_DAMPING_FACTOR: f64 = 2.0;
 
 /// FDD and EFDD at each of `modes` on the responses `y` sampled at
@@ -51,6 +56,17 @@ pub(crate) fn fdd_rows(y: &[Vec<f64>], fs_hz: f64, modes: &[ModeRow], warnings: 
                         m.mode, m.frequency_hz, m.damping_percent
                     ));
                     damping = None;
+                } else if let Some(sd) = m.damping_sd_percent {
+                    // SSI-cov's own uncertainty known: the two disagree when
+                    // they lie further apart than EFDD's measured 40 % and
+                    // three of SSI-cov's standard deviations together.
+                    let apart = (z - m.damping_percent).abs();
+                    if apart > EFDD_DAMPING_ERROR * z + 3.0 * sd {
+                        warnings.push(format!(
+                            "mode {} ({:.3} Hz): EFDD's damping {z:.2} % and SSI-cov's {:.2} % (sd {sd:.3} %) lie {apart:.2} % apart, more than EFDD's 40 % and three of SSI-cov's standard deviations: trust neither without a longer record",
+                            m.mode, m.frequency_hz, m.damping_percent
+                        ));
+                    }
                 } else if z > EFDD_SSI_DAMPING_FACTOR * m.damping_percent || m.damping_percent > EFDD_SSI_DAMPING_FACTOR * z {
                     warnings.push(format!(
                         "mode {} ({:.3} Hz): EFDD's damping {z:.2} % and SSI-cov's {:.2} % differ by more than a factor {EFDD_SSI_DAMPING_FACTOR}: trust neither without a longer record",

@@ -408,6 +408,20 @@ fn one_ambient_record_gives_standard_deviations_that_cover_the_truth() {
         assert_eq!(m.shape_sd.len(), 3, "{:?}", m.shape_sd);
         assert!(m.shape_sd.iter().all(|(_, r, i)| r.is_finite() && i.is_finite()), "{:?}", m.shape_sd);
     }
+    // EFDD's damping is never beside SSI-cov's, beyond EFDD's 40 % and
+    // three of SSI-cov's deviations, without a warning naming the mode.
+    for f in &a.fdd {
+        let (Some(e), m) = (f.efdd_damping_percent, a.modes.iter().find(|m| m.mode == f.mode).unwrap()) else {
+            continue;
+        };
+        let apart = (e - m.damping_percent).abs() > 0.4 * e + 3.0 * m.damping_sd_percent.unwrap();
+        let warned = a.warnings.iter().any(|w| w.starts_with(&format!("mode {} ", f.mode)) && w.contains("EFDD"));
+        assert_eq!(
+            apart, warned,
+            "mode {}: EFDD {e} %, SSI {} +- {:?} %: {:?}",
+            f.mode, m.damping_percent, m.damping_sd_percent, a.warnings
+        );
+    }
     // A record too short for blocks of its own says so and prints none.
     let short = identify(
         vec![load("short.csv", &ambient_csv(&modes, 40.0, 6_000, 9))],
