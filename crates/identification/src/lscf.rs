@@ -129,51 +129,101 @@ struct Moments {
 fn moments(set: &FrfSet, lines: &[usize], dt: f64, p: usize, weights: &[f64]) -> Moments {
     let ni = set.references.len();
     let no = set.outputs.len();
-    let z: Vec<C64> =
-        lines.iter().map(|&k| C64::from_polar(1.0, 2.0 * std::f64::consts::PI * set.freq_hz[k] * dt)).collect();
-    // Powers z^m by repeated multiplication, renormalised to the unit circle
-    // each step so that rounding does not grow with m.
-    let mut zm: Vec<C64> = vec![C64::new(1.0, 0.0); z.len()];
+    // Real and imaginary parts in arrays of their own, so that each sum
+    // over the lines is four real dot products the compiler vectorises.
+    let (mut zr, mut zi): (Vec<f64>, Vec<f64>) = (vec![1.0; lines.len()], vec![0.0; lines.len()]);
+    let (wr, wi): (Vec<f64>, Vec<f64>) = lines
+        .iter()
+        .map(|&k| {
+            let z = C64::from_polar(1.0, 2.0 * std::f64::consts::PI * set.freq_hz[k] * dt);
+            (z.re, z.im)
+        })
+        .unzip();
     let mut c = vec![C64::new(0.0, 0.0); p + 1];
     let mut g = vec![vec![vec![C64::new(0.0, 0.0); 2 * p + 1]; ni]; no];
     let mut t = vec![vec![vec![C64::new(0.0, 0.0); p + 1]; ni]; ni];
     // Weighted FRFs, and the products conj(H_oi) H_oj summed over outputs.
-    let hw: Vec<Vec<Vec<C64>>> = (0..no)
-        .map(|o| (0..ni).map(|j| lines.iter().map(|&k| set.h[o][j][k] * weights[o]).collect()).collect())
+    let split = |v: Vec<C64>| -> (Vec<f64>, Vec<f64>) { v.iter().map(|x| (x.re, x.im)).unzip() };
+    let hw: Vec<Vec<(Vec<f64>, Vec<f64>)>> = (0..no)
+        .map(|o| (0..ni).map(|j| split(lines.iter().map(|&k| set.h[o][j][k] * weights[o]).collect())).collect())
         .collect();
-    let prod: Vec<Vec<Vec<C64>>> = (0..ni)
+    let prod: Vec<Vec<(Vec<f64>, Vec<f64>)>> = (0..ni)
         .map(|i| {
             (0..ni)
-                .map(|j| (0..lines.len()).map(|k| (0..no).map(|o| hw[o][i][k].conj() * hw[o][j][k]).sum()).collect())
+                .map(|j| {
+                    split(
+                        (0..lines.len())
+                            .map(|k| {
+                                (0..no)
+                                    .map(|o| {
+                                        let (a, b) = (&hw[o][i], &hw[o][j]);
+                                        C64::new(a.0[k], a.1[k]).conj() * C64::new(b.0[k], b.1[k])
+                                    })
+                                    .sum()
+                            })
+                            .collect(),
+                    )
+                })
                 .collect()
         })
         .collect();
     for m in 0..=p {
         if m > 0 {
-            for (a, b) in zm.iter_mut().zip(&z) {
-                *a *= b;
-                *a /= a.norm();
+            // Powers z^m by repeated multiplication, renormalised to the
+            // unit circle each step so that rounding does not grow with m.
+            for k in 0..zr.len() {
+                let (re, im) = (zr[k] * wr[k] - zi[k] * wi[k], zr[k] * wi[k] + zi[k] * wr[k]);
+                // |z| is 1 to rounding: no overflow for hypot to guard.
+                let norm = (re * re + im * im).sqrt();
+                zr[k] = re / norm;
+                zi[k] = im / norm;
             }
         }
-        c[m] = zm.iter().sum();
+        c[m] = C64::new(zr.iter().sum(), zi.iter().sum());
         for o in 0..no {
             for j in 0..ni {
-                let (mut pos, mut neg) = (C64::new(0.0, 0.0), C64::new(0.0, 0.0));
-                for (k, h) in hw[o][j].iter().enumerate() {
-                    pos += zm[k] * h;
-                    neg += zm[k].conj() * h;
-                }
-                g[o][j][p + m] = pos;
-                g[o][j][p - m] = neg;
+                let (hr, hi) = &hw[o][j];
+                let [rr, ii, ri, ir] = products(&zr, &zi, hr, hi);
+                // z h and conj(z) h.
+                g[o][j][p + m] = C64::new(rr - ii, ri + ir);
+                g[o][j][p - m] = C64::new(rr + ii, ri - ir);
             }
         }
         for i in 0..ni {
             for j in 0..ni {
-                t[i][j][m] = prod[i][j].iter().zip(&zm).map(|(a, b)| a * b).sum();
+                let (pr, pi) = &prod[i][j];
+                let [rr, ii, ri, ir] = products(&zr, &zi, pr, pi);
+                t[i][j][m] = C64::new(rr - ii, ri + ir);
             }
         }
     }
     Moments { c, g, t, p }
+}
+
+/// The four real dot products of a complex product summed over lines:
+/// sum zr hr, sum zi hi, sum zr hi, sum zi hr, each in eight running sums
+/// (one running sum is a chain of dependent adds the compiler may not
+/// reorder into vector registers).
+fn products(zr: &[f64], zi: &[f64], hr: &[f64], hi: &[f64]) -> [f64; 4] {
+    let mut acc = [[0.0f64; 8]; 4];
+    let chunks = zr.chunks_exact(8).zip(zi.chunks_exact(8)).zip(hr.chunks_exact(8).zip(hi.chunks_exact(8)));
+    for ((a, b), (c, d)) in chunks {
+        for l in 0..8 {
+            acc[0][l] += a[l] * c[l];
+            acc[1][l] += b[l] * d[l];
+            acc[2][l] += a[l] * d[l];
+            acc[3][l] += b[l] * c[l];
+        }
+    }
+    let mut out = acc.map(|a| a.iter().sum::<f64>());
+    let n = zr.len() / 8 * 8;
+    for k in n..zr.len() {
+        out[0] += zr[k] * hr[k];
+        out[1] += zi[k] * hi[k];
+        out[2] += zr[k] * hi[k];
+        out[3] += zi[k] * hr[k];
+    }
+    out
 }
 
 impl Moments {
@@ -222,25 +272,107 @@ pub fn lscf(set: &FrfSet, opts: &LscfOptions) -> Result<Vec<OrderPoles>, ModalEr
         return Err(ModalError::Input(format!("every FRF is zero in {lo}-{hi} Hz")));
     }
     let mom = moments(set, &lines, dt, p, &weights);
+    let reduced = Reduced::new(&mom, ni, no);
+    let mut orders = opts.orders();
+    orders.sort_unstable();
     let mut out = Vec::new();
-    for n in opts.orders() {
-        if let Some(poles) = order_poles(&mom, n, ni, no, dt, opts.band_hz, &weights) {
+    let mut acc = reduced.as_ref().map(|r| r.start());
+    for n in orders {
+        let poles = match (&reduced, &mut acc) {
+            (Some(r), Some(a)) => {
+                r.grow(a, n + 1);
+                order_poles(r.order(&mom, a, n), &|alpha| r.numerators(n, alpha), n, ni, dt, opts.band_hz, &weights)
+            }
+            _ => per_order(&mom, n, ni, no).and_then(|(m, s_all)| {
+                let numerators = |alpha: &DMatrix<f64>| Some(s_all.iter().map(|rs| -(rs * alpha)).collect());
+                order_poles(m, &numerators, n, ni, dt, opts.band_hz, &weights)
+            }),
+        };
+        if let Some(poles) = poles {
             out.push(OrderPoles { order: n, poles });
         }
     }
     Ok(out)
 }
 
-/// The poles of order n, or None where the order's system is singular.
-fn order_poles(
-    mom: &Moments,
-    n: usize,
+/// The reduced normal equations of every order from those of the highest
+/// (Peeters et al. 2004's M = T - sum_o S_o^T R^-1 S_o): each order's R, S_o
+/// and T are the leading blocks of the highest order's, and so is R's
+/// Cholesky factor L. With W_o = L^-1 S_o once, S_o^T R^-1 S_o of order n
+/// is the sum over W_o's first n + 1 rows of their outer products, which
+/// grows by two rows an order: the sweep costs one triangular solve per
+/// output and rank-one updates, where a solve and a product per order and
+/// output cost a sixth of an identification.
+struct Reduced {
+    /// R's Cholesky factor at the highest order, lower.
+    l: DMatrix<f64>,
+    /// W_o = L^-1 S_o at the highest order, per output.
+    w: Vec<DMatrix<f64>>,
     ni: usize,
-    no: usize,
-    dt: f64,
-    band: (f64, f64),
-    weights: &[f64],
-) -> Option<Vec<Pole>> {
+}
+
+/// The running sum of W_o's rows' outer products over the outputs.
+struct Grown {
+    sum: DMatrix<f64>,
+    rows: usize,
+}
+
+impl Reduced {
+    /// None where R of the highest order is not positive definite (each
+    /// order is then solved on its own, as [`per_order`] does).
+    fn new(mom: &Moments, ni: usize, no: usize) -> Option<Reduced> {
+        let q = mom.p + 1;
+        let r = DMatrix::from_fn(q, q, |a, b| mom.c_at(b as isize - a as isize).re);
+        let l = r.cholesky()?.unpack();
+        let w = (0..no)
+            .map(|o| {
+                let s = DMatrix::from_fn(q, q * ni, |a, b| -mom.g_at(o, b % ni, (b / ni) as isize - a as isize).re);
+                l.solve_lower_triangular(&s)
+            })
+            .collect::<Option<Vec<_>>>()?;
+        Some(Reduced { l, w, ni })
+    }
+
+    fn start(&self) -> Grown {
+        let k = self.w.first().map_or(0, |w| w.ncols());
+        Grown { sum: DMatrix::zeros(k, k), rows: 0 }
+    }
+
+    /// Adds W_o's rows up to `rows` to the running sum.
+    fn grow(&self, g: &mut Grown, rows: usize) {
+        for w in &self.w {
+            for r in g.rows..rows {
+                let row = w.row(r);
+                g.sum.ger(1.0, &row.transpose(), &row.transpose(), 1.0);
+            }
+        }
+        g.rows = g.rows.max(rows);
+    }
+
+    /// M of order `n`, from the sum grown to its n + 1 rows.
+    fn order(&self, mom: &Moments, g: &Grown, n: usize) -> DMatrix<f64> {
+        let (q, ni) = (n + 1, self.ni);
+        DMatrix::from_fn(q * ni, q * ni, |a, b| {
+            mom.t_at(a % ni, b % ni, (b / ni) as isize - (a / ni) as isize).re - g.sum[(a, b)]
+        })
+    }
+
+    /// Each output's numerator beta_o = -R^-1 S_o alpha of order `n`, as
+    /// -L^-T (W_o alpha): a product and a triangular solve of alpha's
+    /// columns, not of S_o's.
+    fn numerators(&self, n: usize, alpha: &DMatrix<f64>) -> Option<Vec<DMatrix<f64>>> {
+        let q = n + 1;
+        let ln = self.l.view((0, 0), (q, q));
+        self.w
+            .iter()
+            .map(|w| ln.tr_solve_lower_triangular(&(w.view((0, 0), (q, q * self.ni)) * alpha)).map(|b| -b))
+            .collect()
+    }
+}
+
+/// M and R^-1 S_o of order `n` solved on its own; None where its R is not
+/// positive definite.
+fn per_order(mom: &Moments, n: usize, ni: usize, no: usize) -> Option<(DMatrix<f64>, Vec<DMatrix<f64>>)> {
     let q = n + 1;
     let r = DMatrix::from_fn(q, q, |a, b| mom.c_at(b as isize - a as isize).re);
     let chol = r.cholesky()?;
@@ -253,6 +385,25 @@ fn order_poles(
         m -= s.transpose() * &rinv_s;
         s_all.push(rinv_s);
     }
+    Some((m, s_all))
+}
+
+/// Each output's numerator coefficients for a denominator's.
+type Numerators<'a> = dyn Fn(&DMatrix<f64>) -> Option<Vec<DMatrix<f64>>> + 'a;
+
+/// The poles of order n from its reduced normal matrix `m` and the
+/// numerators of its denominator, or None where the order's system is
+/// singular.
+fn order_poles(
+    m: DMatrix<f64>,
+    numerators: &Numerators,
+    n: usize,
+    ni: usize,
+    dt: f64,
+    band: (f64, f64),
+    weights: &[f64],
+) -> Option<Vec<Pole>> {
+    let q = n + 1;
     // alpha_n = I: M_aa alpha_low = -M_ab.
     let k = n * ni;
     let maa = m.view((0, 0), (k, k)).clone_owned();
@@ -276,7 +427,7 @@ fn order_poles(
     }
     let zs = eigenvalues(comp)?;
     // Numerator coefficients per output: beta_o = -R^-1 S_o alpha.
-    let betas: Vec<DMatrix<f64>> = s_all.iter().map(|rs| -(rs * &alpha)).collect();
+    let betas = numerators(&alpha)?;
     let mut poles = Vec::new();
     for zp in zs {
         if zp.norm() < 1e-300 {

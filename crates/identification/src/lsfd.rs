@@ -11,7 +11,7 @@
 //! -1/(omega^2 M)), the upper one for the modes above it (their stiffness,
 //! 1/K). Every FRF shares the basis, so one QR factorisation serves them all.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 
 use crate::{C64, FrfSet, ModalError};
 
@@ -77,7 +77,6 @@ pub fn lsfd(set: &FrfSet, poles: &[C64], band_hz: (f64, f64)) -> Result<LsfdFit,
     if (0..cols).any(|c| rmat[(c, c)].abs() < 1e-12) {
         return Err(ModalError::Numerical("the LSFD basis is rank-deficient: two poles coincide".into()));
     }
-    let q = qr.q();
     let mut fit = LsfdFit {
         poles: poles.to_vec(),
         residues: Vec::new(),
@@ -91,16 +90,20 @@ pub fn lsfd(set: &FrfSet, poles: &[C64], band_hz: (f64, f64)) -> Result<LsfdFit,
     };
     let near = near_lines(set, &lines, poles);
     let pairs: Vec<(usize, usize)> = set.frf_pairs().collect();
+    // Every FRF's right-hand side at once, through Q^T by its Householder
+    // reflections (Q itself, lines x columns, is never formed).
+    let mut rhs = DMatrix::from_fn(2 * nl, pairs.len(), |row, p| {
+        let h = &set.h[pairs[p].0][pairs[p].1];
+        if row < nl { h[lines[row]].re } else { h[lines[row - nl]].im }
+    });
+    qr.q_tr_mul(&mut rhs);
+    let x_all = rmat
+        .solve_upper_triangular(&rhs.rows(0, cols).into_owned())
+        .ok_or_else(|| ModalError::Numerical("LSFD triangular solve failed".into()))?;
     let mut total_energy = 0.0;
-    for &(o, i) in &pairs {
+    for (p, &(o, i)) in pairs.iter().enumerate() {
         let h = &set.h[o][i];
-        let rhs = DVector::from_fn(2 * nl, |row, _| if row < nl { h[lines[row]].re } else { h[lines[row - nl]].im });
-        let y = q.transpose() * &rhs;
-        let x = rmat
-            .clone()
-            .solve_upper_triangular(&y)
-            .ok_or_else(|| ModalError::Numerical("LSFD triangular solve failed".into()))?;
-        let coef: Vec<f64> = (0..cols).map(|c| x[c] / scale[c]).collect();
+        let coef: Vec<f64> = (0..cols).map(|c| x_all[(c, p)] / scale[c]).collect();
         let residues: Vec<C64> = (0..m).map(|r| C64::new(coef[2 * r], coef[2 * r + 1])).collect();
         synthesise(&mut fit, (&basis_c, &coef), (h, &lines), &near, &mut total_energy);
         fit.residues.push(residues);
