@@ -40,7 +40,12 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let cells = compare_cells(inputs, &nominal, &params_run, &all_run);
     let (sens_table, sens_fig) = sensitivity(&all_run, &spec, inputs);
     let (conv_fig, conv_note) = convergence(&[&params_run, &all_run]);
-    let mut paragraphs = paragraphs(&spec, &cells, params_run.cases.len(), all_run.cases.len());
+    let name = |v: serde_json::Value| v.as_str().unwrap_or("?").to_string();
+    let study = inputs.study();
+    let solver = name(serde_json::to_value(study.solver.method)?);
+    let integrator = name(serde_json::to_value(study.readings.integrator)?);
+    let mut paragraphs =
+        paragraphs(&spec, &cells, params_run.cases.len(), all_run.cases.len(), (&solver, &integrator));
     paragraphs.extend([e_note, conv_note, format!("Number of samples: {}", spec.sampling.reason)]);
     let section = Section {
         anchor: SECTION.into(),
@@ -218,7 +223,10 @@ fn groups_table(c: &CellComparison) -> Table {
 }
 
 /// What was sampled and how, and what the bands say of the cells.
-fn paragraphs(spec: &Spec, c: &CellComparison, n: usize, n_all: usize) -> Vec<String> {
+/// `solved`: how the bands' runs are solved and the chosen integrator
+/// reading the checks' values come from, as the files name them.
+fn paragraphs(spec: &Spec, c: &CellComparison, n: usize, n_all: usize, solved: (&str, &str)) -> Vec<String> {
+    let (solver, integrator) = solved;
     let (inside, n_cells) = (c.inside, c.rows.len());
     // A 5-95 % band leaves a tenth of the values of a model that is the
     // paper's own outside it by chance: the count to compare against.
@@ -239,7 +247,7 @@ fn paragraphs(spec: &Spec, c: &CellComparison, n: usize, n_all: usize) -> Vec<St
             n_all
         ),
         format!(
-            "These bands are the tolerance of Table 2's checks and of Table 1's numerical columns: a published cell passes when it lies, give or take half its last printed digit (0.005), inside our 5-95 % band of the continuous parameters, the inputs' printed precision and stated scatter. The bands are propagated through the equations solved as study.toml's [solver] asks (the exact solution): the sample with every parameter at its file's value reproduces that deterministic Table 2 to the bit (checked on every run). The checks' reproduced values are those of the chosen integrator reading of the Table 2 section (ode23tb emulated at Matlab's defaults, where it scores best), so a cell's band is centred on the exact solution, not on the value it stands beside; propagating under the emulated ode23tb would cost about ten times as much (19 ms a run against 2 ms, the Performance section). Of the {n_cells} published cells, {} pass; a 5-95 % band would leave about {by_chance} of a model that is the paper's own outside by chance. Of the {} outside, {} lie inside the band of all parameters (the paper's unstated readings drawn among their alternatives as well): an unstated reading is their measured cause, and the check names the band.",
+            "These bands are the tolerance of Table 2's checks and of Table 1's numerical columns: a published cell passes when it lies, give or take half its last printed digit (0.005), inside our 5-95 % band of the continuous parameters, the inputs' printed precision and stated scatter. The bands are propagated through the equations solved as study.toml's [solver] asks (`{solver}`): the sample with every parameter at its file's value reproduces that deterministic Table 2 to the bit (checked on every run). The checks' reproduced values are those of the chosen integrator reading of the Table 2 section (`{integrator}`), so where the two differ a cell's band is centred on the `{solver}` solution, not on the value it stands beside; propagating under the emulated ode23tb would cost several times as much (the Performance section's quake and quake-ode23tb runs). Of the {n_cells} published cells, {} pass; a 5-95 % band would leave about {by_chance} of a model that is the paper's own outside by chance. Of the {} outside, {} lie inside the band of all parameters (the paper's unstated readings drawn among their alternatives as well): an unstated reading is their measured cause, and the check names the band.",
             inside[0],
             n_cells - inside[0],
             c.reached_by_readings,
