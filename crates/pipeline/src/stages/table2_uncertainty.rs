@@ -44,8 +44,7 @@ pub fn run(inputs: &Inputs) -> anyhow::Result<StageOutput> {
     let study = inputs.study();
     let solver = name(serde_json::to_value(study.solver.method)?);
     let integrator = name(serde_json::to_value(study.readings.integrator)?);
-    let mut paragraphs =
-        paragraphs(&spec, &cells, params_run.cases.len(), all_run.cases.len(), (&solver, &integrator));
+    let mut paragraphs = paragraphs(&spec, &cells, params_run.cases.len(), all_run.cases.len(), (&solver, &integrator));
     paragraphs.extend([e_note, conv_note, format!("Number of samples: {}", spec.sampling.reason)]);
     let section = Section {
         anchor: SECTION.into(),
