@@ -25,9 +25,26 @@ fn event(e: &str) -> Vec<String> {
 }
 
 #[test]
-fn the_table_alone_is_no_modal_model() {
-    // The table's own sensor after a sine: no decay of a structure in it.
-    let e = run(&["flex3_sine_2_0_ground.csv"], &Options::default()).unwrap_err();
+fn the_table_alone_rings_at_its_own_frequency_not_the_frames() {
+    // The table's own sensor after the 2.0 sine: its one decay rings at
+    // 42.6 Hz, lightly damped (the paper's STFT finds the same line), and
+    // none of the frame's lateral modes (3.7, 11.2, 16.7 Hz, the base
+    // excitation runs) is in it. The clustering selector takes that ring as
+    // a mode and says the modes reproduce under half the data; the chain
+    // selector found no chain there and called the record no modal model.
+    let a = run(&["flex3_sine_2_0_ground.csv"], &Options::default()).unwrap();
+    let main = a.modes.iter().max_by(|p, q| p.contribution.total_cmp(&q.contribution)).unwrap();
+    assert!((main.frequency_hz - 42.6).abs() < 0.3, "{:?}", a.modes.iter().map(|m| m.frequency_hz).collect::<Vec<_>>());
+    for frame in [3.7, 11.2, 16.7] {
+        assert!(
+            a.modes.iter().all(|m| (m.frequency_hz / frame - 1.0).abs() > 0.05),
+            "a frame mode at {frame} Hz in the table's record"
+        );
+    }
+    assert!(a.warnings.iter().any(|w| w.contains("reproduce only")), "{:?}", a.warnings);
+    let chains =
+        Options { selector: roller_isolation::identification::pole_clusters::Selector::Chains, ..Options::default() };
+    let e = run(&["flex3_sine_2_0_ground.csv"], &chains).unwrap_err();
     assert!(e.contains("no modal model") || e.contains("no mode") || e.contains("no stable pole"), "{e}");
 }
 
