@@ -31,7 +31,9 @@
 use crate::ModalError;
 use crate::lscf::Pole;
 use crate::quality::mac;
-use crate::stabilisation::{Criteria, SelectedPole, StabilisationDiagram, Stability};
+use crate::stabilisation::{
+    Criteria, SelectedPole, StabilisationDiagram, Stability, median_member, one_resonance, selected_pole,
+};
 
 /// How the modes are chosen from the diagram.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
@@ -168,20 +170,13 @@ pub fn select_by_clusters(
     // farther than one step): clusters of one shape (MAC at least the
     // criterion's) closer than half their mean half-power bandwidth, as the
     // chain selector judges chains; the larger is kept.
-    let median = |c: &[(usize, usize)]| {
-        let mut by_f = c.to_vec();
-        by_f.sort_by(|a, b| pole(*a).frequency_hz.total_cmp(&pole(*b).frequency_hz).then(a.cmp(b)));
-        by_f[by_f.len() / 2]
-    };
     let mut kept_modes: Vec<Vec<(usize, usize)>> = Vec::new();
     for c in modes {
-        let p = pole(median(&c));
+        let p = pole(median_member(diagram, &c));
         let split = kept_modes.iter().any(|k| {
-            let q = pole(median(k));
+            let q = pole(median_member(diagram, k));
             let same_shape = p.shape.is_empty() || mac(&p.shape, &q.shape) >= diagram.criteria.mac_min;
-            same_shape
-                && (p.frequency_hz - q.frequency_hz).abs()
-                    < 0.5 * (p.damping_ratio * p.frequency_hz + q.damping_ratio * q.frequency_hz)
+            same_shape && one_resonance(p, q)
         });
         if !split {
             kept_modes.push(c);
@@ -191,22 +186,7 @@ pub fn select_by_clusters(
     if let Some(c) = count {
         modes.truncate(c);
     }
-    let mut out: Vec<SelectedPole> = modes
-        .into_iter()
-        .map(|c| {
-            let mid = median(&c);
-            let fs: Vec<f64> = c.iter().map(|&m| pole(m).frequency_hz).collect();
-            let zs: Vec<f64> = c.iter().map(|&m| pole(m).damping_ratio).collect();
-            let sd = |v: &[f64]| if v.len() < 2 { 0.0 } else { crate::stats::mean_std(v).1 };
-            SelectedPole {
-                pole: pole(mid).clone(),
-                order: diagram.orders[mid.0].order,
-                stable_links: c.len(),
-                frequency_spread_hz: sd(&fs),
-                damping_spread: sd(&zs),
-            }
-        })
-        .collect();
+    let mut out: Vec<SelectedPole> = modes.iter().map(|c| selected_pole(diagram, c, c.len())).collect();
     out.sort_by(|a, b| a.pole.frequency_hz.total_cmp(&b.pole.frequency_hz));
     Ok(out)
 }

@@ -246,7 +246,7 @@ impl StabilisationDiagram {
         self.criteria.min_stable_links.unwrap_or_else(|| (self.orders.len() / 5).max(3))
     }
 
-    fn pole(&self, m: (usize, usize)) -> &Pole {
+    pub(crate) fn pole(&self, m: (usize, usize)) -> &Pole {
         &self.orders[m.0].poles[m.1]
     }
 
@@ -317,11 +317,7 @@ pub fn select(
     let mut kept: Vec<(Vec<(usize, usize)>, usize)> = Vec::new();
     for m in merged {
         let p = median_pole(diagram, &m.0);
-        let split = kept.iter().any(|k| {
-            let q = median_pole(diagram, &k.0);
-            (p.frequency_hz - q.frequency_hz).abs()
-                < 0.5 * (p.damping_ratio * p.frequency_hz + q.damping_ratio * q.frequency_hz)
-        });
+        let split = kept.iter().any(|k| one_resonance(p, median_pole(diagram, &k.0)));
         if !split {
             kept.push(m);
         }
@@ -330,27 +326,37 @@ pub fn select(
     if let Some(c) = count {
         merged.truncate(c);
     }
-    let mut out: Vec<SelectedPole> = merged
-        .into_iter()
-        .map(|(members, n)| {
-            let mid = median_member(diagram, &members);
-            let fs: Vec<f64> = members.iter().map(|m| diagram.pole(*m).frequency_hz).collect();
-            let zs: Vec<f64> = members.iter().map(|m| diagram.pole(*m).damping_ratio).collect();
-            SelectedPole {
-                pole: diagram.pole(mid).clone(),
-                order: diagram.orders[mid.0].order,
-                stable_links: n,
-                frequency_spread_hz: sd(&fs),
-                damping_spread: sd(&zs),
-            }
-        })
-        .collect();
+    let mut out: Vec<SelectedPole> =
+        merged.into_iter().map(|(members, n)| selected_pole(diagram, &members, n)).collect();
     out.sort_by(|a, b| a.pole.frequency_hz.total_cmp(&b.pole.frequency_hz));
     Ok(out)
 }
 
+/// Two poles closer than half their mean half-power bandwidth,
+/// |f1 - f2| < (zeta1 f1 + zeta2 f2) / 2: one resonance split in two.
+pub(crate) fn one_resonance(p: &Pole, q: &Pole) -> bool {
+    (p.frequency_hz - q.frequency_hz).abs()
+        < 0.5 * (p.damping_ratio * p.frequency_hz + q.damping_ratio * q.frequency_hz)
+}
+
+/// A mode from its poles `members` (order index, pole index) with `links`
+/// counted for it: the pole of median frequency, its order, and the
+/// members' spreads of frequency and damping.
+pub(crate) fn selected_pole(d: &StabilisationDiagram, members: &[(usize, usize)], links: usize) -> SelectedPole {
+    let mid = median_member(d, members);
+    let fs: Vec<f64> = members.iter().map(|m| d.pole(*m).frequency_hz).collect();
+    let zs: Vec<f64> = members.iter().map(|m| d.pole(*m).damping_ratio).collect();
+    SelectedPole {
+        pole: d.pole(mid).clone(),
+        order: d.orders[mid.0].order,
+        stable_links: links,
+        frequency_spread_hz: sd(&fs),
+        damping_spread: sd(&zs),
+    }
+}
+
 /// The member whose pole has the median natural frequency (ties by index).
-fn median_member(d: &StabilisationDiagram, members: &[(usize, usize)]) -> (usize, usize) {
+pub(crate) fn median_member(d: &StabilisationDiagram, members: &[(usize, usize)]) -> (usize, usize) {
     let mut by_f = members.to_vec();
     by_f.sort_by(|a, b| d.pole(*a).frequency_hz.total_cmp(&d.pole(*b).frequency_hz).then(a.cmp(b)));
     by_f[by_f.len() / 2]

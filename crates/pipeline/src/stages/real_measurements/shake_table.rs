@@ -428,14 +428,19 @@ fn near_pair(a: &Analysis) -> Option<f64> {
     f.windows(2).map(|w| w[1] - w[0]).reduce(f64::min)
 }
 
-/// pyOMA2 beside ours, from data/measured/pyoma2.json.
-fn pyoma_table(inputs: &Inputs) -> anyhow::Result<Option<(Table, String)>> {
+/// data/measured/pyoma2.json as shown and as JSON, where it exists
+/// (tests/pyoma/compare.py --record writes it).
+fn pyoma_record(inputs: &Inputs) -> anyhow::Result<Option<(String, serde_json::Value)>> {
     let file = "measured/pyoma2.json";
     if !inputs.exists(file) {
         return Ok(None);
     }
-    let shown = inputs.shown(file);
-    let v: serde_json::Value = serde_json::from_str(&inputs.read_text(file)?)?;
+    Ok(Some((inputs.shown(file), serde_json::from_str(&inputs.read_text(file)?)?)))
+}
+
+/// pyOMA2 beside ours, from data/measured/pyoma2.json.
+fn pyoma_table(inputs: &Inputs) -> anyhow::Result<Option<(Table, String)>> {
+    let Some((shown, v)) = pyoma_record(inputs)? else { return Ok(None) };
     let mut rows = Vec::new();
     for (set, modes) in v["sets"].as_object().into_iter().flatten().filter(|(s, _)| *s != "synthetic_uncertainty") {
         for m in modes.as_array().into_iter().flatten() {
@@ -485,12 +490,7 @@ fn pyoma_table(inputs: &Inputs) -> anyhow::Result<Option<(Table, String)>> {
 /// SSI-cov's standard deviations, ours beside pyOMA2's (`calc_unc`), from
 /// data/measured/pyoma2.json's set `synthetic_uncertainty`.
 fn pyoma_uncertainty_table(inputs: &Inputs) -> anyhow::Result<Option<(Table, String)>> {
-    let file = "measured/pyoma2.json";
-    if !inputs.exists(file) {
-        return Ok(None);
-    }
-    let shown = inputs.shown(file);
-    let v: serde_json::Value = serde_json::from_str(&inputs.read_text(file)?)?;
+    let Some((shown, v)) = pyoma_record(inputs)? else { return Ok(None) };
     let Some(modes) = v["sets"]["synthetic_uncertainty"].as_array() else { return Ok(None) };
     let range: Vec<f64> =
         v["uncertainty_pyoma_order_range_hz"].as_array().into_iter().flatten().filter_map(|x| x.as_f64()).collect();
