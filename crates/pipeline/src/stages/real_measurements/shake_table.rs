@@ -520,6 +520,7 @@ fn pyoma_uncertainty_table(inputs: &Inputs) -> anyhow::Result<Option<(Table, Str
         range[1] / range[0],
         v["uncertainty_mean_ratio"].as_f64().unwrap_or(f64::NAN)
     );
+    anyhow::ensure!(!text.contains("NaN"), "{shown}: uncertainty_mean_ratio is missing");
     Ok(Some((
         Table {
             name: "measured-pyoma2-uncertainty".into(),
